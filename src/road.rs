@@ -1,0 +1,344 @@
+//! Road excitation (MODEL.md §3): ISO 8608 grades, filtered white noise, pulses, sine,
+//! pulse trains, random + pulses and hybrid segments of grades.
+//!
+//! A road is stepped together with the vehicle. For each fixed step the generator produces
+//! the road displacement and velocity at the four RK4 stage times, so the batched time loop
+//! reads the road once for all its runs. The random part is the filtered white noise
+//! `zr' = −2π·f0·zr + 2π·n0·sqrt(Gq(n0)·V)·w` with `w` of one-sided PSD 1, held over a step
+//! with variance `1/(2·dt)`; its RK4 stages are those of the joint (vehicle + road) system.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::error::ParamError;
+
+/// Reference spatial frequency `n0`, 1/m.
+pub const N0_PER_M: f64 = 0.1;
+/// Lower cut-off frequency of the road filter `f0`, Hz.
+pub const F0_HZ: f64 = 0.0628;
+
+/// ISO 8608 road class (the same classes as GB/T 7031).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub enum Grade {
+    A,
+    B,
+    C,
+    D,
+    E,
+    F,
+    G,
+    H,
+}
+
+impl Grade {
+    pub const ALL: [Grade; 8] = [Grade::A, Grade::B, Grade::C, Grade::D, Grade::E, Grade::F, Grade::G, Grade::H];
+
+    /// Geometric-mean roughness `Gq(n0)` at `n0 = 0.1 1/m`, m³.
+    pub fn gq_n0_m3(self) -> f64 {
+        16e-6 * 4f64.powi(self as i32)
+    }
+
+    pub fn parse(s: &str) -> Result<Self, ParamError> {
+        Self::ALL
+            .into_iter()
+            .find(|g| g.as_str().eq_ignore_ascii_case(s))
+            .ok_or_else(|| ParamError::new("grade", format!("{s:?}"), "one of A, B, C, D, E, F, G, H"))
+    }
+
+    pub fn as_str(self) -> &'static str {
+        ["A", "B", "C", "D", "E", "F", "G", "H"][self as usize]
+    }
+
+    /// One-sided spatial PSD `Gq(n) = Gq(n0)·(n/n0)⁻²`, m³.
+    pub fn spatial_psd_m3(self, n_per_m: f64) -> f64 {
+        self.gq_n0_m3() * (n_per_m / N0_PER_M).powi(-2)
+    }
+}
+
+/// Filter pole `2π·f0`, 1/s.
+pub fn road_pole() -> f64 {
+    std::f64::consts::TAU * F0_HZ
+}
+
+/// White-noise gain `2π·n0·sqrt(Gq(n0)·V)`, m/√s.
+pub fn road_gain(grade: Grade, speed_m_s: f64) -> f64 {
+    std::f64::consts::TAU * N0_PER_M * (grade.gq_n0_m3() * speed_m_s).sqrt()
+}
+
+/// Shape of one bump, given over its length in distance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PulseShape {
+    /// `h·(1 − cos(2πx/L))/2`: smooth bump, zero slope at both ends.
+    Cosine,
+    /// Linear up to `h` at mid-length and down again.
+    Triangle,
+    /// `h·sin(πx/L)`: a half sine, a kink at each end.
+    HalfSine,
+}
+
+/// One bump of the road.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pulse {
+    pub shape: PulseShape,
+    /// Height, m (negative for a pothole).
+    pub height_m: f64,
+    /// Length along the road, m.
+    pub length_m: f64,
+    /// Distance from the start of the road to the start of the bump, m.
+    pub start_m: f64,
+}
+
+impl Pulse {
+    /// Height and slope (dz/dx) at distance `x`.
+    fn profile(&self, x: f64) -> (f64, f64) {
+        let u = (x - self.start_m) / self.length_m;
+        if !(0.0..1.0).contains(&u) {
+            return (0.0, 0.0);
+        }
+        let (h, l) = (self.height_m, self.length_m);
+        match self.shape {
+            PulseShape::Cosine => {
+                let a = std::f64::consts::TAU * u;
+                (0.5 * h * (1.0 - a.cos()), 0.5 * h * a.sin() * std::f64::consts::TAU / l)
+            }
+            PulseShape::Triangle => {
+                if u < 0.5 {
+                    (2.0 * h * u, 2.0 * h / l)
+                } else {
+                    (2.0 * h * (1.0 - u), -2.0 * h / l)
+                }
+            }
+            PulseShape::HalfSine => {
+                let a = std::f64::consts::PI * u;
+                (h * a.sin(), h * a.cos() * std::f64::consts::PI / l)
+            }
+        }
+    }
+}
+
+/// A train of identical bumps: the first at `pulse.start_m`, then every `spacing_m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PulseTrain {
+    pub pulse: Pulse,
+    pub spacing_m: f64,
+    /// Number of bumps; `None` repeats to the end of the road.
+    pub count: Option<u32>,
+}
+
+impl PulseTrain {
+    fn profile(&self, x: f64) -> (f64, f64) {
+        let rel = x - self.pulse.start_m;
+        if rel < 0.0 {
+            return (0.0, 0.0);
+        }
+        let i = (rel / self.spacing_m).floor();
+        if let Some(n) = self.count
+            && i >= n as f64
+        {
+            return (0.0, 0.0);
+        }
+        let p = Pulse { start_m: self.pulse.start_m + i * self.spacing_m, ..self.pulse };
+        p.profile(x)
+    }
+}
+
+/// One stretch of a hybrid random road.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub grade: Grade,
+    pub duration_s: f64,
+}
+
+/// The six road kinds of the paper's road module.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RoadKind {
+    Random { grade: Grade },
+    SinglePulse { pulse: Pulse },
+    Sine { amplitude_m: f64, wavelength_m: f64 },
+    PulseTrain { train: PulseTrain },
+    RandomPulse { grade: Grade, train: PulseTrain },
+    Hybrid { segments: Vec<Segment> },
+}
+
+impl RoadKind {
+    pub fn name(&self) -> &'static str {
+        match self {
+            RoadKind::Random { .. } => "random",
+            RoadKind::SinglePulse { .. } => "single_pulse",
+            RoadKind::Sine { .. } => "sine",
+            RoadKind::PulseTrain { .. } => "pulse_train",
+            RoadKind::RandomPulse { .. } => "random_pulse",
+            RoadKind::Hybrid { .. } => "hybrid",
+        }
+    }
+
+    /// True when the road has a random part (then RMS indexes are statistics).
+    pub fn is_random(&self) -> bool {
+        matches!(self, RoadKind::Random { .. } | RoadKind::RandomPulse { .. } | RoadKind::Hybrid { .. })
+    }
+
+    /// The grade in force at time `t` (None for purely deterministic roads).
+    fn grade_at(&self, t: f64) -> Option<Grade> {
+        match self {
+            RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => Some(*grade),
+            RoadKind::Hybrid { segments } => {
+                let mut end = 0.0;
+                for s in segments {
+                    end += s.duration_s;
+                    if t < end {
+                        return Some(s.grade);
+                    }
+                }
+                segments.last().map(|s| s.grade)
+            }
+            _ => None,
+        }
+    }
+
+    /// Deterministic part: height and its time derivative at time `t` and speed `v`.
+    fn deterministic(&self, t: f64, v: f64) -> (f64, f64) {
+        let x = v * t;
+        let (z, dzdx) = match self {
+            RoadKind::SinglePulse { pulse } => pulse.profile(x),
+            RoadKind::PulseTrain { train } | RoadKind::RandomPulse { train, .. } => train.profile(x),
+            RoadKind::Sine { amplitude_m, wavelength_m } => {
+                let k = std::f64::consts::TAU / wavelength_m;
+                (amplitude_m * (k * x).sin(), amplitude_m * k * (k * x).cos())
+            }
+            RoadKind::Random { .. } | RoadKind::Hybrid { .. } => (0.0, 0.0),
+        };
+        (z, dzdx * v)
+    }
+
+    fn has_deterministic(&self) -> bool {
+        !matches!(self, RoadKind::Random { .. } | RoadKind::Hybrid { .. })
+    }
+}
+
+/// Road values the vehicle sees during one step: displacement and velocity at the
+/// four RK4 stage times `t, t+dt/2, t+dt/2, t+dt`, and the displacement at the step's end.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RoadStep {
+    pub z: [f64; 4],
+    pub zd: [f64; 4],
+    pub z_end: f64,
+}
+
+/// One realisation of a road at one speed, stepped at a fixed `dt`.
+///
+/// The noise sequence depends only on the seed and `dt`, not on the speed or the grade, so
+/// every speed and every parameter value sees the same dice (common random numbers).
+pub struct RoadGen {
+    kind: RoadKind,
+    speed_m_s: f64,
+    dt: f64,
+    step: u64,
+    /// Filter state of the random part, m.
+    zr: f64,
+    rng: ChaCha8Rng,
+    /// Brownian refinement: each noise sample of the base step is split into `2^refine`
+    /// sub-step samples whose mean is the base sample (used to test convergence in `dt`).
+    refine: u32,
+    bridge_rng: ChaCha8Rng,
+    pending: Vec<f64>,
+    noise_std: f64,
+}
+
+impl RoadGen {
+    pub fn new(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64) -> Self {
+        Self::with_refinement(kind, speed_m_s, dt, seed, 0)
+    }
+
+    /// A generator stepping at `dt / 2^refine` whose noise, averaged over each block of
+    /// `2^refine` steps, equals that of `new(kind, speed, dt, seed)`: the same road
+    /// realisation resolved more finely.
+    pub fn with_refinement(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(0);
+        let mut bridge_rng = ChaCha8Rng::seed_from_u64(seed);
+        bridge_rng.set_stream(1);
+        Self {
+            kind,
+            speed_m_s,
+            dt: dt / f64::from(1u32 << refine),
+            step: 0,
+            zr: 0.0,
+            rng,
+            refine,
+            bridge_rng,
+            pending: Vec::new(),
+            noise_std: (0.5 / dt).sqrt(),
+        }
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    fn next_noise(&mut self) -> f64 {
+        if self.refine == 0 {
+            let n: f64 = StandardNormal.sample(&mut self.rng);
+            return n * self.noise_std;
+        }
+        if self.pending.is_empty() {
+            let n: f64 = StandardNormal.sample(&mut self.rng);
+            let mut level = vec![n * self.noise_std];
+            let mut dt = self.dt * f64::from(1u32 << self.refine);
+            for _ in 0..self.refine {
+                // Split w (variance 1/(2dt)) into w±e with e of variance 1/(2dt): each half
+                // then has variance 1/dt = 1/(2·dt/2) and the two halves are independent.
+                let e_std = (0.5 / dt).sqrt();
+                level = level
+                    .iter()
+                    .flat_map(|&w| {
+                        let e: f64 = StandardNormal.sample(&mut self.bridge_rng);
+                        [w + e * e_std, w - e * e_std]
+                    })
+                    .collect();
+                dt *= 0.5;
+            }
+            level.reverse();
+            self.pending = level;
+        }
+        self.pending.pop().expect("refined noise block is never empty")
+    }
+
+    /// Fills `out` with the next `out.len()` steps.
+    pub fn fill(&mut self, out: &mut [RoadStep]) {
+        let dt = self.dt;
+        let pole = road_pole();
+        let det = self.kind.has_deterministic();
+        for s in out.iter_mut() {
+            let t = self.step as f64 * dt;
+            let mut step = RoadStep::default();
+            if let Some(grade) = self.kind.grade_at(t) {
+                let u = road_gain(grade, self.speed_m_s) * self.next_noise();
+                let r = self.zr;
+                let k1 = -pole * r + u;
+                let r2 = r + 0.5 * dt * k1;
+                let k2 = -pole * r2 + u;
+                let r3 = r + 0.5 * dt * k2;
+                let k3 = -pole * r3 + u;
+                let r4 = r + dt * k3;
+                let k4 = -pole * r4 + u;
+                self.zr = r + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                step.z = [r, r2, r3, r4];
+                step.zd = [k1, k2, k3, k4];
+                step.z_end = self.zr;
+            }
+            if det {
+                let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
+                for (i, &ti) in times.iter().enumerate() {
+                    let (z, zd) = self.kind.deterministic(ti, self.speed_m_s);
+                    step.z[i] += z;
+                    step.zd[i] += zd;
+                }
+                step.z_end += self.kind.deterministic(t + dt, self.speed_m_s).0;
+            }
+            *s = step;
+            self.step += 1;
+        }
+    }
+}

@@ -1,0 +1,583 @@
+//! Scenario files: loading (`raw`, a serde mirror), validation into a typed [`Scenario`] in
+//! SI units, and errors that name the file, line, column, key and value.
+
+pub mod raw;
+
+use std::path::{Path, PathBuf};
+
+use toml::de::{DeTable, DeValue};
+
+use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
+use crate::sim::{RunSpec, SimConfig};
+use crate::vehicle::{Load, Suspension, Vehicle, initial_selection};
+use raw::{RawGrid, RawRoadKind, RawScenario};
+
+/// A scenario file that cannot be used. Displayed as `file:line:column: key: message`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}: {}{}", file.display(), location(*line, *column), key_prefix(key), message)]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    /// 1-based; 0 when the error has no place in the file (e.g. it cannot be read).
+    pub line: usize,
+    pub column: usize,
+    /// Dotted key path, e.g. `vehicle.sprung_mass_full_kg` or `run.speeds_kmh[2]`.
+    pub key: String,
+    pub message: String,
+}
+
+fn location(line: usize, column: usize) -> String {
+    if line == 0 { String::new() } else { format!(":{line}:{column}") }
+}
+
+fn key_prefix(key: &str) -> String {
+    if key.is_empty() { String::new() } else { format!("{key}: ") }
+}
+
+/// How the scenario is evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Plan {
+    /// The three stages of MODEL.md §5.
+    Matching {
+        stiffness_coefficients: Vec<f64>,
+        damping_coefficients: Vec<f64>,
+        ratios: Vec<f64>,
+        /// Weights of the normalised Index1, Index2, Index3.
+        weights: [f64; 3],
+    },
+    /// One design at every speed (stage `design`).
+    Design(Suspension),
+}
+
+/// The initial (frequency-domain) selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Initial {
+    pub full_load_frequency_hz: f64,
+    pub damping_ratio: f64,
+    /// `k0`, N/m.
+    pub stiffness_n_per_m: f64,
+    /// `c0`, N·s/m.
+    pub damping_ns_per_m: f64,
+}
+
+/// A validated scenario, SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    /// The file's text, stored with every output so a result can be reproduced.
+    pub source_text: String,
+    pub vehicle: Vehicle,
+    /// Travel to the bump stop, m.
+    pub travel_limit_m: f64,
+    /// Optional cap on Index3.
+    pub tire_load_cap: Option<f64>,
+    pub initial: Initial,
+    pub road: RoadKind,
+    pub speeds_kmh: Vec<f64>,
+    pub seeds: Vec<u64>,
+    pub sim: SimConfig,
+    pub plan: Plan,
+    pub max_runs: u64,
+}
+
+impl Scenario {
+    /// Number of sweep points per stage, in stage order.
+    pub fn stage_sizes(&self) -> Vec<(&'static str, usize)> {
+        match &self.plan {
+            Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, .. } => vec![
+                ("stiffness", stiffness_coefficients.len()),
+                ("damping", damping_coefficients.len()),
+                ("ratio", ratios.len()),
+            ],
+            Plan::Design(_) => vec![("design", 1)],
+        }
+    }
+
+    /// Runs in the whole plan: points × speeds × seeds × 2 loads.
+    pub fn total_runs(&self) -> u64 {
+        let points: usize = self.stage_sizes().iter().map(|s| s.1).sum();
+        (points * self.speeds_kmh.len() * self.seeds.len() * 2) as u64
+    }
+
+    /// Integration steps in the whole plan.
+    pub fn total_run_steps(&self) -> u64 {
+        self.total_runs() * self.sim.steps()
+    }
+}
+
+/// Reads and validates a scenario file. Every failure names the file, and where it can, the
+/// line, column and key.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let whole = |message: String| ScenarioError { file: path.to_owned(), line: 0, column: 0, key: String::new(), message };
+    let meta = std::fs::metadata(path).map_err(|e| whole(format!("cannot read the scenario file: {e}")))?;
+    if meta.is_dir() {
+        return Err(whole("is a directory, not a scenario file (give a .toml file)".into()));
+    }
+    let bytes = std::fs::read(path).map_err(|e| whole(format!("cannot read the scenario file: {e}")))?;
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let (line, column) = line_col(&String::from_utf8_lossy(&e.as_bytes()[..at]), at);
+            return Err(ScenarioError {
+                file: path.to_owned(),
+                line,
+                column,
+                key: String::new(),
+                message: format!("the file is not UTF-8 text (invalid byte 0x{:02x})", e.as_bytes()[at]),
+            });
+        }
+    };
+    parse(path, &text)
+}
+
+/// Validates scenario text as if read from `path`.
+pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
+    if text.trim().is_empty() {
+        return Err(ScenarioError {
+            file: path.to_owned(),
+            line: 1,
+            column: 1,
+            key: String::new(),
+            message: "the file is empty: a scenario needs name, [vehicle], [limits], [road], [run] and [matching] or [design]".into(),
+        });
+    }
+    let locator = Locator::new(path, text);
+    let raw: RawScenario = toml::from_str(text).map_err(|e| locator.from_toml(&e))?;
+    validate(raw, text).map_err(|(key, message)| locator.at_key(&key, message))
+}
+
+/// A validation failure: dotted key path and message.
+type Invalid = (String, String);
+
+fn bad(key: impl Into<String>, message: impl Into<String>) -> Invalid {
+    (key.into(), message.into())
+}
+
+fn finite(key: &str, v: f64) -> Result<f64, Invalid> {
+    if v.is_finite() { Ok(v) } else { Err(bad(key, format!("{v} is not a finite number"))) }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, Invalid> {
+    finite(key, v)?;
+    if v > 0.0 { Ok(v) } else { Err(bad(key, format!("{v} is not allowed: must be > 0"))) }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<f64, Invalid> {
+    finite(key, v)?;
+    if v >= 0.0 { Ok(v) } else { Err(bad(key, format!("{v} is not allowed: must be >= 0"))) }
+}
+
+fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
+    let values = match g {
+        RawGrid::List(v) => {
+            if v.is_empty() {
+                return Err(bad(key, "the list is empty: give at least one value"));
+            }
+            for (i, &x) in v.iter().enumerate() {
+                positive(&format!("{key}[{i}]"), x)?;
+            }
+            v.clone()
+        }
+        RawGrid::Range(r) => {
+            let from = positive(&format!("{key}.from"), r.from)?;
+            let to = positive(&format!("{key}.to"), r.to)?;
+            let step = finite(&format!("{key}.step"), r.step)?;
+            if step <= 0.0 {
+                return Err(bad(format!("{key}.step"), format!("{step} is not allowed: the step must be > 0")));
+            }
+            if to < from {
+                return Err(bad(format!("{key}.to"), format!("the range is reversed: to = {to} is below from = {from}")));
+            }
+            let n = ((to - from) / step + 1e-9).floor() as u64 + 1;
+            if n > 10_000 {
+                return Err(bad(format!("{key}.step"), format!("{n} points is too many for one stage (at most 10000)")));
+            }
+            (0..n).map(|i| ((from + i as f64 * step) * 1e9).round() / 1e9).collect()
+        }
+    };
+    let mut sorted = values.clone();
+    sorted.sort_by(f64::total_cmp);
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(bad(key, format!("{} appears twice", w[0])));
+    }
+    Ok(sorted)
+}
+
+fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
+    let name = raw.name.trim().to_owned();
+    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+        return Err(bad("name", format!("{:?} is not allowed: use letters, digits, '_' and '-' (it names the output folder)", raw.name)));
+    }
+    let v = &raw.vehicle;
+    let vehicle = Vehicle {
+        sprung_mass_empty_kg: positive("vehicle.sprung_mass_empty_kg", v.sprung_mass_empty_kg)?,
+        sprung_mass_full_kg: positive("vehicle.sprung_mass_full_kg", v.sprung_mass_full_kg)?,
+        unsprung_mass_kg: positive("vehicle.unsprung_mass_kg", v.unsprung_mass_kg)?,
+        tire_stiffness_n_per_m: positive("vehicle.tire_stiffness_n_per_mm", v.tire_stiffness_n_per_mm)? * 1e3,
+        tire_damping_ns_per_m: non_negative("vehicle.tire_damping_ns_per_mm", v.tire_damping_ns_per_mm)? * 1e3,
+    };
+    if vehicle.sprung_mass_full_kg < vehicle.sprung_mass_empty_kg {
+        return Err(bad(
+            "vehicle.sprung_mass_full_kg",
+            format!("{} kg is below sprung_mass_empty_kg = {} kg", v.sprung_mass_full_kg, v.sprung_mass_empty_kg),
+        ));
+    }
+    let travel_limit_m = positive("limits.travel_mm", raw.limits.travel_mm)? / 1e3;
+    let tire_load_cap = raw.limits.tire_load_coefficient.map(|c| positive("limits.tire_load_coefficient", c)).transpose()?;
+
+    let f = positive("initial.full_load_frequency_hz", raw.initial.full_load_frequency_hz)?;
+    let zeta = positive("initial.damping_ratio", raw.initial.damping_ratio)?;
+    let (k0, c0) = initial_selection(vehicle.sprung_mass_full_kg, f, zeta);
+    let initial = Initial { full_load_frequency_hz: f, damping_ratio: zeta, stiffness_n_per_m: k0, damping_ns_per_m: c0 };
+
+    // Run settings.
+    let run = &raw.run;
+    if run.speeds_kmh.is_empty() {
+        return Err(bad("run.speeds_kmh", "the list is empty: give at least one speed"));
+    }
+    for (i, &s) in run.speeds_kmh.iter().enumerate() {
+        positive(&format!("run.speeds_kmh[{i}]"), s)?;
+        if let Some(j) = run.speeds_kmh[..i].iter().position(|&o| o == s) {
+            return Err(bad(format!("run.speeds_kmh[{i}]"), format!("{s} km/h appears twice (also at position {j})")));
+        }
+    }
+    if run.seeds.is_empty() {
+        return Err(bad("run.seeds", "the list is empty: give at least one seed"));
+    }
+    for (i, &s) in run.seeds.iter().enumerate() {
+        if run.seeds[..i].contains(&s) {
+            return Err(bad(format!("run.seeds[{i}]"), format!("seed {s} appears twice")));
+        }
+    }
+    let dt = positive("run.dt_s", run.dt_s)?;
+    if dt > 0.01 {
+        return Err(bad("run.dt_s", format!("{dt} s is not allowed: at most 0.01 s")));
+    }
+    let warmup = non_negative("run.warmup_s", run.warmup_s)?;
+    if run.max_runs == 0 {
+        return Err(bad("run.max_runs", "0 is not allowed: must be >= 1"));
+    }
+
+    // Road.
+    let (road, duration_s) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
+    if warmup >= duration_s {
+        return Err(bad("run.warmup_s", format!("{warmup} s is not less than the road's duration {duration_s} s")));
+    }
+    let sim = SimConfig { dt_s: dt, duration_s, warmup_s: warmup };
+    if sim.steps() < 2 {
+        return Err(bad("run.dt_s", format!("{dt} s leaves fewer than two steps in {duration_s} s")));
+    }
+
+    // Plan.
+    let plan = match (&raw.matching, &raw.design) {
+        (Some(_), Some(_)) => return Err(bad("design", "give [matching] or [design], not both")),
+        (None, None) => return Err(bad("", "missing [matching] (the three-stage sweep) or [design] (one design)")),
+        (Some(m), None) => {
+            let w = &m.weights;
+            let weights = [
+                non_negative("matching.weights.index1", w.index1)?,
+                non_negative("matching.weights.index2", w.index2)?,
+                non_negative("matching.weights.index3", w.index3)?,
+            ];
+            if weights.iter().sum::<f64>() <= 0.0 {
+                return Err(bad("matching.weights", "all weights are 0: at least one must be > 0"));
+            }
+            let ratios = grid("matching.ratios", &m.ratios)?;
+            Plan::Matching {
+                stiffness_coefficients: grid("matching.stiffness_coefficients", &m.stiffness_coefficients)?,
+                damping_coefficients: grid("matching.damping_coefficients", &m.damping_coefficients)?,
+                ratios,
+                weights,
+            }
+        }
+        (None, Some(d)) => Plan::Design(Suspension {
+            stiffness_n_per_m: positive("design.stiffness_n_per_mm", d.stiffness_n_per_mm)? * 1e3,
+            tension_damping_ns_per_m: non_negative("design.tension_damping_ns_per_mm", d.tension_damping_ns_per_mm)? * 1e3,
+            compression_damping_ns_per_m: non_negative("design.compression_damping_ns_per_mm", d.compression_damping_ns_per_mm)?
+                * 1e3,
+        }),
+    };
+
+    let scenario = Scenario {
+        name,
+        description: raw.description.clone(),
+        source_text: text.to_owned(),
+        vehicle,
+        travel_limit_m,
+        tire_load_cap,
+        initial,
+        road,
+        speeds_kmh: run.speeds_kmh.clone(),
+        seeds: run.seeds.clone(),
+        sim,
+        plan,
+        max_runs: run.max_runs,
+    };
+    let runs = scenario.total_runs();
+    if runs > scenario.max_runs {
+        return Err(bad(
+            "run.max_runs",
+            format!(
+                "the plan has {runs} runs ({} run-steps), over the cap of {}: shrink the grids, speeds or seeds, or raise run.max_runs",
+                scenario.total_run_steps(),
+                scenario.max_runs
+            ),
+        ));
+    }
+    // The step must resolve the fastest mode of the stiffest, most damped corner of the plan.
+    let extremes = extreme_designs(&scenario);
+    let max_speed = scenario.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+    crate::sim::check(&scenario.vehicle, &extremes, max_speed, &scenario.sim).map_err(|e| bad("run.dt_s", e.to_string()))?;
+    Ok(scenario)
+}
+
+/// The corners of the plan's parameter space (for the step-size check).
+fn extreme_designs(s: &Scenario) -> Vec<RunSpec> {
+    let designs = match &s.plan {
+        Plan::Design(d) => vec![*d],
+        Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, .. } => {
+            let (k0, c0) = (s.initial.stiffness_n_per_m, s.initial.damping_ns_per_m);
+            let kmax = k0 * stiffness_coefficients.iter().copied().fold(0.0, f64::max);
+            let cmax = c0 * damping_coefficients.iter().copied().fold(0.0, f64::max).max(1.0);
+            let rmax = ratios.iter().copied().fold(0.0, f64::max);
+            let rmin = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+            vec![Suspension::with_ratio(kmax, cmax, rmax), Suspension::with_ratio(kmax, cmax, rmin)]
+        }
+    };
+    designs.iter().flat_map(|&d| Load::BOTH.map(|load| RunSpec { suspension: d, load })).collect()
+}
+
+fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid> {
+    use RawRoadKind as K;
+    let kind_name = match r.kind {
+        K::Random => "random",
+        K::Hybrid => "hybrid",
+        K::SinglePulse => "single_pulse",
+        K::Sine => "sine",
+        K::PulseTrain => "pulse_train",
+        K::RandomPulse => "random_pulse",
+    };
+    // Which optional keys each kind takes.
+    let present: [(&str, bool); 12] = [
+        ("grade", r.grade.is_some()),
+        ("duration_s", r.duration_s.is_some()),
+        ("segments", r.segments.is_some()),
+        ("shape", r.shape.is_some()),
+        ("height_mm", r.height_mm.is_some()),
+        ("length_m", r.length_m.is_some()),
+        ("start_m", r.start_m.is_some()),
+        ("spacing_m", r.spacing_m.is_some()),
+        ("count", r.count.is_some()),
+        ("amplitude_mm", r.amplitude_mm.is_some()),
+        ("wavelength_m", r.wavelength_m.is_some()),
+        ("kind", true),
+    ];
+    let pulse_keys = ["shape", "height_mm", "length_m", "start_m"];
+    let allowed: Vec<&str> = match r.kind {
+        K::Random => vec!["grade", "duration_s"],
+        K::Hybrid => vec!["segments"],
+        K::SinglePulse => [&pulse_keys[..], &["duration_s"]].concat(),
+        K::Sine => vec!["amplitude_mm", "wavelength_m", "duration_s"],
+        K::PulseTrain => [&pulse_keys[..], &["spacing_m", "count", "duration_s"]].concat(),
+        K::RandomPulse => [&pulse_keys[..], &["grade", "spacing_m", "count", "duration_s"]].concat(),
+    };
+    for (key, is) in present {
+        if is && key != "kind" && !allowed.contains(&key) {
+            return Err(bad(
+                format!("road.{key}"),
+                format!("does not apply to kind = \"{kind_name}\" (it takes: {})", allowed.join(", ")),
+            ));
+        }
+    }
+    let need = |key: &str, v: Option<f64>| v.ok_or_else(|| bad("road", format!("kind = \"{kind_name}\" needs road.{key}")));
+    let duration = |r: &raw::RawRoad| -> Result<f64, Invalid> {
+        let d = need("duration_s", r.duration_s)?;
+        positive("road.duration_s", d)
+    };
+    let grade = || r.grade.ok_or_else(|| bad("road", format!("kind = \"{kind_name}\" needs road.grade (A to H)")));
+    let pulse = || -> Result<Pulse, Invalid> {
+        let height = finite("road.height_mm", need("height_mm", r.height_mm)?)?;
+        if height == 0.0 {
+            return Err(bad("road.height_mm", "0 mm is not a pulse: give a height (negative for a pothole)"));
+        }
+        Ok(Pulse {
+            shape: r.shape.unwrap_or(PulseShape::Cosine),
+            height_m: height / 1e3,
+            length_m: positive("road.length_m", need("length_m", r.length_m)?)?,
+            start_m: non_negative("road.start_m", r.start_m.unwrap_or(10.0))?,
+        })
+    };
+    let fits = |p: &Pulse, d: f64| -> Result<(), Invalid> {
+        let road_m = min_speed_m_s * d;
+        if p.start_m + p.length_m > road_m {
+            return Err(bad(
+                "road.length_m",
+                format!(
+                    "the pulse ends at {} m, beyond the road's end at the lowest speed ({:.1} m = {:.2} m/s × {} s)",
+                    p.start_m + p.length_m,
+                    road_m,
+                    min_speed_m_s,
+                    d
+                ),
+            ));
+        }
+        Ok(())
+    };
+    let train = |p: Pulse| -> Result<PulseTrain, Invalid> {
+        let spacing = positive("road.spacing_m", need("spacing_m", r.spacing_m)?)?;
+        if spacing < p.length_m {
+            return Err(bad("road.spacing_m", format!("{spacing} m is shorter than the pulse length {} m: pulses would overlap", p.length_m)));
+        }
+        if r.count == Some(0) {
+            return Err(bad("road.count", "0 pulses is not a train: give at least 1 or leave it out"));
+        }
+        Ok(PulseTrain { pulse: p, spacing_m: spacing, count: r.count })
+    };
+    Ok(match r.kind {
+        K::Random => (RoadKind::Random { grade: grade()? }, duration(r)?),
+        K::Hybrid => {
+            let segs = r.segments.as_ref().ok_or_else(|| bad("road", "kind = \"hybrid\" needs road.segments"))?;
+            if segs.is_empty() {
+                return Err(bad("road.segments", "a hybrid road needs at least one segment"));
+            }
+            let mut segments = Vec::new();
+            for (i, s) in segs.iter().enumerate() {
+                segments.push(Segment { grade: s.grade, duration_s: positive(&format!("road.segments[{i}].duration_s"), s.duration_s)? });
+            }
+            let total = segments.iter().map(|s| s.duration_s).sum();
+            (RoadKind::Hybrid { segments }, total)
+        }
+        K::SinglePulse => {
+            let (p, d) = (pulse()?, duration(r)?);
+            fits(&p, d)?;
+            (RoadKind::SinglePulse { pulse: p }, d)
+        }
+        K::Sine => {
+            let a = positive("road.amplitude_mm", need("amplitude_mm", r.amplitude_mm)?)? / 1e3;
+            let l = positive("road.wavelength_m", need("wavelength_m", r.wavelength_m)?)?;
+            (RoadKind::Sine { amplitude_m: a, wavelength_m: l }, duration(r)?)
+        }
+        K::PulseTrain => {
+            let (p, d) = (pulse()?, duration(r)?);
+            fits(&p, d)?;
+            (RoadKind::PulseTrain { train: train(p)? }, d)
+        }
+        K::RandomPulse => {
+            let g = grade()?;
+            let (p, d) = (pulse()?, duration(r)?);
+            fits(&p, d)?;
+            (RoadKind::RandomPulse { grade: g, train: train(p)? }, d)
+        }
+    })
+}
+
+/// 1-based line and column (in characters) of byte offset `at`.
+fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = &text[..text.floor_char_boundary(at)];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Maps key paths to places in the file and back, from toml's spanned document tree.
+struct Locator<'a> {
+    path: &'a Path,
+    text: &'a str,
+    doc: Option<toml::Spanned<DeTable<'a>>>,
+}
+
+impl<'a> Locator<'a> {
+    fn new(path: &'a Path, text: &'a str) -> Self {
+        Self { path, text, doc: DeTable::parse(text).ok() }
+    }
+
+    fn error(&self, offset: Option<usize>, key: String, message: String) -> ScenarioError {
+        let (line, column) = offset.map_or((0, 0), |o| line_col(self.text, o));
+        ScenarioError { file: self.path.to_owned(), line, column, key, message }
+    }
+
+    /// A serde/TOML error: its own span, the key found at that span.
+    fn from_toml(&self, e: &toml::de::Error) -> ScenarioError {
+        let offset = e.span().map(|s| s.start);
+        let key = offset.and_then(|o| self.key_at(o)).unwrap_or_default();
+        let message = e.message().trim().replace('\n', " ");
+        let message = if message.starts_with("missing field") && !key.is_empty() {
+            format!("{message} in [{key}]")
+        } else {
+            message
+        };
+        self.error(offset.or(Some(0)), key, message)
+    }
+
+    /// A validation error at a dotted key path (`a.b[2].c`): the value's place, or the
+    /// deepest existing parent's.
+    fn at_key(&self, key: &str, message: String) -> ScenarioError {
+        let offset = self.doc.as_ref().map(|d| {
+            let mut span = 0;
+            let mut table: Option<&DeTable> = Some(d.get_ref());
+            let mut value: Option<&toml::Spanned<DeValue>> = None;
+            for part in key.split('.').filter(|p| !p.is_empty()) {
+                let (name, idx) = match part.split_once('[') {
+                    Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+                    None => (part, None),
+                };
+                let Some(t) = table else { break };
+                let Some(v) = t.get(name) else { break };
+                span = v.span().start;
+                value = Some(v);
+                table = None;
+                let mut cur = v;
+                if let (Some(i), DeValue::Array(a)) = (idx, v.get_ref())
+                    && let Some(item) = a.get(i)
+                {
+                    span = item.span().start;
+                    cur = item;
+                    value = Some(item);
+                }
+                if let DeValue::Table(t) = cur.get_ref() {
+                    table = Some(t);
+                }
+            }
+            let _ = value;
+            span
+        });
+        self.error(offset, key.to_owned(), message)
+    }
+
+    /// The deepest key whose key or value span contains `offset`.
+    fn key_at(&self, offset: usize) -> Option<String> {
+        fn walk(t: &DeTable, offset: usize, prefix: &str, best: &mut Option<String>) {
+            for (k, v) in t.iter() {
+                let path = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+                let ks = k.span();
+                let vs = v.span();
+                let inside = (ks.start <= offset && offset < ks.end.max(ks.start + 1)) || (vs.start <= offset && offset < vs.end);
+                if inside {
+                    *best = Some(path.clone());
+                }
+                match v.get_ref() {
+                    DeValue::Table(t) => walk(t, offset, &path, best),
+                    DeValue::Array(a) => {
+                        for (i, item) in a.iter().enumerate() {
+                            let ip = format!("{path}[{i}]");
+                            let s = item.span();
+                            if s.start <= offset && offset < s.end {
+                                *best = Some(ip.clone());
+                            }
+                            if let DeValue::Table(t) = item.get_ref() {
+                                walk(t, offset, &ip, best);
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let doc = self.doc.as_ref()?;
+        let mut best = None;
+        walk(doc.get_ref(), offset, "", &mut best);
+        best
+    }
+}

@@ -1,0 +1,235 @@
+//! The scenario file as written: a serde mirror of the TOML, engineering units, no checks
+//! beyond types. `deny_unknown_fields` everywhere: a misspelt key is an error, not a default.
+//! The doc comments are the JSON Schema's descriptions (`suspviz schema`).
+
+use serde::Deserialize;
+
+use crate::road::{Grade, PulseShape};
+
+/// A suspviz scenario: a vehicle corner, a road, speeds, and either a three-stage matching
+/// (`[matching]`) or one design to evaluate (`[design]`).
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    /// Short identifier; names the output folder `recordings/<name>/`. Letters, digits, `_`, `-`.
+    pub name: String,
+    /// Free text shown in reports and recordings.
+    #[serde(default)]
+    pub description: String,
+    pub vehicle: RawVehicle,
+    pub limits: RawLimits,
+    /// Frequency-domain preliminary selection; defaults to the paper's 1.8 Hz and 0.4136.
+    #[serde(default)]
+    pub initial: RawInitial,
+    pub road: RawRoad,
+    pub run: RawRun,
+    /// The three-stage sweep. Give this or `[design]`, not both.
+    pub matching: Option<RawMatching>,
+    /// One design to evaluate (stage `design`). Give this or `[matching]`, not both.
+    pub design: Option<RawDesign>,
+}
+
+/// One corner of the vehicle.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawVehicle {
+    /// Sprung mass per corner, empty vehicle, kg.
+    pub sprung_mass_empty_kg: f64,
+    /// Sprung mass per corner, full load, kg.
+    pub sprung_mass_full_kg: f64,
+    /// Unsprung mass per corner (wheel, hub, axle share), kg.
+    pub unsprung_mass_kg: f64,
+    /// Tire vertical stiffness, N/mm.
+    pub tire_stiffness_n_per_mm: f64,
+    /// Tire vertical damping, N·s/mm (default 0).
+    #[serde(default)]
+    pub tire_damping_ns_per_mm: f64,
+}
+
+/// Design requirements a feasible point must meet at every speed and seed.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawLimits {
+    /// Suspension travel to the bump stop from static, mm: Index5 must stay above `-travel_mm`
+    /// (and Index4 below 0, always).
+    pub travel_mm: f64,
+    /// Optional cap on Index3 (RMS tire dynamic load coefficient, empty), –.
+    pub tire_load_coefficient: Option<f64>,
+}
+
+/// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (MODEL.md §2).
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawInitial {
+    /// Target full-load partial frequency, Hz (truck front 1.5–2.1, rear 1.7–2.17; default 1.8).
+    #[serde(default = "default_frequency")]
+    pub full_load_frequency_hz: f64,
+    /// Target partial damping ratio at full load, – (0.1748–0.4136; default 0.4136).
+    #[serde(default = "default_damping_ratio")]
+    pub damping_ratio: f64,
+}
+
+impl Default for RawInitial {
+    fn default() -> Self {
+        Self { full_load_frequency_hz: default_frequency(), damping_ratio: default_damping_ratio() }
+    }
+}
+
+fn default_frequency() -> f64 {
+    1.8
+}
+fn default_damping_ratio() -> f64 {
+    0.4136
+}
+
+/// The six road kinds of MODEL.md §3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawRoadKind {
+    /// Filtered white noise of one ISO 8608 grade: `grade`, `duration_s`.
+    Random,
+    /// Consecutive segments of grades: `segments`.
+    Hybrid,
+    /// One bump on a smooth road: `shape`, `height_mm`, `length_m`, `start_m`, `duration_s`.
+    SinglePulse,
+    /// A sine road: `amplitude_mm`, `wavelength_m`, `duration_s`.
+    Sine,
+    /// Bumps at a spacing: pulse keys plus `spacing_m` (and optional `count`), `duration_s`.
+    PulseTrain,
+    /// A random road of `grade` with a pulse train on top: grade, pulse and train keys.
+    RandomPulse,
+}
+
+/// The road. Which keys apply depends on `kind`; a key that does not apply is an error.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRoad {
+    pub kind: RawRoadKind,
+    /// ISO 8608 grade, A (smoothest) to H (random, random_pulse).
+    pub grade: Option<Grade>,
+    /// Simulated time at every speed, s (all kinds but hybrid, where the segments set it).
+    pub duration_s: Option<f64>,
+    /// Hybrid road: segments in order, e.g. `[{ grade = "A", duration_s = 30.0 }, ...]`.
+    pub segments: Option<Vec<RawSegment>>,
+    /// Pulse shape: `cosine` (default), `triangle` or `half_sine`.
+    pub shape: Option<PulseShape>,
+    /// Pulse height, mm (negative for a pothole).
+    pub height_mm: Option<f64>,
+    /// Pulse length along the road, m.
+    pub length_m: Option<f64>,
+    /// Distance from the road's start to the (first) pulse, m (default 10).
+    pub start_m: Option<f64>,
+    /// Distance between pulse starts in a train, m.
+    pub spacing_m: Option<f64>,
+    /// Number of pulses in a train (default: to the end of the road).
+    pub count: Option<u32>,
+    /// Sine road amplitude, mm.
+    pub amplitude_mm: Option<f64>,
+    /// Sine road wavelength, m (temporal frequency V/λ).
+    pub wavelength_m: Option<f64>,
+}
+
+/// One segment of a hybrid road.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawSegment {
+    pub grade: Grade,
+    /// Segment duration at every speed, s.
+    pub duration_s: f64,
+}
+
+/// Speeds, step and seeds.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRun {
+    /// Vehicle speeds, km/h, each > 0, no duplicates.
+    pub speeds_kmh: Vec<f64>,
+    /// Fixed integration step, s (default 0.001).
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Road realisations: one seed each (default [1]).
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
+    /// Initial time left out of RMS values and extremes, s (default 0).
+    #[serde(default)]
+    pub warmup_s: f64,
+    /// Largest plan accepted, in runs (one run = one design, load, speed and seed; default 100000).
+    #[serde(default = "default_max_runs")]
+    pub max_runs: u64,
+}
+
+fn default_dt() -> f64 {
+    0.001
+}
+fn default_seeds() -> Vec<u64> {
+    vec![1]
+}
+fn default_max_runs() -> u64 {
+    100_000
+}
+
+/// A set of coefficients: a list `[0.5, 1.0, 1.5]` or a range `{ from, to, step }`.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(untagged)]
+pub enum RawGrid {
+    List(Vec<f64>),
+    Range(RawRange),
+}
+
+/// An inclusive range; `from + i·step` is rounded to 9 decimals so grids never drift.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRange {
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// The three stages of MODEL.md §5.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawMatching {
+    /// Stage 1: `ks = k0·a` for each coefficient `a`, at `c0`.
+    pub stiffness_coefficients: RawGrid,
+    /// Stage 2: `cs = c0·b` for each coefficient `b`, at the chosen stiffness.
+    pub damping_coefficients: RawGrid,
+    /// Stage 3: tension/compression ratios `r = c_t/c_c`, geometric-mean split.
+    pub ratios: RawGrid,
+    /// Weights of Index1, Index2, Index3 in the choice (default 1, 1, 1).
+    #[serde(default)]
+    pub weights: RawWeights,
+}
+
+/// Weights of the normalised Index1–3 in the objective.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawWeights {
+    #[serde(default = "one")]
+    pub index1: f64,
+    #[serde(default = "one")]
+    pub index2: f64,
+    #[serde(default = "one")]
+    pub index3: f64,
+}
+
+impl Default for RawWeights {
+    fn default() -> Self {
+        Self { index1: 1.0, index2: 1.0, index3: 1.0 }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One design to evaluate instead of a matching.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawDesign {
+    /// Spring stiffness, N/mm.
+    pub stiffness_n_per_mm: f64,
+    /// Damping in tension (rebound), N·s/mm.
+    pub tension_damping_ns_per_mm: f64,
+    /// Damping in compression (bump), N·s/mm.
+    pub compression_damping_ns_per_mm: f64,
+}

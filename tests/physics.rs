@@ -1,0 +1,360 @@
+//! The physics against exact answers (MODEL.md §7): Lyapunov RMS, ISO 8608 PSD, convergence
+//! in dt, static deflections, free decay at the modal eigenvalue, the initial selection, the
+//! trends of §5, hybrid joins, determinism, and the Wk weighting.
+
+use suspviz::comfort::{WkFilter, wk_magnitude_analog};
+use suspviz::indexes::Indexes;
+use suspviz::road::{Grade, Pulse, PulseShape, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
+use suspviz::sim::{self, RunSpec, SimConfig};
+use suspviz::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms};
+
+fn truck() -> Vehicle {
+    Vehicle {
+        sprung_mass_empty_kg: 1500.0,
+        sprung_mass_full_kg: 4200.0,
+        unsprung_mass_kg: 450.0,
+        tire_stiffness_n_per_m: 1.8e6,
+        tire_damping_ns_per_m: 2.0e3,
+    }
+}
+
+fn both(s: Suspension) -> Vec<RunSpec> {
+    vec![RunSpec { suspension: s, load: Load::Empty }, RunSpec { suspension: s, load: Load::Full }]
+}
+
+#[test]
+fn initial_selection_matches_the_paper() {
+    let (k0, c0) = initial_selection(4200.0, 1.8, 0.4136);
+    assert!((k0 / 1e3 - 537.2).abs() < 0.05, "k0 = {} N/mm", k0 / 1e3);
+    assert!((c0 / 1e3 - 39.3).abs() < 0.05, "c0 = {} N·s/mm", c0 / 1e3);
+}
+
+#[test]
+fn partial_frequencies_of_the_paper_case() {
+    let v = truck();
+    let s = Suspension::symmetric(400e3, 27e3);
+    let e = LinearCorner::new(&v, &s, Load::Empty).summary();
+    let f = LinearCorner::new(&v, &s, Load::Full).summary();
+    assert!((e.partial_frequency_hz - 2.60).abs() < 0.01, "{}", e.partial_frequency_hz);
+    assert!((f.partial_frequency_hz - 1.55).abs() < 0.01, "{}", f.partial_frequency_hz);
+    assert!((e.partial_damping_ratio - 0.55).abs() < 0.01, "{}", e.partial_damping_ratio);
+    assert!((f.partial_damping_ratio - 0.33).abs() < 0.01, "{}", f.partial_damping_ratio);
+    // Modal: body below wheel hop, wheel hop near sqrt((ks+kt)/mu)/2π.
+    assert!(e.modes.body.frequency_hz < e.modes.wheel_hop.frequency_hz);
+    let hop = ((400e3 + 1.8e6) / 450.0f64).sqrt() / std::f64::consts::TAU;
+    assert!((f.modes.wheel_hop.frequency_hz - hop).abs() / hop < 0.05);
+}
+
+#[test]
+fn overdamped_modes_are_reported_not_crashed() {
+    let v = truck();
+    let s = Suspension::symmetric(50e3, 400e3); // enormous damping
+    let m = LinearCorner::new(&v, &s, Load::Empty).modes();
+    assert!(m.body.overdamped, "{m:?}");
+    assert!(m.body.damping_ratio >= 1.0 && m.body.frequency_hz.is_finite());
+}
+
+/// Test 1: simulated RMS within 3 % of the exact stationary values.
+#[test]
+fn random_road_rms_converges_to_lyapunov() {
+    let v = truck();
+    let cases = [(400e3, 27e3, 20.0), (537.2e3, 39.3e3, 40.0), (300e3, 15e3, 30.0)];
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 1000.0, warmup_s: 20.0 };
+    for (k, c, kmh) in cases {
+        let s = Suspension::symmetric(k, c);
+        let speed = kmh / 3.6;
+        let road = RoadKind::Random { grade: Grade::C };
+        // Three seeds pooled (mean squares averaged) keep the statistical error near 1 %.
+        let seeds = [11u64, 12, 13];
+        let mut ms = [[0.0f64; 3]; 2];
+        for seed in seeds {
+            let r = sim::simulate(&v, &both(s), &road, speed, seed, &cfg);
+            for (l, st) in r.iter().enumerate() {
+                ms[l][0] += st.rms_sprung_acceleration_m_s2.powi(2) / 3.0;
+                ms[l][1] += st.rms_workspace_m.powi(2) / 3.0;
+                ms[l][2] += st.rms_tire_load_coefficient.powi(2) / 3.0;
+            }
+        }
+        for (l, load) in Load::BOTH.iter().enumerate() {
+            let exact = stationary_rms(&LinearCorner::new(&v, &s, *load), road_pole(), road_gain(Grade::C, speed)).unwrap();
+            let pairs = [
+                ("acceleration", ms[l][0].sqrt(), exact.sprung_acceleration_m_s2),
+                ("workspace", ms[l][1].sqrt(), exact.workspace_m),
+                ("tire load", ms[l][2].sqrt(), exact.tire_load_coefficient),
+            ];
+            for (what, sim, ex) in pairs {
+                let err = (sim - ex).abs() / ex;
+                assert!(err < 0.03, "{what} {load:?} k={k} c={c} v={kmh}: sim {sim} exact {ex} ({:.2} %)", err * 100.0);
+            }
+        }
+    }
+}
+
+/// Radix-2 FFT magnitude squared (test helper).
+fn fft_power(x: &[f64]) -> Vec<f64> {
+    use std::f64::consts::PI;
+    let n = x.len();
+    assert!(n.is_power_of_two());
+    let mut re: Vec<f64> = x.to_vec();
+    let mut im = vec![0.0; n];
+    let mut j = 0;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let mut len = 2;
+    while len <= n {
+        let ang = -2.0 * PI / len as f64;
+        for start in (0..n).step_by(len) {
+            for k in 0..len / 2 {
+                let (s, c) = (ang * k as f64).sin_cos();
+                let (a, b) = (start + k, start + k + len / 2);
+                let tr = re[b] * c - im[b] * s;
+                let ti = re[b] * s + im[b] * c;
+                re[b] = re[a] - tr;
+                im[b] = im[a] - ti;
+                re[a] += tr;
+                im[a] += ti;
+            }
+        }
+        len <<= 1;
+    }
+    re.iter().zip(&im).map(|(r, i)| r * r + i * i).collect()
+}
+
+/// Test 2: Welch PSD of the generated profile vs the ISO 8608 line, in spatial frequency.
+#[test]
+fn road_psd_matches_iso_8608() {
+    let dt = 0.001;
+    for grade in [Grade::B, Grade::D] {
+        for kmh in [36.0, 72.0] {
+            let v = kmh / 3.6;
+            // Several road realisations of 2400 s each, sampled at the step (no decimation,
+            // so no aliasing), Hann-windowed 65.5 s segments with 50 % overlap.
+            let fs = 1.0 / dt;
+            let seg = 1 << 16;
+            let hann: Vec<f64> = (0..seg).map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / seg as f64).cos()).collect();
+            let u: f64 = hann.iter().map(|w| w * w).sum();
+            let mut psd = vec![0.0; seg / 2];
+            let mut count = 0.0;
+            for seed in 1..=6 {
+                let mut g = RoadGen::new(RoadKind::Random { grade }, v, dt, seed);
+                let mut buf = vec![RoadStep::default(); (2400.0 / dt) as usize];
+                g.fill(&mut buf);
+                let z: Vec<f64> = buf.iter().map(|s| s.z_end).collect();
+                let mut start = 0;
+                while start + seg <= z.len() {
+                    let mean = z[start..start + seg].iter().sum::<f64>() / seg as f64;
+                    let x: Vec<f64> = (0..seg).map(|i| (z[start + i] - mean) * hann[i]).collect();
+                    let p = fft_power(&x);
+                    for k in 1..seg / 2 {
+                        psd[k] += 2.0 * p[k] / (fs * u); // one-sided temporal PSD, m²/Hz
+                    }
+                    count += 1.0;
+                    start += seg / 2;
+                }
+            }
+            // Compare in 8 log bands over 0.05–2 1/m; spatial PSD = temporal PSD · V.
+            let edges: Vec<f64> = (0..=8).map(|i| 0.05 * (40f64).powf(i as f64 / 8.0)).collect();
+            for b in 0..8 {
+                let (mut s, mut ref_, mut n) = (0.0, 0.0, 0);
+                for k in 1..seg / 2 {
+                    let f = k as f64 * fs / seg as f64;
+                    let nn = f / v;
+                    if nn >= edges[b] && nn < edges[b + 1] {
+                        s += psd[k] / count * v;
+                        ref_ += grade.spatial_psd_m3(nn);
+                        n += 1;
+                    }
+                }
+                assert!(n > 3);
+                let ratio = s / ref_;
+                assert!((ratio - 1.0).abs() < 0.05, "grade {grade:?} {kmh} km/h band {b} ({:.3}-{:.3}): ratio {ratio:.4}", edges[b], edges[b + 1]);
+            }
+        }
+    }
+}
+
+/// Test 3: halving dt (same road realisation, refined) changes each index by < 0.5 %.
+#[test]
+fn halving_dt_changes_indexes_little() {
+    let v = truck();
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 60.0, warmup_s: 0.0 };
+    let runs = both(Suspension::with_ratio(400e3, 27e3, 1.5));
+    for road in [
+        RoadKind::Random { grade: Grade::C },
+        RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.05, length_m: 1.0, start_m: 20.0 } },
+    ] {
+        let a = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 0);
+        let b = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 1);
+        let (ia, ib) = (Indexes::new(&a[0], &a[1]).to_array(), Indexes::new(&b[0], &b[1]).to_array());
+        for (i, (x, y)) in ia.iter().zip(ib).enumerate() {
+            let rel = (x - y).abs() / x.abs().max(1e-12);
+            assert!(rel < 0.005, "{}: index{} {x} vs {y} ({:.3} %)", road.name(), i + 1, rel * 100.0);
+        }
+    }
+}
+
+/// Test 4: zero road, zero response; static deflections m·g/k.
+#[test]
+fn zero_road_gives_zero_response() {
+    let v = truck();
+    let road = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 10.0 };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 5.0, warmup_s: 0.0 };
+    let s = Suspension::with_ratio(400e3, 27e3, 2.0);
+    let r = sim::simulate(&v, &both(s), &road, 10.0, 1, &cfg);
+    for (st, load) in r.iter().zip(Load::BOTH) {
+        assert_eq!(st.rms_sprung_acceleration_m_s2, 0.0);
+        assert_eq!(st.rms_workspace_m, 0.0);
+        let ms = v.sprung_mass_kg(load);
+        assert!((st.static_deflection_m - ms * G / 400e3).abs() < 1e-15);
+    }
+    let ix = Indexes::new(&r[0], &r[1]);
+    assert!((ix.index4 + 1500.0 * G / 400e3).abs() < 1e-12);
+    assert!((ix.index5 + 4200.0 * G / 400e3).abs() < 1e-12);
+}
+
+/// Test 5: free decay oscillates and decays at the body eigenvalue's frequency and rate.
+#[test]
+fn free_decay_follows_the_body_eigenvalue() {
+    let v = truck();
+    let s = Suspension::symmetric(400e3, 8e3);
+    // Initial sprung displacement via a step road is awkward; use a short pulse to kick the
+    // body, then fit the decay of the sprung displacement after the pulse.
+    let road = RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.02, length_m: 0.2, start_m: 0.5 } };
+    let cfg = SimConfig { dt_s: 0.0005, duration_s: 6.0, warmup_s: 0.0 };
+    let runs = vec![RunSpec { suspension: s, load: Load::Full }];
+    let mut zs = Vec::new();
+    let mut t = Vec::new();
+    sim::simulate_traced(&v, &runs, &road, 5.0, 1, &cfg, 1, |b| {
+        t.extend_from_slice(&b.t_s);
+        zs.extend_from_slice(&b.runs[0].sprung_m);
+        Ok(())
+    })
+    .unwrap();
+    let modes = LinearCorner::new(&v, &s, Load::Full).modes();
+    // Peaks of zs after the wheel-hop transient died out (t > 1 s).
+    let mut peaks = Vec::new();
+    for i in 1..zs.len() - 1 {
+        if t[i] > 1.0 && zs[i] > zs[i - 1] && zs[i] >= zs[i + 1] && zs[i] > 0.0 {
+            peaks.push((t[i], zs[i]));
+        }
+    }
+    assert!(peaks.len() >= 3, "{peaks:?}");
+    let period = (peaks[2].0 - peaks[0].0) / 2.0;
+    let fd = 1.0 / period;
+    assert!((fd - modes.body.damped_frequency_hz).abs() / modes.body.damped_frequency_hz < 0.02, "fd {fd} vs {:?}", modes.body);
+    let rate = (peaks[0].1 / peaks[2].1).ln() / (peaks[2].0 - peaks[0].0);
+    assert!((rate - modes.body.decay_rate_per_s).abs() / modes.body.decay_rate_per_s < 0.05, "rate {rate} vs {:?}", modes.body);
+}
+
+/// Test 7: the trends of MODEL.md §5 on a hybrid A–D road.
+#[test]
+fn trends_hold_on_a_hybrid_road() {
+    let v = truck();
+    let road = RoadKind::Hybrid {
+        segments: [Grade::A, Grade::B, Grade::C, Grade::D].map(|grade| Segment { grade, duration_s: 30.0 }).to_vec(),
+    };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 120.0, warmup_s: 0.0 };
+    let (k0, c0) = initial_selection(4200.0, 1.8, 0.4136);
+    let index = |s: Suspension| {
+        let r = sim::simulate(&v, &both(s), &road, 30.0 / 3.6, 1, &cfg);
+        Indexes::new(&r[0], &r[1])
+    };
+    let (soft, stiff) = (index(Suspension::symmetric(0.5 * k0, c0)), index(Suspension::symmetric(1.5 * k0, c0)));
+    assert!(stiff.index1 > soft.index1 && stiff.index2 > soft.index2 && stiff.index3 > soft.index3, "{soft:?} {stiff:?}");
+    let (low, high) = (index(Suspension::symmetric(k0, 0.5 * c0)), index(Suspension::symmetric(k0, 1.5 * c0)));
+    assert!(high.index1 > low.index1 && high.index2 > low.index2 && high.index3 > low.index3, "{low:?} {high:?}");
+    assert!(high.index6 < low.index6 && high.index7 < low.index7, "{low:?} {high:?}");
+}
+
+/// Test 8: no jump at a hybrid join; same seed same output, another seed another.
+#[test]
+fn hybrid_joins_are_continuous_and_seeds_reproduce() {
+    let road = RoadKind::Hybrid { segments: vec![Segment { grade: Grade::A, duration_s: 1.0 }, Segment { grade: Grade::D, duration_s: 1.0 }] };
+    let dt = 0.001;
+    let mut g = RoadGen::new(road.clone(), 10.0, dt, 5);
+    let mut buf = vec![RoadStep::default(); 2000];
+    g.fill(&mut buf);
+    let z: Vec<f64> = buf.iter().map(|s| s.z_end).collect();
+    let typical = z.windows(2).skip(1000).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+    let jump = (z[1000] - z[999]).abs();
+    assert!(jump <= typical * 1.0001, "jump {jump} vs largest step in segment D {typical}");
+    // The filter state carries across: the road right after the join continues from the
+    // value right before it (one step of change, not a reset to zero).
+    assert!((buf[1000].z[0] - buf[999].z_end).abs() < 1e-15);
+
+    let v = truck();
+    let cfg = SimConfig { dt_s: dt, duration_s: 2.0, warmup_s: 0.0 };
+    let runs = both(Suspension::symmetric(400e3, 27e3));
+    let a = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
+    let b = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
+    let c = sim::simulate(&v, &runs, &road, 10.0, 6, &cfg);
+    assert_eq!(a, b);
+    assert_ne!(a[0].rms_sprung_acceleration_m_s2, c[0].rms_sprung_acceleration_m_s2);
+}
+
+/// Test 9: |Wk| against ISO 2631-1's check values, analog definition and digital filter.
+#[test]
+fn wk_matches_iso_2631_check_values() {
+    let checks = [(0.5, 0.418), (1.0, 0.482), (4.0, 0.967), (6.3, 1.054), (10.0, 0.988), (16.0, 0.768), (80.0, 0.132)];
+    let dt = 0.001;
+    let digital = WkFilter::new(dt);
+    for (f, want) in checks {
+        let a = wk_magnitude_analog(f);
+        assert!((a - want).abs() / want < 0.02, "analog |Wk({f})| = {a}, ISO {want}");
+        let d = digital.magnitude(f, dt);
+        assert!((d - want).abs() / want < 0.02, "digital |Wk({f})| = {d} at dt = {dt}, ISO {want}");
+    }
+}
+
+/// A batch gives the same statistics whichever lane a run sits in and whatever runs share it.
+#[test]
+fn lanes_are_independent() {
+    let v = truck();
+    let road = RoadKind::Random { grade: Grade::C };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 3.0, warmup_s: 0.0 };
+    let s = Suspension::with_ratio(450e3, 30e3, 1.5);
+    let alone = sim::simulate(&v, &both(s), &road, 8.0, 2, &cfg);
+    let mut many: Vec<RunSpec> = (0..20).map(|i| RunSpec { suspension: Suspension::symmetric(300e3 + 1e4 * i as f64, 20e3), load: Load::Full }).collect();
+    many.splice(17..17, both(s));
+    let r = sim::simulate(&v, &many, &road, 8.0, 2, &cfg);
+    assert_eq!(r[17], alone[0]);
+    assert_eq!(r[18], alone[1]);
+}
+
+#[test]
+fn a_step_too_coarse_is_refused_with_dt_and_the_mode() {
+    let v = truck();
+    let cfg = SimConfig { dt_s: 0.008, duration_s: 10.0, warmup_s: 0.0 };
+    let e = sim::check(&v, &both(Suspension::symmetric(400e3, 27e3)), 10.0, &cfg).unwrap_err().to_string();
+    assert!(e.contains("dt_s = 0.008") && e.contains("wheel-hop") && e.contains("Hz"), "{e}");
+}
+
+#[test]
+fn non_physical_parameters_are_errors_naming_the_value() {
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.0 };
+    let runs = both(Suspension::symmetric(400e3, 27e3));
+    let mut v = truck();
+    v.sprung_mass_empty_kg = -3.0;
+    let e = sim::check(&v, &runs, 10.0, &cfg).unwrap_err().to_string();
+    assert!(e.contains("sprung_mass_empty_kg") && e.contains("-3") && e.contains("> 0"), "{e}");
+    let mut v = truck();
+    v.unsprung_mass_kg = f64::NAN;
+    assert!(sim::check(&v, &runs, 10.0, &cfg).unwrap_err().to_string().contains("NaN"));
+    let bad = both(Suspension::symmetric(400e3, -1.0));
+    assert!(sim::check(&truck(), &bad, 10.0, &cfg).unwrap_err().to_string().contains("damping"));
+    for (dt, dur) in [(0.0, 10.0), (-0.001, 10.0), (0.001, 0.0), (0.001, -5.0)] {
+        let cfg = SimConfig { dt_s: dt, duration_s: dur, warmup_s: 0.0 };
+        assert!(sim::check(&truck(), &runs, 10.0, &cfg).is_err(), "dt {dt} duration {dur}");
+    }
+    assert!(Grade::parse("Z").unwrap_err().to_string().contains("A, B, C"));
+}
