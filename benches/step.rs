@@ -1,1 +1,57 @@
-fn main() {}
+//! Time-loop throughput: nanoseconds per run-step for the batched kernel (16 runs in
+//! lockstep, runtime CPU dispatch) and for one run at a time, asymmetric damper on a random
+//! road. Run: `cargo bench --bench step`.
+
+use std::time::Instant;
+
+use suspviz::road::{Grade, RoadKind};
+use suspviz::sim::{self, LANES, RunSpec, SimConfig};
+use suspviz::vehicle::{Load, Suspension, Vehicle};
+
+fn main() {
+    let v = Vehicle {
+        sprung_mass_empty_kg: 1500.0,
+        sprung_mass_full_kg: 4200.0,
+        unsprung_mass_kg: 450.0,
+        tire_stiffness_n_per_m: 1.8e6,
+        tire_damping_ns_per_m: 2.0e3,
+    };
+    let road = RoadKind::Random { grade: Grade::C };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 120.0, warmup_s: 0.0 };
+    let runs: Vec<RunSpec> = (0..LANES)
+        .map(|i| RunSpec {
+            suspension: Suspension::with_ratio(300e3 + 20e3 * i as f64, 30e3, 1.5),
+            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+        })
+        .collect();
+    let steps = cfg.steps() as f64;
+    let time = |f: &dyn Fn() -> f64, run_steps: f64| {
+        let mut best = f64::INFINITY;
+        let mut sink = 0.0;
+        for _ in 0..7 {
+            let t = Instant::now();
+            sink += f();
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        std::hint::black_box(sink);
+        best / run_steps * 1e9
+    };
+    let batch = time(&|| sim::simulate(&v, &runs, &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64);
+    let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps);
+    let road_only = time(
+        &|| {
+            let mut g = suspviz::road::RoadGen::new(road.clone(), 30.0 / 3.6, cfg.dt_s, 1);
+            let mut buf = vec![suspviz::road::RoadStep::default(); 256];
+            let mut acc = 0.0;
+            for _ in 0..(cfg.steps() / 256) {
+                g.fill(&mut buf);
+                acc += buf[0].z_end;
+            }
+            acc
+        },
+        steps,
+    );
+    println!("road alone:                        {road_only:.2} ns per step (shared by a batch)");
+    println!("batched ({LANES} runs in lockstep): {batch:.2} ns per run-step (best of 7, one core)");
+    println!("one run per batch:                 {one:.2} ns per run-step (best of 7, one core)");
+}

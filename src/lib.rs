@@ -23,3 +23,6 @@ pub mod vehicle;
 pub mod matching;
 pub mod scenario;
 pub mod sink;
+pub mod app;
+pub mod cli;
+pub mod report;

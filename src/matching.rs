@@ -325,7 +325,7 @@ fn run_stage(
         }
     }
 
-    let mut pts: Vec<Point> = points
+    let pts: Vec<Point> = points
         .iter()
         .enumerate()
         .map(|(i, &(coefficient, suspension))| {
@@ -343,12 +343,7 @@ fn run_stage(
             }
         })
         .collect();
-    let weights = match &scenario.plan {
-        Plan::Matching { weights, .. } => *weights,
-        Plan::Design(_) => [1.0, 1.0, 1.0],
-    };
-    evaluate(scenario, &mut pts, start, weights);
-    let result = summarise(scenario, stage, pts, start);
+    let result = analyse(scenario, stage, pts, start);
 
     if opts.timeseries == TimeSeries::Selected {
         let mut chosen_pts = vec![result.start];
@@ -443,6 +438,18 @@ fn trace_groups(
     });
     outcome?;
     Ok(results.into_iter().map(|m| m.into_inner().expect("result lock").expect("every group finished")).collect())
+}
+
+/// Feasibility, objective, ranges and choice of a stage from its points' cells (the points'
+/// `feasible`, `margins` and `objective` are filled in). The report calls this on the rows
+/// read back from `indexes.parquet`, so it always agrees with the run.
+pub fn analyse(scenario: &Scenario, stage: Stage, mut pts: Vec<Point>, start: usize) -> StageResult {
+    let weights = match &scenario.plan {
+        Plan::Matching { weights, .. } => *weights,
+        Plan::Design(_) => [1.0, 1.0, 1.0],
+    };
+    evaluate(scenario, &mut pts, start, weights);
+    summarise(scenario, stage, pts, start)
 }
 
 /// Feasibility, margins and objective of every point.

@@ -179,24 +179,6 @@ impl RoadKind {
         matches!(self, RoadKind::Random { .. } | RoadKind::RandomPulse { .. } | RoadKind::Hybrid { .. })
     }
 
-    /// The grade in force at time `t` (None for purely deterministic roads).
-    fn grade_at(&self, t: f64) -> Option<Grade> {
-        match self {
-            RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => Some(*grade),
-            RoadKind::Hybrid { segments } => {
-                let mut end = 0.0;
-                for s in segments {
-                    end += s.duration_s;
-                    if t < end {
-                        return Some(s.grade);
-                    }
-                }
-                segments.last().map(|s| s.grade)
-            }
-            _ => None,
-        }
-    }
-
     /// Deterministic part: height and its time derivative at time `t` and speed `v`.
     fn deterministic(&self, t: f64, v: f64) -> (f64, f64) {
         let x = v * t;
@@ -244,6 +226,36 @@ pub struct RoadGen {
     bridge_rng: ChaCha8Rng,
     pending: Vec<f64>,
     noise_std: f64,
+    /// Random part as (end time s, white-noise gain) per segment, in order; empty if none.
+    schedule: Vec<(f64, f64)>,
+    segment: usize,
+    /// RK4 of the linear filter `r' = −a·r + u` with `u` held over the step, unrolled: stage
+    /// `i` has `r_i = ra[i]·r + rb[i]·u`, `r_i' = ka[i]·r + kb[i]·u`, and the step ends at
+    /// `ra[4]·r + rb[4]·u`. The same scheme as stepping the stages one after the other, but the
+    /// step-to-step dependency is one multiply-add.
+    ra: [f64; 5],
+    rb: [f64; 5],
+    ka: [f64; 4],
+    kb: [f64; 4],
+}
+
+/// Coefficients of the unrolled RK4 step of `r' = −a·r + u` (see [`RoadGen`]).
+fn rk4_linear(a: f64, dt: f64) -> ([f64; 5], [f64; 5], [f64; 4], [f64; 4]) {
+    let (mut ra, mut rb, mut ka, mut kb) = ([0.0; 5], [0.0; 5], [0.0; 4], [0.0; 4]);
+    let fractions = [0.0, 0.5, 0.5, 1.0];
+    ra[0] = 1.0;
+    for i in 0..4 {
+        if i > 0 {
+            ra[i] = 1.0 + fractions[i] * dt * ka[i - 1];
+            rb[i] = fractions[i] * dt * kb[i - 1];
+        }
+        ka[i] = -a * ra[i];
+        kb[i] = 1.0 - a * rb[i];
+    }
+    let w = [1.0, 2.0, 2.0, 1.0];
+    ra[4] = 1.0 + dt / 6.0 * (0..4).map(|i| w[i] * ka[i]).sum::<f64>();
+    rb[4] = dt / 6.0 * (0..4).map(|i| w[i] * kb[i]).sum::<f64>();
+    (ra, rb, ka, kb)
 }
 
 impl RoadGen {
@@ -259,10 +271,15 @@ impl RoadGen {
         rng.set_stream(0);
         let mut bridge_rng = ChaCha8Rng::seed_from_u64(seed);
         bridge_rng.set_stream(1);
+        let step_dt = dt / f64::from(1u32 << refine);
+        let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
         Self {
-            kind,
+            ra,
+            rb,
+            ka,
+            kb,
             speed_m_s,
-            dt: dt / f64::from(1u32 << refine),
+            dt: step_dt,
             step: 0,
             zr: 0.0,
             rng,
@@ -270,6 +287,28 @@ impl RoadGen {
             bridge_rng,
             pending: Vec::new(),
             noise_std: (0.5 / dt).sqrt(),
+            schedule: match &kind {
+                RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => {
+                    vec![(f64::INFINITY, road_gain(*grade, speed_m_s))]
+                }
+                RoadKind::Hybrid { segments } => {
+                    let mut end = 0.0;
+                    let mut v: Vec<(f64, f64)> = segments
+                        .iter()
+                        .map(|s| {
+                            end += s.duration_s;
+                            (end, road_gain(s.grade, speed_m_s))
+                        })
+                        .collect();
+                    if let Some(last) = v.last_mut() {
+                        last.0 = f64::INFINITY;
+                    }
+                    v
+                }
+                _ => Vec::new(),
+            },
+            segment: 0,
+            kind,
         }
     }
 
@@ -308,24 +347,19 @@ impl RoadGen {
     /// Fills `out` with the next `out.len()` steps.
     pub fn fill(&mut self, out: &mut [RoadStep]) {
         let dt = self.dt;
-        let pole = road_pole();
         let det = self.kind.has_deterministic();
         for s in out.iter_mut() {
             let t = self.step as f64 * dt;
             let mut step = RoadStep::default();
-            if let Some(grade) = self.kind.grade_at(t) {
-                let u = road_gain(grade, self.speed_m_s) * self.next_noise();
+            if !self.schedule.is_empty() {
+                while t >= self.schedule[self.segment].0 {
+                    self.segment += 1;
+                }
+                let u = self.schedule[self.segment].1 * self.next_noise();
                 let r = self.zr;
-                let k1 = -pole * r + u;
-                let r2 = r + 0.5 * dt * k1;
-                let k2 = -pole * r2 + u;
-                let r3 = r + 0.5 * dt * k2;
-                let k3 = -pole * r3 + u;
-                let r4 = r + dt * k3;
-                let k4 = -pole * r4 + u;
-                self.zr = r + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-                step.z = [r, r2, r3, r4];
-                step.zd = [k1, k2, k3, k4];
+                step.z = std::array::from_fn(|i| self.ra[i] * r + self.rb[i] * u);
+                step.zd = std::array::from_fn(|i| self.ka[i] * r + self.kb[i] * u);
+                self.zr = self.ra[4] * r + self.rb[4] * u;
                 step.z_end = self.zr;
             }
             if det {

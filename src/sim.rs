@@ -5,7 +5,9 @@
 //! The road is generated once per step for the whole batch; the per-lane body is straight-line
 //! code the compiler vectorises, compiled for several instruction sets and picked at run time
 //! (`multiversion`). No allocation happens inside the loop. Floating-point results are the
-//! same whichever instruction set runs (Rust never contracts `a*b+c` into an FMA by itself).
+//! same whichever FMA-capable instruction set runs (Rust never contracts `a*b+c` into an FMA by itself; the kernel fuses explicitly where
+//! the selected instruction set has FMA, so every x86-64-v3/v4 or NEON machine gives the same
+//! bits, and a machine without FMA differs in the last bits only).
 
 use multiversion::multiversion;
 
@@ -142,10 +144,10 @@ struct Params {
     ct: L,
     cc: L,
     inv_ms: L,
-    inv_mu: L,
-    kt: L,
-    ctire: L,
     inv_static_tire: L,
+    inv_mu: f64,
+    kt: f64,
+    ctire: f64,
 }
 
 #[derive(Default)]
@@ -201,9 +203,15 @@ pub struct RunTrace {
 /// Trace buffer: values per step per lane, filled by the traced kernel.
 const TRACE_SIGNALS: usize = 4; // zs, zu, acc, tire (deformation derives from zs, zu)
 
+/// `a·b + c`, fused where the instruction set has FMA (then one rounding instead of two).
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn advance_impl<const TRACE: bool>(
+fn advance_impl<const TRACE: bool, const FMA: bool>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
@@ -216,28 +224,36 @@ fn advance_impl<const TRACE: bool>(
     let h = 0.5 * dt;
     let dt6 = dt / 6.0;
     let [w0, w1, w2, w3] = wk.sections;
+    let mut none = [0.0; TRACE_SIGNALS * LANES];
     for (k, r) in road.iter().enumerate() {
+        let tr: &mut [f64; TRACE_SIGNALS * LANES] = if TRACE {
+            (&mut trace[k * TRACE_SIGNALS * LANES..(k + 1) * TRACE_SIGNALS * LANES]).try_into().expect("trace block size")
+        } else {
+            &mut none
+        };
         for i in 0..LANES {
-            let (ks, ct, cc, ims, imu, kt, ctr) = (p.ks[i], p.ct[i], p.cc[i], p.inv_ms[i], p.inv_mu[i], p.kt[i], p.ctire[i]);
+            let (ks, ct, cc, ims) = (p.ks[i], p.ct[i], p.cc[i], p.inv_ms[i]);
+            let (imu, kt, ctr) = (p.inv_mu, p.kt, p.ctire);
+            let m = madd::<FMA>;
             let deriv = |zs: f64, vs: f64, zu: f64, vu: f64, zr: f64, zrd: f64| {
                 let v = vs - vu;
                 let c = if v > 0.0 { ct } else { cc };
-                let fs = ks * (zs - zu) + c * v;
-                let ft = kt * (zu - zr) + ctr * (vu - zrd);
+                let fs = m(ks, zs - zu, c * v);
+                let ft = m(kt, zu - zr, ctr * (vu - zrd));
                 (-fs * ims, (fs - ft) * imu)
             };
             let (zs, vs, zu, vu) = (s.zs[i], s.vs[i], s.zu[i], s.vu[i]);
             let (as1, au1) = deriv(zs, vs, zu, vu, r.z[0], r.zd[0]);
-            let (zs2, vs2, zu2, vu2) = (zs + h * vs, vs + h * as1, zu + h * vu, vu + h * au1);
+            let (zs2, vs2, zu2, vu2) = (m(h, vs, zs), m(h, as1, vs), m(h, vu, zu), m(h, au1, vu));
             let (as2, au2) = deriv(zs2, vs2, zu2, vu2, r.z[1], r.zd[1]);
-            let (zs3, vs3, zu3, vu3) = (zs + h * vs2, vs + h * as2, zu + h * vu2, vu + h * au2);
+            let (zs3, vs3, zu3, vu3) = (m(h, vs2, zs), m(h, as2, vs), m(h, vu2, zu), m(h, au2, vu));
             let (as3, au3) = deriv(zs3, vs3, zu3, vu3, r.z[2], r.zd[2]);
-            let (zs4, vs4, zu4, vu4) = (zs + dt * vs3, vs + dt * as3, zu + dt * vu3, vu + dt * au3);
+            let (zs4, vs4, zu4, vu4) = (m(dt, vs3, zs), m(dt, as3, vs), m(dt, vu3, zu), m(dt, au3, vu));
             let (as4, au4) = deriv(zs4, vs4, zu4, vu4, r.z[3], r.zd[3]);
-            let zs_n = zs + dt6 * (vs + 2.0 * vs2 + 2.0 * vs3 + vs4);
-            let vs_n = vs + dt6 * (as1 + 2.0 * as2 + 2.0 * as3 + as4);
-            let zu_n = zu + dt6 * (vu + 2.0 * vu2 + 2.0 * vu3 + vu4);
-            let vu_n = vu + dt6 * (au1 + 2.0 * au2 + 2.0 * au3 + au4);
+            let zs_n = m(dt6, m(2.0, vs2 + vs3, vs + vs4), zs);
+            let vs_n = m(dt6, m(2.0, as2 + as3, as1 + as4), vs);
+            let zu_n = m(dt6, m(2.0, vu2 + vu3, vu + vu4), zu);
+            let vu_n = m(dt6, m(2.0, au2 + au3, au1 + au4), vu);
             s.zs[i] = zs_n;
             s.vs[i] = vs_n;
             s.zu[i] = zu_n;
@@ -247,24 +263,24 @@ fn advance_impl<const TRACE: bool>(
             let v = vs_n - vu_n;
             let c = if v > 0.0 { ct } else { cc };
             let ws = zs_n - zu_n;
-            let acc = -(ks * ws + c * v) * ims;
+            let acc = -m(ks, ws, c * v) * ims;
             let tire = (zu_n - r.z_end) * p.inv_static_tire[i];
 
             // ISO 2631 Wk, four biquads in transposed direct form II.
             let mut x = acc;
             for (j, b) in [w0, w1, w2, w3].iter().enumerate() {
                 let st = &mut s.wk[j];
-                let y = b.b0 * x + st[0][i];
-                st[0][i] = b.b1 * x - b.a1 * y + st[1][i];
-                st[1][i] = b.b2 * x - b.a2 * y;
+                let y = m(b.b0, x, st[0][i]);
+                st[0][i] = m(b.b1, x, m(-b.a1, y, st[1][i]));
+                st[1][i] = m(b.b2, x, -b.a2 * y);
                 x = y;
             }
             let aw = x;
 
             if accumulate {
-                a.acc2[i] += acc * acc;
-                a.ws2[i] += ws * ws;
-                a.tire2[i] += tire * tire;
+                a.acc2[i] = m(acc, acc, a.acc2[i]);
+                a.ws2[i] = m(ws, ws, a.ws2[i]);
+                a.tire2[i] = m(tire, tire, a.tire2[i]);
                 a.ws_max[i] = if ws > a.ws_max[i] { ws } else { a.ws_max[i] };
                 a.ws_min[i] = if ws < a.ws_min[i] { ws } else { a.ws_min[i] };
                 let aa = acc.abs();
@@ -274,16 +290,16 @@ fn advance_impl<const TRACE: bool>(
                 a.off[i] += if tire > 1.0 { 1.0 } else { 0.0 };
                 let aw2 = aw * aw;
                 a.aw2[i] += aw2;
-                a.aw4[i] += aw2 * aw2;
+                a.aw4[i] = m(aw2, aw2, a.aw4[i]);
                 let awa = aw.abs();
                 a.aw_peak[i] = if awa > a.aw_peak[i] { awa } else { a.aw_peak[i] };
             }
             if TRACE {
-                let o = (k * LANES + i) * TRACE_SIGNALS;
-                trace[o] = zs_n;
-                trace[o + 1] = zu_n;
-                trace[o + 2] = acc;
-                trace[o + 3] = tire;
+                // Signal-major within a step, so the stores stay contiguous across lanes.
+                tr[i] = zs_n;
+                tr[LANES + i] = zu_n;
+                tr[2 * LANES + i] = acc;
+                tr[3 * LANES + i] = tire;
             }
         }
     }
@@ -295,10 +311,19 @@ fn advance_impl<const TRACE: bool>(
     "aarch64+neon"
 ))]
 fn advance(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[RoadStep], dt: f64, accumulate: bool) {
-    advance_impl::<false>(p, s, a, wk, road, dt, accumulate, &mut []);
+    if multiversion::target::selected_target!().supports_feature_str("fma") {
+        advance_impl::<false, true>(p, s, a, wk, road, dt, accumulate, &mut []);
+    } else {
+        advance_impl::<false, false>(p, s, a, wk, road, dt, accumulate, &mut []);
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
+#[multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx2+avx+fma+sse4.2",
+    "x86_64+avx2+avx+fma+sse4.2",
+    "aarch64+neon"
+))]
 fn advance_traced(
     p: &Params,
     s: &mut State,
@@ -309,7 +334,11 @@ fn advance_traced(
     accumulate: bool,
     trace: &mut [f64],
 ) {
-    advance_impl::<true>(p, s, a, wk, road, dt, accumulate, trace);
+    if multiversion::target::selected_target!().supports_feature_str("fma") {
+        advance_impl::<true, true>(p, s, a, wk, road, dt, accumulate, trace);
+    } else {
+        advance_impl::<true, false>(p, s, a, wk, road, dt, accumulate, trace);
+    }
 }
 
 fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
@@ -324,9 +353,9 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
         ct: f(&|r| r.suspension.tension_damping_ns_per_m),
         cc: f(&|r| r.suspension.compression_damping_ns_per_m),
         inv_ms: f(&|r| 1.0 / ms(r)),
-        inv_mu: f(&|_| 1.0 / mu),
-        kt: f(&|_| vehicle.tire_stiffness_n_per_m),
-        ctire: f(&|_| vehicle.tire_damping_ns_per_m),
+        inv_mu: 1.0 / mu,
+        kt: vehicle.tire_stiffness_n_per_m,
+        ctire: vehicle.tire_damping_ns_per_m,
         inv_static_tire: f(&|r| vehicle.tire_stiffness_n_per_m / ((ms(r) + mu) * G)),
     };
     let static_defl = f(&|r| ms(r) * G / r.suspension.stiffness_n_per_m);
@@ -463,12 +492,12 @@ pub fn simulate_traced(
             out.t_s.push(step as f64 * dt);
             out.road_m.push(buf[j].z_end);
             for (i, r) in out.runs.iter_mut().enumerate() {
-                let o = (j * LANES + i) * TRACE_SIGNALS;
+                let o = j * TRACE_SIGNALS * LANES + i;
                 r.sprung_m.push(tr[o]);
-                r.unsprung_m.push(tr[o + 1]);
-                r.sprung_acceleration_m_s2.push(tr[o + 2]);
-                r.deformation_m.push(tr[o] - tr[o + 1] - static_defl[i]);
-                r.tire_load_coefficient.push(tr[o + 3]);
+                r.unsprung_m.push(tr[o + LANES]);
+                r.sprung_acceleration_m_s2.push(tr[o + 2 * LANES]);
+                r.deformation_m.push(tr[o] - tr[o + LANES] - static_defl[i]);
+                r.tire_load_coefficient.push(tr[o + 3 * LANES]);
             }
         }
         if !out.t_s.is_empty() {

@@ -1,0 +1,289 @@
+//! The commands behind the CLI. Errors are typed enough for `main` to pick the exit code:
+//! [`UsageError`] (bad input, exit 2), [`Interrupted`] (exit 130), anything else exit 1.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+
+use crate::cli::{CheckArgs, ReplayArgs, RunArgs};
+use crate::matching::{self, Options, Outcome, Sink, TimeSeries};
+use crate::scenario::{self, Scenario};
+use crate::sink::parquet::ParquetSink;
+use crate::sink::rerun::RerunSink;
+
+/// Bad input: the message says what and where. Exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+/// Stopped by a signal. Exit code 130 (SIGINT) or 143 (SIGTERM).
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted")]
+pub struct Interrupted(pub i32);
+
+/// Run-steps per second per core assumed by `check` for its time estimate (see README
+/// benchmarks for the measured figure).
+pub const ESTIMATED_RUN_STEPS_PER_S_PER_CORE: f64 = 1.5e8;
+
+fn load(path: &Path) -> anyhow::Result<Scenario> {
+    scenario::load(path).map_err(|e| UsageError(e.to_string()).into())
+}
+
+/// `suspviz run`.
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let scenario = load(&args.file)?;
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let dest = args.out.join(&scenario.name);
+    if dest.exists() && !args.force {
+        return Err(UsageError(format!(
+            "{} already exists: pass --force to replace it, or --out DIR to write elsewhere",
+            dest.display()
+        ))
+        .into());
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
+    clean_stale(&args.out, &scenario.name);
+    let tmp = args.out.join(format!(".{}.tmp-{}", scenario.name, std::process::id()));
+    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let guard = Arc::new(Mutex::new(Some(tmp.clone())));
+    install_signal_handler(guard.clone())?;
+
+    let result = run_into(&scenario, args, jobs, &tmp);
+    let mut pending = guard.lock().expect("signal guard");
+    match result {
+        Ok((outcome, elapsed)) => {
+            commit(&tmp, &dest)?;
+            *pending = None;
+            drop(pending);
+            if !args.quiet {
+                print_summary(&scenario, &outcome, &dest, elapsed);
+            }
+            if args.spawn {
+                spawn_viewer(&dest)?;
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            *pending = None;
+            Err(e)
+        }
+    }
+}
+
+fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> anyhow::Result<(Outcome, f64)> {
+    let with_ts = args.timeseries != TimeSeries::None;
+    let mut parquet = ParquetSink::create(tmp, scenario, with_ts)?;
+    let mut rerun = RerunSink::create(tmp, scenario, with_ts)?;
+    let opts = Options { timeseries: args.timeseries, decimate: args.decimate as usize, jobs };
+    let total = scenario.total_runs();
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(total);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}")
+                .expect("valid template"),
+        );
+        b
+    });
+    let start = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    let progress = |done: u64| {
+        if let Some(b) = &bar {
+            b.set_position(done);
+        }
+    };
+    let outcome = pool.install(|| {
+        let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
+        matching::run(scenario, &opts, &mut sinks, &progress)
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).context("cannot write scenario.toml")?;
+    Ok((outcome, start.elapsed().as_secs_f64()))
+}
+
+/// Moves the finished temporary folder into place; an existing recording (with `--force`)
+/// is moved aside first and removed only once the new one is in place.
+fn commit(tmp: &Path, dest: &Path) -> anyhow::Result<()> {
+    let old = dest.with_file_name(format!(".{}.old-{}", dest.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
+    let had_old = dest.exists();
+    if had_old {
+        std::fs::rename(dest, &old).with_context(|| format!("cannot move the old {} aside", dest.display()))?;
+    }
+    std::fs::rename(tmp, dest).with_context(|| format!("cannot move the results into {}", dest.display()))?;
+    if had_old {
+        let _ = std::fs::remove_dir_all(&old);
+    }
+    Ok(())
+}
+
+/// Removes temporary folders of this scenario left by killed runs (their process is gone).
+fn clean_stale(out: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(out) else { return };
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().to_string();
+        for prefix in [format!(".{name}.tmp-"), format!(".{name}.old-")] {
+            if let Some(pid) = file.strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok())
+                && pid != std::process::id()
+                && !Path::new(&format!("/proc/{pid}")).exists()
+            {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
+}
+
+fn install_signal_handler(guard: Arc<Mutex<Option<PathBuf>>>) -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            // Holding the lock: the main thread is not in the middle of moving results.
+            let pending = guard.lock().unwrap_or_else(|p| p.into_inner());
+            if let Some(tmp) = pending.as_ref() {
+                let _ = std::fs::remove_dir_all(tmp);
+                eprintln!("suspviz: interrupted: nothing was written (the previous recording, if any, is untouched)");
+                std::process::exit(128 + sig);
+            }
+            // Results are already in place: finish normally.
+        }
+    });
+    Ok(())
+}
+
+fn print_summary(s: &Scenario, o: &Outcome, dest: &Path, elapsed: f64) {
+    let steps = s.total_run_steps() as f64;
+    println!("{}: {} runs, {:.3e} run-steps in {:.2} s ({:.0} M run-steps/s)", s.name, s.total_runs(), steps, elapsed, steps / elapsed / 1e6);
+    println!("outputs in {}/", dest.display());
+    for st in &o.stages {
+        let p = &st.points[st.chosen];
+        let ranges: Vec<String> = st.ranges.iter().map(|r| format!("{:.2}–{:.2}", r.low, r.high)).collect();
+        println!(
+            "  {:<9} chosen {:>9.3} {:<6}  feasible: {}",
+            st.stage.as_str(),
+            p.value,
+            st.stage.unit(),
+            if ranges.is_empty() { format!("none (binding: {})", st.binding.map_or("-", |b| b.describe())) } else { ranges.join(", ") }
+        );
+    }
+    let d = &o.design;
+    println!(
+        "  design    stiffness {:.1} N/mm, tension {:.2} N·s/mm, compression {:.2} N·s/mm, ratio {:.3}",
+        d.stiffness_n_per_m / 1e3,
+        d.tension_damping_ns_per_m / 1e3,
+        d.compression_damping_ns_per_m / 1e3,
+        d.ratio()
+    );
+}
+
+fn rrd_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if path.is_file() {
+        return Ok(vec![path.to_owned()]);
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "rrd"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(UsageError(format!("{}: no .rrd files here (is it a folder written by `suspviz run`?)", path.display())).into());
+    }
+    Ok(files)
+}
+
+fn find_rerun() -> Option<PathBuf> {
+    std::env::var_os("PATH")?.to_str()?.split(':').map(|d| Path::new(d).join("rerun")).find(|p| p.is_file())
+}
+
+fn spawn_viewer(path: &Path) -> anyhow::Result<()> {
+    let files = rrd_files(path)?;
+    let Some(rerun) = find_rerun() else {
+        bail!("no `rerun` viewer on PATH: install it with `pip install rerun-sdk==0.36.3`, then run `rerun {}`", path.display());
+    };
+    std::process::Command::new(rerun).args(&files).spawn().context("cannot start the rerun viewer")?;
+    Ok(())
+}
+
+/// `suspviz replay`.
+pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
+    if !args.verify {
+        return spawn_viewer(&args.path);
+    }
+    let dir = if args.path.is_file() { args.path.parent().unwrap_or(Path::new(".")).to_owned() } else { args.path.clone() };
+    let stored = crate::report::load(&dir)?;
+    let scenario = scenario::parse(&dir.join("scenario.toml"), &stored.scenario_text).map_err(|e| UsageError(e.to_string()))?;
+    let opts = Options { timeseries: TimeSeries::None, decimate: 1, jobs: 1 };
+    let fresh = matching::run(&scenario, &opts, &mut [], &|_| {})?;
+    let mut mismatches = 0;
+    let mut compared = 0;
+    for st in &fresh.stages {
+        for p in &st.points {
+            for c in &p.cells {
+                compared += 1;
+                let mine = crate::indexes::engineering_units(&c.indexes);
+                let theirs = stored.indexes_of(st.stage.as_str(), p.index, c.speed_kmh, c.seed);
+                let same = match theirs {
+                    Some(t) => t.iter().zip(mine).all(|(a, b)| match a {
+                        Some(a) => a.to_bits() == b.to_bits(),
+                        None => c.diverged,
+                    }),
+                    None => false,
+                };
+                if !same {
+                    mismatches += 1;
+                    eprintln!("differs: stage {} point {} speed {} km/h seed {}", st.stage.as_str(), p.index, c.speed_kmh, c.seed);
+                }
+            }
+        }
+    }
+    if mismatches > 0 || compared != stored.rows {
+        bail!("{mismatches} of {compared} rows differ from {} (stored rows: {})", dir.display(), stored.rows);
+    }
+    println!("verified: {compared} rows of indexes re-simulated identically from the stored scenario");
+    Ok(())
+}
+
+/// `suspviz check`.
+pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
+    let mut failed = Vec::new();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    for f in &args.files {
+        match scenario::load(f) {
+            Ok(s) => {
+                println!("{}: ok — scenario {:?}, road {}, {} s at dt {} s", f.display(), s.name, s.road.name(), s.sim.duration_s, s.sim.dt_s);
+                for (stage, n) in s.stage_sizes() {
+                    println!("  stage {stage:<9} {n:>4} points × {} speeds × {} seeds × 2 loads = {} runs", s.speeds_kmh.len(), s.seeds.len(), n * s.speeds_kmh.len() * s.seeds.len() * 2);
+                }
+                let steps = s.total_run_steps() as f64;
+                println!(
+                    "  total {} runs, {:.3e} run-steps, about {:.1} s on {} cores",
+                    s.total_runs(),
+                    steps,
+                    steps / (ESTIMATED_RUN_STEPS_PER_S_PER_CORE * cores),
+                    cores
+                );
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                failed.push(f.display().to_string());
+            }
+        }
+    }
+    if !failed.is_empty() {
+        return Err(UsageError(format!("{} of {} scenario files are invalid", failed.len(), args.files.len())).into());
+    }
+    Ok(())
+}
+
+/// `suspviz schema`.
+pub fn schema() -> anyhow::Result<()> {
+    let schema = schemars::schema_for!(crate::scenario::raw::RawScenario);
+    println!("{}", serde_json::to_string_pretty(&schema)?);
+    Ok(())
+}

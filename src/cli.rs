@@ -1,0 +1,96 @@
+//! The command line. Doc comments are the help text; each command has an example line.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::matching::TimeSeries;
+
+/// Graphical matching of suspension stiffness, damping and tension/compression ratio for
+/// vehicles whose load changes a lot between empty and full.
+///
+/// Example: suspviz run scenarios/c_grade.toml
+#[derive(Debug, Parser)]
+#[command(name = "suspviz", version, about, long_about = None, after_help = "Example: suspviz run scenarios/c_grade.toml && suspviz report recordings/c_grade")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario: empty and full load over the road at every speed, through the stages.
+    #[command(after_help = "Example: suspviz run scenarios/hybrid_ad.toml --out recordings --jobs 2")]
+    Run(RunArgs),
+    /// Summarise a recording folder from its Parquet tables: feasible ranges and the design.
+    #[command(after_help = "Example: suspviz report recordings/c_grade --format markdown")]
+    Report(ReportArgs),
+    /// Open a recording in the Rerun viewer, or re-simulate it to verify its indexes.
+    #[command(after_help = "Example: suspviz replay recordings/c_grade    |    suspviz replay --verify recordings/c_grade")]
+    Replay(ReplayArgs),
+    /// Validate scenario files without running them and print their plans.
+    #[command(after_help = "Example: suspviz check scenarios/*.toml")]
+    Check(CheckArgs),
+    /// Print the JSON Schema of the scenario format (for taplo / Even Better TOML).
+    #[command(after_help = "Example: suspviz schema > suspviz.schema.json")]
+    Schema,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    pub file: PathBuf,
+    /// Folder the recording folder `<name>/` is written into.
+    #[arg(long, default_value = "recordings")]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, short)]
+    pub jobs: Option<usize>,
+    /// Which runs get time series (Rerun and timeseries.parquet).
+    #[arg(long, value_enum, default_value_t = TimeSeries::Selected)]
+    pub timeseries: TimeSeries,
+    /// Keep every N-th time-series sample (default 10: 100 Hz at dt = 1 ms, which resolves
+    /// the body and wheel-hop modes; 1 keeps every step). Indexes always use every step.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
+    pub decimate: u32,
+    /// Open the recording in a Rerun viewer when done (needs `rerun` on PATH).
+    #[arg(long)]
+    pub spawn: bool,
+    /// No progress bar and no summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Replace an existing recording folder of the same name.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Table,
+    Markdown,
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// A recording folder written by `suspviz run`.
+    pub dir: PathBuf,
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReplayArgs {
+    /// A recording folder or one .rrd file.
+    pub path: PathBuf,
+    /// Re-simulate from the scenario stored in the recording and confirm identical indexes.
+    #[arg(long)]
+    pub verify: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// Scenario files.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+}
