@@ -1,0 +1,57 @@
+"""Shared fixtures: run the real `suspviz` binary on small scenarios into a temporary folder."""
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def suspviz() -> str:
+    exe = shutil.which("suspviz")
+    assert exe, "suspviz is not on PATH (the test script puts the release build there)"
+    return exe
+
+
+def run_scenario(tmp: Path, text: str, *extra: str) -> Path:
+    scen = tmp / "scenario.toml"
+    scen.write_text(text)
+    out = tmp / "recordings"
+    subprocess.run([suspviz(), "run", str(scen), "--out", str(out), "--quiet", *extra], check=True)
+    name = next(line.split("=", 1)[1].strip().strip('"') for line in text.splitlines() if line.startswith("name"))
+    return out / name
+
+
+def report_json(folder: Path) -> dict:
+    p = subprocess.run([suspviz(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True)
+    return json.loads(p.stdout)
+
+
+def shortened(path: Path, duration_s: float, speeds: str | None = None) -> str:
+    """A shipped scenario with a shorter road (keeps the test quick) and optionally other speeds."""
+    lines = []
+    for line in path.read_text().splitlines():
+        if line.startswith("duration_s"):
+            line = f"duration_s = {duration_s}"
+        if speeds and line.startswith("speeds_kmh"):
+            line = f"speeds_kmh = {speeds}"
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
+@pytest.fixture(scope="session")
+def c_grade(tmp_path_factory) -> Path:
+    """The shipped c_grade scenario as it is (120 s, four speeds)."""
+    tmp = tmp_path_factory.mktemp("c_grade")
+    return run_scenario(tmp, (ROOT / "scenarios" / "c_grade.toml").read_text())
+
+
+@pytest.fixture(scope="session")
+def two_seeds(tmp_path_factory) -> Path:
+    """random_pulse (two seeds) on a shorter road, every run traced."""
+    tmp = tmp_path_factory.mktemp("two_seeds")
+    return run_scenario(tmp, shortened(ROOT / "scenarios" / "random_pulse.toml", 12.0), "--timeseries", "all", "--decimate", "20")

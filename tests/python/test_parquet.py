@@ -1,0 +1,126 @@
+"""The Parquet tables as a pandas user reads them, against `suspviz report --format json`."""
+
+import math
+
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from conftest import report_json
+
+INDEX_COLS = {
+    "stage": "category", "point": "int32", "coefficient": "float64", "stiffness_n_per_mm": "float64",
+    "tension_damping_ns_per_mm": "float64", "compression_damping_ns_per_mm": "float64", "ratio": "float64",
+    "speed_kmh": "float64", "seed": "int64", **{f"index{i}": "float64" for i in range(1, 8)},
+    "feasible": "bool", "point_feasible": "bool", "start": "bool", "chosen": "bool", "diverged": "bool",
+    "peak_sprung_acceleration_empty_m_s2": "float64", "time_off_ground_empty_s": "float64",
+    "weighted_rms_empty_m_s2": "float64", "vdv_full_m_s175": "float64", "crest_factor_full": "float64",
+}
+TS_COLS = {
+    "stage": "category", "point": "int32", "speed_kmh": "float64", "seed": "int64", "load": "category",
+    "t_s": "float64", "road_mm": "float64", "sprung_displacement_mm": "float64", "unsprung_displacement_mm": "float64",
+    "sprung_acceleration_m_s2": "float64", "suspension_deformation_mm": "float64", "tire_load_coefficient": "float64",
+}
+FREQ_COLS = {
+    "stage": "category", "point": "int32", "load": "category", "partial_frequency_hz": "float64",
+    "partial_damping_ratio": "float64", "body_frequency_hz": "float64", "body_damping_ratio": "float64",
+    "body_overdamped": "bool", "wheel_hop_frequency_hz": "float64", "lyapunov_rms_sprung_acceleration_m_s2": "float64",
+}
+PARAM = {"stiffness": "stiffness_n_per_mm", "ratio": "ratio", "design": "stiffness_n_per_mm"}
+
+
+def check_columns(df: pd.DataFrame, expected: dict):
+    for col, dtype in expected.items():
+        assert col in df.columns, f"missing column {col}"
+        assert str(df[col].dtype) == dtype, f"{col}: {df[col].dtype}, expected {dtype}"
+    assert not any(df[c].dtype == object for c in df.columns), "object columns"
+
+
+@pytest.mark.parametrize("which", ["c_grade", "two_seeds"])
+def test_indexes_table(which, request):
+    folder = request.getfixturevalue(which)
+    df = pd.read_parquet(folder / "indexes.parquet")
+    check_columns(df, INDEX_COLS)
+    assert set(df["stage"].cat.categories) >= {"stiffness", "damping", "ratio"}
+    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c]).isna().any().any()
+    # Diverged rows, and only those, have null indexes.
+    assert (df[[f"index{i}" for i in range(1, 8)]].isna().any(axis=1) == df["diverged"]).all()
+    # Every field documents its unit and meaning; the file carries the scenario and version.
+    f = pq.read_schema(folder / "indexes.parquet")
+    for field in f:
+        assert b"unit" in field.metadata and b"description" in field.metadata, field.name
+    assert f.field("index5").metadata[b"unit"] == b"mm"
+    meta = pq.read_metadata(folder / "indexes.parquet").metadata
+    assert b"suspviz.scenario" in meta and b"[vehicle]" in meta[b"suspviz.scenario"]
+    assert b"suspviz.version" in meta and b"suspviz.seeds" in meta
+
+
+@pytest.mark.parametrize("which", ["c_grade", "two_seeds"])
+def test_report_json_equals_the_tables(which, request):
+    folder = request.getfixturevalue(which)
+    df = pd.read_parquet(folder / "indexes.parquet")
+    rep = report_json(folder)
+    assert rep["stages"], rep
+    for st in rep["stages"]:
+        rows = df[df["stage"] == st["stage"]]
+        pts = rows.drop_duplicates("point").sort_values("point")
+        assert len(st["grid"]) == len(pts)
+        if st["stage"] in PARAM:
+            assert st["grid"] == pytest.approx(list(pts[PARAM[st["stage"]]]), rel=1e-12)
+        else:  # damping: geometric mean of tension and compression
+            gm = (pts["tension_damping_ns_per_mm"] * pts["compression_damping_ns_per_mm"]) ** 0.5
+            assert st["grid"] == pytest.approx(list(gm), rel=1e-12)
+        chosen = rows[rows["chosen"]]
+        assert chosen["point"].nunique() == 1
+        assert st["chosen_point"] == int(chosen["point"].iloc[0])
+        for cell in st["chosen_indexes"]:
+            r = chosen[(chosen["speed_kmh"] == cell["speed_kmh"]) & (chosen["seed"] == cell["seed"])]
+            assert len(r) == 1
+            for i in range(1, 8):
+                assert cell[f"index{i}"] == r[f"index{i}"].iloc[0]
+        # Feasible ranges lie within the grid, their interior grid points are feasible everywhere.
+        feas = pts.set_index("point")["point_feasible"]
+        for lo, hi in st["feasible_ranges"]:
+            assert min(st["grid"]) - 1e-9 <= lo <= hi <= max(st["grid"]) + 1e-9
+            inside = [p for p, g in enumerate(st["grid"]) if lo + 1e-9 < g < hi - 1e-9]
+            assert all(feas[p] for p in inside)
+        assert st["any_feasible"] == bool(feas.any())
+        if st["any_feasible"]:
+            assert bool(chosen["point_feasible"].iloc[0])
+        assert set(st["feasible_ranges_per_seed"]) == {str(s) for s in df["seed"].unique()}
+    last = rows[rows["chosen"]].iloc[0]
+    d = rep["design"]
+    assert d["stiffness_n_per_mm"] == pytest.approx(last["stiffness_n_per_mm"], rel=1e-12)
+    assert d["tension_damping_ns_per_mm"] == pytest.approx(last["tension_damping_ns_per_mm"], rel=1e-12)
+    assert d["compression_damping_ns_per_mm"] == pytest.approx(last["compression_damping_ns_per_mm"], rel=1e-12)
+    assert d["ratio"] == pytest.approx(last["ratio"], rel=1e-12)
+    assert rep["initial"]["stiffness_n_per_mm"] == pytest.approx(537.2, abs=0.05)
+    assert rep["initial"]["damping_ns_per_mm"] == pytest.approx(39.3, abs=0.05)
+
+
+def test_timeseries_table(two_seeds):
+    df = pd.read_parquet(two_seeds / "timeseries.parquet")
+    check_columns(df, TS_COLS)
+    assert not df.drop(columns=["role"]).isna().any().any()
+    assert set(df["load"].cat.categories) == {"empty", "full"}
+    idx = pd.read_parquet(two_seeds / "indexes.parquet")
+    # --timeseries all: every run (point x speed x seed x load) is there, each with the same samples.
+    runs = df.groupby(["stage", "point", "speed_kmh", "seed", "load"], observed=True).size()
+    assert len(runs) == 2 * len(idx)
+    assert runs.nunique() == 1
+    assert runs.iloc[0] == round(12.0 / 0.001 / 20)
+    # Static deformation offset: at rest the deformation is -m g / k (the road starts flat).
+    first = df[df["t_s"] == df["t_s"].min()]
+    assert (first["suspension_deformation_mm"] < 0).all()
+
+
+def test_frequency_table(c_grade):
+    df = pd.read_parquet(c_grade / "frequency.parquet")
+    check_columns(df, FREQ_COLS)
+    idx = pd.read_parquet(c_grade / "indexes.parquet")
+    assert len(df) == 2 * len(idx)  # per point x load x speed (one seed)
+    assert not df.isna().any().any()  # a random road: Lyapunov estimates everywhere
+    # Partial frequency sqrt(k/m)/2pi, empty.
+    r = df[(df["stage"] == "stiffness") & (df["load"] == "empty")].iloc[0]
+    assert r["partial_frequency_hz"] == pytest.approx(math.sqrt(r["stiffness_n_per_mm"] * 1e3 / 1500.0) / (2 * math.pi), rel=1e-12)
+    assert (df["body_frequency_hz"] < df["wheel_hop_frequency_hz"]).all()
