@@ -1,0 +1,182 @@
+//! The commands end to end on small scenarios: exit codes, messages, files, the report's JSON
+//! against the run, `--help` of every command.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn suspviz() -> Command {
+    Command::cargo_bin("suspviz").expect("binary built")
+}
+
+const SMALL: &str = r#"
+name = "small"
+description = "small test scenario"
+
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+
+[limits]
+travel_mm = 150.0
+
+[road]
+kind = "random"
+grade = "C"
+duration_s = 8.0
+
+[run]
+speeds_kmh = [20.0, 40.0]
+seeds = [1, 2]
+
+[matching]
+stiffness_coefficients = { from = 0.5, to = 1.5, step = 0.25 }
+damping_coefficients = [0.75, 1.0, 1.25]
+ratios = [1.0, 1.5, 2.0]
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run_small(dir: &Path) -> PathBuf {
+    let scen = write(dir, "small.toml", SMALL);
+    let out = dir.join("out");
+    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("outputs in") && stdout.contains("design"), "{stdout}");
+    out.join("small")
+}
+
+#[test]
+fn every_command_has_help_with_an_example() {
+    for cmd in [vec!["--help"], vec!["run", "--help"], vec!["report", "--help"], vec!["replay", "--help"], vec!["check", "--help"], vec!["schema", "--help"]] {
+        let o = suspviz().args(&cmd).output().unwrap();
+        assert!(o.status.success(), "{cmd:?}");
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(text.contains("Example: suspviz"), "{cmd:?} help has no example:\n{text}");
+    }
+}
+
+#[test]
+fn run_writes_the_tables_and_report_agrees_with_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let folder = run_small(tmp.path());
+    for f in ["indexes.parquet", "frequency.parquet", "timeseries.parquet", "scenario.toml"] {
+        assert!(folder.join(f).is_file(), "{f} missing");
+    }
+    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((j["initial"]["stiffness_n_per_mm"].as_f64().unwrap() - 537.2).abs() < 0.05);
+    assert!((j["initial"]["damping_ns_per_mm"].as_f64().unwrap() - 39.3).abs() < 0.05);
+    let stages = j["stages"].as_array().unwrap();
+    assert_eq!(stages.iter().map(|s| s["stage"].as_str().unwrap()).collect::<Vec<_>>(), ["stiffness", "damping", "ratio"]);
+    assert_eq!(stages[0]["unit"], "N/mm");
+    assert_eq!(stages[0]["grid"].as_array().unwrap().len(), 5);
+    for s in stages {
+        assert!(s["feasible_ranges"].is_array() && s["chosen"].is_number());
+        assert_eq!(s["feasible_ranges_per_seed"].as_object().unwrap().len(), 2);
+        assert_eq!(s["chosen_indexes"].as_array().unwrap().len(), 4); // 2 speeds × 2 seeds
+    }
+    // The design is the ratio stage's choice, with the geometric-mean split.
+    let d = &j["design"];
+    let (t, c, r) = (
+        d["tension_damping_ns_per_mm"].as_f64().unwrap(),
+        d["compression_damping_ns_per_mm"].as_f64().unwrap(),
+        d["ratio"].as_f64().unwrap(),
+    );
+    assert!((t / c - r).abs() < 1e-9);
+    assert!((r - stages[2]["chosen"].as_f64().unwrap()).abs() < 1e-12);
+    assert!(((t * c).sqrt() - stages[1]["chosen"].as_f64().unwrap()).abs() < 1e-9);
+    assert!((d["stiffness_n_per_mm"].as_f64().unwrap() - stages[0]["chosen"].as_f64().unwrap()).abs() < 1e-9);
+
+    // Table and markdown forms name the stages and the design.
+    for fmt in ["table", "markdown"] {
+        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", fmt]).output().unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success() && text.contains("Stage stiffness") && text.contains("Design"), "{text}");
+    }
+    // The report works on a copied folder (it reads only the tables).
+    let copy = tmp.path().join("copied");
+    std::fs::create_dir(&copy).unwrap();
+    for f in ["indexes.parquet", "frequency.parquet"] {
+        std::fs::copy(folder.join(f), copy.join(f)).unwrap();
+    }
+    let o2 = suspviz().args(["report", copy.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(serde_json::from_slice::<serde_json::Value>(&o2.stdout).unwrap(), j);
+
+    // Re-simulating from the stored scenario reproduces every index bit for bit.
+    let v = suspviz().args(["replay", "--verify", folder.to_str().unwrap()]).output().unwrap();
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    assert!(String::from_utf8_lossy(&v.stdout).contains("verified"));
+}
+
+#[test]
+fn replay_without_a_viewer_says_how_to_get_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rrd = tmp.path().join("x.rrd");
+    std::fs::write(&rrd, b"").unwrap();
+    let o = suspviz().args(["replay", rrd.to_str().unwrap()]).env("PATH", "/nonexistent").output().unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("pip install rerun-sdk==0.36.3"));
+}
+
+#[test]
+fn check_prints_the_plan_and_rejects_bad_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = write(tmp.path(), "small.toml", SMALL);
+    let o = suspviz().args(["check", good.to_str().unwrap()]).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    // 5 + 3 + 3 points × 2 speeds × 2 seeds × 2 loads = 88 runs, 8000 steps each.
+    assert!(text.contains("88 runs") && text.contains("7.040e5 run-steps") && text.contains("about"), "{text}");
+    let bad = write(tmp.path(), "bad.toml", &SMALL.replace("sprung_mass_full_kg = 4200.0", "sprung_mass_full_kg = -4200.0"));
+    let o = suspviz().args(["check", good.to_str().unwrap(), bad.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml:7:23:") && err.contains("vehicle.sprung_mass_full_kg") && err.contains("-4200"), "{err}");
+}
+
+#[test]
+fn schema_is_json_schema_naming_every_section() {
+    let o = suspviz().arg("schema").output().unwrap();
+    assert!(o.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let props = j["properties"].as_object().unwrap();
+    for k in ["name", "vehicle", "limits", "initial", "road", "run", "matching", "design"] {
+        assert!(props.contains_key(k), "schema lacks {k}");
+    }
+    assert!(j.to_string().contains("tire_stiffness_n_per_mm"));
+}
+
+#[test]
+fn grid_steps_do_not_drift() {
+    let s = suspviz::scenario::parse(Path::new("g.toml"), &SMALL.replace("step = 0.25", "step = 0.05")).unwrap();
+    let suspviz::scenario::Plan::Matching { stiffness_coefficients: a, .. } = &s.plan else { panic!("matching") };
+    assert_eq!(a.len(), 21);
+    assert_eq!(*a.last().unwrap(), 1.5);
+    assert_eq!(a[10], 1.0);
+}
+
+#[test]
+fn a_design_scenario_evaluates_one_design() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SMALL.split("[matching]").next().unwrap().to_string()
+        + "[design]\nstiffness_n_per_mm = 400.0\ntension_damping_ns_per_mm = 33.07\ncompression_damping_ns_per_mm = 22.05\n";
+    let scen = write(tmp.path(), "d.toml", &text);
+    let out = tmp.path().join("out");
+    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = suspviz().args(["report", out.join("small").to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["stages"][0]["stage"], "design");
+    assert!((j["design"]["ratio"].as_f64().unwrap() - 33.07 / 22.05).abs() < 1e-9);
+}
