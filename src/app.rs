@@ -260,6 +260,7 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
                 for (stage, n) in s.stage_sizes() {
                     println!("  stage {stage:<9} {n:>4} points × {} speeds × {} seeds × 2 loads = {} runs", s.speeds_kmh.len(), s.seeds.len(), n * s.speeds_kmh.len() * s.seeds.len() * 2);
                 }
+                quick_estimate(&s);
                 let steps = s.total_run_steps() as f64;
                 println!(
                     "  total {} runs, {:.3e} run-steps, about {:.1} s on {} cores",
@@ -279,6 +280,45 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         return Err(UsageError(format!("{} of {} scenario files are invalid", failed.len(), args.files.len())).into());
     }
     Ok(())
+}
+
+/// The frequency-domain picture of the initial design, no time simulation: partial and modal
+/// frequencies, and on random roads the stationary RMS indexes from the Lyapunov equation.
+fn quick_estimate(s: &Scenario) {
+    use crate::vehicle::{LinearCorner, Load, Suspension, stationary_rms_on};
+    let d = match &s.plan {
+        scenario::Plan::Design(d) => *d,
+        scenario::Plan::Matching { .. } => Suspension::symmetric(s.initial.stiffness_n_per_m, s.initial.damping_ns_per_m),
+    };
+    let (e, f) = (LinearCorner::new(&s.vehicle, &d, Load::Empty), LinearCorner::new(&s.vehicle, &d, Load::Full));
+    let (se, sf) = (e.summary(), f.summary());
+    println!(
+        "  {} design {:.1} N/mm, {:.2}/{:.2} N·s/mm: partial {:.2}/{:.2} Hz, ζ {:.3}/{:.3}; body {:.2}/{:.2} Hz; wheel hop {:.2}/{:.2} Hz (empty/full)",
+        if matches!(s.plan, scenario::Plan::Design(_)) { "the" } else { "initial" },
+        d.stiffness_n_per_m / 1e3,
+        d.tension_damping_ns_per_m / 1e3,
+        d.compression_damping_ns_per_m / 1e3,
+        se.partial_frequency_hz,
+        sf.partial_frequency_hz,
+        se.partial_damping_ratio,
+        sf.partial_damping_ratio,
+        se.modes.body.frequency_hz,
+        sf.modes.body.frequency_hz,
+        se.modes.wheel_hop.frequency_hz,
+        sf.modes.wheel_hop.frequency_hz
+    );
+    for &v in &s.speeds_kmh {
+        if let (Some(re), Some(rf)) = (stationary_rms_on(&s.road, &e, v / 3.6), stationary_rms_on(&s.road, &f, v / 3.6)) {
+            println!(
+                "    {v} km/h, stationary (Lyapunov) estimate: Index1 {:.3} m/s², Index2 {:.3} m/s², Index3 {:.3}, Index6 {:.2} mm, Index7 {:.2} mm",
+                re.sprung_acceleration_m_s2,
+                rf.sprung_acceleration_m_s2,
+                re.tire_load_coefficient,
+                re.workspace_m * 1e3,
+                rf.workspace_m * 1e3
+            );
+        }
+    }
 }
 
 /// `suspviz schema`.

@@ -6,6 +6,7 @@
 use nalgebra::{Complex, DMatrix, DVector, Matrix4, Matrix5, Vector5};
 
 use crate::error::ParamError;
+use crate::road::{Grade, RoadKind, road_gain, road_pole};
 
 /// Standard gravity used for static deflections, m/s² (MODEL.md §4).
 pub const G: f64 = 9.81;
@@ -355,6 +356,31 @@ pub fn stationary_rms(c: &LinearCorner, road_pole: f64, road_gain: f64) -> Optio
         workspace_m: quad(&ws),
         tire_load_coefficient: quad(&tire),
         road_m: quad(&road),
+    })
+}
+
+/// Stationary RMS on the random part of the road: for a hybrid road the time-weighted
+/// mean square over its segments. `None` for deterministic roads.
+pub fn stationary_rms_on(road: &RoadKind, corner: &LinearCorner, speed_m_s: f64) -> Option<StationaryRms> {
+    let parts: Vec<(Grade, f64)> = match road {
+        RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => vec![(*grade, 1.0)],
+        RoadKind::Hybrid { segments } => segments.iter().map(|s| (s.grade, s.duration_s)).collect(),
+        _ => return None,
+    };
+    let total: f64 = parts.iter().map(|p| p.1).sum();
+    let mut ms = [0.0; 4];
+    for (g, w) in parts {
+        let r = stationary_rms(corner, road_pole(), road_gain(g, speed_m_s))?;
+        let v = [r.sprung_acceleration_m_s2, r.workspace_m, r.tire_load_coefficient, r.road_m];
+        for (m, x) in ms.iter_mut().zip(v) {
+            *m += w / total * x * x;
+        }
+    }
+    Some(StationaryRms {
+        sprung_acceleration_m_s2: ms[0].sqrt(),
+        workspace_m: ms[1].sqrt(),
+        tire_load_coefficient: ms[2].sqrt(),
+        road_m: ms[3].sqrt(),
     })
 }
 

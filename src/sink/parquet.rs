@@ -19,10 +19,9 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
 use crate::matching::{Outcome, Sink, StageResult, TraceGroup};
-use crate::road::RoadKind;
 use crate::scenario::Scenario;
 use crate::sink::file_metadata;
-use crate::vehicle::{LinearCorner, Load, stationary_rms};
+use crate::vehicle::{LinearCorner, Load, stationary_rms_on};
 
 /// Column kinds used in the tables.
 #[derive(Clone, Copy)]
@@ -213,32 +212,6 @@ pub const FREQUENCY_COLUMNS: &[Spec] = &[
     ("lyapunov_rms_tire_load_coefficient", Kind::F64Null, "-", "stationary RMS tire dynamic load coefficient (as above)"),
 ];
 
-/// Stationary RMS on the random part of the road: for a hybrid road the time-weighted
-/// mean square over its segments. `None` for deterministic roads.
-pub fn lyapunov_estimate(road: &RoadKind, corner: &LinearCorner, speed_m_s: f64) -> Option<crate::vehicle::StationaryRms> {
-    use crate::road::{road_gain, road_pole};
-    let parts: Vec<(crate::road::Grade, f64)> = match road {
-        RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => vec![(*grade, 1.0)],
-        RoadKind::Hybrid { segments } => segments.iter().map(|s| (s.grade, s.duration_s)).collect(),
-        _ => return None,
-    };
-    let total: f64 = parts.iter().map(|p| p.1).sum();
-    let mut ms = [0.0; 4];
-    for (g, w) in parts {
-        let r = stationary_rms(corner, road_pole(), road_gain(g, speed_m_s))?;
-        let v = [r.sprung_acceleration_m_s2, r.workspace_m, r.tire_load_coefficient, r.road_m];
-        for (m, x) in ms.iter_mut().zip(v) {
-            *m += w / total * x * x;
-        }
-    }
-    Some(crate::vehicle::StationaryRms {
-        sprung_acceleration_m_s2: ms[0].sqrt(),
-        workspace_m: ms[1].sqrt(),
-        tire_load_coefficient: ms[2].sqrt(),
-        road_m: ms[3].sqrt(),
-    })
-}
-
 /// Writes the three tables.
 pub struct ParquetSink {
     indexes: Option<Table>,
@@ -351,7 +324,7 @@ impl Sink for ParquetSink {
                 let corner = LinearCorner::new(&scenario.vehicle, s, load);
                 let f = corner.summary();
                 for &speed in &scenario.speeds_kmh {
-                    let ly = lyapunov_estimate(&scenario.road, &corner, speed / 3.6);
+                    let ly = stationary_rms_on(&scenario.road, &corner, speed / 3.6);
                     t.push(vec![
                         V::S(st.stage.as_str()),
                         V::I(p.index as i64),
