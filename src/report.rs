@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use crate::app::UsageError;
 use crate::cli::Format;
+use crate::comfort::comfort_band;
 use crate::indexes::Indexes;
 use crate::matching::{self, Cell, Limit, Point, Range, Stage, StageResult};
 use crate::scenario::{self, Scenario};
@@ -96,6 +97,16 @@ fn stages(stored: &Stored, sc: &Scenario) -> anyhow::Result<Vec<StageResult>> {
             f64_col(b, "speed_kmh")?,
         );
         let ix: Vec<_> = (1..=7).map(|i| f64_col(b, &format!("index{i}"))).collect::<Result<_, _>>()?;
+        let extra = |load: &str| -> anyhow::Result<[&arrow::array::PrimitiveArray<Float64Type>; 5]> {
+            Ok([
+                f64_col(b, &format!("weighted_rms_{load}_m_s2"))?,
+                f64_col(b, &format!("vdv_{load}_m_s175"))?,
+                f64_col(b, &format!("peak_sprung_acceleration_{load}_m_s2"))?,
+                f64_col(b, &format!("peak_tire_load_coefficient_{load}"))?,
+                f64_col(b, &format!("time_off_ground_{load}_s"))?,
+            ])
+        };
+        let (xe, xf) = (extra("empty")?, extra("full")?);
         for r in 0..b.num_rows() {
             let stage = str_at(b, "stage", r)?;
             let si = order.iter().position(|s| *s == stage).ok_or_else(|| anyhow!("unknown stage {stage:?} in indexes.parquet"))?;
@@ -110,7 +121,18 @@ fn stages(stored: &Stored, sc: &Scenario) -> anyhow::Result<Vec<StageResult>> {
                 index6: g(5) / 1e3,
                 index7: g(6) / 1e3,
             };
-            let stats = RunStats { diverged: d, ..Default::default() };
+            let stats = |x: &[&arrow::array::PrimitiveArray<Float64Type>; 5]| {
+                let v = |i: usize| if x[i].is_valid(r) { x[i].value(r) } else { 0.0 };
+                RunStats {
+                    weighted_rms_m_s2: v(0),
+                    vdv_m_s175: v(1),
+                    peak_sprung_acceleration_m_s2: v(2),
+                    peak_tire_load_coefficient: v(3),
+                    time_off_ground_s: v(4),
+                    diverged: d,
+                    ..Default::default()
+                }
+            };
             by_stage.entry((si, point.value(r))).or_default().push(Row {
                 coefficient: coef.value(r),
                 suspension: Suspension {
@@ -118,7 +140,7 @@ fn stages(stored: &Stored, sc: &Scenario) -> anyhow::Result<Vec<StageResult>> {
                     tension_damping_ns_per_m: ct.value(r) * 1e3,
                     compression_damping_ns_per_m: cc.value(r) * 1e3,
                 },
-                cell: Cell { speed_kmh: speed.value(r), seed: seed.value(r) as u64, empty: stats, full: stats, indexes, diverged: d },
+                cell: Cell { speed_kmh: speed.value(r), seed: seed.value(r) as u64, empty: stats(&xe), full: stats(&xf), indexes, diverged: d },
                 start: start.value(r),
             });
         }
@@ -229,6 +251,13 @@ struct ChosenCell {
     index6: Option<f64>,
     index7: Option<f64>,
     feasible: bool,
+    /// ISO 2631-1 Wk-weighted RMS acceleration and its comfort band, empty and full.
+    weighted_rms_empty_m_s2: Option<f64>,
+    weighted_rms_full_m_s2: Option<f64>,
+    comfort_empty: Option<&'static str>,
+    comfort_full: Option<&'static str>,
+    peak_tire_load_coefficient_empty: Option<f64>,
+    time_off_ground_empty_s: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -336,6 +365,12 @@ fn build(sc: &Scenario, stages: &[StageResult]) -> Report {
                                     && v[3].is_some_and(|x| x < 0.0)
                                     && v[4].is_some_and(|x| x > -travel)
                                     && sc.tire_load_cap.is_none_or(|cap| v[2].is_some_and(|x| x < cap)),
+                                weighted_rms_empty_m_s2: (!c.diverged).then_some(c.empty.weighted_rms_m_s2),
+                                weighted_rms_full_m_s2: (!c.diverged).then_some(c.full.weighted_rms_m_s2),
+                                comfort_empty: (!c.diverged).then(|| comfort_band(c.empty.weighted_rms_m_s2)),
+                                comfort_full: (!c.diverged).then(|| comfort_band(c.full.weighted_rms_m_s2)),
+                                peak_tire_load_coefficient_empty: (!c.diverged).then_some(c.empty.peak_tire_load_coefficient),
+                                time_off_ground_empty_s: (!c.diverged).then_some(c.empty.time_off_ground_s),
                             }
                         })
                         .collect(),
@@ -399,8 +434,17 @@ fn render_text(r: &Report, markdown: bool) -> String {
             }
         }
         let _ = writeln!(o, "start {:.4}, chosen {:.4} {} (point {})", s.start, s.chosen, s.unit, s.chosen_point);
+        if let Some(c) = s.chosen_indexes.last() {
+            let _ = writeln!(
+                o,
+                "ride comfort at {} km/h (ISO 2631-1 a_w): empty {}, full {}",
+                c.speed_kmh,
+                c.comfort_empty.unwrap_or("diverged"),
+                c.comfort_full.unwrap_or("diverged")
+            );
+        }
         let sep = if markdown { "|" } else { " " };
-        let head = ["speed km/h", "seed", "Index1 m/s²", "Index2 m/s²", "Index3 –", "Index4 mm", "Index5 mm", "Index6 mm", "Index7 mm", "ok"];
+        let head = ["speed km/h", "seed", "Index1 m/s²", "Index2 m/s²", "Index3 –", "Index4 mm", "Index5 mm", "Index6 mm", "Index7 mm", "ok", "a_w E m/s²", "a_w F m/s²"];
         if markdown {
             let _ = writeln!(o, "\n| {} |\n|{}|", head.join(" | "), vec!["---"; head.len()].join("|"));
         } else {
@@ -419,6 +463,8 @@ fn render_text(r: &Report, markdown: bool) -> String {
                 f(c.index6, 2),
                 f(c.index7, 2),
                 if c.feasible { "yes".into() } else { "NO".into() },
+                f(c.weighted_rms_empty_m_s2, 3),
+                f(c.weighted_rms_full_m_s2, 3),
             ];
             if markdown {
                 let _ = writeln!(o, "| {} |", cells.join(" | "));
