@@ -78,11 +78,20 @@ pub struct Table {
 impl Table {
     pub fn create(path: &Path, specs: &'static [Spec], kv: Vec<KeyValue>) -> anyhow::Result<Self> {
         let schema = schema(specs);
-        let props = WriterProperties::builder()
+        let mut props = WriterProperties::builder()
             .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
             .set_key_value_metadata(Some(kv))
-            .set_max_row_group_row_count(Some(1 << 20))
-            .build();
+            .set_max_row_group_row_count(Some(1 << 20));
+        // Measured signals compress far better split into byte streams than dictionary-coded.
+        for &(name, kind, ..) in specs {
+            if matches!(kind, Kind::F64 | Kind::F64Null) {
+                let col = parquet::schema::types::ColumnPath::from(name);
+                props = props
+                    .set_column_dictionary_enabled(col.clone(), false)
+                    .set_column_encoding(col, parquet::basic::Encoding::BYTE_STREAM_SPLIT);
+            }
+        }
+        let props = props.build();
         let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
         Ok(Self { specs, schema, writer, cols: specs.iter().map(|_| Vec::new()).collect() })
