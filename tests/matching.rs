@@ -1,0 +1,149 @@
+//! Feasibility, interpolated range edges and the choice, on synthetic index tables whose
+//! crossings are known exactly; and the no-feasible-point path end to end.
+
+use std::path::Path;
+
+use suspviz::indexes::Indexes;
+use suspviz::matching::{self, Cell, Limit, Point, Stage};
+use suspviz::scenario;
+use suspviz::sim::RunStats;
+use suspviz::vehicle::Suspension;
+
+const SCENARIO: &str = r#"
+name = "synthetic"
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+[limits]
+travel_mm = 150.0
+[road]
+kind = "random"
+grade = "C"
+duration_s = 2.0
+[run]
+speeds_kmh = [10.0, 40.0]
+[matching]
+stiffness_coefficients = [0.5, 1.0, 1.5]
+damping_coefficients = [1.0]
+ratios = [1.0]
+"#;
+
+/// A point at stiffness `k` N/mm whose Index4 and Index5 (m) are linear in k, worst at 40 km/h.
+fn point(i: usize, k: f64) -> Point {
+    let cells = [10.0, 40.0]
+        .iter()
+        .map(|&v| {
+            let worse = if v == 40.0 { 0.01 } else { 0.0 };
+            // Index5 = -0.30 + 0.0004·k, Index4 = -0.05 + 0.0001·k, each 10 mm worse at 40 km/h.
+            let ix = Indexes {
+                index1: 1.0 + k / 1000.0,
+                index2: 0.5 + k / 1000.0,
+                index3: 0.2 + k / 10000.0,
+                index4: -0.05 + 0.0001 * k + worse,
+                index5: -0.30 + 0.0004 * k - worse,
+                index6: 0.003,
+                index7: 0.004,
+            };
+            let st = RunStats::default();
+            Cell { speed_kmh: v, seed: 1, empty: st, full: st, indexes: ix, diverged: false }
+        })
+        .collect();
+    Point {
+        index: i,
+        coefficient: k / 400.0,
+        value: k,
+        suspension: Suspension::symmetric(k * 1e3, 30e3),
+        cells,
+        feasible: false,
+        feasible_per_seed: vec![],
+        margins: vec![],
+        objective: 0.0,
+    }
+}
+
+#[test]
+fn range_edges_are_interpolated_at_the_binding_limit() {
+    let sc = scenario::parse(Path::new("s.toml"), SCENARIO).unwrap();
+    // Grid 300, 325, ..., 450 N/mm.
+    let pts: Vec<Point> = (0..7).map(|i| point(i, 300.0 + 25.0 * i as f64)).collect();
+    // At 40 km/h: Index5 = -0.31 + 0.0004 k > -0.15 ⇔ k > 400; Index4 = -0.04 + 0.0001 k < 0 ⇔ k < 400.
+    // The two limits meet at k = 400 exactly: nothing is strictly feasible.
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2);
+    assert!(!st.any_feasible);
+    assert!(st.ranges.is_empty());
+    assert!(st.binding.is_some());
+
+    // Widen: Index4 crosses 0 at 40 km/h at k = 440 instead.
+    let pts: Vec<Point> = (0..7)
+        .map(|i| {
+            let mut p = point(i, 300.0 + 25.0 * i as f64);
+            for c in &mut p.cells {
+                c.indexes.index4 -= 0.004;
+            }
+            p
+        })
+        .collect();
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2);
+    assert!(st.any_feasible);
+    assert_eq!(st.ranges.len(), 1);
+    let r = st.ranges[0];
+    assert!((r.low - 400.0).abs() < 1e-9, "{r:?}");
+    assert!((r.high - 440.0).abs() < 1e-9, "{r:?}");
+    assert_eq!(r.low_limit, Some(Limit::Index5BumpStop));
+    assert_eq!(r.high_limit, Some(Limit::Index4TopOut));
+    // Feasible grid points: 425 only (400 sits on the Index5 limit, which must be exceeded).
+    let feasible: Vec<f64> = st.points.iter().filter(|p| p.feasible).map(|p| p.value).collect();
+    assert_eq!(feasible, vec![425.0]);
+    assert_eq!(st.points[st.chosen].value, 425.0);
+}
+
+#[test]
+fn the_choice_is_the_feasible_point_with_the_lowest_objective() {
+    let sc = scenario::parse(Path::new("s.toml"), SCENARIO).unwrap();
+    let pts: Vec<Point> = (0..7)
+        .map(|i| {
+            let mut p = point(i, 300.0 + 25.0 * i as f64);
+            for c in &mut p.cells {
+                c.indexes.index4 -= 0.02; // top-out far away
+            }
+            p
+        })
+        .collect();
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 3);
+    // Feasible from k > 400 (Index5) to the grid's end; Index1–3 grow with k: choose 425.
+    assert_eq!(st.ranges.len(), 1);
+    assert_eq!(st.ranges[0].high, 450.0);
+    assert_eq!(st.ranges[0].high_limit, None);
+    assert_eq!(st.points[st.chosen].value, 425.0);
+    // The objective is normalised by the starting point (index 3): 1 there.
+    assert!((st.points[3].objective - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn nothing_feasible_still_completes_and_names_the_binding_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SCENARIO.replace("travel_mm = 150.0", "travel_mm = 20.0").replace("duration_s = 2.0", "duration_s = 4.0");
+    let scen = tmp.path().join("tight.toml");
+    std::fs::write(&scen, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = assert_cmd::Command::cargo_bin("suspviz")
+        .unwrap()
+        .args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--timeseries", "none"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("none (binding: Index5 > -travel"), "{stdout}");
+    let o = assert_cmd::Command::cargo_bin("suspviz")
+        .unwrap()
+        .args(["report", out.join("synthetic").to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["stages"][0]["any_feasible"], false);
+    assert_eq!(j["stages"][0]["binding_limit"], "index5_bump_stop");
+    // The least-violating stiffness (the stiffest: least sag toward the bump stop) is carried on.
+    assert_eq!(j["stages"][0]["chosen_point"], 2);
+}
