@@ -1,0 +1,326 @@
+//! Runs a small matching into the Rerun sink, decodes the `.rrd` files back and checks what a
+//! user would see: the entity paths, one sweep row per grid point, the Index values against
+//! the `Outcome`, the recording properties, one time-series row per sample, the replay frames
+//! and the blueprints.
+//!
+//! `SUSPVIZ_KEEP_RRD=/some/dir` keeps the recordings there (to open them in a viewer).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::{ComponentIdentifier, Scalars, SeriesLines, TimelineName};
+use suspviz::indexes::engineering_units;
+use suspviz::matching::{self, Options, Outcome, Stage, TimeSeries};
+use suspviz::scenario::{self, Scenario};
+use suspviz::sink::VERSION;
+use suspviz::sink::rerun::{FRAME_DT_S, RerunSink, SWEEPS_APP, TIMESERIES_APP};
+
+const TEXT: &str = r#"
+name = "decode_check"
+description = "small matching for the Rerun decoding test"
+
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+
+[limits]
+travel_mm = 150.0
+
+[road]
+kind = "random"
+grade = "C"
+duration_s = 5.0
+
+[run]
+speeds_kmh = [20.0, 40.0]
+dt_s = 0.001
+seeds = [7]
+
+[matching]
+stiffness_coefficients = [0.7, 1.0, 1.3]
+damping_coefficients = [0.8, 1.2]
+ratios = [1.0, 2.0]
+"#;
+
+/// Everything decoded from one `.rrd` file.
+#[derive(Default)]
+struct Decoded {
+    /// Chunks of the recording store (not the blueprint).
+    chunks: Vec<Chunk>,
+    /// Application id of the recording store(s).
+    apps: Vec<String>,
+    /// Entity paths logged into a blueprint store.
+    blueprint_paths: Vec<String>,
+    activations: usize,
+}
+
+impl Decoded {
+    fn read(p: &Path) -> Decoded {
+        let mut d = Decoded::default();
+        let file = File::open(p).unwrap_or_else(|e| panic!("cannot open {}: {e}", p.display()));
+        for msg in DecoderApp::decode_eager(BufReader::new(file)).expect("an rrd stream") {
+            match msg.expect("a message") {
+                LogMsg::SetStoreInfo(info) => {
+                    if info.info.store_id.is_recording() {
+                        d.apps.push(info.info.store_id.application_id().to_string());
+                    }
+                }
+                LogMsg::ArrowMsg(store, m) => {
+                    let chunk = Chunk::from_arrow_msg(&m).expect("a chunk");
+                    if store.is_recording() {
+                        d.chunks.push(chunk);
+                    } else {
+                        d.blueprint_paths.push(chunk.entity_path().to_string());
+                    }
+                }
+                LogMsg::BlueprintActivationCommand(_) => d.activations += 1,
+            }
+        }
+        d
+    }
+
+    fn of<'a>(&'a self, entity: &'a str) -> impl Iterator<Item = &'a Chunk> + 'a {
+        self.chunks.iter().filter(move |c| c.entity_path().to_string() == entity)
+    }
+
+    fn has(&self, entity: &str) -> bool {
+        self.of(entity).next().is_some()
+    }
+
+    /// Rows of an entity's temporal data.
+    fn rows(&self, entity: &str) -> usize {
+        self.of(entity).filter(|c| !c.is_static()).map(|c| c.num_rows()).sum()
+    }
+
+    /// (time on `timeline`, scalars of the row) for every temporal row.
+    fn scalars(&self, entity: &str, timeline: &'static str) -> Vec<(i64, Vec<f64>)> {
+        let mut out = Vec::new();
+        let name = TimelineName::from(timeline);
+        for c in self.of(entity).filter(|c| !c.is_static()) {
+            let times = c.timelines().get(&name).unwrap_or_else(|| panic!("{entity} has no timeline {timeline}")).times_raw().to_vec();
+            let rows: Vec<Vec<f64>> = c.iter_slices::<f64>(Scalars::descriptor_scalars().component).map(|s| s.to_vec()).collect();
+            assert_eq!(times.len(), rows.len(), "{entity}: one time per row");
+            out.extend(times.into_iter().zip(rows));
+        }
+        out.sort_by_key(|r| r.0);
+        out
+    }
+
+    /// The strings of a static component (e.g. series names or a property).
+    fn static_strings(&self, entity: &str, component: ComponentIdentifier) -> Vec<String> {
+        self.of(entity)
+            .filter(|c| c.is_static())
+            .flat_map(|c| c.iter_slices::<String>(component).flatten().map(|s| s.as_str().to_string()).collect::<Vec<_>>())
+            .collect()
+    }
+
+    fn static_f64(&self, entity: &str, component: ComponentIdentifier) -> Vec<f64> {
+        self.of(entity)
+            .filter(|c| c.is_static())
+            .flat_map(|c| c.iter_slices::<f64>(component).flat_map(|s| s.to_vec()).collect::<Vec<_>>())
+            .collect()
+    }
+
+    fn entity_paths(&self) -> BTreeMap<String, usize> {
+        let mut m = BTreeMap::new();
+        for c in &self.chunks {
+            *m.entry(c.entity_path().to_string()).or_default() += c.num_rows();
+        }
+        m
+    }
+}
+
+fn run(dir: &Path, text: &str) -> (Scenario, Outcome) {
+    let scenario = scenario::parse(Path::new("t.toml"), text).expect("the test scenario is valid");
+    let mut sink = RerunSink::create(dir, &scenario, true).expect("sink");
+    let opts = Options { timeseries: TimeSeries::Selected, decimate: 1, jobs: 2 };
+    let outcome = matching::run(&scenario, &opts, &mut [&mut sink], &|_| {}).expect("the matching runs");
+    (scenario, outcome)
+}
+
+fn out_dir() -> (Option<tempfile::TempDir>, PathBuf) {
+    match std::env::var_os("SUSPVIZ_KEEP_RRD") {
+        Some(d) => {
+            let p = PathBuf::from(d);
+            std::fs::create_dir_all(&p).expect("keep dir");
+            (None, p)
+        }
+        None => {
+            let t = tempfile::tempdir().expect("tempdir");
+            let p = t.path().to_path_buf();
+            (Some(t), p)
+        }
+    }
+}
+
+#[test]
+fn recordings_decode_to_what_was_computed() {
+    let (_guard, dir) = out_dir();
+    let (scenario, outcome) = run(&dir, TEXT);
+    let files: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    for f in &files {
+        assert!(f == "sweeps.rrd" || f == "timeseries.rrd", "unexpected file {f} in the output folder");
+    }
+
+    // ----- sweeps.rrd
+    let sw = Decoded::read(&dir.join("sweeps.rrd"));
+    assert_eq!(sw.apps, vec![SWEEPS_APP.to_string()], "one recording, application {SWEEPS_APP}");
+    let sizes = [(Stage::Stiffness, 3usize), (Stage::Damping, 2), (Stage::Ratio, 2)];
+    assert_eq!(outcome.stages.len(), 3);
+    for (st, (stage, n)) in outcome.stages.iter().zip(sizes) {
+        assert_eq!(st.stage, stage);
+        assert_eq!(st.points.len(), n);
+        let s = stage.as_str();
+        for j in 1..=7 {
+            let e = format!("/{s}/index{j}/speeds");
+            assert_eq!(sw.rows(&e), n, "{e}: one row per grid point");
+            assert!(sw.has(&format!("/{s}/index{j}/chosen")), "{s}: chosen marker of index{j}");
+        }
+        for e in ["frequency/modes", "wheel_hop/modes", "damping_ratio/modes"] {
+            assert_eq!(sw.rows(&format!("/{s}/{e}")), n, "/{s}/{e}: one row per grid point");
+        }
+        assert!(sw.has(&format!("/{s}/index4/limit")) && sw.has(&format!("/{s}/index5/limit")), "{s}: limit lines");
+        if !st.ranges.is_empty() {
+            assert!(sw.has(&format!("/{s}/index1/feasible")), "{s}: feasible bar");
+        }
+        assert!(sw.has(&format!("/{s}/about")), "{s}: header text");
+    }
+
+    // Index values: every point and speed of the stiffness stage, on its own timeline.
+    let st = &outcome.stages[0];
+    for j in 0..7 {
+        let rows = sw.scalars(&format!("/stiffness/index{}/speeds", j + 1), "stiffness_N_per_mm");
+        assert_eq!(rows.len(), st.points.len());
+        for p in &st.points {
+            let x = p.value.round() as i64;
+            let row = &rows.iter().find(|r| r.0 == x).unwrap_or_else(|| panic!("no row at {x} N/mm")).1;
+            assert_eq!(row.len(), scenario.speeds_kmh.len(), "one series per speed");
+            for (si, cell) in p.cells.iter().enumerate() {
+                let want = engineering_units(&cell.indexes)[j];
+                assert_eq!(row[si], want, "index{} at {x} N/mm, {} km/h", j + 1, cell.speed_kmh);
+            }
+        }
+    }
+    // The same rows sit on the shared timeline; the chosen marker sits on the chosen point.
+    let shared = sw.scalars("/damping/index2/speeds", "sweep");
+    let own = sw.scalars("/damping/index2/speeds", "damping_N_s_per_m");
+    assert_eq!(shared, own, "the sweep timeline carries the stage's own numbers");
+    let d = &outcome.stages[1];
+    let chosen = sw.scalars("/damping/index2/chosen", "damping_N_s_per_m");
+    let x = (d.points[d.chosen].value * 1e3).round() as i64;
+    let marker = chosen.iter().find(|r| r.0 == x).expect("a marker at the chosen damping");
+    assert_eq!(marker.1[1], engineering_units(&d.points[d.chosen].cells[1].indexes)[1]);
+    // Frequencies of a point against the linear model.
+    let modes = sw.scalars("/stiffness/frequency/modes", "stiffness_N_per_mm");
+    let p0 = &st.points[0];
+    let lin = suspviz::vehicle::LinearCorner::new(&scenario.vehicle, &p0.suspension, suspviz::vehicle::Load::Full).summary();
+    assert_eq!(modes[0].1[1], lin.partial_frequency_hz, "partial frequency, full load, first point");
+    assert_eq!(sw.rows("/chosen/transmissibility/body_acceleration"), suspviz::sink::rerun::TRANSMISSIBILITY_POINTS + 1);
+
+    // Properties and the recording name.
+    let props = |d: &Decoded| {
+        assert_eq!(d.static_strings("/__properties/scenario", "toml".into()), vec![scenario.source_text.clone()]);
+        assert_eq!(d.static_strings("/__properties/scenario", "name".into()), vec![scenario.name.clone()]);
+        assert_eq!(d.static_strings("/__properties/suspviz", "version".into()), vec![VERSION.to_string()]);
+        let seeds: Vec<u64> = d
+            .of("/__properties/scenario")
+            .flat_map(|c| c.iter_slices::<u64>("seeds".into()).flat_map(|s| s.to_vec()).collect::<Vec<_>>())
+            .collect();
+        assert_eq!(seeds, scenario.seeds);
+        let k = d.static_f64("/__properties/design", "stiffness_n_per_mm".into());
+        assert_eq!(k, vec![outcome.design.stiffness_n_per_m / 1e3]);
+        let ct = d.static_f64("/__properties/design", "tension_damping_ns_per_mm".into());
+        assert_eq!(ct, vec![outcome.design.tension_damping_ns_per_m / 1e3]);
+        let cc = d.static_f64("/__properties/design", "compression_damping_ns_per_mm".into());
+        assert_eq!(cc, vec![outcome.design.compression_damping_ns_per_m / 1e3]);
+        let names = d.static_strings("/__properties", rerun::RecordingInfo::descriptor_name().component);
+        assert_eq!(names, vec![scenario.name.clone()], "recording name");
+    };
+    props(&sw);
+    assert_eq!(sw.activations, 1, "one blueprint, activated");
+    assert!(sw.blueprint_paths.iter().any(|p| p == "/viewport"), "the blueprint has a viewport");
+    assert!(sw.blueprint_paths.iter().any(|p| p == "/time_panel"), "the blueprint sets the time panel");
+
+    // ----- timeseries.rrd
+    let ts = Decoded::read(&dir.join("timeseries.rrd"));
+    assert_eq!(ts.apps, vec![TIMESERIES_APP.to_string()]);
+    props(&ts);
+    assert_eq!(ts.activations, 1);
+    let samples = scenario.sim.steps() as usize; // decimate 1
+    let frames = 1 + (scenario.sim.duration_s / FRAME_DT_S + 1e-6).floor() as usize;
+    for st in &outcome.stages {
+        let s = st.stage.as_str();
+        let traced = if st.start == st.chosen { 1 } else { 2 };
+        for speed in &scenario.speeds_kmh {
+            for load in ["empty", "full"] {
+                for (signal, per_run) in [("displacement", 2), ("acceleration", 1), ("deformation", 1), ("tire_load", 1)] {
+                    let e = format!("/timeseries/{s}/{speed}kmh/{load}/{signal}");
+                    assert_eq!(ts.rows(&e), samples, "{e}: one row per sample");
+                    let first = &ts.scalars(&e, "time")[0].1;
+                    assert_eq!(first.len(), traced * per_run, "{e}: one series per traced run");
+                }
+            }
+            for e in ["parts", "wheels", "road"] {
+                let e = format!("/replay/{s}/{speed}kmh/{e}");
+                assert_eq!(ts.rows(&e), frames, "{e}: one row per frame");
+            }
+            assert!(ts.has(&format!("/replay_info/{s}/{speed}kmh")));
+        }
+    }
+    for speed in &scenario.speeds_kmh {
+        assert_eq!(ts.rows(&format!("/timeseries/road/{speed}kmh")), samples, "the road once per speed");
+    }
+    // Index4 is the largest deformation of the empty run: the chosen run's series must reach it.
+    let st = &outcome.stages[0];
+    let e = "/timeseries/stiffness/40kmh/empty/deformation";
+    let names = ts.static_strings(e, SeriesLines::descriptor_names().component);
+    let k = names.iter().position(|n| n.starts_with("chosen") || n.starts_with("start = chosen")).expect("a chosen series");
+    let max = ts.scalars(e, "time").iter().map(|r| r.1[k]).fold(f64::NEG_INFINITY, f64::max);
+    let want = engineering_units(&st.points[st.chosen].cells[1].indexes)[3];
+    assert!((max - want).abs() <= 1.0 / 256.0, "max deformation {max} mm vs Index4 {want} mm");
+
+    if _guard.is_none() {
+        eprintln!("kept in {}:", dir.display());
+        for (p, n) in sw.entity_paths() {
+            eprintln!("  sweeps {p}: {n} rows");
+        }
+    }
+}
+
+#[test]
+fn several_seeds_give_one_series_per_speed_and_seed() {
+    let text = TEXT.replace("seeds = [7]", "seeds = [7, 8]").replace("duration_s = 5.0", "duration_s = 2.0");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (scenario, outcome) = run(dir.path(), &text);
+    let sw = Decoded::read(&dir.path().join("sweeps.rrd"));
+    for st in &outcome.stages {
+        let s = st.stage.as_str();
+        let names = sw.static_strings(&format!("/{s}/index1/speeds"), SeriesLines::descriptor_names().component);
+        assert_eq!(names, vec!["20 km/h · seed 7", "20 km/h · seed 8", "40 km/h · seed 7", "40 km/h · seed 8"]);
+        let timeline = match st.stage {
+            Stage::Stiffness => "stiffness_N_per_mm",
+            Stage::Damping => "damping_N_s_per_m",
+            _ => "ratio_x100",
+        };
+        let rows = sw.scalars(&format!("/{s}/index5/speeds"), timeline);
+        assert_eq!(rows.len(), st.points.len());
+        for (row, p) in rows.iter().zip(&st.points) {
+            // Cells are speed-major, then seed: the series order.
+            let want: Vec<f64> = p.cells.iter().map(|c| engineering_units(&c.indexes)[4]).collect();
+            assert_eq!(row.1, want, "{s}: Index5 per speed and seed");
+        }
+    }
+    // Time series: one entity per speed and seed.
+    let ts = Decoded::read(&dir.path().join("timeseries.rrd"));
+    for seed in &scenario.seeds {
+        let e = format!("/timeseries/ratio/40kmh_seed{seed}/full/deformation");
+        assert_eq!(ts.rows(&e), scenario.sim.steps() as usize, "{e}");
+    }
+}
