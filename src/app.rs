@@ -61,8 +61,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             if !args.quiet {
                 print_summary(&scenario, &outcome, &dest, elapsed);
             }
-            if args.spawn {
-                spawn_viewer(&dest)?;
+            // The results are in place whatever happens to the viewer: a missing viewer is a
+            // warning here, not a failed run.
+            if args.spawn
+                && let Err(e) = spawn_viewer(&dest)
+            {
+                eprintln!("warning: {e:#}");
             }
             Ok(())
         }
