@@ -9,7 +9,7 @@ use toml::de::{DeTable, DeValue};
 
 use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
 use crate::sim::{RunSpec, SimConfig};
-use crate::vehicle::{Load, Suspension, Vehicle, initial_selection};
+use crate::vehicle::{LinearCorner, Load, Suspension, Vehicle, initial_selection};
 use raw::{RawGrid, RawRoadKind, RawScenario};
 
 /// A scenario file that cannot be used. Displayed as `file:line:column: key: message`.
@@ -95,13 +95,13 @@ impl Scenario {
 
     /// Runs in the whole plan: points × speeds × seeds × 2 loads.
     pub fn total_runs(&self) -> u64 {
-        let points: usize = self.stage_sizes().iter().map(|s| s.1).sum();
-        (points * self.speeds_kmh.len() * self.seeds.len() * 2) as u64
+        let points: u64 = self.stage_sizes().iter().map(|s| s.1 as u64).sum();
+        points.saturating_mul(self.speeds_kmh.len() as u64).saturating_mul(self.seeds.len() as u64).saturating_mul(2)
     }
 
     /// Integration steps in the whole plan.
     pub fn total_run_steps(&self) -> u64 {
-        self.total_runs() * self.sim.steps()
+        self.total_runs().saturating_mul(self.sim.steps())
     }
 }
 
@@ -118,13 +118,15 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         Ok(t) => t,
         Err(e) => {
             let at = e.utf8_error().valid_up_to();
-            let (line, column) = line_col(&String::from_utf8_lossy(&e.as_bytes()[..at]), at);
+            // The bytes before the first invalid one are valid UTF-8.
+            let before = std::str::from_utf8(&e.as_bytes()[..at]).unwrap_or_default();
+            let (line, column) = line_col(before, at);
             return Err(ScenarioError {
                 file: path.to_owned(),
                 line,
                 column,
-                key: String::new(),
-                message: format!("the file is not UTF-8 text (invalid byte 0x{:02x})", e.as_bytes()[at]),
+                key: one_line(&key_near(before, at).0),
+                message: format!("the file is not UTF-8 text (invalid byte 0x{:02x}): save it as UTF-8", e.as_bytes()[at]),
             });
         }
     };
@@ -154,18 +156,51 @@ fn bad(key: impl Into<String>, message: impl Into<String>) -> Invalid {
     (key.into(), message.into())
 }
 
+/// A number as short as it reads: `1500`, `0.001`, `1e308`, `5e-324` (not 300 digits).
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = self.0.to_string();
+        if plain.len() <= 20 { f.write_str(&plain) } else { write!(f, "{:e}", self.0) }
+    }
+}
+
 fn finite(key: &str, v: f64) -> Result<f64, Invalid> {
     if v.is_finite() { Ok(v) } else { Err(bad(key, format!("{v} is not a finite number"))) }
 }
 
 fn positive(key: &str, v: f64) -> Result<f64, Invalid> {
     finite(key, v)?;
-    if v > 0.0 { Ok(v) } else { Err(bad(key, format!("{v} is not allowed: must be > 0"))) }
+    if v > 0.0 { Ok(v) } else { Err(bad(key, format!("{} is not allowed: must be > 0", Num(v)))) }
 }
 
 fn non_negative(key: &str, v: f64) -> Result<f64, Invalid> {
     finite(key, v)?;
-    if v >= 0.0 { Ok(v) } else { Err(bad(key, format!("{v} is not allowed: must be >= 0"))) }
+    if v >= 0.0 { Ok(v) } else { Err(bad(key, format!("{} is not allowed: must be >= 0", Num(v)))) }
+}
+
+/// Most points in one stage's grid.
+const MAX_GRID_POINTS: u64 = 10_000;
+/// Most integration steps in one run (`duration_s / dt_s`).
+const MAX_STEPS_PER_RUN: u64 = 1_000_000_000;
+/// Longest scenario name: it names a folder, with a `.NAME.tmp-PID` sibling.
+const MAX_NAME_CHARS: usize = 128;
+/// Largest rate `k/m` (1/s²) or `c/m` (1/s) in the corner's state matrix. Far beyond any
+/// step the simulation could take (it would need dt < 1e-15 s), and far from overflow, so
+/// the eigenvalue iteration of the step-size check always has finite input to converge on.
+const MAX_RATE: f64 = 1e30;
+
+/// A length in mm in metres, which must not underflow to 0 (5e-324 mm is 0 m).
+fn in_m(key: &str, mm: f64) -> Result<f64, Invalid> {
+    let m = mm / 1e3;
+    if m == 0.0 && mm != 0.0 { Err(bad(key, format!("{} mm is too small: it is 0 m", Num(mm)))) } else { Ok(m) }
+}
+
+/// A value per mm (N/mm, N·s/mm) in SI units (per m), which must stay finite.
+fn per_mm(key: &str, v: f64) -> Result<f64, Invalid> {
+    let si = v * 1e3;
+    if si.is_finite() { Ok(si) } else { Err(bad(key, format!("{} is too large: {si} per m", Num(v)))) }
 }
 
 fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
@@ -189,18 +224,44 @@ fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
             if to < from {
                 return Err(bad(format!("{key}.to"), format!("the range is reversed: to = {to} is below from = {from}")));
             }
-            let n = ((to - from) / step + 1e-9).floor() as u64 + 1;
-            if n > 10_000 {
-                return Err(bad(format!("{key}.step"), format!("{n} points is too many for one stage (at most 10000)")));
+            // Counted in floating point first: a huge count must not wrap when cast.
+            let count = ((to - from) / step + 1e-9).floor() + 1.0;
+            if !(count <= MAX_GRID_POINTS as f64) {
+                return Err(bad(
+                    format!("{key}.step"),
+                    format!("{step} gives {count:.0} points from {from} to {to}: too many for one stage (at most {MAX_GRID_POINTS})"),
+                ));
             }
-            (0..n).map(|i| ((from + i as f64 * step) * 1e9).round() / 1e9).collect()
+            let values: Vec<f64> = (0..count as u64)
+                .map(|i| {
+                    let x = from + i as f64 * step;
+                    let rounded = (x * 1e9).round() / 1e9;
+                    if rounded.is_finite() { rounded } else { x }
+                })
+                .collect();
+            if values[0] <= 0.0 {
+                return Err(bad(
+                    format!("{key}.from"),
+                    format!("{} rounds to {} (grids are rounded to 9 decimals): give at least 1e-9", Num(from), values[0]),
+                ));
+            }
+            if let Some(w) = values.windows(2).find(|w| w[0] >= w[1]) {
+                return Err(bad(
+                    format!("{key}.step"),
+                    format!("{step} is too small: points {} and {} coincide (grids are rounded to 9 decimals)", w[0], w[1]),
+                ));
+            }
+            values
         }
     };
-    let mut sorted = values.clone();
-    sorted.sort_by(f64::total_cmp);
-    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
-        return Err(bad(key, format!("{} appears twice", w[0])));
+    // Duplicates (only a list can have them): sorted by value, then by position.
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    if let Some(w) = order.windows(2).find(|w| values[w[0]] == values[w[1]]) {
+        return Err(bad(format!("{key}[{}]", w[1]), format!("{} appears twice (also at position {})", values[w[1]], w[0])));
     }
+    let mut sorted = values;
+    sorted.sort_by(f64::total_cmp);
     Ok(sorted)
 }
 
@@ -209,13 +270,16 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         return Err(bad("name", format!("{:?} is not allowed: use letters, digits, '_' and '-' (it names the output folder)", raw.name)));
     }
+    if name.chars().count() > MAX_NAME_CHARS {
+        return Err(bad("name", format!("{:?} is too long: at most {MAX_NAME_CHARS} characters (it names the output folder)", raw.name)));
+    }
     let v = &raw.vehicle;
     let vehicle = Vehicle {
         sprung_mass_empty_kg: positive("vehicle.sprung_mass_empty_kg", v.sprung_mass_empty_kg)?,
         sprung_mass_full_kg: positive("vehicle.sprung_mass_full_kg", v.sprung_mass_full_kg)?,
         unsprung_mass_kg: positive("vehicle.unsprung_mass_kg", v.unsprung_mass_kg)?,
-        tire_stiffness_n_per_m: positive("vehicle.tire_stiffness_n_per_mm", v.tire_stiffness_n_per_mm)? * 1e3,
-        tire_damping_ns_per_m: non_negative("vehicle.tire_damping_ns_per_mm", v.tire_damping_ns_per_mm)? * 1e3,
+        tire_stiffness_n_per_m: per_mm("vehicle.tire_stiffness_n_per_mm", positive("vehicle.tire_stiffness_n_per_mm", v.tire_stiffness_n_per_mm)?)?,
+        tire_damping_ns_per_m: per_mm("vehicle.tire_damping_ns_per_mm", non_negative("vehicle.tire_damping_ns_per_mm", v.tire_damping_ns_per_mm)?)?,
     };
     if vehicle.sprung_mass_full_kg < vehicle.sprung_mass_empty_kg {
         return Err(bad(
@@ -223,12 +287,21 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
             format!("{} kg is below sprung_mass_empty_kg = {} kg", v.sprung_mass_full_kg, v.sprung_mass_empty_kg),
         ));
     }
-    let travel_limit_m = positive("limits.travel_mm", raw.limits.travel_mm)? / 1e3;
+    let travel_limit_m = in_m("limits.travel_mm", positive("limits.travel_mm", raw.limits.travel_mm)?)?;
     let tire_load_cap = raw.limits.tire_load_coefficient.map(|c| positive("limits.tire_load_coefficient", c)).transpose()?;
 
     let f = positive("initial.full_load_frequency_hz", raw.initial.full_load_frequency_hz)?;
     let zeta = positive("initial.damping_ratio", raw.initial.damping_ratio)?;
     let (k0, c0) = initial_selection(vehicle.sprung_mass_full_kg, f, zeta);
+    if !(k0.is_finite() && k0 > 0.0 && c0.is_finite() && c0 > 0.0) {
+        return Err(bad(
+            "initial.full_load_frequency_hz",
+            format!(
+                "the initial selection is out of range: k0 = {k0} N/m, c0 = {c0} N·s/m from {f} Hz, damping ratio {zeta} and {} kg",
+                vehicle.sprung_mass_full_kg
+            ),
+        ));
+    }
     let initial = Initial { full_load_frequency_hz: f, damping_ratio: zeta, stiffness_n_per_m: k0, damping_ns_per_m: c0 };
 
     // Run settings.
@@ -238,6 +311,9 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
     for (i, &s) in run.speeds_kmh.iter().enumerate() {
         positive(&format!("run.speeds_kmh[{i}]"), s)?;
+        if s / 3.6 == 0.0 {
+            return Err(bad(format!("run.speeds_kmh[{i}]"), format!("{} km/h is too small: it is 0 m/s", Num(s))));
+        }
         if let Some(j) = run.speeds_kmh[..i].iter().position(|&o| o == s) {
             return Err(bad(format!("run.speeds_kmh[{i}]"), format!("{s} km/h appears twice (also at position {j})")));
         }
@@ -268,11 +344,17 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     if sim.steps() < 2 {
         return Err(bad("run.dt_s", format!("{dt} s leaves fewer than two steps in {duration_s} s")));
     }
+    if sim.steps() > MAX_STEPS_PER_RUN {
+        return Err(bad(
+            "run.dt_s",
+            format!("{dt} s over {duration_s} s is {:.3e} steps per run: too many (at most {MAX_STEPS_PER_RUN:.0e})", duration_s / dt),
+        ));
+    }
 
     // Plan.
     let plan = match (&raw.matching, &raw.design) {
         (Some(_), Some(_)) => return Err(bad("design", "give [matching] or [design], not both")),
-        (None, None) => return Err(bad("", "missing [matching] (the three-stage sweep) or [design] (one design)")),
+        (None, None) => return Err(bad("matching", "missing: give [matching] (the three-stage sweep) or [design] (one design)")),
         (Some(m), None) => {
             let w = &m.weights;
             let weights = [
@@ -292,10 +374,15 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
             }
         }
         (None, Some(d)) => Plan::Design(Suspension {
-            stiffness_n_per_m: positive("design.stiffness_n_per_mm", d.stiffness_n_per_mm)? * 1e3,
-            tension_damping_ns_per_m: non_negative("design.tension_damping_ns_per_mm", d.tension_damping_ns_per_mm)? * 1e3,
-            compression_damping_ns_per_m: non_negative("design.compression_damping_ns_per_mm", d.compression_damping_ns_per_mm)?
-                * 1e3,
+            stiffness_n_per_m: per_mm("design.stiffness_n_per_mm", positive("design.stiffness_n_per_mm", d.stiffness_n_per_mm)?)?,
+            tension_damping_ns_per_m: per_mm(
+                "design.tension_damping_ns_per_mm",
+                non_negative("design.tension_damping_ns_per_mm", d.tension_damping_ns_per_mm)?,
+            )?,
+            compression_damping_ns_per_m: per_mm(
+                "design.compression_damping_ns_per_mm",
+                non_negative("design.compression_damping_ns_per_mm", d.compression_damping_ns_per_mm)?,
+            )?,
         }),
     };
 
@@ -327,9 +414,76 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
     // The step must resolve the fastest mode of the stiffest, most damped corner of the plan.
     let extremes = extreme_designs(&scenario);
+    let plan_key = if matches!(scenario.plan, Plan::Design(_)) { "design" } else { "matching" };
+    for d in &extremes {
+        let s = &d.suspension;
+        if let Err(e) = s.validate() {
+            let key = match &scenario.plan {
+                Plan::Design(_) => plan_key.to_owned(),
+                Plan::Matching { .. } if !s.stiffness_n_per_m.is_finite() => "matching.stiffness_coefficients".to_owned(),
+                Plan::Matching { .. } => "matching.damping_coefficients".to_owned(),
+            };
+            return Err(bad(key, format!("the most extreme design of the plan is out of range: {e}")));
+        }
+    }
+    corner_rates_in_range(&scenario.vehicle, &extremes, &scenario.plan)?;
     let max_speed = scenario.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
-    crate::sim::check(&scenario.vehicle, &extremes, max_speed, &scenario.sim).map_err(|e| bad("run.dt_s", e.to_string()))?;
+    crate::sim::check(&scenario.vehicle, &extremes, max_speed, &scenario.sim).map_err(|e| match e {
+        crate::sim::SimError::StepTooCoarse { .. } => bad("run.dt_s", e.to_string()),
+        crate::sim::SimError::Param(p) => bad(plan_key, format!("the plan is out of range: {p}")),
+    })?;
     Ok(scenario)
+}
+
+/// Every entry of the state matrix of every extreme corner of the plan (each damper branch, as
+/// `sim::check` builds them) is finite and at most [`MAX_RATE`]: a sprung mass of 5e-324 kg
+/// made `k/m` infinite and the eigenvalue iteration of `sim::check` loop for ever. The key
+/// blamed is the mass when a 1 kg mass would have been fine, else the stiffness or damping.
+fn corner_rates_in_range(vehicle: &Vehicle, extremes: &[RunSpec], plan: &Plan) -> Result<(), Invalid> {
+    let design = matches!(plan, Plan::Design(_));
+    for run in extremes {
+        let s = &run.suspension;
+        for (branch, c) in [("tension", s.tension_damping_ns_per_m), ("compression", s.compression_damping_ns_per_m)] {
+            let corner = LinearCorner::new(vehicle, &Suspension::symmetric(s.stiffness_n_per_m, c), run.load);
+            let a = corner.state_matrix();
+            // Column-major: entry i is in row i % 4 and column i / 4. Row 1 is over the sprung
+            // mass, row 3 over the unsprung mass; even columns are stiffnesses, odd ones dampings.
+            let Some((i, x)) = a.iter().enumerate().find(|(_, x)| !(x.abs() <= MAX_RATE)) else { continue };
+            let (row, column) = (i % 4, i / 4);
+            let (mass_key, mass) = match (row, run.load) {
+                (1, Load::Empty) => ("vehicle.sprung_mass_empty_kg", corner.ms),
+                (1, Load::Full) => ("vehicle.sprung_mass_full_kg", corner.ms),
+                _ => ("vehicle.unsprung_mass_kg", corner.mu),
+            };
+            let tire = row == 3 && column >= 2;
+            let (numerator, source) = match (column % 2, tire) {
+                (0, true) if corner.kt > corner.ks => (corner.ks + corner.kt, "vehicle.tire_stiffness_n_per_mm"),
+                (1, true) if corner.ct > corner.cs => (corner.cs + corner.ct, "vehicle.tire_damping_ns_per_mm"),
+                (0, _) => (corner.ks + if tire { corner.kt } else { 0.0 }, if design { "design.stiffness_n_per_mm" } else { "matching.stiffness_coefficients" }),
+                _ => (
+                    corner.cs + if tire { corner.ct } else { 0.0 },
+                    match (design, branch) {
+                        (true, "tension") => "design.tension_damping_ns_per_mm",
+                        (true, _) => "design.compression_damping_ns_per_mm",
+                        (false, _) => "matching.damping_coefficients",
+                    },
+                ),
+            };
+            let key = if numerator.abs() <= MAX_RATE { mass_key } else { source };
+            return Err(bad(
+                key,
+                format!(
+                    "out of range: a rate k/m or c/m of the corner reaches {x:e} (at most {MAX_RATE:e}) at {} load, {branch} branch, with a mass of {} kg, stiffness {} N/m, damping {} N·s/m, tire {} N/m",
+                    run.load.as_str(),
+                    Num(mass),
+                    Num(corner.ks),
+                    Num(corner.cs),
+                    Num(corner.kt)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The corners of the plan's parameter space (for the step-size check).
@@ -390,12 +544,12 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
             ));
         }
     }
-    let need = |key: &str, v: Option<f64>| v.ok_or_else(|| bad("road", format!("kind = \"{kind_name}\" needs road.{key}")));
+    let need = |key: &str, v: Option<f64>| v.ok_or_else(|| bad(format!("road.{key}"), format!("missing: kind = \"{kind_name}\" needs road.{key}")));
     let duration = |r: &raw::RawRoad| -> Result<f64, Invalid> {
         let d = need("duration_s", r.duration_s)?;
         positive("road.duration_s", d)
     };
-    let grade = || r.grade.ok_or_else(|| bad("road", format!("kind = \"{kind_name}\" needs road.grade (A to H)")));
+    let grade = || r.grade.ok_or_else(|| bad("road.grade", format!("missing: kind = \"{kind_name}\" needs road.grade (A to H)")));
     let pulse = || -> Result<Pulse, Invalid> {
         let height = finite("road.height_mm", need("height_mm", r.height_mm)?)?;
         if height == 0.0 {
@@ -403,7 +557,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         }
         Ok(Pulse {
             shape: r.shape.unwrap_or(PulseShape::Cosine),
-            height_m: height / 1e3,
+            height_m: in_m("road.height_mm", height)?,
             length_m: positive("road.length_m", need("length_m", r.length_m)?)?,
             start_m: non_negative("road.start_m", r.start_m.unwrap_or(10.0))?,
         })
@@ -437,7 +591,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
     Ok(match r.kind {
         K::Random => (RoadKind::Random { grade: grade()? }, duration(r)?),
         K::Hybrid => {
-            let segs = r.segments.as_ref().ok_or_else(|| bad("road", "kind = \"hybrid\" needs road.segments"))?;
+            let segs = r.segments.as_ref().ok_or_else(|| bad("road.segments", "missing: kind = \"hybrid\" needs road.segments"))?;
             if segs.is_empty() {
                 return Err(bad("road.segments", "a hybrid road needs at least one segment"));
             }
@@ -454,7 +608,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
             (RoadKind::SinglePulse { pulse: p }, d)
         }
         K::Sine => {
-            let a = positive("road.amplitude_mm", need("amplitude_mm", r.amplitude_mm)?)? / 1e3;
+            let a = in_m("road.amplitude_mm", positive("road.amplitude_mm", need("amplitude_mm", r.amplitude_mm)?)?)?;
             let l = positive("road.wavelength_m", need("wavelength_m", r.wavelength_m)?)?;
             (RoadKind::Sine { amplitude_m: a, wavelength_m: l }, duration(r)?)
         }
@@ -470,6 +624,132 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
             (RoadKind::RandomPulse { grade: g, train: train(p)? }, d)
         }
     })
+}
+
+/// The tables every scenario needs (`initial` has defaults; `matching`/`design` are checked
+/// in [`validate`]).
+const TOP_LEVEL_SECTIONS: [&str; 4] = ["vehicle", "limits", "road", "run"];
+
+/// Control characters (a stray `\r`, NUL) escaped, so that an error stays one printable line
+/// whatever the file holds.
+fn one_line(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_owned();
+    }
+    s.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+}
+
+/// serde's Rust type names in words a scenario author knows.
+fn plain_words(message: &str) -> String {
+    [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected a sequence", "expected a list"),
+        ("invalid type: sequence,", "invalid type: list,"),
+        ("invalid type: map,", "invalid type: table,"),
+        ("expected a map", "expected a table"),
+    ]
+    .iter()
+    .fold(message.to_owned(), |m, (from, to)| m.replace(from, to))
+}
+
+/// A TOML syntax error's message, with the offending line quoted.
+fn syntax_message(message: &str, line: &str) -> String {
+    let code = strip_comment(line);
+    if let Some(eq) = find_outside_quotes(code, |c| c == '=')
+        && code[eq + 1..].trim().is_empty()
+    {
+        return format!("no value after `=` in `{}`", code.trim());
+    }
+    let quoted: String = line.trim().chars().take(80).collect();
+    if message == "duplicate key" {
+        return format!("duplicate key: `{quoted}` sets a key that is already set above");
+    }
+    if quoted.is_empty() { message.to_owned() } else { format!("{message}: `{quoted}`") }
+}
+
+/// Byte index of the first character outside quoted strings that satisfies `pred`.
+fn find_outside_quotes(s: &str, pred: impl Fn(char) -> bool) -> Option<usize> {
+    let mut quote: Option<char> = None;
+    let mut escaped = false;
+    for (i, c) in s.char_indices() {
+        match quote {
+            Some(q) => {
+                if escaped {
+                    escaped = false;
+                } else if c == '\\' && q == '"' {
+                    escaped = true;
+                } else if c == q {
+                    quote = None;
+                }
+            }
+            None if c == '"' || c == '\'' => quote = Some(c),
+            None if pred(c) => return Some(i),
+            None => {}
+        }
+    }
+    None
+}
+
+/// A line without its comment.
+fn strip_comment(line: &str) -> &str {
+    let line = line.trim_end_matches(['\n', '\r']);
+    find_outside_quotes(line, |c| c == '#').map_or(line, |i| &line[..i])
+}
+
+/// Open minus closed brackets and braces outside strings.
+fn bracket_balance(code: &str) -> i64 {
+    let mut depth = 0;
+    let mut rest = code;
+    while let Some(i) = find_outside_quotes(rest, |c| "[]{}".contains(c)) {
+        depth += if matches!(rest.as_bytes()[i], b'[' | b'{') { 1 } else { -1 };
+        rest = &rest[i + 1..];
+    }
+    depth
+}
+
+/// For text that is not TOML: the dotted key on the line that holds byte `at` (the table
+/// header in force, then the key before `=`, or the key whose multi-line value it is in),
+/// and that line. A best effort, for error messages only.
+fn key_near(text: &str, at: usize) -> (String, &str) {
+    let join = |header: &str, key: &str| match (header.is_empty(), key.is_empty()) {
+        (true, _) => key.to_owned(),
+        (false, true) => header.to_owned(),
+        (false, false) => format!("{header}.{key}"),
+    };
+    let mut header = String::new();
+    let mut key = String::new();
+    let mut depth = 0i64;
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let end = start + line.len();
+        let here = at < end || end >= text.len();
+        let code = strip_comment(line);
+        if depth > 0 {
+            depth = (depth + bracket_balance(code)).max(0);
+        } else if code.trim_start().starts_with('[') {
+            let name = code.trim().trim_start_matches('[');
+            let name = name.split(']').next().unwrap_or(name).trim();
+            header = name.to_owned();
+            key.clear();
+            if here {
+                return (header, line.trim_end());
+            }
+        } else if let Some(eq) = find_outside_quotes(code, |c| c == '=') {
+            key = code[..eq].trim().to_owned();
+            depth = bracket_balance(&code[eq + 1..]).max(0);
+        } else if here {
+            // No `=`: take the first word as the key the author meant to set.
+            let word: String = code.trim().chars().take_while(|c| c.is_ascii_alphanumeric() || "_-.\"'".contains(*c)).collect();
+            key = word;
+        }
+        if here {
+            return (join(&header, &key), line.trim_end());
+        }
+        start = end;
+    }
+    (join(&header, &key), "")
 }
 
 /// 1-based line and column (in characters) of byte offset `at`.
@@ -495,20 +775,79 @@ impl<'a> Locator<'a> {
 
     fn error(&self, offset: Option<usize>, key: String, message: String) -> ScenarioError {
         let (line, column) = offset.map_or((0, 0), |o| line_col(self.text, o));
-        ScenarioError { file: self.path.to_owned(), line, column, key, message }
+        ScenarioError { file: self.path.to_owned(), line, column, key: one_line(&key), message: one_line(&message) }
     }
 
     /// A serde/TOML error: its own span, the key found at that span.
     fn from_toml(&self, e: &toml::de::Error) -> ScenarioError {
-        let offset = e.span().map(|s| s.start);
-        let key = offset.and_then(|o| self.key_at(o)).unwrap_or_default();
+        let span = e.span();
+        let offset = span.as_ref().map(|s| s.start).unwrap_or(0);
         let message = e.message().trim().replace('\n', " ");
-        let message = if message.starts_with("missing field") && !key.is_empty() {
-            format!("{message} in [{key}]")
-        } else {
-            message
-        };
-        self.error(offset.or(Some(0)), key, message)
+        if self.doc.is_none() {
+            // Not TOML: there is no tree to look the key up in, so read it off the text.
+            let (key, line) = key_near(self.text, offset);
+            return self.error(Some(offset), key, syntax_message(&message, line));
+        }
+        if let Some(field) = message.strip_prefix("missing field `").and_then(|m| m.strip_suffix('`')) {
+            // The span is the table that lacks the field, or the empty span of the document.
+            return match span.and_then(|s| self.table_with_span(s)) {
+                Some(table) => {
+                    let place = if table.ends_with(']') { table.clone() } else { format!("[{table}]") };
+                    self.error(Some(offset), format!("{table}.{field}"), format!("missing key `{field}`, required in {place}"))
+                }
+                None if TOP_LEVEL_SECTIONS.contains(&field) => {
+                    self.error(Some(0), field.to_owned(), format!("missing section: the scenario needs a [{field}] table"))
+                }
+                None => self.error(Some(0), field.to_owned(), format!("missing key `{field}`, required at the top of the file")),
+            };
+        }
+        let key = self.key_at(offset).unwrap_or_default();
+        let mut message = plain_words(&message);
+        // Quote the offending text when the message does not (`1e400`, `[0.001]`).
+        if let Some(found) = span.and_then(|s| self.text.get(s)).map(str::trim)
+            && !found.is_empty()
+            && found.len() <= 60
+            && !found.contains('\n')
+            && !message.contains(found.trim_matches(['"', '\'']))
+        {
+            message = format!("{message}: `{found}`");
+        }
+        self.error(Some(offset), key, message)
+    }
+
+    /// The dotted path of the table (or array item that is a table) whose span is `span`.
+    fn table_with_span(&self, span: std::ops::Range<usize>) -> Option<String> {
+        fn walk(t: &DeTable, span: &std::ops::Range<usize>, prefix: &str) -> Option<String> {
+            for (k, v) in t.iter() {
+                let path = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
+                match v.get_ref() {
+                    DeValue::Table(inner) => {
+                        if v.span() == *span {
+                            return Some(path);
+                        }
+                        if let Some(p) = walk(inner, span, &path) {
+                            return Some(p);
+                        }
+                    }
+                    DeValue::Array(a) => {
+                        for (i, item) in a.iter().enumerate() {
+                            if let DeValue::Table(inner) = item.get_ref() {
+                                let ip = format!("{path}[{i}]");
+                                if item.span() == *span {
+                                    return Some(ip);
+                                }
+                                if let Some(p) = walk(inner, span, &ip) {
+                                    return Some(p);
+                                }
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            None
+        }
+        walk(self.doc.as_ref()?.get_ref(), &span, "")
     }
 
     /// A validation error at a dotted key path (`a.b[2].c`): the value's place, or the
@@ -517,7 +856,6 @@ impl<'a> Locator<'a> {
         let offset = self.doc.as_ref().map(|d| {
             let mut span = 0;
             let mut table: Option<&DeTable> = Some(d.get_ref());
-            let mut value: Option<&toml::Spanned<DeValue>> = None;
             for part in key.split('.').filter(|p| !p.is_empty()) {
                 let (name, idx) = match part.split_once('[') {
                     Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
@@ -526,7 +864,6 @@ impl<'a> Locator<'a> {
                 let Some(t) = table else { break };
                 let Some(v) = t.get(name) else { break };
                 span = v.span().start;
-                value = Some(v);
                 table = None;
                 let mut cur = v;
                 if let (Some(i), DeValue::Array(a)) = (idx, v.get_ref())
@@ -534,13 +871,11 @@ impl<'a> Locator<'a> {
                 {
                     span = item.span().start;
                     cur = item;
-                    value = Some(item);
                 }
                 if let DeValue::Table(t) = cur.get_ref() {
                     table = Some(t);
                 }
             }
-            let _ = value;
             span
         });
         self.error(offset, key.to_owned(), message)

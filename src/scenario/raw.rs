@@ -9,7 +9,7 @@ use crate::road::{Grade, PulseShape};
 /// A suspviz scenario: a vehicle corner, a road, speeds, and either a three-stage matching
 /// (`[matching]`) or one design to evaluate (`[design]`).
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a scenario: name, [vehicle], [limits], [road], [run] and [matching] or [design]")]
 pub struct RawScenario {
     /// Short identifier; names the output folder `recordings/<name>/`. Letters, digits, `_`, `-`.
     pub name: String,
@@ -31,7 +31,7 @@ pub struct RawScenario {
 
 /// One corner of the vehicle.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [vehicle] table")]
 pub struct RawVehicle {
     /// Sprung mass per corner, empty vehicle, kg.
     pub sprung_mass_empty_kg: f64,
@@ -48,7 +48,7 @@ pub struct RawVehicle {
 
 /// Design requirements a feasible point must meet at every speed and seed.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [limits] table")]
 pub struct RawLimits {
     /// Suspension travel to the bump stop from static, mm: Index5 must stay above `-travel_mm`
     /// (and Index4 below 0, always).
@@ -59,7 +59,7 @@ pub struct RawLimits {
 
 /// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (MODEL.md §2).
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "an [initial] table")]
 pub struct RawInitial {
     /// Target full-load partial frequency, Hz (truck front 1.5–2.1, rear 1.7–2.17; default 1.8).
     #[serde(default = "default_frequency")]
@@ -102,7 +102,7 @@ pub enum RawRoadKind {
 
 /// The road. Which keys apply depends on `kind`; a key that does not apply is an error.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [road] table")]
 pub struct RawRoad {
     pub kind: RawRoadKind,
     /// ISO 8608 grade, A (smoothest) to H (random, random_pulse).
@@ -131,7 +131,7 @@ pub struct RawRoad {
 
 /// One segment of a hybrid road.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a segment like { grade = \"A\", duration_s = 30.0 }")]
 pub struct RawSegment {
     pub grade: Grade,
     /// Segment duration at every speed, s.
@@ -140,7 +140,7 @@ pub struct RawSegment {
 
 /// Speeds, step and seeds.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [run] table")]
 pub struct RawRun {
     /// Vehicle speeds, km/h, each > 0, no duplicates.
     pub speeds_kmh: Vec<f64>,
@@ -168,17 +168,40 @@ fn default_max_runs() -> u64 {
     100_000
 }
 
+// Deserialised by hand rather than derived `untagged`, so that an error inside a range (an
+// unknown key, a string for a number) is reported as itself with its key, not as "data did not
+// match any variant of untagged enum RawGrid". `untagged` stays for the JSON Schema.
 /// A set of coefficients: a list `[0.5, 1.0, 1.5]` or a range `{ from, to, step }`.
-#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum RawGrid {
     List(Vec<f64>),
     Range(RawRange),
 }
 
+impl<'de> Deserialize<'de> for RawGrid {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::value::{MapAccessDeserializer, SeqAccessDeserializer};
+        struct Grid;
+        impl<'de> serde::de::Visitor<'de> for Grid {
+            type Value = RawGrid;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of numbers like [0.5, 1.0, 1.5] or a range like { from = 0.5, to = 1.5, step = 0.1 }")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<RawGrid, A::Error> {
+                Vec::<f64>::deserialize(SeqAccessDeserializer::new(seq)).map(RawGrid::List)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<RawGrid, A::Error> {
+                RawRange::deserialize(MapAccessDeserializer::new(map)).map(RawGrid::Range)
+            }
+        }
+        d.deserialize_any(Grid)
+    }
+}
+
 /// An inclusive range; `from + i·step` is rounded to 9 decimals so grids never drift.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a range like { from = 0.5, to = 1.5, step = 0.1 }")]
 pub struct RawRange {
     pub from: f64,
     pub to: f64,
@@ -187,7 +210,7 @@ pub struct RawRange {
 
 /// The three stages of MODEL.md §5.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [matching] table")]
 pub struct RawMatching {
     /// Stage 1: `ks = k0·a` for each coefficient `a`, at `c0`.
     pub stiffness_coefficients: RawGrid,
@@ -202,7 +225,7 @@ pub struct RawMatching {
 
 /// Weights of the normalised Index1–3 in the objective.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table like { index1 = 1.0, index2 = 1.0, index3 = 1.0 }")]
 pub struct RawWeights {
     #[serde(default = "one")]
     pub index1: f64,
@@ -224,7 +247,7 @@ fn one() -> f64 {
 
 /// One design to evaluate instead of a matching.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a [design] table")]
 pub struct RawDesign {
     /// Spring stiffness, N/mm.
     pub stiffness_n_per_mm: f64,

@@ -1,0 +1,586 @@
+//! Reliability of `suspviz run` and `check`, end to end on the binary:
+//!
+//! 1. every file of the bad-scenario corpus (`tests/bad_scenarios/`) is refused with exit code
+//!    2 and one clear message (file:line:column, key, value), no panic, no output folder;
+//! 2. runs killed by SIGINT, SIGTERM and SIGKILL at random moments never leave a partial
+//!    recording, and an unwritable destination is refused without writing anything;
+//! 3. the outputs are byte-identical whatever `--jobs` and from one run to the next;
+//! 4. an existing recording is never overwritten without `--force`.
+//!
+//! The kill moments are random; the seed is printed and can be set with `SUSPVIZ_KILL_SEED`.
+
+use std::collections::BTreeMap;
+use std::hash::Hasher;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Output, Stdio};
+use std::time::{Duration, Instant, SystemTime};
+
+use assert_cmd::Command;
+use assert_cmd::cargo::CommandCargoExt;
+
+fn suspviz() -> Command {
+    Command::cargo_bin("suspviz").expect("binary built")
+}
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn corpus() -> PathBuf {
+    repo().join("tests/bad_scenarios")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+// ---------------------------------------------------------------------------------------
+// 1. The bad-scenario corpus
+
+/// One corpus file: the valid base it was copied from (`valid/BASE.toml`), the key the error
+/// must name (`""`: none), the line it must point at (0: no place in the file) and words the
+/// message must contain (the offending value, where there is one).
+struct Case {
+    file: &'static str,
+    base: Option<&'static str>,
+    key: &'static str,
+    line: usize,
+    mentions: &'static [&'static str],
+}
+
+const fn case(file: &'static str, base: &'static str, key: &'static str, line: usize, mentions: &'static [&'static str]) -> Case {
+    Case { file, base: if base.is_empty() { None } else { Some(base) }, key, line, mentions }
+}
+
+#[rustfmt::skip]
+const CASES: &[Case] = &[
+    // Not TOML.
+    case("syntax_error_missing_value.toml", "random", "limits.travel_mm", 13, &["no value after `=`"]),
+    case("syntax_error_unclosed_table_header.toml", "random", "limits", 12, &["unclosed table", "[limits"]),
+    case("syntax_error_unclosed_string.toml", "random", "road.grade", 21, &["\"C"]),
+    case("syntax_error_duplicate_key.toml", "random", "limits.travel_mm", 14, &["duplicate key", "travel_mm = 120.0"]),
+    // Keys that do not exist.
+    case("unknown_key_top_level.toml", "random", "colour", 3, &["unknown field `colour`"]),
+    case("unknown_key_in_vehicle.toml", "random", "vehicle.wheelbase_m", 11, &["unknown field `wheelbase_m`"]),
+    case("unknown_key_misspelt_in_run.toml", "random", "run.dt", 26, &["unknown field `dt`", "dt_s"]),
+    case("unknown_key_in_range.toml", "random", "matching.ratios.stop", 32, &["unknown field `stop`"]),
+    case("unknown_key_in_segment.toml", "hybrid", "road.segments[0].speed_kmh", 17, &["unknown field `speed_kmh`"]),
+    // Wrong types.
+    case("wrong_type_string_for_number.toml", "random", "limits.travel_mm", 13, &["\"150\"", "expected a number"]),
+    case("wrong_type_list_for_number.toml", "random", "run.dt_s", 26, &["list", "expected a number"]),
+    case("wrong_type_number_for_list.toml", "random", "run.speeds_kmh", 25, &["10.0", "expected a list"]),
+    case("wrong_type_string_in_list.toml", "random", "run.speeds_kmh[1]", 25, &["\"fast\""]),
+    case("wrong_type_negative_seed.toml", "random", "run.seeds[1]", 27, &["-2"]),
+    case("wrong_type_table_for_section.toml", "random", "limits", 4, &["150.0", "[limits] table"]),
+    // Missing sections and keys.
+    case("missing_section_limits.toml", "random", "limits", 1, &["missing section", "[limits]"]),
+    case("missing_section_road.toml", "random", "road", 1, &["missing section", "[road]"]),
+    case("missing_key_name.toml", "random", "name", 1, &["missing key `name`"]),
+    case("missing_key_unsprung_mass.toml", "random", "vehicle.unsprung_mass_kg", 5, &["missing key", "[vehicle]"]),
+    case("missing_key_road_kind.toml", "random", "road.kind", 19, &["missing key", "[road]"]),
+    case("missing_key_road_grade.toml", "random", "road.grade", 19, &["missing", "random"]),
+    case("missing_key_pulse_length.toml", "single_pulse", "road.length_m", 14, &["missing", "single_pulse"]),
+    // Not finite.
+    case("nan_sprung_mass.toml", "random", "vehicle.sprung_mass_empty_kg", 6, &["NaN"]),
+    case("nan_speed.toml", "random", "run.speeds_kmh[1]", 25, &["NaN"]),
+    case("inf_travel.toml", "random", "limits.travel_mm", 13, &["inf is not a finite number"]),
+    case("inf_duration.toml", "random", "road.duration_s", 22, &["inf is not a finite number"]),
+    case("negative_inf_tire_stiffness.toml", "random", "vehicle.tire_stiffness_n_per_mm", 9, &["-inf"]),
+    // Masses.
+    case("negative_sprung_mass.toml", "random", "vehicle.sprung_mass_full_kg", 7, &["-4200"]),
+    case("negative_unsprung_mass.toml", "random", "vehicle.unsprung_mass_kg", 8, &["-450"]),
+    case("zero_sprung_mass.toml", "random", "vehicle.sprung_mass_empty_kg", 6, &["0 is not allowed"]),
+    case("zero_unsprung_mass.toml", "random", "vehicle.unsprung_mass_kg", 8, &["0 is not allowed"]),
+    case("full_mass_below_empty.toml", "random", "vehicle.sprung_mass_full_kg", 7, &["1400", "1500"]),
+    // Stiffness and damping.
+    case("negative_tire_stiffness.toml", "random", "vehicle.tire_stiffness_n_per_mm", 9, &["-1800"]),
+    case("zero_tire_stiffness.toml", "random", "vehicle.tire_stiffness_n_per_mm", 9, &["0 is not allowed"]),
+    case("negative_tire_damping.toml", "random", "vehicle.tire_damping_ns_per_mm", 10, &["-2"]),
+    case("negative_design_tension_damping.toml", "design", "design.tension_damping_ns_per_mm", 26, &["-40"]),
+    case("negative_design_compression_damping.toml", "design", "design.compression_damping_ns_per_mm", 27, &["-20"]),
+    case("zero_design_stiffness.toml", "design", "design.stiffness_n_per_mm", 25, &["0 is not allowed"]),
+    // Time.
+    case("zero_dt.toml", "random", "run.dt_s", 26, &["0 is not allowed"]),
+    case("negative_dt.toml", "random", "run.dt_s", 26, &["-0.001"]),
+    case("dt_over_limit.toml", "random", "run.dt_s", 26, &["0.5 s"]),
+    case("dt_too_coarse_for_wheel_hop.toml", "random", "run.dt_s", 26, &["0.005", "wheel-hop"]),
+    case("zero_duration.toml", "random", "road.duration_s", 22, &["0 is not allowed"]),
+    case("negative_duration.toml", "random", "road.duration_s", 22, &["-10"]),
+    case("negative_segment_duration.toml", "hybrid", "road.segments[1].duration_s", 18, &["-5"]),
+    case("negative_warmup.toml", "random", "run.warmup_s", 27, &["-1"]),
+    case("warmup_longer_than_duration.toml", "random", "run.warmup_s", 27, &["12 s", "10 s"]),
+    // Lists and grids.
+    case("empty_speed_list.toml", "random", "run.speeds_kmh", 25, &["empty"]),
+    case("empty_seed_list.toml", "random", "run.seeds", 27, &["empty"]),
+    case("empty_ratio_list.toml", "random", "matching.ratios", 32, &["empty"]),
+    case("negative_speed.toml", "random", "run.speeds_kmh[1]", 25, &["-20"]),
+    case("negative_coefficient.toml", "hybrid", "matching.stiffness_coefficients[1]", 25, &["-1"]),
+    case("reversed_range.toml", "random", "matching.stiffness_coefficients.to", 30, &["to = 0.5", "from = 1.5"]),
+    case("zero_step.toml", "random", "matching.damping_coefficients.step", 31, &["0 is not allowed"]),
+    case("negative_step.toml", "random", "matching.damping_coefficients.step", 31, &["-0.5"]),
+    case("range_too_many_points.toml", "random", "matching.damping_coefficients.step", 31, &["1000001 points"]),
+    case("duplicate_speeds.toml", "random", "run.speeds_kmh[2]", 25, &["10 km/h appears twice"]),
+    case("duplicate_seeds.toml", "random", "run.seeds[2]", 27, &["seed 2 appears twice"]),
+    case("duplicate_ratios.toml", "random", "matching.ratios[2]", 32, &["1 appears twice"]),
+    case("all_weights_zero.toml", "random", "matching.weights", 33, &["all weights are 0"]),
+    // Roads.
+    case("unknown_grade.toml", "random", "road.grade", 21, &["`Z`"]),
+    case("unknown_grade_in_segment.toml", "hybrid", "road.segments[1].grade", 18, &["`c`"]),
+    case("unknown_road_kind.toml", "random", "road.kind", 20, &["`cobblestone`"]),
+    case("unknown_pulse_shape.toml", "single_pulse", "road.shape", 16, &["`square`"]),
+    case("hybrid_empty_segments.toml", "hybrid", "road.segments", 16, &["at least one segment"]),
+    case("hybrid_missing_segments.toml", "hybrid", "road.segments", 14, &["missing", "hybrid"]),
+    case("key_not_for_road_kind.toml", "random", "road.wavelength_m", 23, &["does not apply", "random"]),
+    case("duration_on_hybrid_road.toml", "hybrid", "road.duration_s", 16, &["does not apply", "hybrid"]),
+    case("pulse_longer_than_road.toml", "single_pulse", "road.length_m", 18, &["10 m", "8.3 m"]),
+    case("pulse_spacing_shorter_than_pulse.toml", "pulse_train", "road.spacing_m", 20, &["0.2 m", "0.3 m"]),
+    case("pulse_zero_height.toml", "single_pulse", "road.height_mm", 17, &["0 mm"]),
+    case("pulse_train_zero_count.toml", "pulse_train", "road.count", 21, &["0 pulses"]),
+    // The plan.
+    case("plan_over_size_cap.toml", "random", "run.max_runs", 28, &["64 runs", "cap of 10"]),
+    case("zero_max_runs.toml", "random", "run.max_runs", 28, &["0 is not allowed"]),
+    case("both_matching_and_design.toml", "design", "design", 29, &["[matching] or [design], not both"]),
+    case("neither_matching_nor_design.toml", "design", "matching", 1, &["[matching]", "[design]"]),
+    case("bad_name.toml", "random", "name", 2, &["\"../escape\""]),
+    case("empty_name.toml", "random", "name", 2, &["\"\" is not allowed"]),
+    // Not a scenario file at all.
+    case("empty_file.toml", "", "", 1, &["empty"]),
+    case("only_comments.toml", "", "name", 1, &["missing key `name`"]),
+    case("non_utf8.toml", "random", "description", 3, &["not UTF-8", "0xe9"]),
+    case("directory_instead_of_file.toml", "", "", 0, &["is a directory"]),
+    case("does_not_exist.toml", "", "", 0, &["cannot read"]),
+];
+
+/// Lines in one text and not the other (a longest-common-subsequence diff).
+fn changed_lines(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+    let mut lcs = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for i in (0..a.len()).rev() {
+        for j in (0..b.len()).rev() {
+            lcs[i][j] = if a[i] == b[j] { lcs[i + 1][j + 1] + 1 } else { lcs[i + 1][j].max(lcs[i][j + 1]) };
+        }
+    }
+    a.len() + b.len() - 2 * lcs[0][0]
+}
+
+#[test]
+fn the_corpus_is_the_table_and_each_file_is_a_base_with_one_defect() {
+    let mut on_disk: Vec<String> = std::fs::read_dir(corpus())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "valid" && n != "README.md" && !n.starts_with('.'))
+        .collect();
+    on_disk.sort();
+    let mut in_table: Vec<String> = CASES.iter().filter(|c| c.file != "does_not_exist.toml").map(|c| c.file.to_owned()).collect();
+    in_table.sort();
+    assert_eq!(on_disk, in_table, "tests/bad_scenarios/ and CASES differ");
+    assert!(!corpus().join("does_not_exist.toml").exists());
+    assert!(corpus().join("directory_instead_of_file.toml").is_dir());
+    let raw = std::fs::read(corpus().join("non_utf8.toml")).unwrap();
+    assert!(String::from_utf8(raw).is_err(), "non_utf8.toml became UTF-8: restore its 0xe9 bytes");
+
+    // The bases are valid, so each file's defect is the only reason it fails.
+    let bases: Vec<PathBuf> = std::fs::read_dir(corpus().join("valid")).unwrap().flatten().map(|e| e.path()).collect();
+    assert!(bases.len() >= 5);
+    let o = suspviz().arg("check").args(&bases).output().unwrap();
+    assert!(o.status.success(), "a base in valid/ is invalid:\n{}", text(&o.stderr));
+    for c in CASES {
+        if let Some(base) = c.base {
+            let base_text = std::fs::read_to_string(corpus().join("valid").join(format!("{base}.toml"))).unwrap();
+            let mine = text(&std::fs::read(corpus().join(c.file)).unwrap());
+            let n = changed_lines(&base_text, &mine);
+            assert!((1..=6).contains(&n), "{} differs from valid/{base}.toml by {n} lines: one defect expected", c.file);
+        }
+    }
+}
+
+/// Checks one refusal: exit 2, one line `error: ...` with the place, key and words.
+fn assert_refused(c: &Case, path: &Path, what: &str, o: &Output) -> Result<(), String> {
+    let err = text(&o.stderr);
+    let ctx = || format!("{what} {}: stderr {err:?}", c.file);
+    if err.contains("panicked") {
+        return Err(format!("panic: {}", ctx()));
+    }
+    if o.status.code() != Some(2) {
+        return Err(format!("exit {:?}, expected 2: {}", o.status.code(), ctx()));
+    }
+    let lines: Vec<&str> = err.lines().collect();
+    if lines.len() != 1 || !lines[0].starts_with("error: ") {
+        return Err(format!("expected one line starting with `error: `: {}", ctx()));
+    }
+    let line = lines[0];
+    let shown = path.display().to_string();
+    let Some(at) = line.find(&shown) else { return Err(format!("the file path {shown} is not named: {}", ctx())) };
+    let after = &line[at + shown.len()..];
+    if c.line == 0 {
+        if !after.starts_with(": ") {
+            return Err(format!("expected no place after the path: {}", ctx()));
+        }
+    } else {
+        let prefix = format!(":{}:", c.line);
+        let column_ok = after
+            .strip_prefix(&prefix)
+            .and_then(|r| r.split_once(": "))
+            .is_some_and(|(col, _)| col.parse::<usize>().is_ok_and(|n| n >= 1));
+        if !column_ok {
+            return Err(format!("expected `{shown}:{}:COLUMN: `: {}", c.line, ctx()));
+        }
+    }
+    if !c.key.is_empty() && !line.contains(&format!(": {}: ", c.key)) {
+        return Err(format!("key `{}` not named: {}", c.key, ctx()));
+    }
+    for m in c.mentions {
+        if !line.contains(m) {
+            return Err(format!("{m:?} not in the message: {}", ctx()));
+        }
+    }
+    Ok(())
+}
+
+/// Runs `args FILE` on every case from a scratch folder; collects every failure.
+fn refuse_all(args: &[&str], with_out: bool) {
+    let mut failures = Vec::new();
+    for c in CASES {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let path = corpus().join(c.file);
+        let mut cmd = suspviz();
+        cmd.current_dir(tmp.path()).args(args).arg(&path);
+        if with_out {
+            cmd.arg("--out").arg(&out);
+        }
+        let o = cmd.output().unwrap();
+        let what = args.join(" ");
+        if let Err(f) = assert_refused(c, &path, &what, &o) {
+            failures.push(f);
+        }
+        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        if out.exists() || !left.is_empty() {
+            failures.push(format!("{what} {}: wrote {left:?} for a bad scenario", c.file));
+        }
+    }
+    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), CASES.len(), failures.join("\n"));
+}
+
+#[test]
+fn run_refuses_every_bad_scenario_with_one_clear_message() {
+    refuse_all(&["run", "-q"], true);
+}
+
+#[test]
+fn check_refuses_every_bad_scenario_with_one_clear_message() {
+    refuse_all(&["check"], false);
+}
+
+// ---------------------------------------------------------------------------------------
+// Recordings on disk
+
+/// Each file of a folder (recursively): size, content hash, modification time.
+type Snapshot = BTreeMap<String, (u64, u64, SystemTime)>;
+
+fn snapshot(dir: &Path) -> Snapshot {
+    fn walk(root: &Path, dir: &Path, out: &mut Snapshot) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let bytes = std::fs::read(&p).unwrap();
+                let mut h = std::hash::DefaultHasher::new();
+                h.write(&bytes);
+                let mtime = e.metadata().unwrap().modified().unwrap();
+                out.insert(p.strip_prefix(root).unwrap().display().to_string(), (bytes.len() as u64, h.finish(), mtime));
+            }
+        }
+    }
+    let mut out = Snapshot::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+/// What two complete recordings of one scenario share: the same files, the same bytes in
+/// the tables and the stored scenario (the Rerun `.rrd` files carry a recording id and
+/// times, so only their presence counts), whatever their modification times.
+fn contents(s: &Snapshot) -> BTreeMap<String, Option<(u64, u64)>> {
+    s.iter()
+        .map(|(k, v)| {
+            let deterministic = k.ends_with(".parquet") || k.ends_with(".toml");
+            assert!(v.0 > 0, "{k} is empty");
+            (k.clone(), deterministic.then_some((v.0, v.1)))
+        })
+        .collect()
+}
+
+/// The names in a folder, sorted; none if it does not exist.
+fn names_in(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    let mut v: Vec<String> = entries.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// `scenarios/NAME.toml` with `duration_s = 120.0` (or the file's own) replaced, in `dir`.
+fn scenario_with_duration(dir: &Path, name: &str, duration_s: Option<f64>) -> PathBuf {
+    let mut t = std::fs::read_to_string(repo().join("scenarios").join(format!("{name}.toml"))).unwrap();
+    if let Some(d) = duration_s {
+        let line = t.lines().find(|l| l.trim_start().starts_with("duration_s =")).expect("a duration_s line").to_owned();
+        t = t.replace(&line, &format!("duration_s = {d:.1}"));
+    }
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, t).unwrap();
+    p
+}
+
+fn run_ok(file: &Path, out: &Path, extra: &[&str]) {
+    let o = suspviz().arg("run").arg(file).arg("--out").arg(out).arg("-q").args(extra).output().unwrap();
+    assert!(o.status.success(), "run {} failed: {}", file.display(), text(&o.stderr));
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// 2. Atomic outputs
+
+/// xorshift64*: the kill moments, reproducible from the printed seed.
+struct Rng(u64);
+
+impl Rng {
+    fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `kill -SIGNAL PID`. The process may have exited just before: that is a run that beat the
+/// signal, checked by the caller, so the outcome of `kill` itself does not matter.
+fn send(pid: u32, signal: &str) {
+    std::process::Command::new("kill").arg(format!("-{signal}")).arg(pid.to_string()).status().expect("the kill binary");
+}
+
+#[test]
+fn killed_runs_never_leave_a_partial_recording() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A real scenario, long enough that a run takes about a second on one core.
+    let mut duration: f64 = 60.0;
+    let mut file;
+    let reference_out = tmp.path().join("reference");
+    let mut took;
+    let mut tries = 0;
+    loop {
+        file = scenario_with_duration(tmp.path(), "c_grade", Some(duration));
+        let _ = std::fs::remove_dir_all(&reference_out);
+        let t0 = Instant::now();
+        run_ok(&file, &reference_out, &["--jobs", "1"]);
+        took = t0.elapsed();
+        tries += 1;
+        if (0.5..1.5).contains(&took.as_secs_f64()) || tries == 3 {
+            break;
+        }
+        duration = (duration / took.as_secs_f64()).clamp(10.0, 2000.0).round();
+    }
+    let reference = contents(&snapshot(&reference_out.join("c_grade")));
+    assert!(reference.len() >= 4, "reference recording: {reference:?}");
+
+    let seed = std::env::var("SUSPVIZ_KILL_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+        SystemTime::now().duration_since(SystemTime::UNIX_EPOCH).unwrap().as_nanos() as u64 | 1
+    });
+    eprintln!("kill moments from SUSPVIZ_KILL_SEED={seed}; one run takes {took:?} ({duration} s of road)");
+    let mut rng = Rng(seed);
+
+    // Three kills per signal and mode; up to three more while none has landed mid-run (a
+    // loaded machine makes the calibration above too long, so each miss shortens it).
+    for signal in ["INT", "TERM", "KILL"] {
+        for force in [false, true] {
+            let mut interrupted = 0;
+            for round in 0..6 {
+                if round >= 3 && interrupted > 0 {
+                    break;
+                }
+                let out = tmp.path().join(format!("{signal}-{round}-{force}"));
+                let dest = out.join("c_grade");
+                // With --force the destination holds an earlier, complete recording; a marker
+                // file tells it apart from the (identical) new one.
+                let before = force.then(|| {
+                    copy_dir(&reference_out.join("c_grade"), &dest);
+                    std::fs::write(dest.join("MARKER"), "previous recording").unwrap();
+                    snapshot(&dest)
+                });
+                let fraction = 0.1 + 0.8 * rng.next_f64();
+                let mut cmd = std::process::Command::cargo_bin("suspviz").unwrap();
+                cmd.arg("run").arg(&file).arg("--out").arg(&out).args(["-q", "--jobs", "1"]);
+                if force {
+                    cmd.arg("--force");
+                }
+                let child = cmd.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+                let pid = child.id();
+                std::thread::sleep(took.mul_f64(fraction));
+                send(pid, signal);
+                let o = child.wait_with_output().unwrap();
+                let err = text(&o.stderr);
+                let what = format!("SIG{signal} after {:.0}% of a run (round {round}, --force {force}): status {:?}, stderr {err:?}", fraction * 100.0, o.status);
+                assert!(!err.contains("panicked"), "{what}");
+
+                let completed = o.status.success();
+                if completed {
+                    // The run beat the signal: then its recording is complete.
+                    assert_eq!(contents(&snapshot(&dest)), reference, "{what}");
+                    took = took.mul_f64(0.7);
+                } else {
+                    interrupted += 1;
+                    match signal {
+                        "INT" => assert!(o.status.code() == Some(130) && err.contains("interrupted"), "{what}"),
+                        "TERM" => assert!(o.status.code() == Some(143) && err.contains("interrupted"), "{what}"),
+                        _ => assert_eq!(o.status.signal(), Some(9), "{what}"),
+                    }
+                    match &before {
+                        None => assert!(!dest.exists(), "a partial recording is left: {:?}; {what}", names_in(&dest)),
+                        Some(b) => {
+                            assert!(dest.is_dir(), "the previous recording is gone: {:?}; {what}", names_in(&out));
+                            assert_eq!(&snapshot(&dest), b, "the previous recording changed; {what}");
+                        }
+                    }
+                }
+                // Leftovers: none, except the killed process's own temporary folder.
+                let left: Vec<String> = names_in(&out).into_iter().filter(|n| n != "c_grade").collect();
+                let allowed = format!(".c_grade.tmp-{pid}");
+                if signal == "KILL" && !completed {
+                    assert!(left.iter().all(|n| *n == allowed), "left {left:?} (only {allowed} allowed); {what}");
+                    // The next run succeeds and cleans up.
+                    run_ok(&file, &out, &["--jobs", "1", "--force"]);
+                    assert_eq!(contents(&snapshot(&dest)), reference, "the run after SIGKILL; {what}");
+                    assert_eq!(names_in(&out), ["c_grade"], "the run after SIGKILL did not clean up; {what}");
+                } else {
+                    assert!(left.is_empty(), "left {left:?}; {what}");
+                }
+            }
+            assert!(interrupted > 0, "SIG{signal}, --force {force}: every run finished before the signal: nothing was tested");
+        }
+    }
+}
+
+/// Makes a folder unwritable, even for root (`chattr +i`), and undoes it on drop.
+struct ReadOnly(PathBuf);
+
+impl ReadOnly {
+    fn new(dir: &Path) -> Option<Self> {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o555)).unwrap();
+        let me = Self(dir.to_owned());
+        let writable = || {
+            let probe = dir.join("probe");
+            let ok = std::fs::create_dir(&probe).is_ok();
+            let _ = std::fs::remove_dir(&probe);
+            ok
+        };
+        if !writable() {
+            return Some(me);
+        }
+        // Root ignores modes: make it immutable instead.
+        let _ = std::process::Command::new("chattr").arg("+i").arg(dir).stderr(Stdio::null()).status();
+        (!writable()).then_some(me)
+    }
+}
+
+impl Drop for ReadOnly {
+    fn drop(&mut self) {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::process::Command::new("chattr").arg("-i").arg(&self.0).stderr(Stdio::null()).status();
+        let _ = std::fs::set_permissions(&self.0, std::fs::Permissions::from_mode(0o755));
+    }
+}
+
+#[test]
+fn an_unwritable_destination_is_refused_without_writing_anything() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = scenario_with_duration(tmp.path(), "c_grade", Some(2.0));
+    let regular = tmp.path().join("plain.txt");
+    std::fs::write(&regular, "not a folder").unwrap();
+    let ro = tmp.path().join("ro");
+    std::fs::create_dir(&ro).unwrap();
+    let guard = ReadOnly::new(&ro);
+    if guard.is_none() {
+        eprintln!("note: cannot make a read-only folder here (no chattr): the read-only cases are skipped");
+    }
+
+    let mut outs = vec![(regular.join("out"), regular.clone()), (regular.clone(), regular.clone())];
+    if guard.is_some() {
+        outs.push((ro.join("out"), ro.clone()));
+        outs.push((ro.clone(), ro.clone()));
+    }
+    let before = snapshot(tmp.path());
+    for (out, named) in outs {
+        let o = suspviz().arg("run").arg(&file).arg("--out").arg(&out).arg("-q").output().unwrap();
+        let err = text(&o.stderr);
+        let what = format!("--out {}: status {:?}, stderr {err:?}", out.display(), o.status);
+        assert!(!o.status.success() && o.status.code().is_some(), "{what}");
+        assert!(!err.contains("panicked"), "{what}");
+        let lines: Vec<&str> = err.lines().collect();
+        assert!(lines.len() == 1 && lines[0].starts_with("error: "), "expected one error line: {what}");
+        assert!(err.contains(&named.display().to_string()), "the path is not named: {what}");
+        assert_eq!(snapshot(tmp.path()), before, "something was written: {what}");
+        assert!(names_in(&ro).is_empty(), "{what}");
+    }
+    drop(guard);
+}
+
+// ---------------------------------------------------------------------------------------
+// 3. Determinism
+
+#[test]
+fn outputs_are_byte_identical_across_jobs_and_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, duration) in [("c_grade", Some(20.0)), ("random_pulse", None)] {
+        let file = scenario_with_duration(tmp.path(), name, duration);
+        let mut runs = Vec::new();
+        for (i, jobs) in ["1", "2", "2"].iter().enumerate() {
+            let out = tmp.path().join(format!("{name}-{i}-jobs{jobs}"));
+            run_ok(&file, &out, &["--jobs", jobs]);
+            runs.push((format!("--jobs {jobs} (run {})", i + 1), out.join(name)));
+        }
+        for table in ["indexes.parquet", "frequency.parquet", "timeseries.parquet"] {
+            let first = std::fs::read(runs[0].1.join(table)).unwrap_or_else(|e| panic!("{name}: {table}: {e}"));
+            assert!(first.len() > 1000, "{name}: {table} is only {} bytes", first.len());
+            for (label, dir) in &runs[1..] {
+                let other = std::fs::read(dir.join(table)).unwrap();
+                assert!(other == first, "{name}: {table} of {label} differs from {} ({} vs {} bytes)", runs[0].0, other.len(), first.len());
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// 4. No overwrite without --force
+
+#[test]
+fn a_second_run_without_force_is_refused_and_changes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = scenario_with_duration(tmp.path(), "c_grade", Some(10.0));
+    let out = tmp.path().join("out");
+    run_ok(&file, &out, &[]);
+    let dest = out.join("c_grade");
+    let first = snapshot(&dest);
+    assert!(first.contains_key("indexes.parquet"), "{first:?}");
+    std::thread::sleep(Duration::from_millis(20)); // a rewrite would show in the times
+    let o = suspviz().arg("run").arg(&file).arg("--out").arg(&out).arg("-q").output().unwrap();
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert!(lines.len() == 1 && lines[0].starts_with("error: "), "{err:?}");
+    assert!(err.contains("--force") && err.contains(&dest.display().to_string()), "{err}");
+    assert_eq!(snapshot(&dest), first, "the first recording was touched");
+    assert_eq!(names_in(&out), ["c_grade"], "leftovers");
+    // And --force does replace it.
+    std::fs::write(dest.join("MARKER"), "old").unwrap();
+    run_ok(&file, &out, &["--force"]);
+    assert_eq!(contents(&snapshot(&dest)), contents(&first), "--force gave a different recording");
+    assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
+}
