@@ -32,8 +32,22 @@ fn load(path: &Path) -> anyhow::Result<Scenario> {
     scenario::load(path).map_err(|e| UsageError(e.to_string()).into())
 }
 
+/// What the signal handler must undo.
+#[derive(Debug, Clone, PartialEq)]
+enum Phase {
+    /// Nothing written yet: a signal just exits.
+    Preparing,
+    /// Results go into this temporary folder: a signal removes it, then exits.
+    Writing(PathBuf),
+    /// Results are in place: a signal is left to end the process normally.
+    Done,
+}
+
 /// `suspviz run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    // First thing: from here on, SIGINT/SIGTERM leave nothing behind.
+    let phase = Arc::new(Mutex::new(Phase::Preparing));
+    install_signal_handler(phase.clone())?;
     let scenario = load(&args.file)?;
     let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
     let dest = args.out.join(&scenario.name);
@@ -47,17 +61,23 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     clean_stale(&args.out, &scenario.name);
     let tmp = args.out.join(format!(".{}.tmp-{}", scenario.name, std::process::id()));
-    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let guard = Arc::new(Mutex::new(Some(tmp.clone())));
-    install_signal_handler(guard.clone())?;
+    {
+        let mut p = phase.lock().expect("signal guard");
+        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        *p = Phase::Writing(tmp.clone());
+    }
 
     let result = run_into(&scenario, args, jobs, &tmp);
-    let mut pending = guard.lock().expect("signal guard");
+    let mut p = phase.lock().expect("signal guard");
     match result {
         Ok((outcome, elapsed)) => {
-            commit(&tmp, &dest)?;
-            *pending = None;
-            drop(pending);
+            let committed = commit(&tmp, &dest);
+            if committed.is_err() {
+                let _ = std::fs::remove_dir_all(&tmp);
+            }
+            *p = Phase::Done;
+            drop(p);
+            committed?;
             if !args.quiet {
                 print_summary(&scenario, &outcome, &dest, elapsed);
             }
@@ -72,7 +92,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
-            *pending = None;
+            *p = Phase::Done;
             Err(e)
         }
     }
@@ -125,35 +145,47 @@ fn commit(tmp: &Path, dest: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Removes temporary folders of this scenario left by killed runs (their process is gone).
+/// Tidies up after killed runs of this scenario (their process is gone): removes their
+/// temporary folders, and puts back a previous recording that a run killed mid-commit had
+/// moved aside (when the destination is missing), so no complete recording is ever lost.
 fn clean_stale(out: &Path, name: &str) {
     let Ok(entries) = std::fs::read_dir(out) else { return };
+    let dead = |file: &str, prefix: &str| {
+        file.strip_prefix(prefix)
+            .and_then(|p| p.parse::<u32>().ok())
+            .is_some_and(|pid| pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists())
+    };
+    let dest = out.join(name);
     for e in entries.flatten() {
         let file = e.file_name().to_string_lossy().to_string();
-        for prefix in [format!(".{name}.tmp-"), format!(".{name}.old-")] {
-            if let Some(pid) = file.strip_prefix(&prefix).and_then(|p| p.parse::<u32>().ok())
-                && pid != std::process::id()
-                && !Path::new(&format!("/proc/{pid}")).exists()
-            {
+        if dead(&file, &format!(".{name}.tmp-")) {
+            let _ = std::fs::remove_dir_all(e.path());
+        } else if dead(&file, &format!(".{name}.old-")) {
+            if dest.exists() {
                 let _ = std::fs::remove_dir_all(e.path());
+            } else {
+                let _ = std::fs::rename(e.path(), &dest);
             }
         }
     }
 }
 
-fn install_signal_handler(guard: Arc<Mutex<Option<PathBuf>>>) -> anyhow::Result<()> {
+fn install_signal_handler(phase: Arc<Mutex<Phase>>) -> anyhow::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
+        for sig in signals.forever() {
             // Holding the lock: the main thread is not in the middle of moving results.
-            let pending = guard.lock().unwrap_or_else(|p| p.into_inner());
-            if let Some(tmp) = pending.as_ref() {
-                let _ = std::fs::remove_dir_all(tmp);
-                eprintln!("suspviz: interrupted: nothing was written (the previous recording, if any, is untouched)");
-                std::process::exit(128 + sig);
+            let p = phase.lock().unwrap_or_else(|p| p.into_inner());
+            match &*p {
+                Phase::Done => continue, // results are in place: finish normally
+                Phase::Writing(tmp) => {
+                    let _ = std::fs::remove_dir_all(tmp);
+                }
+                Phase::Preparing => {}
             }
-            // Results are already in place: finish normally.
+            eprintln!("suspviz: interrupted: nothing was written (the previous recording, if any, is untouched)");
+            std::process::exit(128 + sig);
         }
     });
     Ok(())
@@ -274,8 +306,9 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
                     cores
                 );
             }
+            Err(e) if args.files.len() == 1 => return Err(UsageError(e.to_string()).into()),
             Err(e) => {
-                eprintln!("{e}");
+                eprintln!("error: {e}");
                 failed.push(f.display().to_string());
             }
         }

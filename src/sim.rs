@@ -87,10 +87,14 @@ pub fn check(vehicle: &Vehicle, runs: &[RunSpec], speed_m_s: f64, cfg: &SimConfi
         r.suspension.validate()?;
         for c in [r.suspension.tension_damping_ns_per_m, r.suspension.compression_damping_ns_per_m] {
             let lin = LinearCorner::new(vehicle, &Suspension::symmetric(r.suspension.stiffness_n_per_m, c), r.load);
-            let eig = lin.state_matrix().complex_eigenvalues();
-            let fastest = eig.iter().map(|l| l.norm()).fold(0.0, f64::max);
+            // A bounded Schur iteration: absurd inputs must end in an error, never a hang.
+            let m = lin.state_matrix();
+            let fastest = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000)
+                .map(|s| s.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max))
+                .filter(|f| f.is_finite())
+                .ok_or_else(|| ParamError::new("stiffness", r.suspension.stiffness_n_per_m, "a corner whose modes can be computed"))?;
             let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
-            if cfg.dt_s > max_dt {
+            if !(cfg.dt_s <= max_dt) {
                 let modes = lin.modes();
                 let hop = modes.wheel_hop.frequency_hz.max(fastest / std::f64::consts::TAU);
                 return Err(SimError::StepTooCoarse {
