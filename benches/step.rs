@@ -51,6 +51,23 @@ fn main() {
         },
         steps,
     );
+    // The whole method on the paper's case (three stages, 47 M run-steps), no outputs, on
+    // every core: the simulation's share of `suspviz run scenarios/hybrid_ad.toml`.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/hybrid_ad.toml");
+    let sc = suspviz::scenario::load(&path).expect("hybrid_ad.toml validates");
+    let opts = suspviz::matching::Options { timeseries: suspviz::matching::TimeSeries::None, decimate: 1, jobs: 2 };
+    let mut best = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        std::hint::black_box(suspviz::matching::run(&sc, &opts, &mut [], &|_| {}).expect("runs"));
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let threads = rayon::current_num_threads();
+    println!(
+        "hybrid_ad, whole method, no outputs: {:.3} s, {:.0} M run-steps/s on {threads} threads (best of 5)",
+        best,
+        sc.total_run_steps() as f64 / best / 1e6
+    );
     println!("road alone:                        {road_only:.2} ns per step (shared by a batch)");
     println!("batched ({LANES} runs in lockstep): {batch:.2} ns per run-step (best of 7, one core)");
     println!("one run per batch:                 {one:.2} ns per run-step (best of 7, one core)");

@@ -78,6 +78,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             *p = Phase::Done;
             drop(p);
             committed?;
+            for st in &outcome.stages {
+                for (p, c) in st.diverged() {
+                    eprintln!("warning: {}", matching::describe_diverged(st.stage, p, c));
+                }
+            }
             if !args.quiet {
                 print_summary(&scenario, &outcome, &dest, elapsed);
             }

@@ -134,6 +134,28 @@ pub struct StageResult {
     pub binding: Option<Limit>,
 }
 
+impl StageResult {
+    /// Cells whose simulation diverged (NaN or inf), with their point.
+    pub fn diverged(&self) -> impl Iterator<Item = (&Point, &Cell)> {
+        self.points.iter().flat_map(|p| p.cells.iter().filter(|c| c.diverged).map(move |c| (p, c)))
+    }
+}
+
+/// One line naming a diverged run's parameters.
+pub fn describe_diverged(stage: Stage, p: &Point, c: &Cell) -> String {
+    let s = &p.suspension;
+    format!(
+        "stage {} point {} (stiffness {:.1} N/mm, tension {:.2} N·s/mm, compression {:.2} N·s/mm) at {} km/h, seed {}: the simulation diverged; the point counts as infeasible and its indexes are null",
+        stage.as_str(),
+        p.index,
+        s.stiffness_n_per_m / 1e3,
+        s.tension_damping_ns_per_m / 1e3,
+        s.compression_damping_ns_per_m / 1e3,
+        c.speed_kmh,
+        c.seed
+    )
+}
+
 /// The whole method's outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {

@@ -279,6 +279,8 @@ struct StageReport {
     chosen: f64,
     chosen_point: usize,
     chosen_indexes: Vec<ChosenCell>,
+    /// Runs that diverged (NaN or inf): their points count as infeasible.
+    diverged: Vec<String>,
 }
 
 #[derive(Serialize)]
@@ -346,6 +348,7 @@ fn build(sc: &Scenario, stages: &[StageResult]) -> Report {
                     start: st.points[st.start].value,
                     chosen: p.value,
                     chosen_point: p.index,
+                    diverged: st.diverged().map(|(p, c)| matching::describe_diverged(st.stage, p, c)).collect(),
                     chosen_indexes: p
                         .cells
                         .iter()
@@ -434,6 +437,9 @@ fn render_text(r: &Report, markdown: bool) -> String {
             }
         }
         let _ = writeln!(o, "start {:.4}, chosen {:.4} {} (point {})", s.start, s.chosen, s.unit, s.chosen_point);
+        for d in &s.diverged {
+            let _ = writeln!(o, "DIVERGED: {d}");
+        }
         if let Some(c) = s.chosen_indexes.last() {
             let _ = writeln!(
                 o,

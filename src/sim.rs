@@ -20,6 +20,9 @@ use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, p
 pub const LANES: usize = 16;
 /// Steps of road generated ahead per block (fits the first-level cache).
 const BLOCK: usize = 256;
+/// Beyond these a run counts as diverged (see [`RunStats::diverged`]).
+pub const MAX_WORKSPACE_M: f64 = 100.0;
+pub const MAX_ACCELERATION_M_S2: f64 = 1e5;
 /// Minimum number of steps per period of the fastest mode.
 pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
@@ -138,7 +141,9 @@ pub struct RunStats {
     pub vdv_m_s175: f64,
     /// Crest factor of the weighted acceleration (peak / RMS), –.
     pub crest_factor: f64,
-    /// True when the run blew up (NaN or inf). All other fields are then 0.
+    /// True when the run blew up: NaN or inf, or beyond [`MAX_WORKSPACE_M`] of suspension
+    /// travel or [`MAX_ACCELERATION_M_S2`] of body acceleration. The statistics are then 0
+    /// (the tables write nulls).
     pub diverged: bool,
 }
 
@@ -399,7 +404,12 @@ fn finish(a: &Acc, static_defl: &L, n_runs: usize, n: u64, dt: f64) -> Vec<RunSt
             ]
             .iter()
             .all(|v| v.is_finite());
-            if finite { st } else { RunStats { diverged: true, static_deflection_m: static_defl[i], ..Default::default() } }
+            // An unstable integration can stay finite for a while: suspension travel beyond
+            // 100 m or a body acceleration beyond 10 000 g is no physical answer either.
+            let physical = st.max_workspace_m.abs() < MAX_WORKSPACE_M
+                && st.min_workspace_m.abs() < MAX_WORKSPACE_M
+                && st.peak_sprung_acceleration_m_s2 < MAX_ACCELERATION_M_S2;
+            if finite && physical { st } else { RunStats { diverged: true, static_deflection_m: static_defl[i], ..Default::default() } }
         })
         .collect()
 }

@@ -180,3 +180,31 @@ fn a_design_scenario_evaluates_one_design() {
     assert_eq!(j["stages"][0]["stage"], "design");
     assert!((j["design"]["ratio"].as_f64().unwrap() - 33.07 / 22.05).abs() < 1e-9);
 }
+
+/// Every shipped scenario runs as it is and yields a report with a design.
+#[test]
+fn every_shipped_scenario_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let out = tmp.path().join("out");
+        let o = suspviz().args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+        assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+        let name = path.file_stem().unwrap().to_str().unwrap().to_string();
+        let folder = out.join(&name);
+        for f in ["indexes.parquet", "frequency.parquet", "timeseries.parquet", "sweeps.rrd", "timeseries.rrd"] {
+            assert!(folder.join(f).is_file(), "{name}: {f} missing");
+        }
+        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(j["design"]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0, "{name}");
+        assert_eq!(j["stages"].as_array().unwrap().len(), 3, "{name}");
+        names.push(name);
+    }
+    names.sort();
+    assert_eq!(names, ["c_grade", "hybrid_ad", "pulse_train", "random_pulse", "sine", "single_pulse"]);
+}

@@ -147,3 +147,49 @@ fn nothing_feasible_still_completes_and_names_the_binding_limit() {
     // The least-violating stiffness (the stiffest: least sag toward the bump stop) is carried on.
     assert_eq!(j["stages"][0]["chosen_point"], 2);
 }
+
+/// A run that blows up is flagged with its parameters; the sweep goes on; the tables hold
+/// nulls, not NaN; the report names the point.
+#[test]
+fn a_diverged_run_is_flagged_and_never_a_silent_number() {
+    use suspviz::matching::{Options, Sink, TimeSeries};
+    use suspviz::sink::parquet::ParquetSink;
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SCENARIO.replace("duration_s = 2.0", "duration_s = 4.0");
+    let mut sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
+    let opts = Options { timeseries: TimeSeries::None, decimate: 1, jobs: 1 };
+    // Validation refuses such steps; force one here that takes the stiffest corner beyond
+    // RK4's stability limit (|λ|·dt) while the softest stays stable.
+    let dt = (30..120)
+        .map(|i| i as f64 * 1e-3)
+        .find(|&dt| {
+            sc.sim.dt_s = dt;
+            let o = matching::run(&sc, &opts, &mut [], &|_| {}).unwrap();
+            let n = o.stages[0].diverged().count();
+            n > 0 && n < o.stages[0].points.len() * 2
+        })
+        .expect("some step diverges at the stiff end only");
+    sc.sim.dt_s = dt;
+    let mut parquet = ParquetSink::create(tmp.path(), &sc, false).unwrap();
+    let out = {
+        let mut sinks: [&mut dyn Sink; 1] = [&mut parquet];
+        matching::run(&sc, &opts, &mut sinks, &|_| {}).unwrap()
+    };
+    std::fs::write(tmp.path().join("scenario.toml"), &text).unwrap();
+    let diverged: Vec<_> = out.stages[0].diverged().collect();
+    assert!(!diverged.is_empty(), "the test needs a diverging point");
+    assert!(diverged.len() < out.stages[0].points.len() * 2, "the test needs a stable point too");
+    for (p, _) in &diverged {
+        assert!(!p.feasible);
+    }
+    let stored = suspviz::report::load(tmp.path()).unwrap();
+    let (p, c) = diverged[0];
+    let row = stored.indexes_of("stiffness", p.index, c.speed_kmh, c.seed).unwrap();
+    assert!(row.iter().all(|v| v.is_none()), "{row:?}");
+    let json = suspviz::report::report(tmp.path(), suspviz::cli::Format::Json).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let names = j["stages"][0]["diverged"].as_array().unwrap();
+    assert_eq!(names.len(), diverged.len());
+    assert!(names[0].as_str().unwrap().contains(&format!("point {}", p.index)));
+    assert!(!json.contains("NaN"));
+}
