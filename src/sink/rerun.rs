@@ -570,14 +570,7 @@ fn send_series_style(
         &SeriesLines::new().with_names(names.iter().cloned()).with_colors(colors.iter().copied()).with_widths(vec![width; names.len()]),
     )?;
     if let Some((shape, size)) = marker {
-        rec.log_static(
-            p.clone(),
-            &SeriesPoints::new()
-                .with_names(names.iter().cloned())
-                .with_colors(colors.iter().copied())
-                .with_markers(vec![shape; names.len()])
-                .with_marker_sizes(vec![size; names.len()]),
-        )?;
+        send_points_style(rec, p, names, colors, shape, size)?;
     }
     Ok(())
 }
