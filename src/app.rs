@@ -198,7 +198,7 @@ fn install_signal_handler(phase: Arc<Mutex<Phase>>) -> anyhow::Result<()> {
 
 fn print_summary(s: &Scenario, o: &Outcome, dest: &Path, elapsed: f64) {
     let steps = s.total_run_steps() as f64;
-    println!("{}: {} runs, {:.3e} run-steps in {:.2} s ({:.0} M run-steps/s)", s.name, s.total_runs(), steps, elapsed, steps / elapsed / 1e6);
+    println!("{}: {} runs, {:.3e} run-steps, simulated and written in {:.2} s", s.name, s.total_runs(), steps, elapsed);
     println!("outputs in {}/", dest.display());
     for st in &o.stages {
         let p = &st.points[st.chosen];

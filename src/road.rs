@@ -348,14 +348,23 @@ impl RoadGen {
     pub fn fill(&mut self, out: &mut [RoadStep]) {
         let dt = self.dt;
         let det = self.kind.has_deterministic();
+        let random = !self.schedule.is_empty();
+        // The noise of the whole block first: the generator then runs free of the filter's
+        // step-to-step dependency (the sample sits in `z_end` until its step is computed).
+        if random {
+            for s in out.iter_mut() {
+                s.z_end = self.next_noise();
+            }
+        }
         for s in out.iter_mut() {
             let t = self.step as f64 * dt;
+            let w = s.z_end;
             let mut step = RoadStep::default();
-            if !self.schedule.is_empty() {
+            if random {
                 while t >= self.schedule[self.segment].0 {
                     self.segment += 1;
                 }
-                let u = self.schedule[self.segment].1 * self.next_noise();
+                let u = self.schedule[self.segment].1 * w;
                 let r = self.zr;
                 step.z = std::array::from_fn(|i| self.ra[i] * r + self.rb[i] * u);
                 step.zd = std::array::from_fn(|i| self.ka[i] * r + self.kb[i] * u);
