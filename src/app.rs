@@ -105,8 +105,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
 
 fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> anyhow::Result<(Outcome, f64)> {
     let with_ts = args.timeseries != TimeSeries::None;
-    let mut parquet = ParquetSink::create(tmp, scenario, with_ts)?;
-    let mut rerun = RerunSink::create(tmp, scenario, with_ts)?;
+    let in_tmp = || format!("cannot write the results into {} (nothing was kept)", tmp.display());
+    let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
+    let mut rerun = RerunSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
     let opts = Options { timeseries: args.timeseries, decimate: args.decimate as usize, jobs };
     let total = scenario.total_runs();
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -124,14 +125,16 @@ fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> any
             b.set_position(done);
         }
     };
-    let outcome = pool.install(|| {
-        let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
-        matching::run(scenario, &opts, &mut sinks, &progress)
-    })?;
+    let outcome = pool
+        .install(|| {
+            let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
+            matching::run(scenario, &opts, &mut sinks, &progress)
+        })
+        .with_context(in_tmp)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).context("cannot write scenario.toml")?;
+    std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
     Ok((outcome, start.elapsed().as_secs_f64()))
 }
 

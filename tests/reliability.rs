@@ -584,3 +584,29 @@ fn a_second_run_without_force_is_refused_and_changes_nothing() {
     assert_eq!(contents(&snapshot(&dest)), contents(&first), "--force gave a different recording");
     assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
 }
+
+/// A destination that fills up mid-run: the error names the path, nothing is left behind.
+/// Needs a small tmpfs (root can mount one here and in CI); skipped with a note otherwise.
+#[test]
+fn a_full_destination_names_the_path_and_keeps_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mnt = tmp.path().join("small");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=2M", "tmpfs", mnt.to_str().unwrap()])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !mounted {
+        eprintln!("note: cannot mount a small tmpfs here; the full-destination case was not run");
+        return;
+    }
+    let scen = repo().join("scenarios/c_grade.toml");
+    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", mnt.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let names = names_in(&mnt);
+    let _ = std::process::Command::new("umount").arg(&mnt).status();
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains(mnt.to_str().unwrap()) && err.contains("No space left"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(names.is_empty(), "left behind: {names:?}");
+}
