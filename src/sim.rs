@@ -461,6 +461,7 @@ pub fn simulate_batch(
 
 /// Simulates at most [`LANES`] runs and hands their time series to `sink` block by block,
 /// keeping every `decimate`-th sample. Statistics are identical to [`simulate`]'s.
+#[allow(clippy::too_many_arguments)]
 pub fn simulate_traced(
     vehicle: &Vehicle,
     runs: &[RunSpec],
@@ -469,6 +470,48 @@ pub fn simulate_traced(
     seed: u64,
     cfg: &SimConfig,
     decimate: usize,
+    sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<RunStats>> {
+    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, sink)
+}
+
+/// Initial state of a free-decay run, from static equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InitialState {
+    /// Sprung displacement, m.
+    pub sprung_m: f64,
+    /// Sprung velocity, m/s.
+    pub sprung_m_s: f64,
+    /// Unsprung displacement, m.
+    pub unsprung_m: f64,
+    /// Unsprung velocity, m/s.
+    pub unsprung_m_s: f64,
+}
+
+/// Free decay on a flat road from `initial` (every run starts there), traced like
+/// [`simulate_traced`]: what the modal eigenvalues predict.
+pub fn free_decay(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    initial: InitialState,
+    cfg: &SimConfig,
+    decimate: usize,
+    sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<RunStats>> {
+    let flat = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 1.0 };
+    traced(vehicle, runs, &flat, 1.0, 0, cfg, decimate, Some(initial), sink)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn traced(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    road: &RoadKind,
+    speed_m_s: f64,
+    seed: u64,
+    cfg: &SimConfig,
+    decimate: usize,
+    initial: Option<InitialState>,
     mut sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
     let decimate = decimate.max(1);
@@ -478,6 +521,12 @@ pub fn simulate_traced(
     let wk = WkFilter::new(dt);
     let (steps, warm) = (cfg.steps(), cfg.warmup_steps());
     let mut s = State::default();
+    if let Some(x) = initial {
+        s.zs = [x.sprung_m; LANES];
+        s.vs = [x.sprung_m_s; LANES];
+        s.zu = [x.unsprung_m; LANES];
+        s.vu = [x.unsprung_m_s; LANES];
+    }
     let mut a = new_acc();
     let trace_block = 4096usize;
     let mut buf = vec![RoadStep::default(); trace_block];

@@ -222,38 +222,40 @@ fn zero_road_gives_zero_response() {
     assert!((ix.index5 + 4200.0 * G / 400e3).abs() < 1e-12);
 }
 
-/// Test 5: free decay oscillates and decays at the body eigenvalue's frequency and rate.
+/// Test 5: free decay from an initial displacement oscillates and decays at the body
+/// eigenvalue's frequency and rate.
 #[test]
 fn free_decay_follows_the_body_eigenvalue() {
     let v = truck();
     let s = Suspension::symmetric(400e3, 8e3);
-    // Initial sprung displacement via a step road is awkward; use a short pulse to kick the
-    // body, then fit the decay of the sprung displacement after the pulse.
-    let road = RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.02, length_m: 0.2, start_m: 0.5 } };
     let cfg = SimConfig { dt_s: 0.0005, duration_s: 6.0, warmup_s: 0.0 };
-    let runs = vec![RunSpec { suspension: s, load: Load::Full }];
-    let mut zs = Vec::new();
-    let mut t = Vec::new();
-    sim::simulate_traced(&v, &runs, &road, 5.0, 1, &cfg, 1, |b| {
-        t.extend_from_slice(&b.t_s);
-        zs.extend_from_slice(&b.runs[0].sprung_m);
-        Ok(())
-    })
-    .unwrap();
     let modes = LinearCorner::new(&v, &s, Load::Full).modes();
-    // Peaks of zs after the wheel-hop transient died out (t > 1 s).
-    let mut peaks = Vec::new();
-    for i in 1..zs.len() - 1 {
-        if t[i] > 1.0 && zs[i] > zs[i - 1] && zs[i] >= zs[i + 1] && zs[i] > 0.0 {
-            peaks.push((t[i], zs[i]));
+    for (initial, what) in [
+        (sim::InitialState { sprung_m: 0.05, ..Default::default() }, "sprung displaced"),
+        (sim::InitialState { sprung_m: 0.03, unsprung_m: 0.01, ..Default::default() }, "both displaced"),
+    ] {
+        let runs = vec![RunSpec { suspension: s, load: Load::Full }];
+        let mut zs = vec![initial.sprung_m];
+        let mut t = vec![0.0];
+        sim::free_decay(&v, &runs, initial, &cfg, 1, |b| {
+            t.extend_from_slice(&b.t_s);
+            zs.extend_from_slice(&b.runs[0].sprung_m);
+            Ok(())
+        })
+        .unwrap();
+        // Peaks of zs once the (fast, well damped) wheel-hop transient has died out.
+        let mut peaks = Vec::new();
+        for i in 1..zs.len() - 1 {
+            if t[i] > 0.5 && zs[i] > zs[i - 1] && zs[i] >= zs[i + 1] && zs[i] > 0.0 {
+                peaks.push((t[i], zs[i]));
+            }
         }
+        assert!(peaks.len() >= 3, "{what}: {peaks:?}");
+        let fd = 2.0 / (peaks[2].0 - peaks[0].0);
+        assert!((fd - modes.body.damped_frequency_hz).abs() / modes.body.damped_frequency_hz < 0.01, "{what}: fd {fd} vs {:?}", modes.body);
+        let rate = (peaks[0].1 / peaks[2].1).ln() / (peaks[2].0 - peaks[0].0);
+        assert!((rate - modes.body.decay_rate_per_s).abs() / modes.body.decay_rate_per_s < 0.02, "{what}: rate {rate} vs {:?}", modes.body);
     }
-    assert!(peaks.len() >= 3, "{peaks:?}");
-    let period = (peaks[2].0 - peaks[0].0) / 2.0;
-    let fd = 1.0 / period;
-    assert!((fd - modes.body.damped_frequency_hz).abs() / modes.body.damped_frequency_hz < 0.02, "fd {fd} vs {:?}", modes.body);
-    let rate = (peaks[0].1 / peaks[2].1).ln() / (peaks[2].0 - peaks[0].0);
-    assert!((rate - modes.body.decay_rate_per_s).abs() / modes.body.decay_rate_per_s < 0.05, "rate {rate} vs {:?}", modes.body);
 }
 
 /// Test 7: the trends of MODEL.md §5 on a hybrid A–D road.
