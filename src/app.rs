@@ -86,13 +86,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             if !args.quiet {
                 print_summary(&scenario, &outcome, &dest, elapsed);
             }
-            // The results are in place whatever happens to the viewer: a missing viewer is a
-            // warning here, not a failed run.
-            if args.spawn
-                && let Err(e) = spawn_viewer(&dest)
-            {
-                eprintln!("warning: {e:#}");
-            }
             Ok(())
         }
         Err(e) => {
@@ -107,7 +100,8 @@ fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> any
     let with_ts = args.timeseries != TimeSeries::None;
     let in_tmp = || format!("cannot write the results into {} (nothing was kept)", tmp.display());
     let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
-    let mut rerun = RerunSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
+    let viewer = if args.spawn { start_viewer() } else { None };
+    let mut rerun = RerunSink::create_streaming(tmp, scenario, with_ts, viewer.as_ref()).with_context(in_tmp)?;
     let opts = Options { timeseries: args.timeseries, decimate: args.decimate as usize, jobs };
     let total = scenario.total_runs();
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -243,6 +237,23 @@ fn rrd_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
 
 fn find_rerun() -> Option<PathBuf> {
     std::env::var_os("PATH")?.to_str()?.split(':').map(|d| Path::new(d).join("rerun")).find(|p| p.is_file())
+}
+
+/// Starts a Rerun viewer for `run --spawn` and returns its address; without a viewer on
+/// PATH the run goes on writing files only, and says how to get one.
+fn start_viewer() -> Option<crate::sink::rerun::ViewerUri> {
+    let Some(exe) = find_rerun() else {
+        eprintln!("warning: no `rerun` viewer on PATH, writing the files only: install it with `pip install rerun-sdk==0.36.3`");
+        return None;
+    };
+    let opts = rerun::SpawnOptions { executable_path: Some(exe.to_string_lossy().into_owned()), ..Default::default() };
+    match rerun::spawn(&opts) {
+        Ok(info) => format!("rerun+http://127.0.0.1:{}/proxy", info.port).parse().ok(),
+        Err(e) => {
+            eprintln!("warning: cannot start the rerun viewer ({e}), writing the files only");
+            None
+        }
+    }
 }
 
 fn spawn_viewer(path: &Path) -> anyhow::Result<()> {

@@ -53,8 +53,8 @@ pub struct RunArgs {
     /// the body and wheel-hop modes; 1 keeps every step). Indexes always use every step.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     pub decimate: u32,
-    /// Open the recordings in a Rerun viewer when done (needs `rerun` on PATH; without one
-    /// the run still succeeds and says how to get it).
+    /// Also stream the recordings to a Rerun viewer as they are made (starts `rerun` from
+    /// PATH; without one the run still writes its files and says how to get it).
     #[arg(long)]
     pub spawn: bool,
     /// No progress bar and no summary.

@@ -208,3 +208,21 @@ fn every_shipped_scenario_runs() {
     names.sort();
     assert_eq!(names, ["c_grade", "hybrid_ad", "pulse_train", "random_pulse", "sine", "single_pulse"]);
 }
+
+/// `--spawn` without a viewer on PATH still writes everything and says how to get one.
+#[test]
+fn spawn_without_a_viewer_still_writes_the_recording() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scen = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("out");
+    let o = suspviz()
+        .args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--spawn", "--quiet"])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("pip install rerun-sdk==0.36.3"));
+    for f in ["indexes.parquet", "sweeps.rrd", "timeseries.rrd"] {
+        assert!(out.join("small").join(f).is_file(), "{f}");
+    }
+}

@@ -254,16 +254,34 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
     Ok(())
 }
 
-fn open(dir: &Path, file: &str, app: &'static str, recording_id: &str, scenario: &Scenario) -> anyhow::Result<RecordingStream> {
+/// A gRPC address of a running viewer (`rerun+http://127.0.0.1:PORT/proxy`).
+pub type ViewerUri = rerun::external::re_uri::ProxyUri;
+
+fn open(
+    dir: &Path,
+    file: &str,
+    app: &'static str,
+    recording_id: &str,
+    scenario: &Scenario,
+    viewer: Option<&ViewerUri>,
+) -> anyhow::Result<RecordingStream> {
     let p = dir.join(file);
-    let rec = RecordingStreamBuilder::new(app)
+    let builder = RecordingStreamBuilder::new(app)
         .recording_id(recording_id)
         // `recording_id` turns the recording properties off; the name and start time are in them.
         .send_properties(true)
         .recording_name(scenario.name.clone())
-        .enabled(true)
-        .save(&p)
-        .with_context(|| format!("cannot create {}", p.display()))?;
+        .enabled(true);
+    let rec = match viewer {
+        None => builder.save(&p).with_context(|| format!("cannot create {}", p.display()))?,
+        Some(uri) => {
+            // The same messages to the file and, as they are made, to the viewer.
+            let rec = builder.buffered()?;
+            let file = rerun::sink::FileSink::new(&p).with_context(|| format!("cannot create {}", p.display()))?;
+            rec.set_sinks((file, rerun::sink::GrpcSink::new(uri.clone())));
+            rec
+        }
+    };
     send_common_properties(&rec, scenario)?;
     Ok(rec)
 }
@@ -1224,8 +1242,8 @@ struct Ts {
 }
 
 impl Ts {
-    fn create(dir: &Path, scenario: &Scenario, id: &str) -> anyhow::Result<Self> {
-        let rec = open(dir, "timeseries.rrd", TIMESERIES_APP, &format!("{id}-timeseries"), scenario)?;
+    fn create(dir: &Path, scenario: &Scenario, id: &str, viewer: Option<&ViewerUri>) -> anyhow::Result<Self> {
+        let rec = open(dir, "timeseries.rrd", TIMESERIES_APP, &format!("{id}-timeseries"), scenario, viewer)?;
         let t = [0.0, scenario.sim.duration_s];
         let travel_mm = scenario.travel_limit_m * 1e3;
         for (key, value, name) in [
@@ -1690,9 +1708,15 @@ pub struct RerunSink {
 impl RerunSink {
     /// `timeseries`: whether traced runs will be sent (time series and replay).
     pub fn create(dir: &Path, scenario: &Scenario, timeseries: bool) -> anyhow::Result<Self> {
+        Self::create_streaming(dir, scenario, timeseries, None)
+    }
+
+    /// Like [`RerunSink::create`], and also streams everything, as it is made, to the viewer
+    /// at `viewer` (e.g. one started by [`rerun::spawn`]).
+    pub fn create_streaming(dir: &Path, scenario: &Scenario, timeseries: bool, viewer: Option<&ViewerUri>) -> anyhow::Result<Self> {
         // Reproducible ids: the scenario name and a hash of its text.
         let id = format!("suspviz-{}-{:08x}", scenario.name, fnv(&scenario.source_text, 0) as u32);
-        let sweeps = open(dir, "sweeps.rrd", SWEEPS_APP, &format!("{id}-sweeps"), scenario)?;
+        let sweeps = open(dir, "sweeps.rrd", SWEEPS_APP, &format!("{id}-sweeps"), scenario, viewer)?;
         // The viewer starts the time cursor at the first row it reads (and may play until the
         // blueprint, written last, pauses it): start it far left of every plot so no cursor
         // line crosses them.
@@ -1703,7 +1727,7 @@ impl RerunSink {
         )?;
 
         let ts = if timeseries {
-            let ts = Ts::create(dir, scenario, &id)?;
+            let ts = Ts::create(dir, scenario, &id, viewer)?;
             ts.blueprint(scenario, &id)?;
             Some(ts)
         } else {
