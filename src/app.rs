@@ -1,5 +1,6 @@
 //! The commands behind the CLI. Errors are typed enough for `main` to pick the exit code:
-//! [`UsageError`] (bad input, exit 2), [`Interrupted`] (exit 130), anything else exit 1.
+//! [`UsageError`] (bad input, exit 2), anything else exit 1. SIGINT and SIGTERM during `run`
+//! are handled by its signal thread, which removes the temporary folder and exits 130 / 143.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -18,11 +19,6 @@ use crate::sink::rerun::RerunSink;
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
-
-/// Stopped by a signal. Exit code 130 (SIGINT) or 143 (SIGTERM).
-#[derive(Debug, thiserror::Error)]
-#[error("interrupted")]
-pub struct Interrupted(pub i32);
 
 /// Run-steps per second per core assumed by `check` for its time estimate (see README
 /// benchmarks for the measured figure).

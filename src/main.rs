@@ -1,7 +1,7 @@
 //! Thin binary: parse the command line, call the library, print the error chain, exit code.
 
 use clap::Parser;
-use suspviz::app::{self, Interrupted, UsageError};
+use suspviz::app::{self, UsageError};
 use suspviz::cli::{Cli, Command};
 
 fn main() -> std::process::ExitCode {
@@ -17,14 +17,7 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            let code = if e.downcast_ref::<UsageError>().is_some() {
-                2
-            } else if let Some(Interrupted(c)) = e.downcast_ref::<Interrupted>() {
-                *c as u8
-            } else {
-                1
-            };
-            std::process::ExitCode::from(code)
+            std::process::ExitCode::from(if e.downcast_ref::<UsageError>().is_some() { 2 } else { 1 })
         }
     }
 }

@@ -174,11 +174,6 @@ impl RoadKind {
         }
     }
 
-    /// True when the road has a random part (then RMS indexes are statistics).
-    pub fn is_random(&self) -> bool {
-        matches!(self, RoadKind::Random { .. } | RoadKind::RandomPulse { .. } | RoadKind::Hybrid { .. })
-    }
-
     /// Deterministic part: height and its time derivative at time `t` and speed `v`.
     fn deterministic(&self, t: f64, v: f64) -> (f64, f64) {
         let x = v * t;
