@@ -17,7 +17,7 @@ fn main() {
         tire_damping_ns_per_m: 2.0e3,
     };
     let road = RoadKind::Random { grade: Grade::C };
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 120.0, warmup_s: 0.0 };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 30.0, warmup_s: 0.0 };
     let runs: Vec<RunSpec> = (0..LANES)
         .map(|i| RunSpec {
             suspension: Suspension::with_ratio(300e3 + 20e3 * i as f64, 30e3, 1.5),
@@ -25,19 +25,21 @@ fn main() {
         })
         .collect();
     let steps = cfg.steps() as f64;
-    let time = |f: &dyn Fn() -> f64, run_steps: f64| {
-        let mut best = f64::INFINITY;
-        let mut sink = 0.0;
-        for _ in 0..7 {
-            let t = Instant::now();
-            sink += f();
-            best = best.min(t.elapsed().as_secs_f64());
-        }
-        std::hint::black_box(sink);
-        best / run_steps * 1e9
+    // (best, median) of `reps` timings, ns per run-step. Shared machines drift by tens of
+    // per cent over seconds: many short repetitions, the best says what the code can do.
+    let time = |f: &dyn Fn() -> f64, run_steps: f64, reps: usize| {
+        let mut t: Vec<f64> = (0..reps)
+            .map(|_| {
+                let start = Instant::now();
+                std::hint::black_box(f());
+                start.elapsed().as_secs_f64() / run_steps * 1e9
+            })
+            .collect();
+        t.sort_by(f64::total_cmp);
+        (t[0], t[reps / 2])
     };
-    let batch = time(&|| sim::simulate(&v, &runs, &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64);
-    let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps);
+    let batch = time(&|| sim::simulate(&v, &runs, &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 41);
+    let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps, 15);
     let road_only = time(
         &|| {
             let mut g = suspviz::road::RoadGen::new(road.clone(), 30.0 / 3.6, cfg.dt_s, 1);
@@ -50,6 +52,7 @@ fn main() {
             acc
         },
         steps,
+        41,
     );
     // The whole method on the paper's case (three stages, 47 M run-steps), no outputs, on
     // every core: the simulation's share of `suspviz run scenarios/hybrid_ad.toml`.
@@ -68,7 +71,7 @@ fn main() {
         best,
         sc.total_run_steps() as f64 / best / 1e6
     );
-    println!("road alone:                        {road_only:.2} ns per step (shared by a batch)");
-    println!("batched ({LANES} runs in lockstep): {batch:.2} ns per run-step (best of 7, one core)");
-    println!("one run per batch:                 {one:.2} ns per run-step (best of 7, one core)");
+    println!("road alone:                        {:.2} ns per step, shared by a batch (best; median {:.2})", road_only.0, road_only.1);
+    println!("batched ({LANES} runs in lockstep): {:.2} ns per run-step, one core (best of 41; median {:.2})", batch.0, batch.1);
+    println!("one run per batch:                 {:.2} ns per run-step, one core (best of 15; median {:.2})", one.0, one.1);
 }

@@ -360,3 +360,95 @@ fn non_physical_parameters_are_errors_naming_the_value() {
     }
     assert!(Grade::parse("Z").unwrap_err().to_string().contains("A, B, C"));
 }
+
+/// The batched kernel (transformed coordinates, three passes, runtime dispatch) against a
+/// plain one-run RK4 of MODEL.md §1 in `(zs, zs', zu, zu')`, written out here from the
+/// equations, on the same road samples: asymmetric dampers both ways round (ratio 2 and 0.5),
+/// a random road and a pulse, every statistic.
+#[test]
+fn batched_kernel_equals_a_plain_rk4_of_the_model() {
+    let v = truck();
+    let (mu, kt, ctire) = (v.unsprung_mass_kg, v.tire_stiffness_n_per_m, v.tire_damping_ns_per_m);
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 8.0, warmup_s: 0.5 };
+    let dt = cfg.dt_s;
+    let designs = [Suspension::with_ratio(400e3, 27e3, 2.0), Suspension::with_ratio(350e3, 30e3, 0.5)];
+    let runs: Vec<RunSpec> = designs.iter().flat_map(|&s| both(s)).collect();
+    for road in [
+        RoadKind::Random { grade: Grade::D },
+        RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.08, length_m: 0.8, start_m: 10.0 } },
+    ] {
+        let speed = 40.0 / 3.6;
+        let batched = sim::simulate(&v, &runs, &road, speed, 5, &cfg);
+        let steps = cfg.steps() as usize;
+        let mut samples = vec![RoadStep::default(); steps];
+        RoadGen::new(road.clone(), speed, dt, 5).fill(&mut samples);
+        for (run, got) in runs.iter().zip(&batched) {
+            let (s, ms) = (run.suspension, v.sprung_mass_kg(run.load));
+            let f = |x: [f64; 4], zr: f64, zrd: f64| {
+                let [zs, vs, zu, vu] = x;
+                let rel = vs - vu;
+                let c = if rel > 0.0 { s.tension_damping_ns_per_m } else { s.compression_damping_ns_per_m };
+                let fs = s.stiffness_n_per_m * (zs - zu) + c * rel;
+                let ft = kt * (zu - zr) + ctire * (vu - zrd);
+                [vs, -fs / ms, vu, (fs - ft) / mu]
+            };
+            let add = |x: [f64; 4], k: [f64; 4], h: f64| std::array::from_fn::<f64, 4, _>(|i| x[i] + h * k[i]);
+            let wk = WkFilter::new(dt);
+            let mut wk_state = [[0.0f64; 2]; 4];
+            let mut x = [0.0; 4];
+            let warm = (cfg.warmup_s / dt).round() as usize;
+            let (mut acc2, mut ws2, mut tire2, mut aw2, mut aw4) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak, mut aw_peak, mut off) =
+                (f64::NEG_INFINITY, f64::INFINITY, 0.0f64, 0.0f64, 0.0f64, 0usize);
+            for (k, r) in samples.iter().enumerate() {
+                let k1 = f(x, r.z[0], r.zd[0]);
+                let k2 = f(add(x, k1, dt / 2.0), r.z[1], r.zd[1]);
+                let k3 = f(add(x, k2, dt / 2.0), r.z[2], r.zd[2]);
+                let k4 = f(add(x, k3, dt), r.z[3], r.zd[3]);
+                x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+                let acc = f(x, 0.0, 0.0)[1];
+                let ws = x[0] - x[2];
+                let tire = (x[2] - r.z_end) * kt / ((ms + mu) * G);
+                // Wk in direct form I of each section: y = b·[x, x1, x2] − a·[y1, y2].
+                let mut u = acc;
+                for (b, st) in wk.sections.iter().zip(wk_state.iter_mut()) {
+                    let y = b.b0 * u + st[0];
+                    st[0] = b.b1 * u - b.a1 * y + st[1];
+                    st[1] = b.b2 * u - b.a2 * y;
+                    u = y;
+                }
+                if k >= warm {
+                    acc2 += acc * acc;
+                    ws2 += ws * ws;
+                    tire2 += tire * tire;
+                    aw2 += u * u;
+                    aw4 += u.powi(4);
+                    ws_max = ws_max.max(ws);
+                    ws_min = ws_min.min(ws);
+                    acc_peak = acc_peak.max(acc.abs());
+                    tire_peak = tire_peak.max(tire.abs());
+                    aw_peak = aw_peak.max(u.abs());
+                    off += usize::from(tire > 1.0);
+                }
+            }
+            let n = (steps - warm) as f64;
+            let want = [
+                ("rms acceleration", (acc2 / n).sqrt(), got.rms_sprung_acceleration_m_s2),
+                ("rms workspace", (ws2 / n).sqrt(), got.rms_workspace_m),
+                ("rms tire load", (tire2 / n).sqrt(), got.rms_tire_load_coefficient),
+                ("max workspace", ws_max, got.max_workspace_m),
+                ("min workspace", ws_min, got.min_workspace_m),
+                ("peak acceleration", acc_peak, got.peak_sprung_acceleration_m_s2),
+                ("peak tire load", tire_peak, got.peak_tire_load_coefficient),
+                ("weighted rms", (aw2 / n).sqrt(), got.weighted_rms_m_s2),
+                ("vdv", (aw4 * dt).powf(0.25), got.vdv_m_s175),
+                ("crest factor", aw_peak / (aw2 / n).sqrt(), got.crest_factor),
+            ];
+            for (what, w, g) in want {
+                assert!((w - g).abs() <= 1e-9 * w.abs().max(1e-9), "{} {:?} r={:.1}: {what} {g} vs plain RK4 {w}", road.name(), run.load, s.ratio());
+            }
+            assert!((off as f64 * dt - got.time_off_ground_s).abs() < 0.5 * dt, "{}: time off ground", road.name());
+            assert!(!got.diverged);
+        }
+    }
+}

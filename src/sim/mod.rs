@@ -2,14 +2,22 @@
 //!
 //! Runs that share a road (same road kind, speed and seed: every parameter value and both
 //! loads of a sweep) are stepped in lockstep, [`LANES`] at a time, as a structure of arrays.
-//! The road is generated once per step for the whole batch; the per-lane body is straight-line
-//! code the compiler vectorises, compiled for several instruction sets and picked at run time
+//! The road is generated once per step for the whole batch, a block of [`BLOCK`] steps at a
+//! time, and the block goes through three passes, each keeping its state in registers: the
+//! RK4 kernel, which writes the signals of every step (see [`Model`] for its form), the ISO
+//! 2631 Wk filter, and the running statistics. They are written in a lane-vector type
+//! ([`lanes::V`]), compiled for several instruction sets and picked at run time
 //! (`multiversion`). No allocation happens inside the loop. Floating-point results are the
-//! same whichever FMA-capable instruction set runs (Rust never contracts `a*b+c` into an FMA by itself; the kernel fuses explicitly where
-//! the selected instruction set has FMA, so every x86-64-v3/v4 or NEON machine gives the same
-//! bits, and a machine without FMA differs in the last bits only).
+//! same whichever FMA-capable instruction set runs: Rust never contracts `a*b+c` into an FMA
+//! by itself, the kernel fuses explicitly where the selected instruction set has FMA, so
+//! every x86-64-v3/v4 or NEON machine gives the same bits, and a machine without FMA differs
+//! in the last bits only.
 
 use multiversion::multiversion;
+
+mod lanes;
+
+use lanes::V;
 
 use crate::comfort::WkFilter;
 use crate::error::ParamError;
@@ -18,8 +26,9 @@ use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, p
 
 /// Runs stepped together in one batch.
 pub const LANES: usize = 16;
-/// Steps of road generated ahead per block (fits the first-level cache).
-const BLOCK: usize = 256;
+/// Steps per block: road, signals and statistics are made a block at a time, and a block of
+/// road and signals fits the first-level cache.
+const BLOCK: usize = 64;
 /// Beyond these a run counts as diverged (see [`RunStats::diverged`]).
 pub const MAX_WORKSPACE_M: f64 = 100.0;
 pub const MAX_ACCELERATION_M_S2: f64 = 1e5;
@@ -161,8 +170,9 @@ struct Params {
 
 #[derive(Default)]
 struct State {
-    zs: L,
-    vs: L,
+    /// Suspension travel `zs − zu` and its rate (see [`Model`]).
+    w: L,
+    vw: L,
     zu: L,
     vu: L,
     wk: [[L; 2]; 4],
@@ -209,121 +219,184 @@ pub struct RunTrace {
     pub tire_load_coefficient: Vec<f64>,
 }
 
-/// Trace buffer: values per step per lane, filled by the traced kernel.
-const TRACE_SIGNALS: usize = 4; // zs, zu, acc, tire (deformation derives from zs, zu)
+/// Signals the kernel writes per step and lane, signal-major within a step (so the stores
+/// stay whole registers): suspension travel `zs − zu`, `zu`, sprung acceleration, tire load
+/// coefficient. Statistics and traces are made from them.
+const SIGNALS: usize = 4;
+const SIG_W: usize = 0;
+const SIG_ZU: usize = 1;
+const SIG_ACC: usize = 2;
+const SIG_TIRE: usize = 3;
+/// One step of signals.
+type Signals = [f64; SIGNALS * LANES];
 
-/// `a·b + c`, fused where the instruction set has FMA (then one rounding instead of two).
+/// The lane parameters of [`Params`] as registers, in the form the kernel needs them.
+///
+/// The kernel integrates the state `(w, vw, zu, vu)` with `w = zs − zu`, `vw = vs − vu`:
+/// RK4 commutes with a linear change of variables, so this is the same integration as in
+/// `(zs, vs, zu, vu)` (up to rounding), but the damper's switch and the spring read `w, vw`
+/// directly, the sprung acceleration is never needed inside a step, and the road's part of
+/// the tire force is one broadcast value per stage. About a quarter fewer operations.
+struct Model {
+    ks: V,
+    ct: V,
+    cc: V,
+    /// `−1/ms`.
+    neg_inv_ms: V,
+    /// `−(1/ms + 1/mu)`: `d(vw)/dt = fs·kw + ft/mu`.
+    kw: V,
+    inv_mu: V,
+    /// `kt/mu`, `ct/mu`.
+    kt_mu: V,
+    ctire_mu: V,
+}
+
+impl Model {
+    /// Suspension force on the unsprung mass (spring plus damper, positive in extension).
+    #[inline(always)]
+    fn spring<const FMA: bool>(&self, w: V, vw: V) -> V {
+        // `ks·w` does not wait for `vw`, the last value of a stage to be ready.
+        vw.positive_then(self.ct, self.cc).madd::<FMA>(vw, self.ks * w)
+    }
+    /// `(d(vw)/dt, d(vu)/dt)` from the suspension force and the road term
+    /// `road_mu = (kt·zr + ct·żr)/mu` (gravity balanced by the static deflections).
+    #[inline(always)]
+    fn accel<const FMA: bool>(&self, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
+        let ft_mu = self.ctire_mu.madd::<FMA>(vu, self.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)));
+        (fs.madd::<FMA>(self.kw, ft_mu), fs.madd::<FMA>(self.inv_mu, -ft_mu))
+    }
+}
+
+/// `x + dt/6·(k1 + 2·k2 + 2·k3) + dt/6·k4`, the last stage's rate entering last (it is the
+/// last to be ready). A function, not a closure: closures are not always inlined.
 #[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
+fn rk4_sum<const FMA: bool>(dt6: V, x: V, [k1, k2, k3, k4]: [V; 4]) -> V {
+    dt6.madd::<FMA>(k4, dt6.madd::<FMA>(V::splat(2.0).madd::<FMA>(k2 + k3, k1), x))
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn advance_impl<const TRACE: bool, const FMA: bool>(
-    p: &Params,
-    s: &mut State,
-    a: &mut Acc,
-    wk: &WkFilter,
-    road: &[RoadStep],
-    dt: f64,
-    accumulate: bool,
-    trace: &mut [f64],
-) {
-    let h = 0.5 * dt;
-    let dt6 = dt / 6.0;
-    let [w0, w1, w2, w3] = wk.sections;
-    let mut none = [0.0; TRACE_SIGNALS * LANES];
-    for (k, r) in road.iter().enumerate() {
-        let tr: &mut [f64; TRACE_SIGNALS * LANES] = if TRACE {
-            (&mut trace[k * TRACE_SIGNALS * LANES..(k + 1) * TRACE_SIGNALS * LANES]).try_into().expect("trace block size")
-        } else {
-            &mut none
-        };
-        for i in 0..LANES {
-            let (ks, ct, cc, ims) = (p.ks[i], p.ct[i], p.cc[i], p.inv_ms[i]);
-            let (imu, kt, ctr) = (p.inv_mu, p.kt, p.ctire);
-            let m = madd::<FMA>;
-            let deriv = |zs: f64, vs: f64, zu: f64, vu: f64, zr: f64, zrd: f64| {
-                let v = vs - vu;
-                let c = if v > 0.0 { ct } else { cc };
-                let fs = m(ks, zs - zu, c * v);
-                let ft = m(kt, zu - zr, ctr * (vu - zrd));
-                (-fs * ims, (fs - ft) * imu)
-            };
-            let (zs, vs, zu, vu) = (s.zs[i], s.vs[i], s.zu[i], s.vu[i]);
-            let (as1, au1) = deriv(zs, vs, zu, vu, r.z[0], r.zd[0]);
-            let (zs2, vs2, zu2, vu2) = (m(h, vs, zs), m(h, as1, vs), m(h, vu, zu), m(h, au1, vu));
-            let (as2, au2) = deriv(zs2, vs2, zu2, vu2, r.z[1], r.zd[1]);
-            let (zs3, vs3, zu3, vu3) = (m(h, vs2, zs), m(h, as2, vs), m(h, vu2, zu), m(h, au2, vu));
-            let (as3, au3) = deriv(zs3, vs3, zu3, vu3, r.z[2], r.zd[2]);
-            let (zs4, vs4, zu4, vu4) = (m(dt, vs3, zs), m(dt, as3, vs), m(dt, vu3, zu), m(dt, au3, vu));
-            let (as4, au4) = deriv(zs4, vs4, zu4, vu4, r.z[3], r.zd[3]);
-            let zs_n = m(dt6, m(2.0, vs2 + vs3, vs + vs4), zs);
-            let vs_n = m(dt6, m(2.0, as2 + as3, as1 + as4), vs);
-            let zu_n = m(dt6, m(2.0, vu2 + vu3, vu + vu4), zu);
-            let vu_n = m(dt6, m(2.0, au2 + au3, au1 + au4), vu);
-            s.zs[i] = zs_n;
-            s.vs[i] = vs_n;
-            s.zu[i] = zu_n;
-            s.vu[i] = vu_n;
+fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], dt: f64, out: &mut [Signals]) {
+    let sp = V::splat;
+    let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
+    let m = Model {
+        ks: V(p.ks),
+        ct: V(p.ct),
+        cc: V(p.cc),
+        neg_inv_ms: -V(p.inv_ms),
+        kw: -(V(p.inv_ms) + sp(p.inv_mu)),
+        inv_mu: sp(p.inv_mu),
+        kt_mu: sp(p.kt * p.inv_mu),
+        ctire_mu: sp(p.ctire * p.inv_mu),
+    };
+    let itire = V(p.inv_static_tire);
+    let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
+    let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
+    // The suspension force at the step start: the end of the previous step's.
+    let mut fs = m.spring::<FMA>(w, vw);
+    for (r, o) in road.iter().zip(out.iter_mut()) {
+        let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
+        let (dvw1, au1) = m.accel::<FMA>(fs, zu, vu, rm[0]);
+        let (w2, vw2, zu2, vu2) = (h.madd::<FMA>(vw, w), h.madd::<FMA>(dvw1, vw), h.madd::<FMA>(vu, zu), h.madd::<FMA>(au1, vu));
+        let (dvw2, au2) = m.accel::<FMA>(m.spring::<FMA>(w2, vw2), zu2, vu2, rm[1]);
+        let (w3, vw3, zu3, vu3) = (h.madd::<FMA>(vw2, w), h.madd::<FMA>(dvw2, vw), h.madd::<FMA>(vu2, zu), h.madd::<FMA>(au2, vu));
+        let (dvw3, au3) = m.accel::<FMA>(m.spring::<FMA>(w3, vw3), zu3, vu3, rm[2]);
+        let (w4, vw4, zu4, vu4) =
+            (dt_.madd::<FMA>(vw3, w), dt_.madd::<FMA>(dvw3, vw), dt_.madd::<FMA>(vu3, zu), dt_.madd::<FMA>(au3, vu));
+        let (dvw4, au4) = m.accel::<FMA>(m.spring::<FMA>(w4, vw4), zu4, vu4, rm[3]);
+        (w, vw, zu, vu) = (
+            rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
+            rk4_sum::<FMA>(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
+            rk4_sum::<FMA>(dt6, zu, [vu, vu2, vu3, vu4]),
+            rk4_sum::<FMA>(dt6, vu, [au1, au2, au3, au4]),
+        );
 
-            // Outputs at the end of the step.
-            let v = vs_n - vu_n;
-            let c = if v > 0.0 { ct } else { cc };
-            let ws = zs_n - zu_n;
-            let acc = -m(ks, ws, c * v) * ims;
-            let tire = (zu_n - r.z_end) * p.inv_static_tire[i];
+        // Outputs at the end of the step.
+        fs = m.spring::<FMA>(w, vw);
+        let acc = fs * m.neg_inv_ms;
+        let tire = (zu - sp(r.z_end)) * itire;
 
-            // ISO 2631 Wk, four biquads in transposed direct form II.
-            let mut x = acc;
-            for (j, b) in [w0, w1, w2, w3].iter().enumerate() {
-                let st = &mut s.wk[j];
-                let y = m(b.b0, x, st[0][i]);
-                st[0][i] = m(b.b1, x, m(-b.a1, y, st[1][i]));
-                st[1][i] = m(b.b2, x, -b.a2 * y);
-                x = y;
-            }
-            let aw = x;
-
-            if accumulate {
-                a.acc2[i] = m(acc, acc, a.acc2[i]);
-                a.ws2[i] = m(ws, ws, a.ws2[i]);
-                a.tire2[i] = m(tire, tire, a.tire2[i]);
-                a.ws_max[i] = if ws > a.ws_max[i] { ws } else { a.ws_max[i] };
-                a.ws_min[i] = if ws < a.ws_min[i] { ws } else { a.ws_min[i] };
-                let aa = acc.abs();
-                a.acc_peak[i] = if aa > a.acc_peak[i] { aa } else { a.acc_peak[i] };
-                let ta = tire.abs();
-                a.tire_peak[i] = if ta > a.tire_peak[i] { ta } else { a.tire_peak[i] };
-                a.off[i] += if tire > 1.0 { 1.0 } else { 0.0 };
-                let aw2 = aw * aw;
-                a.aw2[i] += aw2;
-                a.aw4[i] = m(aw2, aw2, a.aw4[i]);
-                let awa = aw.abs();
-                a.aw_peak[i] = if awa > a.aw_peak[i] { awa } else { a.aw_peak[i] };
-            }
-            if TRACE {
-                // Signal-major within a step, so the stores stay contiguous across lanes.
-                tr[i] = zs_n;
-                tr[LANES + i] = zu_n;
-                tr[2 * LANES + i] = acc;
-                tr[3 * LANES + i] = tire;
-            }
+        for (j, sig) in [w, zu, acc, tire].iter().enumerate() {
+            o[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
         }
     }
+    (s.w, s.vw, s.zu, s.vu) = (w.0, vw.0, zu.0, vu.0);
 }
 
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx2+avx+fma+sse4.2",
-    "x86_64+avx2+avx+fma+sse4.2",
-    "aarch64+neon"
-))]
-fn advance(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[RoadStep], dt: f64, accumulate: bool) {
-    if multiversion::target::selected_target!().supports_feature_str("fma") {
-        advance_impl::<false, true>(p, s, a, wk, road, dt, accumulate, &mut []);
+/// ISO 2631 Wk over one block of sprung accelerations (four biquads in transposed direct
+/// form II), with the statistics of the weighted acceleration when `STATS`. A pass of its
+/// own so that its eight filter states stay in registers.
+#[inline(always)]
+fn weigh_impl<const FMA: bool, const STATS: bool>(state: &mut [[L; 2]; 4], a: &mut Acc, wk: &WkFilter, signals: &[Signals]) {
+    let sp = V::splat;
+    let mut c = [[sp(0.0); 5]; 4];
+    let mut st = [[sp(0.0); 2]; 4];
+    for ((c, st), (b, s)) in c.iter_mut().zip(st.iter_mut()).zip(wk.sections.iter().zip(state.iter())) {
+        *c = [sp(b.b0), sp(b.b1), sp(b.b2), sp(-b.a1), sp(-b.a2)];
+        *st = [V(s[0]), V(s[1])];
+    }
+    let (mut aw2, mut aw4, mut aw_peak) = (V(a.aw2), V(a.aw4), V(a.aw_peak));
+    for step in signals {
+        let mut x = V::signal(step, SIG_ACC);
+        for (st, [b0, b1, b2, na1, na2]) in st.iter_mut().zip(c) {
+            let y = b0.madd::<FMA>(x, st[0]);
+            st[0] = b1.madd::<FMA>(x, na1.madd::<FMA>(y, st[1]));
+            st[1] = b2.madd::<FMA>(x, na2 * y);
+            x = y;
+        }
+        if STATS {
+            let a2 = x * x;
+            aw2 = aw2 + a2;
+            aw4 = a2.madd::<FMA>(a2, aw4);
+            aw_peak = x.abs().max(aw_peak);
+        }
+    }
+    for (s, st) in state.iter_mut().zip(&st) {
+        *s = [st[0].0, st[1].0];
+    }
+    (a.aw2, a.aw4, a.aw_peak) = (aw2.0, aw4.0, aw_peak.0);
+}
+
+/// Running statistics over one block of signals, every accumulator a register.
+#[inline(always)]
+fn accumulate_impl<const FMA: bool>(a: &mut Acc, signals: &[Signals]) {
+    let (mut acc2, mut ws2, mut tire2) = (V(a.acc2), V(a.ws2), V(a.tire2));
+    let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak) = (V(a.ws_max), V(a.ws_min), V(a.acc_peak), V(a.tire_peak));
+    let mut off = V(a.off);
+    for step in signals {
+        let (w, acc, tire) = (V::signal(step, SIG_W), V::signal(step, SIG_ACC), V::signal(step, SIG_TIRE));
+        acc2 = acc.madd::<FMA>(acc, acc2);
+        ws2 = w.madd::<FMA>(w, ws2);
+        tire2 = tire.madd::<FMA>(tire, tire2);
+        ws_max = w.max(ws_max);
+        ws_min = w.min(ws_min);
+        acc_peak = acc.abs().max(acc_peak);
+        tire_peak = tire.abs().max(tire_peak);
+        off = off + tire.above(1.0);
+    }
+    (a.acc2, a.ws2, a.tire2) = (acc2.0, ws2.0, tire2.0);
+    (a.ws_max, a.ws_min, a.acc_peak, a.tire_peak) = (ws_max.0, ws_min.0, acc_peak.0, tire_peak.0);
+    a.off = off.0;
+}
+
+/// The three passes over one block: RK4, the Wk filter, the statistics (after the warm-up).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn block_impl<const FMA: bool>(
+    p: &Params,
+    s: &mut State,
+    a: &mut Acc,
+    wk: &WkFilter,
+    road: &[RoadStep],
+    out: &mut [Signals],
+    dt: f64,
+    stats: bool,
+) {
+    advance_impl::<FMA>(p, s, road, dt, out);
+    if stats {
+        weigh_impl::<FMA, true>(&mut s.wk, a, wk, out);
+        accumulate_impl::<FMA>(a, out);
     } else {
-        advance_impl::<false, false>(p, s, a, wk, road, dt, accumulate, &mut []);
+        weigh_impl::<FMA, false>(&mut s.wk, a, wk, out);
     }
 }
 
@@ -333,21 +406,31 @@ fn advance(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[RoadSt
     "x86_64+avx2+avx+fma+sse4.2",
     "aarch64+neon"
 ))]
-fn advance_traced(
+fn run_block(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[RoadStep], out: &mut [Signals], dt: f64, stats: bool) {
+    if multiversion::target::selected_target!().supports_feature_str("fma") {
+        block_impl::<true>(p, s, a, wk, road, out, dt, stats);
+    } else {
+        block_impl::<false>(p, s, a, wk, road, out, dt, stats);
+    }
+}
+
+/// Steps one block: road, kernel, statistics (after the warm-up). Returns the block's signals.
+#[allow(clippy::too_many_arguments)]
+fn step_block<'a>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
     wk: &WkFilter,
-    road: &[RoadStep],
+    gen_: &mut RoadGen,
+    road: &mut [RoadStep],
+    out: &'a mut [Signals],
     dt: f64,
-    accumulate: bool,
-    trace: &mut [f64],
-) {
-    if multiversion::target::selected_target!().supports_feature_str("fma") {
-        advance_impl::<true, true>(p, s, a, wk, road, dt, accumulate, trace);
-    } else {
-        advance_impl::<true, false>(p, s, a, wk, road, dt, accumulate, trace);
-    }
+    accumulate_stats: bool,
+) -> &'a [Signals] {
+    gen_.fill(road);
+    let out = &mut out[..road.len()];
+    run_block(p, s, a, wk, road, out, dt, accumulate_stats);
+    out
 }
 
 fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
@@ -447,13 +530,13 @@ pub fn simulate_batch(
     let mut s = State::default();
     let mut a = new_acc();
     let mut buf = [RoadStep::default(); BLOCK];
+    let mut out = [[0.0; SIGNALS * LANES]; BLOCK];
     let mut k = 0u64;
     while k < steps {
         // Blocks never straddle the end of the warm-up.
         let limit = if k < warm { warm } else { steps };
         let n = ((limit - k) as usize).min(BLOCK);
-        gen_.fill(&mut buf[..n]);
-        advance(&p, &mut s, &mut a, &wk, &buf[..n], dt, k >= warm);
+        step_block(&p, &mut s, &mut a, &wk, &mut gen_, &mut buf[..n], &mut out, dt, k >= warm);
         k += n as u64;
     }
     finish(&a, &static_defl, n_runs, steps - warm, dt)
@@ -522,22 +605,19 @@ fn traced(
     let (steps, warm) = (cfg.steps(), cfg.warmup_steps());
     let mut s = State::default();
     if let Some(x) = initial {
-        s.zs = [x.sprung_m; LANES];
-        s.vs = [x.sprung_m_s; LANES];
+        s.w = [x.sprung_m - x.unsprung_m; LANES];
+        s.vw = [x.sprung_m_s - x.unsprung_m_s; LANES];
         s.zu = [x.unsprung_m; LANES];
         s.vu = [x.unsprung_m_s; LANES];
     }
     let mut a = new_acc();
-    let trace_block = 4096usize;
-    let mut buf = vec![RoadStep::default(); trace_block];
-    let mut tr = vec![0.0; trace_block * LANES * TRACE_SIGNALS];
+    // Steps handed to the sink at a time.
+    let chunk = 64 * BLOCK as u64;
+    let mut buf = [RoadStep::default(); BLOCK];
+    let mut sig = [[0.0; SIGNALS * LANES]; BLOCK];
     let mut out = TraceBlock { runs: vec![RunTrace::default(); n_runs], ..Default::default() };
     let mut k = 0u64;
     while k < steps {
-        let limit = if k < warm { warm } else { steps };
-        let n = ((limit - k) as usize).min(trace_block);
-        gen_.fill(&mut buf[..n]);
-        advance_traced(&p, &mut s, &mut a, &wk, &buf[..n], dt, k >= warm, &mut tr);
         out.t_s.clear();
         out.road_m.clear();
         out.runs.iter_mut().for_each(|r| {
@@ -547,26 +627,33 @@ fn traced(
             r.deformation_m.clear();
             r.tire_load_coefficient.clear();
         });
-        for j in 0..n {
-            let step = k + j as u64 + 1;
-            if step % decimate as u64 != 0 {
-                continue;
+        let end = (k + chunk).min(steps);
+        while k < end {
+            let limit = if k < warm { warm.min(end) } else { end };
+            let n = ((limit - k) as usize).min(BLOCK);
+            let block = step_block(&p, &mut s, &mut a, &wk, &mut gen_, &mut buf[..n], &mut sig, dt, k >= warm);
+            for (j, (step_sig, r)) in block.iter().zip(&buf).enumerate() {
+                let step = k + j as u64 + 1;
+                if !step.is_multiple_of(decimate as u64) {
+                    continue;
+                }
+                out.t_s.push(step as f64 * dt);
+                out.road_m.push(r.z_end);
+                for (i, run) in out.runs.iter_mut().enumerate() {
+                    let at = |signal: usize| step_sig[signal * LANES + i];
+                    let (w, zu) = (at(SIG_W), at(SIG_ZU));
+                    run.sprung_m.push(w + zu);
+                    run.unsprung_m.push(zu);
+                    run.sprung_acceleration_m_s2.push(at(SIG_ACC));
+                    run.deformation_m.push(w - static_defl[i]);
+                    run.tire_load_coefficient.push(at(SIG_TIRE));
+                }
             }
-            out.t_s.push(step as f64 * dt);
-            out.road_m.push(buf[j].z_end);
-            for (i, r) in out.runs.iter_mut().enumerate() {
-                let o = j * TRACE_SIGNALS * LANES + i;
-                r.sprung_m.push(tr[o]);
-                r.unsprung_m.push(tr[o + LANES]);
-                r.sprung_acceleration_m_s2.push(tr[o + 2 * LANES]);
-                r.deformation_m.push(tr[o] - tr[o + LANES] - static_defl[i]);
-                r.tire_load_coefficient.push(tr[o + 3 * LANES]);
-            }
+            k += n as u64;
         }
         if !out.t_s.is_empty() {
             sink(&out)?;
         }
-        k += n as u64;
     }
     Ok(finish(&a, &static_defl, n_runs, steps - warm, dt))
 }
