@@ -20,9 +20,9 @@ use crate::sink::rerun::RerunSink;
 #[error("{0}")]
 pub struct UsageError(pub String);
 
-/// Run-steps per second per core assumed by `check` for its time estimate (see README
-/// benchmarks for the measured figure).
-pub const ESTIMATED_RUN_STEPS_PER_S_PER_CORE: f64 = 1.5e8;
+/// Run-steps per second per core assumed by `check` for its time estimate: the whole method
+/// without outputs (`cargo bench --bench step`, 390 M on two threads), rounded down.
+pub const ESTIMATED_RUN_STEPS_PER_S_PER_CORE: f64 = 1.8e8;
 
 fn load(path: &Path) -> anyhow::Result<Scenario> {
     scenario::load(path).map_err(|e| UsageError(e.to_string()).into())
