@@ -21,7 +21,7 @@ use crate::sink::rerun::RerunSink;
 pub struct UsageError(pub String);
 
 /// Run-steps per second per core assumed by `check` for its time estimate: the whole method
-/// without outputs (`cargo bench --bench step`, 390 M on two threads), rounded down.
+/// without outputs (`cargo bench --bench step`, 375 M on two threads), rounded down.
 pub const ESTIMATED_RUN_STEPS_PER_S_PER_CORE: f64 = 1.8e8;
 
 fn load(path: &Path) -> anyhow::Result<Scenario> {
