@@ -294,7 +294,13 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         }
     }
     if mismatches > 0 || compared != stored.rows {
-        bail!("{mismatches} of {compared} rows differ from {} (stored rows: {})", dir.display(), stored.rows);
+        let recorded_by = match stored.version.as_deref() {
+            Some(v) if v != crate::sink::VERSION => {
+                format!("; it was written by suspviz {v} and this is {}, whose numerics may differ in the last bits", crate::sink::VERSION)
+            }
+            _ => String::new(),
+        };
+        bail!("{mismatches} of {compared} rows differ from {} (stored rows: {}){recorded_by}", dir.display(), stored.rows);
     }
     println!("verified: {compared} rows of indexes re-simulated identically from the stored scenario");
     Ok(())

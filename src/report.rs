@@ -23,6 +23,8 @@ use crate::vehicle::{FrequencySummary, LinearCorner, Load, Suspension};
 /// What `indexes.parquet` holds, read back.
 pub struct Stored {
     pub scenario_text: String,
+    /// The suspviz version that wrote the folder, if recorded.
+    pub version: Option<String>,
     pub rows: usize,
     /// (stage, point, speed bits, seed) → Index1–7 in table units (None = null).
     values: BTreeMap<(String, i32, u64, i64), [Option<f64>; 7]>,
@@ -57,6 +59,7 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
         .find(|k| k.key == "suspviz.scenario")
         .and_then(|k| k.value.clone())
         .ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
+    let version = kv.iter().find(|k| k.key == "suspviz.version").and_then(|k| k.value.clone());
     let batches: Vec<RecordBatch> = builder.build()?.collect::<Result<_, _>>()?;
     let mut values = BTreeMap::new();
     let mut rows = 0;
@@ -71,7 +74,7 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
             rows += 1;
         }
     }
-    Ok(Stored { scenario_text, rows, values, batches })
+    Ok(Stored { scenario_text, version, rows, values, batches })
 }
 
 /// Rebuilds every stage from the stored rows and analyses it with the run's own functions.

@@ -119,6 +119,52 @@ fn run_writes_the_tables_and_report_agrees_with_the_run() {
     assert!(String::from_utf8_lossy(&v.stdout).contains("verified"));
 }
 
+/// `replay --verify` fails on a folder whose indexes are not what the stored scenario gives,
+/// and says which suspviz wrote it when that is another version.
+#[test]
+fn replay_verify_fails_on_a_changed_index_and_names_the_writer() {
+    use std::sync::Arc;
+
+    use arrow::array::{Array, AsArray, Float64Array, RecordBatch};
+    use arrow::datatypes::Float64Type;
+    use parquet::arrow::ArrowWriter;
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::file::metadata::KeyValue;
+    use parquet::file::properties::WriterProperties;
+
+    let tmp = tempfile::tempdir().unwrap();
+    let folder = run_small(tmp.path());
+    let path = folder.join("indexes.parquet");
+    let builder = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap()).unwrap();
+    let kv: Vec<KeyValue> = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .unwrap()
+        .iter()
+        .map(|k| if k.key == "suspviz.version" { KeyValue::new(k.key.clone(), "0.0.1".to_string()) } else { k.clone() })
+        .collect();
+    let batches: Vec<RecordBatch> = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
+    let schema = batches[0].schema();
+    let col = schema.index_of("index1").unwrap();
+    let props = WriterProperties::builder().set_key_value_metadata(Some(kv)).build();
+    let mut w = ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), schema.clone(), Some(props)).unwrap();
+    for (bi, b) in batches.iter().enumerate() {
+        let old = b.column(col).as_primitive::<Float64Type>();
+        let changed: Float64Array = (0..old.len()).map(|i| old.is_valid(i).then(|| old.value(i) + if bi == 0 && i == 0 { 0.01 } else { 0.0 })).collect();
+        let mut cols = b.columns().to_vec();
+        cols[col] = Arc::new(changed);
+        w.write(&RecordBatch::try_new(schema.clone(), cols).unwrap()).unwrap();
+    }
+    w.close().unwrap();
+
+    let v = suspviz().args(["replay", "--verify", folder.to_str().unwrap()]).output().unwrap();
+    let err = String::from_utf8_lossy(&v.stderr);
+    assert_eq!(v.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 of ") && err.contains("rows differ"), "{err}");
+    assert!(err.contains("written by suspviz 0.0.1"), "{err}");
+}
+
 #[test]
 fn replay_without_a_viewer_says_how_to_get_one() {
     let tmp = tempfile::tempdir().unwrap();
