@@ -27,6 +27,14 @@ impl V {
         V([x; LANES])
     }
     #[inline(always)]
+    pub(super) fn map(self, f: impl Fn(f64) -> f64) -> V {
+        let mut r = [0.0; LANES];
+        for i in 0..LANES {
+            r[i] = f(self.0[i]);
+        }
+        V(r)
+    }
+    #[inline(always)]
     pub(super) fn zip(self, o: V, f: impl Fn(f64, f64) -> f64) -> V {
         let mut r = [0.0; LANES];
         for i in 0..LANES {
@@ -62,12 +70,12 @@ impl V {
     }
     #[inline(always)]
     pub(super) fn abs(self) -> V {
-        self.zip(self, |a, _| a.abs())
+        self.map(f64::abs)
     }
     /// 1 where `self > x`, else 0.
     #[inline(always)]
     pub(super) fn above(self, x: f64) -> V {
-        self.zip(self, |a, _| if a > x { 1.0 } else { 0.0 })
+        self.map(|a| if a > x { 1.0 } else { 0.0 })
     }
 }
 
@@ -96,6 +104,6 @@ impl std::ops::Neg for V {
     type Output = V;
     #[inline(always)]
     fn neg(self) -> V {
-        self.zip(self, |a, _| -a)
+        self.map(|a| -a)
     }
 }

@@ -278,6 +278,7 @@ fn rk4_sum<const FMA: bool>(dt6: V, x: V, [k1, k2, k3, k4]: [V; 4]) -> V {
 fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], dt: f64, out: &mut [Signals]) {
     let sp = V::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
+    let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
     let m = Model {
         ks: V(p.ks),
         ct: V(p.ct),
@@ -285,11 +286,10 @@ fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], d
         neg_inv_ms: -V(p.inv_ms),
         kw: -(V(p.inv_ms) + sp(p.inv_mu)),
         inv_mu: sp(p.inv_mu),
-        kt_mu: sp(p.kt * p.inv_mu),
-        ctire_mu: sp(p.ctire * p.inv_mu),
+        kt_mu: sp(kt_mu),
+        ctire_mu: sp(ctire_mu),
     };
     let itire = V(p.inv_static_tire);
-    let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
     let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
     // The suspension force at the step start: the end of the previous step's.
     let mut fs = m.spring::<FMA>(w, vw);
@@ -414,23 +414,67 @@ fn run_block(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[Road
     }
 }
 
-/// Steps one block: road, kernel, statistics (after the warm-up). Returns the block's signals.
-#[allow(clippy::too_many_arguments)]
-fn step_block<'a>(
-    p: &Params,
-    s: &mut State,
-    a: &mut Acc,
-    wk: &WkFilter,
-    gen_: &mut RoadGen,
-    road: &mut [RoadStep],
-    out: &'a mut [Signals],
+/// One batch being stepped: its parameters, state and statistics, its road, and the buffers
+/// of one block.
+struct Batch {
+    p: Params,
+    static_defl: L,
+    n_runs: usize,
+    s: State,
+    a: Acc,
+    wk: WkFilter,
+    road: RoadGen,
     dt: f64,
-    accumulate_stats: bool,
-) -> &'a [Signals] {
-    gen_.fill(road);
-    let out = &mut out[..road.len()];
-    run_block(p, s, a, wk, road, out, dt, accumulate_stats);
-    out
+    steps: u64,
+    warm: u64,
+    /// Steps done.
+    k: u64,
+    buf: [RoadStep; BLOCK],
+    sig: [Signals; BLOCK],
+}
+
+impl Batch {
+    fn new(vehicle: &Vehicle, runs: &[RunSpec], road: RoadGen, steps: u64, warm: u64) -> Self {
+        let (p, static_defl, n_runs) = params(vehicle, runs);
+        let dt = road.dt();
+        Batch {
+            p,
+            static_defl,
+            n_runs,
+            s: State::default(),
+            a: Acc { ws_max: [f64::NEG_INFINITY; LANES], ws_min: [f64::INFINITY; LANES], ..Default::default() },
+            wk: WkFilter::new(dt),
+            road,
+            dt,
+            steps,
+            warm,
+            k: 0,
+            buf: [RoadStep::default(); BLOCK],
+            sig: [[0.0; SIGNALS * LANES]; BLOCK],
+        }
+    }
+
+    /// Steps the next block (road, RK4, Wk, statistics after the warm-up), ending at step `end`
+    /// at the latest and never straddling the end of the warm-up. Returns the index of the
+    /// block's first step with its road and signals, or `None` at `end`.
+    fn next_block(&mut self, end: u64) -> Option<(u64, &[RoadStep], &[Signals])> {
+        let start = self.k;
+        if start >= end {
+            return None;
+        }
+        let limit = if start < self.warm { self.warm.min(end) } else { end };
+        let n = ((limit - start) as usize).min(BLOCK);
+        let (road, sig) = (&mut self.buf[..n], &mut self.sig[..n]);
+        self.road.fill(road);
+        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, road, sig, self.dt, start >= self.warm);
+        self.k += n as u64;
+        Some((start, &self.buf[..n], &self.sig[..n]))
+    }
+
+    /// The statistics of each run, after the last step.
+    fn finish(&self) -> Vec<RunStats> {
+        finish(&self.a, &self.static_defl, self.n_runs, self.steps - self.warm, self.dt)
+    }
 }
 
 fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
@@ -497,10 +541,6 @@ fn finish(a: &Acc, static_defl: &L, n_runs: usize, n: u64, dt: f64) -> Vec<RunSt
         .collect()
 }
 
-fn new_acc() -> Acc {
-    Acc { ws_max: [f64::NEG_INFINITY; LANES], ws_min: [f64::INFINITY; LANES], ..Default::default() }
-}
-
 /// Simulates any number of runs on one road realisation (`LANES` at a time) and returns
 /// their statistics in order. Call [`check`] first.
 pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: &RoadKind, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
@@ -521,25 +561,12 @@ pub fn simulate_batch(
     cfg: &SimConfig,
     refine: u32,
 ) -> Vec<RunStats> {
-    let (p, static_defl, n_runs) = params(vehicle, runs);
-    let mut gen_ = RoadGen::with_refinement(road.clone(), speed_m_s, cfg.dt_s, seed, refine);
-    let dt = gen_.dt();
-    let wk = WkFilter::new(dt);
+    let road = RoadGen::with_refinement(road.clone(), speed_m_s, cfg.dt_s, seed, refine);
     let scale = 1u64 << refine;
-    let (steps, warm) = (cfg.steps() * scale, cfg.warmup_steps() * scale);
-    let mut s = State::default();
-    let mut a = new_acc();
-    let mut buf = [RoadStep::default(); BLOCK];
-    let mut out = [[0.0; SIGNALS * LANES]; BLOCK];
-    let mut k = 0u64;
-    while k < steps {
-        // Blocks never straddle the end of the warm-up.
-        let limit = if k < warm { warm } else { steps };
-        let n = ((limit - k) as usize).min(BLOCK);
-        step_block(&p, &mut s, &mut a, &wk, &mut gen_, &mut buf[..n], &mut out, dt, k >= warm);
-        k += n as u64;
-    }
-    finish(&a, &static_defl, n_runs, steps - warm, dt)
+    let steps = cfg.steps() * scale;
+    let mut batch = Batch::new(vehicle, runs, road, steps, cfg.warmup_steps() * scale);
+    while batch.next_block(steps).is_some() {}
+    batch.finish()
 }
 
 /// Simulates at most [`LANES`] runs and hands their time series to `sink` block by block,
@@ -598,26 +625,20 @@ fn traced(
     mut sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
     let decimate = decimate.max(1);
-    let (p, static_defl, n_runs) = params(vehicle, runs);
-    let mut gen_ = RoadGen::new(road.clone(), speed_m_s, cfg.dt_s, seed);
-    let dt = cfg.dt_s;
-    let wk = WkFilter::new(dt);
-    let (steps, warm) = (cfg.steps(), cfg.warmup_steps());
-    let mut s = State::default();
+    let steps = cfg.steps();
+    let road = RoadGen::new(road.clone(), speed_m_s, cfg.dt_s, seed);
+    let mut batch = Batch::new(vehicle, runs, road, steps, cfg.warmup_steps());
     if let Some(x) = initial {
-        s.w = [x.sprung_m - x.unsprung_m; LANES];
-        s.vw = [x.sprung_m_s - x.unsprung_m_s; LANES];
-        s.zu = [x.unsprung_m; LANES];
-        s.vu = [x.unsprung_m_s; LANES];
+        batch.s.w = [x.sprung_m - x.unsprung_m; LANES];
+        batch.s.vw = [x.sprung_m_s - x.unsprung_m_s; LANES];
+        batch.s.zu = [x.unsprung_m; LANES];
+        batch.s.vu = [x.unsprung_m_s; LANES];
     }
-    let mut a = new_acc();
+    let (static_defl, dt) = (batch.static_defl, batch.dt);
     // Steps handed to the sink at a time.
     let chunk = 64 * BLOCK as u64;
-    let mut buf = [RoadStep::default(); BLOCK];
-    let mut sig = [[0.0; SIGNALS * LANES]; BLOCK];
-    let mut out = TraceBlock { runs: vec![RunTrace::default(); n_runs], ..Default::default() };
-    let mut k = 0u64;
-    while k < steps {
+    let mut out = TraceBlock { runs: vec![RunTrace::default(); batch.n_runs], ..Default::default() };
+    while batch.k < steps {
         out.t_s.clear();
         out.road_m.clear();
         out.runs.iter_mut().for_each(|r| {
@@ -627,13 +648,10 @@ fn traced(
             r.deformation_m.clear();
             r.tire_load_coefficient.clear();
         });
-        let end = (k + chunk).min(steps);
-        while k < end {
-            let limit = if k < warm { warm.min(end) } else { end };
-            let n = ((limit - k) as usize).min(BLOCK);
-            let block = step_block(&p, &mut s, &mut a, &wk, &mut gen_, &mut buf[..n], &mut sig, dt, k >= warm);
-            for (j, (step_sig, r)) in block.iter().zip(&buf).enumerate() {
-                let step = k + j as u64 + 1;
+        let end = (batch.k + chunk).min(steps);
+        while let Some((start, road, signals)) = batch.next_block(end) {
+            for (j, (step_sig, r)) in signals.iter().zip(road).enumerate() {
+                let step = start + j as u64 + 1;
                 if !step.is_multiple_of(decimate as u64) {
                     continue;
                 }
@@ -649,11 +667,10 @@ fn traced(
                     run.tire_load_coefficient.push(at(SIG_TIRE));
                 }
             }
-            k += n as u64;
         }
         if !out.t_s.is_empty() {
             sink(&out)?;
         }
     }
-    Ok(finish(&a, &static_defl, n_runs, steps - warm, dt))
+    Ok(batch.finish())
 }
