@@ -4,9 +4,9 @@
 
 use std::time::Instant;
 
-use suspviz::road::{Grade, RoadKind};
-use suspviz::sim::{self, LANES, RunSpec, SimConfig};
-use suspviz::vehicle::{Load, Suspension, Vehicle};
+use suspviz::physics::{Grade, RoadKind};
+use suspviz::physics::{self as sim, LANES, RunSpec, SimConfig};
+use suspviz::physics::{Load, Suspension, Vehicle};
 
 fn main() {
     let v = Vehicle {
@@ -42,8 +42,8 @@ fn main() {
     let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps, 15);
     let road_only = time(
         &|| {
-            let mut g = suspviz::road::RoadGen::new(road.clone(), 30.0 / 3.6, cfg.dt_s, 1);
-            let mut buf = vec![suspviz::road::RoadStep::default(); 256];
+            let mut g = suspviz::physics::RoadGen::new(road.clone(), 30.0 / 3.6, cfg.dt_s, 1);
+            let mut buf = vec![suspviz::physics::RoadStep::default(); 256];
             let mut acc = 0.0;
             for _ in 0..(cfg.steps() / 256) {
                 g.fill(&mut buf);
@@ -57,12 +57,12 @@ fn main() {
     // The whole method on the paper's case (three stages, 47 M run-steps), no outputs, on
     // every core: the simulation's share of `suspviz run scenarios/hybrid_ad.toml`.
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/hybrid_ad.toml");
-    let sc = suspviz::scenario::load(&path).expect("hybrid_ad.toml validates");
-    let opts = suspviz::matching::Options { timeseries: suspviz::matching::TimeSeries::None, decimate: 1, jobs: 2 };
+    let sc = suspviz::load(&path).expect("hybrid_ad.toml validates");
+    let opts = suspviz::Options { timeseries: suspviz::TimeSeries::None, decimate: 1, jobs: 2 };
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let t = Instant::now();
-        std::hint::black_box(suspviz::matching::run(&sc, &opts, &mut [], &|_| {}).expect("runs"));
+        std::hint::black_box(suspviz::run(&sc, &opts, &mut [], &|_| {}).expect("runs"));
         best = best.min(t.elapsed().as_secs_f64());
     }
     let threads = rayon::current_num_threads();

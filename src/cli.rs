@@ -1,10 +1,10 @@
-//! The command line. Doc comments are the help text; each command has an example line.
+//! The command line (part of the binary only: the library knows no clap types). Doc comments
+//! are the help text; each command has an example line. Each argument struct maps onto the
+//! library's own.
 
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
-
-use crate::matching::TimeSeries;
 
 /// Graphical matching of suspension stiffness, damping and tension/compression ratio for
 /// vehicles whose load changes a lot between empty and full.
@@ -65,11 +65,69 @@ pub struct RunArgs {
     pub force: bool,
 }
 
+/// Which runs get time series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TimeSeries {
+    /// Each stage's starting and chosen point, every speed, seed and load.
+    Selected,
+    /// Every run.
+    All,
+    /// None.
+    None,
+}
+
+impl From<TimeSeries> for suspviz::TimeSeries {
+    fn from(t: TimeSeries) -> Self {
+        match t {
+            TimeSeries::Selected => suspviz::TimeSeries::Selected,
+            TimeSeries::All => suspviz::TimeSeries::All,
+            TimeSeries::None => suspviz::TimeSeries::None,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
     Table,
     Markdown,
     Json,
+}
+
+impl From<Format> for suspviz::reports::Format {
+    fn from(f: Format) -> Self {
+        match f {
+            Format::Table => suspviz::reports::Format::Table,
+            Format::Markdown => suspviz::reports::Format::Markdown,
+            Format::Json => suspviz::reports::Format::Json,
+        }
+    }
+}
+
+impl From<&RunArgs> for suspviz::app::RunArgs {
+    fn from(a: &RunArgs) -> Self {
+        Self {
+            file: a.file.clone(),
+            out: a.out.clone(),
+            jobs: a.jobs,
+            timeseries: a.timeseries.into(),
+            decimate: a.decimate,
+            spawn: a.spawn,
+            quiet: a.quiet,
+            force: a.force,
+        }
+    }
+}
+
+impl From<&ReplayArgs> for suspviz::app::ReplayArgs {
+    fn from(a: &ReplayArgs) -> Self {
+        Self { path: a.path.clone(), verify: a.verify }
+    }
+}
+
+impl From<&CheckArgs> for suspviz::app::CheckArgs {
+    fn from(a: &CheckArgs) -> Self {
+        Self { files: a.files.clone() }
+    }
 }
 
 #[derive(Debug, clap::Args)]

@@ -17,3 +17,8 @@ impl ParamError {
         Self { name: name.into(), value: value.to_string(), allowed: allowed.into() }
     }
 }
+
+/// Bad input: the message says what and where. The binary exits with code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);

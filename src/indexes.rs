@@ -41,19 +41,72 @@ impl Indexes {
     }
 }
 
-/// Names, units (as written in tables) and meaning of Index1–7.
-pub const INDEX_INFO: [(&str, &str, &str); 7] = [
-    ("index1", "m/s2", "RMS sprung-mass acceleration, empty"),
-    ("index2", "m/s2", "RMS sprung-mass acceleration, full"),
-    ("index3", "-", "RMS tire dynamic load coefficient (zu - zr)/static tire deflection, empty"),
-    ("index4", "mm", "minimum suspension deformation max_t(zs - zu) - static deflection, empty (must be < 0)"),
-    ("index5", "mm", "maximum suspension deformation min_t(zs - zu) - static deflection, full (must be > -travel)"),
-    ("index6", "mm", "RMS suspension workspace zs - zu, empty"),
-    ("index7", "mm", "RMS suspension workspace zs - zu, full"),
+/// Name, units and meaning of one index: the one place they are written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IndexInfo {
+    /// Column name in the tables, e.g. `index1`.
+    pub column: &'static str,
+    /// Unit as written in table metadata (ASCII), e.g. `m/s2`.
+    pub unit: &'static str,
+    /// Unit as shown to people, e.g. `m/s²`.
+    pub symbol: &'static str,
+    /// Meaning, as written in the table metadata.
+    pub description: &'static str,
+    /// Short title of its plot, e.g. `RMS sprung acc., empty`.
+    pub title: &'static str,
+    /// Factor from SI to the table unit (1 or 1000).
+    pub scale: f64,
+}
+
+impl IndexInfo {
+    /// `Index1` … `Index7`.
+    pub fn name(&self) -> String {
+        let mut s = self.column.to_string();
+        s[..1].make_ascii_uppercase();
+        s
+    }
+}
+
+/// Index1–7: names, units and meaning.
+pub const INDEX_INFO: [IndexInfo; 7] = [
+    IndexInfo { column: "index1", unit: "m/s2", symbol: "m/s²", description: "RMS sprung-mass acceleration, empty", title: "RMS sprung acc., empty", scale: 1.0 },
+    IndexInfo { column: "index2", unit: "m/s2", symbol: "m/s²", description: "RMS sprung-mass acceleration, full", title: "RMS sprung acc., full", scale: 1.0 },
+    IndexInfo {
+        column: "index3",
+        unit: "-",
+        symbol: "–",
+        description: "RMS tire dynamic load coefficient (zu - zr)/static tire deflection, empty",
+        title: "RMS tire load coeff., empty",
+        scale: 1.0,
+    },
+    IndexInfo {
+        column: "index4",
+        unit: "mm",
+        symbol: "mm",
+        description: "minimum suspension deformation max_t(zs - zu) - static deflection, empty (limit: < 0)",
+        title: "min. deformation, empty",
+        scale: 1e3,
+    },
+    IndexInfo {
+        column: "index5",
+        unit: "mm",
+        symbol: "mm",
+        description: "maximum suspension deformation min_t(zs - zu) - static deflection, full (limit: > -travel)",
+        title: "max. deformation, full",
+        scale: 1e3,
+    },
+    IndexInfo { column: "index6", unit: "mm", symbol: "mm", description: "RMS suspension workspace zs - zu, empty", title: "RMS workspace, empty", scale: 1e3 },
+    IndexInfo { column: "index7", unit: "mm", symbol: "mm", description: "RMS suspension workspace zs - zu, full", title: "RMS workspace, full", scale: 1e3 },
 ];
 
 /// Index values in the units of [`INDEX_INFO`] (m/s², –, mm).
 pub fn engineering_units(ix: &Indexes) -> [f64; 7] {
     let a = ix.to_array();
-    [a[0], a[1], a[2], a[3] * 1e3, a[4] * 1e3, a[5] * 1e3, a[6] * 1e3]
+    std::array::from_fn(|i| a[i] * INDEX_INFO[i].scale)
+}
+
+/// Indexes from values in the units of [`INDEX_INFO`] (the inverse of [`engineering_units`]).
+pub fn from_engineering_units(v: [f64; 7]) -> Indexes {
+    let si: [f64; 7] = std::array::from_fn(|i| v[i] / INDEX_INFO[i].scale);
+    Indexes { index1: si[0], index2: si[1], index3: si[2], index4: si[3], index5: si[4], index6: si[5], index7: si[6] }
 }

@@ -1,16 +1,18 @@
-//! Thin binary: parse the command line, call the library, print the error chain, exit code.
+//! Thin binary: parse the CLI, call the library, print the error chain, exit code.
+
+mod cli;
 
 use clap::Parser;
-use suspviz::app::{self, UsageError};
-use suspviz::cli::{Cli, Command};
+use cli::{Cli, Command};
+use suspviz::{UsageError, app};
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run(a) => app::run(a),
-        Command::Report(a) => suspviz::report::report(&a.dir, a.format).map(|s| print!("{s}")),
-        Command::Replay(a) => app::replay(a),
-        Command::Check(a) => app::check(a),
+        Command::Run(a) => app::run(&a.into()),
+        Command::Report(a) => suspviz::reports::report(&a.dir, a.format.into()).map(|s| print!("{s}")),
+        Command::Replay(a) => app::replay(&a.into()),
+        Command::Check(a) => app::check(&a.into()),
         Command::Schema => app::schema(),
     };
     match result {

@@ -12,9 +12,10 @@ use crate::road::{Grade, RoadKind, road_gain, road_pole};
 pub const G: f64 = 9.81;
 
 /// Which of the two load cases a run simulates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Load {
+    #[default]
     Empty,
     Full,
 }
@@ -26,6 +27,10 @@ impl Load {
             Load::Empty => "empty",
             Load::Full => "full",
         }
+    }
+    /// The load named `s` (as written in the tables).
+    pub fn parse(s: &str) -> Option<Load> {
+        Load::BOTH.into_iter().find(|l| l.as_str() == s)
     }
 }
 

@@ -205,8 +205,8 @@ fn schema_is_json_schema_naming_every_section() {
 
 #[test]
 fn grid_steps_do_not_drift() {
-    let s = suspviz::scenario::parse(Path::new("g.toml"), &SMALL.replace("step = 0.25", "step = 0.05")).unwrap();
-    let suspviz::scenario::Plan::Matching { stiffness_coefficients: a, .. } = &s.plan else { panic!("matching") };
+    let s = suspviz::parse(Path::new("g.toml"), &SMALL.replace("step = 0.25", "step = 0.05")).unwrap();
+    let suspviz::Plan::Matching { stiffness_coefficients: a, .. } = &s.plan else { panic!("matching") };
     assert_eq!(a.len(), 21);
     assert_eq!(*a.last().unwrap(), 1.5);
     assert_eq!(a[10], 1.0);

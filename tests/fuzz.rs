@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence};
-use suspviz::scenario::{self, Plan, Scenario, ScenarioError};
+use suspviz::{self as scenario, Plan, Scenario, ScenarioError};
 use toml::{Table, Value};
 
 fn repo() -> PathBuf {

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use suspviz::indexes::Indexes;
-use suspviz::matching::{self, Cell, Limit, Point, Stage};
-use suspviz::scenario;
-use suspviz::sim::RunStats;
-use suspviz::vehicle::Suspension;
+use suspviz::physics::Indexes;
+use suspviz::{self as matching, Cell, Limit, Point, Stage};
+use suspviz as scenario;
+use suspviz::physics::RunStats;
+use suspviz::physics::Suspension;
 
 const SCENARIO: &str = r#"
 name = "synthetic"
@@ -47,20 +47,10 @@ fn point(i: usize, k: f64) -> Point {
                 index7: 0.004,
             };
             let st = RunStats::default();
-            Cell { speed_kmh: v, seed: 1, empty: st, full: st, indexes: ix, diverged: false }
+            Cell::with_indexes(v, 1, st, st, ix, false)
         })
         .collect();
-    Point {
-        index: i,
-        coefficient: k / 400.0,
-        value: k,
-        suspension: Suspension::symmetric(k * 1e3, 30e3),
-        cells,
-        feasible: false,
-        feasible_per_seed: vec![],
-        margins: vec![],
-        objective: 0.0,
-    }
+    Point::new(Stage::Stiffness, i, k / 400.0, Suspension::symmetric(k * 1e3, 30e3), cells)
 }
 
 #[test]
@@ -152,8 +142,8 @@ fn nothing_feasible_still_completes_and_names_the_binding_limit() {
 /// nulls, not NaN; the report names the point.
 #[test]
 fn a_diverged_run_is_flagged_and_never_a_silent_number() {
-    use suspviz::matching::{Options, Sink, TimeSeries};
-    use suspviz::sink::parquet::ParquetSink;
+    use suspviz::{Options, Sink, TimeSeries};
+    use suspviz::ParquetSink;
     let tmp = tempfile::tempdir().unwrap();
     let text = SCENARIO.replace("duration_s = 2.0", "duration_s = 4.0");
     let mut sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
@@ -182,14 +172,58 @@ fn a_diverged_run_is_flagged_and_never_a_silent_number() {
     for (p, _) in &diverged {
         assert!(!p.feasible);
     }
-    let stored = suspviz::report::load(tmp.path()).unwrap();
+    let stored = suspviz::reports::load(tmp.path()).unwrap();
     let (p, c) = diverged[0];
-    let row = stored.indexes_of("stiffness", p.index, c.speed_kmh, c.seed).unwrap();
+    let row = stored.indexes_by_cell()[&(Stage::Stiffness, p.index as i32, c.speed_kmh.to_bits(), c.seed as i64)];
     assert!(row.iter().all(|v| v.is_none()), "{row:?}");
-    let json = suspviz::report::report(tmp.path(), suspviz::cli::Format::Json).unwrap();
+    let json = suspviz::reports::report(tmp.path(), suspviz::reports::Format::Json).unwrap();
     let j: serde_json::Value = serde_json::from_str(&json).unwrap();
     let names = j["stages"][0]["diverged"].as_array().unwrap();
     assert_eq!(names.len(), diverged.len());
     assert!(names[0].as_str().unwrap().contains(&format!("point {}", p.index)));
     assert!(!json.contains("NaN"));
+}
+
+/// The traced path (`--timeseries all`: every run simulated with its time series handed to
+/// the sinks) gives the same statistics as the untraced sweep, bit for bit, so tracing never
+/// changes a decision.
+#[test]
+fn traced_runs_give_the_same_statistics_bit_for_bit() {
+    use suspviz::{Options, Sink, StageResult, TimeSeries, TraceGroup};
+    struct Count(usize);
+    impl Sink for Count {
+        fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+            self.0 += g.runs.len() * g.block.t_s.len();
+            Ok(())
+        }
+        fn stage(&mut self, _: &suspviz::Scenario, _: &StageResult) -> anyhow::Result<()> {
+            Ok(())
+        }
+        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+            Ok(())
+        }
+    }
+    // Two seeds, a pulse on a random road, an asymmetric ratio stage: every path of the kernel.
+    let text = SCENARIO
+        .replace("kind = \"random\"", "kind = \"random_pulse\"\nshape = \"cosine\"\nheight_mm = 40.0\nlength_m = 0.5\nstart_m = 5.0\nspacing_m = 8.0")
+        .replace("[run]", "[run]\nseeds = [3, 8]")
+        .replace("ratios = [1.0]", "ratios = [0.6, 1.0, 1.8]");
+    let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
+    let plain = matching::run(&sc, &Options { timeseries: TimeSeries::None, decimate: 1, jobs: 2 }, &mut [], &|_| {}).unwrap();
+    let mut count = Count(0);
+    let traced = matching::run(&sc, &Options { timeseries: TimeSeries::All, decimate: 7, jobs: 2 }, &mut [&mut count], &|_| {}).unwrap();
+    assert!(count.0 > 0, "the traced path handed no samples to the sink");
+    let mut cells = 0;
+    for (a, b) in plain.stages.iter().zip(&traced.stages) {
+        for (pa, pb) in a.points.iter().zip(&b.points) {
+            for (ca, cb) in pa.cells.iter().zip(&pb.cells) {
+                // Debug prints every f64 so that it reads back to the same bits.
+                assert_eq!(format!("{:?}", ca.empty), format!("{:?}", cb.empty), "{} point {} empty", a.stage.as_str(), pa.index);
+                assert_eq!(format!("{:?}", ca.full), format!("{:?}", cb.full), "{} point {} full", a.stage.as_str(), pa.index);
+                cells += 1;
+            }
+        }
+    }
+    assert_eq!(cells, (3 + 1 + 3) * 2 * 2, "every cell compared");
+    assert_eq!(format!("{plain:?}"), format!("{traced:?}"), "the whole outcome is the same");
 }

@@ -2,11 +2,11 @@
 //! in dt, static deflections, free decay at the modal eigenvalue, the initial selection, the
 //! trends of §5, hybrid joins, determinism, and the Wk weighting.
 
-use suspviz::comfort::{WkFilter, wk_magnitude_analog};
-use suspviz::indexes::Indexes;
-use suspviz::road::{Grade, Pulse, PulseShape, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
-use suspviz::sim::{self, RunSpec, SimConfig};
-use suspviz::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms};
+use suspviz::physics::{WkFilter, wk_magnitude_analog};
+use suspviz::physics::Indexes;
+use suspviz::physics::{Grade, Pulse, PulseShape, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
+use suspviz::physics::{self as sim, RunSpec, SimConfig};
+use suspviz::physics::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms};
 
 fn truck() -> Vehicle {
     Vehicle {

@@ -13,11 +13,12 @@ use std::path::{Path, PathBuf};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{ComponentIdentifier, Scalars, SeriesLines, TimelineName};
-use suspviz::indexes::engineering_units;
-use suspviz::matching::{self, Options, Outcome, Stage, TimeSeries};
-use suspviz::scenario::{self, Scenario};
-use suspviz::sink::VERSION;
-use suspviz::sink::rerun::{FRAME_DT_S, RerunSink, SWEEPS_APP, TIMESERIES_APP};
+use suspviz::physics::engineering_units;
+use suspviz::{self as matching, Options, Outcome, Stage, TimeSeries};
+use suspviz::{self as scenario, Scenario};
+use suspviz::VERSION;
+use suspviz::RerunSink;
+use suspviz::rerun_sink::{FRAME_DT_S, SWEEPS_APP, TIMESERIES_APP};
 
 const TEXT: &str = r#"
 name = "decode_check"
@@ -220,9 +221,9 @@ fn recordings_decode_to_what_was_computed() {
     // Frequencies of a point against the linear model.
     let modes = sw.scalars("/stiffness/frequency/modes", "stiffness_N_per_mm");
     let p0 = &st.points[0];
-    let lin = suspviz::vehicle::LinearCorner::new(&scenario.vehicle, &p0.suspension, suspviz::vehicle::Load::Full).summary();
+    let lin = suspviz::physics::LinearCorner::new(&scenario.vehicle, &p0.suspension, suspviz::physics::Load::Full).summary();
     assert_eq!(modes[0].1[1], lin.partial_frequency_hz, "partial frequency, full load, first point");
-    assert_eq!(sw.rows("/chosen/transmissibility/body_acceleration"), suspviz::sink::rerun::TRANSMISSIBILITY_POINTS + 1);
+    assert_eq!(sw.rows("/chosen/transmissibility/body_acceleration"), suspviz::rerun_sink::TRANSMISSIBILITY_POINTS + 1);
 
     // Properties and the recording name.
     let props = |d: &Decoded| {

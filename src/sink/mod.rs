@@ -1,4 +1,4 @@
-//! Outputs. Each sink receives results in the stable order of [`crate::matching::Sink`].
+//! Outputs. Each sink receives results in the stable order of [`crate::engine::Sink`].
 
 pub mod parquet;
 pub mod rerun;

@@ -63,7 +63,9 @@ use rerun::{
 };
 
 use crate::indexes::engineering_units;
-use crate::matching::{Outcome, Range, Sink, Stage, StageResult, TraceGroup, TraceRun};
+use crate::engine::{Sink, TraceGroup, TraceRun};
+use crate::model::{Outcome, Range, StageResult};
+use crate::plan::{Role, Stage};
 use crate::scenario::{Plan, Scenario};
 use crate::sink::VERSION;
 use crate::vehicle::{LinearCorner, Load, Suspension};
@@ -785,7 +787,7 @@ impl RerunSink {
 
         // Partial and modal frequencies and damping ratios, empty and full.
         let summaries: Vec<[crate::vehicle::FrequencySummary; 2]> =
-            st.points.iter().map(|p| Load::BOTH.map(|load| LinearCorner::new(&scenario.vehicle, &p.suspension, load).summary())).collect();
+            st.points.iter().map(|p| p.frequency().loads).collect();
         // Empty and full share a name (one legend line per kind); empty is lighter, with circles.
         let kinds = ["partial", "body mode", "wheel-hop mode"];
         let mut mode_plots = Vec::new();
@@ -1040,11 +1042,11 @@ fn capitalise(s: &str) -> String {
     c.next().map(|f| f.to_uppercase().collect::<String>() + c.as_str()).unwrap_or_default()
 }
 
-fn limit_name(l: Option<crate::matching::Limit>) -> &'static str {
+fn limit_name(l: Option<crate::model::Limit>) -> &'static str {
     match l {
-        Some(crate::matching::Limit::Index4TopOut) => "Index4 (tops out)",
-        Some(crate::matching::Limit::Index5BumpStop) => "Index5 (bump stop)",
-        Some(crate::matching::Limit::Index3TireLoad) => "Index3 (tire load cap)",
+        Some(crate::model::Limit::Index4TopOut) => "Index4 (tops out)",
+        Some(crate::model::Limit::Index5BumpStop) => "Index5 (bump stop)",
+        Some(crate::model::Limit::Index3TireLoad) => "Index3 (tire load cap)",
         None => "grid end",
     }
 }
@@ -1197,7 +1199,7 @@ impl Group {
 /// Where a run's series go: every traced run of a load in a group shares the entity; with
 /// `--timeseries all` (runs without a role) the group's point range names a sub-entity.
 fn run_leaf(runs: &[TraceRun]) -> Option<String> {
-    if runs.iter().all(|r| !r.role.is_empty()) {
+    if runs.iter().all(|r| !r.role.as_str().is_empty()) {
         None
     } else {
         let lo = runs.iter().map(|r| r.point).min().unwrap_or(0);
@@ -1207,7 +1209,7 @@ fn run_leaf(runs: &[TraceRun]) -> Option<String> {
 }
 
 fn role_label(r: &TraceRun) -> String {
-    let role = match r.role {
+    let role = match r.role.as_str() {
         "start+chosen" => "start = chosen".to_string(),
         "" => format!("point {}", r.point),
         other => other.to_string(),
@@ -1226,7 +1228,7 @@ fn role_label(r: &TraceRun) -> String {
 }
 
 fn role_color(r: &TraceRun, i: usize, n: usize) -> Rgba {
-    match r.role {
+    match r.role.as_str() {
         "start" => START_COLOR,
         "chosen" | "start+chosen" => CHOSEN_RUN_COLOR,
         _ => speed_color(i, n),
@@ -1403,7 +1405,7 @@ impl Ts {
         // (run, slot): each slot once; a run that is both start and chosen fills both slots.
         let mut cars: Vec<(usize, usize)> = Vec::new();
         for (i, r) in grp.runs.iter().enumerate() {
-            let slots: &[usize] = match r.role {
+            let slots: &[usize] = match r.role.as_str() {
                 _ if r.stage == Stage::Design => &[0],
                 "start" => &[0],
                 "chosen" => &[1],
@@ -1465,7 +1467,7 @@ impl Ts {
         let colors: Vec<Rgba> = cars.iter().map(|&(i, _)| role_color(&grp.runs[i], 0, 1)).collect();
         let label = |&(i, slot): &(usize, usize)| {
             let r = &grp.runs[i];
-            let who = if r.role == "start+chosen" && slot % 2 == 1 {
+            let who = if r.role == Role::StartChosen && slot % 2 == 1 {
                 format!("chosen = start ({})", value_label(r.stage, &r.suspension))
             } else {
                 role_label(r)

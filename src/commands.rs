@@ -9,16 +9,49 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 
-use crate::cli::{CheckArgs, ReplayArgs, RunArgs};
-use crate::matching::{self, Options, Outcome, Sink, TimeSeries};
+use crate::engine::{self, Sink};
+use crate::error::UsageError;
+use crate::model::{self, Frequency, Outcome};
+use crate::plan::{self, Options, TimeSeries};
 use crate::scenario::{self, Scenario};
 use crate::sink::parquet::ParquetSink;
 use crate::sink::rerun::RerunSink;
 
-/// Bad input: the message says what and where. Exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct UsageError(pub String);
+/// What `run` is asked to do (the command line's `run` arguments).
+#[derive(Debug, Clone)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    pub file: PathBuf,
+    /// Folder the recording folder `<name>/` is written into.
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    pub jobs: Option<usize>,
+    /// Which runs get time series.
+    pub timeseries: TimeSeries,
+    /// Keep every N-th time-series sample.
+    pub decimate: u32,
+    /// Also stream the recordings to a Rerun viewer.
+    pub spawn: bool,
+    /// No progress bar and no summary.
+    pub quiet: bool,
+    /// Replace an existing recording folder of the same name.
+    pub force: bool,
+}
+
+/// What `replay` is asked to do.
+#[derive(Debug, Clone)]
+pub struct ReplayArgs {
+    /// A recording folder or one .rrd file.
+    pub path: PathBuf,
+    /// Re-simulate and confirm identical indexes.
+    pub verify: bool,
+}
+
+/// What `check` is asked to do.
+#[derive(Debug, Clone)]
+pub struct CheckArgs {
+    pub files: Vec<PathBuf>,
+}
 
 /// Run-steps per second per core assumed by `check` for its time estimate: the whole method
 /// without outputs (`cargo bench --bench step`, 375 M on two threads), rounded down.
@@ -76,7 +109,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             committed?;
             for st in &outcome.stages {
                 for (p, c) in st.diverged() {
-                    eprintln!("warning: {}", matching::describe_diverged(st.stage, p, c));
+                    eprintln!("warning: {}", model::describe_diverged(st.stage, p, c));
                 }
             }
             if !args.quiet {
@@ -118,7 +151,7 @@ fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> any
     let outcome = pool
         .install(|| {
             let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
-            matching::run(scenario, &opts, &mut sinks, &progress)
+            engine::run(scenario, &opts, &mut sinks, &progress)
         })
         .with_context(in_tmp)?;
     if let Some(b) = bar {
@@ -270,7 +303,8 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     let stored = crate::report::load(&dir)?;
     let scenario = scenario::parse(&dir.join("scenario.toml"), &stored.scenario_text).map_err(|e| UsageError(e.to_string()))?;
     let opts = Options { timeseries: TimeSeries::None, decimate: 1, jobs: 1 };
-    let fresh = matching::run(&scenario, &opts, &mut [], &|_| {})?;
+    let fresh = engine::run(&scenario, &opts, &mut [], &|_| {})?;
+    let stored_cells = stored.indexes_by_cell();
     let mut mismatches = 0;
     let mut compared = 0;
     for st in &fresh.stages {
@@ -278,7 +312,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             for c in &p.cells {
                 compared += 1;
                 let mine = crate::indexes::engineering_units(&c.indexes);
-                let theirs = stored.indexes_of(st.stage.as_str(), p.index, c.speed_kmh, c.seed);
+                let theirs = stored_cells.get(&(st.stage, p.index as i32, c.speed_kmh.to_bits(), c.seed as i64));
                 let same = match theirs {
                     Some(t) => t.iter().zip(mine).all(|(a, b)| match a {
                         Some(a) => a.to_bits() == b.to_bits(),
@@ -293,14 +327,14 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
             }
         }
     }
-    if mismatches > 0 || compared != stored.rows {
+    if mismatches > 0 || compared != stored.rows.len() {
         let recorded_by = match stored.version.as_deref() {
             Some(v) if v != crate::sink::VERSION => {
                 format!("; it was written by suspviz {v} and this is {}, whose numerics may differ in the last bits", crate::sink::VERSION)
             }
             _ => String::new(),
         };
-        bail!("{mismatches} of {compared} rows differ from {} (stored rows: {}){recorded_by}", dir.display(), stored.rows);
+        bail!("{mismatches} of {compared} rows differ from {} (stored rows: {}){recorded_by}", dir.display(), stored.rows.len());
     }
     println!("verified: {compared} rows of indexes re-simulated identically from the stored scenario");
     Ok(())
@@ -343,13 +377,10 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
 /// The frequency-domain picture of the initial design, no time simulation: partial and modal
 /// frequencies, and on random roads the stationary RMS indexes from the Lyapunov equation.
 fn quick_estimate(s: &Scenario) {
-    use crate::vehicle::{LinearCorner, Load, Suspension, stationary_rms_on};
-    let d = match &s.plan {
-        scenario::Plan::Design(d) => *d,
-        scenario::Plan::Matching { .. } => Suspension::symmetric(s.initial.stiffness_n_per_m, s.initial.damping_ns_per_m),
-    };
-    let (e, f) = (LinearCorner::new(&s.vehicle, &d, Load::Empty), LinearCorner::new(&s.vehicle, &d, Load::Full));
-    let (se, sf) = (e.summary(), f.summary());
+    use crate::vehicle::Load;
+    let d = plan::initial_design(s);
+    let freq = Frequency::of(s, &d);
+    let (se, sf) = (freq.load(Load::Empty), freq.load(Load::Full));
     println!(
         "  {} design {:.1} N/mm, {:.2}/{:.2} N·s/mm: partial {:.2}/{:.2} Hz, ζ {:.3}/{:.3}; body {:.2}/{:.2} Hz; wheel hop {:.2}/{:.2} Hz (empty/full)",
         if matches!(s.plan, scenario::Plan::Design(_)) { "the" } else { "initial" },
@@ -365,8 +396,8 @@ fn quick_estimate(s: &Scenario) {
         se.modes.wheel_hop.frequency_hz,
         sf.modes.wheel_hop.frequency_hz
     );
-    for &v in &s.speeds_kmh {
-        if let (Some(re), Some(rf)) = (stationary_rms_on(&s.road, &e, v / 3.6), stationary_rms_on(&s.road, &f, v / 3.6)) {
+    for (&v, ly) in s.speeds_kmh.iter().zip(&freq.lyapunov) {
+        if let [Some(re), Some(rf)] = ly {
             println!(
                 "    {v} km/h, stationary (Lyapunov) estimate: Index1 {:.3} m/s², Index2 {:.3} m/s², Index3 {:.3}, Index6 {:.2} mm, Index7 {:.2} mm",
                 re.sprung_acceleration_m_s2,

@@ -1,0 +1,207 @@
+//! The report model: what `report` prints in every format and what the Rerun summary and
+//! the HTML page show, built from the result model alone. Its serde form is the
+//! `report --format json` contract.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::comfort::comfort_band;
+use crate::model::{Frequency, Limit, Outcome, Range, describe_diverged};
+use crate::scenario::Scenario;
+use crate::vehicle::{FrequencySummary, Load, Suspension};
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Freq {
+    pub partial_frequency_hz: f64,
+    pub partial_damping_ratio: f64,
+    pub body_frequency_hz: f64,
+    pub body_damping_ratio: f64,
+    pub body_overdamped: bool,
+    pub wheel_hop_frequency_hz: f64,
+    pub wheel_hop_damping_ratio: f64,
+    pub wheel_hop_overdamped: bool,
+}
+
+impl From<FrequencySummary> for Freq {
+    fn from(f: FrequencySummary) -> Self {
+        Self {
+            partial_frequency_hz: f.partial_frequency_hz,
+            partial_damping_ratio: f.partial_damping_ratio,
+            body_frequency_hz: f.modes.body.frequency_hz,
+            body_damping_ratio: f.modes.body.damping_ratio,
+            body_overdamped: f.modes.body.overdamped,
+            wheel_hop_frequency_hz: f.modes.wheel_hop.frequency_hz,
+            wheel_hop_damping_ratio: f.modes.wheel_hop.damping_ratio,
+            wheel_hop_overdamped: f.modes.wheel_hop.overdamped,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LoadFreq {
+    pub empty: Freq,
+    pub full: Freq,
+}
+
+impl From<&Frequency> for LoadFreq {
+    fn from(f: &Frequency) -> Self {
+        LoadFreq { empty: Freq::from(*f.load(Load::Empty)), full: Freq::from(*f.load(Load::Full)) }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Initial {
+    pub stiffness_n_per_mm: f64,
+    pub damping_ns_per_mm: f64,
+    pub full_load_frequency_hz: f64,
+    pub damping_ratio: f64,
+    pub frequency: LoadFreq,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ChosenCell {
+    pub speed_kmh: f64,
+    pub seed: u64,
+    pub index1: Option<f64>,
+    pub index2: Option<f64>,
+    pub index3: Option<f64>,
+    pub index4: Option<f64>,
+    pub index5: Option<f64>,
+    pub index6: Option<f64>,
+    pub index7: Option<f64>,
+    pub feasible: bool,
+    /// ISO 2631-1 Wk-weighted RMS acceleration and its comfort band, empty and full.
+    pub weighted_rms_empty_m_s2: Option<f64>,
+    pub weighted_rms_full_m_s2: Option<f64>,
+    pub comfort_empty: Option<&'static str>,
+    pub comfort_full: Option<&'static str>,
+    pub peak_tire_load_coefficient_empty: Option<f64>,
+    pub time_off_ground_empty_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StageReport {
+    pub stage: &'static str,
+    /// The swept quantity.
+    pub parameter: &'static str,
+    pub unit: &'static str,
+    pub grid: Vec<f64>,
+    pub coefficients: Vec<f64>,
+    pub feasible_ranges: Vec<[f64; 2]>,
+    /// Limit binding at each range's low and high edge (null: the grid's end).
+    pub range_limits: Vec<[Option<Limit>; 2]>,
+    pub feasible_ranges_per_seed: BTreeMap<String, Vec<[f64; 2]>>,
+    pub any_feasible: bool,
+    /// When nothing is feasible: the limit that binds at the least-violating point.
+    pub binding_limit: Option<Limit>,
+    pub start: f64,
+    pub chosen: f64,
+    pub chosen_point: usize,
+    pub chosen_indexes: Vec<ChosenCell>,
+    /// Runs that diverged (NaN or inf): their points count as infeasible.
+    pub diverged: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Design {
+    pub stiffness_n_per_mm: f64,
+    pub tension_damping_ns_per_mm: f64,
+    pub compression_damping_ns_per_mm: f64,
+    pub ratio: f64,
+    pub frequency: LoadFreq,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub scenario: String,
+    pub description: String,
+    pub travel_limit_mm: f64,
+    pub speeds_kmh: Vec<f64>,
+    pub seeds: Vec<u64>,
+    pub initial: Initial,
+    pub stages: Vec<StageReport>,
+    pub design: Design,
+}
+
+fn pairs(r: &[Range]) -> Vec<[f64; 2]> {
+    r.iter().map(|r| [r.low, r.high]).collect()
+}
+
+/// The report of an outcome: what every renderer draws.
+pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
+    let stages = &outcome.stages;
+    let init = Suspension::symmetric(sc.initial.stiffness_n_per_m, sc.initial.damping_ns_per_m);
+    let last = stages.last().expect("an outcome has at least one stage");
+    let design = last.chosen_point().suspension;
+    let travel = sc.travel_limit_m * 1e3;
+    Report {
+        scenario: sc.name.clone(),
+        description: sc.description.clone(),
+        travel_limit_mm: travel,
+        speeds_kmh: sc.speeds_kmh.clone(),
+        seeds: sc.seeds.clone(),
+        initial: Initial {
+            stiffness_n_per_mm: init.stiffness_n_per_m / 1e3,
+            damping_ns_per_mm: init.tension_damping_ns_per_m / 1e3,
+            full_load_frequency_hz: sc.initial.full_load_frequency_hz,
+            damping_ratio: sc.initial.damping_ratio,
+            frequency: LoadFreq::from(&Frequency::of(sc, &init)),
+        },
+        stages: stages
+            .iter()
+            .map(|st| {
+                let p = &st.points[st.chosen];
+                StageReport {
+                    stage: st.stage.as_str(),
+                    parameter: st.stage.parameter(),
+                    unit: st.stage.unit(),
+                    grid: st.points.iter().map(|p| p.value).collect(),
+                    coefficients: st.points.iter().map(|p| p.coefficient).collect(),
+                    feasible_ranges: pairs(&st.ranges),
+                    range_limits: st.ranges.iter().map(|r| [r.low_limit, r.high_limit]).collect(),
+                    feasible_ranges_per_seed: st.ranges_per_seed.iter().map(|(s, r)| (s.to_string(), pairs(r))).collect(),
+                    any_feasible: st.any_feasible,
+                    binding_limit: st.binding,
+                    start: st.points[st.start].value,
+                    chosen: p.value,
+                    chosen_point: p.index,
+                    diverged: st.diverged().map(|(p, c)| describe_diverged(st.stage, p, c)).collect(),
+                    chosen_indexes: p
+                        .cells
+                        .iter()
+                        .map(|c| {
+                            let v = crate::indexes::engineering_units(&c.indexes).map(|x| (!c.diverged).then_some(x));
+                            ChosenCell {
+                                speed_kmh: c.speed_kmh,
+                                seed: c.seed,
+                                index1: v[0],
+                                index2: v[1],
+                                index3: v[2],
+                                index4: v[3],
+                                index5: v[4],
+                                index6: v[5],
+                                index7: v[6],
+                                feasible: c.feasible,
+                                weighted_rms_empty_m_s2: (!c.diverged).then_some(c.empty.weighted_rms_m_s2),
+                                weighted_rms_full_m_s2: (!c.diverged).then_some(c.full.weighted_rms_m_s2),
+                                comfort_empty: (!c.diverged).then(|| comfort_band(c.empty.weighted_rms_m_s2)),
+                                comfort_full: (!c.diverged).then(|| comfort_band(c.full.weighted_rms_m_s2)),
+                                peak_tire_load_coefficient_empty: (!c.diverged).then_some(c.empty.peak_tire_load_coefficient),
+                                time_off_ground_empty_s: (!c.diverged).then_some(c.empty.time_off_ground_s),
+                            }
+                        })
+                        .collect(),
+                }
+            })
+            .collect(),
+        design: Design {
+            stiffness_n_per_mm: design.stiffness_n_per_m / 1e3,
+            tension_damping_ns_per_mm: design.tension_damping_ns_per_m / 1e3,
+            compression_damping_ns_per_mm: design.compression_damping_ns_per_m / 1e3,
+            ratio: design.ratio(),
+            frequency: LoadFreq::from(last.chosen_point().frequency()),
+        },
+    }
+}
+

@@ -1,0 +1,358 @@
+//! The table schema: each column of `indexes.parquet`, `frequency.parquet` and
+//! `timeseries.parquet` is declared once, as a field of a row struct with its unit and
+//! meaning. The declaration gives the Arrow type, the field metadata, the writer (row structs
+//! → record batches) and the reader (record batches → row structs), so a column cannot land
+//! under another name or type, and the writer and the reader cannot drift apart.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, anyhow};
+use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch};
+use arrow::datatypes::{DataType, Field, Float64Type, Int32Type, Int64Type, Schema, SchemaRef};
+use parquet::arrow::ArrowWriter;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+
+use crate::error::UsageError;
+use crate::indexes::INDEX_INFO;
+use crate::plan::{Role, Stage};
+use crate::vehicle::Load;
+
+/// A Rust type a column can hold.
+pub trait ColumnType: Sized + Default + 'static {
+    fn data_type() -> DataType;
+    /// Nulls allowed (a diverged run's indexes, a Lyapunov estimate on a deterministic road).
+    const NULLABLE: bool = false;
+    /// Floats: byte-stream-split encoding (measured signals compress far better so).
+    const FLOAT: bool = false;
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef;
+    /// The column's values, or `None` when the array is of another type (or holds a null
+    /// where none is allowed, or a string that is not one of the type's names).
+    fn read(array: &dyn Array) -> Option<Vec<Self>>;
+}
+
+impl ColumnType for f64 {
+    fn data_type() -> DataType {
+        DataType::Float64
+    }
+    const FLOAT: bool = true;
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        Arc::new(Float64Array::from_iter_values(values.copied()))
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        let a = array.as_primitive_opt::<Float64Type>()?;
+        (a.null_count() == 0).then(|| a.values().to_vec())
+    }
+}
+
+/// A float that may be null; NaN and inf are written as nulls, never as values.
+impl ColumnType for Option<f64> {
+    fn data_type() -> DataType {
+        DataType::Float64
+    }
+    const NULLABLE: bool = true;
+    const FLOAT: bool = true;
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        Arc::new(Float64Array::from_iter(values.map(|v| v.filter(|x| x.is_finite()))))
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        Some(array.as_primitive_opt::<Float64Type>()?.iter().collect())
+    }
+}
+
+impl ColumnType for i32 {
+    fn data_type() -> DataType {
+        DataType::Int32
+    }
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        Arc::new(Int32Array::from_iter_values(values.copied()))
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        let a = array.as_primitive_opt::<Int32Type>()?;
+        (a.null_count() == 0).then(|| a.values().to_vec())
+    }
+}
+
+impl ColumnType for i64 {
+    fn data_type() -> DataType {
+        DataType::Int64
+    }
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        Arc::new(Int64Array::from_iter_values(values.copied()))
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        let a = array.as_primitive_opt::<Int64Type>()?;
+        (a.null_count() == 0).then(|| a.values().to_vec())
+    }
+}
+
+impl ColumnType for bool {
+    fn data_type() -> DataType {
+        DataType::Boolean
+    }
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        Arc::new(BooleanArray::from_iter(values.map(|b| Some(*b))))
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        let a = array.as_boolean_opt()?;
+        (a.null_count() == 0).then(|| a.values().iter().collect())
+    }
+}
+
+/// Enums written as dictionary-encoded strings (pandas categoricals).
+macro_rules! categorical {
+    ($($t:ty),*) => {$(
+        impl ColumnType for $t {
+            fn data_type() -> DataType {
+                DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+            }
+            fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+                Arc::new(values.map(|v| v.as_str()).collect::<DictionaryArray<Int32Type>>())
+            }
+            fn read(array: &dyn Array) -> Option<Vec<Self>> {
+                let d = array.as_dictionary_opt::<Int32Type>()?;
+                let names = d.values().as_string_opt::<i32>()?;
+                let parsed: Vec<Option<Self>> = names.iter().map(|n| n.and_then(<$t>::parse)).collect();
+                d.keys().iter().map(|k| parsed.get(k? as usize).copied().flatten()).collect()
+            }
+        }
+    )*};
+}
+categorical!(Stage, Load, Role);
+
+/// One column: its declaration and the functions that move it between rows and arrays.
+pub struct Column<R> {
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub data_type: fn() -> DataType,
+    pub nullable: bool,
+    pub float: bool,
+    pub build: fn(&[R]) -> ArrayRef,
+    pub read: fn(&mut [R], &dyn Array) -> Option<()>,
+}
+
+/// Declares a row struct and its columns, in table order, each once: `field: Type, unit,
+/// description;`.
+macro_rules! table {
+    ($(#[$doc:meta])* $Row:ident, $COLUMNS:ident { $( $field:ident : $ty:ty, $unit:expr, $desc:expr; )* }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Default, PartialEq)]
+        pub struct $Row { $( pub $field: $ty, )* }
+
+        pub const $COLUMNS: &[Column<$Row>] = &[ $( Column {
+            name: stringify!($field),
+            unit: $unit,
+            description: $desc,
+            data_type: <$ty as ColumnType>::data_type,
+            nullable: <$ty as ColumnType>::NULLABLE,
+            float: <$ty as ColumnType>::FLOAT,
+            build: |rows| <$ty as ColumnType>::build(rows.iter().map(|r| &r.$field)),
+            read: |rows, array| {
+                let values = <$ty as ColumnType>::read(array)?;
+                for (r, v) in rows.iter_mut().zip(values) {
+                    r.$field = v;
+                }
+                Some(())
+            },
+        }, )* ];
+    };
+}
+
+const I: [crate::indexes::IndexInfo; 7] = INDEX_INFO;
+
+table! {
+    /// A row of `indexes.parquet`: one stage × point × speed × seed.
+    IndexRow, INDEX_COLUMNS {
+        stage: Stage, "", "matching stage: stiffness, damping, ratio or design";
+        point: i32, "", "sweep point number within the stage, from 0";
+        coefficient: f64, "-", "swept coefficient as given in the scenario (a for stiffness, b for damping, r for ratio)";
+        stiffness_n_per_mm: f64, "N/mm", "spring stiffness";
+        tension_damping_ns_per_mm: f64, "N*s/mm", "damping in tension (rebound)";
+        compression_damping_ns_per_mm: f64, "N*s/mm", "damping in compression (bump)";
+        ratio: f64, "-", "tension/compression damping ratio";
+        speed_kmh: f64, "km/h", "vehicle speed";
+        seed: i64, "", "road realisation seed";
+        index1: Option<f64>, I[0].unit, I[0].description;
+        index2: Option<f64>, I[1].unit, I[1].description;
+        index3: Option<f64>, I[2].unit, I[2].description;
+        index4: Option<f64>, I[3].unit, I[3].description;
+        index5: Option<f64>, I[4].unit, I[4].description;
+        index6: Option<f64>, I[5].unit, I[5].description;
+        index7: Option<f64>, I[6].unit, I[6].description;
+        feasible: bool, "", "this speed and seed meets every limit";
+        point_feasible: bool, "", "the point meets every limit at every speed and seed";
+        start: bool, "", "the stage's starting (reference) point";
+        chosen: bool, "", "the stage's chosen point";
+        objective: Option<f64>, "-", "weighted Index1-3, each normalised by the starting point (mean over speeds and seeds); lower is better";
+        diverged: bool, "", "the simulation blew up (NaN or inf): indexes are null and the point is infeasible";
+        peak_sprung_acceleration_empty_m_s2: Option<f64>, "m/s2", "max |sprung acceleration|, empty";
+        peak_sprung_acceleration_full_m_s2: Option<f64>, "m/s2", "max |sprung acceleration|, full";
+        peak_tire_load_coefficient_empty: Option<f64>, "-", "max |tire dynamic load coefficient|, empty";
+        peak_tire_load_coefficient_full: Option<f64>, "-", "max |tire dynamic load coefficient|, full";
+        time_off_ground_empty_s: Option<f64>, "s", "time with the tire load coefficient above 1, empty";
+        time_off_ground_full_s: Option<f64>, "s", "time with the tire load coefficient above 1, full";
+        weighted_rms_empty_m_s2: Option<f64>, "m/s2", "ISO 2631-1 Wk-weighted RMS sprung acceleration, empty";
+        weighted_rms_full_m_s2: Option<f64>, "m/s2", "ISO 2631-1 Wk-weighted RMS sprung acceleration, full";
+        vdv_empty_m_s175: Option<f64>, "m/s1.75", "ISO 2631-1 vibration dose value, empty";
+        vdv_full_m_s175: Option<f64>, "m/s1.75", "ISO 2631-1 vibration dose value, full";
+        crest_factor_empty: Option<f64>, "-", "crest factor of the weighted acceleration (peak/RMS), empty";
+        crest_factor_full: Option<f64>, "-", "crest factor of the weighted acceleration (peak/RMS), full";
+    }
+}
+
+impl IndexRow {
+    /// Index1–7 in table units (`None`: null).
+    pub fn indexes(&self) -> [Option<f64>; 7] {
+        [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7]
+    }
+}
+
+table! {
+    /// A row of `timeseries.parquet`: one sample of one traced run.
+    TimeSeriesRow, TIMESERIES_COLUMNS {
+        stage: Stage, "", "matching stage";
+        point: i32, "", "sweep point number within the stage";
+        role: Role, "", "start, chosen, start+chosen, or empty for other points";
+        speed_kmh: f64, "km/h", "vehicle speed";
+        seed: i64, "", "road realisation seed";
+        load: Load, "", "empty or full";
+        t_s: f64, "s", "time";
+        road_mm: f64, "mm", "road displacement under the tire";
+        sprung_displacement_mm: f64, "mm", "sprung mass displacement from static equilibrium, upward positive";
+        unsprung_displacement_mm: f64, "mm", "unsprung mass displacement from static equilibrium, upward positive";
+        sprung_acceleration_m_s2: f64, "m/s2", "sprung mass acceleration";
+        suspension_deformation_mm: f64, "mm", "zs - zu - static deflection (negative in compression; limits 0 and -travel)";
+        tire_load_coefficient: f64, "-", "(zu - zr)/static tire deflection; above 1 the tire leaves the ground";
+    }
+}
+
+table! {
+    /// A row of `frequency.parquet`: one stage × point × load × speed.
+    FrequencyRow, FREQUENCY_COLUMNS {
+        stage: Stage, "", "matching stage";
+        point: i32, "", "sweep point number within the stage";
+        load: Load, "", "empty or full";
+        speed_kmh: f64, "km/h", "vehicle speed (for the Lyapunov estimates only)";
+        stiffness_n_per_mm: f64, "N/mm", "spring stiffness";
+        tension_damping_ns_per_mm: f64, "N*s/mm", "damping in tension";
+        compression_damping_ns_per_mm: f64, "N*s/mm", "damping in compression";
+        equivalent_damping_ns_per_mm: f64, "N*s/mm", "arithmetic mean of tension and compression damping (the linear equivalent)";
+        partial_frequency_hz: f64, "Hz", "sqrt(ks/ms)/2pi";
+        partial_damping_ratio: f64, "-", "c/(2 sqrt(ks ms))";
+        body_frequency_hz: f64, "Hz", "body mode undamped natural frequency |lambda|/2pi (complex modal analysis)";
+        body_damping_ratio: f64, "-", "body mode damping ratio -Re(lambda)/|lambda| (>= 1 when overdamped)";
+        body_overdamped: bool, "", "the body mode has real eigenvalues";
+        wheel_hop_frequency_hz: f64, "Hz", "wheel-hop mode undamped natural frequency";
+        wheel_hop_damping_ratio: f64, "-", "wheel-hop mode damping ratio";
+        wheel_hop_overdamped: bool, "", "the wheel-hop mode has real eigenvalues";
+        lyapunov_rms_sprung_acceleration_m_s2: Option<f64>, "m/s2", "stationary RMS sprung acceleration on the random part of the road (linear, equivalent damping); null on deterministic roads";
+        lyapunov_rms_workspace_mm: Option<f64>, "mm", "stationary RMS suspension workspace (as above)";
+        lyapunov_rms_tire_load_coefficient: Option<f64>, "-", "stationary RMS tire dynamic load coefficient (as above)";
+    }
+}
+
+/// The Arrow schema of a table; `metadata` goes on the schema itself, so every reader that
+/// goes through Arrow (pyarrow, pandas, polars) sees it, as well as in the Parquet footer.
+pub fn schema<R>(columns: &[Column<R>], metadata: &[(&str, String)]) -> SchemaRef {
+    let fields: Vec<Field> = columns
+        .iter()
+        .map(|c| {
+            Field::new(c.name, (c.data_type)(), c.nullable).with_metadata(HashMap::from([
+                ("unit".to_string(), c.unit.to_string()),
+                ("description".to_string(), c.description.to_string()),
+            ]))
+        })
+        .collect();
+    let meta: HashMap<String, String> = metadata.iter().map(|(k, v)| (k.to_string(), v.clone())).collect();
+    Arc::new(Schema::new_with_metadata(fields, meta))
+}
+
+/// Writes rows of one table as record batches.
+pub struct Writer<R: 'static> {
+    columns: &'static [Column<R>],
+    schema: SchemaRef,
+    writer: ArrowWriter<File>,
+    rows: Vec<R>,
+}
+
+impl<R: 'static> Writer<R> {
+    pub fn create(path: &Path, columns: &'static [Column<R>], metadata: &[(&str, String)]) -> anyhow::Result<Self> {
+        let schema = schema(columns, metadata);
+        let kv: Vec<KeyValue> = metadata.iter().map(|(k, v)| KeyValue::new(k.to_string(), v.clone())).collect();
+        let mut props = WriterProperties::builder()
+            .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
+            .set_key_value_metadata(Some(kv))
+            .set_max_row_group_row_count(Some(1 << 20));
+        for c in columns.iter().filter(|c| c.float) {
+            let col = parquet::schema::types::ColumnPath::from(c.name);
+            props = props.set_column_dictionary_enabled(col.clone(), false).set_column_encoding(col, parquet::basic::Encoding::BYTE_STREAM_SPLIT);
+        }
+        let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props.build()))?;
+        Ok(Self { columns, schema, writer, rows: Vec::new() })
+    }
+
+    pub fn push(&mut self, row: R) {
+        self.rows.push(row);
+    }
+
+    /// Rows waiting for the next batch.
+    pub fn pending(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Writes the rows gathered so far as one batch.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
+        if self.rows.is_empty() {
+            return Ok(());
+        }
+        let arrays: Vec<ArrayRef> = self.columns.iter().map(|c| (c.build)(&self.rows)).collect();
+        self.rows.clear();
+        let batch = RecordBatch::try_new(self.schema.clone(), arrays)?;
+        self.writer.write(&batch)?;
+        Ok(())
+    }
+
+    pub fn close(mut self) -> anyhow::Result<()> {
+        self.flush()?;
+        self.writer.close()?;
+        Ok(())
+    }
+}
+
+/// A table read back: its rows and the key-value metadata of its file.
+pub struct Read<R> {
+    pub rows: Vec<R>,
+    pub metadata: HashMap<String, String>,
+}
+
+/// Reads a whole table through its declaration. A missing file is bad input (exit 2); a
+/// missing column or one of another type is named with the file.
+pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::Result<Read<R>> {
+    let file = File::open(path).map_err(|e| UsageError(format!("{}: cannot open ({e}); is its folder one written by `suspviz run`?", path.display())))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).with_context(|| format!("{} is not a readable Parquet file", path.display()))?;
+    let metadata = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| kv.iter().filter_map(|k| Some((k.key.clone(), k.value.clone()?))).collect())
+        .unwrap_or_default();
+    let mut rows = Vec::new();
+    for batch in builder.build()? {
+        let batch = batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
+        let mut part = vec![R::default(); batch.num_rows()];
+        for c in columns {
+            let array = batch.column_by_name(c.name).ok_or_else(|| anyhow!("{}: no column {}", path.display(), c.name))?;
+            (c.read)(&mut part, array.as_ref())
+                .ok_or_else(|| anyhow!("{}: column {} is not of type {} (or holds a value that is not allowed)", path.display(), c.name, (c.data_type)()))?;
+        }
+        rows.extend(part);
+    }
+    Ok(Read { rows, metadata })
+}

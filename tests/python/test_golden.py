@@ -1,0 +1,101 @@
+"""The values suspviz writes do not change by accident.
+
+For every shipped scenario, `indexes.parquet` and `frequency.parquet` must hold the same
+columns with the same values, and `report --format json` must be the same text, as the
+recorded fingerprints in tests/golden/ (first written by suspviz 0.2.0). A column's
+fingerprint is a SHA-256 over its values exactly as pyarrow reads them (floats by their
+bits, nulls marked), so one changed bit in one row fails the test; the report is compared
+as text. After a deliberate change of results, rewrite them with
+
+    python tests/python/test_golden.py --write    # needs suspviz on PATH
+
+and say in the commit why the numbers moved.
+"""
+
+import hashlib
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+GOLDEN = ROOT / "tests" / "golden"
+SCENARIOS = sorted(p.stem for p in (ROOT / "scenarios").glob("*.toml"))
+TABLES = ["indexes", "frequency"]
+
+
+def _exe() -> str:
+    import shutil
+
+    exe = shutil.which("suspviz")
+    assert exe, "suspviz is not on PATH (the test script puts the release build there)"
+    return exe
+
+
+def column_digest(col: pa.ChunkedArray) -> str:
+    h = hashlib.sha256()
+    h.update(str(col.type).encode())
+    for chunk in col.chunks:
+        if pa.types.is_dictionary(chunk.type):
+            chunk = chunk.cast(chunk.type.value_type)
+        for v in chunk.to_pylist():
+            if v is None:
+                h.update(b"\x00null")
+            elif isinstance(v, float):
+                h.update(b"f" + __import__("struct").pack("<d", v))
+            else:
+                h.update(b"v" + repr(v).encode())
+    return h.hexdigest()
+
+
+def fingerprint(folder: Path) -> dict:
+    out = {}
+    for t in TABLES:
+        table = pq.read_table(folder / f"{t}.parquet")
+        out[t] = {"rows": table.num_rows, "columns": {name: column_digest(table.column(name)) for name in table.column_names}}
+    return out
+
+
+def run(name: str, tmp: Path) -> tuple[dict, str]:
+    subprocess.run([_exe(), "run", str(ROOT / "scenarios" / f"{name}.toml"), "--out", str(tmp), "--quiet", "--timeseries", "none"], check=True)
+    folder = tmp / name
+    report = subprocess.run([_exe(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True).stdout
+    return fingerprint(folder), report
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_tables_and_report_are_unchanged(name, tmp_path):
+    golden_fp = GOLDEN / f"{name}.tables.json"
+    golden_report = GOLDEN / f"{name}.report.json"
+    assert golden_fp.exists() and golden_report.exists(), f"no recorded fingerprint for scenarios/{name}.toml: write it with --write"
+    fp, report = run(name, tmp_path)
+    want = json.loads(golden_fp.read_text())
+    for t in TABLES:
+        assert fp[t]["rows"] == want[t]["rows"], f"{t}.parquet: {fp[t]['rows']} rows, recorded {want[t]['rows']}"
+        assert list(fp[t]["columns"]) == list(want[t]["columns"]), f"{t}.parquet: the columns changed"
+        changed = [c for c in fp[t]["columns"] if fp[t]["columns"][c] != want[t]["columns"][c]]
+        assert not changed, f"{t}.parquet of {name}: values changed in {changed}"
+    assert report == golden_report.read_text(), f"report --format json of {name} changed"
+
+
+def test_the_fingerprint_sees_one_bit():
+    a = pa.chunked_array([pa.array([1.0, 2.0, None])])
+    b = pa.chunked_array([pa.array([1.0, float.fromhex("0x1.0000000000001p+1"), None])])
+    c = pa.chunked_array([pa.array([1.0, 2.0, 0.0])])
+    assert column_digest(a) != column_digest(b)
+    assert column_digest(a) != column_digest(c)
+
+
+if __name__ == "__main__" and "--write" in sys.argv:
+    GOLDEN.mkdir(parents=True, exist_ok=True)
+    for name in SCENARIOS:
+        with tempfile.TemporaryDirectory() as d:
+            fp, report = run(name, Path(d))
+        (GOLDEN / f"{name}.tables.json").write_text(json.dumps(fp, indent=1) + "\n")
+        (GOLDEN / f"{name}.report.json").write_text(report)
+        print(f"wrote tests/golden/{name}.*")
