@@ -1,4 +1,4 @@
-//! Ride comfort per ISO 2631-1 (MODEL.md §4, "beyond the paper"): the vertical frequency
+//! Ride comfort per ISO 2631-1 (docs/model.md §4, "beyond the paper"): the vertical frequency
 //! weighting `Wk = Hh·Hl·Ht·Hs`, applied in the time domain as four biquads obtained by the
 //! bilinear transform, each pre-warped at its own characteristic frequency.
 

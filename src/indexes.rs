@@ -1,4 +1,4 @@
-//! The seven performance indexes of MODEL.md §4, from the statistics of an empty-load run and
+//! The seven performance indexes of docs/model.md §4, from the statistics of an empty-load run and
 //! a full-load run of the same design on the same road. Pure functions, SI units.
 
 use crate::sim::RunStats;

@@ -1,4 +1,4 @@
-//! The three-stage graphical matching of MODEL.md §5: stiffness, then damping, then the
+//! The three-stage graphical matching of docs/model.md §5: stiffness, then damping, then the
 //! tension/compression ratio, for empty and full load at every speed and seed.
 //!
 //! Feasibility, the interpolated edges of the feasible ranges and the choice are pure

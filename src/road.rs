@@ -1,4 +1,4 @@
-//! Road excitation (MODEL.md §3): ISO 8608 grades, filtered white noise, pulses, sine,
+//! Road excitation (docs/model.md §3): ISO 8608 grades, filtered white noise, pulses, sine,
 //! pulse trains, random + pulses and hybrid segments of grades.
 //!
 //! A road is stepped together with the vehicle. For each fixed step the generator produces

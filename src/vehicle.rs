@@ -1,4 +1,4 @@
-//! Quarter-vehicle parameters, load cases and the frequency domain (MODEL.md §1–2).
+//! Quarter-vehicle parameters, load cases and the frequency domain (docs/model.md §1–2).
 //!
 //! Everything here is SI (kg, N/m, N·s/m, Hz). The functions are plain functions of the
 //! parameters: no simulation, no I/O.
@@ -8,7 +8,7 @@ use nalgebra::{Complex, DMatrix, DVector, Matrix4, Matrix5, Vector5};
 use crate::error::ParamError;
 use crate::road::{Grade, RoadKind, road_gain, road_pole};
 
-/// Standard gravity used for static deflections, m/s² (MODEL.md §4).
+/// Standard gravity used for static deflections, m/s² (docs/model.md §4).
 pub const G: f64 = 9.81;
 
 /// Which of the two load cases a run simulates.
@@ -89,7 +89,7 @@ impl Suspension {
         }
     }
 
-    /// Geometric-mean split (MODEL.md §1): `c_t = c·√r`, `c_c = c/√r`, so `c_t/c_c = r`.
+    /// Geometric-mean split (docs/model.md §1): `c_t = c·√r`, `c_c = c/√r`, so `c_t/c_c = r`.
     pub fn with_ratio(stiffness_n_per_m: f64, mean_damping_ns_per_m: f64, ratio: f64) -> Self {
         let s = ratio.sqrt();
         Self {
@@ -104,7 +104,7 @@ impl Suspension {
         self.tension_damping_ns_per_m / self.compression_damping_ns_per_m
     }
 
-    /// Equivalent linear damping for the frequency domain: the arithmetic mean (MODEL.md §1).
+    /// Equivalent linear damping for the frequency domain: the arithmetic mean (docs/model.md §1).
     pub fn equivalent_damping_ns_per_m(&self) -> f64 {
         0.5 * (self.tension_damping_ns_per_m + self.compression_damping_ns_per_m)
     }
@@ -133,7 +133,7 @@ pub(crate) fn non_negative(name: &'static str, v: f64) -> Result<(), ParamError>
     }
 }
 
-/// The initial selection from the full-load mass (MODEL.md §2):
+/// The initial selection from the full-load mass (docs/model.md §2):
 /// `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)`. Returns `(k0 N/m, c0 N·s/m)`.
 pub fn initial_selection(sprung_mass_full_kg: f64, frequency_hz: f64, damping_ratio: f64) -> (f64, f64) {
     let w = std::f64::consts::TAU * frequency_hz;
@@ -318,7 +318,7 @@ pub struct Transmissibility {
 }
 
 /// Stationary RMS values for a random road of one grade at one speed, symmetric damping,
-/// from the Lyapunov equation of the 5-state system `[zs, zs', zu, zu', zr]` (MODEL.md §7).
+/// from the Lyapunov equation of the 5-state system `[zs, zs', zu, zu', zr]` (docs/model.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct StationaryRms {
     /// RMS sprung acceleration, m/s².

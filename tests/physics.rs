@@ -1,4 +1,4 @@
-//! The physics against exact answers (MODEL.md §7): Lyapunov RMS, ISO 8608 PSD, convergence
+//! The physics against exact answers (docs/model.md §7): Lyapunov RMS, ISO 8608 PSD, convergence
 //! in dt, static deflections, free decay at the modal eigenvalue, the initial selection, the
 //! trends of §5, hybrid joins, determinism, and the Wk weighting.
 
@@ -258,7 +258,7 @@ fn free_decay_follows_the_body_eigenvalue() {
     }
 }
 
-/// Test 7: the trends of MODEL.md §5 on a hybrid A–D road.
+/// Test 7: the trends of docs/model.md §5 on a hybrid A–D road.
 #[test]
 fn trends_hold_on_a_hybrid_road() {
     let v = truck();
@@ -362,7 +362,7 @@ fn non_physical_parameters_are_errors_naming_the_value() {
 }
 
 /// The batched kernel (transformed coordinates, three passes, runtime dispatch) against a
-/// plain one-run RK4 of MODEL.md §1 in `(zs, zs', zu, zu')`, written out here from the
+/// plain one-run RK4 of docs/model.md §1 in `(zs, zs', zu, zu')`, written out here from the
 /// equations, on the same road samples: asymmetric dampers both ways round (ratio 2 and 0.5),
 /// a random road and a pulse, every statistic.
 #[test]

@@ -36,7 +36,7 @@ fn key_prefix(key: &str) -> String {
 /// How the scenario is evaluated.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Plan {
-    /// The three stages of MODEL.md §5.
+    /// The three stages of docs/model.md §5.
     Matching {
         stiffness_coefficients: Vec<f64>,
         damping_coefficients: Vec<f64>,

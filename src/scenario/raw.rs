@@ -57,7 +57,7 @@ pub struct RawLimits {
     pub tire_load_coefficient: Option<f64>,
 }
 
-/// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (MODEL.md §2).
+/// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (docs/model.md §2).
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "an [initial] table")]
 pub struct RawInitial {
@@ -82,7 +82,7 @@ fn default_damping_ratio() -> f64 {
     0.4136
 }
 
-/// The six road kinds of MODEL.md §3.
+/// The six road kinds of docs/model.md §3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum RawRoadKind {
@@ -208,7 +208,7 @@ pub struct RawRange {
     pub step: f64,
 }
 
-/// The three stages of MODEL.md §5.
+/// The three stages of docs/model.md §5.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a [matching] table")]
 pub struct RawMatching {
