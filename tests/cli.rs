@@ -3,23 +3,18 @@
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+mod common;
 
-fn suspviz() -> Command {
-    Command::cargo_bin("suspviz").expect("binary built")
-}
+use common::{suspviz, write};
 
-const SMALL: &str = r#"
+const SMALL: &str = concat!(
+    r#"
 name = "small"
 description = "small test scenario"
 
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-
+"#,
+    common::vehicle_toml!(),
+    r#"
 [limits]
 travel_mm = 150.0
 
@@ -36,13 +31,8 @@ seeds = [1, 2]
 stiffness_coefficients = { from = 0.5, to = 1.5, step = 0.25 }
 damping_coefficients = [0.75, 1.0, 1.25]
 ratios = [1.0, 1.5, 2.0]
-"#;
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+"#
+);
 
 fn run_small(dir: &Path) -> PathBuf {
     let scen = write(dir, "small.toml", SMALL);

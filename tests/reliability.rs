@@ -16,12 +16,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
-use assert_cmd::Command;
 use assert_cmd::cargo::CommandCargoExt;
 
-fn suspviz() -> Command {
-    Command::cargo_bin("suspviz").expect("binary built")
-}
+mod common;
+
+use common::suspviz;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -328,9 +327,7 @@ fn scenario_with_duration(dir: &Path, name: &str, duration_s: Option<f64>) -> Pa
         let line = t.lines().find(|l| l.trim_start().starts_with("duration_s =")).expect("a duration_s line").to_owned();
         t = t.replace(&line, &format!("duration_s = {d:.1}"));
     }
-    let p = dir.join(format!("{name}.toml"));
-    std::fs::write(&p, t).unwrap();
-    p
+    common::write(dir, &format!("{name}.toml"), &t)
 }
 
 fn run_ok(file: &Path, out: &Path, extra: &[&str]) {

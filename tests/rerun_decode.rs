@@ -19,17 +19,16 @@ use suspviz::scenario::{self, Scenario};
 use suspviz::sink::VERSION;
 use suspviz::sink::rerun::{FRAME_DT_S, RerunSink, SWEEPS_APP, TIMESERIES_APP};
 
-const TEXT: &str = r#"
+mod common;
+
+const TEXT: &str = concat!(
+    r#"
 name = "decode_check"
 description = "small matching for the Rerun decoding test"
 
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-
+"#,
+    common::vehicle_toml!(),
+    r#"
 [limits]
 travel_mm = 150.0
 
@@ -47,7 +46,8 @@ seeds = [7]
 stiffness_coefficients = [0.7, 1.0, 1.3]
 damping_coefficients = [0.8, 1.2]
 ratios = [1.0, 2.0]
-"#;
+"#
+);
 
 /// Everything decoded from one `.rrd` file.
 #[derive(Default)]

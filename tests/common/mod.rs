@@ -1,0 +1,40 @@
+//! Fixtures shared by the integration tests: the binary, the test corner and a scenario
+//! writer. A test file includes this module with `mod common;` and uses the parts it needs.
+
+// Each test file is its own crate and uses only some of these.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// The `suspviz` binary of this build.
+pub fn suspviz() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("suspviz").expect("binary built")
+}
+
+/// [`VEHICLE`] as a literal, so that `const` scenario texts can be put together with
+/// `concat!(…, common::vehicle_toml!(), …)`.
+macro_rules! vehicle_toml {
+    () => {
+        "[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+"
+    };
+}
+#[allow(unused_imports)] // unused by the test files that write no scenario text
+pub(crate) use vehicle_toml;
+
+/// The `[vehicle]` table of the test scenarios: the paper's sprung masses with the unsprung
+/// mass and tire data the shipped scenarios assume (docs/model.md §6). Five keys, one a line,
+/// after the header line; it ends with a newline.
+pub const VEHICLE: &str = vehicle_toml!();
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
