@@ -1,4 +1,5 @@
-//! The result model: what the engine decides, and what every output only draws.
+//! The result model: what the engine decides, and what every output only draws (the method
+//! of docs/model.md §5).
 //!
 //! Per stage, per sweep point: the inputs (coefficient, design), each cell's indexes (one
 //! speed and seed), its margins to the limits and its verdict, the point's verdict and
