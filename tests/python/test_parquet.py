@@ -1,5 +1,6 @@
 """The Parquet tables as a pandas user reads them, against `suspviz report --format json`."""
 
+import json
 import math
 
 import pandas as pd
@@ -124,3 +125,16 @@ def test_frequency_table(c_grade):
     r = df[(df["stage"] == "stiffness") & (df["load"] == "empty")].iloc[0]
     assert r["partial_frequency_hz"] == pytest.approx(math.sqrt(r["stiffness_n_per_mm"] * 1e3 / 1500.0) / (2 * math.pi), rel=1e-12)
     assert (df["body_frequency_hz"] < df["wheel_hop_frequency_hz"]).all()
+
+
+@pytest.mark.parametrize("table", ["indexes", "frequency", "timeseries"])
+def test_metadata_is_where_arrow_readers_look(table, two_seeds):
+    """The scenario, seeds and version are on the Arrow schema, not only in the footer."""
+    f = two_seeds / f"{table}.parquet"
+    footer = pq.read_metadata(f).metadata
+    for meta in (pq.read_schema(f).metadata, pq.read_table(f).schema.metadata):
+        assert meta is not None, f"{table}.parquet: the Arrow schema carries no metadata"
+        for key in (b"suspviz.scenario", b"suspviz.seeds", b"suspviz.version", b"suspviz.scenario_name"):
+            assert meta.get(key) == footer[key], f"{table}.parquet: {key} differs between the schema and the footer"
+    assert b"[vehicle]" in meta[b"suspviz.scenario"]
+    assert json.loads(meta[b"suspviz.seeds"]) == [1, 2]
