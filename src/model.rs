@@ -35,6 +35,21 @@ impl Limit {
         }
     }
 
+    /// The index a limit bounds (0 for Index1 … 6 for Index7) and its bound in the units of
+    /// the tables (Index4: 0 mm; Index5: −travel mm; Index3: the cap), for drawing.
+    pub fn bound(self, scenario: &Scenario) -> (usize, f64) {
+        match self {
+            Limit::Index4TopOut => (3, 0.0),
+            Limit::Index5BumpStop => (4, -scenario.travel_limit_m * 1e3),
+            Limit::Index3TireLoad => (2, scenario.tire_load_cap.unwrap_or(f64::INFINITY)),
+        }
+    }
+
+    /// The limit that bounds index `i` (0-based) in a scenario, if any.
+    pub fn on_index(scenario: &Scenario, i: usize) -> Option<Limit> {
+        Limit::of(scenario).iter().copied().find(|l| l.bound(scenario).0 == i)
+    }
+
     /// The limits a scenario checks, in margin order.
     pub fn of(scenario: &Scenario) -> &'static [Limit] {
         if scenario.tire_load_cap.is_some() {
