@@ -36,19 +36,25 @@ pub trait ColumnType: Sized + Default + 'static {
     fn read(array: &dyn Array) -> Option<Vec<Self>>;
 }
 
-impl ColumnType for f64 {
-    fn data_type() -> DataType {
-        DataType::Float64
-    }
-    const FLOAT: bool = true;
-    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
-        Arc::new(Float64Array::from_iter_values(values.copied()))
-    }
-    fn read(array: &dyn Array) -> Option<Vec<Self>> {
-        let a = array.as_primitive_opt::<Float64Type>()?;
-        (a.null_count() == 0).then(|| a.values().to_vec())
-    }
+/// Plain numbers: never null.
+macro_rules! primitive {
+    ($($t:ty => $arrow:ty, $array:ty, $dt:ident, $float:expr);*) => {$(
+        impl ColumnType for $t {
+            fn data_type() -> DataType {
+                DataType::$dt
+            }
+            const FLOAT: bool = $float;
+            fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+                Arc::new(<$array>::from_iter_values(values.copied()))
+            }
+            fn read(array: &dyn Array) -> Option<Vec<Self>> {
+                let a = array.as_primitive_opt::<$arrow>()?;
+                (a.null_count() == 0).then(|| a.values().to_vec())
+            }
+        }
+    )*};
 }
+primitive!(f64 => Float64Type, Float64Array, Float64, true; i32 => Int32Type, Int32Array, Int32, false; i64 => Int64Type, Int64Array, Int64, false);
 
 /// A float that may be null; NaN and inf are written as nulls, never as values.
 impl ColumnType for Option<f64> {
@@ -62,32 +68,6 @@ impl ColumnType for Option<f64> {
     }
     fn read(array: &dyn Array) -> Option<Vec<Self>> {
         Some(array.as_primitive_opt::<Float64Type>()?.iter().collect())
-    }
-}
-
-impl ColumnType for i32 {
-    fn data_type() -> DataType {
-        DataType::Int32
-    }
-    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
-        Arc::new(Int32Array::from_iter_values(values.copied()))
-    }
-    fn read(array: &dyn Array) -> Option<Vec<Self>> {
-        let a = array.as_primitive_opt::<Int32Type>()?;
-        (a.null_count() == 0).then(|| a.values().to_vec())
-    }
-}
-
-impl ColumnType for i64 {
-    fn data_type() -> DataType {
-        DataType::Int64
-    }
-    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
-        Arc::new(Int64Array::from_iter_values(values.copied()))
-    }
-    fn read(array: &dyn Array) -> Option<Vec<Self>> {
-        let a = array.as_primitive_opt::<Int64Type>()?;
-        (a.null_count() == 0).then(|| a.values().to_vec())
     }
 }
 
