@@ -70,6 +70,8 @@ pub enum Format {
     Table,
     Markdown,
     Json,
+    /// One self-contained page (inline SVG figures, no network) for a design review.
+    Html,
 }
 
 #[derive(Debug, clap::Args)]
@@ -78,6 +80,9 @@ pub struct ReportArgs {
     pub dir: PathBuf,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Write the report to FILE (replaced whole, never left half-written) instead of stdout.
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]

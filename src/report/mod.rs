@@ -20,6 +20,8 @@ use crate::scenario::{self, Scenario};
 use crate::sim::RunStats;
 use crate::vehicle::{FrequencySummary, LinearCorner, Load, Suspension};
 
+mod html;
+
 /// What `indexes.parquet` holds, read back.
 pub struct Stored {
     pub scenario_text: String,
@@ -533,5 +535,6 @@ pub fn report(dir: &Path, format: Format) -> anyhow::Result<String> {
         Format::Json => serde_json::to_string_pretty(&r)? + "\n",
         Format::Table => render_text(&r, false),
         Format::Markdown => render_text(&r, true),
+        Format::Html => html::render(&sc, &st, &r)?,
     })
 }
