@@ -238,7 +238,8 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
     };
     let grid: Vec<String> = sr.grid.iter().map(|g| num(*g, 4)).collect();
     let _ = writeln!(o, "<ul class=\"facts\">\n<li>{}</li>", esc(&fixed));
-    let _ = writeln!(o, "<li>grid ({} points): {} {}</li>", sr.grid.len(), grid.join(", "), esc(unit));
+    let points = if sr.grid.len() == 1 { "point" } else { "points" };
+    let _ = writeln!(o, "<li>grid ({} {points}): {} {}</li>", sr.grid.len(), grid.join(", "), esc(unit));
     if sr.feasible_ranges.is_empty() {
         let _ = writeln!(
             o,
@@ -284,7 +285,11 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
         o,
         "frequencies",
         &svg,
-        "Partial (uncoupled body) and modal frequencies and damping ratios of the linearised corner, empty (dashed) and full (solid); damping taken as the mean of tension and compression.",
+        &format!(
+            "Partial (uncoupled body) and modal frequencies and damping ratios of the linearised corner, empty {} and full {}; damping taken as the mean of tension and compression.",
+            if st.points.len() < 2 { "(circle)" } else { "(dashed)" },
+            if st.points.len() < 2 { "(triangle)" } else { "(solid)" }
+        ),
     );
 
     let _ = writeln!(o, "<h3>Chosen point: Index1–7 per speed and seed, ISO 2631-1 weighted RMS acceleration</h3>");
@@ -407,6 +412,8 @@ struct Curve {
     dashed: bool,
     /// Marker shape at every point (0 circle, 1 triangle, 2 square, 3 cross).
     marker: Option<usize>,
+    /// Marker radius, px.
+    size: i32,
 }
 
 /// A legend entry's symbol.
@@ -519,8 +526,8 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
         .y_label_formatter(&fy)
         .draw()
         .map_err(plot_err)?;
-    // Feasible ranges: at least 0.6 % of the axis wide, so a one-point range shows.
-    let min_w = xs * 0.006;
+    // Feasible ranges: at least 1.5 % of the axis wide, so a one-point range shows.
+    let min_w = xs * 0.015;
     chart
         .draw_series(p.bands.iter().map(|&(a, b)| {
             let (a, b) = if b - a < min_w { ((a + b) / 2.0 - min_w / 2.0, (a + b) / 2.0 + min_w / 2.0) } else { (a, b) };
@@ -533,10 +540,10 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
     for &l in &p.limits {
         chart.draw_series(DashedLineSeries::new([(x0, l), (x1, l)], 8, 5, shape(LIMIT_COLOR, 2))).map_err(plot_err)?;
     }
-    draw_curves(&mut chart, &p.curves)?;
     if let Some(c) = p.chosen {
         chart.draw_series(DashedLineSeries::new([(c, y0), (c, y1)], 7, 4, shape(CHOSEN_COLOR, 2))).map_err(plot_err)?;
     }
+    draw_curves(&mut chart, &p.curves)?;
     Ok(())
 }
 
@@ -553,12 +560,12 @@ where
                 chart.draw_series(LineSeries::new(seg.clone(), shape(c.color, 2))).map_err(plot_err)?;
             }
             if let Some(m) = c.marker {
-                let st = c.color.filled();
+                let (st, r) = (c.color.filled(), c.size);
                 match m % 4 {
-                    0 => chart.draw_series(seg.iter().map(|&q| Circle::new(q, 3, st))),
-                    1 => chart.draw_series(seg.iter().map(|&q| TriangleMarker::new(q, 5, st))),
-                    2 => chart.draw_series(seg.iter().map(|&q| EmptyElement::at(q) + Rectangle::new([(-3, -3), (3, 3)], st))),
-                    _ => chart.draw_series(seg.iter().map(|&q| Cross::new(q, 4, shape(c.color, 2)))),
+                    0 => chart.draw_series(seg.iter().map(|&q| Circle::new(q, r, st))),
+                    1 => chart.draw_series(seg.iter().map(|&q| TriangleMarker::new(q, r + 2, st))),
+                    2 => chart.draw_series(seg.iter().map(|&q| EmptyElement::at(q) + Rectangle::new([(-r, -r), (r, r)], st))),
+                    _ => chart.draw_series(seg.iter().map(|&q| Cross::new(q, r + 1, shape(c.color, 2)))),
                 }
                 .map_err(plot_err)?;
             }
@@ -677,8 +684,9 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
                             (p.value, v)
                         })
                         .collect();
-                    let marker = if many_seeds || st.points.len() < 3 { Some(ki) } else { Some(0) };
-                    curves.push(Curve { points, color: SPEED_COLORS[si % SPEED_COLORS.len()], dashed: false, marker });
+                    let marker = if many_seeds { Some(ki) } else { Some(0) };
+                    let size = if st.points.len() < 2 { 5 } else { 3 };
+                    curves.push(Curve { points, color: SPEED_COLORS[si % SPEED_COLORS.len()], dashed: false, marker, size });
                 }
             }
             let limits = match i {
@@ -713,8 +721,8 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
 
 /// Partial and modal frequencies and damping ratios of every point, empty and full.
 fn frequency_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Result<String> {
+    // A single design shows as points: a circle empty, a triangle full.
     let single = st.points.len() < 2;
-    let marker = single.then_some(0);
     let bands: Vec<(f64, f64)> = st.ranges.iter().map(|r| (r.low, r.high)).collect();
     let summaries: Vec<(f64, [crate::vehicle::FrequencySummary; 2])> = st
         .points
@@ -741,7 +749,8 @@ fn frequency_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow
                         points: summaries.iter().map(|(x, s)| (*x, get(&s[li]))).collect(),
                         color: MODE_COLORS[mode],
                         dashed: li == 0,
-                        marker,
+                        marker: single.then_some(li),
+                        size: 5,
                     });
                 }
             }
@@ -763,8 +772,8 @@ fn frequency_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow
             (Swatch::Line { color: MODE_COLORS[1], dashed: false }, "body mode".to_string()),
             (Swatch::Line { color: MODE_COLORS[2], dashed: false }, "wheel-hop mode".to_string()),
             (Swatch::Band, if sr.feasible_ranges.is_empty() { "feasible range (none)".into() } else { "feasible range".into() }),
-            (Swatch::Line { color: BLACK, dashed: true }, "empty load: dashed".to_string()),
-            (Swatch::Line { color: BLACK, dashed: false }, "full load: solid".to_string()),
+            if single { (Swatch::Marker(0), "empty load".to_string()) } else { (Swatch::Line { color: BLACK, dashed: true }, "empty load: dashed".to_string()) },
+            if single { (Swatch::Marker(1), "full load".to_string()) } else { (Swatch::Line { color: BLACK, dashed: false }, "full load: solid".to_string()) },
         ];
         entries.extend(sweep_entries(sr, false).into_iter().filter(|(s, _)| !matches!(s, Swatch::Band)));
         legend(&bottom, None, &entries, 4, 80, 22)
@@ -793,7 +802,7 @@ fn transmissibility_figure(sc: &Scenario, design: &Suspension, initial: Option<&
             for (d, color, _) in designs.iter().rev() {
                 for (li, load) in Load::BOTH.iter().enumerate() {
                     let c = LinearCorner::new(&sc.vehicle, d, *load);
-                    curves.push(Curve { points: fs.iter().map(|&f| (f, get(&c.transmissibility(f)))).collect(), color: *color, dashed: li == 0, marker: None });
+                    curves.push(Curve { points: fs.iter().map(|&f| (f, get(&c.transmissibility(f)))).collect(), color: *color, dashed: li == 0, marker: None, size: 0 });
                 }
             }
             let ys = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).filter(|v| v.is_finite() && *v > 0.0);
