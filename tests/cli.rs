@@ -272,3 +272,50 @@ fn spawn_without_a_viewer_still_writes_the_recording() {
         assert!(out.join("small").join(f).is_file(), "{f}");
     }
 }
+
+/// `report --format html -o FILE`: one page with an inline SVG per figure, scenario text
+/// escaped, no URL at all; an unwritable destination is exit 1 naming it, with nothing left.
+#[test]
+fn report_html_writes_one_self_contained_page() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SMALL.replace(r#"description = "small test scenario""#, r#"description = "a <b>bold</b> & \"quoted\" claim""#);
+    let scen = write(tmp.path(), "small.toml", &text);
+    let out = tmp.path().join("out");
+    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let folder = out.join("small");
+    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let stages = j["stages"].as_array().unwrap().len();
+
+    let page = tmp.path().join("report.html");
+    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html", "-o", page.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stdout.is_empty(), "with -o nothing goes to stdout");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+    // Index1-7 and the frequencies per stage, the transmissibility once.
+    assert_eq!(html.matches("<svg").count(), 2 * stages + 1);
+    assert_eq!(html.matches("</svg>").count(), 2 * stages + 1);
+    assert_eq!(html.matches("<section class=\"stage\"").count(), stages);
+    assert!(!html.contains("http"), "the page must refer to no network");
+    assert!(html.contains("a &lt;b&gt;bold&lt;/b&gt; &amp; &quot;quoted&quot; claim"), "description not escaped");
+    assert!(!html.contains("<b>bold</b>"));
+    // The same page on stdout without -o.
+    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html"]).output().unwrap();
+    assert!(o.status.success());
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), html);
+
+    // Unwritable destinations: a missing folder, a folder itself.
+    let before: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    for bad in [tmp.path().join("no/such/dir/report.html"), out.clone()] {
+        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html", "-o", bad.to_str().unwrap()]).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", bad.display());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(bad.to_str().unwrap()), "the error names the path: {err}");
+    }
+    let after: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(before, after, "a failed write leaves nothing behind");
+    assert!(!tmp.path().join("no").exists());
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "nothing left beside the recording folder");
+}
