@@ -152,6 +152,8 @@ footer { margin-top: 30px; font-size: 12px; color: #666; }
   h2, h3 { break-after: avoid; page-break-after: avoid; }
   table, .key { break-inside: avoid; page-break-inside: avoid; }
   figure { break-inside: avoid; page-break-inside: avoid; }
+  /* Index1-7 fit on the stage's first page, under its heading and facts. */
+  figure[data-figure="indexes"] svg { width: auto; max-height: 200mm; margin: 0 auto; }
 }
 "#;
 
@@ -220,7 +222,7 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
         Stage::Design => "One design".to_string(),
         _ => format!("Stage {n}: {}", sr.parameter),
     };
-    let _ = writeln!(o, "<h2>{} [{}]</h2>", esc(&head), esc(unit));
+    let _ = writeln!(o, "<h2>{} [{}]</h2>", esc(&head), if unit == "-" { "–" } else { unit });
     let p0 = &st.points[0].suspension;
     let fixed = match st.stage {
         Stage::Stiffness => format!("damping fixed at {:.2} N·s/mm (symmetric)", p0.equivalent_damping_ns_per_m() / 1e3),
@@ -239,7 +241,8 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
     let grid: Vec<String> = sr.grid.iter().map(|g| num(*g, 4)).collect();
     let _ = writeln!(o, "<ul class=\"facts\">\n<li>{}</li>", esc(&fixed));
     let points = if sr.grid.len() == 1 { "point" } else { "points" };
-    let _ = writeln!(o, "<li>grid ({} {points}): {} {}</li>", sr.grid.len(), grid.join(", "), esc(unit));
+    let u = esc(&unit_suffix(unit));
+    let _ = writeln!(o, "<li>grid ({} {points}): {}{u}</li>", sr.grid.len(), grid.join(", "));
     if sr.feasible_ranges.is_empty() {
         let _ = writeln!(
             o,
@@ -250,10 +253,9 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
     for (rg, lim) in sr.feasible_ranges.iter().zip(&sr.range_limits) {
         let _ = writeln!(
             o,
-            "<li><span class=\"ok\">feasible: {} – {} {}</span> (low edge: {}; high edge: {})</li>",
+            "<li><span class=\"ok\">feasible: {} – {}{u}</span> (low edge: {}; high edge: {})</li>",
             num(rg[0], 4),
             num(rg[1], 4),
-            esc(unit),
             limit_text(lim[0]),
             limit_text(lim[1])
         );
@@ -264,7 +266,7 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
             let _ = writeln!(o, "<li>seed {}: {}</li>", esc(seed), if t.is_empty() { "none".into() } else { t.join(", ") });
         }
     }
-    let _ = writeln!(o, "<li>start {} {u}, <b>chosen {} {u}</b> (point {})</li>\n</ul>", num(sr.start, 4), num(sr.chosen, 4), sr.chosen_point, u = esc(unit));
+    let _ = writeln!(o, "<li>start {}{u}, <b>chosen {}{u}</b> (point {})</li>\n</ul>", num(sr.start, 4), num(sr.chosen, 4), sr.chosen_point);
     for d in &sr.diverged {
         let _ = writeln!(o, "<div class=\"warn\">DIVERGED: {}</div>", esc(d));
     }
@@ -730,7 +732,9 @@ fn frequency_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow
         .map(|p| (p.value, Load::BOTH.map(|l| LinearCorner::new(&sc.vehicle, &p.suspension, l).summary())))
         .collect();
     type Get = fn(&crate::vehicle::FrequencySummary) -> f64;
-    let panels: [(&str, &str, &[(usize, Get)]); 4] = [
+    /// Title, y axis, and the (mode colour, value) of each curve.
+    type Spec<'a> = (&'a str, &'a str, &'a [(usize, Get)]);
+    let panels: [Spec; 4] = [
         ("Body: partial and modal frequency", "frequency [Hz]", &[(0, |s| s.partial_frequency_hz), (1, |s| s.modes.body.frequency_hz)]),
         ("Wheel hop: modal frequency", "frequency [Hz]", &[(2, |s| s.modes.wheel_hop.frequency_hz)]),
         ("Body: partial and modal damping ratio", "damping ratio ζ [–]", &[(0, |s| s.partial_damping_ratio), (1, |s| s.modes.body.damping_ratio)]),
