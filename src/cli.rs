@@ -91,6 +91,8 @@ pub enum Format {
     Table,
     Markdown,
     Json,
+    /// One self-contained page (inline SVG figures, no network) for a design review.
+    Html,
 }
 
 impl From<Format> for suspviz::reports::Format {
@@ -99,6 +101,7 @@ impl From<Format> for suspviz::reports::Format {
             Format::Table => suspviz::reports::Format::Table,
             Format::Markdown => suspviz::reports::Format::Markdown,
             Format::Json => suspviz::reports::Format::Json,
+            Format::Html => suspviz::reports::Format::Html,
         }
     }
 }
@@ -136,6 +139,9 @@ pub struct ReportArgs {
     pub dir: PathBuf,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Write the report to FILE (replaced whole, never left half-written) instead of stdout.
+    #[arg(long, short, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]

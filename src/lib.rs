@@ -61,7 +61,7 @@ pub mod reports {
 
 /// The commands behind the command line.
 pub mod app {
-    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RunArgs, check, replay, run, schema};
+    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RunArgs, check, replay, report, run, schema};
 }
 
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.

@@ -10,7 +10,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => app::run(&a.into()),
-        Command::Report(a) => suspviz::reports::report(&a.dir, a.format.into()).map(|s| print!("{s}")),
+        Command::Report(a) => app::report(&a.dir, a.format.into(), a.output.as_deref()),
         Command::Replay(a) => app::replay(&a.into()),
         Command::Check(a) => app::check(&a.into()),
         Command::Schema => app::schema(),

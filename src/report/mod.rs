@@ -5,6 +5,7 @@
 //! result model by the engine's own [`crate::model::analyse`]; the report model
 //! ([`model::build`]) is drawn from that, and each format has its renderer.
 
+mod html;
 pub mod model;
 pub mod text;
 
@@ -27,6 +28,8 @@ pub enum Format {
     Table,
     Markdown,
     Json,
+    /// One self-contained page with the method's figures (inline SVG).
+    Html,
 }
 
 /// What `indexes.parquet` holds, read back.
@@ -134,6 +137,7 @@ pub fn render(sc: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Resul
         Format::Json => serde_json::to_string_pretty(&r)? + "\n",
         Format::Table => text::render(&r, false),
         Format::Markdown => text::render(&r, true),
+        Format::Html => html::render(sc, &outcome.stages, &r)?,
     })
 }
 
