@@ -318,17 +318,7 @@ fn chosen_table(o: &mut String, cells: &[ChosenCell]) {
     let _ = writeln!(o, "<table class=\"chosen\">\n<tr>{}</tr>", head.iter().map(|h| format!("<th>{h}</th>")).collect::<String>());
     for c in cells {
         let f = |v: Option<f64>, p: usize| v.map_or("—".to_string(), |x| format!("{x:.p$}"));
-        let cols = [
-            format!("{}", c.speed_kmh),
-            c.seed.to_string(),
-            f(c.index1, 4),
-            f(c.index2, 4),
-            f(c.index3, 4),
-            f(c.index4, 2),
-            f(c.index5, 2),
-            f(c.index6, 2),
-            f(c.index7, 2),
-        ];
+        let cols = [format!("{}", c.speed_kmh), c.seed.to_string()].into_iter().chain(c.index_texts("—"));
         let _ = write!(o, "<tr{}>", if c.feasible { "" } else { " class=\"bad\"" });
         for v in cols {
             let _ = write!(o, "<td class=\"n\">{v}</td>");

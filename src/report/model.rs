@@ -80,6 +80,15 @@ pub struct ChosenCell {
     pub time_off_ground_empty_s: Option<f64>,
 }
 
+impl ChosenCell {
+    /// Index1–7 as the tables print them (4 decimals for the accelerations and Index3, 2 for
+    /// the millimetres), `null` where a value is missing.
+    pub fn index_texts(&self, null: &str) -> [String; 7] {
+        let v = [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7];
+        std::array::from_fn(|i| v[i].map_or(null.to_string(), |x| if i < 3 { format!("{x:.4}") } else { format!("{x:.2}") }))
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct StageReport {
     pub stage: &'static str,

@@ -76,20 +76,15 @@ pub fn render(r: &Report, markdown: bool) -> String {
         }
         for c in &s.chosen_indexes {
             let f = |v: Option<f64>, p: usize| v.map_or("null".to_string(), |x| format!("{x:.p$}"));
-            let cells = [
-                format!("{}", c.speed_kmh),
-                c.seed.to_string(),
-                f(c.index1, 4),
-                f(c.index2, 4),
-                f(c.index3, 4),
-                f(c.index4, 2),
-                f(c.index5, 2),
-                f(c.index6, 2),
-                f(c.index7, 2),
-                if c.feasible { "yes".into() } else { "NO".into() },
-                f(c.weighted_rms_empty_m_s2, 3),
-                f(c.weighted_rms_full_m_s2, 3),
-            ];
+            let cells: Vec<String> = [format!("{}", c.speed_kmh), c.seed.to_string()]
+                .into_iter()
+                .chain(c.index_texts("null"))
+                .chain([
+                    if c.feasible { "yes".into() } else { "NO".into() },
+                    f(c.weighted_rms_empty_m_s2, 3),
+                    f(c.weighted_rms_full_m_s2, 3),
+                ])
+                .collect();
             if markdown {
                 let _ = writeln!(o, "| {} |", cells.join(" | "));
             } else {
