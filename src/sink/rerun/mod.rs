@@ -1,0 +1,228 @@
+//! Rerun recordings of a run, written into the output folder:
+//!
+//! - `sweeps.rrd` (application id `suspviz-sweeps`): one tab per stage with Index1–7 and the
+//!   partial and modal frequencies and damping ratios against the swept parameter, one curve
+//!   per speed and seed, the limits, the feasible range(s) (for all seeds) and the chosen
+//!   point; then a `Chosen design` tab with the transmissibility and a written summary.
+//! - `timeseries.rrd` (application id `suspviz-timeseries`, only when runs are traced): the
+//!   time series of the traced runs and an animated quarter car replaying them.
+//!
+//! Open both with `rerun sweeps.rrd timeseries.rrd` and pick the recording on the left.
+//!
+//! Why two files: a Rerun plot always runs along the viewer's one active timeline. All sweep
+//! plots share one sequence timeline, `sweep` (each stage also has its own unit-named
+//! timeline with the same numbers: `stiffness_N_per_mm`, `damping_N_s_per_m`, `ratio_x100`,
+//! `frequency_mHz`; a finer unit is used if rounding would merge grid points), so every stage
+//! tab shows at once; the time series and the replay need the duration timeline `time`. Each
+//! file has its own application id and blueprint (layouts bind by application id), so each
+//! opens on its own timeline with nothing to arrange by hand.
+//!
+//! Entities of `sweeps.rrd` (`<stage>`: `stiffness`, `damping`, `ratio` or `design`):
+//! - `/<stage>/index<1..7>/speeds`: one row per grid point, one series per speed and seed
+//!   (speed-major, the order of the cells; m/s², –, mm);
+//!   beside it `limit` (Index3 cap, Index4 0 mm, Index5 −travel), `feasible` (the bar) and
+//!   `chosen` (the markers).
+//! - `/<stage>/frequency/modes` (partial and body mode, Hz), `/<stage>/wheel_hop/modes` (Hz),
+//!   `/<stage>/damping_ratio/modes` (–): empty and full, with `feasible` and `chosen`.
+//! - `/<stage>/about`: the line above the stage's plots.
+//! - `/chosen/transmissibility/{body_acceleration,deflection,tire_load}` on `frequency_mHz`,
+//!   `/chosen/summary`.
+//! - Properties `scenario` (name, description, toml, seeds), `suspviz` (version) and `design`
+//!   (stiffness and damping in N/mm and N·s/mm, ratio, each stage's choice and range).
+//!
+//! Entities of `timeseries.rrd` (`<speed>`: e.g. `40kmh`, or `40kmh_seed7` with several seeds):
+//! - `/timeseries/<stage>/<speed>/<empty|full>/{displacement,acceleration,deformation,tire_load}`:
+//!   one row per traced sample, one series per traced run (start, chosen; displacement has
+//!   sprung and unsprung for each); with `--timeseries all` a sub-entity `pNN-MM` per batch.
+//! - `/timeseries/road/<speed>` (mm) and `/timeseries/limits/{top_out,bump_stop,lift_off}`.
+//! - `/replay/<stage>/<speed>/{parts,wheels,road,labels,spring<slot>}`: the animation, one row
+//!   per frame; `/replay_info/<stage>/<speed>`: its scale and legend.
+//!
+//! The blueprints are written here rather than with `rerun::blueprint`: that API draws random
+//! view ids (so no active tab can be named and files are not reproducible) and cannot set the
+//! x range, the legend corner or the 2D bounds. Without an explicit x range the 0.36 viewer
+//! shows a sequence timeline that starts far from 0 (stiffness in N/mm, damping in N·s/m) as
+//! an empty plot. Ids here are derived from names, and the recording ids from the scenario
+//! name and text, so the same scenario gives the same ids (row ids and the recording start
+//! time still differ from run to run: Rerun draws those).
+//!
+//! The files of this folder, by what they draw: this one opens the streams and writes the
+//! recording properties; `style` holds the colours, markers, names and ids; `blueprint` the
+//! hand-written layouts and the legend placement; `sweeps` the stage tabs and the chosen
+//! design; `timeseries` the time series; `replay` the animated quarter car.
+
+mod blueprint;
+mod replay;
+mod style;
+mod sweeps;
+mod timeseries;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::Context;
+use rerun::external::arrow::array::{ArrayRef, Float64Array, StringArray, UInt64Array};
+use rerun::{AnyValues, RecordingStream, RecordingStreamBuilder};
+
+use crate::matching::{Outcome, Sink, StageResult, TraceGroup};
+use crate::scenario::Scenario;
+use crate::sink::VERSION;
+use style::{fnv, ranges_text};
+use sweeps::Sweeps;
+use timeseries::Ts;
+
+/// Application id of `sweeps.rrd`.
+pub const SWEEPS_APP: &str = "suspviz-sweeps";
+/// Application id of `timeseries.rrd`.
+pub const TIMESERIES_APP: &str = "suspviz-timeseries";
+/// The sequence timeline every sweep plot (and the transmissibility, in mHz) runs along.
+pub const SWEEP_TIMELINE: &str = "sweep";
+/// The duration timeline of the time series and the replay.
+pub const TIME_TIMELINE: &str = "time";
+/// Frequency grid of the transmissibility: log-spaced points from 0.1 to 30 Hz.
+pub const TRANSMISSIBILITY_POINTS: usize = 200;
+/// Where the sweep timeline's time cursor starts: left of every plot.
+const CURSOR_HOME: i64 = -1_000_000;
+/// Interval between frames of the animated replay, s (25 frames per second: the replay of
+/// the paper's case is then about 12 MB; every 20 ms doubles that).
+pub const FRAME_DT_S: f64 = 0.04;
+
+fn strings(name: &str, v: &str) -> (String, ArrayRef) {
+    (name.to_string(), Arc::new(StringArray::from(vec![v.to_string()])) as ArrayRef)
+}
+
+fn floats(name: &str, v: f64) -> (String, ArrayRef) {
+    (name.to_string(), Arc::new(Float64Array::from(vec![v])) as ArrayRef)
+}
+
+fn any_values(fields: Vec<(String, ArrayRef)>) -> anyhow::Result<AnyValues> {
+    let mut a = AnyValues::default();
+    for (k, v) in fields {
+        a = a.with_component_from_data(rerun::ComponentIdentifier::try_new(&k)?, v);
+    }
+    Ok(a)
+}
+
+/// The properties every recording carries: scenario text, name, seeds, suspviz version.
+fn send_common_properties(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<()> {
+    let seeds: ArrayRef = Arc::new(UInt64Array::from(scenario.seeds.clone()));
+    rec.send_property(
+        "scenario",
+        &any_values(vec![
+            strings("name", &scenario.name),
+            strings("description", &scenario.description),
+            strings("toml", &scenario.source_text),
+            ("seeds".to_string(), seeds),
+        ])?,
+    )?;
+    rec.send_property("suspviz", &any_values(vec![strings("version", VERSION)])?)?;
+    Ok(())
+}
+
+/// The chosen design as a property (N/mm, N·s/mm, –).
+fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Result<()> {
+    let d = &outcome.design;
+    let mut fields = vec![
+        floats("stiffness_n_per_mm", d.stiffness_n_per_m / 1e3),
+        floats("tension_damping_ns_per_mm", d.tension_damping_ns_per_m / 1e3),
+        floats("compression_damping_ns_per_mm", d.compression_damping_ns_per_m / 1e3),
+        floats("ratio", d.ratio()),
+    ];
+    for st in &outcome.stages {
+        fields.push(floats(&format!("{}_chosen", st.stage.as_str()), st.points[st.chosen].value));
+        fields.push(strings(&format!("{}_feasible", st.stage.as_str()), &ranges_text(st.stage, &st.ranges)));
+    }
+    rec.send_property("design", &any_values(fields)?)?;
+    Ok(())
+}
+
+/// A gRPC address of a running viewer (`rerun+http://127.0.0.1:PORT/proxy`).
+pub type ViewerUri = rerun::external::re_uri::ProxyUri;
+
+fn open(
+    dir: &Path,
+    file: &str,
+    app: &'static str,
+    recording_id: &str,
+    scenario: &Scenario,
+    viewer: Option<&ViewerUri>,
+) -> anyhow::Result<RecordingStream> {
+    let p = dir.join(file);
+    let builder = RecordingStreamBuilder::new(app)
+        .recording_id(recording_id)
+        // `recording_id` turns the recording properties off; the name and start time are in them.
+        .send_properties(true)
+        .recording_name(scenario.name.clone())
+        .enabled(true);
+    let rec = match viewer {
+        None => builder.save(&p).with_context(|| format!("cannot create {}", p.display()))?,
+        Some(uri) => {
+            // The same messages to the file and, as they are made, to the viewer.
+            let rec = builder.buffered()?;
+            let file = rerun::sink::FileSink::new(&p).with_context(|| format!("cannot create {}", p.display()))?;
+            rec.set_sinks((file, rerun::sink::GrpcSink::new(uri.clone())));
+            rec
+        }
+    };
+    send_common_properties(&rec, scenario)?;
+    Ok(rec)
+}
+
+/// Writes the `.rrd` recordings of a run into the output folder (see the module documentation).
+pub struct RerunSink {
+    sweeps: Sweeps,
+    ts: Option<Ts>,
+}
+
+impl RerunSink {
+    /// `timeseries`: whether traced runs will be sent (time series and replay).
+    pub fn create(dir: &Path, scenario: &Scenario, timeseries: bool) -> anyhow::Result<Self> {
+        Self::create_streaming(dir, scenario, timeseries, None)
+    }
+
+    /// Like [`RerunSink::create`], and also streams everything, as it is made, to the viewer
+    /// at `viewer` (e.g. one started by [`rerun::spawn`]).
+    pub fn create_streaming(dir: &Path, scenario: &Scenario, timeseries: bool, viewer: Option<&ViewerUri>) -> anyhow::Result<Self> {
+        // Reproducible ids: the scenario name and a hash of its text.
+        let id = format!("suspviz-{}-{:08x}", scenario.name, fnv(&scenario.source_text, 0) as u32);
+        let sweeps = Sweeps::new(open(dir, "sweeps.rrd", SWEEPS_APP, &format!("{id}-sweeps"), scenario, viewer)?, &id)?;
+        let ts = if timeseries {
+            let rec = open(dir, "timeseries.rrd", TIMESERIES_APP, &format!("{id}-timeseries"), scenario, viewer)?;
+            let ts = Ts::new(rec, scenario)?;
+            ts.blueprint(scenario, &id)?;
+            Some(ts)
+        } else {
+            None
+        };
+        Ok(Self { sweeps, ts })
+    }
+}
+
+impl Sink for RerunSink {
+    fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()> {
+        match self.ts.as_mut() {
+            Some(ts) => ts.trace(group),
+            None => Ok(()),
+        }
+    }
+
+    fn stage(&mut self, scenario: &Scenario, stage: &StageResult) -> anyhow::Result<()> {
+        if let Some(ts) = self.ts.as_mut() {
+            ts.flush()?;
+        }
+        self.sweeps.write_stage(scenario, stage)
+    }
+
+    fn finish(&mut self, scenario: &Scenario, outcome: &Outcome) -> anyhow::Result<()> {
+        self.sweeps.write_design(scenario, outcome)?;
+        self.sweeps.blueprint()?;
+        send_design_property(&self.sweeps.rec, outcome)?;
+        self.sweeps.rec.flush_blocking().context("cannot write sweeps.rrd")?;
+        if let Some(ts) = self.ts.as_mut() {
+            ts.flush()?;
+            send_design_property(&ts.rec, outcome)?;
+            ts.rec.flush_blocking().context("cannot write timeseries.rrd")?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,311 @@
+//! The time series of `timeseries.rrd`: per traced group (a stage, speed and seed), the
+//! displacement, acceleration, deformation and tire load of its runs, the road and the limit
+//! lines; and the layout of the whole file (time-series tabs, replay tabs).
+
+use std::collections::HashSet;
+
+use rerun::external::re_sdk_types::blueprint::components as bpc;
+use rerun::{RecordingStream, Scalars, TimeColumn};
+
+use super::blueprint::{Node, ViewNode, send_blueprint};
+use super::replay::{self, Replay};
+use super::style::{
+    CHOSEN_RUN_COLOR, LIMIT_COLOR, ROAD_COLOR, Rgba, START_COLOR, capitalise, lighten, path, send_series_style, speed_color, speed_tag,
+    speed_title, value_label,
+};
+use super::{TIME_TIMELINE, TIMESERIES_APP};
+use crate::matching::{Stage, TraceGroup, TraceRun};
+use crate::scenario::{Plan, Scenario};
+use crate::vehicle::Load;
+
+/// Time series are rounded to multiples of 2⁻ⁿ of their unit, far below the model's accuracy
+/// (1/256 mm, 1/1024 m/s², 1/4096 of the tire load coefficient): exact binary fractions leave
+/// the low bytes zero, which makes `timeseries.rrd` about a quarter smaller. The Parquet
+/// tables keep every digit.
+const MM_BITS: i32 = 8;
+const ACCELERATION_BITS: i32 = 10;
+const COEFFICIENT_BITS: i32 = 12;
+
+/// `x` rounded to a multiple of 2⁻ᵇⁱᵗˢ (exact in binary, so the low mantissa bytes are zero
+/// and the file compresses).
+fn quantise(x: f64, bits: i32) -> f64 {
+    let s = 2f64.powi(bits);
+    if x.is_finite() { (x * s).round() / s } else { x }
+}
+
+/// The four signal plots of a traced run: key, title, unit label.
+pub(super) const SIGNALS: [(&str, &str); 4] = [
+    ("displacement", "displacement: road, sprung, unsprung [mm]"),
+    ("acceleration", "sprung acceleration [m/s²]"),
+    ("deformation", "suspension deformation [mm]"),
+    ("tire_load", "tire dynamic load coefficient [–]"),
+];
+
+/// Traced runs of one `TraceGroup` while its blocks arrive.
+struct Group {
+    stage: Stage,
+    speed_kmh: f64,
+    seed: u64,
+    runs: Vec<TraceRun>,
+    last_t: f64,
+    /// This group logs the road of its speed and seed (the first group that has it).
+    logs_road: bool,
+    replay: Replay,
+}
+
+impl Group {
+    fn same(&self, g: &TraceGroup) -> bool {
+        g.runs.first().is_some_and(|r| r.stage == self.stage)
+            && g.speed_kmh == self.speed_kmh
+            && g.seed == self.seed
+            && g.runs.len() == self.runs.len()
+            && g.runs.iter().zip(&self.runs).all(|(a, b)| a.point == b.point && a.load == b.load)
+            && g.block.t_s.first().is_some_and(|&t| t > self.last_t)
+    }
+}
+
+/// Where a run's series go: every traced run of a load in a group shares the entity; with
+/// `--timeseries all` (runs without a role) the group's point range names a sub-entity.
+fn run_leaf(runs: &[TraceRun]) -> Option<String> {
+    if runs.iter().all(|r| !r.role.is_empty()) {
+        None
+    } else {
+        let lo = runs.iter().map(|r| r.point).min().unwrap_or(0);
+        let hi = runs.iter().map(|r| r.point).max().unwrap_or(0);
+        Some(format!("p{lo:02}-{hi:02}"))
+    }
+}
+
+pub(super) fn role_label(r: &TraceRun) -> String {
+    let role = match r.role {
+        "start+chosen" => "start = chosen".to_string(),
+        "" => format!("point {}", r.point),
+        other => other.to_string(),
+    };
+    if r.stage == Stage::Design {
+        let s = &r.suspension;
+        format!(
+            "design ({:.0} N/mm, {:.2} / {:.2} N·s/mm)",
+            s.stiffness_n_per_m / 1e3,
+            s.tension_damping_ns_per_m / 1e3,
+            s.compression_damping_ns_per_m / 1e3
+        )
+    } else {
+        format!("{role} ({})", value_label(r.stage, &r.suspension))
+    }
+}
+
+pub(super) fn role_color(r: &TraceRun, i: usize, n: usize) -> Rgba {
+    match r.role {
+        "start" => START_COLOR,
+        "chosen" | "start+chosen" => CHOSEN_RUN_COLOR,
+        _ => speed_color(i, n),
+    }
+}
+
+/// The time-series recording while traced blocks arrive, one group at a time.
+pub(super) struct Ts {
+    pub(super) rec: RecordingStream,
+    n_seeds: usize,
+    duration_s: f64,
+    roads_done: HashSet<(u64, u64)>,
+    group: Option<Group>,
+}
+
+impl Ts {
+    /// Starts the recording `rec` with the limit lines.
+    pub(super) fn new(rec: RecordingStream, scenario: &Scenario) -> anyhow::Result<Self> {
+        let t = [0.0, scenario.sim.duration_s];
+        let travel_mm = scenario.travel_limit_m * 1e3;
+        for (key, value, name) in [
+            ("top_out", 0.0, "limit 0 mm (tops out)".to_string()),
+            ("bump_stop", -travel_mm, format!("limit −{travel_mm} mm (bump stop)")),
+            ("lift_off", 1.0, "limit 1 (tire leaves the ground)".to_string()),
+        ] {
+            let p = path(&["timeseries", "limits", key]);
+            rec.send_columns(
+                p.clone(),
+                [TimeColumn::new_duration_secs(TIME_TIMELINE, t)],
+                Scalars::new([value, value]).columns_of_unit_batches()?,
+            )?;
+            send_series_style(&rec, &p, &[name], &[LIMIT_COLOR], 1.5, None)?;
+        }
+        Ok(Self { rec, n_seeds: scenario.seeds.len(), duration_s: scenario.sim.duration_s, roads_done: HashSet::new(), group: None })
+    }
+
+    pub(super) fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+        let b = g.block;
+        if b.t_s.is_empty() || g.runs.is_empty() {
+            return Ok(());
+        }
+        if !self.group.as_ref().is_some_and(|cur| cur.same(g)) {
+            self.flush()?;
+            self.start_group(g)?;
+        }
+        let n_seeds = self.n_seeds;
+        let grp = self.group.as_mut().expect("started");
+        let stage = grp.stage.as_str();
+        let tag = speed_tag(g.speed_kmh, g.seed, n_seeds);
+        let time = || [TimeColumn::new_duration_secs(TIME_TIMELINE, b.t_s.clone())];
+        let n = b.t_s.len();
+        for load in Load::BOTH {
+            let idx: Vec<usize> = (0..g.runs.len()).filter(|&i| g.runs[i].load == load).collect();
+            if idx.is_empty() {
+                continue;
+            }
+            let leaf = run_leaf(&idx.iter().map(|&i| g.runs[i]).collect::<Vec<_>>());
+            for (key, _) in SIGNALS {
+                let mut parts = vec!["timeseries", stage, tag.as_str(), load.as_str(), key];
+                if let Some(l) = &leaf {
+                    parts.push(l);
+                }
+                let p = path(&parts);
+                let per_run = if key == "displacement" { 2 } else { 1 };
+                let mut flat = Vec::with_capacity(n * idx.len() * per_run);
+                for j in 0..n {
+                    for &i in &idx {
+                        let r = &b.runs[i];
+                        match key {
+                            "displacement" => {
+                                flat.push(quantise(r.sprung_m[j] * 1e3, MM_BITS));
+                                flat.push(quantise(r.unsprung_m[j] * 1e3, MM_BITS));
+                            }
+                            "acceleration" => flat.push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
+                            "deformation" => flat.push(quantise(r.deformation_m[j] * 1e3, MM_BITS)),
+                            _ => flat.push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
+                        }
+                    }
+                }
+                self.rec.send_columns(p, time(), Scalars::new(flat).columns(std::iter::repeat_n(idx.len() * per_run, n))?)?;
+            }
+        }
+        if grp.logs_road {
+            let p = path(&["timeseries", "road", tag.as_str()]);
+            self.rec.send_columns(
+                p,
+                time(),
+                Scalars::new(b.road_m.iter().map(|z| quantise(z * 1e3, MM_BITS)).collect::<Vec<_>>()).columns_of_unit_batches()?,
+            )?;
+        }
+        grp.replay.push(b);
+        grp.last_t = *b.t_s.last().expect("not empty");
+        Ok(())
+    }
+
+    fn start_group(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+        let stage = g.runs[0].stage;
+        let key = (g.speed_kmh.to_bits(), g.seed);
+        let logs_road = self.roads_done.insert(key);
+        let tag = speed_tag(g.speed_kmh, g.seed, self.n_seeds);
+        // Styles of the group's entities.
+        for load in Load::BOTH {
+            let idx: Vec<usize> = (0..g.runs.len()).filter(|&i| g.runs[i].load == load).collect();
+            if idx.is_empty() {
+                continue;
+            }
+            let runs: Vec<TraceRun> = idx.iter().map(|&i| g.runs[i]).collect();
+            let leaf = run_leaf(&runs);
+            let labels: Vec<String> = runs.iter().map(role_label).collect();
+            let colors: Vec<Rgba> = runs.iter().enumerate().map(|(i, r)| role_color(r, i, runs.len())).collect();
+            for (key, _) in SIGNALS {
+                let mut parts = vec!["timeseries", stage.as_str(), tag.as_str(), load.as_str(), key];
+                if let Some(l) = &leaf {
+                    parts.push(l);
+                }
+                let p = path(&parts);
+                if key == "displacement" {
+                    let mut names = Vec::new();
+                    let mut cols = Vec::new();
+                    for (l, c) in labels.iter().zip(&colors) {
+                        names.push(format!("sprung, {l}"));
+                        cols.push(*c);
+                        names.push(format!("unsprung, {l}"));
+                        cols.push(lighten(*c, 0.5));
+                    }
+                    send_series_style(&self.rec, &p, &names, &cols, 1.2, None)?;
+                } else {
+                    send_series_style(&self.rec, &p, &labels, &colors, 1.2, None)?;
+                }
+            }
+        }
+        if logs_road {
+            let p = path(&["timeseries", "road", tag.as_str()]);
+            send_series_style(&self.rec, &p, &[format!("road at {} km/h", g.speed_kmh)], &[ROAD_COLOR], 1.2, None)?;
+        }
+        self.group = Some(Group {
+            stage,
+            speed_kmh: g.speed_kmh,
+            seed: g.seed,
+            runs: g.runs.to_vec(),
+            last_t: f64::NEG_INFINITY,
+            logs_road,
+            replay: Replay::new(g.runs.len()),
+        });
+        Ok(())
+    }
+
+    /// Writes the replay of the group whose blocks have all arrived.
+    pub(super) fn flush(&mut self) -> anyhow::Result<()> {
+        let Some(grp) = self.group.take() else { return Ok(()) };
+        grp.replay.write(&self.rec, &grp.runs, grp.stage, grp.speed_kmh, grp.seed, self.n_seeds)
+    }
+
+    /// The layout, from the scenario alone, so it can lead the file: a viewer shows it while
+    /// the rest loads.
+    pub(super) fn blueprint(&self, scenario: &Scenario, id: &str) -> anyhow::Result<()> {
+        let ns = (0i64, (self.duration_s * 1e9).round() as i64);
+        let stages: Vec<Stage> = match scenario.plan {
+            Plan::Matching { .. } => vec![Stage::Stiffness, Stage::Damping, Stage::Ratio],
+            Plan::Design(_) => vec![Stage::Design],
+        };
+        let n_seeds = self.n_seeds;
+        let fastest =
+            (0..scenario.speeds_kmh.len()).max_by(|&a, &b| scenario.speeds_kmh[a].total_cmp(&scenario.speeds_kmh[b])).unwrap_or(0);
+        let cases: Vec<(f64, u64)> = scenario.speeds_kmh.iter().flat_map(|&v| scenario.seeds.iter().map(move |&s| (v, s))).collect();
+        // Open on the highest speed, first seed (the worst case).
+        let default_case = fastest * n_seeds;
+        let mut ts_tabs = Vec::new();
+        let mut replay_tabs = Vec::new();
+        for stage in &stages {
+            let sname = stage.as_str();
+            let mut speed_tabs = Vec::new();
+            let mut replays = Vec::new();
+            for &(speed, seed) in &cases {
+                let tag = speed_tag(speed, seed, n_seeds);
+                let title = speed_title(speed, seed, n_seeds);
+                let mut views = Vec::new();
+                for (key, what) in SIGNALS {
+                    for load in Load::BOTH {
+                        let origin = path(&["timeseries", sname, tag.as_str(), load.as_str(), key]);
+                        let mut v = ViewNode::plot(
+                            format!("ts/{sname}/{tag}/{key}/{}", load.as_str()),
+                            format!("{}, {what}", capitalise(load.as_str())),
+                            origin,
+                            ns,
+                            bpc::Corner2D::RightTop,
+                            true,
+                        );
+                        v = match key {
+                            "displacement" => v.with_contents([path(&["timeseries", "road", tag.as_str()]).to_string()]),
+                            "deformation" => {
+                                v.with_contents(["top_out", "bump_stop"].map(|l| path(&["timeseries", "limits", l]).to_string()))
+                            }
+                            "tire_load" => v.with_contents([path(&["timeseries", "limits", "lift_off"]).to_string()]),
+                            _ => v,
+                        };
+                        views.push(Node::View(v));
+                    }
+                }
+                speed_tabs.push(Node::grid(format!("ts/{sname}/{tag}"), title.clone(), views, 2));
+                replays.push(replay::blueprint_row(*stage, &tag, &title));
+            }
+            ts_tabs.push(Node::tabs(format!("ts/{sname}"), capitalise(sname), speed_tabs, default_case));
+            replay_tabs.push(Node::tabs(format!("replay/{sname}"), capitalise(sname), replays, default_case));
+        }
+        // Open on the first stage, like the sweeps: its series are the first in the file, so they
+        // show while the rest loads.
+        let top = vec![Node::tabs("ts".into(), "Time series", ts_tabs, 0), Node::tabs("replay".into(), "Replay", replay_tabs, 0)];
+        let root = Node::tabs("timeseries-root".into(), "suspviz time series", top, 0);
+        send_blueprint(&self.rec, TIMESERIES_APP, &format!("{id}-timeseries-blueprint"), &root, TIME_TIMELINE)
+    }
+}
