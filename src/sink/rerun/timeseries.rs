@@ -3,9 +3,11 @@
 //! lines; and the layout of the whole file (time-series tabs, replay tabs).
 
 use std::collections::HashSet;
+use std::sync::Arc;
 
+use rerun::external::arrow::array::{ArrayRef, Float64Array};
 use rerun::external::re_sdk_types::blueprint::components as bpc;
-use rerun::{RecordingStream, Scalars, TimeColumn};
+use rerun::{EntityPath, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn};
 
 use super::blueprint::{Node, ViewNode, send_blueprint};
 use super::replay::{self, Replay};
@@ -50,7 +52,22 @@ struct Group {
     last_t: f64,
     /// This group logs the road of its speed and seed (the first group that has it).
     logs_road: bool,
+    /// Sample times so far, s.
+    t: Vec<f64>,
+    /// The group's series, rounded, in the order of `Load::BOTH` then `SIGNALS`.
+    series: Vec<Series>,
+    /// The road, mm (when the group logs it).
+    road_mm: Vec<f64>,
     replay: Replay,
+}
+
+/// One entity's rows so far: `width` series (row-major) of the runs `runs` of the group.
+struct Series {
+    path: EntityPath,
+    signal: &'static str,
+    runs: Vec<usize>,
+    width: usize,
+    values: Vec<f64>,
 }
 
 impl Group {
@@ -142,50 +159,28 @@ impl Ts {
             self.flush()?;
             self.start_group(g)?;
         }
-        let n_seeds = self.n_seeds;
         let grp = self.group.as_mut().expect("started");
-        let stage = grp.stage.as_str();
-        let tag = speed_tag(g.speed_kmh, g.seed, n_seeds);
-        let time = || [TimeColumn::new_duration_secs(TIME_TIMELINE, b.t_s.clone())];
         let n = b.t_s.len();
-        for load in Load::BOTH {
-            let idx: Vec<usize> = (0..g.runs.len()).filter(|&i| g.runs[i].load == load).collect();
-            if idx.is_empty() {
-                continue;
-            }
-            let leaf = run_leaf(&idx.iter().map(|&i| g.runs[i]).collect::<Vec<_>>());
-            for (key, _) in SIGNALS {
-                let mut parts = vec!["timeseries", stage, tag.as_str(), load.as_str(), key];
-                if let Some(l) = &leaf {
-                    parts.push(l);
-                }
-                let p = path(&parts);
-                let per_run = if key == "displacement" { 2 } else { 1 };
-                let mut flat = Vec::with_capacity(n * idx.len() * per_run);
-                for j in 0..n {
-                    for &i in &idx {
-                        let r = &b.runs[i];
-                        match key {
-                            "displacement" => {
-                                flat.push(quantise(r.sprung_m[j] * 1e3, MM_BITS));
-                                flat.push(quantise(r.unsprung_m[j] * 1e3, MM_BITS));
-                            }
-                            "acceleration" => flat.push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
-                            "deformation" => flat.push(quantise(r.deformation_m[j] * 1e3, MM_BITS)),
-                            _ => flat.push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
+        grp.t.extend_from_slice(&b.t_s);
+        for ser in &mut grp.series {
+            ser.values.reserve(n * ser.width);
+            for j in 0..n {
+                for &i in &ser.runs {
+                    let r = &b.runs[i];
+                    match ser.signal {
+                        "displacement" => {
+                            ser.values.push(quantise(r.sprung_m[j] * 1e3, MM_BITS));
+                            ser.values.push(quantise(r.unsprung_m[j] * 1e3, MM_BITS));
                         }
+                        "acceleration" => ser.values.push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
+                        "deformation" => ser.values.push(quantise(r.deformation_m[j] * 1e3, MM_BITS)),
+                        _ => ser.values.push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
                     }
                 }
-                self.rec.send_columns(p, time(), Scalars::new(flat).columns(std::iter::repeat_n(idx.len() * per_run, n))?)?;
             }
         }
         if grp.logs_road {
-            let p = path(&["timeseries", "road", tag.as_str()]);
-            self.rec.send_columns(
-                p,
-                time(),
-                Scalars::new(b.road_m.iter().map(|z| quantise(z * 1e3, MM_BITS)).collect::<Vec<_>>()).columns_of_unit_batches()?,
-            )?;
+            grp.road_mm.extend(b.road_m.iter().map(|z| quantise(z * 1e3, MM_BITS)));
         }
         grp.replay.push(b);
         grp.last_t = *b.t_s.last().expect("not empty");
@@ -198,6 +193,7 @@ impl Ts {
         let logs_road = self.roads_done.insert(key);
         let tag = speed_tag(g.speed_kmh, g.seed, self.n_seeds);
         // Styles of the group's entities.
+        let mut series = Vec::new();
         for load in Load::BOTH {
             let idx: Vec<usize> = (0..g.runs.len()).filter(|&i| g.runs[i].load == load).collect();
             if idx.is_empty() {
@@ -213,6 +209,8 @@ impl Ts {
                     parts.push(l);
                 }
                 let p = path(&parts);
+                let width = idx.len() * if key == "displacement" { 2 } else { 1 };
+                series.push(Series { path: p.clone(), signal: key, runs: idx.clone(), width, values: Vec::new() });
                 if key == "displacement" {
                     let mut names = Vec::new();
                     let mut cols = Vec::new();
@@ -239,14 +237,27 @@ impl Ts {
             runs: g.runs.to_vec(),
             last_t: f64::NEG_INFINITY,
             logs_road,
+            t: Vec::new(),
+            series,
+            road_mm: Vec::new(),
             replay: Replay::new(g.runs.len()),
         });
         Ok(())
     }
 
-    /// Writes the replay of the group whose blocks have all arrived.
+    /// Writes the group whose blocks have all arrived: each entity's whole series in one call
+    /// (a few large chunks cost the encoder far less than one per block), then the replay.
     pub(super) fn flush(&mut self) -> anyhow::Result<()> {
         let Some(grp) = self.group.take() else { return Ok(()) };
+        let n = grp.t.len();
+        for ser in grp.series {
+            debug_assert_eq!(ser.values.len(), n * ser.width);
+            send_rows(&self.rec, ser.path, &grp.t, ser.values, ser.width)?;
+        }
+        if grp.logs_road {
+            let tag = speed_tag(grp.speed_kmh, grp.seed, self.n_seeds);
+            send_rows(&self.rec, path(&["timeseries", "road", tag.as_str()]), &grp.t, grp.road_mm, 1)?;
+        }
         grp.replay.write(&self.rec, &grp.runs, grp.stage, grp.speed_kmh, grp.seed, self.n_seeds)
     }
 
@@ -308,4 +319,13 @@ impl Ts {
         let root = Node::tabs("timeseries-root".into(), "suspviz time series", top, 0);
         send_blueprint(&self.rec, TIMESERIES_APP, &format!("{id}-timeseries-blueprint"), &root, TIME_TIMELINE)
     }
+}
+
+/// `t.len()` rows of `width` scalars each (row-major) on the time timeline. The values become
+/// the Arrow buffer as they are, without a copy.
+fn send_rows(rec: &RecordingStream, p: EntityPath, t: &[f64], values: Vec<f64>, width: usize) -> anyhow::Result<()> {
+    let array: ArrayRef = Arc::new(Float64Array::from(values));
+    let column = SerializedComponentBatch::new(array, Scalars::descriptor_scalars()).partitioned(std::iter::repeat_n(width, t.len()))?;
+    rec.send_columns(p, [TimeColumn::new_duration_secs(TIME_TIMELINE, t.iter().copied())], [column])?;
+    Ok(())
 }
