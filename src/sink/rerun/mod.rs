@@ -69,7 +69,7 @@ use crate::scenario::Scenario;
 use crate::sink::VERSION;
 use style::{fnv, ranges_text};
 use sweeps::Sweeps;
-use timeseries::Ts;
+use timeseries::{Ts, TsThread};
 
 /// Application id of `sweeps.rrd`.
 pub const SWEEPS_APP: &str = "suspviz-sweeps";
@@ -171,7 +171,7 @@ fn open(
 /// Writes the `.rrd` recordings of a run into the output folder (see the module documentation).
 pub struct RerunSink {
     sweeps: Sweeps,
-    ts: Option<Ts>,
+    ts: Option<TsThread>,
 }
 
 impl RerunSink {
@@ -190,7 +190,7 @@ impl RerunSink {
             let rec = open(dir, "timeseries.rrd", TIMESERIES_APP, &format!("{id}-timeseries"), scenario, viewer)?;
             let ts = Ts::new(rec, scenario)?;
             ts.blueprint(scenario, &id)?;
-            Some(ts)
+            Some(TsThread::spawn(ts)?)
         } else {
             None
         };
@@ -218,8 +218,8 @@ impl Sink for RerunSink {
         self.sweeps.blueprint()?;
         send_design_property(&self.sweeps.rec, outcome)?;
         self.sweeps.rec.flush_blocking().context("cannot write sweeps.rrd")?;
-        if let Some(ts) = self.ts.as_mut() {
-            ts.flush()?;
+        if let Some(mut thread) = self.ts.take() {
+            let ts = thread.finish()?;
             send_design_property(&ts.rec, outcome)?;
             ts.rec.flush_blocking().context("cannot write timeseries.rrd")?;
         }

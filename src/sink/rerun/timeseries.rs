@@ -4,6 +4,10 @@
 
 use std::collections::HashSet;
 use std::sync::Arc;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+use anyhow::Context;
 
 use rerun::external::arrow::array::{ArrayRef, Float64Array};
 use rerun::external::re_sdk_types::blueprint::components as bpc;
@@ -18,6 +22,7 @@ use super::style::{
 use super::{TIME_TIMELINE, TIMESERIES_APP};
 use crate::matching::{Stage, TraceGroup, TraceRun};
 use crate::scenario::{Plan, Scenario};
+use crate::sim::TraceBlock;
 use crate::vehicle::Load;
 
 /// Time series are rounded to multiples of 2⁻ⁿ of their unit, far below the model's accuracy
@@ -328,4 +333,81 @@ fn send_rows(rec: &RecordingStream, p: EntityPath, t: &[f64], values: Vec<f64>, 
     let column = SerializedComponentBatch::new(array, Scalars::descriptor_scalars()).partitioned(std::iter::repeat_n(width, t.len()))?;
     rec.send_columns(p, [TimeColumn::new_duration_secs(TIME_TIMELINE, t.iter().copied())], [column])?;
     Ok(())
+}
+
+/// What the time-series thread is told.
+enum Msg {
+    /// A block of a traced group (a copy: the engine reuses its own).
+    Block { speed_kmh: f64, seed: u64, runs: Vec<TraceRun>, block: TraceBlock },
+    /// The stage is done: write the open group.
+    Flush,
+}
+
+/// [`Ts`] on a thread of its own, so rounding, gathering, chunking and the replay go on while
+/// the engine simulates and the other sinks write. Errors surface at the next call or at
+/// [`TsThread::finish`].
+pub(super) struct TsThread {
+    tx: Option<SyncSender<Msg>>,
+    handle: Option<JoinHandle<anyhow::Result<Ts>>>,
+}
+
+/// Blocks in flight to the thread (about 70 kB each with the default outputs).
+const QUEUE: usize = 64;
+
+impl TsThread {
+    pub(super) fn spawn(mut ts: Ts) -> anyhow::Result<Self> {
+        let (tx, rx) = sync_channel::<Msg>(QUEUE);
+        let handle = std::thread::Builder::new().name("suspviz-rerun-ts".into()).spawn(move || {
+            for msg in rx {
+                match msg {
+                    Msg::Block { speed_kmh, seed, runs, block } => ts.trace(&TraceGroup { speed_kmh, seed, runs: &runs, block: &block })?,
+                    Msg::Flush => ts.flush()?,
+                }
+            }
+            ts.flush()?;
+            Ok(ts)
+        })?;
+        Ok(Self { tx: Some(tx), handle: Some(handle) })
+    }
+
+    pub(super) fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+        self.send(Msg::Block { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: g.block.clone() })
+    }
+
+    pub(super) fn flush(&mut self) -> anyhow::Result<()> {
+        self.send(Msg::Flush)
+    }
+
+    fn send(&mut self, msg: Msg) -> anyhow::Result<()> {
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(msg).is_ok());
+        if sent {
+            Ok(())
+        } else {
+            // The thread stopped: its error says why.
+            Err(self.join().err().unwrap_or_else(|| anyhow::anyhow!("the time-series writer stopped")))
+        }
+    }
+
+    /// Waits until everything sent is written into the stream; the stream back.
+    pub(super) fn finish(&mut self) -> anyhow::Result<Ts> {
+        self.join()
+    }
+
+    fn join(&mut self) -> anyhow::Result<Ts> {
+        self.tx = None;
+        let handle = self.handle.take().context("the time-series writer already stopped")?;
+        match handle.join() {
+            Ok(r) => r,
+            Err(p) => std::panic::resume_unwind(p),
+        }
+    }
+}
+
+impl Drop for TsThread {
+    /// A run that stops early still ends the thread before its folder goes.
+    fn drop(&mut self) {
+        if self.handle.is_some() {
+            let _ = self.join();
+        }
+    }
 }
