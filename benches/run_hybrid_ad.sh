@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Times the real command on the paper's case and reports run-steps per second:
-#   benches/run_hybrid_ad.sh [RUNS]
+# Times the real command on the paper's case, as a user runs it (default outputs:
+# `--timeseries selected`, `--decimate 10`), and prints the median wall time:
+#   benches/run_hybrid_ad.sh [RUNS]        (RUNS defaults to 7)
+# For reference it also times the simulation alone (`--timeseries none`).
 # Three stages, 49 points x 4 speeds x 2 loads x 120 s at 1 ms = 47 million run-steps.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,16 +11,25 @@ cargo build --release --locked -q
 bin="$CARGO_TARGET_DIR/release/suspviz"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
+runs="${1:-7}"
 steps=47040000
-for mode in none selected; do
-  best=
-  for _ in $(seq "${1:-5}"); do
+
+# Median wall time, s, of `runs` runs of the command with the extra arguments given.
+median() {
+  local times=()
+  for _ in $(seq "$runs"); do
+    local s e
     s=$(date +%s.%N)
-    "$bin" run scenarios/hybrid_ad.toml --out "$out" --force --quiet --timeseries "$mode"
+    "$bin" run scenarios/hybrid_ad.toml --out "$out" --force --quiet "$@"
     e=$(date +%s.%N)
-    best=$(awk -v s="$s" -v e="$e" -v b="$best" 'BEGIN { t = e - s; if (b == "" || t < b) b = t; print b }')
+    times+=("$(awk -v s="$s" -v e="$e" 'BEGIN { printf "%.4f", e - s }')")
   done
-  printf 'hybrid_ad, --timeseries %-8s best of %s: %.3f s wall, %.0f M run-steps/s (outputs included)\n' \
-    "$mode" "${1:-5}" "$best" "$(awk -v n="$steps" -v t="$best" 'BEGIN { print n / t / 1e6 }')"
-done
-du -sh "$out/hybrid_ad" | awk '{print "output folder with --timeseries selected: " $1}'
+  printf '%s\n' "${times[@]}" | sort -g | awk '{ t[NR] = $1 } END { if (NR % 2) print t[(NR + 1) / 2]; else print (t[NR / 2] + t[NR / 2 + 1]) / 2 }'
+}
+
+sim=$(median --timeseries none)
+full=$(median)
+printf 'hybrid_ad, simulation only (--timeseries none), median of %s: %.3f s wall\n' "$runs" "$sim"
+printf 'hybrid_ad, default outputs, median of %s: %.3f s wall, %.0f M run-steps/s (outputs included)\n' \
+  "$runs" "$full" "$(awk -v n="$steps" -v t="$full" 'BEGIN { print n / t / 1e6 }')"
+du -sh "$out/hybrid_ad" | awk '{print "output folder with the default outputs: " $1}'
