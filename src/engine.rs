@@ -2,6 +2,7 @@
 //! stage into the result model ([`crate::model::analyse`]) and hands every result to the
 //! [`Sink`]s in a fixed order, so outputs never depend on the thread count.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -22,12 +23,13 @@ pub struct TraceRun {
     pub load: Load,
 }
 
-/// A block of time series of runs sharing a speed and seed.
+/// A block of time series of runs sharing a speed and seed. The block is shared, so a sink
+/// that hands it to a thread of its own keeps it without a copy.
 pub struct TraceGroup<'a> {
     pub speed_kmh: f64,
     pub seed: u64,
     pub runs: &'a [TraceRun],
-    pub block: &'a TraceBlock,
+    pub block: &'a Arc<TraceBlock>,
 }
 
 /// Receives results in a fixed order: all traces of a stage (group by group), then the stage,
@@ -152,9 +154,9 @@ fn trace_items(
     use std::sync::Mutex;
     let next = AtomicUsize::new(0);
     let abort = std::sync::atomic::AtomicBool::new(false);
-    let channels: Vec<(SyncSender<TraceBlock>, Receiver<TraceBlock>)> = items.iter().map(|_| sync_channel(2)).collect();
+    let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> = items.iter().map(|_| sync_channel(2)).collect();
     let (senders, receivers): (Vec<_>, Vec<_>) = channels.into_iter().unzip();
-    let senders: Vec<Mutex<Option<SyncSender<TraceBlock>>>> = senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
+    let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> = senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
     let results: Vec<Mutex<Option<Vec<RunStats>>>> = items.iter().map(|_| Mutex::new(None)).collect();
     let mut outcome: anyhow::Result<()> = Ok(());
     std::thread::scope(|scope| {
@@ -176,7 +178,7 @@ fn trace_items(
                         scenario.seeds[it.seed],
                         &scenario.sim,
                         opts.decimate,
-                        |b| tx.send(b.clone()).map_err(|_| anyhow::anyhow!("trace consumer stopped")),
+                        |b| tx.send(Arc::new(b.clone())).map_err(|_| anyhow::anyhow!("trace consumer stopped")),
                     );
                     drop(tx);
                     tick(runs.len() as u64);

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{Context, anyhow};
-use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch};
+use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch, StringArray};
 use arrow::datatypes::{DataType, Field, Float64Type, Int32Type, Int64Type, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -84,15 +84,30 @@ impl ColumnType for bool {
     }
 }
 
-/// Enums written as dictionary-encoded strings (pandas categoricals).
+/// Enums written as dictionary-encoded strings (pandas categoricals). The dictionary holds
+/// the names that occur, in the order they first occur (as Arrow's dictionary builder does),
+/// found by the variant's number rather than by hashing the name.
 macro_rules! categorical {
-    ($($t:ty),*) => {$(
+    ($($t:ty: $variants:expr),*) => {$(
         impl ColumnType for $t {
             fn data_type() -> DataType {
                 DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
             }
             fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
-                Arc::new(values.map(|v| v.as_str()).collect::<DictionaryArray<Int32Type>>())
+                let mut key_of = [-1i32; $variants];
+                let mut names: Vec<&'static str> = Vec::new();
+                let mut keys = Vec::with_capacity(values.len());
+                for v in values {
+                    let slot = &mut key_of[*v as usize];
+                    if *slot < 0 {
+                        *slot = names.len() as i32;
+                        names.push(v.as_str());
+                    }
+                    keys.push(*slot);
+                }
+                let dict = DictionaryArray::<Int32Type>::try_new(Int32Array::from(keys), Arc::new(StringArray::from(names)))
+                    .expect("every key indexes the dictionary");
+                Arc::new(dict)
             }
             fn read(array: &dyn Array) -> Option<Vec<Self>> {
                 let d = array.as_dictionary_opt::<Int32Type>()?;
@@ -103,7 +118,7 @@ macro_rules! categorical {
         }
     )*};
 }
-categorical!(Stage, Load, Role);
+categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len());
 
 /// One column: its declaration and the functions that move it between rows and arrays.
 pub struct Column<R> {
@@ -262,11 +277,13 @@ pub struct Writer<R: 'static> {
 }
 
 impl<R: 'static> Writer<R> {
-    pub fn create(path: &Path, columns: &'static [Column<R>], metadata: &[(&str, String)]) -> anyhow::Result<Self> {
+    /// A table file compressed with zstd at `level` (1 for the large time series: it writes
+    /// several times faster than 3 for a few per cent more bytes).
+    pub fn create(path: &Path, columns: &'static [Column<R>], metadata: &[(&str, String)], level: i32) -> anyhow::Result<Self> {
         let schema = schema(columns, metadata);
         let kv: Vec<KeyValue> = metadata.iter().map(|(k, v)| KeyValue::new(k.to_string(), v.clone())).collect();
         let mut props = WriterProperties::builder()
-            .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
+            .set_compression(Compression::ZSTD(ZstdLevel::try_new(level)?))
             .set_key_value_metadata(Some(kv))
             .set_max_row_group_row_count(Some(1 << 20));
         for c in columns.iter().filter(|c| c.float) {

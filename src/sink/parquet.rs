@@ -4,11 +4,18 @@
 //! Every field carries its unit and meaning in its metadata; every file carries the scenario
 //! text, seeds and suspviz version in its key-value metadata and on its Arrow schema.
 //! Strings are dictionary columns (pandas categoricals); a diverged run's indexes are nulls,
-//! never NaN. Time series are written block by block in row groups, so memory stays bounded.
+//! never NaN. Time series are written block by block on a thread of their own (the engine
+//! goes on simulating meanwhile), through a bounded queue, so memory stays bounded.
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
-use crate::engine::{Sink, TraceGroup};
+use anyhow::anyhow;
+
+use crate::engine::{Sink, TraceGroup, TraceRun};
+use crate::sim::TraceBlock;
 use crate::model::{Cell, Outcome, Point, StageResult};
 use crate::scenario::Scenario;
 use crate::sink::file_metadata;
@@ -18,21 +25,106 @@ use crate::vehicle::Load;
 /// Rows of time series gathered before they are written as one batch.
 const TIMESERIES_BATCH_ROWS: usize = 1 << 16;
 
+/// zstd level of the small tables.
+const TABLE_ZSTD_LEVEL: i32 = 3;
+/// zstd level of `timeseries.parquet`.
+const TIMESERIES_ZSTD_LEVEL: i32 = 1;
+
 /// Writes the three tables.
 pub struct ParquetSink {
     indexes: Option<Writer<IndexRow>>,
-    timeseries: Option<Writer<TimeSeriesRow>>,
+    timeseries: Option<TimeSeriesThread>,
     frequency: Option<Writer<FrequencyRow>>,
 }
 
 impl ParquetSink {
     pub fn create(dir: &Path, scenario: &Scenario, with_timeseries: bool) -> anyhow::Result<Self> {
         let kv = file_metadata(scenario);
+        let timeseries = if with_timeseries {
+            Some(TimeSeriesThread::spawn(Writer::create(&dir.join("timeseries.parquet"), TIMESERIES_COLUMNS, &kv, TIMESERIES_ZSTD_LEVEL)?))
+        } else {
+            None
+        };
         Ok(Self {
-            indexes: Some(Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv)?),
-            timeseries: if with_timeseries { Some(Writer::create(&dir.join("timeseries.parquet"), TIMESERIES_COLUMNS, &kv)?) } else { None },
-            frequency: Some(Writer::create(&dir.join("frequency.parquet"), FREQUENCY_COLUMNS, &kv)?),
+            indexes: Some(Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?),
+            timeseries,
+            frequency: Some(Writer::create(&dir.join("frequency.parquet"), FREQUENCY_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?),
         })
+    }
+}
+
+/// One block of traced runs for the time-series thread.
+struct TraceMsg {
+    speed_kmh: f64,
+    seed: u64,
+    runs: Vec<TraceRun>,
+    block: Arc<TraceBlock>,
+}
+
+/// `timeseries.parquet`, written on its own thread. An error ends the thread; it is returned
+/// from the next `trace` or from `finish`.
+struct TimeSeriesThread {
+    tx: Option<SyncSender<TraceMsg>>,
+    handle: Option<JoinHandle<anyhow::Result<()>>>,
+}
+
+impl TimeSeriesThread {
+    fn spawn(mut writer: Writer<TimeSeriesRow>) -> Self {
+        let (tx, rx) = sync_channel::<TraceMsg>(4);
+        let handle = std::thread::spawn(move || -> anyhow::Result<()> {
+            for m in rx {
+                push_rows(&mut writer, &m);
+                if writer.pending() >= TIMESERIES_BATCH_ROWS {
+                    writer.flush()?;
+                }
+            }
+            writer.close()
+        });
+        Self { tx: Some(tx), handle: Some(handle) }
+    }
+
+    fn send(&mut self, m: TraceMsg) -> anyhow::Result<()> {
+        let sent = self.tx.as_ref().map(|tx| tx.send(m).is_ok()).unwrap_or(false);
+        if sent { Ok(()) } else { Err(self.join().err().unwrap_or_else(|| anyhow!("the time-series writer stopped"))) }
+    }
+
+    /// Closes the queue, waits for the thread and returns how it ended.
+    fn join(&mut self) -> anyhow::Result<()> {
+        self.tx = None;
+        match self.handle.take() {
+            Some(h) => h.join().map_err(|_| anyhow!("the time-series writer panicked"))?,
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for TimeSeriesThread {
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+/// The rows of `timeseries.parquet` of one block: run after run, sample after sample.
+fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
+    let b = &*m.block;
+    for (run, tr) in m.runs.iter().zip(&b.runs) {
+        for j in 0..b.t_s.len() {
+            t.push(TimeSeriesRow {
+                stage: run.stage,
+                point: run.point as i32,
+                role: run.role,
+                speed_kmh: m.speed_kmh,
+                seed: m.seed as i64,
+                load: run.load,
+                t_s: b.t_s[j],
+                road_mm: b.road_m[j] * 1e3,
+                sprung_displacement_mm: tr.sprung_m[j] * 1e3,
+                unsprung_displacement_mm: tr.unsprung_m[j] * 1e3,
+                sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
+                suspension_deformation_mm: tr.deformation_m[j] * 1e3,
+                tire_load_coefficient: tr.tire_load_coefficient[j],
+            });
+        }
     }
 }
 
@@ -84,30 +176,7 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
 impl Sink for ParquetSink {
     fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
         let Some(t) = self.timeseries.as_mut() else { return Ok(()) };
-        let b = g.block;
-        for (run, tr) in g.runs.iter().zip(&b.runs) {
-            for j in 0..b.t_s.len() {
-                t.push(TimeSeriesRow {
-                    stage: run.stage,
-                    point: run.point as i32,
-                    role: run.role,
-                    speed_kmh: g.speed_kmh,
-                    seed: g.seed as i64,
-                    load: run.load,
-                    t_s: b.t_s[j],
-                    road_mm: b.road_m[j] * 1e3,
-                    sprung_displacement_mm: tr.sprung_m[j] * 1e3,
-                    unsprung_displacement_mm: tr.unsprung_m[j] * 1e3,
-                    sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
-                    suspension_deformation_mm: tr.deformation_m[j] * 1e3,
-                    tire_load_coefficient: tr.tire_load_coefficient[j],
-                });
-            }
-        }
-        if t.pending() >= TIMESERIES_BATCH_ROWS {
-            t.flush()?;
-        }
-        Ok(())
+        t.send(TraceMsg { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block) })
     }
 
     fn stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
@@ -158,8 +227,8 @@ impl Sink for ParquetSink {
         if let Some(t) = self.indexes.take() {
             t.close()?;
         }
-        if let Some(t) = self.timeseries.take() {
-            t.close()?;
+        if let Some(mut t) = self.timeseries.take() {
+            t.join()?;
         }
         if let Some(t) = self.frequency.take() {
             t.close()?;

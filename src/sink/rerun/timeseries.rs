@@ -339,7 +339,7 @@ fn send_rows(rec: &RecordingStream, p: EntityPath, t: &[f64], values: Vec<f64>, 
 /// What the time-series thread is told.
 enum Msg {
     /// A block of a traced group (a copy: the engine reuses its own).
-    Block { speed_kmh: f64, seed: u64, runs: Vec<TraceRun>, block: TraceBlock },
+    Block { speed_kmh: f64, seed: u64, runs: Vec<TraceRun>, block: Arc<TraceBlock> },
     /// The stage is done: write the open group.
     Flush,
 }
@@ -372,7 +372,7 @@ impl TsThread {
     }
 
     pub(super) fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
-        self.send(Msg::Block { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: g.block.clone() })
+        self.send(Msg::Block { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block) })
     }
 
     pub(super) fn flush(&mut self) -> anyhow::Result<()> {
