@@ -44,16 +44,30 @@ pub trait Sink {
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 
 /// Runs the scenario's plan through the sinks.
+///
+/// With `TimeSeries::Selected` the traces come from the sweeps themselves where they can: a
+/// stage's starting point is traced during its sweep, and its chosen point is the next
+/// stage's starting point (the same design on the same roads, so the same bits), traced
+/// during that stage's sweep. A stage is therefore handed to the sinks after the next
+/// stage's sweep; only the last stage's chosen point (when it is not its start) is simulated
+/// once more.
 pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], progress: Progress) -> anyhow::Result<Outcome> {
     let done = std::sync::atomic::AtomicU64::new(0);
     let tick = |n: u64| progress(done.fetch_add(n, Ordering::Relaxed) + n);
     let mut stages = Vec::new();
     let mut carried = plan::initial_design(scenario);
+    let mut pending: Option<Swept> = None;
     for &stage in plan::stages(scenario) {
         let grid = plan::stage_points(scenario, stage, &carried);
-        let result = run_stage(scenario, stage, &grid, opts, sinks, &tick)?;
-        carried = result.chosen_point().suspension;
-        stages.push(result);
+        let swept = run_stage(scenario, stage, &grid, opts, sinks, &tick)?;
+        carried = swept.result.chosen_point().suspension;
+        if let Some(prev) = pending.take() {
+            stages.push(prev.hand_over(scenario, opts, sinks, Some(&swept))?);
+        }
+        pending = Some(swept);
+    }
+    if let Some(prev) = pending.take() {
+        stages.push(prev.hand_over(scenario, opts, sinks, None)?);
     }
     let outcome = Outcome::new(stages).expect("every plan has a stage");
     for s in sinks.iter_mut() {
@@ -65,6 +79,88 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
 /// stats[speed][seed][run]
 type Stats = Vec<Vec<Vec<RunStats>>>;
 
+/// The traces of one point (its empty and full run) at every speed and seed, in item order
+/// (speed-major, then seed), block by block.
+type PointTraces = Vec<Vec<TraceBlock>>;
+
+/// A stage swept and analysed, not yet handed to the sinks.
+struct Swept {
+    result: StageResult,
+    specs: Vec<RunSpec>,
+    /// `TimeSeries::Selected`: the starting point's traces, made during the sweep.
+    start_traces: Option<PointTraces>,
+}
+
+impl Swept {
+    /// Hands the stage's traces, then the stage, to the sinks. `next` is the following stage
+    /// (swept), whose starting point may be this stage's chosen one.
+    fn hand_over(self, scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], next: Option<&Swept>) -> anyhow::Result<StageResult> {
+        let Swept { result, specs, start_traces } = self;
+        if let Some(start) = start_traces {
+            let chosen = (result.chosen != result.start).then(|| {
+                let design = result.chosen_point().suspension;
+                match next.and_then(|n| Some((n.result.start_point().suspension, n.start_traces.as_ref()?))) {
+                    Some((d, traces)) if d == design => traces.clone(),
+                    _ => trace_point(scenario, &specs, result.chosen, opts),
+                }
+            });
+            let mut runs = vec![2 * result.start, 2 * result.start + 1];
+            if result.chosen != result.start {
+                runs.extend([2 * result.chosen, 2 * result.chosen + 1]);
+            }
+            let runs: Vec<TraceRun> = runs
+                .iter()
+                .map(|&i| TraceRun { stage: result.stage, point: i / 2, role: result.role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
+                .collect();
+            for (g, it) in plan::batches(scenario, &[0]).iter().enumerate() {
+                for (k, block) in start[g].iter().enumerate() {
+                    let mut block = block.clone();
+                    if let Some(c) = &chosen {
+                        let other = &c[g][k];
+                        debug_assert_eq!(other.t_s, block.t_s, "the same road, the same samples");
+                        block.runs.extend(other.runs.iter().cloned());
+                    }
+                    let block = Arc::new(block);
+                    let group = TraceGroup { speed_kmh: scenario.speeds_kmh[it.speed], seed: scenario.seeds[it.seed], runs: &runs, block: &block };
+                    for s in sinks.iter_mut() {
+                        s.trace(&group)?;
+                    }
+                }
+            }
+        }
+        for s in sinks.iter_mut() {
+            s.stage(scenario, &result)?;
+        }
+        Ok(result)
+    }
+}
+
+/// The traces of point `p` at every speed and seed, simulated once more.
+fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options) -> PointTraces {
+    let runs = [specs[2 * p], specs[2 * p + 1]];
+    plan::batches(scenario, &[0])
+        .par_iter()
+        .map(|it| {
+            let mut blocks = Vec::new();
+            let r = sim::simulate_traced(
+                &scenario.vehicle,
+                &runs,
+                &scenario.road,
+                scenario.speeds_kmh[it.speed] / 3.6,
+                scenario.seeds[it.seed],
+                &scenario.sim,
+                opts.decimate,
+                |b| {
+                    blocks.push(b.clone());
+                    Ok(())
+                },
+            );
+            r.expect("collecting traces cannot fail");
+            blocks
+        })
+        .collect()
+}
+
 fn run_stage(
     scenario: &Scenario,
     stage: Stage,
@@ -72,25 +168,58 @@ fn run_stage(
     opts: &Options,
     sinks: &mut [&mut dyn Sink],
     tick: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<StageResult> {
+) -> anyhow::Result<Swept> {
     let specs = plan::runs(&grid.points);
     let items = plan::items(scenario, specs.len());
     let mut stats: Stats = vec![vec![vec![RunStats::default(); specs.len()]; scenario.seeds.len()]; scenario.speeds_kmh.len()];
     let traced_all = opts.timeseries == TimeSeries::All;
+    let selected = opts.timeseries == TimeSeries::Selected;
+    let mut start_traces: Option<PointTraces> = selected.then(Vec::new);
     let results = if traced_all {
         // Every run traced; the statistics come from the same simulation. The roles are not
         // known before the analysis, so only the start is marked.
         trace_items(scenario, stage, &specs, &items, opts, sinks, |p| Role::of(p == grid.start, false), tick)?
     } else {
-        items
+        // With selected time series, the batch holding the starting point's two runs is
+        // traced (the statistics are the same bits either way), and those two kept.
+        let start_runs = [2 * grid.start, 2 * grid.start + 1];
+        let out: Vec<(Vec<RunStats>, Option<Vec<TraceBlock>>)> = items
             .par_iter()
             .map(|it| {
                 let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
-                let r = simulate(scenario, it, &runs);
+                let lanes: Vec<usize> = start_runs.iter().filter_map(|r| it.runs.iter().position(|i| i == r)).collect();
+                let r = if selected && !lanes.is_empty() {
+                    let mut blocks = Vec::new();
+                    let stats = sim::simulate_traced(
+                        &scenario.vehicle,
+                        &runs,
+                        &scenario.road,
+                        scenario.speeds_kmh[it.speed] / 3.6,
+                        scenario.seeds[it.seed],
+                        &scenario.sim,
+                        opts.decimate,
+                        |b| {
+                            blocks.push(TraceBlock { t_s: b.t_s.clone(), road_m: b.road_m.clone(), runs: lanes.iter().map(|&l| b.runs[l].clone()).collect() });
+                            Ok(())
+                        },
+                    )
+                    .expect("collecting traces cannot fail");
+                    (stats, Some(blocks))
+                } else {
+                    (simulate(scenario, it, &runs), None)
+                };
                 tick(runs.len() as u64);
                 r
             })
-            .collect()
+            .collect();
+        let mut results = Vec::with_capacity(out.len());
+        for (r, blocks) in out {
+            if let (Some(t), Some(b)) = (start_traces.as_mut(), blocks) {
+                t.push(b);
+            }
+            results.push(r);
+        }
+        results
     };
     for (it, r) in items.iter().zip(results) {
         for (&i, s) in it.runs.iter().zip(r) {
@@ -105,20 +234,10 @@ fn run_stage(
         .map(|(i, &(coefficient, suspension))| Point::new(stage, i, coefficient, suspension, cells(scenario, &stats, i)))
         .collect();
     let result = model::analyse(scenario, stage, points, grid.start);
-
-    if opts.timeseries == TimeSeries::Selected {
-        let mut selected = vec![result.start];
-        if result.chosen != result.start {
-            selected.push(result.chosen);
-        }
-        let runs: Vec<usize> = selected.iter().flat_map(|&p| [2 * p, 2 * p + 1]).collect();
-        let items = plan::batches(scenario, &runs);
-        trace_items(scenario, stage, &specs, &items, opts, sinks, |p| result.role(p), &|_| {})?;
+    if let Some(t) = &start_traces {
+        assert_eq!(t.len(), scenario.speeds_kmh.len() * scenario.seeds.len(), "one traced batch per speed and seed");
     }
-    for s in sinks.iter_mut() {
-        s.stage(scenario, &result)?;
-    }
-    Ok(result)
+    Ok(Swept { result, specs, start_traces })
 }
 
 fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {

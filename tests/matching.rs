@@ -227,3 +227,67 @@ fn traced_runs_give_the_same_statistics_bit_for_bit() {
     assert_eq!(cells, (3 + 1 + 3) * 2 * 2, "every cell compared");
     assert_eq!(format!("{plain:?}"), format!("{traced:?}"), "the whole outcome is the same");
 }
+
+/// With selected time series the traces come from the sweeps (a stage's start is traced in
+/// its own sweep, its chosen point as the next stage's start): every traced run must be
+/// exactly the run of its design simulated on its own, and each stage must hand over its
+/// start and its chosen point, in stage order.
+#[test]
+fn selected_traces_are_the_runs_of_their_designs() {
+    use std::collections::BTreeMap;
+    use suspviz::physics::{self as sim, RunSpec};
+    use suspviz::{Options, Role, Sink, StageResult, TimeSeries, TraceGroup};
+    #[derive(Default)]
+    struct Collect {
+        // (stage, point, load, speed bits, seed) -> (suspension, role, samples of w and tire)
+        runs: BTreeMap<(Stage, usize, suspviz::physics::Load, u64, u64), (suspviz::physics::Suspension, Role, Vec<f64>)>,
+        order: Vec<Stage>,
+    }
+    impl Sink for Collect {
+        fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+            assert!(self.order.last() != Some(&g.runs[0].stage), "a stage's traces come before the stage");
+            for (r, t) in g.runs.iter().zip(&g.block.runs) {
+                let e = self.runs.entry((r.stage, r.point, r.load, g.speed_kmh.to_bits(), g.seed)).or_insert((r.suspension, r.role, vec![]));
+                e.2.extend(t.deformation_m.iter().chain(&t.tire_load_coefficient));
+            }
+            Ok(())
+        }
+        fn stage(&mut self, _: &suspviz::Scenario, st: &StageResult) -> anyhow::Result<()> {
+            self.order.push(st.stage);
+            Ok(())
+        }
+        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+            Ok(())
+        }
+    }
+    let text = SCENARIO.replace("damping_coefficients = [1.0]", "damping_coefficients = [0.6, 1.0, 1.4]").replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
+    let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
+    let mut c = Collect::default();
+    let out = matching::run(&sc, &Options { timeseries: TimeSeries::Selected, decimate: 3, jobs: 2 }, &mut [&mut c], &|_| {}).unwrap();
+    assert_eq!(c.order, vec![Stage::Stiffness, Stage::Damping, Stage::Ratio]);
+    for st in &out.stages {
+        for p in [st.start, st.chosen] {
+            for &v in &sc.speeds_kmh {
+                for load in [suspviz::physics::Load::Empty, suspviz::physics::Load::Full] {
+                    let (s, role, got) = &c.runs[&(st.stage, p, load, v.to_bits(), 1)];
+                    assert_eq!(*role, st.role(p));
+                    assert_eq!(*s, st.points[p].suspension);
+                    let mut want: Vec<f64> = vec![];
+                    let mut w: Vec<Vec<f64>> = vec![];
+                    let mut t: Vec<Vec<f64>> = vec![];
+                    sim::simulate_traced(&sc.vehicle, &[RunSpec { suspension: *s, load }], &sc.road, v / 3.6, 1, &sc.sim, 3, |b| {
+                        w.push(b.runs[0].deformation_m.clone());
+                        t.push(b.runs[0].tire_load_coefficient.clone());
+                        Ok(())
+                    })
+                    .unwrap();
+                    for (a, b) in w.iter().zip(&t) {
+                        want.extend(a.iter().chain(b));
+                    }
+                    assert!(!want.is_empty());
+                    assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()) && got.len() == want.len(), "{} point {p} {load:?} at {v} km/h", st.stage.as_str());
+                }
+            }
+        }
+    }
+}

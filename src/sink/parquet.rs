@@ -25,6 +25,9 @@ use crate::vehicle::Load;
 /// Rows of time series gathered before they are written as one batch.
 const TIMESERIES_BATCH_ROWS: usize = 1 << 16;
 
+/// Blocks in flight to the time-series thread (about 70 kB each with the default outputs):
+/// enough that the engine hands a whole stage over and goes on simulating.
+const QUEUE: usize = 256;
 /// zstd level of the small tables.
 const TABLE_ZSTD_LEVEL: i32 = 3;
 /// zstd level of `timeseries.parquet`.
@@ -70,7 +73,7 @@ struct TimeSeriesThread {
 
 impl TimeSeriesThread {
     fn spawn(mut writer: Writer<TimeSeriesRow>) -> Self {
-        let (tx, rx) = sync_channel::<TraceMsg>(4);
+        let (tx, rx) = sync_channel::<TraceMsg>(QUEUE);
         let handle = std::thread::spawn(move || -> anyhow::Result<()> {
             for m in rx {
                 push_rows(&mut writer, &m);

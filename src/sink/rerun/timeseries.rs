@@ -353,7 +353,7 @@ pub(super) struct TsThread {
 }
 
 /// Blocks in flight to the thread (about 70 kB each with the default outputs).
-const QUEUE: usize = 64;
+const QUEUE: usize = 256;
 
 impl TsThread {
     pub(super) fn spawn(mut ts: Ts) -> anyhow::Result<Self> {
