@@ -15,6 +15,7 @@ fn main() {
         unsprung_mass_kg: 450.0,
         tire_stiffness_n_per_m: 1.8e6,
         tire_damping_ns_per_m: 2.0e3,
+        corner: Default::default(),
     };
     let road = RoadKind::Random { grade: Grade::C };
     let cfg = SimConfig { dt_s: 0.001, duration_s: 30.0, warmup_s: 0.0 };

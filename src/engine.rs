@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use crate::corner::Corner;
 use crate::model::{self, Cell, Outcome, Point, StageResult};
 use crate::plan::{self, Item, Options, Role, Stage, TimeSeries};
 use crate::scenario::Scenario;
@@ -28,6 +29,8 @@ pub struct TraceGroup<'a> {
     pub seed: u64,
     pub runs: &'a [TraceRun],
     pub block: &'a TraceBlock,
+    /// The corner's elements (which force signals the block holds).
+    pub corner: Corner,
 }
 
 /// Receives results in a fixed order: all traces of a stage (group by group), then the stage,
@@ -194,7 +197,7 @@ fn trace_items(
                 .map(|&i| TraceRun { stage, point: i / 2, role: role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
                 .collect();
             for block in rx.iter() {
-                let group = TraceGroup { speed_kmh: scenario.speeds_kmh[it.speed], seed: scenario.seeds[it.seed], runs: &runs, block: &block };
+                let group = TraceGroup { speed_kmh: scenario.speeds_kmh[it.speed], seed: scenario.seeds[it.seed], runs: &runs, block: &block, corner: scenario.vehicle.corner };
                 for s in sinks.iter_mut() {
                     if let Err(e) = s.trace(&group) {
                         outcome = Err(e);

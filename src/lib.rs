@@ -21,6 +21,7 @@
 //! selection) sits beside `sim` in the vehicle module; the equations are in docs/model.md.
 
 pub(crate) mod comfort;
+pub(crate) mod corner;
 pub(crate) mod engine;
 pub(crate) mod error;
 pub(crate) mod indexes;
@@ -67,6 +68,7 @@ pub mod app {
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.
 pub mod physics {
     pub use crate::comfort::{WkFilter, comfort_band, wk_magnitude_analog};
+    pub use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
     pub use crate::indexes::{INDEX_INFO, IndexInfo, Indexes, engineering_units};
     pub use crate::road::{F0_HZ, Grade, N0_PER_M, Pulse, PulseShape, PulseTrain, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
     pub use crate::sim::{InitialState, LANES, RunSpec, RunStats, RunTrace, SimConfig, SimError, TraceBlock, check, free_decay, simulate, simulate_batch, simulate_traced};

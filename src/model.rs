@@ -24,39 +24,74 @@ pub enum Limit {
     Index5BumpStop,
     /// Index3 below the cap.
     Index3TireLoad,
+    /// The peak bump-stop force, either load, below `limits.bump_stop_force_n`.
+    BumpStopForce,
+    /// The time off the ground, either load, below `limits.time_off_ground_s`.
+    TimeOffGround,
 }
 
 impl Limit {
+    /// Every limit, in margin order.
+    pub const ALL: [Limit; 5] = [Limit::Index4TopOut, Limit::Index5BumpStop, Limit::Index3TireLoad, Limit::BumpStopForce, Limit::TimeOffGround];
+
     pub fn describe(self) -> &'static str {
         match self {
             Limit::Index4TopOut => "Index4 < 0 (tops out, empty)",
             Limit::Index5BumpStop => "Index5 > -travel (bump stop, full)",
             Limit::Index3TireLoad => "Index3 < tire load cap",
+            Limit::BumpStopForce => "peak bump-stop force < cap (either load)",
+            Limit::TimeOffGround => "time off the ground < cap (either load)",
+        }
+    }
+
+    /// A short name for legends: `Index5 (bump stop)`.
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Limit::Index4TopOut => "Index4 (tops out)",
+            Limit::Index5BumpStop => "Index5 (bump stop)",
+            Limit::Index3TireLoad => "Index3 (tire load cap)",
+            Limit::BumpStopForce => "bump-stop force cap",
+            Limit::TimeOffGround => "time off the ground cap",
         }
     }
 
     /// The index a limit bounds (0 for Index1 … 6 for Index7) and its bound in the units of
-    /// the tables (Index4: 0 mm; Index5: −travel mm; Index3: the cap), for drawing.
-    pub fn bound(self, scenario: &Scenario) -> (usize, f64) {
+    /// the tables (Index4: 0 mm; Index5: −travel mm; Index3: the cap), for drawing; `None`
+    /// for the limits that bound no index (the bump-stop force, the time off the ground).
+    pub fn bound(self, scenario: &Scenario) -> Option<(usize, f64)> {
         match self {
-            Limit::Index4TopOut => (3, 0.0),
-            Limit::Index5BumpStop => (4, -scenario.travel_limit_m * 1e3),
-            Limit::Index3TireLoad => (2, scenario.tire_load_cap.unwrap_or(f64::INFINITY)),
+            Limit::Index4TopOut => Some((3, 0.0)),
+            Limit::Index5BumpStop => Some((4, -scenario.travel_limit_m * 1e3)),
+            Limit::Index3TireLoad => Some((2, scenario.tire_load_cap.unwrap_or(f64::INFINITY))),
+            Limit::BumpStopForce | Limit::TimeOffGround => None,
+        }
+    }
+
+    /// The cap of a limit that bounds no index, in its unit (N, s).
+    pub fn cap(self, scenario: &Scenario) -> Option<f64> {
+        match self {
+            Limit::BumpStopForce => scenario.bump_stop_force_cap,
+            Limit::TimeOffGround => scenario.time_off_ground_cap,
+            _ => None,
         }
     }
 
     /// The limit that bounds index `i` (0-based) in a scenario, if any.
     pub fn on_index(scenario: &Scenario, i: usize) -> Option<Limit> {
-        Limit::of(scenario).iter().copied().find(|l| l.bound(scenario).0 == i)
+        Limit::of(scenario).into_iter().find(|l| l.bound(scenario).is_some_and(|b| b.0 == i))
     }
 
     /// The limits a scenario checks, in margin order.
-    pub fn of(scenario: &Scenario) -> &'static [Limit] {
-        if scenario.tire_load_cap.is_some() {
-            &[Limit::Index4TopOut, Limit::Index5BumpStop, Limit::Index3TireLoad]
-        } else {
-            &[Limit::Index4TopOut, Limit::Index5BumpStop]
-        }
+    pub fn of(scenario: &Scenario) -> Vec<Limit> {
+        Limit::ALL
+            .into_iter()
+            .filter(|l| match l {
+                Limit::Index4TopOut | Limit::Index5BumpStop => true,
+                Limit::Index3TireLoad => scenario.tire_load_cap.is_some(),
+                Limit::BumpStopForce => scenario.bump_stop_force_cap.is_some(),
+                Limit::TimeOffGround => scenario.time_off_ground_cap.is_some(),
+            })
+            .collect()
     }
 }
 
@@ -257,8 +292,11 @@ pub fn analyse(scenario: &Scenario, stage: Stage, mut pts: Vec<Point>, start: us
 
 /// The feasibility rule: normalised margins of one cell, in [`Limit::of`] order, each > 0
 /// when its limit is met. A diverged cell meets none.
-pub fn cell_margins(scenario: &Scenario, indexes: &Indexes, diverged: bool) -> Vec<f64> {
+pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
+    let (indexes, diverged) = (&cell.indexes, cell.diverged);
     let travel = scenario.travel_limit_m;
+    // Either load: the worse of empty and full (a missing value counts as 0).
+    let worst = |f: fn(&RunStats) -> Option<f64>| f(&cell.empty).unwrap_or(0.0).max(f(&cell.full).unwrap_or(0.0));
     Limit::of(scenario)
         .iter()
         .map(|l| {
@@ -271,6 +309,14 @@ pub fn cell_margins(scenario: &Scenario, indexes: &Indexes, diverged: bool) -> V
                 Limit::Index3TireLoad => {
                     let cap = scenario.tire_load_cap.expect("the cap is set when its limit is checked");
                     (cap - indexes.index3) / cap
+                }
+                Limit::BumpStopForce => {
+                    let cap = scenario.bump_stop_force_cap.expect("the cap is set when its limit is checked");
+                    (cap - worst(|s| s.peak_bump_stop_force_n)) / cap
+                }
+                Limit::TimeOffGround => {
+                    let cap = scenario.time_off_ground_cap.expect("the cap is set when its limit is checked");
+                    (cap - worst(|s| Some(s.time_off_ground_s))) / cap
                 }
             }
         })
@@ -289,7 +335,7 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
         let mut objective = 0.0;
         let mut n = 0.0;
         for (ci, c) in p.cells.iter_mut().enumerate() {
-            c.margins = cell_margins(scenario, &c.indexes, c.diverged);
+            c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
             for (slot, v) in margins.iter_mut().zip(&c.margins) {
                 slot.1 = slot.1.min(*v);

@@ -183,6 +183,16 @@ table! {
         vdv_full_m_s175: Option<f64>, "m/s1.75", "ISO 2631-1 vibration dose value, full";
         crest_factor_empty: Option<f64>, "-", "crest factor of the weighted acceleration (peak/RMS), empty";
         crest_factor_full: Option<f64>, "-", "crest factor of the weighted acceleration (peak/RMS), full";
+        bump_stop_contact_empty_s: Option<f64>, "s", "time in bump-stop contact, empty (null: no [bump_stop])";
+        bump_stop_contact_full_s: Option<f64>, "s", "time in bump-stop contact, full (null: no [bump_stop])";
+        peak_bump_stop_force_empty_n: Option<f64>, "N", "peak bump-stop force, empty (null: no [bump_stop])";
+        peak_bump_stop_force_full_n: Option<f64>, "N", "peak bump-stop force, full (null: no [bump_stop])";
+        rebound_stop_contact_empty_s: Option<f64>, "s", "time in rebound-stop contact, empty (null: no [rebound_stop])";
+        rebound_stop_contact_full_s: Option<f64>, "s", "time in rebound-stop contact, full (null: no [rebound_stop])";
+        peak_rebound_stop_force_empty_n: Option<f64>, "N", "peak rebound-stop force, empty (null: no [rebound_stop])";
+        peak_rebound_stop_force_full_n: Option<f64>, "N", "peak rebound-stop force, full (null: no [rebound_stop])";
+        peak_tire_force_empty_n: Option<f64>, "N", "peak total tire force (static + dynamic), empty (null: the paper's linear model)";
+        peak_tire_force_full_n: Option<f64>, "N", "peak total tire force (static + dynamic), full (null: the paper's linear model)";
     }
 }
 
@@ -208,7 +218,10 @@ table! {
         unsprung_displacement_mm: f64, "mm", "unsprung mass displacement from static equilibrium, upward positive";
         sprung_acceleration_m_s2: f64, "m/s2", "sprung mass acceleration";
         suspension_deformation_mm: f64, "mm", "zs - zu - static deflection (negative in compression; limits 0 and -travel)";
-        tire_load_coefficient: f64, "-", "(zu - zr)/static tire deflection; above 1 the tire leaves the ground";
+        tire_load_coefficient: f64, "-", "(zu - zr)/static tire deflection; above 1 the tire leaves the ground (with [tire] lift_off: (W - tire force)/W, at most 1)";
+        bump_stop_force_n: Option<f64>, "N", "bump-stop force, pushing the masses apart (null: no [bump_stop])";
+        rebound_stop_force_n: Option<f64>, "N", "rebound-stop force, pulling the masses together (null: no [rebound_stop])";
+        tire_force_n: Option<f64>, "N", "total tire force W + kt (zr - zu) + ct (zr' - zu'), 0 off the ground with lift-off (null: the paper's linear model)";
     }
 }
 

@@ -5,6 +5,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix4, Matrix5, Vector5};
 
+use crate::corner::{Corner, SpringKind};
 use crate::error::ParamError;
 use crate::road::{Grade, RoadKind, road_gain, road_pole};
 
@@ -47,6 +48,9 @@ pub struct Vehicle {
     pub tire_stiffness_n_per_m: f64,
     /// Tire vertical damping, N·s/m.
     pub tire_damping_ns_per_m: f64,
+    /// Stops, tire lift-off, blow-off damper, levelled spring (docs/model.md §8); the
+    /// default is the paper's linear corner.
+    pub corner: Corner,
 }
 
 impl Vehicle {
@@ -65,6 +69,25 @@ impl Vehicle {
         positive("tire_stiffness", self.tire_stiffness_n_per_m)?;
         non_negative("tire_damping", self.tire_damping_ns_per_m)?;
         Ok(())
+    }
+
+    /// The spring stiffness at `load` of a design whose (full-load) stiffness is `ks`, N/m:
+    /// `ks`, or for a levelled spring at empty load `ks·msE/msF` (docs/model.md §8.5).
+    pub fn stiffness_at(&self, ks: f64, load: Load) -> f64 {
+        match (self.corner.spring, load) {
+            (SpringKind::Levelled, Load::Empty) => ks * self.sprung_mass_empty_kg / self.sprung_mass_full_kg,
+            _ => ks,
+        }
+    }
+
+    /// The design as it acts at `load` (the stiffness of [`Vehicle::stiffness_at`]).
+    pub fn suspension_at(&self, s: &Suspension, load: Load) -> Suspension {
+        Suspension { stiffness_n_per_m: self.stiffness_at(s.stiffness_n_per_m, load), ..*s }
+    }
+
+    /// Tire load at rest `W = (ms + mu)·g`, N.
+    pub fn static_tire_load_n(&self, load: Load) -> f64 {
+        (self.sprung_mass_kg(load) + self.unsprung_mass_kg) * G
     }
 
     /// Wheel-hop frequency of the unsprung mass on the tire, `sqrt(kt/mu)/2π`, Hz.
@@ -199,11 +222,13 @@ pub struct LinearCorner {
 }
 
 impl LinearCorner {
+    /// The corner linearised about static equilibrium (stops out of contact, tire on the
+    /// ground, damper below its knee), with the stiffness acting at `load`.
     pub fn new(vehicle: &Vehicle, suspension: &Suspension, load: Load) -> Self {
         Self {
             ms: vehicle.sprung_mass_kg(load),
             mu: vehicle.unsprung_mass_kg,
-            ks: suspension.stiffness_n_per_m,
+            ks: vehicle.stiffness_at(suspension.stiffness_n_per_m, load),
             cs: suspension.equivalent_damping_ns_per_m(),
             kt: vehicle.tire_stiffness_n_per_m,
             ct: vehicle.tire_damping_ns_per_m,

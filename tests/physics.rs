@@ -15,6 +15,7 @@ fn truck() -> Vehicle {
         unsprung_mass_kg: 450.0,
         tire_stiffness_n_per_m: 1.8e6,
         tire_damping_ns_per_m: 2.0e3,
+        corner: Default::default(),
     }
 }
 

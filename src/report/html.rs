@@ -673,7 +673,7 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
                     curves.push(Curve { points, color: SPEED_COLORS[si % SPEED_COLORS.len()], dashed: false, marker, size });
                 }
             }
-            let limits: Vec<f64> = Limit::on_index(sc, i).map(|l| l.bound(sc).1).into_iter().collect();
+            let limits: Vec<f64> = Limit::on_index(sc, i).and_then(|l| l.bound(sc)).map(|b| b.1).into_iter().collect();
             let panel = Panel {
                 title: format!("{}: {}", info.name(), info.title),
                 x_label: x_label(st.stage),

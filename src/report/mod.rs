@@ -59,12 +59,17 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
 /// The cell a stored row describes (the statistics the tables keep; the rest 0).
 fn cell_of(r: &IndexRow) -> Cell {
     let v = r.indexes().map(|x| x.unwrap_or(f64::NAN));
-    let stats = |w: Option<f64>, vdv: Option<f64>, acc: Option<f64>, tire: Option<f64>, off: Option<f64>| RunStats {
+    let stats = |w: Option<f64>, vdv: Option<f64>, acc: Option<f64>, tire: Option<f64>, off: Option<f64>, corner: [Option<f64>; 5]| RunStats {
         weighted_rms_m_s2: w.unwrap_or(0.0),
         vdv_m_s175: vdv.unwrap_or(0.0),
         peak_sprung_acceleration_m_s2: acc.unwrap_or(0.0),
         peak_tire_load_coefficient: tire.unwrap_or(0.0),
         time_off_ground_s: off.unwrap_or(0.0),
+        bump_stop_contact_s: corner[0],
+        peak_bump_stop_force_n: corner[1],
+        rebound_stop_contact_s: corner[2],
+        peak_rebound_stop_force_n: corner[3],
+        peak_tire_force_n: corner[4],
         diverged: r.diverged,
         ..Default::default()
     };
@@ -74,9 +79,16 @@ fn cell_of(r: &IndexRow) -> Cell {
         r.peak_sprung_acceleration_empty_m_s2,
         r.peak_tire_load_coefficient_empty,
         r.time_off_ground_empty_s,
+        [r.bump_stop_contact_empty_s, r.peak_bump_stop_force_empty_n, r.rebound_stop_contact_empty_s, r.peak_rebound_stop_force_empty_n, r.peak_tire_force_empty_n],
     );
-    let full =
-        stats(r.weighted_rms_full_m_s2, r.vdv_full_m_s175, r.peak_sprung_acceleration_full_m_s2, r.peak_tire_load_coefficient_full, r.time_off_ground_full_s);
+    let full = stats(
+        r.weighted_rms_full_m_s2,
+        r.vdv_full_m_s175,
+        r.peak_sprung_acceleration_full_m_s2,
+        r.peak_tire_load_coefficient_full,
+        r.time_off_ground_full_s,
+        [r.bump_stop_contact_full_s, r.peak_bump_stop_force_full_n, r.rebound_stop_contact_full_s, r.peak_rebound_stop_force_full_n, r.peak_tire_force_full_n],
+    );
     Cell::with_indexes(r.speed_kmh, r.seed as u64, empty, full, from_engineering_units(v), r.diverged)
 }
 

@@ -7,9 +7,10 @@ use std::path::{Path, PathBuf};
 
 use toml::de::{DeTable, DeValue};
 
+use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
 use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
 use crate::sim::{RunSpec, SimConfig};
-use crate::vehicle::{LinearCorner, Load, Suspension, Vehicle, initial_selection};
+use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection};
 use raw::{RawGrid, RawRoadKind, RawScenario};
 
 /// A scenario file that cannot be used. Displayed as `file:line:column: key: message`.
@@ -71,6 +72,10 @@ pub struct Scenario {
     pub travel_limit_m: f64,
     /// Optional cap on Index3.
     pub tire_load_cap: Option<f64>,
+    /// Optional cap on the peak bump-stop force (either load), N.
+    pub bump_stop_force_cap: Option<f64>,
+    /// Optional cap on the time off the ground (either load), s.
+    pub time_off_ground_cap: Option<f64>,
     pub initial: Initial,
     pub road: RoadKind,
     pub speeds_kmh: Vec<f64>,
@@ -280,6 +285,7 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         unsprung_mass_kg: positive("vehicle.unsprung_mass_kg", v.unsprung_mass_kg)?,
         tire_stiffness_n_per_m: per_mm("vehicle.tire_stiffness_n_per_mm", positive("vehicle.tire_stiffness_n_per_mm", v.tire_stiffness_n_per_mm)?)?,
         tire_damping_ns_per_m: per_mm("vehicle.tire_damping_ns_per_mm", non_negative("vehicle.tire_damping_ns_per_mm", v.tire_damping_ns_per_mm)?)?,
+        corner: Corner::default(),
     };
     if vehicle.sprung_mass_full_kg < vehicle.sprung_mass_empty_kg {
         return Err(bad(
@@ -289,6 +295,11 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
     let travel_limit_m = in_m("limits.travel_mm", positive("limits.travel_mm", raw.limits.travel_mm)?)?;
     let tire_load_cap = raw.limits.tire_load_coefficient.map(|c| positive("limits.tire_load_coefficient", c)).transpose()?;
+    let bump_stop_force_cap = raw.limits.bump_stop_force_n.map(|c| positive("limits.bump_stop_force_n", c)).transpose()?;
+    if let (Some(c), None) = (bump_stop_force_cap, &raw.bump_stop) {
+        return Err(bad("limits.bump_stop_force_n", format!("{} N caps a bump-stop force, but the scenario has no [bump_stop]", Num(c))));
+    }
+    let time_off_ground_cap = raw.limits.time_off_ground_s.map(|c| positive("limits.time_off_ground_s", c)).transpose()?;
 
     let f = positive("initial.full_load_frequency_hz", raw.initial.full_load_frequency_hz)?;
     let zeta = positive("initial.damping_ratio", raw.initial.damping_ratio)?;
@@ -386,6 +397,8 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         }),
     };
 
+    let mut vehicle = vehicle;
+    vehicle.corner = corner(&raw, &vehicle, &plan, &initial)?;
     let scenario = Scenario {
         name,
         description: raw.description.clone(),
@@ -393,6 +406,8 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         vehicle,
         travel_limit_m,
         tire_load_cap,
+        bump_stop_force_cap,
+        time_off_ground_cap,
         initial,
         road,
         speeds_kmh: run.speeds_kmh.clone(),
@@ -433,6 +448,102 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         crate::sim::SimError::Param(p) => bad(plan_key, format!("the plan is out of range: {p}")),
     })?;
     Ok(scenario)
+}
+
+/// The corner's elements (docs/model.md §8): each section checked against the vehicle and the
+/// plan (a bump stop must not carry the load at rest with the plan's softest spring).
+fn corner(raw: &RawScenario, vehicle: &Vehicle, plan: &Plan, initial: &Initial) -> Result<Corner, Invalid> {
+    let spring = match raw.spring.as_ref().map(|s| s.kind) {
+        None | Some(raw::RawSpringKind::Linear) => SpringKind::Linear,
+        Some(raw::RawSpringKind::Levelled) => SpringKind::Levelled,
+    };
+    let stop = |key: &str, r: &raw::RawStop, min_clearance_m: f64, why: &dyn Fn(f64) -> String| -> Result<Stop, Invalid> {
+        let ckey = format!("{key}.clearance_mm");
+        let clearance_mm = finite(&ckey, r.clearance_mm)?;
+        if !(clearance_mm / 1e3 > min_clearance_m) && !(min_clearance_m == 0.0 && clearance_mm == 0.0) {
+            return Err(bad(ckey, format!("{} mm is not allowed: {}", Num(clearance_mm), why(min_clearance_m * 1e3))));
+        }
+        let tkey = format!("{key}.force_n");
+        let t = &r.force_n;
+        if t.len() < 2 || t.len() > MAX_STOP_POINTS {
+            return Err(bad(tkey, format!("{} points: a force table needs 2 to {MAX_STOP_POINTS} [penetration mm, force N] points", t.len())));
+        }
+        let show = |p: &[f64; 2]| format!("[{}, {}]", Num(p[0]), Num(p[1]));
+        for (i, p) in t.iter().enumerate() {
+            let pkey = format!("{tkey}[{i}]");
+            finite(&pkey, p[0])?;
+            finite(&pkey, p[1])?;
+            if i == 0 && (p[0] != 0.0 || p[1] != 0.0) {
+                return Err(bad(pkey, format!("{} is not allowed: the table starts at [0.0, 0.0] (no force before contact)", show(p))));
+            }
+            if i > 0 {
+                let q = &t[i - 1];
+                if !(p[0] > q[0]) {
+                    return Err(bad(pkey, format!("{} is not allowed: penetrations must increase (the point before is {})", show(p), show(q))));
+                }
+                if !(p[1] > q[1]) {
+                    return Err(bad(
+                        pkey,
+                        format!("{} is not allowed: the force must increase with penetration, the table is not monotonic (the point before is {})", show(p), show(q)),
+                    ));
+                }
+            }
+        }
+        let si: Vec<[f64; 2]> = t.iter().map(|p| [p[0] / 1e3, p[1]]).collect();
+        Ok(Stop::new(clearance_mm / 1e3, &si))
+    };
+    // The softest spring of the plan sags most at full load.
+    let k_min = match plan {
+        Plan::Design(d) => d.stiffness_n_per_m,
+        Plan::Matching { stiffness_coefficients, .. } => initial.stiffness_n_per_m * stiffness_coefficients.iter().copied().fold(f64::INFINITY, f64::min),
+    };
+    let static_full = vehicle.sprung_mass_full_kg * G / k_min;
+    let bump_stop = raw
+        .bump_stop
+        .as_ref()
+        .map(|b| {
+            stop("bump_stop", b, static_full, &|mm| {
+                format!(
+                    "the clearance must exceed the static deflection at full load, {mm:.1} mm (msF·g/ks with the plan's softest spring, {:.1} N/mm): the stop would carry the load at rest",
+                    k_min / 1e3
+                )
+            })
+        })
+        .transpose()?;
+    let rebound_stop = raw
+        .rebound_stop
+        .as_ref()
+        .map(|r| stop("rebound_stop", r, 0.0, &|_| "the rebound clearance is counted from the free length and must be >= 0".into()))
+        .transpose()?;
+    let damper = raw
+        .damper
+        .as_ref()
+        .map(|d| -> Result<BlowOff, Invalid> {
+            if let Some(k) = d.knee_velocity_m_s {
+                positive("damper.knee_velocity_m_s", k)?;
+            }
+            let knee = |key: &str, own: Option<f64>| -> Result<f64, Invalid> {
+                match (own, d.knee_velocity_m_s) {
+                    (Some(k), _) => positive(&format!("damper.{key}"), k),
+                    (None, Some(k)) => Ok(k),
+                    (None, None) => Err(bad("damper.knee_velocity_m_s", format!("missing: give knee_velocity_m_s, or {key}"))),
+                }
+            };
+            let slope = non_negative("damper.slope_after_knee", d.slope_after_knee)?;
+            if slope > 1.0 {
+                return Err(bad(
+                    "damper.slope_after_knee",
+                    format!("{} is not allowed: a blow-off damper's slope after the knee is a fraction of the coefficient, 0 to 1", Num(slope)),
+                ));
+            }
+            Ok(BlowOff {
+                tension_knee_m_s: knee("tension_knee_velocity_m_s", d.tension_knee_velocity_m_s)?,
+                compression_knee_m_s: knee("compression_knee_velocity_m_s", d.compression_knee_velocity_m_s)?,
+                slope_after_knee: slope,
+            })
+        })
+        .transpose()?;
+    Ok(Corner { lift_off: raw.tire.as_ref().is_some_and(|t| t.lift_off), bump_stop, rebound_stop, damper, spring })
 }
 
 /// Every entry of the state matrix of every extreme corner of the plan (each damper branch, as

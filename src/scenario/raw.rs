@@ -27,6 +27,73 @@ pub struct RawScenario {
     pub matching: Option<RawMatching>,
     /// One design to evaluate (stage `design`). Give this or `[matching]`, not both.
     pub design: Option<RawDesign>,
+    /// The tire (docs/model.md §8.3); absent: the paper's linear tire.
+    pub tire: Option<RawTire>,
+    /// An elastomer bump stop acting in compression (docs/model.md §8.1); absent: none.
+    pub bump_stop: Option<RawStop>,
+    /// A rebound stop acting in extension (docs/model.md §8.1); absent: none.
+    pub rebound_stop: Option<RawStop>,
+    /// A blow-off (two-stage) damper (docs/model.md §8.4); absent: linear in each direction.
+    pub damper: Option<RawDamper>,
+    /// The spring (docs/model.md §8.5); absent: linear, one stiffness at both loads.
+    pub spring: Option<RawSpring>,
+}
+
+/// The tire beyond the paper's linear spring and damper.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [tire] table")]
+pub struct RawTire {
+    /// The tire can only push: its force is `max(0, static + dynamic)`, and the wheel flies
+    /// under gravity while it is off the ground (default false: the paper's linear tire).
+    #[serde(default)]
+    pub lift_off: bool,
+}
+
+/// A stop: where it touches and its force against penetration.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a stop table with clearance_mm and force_n")]
+pub struct RawStop {
+    /// Deformation beyond the spring's free length at which the stop touches, mm: compression
+    /// for the bump stop (more than the static deflection at full load), extension for the
+    /// rebound stop (>= 0).
+    pub clearance_mm: f64,
+    /// `[penetration mm, force N]` points, the first `[0.0, 0.0]`, both increasing; piecewise
+    /// linear, the last slope continued. At most 16 points.
+    pub force_n: Vec<[f64; 2]>,
+}
+
+/// A two-stage damper: the stages still sweep the coefficients `c_t` and `c_c`.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [damper] table")]
+pub struct RawDamper {
+    /// Knee velocity of both directions, m/s: beyond `|v| = knee` the force grows with
+    /// `slope_after_knee` times the coefficient.
+    pub knee_velocity_m_s: Option<f64>,
+    /// Knee in tension (rebound), m/s; overrides `knee_velocity_m_s`.
+    pub tension_knee_velocity_m_s: Option<f64>,
+    /// Knee in compression (bump), m/s; overrides `knee_velocity_m_s`.
+    pub compression_knee_velocity_m_s: Option<f64>,
+    /// Slope after the knee as a fraction of the coefficient, 0..1 (0: the force stays at its
+    /// knee value).
+    pub slope_after_knee: f64,
+}
+
+/// The spring's kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RawSpringKind {
+    /// One stiffness at both loads (the paper).
+    Linear,
+    /// An air spring with load levelling: stiffness proportional to the carried sprung mass,
+    /// `k_empty = k_full·msE/msF`; the swept and reported stiffness is the full-load one.
+    Levelled,
+}
+
+/// The suspension spring.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [spring] table")]
+pub struct RawSpring {
+    pub kind: RawSpringKind,
 }
 
 /// One corner of the vehicle.
@@ -55,6 +122,10 @@ pub struct RawLimits {
     pub travel_mm: f64,
     /// Optional cap on Index3 (RMS tire dynamic load coefficient, empty), –.
     pub tire_load_coefficient: Option<f64>,
+    /// Optional cap on the peak bump-stop force, either load, N (needs `[bump_stop]`).
+    pub bump_stop_force_n: Option<f64>,
+    /// Optional cap on the time with the tire off the ground, either load, s.
+    pub time_off_ground_s: Option<f64>,
 }
 
 /// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (docs/model.md §2).

@@ -6,7 +6,7 @@
 //! Written operation by operation rather than lane by lane, the kernel keeps a batch's
 //! registers interleaved, and its state stays in registers across steps.
 
-use super::{L, LANES, Signals};
+use super::{CornerSignals, L, LANES, Signals};
 
 /// One value per lane of a batch.
 #[derive(Clone, Copy)]
@@ -18,6 +18,13 @@ impl V {
     /// Signal `j` of one step.
     #[inline(always)]
     pub(super) fn signal(step: &Signals, j: usize) -> V {
+        let mut r = [0.0; LANES];
+        r.copy_from_slice(&step[j * LANES..(j + 1) * LANES]);
+        V(r)
+    }
+    /// Corner signal `j` of one step.
+    #[inline(always)]
+    pub(super) fn corner_signal(step: &CornerSignals, j: usize) -> V {
         let mut r = [0.0; LANES];
         r.copy_from_slice(&step[j * LANES..(j + 1) * LANES]);
         V(r)
@@ -71,6 +78,11 @@ impl V {
     #[inline(always)]
     pub(super) fn abs(self) -> V {
         self.map(f64::abs)
+    }
+    /// 1 where `self > x` is false (`self ≤ x`), else 0.
+    #[inline(always)]
+    pub(super) fn not_above(self, x: f64) -> V {
+        self.map(|a| if a > x { 0.0 } else { 1.0 })
     }
     /// 1 where `self > x`, else 0.
     #[inline(always)]

@@ -24,6 +24,7 @@ use crate::error::ParamError;
 use crate::road::{RoadGen, RoadKind, RoadStep};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, positive};
 
+
 /// Runs stepped together in one batch.
 pub const LANES: usize = 16;
 /// Steps per block: road, signals and statistics are made a block at a time, and a block of
@@ -95,10 +96,13 @@ pub fn check(vehicle: &Vehicle, runs: &[RunSpec], speed_m_s: f64, cfg: &SimConfi
     vehicle.validate()?;
     cfg.validate()?;
     positive("speed", speed_m_s)?;
+    // A stop in contact adds its slope to the spring: the steepest one sets the fastest mode.
+    let stop_slope = [vehicle.corner.bump_stop, vehicle.corner.rebound_stop].iter().flatten().map(|s| s.max_slope()).fold(0.0, f64::max);
     for r in runs {
         r.suspension.validate()?;
         for c in [r.suspension.tension_damping_ns_per_m, r.suspension.compression_damping_ns_per_m] {
-            let lin = LinearCorner::new(vehicle, &Suspension::symmetric(r.suspension.stiffness_n_per_m, c), r.load);
+            let mut lin = LinearCorner::new(vehicle, &Suspension::symmetric(r.suspension.stiffness_n_per_m, c), r.load);
+            lin.ks += stop_slope;
             // A bounded Schur iteration: absurd inputs must end in an error, never a hang.
             let m = lin.state_matrix();
             let fastest = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000)
@@ -150,6 +154,16 @@ pub struct RunStats {
     pub vdv_m_s175: f64,
     /// Crest factor of the weighted acceleration (peak / RMS), –.
     pub crest_factor: f64,
+    /// Time in bump-stop contact, s (`None`: the corner has no bump stop).
+    pub bump_stop_contact_s: Option<f64>,
+    /// Peak bump-stop force, N (`None`: no bump stop).
+    pub peak_bump_stop_force_n: Option<f64>,
+    /// Time in rebound-stop contact, s (`None`: no rebound stop).
+    pub rebound_stop_contact_s: Option<f64>,
+    /// Peak rebound-stop force, N (`None`: no rebound stop).
+    pub peak_rebound_stop_force_n: Option<f64>,
+    /// Peak total tire force `W − ft`, N (`None`: the paper's model, where it is not recorded).
+    pub peak_tire_force_n: Option<f64>,
     /// True when the run blew up: NaN or inf, or beyond [`MAX_WORKSPACE_M`] of suspension
     /// travel or [`MAX_ACCELERATION_M_S2`] of body acceleration. The statistics are then 0
     /// (the tables write nulls).
@@ -166,6 +180,55 @@ struct Params {
     inv_mu: f64,
     kt: f64,
     ctire: f64,
+    /// The corner's elements, when it has any (docs/model.md §8): the corner kernel runs.
+    corner: Option<CornerParams>,
+}
+
+/// Most ramps of one stop (one per segment of its table).
+const MAX_RAMPS: usize = crate::corner::MAX_STOP_POINTS - 1;
+
+/// A stop as the kernel evaluates it: `F = Σ b_i·max(0, x − p_i)` with `x` the penetration.
+#[derive(Clone, Copy, Default)]
+struct Ramps {
+    n: usize,
+    /// `(p_i, b_i)`: segment start, m, and slope increment, N/m.
+    r: [(f64, f64); MAX_RAMPS],
+}
+
+impl Ramps {
+    fn of(stop: Option<&crate::corner::Stop>) -> Self {
+        let mut out = Ramps::default();
+        if let Some(s) = stop {
+            for (slot, r) in out.r.iter_mut().zip(s.ramps()) {
+                *slot = r;
+            }
+            out.n = s.len - 1;
+        }
+        out
+    }
+}
+
+/// Per-lane and per-batch parameters of the corner kernel. An absent element is neutral:
+/// a stop without ramps gives 0, infinite knees leave the damper linear, an infinite tire
+/// cap leaves the tire linear.
+struct CornerParams {
+    /// Bump-stop penetration `x_b = off_b − w`, `off_b = Δ − clearance`.
+    off_b: L,
+    /// Rebound-stop penetration `x_r = w − off_r`, `off_r = Δ + clearance`.
+    off_r: L,
+    bump: Ramps,
+    rebound: Ramps,
+    knee_t: f64,
+    knee_c: f64,
+    slope: f64,
+    /// `W/mu` with lift-off, else +inf: `ft/mu = min(ft_lin/mu, W/mu)`.
+    cap_mu: L,
+    /// `W = (ms + mu)·g`, N, and its reciprocal.
+    w: L,
+    inv_w: L,
+    lift_off: bool,
+    bump_on: bool,
+    rebound_on: bool,
 }
 
 #[derive(Default)]
@@ -191,6 +254,14 @@ struct Acc {
     aw2: L,
     aw4: L,
     aw_peak: L,
+    /// Corner kernel only: steps in bump-stop and rebound-stop contact, their peak forces, the
+    /// peak tire force, steps with the tire off the ground (tire force 0, with lift-off).
+    bump_n: L,
+    bump_peak: L,
+    rebound_n: L,
+    rebound_peak: L,
+    tire_force_peak: L,
+    airborne_n: L,
 }
 
 /// Samples of traced runs, one block at a time (already decimated).
@@ -215,8 +286,13 @@ pub struct RunTrace {
     pub sprung_acceleration_m_s2: Vec<f64>,
     /// Suspension deformation `zs − zu − Δ` (negative in compression), m.
     pub deformation_m: Vec<f64>,
-    /// Tire dynamic load coefficient `(zu − zr)/Δt`, –.
+    /// Tire dynamic load coefficient `(zu − zr)/Δt` (with lift-off `(W − F_tire)/W`), –.
     pub tire_load_coefficient: Vec<f64>,
+    /// Corner kernel only (empty otherwise): bump-stop force (pushing the masses apart),
+    /// rebound-stop force (pulling them together) and total tire force, N.
+    pub bump_stop_force_n: Vec<f64>,
+    pub rebound_stop_force_n: Vec<f64>,
+    pub tire_force_n: Vec<f64>,
 }
 
 /// Signals the kernel writes per step and lane, signal-major within a step (so the stores
@@ -229,6 +305,13 @@ const SIG_ACC: usize = 2;
 const SIG_TIRE: usize = 3;
 /// One step of signals.
 type Signals = [f64; SIGNALS * LANES];
+/// The corner kernel's further signals per step and lane: bump-stop, rebound-stop and tire
+/// force, N. A buffer of their own, so that the paper's kernel does not carry them.
+const CORNER_SIGNALS: usize = 3;
+const SIG_BUMP: usize = 0;
+const SIG_REBOUND: usize = 1;
+const SIG_TIRE_FORCE: usize = 2;
+type CornerSignals = [f64; CORNER_SIGNALS * LANES];
 
 /// The lane parameters of [`Params`] as registers, in the form the kernel needs them.
 ///
@@ -322,6 +405,135 @@ fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], d
     (s.w, s.vw, s.zu, s.vu) = (w.0, vw.0, zu.0, vu.0);
 }
 
+/// The corner's elements as registers (docs/model.md §8.6).
+struct CornerModel<'a> {
+    off_b: V,
+    off_r: V,
+    neg_knee_c: V,
+    knee_t: V,
+    slope: V,
+    cap_mu: V,
+    bump: &'a Ramps,
+    rebound: &'a Ramps,
+}
+
+/// `Σ b_i·max(0, x − p_i)`: a stop's force at penetration `x` (0 for `x ≤ 0`).
+#[inline(always)]
+fn stop_force<const FMA: bool>(x: V, r: &Ramps) -> V {
+    let z = V::splat(0.0);
+    let mut f = z;
+    for &(p, b) in &r.r[..r.n] {
+        f = (x - V::splat(p)).max(z).madd::<FMA>(V::splat(b), f);
+    }
+    f
+}
+
+impl CornerModel<'_> {
+    /// Suspension force (spring, blow-off damper, rebound stop minus bump stop; positive in
+    /// extension), with the bump-stop and rebound-stop forces.
+    #[inline(always)]
+    fn suspension<const FMA: bool>(&self, m: &Model, w: V, vw: V) -> (V, V, V) {
+        let c = vw.positive_then(m.ct, m.cc);
+        let vc = vw.max(self.neg_knee_c).min(self.knee_t);
+        let vd = self.slope.madd::<FMA>(vw - vc, vc);
+        let fb = stop_force::<FMA>(self.off_b - w, self.bump);
+        let fr = stop_force::<FMA>(w - self.off_r, self.rebound);
+        (c.madd::<FMA>(vd, m.ks * w) + (fr - fb), fb, fr)
+    }
+    /// [`Model::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
+    #[inline(always)]
+    fn accel<const FMA: bool>(&self, m: &Model, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
+        let ft_mu = m.ctire_mu.madd::<FMA>(vu, m.kt_mu.madd::<FMA>(zu, V::splat(-road_mu))).min(self.cap_mu);
+        (fs.madd::<FMA>(m.kw, ft_mu), fs.madd::<FMA>(m.inv_mu, -ft_mu))
+    }
+}
+
+/// The RK4 step of [`advance_impl`] with the corner's elements (docs/model.md §8.6), the same
+/// stages in the same coordinates; it also writes the stop and tire forces.
+#[inline(always)]
+fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], dt: f64, out: &mut [Signals], out2: &mut [CornerSignals]) {
+    let cp = p.corner.as_ref().expect("the corner kernel runs on a corner");
+    let sp = V::splat;
+    let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
+    let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
+    let m = Model {
+        ks: V(p.ks),
+        ct: V(p.ct),
+        cc: V(p.cc),
+        neg_inv_ms: -V(p.inv_ms),
+        kw: -(V(p.inv_ms) + sp(p.inv_mu)),
+        inv_mu: sp(p.inv_mu),
+        kt_mu: sp(kt_mu),
+        ctire_mu: sp(ctire_mu),
+    };
+    let e = CornerModel {
+        off_b: V(cp.off_b),
+        off_r: V(cp.off_r),
+        neg_knee_c: sp(-cp.knee_c),
+        knee_t: sp(cp.knee_t),
+        slope: sp(cp.slope),
+        cap_mu: V(cp.cap_mu),
+        bump: &cp.bump,
+        rebound: &cp.rebound,
+    };
+    let (itire, w_n, inv_w, cap_n) = (V(p.inv_static_tire), V(cp.w), V(cp.inv_w), V(cp.cap_mu) * sp(1.0 / p.inv_mu));
+    let (kt, ctire) = (sp(p.kt), sp(p.ctire));
+    let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
+    let mut fs = e.suspension::<FMA>(&m, w, vw).0;
+    for ((r, o), o2) in road.iter().zip(out.iter_mut()).zip(out2.iter_mut()) {
+        let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
+        let (dvw1, au1) = e.accel::<FMA>(&m, fs, zu, vu, rm[0]);
+        let (w2, vw2, zu2, vu2) = (h.madd::<FMA>(vw, w), h.madd::<FMA>(dvw1, vw), h.madd::<FMA>(vu, zu), h.madd::<FMA>(au1, vu));
+        let (dvw2, au2) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w2, vw2).0, zu2, vu2, rm[1]);
+        let (w3, vw3, zu3, vu3) = (h.madd::<FMA>(vw2, w), h.madd::<FMA>(dvw2, vw), h.madd::<FMA>(vu2, zu), h.madd::<FMA>(au2, vu));
+        let (dvw3, au3) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w3, vw3).0, zu3, vu3, rm[2]);
+        let (w4, vw4, zu4, vu4) =
+            (dt_.madd::<FMA>(vw3, w), dt_.madd::<FMA>(dvw3, vw), dt_.madd::<FMA>(vu3, zu), dt_.madd::<FMA>(au3, vu));
+        let (dvw4, au4) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w4, vw4).0, zu4, vu4, rm[3]);
+        (w, vw, zu, vu) = (
+            rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
+            rk4_sum::<FMA>(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
+            rk4_sum::<FMA>(dt6, zu, [vu, vu2, vu3, vu4]),
+            rk4_sum::<FMA>(dt6, vu, [au1, au2, au3, au4]),
+        );
+
+        // Outputs at the end of the step; the tire from zr at the step's end and zr' of the
+        // last stage.
+        let (f, fb, fr) = e.suspension::<FMA>(&m, w, vw);
+        fs = f;
+        let acc = fs * m.neg_inv_ms;
+        let ft = kt.madd::<FMA>(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3]))).min(cap_n);
+        let tire_force = w_n - ft;
+        let tire = if cp.lift_off { (ft * inv_w).min(sp(1.0)) } else { (zu - sp(r.z_end)) * itire };
+        for (j, sig) in [w, zu, acc, tire].iter().enumerate() {
+            o[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
+        }
+        for (j, sig) in [fb, fr, tire_force].iter().enumerate() {
+            o2[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
+        }
+    }
+    (s.w, s.vw, s.zu, s.vu) = (w.0, vw.0, zu.0, vu.0);
+}
+
+/// The corner's statistics over one block: contact steps and peak forces of the stops, the
+/// peak tire force, steps with the tire off the ground.
+#[inline(always)]
+fn accumulate_corner_impl(a: &mut Acc, signals: &[CornerSignals]) {
+    let (mut bn, mut bp, mut rn, mut rp) = (V(a.bump_n), V(a.bump_peak), V(a.rebound_n), V(a.rebound_peak));
+    let (mut tp, mut air) = (V(a.tire_force_peak), V(a.airborne_n));
+    for step in signals {
+        let (fb, fr, ft) = (V::corner_signal(step, SIG_BUMP), V::corner_signal(step, SIG_REBOUND), V::corner_signal(step, SIG_TIRE_FORCE));
+        bn = bn + fb.above(0.0);
+        bp = fb.max(bp);
+        rn = rn + fr.above(0.0);
+        rp = fr.max(rp);
+        tp = ft.max(tp);
+        air = air + ft.not_above(0.0);
+    }
+    (a.bump_n, a.bump_peak, a.rebound_n, a.rebound_peak) = (bn.0, bp.0, rn.0, rp.0);
+    (a.tire_force_peak, a.airborne_n) = (tp.0, air.0);
+}
+
 /// ISO 2631 Wk over one block of sprung accelerations (four biquads in transposed direct
 /// form II), with the statistics of the weighted acceleration when `STATS`. A pass of its
 /// own so that its eight filter states stay in registers.
@@ -381,20 +593,28 @@ fn accumulate_impl<const FMA: bool>(a: &mut Acc, signals: &[Signals]) {
 /// The three passes over one block: RK4, the Wk filter, the statistics (after the warm-up).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn block_impl<const FMA: bool>(
+fn block_impl<const FMA: bool, const CORNER: bool>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
     wk: &WkFilter,
     road: &[RoadStep],
     out: &mut [Signals],
+    out2: &mut [CornerSignals],
     dt: f64,
     stats: bool,
 ) {
-    advance_impl::<FMA>(p, s, road, dt, out);
+    if CORNER {
+        advance_corner_impl::<FMA>(p, s, road, dt, out, out2);
+    } else {
+        advance_impl::<FMA>(p, s, road, dt, out);
+    }
     if stats {
         weigh_impl::<FMA, true>(&mut s.wk, a, wk, out);
         accumulate_impl::<FMA>(a, out);
+        if CORNER {
+            accumulate_corner_impl(a, out2);
+        }
     } else {
         weigh_impl::<FMA, false>(&mut s.wk, a, wk, out);
     }
@@ -406,11 +626,24 @@ fn block_impl<const FMA: bool>(
     "x86_64+avx2+avx+fma+sse4.2",
     "aarch64+neon"
 ))]
-fn run_block(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, road: &[RoadStep], out: &mut [Signals], dt: f64, stats: bool) {
-    if multiversion::target::selected_target!().supports_feature_str("fma") {
-        block_impl::<true>(p, s, a, wk, road, out, dt, stats);
-    } else {
-        block_impl::<false>(p, s, a, wk, road, out, dt, stats);
+fn run_block(
+    p: &Params,
+    s: &mut State,
+    a: &mut Acc,
+    wk: &WkFilter,
+    road: &[RoadStep],
+    out: &mut [Signals],
+    out2: &mut [CornerSignals],
+    dt: f64,
+    stats: bool,
+) {
+    // The element set is chosen per batch: the paper's model never runs the corner's code.
+    let fma = multiversion::target::selected_target!().supports_feature_str("fma");
+    match (fma, p.corner.is_some()) {
+        (true, false) => block_impl::<true, false>(p, s, a, wk, road, out, out2, dt, stats),
+        (false, false) => block_impl::<false, false>(p, s, a, wk, road, out, out2, dt, stats),
+        (true, true) => block_impl::<true, true>(p, s, a, wk, road, out, out2, dt, stats),
+        (false, true) => block_impl::<false, true>(p, s, a, wk, road, out, out2, dt, stats),
     }
 }
 
@@ -431,6 +664,7 @@ struct Batch {
     k: u64,
     buf: [RoadStep; BLOCK],
     sig: [Signals; BLOCK],
+    sig2: [CornerSignals; BLOCK],
 }
 
 impl Batch {
@@ -442,7 +676,12 @@ impl Batch {
             static_defl,
             n_runs,
             s: State::default(),
-            a: Acc { ws_max: [f64::NEG_INFINITY; LANES], ws_min: [f64::INFINITY; LANES], ..Default::default() },
+            a: Acc {
+                ws_max: [f64::NEG_INFINITY; LANES],
+                ws_min: [f64::INFINITY; LANES],
+                tire_force_peak: [f64::NEG_INFINITY; LANES],
+                ..Default::default()
+            },
             wk: WkFilter::new(dt),
             road,
             dt,
@@ -451,29 +690,30 @@ impl Batch {
             k: 0,
             buf: [RoadStep::default(); BLOCK],
             sig: [[0.0; SIGNALS * LANES]; BLOCK],
+            sig2: [[0.0; CORNER_SIGNALS * LANES]; BLOCK],
         }
     }
 
     /// Steps the next block (road, RK4, Wk, statistics after the warm-up), ending at step `end`
     /// at the latest and never straddling the end of the warm-up. Returns the index of the
     /// block's first step with its road and signals, or `None` at `end`.
-    fn next_block(&mut self, end: u64) -> Option<(u64, &[RoadStep], &[Signals])> {
+    fn next_block(&mut self, end: u64) -> Option<(u64, &[RoadStep], &[Signals], &[CornerSignals])> {
         let start = self.k;
         if start >= end {
             return None;
         }
         let limit = if start < self.warm { self.warm.min(end) } else { end };
         let n = ((limit - start) as usize).min(BLOCK);
-        let (road, sig) = (&mut self.buf[..n], &mut self.sig[..n]);
+        let (road, sig, sig2) = (&mut self.buf[..n], &mut self.sig[..n], &mut self.sig2[..n]);
         self.road.fill(road);
-        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, road, sig, self.dt, start >= self.warm);
+        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, road, sig, sig2, self.dt, start >= self.warm);
         self.k += n as u64;
-        Some((start, &self.buf[..n], &self.sig[..n]))
+        Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
     }
 
     /// The statistics of each run, after the last step.
     fn finish(&self) -> Vec<RunStats> {
-        finish(&self.a, &self.static_defl, self.n_runs, self.steps - self.warm, self.dt)
+        finish(&self.a, &self.static_defl, self.p.corner.as_ref(), self.n_runs, self.steps - self.warm, self.dt)
     }
 }
 
@@ -484,8 +724,31 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
     let f = |g: &dyn Fn(&RunSpec) -> f64| std::array::from_fn::<f64, LANES, _>(|i| g(&lane(i)));
     let mu = vehicle.unsprung_mass_kg;
     let ms = |r: &RunSpec| vehicle.sprung_mass_kg(r.load);
+    let ks = |r: &RunSpec| vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load);
+    let static_defl = f(&|r| ms(r) * G / ks(r));
+    let corner = &vehicle.corner;
+    let corner_params = corner.nonlinear().then(|| {
+        let inf = f64::INFINITY;
+        let knee = corner.damper.map_or((inf, inf, 0.0), |d| (d.tension_knee_m_s, d.compression_knee_m_s, d.slope_after_knee));
+        let big_w = f(&|r| vehicle.static_tire_load_n(r.load));
+        CornerParams {
+            off_b: std::array::from_fn(|i| corner.bump_stop.map_or(-inf, |b| static_defl[i] - b.clearance_m)),
+            off_r: std::array::from_fn(|i| corner.rebound_stop.map_or(inf, |b| static_defl[i] + b.clearance_m)),
+            bump: Ramps::of(corner.bump_stop.as_ref()),
+            rebound: Ramps::of(corner.rebound_stop.as_ref()),
+            knee_t: knee.0,
+            knee_c: knee.1,
+            slope: knee.2,
+            cap_mu: std::array::from_fn(|i| if corner.lift_off { big_w[i] / mu } else { inf }),
+            w: big_w,
+            inv_w: big_w.map(|x| 1.0 / x),
+            lift_off: corner.lift_off,
+            bump_on: corner.bump_stop.is_some(),
+            rebound_on: corner.rebound_stop.is_some(),
+        }
+    });
     let p = Params {
-        ks: f(&|r| r.suspension.stiffness_n_per_m),
+        ks: f(&ks),
         ct: f(&|r| r.suspension.tension_damping_ns_per_m),
         cc: f(&|r| r.suspension.compression_damping_ns_per_m),
         inv_ms: f(&|r| 1.0 / ms(r)),
@@ -493,12 +756,12 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
         kt: vehicle.tire_stiffness_n_per_m,
         ctire: vehicle.tire_damping_ns_per_m,
         inv_static_tire: f(&|r| vehicle.tire_stiffness_n_per_m / ((ms(r) + mu) * G)),
+        corner: corner_params,
     };
-    let static_defl = f(&|r| ms(r) * G / r.suspension.stiffness_n_per_m);
     (p, static_defl, runs.len())
 }
 
-fn finish(a: &Acc, static_defl: &L, n_runs: usize, n: u64, dt: f64) -> Vec<RunStats> {
+fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize, n: u64, dt: f64) -> Vec<RunStats> {
     let nf = n as f64;
     (0..n_runs)
         .map(|i| {
@@ -512,10 +775,18 @@ fn finish(a: &Acc, static_defl: &L, n_runs: usize, n: u64, dt: f64) -> Vec<RunSt
                 static_deflection_m: static_defl[i],
                 peak_sprung_acceleration_m_s2: a.acc_peak[i],
                 peak_tire_load_coefficient: a.tire_peak[i],
-                time_off_ground_s: a.off[i] * dt,
+                time_off_ground_s: match corner {
+                    Some(c) if c.lift_off => a.airborne_n[i] * dt,
+                    _ => a.off[i] * dt,
+                },
                 weighted_rms_m_s2: aw_rms,
                 vdv_m_s175: (a.aw4[i] * dt).powf(0.25),
                 crest_factor: if aw_rms > 0.0 { a.aw_peak[i] / aw_rms } else { 0.0 },
+                bump_stop_contact_s: corner.filter(|c| c.bump_on).map(|_| a.bump_n[i] * dt),
+                peak_bump_stop_force_n: corner.filter(|c| c.bump_on).map(|_| a.bump_peak[i]),
+                rebound_stop_contact_s: corner.filter(|c| c.rebound_on).map(|_| a.rebound_n[i] * dt),
+                peak_rebound_stop_force_n: corner.filter(|c| c.rebound_on).map(|_| a.rebound_peak[i]),
+                peak_tire_force_n: corner.map(|_| a.tire_force_peak[i]),
                 diverged: false,
             };
             let finite = [
@@ -530,6 +801,9 @@ fn finish(a: &Acc, static_defl: &L, n_runs: usize, n: u64, dt: f64) -> Vec<RunSt
                 st.crest_factor,
             ]
             .iter()
+            .chain(st.peak_bump_stop_force_n.iter())
+            .chain(st.peak_rebound_stop_force_n.iter())
+            .chain(st.peak_tire_force_n.iter())
             .all(|v| v.is_finite());
             // An unstable integration can stay finite for a while: suspension travel beyond
             // 100 m or a body acceleration beyond 10 000 g is no physical answer either.
@@ -647,10 +921,14 @@ fn traced(
             r.sprung_acceleration_m_s2.clear();
             r.deformation_m.clear();
             r.tire_load_coefficient.clear();
+            r.bump_stop_force_n.clear();
+            r.rebound_stop_force_n.clear();
+            r.tire_force_n.clear();
         });
         let end = (batch.k + chunk).min(steps);
-        while let Some((start, road, signals)) = batch.next_block(end) {
-            for (j, (step_sig, r)) in signals.iter().zip(road).enumerate() {
+        let corner = batch.p.corner.is_some();
+        while let Some((start, road, signals, signals2)) = batch.next_block(end) {
+            for (j, ((step_sig, step_sig2), r)) in signals.iter().zip(signals2).zip(road).enumerate() {
                 let step = start + j as u64 + 1;
                 if !step.is_multiple_of(decimate as u64) {
                     continue;
@@ -665,6 +943,12 @@ fn traced(
                     run.sprung_acceleration_m_s2.push(at(SIG_ACC));
                     run.deformation_m.push(w - static_defl[i]);
                     run.tire_load_coefficient.push(at(SIG_TIRE));
+                    if corner {
+                        let at2 = |signal: usize| step_sig2[signal * LANES + i];
+                        run.bump_stop_force_n.push(at2(SIG_BUMP));
+                        run.rebound_stop_force_n.push(at2(SIG_REBOUND));
+                        run.tire_force_n.push(at2(SIG_TIRE_FORCE));
+                    }
                 }
             }
         }

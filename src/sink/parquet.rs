@@ -78,6 +78,16 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
         vdv_full_m_s175: n(f.vdv_m_s175),
         crest_factor_empty: n(e.crest_factor),
         crest_factor_full: n(f.crest_factor),
+        bump_stop_contact_empty_s: e.bump_stop_contact_s.filter(|_| !d),
+        bump_stop_contact_full_s: f.bump_stop_contact_s.filter(|_| !d),
+        peak_bump_stop_force_empty_n: e.peak_bump_stop_force_n.filter(|_| !d),
+        peak_bump_stop_force_full_n: f.peak_bump_stop_force_n.filter(|_| !d),
+        rebound_stop_contact_empty_s: e.rebound_stop_contact_s.filter(|_| !d),
+        rebound_stop_contact_full_s: f.rebound_stop_contact_s.filter(|_| !d),
+        peak_rebound_stop_force_empty_n: e.peak_rebound_stop_force_n.filter(|_| !d),
+        peak_rebound_stop_force_full_n: f.peak_rebound_stop_force_n.filter(|_| !d),
+        peak_tire_force_empty_n: e.peak_tire_force_n.filter(|_| !d),
+        peak_tire_force_full_n: f.peak_tire_force_n.filter(|_| !d),
     }
 }
 
@@ -101,6 +111,9 @@ impl Sink for ParquetSink {
                     sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
                     suspension_deformation_mm: tr.deformation_m[j] * 1e3,
                     tire_load_coefficient: tr.tire_load_coefficient[j],
+                    bump_stop_force_n: tr.bump_stop_force_n.get(j).copied().filter(|_| g.corner.bump_stop.is_some()),
+                    rebound_stop_force_n: tr.rebound_stop_force_n.get(j).copied().filter(|_| g.corner.rebound_stop.is_some()),
+                    tire_force_n: tr.tire_force_n.get(j).copied(),
                 });
             }
         }

@@ -1047,6 +1047,7 @@ fn limit_name(l: Option<crate::model::Limit>) -> &'static str {
         Some(crate::model::Limit::Index4TopOut) => "Index4 (tops out)",
         Some(crate::model::Limit::Index5BumpStop) => "Index5 (bump stop)",
         Some(crate::model::Limit::Index3TireLoad) => "Index3 (tire load cap)",
+        Some(l) => l.short_name(),
         None => "grid end",
     }
 }

@@ -1,15 +1,23 @@
 """The values suspviz writes do not change by accident.
 
-For every shipped scenario, `indexes.parquet` and `frequency.parquet` must hold the same
-columns with the same values, and `report --format json` must be the same text, as the
-recorded fingerprints in tests/golden/ (first written by suspviz 0.2.0). A column's
-fingerprint is a SHA-256 over its values exactly as pyarrow reads them (floats by their
-bits, nulls marked), so one changed bit in one row fails the test; the report is compared
-as text. After a deliberate change of results, rewrite them with
+For every shipped scenario, `indexes.parquet` and `frequency.parquet` must hold the
+recorded columns, in the recorded order, with the same values, and `report --format json`
+must be the same text, as the recorded fingerprints in tests/golden/ (first written by
+suspviz 0.2.0). A column's fingerprint is a SHA-256 over its values exactly as pyarrow reads
+them (floats by their bits, nulls marked), so one changed bit in one row fails the test; the
+report is compared as text.
 
-    python tests/python/test_golden.py --write    # needs suspviz on PATH
+New columns may be added, but only after the recorded ones (a table grows at its end; a
+reader that selects by name or position sees exactly what it saw before). They are not
+checked against the recorded fingerprint of an older scenario: the scenario's own newer
+fingerprint, which records them, checks them.
 
-and say in the commit why the numbers moved.
+Fingerprints of scenarios that have none yet are written with
+
+    python tests/python/test_golden.py --write            # needs suspviz on PATH
+    python tests/python/test_golden.py --write NAME ...   # rewrite these (after a deliberate change)
+
+and a commit that rewrites one says why the numbers moved.
 """
 
 import hashlib
@@ -77,8 +85,9 @@ def test_tables_and_report_are_unchanged(name, tmp_path):
     want = json.loads(golden_fp.read_text())
     for t in TABLES:
         assert fp[t]["rows"] == want[t]["rows"], f"{t}.parquet: {fp[t]['rows']} rows, recorded {want[t]['rows']}"
-        assert list(fp[t]["columns"]) == list(want[t]["columns"]), f"{t}.parquet: the columns changed"
-        changed = [c for c in fp[t]["columns"] if fp[t]["columns"][c] != want[t]["columns"][c]]
+        recorded, now = list(want[t]["columns"]), list(fp[t]["columns"])
+        assert now[: len(recorded)] == recorded, f"{t}.parquet: the recorded columns changed (new ones may only follow them)"
+        changed = [c for c in recorded if fp[t]["columns"][c] != want[t]["columns"][c]]
         assert not changed, f"{t}.parquet of {name}: values changed in {changed}"
     assert report == golden_report.read_text(), f"report --format json of {name} changed"
 
@@ -93,7 +102,11 @@ def test_the_fingerprint_sees_one_bit():
 
 if __name__ == "__main__" and "--write" in sys.argv:
     GOLDEN.mkdir(parents=True, exist_ok=True)
-    for name in SCENARIOS:
+    named = [a for a in sys.argv[1:] if a != "--write"]
+    unknown = [n for n in named if n not in SCENARIOS]
+    assert not unknown, f"no such scenario: {unknown}"
+    missing = [n for n in SCENARIOS if not (GOLDEN / f"{n}.tables.json").exists()]
+    for name in named or missing:
         with tempfile.TemporaryDirectory() as d:
             fp, report = run(name, Path(d))
         (GOLDEN / f"{name}.tables.json").write_text(json.dumps(fp, indent=1) + "\n")
