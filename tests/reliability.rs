@@ -143,6 +143,14 @@ const CASES: &[Case] = &[
     case("neither_matching_nor_design.toml", "design", "matching", 1, &["[matching]", "[design]"]),
     case("bad_name.toml", "random", "name", 2, &["\"../escape\""]),
     case("empty_name.toml", "random", "name", 2, &["\"\" is not allowed"]),
+    // The corner's elements (docs/model.md §8).
+    case("bump_stop_force_not_monotonic.toml", "random", "bump_stop.force_n[2]", 36, &["[20, 3000]", "not monotonic"]),
+    case("bump_stop_clearance_below_static_deflection.toml", "random", "bump_stop.clearance_mm", 35, &["120 mm", "153.4 mm", "static deflection at full load"]),
+    case("rebound_stop_table_not_from_zero.toml", "random", "rebound_stop.force_n[0]", 36, &["[1, 0]", "[0.0, 0.0]"]),
+    case("damper_negative_knee.toml", "random", "damper.knee_velocity_m_s", 35, &["-0.15"]),
+    case("spring_unknown_kind.toml", "random", "spring.kind", 35, &["`hydropneumatic`", "levelled"]),
+    case("tire_unknown_key.toml", "random", "tire.lift_of", 35, &["unknown field `lift_of`", "lift_off"]),
+    case("limit_bump_force_without_bump_stop.toml", "random", "limits.bump_stop_force_n", 14, &["20000 N", "no [bump_stop]"]),
     // Not a scenario file at all.
     case("empty_file.toml", "", "", 1, &["empty"]),
     case("only_comments.toml", "", "name", 1, &["missing key `name`"]),

@@ -78,7 +78,58 @@ pub struct ChosenCell {
     pub comfort_full: Option<&'static str>,
     pub peak_tire_load_coefficient_empty: Option<f64>,
     pub time_off_ground_empty_s: Option<f64>,
+    /// The corner's elements (docs/model.md §8): present only when the scenario has them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_off_ground_full_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bump_stop_contact_empty_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bump_stop_contact_full_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_bump_stop_force_empty_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_bump_stop_force_full_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rebound_stop_contact_empty_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rebound_stop_contact_full_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_rebound_stop_force_empty_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_rebound_stop_force_full_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_tire_force_empty_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_tire_force_full_n: Option<f64>,
 }
+
+/// A stop as the report states it.
+#[derive(Debug, Clone, Serialize)]
+pub struct StopReport {
+    pub clearance_mm: f64,
+    /// `[penetration mm, force N]`.
+    pub force_n: Vec<[f64; 2]>,
+}
+
+/// The corner's elements beyond the paper's model (docs/model.md §8).
+#[derive(Debug, Clone, Serialize)]
+pub struct CornerReport {
+    pub lift_off: bool,
+    pub bump_stop: Option<StopReport>,
+    pub rebound_stop: Option<StopReport>,
+    /// Tension knee, compression knee (m/s), slope after the knee (–).
+    pub damper_knees_m_s: Option<[f64; 2]>,
+    pub damper_slope_after_knee: Option<f64>,
+    pub spring: &'static str,
+    /// Caps of the optional limits, when set.
+    pub bump_stop_force_cap_n: Option<f64>,
+    pub time_off_ground_cap_s: Option<f64>,
+    /// What the frequency-domain values mean on this corner.
+    pub frequency_domain: &'static str,
+}
+
+/// The statement on the frequency domain of a corner with elements.
+pub const FREQUENCY_DOMAIN_NOTE: &str = "partial and modal frequencies, damping ratios, the Lyapunov estimate and the transmissibility are the linearisation about static equilibrium (stops out of contact, tire on the ground, damper below its knee); with a levelled spring each load has its own stiffness";
 
 #[derive(Debug, Clone, Serialize)]
 pub struct StageReport {
@@ -122,6 +173,9 @@ pub struct Report {
     pub initial: Initial,
     pub stages: Vec<StageReport>,
     pub design: Design,
+    /// Present only when the scenario has elements beyond the paper's model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub corner: Option<CornerReport>,
 }
 
 fn pairs(r: &[Range]) -> Vec<[f64; 2]> {
@@ -189,6 +243,17 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
                                 comfort_full: (!c.diverged).then(|| comfort_band(c.full.weighted_rms_m_s2)),
                                 peak_tire_load_coefficient_empty: (!c.diverged).then_some(c.empty.peak_tire_load_coefficient),
                                 time_off_ground_empty_s: (!c.diverged).then_some(c.empty.time_off_ground_s),
+                                time_off_ground_full_s: (!c.diverged && !sc.vehicle.corner.is_paper()).then_some(c.full.time_off_ground_s),
+                                bump_stop_contact_empty_s: c.empty.bump_stop_contact_s.filter(|_| !c.diverged),
+                                bump_stop_contact_full_s: c.full.bump_stop_contact_s.filter(|_| !c.diverged),
+                                peak_bump_stop_force_empty_n: c.empty.peak_bump_stop_force_n.filter(|_| !c.diverged),
+                                peak_bump_stop_force_full_n: c.full.peak_bump_stop_force_n.filter(|_| !c.diverged),
+                                rebound_stop_contact_empty_s: c.empty.rebound_stop_contact_s.filter(|_| !c.diverged),
+                                rebound_stop_contact_full_s: c.full.rebound_stop_contact_s.filter(|_| !c.diverged),
+                                peak_rebound_stop_force_empty_n: c.empty.peak_rebound_stop_force_n.filter(|_| !c.diverged),
+                                peak_rebound_stop_force_full_n: c.full.peak_rebound_stop_force_n.filter(|_| !c.diverged),
+                                peak_tire_force_empty_n: c.empty.peak_tire_force_n.filter(|_| !c.diverged),
+                                peak_tire_force_full_n: c.full.peak_tire_force_n.filter(|_| !c.diverged),
                             }
                         })
                         .collect(),
@@ -202,6 +267,26 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
             ratio: design.ratio(),
             frequency: LoadFreq::from(last.chosen_point().frequency()),
         },
+        corner: corner_report(sc),
     }
+}
+
+fn corner_report(sc: &Scenario) -> Option<CornerReport> {
+    let c = &sc.vehicle.corner;
+    if c.is_paper() {
+        return None;
+    }
+    let stop = |s: &crate::corner::Stop| StopReport { clearance_mm: s.clearance_m * 1e3, force_n: s.table().iter().map(|p| [p[0] * 1e3, p[1]]).collect() };
+    Some(CornerReport {
+        lift_off: c.lift_off,
+        bump_stop: c.bump_stop.as_ref().map(stop),
+        rebound_stop: c.rebound_stop.as_ref().map(stop),
+        damper_knees_m_s: c.damper.map(|d| [d.tension_knee_m_s, d.compression_knee_m_s]),
+        damper_slope_after_knee: c.damper.map(|d| d.slope_after_knee),
+        spring: c.spring.as_str(),
+        bump_stop_force_cap_n: sc.bump_stop_force_cap,
+        time_off_ground_cap_s: sc.time_off_ground_cap,
+        frequency_domain: FREQUENCY_DOMAIN_NOTE,
+    })
 }
 
