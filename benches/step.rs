@@ -40,6 +40,19 @@ fn main() {
         (t[0], t[reps / 2])
     };
     let batch = time(&|| sim::simulate(&v, &runs, &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 41);
+    // Every element of docs/model.md §8 on: both stops, lift-off, blow-off damper, levelled
+    // spring, on a D road at 40 km/h where they act.
+    let corner = suspviz::physics::Corner {
+        lift_off: true,
+        bump_stop: Some(suspviz::physics::Stop::new(0.12, &[[0.0, 0.0], [0.01, 4000.0], [0.02, 15000.0], [0.03, 45000.0]])),
+        rebound_stop: Some(suspviz::physics::Stop::new(0.01, &[[0.0, 0.0], [0.005, 5000.0], [0.01, 30000.0]])),
+        damper: Some(suspviz::physics::BlowOff { tension_knee_m_s: 0.15, compression_knee_m_s: 0.15, slope_after_knee: 0.35 }),
+        spring: suspviz::physics::SpringKind::Levelled,
+    };
+    let vc = Vehicle { corner, ..v };
+    let road_d = RoadKind::Random { grade: Grade::D };
+    let stiff: Vec<RunSpec> = runs.iter().map(|r| RunSpec { suspension: Suspension { stiffness_n_per_m: r.suspension.stiffness_n_per_m + 100e3, ..r.suspension }, ..*r }).collect();
+    let all = time(&|| sim::simulate(&vc, &stiff, &road_d, 40.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 41);
     let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps, 15);
     let road_only = time(
         &|| {
@@ -74,5 +87,6 @@ fn main() {
     );
     println!("road alone:                        {:.2} ns per step, shared by a batch (best; median {:.2})", road_only.0, road_only.1);
     println!("batched ({LANES} runs in lockstep): {:.2} ns per run-step, one core (best of 41; median {:.2})", batch.0, batch.1);
+    println!("batched, every corner element on:  {:.2} ns per run-step, one core (best of 41; median {:.2})", all.0, all.1);
     println!("one run per batch:                 {:.2} ns per run-step, one core (best of 15; median {:.2})", one.0, one.1);
 }

@@ -79,6 +79,15 @@ impl V {
     pub(super) fn abs(self) -> V {
         self.map(f64::abs)
     }
+    /// True when any lane is > 0.
+    #[inline(always)]
+    pub(super) fn any_positive(self) -> bool {
+        let mut any = false;
+        for i in 0..LANES {
+            any |= self.0[i] > 0.0;
+        }
+        any
+    }
     /// 1 where `self > x` is false (`self ≤ x`), else 0.
     #[inline(always)]
     pub(super) fn not_above(self, x: f64) -> V {

@@ -422,6 +422,10 @@ struct CornerModel<'a> {
 fn stop_force<const FMA: bool>(x: V, r: &Ramps) -> V {
     let z = V::splat(0.0);
     let mut f = z;
+    // Most of the time no lane touches the stop: one test of the batch instead of the table.
+    if !x.any_positive() {
+        return f;
+    }
     for &(p, b) in &r.r[..r.n] {
         f = (x - V::splat(p)).max(z).madd::<FMA>(V::splat(b), f);
     }
