@@ -131,6 +131,15 @@ pub struct CornerReport {
 /// The statement on the frequency domain of a corner with elements.
 pub const FREQUENCY_DOMAIN_NOTE: &str = "partial and modal frequencies, damping ratios, the Lyapunov estimate and the transmissibility are the linearisation about static equilibrium (stops out of contact, tire on the ground, damper below its knee); with a levelled spring each load has its own stiffness";
 
+impl ChosenCell {
+    /// Index1–7 as the tables print them (4 decimals for the accelerations and Index3, 2 for
+    /// the millimetres), `null` where a value is missing.
+    pub fn index_texts(&self, null: &str) -> [String; 7] {
+        let v = [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7];
+        std::array::from_fn(|i| v[i].map_or(null.to_string(), |x| if i < 3 { format!("{x:.4}") } else { format!("{x:.2}") }))
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct StageReport {
     pub stage: &'static str,
