@@ -49,6 +49,10 @@ pub(super) const SIGNALS: [(&str, &str); 4] = [
     ("tire_load", "tire dynamic load coefficient [–]"),
 ];
 
+/// The fifth plot of a corner with elements (docs/model.md §8): bump-stop, rebound-stop and
+/// tire force of each run.
+pub(super) const FORCES: (&str, &str) = ("forces", "bump-stop, rebound-stop and tire force [kN]");
+
 /// Traced runs of one `TraceGroup` while its blocks arrive.
 struct Group {
     stage: Stage,
@@ -133,6 +137,8 @@ pub(super) struct Ts {
     duration_s: f64,
     roads_done: HashSet<(u64, u64)>,
     group: Option<Group>,
+    /// The corner has stops, lift-off or a blow-off damper: the forces are drawn.
+    corner: bool,
 }
 
 impl Ts {
@@ -144,7 +150,17 @@ impl Ts {
             ("top_out", 0.0, "limit 0 mm (tops out)".to_string()),
             ("bump_stop", -travel_mm, format!("limit −{travel_mm} mm (bump stop)")),
             ("lift_off", 1.0, "limit 1 (tire leaves the ground)".to_string()),
-        ] {
+        ]
+        .into_iter()
+        .chain(scenario.vehicle.corner.bump_stop.map(|b| {
+            let mm = b.clearance_m * 1e3;
+            ("bump_contact", -mm, format!("bump stop touches at −{mm} mm (contact below)"))
+        }))
+        .chain(scenario.vehicle.corner.rebound_stop.map(|r| {
+            let mm = r.clearance_m * 1e3;
+            ("rebound_contact", mm, format!("rebound stop touches at {mm} mm (contact above)"))
+        }))
+        {
             let p = path(&["timeseries", "limits", key]);
             rec.send_columns(
                 p.clone(),
@@ -153,7 +169,14 @@ impl Ts {
             )?;
             send_series_style(&rec, &p, &[name], &[LIMIT_COLOR], 1.5, None)?;
         }
-        Ok(Self { rec, n_seeds: scenario.seeds.len(), duration_s: scenario.sim.duration_s, roads_done: HashSet::new(), group: None })
+        Ok(Self {
+            rec,
+            n_seeds: scenario.seeds.len(),
+            duration_s: scenario.sim.duration_s,
+            roads_done: HashSet::new(),
+            group: None,
+            corner: scenario.vehicle.corner.nonlinear(),
+        })
     }
 
     pub(super) fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
@@ -180,6 +203,11 @@ impl Ts {
                         }
                         "acceleration" => ser.values.push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
                         "deformation" => ser.values.push(quantise(r.deformation_m[j] * 1e3, MM_BITS)),
+                        "forces" => {
+                            for f in [&r.bump_stop_force_n, &r.rebound_stop_force_n, &r.tire_force_n] {
+                                ser.values.push(quantise(f.get(j).copied().unwrap_or(0.0) / 1e3, ACCELERATION_BITS));
+                            }
+                        }
                         _ => ser.values.push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
                     }
                 }
@@ -209,13 +237,18 @@ impl Ts {
             let leaf = run_leaf(&runs);
             let labels: Vec<String> = runs.iter().map(role_label).collect();
             let colors: Vec<Rgba> = runs.iter().enumerate().map(|(i, r)| role_color(r, i, runs.len())).collect();
-            for (key, _) in SIGNALS {
+            let forces = self.corner.then_some(FORCES);
+            for (key, _) in SIGNALS.into_iter().chain(forces) {
                 let mut parts = vec!["timeseries", stage.as_str(), tag.as_str(), load.as_str(), key];
                 if let Some(l) = &leaf {
                     parts.push(l);
                 }
                 let p = path(&parts);
-                let width = idx.len() * if key == "displacement" { 2 } else { 1 };
+                let width = idx.len() * match key {
+                    "displacement" => 2,
+                    "forces" => 3,
+                    _ => 1,
+                };
                 series.push(Series { path: p.clone(), signal: key, runs: idx.clone(), width, values: Vec::new() });
                 if key == "displacement" {
                     let mut names = Vec::new();
@@ -225,6 +258,16 @@ impl Ts {
                         cols.push(*c);
                         names.push(format!("unsprung, {l}"));
                         cols.push(lighten(*c, 0.5));
+                    }
+                    send_series_style(&self.rec, &p, &names, &cols, 1.2, None)?;
+                } else if key == "forces" {
+                    let mut names = Vec::new();
+                    let mut cols = Vec::new();
+                    for (l, c) in labels.iter().zip(&colors) {
+                        for (what, shade) in [("bump stop", 0.0), ("rebound stop", 0.35), ("tire", 0.6)] {
+                            names.push(format!("{what}, {l}"));
+                            cols.push(lighten(*c, shade));
+                        }
                     }
                     send_series_style(&self.rec, &p, &names, &cols, 1.2, None)?;
                 } else {
@@ -291,7 +334,8 @@ impl Ts {
                 let tag = speed_tag(speed, seed, n_seeds);
                 let title = speed_title(speed, seed, n_seeds);
                 let mut views = Vec::new();
-                for (key, what) in SIGNALS {
+                let forces = self.corner.then_some(FORCES);
+                for (key, what) in SIGNALS.into_iter().chain(forces) {
                     for load in Load::BOTH {
                         let origin = path(&["timeseries", sname, tag.as_str(), load.as_str(), key]);
                         let mut v = ViewNode::plot(
@@ -304,9 +348,9 @@ impl Ts {
                         );
                         v = match key {
                             "displacement" => v.with_contents([path(&["timeseries", "road", tag.as_str()]).to_string()]),
-                            "deformation" => {
-                                v.with_contents(["top_out", "bump_stop"].map(|l| path(&["timeseries", "limits", l]).to_string()))
-                            }
+                            "deformation" => v.with_contents(
+                                ["top_out", "bump_stop", "bump_contact", "rebound_contact"].map(|l| path(&["timeseries", "limits", l]).to_string()),
+                            ),
                             "tire_load" => v.with_contents([path(&["timeseries", "limits", "lift_off"]).to_string()]),
                             _ => v,
                         };
