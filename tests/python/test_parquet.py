@@ -102,7 +102,10 @@ def test_report_json_equals_the_tables(which, request):
 def test_timeseries_table(two_seeds):
     df = pd.read_parquet(two_seeds / "timeseries.parquet")
     check_columns(df, TS_COLS)
-    assert not df.drop(columns=["role"]).isna().any().any()
+    # The corner's force columns (docs/model.md §8) are null on the paper's model, never elsewhere.
+    corner = ["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n"]
+    assert df[corner].isna().all().all()
+    assert not df.drop(columns=["role", *corner]).isna().any().any()
     assert set(df["load"].cat.categories) == {"empty", "full"}
     idx = pd.read_parquet(two_seeds / "indexes.parquet")
     # --timeseries all: every run (point x speed x seed x load) is there, each with the same samples.
