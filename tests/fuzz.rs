@@ -226,7 +226,7 @@ proptest! {
     }
 
     #[test]
-    fn edited_scenarios_never_panic(which in 0..6usize, edits in prop::collection::vec(byte_edit(), 1..6)) {
+    fn edited_scenarios_never_panic(which in 0..64usize, edits in prop::collection::vec(byte_edit(), 1..6)) {
         let (_, text) = &scenarios()[which % scenarios().len()];
         bytes_in(&apply_bytes(text, &edits))?;
     }
@@ -457,7 +457,9 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
 
 /// Top-level names of the format: an error's key must start with one of these (or with a
 /// name the mutation added).
-const ROOTS: [&str; 9] = ["name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design"];
+const ROOTS: [&str; 14] = [
+    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring",
+];
 
 fn mutated_scenario_in(which: usize, mutations: &[Mutation]) -> Result<(), TestCaseError> {
     let (file, text) = &scenarios()[which % scenarios().len()];
@@ -493,7 +495,7 @@ proptest! {
     #![proptest_config(config(1024))]
 
     #[test]
-    fn wrong_scenarios_are_refused_with_file_place_and_key(which in 0..6usize, mutations in prop::collection::vec(mutation(), 1..4)) {
+    fn wrong_scenarios_are_refused_with_file_place_and_key(which in 0..64usize, mutations in prop::collection::vec(mutation(), 1..4)) {
         mutated_scenario_in(which, &mutations)?;
     }
 }

@@ -62,6 +62,7 @@ struct TraceMsg {
     seed: u64,
     runs: Vec<TraceRun>,
     block: Arc<TraceBlock>,
+    corner: crate::corner::Corner,
 }
 
 /// `timeseries.parquet`, written on its own thread. An error ends the thread; it is returned
@@ -126,6 +127,9 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
                 sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
                 suspension_deformation_mm: tr.deformation_m[j] * 1e3,
                 tire_load_coefficient: tr.tire_load_coefficient[j],
+                bump_stop_force_n: tr.bump_stop_force_n.get(j).copied().filter(|_| m.corner.bump_stop.is_some()),
+                rebound_stop_force_n: tr.rebound_stop_force_n.get(j).copied().filter(|_| m.corner.rebound_stop.is_some()),
+                tire_force_n: tr.tire_force_n.get(j).copied(),
             });
         }
     }
@@ -173,13 +177,23 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
         vdv_full_m_s175: n(f.vdv_m_s175),
         crest_factor_empty: n(e.crest_factor),
         crest_factor_full: n(f.crest_factor),
+        bump_stop_contact_empty_s: e.bump_stop_contact_s.filter(|_| !d),
+        bump_stop_contact_full_s: f.bump_stop_contact_s.filter(|_| !d),
+        peak_bump_stop_force_empty_n: e.peak_bump_stop_force_n.filter(|_| !d),
+        peak_bump_stop_force_full_n: f.peak_bump_stop_force_n.filter(|_| !d),
+        rebound_stop_contact_empty_s: e.rebound_stop_contact_s.filter(|_| !d),
+        rebound_stop_contact_full_s: f.rebound_stop_contact_s.filter(|_| !d),
+        peak_rebound_stop_force_empty_n: e.peak_rebound_stop_force_n.filter(|_| !d),
+        peak_rebound_stop_force_full_n: f.peak_rebound_stop_force_n.filter(|_| !d),
+        peak_tire_force_empty_n: e.peak_tire_force_n.filter(|_| !d),
+        peak_tire_force_full_n: f.peak_tire_force_n.filter(|_| !d),
     }
 }
 
 impl Sink for ParquetSink {
     fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
         let Some(t) = self.timeseries.as_mut() else { return Ok(()) };
-        t.send(TraceMsg { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block) })
+        t.send(TraceMsg { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block), corner: g.corner })
     }
 
     fn stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {

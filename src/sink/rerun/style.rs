@@ -124,12 +124,7 @@ pub(super) fn capitalise(s: &str) -> String {
 }
 
 pub(super) fn limit_name(l: Option<crate::model::Limit>) -> &'static str {
-    match l {
-        Some(crate::model::Limit::Index4TopOut) => "Index4 (tops out)",
-        Some(crate::model::Limit::Index5BumpStop) => "Index5 (bump stop)",
-        Some(crate::model::Limit::Index3TireLoad) => "Index3 (tire load cap)",
-        None => "grid end",
-    }
+    l.map_or("grid end", |l| l.short_name())
 }
 
 pub(super) fn send_series_style(

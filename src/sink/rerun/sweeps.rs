@@ -60,6 +60,8 @@ fn limit_label(limit: Limit, bound: f64) -> (String, String) {
         Limit::Index3TireLoad => (format!("< {bound}"), format!("cap {bound} (Index3)")),
         Limit::Index4TopOut => (format!("< {bound}"), format!("limit {bound} mm (tops out)")),
         Limit::Index5BumpStop => (format!("> −{}", -bound), format!("limit −{} mm (bump stop)", -bound)),
+        // These bound no index and are never drawn on an index plot.
+        Limit::BumpStopForce | Limit::TimeOffGround => (format!("< {bound}"), limit.short_name().to_string()),
     }
 }
 
@@ -184,10 +186,7 @@ impl Sweeps {
         let mut index_plots = Vec::new();
         for (j, info) in INDEX_INFO.iter().enumerate() {
             // The limit on this index, if any: its bound in the plot's unit and its labels.
-            let limit = Limit::on_index(scenario, j).map(|l| {
-                let y = l.bound(scenario).1;
-                (y, limit_label(l, y))
-            });
+            let limit = Limit::on_index(scenario, j).and_then(|l| l.bound(scenario).map(|b| (l, b.1))).map(|(l, y)| (y, limit_label(l, y)));
             let plain = format!("{} · {} [{}]", info.name(), info.title, info.symbol);
             let title = match &limit {
                 Some((_, (suffix, _))) => format!("{plain} · {suffix}"),
