@@ -62,10 +62,10 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
     let mut pending: Option<Swept> = None;
     for &stage in plan::stages(scenario) {
         let grid = plan::stage_points(scenario, stage, &carried);
-        let swept = run_stage(scenario, stage, &grid, opts, sinks, &tick)?;
+        let swept = run_stage(scenario, stage, &grid, opts, sinks, &tick, &mut pending, &mut stages)?;
         carried = swept.result.chosen_point().suspension;
         if let Some(prev) = pending.take() {
-            stages.push(prev.hand_over(scenario, opts, sinks, Some(&swept))?);
+            stages.push(prev.hand_over(scenario, opts, sinks, None)?);
         }
         pending = Some(swept);
     }
@@ -95,14 +95,21 @@ struct Swept {
 }
 
 impl Swept {
-    /// Hands the stage's traces, then the stage, to the sinks. `next` is the following stage
-    /// (swept), whose starting point may be this stage's chosen one.
-    fn hand_over(self, scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], next: Option<&Swept>) -> anyhow::Result<StageResult> {
+    /// Hands the stage's traces, then the stage, to the sinks. `next` is the following stage's
+    /// starting design and its traces, which are this stage's chosen point's when the designs
+    /// are the same.
+    fn hand_over(
+        self,
+        scenario: &Scenario,
+        opts: &Options,
+        sinks: &mut [&mut dyn Sink],
+        next: Option<(Suspension, &PointTraces)>,
+    ) -> anyhow::Result<StageResult> {
         let Swept { result, specs, start_traces } = self;
         if let Some(start) = start_traces {
             let chosen = (result.chosen != result.start).then(|| {
                 let design = result.chosen_point().suspension;
-                match next.and_then(|n| Some((n.result.start_point().suspension, n.start_traces.as_ref()?))) {
+                match next {
                     Some((d, traces)) if d == design => traces.clone(),
                     _ => trace_point(scenario, &specs, result.chosen, opts),
                 }
@@ -115,9 +122,8 @@ impl Swept {
                 .iter()
                 .map(|&i| TraceRun { stage: result.stage, point: i / 2, role: result.role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
                 .collect();
-            for (g, it) in plan::batches(scenario, &[0]).iter().enumerate() {
-                for (k, block) in start[g].iter().enumerate() {
-                    let mut block = block.clone();
+            for ((g, it), blocks) in plan::batches(scenario, &[0]).iter().enumerate().zip(start) {
+                for (k, mut block) in blocks.into_iter().enumerate() {
                     if let Some(c) = &chosen {
                         let other = &c[g][k];
                         debug_assert_eq!(other.t_s, block.t_s, "the same road, the same samples");
@@ -170,6 +176,10 @@ fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options)
         .collect()
 }
 
+/// Sweeps a stage and analyses it. With selected time series, the batches holding the
+/// starting point are swept first, and the previous stage (`pending`) is handed over as soon
+/// as they are done, so the sinks write it while the rest of this sweep runs.
+#[allow(clippy::too_many_arguments)]
 fn run_stage(
     scenario: &Scenario,
     stage: Stage,
@@ -177,6 +187,8 @@ fn run_stage(
     opts: &Options,
     sinks: &mut [&mut dyn Sink],
     tick: &(dyn Fn(u64) + Sync),
+    pending: &mut Option<Swept>,
+    stages: &mut Vec<StageResult>,
 ) -> anyhow::Result<Swept> {
     let specs = plan::runs(&grid.points);
     let items = plan::items(scenario, specs.len());
@@ -192,43 +204,55 @@ fn run_stage(
         // With selected time series, the batch holding the starting point's two runs is
         // traced (the statistics are the same bits either way), and those two kept.
         let start_runs = [2 * grid.start, 2 * grid.start + 1];
-        let out: Vec<(Vec<RunStats>, Option<Vec<TraceBlock>>)> = items
-            .par_iter()
-            .map(|it| {
-                let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
-                let lanes: Vec<usize> = start_runs.iter().filter_map(|r| it.runs.iter().position(|i| i == r)).collect();
-                let r = if selected && !lanes.is_empty() {
-                    let mut blocks = Vec::new();
-                    let stats = sim::simulate_traced(
-                        &scenario.vehicle,
-                        &runs,
-                        &scenario.road,
-                        scenario.speeds_kmh[it.speed] / 3.6,
-                        scenario.seeds[it.seed],
-                        &scenario.sim,
-                        opts.decimate,
-                        |b| {
-                            blocks.push(TraceBlock { t_s: b.t_s.clone(), road_m: b.road_m.clone(), runs: lanes.iter().map(|&l| b.runs[l].clone()).collect() });
-                            Ok(())
-                        },
-                    )
-                    .expect("collecting traces cannot fail");
-                    (stats, Some(blocks))
-                } else {
-                    (simulate(scenario, it, &runs), None)
-                };
-                tick(runs.len() as u64);
-                r
-            })
-            .collect();
-        let mut results = Vec::with_capacity(out.len());
-        for (r, blocks) in out {
-            if let (Some(t), Some(b)) = (start_traces.as_mut(), blocks) {
-                t.push(b);
+        let lanes_of = |it: &Item| -> Vec<usize> {
+            if selected { start_runs.iter().filter_map(|r| it.runs.iter().position(|i| i == r)).collect() } else { vec![] }
+        };
+        let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
+            which
+                .par_iter()
+                .map(|&n| {
+                    let it = &items[n];
+                    let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
+                    let lanes = lanes_of(it);
+                    let r = if lanes.is_empty() {
+                        (n, simulate(scenario, it, &runs), None)
+                    } else {
+                        let mut blocks = Vec::new();
+                        let stats = sim::simulate_traced_lanes(
+                            &scenario.vehicle,
+                            &runs,
+                            &scenario.road,
+                            scenario.speeds_kmh[it.speed] / 3.6,
+                            scenario.seeds[it.seed],
+                            &scenario.sim,
+                            opts.decimate,
+                            &lanes,
+                            |b| {
+                                blocks.push(b.clone());
+                                Ok(())
+                            },
+                        )
+                        .expect("collecting traces cannot fail");
+                        (n, stats, Some(blocks))
+                    };
+                    tick(runs.len() as u64);
+                    r
+                })
+                .collect()
+        };
+        let (first, rest): (Vec<usize>, Vec<usize>) = (0..items.len()).partition(|&n| !lanes_of(&items[n]).is_empty());
+        let mut done = sweep(&first);
+        if let Some(t) = start_traces.as_mut() {
+            // Item order: speed-major, then seed, as the batches of one point are.
+            done.sort_by_key(|d| d.0);
+            t.extend(done.iter_mut().map(|d| d.2.take().expect("start batches are traced")));
+            if let Some(prev) = pending.take() {
+                stages.push(prev.hand_over(scenario, opts, sinks, Some((grid.points[grid.start].1, t)))?);
             }
-            results.push(r);
         }
-        results
+        done.extend(sweep(&rest));
+        done.sort_by_key(|d| d.0);
+        done.into_iter().map(|d| d.1).collect()
     };
     for (it, r) in items.iter().zip(results) {
         for (&i, s) in it.runs.iter().zip(r) {

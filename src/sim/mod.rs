@@ -860,7 +860,26 @@ pub fn simulate_traced(
     decimate: usize,
     sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
-    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, sink)
+    let all: Vec<usize> = (0..runs.len()).collect();
+    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, &all, sink)
+}
+
+/// Like [`simulate_traced`], with time series of the runs at positions `lanes` of `runs` only
+/// (in that order); the statistics are still those of every run.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_traced_lanes(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    road: &RoadKind,
+    speed_m_s: f64,
+    seed: u64,
+    cfg: &SimConfig,
+    decimate: usize,
+    lanes: &[usize],
+    sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<RunStats>> {
+    assert!(lanes.iter().all(|&l| l < runs.len()), "traced lanes are runs of the batch");
+    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, lanes, sink)
 }
 
 /// Initial state of a free-decay run, from static equilibrium.
@@ -887,7 +906,8 @@ pub fn free_decay(
     sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
     let flat = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 1.0 };
-    traced(vehicle, runs, &flat, 1.0, 0, cfg, decimate, Some(initial), sink)
+    let all: Vec<usize> = (0..runs.len()).collect();
+    traced(vehicle, runs, &flat, 1.0, 0, cfg, decimate, Some(initial), &all, sink)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -900,6 +920,7 @@ fn traced(
     cfg: &SimConfig,
     decimate: usize,
     initial: Option<InitialState>,
+    lanes: &[usize],
     mut sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
     let decimate = decimate.max(1);
@@ -915,7 +936,7 @@ fn traced(
     let (static_defl, dt) = (batch.static_defl, batch.dt);
     // Steps handed to the sink at a time.
     let chunk = 64 * BLOCK as u64;
-    let mut out = TraceBlock { runs: vec![RunTrace::default(); batch.n_runs], ..Default::default() };
+    let mut out = TraceBlock { runs: vec![RunTrace::default(); lanes.len()], ..Default::default() };
     while batch.k < steps {
         out.t_s.clear();
         out.road_m.clear();
@@ -939,7 +960,7 @@ fn traced(
                 }
                 out.t_s.push(step as f64 * dt);
                 out.road_m.push(r.z_end);
-                for (i, run) in out.runs.iter_mut().enumerate() {
+                for (&i, run) in lanes.iter().zip(out.runs.iter_mut()) {
                     let at = |signal: usize| step_sig[signal * LANES + i];
                     let (w, zu) = (at(SIG_W), at(SIG_ZU));
                     run.sprung_m.push(w + zu);
