@@ -642,7 +642,8 @@ fn run_block(
     stats: bool,
 ) {
     // The element set is chosen per batch: the paper's model never runs the corner's code.
-    let fma = multiversion::target::selected_target!().supports_feature_str("fma");
+    // Known when this instruction-set version is compiled: no lookup per block.
+    let fma = const { multiversion::target::selected_target!().supports_feature_str("fma") };
     match (fma, p.corner.is_some()) {
         (true, false) => block_impl::<true, false>(p, s, a, wk, road, out, out2, dt, stats),
         (false, false) => block_impl::<false, false>(p, s, a, wk, road, out, out2, dt, stats),

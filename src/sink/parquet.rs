@@ -23,7 +23,7 @@ use crate::table::{FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, TIM
 use crate::vehicle::Load;
 
 /// Rows of time series gathered before they are written as one batch.
-const TIMESERIES_BATCH_ROWS: usize = 1 << 16;
+const TIMESERIES_BATCH_ROWS: usize = 1 << 13;
 
 /// Blocks in flight to the time-series thread (about 70 kB each with the default outputs):
 /// enough that the engine hands a whole stage over and goes on simulating.
