@@ -153,27 +153,29 @@ impl Swept {
 /// The traces of point `p` at every speed and seed, simulated once more.
 fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options) -> PointTraces {
     let runs = [specs[2 * p], specs[2 * p + 1]];
-    plan::batches(scenario, &[0])
-        .par_iter()
-        .map(|it| {
-            let mut blocks = Vec::new();
-            let r = sim::simulate_traced(
-                &scenario.vehicle,
-                &runs,
-                &scenario.road,
-                scenario.speeds_kmh[it.speed] / 3.6,
-                scenario.seeds[it.seed],
-                &scenario.sim,
-                opts.decimate,
-                |b| {
-                    blocks.push(b.clone());
-                    Ok(())
-                },
-            );
-            r.expect("collecting traces cannot fail");
-            blocks
-        })
-        .collect()
+    plan::batches(scenario, &[0]).par_iter().map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1).collect()
+}
+
+/// Simulates one batch of runs and keeps the time series of the runs at positions `lanes`,
+/// all blocks in memory.
+fn traced_blocks(scenario: &Scenario, it: &Item, runs: &[RunSpec], lanes: &[usize], opts: &Options) -> (Vec<RunStats>, Vec<TraceBlock>) {
+    let mut blocks = Vec::new();
+    let stats = sim::simulate_traced_lanes(
+        &scenario.vehicle,
+        runs,
+        &scenario.road,
+        scenario.speeds_kmh[it.speed] / 3.6,
+        scenario.seeds[it.seed],
+        &scenario.sim,
+        opts.decimate,
+        lanes,
+        |b| {
+            blocks.push(b.clone());
+            Ok(())
+        },
+    )
+    .expect("collecting traces cannot fail");
+    (stats, blocks)
 }
 
 /// Sweeps a stage and analyses it. With selected time series, the batches holding the
@@ -217,22 +219,7 @@ fn run_stage(
                     let r = if lanes.is_empty() {
                         (n, simulate(scenario, it, &runs), None)
                     } else {
-                        let mut blocks = Vec::new();
-                        let stats = sim::simulate_traced_lanes(
-                            &scenario.vehicle,
-                            &runs,
-                            &scenario.road,
-                            scenario.speeds_kmh[it.speed] / 3.6,
-                            scenario.seeds[it.seed],
-                            &scenario.sim,
-                            opts.decimate,
-                            &lanes,
-                            |b| {
-                                blocks.push(b.clone());
-                                Ok(())
-                            },
-                        )
-                        .expect("collecting traces cannot fail");
+                        let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
                         (n, stats, Some(blocks))
                     };
                     tick(runs.len() as u64);
