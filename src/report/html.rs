@@ -82,6 +82,13 @@ pub(crate) fn render(sc: &Scenario, stages: &[StageResult], report: &Report) -> 
     }
     summary(&mut o, sc, report);
     let _ = writeln!(o, "</header>");
+    if let Some(c) = &report.corner {
+        let _ = writeln!(o, "<section class=\"corner\">\n<h2>Corner at its limits</h2>\n<table class=\"kv\">");
+        for (label, value) in c.lines() {
+            let _ = writeln!(o, "<tr><th>{}</th><td>{}</td></tr>", esc(label), esc(&value));
+        }
+        let _ = writeln!(o, "</table>\n</section>");
+    }
 
     if stages[0].stage != Stage::Design {
         let i = &report.initial;

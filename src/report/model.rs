@@ -128,6 +128,37 @@ pub struct CornerReport {
     pub frequency_domain: &'static str,
 }
 
+impl CornerReport {
+    /// The corner as (label, value) lines, as every renderer shows it.
+    pub fn lines(&self) -> Vec<(&'static str, String)> {
+        let stop = |s: &Option<StopReport>| {
+            s.as_ref().map_or("none".to_string(), |s| {
+                let t: Vec<String> = s.force_n.iter().map(|p| format!("{} mm {} N", p[0], p[1])).collect();
+                format!("clearance {} mm, {}", s.clearance_mm, t.join(", "))
+            })
+        };
+        let damper = match (self.damper_knees_m_s, self.damper_slope_after_knee) {
+            (Some(k), Some(s)) => format!("blow-off, knees {} m/s tension, {} m/s compression, slope after the knee {s}", k[0], k[1]),
+            _ => "linear in each direction".into(),
+        };
+        let mut l = vec![
+            ("tire lift-off", if self.lift_off { "yes" } else { "no (linear tire)" }.to_string()),
+            ("bump stop", stop(&self.bump_stop)),
+            ("rebound stop", stop(&self.rebound_stop)),
+            ("damper", damper),
+            ("spring", self.spring.to_string()),
+        ];
+        if let Some(cap) = self.bump_stop_force_cap_n {
+            l.push(("limit", format!("peak bump-stop force < {cap} N")));
+        }
+        if let Some(cap) = self.time_off_ground_cap_s {
+            l.push(("limit", format!("time off the ground < {cap} s")));
+        }
+        l.push(("frequency domain", self.frequency_domain.to_string()));
+        l
+    }
+}
+
 /// The statement on the frequency domain of a corner with elements.
 pub const FREQUENCY_DOMAIN_NOTE: &str = "partial and modal frequencies, damping ratios, the Lyapunov estimate and the transmissibility are the linearisation about static equilibrium (stops out of contact, tire on the ground, damper below its knee); with a levelled spring each load has its own stiffness";
 

@@ -29,28 +29,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
     let _ = writeln!(o, "speeds {:?} km/h, seeds {:?}, travel limit {} mm", r.speeds_kmh, r.seeds, r.travel_limit_mm);
     if let Some(c) = &r.corner {
         h(&mut o, "Corner at its limits (docs/model.md §8)");
-        let stop = |s: &Option<super::model::StopReport>| {
-            s.as_ref().map_or("none".to_string(), |s| {
-                let t: Vec<String> = s.force_n.iter().map(|p| format!("{} mm {} N", p[0], p[1])).collect();
-                format!("clearance {} mm, {}", s.clearance_mm, t.join(", "))
-            })
-        };
-        let _ = writeln!(o, "tire lift-off: {}", if c.lift_off { "yes" } else { "no (linear tire)" });
-        let _ = writeln!(o, "bump stop: {}", stop(&c.bump_stop));
-        let _ = writeln!(o, "rebound stop: {}", stop(&c.rebound_stop));
-        let damper = match (c.damper_knees_m_s, c.damper_slope_after_knee) {
-            (Some(k), Some(s)) => format!("blow-off, knees {} m/s tension, {} m/s compression, slope after the knee {s}", k[0], k[1]),
-            _ => "linear in each direction".into(),
-        };
-        let _ = writeln!(o, "damper: {damper}");
-        let _ = writeln!(o, "spring: {}", c.spring);
-        if let Some(cap) = c.bump_stop_force_cap_n {
-            let _ = writeln!(o, "limit: peak bump-stop force < {cap} N");
+        for (label, value) in c.lines() {
+            let _ = writeln!(o, "{label}: {value}");
         }
-        if let Some(cap) = c.time_off_ground_cap_s {
-            let _ = writeln!(o, "limit: time off the ground < {cap} s");
-        }
-        let _ = writeln!(o, "frequency domain: {}", c.frequency_domain);
     }
     h(&mut o, "Initial selection (frequency domain)");
     let _ = writeln!(
