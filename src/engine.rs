@@ -51,9 +51,10 @@ pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 /// With `TimeSeries::Selected` the traces come from the sweeps themselves where they can: a
 /// stage's starting point is traced during its sweep, and its chosen point is the next
 /// stage's starting point (the same design on the same roads, so the same bits), traced
-/// during that stage's sweep. A stage is therefore handed to the sinks after the next
-/// stage's sweep; only the last stage's chosen point (when it is not its start) is simulated
-/// once more.
+/// during that stage's sweep, whose batches holding it go first. A stage is therefore handed
+/// to the sinks once the next stage's first batches are done; only the last stage's chosen
+/// point (when it is not its start) is simulated once more. Either way each sink sees all
+/// traces of a stage, then the stage, stage after stage.
 pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], progress: Progress) -> anyhow::Result<Outcome> {
     let done = std::sync::atomic::AtomicU64::new(0);
     let tick = |n: u64| progress(done.fetch_add(n, Ordering::Relaxed) + n);
@@ -62,12 +63,16 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
     let mut pending: Option<Swept> = None;
     for &stage in plan::stages(scenario) {
         let grid = plan::stage_points(scenario, stage, &carried);
+        // With selected time series `run_stage` hands the pending stage over itself, once
+        // this stage's first batches have traced its chosen point.
         let swept = run_stage(scenario, stage, &grid, opts, sinks, &tick, &mut pending, &mut stages)?;
         carried = swept.result.chosen_point().suspension;
-        if let Some(prev) = pending.take() {
-            stages.push(prev.hand_over(scenario, opts, sinks, None)?);
+        if opts.timeseries == TimeSeries::Selected {
+            pending = Some(swept);
+        } else {
+            // Every trace of the stage is with the sinks already: the stage follows at once.
+            stages.push(swept.hand_over(scenario, opts, sinks, None)?);
         }
-        pending = Some(swept);
     }
     if let Some(prev) = pending.take() {
         stages.push(prev.hand_over(scenario, opts, sinks, None)?);

@@ -291,3 +291,39 @@ fn selected_traces_are_the_runs_of_their_designs() {
         }
     }
 }
+
+/// Whatever the time series, each sink sees all traces of a stage, then the stage, stage
+/// after stage.
+#[test]
+fn sinks_see_each_stage_after_its_traces_in_stage_order() {
+    use suspviz::{Options, Sink, StageResult, TimeSeries, TraceGroup};
+    struct Order {
+        delivered: Vec<Stage>,
+        traces: usize,
+    }
+    const ORDER: [Stage; 3] = [Stage::Stiffness, Stage::Damping, Stage::Ratio];
+    impl Sink for Order {
+        fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+            let at = ORDER.iter().position(|s| *s == g.runs[0].stage).unwrap();
+            assert_eq!(self.delivered.len(), at, "a trace of {:?} after stages {:?}", g.runs[0].stage, self.delivered);
+            self.traces += 1;
+            Ok(())
+        }
+        fn stage(&mut self, _: &suspviz::Scenario, st: &StageResult) -> anyhow::Result<()> {
+            self.delivered.push(st.stage);
+            Ok(())
+        }
+        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+            assert_eq!(self.delivered, ORDER);
+            Ok(())
+        }
+    }
+    let text = SCENARIO.replace("damping_coefficients = [1.0]", "damping_coefficients = [0.6, 1.0, 1.4]").replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
+    let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
+    for ts in [TimeSeries::Selected, TimeSeries::All, TimeSeries::None] {
+        let mut o = Order { delivered: vec![], traces: 0 };
+        matching::run(&sc, &Options { timeseries: ts, decimate: 5, jobs: 2 }, &mut [&mut o], &|_| {}).unwrap();
+        assert_eq!(o.delivered, ORDER, "{ts:?}");
+        assert_eq!(o.traces > 0, ts != TimeSeries::None, "{ts:?}");
+    }
+}
