@@ -7,6 +7,13 @@ use cli::{Cli, Command};
 use suspviz::{UsageError, app};
 
 fn main() -> std::process::ExitCode {
+    // Piped into `head` and the like, stop quietly when the reader goes away, as Unix tools
+    // do, instead of panicking on the failed write.
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of one signal before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => app::run(&a.into()),

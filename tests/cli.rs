@@ -309,3 +309,26 @@ fn report_html_writes_one_self_contained_page() {
     assert!(!tmp.path().join("no").exists());
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "nothing left beside the recording folder");
 }
+
+/// Piped into a reader that stops early (`| head`), a command stops quietly: no panic.
+#[test]
+fn a_closed_pipe_ends_the_report_quietly() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run_small(tmp.path());
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"))
+        .args(["report", dir.to_str().unwrap(), "--format", "html"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 64];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The page is far larger than a pipe's buffer: the rest of it meets a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(first.starts_with(b"<!DOCTYPE html>"));
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.status.success(), "a report cut short is not a success");
+}
