@@ -37,6 +37,11 @@
 //! - `/timeseries/road/<speed>` (mm) and `/timeseries/limits/{top_out,bump_stop,lift_off}`.
 //! - `/replay/<stage>/<speed>/{parts,wheels,road,labels,spring<slot>}`: the animation, one row
 //!   per frame; `/replay_info/<stage>/<speed>`: its scale and legend.
+//! - Only when the corner has them (docs/model.md §8): `/replay/<stage>/<speed>/bump_stops`
+//!   (a block per car, grey, red in the frames where the bump-stop force is > 0) and
+//!   `/replay/<stage>/<speed>/rebound_stops` (a strap per car, red while it pulls); with tire
+//!   lift-off `wheels` has a radius and colour per frame (yellow while the tire force is 0).
+//!   The paper's model has none of these, and its replay is unchanged.
 //!
 //! The blueprints are written here rather than with `rerun::blueprint`: that API draws random
 //! view ids (so no active tab can be named and files are not reproducible) and cannot set the

@@ -14,7 +14,7 @@ use super::{FRAME_DT_S, TIME_TIMELINE};
 use crate::engine::TraceRun;
 use crate::plan::{Role, Stage};
 use crate::sim::TraceBlock;
-use crate::vehicle::Load;
+use crate::vehicle::{G, Load, Vehicle};
 
 /// Geometry of the replayed quarter car, m (y up; the 2D view's y points down, so it is
 /// negated when logged).
@@ -44,7 +44,21 @@ mod car {
     pub const VIEW_HALF_WIDTH: f32 = 1.5;
     /// The largest exaggerated displacement drawn, m.
     pub const MAX_DRAWN: f64 = 0.28;
+    /// The bump stop: an elastomer block hanging from the body between spring and damper.
+    pub const BUMP_STOP_HALF_WIDTH: f32 = 0.05;
+    /// The rebound stop: a strap from body to axle beside the bump stop, folded in
+    /// `STRAP_LEGS` legs while slack.
+    pub const STRAP_X: f32 = 0.10;
+    pub const STRAP_LEGS: usize = 4;
+    /// The shortest block or strap drawn, m (a stop whose clearance is beyond the drawing).
+    pub const MIN_PART: f32 = 0.02;
 }
+
+/// A stop out of contact, a stop in contact, a wheel on the ground, a wheel in the air.
+const STOP_FREE: Rgba = [130, 130, 138, 255];
+const STOP_CONTACT: Rgba = [230, 40, 40, 255];
+const WHEEL: Rgba = [70, 70, 78, 255];
+const WHEEL_AIRBORNE: Rgba = [255, 225, 0, 255];
 
 /// A round factor (1, 1.5, 2, 3, 4, 5, 6 or 8 × 10ⁿ) at or below `x`, at least 1, at most 1000.
 fn nice_scale(x: f64) -> f64 {
@@ -65,13 +79,31 @@ pub(super) struct Replay {
     frame_t: Vec<f64>,
     /// Per run: (zs, zu) at each frame, m.
     frames: Vec<Vec<(f64, f64)>>,
+    /// The road at each frame, m.
+    frame_road: Vec<f64>,
+    /// Per run, when the corner has elements (docs/model.md §8): bump-stop, rebound-stop and
+    /// tire force at each frame, N. Empty for the paper's model.
+    forces: Vec<Vec<[f64; 3]>>,
     next_frame: f64,
 }
 
 impl Replay {
-    pub(super) fn new(n_runs: usize) -> Self {
-        // Every run starts at rest in static equilibrium.
-        Self { road_t: vec![0.0], road_z: vec![0.0], frame_t: vec![0.0], frames: vec![vec![(0.0, 0.0)]; n_runs], next_frame: FRAME_DT_S }
+    pub(super) fn new(vehicle: &Vehicle, runs: &[TraceRun]) -> Self {
+        // Every run starts at rest in static equilibrium: stops free, the tire at its static load.
+        let forces = if vehicle.corner.nonlinear() {
+            runs.iter().map(|r| vec![[0.0, 0.0, vehicle.static_tire_load_n(r.load)]]).collect()
+        } else {
+            Vec::new()
+        };
+        Self {
+            road_t: vec![0.0],
+            road_z: vec![0.0],
+            frame_t: vec![0.0],
+            frames: vec![vec![(0.0, 0.0)]; runs.len()],
+            frame_road: vec![0.0],
+            forces,
+            next_frame: FRAME_DT_S,
+        }
     }
 
     /// Keeps the road and the frames of one block.
@@ -81,8 +113,14 @@ impl Replay {
         for j in 0..b.t_s.len() {
             if b.t_s[j] + 1e-9 >= self.next_frame {
                 self.frame_t.push(b.t_s[j]);
+                self.frame_road.push(b.road_m[j]);
                 for (f, r) in self.frames.iter_mut().zip(&b.runs) {
                     f.push((r.sprung_m[j], r.unsprung_m[j]));
+                }
+                for (f, r) in self.forces.iter_mut().zip(&b.runs) {
+                    let at = |v: &[f64]| v.get(j).copied().unwrap_or(0.0);
+                    // A block without the tire force (not the corner kernel): on the ground.
+                    f.push([at(&r.bump_stop_force_n), at(&r.rebound_stop_force_n), r.tire_force_n.get(j).copied().unwrap_or(1.0)]);
                 }
                 while self.next_frame <= b.t_s[j] + 1e-9 {
                     self.next_frame += FRAME_DT_S;
@@ -101,6 +139,7 @@ impl Replay {
     pub(super) fn write(
         &self,
         rec: &RecordingStream,
+        vehicle: &Vehicle,
         runs: &[TraceRun],
         kind: Stage,
         speed_kmh: f64,
@@ -191,10 +230,12 @@ impl Replay {
             base("parts"),
             &Boxes2D::update_fields().with_half_sizes(half).with_colors(part_colors).with_radii([ui(1.5)]).with_draw_order(20.0),
         )?;
-        rec.log_static(
-            base("wheels"),
-            &rerun::Points2D::update_fields().with_radii([car::WHEEL_R]).with_colors([[70, 70, 78, 255]]).with_draw_order(10.0),
-        )?;
+        // With lift-off the wheel's radius and colour change per frame (below); a static value
+        // would hide them.
+        let lift_off = vehicle.corner.lift_off && !self.forces.is_empty();
+        let wheels_static = rerun::Points2D::update_fields().with_draw_order(10.0);
+        let wheels_static = if lift_off { wheels_static } else { wheels_static.with_radii([car::WHEEL_R]).with_colors([WHEEL]) };
+        rec.log_static(base("wheels"), &wheels_static)?;
         rec.log_static(
             base("labels"),
             &rerun::Points2D::new(rows.iter().map(|y| (0.0, y - car::LABEL)))
@@ -277,11 +318,28 @@ impl Replay {
                 Transform3D::update_fields().with_many_translation(tr).with_many_scale(sc).columns_of_unit_batches()?,
             )?;
         }
+        if !self.forces.is_empty() {
+            self.write_corner(rec, vehicle, runs, &cars, &rows, scale, &frame_level, &base)?;
+        }
+        let corner = &vehicle.corner;
+        let tire = if lift_off {
+            "The tire is drawn at its static radius under load, so its overlap with the road is the dynamic tire \
+             deflection; while it unloads it is drawn growing to touch the road (up to its free radius), and **yellow** \
+             when it carries no load: the wheel is off the ground, drawn at its own height above the road."
+        } else {
+            "The tire is drawn undeformed at static load, so its overlap with the road is the dynamic tire deflection."
+        };
+        let mut stops = String::new();
+        if corner.bump_stop.is_some() && !self.forces.is_empty() {
+            stops += " The block under the body is the bump stop, drawn at its clearance: grey, **red** while it pushes.";
+        }
+        if corner.rebound_stop.is_some() && !self.forces.is_empty() {
+            stops += " The strap beside it is the rebound stop, slack (folded) until it reaches its clearance: **red** while it pulls.";
+        }
         let text = format!(
             "**{} stage, {} km/h{}.** Vertical motion is drawn **×{}**, road distance true to scale; the road \
              passes right to left. Heights are drawn relative to the road averaged over ±1 s, as if the camera \
-             followed the slow rise and fall of the road.{} The tire is drawn undeformed at static load, so its \
-             overlap with the road is the dynamic tire deflection. Press play in the time panel.",
+             followed the slow rise and fall of the road.{} {tire}{stops} Press play in the time panel.",
             capitalise(stage),
             speed_kmh,
             if n_seeds > 1 { format!(", seed {}", seed) } else { String::new() },
@@ -289,6 +347,123 @@ impl Replay {
             if kind == Stage::Design { "" } else { " Blue: the stage's starting point, orange: its chosen point." },
         );
         rec.log_static(path(&["replay_info", stage, tag.as_str()]), &TextDocument::from_markdown(text))?;
+        Ok(())
+    }
+}
+
+impl Replay {
+    /// The corner's elements on each car (docs/model.md §8): the bump stop, the rebound stop,
+    /// and with lift-off the wheel's radius and colour, one row per frame. Only a scenario
+    /// with such elements gets these entities; the paper's replay is unchanged.
+    #[allow(clippy::too_many_arguments)]
+    fn write_corner(
+        &self,
+        rec: &RecordingStream,
+        vehicle: &Vehicle,
+        runs: &[TraceRun],
+        cars: &[(usize, usize)],
+        rows: &[f32],
+        scale: f64,
+        frame_level: &[f64],
+        base: &dyn Fn(&str) -> rerun::EntityPath,
+    ) -> anyhow::Result<()> {
+        let corner = &vehicle.corner;
+        let nf = self.frame_t.len();
+        let time = || [TimeColumn::new_duration_secs(TIME_TIMELINE, self.frame_t.clone())];
+        let ui = Radius::new_ui_points;
+        let contact = |on: bool| if on { STOP_CONTACT } else { STOP_FREE };
+        // Static suspension deflection Δ of each car (its stiffness at its load).
+        let delta: Vec<f64> = cars
+            .iter()
+            .map(|&(i, _)| {
+                let r = &runs[i];
+                vehicle.sprung_mass_kg(r.load) * G / vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load)
+            })
+            .collect();
+        let drawn = |f: usize, i: usize| {
+            let (zs, zu) = self.frames[i][f];
+            (((zs - frame_level[f]) * scale) as f32, ((zu - frame_level[f]) * scale) as f32)
+        };
+        // The drawn gap between the body's underside and the axle's top is SPRING_REST + zs − zu
+        // (drawn), the deformation d = zs − zu − Δ.
+        if let Some(stop) = corner.bump_stop {
+            // The block touches the axle where −d = clearance: its height is the gap there.
+            let h: Vec<f32> = delta.iter().map(|d| (car::SPRING_REST + ((d - stop.clearance_m) * scale) as f32).max(car::MIN_PART)).collect();
+            rec.log_static(
+                base("bump_stops"),
+                &Boxes2D::update_fields()
+                    .with_half_sizes(h.iter().map(|h| [car::BUMP_STOP_HALF_WIDTH, h / 2.0]))
+                    .with_radii([ui(1.0)])
+                    .with_draw_order(17.0),
+            )?;
+            let mut centers = Vec::with_capacity(nf * cars.len());
+            let mut colors = Vec::with_capacity(nf * cars.len());
+            for f in 0..nf {
+                for (k, &(i, _)) in cars.iter().enumerate() {
+                    let (zs, _) = drawn(f, i);
+                    let underside = car::BODY - car::BODY_HALF[1] + zs;
+                    centers.push([0.0, rows[k] - (underside - h[k] / 2.0)]);
+                    colors.push(contact(self.forces[i][f][0] > 0.0));
+                }
+            }
+            rec.send_columns(
+                base("bump_stops"),
+                time(),
+                Boxes2D::update_fields().with_centers(centers).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+            )?;
+        }
+        if let Some(stop) = corner.rebound_stop {
+            // The strap is taut where d = clearance: its length is the gap there.
+            let len: Vec<f32> = delta.iter().map(|d| (car::SPRING_REST + ((d + stop.clearance_m) * scale) as f32).max(car::MIN_PART)).collect();
+            rec.log_static(base("rebound_stops"), &LineStrips2D::update_fields().with_radii([ui(1.5)]).with_draw_order(16.0))?;
+            let mut strips = Vec::with_capacity(nf * cars.len());
+            let mut colors = Vec::with_capacity(nf * cars.len());
+            for f in 0..nf {
+                for (k, &(i, _)) in cars.iter().enumerate() {
+                    let (zs, zu) = drawn(f, i);
+                    let top = car::BODY - car::BODY_HALF[1] + zs;
+                    let gap = (car::SPRING_REST + zs - zu).max(0.0);
+                    // Slack: folded in legs of len/n each, whose sideways reach makes up the length.
+                    let n = car::STRAP_LEGS;
+                    let reach = (len[k] * len[k] - gap * gap).max(0.0).sqrt() / n as f32;
+                    let strip: Vec<[f32; 2]> = (0..=n)
+                        .map(|m| {
+                            let x = if m == 0 || m == n { 0.0 } else if m % 2 == 1 { reach / 2.0 } else { -reach / 2.0 };
+                            [car::STRAP_X + x, rows[k] - (top - gap * m as f32 / n as f32)]
+                        })
+                        .collect();
+                    strips.push(strip);
+                    colors.push(contact(self.forces[i][f][1] > 0.0));
+                }
+            }
+            rec.send_columns(
+                base("rebound_stops"),
+                time(),
+                LineStrips2D::update_fields().with_strips(strips).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+            )?;
+        }
+        if corner.lift_off {
+            // On the ground the tire touches the road (its radius grows as it unloads, from
+            // the static radius); off the ground it has its free radius, at most down to the road.
+            let mut radii = Vec::with_capacity(nf * cars.len());
+            let mut colors = Vec::with_capacity(nf * cars.len());
+            for f in 0..nf {
+                for &(i, _) in cars {
+                    let load = runs[i].load;
+                    let free = vehicle.static_tire_load_n(load) / vehicle.tire_stiffness_n_per_m;
+                    let above = self.frames[i][f].1 - self.frame_road[f];
+                    let airborne = self.forces[i][f][2] <= 0.0;
+                    let grow = if airborne { above.min(free) } else { above };
+                    radii.push(car::WHEEL_R + (grow.max(0.0) * scale) as f32);
+                    colors.push(if airborne { WHEEL_AIRBORNE } else { WHEEL });
+                }
+            }
+            rec.send_columns(
+                base("wheels"),
+                time(),
+                rerun::Points2D::update_fields().with_radii(radii).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+            )?;
+        }
         Ok(())
     }
 }

@@ -24,7 +24,7 @@ use crate::engine::{TraceGroup, TraceRun};
 use crate::plan::{Role, Stage};
 use crate::scenario::{Plan, Scenario};
 use crate::sim::TraceBlock;
-use crate::vehicle::Load;
+use crate::vehicle::{Load, Vehicle};
 
 /// Time series are rounded to multiples of 2⁻ⁿ of their unit, far below the model's accuracy
 /// (1/256 mm, 1/1024 m/s², 1/4096 of the tire load coefficient): exact binary fractions leave
@@ -139,6 +139,8 @@ pub(super) struct Ts {
     group: Option<Group>,
     /// The corner has stops, lift-off or a blow-off damper: the forces are drawn.
     corner: bool,
+    /// The vehicle (its corner's elements and static deflections, for the replay).
+    vehicle: Vehicle,
 }
 
 impl Ts {
@@ -176,6 +178,7 @@ impl Ts {
             roads_done: HashSet::new(),
             group: None,
             corner: scenario.vehicle.corner.nonlinear(),
+            vehicle: scenario.vehicle,
         })
     }
 
@@ -289,7 +292,7 @@ impl Ts {
             t: Vec::new(),
             series,
             road_mm: Vec::new(),
-            replay: Replay::new(g.runs.len()),
+            replay: Replay::new(&self.vehicle, g.runs),
         });
         Ok(())
     }
@@ -307,7 +310,7 @@ impl Ts {
             let tag = speed_tag(grp.speed_kmh, grp.seed, self.n_seeds);
             send_rows(&self.rec, path(&["timeseries", "road", tag.as_str()]), &grp.t, grp.road_mm, 1)?;
         }
-        grp.replay.write(&self.rec, &grp.runs, grp.stage, grp.speed_kmh, grp.seed, self.n_seeds)
+        grp.replay.write(&self.rec, &self.vehicle, &grp.runs, grp.stage, grp.speed_kmh, grp.seed, self.n_seeds)
     }
 
     /// The layout, from the scenario alone, so it can lead the file: a viewer shows it while
