@@ -275,6 +275,16 @@ fn recordings_decode_to_what_was_computed() {
             assert!(ts.has(&format!("/replay_info/{s}/{speed}kmh")));
         }
     }
+    // The paper's model: no stop entities, and the wheels keep their static radius and colour.
+    for (p, _) in ts.entity_paths() {
+        if let Some(rest) = p.strip_prefix("/replay/") {
+            let leaf = rest.rsplit('/').next().unwrap();
+            assert!(["parts", "wheels", "road", "labels"].contains(&leaf) || leaf.starts_with("spring"), "{p}: not a part of the paper's replay");
+        }
+    }
+    for c in ts.chunks.iter().filter(|c| c.entity_path().to_string().ends_with("/wheels") && !c.is_static()) {
+        assert_eq!(c.iter_slices::<u32>(rerun::Points2D::descriptor_colors().component).count(), 0, "paper's wheels: no colour per frame");
+    }
     for speed in &scenario.speeds_kmh {
         assert_eq!(ts.rows(&format!("/timeseries/road/{speed}kmh")), samples, "the road once per speed");
     }
@@ -324,4 +334,145 @@ fn several_seeds_give_one_series_per_speed_and_seed() {
         let e = format!("/timeseries/ratio/40kmh_seed{seed}/full/deformation");
         assert_eq!(ts.rows(&e), scenario.sim.steps() as usize, "{e}");
     }
+}
+
+/// Keeps every traced block (the values `timeseries.parquet` is written from).
+#[derive(Default)]
+struct Traces {
+    groups: Vec<(Vec<matching::TraceRun>, std::sync::Arc<suspviz::physics::TraceBlock>)>,
+}
+
+impl matching::Sink for Traces {
+    fn trace(&mut self, g: &matching::TraceGroup) -> anyhow::Result<()> {
+        self.groups.push((g.runs.to_vec(), std::sync::Arc::clone(g.block)));
+        Ok(())
+    }
+    fn stage(&mut self, _: &Scenario, _: &matching::StageResult) -> anyhow::Result<()> {
+        Ok(())
+    }
+    fn finish(&mut self, _: &Scenario, _: &Outcome) -> anyhow::Result<()> {
+        Ok(())
+    }
+}
+
+/// truck_limits on a short C-D road at 40 km/h, with coarse grids: the bump stop is touched at
+/// full load and the wheel leaves the ground empty. (No road of truck_limits tops the suspension
+/// out onto the rebound stop: its frames are checked grey, as its force says.)
+fn truck_limits_short() -> String {
+    let text = include_str!("../scenarios/truck_limits.toml");
+    let a = text.find("segments = [").unwrap();
+    let b = a + text[a..].find("]\n").unwrap() + 2;
+    let text = format!(
+        "{}segments = [{{ grade = \"C\", duration_s = 3.0 }}, {{ grade = \"D\", duration_s = 5.0 }}]\n{}",
+        &text[..a],
+        &text[b..]
+    );
+    text.replace("speeds_kmh = [10.0, 20.0, 30.0, 40.0]", "speeds_kmh = [40.0]")
+        .replace("stiffness_coefficients = { from = 0.65, to = 1.5, step = 0.05 }", "stiffness_coefficients = [0.65, 1.0, 1.4]")
+        .replace("damping_coefficients = { from = 0.5, to = 1.5, step = 0.05 }", "damping_coefficients = [0.5, 1.0]")
+        .replace("ratios = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0]", "ratios = [1.0, 2.0]")
+}
+
+const STOP_FREE: u32 = 0x82828aff;
+const STOP_CONTACT: u32 = 0xe62828ff;
+const WHEEL: u32 = 0x46464eff;
+const WHEEL_AIRBORNE: u32 = 0xffe100ff;
+
+#[test]
+fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
+    let text = truck_limits_short();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = scenario::parse(Path::new("t.toml"), &text).expect("the shortened truck_limits is valid");
+    assert!(scenario.vehicle.corner.bump_stop.is_some() && scenario.vehicle.corner.rebound_stop.is_some() && scenario.vehicle.corner.lift_off);
+    let mut sink = RerunSink::create(dir.path(), &scenario, true).expect("sink");
+    let mut traces = Traces::default();
+    let opts = Options { timeseries: TimeSeries::Selected, decimate: 1, jobs: 2 };
+    let outcome = matching::run(&scenario, &opts, &mut [&mut sink, &mut traces], &|_| {}).expect("the matching runs");
+    drop(sink);
+    let ts = Decoded::read(&dir.path().join("timeseries.rrd"));
+    let frames = 1 + (scenario.sim.duration_s / FRAME_DT_S + 1e-6).floor() as usize;
+    let (mut red, mut grey, mut airborne) = (0, 0, 0);
+    for st in &outcome.stages {
+        let s = st.stage.as_str();
+        // The stage's traced runs and their samples: (t, [bump, rebound, tire] force).
+        let mut runs: Vec<(matching::TraceRun, Vec<(f64, [f64; 3])>)> = Vec::new();
+        for (rs, b) in traces.groups.iter().filter(|g| g.0[0].stage == st.stage) {
+            for (r, tr) in rs.iter().zip(&b.runs) {
+                let k = match runs.iter().position(|x| x.0.point == r.point && x.0.load == r.load) {
+                    Some(k) => k,
+                    None => {
+                        runs.push((*r, Vec::new()));
+                        runs.len() - 1
+                    }
+                };
+                for j in 0..b.t_s.len() {
+                    runs[k].1.push((b.t_s[j], [tr.bump_stop_force_n[j], tr.rebound_stop_force_n[j], tr.tire_force_n[j]]));
+                }
+            }
+        }
+        // The cars in the order the replay draws them: start then chosen, empty then full.
+        let mut cars: Vec<(usize, usize)> = Vec::new();
+        for (k, (r, _)) in runs.iter().enumerate() {
+            let slots: &[usize] = match r.role {
+                matching::Role::Start => &[0],
+                matching::Role::Chosen => &[1],
+                matching::Role::StartChosen => &[0, 1],
+                matching::Role::Other => &[],
+            };
+            for &slot in slots {
+                cars.push((k, 2 * (r.load == suspviz::physics::Load::Full) as usize + slot));
+            }
+        }
+        cars.sort_by_key(|c| c.1);
+        assert_eq!(cars.len(), 4, "{s}: four cars");
+        // The force at a frame's time (the initial rest at 0: stops free, tire loaded).
+        let force = |k: usize, t_ns: i64, which: usize| -> f64 {
+            if t_ns == 0 {
+                return if which == 2 { 1.0 } else { 0.0 };
+            }
+            let samples = &runs[k].1;
+            let j = samples.partition_point(|x| ((x.0 * 1e9).round() as i64) < t_ns);
+            assert!(j < samples.len() && ((samples[j].0 * 1e9).round() as i64 - t_ns).abs() <= 1, "{s}: a frame at a sample");
+            samples[j].1[which]
+        };
+        let colors = |leaf: &str, component: ComponentIdentifier| -> Vec<(i64, Vec<u32>)> {
+            let e = format!("/replay/{s}/40kmh/{leaf}");
+            let mut rows = Vec::new();
+            for c in ts.of(&e).filter(|c| !c.is_static()) {
+                let times = c.timelines().get(&TimelineName::from("time")).expect("time").times_raw().to_vec();
+                let cols: Vec<Vec<u32>> = c.iter_slices::<u32>(component).map(|x| x.to_vec()).collect();
+                if cols.is_empty() {
+                    continue;
+                }
+                rows.extend(times.into_iter().zip(cols));
+            }
+            rows.sort_by_key(|r| r.0);
+            assert_eq!(rows.len(), frames, "{e}: a colour row per frame");
+            rows
+        };
+        for (leaf, which, component) in [
+            ("bump_stops", 0, rerun::Boxes2D::descriptor_colors().component),
+            ("rebound_stops", 1, rerun::LineStrips2D::descriptor_colors().component),
+        ] {
+            for (t, row) in colors(leaf, component) {
+                assert_eq!(row.len(), cars.len(), "{s} {leaf}: one per car");
+                for (c, &(k, _)) in row.iter().zip(&cars) {
+                    let on = force(k, t, which) > 0.0;
+                    assert_eq!(*c, if on { STOP_CONTACT } else { STOP_FREE }, "{s} {leaf} at {t} ns: force {}", force(k, t, which));
+                    if which == 0 {
+                        if on { red += 1 } else { grey += 1 }
+                    }
+                }
+            }
+        }
+        for (t, row) in colors("wheels", rerun::Points2D::descriptor_colors().component) {
+            for (c, &(k, _)) in row.iter().zip(&cars) {
+                let off = force(k, t, 2) <= 0.0;
+                assert_eq!(*c, if off { WHEEL_AIRBORNE } else { WHEEL }, "{s} wheel at {t} ns");
+                airborne += off as usize;
+            }
+        }
+    }
+    assert!(red > 0 && grey > 0, "the test road must touch the bump stop in some frames, not all ({red} red, {grey} grey)");
+    assert!(airborne > 0, "the test road must lift the wheel off in some frame");
 }
