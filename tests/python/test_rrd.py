@@ -100,3 +100,53 @@ def test_time_series_are_recorded(two_seeds):
     for p in deformation[:5]:
         n = sum(rb.num_rows for static, rb in c[p] if not static)
         assert n == samples, (p, n, samples)
+
+
+@pytest.fixture(scope="session")
+def truck_limits(tmp_path_factory) -> Path:
+    """truck_limits on a short C-D road at 40 km/h: bump-stop contact at full load, lift-off empty."""
+    import re
+
+    from conftest import ROOT, run_scenario
+
+    text = (ROOT / "scenarios" / "truck_limits.toml").read_text()
+    text = re.sub(r"segments = \[.*?\n\]", 'segments = [{ grade = "C", duration_s = 3.0 }, { grade = "D", duration_s = 5.0 }]', text, flags=re.S)
+    text = text.replace("speeds_kmh = [10.0, 20.0, 30.0, 40.0]", "speeds_kmh = [40.0]")
+    return run_scenario(tmp_path_factory.mktemp("truck_limits"), text)
+
+
+STOP_FREE, STOP_CONTACT = 0x82828AFF, 0xE62828FF
+# The replay's cars: start then chosen, empty then full (a start+chosen run is both).
+SLOTS = {"start": [0], "chosen": [1], "start+chosen": [0, 1]}
+
+
+def test_replay_bump_stop_is_red_exactly_where_it_pushes(truck_limits):
+    c = chunks(truck_limits / "timeseries.rrd")
+    df = pd.read_parquet(truck_limits / "timeseries.parquet")
+    red = 0
+    for stage in ["stiffness", "damping", "ratio"]:
+        runs = df[df["stage"] == stage]
+        cars = {}
+        for (load, role), g in runs.groupby(["load", "role"], observed=True):
+            for s in SLOTS[role]:
+                cars[2 * (load == "full") + s] = g.set_index((g["t_s"] * 1e9).round().astype("int64"))["bump_stop_force_n"]
+        order = [cars[k] for k in sorted(cars)]
+        assert len(order) == 4, (stage, sorted(cars))
+        rows = [rb for static, rb in c[f"/replay/{stage}/40kmh/bump_stops"] if not static]
+        assert rows, stage
+        frames = 0
+        for rb in rows:
+            times = rb.column("time").cast("int64").to_pylist()
+            for t, colors in zip(times, rb.column("Boxes2D:colors").to_pylist()):
+                frames += 1
+                want = [STOP_CONTACT if t > 0 and f.loc[t] > 0 else STOP_FREE for f in order]
+                assert colors == want, (stage, t)
+                red += colors.count(STOP_CONTACT)
+        assert frames == 1 + round(8.0 / 0.04), (stage, frames)  # a frame every 40 ms, and the rest at 0
+    assert red > 0, "the road must reach the bump stop"
+
+
+@pytest.mark.parametrize("which", ["c_grade", "two_seeds"])
+def test_paper_replay_has_no_stops(which, request):
+    c = chunks(request.getfixturevalue(which) / "timeseries.rrd")
+    assert not [p for p in c if p.endswith("_stops")]
