@@ -127,12 +127,14 @@ impl Swept {
                 .iter()
                 .map(|&i| TraceRun { stage: result.stage, point: i / 2, role: result.role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
                 .collect();
-            for ((g, it), blocks) in plan::batches(scenario, &[0]).iter().enumerate().zip(start) {
-                for (k, mut block) in blocks.into_iter().enumerate() {
-                    if let Some(c) = &chosen {
-                        let other = &c[g][k];
+            let mut chosen = chosen.map(|c| c.into_iter());
+            for (it, blocks) in plan::roads(scenario).iter().zip(start) {
+                let mut chosen_blocks = chosen.as_mut().map(|c| c.next().expect("one traced batch per road").into_iter());
+                for mut block in blocks {
+                    if let Some(c) = chosen_blocks.as_mut() {
+                        let other = c.next().expect("the same road, the same blocks");
                         debug_assert_eq!(other.t_s, block.t_s, "the same road, the same samples");
-                        block.runs.extend(other.runs.iter().cloned());
+                        block.runs.extend(other.runs);
                     }
                     let block = Arc::new(block);
                     let group = TraceGroup {
@@ -158,7 +160,7 @@ impl Swept {
 /// The traces of point `p` at every speed and seed, simulated once more.
 fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options) -> PointTraces {
     let runs = [specs[2 * p], specs[2 * p + 1]];
-    plan::batches(scenario, &[0]).par_iter().map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1).collect()
+    plan::roads(scenario).par_iter().map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1).collect()
 }
 
 /// Simulates one batch of runs and keeps the time series of the runs at positions `lanes`,

@@ -210,18 +210,11 @@ pub struct Item {
 /// Every run of a stage, as batches of at most [`LANES`] runs per speed and seed.
 pub fn items(scenario: &Scenario, n_runs: usize) -> Vec<Item> {
     let all: Vec<usize> = (0..n_runs).collect();
-    batches(scenario, &all)
+    roads(scenario).into_iter().flat_map(|r| all.chunks(LANES).map(move |c| Item { runs: c.to_vec(), ..r.clone() })).collect()
 }
 
-/// The given runs of a stage, as batches of at most [`LANES`] runs per speed and seed.
-pub fn batches(scenario: &Scenario, runs: &[usize]) -> Vec<Item> {
-    let mut items = Vec::new();
-    for speed in 0..scenario.speeds_kmh.len() {
-        for seed in 0..scenario.seeds.len() {
-            for chunk in runs.chunks(LANES) {
-                items.push(Item { speed, seed, runs: chunk.to_vec() });
-            }
-        }
-    }
-    items
+/// One item per road realisation (speed, then seed), holding no runs: the order in which a
+/// point's traces are kept and handed over.
+pub fn roads(scenario: &Scenario) -> Vec<Item> {
+    (0..scenario.speeds_kmh.len()).flat_map(|speed| (0..scenario.seeds.len()).map(move |seed| Item { speed, seed, runs: vec![] })).collect()
 }
