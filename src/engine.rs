@@ -173,7 +173,7 @@ fn traced_blocks(scenario: &Scenario, it: &Item, runs: &[RunSpec], lanes: &[usiz
         &scenario.road,
         scenario.speeds_kmh[it.speed] / 3.6,
         scenario.seeds[it.seed],
-        &scenario.sim,
+        &scenario.sim_at(it.speed),
         opts.decimate,
         lanes,
         |b| {
@@ -268,7 +268,7 @@ fn run_stage(
 }
 
 fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {
-    sim::simulate(&scenario.vehicle, runs, &scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim)
+    sim::simulate(&scenario.vehicle, runs, &scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim_at(it.speed))
 }
 
 /// The cells of point `p`: speed-major, then seed.
@@ -322,7 +322,7 @@ fn trace_items(
                         &scenario.road,
                         scenario.speeds_kmh[it.speed] / 3.6,
                         scenario.seeds[it.seed],
-                        &scenario.sim,
+                        &scenario.sim_at(it.speed),
                         opts.decimate,
                         |b| tx.send(Arc::new(b.clone())).map_err(|_| anyhow::anyhow!("trace consumer stopped")),
                     );

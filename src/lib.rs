@@ -22,13 +22,16 @@
 
 pub(crate) mod comfort;
 pub(crate) mod corner;
+pub(crate) mod crg;
 pub(crate) mod engine;
 pub(crate) mod error;
 pub(crate) mod indexes;
 pub(crate) mod model;
 pub(crate) mod plan;
+pub(crate) mod profile;
 pub(crate) mod report;
 pub(crate) mod road;
+pub(crate) mod roughness;
 pub(crate) mod scenario;
 pub(crate) mod sim;
 pub(crate) mod sink;

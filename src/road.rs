@@ -39,6 +39,19 @@ impl Grade {
         16e-6 * 4f64.powi(self as i32)
     }
 
+    /// The class whose band holds `gd_n0` (m³): each class spans a factor 4 around its
+    /// geometric mean, from half to twice it (ISO 8608 Table 1); A below, H above.
+    pub fn classify(gd_n0_m3: f64) -> Self {
+        let k = (gd_n0_m3 / Grade::A.gq_n0_m3()).log(4.0).round();
+        Self::ALL[k.clamp(0.0, 7.0) as usize]
+    }
+
+    /// The class's band of `Gq(n0)`, m³: `[lower, upper)` (A from 0, H without end).
+    pub fn band_m3(self) -> (f64, f64) {
+        let g = self.gq_n0_m3();
+        (if self == Grade::A { 0.0 } else { 0.5 * g }, if self == Grade::H { f64::INFINITY } else { 2.0 * g })
+    }
+
     pub fn parse(s: &str) -> Result<Self, ParamError> {
         Self::ALL
             .into_iter()
@@ -151,9 +164,11 @@ pub struct Segment {
     pub duration_s: f64,
 }
 
-/// The six road kinds of the paper's road module.
+/// The six road kinds of the paper's road module, and a measured profile.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RoadKind {
+    /// A measured long section (docs/model.md §3.7).
+    Profile(std::sync::Arc<crate::profile::ProfileRoad>),
     Random { grade: Grade },
     SinglePulse { pulse: Pulse },
     Sine { amplitude_m: f64, wavelength_m: f64 },
@@ -171,6 +186,7 @@ impl RoadKind {
             RoadKind::PulseTrain { .. } => "pulse_train",
             RoadKind::RandomPulse { .. } => "random_pulse",
             RoadKind::Hybrid { .. } => "hybrid",
+            RoadKind::Profile(_) => "profile",
         }
     }
 
@@ -184,6 +200,7 @@ impl RoadKind {
                 let k = std::f64::consts::TAU / wavelength_m;
                 (amplitude_m * (k * x).sin(), amplitude_m * k * (k * x).cos())
             }
+            RoadKind::Profile(p) => p.at(x),
             RoadKind::Random { .. } | RoadKind::Hybrid { .. } => (0.0, 0.0),
         };
         (z, dzdx * v)

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use toml::de::{DeTable, DeValue};
 
 use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
+use crate::profile::{self, Columns, ProfileRoad};
 use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
+use crate::roughness::Summary;
 use crate::sim::{RunSpec, SimConfig};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection};
 use raw::{RawGrid, RawRoadKind, RawScenario};
@@ -78,8 +80,14 @@ pub struct Scenario {
     pub time_off_ground_cap: Option<f64>,
     pub initial: Initial,
     pub road: RoadKind,
+    /// A profile road described (its file, size, ISO 8608 class, IRI); `None` otherwise.
+    pub road_summary: Option<Summary>,
     pub speeds_kmh: Vec<f64>,
+    /// Simulated time at each speed, s: `sim.duration_s` at every speed, but on a profile
+    /// road without `duration_s` the profile's length at that speed.
+    pub durations_s: Vec<f64>,
     pub seeds: Vec<u64>,
+    /// The step, warm-up and the longest duration (see [`Scenario::sim_at`]).
     pub sim: SimConfig,
     pub plan: Plan,
     pub max_runs: u64,
@@ -106,7 +114,21 @@ impl Scenario {
 
     /// Integration steps in the whole plan.
     pub fn total_run_steps(&self) -> u64 {
-        self.total_runs().saturating_mul(self.sim.steps())
+        let per_speed = self.total_runs() / self.speeds_kmh.len().max(1) as u64;
+        (0..self.speeds_kmh.len()).map(|i| per_speed.saturating_mul(self.sim_at(i).steps())).fold(0, u64::saturating_add)
+    }
+
+    /// The settings of the runs at speed number `speed`.
+    pub fn sim_at(&self, speed: usize) -> SimConfig {
+        SimConfig { duration_s: self.durations_s.get(speed).copied().unwrap_or(self.sim.duration_s), ..self.sim }
+    }
+
+    /// How often a profile road is driven over at each speed (1 or less: once).
+    pub fn road_laps(&self) -> Vec<f64> {
+        match &self.road {
+            RoadKind::Profile(p) => self.speeds_kmh.iter().zip(&self.durations_s).map(|(v, d)| v / 3.6 * d / p.length_m()).collect(),
+            _ => vec![],
+        }
     }
 }
 
@@ -138,8 +160,24 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     parse(path, &text)
 }
 
+/// How a profile road's file is found.
+#[derive(Debug, Clone)]
+pub enum RoadFiles {
+    /// Relative to the scenario file.
+    Relative,
+    /// At this path (`replay --verify`: the file the run read).
+    At(PathBuf),
+    /// Not read: the recorded description stands in, without samples (`report`).
+    Recorded(Summary),
+}
+
 /// Validates scenario text as if read from `path`.
 pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
+    parse_with(path, text, &RoadFiles::Relative)
+}
+
+/// Like [`parse`], with a profile road's file found as `files` says.
+pub fn parse_with(path: &Path, text: &str, files: &RoadFiles) -> Result<Scenario, ScenarioError> {
     if text.trim().is_empty() {
         return Err(ScenarioError {
             file: path.to_owned(),
@@ -151,7 +189,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
     }
     let locator = Locator::new(path, text);
     let raw: RawScenario = toml::from_str(text).map_err(|e| locator.from_toml(&e))?;
-    validate(raw, text).map_err(|(key, message)| locator.at_key(&key, message))
+    validate(raw, text, path, files).map_err(|(key, message)| locator.at_key(&key, message))
 }
 
 /// A validation failure: dotted key path and message.
@@ -270,7 +308,7 @@ fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
     Ok(sorted)
 }
 
-fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
+fn validate(raw: RawScenario, text: &str, path: &Path, files: &RoadFiles) -> Result<Scenario, Invalid> {
     let name = raw.name.trim().to_owned();
     if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         return Err(bad("name", format!("{:?} is not allowed: use letters, digits, '_' and '-' (it names the output folder)", raw.name)));
@@ -347,13 +385,21 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
 
     // Road.
-    let (road, duration_s) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
-    if warmup >= duration_s {
-        return Err(bad("run.warmup_s", format!("{warmup} s is not less than the road's duration {duration_s} s")));
+    let (road, durations_s, road_summary) = if raw.road.kind == RawRoadKind::Profile {
+        profile_road(&raw.road, &run.speeds_kmh, path, files)?
+    } else {
+        let (road, d) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
+        (road, vec![d; run.speeds_kmh.len()], None)
+    };
+    let duration_s = durations_s.iter().copied().fold(0.0, f64::max);
+    let shortest = durations_s.iter().copied().fold(f64::INFINITY, f64::min);
+    if warmup >= shortest {
+        let at = if shortest < duration_s { " at the highest speed" } else { "" };
+        return Err(bad("run.warmup_s", format!("{warmup} s is not less than the road's duration{at} {shortest} s")));
     }
     let sim = SimConfig { dt_s: dt, duration_s, warmup_s: warmup };
-    if sim.steps() < 2 {
-        return Err(bad("run.dt_s", format!("{dt} s leaves fewer than two steps in {duration_s} s")));
+    if (SimConfig { duration_s: shortest, ..sim }).steps() < 2 {
+        return Err(bad("run.dt_s", format!("{dt} s leaves fewer than two steps in {shortest} s")));
     }
     if sim.steps() > MAX_STEPS_PER_RUN {
         return Err(bad(
@@ -410,7 +456,9 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         time_off_ground_cap,
         initial,
         road,
+        road_summary,
         speeds_kmh: run.speeds_kmh.clone(),
+        durations_s,
         seeds: run.seeds.clone(),
         sim,
         plan,
@@ -622,9 +670,10 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         K::Sine => "sine",
         K::PulseTrain => "pulse_train",
         K::RandomPulse => "random_pulse",
+        K::Profile => "profile",
     };
     // Which optional keys each kind takes.
-    let present: [(&str, bool); 12] = [
+    let present: [(&str, bool); 17] = [
         ("grade", r.grade.is_some()),
         ("duration_s", r.duration_s.is_some()),
         ("segments", r.segments.is_some()),
@@ -636,6 +685,11 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         ("count", r.count.is_some()),
         ("amplitude_mm", r.amplitude_mm.is_some()),
         ("wavelength_m", r.wavelength_m.is_some()),
+        ("file", r.file.is_some()),
+        ("lateral_m", r.lateral_m.is_some()),
+        ("contact_length_m", r.contact_length_m.is_some()),
+        ("distance_column", r.distance_column.is_some()),
+        ("elevation_column", r.elevation_column.is_some()),
         ("kind", true),
     ];
     let pulse_keys = ["shape", "height_mm", "length_m", "start_m"];
@@ -646,6 +700,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         K::Sine => vec!["amplitude_mm", "wavelength_m", "duration_s"],
         K::PulseTrain => [&pulse_keys[..], &["spacing_m", "count", "duration_s"]].concat(),
         K::RandomPulse => [&pulse_keys[..], &["grade", "spacing_m", "count", "duration_s"]].concat(),
+        K::Profile => vec!["file", "lateral_m", "contact_length_m", "duration_s", "distance_column", "elevation_column"],
     };
     for (key, is) in present {
         if is && key != "kind" && !allowed.contains(&key) {
@@ -734,7 +789,63 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
             fits(&p, d)?;
             (RoadKind::RandomPulse { grade: g, train: train(p)? }, d)
         }
+        K::Profile => unreachable!("profile roads are validated by profile_road"),
     })
+}
+
+/// A profile road: the keys checked by [`road`], the file read, the durations per speed.
+fn profile_road(r: &raw::RawRoad, speeds_kmh: &[f64], path: &Path, files: &RoadFiles) -> Result<(RoadKind, Vec<f64>, Option<Summary>), Invalid> {
+    // The keys that do not apply are refused as for every other kind.
+    let allowed = ["file", "lateral_m", "contact_length_m", "duration_s", "distance_column", "elevation_column"];
+    let others: [(&str, bool); 11] = [
+        ("grade", r.grade.is_some()),
+        ("segments", r.segments.is_some()),
+        ("shape", r.shape.is_some()),
+        ("height_mm", r.height_mm.is_some()),
+        ("length_m", r.length_m.is_some()),
+        ("start_m", r.start_m.is_some()),
+        ("spacing_m", r.spacing_m.is_some()),
+        ("count", r.count.is_some()),
+        ("amplitude_mm", r.amplitude_mm.is_some()),
+        ("wavelength_m", r.wavelength_m.is_some()),
+        ("kind", false),
+    ];
+    if let Some((key, _)) = others.iter().find(|o| o.1) {
+        return Err(bad(format!("road.{key}"), format!("does not apply to kind = \"profile\" (it takes: {})", allowed.join(", "))));
+    }
+    let file = r.file.as_deref().ok_or_else(|| bad("road.file", "missing: kind = \"profile\" needs road.file (a .csv, .parquet or .crg file)"))?;
+    let lateral = finite("road.lateral_m", r.lateral_m.unwrap_or(0.0))?;
+    let contact = non_negative("road.contact_length_m", r.contact_length_m.unwrap_or(0.0))?;
+    let columns = Columns { distance: r.distance_column.clone(), elevation: r.elevation_column.clone() };
+    let (prof, summary) = match files {
+        RoadFiles::Recorded(s) => {
+            let source = s.source.clone().ok_or_else(|| bad("road.file", "the recording describes no road file"))?;
+            let p = profile::Profile { source, dx_m: s.length_m, z_m: vec![0.0, 0.0], start_m: 0.0, mean_m: 0.0, grade: 0.0 };
+            (p, s.clone())
+        }
+        _ => {
+            let at = match files {
+                RoadFiles::At(p) => p.clone(),
+                _ => path.parent().unwrap_or(Path::new(".")).join(file),
+            };
+            let p = profile::read(&at, file, &columns, lateral).map_err(|e| {
+                let key = if e.contains("lateral_m") { "road.lateral_m" } else if e.contains("_column") { "road.elevation_column" } else { "road.file" };
+                bad(key, e)
+            })?;
+            let (s, _, _) = Summary::of(Some(p.source.clone()), &p.z_m, p.dx_m, p.mean_m, p.grade, contact);
+            (p, s)
+        }
+    };
+    let length = prof.length_m();
+    if contact > 0.0 && contact > 0.5 * length {
+        return Err(bad("road.contact_length_m", format!("{} m is more than half the profile's length {length} m", Num(contact))));
+    }
+    let durations = match r.duration_s {
+        Some(d) => vec![positive("road.duration_s", d)?; speeds_kmh.len()],
+        None => speeds_kmh.iter().map(|v| length / (v / 3.6)).collect(),
+    };
+    let road = RoadKind::Profile(std::sync::Arc::new(ProfileRoad::new(std::sync::Arc::new(prof), contact)));
+    Ok((road, durations, Some(summary)))
 }
 
 /// The tables every scenario needs (`initial` has defaults; `matching`/`design` are checked

@@ -169,6 +169,9 @@ pub enum RawRoadKind {
     PulseTrain,
     /// A random road of `grade` with a pulse train on top: grade, pulse and train keys.
     RandomPulse,
+    /// A measured road from a file: `file` (.csv, .parquet or OpenCRG .crg), optional
+    /// `lateral_m`, `contact_length_m`, `duration_s`, `distance_column`, `elevation_column`.
+    Profile,
 }
 
 /// The road. Which keys apply depends on `kind`; a key that does not apply is an error.
@@ -178,7 +181,8 @@ pub struct RawRoad {
     pub kind: RawRoadKind,
     /// ISO 8608 grade, A (smoothest) to H (random, random_pulse).
     pub grade: Option<Grade>,
-    /// Simulated time at every speed, s (all kinds but hybrid, where the segments set it).
+    /// Simulated time at every speed, s (all kinds but hybrid, where the segments set it;
+    /// profile: optional, default the profile's length at each speed, longer repeats it).
     pub duration_s: Option<f64>,
     /// Hybrid road: segments in order, e.g. `[{ grade = "A", duration_s = 30.0 }, ...]`.
     pub segments: Option<Vec<RawSegment>>,
@@ -198,6 +202,21 @@ pub struct RawRoad {
     pub amplitude_mm: Option<f64>,
     /// Sine road wavelength, m (temporal frequency V/λ).
     pub wavelength_m: Option<f64>,
+    /// Profile road: the file, relative to the scenario file. `.csv` or `.parquet` with
+    /// columns `distance_m` and `elevation_mm` (or `elevation_m`); `.crg`: ASAM OpenCRG
+    /// (LRFI, LDFI, KRBI or KDBI).
+    pub file: Option<String>,
+    /// Profile road, .crg only: the long section at this lateral offset from the reference
+    /// line, m, left positive (default 0; interpolated between long sections).
+    pub lateral_m: Option<f64>,
+    /// The tire's contact length, m: > 0 drives the moving average of the profile over it
+    /// (the tire's envelopment); 0 (default) a point follower.
+    pub contact_length_m: Option<f64>,
+    /// Profile road, .csv/.parquet: the distance column (m), default `distance_m`.
+    pub distance_column: Option<String>,
+    /// Profile road, .csv/.parquet: the elevation column, its unit from its name's ending
+    /// `_mm` or `_m`; default `elevation_mm` or `elevation_m`.
+    pub elevation_column: Option<String>,
 }
 
 /// One segment of a hybrid road.
