@@ -31,6 +31,10 @@ pub enum Command {
     /// Validate scenario files without running them and print their plans.
     #[command(after_help = "Example: suspviz check scenarios/*.toml")]
     Check(CheckArgs),
+    /// Describe a road: length, spacing, RMS, ISO 8608 class, IRI; a profile file (.csv,
+    /// .parquet, OpenCRG .crg) or the road a scenario drives.
+    #[command(after_help = "Example: suspviz road scenarios/roads/pave.crg    |    suspviz road scenarios/c_grade.toml --format json --out recordings/c_grade_road")]
+    Road(RoadArgs),
     /// Print the JSON Schema of the scenario format (for taplo / Even Better TOML).
     #[command(after_help = "Example: suspviz schema > suspviz.schema.json")]
     Schema,
@@ -158,4 +162,37 @@ pub struct CheckArgs {
     /// Scenario files.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+}
+
+/// Output formats of `road`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RoadFormat {
+    Text,
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RoadArgs {
+    /// A profile file (.csv or .parquet with distance_m and elevation_mm or elevation_m; .crg:
+    /// ASAM OpenCRG), or a scenario (.toml) whose road it samples.
+    pub file: PathBuf,
+    /// .crg: the long section at this lateral offset from the reference line, m (left positive).
+    #[arg(long, allow_hyphen_values = true)]
+    pub lateral_m: Option<f64>,
+    /// A generated road is sampled at this speed (default: the scenario's first); the RMS road
+    /// velocity is given at it (default: at each of the scenario's speeds).
+    #[arg(long)]
+    pub speed_kmh: Option<f64>,
+    #[arg(long, value_enum, default_value_t = RoadFormat::Text)]
+    pub format: RoadFormat,
+    /// Also write road.parquet (the profile), road_psd.parquet (the PSD and the ISO 8608
+    /// class boundaries) and road.rrd into this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl From<&RoadArgs> for suspviz::app::RoadArgs {
+    fn from(a: &RoadArgs) -> Self {
+        Self { file: a.file.clone(), lateral_m: a.lateral_m, speed_kmh: a.speed_kmh, json: a.format == RoadFormat::Json, out: a.out.clone() }
+    }
 }

@@ -301,7 +301,28 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     }
     let dir = if args.path.is_file() { args.path.parent().unwrap_or(Path::new(".")).to_owned() } else { args.path.clone() };
     let stored = crate::report::load(&dir)?;
-    let scenario = scenario::parse(&dir.join("scenario.toml"), &stored.scenario_text).map_err(|e| UsageError(e.to_string()))?;
+    // A profile road: the very file the run read, unchanged.
+    let files = match stored.road.as_ref().and_then(|r| r.source.as_ref()) {
+        None => scenario::RoadFiles::Relative,
+        Some(src) => {
+            let now = crate::profile::sha256_file(&src.path).map_err(|e| {
+                UsageError(format!("{}: the road file {} the run read ({}) cannot be read: {e}", dir.display(), src.file, src.path.display()))
+            })?;
+            if now != src.sha256 {
+                return Err(UsageError(format!(
+                    "{}: the road file {} ({}) has changed since the run: its SHA-256 was {}, it is now {}; re-run the scenario",
+                    dir.display(),
+                    src.file,
+                    src.path.display(),
+                    src.sha256,
+                    now
+                ))
+                .into());
+            }
+            scenario::RoadFiles::At(src.path.clone())
+        }
+    };
+    let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files).map_err(|e| UsageError(e.to_string()))?;
     let opts = Options { timeseries: TimeSeries::None, decimate: 1, jobs: 1 };
     let fresh = engine::run(&scenario, &opts, &mut [], &|_| {})?;
     let stored_cells = stored.indexes_by_cell();
@@ -431,5 +452,148 @@ pub fn report(dir: &Path, format: crate::report::Format, output: Option<&Path>) 
 pub fn schema() -> anyhow::Result<()> {
     let schema = schemars::schema_for!(crate::scenario::raw::RawScenario);
     println!("{}", serde_json::to_string_pretty(&schema)?);
+    Ok(())
+}
+
+/// What `road` is asked to do.
+#[derive(Debug, Clone)]
+pub struct RoadArgs {
+    /// A profile file (.csv, .parquet, .crg) or a scenario (.toml).
+    pub file: PathBuf,
+    /// .crg: the long section at this lateral offset, m.
+    pub lateral_m: Option<f64>,
+    /// The speed a generated road is sampled at (default the scenario's first); for a
+    /// profile file, the speed of the RMS road velocity.
+    pub speed_kmh: Option<f64>,
+    pub json: bool,
+    /// Write `road.parquet`, `road_psd.parquet` and `road.rrd` into this folder.
+    pub out: Option<PathBuf>,
+}
+
+/// The road a scenario drives, or a profile file, described (see [`crate::roughness`]).
+pub fn describe_road(args: &RoadArgs) -> anyhow::Result<crate::roughness::Described> {
+    use crate::roughness::{Described, SpeedRms, Summary};
+    let usage = |m: String| -> anyhow::Error { UsageError(m).into() };
+    if let Some(v) = args.speed_kmh
+        && !(v.is_finite() && v > 0.0)
+    {
+        return Err(usage(format!("--speed-kmh {v} is not allowed: must be > 0")));
+    }
+    if let Some(l) = args.lateral_m
+        && !l.is_finite()
+    {
+        return Err(usage(format!("--lateral-m {l} is not a finite number")));
+    }
+    let is_scenario = args.file.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if !is_scenario {
+        let given = args.file.display().to_string();
+        let p = crate::profile::read(&args.file, &given, &crate::profile::Columns::default(), args.lateral_m.unwrap_or(0.0)).map_err(usage)?;
+        let (summary, psd, fit) = Summary::of(Some(p.source.clone()), &p.z_m, p.dx_m, p.mean_m, p.grade, 0.0);
+        let mut d = Described::new(given, summary, p.z_m.clone(), p.z_m.clone(), p.dx_m, psd, fit);
+        if let Some(v) = args.speed_kmh {
+            let road = crate::profile::ProfileRoad::new(Arc::new(p), 0.0);
+            d.speeds.push(SpeedRms { speed_kmh: v, rms_road_velocity_m_s: profile_velocity_rms(&road, v / 3.6) });
+        }
+        return Ok(d);
+    }
+    if args.lateral_m.is_some() {
+        return Err(usage(format!("--lateral-m is for a .crg file; {} sets road.lateral_m itself", args.file.display())));
+    }
+    let s = load(&args.file)?;
+    match &s.road {
+        crate::road::RoadKind::Profile(road) => {
+            let p = &road.profile;
+            let summary = s.road_summary.clone().expect("a profile road is described when loaded");
+            let psd = crate::roughness::psd(&p.z_m, p.dx_m);
+            let fit = psd.as_ref().and_then(|q| crate::roughness::fit(q, p.dx_m));
+            let title = format!("{} (scenario {})", p.source.file, s.name);
+            let mut d = Described::new(title, summary, p.z_m.clone(), road.sampled(), p.dx_m, psd, fit);
+            let speeds: Vec<f64> = args.speed_kmh.map_or_else(|| s.speeds_kmh.clone(), |v| vec![v]);
+            d.speeds = speeds.iter().map(|&v| SpeedRms { speed_kmh: v, rms_road_velocity_m_s: profile_velocity_rms(road, v / 3.6) }).collect();
+            for (v, laps) in s.speeds_kmh.iter().zip(s.road_laps()) {
+                if laps > 1.0 + 1e-9 {
+                    d.notes.push(format!("at {v} km/h the run covers the profile {laps:.2} times: it is repeated"));
+                }
+            }
+            Ok(d)
+        }
+        kind => {
+            let v_kmh = args.speed_kmh.unwrap_or(s.speeds_kmh[0]);
+            let seed = s.seeds[0];
+            let speed_index = s.speeds_kmh.iter().position(|&x| x == v_kmh);
+            let duration = speed_index.map_or(s.sim.duration_s, |i| s.durations_s[i]);
+            let (z, _) = generated_road(kind, v_kmh / 3.6, s.sim.dt_s, seed, duration);
+            let dx = v_kmh / 3.6 * s.sim.dt_s;
+            let mut z = z;
+            let (mean, grade) = crate::profile::detrend(&mut z, dx);
+            let (summary, psd, fit) = Summary::of(None, &z, dx, mean, grade, 0.0);
+            let title = format!("generated {} road of scenario {} at {v_kmh} km/h, seed {seed}, {duration} s", kind.name(), s.name);
+            let mut d = Described::new(title, summary, z.clone(), z, dx, psd, fit);
+            let speeds: Vec<f64> = args.speed_kmh.map_or_else(|| s.speeds_kmh.clone(), |v| vec![v]);
+            d.speeds = speeds
+                .iter()
+                .map(|&v| {
+                    let i = s.speeds_kmh.iter().position(|&x| x == v);
+                    let (_, zd) = generated_road(kind, v / 3.6, s.sim.dt_s, seed, i.map_or(s.sim.duration_s, |i| s.durations_s[i]));
+                    SpeedRms { speed_kmh: v, rms_road_velocity_m_s: (zd.iter().map(|x| x * x).sum::<f64>() / zd.len() as f64).sqrt() }
+                })
+                .collect();
+            if matches!(kind, crate::road::RoadKind::Random { .. } | crate::road::RoadKind::Hybrid { .. } | crate::road::RoadKind::RandomPulse { .. }) {
+                d.notes.push(format!(
+                    "the generated road's velocity is white noise held over a step: its RMS grows as dt = {} s shrinks",
+                    s.sim.dt_s
+                ));
+            }
+            Ok(d)
+        }
+    }
+}
+
+/// A generated road's displacement at every step end (from 0 at the start) and its velocity
+/// at every step start, as the simulation sees them.
+fn generated_road(kind: &crate::road::RoadKind, v: f64, dt: f64, seed: u64, duration: f64) -> (Vec<f64>, Vec<f64>) {
+    let steps = (duration / dt).round() as usize;
+    let mut road_gen = crate::road::RoadGen::new(kind.clone(), v, dt, seed);
+    let mut buf = vec![crate::road::RoadStep::default(); steps];
+    road_gen.fill(&mut buf);
+    let mut z = Vec::with_capacity(steps + 1);
+    z.push(0.0);
+    z.extend(buf.iter().map(|s| s.z_end));
+    (z, buf.iter().map(|s| s.zd[0]).collect())
+}
+
+/// RMS of `zr'` over one length of a profile at speed `v` (the slope is constant between
+/// samples, so its value at each midpoint is exact).
+fn profile_velocity_rms(road: &crate::profile::ProfileRoad, v: f64) -> f64 {
+    let dx = road.profile.dx_m;
+    let n = road.profile.z_m.len() - 1;
+    let ms = (0..n).map(|i| road.at((i as f64 + 0.5) * dx).1.powi(2)).sum::<f64>() / n as f64;
+    v * ms.sqrt()
+}
+
+/// `suspviz road`.
+pub fn road(args: &RoadArgs) -> anyhow::Result<()> {
+    let d = describe_road(args)?;
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out).with_context(|| format!("cannot create the output folder {}", out.display()))?;
+        let tmp = out.join(format!(".road.tmp-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let written = crate::sink::parquet::write_road(&tmp, &d)
+            .and_then(|()| crate::sink::rerun::write_road(&tmp.join("road.rrd"), &d))
+            .and_then(|()| {
+                for f in ["road.parquet", "road_psd.parquet", "road.rrd"] {
+                    std::fs::rename(tmp.join(f), out.join(f)).with_context(|| format!("cannot move {f} into {}", out.display()))?;
+                }
+                Ok(())
+            });
+        let _ = std::fs::remove_dir_all(&tmp);
+        written.with_context(|| format!("cannot write the road files into {}", out.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&d.json())?);
+    } else {
+        print!("{}", d.text());
+    }
     Ok(())
 }

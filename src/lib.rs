@@ -42,7 +42,7 @@ pub(crate) mod commands;
 /// Errors: bad input (exit code 2) and non-physical parameters.
 pub use error::{ParamError, UsageError};
 /// Scenario files: load and validate.
-pub use scenario::{Initial, Plan, Scenario, ScenarioError, load, parse};
+pub use scenario::{Initial, Plan, RoadFiles, Scenario, ScenarioError, load, parse, parse_with};
 /// What runs: stages, roles, options.
 pub use plan::{Options, Role, Stage, TimeSeries};
 /// The result model and the one function that decides it.
@@ -54,7 +54,7 @@ pub use sink::{VERSION, parquet::ParquetSink, rerun::RerunSink};
 
 /// The Rerun recordings' application ids, timelines and constants.
 pub mod rerun_sink {
-    pub use crate::sink::rerun::{FRAME_DT_S, SWEEP_TIMELINE, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, TRANSMISSIBILITY_POINTS, ViewerUri};
+    pub use crate::sink::rerun::{FRAME_DT_S, ROAD_APP, ROAD_TIMELINE, SWEEP_TIMELINE, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, TRANSMISSIBILITY_POINTS, ViewerUri};
 }
 
 /// `suspviz report`: the recording folder read back into the result model, and its renderers.
@@ -65,7 +65,7 @@ pub mod reports {
 
 /// The commands behind the command line.
 pub mod app {
-    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RunArgs, check, replay, report, run, schema};
+    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RoadArgs, RunArgs, check, describe_road, replay, report, road, run, schema};
 }
 
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.

@@ -20,6 +20,7 @@ fn main() -> std::process::ExitCode {
         Command::Report(a) => app::report(&a.dir, a.format.into(), a.output.as_deref()),
         Command::Replay(a) => app::replay(&a.into()),
         Command::Check(a) => app::check(&a.into()),
+        Command::Road(a) => app::road(&a.into()),
         Command::Schema => app::schema(),
     };
     match result {

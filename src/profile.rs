@@ -24,7 +24,7 @@ pub const SPACING_TOLERANCE: f64 = 0.1;
 pub struct Source {
     /// The file name as the scenario gives it (or as given on the command line).
     pub file: String,
-    /// The path it was read from.
+    /// The path it was read from (absolute: `replay --verify` reads it again from anywhere).
     pub path: PathBuf,
     /// SHA-256 of the file's bytes, hex.
     pub sha256: String,
@@ -112,7 +112,8 @@ pub fn read(path: &Path, given: &str, columns: &Columns, lateral_m: f64) -> Resu
         _ => format!("row {}", i + 1),
     };
     let (dx, z) = even(&x, &z, &row_name).map_err(|e| format!("{name}: {e}"))?;
-    let source = Source { file: given.to_string(), path: path.to_owned(), sha256, format, lateral_m };
+    let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
+    let source = Source { file: given.to_string(), path: abs, sha256, format, lateral_m };
     Ok(from_samples(source, x[0], dx, z))
 }
 

@@ -305,3 +305,90 @@ impl Summary {
         format!("{class}, {iri}")
     }
 }
+
+/// RMS road velocity at one speed.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SpeedRms {
+    pub speed_kmh: f64,
+    /// RMS of `zr'` the tire sees, m/s.
+    pub rms_road_velocity_m_s: f64,
+}
+
+/// A road described with its data: what `suspviz road` prints and writes.
+#[derive(Debug, Clone)]
+pub struct Described {
+    /// What road: the file, or the generated road and its speed and seed.
+    pub title: String,
+    pub summary: Summary,
+    pub dx_m: f64,
+    /// Elevation, mean and trend removed, m.
+    pub z_m: Vec<f64>,
+    /// The road under the tire (the contact-length moving average), m.
+    pub under_tire_m: Vec<f64>,
+    pub psd: Option<Psd>,
+    pub fit: Option<Fit>,
+    pub speeds: Vec<SpeedRms>,
+    pub notes: Vec<String>,
+}
+
+impl Described {
+    pub fn new(title: String, summary: Summary, z_m: Vec<f64>, under_tire_m: Vec<f64>, dx_m: f64, psd: Option<Psd>, fit: Option<Fit>) -> Self {
+        Self { title, summary, dx_m, z_m, under_tire_m, psd, fit, speeds: Vec::new(), notes: Vec::new() }
+    }
+
+    /// The `--format json` form.
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "road": self.title,
+            "summary": self.summary,
+            "samples": self.z_m.len(),
+            "bands": self.fit.as_ref().map(|f| f.bands.clone()),
+            "rms_road_velocity": self.speeds,
+            "notes": self.notes,
+        })
+    }
+
+    /// The text form.
+    pub fn text(&self) -> String {
+        use std::fmt::Write;
+        let s = &self.summary;
+        let mut o = String::new();
+        let _ = writeln!(o, "road: {}", self.title);
+        if let Some(src) = &s.source {
+            let lateral = if src.format.len() == 4 { format!(", long section at lateral {} m", src.lateral_m) } else { String::new() };
+            let _ = writeln!(o, "  file {} ({}{lateral}), sha256 {}", src.file, src.format, src.sha256);
+        }
+        let _ = writeln!(o, "  length {:.2} m, spacing {:.4} m ({} samples)", s.length_m, s.spacing_m, self.z_m.len());
+        let _ = writeln!(o, "  RMS elevation {:.2} mm (removed: mean {:.2} mm, grade {:.3} %)", s.rms_mm, s.mean_mm, s.grade_percent);
+        match (s.gd_n0_m3, s.class, s.band_per_m) {
+            (Some(g), Some(c), Some(b)) => {
+                let _ = writeln!(o, "  ISO 8608: Gd(n0) = {:.1}e-6 m³ (w = 2, fitted over {:.3}–{:.3} cycle/m): class {}", g * 1e6, b.0, b.1, c.as_str());
+                if let (Some(fg), Some(w)) = (s.free_gd_n0_m3, s.free_waviness) {
+                    let _ = writeln!(o, "  free fit: Gd(n0) = {:.1}e-6 m³, waviness w = {:.2}", fg * 1e6, w);
+                }
+            }
+            _ => {
+                let _ = writeln!(o, "  ISO 8608: not resolved (the profile is too short or too coarse for two third-octave bands in 0.011–2.83 cycle/m)");
+            }
+        }
+        match s.iri_m_per_km {
+            Some(i) => {
+                let _ = writeln!(o, "  IRI {i:.2} m/km (ASTM E1926 golden car at 80 km/h, 250 mm moving average)");
+            }
+            None => {
+                let _ = writeln!(o, "  IRI: the profile is shorter than the golden car's 11 m start");
+            }
+        }
+        if s.contact_length_m > 0.0 {
+            let _ = writeln!(o, "  tire contact length {} m (the road under the tire is the profile's moving average over it)", s.contact_length_m);
+        }
+        if !self.speeds.is_empty() {
+            let v: Vec<String> = self.speeds.iter().map(|r| format!("{} km/h {:.3} m/s", r.speed_kmh, r.rms_road_velocity_m_s)).collect();
+            let _ = writeln!(o, "  RMS road velocity: {}", v.join(", "));
+        }
+        for n in &self.notes {
+            let _ = writeln!(o, "  note: {n}");
+        }
+        o
+    }
+}

@@ -366,3 +366,30 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
     }
     Ok(Read { rows, metadata })
 }
+
+table! {
+    /// A row of `road.parquet` (`suspviz road --out`): one sample of the profile.
+    RoadProfileRow, ROAD_PROFILE_COLUMNS {
+        distance_m: f64, "m", "distance along the road from the profile's first sample";
+        elevation_mm: f64, "mm", "elevation, its mean and linear trend removed";
+        road_mm: f64, "mm", "the road under the tire: the elevation's moving average over the contact length (the elevation itself for a point follower)";
+    }
+}
+
+table! {
+    /// A row of `road_psd.parquet` (`suspviz road --out`): one bin of the displacement PSD,
+    /// with the ISO 8608 class boundaries and the fit at its frequency.
+    RoadPsdRow, ROAD_PSD_COLUMNS {
+        spatial_frequency_per_m: f64, "1/m", "spatial frequency n (cycles per metre)";
+        gd_m3: f64, "m3", "one-sided displacement PSD Gd(n), Welch estimate (Hann window, half overlap)";
+        band_gd_m3: Option<f64>, "m3", "the PSD averaged over the third-octave band holding n, where the band is fitted (null elsewhere)";
+        fit_m3: Option<f64>, "m3", "the ISO 8608 fit Gd(n0)*(n/n0)^-2 (null: not resolved)";
+        boundary_a_b_m3: f64, "m3", "ISO 8608 boundary between classes A and B: 32e-6*(n/n0)^-2";
+        boundary_b_c_m3: f64, "m3", "ISO 8608 boundary between classes B and C: 128e-6*(n/n0)^-2";
+        boundary_c_d_m3: f64, "m3", "ISO 8608 boundary between classes C and D: 512e-6*(n/n0)^-2";
+        boundary_d_e_m3: f64, "m3", "ISO 8608 boundary between classes D and E: 2048e-6*(n/n0)^-2";
+        boundary_e_f_m3: f64, "m3", "ISO 8608 boundary between classes E and F: 8192e-6*(n/n0)^-2";
+        boundary_f_g_m3: f64, "m3", "ISO 8608 boundary between classes F and G: 32768e-6*(n/n0)^-2";
+        boundary_g_h_m3: f64, "m3", "ISO 8608 boundary between classes G and H: 131072e-6*(n/n0)^-2";
+    }
+}

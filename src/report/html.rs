@@ -81,6 +81,20 @@ pub(crate) fn render(sc: &Scenario, stages: &[StageResult], report: &Report) -> 
         let _ = writeln!(o, "<p class=\"desc\">{}</p>", esc(&report.description));
     }
     summary(&mut o, sc, report);
+    if let Some(rd) = &report.road {
+        let _ = writeln!(
+            o,
+            "<p class=\"road\">Road: <b>{}</b> ({}, {:.1} m, contact length {} m): {}</p>",
+            esc(&rd.file),
+            esc(&rd.format),
+            rd.length_m,
+            rd.contact_length_m,
+            esc(&rd.describe)
+        );
+        for n in &rd.notes {
+            let _ = writeln!(o, "<p class=\"road\">Note: {}</p>", esc(n));
+        }
+    }
     let _ = writeln!(o, "</header>");
     if let Some(c) = &report.corner {
         let _ = writeln!(o, "<section class=\"corner\">\n<h2>Corner at its limits</h2>\n<table class=\"kv\">");

@@ -37,6 +37,8 @@ pub struct Stored {
     pub scenario_text: String,
     /// The suspviz version that wrote the folder, if recorded.
     pub version: Option<String>,
+    /// A profile road's description, as the run recorded it.
+    pub road: Option<crate::roughness::Summary>,
     pub rows: Vec<IndexRow>,
 }
 
@@ -53,7 +55,11 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
     let read = table::read(&path, INDEX_COLUMNS)?;
     let scenario_text =
         read.metadata.get("suspviz.scenario").cloned().ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
-    Ok(Stored { scenario_text, version: read.metadata.get("suspviz.version").cloned(), rows: read.rows })
+    let road = match read.metadata.get("suspviz.road") {
+        Some(j) => Some(serde_json::from_str(j).map_err(|e| anyhow!("{}: the suspviz.road metadata is not readable: {e}", path.display()))?),
+        None => None,
+    };
+    Ok(Stored { scenario_text, version: read.metadata.get("suspviz.version").cloned(), road, rows: read.rows })
 }
 
 /// The cell a stored row describes (the statistics the tables keep; the rest 0).
@@ -137,7 +143,10 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
 /// The scenario and the outcome a recording folder holds, from its tables alone.
 pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
     let stored = load(dir)?;
-    let sc = scenario::parse(&dir.join("scenario.toml"), &stored.scenario_text).map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
+    // A profile road is not read again: the recorded description stands in for it.
+    let files = stored.road.clone().map_or(scenario::RoadFiles::Relative, scenario::RoadFiles::Recorded);
+    let sc = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
+        .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
     let outcome = rebuild(&stored, &sc).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
     Ok((sc, outcome))
 }

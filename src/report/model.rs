@@ -216,6 +216,59 @@ pub struct Report {
     /// Present only when the scenario has elements beyond the paper's model.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub corner: Option<CornerReport>,
+    /// Present only on a measured (profile) road: what the road is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub road: Option<RoadReport>,
+}
+
+/// A profile road: its file, ISO 8608 class and IRI (docs/model.md §3.7–3.8).
+#[derive(Debug, Clone, Serialize)]
+pub struct RoadReport {
+    pub file: String,
+    pub format: String,
+    pub sha256: String,
+    pub lateral_m: f64,
+    pub contact_length_m: f64,
+    pub length_m: f64,
+    pub spacing_m: f64,
+    pub rms_mm: f64,
+    pub grade_percent: f64,
+    /// ISO 8608 class with w = 2 (`None`: not resolved).
+    pub class: Option<&'static str>,
+    pub gd_n0_m3: Option<f64>,
+    pub iri_m_per_km: Option<f64>,
+    /// "ISO 8608 class D (Gd(n0) = ...), IRI 16.54 m/km".
+    pub describe: String,
+    /// A profile shorter than a run: it is repeated.
+    pub notes: Vec<String>,
+}
+
+fn road_report(sc: &Scenario) -> Option<RoadReport> {
+    let s = sc.road_summary.as_ref()?;
+    let src = s.source.as_ref()?;
+    let notes = sc
+        .speeds_kmh
+        .iter()
+        .zip(sc.road_laps())
+        .filter(|(_, laps)| *laps > 1.0 + 1e-9)
+        .map(|(v, laps)| format!("at {v} km/h a run covers the {:.1} m profile {laps:.2} times: it is repeated", s.length_m))
+        .collect();
+    Some(RoadReport {
+        file: src.file.clone(),
+        format: src.format.clone(),
+        sha256: src.sha256.clone(),
+        lateral_m: src.lateral_m,
+        contact_length_m: s.contact_length_m,
+        length_m: s.length_m,
+        spacing_m: s.spacing_m,
+        rms_mm: s.rms_mm,
+        grade_percent: s.grade_percent,
+        class: s.class.map(|c| c.as_str()),
+        gd_n0_m3: s.gd_n0_m3,
+        iri_m_per_km: s.iri_m_per_km,
+        describe: s.describe(),
+        notes,
+    })
 }
 
 fn pairs(r: &[Range]) -> Vec<[f64; 2]> {
@@ -308,6 +361,7 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
             frequency: LoadFreq::from(last.chosen_point().frequency()),
         },
         corner: corner_report(sc),
+        road: road_report(sc),
     }
 }
 

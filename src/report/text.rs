@@ -27,6 +27,17 @@ pub fn render(r: &Report, markdown: bool) -> String {
         let _ = writeln!(o, "{}", r.description);
     }
     let _ = writeln!(o, "speeds {:?} km/h, seeds {:?}, travel limit {} mm", r.speeds_kmh, r.seeds, r.travel_limit_mm);
+    if let Some(rd) = &r.road {
+        let lateral = if rd.format.len() == 4 { format!(", lateral {} m", rd.lateral_m) } else { String::new() };
+        let _ = writeln!(
+            o,
+            "road: {} ({}{lateral}, {:.1} m, contact length {} m, sha256 {}): {}",
+            rd.file, rd.format, rd.length_m, rd.contact_length_m, rd.sha256, rd.describe
+        );
+        for n in &rd.notes {
+            let _ = writeln!(o, "note: {n}");
+        }
+    }
     if let Some(c) = &r.corner {
         h(&mut o, "Corner at its limits (docs/model.md §8)");
         for (label, value) in c.lines() {
@@ -49,6 +60,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
         }
         for (rg, lim) in s.feasible_ranges.iter().zip(&s.range_limits) {
             let _ = writeln!(o, "feasible: {:.4} – {:.4} {}  (low edge: {}; high edge: {})", rg[0], rg[1], s.unit, limit_name(&lim[0]), limit_name(&lim[1]));
+        }
+        if let Some(rd) = &r.road {
+            let _ = writeln!(o, "on the road {}: {}", rd.file, rd.describe);
         }
         if r.seeds.len() > 1 {
             for (seed, rs) in &s.feasible_ranges_per_seed {

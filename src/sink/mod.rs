@@ -9,12 +9,22 @@ use crate::scenario::Scenario;
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Key-value metadata every output carries: the scenario text, its name, the seeds and the
-/// suspviz version.
+/// suspviz version; on a profile road also its file's name, SHA-256 and lateral offset, and
+/// the road's whole description as JSON (`suspviz.road`: what `report` reads back).
 pub fn file_metadata(s: &Scenario) -> Vec<(&'static str, String)> {
-    vec![
+    let mut kv = vec![
         ("suspviz.scenario", s.source_text.clone()),
         ("suspviz.scenario_name", s.name.clone()),
         ("suspviz.seeds", serde_json::to_string(&s.seeds).expect("seeds serialise")),
         ("suspviz.version", VERSION.to_string()),
-    ]
+    ];
+    if let Some(r) = &s.road_summary {
+        if let Some(src) = &r.source {
+            kv.push(("suspviz.road.file", src.file.clone()));
+            kv.push(("suspviz.road.sha256", src.sha256.clone()));
+            kv.push(("suspviz.road.lateral_m", src.lateral_m.to_string()));
+        }
+        kv.push(("suspviz.road", serde_json::to_string(r).expect("the road description serialises")));
+    }
+    kv
 }

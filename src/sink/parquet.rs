@@ -253,3 +253,45 @@ impl Sink for ParquetSink {
         Ok(())
     }
 }
+
+/// `road.parquet` and `road_psd.parquet` of `suspviz road --out` (their metadata: the road's
+/// description as JSON under `suspviz.road`, and the suspviz version).
+pub fn write_road(dir: &Path, d: &crate::roughness::Described) -> anyhow::Result<()> {
+    use crate::road::{Grade, N0_PER_M};
+    use crate::table::{ROAD_PROFILE_COLUMNS, ROAD_PSD_COLUMNS, RoadProfileRow, RoadPsdRow};
+    let kv = vec![
+        ("suspviz.road", serde_json::to_string(&d.summary)?),
+        ("suspviz.road_title", d.title.clone()),
+        ("suspviz.version", crate::sink::VERSION.to_string()),
+    ];
+    let mut w = Writer::create(&dir.join("road.parquet"), ROAD_PROFILE_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?;
+    for (i, (&z, &r)) in d.z_m.iter().zip(&d.under_tire_m).enumerate() {
+        w.push(RoadProfileRow { distance_m: i as f64 * d.dx_m, elevation_mm: z * 1e3, road_mm: r * 1e3 });
+        if w.pending() >= TIMESERIES_BATCH_ROWS * 16 {
+            w.flush()?;
+        }
+    }
+    w.close()?;
+    let mut w = Writer::create(&dir.join("road_psd.parquet"), ROAD_PSD_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?;
+    if let Some(p) = &d.psd {
+        let (e_lo, e_hi) = (2f64.powf(-1.0 / 6.0), 2f64.powf(1.0 / 6.0));
+        for (&n, &g) in p.n_per_m.iter().zip(&p.g_m3) {
+            let line = |grade: Grade| grade.band_m3().1 * (n / N0_PER_M).powi(-2);
+            let band = d.fit.as_ref().and_then(|f| f.bands.iter().find(|b| n >= b.center_per_m * e_lo && n < b.center_per_m * e_hi).map(|b| b.gd_m3));
+            w.push(RoadPsdRow {
+                spatial_frequency_per_m: n,
+                gd_m3: g,
+                band_gd_m3: band,
+                fit_m3: d.fit.as_ref().map(|f| f.gd_n0_m3 * (n / N0_PER_M).powi(-2)),
+                boundary_a_b_m3: line(Grade::A),
+                boundary_b_c_m3: line(Grade::B),
+                boundary_c_d_m3: line(Grade::C),
+                boundary_d_e_m3: line(Grade::D),
+                boundary_e_f_m3: line(Grade::E),
+                boundary_f_g_m3: line(Grade::F),
+                boundary_g_h_m3: line(Grade::G),
+            });
+        }
+    }
+    w.close()
+}

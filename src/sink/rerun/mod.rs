@@ -28,7 +28,9 @@
 //! - `/chosen/transmissibility/{body_acceleration,deflection,tire_load}` on `frequency_mHz`,
 //!   `/chosen/summary`.
 //! - Properties `scenario` (name, description, toml, seeds), `suspviz` (version) and `design`
-//!   (stiffness and damping in N/mm and N·s/mm, ratio, each stage's choice and range).
+//!   (stiffness and damping in N/mm and N·s/mm, ratio, each stage's choice and range); on a
+//!   profile road `road` (file, sha256, format, lateral_m, contact_length_m, length_m, class,
+//!   gd_n0_m3, iri_m_per_km).
 //!
 //! Entities of `timeseries.rrd` (`<speed>`: e.g. `40kmh`, or `40kmh_seed7` with several seeds):
 //! - `/timeseries/<stage>/<speed>/<empty|full>/{displacement,acceleration,deformation,tire_load}`:
@@ -58,6 +60,7 @@
 
 mod blueprint;
 mod replay;
+mod road;
 mod style;
 mod sweeps;
 mod timeseries;
@@ -76,6 +79,7 @@ use crate::sink::VERSION;
 use style::{fnv, ranges_text};
 use sweeps::Sweeps;
 use timeseries::{Ts, TsThread};
+pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 
 /// Application id of `sweeps.rrd`.
 pub const SWEEPS_APP: &str = "suspviz-sweeps";
@@ -122,6 +126,26 @@ fn send_common_properties(rec: &RecordingStream, scenario: &Scenario) -> anyhow:
         ])?,
     )?;
     rec.send_property("suspviz", &any_values(vec![strings("version", VERSION)])?)?;
+    if let Some(r) = &scenario.road_summary
+        && let Some(src) = &r.source
+    {
+        let mut fields = vec![
+            strings("file", &src.file),
+            strings("sha256", &src.sha256),
+            strings("format", &src.format),
+            floats("lateral_m", src.lateral_m),
+            floats("contact_length_m", r.contact_length_m),
+            floats("length_m", r.length_m),
+            strings("class", r.class.map_or("", |c| c.as_str())),
+        ];
+        if let Some(g) = r.gd_n0_m3 {
+            fields.push(floats("gd_n0_m3", g));
+        }
+        if let Some(i) = r.iri_m_per_km {
+            fields.push(floats("iri_m_per_km", i));
+        }
+        rec.send_property("road", &any_values(fields)?)?;
+    }
     Ok(())
 }
 
