@@ -147,16 +147,24 @@ fn even(x: &[f64], z: &[f64], row_name: &dyn Fn(usize) -> String) -> Result<(f64
     if x.len() < 2 {
         return Err(format!("{} sample(s): a profile needs at least two", x.len()));
     }
-    let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
     for i in 1..x.len() {
-        let step = x[i] - x[i - 1];
-        if !(step > 0.0) {
+        if !(x[i] > x[i - 1]) {
             return Err(format!("{}: distance {} m after {} m: distances must increase", row_name(i), x[i], x[i - 1]));
         }
-        if (step - dx).abs() > SPACING_TOLERANCE * dx {
+    }
+    let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
+    // Steps are held to the median step, so that one gap cannot hide behind the mean.
+    let mut steps: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    for i in 1..x.len() {
+        let step = x[i] - x[i - 1];
+        if (step - median).abs() > SPACING_TOLERANCE * median {
             return Err(format!(
-                "{}: a step of {step} m where the spacing is {dx} m: the profile must be evenly spaced (within {:.0} %) for the tire and IRI filters; fill the gap or split the file",
+                "{}: a step of {} m where the spacing is {} m: the profile must be evenly spaced (within {:.0} %) for the tire and IRI filters; fill the gap or split the file",
                 row_name(i),
+                short(step),
+                short(median),
                 SPACING_TOLERANCE * 100.0
             ));
         }
@@ -175,6 +183,11 @@ fn even(x: &[f64], z: &[f64], row_name: &dyn Fn(usize) -> String) -> Result<(f64
         out.push(z[j] + w * (z[j + 1] - z[j]));
     }
     Ok((dx, out))
+}
+
+/// A distance as it reads: 0.1, not 0.09999999999999998.
+fn short(v: f64) -> String {
+    format!("{}", (v * 1e9).round() / 1e9)
 }
 
 /// The elevation column's scale to m, from its unit suffix.

@@ -362,9 +362,9 @@ impl Described {
         let _ = writeln!(o, "  RMS elevation {:.2} mm (removed: mean {:.2} mm, grade {:.3} %)", s.rms_mm, s.mean_mm, s.grade_percent);
         match (s.gd_n0_m3, s.class, s.band_per_m) {
             (Some(g), Some(c), Some(b)) => {
-                let _ = writeln!(o, "  ISO 8608: Gd(n0) = {:.1}e-6 m³ (w = 2, fitted over {:.3}–{:.3} cycle/m): class {}", g * 1e6, b.0, b.1, c.as_str());
+                let _ = writeln!(o, "  ISO 8608: Gd(n0) = {g:.3e} m³ (w = 2, fitted over {:.3}–{:.3} cycle/m): class {}", b.0, b.1, c.as_str());
                 if let (Some(fg), Some(w)) = (s.free_gd_n0_m3, s.free_waviness) {
-                    let _ = writeln!(o, "  free fit: Gd(n0) = {:.1}e-6 m³, waviness w = {:.2}", fg * 1e6, w);
+                    let _ = writeln!(o, "  free fit: Gd(n0) = {fg:.3e} m³, waviness w = {w:.2}");
                 }
             }
             _ => {
