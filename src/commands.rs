@@ -368,7 +368,10 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
     for f in &args.files {
         match scenario::load(f) {
             Ok(s) => {
-                println!("{}: ok — scenario {:?}, road {}, {} s at dt {} s", f.display(), s.name, s.road.name(), s.sim.duration_s, s.sim.dt_s);
+                println!("{}: ok — scenario {:?}, road {}, {} at dt {} s", f.display(), s.name, s.road.name(), durations_text(&s), s.sim.dt_s);
+                if let Some(r) = &s.road_summary {
+                    println!("  road {:.1} m, {}", r.length_m, r.describe());
+                }
                 for (stage, n) in s.stage_sizes() {
                     println!("  stage {stage:<9} {n:>4} points × {} speeds × {} seeds × 2 loads = {} runs", s.speeds_kmh.len(), s.seeds.len(), n * s.speeds_kmh.len() * s.seeds.len() * 2);
                 }
@@ -393,6 +396,15 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
         return Err(UsageError(format!("{} of {} scenario files are invalid", failed.len(), args.files.len())).into());
     }
     Ok(())
+}
+
+/// "120 s", or on a profile "18 s at 20 km/h, 9 s at 40 km/h".
+fn durations_text(s: &Scenario) -> String {
+    let round = |d: f64| (d * 1e6).round() / 1e6;
+    if s.durations_s.iter().all(|&d| d == s.sim.duration_s) {
+        return format!("{} s", round(s.sim.duration_s));
+    }
+    s.speeds_kmh.iter().zip(&s.durations_s).map(|(v, d)| format!("{} s at {v} km/h", round(*d))).collect::<Vec<_>>().join(", ")
 }
 
 /// The frequency-domain picture of the initial design, no time simulation: partial and modal

@@ -1,4 +1,4 @@
-//! ASAM OpenCRG road files (docs/model.md §3.7): the header blocks, the long sections, and the
+//! ASAM OpenCRG road files (docs/model.md §3.5): the header blocks, the long sections, and the
 //! four data formats, read.
 //!
 //! A file is text header blocks (`$CT`, `$ROAD_CRG`, `$KD_Definition`, ...; each opened by a

@@ -1,4 +1,4 @@
-//! Measured roads (docs/model.md §3.7): a long section read from a CSV, Parquet or OpenCRG
+//! Measured roads (docs/model.md §3.5): a long section read from a CSV, Parquet or OpenCRG
 //! file, made evenly spaced, its mean and linear trend removed, and driven at `x = v·t`.
 //!
 //! The road under the tire is the profile's linear interpolant `z(x)`; with a contact length

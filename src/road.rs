@@ -167,7 +167,7 @@ pub struct Segment {
 /// The six road kinds of the paper's road module, and a measured profile.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RoadKind {
-    /// A measured long section (docs/model.md §3.7).
+    /// A measured long section (docs/model.md §3.5).
     Profile(std::sync::Arc<crate::profile::ProfileRoad>),
     Random { grade: Grade },
     SinglePulse { pulse: Pulse },

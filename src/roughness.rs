@@ -1,4 +1,4 @@
-//! What a road is, in road people's terms (docs/model.md §3.8): its displacement PSD and
+//! What a road is, in road people's terms (docs/model.md §3.6): its displacement PSD and
 //! ISO 8608 class, and its International Roughness Index (ASTM E1926).
 //!
 //! - PSD: Welch's estimate (Hann window, half overlap), one-sided, m³ (m²/(cycle/m)).

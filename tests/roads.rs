@@ -1,4 +1,4 @@
-//! Measured roads (docs/model.md §3.7–3.8), against answers computed here, independently of
+//! Measured roads (docs/model.md §3.5–3.6), against answers computed here, independently of
 //! suspviz's own road code:
 //!
 //! - the ISO 8608 class of the generated C-grade road of `scenarios/c_grade.toml`;

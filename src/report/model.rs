@@ -221,7 +221,7 @@ pub struct Report {
     pub road: Option<RoadReport>,
 }
 
-/// A profile road: its file, ISO 8608 class and IRI (docs/model.md §3.7–3.8).
+/// A profile road: its file, ISO 8608 class and IRI (docs/model.md §3.5–3.6).
 #[derive(Debug, Clone, Serialize)]
 pub struct RoadReport {
     pub file: String,

@@ -1,0 +1,117 @@
+"""Measured roads as the real clients read them: `suspviz road --out` (road.parquet,
+road_psd.parquet, road.rrd) through pyarrow and rerun-sdk 0.36.3, its PSD against a Welch
+estimate computed here with numpy, the ISO 8608 boundaries against the standard's numbers,
+and a run on the shipped pavé recording its file's SHA-256 (hashlib) in the Parquet metadata
+and the Rerun properties."""
+
+import hashlib
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from rerun.experimental import RrdReader
+
+from conftest import ROOT, run_scenario, suspviz
+from test_rrd import chunks, rerun_cli
+
+PAVE = ROOT / "scenarios" / "pave.toml"
+PAVE_CRG = ROOT / "scenarios" / "roads" / "pave.crg"
+
+
+@pytest.fixture(scope="module")
+def road_out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("road")
+    p = subprocess.run([suspviz(), "road", str(PAVE), "--format", "json", "--out", str(out)], check=True, capture_output=True, text=True)
+    return out, json.loads(p.stdout)
+
+
+def test_road_parquet_is_the_profile(road_out):
+    out, j = road_out
+    t = pq.read_table(out / "road.parquet")
+    assert t.column_names == ["distance_m", "elevation_mm", "road_mm"]
+    assert t.num_rows == j["samples"]
+    for f in t.schema:
+        assert f.metadata[b"unit"] in (b"m", b"mm")
+    d = t.column("distance_m").to_numpy()
+    s = j["summary"]
+    assert np.allclose(np.diff(d), s["spacing_m"])
+    assert d[-1] == pytest.approx(s["length_m"])
+    z = t.column("elevation_mm").to_numpy()
+    # Mean and trend removed; the RMS is the reported one.
+    assert abs(z.mean()) < 1e-9 and abs(np.polyfit(d, z, 1)[0]) < 1e-9
+    assert np.sqrt((z**2).mean()) == pytest.approx(s["rms_mm"], rel=1e-12)
+    # The contact length smooths: the road under the tire is less rough than the profile.
+    r = t.column("road_mm").to_numpy()
+    assert s["contact_length_m"] == 0.2 and r.std() < z.std()
+    meta = json.loads(t.schema.metadata[b"suspviz.road"])
+    assert meta["class"] == s["class"] and meta["source"]["sha256"] == hashlib.sha256(PAVE_CRG.read_bytes()).hexdigest()
+
+
+def test_road_psd_is_welchs_and_the_class_lines_are_iso_8608s(road_out):
+    out, j = road_out
+    t = pq.read_table(out / "road_psd.parquet").to_pandas()
+    n, g = t["spatial_frequency_per_m"].to_numpy(), t["gd_m3"].to_numpy()
+    # Welch, here: Hann, half overlap, segment means removed, one-sided, Σ G Δn = variance.
+    z = pq.read_table(out / "road.parquet").column("elevation_mm").to_numpy() / 1e3
+    dx = j["summary"]["spacing_m"]
+    dn = n[0]
+    seg = int(round(1 / (dn * dx)))
+    w = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(seg) / seg)
+    acc, count = np.zeros(seg // 2), 0
+    for start in range(0, len(z) - seg + 1, seg // 2):
+        x = z[start : start + seg]
+        acc += np.abs(np.fft.fft((x - x.mean()) * w)[: seg // 2]) ** 2
+        count += 1
+    mine = acc * 2 * dx / (seg * (w**2).mean() * count)
+    assert np.allclose(g, mine[1:], rtol=1e-9, atol=0)
+    # The class boundaries: Gd(n0) 32, 128, ... 131072e-6 m³ at n0 = 0.1 cycle/m, w = 2.
+    for k, col in enumerate(["a_b", "b_c", "c_d", "d_e", "e_f", "f_g", "g_h"]):
+        assert np.allclose(t[f"boundary_{col}_m3"], 32e-6 * 4**k * (n / 0.1) ** -2, rtol=1e-12)
+    gd = j["summary"]["gd_n0_m3"]
+    assert np.allclose(t["fit_m3"], gd * (n / 0.1) ** -2, rtol=1e-12)
+    # The class: the band of Gd(n0) between the boundaries.
+    bounds = [32e-6 * 4**k for k in range(7)]
+    assert "ABCDEFGH"[sum(gd >= b for b in bounds)] == j["summary"]["class"]
+    # The fitted bands' averages are there and only inside the fitted band.
+    lo, hi = j["summary"]["band_per_m"]
+    band = t["band_gd_m3"]
+    assert band.notna().sum() > 0
+    assert ((t["spatial_frequency_per_m"][band.notna()] >= lo * 0.999) & (t["spatial_frequency_per_m"][band.notna()] <= hi * 1.001)).all()
+
+
+def test_road_rrd_has_the_profile_the_psd_and_the_property(road_out):
+    out, j = road_out
+    f = out / "road.rrd"
+    p = subprocess.run([rerun_cli(), "rrd", "verify", str(f)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    recs = RrdReader(str(f)).recordings()
+    assert recs and recs[0].application_id == "suspviz-road"
+    c = chunks(f)
+    for e in ["/profile", "/psd/welch", "/psd/bands", "/psd/fit", "/psd/classes"]:
+        assert e in c, f"{e} missing: {sorted(c)}"
+    rows = sum(b.num_rows for s, b in c["/profile"] if not s)
+    assert rows == j["samples"]
+    prop = c["/__properties/road"][0][1]
+    assert prop.column("sha256").to_pylist()[0][0] == hashlib.sha256(PAVE_CRG.read_bytes()).hexdigest()
+    assert prop.column("class").to_pylist()[0][0] == j["summary"]["class"]
+    assert prop.column("iri_m_per_km").to_pylist()[0][0] == pytest.approx(j["summary"]["iri_m_per_km"], rel=1e-12)
+
+
+def test_a_run_on_the_pave_records_its_road(tmp_path):
+    text = PAVE.read_text().replace('file = "roads/pave.crg"', f'file = "{PAVE_CRG.as_posix()}"')
+    text = text.replace("speeds_kmh = [20.0, 40.0, 60.0]", "speeds_kmh = [40.0]")
+    folder = run_scenario(tmp_path, text, "--timeseries", "none")
+    sha = hashlib.sha256(PAVE_CRG.read_bytes()).hexdigest()
+    for t in ["indexes", "frequency"]:
+        meta = pq.read_metadata(folder / f"{t}.parquet").metadata
+        assert meta[b"suspviz.road.sha256"].decode() == sha
+        assert meta[b"suspviz.road.file"].decode() == PAVE_CRG.as_posix()
+        assert float(meta[b"suspviz.road.lateral_m"]) == 0.3
+    prop = chunks(folder / "sweeps.rrd")["/__properties/road"][0][1]
+    assert prop.column("sha256").to_pylist()[0][0] == sha
+    assert prop.column("lateral_m").to_pylist()[0][0] == 0.3
+    rep = json.loads(subprocess.run([suspviz(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True).stdout)
+    assert rep["road"]["sha256"] == sha and rep["road"]["class"] in list("ABCDEFGH")
