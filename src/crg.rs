@@ -206,7 +206,7 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         }
         (0..longs.len()).map(|k| r + k as f64 * i).collect()
     };
-    if let Some(w) = v_m.windows(2).position(|w| !(w[1] > w[0])) {
+    if let Some(w) = v_m.windows(2).position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
         return Err(format!("line {}: long sections must be in increasing v (right to left); {} follows {}", longs[w + 1].2, v_m[w + 1], v_m[w]));
     }
 
@@ -304,7 +304,7 @@ fn text_rows(data: &[u8], nch: usize, format: Format, sep_line: usize) -> Result
 }
 
 fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>, String> {
-    if data.len() % 80 != 0 {
+    if !data.len().is_multiple_of(80) {
         return Err(format!(
             "wrong record length: the binary data is {} bytes, not a whole number of 80-byte records (record {} has {} bytes)",
             data.len(),

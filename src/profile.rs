@@ -148,7 +148,7 @@ fn even(x: &[f64], z: &[f64], row_name: &dyn Fn(usize) -> String) -> Result<(f64
         return Err(format!("{} sample(s): a profile needs at least two", x.len()));
     }
     for i in 1..x.len() {
-        if !(x[i] > x[i - 1]) {
+        if x[i].partial_cmp(&x[i - 1]) != Some(std::cmp::Ordering::Greater) {
             return Err(format!("{}: distance {} m after {} m: distances must increase", row_name(i), x[i], x[i - 1]));
         }
     }
@@ -223,7 +223,10 @@ fn pick(names: &[String], columns: &Columns) -> Result<(usize, usize, f64), Stri
     Ok((d, e, elevation_scale(&name)?))
 }
 
-fn read_csv(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>, Vec<usize>), String> {
+/// Distances, elevations (m) and the line number of each row.
+type CsvRows = (Vec<f64>, Vec<f64>, Vec<usize>);
+
+fn read_csv(path: &Path, columns: &Columns) -> Result<CsvRows, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read the road file: {e}"))?;
     let text = String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()))?;
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
@@ -291,6 +294,9 @@ pub struct ProfileRoad {
     pub contact_length_m: f64,
     /// `Z` at the samples: `cum[i] = ∫₀^{x_i} z dx` of the linear interpolant.
     cum: Vec<f64>,
+    length: f64,
+    inv_length: f64,
+    inv_dx: f64,
 }
 
 impl ProfileRoad {
@@ -303,7 +309,9 @@ impl ProfileRoad {
             c += 0.5 * (w[0] + w[1]) * profile.dx_m;
             cum.push(c);
         }
-        Self { profile, contact_length_m, cum }
+        let length = profile.length_m();
+        let inv_dx = 1.0 / profile.dx_m;
+        Self { profile, contact_length_m, cum, length, inv_length: 1.0 / length, inv_dx }
     }
 
     pub fn length_m(&self) -> f64 {
@@ -314,36 +322,29 @@ impl ProfileRoad {
     /// lengths before it.
     #[inline]
     fn locate(&self, x: f64) -> (usize, f64, f64) {
-        let len = self.length_m();
-        let laps = (x / len).floor();
-        let r = x - laps * len;
-        let s = r / self.profile.dx_m;
+        let laps = (x * self.inv_length).floor();
+        let s = (x - laps * self.length) * self.inv_dx;
         let i = (s as usize).min(self.profile.z_m.len() - 2);
         (i, s - i as f64, laps)
     }
 
-    /// The linear interpolant and its slope at `x`.
+    /// The linear interpolant, its slope and the running integral `Z` at `x`.
     #[inline]
-    fn point(&self, x: f64) -> (f64, f64) {
+    fn eval(&self, x: f64) -> (f64, f64, f64) {
         let z = &self.profile.z_m;
         if x < 0.0 {
-            return (z[0], 0.0);
+            return (z[0], 0.0, z[0] * x);
         }
-        let (i, u, _) = self.locate(x);
+        let (i, u, laps) = self.locate(x);
         let d = z[i + 1] - z[i];
-        (z[i] + u * d, d / self.profile.dx_m)
+        let integral = laps * self.cum[self.cum.len() - 1] + self.cum[i] + self.profile.dx_m * u * (z[i] + 0.5 * u * d);
+        (z[i] + u * d, d * self.inv_dx, integral)
     }
 
     /// The running integral `Z(x)`.
     #[inline]
     fn integral(&self, x: f64) -> f64 {
-        let z = &self.profile.z_m;
-        if x < 0.0 {
-            return z[0] * x;
-        }
-        let (i, u, laps) = self.locate(x);
-        let dx = self.profile.dx_m;
-        laps * self.cum[self.cum.len() - 1] + self.cum[i] + dx * u * (z[i] + 0.5 * u * (z[i + 1] - z[i]))
+        self.eval(x).2
     }
 
     /// Height (m) and slope (m/m) of the road under the tire at distance `x`.
@@ -351,12 +352,13 @@ impl ProfileRoad {
     pub fn at(&self, x: f64) -> (f64, f64) {
         let l = self.contact_length_m;
         if l <= 0.0 {
-            return self.point(x);
+            let (z, s, _) = self.eval(x);
+            return (z, s);
         }
         let h = 0.5 * l;
-        let z = (self.integral(x + h) - self.integral(x - h)) / l;
-        let s = (self.point(x + h).0 - self.point(x - h).0) / l;
-        (z, s)
+        let (zp, _, ip) = self.eval(x + h);
+        let (zm, _, im) = self.eval(x - h);
+        ((ip - im) / l, (zp - zm) / l)
     }
 
     /// The road under the tire at every sample, m (the profile filtered by the contact).

@@ -249,6 +249,8 @@ pub struct RoadGen {
     rb: [f64; 5],
     ka: [f64; 4],
     kb: [f64; 4],
+    /// A profile road: height and slope at the end of the last step.
+    profile_end: (f64, f64),
 }
 
 /// Coefficients of the unrolled RK4 step of `r' = −a·r + u` (see [`RoadGen`]).
@@ -320,6 +322,7 @@ impl RoadGen {
                 _ => Vec::new(),
             },
             segment: 0,
+            profile_end: (0.0, 0.0),
             kind,
         }
     }
@@ -358,6 +361,25 @@ impl RoadGen {
 
     /// Fills `out` with the next `out.len()` steps.
     pub fn fill(&mut self, out: &mut [RoadStep]) {
+        if let RoadKind::Profile(p) = &self.kind {
+            // Two positions a step: the middle (stages 2 and 3) and the end, which is the
+            // next step's start.
+            let (v, dt) = (self.speed_m_s, self.dt);
+            for s in out.iter_mut() {
+                let t = self.step as f64 * dt;
+                let start = if self.step == 0 { p.at(0.0) } else { self.profile_end };
+                let mid = p.at(v * (t + 0.5 * dt));
+                let end = p.at(v * (t + dt));
+                *s = RoadStep {
+                    z: [start.0, mid.0, mid.0, end.0],
+                    zd: [start.1 * v, mid.1 * v, mid.1 * v, end.1 * v],
+                    z_end: end.0,
+                };
+                self.profile_end = end;
+                self.step += 1;
+            }
+            return;
+        }
         let dt = self.dt;
         let det = self.kind.has_deterministic();
         let random = !self.schedule.is_empty();

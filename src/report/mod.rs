@@ -144,7 +144,7 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
 pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
     let stored = load(dir)?;
     // A profile road is not read again: the recorded description stands in for it.
-    let files = stored.road.clone().map_or(scenario::RoadFiles::Relative, scenario::RoadFiles::Recorded);
+    let files = stored.road.clone().map_or(scenario::RoadFiles::Relative, |r| scenario::RoadFiles::Recorded(Box::new(r)));
     let sc = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
         .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
     let outcome = rebuild(&stored, &sc).map_err(|e| anyhow!("{}: {e}", dir.display()))?;

@@ -168,7 +168,7 @@ pub enum RoadFiles {
     /// At this path (`replay --verify`: the file the run read).
     At(PathBuf),
     /// Not read: the recorded description stands in, without samples (`report`).
-    Recorded(Summary),
+    Recorded(Box<Summary>),
 }
 
 /// Validates scenario text as if read from `path`.
@@ -821,7 +821,7 @@ fn profile_road(r: &raw::RawRoad, speeds_kmh: &[f64], path: &Path, files: &RoadF
         RoadFiles::Recorded(s) => {
             let source = s.source.clone().ok_or_else(|| bad("road.file", "the recording describes no road file"))?;
             let p = profile::Profile { source, dx_m: s.length_m, z_m: vec![0.0, 0.0], start_m: 0.0, mean_m: 0.0, grade: 0.0 };
-            (p, s.clone())
+            (p, (**s).clone())
         }
         _ => {
             let at = match files {
