@@ -4,7 +4,7 @@
 //! Both plots run along one sequence timeline, `road`, each view with its own x range (so
 //! both show at once): `/profile` at the distance in mm (elevation and the road under the
 //! tire, mm); `/psd/*` at `1000·log10(n)` (n in cycle/m: −1000 is 0.1 cycle/m, the ISO
-//! reference n0), values `log10(Gd / m³)`: `welch` (the Welch bins, averaged per x step),
+//! reference n0), values `log10(Gd / m³)`: `welch` (the Welch bins up to 10 cycle/m, averaged per x step),
 //! `bands` (the third-octave averages fitted), `fit` (the w = 2 line), `classes` (the
 //! boundaries A/B … G/H as straight lines). Property `road`: the description (file, SHA-256,
 //! class, IRI).
@@ -24,6 +24,8 @@ use crate::roughness::Described;
 
 pub const ROAD_APP: &str = "suspviz-road";
 pub const ROAD_TIMELINE: &str = "road";
+/// The PSD is drawn up to this spatial frequency, cycle/m (the Parquet table has every bin).
+const MAX_PSD_PER_M: f64 = 10.0;
 /// Most profile rows written (a longer profile is decimated for the plot only).
 const MAX_PROFILE_ROWS: usize = 200_000;
 
@@ -70,11 +72,12 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     let px = (0, xs.last().copied().unwrap_or(1).max(1));
 
     // The PSD, log–log.
-    let (lo, hi) = (0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])), d.psd.as_ref().map_or(2.83, |p| *p.n_per_m.last().unwrap_or(&2.83)));
+    // From ISO 8608's lowest band (or the lowest bin) to 10 cycle/m (or the highest bin).
+    let (lo, hi) = (0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])), d.psd.as_ref().map_or(2.83, |p| p.n_per_m.last().copied().unwrap_or(2.83).min(MAX_PSD_PER_M)));
     let fx = (key(lo), key(hi));
     if let Some(psd) = &d.psd {
         let mut rows: Vec<(i64, f64, usize)> = Vec::new();
-        for (&n, &g) in psd.n_per_m.iter().zip(&psd.g_m3) {
+        for (&n, &g) in psd.n_per_m.iter().zip(&psd.g_m3).filter(|(n, _)| **n <= hi) {
             let k = key(n);
             match rows.last_mut() {
                 Some(r) if r.0 == k => {
