@@ -61,7 +61,7 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
     let mut stages = Vec::new();
     let mut carried = plan::initial_design(scenario);
     let mut pending: Option<Swept> = None;
-    for &stage in plan::stages(scenario) {
+    for stage in plan::stages(scenario) {
         let grid = plan::stage_points(scenario, stage, &carried);
         // With selected time series `run_stage` hands the pending stage over itself, once
         // this stage's first batches have traced its chosen point.
@@ -202,8 +202,10 @@ fn run_stage(
     let specs = plan::runs(&grid.points);
     let items = plan::items(scenario, specs.len());
     let mut stats: Stats = vec![vec![vec![RunStats::default(); specs.len()]; scenario.seeds.len()]; scenario.speeds_kmh.len()];
-    let traced_all = opts.timeseries == TimeSeries::All;
-    let selected = opts.timeseries == TimeSeries::Selected;
+    // A map's runs are too many to trace them all: with `TimeSeries::All` it is traced as
+    // with `Selected` (its reference and best points).
+    let traced_all = opts.timeseries == TimeSeries::All && stage != Stage::Map;
+    let selected = opts.timeseries == TimeSeries::Selected || (opts.timeseries == TimeSeries::All && stage == Stage::Map);
     let mut start_traces: Option<PointTraces> = selected.then(Vec::new);
     let results = if traced_all {
         // Every run traced; the statistics come from the same simulation. The roles are not
@@ -260,7 +262,10 @@ fn run_stage(
         .enumerate()
         .map(|(i, &(coefficient, suspension))| Point::new(stage, i, coefficient, suspension, cells(scenario, &stats, i)))
         .collect();
-    let result = model::analyse(scenario, stage, points, grid.start);
+    let result = match &grid.map {
+        Some(map) => model::analyse_map(scenario, points, grid.start, map.clone(), stages),
+        None => model::analyse(scenario, stage, points, grid.start),
+    };
     if let Some(t) = &start_traces {
         assert_eq!(t.len(), scenario.speeds_kmh.len() * scenario.seeds.len(), "one traced batch per speed and seed");
     }

@@ -160,9 +160,11 @@ impl Frequency {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
     pub index: usize,
-    /// The coefficient as given in the file (a, b or r; for a design 1).
+    /// The coefficient as given in the file (a, b or r; for a design 1; a map's x).
     pub coefficient: f64,
-    /// The swept value in the stage's unit.
+    /// A map's y coefficient.
+    pub y_coefficient: Option<f64>,
+    /// The swept value in the stage's unit (a map's x).
     pub value: f64,
     pub suspension: Suspension,
     pub cells: Vec<Cell>,
@@ -170,6 +172,12 @@ pub struct Point {
     pub feasible: bool,
     /// Feasible at every speed, per seed (in the scenario's seed order); set by [`analyse`].
     pub feasible_per_seed: Vec<bool>,
+    /// The share of seeds that meet every limit, at the speed where it is lowest; feasible
+    /// when at least the scenario's `feasible_share`. Set by [`analyse`].
+    pub share: f64,
+    /// Index1–3 normalised by the reference point, each averaged over the cells (the parts
+    /// of the objective, and a map's comfort and road holding); set by [`analyse`].
+    pub normalised: [f64; 3],
     /// Normalised margin per limit (min over cells; > 0 means met); set by [`analyse`].
     pub margins: Vec<(Limit, f64)>,
     /// Weighted, normalised Index1–3 (the objective; lower is better); set by [`analyse`].
@@ -184,11 +192,14 @@ impl Point {
         Self {
             index,
             coefficient,
+            y_coefficient: None,
             value: stage.value(&suspension),
             suspension,
             cells,
             feasible: false,
             feasible_per_seed: vec![],
+            share: 0.0,
+            normalised: [0.0; 3],
             margins: vec![],
             objective: 0.0,
             frequency: None,
@@ -198,6 +209,16 @@ impl Point {
     /// The frequency summary ([`analyse`] always sets it).
     pub fn frequency(&self) -> &Frequency {
         self.frequency.as_ref().expect("analysed points carry their frequency summary")
+    }
+
+    /// Ride comfort on a map's Pareto front: the mean of normalised Index1 and Index2.
+    pub fn comfort(&self) -> f64 {
+        0.5 * (self.normalised[0] + self.normalised[1])
+    }
+
+    /// Road holding on a map's Pareto front: normalised Index3.
+    pub fn road_holding(&self) -> f64 {
+        self.normalised[2]
     }
 }
 
@@ -228,6 +249,67 @@ pub struct StageResult {
     pub ranges_per_seed: Vec<(u64, Vec<Range>)>,
     /// When nothing is feasible: the limit that binds at the chosen (least violating) point.
     pub binding: Option<Limit>,
+    /// Per range of `ranges`: the spread of its edges over the seeds (each seed's own range
+    /// that overlaps it); empty with one seed.
+    pub edge_spread: Vec<EdgeSpread>,
+    /// The map's region, front and comparison (stage `map` only).
+    pub map: Option<MapResult>,
+}
+
+/// Minimum, median and maximum of one edge over the seeds.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Spread {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+    /// Seeds with a range there.
+    pub seeds: usize,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f64>) -> Option<Spread> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+        Some(Spread { min: v[0], median, max: v[n - 1], seeds: n })
+    }
+}
+
+/// The spread over the seeds of one feasible range's edges.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct EdgeSpread {
+    pub low: Option<Spread>,
+    pub high: Option<Spread>,
+}
+
+/// What a map adds to its stage (docs/model.md §9): the points are x-major over `grid`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapResult {
+    pub grid: plan::MapGrid,
+    /// Share of the grid's points that are feasible.
+    pub feasible_fraction: f64,
+    /// Per x value: the feasible y intervals, edges interpolated, with the limit binding at
+    /// each edge.
+    pub columns: Vec<Vec<Range>>,
+    /// The feasible points no other feasible point beats in both ride comfort and road
+    /// holding, by ascending comfort.
+    pub pareto: Vec<usize>,
+    /// With `[matching]`: the stages' path and choice on the map.
+    pub sequential: Option<Sequential>,
+}
+
+/// The sequential (three-stage) choice seen on a map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sequential {
+    /// (x, y) of the initial design and of each stage's choice, in the axes' units.
+    pub path: Vec<(f64, f64)>,
+    pub design: Suspension,
+    /// Its objective normalised by the map's reference point, as the map's points are.
+    pub objective: f64,
+    pub feasible: bool,
 }
 
 impl StageResult {
@@ -273,10 +355,17 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// The outcome of analysed stages: the design is the last stage's choice.
+    /// The outcome of analysed stages: the design is the last stage's choice (the map's best
+    /// point only when the map runs alone; after the stages it is their choice, which the map
+    /// compares with its best).
     pub fn new(stages: Vec<StageResult>) -> Option<Self> {
-        let design = stages.last()?.chosen_point().suspension;
+        let design = stages.iter().rev().find(|s| s.stage != Stage::Map).or(stages.last())?.chosen_point().suspension;
         Some(Self { stages, design })
+    }
+
+    /// The stage whose choice is the design.
+    pub fn design_stage(&self) -> &StageResult {
+        self.stages.iter().rev().find(|s| s.stage != Stage::Map).or(self.stages.last()).expect("an outcome has at least one stage")
     }
 }
 
@@ -323,9 +412,22 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
         .collect()
 }
 
-/// Feasibility, margins and objective of every cell and point.
+/// Seeds that must meet every limit at each speed for a point to be feasible: the scenario's
+/// `feasible_share` of them, rounded up (every seed at the default share of 1).
+pub fn seeds_needed(scenario: &Scenario) -> usize {
+    let n = scenario.seeds.len();
+    ((scenario.feasible_share * n as f64 - 1e-9).ceil() as usize).clamp(1, n)
+}
+
+/// Feasibility, share, margins and objective of every cell and point.
+///
+/// A point is feasible when at every speed at least [`seeds_needed`] seeds meet every limit.
+/// Its margin to a limit is, at each speed, the margin that many seeds reach (the lowest of
+/// all seeds when every seed must meet the limits), and then the lowest over the speeds, so
+/// an edge interpolated on margins crosses zero where the share is met.
 fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64; 3]) {
     let n_seeds = scenario.seeds.len();
+    let need = seeds_needed(scenario);
     let limits = Limit::of(scenario);
     let reference: Vec<[f64; 3]> = pts[start].cells.iter().map(|c| [c.indexes.index1, c.indexes.index2, c.indexes.index3]).collect();
     let wsum: f64 = weights.iter().sum();
@@ -333,12 +435,15 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
         let mut margins: Vec<(Limit, f64)> = limits.iter().map(|&l| (l, f64::INFINITY)).collect();
         let mut per_seed = vec![true; n_seeds];
         let mut objective = 0.0;
+        let mut normalised = [0.0; 3];
         let mut n = 0.0;
         for (ci, c) in p.cells.iter_mut().enumerate() {
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
-            for (slot, v) in margins.iter_mut().zip(&c.margins) {
-                slot.1 = slot.1.min(*v);
+            if need == n_seeds {
+                for (slot, v) in margins.iter_mut().zip(&c.margins) {
+                    slot.1 = slot.1.min(*v);
+                }
             }
             if !c.feasible {
                 per_seed[ci % n_seeds] = false;
@@ -346,21 +451,56 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
             if !c.diverged {
                 let r = reference[ci];
                 let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
-                objective += (0..3).map(|j| weights[j] * if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 }).sum::<f64>() / wsum;
+                let part = |j: usize| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 };
+                objective += (0..3).map(|j| weights[j] * part(j)).sum::<f64>() / wsum;
+                for (j, v) in normalised.iter_mut().enumerate() {
+                    *v += part(j);
+                }
                 n += 1.0;
             }
         }
+        let speeds: Vec<&[Cell]> = p.cells.chunks(n_seeds).collect();
+        if need < n_seeds {
+            for (li, slot) in margins.iter_mut().enumerate() {
+                for cells in &speeds {
+                    let mut m: Vec<f64> = cells.iter().map(|c| c.margins[li]).collect();
+                    m.sort_by(|a, b| b.total_cmp(a));
+                    slot.1 = slot.1.min(m[need - 1]);
+                }
+            }
+        }
+        let met: Vec<usize> = speeds.iter().map(|cells| cells.iter().filter(|c| c.feasible).count()).collect();
+        p.share = met.iter().map(|&k| k as f64 / n_seeds as f64).fold(1.0, f64::min);
+        p.feasible = met.iter().all(|&k| k >= need);
         p.objective = if n > 0.0 { objective / n } else { f64::INFINITY };
-        p.feasible = per_seed.iter().all(|&f| f);
+        p.normalised = if n > 0.0 { normalised.map(|v| v / n) } else { [f64::INFINITY; 3] };
         p.feasible_per_seed = per_seed;
         p.margins = margins;
     }
 }
 
-fn summarise(scenario: &Scenario, stage: Stage, pts: Vec<Point>, start: usize) -> StageResult {
-    let any_feasible = pts.iter().any(|p| p.feasible);
+/// The objective of cells on the same roads as `reference`'s (as [`evaluate`] computes a
+/// point's): the weighted, normalised Index1–3, averaged over the cells that did not diverge.
+fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f64; 3]) -> f64 {
+    let wsum: f64 = weights.iter().sum();
+    let (mut objective, mut n) = (0.0, 0.0);
+    for (c, r) in cells.iter().zip(reference) {
+        if c.diverged {
+            continue;
+        }
+        let r = [r.indexes.index1, r.indexes.index2, r.indexes.index3];
+        let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
+        objective += (0..3).map(|j| weights[j] * if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 }).sum::<f64>() / wsum;
+        n += 1.0;
+    }
+    if n > 0.0 { objective / n } else { f64::INFINITY }
+}
+
+/// The chosen point (feasible with the lowest objective, else the least violating) and, when
+/// nothing is feasible, the limit binding there.
+fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
     let min_margin = |p: &Point| p.margins.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
-    let (chosen, binding) = if any_feasible {
+    if pts.iter().any(|p| p.feasible) {
         let c = (0..pts.len())
             .filter(|&i| pts[i].feasible)
             .min_by(|&a, &b| pts[a].objective.total_cmp(&pts[b].objective))
@@ -370,27 +510,106 @@ fn summarise(scenario: &Scenario, stage: Stage, pts: Vec<Point>, start: usize) -
         let c = (0..pts.len()).max_by(|&a, &b| min_margin(&pts[a]).total_cmp(&min_margin(&pts[b]))).unwrap_or(0);
         let bind = pts[c].margins.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|m| m.0);
         (c, bind)
-    };
-    let ranges = feasible_ranges(&pts, |p| p.feasible, |p, li| p.margins[li].1);
+    }
+}
+
+/// The margin of point `p` to the limit at `li` over the cells of seed `si` alone.
+fn seed_margin(n_seeds: usize, si: usize) -> impl Fn(&Point, usize) -> f64 {
+    move |p: &Point, li: usize| p.cells.iter().enumerate().filter(|(ci, _)| ci % n_seeds == si).map(|(_, c)| c.margins[li]).fold(f64::INFINITY, f64::min)
+}
+
+/// Per joint range, the spread over the seeds of their own ranges' edges: each seed's
+/// ranges that overlap the joint one, taken together.
+fn edge_spread(ranges: &[Range], per_seed: &[(u64, Vec<Range>)]) -> Vec<EdgeSpread> {
+    if per_seed.len() < 2 {
+        return vec![];
+    }
+    ranges
+        .iter()
+        .map(|r| {
+            let (mut lows, mut highs) = (Vec::new(), Vec::new());
+            for (_, own) in per_seed {
+                let over: Vec<&Range> = own.iter().filter(|o| o.low <= r.high && o.high >= r.low).collect();
+                if let (Some(first), Some(last)) = (over.first(), over.last()) {
+                    lows.push(first.low);
+                    highs.push(last.high);
+                }
+            }
+            EdgeSpread { low: Spread::of(lows), high: Spread::of(highs) }
+        })
+        .collect()
+}
+
+fn summarise(scenario: &Scenario, stage: Stage, pts: Vec<Point>, start: usize) -> StageResult {
+    let any_feasible = pts.iter().any(|p| p.feasible);
+    let (chosen, binding) = choose(&pts);
+    let values: Vec<f64> = pts.iter().map(|p| p.value).collect();
+    let ranges = feasible_ranges(&pts, &values, |p| p.feasible, |p, li| p.margins[li].1);
     let n_seeds = scenario.seeds.len();
-    let ranges_per_seed = scenario
+    let ranges_per_seed: Vec<(u64, Vec<Range>)> = scenario
         .seeds
         .iter()
         .enumerate()
-        .map(|(si, &seed)| {
-            let margin_seed = |p: &Point, li: usize| -> f64 {
-                p.cells.iter().enumerate().filter(|(ci, _)| ci % n_seeds == si).map(|(_, c)| c.margins[li]).fold(f64::INFINITY, f64::min)
-            };
-            (seed, feasible_ranges(&pts, |p| p.feasible_per_seed[si], margin_seed))
+        .map(|(si, &seed)| (seed, feasible_ranges(&pts, &values, |p| p.feasible_per_seed[si], seed_margin(n_seeds, si))))
+        .collect();
+    let edge_spread = edge_spread(&ranges, &ranges_per_seed);
+    StageResult { stage, points: pts, start, chosen, any_feasible, ranges, ranges_per_seed, binding, edge_spread, map: None }
+}
+
+/// A map's stage from its points' cells (x-major over `grid`): verdicts as [`analyse`] gives
+/// them, then the feasible region column by column, the Pareto front of the feasible points
+/// and, after the stages (`previous`), their path and choice against the map's best point.
+pub fn analyse_map(scenario: &Scenario, mut pts: Vec<Point>, start: usize, grid: plan::MapGrid, previous: &[StageResult]) -> StageResult {
+    let weights = plan::weights(scenario);
+    evaluate(scenario, &mut pts, start, weights);
+    for (p, pt) in pts.iter_mut().enumerate() {
+        let (i, j) = grid.xy(p);
+        pt.value = grid.x_values[i];
+        pt.y_coefficient = Some(grid.y_coefficients[j]);
+        pt.frequency = Some(Frequency::of(scenario, &pt.suspension));
+    }
+    let (chosen, binding) = choose(&pts);
+    let ny = grid.ny();
+    let columns = pts.chunks(ny).map(|column| feasible_ranges(column, &grid.y_values, |p| p.feasible, |p, li| p.margins[li].1)).collect();
+    let feasible: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].feasible).collect();
+    let mut pareto: Vec<usize> = feasible
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let (a, b) = (pts[i].comfort(), pts[i].road_holding());
+            !feasible.iter().any(|&k| {
+                let (c, d) = (pts[k].comfort(), pts[k].road_holding());
+                c <= a && d <= b && (c < a || d < b)
+            })
         })
         .collect();
-    StageResult { stage, points: pts, start, chosen, any_feasible, ranges, ranges_per_seed, binding }
+    pareto.sort_by(|&a, &b| pts[a].comfort().total_cmp(&pts[b].comfort()).then(a.cmp(&b)));
+    let sequential = previous.last().filter(|_| matches!(scenario.plan, crate::scenario::Plan::Matching { .. })).map(|last| {
+        let on_map = |s: &Suspension| (grid.x.value(s), grid.y.value(s));
+        let mut path = vec![on_map(&previous[0].start_point().suspension)];
+        path.extend(previous.iter().map(|st| on_map(&st.chosen_point().suspension)));
+        let choice = last.chosen_point();
+        Sequential { path, design: choice.suspension, objective: objective_against(&choice.cells, &pts[start].cells, weights), feasible: choice.feasible }
+    });
+    let map = MapResult { feasible_fraction: feasible.len() as f64 / pts.len() as f64, grid, columns, pareto, sequential };
+    StageResult {
+        stage: Stage::Map,
+        any_feasible: !feasible.is_empty(),
+        points: pts,
+        start,
+        chosen,
+        ranges: vec![],
+        ranges_per_seed: vec![],
+        binding,
+        edge_spread: vec![],
+        map: Some(map),
+    }
 }
 
 /// Contiguous feasible runs of grid points, with edges interpolated where the binding limit's
 /// margin crosses zero between the last infeasible and the first feasible point. `margin`
 /// gives a point's margin to the limit at position `li` of [`Limit::of`].
-fn feasible_ranges(pts: &[Point], feasible: impl Fn(&Point) -> bool, margin: impl Fn(&Point, usize) -> f64) -> Vec<Range> {
+fn feasible_ranges(pts: &[Point], values: &[f64], feasible: impl Fn(&Point) -> bool, margin: impl Fn(&Point, usize) -> f64) -> Vec<Range> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < pts.len() {
@@ -403,18 +622,19 @@ fn feasible_ranges(pts: &[Point], feasible: impl Fn(&Point) -> bool, margin: imp
             i += 1;
         }
         let hi = i;
-        let (low, low_limit) = if lo == 0 { (pts[0].value, None) } else { edge(&pts[lo - 1], &pts[lo], &margin) };
+        let (low, low_limit) = if lo == 0 { (values[0], None) } else { edge((&pts[lo - 1], values[lo - 1]), (&pts[lo], values[lo]), &margin) };
         let (high, high_limit) =
-            if hi + 1 == pts.len() { (pts[hi].value, None) } else { edge(&pts[hi + 1], &pts[hi], &margin) };
+            if hi + 1 == pts.len() { (values[hi], None) } else { edge((&pts[hi + 1], values[hi + 1]), (&pts[hi], values[hi]), &margin) };
         out.push(Range { low, high, low_limit, high_limit });
         i += 1;
     }
     out
 }
 
-/// Where the limits violated at `bad` are all met again on the way to `good`: the crossing
+/// Where the limits violated at `bad` are all met again on the way to `good` (each with its
+/// value along the axis): the crossing
 /// nearest to `good` among the violated limits, by linear interpolation of their margins.
-fn edge(bad: &Point, good: &Point, margin: &impl Fn(&Point, usize) -> f64) -> (f64, Option<Limit>) {
+fn edge((bad, bad_value): (&Point, f64), (good, good_value): (&Point, f64), margin: &impl Fn(&Point, usize) -> f64) -> (f64, Option<Limit>) {
     let mut best: Option<(f64, Limit)> = None;
     for (li, &(limit, _)) in bad.margins.iter().enumerate() {
         let (mb, mg) = (margin(bad, li), margin(good, li));
@@ -422,10 +642,10 @@ fn edge(bad: &Point, good: &Point, margin: &impl Fn(&Point, usize) -> f64) -> (f
             continue;
         }
         let t = if mb.is_finite() && mg.is_finite() && mg > mb { mb / (mb - mg) } else { 1.0 };
-        let x = bad.value + t.clamp(0.0, 1.0) * (good.value - bad.value);
+        let x = bad_value + t.clamp(0.0, 1.0) * (good_value - bad_value);
         let nearer = match best {
             None => true,
-            Some((bx, _)) => (x - good.value).abs() < (bx - good.value).abs(),
+            Some((bx, _)) => (x - good_value).abs() < (bx - good_value).abs(),
         };
         if nearer {
             best = Some((x, limit));
@@ -433,6 +653,6 @@ fn edge(bad: &Point, good: &Point, margin: &impl Fn(&Point, usize) -> f64) -> (f
     }
     match best {
         Some((x, l)) => (x, Some(l)),
-        None => (0.5 * (bad.value + good.value), None),
+        None => (0.5 * (bad_value + good_value), None),
     }
 }

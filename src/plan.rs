@@ -17,11 +17,13 @@ pub enum Stage {
     Damping,
     Ratio,
     Design,
+    /// The design-space map (after the stages, if any).
+    Map,
 }
 
 impl Stage {
     /// Every stage, in the order they run and are reported.
-    pub const ALL: [Stage; 4] = [Stage::Stiffness, Stage::Damping, Stage::Ratio, Stage::Design];
+    pub const ALL: [Stage; 5] = [Stage::Stiffness, Stage::Damping, Stage::Ratio, Stage::Design, Stage::Map];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -29,6 +31,7 @@ impl Stage {
             Stage::Damping => "damping",
             Stage::Ratio => "ratio",
             Stage::Design => "design",
+            Stage::Map => "map",
         }
     }
 
@@ -37,30 +40,85 @@ impl Stage {
         Stage::ALL.into_iter().find(|st| st.as_str() == s)
     }
 
+    /// The parameter the stage sweeps (a design's and a map's x: stiffness, as drawn).
+    pub fn param(self) -> Param {
+        match self {
+            Stage::Stiffness | Stage::Design | Stage::Map => Param::Stiffness,
+            Stage::Damping => Param::Damping,
+            Stage::Ratio => Param::Ratio,
+        }
+    }
+
     /// Unit of the swept value as reported.
     pub fn unit(self) -> &'static str {
-        match self {
-            Stage::Stiffness | Stage::Design => "N/mm",
-            Stage::Damping => "N·s/mm",
-            Stage::Ratio => "-",
-        }
+        self.param().unit()
     }
 
     /// The swept quantity in words.
     pub fn parameter(self) -> &'static str {
-        match self {
-            Stage::Stiffness | Stage::Design => "stiffness",
-            Stage::Damping => "damping (geometric mean of tension and compression)",
-            Stage::Ratio => "tension/compression ratio",
-        }
+        self.param().words()
     }
 
     /// The swept value of a design in the stage's unit.
     pub fn value(self, s: &Suspension) -> f64 {
+        self.param().value(s)
+    }
+}
+
+/// A design parameter: what a stage sweeps and a map spans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Param {
+    Stiffness,
+    Damping,
+    Ratio,
+}
+
+impl Param {
+    pub const ALL: [Param; 3] = [Param::Stiffness, Param::Damping, Param::Ratio];
+
+    pub fn as_str(self) -> &'static str {
         match self {
-            Stage::Stiffness | Stage::Design => s.stiffness_n_per_m / 1e3,
-            Stage::Damping => (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3,
-            Stage::Ratio => s.ratio(),
+            Param::Stiffness => "stiffness",
+            Param::Damping => "damping",
+            Param::Ratio => "ratio",
+        }
+    }
+
+    /// Unit of the value as reported.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Param::Stiffness => "N/mm",
+            Param::Damping => "N·s/mm",
+            Param::Ratio => "-",
+        }
+    }
+
+    /// The quantity in words.
+    pub fn words(self) -> &'static str {
+        match self {
+            Param::Stiffness => "stiffness",
+            Param::Damping => "damping (geometric mean of tension and compression)",
+            Param::Ratio => "tension/compression ratio",
+        }
+    }
+
+    /// The value of a design in the parameter's unit.
+    pub fn value(self, s: &Suspension) -> f64 {
+        match self {
+            Param::Stiffness => s.stiffness_n_per_m / 1e3,
+            Param::Damping => (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3,
+            Param::Ratio => s.ratio(),
+        }
+    }
+
+    /// The value in the parameter's unit of a coefficient as the grids take it (`ks = k0·a`,
+    /// `cs = c0·b`, a ratio as itself).
+    pub fn of_coefficient(self, scenario: &Scenario, a: f64) -> f64 {
+        match self {
+            Param::Stiffness => scenario.initial.stiffness_n_per_m * a / 1e3,
+            Param::Damping => scenario.initial.damping_ns_per_m * a / 1e3,
+            Param::Ratio => a,
         }
     }
 }
@@ -135,12 +193,14 @@ pub struct Options {
     pub jobs: usize,
 }
 
-/// The stages a scenario runs, in order.
-pub fn stages(scenario: &Scenario) -> &'static [Stage] {
-    match scenario.plan {
+/// The stages a scenario runs, in order (the map last).
+pub fn stages(scenario: &Scenario) -> Vec<Stage> {
+    let stages: &[Stage] = match scenario.plan {
         Plan::Matching { .. } => &[Stage::Stiffness, Stage::Damping, Stage::Ratio],
         Plan::Design(_) => &[Stage::Design],
-    }
+        Plan::MapOnly { .. } => &[],
+    };
+    stages.iter().copied().chain(scenario.map.as_ref().map(|_| Stage::Map)).collect()
 }
 
 /// The grid of one stage: (coefficient as in the file, design) per point, and the starting
@@ -149,6 +209,42 @@ pub fn stages(scenario: &Scenario) -> &'static [Stage] {
 pub struct StagePoints {
     pub points: Vec<(f64, Suspension)>,
     pub start: usize,
+    /// A map's axes (its points are x-major: point `i·ny + j` is x `i`, y `j`).
+    pub map: Option<MapGrid>,
+}
+
+/// The grid of a map: its axes' coefficients and values, and the parameter held fixed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapGrid {
+    pub x: Param,
+    pub y: Param,
+    pub x_coefficients: Vec<f64>,
+    pub y_coefficients: Vec<f64>,
+    /// In the parameter's unit.
+    pub x_values: Vec<f64>,
+    pub y_values: Vec<f64>,
+    /// The parameter not mapped and its value, in its unit.
+    pub fixed: (Param, f64),
+}
+
+impl MapGrid {
+    pub fn nx(&self) -> usize {
+        self.x_values.len()
+    }
+
+    pub fn ny(&self) -> usize {
+        self.y_values.len()
+    }
+
+    /// Point number of x `i`, y `j`.
+    pub fn point(&self, i: usize, j: usize) -> usize {
+        i * self.ny() + j
+    }
+
+    /// (x, y) of point `p`.
+    pub fn xy(&self, p: usize) -> (usize, usize) {
+        (p / self.ny(), p % self.ny())
+    }
 }
 
 pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> StagePoints {
@@ -156,9 +252,11 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
     let grid = |coefficients: &[f64], design: &dyn Fn(f64) -> Suspension| StagePoints {
         points: coefficients.iter().map(|&x| (x, design(x))).collect(),
         start: nearest(coefficients, 1.0),
+        map: None,
     };
     match (&scenario.plan, stage) {
-        (Plan::Design(d), _) => StagePoints { points: vec![(1.0, *d)], start: 0 },
+        (_, Stage::Map) => map_points(scenario, carried),
+        (Plan::Design(d), _) => StagePoints { points: vec![(1.0, *d)], start: 0, map: None },
         (Plan::Matching { stiffness_coefficients, .. }, Stage::Stiffness) => {
             let k0 = scenario.initial.stiffness_n_per_m;
             grid(stiffness_coefficients, &|a| Suspension::symmetric(k0 * a, c0))
@@ -171,21 +269,55 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
             let (k, c) = (carried.stiffness_n_per_m, carried.equivalent_damping_ns_per_m());
             grid(ratios, &|r| Suspension::with_ratio(k, c, r))
         }
+        (Plan::MapOnly { .. }, _) => unreachable!("a map-only plan has no stage but the map"),
     }
+}
+
+/// The map's grid: every (x, y) pair, the parameter not mapped at its given value, else at
+/// the design carried in (the stages' choice, or `k0`, `c0` and ratio 1). Its starting
+/// (reference) point is the one whose coefficients are nearest (1, 1), as a stage's is.
+fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
+    let m = scenario.map.as_ref().expect("the map stage runs only with a [map]");
+    let fixed_param = m.fixed_param();
+    let fixed = match m.fixed {
+        Some(v) => fixed_param.of_coefficient(scenario, v),
+        None => fixed_param.value(carried),
+    };
+    let grid = MapGrid {
+        x: m.x,
+        y: m.y,
+        x_coefficients: m.x_coefficients.clone(),
+        y_coefficients: m.y_coefficients.clone(),
+        x_values: m.x_coefficients.iter().map(|&a| m.x.of_coefficient(scenario, a)).collect(),
+        y_values: m.y_coefficients.iter().map(|&a| m.y.of_coefficient(scenario, a)).collect(),
+        fixed: (fixed_param, fixed),
+    };
+    let mut points = Vec::with_capacity(m.points());
+    for (i, &xa) in m.x_coefficients.iter().enumerate() {
+        for (j, _) in m.y_coefficients.iter().enumerate() {
+            let mut v = [0.0; 3];
+            v[grid.x as usize] = grid.x_values[i];
+            v[grid.y as usize] = grid.y_values[j];
+            v[fixed_param as usize] = fixed;
+            points.push((xa, Suspension::with_ratio(v[0] * 1e3, v[1] * 1e3, v[2])));
+        }
+    }
+    let start = grid.point(nearest(&m.x_coefficients, 1.0), nearest(&m.y_coefficients, 1.0));
+    StagePoints { points, start, map: Some(grid) }
 }
 
 /// The design the first stage starts from.
 pub fn initial_design(scenario: &Scenario) -> Suspension {
     match &scenario.plan {
         Plan::Design(d) => *d,
-        Plan::Matching { .. } => Suspension::symmetric(scenario.initial.stiffness_n_per_m, scenario.initial.damping_ns_per_m),
+        Plan::Matching { .. } | Plan::MapOnly { .. } => Suspension::symmetric(scenario.initial.stiffness_n_per_m, scenario.initial.damping_ns_per_m),
     }
 }
 
 /// Weights of the normalised Index1–3 in the objective.
 pub fn weights(scenario: &Scenario) -> [f64; 3] {
     match &scenario.plan {
-        Plan::Matching { weights, .. } => *weights,
+        Plan::Matching { weights, .. } | Plan::MapOnly { weights } => *weights,
         Plan::Design(_) => [1.0, 1.0, 1.0],
     }
 }

@@ -213,7 +213,7 @@ fn limit_text(l: Option<Limit>) -> String {
 /// Axis title of a stage's swept value.
 fn x_label(stage: Stage) -> &'static str {
     match stage {
-        Stage::Stiffness | Stage::Design => "stiffness k [N/mm]",
+        Stage::Stiffness | Stage::Design | Stage::Map => "stiffness k [N/mm]",
         Stage::Damping => "damping √(c_t·c_c) [N·s/mm]",
         Stage::Ratio => "ratio c_t / c_c [–]",
     }
@@ -236,7 +236,7 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
             p0.stiffness_n_per_m / 1e3,
             (p0.tension_damping_ns_per_m * p0.compression_damping_ns_per_m).sqrt() / 1e3
         ),
-        Stage::Design => format!(
+        Stage::Design | Stage::Map => format!(
             "tension damping {:.2} N·s/mm, compression damping {:.2} N·s/mm",
             p0.tension_damping_ns_per_m / 1e3,
             p0.compression_damping_ns_per_m / 1e3

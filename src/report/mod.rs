@@ -8,6 +8,7 @@
 mod html;
 pub mod model;
 pub mod text;
+pub use model::map_report;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -127,7 +128,18 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
             };
             pts.push(Point::new(stage, *p as usize, first.coefficient, suspension, rows.iter().map(|r| cell_of(r)).collect()));
         }
-        if !pts.is_empty() {
+        if pts.is_empty() {
+            continue;
+        }
+        if stage == Stage::Map {
+            let carried = stages.last().map_or_else(|| crate::plan::initial_design(sc), |s: &crate::model::StageResult| s.chosen_point().suspension);
+            let grid = crate::plan::stage_points(sc, Stage::Map, &carried).map.ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
+            if grid.nx() * grid.ny() != pts.len() {
+                return Err(anyhow!("indexes.parquet: the map has {} points, the scenario's [map] {}", pts.len(), grid.nx() * grid.ny()));
+            }
+            let map = crate::model::analyse_map(sc, pts, start, grid, &stages);
+            stages.push(map);
+        } else {
             stages.push(analyse(sc, stage, pts, start));
         }
     }

@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::comfort::comfort_band;
-use crate::model::{Frequency, Limit, Outcome, Range, describe_diverged};
+use crate::model::{EdgeSpread, Frequency, Limit, Outcome, Point, Range, StageResult, describe_diverged};
+use crate::plan::Stage;
 use crate::scenario::Scenario;
 use crate::vehicle::{FrequencySummary, Load, Suspension};
 
@@ -192,6 +193,95 @@ pub struct StageReport {
     pub chosen_indexes: Vec<ChosenCell>,
     /// Runs that diverged (NaN or inf): their points count as infeasible.
     pub diverged: Vec<String>,
+    /// With several seeds: per feasible range, each edge's min, median and max over the
+    /// seeds' own ranges.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub edge_spread: Vec<EdgeSpread>,
+    /// Per point: the share of seeds meeting every limit (at its worst speed); only when a
+    /// share below 1 is accepted or there are several seeds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed_share: Option<Vec<f64>>,
+}
+
+/// One point of a map as the report gives it.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapPoint {
+    pub x: f64,
+    pub y: f64,
+    pub stiffness_n_per_mm: f64,
+    pub tension_damping_ns_per_mm: f64,
+    pub compression_damping_ns_per_mm: f64,
+    pub ratio: f64,
+    pub feasible: bool,
+    /// Share of the seeds meeting every limit, at the worst speed.
+    pub seed_share: f64,
+    pub objective: f64,
+    /// Mean of normalised Index1 and Index2.
+    pub ride_comfort: f64,
+    /// Normalised Index3.
+    pub road_holding: f64,
+}
+
+/// One x of a map: its feasible y intervals and the limit at each edge (null: grid end).
+#[derive(Debug, Clone, Serialize)]
+pub struct MapColumn {
+    pub x: f64,
+    pub intervals: Vec<[f64; 2]>,
+    pub limits: Vec<[Option<Limit>; 2]>,
+}
+
+/// A part of the feasible region's boundary: over `x_from`..`x_to`, its low (or high) y edge
+/// is bound by `limit` (null: the grid's end).
+#[derive(Debug, Clone, Serialize)]
+pub struct BoundaryPart {
+    pub edge: &'static str,
+    pub x_from: f64,
+    pub x_to: f64,
+    pub limit: Option<Limit>,
+}
+
+/// The stages' path and choice on the map.
+#[derive(Debug, Clone, Serialize)]
+pub struct SequentialReport {
+    /// (x, y) of the initial design and each stage's choice.
+    pub path: Vec<[f64; 2]>,
+    pub choice: [f64; 2],
+    pub feasible: bool,
+    /// Normalised by the map's reference point.
+    pub objective: f64,
+    /// (best − sequential) / sequential × 100: negative when the map's best is better.
+    pub best_vs_sequential_percent: Option<f64>,
+}
+
+/// The design-space map (docs/model.md §9).
+#[derive(Debug, Clone, Serialize)]
+pub struct MapReport {
+    pub x: &'static str,
+    pub x_unit: &'static str,
+    pub y: &'static str,
+    pub y_unit: &'static str,
+    /// The parameter not mapped and its value.
+    pub fixed: &'static str,
+    pub fixed_unit: &'static str,
+    pub fixed_value: f64,
+    pub x_values: Vec<f64>,
+    pub y_values: Vec<f64>,
+    /// Share of the seeds that must meet the limits at each speed.
+    pub feasible_share_required: f64,
+    /// Share of the grid's points that are feasible.
+    pub feasible_fraction: f64,
+    pub columns: Vec<MapColumn>,
+    pub boundary: Vec<BoundaryPart>,
+    /// The point the objective is normalised by (coefficients nearest 1, 1).
+    pub reference: MapPoint,
+    /// Feasible with the lowest objective (null: nothing feasible).
+    pub best: Option<MapPoint>,
+    /// When nothing is feasible: the least violating point and the limit binding there.
+    pub least_violating: Option<MapPoint>,
+    pub binding_limit: Option<Limit>,
+    pub sequential: Option<SequentialReport>,
+    /// Ride comfort against road holding among the feasible points, by ascending comfort.
+    pub pareto_front: Vec<MapPoint>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -212,6 +302,9 @@ pub struct Report {
     pub seeds: Vec<u64>,
     pub initial: Initial,
     pub stages: Vec<StageReport>,
+    /// Present only with a `[map]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapReport>,
     pub design: Design,
     /// Present only when the scenario has elements beyond the paper's model.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -226,8 +319,8 @@ fn pairs(r: &[Range]) -> Vec<[f64; 2]> {
 pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
     let stages = &outcome.stages;
     let init = Suspension::symmetric(sc.initial.stiffness_n_per_m, sc.initial.damping_ns_per_m);
-    let last = stages.last().expect("an outcome has at least one stage");
-    let design = last.chosen_point().suspension;
+    let last = outcome.design_stage();
+    let design = outcome.design;
     let travel = sc.travel_limit_m * 1e3;
     Report {
         scenario: sc.name.clone(),
@@ -242,8 +335,10 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
             damping_ratio: sc.initial.damping_ratio,
             frequency: LoadFreq::from(&Frequency::of(sc, &init)),
         },
+        map: stages.iter().find(|st| st.stage == Stage::Map).map(|st| map_report(sc, st)),
         stages: stages
             .iter()
+            .filter(|st| st.stage != Stage::Map)
             .map(|st| {
                 let p = &st.points[st.chosen];
                 StageReport {
@@ -261,6 +356,8 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
                     chosen: p.value,
                     chosen_point: p.index,
                     diverged: st.diverged().map(|(p, c)| describe_diverged(st.stage, p, c)).collect(),
+                    edge_spread: st.edge_spread.clone(),
+                    seed_share: (sc.seeds.len() > 1).then(|| st.points.iter().map(|p| p.share).collect()),
                     chosen_indexes: p
                         .cells
                         .iter()
@@ -308,6 +405,91 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
             frequency: LoadFreq::from(last.chosen_point().frequency()),
         },
         corner: corner_report(sc),
+    }
+}
+
+fn map_point(st: &StageResult, p: &Point) -> MapPoint {
+    let m = st.map.as_ref().expect("a map stage");
+    let s = &p.suspension;
+    MapPoint {
+        x: m.grid.x.value(s),
+        y: m.grid.y.value(s),
+        stiffness_n_per_mm: s.stiffness_n_per_m / 1e3,
+        tension_damping_ns_per_mm: s.tension_damping_ns_per_m / 1e3,
+        compression_damping_ns_per_mm: s.compression_damping_ns_per_m / 1e3,
+        ratio: s.ratio(),
+        feasible: p.feasible,
+        seed_share: p.share,
+        objective: p.objective,
+        ride_comfort: p.comfort(),
+        road_holding: p.road_holding(),
+    }
+}
+
+/// The boundary's parts: consecutive x values whose lowest interval's low edge (or highest
+/// interval's high edge) is bound by the same limit.
+fn boundary(columns: &[MapColumn]) -> Vec<BoundaryPart> {
+    let mut parts: Vec<BoundaryPart> = Vec::new();
+    for edge in ["low", "high"] {
+        let mut open: Option<BoundaryPart> = None;
+        for c in columns {
+            let limit = match edge {
+                "low" => c.limits.first().map(|l| l[0]),
+                _ => c.limits.last().map(|l| l[1]),
+            };
+            match (limit, open.as_mut()) {
+                (Some(l), Some(part)) if part.limit == l => part.x_to = c.x,
+                (Some(l), _) => {
+                    parts.extend(open.take());
+                    open = Some(BoundaryPart { edge, x_from: c.x, x_to: c.x, limit: l });
+                }
+                (None, _) => parts.extend(open.take()),
+            }
+        }
+        parts.extend(open);
+    }
+    parts
+}
+
+pub fn map_report(sc: &Scenario, st: &StageResult) -> MapReport {
+    let m = st.map.as_ref().expect("a map stage");
+    let g = &m.grid;
+    let columns: Vec<MapColumn> = m
+        .columns
+        .iter()
+        .zip(&g.x_values)
+        .map(|(c, &x)| MapColumn { x, intervals: pairs(c), limits: c.iter().map(|r| [r.low_limit, r.high_limit]).collect() })
+        .collect();
+    let best = st.any_feasible.then(|| map_point(st, st.chosen_point()));
+    MapReport {
+        x: g.x.as_str(),
+        x_unit: g.x.unit(),
+        y: g.y.as_str(),
+        y_unit: g.y.unit(),
+        fixed: g.fixed.0.as_str(),
+        fixed_unit: g.fixed.0.unit(),
+        fixed_value: g.fixed.1,
+        x_values: g.x_values.clone(),
+        y_values: g.y_values.clone(),
+        feasible_share_required: sc.feasible_share,
+        feasible_fraction: m.feasible_fraction,
+        boundary: boundary(&columns),
+        columns,
+        reference: map_point(st, st.start_point()),
+        least_violating: (!st.any_feasible).then(|| map_point(st, st.chosen_point())),
+        binding_limit: st.binding,
+        sequential: m.sequential.as_ref().map(|q| {
+            let on_map = |s: &crate::vehicle::Suspension| [g.x.value(s), g.y.value(s)];
+            SequentialReport {
+                path: q.path.iter().map(|p| [p.0, p.1]).collect(),
+                choice: on_map(&q.design),
+                feasible: q.feasible,
+                objective: q.objective,
+                best_vs_sequential_percent: best.as_ref().map(|b| (b.objective - q.objective) / q.objective * 100.0),
+            }
+        }),
+        best,
+        pareto_front: m.pareto.iter().map(|&i| map_point(st, &st.points[i])).collect(),
     }
 }
 

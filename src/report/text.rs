@@ -1,6 +1,6 @@
 //! `report --format table` and `--format markdown`: the report model as text.
 
-use super::model::{LoadFreq, Report};
+use super::model::{LoadFreq, MapPoint, MapReport, Report};
 use crate::model::Limit;
 
 fn limit_name(l: &Option<Limit>) -> &'static str {
@@ -50,7 +50,13 @@ pub fn render(r: &Report, markdown: bool) -> String {
         for (rg, lim) in s.feasible_ranges.iter().zip(&s.range_limits) {
             let _ = writeln!(o, "feasible: {:.4} – {:.4} {}  (low edge: {}; high edge: {})", rg[0], rg[1], s.unit, limit_name(&lim[0]), limit_name(&lim[1]));
         }
-        if r.seeds.len() > 1 {
+        for (k, e) in s.edge_spread.iter().enumerate() {
+            let f = |sp: &Option<crate::model::Spread>| {
+                sp.map_or("no seed has a range there".to_string(), |x| format!("min {:.4}, median {:.4}, max {:.4} ({} seeds)", x.min, x.median, x.max, x.seeds))
+            };
+            let _ = writeln!(o, "range {} over the seeds: low edge {}; high edge {}", k + 1, f(&e.low), f(&e.high));
+        }
+        if r.seeds.len() > 1 && r.seeds.len() <= 10 {
             for (seed, rs) in &s.feasible_ranges_per_seed {
                 let t: Vec<String> = rs.iter().map(|r| format!("{:.4} – {:.4}", r[0], r[1])).collect();
                 let _ = writeln!(o, "  seed {seed}: {}", if t.is_empty() { "none".into() } else { t.join(", ") });
@@ -118,6 +124,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
             }
         }
     }
+    if let Some(m) = &r.map {
+        map_section(&mut o, m, markdown, &h);
+    }
     h(&mut o, "Design");
     let d = &r.design;
     let _ = writeln!(
@@ -156,3 +165,70 @@ fn freq_table(o: &mut String, f: &LoadFreq, markdown: bool) {
     }
 }
 
+
+fn point_text(p: &MapPoint, m: &MapReport) -> String {
+    format!(
+        "{} {:.4} {}, {} {:.4} {} (stiffness {:.1} N/mm, tension {:.2} / compression {:.2} N·s/mm), objective {:.4}, ride comfort {:.4}, road holding {:.4}, seed share {:.2}",
+        m.x, p.x, m.x_unit, m.y, p.y, m.y_unit, p.stiffness_n_per_mm, p.tension_damping_ns_per_mm, p.compression_damping_ns_per_mm, p.objective, p.ride_comfort, p.road_holding, p.seed_share
+    )
+}
+
+/// The map: region, boundary, best point against the stages' choice, Pareto front.
+fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut String, &str)) {
+    use std::fmt::Write;
+    h(o, &format!("Map: {} [{}] × {} [{}]", m.x, m.x_unit, m.y, m.y_unit));
+    let _ = writeln!(
+        o,
+        "{} × {} points at {} {:.4} {}; feasible: {:.1} % of the grid (a point is feasible when at least {:.0} % of the seeds meet every limit at each speed)",
+        m.x_values.len(),
+        m.y_values.len(),
+        m.fixed,
+        m.fixed_value,
+        m.fixed_unit,
+        100.0 * m.feasible_fraction,
+        100.0 * m.feasible_share_required
+    );
+    let _ = writeln!(o, "reference point (the objective is normalised by its indexes): {}", point_text(&m.reference, m));
+    match (&m.best, &m.least_violating) {
+        (Some(b), _) => {
+            let _ = writeln!(o, "best feasible point: {}", point_text(b, m));
+        }
+        (None, Some(l)) => {
+            let _ = writeln!(o, "best feasible point: NONE — binding limit {}; least violating: {}", limit_name(&m.binding_limit), point_text(l, m));
+        }
+        (None, None) => {}
+    }
+    if let Some(q) = &m.sequential {
+        let path: Vec<String> = q.path.iter().map(|p| format!("({:.4}, {:.4})", p[0], p[1])).collect();
+        let _ = writeln!(o, "stages' path on the map ({}, {}): {}", m.x, m.y, path.join(" → "));
+        let verdict = if q.feasible { "feasible" } else { "NOT feasible" };
+        let _ = writeln!(o, "sequential choice ({:.4}, {:.4}): objective {:.4} on the map's normalisation, {verdict}", q.choice[0], q.choice[1], q.objective);
+        if let Some(d) = q.best_vs_sequential_percent {
+            let word = if d < 0.0 { "lower (better)" } else if d > 0.0 { "higher" } else { "equal" };
+            let _ = writeln!(o, "map's best against the sequential choice: objective {:+.2} % ({word})", d);
+        }
+    }
+    let _ = writeln!(o, "\nboundary of the feasible region (y edges along x):");
+    for b in &m.boundary {
+        let _ = writeln!(o, "  {} edge over {} {:.4} – {:.4} {}: {}", b.edge, m.x, b.x_from, b.x_to, m.x_unit, limit_name(&b.limit));
+    }
+    if markdown {
+        let _ = writeln!(o, "\n| {} [{}] | feasible {} [{}] | edges |\n|---|---|---|", m.x, m.x_unit, m.y, m.y_unit);
+    } else {
+        let _ = writeln!(o, "\n{:>12}  feasible {} intervals [{}]", m.x, m.y, m.y_unit);
+    }
+    for c in &m.columns {
+        let iv: Vec<String> = c.intervals.iter().map(|i| format!("{:.4} – {:.4}", i[0], i[1])).collect();
+        let ed: Vec<String> = c.limits.iter().map(|l| format!("{} / {}", limit_name(&l[0]), limit_name(&l[1]))).collect();
+        let iv = if iv.is_empty() { "none".to_string() } else { iv.join(", ") };
+        if markdown {
+            let _ = writeln!(o, "| {:.4} | {iv} | {} |", c.x, ed.join("; "));
+        } else {
+            let _ = writeln!(o, "{:>12.4}  {iv}  ({})", c.x, ed.join("; "));
+        }
+    }
+    let _ = writeln!(o, "\nPareto front, ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3), feasible points ({}):", m.pareto_front.len());
+    for p in &m.pareto_front {
+        let _ = writeln!(o, "  comfort {:.4}, road holding {:.4} at {} {:.4}, {} {:.4}", p.ride_comfort, p.road_holding, m.x, p.x, m.y, p.y);
+    }
+}

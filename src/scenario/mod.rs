@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use toml::de::{DeTable, DeValue};
 
+use crate::plan::Param;
 use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
 use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
 use crate::sim::{RunSpec, SimConfig};
@@ -47,6 +48,35 @@ pub enum Plan {
     },
     /// One design at every speed (stage `design`).
     Design(Suspension),
+    /// No stages: the scenario's [`MapSpec`] alone.
+    MapOnly {
+        /// Weights of the normalised Index1, Index2, Index3.
+        weights: [f64; 3],
+    },
+}
+
+/// A design-space map (docs/model.md §9): every pair of the two axes' values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSpec {
+    pub x: Param,
+    pub y: Param,
+    /// Coefficients of `k0` or `c0`, or ratio values, ascending.
+    pub x_coefficients: Vec<f64>,
+    pub y_coefficients: Vec<f64>,
+    /// The value given for the parameter that is not mapped, as the axes take it (a
+    /// coefficient of `k0` or `c0`, or a ratio); `None`: the stages' choice, or `k0`, `c0`, 1.
+    pub fixed: Option<f64>,
+}
+
+impl MapSpec {
+    /// The parameter that is not mapped.
+    pub fn fixed_param(&self) -> Param {
+        Param::ALL.into_iter().find(|p| *p != self.x && *p != self.y).expect("two distinct axes leave one parameter")
+    }
+
+    pub fn points(&self) -> usize {
+        self.x_coefficients.len() * self.y_coefficients.len()
+    }
 }
 
 /// The initial (frequency-domain) selection.
@@ -82,11 +112,16 @@ pub struct Scenario {
     pub seeds: Vec<u64>,
     pub sim: SimConfig,
     pub plan: Plan,
+    /// A design-space map, run after the stages (if any).
+    pub map: Option<MapSpec>,
+    /// Share of the seeds that must meet every limit at each speed for a point to count as
+    /// feasible (1: every realisation).
+    pub feasible_share: f64,
     pub max_runs: u64,
 }
 
 impl Scenario {
-    /// Number of sweep points per stage, in stage order.
+    /// Number of sweep points per stage, in stage order (the map last).
     pub fn stage_sizes(&self) -> Vec<(&'static str, usize)> {
         match &self.plan {
             Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, .. } => vec![
@@ -95,7 +130,11 @@ impl Scenario {
                 ("ratio", ratios.len()),
             ],
             Plan::Design(_) => vec![("design", 1)],
+            Plan::MapOnly { .. } => vec![],
         }
+        .into_iter()
+        .chain(self.map.as_ref().map(|m| ("map", m.points())))
+        .collect()
     }
 
     /// Runs in the whole plan: points × speeds × seeds × 2 loads.
@@ -363,19 +402,50 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
 
     // Plan.
+    let weights_of = |section: &str, w: &raw::RawWeights| -> Result<[f64; 3], Invalid> {
+        let weights = [
+            non_negative(&format!("{section}.weights.index1"), w.index1)?,
+            non_negative(&format!("{section}.weights.index2"), w.index2)?,
+            non_negative(&format!("{section}.weights.index3"), w.index3)?,
+        ];
+        if weights.iter().sum::<f64>() <= 0.0 {
+            return Err(bad(format!("{section}.weights"), "all weights are 0: at least one must be > 0"));
+        }
+        Ok(weights)
+    };
+    let share_of = |key: &str, v: Option<f64>| -> Result<f64, Invalid> {
+        let Some(v) = v else { return Ok(1.0) };
+        finite(key, v)?;
+        if v > 0.0 && v <= 1.0 {
+            Ok(v)
+        } else {
+            Err(bad(key, format!("{} is not allowed: the share of seeds that must meet the limits is > 0 and <= 1", Num(v))))
+        }
+    };
+    let map = raw.map.as_ref().map(map_spec).transpose()?;
+    if let (Some(_), Some(_)) = (&raw.map, &raw.design) {
+        return Err(bad("map", "a map spans designs around the initial selection (or the stages' choice): give [map] without [design]"));
+    }
+    if let (Some(m), Some(_)) = (&raw.map, &raw.matching) {
+        for (key, given) in [("feasible_share", m.feasible_share.is_some()), ("weights", m.weights.is_some())] {
+            if given {
+                return Err(bad(format!("map.{key}"), format!("with [matching] the map takes the stages' {key}: give it in [matching] only")));
+            }
+        }
+    }
+    let feasible_share = match (&raw.matching, &raw.map) {
+        (Some(m), _) => share_of("matching.feasible_share", m.feasible_share)?,
+        (None, Some(m)) => share_of("map.feasible_share", m.feasible_share)?,
+        (None, None) => 1.0,
+    };
     let plan = match (&raw.matching, &raw.design) {
         (Some(_), Some(_)) => return Err(bad("design", "give [matching] or [design], not both")),
-        (None, None) => return Err(bad("matching", "missing: give [matching] (the three-stage sweep) or [design] (one design)")),
+        (None, None) => match &raw.map {
+            Some(m) => Plan::MapOnly { weights: weights_of("map", &m.weights.clone().unwrap_or_default())? },
+            None => return Err(bad("matching", "missing: give [matching] (the three-stage sweep), [design] (one design) or [map] (a design-space map)")),
+        },
         (Some(m), None) => {
-            let w = &m.weights;
-            let weights = [
-                non_negative("matching.weights.index1", w.index1)?,
-                non_negative("matching.weights.index2", w.index2)?,
-                non_negative("matching.weights.index3", w.index3)?,
-            ];
-            if weights.iter().sum::<f64>() <= 0.0 {
-                return Err(bad("matching.weights", "all weights are 0: at least one must be > 0"));
-            }
+            let weights = weights_of("matching", &m.weights)?;
             let ratios = grid("matching.ratios", &m.ratios)?;
             Plan::Matching {
                 stiffness_coefficients: grid("matching.stiffness_coefficients", &m.stiffness_coefficients)?,
@@ -398,7 +468,8 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     };
 
     let mut vehicle = vehicle;
-    vehicle.corner = corner(&raw, &vehicle, &plan, &initial)?;
+    let span = Span::of(&plan, map.as_ref(), &initial);
+    vehicle.corner = corner(&raw, &vehicle, span.stiffness.0)?;
     let scenario = Scenario {
         name,
         description: raw.description.clone(),
@@ -414,6 +485,8 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         seeds: run.seeds.clone(),
         sim,
         plan,
+        map,
+        feasible_share,
         max_runs: run.max_runs,
     };
     let runs = scenario.total_runs();
@@ -429,14 +502,18 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
     // The step must resolve the fastest mode of the stiffest, most damped corner of the plan.
     let extremes = extreme_designs(&scenario);
-    let plan_key = if matches!(scenario.plan, Plan::Design(_)) { "design" } else { "matching" };
+    let plan_key = match scenario.plan {
+        Plan::Design(_) => "design",
+        Plan::Matching { .. } => "matching",
+        Plan::MapOnly { .. } => "map",
+    };
     for d in &extremes {
         let s = &d.suspension;
         if let Err(e) = s.validate() {
             let key = match &scenario.plan {
                 Plan::Design(_) => plan_key.to_owned(),
-                Plan::Matching { .. } if !s.stiffness_n_per_m.is_finite() => "matching.stiffness_coefficients".to_owned(),
-                Plan::Matching { .. } => "matching.damping_coefficients".to_owned(),
+                _ if !s.stiffness_n_per_m.is_finite() => format!("{plan_key}.{}", if plan_key == "map" { "x_coefficients" } else { "stiffness_coefficients" }),
+                _ => format!("{plan_key}.{}", if plan_key == "map" { "y_coefficients" } else { "damping_coefficients" }),
             };
             return Err(bad(key, format!("the most extreme design of the plan is out of range: {e}")));
         }
@@ -450,9 +527,32 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     Ok(scenario)
 }
 
+/// A `[map]` section checked on its own (against the rest of the scenario in `validate`).
+fn map_spec(m: &raw::RawMap) -> Result<MapSpec, Invalid> {
+    let param = |p: raw::RawParam| match p {
+        raw::RawParam::Stiffness => Param::Stiffness,
+        raw::RawParam::Damping => Param::Damping,
+        raw::RawParam::Ratio => Param::Ratio,
+    };
+    let (x, y) = (param(m.x), param(m.y));
+    if x == y {
+        return Err(bad("map.y", format!("{:?} is the parameter along x too: map two different parameters (stiffness, damping, ratio)", y.as_str())));
+    }
+    let mut fixed = None;
+    for (p, v) in [(Param::Stiffness, m.stiffness), (Param::Damping, m.damping), (Param::Ratio, m.ratio)] {
+        let Some(v) = v else { continue };
+        let key = format!("map.{}", p.as_str());
+        if p == x || p == y {
+            return Err(bad(key, format!("{} is mapped (along {}): give a value only for the parameter that is not mapped", p.as_str(), if p == x { "x" } else { "y" })));
+        }
+        fixed = Some(positive(&key, v)?);
+    }
+    Ok(MapSpec { x, y, x_coefficients: grid("map.x_coefficients", &m.x_coefficients)?, y_coefficients: grid("map.y_coefficients", &m.y_coefficients)?, fixed })
+}
+
 /// The corner's elements (docs/model.md §8): each section checked against the vehicle and the
 /// plan (a bump stop must not carry the load at rest with the plan's softest spring).
-fn corner(raw: &RawScenario, vehicle: &Vehicle, plan: &Plan, initial: &Initial) -> Result<Corner, Invalid> {
+fn corner(raw: &RawScenario, vehicle: &Vehicle, k_min: f64) -> Result<Corner, Invalid> {
     let spring = match raw.spring.as_ref().map(|s| s.kind) {
         None | Some(raw::RawSpringKind::Linear) => SpringKind::Linear,
         Some(raw::RawSpringKind::Levelled) => SpringKind::Levelled,
@@ -493,10 +593,6 @@ fn corner(raw: &RawScenario, vehicle: &Vehicle, plan: &Plan, initial: &Initial) 
         Ok(Stop::new(clearance_mm / 1e3, &si))
     };
     // The softest spring of the plan sags most at full load.
-    let k_min = match plan {
-        Plan::Design(d) => d.stiffness_n_per_m,
-        Plan::Matching { stiffness_coefficients, .. } => initial.stiffness_n_per_m * stiffness_coefficients.iter().copied().fold(f64::INFINITY, f64::min),
-    };
     let static_full = vehicle.sprung_mass_full_kg * G / k_min;
     let bump_stop = raw
         .bump_stop
@@ -570,12 +666,17 @@ fn corner_rates_in_range(vehicle: &Vehicle, extremes: &[RunSpec], plan: &Plan) -
             let (numerator, source) = match (column % 2, tire) {
                 (0, true) if corner.kt > corner.ks => (corner.ks + corner.kt, "vehicle.tire_stiffness_n_per_mm"),
                 (1, true) if corner.ct > corner.cs => (corner.cs + corner.ct, "vehicle.tire_damping_ns_per_mm"),
-                (0, _) => (corner.ks + if tire { corner.kt } else { 0.0 }, if design { "design.stiffness_n_per_mm" } else { "matching.stiffness_coefficients" }),
+                (0, _) => (corner.ks + if tire { corner.kt } else { 0.0 }, match plan {
+                    Plan::Design(_) => "design.stiffness_n_per_mm",
+                    Plan::Matching { .. } => "matching.stiffness_coefficients",
+                    Plan::MapOnly { .. } => "map",
+                }),
                 _ => (
                     corner.cs + if tire { corner.ct } else { 0.0 },
                     match (design, branch) {
                         (true, "tension") => "design.tension_damping_ns_per_mm",
                         (true, _) => "design.compression_damping_ns_per_mm",
+                        (false, _) if matches!(plan, Plan::MapOnly { .. }) => "map",
                         (false, _) => "matching.damping_coefficients",
                     },
                 ),
@@ -597,17 +698,64 @@ fn corner_rates_in_range(vehicle: &Vehicle, extremes: &[RunSpec], plan: &Plan) -
     Ok(())
 }
 
+/// The span of each parameter over the whole plan (the stages and the map): stiffness in N/m,
+/// damping (the geometric mean of tension and compression) in N·s/m, ratio; (min, max) each.
+struct Span {
+    stiffness: (f64, f64),
+    damping: (f64, f64),
+    ratio: (f64, f64),
+}
+
+impl Span {
+    fn of(plan: &Plan, map: Option<&MapSpec>, initial: &Initial) -> Span {
+        let (k0, c0) = (initial.stiffness_n_per_m, initial.damping_ns_per_m);
+        let hull = |v: &[f64], scale: f64| (scale * v.iter().copied().fold(f64::INFINITY, f64::min), scale * v.iter().copied().fold(0.0, f64::max));
+        let join = |a: (f64, f64), b: (f64, f64)| (a.0.min(b.0), a.1.max(b.1));
+        let point = |v: f64| (v, v);
+        let stages = match plan {
+            Plan::Design(d) => Span { stiffness: point(d.stiffness_n_per_m), damping: point(d.equivalent_damping_ns_per_m()), ratio: point(d.ratio()) },
+            // Stage 1 runs at c0 (and ratio 1), stage 2 at ratio 1.
+            Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, .. } => Span {
+                stiffness: hull(stiffness_coefficients, k0),
+                damping: join(hull(damping_coefficients, c0), point(c0)),
+                ratio: join(hull(ratios, 1.0), point(1.0)),
+            },
+            Plan::MapOnly { .. } => Span { stiffness: point(k0), damping: point(c0), ratio: point(1.0) },
+        };
+        let Some(m) = map else { return stages };
+        let axis = |p: Param, scale: f64, stage_span: (f64, f64)| -> (f64, f64) {
+            if p == m.x {
+                hull(&m.x_coefficients, scale)
+            } else if p == m.y {
+                hull(&m.y_coefficients, scale)
+            } else if let Some(v) = m.fixed {
+                point(v * scale)
+            } else {
+                // The stages' choice lies within their span (the initial values without stages).
+                stage_span
+            }
+        };
+        let on_map = Span {
+            stiffness: axis(Param::Stiffness, k0, stages.stiffness),
+            damping: axis(Param::Damping, c0, stages.damping),
+            ratio: axis(Param::Ratio, 1.0, stages.ratio),
+        };
+        if matches!(plan, Plan::MapOnly { .. }) {
+            on_map
+        } else {
+            Span { stiffness: join(stages.stiffness, on_map.stiffness), damping: join(stages.damping, on_map.damping), ratio: join(stages.ratio, on_map.ratio) }
+        }
+    }
+}
+
 /// The corners of the plan's parameter space (for the step-size check).
 fn extreme_designs(s: &Scenario) -> Vec<RunSpec> {
     let designs = match &s.plan {
-        Plan::Design(d) => vec![*d],
-        Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, .. } => {
-            let (k0, c0) = (s.initial.stiffness_n_per_m, s.initial.damping_ns_per_m);
-            let kmax = k0 * stiffness_coefficients.iter().copied().fold(0.0, f64::max);
-            let cmax = c0 * damping_coefficients.iter().copied().fold(0.0, f64::max).max(1.0);
-            let rmax = ratios.iter().copied().fold(0.0, f64::max);
-            let rmin = ratios.iter().copied().fold(f64::INFINITY, f64::min);
-            vec![Suspension::with_ratio(kmax, cmax, rmax), Suspension::with_ratio(kmax, cmax, rmin)]
+        Plan::Design(d) if s.map.is_none() => vec![*d],
+        plan => {
+            let span = Span::of(plan, s.map.as_ref(), &s.initial);
+            let (kmax, cmax) = (span.stiffness.1, span.damping.1);
+            vec![Suspension::with_ratio(kmax, cmax, span.ratio.1), Suspension::with_ratio(kmax, cmax, span.ratio.0)]
         }
     };
     designs.iter().flat_map(|&d| Load::BOTH.map(|load| RunSpec { suspension: d, load })).collect()

@@ -6,8 +6,9 @@ use serde::Deserialize;
 
 use crate::road::{Grade, PulseShape};
 
-/// A suspviz scenario: a vehicle corner, a road, speeds, and either a three-stage matching
-/// (`[matching]`) or one design to evaluate (`[design]`).
+/// A suspviz scenario: a vehicle corner, a road, speeds, and a three-stage matching
+/// (`[matching]`), one design to evaluate (`[design]`), a design-space map (`[map]`), or
+/// the matching followed by a map.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a scenario: name, [vehicle], [limits], [road], [run] and [matching] or [design]")]
 pub struct RawScenario {
@@ -27,6 +28,9 @@ pub struct RawScenario {
     pub matching: Option<RawMatching>,
     /// One design to evaluate (stage `design`). Give this or `[matching]`, not both.
     pub design: Option<RawDesign>,
+    /// A design-space map over two of stiffness, damping and ratio (docs/model.md §9); alone,
+    /// or after the stages of `[matching]`, whose path and choice it then shows.
+    pub map: Option<RawMap>,
     /// The tire (docs/model.md §8.3); absent: the paper's linear tire.
     pub tire: Option<RawTire>,
     /// An elastomer bump stop acting in compression (docs/model.md §8.1); absent: none.
@@ -292,6 +296,45 @@ pub struct RawMatching {
     /// Weights of Index1, Index2, Index3 in the choice (default 1, 1, 1).
     #[serde(default)]
     pub weights: RawWeights,
+    /// Share of the seeds that must meet every limit at each speed for a point to count as
+    /// feasible, 0 < share <= 1 (default 1: every road realisation).
+    pub feasible_share: Option<f64>,
+}
+
+/// A parameter a map can span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum RawParam {
+    Stiffness,
+    Damping,
+    Ratio,
+}
+
+/// A design-space map (docs/model.md §9).
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [map] table")]
+pub struct RawMap {
+    /// The parameter along x: `stiffness`, `damping` or `ratio`.
+    pub x: RawParam,
+    /// The parameter along y (not the one along x).
+    pub y: RawParam,
+    /// Along x: coefficients `a` of `ks = k0·a`, `b` of `cs = c0·b`, or ratio values.
+    pub x_coefficients: RawGrid,
+    /// Along y, as `x_coefficients`.
+    pub y_coefficients: RawGrid,
+    /// The stiffness coefficient `a` (`ks = k0·a`) when stiffness is not mapped; default 1,
+    /// or the stages' choice with `[matching]`.
+    pub stiffness: Option<f64>,
+    /// The damping coefficient `b` (`cs = c0·b`) when damping is not mapped; default 1, or
+    /// the stages' choice with `[matching]`.
+    pub damping: Option<f64>,
+    /// The tension/compression ratio when the ratio is not mapped; default 1, or the
+    /// stages' choice with `[matching]`.
+    pub ratio: Option<f64>,
+    /// As `[matching] feasible_share`, for a map without `[matching]`.
+    pub feasible_share: Option<f64>,
+    /// As `[matching] weights`, for a map without `[matching]`.
+    pub weights: Option<RawWeights>,
 }
 
 /// Weights of the normalised Index1–3 in the objective.

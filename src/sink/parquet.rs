@@ -187,6 +187,8 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
         peak_rebound_stop_force_full_n: f.peak_rebound_stop_force_n.filter(|_| !d),
         peak_tire_force_empty_n: e.peak_tire_force_n.filter(|_| !d),
         peak_tire_force_full_n: f.peak_tire_force_n.filter(|_| !d),
+        y_coefficient: p.y_coefficient,
+        seed_share: p.share,
     }
 }
 

@@ -57,6 +57,7 @@
 //! design; `timeseries` the time series; `replay` the animated quarter car.
 
 mod blueprint;
+mod map;
 mod replay;
 mod style;
 mod sweeps;

@@ -88,13 +88,13 @@ pub(super) fn value_label(stage: Stage, s: &Suspension) -> String {
         Stage::Stiffness => format!("{v:.0} N/mm"),
         Stage::Damping => format!("{v:.2} N·s/mm"),
         Stage::Ratio => format!("r = {v:.2}"),
-        Stage::Design => format!("{v:.0} N/mm"),
+        Stage::Design | Stage::Map => format!("{v:.0} N/mm"),
     }
 }
 
 pub(super) fn stage_value_text(stage: Stage, v: f64) -> String {
     match stage {
-        Stage::Stiffness | Stage::Design => format!("{v:.0}"),
+        Stage::Stiffness | Stage::Design | Stage::Map => format!("{v:.0}"),
         Stage::Damping => format!("{v:.2}"),
         Stage::Ratio => format!("{v:.2}"),
     }

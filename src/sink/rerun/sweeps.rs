@@ -31,12 +31,12 @@ struct Axis {
 impl Axis {
     fn for_stage(stage: Stage, values: &[f64]) -> Axis {
         let candidates: &[(&'static str, f64, &'static str)] = match stage {
-            Stage::Stiffness | Stage::Design => &[("stiffness_N_per_mm", 1.0, "N/mm"), ("stiffness_N_per_m", 1e3, "N/m")],
+            Stage::Stiffness | Stage::Design | Stage::Map => &[("stiffness_N_per_mm", 1.0, "N/mm"), ("stiffness_N_per_m", 1e3, "N/m")],
             Stage::Damping => &[("damping_N_s_per_m", 1e3, "N·s/m"), ("damping_mN_s_per_m", 1e6, "mN·s/m")],
             Stage::Ratio => &[("ratio_x100", 100.0, "r × 100"), ("ratio_x10000", 1e4, "r × 10000")],
         };
         let quantity = match stage {
-            Stage::Stiffness | Stage::Design => "stiffness",
+            Stage::Stiffness | Stage::Design | Stage::Map => "stiffness",
             Stage::Damping => "damping",
             Stage::Ratio => "ratio",
         };
@@ -127,6 +127,7 @@ pub(super) struct Sweeps {
     pub(super) rec: RecordingStream,
     id: String,
     tabs: Vec<StageTab>,
+    map_tab: Option<Node>,
     design_tab: Option<Node>,
 }
 
@@ -140,11 +141,15 @@ impl Sweeps {
             [TimeColumn::new_sequence(SWEEP_TIMELINE, [CURSOR_HOME])],
             Scalars::new([f64::NAN]).columns_of_unit_batches()?,
         )?;
-        Ok(Self { rec, id: id.to_string(), tabs: vec![], design_tab: None })
+        Ok(Self { rec, id: id.to_string(), tabs: vec![], map_tab: None, design_tab: None })
     }
 
     /// One stage's tab: the Index plots, the frequencies and damping ratios, the header.
     pub(super) fn write_stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
+        if st.stage == Stage::Map {
+            self.map_tab = Some(super::map::write(&self.rec, scenario, st, map_header(scenario, st))?);
+            return Ok(());
+        }
         let rec = &self.rec;
         let stage = st.stage;
         let sname = stage.as_str();
@@ -437,6 +442,7 @@ impl Sweeps {
             let grid = Node::grid(format!("{key}/grid"), "Indexes, frequencies, damping ratios", t.views, 3);
             tabs.push(Node::vertical(key, t.title, vec![Node::View(about), grid], vec![1.0, 13.0]));
         }
+        tabs.extend(self.map_tab.take());
         if let Some(d) = self.design_tab.take() {
             tabs.push(d);
         }
@@ -456,7 +462,7 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
             p0.stiffness_n_per_m / 1e3,
             (p0.tension_damping_ns_per_m * p0.compression_damping_ns_per_m).sqrt() / 1e3
         ),
-        Stage::Design => "one design".into(),
+        Stage::Design | Stage::Map => "one design".into(),
     };
     let c = &st.points[st.chosen];
     let chosen = match st.stage {
@@ -497,3 +503,29 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
     format!("**{stage}** at {fixed}: chosen **{chosen}** ◆ — {feasible}.{seeds}")
 }
 
+
+/// The line above the map: grid, fixed parameter, feasible share, best point, the stages.
+fn map_header(s: &Scenario, st: &StageResult) -> String {
+    let r = crate::report::map_report(s, st);
+    let best = match &r.best {
+        Some(b) => format!(
+            "map's best (pink) **{:.1} N/mm, {:.2} / {:.2} N·s/mm**, objective {:.4}",
+            b.stiffness_n_per_mm, b.tension_damping_ns_per_mm, b.compression_damping_ns_per_mm, b.objective
+        ),
+        None => format!("**no feasible point** (binding: {})", r.binding_limit.map_or("-", |l| l.describe())),
+    };
+    let seq = r.sequential.as_ref().map_or(String::new(), |q| {
+        let d = q.best_vs_sequential_percent.map_or(String::new(), |d| format!(": the map's best is {d:+.2} % on the objective"));
+        format!(" The stages' path is in blue, their choice (orange, last) has objective {:.4}{d}.", q.objective)
+    });
+    format!(
+        "**Map** {} × {} points at {} {:.3} {}: **{:.1} %** feasible (white outline; infeasible cells dimmed; at least {:.0} % of the seeds at each speed); {best}. Contours: each limit's margin = 0.{seq}",
+        r.x_values.len(),
+        r.y_values.len(),
+        r.fixed,
+        r.fixed_value,
+        r.fixed_unit,
+        100.0 * r.feasible_fraction,
+        100.0 * r.feasible_share_required
+    )
+}

@@ -22,7 +22,7 @@ use super::style::{
 use super::{TIME_TIMELINE, TIMESERIES_APP};
 use crate::engine::{TraceGroup, TraceRun};
 use crate::plan::{Role, Stage};
-use crate::scenario::{Plan, Scenario};
+use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::{Load, Vehicle};
 
@@ -317,10 +317,7 @@ impl Ts {
     /// the rest loads.
     pub(super) fn blueprint(&self, scenario: &Scenario, id: &str) -> anyhow::Result<()> {
         let ns = (0i64, (self.duration_s * 1e9).round() as i64);
-        let stages: Vec<Stage> = match scenario.plan {
-            Plan::Matching { .. } => vec![Stage::Stiffness, Stage::Damping, Stage::Ratio],
-            Plan::Design(_) => vec![Stage::Design],
-        };
+        let stages = crate::plan::stages(scenario);
         let n_seeds = self.n_seeds;
         let fastest =
             (0..scenario.speeds_kmh.len()).max_by(|&a, &b| scenario.speeds_kmh[a].total_cmp(&scenario.speeds_kmh[b])).unwrap_or(0);

@@ -1,0 +1,359 @@
+//! `sweeps.rrd`, tab `Map` (docs/model.md §9): one heatmap per index over the two mapped
+//! parameters, the objective and the seeds' share, each with the limits' contours (where a
+//! margin crosses zero), the feasible region's outline (infeasible cells dimmed), the stages'
+//! path and choice, and the map's best point; and the Pareto front of ride comfort against
+//! road holding.
+//!
+//! A 2D view has no axes, so each panel draws its own: the canvas is the grid itself (cell
+//! `(i, j)` is the unit square at column `i`, row `ny − 1 − j`, so y grows upwards), with tick
+//! labels in engineering units along both edges and a colour bar with its scale at the right.
+
+use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
+use rerun::external::re_sdk_types::blueprint::components as bpc;
+use rerun::external::re_sdk_types::datatypes as dt;
+use rerun::{LineStrips2D, Points2D, RecordingStream, TextDocument};
+
+use super::blueprint::Node;
+use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, lerp_color, path};
+use crate::indexes::{INDEX_INFO, engineering_units};
+use crate::model::{Limit, MapResult, Point, StageResult};
+use crate::plan::{MapGrid, Param};
+use crate::scenario::Scenario;
+
+/// Viridis, five stops: low values dark blue, high values yellow.
+const SCALE: [[u8; 3]; 5] = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
+const BEST_COLOR: Rgba = [255, 60, 200, 255];
+const TEXT_COLOR: Rgba = [220, 220, 220, 255];
+/// Colours of the limits' contours, in [`Limit::ALL`] order.
+const CONTOUR_COLORS: [Rgba; 5] = [LIMIT_COLOR, [255, 160, 40, 255], [80, 200, 255, 255], [255, 110, 180, 255], [200, 200, 80, 255]];
+/// Columns between the map and its colour bar, and the bar's width.
+const GAP: usize = 2;
+const BAR: usize = 2;
+
+/// One quantity drawn over the map: its title and value per point.
+struct Panel {
+    key: String,
+    title: String,
+    values: Vec<f64>,
+}
+
+/// The value the limits see: the worst over speeds and seeds (the lowest Index5, the
+/// highest of the others).
+fn worst(p: &Point, j: usize) -> f64 {
+    let v = p.cells.iter().filter(|c| !c.diverged).map(|c| engineering_units(&c.indexes)[j]);
+    if j == 4 { v.fold(f64::INFINITY, f64::min) } else { v.fold(f64::NEG_INFINITY, f64::max) }
+}
+
+fn fmt(param: Param, v: f64) -> String {
+    match param {
+        Param::Stiffness => format!("{v:.0}"),
+        Param::Damping => format!("{v:.1}"),
+        Param::Ratio => format!("{v:.2}"),
+    }
+}
+
+fn fmt_value(v: f64) -> String {
+    let a = v.abs();
+    if a >= 100.0 { format!("{v:.0}") } else if a >= 1.0 { format!("{v:.2}") } else { format!("{v:.4}") }
+}
+
+/// Canvas position of a point given by its parameter values (continuous along each axis).
+fn at(g: &MapGrid, x: f64, y: f64) -> (f32, f32) {
+    let pos = |vals: &[f64], v: f64| -> f64 {
+        if vals.len() < 2 {
+            return 0.5;
+        }
+        // Piecewise linear over the grid's values (they may not be evenly spaced).
+        let k = vals.partition_point(|&a| a < v).clamp(1, vals.len() - 1);
+        let (a, b) = (vals[k - 1], vals[k]);
+        (k - 1) as f64 + (v - a) / (b - a) + 0.5
+    };
+    (pos(&g.x_values, x) as f32, (g.ny() as f64 - pos(&g.y_values, y)) as f32)
+}
+
+/// Zero crossings of `m` (per point, x-major) between cell centres: marching squares.
+fn contour(g: &MapGrid, m: &[f64]) -> Vec<[(f32, f32); 2]> {
+    let (nx, ny) = (g.nx(), g.ny());
+    let v = |i: usize, j: usize| m[g.point(i, j)].clamp(-1e6, 1e6);
+    let c = |i: usize, j: usize| (i as f32 + 0.5, (ny - 1 - j) as f32 + 0.5);
+    let cross = |a: (usize, usize), b: (usize, usize)| {
+        let (va, vb) = (v(a.0, a.1), v(b.0, b.1));
+        let t = if va != vb { (va / (va - vb)) as f32 } else { 0.5 };
+        let (pa, pb) = (c(a.0, a.1), c(b.0, b.1));
+        (pa.0 + t * (pb.0 - pa.0), pa.1 + t * (pb.1 - pa.1))
+    };
+    let mut segments = Vec::new();
+    for i in 0..nx.saturating_sub(1) {
+        for j in 0..ny.saturating_sub(1) {
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let inside: Vec<bool> = corners.iter().map(|&(a, b)| v(a, b) > 0.0).collect();
+            let edges: Vec<(f32, f32)> =
+                (0..4).filter(|&k| inside[k] != inside[(k + 1) % 4]).map(|k| cross(corners[k], corners[(k + 1) % 4])).collect();
+            match edges.len() {
+                2 => segments.push([edges[0], edges[1]]),
+                4 => {
+                    // A saddle: pair the crossings by the centre's sign.
+                    let centre = corners.iter().map(|&(a, b)| v(a, b)).sum::<f64>() > 0.0;
+                    if centre == inside[0] {
+                        segments.push([edges[0], edges[3]]);
+                        segments.push([edges[1], edges[2]]);
+                    } else {
+                        segments.push([edges[0], edges[1]]);
+                        segments.push([edges[2], edges[3]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    segments
+}
+
+/// The feasible region's outline: every cell edge between a feasible and an infeasible cell
+/// (or the grid's border).
+fn outline(g: &MapGrid, feasible: &[bool]) -> Vec<[(f32, f32); 2]> {
+    let (nx, ny) = (g.nx(), g.ny());
+    let f = |i: isize, j: isize| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny && feasible[g.point(i as usize, j as usize)];
+    let mut s = Vec::new();
+    for i in 0..nx as isize {
+        for j in 0..ny as isize {
+            if !f(i, j) {
+                continue;
+            }
+            let (x0, y1) = (i as f32, (ny as isize - j) as f32);
+            let (x1, y0) = (x0 + 1.0, y1 - 1.0);
+            if !f(i - 1, j) {
+                s.push([(x0, y0), (x0, y1)]);
+            }
+            if !f(i + 1, j) {
+                s.push([(x1, y0), (x1, y1)]);
+            }
+            if !f(i, j - 1) {
+                s.push([(x0, y1), (x1, y1)]);
+            }
+            if !f(i, j + 1) {
+                s.push([(x0, y0), (x1, y0)]);
+            }
+        }
+    }
+    s
+}
+
+/// Five tick positions of `n` cells, ends included.
+fn ticks(n: usize) -> Vec<usize> {
+    let mut t: Vec<usize> = (0..5).map(|k| (k * (n.max(1) - 1) + 2) / 4).collect();
+    t.dedup();
+    t
+}
+
+/// Writes the map's tab into the sweeps recording and returns its layout.
+pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult, about: String) -> anyhow::Result<Node> {
+    let m: &MapResult = st.map.as_ref().expect("a map stage carries its map");
+    let g = &m.grid;
+    let (nx, ny) = (g.nx(), g.ny());
+    let feasible: Vec<bool> = st.points.iter().map(|p| p.feasible).collect();
+    let mut panels: Vec<Panel> = INDEX_INFO
+        .iter()
+        .enumerate()
+        .map(|(j, info)| Panel {
+            key: info.column.to_string(),
+            title: format!("{} · {} [{}] · worst over speeds & seeds", info.name(), info.title, info.symbol),
+            values: st.points.iter().map(|p| worst(p, j)).collect(),
+        })
+        .collect();
+    panels.push(Panel { key: "objective".into(), title: "Objective (weighted, normalised Index1–3; lower is better)".into(), values: st.points.iter().map(|p| p.objective).collect() });
+    panels.push(Panel { key: "seed_share".into(), title: "Share of seeds meeting every limit (worst speed)".into(), values: st.points.iter().map(|p| p.share).collect() });
+
+    let limits = Limit::of(scenario);
+    let contours: Vec<(Limit, Vec<[(f32, f32); 2]>)> = limits
+        .iter()
+        .enumerate()
+        .map(|(li, &l)| (l, contour(g, &st.points.iter().map(|p| p.margins[li].1).collect::<Vec<_>>())))
+        .collect();
+    let edge = outline(g, &feasible);
+    let xlabel = format!("{} [{}]", g.x.as_str(), g.x.unit());
+    let ylabel = format!("{} [{}]", g.y.as_str(), g.y.unit());
+
+    let mut views = Vec::new();
+    for panel in &panels {
+        let base = ["map", panel.key.as_str()];
+        let finite: Vec<f64> = panel.values.iter().copied().filter(|v| v.is_finite()).collect();
+        let (lo, hi) = finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi) = if lo.is_finite() { (lo, if hi > lo { hi } else { lo + 1.0 }) } else { (0.0, 1.0) };
+        // The heatmap, its colour bar beside it, one RGBA image.
+        let w = nx + GAP + BAR;
+        let mut px = vec![0u8; w * ny * 4];
+        for i in 0..nx {
+            for j in 0..ny {
+                let p = g.point(i, j);
+                let v = panel.values[p];
+                let mut c = if v.is_finite() { lerp_color(&SCALE, (v - lo) / (hi - lo)) } else { [40, 40, 40, 255] };
+                if !feasible[p] {
+                    // Infeasible: dimmed.
+                    c = [(c[0] as f64 * 0.45) as u8, (c[1] as f64 * 0.45) as u8, (c[2] as f64 * 0.45) as u8, 255];
+                }
+                let o = ((ny - 1 - j) * w + i) * 4;
+                px[o..o + 4].copy_from_slice(&c);
+            }
+        }
+        for r in 0..ny {
+            let c = lerp_color(&SCALE, 1.0 - r as f64 / (ny.max(2) - 1) as f64);
+            for k in 0..BAR {
+                let o = (r * w + nx + GAP + k) * 4;
+                px[o..o + 4].copy_from_slice(&c);
+            }
+        }
+        rec.log_static(
+            path(&[&base[..], &["heat"]].concat()),
+            &rerun::Image::from_rgba32(px, [w as u32, ny as u32])
+                .with_draw_order(0.0)
+                .with_magnification_filter(rerun::components::MagnificationFilter::Nearest),
+        )?;
+        // Ticks and axis titles; the colour bar's scale.
+        let mut pos = Vec::new();
+        let mut labels = Vec::new();
+        for i in ticks(nx) {
+            pos.push((i as f32 + 0.5, ny as f32 + 0.9));
+            labels.push(fmt(g.x, g.x_values[i]));
+        }
+        for j in ticks(ny) {
+            pos.push((-1.6, (ny - 1 - j) as f32 + 0.5));
+            labels.push(fmt(g.y, g.y_values[j]));
+        }
+        pos.push((nx as f32 / 2.0, ny as f32 + 2.4));
+        labels.push(format!("x: {xlabel}"));
+        pos.push((-1.6, -1.2));
+        labels.push(format!("y: {ylabel}"));
+        let bar_x = (nx + GAP + BAR) as f32 + 2.0;
+        for (k, y) in [(0.0f64, ny as f32 - 0.5), (0.5, ny as f32 / 2.0), (1.0, 0.5)] {
+            pos.push((bar_x, y));
+            labels.push(fmt_value(lo + k * (hi - lo)));
+        }
+        rec.log_static(
+            path(&[&base[..], &["axes"]].concat()),
+            &Points2D::new(pos).with_labels(labels).with_radii([0.05]).with_colors([TEXT_COLOR]).with_show_labels(true).with_draw_order(30.0),
+        )?;
+        // Limits' contours.
+        for (li, (l, segs)) in contours.iter().enumerate() {
+            if segs.is_empty() {
+                continue;
+            }
+            let color = CONTOUR_COLORS[Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
+            rec.log_static(
+                path(&[&base[..], &["limits", &format!("{l:?}")]].concat()),
+                &LineStrips2D::new(segs.iter().map(|s| vec![s[0], s[1]]))
+                    .with_colors([color])
+                    .with_radii([0.12])
+                    .with_labels([format!("{} = 0", l.short_name())])
+                    .with_draw_order(20.0),
+            )?;
+        }
+        // The feasible region's outline.
+        if !edge.is_empty() {
+            rec.log_static(
+                path(&[&base[..], &["feasible"]].concat()),
+                &LineStrips2D::new(edge.iter().map(|s| vec![s[0], s[1]])).with_colors([OUTLINE_COLOR]).with_radii([0.08]).with_draw_order(18.0),
+            )?;
+        }
+        // The stages' path and choice, the map's reference and best point.
+        if let Some(q) = &m.sequential {
+            let strip: Vec<(f32, f32)> = q.path.iter().map(|&(x, y)| at(g, x, y)).collect();
+            rec.log_static(
+                path(&[&base[..], &["stages", "path"]].concat()),
+                &LineStrips2D::new([strip.clone()]).with_colors([START_COLOR]).with_radii([0.15]).with_draw_order(25.0),
+            )?;
+            let names = ["initial", "stage 1", "stage 2", "stage 3 (sequential choice)"];
+            rec.log_static(
+                path(&[&base[..], &["stages", "points"]].concat()),
+                &Points2D::new(strip.clone())
+                    .with_labels((0..strip.len()).map(|k| names.get(k).copied().unwrap_or("stage").to_string()))
+                    .with_colors([CHOSEN_RUN_COLOR])
+                    .with_radii([0.45])
+                    .with_draw_order(26.0),
+            )?;
+        }
+        let mut marks = vec![(st.start, "ref.", [200, 200, 200, 255])];
+        if st.any_feasible {
+            marks.push((st.chosen, "map's best", BEST_COLOR));
+        }
+        for (k, (p, label, color)) in marks.into_iter().enumerate() {
+            let (i, j) = g.xy(p);
+            rec.log_static(
+                path(&[&base[..], &[if k == 0 { "reference" } else { "best" }]].concat()),
+                &Points2D::new([(i as f32 + 0.5, (ny - 1 - j) as f32 + 0.5)])
+                    .with_labels([label])
+                    .with_colors([color])
+                    .with_radii([if k == 0 { 0.4 } else { 0.7 }])
+                    .with_draw_order(27.0),
+            )?;
+        }
+        let bounds = dt::Range2D { x_range: [-4.0, (nx + GAP + BAR) as f64 + 6.0].into(), y_range: [-2.5, ny as f64 + 4.0].into() };
+        let view = Node::view(format!("sweeps/map/{}", panel.key), "2D", panel.title.clone(), path(&base))
+            .with_property("VisualBounds2D", &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)));
+        views.push(Node::View(view));
+    }
+    views.push(Node::View(pareto(rec, st, m)?));
+    rec.log_static(path(&["map", "about"]), &TextDocument::from_markdown(about))?;
+    let about = Node::view("sweeps/map/about".into(), "TextDocument", "About this map", path(&["map", "about"]));
+    let grid = Node::grid("sweeps/map/grid".into(), "Indexes, objective, share, Pareto front", views, 4);
+    Ok(Node::vertical("sweeps/map".into(), format!("Map · {xlabel} × {ylabel}"), vec![Node::View(about), grid], vec![1.0, 13.0]))
+}
+
+/// Ride comfort (x) against road holding (y) of the feasible points, the front highlighted.
+fn pareto(rec: &RecordingStream, st: &StageResult, m: &MapResult) -> anyhow::Result<super::blueprint::ViewNode> {
+    const SIDE: f32 = 40.0;
+    let feasible: Vec<&Point> = st.points.iter().filter(|p| p.feasible).collect();
+    let base = ["map", "pareto"];
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in &feasible {
+        x0 = x0.min(p.comfort());
+        x1 = x1.max(p.comfort());
+        y0 = y0.min(p.road_holding());
+        y1 = y1.max(p.road_holding());
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |a: f64, b: f64| if b > a { (a - 0.05 * (b - a), b + 0.05 * (b - a)) } else { (a - 0.05, b + 0.05) };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let at = |p: &Point| (((p.comfort() - x0) / (x1 - x0)) as f32 * SIDE, SIDE - ((p.road_holding() - y0) / (y1 - y0)) as f32 * SIDE);
+    rec.log_static(
+        path(&[&base[..], &["feasible"]].concat()),
+        &Points2D::new(feasible.iter().map(|p| at(p))).with_colors([[150, 150, 150, 255]]).with_radii([0.3]).with_draw_order(10.0),
+    )?;
+    let front: Vec<(f32, f32)> = m.pareto.iter().map(|&i| at(&st.points[i])).collect();
+    if !front.is_empty() {
+        rec.log_static(path(&[&base[..], &["front", "line"]].concat()), &LineStrips2D::new([front.clone()]).with_colors([CHOSEN_RUN_COLOR]).with_radii([0.2]))?;
+        rec.log_static(
+            path(&[&base[..], &["front", "points"]].concat()),
+            &Points2D::new(front).with_colors([CHOSEN_RUN_COLOR]).with_radii([0.6]).with_draw_order(20.0),
+        )?;
+    }
+    if st.any_feasible {
+        rec.log_static(
+            path(&[&base[..], &["best"]].concat()),
+            &Points2D::new([at(st.chosen_point())]).with_labels(["map's best (objective)"]).with_colors([BEST_COLOR]).with_radii([0.8]).with_draw_order(25.0),
+        )?;
+    }
+    let mut pos = Vec::new();
+    let mut labels = Vec::new();
+    for k in 0..5 {
+        let f = k as f64 / 4.0;
+        pos.push((f as f32 * SIDE, SIDE + 1.5));
+        labels.push(format!("{:.3}", x0 + f * (x1 - x0)));
+        pos.push((-3.0, SIDE - f as f32 * SIDE));
+        labels.push(format!("{:.3}", y0 + f * (y1 - y0)));
+    }
+    pos.push((SIDE / 2.0, SIDE + 3.5));
+    labels.push("x: ride comfort (mean of normalised Index1, Index2)".into());
+    pos.push((0.0, -2.0));
+    labels.push("y: road holding (normalised Index3)".into());
+    rec.log_static(
+        path(&[&base[..], &["axes"]].concat()),
+        &Points2D::new(pos).with_labels(labels).with_radii([0.05]).with_colors([TEXT_COLOR]).with_show_labels(true).with_draw_order(30.0),
+    )?;
+    let bounds = dt::Range2D { x_range: [-6.0, SIDE as f64 + 4.0].into(), y_range: [-4.0, SIDE as f64 + 5.0].into() };
+    Ok(Node::view("sweeps/map/pareto".into(), "2D", format!("Pareto front · {} feasible points, {} on the front", feasible.len(), m.pareto.len()), path(&base))
+        .with_property("VisualBounds2D", &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds))))
+}
