@@ -59,6 +59,7 @@
 //! design; `timeseries` the time series; `replay` the animated quarter car.
 
 mod blueprint;
+mod map;
 mod replay;
 mod road;
 mod style;
