@@ -115,3 +115,29 @@ def test_a_run_on_the_pave_records_its_road(tmp_path):
     assert prop.column("lateral_m").to_pylist()[0][0] == 0.3
     rep = json.loads(subprocess.run([suspviz(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True).stdout)
     assert rep["road"]["sha256"] == sha and rep["road"]["class"] in list("ABCDEFGH")
+
+
+def test_a_parquet_profile_written_by_pyarrow_reads_as_written(tmp_path):
+    import pyarrow as pa
+
+    rng = np.random.default_rng(5)
+    dx = 0.05
+    d = np.arange(4001) * dx
+    z_m = np.cumsum(rng.normal(0, 1e-3, d.size)) + 0.02 * d  # a random walk on a 2 % grade
+    # Another column order, other names, float32 elevation in m: named in the scenario.
+    pq.write_table(pa.table({"z_m": pa.array(z_m.astype(np.float32)), "station": pa.array(d)}), tmp_path / "walk.parquet")
+    scen = (ROOT / "scenarios" / "pave.toml").read_text()
+    scen = scen.replace('file = "roads/pave.crg"', 'file = "walk.parquet"\ndistance_column = "station"\nelevation_column = "z_m"')
+    scen = scen.replace("lateral_m = 0.3", "").replace("contact_length_m = 0.2", "")
+    (tmp_path / "walk.toml").write_text(scen)
+    j = json.loads(subprocess.run([suspviz(), "road", str(tmp_path / "walk.toml"), "--format", "json"], check=True, capture_output=True, text=True).stdout)
+    z = z_m.astype(np.float32).astype(np.float64)
+    b, a = np.polyfit(d, z, 1)
+    r = z - (a + b * d)
+    s = j["summary"]
+    assert s["source"]["format"] == "parquet" and s["length_m"] == pytest.approx(200.0)
+    assert s["rms_mm"] == pytest.approx(np.sqrt((r**2).mean()) * 1e3, rel=1e-9)
+    assert s["grade_percent"] == pytest.approx(b * 100, rel=1e-9)
+    # Without the column names it says which columns there are.
+    p = subprocess.run([suspviz(), "road", str(tmp_path / "walk.parquet")], capture_output=True, text=True)
+    assert p.returncode == 2 and "distance_m" in p.stderr and "station" in p.stderr and "walk.parquet" in p.stderr
