@@ -16,9 +16,9 @@ use plotters::element::DashedPathElement;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::prelude::*;
 
-use super::model::{ChosenCell, LoadFreq, Report, StageReport};
+use super::model::{ChosenCell, LoadFreq, MapReport, Report, StageReport};
 use crate::indexes::{INDEX_INFO, engineering_units};
-use crate::model::{Cell, Limit, StageResult};
+use crate::model::{Cell, Limit, Segment, StageResult};
 use crate::plan::Stage;
 use crate::scenario::Scenario;
 use crate::vehicle::{LinearCorner, Load, Suspension};
@@ -64,11 +64,15 @@ type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 /// The page. See the module doc.
 pub(crate) fn render(sc: &Scenario, stages: &[StageResult], report: &Report) -> anyhow::Result<String> {
-    if stages.len() != report.stages.len() {
-        return Err(anyhow!("the report has {} stages, the recording {}", report.stages.len(), stages.len()));
+    let swept = stages.iter().filter(|st| st.stage != Stage::Map).count();
+    if swept != report.stages.len() {
+        return Err(anyhow!("the report has {} stages, the recording {swept}", report.stages.len()));
     }
-    let last = stages.last().ok_or_else(|| anyhow!("a recording has at least one stage"))?;
-    let design = last.points[last.chosen].suspension;
+    let design = crate::vehicle::Suspension {
+        stiffness_n_per_m: report.design.stiffness_n_per_mm * 1e3,
+        tension_damping_ns_per_m: report.design.tension_damping_ns_per_mm * 1e3,
+        compression_damping_ns_per_m: report.design.compression_damping_ns_per_mm * 1e3,
+    };
     let mut o = String::new();
     let title = format!("Suspension matching report: {}", report.scenario);
     let _ = write!(
@@ -102,8 +106,11 @@ pub(crate) fn render(sc: &Scenario, stages: &[StageResult], report: &Report) -> 
         let _ = writeln!(o, "</section>");
     }
 
-    for (n, (st, sr)) in stages.iter().zip(&report.stages).enumerate() {
+    for (n, (st, sr)) in stages.iter().filter(|st| st.stage != Stage::Map).zip(&report.stages).enumerate() {
         stage_section(&mut o, sc, report, st, sr, n + 1)?;
+    }
+    if let (Some(st), Some(mr)) = (stages.iter().find(|st| st.stage == Stage::Map), &report.map) {
+        map_section(&mut o, st, mr)?;
     }
 
     let d = &report.design;
@@ -304,6 +311,227 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
     Ok(())
 }
 
+/// The map: its facts, the objective over the map with the feasible region, the limits'
+/// contours, the stages' path and the best point, the Pareto front, the region per x.
+fn map_section(o: &mut String, st: &StageResult, mr: &MapReport) -> anyhow::Result<()> {
+    let unit = |u: &str| if u == "-" { "–".to_string() } else { u.to_string() };
+    let _ = writeln!(o, "<section class=\"stage\" id=\"stage-map\" data-stage=\"map\">");
+    let _ = writeln!(o, "<h2>Map: {} [{}] × {} [{}]</h2>\n<ul class=\"facts\">", mr.x, unit(mr.x_unit), mr.y, unit(mr.y_unit));
+    let _ = writeln!(
+        o,
+        "<li>{} × {} points, {} fixed at {}{}</li>",
+        mr.x_values.len(),
+        mr.y_values.len(),
+        mr.fixed,
+        num(mr.fixed_value, 4),
+        esc(&unit_suffix(mr.fixed_unit))
+    );
+    let _ = writeln!(
+        o,
+        "<li><span class=\"{}\">feasible: {:.1} % of the grid</span> (at least {:.0} % of the seeds meet every limit at each speed)</li>",
+        if mr.best.is_some() { "ok" } else { "no" },
+        100.0 * mr.feasible_fraction,
+        100.0 * mr.feasible_share_required
+    );
+    let pt = |p: &super::model::MapPoint| {
+        format!(
+            "{} {}, {} {} (k {:.1} N/mm, c<sub>t</sub> {:.2} / c<sub>c</sub> {:.2} N·s/mm): objective {:.4}",
+            mr.x,
+            num(p.x, 4),
+            mr.y,
+            num(p.y, 4),
+            p.stiffness_n_per_mm,
+            p.tension_damping_ns_per_mm,
+            p.compression_damping_ns_per_mm,
+            p.objective
+        )
+    };
+    match (&mr.best, &mr.least_violating) {
+        (Some(b), _) => {
+            let _ = writeln!(o, "<li><b>map's best feasible point</b>: {}</li>", pt(b));
+        }
+        (None, Some(l)) => {
+            let _ = writeln!(o, "<li><span class=\"no\">no feasible point</span>: binding {}; least violating {}</li>", limit_text(mr.binding_limit), pt(l));
+        }
+        _ => {}
+    }
+    if let Some(q) = &mr.sequential {
+        let _ = writeln!(
+            o,
+            "<li>sequential (three-stage) choice: {} {}, {} {}, objective {:.4}{}</li>",
+            mr.x,
+            num(q.choice[0], 4),
+            mr.y,
+            num(q.choice[1], 4),
+            q.objective,
+            if q.feasible { "" } else { " — <span class=\"no\">not feasible</span>" }
+        );
+        if let Some(d) = q.best_vs_sequential_percent {
+            let _ = writeln!(o, "<li><b>map's best against the sequential choice: objective {d:+.2} %</b></li>");
+        }
+    }
+    for b in &mr.boundary {
+        let _ = writeln!(o, "<li>{} edge over {} {} – {}{}: {}</li>", b.edge, mr.x, num(b.x_from, 4), num(b.x_to, 4), esc(&unit_suffix(mr.x_unit)), limit_text(b.limit));
+    }
+    let _ = writeln!(o, "</ul>");
+    let svg = map_figure(st, mr)?;
+    figure(
+        o,
+        "map",
+        &svg,
+        "Left: the objective over the map (lower is better); infeasible points pale, the feasible region outlined in black; dashed: where each limit's margin is zero; blue: the stages' path to their choice; magenta: the map's best point. Right: ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3) of the feasible points, the Pareto front in orange.",
+    );
+    let _ = writeln!(o, "<details><summary>Feasible {} intervals per {}</summary>\n<table class=\"chosen\">\n<tr><th>{} [{}]</th><th>feasible {} [{}]</th><th>low / high edge</th></tr>", mr.y, mr.x, mr.x, unit(mr.x_unit), mr.y, unit(mr.y_unit));
+    for c in &mr.columns {
+        let iv: Vec<String> = c.intervals.iter().map(|i| format!("{} – {}", num(i[0], 4), num(i[1], 4))).collect();
+        let ed: Vec<String> = c.limits.iter().map(|l| format!("{} / {}", limit_text(l[0]), limit_text(l[1]))).collect();
+        let _ = writeln!(o, "<tr><td class=\"n\">{}</td><td>{}</td><td>{}</td></tr>", num(c.x, 4), if iv.is_empty() { "none".into() } else { iv.join(", ") }, ed.join("; "));
+    }
+    let _ = writeln!(o, "</table>\n</details>");
+    let _ = writeln!(o, "<h3>Pareto front ({} of the feasible points)</h3>\n<table class=\"chosen\">\n<tr><th>{} [{}]</th><th>{} [{}]</th><th>ride comfort</th><th>road holding</th><th>objective</th></tr>", mr.pareto_front.len(), mr.x, unit(mr.x_unit), mr.y, unit(mr.y_unit));
+    for p in &mr.pareto_front {
+        let _ = writeln!(o, "<tr><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td></tr>", num(p.x, 4), num(p.y, 4), p.ride_comfort, p.road_holding, p.objective);
+    }
+    let _ = writeln!(o, "</table>\n</section>");
+    Ok(())
+}
+
+/// The map's two panels (see [`map_section`]).
+fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
+    let m = st.map.as_ref().ok_or_else(|| anyhow!("a map stage carries its map"))?;
+    let g = &m.grid;
+    let (nx, ny) = (g.nx(), g.ny());
+    let edges = |v: &[f64]| -> Vec<f64> {
+        if v.len() == 1 {
+            let d = v[0].abs().max(1e-9) * 0.05;
+            return vec![v[0] - d, v[0] + d];
+        }
+        let mut e = vec![v[0] - 0.5 * (v[1] - v[0])];
+        e.extend(v.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+        e.push(v[v.len() - 1] + 0.5 * (v[v.len() - 1] - v[v.len() - 2]));
+        e
+    };
+    let (ex, ey) = (edges(&g.x_values), edges(&g.y_values));
+    let obj: Vec<f64> = st.points.iter().map(|p| p.objective).collect();
+    let (lo, hi) = obj.iter().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
+    let xl = format!("{} [{}]", mr.x, if mr.x_unit == "-" { "–" } else { mr.x_unit });
+    let yl = format!("{} [{}]", mr.y, if mr.y_unit == "-" { "–" } else { mr.y_unit });
+    svg_doc(FIG_W, 460, "The objective over the map and the Pareto front", |root| {
+        let (left, right) = root.split_horizontally(560);
+        let (heat, bar) = left.split_horizontally(500);
+        let mut chart = ChartBuilder::on(&heat)
+            .caption("Objective over the map", (FONT, CAPTION))
+            .margin(8)
+            .x_label_area_size(46)
+            .y_label_area_size(60)
+            .build_cartesian_2d(ex[0]..ex[nx], ey[0]..ey[ny])
+            .map_err(plot_err)?;
+        let (xs, ys) = (ex[nx] - ex[0], ey[ny] - ey[0]);
+        let fx = move |v: &f64| tick(*v, xs);
+        let fy = move |v: &f64| tick(*v, ys);
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(xl.as_str())
+            .y_desc(yl.as_str())
+            .label_style((FONT, TICKS))
+            .axis_desc_style((FONT, AXIS_DESC))
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series((0..nx).flat_map(|i| (0..ny).map(move |j| (i, j))).map(|(i, j)| {
+                let p = g.point(i, j);
+                let c = super::scale_color((obj[p] - lo) / (hi - lo));
+                // Infeasible: pale (mixed towards white).
+                let pale = |v: u8| if st.points[p].feasible { v } else { (v as f64 * 0.3 + 255.0 * 0.7) as u8 };
+                let c = RGBColor(pale(c[0]), pale(c[1]), pale(c[2]));
+                Rectangle::new([(ex[i], ey[j]), (ex[i + 1], ey[j + 1])], c.filled())
+            }))
+            .map_err(plot_err)?;
+        let seg = |s: &Segment| vec![s[0], s[1]];
+        chart.draw_series(m.outline.iter().map(|s| PathElement::new(seg(s), shape(BLACK, 2)))).map_err(plot_err)?;
+        for (k, (l, segs)) in m.contours.iter().enumerate() {
+            let color = SPEED_COLORS[(k + 3) % SPEED_COLORS.len()];
+            chart
+                .draw_series(segs.iter().map(|s| DashedPathElement::new(seg(s), 4, 3, shape(if k == 0 { LIMIT_COLOR } else { color }, 2))))
+                .map_err(plot_err)?
+                .label(l.short_name())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], shape(if k == 0 { LIMIT_COLOR } else { color }, 2)));
+        }
+        if let Some(q) = &m.sequential {
+            chart.draw_series(LineSeries::new(q.path.clone(), shape(DESIGN_COLOR, 3))).map_err(plot_err)?;
+            chart.draw_series(q.path.iter().map(|&p| Circle::new(p, 4, DESIGN_COLOR.filled()))).map_err(plot_err)?.label("stages' path").legend(|(x, y)| Circle::new((x + 10, y), 4, DESIGN_COLOR.filled()));
+        }
+        if mr.best.is_some() {
+            let b = st.chosen_point();
+            let at = (g.x.value(&b.suspension), g.y.value(&b.suspension));
+            chart.draw_series(std::iter::once(Circle::new(at, 7, RGBColor(220, 0, 160).filled()))).map_err(plot_err)?.label("map's best").legend(|(x, y)| Circle::new((x + 10, y), 6, RGBColor(220, 0, 160).filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, LEGEND * 0.8))
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(plot_err)?;
+        // The colour bar.
+        let mut cb = ChartBuilder::on(&bar).margin_top(40).margin_bottom(54).margin_right(4).y_label_area_size(0).right_y_label_area_size(44)
+            .build_cartesian_2d(0.0..1.0, lo..hi).map_err(plot_err)?;
+        let span = hi - lo;
+        let fb = move |v: &f64| tick(*v, span);
+        cb.configure_mesh().disable_mesh().disable_x_axis().label_style((FONT, TICKS * 0.85)).y_label_formatter(&fb).draw().map_err(plot_err)?;
+        cb.draw_series((0..64).map(|k| {
+            let (a, b) = (lo + span * k as f64 / 64.0, lo + span * (k + 1) as f64 / 64.0);
+            let c = super::scale_color((k as f64 + 0.5) / 64.0);
+            Rectangle::new([(0.0, a), (1.0, b)], RGBColor(c[0], c[1], c[2]).filled())
+        }))
+        .map_err(plot_err)?;
+        // The Pareto front.
+        let feasible: Vec<&crate::model::Point> = st.points.iter().filter(|p| p.feasible).collect();
+        let (cx0, cx1) = span_of(feasible.iter().map(|p| p.comfort()));
+        let (cy0, cy1) = span_of(feasible.iter().map(|p| p.road_holding()));
+        let mut pc = ChartBuilder::on(&right)
+            .caption("Ride comfort vs road holding", (FONT, CAPTION))
+            .margin(8)
+            .x_label_area_size(46)
+            .y_label_area_size(60)
+            .build_cartesian_2d(cx0..cx1, cy0..cy1)
+            .map_err(plot_err)?;
+        let (sx, sy) = (cx1 - cx0, cy1 - cy0);
+        let gx = move |v: &f64| tick(*v, sx);
+        let gy = move |v: &f64| tick(*v, sy);
+        pc.configure_mesh()
+            .x_desc("ride comfort (norm. Index1, 2)")
+            .y_desc("road holding (norm. Index3)")
+            .light_line_style(GRID_COLOR)
+            .bold_line_style(GRID_COLOR)
+            .label_style((FONT, TICKS))
+            .axis_desc_style((FONT, AXIS_DESC))
+            .x_label_formatter(&gx)
+            .y_label_formatter(&gy)
+            .draw()
+            .map_err(plot_err)?;
+        pc.draw_series(feasible.iter().map(|p| Circle::new((p.comfort(), p.road_holding()), 2, RGBColor(150, 150, 150).filled()))).map_err(plot_err)?;
+        let front: Vec<(f64, f64)> = m.pareto.iter().map(|&i| (st.points[i].comfort(), st.points[i].road_holding())).collect();
+        pc.draw_series(LineSeries::new(front.clone(), shape(RGBColor(255, 127, 14), 2))).map_err(plot_err)?;
+        pc.draw_series(front.iter().map(|&q| Circle::new(q, 4, RGBColor(255, 127, 14).filled()))).map_err(plot_err)?;
+        Ok(())
+    })
+}
+
+/// Lower and upper bound of the values, padded by 5 % (or ±0.05 for one value).
+fn span_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi > lo { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo - 0.05, hi + 0.05) }
+}
+
 fn chosen_table(o: &mut String, cells: &[ChosenCell]) {
     let indexes: Vec<String> = INDEX_INFO.iter().map(|i| format!("{} {}", i.name(), i.symbol)).collect();
     let head = [
@@ -430,6 +658,8 @@ struct Panel<'a> {
     limits: Vec<f64>,
     /// Feasible ranges of the swept value.
     bands: Vec<(f64, f64)>,
+    /// Shaded areas between two curves: (x, low, high) and a colour.
+    areas: Vec<(Vec<(f64, f64, f64)>, RGBColor)>,
     start: Option<f64>,
     chosen: Option<f64>,
 }
@@ -492,7 +722,12 @@ fn shape(color: RGBColor, width: u32) -> ShapeStyle {
 }
 
 fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
-    let all_y = p.curves.iter().flat_map(|c| c.points.iter().map(|q| q.1)).chain(p.limits.iter().copied());
+    let all_y = p
+        .curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|q| q.1))
+        .chain(p.limits.iter().copied())
+        .chain(p.areas.iter().flat_map(|a| a.0.iter().flat_map(|q| [q.1, q.2])));
     let (y0, y1) = span(all_y);
     let (x0, x1) = p.x;
     let mut chart = ChartBuilder::on(area)
@@ -531,6 +766,15 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
             Rectangle::new([(a, y0), (b, y1)], BAND_COLOR.mix(BAND_ALPHA).filled())
         }))
         .map_err(plot_err)?;
+    for (area, color) in &p.areas {
+        let lows: Vec<(f64, f64)> = area.iter().map(|q| (q.0, q.1)).collect();
+        for seg in segments(&lows) {
+            let (a, b) = (seg[0].0, seg[seg.len() - 1].0);
+            let mut poly = seg.clone();
+            poly.extend(area.iter().rev().filter(|q| q.0 >= a && q.0 <= b && q.2.is_finite()).map(|q| (q.0, q.2)));
+            chart.draw_series(std::iter::once(Polygon::new(poly, color.mix(0.18).filled()))).map_err(plot_err)?;
+        }
+    }
     if let Some(s) = p.start {
         chart.draw_series(DashedLineSeries::new([(s, y0), (s, y1)], 2, 4, shape(START_COLOR, 2))).map_err(plot_err)?;
     }
@@ -647,6 +891,7 @@ fn x_span(st: &StageResult) -> (f64, f64) {
 /// Index1–7 of every point at every speed and seed, in table units (m/s², –, mm).
 fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Result<String> {
     let many_seeds = sc.seeds.len() > 1;
+    let band = sc.seeds.len() > super::model::SEED_CURVES;
     let value = |c: &Cell, i: usize| -> f64 { if c.diverged { f64::NAN } else { engineering_units(&c.indexes)[i] } };
     let bands: Vec<(f64, f64)> = st.ranges.iter().map(|r| (r.low, r.high)).collect();
     let rows = 4;
@@ -655,7 +900,28 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
         let cells = root.split_evenly((rows as usize, 2));
         for (i, info) in INDEX_INFO.iter().enumerate() {
             let mut curves = vec![];
-            for (si, &speed) in sc.speeds_kmh.iter().enumerate() {
+            let mut areas = vec![];
+            for (si, &speed) in sc.speeds_kmh.iter().enumerate().filter(|_| band) {
+                // Many seeds: per speed the band between the seeds' min and max, and their median.
+                let color = SPEED_COLORS[si % SPEED_COLORS.len()];
+                let mut edge = vec![];
+                let mut median = vec![];
+                for p in &st.points {
+                    let mut v: Vec<f64> = p.cells.iter().filter(|c| c.speed_kmh == speed).map(|c| value(c, i)).filter(|v| v.is_finite()).collect();
+                    v.sort_by(f64::total_cmp);
+                    let n = v.len();
+                    if n == 0 {
+                        edge.push((p.value, f64::NAN, f64::NAN));
+                        median.push((p.value, f64::NAN));
+                    } else {
+                        edge.push((p.value, v[0], v[n - 1]));
+                        median.push((p.value, if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }));
+                    }
+                }
+                areas.push((edge, color));
+                curves.push(Curve { points: median, color, dashed: false, marker: Some(0), size: 3 });
+            }
+            for (si, &speed) in sc.speeds_kmh.iter().enumerate().filter(|_| !band) {
                 for (ki, &seed) in sc.seeds.iter().enumerate() {
                     let points: Vec<(f64, f64)> = st
                         .points
@@ -679,6 +945,7 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
                 curves,
                 limits,
                 bands: bands.clone(),
+                areas,
                 start: (st.points.len() > 1).then_some(sr.start),
                 chosen: Some(sr.chosen),
             };
@@ -686,7 +953,9 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
         }
         let mut entries: Vec<(Swatch, String)> =
             sc.speeds_kmh.iter().enumerate().map(|(i, s)| (Swatch::Line { color: SPEED_COLORS[i % SPEED_COLORS.len()], dashed: false }, format!("{s} km/h"))).collect();
-        if many_seeds {
+        if band {
+            entries.push((Swatch::Band, format!("shade: min–max of {} seeds; line: median", sc.seeds.len())));
+        } else if many_seeds {
             entries.extend(sc.seeds.iter().enumerate().map(|(i, s)| (Swatch::Marker(i), format!("seed {s}"))));
         }
         entries.extend(sweep_entries(sr, true));
@@ -736,6 +1005,7 @@ fn frequency_figure(st: &StageResult, sr: &StageReport) -> anyhow::Result<String
                 curves,
                 limits: vec![],
                 bands: bands.clone(),
+                areas: vec![],
                 start: (!single).then_some(sr.start),
                 chosen: Some(sr.chosen),
             };

@@ -170,3 +170,12 @@ pub fn report(dir: &Path, format: Format) -> anyhow::Result<String> {
     let (sc, outcome) = read_folder(dir)?;
     render(&sc, &outcome, format)
 }
+
+/// The colour scale of every heatmap (viridis, five stops): `t` from 0 (low) to 1 (high).
+pub(crate) fn scale_color(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 5] = [[68.0, 1.0, 84.0], [59.0, 82.0, 139.0], [33.0, 145.0, 140.0], [94.0, 201.0, 98.0], [253.0, 231.0, 37.0]];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (STOPS.len() - 1) as f64;
+    let i = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - i as f64;
+    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
+}

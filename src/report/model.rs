@@ -12,6 +12,10 @@ use crate::plan::Stage;
 use crate::scenario::Scenario;
 use crate::vehicle::{FrequencySummary, Load, Suspension};
 
+/// Most seeds drawn as one curve each in the sweeps; with more, the figures draw per speed
+/// the band between the seeds' min and max and their median.
+pub const SEED_CURVES: usize = 5;
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Freq {
     pub partial_frequency_hz: f64,

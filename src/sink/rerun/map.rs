@@ -14,14 +14,11 @@ use rerun::external::re_sdk_types::datatypes as dt;
 use rerun::{LineStrips2D, Points2D, RecordingStream, TextDocument};
 
 use super::blueprint::Node;
-use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, lerp_color, path};
+use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, path};
 use crate::indexes::{INDEX_INFO, engineering_units};
-use crate::model::{Limit, MapResult, Point, StageResult};
+use crate::model::{Limit, MapResult, Point, Segment, StageResult};
 use crate::plan::{MapGrid, Param};
-use crate::scenario::Scenario;
 
-/// Viridis, five stops: low values dark blue, high values yellow.
-const SCALE: [[u8; 3]; 5] = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
 const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
 const BEST_COLOR: Rgba = [255, 60, 200, 255];
 const TEXT_COLOR: Rgba = [220, 220, 220, 255];
@@ -36,6 +33,11 @@ struct Panel {
     key: String,
     title: String,
     values: Vec<f64>,
+}
+
+fn scale(t: f64) -> Rgba {
+    let c = crate::report::scale_color(t);
+    [c[0], c[1], c[2], 255]
 }
 
 /// The value the limits see: the worst over speeds and seeds (the lowest Index5, the
@@ -72,74 +74,6 @@ fn at(g: &MapGrid, x: f64, y: f64) -> (f32, f32) {
     (pos(&g.x_values, x) as f32, (g.ny() as f64 - pos(&g.y_values, y)) as f32)
 }
 
-/// Zero crossings of `m` (per point, x-major) between cell centres: marching squares.
-fn contour(g: &MapGrid, m: &[f64]) -> Vec<[(f32, f32); 2]> {
-    let (nx, ny) = (g.nx(), g.ny());
-    let v = |i: usize, j: usize| m[g.point(i, j)].clamp(-1e6, 1e6);
-    let c = |i: usize, j: usize| (i as f32 + 0.5, (ny - 1 - j) as f32 + 0.5);
-    let cross = |a: (usize, usize), b: (usize, usize)| {
-        let (va, vb) = (v(a.0, a.1), v(b.0, b.1));
-        let t = if va != vb { (va / (va - vb)) as f32 } else { 0.5 };
-        let (pa, pb) = (c(a.0, a.1), c(b.0, b.1));
-        (pa.0 + t * (pb.0 - pa.0), pa.1 + t * (pb.1 - pa.1))
-    };
-    let mut segments = Vec::new();
-    for i in 0..nx.saturating_sub(1) {
-        for j in 0..ny.saturating_sub(1) {
-            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let inside: Vec<bool> = corners.iter().map(|&(a, b)| v(a, b) > 0.0).collect();
-            let edges: Vec<(f32, f32)> =
-                (0..4).filter(|&k| inside[k] != inside[(k + 1) % 4]).map(|k| cross(corners[k], corners[(k + 1) % 4])).collect();
-            match edges.len() {
-                2 => segments.push([edges[0], edges[1]]),
-                4 => {
-                    // A saddle: pair the crossings by the centre's sign.
-                    let centre = corners.iter().map(|&(a, b)| v(a, b)).sum::<f64>() > 0.0;
-                    if centre == inside[0] {
-                        segments.push([edges[0], edges[3]]);
-                        segments.push([edges[1], edges[2]]);
-                    } else {
-                        segments.push([edges[0], edges[1]]);
-                        segments.push([edges[2], edges[3]]);
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-    segments
-}
-
-/// The feasible region's outline: every cell edge between a feasible and an infeasible cell
-/// (or the grid's border).
-fn outline(g: &MapGrid, feasible: &[bool]) -> Vec<[(f32, f32); 2]> {
-    let (nx, ny) = (g.nx(), g.ny());
-    let f = |i: isize, j: isize| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny && feasible[g.point(i as usize, j as usize)];
-    let mut s = Vec::new();
-    for i in 0..nx as isize {
-        for j in 0..ny as isize {
-            if !f(i, j) {
-                continue;
-            }
-            let (x0, y1) = (i as f32, (ny as isize - j) as f32);
-            let (x1, y0) = (x0 + 1.0, y1 - 1.0);
-            if !f(i - 1, j) {
-                s.push([(x0, y0), (x0, y1)]);
-            }
-            if !f(i + 1, j) {
-                s.push([(x1, y0), (x1, y1)]);
-            }
-            if !f(i, j - 1) {
-                s.push([(x0, y1), (x1, y1)]);
-            }
-            if !f(i, j + 1) {
-                s.push([(x0, y0), (x1, y0)]);
-            }
-        }
-    }
-    s
-}
-
 /// Five tick positions of `n` cells, ends included.
 fn ticks(n: usize) -> Vec<usize> {
     let mut t: Vec<usize> = (0..5).map(|k| (k * (n.max(1) - 1) + 2) / 4).collect();
@@ -148,7 +82,7 @@ fn ticks(n: usize) -> Vec<usize> {
 }
 
 /// Writes the map's tab into the sweeps recording and returns its layout.
-pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult, about: String) -> anyhow::Result<Node> {
+pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> anyhow::Result<Node> {
     let m: &MapResult = st.map.as_ref().expect("a map stage carries its map");
     let g = &m.grid;
     let (nx, ny) = (g.nx(), g.ny());
@@ -165,13 +99,9 @@ pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult
     panels.push(Panel { key: "objective".into(), title: "Objective (weighted, normalised Index1–3; lower is better)".into(), values: st.points.iter().map(|p| p.objective).collect() });
     panels.push(Panel { key: "seed_share".into(), title: "Share of seeds meeting every limit (worst speed)".into(), values: st.points.iter().map(|p| p.share).collect() });
 
-    let limits = Limit::of(scenario);
-    let contours: Vec<(Limit, Vec<[(f32, f32); 2]>)> = limits
-        .iter()
-        .enumerate()
-        .map(|(li, &l)| (l, contour(g, &st.points.iter().map(|p| p.margins[li].1).collect::<Vec<_>>())))
-        .collect();
-    let edge = outline(g, &feasible);
+    let canvas = |segs: &[Segment]| -> Vec<Vec<(f32, f32)>> { segs.iter().map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)]).collect() };
+    let contours: Vec<(Limit, Vec<Vec<(f32, f32)>>)> = m.contours.iter().map(|(l, segs)| (*l, canvas(segs))).collect();
+    let edge = canvas(&m.outline);
     let xlabel = format!("{} [{}]", g.x.as_str(), g.x.unit());
     let ylabel = format!("{} [{}]", g.y.as_str(), g.y.unit());
 
@@ -188,7 +118,7 @@ pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult
             for j in 0..ny {
                 let p = g.point(i, j);
                 let v = panel.values[p];
-                let mut c = if v.is_finite() { lerp_color(&SCALE, (v - lo) / (hi - lo)) } else { [40, 40, 40, 255] };
+                let mut c = if v.is_finite() { scale(( v - lo) / (hi - lo)) } else { [40, 40, 40, 255] };
                 if !feasible[p] {
                     // Infeasible: dimmed.
                     c = [(c[0] as f64 * 0.45) as u8, (c[1] as f64 * 0.45) as u8, (c[2] as f64 * 0.45) as u8, 255];
@@ -198,7 +128,7 @@ pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult
             }
         }
         for r in 0..ny {
-            let c = lerp_color(&SCALE, 1.0 - r as f64 / (ny.max(2) - 1) as f64);
+            let c = scale(1.0 - r as f64 / (ny.max(2) - 1) as f64);
             for k in 0..BAR {
                 let o = (r * w + nx + GAP + k) * 4;
                 px[o..o + 4].copy_from_slice(&c);
@@ -242,7 +172,7 @@ pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult
             let color = CONTOUR_COLORS[Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
             rec.log_static(
                 path(&[&base[..], &["limits", &format!("{l:?}")]].concat()),
-                &LineStrips2D::new(segs.iter().map(|s| vec![s[0], s[1]]))
+                &LineStrips2D::new(segs.clone())
                     .with_colors([color])
                     .with_radii([0.12])
                     .with_labels([format!("{} = 0", l.short_name())])
@@ -253,7 +183,7 @@ pub(super) fn write(rec: &RecordingStream, scenario: &Scenario, st: &StageResult
         if !edge.is_empty() {
             rec.log_static(
                 path(&[&base[..], &["feasible"]].concat()),
-                &LineStrips2D::new(edge.iter().map(|s| vec![s[0], s[1]])).with_colors([OUTLINE_COLOR]).with_radii([0.08]).with_draw_order(18.0),
+                &LineStrips2D::new(edge.clone()).with_colors([OUTLINE_COLOR]).with_radii([0.08]).with_draw_order(18.0),
             )?;
         }
         // The stages' path and choice, the map's reference and best point.

@@ -54,6 +54,25 @@ impl Axis {
     }
 }
 
+use crate::report::model::SEED_CURVES;
+
+/// Min, median and max over the seeds of each index (NaN where every seed diverged).
+fn band(seeds: &[[f64; 7]]) -> [[f64; 7]; 3] {
+    let mut out = [[f64::NAN; 7]; 3];
+    for j in 0..7 {
+        let mut v: Vec<f64> = seeds.iter().map(|s| s[j]).filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        out[0][j] = v[0];
+        out[1][j] = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+        out[2][j] = v[n - 1];
+    }
+    out
+}
+
 /// How a limit is written on its plot: the title's suffix and the line's legend name.
 fn limit_label(limit: Limit, bound: f64) -> (String, String) {
     match limit {
@@ -147,7 +166,7 @@ impl Sweeps {
     /// One stage's tab: the Index plots, the frequencies and damping ratios, the header.
     pub(super) fn write_stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
         if st.stage == Stage::Map {
-            self.map_tab = Some(super::map::write(&self.rec, scenario, st, map_header(scenario, st))?);
+            self.map_tab = Some(super::map::write(&self.rec, st, map_header(scenario, st))?);
             return Ok(());
         }
         let rec = &self.rec;
@@ -166,9 +185,9 @@ impl Sweeps {
         // One series per speed and seed (the order of the cells): colour by speed, a lighter
         // colour and another marker for each further seed.
         let n_series = n_sp * n_seeds;
-        let mut speed_names = Vec::new();
-        let mut speed_colors = Vec::new();
-        let mut speed_markers = Vec::new();
+        let mut speed_names: Vec<String> = Vec::new();
+        let mut speed_colors: Vec<Rgba> = Vec::new();
+        let mut speed_markers: Vec<MarkerShape> = Vec::new();
         for (si, v) in scenario.speeds_kmh.iter().enumerate() {
             for (ei, seed) in scenario.seeds.iter().enumerate() {
                 speed_names.push(if n_seeds > 1 { format!("{v} km/h · seed {seed}") } else { format!("{v} km/h") });
@@ -182,11 +201,30 @@ impl Sweeps {
         let marker = if single { 6.0 } else { 2.5 };
 
         // values[point][series][index], engineering units; a diverged cell is NaN (a gap).
-        let table: Vec<Vec<[f64; 7]>> = st
+        let mut table: Vec<Vec<[f64; 7]>> = st
             .points
             .iter()
             .map(|p| p.cells.iter().map(|c| if c.diverged { [f64::NAN; 7] } else { engineering_units(&c.indexes) }).collect())
             .collect();
+        let mut n_series = n_series;
+        if n_seeds > SEED_CURVES {
+            // Many seeds: per speed, the band between the seeds' min and max and their median.
+            table = table.iter().map(|row| row.chunks(n_seeds).flat_map(|seeds| band(seeds)).collect()).collect();
+            n_series = 3 * n_sp;
+            (speed_names, speed_colors, speed_markers) = (Vec::new(), Vec::new(), Vec::new());
+            for (si, v) in scenario.speeds_kmh.iter().enumerate() {
+                let c = speed_color(si, n_sp);
+                for (name, color, marker) in [
+                    (format!("{v} km/h · min–max of {n_seeds} seeds"), lighten(c, 0.5), MarkerShape::Down),
+                    (format!("{v} km/h · median"), c, MarkerShape::Circle),
+                    (format!("{v} km/h · min–max of {n_seeds} seeds"), lighten(c, 0.5), MarkerShape::Up),
+                ] {
+                    speed_names.push(name);
+                    speed_colors.push(color);
+                    speed_markers.push(marker);
+                }
+            }
+        }
 
         let mut index_plots = Vec::new();
         for (j, info) in INDEX_INFO.iter().enumerate() {
@@ -480,7 +518,9 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
         let edges: Vec<String> = st.ranges.iter().map(|r| format!("{} – {}", limit_name(r.low_limit), limit_name(r.high_limit))).collect();
         format!("feasible **{}** (green bar; edges: {})", ranges_text(st.stage, &st.ranges), edges.join("; "))
     };
-    let seeds = if s.seeds.len() > 1 {
+    let seeds = if s.seeds.len() > SEED_CURVES {
+        format!(" Per speed, the median of the {} seeds and the band between their min and max (▽ min, △ max).", s.seeds.len())
+    } else if s.seeds.len() > 1 {
         format!(" One curve per speed and seed ({} seeds: lighter colours and other markers).", s.seeds.len())
     } else {
         String::new()
