@@ -140,6 +140,9 @@ fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
                 prop_assert!(c.is_finite() && c >= 0.0);
             }
         }
+        Plan::MapOnly { weights } => {
+            prop_assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0) && weights.iter().sum::<f64>() > 0.0);
+        }
     }
     Ok(())
 }
@@ -457,8 +460,8 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
 
 /// Top-level names of the format: an error's key must start with one of these (or with a
 /// name the mutation added).
-const ROOTS: [&str; 14] = [
-    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring",
+const ROOTS: [&str; 15] = [
+    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring", "map",
 ];
 
 fn mutated_scenario_in(which: usize, mutations: &[Mutation]) -> Result<(), TestCaseError> {
