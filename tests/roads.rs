@@ -14,7 +14,8 @@
 //!   the last value across, lateral offsets interpolate between long sections;
 //! - bad files: exit code 2, the file and the line or record named, no output written;
 //! - a run on a profile records the file's name, SHA-256 and lateral offset, the report names
-//!   the class and IRI, and `replay --verify` refuses a changed file.
+//!   the class and IRI, and `replay --verify` refuses a changed file;
+//! - a 10 km profile at 1 cm (1 M points) is read and classified in under a second.
 
 use std::path::{Path, PathBuf};
 
@@ -525,4 +526,30 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
     std::fs::remove_file(road.join("pave.crg")).unwrap();
     assert_eq!(suspviz().arg("replay").arg("--verify").arg(&folder).output().unwrap().status.code(), Some(2));
     assert!(report("table").contains("IRI"));
+}
+
+// ---------------------------------------------------------------------------------------
+// Speed
+
+#[test]
+fn a_ten_km_profile_at_one_cm_is_read_and_classified_in_under_a_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("long.csv");
+    let mut s = String::with_capacity(24 << 20);
+    s.push_str("distance_m,elevation_mm\n");
+    for i in 0..=1_000_000u32 {
+        let x = i as f64 * 0.01;
+        s.push_str(&format!("{:.2},{:.4}\n", x, 5.0 * (0.7 * x).sin() + 2.0 * (3.1 * x).sin()));
+    }
+    std::fs::write(&p, s).unwrap();
+    // Best of three: the machine may be shared.
+    let best = (0..3)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            let j = road_json(&[p.to_str().unwrap()]);
+            assert_eq!(j["samples"], 1_000_001);
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(best < 1.0, "{best} s");
 }
