@@ -242,7 +242,7 @@ fn every_shipped_scenario_runs() {
         names.push(name);
     }
     names.sort();
-    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
+    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "hybrid_ad_map", "hybrid_ad_seeds", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
 }
 
 /// `--spawn` without a viewer on PATH still writes everything and says how to get one.

@@ -427,10 +427,11 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
         return Err(bad("map", "a map spans designs around the initial selection (or the stages' choice): give [map] without [design]"));
     }
     if let (Some(m), Some(_)) = (&raw.map, &raw.matching) {
-        for (key, given) in [("feasible_share", m.feasible_share.is_some()), ("weights", m.weights.is_some())] {
-            if given {
-                return Err(bad(format!("map.{key}"), format!("with [matching] the map takes the stages' {key}: give it in [matching] only")));
-            }
+        if let Some(v) = m.feasible_share {
+            return Err(bad("map.feasible_share", format!("{} is not allowed here: with [matching] the map takes the stages' feasible_share; give it in [matching] only", Num(v))));
+        }
+        if m.weights.is_some() {
+            return Err(bad("map.weights", "not allowed here: with [matching] the map takes the stages' weights; give them in [matching] only"));
         }
     }
     let feasible_share = match (&raw.matching, &raw.map) {
@@ -543,7 +544,10 @@ fn map_spec(m: &raw::RawMap) -> Result<MapSpec, Invalid> {
         let Some(v) = v else { continue };
         let key = format!("map.{}", p.as_str());
         if p == x || p == y {
-            return Err(bad(key, format!("{} is mapped (along {}): give a value only for the parameter that is not mapped", p.as_str(), if p == x { "x" } else { "y" })));
+            return Err(bad(
+                key,
+                format!("{} = {} is not allowed: {} is mapped (along {}); give a value only for the parameter that is not mapped", p.as_str(), Num(v), p.as_str(), if p == x { "x" } else { "y" }),
+            ));
         }
         fixed = Some(positive(&key, v)?);
     }

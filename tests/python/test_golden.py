@@ -2,12 +2,12 @@
 
 For every shipped scenario, `indexes.parquet` and `frequency.parquet` must hold the
 recorded columns, in the recorded order, with the same values, and `report --format json`
-must be the same text, as the recorded fingerprints in tests/golden/ (first written by
+must hold the same values, as the recorded fingerprints in tests/golden/ (first written by
 suspviz 0.2.0). A column's fingerprint is a SHA-256 over its values exactly as pyarrow reads
 them (floats by their bits, nulls marked), so one changed bit in one row fails the test; the
-report is compared as text.
+report is compared key by key, each recorded value exactly.
 
-New columns may be added, but only after the recorded ones (a table grows at its end; a
+New report keys may be added anywhere. New columns may be added, but only after the recorded ones (a table grows at its end; a
 reader that selects by name or position sees exactly what it saw before). They are not
 checked against the recorded fingerprint of an older scenario: the scenario's own newer
 fingerprint, which records them, checks them.
@@ -89,7 +89,31 @@ def test_tables_and_report_are_unchanged(name, tmp_path):
         assert now[: len(recorded)] == recorded, f"{t}.parquet: the recorded columns changed (new ones may only follow them)"
         changed = [c for c in recorded if fp[t]["columns"][c] != want[t]["columns"][c]]
         assert not changed, f"{t}.parquet of {name}: values changed in {changed}"
-    assert report == golden_report.read_text(), f"report --format json of {name} changed"
+    assert_recorded(json.loads(golden_report.read_text()), json.loads(report), f"report --format json of {name}")
+
+
+def assert_recorded(want, got, where: str):
+    """Every recorded key of the report holds the recorded value; new keys may be added (as
+    new columns may), values compare exactly (JSON numbers read back as the same floats)."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict), f"{where}: was an object"
+        missing = [k for k in want if k not in got]
+        assert not missing, f"{where}: keys {missing} are gone"
+        for k in want:
+            assert_recorded(want[k], got[k], f"{where}.{k}")
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), f"{where}: was a list of {len(want)}"
+        for i, (w, g) in enumerate(zip(want, got)):
+            assert_recorded(w, g, f"{where}[{i}]")
+    else:
+        assert type(got) is type(want) and got == want, f"{where}: {got!r}, recorded {want!r}"
+
+
+def test_the_report_comparison_sees_a_changed_value_and_allows_a_new_key():
+    assert_recorded({"a": [1.5, {"b": "x"}]}, {"a": [1.5, {"b": "x", "new": 2}], "c": 1}, "r")
+    for changed in ({"a": [1.5000000000000002, {"b": "x"}]}, {"a": [1.5, {"b": "y"}]}, {"a": [1.5]}, {"a": [1.5, {}]}):
+        with pytest.raises(AssertionError):
+            assert_recorded({"a": [1.5, {"b": "x"}]}, changed, "r")
 
 
 def test_the_fingerprint_sees_one_bit():
