@@ -179,12 +179,12 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
     h(o, &format!("Map: {} [{}] × {} [{}]", m.x, m.x_unit, m.y, m.y_unit));
     let _ = writeln!(
         o,
-        "{} × {} points at {} {:.4} {}; feasible: {:.1} % of the grid (a point is feasible when at least {:.0} % of the seeds meet every limit at each speed)",
+        "{} × {} points at {} {:.4}{}; feasible: {:.1} % of the grid (a point is feasible when at least {:.0} % of the seeds meet every limit at each speed)",
         m.x_values.len(),
         m.y_values.len(),
         m.fixed,
         m.fixed_value,
-        m.fixed_unit,
+        if m.fixed_unit == "-" { String::new() } else { format!(" {}", m.fixed_unit) },
         100.0 * m.feasible_fraction,
         100.0 * m.feasible_share_required
     );
@@ -204,7 +204,7 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
         let verdict = if q.feasible { "feasible" } else { "NOT feasible" };
         let _ = writeln!(o, "sequential choice ({:.4}, {:.4}): objective {:.4} on the map's normalisation, {verdict}", q.choice[0], q.choice[1], q.objective);
         if let Some(d) = q.best_vs_sequential_percent {
-            let word = if d < 0.0 { "lower (better)" } else if d > 0.0 { "higher" } else { "equal" };
+            let word = if d < 0.0 { "lower: the map's best is better" } else if d > 0.0 { "higher" } else { "equal" };
             let _ = writeln!(o, "map's best against the sequential choice: objective {:+.2} % ({word})", d);
         }
     }
