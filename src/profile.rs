@@ -297,6 +297,12 @@ pub struct ProfileRoad {
     length: f64,
     inv_length: f64,
     inv_dx: f64,
+    /// When the contact length is `k` whole spacings (`k ≥ 1`): the moving average is a
+    /// quadratic in each cell `[x_j − Lc/2, x_{j+1} − Lc/2)`, `z̄ = a + Δx·u·(s + u·q/2)`,
+    /// slope `s + u·q`, stored as `[a, s, q]` for `k ≤ j ≤ n − 2` (one lookup a position
+    /// instead of two); empty otherwise, and outside those cells the general form is used.
+    cells: Vec<[f64; 3]>,
+    k: usize,
 }
 
 impl ProfileRoad {
@@ -311,7 +317,19 @@ impl ProfileRoad {
         }
         let length = profile.length_m();
         let inv_dx = 1.0 / profile.dx_m;
-        Self { profile, contact_length_m, cum, length, inv_length: 1.0 / length, inv_dx }
+        let ratio = contact_length_m * inv_dx;
+        let k = ratio.round() as usize;
+        let n = z.len();
+        let mut cells = Vec::new();
+        if contact_length_m > 0.0 && k >= 1 && (ratio - k as f64).abs() < 1e-9 * ratio && k + 2 <= n {
+            let l = contact_length_m;
+            cells = vec![[0.0; 3]; n - 1];
+            for j in k..n - 1 {
+                let m = j - k;
+                cells[j] = [(cum[j] - cum[m]) / l, (z[j] - z[m]) / l, ((z[j + 1] - z[j]) - (z[m + 1] - z[m])) / l];
+            }
+        }
+        Self { profile, contact_length_m, cum, length, inv_length: 1.0 / length, inv_dx, cells, k }
     }
 
     pub fn length_m(&self) -> f64 {
@@ -352,10 +370,25 @@ impl ProfileRoad {
     pub fn at(&self, x: f64) -> (f64, f64) {
         let l = self.contact_length_m;
         if l <= 0.0 {
-            let (z, s, _) = self.eval(x);
-            return (z, s);
+            let z = &self.profile.z_m;
+            if x < 0.0 {
+                return (z[0], 0.0);
+            }
+            let (i, u, _) = self.locate(x);
+            let d = z[i + 1] - z[i];
+            return (z[i] + u * d, d * self.inv_dx);
         }
         let h = 0.5 * l;
+        if !self.cells.is_empty() && x >= 0.0 {
+            let laps = (x * self.inv_length).floor();
+            let w = (x - laps * self.length + h) * self.inv_dx;
+            let j = w as usize;
+            if j >= self.k && j < self.cells.len() {
+                let u = w - j as f64;
+                let [a, s, q] = self.cells[j];
+                return (a + self.profile.dx_m * u * (s + 0.5 * u * q), s + u * q);
+            }
+        }
         let (zp, _, ip) = self.eval(x + h);
         let (zm, _, im) = self.eval(x - h);
         ((ip - im) / l, (zp - zm) / l)

@@ -236,12 +236,17 @@ fn a_sine_profile_drives_like_the_sine_road() {
 fn a_contact_length_is_the_moving_average_of_the_profile() {
     let dir = tempfile::tempdir().unwrap();
     let (a, l, c) = (0.01, 1.2, 0.3);
-    sine_file(dir.path(), a, l, 0.005);
-    let file = scenario(dir.path(), "file", &format!("kind = \"profile\"\nfile = \"sine.csv\"\ncontact_length_m = {c}\nduration_s = 12.0\n"));
     let u = std::f64::consts::PI * c / l;
     let gain = u.sin() / u;
     let sine = scenario(dir.path(), "sine", &format!("kind = \"sine\"\namplitude_mm = {}\nwavelength_m = {l}\nduration_s = 12.0\n", a * gain * 1e3));
-    close(&stats(&file), &stats(&sine), 0.01, "contact length");
+    // 0.3 m is 60 spacings of 5 mm (the moving average's cells are precomputed) and 42.9 of 7 mm
+    // (the general form).
+    for dx in [0.005, 0.007] {
+        sine_file(dir.path(), a, l, dx);
+        let file = scenario(dir.path(), "file", &format!("kind = \"profile\"\nfile = \"sine.csv\"\ncontact_length_m = {c}\nduration_s = 12.0\n"));
+        close(&stats(&file), &stats(&sine), 0.01, &format!("contact length, spacing {dx} m"));
+    }
+    sine_file(dir.path(), a, l, 0.005);
     // And it matters: the point follower over the same file is another road.
     let point = scenario(dir.path(), "point", "kind = \"profile\"\nfile = \"sine.csv\"\nduration_s = 12.0\n");
     let (p, s) = (stats(&point), stats(&sine));
