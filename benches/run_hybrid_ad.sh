@@ -4,18 +4,12 @@
 #   benches/run_hybrid_ad.sh [RUNS]        (RUNS defaults to 7)
 # For reference it also times the simulation alone (`--timeseries none`).
 # Three stages, 49 points x 4 speeds x 2 loads x 120 s at 1 ms = 47 million run-steps.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/suspviz/target}"
-cargo build --release --locked -q
-bin="$CARGO_TARGET_DIR/release/suspviz"
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
+source "$(dirname "$0")/common.sh"
 runs="${1:-7}"
 steps=47040000
 
 # Median wall time, s, of `runs` runs of the command with the extra arguments given.
-median() {
+timed() {
   local times=()
   for _ in $(seq "$runs"); do
     local s e
@@ -24,11 +18,11 @@ median() {
     e=$(date +%s.%N)
     times+=("$(awk -v s="$s" -v e="$e" 'BEGIN { printf "%.4f", e - s }')")
   done
-  printf '%s\n' "${times[@]}" | sort -g | awk '{ t[NR] = $1 } END { if (NR % 2) print t[(NR + 1) / 2]; else print (t[NR / 2] + t[NR / 2 + 1]) / 2 }'
+  printf '%s\n' "${times[@]}" | median
 }
 
-sim=$(median --timeseries none)
-full=$(median)
+sim=$(timed --timeseries none)
+full=$(timed)
 printf 'hybrid_ad, simulation only (--timeseries none), median of %s: %.3f s wall\n' "$runs" "$sim"
 printf 'hybrid_ad, default outputs, median of %s: %.3f s wall, %.0f M run-steps/s (outputs included)\n' \
   "$runs" "$full" "$(awk -v n="$steps" -v t="$full" 'BEGIN { print n / t / 1e6 }')"

@@ -347,7 +347,7 @@ fn contour(g: &plan::MapGrid, m: &[f64]) -> Vec<Segment> {
 
 /// The cell boundaries of a grid's values: halfway between neighbours, half a step beyond the
 /// ends.
-fn cell_edges(v: &[f64]) -> Vec<f64> {
+pub(crate) fn cell_edges(v: &[f64]) -> Vec<f64> {
     let n = v.len();
     if n == 1 {
         let d = v[0].abs().max(1e-9) * 0.05;

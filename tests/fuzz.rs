@@ -139,8 +139,21 @@ fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
             for c in [d.tension_damping_ns_per_m, d.compression_damping_ns_per_m] {
                 prop_assert!(c.is_finite() && c >= 0.0);
             }
+            prop_assert!(s.map.is_none(), "accepted a [map] with a [design]");
+        }
+        Plan::MapOnly { weights } => {
+            prop_assert!(s.map.is_some(), "a map-only plan without a map");
+            prop_assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0) && weights.iter().sum::<f64>() > 0.0);
         }
     }
+    if let Some(m) = &s.map {
+        prop_assert!(m.x != m.y, "accepted a map with one parameter on both axes");
+        for g in [&m.x_coefficients, &m.y_coefficients] {
+            prop_assert!(!g.is_empty() && g.iter().all(|x| x.is_finite() && *x > 0.0) && g.windows(2).all(|w| w[0] < w[1]), "accepted map grid {g:?}");
+        }
+        prop_assert!(m.fixed.is_none_or(|v| v.is_finite() && v > 0.0));
+    }
+    prop_assert!(s.feasible_share > 0.0 && s.feasible_share <= 1.0, "accepted feasible_share {}", s.feasible_share);
     Ok(())
 }
 
@@ -457,8 +470,8 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
 
 /// Top-level names of the format: an error's key must start with one of these (or with a
 /// name the mutation added).
-const ROOTS: [&str; 14] = [
-    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring",
+const ROOTS: [&str; 15] = [
+    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring", "map",
 ];
 
 fn mutated_scenario_in(which: usize, mutations: &[Mutation]) -> Result<(), TestCaseError> {

@@ -401,17 +401,7 @@ fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
     let m = st.map.as_ref().ok_or_else(|| anyhow!("a map stage carries its map"))?;
     let g = &m.grid;
     let (nx, ny) = (g.nx(), g.ny());
-    let edges = |v: &[f64]| -> Vec<f64> {
-        if v.len() == 1 {
-            let d = v[0].abs().max(1e-9) * 0.05;
-            return vec![v[0] - d, v[0] + d];
-        }
-        let mut e = vec![v[0] - 0.5 * (v[1] - v[0])];
-        e.extend(v.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-        e.push(v[v.len() - 1] + 0.5 * (v[v.len() - 1] - v[v.len() - 2]));
-        e
-    };
-    let (ex, ey) = (edges(&g.x_values), edges(&g.y_values));
+    let (ex, ey) = (crate::model::cell_edges(&g.x_values), crate::model::cell_edges(&g.y_values));
     let obj: Vec<f64> = st.points.iter().map(|p| p.objective).collect();
     let (lo, hi) = obj.iter().filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     let (lo, hi) = if lo.is_finite() && hi > lo { (lo, hi) } else { (0.0, 1.0) };
@@ -427,20 +417,7 @@ fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
             .y_label_area_size(60)
             .build_cartesian_2d(ex[0]..ex[nx], ey[0]..ey[ny])
             .map_err(plot_err)?;
-        let (xs, ys) = (ex[nx] - ex[0], ey[ny] - ey[0]);
-        let fx = move |v: &f64| tick(*v, xs);
-        let fy = move |v: &f64| tick(*v, ys);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(xl.as_str())
-            .y_desc(yl.as_str())
-            .label_style((FONT, TICKS))
-            .axis_desc_style((FONT, AXIS_DESC))
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fy)
-            .draw()
-            .map_err(plot_err)?;
+        mesh(&mut chart, &xl, &yl, (ex[0], ex[nx]), (ey[0], ey[ny]), false)?;
         chart
             .draw_series((0..nx).flat_map(|i| (0..ny).map(move |j| (i, j))).map(|(i, j)| {
                 let p = g.point(i, j);
@@ -492,8 +469,8 @@ fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
         .map_err(plot_err)?;
         // The Pareto front.
         let feasible: Vec<&crate::model::Point> = st.points.iter().filter(|p| p.feasible).collect();
-        let (cx0, cx1) = span_of(feasible.iter().map(|p| p.comfort()));
-        let (cy0, cy1) = span_of(feasible.iter().map(|p| p.road_holding()));
+        let (cx0, cx1) = span(feasible.iter().map(|p| p.comfort()));
+        let (cy0, cy1) = span(feasible.iter().map(|p| p.road_holding()));
         let mut pc = ChartBuilder::on(&right)
             .caption("Ride comfort vs road holding", (FONT, CAPTION))
             .margin(8)
@@ -501,35 +478,13 @@ fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
             .y_label_area_size(60)
             .build_cartesian_2d(cx0..cx1, cy0..cy1)
             .map_err(plot_err)?;
-        let (sx, sy) = (cx1 - cx0, cy1 - cy0);
-        let gx = move |v: &f64| tick(*v, sx);
-        let gy = move |v: &f64| tick(*v, sy);
-        pc.configure_mesh()
-            .x_desc("ride comfort (norm. Index1, 2)")
-            .y_desc("road holding (norm. Index3)")
-            .light_line_style(GRID_COLOR)
-            .bold_line_style(GRID_COLOR)
-            .label_style((FONT, TICKS))
-            .axis_desc_style((FONT, AXIS_DESC))
-            .x_label_formatter(&gx)
-            .y_label_formatter(&gy)
-            .draw()
-            .map_err(plot_err)?;
+        mesh(&mut pc, "ride comfort (norm. Index1, 2)", "road holding (norm. Index3)", (cx0, cx1), (cy0, cy1), true)?;
         pc.draw_series(feasible.iter().map(|p| Circle::new((p.comfort(), p.road_holding()), 2, RGBColor(150, 150, 150).filled()))).map_err(plot_err)?;
         let front: Vec<(f64, f64)> = m.pareto.iter().map(|&i| (st.points[i].comfort(), st.points[i].road_holding())).collect();
         pc.draw_series(LineSeries::new(front.clone(), shape(RGBColor(255, 127, 14), 2))).map_err(plot_err)?;
         pc.draw_series(front.iter().map(|&q| Circle::new(q, 4, RGBColor(255, 127, 14).filled()))).map_err(plot_err)?;
         Ok(())
     })
-}
-
-/// Lower and upper bound of the values, padded by 5 % (or ±0.05 for one value).
-fn span_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    if hi > lo { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo - 0.05, hi + 0.05) }
 }
 
 fn chosen_table(o: &mut String, cells: &[ChosenCell]) {
@@ -740,24 +695,8 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
         .y_label_area_size(66)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(plot_err)?;
-    let (xs, ys) = (x1 - x0, y1 - y0);
-    let fx = move |v: &f64| tick(*v, xs);
-    let fy = move |v: &f64| tick(*v, ys);
-    chart
-        .configure_mesh()
-        .x_desc(p.x_label)
-        .y_desc(p.y_label.as_str())
-        .x_labels(7)
-        .y_labels(8)
-        .max_light_lines(1)
-        .light_line_style(GRID_COLOR)
-        .bold_line_style(GRID_COLOR)
-        .label_style((FONT, TICKS))
-        .axis_desc_style((FONT, AXIS_DESC))
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .draw()
-        .map_err(plot_err)?;
+    let xs = x1 - x0;
+    mesh(&mut chart, p.x_label, &p.y_label, (x0, x1), (y0, y1), true)?;
     // Feasible ranges: at least 1.5 % of the axis wide, so a one-point range shows.
     let min_w = xs * 0.015;
     chart
@@ -785,6 +724,42 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
         chart.draw_series(DashedLineSeries::new([(c, y0), (c, y1)], 7, 4, shape(CHOSEN_COLOR, 2))).map_err(plot_err)?;
     }
     draw_curves(&mut chart, &p.curves)?;
+    Ok(())
+}
+
+/// The axes of a panel: descriptions, ticks numbered from the spans, a light grid (or none).
+fn mesh<'a, X, Y>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
+    x_label: &str,
+    y_label: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    grid: bool,
+) -> anyhow::Result<()>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let (xs, ys) = (x.1 - x.0, y.1 - y.0);
+    let fx = move |v: &f64| tick(*v, xs);
+    let fy = move |v: &f64| tick(*v, ys);
+    let mut m = chart.configure_mesh();
+    if !grid {
+        m.disable_mesh();
+    }
+    m.x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(7)
+        .y_labels(8)
+        .max_light_lines(1)
+        .light_line_style(GRID_COLOR)
+        .bold_line_style(GRID_COLOR)
+        .label_style((FONT, TICKS))
+        .axis_desc_style((FONT, AXIS_DESC))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .draw()
+        .map_err(plot_err)?;
     Ok(())
 }
 

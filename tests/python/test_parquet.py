@@ -43,7 +43,9 @@ def test_indexes_table(which, request):
     df = pd.read_parquet(folder / "indexes.parquet")
     check_columns(df, INDEX_COLS)
     assert set(df["stage"].cat.categories) >= {"stiffness", "damping", "ratio"}
-    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c]).isna().any().any()
+    # Only a map's rows have a y coefficient (tests/python/test_map.py reads them).
+    assert df["y_coefficient"].isna().all()
+    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c == "y_coefficient"]).isna().any().any()
     # Diverged rows, and only those, have null indexes.
     assert (df[[f"index{i}" for i in range(1, 8)]].isna().any(axis=1) == df["diverged"]).all()
     # Every field documents its unit and meaning; the file carries the scenario and version.

@@ -88,7 +88,9 @@ pub(super) fn value_label(stage: Stage, s: &Suspension) -> String {
         Stage::Stiffness => format!("{v:.0} N/mm"),
         Stage::Damping => format!("{v:.2} N·s/mm"),
         Stage::Ratio => format!("r = {v:.2}"),
-        Stage::Design | Stage::Map => format!("{v:.0} N/mm"),
+        Stage::Design => format!("{v:.0} N/mm"),
+        // Two parameters vary on a map: the whole design.
+        Stage::Map => format!("{v:.0} N/mm, {:.1}/{:.1} N·s/mm", s.tension_damping_ns_per_m / 1e3, s.compression_damping_ns_per_m / 1e3),
     }
 }
 
