@@ -6,6 +6,8 @@
 //! reads the road once for all its runs. The random part is the filtered white noise
 //! `zr' = −2π·f0·zr + 2π·n0·sqrt(Gq(n0)·V)·w` with `w` of one-sided PSD 1, held over a step
 //! with variance `1/(2·dt)`; its RK4 stages are those of the joint (vehicle + road) system.
+//! With a contact length the tire follows the road enveloped by a first-order low-pass
+//! (§3.5), stepped in the same RK4.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -194,6 +196,50 @@ impl RoadKind {
     }
 }
 
+/// A road as the tire sees it: the profile and the tire's contact length (docs/model.md §3.5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Road {
+    pub kind: RoadKind,
+    /// Length of the tire's contact patch along the road, m. With `> 0` the tire follows the
+    /// generated road enveloped over this length (a first-order low-pass of time constant
+    /// `L/(2V)`, docs/model.md §3.5); 0 is the paper's point follower.
+    pub contact_length_m: f64,
+}
+
+impl Road {
+    /// The paper's road: the tire follows the profile at a point.
+    pub fn point(kind: RoadKind) -> Self {
+        Road { kind, contact_length_m: 0.0 }
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.kind.name()
+    }
+
+    /// Time constant `τ = L/(2V)` of the envelope at `speed_m_s`, s; `None` for a point follower.
+    pub fn envelope_time_constant_s(&self, speed_m_s: f64) -> Option<f64> {
+        (self.contact_length_m > 0.0).then(|| self.contact_length_m / (2.0 * speed_m_s))
+    }
+}
+
+impl From<RoadKind> for Road {
+    fn from(kind: RoadKind) -> Self {
+        Road::point(kind)
+    }
+}
+
+impl From<&RoadKind> for Road {
+    fn from(kind: &RoadKind) -> Self {
+        Road::point(kind.clone())
+    }
+}
+
+impl From<&Road> for Road {
+    fn from(road: &Road) -> Self {
+        road.clone()
+    }
+}
+
 /// Road values the vehicle sees during one step: displacement and velocity at the
 /// four RK4 stage times `t, t+dt/2, t+dt/2, t+dt`, and the displacement at the step's end.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -232,6 +278,57 @@ pub struct RoadGen {
     rb: [f64; 5],
     ka: [f64; 4],
     kb: [f64; 4],
+    /// The tire's envelope (docs/model.md §3.5), when the road has a contact length.
+    envelope: Option<Envelope>,
+}
+
+/// The first-order envelope `e' = (z − e)/τ` of the generated road `z`, stepped by the same
+/// RK4 as the road and the vehicle (the joint system's stages), unrolled like the road
+/// filter: stage `i` has `e_i = ea[i]·e + Σ_j eb[i][j]·z_j` and `e_i' = (z_i − e_i)/τ`, the
+/// step ends at `ea[4]·e + Σ_j eb[4][j]·z_j`, with `z_j` the road at stage `j`. The
+/// step-to-step dependency is one multiply-add.
+#[derive(Debug, Clone, Copy)]
+struct Envelope {
+    inv_tau: f64,
+    ea: [f64; 5],
+    eb: [[f64; 4]; 5],
+    /// Envelope state, m.
+    e: f64,
+}
+
+impl Envelope {
+    fn new(tau: f64, dt: f64) -> Self {
+        let inv_tau = 1.0 / tau;
+        // Coefficients over (e, z_1..z_4): e_i and k_i = (z_i − e_i)/τ.
+        let (mut ea, mut eb) = ([0.0; 5], [[0.0; 4]; 5]);
+        let (mut ka, mut kb) = ([0.0; 4], [[0.0; 4]; 4]);
+        let fractions = [0.0, 0.5, 0.5, 1.0];
+        ea[0] = 1.0;
+        for i in 0..4 {
+            if i > 0 {
+                ea[i] = 1.0 + fractions[i] * dt * ka[i - 1];
+                eb[i] = std::array::from_fn(|j| fractions[i] * dt * kb[i - 1][j]);
+            }
+            ka[i] = -inv_tau * ea[i];
+            kb[i] = std::array::from_fn(|j| -inv_tau * eb[i][j] + if j == i { inv_tau } else { 0.0 });
+        }
+        let w = [1.0, 2.0, 2.0, 1.0];
+        ea[4] = 1.0 + dt / 6.0 * (0..4).map(|i| w[i] * ka[i]).sum::<f64>();
+        eb[4] = std::array::from_fn(|j| dt / 6.0 * (0..4).map(|i| w[i] * kb[i][j]).sum::<f64>());
+        Envelope { inv_tau, ea, eb, e: 0.0 }
+    }
+
+    /// Replaces the road's stage values by the envelope's, and steps it.
+    #[inline]
+    fn apply(&mut self, step: &mut RoadStep) {
+        let (z, e) = (step.z, self.e);
+        let mix = |b: &[f64; 4]| b[0] * z[0] + b[1] * z[1] + b[2] * z[2] + b[3] * z[3];
+        let stages: [f64; 4] = std::array::from_fn(|i| self.ea[i] * e + mix(&self.eb[i]));
+        step.z = stages;
+        step.zd = std::array::from_fn(|i| (z[i] - stages[i]) * self.inv_tau);
+        self.e = self.ea[4] * e + mix(&self.eb[4]);
+        step.z_end = self.e;
+    }
 }
 
 /// Coefficients of the unrolled RK4 step of `r' = −a·r + u` (see [`RoadGen`]).
@@ -254,14 +351,17 @@ fn rk4_linear(a: f64, dt: f64) -> ([f64; 5], [f64; 5], [f64; 4], [f64; 4]) {
 }
 
 impl RoadGen {
-    pub fn new(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64) -> Self {
-        Self::with_refinement(kind, speed_m_s, dt, seed, 0)
+    pub fn new(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64) -> Self {
+        Self::with_refinement(road, speed_m_s, dt, seed, 0)
     }
 
     /// A generator stepping at `dt / 2^refine` whose noise, averaged over each block of
     /// `2^refine` steps, equals that of `new(kind, speed, dt, seed)`: the same road
     /// realisation resolved more finely.
-    pub fn with_refinement(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+    pub fn with_refinement(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+        let road = road.into();
+        let envelope = road.envelope_time_constant_s(speed_m_s).map(|tau| Envelope::new(tau, dt / f64::from(1u32 << refine)));
+        let kind = road.kind;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0);
         let mut bridge_rng = ChaCha8Rng::seed_from_u64(seed);
@@ -304,6 +404,7 @@ impl RoadGen {
             },
             segment: 0,
             kind,
+            envelope,
         }
     }
 
@@ -374,6 +475,9 @@ impl RoadGen {
                     step.zd[i] += zd;
                 }
                 step.z_end += self.kind.deterministic(t + dt, self.speed_m_s).0;
+            }
+            if let Some(env) = &mut self.envelope {
+                env.apply(&mut step);
             }
             *s = step;
             self.step += 1;

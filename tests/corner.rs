@@ -5,7 +5,7 @@
 
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
 use suspviz::physics::{BlowOff, Corner, SpringKind, Stop};
-use suspviz::physics::{G, Grade, Indexes, LinearCorner, Load, Pulse, PulseShape, PulseTrain, RoadGen, RoadKind, RoadStep, Suspension, Vehicle, WkFilter};
+use suspviz::physics::{G, Grade, Indexes, LinearCorner, Load, Pulse, PulseShape, PulseTrain, Road, RoadGen, RoadKind, RoadStep, Suspension, Vehicle, WkFilter};
 
 const BUMP_TABLE_MM: [[f64; 2]; 4] = [[0.0, 0.0], [10.0, 4000.0], [20.0, 15000.0], [30.0, 45000.0]];
 const REBOUND_TABLE_MM: [[f64; 2]; 3] = [[0.0, 0.0], [5.0, 5000.0], [10.0, 30000.0]];
@@ -301,19 +301,15 @@ fn free_decay_through_the_bump_stop_and_off_the_ground_conserves_energy() {
     assert!(worst < 1e-3, "energy drifts by {:.3} %", worst * 100.0);
 }
 
-#[test]
-fn halving_dt_with_contacts_changes_every_index_little() {
-    // Without tire damping: on a random road zr' is the filter's white noise, so the damping
-    // part ct·(zr' − zu') of the tire force, and with lift-off the load coefficient
-    // (W − F_tire)/W, grows as 1/√dt when sampled (docs/model.md §8.3); the motion converges
-    // either way. With ct = 2 N·s/mm Index3 moves by 1.4 % here.
-    let mut v = truck(corner(110.0, 5.0));
-    v.tire_damping_ns_per_m = 0.0;
+/// Every index, contact time and peak force of one design on `road`, at `dt` and at `dt/2`
+/// on the same road realisation (Brownian refinement), with the relative change of each.
+fn halving_dt(v: &Vehicle, road: &Road) -> Vec<(String, f64, f64, f64)> {
     let cfg = SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.0 };
     let runs = both(Suspension::with_ratio(400e3, 27e3, 1.5));
-    let road = bumpy_road(0.08);
-    let a = sim::simulate_batch(&v, &runs, &road, 40.0 / 3.6, 3, &cfg, 0);
-    let b = sim::simulate_batch(&v, &runs, &road, 40.0 / 3.6, 3, &cfg, 1);
+    let a = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 0);
+    let b = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 1);
+    // The contacts happen: the comparison includes them.
+    assert!(a[1].bump_stop_contact_s.unwrap() > 0.1 && a[0].rebound_stop_contact_s.unwrap() > 0.05 && a[0].time_off_ground_s > 0.1);
     let values = |s: &[sim::RunStats]| {
         let mut x: Vec<(String, f64)> = Indexes::new(&s[0], &s[1]).to_array().iter().enumerate().map(|(i, v)| (format!("index{}", i + 1), *v)).collect();
         for (l, st) in Load::BOTH.iter().zip(s) {
@@ -324,21 +320,56 @@ fn halving_dt_with_contacts_changes_every_index_little() {
                 ("peak rebound-stop force", st.peak_rebound_stop_force_n.unwrap()),
                 ("peak tire force", st.peak_tire_force_n.unwrap()),
                 ("time off the ground", st.time_off_ground_s),
+                ("peak tire load coefficient", st.peak_tire_load_coefficient),
             ] {
                 x.push((format!("{name} {l:?}"), val));
             }
         }
         x
     };
-    let (va, vb) = (values(&a), values(&b));
-    // The contacts happen: the comparison includes them.
-    assert!(a[1].bump_stop_contact_s.unwrap() > 0.1 && a[0].rebound_stop_contact_s.unwrap() > 0.05 && a[0].time_off_ground_s > 0.1);
-    for ((name, x), (_, y)) in va.iter().zip(&vb) {
-        if *x == 0.0 && *y == 0.0 {
-            continue; // an element that never acts at this load
-        }
-        let rel = (x - y).abs() / x.abs().max(1e-12);
+    values(&a)
+        .into_iter()
+        .zip(values(&b))
+        .filter(|((_, x), (_, y))| *x != 0.0 || *y != 0.0) // an element that never acts at this load
+        .map(|((name, x), (_, y))| (name, x, y, (x - y).abs() / x.abs().max(1e-12)))
+        .collect()
+}
+
+#[test]
+fn halving_dt_with_contacts_and_tire_damping_changes_every_index_little() {
+    // The real tire damping (2 N·s/mm) and every element acting. The tire follows the road
+    // enveloped over its 0.25 m contact patch (docs/model.md §3.5), so zr' is continuous and
+    // the damping part ct·(zr' − zu') of the tire force that decides contact converges.
+    let v = truck(corner(110.0, 5.0));
+    assert_eq!(v.tire_damping_ns_per_m, 2.0e3);
+    // The road of the plain-RK4 agreement test, on which both stops are touched at both
+    // loads, the wheel leaves the ground and the damper passes its knee: every contact lasts
+    // long against dt (a contact time counts steps, so it resolves dt per contact).
+    let road = Road { kind: harsh_road(), contact_length_m: 0.25 };
+    let changes = halving_dt(&v, &road);
+    assert!(changes.len() >= 7 + 2 * 5, "every index and every element's figures compared: {changes:?}");
+    for (name, x, y, rel) in &changes {
+        eprintln!("{name}: {x} at dt, {y} at dt/2 ({:.3} %)", rel * 100.0);
+    }
+    for (name, x, y, rel) in changes {
         assert!(rel < 0.01, "{name}: {x} at dt vs {y} at dt/2 ({:.3} %)", rel * 100.0);
+    }
+}
+
+#[test]
+fn without_the_envelope_tire_damping_on_white_noise_does_not_converge() {
+    // The point follower reads zr' = the road filter's white noise: the sampled tire force,
+    // and the contact it decides, move by more than 1 % on halving dt (docs/model.md §8.3).
+    // The test above passes because of the envelope, not by luck of the road.
+    let v = truck(corner(110.0, 5.0));
+    let changes = halving_dt(&v, &Road::point(harsh_road()));
+    let (name, _, _, worst) = changes.into_iter().max_by(|a, b| a.3.total_cmp(&b.3)).unwrap();
+    assert!(worst > 0.01, "the point follower converges too ({name}: {:.3} %): the envelope test shows nothing", worst * 100.0);
+    // Without tire damping the point follower converges: it is ct·zr' that does not.
+    let mut v0 = v;
+    v0.tire_damping_ns_per_m = 0.0;
+    for (name, x, y, rel) in halving_dt(&v0, &Road::point(harsh_road())) {
+        assert!(rel < 0.01, "ct = 0, {name}: {x} at dt vs {y} at dt/2 ({:.3} %)", rel * 100.0);
     }
 }
 

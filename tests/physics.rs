@@ -4,9 +4,9 @@
 
 use suspviz::physics::{WkFilter, wk_magnitude_analog};
 use suspviz::physics::Indexes;
-use suspviz::physics::{Grade, Pulse, PulseShape, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
+use suspviz::physics::{Grade, Pulse, PulseShape, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
-use suspviz::physics::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms};
+use suspviz::physics::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms, stationary_rms_enveloped, stationary_rms_on};
 
 fn truck() -> Vehicle {
     Vehicle {
@@ -86,6 +86,72 @@ fn random_road_rms_converges_to_lyapunov() {
             for (what, sim, ex) in pairs {
                 let err = (sim - ex).abs() / ex;
                 assert!(err < 0.03, "{what} {load:?} k={k} c={c} v={kmh}: sim {sim} exact {ex} ({:.2} %)", err * 100.0);
+            }
+        }
+    }
+}
+
+/// The tire's envelope (docs/model.md §3.5) on a sine road is the exact steady state of the
+/// first-order low-pass `e' = (z − e)/τ`, `τ = L/(2V)`: amplitude `1/√(1 + (ωτ)²)`, lag
+/// `atan(ωτ)`, and the velocity the tire reads is its derivative.
+#[test]
+fn the_envelope_of_a_sine_road_is_the_first_order_low_pass() {
+    let (a, lambda, l, v, dt) = (0.01, 2.0, 0.25, 40.0 / 3.6, 0.001);
+    let road = Road { kind: RoadKind::Sine { amplitude_m: a, wavelength_m: lambda }, contact_length_m: l };
+    let (tau, w) = (l / (2.0 * v), std::f64::consts::TAU * v / lambda);
+    assert_eq!(road.envelope_time_constant_s(v), Some(tau));
+    let (gain, lag) = (1.0 / (1.0 + (w * tau).powi(2)).sqrt(), (w * tau).atan());
+    let mut steps = vec![RoadStep::default(); 3000];
+    RoadGen::new(road, v, dt, 1).fill(&mut steps);
+    let (mut worst_z, mut worst_zd) = (0.0f64, 0.0f64);
+    // After 1 s (90 time constants) the start-up transient is gone.
+    for (k, s) in steps.iter().enumerate().skip(1000) {
+        let t_end = (k + 1) as f64 * dt;
+        worst_z = worst_z.max((s.z_end - a * gain * (w * t_end - lag).sin()).abs());
+        let t = k as f64 * dt;
+        worst_zd = worst_zd.max((s.zd[0] - a * gain * w * (w * t - lag).cos()).abs());
+    }
+    assert!(worst_z < 1e-6 * a, "enveloped height off the exact steady state by {worst_z:e} m");
+    assert!(worst_zd < 1e-5 * a * w, "enveloped velocity off the exact steady state by {worst_zd:e} m/s");
+    // The envelope is felt: the attenuation here is 7 %, far beyond the tolerance.
+    assert!(1.0 - gain > 0.05);
+}
+
+/// With a contact length the Lyapunov estimate (docs/model.md §7.1) carries the envelope as a
+/// sixth state, and the simulation through the enveloped road converges to it; the point
+/// follower's estimate differs by more than the tolerance, so the test sees the envelope.
+#[test]
+fn enveloped_random_road_rms_converges_to_the_six_state_lyapunov() {
+    let v = truck();
+    let (s, kmh, l) = (Suspension::symmetric(537.2e3, 39.3e3), 40.0, 1.0);
+    let speed = kmh / 3.6;
+    let road = Road { kind: RoadKind::Random { grade: Grade::C }, contact_length_m: l };
+    let cfg = SimConfig { dt_s: 0.001, duration_s: 1000.0, warmup_s: 20.0 };
+    let seeds = [11u64, 12, 13];
+    let mut ms = [[0.0f64; 3]; 2];
+    for seed in seeds {
+        for (l, st) in sim::simulate(&v, &both(s), &road, speed, seed, &cfg).iter().enumerate() {
+            ms[l][0] += st.rms_sprung_acceleration_m_s2.powi(2) / 3.0;
+            ms[l][1] += st.rms_workspace_m.powi(2) / 3.0;
+            ms[l][2] += st.rms_tire_load_coefficient.powi(2) / 3.0;
+        }
+    }
+    for (i, load) in Load::BOTH.iter().enumerate() {
+        let lin = LinearCorner::new(&v, &s, *load);
+        let exact = stationary_rms_enveloped(&lin, road_pole(), road_gain(Grade::C, speed), l / (2.0 * speed)).unwrap();
+        assert_eq!(stationary_rms_on(&road, &lin, speed), Some(exact));
+        let point = stationary_rms(&lin, road_pole(), road_gain(Grade::C, speed)).unwrap();
+        let pairs = [
+            ("acceleration", ms[i][0].sqrt(), exact.sprung_acceleration_m_s2, point.sprung_acceleration_m_s2),
+            ("workspace", ms[i][1].sqrt(), exact.workspace_m, point.workspace_m),
+            ("tire load", ms[i][2].sqrt(), exact.tire_load_coefficient, point.tire_load_coefficient),
+        ];
+        for (what, sim, ex, pt) in pairs {
+            let err = (sim - ex).abs() / ex;
+            eprintln!("{what} {load:?}: sim {sim:.5} enveloped {ex:.5} point {pt:.5}");
+            assert!(err < 0.03, "{what} {load:?}: sim {sim} exact {ex} ({:.2} %)", err * 100.0);
+            if what == "acceleration" {
+                assert!((pt - ex).abs() / ex > 0.06, "{what} {load:?}: the envelope changes nothing ({pt} vs {ex})");
             }
         }
     }

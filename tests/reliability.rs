@@ -136,6 +136,9 @@ const CASES: &[Case] = &[
     case("pulse_spacing_shorter_than_pulse.toml", "pulse_train", "road.spacing_m", 20, &["0.2 m", "0.3 m"]),
     case("pulse_zero_height.toml", "single_pulse", "road.height_mm", 17, &["0 mm"]),
     case("pulse_train_zero_count.toml", "pulse_train", "road.count", 21, &["0 pulses"]),
+    case("contact_length_negative.toml", "random", "road.contact_length_m", 23, &["-0.25", ">= 0"]),
+    case("contact_length_nan.toml", "random", "road.contact_length_m", 23, &["NaN"]),
+    case("contact_length_too_short.toml", "random", "road.contact_length_m", 23, &["0.005 m", "20 km/h", "0.0111 m"]),
     // The plan.
     case("plan_over_size_cap.toml", "random", "run.max_runs", 28, &["64 runs", "cap of 10"]),
     case("zero_max_runs.toml", "random", "run.max_runs", 28, &["0 is not allowed"]),

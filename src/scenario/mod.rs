@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use toml::de::{DeTable, DeValue};
 
 use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
-use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
+use crate::road::{Pulse, PulseShape, PulseTrain, Road, RoadKind, Segment};
 use crate::sim::{RunSpec, SimConfig};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection};
 use raw::{RawGrid, RawRoadKind, RawScenario};
@@ -77,7 +77,7 @@ pub struct Scenario {
     /// Optional cap on the time off the ground (either load), s.
     pub time_off_ground_cap: Option<f64>,
     pub initial: Initial,
-    pub road: RoadKind,
+    pub road: Road,
     pub speeds_kmh: Vec<f64>,
     pub seeds: Vec<u64>,
     pub sim: SimConfig,
@@ -347,7 +347,26 @@ fn validate(raw: RawScenario, text: &str) -> Result<Scenario, Invalid> {
     }
 
     // Road.
-    let (road, duration_s) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
+    let (kind, duration_s) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
+    let contact_length_m = non_negative("road.contact_length_m", raw.road.contact_length_m.unwrap_or(0.0))?;
+    if contact_length_m > 0.0 {
+        // The envelope's time constant L/(2V) must span a step at the highest speed: RK4 of
+        // e' = (z − e)/τ is accurate for dt ≤ τ and unstable beyond dt ≈ 2.8·τ.
+        let v_max = run.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+        let shortest = 2.0 * v_max * dt;
+        if contact_length_m < shortest {
+            return Err(bad(
+                "road.contact_length_m",
+                format!(
+                    "{} m is too short for dt_s = {dt} s at {} km/h: the envelope's time constant L/(2V) must be at least dt_s, \
+                     so give at least {shortest:.4} m, or 0 for a point follower",
+                    Num(contact_length_m),
+                    Num(v_max * 3.6)
+                ),
+            ));
+        }
+    }
+    let road = Road { kind, contact_length_m };
     if warmup >= duration_s {
         return Err(bad("run.warmup_s", format!("{warmup} s is not less than the road's duration {duration_s} s")));
     }

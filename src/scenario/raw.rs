@@ -198,6 +198,10 @@ pub struct RawRoad {
     pub amplitude_mm: Option<f64>,
     /// Sine road wavelength, m (temporal frequency V/λ).
     pub wavelength_m: Option<f64>,
+    /// Tire contact-patch length along the road, m (any kind; default 0, the paper's point
+    /// follower): the tire follows the road enveloped over this length, a first-order
+    /// low-pass of time constant L/(2V) (docs/model.md §3.5).
+    pub contact_length_m: Option<f64>,
 }
 
 /// One segment of a hybrid road.

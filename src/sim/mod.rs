@@ -21,7 +21,7 @@ use lanes::V;
 
 use crate::comfort::WkFilter;
 use crate::error::ParamError;
-use crate::road::{RoadGen, RoadKind, RoadStep};
+use crate::road::{Road, RoadGen, RoadKind, RoadStep};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, positive};
 
 
@@ -822,9 +822,10 @@ fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize
 
 /// Simulates any number of runs on one road realisation (`LANES` at a time) and returns
 /// their statistics in order. Call [`check`] first.
-pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: &RoadKind, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
+pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: impl Into<Road>, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
+    let road = road.into();
     runs.chunks(LANES)
-        .flat_map(|batch| simulate_batch(vehicle, batch, road, speed_m_s, seed, cfg, 0))
+        .flat_map(|batch| simulate_batch(vehicle, batch, &road, speed_m_s, seed, cfg, 0))
         .collect()
 }
 
@@ -834,13 +835,13 @@ pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: &RoadKind, speed_m_s:
 pub fn simulate_batch(
     vehicle: &Vehicle,
     runs: &[RunSpec],
-    road: &RoadKind,
+    road: impl Into<Road>,
     speed_m_s: f64,
     seed: u64,
     cfg: &SimConfig,
     refine: u32,
 ) -> Vec<RunStats> {
-    let road = RoadGen::with_refinement(road.clone(), speed_m_s, cfg.dt_s, seed, refine);
+    let road = RoadGen::with_refinement(road, speed_m_s, cfg.dt_s, seed, refine);
     let scale = 1u64 << refine;
     let steps = cfg.steps() * scale;
     let mut batch = Batch::new(vehicle, runs, road, steps, cfg.warmup_steps() * scale);
@@ -854,7 +855,7 @@ pub fn simulate_batch(
 pub fn simulate_traced(
     vehicle: &Vehicle,
     runs: &[RunSpec],
-    road: &RoadKind,
+    road: impl Into<Road>,
     speed_m_s: f64,
     seed: u64,
     cfg: &SimConfig,
@@ -871,7 +872,7 @@ pub fn simulate_traced(
 pub fn simulate_traced_lanes(
     vehicle: &Vehicle,
     runs: &[RunSpec],
-    road: &RoadKind,
+    road: impl Into<Road>,
     speed_m_s: f64,
     seed: u64,
     cfg: &SimConfig,
@@ -908,14 +909,14 @@ pub fn free_decay(
 ) -> anyhow::Result<Vec<RunStats>> {
     let flat = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 1.0 };
     let all: Vec<usize> = (0..runs.len()).collect();
-    traced(vehicle, runs, &flat, 1.0, 0, cfg, decimate, Some(initial), &all, sink)
+    traced(vehicle, runs, flat, 1.0, 0, cfg, decimate, Some(initial), &all, sink)
 }
 
 #[allow(clippy::too_many_arguments)]
 fn traced(
     vehicle: &Vehicle,
     runs: &[RunSpec],
-    road: &RoadKind,
+    road: impl Into<Road>,
     speed_m_s: f64,
     seed: u64,
     cfg: &SimConfig,
@@ -926,7 +927,7 @@ fn traced(
 ) -> anyhow::Result<Vec<RunStats>> {
     let decimate = decimate.max(1);
     let steps = cfg.steps();
-    let road = RoadGen::new(road.clone(), speed_m_s, cfg.dt_s, seed);
+    let road = RoadGen::new(road, speed_m_s, cfg.dt_s, seed);
     let mut batch = Batch::new(vehicle, runs, road, steps, cfg.warmup_steps());
     if let Some(x) = initial {
         batch.s.w = [x.sprung_m - x.unsprung_m; LANES];
