@@ -182,6 +182,9 @@ fn summary(o: &mut String, sc: &Scenario, r: &Report) {
         v.tire_stiffness_n_per_m / 1e3,
         v.tire_damping_ns_per_m / 1e3
     );
+    if let Some(l) = r.tire_contact_length_m {
+        let _ = writeln!(o, "<tr><th>tire contact length</th><td>{l} m: the tire follows the road enveloped over its patch (docs/model.md §3.5)</td></tr>");
+    }
     let cap = sc.tire_load_cap.map_or(String::new(), |c| format!("; Index3 &lt; {c} (tire load cap)"));
     let _ = writeln!(o, "<tr><th>limits</th><td>Index4 &lt; 0 mm (no top-out, empty); Index5 &gt; −{} mm (bump stop, full){cap}</td></tr>", r.travel_limit_mm);
     let _ = writeln!(o, "</table>");

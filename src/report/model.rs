@@ -210,6 +210,10 @@ pub struct Report {
     pub travel_limit_mm: f64,
     pub speeds_kmh: Vec<f64>,
     pub seeds: Vec<u64>,
+    /// The tire's contact length when the road is enveloped over it (docs/model.md §3.5),
+    /// present only then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tire_contact_length_m: Option<f64>,
     pub initial: Initial,
     pub stages: Vec<StageReport>,
     pub design: Design,
@@ -235,6 +239,7 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
         travel_limit_mm: travel,
         speeds_kmh: sc.speeds_kmh.clone(),
         seeds: sc.seeds.clone(),
+        tire_contact_length_m: (sc.road.contact_length_m > 0.0).then_some(sc.road.contact_length_m),
         initial: Initial {
             stiffness_n_per_mm: init.stiffness_n_per_m / 1e3,
             damping_ns_per_mm: init.tension_damping_ns_per_m / 1e3,

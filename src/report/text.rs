@@ -27,6 +27,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
         let _ = writeln!(o, "{}", r.description);
     }
     let _ = writeln!(o, "speeds {:?} km/h, seeds {:?}, travel limit {} mm", r.speeds_kmh, r.seeds, r.travel_limit_mm);
+    if let Some(l) = r.tire_contact_length_m {
+        let _ = writeln!(o, "the tire follows the road enveloped over its {l} m contact patch (docs/model.md §3.5)");
+    }
     if let Some(c) = &r.corner {
         h(&mut o, "Corner at its limits (docs/model.md §8)");
         for (label, value) in c.lines() {
