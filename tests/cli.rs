@@ -238,11 +238,13 @@ fn every_shipped_scenario_runs() {
         let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
         let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert!(j["design"]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0, "{name}");
-        assert_eq!(j["stages"].as_array().unwrap().len(), 3, "{name}");
+        // A matching scenario walks the three stages; a [design] scenario (pothole) has one.
+        let stages = if std::fs::read_to_string(&path).unwrap().contains("\n[design]") { 1 } else { 3 };
+        assert_eq!(j["stages"].as_array().unwrap().len(), stages, "{name}");
         names.push(name);
     }
     names.sort();
-    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
+    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "pothole", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
 }
 
 /// `--spawn` without a viewer on PATH still writes everything and says how to get one.
