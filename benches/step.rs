@@ -52,7 +52,17 @@ fn main() {
     let vc = Vehicle { corner, ..v };
     let road_d = RoadKind::Random { grade: Grade::D };
     let stiff: Vec<RunSpec> = runs.iter().map(|r| RunSpec { suspension: Suspension { stiffness_n_per_m: r.suspension.stiffness_n_per_m + 100e3, ..r.suspension }, ..*r }).collect();
-    let all = time(&|| sim::simulate(&vc, &stiff, &road_d, 40.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 41);
+    // ... with the tire following the road enveloped over a 0.25 m contact patch (§3.5), and
+    // without. Timed in alternating rounds, so that a change in the machine's load does not
+    // fall on one of the two only.
+    let road_env = suspviz::physics::Road { kind: road_d.clone(), contact_length_m: 0.25 };
+    let (mut all_point, mut all) = ((f64::INFINITY, 0.0), (f64::INFINITY, 0.0));
+    for _ in 0..3 {
+        let p = time(&|| sim::simulate(&vc, &stiff, &road_d, 40.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 14);
+        let e = time(&|| sim::simulate(&vc, &stiff, &road_env, 40.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps * LANES as f64, 14);
+        all_point = (all_point.0.min(p.0), p.1);
+        all = (all.0.min(e.0), e.1);
+    }
     let one = time(&|| sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2, steps, 15);
     let road_only = time(
         &|| {
@@ -85,8 +95,25 @@ fn main() {
         best,
         sc.total_run_steps() as f64 / best / 1e6
     );
+    let road_env_only = time(
+        &|| {
+            let r = suspviz::physics::Road { kind: road.clone(), contact_length_m: 0.25 };
+            let mut g = suspviz::physics::RoadGen::new(r, 30.0 / 3.6, cfg.dt_s, 1);
+            let mut buf = vec![suspviz::physics::RoadStep::default(); 256];
+            let mut acc = 0.0;
+            for _ in 0..(cfg.steps() / 256) {
+                g.fill(&mut buf);
+                acc += buf[0].z_end;
+            }
+            acc
+        },
+        steps,
+        41,
+    );
     println!("road alone:                        {:.2} ns per step, shared by a batch (best; median {:.2})", road_only.0, road_only.1);
+    println!("road alone, enveloped (0.25 m):    {:.2} ns per step, shared by a batch (best; median {:.2})", road_env_only.0, road_env_only.1);
     println!("batched ({LANES} runs in lockstep): {:.2} ns per run-step, one core (best of 41; median {:.2})", batch.0, batch.1);
-    println!("batched, every corner element on:  {:.2} ns per run-step, one core (best of 41; median {:.2})", all.0, all.1);
+    println!("batched, every corner element on:  {:.2} ns per run-step, one core (best of 42; median {:.2} of the last 14), point follower", all_point.0, all_point.1);
+    println!("  ... and the tire's envelope:     {:.2} ns per run-step, one core (best of 42; median {:.2} of the last 14)", all.0, all.1);
     println!("one run per batch:                 {:.2} ns per run-step, one core (best of 15; median {:.2})", one.0, one.1);
 }

@@ -222,7 +222,7 @@ fn corner_kernel_equals_a_plain_rk4_of_the_nonlinear_model() {
     let v = truck(corner(110.0, 5.0));
     let designs = [Suspension::with_ratio(400e3, 27e3, 2.0), Suspension::with_ratio(450e3, 30e3, 0.7)];
     let runs: Vec<RunSpec> = designs.iter().flat_map(|&s| both(s)).collect();
-    let batched = sim::simulate(&v, &runs, &harsh_road(), 40.0 / 3.6, 5, &SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.5 });
+    let batched = sim::simulate(&v, &runs, harsh_road(), 40.0 / 3.6, 5, &SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.5 });
     // Every element acts on this road: both stops touched, the wheel airborne.
     for (run, s) in runs.iter().zip(&batched) {
         assert!(s.peak_bump_stop_force_n.unwrap() > 0.0 || run.load == Load::Empty, "{:?}: bump stop never touched", run.load);
@@ -363,6 +363,9 @@ fn without_the_envelope_tire_damping_on_white_noise_does_not_converge() {
     // The test above passes because of the envelope, not by luck of the road.
     let v = truck(corner(110.0, 5.0));
     let changes = halving_dt(&v, &Road::point(harsh_road()));
+    for (name, x, y, rel) in &changes {
+        eprintln!("point follower, {name}: {x} at dt, {y} at dt/2 ({:.3} %)", rel * 100.0);
+    }
     let (name, _, _, worst) = changes.into_iter().max_by(|a, b| a.3.total_cmp(&b.3)).unwrap();
     assert!(worst > 0.01, "the point follower converges too ({name}: {:.3} %): the envelope test shows nothing", worst * 100.0);
     // Without tire damping the point follower converges: it is ct·zr' that does not.
