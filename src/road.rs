@@ -294,10 +294,22 @@ struct Envelope {
     eb: [[f64; 4]; 5],
     /// Envelope state, m.
     e: f64,
+    /// For a road without a deterministic part, the same stages folded with the road filter's
+    /// (`z_j = ra[j]·r + rb[j]·u`): `e_i = ea[i]·e + fr[i]·r + fu[i]·u` and
+    /// `e_i' = ga[i]·e + gr[i]·r + gu[i]·u`.
+    fr: [f64; 5],
+    fu: [f64; 5],
+    ga: [f64; 4],
+    gr: [f64; 4],
+    gu: [f64; 4],
 }
 
 impl Envelope {
-    fn new(tau: f64, dt: f64) -> Self {
+    /// A placeholder for the point follower's loop, never applied.
+    const NONE: Envelope =
+        Envelope { inv_tau: 0.0, ea: [0.0; 5], eb: [[0.0; 4]; 5], e: 0.0, fr: [0.0; 5], fu: [0.0; 5], ga: [0.0; 4], gr: [0.0; 4], gu: [0.0; 4] };
+
+    fn new(tau: f64, dt: f64, (ra, rb): ([f64; 5], [f64; 5])) -> Self {
         let inv_tau = 1.0 / tau;
         // Coefficients over (e, z_1..z_4): e_i and k_i = (z_i − e_i)/τ.
         let (mut ea, mut eb) = ([0.0; 5], [[0.0; 4]; 5]);
@@ -315,7 +327,31 @@ impl Envelope {
         let w = [1.0, 2.0, 2.0, 1.0];
         ea[4] = 1.0 + dt / 6.0 * (0..4).map(|i| w[i] * ka[i]).sum::<f64>();
         eb[4] = std::array::from_fn(|j| dt / 6.0 * (0..4).map(|i| w[i] * kb[i][j]).sum::<f64>());
-        Envelope { inv_tau, ea, eb, e: 0.0 }
+        let fold = |b: &[f64; 4], c: &[f64; 5]| (0..4).map(|j| b[j] * c[j]).sum::<f64>();
+        let fr: [f64; 5] = std::array::from_fn(|i| fold(&eb[i], &ra));
+        let fu: [f64; 5] = std::array::from_fn(|i| fold(&eb[i], &rb));
+        Envelope {
+            inv_tau,
+            ea,
+            eb,
+            e: 0.0,
+            fr,
+            fu,
+            ga: std::array::from_fn(|i| -inv_tau * ea[i]),
+            gr: std::array::from_fn(|i| inv_tau * (ra[i] - fr[i])),
+            gu: std::array::from_fn(|i| inv_tau * (rb[i] - fu[i])),
+        }
+    }
+
+    /// The envelope's stages of a step of the random road alone (filter state `r`, input `u`
+    /// held over the step), and its step.
+    #[inline(always)]
+    fn random_step(&mut self, r: f64, u: f64, step: &mut RoadStep) {
+        let e = self.e;
+        step.z = std::array::from_fn(|i| self.ea[i] * e + self.fr[i] * r + self.fu[i] * u);
+        step.zd = std::array::from_fn(|i| self.ga[i] * e + self.gr[i] * r + self.gu[i] * u);
+        self.e = self.ea[4] * e + self.fr[4] * r + self.fu[4] * u;
+        step.z_end = self.e;
     }
 
     /// Replaces the road's stage values by the envelope's, and steps it.
@@ -360,14 +396,14 @@ impl RoadGen {
     /// realisation resolved more finely.
     pub fn with_refinement(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
         let road = road.into();
-        let envelope = road.envelope_time_constant_s(speed_m_s).map(|tau| Envelope::new(tau, dt / f64::from(1u32 << refine)));
+        let step_dt = dt / f64::from(1u32 << refine);
+        let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
+        let envelope = road.envelope_time_constant_s(speed_m_s).map(|tau| Envelope::new(tau, step_dt, (ra, rb)));
         let kind = road.kind;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0);
         let mut bridge_rng = ChaCha8Rng::seed_from_u64(seed);
         bridge_rng.set_stream(1);
-        let step_dt = dt / f64::from(1u32 << refine);
-        let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
         Self {
             ra,
             rb,
@@ -442,6 +478,22 @@ impl RoadGen {
 
     /// Fills `out` with the next `out.len()` steps.
     pub fn fill(&mut self, out: &mut [RoadStep]) {
+        // The envelope is chosen once per block, not tested per step: the point follower's
+        // loop is the one without it.
+        match self.envelope.take() {
+            None => {
+                let mut none = Envelope::NONE;
+                self.fill_steps::<false>(out, &mut none)
+            }
+            Some(mut env) => {
+                self.fill_steps::<true>(out, &mut env);
+                self.envelope = Some(env);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn fill_steps<const ENVELOPE: bool>(&mut self, out: &mut [RoadStep], env: &mut Envelope) {
         let dt = self.dt;
         let det = self.kind.has_deterministic();
         let random = !self.schedule.is_empty();
@@ -462,6 +514,14 @@ impl RoadGen {
                 }
                 let u = self.schedule[self.segment].1 * w;
                 let r = self.zr;
+                if ENVELOPE && !det {
+                    // The random road alone: its envelope straight from the filter's state.
+                    env.random_step(r, u, &mut step);
+                    self.zr = self.ra[4] * r + self.rb[4] * u;
+                    *s = step;
+                    self.step += 1;
+                    continue;
+                }
                 step.z = std::array::from_fn(|i| self.ra[i] * r + self.rb[i] * u);
                 step.zd = std::array::from_fn(|i| self.ka[i] * r + self.kb[i] * u);
                 self.zr = self.ra[4] * r + self.rb[4] * u;
@@ -476,7 +536,7 @@ impl RoadGen {
                 }
                 step.z_end += self.kind.deterministic(t + dt, self.speed_m_s).0;
             }
-            if let Some(env) = &mut self.envelope {
+            if ENVELOPE {
                 env.apply(&mut step);
             }
             *s = step;

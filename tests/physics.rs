@@ -4,7 +4,7 @@
 
 use suspviz::physics::{WkFilter, wk_magnitude_analog};
 use suspviz::physics::Indexes;
-use suspviz::physics::{Grade, Pulse, PulseShape, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
+use suspviz::physics::{Grade, Pulse, PulseShape, PulseTrain, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
 use suspviz::physics::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms, stationary_rms_enveloped, stationary_rms_on};
 
@@ -115,6 +115,47 @@ fn the_envelope_of_a_sine_road_is_the_first_order_low_pass() {
     assert!(worst_zd < 1e-5 * a * w, "enveloped velocity off the exact steady state by {worst_zd:e} m/s");
     // The envelope is felt: the attenuation here is 7 %, far beyond the tolerance.
     assert!(1.0 - gain > 0.05);
+}
+
+/// The envelope's unrolled stages (folded with the road filter's on a random road, applied to
+/// the generated stages when the road has pulses) are the RK4 of `e' = (z − e)/τ` stepped
+/// plainly, stage after stage, on the point follower's road.
+#[test]
+fn the_envelope_is_the_rk4_of_its_equation_on_the_generated_road() {
+    let (v, dt, l) = (40.0 / 3.6, 0.001, 0.25);
+    let tau = l / (2.0 * v);
+    let pulses = PulseTrain { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.05, length_m: 1.0, start_m: 5.0 }, spacing_m: 8.0, count: None };
+    for kind in [RoadKind::Random { grade: Grade::D }, RoadKind::RandomPulse { grade: Grade::D, train: pulses }] {
+        let n = 20_000;
+        let (mut point, mut env) = (vec![RoadStep::default(); n], vec![RoadStep::default(); n]);
+        RoadGen::new(Road::point(kind.clone()), v, dt, 7).fill(&mut point);
+        RoadGen::new(Road { kind: kind.clone(), contact_length_m: l }, v, dt, 7).fill(&mut env);
+        let mut e = 0.0;
+        let mut worst = 0.0f64;
+        let scale = point.iter().map(|s| s.z_end.abs()).fold(0.0, f64::max);
+        for (p, got) in point.iter().zip(&env) {
+            let f = |z: f64, e: f64| (z - e) / tau;
+            let e1 = e;
+            let k1 = f(p.z[0], e1);
+            let e2 = e + 0.5 * dt * k1;
+            let k2 = f(p.z[1], e2);
+            let e3 = e + 0.5 * dt * k2;
+            let k3 = f(p.z[2], e3);
+            let e4 = e + dt * k3;
+            let k4 = f(p.z[3], e4);
+            e += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            for (a, b) in [(e1, got.z[0]), (e2, got.z[1]), (e3, got.z[2]), (e4, got.z[3]), (e, got.z_end)] {
+                worst = worst.max((a - b).abs() / scale);
+            }
+            for (a, b) in [(k1, got.zd[0]), (k2, got.zd[1]), (k3, got.zd[2]), (k4, got.zd[3])] {
+                worst = worst.max((a - b).abs() * tau / scale);
+            }
+        }
+        assert!(worst < 1e-12, "{}: the envelope differs from its plain RK4 by {worst:e} of the road's range", kind.name());
+        // And it is not the point follower's road.
+        let moved = point.iter().zip(&env).map(|(p, g)| (p.zd[0] - g.zd[0]).abs()).fold(0.0, f64::max);
+        assert!(moved * tau / scale > 1e-3, "{}: the envelope changes nothing", kind.name());
+    }
 }
 
 /// With a contact length the Lyapunov estimate (docs/model.md §7.1) carries the envelope as a
