@@ -305,11 +305,17 @@ fn free_decay_through_the_bump_stop_and_off_the_ground_conserves_energy() {
 /// on the same road realisation (Brownian refinement), with the relative change of each.
 fn halving_dt(v: &Vehicle, road: &Road) -> Vec<(String, f64, f64, f64)> {
     let cfg = SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.0 };
-    let runs = both(Suspension::with_ratio(400e3, 27e3, 1.5));
+    // The levelled spring sags by its full-load deflection at both loads: a stiffer one keeps
+    // both stops within reach.
+    let k = if v.corner.spring == SpringKind::Levelled { 700e3 } else { 400e3 };
+    let runs = both(Suspension::with_ratio(k, 27e3, 1.5));
     let a = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 0);
     let b = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 1);
-    // The contacts happen: the comparison includes them.
-    assert!(a[1].bump_stop_contact_s.unwrap() > 0.1 && a[0].rebound_stop_contact_s.unwrap() > 0.05 && a[0].time_off_ground_s > 0.1);
+    // The contacts happen, at one load or the other: the comparison includes them.
+    let most = |f: &dyn Fn(&sim::RunStats) -> f64| a.iter().map(f).fold(0.0, f64::max);
+    assert!(most(&|s| s.bump_stop_contact_s.unwrap()) > 0.1, "no bump-stop contact: {a:?}");
+    assert!(most(&|s| s.rebound_stop_contact_s.unwrap()) > 0.05, "no rebound-stop contact: {a:?}");
+    assert!(most(&|s| s.time_off_ground_s) > 0.1, "the wheel never leaves the ground: {a:?}");
     let values = |s: &[sim::RunStats]| {
         let mut x: Vec<(String, f64)> = Indexes::new(&s[0], &s[1]).to_array().iter().enumerate().map(|(i, v)| (format!("index{}", i + 1), *v)).collect();
         for (l, st) in Load::BOTH.iter().zip(s) {
@@ -340,19 +346,22 @@ fn halving_dt_with_contacts_and_tire_damping_changes_every_index_little() {
     // The real tire damping (2 N·s/mm) and every element acting. The tire follows the road
     // enveloped over its 0.25 m contact patch (docs/model.md §3.5), so zr' is continuous and
     // the damping part ct·(zr' − zu') of the tire force that decides contact converges.
-    let v = truck(corner(110.0, 5.0));
-    assert_eq!(v.tire_damping_ns_per_m, 2.0e3);
     // The road of the plain-RK4 agreement test, on which both stops are touched at both
     // loads, the wheel leaves the ground and the damper passes its knee: every contact lasts
-    // long against dt (a contact time counts steps, so it resolves dt per contact).
+    // long against dt (a contact time counts steps, so it resolves dt per contact). The
+    // steel spring and the levelled air spring, each with every other element.
     let road = Road { kind: harsh_road(), contact_length_m: 0.25 };
-    let changes = halving_dt(&v, &road);
-    assert!(changes.len() >= 7 + 2 * 5, "every index and every element's figures compared: {changes:?}");
-    for (name, x, y, rel) in &changes {
-        eprintln!("{name}: {x} at dt, {y} at dt/2 ({:.3} %)", rel * 100.0);
-    }
-    for (name, x, y, rel) in changes {
-        assert!(rel < 0.01, "{name}: {x} at dt vs {y} at dt/2 ({:.3} %)", rel * 100.0);
+    for spring in [SpringKind::Linear, SpringKind::Levelled] {
+        let v = truck(Corner { spring, ..corner(110.0, 5.0) });
+        assert_eq!(v.tire_damping_ns_per_m, 2.0e3);
+        let changes = halving_dt(&v, &road);
+        assert!(changes.len() >= 7 + 2 * 5, "every index and every element's figures compared: {changes:?}");
+        for (name, x, y, rel) in &changes {
+            eprintln!("{spring:?}, {name}: {x} at dt, {y} at dt/2 ({:.3} %)", rel * 100.0);
+        }
+        for (name, x, y, rel) in changes {
+            assert!(rel < 0.01, "{spring:?}, {name}: {x} at dt vs {y} at dt/2 ({:.3} %)", rel * 100.0);
+        }
     }
 }
 
