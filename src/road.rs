@@ -492,7 +492,6 @@ impl RoadGen {
         }
     }
 
-    #[inline(always)]
     fn fill_steps<const ENVELOPE: bool>(&mut self, out: &mut [RoadStep], env: &mut Envelope) {
         let dt = self.dt;
         let det = self.kind.has_deterministic();

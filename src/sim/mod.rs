@@ -823,9 +823,13 @@ fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize
 /// Simulates any number of runs on one road realisation (`LANES` at a time) and returns
 /// their statistics in order. Call [`check`] first.
 pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: impl Into<Road>, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
-    let road = road.into();
+    simulate_road(vehicle, runs, &road.into(), speed_m_s, seed, cfg)
+}
+
+/// [`simulate`] proper: not generic, so that it is compiled once, here, whoever calls it.
+fn simulate_road(vehicle: &Vehicle, runs: &[RunSpec], road: &Road, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
     runs.chunks(LANES)
-        .flat_map(|batch| simulate_batch(vehicle, batch, &road, speed_m_s, seed, cfg, 0))
+        .flat_map(|batch| simulate_batch_road(vehicle, batch, road, speed_m_s, seed, cfg, 0))
         .collect()
 }
 
@@ -841,6 +845,10 @@ pub fn simulate_batch(
     cfg: &SimConfig,
     refine: u32,
 ) -> Vec<RunStats> {
+    simulate_batch_road(vehicle, runs, &road.into(), speed_m_s, seed, cfg, refine)
+}
+
+fn simulate_batch_road(vehicle: &Vehicle, runs: &[RunSpec], road: &Road, speed_m_s: f64, seed: u64, cfg: &SimConfig, refine: u32) -> Vec<RunStats> {
     let road = RoadGen::with_refinement(road, speed_m_s, cfg.dt_s, seed, refine);
     let scale = 1u64 << refine;
     let steps = cfg.steps() * scale;
