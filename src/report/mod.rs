@@ -8,6 +8,7 @@
 mod html;
 pub mod model;
 pub mod text;
+pub use model::map_report;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -127,7 +128,18 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
             };
             pts.push(Point::new(stage, *p as usize, first.coefficient, suspension, rows.iter().map(|r| cell_of(r)).collect()));
         }
-        if !pts.is_empty() {
+        if pts.is_empty() {
+            continue;
+        }
+        if stage == Stage::Map {
+            let carried = stages.last().map_or_else(|| crate::plan::initial_design(sc), |s: &crate::model::StageResult| s.chosen_point().suspension);
+            let grid = crate::plan::stage_points(sc, Stage::Map, &carried).map.ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
+            if grid.nx() * grid.ny() != pts.len() {
+                return Err(anyhow!("indexes.parquet: the map has {} points, the scenario's [map] {}", pts.len(), grid.nx() * grid.ny()));
+            }
+            let map = crate::model::analyse_map(sc, pts, start, grid, &stages);
+            stages.push(map);
+        } else {
             stages.push(analyse(sc, stage, pts, start));
         }
     }
@@ -157,4 +169,13 @@ pub fn render(sc: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Resul
 pub fn report(dir: &Path, format: Format) -> anyhow::Result<String> {
     let (sc, outcome) = read_folder(dir)?;
     render(&sc, &outcome, format)
+}
+
+/// The colour scale of every heatmap (viridis, five stops): `t` from 0 (low) to 1 (high).
+pub(crate) fn scale_color(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 5] = [[68.0, 1.0, 84.0], [59.0, 82.0, 139.0], [33.0, 145.0, 140.0], [94.0, 201.0, 98.0], [253.0, 231.0, 37.0]];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (STOPS.len() - 1) as f64;
+    let i = (t.floor() as usize).min(STOPS.len() - 2);
+    let f = t - i as f64;
+    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
 }

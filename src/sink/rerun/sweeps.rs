@@ -31,12 +31,12 @@ struct Axis {
 impl Axis {
     fn for_stage(stage: Stage, values: &[f64]) -> Axis {
         let candidates: &[(&'static str, f64, &'static str)] = match stage {
-            Stage::Stiffness | Stage::Design => &[("stiffness_N_per_mm", 1.0, "N/mm"), ("stiffness_N_per_m", 1e3, "N/m")],
+            Stage::Stiffness | Stage::Design | Stage::Map => &[("stiffness_N_per_mm", 1.0, "N/mm"), ("stiffness_N_per_m", 1e3, "N/m")],
             Stage::Damping => &[("damping_N_s_per_m", 1e3, "N·s/m"), ("damping_mN_s_per_m", 1e6, "mN·s/m")],
             Stage::Ratio => &[("ratio_x100", 100.0, "r × 100"), ("ratio_x10000", 1e4, "r × 10000")],
         };
         let quantity = match stage {
-            Stage::Stiffness | Stage::Design => "stiffness",
+            Stage::Stiffness | Stage::Design | Stage::Map => "stiffness",
             Stage::Damping => "damping",
             Stage::Ratio => "ratio",
         };
@@ -52,6 +52,25 @@ impl Axis {
     fn x(&self, value: f64) -> i64 {
         (value * self.factor).round() as i64
     }
+}
+
+use crate::report::model::SEED_CURVES;
+
+/// Min, median and max over the seeds of each index (NaN where every seed diverged).
+fn band(seeds: &[[f64; 7]]) -> [[f64; 7]; 3] {
+    let mut out = [[f64::NAN; 7]; 3];
+    for j in 0..7 {
+        let mut v: Vec<f64> = seeds.iter().map(|s| s[j]).filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        out[0][j] = v[0];
+        out[1][j] = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+        out[2][j] = v[n - 1];
+    }
+    out
 }
 
 /// How a limit is written on its plot: the title's suffix and the line's legend name.
@@ -127,6 +146,7 @@ pub(super) struct Sweeps {
     pub(super) rec: RecordingStream,
     id: String,
     tabs: Vec<StageTab>,
+    map_tab: Option<Node>,
     design_tab: Option<Node>,
 }
 
@@ -140,11 +160,15 @@ impl Sweeps {
             [TimeColumn::new_sequence(SWEEP_TIMELINE, [CURSOR_HOME])],
             Scalars::new([f64::NAN]).columns_of_unit_batches()?,
         )?;
-        Ok(Self { rec, id: id.to_string(), tabs: vec![], design_tab: None })
+        Ok(Self { rec, id: id.to_string(), tabs: vec![], map_tab: None, design_tab: None })
     }
 
     /// One stage's tab: the Index plots, the frequencies and damping ratios, the header.
     pub(super) fn write_stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
+        if st.stage == Stage::Map {
+            self.map_tab = Some(super::map::write(&self.rec, st, map_header(scenario, st))?);
+            return Ok(());
+        }
         let rec = &self.rec;
         let stage = st.stage;
         let sname = stage.as_str();
@@ -161,9 +185,9 @@ impl Sweeps {
         // One series per speed and seed (the order of the cells): colour by speed, a lighter
         // colour and another marker for each further seed.
         let n_series = n_sp * n_seeds;
-        let mut speed_names = Vec::new();
-        let mut speed_colors = Vec::new();
-        let mut speed_markers = Vec::new();
+        let mut speed_names: Vec<String> = Vec::new();
+        let mut speed_colors: Vec<Rgba> = Vec::new();
+        let mut speed_markers: Vec<MarkerShape> = Vec::new();
         for (si, v) in scenario.speeds_kmh.iter().enumerate() {
             for (ei, seed) in scenario.seeds.iter().enumerate() {
                 speed_names.push(if n_seeds > 1 { format!("{v} km/h · seed {seed}") } else { format!("{v} km/h") });
@@ -177,11 +201,30 @@ impl Sweeps {
         let marker = if single { 6.0 } else { 2.5 };
 
         // values[point][series][index], engineering units; a diverged cell is NaN (a gap).
-        let table: Vec<Vec<[f64; 7]>> = st
+        let mut table: Vec<Vec<[f64; 7]>> = st
             .points
             .iter()
             .map(|p| p.cells.iter().map(|c| if c.diverged { [f64::NAN; 7] } else { engineering_units(&c.indexes) }).collect())
             .collect();
+        let mut n_series = n_series;
+        if n_seeds > SEED_CURVES {
+            // Many seeds: per speed, the band between the seeds' min and max and their median.
+            table = table.iter().map(|row| row.chunks(n_seeds).flat_map(|seeds| band(seeds)).collect()).collect();
+            n_series = 3 * n_sp;
+            (speed_names, speed_colors, speed_markers) = (Vec::new(), Vec::new(), Vec::new());
+            for (si, v) in scenario.speeds_kmh.iter().enumerate() {
+                let c = speed_color(si, n_sp);
+                for (name, color, marker) in [
+                    (format!("{v} km/h · min–max of {n_seeds} seeds"), lighten(c, 0.5), MarkerShape::Down),
+                    (format!("{v} km/h · median"), c, MarkerShape::Circle),
+                    (format!("{v} km/h · min–max of {n_seeds} seeds"), lighten(c, 0.5), MarkerShape::Up),
+                ] {
+                    speed_names.push(name);
+                    speed_colors.push(color);
+                    speed_markers.push(marker);
+                }
+            }
+        }
 
         let mut index_plots = Vec::new();
         for (j, info) in INDEX_INFO.iter().enumerate() {
@@ -437,6 +480,7 @@ impl Sweeps {
             let grid = Node::grid(format!("{key}/grid"), "Indexes, frequencies, damping ratios", t.views, 3);
             tabs.push(Node::vertical(key, t.title, vec![Node::View(about), grid], vec![1.0, 13.0]));
         }
+        tabs.extend(self.map_tab.take());
         if let Some(d) = self.design_tab.take() {
             tabs.push(d);
         }
@@ -456,7 +500,7 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
             p0.stiffness_n_per_m / 1e3,
             (p0.tension_damping_ns_per_m * p0.compression_damping_ns_per_m).sqrt() / 1e3
         ),
-        Stage::Design => "one design".into(),
+        Stage::Design | Stage::Map => "one design".into(),
     };
     let c = &st.points[st.chosen];
     let chosen = match st.stage {
@@ -474,7 +518,9 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
         let edges: Vec<String> = st.ranges.iter().map(|r| format!("{} – {}", limit_name(r.low_limit), limit_name(r.high_limit))).collect();
         format!("feasible **{}** (green bar; edges: {})", ranges_text(st.stage, &st.ranges), edges.join("; "))
     };
-    let seeds = if s.seeds.len() > 1 {
+    let seeds = if s.seeds.len() > SEED_CURVES {
+        format!(" Per speed, the median of the {} seeds and the band between their min and max (▽ min, △ max).", s.seeds.len())
+    } else if s.seeds.len() > 1 {
         format!(" One curve per speed and seed ({} seeds: lighter colours and other markers).", s.seeds.len())
     } else {
         String::new()
@@ -497,3 +543,29 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
     format!("**{stage}** at {fixed}: chosen **{chosen}** ◆ — {feasible}.{seeds}")
 }
 
+
+/// The line above the map: grid, fixed parameter, feasible share, best point, the stages.
+fn map_header(s: &Scenario, st: &StageResult) -> String {
+    let r = crate::report::map_report(s, st);
+    let best = match &r.best {
+        Some(b) => format!(
+            "map's best (pink) **{:.1} N/mm, {:.2} / {:.2} N·s/mm**, objective {:.4}",
+            b.stiffness_n_per_mm, b.tension_damping_ns_per_mm, b.compression_damping_ns_per_mm, b.objective
+        ),
+        None => format!("**no feasible point** (binding: {})", r.binding_limit.map_or("-", |l| l.describe())),
+    };
+    let seq = r.sequential.as_ref().map_or(String::new(), |q| {
+        let d = q.best_vs_sequential_percent.map_or(String::new(), |d| format!(": the map's best is {d:+.2} % on the objective"));
+        format!(" The stages' path is in blue, their choice (orange, last) has objective {:.4}{d}.", q.objective)
+    });
+    format!(
+        "**Map** {} × {} points at {} {:.3} {}: **{:.1} %** feasible (white outline; infeasible cells dimmed; at least {:.0} % of the seeds at each speed); {best}. Contours: each limit's margin = 0.{seq}",
+        r.x_values.len(),
+        r.y_values.len(),
+        r.fixed,
+        r.fixed_value,
+        r.fixed_unit,
+        100.0 * r.feasible_fraction,
+        100.0 * r.feasible_share_required
+    )
+}
