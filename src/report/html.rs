@@ -461,11 +461,11 @@ fn map_figure(st: &StageResult, mr: &MapReport) -> anyhow::Result<String> {
         // The colour bar.
         let mut cb = ChartBuilder::on(&bar).margin_top(40).margin_bottom(54).margin_right(4).y_label_area_size(0).right_y_label_area_size(44)
             .build_cartesian_2d(0.0..1.0, lo..hi).map_err(plot_err)?;
-        let span = hi - lo;
-        let fb = move |v: &f64| tick(*v, span);
+        let scale = hi - lo;
+        let fb = move |v: &f64| tick(*v, scale);
         cb.configure_mesh().disable_mesh().disable_x_axis().label_style((FONT, TICKS * 0.85)).y_label_formatter(&fb).draw().map_err(plot_err)?;
         cb.draw_series((0..64).map(|k| {
-            let (a, b) = (lo + span * k as f64 / 64.0, lo + span * (k + 1) as f64 / 64.0);
+            let (a, b) = (lo + scale * k as f64 / 64.0, lo + scale * (k + 1) as f64 / 64.0);
             let c = super::scale_color((k as f64 + 0.5) / 64.0);
             Rectangle::new([(0.0, a), (1.0, b)], RGBColor(c[0], c[1], c[2]).filled())
         }))
@@ -731,18 +731,14 @@ fn linear_panel(area: &Area, p: &Panel) -> anyhow::Result<()> {
 }
 
 /// The axes of a panel: descriptions, ticks numbered from the spans, a light grid (or none).
-fn mesh<'a, X, Y>(
-    chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
+fn mesh<'a>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
     x_label: &str,
     y_label: &str,
     x: (f64, f64),
     y: (f64, f64),
     grid: bool,
-) -> anyhow::Result<()>
-where
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
-{
+) -> anyhow::Result<()> {
     let (xs, ys) = (x.1 - x.0, y.1 - y.0);
     let fx = move |v: &f64| tick(*v, xs);
     let fy = move |v: &f64| tick(*v, ys);
