@@ -512,7 +512,7 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<crate::roughness::Descri
         return Err(usage(format!("--lateral-m is for a .crg file; {} sets road.lateral_m itself", args.file.display())));
     }
     let s = load(&args.file)?;
-    match &s.road {
+    match &s.road.kind {
         crate::road::RoadKind::Profile(road) => {
             let p = &road.profile;
             let summary = s.road_summary.clone().expect("a profile road is described when loaded");
@@ -534,23 +534,32 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<crate::roughness::Descri
             let seed = s.seeds[0];
             let speed_index = s.speeds_kmh.iter().position(|&x| x == v_kmh);
             let duration = speed_index.map_or(s.sim.duration_s, |i| s.durations_s[i]);
-            let (z, _) = generated_road(kind, v_kmh / 3.6, s.sim.dt_s, seed, duration);
+            // The road as generated (what is classified), and as the tire sees it (with a
+            // contact length, its envelope).
+            let raw: crate::road::Road = kind.clone().into();
+            let (z, _) = generated_road(&raw, v_kmh / 3.6, s.sim.dt_s, seed, duration);
+            let (mut under, _) = generated_road(&s.road, v_kmh / 3.6, s.sim.dt_s, seed, duration);
             let dx = v_kmh / 3.6 * s.sim.dt_s;
             let mut z = z;
             let (mean, grade) = crate::profile::detrend(&mut z, dx);
-            let (summary, psd, fit) = Summary::of(None, &z, dx, mean, grade, 0.0);
+            for (i, u) in under.iter_mut().enumerate() {
+                *u -= mean + grade * (i as f64 * dx - 0.5 * (z.len() - 1) as f64 * dx);
+            }
+            let (summary, psd, fit) = Summary::of(None, &z, dx, mean, grade, s.road.contact_length_m);
             let title = format!("generated {} road of scenario {} at {v_kmh} km/h, seed {seed}, {duration} s", kind.name(), s.name);
-            let mut d = Described::new(title, summary, z.clone(), z, dx, psd, fit);
+            let mut d = Described::new(title, summary, z, under, dx, psd, fit);
             let speeds: Vec<f64> = args.speed_kmh.map_or_else(|| s.speeds_kmh.clone(), |v| vec![v]);
             d.speeds = speeds
                 .iter()
                 .map(|&v| {
                     let i = s.speeds_kmh.iter().position(|&x| x == v);
-                    let (_, zd) = generated_road(kind, v / 3.6, s.sim.dt_s, seed, i.map_or(s.sim.duration_s, |i| s.durations_s[i]));
+                    let (_, zd) = generated_road(&s.road, v / 3.6, s.sim.dt_s, seed, i.map_or(s.sim.duration_s, |i| s.durations_s[i]));
                     SpeedRms { speed_kmh: v, rms_road_velocity_m_s: (zd.iter().map(|x| x * x).sum::<f64>() / zd.len() as f64).sqrt() }
                 })
                 .collect();
-            if matches!(kind, crate::road::RoadKind::Random { .. } | crate::road::RoadKind::Hybrid { .. } | crate::road::RoadKind::RandomPulse { .. }) {
+            if s.road.contact_length_m == 0.0
+                && matches!(kind, crate::road::RoadKind::Random { .. } | crate::road::RoadKind::Hybrid { .. } | crate::road::RoadKind::RandomPulse { .. })
+            {
                 d.notes.push(format!(
                     "the generated road's velocity is white noise held over a step: its RMS grows as dt = {} s shrinks",
                     s.sim.dt_s
@@ -563,9 +572,9 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<crate::roughness::Descri
 
 /// A generated road's displacement at every step end (from 0 at the start) and its velocity
 /// at every step start, as the simulation sees them.
-fn generated_road(kind: &crate::road::RoadKind, v: f64, dt: f64, seed: u64, duration: f64) -> (Vec<f64>, Vec<f64>) {
+fn generated_road(road: &crate::road::Road, v: f64, dt: f64, seed: u64, duration: f64) -> (Vec<f64>, Vec<f64>) {
     let steps = (duration / dt).round() as usize;
-    let mut road_gen = crate::road::RoadGen::new(kind.clone(), v, dt, seed);
+    let mut road_gen = crate::road::RoadGen::new(road.clone(), v, dt, seed);
     let mut buf = vec![crate::road::RoadStep::default(); steps];
     road_gen.fill(&mut buf);
     let mut z = Vec::with_capacity(steps + 1);

@@ -304,6 +304,10 @@ pub struct Report {
     pub travel_limit_mm: f64,
     pub speeds_kmh: Vec<f64>,
     pub seeds: Vec<u64>,
+    /// The tire's contact length when the road is enveloped over it (docs/model.md §3.5),
+    /// present only then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tire_contact_length_m: Option<f64>,
     pub initial: Initial,
     pub stages: Vec<StageReport>,
     /// Present only with a `[map]`.
@@ -318,7 +322,7 @@ pub struct Report {
     pub road: Option<RoadReport>,
 }
 
-/// A profile road: its file, ISO 8608 class and IRI (docs/model.md §3.5–3.6).
+/// A profile road: its file, ISO 8608 class and IRI (docs/model.md §3.6–3.7).
 #[derive(Debug, Clone, Serialize)]
 pub struct RoadReport {
     pub file: String,
@@ -385,6 +389,8 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
         travel_limit_mm: travel,
         speeds_kmh: sc.speeds_kmh.clone(),
         seeds: sc.seeds.clone(),
+        // A profile names its contact length with the road (its moving average, not the envelope).
+        tire_contact_length_m: (sc.road.contact_length_m > 0.0 && !matches!(sc.road.kind, crate::road::RoadKind::Profile(_))).then_some(sc.road.contact_length_m),
         initial: Initial {
             stiffness_n_per_mm: init.stiffness_n_per_m / 1e3,
             damping_ns_per_mm: init.tension_damping_ns_per_m / 1e3,

@@ -38,6 +38,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
             let _ = writeln!(o, "note: {n}");
         }
     }
+    if let Some(l) = r.tire_contact_length_m {
+        let _ = writeln!(o, "the tire follows the road enveloped over its {l} m contact patch (docs/model.md §3.5)");
+    }
     if let Some(c) = &r.corner {
         h(&mut o, "Corner at its limits (docs/model.md §8)");
         for (label, value) in c.lines() {

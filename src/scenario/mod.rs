@@ -10,7 +10,7 @@ use toml::de::{DeTable, DeValue};
 use crate::plan::Param;
 use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
 use crate::profile::{self, Columns, ProfileRoad};
-use crate::road::{Pulse, PulseShape, PulseTrain, RoadKind, Segment};
+use crate::road::{Pulse, PulseShape, PulseTrain, Road, RoadKind, Segment};
 use crate::roughness::Summary;
 use crate::sim::{RunSpec, SimConfig};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection};
@@ -109,7 +109,7 @@ pub struct Scenario {
     /// Optional cap on the time off the ground (either load), s.
     pub time_off_ground_cap: Option<f64>,
     pub initial: Initial,
-    pub road: RoadKind,
+    pub road: Road,
     /// A profile road described (its file, size, ISO 8608 class, IRI); `None` otherwise.
     pub road_summary: Option<Summary>,
     pub speeds_kmh: Vec<f64>,
@@ -164,7 +164,7 @@ impl Scenario {
 
     /// How often a profile road is driven over at each speed (1 or less: once).
     pub fn road_laps(&self) -> Vec<f64> {
-        match &self.road {
+        match &self.road.kind {
             RoadKind::Profile(p) => self.speeds_kmh.iter().zip(&self.durations_s).map(|(v, d)| v / 3.6 * d / p.length_m()).collect(),
             _ => vec![],
         }
@@ -424,12 +424,32 @@ fn validate(raw: RawScenario, text: &str, path: &Path, files: &RoadFiles) -> Res
     }
 
     // Road.
-    let (road, durations_s, road_summary) = if raw.road.kind == RawRoadKind::Profile {
+    let contact_length_m = non_negative("road.contact_length_m", raw.road.contact_length_m.unwrap_or(0.0))?;
+    let (kind, durations_s, road_summary) = if raw.road.kind == RawRoadKind::Profile {
+        // A profile's contact length is its exact moving average (§3.6), not the envelope.
         profile_road(&raw.road, &run.speeds_kmh, path, files)?
     } else {
-        let (road, d) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
-        (road, vec![d; run.speeds_kmh.len()], None)
+        let (kind, d) = road(&raw.road, run.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6)?;
+        if contact_length_m > 0.0 {
+            // The envelope's time constant L/(2V) must span a step at the highest speed: RK4 of
+            // e' = (z − e)/τ is accurate for dt ≤ τ and unstable beyond dt ≈ 2.8·τ.
+            let v_max = run.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+            let shortest = 2.0 * v_max * dt;
+            if contact_length_m < shortest {
+                return Err(bad(
+                    "road.contact_length_m",
+                    format!(
+                        "{} m is too short for dt_s = {dt} s at {} km/h: the envelope's time constant L/(2V) must be at least dt_s, \
+                         so give at least {shortest:.4} m, or 0 for a point follower",
+                        Num(contact_length_m),
+                        Num(v_max * 3.6)
+                    ),
+                ));
+            }
+        }
+        (kind, vec![d; run.speeds_kmh.len()], None)
     };
+    let road = Road { kind, contact_length_m };
     let duration_s = durations_s.iter().copied().fold(0.0, f64::max);
     let shortest = durations_s.iter().copied().fold(f64::INFINITY, f64::min);
     if warmup >= shortest {
@@ -825,7 +845,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         K::Profile => "profile",
     };
     // Which optional keys each kind takes.
-    let present: [(&str, bool); 17] = [
+    let present: [(&str, bool); 16] = [
         ("grade", r.grade.is_some()),
         ("duration_s", r.duration_s.is_some()),
         ("segments", r.segments.is_some()),
@@ -839,7 +859,6 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         ("wavelength_m", r.wavelength_m.is_some()),
         ("file", r.file.is_some()),
         ("lateral_m", r.lateral_m.is_some()),
-        ("contact_length_m", r.contact_length_m.is_some()),
         ("distance_column", r.distance_column.is_some()),
         ("elevation_column", r.elevation_column.is_some()),
         ("kind", true),

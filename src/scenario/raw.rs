@@ -213,8 +213,10 @@ pub struct RawRoad {
     /// Profile road, .crg only: the long section at this lateral offset from the reference
     /// line, m, left positive (default 0; interpolated between long sections).
     pub lateral_m: Option<f64>,
-    /// The tire's contact length, m: > 0 drives the moving average of the profile over it
-    /// (the tire's envelopment); 0 (default) a point follower.
+    /// Tire contact-patch length along the road, m (any kind; default 0, the paper's point
+    /// follower): the tire follows the road enveloped over this length, on a generated road a
+    /// first-order low-pass of time constant L/(2V) (docs/model.md §3.5), on a profile its
+    /// exact moving average over L (§3.6).
     pub contact_length_m: Option<f64>,
     /// Profile road, .csv/.parquet: the distance column (m), default `distance_m`.
     pub distance_column: Option<String>,
