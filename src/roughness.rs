@@ -380,7 +380,12 @@ impl Described {
             }
         }
         if s.contact_length_m > 0.0 {
-            let _ = writeln!(o, "  tire contact length {} m (the road under the tire is the profile's moving average over it)", s.contact_length_m);
+            let how = if s.source.is_some() {
+                "the road under the tire is the profile's moving average over it"
+            } else {
+                "the road under the tire is the generated road's first-order envelope, τ = L/(2V)"
+            };
+            let _ = writeln!(o, "  tire contact length {} m ({how})", s.contact_length_m);
         }
         if !self.speeds.is_empty() {
             let v: Vec<String> = self.speeds.iter().map(|r| format!("{} km/h {:.3} m/s", r.speed_kmh, r.rms_road_velocity_m_s)).collect();
