@@ -515,8 +515,9 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
     let table = report("table");
     let class = summary["summary"]["class"].as_str().unwrap();
     assert!(table.contains(&format!("on the road roads/pave.crg: ISO 8608 class {class}")), "{table}");
-    assert!(report("markdown").contains("IRI"));
-    assert!(report("html").contains("IRI"));
+    let beside = format!("on the road roads/pave.crg: ISO 8608 class {class}");
+    assert!(report("markdown").contains(&beside));
+    assert!(report("html").contains(&beside), "the HTML report names the road beside the feasible ranges");
     suspviz().arg("replay").arg("--verify").arg(&folder).assert().success();
     // Changed: refused, exit 2, saying so.
     let mut bytes = std::fs::read(road.join("pave.crg")).unwrap();

@@ -288,6 +288,9 @@ fn stage_section(o: &mut String, sc: &Scenario, r: &Report, st: &StageResult, sr
             limit_text(lim[1])
         );
     }
+    if let Some(rd) = &r.road {
+        let _ = writeln!(o, "<li>on the road {}: {}</li>", esc(&rd.file), esc(&rd.describe));
+    }
     if r.seeds.len() > 1 {
         for (seed, rs) in &sr.feasible_ranges_per_seed {
             let t: Vec<String> = rs.iter().map(|x| format!("{} – {}", num(x[0], 4), num(x[1], 4))).collect();
