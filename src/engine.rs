@@ -219,6 +219,7 @@ fn run_stage(
             if selected { start_runs.iter().filter_map(|r| it.runs.iter().position(|i| i == r)).collect() } else { vec![] }
         };
         let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
+            let tapes = Tapes::new(scenario, which.iter().map(|&n| &items[n]).filter(|it| lanes_of(it).is_empty()));
             which
                 .par_iter()
                 .map(|&n| {
@@ -226,7 +227,12 @@ fn run_stage(
                     let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
                     let lanes = lanes_of(it);
                     let r = if lanes.is_empty() {
-                        (n, simulate(scenario, it, &runs), None)
+                        let stats = match tapes.take(scenario, it) {
+                            Some(tape) => sim::simulate_on(&scenario.vehicle, &runs, &tape, &scenario.sim),
+                            None => simulate(scenario, it, &runs),
+                        };
+                        tapes.done(scenario, it);
+                        (n, stats, None)
                     } else {
                         let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
                         (n, stats, Some(blocks))
@@ -270,6 +276,50 @@ fn run_stage(
         assert_eq!(t.len(), scenario.speeds_kmh.len() * scenario.seeds.len(), "one traced batch per speed and seed");
     }
     Ok(Swept { result, specs, start_traces })
+}
+
+/// The roads of one sweep that more than one batch runs on, each recorded when its first
+/// batch starts and dropped when its last one is done, so only the roads in flight are held
+/// (the items are road-major, and each thread works through a run of them).
+struct Tapes {
+    /// Per road (speed-major, then seed): the tape, and the batches still to run on it.
+    slots: Vec<(std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize)>,
+}
+
+impl Tapes {
+    fn new<'a>(scenario: &Scenario, items: impl Iterator<Item = &'a Item>) -> Self {
+        let slots = (0..scenario.speeds_kmh.len() * scenario.seeds.len()).map(|_| (std::sync::Mutex::new(None), AtomicUsize::new(0))).collect::<Vec<_>>();
+        let t = Tapes { slots };
+        for it in items {
+            t.slot(scenario, it).1.fetch_add(1, Ordering::Relaxed);
+        }
+        t
+    }
+
+    fn slot(&self, scenario: &Scenario, it: &Item) -> &(std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize) {
+        &self.slots[it.speed * scenario.seeds.len() + it.seed]
+    }
+
+    /// The road of `it`, recorded on first use; `None` when only one batch runs on it.
+    fn take(&self, scenario: &Scenario, it: &Item) -> Option<Arc<sim::RoadTape>> {
+        let (tape, left) = self.slot(scenario, it);
+        if left.load(Ordering::Acquire) < 2 && tape.lock().expect("tape lock").is_none() {
+            return None;
+        }
+        let mut t = tape.lock().expect("tape lock");
+        let tape = t.get_or_insert_with(|| {
+            Arc::new(sim::RoadTape::record(&scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim))
+        });
+        Some(Arc::clone(tape))
+    }
+
+    /// `it` is done: the road's tape goes when no batch needs it any more.
+    fn done(&self, scenario: &Scenario, it: &Item) {
+        let (tape, left) = self.slot(scenario, it);
+        if left.fetch_sub(1, Ordering::AcqRel) == 1 {
+            tape.lock().expect("tape lock").take();
+        }
+    }
 }
 
 fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {

@@ -71,7 +71,7 @@ pub mod physics {
     pub use crate::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
     pub use crate::indexes::{INDEX_INFO, IndexInfo, Indexes, engineering_units};
     pub use crate::road::{F0_HZ, Grade, N0_PER_M, Pulse, PulseShape, PulseTrain, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
-    pub use crate::sim::{InitialState, LANES, RunSpec, RunStats, RunTrace, SimConfig, SimError, TraceBlock, check, free_decay, simulate, simulate_batch, simulate_traced};
+    pub use crate::sim::{InitialState, LANES, RoadTape, RunSpec, RunStats, RunTrace, SimConfig, SimError, TraceBlock, check, free_decay, simulate, simulate_batch, simulate_on, simulate_traced};
     pub use crate::vehicle::{
         FrequencySummary, G, LinearCorner, Load, Mode, Modes, StationaryRms, Suspension, Transmissibility, Vehicle, initial_selection,
         partial_damping_ratio, partial_frequency_hz, stationary_rms, stationary_rms_enveloped, stationary_rms_on,

@@ -560,3 +560,28 @@ fn batched_kernel_equals_a_plain_rk4_of_the_model() {
         }
     }
 }
+
+/// A recorded road replays the generator's values: every run on a tape gives the statistics
+/// of the same run on its own generated road, bit for bit, over several batches, with a
+/// warm-up that ends inside a block, on a hybrid road and on a pulse train.
+#[test]
+fn a_recorded_road_gives_the_same_bits() {
+    let v = truck();
+    let runs: Vec<RunSpec> = (0..20)
+        .map(|i| RunSpec { suspension: Suspension::with_ratio(3e5 + 2e4 * i as f64, 2.5e4, 1.0 + 0.1 * i as f64), load: if i % 2 == 0 { Load::Empty } else { Load::Full } })
+        .collect();
+    let cfg = SimConfig { dt_s: 1e-3, duration_s: 7.0, warmup_s: 0.3337 };
+    let hybrid = RoadKind::Hybrid { segments: vec![Segment { grade: Grade::B, duration_s: 3.0 }, Segment { grade: Grade::D, duration_s: 4.0 }] };
+    let train = RoadKind::RandomPulse {
+        grade: Grade::C,
+        train: PulseTrain { pulse: Pulse { shape: PulseShape::Cosine, height_m: -0.05, length_m: 0.5, start_m: 3.0 }, spacing_m: 7.0, count: None },
+    };
+    for road in [hybrid, train] {
+        for seed in [1, 7] {
+            let tape = std::sync::Arc::new(sim::RoadTape::record(&road, 11.0, seed, &cfg));
+            let on_tape = sim::simulate_on(&v, &runs, &tape, &cfg);
+            let generated = sim::simulate(&v, &runs, &road, 11.0, seed, &cfg);
+            assert_eq!(on_tape, generated, "{road:?}, seed {seed}");
+        }
+    }
+}

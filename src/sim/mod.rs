@@ -21,6 +21,8 @@ use lanes::V;
 
 use crate::comfort::WkFilter;
 use crate::error::ParamError;
+use std::sync::Arc;
+
 use crate::road::{Road, RoadGen, RoadKind, RoadStep};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, positive};
 
@@ -652,6 +654,69 @@ fn run_block(
     }
 }
 
+/// A road realisation recorded once, step by step, and replayed by any number of batches: the
+/// values its generator gives every batch, so the same bits, made once instead of once per
+/// batch (a stage or map with many points has many batches on each road).
+pub struct RoadTape {
+    steps: Vec<RoadStep>,
+    dt: f64,
+}
+
+impl RoadTape {
+    /// The whole road of a run at `speed_m_s` and `seed`, as [`simulate`] generates it.
+    pub fn record(road: impl Into<Road>, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Self {
+        let mut g = RoadGen::new(road, speed_m_s, cfg.dt_s, seed);
+        let mut steps = vec![RoadStep::default(); cfg.steps() as usize];
+        for block in steps.chunks_mut(BLOCK) {
+            g.fill(block);
+        }
+        RoadTape { steps, dt: g.dt() }
+    }
+}
+
+/// Where a batch takes its road from: a generator, or a tape and the next step on it.
+enum Feed {
+    Gen(RoadGen),
+    Tape(Arc<RoadTape>, usize),
+}
+
+impl From<RoadGen> for Feed {
+    fn from(g: RoadGen) -> Self {
+        Feed::Gen(g)
+    }
+}
+
+impl Feed {
+    fn dt(&self) -> f64 {
+        match self {
+            Feed::Gen(g) => g.dt(),
+            Feed::Tape(t, _) => t.dt,
+        }
+    }
+
+    fn fill(&mut self, out: &mut [RoadStep]) {
+        match self {
+            Feed::Gen(g) => g.fill(out),
+            Feed::Tape(t, at) => {
+                out.copy_from_slice(&t.steps[*at..*at + out.len()]);
+                *at += out.len();
+            }
+        }
+    }
+}
+
+/// Like [`simulate`], on a recorded road (the same bits).
+pub fn simulate_on(vehicle: &Vehicle, runs: &[RunSpec], tape: &Arc<RoadTape>, cfg: &SimConfig) -> Vec<RunStats> {
+    assert_eq!(tape.steps.len() as u64, cfg.steps(), "the tape holds the run's steps");
+    runs.chunks(LANES)
+        .flat_map(|batch| {
+            let mut b = Batch::new(vehicle, batch, Feed::Tape(Arc::clone(tape), 0), cfg.steps(), cfg.warmup_steps());
+            while b.next_block(cfg.steps()).is_some() {}
+            b.finish()
+        })
+        .collect()
+}
+
 /// One batch being stepped: its parameters, state and statistics, its road, and the buffers
 /// of one block.
 struct Batch {
@@ -661,7 +726,7 @@ struct Batch {
     s: State,
     a: Acc,
     wk: WkFilter,
-    road: RoadGen,
+    road: Feed,
     dt: f64,
     steps: u64,
     warm: u64,
@@ -673,7 +738,8 @@ struct Batch {
 }
 
 impl Batch {
-    fn new(vehicle: &Vehicle, runs: &[RunSpec], road: RoadGen, steps: u64, warm: u64) -> Self {
+    fn new(vehicle: &Vehicle, runs: &[RunSpec], road: impl Into<Feed>, steps: u64, warm: u64) -> Self {
+        let road = road.into();
         let (p, static_defl, n_runs) = params(vehicle, runs);
         let dt = road.dt();
         Batch {
