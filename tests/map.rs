@@ -338,3 +338,36 @@ fn a_share_of_one_is_every_seed() {
     let spread = &without["stages"][0]["edge_spread"];
     assert!(spread.as_array().is_some_and(|a| !a.is_empty()), "{spread}");
 }
+
+/// A map alone: no stages, the design is the map's best point, its share and weights are the
+/// map's own; the report, the tables and the recordings are all there.
+#[test]
+fn a_map_alone_designs_its_best_point() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SCENARIO[..SCENARIO.find("[matching]").unwrap()].to_string()
+        + "[map]\nx = \"damping\"\ny = \"ratio\"\nx_coefficients = [0.6, 0.8, 1.0, 1.2]\ny_coefficients = [1.0, 1.5, 2.0]\nstiffness = 1.1\nfeasible_share = 0.5\nweights = { index1 = 1.0, index2 = 0.0, index3 = 0.0 }\n";
+    let (folder, json) = run(tmp.path(), "map_test", &text);
+    assert_eq!(json["stages"].as_array().unwrap().len(), 0);
+    let m = &json["map"];
+    assert_eq!((m["x"].as_str(), m["y"].as_str(), m["fixed"].as_str()), (Some("damping"), Some("ratio"), Some("stiffness")));
+    assert_eq!(m["feasible_share_required"].as_f64(), Some(0.5));
+    assert!(m["sequential"].is_null(), "no stages, no sequential choice");
+    let k0 = json["initial"]["stiffness_n_per_mm"].as_f64().unwrap();
+    assert!((m["fixed_value"].as_f64().unwrap() - 1.1 * k0).abs() < 1e-9 * k0);
+    let rows = read_rows(&folder);
+    let map = points(&rows, "map");
+    assert_eq!(map.len(), 12);
+    // Weights 1, 0, 0: the objective is normalised Index1 alone.
+    let reference: Vec<&Row> = map.values().find(|rs| rs[0].start).unwrap().clone();
+    for rs in map.values() {
+        let n: f64 = rs.iter().zip(&reference).map(|(r, f)| r.index[0] / f.index[0]).sum::<f64>() / rs.len() as f64;
+        assert!((rs[0].objective - n).abs() < 1e-12);
+    }
+    let best = map.values().filter(|rs| rs[0].point_feasible).min_by(|a, b| a[0].objective.total_cmp(&b[0].objective)).expect("a feasible point");
+    let d = &json["design"];
+    assert_eq!(d["tension_damping_ns_per_mm"].as_f64(), Some(best[0].tension));
+    assert_eq!(d["stiffness_n_per_mm"].as_f64(), Some(best[0].stiffness));
+    for f in ["indexes.parquet", "frequency.parquet", "sweeps.rrd", "scenario.toml"] {
+        assert!(folder.join(f).is_file(), "{f}");
+    }
+}
