@@ -15,6 +15,8 @@
 //! - bad files: exit code 2, the file and the line or record named, no output written;
 //! - a run on a profile records the file's name, SHA-256 and lateral offset, the report names
 //!   the class and IRI, and `replay --verify` refuses a changed file;
+//! - the engine runs each speed for its own duration (the profile's length at that speed), on
+//!   its road's tape as alone;
 //! - a 10 km profile at 1 cm (1 M points) is read and classified in under a second.
 
 use std::path::{Path, PathBuf};
@@ -558,4 +560,26 @@ fn a_ten_km_profile_at_one_cm_is_read_and_classified_in_under_a_second() {
         })
         .fold(f64::INFINITY, f64::min);
     assert!(best < 1.0, "{best} s");
+}
+
+#[test]
+fn the_engine_runs_each_speed_for_its_own_duration() {
+    use suspviz::physics::{Load, RunSpec};
+    // The shipped pavé at two speeds: 9 points × 2 loads = 18 runs on each road, two batches,
+    // so the engine records each road once and replays it (a tape).
+    let text = std::fs::read_to_string(repo().join("scenarios/pave.toml")).unwrap().replace("speeds_kmh = [20.0, 40.0, 60.0]", "speeds_kmh = [20.0, 60.0]");
+    let s = suspviz::parse(&repo().join("scenarios/pave.toml"), &text).unwrap();
+    assert!((s.durations_s[0] - 18.0).abs() < 1e-9 && (s.durations_s[1] - 6.0).abs() < 1e-9, "{:?}", s.durations_s);
+    let opts = suspviz::Options { timeseries: suspviz::TimeSeries::None, decimate: 1, jobs: 1 };
+    let out = suspviz::run(&s, &opts, &mut [], &|_| {}).unwrap();
+    let stage = &out.stages[0];
+    for p in [&stage.points[0], &stage.points[stage.points.len() - 1]] {
+        let runs: Vec<RunSpec> = Load::BOTH.iter().map(|&load| RunSpec { suspension: p.suspension, load }).collect();
+        for (i, cell) in p.cells.iter().enumerate() {
+            // One run alone, on the road of its speed for that speed's duration.
+            let alone = suspviz::physics::simulate(&s.vehicle, &runs, &s.road, s.speeds_kmh[i] / 3.6, s.seeds[0], &s.sim_at(i));
+            assert_eq!(cell.empty, alone[0], "{} km/h, empty", cell.speed_kmh);
+            assert_eq!(cell.full, alone[1], "{} km/h, full", cell.speed_kmh);
+        }
+    }
 }
