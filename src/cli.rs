@@ -22,6 +22,9 @@ pub enum Command {
     /// Run a scenario: empty and full load over the road at every speed, through the stages.
     #[command(after_help = "Example: suspviz run scenarios/hybrid_ad.toml --out recordings --jobs 2")]
     Run(RunArgs),
+    /// Merge the shards of a map (`run --shard I/N`) into the folder one machine writes.
+    #[command(after_help = "Example: suspviz run scenarios/map_study.toml --shard 0/2 && suspviz run scenarios/map_study.toml --shard 1/2 && suspviz merge recordings/map_study")]
+    Merge(MergeArgs),
     /// Summarise a recording folder from its Parquet tables: feasible ranges and the design.
     #[command(after_help = "Example: suspviz report recordings/c_grade --format markdown")]
     Report(ReportArgs),
@@ -60,9 +63,41 @@ pub struct RunArgs {
     /// No progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Replace an existing recording folder of the same name.
+    /// Replace an existing recording folder of the same name (with --shard: that shard's).
     #[arg(long)]
     pub force: bool,
+    /// Run shard I of N of a map ([map] alone): a deterministic slice of its runs, written to
+    /// OUT/NAME/shards/I-of-N/ for `suspviz merge`. Without it, a job array's environment
+    /// gives the shard (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX with --shard-count,
+    /// AWS_BATCH_JOB_ARRAY_INDEX); `off` runs the whole scenario whatever the environment.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<suspviz::app::ShardArg>,
+    /// The shard count of a Kubernetes Indexed Job (its completions): the shard number is
+    /// JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub shard_count: Option<u64>,
+}
+
+fn parse_shard(s: &str) -> Result<suspviz::app::ShardArg, String> {
+    suspviz::app::ShardArg::parse(s)
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The recording folder OUT/NAME holding shards/ (written by `run --shard`).
+    pub dir: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, short)]
+    pub jobs: Option<usize>,
+    /// No summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl From<&MergeArgs> for suspviz::app::MergeArgs {
+    fn from(a: &MergeArgs) -> Self {
+        Self { dir: a.dir.clone(), jobs: a.jobs, quiet: a.quiet }
+    }
 }
 
 /// Which runs get time series.
@@ -117,6 +152,8 @@ impl From<&RunArgs> for suspviz::app::RunArgs {
             spawn: a.spawn,
             quiet: a.quiet,
             force: a.force,
+            shard: a.shard.unwrap_or_default(),
+            shard_count: a.shard_count.map(|n| n as usize),
         }
     }
 }

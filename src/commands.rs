@@ -14,6 +14,7 @@ use crate::error::UsageError;
 use crate::model::{self, Frequency, Outcome};
 use crate::plan::{self, Options, TimeSeries};
 use crate::scenario::{self, Scenario};
+use crate::shard::{self, Shard, ShardArg};
 use crate::sink::parquet::ParquetSink;
 use crate::sink::rerun::RerunSink;
 
@@ -34,8 +35,23 @@ pub struct RunArgs {
     pub spawn: bool,
     /// No progress bar and no summary.
     pub quiet: bool,
-    /// Replace an existing recording folder of the same name.
+    /// Replace an existing recording folder of the same name (with a shard: that shard's folder).
     pub force: bool,
+    /// Which shard of a map to run (`--shard I/N`, `off`, or from a job array's environment).
+    pub shard: ShardArg,
+    /// The shard count when the shard number is `JOB_COMPLETION_INDEX` (Kubernetes).
+    pub shard_count: Option<usize>,
+}
+
+/// What `merge` is asked to do.
+#[derive(Debug, Clone)]
+pub struct MergeArgs {
+    /// The recording folder `OUT/NAME` whose `shards/` to merge.
+    pub dir: PathBuf,
+    /// Worker threads (default: all cores).
+    pub jobs: Option<usize>,
+    /// No summary.
+    pub quiet: bool,
 }
 
 /// What `replay` is asked to do.
@@ -78,7 +94,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let phase = Arc::new(Mutex::new(Phase::Preparing));
     install_signal_handler(phase.clone())?;
     let scenario = load(&args.file)?;
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let jobs = jobs_of(args.jobs);
+    if let Some(sh) = shard::resolve(args.shard, args.shard_count, &scenario, &args.file)? {
+        return run_shard(args, &scenario, sh, jobs, &phase);
+    }
     let dest = args.out.join(&scenario.name);
     if dest.exists() && !args.force {
         return Err(UsageError(format!(
@@ -90,23 +109,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     clean_stale(&args.out, &scenario.name);
     let tmp = args.out.join(format!(".{}.tmp-{}", scenario.name, std::process::id()));
-    {
-        let mut p = phase.lock().expect("signal guard");
-        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        *p = Phase::Writing(tmp.clone());
-    }
-
+    start_writing(&phase, &tmp)?;
     let result = run_into(&scenario, args, jobs, &tmp);
-    let mut p = phase.lock().expect("signal guard");
-    match result {
+    match finish_writing(&phase, &tmp, &dest, None, result) {
         Ok((outcome, elapsed)) => {
-            let committed = commit(&tmp, &dest);
-            if committed.is_err() {
-                let _ = std::fs::remove_dir_all(&tmp);
-            }
-            *p = Phase::Done;
-            drop(p);
-            committed?;
             for st in &outcome.stages {
                 for (p, c) in st.diverged() {
                     eprintln!("warning: {}", model::describe_diverged(st.stage, p, c));
@@ -117,12 +123,142 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&tmp);
-            *p = Phase::Done;
-            Err(e)
-        }
+        Err(e) => Err(e),
     }
+}
+
+fn jobs_of(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1)
+}
+
+/// Creates the temporary folder `tmp` under the signal guard: from here a signal removes it.
+fn start_writing(phase: &Mutex<Phase>, tmp: &Path) -> anyhow::Result<()> {
+    let mut p = phase.lock().expect("signal guard");
+    std::fs::create_dir(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    *p = Phase::Writing(tmp.to_owned());
+    Ok(())
+}
+
+/// Moves `tmp` into place as `dest` (keeping `keep` of the old `dest`, if any), or removes it
+/// when `result` failed; either way the signal guard is done.
+fn finish_writing<T>(phase: &Mutex<Phase>, tmp: &Path, dest: &Path, keep: Option<&str>, result: anyhow::Result<T>) -> anyhow::Result<T> {
+    let _p = phase.lock().map(|mut p| {
+        *p = Phase::Done;
+        p
+    });
+    let value = match result {
+        Ok(v) => v,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(tmp);
+            return Err(e);
+        }
+    };
+    if let Err(e) = commit(tmp, dest, keep) {
+        let _ = std::fs::remove_dir_all(tmp);
+        return Err(e);
+    }
+    Ok(value)
+}
+
+/// `run --shard`: simulates the shard's slice of the map and writes `OUT/NAME/shards/I-of-N/`
+/// (through a temporary folder beside it).
+fn run_shard(args: &RunArgs, scenario: &Scenario, sh: Shard, jobs: usize, phase: &Mutex<Phase>) -> anyhow::Result<()> {
+    let work = engine::MapWork::of(scenario).expect("resolve admits a map alone");
+    let range = shard::items_of(&work, sh, &args.file)?;
+    let recording = args.out.join(&scenario.name);
+    let dest = shard::dir_of(&recording, sh);
+    if dest.exists() && !args.force {
+        return Err(UsageError(format!("{} already exists: pass --force to replace it", dest.display())).into());
+    }
+    let parent = dest.parent().expect("a shard folder has a parent");
+    std::fs::create_dir_all(parent).with_context(|| format!("cannot create the output folder {}", parent.display()))?;
+    let name = sh.dir_name();
+    clean_stale(parent, &name);
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    start_writing(phase, &tmp)?;
+    let n_runs: u64 = work.items[range.clone()].iter().map(|it| it.runs.len() as u64).sum();
+    let start = Instant::now();
+    let result = (|| -> anyhow::Result<()> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let bar = progress_bar(args.quiet, n_runs);
+        let progress = |done: u64| {
+            if let Some(b) = &bar {
+                b.set_position(done);
+            }
+        };
+        let stats = pool.install(|| engine::run_items(scenario, &work, range.clone(), &progress));
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let opts = Options { timeseries: args.timeseries, decimate: args.decimate as usize, jobs };
+        shard::write(&tmp, scenario, &work, sh, &stats, &opts).with_context(|| format!("cannot write the shard into {} (nothing was kept)", tmp.display()))
+    })();
+    finish_writing(phase, &tmp, &dest, None, result)?;
+    if !args.quiet {
+        println!(
+            "{}: shard {}/{}: {n_runs} of {} runs (work items {}..{}) simulated and written in {:.2} s",
+            scenario.name,
+            sh.index,
+            sh.count,
+            scenario.total_runs(),
+            range.start,
+            range.end,
+            start.elapsed().as_secs_f64()
+        );
+        println!("outputs in {}/; once every shard is done: suspviz merge {}", dest.display(), recording.display());
+    }
+    Ok(())
+}
+
+/// `suspviz merge OUT/NAME`: checks the shards, analyses the map from every run's statistics
+/// as `run` does, traces its reference and best points, and writes exactly the folder an
+/// unsharded `run` writes (keeping `shards/` in it), through a temporary folder beside it.
+pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
+    let phase = Arc::new(Mutex::new(Phase::Preparing));
+    install_signal_handler(phase.clone())?;
+    let start = Instant::now();
+    let dir = args.dir.components().as_path().to_owned();
+    let g = shard::gather(&dir)?;
+    let jobs = jobs_of(args.jobs);
+    let name = dir.file_name().with_context(|| format!("{}: not a recording folder", dir.display()))?.to_string_lossy().into_owned();
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    clean_stale(&parent, &name);
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    start_writing(&phase, &tmp)?;
+    let sc = &g.scenario;
+    let result = (|| -> anyhow::Result<Outcome> {
+        let in_tmp = || format!("cannot write the merged results into {} (nothing was kept)", tmp.display());
+        let with_ts = g.timeseries != TimeSeries::None;
+        let mut parquet = ParquetSink::create(&tmp, sc, with_ts).with_context(in_tmp)?;
+        let mut rerun = RerunSink::create_streaming(&tmp, sc, with_ts, None).with_context(in_tmp)?;
+        let opts = Options { timeseries: g.timeseries, decimate: g.decimate, jobs };
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let outcome = pool
+            .install(|| {
+                let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
+                engine::run_swept(sc, g.work, &g.stats, &opts, &mut sinks)
+            })
+            .with_context(in_tmp)?;
+        std::fs::write(tmp.join("scenario.toml"), &sc.source_text).with_context(in_tmp)?;
+        Ok(outcome)
+    })();
+    let outcome = finish_writing(&phase, &tmp, &dir, Some(shard::SHARDS_DIR), result)?;
+    if !args.quiet {
+        println!("merged {} shards in {:.2} s", g.count, start.elapsed().as_secs_f64());
+        print_summary(sc, &outcome, &dir, start.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+fn progress_bar(quiet: bool, total: u64) -> Option<indicatif::ProgressBar> {
+    (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(total);
+        b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}").expect("valid template"));
+        b
+    })
 }
 
 fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> anyhow::Result<(Outcome, f64)> {
@@ -132,15 +268,7 @@ fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> any
     let viewer = if args.spawn { start_viewer() } else { None };
     let mut rerun = RerunSink::create_streaming(tmp, scenario, with_ts, viewer.as_ref()).with_context(in_tmp)?;
     let opts = Options { timeseries: args.timeseries, decimate: args.decimate as usize, jobs };
-    let total = scenario.total_runs();
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(total);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}")
-                .expect("valid template"),
-        );
-        b
-    });
+    let bar = progress_bar(args.quiet, scenario.total_runs());
     let start = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let progress = |done: u64| {
@@ -161,16 +289,25 @@ fn run_into(scenario: &Scenario, args: &RunArgs, jobs: usize, tmp: &Path) -> any
     Ok((outcome, start.elapsed().as_secs_f64()))
 }
 
-/// Moves the finished temporary folder into place; an existing recording (with `--force`)
-/// is moved aside first and removed only once the new one is in place.
-fn commit(tmp: &Path, dest: &Path) -> anyhow::Result<()> {
+/// Moves the finished temporary folder into place; an existing recording (with `--force`,
+/// or the one `merge` completes) is moved aside first and removed only once the new one is
+/// in place, after its entry `keep` (the shards of a merge) is moved into the new one.
+fn commit(tmp: &Path, dest: &Path, keep: Option<&str>) -> anyhow::Result<()> {
     let old = dest.with_file_name(format!(".{}.old-{}", dest.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
     let had_old = dest.exists();
     if had_old {
         std::fs::rename(dest, &old).with_context(|| format!("cannot move the old {} aside", dest.display()))?;
     }
-    std::fs::rename(tmp, dest).with_context(|| format!("cannot move the results into {}", dest.display()))?;
+    if let Err(e) = std::fs::rename(tmp, dest) {
+        if had_old {
+            let _ = std::fs::rename(&old, dest);
+        }
+        return Err(e).with_context(|| format!("cannot move the results into {}", dest.display()));
+    }
     if had_old {
+        if let Some(k) = keep.filter(|k| old.join(k).exists()) {
+            std::fs::rename(old.join(k), dest.join(k)).with_context(|| format!("cannot move {} into {}", old.join(k).display(), dest.display()))?;
+        }
         let _ = std::fs::remove_dir_all(&old);
     }
     Ok(())

@@ -85,7 +85,7 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
 }
 
 /// stats[speed][seed][run]
-type Stats = Vec<Vec<Vec<RunStats>>>;
+pub(crate) type Stats = Vec<Vec<Vec<RunStats>>>;
 
 /// The traces of one point (its empty and full run) at every speed and seed, in item order
 /// (speed-major, then seed), block by block.
@@ -201,7 +201,7 @@ fn run_stage(
 ) -> anyhow::Result<Swept> {
     let specs = plan::runs(&grid.points);
     let items = plan::items(scenario, specs.len());
-    let mut stats: Stats = vec![vec![vec![RunStats::default(); specs.len()]; scenario.seeds.len()]; scenario.speeds_kmh.len()];
+    let mut stats = empty_stats(scenario, specs.len());
     // A map's runs are too many to trace them all: with `TimeSeries::All` it is traced as
     // with `Selected` (its reference and best points).
     let traced_all = opts.timeseries == TimeSeries::All && stage != Stage::Map;
@@ -255,21 +255,83 @@ fn run_stage(
             stats[it.speed][it.seed][i] = s;
         }
     }
-
-    let points: Vec<Point> = grid
-        .points
-        .iter()
-        .enumerate()
-        .map(|(i, &(coefficient, suspension))| Point::new(stage, i, coefficient, suspension, cells(scenario, &stats, i)))
-        .collect();
-    let result = match &grid.map {
-        Some(map) => model::analyse_map(scenario, points, grid.start, map.clone(), stages),
-        None => model::analyse(scenario, stage, points, grid.start),
-    };
+    let result = analyse_swept(scenario, stage, grid, &stats, stages);
     if let Some(t) = &start_traces {
         assert_eq!(t.len(), scenario.speeds_kmh.len() * scenario.seeds.len(), "one traced batch per speed and seed");
     }
     Ok(Swept { result, specs, start_traces })
+}
+
+/// Statistics of `n_runs` runs at every speed and seed, all default.
+pub(crate) fn empty_stats(scenario: &Scenario, n_runs: usize) -> Stats {
+    vec![vec![vec![RunStats::default(); n_runs]; scenario.seeds.len()]; scenario.speeds_kmh.len()]
+}
+
+/// A stage's points built from its runs' statistics and analysed: the one way from a sweep
+/// to its result, for a run on one machine and for `suspviz merge` alike.
+fn analyse_swept(scenario: &Scenario, stage: Stage, grid: &plan::StagePoints, stats: &Stats, previous: &[StageResult]) -> StageResult {
+    let points: Vec<Point> = grid
+        .points
+        .iter()
+        .enumerate()
+        .map(|(i, &(coefficient, suspension))| Point::new(stage, i, coefficient, suspension, cells(scenario, stats, i)))
+        .collect();
+    match &grid.map {
+        Some(map) => model::analyse_map(scenario, points, grid.start, map.clone(), previous),
+        None => model::analyse(scenario, stage, points, grid.start),
+    }
+}
+
+/// A map-only scenario's one stage, the map: its grid, runs and work items, as
+/// [`run`] sweeps them (the map starts from the initial design, there being no stage before).
+pub struct MapWork {
+    pub grid: plan::StagePoints,
+    pub specs: Vec<RunSpec>,
+    pub items: Vec<Item>,
+}
+
+impl MapWork {
+    /// `None` unless the plan is the map alone.
+    pub fn of(scenario: &Scenario) -> Option<Self> {
+        if plan::stages(scenario) != [Stage::Map] {
+            return None;
+        }
+        let grid = plan::stage_points(scenario, Stage::Map, &plan::initial_design(scenario));
+        let specs = plan::runs(&grid.points);
+        let items = plan::items(scenario, specs.len());
+        Some(Self { grid, specs, items })
+    }
+}
+
+/// Simulates the work items `which` of a map-only scenario (a shard's slice) with no sink and
+/// no trace: each item's statistics, in item order, the same bits as in [`run`].
+pub fn run_items(scenario: &Scenario, work: &MapWork, which: std::ops::Range<usize>, progress: Progress) -> Vec<Vec<RunStats>> {
+    let done = std::sync::atomic::AtomicU64::new(0);
+    which
+        .into_par_iter()
+        .map(|n| {
+            let it = &work.items[n];
+            let runs: Vec<RunSpec> = it.runs.iter().map(|&i| work.specs[i]).collect();
+            let r = simulate(scenario, it, &runs);
+            progress(done.fetch_add(runs.len() as u64, Ordering::Relaxed) + runs.len() as u64);
+            r
+        })
+        .collect()
+}
+
+/// Finishes a map-only scenario whose runs were swept elsewhere (the shards of `suspviz
+/// merge`): analyses the map from every run's statistics as [`run`] does, traces its
+/// reference and best points as [`run`] would (with selected time series, and with all,
+/// which a map treats as selected), and hands everything to the sinks in [`run`]'s order.
+pub fn run_swept(scenario: &Scenario, work: MapWork, stats: &Stats, opts: &Options, sinks: &mut [&mut dyn Sink]) -> anyhow::Result<Outcome> {
+    let result = analyse_swept(scenario, Stage::Map, &work.grid, stats, &[]);
+    let start_traces = (opts.timeseries != TimeSeries::None).then(|| trace_point(scenario, &work.specs, work.grid.start, opts));
+    let stage = Swept { result, specs: work.specs, start_traces }.hand_over(scenario, opts, sinks, None)?;
+    let outcome = Outcome::new(vec![stage]).expect("the map is a stage");
+    for s in sinks.iter_mut() {
+        s.finish(scenario, &outcome)?;
+    }
+    Ok(outcome)
 }
 
 fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {

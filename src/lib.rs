@@ -30,6 +30,7 @@ pub(crate) mod plan;
 pub(crate) mod report;
 pub(crate) mod road;
 pub(crate) mod scenario;
+pub(crate) mod shard;
 pub(crate) mod sim;
 pub(crate) mod sink;
 pub(crate) mod table;
@@ -62,7 +63,8 @@ pub mod reports {
 
 /// The commands behind the command line.
 pub mod app {
-    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RunArgs, check, replay, report, run, schema};
+    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, MergeArgs, ReplayArgs, RunArgs, check, merge, replay, report, run, schema};
+    pub use crate::shard::{Shard, ShardArg, from_env as shard_from_env};
 }
 
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.

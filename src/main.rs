@@ -17,6 +17,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(a) => app::run(&a.into()),
+        Command::Merge(a) => app::merge(&a.into()),
         Command::Report(a) => app::report(&a.dir, a.format.into(), a.output.as_deref()),
         Command::Replay(a) => app::replay(&a.into()),
         Command::Check(a) => app::check(&a.into()),

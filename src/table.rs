@@ -267,6 +267,91 @@ table! {
     }
 }
 
+table! {
+    /// A row of a shard's `runs.parquet` (`suspviz run --shard`): one run's statistics in SI
+    /// units at full precision, which `suspviz merge` rebuilds the map's cells from, so the
+    /// merged analysis sees the very bits the unsharded run's did (the engineering units of
+    /// `indexes.parquet`, mm = m·1000, do not convert back to the same bits).
+    RunRow, RUN_COLUMNS {
+        point: i32, "", "map point number, from 0 (x-major)";
+        load: Load, "", "empty or full";
+        speed_kmh: f64, "km/h", "vehicle speed";
+        seed: i64, "", "road realisation seed";
+        rms_sprung_acceleration_m_s2: f64, "m/s2", "RMS sprung acceleration";
+        rms_workspace_m: f64, "m", "RMS suspension workspace zs - zu";
+        rms_tire_load_coefficient: f64, "-", "RMS tire dynamic load coefficient";
+        max_workspace_m: f64, "m", "max of zs - zu";
+        min_workspace_m: f64, "m", "min of zs - zu";
+        static_deflection_m: f64, "m", "static suspension deflection";
+        peak_sprung_acceleration_m_s2: f64, "m/s2", "max |sprung acceleration|";
+        peak_tire_load_coefficient: f64, "-", "max |tire dynamic load coefficient|";
+        time_off_ground_s: f64, "s", "time with the tire load coefficient above 1";
+        weighted_rms_m_s2: f64, "m/s2", "ISO 2631-1 Wk-weighted RMS acceleration";
+        vdv_m_s175: f64, "m/s1.75", "vibration dose value";
+        crest_factor: f64, "-", "crest factor of the weighted acceleration";
+        bump_stop_contact_s: Option<f64>, "s", "time in bump-stop contact (null: no bump stop)";
+        peak_bump_stop_force_n: Option<f64>, "N", "peak bump-stop force (null: no bump stop)";
+        rebound_stop_contact_s: Option<f64>, "s", "time in rebound-stop contact (null: no rebound stop)";
+        peak_rebound_stop_force_n: Option<f64>, "N", "peak rebound-stop force (null: no rebound stop)";
+        peak_tire_force_n: Option<f64>, "N", "peak total tire force (null: the paper's linear model)";
+        diverged: bool, "", "the run blew up";
+    }
+}
+
+impl RunRow {
+    /// The row of one run.
+    pub fn of(point: usize, load: Load, speed_kmh: f64, seed: u64, s: &crate::sim::RunStats) -> Self {
+        Self {
+            point: point as i32,
+            load,
+            speed_kmh,
+            seed: seed as i64,
+            rms_sprung_acceleration_m_s2: s.rms_sprung_acceleration_m_s2,
+            rms_workspace_m: s.rms_workspace_m,
+            rms_tire_load_coefficient: s.rms_tire_load_coefficient,
+            max_workspace_m: s.max_workspace_m,
+            min_workspace_m: s.min_workspace_m,
+            static_deflection_m: s.static_deflection_m,
+            peak_sprung_acceleration_m_s2: s.peak_sprung_acceleration_m_s2,
+            peak_tire_load_coefficient: s.peak_tire_load_coefficient,
+            time_off_ground_s: s.time_off_ground_s,
+            weighted_rms_m_s2: s.weighted_rms_m_s2,
+            vdv_m_s175: s.vdv_m_s175,
+            crest_factor: s.crest_factor,
+            bump_stop_contact_s: s.bump_stop_contact_s,
+            peak_bump_stop_force_n: s.peak_bump_stop_force_n,
+            rebound_stop_contact_s: s.rebound_stop_contact_s,
+            peak_rebound_stop_force_n: s.peak_rebound_stop_force_n,
+            peak_tire_force_n: s.peak_tire_force_n,
+            diverged: s.diverged,
+        }
+    }
+
+    /// The run's statistics, as the simulation gave them.
+    pub fn stats(&self) -> crate::sim::RunStats {
+        crate::sim::RunStats {
+            rms_sprung_acceleration_m_s2: self.rms_sprung_acceleration_m_s2,
+            rms_workspace_m: self.rms_workspace_m,
+            rms_tire_load_coefficient: self.rms_tire_load_coefficient,
+            max_workspace_m: self.max_workspace_m,
+            min_workspace_m: self.min_workspace_m,
+            static_deflection_m: self.static_deflection_m,
+            peak_sprung_acceleration_m_s2: self.peak_sprung_acceleration_m_s2,
+            peak_tire_load_coefficient: self.peak_tire_load_coefficient,
+            time_off_ground_s: self.time_off_ground_s,
+            weighted_rms_m_s2: self.weighted_rms_m_s2,
+            vdv_m_s175: self.vdv_m_s175,
+            crest_factor: self.crest_factor,
+            bump_stop_contact_s: self.bump_stop_contact_s,
+            peak_bump_stop_force_n: self.peak_bump_stop_force_n,
+            rebound_stop_contact_s: self.rebound_stop_contact_s,
+            peak_rebound_stop_force_n: self.peak_rebound_stop_force_n,
+            peak_tire_force_n: self.peak_tire_force_n,
+            diverged: self.diverged,
+        }
+    }
+}
+
 /// The Arrow schema of a table; `metadata` goes on the schema itself, so every reader that
 /// goes through Arrow (pyarrow, pandas, polars) sees it, as well as in the Parquet footer.
 pub fn schema<R>(columns: &[Column<R>], metadata: &[(&str, String)]) -> SchemaRef {

@@ -137,13 +137,19 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
 
 /// The row of `indexes.parquet` of one cell.
 pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
+    row_of(st.stage, p.index == st.start, p.index == st.chosen, p, c)
+}
+
+/// The row of one cell of point `p` of `stage` (a shard's rows, before the stage's result
+/// exists, are made here too: [`crate::shard`]).
+pub fn row_of(stage: crate::plan::Stage, start: bool, chosen: bool, p: &Point, c: &Cell) -> IndexRow {
     let s = &p.suspension;
     let d = c.diverged;
     let n = |v: f64| (!d).then_some(v);
     let ix = crate::indexes::engineering_units(&c.indexes).map(n);
     let (e, f) = (&c.empty, &c.full);
     IndexRow {
-        stage: st.stage,
+        stage,
         point: p.index as i32,
         coefficient: p.coefficient,
         stiffness_n_per_mm: s.stiffness_n_per_m / 1e3,
@@ -161,8 +167,8 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
         index7: ix[6],
         feasible: c.feasible,
         point_feasible: p.feasible,
-        start: p.index == st.start,
-        chosen: p.index == st.chosen,
+        start,
+        chosen,
         objective: Some(p.objective),
         diverged: d,
         peak_sprung_acceleration_empty_m_s2: n(e.peak_sprung_acceleration_m_s2),
