@@ -165,7 +165,7 @@ pub fn resolve(arg: ShardArg, shard_count: Option<usize>, scenario: &Scenario, f
             scenario::Plan::Design(_) => "its [design] is one point, with nothing to split",
             scenario::Plan::MapOnly { .. } => "it has no map",
         };
-        let also = if scenario.map.is_some() { "; put the [map] in a scenario of its own (without [matching] or [design], with `fixed` set to the stages' choice) to shard it" } else { "" };
+        let also = if scenario.map.is_some() { "; put the [map] in a scenario of its own (without [matching] or [design], the parameter it does not map set to the stages' choice, e.g. ratio = 1.5) to shard it" } else { "" };
         return Err(UsageError(format!(
             "{}: cannot run shard {}/{} (from {from}): only a map alone ([map] without [matching] or [design]) can be sharded, and {what}{also}; run it whole, in one job{}",
             file.display(),
