@@ -247,8 +247,8 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     })();
     let outcome = finish_writing(&phase, &tmp, &dir, Some(shard::SHARDS_DIR), result)?;
     if !args.quiet {
-        println!("merged {} shards in {:.2} s", g.count, start.elapsed().as_secs_f64());
-        print_summary(sc, &outcome, &dir, start.elapsed().as_secs_f64());
+        let headline = format!("{}: merged {} shards ({} runs), analysed and written in {:.2} s", sc.name, g.count, sc.total_runs(), start.elapsed().as_secs_f64());
+        print_outcome(&headline, &outcome, &dir);
     }
     Ok(())
 }
@@ -361,7 +361,11 @@ fn install_signal_handler(phase: Arc<Mutex<Phase>>) -> anyhow::Result<()> {
 
 fn print_summary(s: &Scenario, o: &Outcome, dest: &Path, elapsed: f64) {
     let steps = s.total_run_steps() as f64;
-    println!("{}: {} runs, {:.3e} run-steps, simulated and written in {:.2} s", s.name, s.total_runs(), steps, elapsed);
+    print_outcome(&format!("{}: {} runs, {:.3e} run-steps, simulated and written in {:.2} s", s.name, s.total_runs(), steps, elapsed), o, dest);
+}
+
+fn print_outcome(headline: &str, o: &Outcome, dest: &Path) {
+    println!("{headline}");
     println!("outputs in {}/", dest.display());
     for st in &o.stages {
         let p = &st.points[st.chosen];
