@@ -436,4 +436,4 @@ pub fn items_of(work: &MapWork, shard: Shard, file: &Path) -> Result<Range<usize
 
 // A batch holds whole points (both loads of a point side by side), so a slice of items never
 // splits a cell.
-const _: () = assert!(crate::sim::LANES % 2 == 0, "a batch holds whole points");
+const _: () = assert!(crate::sim::LANES.is_multiple_of(2), "a batch holds whole points");

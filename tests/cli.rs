@@ -238,11 +238,13 @@ fn every_shipped_scenario_runs() {
         let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
         let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         assert!(j["design"]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0, "{name}");
-        assert_eq!(j["stages"].as_array().unwrap().len(), 3, "{name}");
+        // A map alone has no stage; the others run the three of [matching].
+        let stages = if name == "map_study" { 0 } else { 3 };
+        assert_eq!(j["stages"].as_array().unwrap().len(), stages, "{name}");
         names.push(name);
     }
     names.sort();
-    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "hybrid_ad_map", "hybrid_ad_seeds", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
+    assert_eq!(names, ["air_spring", "c_grade", "hybrid_ad", "hybrid_ad_map", "hybrid_ad_seeds", "map_study", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]);
 }
 
 /// `--spawn` without a viewer on PATH still writes everything and says how to get one.

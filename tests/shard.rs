@@ -189,7 +189,8 @@ fn shards_by_flag_merge_into_exactly_the_unsharded_folder() {
 fn shards_from_each_job_array_environment_merge_into_the_unsharded_folder() {
     let st = setup();
     let whole = whole(&st, "none");
-    let families: [(&str, Box<dyn Fn(usize) -> Vec<(&'static str, String)>>, &[&str]); 3] = [
+    type Env = Box<dyn Fn(usize) -> Vec<(&'static str, String)>>;
+    let families: [(&str, Env, &[&str]); 3] = [
         // An array submitted as --array=3-5: the task ids start at 3.
         (
             "slurm",
