@@ -6,6 +6,8 @@
 //! reads the road once for all its runs. The random part is the filtered white noise
 //! `zr' = −2π·f0·zr + 2π·n0·sqrt(Gq(n0)·V)·w` with `w` of one-sided PSD 1, held over a step
 //! with variance `1/(2·dt)`; its RK4 stages are those of the joint (vehicle + road) system.
+//! With a contact length the tire follows the road enveloped by a first-order low-pass
+//! (§3.5), stepped in the same RK4.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -194,6 +196,50 @@ impl RoadKind {
     }
 }
 
+/// A road as the tire sees it: the profile and the tire's contact length (docs/model.md §3.5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Road {
+    pub kind: RoadKind,
+    /// Length of the tire's contact patch along the road, m. With `> 0` the tire follows the
+    /// generated road enveloped over this length (a first-order low-pass of time constant
+    /// `L/(2V)`, docs/model.md §3.5); 0 is the paper's point follower.
+    pub contact_length_m: f64,
+}
+
+impl Road {
+    /// The paper's road: the tire follows the profile at a point.
+    pub fn point(kind: RoadKind) -> Self {
+        Road { kind, contact_length_m: 0.0 }
+    }
+
+    pub fn name(&self) -> &'static str {
+        self.kind.name()
+    }
+
+    /// Time constant `τ = L/(2V)` of the envelope at `speed_m_s`, s; `None` for a point follower.
+    pub fn envelope_time_constant_s(&self, speed_m_s: f64) -> Option<f64> {
+        (self.contact_length_m > 0.0).then(|| self.contact_length_m / (2.0 * speed_m_s))
+    }
+}
+
+impl From<RoadKind> for Road {
+    fn from(kind: RoadKind) -> Self {
+        Road::point(kind)
+    }
+}
+
+impl From<&RoadKind> for Road {
+    fn from(kind: &RoadKind) -> Self {
+        Road::point(kind.clone())
+    }
+}
+
+impl From<&Road> for Road {
+    fn from(road: &Road) -> Self {
+        road.clone()
+    }
+}
+
 /// Road values the vehicle sees during one step: displacement and velocity at the
 /// four RK4 stage times `t, t+dt/2, t+dt/2, t+dt`, and the displacement at the step's end.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -232,6 +278,93 @@ pub struct RoadGen {
     rb: [f64; 5],
     ka: [f64; 4],
     kb: [f64; 4],
+    /// The tire's envelope (docs/model.md §3.5), when the road has a contact length.
+    envelope: Option<Envelope>,
+}
+
+/// The first-order envelope `e' = (z − e)/τ` of the generated road `z`, stepped by the same
+/// RK4 as the road and the vehicle (the joint system's stages), unrolled like the road
+/// filter: stage `i` has `e_i = ea[i]·e + Σ_j eb[i][j]·z_j` and `e_i' = (z_i − e_i)/τ`, the
+/// step ends at `ea[4]·e + Σ_j eb[4][j]·z_j`, with `z_j` the road at stage `j`. The
+/// step-to-step dependency is one multiply-add.
+#[derive(Debug, Clone, Copy)]
+struct Envelope {
+    inv_tau: f64,
+    ea: [f64; 5],
+    eb: [[f64; 4]; 5],
+    /// Envelope state, m.
+    e: f64,
+    /// For a road without a deterministic part, the same stages folded with the road filter's
+    /// (`z_j = ra[j]·r + rb[j]·u`): `e_i = ea[i]·e + fr[i]·r + fu[i]·u` and
+    /// `e_i' = ga[i]·e + gr[i]·r + gu[i]·u`.
+    fr: [f64; 5],
+    fu: [f64; 5],
+    ga: [f64; 4],
+    gr: [f64; 4],
+    gu: [f64; 4],
+}
+
+impl Envelope {
+    /// A placeholder for the point follower's loop, never applied.
+    const NONE: Envelope =
+        Envelope { inv_tau: 0.0, ea: [0.0; 5], eb: [[0.0; 4]; 5], e: 0.0, fr: [0.0; 5], fu: [0.0; 5], ga: [0.0; 4], gr: [0.0; 4], gu: [0.0; 4] };
+
+    fn new(tau: f64, dt: f64, (ra, rb): ([f64; 5], [f64; 5])) -> Self {
+        let inv_tau = 1.0 / tau;
+        // Coefficients over (e, z_1..z_4): e_i and k_i = (z_i − e_i)/τ.
+        let (mut ea, mut eb) = ([0.0; 5], [[0.0; 4]; 5]);
+        let (mut ka, mut kb) = ([0.0; 4], [[0.0; 4]; 4]);
+        let fractions = [0.0, 0.5, 0.5, 1.0];
+        ea[0] = 1.0;
+        for i in 0..4 {
+            if i > 0 {
+                ea[i] = 1.0 + fractions[i] * dt * ka[i - 1];
+                eb[i] = std::array::from_fn(|j| fractions[i] * dt * kb[i - 1][j]);
+            }
+            ka[i] = -inv_tau * ea[i];
+            kb[i] = std::array::from_fn(|j| -inv_tau * eb[i][j] + if j == i { inv_tau } else { 0.0 });
+        }
+        let w = [1.0, 2.0, 2.0, 1.0];
+        ea[4] = 1.0 + dt / 6.0 * (0..4).map(|i| w[i] * ka[i]).sum::<f64>();
+        eb[4] = std::array::from_fn(|j| dt / 6.0 * (0..4).map(|i| w[i] * kb[i][j]).sum::<f64>());
+        let fold = |b: &[f64; 4], c: &[f64; 5]| (0..4).map(|j| b[j] * c[j]).sum::<f64>();
+        let fr: [f64; 5] = std::array::from_fn(|i| fold(&eb[i], &ra));
+        let fu: [f64; 5] = std::array::from_fn(|i| fold(&eb[i], &rb));
+        Envelope {
+            inv_tau,
+            ea,
+            eb,
+            e: 0.0,
+            fr,
+            fu,
+            ga: std::array::from_fn(|i| -inv_tau * ea[i]),
+            gr: std::array::from_fn(|i| inv_tau * (ra[i] - fr[i])),
+            gu: std::array::from_fn(|i| inv_tau * (rb[i] - fu[i])),
+        }
+    }
+
+    /// The envelope's stages of a step of the random road alone (filter state `r`, input `u`
+    /// held over the step), and its step.
+    #[inline(always)]
+    fn random_step(&mut self, r: f64, u: f64, step: &mut RoadStep) {
+        let e = self.e;
+        step.z = std::array::from_fn(|i| self.ea[i] * e + self.fr[i] * r + self.fu[i] * u);
+        step.zd = std::array::from_fn(|i| self.ga[i] * e + self.gr[i] * r + self.gu[i] * u);
+        self.e = self.ea[4] * e + self.fr[4] * r + self.fu[4] * u;
+        step.z_end = self.e;
+    }
+
+    /// Replaces the road's stage values by the envelope's, and steps it.
+    #[inline]
+    fn apply(&mut self, step: &mut RoadStep) {
+        let (z, e) = (step.z, self.e);
+        let mix = |b: &[f64; 4]| b[0] * z[0] + b[1] * z[1] + b[2] * z[2] + b[3] * z[3];
+        let stages: [f64; 4] = std::array::from_fn(|i| self.ea[i] * e + mix(&self.eb[i]));
+        step.z = stages;
+        step.zd = std::array::from_fn(|i| (z[i] - stages[i]) * self.inv_tau);
+        self.e = self.ea[4] * e + mix(&self.eb[4]);
+        step.z_end = self.e;
+    }
 }
 
 /// Coefficients of the unrolled RK4 step of `r' = −a·r + u` (see [`RoadGen`]).
@@ -254,20 +387,23 @@ fn rk4_linear(a: f64, dt: f64) -> ([f64; 5], [f64; 5], [f64; 4], [f64; 4]) {
 }
 
 impl RoadGen {
-    pub fn new(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64) -> Self {
-        Self::with_refinement(kind, speed_m_s, dt, seed, 0)
+    pub fn new(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64) -> Self {
+        Self::with_refinement(road, speed_m_s, dt, seed, 0)
     }
 
     /// A generator stepping at `dt / 2^refine` whose noise, averaged over each block of
     /// `2^refine` steps, equals that of `new(kind, speed, dt, seed)`: the same road
     /// realisation resolved more finely.
-    pub fn with_refinement(kind: RoadKind, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+    pub fn with_refinement(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+        let road = road.into();
+        let step_dt = dt / f64::from(1u32 << refine);
+        let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
+        let envelope = road.envelope_time_constant_s(speed_m_s).map(|tau| Envelope::new(tau, step_dt, (ra, rb)));
+        let kind = road.kind;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0);
         let mut bridge_rng = ChaCha8Rng::seed_from_u64(seed);
         bridge_rng.set_stream(1);
-        let step_dt = dt / f64::from(1u32 << refine);
-        let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
         Self {
             ra,
             rb,
@@ -304,6 +440,7 @@ impl RoadGen {
             },
             segment: 0,
             kind,
+            envelope,
         }
     }
 
@@ -341,6 +478,21 @@ impl RoadGen {
 
     /// Fills `out` with the next `out.len()` steps.
     pub fn fill(&mut self, out: &mut [RoadStep]) {
+        // The envelope is chosen once per block, not tested per step: the point follower's
+        // loop is the one without it.
+        match self.envelope.take() {
+            None => {
+                let mut none = Envelope::NONE;
+                self.fill_steps::<false>(out, &mut none)
+            }
+            Some(mut env) => {
+                self.fill_steps::<true>(out, &mut env);
+                self.envelope = Some(env);
+            }
+        }
+    }
+
+    fn fill_steps<const ENVELOPE: bool>(&mut self, out: &mut [RoadStep], env: &mut Envelope) {
         let dt = self.dt;
         let det = self.kind.has_deterministic();
         let random = !self.schedule.is_empty();
@@ -361,6 +513,14 @@ impl RoadGen {
                 }
                 let u = self.schedule[self.segment].1 * w;
                 let r = self.zr;
+                if ENVELOPE && !det {
+                    // The random road alone: its envelope straight from the filter's state.
+                    env.random_step(r, u, &mut step);
+                    self.zr = self.ra[4] * r + self.rb[4] * u;
+                    *s = step;
+                    self.step += 1;
+                    continue;
+                }
                 step.z = std::array::from_fn(|i| self.ra[i] * r + self.rb[i] * u);
                 step.zd = std::array::from_fn(|i| self.ka[i] * r + self.kb[i] * u);
                 self.zr = self.ra[4] * r + self.rb[4] * u;
@@ -374,6 +534,9 @@ impl RoadGen {
                     step.zd[i] += zd;
                 }
                 step.z_end += self.kind.deterministic(t + dt, self.speed_m_s).0;
+            }
+            if ENVELOPE {
+                env.apply(&mut step);
             }
             *s = step;
             self.step += 1;
