@@ -164,6 +164,9 @@ fn finish_writing<T>(phase: &Mutex<Phase>, tmp: &Path, dest: &Path, keep: Option
 /// (through a temporary folder beside it).
 fn run_shard(args: &RunArgs, scenario: &Scenario, sh: Shard, jobs: usize, phase: &Mutex<Phase>) -> anyhow::Result<()> {
     let work = engine::MapWork::of(scenario).expect("resolve admits a map alone");
+    if args.spawn {
+        eprintln!("warning: --spawn: a shard records no time series and no sweeps (the merge does); open the merged folder with `suspviz replay`");
+    }
     let range = shard::items_of(&work, sh, &args.file)?;
     let recording = args.out.join(&scenario.name);
     let dest = shard::dir_of(&recording, sh);
