@@ -190,12 +190,20 @@ fn shards_from_each_job_array_environment_merge_into_the_unsharded_folder() {
     let st = setup();
     let whole = whole(&st, "none");
     type Env = Box<dyn Fn(usize) -> Vec<(&'static str, String)>>;
-    let families: [(&str, Env, &[&str]); 3] = [
+    let families: [(&str, Env, &[&str]); 4] = [
         // An array submitted as --array=3-5: the task ids start at 3.
         (
             "slurm",
             Box::new(|i| {
                 vec![("SLURM_ARRAY_TASK_ID", (3 + i).to_string()), ("SLURM_ARRAY_TASK_MIN", "3".into()), ("SLURM_ARRAY_TASK_COUNT", "3".into())]
+            }),
+            &[],
+        ),
+        // --array=0-4:2: ids 0, 2, 4.
+        (
+            "slurm-step",
+            Box::new(|i| {
+                vec![("SLURM_ARRAY_TASK_ID", (2 * i).to_string()), ("SLURM_ARRAY_TASK_STEP", "2".into()), ("SLURM_ARRAY_TASK_MIN", "0".into()), ("SLURM_ARRAY_TASK_COUNT", "3".into())]
             }),
             &[],
         ),
