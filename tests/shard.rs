@@ -326,3 +326,37 @@ fn shards_of_the_sequential_stages_are_refused() {
     assert!(out.join("stages/indexes.parquet").is_file());
     assert!(!out.join("stages/shards").exists());
 }
+
+/// A shard stopped by SIGTERM halfway leaves no shard folder and no temporary one: the merge
+/// then names it as missing.
+#[test]
+fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
+    let st = setup();
+    let long = write(
+        &st.dir,
+        "long.toml",
+        &MAP.replace("duration_s = 3.0", "duration_s = 120.0").replace("step = 0.25 }", "step = 0.05 }"),
+    );
+    let out = st.dir.join("out");
+    ok(&["run", s(&long), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "0/2"], &[]);
+    let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
+    for v in ARRAY_VARS {
+        c.env_remove(v);
+    }
+    let child = c
+        .args(["run", s(&long), "--out", s(&out), "--quiet", "--timeseries", "none", "--jobs", "1", "--shard", "1/2"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: signalling the child this test started.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGTERM);
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(143), "the shard finished before the signal: {}", String::from_utf8_lossy(&o.stderr));
+    let shards: Vec<String> = std::fs::read_dir(out.join("shard_test/shards")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(shards, ["0-of-2"], "a stopped shard left {shards:?}");
+    let e = refused(&["merge", s(&out.join("shard_test"))], &[]);
+    assert!(e.contains("shards/1-of-2") && e.contains("missing"), "{e}");
+}
