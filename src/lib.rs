@@ -33,6 +33,7 @@ pub(crate) mod report;
 pub(crate) mod road;
 pub(crate) mod roughness;
 pub(crate) mod scenario;
+pub(crate) mod shard;
 pub(crate) mod sim;
 pub(crate) mod sink;
 pub(crate) mod table;
@@ -65,7 +66,10 @@ pub mod reports {
 
 /// The commands behind the command line.
 pub mod app {
-    pub use crate::commands::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ReplayArgs, RoadArgs, RunArgs, check, describe_road, replay, report, road, run, schema};
+    pub use crate::commands::{
+        CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, MergeArgs, ReplayArgs, RoadArgs, RunArgs, check, describe_road, merge, replay, report, road, run, schema,
+    };
+    pub use crate::shard::{Shard, ShardArg, from_env as shard_from_env};
 }
 
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.
