@@ -372,6 +372,27 @@ fn print_outcome(headline: &str, o: &Outcome, dest: &Path) {
     println!("outputs in {}/", dest.display());
     for st in &o.stages {
         let p = &st.points[st.chosen];
+        if let Some(m) = &st.map {
+            // Two parameters: the best point and the region's share of the grid.
+            let g = &m.grid;
+            println!(
+                "  {:<9} {} {} × {} {}: {:.1} % of the grid feasible; {} {} {:.3} {}, {} {:.3} {}",
+                st.stage.as_str(),
+                g.nx(),
+                g.x.as_str(),
+                g.ny(),
+                g.y.as_str(),
+                100.0 * m.feasible_fraction,
+                if st.any_feasible { "best" } else { "least violating" },
+                g.x.as_str(),
+                g.x.value(&p.suspension),
+                g.x.unit(),
+                g.y.as_str(),
+                g.y.value(&p.suspension),
+                g.y.unit(),
+            );
+            continue;
+        }
         let ranges: Vec<String> = st.ranges.iter().map(|r| format!("{:.2}–{:.2}", r.low, r.high)).collect();
         println!(
             "  {:<9} chosen {:>9.3} {:<6}  feasible: {}",
