@@ -351,8 +351,10 @@ pub fn run_swept(scenario: &Scenario, work: MapWork, stats: &Stats, opts: &Optio
 /// (the items are road-major, and each thread works through a run of them).
 struct Tapes {
     /// Per road (speed-major, then seed): the tape, and the batches still to run on it.
-    slots: Vec<(std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize)>,
+    slots: Vec<TapeSlot>,
 }
+
+type TapeSlot = (std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize);
 
 impl Tapes {
     fn new<'a>(scenario: &Scenario, items: impl Iterator<Item = &'a Item>) -> Self {
@@ -364,7 +366,7 @@ impl Tapes {
         t
     }
 
-    fn slot(&self, scenario: &Scenario, it: &Item) -> &(std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize) {
+    fn slot(&self, scenario: &Scenario, it: &Item) -> &TapeSlot {
         &self.slots[it.speed * scenario.seeds.len() + it.seed]
     }
 

@@ -203,8 +203,8 @@ fn best_point_pareto_front_and_the_stages_choice() {
         rs.sort_by_key(|r| order(r));
         let mut n = [0.0; 3];
         for (r, f) in rs.iter().zip(&reference) {
-            for k in 0..3 {
-                n[k] += r.index[k] / f.index[k];
+            for (k, v) in n.iter_mut().enumerate() {
+                *v += r.index[k] / f.index[k];
             }
         }
         n.map(|v| v / rs.len() as f64)

@@ -623,6 +623,9 @@ enum Swatch {
     Band,
 }
 
+/// A shaded area: (x, low, high) per point, and its colour.
+type Area2 = (Vec<(f64, f64, f64)>, RGBColor);
+
 struct Panel<'a> {
     title: String,
     x_label: &'a str,
@@ -634,7 +637,7 @@ struct Panel<'a> {
     /// Feasible ranges of the swept value.
     bands: Vec<(f64, f64)>,
     /// Shaded areas between two curves: (x, low, high) and a colour.
-    areas: Vec<(Vec<(f64, f64, f64)>, RGBColor)>,
+    areas: Vec<Area2>,
     start: Option<f64>,
     chosen: Option<f64>,
 }

@@ -676,13 +676,13 @@ impl RoadTape {
 
 /// Where a batch takes its road from: a generator, or a tape and the next step on it.
 enum Feed {
-    Gen(RoadGen),
+    Gen(Box<RoadGen>),
     Tape(Arc<RoadTape>, usize),
 }
 
 impl From<RoadGen> for Feed {
     fn from(g: RoadGen) -> Self {
-        Feed::Gen(g)
+        Feed::Gen(Box::new(g))
     }
 }
 

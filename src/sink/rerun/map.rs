@@ -99,8 +99,9 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
     panels.push(Panel { key: "objective".into(), title: "Objective (weighted, normalised Index1–3; lower is better)".into(), values: st.points.iter().map(|p| p.objective).collect() });
     panels.push(Panel { key: "seed_share".into(), title: "Share of seeds meeting every limit (worst speed)".into(), values: st.points.iter().map(|p| p.share).collect() });
 
-    let canvas = |segs: &[Segment]| -> Vec<Vec<(f32, f32)>> { segs.iter().map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)]).collect() };
-    let contours: Vec<(Limit, Vec<Vec<(f32, f32)>>)> = m.contours.iter().map(|(l, segs)| (*l, canvas(segs))).collect();
+    type Strips = Vec<Vec<(f32, f32)>>;
+    let canvas = |segs: &[Segment]| -> Strips { segs.iter().map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)]).collect() };
+    let contours: Vec<(Limit, Strips)> = m.contours.iter().map(|(l, segs)| (*l, canvas(segs))).collect();
     let edge = canvas(&m.outline);
     let xlabel = format!("{} [{}]", g.x.as_str(), g.x.unit());
     let ylabel = format!("{} [{}]", g.y.as_str(), g.y.unit());

@@ -209,7 +209,7 @@ impl Sweeps {
         let mut n_series = n_series;
         if n_seeds > SEED_CURVES {
             // Many seeds: per speed, the band between the seeds' min and max and their median.
-            table = table.iter().map(|row| row.chunks(n_seeds).flat_map(|seeds| band(seeds)).collect()).collect();
+            table = table.iter().map(|row| row.chunks(n_seeds).flat_map(band).collect()).collect();
             n_series = 3 * n_sp;
             (speed_names, speed_colors, speed_markers) = (Vec::new(), Vec::new(), Vec::new());
             for (si, v) in scenario.speeds_kmh.iter().enumerate() {
