@@ -346,37 +346,51 @@ pub fn run_swept(scenario: &Scenario, work: MapWork, stats: &Stats, opts: &Optio
     Ok(outcome)
 }
 
-/// The roads of one sweep that more than one batch runs on, each recorded when its first
-/// batch starts and dropped when its last one is done, so only the roads in flight are held
-/// (the items are road-major, and each thread works through a run of them).
+/// Batches on one road from which a sweep records the road once and replays it: below that,
+/// generating the road in each batch is as fast (measured: on the paper's stages, with two
+/// batches a road, a tape costs 3–6 %; on a map, with 211, it saves 7.5 %).
+const TAPE_MIN_BATCHES: usize = 4;
+
+/// The roads of one sweep that many batches run on, each recorded when its first batch
+/// starts and dropped when its last one is done, so only the roads in flight are held (the
+/// items are road-major, and each thread works through a run of them).
 struct Tapes {
-    /// Per road (speed-major, then seed): the tape, and the batches still to run on it.
+    /// Per road (speed-major, then seed).
     slots: Vec<TapeSlot>,
 }
 
-type TapeSlot = (std::sync::Mutex<Option<Arc<sim::RoadTape>>>, AtomicUsize);
+struct TapeSlot {
+    tape: std::sync::Mutex<Option<Arc<sim::RoadTape>>>,
+    /// Batches still to run on the road.
+    left: AtomicUsize,
+    /// Enough batches run on the road to record it.
+    record: bool,
+}
 
 impl Tapes {
     fn new<'a>(scenario: &Scenario, items: impl Iterator<Item = &'a Item>) -> Self {
-        let slots = (0..scenario.speeds_kmh.len() * scenario.seeds.len()).map(|_| (std::sync::Mutex::new(None), AtomicUsize::new(0))).collect::<Vec<_>>();
-        let t = Tapes { slots };
+        let mut counts = vec![0usize; scenario.speeds_kmh.len() * scenario.seeds.len()];
         for it in items {
-            t.slot(scenario, it).1.fetch_add(1, Ordering::Relaxed);
+            counts[it.speed * scenario.seeds.len() + it.seed] += 1;
         }
-        t
+        let slots = counts
+            .into_iter()
+            .map(|n| TapeSlot { tape: std::sync::Mutex::new(None), left: AtomicUsize::new(n), record: n >= TAPE_MIN_BATCHES })
+            .collect();
+        Tapes { slots }
     }
 
     fn slot(&self, scenario: &Scenario, it: &Item) -> &TapeSlot {
         &self.slots[it.speed * scenario.seeds.len() + it.seed]
     }
 
-    /// The road of `it`, recorded on first use; `None` when only one batch runs on it.
+    /// The road of `it`, recorded on first use; `None` when too few batches run on it.
     fn take(&self, scenario: &Scenario, it: &Item) -> Option<Arc<sim::RoadTape>> {
-        let (tape, left) = self.slot(scenario, it);
-        if left.load(Ordering::Acquire) < 2 && tape.lock().expect("tape lock").is_none() {
+        let slot = self.slot(scenario, it);
+        if !slot.record {
             return None;
         }
-        let mut t = tape.lock().expect("tape lock");
+        let mut t = slot.tape.lock().expect("tape lock");
         let tape = t.get_or_insert_with(|| {
             Arc::new(sim::RoadTape::record(&scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim_at(it.speed)))
         });
@@ -385,9 +399,9 @@ impl Tapes {
 
     /// `it` is done: the road's tape goes when no batch needs it any more.
     fn done(&self, scenario: &Scenario, it: &Item) {
-        let (tape, left) = self.slot(scenario, it);
-        if left.fetch_sub(1, Ordering::AcqRel) == 1 {
-            tape.lock().expect("tape lock").take();
+        let slot = self.slot(scenario, it);
+        if slot.left.fetch_sub(1, Ordering::AcqRel) == 1 {
+            slot.tape.lock().expect("tape lock").take();
         }
     }
 }
