@@ -10,7 +10,7 @@
 //!   analysis is the unsharded one bit for bit;
 //! - `indexes.parquet`: its cells as rows of the final table, readable before any merge
 //!   (`OUT/NAME/shards/*/indexes.parquet`); the columns that need the whole map are not known
-//!   yet: `point_feasible` and `chosen` false, `objective` null, `seed_share` NaN;
+//!   yet: `point_feasible` and `chosen` false, `objective` null, `seed_share` null;
 //! - `shard.json`: which shard of how many, the suspviz version and the run's options.
 //!
 //! Only the map can be sharded: the stages of `[matching]` are sequential (each sweeps

@@ -209,7 +209,7 @@ table! {
         peak_tire_force_empty_n: Option<f64>, "N", "peak total tire force (static + dynamic), empty (null: the paper's linear model)";
         peak_tire_force_full_n: Option<f64>, "N", "peak total tire force (static + dynamic), full (null: the paper's linear model)";
         y_coefficient: Option<f64>, "", "stage map: the y coefficient (coefficient holds the x one); null on the other stages";
-        seed_share: f64, "-", "share of the seeds meeting every limit, at the point's worst speed (the point is feasible when it is at least the scenario's feasible_share)";
+        seed_share: Option<f64>, "-", "share of the seeds meeting every limit, at the point's worst speed (the point is feasible when it is at least the scenario's feasible_share); null in a shard's table, before the merge";
     }
 }
 

@@ -194,7 +194,7 @@ pub fn row_of(stage: crate::plan::Stage, start: bool, chosen: bool, p: &Point, c
         peak_tire_force_empty_n: e.peak_tire_force_n.filter(|_| !d),
         peak_tire_force_full_n: f.peak_tire_force_n.filter(|_| !d),
         y_coefficient: p.y_coefficient,
-        seed_share: p.share,
+        seed_share: Some(p.share),
     }
 }
 

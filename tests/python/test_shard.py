@@ -185,6 +185,11 @@ def test_shard_tables_read_before_the_merge(study):
         assert (shards_df[c].astype(object).values == whole[c].astype(object).values).all(), c
     # The whole-map columns are not known in a shard.
     assert not shards_df["chosen"].any() and shards_df["objective"].isna().all()
+    # ... and held as nulls, never as NaN values in the files.
+    for name in ("objective", "seed_share"):
+        col = shards.column(name)
+        assert col.null_count == len(col), name
+        assert not any(v != v for v in col.to_pylist() if v is not None), name
 
 
 def test_kubernetes_manifest_is_an_indexed_job_on_a_shared_volume():
