@@ -33,7 +33,7 @@ spec:
       restartPolicy: Never
       containers:
         - name: shard
-          image: suspviz:0.3.0
+          image: suspviz:0.4.0
           # JOB_COMPLETION_INDEX (set by Kubernetes in an Indexed Job, and below) is the shard
           # number, --shard-count the Job's completions.
           command: ["suspviz", "run", "/scenario/scenario.toml", "--out", "/data/recordings", "--shard-count", "4", "--force"]
@@ -69,7 +69,7 @@ spec:
       restartPolicy: Never
       initContainers:
         - name: wait-for-shards
-          image: suspviz:0.3.0
+          image: suspviz:0.4.0
           env:
             - { name: RECORDING, value: /data/recordings/map_study }
             - { name: SHARDS, value: "4" }
@@ -78,7 +78,7 @@ spec:
             - { name: data, mountPath: /data }
       containers:
         - name: merge
-          image: suspviz:0.3.0
+          image: suspviz:0.4.0
           env:
             - { name: RECORDING, value: /data/recordings/map_study }
           command: ["sh", "-c", "exec suspviz merge \"$RECORDING\""]
