@@ -833,17 +833,9 @@ fn extreme_designs(s: &Scenario) -> Vec<RunSpec> {
     designs.iter().flat_map(|&d| Load::BOTH.map(|load| RunSpec { suspension: d, load })).collect()
 }
 
-fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid> {
+/// Every key given in `[road]` applies to its kind (`kind_name`, as written).
+fn check_road_keys(r: &raw::RawRoad, kind_name: &str) -> Result<(), Invalid> {
     use RawRoadKind as K;
-    let kind_name = match r.kind {
-        K::Random => "random",
-        K::Hybrid => "hybrid",
-        K::SinglePulse => "single_pulse",
-        K::Sine => "sine",
-        K::PulseTrain => "pulse_train",
-        K::RandomPulse => "random_pulse",
-        K::Profile => "profile",
-    };
     // Which optional keys each kind takes.
     let present: [(&str, bool); 16] = [
         ("grade", r.grade.is_some()),
@@ -881,6 +873,21 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
             ));
         }
     }
+    Ok(())
+}
+
+fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid> {
+    use RawRoadKind as K;
+    let kind_name = match r.kind {
+        K::Random => "random",
+        K::Hybrid => "hybrid",
+        K::SinglePulse => "single_pulse",
+        K::Sine => "sine",
+        K::PulseTrain => "pulse_train",
+        K::RandomPulse => "random_pulse",
+        K::Profile => "profile",
+    };
+    check_road_keys(r, kind_name)?;
     let need = |key: &str, v: Option<f64>| v.ok_or_else(|| bad(format!("road.{key}"), format!("missing: kind = \"{kind_name}\" needs road.{key}")));
     let duration = |r: &raw::RawRoad| -> Result<f64, Invalid> {
         let d = need("duration_s", r.duration_s)?;
@@ -967,23 +974,7 @@ fn road(r: &raw::RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
 /// A profile road: the keys checked by [`road`], the file read, the durations per speed.
 fn profile_road(r: &raw::RawRoad, speeds_kmh: &[f64], path: &Path, files: &RoadFiles) -> Result<(RoadKind, Vec<f64>, Option<Summary>), Invalid> {
     // The keys that do not apply are refused as for every other kind.
-    let allowed = ["file", "lateral_m", "contact_length_m", "duration_s", "distance_column", "elevation_column"];
-    let others: [(&str, bool); 11] = [
-        ("grade", r.grade.is_some()),
-        ("segments", r.segments.is_some()),
-        ("shape", r.shape.is_some()),
-        ("height_mm", r.height_mm.is_some()),
-        ("length_m", r.length_m.is_some()),
-        ("start_m", r.start_m.is_some()),
-        ("spacing_m", r.spacing_m.is_some()),
-        ("count", r.count.is_some()),
-        ("amplitude_mm", r.amplitude_mm.is_some()),
-        ("wavelength_m", r.wavelength_m.is_some()),
-        ("kind", false),
-    ];
-    if let Some((key, _)) = others.iter().find(|o| o.1) {
-        return Err(bad(format!("road.{key}"), format!("does not apply to kind = \"profile\" (it takes: {})", allowed.join(", "))));
-    }
+    check_road_keys(r, "profile")?;
     let file = r.file.as_deref().ok_or_else(|| bad("road.file", "missing: kind = \"profile\" needs road.file (a .csv, .parquet or .crg file)"))?;
     let lateral = finite("road.lateral_m", r.lateral_m.unwrap_or(0.0))?;
     let contact = non_negative("road.contact_length_m", r.contact_length_m.unwrap_or(0.0))?;
