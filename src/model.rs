@@ -267,7 +267,10 @@ pub struct Spread {
 }
 
 impl Spread {
-    fn of(mut v: Vec<f64>) -> Option<Spread> {
+    /// The spread of the finite values of `v` (`None` when there is none): the one place the
+    /// report's edge spreads and the figures' seed bands are computed.
+    pub fn of(v: impl IntoIterator<Item = f64>) -> Option<Spread> {
+        let mut v: Vec<f64> = v.into_iter().filter(|x| x.is_finite()).collect();
         if v.is_empty() {
             return None;
         }
@@ -447,13 +450,17 @@ impl Outcome {
     /// point only when the map runs alone; after the stages it is their choice, which the map
     /// compares with its best).
     pub fn new(stages: Vec<StageResult>) -> Option<Self> {
-        let design = stages.iter().rev().find(|s| s.stage != Stage::Map).or(stages.last())?.chosen_point().suspension;
+        let design = Self::designing(&stages)?.chosen_point().suspension;
         Some(Self { stages, design })
     }
 
     /// The stage whose choice is the design.
     pub fn design_stage(&self) -> &StageResult {
-        self.stages.iter().rev().find(|s| s.stage != Stage::Map).or(self.stages.last()).expect("an outcome has at least one stage")
+        Self::designing(&self.stages).expect("an outcome has at least one stage")
+    }
+
+    fn designing(stages: &[StageResult]) -> Option<&StageResult> {
+        stages.iter().rev().find(|s| s.stage != Stage::Map).or(stages.last())
     }
 }
 
@@ -517,7 +524,7 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
     let n_seeds = scenario.seeds.len();
     let need = seeds_needed(scenario);
     let limits = Limit::of(scenario);
-    let reference: Vec<[f64; 3]> = pts[start].cells.iter().map(|c| [c.indexes.index1, c.indexes.index2, c.indexes.index3]).collect();
+    let pts_reference: Vec<Cell> = pts[start].cells.clone();
     let wsum: f64 = weights.iter().sum();
     for p in pts.iter_mut() {
         let mut margins: Vec<(Limit, f64)> = limits.iter().map(|&l| (l, f64::INFINITY)).collect();
@@ -537,12 +544,10 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
                 per_seed[ci % n_seeds] = false;
             }
             if !c.diverged {
-                let r = reference[ci];
-                let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
-                let part = |j: usize| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 };
-                objective += (0..3).map(|j| weights[j] * part(j)).sum::<f64>() / wsum;
-                for (j, v) in normalised.iter_mut().enumerate() {
-                    *v += part(j);
+                let part = parts(c, &pts_reference[ci]);
+                objective += weighted(part, weights, wsum);
+                for (v, p) in normalised.iter_mut().zip(part) {
+                    *v += p;
                 }
                 n += 1.0;
             }
@@ -567,18 +572,26 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
     }
 }
 
-/// The objective of cells on the same roads as `reference`'s (as [`evaluate`] computes a
-/// point's): the weighted, normalised Index1–3, averaged over the cells that did not diverge.
+/// Index1–3 of `c` normalised by the same cell of the reference point (a part whose
+/// reference is not > 0 counts 0): the parts of the objective (docs/model.md §5.4).
+fn parts(c: &Cell, reference: &Cell) -> [f64; 3] {
+    let r = [reference.indexes.index1, reference.indexes.index2, reference.indexes.index3];
+    let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
+    std::array::from_fn(|j| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 })
+}
+
+/// One cell's term of the objective: its weighted parts over the sum of the weights.
+fn weighted(parts: [f64; 3], weights: [f64; 3], wsum: f64) -> f64 {
+    (0..3).map(|j| weights[j] * parts[j]).sum::<f64>() / wsum
+}
+
+/// The objective of cells on the same roads as `reference`'s, as [`evaluate`] computes a
+/// point's: the weighted, normalised Index1–3, averaged over the cells that did not diverge.
 fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f64; 3]) -> f64 {
     let wsum: f64 = weights.iter().sum();
     let (mut objective, mut n) = (0.0, 0.0);
-    for (c, r) in cells.iter().zip(reference) {
-        if c.diverged {
-            continue;
-        }
-        let r = [r.indexes.index1, r.indexes.index2, r.indexes.index3];
-        let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
-        objective += (0..3).map(|j| weights[j] * if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 }).sum::<f64>() / wsum;
+    for (c, r) in cells.iter().zip(reference).filter(|(c, _)| !c.diverged) {
+        objective += weighted(parts(c, r), weights, wsum);
         n += 1.0;
     }
     if n > 0.0 { objective / n } else { f64::INFINITY }

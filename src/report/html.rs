@@ -901,16 +901,9 @@ fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Re
                 let mut edge = vec![];
                 let mut median = vec![];
                 for p in &st.points {
-                    let mut v: Vec<f64> = p.cells.iter().filter(|c| c.speed_kmh == speed).map(|c| value(c, i)).filter(|v| v.is_finite()).collect();
-                    v.sort_by(f64::total_cmp);
-                    let n = v.len();
-                    if n == 0 {
-                        edge.push((p.value, f64::NAN, f64::NAN));
-                        median.push((p.value, f64::NAN));
-                    } else {
-                        edge.push((p.value, v[0], v[n - 1]));
-                        median.push((p.value, if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }));
-                    }
+                    let s = crate::model::Spread::of(p.cells.iter().filter(|c| c.speed_kmh == speed).map(|c| value(c, i)));
+                    edge.push((p.value, s.map_or(f64::NAN, |s| s.min), s.map_or(f64::NAN, |s| s.max)));
+                    median.push((p.value, s.map_or(f64::NAN, |s| s.median)));
                 }
                 areas.push((edge, color));
                 curves.push(Curve { points: median, color, dashed: false, marker: Some(0), size: 3 });

@@ -352,6 +352,24 @@ impl Model {
     }
 }
 
+impl Model {
+    /// The batch's parameters as lane vectors, for both kernels.
+    #[inline(always)]
+    fn of(p: &Params) -> Model {
+        let sp = V::splat;
+        Model {
+            ks: V(p.ks),
+            ct: V(p.ct),
+            cc: V(p.cc),
+            neg_inv_ms: -V(p.inv_ms),
+            kw: -(V(p.inv_ms) + sp(p.inv_mu)),
+            inv_mu: sp(p.inv_mu),
+            kt_mu: sp(p.kt * p.inv_mu),
+            ctire_mu: sp(p.ctire * p.inv_mu),
+        }
+    }
+}
+
 /// `x + dt/6·(k1 + 2·k2 + 2·k3) + dt/6·k4`, the last stage's rate entering last (it is the
 /// last to be ready). A function, not a closure: closures are not always inlined.
 #[inline(always)]
@@ -364,16 +382,7 @@ fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], d
     let sp = V::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
-    let m = Model {
-        ks: V(p.ks),
-        ct: V(p.ct),
-        cc: V(p.cc),
-        neg_inv_ms: -V(p.inv_ms),
-        kw: -(V(p.inv_ms) + sp(p.inv_mu)),
-        inv_mu: sp(p.inv_mu),
-        kt_mu: sp(kt_mu),
-        ctire_mu: sp(ctire_mu),
-    };
+    let m = Model::of(p);
     let itire = V(p.inv_static_tire);
     let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
     // The suspension force at the step start: the end of the previous step's.
@@ -462,16 +471,7 @@ fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadS
     let sp = V::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
-    let m = Model {
-        ks: V(p.ks),
-        ct: V(p.ct),
-        cc: V(p.cc),
-        neg_inv_ms: -V(p.inv_ms),
-        kw: -(V(p.inv_ms) + sp(p.inv_mu)),
-        inv_mu: sp(p.inv_mu),
-        kt_mu: sp(kt_mu),
-        ctire_mu: sp(ctire_mu),
-    };
+    let m = Model::of(p);
     let e = CornerModel {
         off_b: V(cp.off_b),
         off_r: V(cp.off_r),

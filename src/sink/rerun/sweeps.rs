@@ -60,15 +60,9 @@ use crate::report::model::SEED_CURVES;
 fn band(seeds: &[[f64; 7]]) -> [[f64; 7]; 3] {
     let mut out = [[f64::NAN; 7]; 3];
     for j in 0..7 {
-        let mut v: Vec<f64> = seeds.iter().map(|s| s[j]).filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            continue;
+        if let Some(s) = crate::model::Spread::of(seeds.iter().map(|s| s[j])) {
+            (out[0][j], out[1][j], out[2][j]) = (s.min, s.median, s.max);
         }
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
-        out[0][j] = v[0];
-        out[1][j] = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
-        out[2][j] = v[n - 1];
     }
     out
 }
