@@ -20,23 +20,31 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a scenario: empty and full load over the road at every speed, through the stages.
-    #[command(after_help = "Example: suspviz run scenarios/hybrid_ad.toml --out recordings --jobs 2")]
+    #[command(
+        after_help = "Example: suspviz run scenarios/hybrid_ad.toml --out recordings --jobs 2"
+    )]
     Run(RunArgs),
     /// Merge the shards of a map (`run --shard I/N`) into the folder one machine writes.
-    #[command(after_help = "Example: suspviz run scenarios/map_study.toml --shard 0/2 && suspviz run scenarios/map_study.toml --shard 1/2 && suspviz merge recordings/map_study")]
+    #[command(
+        after_help = "Example: suspviz run scenarios/map_study.toml --shard 0/2 && suspviz run scenarios/map_study.toml --shard 1/2 && suspviz merge recordings/map_study"
+    )]
     Merge(MergeArgs),
     /// Summarise a recording folder from its Parquet tables: feasible ranges and the design.
     #[command(after_help = "Example: suspviz report recordings/c_grade --format markdown")]
     Report(ReportArgs),
     /// Open a recording in the Rerun viewer, or re-simulate it to verify its indexes.
-    #[command(after_help = "Example: suspviz replay recordings/c_grade    |    suspviz replay --verify recordings/c_grade")]
+    #[command(
+        after_help = "Example: suspviz replay recordings/c_grade    |    suspviz replay --verify recordings/c_grade"
+    )]
     Replay(ReplayArgs),
     /// Validate scenario files without running them and print their plans.
     #[command(after_help = "Example: suspviz check scenarios/*.toml")]
     Check(CheckArgs),
     /// Describe a road: length, spacing, RMS, ISO 8608 class, IRI; a profile file (.csv,
     /// .parquet, OpenCRG .crg) or the road a scenario drives.
-    #[command(after_help = "Example: suspviz road scenarios/roads/pave.crg    |    suspviz road scenarios/c_grade.toml --format json --out recordings/c_grade_road")]
+    #[command(
+        after_help = "Example: suspviz road scenarios/roads/pave.crg    |    suspviz road scenarios/c_grade.toml --format json --out recordings/c_grade_road"
+    )]
     Road(RoadArgs),
     /// Print the JSON Schema of the scenario format (for taplo / Even Better TOML).
     #[command(after_help = "Example: suspviz schema > suspviz.schema.json")]
@@ -100,7 +108,11 @@ pub struct MergeArgs {
 
 impl From<&MergeArgs> for suspviz::app::MergeArgs {
     fn from(a: &MergeArgs) -> Self {
-        Self { dir: a.dir.clone(), jobs: a.jobs, quiet: a.quiet }
+        Self {
+            dir: a.dir.clone(),
+            jobs: a.jobs,
+            quiet: a.quiet,
+        }
     }
 }
 
@@ -164,13 +176,18 @@ impl From<&RunArgs> for suspviz::app::RunArgs {
 
 impl From<&ReplayArgs> for suspviz::app::ReplayArgs {
     fn from(a: &ReplayArgs) -> Self {
-        Self { path: a.path.clone(), verify: a.verify }
+        Self {
+            path: a.path.clone(),
+            verify: a.verify,
+        }
     }
 }
 
 impl From<&CheckArgs> for suspviz::app::CheckArgs {
     fn from(a: &CheckArgs) -> Self {
-        Self { files: a.files.clone() }
+        Self {
+            files: a.files.clone(),
+        }
     }
 }
 
@@ -230,6 +247,12 @@ pub struct RoadArgs {
 
 impl From<&RoadArgs> for suspviz::app::RoadArgs {
     fn from(a: &RoadArgs) -> Self {
-        Self { file: a.file.clone(), lateral_m: a.lateral_m, speed_kmh: a.speed_kmh, json: a.format == RoadFormat::Json, out: a.out.clone() }
+        Self {
+            file: a.file.clone(),
+            lateral_m: a.lateral_m,
+            speed_kmh: a.speed_kmh,
+            json: a.format == RoadFormat::Json,
+            out: a.out.clone(),
+        }
     }
 }

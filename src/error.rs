@@ -13,8 +13,16 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    pub fn new(name: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        Self { name: name.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn new(
+        name: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 

@@ -37,20 +37,41 @@ ratios = [1.0, 1.5, 2.0]
 fn run_small(dir: &Path) -> PathBuf {
     let scen = write(dir, "small.toml", SMALL);
     let out = dir.join("out");
-    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("outputs in") && stdout.contains("design"), "{stdout}");
+    assert!(
+        stdout.contains("outputs in") && stdout.contains("design"),
+        "{stdout}"
+    );
     out.join("small")
 }
 
 #[test]
 fn every_command_has_help_with_an_example() {
-    for cmd in [vec!["--help"], vec!["run", "--help"], vec!["report", "--help"], vec!["replay", "--help"], vec!["check", "--help"], vec!["schema", "--help"]] {
+    for cmd in [
+        vec!["--help"],
+        vec!["run", "--help"],
+        vec!["report", "--help"],
+        vec!["replay", "--help"],
+        vec!["check", "--help"],
+        vec!["schema", "--help"],
+    ] {
         let o = suspviz().args(&cmd).output().unwrap();
         assert!(o.status.success(), "{cmd:?}");
         let text = String::from_utf8_lossy(&o.stdout);
-        assert!(text.contains("Example: suspviz"), "{cmd:?} help has no example:\n{text}");
+        assert!(
+            text.contains("Example: suspviz"),
+            "{cmd:?} help has no example:\n{text}"
+        );
     }
 }
 
@@ -58,16 +79,30 @@ fn every_command_has_help_with_an_example() {
 fn run_writes_the_tables_and_report_agrees_with_the_run() {
     let tmp = tempfile::tempdir().unwrap();
     let folder = run_small(tmp.path());
-    for f in ["indexes.parquet", "frequency.parquet", "timeseries.parquet", "scenario.toml"] {
+    for f in [
+        "indexes.parquet",
+        "frequency.parquet",
+        "timeseries.parquet",
+        "scenario.toml",
+    ] {
         assert!(folder.join(f).is_file(), "{f} missing");
     }
-    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o = suspviz()
+        .args(["report", folder.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!((j["initial"]["stiffness_n_per_mm"].as_f64().unwrap() - 537.2).abs() < 0.05);
     assert!((j["initial"]["damping_ns_per_mm"].as_f64().unwrap() - 39.3).abs() < 0.05);
     let stages = j["stages"].as_array().unwrap();
-    assert_eq!(stages.iter().map(|s| s["stage"].as_str().unwrap()).collect::<Vec<_>>(), ["stiffness", "damping", "ratio"]);
+    assert_eq!(
+        stages
+            .iter()
+            .map(|s| s["stage"].as_str().unwrap())
+            .collect::<Vec<_>>(),
+        ["stiffness", "damping", "ratio"]
+    );
     assert_eq!(stages[0]["unit"], "N/mm");
     assert_eq!(stages[0]["grid"].as_array().unwrap().len(), 5);
     for s in stages {
@@ -85,13 +120,22 @@ fn run_writes_the_tables_and_report_agrees_with_the_run() {
     assert!((t / c - r).abs() < 1e-9);
     assert!((r - stages[2]["chosen"].as_f64().unwrap()).abs() < 1e-12);
     assert!(((t * c).sqrt() - stages[1]["chosen"].as_f64().unwrap()).abs() < 1e-9);
-    assert!((d["stiffness_n_per_mm"].as_f64().unwrap() - stages[0]["chosen"].as_f64().unwrap()).abs() < 1e-9);
+    assert!(
+        (d["stiffness_n_per_mm"].as_f64().unwrap() - stages[0]["chosen"].as_f64().unwrap()).abs()
+            < 1e-9
+    );
 
     // Table and markdown forms name the stages and the design.
     for fmt in ["table", "markdown"] {
-        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", fmt]).output().unwrap();
+        let o = suspviz()
+            .args(["report", folder.to_str().unwrap(), "--format", fmt])
+            .output()
+            .unwrap();
         let text = String::from_utf8_lossy(&o.stdout);
-        assert!(o.status.success() && text.contains("Stage stiffness") && text.contains("Design"), "{text}");
+        assert!(
+            o.status.success() && text.contains("Stage stiffness") && text.contains("Design"),
+            "{text}"
+        );
     }
     // The report works on a copied folder (it reads only the tables).
     let copy = tmp.path().join("copied");
@@ -99,12 +143,21 @@ fn run_writes_the_tables_and_report_agrees_with_the_run() {
     for f in ["indexes.parquet", "frequency.parquet"] {
         std::fs::copy(folder.join(f), copy.join(f)).unwrap();
     }
-    let o2 = suspviz().args(["report", copy.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o2 = suspviz()
+        .args(["report", copy.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(0));
-    assert_eq!(serde_json::from_slice::<serde_json::Value>(&o2.stdout).unwrap(), j);
+    assert_eq!(
+        serde_json::from_slice::<serde_json::Value>(&o2.stdout).unwrap(),
+        j
+    );
 
     // Re-simulating from the stored scenario reproduces every index bit for bit.
-    let v = suspviz().args(["replay", "--verify", folder.to_str().unwrap()]).output().unwrap();
+    let v = suspviz()
+        .args(["replay", "--verify", folder.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     assert!(String::from_utf8_lossy(&v.stdout).contains("verified"));
 }
@@ -125,33 +178,59 @@ fn replay_verify_fails_on_a_changed_index_and_names_the_writer() {
     let tmp = tempfile::tempdir().unwrap();
     let folder = run_small(tmp.path());
     let path = folder.join("indexes.parquet");
-    let builder = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap()).unwrap();
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap()).unwrap();
     let kv: Vec<KeyValue> = builder
         .metadata()
         .file_metadata()
         .key_value_metadata()
         .unwrap()
         .iter()
-        .map(|k| if k.key == "suspviz.version" { KeyValue::new(k.key.clone(), "0.0.1".to_string()) } else { k.clone() })
+        .map(|k| {
+            if k.key == "suspviz.version" {
+                KeyValue::new(k.key.clone(), "0.0.1".to_string())
+            } else {
+                k.clone()
+            }
+        })
         .collect();
     let batches: Vec<RecordBatch> = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
     let schema = batches[0].schema();
     let col = schema.index_of("index1").unwrap();
-    let props = WriterProperties::builder().set_key_value_metadata(Some(kv)).build();
-    let mut w = ArrowWriter::try_new(std::fs::File::create(&path).unwrap(), schema.clone(), Some(props)).unwrap();
+    let props = WriterProperties::builder()
+        .set_key_value_metadata(Some(kv))
+        .build();
+    let mut w = ArrowWriter::try_new(
+        std::fs::File::create(&path).unwrap(),
+        schema.clone(),
+        Some(props),
+    )
+    .unwrap();
     for (bi, b) in batches.iter().enumerate() {
         let old = b.column(col).as_primitive::<Float64Type>();
-        let changed: Float64Array = (0..old.len()).map(|i| old.is_valid(i).then(|| old.value(i) + if bi == 0 && i == 0 { 0.01 } else { 0.0 })).collect();
+        let changed: Float64Array = (0..old.len())
+            .map(|i| {
+                old.is_valid(i)
+                    .then(|| old.value(i) + if bi == 0 && i == 0 { 0.01 } else { 0.0 })
+            })
+            .collect();
         let mut cols = b.columns().to_vec();
         cols[col] = Arc::new(changed);
-        w.write(&RecordBatch::try_new(schema.clone(), cols).unwrap()).unwrap();
+        w.write(&RecordBatch::try_new(schema.clone(), cols).unwrap())
+            .unwrap();
     }
     w.close().unwrap();
 
-    let v = suspviz().args(["replay", "--verify", folder.to_str().unwrap()]).output().unwrap();
+    let v = suspviz()
+        .args(["replay", "--verify", folder.to_str().unwrap()])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&v.stderr);
     assert_eq!(v.status.code(), Some(1), "{err}");
-    assert!(err.contains("1 of ") && err.contains("rows differ"), "{err}");
+    assert!(
+        err.contains("1 of ") && err.contains("rows differ"),
+        "{err}"
+    );
     assert!(err.contains("written by suspviz 0.0.1"), "{err}");
 }
 
@@ -160,7 +239,11 @@ fn replay_without_a_viewer_says_how_to_get_one() {
     let tmp = tempfile::tempdir().unwrap();
     let rrd = tmp.path().join("x.rrd");
     std::fs::write(&rrd, b"").unwrap();
-    let o = suspviz().args(["replay", rrd.to_str().unwrap()]).env("PATH", "/nonexistent").output().unwrap();
+    let o = suspviz()
+        .args(["replay", rrd.to_str().unwrap()])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("pip install rerun-sdk==0.36.3"));
 }
@@ -169,16 +252,37 @@ fn replay_without_a_viewer_says_how_to_get_one() {
 fn check_prints_the_plan_and_rejects_bad_files() {
     let tmp = tempfile::tempdir().unwrap();
     let good = write(tmp.path(), "small.toml", SMALL);
-    let o = suspviz().args(["check", good.to_str().unwrap()]).output().unwrap();
+    let o = suspviz()
+        .args(["check", good.to_str().unwrap()])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{text}");
     // 5 + 3 + 3 points × 2 speeds × 2 seeds × 2 loads = 88 runs, 8000 steps each.
-    assert!(text.contains("88 runs") && text.contains("7.040e5 run-steps") && text.contains("about"), "{text}");
-    let bad = write(tmp.path(), "bad.toml", &SMALL.replace("sprung_mass_full_kg = 4200.0", "sprung_mass_full_kg = -4200.0"));
-    let o = suspviz().args(["check", good.to_str().unwrap(), bad.to_str().unwrap()]).output().unwrap();
+    assert!(
+        text.contains("88 runs") && text.contains("7.040e5 run-steps") && text.contains("about"),
+        "{text}"
+    );
+    let bad = write(
+        tmp.path(),
+        "bad.toml",
+        &SMALL.replace(
+            "sprung_mass_full_kg = 4200.0",
+            "sprung_mass_full_kg = -4200.0",
+        ),
+    );
+    let o = suspviz()
+        .args(["check", good.to_str().unwrap(), bad.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("bad.toml:7:23:") && err.contains("vehicle.sprung_mass_full_kg") && err.contains("-4200"), "{err}");
+    assert!(
+        err.contains("bad.toml:7:23:")
+            && err.contains("vehicle.sprung_mass_full_kg")
+            && err.contains("-4200"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -187,7 +291,9 @@ fn schema_is_json_schema_naming_every_section() {
     assert!(o.status.success());
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let props = j["properties"].as_object().unwrap();
-    for k in ["name", "vehicle", "limits", "initial", "road", "run", "matching", "design"] {
+    for k in [
+        "name", "vehicle", "limits", "initial", "road", "run", "matching", "design",
+    ] {
         assert!(props.contains_key(k), "schema lacks {k}");
     }
     assert!(j.to_string().contains("tire_stiffness_n_per_mm"));
@@ -195,8 +301,18 @@ fn schema_is_json_schema_naming_every_section() {
 
 #[test]
 fn grid_steps_do_not_drift() {
-    let s = suspviz::parse(Path::new("g.toml"), &SMALL.replace("step = 0.25", "step = 0.05")).unwrap();
-    let suspviz::Plan::Matching { stiffness_coefficients: a, .. } = &s.plan else { panic!("matching") };
+    let s = suspviz::parse(
+        Path::new("g.toml"),
+        &SMALL.replace("step = 0.25", "step = 0.05"),
+    )
+    .unwrap();
+    let suspviz::Plan::Matching {
+        stiffness_coefficients: a,
+        ..
+    } = &s.plan
+    else {
+        panic!("matching")
+    };
     assert_eq!(a.len(), 21);
     assert_eq!(*a.last().unwrap(), 1.5);
     assert_eq!(a[10], 1.0);
@@ -209,9 +325,26 @@ fn a_design_scenario_evaluates_one_design() {
         + "[design]\nstiffness_n_per_mm = 400.0\ntension_damping_ns_per_mm = 33.07\ncompression_damping_ns_per_mm = 22.05\n";
     let scen = write(tmp.path(), "d.toml", &text);
     let out = tmp.path().join("out");
-    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = suspviz().args(["report", out.join("small").to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "report",
+            out.join("small").to_str().unwrap(),
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["stages"][0]["stage"], "design");
     assert!((j["design"]["ratio"].as_f64().unwrap() - 33.07 / 22.05).abs() < 1e-9);
@@ -228,16 +361,42 @@ fn every_shipped_scenario_runs() {
             continue;
         }
         let out = tmp.path().join("out");
-        let o = suspviz().args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
-        assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+        let o = suspviz()
+            .args([
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
         let folder = out.join(&name);
-        for f in ["indexes.parquet", "frequency.parquet", "timeseries.parquet", "sweeps.rrd", "timeseries.rrd"] {
+        for f in [
+            "indexes.parquet",
+            "frequency.parquet",
+            "timeseries.parquet",
+            "sweeps.rrd",
+            "timeseries.rrd",
+        ] {
             assert!(folder.join(f).is_file(), "{name}: {f} missing");
         }
-        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+        let o = suspviz()
+            .args(["report", folder.to_str().unwrap(), "--format", "json"])
+            .output()
+            .unwrap();
         let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        assert!(j["design"]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0, "{name}");
+        assert!(
+            j["design"]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0,
+            "{name}"
+        );
         // A matching scenario walks the three stages; a [design] scenario (pothole) has one.
         // A map alone (map_study) has none.
         let text = std::fs::read_to_string(&path).unwrap();
@@ -254,7 +413,22 @@ fn every_shipped_scenario_runs() {
     names.sort();
     assert_eq!(
         names,
-        ["air_spring", "c_grade", "haul_road", "hybrid_ad", "hybrid_ad_map", "hybrid_ad_seeds", "map_study", "pave", "pothole", "pulse_train", "random_pulse", "sine", "single_pulse", "truck_limits"]
+        [
+            "air_spring",
+            "c_grade",
+            "haul_road",
+            "hybrid_ad",
+            "hybrid_ad_map",
+            "hybrid_ad_seeds",
+            "map_study",
+            "pave",
+            "pothole",
+            "pulse_train",
+            "random_pulse",
+            "sine",
+            "single_pulse",
+            "truck_limits"
+        ]
     );
 }
 
@@ -265,7 +439,14 @@ fn spawn_without_a_viewer_still_writes_the_recording() {
     let scen = write(tmp.path(), "small.toml", SMALL);
     let out = tmp.path().join("out");
     let o = suspviz()
-        .args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--spawn", "--quiet"])
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--spawn",
+            "--quiet",
+        ])
         .env("PATH", "/nonexistent")
         .output()
         .unwrap();
@@ -281,18 +462,43 @@ fn spawn_without_a_viewer_still_writes_the_recording() {
 #[test]
 fn report_html_writes_one_self_contained_page() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = SMALL.replace(r#"description = "small test scenario""#, r#"description = "a <b>bold</b> & \"quoted\" claim""#);
+    let text = SMALL.replace(
+        r#"description = "small test scenario""#,
+        r#"description = "a <b>bold</b> & \"quoted\" claim""#,
+    );
     let scen = write(tmp.path(), "small.toml", &text);
     let out = tmp.path().join("out");
-    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let folder = out.join("small");
-    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o = suspviz()
+        .args(["report", folder.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let stages = j["stages"].as_array().unwrap().len();
 
     let page = tmp.path().join("report.html");
-    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html", "-o", page.to_str().unwrap()]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "report",
+            folder.to_str().unwrap(),
+            "--format",
+            "html",
+            "-o",
+            page.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(o.stdout.is_empty(), "with -o nothing goes to stdout");
     let html = std::fs::read_to_string(&page).unwrap();
@@ -302,25 +508,54 @@ fn report_html_writes_one_self_contained_page() {
     assert_eq!(html.matches("</svg>").count(), 2 * stages + 1);
     assert_eq!(html.matches("<section class=\"stage\"").count(), stages);
     assert!(!html.contains("http"), "the page must refer to no network");
-    assert!(html.contains("a &lt;b&gt;bold&lt;/b&gt; &amp; &quot;quoted&quot; claim"), "description not escaped");
+    assert!(
+        html.contains("a &lt;b&gt;bold&lt;/b&gt; &amp; &quot;quoted&quot; claim"),
+        "description not escaped"
+    );
     assert!(!html.contains("<b>bold</b>"));
     // The same page on stdout without -o.
-    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html"]).output().unwrap();
+    let o = suspviz()
+        .args(["report", folder.to_str().unwrap(), "--format", "html"])
+        .output()
+        .unwrap();
     assert!(o.status.success());
     assert_eq!(String::from_utf8(o.stdout).unwrap(), html);
 
     // Unwritable destinations: a missing folder, a folder itself.
-    let before: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let before: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     for bad in [tmp.path().join("no/such/dir/report.html"), out.clone()] {
-        let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "html", "-o", bad.to_str().unwrap()]).output().unwrap();
+        let o = suspviz()
+            .args([
+                "report",
+                folder.to_str().unwrap(),
+                "--format",
+                "html",
+                "-o",
+                bad.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
         assert_eq!(o.status.code(), Some(1), "{}", bad.display());
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(bad.to_str().unwrap()), "the error names the path: {err}");
+        assert!(
+            err.contains(bad.to_str().unwrap()),
+            "the error names the path: {err}"
+        );
     }
-    let after: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let after: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(before, after, "a failed write leaves nothing behind");
     assert!(!tmp.path().join("no").exists());
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "nothing left beside the recording folder");
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        1,
+        "nothing left beside the recording folder"
+    );
 }
 
 /// Piped into a reader that stops early (`| head`), a command stops quietly: no panic.

@@ -33,10 +33,19 @@ fn scenarios() -> &'static [(String, String)] {
             .flatten()
             .map(|e| e.path())
             .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-            .map(|p| (format!("scenarios/{}", p.file_name().unwrap().to_string_lossy()), std::fs::read_to_string(&p).unwrap()))
+            .map(|p| {
+                (
+                    format!("scenarios/{}", p.file_name().unwrap().to_string_lossy()),
+                    std::fs::read_to_string(&p).unwrap(),
+                )
+            })
             .collect();
         v.sort();
-        assert!(v.len() >= 6, "expected the six example scenarios, found {}", v.len());
+        assert!(
+            v.len() >= 6,
+            "expected the six example scenarios, found {}",
+            v.len()
+        );
         v
     })
 }
@@ -53,19 +62,27 @@ fn within<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T
     });
     match rx.recv_timeout(HANG) {
         Ok(v) => Ok(v),
-        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(TestCaseError::fail(format!("no answer within {HANG:?}: a hang"))),
-        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err(TestCaseError::fail("panicked (see the message above)")),
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(TestCaseError::fail(format!(
+            "no answer within {HANG:?}: a hang"
+        ))),
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+            Err(TestCaseError::fail("panicked (see the message above)"))
+        }
     }
 }
 
 fn parse_within(file: &str, text: &str) -> Result<Result<Scenario, ScenarioError>, TestCaseError> {
     let (owned_file, owned_text) = (file.to_owned(), text.to_owned());
-    within(move || scenario::parse(Path::new(&owned_file), &owned_text)).map_err(|e| TestCaseError::fail(format!("{e}\n--- text:\n{text}")))
+    within(move || scenario::parse(Path::new(&owned_file), &owned_text))
+        .map_err(|e| TestCaseError::fail(format!("{e}\n--- text:\n{text}")))
 }
 
 /// Case count: `PROPTEST_CASES` if set, else `default` (small: the suite must stay fast).
 fn config(default: u32) -> Config {
-    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(default);
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default);
     // Shrinking a hang costs HANG per step: bound it.
     Config {
         cases,
@@ -80,18 +97,39 @@ fn config(default: u32) -> Config {
 }
 
 /// What every error must satisfy, whatever the input: it names the file and is one line.
-fn check_error_shape(e: &ScenarioError, file: &str, text_lines: usize) -> Result<(), TestCaseError> {
+fn check_error_shape(
+    e: &ScenarioError,
+    file: &str,
+    text_lines: usize,
+) -> Result<(), TestCaseError> {
     let shown = e.to_string();
-    prop_assert!(shown.starts_with(file), "error does not start with the file name {file:?}: {shown}");
-    prop_assert!(!shown.contains('\n') && !shown.contains('\r'), "error is not one line: {shown:?}");
+    prop_assert!(
+        shown.starts_with(file),
+        "error does not start with the file name {file:?}: {shown}"
+    );
+    prop_assert!(
+        !shown.contains('\n') && !shown.contains('\r'),
+        "error is not one line: {shown:?}"
+    );
     prop_assert!(!e.message.is_empty(), "error has no message: {shown}");
-    prop_assert!(e.line <= text_lines + 1, "line {} is past the end of a {text_lines}-line text: {shown}", e.line);
+    prop_assert!(
+        e.line <= text_lines + 1,
+        "line {} is past the end of a {text_lines}-line text: {shown}",
+        e.line
+    );
     if e.line > 0 {
         prop_assert!(e.column >= 1, "column 0 with a line: {shown}");
-        prop_assert!(shown.starts_with(&format!("{file}:{}:{}: ", e.line, e.column)), "place not shown: {shown}");
+        prop_assert!(
+            shown.starts_with(&format!("{file}:{}:{}: ", e.line, e.column)),
+            "place not shown: {shown}"
+        );
     }
     if !e.key.is_empty() {
-        prop_assert!(shown.contains(&format!(": {}: ", e.key)), "key {:?} not shown: {shown}", e.key);
+        prop_assert!(
+            shown.contains(&format!(": {}: ", e.key)),
+            "key {:?} not shown: {shown}",
+            e.key
+        );
     }
     Ok(())
 }
@@ -114,25 +152,54 @@ fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
     }
     prop_assert!(v.tire_damping_ns_per_m.is_finite() && v.tire_damping_ns_per_m >= 0.0);
     prop_assert!(v.sprung_mass_full_kg >= v.sprung_mass_empty_kg);
-    prop_assert!(s.sim.warmup_s.is_finite() && s.sim.warmup_s >= 0.0 && s.sim.warmup_s < s.sim.duration_s);
+    prop_assert!(
+        s.sim.warmup_s.is_finite() && s.sim.warmup_s >= 0.0 && s.sim.warmup_s < s.sim.duration_s
+    );
     prop_assert!(s.sim.dt_s <= 0.01 && s.sim.steps() >= 2);
     prop_assert!(!s.speeds_kmh.is_empty() && !s.seeds.is_empty());
-    prop_assert!(s.speeds_kmh.iter().all(|v| v / 3.6 > 0.0), "accepted a speed of 0 m/s: {:?}", s.speeds_kmh);
+    prop_assert!(
+        s.speeds_kmh.iter().all(|v| v / 3.6 > 0.0),
+        "accepted a speed of 0 m/s: {:?}",
+        s.speeds_kmh
+    );
     for (i, x) in s.speeds_kmh.iter().enumerate() {
-        prop_assert!(x.is_finite() && *x > 0.0 && !s.speeds_kmh[..i].contains(x), "accepted speeds {:?}", s.speeds_kmh);
+        prop_assert!(
+            x.is_finite() && *x > 0.0 && !s.speeds_kmh[..i].contains(x),
+            "accepted speeds {:?}",
+            s.speeds_kmh
+        );
     }
     for (i, x) in s.seeds.iter().enumerate() {
         prop_assert!(!s.seeds[..i].contains(x), "accepted seeds {:?}", s.seeds);
     }
-    prop_assert!(s.total_runs() >= 1 && s.total_runs() <= s.max_runs, "{} runs, cap {}", s.total_runs(), s.max_runs);
+    prop_assert!(
+        s.total_runs() >= 1 && s.total_runs() <= s.max_runs,
+        "{} runs, cap {}",
+        s.total_runs(),
+        s.max_runs
+    );
     match &s.plan {
-        Plan::Matching { stiffness_coefficients, damping_coefficients, ratios, weights } => {
+        Plan::Matching {
+            stiffness_coefficients,
+            damping_coefficients,
+            ratios,
+            weights,
+        } => {
             for g in [stiffness_coefficients, damping_coefficients, ratios] {
                 prop_assert!(!g.is_empty(), "accepted an empty grid");
-                prop_assert!(g.iter().all(|x| x.is_finite() && *x > 0.0), "accepted grid {g:?}");
-                prop_assert!(g.windows(2).all(|w| w[0] < w[1]), "grid not strictly increasing: {g:?}");
+                prop_assert!(
+                    g.iter().all(|x| x.is_finite() && *x > 0.0),
+                    "accepted grid {g:?}"
+                );
+                prop_assert!(
+                    g.windows(2).all(|w| w[0] < w[1]),
+                    "grid not strictly increasing: {g:?}"
+                );
             }
-            prop_assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0) && weights.iter().sum::<f64>() > 0.0);
+            prop_assert!(
+                weights.iter().all(|w| w.is_finite() && *w >= 0.0)
+                    && weights.iter().sum::<f64>() > 0.0
+            );
         }
         Plan::Design(d) => {
             prop_assert!(d.stiffness_n_per_m.is_finite() && d.stiffness_n_per_m > 0.0);
@@ -143,17 +210,29 @@ fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
         }
         Plan::MapOnly { weights } => {
             prop_assert!(s.map.is_some(), "a map-only plan without a map");
-            prop_assert!(weights.iter().all(|w| w.is_finite() && *w >= 0.0) && weights.iter().sum::<f64>() > 0.0);
+            prop_assert!(
+                weights.iter().all(|w| w.is_finite() && *w >= 0.0)
+                    && weights.iter().sum::<f64>() > 0.0
+            );
         }
     }
     if let Some(m) = &s.map {
         prop_assert!(m.x != m.y, "accepted a map with one parameter on both axes");
         for g in [&m.x_coefficients, &m.y_coefficients] {
-            prop_assert!(!g.is_empty() && g.iter().all(|x| x.is_finite() && *x > 0.0) && g.windows(2).all(|w| w[0] < w[1]), "accepted map grid {g:?}");
+            prop_assert!(
+                !g.is_empty()
+                    && g.iter().all(|x| x.is_finite() && *x > 0.0)
+                    && g.windows(2).all(|w| w[0] < w[1]),
+                "accepted map grid {g:?}"
+            );
         }
         prop_assert!(m.fixed.is_none_or(|v| v.is_finite() && v > 0.0));
     }
-    prop_assert!(s.feasible_share > 0.0 && s.feasible_share <= 1.0, "accepted feasible_share {}", s.feasible_share);
+    prop_assert!(
+        s.feasible_share > 0.0 && s.feasible_share <= 1.0,
+        "accepted feasible_share {}",
+        s.feasible_share
+    );
     Ok(())
 }
 
@@ -341,8 +420,26 @@ fn awkward_float() -> impl Strategy<Value = f64> {
 /// A value of any TOML type, with the scenario's own words among the strings.
 fn any_value() -> impl Strategy<Value = Value> {
     let words = prop::sample::select(vec![
-        "A", "C", "H", "Z", "c", "", "random", "hybrid", "single_pulse", "sine", "pulse_train", "random_pulse", "cosine",
-        "triangle", "half_sine", "square", "x y", "../up", "1.0", "nan",
+        "A",
+        "C",
+        "H",
+        "Z",
+        "c",
+        "",
+        "random",
+        "hybrid",
+        "single_pulse",
+        "sine",
+        "pulse_train",
+        "random_pulse",
+        "cosine",
+        "triangle",
+        "half_sine",
+        "square",
+        "x y",
+        "../up",
+        "1.0",
+        "nan",
     ]);
     let leaf = prop_oneof![
         4 => awkward_float().prop_map(Value::Float),
@@ -356,7 +453,17 @@ fn any_value() -> impl Strategy<Value = Value> {
         prop_oneof![
             prop::collection::vec(inner.clone(), 0..4).prop_map(Value::Array),
             prop::collection::btree_map(
-                prop::sample::select(vec!["from", "to", "step", "grade", "duration_s", "index1", "x", "kind"]).prop_map(str::to_owned),
+                prop::sample::select(vec![
+                    "from",
+                    "to",
+                    "step",
+                    "grade",
+                    "duration_s",
+                    "index1",
+                    "x",
+                    "kind"
+                ])
+                .prop_map(str::to_owned),
                 inner,
                 0..4
             )
@@ -368,8 +475,18 @@ fn any_value() -> impl Strategy<Value = Value> {
 fn new_key() -> impl Strategy<Value = String> {
     prop_oneof![
         "[a-z_]{1,12}",
-        prop::sample::select(vec!["dt", "speed_kmh", "wheelbase_m", "colour", "step", "from", "count", "grade", "segments"])
-            .prop_map(str::to_owned),
+        prop::sample::select(vec![
+            "dt",
+            "speed_kmh",
+            "wheelbase_m",
+            "colour",
+            "step",
+            "from",
+            "count",
+            "grade",
+            "segments"
+        ])
+        .prop_map(str::to_owned),
     ]
 }
 
@@ -390,7 +507,9 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
     let mut all = Vec::new();
     paths(doc, &mut Vec::new(), &mut all);
-    let pick = |s: usize, of: &[Vec<Seg>]| -> Option<Vec<Seg>> { (!of.is_empty()).then(|| of[s % of.len()].clone()) };
+    let pick = |s: usize, of: &[Vec<Seg>]| -> Option<Vec<Seg>> {
+        (!of.is_empty()).then(|| of[s % of.len()].clone())
+    };
     let mut introduced = Vec::new();
     match m {
         Mutation::Delete(s) => {
@@ -441,7 +560,11 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
         }
         Mutation::AddKey(s, k, v) => {
             let mut tables: Vec<Vec<Seg>> = vec![vec![]];
-            tables.extend(all.iter().filter(|p| matches!(get_mut(&mut doc.clone(), p), Some(Value::Table(_)))).cloned());
+            tables.extend(
+                all.iter()
+                    .filter(|p| matches!(get_mut(&mut doc.clone(), p), Some(Value::Table(_))))
+                    .cloned(),
+            );
             let p = pick(*s, &tables).unwrap();
             if p.is_empty() {
                 introduced.push(k.clone());
@@ -451,7 +574,11 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
             }
         }
         Mutation::RenameKey(s, k) => {
-            let keys: Vec<Vec<Seg>> = all.iter().filter(|p| matches!(p.last(), Some(Seg::Key(_)))).cloned().collect();
+            let keys: Vec<Vec<Seg>> = all
+                .iter()
+                .filter(|p| matches!(p.last(), Some(Seg::Key(_))))
+                .cloned()
+                .collect();
             if let Some(p) = pick(*s, &keys) {
                 let (last, parent) = p.split_last().unwrap();
                 if parent.is_empty() {
@@ -471,7 +598,21 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
 /// Top-level names of the format: an error's key must start with one of these (or with a
 /// name the mutation added).
 const ROOTS: [&str; 15] = [
-    "name", "description", "vehicle", "limits", "initial", "road", "run", "matching", "design", "tire", "bump_stop", "rebound_stop", "damper", "spring", "map",
+    "name",
+    "description",
+    "vehicle",
+    "limits",
+    "initial",
+    "road",
+    "run",
+    "matching",
+    "design",
+    "tire",
+    "bump_stop",
+    "rebound_stop",
+    "damper",
+    "spring",
+    "map",
 ];
 
 fn mutated_scenario_in(which: usize, mutations: &[Mutation]) -> Result<(), TestCaseError> {
@@ -481,21 +622,31 @@ fn mutated_scenario_in(which: usize, mutations: &[Mutation]) -> Result<(), TestC
     for m in mutations {
         introduced.extend(apply(&mut doc, m));
     }
-    let Value::Table(table) = doc else { unreachable!() };
+    let Value::Table(table) = doc else {
+        unreachable!()
+    };
     let Ok(mutated) = toml::to_string(&table) else {
         // A value toml cannot write (none known): nothing to test.
         return Ok(());
     };
     match parse_within(file, &mutated)? {
-        Ok(s) => check_accepted(&s).map_err(|e| TestCaseError::fail(format!("{e}\n--- accepted text:\n{mutated}"))),
+        Ok(s) => check_accepted(&s)
+            .map_err(|e| TestCaseError::fail(format!("{e}\n--- accepted text:\n{mutated}"))),
         Err(e) => {
             let lines = mutated.lines().count();
-            check_error_shape(&e, file, lines).map_err(|f| TestCaseError::fail(format!("{f}\n--- text:\n{mutated}")))?;
-            prop_assert!(e.line >= 1, "no place in the file: {e}\n--- text:\n{mutated}");
+            check_error_shape(&e, file, lines)
+                .map_err(|f| TestCaseError::fail(format!("{f}\n--- text:\n{mutated}")))?;
+            prop_assert!(
+                e.line >= 1,
+                "no place in the file: {e}\n--- text:\n{mutated}"
+            );
             prop_assert!(!e.key.is_empty(), "no key: {e}\n--- text:\n{mutated}");
             let root = e.key.split(['.', '[']).next().unwrap_or_default();
             prop_assert!(
-                ROOTS.contains(&root) || introduced.iter().any(|k| k == root || e.key.starts_with(k.as_str())),
+                ROOTS.contains(&root)
+                    || introduced
+                        .iter()
+                        .any(|k| k == root || e.key.starts_with(k.as_str())),
                 "key {:?} is not a key of the format: {e}\n--- text:\n{mutated}",
                 e.key
             );
@@ -528,17 +679,27 @@ fn every_example_scenario_is_valid() {
 #[test]
 fn one_mutation_of_each_kind_is_caught() {
     // The harness itself: a few mutations that must be refused, with the key they break.
-    let c_grade = scenarios().iter().position(|(f, _)| f.ends_with("c_grade.toml")).unwrap();
+    let c_grade = scenarios()
+        .iter()
+        .position(|(f, _)| f.ends_with("c_grade.toml"))
+        .unwrap();
     let cases: Vec<(Mutation, &str)> = vec![
-        (Mutation::ReverseRange(0), "matching.damping_coefficients.to"),
-        (Mutation::AddKey(0, "colour".into(), Value::Integer(1)), "colour"),
+        (
+            Mutation::ReverseRange(0),
+            "matching.damping_coefficients.to",
+        ),
+        (
+            Mutation::AddKey(0, "colour".into(), Value::Integer(1)),
+            "colour",
+        ),
     ];
     for (m, key) in cases {
         let (file, text) = &scenarios()[c_grade];
         let mut doc = Value::Table(text.parse::<Table>().unwrap());
         apply(&mut doc, &m);
         let Value::Table(t) = doc else { unreachable!() };
-        let e = scenario::parse(Path::new(file), &toml::to_string(&t).unwrap()).expect_err("mutated scenario accepted");
+        let e = scenario::parse(Path::new(file), &toml::to_string(&t).unwrap())
+            .expect_err("mutated scenario accepted");
         assert_eq!(e.key, key, "{m:?}: {e}");
     }
 }
@@ -546,7 +707,11 @@ fn one_mutation_of_each_kind_is_caught() {
 #[test]
 fn deep_nesting_is_refused_not_a_stack_overflow() {
     for (open, close) in [("[", "]"), ("{a=", "}")] {
-        let text = format!("name = \"x\"\nz = {}1{}\n", open.repeat(50_000), close.repeat(50_000));
+        let text = format!(
+            "name = \"x\"\nz = {}1{}\n",
+            open.repeat(50_000),
+            close.repeat(50_000)
+        );
         let e = scenario::parse(Path::new("deep.toml"), &text).expect_err("accepted");
         assert!(e.to_string().starts_with("deep.toml:2:"), "{e}");
     }
@@ -558,7 +723,9 @@ fn fuzz_corpus_replays() {
     let dir = repo().join("tests/fuzz_corpus");
     let entries = std::fs::read_dir(&dir).expect("tests/fuzz_corpus/");
     let mut n = 0;
-    for e in entries.flatten().filter(|e| e.file_name() != "README.md" && !e.file_name().to_string_lossy().starts_with('.')) {
+    for e in entries.flatten().filter(|e| {
+        e.file_name() != "README.md" && !e.file_name().to_string_lossy().starts_with('.')
+    }) {
         let bytes = std::fs::read(e.path()).unwrap();
         if let Err(f) = bytes_in(&bytes) {
             panic!("{}: {f}", e.path().display());

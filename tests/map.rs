@@ -70,14 +70,24 @@ struct Row {
 fn read_rows(folder: &Path) -> Vec<Row> {
     let file = File::open(folder.join("indexes.parquet")).unwrap();
     let mut out = Vec::new();
-    for batch in ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap() {
+    for batch in ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap()
+    {
         let b = batch.unwrap();
-        let col = |n: &str| b.column_by_name(n).unwrap_or_else(|| panic!("no column {n}")).clone();
+        let col = |n: &str| {
+            b.column_by_name(n)
+                .unwrap_or_else(|| panic!("no column {n}"))
+                .clone()
+        };
         let f64s = |n: &str| col(n).as_primitive::<Float64Type>().values().to_vec();
         let opt = |n: &str| {
             let c = col(n);
             let a = c.as_primitive::<Float64Type>();
-            (0..a.len()).map(|i| a.is_valid(i).then(|| a.value(i))).collect::<Vec<_>>()
+            (0..a.len())
+                .map(|i| a.is_valid(i).then(|| a.value(i)))
+                .collect::<Vec<_>>()
         };
         let bools = |n: &str| col(n).as_boolean().values().iter().collect::<Vec<bool>>();
         let stage = arrow::compute::cast(&col("stage"), &DataType::Utf8).unwrap();
@@ -87,9 +97,22 @@ fn read_rows(folder: &Path) -> Vec<Row> {
         let seed = col("seed");
         let seed = seed.as_primitive::<Int64Type>();
         let ix: Vec<Vec<f64>> = (1..=7).map(|k| f64s(&format!("index{k}"))).collect();
-        let (co, yc, k, t, c, v, ob, sh) =
-            (f64s("coefficient"), opt("y_coefficient"), f64s("stiffness_n_per_mm"), f64s("tension_damping_ns_per_mm"), f64s("compression_damping_ns_per_mm"), f64s("speed_kmh"), f64s("objective"), f64s("seed_share"));
-        let (fe, pf, st, ch) = (bools("feasible"), bools("point_feasible"), bools("start"), bools("chosen"));
+        let (co, yc, k, t, c, v, ob, sh) = (
+            f64s("coefficient"),
+            opt("y_coefficient"),
+            f64s("stiffness_n_per_mm"),
+            f64s("tension_damping_ns_per_mm"),
+            f64s("compression_damping_ns_per_mm"),
+            f64s("speed_kmh"),
+            f64s("objective"),
+            f64s("seed_share"),
+        );
+        let (fe, pf, st, ch) = (
+            bools("feasible"),
+            bools("point_feasible"),
+            bools("start"),
+            bools("chosen"),
+        );
         for i in 0..b.num_rows() {
             out.push(Row {
                 stage: stage.value(i).to_string(),
@@ -117,10 +140,24 @@ fn read_rows(folder: &Path) -> Vec<Row> {
 fn run(dir: &Path, name: &str, text: &str) -> (std::path::PathBuf, Value) {
     let scen = write(dir, &format!("{name}.toml"), text);
     let out = dir.join("out");
-    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--timeseries", "none"]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--timeseries",
+            "none",
+        ])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let folder = out.join(text.lines().next().unwrap().split('"').nth(1).unwrap());
-    let o = suspviz().args(["report", folder.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o = suspviz()
+        .args(["report", folder.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     (folder, serde_json::from_slice(&o.stdout).unwrap())
 }
@@ -135,7 +172,8 @@ fn points<'a>(rows: &'a [Row], stage: &str) -> BTreeMap<i32, Vec<&'a Row>> {
 }
 
 fn shared() -> &'static (tempfile::TempDir, std::path::PathBuf, Value) {
-    static RUN: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf, Value)> = std::sync::OnceLock::new();
+    static RUN: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf, Value)> =
+        std::sync::OnceLock::new();
     RUN.get_or_init(|| {
         let tmp = tempfile::tempdir().unwrap();
         let (folder, json) = run(tmp.path(), "map_test", SCENARIO);
@@ -153,15 +191,29 @@ fn the_map_holds_every_pair_of_values() {
         assert_eq!(rs.len(), 2 * 4, "point {p}: one row per speed and seed");
         let (i, j) = (*p as usize / 9, *p as usize % 9);
         let (a, b) = (0.5 + 0.125 * i as f64, 0.5 + 0.125 * j as f64);
-        assert!((rs[0].coefficient - a).abs() < 1e-12 && (rs[0].y_coefficient.unwrap() - b).abs() < 1e-12, "point {p}");
+        assert!(
+            (rs[0].coefficient - a).abs() < 1e-12
+                && (rs[0].y_coefficient.unwrap() - b).abs() < 1e-12,
+            "point {p}"
+        );
         // ks = k0·a, cs = c0·b (geometric mean), the ratio the stages chose.
         let k0 = json["initial"]["stiffness_n_per_mm"].as_f64().unwrap();
         let c0 = json["initial"]["damping_ns_per_mm"].as_f64().unwrap();
         assert!((rs[0].stiffness - k0 * a).abs() < 1e-9 * k0, "point {p}");
-        assert!(((rs[0].tension * rs[0].compression).sqrt() - c0 * b).abs() < 1e-9 * c0, "point {p}");
-        assert!((rs[0].tension / rs[0].compression - json["design"]["ratio"].as_f64().unwrap()).abs() < 1e-9);
+        assert!(
+            ((rs[0].tension * rs[0].compression).sqrt() - c0 * b).abs() < 1e-9 * c0,
+            "point {p}"
+        );
+        assert!(
+            (rs[0].tension / rs[0].compression - json["design"]["ratio"].as_f64().unwrap()).abs()
+                < 1e-9
+        );
     }
-    assert!(rows.iter().filter(|r| r.stage != "map").all(|r| r.y_coefficient.is_none()));
+    assert!(
+        rows.iter()
+            .filter(|r| r.stage != "map")
+            .all(|r| r.y_coefficient.is_none())
+    );
 }
 
 /// A point is feasible when at each speed at least ⌈0.75·4⌉ = 3 seeds meet every limit; its
@@ -173,17 +225,29 @@ fn feasibility_takes_the_share_of_seeds_at_each_speed() {
     let mut partly = 0;
     for stage in ["stiffness", "damping", "ratio", "map"] {
         for (p, rs) in points(&rows, stage) {
-            let per_speed: Vec<usize> = [20.0, 40.0].iter().map(|&v| rs.iter().filter(|r| r.speed == v && r.feasible).count()).collect();
+            let per_speed: Vec<usize> = [20.0, 40.0]
+                .iter()
+                .map(|&v| rs.iter().filter(|r| r.speed == v && r.feasible).count())
+                .collect();
             let want = per_speed.iter().all(|&k| k >= 3);
-            assert_eq!(rs[0].point_feasible, want, "{stage} point {p}: {per_speed:?}");
-            let share = per_speed.iter().map(|&k| k as f64 / 4.0).fold(1.0, f64::min);
+            assert_eq!(
+                rs[0].point_feasible, want,
+                "{stage} point {p}: {per_speed:?}"
+            );
+            let share = per_speed
+                .iter()
+                .map(|&k| k as f64 / 4.0)
+                .fold(1.0, f64::min);
             assert_eq!(rs[0].seed_share, share, "{stage} point {p}");
             if want && per_speed.iter().any(|&k| k < 4) {
                 partly += 1;
             }
         }
     }
-    assert!(partly > 0, "no point is feasible on a share of the seeds only: the test does not reach the rule");
+    assert!(
+        partly > 0,
+        "no point is feasible on a share of the seeds only: the test does not reach the rule"
+    );
 }
 
 /// The best point is the feasible one of lowest objective; the objective, comfort and road
@@ -193,7 +257,10 @@ fn best_point_pareto_front_and_the_stages_choice() {
     let (_, folder, json) = shared();
     let rows = read_rows(folder);
     let map = points(&rows, "map");
-    let reference = map.values().find(|rs| rs[0].start).expect("a reference point");
+    let reference = map
+        .values()
+        .find(|rs| rs[0].start)
+        .expect("a reference point");
     let order = |r: &Row| (r.speed.to_bits(), r.seed);
     let mut reference: Vec<&Row> = reference.clone();
     reference.sort_by_key(|r| order(r));
@@ -209,21 +276,34 @@ fn best_point_pareto_front_and_the_stages_choice() {
         }
         n.map(|v| v / rs.len() as f64)
     };
-    let feasible: Vec<(i32, [f64; 3], f64)> =
-        map.iter().filter(|(_, rs)| rs[0].point_feasible).map(|(&p, rs)| (p, normalised(rs), rs[0].objective)).collect();
+    let feasible: Vec<(i32, [f64; 3], f64)> = map
+        .iter()
+        .filter(|(_, rs)| rs[0].point_feasible)
+        .map(|(&p, rs)| (p, normalised(rs), rs[0].objective))
+        .collect();
     assert!(!feasible.is_empty());
     for (p, n, objective) in &feasible {
-        assert!((objective - (n[0] + n[1] + n[2]) / 3.0).abs() < 1e-12, "point {p}: objective {objective}, recomputed {n:?}");
+        assert!(
+            (objective - (n[0] + n[1] + n[2]) / 3.0).abs() < 1e-12,
+            "point {p}: objective {objective}, recomputed {n:?}"
+        );
     }
     let best = feasible.iter().min_by(|a, b| a.2.total_cmp(&b.2)).unwrap();
     let jb = &json["map"]["best"];
     assert!((jb["objective"].as_f64().unwrap() - best.2).abs() < 1e-15);
-    assert!(map[&best.0][0].chosen, "the best point is marked chosen in the table");
+    assert!(
+        map[&best.0][0].chosen,
+        "the best point is marked chosen in the table"
+    );
     // The front: feasible points no other feasible point beats in both comfort and holding.
     let comfort = |n: &[f64; 3]| 0.5 * (n[0] + n[1]);
     let mut front: Vec<(f64, f64)> = feasible
         .iter()
-        .filter(|(_, a, _)| !feasible.iter().any(|(_, b, _)| comfort(b) <= comfort(a) && b[2] <= a[2] && (comfort(b) < comfort(a) || b[2] < a[2])))
+        .filter(|(_, a, _)| {
+            !feasible.iter().any(|(_, b, _)| {
+                comfort(b) <= comfort(a) && b[2] <= a[2] && (comfort(b) < comfort(a) || b[2] < a[2])
+            })
+        })
         .map(|(_, n, _)| (comfort(n), n[2]))
         .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -231,11 +311,23 @@ fn best_point_pareto_front_and_the_stages_choice() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|p| (p["ride_comfort"].as_f64().unwrap(), p["road_holding"].as_f64().unwrap()))
+        .map(|p| {
+            (
+                p["ride_comfort"].as_f64().unwrap(),
+                p["road_holding"].as_f64().unwrap(),
+            )
+        })
         .collect();
-    assert_eq!(got.len(), front.len(), "front {got:?}, recomputed {front:?}");
+    assert_eq!(
+        got.len(),
+        front.len(),
+        "front {got:?}, recomputed {front:?}"
+    );
     for (g, f) in got.iter().zip(&front) {
-        assert!((g.0 - f.0).abs() < 1e-12 && (g.1 - f.1).abs() < 1e-12, "{g:?} against {f:?}");
+        assert!(
+            (g.0 - f.0).abs() < 1e-12 && (g.1 - f.1).abs() < 1e-12,
+            "{g:?} against {f:?}"
+        );
     }
     // The stages' choice on the map's normalisation, and the difference in per cent.
     let ratio = points(&rows, "ratio");
@@ -246,7 +338,10 @@ fn best_point_pareto_front_and_the_stages_choice() {
     assert!((js["objective"].as_f64().unwrap() - seq).abs() < 1e-12);
     let pct = (best.2 - seq) / seq * 100.0;
     assert!((js["best_vs_sequential_percent"].as_f64().unwrap() - pct).abs() < 1e-9);
-    assert!(best.2 <= seq + 1e-12 || !choice[0].point_feasible, "a feasible sequential choice cannot beat the map's best on its own grid by much");
+    assert!(
+        best.2 <= seq + 1e-12 || !choice[0].point_feasible,
+        "a feasible sequential choice cannot beat the map's best on its own grid by much"
+    );
     // The path: the initial design, then each stage's choice.
     assert_eq!(js["path"].as_array().unwrap().len(), 4);
 }
@@ -265,27 +360,47 @@ fn the_region_brackets_the_feasible_points() {
         let ys: Vec<(f64, bool)> = (0..9)
             .map(|j| {
                 let rs = &map[&((i * 9 + j) as i32)];
-                ((rs[0].tension * rs[0].compression).sqrt(), rs[0].point_feasible)
+                (
+                    (rs[0].tension * rs[0].compression).sqrt(),
+                    rs[0].point_feasible,
+                )
             })
             .collect();
-        let iv: Vec<(f64, f64)> = c["intervals"].as_array().unwrap().iter().map(|v| (v[0].as_f64().unwrap(), v[1].as_f64().unwrap())).collect();
+        let iv: Vec<(f64, f64)> = c["intervals"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| (v[0].as_f64().unwrap(), v[1].as_f64().unwrap()))
+            .collect();
         for &(y, ok) in &ys {
             let inside = iv.iter().any(|&(a, b)| y >= a - 1e-9 && y <= b + 1e-9);
-            assert_eq!(inside, ok, "column {i}: damping {y} feasible {ok}, intervals {iv:?}");
+            assert_eq!(
+                inside, ok,
+                "column {i}: damping {y} feasible {ok}, intervals {iv:?}"
+            );
         }
         for &(a, b) in &iv {
             let first = ys.iter().position(|&(y, ok)| ok && y >= a - 1e-9).unwrap();
             if first > 0 {
-                assert!(a >= ys[first - 1].0 - 1e-9 && a <= ys[first].0 + 1e-9, "column {i}: low edge {a}");
+                assert!(
+                    a >= ys[first - 1].0 - 1e-9 && a <= ys[first].0 + 1e-9,
+                    "column {i}: low edge {a}"
+                );
                 interpolated += (a > ys[first - 1].0 + 1e-9 && a < ys[first].0 - 1e-9) as usize;
             }
             let last = ys.iter().rposition(|&(y, ok)| ok && y <= b + 1e-9).unwrap();
             if last + 1 < ys.len() {
-                assert!(b <= ys[last + 1].0 + 1e-9 && b >= ys[last].0 - 1e-9, "column {i}: high edge {b}");
+                assert!(
+                    b <= ys[last + 1].0 + 1e-9 && b >= ys[last].0 - 1e-9,
+                    "column {i}: high edge {b}"
+                );
             }
         }
     }
-    assert!(interpolated > 0, "no edge was interpolated between grid values");
+    assert!(
+        interpolated > 0,
+        "no edge was interpolated between grid values"
+    );
 }
 
 /// A map point is the design it stands for: run alone as a `[design]`, it gives the same
@@ -294,16 +409,28 @@ fn the_region_brackets_the_feasible_points() {
 #[test]
 fn a_map_point_is_its_design_run_alone() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = SCENARIO.replace("y_coefficients = { from = 0.5, to = 1.5, step = 0.125 }", "y_coefficients = { from = 0.5, to = 1.5, step = 0.125 }\nratio = 1.0");
+    let text = SCENARIO.replace(
+        "y_coefficients = { from = 0.5, to = 1.5, step = 0.125 }",
+        "y_coefficients = { from = 0.5, to = 1.5, step = 0.125 }\nratio = 1.0",
+    );
     let (folder, _) = run(tmp.path(), "map_test", &text);
     let rows = read_rows(&folder);
     let map = points(&rows, "map");
     let stiff = points(&rows, "stiffness");
     let start = stiff.values().find(|rs| rs[0].start).unwrap();
-    let unit = map.values().find(|rs| rs[0].coefficient == 1.0 && rs[0].y_coefficient == Some(1.0)).unwrap();
+    let unit = map
+        .values()
+        .find(|rs| rs[0].coefficient == 1.0 && rs[0].y_coefficient == Some(1.0))
+        .unwrap();
     for (a, b) in unit.iter().zip(start) {
         assert_eq!((a.speed, a.seed), (b.speed, b.seed));
-        assert_eq!(a.index.map(f64::to_bits), b.index.map(f64::to_bits), "{} km/h seed {}", a.speed, a.seed);
+        assert_eq!(
+            a.index.map(f64::to_bits),
+            b.index.map(f64::to_bits),
+            "{} km/h seed {}",
+            a.speed,
+            a.seed
+        );
     }
     let some = &map[&23];
     let design = SCENARIO[..SCENARIO.find("[matching]").unwrap()].to_string()
@@ -319,7 +446,13 @@ fn a_map_point_is_its_design_run_alone() {
     for (a, b) in alone.iter().zip(some.iter()) {
         assert_eq!((a.speed, a.seed), (b.speed, b.seed));
         for k in 0..7 {
-            assert!((a.index[k] - b.index[k]).abs() <= 1e-9 * b.index[k].abs().max(1e-3), "Index{} at {} km/h seed {}", k + 1, a.speed, a.seed);
+            assert!(
+                (a.index[k] - b.index[k]).abs() <= 1e-9 * b.index[k].abs().max(1e-3),
+                "Index{} at {} km/h seed {}",
+                k + 1,
+                a.speed,
+                a.seed
+            );
         }
     }
 }
@@ -328,10 +461,21 @@ fn a_map_point_is_its_design_run_alone() {
 #[test]
 fn a_share_of_one_is_every_seed() {
     let tmp = tempfile::tempdir().unwrap();
-    let base = SCENARIO.split("[map]").next().unwrap().replace("feasible_share = 0.75\n", "");
+    let base = SCENARIO
+        .split("[map]")
+        .next()
+        .unwrap()
+        .replace("feasible_share = 0.75\n", "");
     let (_, without) = run(tmp.path(), "map_test", &base);
     let tmp2 = tempfile::tempdir().unwrap();
-    let (_, with) = run(tmp2.path(), "map_test", &base.replace("ratios = [1.0, 1.5, 2.0]", "ratios = [1.0, 1.5, 2.0]\nfeasible_share = 1.0"));
+    let (_, with) = run(
+        tmp2.path(),
+        "map_test",
+        &base.replace(
+            "ratios = [1.0, 1.5, 2.0]",
+            "ratios = [1.0, 1.5, 2.0]\nfeasible_share = 1.0",
+        ),
+    );
     assert_eq!(without["stages"], with["stages"]);
     assert_eq!(without["design"], with["design"]);
     // With several seeds each stage reports the spread of its edges over them.
@@ -349,7 +493,10 @@ fn a_map_alone_designs_its_best_point() {
     let (folder, json) = run(tmp.path(), "map_test", &text);
     assert_eq!(json["stages"].as_array().unwrap().len(), 0);
     let m = &json["map"];
-    assert_eq!((m["x"].as_str(), m["y"].as_str(), m["fixed"].as_str()), (Some("damping"), Some("ratio"), Some("stiffness")));
+    assert_eq!(
+        (m["x"].as_str(), m["y"].as_str(), m["fixed"].as_str()),
+        (Some("damping"), Some("ratio"), Some("stiffness"))
+    );
     assert_eq!(m["feasible_share_required"].as_f64(), Some(0.5));
     assert!(m["sequential"].is_null(), "no stages, no sequential choice");
     let k0 = json["initial"]["stiffness_n_per_mm"].as_f64().unwrap();
@@ -360,14 +507,31 @@ fn a_map_alone_designs_its_best_point() {
     // Weights 1, 0, 0: the objective is normalised Index1 alone.
     let reference: Vec<&Row> = map.values().find(|rs| rs[0].start).unwrap().clone();
     for rs in map.values() {
-        let n: f64 = rs.iter().zip(&reference).map(|(r, f)| r.index[0] / f.index[0]).sum::<f64>() / rs.len() as f64;
+        let n: f64 = rs
+            .iter()
+            .zip(&reference)
+            .map(|(r, f)| r.index[0] / f.index[0])
+            .sum::<f64>()
+            / rs.len() as f64;
         assert!((rs[0].objective - n).abs() < 1e-12);
     }
-    let best = map.values().filter(|rs| rs[0].point_feasible).min_by(|a, b| a[0].objective.total_cmp(&b[0].objective)).expect("a feasible point");
+    let best = map
+        .values()
+        .filter(|rs| rs[0].point_feasible)
+        .min_by(|a, b| a[0].objective.total_cmp(&b[0].objective))
+        .expect("a feasible point");
     let d = &json["design"];
-    assert_eq!(d["tension_damping_ns_per_mm"].as_f64(), Some(best[0].tension));
+    assert_eq!(
+        d["tension_damping_ns_per_mm"].as_f64(),
+        Some(best[0].tension)
+    );
     assert_eq!(d["stiffness_n_per_mm"].as_f64(), Some(best[0].stiffness));
-    for f in ["indexes.parquet", "frequency.parquet", "sweeps.rrd", "scenario.toml"] {
+    for f in [
+        "indexes.parquet",
+        "frequency.parquet",
+        "sweeps.rrd",
+        "scenario.toml",
+    ] {
         assert!(folder.join(f).is_file(), "{f}");
     }
 }

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use suspviz::physics::Indexes;
-use suspviz::{self as matching, Cell, Limit, Point, Stage};
 use suspviz as scenario;
+use suspviz::physics::Indexes;
 use suspviz::physics::RunStats;
 use suspviz::physics::Suspension;
+use suspviz::{self as matching, Cell, Limit, Point, Stage};
 
 const SCENARIO: &str = r#"
 name = "synthetic"
@@ -50,7 +50,13 @@ fn point(i: usize, k: f64) -> Point {
             Cell::with_indexes(v, 1, st, st, ix, false)
         })
         .collect();
-    Point::new(Stage::Stiffness, i, k / 400.0, Suspension::symmetric(k * 1e3, 30e3), cells)
+    Point::new(
+        Stage::Stiffness,
+        i,
+        k / 400.0,
+        Suspension::symmetric(k * 1e3, 30e3),
+        cells,
+    )
 }
 
 #[test]
@@ -84,7 +90,12 @@ fn range_edges_are_interpolated_at_the_binding_limit() {
     assert_eq!(r.low_limit, Some(Limit::Index5BumpStop));
     assert_eq!(r.high_limit, Some(Limit::Index4TopOut));
     // Feasible grid points: 425 only (400 sits on the Index5 limit, which must be exceeded).
-    let feasible: Vec<f64> = st.points.iter().filter(|p| p.feasible).map(|p| p.value).collect();
+    let feasible: Vec<f64> = st
+        .points
+        .iter()
+        .filter(|p| p.feasible)
+        .map(|p| p.value)
+        .collect();
     assert_eq!(feasible, vec![425.0]);
     assert_eq!(st.points[st.chosen].value, 425.0);
 }
@@ -114,21 +125,38 @@ fn the_choice_is_the_feasible_point_with_the_lowest_objective() {
 #[test]
 fn nothing_feasible_still_completes_and_names_the_binding_limit() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = SCENARIO.replace("travel_mm = 150.0", "travel_mm = 20.0").replace("duration_s = 2.0", "duration_s = 4.0");
+    let text = SCENARIO
+        .replace("travel_mm = 150.0", "travel_mm = 20.0")
+        .replace("duration_s = 2.0", "duration_s = 4.0");
     let scen = tmp.path().join("tight.toml");
     std::fs::write(&scen, text).unwrap();
     let out = tmp.path().join("out");
     let o = assert_cmd::Command::cargo_bin("suspviz")
         .unwrap()
-        .args(["run", scen.to_str().unwrap(), "--out", out.to_str().unwrap(), "--timeseries", "none"])
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--timeseries",
+            "none",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("none (binding: Index5 > -travel"), "{stdout}");
+    assert!(
+        stdout.contains("none (binding: Index5 > -travel"),
+        "{stdout}"
+    );
     let o = assert_cmd::Command::cargo_bin("suspviz")
         .unwrap()
-        .args(["report", out.join("synthetic").to_str().unwrap(), "--format", "json"])
+        .args([
+            "report",
+            out.join("synthetic").to_str().unwrap(),
+            "--format",
+            "json",
+        ])
         .output()
         .unwrap();
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -142,12 +170,16 @@ fn nothing_feasible_still_completes_and_names_the_binding_limit() {
 /// nulls, not NaN; the report names the point.
 #[test]
 fn a_diverged_run_is_flagged_and_never_a_silent_number() {
-    use suspviz::{Options, Sink, TimeSeries};
     use suspviz::ParquetSink;
+    use suspviz::{Options, Sink, TimeSeries};
     let tmp = tempfile::tempdir().unwrap();
     let text = SCENARIO.replace("duration_s = 2.0", "duration_s = 4.0");
     let mut sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
-    let opts = Options { timeseries: TimeSeries::None, decimate: 1, jobs: 1 };
+    let opts = Options {
+        timeseries: TimeSeries::None,
+        decimate: 1,
+        jobs: 1,
+    };
     // Validation refuses such steps; force one here that takes the stiffest corner beyond
     // RK4's stability limit (|λ|·dt) while the softest stays stable.
     let dt = (30..120)
@@ -168,19 +200,32 @@ fn a_diverged_run_is_flagged_and_never_a_silent_number() {
     std::fs::write(tmp.path().join("scenario.toml"), &text).unwrap();
     let diverged: Vec<_> = out.stages[0].diverged().collect();
     assert!(!diverged.is_empty(), "the test needs a diverging point");
-    assert!(diverged.len() < out.stages[0].points.len() * 2, "the test needs a stable point too");
+    assert!(
+        diverged.len() < out.stages[0].points.len() * 2,
+        "the test needs a stable point too"
+    );
     for (p, _) in &diverged {
         assert!(!p.feasible);
     }
     let stored = suspviz::reports::load(tmp.path()).unwrap();
     let (p, c) = diverged[0];
-    let row = stored.indexes_by_cell()[&(Stage::Stiffness, p.index as i32, c.speed_kmh.to_bits(), c.seed as i64)];
+    let row = stored.indexes_by_cell()[&(
+        Stage::Stiffness,
+        p.index as i32,
+        c.speed_kmh.to_bits(),
+        c.seed as i64,
+    )];
     assert!(row.iter().all(|v| v.is_none()), "{row:?}");
     let json = suspviz::reports::report(tmp.path(), suspviz::reports::Format::Json).unwrap();
     let j: serde_json::Value = serde_json::from_str(&json).unwrap();
     let names = j["stages"][0]["diverged"].as_array().unwrap();
     assert_eq!(names.len(), diverged.len());
-    assert!(names[0].as_str().unwrap().contains(&format!("point {}", p.index)));
+    assert!(
+        names[0]
+            .as_str()
+            .unwrap()
+            .contains(&format!("point {}", p.index))
+    );
     assert!(!json.contains("NaN"));
 }
 
@@ -209,23 +254,59 @@ fn traced_runs_give_the_same_statistics_bit_for_bit() {
         .replace("[run]", "[run]\nseeds = [3, 8]")
         .replace("ratios = [1.0]", "ratios = [0.6, 1.0, 1.8]");
     let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
-    let plain = matching::run(&sc, &Options { timeseries: TimeSeries::None, decimate: 1, jobs: 2 }, &mut [], &|_| {}).unwrap();
+    let plain = matching::run(
+        &sc,
+        &Options {
+            timeseries: TimeSeries::None,
+            decimate: 1,
+            jobs: 2,
+        },
+        &mut [],
+        &|_| {},
+    )
+    .unwrap();
     let mut count = Count(0);
-    let traced = matching::run(&sc, &Options { timeseries: TimeSeries::All, decimate: 7, jobs: 2 }, &mut [&mut count], &|_| {}).unwrap();
+    let traced = matching::run(
+        &sc,
+        &Options {
+            timeseries: TimeSeries::All,
+            decimate: 7,
+            jobs: 2,
+        },
+        &mut [&mut count],
+        &|_| {},
+    )
+    .unwrap();
     assert!(count.0 > 0, "the traced path handed no samples to the sink");
     let mut cells = 0;
     for (a, b) in plain.stages.iter().zip(&traced.stages) {
         for (pa, pb) in a.points.iter().zip(&b.points) {
             for (ca, cb) in pa.cells.iter().zip(&pb.cells) {
                 // Debug prints every f64 so that it reads back to the same bits.
-                assert_eq!(format!("{:?}", ca.empty), format!("{:?}", cb.empty), "{} point {} empty", a.stage.as_str(), pa.index);
-                assert_eq!(format!("{:?}", ca.full), format!("{:?}", cb.full), "{} point {} full", a.stage.as_str(), pa.index);
+                assert_eq!(
+                    format!("{:?}", ca.empty),
+                    format!("{:?}", cb.empty),
+                    "{} point {} empty",
+                    a.stage.as_str(),
+                    pa.index
+                );
+                assert_eq!(
+                    format!("{:?}", ca.full),
+                    format!("{:?}", cb.full),
+                    "{} point {} full",
+                    a.stage.as_str(),
+                    pa.index
+                );
                 cells += 1;
             }
         }
     }
     assert_eq!(cells, (3 + 1 + 3) * 2 * 2, "every cell compared");
-    assert_eq!(format!("{plain:?}"), format!("{traced:?}"), "the whole outcome is the same");
+    assert_eq!(
+        format!("{plain:?}"),
+        format!("{traced:?}"),
+        "the whole outcome is the same"
+    );
 }
 
 /// With selected time series the traces come from the sweeps (a stage's start is traced in
@@ -240,14 +321,23 @@ fn selected_traces_are_the_runs_of_their_designs() {
     #[derive(Default)]
     struct Collect {
         // (stage, point, load, speed bits, seed) -> (suspension, role, samples of w and tire)
-        runs: BTreeMap<(Stage, usize, suspviz::physics::Load, u64, u64), (suspviz::physics::Suspension, Role, Vec<f64>)>,
+        runs: BTreeMap<
+            (Stage, usize, suspviz::physics::Load, u64, u64),
+            (suspviz::physics::Suspension, Role, Vec<f64>),
+        >,
         order: Vec<Stage>,
     }
     impl Sink for Collect {
         fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
-            assert!(self.order.last() != Some(&g.runs[0].stage), "a stage's traces come before the stage");
+            assert!(
+                self.order.last() != Some(&g.runs[0].stage),
+                "a stage's traces come before the stage"
+            );
             for (r, t) in g.runs.iter().zip(&g.block.runs) {
-                let e = self.runs.entry((r.stage, r.point, r.load, g.speed_kmh.to_bits(), g.seed)).or_insert((r.suspension, r.role, vec![]));
+                let e = self
+                    .runs
+                    .entry((r.stage, r.point, r.load, g.speed_kmh.to_bits(), g.seed))
+                    .or_insert((r.suspension, r.role, vec![]));
                 e.2.extend(t.deformation_m.iter().chain(&t.tire_load_coefficient));
             }
             Ok(())
@@ -260,11 +350,29 @@ fn selected_traces_are_the_runs_of_their_designs() {
             Ok(())
         }
     }
-    let text = SCENARIO.replace("damping_coefficients = [1.0]", "damping_coefficients = [0.6, 1.0, 1.4]").replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
+    let text = SCENARIO
+        .replace(
+            "damping_coefficients = [1.0]",
+            "damping_coefficients = [0.6, 1.0, 1.4]",
+        )
+        .replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
     let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
     let mut c = Collect::default();
-    let out = matching::run(&sc, &Options { timeseries: TimeSeries::Selected, decimate: 3, jobs: 2 }, &mut [&mut c], &|_| {}).unwrap();
-    assert_eq!(c.order, vec![Stage::Stiffness, Stage::Damping, Stage::Ratio]);
+    let out = matching::run(
+        &sc,
+        &Options {
+            timeseries: TimeSeries::Selected,
+            decimate: 3,
+            jobs: 2,
+        },
+        &mut [&mut c],
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(
+        c.order,
+        vec![Stage::Stiffness, Stage::Damping, Stage::Ratio]
+    );
     for st in &out.stages {
         for p in [st.start, st.chosen] {
             for &v in &sc.speeds_kmh {
@@ -275,17 +383,36 @@ fn selected_traces_are_the_runs_of_their_designs() {
                     let mut want: Vec<f64> = vec![];
                     let mut w: Vec<Vec<f64>> = vec![];
                     let mut t: Vec<Vec<f64>> = vec![];
-                    sim::simulate_traced(&sc.vehicle, &[RunSpec { suspension: *s, load }], &sc.road, v / 3.6, 1, &sc.sim, 3, |b| {
-                        w.push(b.runs[0].deformation_m.clone());
-                        t.push(b.runs[0].tire_load_coefficient.clone());
-                        Ok(())
-                    })
+                    sim::simulate_traced(
+                        &sc.vehicle,
+                        &[RunSpec {
+                            suspension: *s,
+                            load,
+                        }],
+                        &sc.road,
+                        v / 3.6,
+                        1,
+                        &sc.sim,
+                        3,
+                        |b| {
+                            w.push(b.runs[0].deformation_m.clone());
+                            t.push(b.runs[0].tire_load_coefficient.clone());
+                            Ok(())
+                        },
+                    )
                     .unwrap();
                     for (a, b) in w.iter().zip(&t) {
                         want.extend(a.iter().chain(b));
                     }
                     assert!(!want.is_empty());
-                    assert!(got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()) && got.len() == want.len(), "{} point {p} {load:?} at {v} km/h", st.stage.as_str());
+                    assert!(
+                        got.iter()
+                            .zip(&want)
+                            .all(|(a, b)| a.to_bits() == b.to_bits())
+                            && got.len() == want.len(),
+                        "{} point {p} {load:?} at {v} km/h",
+                        st.stage.as_str()
+                    );
                 }
             }
         }
@@ -305,7 +432,13 @@ fn sinks_see_each_stage_after_its_traces_in_stage_order() {
     impl Sink for Order {
         fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
             let at = ORDER.iter().position(|s| *s == g.runs[0].stage).unwrap();
-            assert_eq!(self.delivered.len(), at, "a trace of {:?} after stages {:?}", g.runs[0].stage, self.delivered);
+            assert_eq!(
+                self.delivered.len(),
+                at,
+                "a trace of {:?} after stages {:?}",
+                g.runs[0].stage,
+                self.delivered
+            );
             self.traces += 1;
             Ok(())
         }
@@ -318,11 +451,29 @@ fn sinks_see_each_stage_after_its_traces_in_stage_order() {
             Ok(())
         }
     }
-    let text = SCENARIO.replace("damping_coefficients = [1.0]", "damping_coefficients = [0.6, 1.0, 1.4]").replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
+    let text = SCENARIO
+        .replace(
+            "damping_coefficients = [1.0]",
+            "damping_coefficients = [0.6, 1.0, 1.4]",
+        )
+        .replace("ratios = [1.0]", "ratios = [0.7, 1.0, 2.0]");
     let sc = scenario::parse(Path::new("s.toml"), &text).unwrap();
     for ts in [TimeSeries::Selected, TimeSeries::All, TimeSeries::None] {
-        let mut o = Order { delivered: vec![], traces: 0 };
-        matching::run(&sc, &Options { timeseries: ts, decimate: 5, jobs: 2 }, &mut [&mut o], &|_| {}).unwrap();
+        let mut o = Order {
+            delivered: vec![],
+            traces: 0,
+        };
+        matching::run(
+            &sc,
+            &Options {
+                timeseries: ts,
+                decimate: 5,
+                jobs: 2,
+            },
+            &mut [&mut o],
+            &|_| {},
+        )
+        .unwrap();
         assert_eq!(o.delivered, ORDER, "{ts:?}");
         assert_eq!(o.traces > 0, ts != TimeSeries::None, "{ts:?}");
     }

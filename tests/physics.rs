@@ -2,11 +2,17 @@
 //! in dt, static deflections, free decay at the modal eigenvalue, the initial selection, the
 //! trends of §5, hybrid joins, determinism, and the Wk weighting.
 
-use suspviz::physics::{WkFilter, wk_magnitude_analog};
 use suspviz::physics::Indexes;
-use suspviz::physics::{Grade, Pulse, PulseShape, PulseTrain, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain, road_pole};
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
-use suspviz::physics::{G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms, stationary_rms_enveloped, stationary_rms_on};
+use suspviz::physics::{
+    G, LinearCorner, Load, Suspension, Vehicle, initial_selection, stationary_rms,
+    stationary_rms_enveloped, stationary_rms_on,
+};
+use suspviz::physics::{
+    Grade, Pulse, PulseShape, PulseTrain, Road, RoadGen, RoadKind, RoadStep, Segment, road_gain,
+    road_pole,
+};
+use suspviz::physics::{WkFilter, wk_magnitude_analog};
 
 fn truck() -> Vehicle {
     Vehicle {
@@ -20,7 +26,16 @@ fn truck() -> Vehicle {
 }
 
 fn both(s: Suspension) -> Vec<RunSpec> {
-    vec![RunSpec { suspension: s, load: Load::Empty }, RunSpec { suspension: s, load: Load::Full }]
+    vec![
+        RunSpec {
+            suspension: s,
+            load: Load::Empty,
+        },
+        RunSpec {
+            suspension: s,
+            load: Load::Full,
+        },
+    ]
 }
 
 #[test]
@@ -36,10 +51,26 @@ fn partial_frequencies_of_the_paper_case() {
     let s = Suspension::symmetric(400e3, 27e3);
     let e = LinearCorner::new(&v, &s, Load::Empty).summary();
     let f = LinearCorner::new(&v, &s, Load::Full).summary();
-    assert!((e.partial_frequency_hz - 2.60).abs() < 0.01, "{}", e.partial_frequency_hz);
-    assert!((f.partial_frequency_hz - 1.55).abs() < 0.01, "{}", f.partial_frequency_hz);
-    assert!((e.partial_damping_ratio - 0.55).abs() < 0.01, "{}", e.partial_damping_ratio);
-    assert!((f.partial_damping_ratio - 0.33).abs() < 0.01, "{}", f.partial_damping_ratio);
+    assert!(
+        (e.partial_frequency_hz - 2.60).abs() < 0.01,
+        "{}",
+        e.partial_frequency_hz
+    );
+    assert!(
+        (f.partial_frequency_hz - 1.55).abs() < 0.01,
+        "{}",
+        f.partial_frequency_hz
+    );
+    assert!(
+        (e.partial_damping_ratio - 0.55).abs() < 0.01,
+        "{}",
+        e.partial_damping_ratio
+    );
+    assert!(
+        (f.partial_damping_ratio - 0.33).abs() < 0.01,
+        "{}",
+        f.partial_damping_ratio
+    );
     // Modal: body below wheel hop, wheel hop near sqrt((ks+kt)/mu)/2π.
     assert!(e.modes.body.frequency_hz < e.modes.wheel_hop.frequency_hz);
     let hop = ((400e3 + 1.8e6) / 450.0f64).sqrt() / std::f64::consts::TAU;
@@ -59,8 +90,16 @@ fn overdamped_modes_are_reported_not_crashed() {
 #[test]
 fn random_road_rms_converges_to_lyapunov() {
     let v = truck();
-    let cases = [(400e3, 27e3, 20.0), (537.2e3, 39.3e3, 40.0), (300e3, 15e3, 30.0)];
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 1000.0, warmup_s: 20.0 };
+    let cases = [
+        (400e3, 27e3, 20.0),
+        (537.2e3, 39.3e3, 40.0),
+        (300e3, 15e3, 30.0),
+    ];
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 1000.0,
+        warmup_s: 20.0,
+    };
     for (k, c, kmh) in cases {
         let s = Suspension::symmetric(k, c);
         let speed = kmh / 3.6;
@@ -77,15 +116,28 @@ fn random_road_rms_converges_to_lyapunov() {
             }
         }
         for (l, load) in Load::BOTH.iter().enumerate() {
-            let exact = stationary_rms(&LinearCorner::new(&v, &s, *load), road_pole(), road_gain(Grade::C, speed)).unwrap();
+            let exact = stationary_rms(
+                &LinearCorner::new(&v, &s, *load),
+                road_pole(),
+                road_gain(Grade::C, speed),
+            )
+            .unwrap();
             let pairs = [
-                ("acceleration", ms[l][0].sqrt(), exact.sprung_acceleration_m_s2),
+                (
+                    "acceleration",
+                    ms[l][0].sqrt(),
+                    exact.sprung_acceleration_m_s2,
+                ),
                 ("workspace", ms[l][1].sqrt(), exact.workspace_m),
                 ("tire load", ms[l][2].sqrt(), exact.tire_load_coefficient),
             ];
             for (what, sim, ex) in pairs {
                 let err = (sim - ex).abs() / ex;
-                assert!(err < 0.03, "{what} {load:?} k={k} c={c} v={kmh}: sim {sim} exact {ex} ({:.2} %)", err * 100.0);
+                assert!(
+                    err < 0.03,
+                    "{what} {load:?} k={k} c={c} v={kmh}: sim {sim} exact {ex} ({:.2} %)",
+                    err * 100.0
+                );
             }
         }
     }
@@ -97,7 +149,13 @@ fn random_road_rms_converges_to_lyapunov() {
 #[test]
 fn the_envelope_of_a_sine_road_is_the_first_order_low_pass() {
     let (a, lambda, l, v, dt) = (0.01, 2.0, 0.25, 40.0 / 3.6, 0.001);
-    let road = Road { kind: RoadKind::Sine { amplitude_m: a, wavelength_m: lambda }, contact_length_m: l };
+    let road = Road {
+        kind: RoadKind::Sine {
+            amplitude_m: a,
+            wavelength_m: lambda,
+        },
+        contact_length_m: l,
+    };
     let (tau, w) = (l / (2.0 * v), std::f64::consts::TAU * v / lambda);
     assert_eq!(road.envelope_time_constant_s(v), Some(tau));
     let (gain, lag) = (1.0 / (1.0 + (w * tau).powi(2)).sqrt(), (w * tau).atan());
@@ -111,8 +169,14 @@ fn the_envelope_of_a_sine_road_is_the_first_order_low_pass() {
         let t = k as f64 * dt;
         worst_zd = worst_zd.max((s.zd[0] - a * gain * w * (w * t - lag).cos()).abs());
     }
-    assert!(worst_z < 1e-6 * a, "enveloped height off the exact steady state by {worst_z:e} m");
-    assert!(worst_zd < 1e-5 * a * w, "enveloped velocity off the exact steady state by {worst_zd:e} m/s");
+    assert!(
+        worst_z < 1e-6 * a,
+        "enveloped height off the exact steady state by {worst_z:e} m"
+    );
+    assert!(
+        worst_zd < 1e-5 * a * w,
+        "enveloped velocity off the exact steady state by {worst_zd:e} m/s"
+    );
     // The envelope is felt: the attenuation here is 7 %, far beyond the tolerance.
     assert!(1.0 - gain > 0.05);
 }
@@ -124,12 +188,36 @@ fn the_envelope_of_a_sine_road_is_the_first_order_low_pass() {
 fn the_envelope_is_the_rk4_of_its_equation_on_the_generated_road() {
     let (v, dt, l) = (40.0 / 3.6, 0.001, 0.25);
     let tau = l / (2.0 * v);
-    let pulses = PulseTrain { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.05, length_m: 1.0, start_m: 5.0 }, spacing_m: 8.0, count: None };
-    for kind in [RoadKind::Random { grade: Grade::D }, RoadKind::RandomPulse { grade: Grade::D, train: pulses }] {
+    let pulses = PulseTrain {
+        pulse: Pulse {
+            shape: PulseShape::Cosine,
+            height_m: 0.05,
+            length_m: 1.0,
+            start_m: 5.0,
+        },
+        spacing_m: 8.0,
+        count: None,
+    };
+    for kind in [
+        RoadKind::Random { grade: Grade::D },
+        RoadKind::RandomPulse {
+            grade: Grade::D,
+            train: pulses,
+        },
+    ] {
         let n = 20_000;
         let (mut point, mut env) = (vec![RoadStep::default(); n], vec![RoadStep::default(); n]);
         RoadGen::new(Road::point(kind.clone()), v, dt, 7).fill(&mut point);
-        RoadGen::new(Road { kind: kind.clone(), contact_length_m: l }, v, dt, 7).fill(&mut env);
+        RoadGen::new(
+            Road {
+                kind: kind.clone(),
+                contact_length_m: l,
+            },
+            v,
+            dt,
+            7,
+        )
+        .fill(&mut env);
         let mut e = 0.0;
         let mut worst = 0.0f64;
         let scale = point.iter().map(|s| s.z_end.abs()).fold(0.0, f64::max);
@@ -144,17 +232,40 @@ fn the_envelope_is_the_rk4_of_its_equation_on_the_generated_road() {
             let e4 = e + dt * k3;
             let k4 = f(p.z[3], e4);
             e += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            for (a, b) in [(e1, got.z[0]), (e2, got.z[1]), (e3, got.z[2]), (e4, got.z[3]), (e, got.z_end)] {
+            for (a, b) in [
+                (e1, got.z[0]),
+                (e2, got.z[1]),
+                (e3, got.z[2]),
+                (e4, got.z[3]),
+                (e, got.z_end),
+            ] {
                 worst = worst.max((a - b).abs() / scale);
             }
-            for (a, b) in [(k1, got.zd[0]), (k2, got.zd[1]), (k3, got.zd[2]), (k4, got.zd[3])] {
+            for (a, b) in [
+                (k1, got.zd[0]),
+                (k2, got.zd[1]),
+                (k3, got.zd[2]),
+                (k4, got.zd[3]),
+            ] {
                 worst = worst.max((a - b).abs() * tau / scale);
             }
         }
-        assert!(worst < 1e-12, "{}: the envelope differs from its plain RK4 by {worst:e} of the road's range", kind.name());
+        assert!(
+            worst < 1e-12,
+            "{}: the envelope differs from its plain RK4 by {worst:e} of the road's range",
+            kind.name()
+        );
         // And it is not the point follower's road.
-        let moved = point.iter().zip(&env).map(|(p, g)| (p.zd[0] - g.zd[0]).abs()).fold(0.0, f64::max);
-        assert!(moved * tau / scale > 1e-3, "{}: the envelope changes nothing", kind.name());
+        let moved = point
+            .iter()
+            .zip(&env)
+            .map(|(p, g)| (p.zd[0] - g.zd[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            moved * tau / scale > 1e-3,
+            "{}: the envelope changes nothing",
+            kind.name()
+        );
     }
 }
 
@@ -166,12 +277,22 @@ fn enveloped_random_road_rms_converges_to_the_six_state_lyapunov() {
     let v = truck();
     let (s, kmh, l) = (Suspension::symmetric(537.2e3, 39.3e3), 40.0, 1.0);
     let speed = kmh / 3.6;
-    let road = Road { kind: RoadKind::Random { grade: Grade::C }, contact_length_m: l };
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 1000.0, warmup_s: 20.0 };
+    let road = Road {
+        kind: RoadKind::Random { grade: Grade::C },
+        contact_length_m: l,
+    };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 1000.0,
+        warmup_s: 20.0,
+    };
     let seeds = [11u64, 12, 13];
     let mut ms = [[0.0f64; 3]; 2];
     for seed in seeds {
-        for (l, st) in sim::simulate(&v, &both(s), &road, speed, seed, &cfg).iter().enumerate() {
+        for (l, st) in sim::simulate(&v, &both(s), &road, speed, seed, &cfg)
+            .iter()
+            .enumerate()
+        {
             ms[l][0] += st.rms_sprung_acceleration_m_s2.powi(2) / 3.0;
             ms[l][1] += st.rms_workspace_m.powi(2) / 3.0;
             ms[l][2] += st.rms_tire_load_coefficient.powi(2) / 3.0;
@@ -179,20 +300,48 @@ fn enveloped_random_road_rms_converges_to_the_six_state_lyapunov() {
     }
     for (i, load) in Load::BOTH.iter().enumerate() {
         let lin = LinearCorner::new(&v, &s, *load);
-        let exact = stationary_rms_enveloped(&lin, road_pole(), road_gain(Grade::C, speed), l / (2.0 * speed)).unwrap();
+        let exact = stationary_rms_enveloped(
+            &lin,
+            road_pole(),
+            road_gain(Grade::C, speed),
+            l / (2.0 * speed),
+        )
+        .unwrap();
         assert_eq!(stationary_rms_on(&road, &lin, speed), Some(exact));
         let point = stationary_rms(&lin, road_pole(), road_gain(Grade::C, speed)).unwrap();
         let pairs = [
-            ("acceleration", ms[i][0].sqrt(), exact.sprung_acceleration_m_s2, point.sprung_acceleration_m_s2),
-            ("workspace", ms[i][1].sqrt(), exact.workspace_m, point.workspace_m),
-            ("tire load", ms[i][2].sqrt(), exact.tire_load_coefficient, point.tire_load_coefficient),
+            (
+                "acceleration",
+                ms[i][0].sqrt(),
+                exact.sprung_acceleration_m_s2,
+                point.sprung_acceleration_m_s2,
+            ),
+            (
+                "workspace",
+                ms[i][1].sqrt(),
+                exact.workspace_m,
+                point.workspace_m,
+            ),
+            (
+                "tire load",
+                ms[i][2].sqrt(),
+                exact.tire_load_coefficient,
+                point.tire_load_coefficient,
+            ),
         ];
         for (what, sim, ex, pt) in pairs {
             let err = (sim - ex).abs() / ex;
             eprintln!("{what} {load:?}: sim {sim:.5} enveloped {ex:.5} point {pt:.5}");
-            assert!(err < 0.03, "{what} {load:?}: sim {sim} exact {ex} ({:.2} %)", err * 100.0);
+            assert!(
+                err < 0.03,
+                "{what} {load:?}: sim {sim} exact {ex} ({:.2} %)",
+                err * 100.0
+            );
             if what == "acceleration" {
-                assert!((pt - ex).abs() / ex > 0.06, "{what} {load:?}: the envelope changes nothing ({pt} vs {ex})");
+                assert!(
+                    (pt - ex).abs() / ex > 0.06,
+                    "{what} {load:?}: the envelope changes nothing ({pt} vs {ex})"
+                );
             }
         }
     }
@@ -249,7 +398,9 @@ fn road_psd_matches_iso_8608() {
             // so no aliasing), Hann-windowed 65.5 s segments with 50 % overlap.
             let fs = 1.0 / dt;
             let seg = 1 << 16;
-            let hann: Vec<f64> = (0..seg).map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / seg as f64).cos()).collect();
+            let hann: Vec<f64> = (0..seg)
+                .map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / seg as f64).cos())
+                .collect();
             let u: f64 = hann.iter().map(|w| w * w).sum();
             let mut psd = vec![0.0; seg / 2];
             let mut count = 0.0;
@@ -271,7 +422,9 @@ fn road_psd_matches_iso_8608() {
                 }
             }
             // Compare in 8 log bands over 0.05–2 1/m; spatial PSD = temporal PSD · V.
-            let edges: Vec<f64> = (0..=8).map(|i| 0.05 * (40f64).powf(i as f64 / 8.0)).collect();
+            let edges: Vec<f64> = (0..=8)
+                .map(|i| 0.05 * (40f64).powf(i as f64 / 8.0))
+                .collect();
             for b in 0..8 {
                 let (mut s, mut ref_, mut n) = (0.0, 0.0, 0);
                 for k in 1..seg / 2 {
@@ -285,7 +438,12 @@ fn road_psd_matches_iso_8608() {
                 }
                 assert!(n > 3);
                 let ratio = s / ref_;
-                assert!((ratio - 1.0).abs() < 0.05, "grade {grade:?} {kmh} km/h band {b} ({:.3}-{:.3}): ratio {ratio:.4}", edges[b], edges[b + 1]);
+                assert!(
+                    (ratio - 1.0).abs() < 0.05,
+                    "grade {grade:?} {kmh} km/h band {b} ({:.3}-{:.3}): ratio {ratio:.4}",
+                    edges[b],
+                    edges[b + 1]
+                );
             }
         }
     }
@@ -295,18 +453,38 @@ fn road_psd_matches_iso_8608() {
 #[test]
 fn halving_dt_changes_indexes_little() {
     let v = truck();
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 60.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 60.0,
+        warmup_s: 0.0,
+    };
     let runs = both(Suspension::with_ratio(400e3, 27e3, 1.5));
     for road in [
         RoadKind::Random { grade: Grade::C },
-        RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.05, length_m: 1.0, start_m: 20.0 } },
+        RoadKind::SinglePulse {
+            pulse: Pulse {
+                shape: PulseShape::Cosine,
+                height_m: 0.05,
+                length_m: 1.0,
+                start_m: 20.0,
+            },
+        },
     ] {
         let a = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 0);
         let b = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 1);
-        let (ia, ib) = (Indexes::new(&a[0], &a[1]).to_array(), Indexes::new(&b[0], &b[1]).to_array());
+        let (ia, ib) = (
+            Indexes::new(&a[0], &a[1]).to_array(),
+            Indexes::new(&b[0], &b[1]).to_array(),
+        );
         for (i, (x, y)) in ia.iter().zip(ib).enumerate() {
             let rel = (x - y).abs() / x.abs().max(1e-12);
-            assert!(rel < 0.005, "{}: index{} {x} vs {y} ({:.3} %)", road.name(), i + 1, rel * 100.0);
+            assert!(
+                rel < 0.005,
+                "{}: index{} {x} vs {y} ({:.3} %)",
+                road.name(),
+                i + 1,
+                rel * 100.0
+            );
         }
     }
 }
@@ -315,8 +493,15 @@ fn halving_dt_changes_indexes_little() {
 #[test]
 fn zero_road_gives_zero_response() {
     let v = truck();
-    let road = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 10.0 };
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 5.0, warmup_s: 0.0 };
+    let road = RoadKind::Sine {
+        amplitude_m: 0.0,
+        wavelength_m: 10.0,
+    };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 5.0,
+        warmup_s: 0.0,
+    };
     let s = Suspension::with_ratio(400e3, 27e3, 2.0);
     let r = sim::simulate(&v, &both(s), &road, 10.0, 1, &cfg);
     for (st, load) in r.iter().zip(Load::BOTH) {
@@ -336,13 +521,33 @@ fn zero_road_gives_zero_response() {
 fn free_decay_follows_the_body_eigenvalue() {
     let v = truck();
     let s = Suspension::symmetric(400e3, 8e3);
-    let cfg = SimConfig { dt_s: 0.0005, duration_s: 6.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: 0.0005,
+        duration_s: 6.0,
+        warmup_s: 0.0,
+    };
     let modes = LinearCorner::new(&v, &s, Load::Full).modes();
     for (initial, what) in [
-        (sim::InitialState { sprung_m: 0.05, ..Default::default() }, "sprung displaced"),
-        (sim::InitialState { sprung_m: 0.03, unsprung_m: 0.01, ..Default::default() }, "both displaced"),
+        (
+            sim::InitialState {
+                sprung_m: 0.05,
+                ..Default::default()
+            },
+            "sprung displaced",
+        ),
+        (
+            sim::InitialState {
+                sprung_m: 0.03,
+                unsprung_m: 0.01,
+                ..Default::default()
+            },
+            "both displaced",
+        ),
     ] {
-        let runs = vec![RunSpec { suspension: s, load: Load::Full }];
+        let runs = vec![RunSpec {
+            suspension: s,
+            load: Load::Full,
+        }];
         let mut zs = vec![initial.sprung_m];
         let mut t = vec![0.0];
         sim::free_decay(&v, &runs, initial, &cfg, 1, |b| {
@@ -360,9 +565,17 @@ fn free_decay_follows_the_body_eigenvalue() {
         }
         assert!(peaks.len() >= 3, "{what}: {peaks:?}");
         let fd = 2.0 / (peaks[2].0 - peaks[0].0);
-        assert!((fd - modes.body.damped_frequency_hz).abs() / modes.body.damped_frequency_hz < 0.01, "{what}: fd {fd} vs {:?}", modes.body);
+        assert!(
+            (fd - modes.body.damped_frequency_hz).abs() / modes.body.damped_frequency_hz < 0.01,
+            "{what}: fd {fd} vs {:?}",
+            modes.body
+        );
         let rate = (peaks[0].1 / peaks[2].1).ln() / (peaks[2].0 - peaks[0].0);
-        assert!((rate - modes.body.decay_rate_per_s).abs() / modes.body.decay_rate_per_s < 0.02, "{what}: rate {rate} vs {:?}", modes.body);
+        assert!(
+            (rate - modes.body.decay_rate_per_s).abs() / modes.body.decay_rate_per_s < 0.02,
+            "{what}: rate {rate} vs {:?}",
+            modes.body
+        );
     }
 }
 
@@ -371,58 +584,121 @@ fn free_decay_follows_the_body_eigenvalue() {
 fn trends_hold_on_a_hybrid_road() {
     let v = truck();
     let road = RoadKind::Hybrid {
-        segments: [Grade::A, Grade::B, Grade::C, Grade::D].map(|grade| Segment { grade, duration_s: 30.0 }).to_vec(),
+        segments: [Grade::A, Grade::B, Grade::C, Grade::D]
+            .map(|grade| Segment {
+                grade,
+                duration_s: 30.0,
+            })
+            .to_vec(),
     };
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 120.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 120.0,
+        warmup_s: 0.0,
+    };
     let (k0, c0) = initial_selection(4200.0, 1.8, 0.4136);
     let index = |s: Suspension| {
         let r = sim::simulate(&v, &both(s), &road, 30.0 / 3.6, 1, &cfg);
         Indexes::new(&r[0], &r[1])
     };
-    let (soft, stiff) = (index(Suspension::symmetric(0.5 * k0, c0)), index(Suspension::symmetric(1.5 * k0, c0)));
-    assert!(stiff.index1 > soft.index1 && stiff.index2 > soft.index2 && stiff.index3 > soft.index3, "{soft:?} {stiff:?}");
-    let (low, high) = (index(Suspension::symmetric(k0, 0.5 * c0)), index(Suspension::symmetric(k0, 1.5 * c0)));
-    assert!(high.index1 > low.index1 && high.index2 > low.index2 && high.index3 > low.index3, "{low:?} {high:?}");
-    assert!(high.index6 < low.index6 && high.index7 < low.index7, "{low:?} {high:?}");
+    let (soft, stiff) = (
+        index(Suspension::symmetric(0.5 * k0, c0)),
+        index(Suspension::symmetric(1.5 * k0, c0)),
+    );
+    assert!(
+        stiff.index1 > soft.index1 && stiff.index2 > soft.index2 && stiff.index3 > soft.index3,
+        "{soft:?} {stiff:?}"
+    );
+    let (low, high) = (
+        index(Suspension::symmetric(k0, 0.5 * c0)),
+        index(Suspension::symmetric(k0, 1.5 * c0)),
+    );
+    assert!(
+        high.index1 > low.index1 && high.index2 > low.index2 && high.index3 > low.index3,
+        "{low:?} {high:?}"
+    );
+    assert!(
+        high.index6 < low.index6 && high.index7 < low.index7,
+        "{low:?} {high:?}"
+    );
 }
 
 /// Test 8: no jump at a hybrid join; same seed same output, another seed another.
 #[test]
 fn hybrid_joins_are_continuous_and_seeds_reproduce() {
-    let road = RoadKind::Hybrid { segments: vec![Segment { grade: Grade::A, duration_s: 1.0 }, Segment { grade: Grade::D, duration_s: 1.0 }] };
+    let road = RoadKind::Hybrid {
+        segments: vec![
+            Segment {
+                grade: Grade::A,
+                duration_s: 1.0,
+            },
+            Segment {
+                grade: Grade::D,
+                duration_s: 1.0,
+            },
+        ],
+    };
     let dt = 0.001;
     let mut g = RoadGen::new(road.clone(), 10.0, dt, 5);
     let mut buf = vec![RoadStep::default(); 2000];
     g.fill(&mut buf);
     let z: Vec<f64> = buf.iter().map(|s| s.z_end).collect();
-    let typical = z.windows(2).skip(1000).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+    let typical = z
+        .windows(2)
+        .skip(1000)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
     let jump = (z[1000] - z[999]).abs();
-    assert!(jump <= typical * 1.0001, "jump {jump} vs largest step in segment D {typical}");
+    assert!(
+        jump <= typical * 1.0001,
+        "jump {jump} vs largest step in segment D {typical}"
+    );
     // The filter state carries across: the road right after the join continues from the
     // value right before it (one step of change, not a reset to zero).
     assert!((buf[1000].z[0] - buf[999].z_end).abs() < 1e-15);
 
     let v = truck();
-    let cfg = SimConfig { dt_s: dt, duration_s: 2.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: dt,
+        duration_s: 2.0,
+        warmup_s: 0.0,
+    };
     let runs = both(Suspension::symmetric(400e3, 27e3));
     let a = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
     let b = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
     let c = sim::simulate(&v, &runs, &road, 10.0, 6, &cfg);
     assert_eq!(a, b);
-    assert_ne!(a[0].rms_sprung_acceleration_m_s2, c[0].rms_sprung_acceleration_m_s2);
+    assert_ne!(
+        a[0].rms_sprung_acceleration_m_s2,
+        c[0].rms_sprung_acceleration_m_s2
+    );
 }
 
 /// Test 9: |Wk| against ISO 2631-1's check values, analog definition and digital filter.
 #[test]
 fn wk_matches_iso_2631_check_values() {
-    let checks = [(0.5, 0.418), (1.0, 0.482), (4.0, 0.967), (6.3, 1.054), (10.0, 0.988), (16.0, 0.768), (80.0, 0.132)];
+    let checks = [
+        (0.5, 0.418),
+        (1.0, 0.482),
+        (4.0, 0.967),
+        (6.3, 1.054),
+        (10.0, 0.988),
+        (16.0, 0.768),
+        (80.0, 0.132),
+    ];
     let dt = 0.001;
     let digital = WkFilter::new(dt);
     for (f, want) in checks {
         let a = wk_magnitude_analog(f);
-        assert!((a - want).abs() / want < 0.02, "analog |Wk({f})| = {a}, ISO {want}");
+        assert!(
+            (a - want).abs() / want < 0.02,
+            "analog |Wk({f})| = {a}, ISO {want}"
+        );
         let d = digital.magnitude(f, dt);
-        assert!((d - want).abs() / want < 0.02, "digital |Wk({f})| = {d} at dt = {dt}, ISO {want}");
+        assert!(
+            (d - want).abs() / want < 0.02,
+            "digital |Wk({f})| = {d} at dt = {dt}, ISO {want}"
+        );
     }
 }
 
@@ -431,10 +707,19 @@ fn wk_matches_iso_2631_check_values() {
 fn lanes_are_independent() {
     let v = truck();
     let road = RoadKind::Random { grade: Grade::C };
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 3.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 3.0,
+        warmup_s: 0.0,
+    };
     let s = Suspension::with_ratio(450e3, 30e3, 1.5);
     let alone = sim::simulate(&v, &both(s), &road, 8.0, 2, &cfg);
-    let mut many: Vec<RunSpec> = (0..20).map(|i| RunSpec { suspension: Suspension::symmetric(300e3 + 1e4 * i as f64, 20e3), load: Load::Full }).collect();
+    let mut many: Vec<RunSpec> = (0..20)
+        .map(|i| RunSpec {
+            suspension: Suspension::symmetric(300e3 + 1e4 * i as f64, 20e3),
+            load: Load::Full,
+        })
+        .collect();
     many.splice(17..17, both(s));
     let r = sim::simulate(&v, &many, &road, 8.0, 2, &cfg);
     assert_eq!(r[17], alone[0]);
@@ -444,29 +729,67 @@ fn lanes_are_independent() {
 #[test]
 fn a_step_too_coarse_is_refused_with_dt_and_the_mode() {
     let v = truck();
-    let cfg = SimConfig { dt_s: 0.008, duration_s: 10.0, warmup_s: 0.0 };
-    let e = sim::check(&v, &both(Suspension::symmetric(400e3, 27e3)), 10.0, &cfg).unwrap_err().to_string();
-    assert!(e.contains("dt_s = 0.008") && e.contains("wheel-hop") && e.contains("Hz"), "{e}");
+    let cfg = SimConfig {
+        dt_s: 0.008,
+        duration_s: 10.0,
+        warmup_s: 0.0,
+    };
+    let e = sim::check(&v, &both(Suspension::symmetric(400e3, 27e3)), 10.0, &cfg)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("dt_s = 0.008") && e.contains("wheel-hop") && e.contains("Hz"),
+        "{e}"
+    );
 }
 
 #[test]
 fn non_physical_parameters_are_errors_naming_the_value() {
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 10.0, warmup_s: 0.0 };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 10.0,
+        warmup_s: 0.0,
+    };
     let runs = both(Suspension::symmetric(400e3, 27e3));
     let mut v = truck();
     v.sprung_mass_empty_kg = -3.0;
     let e = sim::check(&v, &runs, 10.0, &cfg).unwrap_err().to_string();
-    assert!(e.contains("sprung_mass_empty_kg") && e.contains("-3") && e.contains("> 0"), "{e}");
+    assert!(
+        e.contains("sprung_mass_empty_kg") && e.contains("-3") && e.contains("> 0"),
+        "{e}"
+    );
     let mut v = truck();
     v.unsprung_mass_kg = f64::NAN;
-    assert!(sim::check(&v, &runs, 10.0, &cfg).unwrap_err().to_string().contains("NaN"));
+    assert!(
+        sim::check(&v, &runs, 10.0, &cfg)
+            .unwrap_err()
+            .to_string()
+            .contains("NaN")
+    );
     let bad = both(Suspension::symmetric(400e3, -1.0));
-    assert!(sim::check(&truck(), &bad, 10.0, &cfg).unwrap_err().to_string().contains("damping"));
+    assert!(
+        sim::check(&truck(), &bad, 10.0, &cfg)
+            .unwrap_err()
+            .to_string()
+            .contains("damping")
+    );
     for (dt, dur) in [(0.0, 10.0), (-0.001, 10.0), (0.001, 0.0), (0.001, -5.0)] {
-        let cfg = SimConfig { dt_s: dt, duration_s: dur, warmup_s: 0.0 };
-        assert!(sim::check(&truck(), &runs, 10.0, &cfg).is_err(), "dt {dt} duration {dur}");
+        let cfg = SimConfig {
+            dt_s: dt,
+            duration_s: dur,
+            warmup_s: 0.0,
+        };
+        assert!(
+            sim::check(&truck(), &runs, 10.0, &cfg).is_err(),
+            "dt {dt} duration {dur}"
+        );
     }
-    assert!(Grade::parse("Z").unwrap_err().to_string().contains("A, B, C"));
+    assert!(
+        Grade::parse("Z")
+            .unwrap_err()
+            .to_string()
+            .contains("A, B, C")
+    );
 }
 
 /// The batched kernel (transformed coordinates, three passes, runtime dispatch) against a
@@ -476,14 +799,32 @@ fn non_physical_parameters_are_errors_naming_the_value() {
 #[test]
 fn batched_kernel_equals_a_plain_rk4_of_the_model() {
     let v = truck();
-    let (mu, kt, ctire) = (v.unsprung_mass_kg, v.tire_stiffness_n_per_m, v.tire_damping_ns_per_m);
-    let cfg = SimConfig { dt_s: 0.001, duration_s: 8.0, warmup_s: 0.5 };
+    let (mu, kt, ctire) = (
+        v.unsprung_mass_kg,
+        v.tire_stiffness_n_per_m,
+        v.tire_damping_ns_per_m,
+    );
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 8.0,
+        warmup_s: 0.5,
+    };
     let dt = cfg.dt_s;
-    let designs = [Suspension::with_ratio(400e3, 27e3, 2.0), Suspension::with_ratio(350e3, 30e3, 0.5)];
+    let designs = [
+        Suspension::with_ratio(400e3, 27e3, 2.0),
+        Suspension::with_ratio(350e3, 30e3, 0.5),
+    ];
     let runs: Vec<RunSpec> = designs.iter().flat_map(|&s| both(s)).collect();
     for road in [
         RoadKind::Random { grade: Grade::D },
-        RoadKind::SinglePulse { pulse: Pulse { shape: PulseShape::Cosine, height_m: 0.08, length_m: 0.8, start_m: 10.0 } },
+        RoadKind::SinglePulse {
+            pulse: Pulse {
+                shape: PulseShape::Cosine,
+                height_m: 0.08,
+                length_m: 0.8,
+                start_m: 10.0,
+            },
+        },
     ] {
         let speed = 40.0 / 3.6;
         let batched = sim::simulate(&v, &runs, &road, speed, 5, &cfg);
@@ -495,25 +836,39 @@ fn batched_kernel_equals_a_plain_rk4_of_the_model() {
             let f = |x: [f64; 4], zr: f64, zrd: f64| {
                 let [zs, vs, zu, vu] = x;
                 let rel = vs - vu;
-                let c = if rel > 0.0 { s.tension_damping_ns_per_m } else { s.compression_damping_ns_per_m };
+                let c = if rel > 0.0 {
+                    s.tension_damping_ns_per_m
+                } else {
+                    s.compression_damping_ns_per_m
+                };
                 let fs = s.stiffness_n_per_m * (zs - zu) + c * rel;
                 let ft = kt * (zu - zr) + ctire * (vu - zrd);
                 [vs, -fs / ms, vu, (fs - ft) / mu]
             };
-            let add = |x: [f64; 4], k: [f64; 4], h: f64| std::array::from_fn::<f64, 4, _>(|i| x[i] + h * k[i]);
+            let add = |x: [f64; 4], k: [f64; 4], h: f64| {
+                std::array::from_fn::<f64, 4, _>(|i| x[i] + h * k[i])
+            };
             let wk = WkFilter::new(dt);
             let mut wk_state = [[0.0f64; 2]; 4];
             let mut x = [0.0; 4];
             let warm = (cfg.warmup_s / dt).round() as usize;
             let (mut acc2, mut ws2, mut tire2, mut aw2, mut aw4) = (0.0, 0.0, 0.0, 0.0, 0.0);
-            let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak, mut aw_peak, mut off) =
-                (f64::NEG_INFINITY, f64::INFINITY, 0.0f64, 0.0f64, 0.0f64, 0usize);
+            let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak, mut aw_peak, mut off) = (
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                0.0f64,
+                0.0f64,
+                0.0f64,
+                0usize,
+            );
             for (k, r) in samples.iter().enumerate() {
                 let k1 = f(x, r.z[0], r.zd[0]);
                 let k2 = f(add(x, k1, dt / 2.0), r.z[1], r.zd[1]);
                 let k3 = f(add(x, k2, dt / 2.0), r.z[2], r.zd[2]);
                 let k4 = f(add(x, k3, dt), r.z[3], r.zd[3]);
-                x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+                x = std::array::from_fn(|i| {
+                    x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                });
                 let acc = f(x, 0.0, 0.0)[1];
                 let ws = x[0] - x[2];
                 let tire = (x[2] - r.z_end) * kt / ((ms + mu) * G);
@@ -541,21 +896,43 @@ fn batched_kernel_equals_a_plain_rk4_of_the_model() {
             }
             let n = (steps - warm) as f64;
             let want = [
-                ("rms acceleration", (acc2 / n).sqrt(), got.rms_sprung_acceleration_m_s2),
+                (
+                    "rms acceleration",
+                    (acc2 / n).sqrt(),
+                    got.rms_sprung_acceleration_m_s2,
+                ),
                 ("rms workspace", (ws2 / n).sqrt(), got.rms_workspace_m),
-                ("rms tire load", (tire2 / n).sqrt(), got.rms_tire_load_coefficient),
+                (
+                    "rms tire load",
+                    (tire2 / n).sqrt(),
+                    got.rms_tire_load_coefficient,
+                ),
                 ("max workspace", ws_max, got.max_workspace_m),
                 ("min workspace", ws_min, got.min_workspace_m),
-                ("peak acceleration", acc_peak, got.peak_sprung_acceleration_m_s2),
+                (
+                    "peak acceleration",
+                    acc_peak,
+                    got.peak_sprung_acceleration_m_s2,
+                ),
                 ("peak tire load", tire_peak, got.peak_tire_load_coefficient),
                 ("weighted rms", (aw2 / n).sqrt(), got.weighted_rms_m_s2),
                 ("vdv", (aw4 * dt).powf(0.25), got.vdv_m_s175),
                 ("crest factor", aw_peak / (aw2 / n).sqrt(), got.crest_factor),
             ];
             for (what, w, g) in want {
-                assert!((w - g).abs() <= 1e-9 * w.abs().max(1e-9), "{} {:?} r={:.1}: {what} {g} vs plain RK4 {w}", road.name(), run.load, s.ratio());
+                assert!(
+                    (w - g).abs() <= 1e-9 * w.abs().max(1e-9),
+                    "{} {:?} r={:.1}: {what} {g} vs plain RK4 {w}",
+                    road.name(),
+                    run.load,
+                    s.ratio()
+                );
             }
-            assert!((off as f64 * dt - got.time_off_ground_s).abs() < 0.5 * dt, "{}: time off ground", road.name());
+            assert!(
+                (off as f64 * dt - got.time_off_ground_s).abs() < 0.5 * dt,
+                "{}: time off ground",
+                road.name()
+            );
             assert!(!got.diverged);
         }
     }
@@ -568,13 +945,40 @@ fn batched_kernel_equals_a_plain_rk4_of_the_model() {
 fn a_recorded_road_gives_the_same_bits() {
     let v = truck();
     let runs: Vec<RunSpec> = (0..20)
-        .map(|i| RunSpec { suspension: Suspension::with_ratio(3e5 + 2e4 * i as f64, 2.5e4, 1.0 + 0.1 * i as f64), load: if i % 2 == 0 { Load::Empty } else { Load::Full } })
+        .map(|i| RunSpec {
+            suspension: Suspension::with_ratio(3e5 + 2e4 * i as f64, 2.5e4, 1.0 + 0.1 * i as f64),
+            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+        })
         .collect();
-    let cfg = SimConfig { dt_s: 1e-3, duration_s: 7.0, warmup_s: 0.3337 };
-    let hybrid = RoadKind::Hybrid { segments: vec![Segment { grade: Grade::B, duration_s: 3.0 }, Segment { grade: Grade::D, duration_s: 4.0 }] };
+    let cfg = SimConfig {
+        dt_s: 1e-3,
+        duration_s: 7.0,
+        warmup_s: 0.3337,
+    };
+    let hybrid = RoadKind::Hybrid {
+        segments: vec![
+            Segment {
+                grade: Grade::B,
+                duration_s: 3.0,
+            },
+            Segment {
+                grade: Grade::D,
+                duration_s: 4.0,
+            },
+        ],
+    };
     let train = RoadKind::RandomPulse {
         grade: Grade::C,
-        train: PulseTrain { pulse: Pulse { shape: PulseShape::Cosine, height_m: -0.05, length_m: 0.5, start_m: 3.0 }, spacing_m: 7.0, count: None },
+        train: PulseTrain {
+            pulse: Pulse {
+                shape: PulseShape::Cosine,
+                height_m: -0.05,
+                length_m: 0.5,
+                start_m: 3.0,
+            },
+            spacing_m: 7.0,
+            count: None,
+        },
     };
     for road in [hybrid, train] {
         for seed in [1, 7] {

@@ -48,8 +48,20 @@ struct Case {
     mentions: &'static [&'static str],
 }
 
-const fn case(file: &'static str, base: &'static str, key: &'static str, line: usize, mentions: &'static [&'static str]) -> Case {
-    Case { file, base: if base.is_empty() { None } else { Some(base) }, key, line, mentions }
+const fn case(
+    file: &'static str,
+    base: &'static str,
+    key: &'static str,
+    line: usize,
+    mentions: &'static [&'static str],
+) -> Case {
+    Case {
+        file,
+        base: if base.is_empty() { None } else { Some(base) },
+        key,
+        line,
+        mentions,
+    }
 }
 
 #[rustfmt::skip]
@@ -173,7 +185,11 @@ fn changed_lines(a: &str, b: &str) -> usize {
     let mut lcs = vec![vec![0usize; b.len() + 1]; a.len() + 1];
     for i in (0..a.len()).rev() {
         for j in (0..b.len()).rev() {
-            lcs[i][j] = if a[i] == b[j] { lcs[i + 1][j + 1] + 1 } else { lcs[i + 1][j].max(lcs[i][j + 1]) };
+            lcs[i][j] = if a[i] == b[j] {
+                lcs[i + 1][j + 1] + 1
+            } else {
+                lcs[i + 1][j].max(lcs[i][j + 1])
+            };
         }
     }
     a.len() + b.len() - 2 * lcs[0][0]
@@ -188,25 +204,46 @@ fn the_corpus_is_the_table_and_each_file_is_a_base_with_one_defect() {
         .filter(|n| n != "valid" && n != "README.md" && !n.starts_with('.'))
         .collect();
     on_disk.sort();
-    let mut in_table: Vec<String> = CASES.iter().filter(|c| c.file != "does_not_exist.toml").map(|c| c.file.to_owned()).collect();
+    let mut in_table: Vec<String> = CASES
+        .iter()
+        .filter(|c| c.file != "does_not_exist.toml")
+        .map(|c| c.file.to_owned())
+        .collect();
     in_table.sort();
     assert_eq!(on_disk, in_table, "tests/bad_scenarios/ and CASES differ");
     assert!(!corpus().join("does_not_exist.toml").exists());
     assert!(corpus().join("directory_instead_of_file.toml").is_dir());
     let raw = std::fs::read(corpus().join("non_utf8.toml")).unwrap();
-    assert!(String::from_utf8(raw).is_err(), "non_utf8.toml became UTF-8: restore its 0xe9 bytes");
+    assert!(
+        String::from_utf8(raw).is_err(),
+        "non_utf8.toml became UTF-8: restore its 0xe9 bytes"
+    );
 
     // The bases are valid, so each file's defect is the only reason it fails.
-    let bases: Vec<PathBuf> = std::fs::read_dir(corpus().join("valid")).unwrap().flatten().map(|e| e.path()).collect();
+    let bases: Vec<PathBuf> = std::fs::read_dir(corpus().join("valid"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
     assert!(bases.len() >= 5);
     let o = suspviz().arg("check").args(&bases).output().unwrap();
-    assert!(o.status.success(), "a base in valid/ is invalid:\n{}", text(&o.stderr));
+    assert!(
+        o.status.success(),
+        "a base in valid/ is invalid:\n{}",
+        text(&o.stderr)
+    );
     for c in CASES {
         if let Some(base) = c.base {
-            let base_text = std::fs::read_to_string(corpus().join("valid").join(format!("{base}.toml"))).unwrap();
+            let base_text =
+                std::fs::read_to_string(corpus().join("valid").join(format!("{base}.toml")))
+                    .unwrap();
             let mine = text(&std::fs::read(corpus().join(c.file)).unwrap());
             let n = changed_lines(&base_text, &mine);
-            assert!((1..=6).contains(&n), "{} differs from valid/{base}.toml by {n} lines: one defect expected", c.file);
+            assert!(
+                (1..=6).contains(&n),
+                "{} differs from valid/{base}.toml by {n} lines: one defect expected",
+                c.file
+            );
         }
     }
 }
@@ -223,11 +260,16 @@ fn assert_refused(c: &Case, path: &Path, what: &str, o: &Output) -> Result<(), S
     }
     let lines: Vec<&str> = err.lines().collect();
     if lines.len() != 1 || !lines[0].starts_with("error: ") {
-        return Err(format!("expected one line starting with `error: `: {}", ctx()));
+        return Err(format!(
+            "expected one line starting with `error: `: {}",
+            ctx()
+        ));
     }
     let line = lines[0];
     let shown = path.display().to_string();
-    let Some(at) = line.find(&shown) else { return Err(format!("the file path {shown} is not named: {}", ctx())) };
+    let Some(at) = line.find(&shown) else {
+        return Err(format!("the file path {shown} is not named: {}", ctx()));
+    };
     let after = &line[at + shown.len()..];
     if c.line == 0 {
         if !after.starts_with(": ") {
@@ -271,12 +313,25 @@ fn refuse_all(args: &[&str], with_out: bool) {
         if let Err(f) = assert_refused(c, &path, &what, &o) {
             failures.push(f);
         }
-        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        let left: Vec<_> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
         if out.exists() || !left.is_empty() {
-            failures.push(format!("{what} {}: wrote {left:?} for a bad scenario", c.file));
+            failures.push(format!(
+                "{what} {}: wrote {left:?} for a bad scenario",
+                c.file
+            ));
         }
     }
-    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), CASES.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        CASES.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -306,7 +361,10 @@ fn snapshot(dir: &Path) -> Snapshot {
                 let mut h = std::hash::DefaultHasher::new();
                 h.write(&bytes);
                 let mtime = e.metadata().unwrap().modified().unwrap();
-                out.insert(p.strip_prefix(root).unwrap().display().to_string(), (bytes.len() as u64, h.finish(), mtime));
+                out.insert(
+                    p.strip_prefix(root).unwrap().display().to_string(),
+                    (bytes.len() as u64, h.finish(), mtime),
+                );
             }
         }
     }
@@ -330,25 +388,48 @@ fn contents(s: &Snapshot) -> BTreeMap<String, Option<(u64, u64)>> {
 
 /// The names in a folder, sorted; none if it does not exist.
 fn names_in(dir: &Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
-    let mut v: Vec<String> = entries.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut v: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
     v.sort();
     v
 }
 
 /// `scenarios/NAME.toml` with `duration_s = 120.0` (or the file's own) replaced, in `dir`.
 fn scenario_with_duration(dir: &Path, name: &str, duration_s: Option<f64>) -> PathBuf {
-    let mut t = std::fs::read_to_string(repo().join("scenarios").join(format!("{name}.toml"))).unwrap();
+    let mut t =
+        std::fs::read_to_string(repo().join("scenarios").join(format!("{name}.toml"))).unwrap();
     if let Some(d) = duration_s {
-        let line = t.lines().find(|l| l.trim_start().starts_with("duration_s =")).expect("a duration_s line").to_owned();
+        let line = t
+            .lines()
+            .find(|l| l.trim_start().starts_with("duration_s ="))
+            .expect("a duration_s line")
+            .to_owned();
         t = t.replace(&line, &format!("duration_s = {d:.1}"));
     }
     common::write(dir, &format!("{name}.toml"), &t)
 }
 
 fn run_ok(file: &Path, out: &Path, extra: &[&str]) {
-    let o = suspviz().arg("run").arg(file).arg("--out").arg(out).arg("-q").args(extra).output().unwrap();
-    assert!(o.status.success(), "run {} failed: {}", file.display(), text(&o.stderr));
+    let o = suspviz()
+        .arg("run")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .arg("-q")
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "run {} failed: {}",
+        file.display(),
+        text(&o.stderr)
+    );
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -376,7 +457,11 @@ impl Rng {
 /// `kill -SIGNAL PID`. The process may have exited just before: that is a run that beat the
 /// signal, checked by the caller, so the outcome of `kill` itself does not matter.
 fn send(pid: u32, signal: &str) {
-    std::process::Command::new("kill").arg(format!("-{signal}")).arg(pid.to_string()).status().expect("the kill binary");
+    std::process::Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(pid.to_string())
+        .status()
+        .expect("the kill binary");
 }
 
 #[test]
@@ -403,10 +488,19 @@ fn killed_runs_never_leave_a_partial_recording() {
     let reference = contents(&snapshot(&reference_out.join("c_grade")));
     assert!(reference.len() >= 4, "reference recording: {reference:?}");
 
-    let seed = std::env::var("SUSPVIZ_KILL_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or_else(|| {
-        SystemTime::now().duration_since(SystemTime::UNIX_EPOCH).unwrap().as_nanos() as u64 | 1
-    });
-    eprintln!("kill moments from SUSPVIZ_KILL_SEED={seed}; one run takes {took:?} ({duration} s of road)");
+    let seed = std::env::var("SUSPVIZ_KILL_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| {
+            SystemTime::now()
+                .duration_since(SystemTime::UNIX_EPOCH)
+                .unwrap()
+                .as_nanos() as u64
+                | 1
+        });
+    eprintln!(
+        "kill moments from SUSPVIZ_KILL_SEED={seed}; one run takes {took:?} ({duration} s of road)"
+    );
     let mut rng = Rng(seed);
 
     // Three kills per signal and mode; up to three more while none has landed mid-run (a
@@ -429,17 +523,29 @@ fn killed_runs_never_leave_a_partial_recording() {
                 });
                 let fraction = 0.1 + 0.8 * rng.next_f64();
                 let mut cmd = std::process::Command::cargo_bin("suspviz").unwrap();
-                cmd.arg("run").arg(&file).arg("--out").arg(&out).args(["-q", "--jobs", "1"]);
+                cmd.arg("run")
+                    .arg(&file)
+                    .arg("--out")
+                    .arg(&out)
+                    .args(["-q", "--jobs", "1"]);
                 if force {
                     cmd.arg("--force");
                 }
-                let child = cmd.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+                let child = cmd
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap();
                 let pid = child.id();
                 std::thread::sleep(took.mul_f64(fraction));
                 send(pid, signal);
                 let o = child.wait_with_output().unwrap();
                 let err = text(&o.stderr);
-                let what = format!("SIG{signal} after {:.0}% of a run (round {round}, --force {force}): status {:?}, stderr {err:?}", fraction * 100.0, o.status);
+                let what = format!(
+                    "SIG{signal} after {:.0}% of a run (round {round}, --force {force}): status {:?}, stderr {err:?}",
+                    fraction * 100.0,
+                    o.status
+                );
                 assert!(!err.contains("panicked"), "{what}");
 
                 let completed = o.status.success();
@@ -450,32 +556,67 @@ fn killed_runs_never_leave_a_partial_recording() {
                 } else {
                     interrupted += 1;
                     match signal {
-                        "INT" => assert!(o.status.code() == Some(130) && err.contains("interrupted"), "{what}"),
-                        "TERM" => assert!(o.status.code() == Some(143) && err.contains("interrupted"), "{what}"),
+                        "INT" => assert!(
+                            o.status.code() == Some(130) && err.contains("interrupted"),
+                            "{what}"
+                        ),
+                        "TERM" => assert!(
+                            o.status.code() == Some(143) && err.contains("interrupted"),
+                            "{what}"
+                        ),
                         _ => assert_eq!(o.status.signal(), Some(9), "{what}"),
                     }
                     match &before {
-                        None => assert!(!dest.exists(), "a partial recording is left: {:?}; {what}", names_in(&dest)),
+                        None => assert!(
+                            !dest.exists(),
+                            "a partial recording is left: {:?}; {what}",
+                            names_in(&dest)
+                        ),
                         Some(b) => {
-                            assert!(dest.is_dir(), "the previous recording is gone: {:?}; {what}", names_in(&out));
-                            assert_eq!(&snapshot(&dest), b, "the previous recording changed; {what}");
+                            assert!(
+                                dest.is_dir(),
+                                "the previous recording is gone: {:?}; {what}",
+                                names_in(&out)
+                            );
+                            assert_eq!(
+                                &snapshot(&dest),
+                                b,
+                                "the previous recording changed; {what}"
+                            );
                         }
                     }
                 }
                 // Leftovers: none, except the killed process's own temporary folder.
-                let left: Vec<String> = names_in(&out).into_iter().filter(|n| n != "c_grade").collect();
+                let left: Vec<String> = names_in(&out)
+                    .into_iter()
+                    .filter(|n| n != "c_grade")
+                    .collect();
                 let allowed = format!(".c_grade.tmp-{pid}");
                 if signal == "KILL" && !completed {
-                    assert!(left.iter().all(|n| *n == allowed), "left {left:?} (only {allowed} allowed); {what}");
+                    assert!(
+                        left.iter().all(|n| *n == allowed),
+                        "left {left:?} (only {allowed} allowed); {what}"
+                    );
                     // The next run succeeds and cleans up.
                     run_ok(&file, &out, &["--jobs", "1", "--force"]);
-                    assert_eq!(contents(&snapshot(&dest)), reference, "the run after SIGKILL; {what}");
-                    assert_eq!(names_in(&out), ["c_grade"], "the run after SIGKILL did not clean up; {what}");
+                    assert_eq!(
+                        contents(&snapshot(&dest)),
+                        reference,
+                        "the run after SIGKILL; {what}"
+                    );
+                    assert_eq!(
+                        names_in(&out),
+                        ["c_grade"],
+                        "the run after SIGKILL did not clean up; {what}"
+                    );
                 } else {
                     assert!(left.is_empty(), "left {left:?}; {what}");
                 }
             }
-            assert!(interrupted > 0, "SIG{signal}, --force {force}: every run finished before the signal: nothing was tested");
+            assert!(
+                interrupted > 0,
+                "SIG{signal}, --force {force}: every run finished before the signal: nothing was tested"
+            );
         }
     }
 }
@@ -498,7 +639,11 @@ impl ReadOnly {
             return Some(me);
         }
         // Root ignores modes: make it immutable instead.
-        let _ = std::process::Command::new("chattr").arg("+i").arg(dir).stderr(Stdio::null()).status();
+        let _ = std::process::Command::new("chattr")
+            .arg("+i")
+            .arg(dir)
+            .stderr(Stdio::null())
+            .status();
         (!writable()).then_some(me)
     }
 }
@@ -506,7 +651,11 @@ impl ReadOnly {
 impl Drop for ReadOnly {
     fn drop(&mut self) {
         use std::os::unix::fs::PermissionsExt;
-        let _ = std::process::Command::new("chattr").arg("-i").arg(&self.0).stderr(Stdio::null()).status();
+        let _ = std::process::Command::new("chattr")
+            .arg("-i")
+            .arg(&self.0)
+            .stderr(Stdio::null())
+            .status();
         let _ = std::fs::set_permissions(&self.0, std::fs::Permissions::from_mode(0o755));
     }
 }
@@ -521,25 +670,51 @@ fn an_unwritable_destination_is_refused_without_writing_anything() {
     std::fs::create_dir(&ro).unwrap();
     let guard = ReadOnly::new(&ro);
     if guard.is_none() {
-        eprintln!("note: cannot make a read-only folder here (no chattr): the read-only cases are skipped");
+        eprintln!(
+            "note: cannot make a read-only folder here (no chattr): the read-only cases are skipped"
+        );
     }
 
-    let mut outs = vec![(regular.join("out"), regular.clone()), (regular.clone(), regular.clone())];
+    let mut outs = vec![
+        (regular.join("out"), regular.clone()),
+        (regular.clone(), regular.clone()),
+    ];
     if guard.is_some() {
         outs.push((ro.join("out"), ro.clone()));
         outs.push((ro.clone(), ro.clone()));
     }
     let before = snapshot(tmp.path());
     for (out, named) in outs {
-        let o = suspviz().arg("run").arg(&file).arg("--out").arg(&out).arg("-q").output().unwrap();
+        let o = suspviz()
+            .arg("run")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .arg("-q")
+            .output()
+            .unwrap();
         let err = text(&o.stderr);
-        let what = format!("--out {}: status {:?}, stderr {err:?}", out.display(), o.status);
+        let what = format!(
+            "--out {}: status {:?}, stderr {err:?}",
+            out.display(),
+            o.status
+        );
         assert!(!o.status.success() && o.status.code().is_some(), "{what}");
         assert!(!err.contains("panicked"), "{what}");
         let lines: Vec<&str> = err.lines().collect();
-        assert!(lines.len() == 1 && lines[0].starts_with("error: "), "expected one error line: {what}");
-        assert!(err.contains(&named.display().to_string()), "the path is not named: {what}");
-        assert_eq!(snapshot(tmp.path()), before, "something was written: {what}");
+        assert!(
+            lines.len() == 1 && lines[0].starts_with("error: "),
+            "expected one error line: {what}"
+        );
+        assert!(
+            err.contains(&named.display().to_string()),
+            "the path is not named: {what}"
+        );
+        assert_eq!(
+            snapshot(tmp.path()),
+            before,
+            "something was written: {what}"
+        );
         assert!(names_in(&ro).is_empty(), "{what}");
     }
     drop(guard);
@@ -560,11 +735,22 @@ fn outputs_are_byte_identical_across_jobs_and_runs() {
             runs.push((format!("--jobs {jobs} (run {})", i + 1), out.join(name)));
         }
         for table in ["indexes.parquet", "frequency.parquet", "timeseries.parquet"] {
-            let first = std::fs::read(runs[0].1.join(table)).unwrap_or_else(|e| panic!("{name}: {table}: {e}"));
-            assert!(first.len() > 1000, "{name}: {table} is only {} bytes", first.len());
+            let first = std::fs::read(runs[0].1.join(table))
+                .unwrap_or_else(|e| panic!("{name}: {table}: {e}"));
+            assert!(
+                first.len() > 1000,
+                "{name}: {table} is only {} bytes",
+                first.len()
+            );
             for (label, dir) in &runs[1..] {
                 let other = std::fs::read(dir.join(table)).unwrap();
-                assert!(other == first, "{name}: {table} of {label} differs from {} ({} vs {} bytes)", runs[0].0, other.len(), first.len());
+                assert!(
+                    other == first,
+                    "{name}: {table} of {label} differs from {} ({} vs {} bytes)",
+                    runs[0].0,
+                    other.len(),
+                    first.len()
+                );
             }
         }
     }
@@ -583,18 +769,35 @@ fn a_second_run_without_force_is_refused_and_changes_nothing() {
     let first = snapshot(&dest);
     assert!(first.contains_key("indexes.parquet"), "{first:?}");
     std::thread::sleep(Duration::from_millis(20)); // a rewrite would show in the times
-    let o = suspviz().arg("run").arg(&file).arg("--out").arg(&out).arg("-q").output().unwrap();
+    let o = suspviz()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("-q")
+        .output()
+        .unwrap();
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     let lines: Vec<&str> = err.lines().collect();
-    assert!(lines.len() == 1 && lines[0].starts_with("error: "), "{err:?}");
-    assert!(err.contains("--force") && err.contains(&dest.display().to_string()), "{err}");
+    assert!(
+        lines.len() == 1 && lines[0].starts_with("error: "),
+        "{err:?}"
+    );
+    assert!(
+        err.contains("--force") && err.contains(&dest.display().to_string()),
+        "{err}"
+    );
     assert_eq!(snapshot(&dest), first, "the first recording was touched");
     assert_eq!(names_in(&out), ["c_grade"], "leftovers");
     // And --force does replace it.
     std::fs::write(dest.join("MARKER"), "old").unwrap();
     run_ok(&file, &out, &["--force"]);
-    assert_eq!(contents(&snapshot(&dest)), contents(&first), "--force gave a different recording");
+    assert_eq!(
+        contents(&snapshot(&dest)),
+        contents(&first),
+        "--force gave a different recording"
+    );
     assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
 }
 
@@ -606,7 +809,14 @@ fn a_full_destination_names_the_path_and_keeps_nothing() {
     let mnt = tmp.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
     let mounted = std::process::Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=2M", "tmpfs", mnt.to_str().unwrap()])
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=2M",
+            "tmpfs",
+            mnt.to_str().unwrap(),
+        ])
         .output()
         .is_ok_and(|o| o.status.success());
     if !mounted {
@@ -614,12 +824,24 @@ fn a_full_destination_names_the_path_and_keeps_nothing() {
         return;
     }
     let scen = repo().join("scenarios/c_grade.toml");
-    let o = suspviz().args(["run", scen.to_str().unwrap(), "--out", mnt.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            mnt.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
     let names = names_in(&mnt);
     let _ = std::process::Command::new("umount").arg(&mnt).status();
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains(mnt.to_str().unwrap()) && err.contains("No space left"), "{err}");
+    assert!(
+        err.contains(mnt.to_str().unwrap()) && err.contains("No space left"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
     assert!(names.is_empty(), "left behind: {names:?}");
 }

@@ -13,12 +13,12 @@ use std::path::{Path, PathBuf};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::{ComponentIdentifier, Scalars, SeriesLines, TimelineName};
+use suspviz::RerunSink;
+use suspviz::VERSION;
 use suspviz::physics::engineering_units;
+use suspviz::rerun_sink::{FRAME_DT_S, SWEEPS_APP, TIMESERIES_APP};
 use suspviz::{self as matching, Options, Outcome, Stage, TimeSeries};
 use suspviz::{self as scenario, Scenario};
-use suspviz::VERSION;
-use suspviz::RerunSink;
-use suspviz::rerun_sink::{FRAME_DT_S, SWEEPS_APP, TIMESERIES_APP};
 
 mod common;
 
@@ -88,7 +88,9 @@ impl Decoded {
     }
 
     fn of<'a>(&'a self, entity: &'a str) -> impl Iterator<Item = &'a Chunk> + 'a {
-        self.chunks.iter().filter(move |c| c.entity_path().to_string() == entity)
+        self.chunks
+            .iter()
+            .filter(move |c| c.entity_path().to_string() == entity)
     }
 
     fn has(&self, entity: &str) -> bool {
@@ -97,7 +99,10 @@ impl Decoded {
 
     /// Rows of an entity's temporal data.
     fn rows(&self, entity: &str) -> usize {
-        self.of(entity).filter(|c| !c.is_static()).map(|c| c.num_rows()).sum()
+        self.of(entity)
+            .filter(|c| !c.is_static())
+            .map(|c| c.num_rows())
+            .sum()
     }
 
     /// (time on `timeline`, scalars of the row) for every temporal row.
@@ -105,8 +110,16 @@ impl Decoded {
         let mut out = Vec::new();
         let name = TimelineName::from(timeline);
         for c in self.of(entity).filter(|c| !c.is_static()) {
-            let times = c.timelines().get(&name).unwrap_or_else(|| panic!("{entity} has no timeline {timeline}")).times_raw().to_vec();
-            let rows: Vec<Vec<f64>> = c.iter_slices::<f64>(Scalars::descriptor_scalars().component).map(|s| s.to_vec()).collect();
+            let times = c
+                .timelines()
+                .get(&name)
+                .unwrap_or_else(|| panic!("{entity} has no timeline {timeline}"))
+                .times_raw()
+                .to_vec();
+            let rows: Vec<Vec<f64>> = c
+                .iter_slices::<f64>(Scalars::descriptor_scalars().component)
+                .map(|s| s.to_vec())
+                .collect();
             assert_eq!(times.len(), rows.len(), "{entity}: one time per row");
             out.extend(times.into_iter().zip(rows));
         }
@@ -118,14 +131,23 @@ impl Decoded {
     fn static_strings(&self, entity: &str, component: ComponentIdentifier) -> Vec<String> {
         self.of(entity)
             .filter(|c| c.is_static())
-            .flat_map(|c| c.iter_slices::<String>(component).flatten().map(|s| s.as_str().to_string()).collect::<Vec<_>>())
+            .flat_map(|c| {
+                c.iter_slices::<String>(component)
+                    .flatten()
+                    .map(|s| s.as_str().to_string())
+                    .collect::<Vec<_>>()
+            })
             .collect()
     }
 
     fn static_f64(&self, entity: &str, component: ComponentIdentifier) -> Vec<f64> {
         self.of(entity)
             .filter(|c| c.is_static())
-            .flat_map(|c| c.iter_slices::<f64>(component).flat_map(|s| s.to_vec()).collect::<Vec<_>>())
+            .flat_map(|c| {
+                c.iter_slices::<f64>(component)
+                    .flat_map(|s| s.to_vec())
+                    .collect::<Vec<_>>()
+            })
             .collect()
     }
 
@@ -141,8 +163,13 @@ impl Decoded {
 fn run(dir: &Path, text: &str) -> (Scenario, Outcome) {
     let scenario = scenario::parse(Path::new("t.toml"), text).expect("the test scenario is valid");
     let mut sink = RerunSink::create(dir, &scenario, true).expect("sink");
-    let opts = Options { timeseries: TimeSeries::Selected, decimate: 1, jobs: 2 };
-    let outcome = matching::run(&scenario, &opts, &mut [&mut sink], &|_| {}).expect("the matching runs");
+    let opts = Options {
+        timeseries: TimeSeries::Selected,
+        decimate: 1,
+        jobs: 2,
+    };
+    let outcome =
+        matching::run(&scenario, &opts, &mut [&mut sink], &|_| {}).expect("the matching runs");
     (scenario, outcome)
 }
 
@@ -165,15 +192,29 @@ fn out_dir() -> (Option<tempfile::TempDir>, PathBuf) {
 fn recordings_decode_to_what_was_computed() {
     let (_guard, dir) = out_dir();
     let (scenario, outcome) = run(&dir, TEXT);
-    let files: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     for f in &files {
-        assert!(f == "sweeps.rrd" || f == "timeseries.rrd", "unexpected file {f} in the output folder");
+        assert!(
+            f == "sweeps.rrd" || f == "timeseries.rrd",
+            "unexpected file {f} in the output folder"
+        );
     }
 
     // ----- sweeps.rrd
     let sw = Decoded::read(&dir.join("sweeps.rrd"));
-    assert_eq!(sw.apps, vec![SWEEPS_APP.to_string()], "one recording, application {SWEEPS_APP}");
-    let sizes = [(Stage::Stiffness, 3usize), (Stage::Damping, 2), (Stage::Ratio, 2)];
+    assert_eq!(
+        sw.apps,
+        vec![SWEEPS_APP.to_string()],
+        "one recording, application {SWEEPS_APP}"
+    );
+    let sizes = [
+        (Stage::Stiffness, 3usize),
+        (Stage::Damping, 2),
+        (Stage::Ratio, 2),
+    ];
     assert_eq!(outcome.stages.len(), 3);
     for (st, (stage, n)) in outcome.stages.iter().zip(sizes) {
         assert_eq!(st.stage, stage);
@@ -182,14 +223,27 @@ fn recordings_decode_to_what_was_computed() {
         for j in 1..=7 {
             let e = format!("/{s}/index{j}/speeds");
             assert_eq!(sw.rows(&e), n, "{e}: one row per grid point");
-            assert!(sw.has(&format!("/{s}/index{j}/chosen")), "{s}: chosen marker of index{j}");
+            assert!(
+                sw.has(&format!("/{s}/index{j}/chosen")),
+                "{s}: chosen marker of index{j}"
+            );
         }
         for e in ["frequency/modes", "wheel_hop/modes", "damping_ratio/modes"] {
-            assert_eq!(sw.rows(&format!("/{s}/{e}")), n, "/{s}/{e}: one row per grid point");
+            assert_eq!(
+                sw.rows(&format!("/{s}/{e}")),
+                n,
+                "/{s}/{e}: one row per grid point"
+            );
         }
-        assert!(sw.has(&format!("/{s}/index4/limit")) && sw.has(&format!("/{s}/index5/limit")), "{s}: limit lines");
+        assert!(
+            sw.has(&format!("/{s}/index4/limit")) && sw.has(&format!("/{s}/index5/limit")),
+            "{s}: limit lines"
+        );
         if !st.ranges.is_empty() {
-            assert!(sw.has(&format!("/{s}/index1/feasible")), "{s}: feasible bar");
+            assert!(
+                sw.has(&format!("/{s}/index1/feasible")),
+                "{s}: feasible bar"
+            );
         }
         assert!(sw.has(&format!("/{s}/about")), "{s}: header text");
     }
@@ -197,57 +251,115 @@ fn recordings_decode_to_what_was_computed() {
     // Index values: every point and speed of the stiffness stage, on its own timeline.
     let st = &outcome.stages[0];
     for j in 0..7 {
-        let rows = sw.scalars(&format!("/stiffness/index{}/speeds", j + 1), "stiffness_N_per_mm");
+        let rows = sw.scalars(
+            &format!("/stiffness/index{}/speeds", j + 1),
+            "stiffness_N_per_mm",
+        );
         assert_eq!(rows.len(), st.points.len());
         for p in &st.points {
             let x = p.value.round() as i64;
-            let row = &rows.iter().find(|r| r.0 == x).unwrap_or_else(|| panic!("no row at {x} N/mm")).1;
+            let row = &rows
+                .iter()
+                .find(|r| r.0 == x)
+                .unwrap_or_else(|| panic!("no row at {x} N/mm"))
+                .1;
             assert_eq!(row.len(), scenario.speeds_kmh.len(), "one series per speed");
             for (si, cell) in p.cells.iter().enumerate() {
                 let want = engineering_units(&cell.indexes)[j];
-                assert_eq!(row[si], want, "index{} at {x} N/mm, {} km/h", j + 1, cell.speed_kmh);
+                assert_eq!(
+                    row[si],
+                    want,
+                    "index{} at {x} N/mm, {} km/h",
+                    j + 1,
+                    cell.speed_kmh
+                );
             }
         }
     }
     // The same rows sit on the shared timeline; the chosen marker sits on the chosen point.
     let shared = sw.scalars("/damping/index2/speeds", "sweep");
     let own = sw.scalars("/damping/index2/speeds", "damping_N_s_per_m");
-    assert_eq!(shared, own, "the sweep timeline carries the stage's own numbers");
+    assert_eq!(
+        shared, own,
+        "the sweep timeline carries the stage's own numbers"
+    );
     let d = &outcome.stages[1];
     let chosen = sw.scalars("/damping/index2/chosen", "damping_N_s_per_m");
     let x = (d.points[d.chosen].value * 1e3).round() as i64;
-    let marker = chosen.iter().find(|r| r.0 == x).expect("a marker at the chosen damping");
-    assert_eq!(marker.1[1], engineering_units(&d.points[d.chosen].cells[1].indexes)[1]);
+    let marker = chosen
+        .iter()
+        .find(|r| r.0 == x)
+        .expect("a marker at the chosen damping");
+    assert_eq!(
+        marker.1[1],
+        engineering_units(&d.points[d.chosen].cells[1].indexes)[1]
+    );
     // Frequencies of a point against the linear model.
     let modes = sw.scalars("/stiffness/frequency/modes", "stiffness_N_per_mm");
     let p0 = &st.points[0];
-    let lin = suspviz::physics::LinearCorner::new(&scenario.vehicle, &p0.suspension, suspviz::physics::Load::Full).summary();
-    assert_eq!(modes[0].1[1], lin.partial_frequency_hz, "partial frequency, full load, first point");
-    assert_eq!(sw.rows("/chosen/transmissibility/body_acceleration"), suspviz::rerun_sink::TRANSMISSIBILITY_POINTS + 1);
+    let lin = suspviz::physics::LinearCorner::new(
+        &scenario.vehicle,
+        &p0.suspension,
+        suspviz::physics::Load::Full,
+    )
+    .summary();
+    assert_eq!(
+        modes[0].1[1], lin.partial_frequency_hz,
+        "partial frequency, full load, first point"
+    );
+    assert_eq!(
+        sw.rows("/chosen/transmissibility/body_acceleration"),
+        suspviz::rerun_sink::TRANSMISSIBILITY_POINTS + 1
+    );
 
     // Properties and the recording name.
     let props = |d: &Decoded| {
-        assert_eq!(d.static_strings("/__properties/scenario", "toml".into()), vec![scenario.source_text.clone()]);
-        assert_eq!(d.static_strings("/__properties/scenario", "name".into()), vec![scenario.name.clone()]);
-        assert_eq!(d.static_strings("/__properties/suspviz", "version".into()), vec![VERSION.to_string()]);
+        assert_eq!(
+            d.static_strings("/__properties/scenario", "toml".into()),
+            vec![scenario.source_text.clone()]
+        );
+        assert_eq!(
+            d.static_strings("/__properties/scenario", "name".into()),
+            vec![scenario.name.clone()]
+        );
+        assert_eq!(
+            d.static_strings("/__properties/suspviz", "version".into()),
+            vec![VERSION.to_string()]
+        );
         let seeds: Vec<u64> = d
             .of("/__properties/scenario")
-            .flat_map(|c| c.iter_slices::<u64>("seeds".into()).flat_map(|s| s.to_vec()).collect::<Vec<_>>())
+            .flat_map(|c| {
+                c.iter_slices::<u64>("seeds".into())
+                    .flat_map(|s| s.to_vec())
+                    .collect::<Vec<_>>()
+            })
             .collect();
         assert_eq!(seeds, scenario.seeds);
         let k = d.static_f64("/__properties/design", "stiffness_n_per_mm".into());
         assert_eq!(k, vec![outcome.design.stiffness_n_per_m / 1e3]);
         let ct = d.static_f64("/__properties/design", "tension_damping_ns_per_mm".into());
         assert_eq!(ct, vec![outcome.design.tension_damping_ns_per_m / 1e3]);
-        let cc = d.static_f64("/__properties/design", "compression_damping_ns_per_mm".into());
+        let cc = d.static_f64(
+            "/__properties/design",
+            "compression_damping_ns_per_mm".into(),
+        );
         assert_eq!(cc, vec![outcome.design.compression_damping_ns_per_m / 1e3]);
-        let names = d.static_strings("/__properties", rerun::RecordingInfo::descriptor_name().component);
+        let names = d.static_strings(
+            "/__properties",
+            rerun::RecordingInfo::descriptor_name().component,
+        );
         assert_eq!(names, vec![scenario.name.clone()], "recording name");
     };
     props(&sw);
     assert_eq!(sw.activations, 1, "one blueprint, activated");
-    assert!(sw.blueprint_paths.iter().any(|p| p == "/viewport"), "the blueprint has a viewport");
-    assert!(sw.blueprint_paths.iter().any(|p| p == "/time_panel"), "the blueprint sets the time panel");
+    assert!(
+        sw.blueprint_paths.iter().any(|p| p == "/viewport"),
+        "the blueprint has a viewport"
+    );
+    assert!(
+        sw.blueprint_paths.iter().any(|p| p == "/time_panel"),
+        "the blueprint sets the time panel"
+    );
 
     // ----- timeseries.rrd
     let ts = Decoded::read(&dir.join("timeseries.rrd"));
@@ -261,11 +373,20 @@ fn recordings_decode_to_what_was_computed() {
         let traced = if st.start == st.chosen { 1 } else { 2 };
         for speed in &scenario.speeds_kmh {
             for load in ["empty", "full"] {
-                for (signal, per_run) in [("displacement", 2), ("acceleration", 1), ("deformation", 1), ("tire_load", 1)] {
+                for (signal, per_run) in [
+                    ("displacement", 2),
+                    ("acceleration", 1),
+                    ("deformation", 1),
+                    ("tire_load", 1),
+                ] {
                     let e = format!("/timeseries/{s}/{speed}kmh/{load}/{signal}");
                     assert_eq!(ts.rows(&e), samples, "{e}: one row per sample");
                     let first = &ts.scalars(&e, "time")[0].1;
-                    assert_eq!(first.len(), traced * per_run, "{e}: one series per traced run");
+                    assert_eq!(
+                        first.len(),
+                        traced * per_run,
+                        "{e}: one series per traced run"
+                    );
                 }
             }
             for e in ["parts", "wheels", "road"] {
@@ -279,23 +400,49 @@ fn recordings_decode_to_what_was_computed() {
     for (p, _) in ts.entity_paths() {
         if let Some(rest) = p.strip_prefix("/replay/") {
             let leaf = rest.rsplit('/').next().unwrap();
-            assert!(["parts", "wheels", "road", "labels"].contains(&leaf) || leaf.starts_with("spring"), "{p}: not a part of the paper's replay");
+            assert!(
+                ["parts", "wheels", "road", "labels"].contains(&leaf) || leaf.starts_with("spring"),
+                "{p}: not a part of the paper's replay"
+            );
         }
     }
-    for c in ts.chunks.iter().filter(|c| c.entity_path().to_string().ends_with("/wheels") && !c.is_static()) {
-        assert_eq!(c.iter_slices::<u32>(rerun::Points2D::descriptor_colors().component).count(), 0, "paper's wheels: no colour per frame");
+    for c in ts
+        .chunks
+        .iter()
+        .filter(|c| c.entity_path().to_string().ends_with("/wheels") && !c.is_static())
+    {
+        assert_eq!(
+            c.iter_slices::<u32>(rerun::Points2D::descriptor_colors().component)
+                .count(),
+            0,
+            "paper's wheels: no colour per frame"
+        );
     }
     for speed in &scenario.speeds_kmh {
-        assert_eq!(ts.rows(&format!("/timeseries/road/{speed}kmh")), samples, "the road once per speed");
+        assert_eq!(
+            ts.rows(&format!("/timeseries/road/{speed}kmh")),
+            samples,
+            "the road once per speed"
+        );
     }
     // Index4 is the largest deformation of the empty run: the chosen run's series must reach it.
     let st = &outcome.stages[0];
     let e = "/timeseries/stiffness/40kmh/empty/deformation";
     let names = ts.static_strings(e, SeriesLines::descriptor_names().component);
-    let k = names.iter().position(|n| n.starts_with("chosen") || n.starts_with("start = chosen")).expect("a chosen series");
-    let max = ts.scalars(e, "time").iter().map(|r| r.1[k]).fold(f64::NEG_INFINITY, f64::max);
+    let k = names
+        .iter()
+        .position(|n| n.starts_with("chosen") || n.starts_with("start = chosen"))
+        .expect("a chosen series");
+    let max = ts
+        .scalars(e, "time")
+        .iter()
+        .map(|r| r.1[k])
+        .fold(f64::NEG_INFINITY, f64::max);
     let want = engineering_units(&st.points[st.chosen].cells[1].indexes)[3];
-    assert!((max - want).abs() <= 1.0 / 256.0, "max deformation {max} mm vs Index4 {want} mm");
+    assert!(
+        (max - want).abs() <= 1.0 / 256.0,
+        "max deformation {max} mm vs Index4 {want} mm"
+    );
 
     if _guard.is_none() {
         eprintln!("kept in {}:", dir.display());
@@ -307,14 +454,27 @@ fn recordings_decode_to_what_was_computed() {
 
 #[test]
 fn several_seeds_give_one_series_per_speed_and_seed() {
-    let text = TEXT.replace("seeds = [7]", "seeds = [7, 8]").replace("duration_s = 5.0", "duration_s = 2.0");
+    let text = TEXT
+        .replace("seeds = [7]", "seeds = [7, 8]")
+        .replace("duration_s = 5.0", "duration_s = 2.0");
     let dir = tempfile::tempdir().expect("tempdir");
     let (scenario, outcome) = run(dir.path(), &text);
     let sw = Decoded::read(&dir.path().join("sweeps.rrd"));
     for st in &outcome.stages {
         let s = st.stage.as_str();
-        let names = sw.static_strings(&format!("/{s}/index1/speeds"), SeriesLines::descriptor_names().component);
-        assert_eq!(names, vec!["20 km/h · seed 7", "20 km/h · seed 8", "40 km/h · seed 7", "40 km/h · seed 8"]);
+        let names = sw.static_strings(
+            &format!("/{s}/index1/speeds"),
+            SeriesLines::descriptor_names().component,
+        );
+        assert_eq!(
+            names,
+            vec![
+                "20 km/h · seed 7",
+                "20 km/h · seed 8",
+                "40 km/h · seed 7",
+                "40 km/h · seed 8"
+            ]
+        );
         let timeline = match st.stage {
             Stage::Stiffness => "stiffness_N_per_mm",
             Stage::Damping => "damping_N_s_per_m",
@@ -324,7 +484,11 @@ fn several_seeds_give_one_series_per_speed_and_seed() {
         assert_eq!(rows.len(), st.points.len());
         for (row, p) in rows.iter().zip(&st.points) {
             // Cells are speed-major, then seed: the series order.
-            let want: Vec<f64> = p.cells.iter().map(|c| engineering_units(&c.indexes)[4]).collect();
+            let want: Vec<f64> = p
+                .cells
+                .iter()
+                .map(|c| engineering_units(&c.indexes)[4])
+                .collect();
             assert_eq!(row.1, want, "{s}: Index5 per speed and seed");
         }
     }
@@ -339,12 +503,16 @@ fn several_seeds_give_one_series_per_speed_and_seed() {
 /// Keeps every traced block (the values `timeseries.parquet` is written from).
 #[derive(Default)]
 struct Traces {
-    groups: Vec<(Vec<matching::TraceRun>, std::sync::Arc<suspviz::physics::TraceBlock>)>,
+    groups: Vec<(
+        Vec<matching::TraceRun>,
+        std::sync::Arc<suspviz::physics::TraceBlock>,
+    )>,
 }
 
 impl matching::Sink for Traces {
     fn trace(&mut self, g: &matching::TraceGroup) -> anyhow::Result<()> {
-        self.groups.push((g.runs.to_vec(), std::sync::Arc::clone(g.block)));
+        self.groups
+            .push((g.runs.to_vec(), std::sync::Arc::clone(g.block)));
         Ok(())
     }
     fn stage(&mut self, _: &Scenario, _: &matching::StageResult) -> anyhow::Result<()> {
@@ -367,10 +535,22 @@ fn truck_limits_short() -> String {
         &text[..a],
         &text[b..]
     );
-    text.replace("speeds_kmh = [10.0, 20.0, 30.0, 40.0]", "speeds_kmh = [40.0]")
-        .replace("stiffness_coefficients = { from = 0.65, to = 1.5, step = 0.05 }", "stiffness_coefficients = [0.65, 1.0, 1.4]")
-        .replace("damping_coefficients = { from = 0.5, to = 1.5, step = 0.05 }", "damping_coefficients = [0.5, 1.0]")
-        .replace("ratios = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0]", "ratios = [1.0, 2.0]")
+    text.replace(
+        "speeds_kmh = [10.0, 20.0, 30.0, 40.0]",
+        "speeds_kmh = [40.0]",
+    )
+    .replace(
+        "stiffness_coefficients = { from = 0.65, to = 1.5, step = 0.05 }",
+        "stiffness_coefficients = [0.65, 1.0, 1.4]",
+    )
+    .replace(
+        "damping_coefficients = { from = 0.5, to = 1.5, step = 0.05 }",
+        "damping_coefficients = [0.5, 1.0]",
+    )
+    .replace(
+        "ratios = [1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0]",
+        "ratios = [1.0, 2.0]",
+    )
 }
 
 const STOP_FREE: u32 = 0x82828aff;
@@ -382,12 +562,22 @@ const WHEEL_AIRBORNE: u32 = 0xffe100ff;
 fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
     let text = truck_limits_short();
     let dir = tempfile::tempdir().expect("tempdir");
-    let scenario = scenario::parse(Path::new("t.toml"), &text).expect("the shortened truck_limits is valid");
-    assert!(scenario.vehicle.corner.bump_stop.is_some() && scenario.vehicle.corner.rebound_stop.is_some() && scenario.vehicle.corner.lift_off);
+    let scenario =
+        scenario::parse(Path::new("t.toml"), &text).expect("the shortened truck_limits is valid");
+    assert!(
+        scenario.vehicle.corner.bump_stop.is_some()
+            && scenario.vehicle.corner.rebound_stop.is_some()
+            && scenario.vehicle.corner.lift_off
+    );
     let mut sink = RerunSink::create(dir.path(), &scenario, true).expect("sink");
     let mut traces = Traces::default();
-    let opts = Options { timeseries: TimeSeries::Selected, decimate: 1, jobs: 2 };
-    let outcome = matching::run(&scenario, &opts, &mut [&mut sink, &mut traces], &|_| {}).expect("the matching runs");
+    let opts = Options {
+        timeseries: TimeSeries::Selected,
+        decimate: 1,
+        jobs: 2,
+    };
+    let outcome = matching::run(&scenario, &opts, &mut [&mut sink, &mut traces], &|_| {})
+        .expect("the matching runs");
     drop(sink);
     let ts = Decoded::read(&dir.path().join("timeseries.rrd"));
     let frames = 1 + (scenario.sim.duration_s / FRAME_DT_S + 1e-6).floor() as usize;
@@ -398,7 +588,10 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
         let mut runs: Vec<(matching::TraceRun, Vec<(f64, [f64; 3])>)> = Vec::new();
         for (rs, b) in traces.groups.iter().filter(|g| g.0[0].stage == st.stage) {
             for (r, tr) in rs.iter().zip(&b.runs) {
-                let k = match runs.iter().position(|x| x.0.point == r.point && x.0.load == r.load) {
+                let k = match runs
+                    .iter()
+                    .position(|x| x.0.point == r.point && x.0.load == r.load)
+                {
                     Some(k) => k,
                     None => {
                         runs.push((*r, Vec::new()));
@@ -406,7 +599,14 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
                     }
                 };
                 for j in 0..b.t_s.len() {
-                    runs[k].1.push((b.t_s[j], [tr.bump_stop_force_n[j], tr.rebound_stop_force_n[j], tr.tire_force_n[j]]));
+                    runs[k].1.push((
+                        b.t_s[j],
+                        [
+                            tr.bump_stop_force_n[j],
+                            tr.rebound_stop_force_n[j],
+                            tr.tire_force_n[j],
+                        ],
+                    ));
                 }
             }
         }
@@ -420,7 +620,10 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
                 matching::Role::Other => &[],
             };
             for &slot in slots {
-                cars.push((k, 2 * (r.load == suspviz::physics::Load::Full) as usize + slot));
+                cars.push((
+                    k,
+                    2 * (r.load == suspviz::physics::Load::Full) as usize + slot,
+                ));
             }
         }
         cars.sort_by_key(|c| c.1);
@@ -432,15 +635,26 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
             }
             let samples = &runs[k].1;
             let j = samples.partition_point(|x| ((x.0 * 1e9).round() as i64) < t_ns);
-            assert!(j < samples.len() && ((samples[j].0 * 1e9).round() as i64 - t_ns).abs() <= 1, "{s}: a frame at a sample");
+            assert!(
+                j < samples.len() && ((samples[j].0 * 1e9).round() as i64 - t_ns).abs() <= 1,
+                "{s}: a frame at a sample"
+            );
             samples[j].1[which]
         };
         let colors = |leaf: &str, component: ComponentIdentifier| -> Vec<(i64, Vec<u32>)> {
             let e = format!("/replay/{s}/40kmh/{leaf}");
             let mut rows = Vec::new();
             for c in ts.of(&e).filter(|c| !c.is_static()) {
-                let times = c.timelines().get(&TimelineName::from("time")).expect("time").times_raw().to_vec();
-                let cols: Vec<Vec<u32>> = c.iter_slices::<u32>(component).map(|x| x.to_vec()).collect();
+                let times = c
+                    .timelines()
+                    .get(&TimelineName::from("time"))
+                    .expect("time")
+                    .times_raw()
+                    .to_vec();
+                let cols: Vec<Vec<u32>> = c
+                    .iter_slices::<u32>(component)
+                    .map(|x| x.to_vec())
+                    .collect();
                 if cols.is_empty() {
                     continue;
                 }
@@ -451,14 +665,27 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
             rows
         };
         for (leaf, which, component) in [
-            ("bump_stops", 0, rerun::Boxes2D::descriptor_colors().component),
-            ("rebound_stops", 1, rerun::LineStrips2D::descriptor_colors().component),
+            (
+                "bump_stops",
+                0,
+                rerun::Boxes2D::descriptor_colors().component,
+            ),
+            (
+                "rebound_stops",
+                1,
+                rerun::LineStrips2D::descriptor_colors().component,
+            ),
         ] {
             for (t, row) in colors(leaf, component) {
                 assert_eq!(row.len(), cars.len(), "{s} {leaf}: one per car");
                 for (c, &(k, _)) in row.iter().zip(&cars) {
                     let on = force(k, t, which) > 0.0;
-                    assert_eq!(*c, if on { STOP_CONTACT } else { STOP_FREE }, "{s} {leaf} at {t} ns: force {}", force(k, t, which));
+                    assert_eq!(
+                        *c,
+                        if on { STOP_CONTACT } else { STOP_FREE },
+                        "{s} {leaf} at {t} ns: force {}",
+                        force(k, t, which)
+                    );
                     if which == 0 {
                         if on { red += 1 } else { grey += 1 }
                     }
@@ -468,11 +695,21 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
         for (t, row) in colors("wheels", rerun::Points2D::descriptor_colors().component) {
             for (c, &(k, _)) in row.iter().zip(&cars) {
                 let off = force(k, t, 2) <= 0.0;
-                assert_eq!(*c, if off { WHEEL_AIRBORNE } else { WHEEL }, "{s} wheel at {t} ns");
+                assert_eq!(
+                    *c,
+                    if off { WHEEL_AIRBORNE } else { WHEEL },
+                    "{s} wheel at {t} ns"
+                );
                 airborne += off as usize;
             }
         }
     }
-    assert!(red > 0 && grey > 0, "the test road must touch the bump stop in some frames, not all ({red} red, {grey} grey)");
-    assert!(airborne > 0, "the test road must lift the wheel off in some frame");
+    assert!(
+        red > 0 && grey > 0,
+        "the test road must touch the bump stop in some frames, not all ({red} red, {grey} grey)"
+    );
+    assert!(
+        airborne > 0,
+        "the test road must lift the wheel off in some frame"
+    );
 }

@@ -35,13 +35,24 @@ fn samples() -> PathBuf {
 
 /// `suspviz road ARGS --format json`, parsed.
 fn road_json(args: &[&str]) -> serde_json::Value {
-    let out = suspviz().arg("road").args(args).args(["--format", "json"]).output().unwrap();
-    assert!(out.status.success(), "suspviz road {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    let out = suspviz()
+        .arg("road")
+        .args(args)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "suspviz road {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 fn f(v: &serde_json::Value, key: &str) -> f64 {
-    v["summary"][key].as_f64().unwrap_or_else(|| panic!("no number {key} in {v}"))
+    v["summary"][key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no number {key} in {v}"))
 }
 
 /// A small deterministic generator (splitmix64), so the phases do not come from suspviz.
@@ -70,11 +81,22 @@ fn write_csv(path: &Path, dx: f64, z_m: &[f64]) {
 #[test]
 fn the_generated_c_grade_road_classifies_as_c() {
     for speed in ["10", "40"] {
-        let j = road_json(&[repo().join("scenarios/c_grade.toml").to_str().unwrap(), "--speed-kmh", speed]);
-        assert_eq!(j["summary"]["class"], "C", "at {speed} km/h: {}", j["summary"]);
+        let j = road_json(&[
+            repo().join("scenarios/c_grade.toml").to_str().unwrap(),
+            "--speed-kmh",
+            speed,
+        ]);
+        assert_eq!(
+            j["summary"]["class"], "C",
+            "at {speed} km/h: {}",
+            j["summary"]
+        );
         // The scenario's own number: Gq(n0) = 256e-6 m³ (ISO 8608 class C's geometric mean).
         let g = f(&j, "gd_n0_m3");
-        assert!((g / 256e-6 - 1.0).abs() < 0.25, "at {speed} km/h Gd(n0) = {g}");
+        assert!(
+            (g / 256e-6 - 1.0).abs() < 0.25,
+            "at {speed} km/h Gd(n0) = {g}"
+        );
     }
 }
 
@@ -87,11 +109,22 @@ fn iso_profile(gd_n0: f64, length: f64, dx: f64, seed: u64) -> Vec<f64> {
         .map(|k| {
             let n = k as f64 * dn;
             let a = (2.0 * gd_n0 * (n / 0.1f64).powi(-2) * dn).sqrt();
-            (std::f64::consts::TAU * n, a, std::f64::consts::TAU * rng.uniform())
+            (
+                std::f64::consts::TAU * n,
+                a,
+                std::f64::consts::TAU * rng.uniform(),
+            )
         })
         .collect();
     let rows = (length / dx).round() as usize + 1;
-    (0..rows).map(|i| sines.iter().map(|(w, a, p)| a * (w * i as f64 * dx + p).sin()).sum()).collect()
+    (0..rows)
+        .map(|i| {
+            sines
+                .iter()
+                .map(|(w, a, p)| a * (w * i as f64 * dx + p).sin())
+                .sum()
+        })
+        .collect()
 }
 
 #[test]
@@ -104,7 +137,10 @@ fn sums_of_sinusoids_of_a_known_psd_classify_as_their_grade() {
         let j = road_json(&[p.to_str().unwrap()]);
         assert_eq!(j["summary"]["class"], class, "{}", j["summary"]);
         let g = f(&j, "gd_n0_m3");
-        assert!((g / gd - 1.0).abs() < 0.10, "class {class}: Gd(n0) = {g}, written {gd}");
+        assert!(
+            (g / gd - 1.0).abs() < 0.10,
+            "class {class}: Gd(n0) = {g}, written {gd}"
+        );
         let w = f(&j, "free_waviness");
         assert!((w - 2.0).abs() < 0.15, "class {class}: free waviness {w}");
     }
@@ -141,7 +177,9 @@ fn the_iri_of_a_sine_is_the_golden_cars_steady_state_response() {
         let length = periods as f64 * wavelength;
         let rows = (length / dx).round() as usize + 1;
         let k = std::f64::consts::TAU / wavelength;
-        let z: Vec<f64> = (0..rows).map(|i| amplitude * (k * i as f64 * dx).sin()).collect();
+        let z: Vec<f64> = (0..rows)
+            .map(|i| amplitude * (k * i as f64 * dx).sin())
+            .collect();
         let p = dir.path().join(format!("sine_{wavelength}.csv"));
         write_csv(&p, dx, &z);
         let j = road_json(&[p.to_str().unwrap()]);
@@ -151,8 +189,12 @@ fn the_iri_of_a_sine_is_the_golden_cars_steady_state_response() {
         let gain = u.sin() / u;
         let w = k * v;
         // Mean |relative velocity| = (2/π)·ω·|(zs−zu)/y|·A·gain, per unit length: / V.
-        let expect = 2.0 / std::f64::consts::PI * w * golden_relative(w) * amplitude * gain / v * 1e3;
-        assert!((iri / expect - 1.0).abs() < 0.01, "λ = {wavelength} m: IRI {iri} m/km, the golden car's steady state {expect} m/km");
+        let expect =
+            2.0 / std::f64::consts::PI * w * golden_relative(w) * amplitude * gain / v * 1e3;
+        assert!(
+            (iri / expect - 1.0).abs() < 0.01,
+            "λ = {wavelength} m: IRI {iri} m/km, the golden car's steady state {expect} m/km"
+        );
     }
 }
 
@@ -165,10 +207,20 @@ fn a_flat_road_or_a_pure_grade_has_an_iri_of_zero() {
     assert_eq!(f(&j, "iri_m_per_km"), 0.0);
     assert_eq!(f(&j, "rms_mm"), 0.0);
     let grade = dir.path().join("grade.csv");
-    write_csv(&grade, 0.05, &(0..2001).map(|i| 0.3 + 0.04 * i as f64 * 0.05).collect::<Vec<_>>());
+    write_csv(
+        &grade,
+        0.05,
+        &(0..2001)
+            .map(|i| 0.3 + 0.04 * i as f64 * 0.05)
+            .collect::<Vec<_>>(),
+    );
     let j = road_json(&[grade.to_str().unwrap()]);
     assert!(f(&j, "iri_m_per_km").abs() < 1e-9, "{}", j["summary"]);
-    assert!((f(&j, "grade_percent") - 4.0).abs() < 1e-9, "the grade is reported: {}", j["summary"]);
+    assert!(
+        (f(&j, "grade_percent") - 4.0).abs() < 1e-9,
+        "the grade is reported: {}",
+        j["summary"]
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -189,24 +241,54 @@ compression_damping_ns_per_mm = 25.0
 ";
 
 fn scenario(dir: &Path, name: &str, road: &str) -> suspviz::Scenario {
-    let text = format!("name = \"{name}\"\n{}{SINE_RUN}\n[road]\n{road}", common::VEHICLE);
+    let text = format!(
+        "name = \"{name}\"\n{}{SINE_RUN}\n[road]\n{road}",
+        common::VEHICLE
+    );
     let path = common::write(dir, &format!("{name}.toml"), &text);
     suspviz::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn stats(s: &suspviz::Scenario) -> Vec<suspviz::physics::RunStats> {
     use suspviz::physics::{Load, RunSpec};
-    let suspviz::Plan::Design(d) = s.plan else { panic!("a design scenario") };
-    let runs: Vec<RunSpec> = Load::BOTH.iter().map(|&load| RunSpec { suspension: d, load }).collect();
-    (0..s.speeds_kmh.len()).flat_map(|i| suspviz::physics::simulate(&s.vehicle, &runs, &s.road, s.speeds_kmh[i] / 3.6, 1, &s.sim_at(i))).collect()
+    let suspviz::Plan::Design(d) = s.plan else {
+        panic!("a design scenario")
+    };
+    let runs: Vec<RunSpec> = Load::BOTH
+        .iter()
+        .map(|&load| RunSpec {
+            suspension: d,
+            load,
+        })
+        .collect();
+    (0..s.speeds_kmh.len())
+        .flat_map(|i| {
+            suspviz::physics::simulate(
+                &s.vehicle,
+                &runs,
+                &s.road,
+                s.speeds_kmh[i] / 3.6,
+                1,
+                &s.sim_at(i),
+            )
+        })
+        .collect()
 }
 
 fn close(a: &[suspviz::physics::RunStats], b: &[suspviz::physics::RunStats], tol: f64, what: &str) {
     for (x, y) in a.iter().zip(b) {
         for (p, q, name) in [
-            (x.rms_sprung_acceleration_m_s2, y.rms_sprung_acceleration_m_s2, "RMS sprung acceleration"),
+            (
+                x.rms_sprung_acceleration_m_s2,
+                y.rms_sprung_acceleration_m_s2,
+                "RMS sprung acceleration",
+            ),
             (x.rms_workspace_m, y.rms_workspace_m, "RMS workspace"),
-            (x.rms_tire_load_coefficient, y.rms_tire_load_coefficient, "RMS tire load"),
+            (
+                x.rms_tire_load_coefficient,
+                y.rms_tire_load_coefficient,
+                "RMS tire load",
+            ),
         ] {
             assert!((p / q - 1.0).abs() < tol, "{what}: {name} {p} against {q}");
         }
@@ -220,7 +302,13 @@ fn sine_file(dir: &Path, amplitude: f64, wavelength: f64, dx: f64) -> PathBuf {
     let rows = (length / dx).round() as usize + 1;
     let k = std::f64::consts::TAU / wavelength;
     let p = dir.join("sine.csv");
-    write_csv(&p, dx, &(0..rows).map(|i| amplitude * (k * i as f64 * dx).sin()).collect::<Vec<_>>());
+    write_csv(
+        &p,
+        dx,
+        &(0..rows)
+            .map(|i| amplitude * (k * i as f64 * dx).sin())
+            .collect::<Vec<_>>(),
+    );
     p
 }
 
@@ -229,8 +317,19 @@ fn a_sine_profile_drives_like_the_sine_road() {
     let dir = tempfile::tempdir().unwrap();
     let (a, l) = (0.01, 4.0);
     sine_file(dir.path(), a, l, 0.005);
-    let file = scenario(dir.path(), "file", "kind = \"profile\"\nfile = \"sine.csv\"\nduration_s = 12.0\n");
-    let sine = scenario(dir.path(), "sine", &format!("kind = \"sine\"\namplitude_mm = {}\nwavelength_m = {l}\nduration_s = 12.0\n", a * 1e3));
+    let file = scenario(
+        dir.path(),
+        "file",
+        "kind = \"profile\"\nfile = \"sine.csv\"\nduration_s = 12.0\n",
+    );
+    let sine = scenario(
+        dir.path(),
+        "sine",
+        &format!(
+            "kind = \"sine\"\namplitude_mm = {}\nwavelength_m = {l}\nduration_s = 12.0\n",
+            a * 1e3
+        ),
+    );
     close(&stats(&file), &stats(&sine), 0.01, "point follower");
 }
 
@@ -240,31 +339,69 @@ fn a_contact_length_is_the_moving_average_of_the_profile() {
     let (a, l, c) = (0.01, 1.2, 0.3);
     let u = std::f64::consts::PI * c / l;
     let gain = u.sin() / u;
-    let sine = scenario(dir.path(), "sine", &format!("kind = \"sine\"\namplitude_mm = {}\nwavelength_m = {l}\nduration_s = 12.0\n", a * gain * 1e3));
+    let sine = scenario(
+        dir.path(),
+        "sine",
+        &format!(
+            "kind = \"sine\"\namplitude_mm = {}\nwavelength_m = {l}\nduration_s = 12.0\n",
+            a * gain * 1e3
+        ),
+    );
     // 0.3 m is 60 spacings of 5 mm (the moving average's cells are precomputed) and 42.9 of 7 mm
     // (the general form).
     for dx in [0.005, 0.007] {
         sine_file(dir.path(), a, l, dx);
-        let file = scenario(dir.path(), "file", &format!("kind = \"profile\"\nfile = \"sine.csv\"\ncontact_length_m = {c}\nduration_s = 12.0\n"));
-        close(&stats(&file), &stats(&sine), 0.01, &format!("contact length, spacing {dx} m"));
+        let file = scenario(
+            dir.path(),
+            "file",
+            &format!(
+                "kind = \"profile\"\nfile = \"sine.csv\"\ncontact_length_m = {c}\nduration_s = 12.0\n"
+            ),
+        );
+        close(
+            &stats(&file),
+            &stats(&sine),
+            0.01,
+            &format!("contact length, spacing {dx} m"),
+        );
     }
     sine_file(dir.path(), a, l, 0.005);
     // And it matters: the point follower over the same file is another road.
-    let point = scenario(dir.path(), "point", "kind = \"profile\"\nfile = \"sine.csv\"\nduration_s = 12.0\n");
+    let point = scenario(
+        dir.path(),
+        "point",
+        "kind = \"profile\"\nfile = \"sine.csv\"\nduration_s = 12.0\n",
+    );
     let (p, s) = (stats(&point), stats(&sine));
-    assert!((p[0].rms_sprung_acceleration_m_s2 / s[0].rms_sprung_acceleration_m_s2 - 1.0).abs() > 0.1);
+    assert!(
+        (p[0].rms_sprung_acceleration_m_s2 / s[0].rms_sprung_acceleration_m_s2 - 1.0).abs() > 0.1
+    );
 }
 
 #[test]
 fn the_duration_defaults_to_the_profiles_length_at_each_speed() {
     let dir = tempfile::tempdir().unwrap();
-    write_csv(&dir.path().join("r.csv"), 0.1, &iso_profile(256e-6, 300.0, 0.1, 3));
+    write_csv(
+        &dir.path().join("r.csv"),
+        0.1,
+        &iso_profile(256e-6, 300.0, 0.1, 3),
+    );
     let s = scenario(dir.path(), "r", "kind = \"profile\"\nfile = \"r.csv\"\n");
     for (v, d) in s.speeds_kmh.iter().zip(&s.durations_s) {
         assert!((d * v / 3.6 - 300.0).abs() < 1e-9, "{v} km/h: {d} s");
     }
-    assert_eq!(s.road_laps().iter().map(|l| (l * 1e9).round() / 1e9).collect::<Vec<_>>(), vec![1.0; 3]);
-    let longer = scenario(dir.path(), "r2", "kind = \"profile\"\nfile = \"r.csv\"\nduration_s = 36.0\n");
+    assert_eq!(
+        s.road_laps()
+            .iter()
+            .map(|l| (l * 1e9).round() / 1e9)
+            .collect::<Vec<_>>(),
+        vec![1.0; 3]
+    );
+    let longer = scenario(
+        dir.path(),
+        "r2",
+        "kind = \"profile\"\nfile = \"r.csv\"\nduration_s = 36.0\n",
+    );
     // 36 s at 60 km/h is 600 m: twice over the 300 m profile.
     assert!((longer.road_laps()[2] - 2.0).abs() < 1e-9);
 }
@@ -283,7 +420,11 @@ fn lrfi_rows(text: &str) -> Vec<Vec<f64>> {
             (0..l.len().div_ceil(10))
                 .map(|k| {
                     let t = l[k * 10..((k + 1) * 10).min(l.len())].trim();
-                    if t.starts_with('*') { f64::NAN } else { t.parse().unwrap() }
+                    if t.starts_with('*') {
+                        f64::NAN
+                    } else {
+                        t.parse().unwrap()
+                    }
                 })
                 .collect()
         })
@@ -292,11 +433,23 @@ fn lrfi_rows(text: &str) -> Vec<Vec<f64>> {
 
 /// A binary CRG file with `rows` as data: KRBI (float32) or KDBI (float64), big-endian,
 /// records of 80 bytes filled in sequence, the last padded with NaN.
-fn write_binary(path: &Path, double: bool, rows: &[Vec<f64>], increment: f64, v_right: f64, v_inc: f64) {
+fn write_binary(
+    path: &Path,
+    double: bool,
+    rows: &[Vec<f64>],
+    increment: f64,
+    v_right: f64,
+    v_inc: f64,
+) {
     let ch = rows[0].len();
     let mut head = String::from("$CT\nwritten by tests/roads.rs\n$ROAD_CRG\n");
-    head += &format!("REFERENCE_LINE_INCREMENT = {increment}\nLONG_SECTION_V_RIGHT = {v_right}\nLONG_SECTION_V_INCREMENT = {v_inc}\n$\n");
-    head += &format!("$KD_Definition\n#:{}\n", if double { "KDBI" } else { "KRBI" });
+    head += &format!(
+        "REFERENCE_LINE_INCREMENT = {increment}\nLONG_SECTION_V_RIGHT = {v_right}\nLONG_SECTION_V_INCREMENT = {v_inc}\n$\n"
+    );
+    head += &format!(
+        "$KD_Definition\n#:{}\n",
+        if double { "KDBI" } else { "KRBI" }
+    );
     for k in 0..ch {
         head += &format!("D:long section {},m\n", k + 1);
     }
@@ -307,7 +460,11 @@ fn write_binary(path: &Path, double: bool, rows: &[Vec<f64>], increment: f64, v_
     let size = if double { 8 } else { 4 };
     let mut n = 0;
     let push = |v: f64, b: &mut Vec<u8>| {
-        if double { b.extend_from_slice(&v.to_be_bytes()) } else { b.extend_from_slice(&(v as f32).to_be_bytes()) }
+        if double {
+            b.extend_from_slice(&v.to_be_bytes())
+        } else {
+            b.extend_from_slice(&(v as f32).to_be_bytes())
+        }
     };
     for r in rows {
         for &v in r {
@@ -334,14 +491,22 @@ fn the_four_crg_formats_read_the_same_long_section() {
     // 23 rows × 7 channels = 161 numbers: KRBI 20 a record (the last padded), KDBI 10.
     assert_ne!((23 * 7) % 20, 0);
     for lateral in ["0", "-1.5", "0.25", "1.5"] {
-        let js: Vec<serde_json::Value> = [&lrfi, &samples().join("handmade_straight_double.crg"), &krbi, &kdbi]
-            .iter()
-            .map(|p| road_json(&[p.to_str().unwrap(), "--lateral-m", lateral]))
-            .collect();
+        let js: Vec<serde_json::Value> = [
+            &lrfi,
+            &samples().join("handmade_straight_double.crg"),
+            &krbi,
+            &kdbi,
+        ]
+        .iter()
+        .map(|p| road_json(&[p.to_str().unwrap(), "--lateral-m", lateral]))
+        .collect();
         for j in &js[1..] {
             assert_eq!(j["summary"]["length_m"], js[0]["summary"]["length_m"]);
             let (a, b) = (f(j, "rms_mm"), f(&js[0], "rms_mm"));
-            assert!((a - b).abs() < 1e-4, "lateral {lateral}: rms {a} against LRFI's {b}");
+            assert!(
+                (a - b).abs() < 1e-4,
+                "lateral {lateral}: rms {a} against LRFI's {b}"
+            );
             assert!((f(j, "mean_mm") - f(&js[0], "mean_mm")).abs() < 1e-4);
         }
         assert_eq!(js[2]["summary"]["source"]["format"], "KRBI");
@@ -353,14 +518,30 @@ fn the_four_crg_formats_read_the_same_long_section() {
 fn profile_mm(args: &[&str]) -> Vec<f64> {
     use arrow::array::AsArray;
     let out = tempfile::tempdir().unwrap();
-    let o = suspviz().arg("road").args(args).arg("--out").arg(out.path()).output().unwrap();
+    let o = suspviz()
+        .arg("road")
+        .args(args)
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let file = std::fs::File::open(out.path().join("road.parquet")).unwrap();
-    let r = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).unwrap().build().unwrap();
+    let r = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .unwrap()
+        .build()
+        .unwrap();
     let mut z = Vec::new();
     for b in r {
         let b = b.unwrap();
-        z.extend(b.column_by_name("elevation_mm").unwrap().as_primitive::<arrow::datatypes::Float64Type>().values().iter().copied());
+        z.extend(
+            b.column_by_name("elevation_mm")
+                .unwrap()
+                .as_primitive::<arrow::datatypes::Float64Type>()
+                .values()
+                .iter()
+                .copied(),
+        );
     }
     z
 }
@@ -369,9 +550,16 @@ fn detrended(z: &[f64]) -> Vec<f64> {
     let n = z.len() as f64;
     let xm = (n - 1.0) / 2.0;
     let zm = z.iter().sum::<f64>() / n;
-    let sxz: f64 = z.iter().enumerate().map(|(i, v)| (i as f64 - xm) * (v - zm)).sum();
+    let sxz: f64 = z
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (i as f64 - xm) * (v - zm))
+        .sum();
     let sxx: f64 = (0..z.len()).map(|i| (i as f64 - xm).powi(2)).sum();
-    z.iter().enumerate().map(|(i, v)| v - zm - sxz / sxx * (i as f64 - xm)).collect()
+    z.iter()
+        .enumerate()
+        .map(|(i, v)| v - zm - sxz / sxx * (i as f64 - xm))
+        .collect()
 }
 
 #[test]
@@ -380,7 +568,10 @@ fn crg_nan_keeps_the_last_value_across_and_laterals_interpolate() {
     let rows = lrfi_rows(&std::fs::read_to_string(&lrfi).unwrap());
     let s = |lateral: &str| profile_mm(&[lrfi.to_str().unwrap(), "--lateral-m", lateral]);
     // Section 1 (v = −1.5 m) is *missing* in rows 8 and 9: section 2's values there.
-    let expect: Vec<f64> = rows.iter().map(|r| if r[0].is_nan() { r[1] } else { r[0] } * 1e3).collect();
+    let expect: Vec<f64> = rows
+        .iter()
+        .map(|r| if r[0].is_nan() { r[1] } else { r[0] } * 1e3)
+        .collect();
     for (a, b) in s("-1.5").iter().zip(detrended(&expect)) {
         assert!((a - b).abs() < 1e-9, "{a} against {b}");
     }
@@ -399,11 +590,21 @@ fn crg_nan_keeps_the_last_value_across_and_laterals_interpolate() {
 fn refused(file: &Path, extra: &[&str], words: &[&str]) {
     let out = tempfile::tempdir().unwrap();
     let dest = out.path().join("o");
-    let o = suspviz().arg("road").arg(file).args(extra).arg("--out").arg(&dest).output().unwrap();
+    let o = suspviz()
+        .arg("road")
+        .arg(file)
+        .args(extra)
+        .arg("--out")
+        .arg(&dest)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{}: {err}", file.display());
     assert!(!err.contains("panicked"), "{err}");
-    assert!(err.contains(&*file.file_name().unwrap().to_string_lossy()), "the message names the file: {err}");
+    assert!(
+        err.contains(&*file.file_name().unwrap().to_string_lossy()),
+        "the message names the file: {err}"
+    );
     for w in words {
         assert!(err.contains(w), "{:?} is not in: {err}", w);
     }
@@ -417,36 +618,120 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
     let d = dir.path();
     let w = |name: &str, text: &str| common::write(d, name, text);
     refused(&d.join("missing.csv"), &[], &["cannot read the road file"]);
-    refused(&w("col.csv", "distance_m,height\n0,1\n1,2\n"), &[], &["elevation_mm", "height"]);
-    refused(&w("nomono.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.15,3\n0.3,1\n"), &[], &["line 5", "0.15", "increase"]);
-    refused(&w("gap.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.9,3\n1.0,1\n1.1,1\n1.2,1\n1.3,1\n1.4,1\n"), &[], &["line 5", "evenly spaced"]);
-    refused(&w("nan.csv", "distance_m,elevation_mm\n0,1\n0.1,nan\n0.2,1\n"), &[], &["line 3", "finite"]);
-    refused(&w("text.csv", "distance_m,elevation_mm\n0,1\n0.1,abc\n"), &[], &["line 3", "abc"]);
-    refused(&w("empty.csv", "distance_m,elevation_m\n"), &[], &["no data"]);
+    refused(
+        &w("col.csv", "distance_m,height\n0,1\n1,2\n"),
+        &[],
+        &["elevation_mm", "height"],
+    );
+    refused(
+        &w(
+            "nomono.csv",
+            "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.15,3\n0.3,1\n",
+        ),
+        &[],
+        &["line 5", "0.15", "increase"],
+    );
+    refused(
+        &w(
+            "gap.csv",
+            "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.9,3\n1.0,1\n1.1,1\n1.2,1\n1.3,1\n1.4,1\n",
+        ),
+        &[],
+        &["line 5", "evenly spaced"],
+    );
+    refused(
+        &w("nan.csv", "distance_m,elevation_mm\n0,1\n0.1,nan\n0.2,1\n"),
+        &[],
+        &["line 3", "finite"],
+    );
+    refused(
+        &w("text.csv", "distance_m,elevation_mm\n0,1\n0.1,abc\n"),
+        &[],
+        &["line 3", "abc"],
+    );
+    refused(
+        &w("empty.csv", "distance_m,elevation_m\n"),
+        &[],
+        &["no data"],
+    );
     refused(&w("ext.txt", "x"), &[], &["unknown road file type"]);
-    refused(&w("lat.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n"), &["--lateral-m", "0.5"], &["lateral_m"]);
+    refused(
+        &w("lat.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n"),
+        &["--lateral-m", "0.5"],
+        &["lateral_m"],
+    );
 
     let head = "$CT\nx\n$ROAD_CRG\nREFERENCE_LINE_INCREMENT = 1.0\nLONG_SECTION_V_INCREMENT = 0.5\n$\n$KD_Definition\n#:LRFI\nD:long section 1,m\nD:long section 2,m\n$\n$$$$\n";
     refused(&w("nodata.crg", head), &[], &["no data"]);
-    refused(&w("noseparator.crg", &head.replace("$$$$\n", "")), &[], &["no data", "$$$$"]);
-    refused(&w("reclen.crg", &format!("{head} 0.0000000 0.0000000 0.0000000\n")), &[], &["line 13", "wrong record length"]);
-    refused(&w("nannum.crg", &format!("{head} 0.0000000 0.00x0000\n")), &[], &["line 13", "not a number"]);
     refused(
-        &w("nanonly.crg", &format!("{head}*missing*  1.0\n*missing*  2.0\n*missing*  1.0\n")),
+        &w("noseparator.crg", &head.replace("$$$$\n", "")),
+        &[],
+        &["no data", "$$$$"],
+    );
+    refused(
+        &w(
+            "reclen.crg",
+            &format!("{head} 0.0000000 0.0000000 0.0000000\n"),
+        ),
+        &[],
+        &["line 13", "wrong record length"],
+    );
+    refused(
+        &w("nannum.crg", &format!("{head} 0.0000000 0.00x0000\n")),
+        &[],
+        &["line 13", "not a number"],
+    );
+    refused(
+        &w(
+            "nanonly.crg",
+            &format!("{head}*missing*  1.0\n*missing*  2.0\n*missing*  1.0\n"),
+        ),
         &["--lateral-m", "-0.25"],
         &["long section 1", "only NaN"],
     );
-    refused(&w("nanrow.crg", &format!("{head} 0.0       1.0\n*missing* *missing*\n 0.0       1.0\n")), &["--lateral-m", "0.25"], &["data row 2", "only NaN"]);
-    refused(&w("outside.crg", &format!("{head} 0.0       1.0\n 0.0       1.0\n")), &["--lateral-m", "3"], &["lateral_m = 3", "outside"]);
+    refused(
+        &w(
+            "nanrow.crg",
+            &format!("{head} 0.0       1.0\n*missing* *missing*\n 0.0       1.0\n"),
+        ),
+        &["--lateral-m", "0.25"],
+        &["data row 2", "only NaN"],
+    );
+    refused(
+        &w(
+            "outside.crg",
+            &format!("{head} 0.0       1.0\n 0.0       1.0\n"),
+        ),
+        &["--lateral-m", "3"],
+        &["lateral_m = 3", "outside"],
+    );
     let bin = d.join("bin.crg");
-    write_binary(&bin, false, &[vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]], 1.0, -0.25, 0.5);
+    write_binary(
+        &bin,
+        false,
+        &[vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 1.0]],
+        1.0,
+        -0.25,
+        0.5,
+    );
     let mut bytes = std::fs::read(&bin).unwrap();
     bytes.truncate(bytes.len() - 3);
     std::fs::write(&bin, &bytes).unwrap();
     refused(&bin, &[], &["wrong record length", "80-byte records"]);
     let unpadded = d.join("unpadded.crg");
     // 3 rows × 3 channels = 9 numbers, 11 of padding; the last one not NaN: 20 = 6·3 + 2.
-    write_binary(&unpadded, false, &[vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 2.0]], 1.0, -0.5, 0.5);
+    write_binary(
+        &unpadded,
+        false,
+        &[
+            vec![0.0, 1.0, 2.0],
+            vec![0.0, 1.0, 2.0],
+            vec![0.0, 1.0, 2.0],
+        ],
+        1.0,
+        -0.5,
+        0.5,
+    );
     let mut bytes = std::fs::read(&unpadded).unwrap();
     let n = bytes.len();
     bytes[n - 4..].copy_from_slice(&1.0f32.to_be_bytes());
@@ -457,11 +742,24 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
 #[test]
 fn a_scenario_on_a_bad_profile_is_refused_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    common::write(dir.path(), "bad.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.15,3\n");
-    let text = format!("name = \"bad\"\n{}{SINE_RUN}\n[road]\nkind = \"profile\"\nfile = \"bad.csv\"\n", common::VEHICLE);
+    common::write(
+        dir.path(),
+        "bad.csv",
+        "distance_m,elevation_mm\n0,1\n0.1,2\n0.2,1\n0.15,3\n",
+    );
+    let text = format!(
+        "name = \"bad\"\n{}{SINE_RUN}\n[road]\nkind = \"profile\"\nfile = \"bad.csv\"\n",
+        common::VEHICLE
+    );
     let scen = common::write(dir.path(), "bad.toml", &text);
     let out = dir.path().join("rec");
-    let o = suspviz().arg("run").arg(&scen).arg("--out").arg(&out).output().unwrap();
+    let o = suspviz()
+        .arg("run")
+        .arg(&scen)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     for w in ["bad.toml:", "road.file", "bad.csv", "line 5", "increase"] {
@@ -474,7 +772,10 @@ fn a_scenario_on_a_bad_profile_is_refused_and_writes_nothing() {
     let o = suspviz().arg("check").arg(&scen).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("road.grade") && err.contains("does not apply to kind = \"profile\""), "{err}");
+    assert!(
+        err.contains("road.grade") && err.contains("does not apply to kind = \"profile\""),
+        "{err}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -482,8 +783,15 @@ fn a_scenario_on_a_bad_profile_is_refused_and_writes_nothing() {
 
 fn sha256_hex(p: &Path) -> String {
     // An independent SHA-256: `sha256sum`, where it exists; the digest length otherwise.
-    let o = std::process::Command::new("sha256sum").arg(p).output().expect("sha256sum (coreutils)");
-    String::from_utf8_lossy(&o.stdout).split_whitespace().next().unwrap().to_string()
+    let o = std::process::Command::new("sha256sum")
+        .arg(p)
+        .output()
+        .expect("sha256sum (coreutils)");
+    String::from_utf8_lossy(&o.stdout)
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_string()
 }
 
 #[test]
@@ -491,48 +799,111 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
     let dir = tempfile::tempdir().unwrap();
     let road = dir.path().join("roads");
     std::fs::create_dir(&road).unwrap();
-    std::fs::copy(repo().join("scenarios/roads/pave.crg"), road.join("pave.crg")).unwrap();
-    let text = std::fs::read_to_string(repo().join("scenarios/pave.toml")).unwrap().replace("speeds_kmh = [20.0, 40.0, 60.0]", "speeds_kmh = [40.0]");
+    std::fs::copy(
+        repo().join("scenarios/roads/pave.crg"),
+        road.join("pave.crg"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(repo().join("scenarios/pave.toml"))
+        .unwrap()
+        .replace("speeds_kmh = [20.0, 40.0, 60.0]", "speeds_kmh = [40.0]");
     let scen = common::write(dir.path(), "pave.toml", &text);
     let out = dir.path().join("rec");
-    suspviz().arg("run").arg(&scen).arg("--out").arg(&out).args(["--quiet", "--timeseries", "none"]).assert().success();
+    suspviz()
+        .arg("run")
+        .arg(&scen)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--timeseries", "none"])
+        .assert()
+        .success();
     let folder = out.join("pave");
     let file = std::fs::File::open(folder.join("indexes.parquet")).unwrap();
-    let meta = parquet::file::reader::FileReader::metadata(&parquet::file::reader::SerializedFileReader::new(file).unwrap()).file_metadata().clone();
-    let kv: std::collections::HashMap<String, String> =
-        meta.key_value_metadata().unwrap().iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect();
+    let meta = parquet::file::reader::FileReader::metadata(
+        &parquet::file::reader::SerializedFileReader::new(file).unwrap(),
+    )
+    .file_metadata()
+    .clone();
+    let kv: std::collections::HashMap<String, String> = meta
+        .key_value_metadata()
+        .unwrap()
+        .iter()
+        .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+        .collect();
     assert_eq!(kv["suspviz.road.file"], "roads/pave.crg");
-    assert_eq!(kv["suspviz.road.sha256"], sha256_hex(&road.join("pave.crg")));
+    assert_eq!(
+        kv["suspviz.road.sha256"],
+        sha256_hex(&road.join("pave.crg"))
+    );
     assert_eq!(kv["suspviz.road.lateral_m"], "0.3");
     // The report names the class and IRI, from the tables alone (the file may be gone).
     let report = |fmt: &str| {
-        let o = suspviz().arg("report").arg(&folder).args(["--format", fmt]).output().unwrap();
+        let o = suspviz()
+            .arg("report")
+            .arg(&folder)
+            .args(["--format", fmt])
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8(o.stdout).unwrap()
     };
     let j: serde_json::Value = serde_json::from_str(&report("json")).unwrap();
     let summary = road_json(&[scen.to_str().unwrap()]);
     assert_eq!(j["road"]["class"], summary["summary"]["class"]);
-    assert_eq!(j["road"]["iri_m_per_km"], summary["summary"]["iri_m_per_km"]);
+    assert_eq!(
+        j["road"]["iri_m_per_km"],
+        summary["summary"]["iri_m_per_km"]
+    );
     let table = report("table");
     let class = summary["summary"]["class"].as_str().unwrap();
-    assert!(table.contains(&format!("on the road roads/pave.crg: ISO 8608 class {class}")), "{table}");
+    assert!(
+        table.contains(&format!(
+            "on the road roads/pave.crg: ISO 8608 class {class}"
+        )),
+        "{table}"
+    );
     let beside = format!("on the road roads/pave.crg: ISO 8608 class {class}");
     assert!(report("markdown").contains(&beside));
-    assert!(report("html").contains(&beside), "the HTML report names the road beside the feasible ranges");
-    suspviz().arg("replay").arg("--verify").arg(&folder).assert().success();
+    assert!(
+        report("html").contains(&beside),
+        "the HTML report names the road beside the feasible ranges"
+    );
+    suspviz()
+        .arg("replay")
+        .arg("--verify")
+        .arg(&folder)
+        .assert()
+        .success();
     // Changed: refused, exit 2, saying so.
     let mut bytes = std::fs::read(road.join("pave.crg")).unwrap();
     let n = bytes.len();
     bytes[n - 100] ^= 1;
     std::fs::write(road.join("pave.crg"), &bytes).unwrap();
-    let o = suspviz().arg("replay").arg("--verify").arg(&folder).output().unwrap();
+    let o = suspviz()
+        .arg("replay")
+        .arg("--verify")
+        .arg(&folder)
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("has changed since the run") && err.contains(&kv["suspviz.road.sha256"]), "{err}");
+    assert!(
+        err.contains("has changed since the run") && err.contains(&kv["suspviz.road.sha256"]),
+        "{err}"
+    );
     // Gone: refused too; the report still reads.
     std::fs::remove_file(road.join("pave.crg")).unwrap();
-    assert_eq!(suspviz().arg("replay").arg("--verify").arg(&folder).output().unwrap().status.code(), Some(2));
+    assert_eq!(
+        suspviz()
+            .arg("replay")
+            .arg("--verify")
+            .arg(&folder)
+            .output()
+            .unwrap()
+            .status
+            .code(),
+        Some(2)
+    );
     assert!(report("table").contains("IRI"));
 }
 
@@ -547,7 +918,11 @@ fn a_ten_km_profile_at_one_cm_is_read_and_classified_in_under_a_second() {
     s.push_str("distance_m,elevation_mm\n");
     for i in 0..=1_000_000u32 {
         let x = i as f64 * 0.01;
-        s.push_str(&format!("{:.2},{:.4}\n", x, 5.0 * (0.7 * x).sin() + 2.0 * (3.1 * x).sin()));
+        s.push_str(&format!(
+            "{:.2},{:.4}\n",
+            x,
+            5.0 * (0.7 * x).sin() + 2.0 * (3.1 * x).sin()
+        ));
     }
     std::fs::write(&p, s).unwrap();
     // Best of three: the machine may be shared.
@@ -567,17 +942,43 @@ fn the_engine_runs_each_speed_for_its_own_duration() {
     use suspviz::physics::{Load, RunSpec};
     // The shipped pavé at two speeds: 9 points × 2 loads = 18 runs on each road, two batches,
     // so the engine records each road once and replays it (a tape).
-    let text = std::fs::read_to_string(repo().join("scenarios/pave.toml")).unwrap().replace("speeds_kmh = [20.0, 40.0, 60.0]", "speeds_kmh = [20.0, 60.0]");
+    let text = std::fs::read_to_string(repo().join("scenarios/pave.toml"))
+        .unwrap()
+        .replace(
+            "speeds_kmh = [20.0, 40.0, 60.0]",
+            "speeds_kmh = [20.0, 60.0]",
+        );
     let s = suspviz::parse(&repo().join("scenarios/pave.toml"), &text).unwrap();
-    assert!((s.durations_s[0] - 18.0).abs() < 1e-9 && (s.durations_s[1] - 6.0).abs() < 1e-9, "{:?}", s.durations_s);
-    let opts = suspviz::Options { timeseries: suspviz::TimeSeries::None, decimate: 1, jobs: 1 };
+    assert!(
+        (s.durations_s[0] - 18.0).abs() < 1e-9 && (s.durations_s[1] - 6.0).abs() < 1e-9,
+        "{:?}",
+        s.durations_s
+    );
+    let opts = suspviz::Options {
+        timeseries: suspviz::TimeSeries::None,
+        decimate: 1,
+        jobs: 1,
+    };
     let out = suspviz::run(&s, &opts, &mut [], &|_| {}).unwrap();
     let stage = &out.stages[0];
     for p in [&stage.points[0], &stage.points[stage.points.len() - 1]] {
-        let runs: Vec<RunSpec> = Load::BOTH.iter().map(|&load| RunSpec { suspension: p.suspension, load }).collect();
+        let runs: Vec<RunSpec> = Load::BOTH
+            .iter()
+            .map(|&load| RunSpec {
+                suspension: p.suspension,
+                load,
+            })
+            .collect();
         for (i, cell) in p.cells.iter().enumerate() {
             // One run alone, on the road of its speed for that speed's duration.
-            let alone = suspviz::physics::simulate(&s.vehicle, &runs, &s.road, s.speeds_kmh[i] / 3.6, s.seeds[0], &s.sim_at(i));
+            let alone = suspviz::physics::simulate(
+                &s.vehicle,
+                &runs,
+                &s.road,
+                s.speeds_kmh[i] / 3.6,
+                s.seeds[0],
+                &s.sim_at(i),
+            );
             assert_eq!(cell.empty, alone[0], "{} km/h, empty", cell.speed_kmh);
             assert_eq!(cell.full, alone[1], "{} km/h, full", cell.speed_kmh);
         }

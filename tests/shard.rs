@@ -65,7 +65,11 @@ fn cmd(args: &[&str], env: &[(&str, String)]) -> std::process::Output {
 
 fn ok(args: &[&str], env: &[(&str, String)]) -> String {
     let o = cmd(args, env);
-    assert!(o.status.success(), "suspviz {args:?} failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "suspviz {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
@@ -73,7 +77,12 @@ fn ok(args: &[&str], env: &[(&str, String)]) -> String {
 fn refused(args: &[&str], env: &[(&str, String)]) -> String {
     let o = cmd(args, env);
     let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "suspviz {args:?}: expected exit 2, got {:?}: {err}", o.status.code());
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "suspviz {args:?}: expected exit 2, got {:?}: {err}",
+        o.status.code()
+    );
     assert!(!err.contains("panicked"), "{err}");
     err
 }
@@ -84,7 +93,12 @@ fn s(p: &Path) -> &str {
 
 /// A table's record batches, whole.
 fn batches(path: &Path) -> Vec<RecordBatch> {
-    let r = ParquetRecordBatchReaderBuilder::try_new(File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap().build().unwrap();
+    let r = ParquetRecordBatchReaderBuilder::try_new(
+        File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+    )
+    .unwrap()
+    .build()
+    .unwrap();
     r.map(|b| b.unwrap()).collect()
 }
 
@@ -104,17 +118,29 @@ fn assert_same_folder(whole: &Path, merged: &Path, tables: &[&str]) {
         assert!(a.num_rows() > 0, "{t} is empty");
         for (i, f) in a.schema().fields().iter().enumerate() {
             let (x, y) = (a.column(i), b.column(i));
-            if let (Some(x), Some(y)) = (x.as_primitive_opt::<Float64Type>(), y.as_primitive_opt::<Float64Type>()) {
-                let bits = |c: &arrow::array::Float64Array| -> Vec<Option<u64>> { c.iter().map(|v| v.map(f64::to_bits)).collect() };
+            if let (Some(x), Some(y)) = (
+                x.as_primitive_opt::<Float64Type>(),
+                y.as_primitive_opt::<Float64Type>(),
+            ) {
+                let bits = |c: &arrow::array::Float64Array| -> Vec<Option<u64>> {
+                    c.iter().map(|v| v.map(f64::to_bits)).collect()
+                };
                 assert_eq!(bits(x), bits(y), "{t}: column {} differs", f.name());
             } else {
                 assert_eq!(x, y, "{t}: column {} differs", f.name());
             }
         }
     }
-    assert_eq!(std::fs::read(whole.join("scenario.toml")).unwrap(), std::fs::read(merged.join("scenario.toml")).unwrap());
+    assert_eq!(
+        std::fs::read(whole.join("scenario.toml")).unwrap(),
+        std::fs::read(merged.join("scenario.toml")).unwrap()
+    );
     for f in ["sweeps.rrd", "timeseries.rrd"] {
-        assert_eq!(whole.join(f).exists(), merged.join(f).exists(), "{f}: present in one folder only");
+        assert_eq!(
+            whole.join(f).exists(),
+            merged.join(f).exists(),
+            "{f}: present in one folder only"
+        );
     }
 }
 
@@ -128,13 +154,28 @@ fn setup() -> Setup {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().to_owned();
     let scenario = write(&dir, "shard_test.toml", MAP);
-    Setup { _tmp: tmp, dir, scenario }
+    Setup {
+        _tmp: tmp,
+        dir,
+        scenario,
+    }
 }
 
 /// The unsharded run's folder with these options.
 fn whole(st: &Setup, ts: &str) -> PathBuf {
     let out = st.dir.join(format!("whole-{ts}"));
-    ok(&["run", s(&st.scenario), "--out", s(&out), "--quiet", "--timeseries", ts], &[]);
+    ok(
+        &[
+            "run",
+            s(&st.scenario),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            ts,
+        ],
+        &[],
+    );
     out.join("shard_test")
 }
 
@@ -145,7 +186,17 @@ fn shards_by_flag_merge_into_exactly_the_unsharded_folder() {
     let out = st.dir.join("sharded");
     let mut shard_rows = 0;
     for i in 0..4 {
-        let said = ok(&["run", s(&st.scenario), "--out", s(&out), "--shard", &format!("{i}/4")], &[]);
+        let said = ok(
+            &[
+                "run",
+                s(&st.scenario),
+                "--out",
+                s(&out),
+                "--shard",
+                &format!("{i}/4"),
+            ],
+            &[],
+        );
         assert!(said.contains(&format!("shard {i}/4")), "{said}");
         let dir = out.join(format!("shard_test/shards/{i}-of-4"));
         for f in ["indexes.parquet", "runs.parquet", "shard.json"] {
@@ -161,28 +212,54 @@ fn shards_by_flag_merge_into_exactly_the_unsharded_folder() {
         let col = |n: &str| b.column_by_name(n).unwrap().clone();
         (
             col("point").as_primitive::<Int32Type>().value(r),
-            col("speed_kmh").as_primitive::<Float64Type>().value(r).to_bits(),
+            col("speed_kmh")
+                .as_primitive::<Float64Type>()
+                .value(r)
+                .to_bits(),
             col("seed").as_primitive::<Int64Type>().value(r),
         )
     };
-    let index1 = |b: &RecordBatch, r: usize| b.column_by_name("index1").unwrap().as_primitive::<Float64Type>().value(r).to_bits();
-    let want: BTreeMap<_, _> = (0..w.num_rows()).map(|r| (key_of(&w, r), index1(&w, r))).collect();
+    let index1 = |b: &RecordBatch, r: usize| {
+        b.column_by_name("index1")
+            .unwrap()
+            .as_primitive::<Float64Type>()
+            .value(r)
+            .to_bits()
+    };
+    let want: BTreeMap<_, _> = (0..w.num_rows())
+        .map(|r| (key_of(&w, r), index1(&w, r)))
+        .collect();
     for i in 0..4 {
         let b = table(&out.join(format!("shard_test/shards/{i}-of-4/indexes.parquet")));
         for r in 0..b.num_rows() {
-            assert_eq!(want.get(&key_of(&b, r)), Some(&index1(&b, r)), "shard {i} row {r}");
+            assert_eq!(
+                want.get(&key_of(&b, r)),
+                Some(&index1(&b, r)),
+                "shard {i} row {r}"
+            );
         }
     }
     let said = ok(&["merge", s(&merged)], &[]);
     assert!(said.contains("merged 4 shards"), "{said}");
-    assert_same_folder(&whole, &merged, &["indexes.parquet", "frequency.parquet", "timeseries.parquet"]);
-    assert!(merged.join("shards/3-of-4/runs.parquet").is_file(), "the merge keeps the shards");
+    assert_same_folder(
+        &whole,
+        &merged,
+        &["indexes.parquet", "frequency.parquet", "timeseries.parquet"],
+    );
+    assert!(
+        merged.join("shards/3-of-4/runs.parquet").is_file(),
+        "the merge keeps the shards"
+    );
     // The report reads the merged folder as it reads the unsharded one.
     let report = |d: &Path| ok(&["report", s(d), "--format", "json"], &[]);
     assert_eq!(report(&whole), report(&merged));
     // A second merge gives the same folder again.
     ok(&["merge", s(&merged), "--quiet"], &[]);
-    assert_same_folder(&whole, &merged, &["indexes.parquet", "frequency.parquet", "timeseries.parquet"]);
+    assert_same_folder(
+        &whole,
+        &merged,
+        &["indexes.parquet", "frequency.parquet", "timeseries.parquet"],
+    );
 }
 
 #[test]
@@ -195,7 +272,11 @@ fn shards_from_each_job_array_environment_merge_into_the_unsharded_folder() {
         (
             "slurm",
             Box::new(|i| {
-                vec![("SLURM_ARRAY_TASK_ID", (3 + i).to_string()), ("SLURM_ARRAY_TASK_MIN", "3".into()), ("SLURM_ARRAY_TASK_COUNT", "3".into())]
+                vec![
+                    ("SLURM_ARRAY_TASK_ID", (3 + i).to_string()),
+                    ("SLURM_ARRAY_TASK_MIN", "3".into()),
+                    ("SLURM_ARRAY_TASK_COUNT", "3".into()),
+                ]
             }),
             &[],
         ),
@@ -203,24 +284,56 @@ fn shards_from_each_job_array_environment_merge_into_the_unsharded_folder() {
         (
             "slurm-step",
             Box::new(|i| {
-                vec![("SLURM_ARRAY_TASK_ID", (2 * i).to_string()), ("SLURM_ARRAY_TASK_STEP", "2".into()), ("SLURM_ARRAY_TASK_MIN", "0".into()), ("SLURM_ARRAY_TASK_COUNT", "3".into())]
+                vec![
+                    ("SLURM_ARRAY_TASK_ID", (2 * i).to_string()),
+                    ("SLURM_ARRAY_TASK_STEP", "2".into()),
+                    ("SLURM_ARRAY_TASK_MIN", "0".into()),
+                    ("SLURM_ARRAY_TASK_COUNT", "3".into()),
+                ]
             }),
             &[],
         ),
-        ("k8s", Box::new(|i| vec![("JOB_COMPLETION_INDEX", i.to_string())]), &["--shard-count", "3"]),
-        ("aws", Box::new(|i| vec![("AWS_BATCH_JOB_ARRAY_INDEX", i.to_string()), ("AWS_BATCH_JOB_ARRAY_SIZE", "3".into())]), &[]),
+        (
+            "k8s",
+            Box::new(|i| vec![("JOB_COMPLETION_INDEX", i.to_string())]),
+            &["--shard-count", "3"],
+        ),
+        (
+            "aws",
+            Box::new(|i| {
+                vec![
+                    ("AWS_BATCH_JOB_ARRAY_INDEX", i.to_string()),
+                    ("AWS_BATCH_JOB_ARRAY_SIZE", "3".into()),
+                ]
+            }),
+            &[],
+        ),
     ];
     for (name, env, extra) in &families {
         let out = st.dir.join(name);
         for i in 0..3 {
-            let mut args = vec!["run", s(&st.scenario), "--out", s(&out), "--timeseries", "none"];
+            let mut args = vec![
+                "run",
+                s(&st.scenario),
+                "--out",
+                s(&out),
+                "--timeseries",
+                "none",
+            ];
             args.extend_from_slice(extra);
             let said = ok(&args, &env(i));
             assert!(said.contains(&format!("shard {i}/3")), "{name}: {said}");
         }
         ok(&["merge", s(&out.join("shard_test")), "--quiet"], &[]);
-        assert_same_folder(&whole, &out.join("shard_test"), &["indexes.parquet", "frequency.parquet"]);
-        assert!(!out.join("shard_test/timeseries.parquet").exists(), "{name}: --timeseries none carried to the merge");
+        assert_same_folder(
+            &whole,
+            &out.join("shard_test"),
+            &["indexes.parquet", "frequency.parquet"],
+        );
+        assert!(
+            !out.join("shard_test/timeseries.parquet").exists(),
+            "{name}: --timeseries none carried to the merge"
+        );
     }
 }
 
@@ -241,19 +354,43 @@ fn bad_shard_flags_and_environments_are_refused_by_name() {
     assert!(e.contains("500 shards") && e.contains("work items"), "{e}");
     let e = run(&[], &[("SLURM_ARRAY_TASK_ID", "2".into())]);
     assert!(e.contains("SLURM_ARRAY_TASK_COUNT"), "{e}");
-    let e = run(&[], &[("SLURM_ARRAY_TASK_ID", "7".into()), ("SLURM_ARRAY_TASK_COUNT", "4".into())]);
-    assert!(e.contains("SLURM_ARRAY_TASK_ID=7") && e.contains("--array=0-3"), "{e}");
-    let e = run(&[], &[("SLURM_ARRAY_TASK_ID", "x1".into()), ("SLURM_ARRAY_TASK_COUNT", "4".into())]);
+    let e = run(
+        &[],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "7".into()),
+            ("SLURM_ARRAY_TASK_COUNT", "4".into()),
+        ],
+    );
+    assert!(
+        e.contains("SLURM_ARRAY_TASK_ID=7") && e.contains("--array=0-3"),
+        "{e}"
+    );
+    let e = run(
+        &[],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "x1".into()),
+            ("SLURM_ARRAY_TASK_COUNT", "4".into()),
+        ],
+    );
     assert!(e.contains("SLURM_ARRAY_TASK_ID=\"x1\""), "{e}");
     let e = run(&[], &[("JOB_COMPLETION_INDEX", "1".into())]);
-    assert!(e.contains("JOB_COMPLETION_INDEX=1") && e.contains("--shard-count"), "{e}");
+    assert!(
+        e.contains("JOB_COMPLETION_INDEX=1") && e.contains("--shard-count"),
+        "{e}"
+    );
     let e = run(&["--shard-count", "3"], &[]);
     assert!(e.contains("JOB_COMPLETION_INDEX"), "{e}");
-    let e = run(&["--shard-count", "3"], &[("JOB_COMPLETION_INDEX", "3".into())]);
+    let e = run(
+        &["--shard-count", "3"],
+        &[("JOB_COMPLETION_INDEX", "3".into())],
+    );
     assert!(e.contains("JOB_COMPLETION_INDEX=3"), "{e}");
     let e = run(&[], &[("AWS_BATCH_JOB_ARRAY_INDEX", "0".into())]);
     assert!(e.contains("AWS_BATCH_JOB_ARRAY_SIZE"), "{e}");
-    assert!(!out.join("shard_test").exists(), "a refused run writes nothing");
+    assert!(
+        !out.join("shard_test").exists(),
+        "a refused run writes nothing"
+    );
 }
 
 #[test]
@@ -262,40 +399,131 @@ fn merge_refuses_a_missing_a_foreign_and_another_versions_shard_naming_it() {
     let out = st.dir.join("out");
     let rec = out.join("shard_test");
     for i in 0..3 {
-        ok(&["run", s(&st.scenario), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", &format!("{i}/3")], &[]);
+        ok(
+            &[
+                "run",
+                s(&st.scenario),
+                "--out",
+                s(&out),
+                "--quiet",
+                "--timeseries",
+                "none",
+                "--shard",
+                &format!("{i}/3"),
+            ],
+            &[],
+        );
     }
-    let nothing_merged = || assert!(!rec.join("indexes.parquet").exists(), "a refused merge writes nothing");
+    let nothing_merged = || {
+        assert!(
+            !rec.join("indexes.parquet").exists(),
+            "a refused merge writes nothing"
+        )
+    };
     // Missing.
     let aside = st.dir.join("aside");
     std::fs::rename(rec.join("shards/1-of-3"), &aside).unwrap();
     let e = refused(&["merge", s(&rec)], &[]);
-    assert!(e.contains("shards/1-of-3") && e.contains("--shard 1/3") && e.contains("missing"), "{e}");
+    assert!(
+        e.contains("shards/1-of-3") && e.contains("--shard 1/3") && e.contains("missing"),
+        "{e}"
+    );
     nothing_merged();
     std::fs::rename(&aside, rec.join("shards/1-of-3")).unwrap();
     // Foreign: the same name, another scenario text.
-    let other = write(&st.dir, "other.toml", &MAP.replace("duration_s = 3.0", "duration_s = 2.0"));
-    ok(&["run", s(&other), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "2/3", "--force"], &[]);
+    let other = write(
+        &st.dir,
+        "other.toml",
+        &MAP.replace("duration_s = 3.0", "duration_s = 2.0"),
+    );
+    ok(
+        &[
+            "run",
+            s(&other),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--shard",
+            "2/3",
+            "--force",
+        ],
+        &[],
+    );
     let e = refused(&["merge", s(&rec)], &[]);
-    assert!(e.contains("shards/2-of-3 comes from another scenario"), "{e}");
+    assert!(
+        e.contains("shards/2-of-3 comes from another scenario"),
+        "{e}"
+    );
     nothing_merged();
-    ok(&["run", s(&st.scenario), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "2/3", "--force"], &[]);
+    ok(
+        &[
+            "run",
+            s(&st.scenario),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--shard",
+            "2/3",
+            "--force",
+        ],
+        &[],
+    );
     // Another version.
     let manifest = rec.join("shards/0-of-3/shard.json");
     let text = std::fs::read_to_string(&manifest).unwrap();
     let version = format!("\"suspviz_version\": \"{}\"", env!("CARGO_PKG_VERSION"));
     assert!(text.contains(&version), "{text}");
-    std::fs::write(&manifest, text.replace(&version, "\"suspviz_version\": \"0.0.1\"")).unwrap();
+    std::fs::write(
+        &manifest,
+        text.replace(&version, "\"suspviz_version\": \"0.0.1\""),
+    )
+    .unwrap();
     let e = refused(&["merge", s(&rec)], &[]);
-    assert!(e.contains("shards/0-of-3 was written by suspviz 0.0.1") && e.contains(env!("CARGO_PKG_VERSION")), "{e}");
+    assert!(
+        e.contains("shards/0-of-3 was written by suspviz 0.0.1")
+            && e.contains(env!("CARGO_PKG_VERSION")),
+        "{e}"
+    );
     nothing_merged();
     std::fs::write(&manifest, text).unwrap();
     // Another split beside this one.
-    ok(&["run", s(&st.scenario), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "0/2"], &[]);
+    ok(
+        &[
+            "run",
+            s(&st.scenario),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--shard",
+            "0/2",
+        ],
+        &[],
+    );
     let e = refused(&["merge", s(&rec)], &[]);
-    assert!(e.contains("shards/0-of-2") && e.contains("different splits"), "{e}");
+    assert!(
+        e.contains("shards/0-of-2") && e.contains("different splits"),
+        "{e}"
+    );
     std::fs::remove_dir_all(rec.join("shards/0-of-2")).unwrap();
     // A shard run again without --force is refused; with everything in place the merge works.
-    let e = refused(&["run", s(&st.scenario), "--out", s(&out), "--quiet", "--shard", "0/3"], &[]);
+    let e = refused(
+        &[
+            "run",
+            s(&st.scenario),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--shard",
+            "0/3",
+        ],
+        &[],
+    );
     assert!(e.contains("0-of-3 already exists"), "{e}");
     ok(&["merge", s(&rec), "--quiet"], &[]);
     assert!(rec.join("indexes.parquet").is_file());
@@ -315,14 +543,39 @@ fn shards_of_the_sequential_stages_are_refused() {
         ),
     );
     let out = st.dir.join("out");
-    let e = refused(&["run", s(&matching), "--out", s(&out), "--shard", "0/2"], &[]);
-    assert!(e.contains("stages.toml") && e.contains("[matching]") && e.contains("sequential"), "{e}");
-    let slurm = [("SLURM_ARRAY_TASK_ID", "1".to_string()), ("SLURM_ARRAY_TASK_COUNT", "2".to_string())];
+    let e = refused(
+        &["run", s(&matching), "--out", s(&out), "--shard", "0/2"],
+        &[],
+    );
+    assert!(
+        e.contains("stages.toml") && e.contains("[matching]") && e.contains("sequential"),
+        "{e}"
+    );
+    let slurm = [
+        ("SLURM_ARRAY_TASK_ID", "1".to_string()),
+        ("SLURM_ARRAY_TASK_COUNT", "2".to_string()),
+    ];
     let e = refused(&["run", s(&matching), "--out", s(&out)], &slurm);
-    assert!(e.contains("SLURM_ARRAY_TASK_ID") && e.contains("--shard off"), "{e}");
+    assert!(
+        e.contains("SLURM_ARRAY_TASK_ID") && e.contains("--shard off"),
+        "{e}"
+    );
     assert!(!out.join("stages").exists(), "a refused run writes nothing");
     // Inside an array, --shard off runs the whole scenario.
-    ok(&["run", s(&matching), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "off"], &slurm);
+    ok(
+        &[
+            "run",
+            s(&matching),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--shard",
+            "off",
+        ],
+        &slurm,
+    );
     assert!(out.join("stages/indexes.parquet").is_file());
     assert!(!out.join("stages/shards").exists());
 }
@@ -335,16 +588,42 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
     let long = write(
         &st.dir,
         "long.toml",
-        &MAP.replace("duration_s = 3.0", "duration_s = 120.0").replace("step = 0.25 }", "step = 0.05 }"),
+        &MAP.replace("duration_s = 3.0", "duration_s = 120.0")
+            .replace("step = 0.25 }", "step = 0.05 }"),
     );
     let out = st.dir.join("out");
-    ok(&["run", s(&long), "--out", s(&out), "--quiet", "--timeseries", "none", "--shard", "0/2"], &[]);
+    ok(
+        &[
+            "run",
+            s(&long),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--shard",
+            "0/2",
+        ],
+        &[],
+    );
     let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
     for v in ARRAY_VARS {
         c.env_remove(v);
     }
     let child = c
-        .args(["run", s(&long), "--out", s(&out), "--quiet", "--timeseries", "none", "--jobs", "1", "--shard", "1/2"])
+        .args([
+            "run",
+            s(&long),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--timeseries",
+            "none",
+            "--jobs",
+            "1",
+            "--shard",
+            "1/2",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -354,8 +633,16 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
         libc::kill(child.id() as i32, libc::SIGTERM);
     }
     let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(143), "the shard finished before the signal: {}", String::from_utf8_lossy(&o.stderr));
-    let shards: Vec<String> = std::fs::read_dir(out.join("shard_test/shards")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(
+        o.status.code(),
+        Some(143),
+        "the shard finished before the signal: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let shards: Vec<String> = std::fs::read_dir(out.join("shard_test/shards"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert_eq!(shards, ["0-of-2"], "a stopped shard left {shards:?}");
     let e = refused(&["merge", s(&out.join("shard_test"))], &[]);
     assert!(e.contains("shards/1-of-2") && e.contains("missing"), "{e}");

@@ -1,5 +1,5 @@
 //! The engine: runs a scenario's plan stage by stage through the simulation, analyses each
-//! stage into the result model ([`crate::model::analyse`]) and hands every result to the
+//! stage into the result model ([`crate::method::outcome::analyse`]) and hands every result to the
 //! [`Sink`]s in a fixed order, so outputs never depend on the thread count.
 
 use std::sync::Arc;
@@ -7,41 +7,13 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use crate::corner::Corner;
-use crate::model::{self, Cell, Outcome, Point, StageResult};
-use crate::plan::{self, Item, Options, Role, Stage, TimeSeries};
+use crate::method::outcome::{self, Cell, Outcome, Point, StageResult};
+use crate::method::plan::{self, Item, Options, Role, Stage, TimeSeries};
+use crate::output::{Sink, TraceGroup, TraceRun};
 use crate::scenario::Scenario;
 use crate::sim::{self, RunSpec, RunStats, TraceBlock};
+use crate::vehicle::corner::Corner;
 use crate::vehicle::{Load, Suspension};
-
-/// Identifies a traced run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TraceRun {
-    pub stage: Stage,
-    pub point: usize,
-    pub role: Role,
-    pub suspension: Suspension,
-    pub load: Load,
-}
-
-/// A block of time series of runs sharing a speed and seed. The block is shared, so a sink
-/// that hands it to a thread of its own keeps it without a copy.
-pub struct TraceGroup<'a> {
-    pub speed_kmh: f64,
-    pub seed: u64,
-    pub runs: &'a [TraceRun],
-    pub block: &'a Arc<TraceBlock>,
-    /// The corner's elements (which force signals the block holds).
-    pub corner: Corner,
-}
-
-/// Receives results in a fixed order: all traces of a stage (group by group), then the stage,
-/// then, once, the whole outcome.
-pub trait Sink {
-    fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()>;
-    fn stage(&mut self, scenario: &Scenario, stage: &StageResult) -> anyhow::Result<()>;
-    fn finish(&mut self, scenario: &Scenario, outcome: &Outcome) -> anyhow::Result<()>;
-}
 
 /// Progress callback: runs done so far.
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
@@ -55,7 +27,12 @@ pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 /// to the sinks once the next stage's first batches are done; only the last stage's chosen
 /// point (when it is not its start) is simulated once more. Either way each sink sees all
 /// traces of a stage, then the stage, stage after stage.
-pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], progress: Progress) -> anyhow::Result<Outcome> {
+pub fn run(
+    scenario: &Scenario,
+    opts: &Options,
+    sinks: &mut [&mut dyn Sink],
+    progress: Progress,
+) -> anyhow::Result<Outcome> {
     let done = std::sync::atomic::AtomicU64::new(0);
     let tick = |n: u64| progress(done.fetch_add(n, Ordering::Relaxed) + n);
     let mut stages = Vec::new();
@@ -65,7 +42,16 @@ pub fn run(scenario: &Scenario, opts: &Options, sinks: &mut [&mut dyn Sink], pro
         let grid = plan::stage_points(scenario, stage, &carried);
         // With selected time series `run_stage` hands the pending stage over itself, once
         // this stage's first batches have traced its chosen point.
-        let swept = run_stage(scenario, stage, &grid, opts, sinks, &tick, &mut pending, &mut stages)?;
+        let swept = run_stage(
+            scenario,
+            stage,
+            &grid,
+            opts,
+            sinks,
+            &tick,
+            &mut pending,
+            &mut stages,
+        )?;
         carried = swept.result.chosen_point().suspension;
         if opts.timeseries == TimeSeries::Selected {
             pending = Some(swept);
@@ -110,7 +96,11 @@ impl Swept {
         sinks: &mut [&mut dyn Sink],
         next: Option<(Suspension, &PointTraces)>,
     ) -> anyhow::Result<StageResult> {
-        let Swept { result, specs, start_traces } = self;
+        let Swept {
+            result,
+            specs,
+            start_traces,
+        } = self;
         if let Some(start) = start_traces {
             let chosen = (result.chosen != result.start).then(|| {
                 let design = result.chosen_point().suspension;
@@ -125,11 +115,19 @@ impl Swept {
             }
             let runs: Vec<TraceRun> = runs
                 .iter()
-                .map(|&i| TraceRun { stage: result.stage, point: i / 2, role: result.role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
+                .map(|&i| TraceRun {
+                    stage: result.stage,
+                    point: i / 2,
+                    role: result.role(i / 2),
+                    suspension: specs[i].suspension,
+                    load: specs[i].load,
+                })
                 .collect();
             let mut chosen = chosen.map(|c| c.into_iter());
             for (it, blocks) in plan::roads(scenario).iter().zip(start) {
-                let mut chosen_blocks = chosen.as_mut().map(|c| c.next().expect("one traced batch per road").into_iter());
+                let mut chosen_blocks = chosen
+                    .as_mut()
+                    .map(|c| c.next().expect("one traced batch per road").into_iter());
                 for mut block in blocks {
                     if let Some(c) = chosen_blocks.as_mut() {
                         let other = c.next().expect("the same road, the same blocks");
@@ -160,12 +158,21 @@ impl Swept {
 /// The traces of point `p` at every speed and seed, simulated once more.
 fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options) -> PointTraces {
     let runs = [specs[2 * p], specs[2 * p + 1]];
-    plan::roads(scenario).par_iter().map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1).collect()
+    plan::roads(scenario)
+        .par_iter()
+        .map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1)
+        .collect()
 }
 
 /// Simulates one batch of runs and keeps the time series of the runs at positions `lanes`,
 /// all blocks in memory.
-fn traced_blocks(scenario: &Scenario, it: &Item, runs: &[RunSpec], lanes: &[usize], opts: &Options) -> (Vec<RunStats>, Vec<TraceBlock>) {
+fn traced_blocks(
+    scenario: &Scenario,
+    it: &Item,
+    runs: &[RunSpec],
+    lanes: &[usize],
+    opts: &Options,
+) -> (Vec<RunStats>, Vec<TraceBlock>) {
     let mut blocks = Vec::new();
     let stats = sim::simulate_traced_lanes(
         &scenario.vehicle,
@@ -205,21 +212,44 @@ fn run_stage(
     // A map's runs are too many to trace them all: with `TimeSeries::All` it is traced as
     // with `Selected` (its reference and best points).
     let traced_all = opts.timeseries == TimeSeries::All && stage != Stage::Map;
-    let selected = opts.timeseries == TimeSeries::Selected || (opts.timeseries == TimeSeries::All && stage == Stage::Map);
+    let selected = opts.timeseries == TimeSeries::Selected
+        || (opts.timeseries == TimeSeries::All && stage == Stage::Map);
     let mut start_traces: Option<PointTraces> = selected.then(Vec::new);
     let results = if traced_all {
         // Every run traced; the statistics come from the same simulation. The roles are not
         // known before the analysis, so only the start is marked.
-        trace_items(scenario, stage, &specs, &items, opts, sinks, |p| Role::of(p == grid.start, false), tick)?
+        trace_items(
+            scenario,
+            stage,
+            &specs,
+            &items,
+            opts,
+            sinks,
+            |p| Role::of(p == grid.start, false),
+            tick,
+        )?
     } else {
         // With selected time series, the batch holding the starting point's two runs is
         // traced (the statistics are the same bits either way), and those two kept.
         let start_runs = [2 * grid.start, 2 * grid.start + 1];
         let lanes_of = |it: &Item| -> Vec<usize> {
-            if selected { start_runs.iter().filter_map(|r| it.runs.iter().position(|i| i == r)).collect() } else { vec![] }
+            if selected {
+                start_runs
+                    .iter()
+                    .filter_map(|r| it.runs.iter().position(|i| i == r))
+                    .collect()
+            } else {
+                vec![]
+            }
         };
         let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
-            let tapes = Tapes::new(scenario, which.iter().map(|&n| &items[n]).filter(|it| lanes_of(it).is_empty()));
+            let tapes = Tapes::new(
+                scenario,
+                which
+                    .iter()
+                    .map(|&n| &items[n])
+                    .filter(|it| lanes_of(it).is_empty()),
+            );
             which
                 .par_iter()
                 .map(|&n| {
@@ -228,7 +258,12 @@ fn run_stage(
                     let lanes = lanes_of(it);
                     let r = if lanes.is_empty() {
                         let stats = match tapes.take(scenario, it) {
-                            Some(tape) => sim::simulate_on(&scenario.vehicle, &runs, &tape, &scenario.sim_at(it.speed)),
+                            Some(tape) => sim::simulate_on(
+                                &scenario.vehicle,
+                                &runs,
+                                &tape,
+                                &scenario.sim_at(it.speed),
+                            ),
                             None => simulate(scenario, it, &runs),
                         };
                         tapes.done(scenario, it);
@@ -242,14 +277,23 @@ fn run_stage(
                 })
                 .collect()
         };
-        let (first, rest): (Vec<usize>, Vec<usize>) = (0..items.len()).partition(|&n| !lanes_of(&items[n]).is_empty());
+        let (first, rest): (Vec<usize>, Vec<usize>) =
+            (0..items.len()).partition(|&n| !lanes_of(&items[n]).is_empty());
         let mut done = sweep(&first);
         if let Some(t) = start_traces.as_mut() {
             // Item order: speed-major, then seed, as the batches of one point are.
             done.sort_by_key(|d| d.0);
-            t.extend(done.iter_mut().map(|d| d.2.take().expect("start batches are traced")));
+            t.extend(
+                done.iter_mut()
+                    .map(|d| d.2.take().expect("start batches are traced")),
+            );
             if let Some(prev) = pending.take() {
-                stages.push(prev.hand_over(scenario, opts, sinks, Some((grid.points[grid.start].1, t)))?);
+                stages.push(prev.hand_over(
+                    scenario,
+                    opts,
+                    sinks,
+                    Some((grid.points[grid.start].1, t)),
+                )?);
             }
         }
         done.extend(sweep(&rest));
@@ -263,9 +307,17 @@ fn run_stage(
     }
     let result = analyse_swept(scenario, stage, grid, &stats, stages);
     if let Some(t) = &start_traces {
-        assert_eq!(t.len(), scenario.speeds_kmh.len() * scenario.seeds.len(), "one traced batch per speed and seed");
+        assert_eq!(
+            t.len(),
+            scenario.speeds_kmh.len() * scenario.seeds.len(),
+            "one traced batch per speed and seed"
+        );
     }
-    Ok(Swept { result, specs, start_traces })
+    Ok(Swept {
+        result,
+        specs,
+        start_traces,
+    })
 }
 
 /// Statistics of `n_runs` runs at every speed and seed, all default.
@@ -275,16 +327,24 @@ pub(crate) fn empty_stats(scenario: &Scenario, n_runs: usize) -> Stats {
 
 /// A stage's points built from its runs' statistics and analysed: the one way from a sweep
 /// to its result, for a run on one machine and for `suspviz merge` alike.
-fn analyse_swept(scenario: &Scenario, stage: Stage, grid: &plan::StagePoints, stats: &Stats, previous: &[StageResult]) -> StageResult {
+fn analyse_swept(
+    scenario: &Scenario,
+    stage: Stage,
+    grid: &plan::StagePoints,
+    stats: &Stats,
+    previous: &[StageResult],
+) -> StageResult {
     let points: Vec<Point> = grid
         .points
         .iter()
         .enumerate()
-        .map(|(i, &(coefficient, suspension))| Point::new(stage, i, coefficient, suspension, cells(scenario, stats, i)))
+        .map(|(i, &(coefficient, suspension))| {
+            Point::new(stage, i, coefficient, suspension, cells(scenario, stats, i))
+        })
         .collect();
     match &grid.map {
-        Some(map) => model::analyse_map(scenario, points, grid.start, map.clone(), previous),
-        None => model::analyse(scenario, stage, points, grid.start),
+        Some(map) => outcome::analyse_map(scenario, points, grid.start, map.clone(), previous),
+        None => outcome::analyse(scenario, stage, points, grid.start),
     }
 }
 
@@ -311,7 +371,12 @@ impl MapWork {
 
 /// Simulates the work items `which` of a map-only scenario (a shard's slice) with no sink and
 /// no trace: each item's statistics, in item order, the same bits as in [`run`].
-pub fn run_items(scenario: &Scenario, work: &MapWork, which: std::ops::Range<usize>, progress: Progress) -> Vec<Vec<RunStats>> {
+pub fn run_items(
+    scenario: &Scenario,
+    work: &MapWork,
+    which: std::ops::Range<usize>,
+    progress: Progress,
+) -> Vec<Vec<RunStats>> {
     let done = std::sync::atomic::AtomicU64::new(0);
     // As in a sweep, a road that several of the slice's batches run on is generated once.
     let tapes = Tapes::new(scenario, work.items[which.clone()].iter());
@@ -321,7 +386,9 @@ pub fn run_items(scenario: &Scenario, work: &MapWork, which: std::ops::Range<usi
             let it = &work.items[n];
             let runs: Vec<RunSpec> = it.runs.iter().map(|&i| work.specs[i]).collect();
             let r = match tapes.take(scenario, it) {
-                Some(tape) => sim::simulate_on(&scenario.vehicle, &runs, &tape, &scenario.sim_at(it.speed)),
+                Some(tape) => {
+                    sim::simulate_on(&scenario.vehicle, &runs, &tape, &scenario.sim_at(it.speed))
+                }
                 None => simulate(scenario, it, &runs),
             };
             tapes.done(scenario, it);
@@ -335,10 +402,22 @@ pub fn run_items(scenario: &Scenario, work: &MapWork, which: std::ops::Range<usi
 /// merge`): analyses the map from every run's statistics as [`run`] does, traces its
 /// reference and best points as [`run`] would (with selected time series, and with all,
 /// which a map treats as selected), and hands everything to the sinks in [`run`]'s order.
-pub fn run_swept(scenario: &Scenario, work: MapWork, stats: &Stats, opts: &Options, sinks: &mut [&mut dyn Sink]) -> anyhow::Result<Outcome> {
+pub fn run_swept(
+    scenario: &Scenario,
+    work: MapWork,
+    stats: &Stats,
+    opts: &Options,
+    sinks: &mut [&mut dyn Sink],
+) -> anyhow::Result<Outcome> {
     let result = analyse_swept(scenario, Stage::Map, &work.grid, stats, &[]);
-    let start_traces = (opts.timeseries != TimeSeries::None).then(|| trace_point(scenario, &work.specs, work.grid.start, opts));
-    let stage = Swept { result, specs: work.specs, start_traces }.hand_over(scenario, opts, sinks, None)?;
+    let start_traces = (opts.timeseries != TimeSeries::None)
+        .then(|| trace_point(scenario, &work.specs, work.grid.start, opts));
+    let stage = Swept {
+        result,
+        specs: work.specs,
+        start_traces,
+    }
+    .hand_over(scenario, opts, sinks, None)?;
     let outcome = Outcome::new(vec![stage]).expect("the map is a stage");
     for s in sinks.iter_mut() {
         s.finish(scenario, &outcome)?;
@@ -375,7 +454,11 @@ impl Tapes {
         }
         let slots = counts
             .into_iter()
-            .map(|n| TapeSlot { tape: std::sync::Mutex::new(None), left: AtomicUsize::new(n), record: n >= TAPE_MIN_BATCHES })
+            .map(|n| TapeSlot {
+                tape: std::sync::Mutex::new(None),
+                left: AtomicUsize::new(n),
+                record: n >= TAPE_MIN_BATCHES,
+            })
             .collect();
         Tapes { slots }
     }
@@ -392,7 +475,12 @@ impl Tapes {
         }
         let mut t = slot.tape.lock().expect("tape lock");
         let tape = t.get_or_insert_with(|| {
-            Arc::new(sim::RoadTape::record(&scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim_at(it.speed)))
+            Arc::new(sim::RoadTape::record(
+                &scenario.road,
+                scenario.speeds_kmh[it.speed] / 3.6,
+                scenario.seeds[it.seed],
+                &scenario.sim_at(it.speed),
+            ))
         });
         Some(Arc::clone(tape))
     }
@@ -407,7 +495,14 @@ impl Tapes {
 }
 
 fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {
-    sim::simulate(&scenario.vehicle, runs, &scenario.road, scenario.speeds_kmh[it.speed] / 3.6, scenario.seeds[it.seed], &scenario.sim_at(it.speed))
+    sim::simulate(
+        &scenario.vehicle,
+        runs,
+        &scenario.road,
+        scenario.speeds_kmh[it.speed] / 3.6,
+        scenario.seeds[it.seed],
+        &scenario.sim_at(it.speed),
+    )
 }
 
 /// The cells of point `p`: speed-major, then seed.
@@ -415,7 +510,12 @@ fn cells(scenario: &Scenario, stats: &Stats, p: usize) -> Vec<Cell> {
     let mut cells = Vec::with_capacity(scenario.speeds_kmh.len() * scenario.seeds.len());
     for (si, &speed_kmh) in scenario.speeds_kmh.iter().enumerate() {
         for (ei, &seed) in scenario.seeds.iter().enumerate() {
-            cells.push(Cell::new(speed_kmh, seed, stats[si][ei][2 * p], stats[si][ei][2 * p + 1]));
+            cells.push(Cell::new(
+                speed_kmh,
+                seed,
+                stats[si][ei][2 * p],
+                stats[si][ei][2 * p + 1],
+            ));
         }
     }
     cells
@@ -435,14 +535,17 @@ fn trace_items(
     role: impl Fn(usize) -> Role,
     tick: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<Vec<Vec<RunStats>>> {
-    use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
     use std::sync::Mutex;
+    use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
     let next = AtomicUsize::new(0);
     let abort = std::sync::atomic::AtomicBool::new(false);
-    let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> = items.iter().map(|_| sync_channel(2)).collect();
+    let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> =
+        items.iter().map(|_| sync_channel(2)).collect();
     let (senders, receivers): (Vec<_>, Vec<_>) = channels.into_iter().unzip();
-    let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> = senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
-    let results: Vec<Mutex<Option<Vec<RunStats>>>> = items.iter().map(|_| Mutex::new(None)).collect();
+    let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> =
+        senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
+    let results: Vec<Mutex<Option<Vec<RunStats>>>> =
+        items.iter().map(|_| Mutex::new(None)).collect();
     let mut outcome: anyhow::Result<()> = Ok(());
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.max(1).min(items.len().max(1)) {
@@ -454,7 +557,11 @@ fn trace_items(
                     }
                     let it = &items[g];
                     let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
-                    let tx = senders[g].lock().expect("sender lock").take().expect("each item is taken once");
+                    let tx = senders[g]
+                        .lock()
+                        .expect("sender lock")
+                        .take()
+                        .expect("each item is taken once");
                     let r = sim::simulate_traced(
                         &scenario.vehicle,
                         &runs,
@@ -463,7 +570,10 @@ fn trace_items(
                         scenario.seeds[it.seed],
                         &scenario.sim_at(it.speed),
                         opts.decimate,
-                        |b| tx.send(Arc::new(b.clone())).map_err(|_| anyhow::anyhow!("trace consumer stopped")),
+                        |b| {
+                            tx.send(Arc::new(b.clone()))
+                                .map_err(|_| anyhow::anyhow!("trace consumer stopped"))
+                        },
                     );
                     drop(tx);
                     tick(runs.len() as u64);
@@ -478,10 +588,22 @@ fn trace_items(
             let runs: Vec<TraceRun> = it
                 .runs
                 .iter()
-                .map(|&i| TraceRun { stage, point: i / 2, role: role(i / 2), suspension: specs[i].suspension, load: specs[i].load })
+                .map(|&i| TraceRun {
+                    stage,
+                    point: i / 2,
+                    role: role(i / 2),
+                    suspension: specs[i].suspension,
+                    load: specs[i].load,
+                })
                 .collect();
             for block in rx.iter() {
-                let group = TraceGroup { speed_kmh: scenario.speeds_kmh[it.speed], seed: scenario.seeds[it.seed], runs: &runs, block: &block, corner: scenario.vehicle.corner };
+                let group = TraceGroup {
+                    speed_kmh: scenario.speeds_kmh[it.speed],
+                    seed: scenario.seeds[it.seed],
+                    runs: &runs,
+                    block: &block,
+                    corner: scenario.vehicle.corner,
+                };
                 for s in sinks.iter_mut() {
                     if let Err(e) = s.trace(&group) {
                         outcome = Err(e);
@@ -494,5 +616,12 @@ fn trace_items(
         drop(receivers);
     });
     outcome?;
-    Ok(results.into_iter().map(|m| m.into_inner().expect("result lock").expect("every item finished")).collect())
+    Ok(results
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .expect("result lock")
+                .expect("every item finished")
+        })
+        .collect())
 }

@@ -37,7 +37,15 @@ impl Indexes {
 
     /// The indexes as an array, Index1 first.
     pub fn to_array(&self) -> [f64; 7] {
-        [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7]
+        [
+            self.index1,
+            self.index2,
+            self.index3,
+            self.index4,
+            self.index5,
+            self.index6,
+            self.index7,
+        ]
     }
 }
 
@@ -69,8 +77,22 @@ impl IndexInfo {
 
 /// Index1–7: names, units and meaning.
 pub const INDEX_INFO: [IndexInfo; 7] = [
-    IndexInfo { column: "index1", unit: "m/s2", symbol: "m/s²", description: "RMS sprung-mass acceleration, empty", title: "RMS sprung acc., empty", scale: 1.0 },
-    IndexInfo { column: "index2", unit: "m/s2", symbol: "m/s²", description: "RMS sprung-mass acceleration, full", title: "RMS sprung acc., full", scale: 1.0 },
+    IndexInfo {
+        column: "index1",
+        unit: "m/s2",
+        symbol: "m/s²",
+        description: "RMS sprung-mass acceleration, empty",
+        title: "RMS sprung acc., empty",
+        scale: 1.0,
+    },
+    IndexInfo {
+        column: "index2",
+        unit: "m/s2",
+        symbol: "m/s²",
+        description: "RMS sprung-mass acceleration, full",
+        title: "RMS sprung acc., full",
+        scale: 1.0,
+    },
     IndexInfo {
         column: "index3",
         unit: "-",
@@ -95,8 +117,22 @@ pub const INDEX_INFO: [IndexInfo; 7] = [
         title: "max. deformation, full",
         scale: 1e3,
     },
-    IndexInfo { column: "index6", unit: "mm", symbol: "mm", description: "RMS suspension workspace zs - zu, empty", title: "RMS workspace, empty", scale: 1e3 },
-    IndexInfo { column: "index7", unit: "mm", symbol: "mm", description: "RMS suspension workspace zs - zu, full", title: "RMS workspace, full", scale: 1e3 },
+    IndexInfo {
+        column: "index6",
+        unit: "mm",
+        symbol: "mm",
+        description: "RMS suspension workspace zs - zu, empty",
+        title: "RMS workspace, empty",
+        scale: 1e3,
+    },
+    IndexInfo {
+        column: "index7",
+        unit: "mm",
+        symbol: "mm",
+        description: "RMS suspension workspace zs - zu, full",
+        title: "RMS workspace, full",
+        scale: 1e3,
+    },
 ];
 
 /// Index values in the units of [`INDEX_INFO`] (m/s², –, mm).
@@ -108,5 +144,13 @@ pub fn engineering_units(ix: &Indexes) -> [f64; 7] {
 /// Indexes from values in the units of [`INDEX_INFO`] (the inverse of [`engineering_units`]).
 pub fn from_engineering_units(v: [f64; 7]) -> Indexes {
     let si: [f64; 7] = std::array::from_fn(|i| v[i] / INDEX_INFO[i].scale);
-    Indexes { index1: si[0], index2: si[1], index3: si[2], index4: si[3], index5: si[4], index6: si[5], index7: si[6] }
+    Indexes {
+        index1: si[0],
+        index2: si[1],
+        index3: si[2],
+        index4: si[3],
+        index5: si[4],
+        index6: si[5],
+        index7: si[6],
+    }
 }

@@ -8,11 +8,13 @@
 //! calls it on fresh simulation results, the report on the rows read back from
 //! `indexes.parquet`, so the two cannot disagree. The feasibility rule is [`cell_margins`].
 
-use crate::indexes::Indexes;
-use crate::plan::{self, Stage};
+use crate::method::indexes::Indexes;
+use crate::method::plan::{self, Stage};
 use crate::scenario::Scenario;
 use crate::sim::RunStats;
-use crate::vehicle::{FrequencySummary, LinearCorner, Load, StationaryRms, Suspension, stationary_rms_on};
+use crate::vehicle::{
+    FrequencySummary, LinearCorner, Load, StationaryRms, Suspension, stationary_rms_on,
+};
 
 /// A design requirement.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
@@ -32,7 +34,13 @@ pub enum Limit {
 
 impl Limit {
     /// Every limit, in margin order.
-    pub const ALL: [Limit; 5] = [Limit::Index4TopOut, Limit::Index5BumpStop, Limit::Index3TireLoad, Limit::BumpStopForce, Limit::TimeOffGround];
+    pub const ALL: [Limit; 5] = [
+        Limit::Index4TopOut,
+        Limit::Index5BumpStop,
+        Limit::Index3TireLoad,
+        Limit::BumpStopForce,
+        Limit::TimeOffGround,
+    ];
 
     pub fn describe(self) -> &'static str {
         match self {
@@ -78,7 +86,9 @@ impl Limit {
 
     /// The limit that bounds index `i` (0-based) in a scenario, if any.
     pub fn on_index(scenario: &Scenario, i: usize) -> Option<Limit> {
-        Limit::of(scenario).into_iter().find(|l| l.bound(scenario).is_some_and(|b| b.0 == i))
+        Limit::of(scenario)
+            .into_iter()
+            .find(|l| l.bound(scenario).is_some_and(|b| b.0 == i))
     }
 
     /// The limits a scenario checks, in margin order.
@@ -114,12 +124,35 @@ pub struct Cell {
 impl Cell {
     /// A cell from the two runs' statistics.
     pub fn new(speed_kmh: f64, seed: u64, empty: RunStats, full: RunStats) -> Self {
-        Self::with_indexes(speed_kmh, seed, empty, full, Indexes::new(&empty, &full), empty.diverged || full.diverged)
+        Self::with_indexes(
+            speed_kmh,
+            seed,
+            empty,
+            full,
+            Indexes::new(&empty, &full),
+            empty.diverged || full.diverged,
+        )
     }
 
     /// A cell with given indexes (as read back from a table).
-    pub fn with_indexes(speed_kmh: f64, seed: u64, empty: RunStats, full: RunStats, indexes: Indexes, diverged: bool) -> Self {
-        Self { speed_kmh, seed, empty, full, indexes, diverged, margins: Vec::new(), feasible: false }
+    pub fn with_indexes(
+        speed_kmh: f64,
+        seed: u64,
+        empty: RunStats,
+        full: RunStats,
+        indexes: Indexes,
+        diverged: bool,
+    ) -> Self {
+        Self {
+            speed_kmh,
+            seed,
+            empty,
+            full,
+            indexes,
+            diverged,
+            margins: Vec::new(),
+            feasible: false,
+        }
     }
 
     /// The statistics of one load.
@@ -147,7 +180,11 @@ impl Frequency {
         let corners = Load::BOTH.map(|l| LinearCorner::new(&scenario.vehicle, s, l));
         Self {
             loads: corners.map(|c| c.summary()),
-            lyapunov: scenario.speeds_kmh.iter().map(|&v| corners.map(|c| stationary_rms_on(&scenario.road, &c, v / 3.6))).collect(),
+            lyapunov: scenario
+                .speeds_kmh
+                .iter()
+                .map(|&v| corners.map(|c| stationary_rms_on(&scenario.road, &c, v / 3.6)))
+                .collect(),
         }
     }
 
@@ -188,7 +225,13 @@ pub struct Point {
 
 impl Point {
     /// A point of `stage` before analysis.
-    pub fn new(stage: Stage, index: usize, coefficient: f64, suspension: Suspension, cells: Vec<Cell>) -> Self {
+    pub fn new(
+        stage: Stage,
+        index: usize,
+        coefficient: f64,
+        suspension: Suspension,
+        cells: Vec<Cell>,
+    ) -> Self {
         Self {
             index,
             coefficient,
@@ -208,7 +251,9 @@ impl Point {
 
     /// The frequency summary ([`analyse`] always sets it).
     pub fn frequency(&self) -> &Frequency {
-        self.frequency.as_ref().expect("analysed points carry their frequency summary")
+        self.frequency
+            .as_ref()
+            .expect("analysed points carry their frequency summary")
     }
 
     /// Ride comfort on a map's Pareto front: the mean of normalised Index1 and Index2.
@@ -276,8 +321,17 @@ impl Spread {
         }
         v.sort_by(f64::total_cmp);
         let n = v.len();
-        let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
-        Some(Spread { min: v[0], median, max: v[n - 1], seeds: n })
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Some(Spread {
+            min: v[0],
+            median,
+            max: v[n - 1],
+            seeds: n,
+        })
     }
 }
 
@@ -330,7 +384,10 @@ fn contour(g: &plan::MapGrid, m: &[f64]) -> Vec<Segment> {
         for j in 0..ny.saturating_sub(1) {
             let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
             let inside: Vec<bool> = corners.iter().map(|&(a, b)| v(a, b) > 0.0).collect();
-            let e: Vec<(f64, f64)> = (0..4).filter(|&k| inside[k] != inside[(k + 1) % 4]).map(|k| cross(corners[k], corners[(k + 1) % 4])).collect();
+            let e: Vec<(f64, f64)> = (0..4)
+                .filter(|&k| inside[k] != inside[(k + 1) % 4])
+                .map(|k| cross(corners[k], corners[(k + 1) % 4]))
+                .collect();
             match e.len() {
                 2 => segments.push([e[0], e[1]]),
                 4 => {
@@ -366,7 +423,13 @@ pub(crate) fn cell_edges(v: &[f64]) -> Vec<f64> {
 fn outline(g: &plan::MapGrid, feasible: &[bool]) -> Vec<Segment> {
     let (nx, ny) = (g.nx(), g.ny());
     let (ex, ey) = (cell_edges(&g.x_values), cell_edges(&g.y_values));
-    let f = |i: isize, j: isize| i >= 0 && j >= 0 && (i as usize) < nx && (j as usize) < ny && feasible[g.point(i as usize, j as usize)];
+    let f = |i: isize, j: isize| {
+        i >= 0
+            && j >= 0
+            && (i as usize) < nx
+            && (j as usize) < ny
+            && feasible[g.point(i as usize, j as usize)]
+    };
     let mut s = Vec::new();
     for i in 0..nx {
         for j in 0..ny {
@@ -406,7 +469,9 @@ pub struct Sequential {
 impl StageResult {
     /// Cells whose simulation diverged (NaN or inf), with their point.
     pub fn diverged(&self) -> impl Iterator<Item = (&Point, &Cell)> {
-        self.points.iter().flat_map(|p| p.cells.iter().filter(|c| c.diverged).map(move |c| (p, c)))
+        self.points
+            .iter()
+            .flat_map(|p| p.cells.iter().filter(|c| c.diverged).map(move |c| (p, c)))
     }
 
     pub fn chosen_point(&self) -> &Point {
@@ -460,13 +525,22 @@ impl Outcome {
     }
 
     fn designing(stages: &[StageResult]) -> Option<&StageResult> {
-        stages.iter().rev().find(|s| s.stage != Stage::Map).or(stages.last())
+        stages
+            .iter()
+            .rev()
+            .find(|s| s.stage != Stage::Map)
+            .or(stages.last())
     }
 }
 
 /// Margins, verdicts, objective, frequency summary, ranges and choice of a stage from its
 /// points' cells. The engine and the report both come through here.
-pub fn analyse(scenario: &Scenario, stage: Stage, mut pts: Vec<Point>, start: usize) -> StageResult {
+pub fn analyse(
+    scenario: &Scenario,
+    stage: Stage,
+    mut pts: Vec<Point>,
+    start: usize,
+) -> StageResult {
     evaluate(scenario, &mut pts, start, plan::weights(scenario));
     for p in &mut pts {
         p.frequency = Some(Frequency::of(scenario, &p.suspension));
@@ -480,7 +554,11 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
     let (indexes, diverged) = (&cell.indexes, cell.diverged);
     let travel = scenario.travel_limit_m;
     // Either load: the worse of empty and full (a missing value counts as 0).
-    let worst = |f: fn(&RunStats) -> Option<f64>| f(&cell.empty).unwrap_or(0.0).max(f(&cell.full).unwrap_or(0.0));
+    let worst = |f: fn(&RunStats) -> Option<f64>| {
+        f(&cell.empty)
+            .unwrap_or(0.0)
+            .max(f(&cell.full).unwrap_or(0.0))
+    };
     Limit::of(scenario)
         .iter()
         .map(|l| {
@@ -491,15 +569,21 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
                 Limit::Index4TopOut => -indexes.index4 / travel,
                 Limit::Index5BumpStop => (indexes.index5 + travel) / travel,
                 Limit::Index3TireLoad => {
-                    let cap = scenario.tire_load_cap.expect("the cap is set when its limit is checked");
+                    let cap = scenario
+                        .tire_load_cap
+                        .expect("the cap is set when its limit is checked");
                     (cap - indexes.index3) / cap
                 }
                 Limit::BumpStopForce => {
-                    let cap = scenario.bump_stop_force_cap.expect("the cap is set when its limit is checked");
+                    let cap = scenario
+                        .bump_stop_force_cap
+                        .expect("the cap is set when its limit is checked");
                     (cap - worst(|s| s.peak_bump_stop_force_n)) / cap
                 }
                 Limit::TimeOffGround => {
-                    let cap = scenario.time_off_ground_cap.expect("the cap is set when its limit is checked");
+                    let cap = scenario
+                        .time_off_ground_cap
+                        .expect("the cap is set when its limit is checked");
                     (cap - worst(|s| Some(s.time_off_ground_s))) / cap
                 }
             }
@@ -562,11 +646,25 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
                 }
             }
         }
-        let met: Vec<usize> = speeds.iter().map(|cells| cells.iter().filter(|c| c.feasible).count()).collect();
-        p.share = met.iter().map(|&k| k as f64 / n_seeds as f64).fold(1.0, f64::min);
+        let met: Vec<usize> = speeds
+            .iter()
+            .map(|cells| cells.iter().filter(|c| c.feasible).count())
+            .collect();
+        p.share = met
+            .iter()
+            .map(|&k| k as f64 / n_seeds as f64)
+            .fold(1.0, f64::min);
         p.feasible = met.iter().all(|&k| k >= need);
-        p.objective = if n > 0.0 { objective / n } else { f64::INFINITY };
-        p.normalised = if n > 0.0 { normalised.map(|v| v / n) } else { [f64::INFINITY; 3] };
+        p.objective = if n > 0.0 {
+            objective / n
+        } else {
+            f64::INFINITY
+        };
+        p.normalised = if n > 0.0 {
+            normalised.map(|v| v / n)
+        } else {
+            [f64::INFINITY; 3]
+        };
         p.feasible_per_seed = per_seed;
         p.margins = margins;
     }
@@ -575,7 +673,11 @@ fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64;
 /// Index1–3 of `c` normalised by the same cell of the reference point (a part whose
 /// reference is not > 0 counts 0): the parts of the objective (docs/model.md §5.4).
 fn parts(c: &Cell, reference: &Cell) -> [f64; 3] {
-    let r = [reference.indexes.index1, reference.indexes.index2, reference.indexes.index3];
+    let r = [
+        reference.indexes.index1,
+        reference.indexes.index2,
+        reference.indexes.index3,
+    ];
     let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
     std::array::from_fn(|j| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 })
 }
@@ -594,7 +696,11 @@ fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f64; 3]) -> f
         objective += weighted(parts(c, r), weights, wsum);
         n += 1.0;
     }
-    if n > 0.0 { objective / n } else { f64::INFINITY }
+    if n > 0.0 {
+        objective / n
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// The chosen point (feasible with the lowest objective, else the least violating) and, when
@@ -608,15 +714,28 @@ fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
             .expect("a feasible point exists");
         (c, None)
     } else {
-        let c = (0..pts.len()).max_by(|&a, &b| min_margin(&pts[a]).total_cmp(&min_margin(&pts[b]))).unwrap_or(0);
-        let bind = pts[c].margins.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|m| m.0);
+        let c = (0..pts.len())
+            .max_by(|&a, &b| min_margin(&pts[a]).total_cmp(&min_margin(&pts[b])))
+            .unwrap_or(0);
+        let bind = pts[c]
+            .margins
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|m| m.0);
         (c, bind)
     }
 }
 
 /// The margin of point `p` to the limit at `li` over the cells of seed `si` alone.
 fn seed_margin(n_seeds: usize, si: usize) -> impl Fn(&Point, usize) -> f64 {
-    move |p: &Point, li: usize| p.cells.iter().enumerate().filter(|(ci, _)| ci % n_seeds == si).map(|(_, c)| c.margins[li]).fold(f64::INFINITY, f64::min)
+    move |p: &Point, li: usize| {
+        p.cells
+            .iter()
+            .enumerate()
+            .filter(|(ci, _)| ci % n_seeds == si)
+            .map(|(_, c)| c.margins[li])
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// Per joint range, the spread over the seeds of their own ranges' edges: each seed's
@@ -630,13 +749,19 @@ fn edge_spread(ranges: &[Range], per_seed: &[(u64, Vec<Range>)]) -> Vec<EdgeSpre
         .map(|r| {
             let (mut lows, mut highs) = (Vec::new(), Vec::new());
             for (_, own) in per_seed {
-                let over: Vec<&Range> = own.iter().filter(|o| o.low <= r.high && o.high >= r.low).collect();
+                let over: Vec<&Range> = own
+                    .iter()
+                    .filter(|o| o.low <= r.high && o.high >= r.low)
+                    .collect();
                 if let (Some(first), Some(last)) = (over.first(), over.last()) {
                     lows.push(first.low);
                     highs.push(last.high);
                 }
             }
-            EdgeSpread { low: Spread::of(lows), high: Spread::of(highs) }
+            EdgeSpread {
+                low: Spread::of(lows),
+                high: Spread::of(highs),
+            }
         })
         .collect()
 }
@@ -651,16 +776,43 @@ fn summarise(scenario: &Scenario, stage: Stage, pts: Vec<Point>, start: usize) -
         .seeds
         .iter()
         .enumerate()
-        .map(|(si, &seed)| (seed, feasible_ranges(&pts, &values, |p| p.feasible_per_seed[si], seed_margin(n_seeds, si))))
+        .map(|(si, &seed)| {
+            (
+                seed,
+                feasible_ranges(
+                    &pts,
+                    &values,
+                    |p| p.feasible_per_seed[si],
+                    seed_margin(n_seeds, si),
+                ),
+            )
+        })
         .collect();
     let edge_spread = edge_spread(&ranges, &ranges_per_seed);
-    StageResult { stage, points: pts, start, chosen, any_feasible, ranges, ranges_per_seed, binding, edge_spread, map: None }
+    StageResult {
+        stage,
+        points: pts,
+        start,
+        chosen,
+        any_feasible,
+        ranges,
+        ranges_per_seed,
+        binding,
+        edge_spread,
+        map: None,
+    }
 }
 
 /// A map's stage from its points' cells (x-major over `grid`): verdicts as [`analyse`] gives
 /// them, then the feasible region column by column, the Pareto front of the feasible points
 /// and, after the stages (`previous`), their path and choice against the map's best point.
-pub fn analyse_map(scenario: &Scenario, mut pts: Vec<Point>, start: usize, grid: plan::MapGrid, previous: &[StageResult]) -> StageResult {
+pub fn analyse_map(
+    scenario: &Scenario,
+    mut pts: Vec<Point>,
+    start: usize,
+    grid: plan::MapGrid,
+    previous: &[StageResult],
+) -> StageResult {
     let weights = plan::weights(scenario);
     evaluate(scenario, &mut pts, start, weights);
     for (p, pt) in pts.iter_mut().enumerate() {
@@ -671,7 +823,17 @@ pub fn analyse_map(scenario: &Scenario, mut pts: Vec<Point>, start: usize, grid:
     }
     let (chosen, binding) = choose(&pts);
     let ny = grid.ny();
-    let columns = pts.chunks(ny).map(|column| feasible_ranges(column, &grid.y_values, |p| p.feasible, |p, li| p.margins[li].1)).collect();
+    let columns = pts
+        .chunks(ny)
+        .map(|column| {
+            feasible_ranges(
+                column,
+                &grid.y_values,
+                |p| p.feasible,
+                |p, li| p.margins[li].1,
+            )
+        })
+        .collect();
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].feasible).collect();
     let mut pareto: Vec<usize> = feasible
         .iter()
@@ -684,17 +846,54 @@ pub fn analyse_map(scenario: &Scenario, mut pts: Vec<Point>, start: usize, grid:
             })
         })
         .collect();
-    pareto.sort_by(|&a, &b| pts[a].comfort().total_cmp(&pts[b].comfort()).then(a.cmp(&b)));
-    let sequential = previous.last().filter(|_| matches!(scenario.plan, crate::scenario::Plan::Matching { .. })).map(|last| {
-        let on_map = |s: &Suspension| (grid.x.value(s), grid.y.value(s));
-        let mut path = vec![on_map(&previous[0].start_point().suspension)];
-        path.extend(previous.iter().map(|st| on_map(&st.chosen_point().suspension)));
-        let choice = last.chosen_point();
-        Sequential { path, design: choice.suspension, objective: objective_against(&choice.cells, &pts[start].cells, weights), feasible: choice.feasible }
+    pareto.sort_by(|&a, &b| {
+        pts[a]
+            .comfort()
+            .total_cmp(&pts[b].comfort())
+            .then(a.cmp(&b))
     });
-    let contours = Limit::of(scenario).into_iter().enumerate().map(|(li, l)| (l, contour(&grid, &pts.iter().map(|p| p.margins[li].1).collect::<Vec<_>>()))).collect();
+    let sequential = previous
+        .last()
+        .filter(|_| matches!(scenario.plan, crate::scenario::Plan::Matching { .. }))
+        .map(|last| {
+            let on_map = |s: &Suspension| (grid.x.value(s), grid.y.value(s));
+            let mut path = vec![on_map(&previous[0].start_point().suspension)];
+            path.extend(
+                previous
+                    .iter()
+                    .map(|st| on_map(&st.chosen_point().suspension)),
+            );
+            let choice = last.chosen_point();
+            Sequential {
+                path,
+                design: choice.suspension,
+                objective: objective_against(&choice.cells, &pts[start].cells, weights),
+                feasible: choice.feasible,
+            }
+        });
+    let contours = Limit::of(scenario)
+        .into_iter()
+        .enumerate()
+        .map(|(li, l)| {
+            (
+                l,
+                contour(
+                    &grid,
+                    &pts.iter().map(|p| p.margins[li].1).collect::<Vec<_>>(),
+                ),
+            )
+        })
+        .collect();
     let outline = outline(&grid, &pts.iter().map(|p| p.feasible).collect::<Vec<_>>());
-    let map = MapResult { feasible_fraction: feasible.len() as f64 / pts.len() as f64, grid, columns, pareto, sequential, contours, outline };
+    let map = MapResult {
+        feasible_fraction: feasible.len() as f64 / pts.len() as f64,
+        grid,
+        columns,
+        pareto,
+        sequential,
+        contours,
+        outline,
+    };
     StageResult {
         stage: Stage::Map,
         any_feasible: !feasible.is_empty(),
@@ -712,7 +911,12 @@ pub fn analyse_map(scenario: &Scenario, mut pts: Vec<Point>, start: usize, grid:
 /// Contiguous feasible runs of grid points, with edges interpolated where the binding limit's
 /// margin crosses zero between the last infeasible and the first feasible point. `margin`
 /// gives a point's margin to the limit at position `li` of [`Limit::of`].
-fn feasible_ranges(pts: &[Point], values: &[f64], feasible: impl Fn(&Point) -> bool, margin: impl Fn(&Point, usize) -> f64) -> Vec<Range> {
+fn feasible_ranges(
+    pts: &[Point],
+    values: &[f64],
+    feasible: impl Fn(&Point) -> bool,
+    margin: impl Fn(&Point, usize) -> f64,
+) -> Vec<Range> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < pts.len() {
@@ -725,10 +929,30 @@ fn feasible_ranges(pts: &[Point], values: &[f64], feasible: impl Fn(&Point) -> b
             i += 1;
         }
         let hi = i;
-        let (low, low_limit) = if lo == 0 { (values[0], None) } else { edge((&pts[lo - 1], values[lo - 1]), (&pts[lo], values[lo]), &margin) };
-        let (high, high_limit) =
-            if hi + 1 == pts.len() { (values[hi], None) } else { edge((&pts[hi + 1], values[hi + 1]), (&pts[hi], values[hi]), &margin) };
-        out.push(Range { low, high, low_limit, high_limit });
+        let (low, low_limit) = if lo == 0 {
+            (values[0], None)
+        } else {
+            edge(
+                (&pts[lo - 1], values[lo - 1]),
+                (&pts[lo], values[lo]),
+                &margin,
+            )
+        };
+        let (high, high_limit) = if hi + 1 == pts.len() {
+            (values[hi], None)
+        } else {
+            edge(
+                (&pts[hi + 1], values[hi + 1]),
+                (&pts[hi], values[hi]),
+                &margin,
+            )
+        };
+        out.push(Range {
+            low,
+            high,
+            low_limit,
+            high_limit,
+        });
         i += 1;
     }
     out
@@ -737,14 +961,22 @@ fn feasible_ranges(pts: &[Point], values: &[f64], feasible: impl Fn(&Point) -> b
 /// Where the limits violated at `bad` are all met again on the way to `good` (each with its
 /// value along the axis): the crossing
 /// nearest to `good` among the violated limits, by linear interpolation of their margins.
-fn edge((bad, bad_value): (&Point, f64), (good, good_value): (&Point, f64), margin: &impl Fn(&Point, usize) -> f64) -> (f64, Option<Limit>) {
+fn edge(
+    (bad, bad_value): (&Point, f64),
+    (good, good_value): (&Point, f64),
+    margin: &impl Fn(&Point, usize) -> f64,
+) -> (f64, Option<Limit>) {
     let mut best: Option<(f64, Limit)> = None;
     for (li, &(limit, _)) in bad.margins.iter().enumerate() {
         let (mb, mg) = (margin(bad, li), margin(good, li));
         if mb > 0.0 {
             continue;
         }
-        let t = if mb.is_finite() && mg.is_finite() && mg > mb { mb / (mb - mg) } else { 1.0 };
+        let t = if mb.is_finite() && mg.is_finite() && mg > mb {
+            mb / (mb - mg)
+        } else {
+            1.0
+        };
         let x = bad_value + t.clamp(0.0, 1.0) * (good_value - bad_value);
         let nearer = match best {
             None => true,

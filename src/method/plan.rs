@@ -23,7 +23,13 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order they run and are reported.
-    pub const ALL: [Stage; 5] = [Stage::Stiffness, Stage::Damping, Stage::Ratio, Stage::Design, Stage::Map];
+    pub const ALL: [Stage; 5] = [
+        Stage::Stiffness,
+        Stage::Damping,
+        Stage::Ratio,
+        Stage::Design,
+        Stage::Map,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -107,7 +113,9 @@ impl Param {
     pub fn value(self, s: &Suspension) -> f64 {
         match self {
             Param::Stiffness => s.stiffness_n_per_m / 1e3,
-            Param::Damping => (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3,
+            Param::Damping => {
+                (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3
+            }
             Param::Ratio => s.ratio(),
         }
     }
@@ -200,7 +208,11 @@ pub fn stages(scenario: &Scenario) -> Vec<Stage> {
         Plan::Design(_) => &[Stage::Design],
         Plan::MapOnly { .. } => &[],
     };
-    stages.iter().copied().chain(scenario.map.as_ref().map(|_| Stage::Map)).collect()
+    stages
+        .iter()
+        .copied()
+        .chain(scenario.map.as_ref().map(|_| Stage::Map))
+        .collect()
 }
 
 /// The grid of one stage: (coefficient as in the file, design) per point, and the starting
@@ -256,17 +268,38 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
     };
     match (&scenario.plan, stage) {
         (_, Stage::Map) => map_points(scenario, carried),
-        (Plan::Design(d), _) => StagePoints { points: vec![(1.0, *d)], start: 0, map: None },
-        (Plan::Matching { stiffness_coefficients, .. }, Stage::Stiffness) => {
+        (Plan::Design(d), _) => StagePoints {
+            points: vec![(1.0, *d)],
+            start: 0,
+            map: None,
+        },
+        (
+            Plan::Matching {
+                stiffness_coefficients,
+                ..
+            },
+            Stage::Stiffness,
+        ) => {
             let k0 = scenario.initial.stiffness_n_per_m;
-            grid(stiffness_coefficients, &|a| Suspension::symmetric(k0 * a, c0))
+            grid(stiffness_coefficients, &|a| {
+                Suspension::symmetric(k0 * a, c0)
+            })
         }
-        (Plan::Matching { damping_coefficients, .. }, Stage::Damping) => {
+        (
+            Plan::Matching {
+                damping_coefficients,
+                ..
+            },
+            Stage::Damping,
+        ) => {
             let k = carried.stiffness_n_per_m;
             grid(damping_coefficients, &|b| Suspension::symmetric(k, c0 * b))
         }
         (Plan::Matching { ratios, .. }, Stage::Ratio | Stage::Design) => {
-            let (k, c) = (carried.stiffness_n_per_m, carried.equivalent_damping_ns_per_m());
+            let (k, c) = (
+                carried.stiffness_n_per_m,
+                carried.equivalent_damping_ns_per_m(),
+            );
             grid(ratios, &|r| Suspension::with_ratio(k, c, r))
         }
         (Plan::MapOnly { .. }, _) => unreachable!("a map-only plan has no stage but the map"),
@@ -277,7 +310,10 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
 /// the design carried in (the stages' choice, or `k0`, `c0` and ratio 1). Its starting
 /// (reference) point is the one whose coefficients are nearest (1, 1), as a stage's is.
 fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
-    let m = scenario.map.as_ref().expect("the map stage runs only with a [map]");
+    let m = scenario
+        .map
+        .as_ref()
+        .expect("the map stage runs only with a [map]");
     let fixed_param = m.fixed_param();
     let fixed = match m.fixed {
         Some(v) => fixed_param.of_coefficient(scenario, v),
@@ -288,8 +324,16 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
         y: m.y,
         x_coefficients: m.x_coefficients.clone(),
         y_coefficients: m.y_coefficients.clone(),
-        x_values: m.x_coefficients.iter().map(|&a| m.x.of_coefficient(scenario, a)).collect(),
-        y_values: m.y_coefficients.iter().map(|&a| m.y.of_coefficient(scenario, a)).collect(),
+        x_values: m
+            .x_coefficients
+            .iter()
+            .map(|&a| m.x.of_coefficient(scenario, a))
+            .collect(),
+        y_values: m
+            .y_coefficients
+            .iter()
+            .map(|&a| m.y.of_coefficient(scenario, a))
+            .collect(),
         fixed: (fixed_param, fixed),
     };
     let mut points = Vec::with_capacity(m.points());
@@ -302,15 +346,25 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
             points.push((xa, Suspension::with_ratio(v[0] * 1e3, v[1] * 1e3, v[2])));
         }
     }
-    let start = grid.point(nearest(&m.x_coefficients, 1.0), nearest(&m.y_coefficients, 1.0));
-    StagePoints { points, start, map: Some(grid) }
+    let start = grid.point(
+        nearest(&m.x_coefficients, 1.0),
+        nearest(&m.y_coefficients, 1.0),
+    );
+    StagePoints {
+        points,
+        start,
+        map: Some(grid),
+    }
 }
 
 /// The design the first stage starts from.
 pub fn initial_design(scenario: &Scenario) -> Suspension {
     match &scenario.plan {
         Plan::Design(d) => *d,
-        Plan::Matching { .. } | Plan::MapOnly { .. } => Suspension::symmetric(scenario.initial.stiffness_n_per_m, scenario.initial.damping_ns_per_m),
+        Plan::Matching { .. } | Plan::MapOnly { .. } => Suspension::symmetric(
+            scenario.initial.stiffness_n_per_m,
+            scenario.initial.damping_ns_per_m,
+        ),
     }
 }
 
@@ -323,12 +377,26 @@ pub fn weights(scenario: &Scenario) -> [f64; 3] {
 }
 
 fn nearest(values: &[f64], target: f64) -> usize {
-    (0..values.len()).min_by(|&a, &b| (values[a] - target).abs().total_cmp(&(values[b] - target).abs())).unwrap_or(0)
+    (0..values.len())
+        .min_by(|&a, &b| {
+            (values[a] - target)
+                .abs()
+                .total_cmp(&(values[b] - target).abs())
+        })
+        .unwrap_or(0)
 }
 
 /// The runs of a stage: point-major, empty then full (run `2·p` is point `p` empty).
 pub fn runs(points: &[(f64, Suspension)]) -> Vec<RunSpec> {
-    points.iter().flat_map(|&(_, s)| Load::BOTH.map(|load| RunSpec { suspension: s, load })).collect()
+    points
+        .iter()
+        .flat_map(|&(_, s)| {
+            Load::BOTH.map(|load| RunSpec {
+                suspension: s,
+                load,
+            })
+        })
+        .collect()
 }
 
 /// A work item: one speed, one seed, a batch of runs (indexes into the stage's runs).
@@ -342,11 +410,27 @@ pub struct Item {
 /// Every run of a stage, as batches of at most [`LANES`] runs per speed and seed.
 pub fn items(scenario: &Scenario, n_runs: usize) -> Vec<Item> {
     let all: Vec<usize> = (0..n_runs).collect();
-    roads(scenario).into_iter().flat_map(|r| all.chunks(LANES).map(move |c| Item { runs: c.to_vec(), ..r.clone() })).collect()
+    roads(scenario)
+        .into_iter()
+        .flat_map(|r| {
+            all.chunks(LANES).map(move |c| Item {
+                runs: c.to_vec(),
+                ..r.clone()
+            })
+        })
+        .collect()
 }
 
 /// One item per road realisation (speed, then seed), holding no runs: the order in which a
 /// point's traces are kept and handed over.
 pub fn roads(scenario: &Scenario) -> Vec<Item> {
-    (0..scenario.speeds_kmh.len()).flat_map(|speed| (0..scenario.seeds.len()).map(move |seed| Item { speed, seed, runs: vec![] })).collect()
+    (0..scenario.speeds_kmh.len())
+        .flat_map(|speed| {
+            (0..scenario.seeds.len()).map(move |seed| Item {
+                speed,
+                seed,
+                runs: vec![],
+            })
+        })
+        .collect()
 }

@@ -2,11 +2,11 @@
 //! map-only scenario's work items, and `suspviz merge OUT/NAME` puts the slices back
 //! together into exactly the folder one machine writes.
 //!
-//! A slice is a contiguous range of the map's work items ([`crate::plan::items`]: one speed,
+//! A slice is a contiguous range of the map's work items ([`crate::method::plan::items`]: one speed,
 //! one seed, a batch of up to 16 runs holding whole points, both loads), so no run and no
 //! cell is split. A shard's folder `OUT/NAME/shards/I-of-N/` holds
 //! - `runs.parquet`: every run's statistics in SI units at full precision
-//!   ([`crate::table::RunRow`]), which the merge rebuilds the cells from, so the merged
+//!   ([`crate::output::table::RunRow`]), which the merge rebuilds the cells from, so the merged
 //!   analysis is the unsharded one bit for bit;
 //! - `indexes.parquet`: its cells as rows of the final table, readable before any merge
 //!   (`OUT/NAME/shards/*/indexes.parquet`); the columns that need the whole map are not known
@@ -20,14 +20,14 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use crate::engine::{self, MapWork, Stats};
 use crate::error::UsageError;
-use crate::model::{self, Cell, Point};
-use crate::plan::{Stage, TimeSeries};
+use crate::method::engine::{self, MapWork, Stats};
+use crate::method::outcome::{self, Cell, Point};
+use crate::method::plan::{Stage, TimeSeries};
+use crate::output::table::{self, INDEX_COLUMNS, RUN_COLUMNS, RunRow, Writer};
+use crate::output::{VERSION, file_metadata};
 use crate::scenario::{self, Scenario};
 use crate::sim::RunStats;
-use crate::sink::{VERSION, file_metadata};
-use crate::table::{self, INDEX_COLUMNS, RUN_COLUMNS, RunRow, Writer};
 use crate::vehicle::Load;
 
 /// The folder of the shards inside a recording folder.
@@ -60,11 +60,15 @@ impl ShardArg {
         if s == "off" {
             return Ok(ShardArg::Off);
         }
-        let (i, n) = s.split_once('/').ok_or_else(|| format!("{s:?} is not I/N (e.g. 0/4: the first of 4 shards) or off"))?;
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("{s:?} is not I/N (e.g. 0/4: the first of 4 shards) or off"))?;
         let (i, n) = (i.trim().parse::<usize>(), n.trim().parse::<usize>());
         match (i, n) {
             (Ok(index), Ok(count)) => Shard::new(index, count).map(ShardArg::Of),
-            _ => Err(format!("{s:?} is not I/N with whole numbers (e.g. 0/4: the first of 4 shards)")),
+            _ => Err(format!(
+                "{s:?} is not I/N with whole numbers (e.g. 0/4: the first of 4 shards)"
+            )),
         }
     }
 }
@@ -75,7 +79,10 @@ impl Shard {
             return Err("the shard count must be at least 1".into());
         }
         if index >= count {
-            return Err(format!("shard {index} of {count} does not exist: shards are numbered 0 to {}", count - 1));
+            return Err(format!(
+                "shard {index} of {count} does not exist: shards are numbered 0 to {}",
+                count - 1
+            ));
         }
         Ok(Self { index, count })
     }
@@ -88,7 +95,9 @@ impl Shard {
     fn parse_dir_name(name: &str) -> Option<(usize, usize)> {
         let (i, n) = name.split_once("-of-")?;
         let all_digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-        (all_digits(i) && all_digits(n)).then(|| Some((i.parse().ok()?, n.parse().ok()?))).flatten()
+        (all_digits(i) && all_digits(n))
+            .then(|| Some((i.parse().ok()?, n.parse().ok()?)))
+            .flatten()
     }
 
     /// The work items of this shard among `n_items`: a contiguous slice, the slices of all
@@ -103,11 +112,18 @@ impl Shard {
 /// `SLURM_ARRAY_TASK_STEP`) of `SLURM_ARRAY_TASK_COUNT`; Kubernetes' `JOB_COMPLETION_INDEX`
 /// of `--shard-count`; AWS Batch's `AWS_BATCH_JOB_ARRAY_INDEX` of `AWS_BATCH_JOB_ARRAY_SIZE`.
 /// Returns the shard and the variable it came from; `None` outside a job array.
-pub fn from_env(get: &dyn Fn(&str) -> Option<String>, shard_count: Option<usize>) -> Result<Option<(Shard, &'static str)>, String> {
+pub fn from_env(
+    get: &dyn Fn(&str) -> Option<String>,
+    shard_count: Option<usize>,
+) -> Result<Option<(Shard, &'static str)>, String> {
     let num = |var: &str| -> Result<Option<usize>, String> {
         match get(var) {
             None => Ok(None),
-            Some(v) => v.trim().parse::<usize>().map(Some).map_err(|_| format!("{var}={v:?} is not a whole number ≥ 0")),
+            Some(v) => v
+                .trim()
+                .parse::<usize>()
+                .map(Some)
+                .map_err(|_| format!("{var}={v:?} is not a whole number ≥ 0")),
         }
     };
     if let Some(count) = shard_count {
@@ -123,17 +139,33 @@ pub fn from_env(get: &dyn Fn(&str) -> Option<String>, shard_count: Option<usize>
         let count = num("SLURM_ARRAY_TASK_COUNT")?.ok_or("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not (is this a Slurm job array?)")?;
         let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
         let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
-        let context = || format!("SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_STEP={step} and SLURM_ARRAY_TASK_COUNT={count}");
+        let context = || {
+            format!(
+                "SLURM_ARRAY_TASK_ID={id} with SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_STEP={step} and SLURM_ARRAY_TASK_COUNT={count}"
+            )
+        };
         if id < min || (id - min) % step != 0 {
-            return Err(format!("{}: the task is not one of the array's (submit the array as --array=0-{})", context(), count.saturating_sub(1)));
+            return Err(format!(
+                "{}: the task is not one of the array's (submit the array as --array=0-{})",
+                context(),
+                count.saturating_sub(1)
+            ));
         }
-        let shard = Shard::new((id - min) / step, count)
-            .map_err(|e| format!("{}: {e} (submit the array without gaps, as --array=0-{})", context(), count.saturating_sub(1)))?;
+        let shard = Shard::new((id - min) / step, count).map_err(|e| {
+            format!(
+                "{}: {e} (submit the array without gaps, as --array=0-{})",
+                context(),
+                count.saturating_sub(1)
+            )
+        })?;
         return Ok(Some((shard, "SLURM_ARRAY_TASK_ID")));
     }
     if let Some(index) = num("AWS_BATCH_JOB_ARRAY_INDEX")? {
-        let count = num("AWS_BATCH_JOB_ARRAY_SIZE")?.ok_or("AWS_BATCH_JOB_ARRAY_INDEX is set but AWS_BATCH_JOB_ARRAY_SIZE is not")?;
-        let shard = Shard::new(index, count).map_err(|e| format!("AWS_BATCH_JOB_ARRAY_INDEX={index} with AWS_BATCH_JOB_ARRAY_SIZE={count}: {e}"))?;
+        let count = num("AWS_BATCH_JOB_ARRAY_SIZE")?
+            .ok_or("AWS_BATCH_JOB_ARRAY_INDEX is set but AWS_BATCH_JOB_ARRAY_SIZE is not")?;
+        let shard = Shard::new(index, count).map_err(|e| {
+            format!("AWS_BATCH_JOB_ARRAY_INDEX={index} with AWS_BATCH_JOB_ARRAY_SIZE={count}: {e}")
+        })?;
         return Ok(Some((shard, "AWS_BATCH_JOB_ARRAY_INDEX")));
     }
     if let Some(index) = get("JOB_COMPLETION_INDEX") {
@@ -146,32 +178,55 @@ pub fn from_env(get: &dyn Fn(&str) -> Option<String>, shard_count: Option<usize>
 
 /// The shard this `run` is, if any: the flag, else the environment. A scenario other than a
 /// map alone is refused with a shard, with the reason.
-pub fn resolve(arg: ShardArg, shard_count: Option<usize>, scenario: &Scenario, file: &Path) -> Result<Option<Shard>, UsageError> {
+pub fn resolve(
+    arg: ShardArg,
+    shard_count: Option<usize>,
+    scenario: &Scenario,
+    file: &Path,
+) -> Result<Option<Shard>, UsageError> {
     let (shard, from) = match arg {
-        ShardArg::Off if shard_count.is_some() => return Err(UsageError("--shard off and --shard-count contradict each other: give one".into())),
+        ShardArg::Off if shard_count.is_some() => {
+            return Err(UsageError(
+                "--shard off and --shard-count contradict each other: give one".into(),
+            ));
+        }
         ShardArg::Off => return Ok(None),
         ShardArg::Of(_) if shard_count.is_some() => {
-            return Err(UsageError("give --shard I/N or --shard-count N (with JOB_COMPLETION_INDEX), not both".into()));
+            return Err(UsageError(
+                "give --shard I/N or --shard-count N (with JOB_COMPLETION_INDEX), not both".into(),
+            ));
         }
         ShardArg::Of(s) => (s, "--shard".to_string()),
-        ShardArg::Auto => match from_env(&|v| std::env::var(v).ok(), shard_count).map_err(UsageError)? {
-            Some((s, var)) => (s, format!("{var} (the job array's environment)")),
-            None => return Ok(None),
-        },
+        ShardArg::Auto => {
+            match from_env(&|v| std::env::var(v).ok(), shard_count).map_err(UsageError)? {
+                Some((s, var)) => (s, format!("{var} (the job array's environment)")),
+                None => return Ok(None),
+            }
+        }
     };
     if MapWork::of(scenario).is_none() {
         let what = match scenario.plan {
-            scenario::Plan::Matching { .. } => "its [matching] stages are sequential (each sweeps around the previous stage's choice), so they cannot be split over a job array",
+            scenario::Plan::Matching { .. } => {
+                "its [matching] stages are sequential (each sweeps around the previous stage's choice), so they cannot be split over a job array"
+            }
             scenario::Plan::Design(_) => "its [design] is one point, with nothing to split",
             scenario::Plan::MapOnly { .. } => "it has no map",
         };
-        let also = if scenario.map.is_some() { "; put the [map] in a scenario of its own (without [matching] or [design], the parameter it does not map set to the stages' choice, e.g. ratio = 1.5) to shard it" } else { "" };
+        let also = if scenario.map.is_some() {
+            "; put the [map] in a scenario of its own (without [matching] or [design], the parameter it does not map set to the stages' choice, e.g. ratio = 1.5) to shard it"
+        } else {
+            ""
+        };
         return Err(UsageError(format!(
             "{}: cannot run shard {}/{} (from {from}): only a map alone ([map] without [matching] or [design]) can be sharded, and {what}{also}; run it whole, in one job{}",
             file.display(),
             shard.index,
             shard.count,
-            if from.starts_with("--shard") { "" } else { " (or pass --shard off inside the array)" }
+            if from.starts_with("--shard") {
+                ""
+            } else {
+                " (or pass --shard off inside the array)"
+            }
         )));
     }
     Ok(Some(shard))
@@ -201,7 +256,9 @@ fn timeseries_name(t: TimeSeries) -> &'static str {
 }
 
 fn timeseries_of(s: &str) -> Option<TimeSeries> {
-    [TimeSeries::Selected, TimeSeries::All, TimeSeries::None].into_iter().find(|&t| timeseries_name(t) == s)
+    [TimeSeries::Selected, TimeSeries::All, TimeSeries::None]
+        .into_iter()
+        .find(|&t| timeseries_name(t) == s)
 }
 
 /// The Parquet metadata of a shard's tables: the outputs' own, and which shard.
@@ -213,7 +270,14 @@ fn shard_metadata(scenario: &Scenario, shard: Shard) -> Vec<(&'static str, Strin
 
 /// Writes a shard's folder contents into `dir` (a temporary folder the caller moves into
 /// place): `stats` are the statistics of the shard's items, in item order.
-pub fn write(dir: &Path, scenario: &Scenario, work: &MapWork, shard: Shard, stats: &[Vec<RunStats>], opts: &crate::plan::Options) -> anyhow::Result<()> {
+pub fn write(
+    dir: &Path,
+    scenario: &Scenario,
+    work: &MapWork,
+    shard: Shard,
+    stats: &[Vec<RunStats>],
+    opts: &crate::method::plan::Options,
+) -> anyhow::Result<()> {
     let range = shard.items(work.items.len());
     let kv = shard_metadata(scenario, shard);
     let mut runs = Writer::create(&dir.join(RUNS), RUN_COLUMNS, &kv, 3)?;
@@ -236,9 +300,15 @@ pub fn write(dir: &Path, scenario: &Scenario, work: &MapWork, shard: Shard, stat
             point.objective = f64::NAN;
             point.share = f64::NAN;
             let mut cell = Cell::new(speed_kmh, seed, s[0], s[1]);
-            cell.margins = model::cell_margins(scenario, &cell);
+            cell.margins = outcome::cell_margins(scenario, &cell);
             cell.feasible = !cell.margins.iter().any(|&v| v <= 0.0);
-            indexes.push(crate::sink::parquet::row_of(Stage::Map, p == work.grid.start, false, &point, &cell));
+            indexes.push(crate::output::parquet::row_of(
+                Stage::Map,
+                p == work.grid.start,
+                false,
+                &point,
+                &cell,
+            ));
         }
         if runs.pending() >= 1 << 16 {
             runs.flush()?;
@@ -257,7 +327,10 @@ pub fn write(dir: &Path, scenario: &Scenario, work: &MapWork, shard: Shard, stat
         items: [range.start, range.end],
         runs: n_runs,
     };
-    std::fs::write(dir.join(MANIFEST), serde_json::to_string_pretty(&manifest)? + "\n")?;
+    std::fs::write(
+        dir.join(MANIFEST),
+        serde_json::to_string_pretty(&manifest)? + "\n",
+    )?;
     std::fs::write(dir.join("scenario.toml"), &scenario.source_text)?;
     Ok(())
 }
@@ -298,25 +371,57 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             Some((i, n)) if i < n => {
                 found.insert((n, i), e.path());
             }
-            _ => return Err(UsageError(format!("{}: not a shard folder (expected I-of-N, e.g. 0-of-4); remove it", e.path().display())).into()),
+            _ => {
+                return Err(UsageError(format!(
+                    "{}: not a shard folder (expected I-of-N, e.g. 0-of-4); remove it",
+                    e.path().display()
+                ))
+                .into());
+            }
         }
     }
-    let counts: BTreeMap<usize, Vec<usize>> = found.keys().fold(BTreeMap::new(), |mut m, &(n, i)| {
-        m.entry(n).or_insert_with(Vec::new).push(i);
-        m
-    });
-    let label = |i: usize, n: usize| format!("{SHARDS_DIR}/{}", Shard { index: i, count: n }.dir_name());
+    let counts: BTreeMap<usize, Vec<usize>> =
+        found.keys().fold(BTreeMap::new(), |mut m, &(n, i)| {
+            m.entry(n).or_insert_with(Vec::new).push(i);
+            m
+        });
+    let label =
+        |i: usize, n: usize| format!("{SHARDS_DIR}/{}", Shard { index: i, count: n }.dir_name());
     if counts.is_empty() {
-        return Err(UsageError(format!("{}: no shards (run `suspviz run FILE --shard I/N` first)", shards.display())).into());
+        return Err(UsageError(format!(
+            "{}: no shards (run `suspviz run FILE --shard I/N` first)",
+            shards.display()
+        ))
+        .into());
     }
     if counts.len() > 1 {
-        let listed: Vec<String> = counts.iter().map(|(n, is)| format!("{} of {n} ({})", is.len(), is.iter().map(|&i| label(i, *n)).collect::<Vec<_>>().join(", "))).collect();
-        return Err(UsageError(format!("{}: shards of different splits: {}; remove the stale ones", shards.display(), listed.join(" and "))).into());
+        let listed: Vec<String> = counts
+            .iter()
+            .map(|(n, is)| {
+                format!(
+                    "{} of {n} ({})",
+                    is.len(),
+                    is.iter()
+                        .map(|&i| label(i, *n))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+            .collect();
+        return Err(UsageError(format!(
+            "{}: shards of different splits: {}; remove the stale ones",
+            shards.display(),
+            listed.join(" and ")
+        ))
+        .into());
     }
     let (&count, present) = counts.iter().next().expect("one split");
     let missing: Vec<usize> = (0..count).filter(|i| !present.contains(i)).collect();
     if !missing.is_empty() {
-        let names: Vec<String> = missing.iter().map(|&i| format!("{} (run it with --shard {i}/{count})", label(i, count))).collect();
+        let names: Vec<String> = missing
+            .iter()
+            .map(|&i| format!("{} (run it with --shard {i}/{count})", label(i, count)))
+            .collect();
         return Err(UsageError(format!(
             "{}: {} of {count} shards missing: {}",
             dir.display(),
@@ -330,8 +435,14 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
     for i in 0..count {
         let path = &found[&(count, i)];
         let lbl = label(i, count);
-        let text = std::fs::read_to_string(path.join(MANIFEST)).map_err(|e| UsageError(format!("{}: no readable {MANIFEST} ({e}): not a shard written by `suspviz run --shard`", path.display())))?;
-        let manifest: Manifest = serde_json::from_str(&text).map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))?;
+        let text = std::fs::read_to_string(path.join(MANIFEST)).map_err(|e| {
+            UsageError(format!(
+                "{}: no readable {MANIFEST} ({e}): not a shard written by `suspviz run --shard`",
+                path.display()
+            ))
+        })?;
+        let manifest: Manifest = serde_json::from_str(&text)
+            .map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))?;
         if manifest.suspviz_version != VERSION {
             return Err(UsageError(format!(
                 "{lbl} was written by suspviz {}, and this is suspviz {VERSION}: every shard and the merge must be one version (numerics may differ in the last bits); rerun it with this version",
@@ -340,11 +451,25 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             .into());
         }
         if (manifest.shard, manifest.of) != (i, count) {
-            return Err(UsageError(format!("{lbl}: its {MANIFEST} says shard {}/{}: the folder was renamed; rerun it", manifest.shard, manifest.of)).into());
+            return Err(UsageError(format!(
+                "{lbl}: its {MANIFEST} says shard {}/{}: the folder was renamed; rerun it",
+                manifest.shard, manifest.of
+            ))
+            .into());
         }
         let t = table::read(&path.join(RUNS), RUN_COLUMNS)?;
-        let text = t.metadata.get("suspviz.scenario").cloned().ok_or_else(|| UsageError(format!("{}: no suspviz.scenario metadata", path.join(RUNS).display())))?;
-        read.push(Read { label: lbl, manifest, text, rows: t.rows });
+        let text = t.metadata.get("suspviz.scenario").cloned().ok_or_else(|| {
+            UsageError(format!(
+                "{}: no suspviz.scenario metadata",
+                path.join(RUNS).display()
+            ))
+        })?;
+        read.push(Read {
+            label: lbl,
+            manifest,
+            text,
+            rows: t.rows,
+        });
     }
 
     // The scenario most shards share (shard 0's on a tie); the others are foreign.
@@ -355,8 +480,21 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             None => votes.push((&r.text, 1)),
         }
     }
-    let text = votes.iter().max_by_key(|v| (v.1, std::cmp::Reverse(votes.iter().position(|w| w.0 == v.0)))).expect("a shard").0.to_owned();
-    let reference = read.iter().find(|r| r.text == text).expect("a shard has it");
+    let text = votes
+        .iter()
+        .max_by_key(|v| {
+            (
+                v.1,
+                std::cmp::Reverse(votes.iter().position(|w| w.0 == v.0)),
+            )
+        })
+        .expect("a shard")
+        .0
+        .to_owned();
+    let reference = read
+        .iter()
+        .find(|r| r.text == text)
+        .expect("a shard has it");
     if let Some(foreign) = read.iter().find(|r| r.text != text) {
         return Err(UsageError(format!(
             "{} comes from another scenario: its scenario text ({:?}) differs from {}'s ({:?}); rerun it from the same file",
@@ -364,39 +502,76 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
         ))
         .into());
     }
-    if let Some(other) = read.iter().find(|r| (&r.manifest.timeseries, r.manifest.decimate) != (&reference.manifest.timeseries, reference.manifest.decimate)) {
+    if let Some(other) = read.iter().find(|r| {
+        (&r.manifest.timeseries, r.manifest.decimate)
+            != (&reference.manifest.timeseries, reference.manifest.decimate)
+    }) {
         return Err(UsageError(format!(
             "{} was run with --timeseries {} --decimate {}, {} with --timeseries {} --decimate {}: run every shard with the same options",
             other.label, other.manifest.timeseries, other.manifest.decimate, reference.label, reference.manifest.timeseries, reference.manifest.decimate
         ))
         .into());
     }
-    let timeseries = timeseries_of(&reference.manifest.timeseries).ok_or_else(|| UsageError(format!("{}: unknown timeseries {:?}", reference.label, reference.manifest.timeseries)))?;
+    let timeseries = timeseries_of(&reference.manifest.timeseries).ok_or_else(|| {
+        UsageError(format!(
+            "{}: unknown timeseries {:?}",
+            reference.label, reference.manifest.timeseries
+        ))
+    })?;
     let decimate = reference.manifest.decimate.max(1);
 
-    let scenario = scenario::parse(&dir.join("scenario.toml"), &text).map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
-    let work = MapWork::of(&scenario).ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
+    let scenario = scenario::parse(&dir.join("scenario.toml"), &text)
+        .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
+    let work = MapWork::of(&scenario)
+        .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
     let n_runs = work.specs.len();
     let mut stats = engine::empty_stats(&scenario, n_runs);
     let mut seen = vec![false; n_runs * scenario.speeds_kmh.len() * scenario.seeds.len()];
     for r in &read {
-        let expected = Shard { index: r.manifest.shard, count }.items(work.items.len());
+        let expected = Shard {
+            index: r.manifest.shard,
+            count,
+        }
+        .items(work.items.len());
         if r.manifest.items != [expected.start, expected.end] {
-            return Err(UsageError(format!("{}: holds items {:?}, a shard {}/{count} of this map holds {expected:?}", r.label, r.manifest.items, r.manifest.shard)).into());
+            return Err(UsageError(format!(
+                "{}: holds items {:?}, a shard {}/{count} of this map holds {expected:?}",
+                r.label, r.manifest.items, r.manifest.shard
+            ))
+            .into());
         }
         for row in &r.rows {
-            let speed = scenario.speeds_kmh.iter().position(|&v| v.to_bits() == row.speed_kmh.to_bits());
+            let speed = scenario
+                .speeds_kmh
+                .iter()
+                .position(|&v| v.to_bits() == row.speed_kmh.to_bits());
             let seed = scenario.seeds.iter().position(|&v| v as i64 == row.seed);
             let run = 2 * row.point as usize + row.load as usize;
             let (Some(speed), Some(seed)) = (speed, seed) else {
-                return Err(UsageError(format!("{}: a run at {} km/h, seed {}, which the scenario does not have", r.label, row.speed_kmh, row.seed)).into());
+                return Err(UsageError(format!(
+                    "{}: a run at {} km/h, seed {}, which the scenario does not have",
+                    r.label, row.speed_kmh, row.seed
+                ))
+                .into());
             };
             if row.point < 0 || run >= n_runs {
-                return Err(UsageError(format!("{}: map point {} does not exist", r.label, row.point)).into());
+                return Err(UsageError(format!(
+                    "{}: map point {} does not exist",
+                    r.label, row.point
+                ))
+                .into());
             }
             let slot = (speed * scenario.seeds.len() + seed) * n_runs + run;
             if std::mem::replace(&mut seen[slot], true) {
-                return Err(UsageError(format!("{}: point {} {} at {} km/h seed {} is in two shards", r.label, row.point, row.load.as_str(), row.speed_kmh, row.seed)).into());
+                return Err(UsageError(format!(
+                    "{}: point {} {} at {} km/h seed {} is in two shards",
+                    r.label,
+                    row.point,
+                    row.load.as_str(),
+                    row.speed_kmh,
+                    row.seed
+                ))
+                .into());
             }
             stats[speed][seed][run] = row.stats();
         }
@@ -413,7 +588,14 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
         ))
         .into());
     }
-    Ok(Gathered { scenario, work, stats, timeseries, decimate, count })
+    Ok(Gathered {
+        scenario,
+        work,
+        stats,
+        timeseries,
+        decimate,
+        count,
+    })
 }
 
 /// A shard's folder under a recording folder.
@@ -436,4 +618,7 @@ pub fn items_of(work: &MapWork, shard: Shard, file: &Path) -> Result<Range<usize
 
 // A batch holds whole points (both loads of a point side by side), so a slice of items never
 // splits a cell.
-const _: () = assert!(crate::sim::LANES.is_multiple_of(2), "a batch holds whole points");
+const _: () = assert!(
+    crate::sim::LANES.is_multiple_of(2),
+    "a batch holds whole points"
+);

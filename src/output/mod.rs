@@ -1,7 +1,11 @@
-//! Outputs. Each sink receives results in the stable order of [`crate::engine::Sink`].
+//! Outputs. Each sink receives results in the stable order of [`Sink`].
 
 pub mod parquet;
 pub mod rerun;
+mod sink;
+pub mod table;
+
+pub use sink::{Sink, TraceGroup, TraceRun};
 
 use crate::scenario::Scenario;
 
@@ -15,7 +19,10 @@ pub fn file_metadata(s: &Scenario) -> Vec<(&'static str, String)> {
     let mut kv = vec![
         ("suspviz.scenario", s.source_text.clone()),
         ("suspviz.scenario_name", s.name.clone()),
-        ("suspviz.seeds", serde_json::to_string(&s.seeds).expect("seeds serialise")),
+        (
+            "suspviz.seeds",
+            serde_json::to_string(&s.seeds).expect("seeds serialise"),
+        ),
         ("suspviz.version", VERSION.to_string()),
     ];
     if let Some(r) = &s.road_summary {
@@ -24,7 +31,10 @@ pub fn file_metadata(s: &Scenario) -> Vec<(&'static str, String)> {
             kv.push(("suspviz.road.sha256", src.sha256.clone()));
             kv.push(("suspviz.road.lateral_m", src.lateral_m.to_string()));
         }
-        kv.push(("suspviz.road", serde_json::to_string(r).expect("the road description serialises")));
+        kv.push((
+            "suspviz.road",
+            serde_json::to_string(r).expect("the road description serialises"),
+        ));
     }
     kv
 }

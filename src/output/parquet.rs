@@ -1,5 +1,5 @@
 //! Parquet tables: `indexes.parquet`, `timeseries.parquet`, `frequency.parquet`, drawn from
-//! the result model through the declarations of [`crate::table`].
+//! the result model through the declarations of [`crate::output::table`].
 //!
 //! Every field carries its unit and meaning in its metadata; every file carries the scenario
 //! text, seeds and suspviz version in its key-value metadata and on its Arrow schema.
@@ -14,12 +14,15 @@ use std::thread::JoinHandle;
 
 use anyhow::anyhow;
 
-use crate::engine::{Sink, TraceGroup, TraceRun};
-use crate::sim::TraceBlock;
-use crate::model::{Cell, Outcome, Point, StageResult};
+use crate::method::outcome::{Cell, Outcome, Point, StageResult};
+use crate::output::file_metadata;
+use crate::output::table::{
+    FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, TIMESERIES_COLUMNS, TimeSeriesRow,
+    Writer,
+};
+use crate::output::{Sink, TraceGroup, TraceRun};
 use crate::scenario::Scenario;
-use crate::sink::file_metadata;
-use crate::table::{FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, TIMESERIES_COLUMNS, TimeSeriesRow, Writer};
+use crate::sim::TraceBlock;
 use crate::vehicle::Load;
 
 /// Rows of time series gathered before they are written as one batch.
@@ -44,14 +47,29 @@ impl ParquetSink {
     pub fn create(dir: &Path, scenario: &Scenario, with_timeseries: bool) -> anyhow::Result<Self> {
         let kv = file_metadata(scenario);
         let timeseries = if with_timeseries {
-            Some(TimeSeriesThread::spawn(Writer::create(&dir.join("timeseries.parquet"), TIMESERIES_COLUMNS, &kv, TIMESERIES_ZSTD_LEVEL)?))
+            Some(TimeSeriesThread::spawn(Writer::create(
+                &dir.join("timeseries.parquet"),
+                TIMESERIES_COLUMNS,
+                &kv,
+                TIMESERIES_ZSTD_LEVEL,
+            )?))
         } else {
             None
         };
         Ok(Self {
-            indexes: Some(Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?),
+            indexes: Some(Writer::create(
+                &dir.join("indexes.parquet"),
+                INDEX_COLUMNS,
+                &kv,
+                TABLE_ZSTD_LEVEL,
+            )?),
             timeseries,
-            frequency: Some(Writer::create(&dir.join("frequency.parquet"), FREQUENCY_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?),
+            frequency: Some(Writer::create(
+                &dir.join("frequency.parquet"),
+                FREQUENCY_COLUMNS,
+                &kv,
+                TABLE_ZSTD_LEVEL,
+            )?),
         })
     }
 }
@@ -62,7 +80,7 @@ struct TraceMsg {
     seed: u64,
     runs: Vec<TraceRun>,
     block: Arc<TraceBlock>,
-    corner: crate::corner::Corner,
+    corner: crate::vehicle::corner::Corner,
 }
 
 /// `timeseries.parquet`, written on its own thread. An error ends the thread; it is returned
@@ -84,19 +102,35 @@ impl TimeSeriesThread {
             }
             writer.close()
         });
-        Self { tx: Some(tx), handle: Some(handle) }
+        Self {
+            tx: Some(tx),
+            handle: Some(handle),
+        }
     }
 
     fn send(&mut self, m: TraceMsg) -> anyhow::Result<()> {
-        let sent = self.tx.as_ref().map(|tx| tx.send(m).is_ok()).unwrap_or(false);
-        if sent { Ok(()) } else { Err(self.join().err().unwrap_or_else(|| anyhow!("the time-series writer stopped"))) }
+        let sent = self
+            .tx
+            .as_ref()
+            .map(|tx| tx.send(m).is_ok())
+            .unwrap_or(false);
+        if sent {
+            Ok(())
+        } else {
+            Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| anyhow!("the time-series writer stopped")))
+        }
     }
 
     /// Closes the queue, waits for the thread and returns how it ended.
     fn join(&mut self) -> anyhow::Result<()> {
         self.tx = None;
         match self.handle.take() {
-            Some(h) => h.join().map_err(|_| anyhow!("the time-series writer panicked"))?,
+            Some(h) => h
+                .join()
+                .map_err(|_| anyhow!("the time-series writer panicked"))?,
             None => Ok(()),
         }
     }
@@ -127,8 +161,16 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
                 sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
                 suspension_deformation_mm: tr.deformation_m[j] * 1e3,
                 tire_load_coefficient: tr.tire_load_coefficient[j],
-                bump_stop_force_n: tr.bump_stop_force_n.get(j).copied().filter(|_| m.corner.bump_stop.is_some()),
-                rebound_stop_force_n: tr.rebound_stop_force_n.get(j).copied().filter(|_| m.corner.rebound_stop.is_some()),
+                bump_stop_force_n: tr
+                    .bump_stop_force_n
+                    .get(j)
+                    .copied()
+                    .filter(|_| m.corner.bump_stop.is_some()),
+                rebound_stop_force_n: tr
+                    .rebound_stop_force_n
+                    .get(j)
+                    .copied()
+                    .filter(|_| m.corner.rebound_stop.is_some()),
                 tire_force_n: tr.tire_force_n.get(j).copied(),
             });
         }
@@ -141,12 +183,18 @@ pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
 }
 
 /// The row of one cell of point `p` of `stage` (a shard's rows, before the stage's result
-/// exists, are made here too: [`crate::shard`]).
-pub fn row_of(stage: crate::plan::Stage, start: bool, chosen: bool, p: &Point, c: &Cell) -> IndexRow {
+/// exists, are made here too: [`crate::method::shard`]).
+pub fn row_of(
+    stage: crate::method::plan::Stage,
+    start: bool,
+    chosen: bool,
+    p: &Point,
+    c: &Cell,
+) -> IndexRow {
     let s = &p.suspension;
     let d = c.diverged;
     let n = |v: f64| (!d).then_some(v);
-    let ix = crate::indexes::engineering_units(&c.indexes).map(n);
+    let ix = crate::method::indexes::engineering_units(&c.indexes).map(n);
     let (e, f) = (&c.empty, &c.full);
     IndexRow {
         stage,
@@ -200,8 +248,16 @@ pub fn row_of(stage: crate::plan::Stage, start: bool, chosen: bool, p: &Point, c
 
 impl Sink for ParquetSink {
     fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
-        let Some(t) = self.timeseries.as_mut() else { return Ok(()) };
-        t.send(TraceMsg { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block), corner: g.corner })
+        let Some(t) = self.timeseries.as_mut() else {
+            return Ok(());
+        };
+        t.send(TraceMsg {
+            speed_kmh: g.speed_kmh,
+            seed: g.seed,
+            runs: g.runs.to_vec(),
+            block: Arc::clone(g.block),
+            corner: g.corner,
+        })
     }
 
     fn stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
@@ -238,7 +294,8 @@ impl Sink for ParquetSink {
                         wheel_hop_frequency_hz: f.modes.wheel_hop.frequency_hz,
                         wheel_hop_damping_ratio: f.modes.wheel_hop.damping_ratio,
                         wheel_hop_overdamped: f.modes.wheel_hop.overdamped,
-                        lyapunov_rms_sprung_acceleration_m_s2: ly.map(|l| l.sprung_acceleration_m_s2),
+                        lyapunov_rms_sprung_acceleration_m_s2: ly
+                            .map(|l| l.sprung_acceleration_m_s2),
                         lyapunov_rms_workspace_mm: ly.map(|l| l.workspace_m * 1e3),
                         lyapunov_rms_tire_load_coefficient: ly.map(|l| l.tire_load_coefficient),
                     });
@@ -264,28 +321,49 @@ impl Sink for ParquetSink {
 
 /// `road.parquet` and `road_psd.parquet` of `suspviz road --out` (their metadata: the road's
 /// description as JSON under `suspviz.road`, and the suspviz version).
-pub fn write_road(dir: &Path, d: &crate::roughness::Described) -> anyhow::Result<()> {
+pub fn write_road(dir: &Path, d: &crate::road::roughness::Described) -> anyhow::Result<()> {
+    use crate::output::table::{
+        ROAD_PROFILE_COLUMNS, ROAD_PSD_COLUMNS, RoadProfileRow, RoadPsdRow,
+    };
     use crate::road::{Grade, N0_PER_M};
-    use crate::table::{ROAD_PROFILE_COLUMNS, ROAD_PSD_COLUMNS, RoadProfileRow, RoadPsdRow};
     let kv = vec![
         ("suspviz.road", serde_json::to_string(&d.summary)?),
         ("suspviz.road_title", d.title.clone()),
-        ("suspviz.version", crate::sink::VERSION.to_string()),
+        ("suspviz.version", crate::output::VERSION.to_string()),
     ];
-    let mut w = Writer::create(&dir.join("road.parquet"), ROAD_PROFILE_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?;
+    let mut w = Writer::create(
+        &dir.join("road.parquet"),
+        ROAD_PROFILE_COLUMNS,
+        &kv,
+        TABLE_ZSTD_LEVEL,
+    )?;
     for (i, (&z, &r)) in d.z_m.iter().zip(&d.under_tire_m).enumerate() {
-        w.push(RoadProfileRow { distance_m: i as f64 * d.dx_m, elevation_mm: z * 1e3, road_mm: r * 1e3 });
+        w.push(RoadProfileRow {
+            distance_m: i as f64 * d.dx_m,
+            elevation_mm: z * 1e3,
+            road_mm: r * 1e3,
+        });
         if w.pending() >= TIMESERIES_BATCH_ROWS * 16 {
             w.flush()?;
         }
     }
     w.close()?;
-    let mut w = Writer::create(&dir.join("road_psd.parquet"), ROAD_PSD_COLUMNS, &kv, TABLE_ZSTD_LEVEL)?;
+    let mut w = Writer::create(
+        &dir.join("road_psd.parquet"),
+        ROAD_PSD_COLUMNS,
+        &kv,
+        TABLE_ZSTD_LEVEL,
+    )?;
     if let Some(p) = &d.psd {
         let (e_lo, e_hi) = (2f64.powf(-1.0 / 6.0), 2f64.powf(1.0 / 6.0));
         for (&n, &g) in p.n_per_m.iter().zip(&p.g_m3) {
             let line = |grade: Grade| grade.band_m3().1 * (n / N0_PER_M).powi(-2);
-            let band = d.fit.as_ref().and_then(|f| f.bands.iter().find(|b| n >= b.center_per_m * e_lo && n < b.center_per_m * e_hi).map(|b| b.gd_m3));
+            let band = d.fit.as_ref().and_then(|f| {
+                f.bands
+                    .iter()
+                    .find(|b| n >= b.center_per_m * e_lo && n < b.center_per_m * e_hi)
+                    .map(|b| b.gd_m3)
+            });
             w.push(RoadPsdRow {
                 spatial_frequency_per_m: n,
                 gd_m3: g,

@@ -10,7 +10,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{Context, anyhow};
-use arrow::array::{Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array, RecordBatch, StringArray};
+use arrow::array::{
+    Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array,
+    RecordBatch, StringArray,
+};
 use arrow::datatypes::{DataType, Field, Float64Type, Int32Type, Int64Type, Schema, SchemaRef};
 use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -19,8 +22,8 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
 use crate::error::UsageError;
-use crate::indexes::INDEX_INFO;
-use crate::plan::{Role, Stage};
+use crate::method::indexes::INDEX_INFO;
+use crate::method::plan::{Role, Stage};
 use crate::vehicle::Load;
 
 /// A Rust type a column can hold.
@@ -64,7 +67,9 @@ impl ColumnType for Option<f64> {
     const NULLABLE: bool = true;
     const FLOAT: bool = true;
     fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
-        Arc::new(Float64Array::from_iter(values.map(|v| v.filter(|x| x.is_finite()))))
+        Arc::new(Float64Array::from_iter(
+            values.map(|v| v.filter(|x| x.is_finite())),
+        ))
     }
     fn read(array: &dyn Array) -> Option<Vec<Self>> {
         Some(array.as_primitive_opt::<Float64Type>()?.iter().collect())
@@ -159,7 +164,7 @@ macro_rules! table {
     };
 }
 
-const I: [crate::indexes::IndexInfo; 7] = INDEX_INFO;
+const I: [crate::method::indexes::IndexInfo; 7] = INDEX_INFO;
 
 table! {
     /// A row of `indexes.parquet`: one stage × point × speed × seed.
@@ -216,7 +221,15 @@ table! {
 impl IndexRow {
     /// Index1–7 in table units (`None`: null).
     pub fn indexes(&self) -> [Option<f64>; 7] {
-        [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7]
+        [
+            self.index1,
+            self.index2,
+            self.index3,
+            self.index4,
+            self.index5,
+            self.index6,
+            self.index7,
+        ]
     }
 }
 
@@ -300,7 +313,13 @@ table! {
 
 impl RunRow {
     /// The row of one run.
-    pub fn of(point: usize, load: Load, speed_kmh: f64, seed: u64, s: &crate::sim::RunStats) -> Self {
+    pub fn of(
+        point: usize,
+        load: Load,
+        speed_kmh: f64,
+        seed: u64,
+        s: &crate::sim::RunStats,
+    ) -> Self {
         Self {
             point: point as i32,
             load,
@@ -364,7 +383,10 @@ pub fn schema<R>(columns: &[Column<R>], metadata: &[(&str, String)]) -> SchemaRe
             ]))
         })
         .collect();
-    let meta: HashMap<String, String> = metadata.iter().map(|(k, v)| (k.to_string(), v.clone())).collect();
+    let meta: HashMap<String, String> = metadata
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
     Arc::new(Schema::new_with_metadata(fields, meta))
 }
 
@@ -379,20 +401,36 @@ pub struct Writer<R: 'static> {
 impl<R: 'static> Writer<R> {
     /// A table file compressed with zstd at `level` (1 for the large time series: it writes
     /// several times faster than 3 for a few per cent more bytes).
-    pub fn create(path: &Path, columns: &'static [Column<R>], metadata: &[(&str, String)], level: i32) -> anyhow::Result<Self> {
+    pub fn create(
+        path: &Path,
+        columns: &'static [Column<R>],
+        metadata: &[(&str, String)],
+        level: i32,
+    ) -> anyhow::Result<Self> {
         let schema = schema(columns, metadata);
-        let kv: Vec<KeyValue> = metadata.iter().map(|(k, v)| KeyValue::new(k.to_string(), v.clone())).collect();
+        let kv: Vec<KeyValue> = metadata
+            .iter()
+            .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
+            .collect();
         let mut props = WriterProperties::builder()
             .set_compression(Compression::ZSTD(ZstdLevel::try_new(level)?))
             .set_key_value_metadata(Some(kv))
             .set_max_row_group_row_count(Some(1 << 20));
         for c in columns.iter().filter(|c| c.float) {
             let col = parquet::schema::types::ColumnPath::from(c.name);
-            props = props.set_column_dictionary_enabled(col.clone(), false).set_column_encoding(col, parquet::basic::Encoding::BYTE_STREAM_SPLIT);
+            props = props
+                .set_column_dictionary_enabled(col.clone(), false)
+                .set_column_encoding(col, parquet::basic::Encoding::BYTE_STREAM_SPLIT);
         }
-        let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        let file =
+            File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(props.build()))?;
-        Ok(Self { columns, schema, writer, rows: Vec::new() })
+        Ok(Self {
+            columns,
+            schema,
+            writer,
+            rows: Vec::new(),
+        })
     }
 
     pub fn push(&mut self, row: R) {
@@ -432,22 +470,41 @@ pub struct Read<R> {
 /// Reads a whole table through its declaration. A missing file is bad input (exit 2); a
 /// missing column or one of another type is named with the file.
 pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::Result<Read<R>> {
-    let file = File::open(path).map_err(|e| UsageError(format!("{}: cannot open ({e}); is its folder one written by `suspviz run`?", path.display())))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).with_context(|| format!("{} is not a readable Parquet file", path.display()))?;
+    let file = File::open(path).map_err(|e| {
+        UsageError(format!(
+            "{}: cannot open ({e}); is its folder one written by `suspviz run`?",
+            path.display()
+        ))
+    })?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
+        .with_context(|| format!("{} is not a readable Parquet file", path.display()))?;
     let metadata = builder
         .metadata()
         .file_metadata()
         .key_value_metadata()
-        .map(|kv| kv.iter().filter_map(|k| Some((k.key.clone(), k.value.clone()?))).collect())
+        .map(|kv| {
+            kv.iter()
+                .filter_map(|k| Some((k.key.clone(), k.value.clone()?)))
+                .collect()
+        })
         .unwrap_or_default();
     let mut rows = Vec::new();
     for batch in builder.build()? {
-        let batch = batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
+        let batch =
+            batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
         let mut part = vec![R::default(); batch.num_rows()];
         for c in columns {
-            let array = batch.column_by_name(c.name).ok_or_else(|| anyhow!("{}: no column {}", path.display(), c.name))?;
-            (c.read)(&mut part, array.as_ref())
-                .ok_or_else(|| anyhow!("{}: column {} is not of type {} (or holds a value that is not allowed)", path.display(), c.name, (c.data_type)()))?;
+            let array = batch
+                .column_by_name(c.name)
+                .ok_or_else(|| anyhow!("{}: no column {}", path.display(), c.name))?;
+            (c.read)(&mut part, array.as_ref()).ok_or_else(|| {
+                anyhow!(
+                    "{}: column {} is not of type {} (or holds a value that is not allowed)",
+                    path.display(),
+                    c.name,
+                    (c.data_type)()
+                )
+            })?;
         }
         rows.extend(part);
     }

@@ -2,25 +2,25 @@
 //! (the scenario comes from their key-value metadata), never from the simulation.
 //!
 //! The rows of `indexes.parquet` are read through the table declaration and rebuilt into the
-//! result model by the engine's own [`crate::model::analyse`]; the report model
-//! ([`model::build`]) is drawn from that, and each format has its renderer.
+//! result model by the engine's own [`crate::method::outcome::analyse`]; the report model
+//! ([`view::build`]) is drawn from that, and each format has its renderer.
 
 mod html;
-pub mod model;
 pub mod text;
-pub use model::map_report;
+pub mod view;
+pub use view::map_report;
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::anyhow;
 
-use crate::indexes::from_engineering_units;
-use crate::model::{Cell, Outcome, Point, analyse};
-use crate::plan::Stage;
+use crate::method::indexes::from_engineering_units;
+use crate::method::outcome::{Cell, Outcome, Point, analyse};
+use crate::method::plan::Stage;
+use crate::output::table::{self, INDEX_COLUMNS, IndexRow};
 use crate::scenario::{self, Scenario};
 use crate::sim::RunStats;
-use crate::table::{self, INDEX_COLUMNS, IndexRow};
 use crate::vehicle::Suspension;
 
 /// Output formats of `report`.
@@ -39,14 +39,22 @@ pub struct Stored {
     /// The suspviz version that wrote the folder, if recorded.
     pub version: Option<String>,
     /// A profile road's description, as the run recorded it.
-    pub road: Option<crate::roughness::Summary>,
+    pub road: Option<crate::road::roughness::Summary>,
     pub rows: Vec<IndexRow>,
 }
 
 impl Stored {
     /// Index1–7 in table units (None = null) per (stage, point, speed bits, seed).
     pub fn indexes_by_cell(&self) -> BTreeMap<(Stage, i32, u64, i64), [Option<f64>; 7]> {
-        self.rows.iter().map(|r| ((r.stage, r.point, r.speed_kmh.to_bits(), r.seed), r.indexes())).collect()
+        self.rows
+            .iter()
+            .map(|r| {
+                (
+                    (r.stage, r.point, r.speed_kmh.to_bits(), r.seed),
+                    r.indexes(),
+                )
+            })
+            .collect()
     }
 }
 
@@ -54,19 +62,37 @@ impl Stored {
 pub fn load(dir: &Path) -> anyhow::Result<Stored> {
     let path = dir.join("indexes.parquet");
     let read = table::read(&path, INDEX_COLUMNS)?;
-    let scenario_text =
-        read.metadata.get("suspviz.scenario").cloned().ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
+    let scenario_text = read
+        .metadata
+        .get("suspviz.scenario")
+        .cloned()
+        .ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
     let road = match read.metadata.get("suspviz.road") {
-        Some(j) => Some(serde_json::from_str(j).map_err(|e| anyhow!("{}: the suspviz.road metadata is not readable: {e}", path.display()))?),
+        Some(j) => Some(serde_json::from_str(j).map_err(|e| {
+            anyhow!(
+                "{}: the suspviz.road metadata is not readable: {e}",
+                path.display()
+            )
+        })?),
         None => None,
     };
-    Ok(Stored { scenario_text, version: read.metadata.get("suspviz.version").cloned(), road, rows: read.rows })
+    Ok(Stored {
+        scenario_text,
+        version: read.metadata.get("suspviz.version").cloned(),
+        road,
+        rows: read.rows,
+    })
 }
 
 /// The cell a stored row describes (the statistics the tables keep; the rest 0).
 fn cell_of(r: &IndexRow) -> Cell {
     let v = r.indexes().map(|x| x.unwrap_or(f64::NAN));
-    let stats = |w: Option<f64>, vdv: Option<f64>, acc: Option<f64>, tire: Option<f64>, off: Option<f64>, corner: [Option<f64>; 5]| RunStats {
+    let stats = |w: Option<f64>,
+                 vdv: Option<f64>,
+                 acc: Option<f64>,
+                 tire: Option<f64>,
+                 off: Option<f64>,
+                 corner: [Option<f64>; 5]| RunStats {
         weighted_rms_m_s2: w.unwrap_or(0.0),
         vdv_m_s175: vdv.unwrap_or(0.0),
         peak_sprung_acceleration_m_s2: acc.unwrap_or(0.0),
@@ -86,7 +112,13 @@ fn cell_of(r: &IndexRow) -> Cell {
         r.peak_sprung_acceleration_empty_m_s2,
         r.peak_tire_load_coefficient_empty,
         r.time_off_ground_empty_s,
-        [r.bump_stop_contact_empty_s, r.peak_bump_stop_force_empty_n, r.rebound_stop_contact_empty_s, r.peak_rebound_stop_force_empty_n, r.peak_tire_force_empty_n],
+        [
+            r.bump_stop_contact_empty_s,
+            r.peak_bump_stop_force_empty_n,
+            r.rebound_stop_contact_empty_s,
+            r.peak_rebound_stop_force_empty_n,
+            r.peak_tire_force_empty_n,
+        ],
     );
     let full = stats(
         r.weighted_rms_full_m_s2,
@@ -94,9 +126,22 @@ fn cell_of(r: &IndexRow) -> Cell {
         r.peak_sprung_acceleration_full_m_s2,
         r.peak_tire_load_coefficient_full,
         r.time_off_ground_full_s,
-        [r.bump_stop_contact_full_s, r.peak_bump_stop_force_full_n, r.rebound_stop_contact_full_s, r.peak_rebound_stop_force_full_n, r.peak_tire_force_full_n],
+        [
+            r.bump_stop_contact_full_s,
+            r.peak_bump_stop_force_full_n,
+            r.rebound_stop_contact_full_s,
+            r.peak_rebound_stop_force_full_n,
+            r.peak_tire_force_full_n,
+        ],
     );
-    Cell::with_indexes(r.speed_kmh, r.seed as u64, empty, full, from_engineering_units(v), r.diverged)
+    Cell::with_indexes(
+        r.speed_kmh,
+        r.seed as u64,
+        empty,
+        full,
+        from_engineering_units(v),
+        r.diverged,
+    )
 }
 
 /// Rebuilds every stage from the stored rows and analyses it with the engine's own function.
@@ -108,8 +153,14 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
     // Cells speed-major, then seed, in the scenario's order (as the run produced them).
     let pos = |r: &IndexRow| {
         (
-            sc.speeds_kmh.iter().position(|&v| v == r.speed_kmh).unwrap_or(usize::MAX),
-            sc.seeds.iter().position(|&v| v as i64 == r.seed).unwrap_or(usize::MAX),
+            sc.speeds_kmh
+                .iter()
+                .position(|&v| v == r.speed_kmh)
+                .unwrap_or(usize::MAX),
+            sc.seeds
+                .iter()
+                .position(|&v| v as i64 == r.seed)
+                .unwrap_or(usize::MAX),
         )
     };
     let expected = sc.speeds_kmh.len() * sc.seeds.len();
@@ -121,7 +172,11 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
             let mut rows = rows.clone();
             rows.sort_by_key(|r| pos(r));
             if rows.len() != expected {
-                return Err(anyhow!("indexes.parquet: stage {} point {p} has {} rows, expected {expected}", stage.as_str(), rows.len()));
+                return Err(anyhow!(
+                    "indexes.parquet: stage {} point {p} has {} rows, expected {expected}",
+                    stage.as_str(),
+                    rows.len()
+                ));
             }
             let first = rows[0];
             if first.start {
@@ -132,18 +187,33 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
                 tension_damping_ns_per_m: first.tension_damping_ns_per_mm * 1e3,
                 compression_damping_ns_per_m: first.compression_damping_ns_per_mm * 1e3,
             };
-            pts.push(Point::new(stage, *p as usize, first.coefficient, suspension, rows.iter().map(|r| cell_of(r)).collect()));
+            pts.push(Point::new(
+                stage,
+                *p as usize,
+                first.coefficient,
+                suspension,
+                rows.iter().map(|r| cell_of(r)).collect(),
+            ));
         }
         if pts.is_empty() {
             continue;
         }
         if stage == Stage::Map {
-            let carried = stages.last().map_or_else(|| crate::plan::initial_design(sc), |s: &crate::model::StageResult| s.chosen_point().suspension);
-            let grid = crate::plan::stage_points(sc, Stage::Map, &carried).map.ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
+            let carried = stages.last().map_or_else(
+                || crate::method::plan::initial_design(sc),
+                |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
+            );
+            let grid = crate::method::plan::stage_points(sc, Stage::Map, &carried)
+                .map
+                .ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
             if grid.nx() * grid.ny() != pts.len() {
-                return Err(anyhow!("indexes.parquet: the map has {} points, the scenario's [map] {}", pts.len(), grid.nx() * grid.ny()));
+                return Err(anyhow!(
+                    "indexes.parquet: the map has {} points, the scenario's [map] {}",
+                    pts.len(),
+                    grid.nx() * grid.ny()
+                ));
             }
-            let map = crate::model::analyse_map(sc, pts, start, grid, &stages);
+            let map = crate::method::outcome::analyse_map(sc, pts, start, grid, &stages);
             stages.push(map);
         } else {
             stages.push(analyse(sc, stage, pts, start));
@@ -156,7 +226,12 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
 pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
     let stored = load(dir)?;
     // A profile road is not read again: the recorded description stands in for it.
-    let files = stored.road.clone().map_or(scenario::RoadFiles::Relative, |r| scenario::RoadFiles::Recorded(Box::new(r)));
+    let files = stored
+        .road
+        .clone()
+        .map_or(scenario::RoadFiles::Relative, |r| {
+            scenario::RoadFiles::Recorded(Box::new(r))
+        });
     let sc = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
         .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
     let outcome = rebuild(&stored, &sc).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
@@ -165,7 +240,7 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
 
 /// Renders the report of an outcome in one format.
 pub fn render(sc: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Result<String> {
-    let r = model::build(sc, outcome);
+    let r = view::build(sc, outcome);
     Ok(match format {
         Format::Json => serde_json::to_string_pretty(&r)? + "\n",
         Format::Table => text::render(&r, false),
@@ -182,8 +257,18 @@ pub fn report(dir: &Path, format: Format) -> anyhow::Result<String> {
 
 /// The colour scale of every heatmap (viridis, five stops): `t` from 0 (low) to 1 (high).
 pub(crate) fn scale_color(t: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [[68.0, 1.0, 84.0], [59.0, 82.0, 139.0], [33.0, 145.0, 140.0], [94.0, 201.0, 98.0], [253.0, 231.0, 37.0]];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * (STOPS.len() - 1) as f64;
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * (STOPS.len() - 1) as f64;
     let i = (t.floor() as usize).min(STOPS.len() - 2);
     let f = t - i as f64;
     std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)

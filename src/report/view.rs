@@ -6,10 +6,12 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::comfort::comfort_band;
-use crate::model::{EdgeSpread, Frequency, Limit, Outcome, Point, Range, StageResult, describe_diverged};
-use crate::plan::Stage;
+use crate::method::outcome::{
+    EdgeSpread, Frequency, Limit, Outcome, Point, Range, StageResult, describe_diverged,
+};
+use crate::method::plan::Stage;
 use crate::scenario::Scenario;
+use crate::sim::comfort::comfort_band;
 use crate::vehicle::{FrequencySummary, Load, Suspension};
 
 /// Most seeds drawn as one curve each in the sweeps; with more, the figures draw per speed
@@ -51,7 +53,10 @@ pub struct LoadFreq {
 
 impl From<&Frequency> for LoadFreq {
     fn from(f: &Frequency) -> Self {
-        LoadFreq { empty: Freq::from(*f.load(Load::Empty)), full: Freq::from(*f.load(Load::Full)) }
+        LoadFreq {
+            empty: Freq::from(*f.load(Load::Empty)),
+            full: Freq::from(*f.load(Load::Full)),
+        }
     }
 }
 
@@ -138,16 +143,31 @@ impl CornerReport {
     pub fn lines(&self) -> Vec<(&'static str, String)> {
         let stop = |s: &Option<StopReport>| {
             s.as_ref().map_or("none".to_string(), |s| {
-                let t: Vec<String> = s.force_n.iter().map(|p| format!("{} mm {} N", p[0], p[1])).collect();
+                let t: Vec<String> = s
+                    .force_n
+                    .iter()
+                    .map(|p| format!("{} mm {} N", p[0], p[1]))
+                    .collect();
                 format!("clearance {} mm, {}", s.clearance_mm, t.join(", "))
             })
         };
         let damper = match (self.damper_knees_m_s, self.damper_slope_after_knee) {
-            (Some(k), Some(s)) => format!("blow-off, knees {} m/s tension, {} m/s compression, slope after the knee {s}", k[0], k[1]),
+            (Some(k), Some(s)) => format!(
+                "blow-off, knees {} m/s tension, {} m/s compression, slope after the knee {s}",
+                k[0], k[1]
+            ),
             _ => "linear in each direction".into(),
         };
         let mut l = vec![
-            ("tire lift-off", if self.lift_off { "yes" } else { "no (linear tire)" }.to_string()),
+            (
+                "tire lift-off",
+                if self.lift_off {
+                    "yes"
+                } else {
+                    "no (linear tire)"
+                }
+                .to_string(),
+            ),
             ("bump stop", stop(&self.bump_stop)),
             ("rebound stop", stop(&self.rebound_stop)),
             ("damper", damper),
@@ -171,8 +191,24 @@ impl ChosenCell {
     /// Index1–7 as the tables print them (4 decimals for the accelerations and Index3, 2 for
     /// the millimetres), `null` where a value is missing.
     pub fn index_texts(&self, null: &str) -> [String; 7] {
-        let v = [self.index1, self.index2, self.index3, self.index4, self.index5, self.index6, self.index7];
-        std::array::from_fn(|i| v[i].map_or(null.to_string(), |x| if i < 3 { format!("{x:.4}") } else { format!("{x:.2}") }))
+        let v = [
+            self.index1,
+            self.index2,
+            self.index3,
+            self.index4,
+            self.index5,
+            self.index6,
+            self.index7,
+        ];
+        std::array::from_fn(|i| {
+            v[i].map_or(null.to_string(), |x| {
+                if i < 3 {
+                    format!("{x:.4}")
+                } else {
+                    format!("{x:.2}")
+                }
+            })
+        })
     }
 }
 
@@ -352,7 +388,12 @@ fn road_report(sc: &Scenario) -> Option<RoadReport> {
         .iter()
         .zip(sc.road_laps())
         .filter(|(_, laps)| *laps > 1.0 + 1e-9)
-        .map(|(v, laps)| format!("at {v} km/h a run covers the {:.1} m profile {laps:.2} times: it is repeated", s.length_m))
+        .map(|(v, laps)| {
+            format!(
+                "at {v} km/h a run covers the {:.1} m profile {laps:.2} times: it is repeated",
+                s.length_m
+            )
+        })
         .collect();
     Some(RoadReport {
         file: src.file.clone(),
@@ -390,7 +431,9 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
         speeds_kmh: sc.speeds_kmh.clone(),
         seeds: sc.seeds.clone(),
         // A profile names its contact length with the road (its moving average, not the envelope).
-        tire_contact_length_m: (sc.road.contact_length_m > 0.0 && !matches!(sc.road.kind, crate::road::RoadKind::Profile(_))).then_some(sc.road.contact_length_m),
+        tire_contact_length_m: (sc.road.contact_length_m > 0.0
+            && !matches!(sc.road.kind, crate::road::RoadKind::Profile(_)))
+        .then_some(sc.road.contact_length_m),
         initial: Initial {
             stiffness_n_per_mm: init.stiffness_n_per_m / 1e3,
             damping_ns_per_mm: init.tension_damping_ns_per_m / 1e3,
@@ -398,7 +441,10 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
             damping_ratio: sc.initial.damping_ratio,
             frequency: LoadFreq::from(&Frequency::of(sc, &init)),
         },
-        map: stages.iter().find(|st| st.stage == Stage::Map).map(|st| map_report(sc, st)),
+        map: stages
+            .iter()
+            .find(|st| st.stage == Stage::Map)
+            .map(|st| map_report(sc, st)),
         stages: stages
             .iter()
             .filter(|st| st.stage != Stage::Map)
@@ -411,21 +457,34 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
                     grid: st.points.iter().map(|p| p.value).collect(),
                     coefficients: st.points.iter().map(|p| p.coefficient).collect(),
                     feasible_ranges: pairs(&st.ranges),
-                    range_limits: st.ranges.iter().map(|r| [r.low_limit, r.high_limit]).collect(),
-                    feasible_ranges_per_seed: st.ranges_per_seed.iter().map(|(s, r)| (s.to_string(), pairs(r))).collect(),
+                    range_limits: st
+                        .ranges
+                        .iter()
+                        .map(|r| [r.low_limit, r.high_limit])
+                        .collect(),
+                    feasible_ranges_per_seed: st
+                        .ranges_per_seed
+                        .iter()
+                        .map(|(s, r)| (s.to_string(), pairs(r)))
+                        .collect(),
                     any_feasible: st.any_feasible,
                     binding_limit: st.binding,
                     start: st.points[st.start].value,
                     chosen: p.value,
                     chosen_point: p.index,
-                    diverged: st.diverged().map(|(p, c)| describe_diverged(st.stage, p, c)).collect(),
+                    diverged: st
+                        .diverged()
+                        .map(|(p, c)| describe_diverged(st.stage, p, c))
+                        .collect(),
                     edge_spread: st.edge_spread.clone(),
-                    seed_share: (sc.seeds.len() > 1).then(|| st.points.iter().map(|p| p.share).collect()),
+                    seed_share: (sc.seeds.len() > 1)
+                        .then(|| st.points.iter().map(|p| p.share).collect()),
                     chosen_indexes: p
                         .cells
                         .iter()
                         .map(|c| {
-                            let v = crate::indexes::engineering_units(&c.indexes).map(|x| (!c.diverged).then_some(x));
+                            let v = crate::method::indexes::engineering_units(&c.indexes)
+                                .map(|x| (!c.diverged).then_some(x));
                             ChosenCell {
                                 speed_kmh: c.speed_kmh,
                                 seed: c.seed,
@@ -437,23 +496,61 @@ pub fn build(sc: &Scenario, outcome: &Outcome) -> Report {
                                 index6: v[5],
                                 index7: v[6],
                                 feasible: c.feasible,
-                                weighted_rms_empty_m_s2: (!c.diverged).then_some(c.empty.weighted_rms_m_s2),
-                                weighted_rms_full_m_s2: (!c.diverged).then_some(c.full.weighted_rms_m_s2),
-                                comfort_empty: (!c.diverged).then(|| comfort_band(c.empty.weighted_rms_m_s2)),
-                                comfort_full: (!c.diverged).then(|| comfort_band(c.full.weighted_rms_m_s2)),
-                                peak_tire_load_coefficient_empty: (!c.diverged).then_some(c.empty.peak_tire_load_coefficient),
-                                time_off_ground_empty_s: (!c.diverged).then_some(c.empty.time_off_ground_s),
-                                time_off_ground_full_s: (!c.diverged && !sc.vehicle.corner.is_paper()).then_some(c.full.time_off_ground_s),
-                                bump_stop_contact_empty_s: c.empty.bump_stop_contact_s.filter(|_| !c.diverged),
-                                bump_stop_contact_full_s: c.full.bump_stop_contact_s.filter(|_| !c.diverged),
-                                peak_bump_stop_force_empty_n: c.empty.peak_bump_stop_force_n.filter(|_| !c.diverged),
-                                peak_bump_stop_force_full_n: c.full.peak_bump_stop_force_n.filter(|_| !c.diverged),
-                                rebound_stop_contact_empty_s: c.empty.rebound_stop_contact_s.filter(|_| !c.diverged),
-                                rebound_stop_contact_full_s: c.full.rebound_stop_contact_s.filter(|_| !c.diverged),
-                                peak_rebound_stop_force_empty_n: c.empty.peak_rebound_stop_force_n.filter(|_| !c.diverged),
-                                peak_rebound_stop_force_full_n: c.full.peak_rebound_stop_force_n.filter(|_| !c.diverged),
-                                peak_tire_force_empty_n: c.empty.peak_tire_force_n.filter(|_| !c.diverged),
-                                peak_tire_force_full_n: c.full.peak_tire_force_n.filter(|_| !c.diverged),
+                                weighted_rms_empty_m_s2: (!c.diverged)
+                                    .then_some(c.empty.weighted_rms_m_s2),
+                                weighted_rms_full_m_s2: (!c.diverged)
+                                    .then_some(c.full.weighted_rms_m_s2),
+                                comfort_empty: (!c.diverged)
+                                    .then(|| comfort_band(c.empty.weighted_rms_m_s2)),
+                                comfort_full: (!c.diverged)
+                                    .then(|| comfort_band(c.full.weighted_rms_m_s2)),
+                                peak_tire_load_coefficient_empty: (!c.diverged)
+                                    .then_some(c.empty.peak_tire_load_coefficient),
+                                time_off_ground_empty_s: (!c.diverged)
+                                    .then_some(c.empty.time_off_ground_s),
+                                time_off_ground_full_s: (!c.diverged
+                                    && !sc.vehicle.corner.is_paper())
+                                .then_some(c.full.time_off_ground_s),
+                                bump_stop_contact_empty_s: c
+                                    .empty
+                                    .bump_stop_contact_s
+                                    .filter(|_| !c.diverged),
+                                bump_stop_contact_full_s: c
+                                    .full
+                                    .bump_stop_contact_s
+                                    .filter(|_| !c.diverged),
+                                peak_bump_stop_force_empty_n: c
+                                    .empty
+                                    .peak_bump_stop_force_n
+                                    .filter(|_| !c.diverged),
+                                peak_bump_stop_force_full_n: c
+                                    .full
+                                    .peak_bump_stop_force_n
+                                    .filter(|_| !c.diverged),
+                                rebound_stop_contact_empty_s: c
+                                    .empty
+                                    .rebound_stop_contact_s
+                                    .filter(|_| !c.diverged),
+                                rebound_stop_contact_full_s: c
+                                    .full
+                                    .rebound_stop_contact_s
+                                    .filter(|_| !c.diverged),
+                                peak_rebound_stop_force_empty_n: c
+                                    .empty
+                                    .peak_rebound_stop_force_n
+                                    .filter(|_| !c.diverged),
+                                peak_rebound_stop_force_full_n: c
+                                    .full
+                                    .peak_rebound_stop_force_n
+                                    .filter(|_| !c.diverged),
+                                peak_tire_force_empty_n: c
+                                    .empty
+                                    .peak_tire_force_n
+                                    .filter(|_| !c.diverged),
+                                peak_tire_force_full_n: c
+                                    .full
+                                    .peak_tire_force_n
+                                    .filter(|_| !c.diverged),
                             }
                         })
                         .collect(),
@@ -505,7 +602,12 @@ fn boundary(columns: &[MapColumn]) -> Vec<BoundaryPart> {
                 (Some(l), Some(part)) if part.limit == l => part.x_to = c.x,
                 (Some(l), _) => {
                     parts.extend(open.take());
-                    open = Some(BoundaryPart { edge, x_from: c.x, x_to: c.x, limit: l });
+                    open = Some(BoundaryPart {
+                        edge,
+                        x_from: c.x,
+                        x_to: c.x,
+                        limit: l,
+                    });
                 }
                 (None, _) => parts.extend(open.take()),
             }
@@ -522,7 +624,11 @@ pub fn map_report(sc: &Scenario, st: &StageResult) -> MapReport {
         .columns
         .iter()
         .zip(&g.x_values)
-        .map(|(c, &x)| MapColumn { x, intervals: pairs(c), limits: c.iter().map(|r| [r.low_limit, r.high_limit]).collect() })
+        .map(|(c, &x)| MapColumn {
+            x,
+            intervals: pairs(c),
+            limits: c.iter().map(|r| [r.low_limit, r.high_limit]).collect(),
+        })
         .collect();
     let best = st.any_feasible.then(|| map_point(st, st.chosen_point()));
     MapReport {
@@ -549,11 +655,17 @@ pub fn map_report(sc: &Scenario, st: &StageResult) -> MapReport {
                 choice: on_map(&q.design),
                 feasible: q.feasible,
                 objective: q.objective,
-                best_vs_sequential_percent: best.as_ref().map(|b| (b.objective - q.objective) / q.objective * 100.0),
+                best_vs_sequential_percent: best
+                    .as_ref()
+                    .map(|b| (b.objective - q.objective) / q.objective * 100.0),
             }
         }),
         best,
-        pareto_front: m.pareto.iter().map(|&i| map_point(st, &st.points[i])).collect(),
+        pareto_front: m
+            .pareto
+            .iter()
+            .map(|&i| map_point(st, &st.points[i]))
+            .collect(),
     }
 }
 
@@ -562,12 +674,17 @@ fn corner_report(sc: &Scenario) -> Option<CornerReport> {
     if c.is_paper() {
         return None;
     }
-    let stop = |s: &crate::corner::Stop| StopReport { clearance_mm: s.clearance_m * 1e3, force_n: s.table().iter().map(|p| [p[0] * 1e3, p[1]]).collect() };
+    let stop = |s: &crate::vehicle::corner::Stop| StopReport {
+        clearance_mm: s.clearance_m * 1e3,
+        force_n: s.table().iter().map(|p| [p[0] * 1e3, p[1]]).collect(),
+    };
     Some(CornerReport {
         lift_off: c.lift_off,
         bump_stop: c.bump_stop.as_ref().map(stop),
         rebound_stop: c.rebound_stop.as_ref().map(stop),
-        damper_knees_m_s: c.damper.map(|d| [d.tension_knee_m_s, d.compression_knee_m_s]),
+        damper_knees_m_s: c
+            .damper
+            .map(|d| [d.tension_knee_m_s, d.compression_knee_m_s]),
         damper_slope_after_knee: c.damper.map(|d| d.slope_after_knee),
         spring: c.spring.as_str(),
         bump_stop_force_cap_n: sc.bump_stop_force_cap,
@@ -575,4 +692,3 @@ fn corner_report(sc: &Scenario) -> Option<CornerReport> {
         frequency_domain: FREQUENCY_DOMAIN_NOTE,
     })
 }
-

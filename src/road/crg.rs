@@ -76,7 +76,10 @@ fn strip(line: &str) -> &str {
 
 /// The lateral offset in a long section's name (`long section at v = -1.500,m`), if any.
 fn v_of_name(name: &str) -> Option<f64> {
-    let at = name.to_ascii_lowercase().find("v =").or_else(|| name.to_ascii_lowercase().find("v="))?;
+    let at = name
+        .to_ascii_lowercase()
+        .find("v =")
+        .or_else(|| name.to_ascii_lowercase().find("v="))?;
     let rest = &name[at..];
     let rest = &rest[rest.find('=')? + 1..];
     rest.split(',').next()?.trim().parse().ok()
@@ -96,10 +99,18 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
     let mut data_start = None;
     let mut line_no = 0;
     while pos < bytes.len() {
-        let end = bytes[pos..].iter().position(|&b| b == b'\n').map_or(bytes.len(), |i| pos + i);
+        let end = bytes[pos..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |i| pos + i);
         line_no += 1;
         // ISO-8859-1: every byte is a character.
-        let line: String = bytes[pos..end].iter().map(|&b| b as char).collect::<String>().trim_end_matches('\r').to_owned();
+        let line: String = bytes[pos..end]
+            .iter()
+            .map(|&b| b as char)
+            .collect::<String>()
+            .trim_end_matches('\r')
+            .to_owned();
         pos = (end + 1).min(bytes.len());
         if line.starts_with("$$$$") {
             data_start = Some((pos, line_no));
@@ -110,8 +121,13 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
     let Some((data_start, sep_line)) = data_start else {
         return Err("no data: the file has no `$$$$` line starting the data block".into());
     };
-    if !lines.first().is_some_and(|(_, l)| l.trim_start().to_ascii_uppercase().starts_with("$CT")) {
-        return Err("line 1: not an OpenCRG file (it must start with a `$CT` comment block)".into());
+    if !lines
+        .first()
+        .is_some_and(|(_, l)| l.trim_start().to_ascii_uppercase().starts_with("$CT"))
+    {
+        return Err(
+            "line 1: not an OpenCRG file (it must start with a `$CT` comment block)".into(),
+        );
     }
 
     // Header blocks.
@@ -126,7 +142,9 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         if let Some(rest) = line.strip_prefix('$') {
             block = strip(rest).trim().to_ascii_uppercase();
             if block == "ROAD_CRG_FILE" {
-                return Err(format!("line {n}: $ROAD_CRG_FILE refers to another file: give the file that holds the data"));
+                return Err(format!(
+                    "line {n}: $ROAD_CRG_FILE refers to another file: give the file that holds the data"
+                ));
             }
             continue;
         }
@@ -139,15 +157,27 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
                 let Some((k, v)) = l.split_once('=') else {
                     return Err(format!("line {n}: {:?} is not `KEY = value`", l.trim()));
                 };
-                let v: f64 = v.trim().parse().map_err(|_| format!("line {n}: {} = {:?} is not a number", k.trim(), v.trim()))?;
+                let v: f64 = v.trim().parse().map_err(|_| {
+                    format!("line {n}: {} = {:?} is not a number", k.trim(), v.trim())
+                })?;
                 keys.push((k.trim().to_ascii_uppercase(), v, *n));
             }
             "KD_DEFINITION" => {
                 let t = l.trim();
                 if let Some(f) = t.strip_prefix("#:") {
-                    format = Some(Format::parse(f).ok_or_else(|| format!("line {n}: data format {:?} is not one of LRFI, LDFI, KRBI, KDBI", f.trim()))?);
+                    format = Some(Format::parse(f).ok_or_else(|| {
+                        format!(
+                            "line {n}: data format {:?} is not one of LRFI, LDFI, KRBI, KDBI",
+                            f.trim()
+                        )
+                    })?);
                 } else if let Some(d) = t.strip_prefix("D:") {
-                    let name = d.split(',').next().unwrap_or("").trim().to_ascii_lowercase();
+                    let name = d
+                        .split(',')
+                        .next()
+                        .unwrap_or("")
+                        .trim()
+                        .to_ascii_lowercase();
                     let kind = if name.starts_with("long section") {
                         Channel::Long
                     } else if name.contains("slope") {
@@ -163,13 +193,21 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
             _ => {}
         }
     }
-    let key = |k: &str| keys.iter().find(|(name, ..)| name == k).map(|&(_, v, n)| (v, n));
+    let key = |k: &str| {
+        keys.iter()
+            .find(|(name, ..)| name == k)
+            .map(|&(_, v, n)| (v, n))
+    };
     let format = format.ok_or("no data format: the $KD_Definition block needs a `#:LRFI`, `#:LDFI`, `#:KRBI` or `#:KDBI` line")?;
-    let (increment, inc_line) = key("REFERENCE_LINE_INCREMENT").ok_or("$ROAD_CRG has no REFERENCE_LINE_INCREMENT (the spacing of the cross sections)")?;
+    let (increment, inc_line) = key("REFERENCE_LINE_INCREMENT")
+        .ok_or("$ROAD_CRG has no REFERENCE_LINE_INCREMENT (the spacing of the cross sections)")?;
     if !(increment.is_finite() && increment > 0.0) {
-        return Err(format!("line {inc_line}: REFERENCE_LINE_INCREMENT = {increment} must be > 0"));
+        return Err(format!(
+            "line {inc_line}: REFERENCE_LINE_INCREMENT = {increment} must be > 0"
+        ));
     }
-    let longs: Vec<&(Channel, String, usize)> = channels.iter().filter(|c| c.0 == Channel::Long).collect();
+    let longs: Vec<&(Channel, String, usize)> =
+        channels.iter().filter(|c| c.0 == Channel::Long).collect();
     if longs.is_empty() {
         return Err("no long sections: $KD_Definition defines no `D:long section` channel".into());
     }
@@ -206,8 +244,16 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         }
         (0..longs.len()).map(|k| r + k as f64 * i).collect()
     };
-    if let Some(w) = v_m.windows(2).position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
-        return Err(format!("line {}: long sections must be in increasing v (right to left); {} follows {}", longs[w + 1].2, v_m[w + 1], v_m[w]));
+    if let Some(w) = v_m
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        return Err(format!(
+            "line {}: long sections must be in increasing v (right to left); {} follows {}",
+            longs[w + 1].2,
+            v_m[w + 1],
+            v_m[w]
+        ));
     }
 
     // Data rows.
@@ -221,7 +267,9 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         return Err("no data: the data block after the `$$$$` line holds no rows".into());
     }
     let rows = values.len();
-    if let (Some((s, _)), Some((e, n))) = (key("REFERENCE_LINE_START_U"), key("REFERENCE_LINE_END_U")) {
+    if let (Some((s, _)), Some((e, n))) =
+        (key("REFERENCE_LINE_START_U"), key("REFERENCE_LINE_END_U"))
+    {
         let expected = ((e - s) / increment).round() as i64 + 1;
         if expected != rows as i64 {
             return Err(format!(
@@ -235,13 +283,22 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
     if let Some(c) = col(Channel::Slope) {
         for i in 1..rows {
             let (a, b) = (values[i - 1][c], values[i][c]);
-            let s = if a.is_finite() && b.is_finite() { 0.5 * (a + b) } else { 0.0 };
+            let s = if a.is_finite() && b.is_finite() {
+                0.5 * (a + b)
+            } else {
+                0.0
+            };
             zref[i] = zref[i - 1] + s * increment;
         }
     }
     let bank = col(Channel::Banking);
     let mut z = Vec::with_capacity(longs.len());
-    let long_cols: Vec<usize> = channels.iter().enumerate().filter(|(_, c)| c.0 == Channel::Long).map(|(i, _)| i).collect();
+    let long_cols: Vec<usize> = channels
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.0 == Channel::Long)
+        .map(|(i, _)| i)
+        .collect();
     for (k, &c) in long_cols.iter().enumerate() {
         z.push(
             (0..rows)
@@ -252,11 +309,25 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
                 .collect(),
         );
     }
-    Ok(Crg { format, increment_m: increment, v_m, z })
+    Ok(Crg {
+        format,
+        increment_m: increment,
+        v_m,
+        z,
+    })
 }
 
-fn text_rows(data: &[u8], nch: usize, format: Format, sep_line: usize) -> Result<Vec<Vec<f64>>, String> {
-    let (width, per_record) = if format == Format::Lrfi { (10, 8) } else { (20, 4) };
+fn text_rows(
+    data: &[u8],
+    nch: usize,
+    format: Format,
+    sep_line: usize,
+) -> Result<Vec<Vec<f64>>, String> {
+    let (width, per_record) = if format == Format::Lrfi {
+        (10, 8)
+    } else {
+        (20, 4)
+    };
     let records_per_row = nch.div_ceil(per_record);
     let text: String = data.iter().map(|&b| b as char).collect();
     let mut rows = Vec::new();
@@ -270,9 +341,16 @@ fn text_rows(data: &[u8], nch: usize, format: Format, sep_line: usize) -> Result
         }
         let chars: Vec<char> = line.chars().collect();
         if chars.len() > 80 {
-            return Err(format!("line {n}: a record is at most 80 characters ({} here)", chars.len()));
+            return Err(format!(
+                "line {n}: a record is at most 80 characters ({} here)",
+                chars.len()
+            ));
         }
-        let expect = if rec_in_row + 1 == records_per_row { nch - rec_in_row * per_record } else { per_record };
+        let expect = if rec_in_row + 1 == records_per_row {
+            nch - rec_in_row * per_record
+        } else {
+            per_record
+        };
         let fields = chars.len().div_ceil(width);
         if fields != expect {
             return Err(format!(
@@ -282,12 +360,15 @@ fn text_rows(data: &[u8], nch: usize, format: Format, sep_line: usize) -> Result
             ));
         }
         for f in 0..fields {
-            let s: String = chars[f * width..((f + 1) * width).min(chars.len())].iter().collect();
+            let s: String = chars[f * width..((f + 1) * width).min(chars.len())]
+                .iter()
+                .collect();
             let t = s.trim();
             let v = if t.starts_with('*') {
                 f64::NAN
             } else {
-                t.parse::<f64>().map_err(|_| format!("line {n}, number {}: {t:?} is not a number", f + 1))?
+                t.parse::<f64>()
+                    .map_err(|_| format!("line {n}, number {}: {t:?} is not a number", f + 1))?
             };
             row.push(v);
         }
@@ -298,7 +379,10 @@ fn text_rows(data: &[u8], nch: usize, format: Format, sep_line: usize) -> Result
         }
     }
     if !row.is_empty() {
-        return Err(format!("the data ends inside a row: its last row has {} of {nch} numbers", row.len()));
+        return Err(format!(
+            "the data ends inside a row: its last row has {} of {nch} numbers",
+            row.len()
+        ));
     }
     Ok(rows)
 }
@@ -315,7 +399,13 @@ fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>,
     let size = if format == Format::Krbi { 4 } else { 8 };
     let vals: Vec<f64> = data
         .chunks_exact(size)
-        .map(|c| if size == 4 { f32::from_be_bytes([c[0], c[1], c[2], c[3]]) as f64 } else { f64::from_be_bytes(c.try_into().expect("8 bytes")) })
+        .map(|c| {
+            if size == 4 {
+                f32::from_be_bytes([c[0], c[1], c[2], c[3]]) as f64
+            } else {
+                f64::from_be_bytes(c.try_into().expect("8 bytes"))
+            }
+        })
         .collect();
     let rows = vals.len() / nch;
     if let Some(i) = vals[rows * nch..].iter().position(|v| !v.is_nan()) {
@@ -328,7 +418,9 @@ fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>,
     }
     // Padding is at most one record's worth; a whole NaN row at the end is padding too.
     let mut out: Vec<Vec<f64>> = vals.chunks_exact(nch).map(<[f64]>::to_vec).collect();
-    while out.last().is_some_and(|r| r.iter().all(|v| v.is_nan())) && out.len() * nch * size > data.len() - 80 {
+    while out.last().is_some_and(|r| r.iter().all(|v| v.is_nan()))
+        && out.len() * nch * size > data.len() - 80
+    {
         out.pop();
     }
     Ok(out)
@@ -340,13 +432,32 @@ fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>,
 pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, String> {
     let (lo, hi) = (c.v_m[0], *c.v_m.last().expect("at least one section"));
     if !(v >= lo - 1e-9 && v <= hi + 1e-9) {
-        return Err(format!("lateral_m = {v} is outside the road: its long sections span v = {lo} to {hi} m"));
+        return Err(format!(
+            "lateral_m = {v} is outside the road: its long sections span v = {lo} to {hi} m"
+        ));
     }
-    let k = c.v_m.iter().rposition(|&s| s <= v + 1e-9).unwrap_or(0).min(c.v_m.len().saturating_sub(2));
-    let (a, b, w) = if c.v_m.len() == 1 { (0, 0, 0.0) } else { (k, k + 1, ((v - c.v_m[k]) / (c.v_m[k + 1] - c.v_m[k])).clamp(0.0, 1.0)) };
+    let k = c
+        .v_m
+        .iter()
+        .rposition(|&s| s <= v + 1e-9)
+        .unwrap_or(0)
+        .min(c.v_m.len().saturating_sub(2));
+    let (a, b, w) = if c.v_m.len() == 1 {
+        (0, 0, 0.0)
+    } else {
+        (
+            k,
+            k + 1,
+            ((v - c.v_m[k]) / (c.v_m[k + 1] - c.v_m[k])).clamp(0.0, 1.0),
+        )
+    };
     for s in [a, b] {
         if c.z[s].iter().all(|z| z.is_nan()) {
-            return Err(format!("long section {} (v = {} m) holds only NaN: there is no road there", s + 1, c.v_m[s]));
+            return Err(format!(
+                "long section {} (v = {} m) holds only NaN: there is no road there",
+                s + 1,
+                c.v_m[s]
+            ));
         }
     }
     let rows = c.z[0].len();
@@ -358,14 +469,32 @@ pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, String> {
             }
             // Nearest finite value of this cross section, towards the reference line first.
             (1..c.v_m.len()).find_map(|d| {
-                let toward = if c.v_m[s] > 0.0 { s.checked_sub(d) } else { Some(s + d).filter(|&j| j < c.v_m.len()) };
-                let away = if c.v_m[s] > 0.0 { Some(s + d).filter(|&j| j < c.v_m.len()) } else { s.checked_sub(d) };
-                [toward, away].into_iter().flatten().map(|j| c.z[j][i]).find(|z| z.is_finite())
+                let toward = if c.v_m[s] > 0.0 {
+                    s.checked_sub(d)
+                } else {
+                    Some(s + d).filter(|&j| j < c.v_m.len())
+                };
+                let away = if c.v_m[s] > 0.0 {
+                    Some(s + d).filter(|&j| j < c.v_m.len())
+                } else {
+                    s.checked_sub(d)
+                };
+                [toward, away]
+                    .into_iter()
+                    .flatten()
+                    .map(|j| c.z[j][i])
+                    .find(|z| z.is_finite())
             })
         };
         match (at(a), at(b)) {
             (Some(za), Some(zb)) => out.push(za + w * (zb - za)),
-            _ => return Err(format!("data row {} (u = {} m): the cross section holds only NaN", i + 1, i as f64 * c.increment_m)),
+            _ => {
+                return Err(format!(
+                    "data row {} (u = {} m): the cross section holds only NaN",
+                    i + 1,
+                    i as f64 * c.increment_m
+                ));
+            }
         }
     }
     Ok(out)

@@ -9,6 +9,10 @@
 //! With a contact length the tire follows the road enveloped by a first-order low-pass
 //! (§3.5), stepped in the same RK4.
 
+pub mod crg;
+pub mod profile;
+pub mod roughness;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -21,7 +25,17 @@ pub const N0_PER_M: f64 = 0.1;
 pub const F0_HZ: f64 = 0.0628;
 
 /// ISO 8608 road class (the same classes as GB/T 7031).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 pub enum Grade {
     A,
     B,
@@ -34,7 +48,16 @@ pub enum Grade {
 }
 
 impl Grade {
-    pub const ALL: [Grade; 8] = [Grade::A, Grade::B, Grade::C, Grade::D, Grade::E, Grade::F, Grade::G, Grade::H];
+    pub const ALL: [Grade; 8] = [
+        Grade::A,
+        Grade::B,
+        Grade::C,
+        Grade::D,
+        Grade::E,
+        Grade::F,
+        Grade::G,
+        Grade::H,
+    ];
 
     /// Geometric-mean roughness `Gq(n0)` at `n0 = 0.1 1/m`, m³.
     pub fn gq_n0_m3(self) -> f64 {
@@ -51,14 +74,23 @@ impl Grade {
     /// The class's band of `Gq(n0)`, m³: `[lower, upper)` (A from 0, H without end).
     pub fn band_m3(self) -> (f64, f64) {
         let g = self.gq_n0_m3();
-        (if self == Grade::A { 0.0 } else { 0.5 * g }, if self == Grade::H { f64::INFINITY } else { 2.0 * g })
+        (
+            if self == Grade::A { 0.0 } else { 0.5 * g },
+            if self == Grade::H {
+                f64::INFINITY
+            } else {
+                2.0 * g
+            },
+        )
     }
 
     pub fn parse(s: &str) -> Result<Self, ParamError> {
         Self::ALL
             .into_iter()
             .find(|g| g.as_str().eq_ignore_ascii_case(s))
-            .ok_or_else(|| ParamError::new("grade", format!("{s:?}"), "one of A, B, C, D, E, F, G, H"))
+            .ok_or_else(|| {
+                ParamError::new("grade", format!("{s:?}"), "one of A, B, C, D, E, F, G, H")
+            })
     }
 
     pub fn as_str(self) -> &'static str {
@@ -82,7 +114,9 @@ pub fn road_gain(grade: Grade, speed_m_s: f64) -> f64 {
 }
 
 /// Shape of one bump, given over its length in distance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PulseShape {
     /// `h·(1 − cos(2πx/L))/2`: smooth bump, zero slope at both ends.
@@ -116,7 +150,10 @@ impl Pulse {
         match self.shape {
             PulseShape::Cosine => {
                 let a = std::f64::consts::TAU * u;
-                (0.5 * h * (1.0 - a.cos()), 0.5 * h * a.sin() * std::f64::consts::TAU / l)
+                (
+                    0.5 * h * (1.0 - a.cos()),
+                    0.5 * h * a.sin() * std::f64::consts::TAU / l,
+                )
             }
             PulseShape::Triangle => {
                 if u < 0.5 {
@@ -154,7 +191,10 @@ impl PulseTrain {
         {
             return (0.0, 0.0);
         }
-        let p = Pulse { start_m: self.pulse.start_m + i * self.spacing_m, ..self.pulse };
+        let p = Pulse {
+            start_m: self.pulse.start_m + i * self.spacing_m,
+            ..self.pulse
+        };
         p.profile(x)
     }
 }
@@ -170,13 +210,27 @@ pub struct Segment {
 #[derive(Debug, Clone, PartialEq)]
 pub enum RoadKind {
     /// A measured long section (docs/model.md §3.6).
-    Profile(std::sync::Arc<crate::profile::ProfileRoad>),
-    Random { grade: Grade },
-    SinglePulse { pulse: Pulse },
-    Sine { amplitude_m: f64, wavelength_m: f64 },
-    PulseTrain { train: PulseTrain },
-    RandomPulse { grade: Grade, train: PulseTrain },
-    Hybrid { segments: Vec<Segment> },
+    Profile(std::sync::Arc<crate::road::profile::ProfileRoad>),
+    Random {
+        grade: Grade,
+    },
+    SinglePulse {
+        pulse: Pulse,
+    },
+    Sine {
+        amplitude_m: f64,
+        wavelength_m: f64,
+    },
+    PulseTrain {
+        train: PulseTrain,
+    },
+    RandomPulse {
+        grade: Grade,
+        train: PulseTrain,
+    },
+    Hybrid {
+        segments: Vec<Segment>,
+    },
 }
 
 impl RoadKind {
@@ -197,8 +251,13 @@ impl RoadKind {
         let x = v * t;
         let (z, dzdx) = match self {
             RoadKind::SinglePulse { pulse } => pulse.profile(x),
-            RoadKind::PulseTrain { train } | RoadKind::RandomPulse { train, .. } => train.profile(x),
-            RoadKind::Sine { amplitude_m, wavelength_m } => {
+            RoadKind::PulseTrain { train } | RoadKind::RandomPulse { train, .. } => {
+                train.profile(x)
+            }
+            RoadKind::Sine {
+                amplitude_m,
+                wavelength_m,
+            } => {
                 let k = std::f64::consts::TAU / wavelength_m;
                 (amplitude_m * (k * x).sin(), amplitude_m * k * (k * x).cos())
             }
@@ -226,7 +285,10 @@ pub struct Road {
 impl Road {
     /// The paper's road: the tire follows the profile at a point.
     pub fn point(kind: RoadKind) -> Self {
-        Road { kind, contact_length_m: 0.0 }
+        Road {
+            kind,
+            contact_length_m: 0.0,
+        }
     }
 
     pub fn name(&self) -> &'static str {
@@ -329,8 +391,17 @@ struct Envelope {
 
 impl Envelope {
     /// A placeholder for the point follower's loop, never applied.
-    const NONE: Envelope =
-        Envelope { inv_tau: 0.0, ea: [0.0; 5], eb: [[0.0; 4]; 5], e: 0.0, fr: [0.0; 5], fu: [0.0; 5], ga: [0.0; 4], gr: [0.0; 4], gu: [0.0; 4] };
+    const NONE: Envelope = Envelope {
+        inv_tau: 0.0,
+        ea: [0.0; 5],
+        eb: [[0.0; 4]; 5],
+        e: 0.0,
+        fr: [0.0; 5],
+        fu: [0.0; 5],
+        ga: [0.0; 4],
+        gr: [0.0; 4],
+        gu: [0.0; 4],
+    };
 
     fn new(tau: f64, dt: f64, (ra, rb): ([f64; 5], [f64; 5])) -> Self {
         let inv_tau = 1.0 / tau;
@@ -345,7 +416,8 @@ impl Envelope {
                 eb[i] = std::array::from_fn(|j| fractions[i] * dt * kb[i - 1][j]);
             }
             ka[i] = -inv_tau * ea[i];
-            kb[i] = std::array::from_fn(|j| -inv_tau * eb[i][j] + if j == i { inv_tau } else { 0.0 });
+            kb[i] =
+                std::array::from_fn(|j| -inv_tau * eb[i][j] + if j == i { inv_tau } else { 0.0 });
         }
         let w = [1.0, 2.0, 2.0, 1.0];
         ea[4] = 1.0 + dt / 6.0 * (0..4).map(|i| w[i] * ka[i]).sum::<f64>();
@@ -417,11 +489,19 @@ impl RoadGen {
     /// A generator stepping at `dt / 2^refine` whose noise, averaged over each block of
     /// `2^refine` steps, equals that of `new(kind, speed, dt, seed)`: the same road
     /// realisation resolved more finely.
-    pub fn with_refinement(road: impl Into<Road>, speed_m_s: f64, dt: f64, seed: u64, refine: u32) -> Self {
+    pub fn with_refinement(
+        road: impl Into<Road>,
+        speed_m_s: f64,
+        dt: f64,
+        seed: u64,
+        refine: u32,
+    ) -> Self {
         let road = road.into();
         let step_dt = dt / f64::from(1u32 << refine);
         let (ra, rb, ka, kb) = rk4_linear(road_pole(), step_dt);
-        let envelope = road.envelope_time_constant_s(speed_m_s).map(|tau| Envelope::new(tau, step_dt, (ra, rb)));
+        let envelope = road
+            .envelope_time_constant_s(speed_m_s)
+            .map(|tau| Envelope::new(tau, step_dt, (ra, rb)));
         let kind = road.kind;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0);
@@ -497,7 +577,9 @@ impl RoadGen {
             level.reverse();
             self.pending = level;
         }
-        self.pending.pop().expect("refined noise block is never empty")
+        self.pending
+            .pop()
+            .expect("refined noise block is never empty")
     }
 
     /// Fills `out` with the next `out.len()` steps.
@@ -508,7 +590,11 @@ impl RoadGen {
             let (v, dt) = (self.speed_m_s, self.dt);
             for s in out.iter_mut() {
                 let t = self.step as f64 * dt;
-                let start = if self.step == 0 { p.at(0.0) } else { self.profile_end };
+                let start = if self.step == 0 {
+                    p.at(0.0)
+                } else {
+                    self.profile_end
+                };
                 let mid = p.at(v * (t + 0.5 * dt));
                 let end = p.at(v * (t + dt));
                 *s = RoadStep {

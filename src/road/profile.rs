@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use sha2::{Digest, Sha256};
 
-use crate::crg;
+use crate::road::crg;
 
 /// Most a step between samples may differ from the mean spacing before the profile is
 /// refused (a gap or a jump would be smeared by resampling onto the even grid).
@@ -70,21 +70,36 @@ impl Profile {
 /// SHA-256 of a file, hex.
 pub fn sha256_file(path: &Path) -> std::io::Result<String> {
     let bytes = std::fs::read(path)?;
-    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
 }
 
 /// Reads a profile file: `.csv`, `.parquet` or `.crg` (by extension). The error names the
 /// file, the line or record, and what is wrong.
-pub fn read(path: &Path, given: &str, columns: &Columns, lateral_m: f64) -> Result<Profile, String> {
+pub fn read(
+    path: &Path,
+    given: &str,
+    columns: &Columns,
+    lateral_m: f64,
+) -> Result<Profile, String> {
     let name = path.display();
-    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    let meta = std::fs::metadata(path).map_err(|e| format!("{name}: cannot read the road file: {e}"))?;
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let meta =
+        std::fs::metadata(path).map_err(|e| format!("{name}: cannot read the road file: {e}"))?;
     if meta.is_dir() {
         return Err(format!("{name}: is a directory, not a road file"));
     }
-    let sha256 = sha256_file(path).map_err(|e| format!("{name}: cannot read the road file: {e}"))?;
+    let sha256 =
+        sha256_file(path).map_err(|e| format!("{name}: cannot read the road file: {e}"))?;
     if ext != "crg" && lateral_m != 0.0 {
-        return Err(format!("{name}: lateral_m = {lateral_m} applies to OpenCRG (.crg) files only: a {ext} file holds one long section"));
+        return Err(format!(
+            "{name}: lateral_m = {lateral_m} applies to OpenCRG (.crg) files only: a {ext} file holds one long section"
+        ));
     }
     let (x, z, lines, format) = match ext.as_str() {
         "csv" => {
@@ -97,14 +112,21 @@ pub fn read(path: &Path, given: &str, columns: &Columns, lateral_m: f64) -> Resu
         }
         "crg" => {
             if columns.distance.is_some() || columns.elevation.is_some() {
-                return Err(format!("{name}: distance_column and elevation_column apply to .csv and .parquet files, not OpenCRG"));
+                return Err(format!(
+                    "{name}: distance_column and elevation_column apply to .csv and .parquet files, not OpenCRG"
+                ));
             }
             let c = crg::read(path).map_err(|e| format!("{name}: {e}"))?;
             let z = crg::long_section(&c, lateral_m).map_err(|e| format!("{name}: {e}"))?;
             let x: Vec<f64> = (0..z.len()).map(|i| i as f64 * c.increment_m).collect();
             (x, z, None, c.format.as_str().to_string())
         }
-        _ => return Err(format!("{name}: unknown road file type {:?}: give a .csv, .parquet or .crg (OpenCRG) file", ext)),
+        _ => {
+            return Err(format!(
+                "{name}: unknown road file type {:?}: give a .csv, .parquet or .crg (OpenCRG) file",
+                ext
+            ));
+        }
     };
     let row_name = |i: usize| match (&lines, ext.as_str()) {
         (Some(l), _) => format!("line {}", l[i]),
@@ -113,14 +135,27 @@ pub fn read(path: &Path, given: &str, columns: &Columns, lateral_m: f64) -> Resu
     };
     let (dx, z) = even(&x, &z, &row_name).map_err(|e| format!("{name}: {e}"))?;
     let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
-    let source = Source { file: given.to_string(), path: abs, sha256, format, lateral_m };
+    let source = Source {
+        file: given.to_string(),
+        path: abs,
+        sha256,
+        format,
+        lateral_m,
+    };
     Ok(from_samples(source, x[0], dx, z))
 }
 
 /// A profile from evenly spaced samples (mean and trend removed here).
 pub fn from_samples(source: Source, start_m: f64, dx_m: f64, mut z: Vec<f64>) -> Profile {
     let (mean, grade) = detrend(&mut z, dx_m);
-    Profile { source, dx_m, z_m: z, start_m, mean_m: mean, grade }
+    Profile {
+        source,
+        dx_m,
+        z_m: z,
+        start_m,
+        mean_m: mean,
+        grade,
+    }
 }
 
 /// Removes the least-squares line from `z` (samples `dx` apart); returns its mean and slope.
@@ -143,13 +178,25 @@ pub fn detrend(z: &mut [f64], dx: f64) -> (f64, f64) {
 
 /// Checks distances (increasing, evenly spaced within [`SPACING_TOLERANCE`]) and resamples
 /// onto the even grid of the mean spacing. `row_name` names sample `i` in the file.
-fn even(x: &[f64], z: &[f64], row_name: &dyn Fn(usize) -> String) -> Result<(f64, Vec<f64>), String> {
+fn even(
+    x: &[f64],
+    z: &[f64],
+    row_name: &dyn Fn(usize) -> String,
+) -> Result<(f64, Vec<f64>), String> {
     if x.len() < 2 {
-        return Err(format!("{} sample(s): a profile needs at least two", x.len()));
+        return Err(format!(
+            "{} sample(s): a profile needs at least two",
+            x.len()
+        ));
     }
     for i in 1..x.len() {
         if x[i].partial_cmp(&x[i - 1]) != Some(std::cmp::Ordering::Greater) {
-            return Err(format!("{}: distance {} m after {} m: distances must increase", row_name(i), x[i], x[i - 1]));
+            return Err(format!(
+                "{}: distance {} m after {} m: distances must increase",
+                row_name(i),
+                x[i],
+                x[i - 1]
+            ));
         }
     }
     let dx = (x[x.len() - 1] - x[0]) / (x.len() - 1) as f64;
@@ -169,7 +216,9 @@ fn even(x: &[f64], z: &[f64], row_name: &dyn Fn(usize) -> String) -> Result<(f64
             ));
         }
     }
-    if x.windows(2).all(|w| ((w[1] - w[0]) - dx).abs() <= 1e-9 * dx) {
+    if x.windows(2)
+        .all(|w| ((w[1] - w[0]) - dx).abs() <= 1e-9 * dx)
+    {
         return Ok((dx, z.to_vec()));
     }
     let mut out = Vec::with_capacity(x.len());
@@ -197,7 +246,9 @@ fn elevation_scale(name: &str) -> Result<f64, String> {
     } else if name.ends_with("_m") {
         Ok(1.0)
     } else {
-        Err(format!("elevation column {name:?} has no unit: its name must end in _mm or _m"))
+        Err(format!(
+            "elevation column {name:?} has no unit: its name must end in _mm or _m"
+        ))
     }
 }
 
@@ -228,21 +279,47 @@ type CsvRows = (Vec<f64>, Vec<f64>, Vec<usize>);
 
 fn read_csv(path: &Path, columns: &Columns) -> Result<CsvRows, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read the road file: {e}"))?;
-    let text = String::from_utf8(bytes).map_err(|e| format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()))?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().ok_or("the file is empty: a profile needs a header line (distance_m,elevation_mm) and rows")?;
-    let names: Vec<String> = header.split(',').map(|s| s.trim().trim_matches('"').to_string()).collect();
+    let text = String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (_, header) = lines.next().ok_or(
+        "the file is empty: a profile needs a header line (distance_m,elevation_mm) and rows",
+    )?;
+    let names: Vec<String> = header
+        .split(',')
+        .map(|s| s.trim().trim_matches('"').to_string())
+        .collect();
     let (d, e, scale) = pick(&names, columns)?;
     let (mut x, mut z, mut where_) = (Vec::new(), Vec::new(), Vec::new());
     for (i, line) in lines {
         let n = i + 1;
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != names.len() {
-            return Err(format!("line {n}: {} fields, the header has {}", fields.len(), names.len()));
+            return Err(format!(
+                "line {n}: {} fields, the header has {}",
+                fields.len(),
+                names.len()
+            ));
         }
         let num = |k: usize| -> Result<f64, String> {
-            let v: f64 = fields[k].parse().map_err(|_| format!("line {n}: {}: {:?} is not a number", names[k], fields[k]))?;
-            if v.is_finite() { Ok(v) } else { Err(format!("line {n}: {}: {} is not a finite number", names[k], fields[k])) }
+            let v: f64 = fields[k]
+                .parse()
+                .map_err(|_| format!("line {n}: {}: {:?} is not a number", names[k], fields[k]))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "line {n}: {}: {} is not a finite number",
+                    names[k], fields[k]
+                ))
+            }
         };
         x.push(num(d)?);
         z.push(num(e)? * scale);
@@ -259,21 +336,38 @@ fn read_parquet(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>), 
     use arrow::datatypes::{DataType, Float64Type};
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let file = std::fs::File::open(path).map_err(|e| format!("cannot read the road file: {e}"))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| format!("not a readable Parquet file: {e}"))?;
-    let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| format!("not a readable Parquet file: {e}"))?;
+    let names: Vec<String> = builder
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| f.name().clone())
+        .collect();
     let (d, e, scale) = pick(&names, columns)?;
-    let reader = builder.build().map_err(|e| format!("not a readable Parquet file: {e}"))?;
+    let reader = builder
+        .build()
+        .map_err(|e| format!("not a readable Parquet file: {e}"))?;
     let (mut x, mut z) = (Vec::new(), Vec::new());
     for batch in reader {
         let batch = batch.map_err(|e| format!("cannot read row {}: {e}", x.len() + 1))?;
         for (k, out, s) in [(d, &mut x, 1.0), (e, &mut z, scale)] {
-            let col = arrow::compute::cast(batch.column(k), &DataType::Float64)
-                .map_err(|_| format!("column {:?} is {}, not numbers", names[k], batch.column(k).data_type()))?;
+            let col = arrow::compute::cast(batch.column(k), &DataType::Float64).map_err(|_| {
+                format!(
+                    "column {:?} is {}, not numbers",
+                    names[k],
+                    batch.column(k).data_type()
+                )
+            })?;
             let a = col.as_primitive::<Float64Type>();
             let base = out.len();
             for i in 0..a.len() {
                 if a.is_null(i) || !a.value(i).is_finite() {
-                    return Err(format!("row {}: {}: no finite value", base + i + 1, names[k]));
+                    return Err(format!(
+                        "row {}: {}: no finite value",
+                        base + i + 1,
+                        names[k]
+                    ));
                 }
                 out.push(a.value(i) * s);
             }
@@ -321,15 +415,29 @@ impl ProfileRoad {
         let k = ratio.round() as usize;
         let n = z.len();
         let mut cells = Vec::new();
-        if contact_length_m > 0.0 && k >= 1 && (ratio - k as f64).abs() < 1e-9 * ratio && k + 2 <= n {
+        if contact_length_m > 0.0 && k >= 1 && (ratio - k as f64).abs() < 1e-9 * ratio && k + 2 <= n
+        {
             let l = contact_length_m;
             cells = vec![[0.0; 3]; n - 1];
             for j in k..n - 1 {
                 let m = j - k;
-                cells[j] = [(cum[j] - cum[m]) / l, (z[j] - z[m]) / l, ((z[j + 1] - z[j]) - (z[m + 1] - z[m])) / l];
+                cells[j] = [
+                    (cum[j] - cum[m]) / l,
+                    (z[j] - z[m]) / l,
+                    ((z[j + 1] - z[j]) - (z[m + 1] - z[m])) / l,
+                ];
             }
         }
-        Self { profile, contact_length_m, cum, length, inv_length: 1.0 / length, inv_dx, cells, k }
+        Self {
+            profile,
+            contact_length_m,
+            cum,
+            length,
+            inv_length: 1.0 / length,
+            inv_dx,
+            cells,
+            k,
+        }
     }
 
     pub fn length_m(&self) -> f64 {
@@ -355,7 +463,9 @@ impl ProfileRoad {
         }
         let (i, u, laps) = self.locate(x);
         let d = z[i + 1] - z[i];
-        let integral = laps * self.cum[self.cum.len() - 1] + self.cum[i] + self.profile.dx_m * u * (z[i] + 0.5 * u * d);
+        let integral = laps * self.cum[self.cum.len() - 1]
+            + self.cum[i]
+            + self.profile.dx_m * u * (z[i] + 0.5 * u * d);
         (z[i] + u * d, d * self.inv_dx, integral)
     }
 
@@ -396,7 +506,9 @@ impl ProfileRoad {
 
     /// The road under the tire at every sample, m (the profile filtered by the contact).
     pub fn sampled(&self) -> Vec<f64> {
-        (0..self.profile.z_m.len()).map(|i| self.at(i as f64 * self.profile.dx_m).0).collect()
+        (0..self.profile.z_m.len())
+            .map(|i| self.at(i as f64 * self.profile.dx_m).0)
+            .collect()
     }
 }
 
@@ -409,7 +521,13 @@ pub fn moving_average(z: &[f64], dx: f64, base: f64) -> (usize, Vec<f64>) {
         return (0, z.to_vec());
     }
     let p = Profile {
-        source: Source { file: String::new(), path: PathBuf::new(), sha256: String::new(), format: String::new(), lateral_m: 0.0 },
+        source: Source {
+            file: String::new(),
+            path: PathBuf::new(),
+            sha256: String::new(),
+            format: String::new(),
+            lateral_m: 0.0,
+        },
         dx_m: dx,
         z_m: z.to_vec(),
         start_m: 0.0,
@@ -422,5 +540,10 @@ pub fn moving_average(z: &[f64], dx: f64, base: f64) -> (usize, Vec<f64>) {
     if z.len() <= 2 * k + 1 {
         return (0, Vec::new());
     }
-    (k, (k..z.len() - k).map(|i| (r.integral(i as f64 * dx + h) - r.integral(i as f64 * dx - h)) / base).collect())
+    (
+        k,
+        (k..z.len() - k)
+            .map(|i| (r.integral(i as f64 * dx + h) - r.integral(i as f64 * dx - h)) / base)
+            .collect(),
+    )
 }

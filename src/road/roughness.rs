@@ -17,7 +17,7 @@
 
 use nalgebra::{Matrix6, Vector4};
 
-use crate::profile::moving_average;
+use crate::road::profile::moving_average;
 use crate::road::{Grade, N0_PER_M};
 
 /// ISO 8608's band of spatial frequencies, cycle/m.
@@ -115,13 +115,18 @@ pub fn psd(z: &[f64], dx: f64) -> Option<Psd> {
     if z.len() < 64 {
         return None;
     }
-    let need = (MIN_BINS_PER_BAND / ((2f64.powf(1.0 / 6.0) - 2f64.powf(-1.0 / 6.0)) * ISO_BAND_PER_M.0) / dx).max(64.0);
+    let need = (MIN_BINS_PER_BAND
+        / ((2f64.powf(1.0 / 6.0) - 2f64.powf(-1.0 / 6.0)) * ISO_BAND_PER_M.0)
+        / dx)
+        .max(64.0);
     let mut n = 1usize;
     while n * 2 <= z.len() / 4 && (n as f64) < need {
         n *= 2;
     }
     n = n.max(32);
-    let w: Vec<f64> = (0..n).map(|j| 0.5 - 0.5 * (std::f64::consts::TAU * j as f64 / n as f64).cos()).collect();
+    let w: Vec<f64> = (0..n)
+        .map(|j| 0.5 - 0.5 * (std::f64::consts::TAU * j as f64 / n as f64).cos())
+        .collect();
     let u = w.iter().map(|x| x * x).sum::<f64>() / n as f64;
     let mut acc = vec![0.0; n / 2];
     let mut segments = 0;
@@ -143,7 +148,12 @@ pub fn psd(z: &[f64], dx: f64) -> Option<Psd> {
     }
     let scale = 2.0 * dx / (n as f64 * u * segments as f64);
     let dn = 1.0 / (n as f64 * dx);
-    Some(Psd { dn_per_m: dn, n_per_m: (1..n / 2).map(|k| k as f64 * dn).collect(), g_m3: (1..n / 2).map(|k| acc[k] * scale).collect(), segments })
+    Some(Psd {
+        dn_per_m: dn,
+        n_per_m: (1..n / 2).map(|k| k as f64 * dn).collect(),
+        g_m3: (1..n / 2).map(|k| acc[k] * scale).collect(),
+        segments,
+    })
 }
 
 /// The PSD's mean over `[lo, hi]`: the bins' power (each bin a rectangle `dn` wide) over the
@@ -172,18 +182,27 @@ pub fn fit(p: &Psd, dx: f64) -> Option<Fit> {
             continue;
         }
         let (lo, hi) = (c * e_lo, c * e_hi);
-        if hi - lo < MIN_BINS_PER_BAND * p.dn_per_m || lo < MIN_BINS_FROM_ZERO * p.dn_per_m || hi > top {
+        if hi - lo < MIN_BINS_PER_BAND * p.dn_per_m
+            || lo < MIN_BINS_FROM_ZERO * p.dn_per_m
+            || hi > top
+        {
             continue;
         }
         let g = band_mean(p, lo, hi);
         if g > 0.0 && g.is_finite() {
-            bands.push(Band { center_per_m: c, gd_m3: g });
+            bands.push(Band {
+                center_per_m: c,
+                gd_m3: g,
+            });
         }
     }
     if bands.len() < 2 {
         return None;
     }
-    let xs: Vec<f64> = bands.iter().map(|b| (b.center_per_m / N0_PER_M).ln()).collect();
+    let xs: Vec<f64> = bands
+        .iter()
+        .map(|b| (b.center_per_m / N0_PER_M).ln())
+        .collect();
     let ys: Vec<f64> = bands.iter().map(|b| b.gd_m3.ln()).collect();
     let m = xs.len() as f64;
     let log_w2 = xs.iter().zip(&ys).map(|(x, y)| y + 2.0 * x).sum::<f64>() / m;
@@ -197,7 +216,10 @@ pub fn fit(p: &Psd, dx: f64) -> Option<Fit> {
         class: Grade::classify(gd),
         free_gd_n0_m3: (ym - slope * xm).exp(),
         free_waviness: -slope,
-        band_per_m: (bands[0].center_per_m * e_lo, bands[bands.len() - 1].center_per_m * e_hi),
+        band_per_m: (
+            bands[0].center_per_m * e_lo,
+            bands[bands.len() - 1].center_per_m * e_hi,
+        ),
         bands,
     })
 }
@@ -206,7 +228,12 @@ pub fn fit(p: &Psd, dx: f64) -> Option<Fit> {
 fn golden_a() -> ([[f64; 4]; 4], [f64; 4]) {
     let (k1, k2, c, mu) = (GOLDEN_K1, GOLDEN_K2, GOLDEN_C, GOLDEN_MU);
     (
-        [[0.0, 1.0, 0.0, 0.0], [-k2, -c, k2, c], [0.0, 0.0, 0.0, 1.0], [k2 / mu, c / mu, -(k1 + k2) / mu, -c / mu]],
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-k2, -c, k2, c],
+            [0.0, 0.0, 0.0, 1.0],
+            [k2 / mu, c / mu, -(k1 + k2) / mu, -c / mu],
+        ],
         [0.0, 0.0, 0.0, k1 / mu],
     )
 }
@@ -214,7 +241,11 @@ fn golden_a() -> ([[f64; 4]; 4], [f64; 4]) {
 /// The IRI of `z` (spacing `dx`), m/km; `None` if the profile is shorter than the 11 m start
 /// plus the prefilter.
 pub fn iri(z: &[f64], dx: f64) -> Option<f64> {
-    let (_, y) = if dx < IRI_BASE_M { moving_average(z, dx, IRI_BASE_M) } else { (0, z.to_vec()) };
+    let (_, y) = if dx < IRI_BASE_M {
+        moving_average(z, dx, IRI_BASE_M)
+    } else {
+        (0, z.to_vec())
+    };
     let start = (IRI_START_M / dx).round() as usize;
     if y.len() < start.max(1) + 2 {
         return None;
@@ -251,7 +282,7 @@ pub fn iri(z: &[f64], dx: f64) -> Option<f64> {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// The file (profile roads); `None` for a generated road.
-    pub source: Option<crate::profile::Source>,
+    pub source: Option<crate::road::profile::Source>,
     pub length_m: f64,
     pub spacing_m: f64,
     /// RMS elevation, mean and trend removed, mm.
@@ -273,7 +304,14 @@ pub struct Summary {
 
 impl Summary {
     /// Describes evenly spaced elevations `z` (m, mean and trend removed), `dx` apart.
-    pub fn of(source: Option<crate::profile::Source>, z: &[f64], dx: f64, mean_m: f64, grade: f64, contact_length_m: f64) -> (Self, Option<Psd>, Option<Fit>) {
+    pub fn of(
+        source: Option<crate::road::profile::Source>,
+        z: &[f64],
+        dx: f64,
+        mean_m: f64,
+        grade: f64,
+        contact_length_m: f64,
+    ) -> (Self, Option<Psd>, Option<Fit>) {
         let p = psd(z, dx);
         let f = p.as_ref().and_then(|p| fit(p, dx));
         let rms = (z.iter().map(|v| v * v).sum::<f64>() / z.len() as f64).sqrt();
@@ -301,7 +339,9 @@ impl Summary {
             (Some(c), Some(g)) => format!("ISO 8608 class {} (Gd(n0) = {:.3e} m³)", c.as_str(), g),
             _ => "ISO 8608 class: not resolved (too short or too coarse)".to_string(),
         };
-        let iri = self.iri_m_per_km.map_or("IRI: too short".to_string(), |i| format!("IRI {i:.2} m/km"));
+        let iri = self
+            .iri_m_per_km
+            .map_or("IRI: too short".to_string(), |i| format!("IRI {i:.2} m/km"));
         format!("{class}, {iri}")
     }
 }
@@ -332,8 +372,26 @@ pub struct Described {
 }
 
 impl Described {
-    pub fn new(title: String, summary: Summary, z_m: Vec<f64>, under_tire_m: Vec<f64>, dx_m: f64, psd: Option<Psd>, fit: Option<Fit>) -> Self {
-        Self { title, summary, dx_m, z_m, under_tire_m, psd, fit, speeds: Vec::new(), notes: Vec::new() }
+    pub fn new(
+        title: String,
+        summary: Summary,
+        z_m: Vec<f64>,
+        under_tire_m: Vec<f64>,
+        dx_m: f64,
+        psd: Option<Psd>,
+        fit: Option<Fit>,
+    ) -> Self {
+        Self {
+            title,
+            summary,
+            dx_m,
+            z_m,
+            under_tire_m,
+            psd,
+            fit,
+            speeds: Vec::new(),
+            notes: Vec::new(),
+        }
     }
 
     /// The `--format json` form.
@@ -355,28 +413,61 @@ impl Described {
         let mut o = String::new();
         let _ = writeln!(o, "road: {}", self.title);
         if let Some(src) = &s.source {
-            let lateral = if src.format.len() == 4 { format!(", long section at lateral {} m", src.lateral_m) } else { String::new() };
-            let _ = writeln!(o, "  file {} ({}{lateral}), sha256 {}", src.file, src.format, src.sha256);
+            let lateral = if src.format.len() == 4 {
+                format!(", long section at lateral {} m", src.lateral_m)
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                o,
+                "  file {} ({}{lateral}), sha256 {}",
+                src.file, src.format, src.sha256
+            );
         }
-        let _ = writeln!(o, "  length {:.2} m, spacing {:.4} m ({} samples)", s.length_m, s.spacing_m, self.z_m.len());
-        let _ = writeln!(o, "  RMS elevation {:.2} mm (removed: mean {:.2} mm, grade {:.3} %)", s.rms_mm, s.mean_mm, s.grade_percent);
+        let _ = writeln!(
+            o,
+            "  length {:.2} m, spacing {:.4} m ({} samples)",
+            s.length_m,
+            s.spacing_m,
+            self.z_m.len()
+        );
+        let _ = writeln!(
+            o,
+            "  RMS elevation {:.2} mm (removed: mean {:.2} mm, grade {:.3} %)",
+            s.rms_mm, s.mean_mm, s.grade_percent
+        );
         match (s.gd_n0_m3, s.class, s.band_per_m) {
             (Some(g), Some(c), Some(b)) => {
-                let _ = writeln!(o, "  ISO 8608: Gd(n0) = {g:.3e} m³ (w = 2, fitted over {:.3}–{:.3} cycle/m): class {}", b.0, b.1, c.as_str());
+                let _ = writeln!(
+                    o,
+                    "  ISO 8608: Gd(n0) = {g:.3e} m³ (w = 2, fitted over {:.3}–{:.3} cycle/m): class {}",
+                    b.0,
+                    b.1,
+                    c.as_str()
+                );
                 if let (Some(fg), Some(w)) = (s.free_gd_n0_m3, s.free_waviness) {
                     let _ = writeln!(o, "  free fit: Gd(n0) = {fg:.3e} m³, waviness w = {w:.2}");
                 }
             }
             _ => {
-                let _ = writeln!(o, "  ISO 8608: not resolved (the profile is too short or too coarse for two third-octave bands in 0.011–2.83 cycle/m)");
+                let _ = writeln!(
+                    o,
+                    "  ISO 8608: not resolved (the profile is too short or too coarse for two third-octave bands in 0.011–2.83 cycle/m)"
+                );
             }
         }
         match s.iri_m_per_km {
             Some(i) => {
-                let _ = writeln!(o, "  IRI {i:.2} m/km (ASTM E1926 golden car at 80 km/h, 250 mm moving average)");
+                let _ = writeln!(
+                    o,
+                    "  IRI {i:.2} m/km (ASTM E1926 golden car at 80 km/h, 250 mm moving average)"
+                );
             }
             None => {
-                let _ = writeln!(o, "  IRI: the profile is shorter than the golden car's 11 m start");
+                let _ = writeln!(
+                    o,
+                    "  IRI: the profile is shorter than the golden car's 11 m start"
+                );
             }
         }
         if s.contact_length_m > 0.0 {
@@ -388,7 +479,11 @@ impl Described {
             let _ = writeln!(o, "  tire contact length {} m ({how})", s.contact_length_m);
         }
         if !self.speeds.is_empty() {
-            let v: Vec<String> = self.speeds.iter().map(|r| format!("{} km/h {:.3} m/s", r.speed_kmh, r.rms_road_velocity_m_s)).collect();
+            let v: Vec<String> = self
+                .speeds
+                .iter()
+                .map(|r| format!("{} km/h {:.3} m/s", r.speed_kmh, r.rms_road_velocity_m_s))
+                .collect();
             let _ = writeln!(o, "  RMS road velocity: {}", v.join(", "));
         }
         for n in &self.notes {

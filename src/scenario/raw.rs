@@ -10,7 +10,10 @@ use crate::road::{Grade, PulseShape};
 /// (`[matching]`), one design to evaluate (`[design]`), a design-space map (`[map]`), or
 /// the matching followed by a map.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, expecting = "a scenario: name, [vehicle], [limits], [road], [run] and [matching] or [design]")]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a scenario: name, [vehicle], [limits], [road], [run] and [matching] or [design]"
+)]
 pub struct RawScenario {
     /// Short identifier; names the output folder `recordings/<name>/`. Letters, digits, `_`, `-`.
     pub name: String,
@@ -55,7 +58,10 @@ pub struct RawTire {
 
 /// A stop: where it touches and its force against penetration.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, expecting = "a stop table with clearance_mm and force_n")]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a stop table with clearance_mm and force_n"
+)]
 pub struct RawStop {
     /// Deformation beyond the spring's free length at which the stop touches, mm: compression
     /// for the bump stop (more than the static deflection at full load), extension for the
@@ -146,7 +152,10 @@ pub struct RawInitial {
 
 impl Default for RawInitial {
     fn default() -> Self {
-        Self { full_load_frequency_hz: default_frequency(), damping_ratio: default_damping_ratio() }
+        Self {
+            full_load_frequency_hz: default_frequency(),
+            damping_ratio: default_damping_ratio(),
+        }
     }
 }
 
@@ -227,7 +236,10 @@ pub struct RawRoad {
 
 /// One segment of a hybrid road.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, expecting = "a segment like { grade = \"A\", duration_s = 30.0 }")]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a segment like { grade = \"A\", duration_s = 30.0 }"
+)]
 pub struct RawSegment {
     pub grade: Grade,
     /// Segment duration at every speed, s.
@@ -297,7 +309,10 @@ impl<'de> Deserialize<'de> for RawGrid {
 
 /// An inclusive range; `from + i·step` is rounded to 9 decimals so grids never drift.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, expecting = "a range like { from = 0.5, to = 1.5, step = 0.1 }")]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a range like { from = 0.5, to = 1.5, step = 0.1 }"
+)]
 pub struct RawRange {
     pub from: f64,
     pub to: f64,
@@ -360,7 +375,10 @@ pub struct RawMap {
 
 /// Weights of the normalised Index1–3 in the objective.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields, expecting = "a table like { index1 = 1.0, index2 = 1.0, index3 = 1.0 }")]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table like { index1 = 1.0, index2 = 1.0, index3 = 1.0 }"
+)]
 pub struct RawWeights {
     #[serde(default = "one")]
     pub index1: f64,
@@ -372,7 +390,11 @@ pub struct RawWeights {
 
 impl Default for RawWeights {
     fn default() -> Self {
-        Self { index1: 1.0, index2: 1.0, index3: 1.0 }
+        Self {
+            index1: 1.0,
+            index2: 1.0,
+            index3: 1.0,
+        }
     }
 }
 

@@ -32,11 +32,23 @@ fn sections() -> [Analog; 4] {
     let g = (w5 / w6).powi(2);
     [
         // Hh: band-limiting high-pass.
-        Analog { b: [0.0, 0.0, 1.0], a: [w1 * w1, w1 / Q1, 1.0], warp: w1 },
+        Analog {
+            b: [0.0, 0.0, 1.0],
+            a: [w1 * w1, w1 / Q1, 1.0],
+            warp: w1,
+        },
         // Hl: band-limiting low-pass.
-        Analog { b: [w2 * w2, 0.0, 0.0], a: [w2 * w2, w2 / Q2, 1.0], warp: w2 },
+        Analog {
+            b: [w2 * w2, 0.0, 0.0],
+            a: [w2 * w2, w2 / Q2, 1.0],
+            warp: w2,
+        },
         // Ht: acceleration–velocity transition.
-        Analog { b: [1.0, 1.0 / w3, 0.0], a: [1.0, 1.0 / (Q4 * w4), 1.0 / (w4 * w4)], warp: w4 },
+        Analog {
+            b: [1.0, 1.0 / w3, 0.0],
+            a: [1.0, 1.0 / (Q4 * w4), 1.0 / (w4 * w4)],
+            warp: w4,
+        },
         // Hs: upward step.
         Analog {
             b: [g, g / (Q5 * w5), g / (w5 * w5)],
@@ -102,12 +114,17 @@ pub struct WkFilter {
 impl WkFilter {
     pub fn new(dt: f64) -> Self {
         let s = sections();
-        Self { sections: [0, 1, 2, 3].map(|i| Biquad::bilinear(&s[i], dt)) }
+        Self {
+            sections: [0, 1, 2, 3].map(|i| Biquad::bilinear(&s[i], dt)),
+        }
     }
 
     /// |Wk| of the digital filter at `f_hz` (must be below the Nyquist frequency).
     pub fn magnitude(&self, f_hz: f64, dt: f64) -> f64 {
-        self.sections.iter().map(|b| b.response(f_hz, dt).norm()).product()
+        self.sections
+            .iter()
+            .map(|b| b.response(f_hz, dt).norm())
+            .product()
     }
 }
 

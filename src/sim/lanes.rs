@@ -54,7 +54,11 @@ impl V {
     pub(super) fn madd<const FMA: bool>(self, b: V, c: V) -> V {
         let mut r = [0.0; LANES];
         for i in 0..LANES {
-            r[i] = if FMA { self.0[i].mul_add(b.0[i], c.0[i]) } else { self.0[i] * b.0[i] + c.0[i] };
+            r[i] = if FMA {
+                self.0[i].mul_add(b.0[i], c.0[i])
+            } else {
+                self.0[i] * b.0[i] + c.0[i]
+            };
         }
         V(r)
     }

@@ -15,17 +15,17 @@
 
 use multiversion::multiversion;
 
+pub mod comfort;
 mod lanes;
 
 use lanes::V;
 
-use crate::comfort::WkFilter;
 use crate::error::ParamError;
+use crate::sim::comfort::WkFilter;
 use std::sync::Arc;
 
 use crate::road::{Road, RoadGen, RoadKind, RoadStep};
 use crate::vehicle::{G, LinearCorner, Load, Suspension, Vehicle, non_negative, positive};
-
 
 /// Runs stepped together in one batch.
 pub const LANES: usize = 16;
@@ -70,10 +70,18 @@ impl SimConfig {
         positive("duration_s", self.duration_s)?;
         non_negative("warmup_s", self.warmup_s)?;
         if self.warmup_s >= self.duration_s {
-            return Err(ParamError::new("warmup_s", self.warmup_s, format!("less than duration_s = {}", self.duration_s)));
+            return Err(ParamError::new(
+                "warmup_s",
+                self.warmup_s,
+                format!("less than duration_s = {}", self.duration_s),
+            ));
         }
         if self.steps() < 2 {
-            return Err(ParamError::new("duration_s", self.duration_s, format!("at least two steps of dt_s = {}", self.dt_s)));
+            return Err(ParamError::new(
+                "duration_s",
+                self.duration_s,
+                format!("at least two steps of dt_s = {}", self.dt_s),
+            ));
         }
         Ok(())
     }
@@ -89,32 +97,69 @@ pub enum SimError {
          (stiffness {stiffness_n_per_mm:.1} N/mm, {load} load): use dt_s <= {max_dt_s:.2e} s, \
          at least {MIN_STEPS_PER_PERIOD} steps per period"
     )]
-    StepTooCoarse { dt_s: f64, mode: &'static str, mode_hz: f64, max_dt_s: f64, stiffness_n_per_mm: f64, load: &'static str },
+    StepTooCoarse {
+        dt_s: f64,
+        mode: &'static str,
+        mode_hz: f64,
+        max_dt_s: f64,
+        stiffness_n_per_mm: f64,
+        load: &'static str,
+    },
 }
 
 /// Checks the parameters of every run and that `dt` resolves the fastest mode (the
 /// wheel-hop mode, or an overdamped root) of every damper branch.
-pub fn check(vehicle: &Vehicle, runs: &[RunSpec], speed_m_s: f64, cfg: &SimConfig) -> Result<(), SimError> {
+pub fn check(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    speed_m_s: f64,
+    cfg: &SimConfig,
+) -> Result<(), SimError> {
     vehicle.validate()?;
     cfg.validate()?;
     positive("speed", speed_m_s)?;
     // A stop in contact adds its slope to the spring: the steepest one sets the fastest mode.
-    let stop_slope = [vehicle.corner.bump_stop, vehicle.corner.rebound_stop].iter().flatten().map(|s| s.max_slope()).fold(0.0, f64::max);
+    let stop_slope = [vehicle.corner.bump_stop, vehicle.corner.rebound_stop]
+        .iter()
+        .flatten()
+        .map(|s| s.max_slope())
+        .fold(0.0, f64::max);
     for r in runs {
         r.suspension.validate()?;
-        for c in [r.suspension.tension_damping_ns_per_m, r.suspension.compression_damping_ns_per_m] {
-            let mut lin = LinearCorner::new(vehicle, &Suspension::symmetric(r.suspension.stiffness_n_per_m, c), r.load);
+        for c in [
+            r.suspension.tension_damping_ns_per_m,
+            r.suspension.compression_damping_ns_per_m,
+        ] {
+            let mut lin = LinearCorner::new(
+                vehicle,
+                &Suspension::symmetric(r.suspension.stiffness_n_per_m, c),
+                r.load,
+            );
             lin.ks += stop_slope;
             // A bounded Schur iteration: absurd inputs must end in an error, never a hang.
             let m = lin.state_matrix();
             let fastest = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000)
-                .map(|s| s.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max))
+                .map(|s| {
+                    s.complex_eigenvalues()
+                        .iter()
+                        .map(|l| l.norm())
+                        .fold(0.0, f64::max)
+                })
                 .filter(|f| f.is_finite())
-                .ok_or_else(|| ParamError::new("stiffness", r.suspension.stiffness_n_per_m, "a corner whose modes can be computed"))?;
+                .ok_or_else(|| {
+                    ParamError::new(
+                        "stiffness",
+                        r.suspension.stiffness_n_per_m,
+                        "a corner whose modes can be computed",
+                    )
+                })?;
             let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
             if !(cfg.dt_s <= max_dt) {
                 let modes = lin.modes();
-                let hop = modes.wheel_hop.frequency_hz.max(fastest / std::f64::consts::TAU);
+                let hop = modes
+                    .wheel_hop
+                    .frequency_hz
+                    .max(fastest / std::f64::consts::TAU);
                 return Err(SimError::StepTooCoarse {
                     dt_s: cfg.dt_s,
                     mode: "wheel-hop",
@@ -187,7 +232,7 @@ struct Params {
 }
 
 /// Most ramps of one stop (one per segment of its table).
-const MAX_RAMPS: usize = crate::corner::MAX_STOP_POINTS - 1;
+const MAX_RAMPS: usize = crate::vehicle::corner::MAX_STOP_POINTS - 1;
 
 /// A stop as the kernel evaluates it: `F = Σ b_i·max(0, x − p_i)` with `x` the penetration.
 #[derive(Clone, Copy, Default)]
@@ -198,7 +243,7 @@ struct Ramps {
 }
 
 impl Ramps {
-    fn of(stop: Option<&crate::corner::Stop>) -> Self {
+    fn of(stop: Option<&crate::vehicle::corner::Stop>) -> Self {
         let mut out = Ramps::default();
         if let Some(s) = stop {
             for (slot, r) in out.r.iter_mut().zip(s.ramps()) {
@@ -341,14 +386,20 @@ impl Model {
     #[inline(always)]
     fn spring<const FMA: bool>(&self, w: V, vw: V) -> V {
         // `ks·w` does not wait for `vw`, the last value of a stage to be ready.
-        vw.positive_then(self.ct, self.cc).madd::<FMA>(vw, self.ks * w)
+        vw.positive_then(self.ct, self.cc)
+            .madd::<FMA>(vw, self.ks * w)
     }
     /// `(d(vw)/dt, d(vu)/dt)` from the suspension force and the road term
     /// `road_mu = (kt·zr + ct·żr)/mu` (gravity balanced by the static deflections).
     #[inline(always)]
     fn accel<const FMA: bool>(&self, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
-        let ft_mu = self.ctire_mu.madd::<FMA>(vu, self.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)));
-        (fs.madd::<FMA>(self.kw, ft_mu), fs.madd::<FMA>(self.inv_mu, -ft_mu))
+        let ft_mu = self
+            .ctire_mu
+            .madd::<FMA>(vu, self.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)));
+        (
+            fs.madd::<FMA>(self.kw, ft_mu),
+            fs.madd::<FMA>(self.inv_mu, -ft_mu),
+        )
     }
 }
 
@@ -374,11 +425,20 @@ impl Model {
 /// last to be ready). A function, not a closure: closures are not always inlined.
 #[inline(always)]
 fn rk4_sum<const FMA: bool>(dt6: V, x: V, [k1, k2, k3, k4]: [V; 4]) -> V {
-    dt6.madd::<FMA>(k4, dt6.madd::<FMA>(V::splat(2.0).madd::<FMA>(k2 + k3, k1), x))
+    dt6.madd::<FMA>(
+        k4,
+        dt6.madd::<FMA>(V::splat(2.0).madd::<FMA>(k2 + k3, k1), x),
+    )
 }
 
 #[inline(always)]
-fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], dt: f64, out: &mut [Signals]) {
+fn advance_impl<const FMA: bool>(
+    p: &Params,
+    s: &mut State,
+    road: &[RoadStep],
+    dt: f64,
+    out: &mut [Signals],
+) {
     let sp = V::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
@@ -390,12 +450,26 @@ fn advance_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], d
     for (r, o) in road.iter().zip(out.iter_mut()) {
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
         let (dvw1, au1) = m.accel::<FMA>(fs, zu, vu, rm[0]);
-        let (w2, vw2, zu2, vu2) = (h.madd::<FMA>(vw, w), h.madd::<FMA>(dvw1, vw), h.madd::<FMA>(vu, zu), h.madd::<FMA>(au1, vu));
+        let (w2, vw2, zu2, vu2) = (
+            h.madd::<FMA>(vw, w),
+            h.madd::<FMA>(dvw1, vw),
+            h.madd::<FMA>(vu, zu),
+            h.madd::<FMA>(au1, vu),
+        );
         let (dvw2, au2) = m.accel::<FMA>(m.spring::<FMA>(w2, vw2), zu2, vu2, rm[1]);
-        let (w3, vw3, zu3, vu3) = (h.madd::<FMA>(vw2, w), h.madd::<FMA>(dvw2, vw), h.madd::<FMA>(vu2, zu), h.madd::<FMA>(au2, vu));
+        let (w3, vw3, zu3, vu3) = (
+            h.madd::<FMA>(vw2, w),
+            h.madd::<FMA>(dvw2, vw),
+            h.madd::<FMA>(vu2, zu),
+            h.madd::<FMA>(au2, vu),
+        );
         let (dvw3, au3) = m.accel::<FMA>(m.spring::<FMA>(w3, vw3), zu3, vu3, rm[2]);
-        let (w4, vw4, zu4, vu4) =
-            (dt_.madd::<FMA>(vw3, w), dt_.madd::<FMA>(dvw3, vw), dt_.madd::<FMA>(vu3, zu), dt_.madd::<FMA>(au3, vu));
+        let (w4, vw4, zu4, vu4) = (
+            dt_.madd::<FMA>(vw3, w),
+            dt_.madd::<FMA>(dvw3, vw),
+            dt_.madd::<FMA>(vu3, zu),
+            dt_.madd::<FMA>(au3, vu),
+        );
         let (dvw4, au4) = m.accel::<FMA>(m.spring::<FMA>(w4, vw4), zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
             rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
@@ -458,16 +532,32 @@ impl CornerModel<'_> {
     /// [`Model::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]
     fn accel<const FMA: bool>(&self, m: &Model, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
-        let ft_mu = m.ctire_mu.madd::<FMA>(vu, m.kt_mu.madd::<FMA>(zu, V::splat(-road_mu))).min(self.cap_mu);
-        (fs.madd::<FMA>(m.kw, ft_mu), fs.madd::<FMA>(m.inv_mu, -ft_mu))
+        let ft_mu = m
+            .ctire_mu
+            .madd::<FMA>(vu, m.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)))
+            .min(self.cap_mu);
+        (
+            fs.madd::<FMA>(m.kw, ft_mu),
+            fs.madd::<FMA>(m.inv_mu, -ft_mu),
+        )
     }
 }
 
 /// The RK4 step of [`advance_impl`] with the corner's elements (docs/model.md §8.6), the same
 /// stages in the same coordinates; it also writes the stop and tire forces.
 #[inline(always)]
-fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadStep], dt: f64, out: &mut [Signals], out2: &mut [CornerSignals]) {
-    let cp = p.corner.as_ref().expect("the corner kernel runs on a corner");
+fn advance_corner_impl<const FMA: bool>(
+    p: &Params,
+    s: &mut State,
+    road: &[RoadStep],
+    dt: f64,
+    out: &mut [Signals],
+    out2: &mut [CornerSignals],
+) {
+    let cp = p
+        .corner
+        .as_ref()
+        .expect("the corner kernel runs on a corner");
     let sp = V::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
@@ -482,19 +572,38 @@ fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadS
         bump: &cp.bump,
         rebound: &cp.rebound,
     };
-    let (itire, w_n, inv_w, cap_n) = (V(p.inv_static_tire), V(cp.w), V(cp.inv_w), V(cp.cap_mu) * sp(1.0 / p.inv_mu));
+    let (itire, w_n, inv_w, cap_n) = (
+        V(p.inv_static_tire),
+        V(cp.w),
+        V(cp.inv_w),
+        V(cp.cap_mu) * sp(1.0 / p.inv_mu),
+    );
     let (kt, ctire) = (sp(p.kt), sp(p.ctire));
     let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
     let mut fs = e.suspension::<FMA>(&m, w, vw).0;
     for ((r, o), o2) in road.iter().zip(out.iter_mut()).zip(out2.iter_mut()) {
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
         let (dvw1, au1) = e.accel::<FMA>(&m, fs, zu, vu, rm[0]);
-        let (w2, vw2, zu2, vu2) = (h.madd::<FMA>(vw, w), h.madd::<FMA>(dvw1, vw), h.madd::<FMA>(vu, zu), h.madd::<FMA>(au1, vu));
+        let (w2, vw2, zu2, vu2) = (
+            h.madd::<FMA>(vw, w),
+            h.madd::<FMA>(dvw1, vw),
+            h.madd::<FMA>(vu, zu),
+            h.madd::<FMA>(au1, vu),
+        );
         let (dvw2, au2) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w2, vw2).0, zu2, vu2, rm[1]);
-        let (w3, vw3, zu3, vu3) = (h.madd::<FMA>(vw2, w), h.madd::<FMA>(dvw2, vw), h.madd::<FMA>(vu2, zu), h.madd::<FMA>(au2, vu));
+        let (w3, vw3, zu3, vu3) = (
+            h.madd::<FMA>(vw2, w),
+            h.madd::<FMA>(dvw2, vw),
+            h.madd::<FMA>(vu2, zu),
+            h.madd::<FMA>(au2, vu),
+        );
         let (dvw3, au3) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w3, vw3).0, zu3, vu3, rm[2]);
-        let (w4, vw4, zu4, vu4) =
-            (dt_.madd::<FMA>(vw3, w), dt_.madd::<FMA>(dvw3, vw), dt_.madd::<FMA>(vu3, zu), dt_.madd::<FMA>(au3, vu));
+        let (w4, vw4, zu4, vu4) = (
+            dt_.madd::<FMA>(vw3, w),
+            dt_.madd::<FMA>(dvw3, vw),
+            dt_.madd::<FMA>(vu3, zu),
+            dt_.madd::<FMA>(au3, vu),
+        );
         let (dvw4, au4) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w4, vw4).0, zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
             rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
@@ -508,9 +617,15 @@ fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadS
         let (f, fb, fr) = e.suspension::<FMA>(&m, w, vw);
         fs = f;
         let acc = fs * m.neg_inv_ms;
-        let ft = kt.madd::<FMA>(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3]))).min(cap_n);
+        let ft = kt
+            .madd::<FMA>(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3])))
+            .min(cap_n);
         let tire_force = w_n - ft;
-        let tire = if cp.lift_off { (ft * inv_w).min(sp(1.0)) } else { (zu - sp(r.z_end)) * itire };
+        let tire = if cp.lift_off {
+            (ft * inv_w).min(sp(1.0))
+        } else {
+            (zu - sp(r.z_end)) * itire
+        };
         for (j, sig) in [w, zu, acc, tire].iter().enumerate() {
             o[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
         }
@@ -525,10 +640,19 @@ fn advance_corner_impl<const FMA: bool>(p: &Params, s: &mut State, road: &[RoadS
 /// peak tire force, steps with the tire off the ground.
 #[inline(always)]
 fn accumulate_corner_impl(a: &mut Acc, signals: &[CornerSignals]) {
-    let (mut bn, mut bp, mut rn, mut rp) = (V(a.bump_n), V(a.bump_peak), V(a.rebound_n), V(a.rebound_peak));
+    let (mut bn, mut bp, mut rn, mut rp) = (
+        V(a.bump_n),
+        V(a.bump_peak),
+        V(a.rebound_n),
+        V(a.rebound_peak),
+    );
     let (mut tp, mut air) = (V(a.tire_force_peak), V(a.airborne_n));
     for step in signals {
-        let (fb, fr, ft) = (V::corner_signal(step, SIG_BUMP), V::corner_signal(step, SIG_REBOUND), V::corner_signal(step, SIG_TIRE_FORCE));
+        let (fb, fr, ft) = (
+            V::corner_signal(step, SIG_BUMP),
+            V::corner_signal(step, SIG_REBOUND),
+            V::corner_signal(step, SIG_TIRE_FORCE),
+        );
         bn = bn + fb.above(0.0);
         bp = fb.max(bp);
         rn = rn + fr.above(0.0);
@@ -544,11 +668,20 @@ fn accumulate_corner_impl(a: &mut Acc, signals: &[CornerSignals]) {
 /// form II), with the statistics of the weighted acceleration when `STATS`. A pass of its
 /// own so that its eight filter states stay in registers.
 #[inline(always)]
-fn weigh_impl<const FMA: bool, const STATS: bool>(state: &mut [[L; 2]; 4], a: &mut Acc, wk: &WkFilter, signals: &[Signals]) {
+fn weigh_impl<const FMA: bool, const STATS: bool>(
+    state: &mut [[L; 2]; 4],
+    a: &mut Acc,
+    wk: &WkFilter,
+    signals: &[Signals],
+) {
     let sp = V::splat;
     let mut c = [[sp(0.0); 5]; 4];
     let mut st = [[sp(0.0); 2]; 4];
-    for ((c, st), (b, s)) in c.iter_mut().zip(st.iter_mut()).zip(wk.sections.iter().zip(state.iter())) {
+    for ((c, st), (b, s)) in c
+        .iter_mut()
+        .zip(st.iter_mut())
+        .zip(wk.sections.iter().zip(state.iter()))
+    {
         *c = [sp(b.b0), sp(b.b1), sp(b.b2), sp(-b.a1), sp(-b.a2)];
         *st = [V(s[0]), V(s[1])];
     }
@@ -578,10 +711,15 @@ fn weigh_impl<const FMA: bool, const STATS: bool>(state: &mut [[L; 2]; 4], a: &m
 #[inline(always)]
 fn accumulate_impl<const FMA: bool>(a: &mut Acc, signals: &[Signals]) {
     let (mut acc2, mut ws2, mut tire2) = (V(a.acc2), V(a.ws2), V(a.tire2));
-    let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak) = (V(a.ws_max), V(a.ws_min), V(a.acc_peak), V(a.tire_peak));
+    let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak) =
+        (V(a.ws_max), V(a.ws_min), V(a.acc_peak), V(a.tire_peak));
     let mut off = V(a.off);
     for step in signals {
-        let (w, acc, tire) = (V::signal(step, SIG_W), V::signal(step, SIG_ACC), V::signal(step, SIG_TIRE));
+        let (w, acc, tire) = (
+            V::signal(step, SIG_W),
+            V::signal(step, SIG_ACC),
+            V::signal(step, SIG_TIRE),
+        );
         acc2 = acc.madd::<FMA>(acc, acc2);
         ws2 = w.madd::<FMA>(w, ws2);
         tire2 = tire.madd::<FMA>(tire, tire2);
@@ -706,11 +844,26 @@ impl Feed {
 }
 
 /// Like [`simulate`], on a recorded road (the same bits).
-pub fn simulate_on(vehicle: &Vehicle, runs: &[RunSpec], tape: &Arc<RoadTape>, cfg: &SimConfig) -> Vec<RunStats> {
-    assert_eq!(tape.steps.len() as u64, cfg.steps(), "the tape holds the run's steps");
+pub fn simulate_on(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    tape: &Arc<RoadTape>,
+    cfg: &SimConfig,
+) -> Vec<RunStats> {
+    assert_eq!(
+        tape.steps.len() as u64,
+        cfg.steps(),
+        "the tape holds the run's steps"
+    );
     runs.chunks(LANES)
         .flat_map(|batch| {
-            let mut b = Batch::new(vehicle, batch, Feed::Tape(Arc::clone(tape), 0), cfg.steps(), cfg.warmup_steps());
+            let mut b = Batch::new(
+                vehicle,
+                batch,
+                Feed::Tape(Arc::clone(tape), 0),
+                cfg.steps(),
+                cfg.warmup_steps(),
+            );
             while b.next_block(cfg.steps()).is_some() {}
             b.finish()
         })
@@ -738,7 +891,13 @@ struct Batch {
 }
 
 impl Batch {
-    fn new(vehicle: &Vehicle, runs: &[RunSpec], road: impl Into<Feed>, steps: u64, warm: u64) -> Self {
+    fn new(
+        vehicle: &Vehicle,
+        runs: &[RunSpec],
+        road: impl Into<Feed>,
+        steps: u64,
+        warm: u64,
+    ) -> Self {
         let road = road.into();
         let (p, static_defl, n_runs) = params(vehicle, runs);
         let dt = road.dt();
@@ -773,23 +932,47 @@ impl Batch {
         if start >= end {
             return None;
         }
-        let limit = if start < self.warm { self.warm.min(end) } else { end };
+        let limit = if start < self.warm {
+            self.warm.min(end)
+        } else {
+            end
+        };
         let n = ((limit - start) as usize).min(BLOCK);
         let (road, sig, sig2) = (&mut self.buf[..n], &mut self.sig[..n], &mut self.sig2[..n]);
         self.road.fill(road);
-        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, road, sig, sig2, self.dt, start >= self.warm);
+        run_block(
+            &self.p,
+            &mut self.s,
+            &mut self.a,
+            &self.wk,
+            road,
+            sig,
+            sig2,
+            self.dt,
+            start >= self.warm,
+        );
         self.k += n as u64;
         Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
     }
 
     /// The statistics of each run, after the last step.
     fn finish(&self) -> Vec<RunStats> {
-        finish(&self.a, &self.static_defl, self.p.corner.as_ref(), self.n_runs, self.steps - self.warm, self.dt)
+        finish(
+            &self.a,
+            &self.static_defl,
+            self.p.corner.as_ref(),
+            self.n_runs,
+            self.steps - self.warm,
+            self.dt,
+        )
     }
 }
 
 fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
-    assert!(!runs.is_empty() && runs.len() <= LANES, "a batch holds 1..={LANES} runs");
+    assert!(
+        !runs.is_empty() && runs.len() <= LANES,
+        "a batch holds 1..={LANES} runs"
+    );
     // Unused lanes repeat the last run; their results are dropped.
     let lane = |i: usize| runs[i.min(runs.len() - 1)];
     let f = |g: &dyn Fn(&RunSpec) -> f64| std::array::from_fn::<f64, LANES, _>(|i| g(&lane(i)));
@@ -800,11 +983,25 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
     let corner = &vehicle.corner;
     let corner_params = corner.nonlinear().then(|| {
         let inf = f64::INFINITY;
-        let knee = corner.damper.map_or((inf, inf, 0.0), |d| (d.tension_knee_m_s, d.compression_knee_m_s, d.slope_after_knee));
+        let knee = corner.damper.map_or((inf, inf, 0.0), |d| {
+            (
+                d.tension_knee_m_s,
+                d.compression_knee_m_s,
+                d.slope_after_knee,
+            )
+        });
         let big_w = f(&|r| vehicle.static_tire_load_n(r.load));
         CornerParams {
-            off_b: std::array::from_fn(|i| corner.bump_stop.map_or(-inf, |b| static_defl[i] - b.clearance_m)),
-            off_r: std::array::from_fn(|i| corner.rebound_stop.map_or(inf, |b| static_defl[i] + b.clearance_m)),
+            off_b: std::array::from_fn(|i| {
+                corner
+                    .bump_stop
+                    .map_or(-inf, |b| static_defl[i] - b.clearance_m)
+            }),
+            off_r: std::array::from_fn(|i| {
+                corner
+                    .rebound_stop
+                    .map_or(inf, |b| static_defl[i] + b.clearance_m)
+            }),
             bump: Ramps::of(corner.bump_stop.as_ref()),
             rebound: Ramps::of(corner.rebound_stop.as_ref()),
             knee_t: knee.0,
@@ -832,7 +1029,14 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
     (p, static_defl, runs.len())
 }
 
-fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize, n: u64, dt: f64) -> Vec<RunStats> {
+fn finish(
+    a: &Acc,
+    static_defl: &L,
+    corner: Option<&CornerParams>,
+    n_runs: usize,
+    n: u64,
+    dt: f64,
+) -> Vec<RunStats> {
     let nf = n as f64;
     (0..n_runs)
         .map(|i| {
@@ -852,11 +1056,19 @@ fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize
                 },
                 weighted_rms_m_s2: aw_rms,
                 vdv_m_s175: (a.aw4[i] * dt).powf(0.25),
-                crest_factor: if aw_rms > 0.0 { a.aw_peak[i] / aw_rms } else { 0.0 },
+                crest_factor: if aw_rms > 0.0 {
+                    a.aw_peak[i] / aw_rms
+                } else {
+                    0.0
+                },
                 bump_stop_contact_s: corner.filter(|c| c.bump_on).map(|_| a.bump_n[i] * dt),
                 peak_bump_stop_force_n: corner.filter(|c| c.bump_on).map(|_| a.bump_peak[i]),
-                rebound_stop_contact_s: corner.filter(|c| c.rebound_on).map(|_| a.rebound_n[i] * dt),
-                peak_rebound_stop_force_n: corner.filter(|c| c.rebound_on).map(|_| a.rebound_peak[i]),
+                rebound_stop_contact_s: corner
+                    .filter(|c| c.rebound_on)
+                    .map(|_| a.rebound_n[i] * dt),
+                peak_rebound_stop_force_n: corner
+                    .filter(|c| c.rebound_on)
+                    .map(|_| a.rebound_peak[i]),
                 peak_tire_force_n: corner.map(|_| a.tire_force_peak[i]),
                 diverged: false,
             };
@@ -881,19 +1093,41 @@ fn finish(a: &Acc, static_defl: &L, corner: Option<&CornerParams>, n_runs: usize
             let physical = st.max_workspace_m.abs() < MAX_WORKSPACE_M
                 && st.min_workspace_m.abs() < MAX_WORKSPACE_M
                 && st.peak_sprung_acceleration_m_s2 < MAX_ACCELERATION_M_S2;
-            if finite && physical { st } else { RunStats { diverged: true, static_deflection_m: static_defl[i], ..Default::default() } }
+            if finite && physical {
+                st
+            } else {
+                RunStats {
+                    diverged: true,
+                    static_deflection_m: static_defl[i],
+                    ..Default::default()
+                }
+            }
         })
         .collect()
 }
 
 /// Simulates any number of runs on one road realisation (`LANES` at a time) and returns
 /// their statistics in order. Call [`check`] first.
-pub fn simulate(vehicle: &Vehicle, runs: &[RunSpec], road: impl Into<Road>, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
+pub fn simulate(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    road: impl Into<Road>,
+    speed_m_s: f64,
+    seed: u64,
+    cfg: &SimConfig,
+) -> Vec<RunStats> {
     simulate_road(vehicle, runs, &road.into(), speed_m_s, seed, cfg)
 }
 
 /// [`simulate`] proper: not generic, so that it is compiled once, here, whoever calls it.
-fn simulate_road(vehicle: &Vehicle, runs: &[RunSpec], road: &Road, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Vec<RunStats> {
+fn simulate_road(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    road: &Road,
+    speed_m_s: f64,
+    seed: u64,
+    cfg: &SimConfig,
+) -> Vec<RunStats> {
     runs.chunks(LANES)
         .flat_map(|batch| simulate_batch_road(vehicle, batch, road, speed_m_s, seed, cfg, 0))
         .collect()
@@ -914,7 +1148,15 @@ pub fn simulate_batch(
     simulate_batch_road(vehicle, runs, &road.into(), speed_m_s, seed, cfg, refine)
 }
 
-fn simulate_batch_road(vehicle: &Vehicle, runs: &[RunSpec], road: &Road, speed_m_s: f64, seed: u64, cfg: &SimConfig, refine: u32) -> Vec<RunStats> {
+fn simulate_batch_road(
+    vehicle: &Vehicle,
+    runs: &[RunSpec],
+    road: &Road,
+    speed_m_s: f64,
+    seed: u64,
+    cfg: &SimConfig,
+    refine: u32,
+) -> Vec<RunStats> {
     let road = RoadGen::with_refinement(road, speed_m_s, cfg.dt_s, seed, refine);
     let scale = 1u64 << refine;
     let steps = cfg.steps() * scale;
@@ -937,7 +1179,9 @@ pub fn simulate_traced(
     sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
     let all: Vec<usize> = (0..runs.len()).collect();
-    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, &all, sink)
+    traced(
+        vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, &all, sink,
+    )
 }
 
 /// Like [`simulate_traced`], with time series of the runs at positions `lanes` of `runs` only
@@ -954,8 +1198,13 @@ pub fn simulate_traced_lanes(
     lanes: &[usize],
     sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
-    assert!(lanes.iter().all(|&l| l < runs.len()), "traced lanes are runs of the batch");
-    traced(vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, lanes, sink)
+    assert!(
+        lanes.iter().all(|&l| l < runs.len()),
+        "traced lanes are runs of the batch"
+    );
+    traced(
+        vehicle, runs, road, speed_m_s, seed, cfg, decimate, None, lanes, sink,
+    )
 }
 
 /// Initial state of a free-decay run, from static equilibrium.
@@ -981,9 +1230,23 @@ pub fn free_decay(
     decimate: usize,
     sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
 ) -> anyhow::Result<Vec<RunStats>> {
-    let flat = RoadKind::Sine { amplitude_m: 0.0, wavelength_m: 1.0 };
+    let flat = RoadKind::Sine {
+        amplitude_m: 0.0,
+        wavelength_m: 1.0,
+    };
     let all: Vec<usize> = (0..runs.len()).collect();
-    traced(vehicle, runs, flat, 1.0, 0, cfg, decimate, Some(initial), &all, sink)
+    traced(
+        vehicle,
+        runs,
+        flat,
+        1.0,
+        0,
+        cfg,
+        decimate,
+        Some(initial),
+        &all,
+        sink,
+    )
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -1012,7 +1275,10 @@ fn traced(
     let (static_defl, dt) = (batch.static_defl, batch.dt);
     // Steps handed to the sink at a time.
     let chunk = 64 * BLOCK as u64;
-    let mut out = TraceBlock { runs: vec![RunTrace::default(); lanes.len()], ..Default::default() };
+    let mut out = TraceBlock {
+        runs: vec![RunTrace::default(); lanes.len()],
+        ..Default::default()
+    };
     while batch.k < steps {
         out.t_s.clear();
         out.road_m.clear();
@@ -1029,7 +1295,9 @@ fn traced(
         let end = (batch.k + chunk).min(steps);
         let corner = batch.p.corner.is_some();
         while let Some((start, road, signals, signals2)) = batch.next_block(end) {
-            for (j, ((step_sig, step_sig2), r)) in signals.iter().zip(signals2).zip(road).enumerate() {
+            for (j, ((step_sig, step_sig2), r)) in
+                signals.iter().zip(signals2).zip(road).enumerate()
+            {
                 let step = start + j as u64 + 1;
                 if !step.is_multiple_of(decimate as u64) {
                     continue;

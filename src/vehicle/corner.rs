@@ -26,10 +26,17 @@ impl Stop {
     /// A stop from its clearance and table (`[penetration m, force N]`; at most
     /// [`MAX_STOP_POINTS`], validated by the scenario).
     pub fn new(clearance_m: f64, table: &[[f64; 2]]) -> Self {
-        assert!((2..=MAX_STOP_POINTS).contains(&table.len()), "a stop table has 2..={MAX_STOP_POINTS} points");
+        assert!(
+            (2..=MAX_STOP_POINTS).contains(&table.len()),
+            "a stop table has 2..={MAX_STOP_POINTS} points"
+        );
         let mut points = [[0.0; 2]; MAX_STOP_POINTS];
         points[..table.len()].copy_from_slice(table);
-        Self { clearance_m, len: table.len(), points }
+        Self {
+            clearance_m,
+            len: table.len(),
+            points,
+        }
     }
 
     pub fn table(&self) -> &[[f64; 2]] {
@@ -43,7 +50,10 @@ impl Stop {
             return 0.0;
         }
         let t = self.table();
-        let seg = t.windows(2).position(|w| p <= w[1][0]).unwrap_or(t.len() - 2);
+        let seg = t
+            .windows(2)
+            .position(|w| p <= w[1][0])
+            .unwrap_or(t.len() - 2);
         let ([p0, f0], [p1, f1]) = (t[seg], t[seg + 1]);
         f0 + (f1 - f0) / (p1 - p0) * (p - p0)
     }
@@ -83,7 +93,10 @@ impl Stop {
 
     /// The steepest slope of the table, N/m (for the step-size check).
     pub fn max_slope(&self) -> f64 {
-        self.table().windows(2).map(|w| (w[1][1] - w[0][1]) / (w[1][0] - w[0][0])).fold(0.0, f64::max)
+        self.table()
+            .windows(2)
+            .map(|w| (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]))
+            .fold(0.0, f64::max)
     }
 }
 
@@ -149,7 +162,10 @@ impl Corner {
     /// the contact statistics are recorded. A levelled spring alone is still linear at each
     /// load.
     pub fn nonlinear(&self) -> bool {
-        self.lift_off || self.bump_stop.is_some() || self.rebound_stop.is_some() || self.damper.is_some()
+        self.lift_off
+            || self.bump_stop.is_some()
+            || self.rebound_stop.is_some()
+            || self.damper.is_some()
     }
 
     /// True when the corner is the paper's model exactly.

@@ -3,11 +3,13 @@
 //! Everything here is SI (kg, N/m, N·s/m, Hz). The functions are plain functions of the
 //! parameters: no simulation, no I/O.
 
+pub mod corner;
+
 use nalgebra::{Complex, DMatrix, DVector, Matrix4, Matrix5, Vector5};
 
-use crate::corner::{Corner, SpringKind};
 use crate::error::ParamError;
 use crate::road::{Grade, Road, RoadKind, road_gain, road_pole};
+use crate::vehicle::corner::{Corner, SpringKind};
 
 /// Standard gravity used for static deflections, m/s² (docs/model.md §4).
 pub const G: f64 = 9.81;
@@ -32,6 +34,45 @@ impl Load {
     /// The load named `s` (as written in the tables).
     pub fn parse(s: &str) -> Option<Load> {
         Load::BOTH.into_iter().find(|l| l.as_str() == s)
+    }
+}
+
+/// One value for each load case: what the tables write as twin `…_empty…`/`…_full…`
+/// columns, held as one value with the load as its index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PerLoad<T> {
+    pub empty: T,
+    pub full: T,
+}
+
+impl<T> PerLoad<T> {
+    pub const fn new(empty: T, full: T) -> Self {
+        Self { empty, full }
+    }
+    /// Each load's value from `f(load)`, empty first.
+    pub fn from_fn(mut f: impl FnMut(Load) -> T) -> Self {
+        let empty = f(Load::Empty);
+        Self { empty, full: f(Load::Full) }
+    }
+    pub fn get(&self, load: Load) -> &T {
+        match load {
+            Load::Empty => &self.empty,
+            Load::Full => &self.full,
+        }
+    }
+    pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerLoad<U> {
+        PerLoad { empty: f(&self.empty), full: f(&self.full) }
+    }
+    /// `(load, value)`, empty first.
+    pub fn iter(&self) -> impl Iterator<Item = (Load, &T)> {
+        [(Load::Empty, &self.empty), (Load::Full, &self.full)].into_iter()
+    }
+}
+
+impl<T> std::ops::Index<Load> for PerLoad<T> {
+    type Output = T;
+    fn index(&self, load: Load) -> &T {
+        self.get(load)
     }
 }
 
@@ -75,14 +116,19 @@ impl Vehicle {
     /// `ks`, or for a levelled spring at empty load `ks·msE/msF` (docs/model.md §8.5).
     pub fn stiffness_at(&self, ks: f64, load: Load) -> f64 {
         match (self.corner.spring, load) {
-            (SpringKind::Levelled, Load::Empty) => ks * self.sprung_mass_empty_kg / self.sprung_mass_full_kg,
+            (SpringKind::Levelled, Load::Empty) => {
+                ks * self.sprung_mass_empty_kg / self.sprung_mass_full_kg
+            }
             _ => ks,
         }
     }
 
     /// The design as it acts at `load` (the stiffness of [`Vehicle::stiffness_at`]).
     pub fn suspension_at(&self, s: &Suspension, load: Load) -> Suspension {
-        Suspension { stiffness_n_per_m: self.stiffness_at(s.stiffness_n_per_m, load), ..*s }
+        Suspension {
+            stiffness_n_per_m: self.stiffness_at(s.stiffness_n_per_m, load),
+            ..*s
+        }
     }
 
     /// Tire load at rest `W = (ms + mu)·g`, N.
@@ -163,7 +209,11 @@ pub(crate) fn non_negative(name: &'static str, v: f64) -> Result<(), ParamError>
 
 /// The initial selection from the full-load mass (docs/model.md §2):
 /// `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)`. Returns `(k0 N/m, c0 N·s/m)`.
-pub fn initial_selection(sprung_mass_full_kg: f64, frequency_hz: f64, damping_ratio: f64) -> (f64, f64) {
+pub fn initial_selection(
+    sprung_mass_full_kg: f64,
+    frequency_hz: f64,
+    damping_ratio: f64,
+) -> (f64, f64) {
     let w = std::f64::consts::TAU * frequency_hz;
     let k0 = sprung_mass_full_kg * w * w;
     let c0 = 2.0 * damping_ratio * (k0 * sprung_mass_full_kg).sqrt();
@@ -236,12 +286,20 @@ impl LinearCorner {
     }
 
     /// State matrix of `x = [zs, zs', zu, zu']` with the road held at zero.
+    #[rustfmt::skip]
     pub fn state_matrix(&self) -> Matrix4<f64> {
-        let Self { ms, mu, ks, cs, kt, ct } = *self;
+        let Self {
+            ms,
+            mu,
+            ks,
+            cs,
+            kt,
+            ct,
+        } = *self;
         Matrix4::new(
-            0.0, 1.0, 0.0, 0.0, //
-            -ks / ms, -cs / ms, ks / ms, cs / ms, //
-            0.0, 0.0, 0.0, 1.0, //
+            0.0, 1.0, 0.0, 0.0,
+            -ks / ms, -cs / ms, ks / ms, cs / ms,
+            0.0, 0.0, 0.0, 1.0,
             ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu,
         )
     }
@@ -253,7 +311,11 @@ impl LinearCorner {
         // Complex pairs: keep the one with Im > 0. Real eigenvalues: pair them up in order of size.
         let mut complex: Vec<Complex<f64>> = Vec::new();
         let mut real: Vec<f64> = Vec::new();
-        let scale = lambdas.iter().map(|l| l.norm()).fold(0.0, f64::max).max(1e-300);
+        let scale = lambdas
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+            .max(1e-300);
         lambdas.sort_by(|a, b| a.im.total_cmp(&b.im));
         for l in &lambdas {
             if l.im.abs() <= 1e-9 * scale {
@@ -288,7 +350,10 @@ impl LinearCorner {
             });
         }
         modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        Modes { body: modes[0], wheel_hop: modes[modes.len() - 1] }
+        Modes {
+            body: modes[0],
+            wheel_hop: modes[modes.len() - 1],
+        }
     }
 
     pub fn summary(&self) -> FrequencySummary {
@@ -315,7 +380,14 @@ impl LinearCorner {
     pub fn transmissibility(&self, f_hz: f64) -> Transmissibility {
         let w = std::f64::consts::TAU * f_hz;
         let s = Complex::new(0.0, w);
-        let Self { ms, mu, ks, cs, kt, ct } = *self;
+        let Self {
+            ms,
+            mu,
+            ks,
+            cs,
+            kt,
+            ct,
+        } = *self;
         // Laplace domain, zr = 1:
         //  (ms s² + cs s + ks) Zs - (cs s + ks) Zu = 0
         //  -(cs s + ks) Zs + (mu s² + (cs+ct) s + ks + kt) Zu = (ct s + kt)
@@ -330,7 +402,9 @@ impl LinearCorner {
             frequency_hz: f_hz,
             sprung_acceleration_per_m: (zs * s * s).norm(),
             deflection: (zs - zu).norm(),
-            tire_load_coefficient_per_m: ((zu - Complex::new(1.0, 0.0)) / self.static_tire_deflection_m()).norm(),
+            tire_load_coefficient_per_m: ((zu - Complex::new(1.0, 0.0))
+                / self.static_tire_deflection_m())
+            .norm(),
         }
     }
 }
@@ -364,12 +438,20 @@ pub struct StationaryRms {
 /// Solves `A·P + P·Aᵀ + ½·B·Bᵀ = 0` for the random-road corner and returns the RMS values.
 /// `road_gain` is `2π·n0·sqrt(Gq(n0)·V)` and `road_pole` `2π·f0` (see `road`).
 pub fn stationary_rms(c: &LinearCorner, road_pole: f64, road_gain: f64) -> Option<StationaryRms> {
-    let LinearCorner { ms, mu, ks, cs, kt, ct } = *c;
+    let LinearCorner {
+        ms,
+        mu,
+        ks,
+        cs,
+        kt,
+        ct,
+    } = *c;
+    #[rustfmt::skip]
     let a = Matrix5::new(
-        0.0, 1.0, 0.0, 0.0, 0.0, //
-        -ks / ms, -cs / ms, ks / ms, cs / ms, 0.0, //
-        0.0, 0.0, 0.0, 1.0, 0.0, //
-        ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu, (kt + ct * (-road_pole)) / mu, //
+        0.0, 1.0, 0.0, 0.0, 0.0,
+        -ks / ms, -cs / ms, ks / ms, cs / ms, 0.0,
+        0.0, 0.0, 0.0, 1.0, 0.0,
+        ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu, (kt + ct * (-road_pole)) / mu,
         0.0, 0.0, 0.0, 0.0, -road_pole,
     );
     // zr' = -pole·zr + gain·w enters zu'' through ct·zr' as well.
@@ -392,8 +474,20 @@ pub fn stationary_rms(c: &LinearCorner, road_pole: f64, road_gain: f64) -> Optio
 /// [`stationary_rms`] with the tire following the road enveloped by `e' = (zr − e)/τ`
 /// (docs/model.md §3.5, §7.1): the 6-state system `[zs, zs', zu, zu', zr, e]`, the tire
 /// reading `e` and `e'`, the load coefficient `(zu − e)/Δt`; `road_m` is the RMS of `e`.
-pub fn stationary_rms_enveloped(c: &LinearCorner, road_pole: f64, road_gain: f64, tau_s: f64) -> Option<StationaryRms> {
-    let LinearCorner { ms, mu, ks, cs, kt, ct } = *c;
+pub fn stationary_rms_enveloped(
+    c: &LinearCorner,
+    road_pole: f64,
+    road_gain: f64,
+    tau_s: f64,
+) -> Option<StationaryRms> {
+    let LinearCorner {
+        ms,
+        mu,
+        ks,
+        cs,
+        kt,
+        ct,
+    } = *c;
     let it = 1.0 / tau_s;
     // e' = (zr − e)/τ: no white noise enters the tire through ct any more.
     #[rustfmt::skip]
@@ -423,7 +517,11 @@ pub fn stationary_rms_enveloped(c: &LinearCorner, road_pole: f64, road_gain: f64
 /// Stationary RMS on the random part of the road: for a hybrid road the time-weighted
 /// mean square over its segments, through the tire's envelope when the road has a contact
 /// length. `None` for deterministic roads.
-pub fn stationary_rms_on(road: &Road, corner: &LinearCorner, speed_m_s: f64) -> Option<StationaryRms> {
+pub fn stationary_rms_on(
+    road: &Road,
+    corner: &LinearCorner,
+    speed_m_s: f64,
+) -> Option<StationaryRms> {
     let parts: Vec<(Grade, f64)> = match &road.kind {
         RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => vec![(*grade, 1.0)],
         RoadKind::Hybrid { segments } => segments.iter().map(|s| (s.grade, s.duration_s)).collect(),
@@ -434,9 +532,16 @@ pub fn stationary_rms_on(road: &Road, corner: &LinearCorner, speed_m_s: f64) -> 
     for (g, w) in parts {
         let r = match road.envelope_time_constant_s(speed_m_s) {
             None => stationary_rms(corner, road_pole(), road_gain(g, speed_m_s))?,
-            Some(tau) => stationary_rms_enveloped(corner, road_pole(), road_gain(g, speed_m_s), tau)?,
+            Some(tau) => {
+                stationary_rms_enveloped(corner, road_pole(), road_gain(g, speed_m_s), tau)?
+            }
         };
-        let v = [r.sprung_acceleration_m_s2, r.workspace_m, r.tire_load_coefficient, r.road_m];
+        let v = [
+            r.sprung_acceleration_m_s2,
+            r.workspace_m,
+            r.tire_load_coefficient,
+            r.road_m,
+        ];
         for (m, x) in ms.iter_mut().zip(v) {
             *m += w / total * x * x;
         }

@@ -6,7 +6,9 @@ use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_sdk_types::blueprint::archetypes as bpa;
 use rerun::external::re_sdk_types::blueprint::components as bpc;
 use rerun::external::re_sdk_types::datatypes as dt;
-use rerun::{AsComponents, EntityPath, RecordingStream, RecordingStreamBuilder, SerializedComponentBatch};
+use rerun::{
+    AsComponents, EntityPath, RecordingStream, RecordingStreamBuilder, SerializedComponentBatch,
+};
 
 use super::style::{name_uuid, uuid_string};
 
@@ -41,16 +43,46 @@ impl Node {
         }
     }
 
-    pub(super) fn view(key: String, class: &'static str, name: impl Into<String>, origin: EntityPath) -> ViewNode {
-        ViewNode { key, class, name: name.into(), origin, contents: vec!["$origin/**".into()], properties: vec![] }
+    pub(super) fn view(
+        key: String,
+        class: &'static str,
+        name: impl Into<String>,
+        origin: EntityPath,
+    ) -> ViewNode {
+        ViewNode {
+            key,
+            class,
+            name: name.into(),
+            origin,
+            contents: vec!["$origin/**".into()],
+            properties: vec![],
+        }
     }
 
-    pub(super) fn tabs(key: String, name: impl Into<String>, children: Vec<Node>, active: usize) -> Node {
+    pub(super) fn tabs(
+        key: String,
+        name: impl Into<String>,
+        children: Vec<Node>,
+        active: usize,
+    ) -> Node {
         let active = (!children.is_empty()).then_some(active.min(children.len().saturating_sub(1)));
-        Node::Container { key, kind: bpc::ContainerKind::Tabs, name: name.into(), children, active, columns: None, shares: None }
+        Node::Container {
+            key,
+            kind: bpc::ContainerKind::Tabs,
+            name: name.into(),
+            children,
+            active,
+            columns: None,
+            shares: None,
+        }
     }
 
-    pub(super) fn grid(key: String, name: impl Into<String>, children: Vec<Node>, columns: u32) -> Node {
+    pub(super) fn grid(
+        key: String,
+        name: impl Into<String>,
+        children: Vec<Node>,
+        columns: u32,
+    ) -> Node {
         Node::Container {
             key,
             kind: bpc::ContainerKind::Grid,
@@ -62,7 +94,12 @@ impl Node {
         }
     }
 
-    pub(super) fn horizontal(key: String, name: impl Into<String>, children: Vec<Node>, shares: Vec<f32>) -> Node {
+    pub(super) fn horizontal(
+        key: String,
+        name: impl Into<String>,
+        children: Vec<Node>,
+        shares: Vec<f32>,
+    ) -> Node {
         Node::Container {
             key,
             kind: bpc::ContainerKind::Horizontal,
@@ -74,7 +111,12 @@ impl Node {
         }
     }
 
-    pub(super) fn vertical(key: String, name: impl Into<String>, children: Vec<Node>, shares: Vec<f32>) -> Node {
+    pub(super) fn vertical(
+        key: String,
+        name: impl Into<String>,
+        children: Vec<Node>,
+        shares: Vec<f32>,
+    ) -> Node {
         Node::Container {
             key,
             kind: bpc::ContainerKind::Vertical,
@@ -88,8 +130,13 @@ impl Node {
 }
 
 impl ViewNode {
-    pub(super) fn with_property(mut self, name: &'static str, archetype: &dyn AsComponents) -> Self {
-        self.properties.push((name, archetype.as_serialized_batches()));
+    pub(super) fn with_property(
+        mut self,
+        name: &'static str,
+        archetype: &dyn AsComponents,
+    ) -> Self {
+        self.properties
+            .push((name, archetype.as_serialized_batches()));
         self
     }
 
@@ -113,8 +160,18 @@ impl ViewNode {
             end: dt::TimeRangeBoundary::Absolute(dt::TimeInt(x.1)),
         };
         Node::view(key, "TimeSeries", name, origin)
-            .with_property("TimeAxis", &bpa::TimeAxis::new().with_link(bpc::LinkAxis::Independent).with_view_range(bpc::TimeRange(range)))
-            .with_property("PlotLegend", &bpa::PlotLegend::new().with_corner(corner).with_visible(legend))
+            .with_property(
+                "TimeAxis",
+                &bpa::TimeAxis::new()
+                    .with_link(bpc::LinkAxis::Independent)
+                    .with_view_range(bpc::TimeRange(range)),
+            )
+            .with_property(
+                "PlotLegend",
+                &bpa::PlotLegend::new()
+                    .with_corner(corner)
+                    .with_visible(legend),
+            )
     }
 }
 
@@ -124,7 +181,11 @@ fn log_node(bp: &RecordingStream, node: &Node) -> anyhow::Result<()> {
             let p = node.blueprint_path();
             bp.log(
                 format!("{p}/ViewContents"),
-                &bpa::ViewContents::new(v.contents.iter().map(|q| bpc::QueryExpression(q.clone().into()))),
+                &bpa::ViewContents::new(
+                    v.contents
+                        .iter()
+                        .map(|q| bpc::QueryExpression(q.clone().into())),
+                ),
             )?;
             bp.log(
                 p.as_str(),
@@ -136,15 +197,29 @@ fn log_node(bp: &RecordingStream, node: &Node) -> anyhow::Result<()> {
                 bp.log_serialized_batches(format!("{p}/{name}"), false, batches.iter().cloned())?;
             }
         }
-        Node::Container { kind, name, children, active, columns, shares, .. } => {
+        Node::Container {
+            kind,
+            name,
+            children,
+            active,
+            columns,
+            shares,
+            ..
+        } => {
             for c in children {
                 log_node(bp, c)?;
             }
             let mut arch = bpa::ContainerBlueprint::new(*kind)
                 .with_display_name(name.clone())
-                .with_contents(children.iter().map(|c| bpc::IncludedContent(c.blueprint_path().into())));
+                .with_contents(
+                    children
+                        .iter()
+                        .map(|c| bpc::IncludedContent(c.blueprint_path().into())),
+                );
             if let Some(i) = active {
-                arch = arch.with_active_tab(bpc::ActiveTab(children[*i].blueprint_path().as_str().into()));
+                arch = arch.with_active_tab(bpc::ActiveTab(
+                    children[*i].blueprint_path().as_str().into(),
+                ));
             }
             if let Some(n) = columns {
                 arch = arch.with_grid_columns(bpc::GridColumns(dt::UInt32(*n)));
@@ -153,7 +228,8 @@ fn log_node(bp: &RecordingStream, node: &Node) -> anyhow::Result<()> {
                 if *kind == bpc::ContainerKind::Vertical {
                     arch = arch.with_row_shares(sh.iter().map(|&v| bpc::RowShare(dt::Float32(v))));
                 } else {
-                    arch = arch.with_col_shares(sh.iter().map(|&v| bpc::ColumnShare(dt::Float32(v))));
+                    arch =
+                        arch.with_col_shares(sh.iter().map(|&v| bpc::ColumnShare(dt::Float32(v))));
                 }
             }
             bp.log(node.blueprint_path(), &arch)?;
@@ -171,7 +247,11 @@ pub(super) fn send_blueprint(
     root: &Node,
     timeline: &str,
 ) -> anyhow::Result<()> {
-    let (bp, storage) = RecordingStreamBuilder::new(app).recording_id(blueprint_id).blueprint().enabled(true).memory()?;
+    let (bp, storage) = RecordingStreamBuilder::new(app)
+        .recording_id(blueprint_id)
+        .blueprint()
+        .enabled(true)
+        .memory()?;
     bp.set_time_sequence("blueprint", 0);
     log_node(&bp, root)?;
     let root_id = match root {
@@ -192,15 +272,34 @@ pub(super) fn send_blueprint(
             .with_state(bpc::PanelState::Collapsed)
             .with_play_state(bpc::PlayState::Paused),
     )?;
-    bp.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed))?;
-    bp.log("selection_panel", &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed))?;
+    bp.log(
+        "blueprint_panel",
+        &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed),
+    )?;
+    bp.log(
+        "selection_panel",
+        &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed),
+    )?;
     bp.flush_blocking()?;
     let msgs: Vec<LogMsg> = storage.take();
     let id = msgs
         .iter()
-        .find_map(|m| if let LogMsg::SetStoreInfo(i) = m { Some(i.info.store_id.clone()) } else { None })
+        .find_map(|m| {
+            if let LogMsg::SetStoreInfo(i) = m {
+                Some(i.info.store_id.clone())
+            } else {
+                None
+            }
+        })
         .context("the blueprint stream has no store info")?;
-    rec.send_blueprint(msgs, BlueprintActivationCommand { blueprint_id: id, make_active: true, make_default: true });
+    rec.send_blueprint(
+        msgs,
+        BlueprintActivationCommand {
+            blueprint_id: id,
+            make_active: true,
+            make_default: true,
+        },
+    );
     Ok(())
 }
 
@@ -208,10 +307,24 @@ pub(super) fn send_blueprint(
 /// are polylines in plot coordinates, `x` the view's x range; the legend has `entries` lines
 /// of at most `chars` characters. Sizes assume a plot of about 440 × 220 points (a 3 × 3 grid
 /// on a laptop screen).
-fn legend_fit(series: &[Vec<(f64, f64)>], x: (f64, f64), entries: usize, chars: usize) -> (bpc::Corner2D, usize) {
+fn legend_fit(
+    series: &[Vec<(f64, f64)>],
+    x: (f64, f64),
+    entries: usize,
+    chars: usize,
+) -> (bpc::Corner2D, usize) {
     use bpc::Corner2D as C;
-    let ys: Vec<f64> = series.iter().flatten().map(|p| p.1).filter(|y| y.is_finite()).collect();
-    let (lo, hi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));
+    let ys: Vec<f64> = series
+        .iter()
+        .flatten()
+        .map(|p| p.1)
+        .filter(|y| y.is_finite())
+        .collect();
+    let (lo, hi) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+            (a.min(y), b.max(y))
+        });
     if !lo.is_finite() || !hi.is_finite() {
         return (C::RightTop, 0);
     }
@@ -227,7 +340,10 @@ fn legend_fit(series: &[Vec<(f64, f64)>], x: (f64, f64), entries: usize, chars: 
     ];
     let mut counts = [0usize; 4];
     for s in series {
-        let pts: Vec<(f64, f64)> = s.iter().map(|p| ((p.0 - x.0) / xs, (p.1 - lo) / span)).collect();
+        let pts: Vec<(f64, f64)> = s
+            .iter()
+            .map(|p| ((p.0 - x.0) / xs, (p.1 - lo) / span))
+            .collect();
         let mut visit = |u: f64, v: f64| {
             if u.is_finite() && v.is_finite() {
                 for (k, (_, bu, bv)) in boxes.iter().enumerate() {
@@ -240,7 +356,10 @@ fn legend_fit(series: &[Vec<(f64, f64)>], x: (f64, f64), entries: usize, chars: 
         for w2 in pts.windows(2) {
             for i in 0..16 {
                 let f = i as f64 / 16.0;
-                visit(w2[0].0 + f * (w2[1].0 - w2[0].0), w2[0].1 + f * (w2[1].1 - w2[0].1));
+                visit(
+                    w2[0].0 + f * (w2[1].0 - w2[0].0),
+                    w2[0].1 + f * (w2[1].1 - w2[0].1),
+                );
             }
         }
         if let Some(&(u, v)) = pts.last() {
@@ -267,13 +386,34 @@ impl PlotData {
     }
 
     pub(super) fn fit(&self, x: (f64, f64)) -> (bpc::Corner2D, usize) {
-        legend_fit(&self.series, x, self.names.len(), self.names.iter().map(|n| n.chars().count()).max().unwrap_or(0))
+        legend_fit(
+            &self.series,
+            x,
+            self.names.len(),
+            self.names
+                .iter()
+                .map(|n| n.chars().count())
+                .max()
+                .unwrap_or(0),
+        )
     }
 }
 
 /// Plots of one kind: the legend is shown once, in the plot and corner where it hides least.
-pub(super) fn place_legend(plots: Vec<(String, String, EntityPath, PlotData)>, xr: (i64, i64)) -> Vec<ViewNode> {
-    let fits: Vec<(bpc::Corner2D, usize)> = plots.iter().map(|p| p.3.fit((xr.0 as f64, xr.1 as f64))).collect();
+pub(super) fn place_legend(
+    plots: Vec<(String, String, EntityPath, PlotData)>,
+    xr: (i64, i64),
+) -> Vec<ViewNode> {
+    let fits: Vec<(bpc::Corner2D, usize)> = plots
+        .iter()
+        .map(|p| p.3.fit((xr.0 as f64, xr.1 as f64)))
+        .collect();
     let best = (0..fits.len()).min_by_key(|&i| fits[i].1).unwrap_or(0);
-    plots.into_iter().enumerate().map(|(i, (key, title, origin, _))| ViewNode::plot(key, title, origin, xr, fits[i].0, i == best)).collect()
+    plots
+        .into_iter()
+        .enumerate()
+        .map(|(i, (key, title, origin, _))| {
+            ViewNode::plot(key, title, origin, xr, fits[i].0, i == best)
+        })
+        .collect()
 }

@@ -15,15 +15,21 @@ use rerun::{LineStrips2D, Points2D, RecordingStream, TextDocument};
 
 use super::blueprint::Node;
 use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, path};
-use crate::indexes::{INDEX_INFO, engineering_units};
-use crate::model::{Limit, MapResult, Point, Segment, StageResult};
-use crate::plan::{MapGrid, Param};
+use crate::method::indexes::{INDEX_INFO, engineering_units};
+use crate::method::outcome::{Limit, MapResult, Point, Segment, StageResult};
+use crate::method::plan::{MapGrid, Param};
 
 const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
 const BEST_COLOR: Rgba = [255, 60, 200, 255];
 const TEXT_COLOR: Rgba = [220, 220, 220, 255];
 /// Colours of the limits' contours, in [`Limit::ALL`] order.
-const CONTOUR_COLORS: [Rgba; 5] = [LIMIT_COLOR, [255, 160, 40, 255], [80, 200, 255, 255], [255, 110, 180, 255], [200, 200, 80, 255]];
+const CONTOUR_COLORS: [Rgba; 5] = [
+    LIMIT_COLOR,
+    [255, 160, 40, 255],
+    [80, 200, 255, 255],
+    [255, 110, 180, 255],
+    [200, 200, 80, 255],
+];
 /// Columns between the map and its colour bar, and the bar's width.
 const GAP: usize = 2;
 const BAR: usize = 2;
@@ -43,8 +49,16 @@ fn scale(t: f64) -> Rgba {
 /// The value the limits see: the worst over speeds and seeds (the lowest Index5, the
 /// highest of the others).
 fn worst(p: &Point, j: usize) -> f64 {
-    let v = p.cells.iter().filter(|c| !c.diverged).map(|c| engineering_units(&c.indexes)[j]);
-    if j == 4 { v.fold(f64::INFINITY, f64::min) } else { v.fold(f64::NEG_INFINITY, f64::max) }
+    let v = p
+        .cells
+        .iter()
+        .filter(|c| !c.diverged)
+        .map(|c| engineering_units(&c.indexes)[j]);
+    if j == 4 {
+        v.fold(f64::INFINITY, f64::min)
+    } else {
+        v.fold(f64::NEG_INFINITY, f64::max)
+    }
 }
 
 fn fmt(param: Param, v: f64) -> String {
@@ -57,7 +71,13 @@ fn fmt(param: Param, v: f64) -> String {
 
 fn fmt_value(v: f64) -> String {
     let a = v.abs();
-    if a >= 100.0 { format!("{v:.0}") } else if a >= 1.0 { format!("{v:.2}") } else { format!("{v:.4}") }
+    if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.4}")
+    }
 }
 
 /// Canvas position of a point given by its parameter values (continuous along each axis).
@@ -71,7 +91,10 @@ fn at(g: &MapGrid, x: f64, y: f64) -> (f32, f32) {
         let (a, b) = (vals[k - 1], vals[k]);
         (k - 1) as f64 + (v - a) / (b - a) + 0.5
     };
-    (pos(&g.x_values, x) as f32, (g.ny() as f64 - pos(&g.y_values, y)) as f32)
+    (
+        pos(&g.x_values, x) as f32,
+        (g.ny() as f64 - pos(&g.y_values, y)) as f32,
+    )
 }
 
 /// Five tick positions of `n` cells, ends included.
@@ -82,7 +105,11 @@ fn ticks(n: usize) -> Vec<usize> {
 }
 
 /// Writes the map's tab into the sweeps recording and returns its layout.
-pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> anyhow::Result<Node> {
+pub(super) fn write(
+    rec: &RecordingStream,
+    st: &StageResult,
+    about: String,
+) -> anyhow::Result<Node> {
     let m: &MapResult = st.map.as_ref().expect("a map stage carries its map");
     let g = &m.grid;
     let (nx, ny) = (g.nx(), g.ny());
@@ -92,16 +119,37 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
         .enumerate()
         .map(|(j, info)| Panel {
             key: info.column.to_string(),
-            title: format!("{} · {} [{}] · worst over speeds & seeds", info.name(), info.title, info.symbol),
+            title: format!(
+                "{} · {} [{}] · worst over speeds & seeds",
+                info.name(),
+                info.title,
+                info.symbol
+            ),
             values: st.points.iter().map(|p| worst(p, j)).collect(),
         })
         .collect();
-    panels.push(Panel { key: "objective".into(), title: "Objective (weighted, normalised Index1–3; lower is better)".into(), values: st.points.iter().map(|p| p.objective).collect() });
-    panels.push(Panel { key: "seed_share".into(), title: "Share of seeds meeting every limit (worst speed)".into(), values: st.points.iter().map(|p| p.share).collect() });
+    panels.push(Panel {
+        key: "objective".into(),
+        title: "Objective (weighted, normalised Index1–3; lower is better)".into(),
+        values: st.points.iter().map(|p| p.objective).collect(),
+    });
+    panels.push(Panel {
+        key: "seed_share".into(),
+        title: "Share of seeds meeting every limit (worst speed)".into(),
+        values: st.points.iter().map(|p| p.share).collect(),
+    });
 
     type Strips = Vec<Vec<(f32, f32)>>;
-    let canvas = |segs: &[Segment]| -> Strips { segs.iter().map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)]).collect() };
-    let contours: Vec<(Limit, Strips)> = m.contours.iter().map(|(l, segs)| (*l, canvas(segs))).collect();
+    let canvas = |segs: &[Segment]| -> Strips {
+        segs.iter()
+            .map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)])
+            .collect()
+    };
+    let contours: Vec<(Limit, Strips)> = m
+        .contours
+        .iter()
+        .map(|(l, segs)| (*l, canvas(segs)))
+        .collect();
     let edge = canvas(&m.outline);
     let xlabel = format!("{} [{}]", g.x.as_str(), g.x.unit());
     let ylabel = format!("{} [{}]", g.y.as_str(), g.y.unit());
@@ -109,9 +157,22 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
     let mut views = Vec::new();
     for panel in &panels {
         let base = ["map", panel.key.as_str()];
-        let finite: Vec<f64> = panel.values.iter().copied().filter(|v| v.is_finite()).collect();
-        let (lo, hi) = finite.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        let (lo, hi) = if lo.is_finite() { (lo, if hi > lo { hi } else { lo + 1.0 }) } else { (0.0, 1.0) };
+        let finite: Vec<f64> = panel
+            .values
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        let (lo, hi) = finite
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let (lo, hi) = if lo.is_finite() {
+            (lo, if hi > lo { hi } else { lo + 1.0 })
+        } else {
+            (0.0, 1.0)
+        };
         // The heatmap, its colour bar beside it, one RGBA image.
         let w = nx + GAP + BAR;
         let mut px = vec![0u8; w * ny * 4];
@@ -119,10 +180,19 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
             for j in 0..ny {
                 let p = g.point(i, j);
                 let v = panel.values[p];
-                let mut c = if v.is_finite() { scale(( v - lo) / (hi - lo)) } else { [40, 40, 40, 255] };
+                let mut c = if v.is_finite() {
+                    scale((v - lo) / (hi - lo))
+                } else {
+                    [40, 40, 40, 255]
+                };
                 if !feasible[p] {
                     // Infeasible: dimmed.
-                    c = [(c[0] as f64 * 0.45) as u8, (c[1] as f64 * 0.45) as u8, (c[2] as f64 * 0.45) as u8, 255];
+                    c = [
+                        (c[0] as f64 * 0.45) as u8,
+                        (c[1] as f64 * 0.45) as u8,
+                        (c[2] as f64 * 0.45) as u8,
+                        255,
+                    ];
                 }
                 let o = ((ny - 1 - j) * w + i) * 4;
                 px[o..o + 4].copy_from_slice(&c);
@@ -157,20 +227,30 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
         pos.push((-1.6, -1.2));
         labels.push(format!("y: {ylabel}"));
         let bar_x = (nx + GAP + BAR) as f32 + 2.0;
-        for (k, y) in [(0.0f64, ny as f32 - 0.5), (0.5, ny as f32 / 2.0), (1.0, 0.5)] {
+        for (k, y) in [
+            (0.0f64, ny as f32 - 0.5),
+            (0.5, ny as f32 / 2.0),
+            (1.0, 0.5),
+        ] {
             pos.push((bar_x, y));
             labels.push(fmt_value(lo + k * (hi - lo)));
         }
         rec.log_static(
             path(&[&base[..], &["axes"]].concat()),
-            &Points2D::new(pos).with_labels(labels).with_radii([0.05]).with_colors([TEXT_COLOR]).with_show_labels(true).with_draw_order(30.0),
+            &Points2D::new(pos)
+                .with_labels(labels)
+                .with_radii([0.05])
+                .with_colors([TEXT_COLOR])
+                .with_show_labels(true)
+                .with_draw_order(30.0),
         )?;
         // Limits' contours.
         for (li, (l, segs)) in contours.iter().enumerate() {
             if segs.is_empty() {
                 continue;
             }
-            let color = CONTOUR_COLORS[Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
+            let color = CONTOUR_COLORS
+                [Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
             rec.log_static(
                 path(&[&base[..], &["limits", &format!("{l:?}")]].concat()),
                 &LineStrips2D::new(segs.clone())
@@ -184,7 +264,10 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
         if !edge.is_empty() {
             rec.log_static(
                 path(&[&base[..], &["feasible"]].concat()),
-                &LineStrips2D::new(edge.clone()).with_colors([OUTLINE_COLOR]).with_radii([0.08]).with_draw_order(18.0),
+                &LineStrips2D::new(edge.clone())
+                    .with_colors([OUTLINE_COLOR])
+                    .with_radii([0.08])
+                    .with_draw_order(18.0),
             )?;
         }
         // The stages' path and choice, the map's reference and best point.
@@ -192,13 +275,24 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
             let strip: Vec<(f32, f32)> = q.path.iter().map(|&(x, y)| at(g, x, y)).collect();
             rec.log_static(
                 path(&[&base[..], &["stages", "path"]].concat()),
-                &LineStrips2D::new([strip.clone()]).with_colors([START_COLOR]).with_radii([0.15]).with_draw_order(25.0),
+                &LineStrips2D::new([strip.clone()])
+                    .with_colors([START_COLOR])
+                    .with_radii([0.15])
+                    .with_draw_order(25.0),
             )?;
-            let names = ["initial", "stage 1", "stage 2", "stage 3 (sequential choice)"];
+            let names = [
+                "initial",
+                "stage 1",
+                "stage 2",
+                "stage 3 (sequential choice)",
+            ];
             rec.log_static(
                 path(&[&base[..], &["stages", "points"]].concat()),
                 &Points2D::new(strip.clone())
-                    .with_labels((0..strip.len()).map(|k| names.get(k).copied().unwrap_or("stage").to_string()))
+                    .with_labels(
+                        (0..strip.len())
+                            .map(|k| names.get(k).copied().unwrap_or("stage").to_string()),
+                    )
                     .with_colors([CHOSEN_RUN_COLOR])
                     .with_radii([0.45])
                     .with_draw_order(26.0),
@@ -219,24 +313,59 @@ pub(super) fn write(rec: &RecordingStream, st: &StageResult, about: String) -> a
                     .with_draw_order(27.0),
             )?;
         }
-        let bounds = dt::Range2D { x_range: [-4.0, (nx + GAP + BAR) as f64 + 6.0].into(), y_range: [-2.5, ny as f64 + 4.0].into() };
-        let view = Node::view(format!("sweeps/map/{}", panel.key), "2D", panel.title.clone(), path(&base))
-            .with_property("VisualBounds2D", &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)));
+        let bounds = dt::Range2D {
+            x_range: [-4.0, (nx + GAP + BAR) as f64 + 6.0].into(),
+            y_range: [-2.5, ny as f64 + 4.0].into(),
+        };
+        let view = Node::view(
+            format!("sweeps/map/{}", panel.key),
+            "2D",
+            panel.title.clone(),
+            path(&base),
+        )
+        .with_property(
+            "VisualBounds2D",
+            &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
+        );
         views.push(Node::View(view));
     }
     views.push(Node::View(pareto(rec, st, m)?));
     rec.log_static(path(&["map", "about"]), &TextDocument::from_markdown(about))?;
-    let about = Node::view("sweeps/map/about".into(), "TextDocument", "About this map", path(&["map", "about"]));
-    let grid = Node::grid("sweeps/map/grid".into(), "Indexes, objective, share, Pareto front", views, 4);
-    Ok(Node::vertical("sweeps/map".into(), format!("Map · {xlabel} × {ylabel}"), vec![Node::View(about), grid], vec![1.0, 13.0]))
+    let about = Node::view(
+        "sweeps/map/about".into(),
+        "TextDocument",
+        "About this map",
+        path(&["map", "about"]),
+    );
+    let grid = Node::grid(
+        "sweeps/map/grid".into(),
+        "Indexes, objective, share, Pareto front",
+        views,
+        4,
+    );
+    Ok(Node::vertical(
+        "sweeps/map".into(),
+        format!("Map · {xlabel} × {ylabel}"),
+        vec![Node::View(about), grid],
+        vec![1.0, 13.0],
+    ))
 }
 
 /// Ride comfort (x) against road holding (y) of the feasible points, the front highlighted.
-fn pareto(rec: &RecordingStream, st: &StageResult, m: &MapResult) -> anyhow::Result<super::blueprint::ViewNode> {
+fn pareto(
+    rec: &RecordingStream,
+    st: &StageResult,
+    m: &MapResult,
+) -> anyhow::Result<super::blueprint::ViewNode> {
     const SIDE: f32 = 40.0;
     let feasible: Vec<&Point> = st.points.iter().filter(|p| p.feasible).collect();
     let base = ["map", "pareto"];
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for p in &feasible {
         x0 = x0.min(p.comfort());
         x1 = x1.max(p.comfort());
@@ -246,25 +375,51 @@ fn pareto(rec: &RecordingStream, st: &StageResult, m: &MapResult) -> anyhow::Res
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     }
-    let pad = |a: f64, b: f64| if b > a { (a - 0.05 * (b - a), b + 0.05 * (b - a)) } else { (a - 0.05, b + 0.05) };
+    let pad = |a: f64, b: f64| {
+        if b > a {
+            (a - 0.05 * (b - a), b + 0.05 * (b - a))
+        } else {
+            (a - 0.05, b + 0.05)
+        }
+    };
     let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
-    let at = |p: &Point| (((p.comfort() - x0) / (x1 - x0)) as f32 * SIDE, SIDE - ((p.road_holding() - y0) / (y1 - y0)) as f32 * SIDE);
+    let at = |p: &Point| {
+        (
+            ((p.comfort() - x0) / (x1 - x0)) as f32 * SIDE,
+            SIDE - ((p.road_holding() - y0) / (y1 - y0)) as f32 * SIDE,
+        )
+    };
     rec.log_static(
         path(&[&base[..], &["feasible"]].concat()),
-        &Points2D::new(feasible.iter().map(|p| at(p))).with_colors([[150, 150, 150, 255]]).with_radii([0.3]).with_draw_order(10.0),
+        &Points2D::new(feasible.iter().map(|p| at(p)))
+            .with_colors([[150, 150, 150, 255]])
+            .with_radii([0.3])
+            .with_draw_order(10.0),
     )?;
     let front: Vec<(f32, f32)> = m.pareto.iter().map(|&i| at(&st.points[i])).collect();
     if !front.is_empty() {
-        rec.log_static(path(&[&base[..], &["front", "line"]].concat()), &LineStrips2D::new([front.clone()]).with_colors([CHOSEN_RUN_COLOR]).with_radii([0.2]))?;
+        rec.log_static(
+            path(&[&base[..], &["front", "line"]].concat()),
+            &LineStrips2D::new([front.clone()])
+                .with_colors([CHOSEN_RUN_COLOR])
+                .with_radii([0.2]),
+        )?;
         rec.log_static(
             path(&[&base[..], &["front", "points"]].concat()),
-            &Points2D::new(front).with_colors([CHOSEN_RUN_COLOR]).with_radii([0.6]).with_draw_order(20.0),
+            &Points2D::new(front)
+                .with_colors([CHOSEN_RUN_COLOR])
+                .with_radii([0.6])
+                .with_draw_order(20.0),
         )?;
     }
     if st.any_feasible {
         rec.log_static(
             path(&[&base[..], &["best"]].concat()),
-            &Points2D::new([at(st.chosen_point())]).with_labels(["map's best (objective)"]).with_colors([BEST_COLOR]).with_radii([0.8]).with_draw_order(25.0),
+            &Points2D::new([at(st.chosen_point())])
+                .with_labels(["map's best (objective)"])
+                .with_colors([BEST_COLOR])
+                .with_radii([0.8])
+                .with_draw_order(25.0),
         )?;
     }
     let mut pos = Vec::new();
@@ -282,9 +437,29 @@ fn pareto(rec: &RecordingStream, st: &StageResult, m: &MapResult) -> anyhow::Res
     labels.push("y: road holding (normalised Index3)".into());
     rec.log_static(
         path(&[&base[..], &["axes"]].concat()),
-        &Points2D::new(pos).with_labels(labels).with_radii([0.05]).with_colors([TEXT_COLOR]).with_show_labels(true).with_draw_order(30.0),
+        &Points2D::new(pos)
+            .with_labels(labels)
+            .with_radii([0.05])
+            .with_colors([TEXT_COLOR])
+            .with_show_labels(true)
+            .with_draw_order(30.0),
     )?;
-    let bounds = dt::Range2D { x_range: [-6.0, SIDE as f64 + 4.0].into(), y_range: [-4.0, SIDE as f64 + 5.0].into() };
-    Ok(Node::view("sweeps/map/pareto".into(), "2D", format!("Pareto front · {} feasible points, {} on the front", feasible.len(), m.pareto.len()), path(&base))
-        .with_property("VisualBounds2D", &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds))))
+    let bounds = dt::Range2D {
+        x_range: [-6.0, SIDE as f64 + 4.0].into(),
+        y_range: [-4.0, SIDE as f64 + 5.0].into(),
+    };
+    Ok(Node::view(
+        "sweeps/map/pareto".into(),
+        "2D",
+        format!(
+            "Pareto front · {} feasible points, {} on the front",
+            feasible.len(),
+            m.pareto.len()
+        ),
+        path(&base),
+    )
+    .with_property(
+        "VisualBounds2D",
+        &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
+    ))
 }

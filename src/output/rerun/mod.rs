@@ -73,14 +73,14 @@ use anyhow::Context;
 use rerun::external::arrow::array::{ArrayRef, Float64Array, StringArray, UInt64Array};
 use rerun::{AnyValues, RecordingStream, RecordingStreamBuilder};
 
-use crate::engine::{Sink, TraceGroup};
-use crate::model::{Outcome, StageResult};
+use crate::method::outcome::{Outcome, StageResult};
+use crate::output::VERSION;
+use crate::output::{Sink, TraceGroup};
 use crate::scenario::Scenario;
-use crate::sink::VERSION;
+pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 use style::{fnv, ranges_text};
 use sweeps::Sweeps;
 use timeseries::{Ts, TsThread};
-pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 
 /// Application id of `sweeps.rrd`.
 pub const SWEEPS_APP: &str = "suspviz-sweeps";
@@ -99,11 +99,17 @@ const CURSOR_HOME: i64 = -1_000_000;
 pub const FRAME_DT_S: f64 = 0.04;
 
 fn strings(name: &str, v: &str) -> (String, ArrayRef) {
-    (name.to_string(), Arc::new(StringArray::from(vec![v.to_string()])) as ArrayRef)
+    (
+        name.to_string(),
+        Arc::new(StringArray::from(vec![v.to_string()])) as ArrayRef,
+    )
 }
 
 fn floats(name: &str, v: f64) -> (String, ArrayRef) {
-    (name.to_string(), Arc::new(Float64Array::from(vec![v])) as ArrayRef)
+    (
+        name.to_string(),
+        Arc::new(Float64Array::from(vec![v])) as ArrayRef,
+    )
 }
 
 fn any_values(fields: Vec<(String, ArrayRef)>) -> anyhow::Result<AnyValues> {
@@ -155,13 +161,25 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
     let d = &outcome.design;
     let mut fields = vec![
         floats("stiffness_n_per_mm", d.stiffness_n_per_m / 1e3),
-        floats("tension_damping_ns_per_mm", d.tension_damping_ns_per_m / 1e3),
-        floats("compression_damping_ns_per_mm", d.compression_damping_ns_per_m / 1e3),
+        floats(
+            "tension_damping_ns_per_mm",
+            d.tension_damping_ns_per_m / 1e3,
+        ),
+        floats(
+            "compression_damping_ns_per_mm",
+            d.compression_damping_ns_per_m / 1e3,
+        ),
         floats("ratio", d.ratio()),
     ];
     for st in &outcome.stages {
-        fields.push(floats(&format!("{}_chosen", st.stage.as_str()), st.points[st.chosen].value));
-        fields.push(strings(&format!("{}_feasible", st.stage.as_str()), &ranges_text(st.stage, &st.ranges)));
+        fields.push(floats(
+            &format!("{}_chosen", st.stage.as_str()),
+            st.points[st.chosen].value,
+        ));
+        fields.push(strings(
+            &format!("{}_feasible", st.stage.as_str()),
+            &ranges_text(st.stage, &st.ranges),
+        ));
     }
     rec.send_property("design", &any_values(fields)?)?;
     Ok(())
@@ -186,11 +204,14 @@ fn open(
         .recording_name(scenario.name.clone())
         .enabled(true);
     let rec = match viewer {
-        None => builder.save(&p).with_context(|| format!("cannot create {}", p.display()))?,
+        None => builder
+            .save(&p)
+            .with_context(|| format!("cannot create {}", p.display()))?,
         Some(uri) => {
             // The same messages to the file and, as they are made, to the viewer.
             let rec = builder.buffered()?;
-            let file = rerun::sink::FileSink::new(&p).with_context(|| format!("cannot create {}", p.display()))?;
+            let file = rerun::sink::FileSink::new(&p)
+                .with_context(|| format!("cannot create {}", p.display()))?;
             rec.set_sinks((file, rerun::sink::GrpcSink::new(uri.clone())));
             rec
         }
@@ -213,12 +234,38 @@ impl RerunSink {
 
     /// Like [`RerunSink::create`], and also streams everything, as it is made, to the viewer
     /// at `viewer` (e.g. one started by [`rerun::spawn`]).
-    pub fn create_streaming(dir: &Path, scenario: &Scenario, timeseries: bool, viewer: Option<&ViewerUri>) -> anyhow::Result<Self> {
+    pub fn create_streaming(
+        dir: &Path,
+        scenario: &Scenario,
+        timeseries: bool,
+        viewer: Option<&ViewerUri>,
+    ) -> anyhow::Result<Self> {
         // Reproducible ids: the scenario name and a hash of its text.
-        let id = format!("suspviz-{}-{:08x}", scenario.name, fnv(&scenario.source_text, 0) as u32);
-        let sweeps = Sweeps::new(open(dir, "sweeps.rrd", SWEEPS_APP, &format!("{id}-sweeps"), scenario, viewer)?, &id)?;
+        let id = format!(
+            "suspviz-{}-{:08x}",
+            scenario.name,
+            fnv(&scenario.source_text, 0) as u32
+        );
+        let sweeps = Sweeps::new(
+            open(
+                dir,
+                "sweeps.rrd",
+                SWEEPS_APP,
+                &format!("{id}-sweeps"),
+                scenario,
+                viewer,
+            )?,
+            &id,
+        )?;
         let ts = if timeseries {
-            let rec = open(dir, "timeseries.rrd", TIMESERIES_APP, &format!("{id}-timeseries"), scenario, viewer)?;
+            let rec = open(
+                dir,
+                "timeseries.rrd",
+                TIMESERIES_APP,
+                &format!("{id}-timeseries"),
+                scenario,
+                viewer,
+            )?;
             let ts = Ts::new(rec, scenario)?;
             ts.blueprint(scenario, &id)?;
             Some(TsThread::spawn(ts)?)
@@ -248,11 +295,16 @@ impl Sink for RerunSink {
         self.sweeps.write_design(scenario, outcome)?;
         self.sweeps.blueprint()?;
         send_design_property(&self.sweeps.rec, outcome)?;
-        self.sweeps.rec.flush_blocking().context("cannot write sweeps.rrd")?;
+        self.sweeps
+            .rec
+            .flush_blocking()
+            .context("cannot write sweeps.rrd")?;
         if let Some(mut thread) = self.ts.take() {
             let ts = thread.finish()?;
             send_design_property(&ts.rec, outcome)?;
-            ts.rec.flush_blocking().context("cannot write timeseries.rrd")?;
+            ts.rec
+                .flush_blocking()
+                .context("cannot write timeseries.rrd")?;
         }
         Ok(())
     }

@@ -11,8 +11,8 @@ use super::blueprint::Node;
 use super::style::{ROAD_COLOR, Rgba, capitalise, lighten, path, speed_tag, value_label};
 use super::timeseries::{role_color, role_label};
 use super::{FRAME_DT_S, TIME_TIMELINE};
-use crate::engine::TraceRun;
-use crate::plan::{Role, Stage};
+use crate::method::plan::{Role, Stage};
+use crate::output::TraceRun;
 use crate::sim::TraceBlock;
 use crate::vehicle::{G, Load, Vehicle};
 
@@ -67,7 +67,10 @@ fn nice_scale(x: f64) -> f64 {
     }
     let e = 10f64.powf(x.log10().floor());
     let m = x / e;
-    let n = [8.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.5, 1.0].into_iter().find(|&n| m >= n).unwrap_or(1.0);
+    let n = [8.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.5, 1.0]
+        .into_iter()
+        .find(|&n| m >= n)
+        .unwrap_or(1.0);
     (n * e).min(1000.0)
 }
 
@@ -91,7 +94,9 @@ impl Replay {
     pub(super) fn new(vehicle: &Vehicle, runs: &[TraceRun]) -> Self {
         // Every run starts at rest in static equilibrium: stops free, the tire at its static load.
         let forces = if vehicle.corner.nonlinear() {
-            runs.iter().map(|r| vec![[0.0, 0.0, vehicle.static_tire_load_n(r.load)]]).collect()
+            runs.iter()
+                .map(|r| vec![[0.0, 0.0, vehicle.static_tire_load_n(r.load)]])
+                .collect()
         } else {
             Vec::new()
         };
@@ -120,7 +125,11 @@ impl Replay {
                 for (f, r) in self.forces.iter_mut().zip(&b.runs) {
                     let at = |v: &[f64]| v.get(j).copied().unwrap_or(0.0);
                     // A block without the tire force (not the corner kernel): on the ground.
-                    f.push([at(&r.bump_stop_force_n), at(&r.rebound_stop_force_n), r.tire_force_n.get(j).copied().unwrap_or(1.0)]);
+                    f.push([
+                        at(&r.bump_stop_force_n),
+                        at(&r.rebound_stop_force_n),
+                        r.tire_force_n.get(j).copied().unwrap_or(1.0),
+                    ]);
                 }
                 while self.next_frame <= b.t_s[j] + 1e-9 {
                     self.next_frame += FRAME_DT_S;
@@ -179,16 +188,27 @@ impl Replay {
         let level = |t: f64| -> f64 {
             let a = self.road_t.partition_point(|&x| x < t - 1.0);
             let b = self.road_t.partition_point(|&x| x <= t + 1.0);
-            if b > a { (acc[b] - acc[a]) / (b - a) as f64 } else { 0.0 }
+            if b > a {
+                (acc[b] - acc[a]) / (b - a) as f64
+            } else {
+                0.0
+            }
         };
         let frame_level: Vec<f64> = self.frame_t.iter().map(|&t| level(t)).collect();
         let road_level: Vec<f64> = self.road_t.iter().map(|&t| level(t)).collect();
 
         // Exaggeration: the largest motion about the camera, or deflection, drawn at most `MAX_DRAWN`.
-        let mut peak = self.road_z.iter().zip(&road_level).fold(0.0f64, |a, (z, l)| a.max((z - l).abs()));
+        let mut peak = self
+            .road_z
+            .iter()
+            .zip(&road_level)
+            .fold(0.0f64, |a, (z, l)| a.max((z - l).abs()));
         for &(i, _) in &cars {
             for (&(zs, zu), l) in self.frames[i].iter().zip(&frame_level) {
-                peak = peak.max((zs - l).abs()).max((zu - l).abs()).max((zs - zu).abs());
+                peak = peak
+                    .max((zs - l).abs())
+                    .max((zu - l).abs())
+                    .max((zs - zu).abs());
             }
         }
         let scale = nice_scale(car::MAX_DRAWN / peak.max(1e-6));
@@ -208,7 +228,10 @@ impl Replay {
         let base = |leaf: &str| path(&["replay", stage, tag.as_str(), leaf]);
         let ui = Radius::new_ui_points;
         let rows: Vec<f32> = cars.iter().map(|c| car::row_y(c.1)).collect();
-        let colors: Vec<Rgba> = cars.iter().map(|&(i, _)| role_color(&runs[i], 0, 1)).collect();
+        let colors: Vec<Rgba> = cars
+            .iter()
+            .map(|&(i, _)| role_color(&runs[i], 0, 1))
+            .collect();
         let label = |&(i, slot): &(usize, usize)| {
             let r = &runs[i];
             let who = if r.role == Role::StartChosen && slot % 2 == 1 {
@@ -223,18 +246,33 @@ impl Replay {
         let mut half = Vec::new();
         let mut part_colors = Vec::new();
         for c in &colors {
-            half.extend([car::BODY_HALF, car::AXLE_HALF, [0.06, car::CYLINDER / 2.0], [0.012, car::ROD / 2.0]]);
+            half.extend([
+                car::BODY_HALF,
+                car::AXLE_HALF,
+                [0.06, car::CYLINDER / 2.0],
+                [0.012, car::ROD / 2.0],
+            ]);
             part_colors.extend([*c, lighten(*c, 0.4), *c, lighten(*c, 0.4)]);
         }
         rec.log_static(
             base("parts"),
-            &Boxes2D::update_fields().with_half_sizes(half).with_colors(part_colors).with_radii([ui(1.5)]).with_draw_order(20.0),
+            &Boxes2D::update_fields()
+                .with_half_sizes(half)
+                .with_colors(part_colors)
+                .with_radii([ui(1.5)])
+                .with_draw_order(20.0),
         )?;
         // With lift-off the wheel's radius and colour change per frame (below); a static value
         // would hide them.
         let lift_off = vehicle.corner.lift_off && !self.forces.is_empty();
         let wheels_static = rerun::Points2D::update_fields().with_draw_order(10.0);
-        let wheels_static = if lift_off { wheels_static } else { wheels_static.with_radii([car::WHEEL_R]).with_colors([WHEEL]) };
+        let wheels_static = if lift_off {
+            wheels_static
+        } else {
+            wheels_static
+                .with_radii([car::WHEEL_R])
+                .with_colors([WHEEL])
+        };
         rec.log_static(base("wheels"), &wheels_static)?;
         rec.log_static(
             base("labels"),
@@ -244,8 +282,17 @@ impl Replay {
                 .with_labels(cars.iter().map(label))
                 .with_show_labels(true),
         )?;
-        let strips: Vec<Vec<[f32; 2]>> = rows.iter().map(|y0| road.iter().map(|&(x, z)| [x, y0 - z]).collect()).collect();
-        rec.log_static(base("road"), &LineStrips2D::new(strips).with_colors([ROAD_COLOR]).with_radii([ui(1.5)]).with_draw_order(5.0))?;
+        let strips: Vec<Vec<[f32; 2]>> = rows
+            .iter()
+            .map(|y0| road.iter().map(|&(x, z)| [x, y0 - z]).collect())
+            .collect();
+        rec.log_static(
+            base("road"),
+            &LineStrips2D::new(strips)
+                .with_colors([ROAD_COLOR])
+                .with_radii([ui(1.5)])
+                .with_draw_order(5.0),
+        )?;
         let zig: Vec<[f32; 2]> = [
             (0.0, 0.0),
             (0.0, 0.08),
@@ -265,16 +312,27 @@ impl Replay {
         for (k, c) in cars.iter().enumerate() {
             rec.log_static(
                 base(&format!("spring{}", c.1)),
-                &LineStrips2D::new([zig.clone()]).with_colors([colors[k]]).with_radii([ui(1.5)]).with_draw_order(15.0),
+                &LineStrips2D::new([zig.clone()])
+                    .with_colors([colors[k]])
+                    .with_radii([ui(1.5)])
+                    .with_draw_order(15.0),
             )?;
         }
 
         // Motion, one row per frame for each moving entity (y down: up is negative).
         let nf = self.frame_t.len();
-        let time = || [TimeColumn::new_duration_secs(TIME_TIMELINE, self.frame_t.clone())];
+        let time = || {
+            [TimeColumn::new_duration_secs(
+                TIME_TIMELINE,
+                self.frame_t.clone(),
+            )]
+        };
         let drawn = |f: usize, i: usize| {
             let (zs, zu) = self.frames[i][f];
-            (((zs - frame_level[f]) * scale) as f32, ((zu - frame_level[f]) * scale) as f32)
+            (
+                ((zs - frame_level[f]) * scale) as f32,
+                ((zu - frame_level[f]) * scale) as f32,
+            )
         };
         let mut centers = Vec::with_capacity(nf * cars.len() * 4);
         let mut wheels = Vec::with_capacity(nf * cars.len());
@@ -286,36 +344,62 @@ impl Replay {
                 let wheel = car::WHEEL_R + zu;
                 centers.push([0.0, y0 - body]);
                 centers.push([0.0, y0 - wheel]);
-                centers.push([car::DAMPER_X, y0 - (body - car::BODY_HALF[1] - car::CYLINDER / 2.0)]);
-                centers.push([car::DAMPER_X, y0 - (wheel + car::AXLE_HALF[1] + car::ROD / 2.0)]);
+                centers.push([
+                    car::DAMPER_X,
+                    y0 - (body - car::BODY_HALF[1] - car::CYLINDER / 2.0),
+                ]);
+                centers.push([
+                    car::DAMPER_X,
+                    y0 - (wheel + car::AXLE_HALF[1] + car::ROD / 2.0),
+                ]);
                 wheels.push([0.0, y0 - wheel]);
             }
         }
         rec.send_columns(
             base("parts"),
             time(),
-            Boxes2D::update_fields().with_centers(centers).columns(std::iter::repeat_n(cars.len() * 4, nf))?,
+            Boxes2D::update_fields()
+                .with_centers(centers)
+                .columns(std::iter::repeat_n(cars.len() * 4, nf))?,
         )?;
         rec.send_columns(
             base("wheels"),
             time(),
-            rerun::Points2D::update_fields().with_positions(wheels).columns(std::iter::repeat_n(cars.len(), nf))?,
+            rerun::Points2D::update_fields()
+                .with_positions(wheels)
+                .columns(std::iter::repeat_n(cars.len(), nf))?,
         )?;
-        let road_t: Vec<[f32; 3]> =
-            self.frame_t.iter().zip(&frame_level).map(|(&t, &l)| [-(v * t) as f32, (l * scale) as f32, 0.0]).collect();
-        rec.send_columns(base("road"), time(), Transform3D::update_fields().with_many_translation(road_t).columns_of_unit_batches()?)?;
+        let road_t: Vec<[f32; 3]> = self
+            .frame_t
+            .iter()
+            .zip(&frame_level)
+            .map(|(&t, &l)| [-(v * t) as f32, (l * scale) as f32, 0.0])
+            .collect();
+        rec.send_columns(
+            base("road"),
+            time(),
+            Transform3D::update_fields()
+                .with_many_translation(road_t)
+                .columns_of_unit_batches()?,
+        )?;
         for (k, &(i, slot)) in cars.iter().enumerate() {
             let y0 = rows[k];
             let (tr, sc): (Vec<[f32; 3]>, Vec<[f32; 3]>) = (0..nf)
                 .map(|f| {
                     let (zs, zu) = drawn(f, i);
-                    ([car::SPRING_X, y0 - (car::SEAT + zu), 0.0], [1.0, (car::SPRING_REST + zs - zu).max(0.02), 1.0])
+                    (
+                        [car::SPRING_X, y0 - (car::SEAT + zu), 0.0],
+                        [1.0, (car::SPRING_REST + zs - zu).max(0.02), 1.0],
+                    )
                 })
                 .unzip();
             rec.send_columns(
                 base(&format!("spring{slot}")),
                 time(),
-                Transform3D::update_fields().with_many_translation(tr).with_many_scale(sc).columns_of_unit_batches()?,
+                Transform3D::update_fields()
+                    .with_many_translation(tr)
+                    .with_many_scale(sc)
+                    .columns_of_unit_batches()?,
             )?;
         }
         if !self.forces.is_empty() {
@@ -342,11 +426,22 @@ impl Replay {
              followed the slow rise and fall of the road.{} {tire}{stops} Press play in the time panel.",
             capitalise(stage),
             speed_kmh,
-            if n_seeds > 1 { format!(", seed {}", seed) } else { String::new() },
+            if n_seeds > 1 {
+                format!(", seed {}", seed)
+            } else {
+                String::new()
+            },
             scale,
-            if kind == Stage::Design { "" } else { " Blue: the stage's starting point, orange: its chosen point." },
+            if kind == Stage::Design {
+                ""
+            } else {
+                " Blue: the stage's starting point, orange: its chosen point."
+            },
         );
-        rec.log_static(path(&["replay_info", stage, tag.as_str()]), &TextDocument::from_markdown(text))?;
+        rec.log_static(
+            path(&["replay_info", stage, tag.as_str()]),
+            &TextDocument::from_markdown(text),
+        )?;
         Ok(())
     }
 }
@@ -369,7 +464,12 @@ impl Replay {
     ) -> anyhow::Result<()> {
         let corner = &vehicle.corner;
         let nf = self.frame_t.len();
-        let time = || [TimeColumn::new_duration_secs(TIME_TIMELINE, self.frame_t.clone())];
+        let time = || {
+            [TimeColumn::new_duration_secs(
+                TIME_TIMELINE,
+                self.frame_t.clone(),
+            )]
+        };
         let ui = Radius::new_ui_points;
         let contact = |on: bool| if on { STOP_CONTACT } else { STOP_FREE };
         // Static suspension deflection Δ of each car (its stiffness at its load).
@@ -377,18 +477,27 @@ impl Replay {
             .iter()
             .map(|&(i, _)| {
                 let r = &runs[i];
-                vehicle.sprung_mass_kg(r.load) * G / vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load)
+                vehicle.sprung_mass_kg(r.load) * G
+                    / vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load)
             })
             .collect();
         let drawn = |f: usize, i: usize| {
             let (zs, zu) = self.frames[i][f];
-            (((zs - frame_level[f]) * scale) as f32, ((zu - frame_level[f]) * scale) as f32)
+            (
+                ((zs - frame_level[f]) * scale) as f32,
+                ((zu - frame_level[f]) * scale) as f32,
+            )
         };
         // The drawn gap between the body's underside and the axle's top is SPRING_REST + zs − zu
         // (drawn), the deformation d = zs − zu − Δ.
         if let Some(stop) = corner.bump_stop {
             // The block touches the axle where −d = clearance: its height is the gap there.
-            let h: Vec<f32> = delta.iter().map(|d| (car::SPRING_REST + ((d - stop.clearance_m) * scale) as f32).max(car::MIN_PART)).collect();
+            let h: Vec<f32> = delta
+                .iter()
+                .map(|d| {
+                    (car::SPRING_REST + ((d - stop.clearance_m) * scale) as f32).max(car::MIN_PART)
+                })
+                .collect();
             rec.log_static(
                 base("bump_stops"),
                 &Boxes2D::update_fields()
@@ -409,13 +518,26 @@ impl Replay {
             rec.send_columns(
                 base("bump_stops"),
                 time(),
-                Boxes2D::update_fields().with_centers(centers).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+                Boxes2D::update_fields()
+                    .with_centers(centers)
+                    .with_colors(colors)
+                    .columns(std::iter::repeat_n(cars.len(), nf))?,
             )?;
         }
         if let Some(stop) = corner.rebound_stop {
             // The strap is taut where d = clearance: its length is the gap there.
-            let len: Vec<f32> = delta.iter().map(|d| (car::SPRING_REST + ((d + stop.clearance_m) * scale) as f32).max(car::MIN_PART)).collect();
-            rec.log_static(base("rebound_stops"), &LineStrips2D::update_fields().with_radii([ui(1.5)]).with_draw_order(16.0))?;
+            let len: Vec<f32> = delta
+                .iter()
+                .map(|d| {
+                    (car::SPRING_REST + ((d + stop.clearance_m) * scale) as f32).max(car::MIN_PART)
+                })
+                .collect();
+            rec.log_static(
+                base("rebound_stops"),
+                &LineStrips2D::update_fields()
+                    .with_radii([ui(1.5)])
+                    .with_draw_order(16.0),
+            )?;
             let mut strips = Vec::with_capacity(nf * cars.len());
             let mut colors = Vec::with_capacity(nf * cars.len());
             for f in 0..nf {
@@ -428,8 +550,17 @@ impl Replay {
                     let reach = (len[k] * len[k] - gap * gap).max(0.0).sqrt() / n as f32;
                     let strip: Vec<[f32; 2]> = (0..=n)
                         .map(|m| {
-                            let x = if m == 0 || m == n { 0.0 } else if m % 2 == 1 { reach / 2.0 } else { -reach / 2.0 };
-                            [car::STRAP_X + x, rows[k] - (top - gap * m as f32 / n as f32)]
+                            let x = if m == 0 || m == n {
+                                0.0
+                            } else if m % 2 == 1 {
+                                reach / 2.0
+                            } else {
+                                -reach / 2.0
+                            };
+                            [
+                                car::STRAP_X + x,
+                                rows[k] - (top - gap * m as f32 / n as f32),
+                            ]
                         })
                         .collect();
                     strips.push(strip);
@@ -439,7 +570,10 @@ impl Replay {
             rec.send_columns(
                 base("rebound_stops"),
                 time(),
-                LineStrips2D::update_fields().with_strips(strips).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+                LineStrips2D::update_fields()
+                    .with_strips(strips)
+                    .with_colors(colors)
+                    .columns(std::iter::repeat_n(cars.len(), nf))?,
             )?;
         }
         if corner.lift_off {
@@ -461,7 +595,10 @@ impl Replay {
             rec.send_columns(
                 base("wheels"),
                 time(),
-                rerun::Points2D::update_fields().with_radii(radii).with_colors(colors).columns(std::iter::repeat_n(cars.len(), nf))?,
+                rerun::Points2D::update_fields()
+                    .with_radii(radii)
+                    .with_colors(colors)
+                    .columns(std::iter::repeat_n(cars.len(), nf))?,
             )?;
         }
         Ok(())
@@ -484,13 +621,30 @@ pub(super) fn blueprint_row(stage: Stage, tag: &str, title: &str) -> Node {
         let view = Node::view(
             format!("replay/{sname}/{tag}/{}", load.as_str()),
             "2D",
-            format!("Replay · {} · {title} · {}", capitalise(sname), load.as_str()),
+            format!(
+                "Replay · {} · {title} · {}",
+                capitalise(sname),
+                load.as_str()
+            ),
             path(&["replay", sname, tag]),
         )
-        .with_property("VisualBounds2D", &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)));
+        .with_property(
+            "VisualBounds2D",
+            &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
+        );
         row.push(Node::View(view));
     }
-    let info = Node::view(format!("replay_info/{sname}/{tag}"), "TextDocument", "About this replay", path(&["replay_info", sname, tag]));
+    let info = Node::view(
+        format!("replay_info/{sname}/{tag}"),
+        "TextDocument",
+        "About this replay",
+        path(&["replay_info", sname, tag]),
+    );
     row.push(Node::View(info));
-    Node::horizontal(format!("replay/{sname}/{tag}/row"), title.to_string(), row, vec![2.0, 2.0, 1.0])
+    Node::horizontal(
+        format!("replay/{sname}/{tag}/row"),
+        title.to_string(),
+        row,
+        vec![2.0, 2.0, 1.0],
+    )
 }

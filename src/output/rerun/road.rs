@@ -19,8 +19,8 @@ use rerun::{RecordingStreamBuilder, Scalars, TimeColumn};
 use super::blueprint::{Node, ViewNode, send_blueprint};
 use super::style::{fnv, path, send_points_style, send_series_style};
 use super::{any_values, floats, strings};
+use crate::road::roughness::Described;
 use crate::road::{Grade, N0_PER_M};
-use crate::roughness::Described;
 
 pub const ROAD_APP: &str = "suspviz-road";
 pub const ROAD_TIMELINE: &str = "road";
@@ -59,21 +59,46 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         props.push(floats("lateral_m", src.lateral_m));
     }
     rec.send_property("road", &any_values(props)?)?;
-    rec.send_property("suspviz", &any_values(vec![strings("version", crate::sink::VERSION)])?)?;
+    rec.send_property(
+        "suspviz",
+        &any_values(vec![strings("version", crate::output::VERSION)])?,
+    )?;
 
     // The profile.
     let step = d.z_m.len().div_ceil(MAX_PROFILE_ROWS).max(1);
     let idx: Vec<usize> = (0..d.z_m.len()).step_by(step).collect();
-    let xs: Vec<i64> = idx.iter().map(|&i| (i as f64 * d.dx_m * 1e3).round() as i64).collect();
-    let vals: Vec<f64> = idx.iter().flat_map(|&i| [d.z_m[i] * 1e3, d.under_tire_m[i] * 1e3]).collect();
+    let xs: Vec<i64> = idx
+        .iter()
+        .map(|&i| (i as f64 * d.dx_m * 1e3).round() as i64)
+        .collect();
+    let vals: Vec<f64> = idx
+        .iter()
+        .flat_map(|&i| [d.z_m[i] * 1e3, d.under_tire_m[i] * 1e3])
+        .collect();
     let p = path(&["profile"]);
-    send_series_style(&rec, &p, &["elevation (mm)".into(), "under the tire (mm)".into()], &[[165, 165, 165, 255], [255, 150, 40, 255]], 1.5, None)?;
-    rec.send_columns(p, [TimeColumn::new_sequence(ROAD_TIMELINE, xs.clone())], Scalars::new(vals).columns(std::iter::repeat_n(2, xs.len()))?)?;
+    send_series_style(
+        &rec,
+        &p,
+        &["elevation (mm)".into(), "under the tire (mm)".into()],
+        &[[165, 165, 165, 255], [255, 150, 40, 255]],
+        1.5,
+        None,
+    )?;
+    rec.send_columns(
+        p,
+        [TimeColumn::new_sequence(ROAD_TIMELINE, xs.clone())],
+        Scalars::new(vals).columns(std::iter::repeat_n(2, xs.len()))?,
+    )?;
     let px = (0, xs.last().copied().unwrap_or(1).max(1));
 
     // The PSD, log–log.
     // From ISO 8608's lowest band (or the lowest bin) to 10 cycle/m (or the highest bin).
-    let (lo, hi) = (0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])), d.psd.as_ref().map_or(2.83, |p| p.n_per_m.last().copied().unwrap_or(2.83).min(MAX_PSD_PER_M)));
+    let (lo, hi) = (
+        0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])),
+        d.psd.as_ref().map_or(2.83, |p| {
+            p.n_per_m.last().copied().unwrap_or(2.83).min(MAX_PSD_PER_M)
+        }),
+    );
     let fx = (key(lo), key(hi));
     if let Some(psd) = &d.psd {
         let mut rows: Vec<(i64, f64, usize)> = Vec::new();
@@ -88,35 +113,115 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
             }
         }
         let p = path(&["psd", "welch"]);
-        send_series_style(&rec, &p, &["Welch PSD".into()], &[[165, 165, 165, 255]], 1.0, None)?;
-        let (k, v): (Vec<i64>, Vec<f64>) = rows.iter().filter(|r| r.1 > 0.0).map(|r| (r.0, (r.1 / r.2 as f64).log10())).unzip();
-        rec.send_columns(p, [TimeColumn::new_sequence(ROAD_TIMELINE, k)], Scalars::new(v).columns_of_unit_batches()?)?;
+        send_series_style(
+            &rec,
+            &p,
+            &["Welch PSD".into()],
+            &[[165, 165, 165, 255]],
+            1.0,
+            None,
+        )?;
+        let (k, v): (Vec<i64>, Vec<f64>) = rows
+            .iter()
+            .filter(|r| r.1 > 0.0)
+            .map(|r| (r.0, (r.1 / r.2 as f64).log10()))
+            .unzip();
+        rec.send_columns(
+            p,
+            [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
+            Scalars::new(v).columns_of_unit_batches()?,
+        )?;
     }
     if let Some(f) = &d.fit {
         let p = path(&["psd", "bands"]);
-        send_points_style(&rec, &p, &["third-octave bands".into()], &[[90, 150, 240, 255]], MarkerShape::Circle, 5.0)?;
-        send_series_style(&rec, &p, &["third-octave bands".into()], &[[90, 150, 240, 255]], 1.0, None)?;
-        let (k, v): (Vec<i64>, Vec<f64>) = f.bands.iter().map(|b| (key(b.center_per_m), b.gd_m3.log10())).unzip();
-        rec.send_columns(p, [TimeColumn::new_sequence(ROAD_TIMELINE, k)], Scalars::new(v).columns_of_unit_batches()?)?;
+        send_points_style(
+            &rec,
+            &p,
+            &["third-octave bands".into()],
+            &[[90, 150, 240, 255]],
+            MarkerShape::Circle,
+            5.0,
+        )?;
+        send_series_style(
+            &rec,
+            &p,
+            &["third-octave bands".into()],
+            &[[90, 150, 240, 255]],
+            1.0,
+            None,
+        )?;
+        let (k, v): (Vec<i64>, Vec<f64>) = f
+            .bands
+            .iter()
+            .map(|b| (key(b.center_per_m), b.gd_m3.log10()))
+            .unzip();
+        rec.send_columns(
+            p,
+            [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
+            Scalars::new(v).columns_of_unit_batches()?,
+        )?;
         let p = path(&["psd", "fit"]);
-        send_series_style(&rec, &p, &[format!("fit, w = 2: class {}", f.class.as_str())], &[[255, 150, 40, 255]], 2.5, None)?;
+        send_series_style(
+            &rec,
+            &p,
+            &[format!("fit, w = 2: class {}", f.class.as_str())],
+            &[[255, 150, 40, 255]],
+            2.5,
+            None,
+        )?;
         let ends = [lo, hi];
         rec.send_columns(
             p,
-            [TimeColumn::new_sequence(ROAD_TIMELINE, ends.map(key).to_vec())],
-            Scalars::new(ends.map(|n| (f.gd_n0_m3 * (n / N0_PER_M).powi(-2)).log10())).columns_of_unit_batches()?,
+            [TimeColumn::new_sequence(
+                ROAD_TIMELINE,
+                ends.map(key).to_vec(),
+            )],
+            Scalars::new(ends.map(|n| (f.gd_n0_m3 * (n / N0_PER_M).powi(-2)).log10()))
+                .columns_of_unit_batches()?,
         )?;
     }
     let p = path(&["psd", "classes"]);
-    let names: Vec<String> = Grade::ALL[..7].iter().zip(&Grade::ALL[1..]).map(|(a, b)| format!("{}/{}", a.as_str(), b.as_str())).collect();
-    let colors: Vec<[u8; 4]> = (0..7).map(|i| super::style::lerp_color(&[[70, 210, 110], [240, 220, 80], [255, 70, 70]], i as f64 / 6.0)).collect();
+    let names: Vec<String> = Grade::ALL[..7]
+        .iter()
+        .zip(&Grade::ALL[1..])
+        .map(|(a, b)| format!("{}/{}", a.as_str(), b.as_str()))
+        .collect();
+    let colors: Vec<[u8; 4]> = (0..7)
+        .map(|i| {
+            super::style::lerp_color(
+                &[[70, 210, 110], [240, 220, 80], [255, 70, 70]],
+                i as f64 / 6.0,
+            )
+        })
+        .collect();
     send_series_style(&rec, &p, &names, &colors, 1.0, None)?;
     let ends = [lo, hi];
-    let vals: Vec<f64> = ends.iter().flat_map(|&n| Grade::ALL[..7].iter().map(move |g| (g.band_m3().1 * (n / N0_PER_M).powi(-2)).log10())).collect();
-    rec.send_columns(p, [TimeColumn::new_sequence(ROAD_TIMELINE, ends.map(key).to_vec())], Scalars::new(vals).columns(std::iter::repeat_n(7, 2))?)?;
+    let vals: Vec<f64> = ends
+        .iter()
+        .flat_map(|&n| {
+            Grade::ALL[..7]
+                .iter()
+                .map(move |g| (g.band_m3().1 * (n / N0_PER_M).powi(-2)).log10())
+        })
+        .collect();
+    rec.send_columns(
+        p,
+        [TimeColumn::new_sequence(
+            ROAD_TIMELINE,
+            ends.map(key).to_vec(),
+        )],
+        Scalars::new(vals).columns(std::iter::repeat_n(7, 2))?,
+    )?;
 
     let views = vec![
-        Node::View(ViewNode::plot("road/profile".into(), "Profile: elevation (mm) along distance (mm)", path(&["profile"]), px, bpc::Corner2D::RightTop, true)),
+        Node::View(ViewNode::plot(
+            "road/profile".into(),
+            "Profile: elevation (mm) along distance (mm)",
+            path(&["profile"]),
+            px,
+            bpc::Corner2D::RightTop,
+            true,
+        )),
         Node::View(ViewNode::plot(
             "road/psd".into(),
             "PSD: log10 Gd (m³) against 1000·log10 n (cycle/m); −1000 = n0 = 0.1 cycle/m",
@@ -127,7 +232,14 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         )),
     ];
     let root = Node::grid("road-root".into(), "suspviz road", views, 1);
-    send_blueprint(&rec, ROAD_APP, &format!("{id}-blueprint"), &root, ROAD_TIMELINE)?;
-    rec.flush_blocking().with_context(|| format!("cannot write {}", file.display()))?;
+    send_blueprint(
+        &rec,
+        ROAD_APP,
+        &format!("{id}-blueprint"),
+        &root,
+        ROAD_TIMELINE,
+    )?;
+    rec.flush_blocking()
+        .with_context(|| format!("cannot write {}", file.display()))?;
     Ok(())
 }

@@ -3,8 +3,8 @@
 use rerun::components::MarkerShape;
 use rerun::{EntityPath, EntityPathPart, RecordingStream, SeriesLines, SeriesPoints};
 
-use crate::model::Range;
-use crate::plan::Stage;
+use crate::method::outcome::Range;
+use crate::method::plan::Stage;
 use crate::vehicle::Suspension;
 
 pub(super) type Rgba = [u8; 4];
@@ -64,8 +64,17 @@ pub(super) fn lerp_color(stops: &[[u8; 3]], t: f64) -> Rgba {
 
 /// Sequential colours from the lowest speed (blue) to the highest (red).
 pub(super) fn speed_color(i: usize, n: usize) -> Rgba {
-    const STOPS: [[u8; 3]; 4] = [[66, 133, 244], [52, 190, 100], [250, 200, 20], [240, 70, 55]];
-    if n <= 1 { [66, 133, 244, 255] } else { lerp_color(&STOPS, i as f64 / (n - 1) as f64) }
+    const STOPS: [[u8; 3]; 4] = [
+        [66, 133, 244],
+        [52, 190, 100],
+        [250, 200, 20],
+        [240, 70, 55],
+    ];
+    if n <= 1 {
+        [66, 133, 244, 255]
+    } else {
+        lerp_color(&STOPS, i as f64 / (n - 1) as f64)
+    }
 }
 
 pub(super) fn lighten(c: Rgba, f: f64) -> Rgba {
@@ -74,11 +83,19 @@ pub(super) fn lighten(c: Rgba, f: f64) -> Rgba {
 }
 
 pub(super) fn speed_tag(speed_kmh: f64, seed: u64, n_seeds: usize) -> String {
-    if n_seeds > 1 { format!("{speed_kmh}kmh_seed{seed}") } else { format!("{speed_kmh}kmh") }
+    if n_seeds > 1 {
+        format!("{speed_kmh}kmh_seed{seed}")
+    } else {
+        format!("{speed_kmh}kmh")
+    }
 }
 
 pub(super) fn speed_title(speed_kmh: f64, seed: u64, n_seeds: usize) -> String {
-    if n_seeds > 1 { format!("{speed_kmh} km/h · seed {seed}") } else { format!("{speed_kmh} km/h") }
+    if n_seeds > 1 {
+        format!("{speed_kmh} km/h · seed {seed}")
+    } else {
+        format!("{speed_kmh} km/h")
+    }
 }
 
 /// The swept value of a design as written in reports, with its unit.
@@ -90,7 +107,11 @@ pub(super) fn value_label(stage: Stage, s: &Suspension) -> String {
         Stage::Ratio => format!("r = {v:.2}"),
         Stage::Design => format!("{v:.0} N/mm"),
         // Two parameters vary on a map: the whole design.
-        Stage::Map => format!("{v:.0} N/mm, {:.1}/{:.1} N·s/mm", s.tension_damping_ns_per_m / 1e3, s.compression_damping_ns_per_m / 1e3),
+        Stage::Map => format!(
+            "{v:.0} N/mm, {:.1}/{:.1} N·s/mm",
+            s.tension_damping_ns_per_m / 1e3,
+            s.compression_damping_ns_per_m / 1e3
+        ),
     }
 }
 
@@ -113,7 +134,11 @@ pub(super) fn ranges_text(stage: Stage, ranges: &[Range]) -> String {
             if (r.high - r.low).abs() < 1e-12 {
                 stage_value_text(stage, r.low)
             } else {
-                format!("{}–{}", stage_value_text(stage, r.low), stage_value_text(stage, r.high))
+                format!(
+                    "{}–{}",
+                    stage_value_text(stage, r.low),
+                    stage_value_text(stage, r.high)
+                )
             }
         })
         .collect();
@@ -122,10 +147,12 @@ pub(super) fn ranges_text(stage: Stage, ranges: &[Range]) -> String {
 
 pub(super) fn capitalise(s: &str) -> String {
     let mut c = s.chars();
-    c.next().map(|f| f.to_uppercase().collect::<String>() + c.as_str()).unwrap_or_default()
+    c.next()
+        .map(|f| f.to_uppercase().collect::<String>() + c.as_str())
+        .unwrap_or_default()
 }
 
-pub(super) fn limit_name(l: Option<crate::model::Limit>) -> &'static str {
+pub(super) fn limit_name(l: Option<crate::method::outcome::Limit>) -> &'static str {
     l.map_or("grid end", |l| l.short_name())
 }
 
@@ -139,7 +166,10 @@ pub(super) fn send_series_style(
 ) -> anyhow::Result<()> {
     rec.log_static(
         p.clone(),
-        &SeriesLines::new().with_names(names.iter().cloned()).with_colors(colors.iter().copied()).with_widths(vec![width; names.len()]),
+        &SeriesLines::new()
+            .with_names(names.iter().cloned())
+            .with_colors(colors.iter().copied())
+            .with_widths(vec![width; names.len()]),
     )?;
     if let Some((shape, size)) = marker {
         send_points_style(rec, p, names, colors, shape, size)?;

@@ -16,12 +16,12 @@ use rerun::{EntityPath, RecordingStream, Scalars, SerializedComponentBatch, Time
 use super::blueprint::{Node, ViewNode, send_blueprint};
 use super::replay::{self, Replay};
 use super::style::{
-    CHOSEN_RUN_COLOR, LIMIT_COLOR, ROAD_COLOR, Rgba, START_COLOR, capitalise, lighten, path, send_series_style, speed_color, speed_tag,
-    speed_title, value_label,
+    CHOSEN_RUN_COLOR, LIMIT_COLOR, ROAD_COLOR, Rgba, START_COLOR, capitalise, lighten, path,
+    send_series_style, speed_color, speed_tag, speed_title, value_label,
 };
 use super::{TIME_TIMELINE, TIMESERIES_APP};
-use crate::engine::{TraceGroup, TraceRun};
-use crate::plan::{Role, Stage};
+use crate::method::plan::{Role, Stage};
+use crate::output::{TraceGroup, TraceRun};
 use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::{Load, Vehicle};
@@ -38,7 +38,11 @@ const COEFFICIENT_BITS: i32 = 12;
 /// and the file compresses).
 fn quantise(x: f64, bits: i32) -> f64 {
     let s = 2f64.powi(bits);
-    if x.is_finite() { (x * s).round() / s } else { x }
+    if x.is_finite() {
+        (x * s).round() / s
+    } else {
+        x
+    }
 }
 
 /// The four signal plots of a traced run: key, title, unit label.
@@ -86,7 +90,10 @@ impl Group {
             && g.speed_kmh == self.speed_kmh
             && g.seed == self.seed
             && g.runs.len() == self.runs.len()
-            && g.runs.iter().zip(&self.runs).all(|(a, b)| a.point == b.point && a.load == b.load)
+            && g.runs
+                .iter()
+                .zip(&self.runs)
+                .all(|(a, b)| a.point == b.point && a.load == b.load)
             && g.block.t_s.first().is_some_and(|&t| t > self.last_t)
     }
 }
@@ -150,19 +157,34 @@ impl Ts {
         let travel_mm = scenario.travel_limit_m * 1e3;
         for (key, value, name) in [
             ("top_out", 0.0, "limit 0 mm (tops out)".to_string()),
-            ("bump_stop", -travel_mm, format!("limit −{travel_mm} mm (bump stop)")),
-            ("lift_off", 1.0, "limit 1 (tire leaves the ground)".to_string()),
+            (
+                "bump_stop",
+                -travel_mm,
+                format!("limit −{travel_mm} mm (bump stop)"),
+            ),
+            (
+                "lift_off",
+                1.0,
+                "limit 1 (tire leaves the ground)".to_string(),
+            ),
         ]
         .into_iter()
         .chain(scenario.vehicle.corner.bump_stop.map(|b| {
             let mm = b.clearance_m * 1e3;
-            ("bump_contact", -mm, format!("bump stop touches at −{mm} mm (contact below)"))
+            (
+                "bump_contact",
+                -mm,
+                format!("bump stop touches at −{mm} mm (contact below)"),
+            )
         }))
         .chain(scenario.vehicle.corner.rebound_stop.map(|r| {
             let mm = r.clearance_m * 1e3;
-            ("rebound_contact", mm, format!("rebound stop touches at {mm} mm (contact above)"))
-        }))
-        {
+            (
+                "rebound_contact",
+                mm,
+                format!("rebound stop touches at {mm} mm (contact above)"),
+            )
+        })) {
             let p = path(&["timeseries", "limits", key]);
             rec.send_columns(
                 p.clone(),
@@ -204,20 +226,34 @@ impl Ts {
                             ser.values.push(quantise(r.sprung_m[j] * 1e3, MM_BITS));
                             ser.values.push(quantise(r.unsprung_m[j] * 1e3, MM_BITS));
                         }
-                        "acceleration" => ser.values.push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
-                        "deformation" => ser.values.push(quantise(r.deformation_m[j] * 1e3, MM_BITS)),
+                        "acceleration" => ser
+                            .values
+                            .push(quantise(r.sprung_acceleration_m_s2[j], ACCELERATION_BITS)),
+                        "deformation" => {
+                            ser.values.push(quantise(r.deformation_m[j] * 1e3, MM_BITS))
+                        }
                         "forces" => {
-                            for f in [&r.bump_stop_force_n, &r.rebound_stop_force_n, &r.tire_force_n] {
-                                ser.values.push(quantise(f.get(j).copied().unwrap_or(0.0) / 1e3, ACCELERATION_BITS));
+                            for f in [
+                                &r.bump_stop_force_n,
+                                &r.rebound_stop_force_n,
+                                &r.tire_force_n,
+                            ] {
+                                ser.values.push(quantise(
+                                    f.get(j).copied().unwrap_or(0.0) / 1e3,
+                                    ACCELERATION_BITS,
+                                ));
                             }
                         }
-                        _ => ser.values.push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
+                        _ => ser
+                            .values
+                            .push(quantise(r.tire_load_coefficient[j], COEFFICIENT_BITS)),
                     }
                 }
             }
         }
         if grp.logs_road {
-            grp.road_mm.extend(b.road_m.iter().map(|z| quantise(z * 1e3, MM_BITS)));
+            grp.road_mm
+                .extend(b.road_m.iter().map(|z| quantise(z * 1e3, MM_BITS)));
         }
         grp.replay.push(b);
         grp.last_t = *b.t_s.last().expect("not empty");
@@ -232,27 +268,46 @@ impl Ts {
         // Styles of the group's entities.
         let mut series = Vec::new();
         for load in Load::BOTH {
-            let idx: Vec<usize> = (0..g.runs.len()).filter(|&i| g.runs[i].load == load).collect();
+            let idx: Vec<usize> = (0..g.runs.len())
+                .filter(|&i| g.runs[i].load == load)
+                .collect();
             if idx.is_empty() {
                 continue;
             }
             let runs: Vec<TraceRun> = idx.iter().map(|&i| g.runs[i]).collect();
             let leaf = run_leaf(&runs);
             let labels: Vec<String> = runs.iter().map(role_label).collect();
-            let colors: Vec<Rgba> = runs.iter().enumerate().map(|(i, r)| role_color(r, i, runs.len())).collect();
+            let colors: Vec<Rgba> = runs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| role_color(r, i, runs.len()))
+                .collect();
             let forces = self.corner.then_some(FORCES);
             for (key, _) in SIGNALS.into_iter().chain(forces) {
-                let mut parts = vec!["timeseries", stage.as_str(), tag.as_str(), load.as_str(), key];
+                let mut parts = vec![
+                    "timeseries",
+                    stage.as_str(),
+                    tag.as_str(),
+                    load.as_str(),
+                    key,
+                ];
                 if let Some(l) = &leaf {
                     parts.push(l);
                 }
                 let p = path(&parts);
-                let width = idx.len() * match key {
-                    "displacement" => 2,
-                    "forces" => 3,
-                    _ => 1,
-                };
-                series.push(Series { path: p.clone(), signal: key, runs: idx.clone(), width, values: Vec::new() });
+                let width = idx.len()
+                    * match key {
+                        "displacement" => 2,
+                        "forces" => 3,
+                        _ => 1,
+                    };
+                series.push(Series {
+                    path: p.clone(),
+                    signal: key,
+                    runs: idx.clone(),
+                    width,
+                    values: Vec::new(),
+                });
                 if key == "displacement" {
                     let mut names = Vec::new();
                     let mut cols = Vec::new();
@@ -267,7 +322,9 @@ impl Ts {
                     let mut names = Vec::new();
                     let mut cols = Vec::new();
                     for (l, c) in labels.iter().zip(&colors) {
-                        for (what, shade) in [("bump stop", 0.0), ("rebound stop", 0.35), ("tire", 0.6)] {
+                        for (what, shade) in
+                            [("bump stop", 0.0), ("rebound stop", 0.35), ("tire", 0.6)]
+                        {
                             names.push(format!("{what}, {l}"));
                             cols.push(lighten(*c, shade));
                         }
@@ -280,7 +337,14 @@ impl Ts {
         }
         if logs_road {
             let p = path(&["timeseries", "road", tag.as_str()]);
-            send_series_style(&self.rec, &p, &[format!("road at {} km/h", g.speed_kmh)], &[ROAD_COLOR], 1.2, None)?;
+            send_series_style(
+                &self.rec,
+                &p,
+                &[format!("road at {} km/h", g.speed_kmh)],
+                &[ROAD_COLOR],
+                1.2,
+                None,
+            )?;
         }
         self.group = Some(Group {
             stage,
@@ -300,7 +364,9 @@ impl Ts {
     /// Writes the group whose blocks have all arrived: each entity's whole series in one call
     /// (a few large chunks cost the encoder far less than one per block), then the replay.
     pub(super) fn flush(&mut self) -> anyhow::Result<()> {
-        let Some(grp) = self.group.take() else { return Ok(()) };
+        let Some(grp) = self.group.take() else {
+            return Ok(());
+        };
         let n = grp.t.len();
         for ser in grp.series {
             debug_assert_eq!(ser.values.len(), n * ser.width);
@@ -308,20 +374,39 @@ impl Ts {
         }
         if grp.logs_road {
             let tag = speed_tag(grp.speed_kmh, grp.seed, self.n_seeds);
-            send_rows(&self.rec, path(&["timeseries", "road", tag.as_str()]), &grp.t, grp.road_mm, 1)?;
+            send_rows(
+                &self.rec,
+                path(&["timeseries", "road", tag.as_str()]),
+                &grp.t,
+                grp.road_mm,
+                1,
+            )?;
         }
-        grp.replay.write(&self.rec, &self.vehicle, &grp.runs, grp.stage, grp.speed_kmh, grp.seed, self.n_seeds)
+        grp.replay.write(
+            &self.rec,
+            &self.vehicle,
+            &grp.runs,
+            grp.stage,
+            grp.speed_kmh,
+            grp.seed,
+            self.n_seeds,
+        )
     }
 
     /// The layout, from the scenario alone, so it can lead the file: a viewer shows it while
     /// the rest loads.
     pub(super) fn blueprint(&self, scenario: &Scenario, id: &str) -> anyhow::Result<()> {
         let ns = (0i64, (self.duration_s * 1e9).round() as i64);
-        let stages = crate::plan::stages(scenario);
+        let stages = crate::method::plan::stages(scenario);
         let n_seeds = self.n_seeds;
-        let fastest =
-            (0..scenario.speeds_kmh.len()).max_by(|&a, &b| scenario.speeds_kmh[a].total_cmp(&scenario.speeds_kmh[b])).unwrap_or(0);
-        let cases: Vec<(f64, u64)> = scenario.speeds_kmh.iter().flat_map(|&v| scenario.seeds.iter().map(move |&s| (v, s))).collect();
+        let fastest = (0..scenario.speeds_kmh.len())
+            .max_by(|&a, &b| scenario.speeds_kmh[a].total_cmp(&scenario.speeds_kmh[b]))
+            .unwrap_or(0);
+        let cases: Vec<(f64, u64)> = scenario
+            .speeds_kmh
+            .iter()
+            .flat_map(|&v| scenario.seeds.iter().map(move |&s| (v, s)))
+            .collect();
         // Open on the highest speed, first seed (the worst case).
         let default_case = fastest * n_seeds;
         let mut ts_tabs = Vec::new();
@@ -347,43 +432,96 @@ impl Ts {
                             true,
                         );
                         v = match key {
-                            "displacement" => v.with_contents([path(&["timeseries", "road", tag.as_str()]).to_string()]),
+                            "displacement" => {
+                                v.with_contents([
+                                    path(&["timeseries", "road", tag.as_str()]).to_string()
+                                ])
+                            }
                             "deformation" => v.with_contents(
-                                ["top_out", "bump_stop", "bump_contact", "rebound_contact"].map(|l| path(&["timeseries", "limits", l]).to_string()),
+                                ["top_out", "bump_stop", "bump_contact", "rebound_contact"]
+                                    .map(|l| path(&["timeseries", "limits", l]).to_string()),
                             ),
-                            "tire_load" => v.with_contents([path(&["timeseries", "limits", "lift_off"]).to_string()]),
+                            "tire_load" => {
+                                v.with_contents([
+                                    path(&["timeseries", "limits", "lift_off"]).to_string()
+                                ])
+                            }
                             _ => v,
                         };
                         views.push(Node::View(v));
                     }
                 }
-                speed_tabs.push(Node::grid(format!("ts/{sname}/{tag}"), title.clone(), views, 2));
+                speed_tabs.push(Node::grid(
+                    format!("ts/{sname}/{tag}"),
+                    title.clone(),
+                    views,
+                    2,
+                ));
                 replays.push(replay::blueprint_row(*stage, &tag, &title));
             }
-            ts_tabs.push(Node::tabs(format!("ts/{sname}"), capitalise(sname), speed_tabs, default_case));
-            replay_tabs.push(Node::tabs(format!("replay/{sname}"), capitalise(sname), replays, default_case));
+            ts_tabs.push(Node::tabs(
+                format!("ts/{sname}"),
+                capitalise(sname),
+                speed_tabs,
+                default_case,
+            ));
+            replay_tabs.push(Node::tabs(
+                format!("replay/{sname}"),
+                capitalise(sname),
+                replays,
+                default_case,
+            ));
         }
         // Open on the first stage, like the sweeps: its series are the first in the file, so they
         // show while the rest loads.
-        let top = vec![Node::tabs("ts".into(), "Time series", ts_tabs, 0), Node::tabs("replay".into(), "Replay", replay_tabs, 0)];
+        let top = vec![
+            Node::tabs("ts".into(), "Time series", ts_tabs, 0),
+            Node::tabs("replay".into(), "Replay", replay_tabs, 0),
+        ];
         let root = Node::tabs("timeseries-root".into(), "suspviz time series", top, 0);
-        send_blueprint(&self.rec, TIMESERIES_APP, &format!("{id}-timeseries-blueprint"), &root, TIME_TIMELINE)
+        send_blueprint(
+            &self.rec,
+            TIMESERIES_APP,
+            &format!("{id}-timeseries-blueprint"),
+            &root,
+            TIME_TIMELINE,
+        )
     }
 }
 
 /// `t.len()` rows of `width` scalars each (row-major) on the time timeline. The values become
 /// the Arrow buffer as they are, without a copy.
-fn send_rows(rec: &RecordingStream, p: EntityPath, t: &[f64], values: Vec<f64>, width: usize) -> anyhow::Result<()> {
+fn send_rows(
+    rec: &RecordingStream,
+    p: EntityPath,
+    t: &[f64],
+    values: Vec<f64>,
+    width: usize,
+) -> anyhow::Result<()> {
     let array: ArrayRef = Arc::new(Float64Array::from(values));
-    let column = SerializedComponentBatch::new(array, Scalars::descriptor_scalars()).partitioned(std::iter::repeat_n(width, t.len()))?;
-    rec.send_columns(p, [TimeColumn::new_duration_secs(TIME_TIMELINE, t.iter().copied())], [column])?;
+    let column = SerializedComponentBatch::new(array, Scalars::descriptor_scalars())
+        .partitioned(std::iter::repeat_n(width, t.len()))?;
+    rec.send_columns(
+        p,
+        [TimeColumn::new_duration_secs(
+            TIME_TIMELINE,
+            t.iter().copied(),
+        )],
+        [column],
+    )?;
     Ok(())
 }
 
 /// What the time-series thread is told.
 enum Msg {
     /// A block of a traced group (a copy: the engine reuses its own).
-    Block { speed_kmh: f64, seed: u64, runs: Vec<TraceRun>, block: Arc<TraceBlock>, corner: crate::corner::Corner },
+    Block {
+        speed_kmh: f64,
+        seed: u64,
+        runs: Vec<TraceRun>,
+        block: Arc<TraceBlock>,
+        corner: crate::vehicle::corner::Corner,
+    },
     /// The stage is done: write the open group.
     Flush,
 }
@@ -402,21 +540,44 @@ const QUEUE: usize = 256;
 impl TsThread {
     pub(super) fn spawn(mut ts: Ts) -> anyhow::Result<Self> {
         let (tx, rx) = sync_channel::<Msg>(QUEUE);
-        let handle = std::thread::Builder::new().name("suspviz-rerun-ts".into()).spawn(move || {
-            for msg in rx {
-                match msg {
-                    Msg::Block { speed_kmh, seed, runs, block, corner } => ts.trace(&TraceGroup { speed_kmh, seed, runs: &runs, block: &block, corner })?,
-                    Msg::Flush => ts.flush()?,
+        let handle = std::thread::Builder::new()
+            .name("suspviz-rerun-ts".into())
+            .spawn(move || {
+                for msg in rx {
+                    match msg {
+                        Msg::Block {
+                            speed_kmh,
+                            seed,
+                            runs,
+                            block,
+                            corner,
+                        } => ts.trace(&TraceGroup {
+                            speed_kmh,
+                            seed,
+                            runs: &runs,
+                            block: &block,
+                            corner,
+                        })?,
+                        Msg::Flush => ts.flush()?,
+                    }
                 }
-            }
-            ts.flush()?;
-            Ok(ts)
-        })?;
-        Ok(Self { tx: Some(tx), handle: Some(handle) })
+                ts.flush()?;
+                Ok(ts)
+            })?;
+        Ok(Self {
+            tx: Some(tx),
+            handle: Some(handle),
+        })
     }
 
     pub(super) fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
-        self.send(Msg::Block { speed_kmh: g.speed_kmh, seed: g.seed, runs: g.runs.to_vec(), block: Arc::clone(g.block), corner: g.corner })
+        self.send(Msg::Block {
+            speed_kmh: g.speed_kmh,
+            seed: g.seed,
+            runs: g.runs.to_vec(),
+            block: Arc::clone(g.block),
+            corner: g.corner,
+        })
     }
 
     pub(super) fn flush(&mut self) -> anyhow::Result<()> {
@@ -429,7 +590,10 @@ impl TsThread {
             Ok(())
         } else {
             // The thread stopped: its error says why.
-            Err(self.join().err().unwrap_or_else(|| anyhow::anyhow!("the time-series writer stopped")))
+            Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| anyhow::anyhow!("the time-series writer stopped")))
         }
     }
 
@@ -440,7 +604,10 @@ impl TsThread {
 
     fn join(&mut self) -> anyhow::Result<Ts> {
         self.tx = None;
-        let handle = self.handle.take().context("the time-series writer already stopped")?;
+        let handle = self
+            .handle
+            .take()
+            .context("the time-series writer already stopped")?;
         match handle.join() {
             Ok(r) => r,
             Err(p) => std::panic::resume_unwind(p),

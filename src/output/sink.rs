@@ -1,0 +1,39 @@
+//! The interface of every output: what the engine hands a sink, and in which order.
+
+use std::sync::Arc;
+
+use crate::method::outcome::{Outcome, StageResult};
+use crate::method::plan::{Role, Stage};
+use crate::scenario::Scenario;
+use crate::sim::TraceBlock;
+use crate::vehicle::corner::Corner;
+use crate::vehicle::{Load, Suspension};
+
+/// Identifies a traced run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceRun {
+    pub stage: Stage,
+    pub point: usize,
+    pub role: Role,
+    pub suspension: Suspension,
+    pub load: Load,
+}
+
+/// A block of time series of runs sharing a speed and seed. The block is shared, so a sink
+/// that hands it to a thread of its own keeps it without a copy.
+pub struct TraceGroup<'a> {
+    pub speed_kmh: f64,
+    pub seed: u64,
+    pub runs: &'a [TraceRun],
+    pub block: &'a Arc<TraceBlock>,
+    /// The corner's elements (which force signals the block holds).
+    pub corner: Corner,
+}
+
+/// Receives results in a fixed order: all traces of a stage (group by group), then the stage,
+/// then, once, the whole outcome.
+pub trait Sink {
+    fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()>;
+    fn stage(&mut self, scenario: &Scenario, stage: &StageResult) -> anyhow::Result<()>;
+    fn finish(&mut self, scenario: &Scenario, outcome: &Outcome) -> anyhow::Result<()>;
+}
