@@ -44,7 +44,12 @@ fn main() {
         (t[0], t[reps / 2])
     };
     let batch = time(
-        &|| sim::simulate(&v, &runs, &road, 30.0 / 3.6, 1, &cfg)[0].rms_sprung_acceleration_m_s2,
+        &|| {
+            sim::Sim::new(&v, &runs, &cfg)
+                .road(&road, 30.0 / 3.6, 1)
+                .stats()[0]
+                .rms_sprung_acceleration_m_s2
+        },
         steps * LANES as f64,
         41,
     );
@@ -90,7 +95,9 @@ fn main() {
     for _ in 0..3 {
         let p = time(
             &|| {
-                sim::simulate(&vc, &stiff, &road_d, 40.0 / 3.6, 1, &cfg)[0]
+                sim::Sim::new(&vc, &stiff, &cfg)
+                    .road(&road_d, 40.0 / 3.6, 1)
+                    .stats()[0]
                     .rms_sprung_acceleration_m_s2
             },
             steps * LANES as f64,
@@ -98,7 +105,9 @@ fn main() {
         );
         let e = time(
             &|| {
-                sim::simulate(&vc, &stiff, &road_env, 40.0 / 3.6, 1, &cfg)[0]
+                sim::Sim::new(&vc, &stiff, &cfg)
+                    .road(&road_env, 40.0 / 3.6, 1)
+                    .stats()[0]
                     .rms_sprung_acceleration_m_s2
             },
             steps * LANES as f64,
@@ -109,7 +118,9 @@ fn main() {
     }
     let one = time(
         &|| {
-            sim::simulate(&v, &runs[..1], &road, 30.0 / 3.6, 1, &cfg)[0]
+            sim::Sim::new(&v, &runs[..1], &cfg)
+                .road(&road, 30.0 / 3.6, 1)
+                .stats()[0]
                 .rms_sprung_acceleration_m_s2
         },
         steps,

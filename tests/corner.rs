@@ -262,7 +262,7 @@ fn disagreements(v: &Vehicle, runs: &[RunSpec], sign: Signs) -> Vec<(String, f64
         warmup_s: 0.5,
     };
     let (road, speed) = (harsh_road(), 40.0 / 3.6);
-    let batched = sim::simulate(v, runs, &road, speed, 5, &cfg);
+    let batched = sim::Sim::new(v, runs, &cfg).road(&road, speed, 5).stats();
     let mut samples = vec![RoadStep::default(); cfg.steps() as usize];
     RoadGen::new(road, speed, cfg.dt_s, 5).fill(&mut samples);
     let warm = (cfg.warmup_s / cfg.dt_s).round() as usize;
@@ -295,18 +295,17 @@ fn corner_kernel_equals_a_plain_rk4_of_the_nonlinear_model() {
         Suspension::with_ratio(450e3, 30e3, 0.7),
     ];
     let runs: Vec<RunSpec> = designs.iter().flat_map(|&s| both(s)).collect();
-    let batched = sim::simulate(
+    let batched = sim::Sim::new(
         &v,
         &runs,
-        harsh_road(),
-        40.0 / 3.6,
-        5,
         &SimConfig {
             dt_s: 0.001,
             duration_s: 10.0,
             warmup_s: 0.5,
         },
-    );
+    )
+    .road(harsh_road(), 40.0 / 3.6, 5)
+    .stats();
     // Every element acts on this road: both stops touched, the wheel airborne.
     for (run, s) in runs.iter().zip(&batched) {
         assert!(
@@ -413,14 +412,16 @@ fn free_decay_through_the_bump_stop_and_off_the_ground_conserves_energy() {
     };
     let (mut zs, mut zu, mut fb, mut ft): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) =
         (vec![x0.sprung_m], vec![0.0], vec![], vec![]);
-    sim::free_decay(&v, &[run], x0, &cfg, 1, |b| {
-        zs.extend(&b.runs[0].sprung_m);
-        zu.extend(&b.runs[0].unsprung_m);
-        fb.extend(&b.runs[0].bump_stop_force_n);
-        ft.extend(&b.runs[0].tire_force_n);
-        Ok(())
-    })
-    .unwrap();
+    sim::Sim::new(&v, &[run], &cfg)
+        .from_state(x0)
+        .trace(1, |b| {
+            zs.extend(&b.runs[0].sprung_m);
+            zu.extend(&b.runs[0].unsprung_m);
+            fb.extend(&b.runs[0].bump_stop_force_n);
+            ft.extend(&b.runs[0].tire_force_n);
+            Ok(())
+        })
+        .unwrap();
     assert!(
         fb.iter().any(|&f| f > 0.0) && ft.iter().any(|&f| f == 0.0),
         "the decay must touch the stop and lift the wheel"
@@ -470,8 +471,14 @@ fn halving_dt(v: &Vehicle, road: &Road) -> Vec<(String, f64, f64, f64)> {
         400e3
     };
     let runs = both(Suspension::with_ratio(k, 27e3, 1.5));
-    let a = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 0);
-    let b = sim::simulate_batch(v, &runs, road, 40.0 / 3.6, 3, &cfg, 1);
+    let a = sim::Sim::new(v, &runs, &cfg)
+        .road(road, 40.0 / 3.6, 3)
+        .refine(0)
+        .stats();
+    let b = sim::Sim::new(v, &runs, &cfg)
+        .road(road, 40.0 / 3.6, 3)
+        .refine(1)
+        .stats();
     // The contacts happen, at one load or the other: the comparison includes them.
     let most = |f: &dyn Fn(&sim::RunStats) -> f64| a.iter().map(f).fold(0.0, f64::max);
     assert!(
@@ -623,7 +630,9 @@ fn a_levelled_spring_has_the_same_ride_height_and_frequency_empty_and_full() {
         amplitude_m: 0.0,
         wavelength_m: 1.0,
     };
-    let r = sim::simulate(&v, &both(s), &flat, 10.0, 1, &cfg);
+    let r = sim::Sim::new(&v, &both(s), &cfg)
+        .road(&flat, 10.0, 1)
+        .stats();
     assert!((r[0].static_deflection_m - r[1].static_deflection_m).abs() < 1e-15);
 }
 
@@ -638,49 +647,40 @@ fn with_lift_off_the_tire_only_pushes() {
     };
     let s = Suspension::with_ratio(400e3, 27e3, 1.5);
     let road = RoadKind::Random { grade: Grade::D };
-    let linear = sim::simulate(
-        &truck(Corner::default()),
-        &both(s),
-        &road,
-        40.0 / 3.6,
-        1,
-        &cfg,
-    );
+    let linear = sim::Sim::new(&truck(Corner::default()), &both(s), &cfg)
+        .road(&road, 40.0 / 3.6, 1)
+        .stats();
     assert!(linear[0].peak_tire_load_coefficient > 1.0 && linear[0].time_off_ground_s > 0.0);
     assert_eq!(linear[0].peak_tire_force_n, None);
-    let lifted = sim::simulate(
+    let lifted = sim::Sim::new(
         &truck(Corner {
             lift_off: true,
             ..Corner::default()
         }),
         &both(s),
-        &road,
-        40.0 / 3.6,
-        1,
         &cfg,
-    );
+    )
+    .road(&road, 40.0 / 3.6, 1)
+    .stats();
     assert!(lifted[0].time_off_ground_s > 0.0);
     assert!(lifted[0].peak_tire_force_n.unwrap() > (1500.0 + 450.0) * G);
     assert_eq!(lifted[0].bump_stop_contact_s, None);
     // The traced run has the tire force, 0 whenever the wheel is off the ground.
     let (mut forces, mut kd): (Vec<f64>, Vec<f64>) = (vec![], vec![]);
-    sim::simulate_traced(
+    sim::Sim::new(
         &truck(Corner {
             lift_off: true,
             ..Corner::default()
         }),
         &both(s)[..1],
-        &road,
-        40.0 / 3.6,
-        1,
         &cfg,
-        1,
-        |b| {
-            forces.extend(&b.runs[0].tire_force_n);
-            kd.extend(&b.runs[0].tire_load_coefficient);
-            Ok(())
-        },
     )
+    .road(&road, 40.0 / 3.6, 1)
+    .trace(1, |b| {
+        forces.extend(&b.runs[0].tire_force_n);
+        kd.extend(&b.runs[0].tire_load_coefficient);
+        Ok(())
+    })
     .unwrap();
     assert!(forces.iter().all(|&f| f >= 0.0));
     assert!(

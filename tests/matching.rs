@@ -383,23 +383,20 @@ fn selected_traces_are_the_runs_of_their_designs() {
                     let mut want: Vec<f64> = vec![];
                     let mut w: Vec<Vec<f64>> = vec![];
                     let mut t: Vec<Vec<f64>> = vec![];
-                    sim::simulate_traced(
+                    sim::Sim::new(
                         &sc.vehicle,
                         &[RunSpec {
                             suspension: *s,
                             load,
                         }],
-                        &sc.road,
-                        v / 3.6,
-                        1,
                         &sc.sim,
-                        3,
-                        |b| {
-                            w.push(b.runs[0].deformation_m.clone());
-                            t.push(b.runs[0].tire_load_coefficient.clone());
-                            Ok(())
-                        },
                     )
+                    .road(&sc.road, v / 3.6, 1)
+                    .trace(3, |b| {
+                        w.push(b.runs[0].deformation_m.clone());
+                        t.push(b.runs[0].tire_load_coefficient.clone());
+                        Ok(())
+                    })
                     .unwrap();
                     for (a, b) in w.iter().zip(&t) {
                         want.extend(a.iter().chain(b));

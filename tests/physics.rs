@@ -108,7 +108,9 @@ fn random_road_rms_converges_to_lyapunov() {
         let seeds = [11u64, 12, 13];
         let mut ms = [[0.0f64; 3]; 2];
         for seed in seeds {
-            let r = sim::simulate(&v, &both(s), &road, speed, seed, &cfg);
+            let r = sim::Sim::new(&v, &both(s), &cfg)
+                .road(&road, speed, seed)
+                .stats();
             for (l, st) in r.iter().enumerate() {
                 ms[l][0] += st.rms_sprung_acceleration_m_s2.powi(2) / 3.0;
                 ms[l][1] += st.rms_workspace_m.powi(2) / 3.0;
@@ -289,7 +291,9 @@ fn enveloped_random_road_rms_converges_to_the_six_state_lyapunov() {
     let seeds = [11u64, 12, 13];
     let mut ms = [[0.0f64; 3]; 2];
     for seed in seeds {
-        for (l, st) in sim::simulate(&v, &both(s), &road, speed, seed, &cfg)
+        for (l, st) in sim::Sim::new(&v, &both(s), &cfg)
+            .road(&road, speed, seed)
+            .stats()
             .iter()
             .enumerate()
         {
@@ -470,8 +474,14 @@ fn halving_dt_changes_indexes_little() {
             },
         },
     ] {
-        let a = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 0);
-        let b = sim::simulate_batch(&v, &runs, &road, 30.0 / 3.6, 3, &cfg, 1);
+        let a = sim::Sim::new(&v, &runs, &cfg)
+            .road(&road, 30.0 / 3.6, 3)
+            .refine(0)
+            .stats();
+        let b = sim::Sim::new(&v, &runs, &cfg)
+            .road(&road, 30.0 / 3.6, 3)
+            .refine(1)
+            .stats();
         let (ia, ib) = (
             Indexes::new(&a[0], &a[1]).to_array(),
             Indexes::new(&b[0], &b[1]).to_array(),
@@ -503,7 +513,9 @@ fn zero_road_gives_zero_response() {
         warmup_s: 0.0,
     };
     let s = Suspension::with_ratio(400e3, 27e3, 2.0);
-    let r = sim::simulate(&v, &both(s), &road, 10.0, 1, &cfg);
+    let r = sim::Sim::new(&v, &both(s), &cfg)
+        .road(&road, 10.0, 1)
+        .stats();
     for (st, load) in r.iter().zip(Load::BOTH) {
         assert_eq!(st.rms_sprung_acceleration_m_s2, 0.0);
         assert_eq!(st.rms_workspace_m, 0.0);
@@ -550,12 +562,14 @@ fn free_decay_follows_the_body_eigenvalue() {
         }];
         let mut zs = vec![initial.sprung_m];
         let mut t = vec![0.0];
-        sim::free_decay(&v, &runs, initial, &cfg, 1, |b| {
-            t.extend_from_slice(&b.t_s);
-            zs.extend_from_slice(&b.runs[0].sprung_m);
-            Ok(())
-        })
-        .unwrap();
+        sim::Sim::new(&v, &runs, &cfg)
+            .from_state(initial)
+            .trace(1, |b| {
+                t.extend_from_slice(&b.t_s);
+                zs.extend_from_slice(&b.runs[0].sprung_m);
+                Ok(())
+            })
+            .unwrap();
         // Peaks of zs once the (fast, well damped) wheel-hop transient has died out.
         let mut peaks = Vec::new();
         for i in 1..zs.len() - 1 {
@@ -598,7 +612,9 @@ fn trends_hold_on_a_hybrid_road() {
     };
     let (k0, c0) = initial_selection(4200.0, 1.8, 0.4136);
     let index = |s: Suspension| {
-        let r = sim::simulate(&v, &both(s), &road, 30.0 / 3.6, 1, &cfg);
+        let r = sim::Sim::new(&v, &both(s), &cfg)
+            .road(&road, 30.0 / 3.6, 1)
+            .stats();
         Indexes::new(&r[0], &r[1])
     };
     let (soft, stiff) = (
@@ -664,9 +680,9 @@ fn hybrid_joins_are_continuous_and_seeds_reproduce() {
         warmup_s: 0.0,
     };
     let runs = both(Suspension::symmetric(400e3, 27e3));
-    let a = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
-    let b = sim::simulate(&v, &runs, &road, 10.0, 5, &cfg);
-    let c = sim::simulate(&v, &runs, &road, 10.0, 6, &cfg);
+    let a = sim::Sim::new(&v, &runs, &cfg).road(&road, 10.0, 5).stats();
+    let b = sim::Sim::new(&v, &runs, &cfg).road(&road, 10.0, 5).stats();
+    let c = sim::Sim::new(&v, &runs, &cfg).road(&road, 10.0, 6).stats();
     assert_eq!(a, b);
     assert_ne!(
         a[0].rms_sprung_acceleration_m_s2,
@@ -713,7 +729,9 @@ fn lanes_are_independent() {
         warmup_s: 0.0,
     };
     let s = Suspension::with_ratio(450e3, 30e3, 1.5);
-    let alone = sim::simulate(&v, &both(s), &road, 8.0, 2, &cfg);
+    let alone = sim::Sim::new(&v, &both(s), &cfg)
+        .road(&road, 8.0, 2)
+        .stats();
     let mut many: Vec<RunSpec> = (0..20)
         .map(|i| RunSpec {
             suspension: Suspension::symmetric(300e3 + 1e4 * i as f64, 20e3),
@@ -721,7 +739,7 @@ fn lanes_are_independent() {
         })
         .collect();
     many.splice(17..17, both(s));
-    let r = sim::simulate(&v, &many, &road, 8.0, 2, &cfg);
+    let r = sim::Sim::new(&v, &many, &cfg).road(&road, 8.0, 2).stats();
     assert_eq!(r[17], alone[0]);
     assert_eq!(r[18], alone[1]);
 }
@@ -827,7 +845,7 @@ fn batched_kernel_equals_a_plain_rk4_of_the_model() {
         },
     ] {
         let speed = 40.0 / 3.6;
-        let batched = sim::simulate(&v, &runs, &road, speed, 5, &cfg);
+        let batched = sim::Sim::new(&v, &runs, &cfg).road(&road, speed, 5).stats();
         let steps = cfg.steps() as usize;
         let mut samples = vec![RoadStep::default(); steps];
         RoadGen::new(road.clone(), speed, dt, 5).fill(&mut samples);
@@ -983,8 +1001,10 @@ fn a_recorded_road_gives_the_same_bits() {
     for road in [hybrid, train] {
         for seed in [1, 7] {
             let tape = std::sync::Arc::new(sim::RoadTape::record(&road, 11.0, seed, &cfg));
-            let on_tape = sim::simulate_on(&v, &runs, &tape, &cfg);
-            let generated = sim::simulate(&v, &runs, &road, 11.0, seed, &cfg);
+            let on_tape = sim::Sim::new(&v, &runs, &cfg).tape(&tape).stats();
+            let generated = sim::Sim::new(&v, &runs, &cfg)
+                .road(&road, 11.0, seed)
+                .stats();
             assert_eq!(on_tape, generated, "{road:?}, seed {seed}");
         }
     }

@@ -263,14 +263,9 @@ fn stats(s: &suspviz::Scenario) -> Vec<suspviz::physics::RunStats> {
         .collect();
     (0..s.speeds_kmh.len())
         .flat_map(|i| {
-            suspviz::physics::simulate(
-                &s.vehicle,
-                &runs,
-                &s.road,
-                s.speeds_kmh[i] / 3.6,
-                1,
-                &s.sim_at(i),
-            )
+            suspviz::physics::Sim::new(&s.vehicle, &runs, &s.sim_at(i))
+                .road(&s.road, s.speeds_kmh[i] / 3.6, 1)
+                .stats()
         })
         .collect()
 }
@@ -971,14 +966,9 @@ fn the_engine_runs_each_speed_for_its_own_duration() {
             .collect();
         for (i, cell) in p.cells.iter().enumerate() {
             // One run alone, on the road of its speed for that speed's duration.
-            let alone = suspviz::physics::simulate(
-                &s.vehicle,
-                &runs,
-                &s.road,
-                s.speeds_kmh[i] / 3.6,
-                s.seeds[0],
-                &s.sim_at(i),
-            );
+            let alone = suspviz::physics::Sim::new(&s.vehicle, &runs, &s.sim_at(i))
+                .road(&s.road, s.speeds_kmh[i] / 3.6, s.seeds[0])
+                .stats();
             assert_eq!(cell.empty, alone[0], "{} km/h, empty", cell.speed_kmh);
             assert_eq!(cell.full, alone[1], "{} km/h, full", cell.speed_kmh);
         }

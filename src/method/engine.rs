@@ -8,11 +8,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use crate::method::outcome::{self, Cell, Outcome, Point, StageResult};
-use crate::method::plan::{self, Item, Options, Role, Stage, TimeSeries};
+use crate::method::plan::{self, Item, Options, Role, RunIndex, Stage, SweepStats, TimeSeries};
 use crate::output::{Sink, TraceGroup, TraceRun};
 use crate::scenario::Scenario;
-use crate::sim::{self, RunSpec, RunStats, TraceBlock};
-use crate::vehicle::corner::Corner;
+use crate::sim::{self, RunSpec, RunStats, Sim, TraceBlock};
 use crate::vehicle::{Load, Suspension};
 
 /// Progress callback: runs done so far.
@@ -35,34 +34,32 @@ pub fn run(
 ) -> anyhow::Result<Outcome> {
     let done = std::sync::atomic::AtomicU64::new(0);
     let tick = |n: u64| progress(done.fetch_add(n, Ordering::Relaxed) + n);
-    let mut stages = Vec::new();
+    let mut runner = Runner {
+        scenario,
+        opts,
+        sinks,
+        tick: &tick,
+        pending: None,
+        stages: Vec::new(),
+    };
     let mut carried = plan::initial_design(scenario);
-    let mut pending: Option<Swept> = None;
     for stage in plan::stages(scenario) {
         let grid = plan::stage_points(scenario, stage, &carried);
         // With selected time series `run_stage` hands the pending stage over itself, once
         // this stage's first batches have traced its chosen point.
-        let swept = run_stage(
-            scenario,
-            stage,
-            &grid,
-            opts,
-            sinks,
-            &tick,
-            &mut pending,
-            &mut stages,
-        )?;
+        let swept = runner.run_stage(stage, &grid)?;
         carried = swept.result.chosen_point().suspension;
         if opts.timeseries == TimeSeries::Selected {
-            pending = Some(swept);
+            runner.pending = Some(swept);
         } else {
             // Every trace of the stage is with the sinks already: the stage follows at once.
-            stages.push(swept.hand_over(scenario, opts, sinks, None)?);
+            runner.hand_over(swept, None)?;
         }
     }
-    if let Some(prev) = pending.take() {
-        stages.push(prev.hand_over(scenario, opts, sinks, None)?);
+    if let Some(last) = runner.pending.take() {
+        runner.hand_over(last, None)?;
     }
+    let Runner { stages, sinks, .. } = runner;
     let outcome = Outcome::new(stages).expect("every plan has a stage");
     for s in sinks.iter_mut() {
         s.finish(scenario, &outcome)?;
@@ -70,8 +67,32 @@ pub fn run(
     Ok(outcome)
 }
 
-/// stats[speed][seed][run]
-pub(crate) type Stats = Vec<Vec<Vec<RunStats>>>;
+/// One run of the plan through the sinks: what every stage's sweep needs, and the stages
+/// handed over so far.
+struct Runner<'r, 's> {
+    scenario: &'r Scenario,
+    opts: &'r Options,
+    sinks: &'r mut [&'s mut dyn Sink],
+    tick: &'r (dyn Fn(u64) + Sync),
+    /// With selected time series: the last stage swept, handed over once the next stage's
+    /// first batches have traced its chosen point.
+    pending: Option<Swept>,
+    /// The stages handed over, in order.
+    stages: Vec<StageResult>,
+}
+
+impl Runner<'_, '_> {
+    /// Hands a swept stage's traces and result to the sinks (see [`Swept::hand_over`]).
+    fn hand_over(
+        &mut self,
+        swept: Swept,
+        next: Option<(Suspension, &PointTraces)>,
+    ) -> anyhow::Result<()> {
+        let result = swept.hand_over(self.scenario, self.opts, self.sinks, next)?;
+        self.stages.push(result);
+        Ok(())
+    }
+}
 
 /// The traces of one point (its empty and full run) at every speed and seed, in item order
 /// (speed-major, then seed), block by block.
@@ -109,22 +130,23 @@ impl Swept {
                     _ => trace_point(scenario, &specs, result.chosen, opts),
                 }
             });
-            let mut runs = vec![2 * result.start, 2 * result.start + 1];
+            let mut runs = RunIndex::of_point(result.start).to_vec();
             if result.chosen != result.start {
-                runs.extend([2 * result.chosen, 2 * result.chosen + 1]);
+                runs.extend(RunIndex::of_point(result.chosen));
             }
             let runs: Vec<TraceRun> = runs
                 .iter()
-                .map(|&i| TraceRun {
+                .map(|&r| TraceRun {
                     stage: result.stage,
-                    point: i / 2,
-                    role: result.role(i / 2),
-                    suspension: specs[i].suspension,
-                    load: specs[i].load,
+                    point: r.point,
+                    role: result.role(r.point),
+                    suspension: specs[r.position()].suspension,
+                    load: r.load,
+                    axle: None,
                 })
                 .collect();
             let mut chosen = chosen.map(|c| c.into_iter());
-            for (it, blocks) in plan::roads(scenario).iter().zip(start) {
+            for (it, blocks) in plan::traced_roads(scenario).iter().zip(start) {
                 let mut chosen_blocks = chosen
                     .as_mut()
                     .map(|c| c.next().expect("one traced batch per road").into_iter());
@@ -157,8 +179,8 @@ impl Swept {
 
 /// The traces of point `p` at every speed and seed, simulated once more.
 fn trace_point(scenario: &Scenario, specs: &[RunSpec], p: usize, opts: &Options) -> PointTraces {
-    let runs = [specs[2 * p], specs[2 * p + 1]];
-    plan::roads(scenario)
+    let runs = RunIndex::of_point(p).map(|r| specs[r.position()]);
+    plan::traced_roads(scenario)
         .par_iter()
         .map(|it| traced_blocks(scenario, it, &runs, &[0, 1], opts).1)
         .collect()
@@ -174,155 +196,119 @@ fn traced_blocks(
     opts: &Options,
 ) -> (Vec<RunStats>, Vec<TraceBlock>) {
     let mut blocks = Vec::new();
-    let stats = sim::simulate_traced_lanes(
-        &scenario.vehicle,
-        runs,
-        &scenario.road,
-        scenario.speeds_kmh[it.speed] / 3.6,
-        scenario.seeds[it.seed],
-        &scenario.sim_at(it.speed),
-        opts.decimate,
-        lanes,
-        |b| {
+    let stats = sim_of(scenario, it, runs)
+        .trace_lanes(opts.decimate, lanes, |b| {
             blocks.push(b.clone());
             Ok(())
-        },
-    )
-    .expect("collecting traces cannot fail");
+        })
+        .expect("collecting traces cannot fail");
     (stats, blocks)
 }
 
 /// Sweeps a stage and analyses it. With selected time series, the batches holding the
 /// starting point are swept first, and the previous stage (`pending`) is handed over as soon
 /// as they are done, so the sinks write it while the rest of this sweep runs.
-#[allow(clippy::too_many_arguments)]
-fn run_stage(
-    scenario: &Scenario,
-    stage: Stage,
-    grid: &plan::StagePoints,
-    opts: &Options,
-    sinks: &mut [&mut dyn Sink],
-    tick: &(dyn Fn(u64) + Sync),
-    pending: &mut Option<Swept>,
-    stages: &mut Vec<StageResult>,
-) -> anyhow::Result<Swept> {
-    let specs = plan::runs(&grid.points);
-    let items = plan::items(scenario, specs.len());
-    let mut stats = empty_stats(scenario, specs.len());
-    // A map's runs are too many to trace them all: with `TimeSeries::All` it is traced as
-    // with `Selected` (its reference and best points).
-    let traced_all = opts.timeseries == TimeSeries::All && stage != Stage::Map;
-    let selected = opts.timeseries == TimeSeries::Selected
-        || (opts.timeseries == TimeSeries::All && stage == Stage::Map);
-    let mut start_traces: Option<PointTraces> = selected.then(Vec::new);
-    let results = if traced_all {
-        // Every run traced; the statistics come from the same simulation. The roles are not
-        // known before the analysis, so only the start is marked.
-        trace_items(
-            scenario,
-            stage,
-            &specs,
-            &items,
-            opts,
-            sinks,
-            |p| Role::of(p == grid.start, false),
-            tick,
-        )?
-    } else {
-        // With selected time series, the batch holding the starting point's two runs is
-        // traced (the statistics are the same bits either way), and those two kept.
-        let start_runs = [2 * grid.start, 2 * grid.start + 1];
-        let lanes_of = |it: &Item| -> Vec<usize> {
-            if selected {
-                start_runs
-                    .iter()
-                    .filter_map(|r| it.runs.iter().position(|i| i == r))
-                    .collect()
-            } else {
-                vec![]
-            }
-        };
-        let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
-            let tapes = Tapes::new(
-                scenario,
-                which
-                    .iter()
-                    .map(|&n| &items[n])
-                    .filter(|it| lanes_of(it).is_empty()),
-            );
-            which
-                .par_iter()
-                .map(|&n| {
-                    let it = &items[n];
-                    let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
-                    let lanes = lanes_of(it);
-                    let r = if lanes.is_empty() {
-                        let stats = match tapes.take(scenario, it) {
-                            Some(tape) => sim::simulate_on(
-                                &scenario.vehicle,
-                                &runs,
-                                &tape,
-                                &scenario.sim_at(it.speed),
-                            ),
-                            None => simulate(scenario, it, &runs),
-                        };
-                        tapes.done(scenario, it);
-                        (n, stats, None)
-                    } else {
-                        let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
-                        (n, stats, Some(blocks))
-                    };
-                    tick(runs.len() as u64);
-                    r
-                })
-                .collect()
-        };
-        let (first, rest): (Vec<usize>, Vec<usize>) =
-            (0..items.len()).partition(|&n| !lanes_of(&items[n]).is_empty());
-        let mut done = sweep(&first);
-        if let Some(t) = start_traces.as_mut() {
-            // Item order: speed-major, then seed, as the batches of one point are.
-            done.sort_by_key(|d| d.0);
-            t.extend(
-                done.iter_mut()
-                    .map(|d| d.2.take().expect("start batches are traced")),
-            );
-            if let Some(prev) = pending.take() {
-                stages.push(prev.hand_over(
+impl Runner<'_, '_> {
+    fn run_stage(&mut self, stage: Stage, grid: &plan::StagePoints) -> anyhow::Result<Swept> {
+        let (scenario, opts, tick) = (self.scenario, self.opts, self.tick);
+        let specs = plan::runs(&grid.points);
+        let items = plan::items(scenario, specs.len());
+        let mut stats = SweepStats::new(scenario, specs.len());
+        // A map's runs are too many to trace them all: with `TimeSeries::All` it is traced as
+        // with `Selected` (its reference and best points).
+        let traced_all = opts.timeseries == TimeSeries::All && stage != Stage::Map;
+        let selected = opts.timeseries == TimeSeries::Selected
+            || (opts.timeseries == TimeSeries::All && stage == Stage::Map);
+        let mut start_traces: Option<PointTraces> = selected.then(Vec::new);
+        let results = if traced_all {
+            // Every run traced; the statistics come from the same simulation. The roles are not
+            // known before the analysis, so only the start is marked.
+            self.trace_items(stage, &specs, &items, |p| Role::of(p == grid.start, false))?
+        } else {
+            // With selected time series, the batch holding the starting point's two runs is
+            // traced (the statistics are the same bits either way), and those two kept.
+            let start_runs = RunIndex::of_point(grid.start).map(RunIndex::position);
+            let lanes_of = |it: &Item| -> Vec<usize> {
+                if selected && plan::keeps_traces_of(scenario, it) {
+                    start_runs
+                        .iter()
+                        .filter_map(|r| it.runs.iter().position(|i| i == r))
+                        .collect()
+                } else {
+                    vec![]
+                }
+            };
+            let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
+                let tapes = Tapes::new(
                     scenario,
-                    opts,
-                    sinks,
-                    Some((grid.points[grid.start].1, t)),
-                )?);
+                    which
+                        .iter()
+                        .map(|&n| &items[n])
+                        .filter(|it| lanes_of(it).is_empty()),
+                );
+                which
+                    .par_iter()
+                    .map(|&n| {
+                        let it = &items[n];
+                        let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
+                        let lanes = lanes_of(it);
+                        let r = if lanes.is_empty() {
+                            let stats = match tapes.take(scenario, it) {
+                                Some(tape) => {
+                                    Sim::new(&scenario.vehicle, &runs, &scenario.sim_at(it.speed))
+                                        .tape(&tape)
+                                        .stats()
+                                }
+                                None => simulate(scenario, it, &runs),
+                            };
+                            tapes.done(scenario, it);
+                            (n, stats, None)
+                        } else {
+                            let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
+                            (n, stats, Some(blocks))
+                        };
+                        tick(runs.len() as u64);
+                        r
+                    })
+                    .collect()
+            };
+            let (first, rest): (Vec<usize>, Vec<usize>) =
+                (0..items.len()).partition(|&n| !lanes_of(&items[n]).is_empty());
+            let mut done = sweep(&first);
+            if let Some(t) = start_traces.as_mut() {
+                // Item order: speed-major, then seed, as the batches of one point are.
+                done.sort_by_key(|d| d.0);
+                t.extend(
+                    done.iter_mut()
+                        .map(|d| d.2.take().expect("start batches are traced")),
+                );
+                if let Some(prev) = self.pending.take() {
+                    self.hand_over(prev, Some((grid.points[grid.start].1, t)))?;
+                }
+            }
+            done.extend(sweep(&rest));
+            done.sort_by_key(|d| d.0);
+            done.into_iter().map(|d| d.1).collect()
+        };
+        for (it, r) in items.iter().zip(results) {
+            for (&i, s) in it.runs.iter().zip(r) {
+                stats.set(it.speed, it.seed, RunIndex::at(i), s);
             }
         }
-        done.extend(sweep(&rest));
-        done.sort_by_key(|d| d.0);
-        done.into_iter().map(|d| d.1).collect()
-    };
-    for (it, r) in items.iter().zip(results) {
-        for (&i, s) in it.runs.iter().zip(r) {
-            stats[it.speed][it.seed][i] = s;
+        let result = analyse_swept(scenario, stage, grid, &stats, &self.stages);
+        if let Some(t) = &start_traces {
+            assert_eq!(
+                t.len(),
+                plan::traced_roads(scenario).len(),
+                "one traced batch per traced road"
+            );
         }
+        Ok(Swept {
+            result,
+            specs,
+            start_traces,
+        })
     }
-    let result = analyse_swept(scenario, stage, grid, &stats, stages);
-    if let Some(t) = &start_traces {
-        assert_eq!(
-            t.len(),
-            scenario.speeds_kmh.len() * scenario.seeds.len(),
-            "one traced batch per speed and seed"
-        );
-    }
-    Ok(Swept {
-        result,
-        specs,
-        start_traces,
-    })
-}
-
-/// Statistics of `n_runs` runs at every speed and seed, all default.
-pub(crate) fn empty_stats(scenario: &Scenario, n_runs: usize) -> Stats {
-    vec![vec![vec![RunStats::default(); n_runs]; scenario.seeds.len()]; scenario.speeds_kmh.len()]
 }
 
 /// A stage's points built from its runs' statistics and analysed: the one way from a sweep
@@ -331,7 +317,7 @@ fn analyse_swept(
     scenario: &Scenario,
     stage: Stage,
     grid: &plan::StagePoints,
-    stats: &Stats,
+    stats: &SweepStats,
     previous: &[StageResult],
 ) -> StageResult {
     let points: Vec<Point> = grid
@@ -386,9 +372,9 @@ pub fn run_items(
             let it = &work.items[n];
             let runs: Vec<RunSpec> = it.runs.iter().map(|&i| work.specs[i]).collect();
             let r = match tapes.take(scenario, it) {
-                Some(tape) => {
-                    sim::simulate_on(&scenario.vehicle, &runs, &tape, &scenario.sim_at(it.speed))
-                }
+                Some(tape) => Sim::new(&scenario.vehicle, &runs, &scenario.sim_at(it.speed))
+                    .tape(&tape)
+                    .stats(),
                 None => simulate(scenario, it, &runs),
             };
             tapes.done(scenario, it);
@@ -405,7 +391,7 @@ pub fn run_items(
 pub fn run_swept(
     scenario: &Scenario,
     work: MapWork,
-    stats: &Stats,
+    stats: &SweepStats,
     opts: &Options,
     sinks: &mut [&mut dyn Sink],
 ) -> anyhow::Result<Outcome> {
@@ -494,134 +480,131 @@ impl Tapes {
     }
 }
 
-fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {
-    sim::simulate(
-        &scenario.vehicle,
-        runs,
+/// The simulation of `runs` on the road, speed and seed of work item `it`.
+fn sim_of<'a>(scenario: &'a Scenario, it: &Item, runs: &'a [RunSpec]) -> Sim<'a> {
+    Sim::new(&scenario.vehicle, runs, &scenario.sim_at(it.speed)).road(
         &scenario.road,
         scenario.speeds_kmh[it.speed] / 3.6,
         scenario.seeds[it.seed],
-        &scenario.sim_at(it.speed),
     )
 }
 
+fn simulate(scenario: &Scenario, it: &Item, runs: &[RunSpec]) -> Vec<RunStats> {
+    sim_of(scenario, it, runs).stats()
+}
+
 /// The cells of point `p`: speed-major, then seed.
-fn cells(scenario: &Scenario, stats: &Stats, p: usize) -> Vec<Cell> {
+fn cells(scenario: &Scenario, stats: &SweepStats, p: usize) -> Vec<Cell> {
     let mut cells = Vec::with_capacity(scenario.speeds_kmh.len() * scenario.seeds.len());
     for (si, &speed_kmh) in scenario.speeds_kmh.iter().enumerate() {
         for (ei, &seed) in scenario.seeds.iter().enumerate() {
             cells.push(Cell::new(
                 speed_kmh,
                 seed,
-                stats[si][ei][2 * p],
-                stats[si][ei][2 * p + 1],
+                *stats.get(si, ei, RunIndex::new(p, Load::Empty)),
+                *stats.get(si, ei, RunIndex::new(p, Load::Full)),
             ));
         }
     }
     cells
 }
 
-/// Simulates work items with traces on `opts.jobs` threads and hands their blocks to the sinks
-/// in item order (a bounded channel per item keeps memory bounded). Returns each item's
-/// statistics, computed by the same simulation.
-#[allow(clippy::too_many_arguments)]
-fn trace_items(
-    scenario: &Scenario,
-    stage: Stage,
-    specs: &[RunSpec],
-    items: &[Item],
-    opts: &Options,
-    sinks: &mut [&mut dyn Sink],
-    role: impl Fn(usize) -> Role,
-    tick: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<Vec<Vec<RunStats>>> {
-    use std::sync::Mutex;
-    use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
-    let next = AtomicUsize::new(0);
-    let abort = std::sync::atomic::AtomicBool::new(false);
-    let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> =
-        items.iter().map(|_| sync_channel(2)).collect();
-    let (senders, receivers): (Vec<_>, Vec<_>) = channels.into_iter().unzip();
-    let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> =
-        senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
-    let results: Vec<Mutex<Option<Vec<RunStats>>>> =
-        items.iter().map(|_| Mutex::new(None)).collect();
-    let mut outcome: anyhow::Result<()> = Ok(());
-    std::thread::scope(|scope| {
-        for _ in 0..opts.jobs.max(1).min(items.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let g = next.fetch_add(1, Ordering::SeqCst);
-                    if g >= items.len() || abort.load(Ordering::SeqCst) {
-                        break;
-                    }
-                    let it = &items[g];
-                    let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
-                    let tx = senders[g]
-                        .lock()
-                        .expect("sender lock")
-                        .take()
-                        .expect("each item is taken once");
-                    let r = sim::simulate_traced(
-                        &scenario.vehicle,
-                        &runs,
-                        &scenario.road,
-                        scenario.speeds_kmh[it.speed] / 3.6,
-                        scenario.seeds[it.seed],
-                        &scenario.sim_at(it.speed),
-                        opts.decimate,
-                        |b| {
+impl Runner<'_, '_> {
+    /// Simulates work items with traces on `opts.jobs` threads and hands their blocks to the sinks
+    /// in item order (a bounded channel per item keeps memory bounded). Returns each item's
+    /// statistics, computed by the same simulation.
+    fn trace_items(
+        &mut self,
+        stage: Stage,
+        specs: &[RunSpec],
+        items: &[Item],
+        role: impl Fn(usize) -> Role,
+    ) -> anyhow::Result<Vec<Vec<RunStats>>> {
+        let (scenario, opts, tick) = (self.scenario, self.opts, self.tick);
+        let sinks = &mut *self.sinks;
+        use std::sync::Mutex;
+        use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+        let next = AtomicUsize::new(0);
+        let abort = std::sync::atomic::AtomicBool::new(false);
+        let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> =
+            items.iter().map(|_| sync_channel(2)).collect();
+        let (senders, receivers): (Vec<_>, Vec<_>) = channels.into_iter().unzip();
+        let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> =
+            senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
+        let results: Vec<Mutex<Option<Vec<RunStats>>>> =
+            items.iter().map(|_| Mutex::new(None)).collect();
+        let mut outcome: anyhow::Result<()> = Ok(());
+        std::thread::scope(|scope| {
+            for _ in 0..opts.jobs.max(1).min(items.len().max(1)) {
+                scope.spawn(|| {
+                    loop {
+                        let g = next.fetch_add(1, Ordering::SeqCst);
+                        if g >= items.len() || abort.load(Ordering::SeqCst) {
+                            break;
+                        }
+                        let it = &items[g];
+                        let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
+                        let tx = senders[g]
+                            .lock()
+                            .expect("sender lock")
+                            .take()
+                            .expect("each item is taken once");
+                        let r = sim_of(scenario, it, &runs).trace(opts.decimate, |b| {
                             tx.send(Arc::new(b.clone()))
                                 .map_err(|_| anyhow::anyhow!("trace consumer stopped"))
-                        },
-                    );
-                    drop(tx);
-                    tick(runs.len() as u64);
-                    if let Ok(r) = r {
-                        *results[g].lock().expect("result lock") = Some(r);
+                        });
+                        drop(tx);
+                        tick(runs.len() as u64);
+                        if let Ok(r) = r {
+                            *results[g].lock().expect("result lock") = Some(r);
+                        }
                     }
-                }
-            });
-        }
-        'items: for (g, rx) in receivers.iter().enumerate() {
-            let it = &items[g];
-            let runs: Vec<TraceRun> = it
-                .runs
-                .iter()
-                .map(|&i| TraceRun {
-                    stage,
-                    point: i / 2,
-                    role: role(i / 2),
-                    suspension: specs[i].suspension,
-                    load: specs[i].load,
-                })
-                .collect();
-            for block in rx.iter() {
-                let group = TraceGroup {
-                    speed_kmh: scenario.speeds_kmh[it.speed],
-                    seed: scenario.seeds[it.seed],
-                    runs: &runs,
-                    block: &block,
-                    corner: scenario.vehicle.corner,
-                };
-                for s in sinks.iter_mut() {
-                    if let Err(e) = s.trace(&group) {
-                        outcome = Err(e);
-                        abort.store(true, Ordering::SeqCst);
-                        break 'items;
+                });
+            }
+            'items: for (g, rx) in receivers.iter().enumerate() {
+                let it = &items[g];
+                let runs: Vec<TraceRun> = it
+                    .runs
+                    .iter()
+                    .map(|&i| {
+                        let run = RunIndex::at(i);
+                        TraceRun {
+                            stage,
+                            point: run.point,
+                            role: role(run.point),
+                            suspension: specs[i].suspension,
+                            load: run.load,
+                            axle: None,
+                        }
+                    })
+                    .collect();
+                for block in rx.iter() {
+                    let group = TraceGroup {
+                        speed_kmh: scenario.speeds_kmh[it.speed],
+                        seed: scenario.seeds[it.seed],
+                        runs: &runs,
+                        block: &block,
+                        corner: scenario.vehicle.corner,
+                    };
+                    for s in sinks.iter_mut() {
+                        if let Err(e) = s.trace(&group) {
+                            outcome = Err(e);
+                            abort.store(true, Ordering::SeqCst);
+                            break 'items;
+                        }
                     }
                 }
             }
-        }
-        drop(receivers);
-    });
-    outcome?;
-    Ok(results
-        .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .expect("result lock")
-                .expect("every item finished")
-        })
-        .collect())
+            drop(receivers);
+        });
+        outcome?;
+        Ok(results
+            .into_iter()
+            .map(|m| {
+                m.into_inner()
+                    .expect("result lock")
+                    .expect("every item finished")
+            })
+            .collect())
+    }
 }

@@ -5,7 +5,7 @@
 //! stiffness), so [`stage_points`] takes the design carried in from the previous stage.
 
 use crate::scenario::{Plan, Scenario};
-use crate::sim::{LANES, RunSpec};
+use crate::sim::{LANES, RunSpec, RunStats};
 use crate::vehicle::{Load, Suspension};
 
 /// The swept parameter of a stage.
@@ -399,6 +399,69 @@ pub fn runs(points: &[(f64, Suspension)]) -> Vec<RunSpec> {
         .collect()
 }
 
+/// One run of a sweep: a point's design at one load. A sweep's runs are laid out point by
+/// point, empty then full, so a batch of an even number of runs holds whole points; this is
+/// the one place that layout is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RunIndex {
+    pub point: usize,
+    pub load: Load,
+}
+
+impl RunIndex {
+    pub const fn new(point: usize, load: Load) -> Self {
+        RunIndex { point, load }
+    }
+    /// Both runs of `point`, empty first.
+    pub fn of_point(point: usize) -> [RunIndex; 2] {
+        Load::BOTH.map(|load| RunIndex { point, load })
+    }
+    /// Its position in the sweep's list of runs ([`runs`]).
+    pub const fn position(self) -> usize {
+        Load::BOTH.len() * self.point + self.load as usize
+    }
+    /// The run at `position` of the sweep's list.
+    pub const fn at(position: usize) -> Self {
+        let n = Load::BOTH.len();
+        RunIndex {
+            point: position / n,
+            load: Load::BOTH[position % n],
+        }
+    }
+}
+
+/// The statistics of a sweep's runs at every speed and seed (all default until set).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepStats {
+    seeds: usize,
+    runs: usize,
+    stats: Vec<RunStats>,
+}
+
+impl SweepStats {
+    /// `n_runs` runs at each of the scenario's speeds and seeds.
+    pub fn new(scenario: &Scenario, n_runs: usize) -> Self {
+        let (speeds, seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
+        SweepStats {
+            seeds,
+            runs: n_runs,
+            stats: vec![RunStats::default(); speeds * seeds * n_runs],
+        }
+    }
+    fn slot(&self, speed: usize, seed: usize, run: RunIndex) -> usize {
+        let at = run.position();
+        assert!(seed < self.seeds && at < self.runs, "a run of the sweep");
+        (speed * self.seeds + seed) * self.runs + at
+    }
+    pub fn get(&self, speed: usize, seed: usize, run: RunIndex) -> &RunStats {
+        &self.stats[self.slot(speed, seed, run)]
+    }
+    pub fn set(&mut self, speed: usize, seed: usize, run: RunIndex, stats: RunStats) {
+        let at = self.slot(speed, seed, run);
+        self.stats[at] = stats;
+    }
+}
+
 /// A work item: one speed, one seed, a batch of runs (indexes into the stage's runs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Item {
@@ -418,6 +481,25 @@ pub fn items(scenario: &Scenario, n_runs: usize) -> Vec<Item> {
                 ..r.clone()
             })
         })
+        .collect()
+}
+
+/// Beyond this many seeds the selected time series are the first seed's alone: a person
+/// looks at a realisation or two, and every seed's would make a default run write hundreds of
+/// megabytes (`--timeseries all` traces every run of every seed).
+pub const SELECTED_TRACES_MAX_SEEDS: usize = 3;
+
+/// Whether the selected time series keep the runs of item `it`'s road: every road, or with
+/// more than [`SELECTED_TRACES_MAX_SEEDS`] seeds those of the first seed.
+pub fn keeps_traces_of(scenario: &Scenario, it: &Item) -> bool {
+    scenario.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || it.seed == 0
+}
+
+/// The roads whose selected time series are kept ([`keeps_traces_of`]), in [`roads`] order.
+pub fn traced_roads(scenario: &Scenario) -> Vec<Item> {
+    roads(scenario)
+        .into_iter()
+        .filter(|it| keeps_traces_of(scenario, it))
         .collect()
 }
 

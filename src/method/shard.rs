@@ -21,14 +21,13 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use crate::error::UsageError;
-use crate::method::engine::{self, MapWork, Stats};
+use crate::method::engine::MapWork;
 use crate::method::outcome::{self, Cell, Point};
-use crate::method::plan::{Stage, TimeSeries};
+use crate::method::plan::{RunIndex, Stage, SweepStats, TimeSeries};
 use crate::output::table::{self, INDEX_COLUMNS, RUN_COLUMNS, RunRow, Writer};
 use crate::output::{VERSION, file_metadata};
 use crate::scenario::{self, Scenario};
 use crate::sim::RunStats;
-use crate::vehicle::Load;
 
 /// The folder of the shards inside a recording folder.
 pub const SHARDS_DIR: &str = "shards";
@@ -287,13 +286,14 @@ pub fn write(
     for (it, st) in work.items[range.clone()].iter().zip(stats) {
         let (speed_kmh, seed) = (scenario.speeds_kmh[it.speed], scenario.seeds[it.seed]);
         for (&r, s) in it.runs.iter().zip(st) {
-            runs.push(RunRow::of(r / 2, work.specs[r].load, speed_kmh, seed, s));
+            let run = RunIndex::at(r);
+            runs.push(RunRow::of(run.point, run.load, speed_kmh, seed, s));
             n_runs += 1;
         }
-        // Batches hold whole points: runs 2p (empty) and 2p + 1 (full) side by side.
+        // Batches hold whole points: a point's empty and full run side by side.
         for (pair, s) in it.runs.chunks(2).zip(st.chunks(2)) {
-            let p = pair[0] / 2;
-            debug_assert_eq!(pair, [2 * p, 2 * p + 1]);
+            let p = RunIndex::at(pair[0]).point;
+            debug_assert_eq!(pair, RunIndex::of_point(p).map(RunIndex::position));
             let (coefficient, suspension) = work.grid.points[p];
             let mut point = Point::new(Stage::Map, p, coefficient, suspension, vec![]);
             point.y_coefficient = Some(grid.y_coefficients[grid.xy(p).1]);
@@ -339,7 +339,7 @@ pub fn write(
 pub struct Gathered {
     pub scenario: Scenario,
     pub work: MapWork,
-    pub stats: Stats,
+    pub stats: SweepStats,
     pub timeseries: TimeSeries,
     pub decimate: usize,
     pub count: usize,
@@ -525,7 +525,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
     let work = MapWork::of(&scenario)
         .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
     let n_runs = work.specs.len();
-    let mut stats = engine::empty_stats(&scenario, n_runs);
+    let mut stats = SweepStats::new(&scenario, n_runs);
     let mut seen = vec![false; n_runs * scenario.speeds_kmh.len() * scenario.seeds.len()];
     for r in &read {
         let expected = Shard {
@@ -546,7 +546,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
                 .iter()
                 .position(|&v| v.to_bits() == row.speed_kmh.to_bits());
             let seed = scenario.seeds.iter().position(|&v| v as i64 == row.seed);
-            let run = 2 * row.point as usize + row.load as usize;
+            let run = RunIndex::new(row.point as usize, row.load).position();
             let (Some(speed), Some(seed)) = (speed, seed) else {
                 return Err(UsageError(format!(
                     "{}: a run at {} km/h, seed {}, which the scenario does not have",
@@ -573,16 +573,16 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
                 ))
                 .into());
             }
-            stats[speed][seed][run] = row.stats();
+            stats.set(speed, seed, RunIndex::at(run), row.stats());
         }
     }
     if let Some(slot) = seen.iter().position(|s| !s) {
-        let (road, run) = (slot / n_runs, slot % n_runs);
+        let (road, run) = (slot / n_runs, RunIndex::at(slot % n_runs));
         return Err(UsageError(format!(
             "{}: the shards lack point {} {} at {} km/h seed {}",
             dir.display(),
-            run / 2,
-            Load::BOTH[run % 2].as_str(),
+            run.point,
+            run.load.as_str(),
             scenario.speeds_kmh[road / scenario.seeds.len()],
             scenario.seeds[road % scenario.seeds.len()]
         ))

@@ -172,6 +172,7 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
                     .copied()
                     .filter(|_| m.corner.rebound_stop.is_some()),
                 tire_force_n: tr.tire_force_n.get(j).copied(),
+                axle: run.axle,
             });
         }
     }
@@ -243,6 +244,7 @@ pub fn row_of(
         peak_tire_force_full_n: f.peak_tire_force_n.filter(|_| !d),
         y_coefficient: p.y_coefficient,
         seed_share: Some(p.share),
+        axle: c.axle,
     }
 }
 

@@ -7,7 +7,7 @@ use crate::method::plan::{Role, Stage};
 use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::corner::Corner;
-use crate::vehicle::{Load, Suspension};
+use crate::vehicle::{Axle, Load, Suspension};
 
 /// Identifies a traced run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +17,8 @@ pub struct TraceRun {
     pub role: Role,
     pub suspension: Suspension,
     pub load: Load,
+    /// The corner traced: `None` is the quarter car's one corner.
+    pub axle: Option<Axle>,
 }
 
 /// A block of time series of runs sharing a speed and seed. The block is shared, so a sink

@@ -24,7 +24,7 @@ use parquet::file::properties::WriterProperties;
 use crate::error::UsageError;
 use crate::method::indexes::INDEX_INFO;
 use crate::method::plan::{Role, Stage};
-use crate::vehicle::Load;
+use crate::vehicle::{Axle, Load};
 
 /// A Rust type a column can hold.
 pub trait ColumnType: Sized + Default + 'static {
@@ -125,6 +125,51 @@ macro_rules! categorical {
 }
 categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len());
 
+/// A corner's axle, written as a dictionary-encoded string like the enums above, null for the
+/// quarter car's one corner (which is on no named axle).
+impl ColumnType for Option<Axle> {
+    fn data_type() -> DataType {
+        DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+    }
+    const NULLABLE: bool = true;
+    fn build<'a>(values: impl ExactSizeIterator<Item = &'a Self>) -> ArrayRef {
+        let mut key_of = [-1i32; Axle::ALL.len()];
+        let mut names: Vec<&'static str> = Vec::new();
+        let mut keys = Vec::with_capacity(values.len());
+        for v in values {
+            keys.push(v.map(|a| {
+                let slot = &mut key_of[a as usize];
+                if *slot < 0 {
+                    *slot = names.len() as i32;
+                    names.push(a.as_str());
+                }
+                *slot
+            }));
+        }
+        let dict = DictionaryArray::<Int32Type>::try_new(
+            Int32Array::from(keys),
+            Arc::new(StringArray::from(names)),
+        )
+        .expect("every key indexes the dictionary");
+        Arc::new(dict)
+    }
+    fn read(array: &dyn Array) -> Option<Vec<Self>> {
+        if array.data_type() == &DataType::Null {
+            return Some(vec![None; array.len()]);
+        }
+        let d = array.as_dictionary_opt::<Int32Type>()?;
+        let names = d.values().as_string_opt::<i32>()?;
+        let parsed: Vec<Option<Axle>> = names.iter().map(|n| n.and_then(Axle::parse)).collect();
+        d.keys()
+            .iter()
+            .map(|k| match k {
+                None => Some(None),
+                Some(k) => parsed.get(k as usize).copied().flatten().map(Some),
+            })
+            .collect()
+    }
+}
+
 /// One column: its declaration and the functions that move it between rows and arrays.
 pub struct Column<R> {
     pub name: &'static str,
@@ -215,6 +260,7 @@ table! {
         peak_tire_force_full_n: Option<f64>, "N", "peak total tire force (static + dynamic), full (null: the paper's linear model)";
         y_coefficient: Option<f64>, "", "stage map: the y coefficient (coefficient holds the x one); null on the other stages";
         seed_share: Option<f64>, "-", "share of the seeds meeting every limit, at the point's worst speed (the point is feasible when it is at least the scenario's feasible_share); null in a shard's table, before the merge";
+        axle: Option<Axle>, "", "the axle of the corner the row describes (front, rear); null for the quarter car's one corner";
     }
 }
 
@@ -252,6 +298,7 @@ table! {
         bump_stop_force_n: Option<f64>, "N", "bump-stop force, pushing the masses apart (null: no [bump_stop])";
         rebound_stop_force_n: Option<f64>, "N", "rebound-stop force, pulling the masses together (null: no [rebound_stop])";
         tire_force_n: Option<f64>, "N", "total tire force W + kt (zr - zu) + ct (zr' - zu'), 0 off the ground with lift-off (null: the paper's linear model)";
+        axle: Option<Axle>, "", "the axle of the corner the row describes (front, rear); null for the quarter car's one corner";
     }
 }
 
@@ -494,9 +541,13 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
             batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
         let mut part = vec![R::default(); batch.num_rows()];
         for c in columns {
-            let array = batch
-                .column_by_name(c.name)
-                .ok_or_else(|| anyhow!("{}: no column {}", path.display(), c.name))?;
+            // A nullable column that an older version did not write reads as nulls.
+            let Some(array) = batch.column_by_name(c.name) else {
+                if c.nullable {
+                    continue;
+                }
+                return Err(anyhow!("{}: no column {}", path.display(), c.name));
+            };
             (c.read)(&mut part, array.as_ref()).ok_or_else(|| {
                 anyhow!(
                     "{}: column {} is not of type {} (or holds a value that is not allowed)",

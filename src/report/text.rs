@@ -1,6 +1,6 @@
 //! `report --format table` and `--format markdown`: the report model as text.
 
-use super::model::{LoadFreq, MapPoint, MapReport, Report};
+use super::view::{LoadFreq, MapPoint, MapReport, Report};
 use crate::method::outcome::Limit;
 
 fn limit_name(l: &Option<Limit>) -> &'static str {

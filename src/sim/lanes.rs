@@ -6,7 +6,8 @@
 //! Written operation by operation rather than lane by lane, the kernel keeps a batch's
 //! registers interleaved, and its state stays in registers across steps.
 
-use super::{CornerSignals, L, LANES, Signals};
+use super::kernel::{CornerSignals, Signals};
+use super::{L, LANES};
 
 /// One value per lane of a batch.
 #[derive(Clone, Copy)]

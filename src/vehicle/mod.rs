@@ -5,10 +5,16 @@
 
 pub mod corner;
 
-use nalgebra::{Complex, DMatrix, DVector, Matrix4, Matrix5, Vector5};
+mod frequency;
+mod stationary;
+
+pub use frequency::{
+    FrequencySummary, LinearCorner, Mode, Modes, Transmissibility, partial_damping_ratio,
+    partial_frequency_hz,
+};
+pub use stationary::{StationaryRms, stationary_rms, stationary_rms_enveloped, stationary_rms_on};
 
 use crate::error::ParamError;
-use crate::road::{Grade, Road, RoadKind, road_gain, road_pole};
 use crate::vehicle::corner::{Corner, SpringKind};
 
 /// Standard gravity used for static deflections, m/s² (docs/model.md §4).
@@ -37,6 +43,53 @@ impl Load {
     }
 }
 
+/// A vehicle's layout: which corners (wheel stations) it has. The paper's quarter car is the
+/// layout with one corner, on no named axle; a layout with axles names each corner by its
+/// [`Axle`], and the tables write that name in their `axle` column (null for the quarter car).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    /// One corner carrying its share of the sprung mass (docs/model.md §1).
+    #[default]
+    Quarter,
+}
+
+impl Layout {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Layout::Quarter => "quarter",
+        }
+    }
+    /// The corners of the layout, in table order: `None` is the quarter car's one corner.
+    pub fn corners(self) -> &'static [Option<Axle>] {
+        match self {
+            Layout::Quarter => &[None],
+        }
+    }
+}
+
+/// The axle a corner belongs to, on a layout with axles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axle {
+    Front,
+    Rear,
+}
+
+impl Axle {
+    pub const ALL: [Axle; 2] = [Axle::Front, Axle::Rear];
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Axle::Front => "front",
+            Axle::Rear => "rear",
+        }
+    }
+    /// The axle named `s` (as written in the tables).
+    pub fn parse(s: &str) -> Option<Axle> {
+        Axle::ALL.into_iter().find(|a| a.as_str() == s)
+    }
+}
+
 /// One value for each load case: what the tables write as twin `…_empty…`/`…_full…`
 /// columns, held as one value with the load as its index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -52,7 +105,10 @@ impl<T> PerLoad<T> {
     /// Each load's value from `f(load)`, empty first.
     pub fn from_fn(mut f: impl FnMut(Load) -> T) -> Self {
         let empty = f(Load::Empty);
-        Self { empty, full: f(Load::Full) }
+        Self {
+            empty,
+            full: f(Load::Full),
+        }
     }
     pub fn get(&self, load: Load) -> &T {
         match load {
@@ -61,7 +117,10 @@ impl<T> PerLoad<T> {
         }
     }
     pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerLoad<U> {
-        PerLoad { empty: f(&self.empty), full: f(&self.full) }
+        PerLoad {
+            empty: f(&self.empty),
+            full: f(&self.full),
+        }
     }
     /// `(load, value)`, empty first.
     pub fn iter(&self) -> impl Iterator<Item = (Load, &T)> {
@@ -95,6 +154,11 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
+    /// This vehicle's layout: the paper's quarter car, one corner.
+    pub fn layout(&self) -> Layout {
+        Layout::Quarter
+    }
+
     pub fn sprung_mass_kg(&self, load: Load) -> f64 {
         match load {
             Load::Empty => self.sprung_mass_empty_kg,
@@ -218,377 +282,4 @@ pub fn initial_selection(
     let k0 = sprung_mass_full_kg * w * w;
     let c0 = 2.0 * damping_ratio * (k0 * sprung_mass_full_kg).sqrt();
     (k0, c0)
-}
-
-/// Partial (unsprung mass fixed) natural frequency, Hz.
-pub fn partial_frequency_hz(k: f64, ms: f64) -> f64 {
-    (k / ms).sqrt() / std::f64::consts::TAU
-}
-
-/// Partial damping ratio `c / (2·sqrt(k·ms))`.
-pub fn partial_damping_ratio(c: f64, k: f64, ms: f64) -> f64 {
-    c / (2.0 * (k * ms).sqrt())
-}
-
-/// One vibration mode from complex modal analysis.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Mode {
-    /// Undamped natural frequency `|λ|/2π` (for an overdamped pair `sqrt(λ1·λ2)/2π`), Hz.
-    pub frequency_hz: f64,
-    /// Damping ratio `-Re λ/|λ|`; ≥ 1 for an overdamped mode.
-    pub damping_ratio: f64,
-    /// True when the mode's eigenvalues are real (no oscillation).
-    pub overdamped: bool,
-    /// Damped frequency `|Im λ|/2π`, Hz (0 when overdamped).
-    pub damped_frequency_hz: f64,
-    /// Decay rate `-Re λ`, 1/s (the slower one when overdamped).
-    pub decay_rate_per_s: f64,
-}
-
-/// Body (sprung) and wheel-hop modes of one load case.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Modes {
-    pub body: Mode,
-    pub wheel_hop: Mode,
-}
-
-/// Frequency-domain summary of one design at one load.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct FrequencySummary {
-    pub partial_frequency_hz: f64,
-    pub partial_damping_ratio: f64,
-    pub modes: Modes,
-}
-
-/// The linear quarter car at one load, with the equivalent symmetric damping.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinearCorner {
-    pub ms: f64,
-    pub mu: f64,
-    pub ks: f64,
-    pub cs: f64,
-    pub kt: f64,
-    pub ct: f64,
-}
-
-impl LinearCorner {
-    /// The corner linearised about static equilibrium (stops out of contact, tire on the
-    /// ground, damper below its knee), with the stiffness acting at `load`.
-    pub fn new(vehicle: &Vehicle, suspension: &Suspension, load: Load) -> Self {
-        Self {
-            ms: vehicle.sprung_mass_kg(load),
-            mu: vehicle.unsprung_mass_kg,
-            ks: vehicle.stiffness_at(suspension.stiffness_n_per_m, load),
-            cs: suspension.equivalent_damping_ns_per_m(),
-            kt: vehicle.tire_stiffness_n_per_m,
-            ct: vehicle.tire_damping_ns_per_m,
-        }
-    }
-
-    /// State matrix of `x = [zs, zs', zu, zu']` with the road held at zero.
-    #[rustfmt::skip]
-    pub fn state_matrix(&self) -> Matrix4<f64> {
-        let Self {
-            ms,
-            mu,
-            ks,
-            cs,
-            kt,
-            ct,
-        } = *self;
-        Matrix4::new(
-            0.0, 1.0, 0.0, 0.0,
-            -ks / ms, -cs / ms, ks / ms, cs / ms,
-            0.0, 0.0, 0.0, 1.0,
-            ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu,
-        )
-    }
-
-    /// Body and wheel-hop modes from the eigenvalues of the state matrix.
-    pub fn modes(&self) -> Modes {
-        let eig = self.state_matrix().complex_eigenvalues();
-        let mut lambdas: Vec<Complex<f64>> = eig.iter().copied().collect();
-        // Complex pairs: keep the one with Im > 0. Real eigenvalues: pair them up in order of size.
-        let mut complex: Vec<Complex<f64>> = Vec::new();
-        let mut real: Vec<f64> = Vec::new();
-        let scale = lambdas
-            .iter()
-            .map(|l| l.norm())
-            .fold(0.0, f64::max)
-            .max(1e-300);
-        lambdas.sort_by(|a, b| a.im.total_cmp(&b.im));
-        for l in &lambdas {
-            if l.im.abs() <= 1e-9 * scale {
-                real.push(l.re);
-            } else if l.im > 0.0 {
-                complex.push(*l);
-            }
-        }
-        let mut modes: Vec<Mode> = complex
-            .iter()
-            .map(|l| {
-                let wn = l.norm();
-                Mode {
-                    frequency_hz: wn / std::f64::consts::TAU,
-                    damping_ratio: -l.re / wn,
-                    overdamped: false,
-                    damped_frequency_hz: l.im.abs() / std::f64::consts::TAU,
-                    decay_rate_per_s: -l.re,
-                }
-            })
-            .collect();
-        real.sort_by(|a, b| b.total_cmp(a)); // slowest (closest to zero) first
-        for pair in real.chunks(2) {
-            let (l1, l2) = (pair[0], *pair.get(1).unwrap_or(&pair[0]));
-            let wn = (l1 * l2).abs().sqrt();
-            modes.push(Mode {
-                frequency_hz: wn / std::f64::consts::TAU,
-                damping_ratio: -(l1 + l2) / (2.0 * wn.max(1e-300)),
-                overdamped: true,
-                damped_frequency_hz: 0.0,
-                decay_rate_per_s: -l1,
-            });
-        }
-        modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        Modes {
-            body: modes[0],
-            wheel_hop: modes[modes.len() - 1],
-        }
-    }
-
-    pub fn summary(&self) -> FrequencySummary {
-        FrequencySummary {
-            partial_frequency_hz: partial_frequency_hz(self.ks, self.ms),
-            partial_damping_ratio: partial_damping_ratio(self.cs, self.ks, self.ms),
-            modes: self.modes(),
-        }
-    }
-
-    /// Static suspension deflection `ms·g/ks`, m.
-    pub fn static_deflection_m(&self) -> f64 {
-        self.ms * G / self.ks
-    }
-
-    /// Static tire deflection `(ms + mu)·g/kt`, m.
-    pub fn static_tire_deflection_m(&self) -> f64 {
-        (self.ms + self.mu) * G / self.kt
-    }
-
-    /// Transmissibility from road displacement at frequency `f_hz`:
-    /// returns |sprung acceleration / zr| (1/s²), |deflection / zr| (–) and
-    /// |tire dynamic load coefficient / zr| (1/m).
-    pub fn transmissibility(&self, f_hz: f64) -> Transmissibility {
-        let w = std::f64::consts::TAU * f_hz;
-        let s = Complex::new(0.0, w);
-        let Self {
-            ms,
-            mu,
-            ks,
-            cs,
-            kt,
-            ct,
-        } = *self;
-        // Laplace domain, zr = 1:
-        //  (ms s² + cs s + ks) Zs - (cs s + ks) Zu = 0
-        //  -(cs s + ks) Zs + (mu s² + (cs+ct) s + ks + kt) Zu = (ct s + kt)
-        let a11 = s * s * ms + s * cs + ks;
-        let a12 = -(s * cs + ks);
-        let a22 = s * s * mu + s * (cs + ct) + ks + kt;
-        let rhs = s * ct + kt;
-        let det = a11 * a22 - a12 * a12;
-        let zs = -a12 * rhs / det;
-        let zu = a11 * rhs / det;
-        Transmissibility {
-            frequency_hz: f_hz,
-            sprung_acceleration_per_m: (zs * s * s).norm(),
-            deflection: (zs - zu).norm(),
-            tire_load_coefficient_per_m: ((zu - Complex::new(1.0, 0.0))
-                / self.static_tire_deflection_m())
-            .norm(),
-        }
-    }
-}
-
-/// Frequency-response magnitudes from road displacement, linear model.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Transmissibility {
-    pub frequency_hz: f64,
-    /// |Zs''/Zr|, 1/s².
-    pub sprung_acceleration_per_m: f64,
-    /// |(Zs − Zu)/Zr|, –.
-    pub deflection: f64,
-    /// |((Zu − Zr)/Δt)/Zr|, 1/m.
-    pub tire_load_coefficient_per_m: f64,
-}
-
-/// Stationary RMS values for a random road of one grade at one speed, symmetric damping,
-/// from the Lyapunov equation of the 5-state system `[zs, zs', zu, zu', zr]` (docs/model.md §7).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct StationaryRms {
-    /// RMS sprung acceleration, m/s².
-    pub sprung_acceleration_m_s2: f64,
-    /// RMS suspension workspace `zs − zu`, m.
-    pub workspace_m: f64,
-    /// RMS tire dynamic load coefficient `(zu − zr)/Δt`, –.
-    pub tire_load_coefficient: f64,
-    /// RMS road displacement, m.
-    pub road_m: f64,
-}
-
-/// Solves `A·P + P·Aᵀ + ½·B·Bᵀ = 0` for the random-road corner and returns the RMS values.
-/// `road_gain` is `2π·n0·sqrt(Gq(n0)·V)` and `road_pole` `2π·f0` (see `road`).
-pub fn stationary_rms(c: &LinearCorner, road_pole: f64, road_gain: f64) -> Option<StationaryRms> {
-    let LinearCorner {
-        ms,
-        mu,
-        ks,
-        cs,
-        kt,
-        ct,
-    } = *c;
-    #[rustfmt::skip]
-    let a = Matrix5::new(
-        0.0, 1.0, 0.0, 0.0, 0.0,
-        -ks / ms, -cs / ms, ks / ms, cs / ms, 0.0,
-        0.0, 0.0, 0.0, 1.0, 0.0,
-        ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu, (kt + ct * (-road_pole)) / mu,
-        0.0, 0.0, 0.0, 0.0, -road_pole,
-    );
-    // zr' = -pole·zr + gain·w enters zu'' through ct·zr' as well.
-    let b = Vector5::new(0.0, 0.0, 0.0, ct * road_gain / mu, road_gain);
-    let p = lyapunov5(&a, &(b * b.transpose() * 0.5))?;
-    let quad = |v: &Vector5<f64>| (v.transpose() * p * v)[(0, 0)].max(0.0).sqrt();
-    let acc = Vector5::new(-ks / ms, -cs / ms, ks / ms, cs / ms, 0.0);
-    let ws = Vector5::new(1.0, 0.0, -1.0, 0.0, 0.0);
-    let dt = c.static_tire_deflection_m();
-    let tire = Vector5::new(0.0, 0.0, 1.0 / dt, 0.0, -1.0 / dt);
-    let road = Vector5::new(0.0, 0.0, 0.0, 0.0, 1.0);
-    Some(StationaryRms {
-        sprung_acceleration_m_s2: quad(&acc),
-        workspace_m: quad(&ws),
-        tire_load_coefficient: quad(&tire),
-        road_m: quad(&road),
-    })
-}
-
-/// [`stationary_rms`] with the tire following the road enveloped by `e' = (zr − e)/τ`
-/// (docs/model.md §3.5, §7.1): the 6-state system `[zs, zs', zu, zu', zr, e]`, the tire
-/// reading `e` and `e'`, the load coefficient `(zu − e)/Δt`; `road_m` is the RMS of `e`.
-pub fn stationary_rms_enveloped(
-    c: &LinearCorner,
-    road_pole: f64,
-    road_gain: f64,
-    tau_s: f64,
-) -> Option<StationaryRms> {
-    let LinearCorner {
-        ms,
-        mu,
-        ks,
-        cs,
-        kt,
-        ct,
-    } = *c;
-    let it = 1.0 / tau_s;
-    // e' = (zr − e)/τ: no white noise enters the tire through ct any more.
-    #[rustfmt::skip]
-    let a = DMatrix::from_row_slice(6, 6, &[
-        0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
-        -ks / ms, -cs / ms, ks / ms, cs / ms, 0.0, 0.0,
-        0.0, 0.0, 0.0, 1.0, 0.0, 0.0,
-        ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu, ct * it / mu, (kt - ct * it) / mu,
-        0.0, 0.0, 0.0, 0.0, -road_pole, 0.0,
-        0.0, 0.0, 0.0, 0.0, it, -it,
-    ]);
-    let b = DVector::from_row_slice(&[0.0, 0.0, 0.0, 0.0, road_gain, 0.0]);
-    let p = lyapunov(&a, &(&b * b.transpose() * 0.5))?;
-    let quad = |v: &[f64]| {
-        let v = DVector::from_row_slice(v);
-        (v.transpose() * &p * &v)[(0, 0)].max(0.0).sqrt()
-    };
-    let dt = c.static_tire_deflection_m();
-    Some(StationaryRms {
-        sprung_acceleration_m_s2: quad(&[-ks / ms, -cs / ms, ks / ms, cs / ms, 0.0, 0.0]),
-        workspace_m: quad(&[1.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
-        tire_load_coefficient: quad(&[0.0, 0.0, 1.0 / dt, 0.0, 0.0, -1.0 / dt]),
-        road_m: quad(&[0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
-    })
-}
-
-/// Stationary RMS on the random part of the road: for a hybrid road the time-weighted
-/// mean square over its segments, through the tire's envelope when the road has a contact
-/// length. `None` for deterministic roads.
-pub fn stationary_rms_on(
-    road: &Road,
-    corner: &LinearCorner,
-    speed_m_s: f64,
-) -> Option<StationaryRms> {
-    let parts: Vec<(Grade, f64)> = match &road.kind {
-        RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => vec![(*grade, 1.0)],
-        RoadKind::Hybrid { segments } => segments.iter().map(|s| (s.grade, s.duration_s)).collect(),
-        _ => return None,
-    };
-    let total: f64 = parts.iter().map(|p| p.1).sum();
-    let mut ms = [0.0; 4];
-    for (g, w) in parts {
-        let r = match road.envelope_time_constant_s(speed_m_s) {
-            None => stationary_rms(corner, road_pole(), road_gain(g, speed_m_s))?,
-            Some(tau) => {
-                stationary_rms_enveloped(corner, road_pole(), road_gain(g, speed_m_s), tau)?
-            }
-        };
-        let v = [
-            r.sprung_acceleration_m_s2,
-            r.workspace_m,
-            r.tire_load_coefficient,
-            r.road_m,
-        ];
-        for (m, x) in ms.iter_mut().zip(v) {
-            *m += w / total * x * x;
-        }
-    }
-    Some(StationaryRms {
-        sprung_acceleration_m_s2: ms[0].sqrt(),
-        workspace_m: ms[1].sqrt(),
-        tire_load_coefficient: ms[2].sqrt(),
-        road_m: ms[3].sqrt(),
-    })
-}
-
-/// `A·P + P·Aᵀ + Q = 0` for any size, by the Kronecker form (see [`lyapunov5`]).
-fn lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let n = a.nrows();
-    let mut k = DMatrix::<f64>::zeros(n * n, n * n);
-    for i in 0..n {
-        for j in 0..n {
-            let row = j * n + i;
-            for m in 0..n {
-                k[(row, j * n + m)] += a[(i, m)];
-                k[(row, m * n + i)] += a[(j, m)];
-            }
-        }
-    }
-    let rhs = DVector::from_iterator(n * n, q.iter().map(|v| -v));
-    let sol = k.lu().solve(&rhs)?;
-    let p = DMatrix::from_column_slice(n, n, sol.as_slice());
-    Some((&p + p.transpose()) * 0.5)
-}
-
-/// `A·P + P·Aᵀ + Q = 0` by the Kronecker form `(I⊗A + A⊗I) vec P = −vec Q`.
-fn lyapunov5(a: &Matrix5<f64>, q: &Matrix5<f64>) -> Option<Matrix5<f64>> {
-    let n = 5;
-    let mut k = DMatrix::<f64>::zeros(n * n, n * n);
-    // vec is column-major: index (i, j) -> j*n + i.
-    for i in 0..n {
-        for j in 0..n {
-            let row = j * n + i;
-            for m in 0..n {
-                k[(row, j * n + m)] += a[(i, m)]; // (A P)_{ij} = Σ_m A_im P_mj
-                k[(row, m * n + i)] += a[(j, m)]; // (P Aᵀ)_{ij} = Σ_m P_im A_jm
-            }
-        }
-    }
-    let rhs = DVector::from_iterator(n * n, q.iter().map(|v| -v));
-    let sol = k.lu().solve(&rhs)?;
-    let p = Matrix5::from_iterator(sol.iter().copied());
-    Some((p + p.transpose()) * 0.5)
 }

@@ -16,7 +16,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::model::{ChosenCell, LoadFreq, MapReport, Report, StageReport};
+use super::view::{ChosenCell, LoadFreq, MapReport, Report, StageReport};
 use crate::method::indexes::{INDEX_INFO, engineering_units};
 use crate::method::outcome::{Cell, Limit, Segment, StageResult};
 use crate::method::plan::Stage;
@@ -498,7 +498,7 @@ fn map_section(o: &mut String, st: &StageResult, mr: &MapReport) -> anyhow::Resu
         100.0 * mr.feasible_fraction,
         100.0 * mr.feasible_share_required
     );
-    let pt = |p: &super::model::MapPoint| {
+    let pt = |p: &super::view::MapPoint| {
         format!(
             "{} {}, {} {} (k {:.1} N/mm, c<sub>t</sub> {:.2} / c<sub>c</sub> {:.2} N·s/mm): objective {:.4}",
             mr.x,
@@ -1381,7 +1381,7 @@ fn x_span(st: &StageResult) -> (f64, f64) {
 /// Index1–7 of every point at every speed and seed, in table units (m/s², –, mm).
 fn index_figure(sc: &Scenario, st: &StageResult, sr: &StageReport) -> anyhow::Result<String> {
     let many_seeds = sc.seeds.len() > 1;
-    let band = sc.seeds.len() > super::model::SEED_CURVES;
+    let band = sc.seeds.len() > super::view::SEED_CURVES;
     let value = |c: &Cell, i: usize| -> f64 {
         if c.diverged {
             f64::NAN

@@ -1,0 +1,368 @@
+//! The rules that decide a stage: the feasibility of each cell and point under the share of
+//! seeds, the objective, the choice, and the feasible ranges with their binding limits
+//! (docs/model.md §5, §9.2).
+
+use super::Frequency;
+use super::{Cell, EdgeSpread, Limit, Point, Range, Spread, StageResult};
+use crate::method::plan::{self, Stage};
+use crate::scenario::Scenario;
+use crate::sim::RunStats;
+
+/// Margins, verdicts, objective, frequency summary, ranges and choice of a stage from its
+/// points' cells. The engine and the report both come through here.
+pub fn analyse(
+    scenario: &Scenario,
+    stage: Stage,
+    mut pts: Vec<Point>,
+    start: usize,
+) -> StageResult {
+    evaluate(scenario, &mut pts, start, plan::weights(scenario));
+    for p in &mut pts {
+        p.frequency = Some(Frequency::of(scenario, &p.suspension));
+    }
+    summarise(scenario, stage, pts, start)
+}
+
+/// The feasibility rule: normalised margins of one cell, in [`Limit::of`] order, each > 0
+/// when its limit is met. A diverged cell meets none.
+pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
+    let (indexes, diverged) = (&cell.indexes, cell.diverged);
+    let travel = scenario.travel_limit_m;
+    // Either load: the worse of empty and full (a missing value counts as 0).
+    let worst = |f: fn(&RunStats) -> Option<f64>| {
+        f(&cell.empty)
+            .unwrap_or(0.0)
+            .max(f(&cell.full).unwrap_or(0.0))
+    };
+    Limit::of(scenario)
+        .iter()
+        .map(|l| {
+            if diverged {
+                return -f64::INFINITY;
+            }
+            match l {
+                Limit::Index4TopOut => -indexes.index4 / travel,
+                Limit::Index5BumpStop => (indexes.index5 + travel) / travel,
+                Limit::Index3TireLoad => {
+                    let cap = scenario
+                        .tire_load_cap
+                        .expect("the cap is set when its limit is checked");
+                    (cap - indexes.index3) / cap
+                }
+                Limit::BumpStopForce => {
+                    let cap = scenario
+                        .bump_stop_force_cap
+                        .expect("the cap is set when its limit is checked");
+                    (cap - worst(|s| s.peak_bump_stop_force_n)) / cap
+                }
+                Limit::TimeOffGround => {
+                    let cap = scenario
+                        .time_off_ground_cap
+                        .expect("the cap is set when its limit is checked");
+                    (cap - worst(|s| Some(s.time_off_ground_s))) / cap
+                }
+            }
+        })
+        .collect()
+}
+
+/// Seeds that must meet every limit at each speed for a point to be feasible: the scenario's
+/// `feasible_share` of them, rounded up (every seed at the default share of 1).
+pub fn seeds_needed(scenario: &Scenario) -> usize {
+    let n = scenario.seeds.len();
+    ((scenario.feasible_share * n as f64 - 1e-9).ceil() as usize).clamp(1, n)
+}
+
+/// Feasibility, share, margins and objective of every cell and point.
+///
+/// A point is feasible when at every speed at least [`seeds_needed`] seeds meet every limit.
+/// Its margin to a limit is, at each speed, the margin that many seeds reach (the lowest of
+/// all seeds when every seed must meet the limits), and then the lowest over the speeds, so
+/// an edge interpolated on margins crosses zero where the share is met.
+pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64; 3]) {
+    let n_seeds = scenario.seeds.len();
+    let need = seeds_needed(scenario);
+    let limits = Limit::of(scenario);
+    let pts_reference: Vec<Cell> = pts[start].cells.clone();
+    let wsum: f64 = weights.iter().sum();
+    for p in pts.iter_mut() {
+        let mut margins: Vec<(Limit, f64)> = limits.iter().map(|&l| (l, f64::INFINITY)).collect();
+        let mut per_seed = vec![true; n_seeds];
+        let mut objective = 0.0;
+        let mut normalised = [0.0; 3];
+        let mut n = 0.0;
+        for (ci, c) in p.cells.iter_mut().enumerate() {
+            c.margins = cell_margins(scenario, c);
+            c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
+            if need == n_seeds {
+                for (slot, v) in margins.iter_mut().zip(&c.margins) {
+                    slot.1 = slot.1.min(*v);
+                }
+            }
+            if !c.feasible {
+                per_seed[ci % n_seeds] = false;
+            }
+            if !c.diverged {
+                let part = parts(c, &pts_reference[ci]);
+                objective += weighted(part, weights, wsum);
+                for (v, p) in normalised.iter_mut().zip(part) {
+                    *v += p;
+                }
+                n += 1.0;
+            }
+        }
+        let speeds: Vec<&[Cell]> = p.cells.chunks(n_seeds).collect();
+        if need < n_seeds {
+            for (li, slot) in margins.iter_mut().enumerate() {
+                for cells in &speeds {
+                    let mut m: Vec<f64> = cells.iter().map(|c| c.margins[li]).collect();
+                    m.sort_by(|a, b| b.total_cmp(a));
+                    slot.1 = slot.1.min(m[need - 1]);
+                }
+            }
+        }
+        let met: Vec<usize> = speeds
+            .iter()
+            .map(|cells| cells.iter().filter(|c| c.feasible).count())
+            .collect();
+        p.share = met
+            .iter()
+            .map(|&k| k as f64 / n_seeds as f64)
+            .fold(1.0, f64::min);
+        p.feasible = met.iter().all(|&k| k >= need);
+        p.objective = if n > 0.0 {
+            objective / n
+        } else {
+            f64::INFINITY
+        };
+        p.normalised = if n > 0.0 {
+            normalised.map(|v| v / n)
+        } else {
+            [f64::INFINITY; 3]
+        };
+        p.feasible_per_seed = per_seed;
+        p.margins = margins;
+    }
+}
+
+/// Index1–3 of `c` normalised by the same cell of the reference point (a part whose
+/// reference is not > 0 counts 0): the parts of the objective (docs/model.md §5.4).
+pub(super) fn parts(c: &Cell, reference: &Cell) -> [f64; 3] {
+    let r = [
+        reference.indexes.index1,
+        reference.indexes.index2,
+        reference.indexes.index3,
+    ];
+    let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
+    std::array::from_fn(|j| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 })
+}
+
+/// One cell's term of the objective: its weighted parts over the sum of the weights.
+pub(super) fn weighted(parts: [f64; 3], weights: [f64; 3], wsum: f64) -> f64 {
+    (0..3).map(|j| weights[j] * parts[j]).sum::<f64>() / wsum
+}
+
+/// The objective of cells on the same roads as `reference`'s, as [`evaluate`] computes a
+/// point's: the weighted, normalised Index1–3, averaged over the cells that did not diverge.
+pub(super) fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f64; 3]) -> f64 {
+    let wsum: f64 = weights.iter().sum();
+    let (mut objective, mut n) = (0.0, 0.0);
+    for (c, r) in cells.iter().zip(reference).filter(|(c, _)| !c.diverged) {
+        objective += weighted(parts(c, r), weights, wsum);
+        n += 1.0;
+    }
+    if n > 0.0 {
+        objective / n
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The chosen point (feasible with the lowest objective, else the least violating) and, when
+/// nothing is feasible, the limit binding there.
+pub(super) fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
+    let min_margin = |p: &Point| p.margins.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
+    if pts.iter().any(|p| p.feasible) {
+        let c = (0..pts.len())
+            .filter(|&i| pts[i].feasible)
+            .min_by(|&a, &b| pts[a].objective.total_cmp(&pts[b].objective))
+            .expect("a feasible point exists");
+        (c, None)
+    } else {
+        let c = (0..pts.len())
+            .max_by(|&a, &b| min_margin(&pts[a]).total_cmp(&min_margin(&pts[b])))
+            .unwrap_or(0);
+        let bind = pts[c]
+            .margins
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|m| m.0);
+        (c, bind)
+    }
+}
+
+/// The margin of point `p` to the limit at `li` over the cells of seed `si` alone.
+pub(super) fn seed_margin(n_seeds: usize, si: usize) -> impl Fn(&Point, usize) -> f64 {
+    move |p: &Point, li: usize| {
+        p.cells
+            .iter()
+            .enumerate()
+            .filter(|(ci, _)| ci % n_seeds == si)
+            .map(|(_, c)| c.margins[li])
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Per joint range, the spread over the seeds of their own ranges' edges: each seed's
+/// ranges that overlap the joint one, taken together.
+pub(super) fn edge_spread(ranges: &[Range], per_seed: &[(u64, Vec<Range>)]) -> Vec<EdgeSpread> {
+    if per_seed.len() < 2 {
+        return vec![];
+    }
+    ranges
+        .iter()
+        .map(|r| {
+            let (mut lows, mut highs) = (Vec::new(), Vec::new());
+            for (_, own) in per_seed {
+                let over: Vec<&Range> = own
+                    .iter()
+                    .filter(|o| o.low <= r.high && o.high >= r.low)
+                    .collect();
+                if let (Some(first), Some(last)) = (over.first(), over.last()) {
+                    lows.push(first.low);
+                    highs.push(last.high);
+                }
+            }
+            EdgeSpread {
+                low: Spread::of(lows),
+                high: Spread::of(highs),
+            }
+        })
+        .collect()
+}
+
+pub(super) fn summarise(
+    scenario: &Scenario,
+    stage: Stage,
+    pts: Vec<Point>,
+    start: usize,
+) -> StageResult {
+    let any_feasible = pts.iter().any(|p| p.feasible);
+    let (chosen, binding) = choose(&pts);
+    let values: Vec<f64> = pts.iter().map(|p| p.value).collect();
+    let ranges = feasible_ranges(&pts, &values, |p| p.feasible, |p, li| p.margins[li].1);
+    let n_seeds = scenario.seeds.len();
+    let ranges_per_seed: Vec<(u64, Vec<Range>)> = scenario
+        .seeds
+        .iter()
+        .enumerate()
+        .map(|(si, &seed)| {
+            (
+                seed,
+                feasible_ranges(
+                    &pts,
+                    &values,
+                    |p| p.feasible_per_seed[si],
+                    seed_margin(n_seeds, si),
+                ),
+            )
+        })
+        .collect();
+    let edge_spread = edge_spread(&ranges, &ranges_per_seed);
+    StageResult {
+        stage,
+        points: pts,
+        start,
+        chosen,
+        any_feasible,
+        ranges,
+        ranges_per_seed,
+        binding,
+        edge_spread,
+        map: None,
+    }
+}
+
+/// Contiguous feasible runs of grid points, with edges interpolated where the binding limit's
+/// margin crosses zero between the last infeasible and the first feasible point. `margin`
+/// gives a point's margin to the limit at position `li` of [`Limit::of`].
+pub(super) fn feasible_ranges(
+    pts: &[Point],
+    values: &[f64],
+    feasible: impl Fn(&Point) -> bool,
+    margin: impl Fn(&Point, usize) -> f64,
+) -> Vec<Range> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < pts.len() {
+        if !feasible(&pts[i]) {
+            i += 1;
+            continue;
+        }
+        let lo = i;
+        while i + 1 < pts.len() && feasible(&pts[i + 1]) {
+            i += 1;
+        }
+        let hi = i;
+        let (low, low_limit) = if lo == 0 {
+            (values[0], None)
+        } else {
+            edge(
+                (&pts[lo - 1], values[lo - 1]),
+                (&pts[lo], values[lo]),
+                &margin,
+            )
+        };
+        let (high, high_limit) = if hi + 1 == pts.len() {
+            (values[hi], None)
+        } else {
+            edge(
+                (&pts[hi + 1], values[hi + 1]),
+                (&pts[hi], values[hi]),
+                &margin,
+            )
+        };
+        out.push(Range {
+            low,
+            high,
+            low_limit,
+            high_limit,
+        });
+        i += 1;
+    }
+    out
+}
+
+/// Where the limits violated at `bad` are all met again on the way to `good` (each with its
+/// value along the axis): the crossing
+/// nearest to `good` among the violated limits, by linear interpolation of their margins.
+pub(super) fn edge(
+    (bad, bad_value): (&Point, f64),
+    (good, good_value): (&Point, f64),
+    margin: &impl Fn(&Point, usize) -> f64,
+) -> (f64, Option<Limit>) {
+    let mut best: Option<(f64, Limit)> = None;
+    for (li, &(limit, _)) in bad.margins.iter().enumerate() {
+        let (mb, mg) = (margin(bad, li), margin(good, li));
+        if mb > 0.0 {
+            continue;
+        }
+        let t = if mb.is_finite() && mg.is_finite() && mg > mb {
+            mb / (mb - mg)
+        } else {
+            1.0
+        };
+        let x = bad_value + t.clamp(0.0, 1.0) * (good_value - bad_value);
+        let nearer = match best {
+            None => true,
+            Some((bx, _)) => (x - good_value).abs() < (bx - good_value).abs(),
+        };
+        if nearer {
+            best = Some((x, limit));
+        }
+    }
+    match best {
+        Some((x, l)) => (x, Some(l)),
+        None => (0.5 * (bad_value + good_value), None),
+    }
+}

@@ -1,0 +1,258 @@
+//! One batch of runs stepped in lockstep: its lane parameters from the vehicle and the runs,
+//! its state, statistics and buffers, and the statistics of each run at the end.
+
+use super::comfort::WkFilter;
+use super::kernel::{
+    CORNER_SIGNALS, CornerParams, CornerSignals, Params, Ramps, SIGNALS, Signals, State,
+};
+use super::passes::{Acc, Block, run_block};
+use super::tape::Feed;
+use super::{
+    BLOCK, InitialState, L, LANES, MAX_ACCELERATION_M_S2, MAX_WORKSPACE_M, RunSpec, RunStats,
+};
+use crate::road::RoadStep;
+use crate::vehicle::{G, Vehicle};
+
+/// One batch being stepped: its parameters, state and statistics, its road, and the buffers
+/// of one block.
+pub(super) struct Batch {
+    pub(super) p: Params,
+    pub(super) static_defl: L,
+    pub(super) n_runs: usize,
+    pub(super) s: State,
+    pub(super) a: Acc,
+    pub(super) wk: WkFilter,
+    pub(super) road: Feed,
+    pub(super) dt: f64,
+    pub(super) steps: u64,
+    pub(super) warm: u64,
+    /// Steps done.
+    pub(super) k: u64,
+    pub(super) buf: [RoadStep; BLOCK],
+    pub(super) sig: [Signals; BLOCK],
+    pub(super) sig2: [CornerSignals; BLOCK],
+}
+
+impl Batch {
+    pub(super) fn new(
+        vehicle: &Vehicle,
+        runs: &[RunSpec],
+        road: impl Into<Feed>,
+        steps: u64,
+        warm: u64,
+    ) -> Self {
+        let road = road.into();
+        let (p, static_defl, n_runs) = params(vehicle, runs);
+        let dt = road.dt();
+        Batch {
+            p,
+            static_defl,
+            n_runs,
+            s: State::default(),
+            a: Acc {
+                ws_max: [f64::NEG_INFINITY; LANES],
+                ws_min: [f64::INFINITY; LANES],
+                tire_force_peak: [f64::NEG_INFINITY; LANES],
+                ..Default::default()
+            },
+            wk: WkFilter::new(dt),
+            road,
+            dt,
+            steps,
+            warm,
+            k: 0,
+            buf: [RoadStep::default(); BLOCK],
+            sig: [[0.0; SIGNALS * LANES]; BLOCK],
+            sig2: [[0.0; CORNER_SIGNALS * LANES]; BLOCK],
+        }
+    }
+
+    /// Steps the next block (road, RK4, Wk, statistics after the warm-up), ending at step `end`
+    /// at the latest and never straddling the end of the warm-up. Returns the index of the
+    /// block's first step with its road and signals, or `None` at `end`.
+    pub(super) fn next_block(
+        &mut self,
+        end: u64,
+    ) -> Option<(u64, &[RoadStep], &[Signals], &[CornerSignals])> {
+        let start = self.k;
+        if start >= end {
+            return None;
+        }
+        let limit = if start < self.warm {
+            self.warm.min(end)
+        } else {
+            end
+        };
+        let n = ((limit - start) as usize).min(BLOCK);
+        let (road, sig, sig2) = (&mut self.buf[..n], &mut self.sig[..n], &mut self.sig2[..n]);
+        self.road.fill(road);
+        let block = Block {
+            road,
+            out: sig,
+            out2: sig2,
+            dt: self.dt,
+            stats: start >= self.warm,
+        };
+        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, block);
+        self.k += n as u64;
+        Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
+    }
+
+    /// Every run starts from `x` instead of static equilibrium.
+    pub(super) fn start_from(&mut self, x: InitialState) {
+        self.s.w = [x.sprung_m - x.unsprung_m; LANES];
+        self.s.vw = [x.sprung_m_s - x.unsprung_m_s; LANES];
+        self.s.zu = [x.unsprung_m; LANES];
+        self.s.vu = [x.unsprung_m_s; LANES];
+    }
+
+    /// The statistics of each run, after the last step.
+    pub(super) fn finish(&self) -> Vec<RunStats> {
+        finish(
+            &self.a,
+            &self.static_defl,
+            self.p.corner.as_ref(),
+            self.n_runs,
+            self.steps - self.warm,
+            self.dt,
+        )
+    }
+}
+
+fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
+    assert!(
+        !runs.is_empty() && runs.len() <= LANES,
+        "a batch holds 1..={LANES} runs"
+    );
+    // Unused lanes repeat the last run; their results are dropped.
+    let lane = |i: usize| runs[i.min(runs.len() - 1)];
+    let f = |g: &dyn Fn(&RunSpec) -> f64| std::array::from_fn::<f64, LANES, _>(|i| g(&lane(i)));
+    let mu = vehicle.unsprung_mass_kg;
+    let ms = |r: &RunSpec| vehicle.sprung_mass_kg(r.load);
+    let ks = |r: &RunSpec| vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load);
+    let static_defl = f(&|r| ms(r) * G / ks(r));
+    let corner = &vehicle.corner;
+    let corner_params = corner.nonlinear().then(|| {
+        let inf = f64::INFINITY;
+        let knee = corner.damper.map_or((inf, inf, 0.0), |d| {
+            (
+                d.tension_knee_m_s,
+                d.compression_knee_m_s,
+                d.slope_after_knee,
+            )
+        });
+        let big_w = f(&|r| vehicle.static_tire_load_n(r.load));
+        CornerParams {
+            off_b: std::array::from_fn(|i| {
+                corner
+                    .bump_stop
+                    .map_or(-inf, |b| static_defl[i] - b.clearance_m)
+            }),
+            off_r: std::array::from_fn(|i| {
+                corner
+                    .rebound_stop
+                    .map_or(inf, |b| static_defl[i] + b.clearance_m)
+            }),
+            bump: Ramps::of(corner.bump_stop.as_ref()),
+            rebound: Ramps::of(corner.rebound_stop.as_ref()),
+            knee_t: knee.0,
+            knee_c: knee.1,
+            slope: knee.2,
+            cap_mu: std::array::from_fn(|i| if corner.lift_off { big_w[i] / mu } else { inf }),
+            w: big_w,
+            inv_w: big_w.map(|x| 1.0 / x),
+            lift_off: corner.lift_off,
+            bump_on: corner.bump_stop.is_some(),
+            rebound_on: corner.rebound_stop.is_some(),
+        }
+    });
+    let p = Params {
+        ks: f(&ks),
+        ct: f(&|r| r.suspension.tension_damping_ns_per_m),
+        cc: f(&|r| r.suspension.compression_damping_ns_per_m),
+        inv_ms: f(&|r| 1.0 / ms(r)),
+        inv_mu: 1.0 / mu,
+        kt: vehicle.tire_stiffness_n_per_m,
+        ctire: vehicle.tire_damping_ns_per_m,
+        inv_static_tire: f(&|r| vehicle.tire_stiffness_n_per_m / ((ms(r) + mu) * G)),
+        corner: corner_params,
+    };
+    (p, static_defl, runs.len())
+}
+
+fn finish(
+    a: &Acc,
+    static_defl: &L,
+    corner: Option<&CornerParams>,
+    n_runs: usize,
+    n: u64,
+    dt: f64,
+) -> Vec<RunStats> {
+    let nf = n as f64;
+    (0..n_runs)
+        .map(|i| {
+            let aw_rms = (a.aw2[i] / nf).sqrt();
+            let st = RunStats {
+                rms_sprung_acceleration_m_s2: (a.acc2[i] / nf).sqrt(),
+                rms_workspace_m: (a.ws2[i] / nf).sqrt(),
+                rms_tire_load_coefficient: (a.tire2[i] / nf).sqrt(),
+                max_workspace_m: a.ws_max[i],
+                min_workspace_m: a.ws_min[i],
+                static_deflection_m: static_defl[i],
+                peak_sprung_acceleration_m_s2: a.acc_peak[i],
+                peak_tire_load_coefficient: a.tire_peak[i],
+                time_off_ground_s: match corner {
+                    Some(c) if c.lift_off => a.airborne_n[i] * dt,
+                    _ => a.off[i] * dt,
+                },
+                weighted_rms_m_s2: aw_rms,
+                vdv_m_s175: (a.aw4[i] * dt).powf(0.25),
+                crest_factor: if aw_rms > 0.0 {
+                    a.aw_peak[i] / aw_rms
+                } else {
+                    0.0
+                },
+                bump_stop_contact_s: corner.filter(|c| c.bump_on).map(|_| a.bump_n[i] * dt),
+                peak_bump_stop_force_n: corner.filter(|c| c.bump_on).map(|_| a.bump_peak[i]),
+                rebound_stop_contact_s: corner
+                    .filter(|c| c.rebound_on)
+                    .map(|_| a.rebound_n[i] * dt),
+                peak_rebound_stop_force_n: corner
+                    .filter(|c| c.rebound_on)
+                    .map(|_| a.rebound_peak[i]),
+                peak_tire_force_n: corner.map(|_| a.tire_force_peak[i]),
+                diverged: false,
+            };
+            let finite = [
+                st.rms_sprung_acceleration_m_s2,
+                st.rms_workspace_m,
+                st.rms_tire_load_coefficient,
+                st.max_workspace_m,
+                st.min_workspace_m,
+                st.peak_sprung_acceleration_m_s2,
+                st.weighted_rms_m_s2,
+                st.vdv_m_s175,
+                st.crest_factor,
+            ]
+            .iter()
+            .chain(st.peak_bump_stop_force_n.iter())
+            .chain(st.peak_rebound_stop_force_n.iter())
+            .chain(st.peak_tire_force_n.iter())
+            .all(|v| v.is_finite());
+            // An unstable integration can stay finite for a while: suspension travel beyond
+            // 100 m or a body acceleration beyond 10 000 g is no physical answer either.
+            let physical = st.max_workspace_m.abs() < MAX_WORKSPACE_M
+                && st.min_workspace_m.abs() < MAX_WORKSPACE_M
+                && st.peak_sprung_acceleration_m_s2 < MAX_ACCELERATION_M_S2;
+            if finite && physical {
+                st
+            } else {
+                RunStats {
+                    diverged: true,
+                    static_deflection_m: static_defl[i],
+                    ..Default::default()
+                }
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,63 @@
+//! Where a batch takes its road from: the generator, or a tape recorded once and replayed
+//! to every batch on the same road.
+
+use std::sync::Arc;
+
+use super::{BLOCK, SimConfig};
+use crate::road::{Road, RoadGen, RoadStep};
+
+/// A road realisation recorded once, step by step, and replayed by any number of batches: the
+/// values its generator gives every batch, so the same bits, made once instead of once per
+/// batch (a stage or map with many points has many batches on each road).
+pub struct RoadTape {
+    pub(super) steps: Vec<RoadStep>,
+    pub(super) dt: f64,
+}
+
+impl RoadTape {
+    /// The whole road of a run at `speed_m_s` and `seed`, as [`simulate`] generates it.
+    pub fn record(road: impl Into<Road>, speed_m_s: f64, seed: u64, cfg: &SimConfig) -> Self {
+        let mut g = RoadGen::new(road, speed_m_s, cfg.dt_s, seed);
+        let mut steps = vec![RoadStep::default(); cfg.steps() as usize];
+        for block in steps.chunks_mut(BLOCK) {
+            g.fill(block);
+        }
+        RoadTape { steps, dt: g.dt() }
+    }
+
+    /// Steps on the tape.
+    pub fn steps(&self) -> usize {
+        self.steps.len()
+    }
+}
+
+/// Where a batch takes its road from: a generator, or a tape and the next step on it.
+pub(super) enum Feed {
+    Gen(Box<RoadGen>),
+    Tape(Arc<RoadTape>, usize),
+}
+
+impl From<RoadGen> for Feed {
+    fn from(g: RoadGen) -> Self {
+        Feed::Gen(Box::new(g))
+    }
+}
+
+impl Feed {
+    pub(super) fn dt(&self) -> f64 {
+        match self {
+            Feed::Gen(g) => g.dt(),
+            Feed::Tape(t, _) => t.dt,
+        }
+    }
+
+    pub(super) fn fill(&mut self, out: &mut [RoadStep]) {
+        match self {
+            Feed::Gen(g) => g.fill(out),
+            Feed::Tape(t, at) => {
+                out.copy_from_slice(&t.steps[*at..*at + out.len()]);
+                *at += out.len();
+            }
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! Traced runs: the time series of a batch's runs, handed over block by block.
+
+use super::kernel::{SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU};
+use super::{BLOCK, LANES, RunStats, Sim};
+
+/// Samples of traced runs, one block at a time (already decimated).
+#[derive(Debug, Default, Clone)]
+pub struct TraceBlock {
+    /// Time at each sample, s.
+    pub t_s: Vec<f64>,
+    /// Road displacement, m.
+    pub road_m: Vec<f64>,
+    /// Per traced run, in the order given.
+    pub runs: Vec<RunTrace>,
+}
+
+/// Signals of one traced run over one block.
+#[derive(Debug, Default, Clone)]
+pub struct RunTrace {
+    /// Sprung displacement from static equilibrium, m.
+    pub sprung_m: Vec<f64>,
+    /// Unsprung displacement from static equilibrium, m.
+    pub unsprung_m: Vec<f64>,
+    /// Sprung acceleration, m/s².
+    pub sprung_acceleration_m_s2: Vec<f64>,
+    /// Suspension deformation `zs − zu − Δ` (negative in compression), m.
+    pub deformation_m: Vec<f64>,
+    /// Tire dynamic load coefficient `(zu − zr)/Δt` (with lift-off `(W − F_tire)/W`), –.
+    pub tire_load_coefficient: Vec<f64>,
+    /// Corner kernel only (empty otherwise): bump-stop force (pushing the masses apart),
+    /// rebound-stop force (pulling them together) and total tire force, N.
+    pub bump_stop_force_n: Vec<f64>,
+    pub rebound_stop_force_n: Vec<f64>,
+    pub tire_force_n: Vec<f64>,
+}
+
+#[allow(clippy::too_many_arguments)]
+/// Steps the batch of `sim` (at most [`LANES`] runs) and hands the time series of its runs
+/// at positions `lanes` to `sink`, block by block, every `decimate`-th sample.
+pub(super) fn traced(
+    sim: &Sim,
+    decimate: usize,
+    lanes: &[usize],
+    mut sink: impl FnMut(&TraceBlock) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<RunStats>> {
+    assert!(
+        lanes.iter().all(|&l| l < sim.runs.len()),
+        "traced lanes are runs of the batch"
+    );
+    let decimate = decimate.max(1);
+    let (mut batch, steps) = sim.batch(sim.runs);
+    let (static_defl, dt) = (batch.static_defl, batch.dt);
+    // Steps handed to the sink at a time.
+    let chunk = 64 * BLOCK as u64;
+    let mut out = TraceBlock {
+        runs: vec![RunTrace::default(); lanes.len()],
+        ..Default::default()
+    };
+    while batch.k < steps {
+        out.t_s.clear();
+        out.road_m.clear();
+        out.runs.iter_mut().for_each(|r| {
+            r.sprung_m.clear();
+            r.unsprung_m.clear();
+            r.sprung_acceleration_m_s2.clear();
+            r.deformation_m.clear();
+            r.tire_load_coefficient.clear();
+            r.bump_stop_force_n.clear();
+            r.rebound_stop_force_n.clear();
+            r.tire_force_n.clear();
+        });
+        let end = (batch.k + chunk).min(steps);
+        let corner = batch.p.corner.is_some();
+        while let Some((start, road, signals, signals2)) = batch.next_block(end) {
+            for (j, ((step_sig, step_sig2), r)) in
+                signals.iter().zip(signals2).zip(road).enumerate()
+            {
+                let step = start + j as u64 + 1;
+                if !step.is_multiple_of(decimate as u64) {
+                    continue;
+                }
+                out.t_s.push(step as f64 * dt);
+                out.road_m.push(r.z_end);
+                for (&i, run) in lanes.iter().zip(out.runs.iter_mut()) {
+                    let at = |signal: usize| step_sig[signal * LANES + i];
+                    let (w, zu) = (at(SIG_W), at(SIG_ZU));
+                    run.sprung_m.push(w + zu);
+                    run.unsprung_m.push(zu);
+                    run.sprung_acceleration_m_s2.push(at(SIG_ACC));
+                    run.deformation_m.push(w - static_defl[i]);
+                    run.tire_load_coefficient.push(at(SIG_TIRE));
+                    if corner {
+                        let at2 = |signal: usize| step_sig2[signal * LANES + i];
+                        run.bump_stop_force_n.push(at2(SIG_BUMP));
+                        run.rebound_stop_force_n.push(at2(SIG_REBOUND));
+                        run.tire_force_n.push(at2(SIG_TIRE_FORCE));
+                    }
+                }
+            }
+        }
+        if !out.t_s.is_empty() {
+            sink(&out)?;
+        }
+    }
+    Ok(batch.finish())
+}
