@@ -61,7 +61,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long, short)]
     pub jobs: Option<usize>,
-    /// Which runs get time series (Rerun and timeseries.parquet).
+    /// Which runs get time series (Rerun and timeseries.parquet). With more than three
+    /// seeds, `selected` keeps the first seed's only; `all` gives every seed's runs.
     #[arg(long, value_enum, default_value_t = TimeSeries::Selected)]
     pub timeseries: TimeSeries,
     /// Keep every N-th time-series sample (default 10: 100 Hz at dt = 1 ms, which resolves
@@ -119,7 +120,8 @@ impl From<&MergeArgs> for suspviz::app::MergeArgs {
 /// Which runs get time series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum TimeSeries {
-    /// Each stage's starting and chosen point, every speed, seed and load.
+    /// Each stage's starting and chosen point, every speed and load, every seed (with more
+    /// than three seeds, the first seed's).
     Selected,
     /// Every run.
     All,

@@ -1009,3 +1009,91 @@ fn a_recorded_road_gives_the_same_bits() {
         }
     }
 }
+
+/// The eigenvector of `a` for eigenvalue `l` by inverse iteration (complex LU of `A − l·I`,
+/// shifted a hair off the eigenvalue): independent of the library's own formula.
+fn eigenvector(
+    a: &nalgebra::Matrix4<f64>,
+    l: nalgebra::Complex<f64>,
+) -> Vec<nalgebra::Complex<f64>> {
+    use nalgebra::{Complex, DMatrix, DVector};
+    let shift = l * (1.0 + 1e-9) + Complex::new(1e-9, 1e-9);
+    let m = DMatrix::<Complex<f64>>::from_fn(4, 4, |i, j| {
+        Complex::new(a[(i, j)], 0.0)
+            - if i == j {
+                shift
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+    });
+    let lu = m.lu();
+    let mut x = DVector::from_fn(4, |i, _| Complex::new(1.0 + i as f64, 0.3));
+    for _ in 0..4 {
+        x = lu
+            .solve(&x)
+            .expect("A − l·I is invertible off the eigenvalue");
+        let n = x.norm();
+        x /= Complex::new(n, 0.0);
+    }
+    x.iter().copied().collect()
+}
+
+/// `|zs| / (|zs| + |zu|)` of the eigenvalues of `mode`, averaged over its roots.
+fn sprung_share_of(a: &nalgebra::Matrix4<f64>, mode: &suspviz::physics::Mode) -> f64 {
+    use nalgebra::Complex;
+    let w = std::f64::consts::TAU * mode.frequency_hz;
+    let roots = if mode.overdamped {
+        let l1 = -mode.decay_rate_per_s;
+        vec![
+            Complex::new(l1, 0.0),
+            Complex::new(-w * w / mode.decay_rate_per_s, 0.0),
+        ]
+    } else {
+        vec![Complex::new(
+            -mode.decay_rate_per_s,
+            std::f64::consts::TAU * mode.damped_frequency_hz,
+        )]
+    };
+    let share = |l: Complex<f64>| {
+        let v = eigenvector(a, l);
+        v[0].norm() / (v[0].norm() + v[2].norm())
+    };
+    roots.iter().map(|&l| share(l)).sum::<f64>() / roots.len() as f64
+}
+
+#[test]
+fn modes_are_labelled_by_eigenvector_where_frequency_order_swaps_them() {
+    // The paper's truck empty over hybrid_ad's soft end of the stiffness sweep, damped at
+    // up to 1.5 times the initial selection: the body's roots turn real and, paired, can sit
+    // above the wheel-hop frequency, where labelling by frequency order swapped the two.
+    let v = truck();
+    let (k0, c0) = initial_selection(v.sprung_mass_full_kg, 1.8, 0.4136);
+    let mut swapped_by_frequency = 0;
+    for a in [0.5, 0.55, 0.6, 0.7, 0.8, 1.0, 1.2, 1.5] {
+        for b in [0.5, 1.0, 1.5, 2.0, 3.0] {
+            let s = Suspension::symmetric(a * k0, b * c0);
+            for load in [Load::Empty, Load::Full] {
+                let c = LinearCorner::new(&v, &s, load);
+                let m = c.modes();
+                let a_mat = c.state_matrix();
+                let (body, hop) = (
+                    sprung_share_of(&a_mat, &m.body),
+                    sprung_share_of(&a_mat, &m.wheel_hop),
+                );
+                assert!(
+                    body > hop,
+                    "k = {a}·k0, c = {b}·c0, {load:?}: the body mode moves the sprung mass less \
+                     ({body:.3}) than the wheel-hop mode ({hop:.3}): {m:?}"
+                );
+                if m.body.frequency_hz > m.wheel_hop.frequency_hz {
+                    swapped_by_frequency += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        swapped_by_frequency > 0,
+        "the sweep holds no design whose body mode lies above its wheel hop: it does not test \
+         the case that frequency order mislabels"
+    );
+}

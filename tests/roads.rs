@@ -902,13 +902,26 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
     assert!(report("table").contains("IRI"));
 }
 
-// ---------------------------------------------------------------------------------------
-// Speed
-
+/// A 10 km profile at 1 cm (a million samples) is read whole and classified; how long it
+/// takes is measured by `benches/road_profile.sh`, not here (a timed test fails on a busy
+/// machine and measures nothing anyone can quote).
 #[test]
-fn a_ten_km_profile_at_one_cm_is_read_and_classified_in_under_a_second() {
+fn a_ten_km_profile_at_one_cm_is_read_and_classified() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("long.csv");
+    std::fs::write(&p, long_profile_csv()).unwrap();
+    let j = road_json(&[p.to_str().unwrap()]);
+    assert_eq!(j["samples"], 1_000_001);
+    assert!(
+        j["summary"]["iri_m_per_km"]
+            .as_f64()
+            .is_some_and(|v| v.is_finite() && v > 0.0),
+        "{j}"
+    );
+}
+
+/// 10 km of two sines at 1 cm spacing, as `benches/road_profile.sh` writes it too.
+fn long_profile_csv() -> String {
     let mut s = String::with_capacity(24 << 20);
     s.push_str("distance_m,elevation_mm\n");
     for i in 0..=1_000_000u32 {
@@ -919,17 +932,7 @@ fn a_ten_km_profile_at_one_cm_is_read_and_classified_in_under_a_second() {
             5.0 * (0.7 * x).sin() + 2.0 * (3.1 * x).sin()
         ));
     }
-    std::fs::write(&p, s).unwrap();
-    // Best of three: the machine may be shared.
-    let best = (0..3)
-        .map(|_| {
-            let t = std::time::Instant::now();
-            let j = road_json(&[p.to_str().unwrap()]);
-            assert_eq!(j["samples"], 1_000_001);
-            t.elapsed().as_secs_f64()
-        })
-        .fold(f64::INFINITY, f64::min);
-    assert!(best < 1.0, "{best} s");
+    s
 }
 
 #[test]
