@@ -20,6 +20,9 @@
 //! (partial and modal frequencies, damping ratios, transmissibility, Lyapunov RMS, initial
 //! selection) sits beside `sim` in the vehicle module; the equations are in docs/model.md.
 
+// `!(x <= max)` is the deliberate form of a check that must also reject NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod app;
 pub(crate) mod error;
 pub(crate) mod method;

@@ -1038,8 +1038,12 @@ fn eigenvector(
     x.iter().copied().collect()
 }
 
-/// `|zs| / (|zs| + |zu|)` of the eigenvalues of `mode`, averaged over its roots.
-fn sprung_share_of(a: &nalgebra::Matrix4<f64>, mode: &suspviz::physics::Mode) -> f64 {
+/// `ms·|zs|² / (ms·|zs|² + mu·|zu|²)` of the eigenvectors of `mode`, averaged over its roots.
+fn sprung_share_of(
+    a: &nalgebra::Matrix4<f64>,
+    c: &LinearCorner,
+    mode: &suspviz::physics::Mode,
+) -> f64 {
     use nalgebra::Complex;
     let w = std::f64::consts::TAU * mode.frequency_hz;
     let roots = if mode.overdamped {
@@ -1056,7 +1060,8 @@ fn sprung_share_of(a: &nalgebra::Matrix4<f64>, mode: &suspviz::physics::Mode) ->
     };
     let share = |l: Complex<f64>| {
         let v = eigenvector(a, l);
-        v[0].norm() / (v[0].norm() + v[2].norm())
+        let (es, eu) = (c.ms * v[0].norm_sqr(), c.mu * v[2].norm_sqr());
+        es / (es + eu)
     };
     roots.iter().map(|&l| share(l)).sum::<f64>() / roots.len() as f64
 }
@@ -1091,6 +1096,18 @@ fn modes_are_labelled_by_eigenvector_where_frequency_order_swaps_them() {
             }
         }
     }
+    // hybrid_ad's softest point at the initial damping, empty: followed down from the stiff
+    // end of the sweep root by root, the body's pair stays complex (5.0 Hz) while the wheel
+    // hop's turns real (paired, 4.3 Hz): frequency order called the overdamped pair the body.
+    let soft = LinearCorner::new(&v, &Suspension::symmetric(0.5 * k0, c0), Load::Empty).modes();
+    assert!(
+        !soft.body.overdamped && soft.wheel_hop.overdamped,
+        "the soft end's body mode is the oscillating one: {soft:?}"
+    );
+    assert!(
+        soft.body.frequency_hz > soft.wheel_hop.frequency_hz,
+        "{soft:?}"
+    );
     assert!(
         swapped_by_frequency > 0,
         "the sweep holds no design whose body mode lies above its wheel hop: it does not test \

@@ -526,9 +526,8 @@ impl Runner<'_, '_> {
         use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
         let next = AtomicUsize::new(0);
         let abort = std::sync::atomic::AtomicBool::new(false);
-        let channels: Vec<(SyncSender<Arc<TraceBlock>>, Receiver<Arc<TraceBlock>>)> =
-            items.iter().map(|_| sync_channel(2)).collect();
-        let (senders, receivers): (Vec<_>, Vec<_>) = channels.into_iter().unzip();
+        let (senders, receivers): (Vec<SyncSender<Arc<TraceBlock>>>, Vec<Receiver<_>>) =
+            items.iter().map(|_| sync_channel(2)).unzip();
         let senders: Vec<Mutex<Option<SyncSender<Arc<TraceBlock>>>>> =
             senders.into_iter().map(|s| Mutex::new(Some(s))).collect();
         let results: Vec<Mutex<Option<Vec<RunStats>>>> =

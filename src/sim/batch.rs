@@ -13,6 +13,10 @@ use super::{
 use crate::road::RoadStep;
 use crate::vehicle::{G, Vehicle};
 
+/// A block just stepped: the index of its first step, its road, the kernel's signals and the
+/// corner kernel's further signals.
+pub(super) type Stepped<'a> = (u64, &'a [RoadStep], &'a [Signals], &'a [CornerSignals]);
+
 /// One batch being stepped: its parameters, state and statistics, its road, and the buffers
 /// of one block.
 pub(super) struct Batch {
@@ -70,10 +74,7 @@ impl Batch {
     /// Steps the next block (road, RK4, Wk, statistics after the warm-up), ending at step `end`
     /// at the latest and never straddling the end of the warm-up. Returns the index of the
     /// block's first step with its road and signals, or `None` at `end`.
-    pub(super) fn next_block(
-        &mut self,
-        end: u64,
-    ) -> Option<(u64, &[RoadStep], &[Signals], &[CornerSignals])> {
+    pub(super) fn next_block(&mut self, end: u64) -> Option<Stepped<'_>> {
         let start = self.k;
         if start >= end {
             return None;

@@ -90,9 +90,10 @@ impl LinearCorner {
     }
 
     /// Body and wheel-hop modes from the eigenvalues of the state matrix, each labelled by its
-    /// eigenvector: the body mode is the one in which the sprung mass moves most against the
-    /// unsprung mass (never by frequency order, which swaps on a soft, heavily damped corner
-    /// whose body roots are real).
+    /// eigenvector: the body mode is the one in which the sprung mass moves most (the larger
+    /// [`LinearCorner::sprung_share`], averaged over an overdamped pair's two roots), never by
+    /// frequency order, which swaps them on a soft, heavily damped corner where one mode's
+    /// roots turn real.
     pub fn modes(&self) -> Modes {
         let eig = self.state_matrix().complex_eigenvalues();
         let mut lambdas: Vec<Complex<f64>> = eig.iter().copied().collect();
@@ -157,9 +158,10 @@ impl LinearCorner {
         }
     }
 
-    /// The sprung mass's share `|zs|/(|zs| + |zu|)` of the eigenvector of eigenvalue `l`: the
-    /// null vector of `D(l) = l²·M + l·C + K` of `[zs, zu]`, from the row of `D` that is not
-    /// (numerically) zero.
+    /// The sprung mass's share `ms·|zs|² / (ms·|zs|² + mu·|zu|²)` of the motion of the mode
+    /// shape of eigenvalue `l` (its kinetic energy in the sprung mass, as a fraction): the
+    /// shape `[zs, zu]` is the null vector of `D(l) = l²·M + l·C + K`, from the row of `D`
+    /// that is not (numerically) zero.
     pub fn sprung_share(&self, l: Complex<f64>) -> f64 {
         let Self {
             ms,
@@ -178,7 +180,8 @@ impl LinearCorner {
         } else {
             (d22.norm(), d12.norm())
         };
-        zs / (zs + zu).max(1e-300)
+        let (es, eu) = (ms * zs * zs, mu * zu * zu);
+        es / (es + eu).max(1e-300)
     }
 
     pub fn summary(&self) -> FrequencySummary {
