@@ -22,6 +22,7 @@
 
 pub mod app;
 pub(crate) mod error;
+pub(crate) mod look;
 pub(crate) mod method;
 pub(crate) mod output;
 pub(crate) mod report;

@@ -2,10 +2,13 @@
 //! (the scenario comes from their key-value metadata), never from the simulation.
 //!
 //! The rows of `indexes.parquet` are read through the table declaration and rebuilt into the
-//! result model by the engine's own [`crate::method::outcome::analyse`]; the report model
-//! ([`view::build`]) is drawn from that, and each format has its renderer.
+//! result model ([`crate::method::outcome`]) by the engine's own
+//! [`crate::method::outcome::analyse`]; the report's view ([`view::build`]) is drawn from
+//! that once, and each format's renderer reads only the view.
 
 mod html;
+pub mod json;
+pub mod markdown;
 pub mod text;
 pub mod view;
 pub use view::map_report;
@@ -145,7 +148,7 @@ fn cell_of(r: &IndexRow) -> Cell {
 }
 
 /// Rebuilds every stage from the stored rows and analyses it with the engine's own function.
-pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
+pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> {
     let mut by_point: BTreeMap<(Stage, i32), Vec<&IndexRow>> = BTreeMap::new();
     for r in &stored.rows {
         by_point.entry((r.stage, r.point)).or_default().push(r);
@@ -153,17 +156,17 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
     // Cells speed-major, then seed, in the scenario's order (as the run produced them).
     let pos = |r: &IndexRow| {
         (
-            sc.speeds_kmh
+            scenario.speeds_kmh
                 .iter()
                 .position(|&v| v == r.speed_kmh)
                 .unwrap_or(usize::MAX),
-            sc.seeds
+            scenario.seeds
                 .iter()
                 .position(|&v| v as i64 == r.seed)
                 .unwrap_or(usize::MAX),
         )
     };
-    let expected = sc.speeds_kmh.len() * sc.seeds.len();
+    let expected = scenario.speeds_kmh.len() * scenario.seeds.len();
     let mut stages = Vec::new();
     for stage in Stage::ALL {
         let mut pts = Vec::new();
@@ -200,10 +203,10 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
         }
         if stage == Stage::Map {
             let carried = stages.last().map_or_else(
-                || crate::method::plan::initial_design(sc),
+                || crate::method::plan::initial_design(scenario),
                 |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
             );
-            let grid = crate::method::plan::stage_points(sc, Stage::Map, &carried)
+            let grid = crate::method::plan::stage_points(scenario, Stage::Map, &carried)
                 .map
                 .ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
             if grid.nx() * grid.ny() != pts.len() {
@@ -213,10 +216,10 @@ pub fn rebuild(stored: &Stored, sc: &Scenario) -> anyhow::Result<Outcome> {
                     grid.nx() * grid.ny()
                 ));
             }
-            let map = crate::method::outcome::analyse_map(sc, pts, start, grid, &stages);
+            let map = crate::method::outcome::analyse_map(scenario, pts, start, grid, &stages);
             stages.push(map);
         } else {
-            stages.push(analyse(sc, stage, pts, start));
+            stages.push(analyse(scenario, stage, pts, start));
         }
     }
     Outcome::new(stages).ok_or_else(|| anyhow!("indexes.parquet has no rows"))
@@ -232,44 +235,25 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
         .map_or(scenario::RoadFiles::Relative, |r| {
             scenario::RoadFiles::Recorded(Box::new(r))
         });
-    let sc = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
+    let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
         .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
-    let outcome = rebuild(&stored, &sc).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
-    Ok((sc, outcome))
+    let outcome = rebuild(&stored, &scenario).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
+    Ok((scenario, outcome))
 }
 
 /// Renders the report of an outcome in one format.
-pub fn render(sc: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Result<String> {
-    let r = view::build(sc, outcome);
+pub fn render(scenario: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Result<String> {
+    let report = view::build(scenario, outcome);
     Ok(match format {
-        Format::Json => serde_json::to_string_pretty(&r)? + "\n",
-        Format::Table => text::render(&r, false),
-        Format::Markdown => text::render(&r, true),
-        Format::Html => html::render(sc, &outcome.stages, &r)?,
+        Format::Json => json::render(&report)?,
+        Format::Table => text::render(&report),
+        Format::Markdown => markdown::render(&report),
+        Format::Html => html::render(&report)?,
     })
 }
 
 /// `suspviz report DIR`.
 pub fn report(dir: &Path, format: Format) -> anyhow::Result<String> {
-    let (sc, outcome) = read_folder(dir)?;
-    render(&sc, &outcome, format)
-}
-
-/// The colour scale of every heatmap (viridis, five stops): `t` from 0 (low) to 1 (high).
-pub(crate) fn scale_color(t: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    } * (STOPS.len() - 1) as f64;
-    let i = (t.floor() as usize).min(STOPS.len() - 2);
-    let f = t - i as f64;
-    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
+    let (scenario, outcome) = read_folder(dir)?;
+    render(&scenario, &outcome, format)
 }

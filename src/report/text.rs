@@ -1,28 +1,105 @@
-//! `report --format table` and `--format markdown`: the report model as text.
+//! `report --format table`: the report's view as plain text. The document is the one
+//! [`super::markdown`] writes too; a [`Layout`] says how its headings and tables look.
 
-use super::model::{LoadFreq, MapPoint, MapReport, Report};
-use crate::method::outcome::Limit;
+use std::fmt::Write;
 
-fn limit_name(l: &Option<Limit>) -> &'static str {
+use super::view::{ChosenCell, LoadFreq, MapPoint, MapReport, Report, StageReport};
+use crate::method::indexes::INDEX_INFO;
+use crate::method::outcome::{Limit, Spread};
+use crate::vehicle::PerLoad;
+
+/// How a text format writes the document's title, headings and tables.
+pub(super) trait Layout {
+    fn title(&self, o: &mut String, text: &str);
+    fn heading(&self, o: &mut String, text: &str);
+    /// A table's header; `widths` are the columns' widths where the layout aligns them.
+    fn table_head(&self, o: &mut String, head: &[String], widths: &[usize]);
+    fn table_row(&self, o: &mut String, cells: &[String], widths: &[usize]);
+    /// The map's feasible intervals per x: the header, then one row per x.
+    fn intervals_head(&self, o: &mut String, m: &MapReport);
+    fn intervals_row(&self, o: &mut String, x: f64, intervals: &str, edges: &str);
+}
+
+/// Plain text: underlined headings, right-aligned columns.
+struct Plain;
+
+impl Layout for Plain {
+    fn title(&self, o: &mut String, text: &str) {
+        let _ = writeln!(o, "{text}");
+    }
+
+    fn heading(&self, o: &mut String, text: &str) {
+        let _ = writeln!(o, "\n{text}\n{}", "-".repeat(text.chars().count()));
+    }
+
+    fn table_head(&self, o: &mut String, head: &[String], widths: &[usize]) {
+        self.table_row(o, head, widths);
+    }
+
+    fn table_row(&self, o: &mut String, cells: &[String], widths: &[usize]) {
+        let cells: Vec<String> = cells
+            .iter()
+            .zip(widths)
+            .map(|(c, &w)| format!("{c:>w$}"))
+            .collect();
+        let _ = writeln!(o, "{}", cells.join(" "));
+    }
+
+    fn intervals_head(&self, o: &mut String, m: &MapReport) {
+        let _ = writeln!(
+            o,
+            "\n{:>12}  feasible {} intervals [{}]",
+            m.x, m.y, m.y_unit
+        );
+    }
+
+    fn intervals_row(&self, o: &mut String, x: f64, intervals: &str, edges: &str) {
+        let _ = writeln!(o, "{x:>12.4}  {intervals}  ({edges})");
+    }
+}
+
+/// The report as plain text.
+pub fn render(r: &Report) -> String {
+    document(r, &Plain)
+}
+
+pub(super) fn limit_name(l: &Option<Limit>) -> &'static str {
     l.map_or("grid end", |l| l.describe())
 }
 
-/// The report as plain text (`markdown = false`) or Markdown.
-pub fn render(r: &Report, markdown: bool) -> String {
-    use std::fmt::Write;
+/// The report in `layout`: its setting, the initial selection, each stage, the map and the
+/// design.
+pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
     let mut o = String::new();
-    let h = |o: &mut String, t: &str| {
-        if markdown {
-            let _ = writeln!(o, "\n## {t}\n");
-        } else {
-            let _ = writeln!(o, "\n{t}\n{}", "-".repeat(t.chars().count()));
-        }
-    };
-    if markdown {
-        let _ = writeln!(o, "# suspviz report: {}", r.scenario);
-    } else {
-        let _ = writeln!(o, "suspviz report: {}", r.scenario);
+    setting(&mut o, r, layout);
+    layout.heading(&mut o, "Initial selection (frequency domain)");
+    let i = &r.initial;
+    let _ = writeln!(
+        o,
+        "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm (full-load {:.2} Hz, ζ = {:.4})",
+        i.stiffness_n_per_mm, i.damping_ns_per_mm, i.full_load_frequency_hz, i.damping_ratio
+    );
+    freq_table(&mut o, &i.frequency, layout);
+    for s in &r.stages {
+        stage(&mut o, r, s, layout);
     }
+    if let Some(m) = &r.map {
+        map_section(&mut o, m, layout);
+    }
+    layout.heading(&mut o, "Design");
+    let d = &r.design;
+    let _ = writeln!(
+        o,
+        "stiffness {:.1} N/mm, tension damping {:.2} N·s/mm, compression damping {:.2} N·s/mm, ratio {:.3}",
+        d.stiffness_n_per_mm, d.tension_damping_ns_per_mm, d.compression_damping_ns_per_mm, d.ratio
+    );
+    freq_table(&mut o, &d.frequency, layout);
+    o
+}
+
+/// The title, the run's speeds and seeds, the road and the corner.
+fn setting(o: &mut String, r: &Report, layout: &dyn Layout) {
+    layout.title(o, &format!("suspviz report: {}", r.scenario));
     if !r.description.is_empty() {
         let _ = writeln!(o, "{}", r.description);
     }
@@ -32,11 +109,9 @@ pub fn render(r: &Report, markdown: bool) -> String {
         r.speeds_kmh, r.seeds, r.travel_limit_mm
     );
     if let Some(rd) = &r.road {
-        let lateral = if rd.format.len() == 4 {
-            format!(", lateral {} m", rd.lateral_m)
-        } else {
-            String::new()
-        };
+        let lateral = rd
+            .crg_lateral_m
+            .map_or(String::new(), |l| format!(", lateral {l} m"));
         let _ = writeln!(
             o,
             "road: {} ({}{lateral}, {:.1} m, contact length {} m, sha256 {}): {}",
@@ -53,212 +128,160 @@ pub fn render(r: &Report, markdown: bool) -> String {
         );
     }
     if let Some(c) = &r.corner {
-        h(&mut o, "Corner at its limits (docs/model.md §8)");
+        layout.heading(o, "Corner at its limits (docs/model.md §8)");
         for (label, value) in c.lines() {
             let _ = writeln!(o, "{label}: {value}");
         }
     }
-    h(&mut o, "Initial selection (frequency domain)");
-    let _ = writeln!(
-        o,
-        "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm (full-load {:.2} Hz, ζ = {:.4})",
-        r.initial.stiffness_n_per_mm,
-        r.initial.damping_ns_per_mm,
-        r.initial.full_load_frequency_hz,
-        r.initial.damping_ratio
-    );
-    freq_table(&mut o, &r.initial.frequency, markdown);
-    for s in &r.stages {
-        h(
-            &mut o,
-            &format!("Stage {}: {} [{}]", s.stage, s.parameter, s.unit),
-        );
-        let grid: Vec<String> = s.grid.iter().map(|g| format!("{g:.4}")).collect();
-        let _ = writeln!(o, "grid ({} points): {}", s.grid.len(), grid.join(", "));
-        if s.feasible_ranges.is_empty() {
-            let _ = writeln!(
-                o,
-                "feasible: NONE — binding limit: {}; carried on the least-violating point",
-                limit_name(&s.binding_limit)
-            );
-        }
-        for (rg, lim) in s.feasible_ranges.iter().zip(&s.range_limits) {
-            let _ = writeln!(
-                o,
-                "feasible: {:.4} – {:.4} {}  (low edge: {}; high edge: {})",
-                rg[0],
-                rg[1],
-                s.unit,
-                limit_name(&lim[0]),
-                limit_name(&lim[1])
-            );
-        }
-        if let Some(rd) = &r.road {
-            let _ = writeln!(o, "on the road {}: {}", rd.file, rd.describe);
-        }
-        for (k, e) in s.edge_spread.iter().enumerate() {
-            let f = |sp: &Option<crate::method::outcome::Spread>| {
-                sp.map_or("no seed has a range there".to_string(), |x| {
-                    format!(
-                        "min {:.4}, median {:.4}, max {:.4} ({} seeds)",
-                        x.min, x.median, x.max, x.seeds
-                    )
-                })
-            };
-            let _ = writeln!(
-                o,
-                "range {} over the seeds: low edge {}; high edge {}",
-                k + 1,
-                f(&e.low),
-                f(&e.high)
-            );
-        }
-        if r.seeds.len() > 1 && r.seeds.len() <= 10 {
-            for (seed, rs) in &s.feasible_ranges_per_seed {
-                let t: Vec<String> = rs
-                    .iter()
-                    .map(|r| format!("{:.4} – {:.4}", r[0], r[1]))
-                    .collect();
-                let _ = writeln!(
-                    o,
-                    "  seed {seed}: {}",
-                    if t.is_empty() {
-                        "none".into()
-                    } else {
-                        t.join(", ")
-                    }
-                );
-            }
-        }
-        let _ = writeln!(
-            o,
-            "start {:.4}, chosen {:.4} {} (point {})",
-            s.start, s.chosen, s.unit, s.chosen_point
-        );
-        for d in &s.diverged {
-            let _ = writeln!(o, "DIVERGED: {d}");
-        }
-        if let Some(c) = s.chosen_indexes.last() {
-            let _ = writeln!(
-                o,
-                "ride comfort at {} km/h (ISO 2631-1 a_w): empty {}, full {}",
-                c.speed_kmh,
-                c.comfort_empty.unwrap_or("diverged"),
-                c.comfort_full.unwrap_or("diverged")
-            );
-        }
-        if let Some(c) = s.chosen_indexes.last().filter(|_| r.corner.is_some()) {
-            let f = |v: Option<f64>, unit: &str, p: usize| {
-                v.map_or("–".to_string(), |x| format!("{x:.p$} {unit}"))
-            };
-            let _ = writeln!(
-                o,
-                "at {} km/h: bump-stop contact {} / {} (peak {} / {}), rebound-stop contact {} / {} (peak {} / {}), off the ground {} / {}, peak tire force {} / {} (empty / full)",
-                c.speed_kmh,
-                f(c.bump_stop_contact_empty_s, "s", 3),
-                f(c.bump_stop_contact_full_s, "s", 3),
-                f(c.peak_bump_stop_force_empty_n, "N", 0),
-                f(c.peak_bump_stop_force_full_n, "N", 0),
-                f(c.rebound_stop_contact_empty_s, "s", 3),
-                f(c.rebound_stop_contact_full_s, "s", 3),
-                f(c.peak_rebound_stop_force_empty_n, "N", 0),
-                f(c.peak_rebound_stop_force_full_n, "N", 0),
-                f(c.time_off_ground_empty_s, "s", 3),
-                f(c.time_off_ground_full_s, "s", 3),
-                f(c.peak_tire_force_empty_n, "N", 0),
-                f(c.peak_tire_force_full_n, "N", 0),
-            );
-        }
-        let sep = if markdown { "|" } else { " " };
-        let head: Vec<String> = ["speed km/h".to_string(), "seed".to_string()]
-            .into_iter()
-            .chain(
-                crate::method::indexes::INDEX_INFO
-                    .iter()
-                    .map(|i| format!("{} {}", i.name(), i.symbol)),
-            )
-            .chain(["ok", "a_w E m/s²", "a_w F m/s²"].map(String::from))
-            .collect();
-        if markdown {
-            let _ = writeln!(
-                o,
-                "\n| {} |\n|{}|",
-                head.join(" | "),
-                vec!["---"; head.len()].join("|")
-            );
-        } else {
-            let _ = writeln!(
-                o,
-                "{}",
-                head.iter()
-                    .map(|c| format!("{c:>11}"))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
-        }
-        for c in &s.chosen_indexes {
-            let f = |v: Option<f64>, p: usize| v.map_or("null".to_string(), |x| format!("{x:.p$}"));
-            let cells: Vec<String> = [format!("{}", c.speed_kmh), c.seed.to_string()]
-                .into_iter()
-                .chain(c.index_texts("null"))
-                .chain([
-                    if c.feasible {
-                        "yes".into()
-                    } else {
-                        "NO".into()
-                    },
-                    f(c.weighted_rms_empty_m_s2, 3),
-                    f(c.weighted_rms_full_m_s2, 3),
-                ])
-                .collect();
-            if markdown {
-                let _ = writeln!(o, "| {} |", cells.join(" | "));
-            } else {
-                let _ = writeln!(
-                    o,
-                    "{}",
-                    cells
-                        .iter()
-                        .map(|c| format!("{c:>11}"))
-                        .collect::<Vec<_>>()
-                        .join(sep)
-                );
-            }
-        }
-    }
-    if let Some(m) = &r.map {
-        map_section(&mut o, m, markdown, &h);
-    }
-    h(&mut o, "Design");
-    let d = &r.design;
-    let _ = writeln!(
-        o,
-        "stiffness {:.1} N/mm, tension damping {:.2} N·s/mm, compression damping {:.2} N·s/mm, ratio {:.3}",
-        d.stiffness_n_per_mm, d.tension_damping_ns_per_mm, d.compression_damping_ns_per_mm, d.ratio
-    );
-    freq_table(&mut o, &d.frequency, markdown);
-    o
 }
 
-fn freq_table(o: &mut String, f: &LoadFreq, markdown: bool) {
-    use std::fmt::Write;
-    let rows = [("empty", &f.empty), ("full", &f.full)];
-    if markdown {
+fn stage(o: &mut String, r: &Report, s: &StageReport, layout: &dyn Layout) {
+    layout.heading(
+        o,
+        &format!("Stage {}: {} [{}]", s.stage.as_str(), s.parameter, s.unit),
+    );
+    let grid: Vec<String> = s.grid.iter().map(|g| format!("{g:.4}")).collect();
+    let _ = writeln!(o, "grid ({} points): {}", s.grid.len(), grid.join(", "));
+    if s.feasible_ranges.is_empty() {
         let _ = writeln!(
             o,
-            "\n| load | partial Hz | partial ζ | body Hz | body ζ | wheel-hop Hz | wheel-hop ζ |\n|---|---|---|---|---|---|---|"
-        );
-    } else {
-        let _ = writeln!(
-            o,
-            "{:>6} {:>11} {:>10} {:>8} {:>7} {:>13} {:>12}",
-            "load", "partial Hz", "partial ζ", "body Hz", "body ζ", "wheel-hop Hz", "wheel-hop ζ"
+            "feasible: NONE — binding limit: {}; carried on the least-violating point",
+            limit_name(&s.binding_limit)
         );
     }
-    for (name, x) in rows {
+    for (rg, lim) in s.feasible_ranges.iter().zip(&s.range_limits) {
+        let _ = writeln!(
+            o,
+            "feasible: {:.4} – {:.4} {}  (low edge: {}; high edge: {})",
+            rg[0],
+            rg[1],
+            s.unit,
+            limit_name(&lim[0]),
+            limit_name(&lim[1])
+        );
+    }
+    if let Some(rd) = &r.road {
+        let _ = writeln!(o, "on the road {}: {}", rd.file, rd.describe);
+    }
+    seeds(o, r, s);
+    let _ = writeln!(
+        o,
+        "start {:.4}, chosen {:.4} {} (point {})",
+        s.start, s.chosen, s.unit, s.chosen_point
+    );
+    for d in &s.diverged {
+        let _ = writeln!(o, "DIVERGED: {d}");
+    }
+    if let Some(c) = s.chosen_indexes.last() {
+        let _ = writeln!(
+            o,
+            "ride comfort at {} km/h (ISO 2631-1 a_w): empty {}, full {}",
+            c.speed_kmh,
+            c.comfort.empty.unwrap_or("diverged"),
+            c.comfort.full.unwrap_or("diverged")
+        );
+    }
+    if let Some(c) = s.chosen_indexes.last().filter(|_| r.corner.is_some()) {
+        corner_line(o, c);
+    }
+    chosen_table(o, &s.chosen_indexes, layout);
+}
+
+/// The spread of the range edges over the seeds, and each seed's own ranges (up to ten seeds).
+fn seeds(o: &mut String, r: &Report, s: &StageReport) {
+    let spread = |sp: &Option<Spread>| {
+        sp.map_or("no seed has a range there".to_string(), |x| {
+            format!(
+                "min {:.4}, median {:.4}, max {:.4} ({} seeds)",
+                x.min, x.median, x.max, x.seeds
+            )
+        })
+    };
+    for (k, e) in s.edge_spread.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "range {} over the seeds: low edge {}; high edge {}",
+            k + 1,
+            spread(&e.low),
+            spread(&e.high)
+        );
+    }
+    if r.seeds.len() > 1 && r.seeds.len() <= 10 {
+        for (seed, rs) in &s.feasible_ranges_per_seed {
+            let t: Vec<String> = rs
+                .iter()
+                .map(|r| format!("{:.4} – {:.4}", r[0], r[1]))
+                .collect();
+            let t = if t.is_empty() {
+                "none".into()
+            } else {
+                t.join(", ")
+            };
+            let _ = writeln!(o, "  seed {seed}: {t}");
+        }
+    }
+}
+
+/// The corner's elements at the chosen point's last cell, empty / full.
+fn corner_line(o: &mut String, c: &ChosenCell) {
+    let pair = |v: &PerLoad<Option<f64>>, unit: &str, p: usize| {
+        let f = |v: &Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.p$} {unit}"));
+        format!("{} / {}", f(&v.empty), f(&v.full))
+    };
+    let _ = writeln!(
+        o,
+        "at {} km/h: bump-stop contact {} (peak {}), rebound-stop contact {} (peak {}), off the ground {}, peak tire force {} (empty / full)",
+        c.speed_kmh,
+        pair(&c.bump_stop_contact_s, "s", 3),
+        pair(&c.peak_bump_stop_force_n, "N", 0),
+        pair(&c.rebound_stop_contact_s, "s", 3),
+        pair(&c.peak_rebound_stop_force_n, "N", 0),
+        pair(&c.time_off_ground_s, "s", 3),
+        pair(&c.peak_tire_force_n, "N", 0),
+    );
+}
+
+/// Index1–7 and the weighted RMS of every cell of the chosen point.
+fn chosen_table(o: &mut String, cells: &[ChosenCell], layout: &dyn Layout) {
+    let head: Vec<String> = ["speed km/h".to_string(), "seed".to_string()]
+        .into_iter()
+        .chain(INDEX_INFO.iter().map(|i| format!("{} {}", i.name(), i.symbol)))
+        .chain(["ok", "a_w E m/s²", "a_w F m/s²"].map(String::from))
+        .collect();
+    let widths = vec![11; head.len()];
+    layout.table_head(o, &head, &widths);
+    for c in cells {
+        let f = |v: Option<f64>| v.map_or("null".to_string(), |x| format!("{x:.3}"));
+        let row: Vec<String> = [format!("{}", c.speed_kmh), c.seed.to_string()]
+            .into_iter()
+            .chain(c.index_texts("null"))
+            .chain([
+                if c.feasible { "yes" } else { "NO" }.to_string(),
+                f(c.weighted_rms_m_s2.empty),
+                f(c.weighted_rms_m_s2.full),
+            ])
+            .collect();
+        layout.table_row(o, &row, &widths);
+    }
+}
+
+fn freq_table(o: &mut String, f: &LoadFreq, layout: &dyn Layout) {
+    const WIDTHS: [usize; 7] = [6, 11, 10, 8, 7, 13, 12];
+    let head = [
+        "load",
+        "partial Hz",
+        "partial ζ",
+        "body Hz",
+        "body ζ",
+        "wheel-hop Hz",
+        "wheel-hop ζ",
+    ]
+    .map(String::from);
+    layout.table_head(o, &head, &WIDTHS);
+    for (load, x) in f.iter() {
         let od = |b: bool| if b { " (overdamped)" } else { "" };
-        let c = [
-            name.to_string(),
+        let row = [
+            load.as_str().to_string(),
             format!("{:.3}", x.partial_frequency_hz),
             format!("{:.3}", x.partial_damping_ratio),
             format!("{:.3}", x.body_frequency_hz),
@@ -270,15 +293,7 @@ fn freq_table(o: &mut String, f: &LoadFreq, markdown: bool) {
                 od(x.wheel_hop_overdamped)
             ),
         ];
-        if markdown {
-            let _ = writeln!(o, "| {} |", c.join(" | "));
-        } else {
-            let _ = writeln!(
-                o,
-                "{:>6} {:>11} {:>10} {:>8} {:>7} {:>13} {:>12}",
-                c[0], c[1], c[2], c[3], c[4], c[5], c[6]
-            );
-        }
+        layout.table_row(o, &row, &WIDTHS);
     }
 }
 
@@ -301,10 +316,9 @@ fn point_text(p: &MapPoint, m: &MapReport) -> String {
     )
 }
 
-/// The map: region, boundary, best point against the stages' choice, Pareto front.
-fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut String, &str)) {
-    use std::fmt::Write;
-    h(
+/// The map: region, best point against the stages' choice, boundary, intervals, Pareto front.
+fn map_section(o: &mut String, m: &MapReport, layout: &dyn Layout) {
+    layout.heading(
         o,
         &format!("Map: {} [{}] × {} [{}]", m.x, m.x_unit, m.y, m.y_unit),
     );
@@ -342,44 +356,7 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
         }
         (None, None) => {}
     }
-    if let Some(q) = &m.sequential {
-        let path: Vec<String> = q
-            .path
-            .iter()
-            .map(|p| format!("({:.4}, {:.4})", p[0], p[1]))
-            .collect();
-        let _ = writeln!(
-            o,
-            "stages' path on the map ({}, {}): {}",
-            m.x,
-            m.y,
-            path.join(" → ")
-        );
-        let verdict = if q.feasible {
-            "feasible"
-        } else {
-            "NOT feasible"
-        };
-        let _ = writeln!(
-            o,
-            "sequential choice ({:.4}, {:.4}): objective {:.4} on the map's normalisation, {verdict}",
-            q.choice[0], q.choice[1], q.objective
-        );
-        if let Some(d) = q.best_vs_sequential_percent {
-            let word = if d < 0.0 {
-                "lower: the map's best is better"
-            } else if d > 0.0 {
-                "higher"
-            } else {
-                "equal"
-            };
-            let _ = writeln!(
-                o,
-                "map's best against the sequential choice: objective {:+.2} % ({word})",
-                d
-            );
-        }
-    }
+    sequential(o, m);
     let _ = writeln!(o, "\nboundary of the feasible region (y edges along x):");
     for b in &m.boundary {
         let _ = writeln!(
@@ -393,19 +370,7 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
             limit_name(&b.limit)
         );
     }
-    if markdown {
-        let _ = writeln!(
-            o,
-            "\n| {} [{}] | feasible {} [{}] | edges |\n|---|---|---|",
-            m.x, m.x_unit, m.y, m.y_unit
-        );
-    } else {
-        let _ = writeln!(
-            o,
-            "\n{:>12}  feasible {} intervals [{}]",
-            m.x, m.y, m.y_unit
-        );
-    }
+    layout.intervals_head(o, m);
     for c in &m.columns {
         let iv: Vec<String> = c
             .intervals
@@ -422,11 +387,7 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
         } else {
             iv.join(", ")
         };
-        if markdown {
-            let _ = writeln!(o, "| {:.4} | {iv} | {} |", c.x, ed.join("; "));
-        } else {
-            let _ = writeln!(o, "{:>12.4}  {iv}  ({})", c.x, ed.join("; "));
-        }
+        layout.intervals_row(o, c.x, &iv, &ed.join("; "));
     }
     let _ = writeln!(
         o,
@@ -438,6 +399,49 @@ fn map_section(o: &mut String, m: &MapReport, markdown: bool, h: &dyn Fn(&mut St
             o,
             "  comfort {:.4}, road holding {:.4} at {} {:.4}, {} {:.4}",
             p.ride_comfort, p.road_holding, m.x, p.x, m.y, p.y
+        );
+    }
+}
+
+/// The stages' path and choice on the map, against the map's best point.
+fn sequential(o: &mut String, m: &MapReport) {
+    let Some(q) = &m.sequential else {
+        return;
+    };
+    let path: Vec<String> = q
+        .path
+        .iter()
+        .map(|p| format!("({:.4}, {:.4})", p[0], p[1]))
+        .collect();
+    let _ = writeln!(
+        o,
+        "stages' path on the map ({}, {}): {}",
+        m.x,
+        m.y,
+        path.join(" → ")
+    );
+    let verdict = if q.feasible {
+        "feasible"
+    } else {
+        "NOT feasible"
+    };
+    let _ = writeln!(
+        o,
+        "sequential choice ({:.4}, {:.4}): objective {:.4} on the map's normalisation, {verdict}",
+        q.choice[0], q.choice[1], q.objective
+    );
+    if let Some(d) = q.best_vs_sequential_percent {
+        let word = if d < 0.0 {
+            "lower: the map's best is better"
+        } else if d > 0.0 {
+            "higher"
+        } else {
+            "equal"
+        };
+        let _ = writeln!(
+            o,
+            "map's best against the sequential choice: objective {:+.2} % ({word})",
+            d
         );
     }
 }

@@ -42,7 +42,7 @@ struct Panel {
 }
 
 fn scale(t: f64) -> Rgba {
-    let c = crate::report::scale_color(t);
+    let c = crate::look::scale_color(t);
     [c[0], c[1], c[2], 255]
 }
 

@@ -91,7 +91,7 @@ pub const SWEEP_TIMELINE: &str = "sweep";
 /// The duration timeline of the time series and the replay.
 pub const TIME_TIMELINE: &str = "time";
 /// Frequency grid of the transmissibility: log-spaced points from 0.1 to 30 Hz.
-pub const TRANSMISSIBILITY_POINTS: usize = 200;
+pub use crate::look::TRANSMISSIBILITY_POINTS;
 /// Where the sweep timeline's time cursor starts: left of every plot.
 const CURSOR_HOME: i64 = -1_000_000;
 /// Interval between frames of the animated replay, s (25 frames per second: the replay of

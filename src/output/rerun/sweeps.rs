@@ -74,7 +74,7 @@ impl Axis {
     }
 }
 
-use crate::report::view::SEED_CURVES;
+use crate::look::SEED_CURVES;
 
 /// Min, median and max over the seeds of each index (NaN where every seed diverged).
 fn band(seeds: &[[f64; 7]]) -> [[f64; 7]; 3] {

@@ -1,0 +1,76 @@
+//! One cell (speed and seed) of a stage's chosen point, as the report gives it.
+
+use crate::method::indexes::engineering_units;
+use crate::method::outcome::Cell;
+use crate::sim::RunStats;
+use crate::sim::comfort::comfort_band;
+use crate::vehicle::{Load, PerLoad};
+
+/// Its JSON form keeps the flat keys of earlier versions (`weighted_rms_empty_m_s2`, …):
+/// see [`super::super::json`].
+#[derive(Debug, Clone)]
+pub struct ChosenCell {
+    pub speed_kmh: f64,
+    pub seed: u64,
+    /// Index1–7 in table units (None: the cell diverged).
+    pub indexes: [Option<f64>; 7],
+    pub feasible: bool,
+    /// ISO 2631-1 Wk-weighted RMS acceleration and its comfort band.
+    pub weighted_rms_m_s2: PerLoad<Option<f64>>,
+    pub comfort: PerLoad<Option<&'static str>>,
+    pub peak_tire_load_coefficient_empty: Option<f64>,
+    /// The full load's only when the scenario's corner can lift off (docs/model.md §8).
+    pub time_off_ground_s: PerLoad<Option<f64>>,
+    /// The corner's elements (docs/model.md §8): present only when the scenario has them.
+    pub bump_stop_contact_s: PerLoad<Option<f64>>,
+    pub peak_bump_stop_force_n: PerLoad<Option<f64>>,
+    pub rebound_stop_contact_s: PerLoad<Option<f64>>,
+    pub peak_rebound_stop_force_n: PerLoad<Option<f64>>,
+    pub peak_tire_force_n: PerLoad<Option<f64>>,
+}
+
+impl ChosenCell {
+    /// The cell as the report gives it; a diverged cell has no values (`paper`: the
+    /// scenario's corner is the paper's, without elements).
+    pub(super) fn of(c: &Cell, paper: bool) -> Self {
+        let kept = !c.diverged;
+        let per_load = |f: fn(&RunStats) -> Option<f64>| {
+            PerLoad::from_fn(|l| f(c.stats(l)).filter(|_| kept))
+        };
+        let mut time_off_ground_s = per_load(|s| Some(s.time_off_ground_s));
+        if paper {
+            time_off_ground_s.full = None;
+        }
+        let weighted_rms_m_s2 = per_load(|s| Some(s.weighted_rms_m_s2));
+        Self {
+            speed_kmh: c.speed_kmh,
+            seed: c.seed,
+            indexes: engineering_units(&c.indexes).map(|x| kept.then_some(x)),
+            feasible: c.feasible,
+            comfort: weighted_rms_m_s2.map(|v| v.map(comfort_band)),
+            weighted_rms_m_s2,
+            peak_tire_load_coefficient_empty: kept
+                .then_some(c.stats(Load::Empty).peak_tire_load_coefficient),
+            time_off_ground_s,
+            bump_stop_contact_s: per_load(|s| s.bump_stop_contact_s),
+            peak_bump_stop_force_n: per_load(|s| s.peak_bump_stop_force_n),
+            rebound_stop_contact_s: per_load(|s| s.rebound_stop_contact_s),
+            peak_rebound_stop_force_n: per_load(|s| s.peak_rebound_stop_force_n),
+            peak_tire_force_n: per_load(|s| s.peak_tire_force_n),
+        }
+    }
+
+    /// Index1–7 as the tables print them (4 decimals for the accelerations and Index3, 2 for
+    /// the millimetres), `null` where a value is missing.
+    pub fn index_texts(&self, null: &str) -> [String; 7] {
+        std::array::from_fn(|i| {
+            self.indexes[i].map_or(null.to_string(), |x| {
+                if i < 3 {
+                    format!("{x:.4}")
+                } else {
+                    format!("{x:.2}")
+                }
+            })
+        })
+    }
+}
