@@ -120,12 +120,17 @@ fn seeds_and_speeds_are_in_numeric_order_in_every_format() {
         for block in stage_blocks(&text, "Stage ") {
             assert!(in_order(block, &per_seed("  ")), "{format}:\n{block}");
             let table = if format == "table" {
-                rows(block.lines().map(|l| {
-                    l.split_whitespace().map(String::from).collect::<Vec<_>>()
-                }))
+                rows(
+                    block
+                        .lines()
+                        .map(|l| l.split_whitespace().map(String::from).collect::<Vec<_>>()),
+                )
             } else {
                 rows(block.lines().filter(|l| l.starts_with('|')).map(|l| {
-                    l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect()
+                    l.trim_matches('|')
+                        .split('|')
+                        .map(|c| c.trim().to_string())
+                        .collect()
                 }))
             };
             assert_eq!(table, cells_in_order(), "{format}:\n{block}");
@@ -137,9 +142,15 @@ fn seeds_and_speeds_are_in_numeric_order_in_every_format() {
     assert!(html.contains("<tr><th>seeds (road realisations)</th><td>1, 2, 10</td></tr>"));
     for block in stage_blocks(&html, "<section class=\"stage\"") {
         assert!(in_order(block, &per_seed("<li>")), "{block}");
-        // The index figure's legend: one marker per seed.
-        let legend: Vec<String> = SEEDS_IN_ORDER.iter().map(|s| format!(">seed {s}<")).collect();
-        assert!(in_order(block, &legend), "the legend's seeds are out of order");
+        // The index figure's legend: one marker per seed, each label a line of the SVG.
+        let legend: Vec<String> = SEEDS_IN_ORDER
+            .iter()
+            .map(|s| format!("\nseed {s}\n</text>"))
+            .collect();
+        assert!(
+            in_order(block, &legend),
+            "the legend's seeds are out of order"
+        );
         let table = rows(block.lines().filter(|l| l.starts_with("<tr")).map(|l| {
             l.split("<td class=\"n\">")
                 .skip(1)
@@ -158,14 +169,25 @@ fn seeds_and_speeds_are_in_numeric_order_in_every_format() {
             .as_array()
             .unwrap()
             .iter()
-            .map(|c| (c["speed_kmh"].as_f64().unwrap(), c["seed"].as_u64().unwrap()))
+            .map(|c| {
+                (
+                    c["speed_kmh"].as_f64().unwrap(),
+                    c["seed"].as_u64().unwrap(),
+                )
+            })
             .collect();
         assert_eq!(cells, cells_in_order());
         assert_eq!(s["feasible_ranges_per_seed"].as_object().unwrap().len(), 3);
     }
     // The per-seed object's keys as written, in every stage.
-    let keys: Vec<String> = SEEDS_IN_ORDER.iter().map(|s| format!("\"{s}\": ")).collect();
-    let objects: Vec<&str> = json.split("\"feasible_ranges_per_seed\": {").skip(1).collect();
+    let keys: Vec<String> = SEEDS_IN_ORDER
+        .iter()
+        .map(|s| format!("\"{s}\": "))
+        .collect();
+    let objects: Vec<&str> = json
+        .split("\"feasible_ranges_per_seed\": {")
+        .skip(1)
+        .collect();
     assert_eq!(objects.len(), 3);
     for o in objects {
         let o = &o[..o.find('}').unwrap()];

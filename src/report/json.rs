@@ -68,7 +68,12 @@ impl Serialize for ChosenCell {
             m.serialize_entry(&format!("index{}", i + 1), v)?;
         }
         m.serialize_entry("feasible", &self.feasible)?;
-        pair(&mut m, ("weighted_rms", "_m_s2"), &self.weighted_rms_m_s2, both(Null))?;
+        pair(
+            &mut m,
+            ("weighted_rms", "_m_s2"),
+            &self.weighted_rms_m_s2,
+            both(Null),
+        )?;
         pair(&mut m, ("comfort", ""), &self.comfort, both(Null))?;
         m.serialize_entry(
             "peak_tire_load_coefficient_empty",
@@ -77,12 +82,20 @@ impl Serialize for ChosenCell {
         // The empty load's time off the ground is in every report; the full load's only
         // where the corner can lift off.
         let time_off_ground = PerLoad::new(Null, Omitted);
-        pair(&mut m, ("time_off_ground", "_s"), &self.time_off_ground_s, time_off_ground)?;
+        pair(
+            &mut m,
+            ("time_off_ground", "_s"),
+            &self.time_off_ground_s,
+            time_off_ground,
+        )?;
         for (key, v) in [
             (("bump_stop_contact", "_s"), &self.bump_stop_contact_s),
             (("peak_bump_stop_force", "_n"), &self.peak_bump_stop_force_n),
             (("rebound_stop_contact", "_s"), &self.rebound_stop_contact_s),
-            (("peak_rebound_stop_force", "_n"), &self.peak_rebound_stop_force_n),
+            (
+                ("peak_rebound_stop_force", "_n"),
+                &self.peak_rebound_stop_force_n,
+            ),
             (("peak_tire_force", "_n"), &self.peak_tire_force_n),
         ] {
             pair(&mut m, key, v, both(Omitted))?;
@@ -110,9 +123,15 @@ mod tests {
             cell(PerLoad::new(Some(1.5), Some(2.0)), both),
             r#"{"peak_empty_n":1.5,"peak_full_n":2.0}"#
         );
-        assert_eq!(cell(PerLoad::new(None, Some(2.0)), both), r#"{"peak_full_n":2.0}"#);
         assert_eq!(
-            cell(PerLoad::new(None, None), PerLoad::new(Absent::Null, Absent::Omitted)),
+            cell(PerLoad::new(None, Some(2.0)), both),
+            r#"{"peak_full_n":2.0}"#
+        );
+        assert_eq!(
+            cell(
+                PerLoad::new(None, None),
+                PerLoad::new(Absent::Null, Absent::Omitted)
+            ),
             r#"{"peak_empty_n":null}"#
         );
     }

@@ -156,11 +156,13 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
     // Cells speed-major, then seed, in the scenario's order (as the run produced them).
     let pos = |r: &IndexRow| {
         (
-            scenario.speeds_kmh
+            scenario
+                .speeds_kmh
                 .iter()
                 .position(|&v| v == r.speed_kmh)
                 .unwrap_or(usize::MAX),
-            scenario.seeds
+            scenario
+                .seeds
                 .iter()
                 .position(|&v| v as i64 == r.seed)
                 .unwrap_or(usize::MAX),

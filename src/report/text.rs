@@ -245,7 +245,11 @@ fn corner_line(o: &mut String, c: &ChosenCell) {
 fn chosen_table(o: &mut String, cells: &[ChosenCell], layout: &dyn Layout) {
     let head: Vec<String> = ["speed km/h".to_string(), "seed".to_string()]
         .into_iter()
-        .chain(INDEX_INFO.iter().map(|i| format!("{} {}", i.name(), i.symbol)))
+        .chain(
+            INDEX_INFO
+                .iter()
+                .map(|i| format!("{} {}", i.name(), i.symbol)),
+        )
         .chain(["ok", "a_w E m/s²", "a_w F m/s²"].map(String::from))
         .collect();
     let widths = vec![11; head.len()];

@@ -5,15 +5,13 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::svg::{
-    Area, CAPTION, CHOSEN_COLOR, Curve, DESIGN_COLOR, FIG_W, FONT, GRID_COLOR,
+    AXIS_DESC, Area, CAPTION, CHOSEN_COLOR, Curve, DESIGN_COLOR, FIG_W, FONT, GRID_COLOR,
     INITIAL_COLOR, LEGEND, LIMIT_COLOR, MODE_COLORS, PANEL_H, Panel, SPEED_COLORS, START_COLOR,
-    Shade, Swatch, TICKS, AXIS_DESC, draw_curves, legend, linear_panel, log_axis, log_tick, mesh,
-    plot_err, shape, span, svg_doc, tick,
+    Shade, Swatch, TICKS, draw_curves, legend, linear_panel, log_axis, log_tick, mesh, plot_err,
+    shape, span, svg_doc, tick,
 };
 use super::{num, unit_suffix, x_label};
-use crate::look::{
-    TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, scale_color, seed_bands,
-};
+use crate::look::{TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, scale_color, seed_bands};
 use crate::method::indexes::INDEX_INFO;
 use crate::method::outcome::{Segment, Spread, cell_edges};
 use crate::vehicle::{Load, Transmissibility};
@@ -641,7 +639,11 @@ fn pareto_panel(area: &Area, mr: &MapReport) -> anyhow::Result<()> {
         .collect();
     pc.draw_series(LineSeries::new(front.clone(), shape(FRONT_COLOR, 2)))
         .map_err(plot_err)?;
-    pc.draw_series(front.iter().map(|&q| Circle::new(q, 4, FRONT_COLOR.filled())))
-        .map_err(plot_err)?;
+    pc.draw_series(
+        front
+            .iter()
+            .map(|&q| Circle::new(q, 4, FRONT_COLOR.filled())),
+    )
+    .map_err(plot_err)?;
     Ok(())
 }

@@ -123,7 +123,9 @@ pub(super) fn svg_doc(
     ))
 }
 
-pub(super) fn plot_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> anyhow::Error {
+pub(super) fn plot_err<E: std::error::Error + Send + Sync>(
+    e: DrawingAreaErrorKind<E>,
+) -> anyhow::Error {
     anyhow!("drawing a figure: {e}")
 }
 

@@ -34,9 +34,8 @@ impl ChosenCell {
     /// scenario's corner is the paper's, without elements).
     pub(super) fn of(c: &Cell, paper: bool) -> Self {
         let kept = !c.diverged;
-        let per_load = |f: fn(&RunStats) -> Option<f64>| {
-            PerLoad::from_fn(|l| f(c.stats(l)).filter(|_| kept))
-        };
+        let per_load =
+            |f: fn(&RunStats) -> Option<f64>| PerLoad::from_fn(|l| f(c.stats(l)).filter(|_| kept));
         let mut time_off_ground_s = per_load(|s| Some(s.time_off_ground_s));
         if paper {
             time_off_ground_s.full = None;

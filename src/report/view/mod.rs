@@ -6,16 +6,16 @@
 //! Numbers a person reads go in numeric order: speeds, seeds, and the cells of a point by
 //! speed, then seed, whatever order the scenario lists them in.
 
-mod cell;
-mod corner;
-mod figures;
-mod map;
-mod road;
+pub mod cell;
+pub mod corner;
+pub mod figures;
+pub mod map;
+pub mod road;
 
 pub use cell::ChosenCell;
-pub use corner::{CornerReport, FREQUENCY_DOMAIN_NOTE, StopReport, VehicleReport};
-pub use figures::{CellIndexes, Response, SweepPoint, TransmissibilityReport, Which};
-pub use map::{BoundaryPart, MapColumn, MapPoint, MapReport, SequentialReport, map_report};
+pub use corner::{CornerReport, VehicleReport};
+pub use figures::{SweepPoint, TransmissibilityReport, Which};
+pub use map::{MapPoint, MapReport, map_report};
 pub use road::RoadReport;
 
 use serde::Serialize;
@@ -180,7 +180,11 @@ fn numeric_seeds(scenario: &Scenario) -> Vec<u64> {
 /// A point's cells by speed, then seed, in numeric order.
 fn numeric_cells(cells: &[Cell]) -> Vec<&Cell> {
     let mut v: Vec<&Cell> = cells.iter().collect();
-    v.sort_by(|a, b| a.speed_kmh.total_cmp(&b.speed_kmh).then(a.seed.cmp(&b.seed)));
+    v.sort_by(|a, b| {
+        a.speed_kmh
+            .total_cmp(&b.speed_kmh)
+            .then(a.seed.cmp(&b.seed))
+    });
     v
 }
 
@@ -282,8 +286,7 @@ fn stage_report(scenario: &Scenario, st: &StageResult) -> StageReport {
             .map(|(p, c)| describe_diverged(st.stage, p, c))
             .collect(),
         edge_spread: st.edge_spread.clone(),
-        seed_share: (scenario.seeds.len() > 1)
-            .then(|| st.points.iter().map(|p| p.share).collect()),
+        seed_share: (scenario.seeds.len() > 1).then(|| st.points.iter().map(|p| p.share).collect()),
         held: held(st),
         points: st.points.iter().map(SweepPoint::of).collect(),
     }
