@@ -63,7 +63,7 @@ pub fn render(r: &Report) -> String {
     document(r, &Plain)
 }
 
-pub(super) fn limit_name(l: &Option<Limit>) -> &'static str {
+fn limit_name(l: &Option<Limit>) -> &'static str {
     l.map_or("grid end", |l| l.describe())
 }
 

@@ -14,9 +14,8 @@ use super::{num, unit_suffix, x_label};
 use crate::look::{TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, scale_color, seed_bands};
 use crate::method::indexes::INDEX_INFO;
 use crate::method::outcome::{Segment, Spread, cell_edges};
-use crate::vehicle::{Load, Transmissibility};
-
 use crate::report::view::{Freq, MapReport, Report, StageReport, TransmissibilityReport, Which};
+use crate::vehicle::{Load, Transmissibility};
 
 fn speed_color(i: usize) -> RGBColor {
     SPEED_COLORS[i % SPEED_COLORS.len()]

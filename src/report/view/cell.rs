@@ -6,8 +6,8 @@ use crate::sim::RunStats;
 use crate::sim::comfort::comfort_band;
 use crate::vehicle::{Load, PerLoad};
 
-/// Its JSON form keeps the flat keys of earlier versions (`weighted_rms_empty_m_s2`, …):
-/// see [`super::super::json`].
+/// The values that come in pairs are one [`PerLoad`] each; the JSON keeps the flat keys of
+/// earlier versions (`weighted_rms_empty_m_s2`, …), see [`crate::report::json`].
 #[derive(Debug, Clone)]
 pub struct ChosenCell {
     pub speed_kmh: f64,
