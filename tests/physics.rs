@@ -82,8 +82,18 @@ fn overdamped_modes_are_reported_not_crashed() {
     let v = truck();
     let s = Suspension::symmetric(50e3, 400e3); // enormous damping
     let m = LinearCorner::new(&v, &s, Load::Empty).modes();
-    assert!(m.body.overdamped, "{m:?}");
-    assert!(m.body.damping_ratio >= 1.0 && m.body.frequency_hz.is_finite());
+    // The damper locks the suspension: the relative motion is the overdamped pair (the
+    // wheel hop's branch), and the mode in which the sprung mass moves most is the whole
+    // vehicle bouncing on its tire, at √(kt/(ms + mu)) (docs/model.md §2.2).
+    assert!(m.wheel_hop.overdamped, "{m:?}");
+    assert!(m.wheel_hop.damping_ratio >= 1.0 && m.wheel_hop.frequency_hz.is_finite());
+    let locked_hz = (v.tire_stiffness_n_per_m / (v.sprung_mass_empty_kg + v.unsprung_mass_kg))
+        .sqrt()
+        / std::f64::consts::TAU;
+    assert!(
+        !m.body.overdamped && (m.body.frequency_hz / locked_hz - 1.0).abs() < 0.01,
+        "{m:?}: the locked corner's bounce is at {locked_hz} Hz"
+    );
 }
 
 /// Test 1: simulated RMS within 3 % of the exact stationary values.
@@ -1082,8 +1092,8 @@ fn modes_are_labelled_by_eigenvector_where_frequency_order_swaps_them() {
                 let m = c.modes();
                 let a_mat = c.state_matrix();
                 let (body, hop) = (
-                    sprung_share_of(&a_mat, &m.body),
-                    sprung_share_of(&a_mat, &m.wheel_hop),
+                    sprung_share_of(&a_mat, &c, &m.body),
+                    sprung_share_of(&a_mat, &c, &m.wheel_hop),
                 );
                 assert!(
                     body > hop,
