@@ -90,7 +90,7 @@ pub struct RunArgs {
     pub shard_count: Option<u64>,
 }
 
-fn parse_shard(s: &str) -> Result<suspviz::app::ShardArg, String> {
+fn parse_shard(s: &str) -> Result<suspviz::app::ShardArg, suspviz::app::ShardError> {
     suspviz::app::ShardArg::parse(s)
 }
 

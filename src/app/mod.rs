@@ -14,7 +14,7 @@ use crate::method::engine;
 use crate::method::outcome::{self, Frequency, Outcome};
 use crate::method::plan::{self, Options, TimeSeries};
 use crate::method::shard;
-pub use crate::method::shard::{Shard, ShardArg, from_env as shard_from_env};
+pub use crate::method::shard::{Shard, ShardArg, ShardError, from_env as shard_from_env};
 use crate::output::Sink;
 use crate::output::parquet::ParquetSink;
 use crate::output::rerun::RerunSink;

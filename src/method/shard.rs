@@ -53,35 +53,43 @@ pub enum ShardArg {
     Of(Shard),
 }
 
+/// A shard that cannot be: `--shard` written wrong, or a shard that does not exist.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("{0:?} is not I/N (e.g. 0/4: the first of 4 shards) or off")]
+    NotAShard(String),
+    #[error("{0:?} is not I/N with whole numbers (e.g. 0/4: the first of 4 shards)")]
+    NotWholeNumbers(String),
+    #[error("the shard count must be at least 1")]
+    NoShards,
+    #[error("shard {index} of {count} does not exist: shards are numbered 0 to {}", count - 1)]
+    NoSuchShard { index: usize, count: usize },
+}
+
 impl ShardArg {
     /// `I/N` or `off`.
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self, ShardError> {
         if s == "off" {
             return Ok(ShardArg::Off);
         }
         let (i, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("{s:?} is not I/N (e.g. 0/4: the first of 4 shards) or off"))?;
+            .ok_or_else(|| ShardError::NotAShard(s.to_owned()))?;
         let (i, n) = (i.trim().parse::<usize>(), n.trim().parse::<usize>());
         match (i, n) {
             (Ok(index), Ok(count)) => Shard::new(index, count).map(ShardArg::Of),
-            _ => Err(format!(
-                "{s:?} is not I/N with whole numbers (e.g. 0/4: the first of 4 shards)"
-            )),
+            _ => Err(ShardError::NotWholeNumbers(s.to_owned())),
         }
     }
 }
 
 impl Shard {
-    pub fn new(index: usize, count: usize) -> Result<Self, String> {
+    pub fn new(index: usize, count: usize) -> Result<Self, ShardError> {
         if count == 0 {
-            return Err("the shard count must be at least 1".into());
+            return Err(ShardError::NoShards);
         }
         if index >= count {
-            return Err(format!(
-                "shard {index} of {count} does not exist: shards are numbered 0 to {}",
-                count - 1
-            ));
+            return Err(ShardError::NoSuchShard { index, count });
         }
         Ok(Self { index, count })
     }
