@@ -9,7 +9,7 @@
 //! With a contact length the tire follows the road enveloped by a first-order low-pass
 //! (§3.5), stepped in the same RK4.
 
-pub mod crg;
+pub mod file;
 pub mod profile;
 pub mod roughness;
 

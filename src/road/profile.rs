@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use sha2::{Digest, Sha256};
 
-use crate::road::crg;
+use crate::road::file::crg;
 
 /// Most a step between samples may differ from the mean spacing before the profile is
 /// refused (a gap or a jump would be smeared by resampling onto the even grid).

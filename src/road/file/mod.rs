@@ -1,0 +1,3 @@
+//! Profile files: the readers of each format.
+
+pub mod crg;
