@@ -618,7 +618,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     let files = match stored.road.as_ref().and_then(|r| r.source.as_ref()) {
         None => scenario::RoadFiles::Relative,
         Some(src) => {
-            let now = crate::road::profile::sha256_file(&src.path).map_err(|e| {
+            let now = crate::road::file::sha256_file(&src.path).map_err(|e| {
                 UsageError(format!(
                     "{}: the road file {} the run read ({}) cannot be read: {e}",
                     dir.display(),
@@ -889,10 +889,10 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<crate::road::roughness::
         let p = crate::road::profile::read(
             &args.file,
             &given,
-            &crate::road::profile::Columns::default(),
+            &crate::road::file::Columns::default(),
             args.lateral_m.unwrap_or(0.0),
         )
-        .map_err(usage)?;
+        .map_err(|e| usage(e.to_string()))?;
         let (summary, psd, fit) = Summary::of(
             Some(p.source.clone()),
             &p.z_m,

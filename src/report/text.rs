@@ -32,7 +32,7 @@ pub fn render(r: &Report, markdown: bool) -> String {
         r.speeds_kmh, r.seeds, r.travel_limit_mm
     );
     if let Some(rd) = &r.road {
-        let lateral = if rd.format.len() == 4 {
+        let lateral = if rd.format.is_crg() {
             format!(", lateral {} m", rd.lateral_m)
         } else {
             String::new()

@@ -362,7 +362,7 @@ pub struct Report {
 #[derive(Debug, Clone, Serialize)]
 pub struct RoadReport {
     pub file: String,
-    pub format: String,
+    pub format: crate::road::file::Format,
     pub sha256: String,
     pub lateral_m: f64,
     pub contact_length_m: f64,
@@ -397,7 +397,7 @@ fn road_report(sc: &Scenario) -> Option<RoadReport> {
         .collect();
     Some(RoadReport {
         file: src.file.clone(),
-        format: src.format.clone(),
+        format: src.format,
         sha256: src.sha256.clone(),
         lateral_m: src.lateral_m,
         contact_length_m: s.contact_length_m,

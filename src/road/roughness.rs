@@ -282,7 +282,7 @@ pub fn iri(z: &[f64], dx: f64) -> Option<f64> {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// The file (profile roads); `None` for a generated road.
-    pub source: Option<crate::road::profile::Source>,
+    pub source: Option<crate::road::file::Source>,
     pub length_m: f64,
     pub spacing_m: f64,
     /// RMS elevation, mean and trend removed, mm.
@@ -305,7 +305,7 @@ pub struct Summary {
 impl Summary {
     /// Describes evenly spaced elevations `z` (m, mean and trend removed), `dx` apart.
     pub fn of(
-        source: Option<crate::road::profile::Source>,
+        source: Option<crate::road::file::Source>,
         z: &[f64],
         dx: f64,
         mean_m: f64,
@@ -413,7 +413,7 @@ impl Described {
         let mut o = String::new();
         let _ = writeln!(o, "road: {}", self.title);
         if let Some(src) = &s.source {
-            let lateral = if src.format.len() == 4 {
+            let lateral = if src.format.is_crg() {
                 format!(", long section at lateral {} m", src.lateral_m)
             } else {
                 String::new()

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use toml::de::{DeTable, DeValue};
 
 use crate::method::plan::Param;
-use crate::road::profile::{self, Columns, ProfileRoad};
+use crate::road::file::{Columns, Setting};
+use crate::road::profile::{self, ProfileRoad};
 use crate::road::roughness::Summary;
 use crate::road::{Pulse, PulseShape, PulseTrain, Road, RoadKind, Segment};
 use crate::sim::{RunSpec, SimConfig};
@@ -1470,14 +1471,13 @@ fn profile_road(
                 _ => path.parent().unwrap_or(Path::new(".")).join(file),
             };
             let p = profile::read(&at, file, &columns, lateral).map_err(|e| {
-                let key = if e.contains("lateral_m") {
-                    "road.lateral_m"
-                } else if e.contains("_column") {
-                    "road.elevation_column"
-                } else {
-                    "road.file"
+                let key = match e.setting() {
+                    Setting::File => "road.file",
+                    Setting::LateralM => "road.lateral_m",
+                    Setting::DistanceColumn => "road.distance_column",
+                    Setting::ElevationColumn => "road.elevation_column",
                 };
-                bad(key, e)
+                bad(key, e.to_string())
             })?;
             let (s, _, _) = Summary::of(
                 Some(p.source.clone()),

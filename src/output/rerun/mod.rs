@@ -139,7 +139,7 @@ fn send_common_properties(rec: &RecordingStream, scenario: &Scenario) -> anyhow:
         let mut fields = vec![
             strings("file", &src.file),
             strings("sha256", &src.sha256),
-            strings("format", &src.format),
+            strings("format", src.format.as_str()),
             floats("lateral_m", src.lateral_m),
             floats("contact_length_m", r.contact_length_m),
             floats("length_m", r.length_m),

@@ -55,7 +55,7 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     if let Some(src) = &s.source {
         props.push(strings("file", &src.file));
         props.push(strings("sha256", &src.sha256));
-        props.push(strings("format", &src.format));
+        props.push(strings("format", src.format.as_str()));
         props.push(floats("lateral_m", src.lateral_m));
     }
     rec.send_property("road", &any_values(props)?)?;

@@ -101,7 +101,7 @@ pub(crate) fn render(
             o,
             "<p class=\"road\">Road: <b>{}</b> ({}, {:.1} m, contact length {} m): {}</p>",
             esc(&rd.file),
-            esc(&rd.format),
+            esc(rd.format.as_str()),
             rd.length_m,
             rd.contact_length_m,
             esc(&rd.describe)

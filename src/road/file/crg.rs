@@ -20,40 +20,169 @@
 
 use std::path::Path;
 
-/// The four data formats.
+/// The four data formats of OpenCRG.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Format {
+pub enum CrgFormat {
+    /// LRFI: text, 10 characters a number, 8 numbers per 80-character record.
     Lrfi,
+    /// LDFI: text, 20 characters a number, 4 numbers per 80-character record.
     Ldfi,
+    /// KRBI: big-endian IEEE float32, 20 numbers per 80-byte record.
     Krbi,
+    /// KDBI: big-endian IEEE float64, 10 numbers per 80-byte record.
     Kdbi,
 }
 
-impl Format {
+impl CrgFormat {
+    pub const ALL: [CrgFormat; 4] = [
+        CrgFormat::Lrfi,
+        CrgFormat::Ldfi,
+        CrgFormat::Krbi,
+        CrgFormat::Kdbi,
+    ];
+
+    /// The name as a CRG file writes it (`#:LRFI`).
     pub fn as_str(self) -> &'static str {
         match self {
-            Format::Lrfi => "LRFI",
-            Format::Ldfi => "LDFI",
-            Format::Krbi => "KRBI",
-            Format::Kdbi => "KDBI",
+            CrgFormat::Lrfi => "LRFI",
+            CrgFormat::Ldfi => "LDFI",
+            CrgFormat::Krbi => "KRBI",
+            CrgFormat::Kdbi => "KDBI",
         }
     }
-    fn parse(s: &str) -> Option<Self> {
-        match s.trim().to_ascii_uppercase().as_str() {
-            "LRFI" => Some(Format::Lrfi),
-            "LDFI" => Some(Format::Ldfi),
-            "KRBI" => Some(Format::Krbi),
-            "KDBI" => Some(Format::Kdbi),
-            _ => None,
-        }
+
+    /// The format named `s` (any case, surrounding blanks ignored).
+    pub fn parse(s: &str) -> Option<Self> {
+        let s = s.trim();
+        Self::ALL
+            .into_iter()
+            .find(|f| f.as_str().eq_ignore_ascii_case(s))
     }
+
+    fn is_text(self) -> bool {
+        matches!(self, CrgFormat::Lrfi | CrgFormat::Ldfi)
+    }
+}
+
+/// A CRG file that cannot be read: the line or record, and what is wrong (the caller adds the
+/// file's name).
+#[derive(Debug, thiserror::Error)]
+pub enum CrgError {
+    #[error("cannot read the file: {0}")]
+    Unreadable(#[source] std::io::Error),
+    #[error("no data: the file has no `$$$$` line starting the data block")]
+    NoSeparator,
+    #[error("line 1: not an OpenCRG file (it must start with a `$CT` comment block)")]
+    NotCrg,
+    #[error(
+        "line {line}: $ROAD_CRG_FILE refers to another file: give the file that holds the data"
+    )]
+    OtherFile { line: usize },
+    #[error("line {line}: {text:?} is not `KEY = value`")]
+    NotKeyValue { line: usize, text: String },
+    #[error("line {line}: {key} = {text:?} is not a number")]
+    KeyNotANumber {
+        line: usize,
+        key: String,
+        text: String,
+    },
+    #[error("line {line}: data format {text:?} is not one of LRFI, LDFI, KRBI, KDBI")]
+    UnknownFormat { line: usize, text: String },
+    #[error(
+        "no data format: the $KD_Definition block needs a `#:LRFI`, `#:LDFI`, `#:KRBI` or `#:KDBI` line"
+    )]
+    NoFormat,
+    #[error("$ROAD_CRG has no REFERENCE_LINE_INCREMENT (the spacing of the cross sections)")]
+    NoIncrement,
+    #[error("line {line}: REFERENCE_LINE_INCREMENT = {increment} must be > 0")]
+    BadIncrement { line: usize, increment: f64 },
+    #[error("no long sections: $KD_Definition defines no `D:long section` channel")]
+    NoLongSections,
+    #[error(
+        "{count} long sections without lateral positions: give LONG_SECTION_V_INCREMENT (and _RIGHT or _LEFT) in $ROAD_CRG, or name them `long section at v = ...`"
+    )]
+    NoLateralPositions { count: usize },
+    #[error(
+        "LONG_SECTION_V_RIGHT = {right}, LONG_SECTION_V_LEFT = {left} and LONG_SECTION_V_INCREMENT = {increment} give {count} long sections, but $KD_Definition defines {defined}"
+    )]
+    SectionCount {
+        right: f64,
+        left: f64,
+        increment: f64,
+        count: i64,
+        defined: usize,
+    },
+    #[error(
+        "line {line}: long sections must be in increasing v (right to left); {v} follows {before}"
+    )]
+    LateralOrder { line: usize, v: f64, before: f64 },
+    #[error("no data: the data block after the `$$$$` line holds no rows")]
+    NoRows,
+    #[error(
+        "line {line}: REFERENCE_LINE_END_U = {end} with START_U = {start} and INCREMENT = {increment} means {expected} cross sections, but the data holds {rows}"
+    )]
+    RowCount {
+        line: usize,
+        end: f64,
+        start: f64,
+        increment: f64,
+        expected: i64,
+        rows: usize,
+    },
+    #[error("line {line}: a record is at most 80 characters ({chars} here)")]
+    LongRecord { line: usize, chars: usize },
+    #[error(
+        "line {line}: wrong record length: {chars} characters hold {fields} numbers of {width} characters, expected {expected} ({} format, {channels} channels)",
+        format.as_str()
+    )]
+    RecordLength {
+        line: usize,
+        chars: usize,
+        fields: usize,
+        width: usize,
+        expected: usize,
+        format: CrgFormat,
+        channels: usize,
+    },
+    #[error("line {line}, number {number}: {text:?} is not a number")]
+    NotANumber {
+        line: usize,
+        number: usize,
+        text: String,
+    },
+    #[error("the data ends inside a row: its last row has {numbers} of {channels} numbers")]
+    TextEndsInRow { numbers: usize, channels: usize },
+    #[error(
+        "wrong record length: the binary data is {bytes} bytes, not a whole number of 80-byte records (record {record} has {rest} bytes)"
+    )]
+    BinaryLength {
+        bytes: usize,
+        record: usize,
+        rest: usize,
+    },
+    #[error(
+        "record {record}: the data ends inside a row ({numbers} numbers after the last whole row of {channels}); the last record must be padded with NaN"
+    )]
+    BinaryEndsInRow {
+        record: usize,
+        numbers: usize,
+        channels: usize,
+    },
+    #[error(
+        "lateral_m = {lateral_m} is outside the road: its long sections span v = {from} to {to} m"
+    )]
+    LateralOutside { lateral_m: f64, from: f64, to: f64 },
+    #[error("long section {section} (v = {v} m) holds only NaN: there is no road there")]
+    SectionAllNan { section: usize, v: f64 },
+    #[error("data row {row} (u = {u} m): the cross section holds only NaN")]
+    CrossSectionAllNan { row: usize, u: f64 },
 }
 
 /// A CRG file read: cross sections every `increment_m` along the reference line, and the
 /// elevation of each long section.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Crg {
-    pub format: Format,
+    pub format: CrgFormat,
     pub increment_m: f64,
     /// Lateral offset of each long section, m (left positive), increasing.
     pub v_m: Vec<f64>,
@@ -67,6 +196,38 @@ enum Channel {
     Slope,
     Banking,
     Other,
+}
+
+/// A `D:` channel of `$KD_Definition`: its kind, its definition as written, and its line.
+struct ChannelDef {
+    kind: Channel,
+    text: String,
+    line: usize,
+}
+
+/// The header as read: the data format, the channels in data order, and the `KEY = value`
+/// pairs of `$ROAD_CRG` (key in upper case, value, line).
+struct Header {
+    format: Option<CrgFormat>,
+    channels: Vec<ChannelDef>,
+    keys: Vec<(String, f64, usize)>,
+}
+
+impl Header {
+    /// The value of `$ROAD_CRG` key `k` and its line.
+    fn key(&self, k: &str) -> Option<(f64, usize)> {
+        self.keys
+            .iter()
+            .find(|(name, ..)| name == k)
+            .map(|&(_, v, n)| (v, n))
+    }
+
+    fn long_sections(&self) -> impl Iterator<Item = (usize, &ChannelDef)> {
+        self.channels
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.kind == Channel::Long)
+    }
 }
 
 /// Removes an in-line `!` comment.
@@ -87,13 +248,67 @@ fn v_of_name(name: &str) -> Option<f64> {
 
 /// Reads a CRG file. Errors name the line or record and what is wrong (the caller adds the
 /// file's name).
-pub fn read(path: &Path) -> Result<Crg, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read the file: {e}"))?;
+pub fn read(path: &Path) -> Result<Crg, CrgError> {
+    let bytes = std::fs::read(path).map_err(CrgError::Unreadable)?;
     parse(&bytes)
 }
 
-pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
-    // Header lines up to the `$$$$` separator; the data follows its newline.
+/// Reads the bytes of a CRG file.
+pub fn parse(bytes: &[u8]) -> Result<Crg, CrgError> {
+    let (lines, data_start, sep_line) = header_lines(bytes)?;
+    let header = header_blocks(&lines)?;
+    let format = header.format.ok_or(CrgError::NoFormat)?;
+    let (increment, inc_line) = header
+        .key("REFERENCE_LINE_INCREMENT")
+        .ok_or(CrgError::NoIncrement)?;
+    if !(increment.is_finite() && increment > 0.0) {
+        return Err(CrgError::BadIncrement {
+            line: inc_line,
+            increment,
+        });
+    }
+    let v_m = lateral_offsets(&header)?;
+
+    // Data rows.
+    let nch = header.channels.len();
+    let data = &bytes[data_start..];
+    let values: Vec<Vec<f64>> = if format.is_text() {
+        text_rows(data, nch, format, sep_line)?
+    } else {
+        binary_rows(data, nch, format)?
+    };
+    if values.is_empty() {
+        return Err(CrgError::NoRows);
+    }
+    let rows = values.len();
+    if let (Some((s, _)), Some((e, n))) = (
+        header.key("REFERENCE_LINE_START_U"),
+        header.key("REFERENCE_LINE_END_U"),
+    ) {
+        let expected = ((e - s) / increment).round() as i64 + 1;
+        if expected != rows as i64 {
+            return Err(CrgError::RowCount {
+                line: n,
+                end: e,
+                start: s,
+                increment,
+                expected,
+                rows,
+            });
+        }
+    }
+    let z = long_sections(&header, &values, increment, &v_m);
+    Ok(Crg {
+        format,
+        increment_m: increment,
+        v_m,
+        z,
+    })
+}
+
+/// The header lines (number, text) up to the `$$$$` separator, where the data starts (after
+/// the separator's newline) and the separator's line number.
+fn header_lines(bytes: &[u8]) -> Result<(Vec<(usize, String)>, usize, usize), CrgError> {
     let mut pos = 0;
     let mut lines: Vec<(usize, String)> = Vec::new();
     let mut data_start = None;
@@ -119,32 +334,33 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         lines.push((line_no, line));
     }
     let Some((data_start, sep_line)) = data_start else {
-        return Err("no data: the file has no `$$$$` line starting the data block".into());
+        return Err(CrgError::NoSeparator);
     };
     if !lines
         .first()
         .is_some_and(|(_, l)| l.trim_start().to_ascii_uppercase().starts_with("$CT"))
     {
-        return Err(
-            "line 1: not an OpenCRG file (it must start with a `$CT` comment block)".into(),
-        );
+        return Err(CrgError::NotCrg);
     }
+    Ok((lines, data_start, sep_line))
+}
 
-    // Header blocks.
+/// The header blocks read: `$ROAD_CRG`'s keys and `$KD_Definition`'s format and channels.
+fn header_blocks(lines: &[(usize, String)]) -> Result<Header, CrgError> {
     let mut block = String::new();
-    let mut format = None;
-    let mut channels: Vec<(Channel, String, usize)> = Vec::new();
-    let mut keys: Vec<(String, f64, usize)> = Vec::new();
-    for (n, line) in &lines {
+    let mut header = Header {
+        format: None,
+        channels: Vec::new(),
+        keys: Vec::new(),
+    };
+    for (n, line) in lines {
         if line.starts_with('*') {
             continue;
         }
         if let Some(rest) = line.strip_prefix('$') {
             block = strip(rest).trim().to_ascii_uppercase();
             if block == "ROAD_CRG_FILE" {
-                return Err(format!(
-                    "line {n}: $ROAD_CRG_FILE refers to another file: give the file that holds the data"
-                ));
+                return Err(CrgError::OtherFile { line: *n });
             }
             continue;
         }
@@ -155,70 +371,73 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
                     continue;
                 }
                 let Some((k, v)) = l.split_once('=') else {
-                    return Err(format!("line {n}: {:?} is not `KEY = value`", l.trim()));
+                    return Err(CrgError::NotKeyValue {
+                        line: *n,
+                        text: l.trim().to_owned(),
+                    });
                 };
-                let v: f64 = v.trim().parse().map_err(|_| {
-                    format!("line {n}: {} = {:?} is not a number", k.trim(), v.trim())
+                let v: f64 = v.trim().parse().map_err(|_| CrgError::KeyNotANumber {
+                    line: *n,
+                    key: k.trim().to_owned(),
+                    text: v.trim().to_owned(),
                 })?;
-                keys.push((k.trim().to_ascii_uppercase(), v, *n));
+                header.keys.push((k.trim().to_ascii_uppercase(), v, *n));
             }
             "KD_DEFINITION" => {
                 let t = l.trim();
                 if let Some(f) = t.strip_prefix("#:") {
-                    format = Some(Format::parse(f).ok_or_else(|| {
-                        format!(
-                            "line {n}: data format {:?} is not one of LRFI, LDFI, KRBI, KDBI",
-                            f.trim()
-                        )
-                    })?);
+                    let format = CrgFormat::parse(f).ok_or_else(|| CrgError::UnknownFormat {
+                        line: *n,
+                        text: f.trim().to_owned(),
+                    })?;
+                    header.format = Some(format);
                 } else if let Some(d) = t.strip_prefix("D:") {
-                    let name = d
-                        .split(',')
-                        .next()
-                        .unwrap_or("")
-                        .trim()
-                        .to_ascii_lowercase();
-                    let kind = if name.starts_with("long section") {
-                        Channel::Long
-                    } else if name.contains("slope") {
-                        Channel::Slope
-                    } else if name.contains("banking") {
-                        Channel::Banking
-                    } else {
-                        Channel::Other
-                    };
-                    channels.push((kind, d.trim().to_owned(), *n));
+                    header.channels.push(ChannelDef {
+                        kind: channel_kind(d),
+                        text: d.trim().to_owned(),
+                        line: *n,
+                    });
                 }
             }
             _ => {}
         }
     }
-    let key = |k: &str| {
-        keys.iter()
-            .find(|(name, ..)| name == k)
-            .map(|&(_, v, n)| (v, n))
-    };
-    let format = format.ok_or("no data format: the $KD_Definition block needs a `#:LRFI`, `#:LDFI`, `#:KRBI` or `#:KDBI` line")?;
-    let (increment, inc_line) = key("REFERENCE_LINE_INCREMENT")
-        .ok_or("$ROAD_CRG has no REFERENCE_LINE_INCREMENT (the spacing of the cross sections)")?;
-    if !(increment.is_finite() && increment > 0.0) {
-        return Err(format!(
-            "line {inc_line}: REFERENCE_LINE_INCREMENT = {increment} must be > 0"
-        ));
+    Ok(header)
+}
+
+/// What a `D:` channel holds, from its name.
+fn channel_kind(definition: &str) -> Channel {
+    let name = definition
+        .split(',')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    if name.starts_with("long section") {
+        Channel::Long
+    } else if name.contains("slope") {
+        Channel::Slope
+    } else if name.contains("banking") {
+        Channel::Banking
+    } else {
+        Channel::Other
     }
-    let longs: Vec<&(Channel, String, usize)> =
-        channels.iter().filter(|c| c.0 == Channel::Long).collect();
+}
+
+/// The lateral offset of each long section: from the names, else from
+/// LONG_SECTION_V_RIGHT/LEFT/INCREMENT; increasing.
+fn lateral_offsets(header: &Header) -> Result<Vec<f64>, CrgError> {
+    let longs: Vec<&ChannelDef> = header.long_sections().map(|(_, c)| c).collect();
     if longs.is_empty() {
-        return Err("no long sections: $KD_Definition defines no `D:long section` channel".into());
+        return Err(CrgError::NoLongSections);
     }
-    // Lateral offsets: from the names, else from LONG_SECTION_V_RIGHT/LEFT/INCREMENT.
-    let named: Vec<Option<f64>> = longs.iter().map(|c| v_of_name(&c.1)).collect();
+    let named: Vec<Option<f64>> = longs.iter().map(|c| v_of_name(&c.text)).collect();
     let v_m: Vec<f64> = if named.iter().all(Option::is_some) {
         named.into_iter().flatten().collect()
     } else {
-        let right = key("LONG_SECTION_V_RIGHT").map(|k| k.0);
-        let left = key("LONG_SECTION_V_LEFT").map(|k| k.0);
-        let inc = key("LONG_SECTION_V_INCREMENT").map(|k| k.0);
+        let right = header.key("LONG_SECTION_V_RIGHT").map(|k| k.0);
+        let left = header.key("LONG_SECTION_V_LEFT").map(|k| k.0);
+        let inc = header.key("LONG_SECTION_V_INCREMENT").map(|k| k.0);
         let (r, i) = match (right, left, inc) {
             (Some(r), _, Some(i)) => (r, i),
             (None, Some(l), Some(i)) => (l - i * (longs.len() - 1) as f64, i),
@@ -227,19 +446,19 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
             (None, None, Some(i)) => (-((longs.len() - 1) as f64) * 0.5 * i, i),
             _ if longs.len() == 1 => (0.0, 1.0),
             _ => {
-                return Err(format!(
-                    "{} long sections without lateral positions: give LONG_SECTION_V_INCREMENT (and _RIGHT or _LEFT) in $ROAD_CRG, or name them `long section at v = ...`",
-                    longs.len()
-                ));
+                return Err(CrgError::NoLateralPositions { count: longs.len() });
             }
         };
         if let (Some(r), Some(l)) = (right, left) {
             let count = ((l - r) / i).round() as i64 + 1;
             if count != longs.len() as i64 {
-                return Err(format!(
-                    "LONG_SECTION_V_RIGHT = {r}, LONG_SECTION_V_LEFT = {l} and LONG_SECTION_V_INCREMENT = {i} give {count} long sections, but $KD_Definition defines {}",
-                    longs.len()
-                ));
+                return Err(CrgError::SectionCount {
+                    right: r,
+                    left: l,
+                    increment: i,
+                    count,
+                    defined: longs.len(),
+                });
             }
         }
         (0..longs.len()).map(|k| r + k as f64 * i).collect()
@@ -248,37 +467,25 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         .windows(2)
         .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
     {
-        return Err(format!(
-            "line {}: long sections must be in increasing v (right to left); {} follows {}",
-            longs[w + 1].2,
-            v_m[w + 1],
-            v_m[w]
-        ));
+        return Err(CrgError::LateralOrder {
+            line: longs[w + 1].line,
+            v: v_m[w + 1],
+            before: v_m[w],
+        });
     }
+    Ok(v_m)
+}
 
-    // Data rows.
-    let nch = channels.len();
-    let data = &bytes[data_start..];
-    let values: Vec<Vec<f64>> = match format {
-        Format::Lrfi | Format::Ldfi => text_rows(data, nch, format, sep_line)?,
-        Format::Krbi | Format::Kdbi => binary_rows(data, nch, format)?,
-    };
-    if values.is_empty() {
-        return Err("no data: the data block after the `$$$$` line holds no rows".into());
-    }
+/// The elevation of each long section at each row: its channel, plus the reference line's
+/// elevation (integrated from its slope) and banking·v.
+fn long_sections(
+    header: &Header,
+    values: &[Vec<f64>],
+    increment: f64,
+    v_m: &[f64],
+) -> Vec<Vec<f64>> {
     let rows = values.len();
-    if let (Some((s, _)), Some((e, n))) =
-        (key("REFERENCE_LINE_START_U"), key("REFERENCE_LINE_END_U"))
-    {
-        let expected = ((e - s) / increment).round() as i64 + 1;
-        if expected != rows as i64 {
-            return Err(format!(
-                "line {n}: REFERENCE_LINE_END_U = {e} with START_U = {s} and INCREMENT = {increment} means {expected} cross sections, but the data holds {rows}"
-            ));
-        }
-    }
-    // Reference line elevation from its slope; banking adds banking·v.
-    let col = |k: Channel| channels.iter().position(|c| c.0 == k);
+    let col = |k: Channel| header.channels.iter().position(|c| c.kind == k);
     let mut zref = vec![0.0; rows];
     if let Some(c) = col(Channel::Slope) {
         for i in 1..rows {
@@ -292,38 +499,27 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, String> {
         }
     }
     let bank = col(Channel::Banking);
-    let mut z = Vec::with_capacity(longs.len());
-    let long_cols: Vec<usize> = channels
-        .iter()
+    header
+        .long_sections()
         .enumerate()
-        .filter(|(_, c)| c.0 == Channel::Long)
-        .map(|(i, _)| i)
-        .collect();
-    for (k, &c) in long_cols.iter().enumerate() {
-        z.push(
+        .map(|(k, (c, _))| {
             (0..rows)
                 .map(|i| {
                     let b = bank.map_or(0.0, |b| values[i][b]);
                     values[i][c] + zref[i] + if b.is_finite() { b * v_m[k] } else { 0.0 }
                 })
-                .collect(),
-        );
-    }
-    Ok(Crg {
-        format,
-        increment_m: increment,
-        v_m,
-        z,
-    })
+                .collect()
+        })
+        .collect()
 }
 
 fn text_rows(
     data: &[u8],
     nch: usize,
-    format: Format,
+    format: CrgFormat,
     sep_line: usize,
-) -> Result<Vec<Vec<f64>>, String> {
-    let (width, per_record) = if format == Format::Lrfi {
+) -> Result<Vec<Vec<f64>>, CrgError> {
+    let (width, per_record) = if format == CrgFormat::Lrfi {
         (10, 8)
     } else {
         (20, 4)
@@ -341,10 +537,10 @@ fn text_rows(
         }
         let chars: Vec<char> = line.chars().collect();
         if chars.len() > 80 {
-            return Err(format!(
-                "line {n}: a record is at most 80 characters ({} here)",
-                chars.len()
-            ));
+            return Err(CrgError::LongRecord {
+                line: n,
+                chars: chars.len(),
+            });
         }
         let expect = if rec_in_row + 1 == records_per_row {
             nch - rec_in_row * per_record
@@ -353,11 +549,15 @@ fn text_rows(
         };
         let fields = chars.len().div_ceil(width);
         if fields != expect {
-            return Err(format!(
-                "line {n}: wrong record length: {} characters hold {fields} numbers of {width} characters, expected {expect} ({} format, {nch} channels)",
-                chars.len(),
-                format.as_str()
-            ));
+            return Err(CrgError::RecordLength {
+                line: n,
+                chars: chars.len(),
+                fields,
+                width,
+                expected: expect,
+                format,
+                channels: nch,
+            });
         }
         for f in 0..fields {
             let s: String = chars[f * width..((f + 1) * width).min(chars.len())]
@@ -367,8 +567,11 @@ fn text_rows(
             let v = if t.starts_with('*') {
                 f64::NAN
             } else {
-                t.parse::<f64>()
-                    .map_err(|_| format!("line {n}, number {}: {t:?} is not a number", f + 1))?
+                t.parse::<f64>().map_err(|_| CrgError::NotANumber {
+                    line: n,
+                    number: f + 1,
+                    text: t.to_owned(),
+                })?
             };
             row.push(v);
         }
@@ -379,24 +582,23 @@ fn text_rows(
         }
     }
     if !row.is_empty() {
-        return Err(format!(
-            "the data ends inside a row: its last row has {} of {nch} numbers",
-            row.len()
-        ));
+        return Err(CrgError::TextEndsInRow {
+            numbers: row.len(),
+            channels: nch,
+        });
     }
     Ok(rows)
 }
 
-fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>, String> {
+fn binary_rows(data: &[u8], nch: usize, format: CrgFormat) -> Result<Vec<Vec<f64>>, CrgError> {
     if !data.len().is_multiple_of(80) {
-        return Err(format!(
-            "wrong record length: the binary data is {} bytes, not a whole number of 80-byte records (record {} has {} bytes)",
-            data.len(),
-            data.len() / 80 + 1,
-            data.len() % 80
-        ));
+        return Err(CrgError::BinaryLength {
+            bytes: data.len(),
+            record: data.len() / 80 + 1,
+            rest: data.len() % 80,
+        });
     }
-    let size = if format == Format::Krbi { 4 } else { 8 };
+    let size = if format == CrgFormat::Krbi { 4 } else { 8 };
     let vals: Vec<f64> = data
         .chunks_exact(size)
         .map(|c| {
@@ -410,11 +612,11 @@ fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>,
     let rows = vals.len() / nch;
     if let Some(i) = vals[rows * nch..].iter().position(|v| !v.is_nan()) {
         let at = rows * nch + i;
-        return Err(format!(
-            "record {}: the data ends inside a row ({} numbers after the last whole row of {nch}); the last record must be padded with NaN",
-            at * size / 80 + 1,
-            vals.len() - rows * nch
-        ));
+        return Err(CrgError::BinaryEndsInRow {
+            record: at * size / 80 + 1,
+            numbers: vals.len() - rows * nch,
+            channels: nch,
+        });
     }
     // Padding is at most one record's worth; a whole NaN row at the end is padding too.
     let mut out: Vec<Vec<f64>> = vals.chunks_exact(nch).map(<[f64]>::to_vec).collect();
@@ -429,12 +631,14 @@ fn binary_rows(data: &[u8], nch: usize, format: Format) -> Result<Vec<Vec<f64>>,
 /// The long section at lateral offset `v`: linear between the two neighbouring sections, a
 /// NaN replaced by the nearest value of its cross section in v (keep last). Errors: `v`
 /// outside the sections, a long section it uses holding only NaN, a cross section all NaN.
-pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, String> {
+pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, CrgError> {
     let (lo, hi) = (c.v_m[0], *c.v_m.last().expect("at least one section"));
     if !(v >= lo - 1e-9 && v <= hi + 1e-9) {
-        return Err(format!(
-            "lateral_m = {v} is outside the road: its long sections span v = {lo} to {hi} m"
-        ));
+        return Err(CrgError::LateralOutside {
+            lateral_m: v,
+            from: lo,
+            to: hi,
+        });
     }
     let k = c
         .v_m
@@ -453,11 +657,10 @@ pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, String> {
     };
     for s in [a, b] {
         if c.z[s].iter().all(|z| z.is_nan()) {
-            return Err(format!(
-                "long section {} (v = {} m) holds only NaN: there is no road there",
-                s + 1,
-                c.v_m[s]
-            ));
+            return Err(CrgError::SectionAllNan {
+                section: s + 1,
+                v: c.v_m[s],
+            });
         }
     }
     let rows = c.z[0].len();
@@ -489,11 +692,10 @@ pub fn long_section(c: &Crg, v: f64) -> Result<Vec<f64>, String> {
         match (at(a), at(b)) {
             (Some(za), Some(zb)) => out.push(za + w * (zb - za)),
             _ => {
-                return Err(format!(
-                    "data row {} (u = {} m): the cross section holds only NaN",
-                    i + 1,
-                    i as f64 * c.increment_m
-                ));
+                return Err(CrgError::CrossSectionAllNan {
+                    row: i + 1,
+                    u: i as f64 * c.increment_m,
+                });
             }
         }
     }
