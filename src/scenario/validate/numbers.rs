@@ -1,0 +1,167 @@
+//! Numbers of a scenario: finite, positive, in SI units, and the grids of the sweeps.
+
+use super::Invalid;
+use crate::scenario::raw::RawGrid;
+
+/// Most points in one stage's grid.
+const MAX_GRID_POINTS: u64 = 10_000;
+
+/// A number as short as it reads: `1500`, `0.001`, `1e308`, `5e-324` (not 300 digits).
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = self.0.to_string();
+        if plain.len() <= 20 {
+            f.write_str(&plain)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
+/// `v`, if finite.
+pub fn finite(key: &str, v: f64) -> Result<f64, Invalid> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Invalid::new(key, format!("{v} is not a finite number")))
+    }
+}
+
+/// `v`, if finite and > 0.
+pub fn positive(key: &str, v: f64) -> Result<f64, Invalid> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{} is not allowed: must be > 0", Num(v)),
+        ))
+    }
+}
+
+/// `v`, if finite and >= 0.
+pub fn non_negative(key: &str, v: f64) -> Result<f64, Invalid> {
+    finite(key, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{} is not allowed: must be >= 0", Num(v)),
+        ))
+    }
+}
+
+/// A length in mm in metres, which must not underflow to 0 (5e-324 mm is 0 m).
+pub fn in_m(key: &str, mm: f64) -> Result<f64, Invalid> {
+    let m = mm / 1e3;
+    if m == 0.0 && mm != 0.0 {
+        Err(Invalid::new(
+            key,
+            format!("{} mm is too small: it is 0 m", Num(mm)),
+        ))
+    } else {
+        Ok(m)
+    }
+}
+
+/// A value per mm (N/mm, N·s/mm) in SI units (per m), which must stay finite.
+pub fn per_mm(key: &str, v: f64) -> Result<f64, Invalid> {
+    let si = v * 1e3;
+    if si.is_finite() {
+        Ok(si)
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{} is too large: {si} per m", Num(v)),
+        ))
+    }
+}
+
+/// A sweep's grid, a list or a range `from`, `to`, `step` (rounded to 9 decimals): positive,
+/// without duplicates, ascending.
+pub fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
+    let values = match g {
+        RawGrid::List(v) => {
+            if v.is_empty() {
+                return Err(Invalid::new(
+                    key,
+                    "the list is empty: give at least one value",
+                ));
+            }
+            for (i, &x) in v.iter().enumerate() {
+                positive(&format!("{key}[{i}]"), x)?;
+            }
+            v.clone()
+        }
+        RawGrid::Range(r) => {
+            let from = positive(&format!("{key}.from"), r.from)?;
+            let to = positive(&format!("{key}.to"), r.to)?;
+            let step = finite(&format!("{key}.step"), r.step)?;
+            if step <= 0.0 {
+                return Err(Invalid::new(
+                    format!("{key}.step"),
+                    format!("{step} is not allowed: the step must be > 0"),
+                ));
+            }
+            if to < from {
+                return Err(Invalid::new(
+                    format!("{key}.to"),
+                    format!("the range is reversed: to = {to} is below from = {from}"),
+                ));
+            }
+            // Counted in floating point first: a huge count must not wrap when cast.
+            let count = ((to - from) / step + 1e-9).floor() + 1.0;
+            if !(count <= MAX_GRID_POINTS as f64) {
+                return Err(Invalid::new(
+                    format!("{key}.step"),
+                    format!(
+                        "{step} gives {count:.0} points from {from} to {to}: too many for one stage (at most {MAX_GRID_POINTS})"
+                    ),
+                ));
+            }
+            let values: Vec<f64> = (0..count as u64)
+                .map(|i| {
+                    let x = from + i as f64 * step;
+                    let rounded = (x * 1e9).round() / 1e9;
+                    if rounded.is_finite() { rounded } else { x }
+                })
+                .collect();
+            if values[0] <= 0.0 {
+                return Err(Invalid::new(
+                    format!("{key}.from"),
+                    format!(
+                        "{} rounds to {} (grids are rounded to 9 decimals): give at least 1e-9",
+                        Num(from),
+                        values[0]
+                    ),
+                ));
+            }
+            if let Some(w) = values.windows(2).find(|w| w[0] >= w[1]) {
+                return Err(Invalid::new(
+                    format!("{key}.step"),
+                    format!(
+                        "{step} is too small: points {} and {} coincide (grids are rounded to 9 decimals)",
+                        w[0], w[1]
+                    ),
+                ));
+            }
+            values
+        }
+    };
+    // Duplicates (only a list can have them): sorted by value, then by position.
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    if let Some(w) = order.windows(2).find(|w| values[w[0]] == values[w[1]]) {
+        return Err(Invalid::new(
+            format!("{key}[{}]", w[1]),
+            format!("{} appears twice (also at position {})", values[w[1]], w[0]),
+        ));
+    }
+    let mut sorted = values;
+    sorted.sort_by(f64::total_cmp);
+    Ok(sorted)
+}

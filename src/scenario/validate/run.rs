@@ -1,0 +1,120 @@
+//! `[run]`: speeds, seeds, the step and warm-up, and the cap on the plan's size; then the
+//! simulation settings, once the road has given the duration at each speed.
+
+use super::Invalid;
+use super::numbers::{Num, non_negative, positive};
+use crate::scenario::raw::RawRun;
+use crate::sim::SimConfig;
+
+/// Most integration steps in one run (`duration_s / dt_s`).
+const MAX_STEPS_PER_RUN: u64 = 1_000_000_000;
+
+/// The step and warm-up, checked on their own.
+pub struct Step {
+    pub dt_s: f64,
+    pub warmup_s: f64,
+}
+
+/// Speeds (each > 0 and > 0 m/s, no duplicates), seeds (no duplicates), the step (at most
+/// 0.01 s), the warm-up and `max_runs`.
+pub fn run(run: &RawRun) -> Result<Step, Invalid> {
+    if run.speeds_kmh.is_empty() {
+        return Err(Invalid::new(
+            "run.speeds_kmh",
+            "the list is empty: give at least one speed",
+        ));
+    }
+    for (i, &speed) in run.speeds_kmh.iter().enumerate() {
+        positive(&format!("run.speeds_kmh[{i}]"), speed)?;
+        if speed / 3.6 == 0.0 {
+            return Err(Invalid::new(
+                format!("run.speeds_kmh[{i}]"),
+                format!("{} km/h is too small: it is 0 m/s", Num(speed)),
+            ));
+        }
+        if let Some(j) = run.speeds_kmh[..i].iter().position(|&o| o == speed) {
+            return Err(Invalid::new(
+                format!("run.speeds_kmh[{i}]"),
+                format!("{speed} km/h appears twice (also at position {j})"),
+            ));
+        }
+    }
+    if run.seeds.is_empty() {
+        return Err(Invalid::new(
+            "run.seeds",
+            "the list is empty: give at least one seed",
+        ));
+    }
+    for (i, &seed) in run.seeds.iter().enumerate() {
+        if run.seeds[..i].contains(&seed) {
+            return Err(Invalid::new(
+                format!("run.seeds[{i}]"),
+                format!("seed {seed} appears twice"),
+            ));
+        }
+    }
+    let dt = positive("run.dt_s", run.dt_s)?;
+    if dt > 0.01 {
+        return Err(Invalid::new(
+            "run.dt_s",
+            format!("{dt} s is not allowed: at most 0.01 s"),
+        ));
+    }
+    let warmup = non_negative("run.warmup_s", run.warmup_s)?;
+    if run.max_runs == 0 {
+        return Err(Invalid::new(
+            "run.max_runs",
+            "0 is not allowed: must be >= 1",
+        ));
+    }
+    Ok(Step {
+        dt_s: dt,
+        warmup_s: warmup,
+    })
+}
+
+/// The simulation settings for a road of `durations_s` at the speeds: the warm-up shorter
+/// than every duration, at least two steps at each speed and not too many at any.
+pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
+    let (dt, warmup) = (step.dt_s, step.warmup_s);
+    let duration_s = durations_s.iter().copied().fold(0.0, f64::max);
+    let shortest = durations_s.iter().copied().fold(f64::INFINITY, f64::min);
+    if warmup >= shortest {
+        let at = if shortest < duration_s {
+            " at the highest speed"
+        } else {
+            ""
+        };
+        return Err(Invalid::new(
+            "run.warmup_s",
+            format!("{warmup} s is not less than the road's duration{at} {shortest} s"),
+        ));
+    }
+    let sim = SimConfig {
+        dt_s: dt,
+        duration_s,
+        warmup_s: warmup,
+    };
+    if (SimConfig {
+        duration_s: shortest,
+        ..sim
+    })
+    .steps()
+        < 2
+    {
+        return Err(Invalid::new(
+            "run.dt_s",
+            format!("{dt} s leaves fewer than two steps in {shortest} s"),
+        ));
+    }
+    if sim.steps() > MAX_STEPS_PER_RUN {
+        return Err(Invalid::new(
+            "run.dt_s",
+            format!(
+                "{dt} s over {duration_s} s is {:.3e} steps per run: too many (at most {MAX_STEPS_PER_RUN:.0e})",
+                duration_s / dt
+            ),
+        ));
+    }
+    Ok(sim)
+}

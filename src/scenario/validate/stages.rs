@@ -1,0 +1,107 @@
+//! `[matching]` and `[design]`: the stages of the plan (docs/model.md §5), the weights of the
+//! objective and the share of seeds a feasible point needs (§9.2).
+
+use super::Invalid;
+use super::numbers::{Num, finite, grid, non_negative, per_mm, positive};
+use crate::scenario::Plan;
+use crate::scenario::raw::{RawDesign, RawMatching, RawScenario, RawWeights};
+use crate::vehicle::Suspension;
+
+/// The plan and its feasible share: three stages (`[matching]`), one design (`[design]`),
+/// or none (`[map]` alone). [`super::map::map`] has checked `[map]` against the others.
+pub fn plan(raw: &RawScenario) -> Result<(Plan, f64), Invalid> {
+    let feasible_share = match (&raw.matching, &raw.map) {
+        (Some(m), _) => share("matching.feasible_share", m.feasible_share)?,
+        (None, Some(m)) => share("map.feasible_share", m.feasible_share)?,
+        (None, None) => 1.0,
+    };
+    let plan = match (&raw.matching, &raw.design) {
+        (Some(_), Some(_)) => {
+            return Err(Invalid::new(
+                "design",
+                "give [matching] or [design], not both",
+            ));
+        }
+        (None, None) => match &raw.map {
+            Some(m) => Plan::MapOnly {
+                weights: weights("map", &m.weights.clone().unwrap_or_default())?,
+            },
+            None => {
+                return Err(Invalid::new(
+                    "matching",
+                    "missing: give [matching] (the three-stage sweep), [design] (one design) or [map] (a design-space map)",
+                ));
+            }
+        },
+        (Some(m), None) => matching(m)?,
+        (None, Some(d)) => Plan::Design(design(d)?),
+    };
+    Ok((plan, feasible_share))
+}
+
+fn matching(m: &RawMatching) -> Result<Plan, Invalid> {
+    let weights = weights("matching", &m.weights)?;
+    let ratios = grid("matching.ratios", &m.ratios)?;
+    Ok(Plan::Matching {
+        stiffness_coefficients: grid("matching.stiffness_coefficients", &m.stiffness_coefficients)?,
+        damping_coefficients: grid("matching.damping_coefficients", &m.damping_coefficients)?,
+        ratios,
+        weights,
+    })
+}
+
+fn design(d: &RawDesign) -> Result<Suspension, Invalid> {
+    Ok(Suspension {
+        stiffness_n_per_m: per_mm(
+            "design.stiffness_n_per_mm",
+            positive("design.stiffness_n_per_mm", d.stiffness_n_per_mm)?,
+        )?,
+        tension_damping_ns_per_m: per_mm(
+            "design.tension_damping_ns_per_mm",
+            non_negative(
+                "design.tension_damping_ns_per_mm",
+                d.tension_damping_ns_per_mm,
+            )?,
+        )?,
+        compression_damping_ns_per_m: per_mm(
+            "design.compression_damping_ns_per_mm",
+            non_negative(
+                "design.compression_damping_ns_per_mm",
+                d.compression_damping_ns_per_mm,
+            )?,
+        )?,
+    })
+}
+
+/// The weights of the normalised Index1–3 given in `section`: >= 0, not all 0.
+fn weights(section: &str, w: &RawWeights) -> Result<[f64; 3], Invalid> {
+    let weights = [
+        non_negative(&format!("{section}.weights.index1"), w.index1)?,
+        non_negative(&format!("{section}.weights.index2"), w.index2)?,
+        non_negative(&format!("{section}.weights.index3"), w.index3)?,
+    ];
+    if weights.iter().sum::<f64>() <= 0.0 {
+        return Err(Invalid::new(
+            format!("{section}.weights"),
+            "all weights are 0: at least one must be > 0",
+        ));
+    }
+    Ok(weights)
+}
+
+/// The share of seeds that must meet the limits, > 0 and <= 1 (default 1).
+fn share(key: &str, v: Option<f64>) -> Result<f64, Invalid> {
+    let Some(v) = v else { return Ok(1.0) };
+    finite(key, v)?;
+    if v > 0.0 && v <= 1.0 {
+        Ok(v)
+    } else {
+        Err(Invalid::new(
+            key,
+            format!(
+                "{} is not allowed: the share of seeds that must meet the limits is > 0 and <= 1",
+                Num(v)
+            ),
+        ))
+    }
+}
