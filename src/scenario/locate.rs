@@ -191,7 +191,7 @@ impl<'a> Locator<'a> {
     }
 
     /// A serde/TOML error: its own span, the key found at that span.
-    pub fn from_toml(&self, e: &toml::de::Error) -> ScenarioError {
+    pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
         let span = e.span();
         let offset = span.as_ref().map(|s| s.start).unwrap_or(0);
         let message = e.message().trim().replace('\n', " ");

@@ -254,6 +254,6 @@ pub fn parse_with(path: &Path, text: &str, files: &RoadFiles) -> Result<Scenario
         });
     }
     let locator = Locator::new(path, text);
-    let raw: RawScenario = toml::from_str(text).map_err(|e| locator.from_toml(&e))?;
+    let raw: RawScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
     validate::validate(raw, text, path, files).map_err(|e| locator.at_key(&e.key, e.message))
 }

@@ -57,7 +57,10 @@ fn stop(
 ) -> Result<Stop, Invalid> {
     let ckey = format!("{key}.clearance_mm");
     let clearance_mm = finite(&ckey, r.clearance_mm)?;
-    if !(clearance_mm / 1e3 > min_clearance_m) && !(min_clearance_m == 0.0 && clearance_mm == 0.0) {
+    let beyond = clearance_mm / 1e3 > min_clearance_m;
+    // A stop whose minimum is 0 (the rebound stop) may touch at the free length.
+    let at_zero = min_clearance_m == 0.0 && clearance_mm == 0.0;
+    if !(beyond || at_zero) {
         return Err(Invalid::new(
             ckey,
             format!(
