@@ -4,14 +4,14 @@
 //! ```text
 //! scenario.toml
 //!   └─ scenario::load        serde mirror of the file → validated, typed Scenario (SI units)
-//!       └─ plan              stages × sweep points × speeds × seeds → work items (batches of runs)
-//!           └─ engine        runs the items through sim, stage by stage, hands results to sinks
+//!       └─ method::plan      stages × sweep points × speeds × seeds → work items (batches of runs)
+//!           └─ method::engine  runs the items through sim, stage by stage, hands results to sinks
 //!               └─ sim       road + quarter cars stepped in lockstep (RK4) → RunStats, traces
-//!                   └─ model indexes, margins, verdicts, frequency summary, ranges, choice:
-//!                            the result model, decided once (model::analyse)
-//!                       └─ sink  Parquet (through the table declarations) and Rerun: draw it
+//!                   └─ outcome   indexes, margins, verdicts, frequency summary, ranges, choice:
+//!                            the result model, decided once (outcome::analyse)
+//!                       └─ output  Parquet (through the table declarations) and Rerun: draw it
 //! report  ← reads indexes.parquet through the same declarations, rebuilds the same model
-//!           with model::analyse, draws it as table, markdown, json
+//!           with outcome::analyse, draws it as table, markdown, json, html
 //! ```
 //!
 //! This file is the library's whole public face: the scenario, the plan and the result

@@ -115,7 +115,12 @@ fn setting(o: &mut String, r: &Report, layout: &dyn Layout) {
         let _ = writeln!(
             o,
             "road: {} ({}{lateral}, {:.1} m, contact length {} m, sha256 {}): {}",
-            rd.file, rd.format, rd.length_m, rd.contact_length_m, rd.sha256, rd.describe
+            rd.file,
+            rd.format.as_str(),
+            rd.length_m,
+            rd.contact_length_m,
+            rd.sha256,
+            rd.describe
         );
         for n in &rd.notes {
             let _ = writeln!(o, "note: {n}");

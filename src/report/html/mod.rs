@@ -121,7 +121,7 @@ fn header(o: &mut String, r: &Report, title: &str) {
             o,
             "<p class=\"road\">Road: <b>{}</b> ({}, {:.1} m, contact length {} m): {}</p>",
             esc(&rd.file),
-            esc(&rd.format),
+            esc(rd.format.as_str()),
             rd.length_m,
             rd.contact_length_m,
             esc(&rd.describe)

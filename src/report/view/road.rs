@@ -8,7 +8,7 @@ use crate::scenario::Scenario;
 #[derive(Debug, Clone, Serialize)]
 pub struct RoadReport {
     pub file: String,
-    pub format: String,
+    pub format: crate::road::file::Format,
     pub sha256: String,
     pub lateral_m: f64,
     pub contact_length_m: f64,
@@ -53,7 +53,7 @@ pub(super) fn road_report(scenario: &Scenario) -> Option<RoadReport> {
         .collect();
     Some(RoadReport {
         file: src.file.clone(),
-        format: src.format.clone(),
+        format: src.format,
         sha256: src.sha256.clone(),
         lateral_m: src.lateral_m,
         contact_length_m: s.contact_length_m,
@@ -66,6 +66,6 @@ pub(super) fn road_report(scenario: &Scenario) -> Option<RoadReport> {
         iri_m_per_km: s.iri_m_per_km,
         describe: s.describe(),
         notes,
-        crg_lateral_m: (!matches!(src.format.as_str(), "csv" | "parquet")).then_some(src.lateral_m),
+        crg_lateral_m: src.format.is_crg().then_some(src.lateral_m),
     })
 }
