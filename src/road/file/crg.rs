@@ -306,9 +306,12 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, CrgError> {
     })
 }
 
+/// The header lines (number, text), where the data starts and the separator's line number.
+type HeaderLines = (Vec<(usize, String)>, usize, usize);
+
 /// The header lines (number, text) up to the `$$$$` separator, where the data starts (after
 /// the separator's newline) and the separator's line number.
-fn header_lines(bytes: &[u8]) -> Result<(Vec<(usize, String)>, usize, usize), CrgError> {
+fn header_lines(bytes: &[u8]) -> Result<HeaderLines, CrgError> {
     let mut pos = 0;
     let mut lines: Vec<(usize, String)> = Vec::new();
     let mut data_start = None;

@@ -201,7 +201,7 @@ impl ColumnError {
 
 /// Where a sample is in its file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Row {
+pub enum Place {
     /// A CSV line (1-based, as an editor counts).
     Line(usize),
     /// A Parquet row (1-based).
@@ -210,12 +210,12 @@ pub enum Row {
     DataRow(usize),
 }
 
-impl std::fmt::Display for Row {
+impl std::fmt::Display for Place {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Row::Line(n) => write!(f, "line {n}"),
-            Row::Row(n) => write!(f, "row {n}"),
-            Row::DataRow(n) => write!(f, "data row {n}"),
+            Place::Line(n) => write!(f, "line {n}"),
+            Place::Row(n) => write!(f, "row {n}"),
+            Place::DataRow(n) => write!(f, "data row {n}"),
         }
     }
 }
@@ -227,7 +227,7 @@ pub enum SpacingError {
     TooFew { samples: usize },
     #[error("{row}: distance {distance} m after {before} m: distances must increase")]
     NotIncreasing {
-        row: Row,
+        row: Place,
         distance: f64,
         before: f64,
     },
@@ -237,7 +237,7 @@ pub enum SpacingError {
         short(*spacing),
         SPACING_TOLERANCE * 100.0
     )]
-    Uneven { row: Row, step: f64, spacing: f64 },
+    Uneven { row: Place, step: f64, spacing: f64 },
 }
 
 /// SHA-256 of a file, hex.
@@ -279,12 +279,12 @@ pub fn read(
     let (x, z, rows, format) = match ext.as_str() {
         "csv" => {
             let r = csv::read(path, columns).map_err(|e| fail(e.into()))?;
-            let rows: Vec<Row> = r.lines.iter().map(|&n| Row::Line(n)).collect();
+            let rows: Vec<Place> = r.lines.iter().map(|&n| Place::Line(n)).collect();
             (r.x, r.z, rows, Format::Csv)
         }
         "parquet" => {
             let (x, z) = parquet::read(path, columns).map_err(|e| fail(e.into()))?;
-            let rows = (1..=x.len()).map(Row::Row).collect();
+            let rows = (1..=x.len()).map(Place::Row).collect();
             (x, z, rows, Format::Parquet)
         }
         "crg" => {
@@ -299,7 +299,7 @@ pub fn read(
             let c = crg::read(path).map_err(|e| fail(e.into()))?;
             let z = crg::long_section(&c, lateral_m).map_err(|e| fail(e.into()))?;
             let x: Vec<f64> = (0..z.len()).map(|i| i as f64 * c.increment_m).collect();
-            let rows = (1..=x.len()).map(Row::DataRow).collect();
+            let rows = (1..=x.len()).map(Place::DataRow).collect();
             (x, z, rows, Format::Crg(c.format))
         }
         _ => return Err(fail(Problem::UnknownType { extension: ext })),
@@ -323,7 +323,7 @@ pub fn read(
 
 /// Checks distances (increasing, evenly spaced within [`SPACING_TOLERANCE`]) and resamples
 /// onto the even grid of the mean spacing. `rows[i]` says where sample `i` is in the file.
-fn even(x: &[f64], z: &[f64], rows: &[Row]) -> Result<(f64, Vec<f64>), SpacingError> {
+fn even(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(f64, Vec<f64>), SpacingError> {
     if x.len() < 2 {
         return Err(SpacingError::TooFew { samples: x.len() });
     }
