@@ -10,6 +10,7 @@
 //! (§3.5), stepped in the same RK4.
 
 pub mod crg;
+pub mod describe;
 pub mod profile;
 pub mod roughness;
 

@@ -1,0 +1,35 @@
+//! `suspviz report DIR [-o FILE]`: a recording folder's report, to stdout or to a file.
+
+use std::path::Path;
+
+use anyhow::Context;
+
+/// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary
+/// file beside it, so a reader never sees half a report and a failed write leaves nothing).
+pub fn report(
+    dir: &Path,
+    format: crate::report::Format,
+    output: Option<&Path>,
+) -> anyhow::Result<()> {
+    let text = crate::report::report(dir, format)?;
+    let Some(path) = output else {
+        print!("{text}");
+        return Ok(());
+    };
+    let name = path.file_name().with_context(|| {
+        format!(
+            "cannot write the report to {}: not a file name",
+            path.display()
+        )
+    })?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.with_context(|| format!("cannot write the report to {}", path.display()))
+}

@@ -1,0 +1,118 @@
+//! `suspviz road`: what a road is (ISO 8608 class, IRI, RMS road velocity), for a profile
+//! file or the road a scenario drives; printed, and written as files with `--out`. The
+//! describing is the road's own work ([`crate::road::describe`]); this is the command.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use super::run::load;
+use crate::error::UsageError;
+use crate::road::describe::{self, Drive};
+use crate::road::profile;
+use crate::road::roughness::Described;
+
+/// What `road` is asked to do.
+#[derive(Debug, Clone)]
+pub struct RoadArgs {
+    /// A profile file (.csv, .parquet, .crg) or a scenario (.toml).
+    pub file: PathBuf,
+    /// .crg: the long section at this lateral offset, m.
+    pub lateral_m: Option<f64>,
+    /// The speed a generated road is sampled at (default the scenario's first); for a
+    /// profile file, the speed of the RMS road velocity.
+    pub speed_kmh: Option<f64>,
+    pub json: bool,
+    /// Write `road.parquet`, `road_psd.parquet` and `road.rrd` into this folder.
+    pub out: Option<PathBuf>,
+}
+
+fn usage(message: String) -> anyhow::Error {
+    UsageError(message).into()
+}
+
+/// The road a scenario drives, or a profile file, described (see [`crate::road::roughness`]).
+pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
+    if let Some(v) = args.speed_kmh
+        && !(v.is_finite() && v > 0.0)
+    {
+        return Err(usage(format!(
+            "--speed-kmh {v} is not allowed: must be > 0"
+        )));
+    }
+    if let Some(l) = args.lateral_m
+        && !l.is_finite()
+    {
+        return Err(usage(format!("--lateral-m {l} is not a finite number")));
+    }
+    let is_scenario = args
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if !is_scenario {
+        let given = args.file.display().to_string();
+        let read = profile::read(
+            &args.file,
+            &given,
+            &profile::Columns::default(),
+            args.lateral_m.unwrap_or(0.0),
+        );
+        let p = read.map_err(|e| usage(e.to_string()))?;
+        return Ok(describe::profile_file(p, given, args.speed_kmh));
+    }
+    if args.lateral_m.is_some() {
+        return Err(usage(format!(
+            "--lateral-m is for a .crg file; {} sets road.lateral_m itself",
+            args.file.display()
+        )));
+    }
+    let scenario = load(&args.file)?;
+    let laps = scenario.road_laps();
+    let drive = Drive {
+        scenario_name: &scenario.name,
+        road: &scenario.road,
+        summary: scenario.road_summary.as_ref(),
+        speeds_kmh: &scenario.speeds_kmh,
+        durations_s: &scenario.durations_s,
+        duration_s: scenario.sim.duration_s,
+        dt_s: scenario.sim.dt_s,
+        seed: scenario.seeds[0],
+        laps: &laps,
+    };
+    Ok(describe::driven(&drive, args.speed_kmh))
+}
+
+/// `suspviz road`.
+pub fn road(args: &RoadArgs) -> anyhow::Result<()> {
+    let described = describe_road(args)?;
+    if let Some(out) = &args.out {
+        write_files(out, &described)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&described.json())?);
+    } else {
+        print!("{}", described.text());
+    }
+    Ok(())
+}
+
+/// `road.parquet`, `road_psd.parquet` and `road.rrd` into `out`, each whole or not at all
+/// (written into a temporary folder inside it, then moved).
+fn write_files(out: &Path, described: &Described) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create the output folder {}", out.display()))?;
+    let tmp = out.join(format!(".road.tmp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let written = crate::output::parquet::write_road(&tmp, described)
+        .and_then(|()| crate::output::rerun::write_road(&tmp.join("road.rrd"), described))
+        .and_then(|()| {
+            for f in ["road.parquet", "road_psd.parquet", "road.rrd"] {
+                std::fs::rename(tmp.join(f), out.join(f))
+                    .with_context(|| format!("cannot move {f} into {}", out.display()))?;
+            }
+            Ok(())
+        });
+    let _ = std::fs::remove_dir_all(&tmp);
+    written.with_context(|| format!("cannot write the road files into {}", out.display()))
+}
