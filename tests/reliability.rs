@@ -555,20 +555,30 @@ fn killed_runs_never_leave_a_partial_recording() {
                     took = took.mul_f64(0.7);
                 } else {
                     interrupted += 1;
+                    // SIGINT and SIGTERM are handled (exit 128 + signal, saying so), except in
+                    // the first milliseconds, before the handler is installed and before
+                    // anything is written: then the signal ends the process itself.
+                    let number = match signal {
+                        "INT" => 2,
+                        "TERM" => 15,
+                        _ => 9,
+                    };
+                    let handled =
+                        o.status.code() == Some(128 + number) && err.contains("interrupted");
+                    let before_handler = o.status.signal() == Some(number) && err.is_empty();
                     match signal {
-                        "INT" => assert!(
-                            o.status.code() == Some(130) && err.contains("interrupted"),
-                            "{what}"
-                        ),
-                        "TERM" => assert!(
-                            o.status.code() == Some(143) && err.contains("interrupted"),
-                            "{what}"
-                        ),
-                        _ => assert_eq!(o.status.signal(), Some(9), "{what}"),
+                        "KILL" => assert_eq!(o.status.signal(), Some(9), "{what}"),
+                        _ => assert!(handled || before_handler, "{what}"),
                     }
+                    // A SIGKILL can land after the new recording is in place (its commit is
+                    // one rename, and the process still has to remove the old one and exit):
+                    // then the destination holds the new recording, complete.
+                    let replaced = signal == "KILL"
+                        && dest.is_dir()
+                        && contents(&snapshot(&dest)) == reference;
                     match &before {
                         None => assert!(
-                            !dest.exists(),
+                            !dest.exists() || replaced,
                             "a partial recording is left: {:?}; {what}",
                             names_in(&dest)
                         ),
@@ -578,10 +588,10 @@ fn killed_runs_never_leave_a_partial_recording() {
                                 "the previous recording is gone: {:?}; {what}",
                                 names_in(&out)
                             );
-                            assert_eq!(
-                                &snapshot(&dest),
-                                b,
-                                "the previous recording changed; {what}"
+                            assert!(
+                                replaced || snapshot(&dest) == *b,
+                                "the previous recording changed, and is not the new one: {:?}; {what}",
+                                names_in(&dest)
                             );
                         }
                     }
@@ -718,6 +728,52 @@ fn an_unwritable_destination_is_refused_without_writing_anything() {
         assert!(names_in(&ro).is_empty(), "{what}");
     }
     drop(guard);
+}
+
+/// The pid of a process that has ended (and was reaped): a killed run's.
+fn dead_pid() -> u32 {
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let pid = child.id();
+    child.wait().unwrap();
+    pid
+}
+
+#[test]
+fn what_killed_runs_left_is_put_right_before_the_next_run_looks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = scenario_with_duration(tmp.path(), "c_grade", Some(2.0));
+    let reference = tmp.path().join("reference");
+    run_ok(&file, &reference, &[]);
+    // A run killed between moving the previous recording aside and moving its own in (where
+    // the folders cannot be exchanged in one step), and another killed mid-run.
+    let out = tmp.path().join("out");
+    let aside = out.join(format!(".c_grade.old-{}", dead_pid()));
+    copy_dir(&reference.join("c_grade"), &aside);
+    std::fs::write(aside.join("MARKER"), "previous recording").unwrap();
+    let previous = snapshot(&aside);
+    let partial = out.join(format!(".c_grade.tmp-{}", dead_pid()));
+    std::fs::create_dir_all(&partial).unwrap();
+    std::fs::write(partial.join("indexes.parquet"), "half a table").unwrap();
+
+    // The previous recording is back in place, so a run without --force is refused.
+    let o = suspviz()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("-q")
+        .output()
+        .unwrap();
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--force"), "{err}");
+    let dest = out.join("c_grade");
+    assert_eq!(
+        snapshot(&dest),
+        previous,
+        "the previous recording is not back"
+    );
+    assert_eq!(names_in(&out), ["c_grade"], "leftovers");
 }
 
 // ---------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::output_dir::Guard;
+use super::output_dir::{self, Guard};
 use super::run::{jobs_of, print_outcome};
 use crate::method::engine::{self, MapWork};
 use crate::method::outcome::Outcome;
@@ -35,6 +35,8 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let guard = Guard::install()?;
     let start = Instant::now();
     let dir = args.dir.components().as_path().to_owned();
+    // Shards a killed merge had taken into its temporary folder go back before they are read.
+    output_dir::tidy(&dir, Some(shard::SHARDS_DIR));
     let Gathered {
         scenario,
         work,
@@ -50,9 +52,9 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     };
     dir.file_name()
         .with_context(|| format!("{}: not a recording folder", dir.display()))?;
-    let staging = guard.start(&dir)?;
+    let staging = guard.start(&dir, Some(shard::SHARDS_DIR))?;
     let result = merge_into(&scenario, work, &stats, &opts, &staging.tmp);
-    let outcome = guard.finish(&staging, Some(shard::SHARDS_DIR), result)?;
+    let outcome = guard.finish(&staging, result)?;
     if !args.quiet {
         let headline = format!(
             "{}: merged {count} shards ({} runs), analysed and written in {:.2} s",

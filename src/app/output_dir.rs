@@ -3,9 +3,9 @@
 //! a reader sees the previous recording or the new one, never half of one.
 //!
 //! [`Guard::install`] comes first: from then on SIGINT and SIGTERM are handled by a thread
-//! that removes the temporary folder (if any) and exits 130 / 143. [`Guard::start`] tidies up
-//! after killed runs and creates the temporary folder; [`Guard::finish`] commits it or, when
-//! the work failed, removes it.
+//! that removes the temporary folder (if any) and exits 130 / 143. [`tidy`] puts right what
+//! killed runs left, [`Guard::start`] creates the temporary folder; [`Guard::finish`] commits it (one
+//! atomic exchange with an existing destination) or, when the work failed, removes it.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -33,7 +33,9 @@ pub(super) struct Staging {
     /// The temporary folder (`.NAME.tmp-PID` beside the destination).
     pub tmp: PathBuf,
     /// The destination `NAME`.
-    pub dest: PathBuf,
+    dest: PathBuf,
+    /// An entry of an existing destination that the new one takes over (a merge's shards).
+    keep: Option<&'static str>,
 }
 
 impl Guard {
@@ -45,21 +47,13 @@ impl Guard {
         Ok(Self { phase })
     }
 
-    /// Creates the folder `dest` goes into (if missing), tidies up after killed runs of the
-    /// same destination, and creates the temporary folder under the signal guard.
-    pub fn start(&self, dest: &Path) -> anyhow::Result<Staging> {
-        let parent = match dest.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-            _ => PathBuf::from("."),
-        };
-        let name = dest
-            .file_name()
-            .with_context(|| format!("{}: not a folder name", dest.display()))?
-            .to_string_lossy()
-            .into_owned();
+    /// Creates the folder `dest` goes into (if missing) and the temporary folder, under the
+    /// signal guard. `keep`: an entry of an existing `dest` that the new one takes over. The
+    /// caller has tidied up after killed runs first ([`tidy`]), before it looked at `dest`.
+    pub fn start(&self, dest: &Path, keep: Option<&'static str>) -> anyhow::Result<Staging> {
+        let (parent, name) = parent_and_name(dest)?;
         std::fs::create_dir_all(&parent)
             .with_context(|| format!("cannot create the output folder {}", parent.display()))?;
-        clean_stale(&parent, &name);
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         let mut p = self.phase.lock().expect("signal guard");
         std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
@@ -67,18 +61,13 @@ impl Guard {
         Ok(Staging {
             tmp,
             dest: dest.to_owned(),
+            keep,
         })
     }
 
-    /// Moves the temporary folder into place (keeping the entry `keep` of the old
-    /// destination, if any), or removes it when `result` failed; either way the signal guard
-    /// is done.
-    pub fn finish<T>(
-        &self,
-        staging: &Staging,
-        keep: Option<&str>,
-        result: anyhow::Result<T>,
-    ) -> anyhow::Result<T> {
+    /// Moves the temporary folder into place, or removes it when `result` failed; either way
+    /// the signal guard is done.
+    pub fn finish<T>(&self, staging: &Staging, result: anyhow::Result<T>) -> anyhow::Result<T> {
         let _p = self.phase.lock().map(|mut p| {
             *p = Phase::Done;
             p
@@ -90,7 +79,9 @@ impl Guard {
                 return Err(e);
             }
         };
-        if let Err(e) = commit(&staging.tmp, &staging.dest, keep) {
+        if let Err(e) = commit(staging) {
+            // What the commit took over from the old destination goes back first.
+            rescue(&staging.tmp, &staging.dest, staging.keep);
             let _ = std::fs::remove_dir_all(&staging.tmp);
             return Err(e);
         }
@@ -98,46 +89,111 @@ impl Guard {
     }
 }
 
-/// Moves the finished temporary folder into place; an existing recording (with `--force`,
-/// or the one `merge` completes) is moved aside first and removed only once the new one is
-/// in place, after its entry `keep` (the shards of a merge) is moved into the new one.
-fn commit(tmp: &Path, dest: &Path, keep: Option<&str>) -> anyhow::Result<()> {
+fn parent_and_name(dest: &Path) -> anyhow::Result<(PathBuf, String)> {
+    let parent = match dest.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let name = dest
+        .file_name()
+        .with_context(|| format!("{}: not a folder name", dest.display()))?
+        .to_string_lossy()
+        .into_owned();
+    Ok((parent, name))
+}
+
+/// Puts the finished temporary folder in place of the destination, in one step: there is
+/// always a complete recording at the destination, the old one until the new one. An existing
+/// destination (with `--force`, or the one `merge` completes) first hands its entry `keep` to
+/// the new one; it is exchanged with the temporary folder, whose name it then leaves by, so a
+/// process killed at any moment leaves at most its own `.NAME.tmp-PID` behind, which the next
+/// run removes ([`tidy`]).
+fn commit(staging: &Staging) -> anyhow::Result<()> {
+    let Staging { tmp, dest, keep } = staging;
+    let moved = || format!("cannot move the results into {}", dest.display());
+    if std::fs::symlink_metadata(dest).is_err() {
+        return std::fs::rename(tmp, dest).with_context(moved);
+    }
+    if let Some(k) = keep.filter(|k| dest.join(k).exists()) {
+        std::fs::rename(dest.join(k), tmp.join(k))
+            .with_context(|| format!("cannot move {} aside", dest.join(k).display()))?;
+    }
+    if exchange(tmp, dest).with_context(moved)? {
+        // The temporary folder's name now holds the old recording.
+        remove(tmp);
+        return Ok(());
+    }
+    // No exchange on this system or file system: the old recording is moved aside first (a
+    // run killed between the two renames leaves it as `.NAME.old-PID`, which the next run
+    // puts back), and removed once the new one is in place.
     let old = dest.with_file_name(format!(
         ".{}.old-{}",
         dest.file_name().unwrap_or_default().to_string_lossy(),
         std::process::id()
     ));
-    let had_old = dest.exists();
-    if had_old {
-        std::fs::rename(dest, &old)
-            .with_context(|| format!("cannot move the old {} aside", dest.display()))?;
-    }
+    std::fs::rename(dest, &old)
+        .with_context(|| format!("cannot move the old {} aside", dest.display()))?;
     if let Err(e) = std::fs::rename(tmp, dest) {
-        if had_old {
-            let _ = std::fs::rename(&old, dest);
-        }
-        return Err(e).with_context(|| format!("cannot move the results into {}", dest.display()));
+        let _ = std::fs::rename(&old, dest);
+        return Err(e).with_context(moved);
     }
-    if had_old {
-        if let Some(k) = keep.filter(|k| old.join(k).exists()) {
-            std::fs::rename(old.join(k), dest.join(k)).with_context(|| {
-                format!(
-                    "cannot move {} into {}",
-                    old.join(k).display(),
-                    dest.display()
-                )
-            })?;
-        }
-        let _ = std::fs::remove_dir_all(&old);
-    }
+    remove(&old);
     Ok(())
 }
 
-/// Tidies up after killed runs of this destination (their process is gone): removes their
-/// temporary folders, and puts back a previous recording that a run killed mid-commit had
-/// moved aside (when the destination is missing), so no complete recording is ever lost.
-fn clean_stale(out: &Path, name: &str) {
-    let Ok(entries) = std::fs::read_dir(out) else {
+/// Exchanges the folders `a` and `b` atomically; `false` where the system or the file system
+/// cannot (nothing was moved then).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use rustix::fs::{CWD, RenameFlags, renameat_with};
+    use rustix::io::Errno;
+    match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+        Ok(()) => Ok(true),
+        Err(Errno::INVAL | Errno::NOSYS | Errno::OPNOTSUPP) => Ok(false),
+        Err(e) => Err(e.into()),
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_a: &Path, _b: &Path) -> std::io::Result<bool> {
+    Ok(false)
+}
+
+/// Removes a folder (or a file that was replaced by one).
+fn remove(path: &Path) {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => {
+            let _ = std::fs::remove_dir_all(path);
+        }
+        Ok(_) => {
+            let _ = std::fs::remove_file(path);
+        }
+        Err(_) => {}
+    }
+}
+
+/// Moves the entry `keep` of the folder `from` back into `dest` when `dest` lacks it: what a
+/// commit had taken over from the old destination (a merge's shards) is never lost.
+fn rescue(from: &Path, dest: &Path, keep: Option<&str>) {
+    let Some(k) = keep else {
+        return;
+    };
+    if from.join(k).exists() && !dest.join(k).exists() {
+        let _ = std::fs::create_dir_all(dest);
+        let _ = std::fs::rename(from.join(k), dest.join(k));
+    }
+}
+
+/// Tidies up after killed runs of the destination `dest` (their process is gone): puts back
+/// a previous recording that a run killed mid-commit had moved aside (when the destination is
+/// missing), moves its entry `keep` back into the destination when a killed commit had taken
+/// it (a merge's shards), and removes their temporary folders. No complete recording, and
+/// nothing kept, is ever lost.
+pub(super) fn tidy(dest: &Path, keep: Option<&str>) {
+    let Ok((parent, name)) = parent_and_name(dest) else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(&parent) else {
         return;
     };
     let dead = |file: &str, prefix: &str| {
@@ -147,17 +203,37 @@ fn clean_stale(out: &Path, name: &str) {
                 pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
             })
     };
-    let dest = out.join(name);
+    let (mut olds, mut tmps) = (Vec::new(), Vec::new());
     for e in entries.flatten() {
         let file = e.file_name().to_string_lossy().to_string();
         if dead(&file, &format!(".{name}.tmp-")) {
-            let _ = std::fs::remove_dir_all(e.path());
+            tmps.push(e.path());
         } else if dead(&file, &format!(".{name}.old-")) {
-            if dest.exists() {
-                let _ = std::fs::remove_dir_all(e.path());
-            } else {
-                let _ = std::fs::rename(e.path(), &dest);
-            }
+            olds.push(e.path());
+        }
+    }
+    for old in olds {
+        if dest.exists() {
+            remove(&old);
+        } else {
+            let _ = std::fs::rename(&old, dest);
+        }
+    }
+    for tmp in tmps {
+        rescue(&tmp, dest, keep);
+        remove(&tmp);
+    }
+}
+
+/// Removes the temporary folder of a run being interrupted. The run's threads may still be
+/// creating files in it (its tables at the start, the scenario at the end): a file created
+/// while the folder is being emptied makes the last step fail, so it is tried again until
+/// the folder is gone (once it is, no file can be created in it).
+fn discard(tmp: &Path) {
+    for _ in 0..100 {
+        match std::fs::remove_dir_all(tmp) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => continue,
+            _ => return,
         }
     }
 }
@@ -171,9 +247,7 @@ fn install_signal_handler(phase: Arc<Mutex<Phase>>) -> anyhow::Result<()> {
             let p = phase.lock().unwrap_or_else(|p| p.into_inner());
             match &*p {
                 Phase::Done => continue, // results are in place: finish normally
-                Phase::Writing(tmp) => {
-                    let _ = std::fs::remove_dir_all(tmp);
-                }
+                Phase::Writing(tmp) => discard(tmp),
                 Phase::Preparing => {}
             }
             eprintln!(

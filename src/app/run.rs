@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::output_dir::Guard;
+use super::output_dir::{self, Guard};
 use super::viewer;
 use crate::error::UsageError;
 use crate::method::engine;
@@ -75,6 +75,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         return run_shard(args, &scenario, sh, jobs, &guard);
     }
     let dest = args.out.join(&scenario.name);
+    output_dir::tidy(&dest, None);
     if dest.exists() && !args.force {
         return Err(UsageError(format!(
             "{} already exists: pass --force to replace it, or --out DIR to write elsewhere",
@@ -82,9 +83,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let staging = guard.start(&dest)?;
+    let staging = guard.start(&dest, None)?;
     let result = run_into(&scenario, args, jobs, &staging.tmp);
-    let (outcome, elapsed) = guard.finish(&staging, None, result)?;
+    let (outcome, elapsed) = guard.finish(&staging, result)?;
     for stage in &outcome.stages {
         for (p, c) in stage.diverged() {
             eprintln!("warning: {}", outcome::describe_diverged(stage.stage, p, c));
@@ -155,6 +156,7 @@ fn run_shard(
     let range = shard::items_of(&work, sh, &args.file)?;
     let recording = args.out.join(&scenario.name);
     let dest = shard::dir_of(&recording, sh);
+    output_dir::tidy(&dest, None);
     if dest.exists() && !args.force {
         return Err(UsageError(format!(
             "{} already exists: pass --force to replace it",
@@ -162,10 +164,10 @@ fn run_shard(
         ))
         .into());
     }
-    let staging = guard.start(&dest)?;
+    let staging = guard.start(&dest, None)?;
     let start = Instant::now();
     let result = shard_into(args, scenario, &work, sh, range.clone(), jobs, &staging.tmp);
-    let n_runs = guard.finish(&staging, None, result)?;
+    let n_runs = guard.finish(&staging, result)?;
     if !args.quiet {
         println!(
             "{}: shard {}/{}: {n_runs} of {} runs (work items {}..{}) simulated and written in {:.2} s",
