@@ -14,7 +14,7 @@
 //!   the last value across, lateral offsets interpolate between long sections;
 //! - bad files: exit code 2, the file and the line or record named, no output written;
 //! - a run on a profile records the file's name, SHA-256 and lateral offset, the report names
-//!   the class and IRI, and `replay --verify` refuses a changed file;
+//!   the class and IRI, and `replay --verify` refuses a changed copy of the file;
 //! - the engine runs each speed for its own duration (the profile's length at that speed), on
 //!   its road's tape as alone;
 //! - a 10 km profile at 1 cm (1 M points) is read and classified in under a second.
@@ -869,11 +869,12 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
         .arg(&folder)
         .assert()
         .success();
-    // Changed: refused, exit 2, saying so.
-    let mut bytes = std::fs::read(road.join("pave.crg")).unwrap();
+    // The recording's copy of the road file changed: refused, exit 2, saying so.
+    let copy = folder.join("road_profile.crg");
+    let mut bytes = std::fs::read(&copy).unwrap();
     let n = bytes.len();
     bytes[n - 100] ^= 1;
-    std::fs::write(road.join("pave.crg"), &bytes).unwrap();
+    std::fs::write(&copy, &bytes).unwrap();
     let o = suspviz()
         .arg("replay")
         .arg("--verify")
@@ -886,7 +887,8 @@ fn a_run_on_a_profile_records_the_file_and_verify_refuses_a_changed_one() {
         err.contains("has changed since the run") && err.contains(&kv["suspviz.road.sha256"]),
         "{err}"
     );
-    // Gone: refused too; the report still reads.
+    // Gone, the copy and the file: refused too; the report still reads.
+    std::fs::remove_file(&copy).unwrap();
     std::fs::remove_file(road.join("pave.crg")).unwrap();
     assert_eq!(
         suspviz()

@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::output_dir::{self, Guard};
+use super::road_copy;
 use super::run::{jobs_of, print_outcome};
 use crate::method::engine::{self, MapWork};
 use crate::method::outcome::Outcome;
@@ -68,7 +69,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
 }
 
 /// The map analysed from the gathered statistics, its reference and best points traced, all
-/// written into the temporary folder `tmp`.
+/// written into the temporary folder `tmp` (with the road file, on a profile road).
 fn merge_into(
     scenario: &Scenario,
     work: MapWork,
@@ -83,6 +84,7 @@ fn merge_into(
         )
     };
     let with_ts = opts.timeseries != TimeSeries::None;
+    road_copy::keep(scenario, tmp)?;
     let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
     let mut rerun =
         RerunSink::create_streaming(tmp, scenario, with_ts, None).with_context(in_tmp)?;

@@ -9,6 +9,7 @@ mod output_dir;
 mod replay;
 mod report;
 mod road;
+mod road_copy;
 mod run;
 mod schema;
 mod viewer;

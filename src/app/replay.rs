@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
-use super::viewer;
+use super::{road_copy, viewer};
 use crate::error::UsageError;
 use crate::method::engine;
 use crate::method::outcome::Outcome;
@@ -65,31 +65,14 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Where the re-simulation finds a profile road: the very file the run read, unchanged.
+/// Where the re-simulation finds a profile road: the copy the recording keeps (or, in a
+/// recording written before copies were kept, the file the run read), the very bytes the run
+/// read (see [`road_copy::find`]).
 fn road_files(dir: &Path, stored: &Stored) -> anyhow::Result<RoadFiles> {
-    let Some(src) = stored.road.as_ref().and_then(|r| r.source.as_ref()) else {
-        return Ok(RoadFiles::Relative);
-    };
-    let now = crate::road::profile::sha256_file(&src.path).map_err(|e| {
-        UsageError(format!(
-            "{}: the road file {} the run read ({}) cannot be read: {e}",
-            dir.display(),
-            src.file,
-            src.path.display()
-        ))
-    })?;
-    if now != src.sha256 {
-        return Err(UsageError(format!(
-            "{}: the road file {} ({}) has changed since the run: its SHA-256 was {}, it is now {}; re-run the scenario",
-            dir.display(),
-            src.file,
-            src.path.display(),
-            src.sha256,
-            now
-        ))
-        .into());
+    match stored.road.as_ref().and_then(|r| r.source.as_ref()) {
+        None => Ok(RoadFiles::Relative),
+        Some(source) => Ok(RoadFiles::At(road_copy::find(dir, source)?)),
     }
-    Ok(RoadFiles::At(src.path.clone()))
 }
 
 /// Compares every re-simulated cell's indexes with the stored ones, bit for bit (a diverged

@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::output_dir::{self, Guard};
-use super::viewer;
+use super::{road_copy, viewer};
 use crate::error::UsageError;
 use crate::method::engine;
 use crate::method::outcome::{self, Outcome};
@@ -98,7 +98,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
 }
 
 /// The whole method into the temporary folder `tmp`: the Parquet tables, the Rerun
-/// recordings and the scenario text.
+/// recordings, the scenario text and, on a profile road, the road file.
 fn run_into(
     scenario: &Scenario,
     args: &RunArgs,
@@ -112,6 +112,8 @@ fn run_into(
             tmp.display()
         )
     };
+    // First the road file, as it was read, so a file changed since fails before the work.
+    road_copy::keep(scenario, tmp)?;
     let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
     let viewer = if args.spawn { viewer::start() } else { None };
     let mut rerun = RerunSink::create_streaming(tmp, scenario, with_ts, viewer.as_ref())
