@@ -358,7 +358,36 @@ struct Read {
 /// the map once. Each refusal names the shard.
 pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
     let shards = dir.join(SHARDS_DIR);
-    let entries = std::fs::read_dir(&shards).map_err(|e| {
+    let found = find_shards(dir, &shards)?;
+    let count = complete_split(dir, &shards, &found)?;
+    let read = (0..count)
+        .map(|i| read_shard(&found[&(count, i)], i, count))
+        .collect::<anyhow::Result<Vec<Read>>>()?;
+    let agreed = Agreed::of(&read)?;
+    let scenario = scenario::parse(&dir.join("scenario.toml"), &agreed.text)
+        .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
+    let work = MapWork::of(&scenario)
+        .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
+    let stats = fill_stats(dir, &scenario, &work, &read, count)?;
+    Ok(Gathered {
+        scenario,
+        work,
+        stats,
+        timeseries: agreed.timeseries,
+        decimate: agreed.decimate,
+        count,
+    })
+}
+
+/// How a shard is named in messages: `shards/I-of-N`.
+fn label(index: usize, count: usize) -> String {
+    format!("{SHARDS_DIR}/{}", Shard { index, count }.dir_name())
+}
+
+/// The shard folders under `shards`, by (count, index); anything else there is refused
+/// (hidden entries and files are skipped: a shard still being written, or not a shard).
+fn find_shards(dir: &Path, shards: &Path) -> Result<BTreeMap<(usize, usize), PathBuf>, UsageError> {
+    let entries = std::fs::read_dir(shards).map_err(|e| {
         UsageError(format!("{}: cannot read its shards ({e}): is {} a folder written by `suspviz run --shard I/N`?", shards.display(), dir.display()))
     })?;
     let mut found: BTreeMap<(usize, usize), PathBuf> = BTreeMap::new();
@@ -375,24 +404,30 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
                 return Err(UsageError(format!(
                     "{}: not a shard folder (expected I-of-N, e.g. 0-of-4); remove it",
                     e.path().display()
-                ))
-                .into());
+                )));
             }
         }
     }
+    Ok(found)
+}
+
+/// The shard count N, once the folders `found` are checked to be of one split with none of
+/// 0..N missing.
+fn complete_split(
+    dir: &Path,
+    shards: &Path,
+    found: &BTreeMap<(usize, usize), PathBuf>,
+) -> Result<usize, UsageError> {
     let counts: BTreeMap<usize, Vec<usize>> =
         found.keys().fold(BTreeMap::new(), |mut m, &(n, i)| {
             m.entry(n).or_insert_with(Vec::new).push(i);
             m
         });
-    let label =
-        |i: usize, n: usize| format!("{SHARDS_DIR}/{}", Shard { index: i, count: n }.dir_name());
     if counts.is_empty() {
         return Err(UsageError(format!(
             "{}: no shards (run `suspviz run FILE --shard I/N` first)",
             shards.display()
-        ))
-        .into());
+        )));
     }
     if counts.len() > 1 {
         let listed: Vec<String> = counts
@@ -412,8 +447,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             "{}: shards of different splits: {}; remove the stale ones",
             shards.display(),
             listed.join(" and ")
-        ))
-        .into());
+        )));
     }
     let (&count, present) = counts.iter().next().expect("one split");
     let missing: Vec<usize> = (0..count).filter(|i| !present.contains(i)).collect();
@@ -427,107 +461,131 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             dir.display(),
             missing.len(),
             names.join(", ")
-        ))
-        .into());
+        )));
     }
+    Ok(count)
+}
 
-    let mut read = Vec::with_capacity(count);
-    for i in 0..count {
-        let path = &found[&(count, i)];
-        let lbl = label(i, count);
-        let text = std::fs::read_to_string(path.join(MANIFEST)).map_err(|e| {
-            UsageError(format!(
-                "{}: no readable {MANIFEST} ({e}): not a shard written by `suspviz run --shard`",
-                path.display()
-            ))
-        })?;
-        let manifest: Manifest = serde_json::from_str(&text)
-            .map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))?;
-        if manifest.suspviz_version != VERSION {
-            return Err(UsageError(format!(
-                "{lbl} was written by suspviz {}, and this is suspviz {VERSION}: every shard and the merge must be one version (numerics may differ in the last bits); rerun it with this version",
-                manifest.suspviz_version
-            ))
-            .into());
-        }
-        if (manifest.shard, manifest.of) != (i, count) {
-            return Err(UsageError(format!(
-                "{lbl}: its {MANIFEST} says shard {}/{}: the folder was renamed; rerun it",
-                manifest.shard, manifest.of
-            ))
-            .into());
-        }
-        let t = table::read(&path.join(RUNS), RUN_COLUMNS)?;
-        let text = t.metadata.get("suspviz.scenario").cloned().ok_or_else(|| {
-            UsageError(format!(
-                "{}: no suspviz.scenario metadata",
-                path.join(RUNS).display()
-            ))
-        })?;
-        read.push(Read {
-            label: lbl,
-            manifest,
-            text,
-            rows: t.rows,
-        });
-    }
-
-    // The scenario most shards share (shard 0's on a tie); the others are foreign.
-    let mut votes: Vec<(&str, usize)> = Vec::new();
-    for r in &read {
-        match votes.iter_mut().find(|v| v.0 == r.text) {
-            Some(v) => v.1 += 1,
-            None => votes.push((&r.text, 1)),
-        }
-    }
-    let text = votes
-        .iter()
-        .max_by_key(|v| {
-            (
-                v.1,
-                std::cmp::Reverse(votes.iter().position(|w| w.0 == v.0)),
-            )
-        })
-        .expect("a shard")
-        .0
-        .to_owned();
-    let reference = read
-        .iter()
-        .find(|r| r.text == text)
-        .expect("a shard has it");
-    if let Some(foreign) = read.iter().find(|r| r.text != text) {
-        return Err(UsageError(format!(
-            "{} comes from another scenario: its scenario text ({:?}) differs from {}'s ({:?}); rerun it from the same file",
-            foreign.label, foreign.manifest.scenario_name, reference.label, reference.manifest.scenario_name
-        ))
-        .into());
-    }
-    if let Some(other) = read.iter().find(|r| {
-        (&r.manifest.timeseries, r.manifest.decimate)
-            != (&reference.manifest.timeseries, reference.manifest.decimate)
-    }) {
-        return Err(UsageError(format!(
-            "{} was run with --timeseries {} --decimate {}, {} with --timeseries {} --decimate {}: run every shard with the same options",
-            other.label, other.manifest.timeseries, other.manifest.decimate, reference.label, reference.manifest.timeseries, reference.manifest.decimate
-        ))
-        .into());
-    }
-    let timeseries = timeseries_of(&reference.manifest.timeseries).ok_or_else(|| {
+/// Reads shard `i` of `count` from its folder `path`: its manifest, checked to be of this
+/// version and this shard, and its runs with the scenario text they were run from.
+fn read_shard(path: &Path, i: usize, count: usize) -> anyhow::Result<Read> {
+    let lbl = label(i, count);
+    let text = std::fs::read_to_string(path.join(MANIFEST)).map_err(|e| {
         UsageError(format!(
-            "{}: unknown timeseries {:?}",
-            reference.label, reference.manifest.timeseries
+            "{}: no readable {MANIFEST} ({e}): not a shard written by `suspviz run --shard`",
+            path.display()
         ))
     })?;
-    let decimate = reference.manifest.decimate.max(1);
+    let manifest: Manifest = serde_json::from_str(&text)
+        .map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))?;
+    if manifest.suspviz_version != VERSION {
+        return Err(UsageError(format!(
+            "{lbl} was written by suspviz {}, and this is suspviz {VERSION}: every shard and the merge must be one version (numerics may differ in the last bits); rerun it with this version",
+            manifest.suspviz_version
+        ))
+        .into());
+    }
+    if (manifest.shard, manifest.of) != (i, count) {
+        return Err(UsageError(format!(
+            "{lbl}: its {MANIFEST} says shard {}/{}: the folder was renamed; rerun it",
+            manifest.shard, manifest.of
+        ))
+        .into());
+    }
+    let t = table::read(&path.join(RUNS), RUN_COLUMNS)?;
+    let text = t.metadata.get("suspviz.scenario").cloned().ok_or_else(|| {
+        UsageError(format!(
+            "{}: no suspviz.scenario metadata",
+            path.join(RUNS).display()
+        ))
+    })?;
+    Ok(Read {
+        label: lbl,
+        manifest,
+        text,
+        rows: t.rows,
+    })
+}
 
-    let scenario = scenario::parse(&dir.join("scenario.toml"), &text)
-        .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
-    let work = MapWork::of(&scenario)
-        .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
-    let n_runs = work.specs.len();
-    let mut stats = SweepStats::new(&scenario, n_runs);
-    let mut seen = vec![false; n_runs * scenario.speeds_kmh.len() * scenario.seeds.len()];
-    for r in &read {
+/// What every shard must share: the scenario text and the options of the run.
+struct Agreed {
+    text: String,
+    timeseries: TimeSeries,
+    decimate: usize,
+}
+
+impl Agreed {
+    /// The scenario most shards share (shard 0's on a tie): a shard from another one, or run
+    /// with other options, is refused.
+    fn of(read: &[Read]) -> Result<Self, UsageError> {
+        let mut votes: Vec<(&str, usize)> = Vec::new();
+        for r in read {
+            match votes.iter_mut().find(|v| v.0 == r.text) {
+                Some(v) => v.1 += 1,
+                None => votes.push((&r.text, 1)),
+            }
+        }
+        let text = votes
+            .iter()
+            .max_by_key(|v| {
+                (
+                    v.1,
+                    std::cmp::Reverse(votes.iter().position(|w| w.0 == v.0)),
+                )
+            })
+            .expect("a shard")
+            .0
+            .to_owned();
+        let reference = read
+            .iter()
+            .find(|r| r.text == text)
+            .expect("a shard has it");
+        if let Some(foreign) = read.iter().find(|r| r.text != text) {
+            return Err(UsageError(format!(
+                "{} comes from another scenario: its scenario text ({:?}) differs from {}'s ({:?}); rerun it from the same file",
+                foreign.label,
+                foreign.manifest.scenario_name,
+                reference.label,
+                reference.manifest.scenario_name
+            )));
+        }
+        let options = |r: &Read| (r.manifest.timeseries.clone(), r.manifest.decimate);
+        if let Some(other) = read.iter().find(|r| options(r) != options(reference)) {
+            return Err(UsageError(format!(
+                "{} was run with --timeseries {} --decimate {}, {} with --timeseries {} --decimate {}: run every shard with the same options",
+                other.label,
+                other.manifest.timeseries,
+                other.manifest.decimate,
+                reference.label,
+                reference.manifest.timeseries,
+                reference.manifest.decimate
+            )));
+        }
+        let timeseries = timeseries_of(&reference.manifest.timeseries).ok_or_else(|| {
+            UsageError(format!(
+                "{}: unknown timeseries {:?}",
+                reference.label, reference.manifest.timeseries
+            ))
+        })?;
+        Ok(Self {
+            text,
+            timeseries,
+            decimate: reference.manifest.decimate.max(1),
+        })
+    }
+}
+
+/// Every run's statistics from the shards' rows, each shard checked to hold its own items and
+/// each run to be in exactly one shard.
+fn fill_stats(
+    dir: &Path,
+    scenario: &Scenario,
+    work: &MapWork,
+    read: &[Read],
+    count: usize,
+) -> Result<SweepStats, UsageError> {
+    let mut cover = Coverage::new(scenario, work.specs.len());
+    for r in read {
         let expected = Shard {
             index: r.manifest.shard,
             count,
@@ -537,65 +595,82 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
             return Err(UsageError(format!(
                 "{}: holds items {:?}, a shard {}/{count} of this map holds {expected:?}",
                 r.label, r.manifest.items, r.manifest.shard
-            ))
-            .into());
+            )));
         }
         for row in &r.rows {
-            let speed = scenario
-                .speeds_kmh
-                .iter()
-                .position(|&v| v.to_bits() == row.speed_kmh.to_bits());
-            let seed = scenario.seeds.iter().position(|&v| v as i64 == row.seed);
-            let run = RunIndex::new(row.point as usize, row.load).position();
-            let (Some(speed), Some(seed)) = (speed, seed) else {
-                return Err(UsageError(format!(
-                    "{}: a run at {} km/h, seed {}, which the scenario does not have",
-                    r.label, row.speed_kmh, row.seed
-                ))
-                .into());
-            };
-            if row.point < 0 || run >= n_runs {
-                return Err(UsageError(format!(
-                    "{}: map point {} does not exist",
-                    r.label, row.point
-                ))
-                .into());
-            }
-            let slot = (speed * scenario.seeds.len() + seed) * n_runs + run;
-            if std::mem::replace(&mut seen[slot], true) {
-                return Err(UsageError(format!(
-                    "{}: point {} {} at {} km/h seed {} is in two shards",
-                    r.label,
-                    row.point,
-                    row.load.as_str(),
-                    row.speed_kmh,
-                    row.seed
-                ))
-                .into());
-            }
-            stats.set(speed, seed, RunIndex::at(run), row.stats());
+            cover.fill(scenario, &r.label, row)?;
         }
     }
-    if let Some(slot) = seen.iter().position(|s| !s) {
-        let (road, run) = (slot / n_runs, RunIndex::at(slot % n_runs));
-        return Err(UsageError(format!(
-            "{}: the shards lack point {} {} at {} km/h seed {}",
-            dir.display(),
-            run.point,
-            run.load.as_str(),
-            scenario.speeds_kmh[road / scenario.seeds.len()],
-            scenario.seeds[road % scenario.seeds.len()]
-        ))
-        .into());
+    cover.finish(dir, scenario)
+}
+
+/// The statistics filled so far, and which runs (per speed and seed) they cover.
+struct Coverage {
+    stats: SweepStats,
+    /// Per (speed, seed, run), speed-major.
+    seen: Vec<bool>,
+    n_runs: usize,
+}
+
+impl Coverage {
+    fn new(scenario: &Scenario, n_runs: usize) -> Self {
+        Self {
+            stats: SweepStats::new(scenario, n_runs),
+            seen: vec![false; n_runs * scenario.speeds_kmh.len() * scenario.seeds.len()],
+            n_runs,
+        }
     }
-    Ok(Gathered {
-        scenario,
-        work,
-        stats,
-        timeseries,
-        decimate,
-        count,
-    })
+
+    /// One run's row of the shard `label`: of a speed, seed and point the map has, and not
+    /// already in another shard.
+    fn fill(&mut self, scenario: &Scenario, label: &str, row: &RunRow) -> Result<(), UsageError> {
+        let speed = scenario
+            .speeds_kmh
+            .iter()
+            .position(|&v| v.to_bits() == row.speed_kmh.to_bits());
+        let seed = scenario.seeds.iter().position(|&v| v as i64 == row.seed);
+        let run = RunIndex::new(row.point as usize, row.load).position();
+        let (Some(speed), Some(seed)) = (speed, seed) else {
+            return Err(UsageError(format!(
+                "{label}: a run at {} km/h, seed {}, which the scenario does not have",
+                row.speed_kmh, row.seed
+            )));
+        };
+        if row.point < 0 || run >= self.n_runs {
+            return Err(UsageError(format!(
+                "{label}: map point {} does not exist",
+                row.point
+            )));
+        }
+        let slot = (speed * scenario.seeds.len() + seed) * self.n_runs + run;
+        if std::mem::replace(&mut self.seen[slot], true) {
+            return Err(UsageError(format!(
+                "{label}: point {} {} at {} km/h seed {} is in two shards",
+                row.point,
+                row.load.as_str(),
+                row.speed_kmh,
+                row.seed
+            )));
+        }
+        self.stats.set(speed, seed, RunIndex::at(run), row.stats());
+        Ok(())
+    }
+
+    /// The statistics, once no run of the map is missing.
+    fn finish(self, dir: &Path, scenario: &Scenario) -> Result<SweepStats, UsageError> {
+        if let Some(slot) = self.seen.iter().position(|s| !s) {
+            let (road, run) = (slot / self.n_runs, RunIndex::at(slot % self.n_runs));
+            return Err(UsageError(format!(
+                "{}: the shards lack point {} {} at {} km/h seed {}",
+                dir.display(),
+                run.point,
+                run.load.as_str(),
+                scenario.speeds_kmh[road / scenario.seeds.len()],
+                scenario.seeds[road % scenario.seeds.len()]
+            )));
+        }
+        Ok(self.stats)
+    }
 }
 
 /// A shard's folder under a recording folder.

@@ -399,21 +399,31 @@ impl PlotData {
     }
 }
 
+/// One sweep plot before its view is made: the view's key, title and origin, and what it draws.
+pub(super) struct Plot {
+    pub(super) key: String,
+    pub(super) title: String,
+    pub(super) origin: EntityPath,
+    pub(super) data: PlotData,
+}
+
+impl Plot {
+    /// Its time-series view over `xr`, the legend (if shown) in `corner`.
+    pub(super) fn view(self, xr: (i64, i64), corner: bpc::Corner2D, legend: bool) -> ViewNode {
+        ViewNode::plot(self.key, self.title, self.origin, xr, corner, legend)
+    }
+}
+
 /// Plots of one kind: the legend is shown once, in the plot and corner where it hides least.
-pub(super) fn place_legend(
-    plots: Vec<(String, String, EntityPath, PlotData)>,
-    xr: (i64, i64),
-) -> Vec<ViewNode> {
+pub(super) fn place_legend(plots: Vec<Plot>, xr: (i64, i64)) -> Vec<ViewNode> {
     let fits: Vec<(bpc::Corner2D, usize)> = plots
         .iter()
-        .map(|p| p.3.fit((xr.0 as f64, xr.1 as f64)))
+        .map(|p| p.data.fit((xr.0 as f64, xr.1 as f64)))
         .collect();
     let best = (0..fits.len()).min_by_key(|&i| fits[i].1).unwrap_or(0);
     plots
         .into_iter()
         .enumerate()
-        .map(|(i, (key, title, origin, _))| {
-            ViewNode::plot(key, title, origin, xr, fits[i].0, i == best)
-        })
+        .map(|(i, plot)| plot.view(xr, fits[i].0, i == best))
         .collect()
 }

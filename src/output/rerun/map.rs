@@ -18,6 +18,7 @@ use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, path};
 use crate::method::indexes::{INDEX_INFO, engineering_units};
 use crate::method::outcome::{Limit, MapResult, Point, Segment, StageResult};
 use crate::method::plan::{MapGrid, Param};
+use crate::scenario::Scenario;
 
 const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
 const BEST_COLOR: Rgba = [255, 60, 200, 255];
@@ -30,6 +31,8 @@ const CONTOUR_COLORS: [Rgba; 5] = [
     [255, 110, 180, 255],
     [200, 200, 80, 255],
 ];
+/// The side of the Pareto plot's square, in its 2D view's units.
+const PARETO_SIDE: f32 = 40.0;
 /// Columns between the map and its colour bar, and the bar's width.
 const GAP: usize = 2;
 const BAR: usize = 2;
@@ -104,16 +107,51 @@ fn ticks(n: usize) -> Vec<usize> {
     t
 }
 
-/// Writes the map's tab into the sweeps recording and returns its layout.
-pub(super) fn write(
-    rec: &RecordingStream,
-    st: &StageResult,
-    about: String,
-) -> anyhow::Result<Node> {
-    let m: &MapResult = st.map.as_ref().expect("a map stage carries its map");
-    let g = &m.grid;
-    let (nx, ny) = (g.nx(), g.ny());
-    let feasible: Vec<bool> = st.points.iter().map(|p| p.feasible).collect();
+/// Polylines on the canvas.
+type Strips = Vec<Vec<(f32, f32)>>;
+
+/// What every panel of the map draws over its heatmap: the grid, which points are feasible,
+/// the limits' contours and the feasible region's outline on the canvas, the axis titles.
+struct Canvas<'a> {
+    st: &'a StageResult,
+    m: &'a MapResult,
+    g: &'a MapGrid,
+    feasible: Vec<bool>,
+    contours: Vec<(Limit, Strips)>,
+    edge: Strips,
+    xlabel: String,
+    ylabel: String,
+}
+
+impl<'a> Canvas<'a> {
+    fn of(st: &'a StageResult) -> Self {
+        let m: &MapResult = st.map.as_ref().expect("a map stage carries its map");
+        let g = &m.grid;
+        let canvas = |segs: &[Segment]| -> Strips {
+            segs.iter()
+                .map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)])
+                .collect()
+        };
+        Self {
+            st,
+            m,
+            g,
+            feasible: st.points.iter().map(|p| p.feasible).collect(),
+            contours: m
+                .contours
+                .iter()
+                .map(|(l, segs)| (*l, canvas(segs)))
+                .collect(),
+            edge: canvas(&m.outline),
+            xlabel: format!("{} [{}]", g.x.as_str(), g.x.unit()),
+            ylabel: format!("{} [{}]", g.y.as_str(), g.y.unit()),
+        }
+    }
+}
+
+/// The quantities drawn over the map: the seven indexes (worst over speeds and seeds), the
+/// objective and the seeds' share.
+fn panels(st: &StageResult) -> Vec<Panel> {
     let mut panels: Vec<Panel> = INDEX_INFO
         .iter()
         .enumerate()
@@ -138,199 +176,25 @@ pub(super) fn write(
         title: "Share of seeds meeting every limit (worst speed)".into(),
         values: st.points.iter().map(|p| p.share).collect(),
     });
+    panels
+}
 
-    type Strips = Vec<Vec<(f32, f32)>>;
-    let canvas = |segs: &[Segment]| -> Strips {
-        segs.iter()
-            .map(|s| vec![at(g, s[0].0, s[0].1), at(g, s[1].0, s[1].1)])
-            .collect()
-    };
-    let contours: Vec<(Limit, Strips)> = m
-        .contours
-        .iter()
-        .map(|(l, segs)| (*l, canvas(segs)))
-        .collect();
-    let edge = canvas(&m.outline);
-    let xlabel = format!("{} [{}]", g.x.as_str(), g.x.unit());
-    let ylabel = format!("{} [{}]", g.y.as_str(), g.y.unit());
-
+/// Writes the map's tab into the sweeps recording and returns its layout.
+pub(super) fn write(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+    st: &StageResult,
+) -> anyhow::Result<Node> {
+    let canvas = Canvas::of(st);
     let mut views = Vec::new();
-    for panel in &panels {
-        let base = ["map", panel.key.as_str()];
-        let finite: Vec<f64> = panel
-            .values
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        let (lo, hi) = finite
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let (lo, hi) = if lo.is_finite() {
-            (lo, if hi > lo { hi } else { lo + 1.0 })
-        } else {
-            (0.0, 1.0)
-        };
-        // The heatmap, its colour bar beside it, one RGBA image.
-        let w = nx + GAP + BAR;
-        let mut px = vec![0u8; w * ny * 4];
-        for i in 0..nx {
-            for j in 0..ny {
-                let p = g.point(i, j);
-                let v = panel.values[p];
-                let mut c = if v.is_finite() {
-                    scale((v - lo) / (hi - lo))
-                } else {
-                    [40, 40, 40, 255]
-                };
-                if !feasible[p] {
-                    // Infeasible: dimmed.
-                    c = [
-                        (c[0] as f64 * 0.45) as u8,
-                        (c[1] as f64 * 0.45) as u8,
-                        (c[2] as f64 * 0.45) as u8,
-                        255,
-                    ];
-                }
-                let o = ((ny - 1 - j) * w + i) * 4;
-                px[o..o + 4].copy_from_slice(&c);
-            }
-        }
-        for r in 0..ny {
-            let c = scale(1.0 - r as f64 / (ny.max(2) - 1) as f64);
-            for k in 0..BAR {
-                let o = (r * w + nx + GAP + k) * 4;
-                px[o..o + 4].copy_from_slice(&c);
-            }
-        }
-        rec.log_static(
-            path(&[&base[..], &["heat"]].concat()),
-            &rerun::Image::from_rgba32(px, [w as u32, ny as u32])
-                .with_draw_order(0.0)
-                .with_magnification_filter(rerun::components::MagnificationFilter::Nearest),
-        )?;
-        // Ticks and axis titles; the colour bar's scale.
-        let mut pos = Vec::new();
-        let mut labels = Vec::new();
-        for i in ticks(nx) {
-            pos.push((i as f32 + 0.5, ny as f32 + 0.9));
-            labels.push(fmt(g.x, g.x_values[i]));
-        }
-        for j in ticks(ny) {
-            pos.push((-1.6, (ny - 1 - j) as f32 + 0.5));
-            labels.push(fmt(g.y, g.y_values[j]));
-        }
-        pos.push((nx as f32 / 2.0, ny as f32 + 2.4));
-        labels.push(format!("x: {xlabel}"));
-        pos.push((-1.6, -1.2));
-        labels.push(format!("y: {ylabel}"));
-        let bar_x = (nx + GAP + BAR) as f32 + 2.0;
-        for (k, y) in [
-            (0.0f64, ny as f32 - 0.5),
-            (0.5, ny as f32 / 2.0),
-            (1.0, 0.5),
-        ] {
-            pos.push((bar_x, y));
-            labels.push(fmt_value(lo + k * (hi - lo)));
-        }
-        rec.log_static(
-            path(&[&base[..], &["axes"]].concat()),
-            &Points2D::new(pos)
-                .with_labels(labels)
-                .with_radii([0.05])
-                .with_colors([TEXT_COLOR])
-                .with_show_labels(true)
-                .with_draw_order(30.0),
-        )?;
-        // Limits' contours.
-        for (li, (l, segs)) in contours.iter().enumerate() {
-            if segs.is_empty() {
-                continue;
-            }
-            let color = CONTOUR_COLORS
-                [Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
-            rec.log_static(
-                path(&[&base[..], &["limits", &format!("{l:?}")]].concat()),
-                &LineStrips2D::new(segs.clone())
-                    .with_colors([color])
-                    .with_radii([0.12])
-                    .with_labels([format!("{} = 0", l.short_name())])
-                    .with_draw_order(20.0),
-            )?;
-        }
-        // The feasible region's outline.
-        if !edge.is_empty() {
-            rec.log_static(
-                path(&[&base[..], &["feasible"]].concat()),
-                &LineStrips2D::new(edge.clone())
-                    .with_colors([OUTLINE_COLOR])
-                    .with_radii([0.08])
-                    .with_draw_order(18.0),
-            )?;
-        }
-        // The stages' path and choice, the map's reference and best point.
-        if let Some(q) = &m.sequential {
-            let strip: Vec<(f32, f32)> = q.path.iter().map(|&(x, y)| at(g, x, y)).collect();
-            rec.log_static(
-                path(&[&base[..], &["stages", "path"]].concat()),
-                &LineStrips2D::new([strip.clone()])
-                    .with_colors([START_COLOR])
-                    .with_radii([0.15])
-                    .with_draw_order(25.0),
-            )?;
-            let names = [
-                "initial",
-                "stage 1",
-                "stage 2",
-                "stage 3 (sequential choice)",
-            ];
-            rec.log_static(
-                path(&[&base[..], &["stages", "points"]].concat()),
-                &Points2D::new(strip.clone())
-                    .with_labels(
-                        (0..strip.len())
-                            .map(|k| names.get(k).copied().unwrap_or("stage").to_string()),
-                    )
-                    .with_colors([CHOSEN_RUN_COLOR])
-                    .with_radii([0.45])
-                    .with_draw_order(26.0),
-            )?;
-        }
-        let mut marks = vec![(st.start, "ref.", [200, 200, 200, 255])];
-        if st.any_feasible {
-            marks.push((st.chosen, "map's best", BEST_COLOR));
-        }
-        for (k, (p, label, color)) in marks.into_iter().enumerate() {
-            let (i, j) = g.xy(p);
-            rec.log_static(
-                path(&[&base[..], &[if k == 0 { "reference" } else { "best" }]].concat()),
-                &Points2D::new([(i as f32 + 0.5, (ny - 1 - j) as f32 + 0.5)])
-                    .with_labels([label])
-                    .with_colors([color])
-                    .with_radii([if k == 0 { 0.4 } else { 0.7 }])
-                    .with_draw_order(27.0),
-            )?;
-        }
-        let bounds = dt::Range2D {
-            x_range: [-4.0, (nx + GAP + BAR) as f64 + 6.0].into(),
-            y_range: [-2.5, ny as f64 + 4.0].into(),
-        };
-        let view = Node::view(
-            format!("sweeps/map/{}", panel.key),
-            "2D",
-            panel.title.clone(),
-            path(&base),
-        )
-        .with_property(
-            "VisualBounds2D",
-            &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
-        );
-        views.push(Node::View(view));
+    for panel in &panels(st) {
+        views.push(Node::View(write_panel(rec, &canvas, panel)?));
     }
-    views.push(Node::View(pareto(rec, st, m)?));
-    rec.log_static(path(&["map", "about"]), &TextDocument::from_markdown(about))?;
+    views.push(Node::View(pareto(rec, st, canvas.m)?));
+    rec.log_static(
+        path(&["map", "about"]),
+        &TextDocument::from_markdown(header(scenario, st)),
+    )?;
     let about = Node::view(
         "sweeps/map/about".into(),
         "TextDocument",
@@ -345,10 +209,239 @@ pub(super) fn write(
     );
     Ok(Node::vertical(
         "sweeps/map".into(),
-        format!("Map · {xlabel} × {ylabel}"),
+        format!("Map · {} × {}", canvas.xlabel, canvas.ylabel),
         vec![Node::View(about), grid],
         vec![1.0, 13.0],
     ))
+}
+
+/// One panel (`/map/<key>`): the heatmap and its colour bar, the axes, the contours, the
+/// outline, the stages' path and the marked points; and its 2D view.
+fn write_panel(
+    rec: &RecordingStream,
+    canvas: &Canvas,
+    panel: &Panel,
+) -> anyhow::Result<super::blueprint::ViewNode> {
+    let base = ["map", panel.key.as_str()];
+    let (nx, ny) = (canvas.g.nx(), canvas.g.ny());
+    let (lo, hi) = value_range(&panel.values);
+    write_heatmap(rec, canvas, &base, &panel.values, (lo, hi))?;
+    write_axes(rec, canvas, &base, (lo, hi))?;
+    write_contours(rec, canvas, &base)?;
+    // The feasible region's outline.
+    if !canvas.edge.is_empty() {
+        rec.log_static(
+            path(&[&base[..], &["feasible"]].concat()),
+            &LineStrips2D::new(canvas.edge.clone())
+                .with_colors([OUTLINE_COLOR])
+                .with_radii([0.08])
+                .with_draw_order(18.0),
+        )?;
+    }
+    write_stages(rec, canvas, &base)?;
+    write_marked_points(rec, canvas, &base)?;
+    let bounds = dt::Range2D {
+        x_range: [-4.0, (nx + GAP + BAR) as f64 + 6.0].into(),
+        y_range: [-2.5, ny as f64 + 4.0].into(),
+    };
+    Ok(Node::view(
+        format!("sweeps/map/{}", panel.key),
+        "2D",
+        panel.title.clone(),
+        path(&base),
+    )
+    .with_property(
+        "VisualBounds2D",
+        &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
+    ))
+}
+
+/// The colour scale's ends: the finite values' range (at least 1 wide where all are equal).
+fn value_range(values: &[f64]) -> (f64, f64) {
+    let (lo, hi) = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() {
+        (lo, if hi > lo { hi } else { lo + 1.0 })
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// The heatmap, its colour bar beside it, one RGBA image (infeasible cells dimmed).
+fn write_heatmap(
+    rec: &RecordingStream,
+    canvas: &Canvas,
+    base: &[&str],
+    values: &[f64],
+    (lo, hi): (f64, f64),
+) -> anyhow::Result<()> {
+    let g = canvas.g;
+    let (nx, ny) = (g.nx(), g.ny());
+    let w = nx + GAP + BAR;
+    let mut px = vec![0u8; w * ny * 4];
+    for i in 0..nx {
+        for j in 0..ny {
+            let p = g.point(i, j);
+            let v = values[p];
+            let mut c = if v.is_finite() {
+                scale((v - lo) / (hi - lo))
+            } else {
+                [40, 40, 40, 255]
+            };
+            if !canvas.feasible[p] {
+                // Infeasible: dimmed.
+                c = [
+                    (c[0] as f64 * 0.45) as u8,
+                    (c[1] as f64 * 0.45) as u8,
+                    (c[2] as f64 * 0.45) as u8,
+                    255,
+                ];
+            }
+            let o = ((ny - 1 - j) * w + i) * 4;
+            px[o..o + 4].copy_from_slice(&c);
+        }
+    }
+    for r in 0..ny {
+        let c = scale(1.0 - r as f64 / (ny.max(2) - 1) as f64);
+        for k in 0..BAR {
+            let o = (r * w + nx + GAP + k) * 4;
+            px[o..o + 4].copy_from_slice(&c);
+        }
+    }
+    rec.log_static(
+        path(&[base, &["heat"]].concat()),
+        &rerun::Image::from_rgba32(px, [w as u32, ny as u32])
+            .with_draw_order(0.0)
+            .with_magnification_filter(rerun::components::MagnificationFilter::Nearest),
+    )?;
+    Ok(())
+}
+
+/// Ticks and axis titles; the colour bar's scale.
+fn write_axes(
+    rec: &RecordingStream,
+    canvas: &Canvas,
+    base: &[&str],
+    (lo, hi): (f64, f64),
+) -> anyhow::Result<()> {
+    let g = canvas.g;
+    let (nx, ny) = (g.nx(), g.ny());
+    let mut pos = Vec::new();
+    let mut labels = Vec::new();
+    for i in ticks(nx) {
+        pos.push((i as f32 + 0.5, ny as f32 + 0.9));
+        labels.push(fmt(g.x, g.x_values[i]));
+    }
+    for j in ticks(ny) {
+        pos.push((-1.6, (ny - 1 - j) as f32 + 0.5));
+        labels.push(fmt(g.y, g.y_values[j]));
+    }
+    pos.push((nx as f32 / 2.0, ny as f32 + 2.4));
+    labels.push(format!("x: {}", canvas.xlabel));
+    pos.push((-1.6, -1.2));
+    labels.push(format!("y: {}", canvas.ylabel));
+    let bar_x = (nx + GAP + BAR) as f32 + 2.0;
+    for (k, y) in [
+        (0.0f64, ny as f32 - 0.5),
+        (0.5, ny as f32 / 2.0),
+        (1.0, 0.5),
+    ] {
+        pos.push((bar_x, y));
+        labels.push(fmt_value(lo + k * (hi - lo)));
+    }
+    rec.log_static(
+        path(&[base, &["axes"]].concat()),
+        &Points2D::new(pos)
+            .with_labels(labels)
+            .with_radii([0.05])
+            .with_colors([TEXT_COLOR])
+            .with_show_labels(true)
+            .with_draw_order(30.0),
+    )?;
+    Ok(())
+}
+
+/// Where each limit's margin crosses zero, one colour per limit.
+fn write_contours(rec: &RecordingStream, canvas: &Canvas, base: &[&str]) -> anyhow::Result<()> {
+    for (li, (l, segs)) in canvas.contours.iter().enumerate() {
+        if segs.is_empty() {
+            continue;
+        }
+        let color = CONTOUR_COLORS
+            [Limit::ALL.iter().position(|a| a == l).unwrap_or(li) % CONTOUR_COLORS.len()];
+        rec.log_static(
+            path(&[base, &["limits", &format!("{l:?}")]].concat()),
+            &LineStrips2D::new(segs.clone())
+                .with_colors([color])
+                .with_radii([0.12])
+                .with_labels([format!("{} = 0", l.short_name())])
+                .with_draw_order(20.0),
+        )?;
+    }
+    Ok(())
+}
+
+/// With `[matching]`: the stages' path over the map and their points.
+fn write_stages(rec: &RecordingStream, canvas: &Canvas, base: &[&str]) -> anyhow::Result<()> {
+    let Some(q) = &canvas.m.sequential else {
+        return Ok(());
+    };
+    let strip: Vec<(f32, f32)> = q.path.iter().map(|&(x, y)| at(canvas.g, x, y)).collect();
+    rec.log_static(
+        path(&[base, &["stages", "path"]].concat()),
+        &LineStrips2D::new([strip.clone()])
+            .with_colors([START_COLOR])
+            .with_radii([0.15])
+            .with_draw_order(25.0),
+    )?;
+    let names = [
+        "initial",
+        "stage 1",
+        "stage 2",
+        "stage 3 (sequential choice)",
+    ];
+    rec.log_static(
+        path(&[base, &["stages", "points"]].concat()),
+        &Points2D::new(strip.clone())
+            .with_labels(
+                (0..strip.len()).map(|k| names.get(k).copied().unwrap_or("stage").to_string()),
+            )
+            .with_colors([CHOSEN_RUN_COLOR])
+            .with_radii([0.45])
+            .with_draw_order(26.0),
+    )?;
+    Ok(())
+}
+
+/// The map's reference point and, when any point is feasible, its best.
+fn write_marked_points(
+    rec: &RecordingStream,
+    canvas: &Canvas,
+    base: &[&str],
+) -> anyhow::Result<()> {
+    let (st, g) = (canvas.st, canvas.g);
+    let ny = g.ny();
+    let mut marks = vec![(st.start, "ref.", [200, 200, 200, 255])];
+    if st.any_feasible {
+        marks.push((st.chosen, "map's best", BEST_COLOR));
+    }
+    for (k, (p, label, color)) in marks.into_iter().enumerate() {
+        let (i, j) = g.xy(p);
+        rec.log_static(
+            path(&[base, &[if k == 0 { "reference" } else { "best" }]].concat()),
+            &Points2D::new([(i as f32 + 0.5, (ny - 1 - j) as f32 + 0.5)])
+                .with_labels([label])
+                .with_colors([color])
+                .with_radii([if k == 0 { 0.4 } else { 0.7 }])
+                .with_draw_order(27.0),
+        )?;
+    }
+    Ok(())
 }
 
 /// Ride comfort (x) against road holding (y) of the feasible points, the front highlighted.
@@ -357,7 +450,6 @@ fn pareto(
     st: &StageResult,
     m: &MapResult,
 ) -> anyhow::Result<super::blueprint::ViewNode> {
-    const SIDE: f32 = 40.0;
     let feasible: Vec<&Point> = st.points.iter().filter(|p| p.feasible).collect();
     let base = ["map", "pareto"];
     let (mut x0, mut x1, mut y0, mut y1) = (
@@ -385,8 +477,8 @@ fn pareto(
     let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
     let at = |p: &Point| {
         (
-            ((p.comfort() - x0) / (x1 - x0)) as f32 * SIDE,
-            SIDE - ((p.road_holding() - y0) / (y1 - y0)) as f32 * SIDE,
+            ((p.comfort() - x0) / (x1 - x0)) as f32 * PARETO_SIDE,
+            PARETO_SIDE - ((p.road_holding() - y0) / (y1 - y0)) as f32 * PARETO_SIDE,
         )
     };
     rec.log_static(
@@ -422,31 +514,10 @@ fn pareto(
                 .with_draw_order(25.0),
         )?;
     }
-    let mut pos = Vec::new();
-    let mut labels = Vec::new();
-    for k in 0..5 {
-        let f = k as f64 / 4.0;
-        pos.push((f as f32 * SIDE, SIDE + 1.5));
-        labels.push(format!("{:.3}", x0 + f * (x1 - x0)));
-        pos.push((-3.0, SIDE - f as f32 * SIDE));
-        labels.push(format!("{:.3}", y0 + f * (y1 - y0)));
-    }
-    pos.push((SIDE / 2.0, SIDE + 3.5));
-    labels.push("x: ride comfort (mean of normalised Index1, Index2)".into());
-    pos.push((0.0, -2.0));
-    labels.push("y: road holding (normalised Index3)".into());
-    rec.log_static(
-        path(&[&base[..], &["axes"]].concat()),
-        &Points2D::new(pos)
-            .with_labels(labels)
-            .with_radii([0.05])
-            .with_colors([TEXT_COLOR])
-            .with_show_labels(true)
-            .with_draw_order(30.0),
-    )?;
+    write_pareto_axes(rec, &base, ((x0, x1), (y0, y1)))?;
     let bounds = dt::Range2D {
-        x_range: [-6.0, SIDE as f64 + 4.0].into(),
-        y_range: [-4.0, SIDE as f64 + 5.0].into(),
+        x_range: [-6.0, PARETO_SIDE as f64 + 4.0].into(),
+        y_range: [-4.0, PARETO_SIDE as f64 + 5.0].into(),
     };
     Ok(Node::view(
         "sweeps/map/pareto".into(),
@@ -462,4 +533,73 @@ fn pareto(
         "VisualBounds2D",
         &bpa::VisualBounds2D::new(bpc::VisualBounds2D(bounds)),
     ))
+}
+
+/// The Pareto plot's ticks and axis titles, over the comfort range `x` and the road-holding
+/// range `y`.
+fn write_pareto_axes(
+    rec: &RecordingStream,
+    base: &[&str],
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+) -> anyhow::Result<()> {
+    let mut pos = Vec::new();
+    let mut labels = Vec::new();
+    for k in 0..5 {
+        let f = k as f64 / 4.0;
+        pos.push((f as f32 * PARETO_SIDE, PARETO_SIDE + 1.5));
+        labels.push(format!("{:.3}", x0 + f * (x1 - x0)));
+        pos.push((-3.0, PARETO_SIDE - f as f32 * PARETO_SIDE));
+        labels.push(format!("{:.3}", y0 + f * (y1 - y0)));
+    }
+    pos.push((PARETO_SIDE / 2.0, PARETO_SIDE + 3.5));
+    labels.push("x: ride comfort (mean of normalised Index1, Index2)".into());
+    pos.push((0.0, -2.0));
+    labels.push("y: road holding (normalised Index3)".into());
+    rec.log_static(
+        path(&[base, &["axes"]].concat()),
+        &Points2D::new(pos)
+            .with_labels(labels)
+            .with_radii([0.05])
+            .with_colors([TEXT_COLOR])
+            .with_show_labels(true)
+            .with_draw_order(30.0),
+    )?;
+    Ok(())
+}
+
+/// The line above the map: grid, fixed parameter, feasible share, best point, the stages.
+fn header(s: &Scenario, st: &StageResult) -> String {
+    let r = crate::report::map_report(s, st);
+    let best = match &r.best {
+        Some(b) => format!(
+            "map's best (pink) **{:.1} N/mm, {:.2} / {:.2} N·s/mm**, objective {:.4}",
+            b.stiffness_n_per_mm,
+            b.tension_damping_ns_per_mm,
+            b.compression_damping_ns_per_mm,
+            b.objective
+        ),
+        None => format!(
+            "**no feasible point** (binding: {})",
+            r.binding_limit.map_or("-", |l| l.describe())
+        ),
+    };
+    let seq = r.sequential.as_ref().map_or(String::new(), |q| {
+        let d = q.best_vs_sequential_percent.map_or(String::new(), |d| {
+            format!(": the map's best is {d:+.2} % on the objective")
+        });
+        format!(
+            " The stages' path is in blue, their choice (orange, last) has objective {:.4}{d}.",
+            q.objective
+        )
+    });
+    format!(
+        "**Map** {} × {} points at {} {:.3} {}: **{:.1} %** feasible (white outline; infeasible cells dimmed; at least {:.0} % of the seeds at each speed); {best}. Contours: each limit's margin = 0.{seq}",
+        r.x_values.len(),
+        r.y_values.len(),
+        r.fixed,
+        r.fixed_value,
+        r.fixed_unit,
+        100.0 * r.feasible_fraction,
+        100.0 * r.feasible_share_required
+    )
 }

@@ -59,7 +59,10 @@
 //! design; `timeseries` the time series; `replay` the animated quarter car.
 
 mod blueprint;
+mod design;
 mod map;
+mod modes;
+mod plot;
 mod replay;
 mod road;
 mod style;

@@ -14,12 +14,12 @@ use std::path::Path;
 use anyhow::Context;
 use rerun::components::MarkerShape;
 use rerun::external::re_sdk_types::blueprint::components as bpc;
-use rerun::{RecordingStreamBuilder, Scalars, TimeColumn};
+use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn};
 
 use super::blueprint::{Node, ViewNode, send_blueprint};
 use super::style::{fnv, path, send_points_style, send_series_style};
 use super::{any_values, floats, strings};
-use crate::road::roughness::Described;
+use crate::road::roughness::{Described, Fit, Psd};
 use crate::road::{Grade, N0_PER_M};
 
 pub const ROAD_APP: &str = "suspviz-road";
@@ -29,10 +29,12 @@ const MAX_PSD_PER_M: f64 = 10.0;
 /// Most profile rows written (a longer profile is decimated for the plot only).
 const MAX_PROFILE_ROWS: usize = 200_000;
 
+/// A spatial frequency on the timeline: 1000·log10(n).
 fn key(n: f64) -> i64 {
     (1000.0 * n.log10()).round() as i64
 }
 
+/// Writes `road.rrd`: the profile, the PSD against the ISO 8608 classes, the layout.
 pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     let id = format!("suspviz-road-{:08x}", fnv(&d.title, 0) as u32);
     let rec = RecordingStreamBuilder::new(ROAD_APP)
@@ -41,6 +43,24 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         .recording_name(d.title.clone())
         .save(file)
         .with_context(|| format!("cannot create {}", file.display()))?;
+    send_properties(&rec, d)?;
+    let px = write_profile(&rec, d)?;
+    let psd = PsdRange::of(d);
+    if let Some(p) = &d.psd {
+        write_welch(&rec, p, &psd)?;
+    }
+    if let Some(f) = &d.fit {
+        write_fit(&rec, f, &psd)?;
+    }
+    write_classes(&rec, &psd)?;
+    send_layout(&rec, &id, px, (key(psd.lo), key(psd.hi)))?;
+    rec.flush_blocking()
+        .with_context(|| format!("cannot write {}", file.display()))?;
+    Ok(())
+}
+
+/// The properties `road` (the description) and `suspviz` (the version).
+fn send_properties(rec: &RecordingStream, d: &Described) -> anyhow::Result<()> {
     let s = &d.summary;
     let mut props = vec![
         strings("title", &d.title),
@@ -63,8 +83,12 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         "suspviz",
         &any_values(vec![strings("version", crate::output::VERSION)])?,
     )?;
+    Ok(())
+}
 
-    // The profile.
+/// The profile (`/profile`): elevation and the road under the tire, mm, at the distance in
+/// mm; returns the view's x range.
+fn write_profile(rec: &RecordingStream, d: &Described) -> anyhow::Result<(i64, i64)> {
     let step = d.z_m.len().div_ceil(MAX_PROFILE_ROWS).max(1);
     let idx: Vec<usize> = (0..d.z_m.len()).step_by(step).collect();
     let xs: Vec<i64> = idx
@@ -77,7 +101,7 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         .collect();
     let p = path(&["profile"]);
     send_series_style(
-        &rec,
+        rec,
         &p,
         &["elevation (mm)".into(), "under the tire (mm)".into()],
         &[[165, 165, 165, 255], [255, 150, 40, 255]],
@@ -89,97 +113,122 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         [TimeColumn::new_sequence(ROAD_TIMELINE, xs.clone())],
         Scalars::new(vals).columns(std::iter::repeat_n(2, xs.len()))?,
     )?;
-    let px = (0, xs.last().copied().unwrap_or(1).max(1));
+    Ok((0, xs.last().copied().unwrap_or(1).max(1)))
+}
 
-    // The PSD, log–log.
-    // From ISO 8608's lowest band (or the lowest bin) to 10 cycle/m (or the highest bin).
-    let (lo, hi) = (
-        0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])),
-        d.psd.as_ref().map_or(2.83, |p| {
-            p.n_per_m.last().copied().unwrap_or(2.83).min(MAX_PSD_PER_M)
-        }),
-    );
-    let fx = (key(lo), key(hi));
-    if let Some(psd) = &d.psd {
-        let mut rows: Vec<(i64, f64, usize)> = Vec::new();
-        for (&n, &g) in psd.n_per_m.iter().zip(&psd.g_m3).filter(|(n, _)| **n <= hi) {
-            let k = key(n);
-            match rows.last_mut() {
-                Some(r) if r.0 == k => {
-                    r.1 += g;
-                    r.2 += 1;
-                }
-                _ => rows.push((k, g, 1)),
-            }
+/// The spatial frequencies the PSD plot spans, cycle/m: from ISO 8608's lowest band (or the
+/// lowest bin) to 10 cycle/m (or the highest bin).
+struct PsdRange {
+    lo: f64,
+    hi: f64,
+}
+
+impl PsdRange {
+    fn of(d: &Described) -> Self {
+        Self {
+            lo: 0.011f64.min(d.psd.as_ref().map_or(0.011, |p| p.n_per_m[0])),
+            hi: d.psd.as_ref().map_or(2.83, |p| {
+                p.n_per_m.last().copied().unwrap_or(2.83).min(MAX_PSD_PER_M)
+            }),
         }
-        let p = path(&["psd", "welch"]);
-        send_series_style(
-            &rec,
-            &p,
-            &["Welch PSD".into()],
-            &[[165, 165, 165, 255]],
-            1.0,
-            None,
-        )?;
-        let (k, v): (Vec<i64>, Vec<f64>) = rows
-            .iter()
-            .filter(|r| r.1 > 0.0)
-            .map(|r| (r.0, (r.1 / r.2 as f64).log10()))
-            .unzip();
-        rec.send_columns(
-            p,
-            [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
-            Scalars::new(v).columns_of_unit_batches()?,
-        )?;
     }
-    if let Some(f) = &d.fit {
-        let p = path(&["psd", "bands"]);
-        send_points_style(
-            &rec,
-            &p,
-            &["third-octave bands".into()],
-            &[[90, 150, 240, 255]],
-            MarkerShape::Circle,
-            5.0,
-        )?;
-        send_series_style(
-            &rec,
-            &p,
-            &["third-octave bands".into()],
-            &[[90, 150, 240, 255]],
-            1.0,
-            None,
-        )?;
-        let (k, v): (Vec<i64>, Vec<f64>) = f
-            .bands
-            .iter()
-            .map(|b| (key(b.center_per_m), b.gd_m3.log10()))
-            .unzip();
-        rec.send_columns(
-            p,
-            [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
-            Scalars::new(v).columns_of_unit_batches()?,
-        )?;
-        let p = path(&["psd", "fit"]);
-        send_series_style(
-            &rec,
-            &p,
-            &[format!("fit, w = 2: class {}", f.class.as_str())],
-            &[[255, 150, 40, 255]],
-            2.5,
-            None,
-        )?;
-        let ends = [lo, hi];
-        rec.send_columns(
-            p,
-            [TimeColumn::new_sequence(
-                ROAD_TIMELINE,
-                ends.map(key).to_vec(),
-            )],
-            Scalars::new(ends.map(|n| (f.gd_n0_m3 * (n / N0_PER_M).powi(-2)).log10()))
-                .columns_of_unit_batches()?,
-        )?;
+
+    /// Both ends on the timeline.
+    fn ends(&self) -> Vec<i64> {
+        [self.lo, self.hi].map(key).to_vec()
     }
+}
+
+/// The Welch bins up to the range's end (`/psd/welch`), averaged per timeline step, log10.
+fn write_welch(rec: &RecordingStream, psd: &Psd, range: &PsdRange) -> anyhow::Result<()> {
+    let mut rows: Vec<(i64, f64, usize)> = Vec::new();
+    for (&n, &g) in psd
+        .n_per_m
+        .iter()
+        .zip(&psd.g_m3)
+        .filter(|(n, _)| **n <= range.hi)
+    {
+        let k = key(n);
+        match rows.last_mut() {
+            Some(r) if r.0 == k => {
+                r.1 += g;
+                r.2 += 1;
+            }
+            _ => rows.push((k, g, 1)),
+        }
+    }
+    let p = path(&["psd", "welch"]);
+    send_series_style(
+        rec,
+        &p,
+        &["Welch PSD".into()],
+        &[[165, 165, 165, 255]],
+        1.0,
+        None,
+    )?;
+    let (k, v): (Vec<i64>, Vec<f64>) = rows
+        .iter()
+        .filter(|r| r.1 > 0.0)
+        .map(|r| (r.0, (r.1 / r.2 as f64).log10()))
+        .unzip();
+    rec.send_columns(
+        p,
+        [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
+        Scalars::new(v).columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// The third-octave averages fitted (`/psd/bands`) and the w = 2 line (`/psd/fit`).
+fn write_fit(rec: &RecordingStream, f: &Fit, range: &PsdRange) -> anyhow::Result<()> {
+    let p = path(&["psd", "bands"]);
+    send_points_style(
+        rec,
+        &p,
+        &["third-octave bands".into()],
+        &[[90, 150, 240, 255]],
+        MarkerShape::Circle,
+        5.0,
+    )?;
+    send_series_style(
+        rec,
+        &p,
+        &["third-octave bands".into()],
+        &[[90, 150, 240, 255]],
+        1.0,
+        None,
+    )?;
+    let (k, v): (Vec<i64>, Vec<f64>) = f
+        .bands
+        .iter()
+        .map(|b| (key(b.center_per_m), b.gd_m3.log10()))
+        .unzip();
+    rec.send_columns(
+        p,
+        [TimeColumn::new_sequence(ROAD_TIMELINE, k)],
+        Scalars::new(v).columns_of_unit_batches()?,
+    )?;
+    let p = path(&["psd", "fit"]);
+    send_series_style(
+        rec,
+        &p,
+        &[format!("fit, w = 2: class {}", f.class.as_str())],
+        &[[255, 150, 40, 255]],
+        2.5,
+        None,
+    )?;
+    let ends = [range.lo, range.hi];
+    rec.send_columns(
+        p,
+        [TimeColumn::new_sequence(ROAD_TIMELINE, range.ends())],
+        Scalars::new(ends.map(|n| (f.gd_n0_m3 * (n / N0_PER_M).powi(-2)).log10()))
+            .columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}
+
+/// The ISO 8608 class boundaries A/B … G/H as straight lines (`/psd/classes`).
+fn write_classes(rec: &RecordingStream, range: &PsdRange) -> anyhow::Result<()> {
     let p = path(&["psd", "classes"]);
     let names: Vec<String> = Grade::ALL[..7]
         .iter()
@@ -194,8 +243,8 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
             )
         })
         .collect();
-    send_series_style(&rec, &p, &names, &colors, 1.0, None)?;
-    let ends = [lo, hi];
+    send_series_style(rec, &p, &names, &colors, 1.0, None)?;
+    let ends = [range.lo, range.hi];
     let vals: Vec<f64> = ends
         .iter()
         .flat_map(|&n| {
@@ -206,13 +255,19 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
         .collect();
     rec.send_columns(
         p,
-        [TimeColumn::new_sequence(
-            ROAD_TIMELINE,
-            ends.map(key).to_vec(),
-        )],
+        [TimeColumn::new_sequence(ROAD_TIMELINE, range.ends())],
         Scalars::new(vals).columns(std::iter::repeat_n(7, 2))?,
     )?;
+    Ok(())
+}
 
+/// The layout: the profile above the PSD, each over its own x range.
+fn send_layout(
+    rec: &RecordingStream,
+    id: &str,
+    px: (i64, i64),
+    fx: (i64, i64),
+) -> anyhow::Result<()> {
     let views = vec![
         Node::View(ViewNode::plot(
             "road/profile".into(),
@@ -233,13 +288,10 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     ];
     let root = Node::grid("road-root".into(), "suspviz road", views, 1);
     send_blueprint(
-        &rec,
+        rec,
         ROAD_APP,
         &format!("{id}-blueprint"),
         &root,
         ROAD_TIMELINE,
-    )?;
-    rec.flush_blocking()
-        .with_context(|| format!("cannot write {}", file.display()))?;
-    Ok(())
+    )
 }

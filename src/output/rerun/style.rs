@@ -4,7 +4,8 @@ use rerun::components::MarkerShape;
 use rerun::{EntityPath, EntityPathPart, RecordingStream, SeriesLines, SeriesPoints};
 
 use crate::method::outcome::Range;
-use crate::method::plan::Stage;
+use crate::method::plan::{Role, Stage};
+use crate::output::TraceRun;
 use crate::vehicle::Suspension;
 
 pub(super) type Rgba = [u8; 4];
@@ -154,6 +155,35 @@ pub(super) fn capitalise(s: &str) -> String {
 
 pub(super) fn limit_name(l: Option<crate::method::outcome::Limit>) -> &'static str {
     l.map_or("grid end", |l| l.short_name())
+}
+
+/// How a traced run is named in legends: its role and its design.
+pub(super) fn role_label(r: &TraceRun) -> String {
+    let role = match r.role {
+        Role::StartChosen => "start = chosen".to_string(),
+        Role::Other => format!("point {}", r.point),
+        other => other.as_str().to_string(),
+    };
+    if r.stage == Stage::Design {
+        let s = &r.suspension;
+        format!(
+            "design ({:.0} N/mm, {:.2} / {:.2} N·s/mm)",
+            s.stiffness_n_per_m / 1e3,
+            s.tension_damping_ns_per_m / 1e3,
+            s.compression_damping_ns_per_m / 1e3
+        )
+    } else {
+        format!("{role} ({})", value_label(r.stage, &r.suspension))
+    }
+}
+
+/// A traced run's colour: blue the start, orange the choice, else by its place `i` of `n`.
+pub(super) fn role_color(r: &TraceRun, i: usize, n: usize) -> Rgba {
+    match r.role {
+        Role::Start => START_COLOR,
+        Role::Chosen | Role::StartChosen => CHOSEN_RUN_COLOR,
+        Role::Other => speed_color(i, n),
+    }
 }
 
 pub(super) fn send_series_style(

@@ -16,8 +16,8 @@ use rerun::{EntityPath, RecordingStream, Scalars, SerializedComponentBatch, Time
 use super::blueprint::{Node, ViewNode, send_blueprint};
 use super::replay::{self, Replay};
 use super::style::{
-    CHOSEN_RUN_COLOR, LIMIT_COLOR, ROAD_COLOR, Rgba, START_COLOR, capitalise, lighten, path,
-    send_series_style, speed_color, speed_tag, speed_title, value_label,
+    LIMIT_COLOR, ROAD_COLOR, Rgba, capitalise, lighten, path, role_color, role_label,
+    send_series_style, speed_tag, speed_title,
 };
 use super::{TIME_TIMELINE, TIMESERIES_APP};
 use crate::method::plan::{Role, Stage};
@@ -107,33 +107,6 @@ fn run_leaf(runs: &[TraceRun]) -> Option<String> {
         let lo = runs.iter().map(|r| r.point).min().unwrap_or(0);
         let hi = runs.iter().map(|r| r.point).max().unwrap_or(0);
         Some(format!("p{lo:02}-{hi:02}"))
-    }
-}
-
-pub(super) fn role_label(r: &TraceRun) -> String {
-    let role = match r.role {
-        Role::StartChosen => "start = chosen".to_string(),
-        Role::Other => format!("point {}", r.point),
-        other => other.as_str().to_string(),
-    };
-    if r.stage == Stage::Design {
-        let s = &r.suspension;
-        format!(
-            "design ({:.0} N/mm, {:.2} / {:.2} N·s/mm)",
-            s.stiffness_n_per_m / 1e3,
-            s.tension_damping_ns_per_m / 1e3,
-            s.compression_damping_ns_per_m / 1e3
-        )
-    } else {
-        format!("{role} ({})", value_label(r.stage, &r.suspension))
-    }
-}
-
-pub(super) fn role_color(r: &TraceRun, i: usize, n: usize) -> Rgba {
-    match r.role {
-        Role::Start => START_COLOR,
-        Role::Chosen | Role::StartChosen => CHOSEN_RUN_COLOR,
-        Role::Other => speed_color(i, n),
     }
 }
 
@@ -384,12 +357,14 @@ impl Ts {
         }
         grp.replay.write(
             &self.rec,
-            &self.vehicle,
-            &grp.runs,
-            grp.stage,
-            grp.speed_kmh,
-            grp.seed,
-            self.n_seeds,
+            &replay::Group {
+                vehicle: &self.vehicle,
+                runs: &grp.runs,
+                stage: grp.stage,
+                speed_kmh: grp.speed_kmh,
+                seed: grp.seed,
+                n_seeds: self.n_seeds,
+            },
         )
     }
 
