@@ -55,8 +55,11 @@
 //!
 //! The files of this folder, by what they draw: this one opens the streams and writes the
 //! recording properties; `style` holds the colours, markers, names and ids; `blueprint` the
-//! hand-written layouts and the legend placement; `sweeps` the stage tabs and the chosen
-//! design; `timeseries` the time series; `replay` the animated quarter car.
+//! hand-written layouts and the legend placement; `sweeps` the stage tabs (their Index plots
+//! and the layout of every tab), drawn with `plot` (a stage's x axis, the feasible band, the
+//! chosen marks), `modes` the frequency plots of a stage, `map` the map's tab, `design` the
+//! chosen design's tab; `timeseries` the time series; `replay` the animated quarter car; `road`
+//! the `road.rrd` of `suspviz road --out`.
 
 mod blueprint;
 mod design;
