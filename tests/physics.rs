@@ -441,11 +441,11 @@ fn road_psd_matches_iso_8608() {
                 .collect();
             for b in 0..8 {
                 let (mut s, mut ref_, mut n) = (0.0, 0.0, 0);
-                for k in 1..seg / 2 {
+                for (k, p) in psd.iter().enumerate().take(seg / 2).skip(1) {
                     let f = k as f64 * fs / seg as f64;
                     let nn = f / v;
                     if nn >= edges[b] && nn < edges[b + 1] {
-                        s += psd[k] / count * v;
+                        s += p / count * v;
                         ref_ += grade.spatial_psd_m3(nn);
                         n += 1;
                     }

@@ -495,7 +495,8 @@ enum Msg {
         seed: u64,
         runs: Vec<TraceRun>,
         block: Arc<TraceBlock>,
-        corner: crate::vehicle::corner::Corner,
+        /// Boxed: the corner's stop tables would make every message as large.
+        corner: Box<crate::vehicle::corner::Corner>,
     },
     /// The stage is done: write the open group.
     Flush,
@@ -531,7 +532,7 @@ impl TsThread {
                             seed,
                             runs: &runs,
                             block: &block,
-                            corner,
+                            corner: *corner,
                         })?,
                         Msg::Flush => ts.flush()?,
                     }
@@ -551,7 +552,7 @@ impl TsThread {
             seed: g.seed,
             runs: g.runs.to_vec(),
             block: Arc::clone(g.block),
-            corner: g.corner,
+            corner: Box::new(g.corner),
         })
     }
 
