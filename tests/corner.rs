@@ -423,7 +423,7 @@ fn free_decay_through_the_bump_stop_and_off_the_ground_conserves_energy() {
         })
         .unwrap();
     assert!(
-        fb.iter().any(|&f| f > 0.0) && ft.iter().any(|&f| f == 0.0),
+        fb.iter().any(|&f| f > 0.0) && ft.contains(&0.0),
         "the decay must touch the stop and lift the wheel"
     );
     let tire_energy = |z: f64| {
@@ -602,8 +602,10 @@ fn without_the_envelope_tire_damping_on_white_noise_does_not_converge() {
 
 #[test]
 fn a_levelled_spring_has_the_same_ride_height_and_frequency_empty_and_full() {
-    let mut c = Corner::default();
-    c.spring = SpringKind::Levelled;
+    let c = Corner {
+        spring: SpringKind::Levelled,
+        ..Corner::default()
+    };
     let v = truck(c);
     let s = Suspension::symmetric(400e3, 27e3);
     let (e, f) = (
@@ -684,7 +686,7 @@ fn with_lift_off_the_tire_only_pushes() {
     .unwrap();
     assert!(forces.iter().all(|&f| f >= 0.0));
     assert!(
-        kd.iter().all(|&k| k <= 1.0) && kd.iter().any(|&k| k == 1.0),
+        kd.iter().all(|&k| k <= 1.0) && kd.contains(&1.0),
         "with lift-off the load coefficient reaches 1 and never exceeds it"
     );
     let airborne = forces.iter().filter(|&&f| f == 0.0).count() as f64 * cfg.dt_s;

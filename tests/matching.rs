@@ -318,13 +318,13 @@ fn selected_traces_are_the_runs_of_their_designs() {
     use std::collections::BTreeMap;
     use suspviz::physics::{self as sim, RunSpec};
     use suspviz::{Options, Role, Sink, StageResult, TimeSeries, TraceGroup};
+    /// (stage, point, load, speed bits, seed)
+    type RunKey = (Stage, usize, suspviz::physics::Load, u64, u64);
+    /// (suspension, role, samples of w and tire)
+    type RunSamples = (suspviz::physics::Suspension, Role, Vec<f64>);
     #[derive(Default)]
     struct Collect {
-        // (stage, point, load, speed bits, seed) -> (suspension, role, samples of w and tire)
-        runs: BTreeMap<
-            (Stage, usize, suspviz::physics::Load, u64, u64),
-            (suspviz::physics::Suspension, Role, Vec<f64>),
-        >,
+        runs: BTreeMap<RunKey, RunSamples>,
         order: Vec<Stage>,
     }
     impl Sink for Collect {

@@ -585,7 +585,8 @@ fn replay_shows_the_stops_and_the_lift_off_where_the_forces_say() {
     for st in &outcome.stages {
         let s = st.stage.as_str();
         // The stage's traced runs and their samples: (t, [bump, rebound, tire] force).
-        let mut runs: Vec<(matching::TraceRun, Vec<(f64, [f64; 3])>)> = Vec::new();
+        type Forces = Vec<(f64, [f64; 3])>;
+        let mut runs: Vec<(matching::TraceRun, Forces)> = Vec::new();
         for (rs, b) in traces.groups.iter().filter(|g| g.0[0].stage == st.stage) {
             for (r, tr) in rs.iter().zip(&b.runs) {
                 let k = match runs
