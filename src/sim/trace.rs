@@ -34,7 +34,6 @@ pub struct RunTrace {
     pub tire_force_n: Vec<f64>,
 }
 
-#[allow(clippy::too_many_arguments)]
 /// Steps the batch of `sim` (at most [`LANES`] runs) and hands the time series of its runs
 /// at positions `lanes` to `sink`, block by block, every `decimate`-th sample.
 pub(super) fn traced(
