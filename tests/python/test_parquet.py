@@ -45,7 +45,9 @@ def test_indexes_table(which, request):
     assert set(df["stage"].cat.categories) >= {"stiffness", "damping", "ratio"}
     # Only a map's rows have a y coefficient (tests/python/test_map.py reads them).
     assert df["y_coefficient"].isna().all()
-    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c == "y_coefficient"]).isna().any().any()
+    # The quarter car's one corner is on no named axle: its axle is null on every row.
+    assert df["axle"].isna().all()
+    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c in ("y_coefficient", "axle")]).isna().any().any()
     # Diverged rows, and only those, have null indexes.
     assert (df[[f"index{i}" for i in range(1, 8)]].isna().any(axis=1) == df["diverged"]).all()
     # Every field documents its unit and meaning; the file carries the scenario and version.
@@ -107,7 +109,8 @@ def test_timeseries_table(two_seeds):
     # The corner's force columns (docs/model.md §8) are null on the paper's model, never elsewhere.
     corner = ["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n"]
     assert df[corner].isna().all().all()
-    assert not df.drop(columns=["role", *corner]).isna().any().any()
+    assert df["axle"].isna().all()  # the quarter car's one corner
+    assert not df.drop(columns=["role", "axle", *corner]).isna().any().any()
     assert set(df["load"].cat.categories) == {"empty", "full"}
     idx = pd.read_parquet(two_seeds / "indexes.parquet")
     # --timeseries all: every run (point x speed x seed x load) is there, each with the same samples.
@@ -129,7 +132,10 @@ def test_frequency_table(c_grade):
     # Partial frequency sqrt(k/m)/2pi, empty.
     r = df[(df["stage"] == "stiffness") & (df["load"] == "empty")].iloc[0]
     assert r["partial_frequency_hz"] == pytest.approx(math.sqrt(r["stiffness_n_per_mm"] * 1e3 / 1500.0) / (2 * math.pi), rel=1e-12)
-    assert (df["body_frequency_hz"] < df["wheel_hop_frequency_hz"]).all()
+    # Modes are named by eigenvector (docs/model.md §2.2): where both oscillate the body is the
+    # lower; an overdamped pair may lie either side.
+    both = ~df["body_overdamped"] & ~df["wheel_hop_overdamped"]
+    assert both.any() and (df[both]["body_frequency_hz"] < df[both]["wheel_hop_frequency_hz"]).all()
 
 
 @pytest.mark.parametrize("table", ["indexes", "frequency", "timeseries"])
