@@ -163,6 +163,20 @@ impl LinearCorner {
     /// shape `[zs, zu]` is the null vector of `D(l) = l²·M + l·C + K`, from the row of `D`
     /// that is not (numerically) zero.
     pub fn sprung_share(&self, l: Complex<f64>) -> f64 {
+        let [d11, d12, d22] = self.dynamic_stiffness(l);
+        // D·x = 0: x = [−d12, d11] from the first row, or [d22, −d12] from the second.
+        let (zs, zu) = if d11.norm() + d12.norm() >= d12.norm() + d22.norm() {
+            (d12.norm(), d11.norm())
+        } else {
+            (d22.norm(), d12.norm())
+        };
+        let (es, eu) = (self.ms * zs * zs, self.mu * zu * zu);
+        es / (es + eu).max(1e-300)
+    }
+
+    /// `D(s) = s²·M + s·C + K` of `[zs, zu]` as `[D11, D12, D22]` (`D21 = D12`): the modes'
+    /// shapes (its null vectors) and the transmissibility (its inverse) both read it.
+    fn dynamic_stiffness(&self, s: Complex<f64>) -> [Complex<f64>; 3] {
         let Self {
             ms,
             mu,
@@ -171,17 +185,11 @@ impl LinearCorner {
             kt,
             ct,
         } = *self;
-        let d11 = l * l * ms + l * cs + ks;
-        let d12 = -(l * cs + ks);
-        let d22 = l * l * mu + l * (cs + ct) + ks + kt;
-        // D·x = 0: x = [−d12, d11] from the first row, or [d22, −d12] from the second.
-        let (zs, zu) = if d11.norm() + d12.norm() >= d12.norm() + d22.norm() {
-            (d12.norm(), d11.norm())
-        } else {
-            (d22.norm(), d12.norm())
-        };
-        let (es, eu) = (ms * zs * zs, mu * zu * zu);
-        es / (es + eu).max(1e-300)
+        [
+            s * s * ms + s * cs + ks,
+            -(s * cs + ks),
+            s * s * mu + s * (cs + ct) + ks + kt,
+        ]
     }
 
     pub fn summary(&self) -> FrequencySummary {
@@ -208,21 +216,11 @@ impl LinearCorner {
     pub fn transmissibility(&self, f_hz: f64) -> Transmissibility {
         let w = std::f64::consts::TAU * f_hz;
         let s = Complex::new(0.0, w);
-        let Self {
-            ms,
-            mu,
-            ks,
-            cs,
-            kt,
-            ct,
-        } = *self;
         // Laplace domain, zr = 1:
         //  (ms s² + cs s + ks) Zs - (cs s + ks) Zu = 0
         //  -(cs s + ks) Zs + (mu s² + (cs+ct) s + ks + kt) Zu = (ct s + kt)
-        let a11 = s * s * ms + s * cs + ks;
-        let a12 = -(s * cs + ks);
-        let a22 = s * s * mu + s * (cs + ct) + ks + kt;
-        let rhs = s * ct + kt;
+        let [a11, a12, a22] = self.dynamic_stiffness(s);
+        let rhs = s * self.ct + self.kt;
         let det = a11 * a22 - a12 * a12;
         let zs = -a12 * rhs / det;
         let zu = a11 * rhs / det;
