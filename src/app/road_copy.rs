@@ -70,7 +70,8 @@ pub(super) fn find(dir: &Path, source: &Source) -> Result<PathBuf, UsageError> {
                 copy.display()
             ))
         })?;
-        return check(dir, source, &copy, &found).map(|()| copy);
+        let what = "the recording's copy of the road file";
+        return check(dir, source, what, &copy, &found).map(|()| copy);
     }
     let found = profile::sha256_file(&source.path).map_err(|e| {
         UsageError(format!(
@@ -81,16 +82,23 @@ pub(super) fn find(dir: &Path, source: &Source) -> Result<PathBuf, UsageError> {
             source.path.display()
         ))
     })?;
-    check(dir, source, &source.path, &found).map(|()| source.path.clone())
+    check(dir, source, "the road file", &source.path, &found).map(|()| source.path.clone())
 }
 
-/// Refuses a road file `path` whose SHA-256 `found` is not the recorded one.
-fn check(dir: &Path, source: &Source, path: &Path, found: &str) -> Result<(), UsageError> {
+/// Refuses a road file `path` (`what`: which one) whose SHA-256 `found` is not the recorded
+/// one.
+fn check(
+    dir: &Path,
+    source: &Source,
+    what: &str,
+    path: &Path,
+    found: &str,
+) -> Result<(), UsageError> {
     if found == source.sha256 {
         return Ok(());
     }
     Err(UsageError(format!(
-        "{}: the road file {} ({}) has changed since the run: its SHA-256 was {}, it is now {}; re-run the scenario",
+        "{}: {what} {} ({}) has changed since the run: its SHA-256 was {}, it is now {}; re-run the scenario",
         dir.display(),
         source.file,
         path.display(),
