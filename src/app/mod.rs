@@ -14,7 +14,7 @@ mod run;
 mod schema;
 mod viewer;
 
-pub use crate::method::shard::{Shard, ShardArg, from_env as shard_from_env};
+pub use crate::method::shard::{Shard, ShardArg, ShardError, from_env as shard_from_env};
 pub use check::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, check};
 pub use merge::{MergeArgs, merge};
 pub use replay::{ReplayArgs, replay};

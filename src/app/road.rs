@@ -54,7 +54,7 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
         let read = profile::read(
             &args.file,
             &given,
-            &profile::Columns::default(),
+            &crate::road::file::Columns::default(),
             args.lateral_m.unwrap_or(0.0),
         );
         let p = read.map_err(|e| usage(e.to_string()))?;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::error::UsageError;
-use crate::road::profile::{self, Source};
+use crate::road::file::{self as profile, Source};
 use crate::scenario::Scenario;
 
 /// The copy's name in a recording folder: `road_profile.` and the extension of the file the
