@@ -14,10 +14,10 @@ use super::style::{
     send_series_style, speed_color, value_label,
 };
 use super::{CURSOR_HOME, SWEEP_TIMELINE, SWEEPS_APP, design, map, modes};
+use crate::look::SEED_CURVES;
 use crate::method::indexes::{INDEX_INFO, engineering_units};
 use crate::method::outcome::{Limit, Outcome, StageResult};
 use crate::method::plan::Stage;
-use crate::report::view::SEED_CURVES;
 use crate::scenario::Scenario;
 
 /// One stage's tab, remembered for the blueprint.

@@ -495,7 +495,9 @@ enum Msg {
         seed: u64,
         runs: Vec<TraceRun>,
         block: Arc<TraceBlock>,
-        corner: crate::vehicle::corner::Corner,
+        /// Boxed: the corner is large beside the other fields, and every message in the
+        /// queue would carry its size.
+        corner: Box<crate::vehicle::corner::Corner>,
     },
     /// The stage is done: write the open group.
     Flush,
@@ -531,7 +533,7 @@ impl TsThread {
                             seed,
                             runs: &runs,
                             block: &block,
-                            corner,
+                            corner: *corner,
                         })?,
                         Msg::Flush => ts.flush()?,
                     }
@@ -551,7 +553,7 @@ impl TsThread {
             seed: g.seed,
             runs: g.runs.to_vec(),
             block: Arc::clone(g.block),
-            corner: g.corner,
+            corner: Box::new(g.corner),
         })
     }
 
