@@ -495,8 +495,7 @@ enum Msg {
         seed: u64,
         runs: Vec<TraceRun>,
         block: Arc<TraceBlock>,
-        /// Boxed: the corner is large beside the other fields, and every message in the
-        /// queue would carry its size.
+        /// Boxed: the corner's stop tables would make every message as large.
         corner: Box<crate::vehicle::corner::Corner>,
     },
     /// The stage is done: write the open group.
