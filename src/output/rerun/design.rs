@@ -4,7 +4,6 @@
 
 use rerun::{RecordingStream, TextDocument};
 
-use super::TRANSMISSIBILITY_POINTS;
 use super::blueprint::{Node, PlotData, ViewNode};
 use super::plot::{Axis, send_sweep_rows};
 use super::style::{CHOSEN_RUN_COLOR, Rgba, START_COLOR, lighten, path, send_series_style};
@@ -47,8 +46,8 @@ struct Curves {
     /// One per design and load, empty first.
     names: Vec<String>,
     colors: Vec<Rgba>,
-    /// The frequencies, Hz: a first row at 0 Hz (NaN) so the axis numbers from 0, then
-    /// log-spaced points from 0.1 to 30 Hz.
+    /// The frequencies, Hz: a first row at 0 Hz (NaN) so the axis numbers from 0, then the
+    /// transmissibility's grid.
     fs: Vec<f64>,
     /// The same on the timeline, mHz.
     xs: Vec<i64>,
@@ -57,10 +56,7 @@ struct Curves {
 impl Curves {
     fn of(scenario: &Scenario, outcome: &Outcome) -> Self {
         let fs: Vec<f64> = std::iter::once(0.0)
-            .chain(
-                (0..TRANSMISSIBILITY_POINTS)
-                    .map(|i| 0.1 * 300f64.powf(i as f64 / (TRANSMISSIBILITY_POINTS - 1) as f64)),
-            )
+            .chain(crate::look::transmissibility_frequencies_hz())
             .collect();
         let xs: Vec<i64> = fs.iter().map(|f| (f * 1e3).round() as i64).collect();
         let mut designs = vec![("chosen", outcome.design, CHOSEN_RUN_COLOR)];
