@@ -32,6 +32,7 @@ pub(crate) mod report;
 pub(crate) mod road;
 pub(crate) mod scenario;
 pub(crate) mod sim;
+pub mod units;
 pub(crate) mod vehicle;
 
 /// Errors: bad input (exit code 2) and non-physical parameters.
@@ -45,7 +46,7 @@ pub use method::outcome::{
 };
 /// What runs: stages, roles, options.
 pub use method::plan::{Options, Role, Stage, TimeSeries};
-pub use output::{Sink, TraceGroup, TraceRun};
+pub use method::sink::{Sink, TraceGroup, TraceRun};
 /// The outputs.
 pub use output::{VERSION, parquet::ParquetSink, rerun::RerunSink};
 /// Scenario files: load and validate.
@@ -61,8 +62,10 @@ pub mod rerun_sink {
 
 /// `suspviz report`: the recording folder read back into the result model, and its renderers.
 pub mod reports {
+    pub use crate::app::report::of_folder as report;
+    pub use crate::output::stored::{Stored, load, read_folder, rebuild};
     pub use crate::report::view::Report;
-    pub use crate::report::{Format, Stored, load, read_folder, rebuild, render, report};
+    pub use crate::report::{Format, render};
 }
 
 /// The physics: the quarter car, roads, the time loop, indexes and ISO 2631 comfort.

@@ -241,10 +241,10 @@ fn traced_runs_give_the_same_statistics_bit_for_bit() {
             self.0 += g.runs.len() * g.block.t_s.len();
             Ok(())
         }
-        fn stage(&mut self, _: &suspviz::Scenario, _: &StageResult) -> anyhow::Result<()> {
+        fn stage(&mut self, _: &StageResult) -> anyhow::Result<()> {
             Ok(())
         }
-        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+        fn finish(&mut self, _: &suspviz::Outcome) -> anyhow::Result<()> {
             Ok(())
         }
     }
@@ -342,11 +342,11 @@ fn selected_traces_are_the_runs_of_their_designs() {
             }
             Ok(())
         }
-        fn stage(&mut self, _: &suspviz::Scenario, st: &StageResult) -> anyhow::Result<()> {
+        fn stage(&mut self, st: &StageResult) -> anyhow::Result<()> {
             self.order.push(st.stage);
             Ok(())
         }
-        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+        fn finish(&mut self, _: &suspviz::Outcome) -> anyhow::Result<()> {
             Ok(())
         }
     }
@@ -439,11 +439,11 @@ fn sinks_see_each_stage_after_its_traces_in_stage_order() {
             self.traces += 1;
             Ok(())
         }
-        fn stage(&mut self, _: &suspviz::Scenario, st: &StageResult) -> anyhow::Result<()> {
+        fn stage(&mut self, st: &StageResult) -> anyhow::Result<()> {
             self.delivered.push(st.stage);
             Ok(())
         }
-        fn finish(&mut self, _: &suspviz::Scenario, _: &suspviz::Outcome) -> anyhow::Result<()> {
+        fn finish(&mut self, _: &suspviz::Outcome) -> anyhow::Result<()> {
             assert_eq!(self.delivered, ORDER);
             Ok(())
         }

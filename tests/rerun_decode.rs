@@ -515,10 +515,10 @@ impl matching::Sink for Traces {
             .push((g.runs.to_vec(), std::sync::Arc::clone(g.block)));
         Ok(())
     }
-    fn stage(&mut self, _: &Scenario, _: &matching::StageResult) -> anyhow::Result<()> {
+    fn stage(&mut self, _: &matching::StageResult) -> anyhow::Result<()> {
         Ok(())
     }
-    fn finish(&mut self, _: &Scenario, _: &Outcome) -> anyhow::Result<()> {
+    fn finish(&mut self, _: &Outcome) -> anyhow::Result<()> {
         Ok(())
     }
 }

@@ -12,10 +12,11 @@ use super::run::{jobs_of, print_outcome};
 use crate::method::engine::{self, MapWork};
 use crate::method::outcome::Outcome;
 use crate::method::plan::{Options, SweepStats, TimeSeries};
-use crate::method::shard::{self, Gathered};
-use crate::output::Sink;
+use crate::method::shard::SHARDS_DIR;
+use crate::method::sink::Sink;
 use crate::output::parquet::ParquetSink;
 use crate::output::rerun::RerunSink;
+use crate::output::shard::{self, Gathered};
 use crate::scenario::Scenario;
 
 /// What `merge` is asked to do.
@@ -37,7 +38,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let dir = args.dir.components().as_path().to_owned();
     // Shards a killed merge had taken into its temporary folder go back before they are read.
-    output_dir::tidy(&dir, Some(shard::SHARDS_DIR));
+    output_dir::tidy(&dir, Some(SHARDS_DIR));
     let Gathered {
         scenario,
         work,
@@ -53,7 +54,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     };
     dir.file_name()
         .with_context(|| format!("{}: not a recording folder", dir.display()))?;
-    let staging = guard.start(&dir, Some(shard::SHARDS_DIR))?;
+    let staging = guard.start(&dir, Some(SHARDS_DIR))?;
     let result = merge_into(&scenario, work, &stats, &opts, &staging.tmp);
     let outcome = guard.finish(&staging, result)?;
     if !args.quiet {

@@ -7,7 +7,7 @@ mod check;
 mod merge;
 mod output_dir;
 mod replay;
-mod report;
+pub(crate) mod report;
 mod road;
 mod road_copy;
 mod run;

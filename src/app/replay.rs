@@ -10,7 +10,7 @@ use crate::error::UsageError;
 use crate::method::engine;
 use crate::method::outcome::Outcome;
 use crate::method::plan::{Options, TimeSeries};
-use crate::report::Stored;
+use crate::output::stored::{self, Stored};
 use crate::scenario::{self, RoadFiles};
 
 /// What `replay` is asked to do.
@@ -32,7 +32,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     } else {
         args.path.clone()
     };
-    let stored = crate::report::load(&dir)?;
+    let stored = stored::load(&dir)?;
     let files = road_files(&dir, &stored)?;
     let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
         .map_err(|e| UsageError(e.to_string()))?;

@@ -4,6 +4,12 @@ use std::path::Path;
 
 use anyhow::Context;
 
+/// The report of a recording folder, from its tables alone.
+pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<String> {
+    let (scenario, outcome) = crate::output::stored::read_folder(dir)?;
+    crate::report::render(&scenario, &outcome, format)
+}
+
 /// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary
 /// file beside it, so a reader never sees half a report and a failed write leaves nothing).
 pub fn report(
@@ -11,7 +17,7 @@ pub fn report(
     format: crate::report::Format,
     output: Option<&Path>,
 ) -> anyhow::Result<()> {
-    let text = crate::report::report(dir, format)?;
+    let text = of_folder(dir, format)?;
     let Some(path) = output else {
         print!("{text}");
         return Ok(());

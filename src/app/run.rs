@@ -14,7 +14,7 @@ use crate::method::engine;
 use crate::method::outcome::{self, Outcome};
 use crate::method::plan::{Options, TimeSeries};
 use crate::method::shard::{self, Shard, ShardArg};
-use crate::output::Sink;
+use crate::method::sink::Sink;
 use crate::output::parquet::ParquetSink;
 use crate::output::rerun::RerunSink;
 use crate::scenario::{self, Scenario};
@@ -216,12 +216,13 @@ fn shard_into(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    shard::write(tmp, scenario, work, sh, &stats, &args.options(jobs)).with_context(|| {
-        format!(
-            "cannot write the shard into {} (nothing was kept)",
-            tmp.display()
-        )
-    })?;
+    crate::output::shard::write(tmp, scenario, work, sh, &stats, &args.options(jobs))
+        .with_context(|| {
+            format!(
+                "cannot write the shard into {} (nothing was kept)",
+                tmp.display()
+            )
+        })?;
     Ok(n_runs)
 }
 

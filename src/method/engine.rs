@@ -9,9 +9,10 @@ use rayon::prelude::*;
 
 use crate::method::outcome::{self, Cell, Outcome, Point, StageResult};
 use crate::method::plan::{self, Item, Options, Role, RunIndex, Stage, SweepStats, TimeSeries};
-use crate::output::{Sink, TraceGroup, TraceRun};
+use crate::method::sink::{Sink, TraceGroup, TraceRun};
 use crate::scenario::Scenario;
 use crate::sim::{self, RunSpec, RunStats, Sim, TraceBlock};
+use crate::units::Speed;
 use crate::vehicle::{Load, Suspension};
 
 /// Progress callback: runs done so far.
@@ -62,7 +63,7 @@ pub fn run(
     let Runner { stages, sinks, .. } = runner;
     let outcome = Outcome::new(stages).expect("every plan has a stage");
     for s in sinks.iter_mut() {
-        s.finish(scenario, &outcome)?;
+        s.finish(&outcome)?;
     }
     Ok(outcome)
 }
@@ -171,7 +172,7 @@ impl Swept {
             }
         }
         for s in sinks.iter_mut() {
-            s.stage(scenario, &result)?;
+            s.stage(&result)?;
         }
         Ok(result)
     }
@@ -406,7 +407,7 @@ pub fn run_swept(
     .hand_over(scenario, opts, sinks, None)?;
     let outcome = Outcome::new(vec![stage]).expect("the map is a stage");
     for s in sinks.iter_mut() {
-        s.finish(scenario, &outcome)?;
+        s.finish(&outcome)?;
     }
     Ok(outcome)
 }
@@ -463,7 +464,7 @@ impl Tapes {
         let tape = t.get_or_insert_with(|| {
             Arc::new(sim::RoadTape::record(
                 &scenario.road,
-                scenario.speeds_kmh[it.speed] / 3.6,
+                Speed::from_kmh(scenario.speeds_kmh[it.speed]).m_s(),
                 scenario.seeds[it.seed],
                 &scenario.sim_at(it.speed),
             ))
@@ -484,7 +485,7 @@ impl Tapes {
 fn sim_of<'a>(scenario: &'a Scenario, it: &Item, runs: &'a [RunSpec]) -> Sim<'a> {
     Sim::new(&scenario.vehicle, runs, &scenario.sim_at(it.speed)).road(
         &scenario.road,
-        scenario.speeds_kmh[it.speed] / 3.6,
+        Speed::from_kmh(scenario.speeds_kmh[it.speed]).m_s(),
         scenario.seeds[it.seed],
     )
 }

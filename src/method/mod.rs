@@ -6,3 +6,4 @@ pub mod indexes;
 pub mod outcome;
 pub mod plan;
 pub mod shard;
+pub mod sink;

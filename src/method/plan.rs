@@ -6,7 +6,7 @@
 
 use crate::scenario::{Plan, Scenario};
 use crate::sim::{LANES, RunSpec, RunStats};
-use crate::vehicle::{Load, Suspension};
+use crate::vehicle::{Load, Param, Suspension};
 
 /// The swept parameter of a stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, serde::Serialize)]
@@ -68,66 +68,6 @@ impl Stage {
     /// The swept value of a design in the stage's unit.
     pub fn value(self, s: &Suspension) -> f64 {
         self.param().value(s)
-    }
-}
-
-/// A design parameter: what a stage sweeps and a map spans.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Param {
-    Stiffness,
-    Damping,
-    Ratio,
-}
-
-impl Param {
-    pub const ALL: [Param; 3] = [Param::Stiffness, Param::Damping, Param::Ratio];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Param::Stiffness => "stiffness",
-            Param::Damping => "damping",
-            Param::Ratio => "ratio",
-        }
-    }
-
-    /// Unit of the value as reported.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Param::Stiffness => "N/mm",
-            Param::Damping => "N·s/mm",
-            Param::Ratio => "-",
-        }
-    }
-
-    /// The quantity in words.
-    pub fn words(self) -> &'static str {
-        match self {
-            Param::Stiffness => "stiffness",
-            Param::Damping => "damping (geometric mean of tension and compression)",
-            Param::Ratio => "tension/compression ratio",
-        }
-    }
-
-    /// The value of a design in the parameter's unit.
-    pub fn value(self, s: &Suspension) -> f64 {
-        match self {
-            Param::Stiffness => s.stiffness_n_per_m / 1e3,
-            Param::Damping => {
-                (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3
-            }
-            Param::Ratio => s.ratio(),
-        }
-    }
-
-    /// The value in the parameter's unit of a coefficient as the grids take it (`ks = k0·a`,
-    /// `cs = c0·b`, a ratio as itself).
-    pub fn of_coefficient(self, scenario: &Scenario, a: f64) -> f64 {
-        match self {
-            Param::Stiffness => scenario.initial.stiffness_n_per_m * a / 1e3,
-            Param::Damping => scenario.initial.damping_ns_per_m * a / 1e3,
-            Param::Ratio => a,
-        }
     }
 }
 
@@ -316,7 +256,7 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
         .expect("the map stage runs only with a [map]");
     let fixed_param = m.fixed_param();
     let fixed = match m.fixed {
-        Some(v) => fixed_param.of_coefficient(scenario, v),
+        Some(v) => scenario.initial.value_of(fixed_param, v),
         None => fixed_param.value(carried),
     };
     let grid = MapGrid {
@@ -327,12 +267,12 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
         x_values: m
             .x_coefficients
             .iter()
-            .map(|&a| m.x.of_coefficient(scenario, a))
+            .map(|&a| scenario.initial.value_of(m.x, a))
             .collect(),
         y_values: m
             .y_coefficients
             .iter()
-            .map(|&a| m.y.of_coefficient(scenario, a))
+            .map(|&a| scenario.initial.value_of(m.y, a))
             .collect(),
         fixed: (fixed_param, fixed),
     };

@@ -1,11 +1,11 @@
-//! Outputs. Each sink receives results in the stable order of [`Sink`].
+//! Outputs: the sinks that implement [`crate::method::sink::Sink`], the tables they write, and
+//! a recording folder read back ([`stored`]).
 
 pub mod parquet;
 pub mod rerun;
-mod sink;
+pub mod shard;
+pub mod stored;
 pub mod table;
-
-pub use sink::{Sink, TraceGroup, TraceRun};
 
 use crate::scenario::Scenario;
 

@@ -15,12 +15,12 @@ use std::thread::JoinHandle;
 use anyhow::anyhow;
 
 use crate::method::outcome::{Cell, Outcome, Point, StageResult};
+use crate::method::sink::{Sink, TraceGroup, TraceRun};
 use crate::output::file_metadata;
 use crate::output::table::{
     FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, TIMESERIES_COLUMNS, TimeSeriesRow,
     Writer,
 };
-use crate::output::{Sink, TraceGroup, TraceRun};
 use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::Load;
@@ -38,6 +38,8 @@ const TIMESERIES_ZSTD_LEVEL: i32 = 1;
 
 /// Writes the three tables.
 pub struct ParquetSink {
+    /// The scenario's speeds, km/h: the frequency table gives the Lyapunov RMS at each.
+    speeds_kmh: Vec<f64>,
     indexes: Option<Writer<IndexRow>>,
     timeseries: Option<TimeSeriesThread>,
     frequency: Option<Writer<FrequencyRow>>,
@@ -57,6 +59,7 @@ impl ParquetSink {
             None
         };
         Ok(Self {
+            speeds_kmh: scenario.speeds_kmh.clone(),
             indexes: Some(Writer::create(
                 &dir.join("indexes.parquet"),
                 INDEX_COLUMNS,
@@ -262,7 +265,7 @@ impl Sink for ParquetSink {
         })
     }
 
-    fn stage(&mut self, scenario: &Scenario, st: &StageResult) -> anyhow::Result<()> {
+    fn stage(&mut self, st: &StageResult) -> anyhow::Result<()> {
         let t = self.indexes.as_mut().expect("open until finish");
         for p in &st.points {
             for c in &p.cells {
@@ -277,7 +280,7 @@ impl Sink for ParquetSink {
             let fr = p.frequency();
             for load in Load::BOTH {
                 let f = fr.load(load);
-                for (si, &speed) in scenario.speeds_kmh.iter().enumerate() {
+                for (si, &speed) in self.speeds_kmh.iter().enumerate() {
                     let ly = fr.lyapunov[si][load as usize];
                     t.push(FrequencyRow {
                         stage: st.stage,
@@ -307,7 +310,7 @@ impl Sink for ParquetSink {
         t.flush()
     }
 
-    fn finish(&mut self, _scenario: &Scenario, _outcome: &Outcome) -> anyhow::Result<()> {
+    fn finish(&mut self, _outcome: &Outcome) -> anyhow::Result<()> {
         if let Some(t) = self.indexes.take() {
             t.close()?;
         }

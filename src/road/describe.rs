@@ -7,6 +7,7 @@ use std::sync::Arc;
 use crate::road::profile::{self, Profile, ProfileRoad};
 use crate::road::roughness::{self, Described, SpeedRms, Summary};
 use crate::road::{Road, RoadGen, RoadKind, RoadStep};
+use crate::units::Speed;
 
 /// A scenario's road as the runs drive it: what describing it needs from the scenario.
 #[derive(Debug, Clone, Copy)]
@@ -67,7 +68,7 @@ pub fn profile_file(profile: Profile, given: String, speed_kmh: Option<f64>) -> 
         let road = ProfileRoad::new(Arc::new(profile), 0.0);
         described.speeds.push(SpeedRms {
             speed_kmh: v,
-            rms_road_velocity_m_s: profile_velocity_rms(&road, v / 3.6),
+            rms_road_velocity_m_s: profile_velocity_rms(&road, Speed::from_kmh(v).m_s()),
         });
     }
     described
@@ -106,7 +107,7 @@ fn driven_profile(drive: &Drive, road: &ProfileRoad, speed_kmh: Option<f64>) -> 
         .iter()
         .map(|&v| SpeedRms {
             speed_kmh: v,
-            rms_road_velocity_m_s: profile_velocity_rms(road, v / 3.6),
+            rms_road_velocity_m_s: profile_velocity_rms(road, Speed::from_kmh(v).m_s()),
         })
         .collect();
     for (v, laps) in drive.speeds_kmh.iter().zip(drive.laps) {
@@ -127,9 +128,10 @@ fn generated(drive: &Drive, kind: &RoadKind, speed_kmh: Option<f64>) -> Describe
     // The road as generated (what is classified), and as the tire sees it (with a contact
     // length, its envelope).
     let raw: Road = kind.clone().into();
-    let (mut z, _) = generated_road(&raw, v_kmh / 3.6, dt, seed, duration);
-    let (mut under, _) = generated_road(drive.road, v_kmh / 3.6, dt, seed, duration);
-    let dx = v_kmh / 3.6 * dt;
+    let (mut z, _) = generated_road(&raw, Speed::from_kmh(v_kmh).m_s(), dt, seed, duration);
+    let (mut under, _) =
+        generated_road(drive.road, Speed::from_kmh(v_kmh).m_s(), dt, seed, duration);
+    let dx = Speed::from_kmh(v_kmh).m_s() * dt;
     let (mean, grade) = profile::detrend(&mut z, dx);
     for (i, u) in under.iter_mut().enumerate() {
         *u -= mean + grade * (i as f64 * dx - 0.5 * (z.len() - 1) as f64 * dx);
@@ -145,7 +147,13 @@ fn generated(drive: &Drive, kind: &RoadKind, speed_kmh: Option<f64>) -> Describe
         .speeds(speed_kmh)
         .iter()
         .map(|&v| {
-            let (_, zd) = generated_road(drive.road, v / 3.6, dt, seed, drive.duration_at(v));
+            let (_, zd) = generated_road(
+                drive.road,
+                Speed::from_kmh(v).m_s(),
+                dt,
+                seed,
+                drive.duration_at(v),
+            );
             SpeedRms {
                 speed_kmh: v,
                 rms_road_velocity_m_s: (zd.iter().map(|x| x * x).sum::<f64>() / zd.len() as f64)

@@ -32,7 +32,7 @@ pub const GOLDEN_K2: f64 = 63.3;
 pub const GOLDEN_C: f64 = 6.0;
 pub const GOLDEN_MU: f64 = 0.15;
 /// IRI speed, m/s (80 km/h).
-pub const IRI_SPEED_M_S: f64 = 80.0 / 3.6;
+pub const IRI_SPEED_M_S: f64 = 80.0 / 3.6; // 80 km/h: a const, so written out
 /// IRI prefilter base length, m.
 pub const IRI_BASE_M: f64 = 0.25;
 /// Initial slope length of the IRI, m.

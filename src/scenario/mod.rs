@@ -7,11 +7,11 @@ mod validate;
 
 use std::path::{Path, PathBuf};
 
-use crate::method::plan::Param;
 use crate::road::roughness::Summary;
 use crate::road::{Road, RoadKind};
 use crate::sim::SimConfig;
-use crate::vehicle::{Suspension, Vehicle};
+use crate::units::Speed;
+use crate::vehicle::{Param, Suspension, Vehicle};
 use locate::Locator;
 use raw::RawScenario;
 
@@ -100,6 +100,18 @@ pub struct Initial {
     pub stiffness_n_per_m: f64,
     /// `c0`, N·s/m.
     pub damping_ns_per_m: f64,
+}
+
+impl Initial {
+    /// The value in the parameter's unit of a coefficient as the grids take it (`ks = k0·a`,
+    /// `cs = c0·b`, a ratio as itself).
+    pub fn value_of(&self, param: Param, a: f64) -> f64 {
+        match param {
+            Param::Stiffness => self.stiffness_n_per_m * a / 1e3,
+            Param::Damping => self.damping_ns_per_m * a / 1e3,
+            Param::Ratio => a,
+        }
+    }
 }
 
 /// A validated scenario, SI units.
@@ -196,7 +208,7 @@ impl Scenario {
                 .speeds_kmh
                 .iter()
                 .zip(&self.durations_s)
-                .map(|(v, d)| v / 3.6 * d / p.length_m())
+                .map(|(v, d)| Speed::from_kmh(*v).m_s() * d / p.length_m())
                 .collect(),
             _ => vec![],
         }

@@ -21,6 +21,7 @@ use crate::method::indexes::Indexes;
 use crate::method::plan::{self, Stage};
 use crate::scenario::Scenario;
 use crate::sim::RunStats;
+use crate::units::Speed;
 use crate::vehicle::{
     Axle, FrequencySummary, LinearCorner, Load, StationaryRms, Suspension, stationary_rms_on,
 };
@@ -107,7 +108,9 @@ impl Frequency {
             lyapunov: scenario
                 .speeds_kmh
                 .iter()
-                .map(|&v| corners.map(|c| stationary_rms_on(&scenario.road, &c, v / 3.6)))
+                .map(|&v| {
+                    corners.map(|c| stationary_rms_on(&scenario.road, &c, Speed::from_kmh(v).m_s()))
+                })
                 .collect(),
         }
     }

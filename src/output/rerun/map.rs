@@ -17,8 +17,9 @@ use super::blueprint::Node;
 use super::style::{CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, path};
 use crate::method::indexes::{INDEX_INFO, engineering_units};
 use crate::method::outcome::{Limit, MapResult, Point, Segment, StageResult};
-use crate::method::plan::{MapGrid, Param};
+use crate::method::plan::MapGrid;
 use crate::scenario::Scenario;
+use crate::vehicle::Param;
 
 const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
 const BEST_COLOR: Rgba = [255, 60, 200, 255];

@@ -80,8 +80,8 @@ use rerun::external::arrow::array::{ArrayRef, Float64Array, StringArray, UInt64A
 use rerun::{AnyValues, RecordingStream, RecordingStreamBuilder};
 
 use crate::method::outcome::{Outcome, StageResult};
+use crate::method::sink::{Sink, TraceGroup};
 use crate::output::VERSION;
-use crate::output::{Sink, TraceGroup};
 use crate::scenario::Scenario;
 pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 use style::{fnv, ranges_text};
@@ -227,14 +227,15 @@ fn open(
 }
 
 /// Writes the `.rrd` recordings of a run into the output folder (see the module documentation).
-pub struct RerunSink {
+pub struct RerunSink<'s> {
+    scenario: &'s Scenario,
     sweeps: Sweeps,
     ts: Option<TsThread>,
 }
 
-impl RerunSink {
+impl<'s> RerunSink<'s> {
     /// `timeseries`: whether traced runs will be sent (time series and replay).
-    pub fn create(dir: &Path, scenario: &Scenario, timeseries: bool) -> anyhow::Result<Self> {
+    pub fn create(dir: &Path, scenario: &'s Scenario, timeseries: bool) -> anyhow::Result<Self> {
         Self::create_streaming(dir, scenario, timeseries, None)
     }
 
@@ -242,7 +243,7 @@ impl RerunSink {
     /// at `viewer` (e.g. one started by [`rerun::spawn`]).
     pub fn create_streaming(
         dir: &Path,
-        scenario: &Scenario,
+        scenario: &'s Scenario,
         timeseries: bool,
         viewer: Option<&ViewerUri>,
     ) -> anyhow::Result<Self> {
@@ -278,11 +279,15 @@ impl RerunSink {
         } else {
             None
         };
-        Ok(Self { sweeps, ts })
+        Ok(Self {
+            scenario,
+            sweeps,
+            ts,
+        })
     }
 }
 
-impl Sink for RerunSink {
+impl Sink for RerunSink<'_> {
     fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()> {
         match self.ts.as_mut() {
             Some(ts) => ts.trace(group),
@@ -290,15 +295,15 @@ impl Sink for RerunSink {
         }
     }
 
-    fn stage(&mut self, scenario: &Scenario, stage: &StageResult) -> anyhow::Result<()> {
+    fn stage(&mut self, stage: &StageResult) -> anyhow::Result<()> {
         if let Some(ts) = self.ts.as_mut() {
             ts.flush()?;
         }
-        self.sweeps.write_stage(scenario, stage)
+        self.sweeps.write_stage(self.scenario, stage)
     }
 
-    fn finish(&mut self, scenario: &Scenario, outcome: &Outcome) -> anyhow::Result<()> {
-        self.sweeps.write_design(scenario, outcome)?;
+    fn finish(&mut self, outcome: &Outcome) -> anyhow::Result<()> {
+        self.sweeps.write_design(self.scenario, outcome)?;
         self.sweeps.blueprint()?;
         send_design_property(&self.sweeps.rec, outcome)?;
         self.sweeps

@@ -5,7 +5,7 @@ use rerun::{EntityPath, EntityPathPart, RecordingStream, SeriesLines, SeriesPoin
 
 use crate::method::outcome::Range;
 use crate::method::plan::{Role, Stage};
-use crate::output::TraceRun;
+use crate::method::sink::TraceRun;
 use crate::vehicle::Suspension;
 
 pub(super) type Rgba = [u8; 4];

@@ -21,7 +21,7 @@ use super::style::{
 };
 use super::{TIME_TIMELINE, TIMESERIES_APP};
 use crate::method::plan::{Role, Stage};
-use crate::output::{TraceGroup, TraceRun};
+use crate::method::sink::{TraceGroup, TraceRun};
 use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::{Load, Vehicle};

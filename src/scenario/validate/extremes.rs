@@ -3,9 +3,10 @@
 
 use super::Invalid;
 use super::numbers::Num;
-use crate::method::plan::Param;
 use crate::scenario::{Initial, MapSpec, Plan, Scenario};
 use crate::sim::{RunSpec, SimError};
+use crate::units;
+use crate::vehicle::Param;
 use crate::vehicle::{LinearCorner, Load, Suspension, Vehicle};
 
 /// Largest rate `k/m` (1/s²) or `c/m` (1/s) in the corner's state matrix. Far beyond any
@@ -63,7 +64,7 @@ pub fn plan_fits(scenario: &Scenario) -> Result<(), Invalid> {
         }
     }
     corner_rates_in_range(&scenario.vehicle, &extremes, &scenario.plan)?;
-    let max_speed = scenario.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+    let max_speed = units::max_m_s(&scenario.speeds_kmh);
     crate::sim::check(&scenario.vehicle, &extremes, max_speed, &scenario.sim).map_err(
         |e| match e {
             SimError::StepTooCoarse { .. } => Invalid::new("run.dt_s", e.to_string()),

@@ -3,9 +3,9 @@
 
 use super::Invalid;
 use super::numbers::{Num, grid, positive};
-use crate::method::plan::Param;
 use crate::scenario::MapSpec;
 use crate::scenario::raw::{RawMap, RawParam, RawScenario};
+use crate::vehicle::Param;
 
 /// The map, if the scenario has one.
 pub fn map(raw: &RawScenario) -> Result<Option<MapSpec>, Invalid> {

@@ -13,6 +13,7 @@ use crate::road::profile::{self, Profile, ProfileRoad};
 use crate::road::roughness::Summary;
 use crate::scenario::RoadFiles;
 use crate::scenario::raw::RawRoad;
+use crate::units::Speed;
 
 /// A profile road: the keys checked as for every kind, the file read, the durations per
 /// speed (`duration_s`, else the profile's length at each speed).
@@ -67,7 +68,10 @@ pub fn profile_road(
     }
     let durations = match r.duration_s {
         Some(d) => vec![positive("road.duration_s", d)?; speeds_kmh.len()],
-        None => speeds_kmh.iter().map(|v| length / (v / 3.6)).collect(),
+        None => speeds_kmh
+            .iter()
+            .map(|v| length / Speed::from_kmh(*v).m_s())
+            .collect(),
     };
     let road = RoadKind::Profile(Arc::new(ProfileRoad::new(Arc::new(prof), contact)));
     Ok((road, durations, Some(summary)))

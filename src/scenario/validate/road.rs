@@ -11,6 +11,7 @@ use crate::road::roughness::Summary;
 use crate::road::{Grade, Pulse, PulseShape, PulseTrain, Road, RoadKind, Segment};
 use crate::scenario::RoadFiles;
 use crate::scenario::raw::{RawRoad, RawRoadKind};
+use crate::units::{self, Speed};
 
 /// The road, the simulated time at each speed, and a profile road's description.
 pub struct RoadSection {
@@ -42,13 +43,13 @@ pub fn road(
             summary,
         });
     }
-    let min_speed_m_s = speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min) / 3.6;
+    let min_speed_m_s = units::min_m_s(speeds_kmh);
     let (kind, d) = generated(r, min_speed_m_s)?;
     if contact_length_m > 0.0 {
         // The envelope's time constant L/(2V) must span a step at the highest speed: RK4 of
         // e' = (z − e)/τ is accurate for dt ≤ τ and unstable beyond dt ≈ 2.8·τ.
         let dt = step.dt_s;
-        let v_max = speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+        let v_max = units::max_m_s(speeds_kmh);
         let shortest = 2.0 * v_max * dt;
         if contact_length_m < shortest {
             return Err(Invalid::new(
@@ -57,7 +58,7 @@ pub fn road(
                     "{} m is too short for dt_s = {dt} s at {} km/h: the envelope's time constant L/(2V) must be at least dt_s, \
                      so give at least {shortest:.4} m, or 0 for a point follower",
                     Num(contact_length_m),
-                    Num(v_max * 3.6)
+                    Num(Speed::from_m_s(v_max).kmh())
                 ),
             ));
         }

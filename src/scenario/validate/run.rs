@@ -5,6 +5,7 @@ use super::Invalid;
 use super::numbers::{Num, non_negative, positive};
 use crate::scenario::raw::RawRun;
 use crate::sim::SimConfig;
+use crate::units::Speed;
 
 /// Most integration steps in one run (`duration_s / dt_s`).
 const MAX_STEPS_PER_RUN: u64 = 1_000_000_000;
@@ -26,7 +27,7 @@ pub fn run(run: &RawRun) -> Result<Step, Invalid> {
     }
     for (i, &speed) in run.speeds_kmh.iter().enumerate() {
         positive(&format!("run.speeds_kmh[{i}]"), speed)?;
-        if speed / 3.6 == 0.0 {
+        if Speed::from_kmh(speed).m_s() == 0.0 {
             return Err(Invalid::new(
                 format!("run.speeds_kmh[{i}]"),
                 format!("{} km/h is too small: it is 0 m/s", Num(speed)),

@@ -3,7 +3,7 @@
 //! camera's height, the exaggeration, the road line.
 
 use super::car;
-use crate::output::TraceRun;
+use crate::method::sink::TraceRun;
 use crate::output::rerun::FRAME_DT_S;
 use crate::sim::TraceBlock;
 use crate::vehicle::Vehicle;

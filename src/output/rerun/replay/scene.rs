@@ -9,11 +9,12 @@ use rerun::{
 use super::car::{self, WHEEL};
 use super::frames::Replay;
 use crate::method::plan::{Role, Stage};
-use crate::output::TraceRun;
+use crate::method::sink::TraceRun;
 use crate::output::rerun::TIME_TIMELINE;
 use crate::output::rerun::style::{
     ROAD_COLOR, Rgba, capitalise, lighten, path, role_color, role_label, speed_tag, value_label,
 };
+use crate::units::Speed;
 use crate::vehicle::{Load, Vehicle};
 
 /// The traced group a replay draws: its runs, on which vehicle, in which stage, at which speed
@@ -92,7 +93,7 @@ pub(super) struct Scene<'a> {
 
 impl<'a> Scene<'a> {
     pub(super) fn new(replay: &'a Replay, group: &'a Group<'a>, cars: Vec<(usize, usize)>) -> Self {
-        let v = group.speed_kmh / 3.6;
+        let v = Speed::from_kmh(group.speed_kmh).m_s();
         let tag = speed_tag(group.speed_kmh, group.seed, group.n_seeds);
         let (frame_level, road_level) = replay.camera();
         let scale = replay.exaggeration(&cars, &frame_level, &road_level);

@@ -1,10 +1,11 @@
-//! The interface of every output: what the engine hands a sink, and in which order.
+//! The port the engine emits to: what a sink receives, and in which order. The engine defines
+//! it and [`crate::output`] implements it, so the method never depends on its outputs. A sink
+//! is given the scenario when it is made; the engine hands it only results.
 
 use std::sync::Arc;
 
 use crate::method::outcome::{Outcome, StageResult};
 use crate::method::plan::{Role, Stage};
-use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
 use crate::vehicle::corner::Corner;
 use crate::vehicle::{Axle, Load, Suspension};
@@ -36,6 +37,6 @@ pub struct TraceGroup<'a> {
 /// then, once, the whole outcome.
 pub trait Sink {
     fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()>;
-    fn stage(&mut self, scenario: &Scenario, stage: &StageResult) -> anyhow::Result<()>;
-    fn finish(&mut self, scenario: &Scenario, outcome: &Outcome) -> anyhow::Result<()>;
+    fn stage(&mut self, stage: &StageResult) -> anyhow::Result<()>;
+    fn finish(&mut self, outcome: &Outcome) -> anyhow::Result<()>;
 }

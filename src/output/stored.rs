@@ -1,0 +1,224 @@
+//! A recording folder read back: the rows of `indexes.parquet` through the table declaration,
+//! the scenario from their key-value metadata, and the result model
+//! ([`crate::method::outcome`]) rebuilt by the engine's own [`analyse`], never from the
+//! simulation. `suspviz report` and `replay --verify` start here.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::anyhow;
+
+use super::table::{self, INDEX_COLUMNS, IndexRow};
+use crate::method::indexes::from_engineering_units;
+use crate::method::outcome::{Cell, Outcome, Point, analyse};
+use crate::method::plan::Stage;
+use crate::scenario::{self, Scenario};
+use crate::sim::RunStats;
+use crate::vehicle::Suspension;
+
+/// What `indexes.parquet` holds, read back.
+pub struct Stored {
+    pub scenario_text: String,
+    /// The suspviz version that wrote the folder, if recorded.
+    pub version: Option<String>,
+    /// A profile road's description, as the run recorded it.
+    pub road: Option<crate::road::roughness::Summary>,
+    pub rows: Vec<IndexRow>,
+}
+
+impl Stored {
+    /// Index1–7 in table units (None = null) per (stage, point, speed bits, seed).
+    pub fn indexes_by_cell(&self) -> BTreeMap<(Stage, i32, u64, i64), [Option<f64>; 7]> {
+        self.rows
+            .iter()
+            .map(|r| {
+                (
+                    (r.stage, r.point, r.speed_kmh.to_bits(), r.seed),
+                    r.indexes(),
+                )
+            })
+            .collect()
+    }
+}
+
+/// Reads `indexes.parquet` of a recording folder.
+pub fn load(dir: &Path) -> anyhow::Result<Stored> {
+    let path = dir.join("indexes.parquet");
+    let read = table::read(&path, INDEX_COLUMNS)?;
+    let scenario_text = read
+        .metadata
+        .get("suspviz.scenario")
+        .cloned()
+        .ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
+    let road = match read.metadata.get("suspviz.road") {
+        Some(j) => Some(serde_json::from_str(j).map_err(|e| {
+            anyhow!(
+                "{}: the suspviz.road metadata is not readable: {e}",
+                path.display()
+            )
+        })?),
+        None => None,
+    };
+    Ok(Stored {
+        scenario_text,
+        version: read.metadata.get("suspviz.version").cloned(),
+        road,
+        rows: read.rows,
+    })
+}
+
+/// The cell a stored row describes (the statistics the tables keep; the rest 0).
+fn cell_of(r: &IndexRow) -> Cell {
+    let v = r.indexes().map(|x| x.unwrap_or(f64::NAN));
+    let stats = |w: Option<f64>,
+                 vdv: Option<f64>,
+                 acc: Option<f64>,
+                 tire: Option<f64>,
+                 off: Option<f64>,
+                 corner: [Option<f64>; 5]| RunStats {
+        weighted_rms_m_s2: w.unwrap_or(0.0),
+        vdv_m_s175: vdv.unwrap_or(0.0),
+        peak_sprung_acceleration_m_s2: acc.unwrap_or(0.0),
+        peak_tire_load_coefficient: tire.unwrap_or(0.0),
+        time_off_ground_s: off.unwrap_or(0.0),
+        bump_stop_contact_s: corner[0],
+        peak_bump_stop_force_n: corner[1],
+        rebound_stop_contact_s: corner[2],
+        peak_rebound_stop_force_n: corner[3],
+        peak_tire_force_n: corner[4],
+        diverged: r.diverged,
+        ..Default::default()
+    };
+    let empty = stats(
+        r.weighted_rms_empty_m_s2,
+        r.vdv_empty_m_s175,
+        r.peak_sprung_acceleration_empty_m_s2,
+        r.peak_tire_load_coefficient_empty,
+        r.time_off_ground_empty_s,
+        [
+            r.bump_stop_contact_empty_s,
+            r.peak_bump_stop_force_empty_n,
+            r.rebound_stop_contact_empty_s,
+            r.peak_rebound_stop_force_empty_n,
+            r.peak_tire_force_empty_n,
+        ],
+    );
+    let full = stats(
+        r.weighted_rms_full_m_s2,
+        r.vdv_full_m_s175,
+        r.peak_sprung_acceleration_full_m_s2,
+        r.peak_tire_load_coefficient_full,
+        r.time_off_ground_full_s,
+        [
+            r.bump_stop_contact_full_s,
+            r.peak_bump_stop_force_full_n,
+            r.rebound_stop_contact_full_s,
+            r.peak_rebound_stop_force_full_n,
+            r.peak_tire_force_full_n,
+        ],
+    );
+    Cell::with_indexes(
+        r.speed_kmh,
+        r.seed as u64,
+        empty,
+        full,
+        from_engineering_units(v),
+        r.diverged,
+    )
+}
+
+/// Rebuilds every stage from the stored rows and analyses it with the engine's own function.
+pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> {
+    let mut by_point: BTreeMap<(Stage, i32), Vec<&IndexRow>> = BTreeMap::new();
+    for r in &stored.rows {
+        by_point.entry((r.stage, r.point)).or_default().push(r);
+    }
+    // Cells speed-major, then seed, in the scenario's order (as the run produced them).
+    let pos = |r: &IndexRow| {
+        (
+            scenario
+                .speeds_kmh
+                .iter()
+                .position(|&v| v == r.speed_kmh)
+                .unwrap_or(usize::MAX),
+            scenario
+                .seeds
+                .iter()
+                .position(|&v| v as i64 == r.seed)
+                .unwrap_or(usize::MAX),
+        )
+    };
+    let expected = scenario.speeds_kmh.len() * scenario.seeds.len();
+    let mut stages = Vec::new();
+    for stage in Stage::ALL {
+        let mut pts = Vec::new();
+        let mut start = 0;
+        for ((_, p), rows) in by_point.range((stage, i32::MIN)..=(stage, i32::MAX)) {
+            let mut rows = rows.clone();
+            rows.sort_by_key(|r| pos(r));
+            if rows.len() != expected {
+                return Err(anyhow!(
+                    "indexes.parquet: stage {} point {p} has {} rows, expected {expected}",
+                    stage.as_str(),
+                    rows.len()
+                ));
+            }
+            let first = rows[0];
+            if first.start {
+                start = pts.len();
+            }
+            let suspension = Suspension {
+                stiffness_n_per_m: first.stiffness_n_per_mm * 1e3,
+                tension_damping_ns_per_m: first.tension_damping_ns_per_mm * 1e3,
+                compression_damping_ns_per_m: first.compression_damping_ns_per_mm * 1e3,
+            };
+            pts.push(Point::new(
+                stage,
+                *p as usize,
+                first.coefficient,
+                suspension,
+                rows.iter().map(|r| cell_of(r)).collect(),
+            ));
+        }
+        if pts.is_empty() {
+            continue;
+        }
+        if stage == Stage::Map {
+            let carried = stages.last().map_or_else(
+                || crate::method::plan::initial_design(scenario),
+                |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
+            );
+            let grid = crate::method::plan::stage_points(scenario, Stage::Map, &carried)
+                .map
+                .ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
+            if grid.nx() * grid.ny() != pts.len() {
+                return Err(anyhow!(
+                    "indexes.parquet: the map has {} points, the scenario's [map] {}",
+                    pts.len(),
+                    grid.nx() * grid.ny()
+                ));
+            }
+            let map = crate::method::outcome::analyse_map(scenario, pts, start, grid, &stages);
+            stages.push(map);
+        } else {
+            stages.push(analyse(scenario, stage, pts, start));
+        }
+    }
+    Outcome::new(stages).ok_or_else(|| anyhow!("indexes.parquet has no rows"))
+}
+
+/// The scenario and the outcome a recording folder holds, from its tables alone.
+pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
+    let stored = load(dir)?;
+    // A profile road is not read again: the recorded description stands in for it.
+    let files = stored
+        .road
+        .clone()
+        .map_or(scenario::RoadFiles::Relative, |r| {
+            scenario::RoadFiles::Recorded(Box::new(r))
+        });
+    let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
+        .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
+    let outcome = rebuild(&stored, &scenario).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
+    Ok((scenario, outcome))
+}
