@@ -1,14 +1,40 @@
-//! Time-loop throughput: nanoseconds per run-step for the batched kernel (16 runs in
-//! lockstep, runtime CPU dispatch) and for one run at a time, asymmetric damper on a random
-//! road. Run: `cargo bench --bench step`.
+//! Time-loop throughput, per instruction-set path side by side in one run: nanoseconds per
+//! run-step of the batched kernel (16 runs in lockstep) on a recorded road (the kernel alone)
+//! and on the generated road, the paper's model and the corner with every element on; the
+//! road alone; and the whole method of the paper's case on one and on two threads.
+//! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions).
+//!
+//! Each figure is the median over rounds that visit every path in turn, so a change in the
+//! machine's speed falls on all of them alike; the best is printed beside it. A path is
+//! chosen with `suspviz::physics::isa::select`, as `SUSPVIZ_ISA` does for the command.
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use suspviz::physics::{self as sim, LANES, RunSpec, SimConfig};
+use suspviz::physics::{self as sim, Isa, LANES, RoadTape, RunSpec, SimConfig};
 use suspviz::physics::{Grade, RoadKind};
 use suspviz::physics::{Load, Suspension, Vehicle};
 
+/// Nanoseconds per run-step of each repetition of `f`.
+fn time(f: &dyn Fn() -> f64, run_steps: f64, reps: usize) -> Vec<f64> {
+    (0..reps)
+        .map(|_| {
+            let start = Instant::now();
+            std::hint::black_box(f());
+            start.elapsed().as_secs_f64() / run_steps * 1e9
+        })
+        .collect()
+}
+
+/// (best, median).
+fn summary(mut t: Vec<f64>) -> (f64, f64) {
+    t.sort_by(f64::total_cmp);
+    (t[0], t[t.len() / 2])
+}
+
 fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let (rounds, reps) = if quick { (3, 5) } else { (7, 9) };
     let v = Vehicle {
         sprung_mass_empty_kg: 1500.0,
         sprung_mass_full_kg: 4200.0,
@@ -29,30 +55,6 @@ fn main() {
             load: if i % 2 == 0 { Load::Empty } else { Load::Full },
         })
         .collect();
-    let steps = cfg.steps() as f64;
-    // (best, median) of `reps` timings, ns per run-step. Shared machines drift by tens of
-    // per cent over seconds: many short repetitions, the best says what the code can do.
-    let time = |f: &dyn Fn() -> f64, run_steps: f64, reps: usize| {
-        let mut t: Vec<f64> = (0..reps)
-            .map(|_| {
-                let start = Instant::now();
-                std::hint::black_box(f());
-                start.elapsed().as_secs_f64() / run_steps * 1e9
-            })
-            .collect();
-        t.sort_by(f64::total_cmp);
-        (t[0], t[reps / 2])
-    };
-    let batch = time(
-        &|| {
-            sim::Sim::new(&v, &runs, &cfg)
-                .road(&road, 30.0 / 3.6, 1)
-                .stats()[0]
-                .rms_sprung_acceleration_m_s2
-        },
-        steps * LANES as f64,
-        41,
-    );
     // Every element of docs/model.md §8 on: both stops, lift-off, blow-off damper, levelled
     // spring, on a D road at 40 km/h where they act.
     let corner = suspviz::physics::Corner {
@@ -84,49 +86,82 @@ fn main() {
             ..*r
         })
         .collect();
-    // ... with the tire following the road enveloped over a 0.25 m contact patch (§3.5), and
-    // without. Timed in alternating rounds, so that a change in the machine's load does not
-    // fall on one of the two only.
-    let road_env = suspviz::physics::Road {
-        kind: road_d.clone(),
-        contact_length_m: 0.25,
-    };
-    let (mut all_point, mut all) = ((f64::INFINITY, 0.0), (f64::INFINITY, 0.0));
-    for _ in 0..3 {
-        let p = time(
-            &|| {
-                sim::Sim::new(&vc, &stiff, &cfg)
-                    .road(&road_d, 40.0 / 3.6, 1)
+    let run_steps = cfg.steps() as f64 * LANES as f64;
+    let tape_c = Arc::new(RoadTape::record(&road, 30.0 / 3.6, 1, &cfg));
+    let tape_d = Arc::new(RoadTape::record(&road_d, 40.0 / 3.6, 1, &cfg));
+
+    let paths = Isa::available();
+    let names = [
+        "paper, recorded road",
+        "corner, recorded road",
+        "paper, generated road",
+    ];
+    // [path][figure] -> every repetition of every round.
+    let mut t = vec![vec![Vec::new(); names.len()]; paths.len()];
+    for _ in 0..rounds {
+        for (pi, &isa) in paths.iter().enumerate() {
+            suspviz::physics::isa::select(isa).expect("an available path");
+            let paper = || {
+                sim::Sim::new(&v, &runs, &cfg).tape(&tape_c).stats()[0].rms_sprung_acceleration_m_s2
+            };
+            let corner = || {
+                sim::Sim::new(&vc, &stiff, &cfg).tape(&tape_d).stats()[0]
+                    .rms_sprung_acceleration_m_s2
+            };
+            let generated = || {
+                sim::Sim::new(&v, &runs, &cfg)
+                    .road(&road, 30.0 / 3.6, 1)
                     .stats()[0]
                     .rms_sprung_acceleration_m_s2
-            },
-            steps * LANES as f64,
-            14,
-        );
-        let e = time(
-            &|| {
-                sim::Sim::new(&vc, &stiff, &cfg)
-                    .road(&road_env, 40.0 / 3.6, 1)
-                    .stats()[0]
-                    .rms_sprung_acceleration_m_s2
-            },
-            steps * LANES as f64,
-            14,
-        );
-        all_point = (all_point.0.min(p.0), p.1);
-        all = (all.0.min(e.0), e.1);
+            };
+            let figures: [&dyn Fn() -> f64; 3] = [&paper, &corner, &generated];
+            for (fi, f) in figures.iter().enumerate() {
+                t[pi][fi].extend(time(f, run_steps, reps));
+            }
+        }
     }
-    let one = time(
-        &|| {
-            sim::Sim::new(&v, &runs[..1], &cfg)
-                .road(&road, 30.0 / 3.6, 1)
-                .stats()[0]
-                .rms_sprung_acceleration_m_s2
-        },
-        steps,
-        15,
-    );
-    let road_only = time(
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    println!("{cpu}; paths: {paths:?}; {rounds} rounds of {reps} repetitions each");
+    println!("ns per run-step, one core, {LANES} runs in lockstep: median (best)");
+    print!("{:<24}", "");
+    for p in &paths {
+        print!("{:>18}", format!("{p} ({} lanes)", p.lanes()));
+    }
+    println!();
+    let medians: Vec<Vec<f64>> = t
+        .iter()
+        .map(|per| per.iter().map(|r| summary(r.clone()).1).collect())
+        .collect();
+    for (fi, name) in names.iter().enumerate() {
+        print!("{name:<24}");
+        for per in &t {
+            let (best, median) = summary(per[fi].clone());
+            print!("{:>18}", format!("{median:.2} ({best:.2})"));
+        }
+        println!();
+    }
+    print!("{:<24}", "corner / paper");
+    for m in &medians {
+        print!("{:>18}", format!("{:.2}", m[1] / m[0]));
+    }
+    println!();
+    if paths.len() > 1 {
+        println!(
+            "{} / {} (paper, recorded road): {:.2}",
+            paths[1],
+            paths[0],
+            medians[1][0] / medians[0][0]
+        );
+    }
+
+    let road_only = summary(time(
         &|| {
             let mut g = suspviz::physics::RoadGen::new(road.clone(), 30.0 / 3.6, cfg.dt_s, 1);
             let mut buf = vec![suspviz::physics::RoadStep::default(); 256];
@@ -137,70 +172,41 @@ fn main() {
             }
             acc
         },
-        steps,
-        41,
+        cfg.steps() as f64,
+        reps * rounds,
+    ));
+    println!(
+        "road alone: {:.2} ns per step, shared by a batch (median; best {:.2})",
+        road_only.1, road_only.0
     );
-    // The whole method on the paper's case (three stages, 47 M run-steps), no outputs, on
-    // every core: the simulation's share of `suspviz run scenarios/hybrid_ad.toml`.
+
+    // The whole method on the paper's case (three stages, 47 M run-steps), no outputs: the
+    // simulation's share of `suspviz run scenarios/hybrid_ad.toml`, on one and two threads.
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/hybrid_ad.toml");
     let sc = suspviz::load(&path).expect("hybrid_ad.toml validates");
-    let opts = suspviz::Options {
-        timeseries: suspviz::TimeSeries::None,
-        decimate: 1,
-        jobs: 2,
-    };
-    let mut best = f64::INFINITY;
-    for _ in 0..5 {
+    let whole = |jobs: usize| {
+        let opts = suspviz::Options {
+            timeseries: suspviz::TimeSeries::None,
+            decimate: 1,
+            jobs,
+        };
         let t = Instant::now();
         std::hint::black_box(suspviz::run(&sc, &opts, &mut [], &|_| {}).expect("runs"));
-        best = best.min(t.elapsed().as_secs_f64());
+        t.elapsed().as_secs_f64()
+    };
+    let n = if quick { 3 } else { 7 };
+    for &isa in &paths {
+        suspviz::physics::isa::select(isa).expect("an available path");
+        let (mut one, mut two) = (Vec::new(), Vec::new());
+        for _ in 0..n {
+            one.push(whole(1));
+            two.push(whole(2));
+        }
+        let (one, two) = (summary(one).1, summary(two).1);
+        println!(
+            "hybrid_ad, whole method, no outputs, {isa}: {one:.3} s on 1 thread, {two:.3} s on 2 ({:.0} M run-steps/s); 2 threads / 1: {:.2} (medians of {n})",
+            sc.total_run_steps() as f64 / two / 1e6,
+            two / one
+        );
     }
-    let threads = rayon::current_num_threads();
-    println!(
-        "hybrid_ad, whole method, no outputs: {:.3} s, {:.0} M run-steps/s on {threads} threads (best of 5)",
-        best,
-        sc.total_run_steps() as f64 / best / 1e6
-    );
-    let road_env_only = time(
-        &|| {
-            let r = suspviz::physics::Road {
-                kind: road.clone(),
-                contact_length_m: 0.25,
-            };
-            let mut g = suspviz::physics::RoadGen::new(r, 30.0 / 3.6, cfg.dt_s, 1);
-            let mut buf = vec![suspviz::physics::RoadStep::default(); 256];
-            let mut acc = 0.0;
-            for _ in 0..(cfg.steps() / 256) {
-                g.fill(&mut buf);
-                acc += buf[0].z_end;
-            }
-            acc
-        },
-        steps,
-        41,
-    );
-    println!(
-        "road alone:                        {:.2} ns per step, shared by a batch (best; median {:.2})",
-        road_only.0, road_only.1
-    );
-    println!(
-        "road alone, enveloped (0.25 m):    {:.2} ns per step, shared by a batch (best; median {:.2})",
-        road_env_only.0, road_env_only.1
-    );
-    println!(
-        "batched ({LANES} runs in lockstep): {:.2} ns per run-step, one core (best of 41; median {:.2})",
-        batch.0, batch.1
-    );
-    println!(
-        "batched, every corner element on:  {:.2} ns per run-step, one core (best of 42; median {:.2} of the last 14), point follower",
-        all_point.0, all_point.1
-    );
-    println!(
-        "  ... and the tire's envelope:     {:.2} ns per run-step, one core (best of 42; median {:.2} of the last 14)",
-        all.0, all.1
-    );
-    println!(
-        "one run per batch:                 {:.2} ns per run-step, one core (best of 15; median {:.2})",
-        one.0, one.1
-    );
 }

@@ -76,6 +76,7 @@ pub mod physics {
         Segment, road_gain, road_pole,
     };
     pub use crate::sim::comfort::{WkFilter, comfort_band, wk_magnitude_analog};
+    pub use crate::sim::isa::{self, Isa, IsaError};
     pub use crate::sim::{
         InitialState, LANES, RoadTape, RunSpec, RunStats, RunTrace, Sim, SimConfig, SimError,
         TraceBlock, check,

@@ -15,6 +15,10 @@ fn main() -> std::process::ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    if let Err(e) = app::isa_from_env() {
+        eprintln!("error: {e:#}");
+        return std::process::ExitCode::from(2);
+    }
     let result = match &cli.command {
         Command::Run(a) => app::run(&a.into()),
         Command::Merge(a) => app::merge(&a.into()),

@@ -22,3 +22,15 @@ pub use report::report;
 pub use road::{RoadArgs, describe_road, road};
 pub use run::{RunArgs, run};
 pub use schema::schema;
+
+/// `SUSPVIZ_ISA=avx512|avx2|neon|scalar`: every simulation of this process on that
+/// instruction-set path (for benchmarks and for comparing paths), if this CPU has it. The
+/// results are the same bits on every path; only the speed differs.
+pub fn isa_from_env() -> Result<(), crate::UsageError> {
+    match std::env::var("SUSPVIZ_ISA") {
+        Ok(name) => crate::sim::isa::select_by_name(name.trim())
+            .map(|_| ())
+            .map_err(|e| crate::UsageError(format!("SUSPVIZ_ISA={name:?}: {e}"))),
+        Err(_) => Ok(()),
+    }
+}

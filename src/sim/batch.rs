@@ -2,6 +2,7 @@
 //! its state, statistics and buffers, and the statistics of each run at the end.
 
 use super::comfort::WkFilter;
+use super::isa::Isa;
 use super::kernel::{
     CORNER_SIGNALS, CornerParams, CornerSignals, Params, Ramps, SIGNALS, Signals, State,
 };
@@ -20,6 +21,8 @@ pub(super) type Stepped<'a> = (u64, &'a [RoadStep], &'a [Signals], &'a [CornerSi
 /// One batch being stepped: its parameters, state and statistics, its road, and the buffers
 /// of one block.
 pub(super) struct Batch {
+    /// The instruction-set path that steps it.
+    pub(super) isa: Isa,
     pub(super) p: Params,
     pub(super) static_defl: L,
     pub(super) n_runs: usize,
@@ -49,6 +52,7 @@ impl Batch {
         let (p, static_defl, n_runs) = params(vehicle, runs);
         let dt = road.dt();
         Batch {
+            isa: Isa::selected(),
             p,
             static_defl,
             n_runs,
@@ -93,8 +97,9 @@ impl Batch {
             out2: sig2,
             dt: self.dt,
             stats: start >= self.warm,
+            runs: self.n_runs,
         };
-        run_block(&self.p, &mut self.s, &mut self.a, &self.wk, block);
+        run_block(self.isa, &self.p, &mut self.s, &mut self.a, &self.wk, block);
         self.k += n as u64;
         Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
     }

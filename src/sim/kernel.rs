@@ -101,53 +101,49 @@ pub(super) type CornerSignals = [f64; CORNER_SIGNALS * LANES];
 /// `(zs, vs, zu, vu)` (up to rounding), but the damper's switch and the spring read `w, vw`
 /// directly, the sprung acceleration is never needed inside a step, and the road's part of
 /// the tire force is one broadcast value per stage. About a quarter fewer operations.
-pub(super) struct LaneParams {
-    pub(super) ks: V,
-    pub(super) ct: V,
-    pub(super) cc: V,
+pub(super) struct LaneParams<const N: usize> {
+    pub(super) ks: V<N>,
+    pub(super) ct: V<N>,
+    pub(super) cc: V<N>,
     /// `−1/ms`.
-    pub(super) neg_inv_ms: V,
+    pub(super) neg_inv_ms: V<N>,
     /// `−(1/ms + 1/mu)`: `d(vw)/dt = fs·kw + ft/mu`.
-    pub(super) kw: V,
-    pub(super) inv_mu: V,
+    pub(super) kw: V<N>,
+    pub(super) inv_mu: V<N>,
     /// `kt/mu`, `ct/mu`.
-    pub(super) kt_mu: V,
-    pub(super) ctire_mu: V,
+    pub(super) kt_mu: V<N>,
+    pub(super) ctire_mu: V<N>,
 }
 
-impl LaneParams {
+impl<const N: usize> LaneParams<N> {
     /// Suspension force on the unsprung mass (spring plus damper, positive in extension).
     #[inline(always)]
-    fn spring<const FMA: bool>(&self, w: V, vw: V) -> V {
+    fn spring(&self, w: V<N>, vw: V<N>) -> V<N> {
         // `ks·w` does not wait for `vw`, the last value of a stage to be ready.
-        vw.positive_then(self.ct, self.cc)
-            .madd::<FMA>(vw, self.ks * w)
+        vw.positive_then(self.ct, self.cc).madd(vw, self.ks * w)
     }
     /// `(d(vw)/dt, d(vu)/dt)` from the suspension force and the road term
     /// `road_mu = (kt·zr + ct·żr)/mu` (gravity balanced by the static deflections).
     #[inline(always)]
-    fn accel<const FMA: bool>(&self, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
+    fn accel(&self, fs: V<N>, zu: V<N>, vu: V<N>, road_mu: f64) -> (V<N>, V<N>) {
         let ft_mu = self
             .ctire_mu
-            .madd::<FMA>(vu, self.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)));
-        (
-            fs.madd::<FMA>(self.kw, ft_mu),
-            fs.madd::<FMA>(self.inv_mu, -ft_mu),
-        )
+            .madd(vu, self.kt_mu.madd(zu, V::splat(-road_mu)));
+        (fs.madd(self.kw, ft_mu), fs.madd(self.inv_mu, -ft_mu))
     }
 }
 
-impl LaneParams {
-    /// The batch's parameters as lane vectors, for both kernels.
+impl<const N: usize> LaneParams<N> {
+    /// Lanes `lo..lo + N` of the batch's parameters as lane vectors, for both kernels.
     #[inline(always)]
-    fn of(p: &Params) -> LaneParams {
+    fn of(p: &Params, lo: usize) -> Self {
         let sp = V::splat;
         LaneParams {
-            ks: V(p.ks),
-            ct: V(p.ct),
-            cc: V(p.cc),
-            neg_inv_ms: -V(p.inv_ms),
-            kw: -(V(p.inv_ms) + sp(p.inv_mu)),
+            ks: V::of(&p.ks, lo),
+            ct: V::of(&p.ct, lo),
+            cc: V::of(&p.cc, lo),
+            neg_inv_ms: -V::of(&p.inv_ms, lo),
+            kw: -(V::of(&p.inv_ms, lo) + sp(p.inv_mu)),
             inv_mu: sp(p.inv_mu),
             kt_mu: sp(p.kt * p.inv_mu),
             ctire_mu: sp(p.ctire * p.inv_mu),
@@ -158,201 +154,210 @@ impl LaneParams {
 /// `x + dt/6·(k1 + 2·k2 + 2·k3) + dt/6·k4`, the last stage's rate entering last (it is the
 /// last to be ready). A function, not a closure: closures are not always inlined.
 #[inline(always)]
-pub(super) fn rk4_sum<const FMA: bool>(dt6: V, x: V, [k1, k2, k3, k4]: [V; 4]) -> V {
-    dt6.madd::<FMA>(
-        k4,
-        dt6.madd::<FMA>(V::splat(2.0).madd::<FMA>(k2 + k3, k1), x),
-    )
+pub(super) fn rk4_sum<const N: usize>(dt6: V<N>, x: V<N>, [k1, k2, k3, k4]: [V<N>; 4]) -> V<N> {
+    dt6.madd(k4, dt6.madd(V::splat(2.0).madd(k2 + k3, k1), x))
 }
 
 #[inline(always)]
-pub(super) fn advance_impl<const FMA: bool>(
+pub(super) fn advance_impl<const N: usize>(
     p: &Params,
     s: &mut State,
     road: &[RoadStep],
     dt: f64,
     out: &mut [Signals],
+    lo: usize,
 ) {
-    let sp = V::splat;
+    let sp = V::<N>::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
-    let m = LaneParams::of(p);
-    let itire = V(p.inv_static_tire);
-    let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
+    let m = LaneParams::<N>::of(p, lo);
+    let itire = V::of(&p.inv_static_tire, lo);
+    let (mut w, mut vw, mut zu, mut vu) = (
+        V::of(&s.w, lo),
+        V::of(&s.vw, lo),
+        V::of(&s.zu, lo),
+        V::of(&s.vu, lo),
+    );
     // The suspension force at the step start: the end of the previous step's.
-    let mut fs = m.spring::<FMA>(w, vw);
+    let mut fs = m.spring(w, vw);
     for (r, o) in road.iter().zip(out.iter_mut()) {
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
-        let (dvw1, au1) = m.accel::<FMA>(fs, zu, vu, rm[0]);
+        let (dvw1, au1) = m.accel(fs, zu, vu, rm[0]);
         let (w2, vw2, zu2, vu2) = (
-            h.madd::<FMA>(vw, w),
-            h.madd::<FMA>(dvw1, vw),
-            h.madd::<FMA>(vu, zu),
-            h.madd::<FMA>(au1, vu),
+            h.madd(vw, w),
+            h.madd(dvw1, vw),
+            h.madd(vu, zu),
+            h.madd(au1, vu),
         );
-        let (dvw2, au2) = m.accel::<FMA>(m.spring::<FMA>(w2, vw2), zu2, vu2, rm[1]);
+        let (dvw2, au2) = m.accel(m.spring(w2, vw2), zu2, vu2, rm[1]);
         let (w3, vw3, zu3, vu3) = (
-            h.madd::<FMA>(vw2, w),
-            h.madd::<FMA>(dvw2, vw),
-            h.madd::<FMA>(vu2, zu),
-            h.madd::<FMA>(au2, vu),
+            h.madd(vw2, w),
+            h.madd(dvw2, vw),
+            h.madd(vu2, zu),
+            h.madd(au2, vu),
         );
-        let (dvw3, au3) = m.accel::<FMA>(m.spring::<FMA>(w3, vw3), zu3, vu3, rm[2]);
+        let (dvw3, au3) = m.accel(m.spring(w3, vw3), zu3, vu3, rm[2]);
         let (w4, vw4, zu4, vu4) = (
-            dt_.madd::<FMA>(vw3, w),
-            dt_.madd::<FMA>(dvw3, vw),
-            dt_.madd::<FMA>(vu3, zu),
-            dt_.madd::<FMA>(au3, vu),
+            dt_.madd(vw3, w),
+            dt_.madd(dvw3, vw),
+            dt_.madd(vu3, zu),
+            dt_.madd(au3, vu),
         );
-        let (dvw4, au4) = m.accel::<FMA>(m.spring::<FMA>(w4, vw4), zu4, vu4, rm[3]);
+        let (dvw4, au4) = m.accel(m.spring(w4, vw4), zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
-            rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
-            rk4_sum::<FMA>(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
-            rk4_sum::<FMA>(dt6, zu, [vu, vu2, vu3, vu4]),
-            rk4_sum::<FMA>(dt6, vu, [au1, au2, au3, au4]),
+            rk4_sum(dt6, w, [vw, vw2, vw3, vw4]),
+            rk4_sum(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
+            rk4_sum(dt6, zu, [vu, vu2, vu3, vu4]),
+            rk4_sum(dt6, vu, [au1, au2, au3, au4]),
         );
 
         // Outputs at the end of the step.
-        fs = m.spring::<FMA>(w, vw);
+        fs = m.spring(w, vw);
         let acc = fs * m.neg_inv_ms;
         let tire = (zu - sp(r.z_end)) * itire;
 
-        for (j, sig) in [w, zu, acc, tire].iter().enumerate() {
-            o[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
+        for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
+            sig.store(o, j * LANES + lo);
         }
     }
-    (s.w, s.vw, s.zu, s.vu) = (w.0, vw.0, zu.0, vu.0);
+    w.put(&mut s.w, lo);
+    vw.put(&mut s.vw, lo);
+    zu.put(&mut s.zu, lo);
+    vu.put(&mut s.vu, lo);
 }
 
 /// The corner's elements as registers (docs/model.md §8.6).
-pub(super) struct CornerModel<'a> {
-    pub(super) off_b: V,
-    pub(super) off_r: V,
-    pub(super) neg_knee_c: V,
-    pub(super) knee_t: V,
-    pub(super) slope: V,
-    pub(super) cap_mu: V,
+pub(super) struct CornerModel<'a, const N: usize> {
+    pub(super) off_b: V<N>,
+    pub(super) off_r: V<N>,
+    pub(super) neg_knee_c: V<N>,
+    pub(super) knee_t: V<N>,
+    pub(super) slope: V<N>,
+    pub(super) cap_mu: V<N>,
     pub(super) bump: &'a Ramps,
     pub(super) rebound: &'a Ramps,
 }
 
 /// `Σ b_i·max(0, x − p_i)`: a stop's force at penetration `x` (0 for `x ≤ 0`).
 #[inline(always)]
-pub(super) fn stop_force<const FMA: bool>(x: V, r: &Ramps) -> V {
-    let z = V::splat(0.0);
+pub(super) fn stop_force<const N: usize>(x: V<N>, r: &Ramps) -> V<N> {
+    let z = V::<N>::splat(0.0);
     let mut f = z;
     // Most of the time no lane touches the stop: one test of the batch instead of the table.
     if !x.any_positive() {
         return f;
     }
     for &(p, b) in &r.r[..r.n] {
-        f = (x - V::splat(p)).max(z).madd::<FMA>(V::splat(b), f);
+        f = (x - V::splat(p)).max(z).madd(V::splat(b), f);
     }
     f
 }
 
-impl CornerModel<'_> {
+impl<const N: usize> CornerModel<'_, N> {
     /// Suspension force (spring, blow-off damper, rebound stop minus bump stop; positive in
     /// extension), with the bump-stop and rebound-stop forces.
     #[inline(always)]
-    fn suspension<const FMA: bool>(&self, m: &LaneParams, w: V, vw: V) -> (V, V, V) {
+    fn suspension(&self, m: &LaneParams<N>, w: V<N>, vw: V<N>) -> (V<N>, V<N>, V<N>) {
         let c = vw.positive_then(m.ct, m.cc);
         let vc = vw.max(self.neg_knee_c).min(self.knee_t);
-        let vd = self.slope.madd::<FMA>(vw - vc, vc);
-        let fb = stop_force::<FMA>(self.off_b - w, self.bump);
-        let fr = stop_force::<FMA>(w - self.off_r, self.rebound);
-        (c.madd::<FMA>(vd, m.ks * w) + (fr - fb), fb, fr)
+        let vd = self.slope.madd(vw - vc, vc);
+        let fb = stop_force(self.off_b - w, self.bump);
+        let fr = stop_force(w - self.off_r, self.rebound);
+        (c.madd(vd, m.ks * w) + (fr - fb), fb, fr)
     }
     /// [`LaneParams::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]
-    fn accel<const FMA: bool>(&self, m: &LaneParams, fs: V, zu: V, vu: V, road_mu: f64) -> (V, V) {
+    fn accel(&self, m: &LaneParams<N>, fs: V<N>, zu: V<N>, vu: V<N>, road_mu: f64) -> (V<N>, V<N>) {
         let ft_mu = m
             .ctire_mu
-            .madd::<FMA>(vu, m.kt_mu.madd::<FMA>(zu, V::splat(-road_mu)))
+            .madd(vu, m.kt_mu.madd(zu, V::splat(-road_mu)))
             .min(self.cap_mu);
-        (
-            fs.madd::<FMA>(m.kw, ft_mu),
-            fs.madd::<FMA>(m.inv_mu, -ft_mu),
-        )
+        (fs.madd(m.kw, ft_mu), fs.madd(m.inv_mu, -ft_mu))
     }
 }
 
 /// The RK4 step of [`advance_impl`] with the corner's elements (docs/model.md §8.6), the same
 /// stages in the same coordinates; it also writes the stop and tire forces.
 #[inline(always)]
-pub(super) fn advance_corner_impl<const FMA: bool>(
+pub(super) fn advance_corner_impl<const N: usize>(
     p: &Params,
     s: &mut State,
     road: &[RoadStep],
     dt: f64,
     out: &mut [Signals],
     out2: &mut [CornerSignals],
+    lo: usize,
 ) {
     let cp = p
         .corner
         .as_ref()
         .expect("the corner kernel runs on a corner");
-    let sp = V::splat;
+    let sp = V::<N>::splat;
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
-    let m = LaneParams::of(p);
+    let m = LaneParams::<N>::of(p, lo);
     let e = CornerModel {
-        off_b: V(cp.off_b),
-        off_r: V(cp.off_r),
+        off_b: V::of(&cp.off_b, lo),
+        off_r: V::of(&cp.off_r, lo),
         neg_knee_c: sp(-cp.knee_c),
         knee_t: sp(cp.knee_t),
         slope: sp(cp.slope),
-        cap_mu: V(cp.cap_mu),
+        cap_mu: V::of(&cp.cap_mu, lo),
         bump: &cp.bump,
         rebound: &cp.rebound,
     };
     let (itire, w_n, inv_w, cap_n) = (
-        V(p.inv_static_tire),
-        V(cp.w),
-        V(cp.inv_w),
-        V(cp.cap_mu) * sp(1.0 / p.inv_mu),
+        V::of(&p.inv_static_tire, lo),
+        V::of(&cp.w, lo),
+        V::of(&cp.inv_w, lo),
+        V::of(&cp.cap_mu, lo) * sp(1.0 / p.inv_mu),
     );
     let (kt, ctire) = (sp(p.kt), sp(p.ctire));
-    let (mut w, mut vw, mut zu, mut vu) = (V(s.w), V(s.vw), V(s.zu), V(s.vu));
-    let mut fs = e.suspension::<FMA>(&m, w, vw).0;
+    let (mut w, mut vw, mut zu, mut vu) = (
+        V::of(&s.w, lo),
+        V::of(&s.vw, lo),
+        V::of(&s.zu, lo),
+        V::of(&s.vu, lo),
+    );
+    let mut fs = e.suspension(&m, w, vw).0;
     for ((r, o), o2) in road.iter().zip(out.iter_mut()).zip(out2.iter_mut()) {
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
-        let (dvw1, au1) = e.accel::<FMA>(&m, fs, zu, vu, rm[0]);
+        let (dvw1, au1) = e.accel(&m, fs, zu, vu, rm[0]);
         let (w2, vw2, zu2, vu2) = (
-            h.madd::<FMA>(vw, w),
-            h.madd::<FMA>(dvw1, vw),
-            h.madd::<FMA>(vu, zu),
-            h.madd::<FMA>(au1, vu),
+            h.madd(vw, w),
+            h.madd(dvw1, vw),
+            h.madd(vu, zu),
+            h.madd(au1, vu),
         );
-        let (dvw2, au2) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w2, vw2).0, zu2, vu2, rm[1]);
+        let (dvw2, au2) = e.accel(&m, e.suspension(&m, w2, vw2).0, zu2, vu2, rm[1]);
         let (w3, vw3, zu3, vu3) = (
-            h.madd::<FMA>(vw2, w),
-            h.madd::<FMA>(dvw2, vw),
-            h.madd::<FMA>(vu2, zu),
-            h.madd::<FMA>(au2, vu),
+            h.madd(vw2, w),
+            h.madd(dvw2, vw),
+            h.madd(vu2, zu),
+            h.madd(au2, vu),
         );
-        let (dvw3, au3) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w3, vw3).0, zu3, vu3, rm[2]);
+        let (dvw3, au3) = e.accel(&m, e.suspension(&m, w3, vw3).0, zu3, vu3, rm[2]);
         let (w4, vw4, zu4, vu4) = (
-            dt_.madd::<FMA>(vw3, w),
-            dt_.madd::<FMA>(dvw3, vw),
-            dt_.madd::<FMA>(vu3, zu),
-            dt_.madd::<FMA>(au3, vu),
+            dt_.madd(vw3, w),
+            dt_.madd(dvw3, vw),
+            dt_.madd(vu3, zu),
+            dt_.madd(au3, vu),
         );
-        let (dvw4, au4) = e.accel::<FMA>(&m, e.suspension::<FMA>(&m, w4, vw4).0, zu4, vu4, rm[3]);
+        let (dvw4, au4) = e.accel(&m, e.suspension(&m, w4, vw4).0, zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
-            rk4_sum::<FMA>(dt6, w, [vw, vw2, vw3, vw4]),
-            rk4_sum::<FMA>(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
-            rk4_sum::<FMA>(dt6, zu, [vu, vu2, vu3, vu4]),
-            rk4_sum::<FMA>(dt6, vu, [au1, au2, au3, au4]),
+            rk4_sum(dt6, w, [vw, vw2, vw3, vw4]),
+            rk4_sum(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
+            rk4_sum(dt6, zu, [vu, vu2, vu3, vu4]),
+            rk4_sum(dt6, vu, [au1, au2, au3, au4]),
         );
 
         // Outputs at the end of the step; the tire from zr at the step's end and zr' of the
         // last stage.
-        let (f, fb, fr) = e.suspension::<FMA>(&m, w, vw);
+        let (f, fb, fr) = e.suspension(&m, w, vw);
         fs = f;
         let acc = fs * m.neg_inv_ms;
         let ft = kt
-            .madd::<FMA>(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3])))
+            .madd(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3])))
             .min(cap_n);
         let tire_force = w_n - ft;
         let tire = if cp.lift_off {
@@ -360,12 +365,15 @@ pub(super) fn advance_corner_impl<const FMA: bool>(
         } else {
             (zu - sp(r.z_end)) * itire
         };
-        for (j, sig) in [w, zu, acc, tire].iter().enumerate() {
-            o[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
+        for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
+            sig.store(o, j * LANES + lo);
         }
-        for (j, sig) in [fb, fr, tire_force].iter().enumerate() {
-            o2[j * LANES..(j + 1) * LANES].copy_from_slice(&sig.0);
+        for (j, sig) in [fb, fr, tire_force].into_iter().enumerate() {
+            sig.store(o2, j * LANES + lo);
         }
     }
-    (s.w, s.vw, s.zu, s.vu) = (w.0, vw.0, zu.0, vu.0);
+    w.put(&mut s.w, lo);
+    vw.put(&mut s.vw, lo);
+    zu.put(&mut s.zu, lo);
+    vu.put(&mut s.vu, lo);
 }

@@ -6,15 +6,15 @@
 //! time, and the block goes through three passes, each keeping its state in registers: the
 //! RK4 kernel, which writes the signals of every step (see `kernel::LaneParams` for its form), the ISO
 //! 2631 Wk filter, and the running statistics. They are written in a lane-vector type
-//! ([`lanes::V`]), compiled for several instruction sets and picked at run time
-//! (`multiversion`). No allocation happens inside the loop. Floating-point results are the
-//! same whichever FMA-capable instruction set runs: Rust never contracts `a*b+c` into an FMA
-//! by itself, the kernel fuses explicitly where the selected instruction set has FMA, so
-//! every x86-64-v3/v4 or NEON machine gives the same bits, and a machine without FMA differs
-//! in the last bits only.
+//! ([`lanes::V`]), compiled for several instruction sets and picked at run time ([`isa`]),
+//! each stepping the batch in slices as wide as its registers hold. No allocation happens
+//! inside the loop. Floating-point results are the same whichever path runs: Rust never
+//! contracts `a*b+c` into an FMA by itself, and the kernel fuses every multiply-add
+//! explicitly, in hardware where there is an FMA and in the C library's `fma` where not.
 
 mod batch;
 pub mod comfort;
+pub mod isa;
 mod kernel;
 mod lanes;
 mod passes;

@@ -1,16 +1,17 @@
 //! The passes over one block of steps: the kernel, the ISO 2631 Wk filter and the running
 //! statistics, each keeping its state in registers, compiled for several instruction sets
-//! and picked at run time.
+//! and picked at run time ([`Isa`]). Each pass steps the batch in slices of the lane width
+//! that the instruction set's registers hold ([`Isa::lanes`]); only the slices that hold
+//! runs are stepped.
 
-use multiversion::multiversion;
-
-use super::L;
 use super::comfort::WkFilter;
+use super::isa::Isa;
 use super::kernel::{
     CornerSignals, Params, SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W,
     Signals, State, advance_corner_impl, advance_impl,
 };
 use super::lanes::V;
+use super::{L, LANES};
 use crate::road::RoadStep;
 
 #[derive(Default)]
@@ -39,19 +40,19 @@ pub(super) struct Acc {
 /// The corner's statistics over one block: contact steps and peak forces of the stops, the
 /// peak tire force, steps with the tire off the ground.
 #[inline(always)]
-fn accumulate_corner_impl(a: &mut Acc, signals: &[CornerSignals]) {
+fn accumulate_corner_impl<const N: usize>(a: &mut Acc, signals: &[CornerSignals], lo: usize) {
     let (mut bn, mut bp, mut rn, mut rp) = (
-        V(a.bump_n),
-        V(a.bump_peak),
-        V(a.rebound_n),
-        V(a.rebound_peak),
+        V::<N>::of(&a.bump_n, lo),
+        V::of(&a.bump_peak, lo),
+        V::of(&a.rebound_n, lo),
+        V::of(&a.rebound_peak, lo),
     );
-    let (mut tp, mut air) = (V(a.tire_force_peak), V(a.airborne_n));
+    let (mut tp, mut air) = (V::of(&a.tire_force_peak, lo), V::of(&a.airborne_n, lo));
     for step in signals {
         let (fb, fr, ft) = (
-            V::corner_signal(step, SIG_BUMP),
-            V::corner_signal(step, SIG_REBOUND),
-            V::corner_signal(step, SIG_TIRE_FORCE),
+            V::signal(step, SIG_BUMP, lo),
+            V::signal(step, SIG_REBOUND, lo),
+            V::signal(step, SIG_TIRE_FORCE, lo),
         );
         bn = bn + fb.above(0.0);
         bp = fb.max(bp);
@@ -60,21 +61,30 @@ fn accumulate_corner_impl(a: &mut Acc, signals: &[CornerSignals]) {
         tp = ft.max(tp);
         air = air + ft.not_above(0.0);
     }
-    (a.bump_n, a.bump_peak, a.rebound_n, a.rebound_peak) = (bn.0, bp.0, rn.0, rp.0);
-    (a.tire_force_peak, a.airborne_n) = (tp.0, air.0);
+    for (v, l) in [
+        (bn, &mut a.bump_n),
+        (bp, &mut a.bump_peak),
+        (rn, &mut a.rebound_n),
+        (rp, &mut a.rebound_peak),
+        (tp, &mut a.tire_force_peak),
+        (air, &mut a.airborne_n),
+    ] {
+        v.put(l, lo);
+    }
 }
 
 /// ISO 2631 Wk over one block of sprung accelerations (four biquads in transposed direct
 /// form II), with the statistics of the weighted acceleration when `STATS`. A pass of its
 /// own so that its eight filter states stay in registers.
 #[inline(always)]
-fn weigh_impl<const FMA: bool, const STATS: bool>(
+fn weigh_impl<const N: usize, const STATS: bool>(
     state: &mut [[L; 2]; 4],
     a: &mut Acc,
     wk: &WkFilter,
     signals: &[Signals],
+    lo: usize,
 ) {
-    let sp = V::splat;
+    let sp = V::<N>::splat;
     let mut c = [[sp(0.0); 5]; 4];
     let mut st = [[sp(0.0); 2]; 4];
     for ((c, st), (b, s)) in c
@@ -83,70 +93,94 @@ fn weigh_impl<const FMA: bool, const STATS: bool>(
         .zip(wk.sections.iter().zip(state.iter()))
     {
         *c = [sp(b.b0), sp(b.b1), sp(b.b2), sp(-b.a1), sp(-b.a2)];
-        *st = [V(s[0]), V(s[1])];
+        *st = [V::of(&s[0], lo), V::of(&s[1], lo)];
     }
-    let (mut aw2, mut aw4, mut aw_peak) = (V(a.aw2), V(a.aw4), V(a.aw_peak));
+    let (mut aw2, mut aw4, mut aw_peak) =
+        (V::of(&a.aw2, lo), V::of(&a.aw4, lo), V::of(&a.aw_peak, lo));
     for step in signals {
-        let mut x = V::signal(step, SIG_ACC);
+        let mut x = V::signal(step, SIG_ACC, lo);
         for (st, [b0, b1, b2, na1, na2]) in st.iter_mut().zip(c) {
-            let y = b0.madd::<FMA>(x, st[0]);
-            st[0] = b1.madd::<FMA>(x, na1.madd::<FMA>(y, st[1]));
-            st[1] = b2.madd::<FMA>(x, na2 * y);
+            let y = b0.madd(x, st[0]);
+            st[0] = b1.madd(x, na1.madd(y, st[1]));
+            st[1] = b2.madd(x, na2 * y);
             x = y;
         }
         if STATS {
             let a2 = x * x;
             aw2 = aw2 + a2;
-            aw4 = a2.madd::<FMA>(a2, aw4);
+            aw4 = a2.madd(a2, aw4);
             aw_peak = x.abs().max(aw_peak);
         }
     }
     for (s, st) in state.iter_mut().zip(&st) {
-        *s = [st[0].0, st[1].0];
+        st[0].put(&mut s[0], lo);
+        st[1].put(&mut s[1], lo);
     }
-    (a.aw2, a.aw4, a.aw_peak) = (aw2.0, aw4.0, aw_peak.0);
+    aw2.put(&mut a.aw2, lo);
+    aw4.put(&mut a.aw4, lo);
+    aw_peak.put(&mut a.aw_peak, lo);
 }
 
 /// Running statistics over one block of signals, every accumulator a register.
 #[inline(always)]
-fn accumulate_impl<const FMA: bool>(a: &mut Acc, signals: &[Signals]) {
-    let (mut acc2, mut ws2, mut tire2) = (V(a.acc2), V(a.ws2), V(a.tire2));
-    let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak) =
-        (V(a.ws_max), V(a.ws_min), V(a.acc_peak), V(a.tire_peak));
-    let mut off = V(a.off);
+fn accumulate_impl<const N: usize>(a: &mut Acc, signals: &[Signals], lo: usize) {
+    let (mut acc2, mut ws2, mut tire2) = (
+        V::<N>::of(&a.acc2, lo),
+        V::of(&a.ws2, lo),
+        V::of(&a.tire2, lo),
+    );
+    let (mut ws_max, mut ws_min, mut acc_peak, mut tire_peak) = (
+        V::of(&a.ws_max, lo),
+        V::of(&a.ws_min, lo),
+        V::of(&a.acc_peak, lo),
+        V::of(&a.tire_peak, lo),
+    );
+    let mut off = V::of(&a.off, lo);
     for step in signals {
         let (w, acc, tire) = (
-            V::signal(step, SIG_W),
-            V::signal(step, SIG_ACC),
-            V::signal(step, SIG_TIRE),
+            V::signal(step, SIG_W, lo),
+            V::signal(step, SIG_ACC, lo),
+            V::signal(step, SIG_TIRE, lo),
         );
-        acc2 = acc.madd::<FMA>(acc, acc2);
-        ws2 = w.madd::<FMA>(w, ws2);
-        tire2 = tire.madd::<FMA>(tire, tire2);
+        acc2 = acc.madd(acc, acc2);
+        ws2 = w.madd(w, ws2);
+        tire2 = tire.madd(tire, tire2);
         ws_max = w.max(ws_max);
         ws_min = w.min(ws_min);
         acc_peak = acc.abs().max(acc_peak);
         tire_peak = tire.abs().max(tire_peak);
         off = off + tire.above(1.0);
     }
-    (a.acc2, a.ws2, a.tire2) = (acc2.0, ws2.0, tire2.0);
-    (a.ws_max, a.ws_min, a.acc_peak, a.tire_peak) = (ws_max.0, ws_min.0, acc_peak.0, tire_peak.0);
-    a.off = off.0;
+    for (v, l) in [
+        (acc2, &mut a.acc2),
+        (ws2, &mut a.ws2),
+        (tire2, &mut a.tire2),
+        (ws_max, &mut a.ws_max),
+        (ws_min, &mut a.ws_min),
+        (acc_peak, &mut a.acc_peak),
+        (tire_peak, &mut a.tire_peak),
+        (off, &mut a.off),
+    ] {
+        v.put(l, lo);
+    }
 }
 
-/// One block of steps: its road, the buffers the kernel writes, the step, and whether the
-/// statistics count it (after the warm-up).
+/// One block of steps: its road, the buffers the kernel writes, the step, whether the
+/// statistics count it (after the warm-up), and how many lanes hold runs.
 pub(super) struct Block<'a> {
     pub(super) road: &'a [RoadStep],
     pub(super) out: &'a mut [Signals],
     pub(super) out2: &'a mut [CornerSignals],
     pub(super) dt: f64,
     pub(super) stats: bool,
+    pub(super) runs: usize,
 }
 
-/// The three passes over one block: RK4, the Wk filter, the statistics (after the warm-up).
+/// The three passes over one block, slice by slice of `N` lanes: RK4, the Wk filter, the
+/// statistics (after the warm-up). A slice goes through all three before the next, so its
+/// signals are still in the first-level cache.
 #[inline(always)]
-fn block_impl<const FMA: bool, const CORNER: bool>(
+fn block_impl<const N: usize, const CORNER: bool>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
@@ -159,36 +193,69 @@ fn block_impl<const FMA: bool, const CORNER: bool>(
         out2,
         dt,
         stats,
+        runs,
     } = b;
-    if CORNER {
-        advance_corner_impl::<FMA>(p, s, road, dt, out, out2);
-    } else {
-        advance_impl::<FMA>(p, s, road, dt, out);
-    }
-    if stats {
-        weigh_impl::<FMA, true>(&mut s.wk, a, wk, out);
-        accumulate_impl::<FMA>(a, out);
+    for lo in (0..runs.min(LANES)).step_by(N) {
         if CORNER {
-            accumulate_corner_impl(a, out2);
+            advance_corner_impl::<N>(p, s, road, dt, out, out2, lo);
+        } else {
+            advance_impl::<N>(p, s, road, dt, out, lo);
         }
-    } else {
-        weigh_impl::<FMA, false>(&mut s.wk, a, wk, out);
+        if stats {
+            weigh_impl::<N, true>(&mut s.wk, a, wk, out, lo);
+            accumulate_impl::<N>(a, out, lo);
+            if CORNER {
+                accumulate_corner_impl::<N>(a, out2, lo);
+            }
+        } else {
+            weigh_impl::<N, false>(&mut s.wk, a, wk, out, lo);
+        }
     }
 }
 
-#[multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx2+avx+fma+sse4.2",
-    "x86_64+avx2+avx+fma+sse4.2",
-    "aarch64+neon"
-))]
-pub(super) fn run_block(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
-    // The element set is chosen per batch: the paper's model never runs the corner's code.
-    // Known when this instruction-set version is compiled: no lookup per block.
-    let fma = const { multiversion::target::selected_target!().supports_feature_str("fma") };
-    match (fma, p.corner.is_some()) {
-        (true, false) => block_impl::<true, false>(p, s, a, wk, b),
-        (false, false) => block_impl::<false, false>(p, s, a, wk, b),
-        (true, true) => block_impl::<true, true>(p, s, a, wk, b),
-        (false, true) => block_impl::<false, true>(p, s, a, wk, b),
+/// [`block_impl`] for the batch's element set: the paper's model never runs the corner's code.
+#[inline(always)]
+fn blocks<const N: usize>(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    if p.corner.is_some() {
+        block_impl::<N, true>(p, s, a, wk, b)
+    } else {
+        block_impl::<N, false>(p, s, a, wk, b)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,avx,fma,sse4.2")]
+fn blocks_avx512(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    blocks::<{ Isa::Avx512.lanes() }>(p, s, a, wk, b)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx,fma,sse4.2")]
+fn blocks_avx2(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    blocks::<{ Isa::Avx2.lanes() }>(p, s, a, wk, b)
+}
+
+#[cfg(target_arch = "aarch64")]
+fn blocks_neon(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    blocks::<{ Isa::Neon.lanes() }>(p, s, a, wk, b)
+}
+
+fn blocks_scalar(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    blocks::<{ Isa::Scalar.lanes() }>(p, s, a, wk, b)
+}
+
+/// One block on the instruction set `isa`, which this CPU has ([`Isa::supported`]).
+pub(super) fn run_block(isa: Isa, p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+    debug_assert!(isa.supported());
+    match isa {
+        // SAFETY: `isa` is one this CPU supports (Isa::selected never returns another).
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { blocks_avx512(p, s, a, wk, b) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { blocks_avx2(p, s, a, wk, b) },
+        #[cfg(target_arch = "aarch64")]
+        Isa::Neon => blocks_neon(p, s, a, wk, b),
+        _ => blocks_scalar(p, s, a, wk, b),
     }
 }

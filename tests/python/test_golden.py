@@ -69,8 +69,9 @@ def fingerprint(folder: Path) -> dict:
     return out
 
 
-def run(name: str, tmp: Path) -> tuple[dict, str]:
-    subprocess.run([_exe(), "run", str(ROOT / "scenarios" / f"{name}.toml"), "--out", str(tmp), "--quiet", "--timeseries", "none"], check=True)
+def run(name: str, tmp: Path, isa: str | None = None) -> tuple[dict, str]:
+    env = None if isa is None else {**__import__("os").environ, "SUSPVIZ_ISA": isa}
+    subprocess.run([_exe(), "run", str(ROOT / "scenarios" / f"{name}.toml"), "--out", str(tmp), "--quiet", "--timeseries", "none"], check=True, env=env)
     folder = tmp / name
     report = subprocess.run([_exe(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True).stdout
     return fingerprint(folder), report
@@ -78,10 +79,55 @@ def run(name: str, tmp: Path) -> tuple[dict, str]:
 
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_tables_and_report_are_unchanged(name, tmp_path):
+    assert_golden(name, tmp_path, None)
+
+
+ISAS = ["avx512", "avx2", "neon", "scalar"]
+
+
+def isa_supported(isa: str) -> bool:
+    """Whether this CPU runs the kernel's `isa` path: suspviz refuses one it cannot run with
+    exit code 2 and says so."""
+    r = subprocess.run([_exe(), "schema"], env={**__import__("os").environ, "SUSPVIZ_ISA": isa}, capture_output=True, text=True)
+    if r.returncode == 0:
+        return True
+    assert r.returncode == 2 and "this CPU cannot run" in r.stderr, r.stderr
+    return False
+
+
+# The paper's kernel on random, pulse and hybrid roads, and the corner kernel with every
+# element (stops, lift-off, blow-off damper, levelled spring): each path against the same
+# recorded fingerprints. The scalar path fuses its multiply-adds in software, so it is slow:
+# it runs the smaller scenarios.
+PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad"]
+
+
+@pytest.mark.parametrize("isa", ISAS)
+@pytest.mark.parametrize("name", PATH_SCENARIOS)
+def test_every_instruction_set_path_gives_the_recorded_bits(isa, name, tmp_path):
+    if not isa_supported(isa):
+        pytest.skip(f"*** this CPU has no {isa} path: not compared ***")
+    if isa == "scalar" and name == "hybrid_ad":
+        pytest.skip("the scalar path runs the smaller scenarios (software FMA is slow)")
+    assert_golden(name, tmp_path, isa)
+
+
+def test_this_cpu_compares_at_least_two_paths():
+    have = [i for i in ISAS if isa_supported(i)]
+    assert "scalar" in have and len(have) >= 2, f"only {have}: the paths are not compared"
+    print(f"instruction-set paths compared: {have}")
+
+
+def test_an_unknown_path_is_refused_by_name():
+    r = subprocess.run([_exe(), "schema"], env={**__import__("os").environ, "SUSPVIZ_ISA": "sse9"}, capture_output=True, text=True)
+    assert r.returncode == 2 and 'SUSPVIZ_ISA="sse9"' in r.stderr and "avx2" in r.stderr, r.stderr
+
+
+def assert_golden(name: str, tmp_path: Path, isa: str | None):
     golden_fp = GOLDEN / f"{name}.tables.json"
     golden_report = GOLDEN / f"{name}.report.json"
     assert golden_fp.exists() and golden_report.exists(), f"no recorded fingerprint for scenarios/{name}.toml: write it with --write"
-    fp, report = run(name, tmp_path)
+    fp, report = run(name, tmp_path, isa)
     want = json.loads(golden_fp.read_text())
     for t in TABLES:
         assert fp[t]["rows"] == want[t]["rows"], f"{t}.parquet: {fp[t]['rows']} rows, recorded {want[t]['rows']}"
