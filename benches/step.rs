@@ -132,7 +132,10 @@ fn main() {
     println!("ns per run-step, one core, {LANES} runs in lockstep: median (best)");
     print!("{:<24}", "");
     for p in &paths {
-        print!("{:>18}", format!("{p} ({} lanes)", p.lanes()));
+        print!(
+            "{:>22}",
+            format!("{p} ({}/{} lanes)", p.lanes(), p.corner_lanes())
+        );
     }
     println!();
     let medians: Vec<Vec<f64>> = t
@@ -143,13 +146,13 @@ fn main() {
         print!("{name:<24}");
         for per in &t {
             let (best, median) = summary(per[fi].clone());
-            print!("{:>18}", format!("{median:.2} ({best:.2})"));
+            print!("{:>22}", format!("{median:.2} ({best:.2})"));
         }
         println!();
     }
     print!("{:<24}", "corner / paper");
     for m in &medians {
-        print!("{:>18}", format!("{:.2}", m[1] / m[0]));
+        print!("{:>22}", format!("{:.2}", m[1] / m[0]));
     }
     println!();
     if paths.len() > 1 {
@@ -190,12 +193,21 @@ fn main() {
             decimate: 1,
             jobs,
         };
+        // A pool of `jobs` threads, as `suspviz run --jobs` makes.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .expect("a thread pool");
         let t = Instant::now();
-        std::hint::black_box(suspviz::run(&sc, &opts, &mut [], &|_| {}).expect("runs"));
+        std::hint::black_box(
+            pool.install(|| suspviz::run(&sc, &opts, &mut [], &|_| {}))
+                .expect("runs"),
+        );
         t.elapsed().as_secs_f64()
     };
     let n = if quick { 3 } else { 7 };
-    for &isa in &paths {
+    // The scalar path (software FMA) is a fallback, not a speed: its whole method takes 10 s.
+    for &isa in paths.iter().filter(|&&i| i != Isa::Scalar) {
         suspviz::physics::isa::select(isa).expect("an available path");
         let (mut one, mut two) = (Vec::new(), Vec::new());
         for _ in 0..n {

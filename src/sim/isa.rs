@@ -57,6 +57,18 @@ impl Isa {
         }
     }
 
+    /// Lanes the corner kernel (docs/model.md §8) steps at a time: its stops, knees and
+    /// tire cap are six more values per lane in the registers. Measured side by side, the
+    /// same widths as the paper's kernel are the fastest.
+    pub const fn corner_lanes(self) -> usize {
+        match self {
+            Isa::Avx512 => 16,
+            Isa::Avx2 => 8,
+            Isa::Neon => 8,
+            Isa::Scalar => 2,
+        }
+    }
+
     /// Whether this CPU can run the path.
     pub fn supported(self) -> bool {
         match self {
@@ -110,6 +122,7 @@ const _: () = {
     let mut i = 0;
     while i < Isa::ALL.len() {
         assert!(LANES.is_multiple_of(Isa::ALL[i].lanes()));
+        assert!(LANES.is_multiple_of(Isa::ALL[i].corner_lanes()));
         i += 1;
     }
 };

@@ -195,29 +195,78 @@ fn block_impl<const N: usize, const CORNER: bool>(
         stats,
         runs,
     } = b;
-    for lo in (0..runs.min(LANES)).step_by(N) {
-        if CORNER {
-            advance_corner_impl::<N>(p, s, road, dt, out, out2, lo);
-        } else {
-            advance_impl::<N>(p, s, road, dt, out, lo);
-        }
-        if stats {
-            weigh_impl::<N, true>(&mut s.wk, a, wk, out, lo);
-            accumulate_impl::<N>(a, out, lo);
-            if CORNER {
-                accumulate_corner_impl::<N>(a, out2, lo);
+    // Each slice's offset a constant where there are up to four: every load and store is then
+    // at a known place, and the compiler keeps the slice in registers (with the offset a
+    // variable, the corner kernel ran at half the speed on AVX-512).
+    let n = runs.min(LANES);
+    macro_rules! slice {
+        ($lo:expr) => {
+            if $lo < n {
+                slice_impl::<N, CORNER>(p, s, a, wk, road, out, out2, dt, stats, $lo);
             }
-        } else {
-            weigh_impl::<N, false>(&mut s.wk, a, wk, out, lo);
+        };
+    }
+    if N == LANES {
+        slice!(0);
+    } else if 2 * N == LANES {
+        slice!(0);
+        slice!(N);
+    } else if 4 * N == LANES {
+        slice!(0);
+        slice!(N);
+        slice!(2 * N);
+        slice!(3 * N);
+    } else {
+        for lo in (0..n).step_by(N) {
+            slice!(lo);
         }
     }
 }
 
-/// [`block_impl`] for the batch's element set: the paper's model never runs the corner's code.
+/// The three passes over lanes `lo..lo + N` of one block.
 #[inline(always)]
-fn blocks<const N: usize>(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
+#[allow(clippy::too_many_arguments)]
+fn slice_impl<const N: usize, const CORNER: bool>(
+    p: &Params,
+    s: &mut State,
+    a: &mut Acc,
+    wk: &WkFilter,
+    road: &[RoadStep],
+    out: &mut [Signals],
+    out2: &mut [CornerSignals],
+    dt: f64,
+    stats: bool,
+    lo: usize,
+) {
+    if CORNER {
+        advance_corner_impl::<N>(p, s, road, dt, out, out2, lo);
+    } else {
+        advance_impl::<N>(p, s, road, dt, out, lo);
+    }
+    if stats {
+        weigh_impl::<N, true>(&mut s.wk, a, wk, out, lo);
+        accumulate_impl::<N>(a, out, lo);
+        if CORNER {
+            accumulate_corner_impl::<N>(a, out2, lo);
+        }
+    } else {
+        weigh_impl::<N, false>(&mut s.wk, a, wk, out, lo);
+    }
+}
+
+/// [`block_impl`] for the batch's element set (the paper's model never runs the corner's
+/// code), `N` lanes at a time for the paper's kernel and `C` for the corner's, which holds
+/// more values in its registers.
+#[inline(always)]
+fn blocks<const N: usize, const C: usize>(
+    p: &Params,
+    s: &mut State,
+    a: &mut Acc,
+    wk: &WkFilter,
+    b: Block,
+) {
     if p.corner.is_some() {
-        block_impl::<N, true>(p, s, a, wk, b)
+        block_impl::<C, true>(p, s, a, wk, b)
     } else {
         block_impl::<N, false>(p, s, a, wk, b)
     }
@@ -226,22 +275,22 @@ fn blocks<const N: usize>(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter,
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,avx,fma,sse4.2")]
 fn blocks_avx512(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
-    blocks::<{ Isa::Avx512.lanes() }>(p, s, a, wk, b)
+    blocks::<{ Isa::Avx512.lanes() }, { Isa::Avx512.corner_lanes() }>(p, s, a, wk, b)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,fma,sse4.2")]
 fn blocks_avx2(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
-    blocks::<{ Isa::Avx2.lanes() }>(p, s, a, wk, b)
+    blocks::<{ Isa::Avx2.lanes() }, { Isa::Avx2.corner_lanes() }>(p, s, a, wk, b)
 }
 
 #[cfg(target_arch = "aarch64")]
 fn blocks_neon(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
-    blocks::<{ Isa::Neon.lanes() }>(p, s, a, wk, b)
+    blocks::<{ Isa::Neon.lanes() }, { Isa::Neon.corner_lanes() }>(p, s, a, wk, b)
 }
 
 fn blocks_scalar(p: &Params, s: &mut State, a: &mut Acc, wk: &WkFilter, b: Block) {
-    blocks::<{ Isa::Scalar.lanes() }>(p, s, a, wk, b)
+    blocks::<{ Isa::Scalar.lanes() }, { Isa::Scalar.corner_lanes() }>(p, s, a, wk, b)
 }
 
 /// One block on the instruction set `isa`, which this CPU has ([`Isa::supported`]).
