@@ -51,6 +51,9 @@ pub enum ShardError {
     NoShards,
     #[error("shard {index} of {count} does not exist: shards are numbered 0 to {}", count - 1)]
     NoSuchShard { index: usize, count: usize },
+    /// A job array's environment that names no shard: the variable, its value and why.
+    #[error("{0}")]
+    Environment(String),
 }
 
 impl ShardArg {
@@ -109,28 +112,29 @@ impl Shard {
 pub fn from_env(
     get: &dyn Fn(&str) -> Option<String>,
     shard_count: Option<usize>,
-) -> Result<Option<(Shard, &'static str)>, String> {
-    let num = |var: &str| -> Result<Option<usize>, String> {
+) -> Result<Option<(Shard, &'static str)>, ShardError> {
+    let env = ShardError::Environment;
+    let num = |var: &str| -> Result<Option<usize>, ShardError> {
         match get(var) {
             None => Ok(None),
             Some(v) => v
                 .trim()
                 .parse::<usize>()
                 .map(Some)
-                .map_err(|_| format!("{var}={v:?} is not a whole number ≥ 0")),
+                .map_err(|_| env(format!("{var}={v:?} is not a whole number ≥ 0"))),
         }
     };
     if let Some(count) = shard_count {
         let Some(index) = num("JOB_COMPLETION_INDEX")? else {
-            return Err(format!(
+            return Err(env(format!(
                 "--shard-count {count} takes the shard number from JOB_COMPLETION_INDEX (a Kubernetes Indexed Job), which is not set: elsewhere give --shard I/{count}"
-            ));
+            )));
         };
-        let shard = Shard::new(index, count).map_err(|e| format!("JOB_COMPLETION_INDEX={index} with --shard-count {count}: {e} (give the Job's completions as --shard-count)"))?;
+        let shard = Shard::new(index, count).map_err(|e| env(format!("JOB_COMPLETION_INDEX={index} with --shard-count {count}: {e} (give the Job's completions as --shard-count)")))?;
         return Ok(Some((shard, "JOB_COMPLETION_INDEX")));
     }
     if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
-        let count = num("SLURM_ARRAY_TASK_COUNT")?.ok_or("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not (is this a Slurm job array?)")?;
+        let count = num("SLURM_ARRAY_TASK_COUNT")?.ok_or_else(|| env("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not (is this a Slurm job array?)".into()))?;
         let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
         let step = num("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
         let context = || {
@@ -139,33 +143,36 @@ pub fn from_env(
             )
         };
         if id < min || (id - min) % step != 0 {
-            return Err(format!(
+            return Err(env(format!(
                 "{}: the task is not one of the array's (submit the array as --array=0-{})",
                 context(),
                 count.saturating_sub(1)
-            ));
+            )));
         }
         let shard = Shard::new((id - min) / step, count).map_err(|e| {
-            format!(
+            env(format!(
                 "{}: {e} (submit the array without gaps, as --array=0-{})",
                 context(),
                 count.saturating_sub(1)
-            )
+            ))
         })?;
         return Ok(Some((shard, "SLURM_ARRAY_TASK_ID")));
     }
     if let Some(index) = num("AWS_BATCH_JOB_ARRAY_INDEX")? {
-        let count = num("AWS_BATCH_JOB_ARRAY_SIZE")?
-            .ok_or("AWS_BATCH_JOB_ARRAY_INDEX is set but AWS_BATCH_JOB_ARRAY_SIZE is not")?;
+        let count = num("AWS_BATCH_JOB_ARRAY_SIZE")?.ok_or_else(|| {
+            env("AWS_BATCH_JOB_ARRAY_INDEX is set but AWS_BATCH_JOB_ARRAY_SIZE is not".into())
+        })?;
         let shard = Shard::new(index, count).map_err(|e| {
-            format!("AWS_BATCH_JOB_ARRAY_INDEX={index} with AWS_BATCH_JOB_ARRAY_SIZE={count}: {e}")
+            env(format!(
+                "AWS_BATCH_JOB_ARRAY_INDEX={index} with AWS_BATCH_JOB_ARRAY_SIZE={count}: {e}"
+            ))
         })?;
         return Ok(Some((shard, "AWS_BATCH_JOB_ARRAY_INDEX")));
     }
     if let Some(index) = get("JOB_COMPLETION_INDEX") {
-        return Err(format!(
+        return Err(env(format!(
             "JOB_COMPLETION_INDEX={index} is set (a Kubernetes Indexed Job) but not --shard-count: give the Job's completions, e.g. --shard-count 4 (or --shard off to run the whole scenario)"
-        ));
+        )));
     }
     Ok(None)
 }
@@ -192,7 +199,9 @@ pub fn resolve(
         }
         ShardArg::Of(s) => (s, "--shard".to_string()),
         ShardArg::Auto => {
-            match from_env(&|v| std::env::var(v).ok(), shard_count).map_err(UsageError)? {
+            match from_env(&|v| std::env::var(v).ok(), shard_count)
+                .map_err(|e| UsageError(e.to_string()))?
+            {
                 Some((s, var)) => (s, format!("{var} (the job array's environment)")),
                 None => return Ok(None),
             }

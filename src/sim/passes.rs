@@ -185,24 +185,16 @@ fn block_impl<const N: usize, const CORNER: bool>(
     s: &mut State,
     a: &mut Acc,
     wk: &WkFilter,
-    b: Block,
+    mut b: Block,
 ) {
-    let Block {
-        road,
-        out,
-        out2,
-        dt,
-        stats,
-        runs,
-    } = b;
     // Each slice's offset a constant where there are up to four: every load and store is then
     // at a known place, and the compiler keeps the slice in registers (with the offset a
     // variable, the corner kernel ran at half the speed on AVX-512).
-    let n = runs.min(LANES);
+    let n = b.runs.min(LANES);
     macro_rules! slice {
         ($lo:expr) => {
             if $lo < n {
-                slice_impl::<N, CORNER>(p, s, a, wk, road, out, out2, dt, stats, $lo);
+                slice_impl::<N, CORNER>(p, s, a, wk, &mut b, $lo);
             }
         };
     }
@@ -225,32 +217,28 @@ fn block_impl<const N: usize, const CORNER: bool>(
 
 /// The three passes over lanes `lo..lo + N` of one block.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn slice_impl<const N: usize, const CORNER: bool>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
     wk: &WkFilter,
-    road: &[RoadStep],
-    out: &mut [Signals],
-    out2: &mut [CornerSignals],
-    dt: f64,
-    stats: bool,
+    b: &mut Block,
     lo: usize,
 ) {
+    let (road, dt) = (b.road, b.dt);
     if CORNER {
-        advance_corner_impl::<N>(p, s, road, dt, out, out2, lo);
+        advance_corner_impl::<N>(p, s, road, dt, b.out, b.out2, lo);
     } else {
-        advance_impl::<N>(p, s, road, dt, out, lo);
+        advance_impl::<N>(p, s, road, dt, b.out, lo);
     }
-    if stats {
-        weigh_impl::<N, true>(&mut s.wk, a, wk, out, lo);
-        accumulate_impl::<N>(a, out, lo);
+    if b.stats {
+        weigh_impl::<N, true>(&mut s.wk, a, wk, b.out, lo);
+        accumulate_impl::<N>(a, b.out, lo);
         if CORNER {
-            accumulate_corner_impl::<N>(a, out2, lo);
+            accumulate_corner_impl::<N>(a, b.out2, lo);
         }
     } else {
-        weigh_impl::<N, false>(&mut s.wk, a, wk, out, lo);
+        weigh_impl::<N, false>(&mut s.wk, a, wk, b.out, lo);
     }
 }
 
