@@ -138,21 +138,22 @@ fn main() {
         );
     }
     println!();
-    let medians: Vec<Vec<f64>> = t
-        .iter()
-        .map(|per| per.iter().map(|r| summary(r.clone()).1).collect())
+    // [path][figure] -> (best, median).
+    let summaries: Vec<Vec<(f64, f64)>> = t
+        .into_iter()
+        .map(|per| per.into_iter().map(summary).collect())
         .collect();
     for (fi, name) in names.iter().enumerate() {
         print!("{name:<24}");
-        for per in &t {
-            let (best, median) = summary(per[fi].clone());
+        for per in &summaries {
+            let (best, median) = per[fi];
             print!("{:>22}", format!("{median:.2} ({best:.2})"));
         }
         println!();
     }
     print!("{:<24}", "corner / paper");
-    for m in &medians {
-        print!("{:>22}", format!("{:.2}", m[1] / m[0]));
+    for m in &summaries {
+        print!("{:>22}", format!("{:.2}", m[1].1 / m[0].1));
     }
     println!();
     if paths.len() > 1 {
@@ -160,7 +161,7 @@ fn main() {
             "{} / {} (paper, recorded road): {:.2}",
             paths[1],
             paths[0],
-            medians[1][0] / medians[0][0]
+            summaries[1][0].1 / summaries[0][0].1
         );
     }
 

@@ -16,8 +16,8 @@ grep -m1 'model name' /proc/cpuinfo | sed 's/.*: /CPU: /'
 numba_line=$("$venv/bin/python" benches/numba_baseline.py --repeat "$runs")
 echo "$numba_line"
 numba_rate=$(echo "$numba_line" | sed -E 's/.* ([0-9.]+) M run-steps.*/\1/')
-for isa in avx512 avx2 neon scalar; do
-  [ "$isa" = scalar ] && continue # software FMA: not a speed path
+# The scalar path (software FMA) is a fallback, not a speed: not timed.
+for isa in avx512 avx2 neon; do
   SUSPVIZ_ISA=$isa "$bin" schema >/dev/null 2>&1 || continue
   times=()
   for _ in $(seq "$runs"); do

@@ -9,22 +9,9 @@ mod common;
 
 use common::suspviz;
 
-/// A small deterministic generator (splitmix64), for the road's phases.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// A rough 120 m profile at 5 cm (wavelengths 0.5–20 m, random phases from `seed`), as CSV.
 fn write_road(path: &Path, seed: u64) {
-    let mut rng = Rng(seed);
+    let mut rng = common::Rng(seed);
     let waves: Vec<(f64, f64, f64)> = (0..24)
         .map(|i| {
             let wavelength = 20.0 * 0.85f64.powi(i);

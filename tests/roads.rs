@@ -55,18 +55,6 @@ fn f(v: &serde_json::Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("no number {key} in {v}"))
 }
 
-/// A small deterministic generator (splitmix64), so the phases do not come from suspviz.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn write_csv(path: &Path, dx: f64, z_m: &[f64]) {
     let mut s = String::from("distance_m,elevation_mm\n");
     for (i, z) in z_m.iter().enumerate() {
@@ -104,7 +92,7 @@ fn the_generated_c_grade_road_classifies_as_c() {
 /// gd_n0·(n/0.1)⁻²`, over ISO 8608's band, random phases.
 fn iso_profile(gd_n0: f64, length: f64, dx: f64, seed: u64) -> Vec<f64> {
     let dn = 1.0 / length;
-    let mut rng = Rng(seed);
+    let mut rng = common::Rng(seed);
     let sines: Vec<(f64, f64, f64)> = (((0.011 / dn).ceil() as usize)..=((2.83 / dn) as usize))
         .map(|k| {
             let n = k as f64 * dn;

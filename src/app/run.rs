@@ -75,15 +75,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         return run_shard(args, &scenario, sh, jobs, &guard);
     }
     let dest = args.out.join(&scenario.name);
-    output_dir::tidy(&dest, None);
-    if dest.exists() && !args.force {
-        return Err(UsageError(format!(
-            "{} already exists: pass --force to replace it, or --out DIR to write elsewhere",
-            dest.display()
-        ))
-        .into());
-    }
-    let staging = guard.start(&dest, None)?;
+    let staging = start_fresh(
+        &guard,
+        &dest,
+        args.force,
+        ", or --out DIR to write elsewhere",
+    )?;
     let result = run_into(&scenario, args, jobs, &staging.tmp);
     let (outcome, elapsed) = guard.finish(&staging, result)?;
     for stage in &outcome.stages {
@@ -158,15 +155,7 @@ fn run_shard(
     let range = shard::items_of(&work, sh, &args.file)?;
     let recording = args.out.join(&scenario.name);
     let dest = shard::dir_of(&recording, sh);
-    output_dir::tidy(&dest, None);
-    if dest.exists() && !args.force {
-        return Err(UsageError(format!(
-            "{} already exists: pass --force to replace it",
-            dest.display()
-        ))
-        .into());
-    }
-    let staging = guard.start(&dest, None)?;
+    let staging = start_fresh(guard, &dest, args.force, "")?;
     let start = Instant::now();
     let result = shard_into(args, scenario, &work, sh, range.clone(), jobs, &staging.tmp);
     let n_runs = guard.finish(&staging, result)?;
@@ -315,4 +304,23 @@ pub(super) fn print_outcome(headline: &str, outcome: &Outcome, dest: &Path) {
         d.compression_damping_ns_per_m / 1e3,
         d.ratio()
     );
+}
+
+/// The staging folder of `dest`, after what killed runs left there is put right: an existing
+/// `dest` is refused without `force` (`hint` says where else to write).
+fn start_fresh(
+    guard: &Guard,
+    dest: &Path,
+    force: bool,
+    hint: &str,
+) -> anyhow::Result<output_dir::Staging> {
+    output_dir::tidy(dest, None);
+    if dest.exists() && !force {
+        return Err(UsageError(format!(
+            "{} already exists: pass --force to replace it{hint}",
+            dest.display()
+        ))
+        .into());
+    }
+    guard.start(dest, None)
 }

@@ -355,6 +355,16 @@ fn write_axes(
         pos.push((bar_x, y));
         labels.push(fmt_value(lo + k * (hi - lo)));
     }
+    log_axis_labels(rec, base, pos, labels)
+}
+
+/// A panel's axis labels at `pos`, in the text colour, above everything drawn in it.
+fn log_axis_labels(
+    rec: &RecordingStream,
+    base: &[&str],
+    pos: Vec<(f32, f32)>,
+    labels: Vec<String>,
+) -> anyhow::Result<()> {
     rec.log_static(
         path(&[base, &["axes"]].concat()),
         &Points2D::new(pos)
@@ -556,16 +566,7 @@ fn write_pareto_axes(
     labels.push("x: ride comfort (mean of normalised Index1, Index2)".into());
     pos.push((0.0, -2.0));
     labels.push("y: road holding (normalised Index3)".into());
-    rec.log_static(
-        path(&[base, &["axes"]].concat()),
-        &Points2D::new(pos)
-            .with_labels(labels)
-            .with_radii([0.05])
-            .with_colors([TEXT_COLOR])
-            .with_show_labels(true)
-            .with_draw_order(30.0),
-    )?;
-    Ok(())
+    log_axis_labels(rec, base, pos, labels)
 }
 
 /// The line above the map: grid, fixed parameter, feasible share, best point, the stages.
