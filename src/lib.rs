@@ -88,3 +88,16 @@ pub mod physics {
         stationary_rms, stationary_rms_enveloped, stationary_rms_on,
     };
 }
+
+/// The two-axle vehicle in the pitch plane (docs/model.md §10): its model, modes, response,
+/// stationary RMS and time loop.
+pub mod two_axle {
+    pub use crate::sim::two_axle::{
+        DelayLine, SeatStats, VehicleRun, VehicleSim, VehicleState, VehicleStats, check_vehicle,
+    };
+    pub use crate::vehicle::two_axle::{
+        AxleCorner, AxleDesigns, AxleLoads, Body, ModeLabel, PitchPlane, Seat, StaticForces,
+        StationaryVehicle, TwoAxle, VehicleMode, VehicleResponse, stationary_vehicle_on,
+    };
+    pub use crate::vehicle::{Axle, PerLoad};
+}

@@ -125,7 +125,7 @@ impl Batch {
     }
 }
 
-fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
+pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
     assert!(
         !runs.is_empty() && runs.len() <= LANES,
         "a batch holds 1..={LANES} runs"
@@ -186,7 +186,7 @@ fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
     (p, static_defl, runs.len())
 }
 
-fn finish(
+pub(super) fn finish(
     a: &Acc,
     static_defl: &L,
     corner: Option<&CornerParams>,

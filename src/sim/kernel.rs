@@ -136,7 +136,7 @@ impl<const N: usize> LaneParams<N> {
 impl<const N: usize> LaneParams<N> {
     /// Lanes `lo..lo + N` of the batch's parameters as lane vectors, for both kernels.
     #[inline(always)]
-    fn of(p: &Params, lo: usize) -> Self {
+    pub(super) fn of(p: &Params, lo: usize) -> Self {
         let sp = V::splat;
         LaneParams {
             ks: V::of(&p.ks, lo),
@@ -257,7 +257,7 @@ impl<const N: usize> CornerModel<'_, N> {
     /// Suspension force (spring, blow-off damper, rebound stop minus bump stop; positive in
     /// extension), with the bump-stop and rebound-stop forces.
     #[inline(always)]
-    fn suspension(&self, m: &LaneParams<N>, w: V<N>, vw: V<N>) -> (V<N>, V<N>, V<N>) {
+    pub(super) fn suspension(&self, m: &LaneParams<N>, w: V<N>, vw: V<N>) -> (V<N>, V<N>, V<N>) {
         let c = vw.positive_then(m.ct, m.cc);
         let vc = vw.max(self.neg_knee_c).min(self.knee_t);
         let vd = self.slope.madd(vw - vc, vc);

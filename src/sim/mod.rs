@@ -20,6 +20,7 @@ mod lanes;
 mod passes;
 mod tape;
 mod trace;
+pub mod two_axle;
 
 use std::sync::Arc;
 

@@ -40,7 +40,11 @@ pub(super) struct Acc {
 /// The corner's statistics over one block: contact steps and peak forces of the stops, the
 /// peak tire force, steps with the tire off the ground.
 #[inline(always)]
-fn accumulate_corner_impl<const N: usize>(a: &mut Acc, signals: &[CornerSignals], lo: usize) {
+pub(super) fn accumulate_corner_impl<const N: usize>(
+    a: &mut Acc,
+    signals: &[CornerSignals],
+    lo: usize,
+) {
     let (mut bn, mut bp, mut rn, mut rp) = (
         V::<N>::of(&a.bump_n, lo),
         V::of(&a.bump_peak, lo),
@@ -73,11 +77,12 @@ fn accumulate_corner_impl<const N: usize>(a: &mut Acc, signals: &[CornerSignals]
     }
 }
 
-/// ISO 2631 Wk over one block of sprung accelerations (four biquads in transposed direct
-/// form II), with the statistics of the weighted acceleration when `STATS`. A pass of its
-/// own so that its eight filter states stay in registers.
+/// ISO 2631 Wk over one block of the signal `J` (the sprung acceleration, or the seat's and
+/// the floor's on a two-axle vehicle), four biquads in transposed direct form II, with the
+/// statistics of the weighted acceleration when `STATS`. A pass of its own so that its eight
+/// filter states stay in registers.
 #[inline(always)]
-fn weigh_impl<const N: usize, const STATS: bool>(
+pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize>(
     state: &mut [[L; 2]; 4],
     a: &mut Acc,
     wk: &WkFilter,
@@ -98,7 +103,7 @@ fn weigh_impl<const N: usize, const STATS: bool>(
     let (mut aw2, mut aw4, mut aw_peak) =
         (V::of(&a.aw2, lo), V::of(&a.aw4, lo), V::of(&a.aw_peak, lo));
     for step in signals {
-        let mut x = V::signal(step, SIG_ACC, lo);
+        let mut x = V::signal(step, J, lo);
         for (st, [b0, b1, b2, na1, na2]) in st.iter_mut().zip(c) {
             let y = b0.madd(x, st[0]);
             st[0] = b1.madd(x, na1.madd(y, st[1]));
@@ -123,7 +128,7 @@ fn weigh_impl<const N: usize, const STATS: bool>(
 
 /// Running statistics over one block of signals, every accumulator a register.
 #[inline(always)]
-fn accumulate_impl<const N: usize>(a: &mut Acc, signals: &[Signals], lo: usize) {
+pub(super) fn accumulate_impl<const N: usize>(a: &mut Acc, signals: &[Signals], lo: usize) {
     let (mut acc2, mut ws2, mut tire2) = (
         V::<N>::of(&a.acc2, lo),
         V::of(&a.ws2, lo),
@@ -232,13 +237,13 @@ fn slice_impl<const N: usize, const CORNER: bool>(
         advance_impl::<N>(p, s, road, dt, b.out, lo);
     }
     if b.stats {
-        weigh_impl::<N, true>(&mut s.wk, a, wk, b.out, lo);
+        weigh_impl::<N, true, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
         accumulate_impl::<N>(a, b.out, lo);
         if CORNER {
             accumulate_corner_impl::<N>(a, b.out2, lo);
         }
     } else {
-        weigh_impl::<N, false>(&mut s.wk, a, wk, b.out, lo);
+        weigh_impl::<N, false, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
     }
 }
 

@@ -25,6 +25,16 @@ impl RoadTape {
         RoadTape { steps, dt: g.dt() }
     }
 
+    /// A tape of given steps at the step `dt` (a road made elsewhere, e.g. delayed).
+    pub fn from_steps(steps: Vec<RoadStep>, dt: f64) -> Self {
+        RoadTape { steps, dt }
+    }
+
+    /// The recorded steps.
+    pub fn road_steps(&self) -> &[RoadStep] {
+        &self.steps
+    }
+
     /// Steps on the tape.
     pub fn steps(&self) -> usize {
         self.steps.len()

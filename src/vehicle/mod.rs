@@ -8,6 +8,7 @@ pub mod corner;
 mod frequency;
 mod param;
 mod stationary;
+pub mod two_axle;
 
 pub use frequency::{
     FrequencySummary, LinearCorner, Mode, Modes, Transmissibility, partial_damping_ratio,

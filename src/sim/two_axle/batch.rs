@@ -1,0 +1,430 @@
+//! One batch of two-axle runs stepped in lockstep: the passes over a block (the vehicle's
+//! kernel, then each axle's and the seat's Wk filter and statistics), compiled per
+//! instruction set as the quarter car's are, and the statistics of each run at the end.
+
+use super::super::batch::{finish, params};
+use super::super::comfort::WkFilter;
+use super::super::isa::Isa;
+use super::super::kernel::{
+    CORNER_SIGNALS, CornerParams, CornerSignals, Ramps, SIG_ACC, SIGNALS, Signals,
+};
+use super::super::lanes::V;
+use super::super::passes::{Acc, accumulate_corner_impl, accumulate_impl, weigh_impl};
+use super::super::tape::Feed;
+use super::super::{BLOCK, L, LANES, RunSpec};
+use super::delay::DelayLine;
+use super::kernel::{
+    Out, SIG_FLOOR, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams,
+    advance_vehicle_impl,
+};
+use super::{SeatStats, VehicleRun, VehicleStats};
+use crate::road::RoadStep;
+use crate::vehicle::Axle;
+use crate::vehicle::two_axle::TwoAxle;
+
+/// The vehicle's own running sums: pitch acceleration, seat travel.
+#[derive(Default)]
+pub(super) struct VehicleAcc {
+    pitch2: L,
+    pitch_peak: L,
+    seat2: L,
+    travel2: L,
+    travel_peak: L,
+}
+
+/// A batch's state between blocks.
+pub(super) struct Stepper {
+    pub(super) p: VehicleParams,
+    pub(super) seat: bool,
+    pub(super) runs: usize,
+    pub(super) x: [L; STATES],
+    wk_axle: [[[L; 2]; 4]; 2],
+    wk_seat: [[L; 2]; 4],
+    wk_floor: [[L; 2]; 4],
+    acc: [Acc; 2],
+    seat_acc: Acc,
+    floor_acc: Acc,
+    vacc: VehicleAcc,
+    wk: WkFilter,
+}
+
+/// One block's buffers: both roads and every signal.
+pub(super) struct Buffers {
+    pub(super) front: [RoadStep; BLOCK],
+    pub(super) rear: [RoadStep; BLOCK],
+    pub(super) sig: [[Signals; BLOCK]; 2],
+    pub(super) sig2: [[CornerSignals; BLOCK]; 2],
+    pub(super) sigv: [Signals; BLOCK],
+}
+
+pub(super) struct VehicleBatch {
+    isa: Isa,
+    pub(super) st: Stepper,
+    static_defl: [L; 2],
+    /// Whether each axle has elements (its statistics then report them).
+    elements: [bool; 2],
+    road: Feed,
+    delay: DelayLine,
+    pub(super) dt: f64,
+    steps: u64,
+    warm: u64,
+    pub(super) k: u64,
+    pub(super) buf: Box<Buffers>,
+}
+
+fn fresh_acc() -> Acc {
+    Acc {
+        ws_max: [f64::NEG_INFINITY; LANES],
+        ws_min: [f64::INFINITY; LANES],
+        tire_force_peak: [f64::NEG_INFINITY; LANES],
+        ..Default::default()
+    }
+}
+
+/// An axle without elements as the corner model takes it: stops never touched, no knee, no
+/// cap on the tire; the neutral values give the linear forces bit for bit.
+fn neutral(w: L) -> CornerParams {
+    let inf = f64::INFINITY;
+    CornerParams {
+        off_b: [-inf; LANES],
+        off_r: [inf; LANES],
+        bump: Ramps::default(),
+        rebound: Ramps::default(),
+        knee_t: inf,
+        knee_c: inf,
+        slope: 0.0,
+        cap_mu: [inf; LANES],
+        w,
+        inv_w: w.map(|x| 1.0 / x),
+        lift_off: false,
+        bump_on: false,
+        rebound_on: false,
+    }
+}
+
+impl VehicleBatch {
+    pub(super) fn new(
+        vehicle: &TwoAxle,
+        runs: &[VehicleRun],
+        road: Feed,
+        delay_s: f64,
+        steps: u64,
+        warm: u64,
+    ) -> Self {
+        assert!(
+            !runs.is_empty() && runs.len() <= LANES,
+            "a batch holds 1..={LANES} runs"
+        );
+        let lane = |i: usize| runs[i.min(runs.len() - 1)];
+        let per_lane =
+            |g: &dyn Fn(&VehicleRun) -> f64| -> L { std::array::from_fn(|i| g(&lane(i))) };
+        let mut elements = [false; 2];
+        let mut static_defl = [[0.0; LANES]; 2];
+        let axle_params = Axle::ALL.map(|axle| {
+            let cv = vehicle.corner_vehicle(axle);
+            let specs: Vec<RunSpec> = runs
+                .iter()
+                .map(|r| RunSpec {
+                    suspension: *r.designs.get(axle),
+                    load: r.load,
+                })
+                .collect();
+            let (mut p, defl, _) = params(&cv, &specs);
+            let w = per_lane(&|r| cv.static_tire_load_n(r.load));
+            let i = axle as usize;
+            elements[i] = p.corner.is_some();
+            static_defl[i] = defl;
+            let corner = p.corner.take().unwrap_or_else(|| neutral(w));
+            (p, corner)
+        });
+        let [(pf, cf), (pr, cr)] = axle_params;
+        let body = |r: &VehicleRun| vehicle.body(r.load);
+        let seat = vehicle.seat;
+        let p = VehicleParams {
+            axles: [pf, pr],
+            corners: [cf, cr],
+            inv_mb: per_lane(&|r| 1.0 / body(r).body_mass_kg),
+            inv_ib: per_lane(&|r| 1.0 / body(r).body_pitch_inertia_kg_m2),
+            arm: [
+                per_lane(&|r| body(r).body_cg_from_front_axle_m),
+                per_lane(&|r| body(r).body_cg_from_front_axle_m - vehicle.wheelbase_m),
+            ],
+            seat_arm: per_lane(&|r| {
+                seat.map_or(0.0, |s| {
+                    body(r).body_cg_from_front_axle_m - s.x_from_front_axle_m
+                })
+            }),
+            seat_k: seat.map_or(0.0, |s| s.stiffness_n_per_m),
+            seat_c: seat.map_or(0.0, |s| s.damping_ns_per_m),
+            inv_m_seat: seat.map_or(0.0, |s| 1.0 / s.mass_kg),
+        };
+        let dt = road.dt();
+        VehicleBatch {
+            isa: Isa::selected(),
+            st: Stepper {
+                p,
+                seat: seat.is_some(),
+                runs: runs.len(),
+                x: [[0.0; LANES]; STATES],
+                wk_axle: Default::default(),
+                wk_seat: Default::default(),
+                wk_floor: Default::default(),
+                acc: [fresh_acc(), fresh_acc()],
+                seat_acc: fresh_acc(),
+                floor_acc: fresh_acc(),
+                vacc: VehicleAcc {
+                    travel_peak: [0.0; LANES],
+                    pitch_peak: [0.0; LANES],
+                    ..Default::default()
+                },
+                wk: WkFilter::new(dt),
+            },
+            static_defl,
+            elements,
+            road,
+            delay: DelayLine::new(delay_s, dt),
+            dt,
+            steps,
+            warm,
+            k: 0,
+            buf: Box::new(Buffers {
+                front: [RoadStep::default(); BLOCK],
+                rear: [RoadStep::default(); BLOCK],
+                sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
+                sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
+                sigv: [[0.0; SIGNALS * LANES]; BLOCK],
+            }),
+        }
+    }
+
+    /// Steps the next block, ending at `end` at the latest and never straddling the end of
+    /// the warm-up. Returns the index of its first step and its length, or `None` at `end`.
+    pub(super) fn next_block(&mut self, end: u64) -> Option<(u64, usize)> {
+        let start = self.k;
+        if start >= end {
+            return None;
+        }
+        let limit = if start < self.warm {
+            self.warm.min(end)
+        } else {
+            end
+        };
+        let n = ((limit - start) as usize).min(BLOCK);
+        let b = &mut *self.buf;
+        self.road.fill(&mut b.front[..n]);
+        self.delay.fill(&b.front[..n], &mut b.rear[..n]);
+        run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, start >= self.warm);
+        self.k += n as u64;
+        Some((start, n))
+    }
+
+    /// The statistics of each run, after the last step.
+    pub(super) fn finish(&self) -> Vec<VehicleStats> {
+        let n = self.steps - self.warm;
+        let nf = n as f64;
+        let dt = self.dt;
+        let st = &self.st;
+        let axle = |i: usize| {
+            let corner = self.elements[i].then_some(&st.p.corners[i]);
+            finish(&st.acc[i], &self.static_defl[i], corner, st.runs, n, dt)
+        };
+        let (front, rear) = (axle(0), axle(1));
+        (0..st.runs)
+            .map(|i| {
+                let v = &st.vacc;
+                let seat = st.seat.then(|| {
+                    let aw = (st.seat_acc.aw2[i] / nf).sqrt();
+                    let floor = (st.floor_acc.aw2[i] / nf).sqrt();
+                    SeatStats {
+                        weighted_rms_m_s2: aw,
+                        vdv_m_s175: (st.seat_acc.aw4[i] * dt).powf(0.25),
+                        crest_factor: if aw > 0.0 {
+                            st.seat_acc.aw_peak[i] / aw
+                        } else {
+                            0.0
+                        },
+                        rms_acceleration_m_s2: (v.seat2[i] / nf).sqrt(),
+                        floor_weighted_rms_m_s2: floor,
+                        seat_effective_amplitude_pct: if floor > 0.0 {
+                            100.0 * aw / floor
+                        } else {
+                            0.0
+                        },
+                        travel_rms_m: (v.travel2[i] / nf).sqrt(),
+                        travel_peak_m: v.travel_peak[i],
+                    }
+                });
+                let mut out = VehicleStats {
+                    front: front[i],
+                    rear: rear[i],
+                    rms_pitch_acceleration_rad_s2: (v.pitch2[i] / nf).sqrt(),
+                    peak_pitch_acceleration_rad_s2: v.pitch_peak[i],
+                    seat,
+                    diverged: false,
+                };
+                let finite = [
+                    out.rms_pitch_acceleration_rad_s2,
+                    out.peak_pitch_acceleration_rad_s2,
+                ]
+                .into_iter()
+                .chain(seat.iter().flat_map(|s| {
+                    [
+                        s.weighted_rms_m_s2,
+                        s.vdv_m_s175,
+                        s.crest_factor,
+                        s.rms_acceleration_m_s2,
+                        s.floor_weighted_rms_m_s2,
+                        s.seat_effective_amplitude_pct,
+                        s.travel_rms_m,
+                        s.travel_peak_m,
+                    ]
+                }))
+                .all(f64::is_finite);
+                if out.front.diverged || out.rear.diverged || !finite {
+                    out = VehicleStats::diverged(out.front, out.rear);
+                }
+                out
+            })
+            .collect()
+    }
+}
+
+/// The vehicle's statistics over one block: pitch and seat acceleration, seat travel.
+#[inline(always)]
+fn accumulate_vehicle_impl<const N: usize>(a: &mut VehicleAcc, signals: &[Signals], lo: usize) {
+    let (mut p2, mut pp, mut s2, mut t2, mut tp) = (
+        V::<N>::of(&a.pitch2, lo),
+        V::of(&a.pitch_peak, lo),
+        V::of(&a.seat2, lo),
+        V::of(&a.travel2, lo),
+        V::of(&a.travel_peak, lo),
+    );
+    for step in signals {
+        let (p, s, t) = (
+            V::signal(step, SIG_PITCH, lo),
+            V::signal(step, SIG_SEAT, lo),
+            V::signal(step, SIG_SEAT_TRAVEL, lo),
+        );
+        p2 = p.madd(p, p2);
+        pp = p.abs().max(pp);
+        s2 = s.madd(s, s2);
+        t2 = t.madd(t, t2);
+        tp = t.abs().max(tp);
+    }
+    for (v, l) in [
+        (p2, &mut a.pitch2),
+        (pp, &mut a.pitch_peak),
+        (s2, &mut a.seat2),
+        (t2, &mut a.travel2),
+        (tp, &mut a.travel_peak),
+    ] {
+        v.put(l, lo);
+    }
+}
+
+/// The passes over lanes `lo..lo + N` of one block of `n` steps.
+#[inline(always)]
+fn slice_impl<const N: usize, const SEAT: bool>(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    n: usize,
+    dt: f64,
+    stats: bool,
+    lo: usize,
+) {
+    {
+        let [s0, s1] = &mut b.sig;
+        let [c0, c1] = &mut b.sig2;
+        let mut out = Out {
+            axles: [&mut s0[..n], &mut s1[..n]],
+            corners: [&mut c0[..n], &mut c1[..n]],
+            vehicle: &mut b.sigv[..n],
+        };
+        advance_vehicle_impl::<N, SEAT>(
+            &st.p,
+            &mut st.x,
+            &b.front[..n],
+            &b.rear[..n],
+            dt,
+            &mut out,
+            lo,
+        );
+    }
+    let wk = &st.wk;
+    for i in 0..2 {
+        let (sig, sig2) = (&b.sig[i][..n], &b.sig2[i][..n]);
+        if stats {
+            weigh_impl::<N, true, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
+            accumulate_impl::<N>(&mut st.acc[i], sig, lo);
+            accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
+        } else {
+            weigh_impl::<N, false, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
+        }
+    }
+    let sigv = &b.sigv[..n];
+    if stats {
+        if SEAT {
+            weigh_impl::<N, true, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
+            weigh_impl::<N, true, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);
+        }
+        accumulate_vehicle_impl::<N>(&mut st.vacc, sigv, lo);
+    } else if SEAT {
+        weigh_impl::<N, false, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
+        weigh_impl::<N, false, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);
+    }
+}
+
+#[inline(always)]
+fn vehicle_block<const N: usize>(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
+    let runs = st.runs.min(LANES);
+    for lo in (0..runs).step_by(N) {
+        if st.seat {
+            slice_impl::<N, true>(st, b, n, dt, stats, lo);
+        } else {
+            slice_impl::<N, false>(st, b, n, dt, stats, lo);
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,avx,fma,sse4.2")]
+fn vehicle_block_avx512(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Avx512.corner_lanes() }>(st, b, n, dt, stats)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx,fma,sse4.2")]
+fn vehicle_block_avx2(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Avx2.corner_lanes() }>(st, b, n, dt, stats)
+}
+
+#[cfg(target_arch = "aarch64")]
+fn vehicle_block_neon(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Neon.corner_lanes() }>(st, b, n, dt, stats)
+}
+
+fn vehicle_block_scalar(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Scalar.corner_lanes() }>(st, b, n, dt, stats)
+}
+
+/// One block on the instruction set `isa`, which this CPU has.
+fn run_vehicle_block(isa: Isa, st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    debug_assert!(isa.supported());
+    match isa {
+        // SAFETY: `isa` is one this CPU supports (Isa::selected never returns another).
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { vehicle_block_avx512(st, b, n, dt, stats) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { vehicle_block_avx2(st, b, n, dt, stats) },
+        #[cfg(target_arch = "aarch64")]
+        Isa::Neon => vehicle_block_neon(st, b, n, dt, stats),
+        _ => vehicle_block_scalar(st, b, n, dt, stats),
+    }
+}

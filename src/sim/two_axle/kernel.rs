@@ -1,0 +1,255 @@
+//! The two-axle vehicle's RK4 step (docs/model.md §10.2), every lane of a slice at a time: the
+//! body's heave and pitch, both axles' wheels with the corner's elements, and the seat.
+
+use super::super::kernel::{
+    CornerModel, CornerParams, CornerSignals, LaneParams, Params, Signals, rk4_sum,
+};
+use super::super::lanes::V;
+use super::super::{L, LANES};
+use crate::road::RoadStep;
+
+/// The state's coordinates, positions then velocities: `z, θ, zu_f, zu_r, z_s`.
+pub(super) const STATES: usize = 10;
+const Z: usize = 0;
+const TH: usize = 1;
+const ZU: [usize; 2] = [2, 3];
+const ZS: usize = 4;
+const VEL: usize = 5;
+
+/// The vehicle's further signals per step and lane: pitch acceleration, seat acceleration,
+/// the floor's acceleration at the seat's mount, seat travel (seat − floor).
+pub(super) const SIG_PITCH: usize = 0;
+pub(super) const SIG_SEAT: usize = 1;
+pub(super) const SIG_FLOOR: usize = 2;
+pub(super) const SIG_SEAT_TRAVEL: usize = 3;
+
+/// Per-lane parameters of the body and the seat, and each axle's corner parameters.
+pub(super) struct VehicleParams {
+    /// Each axle's corner (front, rear), as the quarter car's kernel takes it: its spring,
+    /// damper, tire and wheel; its static tire load and elements in `corner`.
+    pub(super) axles: [Params; 2],
+    /// Each axle's elements, neutral where it has none.
+    pub(super) corners: [CornerParams; 2],
+    /// `1/m_b`, `1/I_b` of the body alone.
+    pub(super) inv_mb: L,
+    pub(super) inv_ib: L,
+    /// Each axle's lever `x_b − x_axle` (a body point at `x` moves by `z + (x_b − x)·θ`), m.
+    pub(super) arm: [L; 2],
+    /// The seat's lever `x_b − x_s`, stiffness, damping and `1/m_s` (zeros without a seat).
+    pub(super) seat_arm: L,
+    pub(super) seat_k: f64,
+    pub(super) seat_c: f64,
+    pub(super) inv_m_seat: f64,
+}
+
+/// One axle's slice of parameters as registers.
+struct Axle<'a, const N: usize> {
+    m: LaneParams<N>,
+    e: CornerModel<'a, N>,
+    arm: V<N>,
+    itire: V<N>,
+    w_n: V<N>,
+    inv_w: V<N>,
+    cap_n: V<N>,
+    kt: V<N>,
+    ctire: V<N>,
+    /// `kt/mu`, `ct/mu` as the quarter car's kernel forms the road's term.
+    kt_mu: f64,
+    ctire_mu: f64,
+    lift_off: bool,
+}
+
+impl<'a, const N: usize> Axle<'a, N> {
+    #[inline(always)]
+    fn of(p: &Params, cp: &'a CornerParams, arm: &L, lo: usize) -> Self {
+        let sp = V::<N>::splat;
+        Axle {
+            m: LaneParams::of(p, lo),
+            e: CornerModel {
+                off_b: V::of(&cp.off_b, lo),
+                off_r: V::of(&cp.off_r, lo),
+                neg_knee_c: sp(-cp.knee_c),
+                knee_t: sp(cp.knee_t),
+                slope: sp(cp.slope),
+                cap_mu: V::of(&cp.cap_mu, lo),
+                bump: &cp.bump,
+                rebound: &cp.rebound,
+            },
+            arm: V::of(arm, lo),
+            itire: V::of(&p.inv_static_tire, lo),
+            w_n: V::of(&cp.w, lo),
+            inv_w: V::of(&cp.inv_w, lo),
+            cap_n: V::of(&cp.cap_mu, lo) * sp(1.0 / p.inv_mu),
+            kt: sp(p.kt),
+            ctire: sp(p.ctire),
+            kt_mu: p.kt * p.inv_mu,
+            ctire_mu: p.ctire * p.inv_mu,
+            lift_off: cp.lift_off,
+        }
+    }
+}
+
+/// The slice's model: both axles, the body and the seat.
+struct Model<'a, const N: usize, const SEAT: bool> {
+    axles: [Axle<'a, N>; 2],
+    inv_mb: V<N>,
+    inv_ib: V<N>,
+    seat_arm: V<N>,
+    seat_k: V<N>,
+    seat_c: V<N>,
+    inv_m_seat: V<N>,
+}
+
+/// The forces a state puts on the masses: each axle's suspension (positive in extension, one
+/// corner) with its stop forces, and the seat's spring and damper (positive in extension).
+struct Forces<const N: usize> {
+    fs: [V<N>; 2],
+    fb: [V<N>; 2],
+    fr: [V<N>; 2],
+    seat: V<N>,
+}
+
+impl<const N: usize, const SEAT: bool> Model<'_, N, SEAT> {
+    #[inline(always)]
+    fn forces(&self, x: &[V<N>; STATES]) -> Forces<N> {
+        let z = V::<N>::splat(0.0);
+        let mut f = Forces {
+            fs: [z; 2],
+            fb: [z; 2],
+            fr: [z; 2],
+            seat: z,
+        };
+        for (i, a) in self.axles.iter().enumerate() {
+            let w = a.arm.madd(x[TH], x[Z]) - x[ZU[i]];
+            let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + ZU[i]];
+            let (fs, fb, fr) = a.e.suspension(&a.m, w, vw);
+            f.fs[i] = fs;
+            f.fb[i] = fb;
+            f.fr[i] = fr;
+        }
+        if SEAT {
+            let travel = x[ZS] - self.seat_arm.madd(x[TH], x[Z]);
+            let rate = x[VEL + ZS] - self.seat_arm.madd(x[VEL + TH], x[VEL + Z]);
+            f.seat = self.seat_c.madd(rate, self.seat_k * travel);
+        }
+        f
+    }
+
+    /// The body's and the seat's accelerations `(z'', θ'', z_s'')` from the forces.
+    #[inline(always)]
+    fn body(&self, f: &Forces<N>) -> (V<N>, V<N>, V<N>) {
+        let two = V::<N>::splat(2.0);
+        let mut fz = -(two * (f.fs[0] + f.fs[1]));
+        let mut mth = -(two * self.axles[1].arm.madd(f.fs[1], self.axles[0].arm * f.fs[0]));
+        let mut seat = V::splat(0.0);
+        if SEAT {
+            fz = fz + f.seat;
+            mth = self.seat_arm.madd(f.seat, mth);
+            seat = -(f.seat * self.inv_m_seat);
+        }
+        (fz * self.inv_mb, mth * self.inv_ib, seat)
+    }
+
+    /// The state's rate on the road stage `j` of both wheels' roads.
+    #[inline(always)]
+    fn rate(
+        &self,
+        x: &[V<N>; STATES],
+        front: &RoadStep,
+        rear: &RoadStep,
+        j: usize,
+    ) -> [V<N>; STATES] {
+        let f = self.forces(x);
+        let (az, ath, aseat) = self.body(&f);
+        let mut d = [V::<N>::splat(0.0); STATES];
+        d[..VEL].copy_from_slice(&x[VEL..]);
+        d[VEL + Z] = az;
+        d[VEL + TH] = ath;
+        d[VEL + ZS] = aseat;
+        for (i, (a, r)) in self.axles.iter().zip([front, rear]).enumerate() {
+            let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
+            let ft_mu =
+                a.m.ctire_mu
+                    .madd(x[VEL + ZU[i]], a.m.kt_mu.madd(x[ZU[i]], V::splat(-road_mu)))
+                    .min(a.e.cap_mu);
+            d[VEL + ZU[i]] = f.fs[i].madd(a.m.inv_mu, -ft_mu);
+        }
+        d
+    }
+}
+
+/// Where one slice's step writes its signals.
+pub(super) struct Out<'a> {
+    pub(super) axles: [&'a mut [Signals]; 2],
+    pub(super) corners: [&'a mut [CornerSignals]; 2],
+    pub(super) vehicle: &'a mut [Signals],
+}
+
+/// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states.
+#[inline(always)]
+pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool>(
+    p: &VehicleParams,
+    state: &mut [L; STATES],
+    front: &[RoadStep],
+    rear: &[RoadStep],
+    dt: f64,
+    out: &mut Out,
+    lo: usize,
+) {
+    let sp = V::<N>::splat;
+    let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
+    let model = Model::<N, SEAT> {
+        axles: [
+            Axle::of(&p.axles[0], &p.corners[0], &p.arm[0], lo),
+            Axle::of(&p.axles[1], &p.corners[1], &p.arm[1], lo),
+        ],
+        inv_mb: V::of(&p.inv_mb, lo),
+        inv_ib: V::of(&p.inv_ib, lo),
+        seat_arm: V::of(&p.seat_arm, lo),
+        seat_k: sp(p.seat_k),
+        seat_c: sp(p.seat_c),
+        inv_m_seat: sp(p.inv_m_seat),
+    };
+    let mut x: [V<N>; STATES] = std::array::from_fn(|i| V::of(&state[i], lo));
+    for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
+        let k1 = model.rate(&x, rf, rr, 0);
+        let x2: [V<N>; STATES] = std::array::from_fn(|i| h.madd(k1[i], x[i]));
+        let k2 = model.rate(&x2, rf, rr, 1);
+        let x3: [V<N>; STATES] = std::array::from_fn(|i| h.madd(k2[i], x[i]));
+        let k3 = model.rate(&x3, rf, rr, 2);
+        let x4: [V<N>; STATES] = std::array::from_fn(|i| dt_.madd(k3[i], x[i]));
+        let k4 = model.rate(&x4, rf, rr, 3);
+        x = std::array::from_fn(|i| rk4_sum(dt6, x[i], [k1[i], k2[i], k3[i], k4[i]]));
+
+        // Outputs at the end of the step (as the corner kernel's).
+        let f = model.forces(&x);
+        let (az, ath, aseat) = model.body(&f);
+        for (i, (a, r)) in model.axles.iter().zip([rf, rr]).enumerate() {
+            let zu = x[ZU[i]];
+            let acc = a.arm.madd(ath, az);
+            let w = a.arm.madd(x[TH], x[Z]) - zu;
+            let ft =
+                a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
+                    .min(a.cap_n);
+            let tire = if a.lift_off {
+                (ft * a.inv_w).min(sp(1.0))
+            } else {
+                (zu - sp(r.z_end)) * a.itire
+            };
+            for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
+                sig.store(&mut out.axles[i][k], j * LANES + lo);
+            }
+            for (j, sig) in [f.fb[i], f.fr[i], a.w_n - ft].into_iter().enumerate() {
+                sig.store(&mut out.corners[i][k], j * LANES + lo);
+            }
+        }
+        let floor = model.seat_arm.madd(ath, az);
+        let travel = x[ZS] - model.seat_arm.madd(x[TH], x[Z]);
+        for (j, sig) in [ath, aseat, floor, travel].into_iter().enumerate() {
+            sig.store(&mut out.vehicle[k], j * LANES + lo);
+        }
+    }
+    for (i, v) in x.iter().enumerate() {
+        v.put(&mut state[i], lo);
+    }
+}

@@ -1,0 +1,252 @@
+//! The two-axle vehicle's time loop (docs/model.md §10.2): the body heaving and pitching on
+//! both axles, the rear wheel on the front wheel's road `L/v` later, the driver on the seat.
+//!
+//! Runs that share a road are stepped in lockstep as the quarter car's are: one road and its
+//! delayed copy per block for the whole batch, the vehicle's kernel, then each axle's
+//! signals through the quarter car's own Wk filter and statistics passes (so each axle's
+//! [`RunStats`] mean what the quarter car's do), and the seat's.
+
+mod batch;
+mod delay;
+mod kernel;
+
+pub use delay::DelayLine;
+
+use batch::VehicleBatch;
+
+use super::tape::Feed;
+use super::{LANES, MIN_STEPS_PER_PERIOD, RunStats, SimConfig, SimError};
+use crate::error::ParamError;
+use crate::road::{Road, RoadGen};
+use crate::vehicle::two_axle::{AxleDesigns, PitchPlane, TwoAxle};
+use crate::vehicle::{Axle, Load, Suspension, positive};
+
+/// One run of a two-axle vehicle: a design of both axles at a load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleRun {
+    pub designs: AxleDesigns,
+    pub load: Load,
+}
+
+/// The seat's statistics of one run (after the warm-up).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct SeatStats {
+    /// ISO 2631-1 Wk-weighted RMS acceleration at the seat, a_w, m/s².
+    pub weighted_rms_m_s2: f64,
+    /// Its vibration dose value, m/s^1.75, and crest factor, –.
+    pub vdv_m_s175: f64,
+    pub crest_factor: f64,
+    /// The seat's unweighted RMS acceleration, m/s².
+    pub rms_acceleration_m_s2: f64,
+    /// a_w of the floor the seat is mounted on (the body at the seat's position), m/s².
+    pub floor_weighted_rms_m_s2: f64,
+    /// SEAT: the seat's a_w over the floor's, %.
+    pub seat_effective_amplitude_pct: f64,
+    /// Seat travel (seat − floor, static offset disregarded): RMS and peak |·|, m.
+    pub travel_rms_m: f64,
+    pub travel_peak_m: f64,
+}
+
+/// The statistics of one two-axle run: each axle's corner as the quarter car reports it
+/// (Index1 and Index2 from the body's acceleration above that axle), the pitch, the seat.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct VehicleStats {
+    pub front: RunStats,
+    pub rear: RunStats,
+    /// RMS and peak |·| pitch acceleration, rad/s².
+    pub rms_pitch_acceleration_rad_s2: f64,
+    pub peak_pitch_acceleration_rad_s2: f64,
+    /// `None` without a seat.
+    pub seat: Option<SeatStats>,
+    /// True when the run blew up (either axle, the pitch or the seat): the statistics are
+    /// then 0 but each axle's static deflection.
+    pub diverged: bool,
+}
+
+impl VehicleStats {
+    fn diverged(front: RunStats, rear: RunStats) -> Self {
+        let gone = |r: RunStats| RunStats {
+            diverged: true,
+            static_deflection_m: r.static_deflection_m,
+            ..Default::default()
+        };
+        VehicleStats {
+            front: gone(front),
+            rear: gone(rear),
+            diverged: true,
+            ..Default::default()
+        }
+    }
+
+    pub fn axle(&self, axle: Axle) -> &RunStats {
+        match axle {
+            Axle::Front => &self.front,
+            Axle::Rear => &self.rear,
+        }
+    }
+}
+
+/// A free-decay start: the state `[z, θ, zu_f, zu_r, z_s]` and its rates from static
+/// equilibrium (the seat's entries ignored without a seat).
+pub type VehicleState = [f64; 10];
+
+/// One simulation of two-axle runs on one road realisation at one speed (flat until
+/// [`VehicleSim::road`] sets it). Call [`check_vehicle`] first.
+#[derive(Clone)]
+pub struct VehicleSim<'a> {
+    vehicle: &'a TwoAxle,
+    runs: &'a [VehicleRun],
+    cfg: SimConfig,
+    road: Road,
+    speed_m_s: f64,
+    seed: u64,
+    initial: Option<VehicleState>,
+}
+
+impl<'a> VehicleSim<'a> {
+    pub fn new(vehicle: &'a TwoAxle, runs: &'a [VehicleRun], cfg: &SimConfig) -> Self {
+        let flat = crate::road::RoadKind::Sine {
+            amplitude_m: 0.0,
+            wavelength_m: 1.0,
+        };
+        VehicleSim {
+            vehicle,
+            runs,
+            cfg: *cfg,
+            road: flat.into(),
+            speed_m_s: 1.0,
+            seed: 0,
+            initial: None,
+        }
+    }
+
+    /// On `road` at `speed_m_s`, realisation `seed`: the front wheel's road is the quarter
+    /// car's, the rear wheel's the same `L/v` later.
+    pub fn road(mut self, road: impl Into<Road>, speed_m_s: f64, seed: u64) -> Self {
+        self.road = road.into();
+        self.speed_m_s = speed_m_s;
+        self.seed = seed;
+        self
+    }
+
+    /// Every run starts from `x` instead of static equilibrium (free decay).
+    pub fn from_state(mut self, x: VehicleState) -> Self {
+        self.initial = Some(x);
+        self
+    }
+
+    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
+        let road = RoadGen::new(&self.road, self.speed_m_s, self.cfg.dt_s, self.seed);
+        let steps = self.cfg.steps();
+        let warm = (self.cfg.warmup_s / self.cfg.dt_s).round() as u64;
+        let mut b = VehicleBatch::new(
+            self.vehicle,
+            runs,
+            Feed::from(road),
+            self.vehicle.delay_s(self.speed_m_s),
+            steps,
+            warm,
+        );
+        if let Some(x) = self.initial {
+            for (lane, v) in b.st.x.iter_mut().zip(x) {
+                *lane = [v; LANES];
+            }
+        }
+        (b, steps)
+    }
+
+    /// The statistics of every run, in order, [`LANES`] runs at a time.
+    pub fn stats(&self) -> Vec<VehicleStats> {
+        self.runs
+            .chunks(LANES)
+            .flat_map(|runs| {
+                let (mut b, steps) = self.batch(runs);
+                while b.next_block(steps).is_some() {}
+                b.finish()
+            })
+            .collect()
+    }
+
+    /// Every run's state at the end (for checks of the integration).
+    pub fn final_states(&self) -> Vec<VehicleState> {
+        self.runs
+            .chunks(LANES)
+            .flat_map(|runs| {
+                let (mut b, steps) = self.batch(runs);
+                while b.next_block(steps).is_some() {}
+                (0..runs.len())
+                    .map(|i| std::array::from_fn(|j| b.st.x[j][i]))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+}
+
+/// Checks the vehicle, the step and every run's designs, and that `dt` resolves the fastest
+/// mode of each run (every stop's steepest slope added to its spring, either damper branch).
+pub fn check_vehicle(
+    vehicle: &TwoAxle,
+    runs: &[VehicleRun],
+    speed_m_s: f64,
+    cfg: &SimConfig,
+) -> Result<(), SimError> {
+    vehicle.validate()?;
+    cfg.validate()?;
+    positive("speed", speed_m_s)?;
+    let stop_slope = |axle: Axle| {
+        let c = vehicle.axle(axle).corner;
+        [c.bump_stop, c.rebound_stop]
+            .iter()
+            .flatten()
+            .map(|s| s.max_slope())
+            .fold(0.0, f64::max)
+    };
+    for r in runs {
+        for axle in Axle::ALL {
+            r.designs.get(axle).validate()?;
+        }
+        for branch in [true, false] {
+            let pick = |s: &Suspension, axle: Axle| {
+                let c = if branch {
+                    s.tension_damping_ns_per_m
+                } else {
+                    s.compression_damping_ns_per_m
+                };
+                let k = s.stiffness_n_per_m + stop_slope(axle);
+                Suspension::symmetric(k, c)
+            };
+            let designs = AxleDesigns {
+                front: pick(&r.designs.front, Axle::Front),
+                rear: pick(&r.designs.rear, Axle::Rear),
+            };
+            let a = PitchPlane::new(vehicle, &designs, r.load).state_matrix();
+            let fastest = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)
+                .map(|s| {
+                    s.complex_eigenvalues()
+                        .iter()
+                        .map(|l| l.norm())
+                        .fold(0.0, f64::max)
+                })
+                .filter(|f| f.is_finite())
+                .ok_or_else(|| {
+                    ParamError::new(
+                        "stiffness",
+                        r.designs.front.stiffness_n_per_m,
+                        "a vehicle whose modes can be computed",
+                    )
+                })?;
+            let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
+            if !(cfg.dt_s <= max_dt) {
+                return Err(SimError::StepTooCoarse {
+                    dt_s: cfg.dt_s,
+                    mode: "fastest vehicle",
+                    mode_hz: fastest / std::f64::consts::TAU,
+                    max_dt_s: max_dt,
+                    stiffness_n_per_mm: r.designs.rear.stiffness_n_per_m / 1000.0,
+                    load: r.load.as_str(),
+                });
+            }
+        }
+    }
+    Ok(())
+}

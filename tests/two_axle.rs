@@ -1,0 +1,549 @@
+//! The two-axle vehicle (docs/model.md §10) against exact and independent answers: static
+//! equilibrium, the textbook bounce and pitch frequencies, an eigen-solve written here, the
+//! decoupled axles against suspviz's own quarter car, energy in free decay, the rear wheel's
+//! road, a rigid seat, and the stationary RMS by quadrature against long simulations.
+
+use std::sync::Arc;
+
+use nalgebra::DMatrix;
+use suspviz::physics::{
+    Corner, Grade, Load, RoadGen, RoadKind, RoadStep, RoadTape, RunSpec, Sim, SimConfig, Stop,
+    Suspension, wk_magnitude_analog,
+};
+use suspviz::two_axle::{
+    Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
+    TwoAxle, VehicleRun, VehicleSim, check_vehicle, stationary_vehicle_on,
+};
+
+const G: f64 = 9.81;
+
+/// The shipped truck's figures (scenarios/truck_two_axle.toml).
+fn truck(seat: bool) -> TwoAxle {
+    TwoAxle {
+        wheelbase_m: 4.5,
+        loads: PerLoad::new(
+            AxleLoads {
+                front_axle_load_kg: 4300.0,
+                rear_axle_load_kg: 2700.0,
+                pitch_radius_of_gyration_m: 1.7,
+            },
+            AxleLoads {
+                front_axle_load_kg: 6400.0,
+                rear_axle_load_kg: 11600.0,
+                pitch_radius_of_gyration_m: 1.5,
+            },
+        ),
+        front: AxleCorner {
+            unsprung_mass_kg: 350.0,
+            tire_stiffness_n_per_m: 900e3,
+            tire_damping_ns_per_m: 1e3,
+            travel_m: 0.11,
+            corner: Corner::default(),
+        },
+        rear: AxleCorner {
+            unsprung_mass_kg: 650.0,
+            tire_stiffness_n_per_m: 1800e3,
+            tire_damping_ns_per_m: 2e3,
+            travel_m: 0.15,
+            corner: Corner::default(),
+        },
+        seat: seat.then_some(Seat {
+            x_from_front_axle_m: -0.4,
+            mass_kg: 100.0,
+            stiffness_n_per_m: 10e3,
+            damping_ns_per_m: 800.0,
+        }),
+    }
+}
+
+fn designs() -> AxleDesigns {
+    AxleDesigns {
+        front: Suspension {
+            stiffness_n_per_m: 260e3,
+            tension_damping_ns_per_m: 16e3,
+            compression_damping_ns_per_m: 8e3,
+        },
+        rear: Suspension {
+            stiffness_n_per_m: 700e3,
+            tension_damping_ns_per_m: 30e3,
+            compression_damping_ns_per_m: 15e3,
+        },
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+#[test]
+fn static_equilibrium_reproduces_the_weighed_axle_loads() {
+    for seat in [false, true] {
+        let v = truck(seat);
+        v.validate().unwrap();
+        for load in Load::BOTH {
+            let f = v.static_forces(&designs(), load);
+            let l = v.loads[load];
+            // Both tires of an axle carry the axle's load as weighed.
+            assert!(
+                rel(f.front_tire_n, l.front_axle_load_kg * G) < 1e-9,
+                "{f:?}"
+            );
+            assert!(rel(f.rear_tire_n, l.rear_axle_load_kg * G) < 1e-9, "{f:?}");
+            // The springs carry the sprung loads: the axle loads less the unsprung masses.
+            let front_sprung = l.front_axle_load_kg - 700.0;
+            assert!(rel(f.front_suspension_n, front_sprung * G) < 1e-9);
+            let b = v.body(load);
+            // The whole sprung mass's centre of gravity is where the loads put it, and the
+            // body without the seat keeps the whole's first and second moments.
+            assert!(
+                rel(
+                    b.sprung_mass_kg,
+                    l.front_axle_load_kg + l.rear_axle_load_kg - 700.0 - 1300.0
+                ) < 1e-12
+            );
+            if let Some(s) = v.seat {
+                let moment = b.body_mass_kg * b.body_cg_from_front_axle_m
+                    + s.mass_kg * s.x_from_front_axle_m;
+                assert!(rel(moment, b.sprung_mass_kg * b.cg_from_front_axle_m) < 1e-12);
+                let a = b.cg_from_front_axle_m;
+                let inertia = b.body_pitch_inertia_kg_m2
+                    + b.body_mass_kg * (b.body_cg_from_front_axle_m - a).powi(2)
+                    + s.mass_kg * (s.x_from_front_axle_m - a).powi(2);
+                assert!(rel(inertia, b.pitch_inertia_kg_m2) < 1e-12);
+            }
+        }
+    }
+}
+
+/// The textbook pitch-plane car: m = 1600 kg, front springs 2 × 19 kN/m, rear 2 × 17 kN/m,
+/// L = 2.9 m, the centre of gravity 1.6 m ahead of the rear axle, r = 0.95 m, rigid tires,
+/// no damping: bounce 1.0655 Hz, pitch 1.6303 Hz.
+#[test]
+fn the_textbook_car_bounces_at_1_0655_and_pitches_at_1_6303_hz() {
+    let (m, l, b) = (1600.0, 2.9, 1.6);
+    let mu = 30.0;
+    let front_sprung = m * b / l;
+    let corner = |mu: f64| AxleCorner {
+        unsprung_mass_kg: mu,
+        tire_stiffness_n_per_m: 1e12,
+        tire_damping_ns_per_m: 0.0,
+        travel_m: 0.1,
+        corner: Corner::default(),
+    };
+    let loads = AxleLoads {
+        front_axle_load_kg: front_sprung + 2.0 * mu,
+        rear_axle_load_kg: m - front_sprung + 2.0 * mu,
+        pitch_radius_of_gyration_m: 0.95,
+    };
+    let v = TwoAxle {
+        wheelbase_m: l,
+        loads: PerLoad::new(loads, loads),
+        front: corner(mu),
+        rear: corner(mu),
+        seat: None,
+    };
+    let d = AxleDesigns {
+        front: Suspension::symmetric(19e3, 0.0),
+        rear: Suspension::symmetric(17e3, 0.0),
+    };
+    let plane = PitchPlane::new(&v, &d, Load::Full);
+    let bounce = plane.mode(ModeLabel::Bounce).unwrap();
+    let pitch = plane.mode(ModeLabel::Pitch).unwrap();
+    assert!((bounce.frequency_hz - 1.0655).abs() < 5e-5, "{bounce:?}");
+    assert!((pitch.frequency_hz - 1.6303).abs() < 5e-5, "{pitch:?}");
+    assert!(
+        bounce.damping_ratio.abs() < 1e-6 && pitch.damping_ratio.abs() < 1e-6,
+        "undamped: {bounce:?} {pitch:?}"
+    );
+    // The nodes: bounce's far outside the wheelbase, pitch's near the centre of gravity.
+    let (nb, np) = (
+        bounce.node_from_front_axle_m.unwrap(),
+        pitch.node_from_front_axle_m.unwrap(),
+    );
+    assert!(!(0.0..=l).contains(&nb), "bounce node {nb}");
+    assert!((0.0..=l).contains(&np), "pitch node {np}");
+    // Rigid tires: each node from the 2-DOF shapes written out here.
+    let (kf, kr, a) = (38e3, 34e3, l - b);
+    let inertia = m * 0.95 * 0.95;
+    for (mode, node) in [(bounce, nb), (pitch, np)] {
+        let w2 = (std::f64::consts::TAU * mode.frequency_hz).powi(2);
+        // (kf + kr − m·w²)·z + (kf·a − kr·b)·θ = 0 with θ nose up and the front at +a·θ.
+        let ratio = -(kf * a - kr * b) / (kf + kr - m * w2);
+        let _ = inertia;
+        assert!(
+            (node - (a + ratio)).abs() < 1e-3,
+            "node {node} vs {}",
+            a + ratio
+        );
+    }
+}
+
+/// An independent eigen-solve: M, C, K written here from the equations of §10 (not from
+/// suspviz's matrices) for the truck with its seat, both loads.
+#[test]
+fn modal_frequencies_agree_with_an_eigen_solve_written_here() {
+    let v = truck(true);
+    let d = designs();
+    for load in Load::BOTH {
+        let l = v.loads[load];
+        let (mf, mr) = (l.front_axle_load_kg - 700.0, l.rear_axle_load_kg - 1300.0);
+        let m = mf + mr;
+        let a = 4.5 * mr / m;
+        let i_total = m * l.pitch_radius_of_gyration_m.powi(2);
+        let (ms, xs) = (100.0, -0.4);
+        let mb = m - ms;
+        let xb = (m * a - ms * xs) / mb;
+        let ib = i_total - mb * (xb - a).powi(2) - ms * (xs - a).powi(2);
+        // Coordinates: body heave at its CG, pitch (nose up), front wheel, rear wheel, seat.
+        let mut mm = DMatrix::<f64>::zeros(5, 5);
+        for (i, x) in [mb, ib, 700.0, 1300.0, ms].into_iter().enumerate() {
+            mm[(i, i)] = x;
+        }
+        let mut kk = DMatrix::<f64>::zeros(5, 5);
+        let mut cc = DMatrix::<f64>::zeros(5, 5);
+        let mut add = |e: [f64; 5], k: f64, c: f64| {
+            for i in 0..5 {
+                for j in 0..5 {
+                    kk[(i, j)] += k * e[i] * e[j];
+                    cc[(i, j)] += c * e[i] * e[j];
+                }
+            }
+        };
+        let cf = 0.5 * (16e3 + 8e3);
+        let cr = 0.5 * (30e3 + 15e3);
+        add([1.0, xb, -1.0, 0.0, 0.0], 2.0 * 260e3, 2.0 * cf);
+        add([1.0, xb - 4.5, 0.0, -1.0, 0.0], 2.0 * 700e3, 2.0 * cr);
+        add([0.0, 0.0, 1.0, 0.0, 0.0], 1800e3, 2e3);
+        add([0.0, 0.0, 0.0, 1.0, 0.0], 3600e3, 4e3);
+        add([-1.0, -(xb - xs), 0.0, 0.0, 1.0], 10e3, 800.0);
+        let minv = mm.clone().try_inverse().unwrap();
+        let mut s = DMatrix::<f64>::zeros(10, 10);
+        s.view_mut((0, 5), (5, 5)).fill_with_identity();
+        s.view_mut((5, 0), (5, 5)).copy_from(&(-&minv * &kk));
+        s.view_mut((5, 5), (5, 5)).copy_from(&(-&minv * &cc));
+        let mut mine: Vec<f64> = s
+            .complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| l.norm() / std::f64::consts::TAU)
+            .collect();
+        mine.sort_by(f64::total_cmp);
+        let modes = PitchPlane::new(&v, &d, load).modes();
+        assert_eq!(modes.len(), 5, "{modes:?}");
+        let mut theirs: Vec<f64> = modes.iter().map(|m| m.frequency_hz).collect();
+        theirs.sort_by(f64::total_cmp);
+        assert_eq!(
+            mine.len(),
+            5,
+            "every mode of the truck oscillates: {mine:?}"
+        );
+        for (x, y) in mine.iter().zip(&theirs) {
+            assert!(rel(*y, *x) < 1e-9, "{load:?}: {theirs:?} vs {mine:?}");
+        }
+        // Labels by eigenvector: each wheel hop is the hop of its own (heavier, stiffer) axle.
+        let hop = |label| {
+            modes
+                .iter()
+                .find(|m| m.label == label)
+                .unwrap()
+                .frequency_hz
+        };
+        let (f_front, f_rear) = (hop(ModeLabel::FrontWheelHop), hop(ModeLabel::RearWheelHop));
+        let uncoupled = |k: f64, mu: f64| (k / mu).sqrt() / std::f64::consts::TAU;
+        assert!(
+            rel(f_front, uncoupled(900e3 + 260e3, 350.0)) < 0.15,
+            "{f_front}"
+        );
+        assert!(
+            rel(f_rear, uncoupled(1800e3 + 700e3, 650.0)) < 0.15,
+            "{f_rear}"
+        );
+        assert!(hop(ModeLabel::Seat) < 3.0 && hop(ModeLabel::Bounce) < 3.0);
+    }
+}
+
+/// Decoupled axles: with r² = a·b and no seat, each axle's body point moves as a quarter car
+/// with that axle's sprung mass per corner; the rear one on the front's road L/v later.
+#[test]
+fn decoupled_axles_equal_the_quarter_car_of_each_corner() {
+    let mut v = truck(false);
+    // Elements on both axles, so the corner kernels are compared too.
+    v.front.corner = Corner {
+        lift_off: true,
+        ..Corner::default()
+    };
+    v.rear.corner = Corner {
+        bump_stop: Some(Stop::new(0.03, &[[0.0, 0.0], [0.02, 20e3], [0.04, 120e3]])),
+        ..Corner::default()
+    };
+    for load in Load::BOTH {
+        let b = v.body(load);
+        let a = b.cg_from_front_axle_m;
+        let r = (a * (4.5 - a)).sqrt();
+        let mut loads = v.loads;
+        match load {
+            Load::Empty => loads.empty.pitch_radius_of_gyration_m = r,
+            Load::Full => loads.full.pitch_radius_of_gyration_m = r,
+        }
+        v.loads = loads;
+    }
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 8.0,
+        warmup_s: 0.5,
+    };
+    // 36 km/h: the rear wheel is 450 steps behind.
+    let speed = 10.0;
+    let road = RoadKind::Random { grade: Grade::D };
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun {
+            designs: designs(),
+            load,
+        })
+        .to_vec();
+    check_vehicle(&v, &runs, speed, &cfg).unwrap();
+    let stats = VehicleSim::new(&v, &runs, &cfg)
+        .road(road.clone(), speed, 3)
+        .stats();
+    let front_tape = Arc::new(RoadTape::record(road.clone(), speed, 3, &cfg));
+    let mut delayed = vec![RoadStep::default(); front_tape.steps()];
+    DelayLine::new(4.5 / speed, cfg.dt_s).fill(front_tape.road_steps(), &mut delayed);
+    let rear_tape = Arc::new(RoadTape::from_steps(delayed, cfg.dt_s));
+    for (axle, tape) in [(Axle::Front, &front_tape), (Axle::Rear, &rear_tape)] {
+        let qv = v.corner_vehicle(axle);
+        let specs: Vec<RunSpec> = runs
+            .iter()
+            .map(|r| RunSpec {
+                suspension: *r.designs.get(axle),
+                load: r.load,
+            })
+            .collect();
+        let quarter = Sim::new(&qv, &specs, &cfg).tape(tape).stats();
+        for (s, q) in stats.iter().zip(&quarter) {
+            let s = s.axle(axle);
+            assert!(!s.diverged && !q.diverged);
+            for (name, x, y) in [
+                (
+                    "rms acc",
+                    s.rms_sprung_acceleration_m_s2,
+                    q.rms_sprung_acceleration_m_s2,
+                ),
+                ("rms workspace", s.rms_workspace_m, q.rms_workspace_m),
+                (
+                    "rms tire",
+                    s.rms_tire_load_coefficient,
+                    q.rms_tire_load_coefficient,
+                ),
+                ("max workspace", s.max_workspace_m, q.max_workspace_m),
+                ("min workspace", s.min_workspace_m, q.min_workspace_m),
+                ("a_w", s.weighted_rms_m_s2, q.weighted_rms_m_s2),
+                ("vdv", s.vdv_m_s175, q.vdv_m_s175),
+                (
+                    "peak tire force",
+                    s.peak_tire_force_n.unwrap(),
+                    q.peak_tire_force_n.unwrap(),
+                ),
+                ("off ground", s.time_off_ground_s, q.time_off_ground_s),
+            ] {
+                assert!(
+                    (x - y).abs() <= 1e-9 * y.abs().max(1e-12),
+                    "{axle:?} {name}: {x} vs quarter car {y}"
+                );
+            }
+            assert_eq!(s.bump_stop_contact_s, q.bump_stop_contact_s);
+        }
+    }
+    // The rear's bump stop was hit, so the comparison covered the stop.
+    assert!(
+        stats
+            .iter()
+            .any(|s| s.rear.bump_stop_contact_s.unwrap() > 0.0)
+    );
+}
+
+/// Free decay with the dampers and the tire damping off: energy is conserved.
+#[test]
+fn free_decay_without_damping_conserves_energy() {
+    let mut v = truck(true);
+    v.front.tire_damping_ns_per_m = 0.0;
+    v.rear.tire_damping_ns_per_m = 0.0;
+    if let Some(s) = v.seat.as_mut() {
+        s.damping_ns_per_m = 0.0;
+    }
+    let d = AxleDesigns {
+        front: Suspension::symmetric(260e3, 0.0),
+        rear: Suspension::symmetric(700e3, 0.0),
+    };
+    let cfg = SimConfig {
+        dt_s: 0.0005,
+        duration_s: 10.0,
+        warmup_s: 0.0,
+    };
+    let x0 = [0.05, 0.02, -0.01, 0.015, 0.03, 0.1, -0.05, 0.2, 0.0, -0.1];
+    for load in Load::BOTH {
+        let runs = [VehicleRun { designs: d, load }];
+        let end = VehicleSim::new(&v, &runs, &cfg)
+            .from_state(x0)
+            .final_states()[0];
+        let p = PitchPlane::new(&v, &d, load);
+        let energy = |x: &[f64; 10]| {
+            let (q, w) = (
+                nalgebra::DVector::from_column_slice(&x[..5]),
+                nalgebra::DVector::from_column_slice(&x[5..]),
+            );
+            0.5 * (w.transpose() * &p.mass * &w)[(0, 0)]
+                + 0.5 * (q.transpose() * &p.stiffness * &q)[(0, 0)]
+        };
+        let (e0, e1) = (energy(&x0), energy(&end));
+        assert!(rel(e1, e0) < 1e-3, "{load:?}: {e0} J → {e1} J");
+        // And it did move: the state is not where it started.
+        assert!((end[0] - x0[0]).abs() > 1e-3);
+    }
+}
+
+#[test]
+fn the_rear_road_is_the_front_road_l_over_v_later() {
+    let dt = 0.001;
+    let mut g = RoadGen::new(RoadKind::Random { grade: Grade::C }, 12.5, dt, 7);
+    let mut front = vec![RoadStep::default(); 3000];
+    for b in front.chunks_mut(64) {
+        g.fill(b);
+    }
+    // 4.5 m at 12.5 m/s: 360 steps exactly.
+    let mut rear = vec![RoadStep::default(); front.len()];
+    let mut line = DelayLine::new(4.5 / 12.5, dt);
+    assert_eq!(line.steps(), (360, 0.0));
+    for (f, r) in front.chunks(64).zip(rear.chunks_mut(64)) {
+        line.fill(f, r);
+    }
+    for k in 0..front.len() {
+        if k < 360 {
+            assert_eq!(rear[k], RoadStep::default(), "flat before the road's start");
+        } else {
+            assert_eq!(rear[k], front[k - 360], "sample for sample at step {k}");
+        }
+    }
+    // A delay between steps: 4.5 m at 11 m/s is 409.09 steps.
+    let mut line = DelayLine::new(4.5 / 11.0, dt);
+    let (n, phi) = line.steps();
+    assert_eq!(n, 409);
+    assert!((phi - (4.5 / 11.0 / dt - 409.0)).abs() < 1e-9);
+    let mut rear = vec![RoadStep::default(); front.len()];
+    line.fill(&front, &mut rear);
+    for k in 500..front.len() {
+        let want = (1.0 - phi) * front[k - n].z[1] + phi * front[k - n - 1].z[1];
+        assert!((rear[k].z[1] - want).abs() < 1e-15);
+    }
+}
+
+/// A very stiff seat moves with the floor it is mounted on.
+#[test]
+fn a_rigid_seat_feels_the_floor() {
+    let mut v = truck(true);
+    if let Some(s) = v.seat.as_mut() {
+        s.stiffness_n_per_m = 1e8;
+        s.damping_ns_per_m = 2e4;
+    }
+    let cfg = SimConfig {
+        dt_s: 0.0001,
+        duration_s: 6.0,
+        warmup_s: 1.0,
+    };
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun {
+            designs: designs(),
+            load,
+        })
+        .to_vec();
+    check_vehicle(&v, &runs, 15.0, &cfg).unwrap();
+    let stats = VehicleSim::new(&v, &runs, &cfg)
+        .road(RoadKind::Random { grade: Grade::C }, 15.0, 1)
+        .stats();
+    for s in &stats {
+        let seat = s.seat.unwrap();
+        assert!(
+            (seat.seat_effective_amplitude_pct - 100.0).abs() < 0.5,
+            "SEAT {}",
+            seat.seat_effective_amplitude_pct
+        );
+        assert!(seat.travel_rms_m < 1e-4, "{seat:?}");
+    }
+    // A soft seat isolates: its a_w is below the floor's.
+    let soft = VehicleSim::new(&truck(true), &runs, &SimConfig { dt_s: 0.001, ..cfg })
+        .road(RoadKind::Random { grade: Grade::C }, 15.0, 1)
+        .stats();
+    for s in &soft {
+        assert!(s.seat.unwrap().seat_effective_amplitude_pct < 100.0);
+    }
+}
+
+/// The frequency-domain RMS (the quadrature of |H|²·G) against the simulated RMS on a long
+/// random road, for the seat, both body points and both tires.
+#[test]
+fn stationary_rms_agrees_with_long_simulations() {
+    let v = truck(true);
+    // A symmetric damper: the linear model the frequency domain describes.
+    let d = AxleDesigns {
+        front: Suspension::symmetric(260e3, 12e3),
+        rear: Suspension::symmetric(700e3, 22.5e3),
+    };
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 400.0,
+        warmup_s: 5.0,
+    };
+    let road = RoadKind::Random { grade: Grade::C };
+    for speed in [8.0, 20.0] {
+        let runs: Vec<VehicleRun> = Load::BOTH
+            .map(|load| VehicleRun { designs: d, load })
+            .to_vec();
+        // Several seeds: each a long realisation.
+        let seeds = [11, 12, 13];
+        let mut ms = vec![[0.0; 6]; 2];
+        for seed in seeds {
+            let stats = VehicleSim::new(&v, &runs, &cfg)
+                .road(road.clone(), speed, seed)
+                .stats();
+            for (m, s) in ms.iter_mut().zip(&stats) {
+                let seat = s.seat.unwrap();
+                let x = [
+                    seat.rms_acceleration_m_s2,
+                    seat.weighted_rms_m_s2,
+                    s.front.rms_sprung_acceleration_m_s2,
+                    s.rear.rms_sprung_acceleration_m_s2,
+                    s.front.rms_tire_load_coefficient,
+                    s.rear.rms_tire_load_coefficient,
+                ];
+                for (a, b) in m.iter_mut().zip(x) {
+                    *a += b * b / seeds.len() as f64;
+                }
+            }
+        }
+        for (load, m) in Load::BOTH.iter().zip(&ms) {
+            let plane = PitchPlane::new(&v, &d, *load);
+            let st = stationary_vehicle_on(
+                &road.clone().into(),
+                &plane,
+                4.5 / speed,
+                speed,
+                &wk_magnitude_analog,
+            )
+            .unwrap();
+            assert!(st.quadrature_relative_error < 1e-4, "{st:?}");
+            for (name, sim, fd) in [
+                ("seat", m[0].sqrt(), st.seat_acceleration_m_s2),
+                ("seat a_w", m[1].sqrt(), st.seat_weighted_m_s2),
+                ("front body", m[2].sqrt(), st.front_body_acceleration_m_s2),
+                ("rear body", m[3].sqrt(), st.rear_body_acceleration_m_s2),
+                ("front tire", m[4].sqrt(), st.front_tire_load_coefficient),
+                ("rear tire", m[5].sqrt(), st.rear_tire_load_coefficient),
+            ] {
+                assert!(fd > 0.0 && sim > 0.0, "{name}: {sim} {fd}");
+                assert!(
+                    rel(sim, fd) < 0.03,
+                    "{speed} m/s {load:?} {name}: simulated {sim} vs frequency domain {fd}"
+                );
+            }
+        }
+    }
+}
