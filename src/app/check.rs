@@ -24,8 +24,9 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let mut failed = Vec::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     for f in &args.files {
-        match scenario::load(f) {
-            Ok(scenario) => {
+        match scenario::load_any(f) {
+            Ok(scenario::AnyScenario::TwoAxle(s)) => super::vehicle::check(f, &s),
+            Ok(scenario::AnyScenario::Quarter(scenario)) => {
                 println!(
                     "{}: ok — scenario {:?}, road {}, {} at dt {} s",
                     f.display(),

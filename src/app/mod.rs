@@ -12,6 +12,7 @@ mod road;
 mod road_copy;
 mod run;
 mod schema;
+mod vehicle;
 mod viewer;
 
 pub use crate::method::shard::{Shard, ShardArg, ShardError, from_env as shard_from_env};

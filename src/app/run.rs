@@ -69,7 +69,12 @@ pub(super) fn jobs_of(jobs: Option<usize>) -> usize {
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     // First thing: from here on, SIGINT/SIGTERM leave nothing behind.
     let guard = Guard::install()?;
-    let scenario = load(&args.file)?;
+    let scenario = match scenario::load_any(&args.file).map_err(|e| UsageError(e.to_string()))? {
+        scenario::AnyScenario::Quarter(s) => *s,
+        scenario::AnyScenario::TwoAxle(s) => {
+            return super::vehicle::run(args, &s, jobs_of(args.jobs), &guard);
+        }
+    };
     let jobs = jobs_of(args.jobs);
     if let Some(sh) = shard::resolve(args.shard, args.shard_count, &scenario, &args.file)? {
         return run_shard(args, &scenario, sh, jobs, &guard);
@@ -308,7 +313,7 @@ pub(super) fn print_outcome(headline: &str, outcome: &Outcome, dest: &Path) {
 
 /// The staging folder of `dest`, after what killed runs left there is put right: an existing
 /// `dest` is refused without `force` (`hint` says where else to write).
-fn start_fresh(
+pub(super) fn start_fresh(
     guard: &Guard,
     dest: &Path,
     force: bool,

@@ -7,3 +7,4 @@ pub mod outcome;
 pub mod plan;
 pub mod shard;
 pub mod sink;
+pub mod vehicle;

@@ -6,6 +6,7 @@ pub mod rerun;
 pub mod shard;
 pub mod stored;
 pub mod table;
+pub mod vehicle;
 
 use crate::scenario::Scenario;
 
@@ -16,16 +17,26 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 /// suspviz version; on a profile road also its file's name, SHA-256 and lateral offset, and
 /// the road's whole description as JSON (`suspviz.road`: what `report` reads back).
 pub fn file_metadata(s: &Scenario) -> Vec<(&'static str, String)> {
+    metadata_of(&s.source_text, &s.name, &s.seeds, s.road_summary.as_ref())
+}
+
+/// [`file_metadata`] from its parts (a two-axle scenario's as a quarter car's).
+pub fn metadata_of(
+    source_text: &str,
+    name: &str,
+    seeds: &[u64],
+    road_summary: Option<&crate::road::roughness::Summary>,
+) -> Vec<(&'static str, String)> {
     let mut kv = vec![
-        ("suspviz.scenario", s.source_text.clone()),
-        ("suspviz.scenario_name", s.name.clone()),
+        ("suspviz.scenario", source_text.to_owned()),
+        ("suspviz.scenario_name", name.to_owned()),
         (
             "suspviz.seeds",
-            serde_json::to_string(&s.seeds).expect("seeds serialise"),
+            serde_json::to_string(seeds).expect("seeds serialise"),
         ),
         ("suspviz.version", VERSION.to_string()),
     ];
-    if let Some(r) = &s.road_summary {
+    if let Some(r) = road_summary {
         if let Some(src) = &r.source {
             kv.push(("suspviz.road.file", src.file.clone()));
             kv.push(("suspviz.road.sha256", src.sha256.clone()));

@@ -248,6 +248,7 @@ pub fn row_of(
         y_coefficient: p.y_coefficient,
         seed_share: Some(p.share),
         axle: c.axle,
+        ..Default::default()
     }
 }
 

@@ -24,6 +24,7 @@ use parquet::file::properties::WriterProperties;
 use crate::error::UsageError;
 use crate::method::indexes::INDEX_INFO;
 use crate::method::plan::{Role, Stage};
+use crate::vehicle::two_axle::ModeLabel;
 use crate::vehicle::{Axle, Load};
 
 /// A Rust type a column can hold.
@@ -123,7 +124,7 @@ macro_rules! categorical {
         }
     )*};
 }
-categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len());
+categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len(), ModeLabel: ModeLabel::ALL.len());
 
 /// A corner's axle, written as a dictionary-encoded string like the enums above, null for the
 /// quarter car's one corner (which is on no named axle).
@@ -261,6 +262,22 @@ table! {
         y_coefficient: Option<f64>, "", "stage map: the y coefficient (coefficient holds the x one); null on the other stages";
         seed_share: Option<f64>, "-", "share of the seeds meeting every limit, at the point's worst speed (the point is feasible when it is at least the scenario's feasible_share); null in a shard's table, before the merge";
         axle: Option<Axle>, "", "the axle of the corner the row describes (front, rear); null for the quarter car's one corner";
+        rms_pitch_acceleration_empty_rad_s2: Option<f64>, "rad/s2", "two-axle vehicle: RMS pitch acceleration of the body, empty (null: the quarter car)";
+        rms_pitch_acceleration_full_rad_s2: Option<f64>, "rad/s2", "two-axle vehicle: RMS pitch acceleration of the body, full";
+        seat_weighted_rms_empty_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w (Wk) at the seat, empty (null: no seat)";
+        seat_weighted_rms_full_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w (Wk) at the seat, full (null: no seat)";
+        seat_vdv_empty_m_s175: Option<f64>, "m/s1.75", "vibration dose value at the seat, empty";
+        seat_vdv_full_m_s175: Option<f64>, "m/s1.75", "vibration dose value at the seat, full";
+        seat_crest_factor_empty: Option<f64>, "-", "crest factor of the seat's weighted acceleration, empty";
+        seat_crest_factor_full: Option<f64>, "-", "crest factor of the seat's weighted acceleration, full";
+        seat_effective_amplitude_empty_pct: Option<f64>, "%", "SEAT: the seat's a_w over the a_w of the floor it is mounted on, empty";
+        seat_effective_amplitude_full_pct: Option<f64>, "%", "SEAT: the seat's a_w over the a_w of the floor it is mounted on, full";
+        seat_travel_rms_empty_mm: Option<f64>, "mm", "RMS seat travel (seat - floor), empty";
+        seat_travel_rms_full_mm: Option<f64>, "mm", "RMS seat travel (seat - floor), full";
+        seat_travel_peak_empty_mm: Option<f64>, "mm", "peak |seat travel|, empty";
+        seat_travel_peak_full_mm: Option<f64>, "mm", "peak |seat travel|, full";
+        floor_weighted_rms_empty_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w of the floor under the seat (the body at the seat's mount), empty";
+        floor_weighted_rms_full_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w of the floor under the seat, full";
     }
 }
 
@@ -324,6 +341,27 @@ table! {
         lyapunov_rms_sprung_acceleration_m_s2: Option<f64>, "m/s2", "stationary RMS sprung acceleration on the random part of the road (linear, equivalent damping); null on deterministic roads";
         lyapunov_rms_workspace_mm: Option<f64>, "mm", "stationary RMS suspension workspace (as above)";
         lyapunov_rms_tire_load_coefficient: Option<f64>, "-", "stationary RMS tire dynamic load coefficient (as above)";
+    }
+}
+
+table! {
+    /// A row of a two-axle vehicle's `frequency.parquet`: one load × mode, with the load's
+    /// vehicle figures on every row.
+    ModeRow, MODE_COLUMNS {
+        load: Load, "", "empty or full";
+        mode: ModeLabel, "", "bounce, pitch, front_wheel_hop, rear_wheel_hop or seat: the coordinate that moves most in the mode (by kinetic energy)";
+        frequency_hz: f64, "Hz", "undamped natural frequency |lambda|/2pi (equivalent symmetric damping)";
+        damping_ratio: f64, "-", "-Re(lambda)/|lambda| (>= 1 when overdamped)";
+        overdamped: bool, "", "the mode's eigenvalues are real";
+        share: f64, "-", "the labelled coordinate's share of the mode's kinetic energy";
+        node_from_front_axle_m: Option<f64>, "m", "bounce and pitch: where the body does not move (oscillation centre), from the front axle, rearwards positive; null for the other modes";
+        sprung_mass_kg: f64, "kg", "the whole sprung mass (seat included): axle loads less the unsprung masses";
+        cg_from_front_axle_m: f64, "m", "its centre of gravity from the front axle";
+        pitch_inertia_kg_m2: f64, "kg*m2", "its pitch inertia m r^2 about its centre of gravity";
+        dynamic_index: f64, "-", "Olley's dynamic index r^2/(a b)";
+        front_partial_frequency_hz: f64, "Hz", "front corner's partial frequency sqrt(k/m) with its sprung mass per corner";
+        rear_partial_frequency_hz: f64, "Hz", "rear corner's partial frequency";
+        frequency_ratio: f64, "-", "rear over front partial frequency (Olley: slightly above 1)";
     }
 }
 

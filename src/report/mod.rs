@@ -8,6 +8,7 @@ mod html;
 pub mod json;
 pub mod markdown;
 pub mod text;
+pub mod vehicle;
 pub mod view;
 pub use view::map_report;
 

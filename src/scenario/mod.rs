@@ -3,6 +3,7 @@
 
 mod locate;
 pub mod raw;
+pub mod two_axle;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -14,6 +15,8 @@ use crate::units::Speed;
 use crate::vehicle::{Param, Suspension, Vehicle};
 use locate::Locator;
 use raw::RawScenario;
+use two_axle::VehicleScenario;
+use two_axle::raw::RawVehicleScenario;
 
 /// A scenario file that cannot be used. Displayed as `file:line:column: key: message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -215,9 +218,59 @@ impl Scenario {
     }
 }
 
-/// Reads and validates a scenario file. Every failure names the file, and where it can, the
-/// line, column and key.
+/// Reads and validates a quarter-car scenario file. Every failure names the file, and where
+/// it can, the line, column and key.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    parse(path, &read_text(path)?)
+}
+
+/// A scenario of either layout.
+#[derive(Debug, Clone)]
+pub enum AnyScenario {
+    /// The paper's quarter car.
+    Quarter(Box<Scenario>),
+    /// A two-axle vehicle with its seat (docs/model.md §10).
+    TwoAxle(Box<VehicleScenario>),
+}
+
+/// Reads and validates a scenario file of either layout (`[vehicle] layout`).
+pub fn load_any(path: &Path) -> Result<AnyScenario, ScenarioError> {
+    let text = read_text(path)?;
+    if declares_two_axle(&text) {
+        parse_two_axle(path, &text).map(|s| AnyScenario::TwoAxle(Box::new(s)))
+    } else {
+        parse(path, &text).map(|s| AnyScenario::Quarter(Box::new(s)))
+    }
+}
+
+/// Validates a two-axle scenario's text as if read from `path`.
+pub fn parse_two_axle(path: &Path, text: &str) -> Result<VehicleScenario, ScenarioError> {
+    let locator = Locator::new(path, text);
+    let raw: RawVehicleScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
+    validate::two_axle::validate(raw, text, path, &RoadFiles::Relative)
+        .map_err(|e| locator.at_key(&e.key, e.message))
+}
+
+/// True when the text's `[vehicle]` says `layout = "two_axle"` (read before the rest, so
+/// that each layout's file is checked against its own keys).
+fn declares_two_axle(text: &str) -> bool {
+    #[derive(serde::Deserialize)]
+    struct Probe {
+        vehicle: Option<ProbeVehicle>,
+    }
+    #[derive(serde::Deserialize)]
+    struct ProbeVehicle {
+        layout: Option<String>,
+    }
+    toml::from_str::<Probe>(text)
+        .ok()
+        .and_then(|p| p.vehicle)
+        .and_then(|v| v.layout)
+        .is_some_and(|l| l == "two_axle")
+}
+
+/// The scenario file's text.
+fn read_text(path: &Path) -> Result<String, ScenarioError> {
     let whole = |message: String| ScenarioError {
         file: path.to_owned(),
         line: 0,
@@ -234,8 +287,7 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     }
     let bytes =
         std::fs::read(path).map_err(|e| whole(format!("cannot read the scenario file: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| locate::not_utf8(path, &e))?;
-    parse(path, &text)
+    String::from_utf8(bytes).map_err(|e| locate::not_utf8(path, &e))
 }
 
 /// How a profile road's file is found.
@@ -266,6 +318,12 @@ pub fn parse_with(path: &Path, text: &str, files: &RoadFiles) -> Result<Scenario
         });
     }
     let locator = Locator::new(path, text);
+    if declares_two_axle(text) {
+        return Err(locator.at_key(
+            "vehicle.layout",
+            "a two-axle vehicle (layout = \"two_axle\"): `suspviz run` and `suspviz check` take it, this command does not yet".into(),
+        ));
+    }
     let raw: RawScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
     validate::validate(raw, text, path, files).map_err(|e| locator.at_key(&e.key, e.message))
 }

@@ -110,6 +110,9 @@ pub struct RawSpring {
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a [vehicle] table")]
 pub struct RawVehicle {
+    /// `quarter` (the default): the paper's corner. A two-axle vehicle (`two_axle`) is a
+    /// scenario of its own keys (docs/model.md §10).
+    pub layout: Option<crate::scenario::two_axle::raw::RawLayout>,
     /// Sprung mass per corner, empty vehicle, kg.
     pub sprung_mass_empty_kg: f64,
     /// Sprung mass per corner, full load, kg.

@@ -3,24 +3,51 @@
 
 use super::Invalid;
 use super::numbers::{Num, finite, non_negative, positive};
-use crate::scenario::raw::{RawDamper, RawScenario, RawSpringKind, RawStop};
+use crate::scenario::raw::{RawDamper, RawScenario, RawSpring, RawSpringKind, RawStop, RawTire};
 use crate::vehicle::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
 use crate::vehicle::{G, Vehicle};
 
-/// The corner; `k_min` is the plan's softest spring, N/m (a bump stop must not carry the load
-/// at rest with it).
+/// The sections that describe a corner's elements, as written.
+pub struct CornerSections<'a> {
+    pub tire: Option<&'a RawTire>,
+    pub bump_stop: Option<&'a RawStop>,
+    pub rebound_stop: Option<&'a RawStop>,
+    pub damper: Option<&'a RawDamper>,
+    pub spring: Option<&'a RawSpring>,
+}
+
+/// The quarter car's corner; `k_min` is the plan's softest spring, N/m (a bump stop must not
+/// carry the load at rest with it).
 pub fn corner(raw: &RawScenario, vehicle: &Vehicle, k_min: f64) -> Result<Corner, Invalid> {
-    let spring = match raw.spring.as_ref().map(|s| s.kind) {
+    let sections = CornerSections {
+        tire: raw.tire.as_ref(),
+        bump_stop: raw.bump_stop.as_ref(),
+        rebound_stop: raw.rebound_stop.as_ref(),
+        damper: raw.damper.as_ref(),
+        spring: raw.spring.as_ref(),
+    };
+    corner_of("", &sections, vehicle.sprung_mass_full_kg, k_min)
+}
+
+/// A corner from its sections, their keys under `prefix` (`""`, or `axle.rear.` on a
+/// two-axle vehicle); `sprung_full_kg` is the corner's sprung mass at full load and `k_min`
+/// the softest spring it is run with, N/m.
+pub fn corner_of(
+    prefix: &str,
+    raw: &CornerSections,
+    sprung_full_kg: f64,
+    k_min: f64,
+) -> Result<Corner, Invalid> {
+    let spring = match raw.spring.map(|s| s.kind) {
         None | Some(RawSpringKind::Linear) => SpringKind::Linear,
         Some(RawSpringKind::Levelled) => SpringKind::Levelled,
     };
     // The softest spring of the plan sags most at full load.
-    let static_full = vehicle.sprung_mass_full_kg * G / k_min;
+    let static_full = sprung_full_kg * G / k_min;
     let bump_stop = raw
         .bump_stop
-        .as_ref()
         .map(|b| {
-            stop("bump_stop", b, static_full, &|mm| {
+            stop(&format!("{prefix}bump_stop"), b, static_full, &|mm| {
                 format!(
                     "the clearance must exceed the static deflection at full load, {mm:.1} mm (msF·g/ks with the plan's softest spring, {:.1} N/mm): the stop would carry the load at rest",
                     k_min / 1e3
@@ -30,16 +57,15 @@ pub fn corner(raw: &RawScenario, vehicle: &Vehicle, k_min: f64) -> Result<Corner
         .transpose()?;
     let rebound_stop = raw
         .rebound_stop
-        .as_ref()
         .map(|r| {
-            stop("rebound_stop", r, 0.0, &|_| {
+            stop(&format!("{prefix}rebound_stop"), r, 0.0, &|_| {
                 "the rebound clearance is counted from the free length and must be >= 0".into()
             })
         })
         .transpose()?;
-    let damper = raw.damper.as_ref().map(damper).transpose()?;
+    let damper = raw.damper.map(|d| damper(prefix, d)).transpose()?;
     Ok(Corner {
-        lift_off: raw.tire.as_ref().is_some_and(|t| t.lift_off),
+        lift_off: raw.tire.is_some_and(|t| t.lift_off),
         bump_stop,
         rebound_stop,
         damper,
@@ -125,24 +151,27 @@ fn stop(
 
 /// A blow-off damper: a knee velocity for each direction (its own, or the common one) and
 /// the slope after the knee, a fraction of the coefficient.
-fn damper(d: &RawDamper) -> Result<BlowOff, Invalid> {
+fn damper(prefix: &str, d: &RawDamper) -> Result<BlowOff, Invalid> {
     if let Some(k) = d.knee_velocity_m_s {
-        positive("damper.knee_velocity_m_s", k)?;
+        positive(&format!("{prefix}damper.knee_velocity_m_s"), k)?;
     }
     let knee = |key: &str, own: Option<f64>| -> Result<f64, Invalid> {
         match (own, d.knee_velocity_m_s) {
-            (Some(k), _) => positive(&format!("damper.{key}"), k),
+            (Some(k), _) => positive(&format!("{prefix}damper.{key}"), k),
             (None, Some(k)) => Ok(k),
             (None, None) => Err(Invalid::new(
-                "damper.knee_velocity_m_s",
+                format!("{prefix}damper.knee_velocity_m_s"),
                 format!("missing: give knee_velocity_m_s, or {key}"),
             )),
         }
     };
-    let slope = non_negative("damper.slope_after_knee", d.slope_after_knee)?;
+    let slope = non_negative(
+        &format!("{prefix}damper.slope_after_knee"),
+        d.slope_after_knee,
+    )?;
     if slope > 1.0 {
         return Err(Invalid::new(
-            "damper.slope_after_knee",
+            format!("{prefix}damper.slope_after_knee"),
             format!(
                 "{} is not allowed: a blow-off damper's slope after the knee is a fraction of the coefficient, 0 to 1",
                 Num(slope)

@@ -2,15 +2,16 @@
 //! units, one section at a time. Every refusal names the dotted key it concerns; the caller
 //! finds its place in the file.
 
-mod corner;
+pub(super) mod corner;
 mod extremes;
 mod limits;
 mod map;
-mod numbers;
+pub(super) mod numbers;
 mod profile;
-mod road;
-mod run;
-mod stages;
+pub(super) mod road;
+pub(super) mod run;
+pub(super) mod stages;
+pub(super) mod two_axle;
 mod vehicle;
 
 use std::path::Path;

@@ -51,22 +51,27 @@ fn matching(m: &RawMatching) -> Result<Plan, Invalid> {
 }
 
 fn design(d: &RawDesign) -> Result<Suspension, Invalid> {
+    design_at("design", d)
+}
+
+/// A design under `key` (`design`, or `design.front` on a two-axle vehicle).
+pub fn design_at(key: &str, d: &RawDesign) -> Result<Suspension, Invalid> {
     Ok(Suspension {
         stiffness_n_per_m: per_mm(
-            "design.stiffness_n_per_mm",
-            positive("design.stiffness_n_per_mm", d.stiffness_n_per_mm)?,
+            &format!("{key}.stiffness_n_per_mm"),
+            positive(&format!("{key}.stiffness_n_per_mm"), d.stiffness_n_per_mm)?,
         )?,
         tension_damping_ns_per_m: per_mm(
-            "design.tension_damping_ns_per_mm",
+            &format!("{key}.tension_damping_ns_per_mm"),
             non_negative(
-                "design.tension_damping_ns_per_mm",
+                &format!("{key}.tension_damping_ns_per_mm"),
                 d.tension_damping_ns_per_mm,
             )?,
         )?,
         compression_damping_ns_per_m: per_mm(
-            "design.compression_damping_ns_per_mm",
+            &format!("{key}.compression_damping_ns_per_mm"),
             non_negative(
-                "design.compression_damping_ns_per_mm",
+                &format!("{key}.compression_damping_ns_per_mm"),
                 d.compression_damping_ns_per_mm,
             )?,
         )?,

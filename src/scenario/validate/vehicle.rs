@@ -11,6 +11,12 @@ use crate::vehicle::{Vehicle, initial_selection};
 /// The vehicle in SI units, its corner the paper's linear one (the corner's elements are
 /// checked against the plan in [`super::corner`]).
 pub fn vehicle(v: &RawVehicle) -> Result<Vehicle, Invalid> {
+    if v.layout == Some(crate::scenario::two_axle::raw::RawLayout::TwoAxle) {
+        return Err(Invalid::new(
+            "vehicle.layout",
+            "a two-axle vehicle is read by its own keys (docs/model.md §10)",
+        ));
+    }
     let vehicle = Vehicle {
         sprung_mass_empty_kg: positive("vehicle.sprung_mass_empty_kg", v.sprung_mass_empty_kg)?,
         sprung_mass_full_kg: positive("vehicle.sprung_mass_full_kg", v.sprung_mass_full_kg)?,

@@ -36,9 +36,10 @@ pub struct PitchPlane {
 }
 
 /// Which coordinate a mode moves most.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModeLabel {
+    #[default]
     Bounce,
     Pitch,
     FrontWheelHop,
@@ -62,6 +63,10 @@ impl ModeLabel {
             ModeLabel::RearWheelHop => "rear_wheel_hop",
             ModeLabel::Seat => "seat",
         }
+    }
+    /// The label named `s` (as written in the tables).
+    pub fn parse(s: &str) -> Option<ModeLabel> {
+        ModeLabel::ALL.into_iter().find(|l| l.as_str() == s)
     }
     fn coordinate(self) -> usize {
         match self {

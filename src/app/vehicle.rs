@@ -1,0 +1,156 @@
+//! `run` and `check` of a two-axle scenario (docs/model.md §10): its design at every speed,
+//! seed and load into one recording folder `OUT/NAME/` (the tables, the report as text,
+//! Markdown and JSON, the scenario), and its frequency-domain picture.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+
+use super::output_dir::Guard;
+use super::run::{RunArgs, progress_bar, start_fresh};
+use crate::error::UsageError;
+use crate::method::vehicle::{self, VehicleOutcome};
+use crate::report::vehicle as report;
+use crate::scenario::two_axle::VehicleScenario;
+use crate::vehicle::Load;
+
+/// `suspviz run` of a two-axle scenario.
+pub(super) fn run(
+    args: &RunArgs,
+    scenario: &VehicleScenario,
+    jobs: usize,
+    guard: &Guard,
+) -> anyhow::Result<()> {
+    if matches!(args.shard, crate::method::shard::ShardArg::Of(_)) {
+        return Err(UsageError(
+            "--shard splits a map; a two-axle scenario evaluates one design and runs whole".into(),
+        )
+        .into());
+    }
+    let dest = args.out.join(&scenario.name);
+    let staging = start_fresh(
+        guard,
+        &dest,
+        args.force,
+        ", or --out DIR to write elsewhere",
+    )?;
+    let tmp = staging.tmp.clone();
+    let result = (|| -> anyhow::Result<(VehicleOutcome, f64)> {
+        let in_tmp = || {
+            format!(
+                "cannot write the results into {} (nothing was kept)",
+                tmp.display()
+            )
+        };
+        let bar = progress_bar(args.quiet, scenario.total_runs());
+        let start = Instant::now();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let progress = |done: u64| {
+            if let Some(b) = &bar {
+                b.set_position(done);
+            }
+        };
+        let outcome = pool
+            .install(|| vehicle::evaluate(scenario, &progress))
+            .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        crate::output::vehicle::write(&tmp, scenario, &outcome).with_context(in_tmp)?;
+        let view = report::build(scenario, &outcome);
+        std::fs::write(tmp.join("report.txt"), report::render_text(&view, false))
+            .with_context(in_tmp)?;
+        std::fs::write(tmp.join("report.md"), report::render_text(&view, true))
+            .with_context(in_tmp)?;
+        std::fs::write(tmp.join("report.json"), report::render_json(&view)?)
+            .with_context(in_tmp)?;
+        std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
+        Ok((outcome, start.elapsed().as_secs_f64()))
+    })();
+    let (outcome, elapsed) = guard.finish(&staging, result)?;
+    for c in outcome.cells.iter().filter(|c| c.diverged) {
+        eprintln!(
+            "warning: the design diverged at {} km/h, seed {}: its indexes are null",
+            c.speed_kmh, c.seed
+        );
+    }
+    if !args.quiet {
+        println!(
+            "{}: {} runs of a two-axle vehicle, {:.3e} vehicle-steps, simulated and written in {:.2} s",
+            scenario.name,
+            scenario.total_runs(),
+            scenario.total_steps() as f64,
+            elapsed
+        );
+        println!("outputs in {}/", dest.display());
+        print!(
+            "{}",
+            report::render_text(&report::build(scenario, &outcome), false)
+        );
+    }
+    Ok(())
+}
+
+/// `suspviz check` of a two-axle scenario: its size, the vehicle at each load, its modes and
+/// the frequency domain's quick estimate at each speed.
+pub(super) fn check(file: &Path, s: &VehicleScenario) {
+    println!(
+        "{}: ok — two-axle scenario {:?}, road {}, {} s at dt {} s",
+        file.display(),
+        s.name,
+        s.road.name(),
+        s.sim.duration_s,
+        s.sim.dt_s
+    );
+    println!(
+        "  design: {} speeds × {} seeds × 2 loads = {} runs, {:.3e} vehicle-steps",
+        s.speeds_kmh.len(),
+        s.seeds.len(),
+        s.total_runs(),
+        s.total_steps() as f64
+    );
+    for load in Load::BOTH {
+        let f = vehicle::figures(s, load);
+        println!(
+            "  {}: sprung {:.0} kg, CG {:.3} m behind the front axle, I {:.0} kg·m², DI {:.3}; partial {:.2} Hz front, {:.2} Hz rear (ratio {:.3})",
+            load.as_str(),
+            f.body.sprung_mass_kg,
+            f.body.cg_from_front_axle_m,
+            f.body.pitch_inertia_kg_m2,
+            f.dynamic_index,
+            f.partial_frequency_hz[0],
+            f.partial_frequency_hz[1],
+            f.frequency_ratio
+        );
+        let modes: Vec<String> = f
+            .modes
+            .iter()
+            .map(|m| {
+                format!(
+                    "{} {:.2} Hz ζ {:.2}{}",
+                    m.label.as_str(),
+                    m.frequency_hz,
+                    m.damping_ratio,
+                    m.node_from_front_axle_m
+                        .map_or(String::new(), |x| format!(" (node {x:.2} m)"))
+                )
+            })
+            .collect();
+        println!("    modes: {}", modes.join(", "));
+        for (&v, st) in s.speeds_kmh.iter().zip(&f.stationary) {
+            if let Some(st) = st {
+                println!(
+                    "    {v} km/h, stationary estimate (quadrature, error {:.1e}): seat a_w {:.3} m/s², body above front {:.3}, above rear {:.3} m/s², pitch {:.3} rad/s², tire load front {:.3}, rear {:.3}",
+                    st.quadrature_relative_error,
+                    st.seat_weighted_m_s2,
+                    st.front_body_acceleration_m_s2,
+                    st.rear_body_acceleration_m_s2,
+                    st.pitch_acceleration_rad_s2,
+                    st.front_tire_load_coefficient,
+                    st.rear_tire_load_coefficient
+                );
+            }
+        }
+    }
+}

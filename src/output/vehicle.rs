@@ -1,0 +1,108 @@
+//! A two-axle design's tables (docs/model.md §10.6): `indexes.parquet`, one row per speed ×
+//! seed × axle with the quarter car's columns for that corner and the vehicle's (pitch, seat)
+//! on each row, and `frequency.parquet`, one row per load × mode.
+
+use std::path::Path;
+
+use crate::method::outcome::Point;
+use crate::method::plan::Stage;
+use crate::method::vehicle::VehicleOutcome;
+use crate::output::metadata_of;
+use crate::output::parquet::row_of;
+use crate::output::table::{INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, Writer};
+use crate::scenario::two_axle::VehicleScenario;
+use crate::vehicle::Axle;
+
+const ZSTD_LEVEL: i32 = 3;
+
+/// The key-value metadata of a two-axle recording: the quarter car's, and the layout.
+pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
+    let mut kv = metadata_of(&s.source_text, &s.name, &s.seeds, s.road_summary.as_ref());
+    kv.push(("suspviz.layout", "two_axle".into()));
+    kv
+}
+
+/// The rows of `indexes.parquet`: per cell, the front corner's row then the rear's.
+pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome) -> Vec<IndexRow> {
+    let mut rows = Vec::new();
+    for c in &o.cells {
+        for a in Axle::ALL {
+            let cell = c.axle(a);
+            let mut point = Point::new(Stage::Design, 0, 1.0, *s.designs.get(a), vec![]);
+            point.feasible = o.feasible;
+            point.share = if o.feasible { 1.0 } else { 0.0 };
+            let mut row = row_of(Stage::Design, true, true, &point, cell);
+            row.objective = None;
+            row.seed_share = None;
+            let d = c.diverged;
+            let n = |v: f64| (!d).then_some(v);
+            let (e, f) = (&c.stats.empty, &c.stats.full);
+            row.rms_pitch_acceleration_empty_rad_s2 = n(e.rms_pitch_acceleration_rad_s2);
+            row.rms_pitch_acceleration_full_rad_s2 = n(f.rms_pitch_acceleration_rad_s2);
+            if let (Some(se), Some(sf)) = (e.seat, f.seat) {
+                row.seat_weighted_rms_empty_m_s2 = n(se.weighted_rms_m_s2);
+                row.seat_weighted_rms_full_m_s2 = n(sf.weighted_rms_m_s2);
+                row.seat_vdv_empty_m_s175 = n(se.vdv_m_s175);
+                row.seat_vdv_full_m_s175 = n(sf.vdv_m_s175);
+                row.seat_crest_factor_empty = n(se.crest_factor);
+                row.seat_crest_factor_full = n(sf.crest_factor);
+                row.seat_effective_amplitude_empty_pct = n(se.seat_effective_amplitude_pct);
+                row.seat_effective_amplitude_full_pct = n(sf.seat_effective_amplitude_pct);
+                row.seat_travel_rms_empty_mm = n(se.travel_rms_m * 1e3);
+                row.seat_travel_rms_full_mm = n(sf.travel_rms_m * 1e3);
+                row.seat_travel_peak_empty_mm = n(se.travel_peak_m * 1e3);
+                row.seat_travel_peak_full_mm = n(sf.travel_peak_m * 1e3);
+                row.floor_weighted_rms_empty_m_s2 = n(se.floor_weighted_rms_m_s2);
+                row.floor_weighted_rms_full_m_s2 = n(sf.floor_weighted_rms_m_s2);
+            }
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+/// The rows of `frequency.parquet`: per load, each mode with the load's figures.
+pub fn mode_rows(o: &VehicleOutcome) -> Vec<ModeRow> {
+    let mut rows = Vec::new();
+    for f in &o.loads {
+        for m in &f.modes {
+            rows.push(ModeRow {
+                load: f.load,
+                mode: m.label,
+                frequency_hz: m.frequency_hz,
+                damping_ratio: m.damping_ratio,
+                overdamped: m.overdamped,
+                share: m.share,
+                node_from_front_axle_m: m.node_from_front_axle_m,
+                sprung_mass_kg: f.body.sprung_mass_kg,
+                cg_from_front_axle_m: f.body.cg_from_front_axle_m,
+                pitch_inertia_kg_m2: f.body.pitch_inertia_kg_m2,
+                dynamic_index: f.dynamic_index,
+                front_partial_frequency_hz: f.partial_frequency_hz[0],
+                rear_partial_frequency_hz: f.partial_frequency_hz[1],
+                frequency_ratio: f.frequency_ratio,
+            });
+        }
+    }
+    rows
+}
+
+/// Writes both tables into `dir`.
+pub fn write(dir: &Path, s: &VehicleScenario, o: &VehicleOutcome) -> anyhow::Result<()> {
+    let kv = metadata(s);
+    let mut w = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, ZSTD_LEVEL)?;
+    for r in index_rows(s, o) {
+        w.push(r);
+    }
+    w.close()?;
+    let mut w = Writer::create(
+        &dir.join("frequency.parquet"),
+        MODE_COLUMNS,
+        &kv,
+        ZSTD_LEVEL,
+    )?;
+    for r in mode_rows(o) {
+        w.push(r);
+    }
+    w.close()
+}

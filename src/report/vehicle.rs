@@ -1,0 +1,393 @@
+//! The report of a two-axle design (docs/model.md §10): the vehicle (loads, centre of
+//! gravity, inertia, Olley's figures), its modes, each axle's indexes at every speed, the
+//! seat against the floor, and the limit that binds. One view, rendered as text, Markdown or
+//! JSON.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::method::vehicle::{LoadFigures, VehicleOutcome};
+use crate::scenario::two_axle::VehicleScenario;
+use crate::sim::comfort::comfort_band;
+use crate::vehicle::{Axle, Load};
+
+/// One axle's indexes and corner figures at one speed (the worst seed for the limits, the
+/// mean over the seeds for the RMS values).
+#[derive(Debug, Clone, Serialize)]
+pub struct AxleRow {
+    pub axle: Axle,
+    pub speed_kmh: f64,
+    /// Index1–7 in engineering units (m/s², m/s², –, mm, mm, mm, mm), mean over the seeds;
+    /// Index4 the highest and Index5 the lowest over the seeds.
+    pub indexes: [f64; 7],
+    pub weighted_rms_m_s2: [f64; 2],
+}
+
+/// The seat and the body at one speed, empty and full (means over the seeds).
+#[derive(Debug, Clone, Serialize)]
+pub struct SeatRow {
+    pub speed_kmh: f64,
+    pub seat_weighted_rms_m_s2: [f64; 2],
+    pub floor_weighted_rms_m_s2: [f64; 2],
+    /// a_w of the body above the front axle, empty, full.
+    pub front_body_weighted_rms_m_s2: [f64; 2],
+    pub seat_effective_amplitude_pct: [f64; 2],
+    pub seat_vdv_m_s175: [f64; 2],
+    pub seat_travel_peak_mm: [f64; 2],
+    pub rms_pitch_acceleration_rad_s2: [f64; 2],
+    /// The frequency domain's quick estimate of the seat's a_w (random roads).
+    pub stationary_seat_weighted_rms_m_s2: [Option<f64>; 2],
+}
+
+/// The whole report.
+#[derive(Debug, Clone, Serialize)]
+pub struct VehicleReport {
+    pub name: String,
+    pub description: String,
+    pub layout: &'static str,
+    pub wheelbase_m: f64,
+    pub road: String,
+    pub speeds_kmh: Vec<f64>,
+    pub seeds: Vec<u64>,
+    pub design: DesignView,
+    pub loads: Vec<LoadFigures>,
+    pub axles: Vec<AxleRow>,
+    pub seat: Vec<SeatRow>,
+    pub feasible: bool,
+    /// The limit with the least margin, where and by how much.
+    pub binding: Option<Binding>,
+    pub limits: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignView {
+    /// Per corner: stiffness N/mm, tension and compression damping N·s/mm, ratio.
+    pub front: [f64; 4],
+    pub rear: [f64; 4],
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Binding {
+    pub limit: String,
+    pub speed_kmh: f64,
+    pub seed: u64,
+    /// Normalised margin (> 0: met).
+    pub margin: f64,
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+/// The report's view, built once.
+pub fn build(s: &VehicleScenario, o: &VehicleOutcome) -> VehicleReport {
+    let design = |a: Axle| {
+        let d = s.designs.get(a);
+        [
+            d.stiffness_n_per_m / 1e3,
+            d.tension_damping_ns_per_m / 1e3,
+            d.compression_damping_ns_per_m / 1e3,
+            d.ratio(),
+        ]
+    };
+    let at = |v: f64| {
+        o.cells
+            .iter()
+            .filter(move |c| c.speed_kmh == v && !c.diverged)
+    };
+    let mut axles = Vec::new();
+    for a in Axle::ALL {
+        for &v in &s.speeds_kmh {
+            let ix = |i: usize| at(v).map(move |c| c.axle(a).indexes.to_array()[i]);
+            let scale = [1.0, 1.0, 1.0, 1e3, 1e3, 1e3, 1e3];
+            let mut indexes = [0.0; 7];
+            for (i, x) in indexes.iter_mut().enumerate() {
+                *x = scale[i]
+                    * match i {
+                        3 => ix(i).fold(f64::NEG_INFINITY, f64::max),
+                        4 => ix(i).fold(f64::INFINITY, f64::min),
+                        _ => mean(ix(i)),
+                    };
+            }
+            axles.push(AxleRow {
+                axle: a,
+                speed_kmh: v,
+                indexes,
+                weighted_rms_m_s2: Load::BOTH
+                    .map(|l| mean(at(v).map(|c| c.axle(a).stats(l).weighted_rms_m_s2))),
+            });
+        }
+    }
+    let seat = s
+        .speeds_kmh
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let per = |f: &dyn Fn(&crate::sim::two_axle::VehicleStats) -> f64| {
+                Load::BOTH.map(|l| mean(at(v).map(|c| f(&c.stats[l]))))
+            };
+            let seat = |f: fn(&crate::sim::two_axle::SeatStats) -> f64| {
+                per(&|x| x.seat.as_ref().map_or(f64::NAN, f))
+            };
+            SeatRow {
+                speed_kmh: v,
+                seat_weighted_rms_m_s2: seat(|x| x.weighted_rms_m_s2),
+                floor_weighted_rms_m_s2: seat(|x| x.floor_weighted_rms_m_s2),
+                front_body_weighted_rms_m_s2: per(&|x| x.front.weighted_rms_m_s2),
+                seat_effective_amplitude_pct: seat(|x| x.seat_effective_amplitude_pct),
+                seat_vdv_m_s175: seat(|x| x.vdv_m_s175),
+                seat_travel_peak_mm: seat(|x| x.travel_peak_m * 1e3),
+                rms_pitch_acceleration_rad_s2: per(&|x| x.rms_pitch_acceleration_rad_s2),
+                stationary_seat_weighted_rms_m_s2: [0, 1].map(|l| {
+                    o.loads[l].stationary[i]
+                        .filter(|_| s.vehicle.seat.is_some())
+                        .map(|st| st.seat_weighted_m_s2)
+                }),
+            }
+        })
+        .collect();
+    VehicleReport {
+        name: s.name.clone(),
+        description: s.description.clone(),
+        layout: "two_axle",
+        wheelbase_m: s.vehicle.wheelbase_m,
+        road: s.road.name().to_string(),
+        speeds_kmh: s.speeds_kmh.clone(),
+        seeds: s.seeds.clone(),
+        design: DesignView {
+            front: design(Axle::Front),
+            rear: design(Axle::Rear),
+        },
+        loads: o.loads.to_vec(),
+        axles,
+        seat,
+        feasible: o.feasible,
+        binding: o.binding.map(|(l, v, seed, m)| Binding {
+            limit: l.describe(),
+            speed_kmh: v,
+            seed,
+            margin: m,
+        }),
+        limits: o.limits.iter().map(|l| l.describe()).collect(),
+    }
+}
+
+pub fn render_json(r: &VehicleReport) -> anyhow::Result<String> {
+    Ok(serde_json::to_string_pretty(r)? + "\n")
+}
+
+/// Text, or Markdown when `markdown` (the same document, tables in Markdown).
+pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
+    let mut o = String::new();
+    let h = |o: &mut String, t: &str| {
+        if markdown {
+            let _ = writeln!(o, "\n## {t}\n");
+        } else {
+            let _ = writeln!(o, "\n{t}\n{}", "-".repeat(t.chars().count()));
+        }
+    };
+    let table = |o: &mut String, head: &[&str], rows: &[Vec<String>]| {
+        if markdown {
+            let _ = writeln!(o, "| {} |", head.join(" | "));
+            let _ = writeln!(o, "|{}", "---|".repeat(head.len()));
+            for r in rows {
+                let _ = writeln!(o, "| {} |", r.join(" | "));
+            }
+        } else {
+            let w: Vec<usize> = (0..head.len())
+                .map(|i| {
+                    rows.iter()
+                        .map(|r| r[i].chars().count())
+                        .chain([head[i].chars().count()])
+                        .max()
+                        .unwrap_or(0)
+                })
+                .collect();
+            let line = |cells: Vec<&str>| {
+                cells
+                    .iter()
+                    .zip(&w)
+                    .map(|(c, w)| format!("{c:>w$}"))
+                    .collect::<Vec<_>>()
+                    .join("  ")
+            };
+            let _ = writeln!(o, "{}", line(head.to_vec()));
+            for r in rows {
+                let _ = writeln!(o, "{}", line(r.iter().map(|s| s.as_str()).collect()));
+            }
+        }
+    };
+    if markdown {
+        let _ = writeln!(o, "# {} (two-axle vehicle)", r.name);
+    } else {
+        let _ = writeln!(o, "{} (two-axle vehicle)", r.name);
+    }
+    if !r.description.is_empty() {
+        let _ = writeln!(o, "\n{}", r.description);
+    }
+    let _ = writeln!(
+        o,
+        "\nroad {}, speeds {:?} km/h, seeds {:?}, wheelbase {} m",
+        r.road, r.speeds_kmh, r.seeds, r.wheelbase_m
+    );
+    h(&mut o, "Design (per corner)");
+    let d = |x: &[f64; 4]| {
+        vec![
+            format!("{:.1}", x[0]),
+            format!("{:.2}", x[1]),
+            format!("{:.2}", x[2]),
+            format!("{:.2}", x[3]),
+        ]
+    };
+    let mut front = vec!["front".to_string()];
+    front.extend(d(&r.design.front));
+    let mut rear = vec!["rear".to_string()];
+    rear.extend(d(&r.design.rear));
+    table(
+        &mut o,
+        &["axle", "k N/mm", "c_t N·s/mm", "c_c N·s/mm", "c_t/c_c"],
+        &[front, rear],
+    );
+    h(&mut o, "Vehicle");
+    let rows: Vec<Vec<String>> = r
+        .loads
+        .iter()
+        .map(|f| {
+            vec![
+                f.load.as_str().to_string(),
+                format!("{:.0}", f.body.sprung_mass_kg),
+                format!("{:.3}", f.body.cg_from_front_axle_m),
+                format!("{:.0}", f.body.pitch_inertia_kg_m2),
+                format!("{:.3}", f.dynamic_index),
+                format!("{:.3}", f.partial_frequency_hz[0]),
+                format!("{:.3}", f.partial_frequency_hz[1]),
+                format!("{:.3}", f.frequency_ratio),
+            ]
+        })
+        .collect();
+    table(
+        &mut o,
+        &[
+            "load",
+            "sprung kg",
+            "CG from front m",
+            "I kg·m²",
+            "DI",
+            "front f Hz",
+            "rear f Hz",
+            "rear/front",
+        ],
+        &rows,
+    );
+    h(&mut o, "Modes (labelled by eigenvector)");
+    let mut rows = Vec::new();
+    for f in &r.loads {
+        for m in &f.modes {
+            rows.push(vec![
+                f.load.as_str().to_string(),
+                m.label.as_str().to_string(),
+                format!("{:.3}", m.frequency_hz),
+                format!("{:.3}", m.damping_ratio),
+                m.node_from_front_axle_m
+                    .map_or("".into(), |x| format!("{x:.2}")),
+            ]);
+        }
+    }
+    table(
+        &mut o,
+        &["load", "mode", "f Hz", "zeta", "node from front m"],
+        &rows,
+    );
+    h(
+        &mut o,
+        "Axles (mean over seeds; Index4 highest, Index5 lowest)",
+    );
+    let rows: Vec<Vec<String>> = r
+        .axles
+        .iter()
+        .map(|a| {
+            let mut v = vec![a.axle.as_str().to_string(), format!("{}", a.speed_kmh)];
+            v.extend(a.indexes.iter().enumerate().map(|(i, x)| {
+                if i < 3 {
+                    format!("{x:.4}")
+                } else {
+                    format!("{x:.1}")
+                }
+            }));
+            v
+        })
+        .collect();
+    table(
+        &mut o,
+        &[
+            "axle",
+            "km/h",
+            "Index1",
+            "Index2",
+            "Index3",
+            "Index4 mm",
+            "Index5 mm",
+            "Index6 mm",
+            "Index7 mm",
+        ],
+        &rows,
+    );
+    h(&mut o, "Seat and body (ISO 2631-1 a_w, m/s²; empty / full)");
+    let ef = |x: [f64; 2], p: usize| format!("{:.p$} / {:.p$}", x[0], x[1]);
+    let rows: Vec<Vec<String>> = r
+        .seat
+        .iter()
+        .map(|s| {
+            vec![
+                format!("{}", s.speed_kmh),
+                ef(s.seat_weighted_rms_m_s2, 3),
+                ef(s.floor_weighted_rms_m_s2, 3),
+                ef(s.front_body_weighted_rms_m_s2, 3),
+                ef(s.seat_effective_amplitude_pct, 0),
+                ef(s.seat_vdv_m_s175, 2),
+                ef(s.rms_pitch_acceleration_rad_s2, 3),
+                match s.stationary_seat_weighted_rms_m_s2 {
+                    [Some(a), Some(b)] => ef([a, b], 3),
+                    _ => "".into(),
+                },
+                comfort_band(s.seat_weighted_rms_m_s2[1].max(s.seat_weighted_rms_m_s2[0]))
+                    .to_string(),
+            ]
+        })
+        .collect();
+    table(
+        &mut o,
+        &[
+            "km/h",
+            "seat a_w",
+            "floor a_w",
+            "body above front a_w",
+            "SEAT %",
+            "seat VDV",
+            "pitch rad/s²",
+            "seat a_w (freq. domain)",
+            "ISO 2631 band",
+        ],
+        &rows,
+    );
+    h(&mut o, "Verdict");
+    let _ = writeln!(
+        o,
+        "the design {} every limit at every speed, seed and load",
+        if r.feasible { "meets" } else { "does not meet" },
+    );
+    let _ = writeln!(o, "limits checked: {}", r.limits.join("; "));
+    if let Some(b) = &r.binding {
+        let _ = writeln!(
+            o,
+            "binding: {} at {} km/h, seed {} (margin {:+.1} %)",
+            b.limit,
+            b.speed_kmh,
+            b.seed,
+            100.0 * b.margin
+        );
+    }
+    o
+}

@@ -1,0 +1,238 @@
+//! A two-axle scenario (docs/model.md §10.1) into a typed [`VehicleScenario`]: the vehicle's
+//! loads, axles and seat, each axle's elements, the limits and the design of both axles; the
+//! road and the run as the quarter car's.
+
+use std::path::Path;
+
+use super::Invalid;
+use super::corner::{CornerSections, corner_of};
+use super::numbers::{Num, in_m, non_negative, per_mm, positive};
+use super::stages::design_at;
+use super::{name, road, run};
+use crate::scenario::RoadFiles;
+use crate::scenario::two_axle::raw::{RawAxle, RawAxleLoads, RawLayout, RawVehicleScenario};
+use crate::scenario::two_axle::{VehicleLimits, VehicleScenario};
+use crate::sim::two_axle::{VehicleRun, check_vehicle};
+use crate::units::Speed;
+use crate::vehicle::corner::Corner;
+use crate::vehicle::two_axle::{AxleCorner, AxleDesigns, AxleLoads, Seat, TwoAxle};
+use crate::vehicle::{Axle, PerLoad};
+
+pub fn validate(
+    raw: RawVehicleScenario,
+    text: &str,
+    path: &Path,
+    files: &RoadFiles,
+) -> Result<VehicleScenario, Invalid> {
+    let name = name(&raw.name)?;
+    if raw.vehicle.layout != RawLayout::TwoAxle {
+        return Err(Invalid::new(
+            "vehicle.layout",
+            "a scenario with [vehicle.empty], [vehicle.full] and [axle.*] is a two-axle vehicle: write layout = \"two_axle\"",
+        ));
+    }
+    let wheelbase_m = positive("vehicle.wheelbase_m", raw.vehicle.wheelbase_m)?;
+    let loads = PerLoad::new(
+        loads("vehicle.empty", &raw.vehicle.empty)?,
+        loads("vehicle.full", &raw.vehicle.full)?,
+    );
+    let seat = raw
+        .seat
+        .as_ref()
+        .map(|s| -> Result<Seat, Invalid> {
+            let x = s.x_from_front_axle_m;
+            if !x.is_finite() {
+                return Err(Invalid::new(
+                    "seat.x_from_front_axle_m",
+                    format!("{x} is not a finite number"),
+                ));
+            }
+            Ok(Seat {
+                x_from_front_axle_m: x,
+                mass_kg: positive("seat.mass_kg", s.mass_kg)?,
+                stiffness_n_per_m: per_mm(
+                    "seat.stiffness_n_per_mm",
+                    positive("seat.stiffness_n_per_mm", s.stiffness_n_per_mm)?,
+                )?,
+                damping_ns_per_m: per_mm(
+                    "seat.damping_ns_per_mm",
+                    non_negative("seat.damping_ns_per_mm", s.damping_ns_per_mm)?,
+                )?,
+            })
+        })
+        .transpose()?;
+    for (key, given) in [
+        ("matching", raw.matching.is_some()),
+        ("map", raw.map.is_some()),
+        ("initial", raw.initial.is_some()),
+    ] {
+        if given {
+            return Err(Invalid::new(
+                key,
+                format!(
+                    "[{key}] on a two-axle vehicle is not available in this version: give [design.front] and [design.rear], which are evaluated at every speed, seed and load"
+                ),
+            ));
+        }
+    }
+    let Some(d) = raw.design.as_ref() else {
+        return Err(Invalid::new(
+            "design",
+            "missing: a two-axle scenario gives [design.front] and [design.rear]",
+        ));
+    };
+    let designs = AxleDesigns {
+        front: design_at("design.front", &d.front)?,
+        rear: design_at("design.rear", &d.rear)?,
+    };
+    let axle = |a: Axle, r: &RawAxle| -> Result<AxleCorner, Invalid> {
+        let p = format!("axle.{}.", a.as_str());
+        Ok(AxleCorner {
+            unsprung_mass_kg: positive(&format!("{p}unsprung_mass_kg"), r.unsprung_mass_kg)?,
+            tire_stiffness_n_per_m: per_mm(
+                &format!("{p}tire_stiffness_n_per_mm"),
+                positive(
+                    &format!("{p}tire_stiffness_n_per_mm"),
+                    r.tire_stiffness_n_per_mm,
+                )?,
+            )?,
+            tire_damping_ns_per_m: per_mm(
+                &format!("{p}tire_damping_ns_per_mm"),
+                non_negative(
+                    &format!("{p}tire_damping_ns_per_mm"),
+                    r.tire_damping_ns_per_mm,
+                )?,
+            )?,
+            travel_m: in_m(
+                &format!("{p}travel_mm"),
+                positive(&format!("{p}travel_mm"), r.travel_mm)?,
+            )?,
+            corner: Corner::default(),
+        })
+    };
+    let mut vehicle = TwoAxle {
+        wheelbase_m,
+        loads,
+        front: axle(Axle::Front, &raw.axle.front)?,
+        rear: axle(Axle::Rear, &raw.axle.rear)?,
+        seat,
+    };
+    // The loads, the sprung masses they leave and the body without the seat.
+    vehicle.validate().map_err(|e| {
+        Invalid::new(
+            e.name.clone(),
+            format!("{} is not allowed: expected {}", e.value, e.allowed),
+        )
+    })?;
+    for a in Axle::ALL {
+        let r = match a {
+            Axle::Front => &raw.axle.front,
+            Axle::Rear => &raw.axle.rear,
+        };
+        let sections = CornerSections {
+            tire: r.tire.as_ref(),
+            bump_stop: r.bump_stop.as_ref(),
+            rebound_stop: r.rebound_stop.as_ref(),
+            damper: r.damper.as_ref(),
+            spring: r.spring.as_ref(),
+        };
+        let cv = vehicle.corner_vehicle(a);
+        let k = designs.get(a).stiffness_n_per_m;
+        let corner = corner_of(
+            &format!("axle.{}.", a.as_str()),
+            &sections,
+            cv.sprung_mass_full_kg,
+            k,
+        )?;
+        match a {
+            Axle::Front => vehicle.front.corner = corner,
+            Axle::Rear => vehicle.rear.corner = corner,
+        }
+    }
+    let l = &raw.limits;
+    if let Some(t) = l.travel_mm {
+        return Err(Invalid::new(
+            "limits.travel_mm",
+            format!(
+                "{} mm: on a two-axle vehicle each axle has its own travel, axle.front.travel_mm and axle.rear.travel_mm",
+                Num(t)
+            ),
+        ));
+    }
+    let cap = |key: &str, v: Option<f64>| v.map(|c| positive(key, c)).transpose();
+    let limits = VehicleLimits {
+        seat_weighted_rms_m_s2: cap("limits.seat_weighted_rms_m_s2", l.seat_weighted_rms_m_s2)?,
+        tire_load_cap: cap("limits.tire_load_coefficient", l.tire_load_coefficient)?,
+        bump_stop_force_cap: cap("limits.bump_stop_force_n", l.bump_stop_force_n)?,
+        time_off_ground_cap: cap("limits.time_off_ground_s", l.time_off_ground_s)?,
+    };
+    if let (Some(c), None) = (limits.seat_weighted_rms_m_s2, vehicle.seat) {
+        return Err(Invalid::new(
+            "limits.seat_weighted_rms_m_s2",
+            format!(
+                "{} m/s² caps the seat's a_w, but the scenario has no [seat]",
+                Num(c)
+            ),
+        ));
+    }
+    if let Some(c) = limits.bump_stop_force_cap
+        && vehicle.front.corner.bump_stop.is_none()
+        && vehicle.rear.corner.bump_stop.is_none()
+    {
+        return Err(Invalid::new(
+            "limits.bump_stop_force_n",
+            format!(
+                "{} N caps a bump-stop force, but neither axle has a bump stop ([axle.front.bump_stop], [axle.rear.bump_stop])",
+                Num(c)
+            ),
+        ));
+    }
+    let step = run::run(&raw.run)?;
+    let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
+    let sim = run::sim(&step, &road.durations_s)?;
+    let runs = raw.run.speeds_kmh.len() as u64 * raw.run.seeds.len() as u64 * 2;
+    if runs > raw.run.max_runs {
+        return Err(Invalid::new(
+            "run.max_runs",
+            format!(
+                "the plan has {runs} runs (speeds × seeds × 2 loads), more than max_runs = {}",
+                raw.run.max_runs
+            ),
+        ));
+    }
+    // The step must resolve each run's fastest mode, at every speed.
+    let runs = crate::vehicle::Load::BOTH.map(|load| VehicleRun { designs, load });
+    for (i, &v) in raw.run.speeds_kmh.iter().enumerate() {
+        let cfg = crate::sim::SimConfig {
+            duration_s: road.durations_s[i],
+            ..sim
+        };
+        check_vehicle(&vehicle, &runs, Speed::from_kmh(v).m_s(), &cfg)
+            .map_err(|e| Invalid::new("run.dt_s", e.to_string()))?;
+    }
+    Ok(VehicleScenario {
+        name,
+        description: raw.description.clone(),
+        source_text: text.to_owned(),
+        vehicle,
+        designs,
+        limits,
+        road: road.road,
+        road_summary: road.summary,
+        speeds_kmh: raw.run.speeds_kmh.clone(),
+        durations_s: road.durations_s,
+        seeds: raw.run.seeds.clone(),
+        sim,
+    })
+}
+
+fn loads(key: &str, l: &RawAxleLoads) -> Result<AxleLoads, Invalid> {
+    Ok(AxleLoads {
+        front_axle_load_kg: positive(&format!("{key}.front_axle_load_kg"), l.front_axle_load_kg)?,
+        rear_axle_load_kg: positive(&format!("{key}.rear_axle_load_kg"), l.rear_axle_load_kg)?,
+        pitch_radius_of_gyration_m: positive(
+            &format!("{key}.pitch_radius_of_gyration_m"),
+            l.pitch_radius_of_gyration_m,
+        )?,
+    })
+}
