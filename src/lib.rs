@@ -50,7 +50,11 @@ pub use method::sink::{Sink, TraceGroup, TraceRun};
 /// The outputs.
 pub use output::{VERSION, parquet::ParquetSink, rerun::RerunSink};
 /// Scenario files: load and validate.
-pub use scenario::{Initial, Plan, RoadFiles, Scenario, ScenarioError, load, parse, parse_with};
+pub use scenario::two_axle::VehicleScenario;
+pub use scenario::{
+    AnyScenario, Initial, Plan, RoadFiles, Scenario, ScenarioError, load, load_any, parse,
+    parse_any, parse_with,
+};
 
 /// The Rerun recordings' application ids, timelines and constants.
 pub mod rerun_sink {

@@ -379,6 +379,31 @@ fn every_shipped_scenario_runs() {
         );
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
         let folder = out.join(&name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        if text.contains("layout = \"two_axle\"") {
+            // A two-axle vehicle: its tables, its report in three formats and its design.
+            for f in [
+                "indexes.parquet",
+                "frequency.parquet",
+                "report.txt",
+                "report.md",
+                "report.json",
+                "scenario.toml",
+            ] {
+                assert!(folder.join(f).is_file(), "{name}: {f} missing");
+            }
+            let o = suspviz()
+                .args(["report", folder.to_str().unwrap(), "--format", "json"])
+                .output()
+                .unwrap();
+            let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            for axle in ["front", "rear"] {
+                assert!(j["design"][axle][0].as_f64().unwrap() > 0.0, "{name}");
+            }
+            assert_eq!(j["loads"].as_array().unwrap().len(), 2, "{name}");
+            names.push(name);
+            continue;
+        }
         for f in [
             "indexes.parquet",
             "frequency.parquet",
@@ -399,7 +424,6 @@ fn every_shipped_scenario_runs() {
         );
         // A matching scenario walks the three stages; a [design] scenario (pothole) has one.
         // A map alone (map_study) has none.
-        let text = std::fs::read_to_string(&path).unwrap();
         let stages = if text.contains("\n[design]") {
             1
         } else if text.contains("\n[matching]") {
@@ -427,7 +451,8 @@ fn every_shipped_scenario_runs() {
             "random_pulse",
             "sine",
             "single_pulse",
-            "truck_limits"
+            "truck_limits",
+            "truck_two_axle"
         ]
     );
 }

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence};
-use suspviz::{self as scenario, Plan, Scenario, ScenarioError};
+use suspviz::{self as scenario, AnyScenario, Plan, Scenario, ScenarioError, VehicleScenario};
 use toml::{Table, Value};
 
 fn repo() -> PathBuf {
@@ -71,9 +71,12 @@ fn within<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> Result<T
     }
 }
 
-fn parse_within(file: &str, text: &str) -> Result<Result<Scenario, ScenarioError>, TestCaseError> {
+fn parse_within(
+    file: &str,
+    text: &str,
+) -> Result<Result<AnyScenario, ScenarioError>, TestCaseError> {
     let (owned_file, owned_text) = (file.to_owned(), text.to_owned());
-    within(move || scenario::parse(Path::new(&owned_file), &owned_text))
+    within(move || scenario::parse_any(Path::new(&owned_file), &owned_text))
         .map_err(|e| TestCaseError::fail(format!("{e}\n--- text:\n{text}")))
 }
 
@@ -135,7 +138,32 @@ fn check_error_shape(
 }
 
 /// What an accepted scenario must satisfy: everything the simulation relies on.
-fn check_accepted(s: &Scenario) -> Result<(), TestCaseError> {
+/// What an accepted scenario of either layout must hold.
+fn check_accepted(s: &AnyScenario) -> Result<(), TestCaseError> {
+    match s {
+        AnyScenario::Quarter(s) => check_accepted_quarter(s),
+        AnyScenario::TwoAxle(s) => check_accepted_two_axle(s),
+    }
+}
+
+/// An accepted two-axle scenario: a vehicle whose every mass, inertia and stiffness is
+/// physical at both loads, and a step that resolves it.
+fn check_accepted_two_axle(s: &VehicleScenario) -> Result<(), TestCaseError> {
+    prop_assert!(s.vehicle.validate().is_ok(), "accepted {:?}", s.vehicle);
+    prop_assert!(s.sim.dt_s <= 0.01 && s.sim.steps() >= 2);
+    prop_assert!(!s.speeds_kmh.is_empty() && !s.seeds.is_empty());
+    for load in suspviz::physics::Load::BOTH {
+        let b = s.vehicle.body(load);
+        prop_assert!(
+            b.body_mass_kg > 0.0 && b.body_pitch_inertia_kg_m2 > 0.0,
+            "{b:?}"
+        );
+        prop_assert!(b.cg_from_front_axle_m.is_finite());
+    }
+    Ok(())
+}
+
+fn check_accepted_quarter(s: &Scenario) -> Result<(), TestCaseError> {
     let v = &s.vehicle;
     for (what, x) in [
         ("sprung_mass_empty_kg", v.sprung_mass_empty_kg),
@@ -252,7 +280,7 @@ fn bytes_in(bytes: &[u8]) -> Result<(), TestCaseError> {
     std::fs::write(&path, bytes).unwrap();
     let file = path.display().to_string();
     let path = path.clone();
-    if let Err(e) = within(move || scenario::load(&path))? {
+    if let Err(e) = within(move || scenario::load_any(&path))? {
         check_error_shape(&e, &file, bytes.split(|&b| b == b'\n').count())?;
     }
     Ok(())
@@ -597,7 +625,9 @@ fn apply(doc: &mut Value, m: &Mutation) -> Vec<String> {
 
 /// Top-level names of the format: an error's key must start with one of these (or with a
 /// name the mutation added).
-const ROOTS: [&str; 15] = [
+const ROOTS: [&str; 17] = [
+    "axle",
+    "seat",
     "name",
     "description",
     "vehicle",
@@ -670,7 +700,7 @@ proptest! {
 #[test]
 fn every_example_scenario_is_valid() {
     for (file, text) in scenarios() {
-        if let Err(e) = scenario::parse(Path::new(file), text) {
+        if let Err(e) = scenario::parse_any(Path::new(file), text) {
             panic!("{e}");
         }
     }

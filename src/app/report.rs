@@ -6,8 +6,43 @@ use anyhow::Context;
 
 /// The report of a recording folder, from its tables alone.
 pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<String> {
+    if let Some(text) = two_axle(dir, format)? {
+        return Ok(text);
+    }
     let (scenario, outcome) = crate::output::stored::read_folder(dir)?;
     crate::report::render(&scenario, &outcome, format)
+}
+
+/// A two-axle recording's report: the one its run decided and rendered (`report.txt`,
+/// `report.md`, `report.json`); `None` for a quarter car's folder.
+fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<String>> {
+    use crate::report::Format;
+    let Ok(text) = std::fs::read_to_string(dir.join("scenario.toml")) else {
+        return Ok(None);
+    };
+    if !crate::scenario::declares_two_axle(&text) {
+        return Ok(None);
+    }
+    let file = match format {
+        Format::Table => "report.txt",
+        Format::Markdown => "report.md",
+        Format::Json => "report.json",
+        Format::Html => {
+            return Err(crate::UsageError(format!(
+                "{}: a two-axle recording has its report as text, markdown and json; the html report of a two-axle vehicle is not available in this version",
+                dir.display()
+            ))
+            .into());
+        }
+    };
+    std::fs::read_to_string(dir.join(file))
+        .map(Some)
+        .with_context(|| {
+            format!(
+                "cannot read the two-axle report {}",
+                dir.join(file).display()
+            )
+        })
 }
 
 /// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary

@@ -235,11 +235,15 @@ pub enum AnyScenario {
 
 /// Reads and validates a scenario file of either layout (`[vehicle] layout`).
 pub fn load_any(path: &Path) -> Result<AnyScenario, ScenarioError> {
-    let text = read_text(path)?;
-    if declares_two_axle(&text) {
-        parse_two_axle(path, &text).map(|s| AnyScenario::TwoAxle(Box::new(s)))
+    parse_any(path, &read_text(path)?)
+}
+
+/// Validates scenario text of either layout as if read from `path`.
+pub fn parse_any(path: &Path, text: &str) -> Result<AnyScenario, ScenarioError> {
+    if declares_two_axle(text) {
+        parse_two_axle(path, text).map(|s| AnyScenario::TwoAxle(Box::new(s)))
     } else {
-        parse(path, &text).map(|s| AnyScenario::Quarter(Box::new(s)))
+        parse(path, text).map(|s| AnyScenario::Quarter(Box::new(s)))
     }
 }
 
@@ -253,7 +257,7 @@ pub fn parse_two_axle(path: &Path, text: &str) -> Result<VehicleScenario, Scenar
 
 /// True when the text's `[vehicle]` says `layout = "two_axle"` (read before the rest, so
 /// that each layout's file is checked against its own keys).
-fn declares_two_axle(text: &str) -> bool {
+pub fn declares_two_axle(text: &str) -> bool {
     #[derive(serde::Deserialize)]
     struct Probe {
         vehicle: Option<ProbeVehicle>,

@@ -1,0 +1,138 @@
+"""The two-axle vehicle's outputs as pandas and numpy read them (docs/model.md §10): the rows
+per axle, the seat's figures against each other, the verdict recomputed from the table, and
+the modes in frequency.parquet against an eigen-solve written here from the scenario's
+figures (numpy, not suspviz's own code)."""
+
+import json
+import tomllib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import ROOT, report_json, run_scenario
+
+SCENARIO = ROOT / "scenarios" / "truck_two_axle.toml"
+
+
+@pytest.fixture(scope="module")
+def truck(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("truck_two_axle")
+    return run_scenario(tmp, SCENARIO.read_text())
+
+
+def test_one_row_per_speed_seed_and_axle(truck):
+    d = pd.read_parquet(truck / "indexes.parquet")
+    s = tomllib.loads(SCENARIO.read_text())
+    speeds, seeds = s["run"]["speeds_kmh"], s["run"].get("seeds", [1])
+    assert len(d) == len(speeds) * len(seeds) * 2
+    assert set(d.axle) == {"front", "rear"}
+    for axle in ("front", "rear"):
+        a = d[d.axle == axle]
+        assert len(a) == len(speeds) * len(seeds)
+        # The corner's design columns are that axle's.
+        assert (a.stiffness_n_per_mm == s["design"][axle]["stiffness_n_per_mm"]).all()
+        assert a[[f"index{i}" for i in range(1, 8)]].notna().all().all()
+    # The vehicle's columns are the same on both axles' rows of a cell.
+    f, r = d[d.axle == "front"].reset_index(), d[d.axle == "rear"].reset_index()
+    for c in ("rms_pitch_acceleration_full_rad_s2", "seat_weighted_rms_full_m_s2", "feasible"):
+        assert (f[c] == r[c]).all(), c
+    # The rear body is lighter when empty: it shakes more there than above the front axle.
+    assert (r.index1 > f.index1).all()
+
+
+def test_seat_figures_agree_with_each_other(truck):
+    d = pd.read_parquet(truck / "indexes.parquet")
+    for load in ("empty", "full"):
+        seat = d[f"seat_weighted_rms_{load}_m_s2"]
+        floor = d[f"floor_weighted_rms_{load}_m_s2"]
+        np.testing.assert_allclose(d[f"seat_effective_amplitude_{load}_pct"], 100 * seat / floor, rtol=1e-12)
+        assert (d[f"seat_travel_peak_{load}_mm"] >= d[f"seat_travel_rms_{load}_mm"]).all()
+        assert (d[f"seat_crest_factor_{load}"] >= 1.0).all()
+        # The seat isolates the driver from the floor's vibration on these roads.
+        assert (seat < floor).all()
+
+
+def test_the_verdict_is_the_limits_recomputed_from_the_table(truck):
+    d = pd.read_parquet(truck / "indexes.parquet")
+    s = tomllib.loads(SCENARIO.read_text())
+    cap = s["limits"]["seat_weighted_rms_m_s2"]
+    travel = d.axle.map({a: s["axle"][a]["travel_mm"] for a in ("front", "rear")}).astype(float)
+    row_ok = (d.index4 < 0) & (d.index5 > -travel)
+    row_ok &= (d.seat_weighted_rms_empty_m_s2 < cap) & (d.seat_weighted_rms_full_m_s2 < cap)
+    # A cell (speed, seed) is feasible when both of its axles' rows meet every limit.
+    cell_ok = row_ok.groupby([d.speed_kmh, d.seed]).transform("all")
+    ok = cell_ok
+    assert (d.feasible == ok).all()
+    rep = report_json(truck)
+    assert rep["feasible"] == bool(d.feasible.all())
+    assert rep["layout"] == "two_axle"
+    # The report names the binding limit with its axle, e.g. "Index4 < 0 (tops out, rear, empty)".
+    assert any(a in rep["binding"]["limit"] for a in ("front", "rear", "seat"))
+
+
+def test_modes_agree_with_an_eigen_solve_written_here(truck):
+    s = tomllib.loads(SCENARIO.read_text())
+    f = pd.read_parquet(truck / "frequency.parquet")
+    L = s["vehicle"]["wheelbase_m"]
+    fr, rr, seat = s["axle"]["front"], s["axle"]["rear"], s["seat"]
+    d = {a: s["design"][a] for a in ("front", "rear")}
+    for load in ("empty", "full"):
+        v = s["vehicle"][load]
+        mf = v["front_axle_load_kg"] - 2 * fr["unsprung_mass_kg"]
+        mr = v["rear_axle_load_kg"] - 2 * rr["unsprung_mass_kg"]
+        m = mf + mr
+        a = L * mr / m
+        i_total = m * v["pitch_radius_of_gyration_m"] ** 2
+        ms, xs = seat["mass_kg"], seat["x_from_front_axle_m"]
+        mb = m - ms
+        xb = (m * a - ms * xs) / mb
+        ib = i_total - mb * (xb - a) ** 2 - ms * (xs - a) ** 2
+        M = np.diag([mb, ib, 2 * fr["unsprung_mass_kg"], 2 * rr["unsprung_mass_kg"], ms])
+        K = np.zeros((5, 5))
+        C = np.zeros((5, 5))
+
+        def element(e, k, c):
+            e = np.array(e, float)
+            K[:] += k * np.outer(e, e)
+            C[:] += c * np.outer(e, e)
+
+        for axle, x, col in (("front", 0.0, 2), ("rear", L, 3)):
+            e = [1.0, xb - x, 0, 0, 0]
+            e[col] = -1.0
+            k = d[axle]["stiffness_n_per_mm"] * 1e3
+            c = 0.5 * (d[axle]["tension_damping_ns_per_mm"] + d[axle]["compression_damping_ns_per_mm"]) * 1e3
+            element(e, 2 * k, 2 * c)
+            t = fr if axle == "front" else rr
+            e = [0, 0, 0, 0, 0]
+            e[col] = 1.0
+            element(e, 2 * t["tire_stiffness_n_per_mm"] * 1e3, 2 * t.get("tire_damping_ns_per_mm", 0.0) * 1e3)
+        element([-1.0, -(xb - xs), 0, 0, 1.0], seat["stiffness_n_per_mm"] * 1e3, seat["damping_ns_per_mm"] * 1e3)
+        Minv = np.linalg.inv(M)
+        A = np.block([[np.zeros((5, 5)), np.eye(5)], [-Minv @ K, -Minv @ C]])
+        lam = np.linalg.eigvals(A)
+        mine = np.sort(np.abs(lam[lam.imag > 0]) / (2 * np.pi))
+        theirs = np.sort(f[f.load == load].frequency_hz.to_numpy())
+        assert len(theirs) == 5 and set(f[f.load == load]["mode"]) == {"bounce", "pitch", "front_wheel_hop", "rear_wheel_hop", "seat"}
+        np.testing.assert_allclose(theirs, mine, rtol=1e-9)
+        row = f[f.load == load].iloc[0]
+        assert row.dynamic_index == pytest.approx(v["pitch_radius_of_gyration_m"] ** 2 / (a * (L - a)), rel=1e-12)
+        assert row.cg_from_front_axle_m == pytest.approx(a, rel=1e-12)
+    # Olley: the rear's partial frequency above the front's, at full load.
+    full = f[f.load == "full"].iloc[0]
+    assert full.frequency_ratio > 1.0
+
+
+def test_report_formats_say_the_same(truck, tmp_path):
+    import subprocess
+    from conftest import suspviz
+
+    text = subprocess.run([suspviz(), "report", str(truck)], check=True, capture_output=True, text=True).stdout
+    md = subprocess.run([suspviz(), "report", str(truck), "--format", "markdown"], check=True, capture_output=True, text=True).stdout
+    j = report_json(truck)
+    for s in (text, md):
+        assert "two-axle vehicle" in s and "Modes (labelled by eigenvector)" in s
+        assert j["binding"]["limit"] in s
+    # The html report of a two-axle vehicle is refused by name, with exit code 2.
+    r = subprocess.run([suspviz(), "report", str(truck), "--format", "html"], capture_output=True, text=True)
+    assert r.returncode == 2 and "two-axle" in r.stderr
