@@ -1,7 +1,7 @@
 //! Time-loop throughput, per instruction-set path side by side in one run: nanoseconds per
 //! run-step of the batched kernel (16 runs in lockstep) on a recorded road (the kernel alone)
 //! and on the generated road, the paper's model and the corner with every element on; the
-//! road alone; and the whole method of the paper's case on one and on two threads.
+//! two-axle vehicle with its seat (ns per vehicle-step); the road alone; and the whole method of the paper's case on one and on two threads.
 //! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions).
 //!
 //! Each figure is the median over rounds that visit every path in turn, so a change in the
@@ -95,7 +95,22 @@ fn main() {
         "paper, recorded road",
         "corner, recorded road",
         "paper, generated road",
+        "two-axle+seat, gen. road",
     ];
+    // The two-axle truck of scenarios/truck_two_axle.toml with its seat, 16 vehicles in
+    // lockstep (empty and full), on the same generated road: ns per vehicle-step.
+    let truck_path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/truck_two_axle.toml");
+    let truck = match suspviz::load_any(&truck_path).expect("truck_two_axle.toml validates") {
+        suspviz::AnyScenario::TwoAxle(s) => s,
+        suspviz::AnyScenario::Quarter(_) => panic!("truck_two_axle.toml is a two-axle vehicle"),
+    };
+    let truck_runs: Vec<suspviz::two_axle::VehicleRun> = (0..LANES)
+        .map(|i| suspviz::two_axle::VehicleRun {
+            designs: truck.designs,
+            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+        })
+        .collect();
     // [path][figure] -> every repetition of every round.
     let mut t = vec![vec![Vec::new(); names.len()]; paths.len()];
     for _ in 0..rounds {
@@ -114,7 +129,13 @@ fn main() {
                     .stats()[0]
                     .rms_sprung_acceleration_m_s2
             };
-            let figures: [&dyn Fn() -> f64; 3] = [&paper, &corner, &generated];
+            let two_axle = || {
+                suspviz::two_axle::VehicleSim::new(&truck.vehicle, &truck_runs, &cfg)
+                    .road(&road, 30.0 / 3.6, 1)
+                    .stats()[0]
+                    .rms_pitch_acceleration_rad_s2
+            };
+            let figures: [&dyn Fn() -> f64; 4] = [&paper, &corner, &generated, &two_axle];
             for (fi, f) in figures.iter().enumerate() {
                 t[pi][fi].extend(time(f, run_steps, reps));
             }
@@ -154,6 +175,11 @@ fn main() {
     print!("{:<24}", "corner / paper");
     for m in &summaries {
         print!("{:>22}", format!("{:.2}", m[1].1 / m[0].1));
+    }
+    println!();
+    print!("{:<24}", "two-axle / paper (gen.)");
+    for m in &summaries {
+        print!("{:>22}", format!("{:.2}", m[3].1 / m[2].1));
     }
     println!();
     if paths.len() > 1 {
