@@ -36,6 +36,8 @@ pub(super) struct VehicleAcc {
 pub(super) struct Stepper {
     pub(super) p: VehicleParams,
     pub(super) seat: bool,
+    /// Whether either axle has elements: the kernel evaluates them, else the paper's forces.
+    pub(super) elements: bool,
     pub(super) runs: usize,
     pub(super) x: [L; STATES],
     wk_axle: [[[L; 2]; 4]; 2],
@@ -164,6 +166,7 @@ impl VehicleBatch {
             st: Stepper {
                 p,
                 seat: seat.is_some(),
+                elements: elements.iter().any(|&e| e),
                 runs: runs.len(),
                 x: [[0.0; LANES]; STATES],
                 wk_axle: Default::default(),
@@ -324,7 +327,7 @@ fn accumulate_vehicle_impl<const N: usize>(a: &mut VehicleAcc, signals: &[Signal
 
 /// The passes over lanes `lo..lo + N` of one block of `n` steps.
 #[inline(always)]
-fn slice_impl<const N: usize, const SEAT: bool>(
+fn slice_impl<const N: usize, const SEAT: bool, const E: bool>(
     st: &mut Stepper,
     b: &mut Buffers,
     n: usize,
@@ -340,7 +343,7 @@ fn slice_impl<const N: usize, const SEAT: bool>(
             corners: [&mut c0[..n], &mut c1[..n]],
             vehicle: &mut b.sigv[..n],
         };
-        advance_vehicle_impl::<N, SEAT>(
+        advance_vehicle_impl::<N, SEAT, E>(
             &st.p,
             &mut st.x,
             &b.front[..n],
@@ -356,7 +359,9 @@ fn slice_impl<const N: usize, const SEAT: bool>(
         if stats {
             weigh_impl::<N, true, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
             accumulate_impl::<N>(&mut st.acc[i], sig, lo);
-            accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
+            if E {
+                accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
+            }
         } else {
             weigh_impl::<N, false, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
         }
@@ -384,10 +389,11 @@ fn vehicle_block<const N: usize>(
 ) {
     let runs = st.runs.min(LANES);
     for lo in (0..runs).step_by(N) {
-        if st.seat {
-            slice_impl::<N, true>(st, b, n, dt, stats, lo);
-        } else {
-            slice_impl::<N, false>(st, b, n, dt, stats, lo);
+        match (st.seat, st.elements) {
+            (true, true) => slice_impl::<N, true, true>(st, b, n, dt, stats, lo),
+            (true, false) => slice_impl::<N, true, false>(st, b, n, dt, stats, lo),
+            (false, true) => slice_impl::<N, false, true>(st, b, n, dt, stats, lo),
+            (false, false) => slice_impl::<N, false, false>(st, b, n, dt, stats, lo),
         }
     }
 }

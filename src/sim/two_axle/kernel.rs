@@ -1,9 +1,7 @@
 //! The two-axle vehicle's RK4 step (docs/model.md §10.2), every lane of a slice at a time: the
 //! body's heave and pitch, both axles' wheels with the corner's elements, and the seat.
 
-use super::super::kernel::{
-    CornerModel, CornerParams, CornerSignals, LaneParams, Params, Signals, rk4_sum,
-};
+use super::super::kernel::{CornerModel, CornerParams, CornerSignals, LaneParams, Params, Signals};
 use super::super::lanes::V;
 use super::super::{L, LANES};
 use crate::road::RoadStep;
@@ -90,7 +88,7 @@ impl<'a, const N: usize> Axle<'a, N> {
 }
 
 /// The slice's model: both axles, the body and the seat.
-struct Model<'a, const N: usize, const SEAT: bool> {
+struct Model<'a, const N: usize, const SEAT: bool, const E: bool> {
     axles: [Axle<'a, N>; 2],
     inv_mb: V<N>,
     inv_ib: V<N>,
@@ -109,7 +107,7 @@ struct Forces<const N: usize> {
     seat: V<N>,
 }
 
-impl<const N: usize, const SEAT: bool> Model<'_, N, SEAT> {
+impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
     #[inline(always)]
     fn forces(&self, x: &[V<N>; STATES]) -> Forces<N> {
         let z = V::<N>::splat(0.0);
@@ -122,10 +120,16 @@ impl<const N: usize, const SEAT: bool> Model<'_, N, SEAT> {
         for (i, a) in self.axles.iter().enumerate() {
             let w = a.arm.madd(x[TH], x[Z]) - x[ZU[i]];
             let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + ZU[i]];
-            let (fs, fb, fr) = a.e.suspension(&a.m, w, vw);
-            f.fs[i] = fs;
-            f.fb[i] = fb;
-            f.fr[i] = fr;
+            if E {
+                let (fs, fb, fr) = a.e.suspension(&a.m, w, vw);
+                f.fs[i] = fs;
+                f.fb[i] = fb;
+                f.fr[i] = fr;
+            } else {
+                // The paper's spring and damper: what the corner model gives with neutral
+                // elements, without evaluating them.
+                f.fs[i] = vw.positive_then(a.m.ct, a.m.cc).madd(vw, a.m.ks * w);
+            }
         }
         if SEAT {
             let travel = x[ZS] - self.seat_arm.madd(x[TH], x[Z]);
@@ -150,32 +154,53 @@ impl<const N: usize, const SEAT: bool> Model<'_, N, SEAT> {
         (fz * self.inv_mb, mth * self.inv_ib, seat)
     }
 
-    /// The state's rate on the road stage `j` of both wheels' roads.
+    /// The accelerations `(z'', θ'', zu_f'', zu_r'', z_s'')` of a state on the road stage `j`
+    /// of both wheels' roads: the second half of the state's rate (the first is its velocities).
     #[inline(always)]
-    fn rate(
-        &self,
-        x: &[V<N>; STATES],
-        front: &RoadStep,
-        rear: &RoadStep,
-        j: usize,
-    ) -> [V<N>; STATES] {
+    fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
         let f = self.forces(x);
         let (az, ath, aseat) = self.body(&f);
-        let mut d = [V::<N>::splat(0.0); STATES];
-        d[..VEL].copy_from_slice(&x[VEL..]);
-        d[VEL + Z] = az;
-        d[VEL + TH] = ath;
-        d[VEL + ZS] = aseat;
+        let mut d = [V::<N>::splat(0.0); VEL];
+        d[Z] = az;
+        d[TH] = ath;
+        d[ZS] = aseat;
         for (i, (a, r)) in self.axles.iter().zip([front, rear]).enumerate() {
             let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
-            let ft_mu =
+            let mut ft_mu =
                 a.m.ctire_mu
-                    .madd(x[VEL + ZU[i]], a.m.kt_mu.madd(x[ZU[i]], V::splat(-road_mu)))
-                    .min(a.e.cap_mu);
-            d[VEL + ZU[i]] = f.fs[i].madd(a.m.inv_mu, -ft_mu);
+                    .madd(x[VEL + ZU[i]], a.m.kt_mu.madd(x[ZU[i]], V::splat(-road_mu)));
+            if E {
+                ft_mu = ft_mu.min(a.e.cap_mu);
+            }
+            d[ZU[i]] = f.fs[i].madd(a.m.inv_mu, -ft_mu);
         }
         d
     }
+}
+
+/// Half a state: the positions' or the velocities' coordinates.
+type Half<const N: usize> = [V<N>; VEL];
+
+/// One RK4 stage's bookkeeping with the rate `(v, a)` of the stage state `xs` (its
+/// velocities `v`, accelerations `a`): adds `w·rate` to `acc` and returns the next stage's
+/// state `x + h·rate`. Elementwise, so nothing is copied that is not computed.
+#[inline(always)]
+fn stage<const N: usize>(
+    x: &[V<N>; STATES],
+    xs: &[V<N>; STATES],
+    a: &Half<N>,
+    w: V<N>,
+    acc: &mut [V<N>; STATES],
+    h: V<N>,
+) -> [V<N>; STATES] {
+    let mut next = [V::<N>::splat(0.0); STATES];
+    for i in 0..VEL {
+        acc[i] = w.madd(xs[VEL + i], acc[i]);
+        acc[VEL + i] = w.madd(a[i], acc[VEL + i]);
+        next[i] = h.madd(xs[VEL + i], x[i]);
+        next[VEL + i] = h.madd(a[i], x[VEL + i]);
+    }
+    next
 }
 
 /// Where one slice's step writes its signals.
@@ -187,7 +212,7 @@ pub(super) struct Out<'a> {
 
 /// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states.
 #[inline(always)]
-pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool>(
+pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bool>(
     p: &VehicleParams,
     state: &mut [L; STATES],
     front: &[RoadStep],
@@ -197,8 +222,8 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool>(
     lo: usize,
 ) {
     let sp = V::<N>::splat;
-    let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
-    let model = Model::<N, SEAT> {
+    let (h, dt_, dt6, dt3) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0), sp(dt / 3.0));
+    let model = Model::<N, SEAT, E> {
         axles: [
             Axle::of(&p.axles[0], &p.corners[0], &p.arm[0], lo),
             Axle::of(&p.axles[1], &p.corners[1], &p.arm[1], lo),
@@ -210,16 +235,29 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool>(
         seat_c: sp(p.seat_c),
         inv_m_seat: sp(p.inv_m_seat),
     };
-    let mut x: [V<N>; STATES] = std::array::from_fn(|i| V::of(&state[i], lo));
+    // Loops, not closures: a closure is compiled without the caller's target features, and
+    // its multiply-adds would become library calls.
+    let mut x = [V::<N>::splat(0.0); STATES];
+    for (v, s) in x.iter_mut().zip(state.iter()) {
+        *v = V::of(s, lo);
+    }
     for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
-        let k1 = model.rate(&x, rf, rr, 0);
-        let x2: [V<N>; STATES] = std::array::from_fn(|i| h.madd(k1[i], x[i]));
-        let k2 = model.rate(&x2, rf, rr, 1);
-        let x3: [V<N>; STATES] = std::array::from_fn(|i| h.madd(k2[i], x[i]));
-        let k3 = model.rate(&x3, rf, rr, 2);
-        let x4: [V<N>; STATES] = std::array::from_fn(|i| dt_.madd(k3[i], x[i]));
-        let k4 = model.rate(&x4, rf, rr, 3);
-        x = std::array::from_fn(|i| rk4_sum(dt6, x[i], [k1[i], k2[i], k3[i], k4[i]]));
+        // The weighted sum of the stages' rates is accumulated as they come, so that no more
+        // than one stage's rates are live at a time (ten states do not fit the registers
+        // four times over): `x + dt/6·k1 + dt/3·k2 + dt/3·k3 + dt/6·k4`.
+        let mut acc = x;
+        let a = model.rate(&x, rf, rr, 0);
+        let xs = stage(&x, &x, &a, dt6, &mut acc, h);
+        let a = model.rate(&xs, rf, rr, 1);
+        let xs = stage(&x, &xs, &a, dt3, &mut acc, h);
+        let a = model.rate(&xs, rf, rr, 2);
+        let xs = stage(&x, &xs, &a, dt3, &mut acc, dt_);
+        let a = model.rate(&xs, rf, rr, 3);
+        for i in 0..VEL {
+            acc[i] = dt6.madd(xs[VEL + i], acc[i]);
+            acc[VEL + i] = dt6.madd(a[i], acc[VEL + i]);
+        }
+        x = acc;
 
         // Outputs at the end of the step (as the corner kernel's).
         let f = model.forces(&x);
@@ -239,8 +277,10 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool>(
             for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
                 sig.store(&mut out.axles[i][k], j * LANES + lo);
             }
-            for (j, sig) in [f.fb[i], f.fr[i], a.w_n - ft].into_iter().enumerate() {
-                sig.store(&mut out.corners[i][k], j * LANES + lo);
+            if E {
+                for (j, sig) in [f.fb[i], f.fr[i], a.w_n - ft].into_iter().enumerate() {
+                    sig.store(&mut out.corners[i][k], j * LANES + lo);
+                }
             }
         }
         let floor = model.seat_arm.madd(ath, az);
