@@ -97,7 +97,8 @@ pub mod physics {
 /// stationary RMS and time loop.
 pub mod two_axle {
     pub use crate::sim::two_axle::{
-        DelayLine, SeatStats, VehicleRun, VehicleSim, VehicleState, VehicleStats, check_vehicle,
+        DelayLine, SeatStats, VehicleRun, VehicleRunTrace, VehicleSim, VehicleState, VehicleStats,
+        VehicleTraceBlock, check_vehicle,
     };
     pub use crate::vehicle::two_axle::{
         AxleCorner, AxleDesigns, AxleLoads, Body, ModeLabel, PitchPlane, Seat, StaticForces,

@@ -12,7 +12,7 @@ use suspviz::physics::{
 };
 use suspviz::two_axle::{
     Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
-    TwoAxle, VehicleRun, VehicleSim, check_vehicle, stationary_vehicle_on,
+    TwoAxle, VehicleRun, VehicleSim, VehicleTraceBlock, check_vehicle, stationary_vehicle_on,
 };
 
 const G: f64 = 9.81;
@@ -546,4 +546,56 @@ fn stationary_rms_agrees_with_long_simulations() {
             }
         }
     }
+}
+
+/// A traced run gives the same statistics, bit for bit, as the same run untraced, and its
+/// samples are every `decimate`-th step's state: the rear road L/v behind the front's.
+#[test]
+fn traced_runs_are_the_same_runs() {
+    let v = truck(true);
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 5.0,
+        warmup_s: 0.5,
+    };
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun {
+            designs: designs(),
+            load,
+        })
+        .to_vec();
+    // 4.5 m at 12.5 m/s: 360 steps, 36 samples of 10.
+    let sim = VehicleSim::new(&v, &runs, &cfg).road(RoadKind::Random { grade: Grade::C }, 12.5, 3);
+    let plain = sim.stats();
+    let mut blocks: Vec<VehicleTraceBlock> = Vec::new();
+    let traced = sim
+        .traced(10, |b| {
+            blocks.push(b.clone());
+            Ok(())
+        })
+        .unwrap();
+    assert_eq!(format!("{plain:?}"), format!("{traced:?}"));
+    let (t, front, rear): (Vec<f64>, Vec<f64>, Vec<f64>) =
+        blocks
+            .iter()
+            .fold((vec![], vec![], vec![]), |(mut t, mut f, mut r), b| {
+                t.extend(&b.t_s);
+                f.extend(&b.road_m[0]);
+                r.extend(&b.road_m[1]);
+                (t, f, r)
+            });
+    assert_eq!(t.len(), 500);
+    assert!((t[0] - 0.01).abs() < 1e-15 && (t[499] - 5.0).abs() < 1e-12);
+    for k in 36..t.len() {
+        assert_eq!(rear[k], front[k - 36], "sample {k}");
+    }
+    assert!(rear[..35].iter().all(|&z| z == 0.0));
+    // The seat's signals are there, and each run's samples are its own.
+    let runs0 = &blocks[0].runs;
+    assert_eq!(runs0.len(), 2);
+    assert_eq!(runs0[0].seat_m.len(), blocks[0].t_s.len());
+    assert_ne!(
+        runs0[0].axles[1].deformation_m,
+        runs0[1].axles[1].deformation_m
+    );
 }

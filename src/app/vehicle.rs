@@ -10,7 +10,8 @@ use anyhow::Context;
 use super::output_dir::Guard;
 use super::run::{RunArgs, progress_bar, start_fresh};
 use crate::error::UsageError;
-use crate::method::vehicle::{self, VehicleOutcome};
+use crate::method::plan::TimeSeries;
+use crate::method::vehicle::{self, TraceOptions, VehicleOutcome};
 use crate::report::vehicle as report;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::Load;
@@ -51,13 +52,21 @@ pub(super) fn run(
                 b.set_position(done);
             }
         };
-        let outcome = pool
-            .install(|| vehicle::evaluate(scenario, &progress))
+        let trace = (args.timeseries != TimeSeries::None).then_some(TraceOptions {
+            decimate: args.decimate as usize,
+            all_seeds: args.timeseries == TimeSeries::All,
+        });
+        let (outcome, traces) = pool
+            .install(|| vehicle::evaluate(scenario, &progress, trace))
             .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
         if let Some(b) = bar {
             b.finish_and_clear();
         }
         crate::output::vehicle::write(&tmp, scenario, &outcome).with_context(in_tmp)?;
+        if trace.is_some() {
+            crate::output::vehicle::write_timeseries(&tmp, scenario, &traces)
+                .with_context(in_tmp)?;
+        }
         let view = report::build(scenario, &outcome);
         std::fs::write(tmp.join("report.txt"), report::render_text(&view, false))
             .with_context(in_tmp)?;

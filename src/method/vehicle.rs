@@ -7,9 +7,12 @@ use rayon::prelude::*;
 
 use crate::method::indexes::Indexes;
 use crate::method::outcome::Cell;
+use crate::method::plan::SELECTED_TRACES_MAX_SEEDS;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::sim::comfort::wk_magnitude_analog;
-use crate::sim::two_axle::{VehicleRun, VehicleSim, VehicleStats, check_vehicle};
+use crate::sim::two_axle::{
+    VehicleRun, VehicleSim, VehicleStats, VehicleTraceBlock, check_vehicle,
+};
 use crate::units::Speed;
 use crate::vehicle::two_axle::{
     Body, PitchPlane, StationaryVehicle, VehicleMode, stationary_vehicle_on,
@@ -218,13 +221,43 @@ pub fn check(s: &VehicleScenario) -> Result<(), crate::sim::SimError> {
 
 /// Runs the design at every speed and seed (on the current rayon pool), and decides the
 /// result. `progress` is told the runs done so far.
+/// The time series of one cell's runs (empty, then full), block by block.
+pub struct CellTraces {
+    pub speed_kmh: f64,
+    pub seed: u64,
+    pub blocks: Vec<VehicleTraceBlock>,
+}
+
+/// Which cells' runs [`evaluate`] traces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceOptions {
+    /// Every `decimate`-th sample.
+    pub decimate: usize,
+    /// Every seed's runs; else, with more than [`SELECTED_TRACES_MAX_SEEDS`] seeds, those of
+    /// the first seed only (as the quarter car's selected time series).
+    pub all_seeds: bool,
+}
+
+/// Whether the traces of seed number `seed_index` are kept.
+fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> bool {
+    o.all_seeds || s.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || seed_index == 0
+}
+
+/// The design at every speed, seed and load, judged; with `trace`, the time series of the
+/// cells it keeps, speed-major then seed, beside it (the statistics are the same bits).
 pub fn evaluate(
     s: &VehicleScenario,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<VehicleOutcome, crate::sim::SimError> {
+    trace: Option<TraceOptions>,
+) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
     check(s)?;
-    let items: Vec<(usize, u64)> = (0..s.speeds_kmh.len())
-        .flat_map(|i| s.seeds.iter().map(move |&seed| (i, seed)))
+    let items: Vec<(usize, usize, u64)> = (0..s.speeds_kmh.len())
+        .flat_map(|i| {
+            s.seeds
+                .iter()
+                .enumerate()
+                .map(move |(j, &seed)| (i, j, seed))
+        })
         .collect();
     let runs = Load::BOTH.map(|load| VehicleRun {
         designs: s.designs,
@@ -232,14 +265,30 @@ pub fn evaluate(
     });
     let done = std::sync::atomic::AtomicU64::new(0);
     let limits = VehicleLimit::of(s);
-    let mut cells: Vec<VehicleCell> = items
+    let evaluated: Vec<(VehicleCell, Option<CellTraces>)> = items
         .par_iter()
-        .map(|&(i, seed)| {
+        .map(|&(i, j, seed)| {
             let speed_kmh = s.speeds_kmh[i];
             let v = Speed::from_kmh(speed_kmh).m_s();
-            let stats = VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i))
-                .road(&s.road, v, seed)
-                .stats();
+            let sim = VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i)).road(&s.road, v, seed);
+            let (stats, traces) = match trace.filter(|o| keeps_traces(s, o, j)) {
+                Some(o) => {
+                    let mut blocks = Vec::new();
+                    let stats = sim
+                        .traced(o.decimate, |b| {
+                            blocks.push(b.clone());
+                            Ok(())
+                        })
+                        .expect("collecting traces cannot fail");
+                    let t = CellTraces {
+                        speed_kmh,
+                        seed,
+                        blocks,
+                    };
+                    (stats, Some(t))
+                }
+                None => (sim.stats(), None),
+            };
             let n = done.fetch_add(2, std::sync::atomic::Ordering::Relaxed) + 2;
             progress(n);
             let stats = PerLoad::new(stats[0], stats[1]);
@@ -257,7 +306,7 @@ pub fn evaluate(
                     )
                 }
             });
-            VehicleCell {
+            let cell = VehicleCell {
                 speed_kmh,
                 seed,
                 diverged: stats.empty.diverged || stats.full.diverged,
@@ -265,9 +314,12 @@ pub fn evaluate(
                 axles,
                 margins: Vec::new(),
                 feasible: false,
-            }
+            };
+            (cell, traces)
         })
         .collect();
+    let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
+        evaluated.into_iter().unzip();
     let mut binding: Option<(VehicleLimit, f64, u64, f64)> = None;
     for c in &mut cells {
         c.margins = limits.iter().map(|l| l.margin(s, c)).collect();
@@ -282,11 +334,12 @@ pub fn evaluate(
             }
         }
     }
-    Ok(VehicleOutcome {
+    let outcome = VehicleOutcome {
         feasible: cells.iter().all(|c| c.feasible),
         limits,
         cells,
         binding,
         loads: Load::BOTH.map(|l| figures(s, l)),
-    })
+    };
+    Ok((outcome, traces.into_iter().flatten().collect()))
 }

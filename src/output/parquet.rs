@@ -176,6 +176,7 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
                     .filter(|_| m.corner.rebound_stop.is_some()),
                 tire_force_n: tr.tire_force_n.get(j).copied(),
                 axle: run.axle,
+                ..TimeSeriesRow::default()
             });
         }
     }

@@ -316,6 +316,12 @@ table! {
         rebound_stop_force_n: Option<f64>, "N", "rebound-stop force, pulling the masses together (null: no [rebound_stop])";
         tire_force_n: Option<f64>, "N", "total tire force W + kt (zr - zu) + ct (zr' - zu'), 0 off the ground with lift-off (null: the paper's linear model)";
         axle: Option<Axle>, "", "the axle of the corner the row describes (front, rear); null for the quarter car's one corner";
+        pitch_mrad: Option<f64>, "mrad", "two-axle: body pitch from static equilibrium, nose up positive (null: quarter car)";
+        pitch_acceleration_rad_s2: Option<f64>, "rad/s2", "two-axle: body pitch acceleration (null: quarter car)";
+        seat_displacement_mm: Option<f64>, "mm", "two-axle with a seat: seat displacement from static equilibrium, upward positive (null otherwise)";
+        seat_acceleration_m_s2: Option<f64>, "m/s2", "two-axle with a seat: seat acceleration, unweighted (null otherwise)";
+        seat_floor_acceleration_m_s2: Option<f64>, "m/s2", "two-axle with a seat: the body's acceleration at the seat's mount (null otherwise)";
+        seat_travel_mm: Option<f64>, "mm", "two-axle with a seat: seat minus floor, from static equilibrium (null otherwise)";
     }
 }
 

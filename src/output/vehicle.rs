@@ -1,19 +1,27 @@
 //! A two-axle design's tables (docs/model.md §10.6): `indexes.parquet`, one row per speed ×
 //! seed × axle with the quarter car's columns for that corner and the vehicle's (pitch, seat)
-//! on each row, and `frequency.parquet`, one row per load × mode.
+//! on each row, `frequency.parquet`, one row per load × mode, and `timeseries.parquet`, one
+//! row per traced sample × axle with the quarter car's columns for that corner and the
+//! vehicle's (`pitch_*`, `seat_*`) beside them.
 
 use std::path::Path;
 
 use crate::method::outcome::Point;
-use crate::method::plan::Stage;
-use crate::method::vehicle::VehicleOutcome;
+use crate::method::plan::{Role, Stage};
+use crate::method::vehicle::{CellTraces, VehicleOutcome};
 use crate::output::metadata_of;
 use crate::output::parquet::row_of;
-use crate::output::table::{INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, Writer};
+use crate::output::table::{
+    INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
+};
 use crate::scenario::two_axle::VehicleScenario;
-use crate::vehicle::Axle;
+use crate::vehicle::{Axle, Load};
 
 const ZSTD_LEVEL: i32 = 3;
+/// zstd level of `timeseries.parquet`, as the quarter car's.
+const TIMESERIES_ZSTD_LEVEL: i32 = 1;
+/// Rows gathered before they are written as one batch.
+const TIMESERIES_BATCH_ROWS: usize = 1 << 13;
 
 /// The key-value metadata of a two-axle recording: the quarter car's, and the layout.
 pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
@@ -103,6 +111,69 @@ pub fn write(dir: &Path, s: &VehicleScenario, o: &VehicleOutcome) -> anyhow::Res
     )?;
     for r in mode_rows(o) {
         w.push(r);
+    }
+    w.close()
+}
+
+/// Writes `timeseries.parquet` into `dir`: per traced cell and block, each load's run, each
+/// axle, sample after sample (`ts[ts.axle == "rear"]` is the rear corner's time series).
+pub fn write_timeseries(
+    dir: &Path,
+    s: &VehicleScenario,
+    traces: &[CellTraces],
+) -> anyhow::Result<()> {
+    let kv = metadata(s);
+    let mut w = Writer::create(
+        &dir.join("timeseries.parquet"),
+        TIMESERIES_COLUMNS,
+        &kv,
+        TIMESERIES_ZSTD_LEVEL,
+    )?;
+    let mm = |v: f64| v * 1e3;
+    for c in traces {
+        for b in &c.blocks {
+            for (run, load) in b.runs.iter().zip(Load::BOTH) {
+                let seat = !run.seat_m.is_empty();
+                for a in Axle::ALL {
+                    let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
+                    let corner = &s.vehicle.axle(a).corner;
+                    for j in 0..b.t_s.len() {
+                        let forces = !tr.tire_force_n.is_empty();
+                        w.push(TimeSeriesRow {
+                            stage: Stage::Design,
+                            point: 0,
+                            role: Role::StartChosen,
+                            speed_kmh: c.speed_kmh,
+                            seed: c.seed as i64,
+                            load,
+                            t_s: b.t_s[j],
+                            road_mm: mm(road[j]),
+                            sprung_displacement_mm: mm(tr.sprung_m[j]),
+                            unsprung_displacement_mm: mm(tr.unsprung_m[j]),
+                            sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
+                            suspension_deformation_mm: mm(tr.deformation_m[j]),
+                            tire_load_coefficient: tr.tire_load_coefficient[j],
+                            bump_stop_force_n: (forces && corner.bump_stop.is_some())
+                                .then(|| tr.bump_stop_force_n[j]),
+                            rebound_stop_force_n: (forces && corner.rebound_stop.is_some())
+                                .then(|| tr.rebound_stop_force_n[j]),
+                            tire_force_n: forces.then(|| tr.tire_force_n[j]),
+                            axle: Some(a),
+                            pitch_mrad: Some(mm(run.pitch_rad[j])),
+                            pitch_acceleration_rad_s2: Some(run.pitch_acceleration_rad_s2[j]),
+                            seat_displacement_mm: seat.then(|| mm(run.seat_m[j])),
+                            seat_acceleration_m_s2: seat.then(|| run.seat_acceleration_m_s2[j]),
+                            seat_floor_acceleration_m_s2: seat
+                                .then(|| run.floor_acceleration_m_s2[j]),
+                            seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
+                        });
+                    }
+                    if w.pending() >= TIMESERIES_BATCH_ROWS {
+                        w.flush()?;
+                    }
+                }
+            }
+        }
     }
     w.close()
 }

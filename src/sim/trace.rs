@@ -34,6 +34,24 @@ pub struct RunTrace {
     pub tire_force_n: Vec<f64>,
 }
 
+impl RunTrace {
+    /// Empties every signal, keeping the buffers.
+    pub(super) fn clear(&mut self) {
+        for v in [
+            &mut self.sprung_m,
+            &mut self.unsprung_m,
+            &mut self.sprung_acceleration_m_s2,
+            &mut self.deformation_m,
+            &mut self.tire_load_coefficient,
+            &mut self.bump_stop_force_n,
+            &mut self.rebound_stop_force_n,
+            &mut self.tire_force_n,
+        ] {
+            v.clear();
+        }
+    }
+}
+
 /// Steps the batch of `sim` (at most [`LANES`] runs) and hands the time series of its runs
 /// at positions `lanes` to `sink`, block by block, every `decimate`-th sample.
 pub(super) fn traced(
@@ -58,16 +76,7 @@ pub(super) fn traced(
     while batch.k < steps {
         out.t_s.clear();
         out.road_m.clear();
-        out.runs.iter_mut().for_each(|r| {
-            r.sprung_m.clear();
-            r.unsprung_m.clear();
-            r.sprung_acceleration_m_s2.clear();
-            r.deformation_m.clear();
-            r.tire_load_coefficient.clear();
-            r.bump_stop_force_n.clear();
-            r.rebound_stop_force_n.clear();
-            r.tire_force_n.clear();
-        });
+        out.runs.iter_mut().for_each(RunTrace::clear);
         let end = (batch.k + chunk).min(steps);
         let corner = batch.p.corner.is_some();
         while let Some((start, road, signals, signals2)) = batch.next_block(end) {

@@ -136,3 +136,59 @@ def test_report_formats_say_the_same(truck, tmp_path):
     # The html report of a two-axle vehicle is refused by name, with exit code 2.
     r = subprocess.run([suspviz(), "report", str(truck), "--format", "html"], capture_output=True, text=True)
     assert r.returncode == 2 and "two-axle" in r.stderr
+
+
+def test_timeseries_per_axle(truck):
+    """timeseries.parquet as pandas reads it: each axle's rows under the quarter car's names,
+    the rear wheel's road the front's L/v later, and the body moving as one rigid body."""
+    ts = pd.read_parquet(truck / "timeseries.parquet")
+    s = tomllib.loads(SCENARIO.read_text())
+    speeds, seeds = s["run"]["speeds_kmh"], s["run"].get("seeds", [1])
+    wheelbase = s["vehicle"]["wheelbase_m"]
+    x_seat = s["seat"]["x_from_front_axle_m"]
+    dt = s["run"].get("dt_s", 0.001)
+    decimate = 10  # the default
+    samples = round(sum(g["duration_s"] for g in s["road"]["segments"]) / dt) // decimate
+    assert len(ts) == len(speeds) * len(seeds) * 2 * 2 * samples
+    quarter = ["road_mm", "sprung_displacement_mm", "unsprung_displacement_mm", "sprung_acceleration_m_s2",
+               "suspension_deformation_mm", "tire_load_coefficient"]
+    vehicle = ["pitch_mrad", "pitch_acceleration_rad_s2", "seat_displacement_mm", "seat_acceleration_m_s2",
+               "seat_floor_acceleration_m_s2", "seat_travel_mm"]
+    assert ts[quarter + vehicle].notna().all().all()
+    # The paper's linear corners: no element forces.
+    assert ts[["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n"]].isna().all().all()
+    idx = pd.read_parquet(truck / "indexes.parquet")
+    checked_delay = 0
+    for (v, seed, load), g in ts.groupby(["speed_kmh", "seed", "load"], observed=True):
+        f = g[g.axle == "front"].sort_values("t_s").reset_index(drop=True)
+        r = g[g.axle == "rear"].sort_values("t_s").reset_index(drop=True)
+        assert len(f) == len(r) == samples
+        assert (f.t_s.values == r.t_s.values).all()
+        # The rear road is the front road L/v later, sample for sample where L/v is a whole
+        # number of samples, and flat before the rear wheel reaches the road's start.
+        delay = wheelbase / (v / 3.6)
+        lag = delay / (dt * decimate)
+        if abs(lag - round(lag)) < 1e-9:
+            n = round(lag)
+            np.testing.assert_array_equal(r.road_mm.values[n:], f.road_mm.values[:-n])
+            assert (r.road_mm.values[: n - 1] == 0.0).all()
+            checked_delay += 1
+        # One rigid body: pitch from the two body points, the floor under the seat between them.
+        np.testing.assert_allclose(
+            f.pitch_mrad, (f.sprung_displacement_mm - r.sprung_displacement_mm) / wheelbase, rtol=1e-9, atol=1e-12)
+        af, ar = f.sprung_acceleration_m_s2.values, r.sprung_acceleration_m_s2.values
+        np.testing.assert_allclose(f.pitch_acceleration_rad_s2, (af - ar) / wheelbase, rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(
+            f.seat_floor_acceleration_m_s2, af + x_seat / wheelbase * (ar - af), rtol=1e-7, atol=1e-9)
+        # The vehicle's columns are the same on both axles' rows.
+        for c in vehicle:
+            assert (f[c].values == r[c].values).all(), c
+        # The decimated samples give the table's RMS figures (every step) to within a percent.
+        for axle, a in (("front", f), ("rear", r)):
+            row = idx[(idx.speed_kmh == v) & (idx.seed == seed) & (idx.axle == axle)].iloc[0]
+            index = row.index1 if load == "empty" else row.index2
+            rms = np.sqrt(np.mean(a.sprung_acceleration_m_s2.values ** 2))
+            assert rms == pytest.approx(index, rel=0.01), (v, seed, load, axle)
+        travel = np.sqrt(np.mean(f.seat_travel_mm.values ** 2))
+        assert travel == pytest.approx(row[f"seat_travel_rms_{load}_mm"], rel=0.01)
+    assert checked_delay >= 3 * len(seeds) * 2

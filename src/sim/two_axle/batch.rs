@@ -62,9 +62,9 @@ pub(super) struct Buffers {
 pub(super) struct VehicleBatch {
     isa: Isa,
     pub(super) st: Stepper,
-    static_defl: [L; 2],
+    pub(super) static_defl: [L; 2],
     /// Whether each axle has elements (its statistics then report them).
-    elements: [bool; 2],
+    pub(super) elements: [bool; 2],
     road: Feed,
     delay: DelayLine,
     pub(super) dt: f64,

@@ -9,8 +9,10 @@
 mod batch;
 mod delay;
 mod kernel;
+mod trace;
 
 pub use delay::DelayLine;
+pub use trace::{VehicleRunTrace, VehicleTraceBlock};
 
 use batch::VehicleBatch;
 

@@ -1,0 +1,142 @@
+//! Traced two-axle runs: each axle's time series under the quarter car's names, the pitch,
+//! the seat and both wheels' roads, handed over block by block (docs/model.md §10.6).
+
+use super::super::kernel::{
+    SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU,
+};
+use super::super::{BLOCK, LANES, RunTrace};
+use super::kernel::{SIG_FLOOR, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL};
+use super::{VehicleSim, VehicleStats};
+
+/// Samples of the traced runs of one batch over one block (already decimated).
+#[derive(Debug, Default, Clone)]
+pub struct VehicleTraceBlock {
+    /// Time at each sample, s.
+    pub t_s: Vec<f64>,
+    /// The road under the front and the rear wheel, m (the rear's is the front's `L/v`
+    /// earlier, flat before the rear wheel reaches the road's start).
+    pub road_m: [Vec<f64>; 2],
+    /// Per run of the batch, in order.
+    pub runs: Vec<VehicleRunTrace>,
+}
+
+/// Signals of one traced run over one block.
+#[derive(Debug, Default, Clone)]
+pub struct VehicleRunTrace {
+    /// Front and rear corner under the quarter car's names: `sprung_m` and
+    /// `sprung_acceleration_m_s2` are the body above that axle; the force signals are there
+    /// only where that axle has elements.
+    pub axles: [RunTrace; 2],
+    /// Pitch angle from static equilibrium (nose up positive), rad, and its acceleration.
+    pub pitch_rad: Vec<f64>,
+    pub pitch_acceleration_rad_s2: Vec<f64>,
+    /// Empty without a seat: the seat's displacement from static equilibrium, m, its
+    /// acceleration, the floor's acceleration at the seat's mount, m/s², and seat travel
+    /// (seat − floor), m.
+    pub seat_m: Vec<f64>,
+    pub seat_acceleration_m_s2: Vec<f64>,
+    pub floor_acceleration_m_s2: Vec<f64>,
+    pub seat_travel_m: Vec<f64>,
+}
+
+impl VehicleRunTrace {
+    fn clear(&mut self) {
+        for a in &mut self.axles {
+            a.clear();
+        }
+        for v in [
+            &mut self.pitch_rad,
+            &mut self.pitch_acceleration_rad_s2,
+            &mut self.seat_m,
+            &mut self.seat_acceleration_m_s2,
+            &mut self.floor_acceleration_m_s2,
+            &mut self.seat_travel_m,
+        ] {
+            v.clear();
+        }
+    }
+}
+
+impl VehicleSim<'_> {
+    /// Steps every run (at most [`LANES`]) and hands their time series to `sink`, block by
+    /// block, every `decimate`-th sample; returns their statistics, the same bits as
+    /// [`VehicleSim::stats`].
+    pub fn traced(
+        &self,
+        decimate: usize,
+        mut sink: impl FnMut(&VehicleTraceBlock) -> anyhow::Result<()>,
+    ) -> anyhow::Result<Vec<VehicleStats>> {
+        assert!(
+            !self.runs.is_empty() && self.runs.len() <= LANES,
+            "a traced batch holds 1..={LANES} runs"
+        );
+        let decimate = decimate.max(1) as u64;
+        let (mut b, steps) = self.batch(self.runs);
+        let (wheelbase, seat_x) = (
+            self.vehicle.wheelbase_m,
+            self.vehicle.seat.map(|s| s.x_from_front_axle_m),
+        );
+        let static_defl = b.static_defl;
+        let elements = b.elements;
+        let dt = b.dt;
+        let chunk = 64 * BLOCK as u64;
+        let mut out = VehicleTraceBlock {
+            runs: vec![VehicleRunTrace::default(); self.runs.len()],
+            ..Default::default()
+        };
+        while b.k < steps {
+            out.t_s.clear();
+            out.road_m.iter_mut().for_each(Vec::clear);
+            out.runs.iter_mut().for_each(VehicleRunTrace::clear);
+            let end = (b.k + chunk).min(steps);
+            while let Some((start, n)) = b.next_block(end) {
+                let buf = &*b.buf;
+                for j in 0..n {
+                    let step = start + j as u64 + 1;
+                    if !step.is_multiple_of(decimate) {
+                        continue;
+                    }
+                    out.t_s.push(step as f64 * dt);
+                    out.road_m[0].push(buf.front[j].z_end);
+                    out.road_m[1].push(buf.rear[j].z_end);
+                    for (i, run) in out.runs.iter_mut().enumerate() {
+                        let mut body = [0.0; 2];
+                        for (a, tr) in run.axles.iter_mut().enumerate() {
+                            let at = |signal: usize| buf.sig[a][j][signal * LANES + i];
+                            let (w, zu) = (at(SIG_W), at(SIG_ZU));
+                            body[a] = w + zu;
+                            tr.sprung_m.push(w + zu);
+                            tr.unsprung_m.push(zu);
+                            tr.sprung_acceleration_m_s2.push(at(SIG_ACC));
+                            tr.deformation_m.push(w - static_defl[a][i]);
+                            tr.tire_load_coefficient.push(at(SIG_TIRE));
+                            if elements[a] {
+                                let at2 = |signal: usize| buf.sig2[a][j][signal * LANES + i];
+                                tr.bump_stop_force_n.push(at2(SIG_BUMP));
+                                tr.rebound_stop_force_n.push(at2(SIG_REBOUND));
+                                tr.tire_force_n.push(at2(SIG_TIRE_FORCE));
+                            }
+                        }
+                        let atv = |signal: usize| buf.sigv[j][signal * LANES + i];
+                        // A body point at `x` behind the front axle moves by
+                        // `z_f + (x/L)·(z_r − z_f)`: the pitch is `(z_f − z_r)/L`, nose up.
+                        run.pitch_rad.push((body[0] - body[1]) / wheelbase);
+                        run.pitch_acceleration_rad_s2.push(atv(SIG_PITCH));
+                        if let Some(x) = seat_x {
+                            let floor = body[0] + x / wheelbase * (body[1] - body[0]);
+                            let travel = atv(SIG_SEAT_TRAVEL);
+                            run.seat_m.push(floor + travel);
+                            run.seat_acceleration_m_s2.push(atv(SIG_SEAT));
+                            run.floor_acceleration_m_s2.push(atv(SIG_FLOOR));
+                            run.seat_travel_m.push(travel);
+                        }
+                    }
+                }
+            }
+            if !out.t_s.is_empty() {
+                sink(&out)?;
+            }
+        }
+        Ok(b.finish())
+    }
+}
