@@ -137,7 +137,7 @@ pub fn write_timeseries(
                 for a in Axle::ALL {
                     let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
                     let corner = &s.vehicle.axle(a).corner;
-                    for j in 0..b.t_s.len() {
+                    for (j, (&t_s, &road)) in b.t_s.iter().zip(road).enumerate() {
                         let forces = !tr.tire_force_n.is_empty();
                         w.push(TimeSeriesRow {
                             stage: Stage::Design,
@@ -146,8 +146,8 @@ pub fn write_timeseries(
                             speed_kmh: c.speed_kmh,
                             seed: c.seed as i64,
                             load,
-                            t_s: b.t_s[j],
-                            road_mm: mm(road[j]),
+                            t_s,
+                            road_mm: mm(road),
                             sprung_displacement_mm: mm(tr.sprung_m[j]),
                             unsprung_displacement_mm: mm(tr.unsprung_m[j]),
                             sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
