@@ -70,11 +70,13 @@ pub(super) fn run(
         let view = report::build(scenario, &outcome);
         std::fs::write(tmp.join("report.txt"), report::render_text(&view, false))
             .with_context(in_tmp)?;
-        std::fs::write(tmp.join("report.md"), report::render_text(&view, true))
-            .with_context(in_tmp)?;
+        let report_md = report::render_text(&view, true);
+        std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
         std::fs::write(tmp.join("report.json"), report::render_json(&view)?)
             .with_context(in_tmp)?;
         std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
+        crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &traces, &report_md)
+            .with_context(in_tmp)?;
         Ok((outcome, start.elapsed().as_secs_f64()))
     })();
     let (outcome, elapsed) = guard.finish(&staging, result)?;

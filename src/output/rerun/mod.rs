@@ -71,6 +71,7 @@ mod road;
 mod style;
 mod sweeps;
 mod timeseries;
+pub mod vehicle;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -83,6 +84,7 @@ use crate::method::outcome::{Outcome, StageResult};
 use crate::method::sink::{Sink, TraceGroup};
 use crate::output::VERSION;
 use crate::scenario::Scenario;
+use crate::scenario::two_axle::VehicleScenario;
 pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 use style::{fnv, ranges_text};
 use sweeps::Sweeps;
@@ -126,20 +128,58 @@ fn any_values(fields: Vec<(String, ArrayRef)>) -> anyhow::Result<AnyValues> {
     Ok(a)
 }
 
+/// What every recording names of its scenario, whichever the layout.
+struct Recorded<'a> {
+    name: &'a str,
+    description: &'a str,
+    source_text: &'a str,
+    seeds: &'a [u64],
+    road_summary: Option<&'a crate::road::roughness::Summary>,
+}
+
+impl<'a> From<&'a Scenario> for Recorded<'a> {
+    fn from(s: &'a Scenario) -> Self {
+        Recorded {
+            name: &s.name,
+            description: &s.description,
+            source_text: &s.source_text,
+            seeds: &s.seeds,
+            road_summary: s.road_summary.as_ref(),
+        }
+    }
+}
+
+impl<'a> From<&'a VehicleScenario> for Recorded<'a> {
+    fn from(s: &'a VehicleScenario) -> Self {
+        Recorded {
+            name: &s.name,
+            description: &s.description,
+            source_text: &s.source_text,
+            seeds: &s.seeds,
+            road_summary: s.road_summary.as_ref(),
+        }
+    }
+}
+
+/// The recording ids of a scenario: its name and a hash of its text.
+fn recording_id(r: &Recorded) -> String {
+    format!("suspviz-{}-{:08x}", r.name, fnv(r.source_text, 0) as u32)
+}
+
 /// The properties every recording carries: scenario text, name, seeds, suspviz version.
-fn send_common_properties(rec: &RecordingStream, scenario: &Scenario) -> anyhow::Result<()> {
-    let seeds: ArrayRef = Arc::new(UInt64Array::from(scenario.seeds.clone()));
+fn send_common_properties(rec: &RecordingStream, scenario: &Recorded) -> anyhow::Result<()> {
+    let seeds: ArrayRef = Arc::new(UInt64Array::from(scenario.seeds.to_vec()));
     rec.send_property(
         "scenario",
         &any_values(vec![
-            strings("name", &scenario.name),
-            strings("description", &scenario.description),
-            strings("toml", &scenario.source_text),
+            strings("name", scenario.name),
+            strings("description", scenario.description),
+            strings("toml", scenario.source_text),
             ("seeds".to_string(), seeds),
         ])?,
     )?;
     rec.send_property("suspviz", &any_values(vec![strings("version", VERSION)])?)?;
-    if let Some(r) = &scenario.road_summary
+    if let Some(r) = scenario.road_summary
         && let Some(src) = &r.source
     {
         let mut fields = vec![
@@ -199,7 +239,7 @@ fn open(
     file: &str,
     app: &'static str,
     recording_id: &str,
-    scenario: &Scenario,
+    scenario: &Recorded,
     viewer: Option<&ViewerUri>,
 ) -> anyhow::Result<RecordingStream> {
     let p = dir.join(file);
@@ -207,7 +247,7 @@ fn open(
         .recording_id(recording_id)
         // `recording_id` turns the recording properties off; the name and start time are in them.
         .send_properties(true)
-        .recording_name(scenario.name.clone())
+        .recording_name(scenario.name.to_string())
         .enabled(true);
     let rec = match viewer {
         None => builder
@@ -248,18 +288,15 @@ impl<'s> RerunSink<'s> {
         viewer: Option<&ViewerUri>,
     ) -> anyhow::Result<Self> {
         // Reproducible ids: the scenario name and a hash of its text.
-        let id = format!(
-            "suspviz-{}-{:08x}",
-            scenario.name,
-            fnv(&scenario.source_text, 0) as u32
-        );
+        let recorded = Recorded::from(scenario);
+        let id = recording_id(&recorded);
         let sweeps = Sweeps::new(
             open(
                 dir,
                 "sweeps.rrd",
                 SWEEPS_APP,
                 &format!("{id}-sweeps"),
-                scenario,
+                &recorded,
                 viewer,
             )?,
             &id,
@@ -270,7 +307,7 @@ impl<'s> RerunSink<'s> {
                 "timeseries.rrd",
                 TIMESERIES_APP,
                 &format!("{id}-timeseries"),
-                scenario,
+                &recorded,
                 viewer,
             )?;
             let ts = Ts::new(rec, scenario)?;

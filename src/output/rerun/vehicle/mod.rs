@@ -1,0 +1,108 @@
+//! The two-axle vehicle's Rerun recordings (docs/model.md §10.6), written into its output
+//! folder beside the tables:
+//!
+//! - `indexes.rrd` (application id `suspviz-indexes`, sequence timeline `speed_kmh`): a tab per
+//!   axle with that corner's Index1–7 against speed (one series per seed, the limits as red
+//!   lines), a `Vehicle` tab with the seat's and the floor's a_w, SEAT, the pitch and the
+//!   body above each axle, and a `Report` tab with the written report.
+//! - `timeseries.rrd` (application id `suspviz-timeseries`, duration timeline `time`, only
+//!   when runs are traced): a tab per speed (and seed) with the animated side view of the
+//!   vehicle, empty and full, and the time series of both axles, the pitch and the seat.
+//!
+//! Entities of `indexes.rrd`: `/<front|rear>/index<1..7>/speeds` (one series per seed),
+//! `/<front|rear>/index<3|4|5>/limit`; `/vehicle/{seat,pitch,body,seat_effective}/speeds`
+//! (one series per load and seed), `/vehicle/seat/limit`; `/report`.
+//!
+//! Entities of `timeseries.rrd` (`<speed>`: e.g. `40kmh`, or `40kmh_seed7` with several
+//! seeds): `/timeseries/<speed>/<empty|full>/{acceleration,pitch,deformation,tire_load}`,
+//! `/timeseries/<speed>/<empty|full>/deformation_limits`; `/side/<speed>/<empty|full>/{road,
+//! body,wheels,springs,seat,driver,limits}` and `/side_info/<speed>`.
+
+mod indexes;
+mod series;
+mod side_view;
+
+use std::path::Path;
+
+use anyhow::Context;
+
+use super::blueprint::{Node, send_blueprint};
+use super::{Recorded, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
+use crate::method::vehicle::{CellTraces, VehicleOutcome};
+use crate::scenario::two_axle::VehicleScenario;
+
+/// Application id of a two-axle run's `indexes.rrd`.
+pub const INDEXES_APP: &str = "suspviz-indexes";
+/// The sequence timeline of `indexes.rrd`: the speed, km/h (tenths where a speed needs them).
+pub const SPEED_TIMELINE: &str = "speed_kmh";
+
+/// Writes `indexes.rrd` and, with traces, `timeseries.rrd` into `dir`.
+pub fn write(
+    dir: &Path,
+    s: &VehicleScenario,
+    o: &VehicleOutcome,
+    traces: &[CellTraces],
+    report_md: &str,
+) -> anyhow::Result<()> {
+    let recorded = Recorded::from(s);
+    let id = recording_id(&recorded);
+    let rec = open(
+        dir,
+        "indexes.rrd",
+        INDEXES_APP,
+        &format!("{id}-indexes"),
+        &recorded,
+        None,
+    )?;
+    indexes::write(&rec, s, o, report_md, &format!("{id}-indexes-blueprint"))?;
+    rec.flush_blocking().context("cannot write indexes.rrd")?;
+    if !traces.is_empty() {
+        let rec = open(
+            dir,
+            "timeseries.rrd",
+            TIMESERIES_APP,
+            &format!("{id}-timeseries"),
+            &recorded,
+            None,
+        )?;
+        // The side view is drawn for each speed's first seed: the others' time series are
+        // there, their animation would only repeat it on another realisation.
+        let animated = |c: &CellTraces| s.seeds.first() == Some(&c.seed);
+        let tabs: Vec<Node> = traces
+            .iter()
+            .map(|c| series::tab(s, c, animated(c).then(|| side_view::row(s, c))))
+            .collect();
+        // Open on the highest speed's first tab: the roughest ride.
+        let fastest = traces
+            .iter()
+            .map(|c| c.speed_kmh)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let active = traces
+            .iter()
+            .position(|c| c.speed_kmh == fastest)
+            .unwrap_or(0);
+        let root = Node::tabs("vehicle_ts/root".into(), "Two-axle vehicle", tabs, active);
+        // The layout first, so that the viewer shows it while the data arrive.
+        send_blueprint(
+            &rec,
+            TIMESERIES_APP,
+            &format!("{id}-timeseries-blueprint"),
+            &root,
+            TIME_TIMELINE,
+        )?;
+        for c in traces {
+            series::write(&rec, s, c)?;
+            if animated(c) {
+                side_view::write(&rec, s, o, c)?;
+            }
+            // The styles and static shapes go through the stream's batcher, the columns do
+            // not: flushing keeps each cell's styles beside its data in the file, so a viewer
+            // that is still reading the file already draws the first cells as they are meant.
+            rec.flush_blocking()
+                .context("cannot write timeseries.rrd")?;
+        }
+        rec.flush_blocking()
+            .context("cannot write timeseries.rrd")?;
+    }
+    Ok(())
+}
