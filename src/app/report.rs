@@ -14,7 +14,7 @@ pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<St
 }
 
 /// A two-axle recording's report: the one its run decided and rendered (`report.txt`,
-/// `report.md`, `report.json`); `None` for a quarter car's folder.
+/// `report.md`, `report.json`, `report.html`); `None` for a quarter car's folder.
 fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<String>> {
     use crate::report::Format;
     let Ok(text) = std::fs::read_to_string(dir.join("scenario.toml")) else {
@@ -27,13 +27,7 @@ fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<
         Format::Table => "report.txt",
         Format::Markdown => "report.md",
         Format::Json => "report.json",
-        Format::Html => {
-            return Err(crate::UsageError(format!(
-                "{}: a two-axle recording has its report as text, markdown and json; the html report of a two-axle vehicle is not available in this version",
-                dir.display()
-            ))
-            .into());
-        }
+        Format::Html => "report.html",
     };
     std::fs::read_to_string(dir.join(file))
         .map(Some)

@@ -74,6 +74,9 @@ pub(super) fn run(
         std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
         std::fs::write(tmp.join("report.json"), report::render_json(&view)?)
             .with_context(in_tmp)?;
+        let travel_mm = crate::vehicle::Axle::ALL.map(|a| scenario.vehicle.axle(a).travel_m * 1e3);
+        let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
+        std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
         std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
         crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &traces, &report_md)
             .with_context(in_tmp)?;

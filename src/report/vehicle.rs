@@ -1,7 +1,7 @@
 //! The report of a two-axle design (docs/model.md §10): the vehicle (loads, centre of
 //! gravity, inertia, Olley's figures), its modes, each axle's indexes at every speed, the
-//! seat against the floor, and the limit that binds. One view, rendered as text, Markdown or
-//! JSON.
+//! seat against the floor, and the limit that binds. One view, rendered as text, Markdown,
+//! JSON or HTML.
 
 use std::fmt::Write as _;
 
@@ -172,6 +172,15 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome) -> VehicleReport {
         }),
         limits: o.limits.iter().map(|l| l.describe()).collect(),
     }
+}
+
+/// The self-contained HTML page (each axle's travel, mm, and the seat's cap draw the limits).
+pub fn render_html(
+    r: &VehicleReport,
+    travel_mm: [f64; 2],
+    seat_cap: Option<f64>,
+) -> anyhow::Result<String> {
+    super::html::vehicle::render(r, travel_mm, seat_cap)
 }
 
 pub fn render_json(r: &VehicleReport) -> anyhow::Result<String> {

@@ -133,9 +133,20 @@ def test_report_formats_say_the_same(truck, tmp_path):
     for s in (text, md):
         assert "two-axle vehicle" in s and "Modes (labelled by eigenvector)" in s
         assert j["binding"]["limit"] in s
-    # The html report of a two-axle vehicle is refused by name, with exit code 2.
-    r = subprocess.run([suspviz(), "report", str(truck), "--format", "html"], capture_output=True, text=True)
-    assert r.returncode == 2 and "two-axle" in r.stderr
+    # The HTML page is the run's, with the vehicle's table, the modes, each axle and the seat.
+    page = tmp_path / "report.html"
+    subprocess.run([suspviz(), "report", str(truck), "--format", "html", "-o", str(page)], check=True)
+    html = page.read_text()
+    assert html == (truck / "report.html").read_text()
+    for heading in ("The vehicle", "Modes", "Each axle's indexes", "The driver's seat"):
+        assert f">{heading}<" in html, heading
+    assert html.count("<svg") == 2
+    import html as h
+
+    assert h.escape(j["binding"]["limit"], quote=False) in html
+    for f in j["loads"]:
+        assert f"{f['body']['sprung_mass_kg']:.0f}" in html
+        assert f"{f['dynamic_index']:.3f}" in html
 
 
 def test_timeseries_per_axle(truck):
@@ -192,3 +203,100 @@ def test_timeseries_per_axle(truck):
         travel = np.sqrt(np.mean(f.seat_travel_mm.values ** 2))
         assert travel == pytest.approx(row[f"seat_travel_rms_{load}_mm"], rel=0.01)
     assert checked_delay >= 3 * len(seeds) * 2
+
+
+def test_the_html_page_renders_in_chromium(truck, tmp_path):
+    """The two-axle page in headless Chromium: no console messages, its figures drawn."""
+    from PIL import Image
+
+    from test_html import WINDOW, browse, console_messages
+
+    page = truck / "report.html"
+    p = browse(page, "--dump-dom")
+    assert console_messages(p.stderr) == [], console_messages(p.stderr)
+    assert "Two-axle vehicle report" in p.stdout
+    shot = tmp_path / "two_axle.png"
+    browse(page, f"--screenshot={shot}")
+    im = Image.open(shot).convert("RGB")
+    assert im.size == tuple(int(v) for v in WINDOW.split(","))
+    data = im.resize((im.width // 2, im.height // 2)).tobytes()
+    pixels = [tuple(data[i : i + 3]) for i in range(0, len(data), 3)]
+    assert sum(1 for q in pixels if sum(q) < 720) / len(pixels) > 0.05
+
+
+def _chunks(path):
+    from test_rrd import chunks
+
+    return chunks(path)
+
+
+def test_recordings_verify_and_hold_the_tables(truck):
+    """indexes.rrd and timeseries.rrd as rerun-sdk reads them: `rerun rrd verify` passes, the
+    scenario is a property, each axle's Index curves are the table's values."""
+    import subprocess
+
+    from test_rrd import rerun_cli
+
+    for name in ("indexes.rrd", "timeseries.rrd"):
+        f = truck / name
+        r = subprocess.run([rerun_cli(), "rrd", "verify", str(f)], capture_output=True, text=True)
+        assert r.returncode == 0, f"{name}: {r.stdout}\n{r.stderr}"
+    c = _chunks(truck / "indexes.rrd")
+    props = c["/__properties/scenario"][0][1]
+    assert props.column("toml").to_pylist()[0][0] == SCENARIO.read_text()
+    d = pd.read_parquet(truck / "indexes.parquet")
+    s = tomllib.loads(SCENARIO.read_text())
+    speeds, seeds = s["run"]["speeds_kmh"], s["run"].get("seeds", [1])
+    for axle in ("front", "rear"):
+        for i in range(1, 8):
+            rows = [rb for static, rb in c[f"/{axle}/index{i}/speeds"] if not static]
+            values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+            assert len(values) == len(speeds)
+            for v, vals in zip(speeds, values):
+                want = d[(d.axle == axle) & (d.speed_kmh == v)].sort_values("seed")[f"index{i}"].tolist()
+                assert vals == pytest.approx(want, rel=1e-12), (axle, i, v)
+        limit = [rb for static, rb in c[f"/{axle}/index5/limit"] if not static]
+        assert limit[0].column("Scalars:scalars").to_pylist()[0][0] == -s["axle"][axle]["travel_mm"]
+    rows = [rb for static, rb in c["/vehicle/seat/speeds"] if not static]
+    seat = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+    for v, vals in zip(speeds, seat):
+        cell = d[(d.axle == "front") & (d.speed_kmh == v)].sort_values("seed")
+        want = cell.seat_weighted_rms_empty_m_s2.tolist() + cell.seat_weighted_rms_full_m_s2.tolist()
+        assert vals == pytest.approx(want, rel=1e-12)
+
+
+def test_side_view_draws_the_simulated_motion(truck):
+    """The side view's wheels and seat are the time series drawn: each frame's wheel height is
+    the wheel's radius plus its displacement times the stated exaggeration, the front wheel
+    ahead of the rear by the wheelbase."""
+    import re
+
+    c = _chunks(truck / "timeseries.rrd")
+    ts = pd.read_parquet(truck / "timeseries.parquet")
+    s = tomllib.loads(SCENARIO.read_text())
+    wheelbase = s["vehicle"]["wheelbase_m"]
+    v = max(s["run"]["speeds_kmh"])
+    seed = s["run"]["seeds"][0]
+    tag = f"{v:g}kmh_seed{seed}" if len(s["run"]["seeds"]) > 1 else f"{v:g}kmh"
+    info = next(rb for static, rb in c[f"/side_info/{tag}"] if static)
+    scale = float(re.search(r"×([0-9.]+)", info.column("TextDocument:text").to_pylist()[0][0]).group(1))
+    checked = 0
+    for load in ("empty", "full"):
+        frames = []
+        for static, rb in c[f"/side/{tag}/{load}/wheels"]:
+            if static or "Points2D:positions" not in rb.schema.names:
+                continue
+            frames.extend(zip(rb.column("time").cast("int64").to_pylist(), rb.column("Points2D:positions").to_pylist()))
+        frames.sort(key=lambda f: f[0])
+        assert len(frames) > 100
+        run = ts[(ts.speed_kmh == v) & (ts.seed == seed) & (ts.load == load)]
+        for axle, k in (("front", 0), ("rear", 1)):
+            a = run[run.axle == axle].set_index("t_s")
+            for t_ns, pos in frames[1::97]:
+                t = round(t_ns / 1e9, 6)
+                zu = a.loc[a.index[abs(a.index - t) < 1e-9][0], "unsprung_displacement_mm"] / 1e3
+                x, y = pos[k]
+                assert y == pytest.approx(-(0.5 + zu * scale), abs=1e-5), (load, axle, t)
+                assert x == pytest.approx(wheelbase / 2 if axle == "front" else -wheelbase / 2, abs=1e-6)
+                checked += 1
+    assert checked > 20

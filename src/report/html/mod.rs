@@ -10,6 +10,7 @@
 mod figures;
 mod svg;
 mod tables;
+pub(crate) mod vehicle;
 
 use std::fmt::Write;
 
