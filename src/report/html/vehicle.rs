@@ -37,9 +37,9 @@ const INDEXES: [(&str, &str, &str); 7] = [
     ("Index7", "RMS workspace, full", "mm"),
 ];
 
+/// The speed axis: from 0 to a little past the highest speed.
 fn x_span(speeds: &[f64]) -> (f64, f64) {
-    let (lo, hi) = span(speeds.iter().copied());
-    (lo.min(0.0).max(0.0), hi)
+    (0.0, span(speeds.iter().copied()).1)
 }
 
 /// Index1–7 of both axles against speed, each axle's limits where it has them.
