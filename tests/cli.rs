@@ -381,13 +381,18 @@ fn every_shipped_scenario_runs() {
         let folder = out.join(&name);
         let text = std::fs::read_to_string(&path).unwrap();
         if text.contains("layout = \"two_axle\"") {
-            // A two-axle vehicle: its tables, its report in three formats and its design.
+            // A two-axle vehicle: its tables, its recordings, its report in four formats and
+            // its design.
             for f in [
                 "indexes.parquet",
                 "frequency.parquet",
+                "timeseries.parquet",
+                "indexes.rrd",
+                "timeseries.rrd",
                 "report.txt",
                 "report.md",
                 "report.json",
+                "report.html",
                 "scenario.toml",
             ] {
                 assert!(folder.join(f).is_file(), "{name}: {f} missing");
