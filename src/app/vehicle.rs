@@ -83,6 +83,13 @@ pub(super) fn run(
         Ok((outcome, start.elapsed().as_secs_f64()))
     })();
     let (outcome, elapsed) = guard.finish(&staging, result)?;
+    if args.spawn {
+        // The recordings are written whole, then opened: a two-axle run is short, and its
+        // side view's layout needs every traced cell.
+        if let Err(e) = super::viewer::open(&dest) {
+            eprintln!("warning: --spawn: {e:#}; the files are written");
+        }
+    }
     for c in outcome.cells.iter().filter(|c| c.diverged) {
         eprintln!(
             "warning: the design diverged at {} km/h, seed {}: its indexes are null",

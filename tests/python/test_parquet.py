@@ -110,7 +110,10 @@ def test_timeseries_table(two_seeds):
     corner = ["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n"]
     assert df[corner].isna().all().all()
     assert df["axle"].isna().all()  # the quarter car's one corner
-    assert not df.drop(columns=["role", "axle", *corner]).isna().any().any()
+    # The two-axle vehicle's columns are null on the quarter car.
+    vehicle = [c for c in df.columns if c.startswith(("pitch_", "seat_"))]
+    assert len(vehicle) == 6 and df[vehicle].isna().all().all()
+    assert not df.drop(columns=["role", "axle", *corner, *vehicle]).isna().any().any()
     assert set(df["load"].cat.categories) == {"empty", "full"}
     idx = pd.read_parquet(two_seeds / "indexes.parquet")
     # --timeseries all: every run (point x speed x seed x load) is there, each with the same samples.

@@ -137,29 +137,23 @@ struct Recorded<'a> {
     road_summary: Option<&'a crate::road::roughness::Summary>,
 }
 
-impl<'a> From<&'a Scenario> for Recorded<'a> {
-    fn from(s: &'a Scenario) -> Self {
-        Recorded {
-            name: &s.name,
-            description: &s.description,
-            source_text: &s.source_text,
-            seeds: &s.seeds,
-            road_summary: s.road_summary.as_ref(),
+/// Either layout's scenario names itself by the same fields.
+macro_rules! recorded_from {
+    ($($t:ty),*) => {$(
+        impl<'a> From<&'a $t> for Recorded<'a> {
+            fn from(s: &'a $t) -> Self {
+                Recorded {
+                    name: &s.name,
+                    description: &s.description,
+                    source_text: &s.source_text,
+                    seeds: &s.seeds,
+                    road_summary: s.road_summary.as_ref(),
+                }
+            }
         }
-    }
+    )*};
 }
-
-impl<'a> From<&'a VehicleScenario> for Recorded<'a> {
-    fn from(s: &'a VehicleScenario) -> Self {
-        Recorded {
-            name: &s.name,
-            description: &s.description,
-            source_text: &s.source_text,
-            seeds: &s.seeds,
-            road_summary: s.road_summary.as_ref(),
-        }
-    }
-}
+recorded_from!(Scenario, VehicleScenario);
 
 /// The recording ids of a scenario: its name and a hash of its text.
 fn recording_id(r: &Recorded) -> String {

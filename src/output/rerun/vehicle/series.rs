@@ -140,25 +140,21 @@ pub(super) fn write(
         send_series_style(rec, &p, &["pitch".into()], &[SEAT_COLOR], 1.0, None)?;
         send(rec, &p, &t, &[gather(c, i, |r| &r.pitch_rad)], 1e3)?;
         // Deformation against each axle's limits: 0 (tops out), −travel (bump stop).
-        let p = base("deformation");
-        send_series_style(
-            rec,
-            &p,
-            &["front".into(), "rear".into()],
-            &[front_c, rear_c],
-            1.0,
-            None,
-        )?;
-        send(
-            rec,
-            &p,
-            &t,
-            &[
-                axle(Axle::Front, |r| &r.deformation_m),
-                axle(Axle::Rear, |r| &r.deformation_m),
-            ],
-            1e3,
-        )?;
+        // Each axle's signal as one plot, front and rear.
+        let per_axle = |leaf: &str, f: fn(&crate::sim::RunTrace) -> &Vec<f64>, scale: f64| {
+            let p = base(leaf);
+            let names = ["front".to_string(), "rear".into()];
+            send_series_style(rec, &p, &names, &[front_c, rear_c], 1.0, None)?;
+            send(
+                rec,
+                &p,
+                &t,
+                &[axle(Axle::Front, f), axle(Axle::Rear, f)],
+                scale,
+            )
+        };
+        // Deformation against each axle's limits: 0 (tops out), −travel (bump stop).
+        per_axle("deformation", |r| &r.deformation_m, 1e3)?;
         let lp = path(&[
             "timeseries",
             tag.as_str(),
@@ -190,25 +186,7 @@ pub(super) fn write(
             &[vec![0.0; 2], vec![travel[0]; 2], vec![travel[1]; 2]],
             1.0,
         )?;
-        let p = base("tire_load");
-        send_series_style(
-            rec,
-            &p,
-            &["front".into(), "rear".into()],
-            &[front_c, rear_c],
-            1.0,
-            None,
-        )?;
-        send(
-            rec,
-            &p,
-            &t,
-            &[
-                axle(Axle::Front, |r| &r.tire_load_coefficient),
-                axle(Axle::Rear, |r| &r.tire_load_coefficient),
-            ],
-            1.0,
-        )?;
+        per_axle("tire_load", |r| &r.tire_load_coefficient, 1.0)?;
     }
     let p = path(&["timeseries", tag.as_str(), "road"]);
     send_series_style(
