@@ -300,3 +300,60 @@ def test_side_view_draws_the_simulated_motion(truck):
                 assert x == pytest.approx(wheelbase / 2 if axle == "front" else -wheelbase / 2, abs=1e-6)
                 checked += 1
     assert checked > 20
+
+
+@pytest.fixture(scope="module")
+def truck_with_stops(tmp_path_factory):
+    """The truck at 40 km/h on a shorter road, with a bump stop and a rebound stop on the rear
+    axle only: the rear's full load reaches the one, its empty corner the other."""
+    text = SCENARIO.read_text()
+    text = text.replace("speeds_kmh = [10.0, 20.0, 30.0, 40.0]", "speeds_kmh = [40.0]")
+    text = text.replace("seeds = [1, 2, 3]", "seeds = [1]").replace("duration_s = 30.0", "duration_s = 10.0")
+    text += """
+[axle.rear.bump_stop]
+clearance_mm = 90.0
+force_n = [[0.0, 0.0], [10.0, 4000.0], [20.0, 15000.0], [30.0, 45000.0]]
+
+[axle.rear.rebound_stop]
+clearance_mm = 4.0
+force_n = [[0.0, 0.0], [5.0, 5000.0], [10.0, 30000.0]]
+"""
+    return run_scenario(tmp_path_factory.mktemp("truck_stops"), text)
+
+
+def _frames(c, entity, column):
+    rows = []
+    for static, rb in c[entity]:
+        if static or column not in rb.schema.names:
+            continue
+        rows.extend(zip(rb.column("time").cast("int64").to_pylist(), rb.column(column).to_pylist()))
+    rows.sort(key=lambda r: r[0])
+    return rows
+
+
+def test_side_view_stops_are_red_exactly_where_they_act(truck_with_stops):
+    """The rear's bump stop is red in exactly the frames where timeseries.parquet has its force
+    > 0, and so is its rebound strap; the front, without stops, draws none."""
+    folder = truck_with_stops
+    c = _chunks(folder / "timeseries.rrd")
+    ts = pd.read_parquet(folder / "timeseries.parquet")
+    assert ts[ts.axle == "front"].bump_stop_force_n.isna().all()
+    red = [230, 40, 40, 255]
+    acted = {}
+    for load in ("empty", "full"):
+        rear = ts[(ts.axle == "rear") & (ts.load == load)].set_index("t_s")
+        for entity, column in (("bump_stops", "bump_stop_force_n"), ("rebound_stops", "rebound_stop_force_n")):
+            frames = _frames(c, f"/side/40kmh/{load}/{entity}", f"{'Boxes2D' if entity == 'bump_stops' else 'LineStrips2D'}:colors")
+            assert len(frames) > 100
+            n_red = 0
+            for t_ns, colors in frames[1:]:
+                # One rear stop per frame; colours are packed RGBA.
+                (rgba,) = colors
+                is_red = [(rgba >> s) & 0xFF for s in (24, 16, 8, 0)] == red
+                t = t_ns / 1e9
+                force = rear.loc[rear.index[abs(rear.index - t) < 1e-9][0], column]
+                assert is_red == (force > 0.0), (load, entity, t, force)
+                n_red += is_red
+            acted[(load, entity)] = n_red
+    assert acted[("full", "bump_stops")] > 0 and acted[("empty", "rebound_stops")] > 0, acted
+    assert "/side/40kmh/full/strikers" in c

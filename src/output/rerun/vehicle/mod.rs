@@ -21,6 +21,7 @@
 mod indexes;
 mod series;
 mod side_view;
+mod stops;
 
 use std::path::Path;
 

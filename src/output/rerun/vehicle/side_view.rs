@@ -21,6 +21,7 @@ use super::super::style::{
 };
 use super::super::{FRAME_DT_S, TIME_TIMELINE};
 use super::series::tag_of;
+use super::stops;
 use crate::method::vehicle::{CellTraces, VehicleOutcome};
 use crate::scenario::two_axle::VehicleScenario;
 use crate::units::Speed;
@@ -190,6 +191,25 @@ pub(super) fn write(
         let seat = run(|r| &r.seat_m);
         let static_defl = Axle::ALL
             .map(|a| cell.map_or(0.0, |k| k.stats[load].axle(a).static_deflection_m) as f32);
+        // The elements' forces, where the axle has them (0 otherwise: nothing is drawn then).
+        let force = |a: Axle, f: fn(&crate::sim::RunTrace) -> &Vec<f64>| -> Vec<f64> {
+            let v = axle(a, f);
+            if v.is_empty() { vec![0.0; t.len()] } else { v }
+        };
+        let forces = Axle::ALL.map(|a| {
+            [
+                force(a, |r| &r.bump_stop_force_n),
+                force(a, |r| &r.rebound_stop_force_n),
+                force(a, |r| &r.tire_force_n),
+            ]
+        });
+        let elements = Axle::ALL.map(|a| {
+            let i = a as usize;
+            stops::AxleStops::new(&s.vehicle.axle(a).corner, |d| {
+                (FRAME_H - WHEEL_R) + sc * (d + static_defl[i])
+            })
+        });
+        let mut element_frames = Vec::with_capacity(frames.len());
         // The road: the front wheel's samples laid out along the road, flat before its start;
         // moved right to left as the vehicle drives.
         let mut road: Vec<[f32; 2]> = vec![[l / 2.0 - l - 10.0, 0.0]];
@@ -239,6 +259,7 @@ pub(super) fn write(
             ];
             body.push(bx.iter().map(|&(x, h)| pt(x, h)).collect::<Vec<_>>());
             body.push(vec![pt(-FRONT_OVERHANG, 0.0), pt(l + REAR_OVERHANG, 0.0)]);
+            let mut drawn = Vec::with_capacity(2);
             for (a, x) in [(0usize, 0.0f32), (1, l)] {
                 let wheel = WHEEL_R + zu[a][k] as f32 * sc;
                 wheels.push([xd(x), -wheel]);
@@ -251,7 +272,18 @@ pub(super) fn write(
                     let y = -gap(d);
                     limits.push(vec![[xd(x) - TICK, y], [xd(x) + TICK, y]]);
                 }
+                drawn.push(stops::AxleFrame {
+                    x: xd(x),
+                    wheel,
+                    frame,
+                    bump_n: forces[a][0][k] as f32,
+                    rebound_n: forces[a][1][k] as f32,
+                    tire_n: forces[a][2][k] as f32,
+                });
             }
+            let [front, rear]: [stops::AxleFrame; 2] =
+                drawn.try_into().ok().expect("two axles drawn");
+            element_frames.push([front, rear]);
             if let Some(st) = s.vehicle.seat {
                 let x = st.x_from_front_axle_m as f32;
                 let floor = -pt(x, CAB_FLOOR)[1];
@@ -261,6 +293,13 @@ pub(super) fn write(
                 people.push([xd(x), -(cushion + 0.75)]);
             }
         }
+        stops::write(
+            rec,
+            &|leaf| base(&tag, load, leaf),
+            &time,
+            &elements,
+            &element_frames,
+        )?;
         let per = |n: usize| std::iter::repeat_n(n, nf);
         rec.log_static(
             base(&tag, load, "body"),
@@ -345,12 +384,26 @@ pub(super) fn write(
     } else {
         ""
     };
+    let corners = Axle::ALL.map(|a| &s.vehicle.axle(a).corner);
+    let mut elements = String::new();
+    if corners.iter().any(|c| c.bump_stop.is_some()) {
+        elements += " Where an axle has a bump stop, it is the block under the frame above that axle, grey, \
+                     **red** while it pushes (it touches the striker on the axle exactly at its clearance).";
+    }
+    if corners.iter().any(|c| c.rebound_stop.is_some()) {
+        elements += " A rebound stop is the strap beside it, slack (bowed) until it reaches its clearance, \
+                     **red** while it pulls.";
+    }
+    if corners.iter().any(|c| c.lift_off) {
+        elements +=
+            " With lift-off a **yellow** dot on the hub marks a wheel whose tire carries no load.";
+    }
     let text = format!(
         "**{} km/h{}.** The vehicle drives to the right; vertical motion is drawn **×{scale}** (the pitch with it), \
          the road's length true to scale, so the rear wheel meets each bump {:.2} s after the front wheel. \
          On each wheel the **amber** tick is where the frame above it tops out (deformation 0, Index4) and \
          the **red** tick where it reaches the bump stop (−travel, Index5): the frame line crossing a tick is \
-         that limit reached.{seat_text} Press play in the time panel.",
+         that limit reached.{elements}{seat_text} Press play in the time panel.",
         c.speed_kmh,
         if s.seeds.len() > 1 {
             format!(", seed {}", c.seed)
