@@ -190,9 +190,10 @@ pub fn figures(s: &VehicleScenario, load: Load) -> LoadFigures {
         partial_damping_ratio: partial.map(|p| p.1),
         frequency_ratio: partial[1].0 / partial[0].0,
         modes: plane.modes(),
+        // Each speed's quadrature on its own thread (the same values in the same order).
         stationary: s
             .speeds_kmh
-            .iter()
+            .par_iter()
             .map(|&v| {
                 let v = Speed::from_kmh(v).m_s();
                 stationary_vehicle_on(
@@ -339,7 +340,10 @@ pub fn evaluate(
         limits,
         cells,
         binding,
-        loads: Load::BOTH.map(|l| figures(s, l)),
+        loads: {
+            let (e, f) = rayon::join(|| figures(s, Load::Empty), || figures(s, Load::Full));
+            [e, f]
+        },
     };
     Ok((outcome, traces.into_iter().flatten().collect()))
 }
