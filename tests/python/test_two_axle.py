@@ -271,6 +271,8 @@ def test_side_view_draws_the_simulated_motion(truck):
     ahead of the rear by the wheelbase."""
     import re
 
+    from test_rrd import frame_rows
+
     c = _chunks(truck / "timeseries.rrd")
     ts = pd.read_parquet(truck / "timeseries.parquet")
     s = tomllib.loads(SCENARIO.read_text())
@@ -282,12 +284,7 @@ def test_side_view_draws_the_simulated_motion(truck):
     scale = float(re.search(r"×([0-9.]+)", info.column("TextDocument:text").to_pylist()[0][0]).group(1))
     checked = 0
     for load in ("empty", "full"):
-        frames = []
-        for static, rb in c[f"/side/{tag}/{load}/wheels"]:
-            if static or "Points2D:positions" not in rb.schema.names:
-                continue
-            frames.extend(zip(rb.column("time").cast("int64").to_pylist(), rb.column("Points2D:positions").to_pylist()))
-        frames.sort(key=lambda f: f[0])
+        frames = frame_rows(c, f"/side/{tag}/{load}/wheels", "Points2D:positions")
         assert len(frames) > 100
         run = ts[(ts.speed_kmh == v) & (ts.seed == seed) & (ts.load == load)]
         for axle, k in (("front", 0), ("rear", 1)):
@@ -321,19 +318,11 @@ force_n = [[0.0, 0.0], [5.0, 5000.0], [10.0, 30000.0]]
     return run_scenario(tmp_path_factory.mktemp("truck_stops"), text)
 
 
-def _frames(c, entity, column):
-    rows = []
-    for static, rb in c[entity]:
-        if static or column not in rb.schema.names:
-            continue
-        rows.extend(zip(rb.column("time").cast("int64").to_pylist(), rb.column(column).to_pylist()))
-    rows.sort(key=lambda r: r[0])
-    return rows
-
-
 def test_side_view_stops_are_red_exactly_where_they_act(truck_with_stops):
     """The rear's bump stop is red in exactly the frames where timeseries.parquet has its force
     > 0, and so is its rebound strap; the front, without stops, draws none."""
+    from test_rrd import frame_rows
+
     folder = truck_with_stops
     c = _chunks(folder / "timeseries.rrd")
     ts = pd.read_parquet(folder / "timeseries.parquet")
@@ -343,7 +332,7 @@ def test_side_view_stops_are_red_exactly_where_they_act(truck_with_stops):
     for load in ("empty", "full"):
         rear = ts[(ts.axle == "rear") & (ts.load == load)].set_index("t_s")
         for entity, column in (("bump_stops", "bump_stop_force_n"), ("rebound_stops", "rebound_stop_force_n")):
-            frames = _frames(c, f"/side/40kmh/{load}/{entity}", f"{'Boxes2D' if entity == 'bump_stops' else 'LineStrips2D'}:colors")
+            frames = frame_rows(c, f"/side/40kmh/{load}/{entity}", f"{'Boxes2D' if entity == 'bump_stops' else 'LineStrips2D'}:colors")
             assert len(frames) > 100
             n_red = 0
             for t_ns, colors in frames[1:]:
