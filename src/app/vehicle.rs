@@ -37,7 +37,7 @@ pub(super) fn run(
         ", or --out DIR to write elsewhere",
     )?;
     let tmp = staging.tmp.clone();
-    let result = (|| -> anyhow::Result<(VehicleOutcome, f64)> {
+    let result = (|| -> anyhow::Result<(VehicleOutcome, f64, String)> {
         let in_tmp = || {
             format!(
                 "cannot write the results into {} (nothing was kept)",
@@ -68,8 +68,8 @@ pub(super) fn run(
                 .with_context(in_tmp)?;
         }
         let view = report::build(scenario, &outcome);
-        std::fs::write(tmp.join("report.txt"), report::render_text(&view, false))
-            .with_context(in_tmp)?;
+        let report_txt = report::render_text(&view, false);
+        std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
         let report_md = report::render_text(&view, true);
         std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
         std::fs::write(tmp.join("report.json"), report::render_json(&view)?)
@@ -80,9 +80,9 @@ pub(super) fn run(
         std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
         crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &traces, &report_md)
             .with_context(in_tmp)?;
-        Ok((outcome, start.elapsed().as_secs_f64()))
+        Ok((outcome, start.elapsed().as_secs_f64(), report_txt))
     })();
-    let (outcome, elapsed) = guard.finish(&staging, result)?;
+    let (outcome, elapsed, report_txt) = guard.finish(&staging, result)?;
     if args.spawn {
         // The recordings are written whole, then opened: a two-axle run is short, and its
         // side view's layout needs every traced cell.
@@ -105,10 +105,7 @@ pub(super) fn run(
             elapsed
         );
         println!("outputs in {}/", dest.display());
-        print!(
-            "{}",
-            report::render_text(&report::build(scenario, &outcome), false)
-        );
+        print!("{report_txt}");
     }
     Ok(())
 }

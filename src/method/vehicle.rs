@@ -220,13 +220,11 @@ pub fn check(s: &VehicleScenario) -> Result<(), crate::sim::SimError> {
     Ok(())
 }
 
-/// Runs the design at every speed and seed (on the current rayon pool), and decides the
-/// result. `progress` is told the runs done so far.
-/// The time series of one cell's runs (empty, then full), block by block.
+/// The time series of one cell's runs (empty, then full), every sample in one block.
 pub struct CellTraces {
     pub speed_kmh: f64,
     pub seed: u64,
-    pub blocks: Vec<VehicleTraceBlock>,
+    pub trace: VehicleTraceBlock,
 }
 
 /// Which cells' runs [`evaluate`] traces.
@@ -244,8 +242,9 @@ fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> boo
     o.all_seeds || s.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || seed_index == 0
 }
 
-/// The design at every speed, seed and load, judged; with `trace`, the time series of the
-/// cells it keeps, speed-major then seed, beside it (the statistics are the same bits).
+/// Runs the design at every speed, seed and load (on the current rayon pool), and decides
+/// the result; with `trace`, the time series of the cells it keeps, speed-major then seed,
+/// beside it (the statistics are the same bits). `progress` is told the runs done so far.
 pub fn evaluate(
     s: &VehicleScenario,
     progress: &(dyn Fn(u64) + Sync),
@@ -274,17 +273,17 @@ pub fn evaluate(
             let sim = VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i)).road(&s.road, v, seed);
             let (stats, traces) = match trace.filter(|o| keeps_traces(s, o, j)) {
                 Some(o) => {
-                    let mut blocks = Vec::new();
+                    let mut trace = VehicleTraceBlock::default();
                     let stats = sim
                         .traced(o.decimate, |b| {
-                            blocks.push(b.clone());
+                            trace.append(b);
                             Ok(())
                         })
                         .expect("collecting traces cannot fail");
                     let t = CellTraces {
                         speed_kmh,
                         seed,
-                        blocks,
+                        trace,
                     };
                     (stats, Some(t))
                 }

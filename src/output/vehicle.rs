@@ -115,7 +115,7 @@ pub fn write(dir: &Path, s: &VehicleScenario, o: &VehicleOutcome) -> anyhow::Res
     w.close()
 }
 
-/// Writes `timeseries.parquet` into `dir`: per traced cell and block, each load's run, each
+/// Writes `timeseries.parquet` into `dir`: per traced cell, each load's run, each
 /// axle, sample after sample (`ts[ts.axle == "rear"]` is the rear corner's time series).
 pub fn write_timeseries(
     dir: &Path,
@@ -131,46 +131,44 @@ pub fn write_timeseries(
     )?;
     let mm = |v: f64| v * 1e3;
     for c in traces {
-        for b in &c.blocks {
-            for (run, load) in b.runs.iter().zip(Load::BOTH) {
-                let seat = !run.seat_m.is_empty();
-                for a in Axle::ALL {
-                    let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
-                    let corner = &s.vehicle.axle(a).corner;
-                    for (j, (&t_s, &road)) in b.t_s.iter().zip(road).enumerate() {
-                        let forces = !tr.tire_force_n.is_empty();
-                        w.push(TimeSeriesRow {
-                            stage: Stage::Design,
-                            point: 0,
-                            role: Role::StartChosen,
-                            speed_kmh: c.speed_kmh,
-                            seed: c.seed as i64,
-                            load,
-                            t_s,
-                            road_mm: mm(road),
-                            sprung_displacement_mm: mm(tr.sprung_m[j]),
-                            unsprung_displacement_mm: mm(tr.unsprung_m[j]),
-                            sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
-                            suspension_deformation_mm: mm(tr.deformation_m[j]),
-                            tire_load_coefficient: tr.tire_load_coefficient[j],
-                            bump_stop_force_n: (forces && corner.bump_stop.is_some())
-                                .then(|| tr.bump_stop_force_n[j]),
-                            rebound_stop_force_n: (forces && corner.rebound_stop.is_some())
-                                .then(|| tr.rebound_stop_force_n[j]),
-                            tire_force_n: forces.then(|| tr.tire_force_n[j]),
-                            axle: Some(a),
-                            pitch_mrad: Some(mm(run.pitch_rad[j])),
-                            pitch_acceleration_rad_s2: Some(run.pitch_acceleration_rad_s2[j]),
-                            seat_displacement_mm: seat.then(|| mm(run.seat_m[j])),
-                            seat_acceleration_m_s2: seat.then(|| run.seat_acceleration_m_s2[j]),
-                            seat_floor_acceleration_m_s2: seat
-                                .then(|| run.floor_acceleration_m_s2[j]),
-                            seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
-                        });
-                    }
-                    if w.pending() >= TIMESERIES_BATCH_ROWS {
-                        w.flush()?;
-                    }
+        let b = &c.trace;
+        for (run, load) in b.runs.iter().zip(Load::BOTH) {
+            let seat = !run.seat_m.is_empty();
+            for a in Axle::ALL {
+                let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
+                let corner = &s.vehicle.axle(a).corner;
+                let forces = !tr.tire_force_n.is_empty();
+                for (j, (&t_s, &road)) in b.t_s.iter().zip(road).enumerate() {
+                    w.push(TimeSeriesRow {
+                        stage: Stage::Design,
+                        point: 0,
+                        role: Role::StartChosen,
+                        speed_kmh: c.speed_kmh,
+                        seed: c.seed as i64,
+                        load,
+                        t_s,
+                        road_mm: mm(road),
+                        sprung_displacement_mm: mm(tr.sprung_m[j]),
+                        unsprung_displacement_mm: mm(tr.unsprung_m[j]),
+                        sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
+                        suspension_deformation_mm: mm(tr.deformation_m[j]),
+                        tire_load_coefficient: tr.tire_load_coefficient[j],
+                        bump_stop_force_n: (forces && corner.bump_stop.is_some())
+                            .then(|| tr.bump_stop_force_n[j]),
+                        rebound_stop_force_n: (forces && corner.rebound_stop.is_some())
+                            .then(|| tr.rebound_stop_force_n[j]),
+                        tire_force_n: forces.then(|| tr.tire_force_n[j]),
+                        axle: Some(a),
+                        pitch_mrad: Some(mm(run.pitch_rad[j])),
+                        pitch_acceleration_rad_s2: Some(run.pitch_acceleration_rad_s2[j]),
+                        seat_displacement_mm: seat.then(|| mm(run.seat_m[j])),
+                        seat_acceleration_m_s2: seat.then(|| run.seat_acceleration_m_s2[j]),
+                        seat_floor_acceleration_m_s2: seat.then(|| run.floor_acceleration_m_s2[j]),
+                        seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
+                    });
+                }
+                if w.pending() >= TIMESERIES_BATCH_ROWS {
+                    w.flush()?;
                 }
             }
         }

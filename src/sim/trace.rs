@@ -1,6 +1,8 @@
 //! Traced runs: the time series of a batch's runs, handed over block by block.
 
-use super::kernel::{SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU};
+use super::kernel::{
+    CornerSignals, SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU, Signals,
+};
 use super::{BLOCK, LANES, RunStats, Sim};
 
 /// Samples of traced runs, one block at a time (already decimated).
@@ -35,9 +37,34 @@ pub struct RunTrace {
 }
 
 impl RunTrace {
-    /// Empties every signal, keeping the buffers.
-    pub(super) fn clear(&mut self) {
-        for v in [
+    /// Appends lane `i`'s sample of one step's signals (and, for a corner with elements, of
+    /// its force signals); returns the sprung displacement it pushed.
+    pub(super) fn push_step(
+        &mut self,
+        sig: &Signals,
+        forces: Option<&CornerSignals>,
+        i: usize,
+        static_defl: f64,
+    ) -> f64 {
+        let at = |signal: usize| sig[signal * LANES + i];
+        let (w, zu) = (at(SIG_W), at(SIG_ZU));
+        self.sprung_m.push(w + zu);
+        self.unsprung_m.push(zu);
+        self.sprung_acceleration_m_s2.push(at(SIG_ACC));
+        self.deformation_m.push(w - static_defl);
+        self.tire_load_coefficient.push(at(SIG_TIRE));
+        if let Some(f) = forces {
+            let at2 = |signal: usize| f[signal * LANES + i];
+            self.bump_stop_force_n.push(at2(SIG_BUMP));
+            self.rebound_stop_force_n.push(at2(SIG_REBOUND));
+            self.tire_force_n.push(at2(SIG_TIRE_FORCE));
+        }
+        w + zu
+    }
+
+    /// Every signal, in one order (the order of [`RunTrace::signals_of`]).
+    fn signals(&mut self) -> [&mut Vec<f64>; 8] {
+        [
             &mut self.sprung_m,
             &mut self.unsprung_m,
             &mut self.sprung_acceleration_m_s2,
@@ -46,9 +73,33 @@ impl RunTrace {
             &mut self.bump_stop_force_n,
             &mut self.rebound_stop_force_n,
             &mut self.tire_force_n,
-        ] {
-            v.clear();
+        ]
+    }
+
+    /// Every signal of `r`, read only, in the order of [`RunTrace::signals`].
+    fn signals_of(r: &RunTrace) -> [&Vec<f64>; 8] {
+        [
+            &r.sprung_m,
+            &r.unsprung_m,
+            &r.sprung_acceleration_m_s2,
+            &r.deformation_m,
+            &r.tire_load_coefficient,
+            &r.bump_stop_force_n,
+            &r.rebound_stop_force_n,
+            &r.tire_force_n,
+        ]
+    }
+
+    /// Appends `other`'s samples (the next block of the same run).
+    pub(super) fn append(&mut self, other: &RunTrace) {
+        for (v, o) in self.signals().into_iter().zip(Self::signals_of(other)) {
+            v.extend_from_slice(o);
         }
+    }
+
+    /// Empties every signal, keeping the buffers.
+    pub(super) fn clear(&mut self) {
+        self.signals().into_iter().for_each(Vec::clear);
     }
 }
 
@@ -90,19 +141,7 @@ pub(super) fn traced(
                 out.t_s.push(step as f64 * dt);
                 out.road_m.push(r.z_end);
                 for (&i, run) in lanes.iter().zip(out.runs.iter_mut()) {
-                    let at = |signal: usize| step_sig[signal * LANES + i];
-                    let (w, zu) = (at(SIG_W), at(SIG_ZU));
-                    run.sprung_m.push(w + zu);
-                    run.unsprung_m.push(zu);
-                    run.sprung_acceleration_m_s2.push(at(SIG_ACC));
-                    run.deformation_m.push(w - static_defl[i]);
-                    run.tire_load_coefficient.push(at(SIG_TIRE));
-                    if corner {
-                        let at2 = |signal: usize| step_sig2[signal * LANES + i];
-                        run.bump_stop_force_n.push(at2(SIG_BUMP));
-                        run.rebound_stop_force_n.push(at2(SIG_REBOUND));
-                        run.tire_force_n.push(at2(SIG_TIRE_FORCE));
-                    }
+                    run.push_step(step_sig, corner.then_some(step_sig2), i, static_defl[i]);
                 }
             }
         }

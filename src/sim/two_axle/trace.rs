@@ -1,9 +1,6 @@
 //! Traced two-axle runs: each axle's time series under the quarter car's names, the pitch,
 //! the seat and both wheels' roads, handed over block by block (docs/model.md §10.6).
 
-use super::super::kernel::{
-    SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU,
-};
 use super::super::{BLOCK, LANES, RunTrace};
 use super::kernel::{SIG_FLOOR, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL};
 use super::{VehicleSim, VehicleStats};
@@ -39,21 +36,59 @@ pub struct VehicleRunTrace {
     pub seat_travel_m: Vec<f64>,
 }
 
-impl VehicleRunTrace {
-    fn clear(&mut self) {
-        for a in &mut self.axles {
-            a.clear();
+impl VehicleTraceBlock {
+    /// Appends `other`'s samples: the next block of the same batch.
+    pub fn append(&mut self, other: &VehicleTraceBlock) {
+        self.t_s.extend_from_slice(&other.t_s);
+        for (r, o) in self.road_m.iter_mut().zip(&other.road_m) {
+            r.extend_from_slice(o);
         }
-        for v in [
+        self.runs
+            .resize_with(other.runs.len().max(self.runs.len()), Default::default);
+        for (run, o) in self.runs.iter_mut().zip(&other.runs) {
+            for (a, b) in run.axles.iter_mut().zip(&o.axles) {
+                a.append(b);
+            }
+            for (v, w) in run
+                .vehicle_signals()
+                .into_iter()
+                .zip(o.vehicle_signals_of())
+            {
+                v.extend_from_slice(w);
+            }
+        }
+    }
+}
+
+impl VehicleRunTrace {
+    /// The vehicle's own signals, in one order (that of [`Self::vehicle_signals_of`]).
+    fn vehicle_signals(&mut self) -> [&mut Vec<f64>; 6] {
+        [
             &mut self.pitch_rad,
             &mut self.pitch_acceleration_rad_s2,
             &mut self.seat_m,
             &mut self.seat_acceleration_m_s2,
             &mut self.floor_acceleration_m_s2,
             &mut self.seat_travel_m,
-        ] {
-            v.clear();
+        ]
+    }
+
+    fn vehicle_signals_of(&self) -> [&Vec<f64>; 6] {
+        [
+            &self.pitch_rad,
+            &self.pitch_acceleration_rad_s2,
+            &self.seat_m,
+            &self.seat_acceleration_m_s2,
+            &self.floor_acceleration_m_s2,
+            &self.seat_travel_m,
+        ]
+    }
+
+    fn clear(&mut self) {
+        for a in &mut self.axles {
+            a.clear();
         }
+        self.vehicle_signals().into_iter().for_each(Vec::clear);
     }
 }
 
@@ -102,20 +137,8 @@ impl VehicleSim<'_> {
                     for (i, run) in out.runs.iter_mut().enumerate() {
                         let mut body = [0.0; 2];
                         for (a, tr) in run.axles.iter_mut().enumerate() {
-                            let at = |signal: usize| buf.sig[a][j][signal * LANES + i];
-                            let (w, zu) = (at(SIG_W), at(SIG_ZU));
-                            body[a] = w + zu;
-                            tr.sprung_m.push(w + zu);
-                            tr.unsprung_m.push(zu);
-                            tr.sprung_acceleration_m_s2.push(at(SIG_ACC));
-                            tr.deformation_m.push(w - static_defl[a][i]);
-                            tr.tire_load_coefficient.push(at(SIG_TIRE));
-                            if elements[a] {
-                                let at2 = |signal: usize| buf.sig2[a][j][signal * LANES + i];
-                                tr.bump_stop_force_n.push(at2(SIG_BUMP));
-                                tr.rebound_stop_force_n.push(at2(SIG_REBOUND));
-                                tr.tire_force_n.push(at2(SIG_TIRE_FORCE));
-                            }
+                            let forces = elements[a].then_some(&buf.sig2[a][j]);
+                            body[a] = tr.push_step(&buf.sig[a][j], forces, i, static_defl[a][i]);
                         }
                         let atv = |signal: usize| buf.sigv[j][signal * LANES + i];
                         // A body point at `x` behind the front axle moves by

@@ -25,23 +25,11 @@ const PLOTS: [(&str, &str); 4] = [
     ("tire_load", "tire load coefficient [–]"),
 ];
 
-/// Every sample of one signal of the cell's run `run`, in time order.
-fn gather(
-    c: &CellTraces,
-    run: usize,
-    f: impl Fn(&crate::sim::two_axle::VehicleRunTrace) -> &Vec<f64>,
-) -> Vec<f64> {
-    c.blocks
-        .iter()
-        .flat_map(|b| f(&b.runs[run]).iter().copied())
-        .collect()
-}
-
 fn send(
     rec: &RecordingStream,
     p: &EntityPath,
     t: &[f64],
-    series: &[Vec<f64>],
+    series: &[&[f64]],
     scale: f64,
 ) -> anyhow::Result<()> {
     let w = series.len();
@@ -65,11 +53,7 @@ pub(super) fn tag_of(s: &VehicleScenario, c: &CellTraces) -> String {
 
 /// The end of the cell's samples, s.
 fn end_of(c: &CellTraces) -> f64 {
-    c.blocks
-        .last()
-        .and_then(|b| b.t_s.last())
-        .copied()
-        .unwrap_or(1.0)
+    c.trace.t_s.last().copied().unwrap_or(1.0)
 }
 
 /// The views of the cell's plots: per load each of [`PLOTS`], then the roads.
@@ -108,38 +92,34 @@ pub(super) fn write(
     c: &CellTraces,
 ) -> anyhow::Result<()> {
     let tag = tag_of(s, c);
-    let t: Vec<f64> = c
-        .blocks
-        .iter()
-        .flat_map(|b| b.t_s.iter().copied())
-        .collect();
+    let t = &c.trace.t_s;
     let end = end_of(c);
     let seat = s.vehicle.seat.is_some();
     for (i, load) in Load::BOTH.into_iter().enumerate() {
         let base = |leaf: &str| path(&["timeseries", tag.as_str(), load.as_str(), leaf]);
-        let axle = |a: Axle, f: fn(&crate::sim::RunTrace) -> &Vec<f64>| {
-            gather(c, i, move |r| f(&r.axles[a as usize]))
+        let run = &c.trace.runs[i];
+        let axle = |a: Axle, f: fn(&crate::sim::RunTrace) -> &Vec<f64>| -> &[f64] {
+            f(&run.axles[a as usize])
         };
         let (front_c, rear_c) = (START_COLOR, CHOSEN_RUN_COLOR);
         // Accelerations: the body above each axle, and the seat.
         let p = base("acceleration");
         let mut names = vec!["body above front".to_string(), "body above rear".into()];
         let mut colors = vec![front_c, rear_c];
-        let mut series = vec![
+        let mut series: Vec<&[f64]> = vec![
             axle(Axle::Front, |r| &r.sprung_acceleration_m_s2),
             axle(Axle::Rear, |r| &r.sprung_acceleration_m_s2),
         ];
         if seat {
             names.push("seat".into());
             colors.push(SEAT_COLOR);
-            series.push(gather(c, i, |r| &r.seat_acceleration_m_s2));
+            series.push(&run.seat_acceleration_m_s2);
         }
         send_series_style(rec, &p, &names, &colors, 1.0, None)?;
-        send(rec, &p, &t, &series, 1.0)?;
+        send(rec, &p, t, &series, 1.0)?;
         let p = base("pitch");
         send_series_style(rec, &p, &["pitch".into()], &[SEAT_COLOR], 1.0, None)?;
-        send(rec, &p, &t, &[gather(c, i, |r| &r.pitch_rad)], 1e3)?;
-        // Deformation against each axle's limits: 0 (tops out), −travel (bump stop).
+        send(rec, &p, t, &[&run.pitch_rad], 1e3)?;
         // Each axle's signal as one plot, front and rear.
         let per_axle = |leaf: &str, f: fn(&crate::sim::RunTrace) -> &Vec<f64>, scale: f64| {
             let p = base(leaf);
@@ -148,7 +128,7 @@ pub(super) fn write(
             send(
                 rec,
                 &p,
-                &t,
+                t,
                 &[axle(Axle::Front, f), axle(Axle::Rear, f)],
                 scale,
             )
@@ -183,7 +163,7 @@ pub(super) fn write(
             rec,
             &lp,
             &[0.0, end],
-            &[vec![0.0; 2], vec![travel[0]; 2], vec![travel[1]; 2]],
+            &[&[0.0; 2], &[travel[0]; 2], &[travel[1]; 2]],
             1.0,
         )?;
         per_axle("tire_load", |r| &r.tire_load_coefficient, 1.0)?;
@@ -200,13 +180,8 @@ pub(super) fn write(
         1.0,
         None,
     )?;
-    let road = |a: usize| -> Vec<f64> {
-        c.blocks
-            .iter()
-            .flat_map(|b| b.road_m[a].iter().copied())
-            .collect()
-    };
-    send(rec, &p, &t, &[road(0), road(1)], 1e3)
+    let road = &c.trace.road_m;
+    send(rec, &p, t, &[&road[0], &road[1]], 1e3)
 }
 
 /// The cell's tab: the side view above (where the cell has one), the time series below.

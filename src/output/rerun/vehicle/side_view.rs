@@ -129,11 +129,7 @@ pub(super) fn write(
     let scale = exaggeration(travel[0].max(travel[1]));
     let sc = scale as f32;
     let v = Speed::from_kmh(c.speed_kmh).m_s();
-    let t: Vec<f64> = c
-        .blocks
-        .iter()
-        .flat_map(|b| b.t_s.iter().copied())
-        .collect();
+    let t = &c.trace.t_s;
     let dt_sample = if t.len() > 1 { t[1] - t[0] } else { FRAME_DT_S };
     let stride = ((FRAME_DT_S / dt_sample).round() as usize).max(1);
     let frames: Vec<usize> = (0..t.len()).step_by(stride).collect();
@@ -153,11 +149,7 @@ pub(super) fn write(
     let ui = Radius::new_ui_points;
     // x as drawn of a body point `x` behind the front axle.
     let xd = |x_behind: f32| l / 2.0 - x_behind;
-    let front_road: Vec<f64> = c
-        .blocks
-        .iter()
-        .flat_map(|b| b.road_m[0].iter().copied())
-        .collect();
+    let front_road = &c.trace.road_m[0];
     let cell = o
         .cells
         .iter()
@@ -168,41 +160,14 @@ pub(super) fn write(
         } else {
             CHOSEN_RUN_COLOR
         };
-        let run = |f: fn(&crate::sim::two_axle::VehicleRunTrace) -> &Vec<f64>| -> Vec<f64> {
-            c.blocks
-                .iter()
-                .flat_map(|b| f(&b.runs[i]).iter().copied())
-                .collect()
-        };
-        let axle = |a: Axle, f: fn(&crate::sim::RunTrace) -> &Vec<f64>| -> Vec<f64> {
-            c.blocks
-                .iter()
-                .flat_map(|b| f(&b.runs[i].axles[a as usize]).iter().copied())
-                .collect()
-        };
-        let zb = [
-            axle(Axle::Front, |r| &r.sprung_m),
-            axle(Axle::Rear, |r| &r.sprung_m),
-        ];
-        let zu = [
-            axle(Axle::Front, |r| &r.unsprung_m),
-            axle(Axle::Rear, |r| &r.unsprung_m),
-        ];
-        let seat = run(|r| &r.seat_m);
+        let run = &c.trace.runs[i];
+        let zb = run.axles.each_ref().map(|r| &r.sprung_m);
+        let zu = run.axles.each_ref().map(|r| &r.unsprung_m);
+        let seat = &run.seat_m;
         let static_defl = Axle::ALL
             .map(|a| cell.map_or(0.0, |k| k.stats[load].axle(a).static_deflection_m) as f32);
         // The elements' forces, where the axle has them (0 otherwise: nothing is drawn then).
-        let force = |a: Axle, f: fn(&crate::sim::RunTrace) -> &Vec<f64>| -> Vec<f64> {
-            let v = axle(a, f);
-            if v.is_empty() { vec![0.0; t.len()] } else { v }
-        };
-        let forces = Axle::ALL.map(|a| {
-            [
-                force(a, |r| &r.bump_stop_force_n),
-                force(a, |r| &r.rebound_stop_force_n),
-                force(a, |r| &r.tire_force_n),
-            ]
-        });
+        let force = |v: &Vec<f64>, k: usize| v.get(k).copied().unwrap_or(0.0) as f32;
         let elements = Axle::ALL.map(|a| {
             let i = a as usize;
             stops::AxleStops::new(&s.vehicle.axle(a).corner, |d| {
@@ -215,7 +180,7 @@ pub(super) fn write(
         let mut road: Vec<[f32; 2]> = vec![[l / 2.0 - l - 10.0, 0.0]];
         road.extend(
             t.iter()
-                .zip(&front_road)
+                .zip(front_road)
                 .map(|(&tk, &z)| [(v * tk) as f32 + l / 2.0, -(z * scale) as f32]),
         );
         rec.log_static(
@@ -259,8 +224,7 @@ pub(super) fn write(
             ];
             body.push(bx.iter().map(|&(x, h)| pt(x, h)).collect::<Vec<_>>());
             body.push(vec![pt(-FRONT_OVERHANG, 0.0), pt(l + REAR_OVERHANG, 0.0)]);
-            let mut drawn = Vec::with_capacity(2);
-            for (a, x) in [(0usize, 0.0f32), (1, l)] {
+            let drawn = [(0usize, 0.0f32), (1, l)].map(|(a, x)| {
                 let wheel = WHEEL_R + zu[a][k] as f32 * sc;
                 wheels.push([xd(x), -wheel]);
                 let frame = FRAME_H + zb[a][k] as f32 * sc;
@@ -272,18 +236,16 @@ pub(super) fn write(
                     let y = -gap(d);
                     limits.push(vec![[xd(x) - TICK, y], [xd(x) + TICK, y]]);
                 }
-                drawn.push(stops::AxleFrame {
+                stops::AxleFrame {
                     x: xd(x),
                     wheel,
                     frame,
-                    bump_n: forces[a][0][k] as f32,
-                    rebound_n: forces[a][1][k] as f32,
-                    tire_n: forces[a][2][k] as f32,
-                });
-            }
-            let [front, rear]: [stops::AxleFrame; 2] =
-                drawn.try_into().ok().expect("two axles drawn");
-            element_frames.push([front, rear]);
+                    bump_n: force(&run.axles[a].bump_stop_force_n, k),
+                    rebound_n: force(&run.axles[a].rebound_stop_force_n, k),
+                    tire_n: force(&run.axles[a].tire_force_n, k),
+                }
+            });
+            element_frames.push(drawn);
             if let Some(st) = s.vehicle.seat {
                 let x = st.x_from_front_axle_m as f32;
                 let floor = -pt(x, CAB_FLOOR)[1];
