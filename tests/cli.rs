@@ -457,7 +457,8 @@ fn every_shipped_scenario_runs() {
             "sine",
             "single_pulse",
             "truck_limits",
-            "truck_two_axle"
+            "truck_two_axle",
+            "truck_two_axle_design"
         ]
     );
 }

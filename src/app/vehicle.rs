@@ -11,7 +11,7 @@ use super::output_dir::Guard;
 use super::run::{RunArgs, progress_bar, start_fresh};
 use crate::error::UsageError;
 use crate::method::plan::TimeSeries;
-use crate::method::vehicle::{self, TraceOptions, VehicleOutcome};
+use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, matching};
 use crate::report::vehicle as report;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::Load;
@@ -56,18 +56,31 @@ pub(super) fn run(
             decimate: args.decimate as usize,
             all_seeds: args.timeseries == TimeSeries::All,
         });
+        let done = std::sync::atomic::AtomicU64::new(0);
+        // The stages first (with [matching]); then the design they end with (or the one
+        // given), evaluated whole: traced, with its frequency domain.
+        let matched = pool.install(|| matching::run(scenario, &progress, &done));
+        let evaluated = match &matched {
+            Some(m) => VehicleScenario {
+                designs: m.designs,
+                ..scenario.clone()
+            },
+            None => scenario.clone(),
+        };
         let (outcome, traces) = pool
-            .install(|| vehicle::evaluate(scenario, &progress, trace))
+            .install(|| vehicle::evaluate_from(&evaluated, &progress, trace, &done))
             .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
+        let scenario = &evaluated;
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        crate::output::vehicle::write(&tmp, scenario, &outcome).with_context(in_tmp)?;
+        crate::output::vehicle::write(&tmp, scenario, &outcome, matched.as_ref())
+            .with_context(in_tmp)?;
         if trace.is_some() {
             crate::output::vehicle::write_timeseries(&tmp, scenario, &traces)
                 .with_context(in_tmp)?;
         }
-        let view = report::build(scenario, &outcome);
+        let view = report::build(scenario, &outcome, matched.as_ref());
         let report_txt = report::render_text(&view, false);
         std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
         let report_md = report::render_text(&view, true);

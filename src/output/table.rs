@@ -278,6 +278,9 @@ table! {
         seat_travel_peak_full_mm: Option<f64>, "mm", "peak |seat travel|, full";
         floor_weighted_rms_empty_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w of the floor under the seat (the body at the seat's mount), empty";
         floor_weighted_rms_full_m_s2: Option<f64>, "m/s2", "ISO 2631-1 a_w of the floor under the seat, full";
+        sweep_axle: Option<Axle>, "", "two-axle matching: the axle whose parameter the row's sweep varies (the axle column is the corner the row describes); null for a design and the quarter car";
+        cg_rms_acceleration_empty_m_s2: Option<f64>, "m/s2", "two-axle vehicle: RMS vertical acceleration of the body at the sprung mass's centre of gravity, empty (the comfort of objective = \"body\")";
+        cg_rms_acceleration_full_m_s2: Option<f64>, "m/s2", "two-axle vehicle: RMS vertical acceleration of the body at the centre of gravity, full";
     }
 }
 

@@ -8,13 +8,15 @@ use std::path::Path;
 
 use crate::method::outcome::Point;
 use crate::method::plan::{Role, Stage};
-use crate::method::vehicle::{CellTraces, VehicleOutcome};
+use crate::method::vehicle::matching::{VehicleMatched, VehicleStage};
+use crate::method::vehicle::{CellTraces, VehicleCell, VehicleOutcome};
 use crate::output::metadata_of;
 use crate::output::parquet::row_of;
 use crate::output::table::{
     INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
 };
 use crate::scenario::two_axle::VehicleScenario;
+use crate::vehicle::two_axle::AxleDesigns;
 use crate::vehicle::{Axle, Load};
 
 const ZSTD_LEVEL: i32 = 3;
@@ -30,43 +32,124 @@ pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
     kv
 }
 
-/// The rows of `indexes.parquet`: per cell, the front corner's row then the rear's.
-pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome) -> Vec<IndexRow> {
+/// The rows of `indexes.parquet`: with stages, every sweep's points (each cell's front
+/// corner's row, then the rear's); else the design's cells.
+pub fn index_rows(
+    s: &VehicleScenario,
+    o: &VehicleOutcome,
+    matched: Option<&VehicleMatched>,
+) -> Vec<IndexRow> {
+    let Some(m) = matched else {
+        let mut rows = Vec::new();
+        for c in &o.cells {
+            let at = PointAt {
+                stage: Stage::Design,
+                sweep_axle: None,
+                role: Role::StartChosen,
+                index: 0,
+                coefficient: 1.0,
+                y_coefficient: None,
+                designs: &s.designs,
+                feasible: o.feasible,
+                share: None,
+                objective: None,
+            };
+            rows.extend(cell_rows(&at, c));
+        }
+        return rows;
+    };
     let mut rows = Vec::new();
-    for c in &o.cells {
-        for a in Axle::ALL {
-            let cell = c.axle(a);
-            let mut point = Point::new(Stage::Design, 0, 1.0, *s.designs.get(a), vec![]);
-            point.feasible = o.feasible;
-            point.share = if o.feasible { 1.0 } else { 0.0 };
-            let mut row = row_of(Stage::Design, true, true, &point, cell);
-            row.objective = None;
-            row.seed_share = None;
-            let d = c.diverged;
-            let n = |v: f64| (!d).then_some(v);
-            let (e, f) = (&c.stats.empty, &c.stats.full);
-            row.rms_pitch_acceleration_empty_rad_s2 = n(e.rms_pitch_acceleration_rad_s2);
-            row.rms_pitch_acceleration_full_rad_s2 = n(f.rms_pitch_acceleration_rad_s2);
-            if let (Some(se), Some(sf)) = (e.seat, f.seat) {
-                row.seat_weighted_rms_empty_m_s2 = n(se.weighted_rms_m_s2);
-                row.seat_weighted_rms_full_m_s2 = n(sf.weighted_rms_m_s2);
-                row.seat_vdv_empty_m_s175 = n(se.vdv_m_s175);
-                row.seat_vdv_full_m_s175 = n(sf.vdv_m_s175);
-                row.seat_crest_factor_empty = n(se.crest_factor);
-                row.seat_crest_factor_full = n(sf.crest_factor);
-                row.seat_effective_amplitude_empty_pct = n(se.seat_effective_amplitude_pct);
-                row.seat_effective_amplitude_full_pct = n(sf.seat_effective_amplitude_pct);
-                row.seat_travel_rms_empty_mm = n(se.travel_rms_m * 1e3);
-                row.seat_travel_rms_full_mm = n(sf.travel_rms_m * 1e3);
-                row.seat_travel_peak_empty_mm = n(se.travel_peak_m * 1e3);
-                row.seat_travel_peak_full_mm = n(sf.travel_peak_m * 1e3);
-                row.floor_weighted_rms_empty_m_s2 = n(se.floor_weighted_rms_m_s2);
-                row.floor_weighted_rms_full_m_s2 = n(sf.floor_weighted_rms_m_s2);
-            }
-            rows.push(row);
+    for st in &m.stages {
+        rows.extend(stage_rows(st, Some(st.axle())));
+    }
+    rows
+}
+
+/// The rows of one sweep (or a map: `sweep_axle` `None`).
+pub fn stage_rows(st: &VehicleStage, sweep_axle: Option<Axle>) -> Vec<IndexRow> {
+    let mut rows = Vec::new();
+    for (i, p) in st.points.iter().enumerate() {
+        let at = PointAt {
+            stage: st.stage,
+            sweep_axle,
+            role: st.role(i),
+            index: p.index,
+            coefficient: p.coefficient,
+            y_coefficient: p.y_coefficient,
+            designs: &p.designs,
+            feasible: p.feasible,
+            share: Some(p.share),
+            objective: Some(p.objective),
+        };
+        for c in &p.cells {
+            rows.extend(cell_rows(&at, c));
         }
     }
     rows
+}
+
+/// What a row says of its point.
+struct PointAt<'a> {
+    stage: Stage,
+    sweep_axle: Option<Axle>,
+    role: Role,
+    index: usize,
+    coefficient: f64,
+    y_coefficient: Option<f64>,
+    designs: &'a AxleDesigns,
+    feasible: bool,
+    share: Option<f64>,
+    objective: Option<f64>,
+}
+
+/// A cell's two rows: the front corner's, then the rear's, with the vehicle's columns.
+fn cell_rows(at: &PointAt, c: &VehicleCell) -> [IndexRow; 2] {
+    Axle::ALL.map(|a| {
+        let cell = c.axle(a);
+        let mut point = Point::new(
+            at.stage,
+            at.index,
+            at.coefficient,
+            *at.designs.get(a),
+            vec![],
+        );
+        point.feasible = at.feasible;
+        point.y_coefficient = at.y_coefficient;
+        let mut row = row_of(
+            at.stage,
+            at.role.is_start(),
+            at.role.is_chosen(),
+            &point,
+            cell,
+        );
+        row.objective = at.objective;
+        row.seed_share = at.share;
+        row.sweep_axle = at.sweep_axle;
+        let d = c.diverged;
+        let n = |v: f64| (!d).then_some(v);
+        let (e, f) = (&c.stats.empty, &c.stats.full);
+        row.rms_pitch_acceleration_empty_rad_s2 = n(e.rms_pitch_acceleration_rad_s2);
+        row.rms_pitch_acceleration_full_rad_s2 = n(f.rms_pitch_acceleration_rad_s2);
+        row.cg_rms_acceleration_empty_m_s2 = n(e.rms_cg_acceleration_m_s2);
+        row.cg_rms_acceleration_full_m_s2 = n(f.rms_cg_acceleration_m_s2);
+        if let (Some(se), Some(sf)) = (e.seat, f.seat) {
+            row.seat_weighted_rms_empty_m_s2 = n(se.weighted_rms_m_s2);
+            row.seat_weighted_rms_full_m_s2 = n(sf.weighted_rms_m_s2);
+            row.seat_vdv_empty_m_s175 = n(se.vdv_m_s175);
+            row.seat_vdv_full_m_s175 = n(sf.vdv_m_s175);
+            row.seat_crest_factor_empty = n(se.crest_factor);
+            row.seat_crest_factor_full = n(sf.crest_factor);
+            row.seat_effective_amplitude_empty_pct = n(se.seat_effective_amplitude_pct);
+            row.seat_effective_amplitude_full_pct = n(sf.seat_effective_amplitude_pct);
+            row.seat_travel_rms_empty_mm = n(se.travel_rms_m * 1e3);
+            row.seat_travel_rms_full_mm = n(sf.travel_rms_m * 1e3);
+            row.seat_travel_peak_empty_mm = n(se.travel_peak_m * 1e3);
+            row.seat_travel_peak_full_mm = n(sf.travel_peak_m * 1e3);
+            row.floor_weighted_rms_empty_m_s2 = n(se.floor_weighted_rms_m_s2);
+            row.floor_weighted_rms_full_m_s2 = n(sf.floor_weighted_rms_m_s2);
+        }
+        row
+    })
 }
 
 /// The rows of `frequency.parquet`: per load, each mode with the load's figures.
@@ -96,10 +179,15 @@ pub fn mode_rows(o: &VehicleOutcome) -> Vec<ModeRow> {
 }
 
 /// Writes both tables into `dir`.
-pub fn write(dir: &Path, s: &VehicleScenario, o: &VehicleOutcome) -> anyhow::Result<()> {
+pub fn write(
+    dir: &Path,
+    s: &VehicleScenario,
+    o: &VehicleOutcome,
+    matched: Option<&VehicleMatched>,
+) -> anyhow::Result<()> {
     let kv = metadata(s);
     let mut w = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, ZSTD_LEVEL)?;
-    for r in index_rows(s, o) {
+    for r in index_rows(s, o, matched) {
         w.push(r);
     }
     w.close()?;

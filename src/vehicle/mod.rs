@@ -14,7 +14,7 @@ pub use frequency::{
     FrequencySummary, LinearCorner, Mode, Modes, Transmissibility, partial_damping_ratio,
     partial_frequency_hz,
 };
-pub use param::Param;
+pub use param::{AxleParam, Param};
 pub use stationary::{StationaryRms, stationary_rms, stationary_rms_enveloped, stationary_rms_on};
 
 use crate::error::ParamError;

@@ -51,3 +51,51 @@ impl Param {
         }
     }
 }
+
+/// A parameter of one axle of a two-axle vehicle: what a vehicle's sweep varies and its map
+/// spans (`front_stiffness`, …, `rear_ratio`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct AxleParam {
+    pub axle: super::Axle,
+    pub param: Param,
+}
+
+impl AxleParam {
+    /// The six, front first.
+    pub const ALL: [AxleParam; 6] = {
+        use super::Axle::{Front, Rear};
+        [
+            AxleParam::new(Front, Param::Stiffness),
+            AxleParam::new(Front, Param::Damping),
+            AxleParam::new(Front, Param::Ratio),
+            AxleParam::new(Rear, Param::Stiffness),
+            AxleParam::new(Rear, Param::Damping),
+            AxleParam::new(Rear, Param::Ratio),
+        ]
+    };
+
+    pub const fn new(axle: super::Axle, param: Param) -> Self {
+        AxleParam { axle, param }
+    }
+
+    /// As the scenario writes it: `front_stiffness`.
+    pub fn name(self) -> String {
+        format!("{}_{}", self.axle.as_str(), self.param.as_str())
+    }
+
+    /// The parameter named `s` (`rear_damping`).
+    pub fn parse(s: &str) -> Option<AxleParam> {
+        AxleParam::ALL.into_iter().find(|p| p.name() == s)
+    }
+
+    /// Its value in the parameter's unit in a design of both axles.
+    pub fn value(self, d: &super::two_axle::AxleDesigns) -> f64 {
+        self.param.value(d.get(self.axle))
+    }
+}
+
+impl serde::Serialize for AxleParam {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name())
+    }
+}

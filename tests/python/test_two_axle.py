@@ -12,7 +12,7 @@ import pytest
 
 from conftest import ROOT, report_json, run_scenario
 
-SCENARIO = ROOT / "scenarios" / "truck_two_axle.toml"
+SCENARIO = ROOT / "scenarios" / "truck_two_axle_design.toml"
 
 
 @pytest.fixture(scope="module")

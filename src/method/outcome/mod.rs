@@ -15,6 +15,7 @@ mod rules;
 pub use limit::Limit;
 pub(crate) use map::cell_edges;
 pub use map::{MapResult, Segment, analyse_map};
+pub(crate) use rules::{Swept, decide, normalised_parts, seeds_needed_of, verdict, weighted};
 pub use rules::{analyse, cell_margins};
 
 use crate::method::indexes::Indexes;
@@ -197,11 +198,11 @@ impl Point {
 /// A feasible interval of the swept value with the limit that binds at each edge
 /// (`None`: the edge is the grid's end).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Range {
+pub struct Range<L = Limit> {
     pub low: f64,
     pub high: f64,
-    pub low_limit: Option<Limit>,
-    pub high_limit: Option<Limit>,
+    pub low_limit: Option<L>,
+    pub high_limit: Option<L>,
 }
 
 /// One finished stage.

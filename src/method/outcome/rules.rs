@@ -69,8 +69,12 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
 /// Seeds that must meet every limit at each speed for a point to be feasible: the scenario's
 /// `feasible_share` of them, rounded up (every seed at the default share of 1).
 pub fn seeds_needed(scenario: &Scenario) -> usize {
-    let n = scenario.seeds.len();
-    ((scenario.feasible_share * n as f64 - 1e-9).ceil() as usize).clamp(1, n)
+    seeds_needed_of(scenario.feasible_share, scenario.seeds.len())
+}
+
+/// Seeds of `n` that a `share` needs, rounded up (at least one).
+pub(crate) fn seeds_needed_of(share: f64, n: usize) -> usize {
+    ((share * n as f64 - 1e-9).ceil() as usize).clamp(1, n)
 }
 
 /// Feasibility, share, margins and objective of every cell and point.
@@ -86,22 +90,12 @@ pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, wei
     let pts_reference: Vec<Cell> = pts[start].cells.clone();
     let wsum: f64 = weights.iter().sum();
     for p in pts.iter_mut() {
-        let mut margins: Vec<(Limit, f64)> = limits.iter().map(|&l| (l, f64::INFINITY)).collect();
-        let mut per_seed = vec![true; n_seeds];
         let mut objective = 0.0;
         let mut normalised = [0.0; 3];
         let mut n = 0.0;
         for (ci, c) in p.cells.iter_mut().enumerate() {
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
-            if need == n_seeds {
-                for (slot, v) in margins.iter_mut().zip(&c.margins) {
-                    slot.1 = slot.1.min(*v);
-                }
-            }
-            if !c.feasible {
-                per_seed[ci % n_seeds] = false;
-            }
             if !c.diverged {
                 let part = parts(c, &pts_reference[ci]);
                 objective += weighted(part, weights, wsum);
@@ -111,25 +105,14 @@ pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, wei
                 n += 1.0;
             }
         }
-        let speeds: Vec<&[Cell]> = p.cells.chunks(n_seeds).collect();
-        if need < n_seeds {
-            for (li, slot) in margins.iter_mut().enumerate() {
-                for cells in &speeds {
-                    let mut m: Vec<f64> = cells.iter().map(|c| c.margins[li]).collect();
-                    m.sort_by(|a, b| b.total_cmp(a));
-                    slot.1 = slot.1.min(m[need - 1]);
-                }
-            }
-        }
-        let met: Vec<usize> = speeds
-            .iter()
-            .map(|cells| cells.iter().filter(|c| c.feasible).count())
-            .collect();
-        p.share = met
-            .iter()
-            .map(|&k| k as f64 / n_seeds as f64)
-            .fold(1.0, f64::min);
-        p.feasible = met.iter().all(|&k| k >= need);
+        let v = verdict(
+            &limits,
+            p.cells.iter().map(|c| (c.margins.as_slice(), c.feasible)),
+            n_seeds,
+            need,
+        );
+        p.share = v.share;
+        p.feasible = v.feasible;
         p.objective = if n > 0.0 {
             objective / n
         } else {
@@ -140,8 +123,72 @@ pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, wei
         } else {
             [f64::INFINITY; 3]
         };
-        p.feasible_per_seed = per_seed;
-        p.margins = margins;
+        p.feasible_per_seed = v.per_seed;
+        p.margins = v.margins;
+    }
+}
+
+/// A point's verdict from its cells' margins and verdicts.
+pub(crate) struct Verdict<L> {
+    /// Per limit, the margin the share of seeds reaches at the worst speed.
+    pub margins: Vec<(L, f64)>,
+    /// Feasible at every speed, per seed.
+    pub per_seed: Vec<bool>,
+    /// The share of seeds that meet every limit, at the speed where it is lowest.
+    pub share: f64,
+    /// At every speed at least `need` seeds meet every limit.
+    pub feasible: bool,
+}
+
+/// The share rule (docs/model.md §9.2) over a point's cells, speed-major then seed, each
+/// given as its margins (in `limits` order) and verdict: the one place a point's
+/// feasibility is decided, for the quarter car and the two-axle vehicle.
+///
+/// A point is feasible when at every speed at least `need` seeds meet every limit. Its
+/// margin to a limit is, at each speed, the margin that many seeds reach (the lowest of all
+/// seeds when every seed must meet the limits), and then the lowest over the speeds, so an
+/// edge interpolated on margins crosses zero where the share is met.
+pub(crate) fn verdict<'a, L: Copy>(
+    limits: &[L],
+    cells: impl Iterator<Item = (&'a [f64], bool)>,
+    n_seeds: usize,
+    need: usize,
+) -> Verdict<L> {
+    let cells: Vec<(&[f64], bool)> = cells.collect();
+    let mut margins: Vec<(L, f64)> = limits.iter().map(|&l| (l, f64::INFINITY)).collect();
+    let mut per_seed = vec![true; n_seeds];
+    for (ci, (m, feasible)) in cells.iter().enumerate() {
+        if need == n_seeds {
+            for (slot, v) in margins.iter_mut().zip(m.iter()) {
+                slot.1 = slot.1.min(*v);
+            }
+        }
+        if !feasible {
+            per_seed[ci % n_seeds] = false;
+        }
+    }
+    let speeds: Vec<&[(&[f64], bool)]> = cells.chunks(n_seeds).collect();
+    if need < n_seeds {
+        for (li, slot) in margins.iter_mut().enumerate() {
+            for cells in &speeds {
+                let mut m: Vec<f64> = cells.iter().map(|c| c.0[li]).collect();
+                m.sort_by(|a, b| b.total_cmp(a));
+                slot.1 = slot.1.min(m[need - 1]);
+            }
+        }
+    }
+    let met: Vec<usize> = speeds
+        .iter()
+        .map(|cells| cells.iter().filter(|c| c.1).count())
+        .collect();
+    Verdict {
+        margins,
+        per_seed,
+        share: met
+            .iter()
+            .map(|&k| k as f64 / n_seeds as f64)
+            .fold(1.0, f64::min),
+        feasible: met.iter().all(|&k| k >= need),
     }
 }
 
@@ -154,11 +201,16 @@ pub(super) fn parts(c: &Cell, reference: &Cell) -> [f64; 3] {
         reference.indexes.index3,
     ];
     let ix = [c.indexes.index1, c.indexes.index2, c.indexes.index3];
+    normalised_parts(ix, r)
+}
+
+/// Each value over its reference (a part whose reference is not > 0 counts 0).
+pub(crate) fn normalised_parts<const N: usize>(ix: [f64; N], r: [f64; N]) -> [f64; N] {
     std::array::from_fn(|j| if r[j] > 0.0 { ix[j] / r[j] } else { 0.0 })
 }
 
 /// One cell's term of the objective: its weighted parts over the sum of the weights.
-pub(super) fn weighted(parts: [f64; 3], weights: [f64; 3], wsum: f64) -> f64 {
+pub(crate) fn weighted(parts: [f64; 3], weights: [f64; 3], wsum: f64) -> f64 {
     (0..3).map(|j| weights[j] * parts[j]).sum::<f64>() / wsum
 }
 
@@ -178,14 +230,54 @@ pub(super) fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f6
     }
 }
 
+/// What the rules need of a sweep point, the quarter car's or the two-axle vehicle's.
+pub(crate) trait Swept {
+    type Limit: Copy;
+    fn feasible(&self) -> bool;
+    fn feasible_per_seed(&self) -> &[bool];
+    fn objective(&self) -> f64;
+    /// Per limit, the point's margin.
+    fn margins(&self) -> &[(Self::Limit, f64)];
+    fn n_cells(&self) -> usize;
+    /// The margin of cell `ci` to the limit at `li`.
+    fn cell_margin(&self, ci: usize, li: usize) -> f64;
+}
+
+impl Swept for Point {
+    type Limit = Limit;
+    fn feasible(&self) -> bool {
+        self.feasible
+    }
+    fn feasible_per_seed(&self) -> &[bool] {
+        &self.feasible_per_seed
+    }
+    fn objective(&self) -> f64 {
+        self.objective
+    }
+    fn margins(&self) -> &[(Limit, f64)] {
+        &self.margins
+    }
+    fn n_cells(&self) -> usize {
+        self.cells.len()
+    }
+    fn cell_margin(&self, ci: usize, li: usize) -> f64 {
+        self.cells[ci].margins[li]
+    }
+}
+
 /// The chosen point (feasible with the lowest objective, else the least violating) and, when
 /// nothing is feasible, the limit binding there.
-pub(super) fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
-    let min_margin = |p: &Point| p.margins.iter().map(|m| m.1).fold(f64::INFINITY, f64::min);
-    if pts.iter().any(|p| p.feasible) {
+pub(super) fn choose<P: Swept>(pts: &[P]) -> (usize, Option<P::Limit>) {
+    let min_margin = |p: &P| {
+        p.margins()
+            .iter()
+            .map(|m| m.1)
+            .fold(f64::INFINITY, f64::min)
+    };
+    if pts.iter().any(|p| p.feasible()) {
         let c = (0..pts.len())
-            .filter(|&i| pts[i].feasible)
-            .min_by(|&a, &b| pts[a].objective.total_cmp(&pts[b].objective))
+            .filter(|&i| pts[i].feasible())
+            .min_by(|&a, &b| pts[a].objective().total_cmp(&pts[b].objective()))
             .expect("a feasible point exists");
         (c, None)
     } else {
@@ -193,7 +285,7 @@ pub(super) fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
             .max_by(|&a, &b| min_margin(&pts[a]).total_cmp(&min_margin(&pts[b])))
             .unwrap_or(0);
         let bind = pts[c]
-            .margins
+            .margins()
             .iter()
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|m| m.0);
@@ -202,20 +294,21 @@ pub(super) fn choose(pts: &[Point]) -> (usize, Option<Limit>) {
 }
 
 /// The margin of point `p` to the limit at `li` over the cells of seed `si` alone.
-pub(super) fn seed_margin(n_seeds: usize, si: usize) -> impl Fn(&Point, usize) -> f64 {
-    move |p: &Point, li: usize| {
-        p.cells
-            .iter()
-            .enumerate()
-            .filter(|(ci, _)| ci % n_seeds == si)
-            .map(|(_, c)| c.margins[li])
+pub(super) fn seed_margin<P: Swept>(n_seeds: usize, si: usize) -> impl Fn(&P, usize) -> f64 {
+    move |p: &P, li: usize| {
+        (0..p.n_cells())
+            .filter(|ci| ci % n_seeds == si)
+            .map(|ci| p.cell_margin(ci, li))
             .fold(f64::INFINITY, f64::min)
     }
 }
 
 /// Per joint range, the spread over the seeds of their own ranges' edges: each seed's
 /// ranges that overlap the joint one, taken together.
-pub(super) fn edge_spread(ranges: &[Range], per_seed: &[(u64, Vec<Range>)]) -> Vec<EdgeSpread> {
+pub(super) fn edge_spread<L>(
+    ranges: &[Range<L>],
+    per_seed: &[(u64, Vec<Range<L>>)],
+) -> Vec<EdgeSpread> {
     if per_seed.len() < 2 {
         return vec![];
     }
@@ -224,7 +317,7 @@ pub(super) fn edge_spread(ranges: &[Range], per_seed: &[(u64, Vec<Range>)]) -> V
         .map(|r| {
             let (mut lows, mut highs) = (Vec::new(), Vec::new());
             for (_, own) in per_seed {
-                let over: Vec<&Range> = own
+                let over: Vec<&Range<L>> = own
                     .iter()
                     .filter(|o| o.low <= r.high && o.high >= r.low)
                     .collect();
@@ -247,51 +340,74 @@ pub(super) fn summarise(
     pts: Vec<Point>,
     start: usize,
 ) -> StageResult {
-    let any_feasible = pts.iter().any(|p| p.feasible);
-    let (chosen, binding) = choose(&pts);
     let values: Vec<f64> = pts.iter().map(|p| p.value).collect();
-    let ranges = feasible_ranges(&pts, &values, |p| p.feasible, |p, li| p.margins[li].1);
-    let n_seeds = scenario.seeds.len();
-    let ranges_per_seed: Vec<(u64, Vec<Range>)> = scenario
-        .seeds
+    let d = decide(&pts, &values, &scenario.seeds);
+    StageResult {
+        stage,
+        points: pts,
+        start,
+        chosen: d.chosen,
+        any_feasible: d.any_feasible,
+        ranges: d.ranges,
+        ranges_per_seed: d.ranges_per_seed,
+        binding: d.binding,
+        edge_spread: d.edge_spread,
+        map: None,
+    }
+}
+
+/// What the rules decide of a sweep: its choice, and its feasible ranges for all seeds and
+/// per seed with the spread of their edges.
+pub(crate) struct Decision<L> {
+    pub any_feasible: bool,
+    pub chosen: usize,
+    pub binding: Option<L>,
+    pub ranges: Vec<Range<L>>,
+    pub ranges_per_seed: Vec<(u64, Vec<Range<L>>)>,
+    pub edge_spread: Vec<EdgeSpread>,
+}
+
+/// The choice and ranges of a sweep's analysed points, whose swept values are `values`.
+pub(crate) fn decide<P: Swept>(pts: &[P], values: &[f64], seeds: &[u64]) -> Decision<P::Limit> {
+    let any_feasible = pts.iter().any(|p| p.feasible());
+    let (chosen, binding) = choose(pts);
+    let ranges = feasible_ranges(pts, values, |p| p.feasible(), |p, li| p.margins()[li].1);
+    let n_seeds = seeds.len();
+    let ranges_per_seed: Vec<(u64, Vec<Range<P::Limit>>)> = seeds
         .iter()
         .enumerate()
         .map(|(si, &seed)| {
             (
                 seed,
                 feasible_ranges(
-                    &pts,
-                    &values,
-                    |p| p.feasible_per_seed[si],
+                    pts,
+                    values,
+                    |p| p.feasible_per_seed()[si],
                     seed_margin(n_seeds, si),
                 ),
             )
         })
         .collect();
     let edge_spread = edge_spread(&ranges, &ranges_per_seed);
-    StageResult {
-        stage,
-        points: pts,
-        start,
-        chosen,
+    Decision {
         any_feasible,
+        chosen,
+        binding,
         ranges,
         ranges_per_seed,
-        binding,
         edge_spread,
-        map: None,
     }
 }
 
 /// Contiguous feasible runs of grid points, with edges interpolated where the binding limit's
 /// margin crosses zero between the last infeasible and the first feasible point. `margin`
 /// gives a point's margin to the limit at position `li` of [`Limit::of`].
-pub(super) fn feasible_ranges(
-    pts: &[Point],
+pub(super) fn feasible_ranges<P: Swept>(
+    pts: &[P],
     values: &[f64],
-    feasible: impl Fn(&Point) -> bool,
-    margin: impl Fn(&Point, usize) -> f64,
-) -> Vec<Range> {
+    feasible: impl Fn(&P) -> bool,
+    margin: impl Fn(&P, usize) -> f64,
+) -> Vec<Range<P::Limit>> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < pts.len() {
@@ -336,13 +452,13 @@ pub(super) fn feasible_ranges(
 /// Where the limits violated at `bad` are all met again on the way to `good` (each with its
 /// value along the axis): the crossing
 /// nearest to `good` among the violated limits, by linear interpolation of their margins.
-pub(super) fn edge(
-    (bad, bad_value): (&Point, f64),
-    (good, good_value): (&Point, f64),
-    margin: &impl Fn(&Point, usize) -> f64,
-) -> (f64, Option<Limit>) {
-    let mut best: Option<(f64, Limit)> = None;
-    for (li, &(limit, _)) in bad.margins.iter().enumerate() {
+pub(super) fn edge<P: Swept>(
+    (bad, bad_value): (&P, f64),
+    (good, good_value): (&P, f64),
+    margin: &impl Fn(&P, usize) -> f64,
+) -> (f64, Option<P::Limit>) {
+    let mut best: Option<(f64, P::Limit)> = None;
+    for (li, &(limit, _)) in bad.margins().iter().enumerate() {
         let (mb, mg) = (margin(bad, li), margin(good, li));
         if mb > 0.0 {
             continue;

@@ -4,7 +4,9 @@
 
 use serde::Deserialize;
 
-use crate::scenario::raw::{RawDamper, RawDesign, RawRoad, RawRun, RawSpring, RawStop, RawTire};
+use crate::scenario::raw::{
+    RawDamper, RawDesign, RawGrid, RawRoad, RawRun, RawSpring, RawStop, RawTire, RawWeights,
+};
 
 /// The layout of `[vehicle]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
@@ -36,15 +38,92 @@ pub struct RawVehicleScenario {
     pub run: RawRun,
     /// One design of both axles, evaluated at every speed, seed and load (stage `design`).
     pub design: Option<RawAxleDesigns>,
-    /// The matching of a two-axle vehicle: not available yet (refused with a message).
-    #[schemars(skip)]
-    pub matching: Option<toml::Value>,
-    /// A map over a two-axle vehicle's parameters: not available yet (refused with a message).
-    #[schemars(skip)]
-    pub map: Option<toml::Value>,
-    /// The initial selection per axle: not available yet (refused with a message).
-    #[schemars(skip)]
-    pub initial: Option<toml::Value>,
+    /// The three stages, each sweeping its parameter on each axle in turn (docs/model.md §10.7).
+    pub matching: Option<RawVehicleMatching>,
+    /// A map over two of the vehicle's six parameters.
+    pub map: Option<RawVehicleMap>,
+    /// Each axle's initial selection (with `[matching]` or `[map]`).
+    pub initial: Option<RawVehicleInitial>,
+}
+
+/// `[initial]` of a two-axle vehicle: each axle's full-load partial frequency per corner and
+/// damping ratio.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "an [initial] table")]
+pub struct RawVehicleInitial {
+    /// Target full-load partial frequency of the front corner, Hz (paper, trucks: 1.5–2.1).
+    pub front_frequency_hz: Option<f64>,
+    /// Target full-load partial frequency of the rear corner, Hz (paper, trucks: 1.7–2.17).
+    pub rear_frequency_hz: Option<f64>,
+    /// Target partial damping ratio at full load of both axles (default 0.4136).
+    pub damping_ratio: Option<f64>,
+    /// The front axle's own damping ratio (instead of `damping_ratio`).
+    pub front_damping_ratio: Option<f64>,
+    /// The rear axle's own damping ratio (instead of `damping_ratio`).
+    pub rear_damping_ratio: Option<f64>,
+}
+
+/// An axle's name as a scenario writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum RawAxleName {
+    Front,
+    Rear,
+}
+
+/// The comfort the objective counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum RawObjective {
+    /// The seat's a_w (the default where there is a seat).
+    Seat,
+    /// The body's vertical RMS acceleration at its centre of gravity.
+    Body,
+}
+
+/// `[matching]` of a two-axle vehicle.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [matching] table")]
+pub struct RawVehicleMatching {
+    /// The order in which each stage sweeps the axles (default `["rear", "front"]`).
+    pub axles: Option<Vec<RawAxleName>>,
+    /// Coefficients of the swept axle's design: `ks = k·a`.
+    pub stiffness_coefficients: RawGrid,
+    /// `cs = c·b`.
+    pub damping_coefficients: RawGrid,
+    /// Tension/compression ratios, geometric-mean split.
+    pub ratios: RawGrid,
+    /// `seat` (the default with a seat) or `body`.
+    pub objective: Option<RawObjective>,
+    /// Weights of comfort empty, comfort full and road holding (`index1`, `index2`, `index3`).
+    #[serde(default)]
+    pub weights: RawWeights,
+    /// As the quarter car's.
+    pub feasible_share: Option<f64>,
+}
+
+/// `[map]` of a two-axle vehicle: two of `front_stiffness`, `front_damping`, `front_ratio`,
+/// `rear_stiffness`, `rear_damping`, `rear_ratio`.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [map] table")]
+pub struct RawVehicleMap {
+    pub x: String,
+    pub y: String,
+    /// Coefficients of the axle's initial `k0` or `c0`, or ratio values.
+    pub x_coefficients: RawGrid,
+    pub y_coefficients: RawGrid,
+    /// Values for parameters not mapped, as the axes take them (default: the stages'
+    /// choice, or the initial selection and ratio 1).
+    pub front_stiffness: Option<f64>,
+    pub front_damping: Option<f64>,
+    pub front_ratio: Option<f64>,
+    pub rear_stiffness: Option<f64>,
+    pub rear_damping: Option<f64>,
+    pub rear_ratio: Option<f64>,
+    /// As `[matching]`'s, for a map without `[matching]`.
+    pub objective: Option<RawObjective>,
+    pub feasible_share: Option<f64>,
+    pub weights: Option<RawWeights>,
 }
 
 /// `[vehicle]` of a two-axle scenario.

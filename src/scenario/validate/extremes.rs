@@ -162,18 +162,38 @@ pub struct Span {
     pub ratio: (f64, f64),
 }
 
+/// What a map does with one parameter.
+pub enum MapAxis<'a> {
+    /// It spans these coefficients (of `k0`, `c0`, or ratio values).
+    Spans(&'a [f64]),
+    /// It is held at this coefficient.
+    Fixed(f64),
+    /// It is held at the stages' choice (the initial value without stages).
+    Stages,
+}
+
 impl Span {
     pub fn of(plan: &Plan, map: Option<&MapSpec>, initial: &Initial) -> Span {
-        let (k0, c0) = (initial.stiffness_n_per_m, initial.damping_ns_per_m);
-        let hull = |v: &[f64], scale: f64| {
-            (
-                scale * v.iter().copied().fold(f64::INFINITY, f64::min),
-                scale * v.iter().copied().fold(0.0, f64::max),
-            )
+        let stages = Span::of_stages(plan, initial);
+        let Some(m) = map else { return stages };
+        let axis = |p: Param| {
+            if p == m.x {
+                MapAxis::Spans(&m.x_coefficients)
+            } else if p == m.y {
+                MapAxis::Spans(&m.y_coefficients)
+            } else if let Some(v) = m.fixed {
+                MapAxis::Fixed(v)
+            } else {
+                MapAxis::Stages
+            }
         };
-        let join = |a: (f64, f64), b: (f64, f64)| (a.0.min(b.0), a.1.max(b.1));
-        let point = |v: f64| (v, v);
-        let stages = match plan {
+        stages.with_map(matches!(plan, Plan::MapOnly { .. }), axis, initial)
+    }
+
+    /// The span of the stages alone.
+    pub fn of_stages(plan: &Plan, initial: &Initial) -> Span {
+        let (k0, c0) = (initial.stiffness_n_per_m, initial.damping_ns_per_m);
+        match plan {
             Plan::Design(d) => Span {
                 stiffness: point(d.stiffness_n_per_m),
                 damping: point(d.equivalent_damping_ns_per_m()),
@@ -195,49 +215,75 @@ impl Span {
                 damping: point(c0),
                 ratio: point(1.0),
             },
-        };
-        let Some(m) = map else { return stages };
-        let axis = |p: Param, scale: f64, stage_span: (f64, f64)| -> (f64, f64) {
-            if p == m.x {
-                hull(&m.x_coefficients, scale)
-            } else if p == m.y {
-                hull(&m.y_coefficients, scale)
-            } else if let Some(v) = m.fixed {
-                point(v * scale)
-            } else {
+        }
+    }
+
+    /// This span of the stages with a map's, each parameter as `axis` says (a map alone:
+    /// the map's span only).
+    pub fn with_map<'a>(
+        self,
+        map_only: bool,
+        axis: impl Fn(Param) -> MapAxis<'a>,
+        initial: &Initial,
+    ) -> Span {
+        let (k0, c0) = (initial.stiffness_n_per_m, initial.damping_ns_per_m);
+        let on = |p: Param, scale: f64, stage_span: (f64, f64)| -> (f64, f64) {
+            match axis(p) {
+                MapAxis::Spans(c) => hull(c, scale),
+                MapAxis::Fixed(v) => point(v * scale),
                 // The stages' choice lies within their span (the initial values without stages).
-                stage_span
+                MapAxis::Stages => stage_span,
             }
         };
         let on_map = Span {
-            stiffness: axis(Param::Stiffness, k0, stages.stiffness),
-            damping: axis(Param::Damping, c0, stages.damping),
-            ratio: axis(Param::Ratio, 1.0, stages.ratio),
+            stiffness: on(Param::Stiffness, k0, self.stiffness),
+            damping: on(Param::Damping, c0, self.damping),
+            ratio: on(Param::Ratio, 1.0, self.ratio),
         };
-        if matches!(plan, Plan::MapOnly { .. }) {
+        if map_only {
             on_map
         } else {
             Span {
-                stiffness: join(stages.stiffness, on_map.stiffness),
-                damping: join(stages.damping, on_map.damping),
-                ratio: join(stages.ratio, on_map.ratio),
+                stiffness: join(self.stiffness, on_map.stiffness),
+                damping: join(self.damping, on_map.damping),
+                ratio: join(self.ratio, on_map.ratio),
             }
         }
     }
+
+    /// The plan's two most extreme designs: stiffest and most damped, at each end of the
+    /// ratio's span.
+    pub fn extremes(&self) -> [Suspension; 2] {
+        let (kmax, cmax) = (self.stiffness.1, self.damping.1);
+        [
+            Suspension::with_ratio(kmax, cmax, self.ratio.1),
+            Suspension::with_ratio(kmax, cmax, self.ratio.0),
+        ]
+    }
+}
+
+fn hull(v: &[f64], scale: f64) -> (f64, f64) {
+    (
+        scale * v.iter().copied().fold(f64::INFINITY, f64::min),
+        scale * v.iter().copied().fold(0.0, f64::max),
+    )
+}
+
+fn join(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0.min(b.0), a.1.max(b.1))
+}
+
+fn point(v: f64) -> (f64, f64) {
+    (v, v)
 }
 
 /// The corners of the plan's parameter space (for the step-size check).
 fn extreme_designs(scenario: &Scenario) -> Vec<RunSpec> {
     let designs = match &scenario.plan {
         Plan::Design(d) if scenario.map.is_none() => vec![*d],
-        plan => {
-            let span = Span::of(plan, scenario.map.as_ref(), &scenario.initial);
-            let (kmax, cmax) = (span.stiffness.1, span.damping.1);
-            vec![
-                Suspension::with_ratio(kmax, cmax, span.ratio.1),
-                Suspension::with_ratio(kmax, cmax, span.ratio.0),
-            ]
-        }
+        plan => Span::of(plan, scenario.map.as_ref(), &scenario.initial)
+            .extremes()
+            .to_vec(),
     };
     designs
         .iter()

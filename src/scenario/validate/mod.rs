@@ -13,6 +13,7 @@ pub(super) mod run;
 pub(super) mod stages;
 pub(super) mod two_axle;
 mod vehicle;
+mod vehicle_plan;
 
 use std::path::Path;
 

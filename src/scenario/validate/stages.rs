@@ -79,7 +79,7 @@ pub fn design_at(key: &str, d: &RawDesign) -> Result<Suspension, Invalid> {
 }
 
 /// The weights of the normalised Index1–3 given in `section`: >= 0, not all 0.
-fn weights(section: &str, w: &RawWeights) -> Result<[f64; 3], Invalid> {
+pub(super) fn weights(section: &str, w: &RawWeights) -> Result<[f64; 3], Invalid> {
     let weights = [
         non_negative(&format!("{section}.weights.index1"), w.index1)?,
         non_negative(&format!("{section}.weights.index2"), w.index2)?,
@@ -95,7 +95,7 @@ fn weights(section: &str, w: &RawWeights) -> Result<[f64; 3], Invalid> {
 }
 
 /// The share of seeds that must meet the limits, > 0 and <= 1 (default 1).
-fn share(key: &str, v: Option<f64>) -> Result<f64, Invalid> {
+pub(super) fn share(key: &str, v: Option<f64>) -> Result<f64, Invalid> {
     let Some(v) = v else { return Ok(1.0) };
     finite(key, v)?;
     if v > 0.0 && v <= 1.0 {

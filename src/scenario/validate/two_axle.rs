@@ -7,7 +7,7 @@ use std::path::Path;
 use super::Invalid;
 use super::corner::{CornerSections, corner_of};
 use super::numbers::{Num, in_m, non_negative, per_mm, positive};
-use super::stages::design_at;
+use super::vehicle_plan;
 use super::{name, road, run};
 use crate::scenario::RoadFiles;
 use crate::scenario::two_axle::raw::{RawAxle, RawAxleLoads, RawLayout, RawVehicleScenario};
@@ -15,7 +15,7 @@ use crate::scenario::two_axle::{VehicleLimits, VehicleScenario};
 use crate::sim::two_axle::{VehicleRun, check_vehicle};
 use crate::units::Speed;
 use crate::vehicle::corner::Corner;
-use crate::vehicle::two_axle::{AxleCorner, AxleDesigns, AxleLoads, Seat, TwoAxle};
+use crate::vehicle::two_axle::{AxleCorner, AxleLoads, Seat, TwoAxle};
 use crate::vehicle::{Axle, PerLoad};
 
 pub fn validate(
@@ -61,30 +61,6 @@ pub fn validate(
             })
         })
         .transpose()?;
-    for (key, given) in [
-        ("matching", raw.matching.is_some()),
-        ("map", raw.map.is_some()),
-        ("initial", raw.initial.is_some()),
-    ] {
-        if given {
-            return Err(Invalid::new(
-                key,
-                format!(
-                    "[{key}] on a two-axle vehicle is not available in this version: give [design.front] and [design.rear], which are evaluated at every speed, seed and load"
-                ),
-            ));
-        }
-    }
-    let Some(d) = raw.design.as_ref() else {
-        return Err(Invalid::new(
-            "design",
-            "missing: a two-axle scenario gives [design.front] and [design.rear]",
-        ));
-    };
-    let designs = AxleDesigns {
-        front: design_at("design.front", &d.front)?,
-        rear: design_at("design.rear", &d.rear)?,
-    };
     let axle = |a: Axle, r: &RawAxle| -> Result<AxleCorner, Invalid> {
         let p = format!("axle.{}.", a.as_str());
         Ok(AxleCorner {
@@ -124,6 +100,7 @@ pub fn validate(
             format!("{} is not allowed: expected {}", e.value, e.allowed),
         )
     })?;
+    let planned = vehicle_plan::plan(&raw, &vehicle)?;
     for a in Axle::ALL {
         let r = match a {
             Axle::Front => &raw.axle.front,
@@ -137,12 +114,13 @@ pub fn validate(
             spring: r.spring.as_ref(),
         };
         let cv = vehicle.corner_vehicle(a);
-        let k = designs.get(a).stiffness_n_per_m;
+        // The softest spring this axle is run with over the whole plan.
+        let k_min = vehicle_plan::axle_span(&planned, a).stiffness.0;
         let corner = corner_of(
             &format!("axle.{}.", a.as_str()),
             &sections,
             cv.sprung_mass_full_kg,
-            k,
+            k_min,
         )?;
         match a {
             Axle::Front => vehicle.front.corner = corner,
@@ -190,18 +168,12 @@ pub fn validate(
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s)?;
-    let runs = raw.run.speeds_kmh.len() as u64 * raw.run.seeds.len() as u64 * 2;
-    if runs > raw.run.max_runs {
-        return Err(Invalid::new(
-            "run.max_runs",
-            format!(
-                "the plan has {runs} runs (speeds × seeds × 2 loads), more than max_runs = {}",
-                raw.run.max_runs
-            ),
-        ));
-    }
-    // The step must resolve each run's fastest mode, at every speed.
-    let runs = crate::vehicle::Load::BOTH.map(|load| VehicleRun { designs, load });
+    // The step must resolve each run's fastest mode, at every speed, over the plan's most
+    // extreme designs.
+    let runs: Vec<VehicleRun> = vehicle_plan::extreme_designs(&planned)
+        .into_iter()
+        .flat_map(|designs| crate::vehicle::Load::BOTH.map(|load| VehicleRun { designs, load }))
+        .collect();
     for (i, &v) in raw.run.speeds_kmh.iter().enumerate() {
         let cfg = crate::sim::SimConfig {
             duration_s: road.durations_s[i],
@@ -210,12 +182,18 @@ pub fn validate(
         check_vehicle(&vehicle, &runs, Speed::from_kmh(v).m_s(), &cfg)
             .map_err(|e| Invalid::new("run.dt_s", e.to_string()))?;
     }
-    Ok(VehicleScenario {
+    let scenario = VehicleScenario {
         name,
         description: raw.description.clone(),
         source_text: text.to_owned(),
         vehicle,
-        designs,
+        designs: planned.designs,
+        plan: planned.plan,
+        initial: planned.initial,
+        map: planned.map,
+        objective: planned.objective,
+        weights: planned.weights,
+        feasible_share: planned.feasible_share,
         limits,
         road: road.road,
         road_summary: road.summary,
@@ -223,7 +201,18 @@ pub fn validate(
         durations_s: road.durations_s,
         seeds: raw.run.seeds.clone(),
         sim,
-    })
+    };
+    let runs = scenario.total_runs();
+    if runs > raw.run.max_runs {
+        return Err(Invalid::new(
+            "run.max_runs",
+            format!(
+                "the plan has {runs} runs (designs × speeds × seeds × 2 loads, the design it ends with included), more than max_runs = {}",
+                raw.run.max_runs
+            ),
+        ));
+    }
+    Ok(scenario)
 }
 
 fn loads(key: &str, l: &RawAxleLoads) -> Result<AxleLoads, Invalid> {

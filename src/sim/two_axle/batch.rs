@@ -22,9 +22,13 @@ use crate::road::RoadStep;
 use crate::vehicle::Axle;
 use crate::vehicle::two_axle::TwoAxle;
 
-/// The vehicle's own running sums: pitch acceleration, seat travel.
+/// The vehicle's own running sums: pitch acceleration, the body's vertical acceleration at
+/// the whole sprung mass's centre of gravity, seat travel.
 #[derive(Default)]
 pub(super) struct VehicleAcc {
+    /// The centre of gravity of the whole sprung mass from the front axle, per lane, m.
+    cg_x: L,
+    heave2: L,
     pitch2: L,
     pitch_peak: L,
     seat2: L,
@@ -176,6 +180,7 @@ impl VehicleBatch {
                 seat_acc: fresh_acc(),
                 floor_acc: fresh_acc(),
                 vacc: VehicleAcc {
+                    cg_x: per_lane(&|r| body(r).cg_from_front_axle_m),
                     travel_peak: [0.0; LANES],
                     pitch_peak: [0.0; LANES],
                     ..Default::default()
@@ -262,12 +267,14 @@ impl VehicleBatch {
                     rear: rear[i],
                     rms_pitch_acceleration_rad_s2: (v.pitch2[i] / nf).sqrt(),
                     peak_pitch_acceleration_rad_s2: v.pitch_peak[i],
+                    rms_cg_acceleration_m_s2: (v.heave2[i] / nf).sqrt(),
                     seat,
                     diverged: false,
                 };
                 let finite = [
                     out.rms_pitch_acceleration_rad_s2,
                     out.peak_pitch_acceleration_rad_s2,
+                    out.rms_cg_acceleration_m_s2,
                 ]
                 .into_iter()
                 .chain(seat.iter().flat_map(|s| {
@@ -292,9 +299,23 @@ impl VehicleBatch {
     }
 }
 
-/// The vehicle's statistics over one block: pitch and seat acceleration, seat travel.
+/// The vehicle's statistics over one block: pitch and seat acceleration, seat travel, and
+/// the body's acceleration at the centre of gravity (from the front axle's body point,
+/// `a_cg = a_front − x_cg·θ''`).
 #[inline(always)]
-fn accumulate_vehicle_impl<const N: usize>(a: &mut VehicleAcc, signals: &[Signals], lo: usize) {
+fn accumulate_vehicle_impl<const N: usize>(
+    a: &mut VehicleAcc,
+    signals: &[Signals],
+    front: &[Signals],
+    lo: usize,
+) {
+    let cg_x = V::<N>::of(&a.cg_x, lo);
+    let mut h2 = V::<N>::of(&a.heave2, lo);
+    for (step, f) in signals.iter().zip(front) {
+        let a_cg = (-cg_x).madd(V::signal(step, SIG_PITCH, lo), V::signal(f, SIG_ACC, lo));
+        h2 = a_cg.madd(a_cg, h2);
+    }
+    h2.put(&mut a.heave2, lo);
     let (mut p2, mut pp, mut s2, mut t2, mut tp) = (
         V::<N>::of(&a.pitch2, lo),
         V::of(&a.pitch_peak, lo),
@@ -372,7 +393,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool>(
             weigh_impl::<N, true, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
             weigh_impl::<N, true, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);
         }
-        accumulate_vehicle_impl::<N>(&mut st.vacc, sigv, lo);
+        accumulate_vehicle_impl::<N>(&mut st.vacc, sigv, &b.sig[0][..n], lo);
     } else if SEAT {
         weigh_impl::<N, false, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
         weigh_impl::<N, false, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);

@@ -58,6 +58,9 @@ pub struct VehicleStats {
     /// RMS and peak |·| pitch acceleration, rad/s².
     pub rms_pitch_acceleration_rad_s2: f64,
     pub peak_pitch_acceleration_rad_s2: f64,
+    /// RMS vertical acceleration of the body at the whole sprung mass's centre of gravity,
+    /// m/s² (the objective's comfort with `objective = "body"`).
+    pub rms_cg_acceleration_m_s2: f64,
     /// `None` without a seat.
     pub seat: Option<SeatStats>,
     /// True when the run blew up (either axle, the pitch or the seat): the statistics are

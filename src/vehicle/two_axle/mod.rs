@@ -74,6 +74,19 @@ impl AxleDesigns {
             Axle::Rear => &self.rear,
         }
     }
+
+    pub fn get_mut(&mut self, axle: Axle) -> &mut Suspension {
+        match axle {
+            Axle::Front => &mut self.front,
+            Axle::Rear => &mut self.rear,
+        }
+    }
+
+    /// These designs with `axle`'s replaced by `s`.
+    pub fn with(mut self, axle: Axle, s: Suspension) -> Self {
+        *self.get_mut(axle) = s;
+        self
+    }
 }
 
 /// The sprung mass at one load: the whole (seat included, as weighed) and the body alone.

@@ -1,10 +1,11 @@
 //! A two-axle design evaluated (docs/model.md §10.5): the design of both axles run at every
 //! speed, seed and load, each run's axles judged by the quarter car's limits with that axle's
 //! travel, the seat by its cap, and the frequency domain of each load (modes, Olley's figures,
-//! stationary RMS by quadrature). The one place the two-axle result is decided.
+//! stationary RMS by quadrature). The one place a two-axle cell is built and judged.
 
 use rayon::prelude::*;
 
+use super::VehicleLimit;
 use crate::method::indexes::Indexes;
 use crate::method::outcome::Cell;
 use crate::method::plan::SELECTED_TRACES_MAX_SEEDS;
@@ -15,106 +16,9 @@ use crate::sim::two_axle::{
 };
 use crate::units::Speed;
 use crate::vehicle::two_axle::{
-    Body, PitchPlane, StationaryVehicle, VehicleMode, stationary_vehicle_on,
+    AxleDesigns, Body, PitchPlane, StationaryVehicle, VehicleMode, stationary_vehicle_on,
 };
 use crate::vehicle::{Axle, Load, PerLoad, partial_damping_ratio, partial_frequency_hz};
-
-/// A requirement of the two-axle vehicle: the quarter car's limits per axle, and the seat.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "snake_case", tag = "limit", content = "axle")]
-pub enum VehicleLimit {
-    /// Index4 < 0 on the axle: it must not top out when empty.
-    TopOut(Axle),
-    /// Index5 > −travel of the axle: it must not reach its bump stop when full.
-    BumpStop(Axle),
-    /// The axle's Index3 below `limits.tire_load_coefficient`.
-    TireLoad(Axle),
-    /// The axle's peak bump-stop force, either load, below `limits.bump_stop_force_n`.
-    BumpStopForce(Axle),
-    /// The axle's time off the ground, either load, below `limits.time_off_ground_s`.
-    TimeOffGround(Axle),
-    /// The seat's a_w, empty and full, below `limits.seat_weighted_rms_m_s2`.
-    SeatComfort,
-}
-
-impl VehicleLimit {
-    /// In words, naming the axle: `Index5 > -travel (bump stop, rear, full)`.
-    pub fn describe(self) -> String {
-        match self {
-            VehicleLimit::TopOut(a) => format!("Index4 < 0 (tops out, {}, empty)", a.as_str()),
-            VehicleLimit::BumpStop(a) => {
-                format!("Index5 > -travel (bump stop, {}, full)", a.as_str())
-            }
-            VehicleLimit::TireLoad(a) => format!("Index3 < tire load cap ({})", a.as_str()),
-            VehicleLimit::BumpStopForce(a) => {
-                format!("peak bump-stop force < cap ({}, either load)", a.as_str())
-            }
-            VehicleLimit::TimeOffGround(a) => {
-                format!("time off the ground < cap ({}, either load)", a.as_str())
-            }
-            VehicleLimit::SeatComfort => "seat a_w < cap (either load)".into(),
-        }
-    }
-
-    /// The limits a scenario checks, in margin order.
-    pub fn of(s: &VehicleScenario) -> Vec<VehicleLimit> {
-        let mut out = Vec::new();
-        for a in Axle::ALL {
-            out.push(VehicleLimit::TopOut(a));
-            out.push(VehicleLimit::BumpStop(a));
-            if s.limits.tire_load_cap.is_some() {
-                out.push(VehicleLimit::TireLoad(a));
-            }
-            if s.limits.bump_stop_force_cap.is_some()
-                && s.vehicle.axle(a).corner.bump_stop.is_some()
-            {
-                out.push(VehicleLimit::BumpStopForce(a));
-            }
-            if s.limits.time_off_ground_cap.is_some() {
-                out.push(VehicleLimit::TimeOffGround(a));
-            }
-        }
-        if s.limits.seat_weighted_rms_m_s2.is_some() {
-            out.push(VehicleLimit::SeatComfort);
-        }
-        out
-    }
-
-    /// The normalised margin of a cell (> 0: met).
-    fn margin(self, s: &VehicleScenario, c: &VehicleCell) -> f64 {
-        if c.diverged {
-            return f64::NEG_INFINITY;
-        }
-        let worst = |a: Axle, f: fn(&crate::sim::RunStats) -> f64| {
-            let cell = c.axle(a);
-            f(&cell.empty).max(f(&cell.full))
-        };
-        match self {
-            VehicleLimit::TopOut(a) => -c.axle(a).indexes.index4 / s.vehicle.axle(a).travel_m,
-            VehicleLimit::BumpStop(a) => {
-                let t = s.vehicle.axle(a).travel_m;
-                (c.axle(a).indexes.index5 + t) / t
-            }
-            VehicleLimit::TireLoad(a) => {
-                let cap = s.limits.tire_load_cap.unwrap_or(f64::INFINITY);
-                (cap - c.axle(a).indexes.index3) / cap
-            }
-            VehicleLimit::BumpStopForce(a) => {
-                let cap = s.limits.bump_stop_force_cap.unwrap_or(f64::INFINITY);
-                (cap - worst(a, |r| r.peak_bump_stop_force_n.unwrap_or(0.0))) / cap
-            }
-            VehicleLimit::TimeOffGround(a) => {
-                let cap = s.limits.time_off_ground_cap.unwrap_or(f64::INFINITY);
-                (cap - worst(a, |r| r.time_off_ground_s)) / cap
-            }
-            VehicleLimit::SeatComfort => {
-                let cap = s.limits.seat_weighted_rms_m_s2.unwrap_or(f64::INFINITY);
-                let aw = Load::BOTH.map(|l| c.stats[l].seat.map_or(0.0, |x| x.weighted_rms_m_s2));
-                (cap - aw[0].max(aw[1])) / cap
-            }
-        }
-    }
-}
 
 /// The design at one speed and seed: both loads' runs, each axle as a quarter car's cell.
 #[derive(Debug, Clone, PartialEq)]
@@ -168,14 +72,26 @@ pub struct VehicleOutcome {
     pub loads: [LoadFigures; 2],
 }
 
-/// The linear figures of the design at `load`.
+/// The linear figures of the scenario's design at `load`, the stationary RMS at each speed
+/// included.
 pub fn figures(s: &VehicleScenario, load: Load) -> LoadFigures {
-    let plane = PitchPlane::new(&s.vehicle, &s.designs, load);
+    figures_of(s, &s.designs, load, true)
+}
+
+/// The linear figures of `designs` at `load`; the stationary RMS by quadrature (the costly
+/// part) only with `stationary`.
+pub fn figures_of(
+    s: &VehicleScenario,
+    designs: &AxleDesigns,
+    load: Load,
+    stationary: bool,
+) -> LoadFigures {
+    let plane = PitchPlane::new(&s.vehicle, designs, load);
     let body = s.vehicle.body(load);
     let partial = Axle::ALL.map(|a| {
         let cv = s.vehicle.corner_vehicle(a);
         let ms = cv.sprung_mass_kg(load);
-        let d = s.designs.get(a);
+        let d = designs.get(a);
         let k = cv.stiffness_at(d.stiffness_n_per_m, load);
         (
             partial_frequency_hz(k, ms),
@@ -191,20 +107,37 @@ pub fn figures(s: &VehicleScenario, load: Load) -> LoadFigures {
         frequency_ratio: partial[1].0 / partial[0].0,
         modes: plane.modes(),
         // Each speed's quadrature on its own thread (the same values in the same order).
-        stationary: s
-            .speeds_kmh
-            .par_iter()
-            .map(|&v| {
-                let v = Speed::from_kmh(v).m_s();
-                stationary_vehicle_on(
-                    &s.road,
-                    &plane,
-                    s.vehicle.delay_s(v),
-                    v,
-                    &wk_magnitude_analog,
-                )
-            })
-            .collect(),
+        stationary: if stationary {
+            s.speeds_kmh
+                .par_iter()
+                .map(|&v| {
+                    let v = Speed::from_kmh(v).m_s();
+                    stationary_vehicle_on(
+                        &s.road,
+                        &plane,
+                        s.vehicle.delay_s(v),
+                        v,
+                        &wk_magnitude_analog,
+                    )
+                })
+                .collect()
+        } else {
+            vec![]
+        },
+    }
+}
+
+impl LoadFigures {
+    /// The bounce and pitch modes' frequencies, Hz (`None` where the mode is overdamped or
+    /// absent).
+    pub fn bounce_pitch_hz(&self) -> [Option<f64>; 2] {
+        use crate::vehicle::two_axle::ModeLabel;
+        [ModeLabel::Bounce, ModeLabel::Pitch].map(|l| {
+            self.modes
+                .iter()
+                .find(|m| m.label == l && !m.overdamped)
+                .map(|m| m.frequency_hz)
+        })
     }
 }
 
@@ -242,6 +175,90 @@ fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> boo
     o.all_seeds || s.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || seed_index == 0
 }
 
+/// A cell from both loads' statistics, not yet judged.
+pub fn cell_of(speed_kmh: f64, seed: u64, stats: PerLoad<VehicleStats>) -> VehicleCell {
+    let diverged = stats.empty.diverged || stats.full.diverged;
+    let axles = Axle::ALL.map(|a| {
+        let (e, f) = (*stats.empty.axle(a), *stats.full.axle(a));
+        Cell {
+            axle: Some(a),
+            ..Cell::with_indexes(speed_kmh, seed, e, f, Indexes::new(&e, &f), diverged)
+        }
+    });
+    VehicleCell {
+        speed_kmh,
+        seed,
+        diverged,
+        stats,
+        axles,
+        margins: Vec::new(),
+        feasible: false,
+    }
+}
+
+/// Judges a cell: its margin to each of `limits` and its verdict, on the vehicle and on each
+/// axle's cell.
+pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) {
+    c.margins = limits.iter().map(|l| l.margin(s, c)).collect();
+    c.feasible = c.margins.iter().all(|m| *m > 0.0);
+    for a in 0..2 {
+        c.axles[a].margins = c.margins.clone();
+        c.axles[a].feasible = c.feasible;
+    }
+}
+
+/// Simulates each of `designs` at every speed, seed and load on the current rayon pool, each
+/// road's runs in batches of [`crate::sim::LANES`]: per design, its cells (speed-major, then
+/// seed), not yet judged. `progress` is told the runs done so far, `done` counting them.
+pub fn simulate(
+    s: &VehicleScenario,
+    designs: &[AxleDesigns],
+    progress: &(dyn Fn(u64) + Sync),
+    done: &std::sync::atomic::AtomicU64,
+) -> Vec<Vec<VehicleCell>> {
+    let runs: Vec<VehicleRun> = designs
+        .iter()
+        .flat_map(|&designs| Load::BOTH.map(|load| VehicleRun { designs, load }))
+        .collect();
+    // Batches of equal size: 42 runs make three of 14 rather than 16, 16 and 10.
+    let batches = runs.len().div_ceil(crate::sim::LANES).max(1);
+    // An even size keeps both runs of a design in one batch.
+    let per = runs.len().div_ceil(batches).div_ceil(2).max(1) * 2;
+    let chunks: Vec<&[VehicleRun]> = runs.chunks(per).collect();
+    let (n_seeds, n_chunks) = (s.seeds.len(), chunks.len());
+    let items: Vec<(usize, usize, usize)> = (0..s.speeds_kmh.len())
+        .flat_map(|i| (0..n_seeds).flat_map(move |j| (0..n_chunks).map(move |c| (i, j, c))))
+        .collect();
+    let stats: Vec<Vec<VehicleStats>> = items
+        .par_iter()
+        .map(|&(i, j, c)| {
+            let v = Speed::from_kmh(s.speeds_kmh[i]).m_s();
+            let out = VehicleSim::new(&s.vehicle, chunks[c], &s.sim_at(i))
+                .road(&s.road, v, s.seeds[j])
+                .stats();
+            let n = chunks[c].len() as u64;
+            progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
+            out
+        })
+        .collect();
+    (0..designs.len())
+        .map(|p| {
+            let (c, at) = ((2 * p) / per, (2 * p) % per);
+            (0..s.speeds_kmh.len())
+                .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let st = &stats[(i * n_seeds + j) * n_chunks + c];
+                    cell_of(
+                        s.speeds_kmh[i],
+                        s.seeds[j],
+                        PerLoad::new(st[at], st[at + 1]),
+                    )
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Runs the design at every speed, seed and load (on the current rayon pool), and decides
 /// the result; with `trace`, the time series of the cells it keeps, speed-major then seed,
 /// beside it (the statistics are the same bits). `progress` is told the runs done so far.
@@ -249,6 +266,16 @@ pub fn evaluate(
     s: &VehicleScenario,
     progress: &(dyn Fn(u64) + Sync),
     trace: Option<TraceOptions>,
+) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
+    evaluate_from(s, progress, trace, &std::sync::atomic::AtomicU64::new(0))
+}
+
+/// [`evaluate`], counting its runs on from `done`.
+pub fn evaluate_from(
+    s: &VehicleScenario,
+    progress: &(dyn Fn(u64) + Sync),
+    trace: Option<TraceOptions>,
+    done: &std::sync::atomic::AtomicU64,
 ) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
     check(s)?;
     let items: Vec<(usize, usize, u64)> = (0..s.speeds_kmh.len())
@@ -263,7 +290,6 @@ pub fn evaluate(
         designs: s.designs,
         load,
     });
-    let done = std::sync::atomic::AtomicU64::new(0);
     let limits = VehicleLimit::of(s);
     let evaluated: Vec<(VehicleCell, Option<CellTraces>)> = items
         .par_iter()
@@ -291,43 +317,17 @@ pub fn evaluate(
             };
             let n = done.fetch_add(2, std::sync::atomic::Ordering::Relaxed) + 2;
             progress(n);
-            let stats = PerLoad::new(stats[0], stats[1]);
-            let axles = Axle::ALL.map(|a| {
-                let (e, f) = (*stats.empty.axle(a), *stats.full.axle(a));
-                Cell {
-                    axle: Some(a),
-                    ..Cell::with_indexes(
-                        speed_kmh,
-                        seed,
-                        e,
-                        f,
-                        Indexes::new(&e, &f),
-                        stats.empty.diverged || stats.full.diverged,
-                    )
-                }
-            });
-            let cell = VehicleCell {
-                speed_kmh,
-                seed,
-                diverged: stats.empty.diverged || stats.full.diverged,
-                stats,
-                axles,
-                margins: Vec::new(),
-                feasible: false,
-            };
-            (cell, traces)
+            (
+                cell_of(speed_kmh, seed, PerLoad::new(stats[0], stats[1])),
+                traces,
+            )
         })
         .collect();
     let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
     let mut binding: Option<(VehicleLimit, f64, u64, f64)> = None;
     for c in &mut cells {
-        c.margins = limits.iter().map(|l| l.margin(s, c)).collect();
-        c.feasible = c.margins.iter().all(|m| *m > 0.0);
-        for a in 0..2 {
-            c.axles[a].margins = c.margins.clone();
-            c.axles[a].feasible = c.feasible;
-        }
+        judge(s, &limits, c);
         for (l, m) in limits.iter().zip(&c.margins) {
             if binding.is_none_or(|b| *m < b.3) {
                 binding = Some((*l, c.speed_kmh, c.seed, *m));

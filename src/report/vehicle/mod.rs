@@ -7,6 +7,11 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+mod stages;
+
+pub use stages::{InitialView, MatchingView, StageView};
+
+use crate::method::vehicle::matching::VehicleMatched;
 use crate::method::vehicle::{LoadFigures, VehicleOutcome};
 use crate::scenario::two_axle::VehicleScenario;
 use crate::sim::comfort::comfort_band;
@@ -50,6 +55,12 @@ pub struct VehicleReport {
     pub road: String,
     pub speeds_kmh: Vec<f64>,
     pub seeds: Vec<u64>,
+    /// Each axle's initial selection (`initial.front`, `initial.rear`), with stages or a map.
+    pub initial: Option<InitialView>,
+    /// The stages: each sweep with its stage and axle (`matching.stages[i]`; also `stages`).
+    pub matching: Option<MatchingView>,
+    pub stages: Vec<StageView>,
+    /// The design evaluated: as given, or the one the stages end with.
     pub design: DesignView,
     pub loads: Vec<LoadFigures>,
     pub axles: Vec<AxleRow>,
@@ -81,8 +92,14 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
-/// The report's view, built once.
-pub fn build(s: &VehicleScenario, o: &VehicleOutcome) -> VehicleReport {
+/// The report's view, built once: `s` with the design `o` evaluated (the stages' choice
+/// after `matched`).
+pub fn build(
+    s: &VehicleScenario,
+    o: &VehicleOutcome,
+    matched: Option<&VehicleMatched>,
+) -> VehicleReport {
+    let matching = matched.map(|m| stages::matching(s, m));
     let design = |a: Axle| {
         let d = s.designs.get(a);
         [
@@ -156,6 +173,9 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome) -> VehicleReport {
         road: s.road.name().to_string(),
         speeds_kmh: s.speeds_kmh.clone(),
         seeds: s.seeds.clone(),
+        initial: stages::initial(s),
+        stages: matching.as_ref().map_or(vec![], |m| m.stages.clone()),
+        matching,
         design: DesignView {
             front: design(Axle::Front),
             rear: design(Axle::Rear),
@@ -241,6 +261,85 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         "\nroad {}, speeds {:?} km/h, seeds {:?}, wheelbase {} m",
         r.road, r.speeds_kmh, r.seeds, r.wheelbase_m
     );
+    if let Some(i) = &r.initial {
+        h(
+            &mut o,
+            "Initial selection (per corner, from each axle's full-load sprung mass)",
+        );
+        let row = |a: &str, x: &stages::InitialAxle| {
+            vec![
+                a.to_string(),
+                format!("{:.0}", x.sprung_mass_full_kg),
+                format!("{:.3}", x.frequency_hz),
+                format!("{:.4}", x.damping_ratio),
+                format!("{:.1}", x.stiffness_n_per_mm),
+                format!("{:.2}", x.damping_ns_per_mm),
+            ]
+        };
+        table(
+            &mut o,
+            &["axle", "ms full kg", "f Hz", "zeta", "k0 N/mm", "c0 N·s/mm"],
+            &[row("front", &i.front), row("rear", &i.rear)],
+        );
+    }
+    if let Some(m) = &r.matching {
+        h(
+            &mut o,
+            &format!(
+                "Stages (comfort: {}; weights {:?}; each sweep on the axle named, the other at its current design)",
+                m.objective, m.weights
+            ),
+        );
+        let rows: Vec<Vec<String>> = m
+            .stages
+            .iter()
+            .map(|st| {
+                let f = &st.figures;
+                let hz = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
+                vec![
+                    st.stage.to_string(),
+                    st.axle.as_str().to_string(),
+                    format!("{:.2}", st.start_value),
+                    format!(
+                        "{:.2}{}",
+                        st.chosen_value,
+                        if st.any_feasible {
+                            ""
+                        } else {
+                            " (none feasible)"
+                        }
+                    ),
+                    stages::describe_ranges(&st.ranges),
+                    format!("{:.3}", f.frequency_ratio[1]),
+                    format!("{} / {}", hz(f.bounce_hz[1]), hz(f.pitch_hz[1])),
+                    format!("{:.2}", f.dynamic_index[1]),
+                ]
+            })
+            .collect();
+        table(
+            &mut o,
+            &[
+                "stage",
+                "axle",
+                "start",
+                "chosen",
+                "feasible range [limit at each edge]",
+                "rear/front f (full)",
+                "bounce / pitch Hz (full)",
+                "DI (full)",
+            ],
+            &rows,
+        );
+        for st in m.stages.iter().filter(|st| !st.any_feasible) {
+            let _ = writeln!(
+                o,
+                "{}, {}: no point is feasible; the least violating is chosen ({})",
+                st.stage,
+                st.axle.as_str(),
+                st.binding.as_deref().unwrap_or("no limit")
+            );
+        }
+    }
     h(&mut o, "Design (per corner)");
     let d = |x: &[f64; 4]| {
         vec![

@@ -1,0 +1,334 @@
+//! The graphical matching on two axles (docs/model.md §10.7): stiffness, then damping, then
+//! ratio, each stage sweeping its parameter on each axle in the order of `[matching] axles`
+//! with the other axle at its current design, judged on the whole vehicle (both axles'
+//! limits, the seat's cap), the comfort the seat's (or the body's) and the road holding both
+//! axles'. Six sweeps, each a stage of the result; each starts from the one before's choice.
+//!
+//! The rules that decide a sweep (the share of seeds, the choice, the feasible ranges and
+//! the limit at each edge) are the quarter car's own ([`crate::method::outcome`]); this
+//! module gives them the vehicle's points.
+
+use std::sync::atomic::AtomicU64;
+
+use super::{LoadFigures, VehicleCell, VehicleLimit, figures_of, judge, simulate};
+use crate::method::outcome::{
+    EdgeSpread, Range, Swept, decide, normalised_parts, seeds_needed_of, verdict, weighted,
+};
+use crate::method::plan::{Role, Stage};
+use crate::scenario::two_axle::{Objective, VehicleMatching, VehiclePlan, VehicleScenario};
+use crate::vehicle::two_axle::AxleDesigns;
+use crate::vehicle::{Axle, AxleParam, Load, Suspension};
+
+/// One design of a sweep (or a map), with its cells and verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehiclePoint {
+    pub index: usize,
+    /// The coefficient as given in the file (a, b or r; a map's x).
+    pub coefficient: f64,
+    /// A map's y coefficient.
+    pub y_coefficient: Option<f64>,
+    /// The swept parameter's value in its unit (a map's x).
+    pub value: f64,
+    pub designs: AxleDesigns,
+    /// Speed-major, then seed.
+    pub cells: Vec<VehicleCell>,
+    /// Feasible under the share rule at every speed.
+    pub feasible: bool,
+    pub feasible_per_seed: Vec<bool>,
+    pub share: f64,
+    /// Comfort empty, comfort full and road holding, each normalised by the sweep's start
+    /// point and averaged over the cells.
+    pub normalised: [f64; 3],
+    pub margins: Vec<(VehicleLimit, f64)>,
+    /// The weighted sum of `normalised`'s parts (lower is better).
+    pub objective: f64,
+    /// The linear vehicle empty and full (no stationary RMS).
+    pub figures: [LoadFigures; 2],
+}
+
+impl Swept for VehiclePoint {
+    type Limit = VehicleLimit;
+    fn feasible(&self) -> bool {
+        self.feasible
+    }
+    fn feasible_per_seed(&self) -> &[bool] {
+        &self.feasible_per_seed
+    }
+    fn objective(&self) -> f64 {
+        self.objective
+    }
+    fn margins(&self) -> &[(VehicleLimit, f64)] {
+        &self.margins
+    }
+    fn n_cells(&self) -> usize {
+        self.cells.len()
+    }
+    fn cell_margin(&self, ci: usize, li: usize) -> f64 {
+        self.cells[ci].margins[li]
+    }
+}
+
+impl VehiclePoint {
+    /// The comfort part of the objective: the mean of normalised comfort empty and full.
+    pub fn comfort(&self) -> f64 {
+        0.5 * (self.normalised[0] + self.normalised[1])
+    }
+
+    /// The road-holding part: both axles' normalised Index3, averaged.
+    pub fn road_holding(&self) -> f64 {
+        self.normalised[2]
+    }
+}
+
+/// One finished sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleStage {
+    pub stage: Stage,
+    /// The parameter swept (a map: the one along x).
+    pub param: AxleParam,
+    pub points: Vec<VehiclePoint>,
+    /// The reference point (coefficient nearest 1: the design carried in).
+    pub start: usize,
+    pub chosen: usize,
+    pub any_feasible: bool,
+    pub ranges: Vec<Range<VehicleLimit>>,
+    pub ranges_per_seed: Vec<(u64, Vec<Range<VehicleLimit>>)>,
+    /// With nothing feasible: the limit binding at the least violating point.
+    pub binding: Option<VehicleLimit>,
+    pub edge_spread: Vec<EdgeSpread>,
+}
+
+impl VehicleStage {
+    /// The axle the sweep varies.
+    pub fn axle(&self) -> Axle {
+        self.param.axle
+    }
+
+    pub fn chosen_point(&self) -> &VehiclePoint {
+        &self.points[self.chosen]
+    }
+
+    pub fn start_point(&self) -> &VehiclePoint {
+        &self.points[self.start]
+    }
+
+    pub fn role(&self, p: usize) -> Role {
+        Role::of(p == self.start, p == self.chosen)
+    }
+
+    /// `stiffness, rear`: the stage and the axle it sweeps.
+    pub fn title(&self) -> String {
+        format!("{}, {}", self.stage.as_str(), self.axle().as_str())
+    }
+}
+
+/// The stages' result: the six sweeps and the design they end with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleMatched {
+    pub stages: Vec<VehicleStage>,
+    pub designs: AxleDesigns,
+}
+
+/// The grid of `stage` on `axle` around the current designs: each point's coefficient and
+/// designs (the other axle as it is), and the start point (the coefficient nearest 1).
+pub fn sweep_points(
+    m: &VehicleMatching,
+    stage: Stage,
+    axle: Axle,
+    current: &AxleDesigns,
+) -> (Vec<(f64, AxleDesigns)>, usize) {
+    let d = current.get(axle);
+    let (k, c, r) = (
+        d.stiffness_n_per_m,
+        d.equivalent_damping_ns_per_m(),
+        d.ratio(),
+    );
+    let (coefficients, design): (&[f64], &dyn Fn(f64) -> Suspension) = match stage {
+        Stage::Stiffness => (&m.stiffness_coefficients, &|a| Suspension {
+            stiffness_n_per_m: k * a,
+            ..*d
+        }),
+        Stage::Damping => (&m.damping_coefficients, &|b| {
+            Suspension::with_ratio(k, c * b, r)
+        }),
+        Stage::Ratio => (&m.ratios, &|x| Suspension::with_ratio(k, c, x)),
+        Stage::Design | Stage::Map => unreachable!("the matching sweeps its three stages"),
+    };
+    let points = coefficients
+        .iter()
+        .map(|&x| (x, current.with(axle, design(x))))
+        .collect();
+    (points, nearest(coefficients, 1.0))
+}
+
+/// The index of the value nearest `target`.
+pub fn nearest(values: &[f64], target: f64) -> usize {
+    (0..values.len())
+        .min_by(|&a, &b| {
+            (values[a] - target)
+                .abs()
+                .total_cmp(&(values[b] - target).abs())
+        })
+        .unwrap_or(0)
+}
+
+/// One cell's comfort empty and full, and each axle's Index3, as the objective counts them.
+fn objective_terms(o: Objective, c: &VehicleCell) -> [f64; 4] {
+    let comfort = |l: Load| {
+        let st = &c.stats[l];
+        match o {
+            Objective::Seat => st.seat.map_or(0.0, |x| x.weighted_rms_m_s2),
+            Objective::Body => st.rms_cg_acceleration_m_s2,
+        }
+    };
+    [
+        comfort(Load::Empty),
+        comfort(Load::Full),
+        c.axle(Axle::Front).indexes.index3,
+        c.axle(Axle::Rear).indexes.index3,
+    ]
+}
+
+/// A cell's parts of the objective against the same road's cell of the reference point:
+/// comfort empty, comfort full, and the mean of both axles' road holding, each normalised.
+pub fn parts(o: Objective, c: &VehicleCell, reference: &VehicleCell) -> [f64; 3] {
+    let n = normalised_parts(objective_terms(o, c), objective_terms(o, reference));
+    [n[0], n[1], 0.5 * (n[2] + n[3])]
+}
+
+/// Judges the points of a sweep (or a map) and decides it: every cell's margins, each point's
+/// verdict under the share rule, its objective against the point `start`, its figures, and
+/// the sweep's choice and ranges over `values` (the swept value of each point).
+pub fn analyse(
+    s: &VehicleScenario,
+    stage: Stage,
+    param: AxleParam,
+    mut points: Vec<VehiclePoint>,
+    start: usize,
+    values: &[f64],
+) -> VehicleStage {
+    let limits = VehicleLimit::of(s);
+    let n_seeds = s.seeds.len();
+    let need = seeds_needed_of(s.feasible_share, n_seeds);
+    for p in &mut points {
+        for c in &mut p.cells {
+            judge(s, &limits, c);
+        }
+    }
+    let reference: Vec<VehicleCell> = points[start].cells.clone();
+    let wsum: f64 = s.weights.iter().sum();
+    for p in &mut points {
+        let (mut objective, mut normalised, mut n) = (0.0, [0.0; 3], 0.0);
+        for (c, r) in p.cells.iter().zip(&reference) {
+            if c.diverged {
+                continue;
+            }
+            let part = parts(s.objective, c, r);
+            objective += weighted(part, s.weights, wsum);
+            for (v, x) in normalised.iter_mut().zip(part) {
+                *v += x;
+            }
+            n += 1.0;
+        }
+        let v = verdict(
+            &limits,
+            p.cells.iter().map(|c| (c.margins.as_slice(), c.feasible)),
+            n_seeds,
+            need,
+        );
+        p.feasible = v.feasible;
+        p.feasible_per_seed = v.per_seed;
+        p.share = v.share;
+        p.margins = v.margins;
+        (p.objective, p.normalised) = if n > 0.0 {
+            (objective / n, normalised.map(|x| x / n))
+        } else {
+            (f64::INFINITY, [f64::INFINITY; 3])
+        };
+    }
+    let d = decide(&points, values, &s.seeds);
+    VehicleStage {
+        stage,
+        param,
+        points,
+        start,
+        chosen: d.chosen,
+        any_feasible: d.any_feasible,
+        ranges: d.ranges,
+        ranges_per_seed: d.ranges_per_seed,
+        binding: d.binding,
+        edge_spread: d.edge_spread,
+    }
+}
+
+/// Simulates `designs` (each with its coefficient, and a map's y coefficient) into points
+/// not yet judged, each with its figures; `value` gives a design's swept value.
+pub fn points_of(
+    s: &VehicleScenario,
+    designs: &[(f64, Option<f64>, AxleDesigns)],
+    value: impl Fn(&AxleDesigns) -> f64,
+    progress: &(dyn Fn(u64) + Sync),
+    done: &AtomicU64,
+) -> Vec<VehiclePoint> {
+    use rayon::prelude::*;
+    let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
+    let cells = simulate(s, &only, progress, done);
+    let figures: Vec<[LoadFigures; 2]> = only
+        .par_iter()
+        .map(|d| Load::BOTH.map(|l| figures_of(s, d, l, false)))
+        .collect();
+    designs
+        .iter()
+        .zip(cells)
+        .zip(figures)
+        .enumerate()
+        .map(
+            |(index, ((&(coefficient, y, designs), cells), figures))| VehiclePoint {
+                index,
+                coefficient,
+                y_coefficient: y,
+                value: value(&designs),
+                designs,
+                cells,
+                feasible: false,
+                feasible_per_seed: vec![],
+                share: 0.0,
+                normalised: [0.0; 3],
+                margins: vec![],
+                objective: 0.0,
+                figures,
+            },
+        )
+        .collect()
+}
+
+/// Runs the stages of `s` (its `[matching]`) from the initial selection on the current rayon
+/// pool: six sweeps, each from the one before's choice.
+pub fn run(
+    s: &VehicleScenario,
+    progress: &(dyn Fn(u64) + Sync),
+    done: &AtomicU64,
+) -> Option<VehicleMatched> {
+    let VehiclePlan::Matching(m) = &s.plan else {
+        return None;
+    };
+    let mut current = s.designs;
+    let mut stages = Vec::new();
+    for stage in [Stage::Stiffness, Stage::Damping, Stage::Ratio] {
+        for &axle in &m.axles {
+            let param = AxleParam::new(axle, stage.param());
+            let (grid, start) = sweep_points(m, stage, axle, &current);
+            let designs: Vec<(f64, Option<f64>, AxleDesigns)> =
+                grid.iter().map(|&(x, d)| (x, None, d)).collect();
+            let points = points_of(s, &designs, |d| param.value(d), progress, done);
+            let values: Vec<f64> = points.iter().map(|p| p.value).collect();
+            let st = analyse(s, stage, param, points, start, &values);
+            current = st.chosen_point().designs;
+            stages.push(st);
+        }
+    }
+    Some(VehicleMatched {
+        stages,
+        designs: current,
+    })
+}

@@ -1,0 +1,241 @@
+//! The matching of a two-axle vehicle in the report (docs/model.md §10.7): each axle's
+//! initial selection, then each sweep (its stage and axle, the feasible ranges with the limit
+//! and axle that set each edge, the choice, and the vehicle's figures there: the front/rear
+//! frequency ratio, bounce and pitch, DI), and the design the stages end with.
+
+use serde::Serialize;
+
+use crate::method::outcome::Range;
+use crate::method::vehicle::matching::{VehicleMatched, VehiclePoint, VehicleStage};
+use crate::method::vehicle::{LoadFigures, VehicleLimit};
+use crate::scenario::Initial;
+use crate::scenario::two_axle::VehicleScenario;
+use crate::vehicle::two_axle::AxleDesigns;
+use crate::vehicle::{Axle, Load};
+
+/// One axle's initial selection per corner.
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialAxle {
+    pub frequency_hz: f64,
+    pub damping_ratio: f64,
+    /// `k0 = m·(2πf)²`, N/mm.
+    pub stiffness_n_per_mm: f64,
+    /// `c0 = 2ζ·sqrt(k0·m)`, N·s/mm.
+    pub damping_ns_per_mm: f64,
+    /// The full-load sprung mass per corner it comes from, kg.
+    pub sprung_mass_full_kg: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialView {
+    pub front: InitialAxle,
+    pub rear: InitialAxle,
+}
+
+/// A feasible range with the limit (and axle) that sets each edge (`None`: the grid's end).
+#[derive(Debug, Clone, Serialize)]
+pub struct RangeView {
+    pub low: f64,
+    pub high: f64,
+    pub low_limit: Option<String>,
+    pub high_limit: Option<String>,
+}
+
+/// The vehicle's figures at one design, empty and full.
+#[derive(Debug, Clone, Serialize)]
+pub struct FiguresView {
+    /// Rear over front partial frequency per corner.
+    pub frequency_ratio: [f64; 2],
+    pub front_partial_frequency_hz: [f64; 2],
+    pub rear_partial_frequency_hz: [f64; 2],
+    /// `None` where the mode is overdamped.
+    pub bounce_hz: [Option<f64>; 2],
+    pub pitch_hz: [Option<f64>; 2],
+    pub dynamic_index: [f64; 2],
+}
+
+impl FiguresView {
+    pub fn of(f: &[LoadFigures; 2]) -> Self {
+        let bp = f.each_ref().map(|x| x.bounce_pitch_hz());
+        FiguresView {
+            frequency_ratio: f.each_ref().map(|x| x.frequency_ratio),
+            front_partial_frequency_hz: f.each_ref().map(|x| x.partial_frequency_hz[0]),
+            rear_partial_frequency_hz: f.each_ref().map(|x| x.partial_frequency_hz[1]),
+            bounce_hz: bp.map(|x| x[0]),
+            pitch_hz: bp.map(|x| x[1]),
+            dynamic_index: f.each_ref().map(|x| x.dynamic_index),
+        }
+    }
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointView {
+    pub coefficient: f64,
+    pub value: f64,
+    pub feasible: bool,
+    pub seed_share: f64,
+    pub objective: f64,
+    /// Comfort (mean of empty and full) and road holding, normalised by the start point.
+    pub comfort: f64,
+    pub road_holding: f64,
+    /// The limit with the least margin there, and that margin.
+    pub tightest: Option<String>,
+    pub margin: f64,
+}
+
+/// Per corner: stiffness N/mm, tension and compression damping N·s/mm, ratio.
+#[derive(Debug, Clone, Serialize)]
+pub struct AxleDesignView {
+    pub front: [f64; 4],
+    pub rear: [f64; 4],
+}
+
+impl AxleDesignView {
+    pub fn of(d: &AxleDesigns) -> Self {
+        let one = |a: Axle| {
+            let s = d.get(a);
+            [
+                s.stiffness_n_per_m / 1e3,
+                s.tension_damping_ns_per_m / 1e3,
+                s.compression_damping_ns_per_m / 1e3,
+                s.ratio(),
+            ]
+        };
+        AxleDesignView {
+            front: one(Axle::Front),
+            rear: one(Axle::Rear),
+        }
+    }
+}
+
+/// One sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageView {
+    pub stage: &'static str,
+    /// The axle the sweep varies.
+    pub axle: Axle,
+    /// `rear_stiffness`.
+    pub parameter: String,
+    pub unit: &'static str,
+    pub start_value: f64,
+    pub chosen_value: f64,
+    pub chosen_coefficient: f64,
+    pub any_feasible: bool,
+    pub ranges: Vec<RangeView>,
+    /// With nothing feasible: the limit binding at the least violating point.
+    pub binding: Option<String>,
+    /// Both axles' design after the sweep (its choice).
+    pub design: AxleDesignView,
+    /// The vehicle's figures at the choice.
+    pub figures: FiguresView,
+    pub points: Vec<PointView>,
+}
+
+/// The matching in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct MatchingView {
+    pub objective: &'static str,
+    /// Comfort empty, comfort full, road holding.
+    pub weights: [f64; 3],
+    pub feasible_share: f64,
+    pub axles: Vec<Axle>,
+    pub stages: Vec<StageView>,
+}
+
+fn ranges(r: &[Range<VehicleLimit>]) -> Vec<RangeView> {
+    r.iter()
+        .map(|r| RangeView {
+            low: r.low,
+            high: r.high,
+            low_limit: r.low_limit.map(|l| l.describe()),
+            high_limit: r.high_limit.map(|l| l.describe()),
+        })
+        .collect()
+}
+
+fn point(p: &VehiclePoint) -> PointView {
+    let tightest = p.margins.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+    PointView {
+        coefficient: p.coefficient,
+        value: p.value,
+        feasible: p.feasible,
+        seed_share: p.share,
+        objective: p.objective,
+        comfort: p.comfort(),
+        road_holding: p.road_holding(),
+        tightest: tightest.map(|m| m.0.describe()),
+        margin: tightest.map_or(f64::INFINITY, |m| m.1),
+    }
+}
+
+/// One sweep's view.
+pub fn stage(st: &VehicleStage) -> StageView {
+    let chosen = st.chosen_point();
+    StageView {
+        stage: st.stage.as_str(),
+        axle: st.axle(),
+        parameter: st.param.name(),
+        unit: st.param.param.unit(),
+        start_value: st.start_point().value,
+        chosen_value: chosen.value,
+        chosen_coefficient: chosen.coefficient,
+        any_feasible: st.any_feasible,
+        ranges: ranges(&st.ranges),
+        binding: st.binding.map(|l| l.describe()),
+        design: AxleDesignView::of(&chosen.designs),
+        figures: FiguresView::of(&chosen.figures),
+        points: st.points.iter().map(point).collect(),
+    }
+}
+
+/// Each axle's initial selection.
+pub fn initial(s: &VehicleScenario) -> Option<InitialView> {
+    let i = s.initial.as_ref()?;
+    let one = |a: Axle, x: &Initial| InitialAxle {
+        frequency_hz: x.full_load_frequency_hz,
+        damping_ratio: x.damping_ratio,
+        stiffness_n_per_mm: x.stiffness_n_per_m / 1e3,
+        damping_ns_per_mm: x.damping_ns_per_m / 1e3,
+        sprung_mass_full_kg: s.vehicle.corner_vehicle(a).sprung_mass_kg(Load::Full),
+    };
+    Some(InitialView {
+        front: one(Axle::Front, &i.front),
+        rear: one(Axle::Rear, &i.rear),
+    })
+}
+
+/// The matching's view.
+pub fn matching(s: &VehicleScenario, m: &VehicleMatched) -> MatchingView {
+    let axles = match &s.plan {
+        crate::scenario::two_axle::VehiclePlan::Matching(mm) => mm.axles.to_vec(),
+        _ => vec![],
+    };
+    MatchingView {
+        objective: s.objective.as_str(),
+        weights: s.weights,
+        feasible_share: s.feasible_share,
+        axles,
+        stages: m.stages.iter().map(stage).collect(),
+    }
+}
+
+/// Ranges in words: `[195.2 (Index4 < 0 (tops out, rear, empty)) – 330.0 (grid end)]`.
+pub fn describe_ranges(r: &[RangeView]) -> String {
+    if r.is_empty() {
+        return "none".into();
+    }
+    let edge = |l: &Option<String>| l.clone().unwrap_or_else(|| "grid end".into());
+    r.iter()
+        .map(|r| {
+            format!(
+                "{:.2} [{}] – {:.2} [{}]",
+                r.low,
+                edge(&r.low_limit),
+                r.high,
+                edge(&r.high_limit)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
