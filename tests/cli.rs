@@ -458,7 +458,8 @@ fn every_shipped_scenario_runs() {
             "single_pulse",
             "truck_limits",
             "truck_two_axle",
-            "truck_two_axle_design"
+            "truck_two_axle_design",
+            "truck_two_axle_map"
         ]
     );
 }

@@ -11,7 +11,7 @@ use super::output_dir::Guard;
 use super::run::{RunArgs, progress_bar, start_fresh};
 use crate::error::UsageError;
 use crate::method::plan::TimeSeries;
-use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, matching};
+use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, VehicleStudy};
 use crate::report::vehicle as report;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::Load;
@@ -59,13 +59,10 @@ pub(super) fn run(
         let done = std::sync::atomic::AtomicU64::new(0);
         // The stages first (with [matching]); then the design they end with (or the one
         // given), evaluated whole: traced, with its frequency domain.
-        let matched = pool.install(|| matching::run(scenario, &progress, &done));
-        let evaluated = match &matched {
-            Some(m) => VehicleScenario {
-                designs: m.designs,
-                ..scenario.clone()
-            },
-            None => scenario.clone(),
+        let study = pool.install(|| VehicleStudy::run(scenario, &progress, &done));
+        let evaluated = VehicleScenario {
+            designs: study.design(scenario),
+            ..scenario.clone()
         };
         let (outcome, traces) = pool
             .install(|| vehicle::evaluate_from(&evaluated, &progress, trace, &done))
@@ -74,13 +71,12 @@ pub(super) fn run(
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        crate::output::vehicle::write(&tmp, scenario, &outcome, matched.as_ref())
-            .with_context(in_tmp)?;
+        crate::output::vehicle::write(&tmp, scenario, &outcome, &study).with_context(in_tmp)?;
         if trace.is_some() {
             crate::output::vehicle::write_timeseries(&tmp, scenario, &traces)
                 .with_context(in_tmp)?;
         }
-        let view = report::build(scenario, &outcome, matched.as_ref());
+        let view = report::build(scenario, &outcome, &study);
         let report_txt = report::render_text(&view, false);
         std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
         let report_md = report::render_text(&view, true);

@@ -8,8 +8,9 @@ use std::path::Path;
 
 use crate::method::outcome::Point;
 use crate::method::plan::{Role, Stage};
-use crate::method::vehicle::matching::{VehicleMatched, VehicleStage};
-use crate::method::vehicle::{CellTraces, VehicleCell, VehicleOutcome};
+use crate::method::vehicle::map::swept_axle;
+use crate::method::vehicle::matching::VehicleStage;
+use crate::method::vehicle::{CellTraces, VehicleCell, VehicleOutcome, VehicleStudy};
 use crate::output::metadata_of;
 use crate::output::parquet::row_of;
 use crate::output::table::{
@@ -34,12 +35,8 @@ pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
 
 /// The rows of `indexes.parquet`: with stages, every sweep's points (each cell's front
 /// corner's row, then the rear's); else the design's cells.
-pub fn index_rows(
-    s: &VehicleScenario,
-    o: &VehicleOutcome,
-    matched: Option<&VehicleMatched>,
-) -> Vec<IndexRow> {
-    let Some(m) = matched else {
+pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> Vec<IndexRow> {
+    if study.matched.is_none() && study.map.is_none() {
         let mut rows = Vec::new();
         for c in &o.cells {
             let at = PointAt {
@@ -57,10 +54,13 @@ pub fn index_rows(
             rows.extend(cell_rows(&at, c));
         }
         return rows;
-    };
+    }
     let mut rows = Vec::new();
-    for st in &m.stages {
+    for st in study.matched.iter().flat_map(|m| &m.stages) {
         rows.extend(stage_rows(st, Some(st.axle())));
+    }
+    if let Some((st, m)) = &study.map {
+        rows.extend(stage_rows(st, swept_axle(m)));
     }
     rows
 }
@@ -183,11 +183,11 @@ pub fn write(
     dir: &Path,
     s: &VehicleScenario,
     o: &VehicleOutcome,
-    matched: Option<&VehicleMatched>,
+    study: &VehicleStudy,
 ) -> anyhow::Result<()> {
     let kv = metadata(s);
     let mut w = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, ZSTD_LEVEL)?;
-    for r in index_rows(s, o, matched) {
+    for r in index_rows(s, o, study) {
         w.push(r);
     }
     w.close()?;

@@ -35,9 +35,14 @@ pub type Segment = [(f64, f64); 2];
 /// Where `m` (per point, x-major over `g`) crosses zero: marching squares, linear between
 /// neighbouring points; a saddle is resolved by the mean of its four corners.
 pub(super) fn contour(g: &plan::MapGrid, m: &[f64]) -> Vec<Segment> {
-    let (nx, ny) = (g.nx(), g.ny());
-    let v = |i: usize, j: usize| m[g.point(i, j)].clamp(-1e6, 1e6);
-    let at = |i: usize, j: usize| (g.x_values[i], g.y_values[j]);
+    contour_on(&g.x_values, &g.y_values, m)
+}
+
+/// [`contour`] on a grid of these x and y values (points x-major).
+pub(crate) fn contour_on(xs: &[f64], ys: &[f64], m: &[f64]) -> Vec<Segment> {
+    let (nx, ny) = (xs.len(), ys.len());
+    let v = |i: usize, j: usize| m[i * ny + j].clamp(-1e6, 1e6);
+    let at = |i: usize, j: usize| (xs[i], ys[j]);
     let cross = |a: (usize, usize), b: (usize, usize)| {
         let (va, vb) = (v(a.0, a.1), v(b.0, b.1));
         let t = if va != vb { va / (va - vb) } else { 0.5 };
@@ -86,14 +91,19 @@ pub(crate) fn cell_edges(v: &[f64]) -> Vec<f64> {
 
 /// The feasible region's outline (see [`MapResult::outline`]).
 pub(super) fn outline(g: &plan::MapGrid, feasible: &[bool]) -> Vec<Segment> {
-    let (nx, ny) = (g.nx(), g.ny());
-    let (ex, ey) = (cell_edges(&g.x_values), cell_edges(&g.y_values));
+    outline_on(&g.x_values, &g.y_values, feasible)
+}
+
+/// [`outline`] on a grid of these x and y values (points x-major).
+pub(crate) fn outline_on(xs: &[f64], ys: &[f64], feasible: &[bool]) -> Vec<Segment> {
+    let (nx, ny) = (xs.len(), ys.len());
+    let (ex, ey) = (cell_edges(xs), cell_edges(ys));
     let f = |i: isize, j: isize| {
         i >= 0
             && j >= 0
             && (i as usize) < nx
             && (j as usize) < ny
-            && feasible[g.point(i as usize, j as usize)]
+            && feasible[i as usize * ny + j as usize]
     };
     let mut s = Vec::new();
     for i in 0..nx {
@@ -118,6 +128,29 @@ pub(super) fn outline(g: &plan::MapGrid, feasible: &[bool]) -> Vec<Segment> {
         }
     }
     s
+}
+
+/// The feasible points no other feasible point beats in both parts of `key` (comfort, road
+/// holding), by ascending comfort.
+pub(crate) fn pareto<P>(
+    pts: &[P],
+    feasible: impl Fn(&P) -> bool,
+    key: impl Fn(&P) -> (f64, f64),
+) -> Vec<usize> {
+    let feasible: Vec<usize> = (0..pts.len()).filter(|&i| feasible(&pts[i])).collect();
+    let mut pareto: Vec<usize> = feasible
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let (a, b) = key(&pts[i]);
+            !feasible.iter().any(|&k| {
+                let (c, d) = key(&pts[k]);
+                c <= a && d <= b && (c < a || d < b)
+            })
+        })
+        .collect();
+    pareto.sort_by(|&a, &b| key(&pts[a]).0.total_cmp(&key(&pts[b]).0).then(a.cmp(&b)));
+    pareto
 }
 
 /// The sequential (three-stage) choice seen on a map.
@@ -163,23 +196,7 @@ pub fn analyse_map(
         })
         .collect();
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].feasible).collect();
-    let mut pareto: Vec<usize> = feasible
-        .iter()
-        .copied()
-        .filter(|&i| {
-            let (a, b) = (pts[i].comfort(), pts[i].road_holding());
-            !feasible.iter().any(|&k| {
-                let (c, d) = (pts[k].comfort(), pts[k].road_holding());
-                c <= a && d <= b && (c < a || d < b)
-            })
-        })
-        .collect();
-    pareto.sort_by(|&a, &b| {
-        pts[a]
-            .comfort()
-            .total_cmp(&pts[b].comfort())
-            .then(a.cmp(&b))
-    });
+    let pareto = pareto(&pts, |p| p.feasible, |p| (p.comfort(), p.road_holding()));
     let sequential = previous
         .last()
         .filter(|_| matches!(scenario.plan, crate::scenario::Plan::Matching { .. }))

@@ -13,9 +13,11 @@ mod map;
 mod rules;
 
 pub use limit::Limit;
-pub(crate) use map::cell_edges;
 pub use map::{MapResult, Segment, analyse_map};
-pub(crate) use rules::{Swept, decide, normalised_parts, seeds_needed_of, verdict, weighted};
+pub(crate) use map::{cell_edges, contour_on, outline_on, pareto};
+pub(crate) use rules::{
+    Swept, decide, feasible_ranges, normalised_parts, seeds_needed_of, verdict, weighted,
+};
 pub use rules::{analyse, cell_margins};
 
 use crate::method::indexes::Indexes;

@@ -267,7 +267,7 @@ impl Swept for Point {
 
 /// The chosen point (feasible with the lowest objective, else the least violating) and, when
 /// nothing is feasible, the limit binding there.
-pub(super) fn choose<P: Swept>(pts: &[P]) -> (usize, Option<P::Limit>) {
+pub(crate) fn choose<P: Swept>(pts: &[P]) -> (usize, Option<P::Limit>) {
     let min_margin = |p: &P| {
         p.margins()
             .iter()
@@ -402,7 +402,7 @@ pub(crate) fn decide<P: Swept>(pts: &[P], values: &[f64], seeds: &[u64]) -> Deci
 /// Contiguous feasible runs of grid points, with edges interpolated where the binding limit's
 /// margin crosses zero between the last infeasible and the first feasible point. `margin`
 /// gives a point's margin to the limit at position `li` of [`Limit::of`].
-pub(super) fn feasible_ranges<P: Swept>(
+pub(crate) fn feasible_ranges<P: Swept>(
     pts: &[P],
     values: &[f64],
     feasible: impl Fn(&P) -> bool,

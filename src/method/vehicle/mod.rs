@@ -4,7 +4,48 @@
 
 mod design;
 mod limit;
+pub mod map;
 pub mod matching;
 
 pub use design::*;
 pub use limit::VehicleLimit;
+
+use std::sync::atomic::AtomicU64;
+
+use crate::scenario::two_axle::VehicleScenario;
+use crate::vehicle::two_axle::AxleDesigns;
+
+/// What a two-axle plan decides before its design is evaluated whole: the stages and the
+/// map, where the scenario has them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct VehicleStudy {
+    pub matched: Option<matching::VehicleMatched>,
+    pub map: Option<(matching::VehicleStage, map::VehicleMap)>,
+}
+
+impl VehicleStudy {
+    /// Runs the stages, then the map around their choice, on the current rayon pool.
+    pub fn run(s: &VehicleScenario, progress: &(dyn Fn(u64) + Sync), done: &AtomicU64) -> Self {
+        let matched = matching::run(s, progress, done);
+        let map = map::run(s, matched.as_ref(), progress, done);
+        VehicleStudy { matched, map }
+    }
+
+    /// The design the plan ends with: the stages' choice, else the map's best point, else
+    /// the design given.
+    pub fn design(&self, s: &VehicleScenario) -> AxleDesigns {
+        match (&self.matched, &self.map) {
+            (Some(m), _) => m.designs,
+            (None, Some((st, _))) => st.chosen_point().designs,
+            (None, None) => s.designs,
+        }
+    }
+
+    /// Every sweep, then the map's stage.
+    pub fn stages(&self) -> impl Iterator<Item = &matching::VehicleStage> {
+        self.matched
+            .iter()
+            .flat_map(|m| m.stages.iter())
+            .chain(self.map.iter().map(|m| &m.0))
+    }
+}

@@ -9,10 +9,9 @@ use serde::Serialize;
 
 mod stages;
 
-pub use stages::{InitialView, MatchingView, StageView};
+pub use stages::{InitialView, MapView, MatchingView, StageView};
 
-use crate::method::vehicle::matching::VehicleMatched;
-use crate::method::vehicle::{LoadFigures, VehicleOutcome};
+use crate::method::vehicle::{LoadFigures, VehicleOutcome, VehicleStudy};
 use crate::scenario::two_axle::VehicleScenario;
 use crate::sim::comfort::comfort_band;
 use crate::vehicle::{Axle, Load};
@@ -60,6 +59,8 @@ pub struct VehicleReport {
     /// The stages: each sweep with its stage and axle (`matching.stages[i]`; also `stages`).
     pub matching: Option<MatchingView>,
     pub stages: Vec<StageView>,
+    /// The map (`[map]`).
+    pub map: Option<MapView>,
     /// The design evaluated: as given, or the one the stages end with.
     pub design: DesignView,
     pub loads: Vec<LoadFigures>,
@@ -94,12 +95,9 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 
 /// The report's view, built once: `s` with the design `o` evaluated (the stages' choice
 /// after `matched`).
-pub fn build(
-    s: &VehicleScenario,
-    o: &VehicleOutcome,
-    matched: Option<&VehicleMatched>,
-) -> VehicleReport {
-    let matching = matched.map(|m| stages::matching(s, m));
+pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> VehicleReport {
+    let matching = study.matched.as_ref().map(|m| stages::matching(s, m));
+    let map = study.map.as_ref().map(|(st, m)| stages::map(st, m));
     let design = |a: Axle| {
         let d = s.designs.get(a);
         [
@@ -176,6 +174,7 @@ pub fn build(
         initial: stages::initial(s),
         stages: matching.as_ref().map_or(vec![], |m| m.stages.clone()),
         matching,
+        map,
         design: DesignView {
             front: design(Axle::Front),
             rear: design(Axle::Rear),
@@ -339,6 +338,53 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 st.binding.as_deref().unwrap_or("no limit")
             );
         }
+    }
+    if let Some(m) = &r.map {
+        h(
+            &mut o,
+            &format!("Map: {} ({}) × {} ({})", m.x, m.x_unit, m.y, m.y_unit),
+        );
+        let fixed: Vec<String> = m.fixed.iter().map(|(p, v)| format!("{p} {v:.2}")).collect();
+        let _ = writeln!(
+            o,
+            "{:.0} % of the map is feasible; held: {}",
+            100.0 * m.feasible_fraction,
+            fixed.join(", ")
+        );
+        let _ = writeln!(
+            o,
+            "best point: {} {:.2}, {} {:.2} ({}); bounce / pitch {} / {} Hz full, rear/front f {:.3}",
+            m.x,
+            m.best[0],
+            m.y,
+            m.best[1],
+            if m.best_feasible {
+                "feasible"
+            } else {
+                "least violating: nothing is feasible"
+            },
+            m.best_figures.bounce_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
+            m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
+            m.best_figures.frequency_ratio[1]
+        );
+        if !m.path.is_empty() {
+            let path: Vec<String> = m
+                .path
+                .iter()
+                .map(|p| format!("({:.1}, {:.1})", p[0], p[1]))
+                .collect();
+            let _ = writeln!(o, "the stages' path: {}", path.join(" → "));
+        }
+        let rows: Vec<Vec<String>> = m
+            .columns
+            .iter()
+            .map(|c| vec![format!("{:.2}", c.x), stages::describe_ranges(&c.ranges)])
+            .collect();
+        table(
+            &mut o,
+            &[&m.x, &format!("feasible {} [limit at each edge]", m.y)],
+            &rows,
+        );
     }
     h(&mut o, "Design (per corner)");
     let d = |x: &[f64; 4]| {

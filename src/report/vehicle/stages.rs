@@ -239,3 +239,76 @@ pub fn describe_ranges(r: &[RangeView]) -> String {
         .collect::<Vec<_>>()
         .join("; ")
 }
+
+/// One column of a map: its x value and the feasible y intervals there.
+#[derive(Debug, Clone, Serialize)]
+pub struct ColumnView {
+    pub x: f64,
+    pub ranges: Vec<RangeView>,
+}
+
+/// The map in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapView {
+    pub x: String,
+    pub y: String,
+    pub x_unit: &'static str,
+    pub y_unit: &'static str,
+    pub x_values: Vec<f64>,
+    pub y_values: Vec<f64>,
+    /// The parameters not mapped, at their values (units of each).
+    pub fixed: Vec<(String, f64)>,
+    pub feasible_fraction: f64,
+    pub columns: Vec<ColumnView>,
+    /// The best point: feasible with the lowest objective (else the least violating).
+    pub best: [f64; 2],
+    pub best_feasible: bool,
+    pub best_design: AxleDesignView,
+    pub best_figures: FiguresView,
+    /// The Pareto front of comfort against road holding, as (x, y).
+    pub pareto: Vec<[f64; 2]>,
+    /// The stages' path: the initial design and each sweep's choice, as (x, y).
+    pub path: Vec<[f64; 2]>,
+    /// Limits whose contour crosses the map, with the number of segments.
+    pub contours: Vec<(String, usize)>,
+    /// Segments of the line of equal front and rear full-load partial frequency.
+    pub equal_frequency_segments: usize,
+}
+
+/// The map's view.
+pub fn map(st: &VehicleStage, m: &crate::method::vehicle::map::VehicleMap) -> MapView {
+    let best = st.chosen_point();
+    let xy = |p: &VehiclePoint| [m.x.value(&p.designs), m.y.value(&p.designs)];
+    MapView {
+        x: m.x.name(),
+        y: m.y.name(),
+        x_unit: m.x.param.unit(),
+        y_unit: m.y.param.unit(),
+        x_values: m.x_values.clone(),
+        y_values: m.y_values.clone(),
+        fixed: m.fixed.iter().map(|(p, v)| (p.name(), *v)).collect(),
+        feasible_fraction: m.feasible_fraction,
+        columns: m
+            .x_values
+            .iter()
+            .zip(&m.columns)
+            .map(|(&x, r)| ColumnView {
+                x,
+                ranges: ranges(r),
+            })
+            .collect(),
+        best: xy(best),
+        best_feasible: best.feasible,
+        best_design: AxleDesignView::of(&best.designs),
+        best_figures: FiguresView::of(&best.figures),
+        pareto: m.pareto.iter().map(|&i| xy(&st.points[i])).collect(),
+        path: m.path.iter().map(|&(x, y)| [x, y]).collect(),
+        contours: m
+            .contours
+            .iter()
+            .filter(|(_, s)| !s.is_empty())
+            .map(|(l, s)| (l.describe(), s.len()))
+            .collect(),
+        equal_frequency_segments: m.equal_frequency.len(),
+    }
+}

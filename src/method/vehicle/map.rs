@@ -1,0 +1,189 @@
+//! A map of a two-axle vehicle (docs/model.md §10.8): two of the six axle parameters over
+//! their grids, the others at the stages' choice (or the initial selection), every point
+//! judged as a sweep's are; then the joint feasible region column by column, each limit's
+//! zero contour (labelled with its axle), the line of equal front and rear full-load partial
+//! frequency, the Pareto front, the best point and the stages' path.
+
+use std::sync::atomic::AtomicU64;
+
+use super::VehicleLimit;
+use super::matching::{VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_of};
+use crate::method::outcome::{Range, Segment, contour_on, feasible_ranges, outline_on, pareto};
+use crate::method::plan::Stage;
+use crate::scenario::two_axle::{AxleInitial, VehicleMapSpec, VehicleScenario};
+use crate::vehicle::two_axle::AxleDesigns;
+use crate::vehicle::{Axle, AxleParam, Param, Suspension};
+
+/// What a map adds to its stage; its points are x-major (`i·ny + j`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleMap {
+    pub x: AxleParam,
+    pub y: AxleParam,
+    pub x_coefficients: Vec<f64>,
+    pub y_coefficients: Vec<f64>,
+    /// In the parameters' units.
+    pub x_values: Vec<f64>,
+    pub y_values: Vec<f64>,
+    /// The four parameters not mapped and their values, in their units.
+    pub fixed: Vec<(AxleParam, f64)>,
+    pub feasible_fraction: f64,
+    /// Per x value: the feasible y intervals with the limit at each edge.
+    pub columns: Vec<Vec<Range<VehicleLimit>>>,
+    pub pareto: Vec<usize>,
+    /// Per limit: where its margin crosses zero.
+    pub contours: Vec<(VehicleLimit, Vec<Segment>)>,
+    /// The feasible region's outline.
+    pub outline: Vec<Segment>,
+    /// Where the rear's full-load partial frequency equals the front's.
+    pub equal_frequency: Vec<Segment>,
+    /// With stages: the initial design and each sweep's choice, in the axes' units.
+    pub path: Vec<(f64, f64)>,
+}
+
+impl VehicleMap {
+    pub fn ny(&self) -> usize {
+        self.y_values.len()
+    }
+}
+
+/// A design's (stiffness, damping, ratio) per corner in SI units, set one at a time.
+fn set(d: &Suspension, p: Param, v: f64) -> Suspension {
+    let (k, c, r) = (
+        d.stiffness_n_per_m,
+        d.equivalent_damping_ns_per_m(),
+        d.ratio(),
+    );
+    match p {
+        Param::Stiffness => Suspension {
+            stiffness_n_per_m: v,
+            ..*d
+        },
+        Param::Damping => Suspension::with_ratio(k, v, r),
+        Param::Ratio => Suspension::with_ratio(k, c, v),
+    }
+}
+
+/// A coefficient of `p` as the grids take it, in SI: `k0·a`, `c0·b`, or the ratio itself.
+fn si(i: &AxleInitial, p: AxleParam, a: f64) -> f64 {
+    let x = i.get(p.axle);
+    match p.param {
+        Param::Stiffness => x.stiffness_n_per_m * a,
+        Param::Damping => x.damping_ns_per_m * a,
+        Param::Ratio => a,
+    }
+}
+
+/// The map's designs around `carried` (x-major, each with its x and y coefficient) and its
+/// start: the point whose coefficients are nearest (1, 1).
+pub fn map_designs(
+    m: &VehicleMapSpec,
+    i: &AxleInitial,
+    carried: &AxleDesigns,
+) -> (Vec<(f64, Option<f64>, AxleDesigns)>, usize) {
+    let mut base = *carried;
+    for &(p, v) in &m.fixed {
+        let d = set(base.get(p.axle), p.param, si(i, p, v));
+        base = base.with(p.axle, d);
+    }
+    let mut out = Vec::with_capacity(m.points());
+    for &a in &m.x_coefficients {
+        for &b in &m.y_coefficients {
+            let mut d = base;
+            for (p, c) in [(m.x, a), (m.y, b)] {
+                d = d.with(p.axle, set(d.get(p.axle), p.param, si(i, p, c)));
+            }
+            out.push((a, Some(b), d));
+        }
+    }
+    let start =
+        nearest(&m.x_coefficients, 1.0) * m.y_coefficients.len() + nearest(&m.y_coefficients, 1.0);
+    (out, start)
+}
+
+/// Runs and analyses the map of `s` around the stages' choice (`matched`), else the initial
+/// selection; `None` without a `[map]`.
+pub fn run(
+    s: &VehicleScenario,
+    matched: Option<&VehicleMatched>,
+    progress: &(dyn Fn(u64) + Sync),
+    done: &AtomicU64,
+) -> Option<(VehicleStage, VehicleMap)> {
+    let (m, i) = (s.map.as_ref()?, s.initial.as_ref()?);
+    let carried = matched.map_or(s.designs, |m| m.designs);
+    let (designs, start) = map_designs(m, i, &carried);
+    let points = points_of(s, &designs, |d| m.x.value(d), progress, done);
+    let values: Vec<f64> = points.iter().map(|p| p.value).collect();
+    let mut st = analyse(s, Stage::Map, m.x, points, start, &values);
+    // A map's ranges are per column, not along its point order.
+    st.ranges.clear();
+    st.ranges_per_seed.clear();
+    st.edge_spread.clear();
+    let ny = m.y_coefficients.len();
+    let x_values: Vec<f64> = st.points.chunks(ny).map(|c| c[0].value).collect();
+    let y_values: Vec<f64> = st.points[..ny]
+        .iter()
+        .map(|p| m.y.value(&p.designs))
+        .collect();
+    let columns = st
+        .points
+        .chunks(ny)
+        .map(|column| feasible_ranges(column, &y_values, |p| p.feasible, |p, li| p.margins[li].1))
+        .collect();
+    let feasible: Vec<bool> = st.points.iter().map(|p| p.feasible).collect();
+    let limits = VehicleLimit::of(s);
+    let contours = limits
+        .iter()
+        .enumerate()
+        .map(|(li, &l)| {
+            let margin: Vec<f64> = st.points.iter().map(|p| p.margins[li].1).collect();
+            (l, contour_on(&x_values, &y_values, &margin))
+        })
+        .collect();
+    // The rear's full-load partial frequency over the front's, less 1.
+    let ratio: Vec<f64> = st
+        .points
+        .iter()
+        .map(|p| p.figures[1].frequency_ratio - 1.0)
+        .collect();
+    let on_map = |d: &AxleDesigns| (m.x.value(d), m.y.value(d));
+    let path = matched.map_or(vec![], |mt| {
+        let mut path = vec![on_map(&s.designs)];
+        path.extend(
+            mt.stages
+                .iter()
+                .map(|st| on_map(&st.chosen_point().designs)),
+        );
+        path
+    });
+    let fixed = AxleParam::ALL
+        .into_iter()
+        .filter(|p| *p != m.x && *p != m.y)
+        .map(|p| (p, p.value(&st.points[start].designs)))
+        .collect();
+    let map = VehicleMap {
+        x: m.x,
+        y: m.y,
+        x_coefficients: m.x_coefficients.clone(),
+        y_coefficients: m.y_coefficients.clone(),
+        feasible_fraction: feasible.iter().filter(|&&f| f).count() as f64 / feasible.len() as f64,
+        columns,
+        pareto: pareto(
+            &st.points,
+            |p| p.feasible,
+            |p: &VehiclePoint| (p.comfort(), p.road_holding()),
+        ),
+        contours,
+        outline: outline_on(&x_values, &y_values, &feasible),
+        equal_frequency: contour_on(&x_values, &y_values, &ratio),
+        path,
+        fixed,
+        x_values,
+        y_values,
+    };
+    Some((st, map))
+}
+
+/// The axle whose parameters a map varies: one axle, or `None` for a front × rear map.
+pub fn swept_axle(m: &VehicleMap) -> Option<Axle> {
+    (m.x.axle == m.y.axle).then_some(m.x.axle)
+}
