@@ -104,5 +104,17 @@ pub mod two_axle {
         AxleCorner, AxleDesigns, AxleLoads, Body, ModeLabel, PitchPlane, Seat, StaticForces,
         StationaryVehicle, TwoAxle, VehicleMode, VehicleResponse, stationary_vehicle_on,
     };
-    pub use crate::vehicle::{Axle, PerLoad};
+    pub use crate::vehicle::{Axle, AxleParam, PerLoad};
+
+    /// The method on two axles: a design evaluated, the stages per axle and the map.
+    pub use crate::method::vehicle::map::{VehicleMap, map_designs};
+    pub use crate::method::vehicle::matching::{
+        VehicleMatched, VehiclePoint, VehicleStage, sweep_points,
+    };
+    pub use crate::method::vehicle::{
+        VehicleCell, VehicleLimit, VehicleOutcome, VehicleStudy, evaluate,
+    };
+    pub use crate::scenario::two_axle::{
+        AxleInitial, Objective, VehicleMapSpec, VehicleMatching, VehiclePlan,
+    };
 }
