@@ -1,0 +1,251 @@
+"""The matching on two axles (docs/model.md §10.7, §10.8), read back by pandas.
+
+The shipped truck_two_axle.toml and truck_two_axle_map.toml, on a shorter road, are run by the
+real binary. From indexes.parquet alone this test recomputes each sweep's verdicts (both
+axles' Index4 and Index5 against their travel, the seat's a_w against its cap), its objective
+(the seat's a_w empty and full and both axles' Index3, each normalised by the sweep's start
+point), its choice and its feasible ranges with the edges interpolated on the margins, and
+compares them with what the report says; and the initial selection with the paper's formulas.
+"""
+
+import math
+import re
+import tomllib
+
+import pandas as pd
+import pytest
+
+from conftest import ROOT, report_json, run_scenario
+
+MATCHING = ROOT / "scenarios" / "truck_two_axle.toml"
+MAP = ROOT / "scenarios" / "truck_two_axle_map.toml"
+
+
+def shorter(path):
+    text = path.read_text()
+    text = re.sub(r"duration_s = 30\.0", "duration_s = 6.0", text)
+    text = re.sub(r"(?m)^speeds_kmh = .*$", "speeds_kmh = [20.0, 40.0]", text)
+    text = re.sub(r"(?m)^seeds = .*$", "seeds = [1, 2]", text)
+    return text
+
+
+@pytest.fixture(scope="module")
+def matched(tmp_path_factory):
+    text = shorter(MATCHING)
+    return run_scenario(tmp_path_factory.mktemp("matched"), text, "--timeseries", "none"), tomllib.loads(text)
+
+
+@pytest.fixture(scope="module")
+def mapped(tmp_path_factory):
+    text = shorter(MAP)
+    return run_scenario(tmp_path_factory.mktemp("mapped"), text, "--timeseries", "none"), tomllib.loads(text)
+
+
+AXLES = ("front", "rear")
+
+
+def limits(s):
+    """The limits in the order suspviz checks them, each with its margin from a cell's rows."""
+    out = []
+    for a in AXLES:
+        t = s["axle"][a]["travel_mm"]
+        out.append((f"Index4 < 0 (tops out, {a}, empty)", lambda c, a=a, t=t: -c[a].index4 / t))
+        out.append((f"Index5 > -travel (bump stop, {a}, full)", lambda c, a=a, t=t: (c[a].index5 + t) / t))
+    cap = s.get("limits", {}).get("seat_weighted_rms_m_s2")
+    if cap is not None:
+        out.append((
+            "seat a_w < cap (either load)",
+            lambda c: (cap - max(c["front"].seat_weighted_rms_empty_m_s2, c["front"].seat_weighted_rms_full_m_s2)) / cap,
+        ))
+    return out
+
+
+def swept_value(param, row):
+    if param == "stiffness":
+        return row.stiffness_n_per_mm
+    if param == "damping":
+        return math.sqrt(row.tension_damping_ns_per_mm * row.compression_damping_ns_per_mm)
+    return row.ratio
+
+
+def recompute(d, s, param, axle_of_value):
+    """Per point (in point order): value, feasible, margins per limit, objective."""
+    lims = limits(s)
+    points = []
+    cells_of = {}
+    for p, g in d.groupby("point", sort=True):
+        cells = {}
+        for (v, seed), c in g.groupby(["speed_kmh", "seed"], sort=True):
+            cells[(v, seed)] = {r.axle: r for r in c.itertuples()}
+        cells_of[p] = cells
+    start = int(d[d.start].point.iloc[0])
+    ref = cells_of[start]
+
+    def terms(c):
+        f = c["front"]
+        return [f.seat_weighted_rms_empty_m_s2, f.seat_weighted_rms_full_m_s2, c["front"].index3, c["rear"].index3]
+
+    w = s["matching"].get("weights", {}) if "matching" in s else {}
+    weights = [w.get("index1", 1.0), w.get("index2", 1.0), w.get("index3", 1.0)]
+    for p, cells in cells_of.items():
+        margins = [min(f(c) for c in cells.values()) for _, f in lims]
+        feasible = all(all(f(c) > 0 for _, f in lims) for c in cells.values())
+        obj = 0.0
+        for key, c in cells.items():
+            x, r = terms(c), terms(ref[key])
+            n = [xi / ri if ri > 0 else 0.0 for xi, ri in zip(x, r)]
+            parts = [n[0], n[1], 0.5 * (n[2] + n[3])]
+            obj += sum(wi * pi for wi, pi in zip(weights, parts)) / sum(weights)
+        obj /= len(cells)
+        any_row = next(iter(cells.values()))[axle_of_value]
+        points.append(dict(point=p, value=swept_value(param, any_row), feasible=feasible, margins=margins, objective=obj))
+    return points, start, [name for name, _ in lims]
+
+
+def ranges(points, names):
+    """Contiguous feasible runs, edges where the violated limit's margin crosses zero (the
+    crossing nearest the feasible point)."""
+
+    def edge(bad, good):
+        best = None
+        for li, name in enumerate(names):
+            mb, mg = bad["margins"][li], good["margins"][li]
+            if mb > 0:
+                continue
+            t = mb / (mb - mg) if (math.isfinite(mb) and math.isfinite(mg) and mg > mb) else 1.0
+            x = bad["value"] + min(max(t, 0.0), 1.0) * (good["value"] - bad["value"])
+            if best is None or abs(x - good["value"]) < abs(best[0] - good["value"]):
+                best = (x, name)
+        return best
+
+    out, i = [], 0
+    while i < len(points):
+        if not points[i]["feasible"]:
+            i += 1
+            continue
+        lo = i
+        while i + 1 < len(points) and points[i + 1]["feasible"]:
+            i += 1
+        hi = i
+        low = (points[0]["value"], None) if lo == 0 else edge(points[lo - 1], points[lo])
+        high = (points[hi]["value"], None) if hi + 1 == len(points) else edge(points[hi + 1], points[hi])
+        out.append((low, high))
+        i += 1
+    return out
+
+
+def test_initial_selection_is_the_papers_formulas_per_axle(matched):
+    folder, s = matched
+    rep = report_json(folder)
+    for a in AXLES:
+        load = s["vehicle"]["full"][f"{a}_axle_load_kg"]
+        m = load / 2 - s["axle"][a]["unsprung_mass_kg"]
+        f = s["initial"][f"{a}_frequency_hz"]
+        zeta = s["initial"]["damping_ratio"]
+        k0 = m * (2 * math.pi * f) ** 2
+        c0 = 2 * zeta * math.sqrt(k0 * m)
+        got = rep["initial"][a]
+        assert got["stiffness_n_per_mm"] == pytest.approx(k0 / 1e3, rel=1e-12)
+        assert got["damping_ns_per_mm"] == pytest.approx(c0 / 1e3, rel=1e-12)
+
+
+def test_every_sweep_is_its_rows_recomputed(matched):
+    folder, s = matched
+    d = pd.read_parquet(folder / "indexes.parquet")
+    rep = report_json(folder)
+    sweeps = list(dict.fromkeys(zip(d.stage, d.sweep_axle)))
+    order = s["matching"]["axles"]
+    assert sweeps == [(st, a) for st in ("stiffness", "damping", "ratio") for a in order]
+    assert [(x["stage"], x["axle"]) for x in rep["stages"]] == sweeps
+    # Every row describes one corner; each cell has both.
+    assert set(d.axle) == set(AXLES)
+    assert (d.groupby(["stage", "sweep_axle", "point", "speed_kmh", "seed"]).size() == 2).all()
+    for (stage, axle), view in zip(sweeps, rep["stages"]):
+        g = d[(d.stage == stage) & (d.sweep_axle == axle)]
+        points, start, names = recompute(g, s, stage, axle)
+        # Verdicts and objective, point by point.
+        for p, pv in zip(points, view["points"]):
+            rows = g[g.point == p["point"]]
+            assert rows.point_feasible.iloc[0] == p["feasible"] == pv["feasible"], (stage, axle, p["point"])
+            assert rows.objective.iloc[0] == pytest.approx(p["objective"], rel=1e-9)
+            assert pv["value"] == pytest.approx(p["value"], rel=1e-12)
+        assert points[start]["objective"] == pytest.approx(1.0, rel=1e-12)
+        # The choice: feasible with the lowest objective (else the least violating).
+        chosen = int(g[g.chosen].point.iloc[0])
+        feasible = [p for p in points if p["feasible"]]
+        if feasible:
+            assert chosen == min(feasible, key=lambda p: p["objective"])["point"]
+        else:
+            assert chosen == max(points, key=lambda p: min(p["margins"]))["point"]
+        # The ranges and the limit (with its axle) at each edge.
+        mine = ranges(points, names)
+        assert len(mine) == len(view["ranges"]), (stage, axle)
+        for (low, high), r in zip(mine, view["ranges"]):
+            assert r["low"] == pytest.approx(low[0], rel=1e-9)
+            assert r["high"] == pytest.approx(high[0], rel=1e-9)
+            assert r["low_limit"] == low[1]
+            assert r["high_limit"] == high[1]
+        # The next sweep starts from this one's choice.
+        nxt = sweeps.index((stage, axle)) + 1
+        if nxt < len(sweeps):
+            ns, na = sweeps[nxt]
+            start_rows = d[(d.stage == ns) & (d.sweep_axle == na) & d.start]
+            chosen_rows = g[g.chosen]
+            for a in AXLES:
+                x = chosen_rows[chosen_rows.axle == a].iloc[0]
+                y = start_rows[start_rows.axle == a].iloc[0]
+                for col in ("stiffness_n_per_mm", "tension_damping_ns_per_mm", "compression_damping_ns_per_mm"):
+                    assert x[col] == pytest.approx(y[col], rel=1e-12), (ns, na, a, col)
+    # The report's design is the last sweep's choice.
+    last = d[(d.stage == sweeps[-1][0]) & (d.sweep_axle == sweeps[-1][1]) & d.chosen]
+    for a in AXLES:
+        row = last[last.axle == a].iloc[0]
+        assert rep["design"][a][0] == pytest.approx(row.stiffness_n_per_mm, rel=1e-12)
+        assert rep["design"][a][1] == pytest.approx(row.tension_damping_ns_per_mm, rel=1e-12)
+
+
+def test_the_quarter_cars_rows_have_no_sweep_axle(tmp_path):
+    from conftest import shortened
+
+    folder = run_scenario(tmp_path, shortened(ROOT / "scenarios" / "c_grade.toml", 4.0), "--timeseries", "none")
+    d = pd.read_parquet(folder / "indexes.parquet")
+    assert d.sweep_axle.isna().all()
+    assert d.cg_rms_acceleration_empty_m_s2.isna().all()
+
+
+def test_the_map_is_its_rows_recomputed(mapped):
+    folder, s = mapped
+    d = pd.read_parquet(folder / "indexes.parquet")
+    rep = report_json(folder)
+    m = rep["map"]
+    assert (m["x"], m["y"]) == (s["map"]["x"], s["map"]["y"]) == ("front_stiffness", "rear_stiffness")
+    assert set(d.stage) == {"map"}
+    # A front × rear map varies no single axle.
+    assert d.sweep_axle.isna().all()
+    nx, ny = len(m["x_values"]), len(m["y_values"])
+    assert d.point.nunique() == nx * ny
+    # The rear stiffness along y, the front along x; x-major point numbers.
+    for p, g in d.groupby("point"):
+        i, j = divmod(p, ny)
+        assert g[g.axle == "front"].stiffness_n_per_mm.iloc[0] == pytest.approx(m["x_values"][i], rel=1e-12)
+        assert g[g.axle == "rear"].stiffness_n_per_mm.iloc[0] == pytest.approx(m["y_values"][j], rel=1e-12)
+    s["matching"] = {}
+    points, start, names = recompute(d, s, "stiffness", "front")
+    feasible = [p["feasible"] for p in points]
+    assert m["feasible_fraction"] == pytest.approx(sum(feasible) / len(feasible))
+    # Each column's ranges along the rear stiffness.
+    for i, col in enumerate(m["columns"]):
+        column = points[i * ny:(i + 1) * ny]
+        for p, y in zip(column, m["y_values"]):
+            p["value"] = y
+        mine = ranges(column, names)
+        assert len(mine) == len(col["ranges"]), i
+        for (low, high), r in zip(mine, col["ranges"]):
+            assert r["low"] == pytest.approx(low[0], rel=1e-9)
+            assert r["high"] == pytest.approx(high[0], rel=1e-9)
+            assert (r["low_limit"], r["high_limit"]) == (low[1], high[1])
+    # The best point is the feasible one with the lowest objective.
+    if any(feasible):
+        best = min((p for p in points if p["feasible"]), key=lambda p: p["objective"])
+        i, j = divmod(best["point"], ny)
+        assert m["best"] == pytest.approx([m["x_values"][i], m["y_values"][j]], rel=1e-12)
