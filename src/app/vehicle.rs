@@ -87,7 +87,7 @@ pub(super) fn run(
         let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
         std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
         std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
-        crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &traces, &report_md)
+        crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &study, &traces, &report_md)
             .with_context(in_tmp)?;
         Ok((outcome, start.elapsed().as_secs_f64(), report_txt))
     })();

@@ -101,8 +101,13 @@ fn pick(s: &[FrequencySummary; 2], frequencies: bool) -> [f64; 6] {
 
 /// Writes the three plots of the stage: frequencies, wheel hop, damping ratios.
 pub(super) fn write(rec: &RecordingStream, sp: &StagePlots) -> anyhow::Result<Vec<Plot>> {
-    let summaries: Vec<[FrequencySummary; 2]> =
-        sp.st.points.iter().map(|p| p.frequency().loads).collect();
+    let summaries: Vec<[FrequencySummary; 2]> = sp
+        .st
+        .expect("a quarter car's stage")
+        .points
+        .iter()
+        .map(|p| p.frequency().loads)
+        .collect();
     let legend = Legend::new();
     MODE_VIEWS
         .iter()
@@ -147,12 +152,7 @@ fn write_plot(
         );
     }
     names.iter().for_each(|n| plot.name(n));
-    sp.send_marks(
-        rec,
-        &[sname, view.key],
-        rows[sp.st.chosen].clone(),
-        &mut plot,
-    )?;
+    sp.send_marks(rec, &[sname, view.key], rows[sp.chosen].clone(), &mut plot)?;
     Ok(Plot {
         key: format!("sweeps/{sname}/{}", view.key),
         title: view.title.to_string(),

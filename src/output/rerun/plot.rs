@@ -123,7 +123,13 @@ const CHOSEN_NAME: &str = "chosen";
 /// What every plot of a stage's tab shares: the stage, its x axis, the grid points on it and
 /// the view's range, and how the choice is marked.
 pub(super) struct StagePlots<'a> {
-    pub(super) st: &'a StageResult,
+    /// The quarter car's stage (`None`: a two-axle vehicle's sweep).
+    pub(super) st: Option<&'a StageResult>,
+    stage: Stage,
+    /// The chosen point's number.
+    pub(super) chosen: usize,
+    /// The feasible ranges, low and high, in the stage's unit.
+    ranges: Vec<(f64, f64)>,
     pub(super) axis: Axis,
     /// The grid points on the axis.
     pub(super) xs: Vec<i64>,
@@ -141,19 +147,37 @@ pub(super) struct StagePlots<'a> {
 impl<'a> StagePlots<'a> {
     pub(super) fn of(st: &'a StageResult) -> Self {
         let values: Vec<f64> = st.points.iter().map(|p| p.value).collect();
-        let axis = Axis::for_stage(st.stage, &values);
+        let ranges = st.ranges.iter().map(|r| (r.low, r.high)).collect();
+        StagePlots {
+            st: Some(st),
+            ..Self::from_parts(st.stage, &values, st.chosen, ranges)
+        }
+    }
+
+    /// The plots of a sweep of `stage` over `values`, choosing point `chosen`, feasible over
+    /// `ranges`.
+    pub(super) fn from_parts(
+        stage: Stage,
+        values: &[f64],
+        chosen: usize,
+        ranges: Vec<(f64, f64)>,
+    ) -> Self {
+        let axis = Axis::for_stage(stage, values);
         let xs: Vec<i64> = values.iter().map(|&v| axis.x(v)).collect();
         let xr = nice_range(&xs);
-        let x_chosen = axis.x(st.points[st.chosen].value);
-        let single = st.stage == Stage::Design;
-        let feasible_name = if st.ranges.is_empty() || single {
+        let x_chosen = axis.x(values[chosen]);
+        let single = stage == Stage::Design;
+        let feasible_name = if ranges.is_empty() || single {
             None
         } else {
             Some("feasible".to_string())
         };
         let marker = if single { 6.0 } else { 2.5 };
         Self {
-            st,
+            st: None,
+            stage,
+            chosen,
+            ranges,
             axis,
             xs,
             xr,
@@ -165,7 +189,12 @@ impl<'a> StagePlots<'a> {
     }
 
     pub(super) fn stage(&self) -> Stage {
-        self.st.stage
+        self.stage
+    }
+
+    /// The swept quantity's own timeline.
+    pub(super) fn axis_timeline(&self) -> &'static str {
+        self.axis.timeline
     }
 
     /// The views' x range in plot coordinates.
@@ -241,8 +270,8 @@ impl<'a> StagePlots<'a> {
         };
         let mut xs = Vec::new();
         let mut vs = Vec::new();
-        for (i, r) in self.st.ranges.iter().enumerate() {
-            let (a, b) = (self.axis.x(r.low), self.axis.x(r.high));
+        for (i, r) in self.ranges.iter().enumerate() {
+            let (a, b) = (self.axis.x(r.0), self.axis.x(r.1));
             if i > 0 {
                 // A gap between ranges.
                 xs.push((xs.last().copied().unwrap_or(a) + a) / 2);
@@ -265,7 +294,7 @@ impl<'a> StagePlots<'a> {
         )?;
         let bar = xs
             .iter()
-            .zip(self.st.ranges.iter().flat_map(|_| [y, y]))
+            .zip(self.ranges.iter().flat_map(|_| [y, y]))
             .map(|(x, v)| (*x as f64, v))
             .collect();
         plot.series.push(bar);

@@ -339,7 +339,7 @@ fn write_index_plot(
             &mut plot,
         )?;
     }
-    let chosen = curves.table[sp.st.chosen].iter().map(|v| v[j]).collect();
+    let chosen = curves.table[sp.chosen].iter().map(|v| v[j]).collect();
     sp.send_marks(rec, &[sname, &base], chosen, &mut plot)?;
     Ok(Plot {
         key: format!("sweeps/{sname}/{base}"),

@@ -11,6 +11,7 @@ mod figures;
 mod svg;
 mod tables;
 pub(crate) mod vehicle;
+mod vehicle_stages;
 
 use std::fmt::Write;
 

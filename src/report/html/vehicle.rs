@@ -232,6 +232,7 @@ pub(crate) fn render(
         "<p class=\"key\">The design {verdict}.{binding}</p>\n</header>"
     );
 
+    o.push_str(&super::vehicle_stages::sections(r, travel_mm, seat_cap)?);
     // The vehicle at each load.
     let _ = writeln!(
         o,

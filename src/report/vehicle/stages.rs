@@ -82,6 +82,11 @@ pub struct PointView {
     /// The limit with the least margin there, and that margin.
     pub tightest: Option<String>,
     pub margin: f64,
+    /// Front, rear: Index1–3 (m/s², m/s², –) the highest, Index4 (mm) the highest and Index5
+    /// (mm) the lowest over every speed and seed.
+    pub axles: [[f64; 5]; 2],
+    /// The seat's a_w, empty and full, the highest over every speed and seed (`None`: no seat).
+    pub seat_weighted_rms_m_s2: Option<[f64; 2]>,
 }
 
 /// Per corner: stiffness N/mm, tension and compression damping N·s/mm, ratio.
@@ -156,6 +161,22 @@ fn ranges(r: &[Range<VehicleLimit>]) -> Vec<RangeView> {
 
 fn point(p: &VehiclePoint) -> PointView {
     let tightest = p.margins.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+    let cells = || p.cells.iter().filter(|c| !c.diverged);
+    let max = |f: &dyn Fn(&crate::method::vehicle::VehicleCell) -> f64| {
+        cells().map(f).fold(f64::NEG_INFINITY, f64::max)
+    };
+    let axles = Axle::ALL.map(|a| {
+        [
+            max(&|c| c.axle(a).indexes.index1),
+            max(&|c| c.axle(a).indexes.index2),
+            max(&|c| c.axle(a).indexes.index3),
+            max(&|c| c.axle(a).indexes.index4 * 1e3),
+            -max(&|c| -c.axle(a).indexes.index5 * 1e3),
+        ]
+    });
+    let seat = p.cells.first().and_then(|c| c.stats.empty.seat).map(|_| {
+        Load::BOTH.map(|l| max(&|c| c.stats[l].seat.map_or(f64::NAN, |x| x.weighted_rms_m_s2)))
+    });
     PointView {
         coefficient: p.coefficient,
         value: p.value,
@@ -166,6 +187,8 @@ fn point(p: &VehiclePoint) -> PointView {
         road_holding: p.road_holding(),
         tightest: tightest.map(|m| m.0.describe()),
         margin: tightest.map_or(f64::INFINITY, |m| m.1),
+        axles,
+        seat_weighted_rms_m_s2: seat,
     }
 }
 
@@ -269,10 +292,10 @@ pub struct MapView {
     pub pareto: Vec<[f64; 2]>,
     /// The stages' path: the initial design and each sweep's choice, as (x, y).
     pub path: Vec<[f64; 2]>,
-    /// Limits whose contour crosses the map, with the number of segments.
-    pub contours: Vec<(String, usize)>,
-    /// Segments of the line of equal front and rear full-load partial frequency.
-    pub equal_frequency_segments: usize,
+    /// Each limit whose margin crosses zero on the map, with that contour's segments.
+    pub contours: Vec<(String, Vec<crate::method::outcome::Segment>)>,
+    /// The line of equal front and rear full-load partial frequency, as segments.
+    pub equal_frequency: Vec<crate::method::outcome::Segment>,
 }
 
 /// The map's view.
@@ -307,8 +330,8 @@ pub fn map(st: &VehicleStage, m: &crate::method::vehicle::map::VehicleMap) -> Ma
             .contours
             .iter()
             .filter(|(_, s)| !s.is_empty())
-            .map(|(l, s)| (l.describe(), s.len()))
+            .map(|(l, s)| (l.describe(), s.clone()))
             .collect(),
-        equal_frequency_segments: m.equal_frequency.len(),
+        equal_frequency: m.equal_frequency.clone(),
     }
 }

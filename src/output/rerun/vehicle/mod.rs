@@ -9,6 +9,9 @@
 //!   when runs are traced): a tab per speed (and seed) with the animated side view of the
 //!   vehicle, empty and full, and the time series of both axles, the pitch and the seat.
 //!
+//! - `sweeps.rrd` (application id `suspviz-sweeps`, with `[matching]` or `[map]`): a tab per
+//!   sweep and the map's tab ([`sweeps`]).
+//!
 //! Entities of `indexes.rrd`: `/<front|rear>/index<1..7>/speeds` (one series per seed),
 //! `/<front|rear>/index<3|4|5>/limit`; `/vehicle/{seat,pitch,body,seat_effective}/speeds`
 //! (one series per load and seed), `/vehicle/seat/limit`; `/report`.
@@ -22,14 +25,15 @@ mod indexes;
 mod series;
 mod side_view;
 mod stops;
+mod sweeps;
 
 use std::path::Path;
 
 use anyhow::Context;
 
 use super::blueprint::{Node, send_blueprint};
-use super::{Recorded, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
-use crate::method::vehicle::{CellTraces, VehicleOutcome};
+use super::{Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
+use crate::method::vehicle::{CellTraces, VehicleOutcome, VehicleStudy};
 use crate::scenario::two_axle::VehicleScenario;
 
 /// Application id of a two-axle run's `indexes.rrd`.
@@ -42,11 +46,24 @@ pub fn write(
     dir: &Path,
     s: &VehicleScenario,
     o: &VehicleOutcome,
+    study: &VehicleStudy,
     traces: &[CellTraces],
     report_md: &str,
 ) -> anyhow::Result<()> {
     let recorded = Recorded::from(s);
     let id = recording_id(&recorded);
+    if study.matched.is_some() || study.map.is_some() {
+        let rec = open(
+            dir,
+            "sweeps.rrd",
+            SWEEPS_APP,
+            &format!("{id}-sweeps"),
+            &recorded,
+            None,
+        )?;
+        sweeps::write(&rec, s, study, report_md, &format!("{id}-sweeps-blueprint"))?;
+        rec.flush_blocking().context("cannot write sweeps.rrd")?;
+    }
     let rec = open(
         dir,
         "indexes.rrd",
