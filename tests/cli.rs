@@ -405,6 +405,19 @@ fn every_shipped_scenario_runs() {
             for axle in ["front", "rear"] {
                 assert!(j["design"][axle][0].as_f64().unwrap() > 0.0, "{name}");
             }
+            // Stages or a map: their recording, and the report's six sweeps or its map.
+            if text.contains("[matching]") || text.contains("[map]") {
+                assert!(folder.join("sweeps.rrd").is_file(), "{name}: sweeps.rrd missing");
+                for axle in ["front", "rear"] {
+                    assert!(j["initial"][axle]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0);
+                }
+            }
+            if text.contains("[matching]") {
+                assert_eq!(j["stages"].as_array().unwrap().len(), 6, "{name}");
+            }
+            if text.contains("[map]") {
+                assert!(j["map"]["x_values"].as_array().is_some(), "{name}");
+            }
             assert_eq!(j["loads"].as_array().unwrap().len(), 2, "{name}");
             names.push(name);
             continue;

@@ -249,3 +249,65 @@ def test_the_map_is_its_rows_recomputed(mapped):
         best = min((p for p in points if p["feasible"]), key=lambda p: p["objective"])
         i, j = divmod(best["point"], ny)
         assert m["best"] == pytest.approx([m["x_values"][i], m["y_values"][j]], rel=1e-12)
+
+
+def test_sweeps_recording_holds_each_sweeps_rows(matched):
+    """sweeps.rrd as rerun-sdk reads it: `rerun rrd verify` passes; each sweep's tab holds both
+    axles' Index5 per speed, the lowest over the seeds of that sweep's rows, and the limit at
+    the axle's travel."""
+    import subprocess
+
+    from test_rrd import chunks, rerun_cli
+
+    folder, s = matched
+    f = folder / "sweeps.rrd"
+    r = subprocess.run([rerun_cli(), "rrd", "verify", str(f)], capture_output=True, text=True)
+    assert r.returncode == 0, f"{r.stdout}\n{r.stderr}"
+    c = chunks(f)
+    d = pd.read_parquet(folder / "indexes.parquet")
+    sweeps = list(dict.fromkeys(zip(d.stage, d.sweep_axle)))
+    speeds = s["run"]["speeds_kmh"]
+    for k, (stage, axle) in enumerate(sweeps):
+        g = d[(d.stage == stage) & (d.sweep_axle == axle)]
+        for a in AXLES:
+            rows = [rb for static, rb in c[f"/sweep{k}/{a}/index5/speeds"] if not static]
+            values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+            assert len(values) == g.point.nunique(), (stage, axle, a)
+            for p, vals in enumerate(values):
+                want = [g[(g.point == p) & (g.axle == a) & (g.speed_kmh == v)].index5.min() for v in speeds]
+                assert vals == pytest.approx(want, rel=1e-12), (stage, axle, a, p)
+            limit = [rb for static, rb in c[f"/sweep{k}/{a}/index5/limit"] if not static]
+            assert limit[0].column("Scalars:scalars").to_pylist()[0][0] == -s["axle"][a]["travel_mm"]
+    # The map's recording: one point per grid point, its best point labelled.
+    assert "/report" in c
+
+
+def test_the_page_has_a_section_per_sweep_in_chromium(matched, mapped, tmp_path):
+    """The HTML page as headless Chromium renders it: a section per sweep with its figure, the
+    initial selection, and the map's figure on the map's page."""
+    import shutil
+    import subprocess
+
+    chrome = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert chrome, "headless Chromium is needed (the test script installs it)"
+    for folder, want in ((matched[0], 6), (mapped[0], 0)):
+        page = folder / "report.html"
+        dom = subprocess.run(
+            [chrome, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", page.as_uri()],
+            check=True, capture_output=True, text=True, timeout=120,
+        ).stdout
+        assert dom.count('<section class="sweep"') == want
+        assert dom.count('data-figure="sweep') == want
+        assert '<section class="initial">' in dom
+        if want == 0:
+            assert 'data-figure="map"' in dom and "rear f = front f" in dom
+        else:
+            for stage in ("stiffness", "damping", "ratio"):
+                for axle in AXLES:
+                    assert f'data-stage="{stage}" data-axle="{axle}"' in dom
+        shot = tmp_path / f"{folder.name}.png"
+        subprocess.run(
+            [chrome, "--headless", "--no-sandbox", "--disable-gpu", f"--screenshot={shot}", "--window-size=1100,3000", page.as_uri()],
+            check=True, capture_output=True, timeout=120,
+        )
+        assert shot.stat().st_size > 10_000
