@@ -407,7 +407,10 @@ fn every_shipped_scenario_runs() {
             }
             // Stages or a map: their recording, and the report's six sweeps or its map.
             if text.contains("[matching]") || text.contains("[map]") {
-                assert!(folder.join("sweeps.rrd").is_file(), "{name}: sweeps.rrd missing");
+                assert!(
+                    folder.join("sweeps.rrd").is_file(),
+                    "{name}: sweeps.rrd missing"
+                );
                 for axle in ["front", "rear"] {
                     assert!(j["initial"][axle]["stiffness_n_per_mm"].as_f64().unwrap() > 0.0);
                 }
@@ -469,7 +472,9 @@ fn every_shipped_scenario_runs() {
             "random_pulse",
             "sine",
             "single_pulse",
+            "truck_front_quarter",
             "truck_limits",
+            "truck_rear_quarter",
             "truck_two_axle",
             "truck_two_axle_design",
             "truck_two_axle_map"

@@ -36,6 +36,16 @@ def matched(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def hard(tmp_path_factory):
+    """40 km/h on longer segments, three seeds: the empty rear tops out at every stiffness at
+    c0, so both stiffness sweeps have a limit no point meets."""
+    text = MATCHING.read_text()
+    text = re.sub(r"duration_s = 30\.0", "duration_s = 20.0", text)
+    text = re.sub(r"(?m)^speeds_kmh = .*$", "speeds_kmh = [40.0]", text)
+    return run_scenario(tmp_path_factory.mktemp("hard"), text, "--timeseries", "none"), tomllib.loads(text)
+
+
+@pytest.fixture(scope="module")
 def mapped(tmp_path_factory):
     text = shorter(MAP)
     return run_scenario(tmp_path_factory.mktemp("mapped"), text, "--timeseries", "none"), tomllib.loads(text)
@@ -149,8 +159,9 @@ def test_initial_selection_is_the_papers_formulas_per_axle(matched):
         assert got["damping_ns_per_mm"] == pytest.approx(c0 / 1e3, rel=1e-12)
 
 
-def test_every_sweep_is_its_rows_recomputed(matched):
-    folder, s = matched
+@pytest.mark.parametrize("which", ["matched", "hard"])
+def test_every_sweep_is_its_rows_recomputed(which, request):
+    folder, s = request.getfixturevalue(which)
     d = pd.read_parquet(folder / "indexes.parquet")
     rep = report_json(folder)
     sweeps = list(dict.fromkeys(zip(d.stage, d.sweep_axle)))
@@ -176,7 +187,15 @@ def test_every_sweep_is_its_rows_recomputed(matched):
         if feasible:
             assert chosen == min(feasible, key=lambda p: p["objective"])["point"]
         else:
-            assert chosen == max(points, key=lambda p: min(p["margins"]))["point"]
+            # Limits no point meets cannot be mended by the sweep: the choice is the lowest
+            # objective among the points that meet every other limit (else the least violating).
+            hopeless = [li for li in range(len(names)) if all(p["margins"][li] <= 0 for p in points)]
+            assert view["unreachable"] == [names[li] for li in hopeless]
+            rest = [p for p in points if all(li in hopeless or m > 0 for li, m in enumerate(p["margins"]))]
+            if hopeless and rest:
+                assert chosen == min(rest, key=lambda p: p["objective"])["point"]
+            else:
+                assert chosen == max(points, key=lambda p: min(p["margins"]))["point"]
         # The ranges and the limit (with its axle) at each edge.
         mine = ranges(points, names)
         assert len(mine) == len(view["ranges"]), (stage, axle)
@@ -196,6 +215,9 @@ def test_every_sweep_is_its_rows_recomputed(matched):
                 y = start_rows[start_rows.axle == a].iloc[0]
                 for col in ("stiffness_n_per_mm", "tension_damping_ns_per_mm", "compression_damping_ns_per_mm"):
                     assert x[col] == pytest.approx(y[col], rel=1e-12), (ns, na, a, col)
+    if which == "hard":
+        # The path where a sweep cannot mend a limit is the one checked here.
+        assert any(v["unreachable"] for v in rep["stages"])
     # The report's design is the last sweep's choice.
     last = d[(d.stage == sweeps[-1][0]) & (d.sweep_axle == sweeps[-1][1]) & d.chosen]
     for a in AXLES:

@@ -93,9 +93,13 @@ pub struct VehicleStage {
     pub any_feasible: bool,
     pub ranges: Vec<Range<VehicleLimit>>,
     pub ranges_per_seed: Vec<(u64, Vec<Range<VehicleLimit>>)>,
-    /// With nothing feasible: the limit binding at the least violating point.
+    /// With nothing feasible: the limit binding at the chosen point.
     pub binding: Option<VehicleLimit>,
     pub edge_spread: Vec<EdgeSpread>,
+    /// With nothing feasible: the limits no point of the sweep meets (typically the other
+    /// axle's, which this sweep cannot mend); the choice is then the lowest objective among
+    /// the points that meet every other limit, if any.
+    pub unreachable: Vec<VehicleLimit>,
 }
 
 impl VehicleStage {
@@ -247,17 +251,43 @@ pub fn analyse(
         };
     }
     let d = decide(&points, values, &s.seeds);
+    let (mut chosen, mut binding, mut unreachable) = (d.chosen, d.binding, vec![]);
+    if !d.any_feasible {
+        // Limits no point meets cannot be mended by this sweep: choose on the others.
+        let hopeless: Vec<usize> = (0..limits.len())
+            .filter(|&li| points.iter().all(|p| p.margins[li].1 <= 0.0))
+            .collect();
+        let rest_met = |p: &VehiclePoint| {
+            p.margins
+                .iter()
+                .enumerate()
+                .all(|(li, m)| hopeless.contains(&li) || m.1 > 0.0)
+        };
+        if !hopeless.is_empty()
+            && let Some(c) = (0..points.len())
+                .filter(|&i| rest_met(&points[i]))
+                .min_by(|&a, &b| points[a].objective.total_cmp(&points[b].objective))
+        {
+            chosen = c;
+            binding = hopeless
+                .iter()
+                .min_by(|&&a, &&b| points[c].margins[a].1.total_cmp(&points[c].margins[b].1))
+                .map(|&li| limits[li]);
+        }
+        unreachable = hopeless.iter().map(|&li| limits[li]).collect();
+    }
     VehicleStage {
         stage,
         param,
         points,
         start,
-        chosen: d.chosen,
+        chosen,
         any_feasible: d.any_feasible,
         ranges: d.ranges,
         ranges_per_seed: d.ranges_per_seed,
-        binding: d.binding,
+        binding,
         edge_spread: d.edge_spread,
+        unreachable,
     }
 }
 

@@ -330,13 +330,23 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             &rows,
         );
         for st in m.stages.iter().filter(|st| !st.any_feasible) {
-            let _ = writeln!(
-                o,
-                "{}, {}: no point is feasible; the least violating is chosen ({})",
-                st.stage,
-                st.axle.as_str(),
-                st.binding.as_deref().unwrap_or("no limit")
-            );
+            if st.unreachable.is_empty() {
+                let _ = writeln!(
+                    o,
+                    "{}, {}: no point is feasible; the least violating is chosen ({})",
+                    st.stage,
+                    st.axle.as_str(),
+                    st.binding.as_deref().unwrap_or("no limit")
+                );
+            } else {
+                let _ = writeln!(
+                    o,
+                    "{}, {}: no point is feasible; no point meets {}, which this sweep cannot mend: the choice is the lowest objective among the points that meet every other limit",
+                    st.stage,
+                    st.axle.as_str(),
+                    st.unreachable.join("; ")
+                );
+            }
         }
     }
     if let Some(m) = &r.map {

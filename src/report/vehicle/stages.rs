@@ -128,8 +128,11 @@ pub struct StageView {
     pub chosen_coefficient: f64,
     pub any_feasible: bool,
     pub ranges: Vec<RangeView>,
-    /// With nothing feasible: the limit binding at the least violating point.
+    /// With nothing feasible: the limit binding at the chosen point.
     pub binding: Option<String>,
+    /// With nothing feasible: the limits no point of the sweep meets; the choice is the lowest
+    /// objective among the points that meet the others (if any).
+    pub unreachable: Vec<String>,
     /// Both axles' design after the sweep (its choice).
     pub design: AxleDesignView,
     /// The vehicle's figures at the choice.
@@ -206,6 +209,7 @@ pub fn stage(st: &VehicleStage) -> StageView {
         any_feasible: st.any_feasible,
         ranges: ranges(&st.ranges),
         binding: st.binding.map(|l| l.describe()),
+        unreachable: st.unreachable.iter().map(|l| l.describe()).collect(),
         design: AxleDesignView::of(&chosen.designs),
         figures: FiguresView::of(&chosen.figures),
         points: st.points.iter().map(point).collect(),
