@@ -287,3 +287,23 @@ objective = "body"
         axle_of(r.low_limit).map(|d| d.replace("rear", "AXLE"))
     );
 }
+
+#[test]
+fn the_design_evaluated_at_the_end_is_the_last_sweeps_choice_bit_for_bit() {
+    let s = scenario(&truck(MATCHING));
+    let study = VehicleStudy::run(&s, &|_| {}, &AtomicU64::new(0));
+    let last = study.matched.as_ref().unwrap().stages.last().unwrap();
+    let evaluated = VehicleScenario {
+        designs: study.design(&s),
+        ..s.clone()
+    };
+    let (o, _) = suspviz::two_axle::evaluate(&evaluated, &|_| {}, None).unwrap();
+    let chosen = last.chosen_point();
+    assert_eq!(chosen.designs, evaluated.designs);
+    assert_eq!(o.cells.len(), chosen.cells.len());
+    for (a, b) in o.cells.iter().zip(&chosen.cells) {
+        // Run in a batch of two lanes, or among the sweep's points: the same bits.
+        assert_eq!(a.stats, b.stats, "{} km/h, seed {}", a.speed_kmh, a.seed);
+        assert_eq!(a.margins, b.margins);
+    }
+}

@@ -65,7 +65,9 @@ pub(super) fn run(
             ..scenario.clone()
         };
         let (outcome, traces) = pool
-            .install(|| vehicle::evaluate_from(&evaluated, &progress, trace, &done))
+            .install(|| {
+                vehicle::evaluate_known(&evaluated, &progress, trace, &done, study.design_cells())
+            })
             .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
         let scenario = &evaluated;
         if let Some(b) = bar {

@@ -277,7 +277,21 @@ pub fn evaluate_from(
     trace: Option<TraceOptions>,
     done: &std::sync::atomic::AtomicU64,
 ) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
+    evaluate_known(s, progress, trace, done, None)
+}
+
+/// [`evaluate_from`]; without `trace`, the cells `known` (this design's, simulated already,
+/// e.g. a sweep's choice: the same bits, whichever batch ran them) are judged instead of run
+/// again.
+pub fn evaluate_known(
+    s: &VehicleScenario,
+    progress: &(dyn Fn(u64) + Sync),
+    trace: Option<TraceOptions>,
+    done: &std::sync::atomic::AtomicU64,
+    known: Option<&[VehicleCell]>,
+) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
     check(s)?;
+    let known = known.filter(|k| trace.is_none() && k.len() == s.speeds_kmh.len() * s.seeds.len());
     let items: Vec<(usize, usize, u64)> = (0..s.speeds_kmh.len())
         .flat_map(|i| {
             s.seeds
@@ -293,7 +307,13 @@ pub fn evaluate_from(
     let limits = VehicleLimit::of(s);
     let evaluated: Vec<(VehicleCell, Option<CellTraces>)> = items
         .par_iter()
-        .map(|&(i, j, seed)| {
+        .enumerate()
+        .map(|(k, &(i, j, seed))| {
+            if let Some(cells) = known {
+                let n = done.fetch_add(2, std::sync::atomic::Ordering::Relaxed) + 2;
+                progress(n);
+                return (cells[k].clone(), None);
+            }
             let speed_kmh = s.speeds_kmh[i];
             let v = Speed::from_kmh(speed_kmh).m_s();
             let sim = VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i)).road(&s.road, v, seed);

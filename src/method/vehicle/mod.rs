@@ -41,6 +41,15 @@ impl VehicleStudy {
         }
     }
 
+    /// The cells of the design the plan ends with, where a sweep or the map ran it.
+    pub fn design_cells(&self) -> Option<&[VehicleCell]> {
+        match (&self.matched, &self.map) {
+            (Some(m), _) => m.stages.last().map(|st| st.chosen_point().cells.as_slice()),
+            (None, Some((st, _))) => Some(st.chosen_point().cells.as_slice()),
+            (None, None) => None,
+        }
+    }
+
     /// Every sweep, then the map's stage.
     pub fn stages(&self) -> impl Iterator<Item = &matching::VehicleStage> {
         self.matched
