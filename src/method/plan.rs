@@ -316,7 +316,8 @@ pub fn weights(scenario: &Scenario) -> [f64; 3] {
     }
 }
 
-fn nearest(values: &[f64], target: f64) -> usize {
+/// The index of the value nearest `target` (a grid's start point).
+pub(crate) fn nearest(values: &[f64], target: f64) -> usize {
     (0..values.len())
         .min_by(|&a, &b| {
             (values[a] - target)

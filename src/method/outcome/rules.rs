@@ -88,23 +88,19 @@ pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, wei
     let need = seeds_needed(scenario);
     let limits = Limit::of(scenario);
     let pts_reference: Vec<Cell> = pts[start].cells.clone();
-    let wsum: f64 = weights.iter().sum();
     for p in pts.iter_mut() {
-        let mut objective = 0.0;
-        let mut normalised = [0.0; 3];
-        let mut n = 0.0;
-        for (ci, c) in p.cells.iter_mut().enumerate() {
+        for c in p.cells.iter_mut() {
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
-            if !c.diverged {
-                let part = parts(c, &pts_reference[ci]);
-                objective += weighted(part, weights, wsum);
-                for (v, p) in normalised.iter_mut().zip(part) {
-                    *v += p;
-                }
-                n += 1.0;
-            }
         }
+        (p.objective, p.normalised) = objective_of(
+            p.cells
+                .iter()
+                .zip(&pts_reference)
+                .filter(|(c, _)| !c.diverged),
+            parts,
+            weights,
+        );
         let v = verdict(
             &limits,
             p.cells.iter().map(|c| (c.margins.as_slice(), c.feasible)),
@@ -113,16 +109,6 @@ pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, wei
         );
         p.share = v.share;
         p.feasible = v.feasible;
-        p.objective = if n > 0.0 {
-            objective / n
-        } else {
-            f64::INFINITY
-        };
-        p.normalised = if n > 0.0 {
-            normalised.map(|v| v / n)
-        } else {
-            [f64::INFINITY; 3]
-        };
         p.feasible_per_seed = v.per_seed;
         p.margins = v.margins;
     }
@@ -217,16 +203,36 @@ pub(crate) fn weighted(parts: [f64; 3], weights: [f64; 3], wsum: f64) -> f64 {
 /// The objective of cells on the same roads as `reference`'s, as [`evaluate`] computes a
 /// point's: the weighted, normalised Index1–3, averaged over the cells that did not diverge.
 pub(super) fn objective_against(cells: &[Cell], reference: &[Cell], weights: [f64; 3]) -> f64 {
+    objective_of(
+        cells.iter().zip(reference).filter(|(c, _)| !c.diverged),
+        parts,
+        weights,
+    )
+    .0
+}
+
+/// The objective (docs/model.md §5.4) over cells paired with the reference point's on the
+/// same roads, the diverged left out: the mean of each cell's weighted parts, and the mean
+/// of each part (`∞` with no cell). The one place it is summed, for either layout.
+pub(crate) fn objective_of<'a, C: 'a>(
+    cells: impl Iterator<Item = (&'a C, &'a C)>,
+    parts: impl Fn(&C, &C) -> [f64; 3],
+    weights: [f64; 3],
+) -> (f64, [f64; 3]) {
     let wsum: f64 = weights.iter().sum();
-    let (mut objective, mut n) = (0.0, 0.0);
-    for (c, r) in cells.iter().zip(reference).filter(|(c, _)| !c.diverged) {
-        objective += weighted(parts(c, r), weights, wsum);
+    let (mut objective, mut normalised, mut n) = (0.0, [0.0; 3], 0.0);
+    for (c, r) in cells {
+        let part = parts(c, r);
+        objective += weighted(part, weights, wsum);
+        for (v, x) in normalised.iter_mut().zip(part) {
+            *v += x;
+        }
         n += 1.0;
     }
     if n > 0.0 {
-        objective / n
+        (objective / n, normalised.map(|x| x / n))
     } else {
-        f64::INFINITY
+        (f64::INFINITY, [f64::INFINITY; 3])
     }
 }
 
@@ -243,27 +249,36 @@ pub(crate) trait Swept {
     fn cell_margin(&self, ci: usize, li: usize) -> f64;
 }
 
-impl Swept for Point {
-    type Limit = Limit;
-    fn feasible(&self) -> bool {
-        self.feasible
-    }
-    fn feasible_per_seed(&self) -> &[bool] {
-        &self.feasible_per_seed
-    }
-    fn objective(&self) -> f64 {
-        self.objective
-    }
-    fn margins(&self) -> &[(Limit, f64)] {
-        &self.margins
-    }
-    fn n_cells(&self) -> usize {
-        self.cells.len()
-    }
-    fn cell_margin(&self, ci: usize, li: usize) -> f64 {
-        self.cells[ci].margins[li]
-    }
+/// `Swept` for a point type with fields `feasible`, `feasible_per_seed`, `objective`,
+/// `margins` (per limit of type `$limit`) and `cells` (each with `margins`).
+macro_rules! swept {
+    ($point:ty, $limit:ty) => {
+        impl $crate::method::outcome::Swept for $point {
+            type Limit = $limit;
+            fn feasible(&self) -> bool {
+                self.feasible
+            }
+            fn feasible_per_seed(&self) -> &[bool] {
+                &self.feasible_per_seed
+            }
+            fn objective(&self) -> f64 {
+                self.objective
+            }
+            fn margins(&self) -> &[($limit, f64)] {
+                &self.margins
+            }
+            fn n_cells(&self) -> usize {
+                self.cells.len()
+            }
+            fn cell_margin(&self, ci: usize, li: usize) -> f64 {
+                self.cells[ci].margins[li]
+            }
+        }
+    };
 }
+pub(crate) use swept;
+
+swept!(Point, Limit);
 
 /// The chosen point (feasible with the lowest objective, else the least violating) and, when
 /// nothing is feasible, the limit binding there.

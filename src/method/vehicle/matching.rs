@@ -12,8 +12,9 @@ use std::sync::atomic::AtomicU64;
 
 use super::{LoadFigures, VehicleCell, VehicleLimit, figures_of, judge, simulate};
 use crate::method::outcome::{
-    EdgeSpread, Range, Swept, decide, normalised_parts, seeds_needed_of, verdict, weighted,
+    EdgeSpread, Range, decide, normalised_parts, objective_of, seeds_needed_of, verdict,
 };
+pub(crate) use crate::method::plan::nearest;
 use crate::method::plan::{Role, Stage};
 use crate::scenario::two_axle::{Objective, VehicleMatching, VehiclePlan, VehicleScenario};
 use crate::vehicle::two_axle::AxleDesigns;
@@ -46,27 +47,7 @@ pub struct VehiclePoint {
     pub figures: [LoadFigures; 2],
 }
 
-impl Swept for VehiclePoint {
-    type Limit = VehicleLimit;
-    fn feasible(&self) -> bool {
-        self.feasible
-    }
-    fn feasible_per_seed(&self) -> &[bool] {
-        &self.feasible_per_seed
-    }
-    fn objective(&self) -> f64 {
-        self.objective
-    }
-    fn margins(&self) -> &[(VehicleLimit, f64)] {
-        &self.margins
-    }
-    fn n_cells(&self) -> usize {
-        self.cells.len()
-    }
-    fn cell_margin(&self, ci: usize, li: usize) -> f64 {
-        self.cells[ci].margins[li]
-    }
-}
+crate::method::outcome::swept!(VehiclePoint, VehicleLimit);
 
 impl VehiclePoint {
     /// The comfort part of the objective: the mean of normalised comfort empty and full.
@@ -165,17 +146,6 @@ pub fn sweep_points(
     (points, nearest(coefficients, 1.0))
 }
 
-/// The index of the value nearest `target`.
-pub fn nearest(values: &[f64], target: f64) -> usize {
-    (0..values.len())
-        .min_by(|&a, &b| {
-            (values[a] - target)
-                .abs()
-                .total_cmp(&(values[b] - target).abs())
-        })
-        .unwrap_or(0)
-}
-
 /// One cell's comfort empty and full, and each axle's Index3, as the objective counts them.
 fn objective_terms(o: Objective, c: &VehicleCell) -> [f64; 4] {
     let comfort = |l: Load| {
@@ -220,20 +190,12 @@ pub fn analyse(
         }
     }
     let reference: Vec<VehicleCell> = points[start].cells.clone();
-    let wsum: f64 = s.weights.iter().sum();
     for p in &mut points {
-        let (mut objective, mut normalised, mut n) = (0.0, [0.0; 3], 0.0);
-        for (c, r) in p.cells.iter().zip(&reference) {
-            if c.diverged {
-                continue;
-            }
-            let part = parts(s.objective, c, r);
-            objective += weighted(part, s.weights, wsum);
-            for (v, x) in normalised.iter_mut().zip(part) {
-                *v += x;
-            }
-            n += 1.0;
-        }
+        (p.objective, p.normalised) = objective_of(
+            p.cells.iter().zip(&reference).filter(|(c, _)| !c.diverged),
+            |c, r| parts(s.objective, c, r),
+            s.weights,
+        );
         let v = verdict(
             &limits,
             p.cells.iter().map(|c| (c.margins.as_slice(), c.feasible)),
@@ -244,11 +206,6 @@ pub fn analyse(
         p.feasible_per_seed = v.per_seed;
         p.share = v.share;
         p.margins = v.margins;
-        (p.objective, p.normalised) = if n > 0.0 {
-            (objective / n, normalised.map(|x| x / n))
-        } else {
-            (f64::INFINITY, [f64::INFINITY; 3])
-        };
     }
     let d = decide(&points, values, &s.seeds);
     let (mut chosen, mut binding, mut unreachable) = (d.chosen, d.binding, vec![]);
