@@ -630,3 +630,40 @@ fn a_closed_pipe_ends_the_report_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(!out.status.success(), "a report cut short is not a success");
 }
+
+/// `--shard` splits a quarter car's map only: a two-axle scenario is refused, by name, with
+/// exit code 2 and nothing written.
+#[test]
+fn shard_is_refused_for_a_two_axle_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/bad_scenarios/valid/two_axle_map.toml"),
+    )
+    .unwrap();
+    let scen = write(tmp.path(), "map.toml", &base);
+    let out = tmp.path().join("out");
+    let o = suspviz()
+        .args([
+            "run",
+            scen.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(["--shard", "0/2"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("two-axle") && err.contains("runs whole"),
+        "{err}"
+    );
+    assert!(!out.join("bad_two_axle").exists());
+}

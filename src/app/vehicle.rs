@@ -13,7 +13,7 @@ use crate::error::UsageError;
 use crate::method::plan::TimeSeries;
 use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, VehicleStudy};
 use crate::report::vehicle as report;
-use crate::scenario::two_axle::VehicleScenario;
+use crate::scenario::two_axle::{VehiclePlan, VehicleScenario};
 use crate::vehicle::Load;
 
 /// `suspviz run` of a two-axle scenario.
@@ -25,7 +25,7 @@ pub(super) fn run(
 ) -> anyhow::Result<()> {
     if matches!(args.shard, crate::method::shard::ShardArg::Of(_)) {
         return Err(UsageError(
-            "--shard splits a map; a two-axle scenario evaluates one design and runs whole".into(),
+            "--shard splits a quarter car's map; a two-axle scenario (its design, stages or map) runs whole in this version".into(),
         )
         .into());
     }
@@ -133,12 +133,28 @@ pub(super) fn check(file: &Path, s: &VehicleScenario) {
         s.sim.dt_s
     );
     println!(
-        "  design: {} speeds × {} seeds × 2 loads = {} runs, {:.3e} vehicle-steps",
+        "  plan: {} designs ({}) × {} speeds × {} seeds × 2 loads = {} runs, {:.3e} vehicle-steps",
+        s.total_points(),
+        match (&s.plan, &s.map) {
+            (VehiclePlan::Design, _) => "the design given",
+            (VehiclePlan::Matching(_), None) => "six sweeps and the design they end with",
+            (VehiclePlan::Matching(_), Some(_)) => "six sweeps, the map and the design",
+            (VehiclePlan::MapOnly, _) => "the map and its best point",
+        },
         s.speeds_kmh.len(),
         s.seeds.len(),
         s.total_runs(),
         s.total_steps() as f64
     );
+    if let Some(i) = &s.initial {
+        println!(
+            "  initial selection per corner: front k0 {:.1} N/mm, c0 {:.2} N·s/mm; rear k0 {:.1} N/mm, c0 {:.2} N·s/mm",
+            i.front.stiffness_n_per_m / 1e3,
+            i.front.damping_ns_per_m / 1e3,
+            i.rear.stiffness_n_per_m / 1e3,
+            i.rear.damping_ns_per_m / 1e3
+        );
+    }
     for load in Load::BOTH {
         let f = vehicle::figures(s, load);
         println!(

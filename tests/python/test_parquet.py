@@ -47,7 +47,9 @@ def test_indexes_table(which, request):
     assert df["y_coefficient"].isna().all()
     # The quarter car's one corner is on no named axle: its axle is null on every row.
     assert df["axle"].isna().all()
-    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c in ("y_coefficient", "axle")]).isna().any().any()
+    # Nor is any sweep an axle's: sweep_axle is the two-axle matching's.
+    assert df["sweep_axle"].isna().all()
+    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c in ("y_coefficient", "axle", "sweep_axle")]).isna().any().any()
     # Diverged rows, and only those, have null indexes.
     assert (df[[f"index{i}" for i in range(1, 8)]].isna().any(axis=1) == df["diverged"]).all()
     # Every field documents its unit and meaning; the file carries the scenario and version.
