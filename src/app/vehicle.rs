@@ -74,9 +74,22 @@ pub(super) fn run(
             b.finish_and_clear();
         }
         crate::output::vehicle::write(&tmp, scenario, &outcome, &study).with_context(in_tmp)?;
-        if trace.is_some() {
-            crate::output::vehicle::write_timeseries(&tmp, scenario, &traces)
-                .with_context(in_tmp)?;
+        if let Some(o) = trace {
+            // With `all`, each sweep's start and chosen point too (every speed and seed): the
+            // shipped truck's would make `selected` write some 650 MB.
+            let sweeps = study.matched.as_ref().filter(|_| o.all_seeds).map(|m| {
+                (
+                    m,
+                    pool.install(|| vehicle::matching::trace_sweeps(scenario, m, o)),
+                )
+            });
+            crate::output::vehicle::write_timeseries(
+                &tmp,
+                scenario,
+                &traces,
+                sweeps.as_ref().map(|(m, t)| (*m, t)),
+            )
+            .with_context(in_tmp)?;
         }
         let view = report::build(scenario, &outcome, &study);
         let report_txt = report::render_text(&view, false);

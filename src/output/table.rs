@@ -325,6 +325,7 @@ table! {
         seat_acceleration_m_s2: Option<f64>, "m/s2", "two-axle with a seat: seat acceleration, unweighted (null otherwise)";
         seat_floor_acceleration_m_s2: Option<f64>, "m/s2", "two-axle with a seat: the body's acceleration at the seat's mount (null otherwise)";
         seat_travel_mm: Option<f64>, "mm", "two-axle with a seat: seat minus floor, from static equilibrium (null otherwise)";
+        sweep_axle: Option<Axle>, "", "two-axle matching: the axle whose parameter the row's sweep varies; null for a design and the quarter car";
     }
 }
 

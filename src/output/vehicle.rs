@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::method::outcome::Point;
 use crate::method::plan::{Role, Stage};
 use crate::method::vehicle::map::swept_axle;
-use crate::method::vehicle::matching::VehicleStage;
+use crate::method::vehicle::matching::{SweepTraces, VehicleMatched, VehicleStage};
 use crate::method::vehicle::{CellTraces, VehicleCell, VehicleOutcome, VehicleStudy};
 use crate::output::metadata_of;
 use crate::output::parquet::row_of;
@@ -203,12 +203,15 @@ pub fn write(
     w.close()
 }
 
-/// Writes `timeseries.parquet` into `dir`: per traced cell, each load's run, each
-/// axle, sample after sample (`ts[ts.axle == "rear"]` is the rear corner's time series).
+/// Writes `timeseries.parquet` into `dir`: per traced cell of the design, each load's run,
+/// each axle, sample after sample (`ts[ts.axle == "rear"]` is the rear corner's time
+/// series); with stages (`sweeps`), before them each sweep's start and chosen point, named by
+/// `stage`, `sweep_axle`, `point` and `role`.
 pub fn write_timeseries(
     dir: &Path,
     s: &VehicleScenario,
     traces: &[CellTraces],
+    sweeps: Option<(&VehicleMatched, &SweepTraces)>,
 ) -> anyhow::Result<()> {
     let kv = metadata(s);
     let mut w = Writer::create(
@@ -217,49 +220,100 @@ pub fn write_timeseries(
         &kv,
         TIMESERIES_ZSTD_LEVEL,
     )?;
-    let mm = |v: f64| v * 1e3;
-    for c in traces {
-        let b = &c.trace;
-        for (run, load) in b.runs.iter().zip(Load::BOTH) {
-            let seat = !run.seat_m.is_empty();
-            for a in Axle::ALL {
-                let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
-                let corner = &s.vehicle.axle(a).corner;
-                let forces = !tr.tire_force_n.is_empty();
-                for (j, (&t_s, &road)) in b.t_s.iter().zip(road).enumerate() {
-                    w.push(TimeSeriesRow {
-                        stage: Stage::Design,
-                        point: 0,
-                        role: Role::StartChosen,
-                        speed_kmh: c.speed_kmh,
-                        seed: c.seed as i64,
-                        load,
-                        t_s,
-                        road_mm: mm(road),
-                        sprung_displacement_mm: mm(tr.sprung_m[j]),
-                        unsprung_displacement_mm: mm(tr.unsprung_m[j]),
-                        sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
-                        suspension_deformation_mm: mm(tr.deformation_m[j]),
-                        tire_load_coefficient: tr.tire_load_coefficient[j],
-                        bump_stop_force_n: (forces && corner.bump_stop.is_some())
-                            .then(|| tr.bump_stop_force_n[j]),
-                        rebound_stop_force_n: (forces && corner.rebound_stop.is_some())
-                            .then(|| tr.rebound_stop_force_n[j]),
-                        tire_force_n: forces.then(|| tr.tire_force_n[j]),
-                        axle: Some(a),
-                        pitch_mrad: Some(mm(run.pitch_rad[j])),
-                        pitch_acceleration_rad_s2: Some(run.pitch_acceleration_rad_s2[j]),
-                        seat_displacement_mm: seat.then(|| mm(run.seat_m[j])),
-                        seat_acceleration_m_s2: seat.then(|| run.seat_acceleration_m_s2[j]),
-                        seat_floor_acceleration_m_s2: seat.then(|| run.floor_acceleration_m_s2[j]),
-                        seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
-                    });
-                }
-                if w.pending() >= TIMESERIES_BATCH_ROWS {
-                    w.flush()?;
+    if let Some((m, t)) = sweeps {
+        for (st, &(start, chosen)) in m.stages.iter().zip(&t.sweeps) {
+            let mut roles = vec![(start, st.start, Role::of(true, start == chosen))];
+            if chosen != start {
+                roles.push((chosen, st.chosen, Role::Chosen));
+            }
+            for (design, point, role) in roles {
+                let at = TracedAt {
+                    stage: st.stage,
+                    point,
+                    role,
+                    sweep_axle: Some(st.axle()),
+                    first_run: 2 * design,
+                };
+                for c in &t.cells {
+                    debug_assert_eq!(c.trace.runs.len(), 2 * t.designs.len());
+                    push_cell(&mut w, s, &at, c)?;
                 }
             }
         }
     }
+    let at = TracedAt {
+        stage: Stage::Design,
+        point: 0,
+        role: Role::StartChosen,
+        sweep_axle: None,
+        first_run: 0,
+    };
+    for c in traces {
+        push_cell(&mut w, s, &at, c)?;
+    }
     w.close()
+}
+
+/// What a traced design is to the rows: its stage, point and role, the sweep's axle, and
+/// where its two runs (empty, full) are in a road's trace.
+struct TracedAt {
+    stage: Stage,
+    point: usize,
+    role: Role,
+    sweep_axle: Option<Axle>,
+    first_run: usize,
+}
+
+/// One road's rows of the design `at`: each load's run, each axle, sample after sample.
+fn push_cell(
+    w: &mut Writer<TimeSeriesRow>,
+    s: &VehicleScenario,
+    at: &TracedAt,
+    c: &CellTraces,
+) -> anyhow::Result<()> {
+    let mm = |v: f64| v * 1e3;
+    let b = &c.trace;
+    let runs = &b.runs[at.first_run..at.first_run + 2];
+    for (run, load) in runs.iter().zip(Load::BOTH) {
+        let seat = !run.seat_m.is_empty();
+        for a in Axle::ALL {
+            let (tr, road) = (&run.axles[a as usize], &b.road_m[a as usize]);
+            let corner = &s.vehicle.axle(a).corner;
+            let forces = !tr.tire_force_n.is_empty();
+            for (j, (&t_s, &road)) in b.t_s.iter().zip(road).enumerate() {
+                w.push(TimeSeriesRow {
+                    stage: at.stage,
+                    point: at.point as i32,
+                    role: at.role,
+                    speed_kmh: c.speed_kmh,
+                    seed: c.seed as i64,
+                    load,
+                    t_s,
+                    road_mm: mm(road),
+                    sprung_displacement_mm: mm(tr.sprung_m[j]),
+                    unsprung_displacement_mm: mm(tr.unsprung_m[j]),
+                    sprung_acceleration_m_s2: tr.sprung_acceleration_m_s2[j],
+                    suspension_deformation_mm: mm(tr.deformation_m[j]),
+                    tire_load_coefficient: tr.tire_load_coefficient[j],
+                    bump_stop_force_n: (forces && corner.bump_stop.is_some())
+                        .then(|| tr.bump_stop_force_n[j]),
+                    rebound_stop_force_n: (forces && corner.rebound_stop.is_some())
+                        .then(|| tr.rebound_stop_force_n[j]),
+                    tire_force_n: forces.then(|| tr.tire_force_n[j]),
+                    axle: Some(a),
+                    pitch_mrad: Some(mm(run.pitch_rad[j])),
+                    pitch_acceleration_rad_s2: Some(run.pitch_acceleration_rad_s2[j]),
+                    seat_displacement_mm: seat.then(|| mm(run.seat_m[j])),
+                    seat_acceleration_m_s2: seat.then(|| run.seat_acceleration_m_s2[j]),
+                    seat_floor_acceleration_m_s2: seat.then(|| run.floor_acceleration_m_s2[j]),
+                    seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
+                    sweep_axle: at.sweep_axle,
+                });
+            }
+            if w.pending() >= TIMESERIES_BATCH_ROWS {
+                w.flush()?;
+            }
+        }
+    }
+    Ok(())
 }

@@ -333,3 +333,37 @@ def test_the_page_has_a_section_per_sweep_in_chromium(matched, mapped, tmp_path)
             check=True, capture_output=True, timeout=120,
         )
         assert shot.stat().st_size > 10_000
+
+
+def test_each_sweeps_start_and_choice_have_their_time_series(tmp_path):
+    """`--timeseries all` keeps each sweep's start and chosen point's time series too, named by
+    stage, sweep_axle, point and role; a choice's series is the next sweep's start's, sample
+    for sample, and the last choice's is the design's. The default keeps the design's."""
+    text = shorter(MATCHING)
+    (tmp_path / "selected").mkdir()
+    (tmp_path / "all").mkdir()
+    default = run_scenario(tmp_path / "selected", text)
+    assert set(pd.read_parquet(default / "timeseries.parquet", columns=["stage"]).stage) == {"design"}
+    folder = run_scenario(tmp_path / "all", text, "--timeseries", "all")
+    d = pd.read_parquet(folder / "indexes.parquet")
+    ts = pd.read_parquet(folder / "timeseries.parquet")
+    assert ts.sweep_axle[ts.stage == "design"].isna().all()
+    sweeps = list(dict.fromkeys(zip(d.stage, d.sweep_axle)))
+    cols = ["speed_kmh", "seed", "load", "axle", "t_s", "sprung_acceleration_m_s2", "suspension_deformation_mm", "seat_acceleration_m_s2", "pitch_mrad"]
+
+    def series(stage, axle, role):
+        sel = (ts.stage == stage) & (ts.role.astype(str).str.contains(role))
+        if axle is not None:
+            sel &= ts.sweep_axle == axle
+        return ts[sel][cols].reset_index(drop=True)
+
+    for k, (stage, axle) in enumerate(sweeps):
+        g = d[(d.stage == stage) & (d.sweep_axle == axle)]
+        start, chosen = int(g[g.start].point.iloc[0]), int(g[g.chosen].point.iloc[0])
+        rows = ts[(ts.stage == stage) & (ts.sweep_axle == axle)]
+        assert set(rows.point) == {start, chosen}, (stage, axle)
+        assert not series(stage, axle, "start").empty and not series(stage, axle, "chosen").empty
+        if k + 1 < len(sweeps):
+            nxt = series(*sweeps[k + 1], "start")
+            pd.testing.assert_frame_equal(series(stage, axle, "chosen"), nxt, check_exact=True)
+    pd.testing.assert_frame_equal(series(*sweeps[-1], "chosen"), series("design", None, "chosen"), check_exact=True)

@@ -171,7 +171,7 @@ pub struct TraceOptions {
 }
 
 /// Whether the traces of seed number `seed_index` are kept.
-fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> bool {
+pub(super) fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> bool {
     o.all_seeds || s.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || seed_index == 0
 }
 

@@ -319,3 +319,76 @@ pub fn run(
         designs: current,
     })
 }
+
+/// The time series of each sweep's start and chosen point (`--timeseries selected` or
+/// `all`): every distinct design among them (at most seven: the initial selection and each
+/// sweep's choice) traced in one batch per road kept.
+pub struct SweepTraces {
+    /// The designs traced, in order; a road's runs are each design's empty then full run.
+    pub designs: Vec<AxleDesigns>,
+    /// Per sweep: the design number of its start and of its choice.
+    pub sweeps: Vec<(usize, usize)>,
+    /// Per road kept (speed-major, then seed).
+    pub cells: Vec<super::CellTraces>,
+}
+
+/// Traces the start and chosen points of `m`'s sweeps (the same bits as their sweeps ran).
+pub fn trace_sweeps(
+    s: &VehicleScenario,
+    m: &VehicleMatched,
+    o: super::TraceOptions,
+) -> SweepTraces {
+    use rayon::prelude::*;
+    let mut designs: Vec<AxleDesigns> = Vec::new();
+    let mut number = |d: AxleDesigns| match designs.iter().position(|x| *x == d) {
+        Some(i) => i,
+        None => {
+            designs.push(d);
+            designs.len() - 1
+        }
+    };
+    let sweeps: Vec<(usize, usize)> = m
+        .stages
+        .iter()
+        .map(|st| {
+            (
+                number(st.start_point().designs),
+                number(st.chosen_point().designs),
+            )
+        })
+        .collect();
+    let runs: Vec<crate::sim::two_axle::VehicleRun> = designs
+        .iter()
+        .flat_map(|&designs| {
+            Load::BOTH.map(|load| crate::sim::two_axle::VehicleRun { designs, load })
+        })
+        .collect();
+    let roads: Vec<(usize, usize)> = (0..s.speeds_kmh.len())
+        .flat_map(|i| (0..s.seeds.len()).map(move |j| (i, j)))
+        .filter(|&(_, j)| super::design::keeps_traces(s, &o, j))
+        .collect();
+    let cells = roads
+        .par_iter()
+        .map(|&(i, j)| {
+            let v = crate::units::Speed::from_kmh(s.speeds_kmh[i]).m_s();
+            let sim = crate::sim::two_axle::VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i))
+                .road(&s.road, v, s.seeds[j]);
+            let mut trace = crate::sim::two_axle::VehicleTraceBlock::default();
+            sim.traced(o.decimate, |b| {
+                trace.append(b);
+                Ok(())
+            })
+            .expect("collecting traces cannot fail");
+            super::CellTraces {
+                speed_kmh: s.speeds_kmh[i],
+                seed: s.seeds[j],
+                trace,
+            }
+        })
+        .collect();
+    SweepTraces {
+        designs,
+        sweeps,
+        cells,
+    }
+}
