@@ -14,9 +14,9 @@ use super::{CSS, esc};
 use crate::report::vehicle::VehicleReport;
 use crate::vehicle::{Axle, Load};
 
-const FRONT: RGBColor = RGBColor(31, 119, 180);
-const REAR: RGBColor = RGBColor(255, 127, 14);
-const SEAT: RGBColor = RGBColor(44, 160, 44);
+pub(super) const FRONT: RGBColor = RGBColor(31, 119, 180);
+pub(super) const REAR: RGBColor = RGBColor(255, 127, 14);
+pub(super) const SEAT: RGBColor = RGBColor(44, 160, 44);
 
 /// Index names, titles and units as the quarter car's page gives them.
 const INDEXES: [(&str, &str, &str); 7] = [
@@ -86,35 +86,40 @@ fn index_figure(r: &VehicleReport, travel_mm: [f64; 2]) -> anyhow::Result<String
                 };
                 linear_panel(&cells[i], &panel)?;
             }
-            let entries = vec![
-                (
-                    Swatch::Line {
-                        color: FRONT,
-                        dashed: false,
-                    },
-                    "front axle".to_string(),
-                ),
-                (
-                    Swatch::Line {
-                        color: REAR,
-                        dashed: false,
-                    },
-                    "rear axle".to_string(),
-                ),
-                (
-                    Swatch::Line {
-                        color: LIMIT_COLOR,
-                        dashed: true,
-                    },
-                    format!(
-                        "limit: 0 (tops out); −travel: front {:.0}, rear {:.0} mm",
-                        travel_mm[0], travel_mm[1]
-                    ),
-                ),
-            ];
+            let entries = axle_legend(&format!(
+                "limit: 0 (tops out); −travel: front {:.0}, rear {:.0} mm",
+                travel_mm[0], travel_mm[1]
+            ));
             legend(&cells[7], Some("Legend"), &entries, 1, 40, 40)
         },
     )
+}
+
+/// The legend of a figure of both axles: each axle's colour and the limits' line, `limits`.
+pub(super) fn axle_legend(limits: &str) -> Vec<(Swatch, String)> {
+    vec![
+        (
+            Swatch::Line {
+                color: FRONT,
+                dashed: false,
+            },
+            "front axle".to_string(),
+        ),
+        (
+            Swatch::Line {
+                color: REAR,
+                dashed: false,
+            },
+            "rear axle".to_string(),
+        ),
+        (
+            Swatch::Line {
+                color: LIMIT_COLOR,
+                dashed: true,
+            },
+            limits.to_string(),
+        ),
+    ]
 }
 
 /// The seat's a_w against speed, empty and full, with the floor under it, the body above the

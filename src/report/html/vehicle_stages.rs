@@ -9,14 +9,10 @@ use std::fmt::Write;
 use plotters::prelude::*;
 
 use super::esc;
-use super::svg::{
-    Curve, FIG_W, LIMIT_COLOR, PANEL_H, Panel, Swatch, legend, linear_panel, plot_err, svg_doc,
-};
+use super::svg::{Curve, FIG_W, PANEL_H, Panel, Swatch, legend, linear_panel, plot_err, svg_doc};
 use crate::report::vehicle::{MapView, StageView, VehicleReport};
 
-const FRONT: RGBColor = RGBColor(31, 119, 180);
-const REAR: RGBColor = RGBColor(255, 127, 14);
-const SEAT: RGBColor = RGBColor(44, 160, 44);
+use super::vehicle::{FRONT, REAR, SEAT, axle_legend};
 
 const QUANTITIES: [(&str, &str); 5] = [
     (
@@ -97,32 +93,10 @@ fn sweep_figure(
                     })
                 })
                 .collect();
-            let mut entries = vec![
-                (
-                    Swatch::Line {
-                        color: FRONT,
-                        dashed: false,
-                    },
-                    "front axle".to_string(),
-                ),
-                (
-                    Swatch::Line {
-                        color: REAR,
-                        dashed: false,
-                    },
-                    "rear axle".to_string(),
-                ),
-                (
-                    Swatch::Line {
-                        color: LIMIT_COLOR,
-                        dashed: true,
-                    },
-                    format!(
-                        "limit: 0; −travel front {:.0}, rear {:.0} mm; seat cap",
-                        travel_mm[0], travel_mm[1]
-                    ),
-                ),
-            ];
+            let mut entries = axle_legend(&format!(
+                "limit: 0; −travel front {:.0}, rear {:.0} mm; seat cap",
+                travel_mm[0], travel_mm[1]
+            ));
             if !seat.is_empty() {
                 linear_panel(
                     &cells[5],
