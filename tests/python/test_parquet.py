@@ -115,7 +115,8 @@ def test_timeseries_table(two_seeds):
     # The two-axle vehicle's columns are null on the quarter car.
     vehicle = [c for c in df.columns if c.startswith(("pitch_", "seat_"))]
     assert len(vehicle) == 6 and df[vehicle].isna().all().all()
-    assert not df.drop(columns=["role", "axle", *corner, *vehicle]).isna().any().any()
+    assert df["sweep_axle"].isna().all()  # the two-axle matching's
+    assert not df.drop(columns=["role", "axle", "sweep_axle", *corner, *vehicle]).isna().any().any()
     assert set(df["load"].cat.categories) == {"empty", "full"}
     idx = pd.read_parquet(two_seeds / "indexes.parquet")
     # --timeseries all: every run (point x speed x seed x load) is there, each with the same samples.
