@@ -267,20 +267,16 @@ pub fn evaluate(
     progress: &(dyn Fn(u64) + Sync),
     trace: Option<TraceOptions>,
 ) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
-    evaluate_from(s, progress, trace, &std::sync::atomic::AtomicU64::new(0))
+    evaluate_known(
+        s,
+        progress,
+        trace,
+        &std::sync::atomic::AtomicU64::new(0),
+        None,
+    )
 }
 
-/// [`evaluate`], counting its runs on from `done`.
-pub fn evaluate_from(
-    s: &VehicleScenario,
-    progress: &(dyn Fn(u64) + Sync),
-    trace: Option<TraceOptions>,
-    done: &std::sync::atomic::AtomicU64,
-) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
-    evaluate_known(s, progress, trace, done, None)
-}
-
-/// [`evaluate_from`]; without `trace`, the cells `known` (this design's, simulated already,
+/// [`evaluate`], counting its runs on from `done`; without `trace`, the cells `known` (this design's, simulated already,
 /// e.g. a sweep's choice: the same bits, whichever batch ran them) are judged instead of run
 /// again.
 pub fn evaluate_known(

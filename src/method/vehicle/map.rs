@@ -7,12 +7,14 @@
 use std::sync::atomic::AtomicU64;
 
 use super::VehicleLimit;
-use super::matching::{VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_of};
+use super::matching::{
+    VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_of, with_param,
+};
 use crate::method::outcome::{Range, Segment, contour_on, feasible_ranges, outline_on, pareto};
 use crate::method::plan::Stage;
 use crate::scenario::two_axle::{AxleInitial, VehicleMapSpec, VehicleScenario};
 use crate::vehicle::two_axle::AxleDesigns;
-use crate::vehicle::{Axle, AxleParam, Param, Suspension};
+use crate::vehicle::{Axle, AxleParam, Param};
 
 /// What a map adds to its stage; its points are x-major (`i·ny + j`).
 #[derive(Debug, Clone, PartialEq)]
@@ -40,29 +42,6 @@ pub struct VehicleMap {
     pub path: Vec<(f64, f64)>,
 }
 
-impl VehicleMap {
-    pub fn ny(&self) -> usize {
-        self.y_values.len()
-    }
-}
-
-/// A design's (stiffness, damping, ratio) per corner in SI units, set one at a time.
-fn set(d: &Suspension, p: Param, v: f64) -> Suspension {
-    let (k, c, r) = (
-        d.stiffness_n_per_m,
-        d.equivalent_damping_ns_per_m(),
-        d.ratio(),
-    );
-    match p {
-        Param::Stiffness => Suspension {
-            stiffness_n_per_m: v,
-            ..*d
-        },
-        Param::Damping => Suspension::with_ratio(k, v, r),
-        Param::Ratio => Suspension::with_ratio(k, c, v),
-    }
-}
-
 /// A coefficient of `p` as the grids take it, in SI: `k0·a`, `c0·b`, or the ratio itself.
 fn si(i: &AxleInitial, p: AxleParam, a: f64) -> f64 {
     let x = i.get(p.axle);
@@ -82,7 +61,7 @@ pub fn map_designs(
 ) -> (Vec<(f64, Option<f64>, AxleDesigns)>, usize) {
     let mut base = *carried;
     for &(p, v) in &m.fixed {
-        let d = set(base.get(p.axle), p.param, si(i, p, v));
+        let d = with_param(base.get(p.axle), p.param, si(i, p, v));
         base = base.with(p.axle, d);
     }
     let mut out = Vec::with_capacity(m.points());
@@ -90,7 +69,7 @@ pub fn map_designs(
         for &b in &m.y_coefficients {
             let mut d = base;
             for (p, c) in [(m.x, a), (m.y, b)] {
-                d = d.with(p.axle, set(d.get(p.axle), p.param, si(i, p, c)));
+                d = d.with(p.axle, with_param(d.get(p.axle), p.param, si(i, p, c)));
             }
             out.push((a, Some(b), d));
         }

@@ -18,7 +18,7 @@ pub(crate) use crate::method::plan::nearest;
 use crate::method::plan::{Role, Stage};
 use crate::scenario::two_axle::{Objective, VehicleMatching, VehiclePlan, VehicleScenario};
 use crate::vehicle::two_axle::AxleDesigns;
-use crate::vehicle::{Axle, AxleParam, Load, Suspension};
+use crate::vehicle::{Axle, AxleParam, Load, Param, Suspension};
 
 /// One design of a sweep (or a map), with its cells and verdict.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,27 +123,39 @@ pub fn sweep_points(
     current: &AxleDesigns,
 ) -> (Vec<(f64, AxleDesigns)>, usize) {
     let d = current.get(axle);
+    let (coefficients, base): (&[f64], f64) = match stage {
+        Stage::Stiffness => (&m.stiffness_coefficients, d.stiffness_n_per_m),
+        Stage::Damping => (&m.damping_coefficients, d.equivalent_damping_ns_per_m()),
+        Stage::Ratio => (&m.ratios, 1.0),
+        Stage::Design | Stage::Map => unreachable!("the matching sweeps its three stages"),
+    };
+    let points = coefficients
+        .iter()
+        .map(|&x| {
+            let v = if stage == Stage::Ratio { x } else { base * x };
+            (x, current.with(axle, with_param(d, stage.param(), v)))
+        })
+        .collect();
+    (points, nearest(coefficients, 1.0))
+}
+
+/// `d` with one parameter set to `v` in SI units (N/m, N·s/m, or the ratio), the others
+/// kept: a stiffness keeps the dampers, a damping the ratio, a ratio the geometric-mean
+/// damping. The one place a sweep's or a map's design is made.
+pub fn with_param(d: &Suspension, p: Param, v: f64) -> Suspension {
     let (k, c, r) = (
         d.stiffness_n_per_m,
         d.equivalent_damping_ns_per_m(),
         d.ratio(),
     );
-    let (coefficients, design): (&[f64], &dyn Fn(f64) -> Suspension) = match stage {
-        Stage::Stiffness => (&m.stiffness_coefficients, &|a| Suspension {
-            stiffness_n_per_m: k * a,
+    match p {
+        Param::Stiffness => Suspension {
+            stiffness_n_per_m: v,
             ..*d
-        }),
-        Stage::Damping => (&m.damping_coefficients, &|b| {
-            Suspension::with_ratio(k, c * b, r)
-        }),
-        Stage::Ratio => (&m.ratios, &|x| Suspension::with_ratio(k, c, x)),
-        Stage::Design | Stage::Map => unreachable!("the matching sweeps its three stages"),
-    };
-    let points = coefficients
-        .iter()
-        .map(|&x| (x, current.with(axle, design(x))))
-        .collect();
-    (points, nearest(coefficients, 1.0))
+        },
+        Param::Damping => Suspension::with_ratio(k, v, r),
+        Param::Ratio => Suspension::with_ratio(k, c, v),
+    }
 }
 
 /// One cell's comfort empty and full, and each axle's Index3, as the objective counts them.

@@ -49,12 +49,4 @@ impl VehicleStudy {
             (None, None) => None,
         }
     }
-
-    /// Every sweep, then the map's stage.
-    pub fn stages(&self) -> impl Iterator<Item = &matching::VehicleStage> {
-        self.matched
-            .iter()
-            .flat_map(|m| m.stages.iter())
-            .chain(self.map.iter().map(|m| &m.0))
-    }
 }

@@ -220,32 +220,19 @@ fn sweep_tab(
                 });
             }
         }
-        let seat: Vec<f64> = {
-            let e = per_speed(
+        let [e, f] = Load::BOTH.map(|l| {
+            per_speed(
                 st,
                 n_seeds,
-                |c| {
-                    c.stats[Load::Empty]
-                        .seat
-                        .map_or(f64::NAN, |x| x.weighted_rms_m_s2)
-                },
+                |c| c.stats[l].seat.map_or(f64::NAN, |x| x.weighted_rms_m_s2),
                 Some(true),
-            );
-            let f = per_speed(
-                st,
-                n_seeds,
-                |c| {
-                    c.stats[Load::Full]
-                        .seat
-                        .map_or(f64::NAN, |x| x.weighted_rms_m_s2)
-                },
-                Some(true),
-            );
-            e.chunks(n)
-                .zip(f.chunks(n))
-                .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
-                .collect()
-        };
+            )
+        });
+        let seat: Vec<f64> = e
+            .chunks(n)
+            .zip(f.chunks(n))
+            .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
+            .collect();
         views.push(plot(
             rec,
             &sp,
