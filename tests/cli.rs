@@ -631,17 +631,17 @@ fn a_closed_pipe_ends_the_report_quietly() {
     assert!(!out.status.success(), "a report cut short is not a success");
 }
 
-/// `--shard` splits a quarter car's map only: a two-axle scenario is refused, by name, with
-/// exit code 2 and nothing written.
+/// `--shard` splits a map alone: a two-axle design is refused, by name, with exit code 2 and
+/// nothing written (tests/shard.rs shards a two-axle map).
 #[test]
-fn shard_is_refused_for_a_two_axle_scenario() {
+fn shard_is_refused_for_a_two_axle_design() {
     let tmp = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/bad_scenarios/valid/two_axle_map.toml"),
+            .join("tests/bad_scenarios/valid/two_axle.toml"),
     )
     .unwrap();
-    let scen = write(tmp.path(), "map.toml", &base);
+    let scen = write(tmp.path(), "design.toml", &base);
     let out = tmp.path().join("out");
     let o = suspviz()
         .args([
@@ -662,8 +662,8 @@ fn shard_is_refused_for_a_two_axle_scenario() {
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("two-axle") && err.contains("runs whole"),
+        err.contains("design.toml") && err.contains("[design] is one point"),
         "{err}"
     );
-    assert!(!out.join("bad_two_axle").exists());
+    assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none());
 }

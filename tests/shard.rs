@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use arrow::array::{AsArray, RecordBatch};
+use arrow::array::{Array, AsArray, RecordBatch};
 use arrow::datatypes::{Float64Type, Int32Type, Int64Type};
 use common::{suspviz, write};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -646,4 +646,189 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
     assert_eq!(shards, ["0-of-2"], "a stopped shard left {shards:?}");
     let e = refused(&["merge", s(&out.join("shard_test"))], &[]);
     assert!(e.contains("shards/1-of-2") && e.contains("missing"), "{e}");
+}
+
+/// A short two-axle truck with its seat, mapped front × rear stiffness (3 × 3) around the
+/// initial selection.
+const VEHICLE_MAP: &str = r#"name = "truck_map"
+[vehicle]
+layout = "two_axle"
+wheelbase_m = 4.5
+[vehicle.empty]
+front_axle_load_kg = 4300.0
+rear_axle_load_kg = 2700.0
+pitch_radius_of_gyration_m = 1.7
+[vehicle.full]
+front_axle_load_kg = 6500.0
+rear_axle_load_kg = 11500.0
+pitch_radius_of_gyration_m = 1.5
+[axle.front]
+unsprung_mass_kg = 350.0
+tire_stiffness_n_per_mm = 900.0
+tire_damping_ns_per_mm = 1.0
+travel_mm = 190.0
+[axle.rear]
+unsprung_mass_kg = 650.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+travel_mm = 150.0
+[seat]
+x_from_front_axle_m = -0.4
+mass_kg = 100.0
+stiffness_n_per_mm = 10.0
+damping_ns_per_mm = 0.8
+[limits]
+seat_weighted_rms_m_s2 = 1.0
+[road]
+kind = "random"
+grade = "C"
+duration_s = 4.0
+[run]
+speeds_kmh = [20.0, 40.0]
+warmup_s = 1.0
+dt_s = 0.0007
+seeds = [1, 2]
+[initial]
+front_frequency_hz = 1.7
+rear_frequency_hz = 1.9
+damping_ratio = 0.4
+[map]
+x = "front_stiffness"
+y = "rear_stiffness"
+x_coefficients = [0.8, 1.0, 1.2]
+y_coefficients = [0.8, 1.0, 1.2]
+rear_damping = 1.2
+"#;
+
+/// Every (point, axle, speed, seed) of an `indexes.parquet` with its Index1's bits.
+fn index1_by_key(b: &RecordBatch) -> BTreeMap<(i32, String, u64, i64), Option<u64>> {
+    let col = |n: &str| b.column_by_name(n).unwrap().clone();
+    let axle = arrow::compute::cast(&col("axle"), &arrow::datatypes::DataType::Utf8).unwrap();
+    let (point, speed, seed, index1) = (col("point"), col("speed_kmh"), col("seed"), col("index1"));
+    (0..b.num_rows())
+        .map(|r| {
+            let i1 = index1.as_primitive::<Float64Type>();
+            (
+                (
+                    point.as_primitive::<Int32Type>().value(r),
+                    axle.as_string::<i32>().value(r).to_owned(),
+                    speed.as_primitive::<Float64Type>().value(r).to_bits(),
+                    seed.as_primitive::<Int64Type>().value(r),
+                ),
+                (!i1.is_null(r)).then(|| i1.value(r).to_bits()),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_two_axle_maps_shards_merge_into_exactly_the_unsharded_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = write(tmp.path(), "truck_map.toml", VEHICLE_MAP);
+    let whole = tmp.path().join("whole");
+    ok(&["run", s(&scenario), "--out", s(&whole), "--quiet"], &[]);
+    let whole = whole.join("truck_map");
+    let out = tmp.path().join("sharded");
+    // Shard 0 by the flag, shards 1 and 2 from a Slurm array's environment (9 points: 3, 3, 3).
+    let said = ok(
+        &["run", s(&scenario), "--out", s(&out), "--shard", "0/3"],
+        &[],
+    );
+    assert!(
+        said.contains("shard 0/3") && said.contains("map points 0..3"),
+        "{said}"
+    );
+    for id in [1, 2] {
+        let env = [
+            ("SLURM_ARRAY_TASK_ID", id.to_string()),
+            ("SLURM_ARRAY_TASK_COUNT", "3".to_string()),
+            ("SLURM_ARRAY_TASK_MIN", "0".to_string()),
+        ];
+        ok(&["run", s(&scenario), "--out", s(&out), "--quiet"], &env);
+    }
+    // Before the merge: the shards' rows cover every cell's two corners once, with their
+    // Index1 as the unsharded run's.
+    let want = index1_by_key(&table(&whole.join("indexes.parquet")));
+    let mut got = BTreeMap::new();
+    for i in 0..3 {
+        let dir = out.join(format!("truck_map/shards/{i}-of-3"));
+        for f in [
+            "indexes.parquet",
+            "runs.parquet",
+            "vehicle_runs.parquet",
+            "shard.json",
+        ] {
+            assert!(dir.join(f).is_file(), "{} lacks {f}", dir.display());
+        }
+        for (k, v) in index1_by_key(&table(&dir.join("indexes.parquet"))) {
+            assert!(got.insert(k.clone(), v).is_none(), "{k:?} in two shards");
+        }
+    }
+    assert_eq!(
+        got.len(),
+        9 * 2 * 2 * 2,
+        "9 points × 2 speeds × 2 seeds × 2 axles"
+    );
+    assert_eq!(got, want);
+    let merged = out.join("truck_map");
+    let said = ok(&["merge", s(&merged)], &[]);
+    assert!(said.contains("merged 3 shards"), "{said}");
+    assert_same_folder(
+        &whole,
+        &merged,
+        &["indexes.parquet", "frequency.parquet", "timeseries.parquet"],
+    );
+    for f in ["report.json", "report.md", "report.txt", "report.html"] {
+        assert_eq!(
+            std::fs::read_to_string(whole.join(f)).unwrap(),
+            std::fs::read_to_string(merged.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(merged.join("timeseries.rrd").is_file() && merged.join("sweeps.rrd").is_file());
+    // A missing shard is named; a shard of a quarter car's map among them is refused.
+    std::fs::remove_dir_all(merged.join("shards/1-of-3")).unwrap();
+    let e = refused(&["merge", s(&merged)], &[]);
+    assert!(
+        e.contains("shards/1-of-3") && e.contains("--shard 1/3"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_two_axle_matching_cannot_be_sharded_and_says_why() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = VEHICLE_MAP.replace(
+        "[map]",
+        "[matching]\nstiffness_coefficients = [0.8, 1.0]\ndamping_coefficients = [1.0]\nratios = [1.0]\n\n[map]",
+    );
+    let scenario = write(tmp.path(), "truck_stages.toml", &text);
+    let out = tmp.path().join("out");
+    let e = refused(
+        &["run", s(&scenario), "--out", s(&out), "--shard", "0/2"],
+        &[],
+    );
+    assert!(
+        e.contains("truck_stages.toml")
+            && e.contains("sequential")
+            && e.contains("[map] in a scenario of its own"),
+        "{e}"
+    );
+    let slurm = [
+        ("SLURM_ARRAY_TASK_ID", "0".to_string()),
+        ("SLURM_ARRAY_TASK_COUNT", "2".to_string()),
+    ];
+    let e = refused(&["run", s(&scenario), "--out", s(&out)], &slurm);
+    assert!(
+        e.contains("SLURM_ARRAY_TASK_ID") && e.contains("--shard off"),
+        "{e}"
+    );
+    // More shards than map points.
+    let map = write(tmp.path(), "truck_map.toml", VEHICLE_MAP);
+    let e = refused(&["run", s(&map), "--out", s(&out), "--shard", "0/10"], &[]);
+    assert!(e.contains("10 shards") && e.contains("9 points"), "{e}");
+    assert!(
+        !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+        "a refused run writes nothing"
+    );
 }

@@ -16,7 +16,7 @@ use crate::method::shard::SHARDS_DIR;
 use crate::method::sink::Sink;
 use crate::output::parquet::ParquetSink;
 use crate::output::rerun::RerunSink;
-use crate::output::shard::{self, Gathered};
+use crate::output::shard::{self, Gathered, GatheredLayout, GatheredQuarter};
 use crate::scenario::Scenario;
 
 /// What `merge` is asked to do.
@@ -40,9 +40,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     // Shards a killed merge had taken into its temporary folder go back before they are read.
     output_dir::tidy(&dir, Some(SHARDS_DIR));
     let Gathered {
-        scenario,
-        work,
-        stats,
+        layout,
         timeseries,
         decimate,
         count,
@@ -55,16 +53,37 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     dir.file_name()
         .with_context(|| format!("{}: not a recording folder", dir.display()))?;
     let staging = guard.start(&dir, Some(SHARDS_DIR))?;
-    let result = merge_into(&scenario, work, &stats, &opts, &staging.tmp);
-    let outcome = guard.finish(&staging, result)?;
-    if !args.quiet {
-        let headline = format!(
-            "{}: merged {count} shards ({} runs), analysed and written in {:.2} s",
-            scenario.name,
-            scenario.total_runs(),
-            start.elapsed().as_secs_f64()
-        );
-        print_outcome(&headline, &outcome, &dir);
+    match layout {
+        GatheredLayout::Quarter(q) => {
+            let GatheredQuarter {
+                scenario,
+                work,
+                stats,
+            } = *q;
+            let result = merge_into(&scenario, work, &stats, &opts, &staging.tmp);
+            let outcome = guard.finish(&staging, result)?;
+            if !args.quiet {
+                let headline = format!(
+                    "{}: merged {count} shards ({} runs), analysed and written in {:.2} s",
+                    scenario.name,
+                    scenario.total_runs(),
+                    start.elapsed().as_secs_f64()
+                );
+                print_outcome(&headline, &outcome, &dir);
+            }
+        }
+        GatheredLayout::TwoAxle(g) => {
+            let (name, runs) = (g.scenario.name.clone(), g.scenario.total_runs());
+            let result = super::vehicle::merge_into(*g, &opts, &staging.tmp);
+            let (outcome, report_txt) = guard.finish(&staging, result)?;
+            if !args.quiet {
+                println!(
+                    "{name}: merged {count} shards ({runs} runs of a two-axle vehicle), analysed and written in {:.2} s",
+                    start.elapsed().as_secs_f64()
+                );
+            }
+            super::vehicle::finish_outcome(&outcome, &dir, &report_txt, args.quiet);
+        }
     }
     Ok(())
 }

@@ -210,7 +210,7 @@ fn shard_into(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    crate::output::shard::write(tmp, scenario, work, sh, &stats, &args.options(jobs))
+    crate::output::shard::quarter::write(tmp, scenario, work, sh, &stats, &args.options(jobs))
         .with_context(|| {
             format!(
                 "cannot write the shard into {} (nothing was kept)",

@@ -10,24 +10,24 @@ use anyhow::Context;
 use super::output_dir::Guard;
 use super::run::{RunArgs, progress_bar, start_fresh};
 use crate::error::UsageError;
-use crate::method::plan::TimeSeries;
+use crate::method::plan::{Options, TimeSeries};
+use crate::method::shard::{self, Shard};
 use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, VehicleStudy};
+use crate::output::shard::vehicle::GatheredMap;
 use crate::report::vehicle as report;
 use crate::scenario::two_axle::{VehiclePlan, VehicleScenario};
 use crate::vehicle::Load;
+use crate::vehicle::two_axle::AxleDesigns;
 
-/// `suspviz run` of a two-axle scenario.
+/// `suspviz run` of a two-axle scenario (with a shard: its slice of a map alone).
 pub(super) fn run(
     args: &RunArgs,
     scenario: &VehicleScenario,
     jobs: usize,
     guard: &Guard,
 ) -> anyhow::Result<()> {
-    if matches!(args.shard, crate::method::shard::ShardArg::Of(_)) {
-        return Err(UsageError(
-            "--shard splits a quarter car's map; a two-axle scenario (its design, stages or map) runs whole in this version".into(),
-        )
-        .into());
+    if let Some(sh) = shard::resolve_vehicle(args.shard, args.shard_count, scenario, &args.file)? {
+        return run_shard(args, scenario, sh, jobs, guard);
     }
     let dest = args.out.join(&scenario.name);
     let staging = start_fresh(
@@ -38,12 +38,6 @@ pub(super) fn run(
     )?;
     let tmp = staging.tmp.clone();
     let result = (|| -> anyhow::Result<(VehicleOutcome, f64, String)> {
-        let in_tmp = || {
-            format!(
-                "cannot write the results into {} (nothing was kept)",
-                tmp.display()
-            )
-        };
         let bar = progress_bar(args.quiet, scenario.total_runs());
         let start = Instant::now();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
@@ -52,58 +46,19 @@ pub(super) fn run(
                 b.set_position(done);
             }
         };
-        let trace = (args.timeseries != TimeSeries::None).then_some(TraceOptions {
-            decimate: args.decimate as usize,
-            all_seeds: args.timeseries == TimeSeries::All,
-        });
         let done = std::sync::atomic::AtomicU64::new(0);
-        // The stages first (with [matching]); then the design they end with (or the one
-        // given), evaluated whole: traced, with its frequency domain.
+        // The stages first (with [matching]), then the map around their choice.
         let study = pool.install(|| VehicleStudy::run(scenario, &progress, &done));
-        let evaluated = VehicleScenario {
-            designs: study.design(scenario),
-            ..scenario.clone()
+        let opts = Options {
+            timeseries: args.timeseries,
+            decimate: args.decimate as usize,
+            jobs,
         };
-        let (outcome, traces) = pool
-            .install(|| {
-                vehicle::evaluate_known(&evaluated, &progress, trace, &done, study.design_cells())
-            })
-            .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
-        let scenario = &evaluated;
+        let (outcome, report_txt) =
+            write_study(&tmp, scenario, &study, &opts, &pool, &progress, &done)?;
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        crate::output::vehicle::write(&tmp, scenario, &outcome, &study).with_context(in_tmp)?;
-        if let Some(o) = trace {
-            // With `all`, each sweep's start and chosen point too (every speed and seed): the
-            // shipped truck's would make `selected` write some 650 MB.
-            let sweeps = study.matched.as_ref().filter(|_| o.all_seeds).map(|m| {
-                (
-                    m,
-                    pool.install(|| vehicle::matching::trace_sweeps(scenario, m, o)),
-                )
-            });
-            crate::output::vehicle::write_timeseries(
-                &tmp,
-                scenario,
-                &traces,
-                sweeps.as_ref().map(|(m, t)| (*m, t)),
-            )
-            .with_context(in_tmp)?;
-        }
-        let view = report::build(scenario, &outcome, &study);
-        let report_txt = report::render_text(&view, false);
-        std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
-        let report_md = report::render_text(&view, true);
-        std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
-        std::fs::write(tmp.join("report.json"), report::render_json(&view)?)
-            .with_context(in_tmp)?;
-        let travel_mm = crate::vehicle::Axle::ALL.map(|a| scenario.vehicle.axle(a).travel_m * 1e3);
-        let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
-        std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
-        std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
-        crate::output::rerun::vehicle::write(&tmp, scenario, &outcome, &study, &traces, &report_md)
-            .with_context(in_tmp)?;
         Ok((outcome, start.elapsed().as_secs_f64(), report_txt))
     })();
     let (outcome, elapsed, report_txt) = guard.finish(&staging, result)?;
@@ -114,12 +69,6 @@ pub(super) fn run(
             eprintln!("warning: --spawn: {e:#}; the files are written");
         }
     }
-    for c in outcome.cells.iter().filter(|c| c.diverged) {
-        eprintln!(
-            "warning: the design diverged at {} km/h, seed {}: its indexes are null",
-            c.speed_kmh, c.seed
-        );
-    }
     if !args.quiet {
         println!(
             "{}: {} runs of a two-axle vehicle, {:.3e} vehicle-steps, simulated and written in {:.2} s",
@@ -128,10 +77,194 @@ pub(super) fn run(
             scenario.total_steps() as f64,
             elapsed
         );
+    }
+    finish_outcome(&outcome, &dest, &report_txt, args.quiet);
+    Ok(())
+}
+
+/// The warnings of a diverged design and, unless `quiet`, where the outputs are and the
+/// report.
+pub(super) fn finish_outcome(outcome: &VehicleOutcome, dest: &Path, report_txt: &str, quiet: bool) {
+    for c in outcome.cells.iter().filter(|c| c.diverged) {
+        eprintln!(
+            "warning: the design diverged at {} km/h, seed {}: its indexes are null",
+            c.speed_kmh, c.seed
+        );
+    }
+    if !quiet {
         println!("outputs in {}/", dest.display());
         print!("{report_txt}");
     }
+}
+
+/// What a study decided, written into `tmp`: the design it ends with evaluated whole (traced,
+/// with its frequency domain), the tables, the reports and the recordings. Returns the
+/// design's outcome and the text report.
+fn write_study(
+    tmp: &Path,
+    scenario: &VehicleScenario,
+    study: &VehicleStudy,
+    opts: &Options,
+    pool: &rayon::ThreadPool,
+    progress: &(dyn Fn(u64) + Sync),
+    done: &std::sync::atomic::AtomicU64,
+) -> anyhow::Result<(VehicleOutcome, String)> {
+    let in_tmp = || {
+        format!(
+            "cannot write the results into {} (nothing was kept)",
+            tmp.display()
+        )
+    };
+    let trace = (opts.timeseries != TimeSeries::None).then_some(TraceOptions {
+        decimate: opts.decimate,
+        all_seeds: opts.timeseries == TimeSeries::All,
+    });
+    let evaluated = VehicleScenario {
+        designs: study.design(scenario),
+        ..scenario.clone()
+    };
+    let (outcome, traces) = pool
+        .install(|| {
+            vehicle::evaluate_known(&evaluated, progress, trace, done, study.design_cells())
+        })
+        .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
+    let scenario = &evaluated;
+    crate::output::vehicle::write(tmp, scenario, &outcome, study).with_context(in_tmp)?;
+    if let Some(o) = trace {
+        // With `all`, each sweep's start and chosen point too (every speed and seed): the
+        // shipped truck's would make `selected` write some 650 MB.
+        let sweeps = study.matched.as_ref().filter(|_| o.all_seeds).map(|m| {
+            (
+                m,
+                pool.install(|| vehicle::matching::trace_sweeps(scenario, m, o)),
+            )
+        });
+        crate::output::vehicle::write_timeseries(
+            tmp,
+            scenario,
+            &traces,
+            sweeps.as_ref().map(|(m, t)| (*m, t)),
+        )
+        .with_context(in_tmp)?;
+    }
+    let view = report::build(scenario, &outcome, study);
+    let report_txt = report::render_text(&view, false);
+    std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
+    let report_md = report::render_text(&view, true);
+    std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
+    std::fs::write(tmp.join("report.json"), report::render_json(&view)?).with_context(in_tmp)?;
+    let travel_mm = crate::vehicle::Axle::ALL.map(|a| scenario.vehicle.axle(a).travel_m * 1e3);
+    let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
+    std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
+    std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
+    crate::output::rerun::vehicle::write(tmp, scenario, &outcome, study, &traces, &report_md)
+        .with_context(in_tmp)?;
+    Ok((outcome, report_txt))
+}
+
+/// `run --shard` of a two-axle map alone: simulates the shard's slice of the map's points at
+/// every speed, seed and load and writes `OUT/NAME/shards/I-of-N/` (through a temporary
+/// folder beside it).
+fn run_shard(
+    args: &RunArgs,
+    s: &VehicleScenario,
+    sh: Shard,
+    jobs: usize,
+    guard: &Guard,
+) -> anyhow::Result<()> {
+    let (designs, start) = vehicle::map::designs_of(s, None).expect("resolve admits a map alone");
+    if args.spawn {
+        eprintln!(
+            "warning: --spawn: a shard records no time series and no sweeps (the merge does); open the merged folder with `suspviz replay`"
+        );
+    }
+    let range = shard::slice_of(designs.len(), "points", sh, &args.file)?;
+    let recording = args.out.join(&s.name);
+    let dest = shard::dir_of(&recording, sh);
+    let staging = start_fresh(guard, &dest, args.force, "")?;
+    let begin = Instant::now();
+    let only: Vec<AxleDesigns> = designs[range.clone()].iter().map(|d| d.2).collect();
+    let n_runs = (only.len() * s.speeds_kmh.len() * s.seeds.len() * 2) as u64;
+    let result = (|| -> anyhow::Result<()> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let bar = progress_bar(args.quiet, n_runs);
+        let progress = |done: u64| {
+            if let Some(b) = &bar {
+                b.set_position(done);
+            }
+        };
+        let done = std::sync::atomic::AtomicU64::new(0);
+        let cells = pool.install(|| vehicle::simulate(s, &only, &progress, &done));
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let opts = Options {
+            timeseries: args.timeseries,
+            decimate: args.decimate as usize,
+            jobs,
+        };
+        crate::output::shard::vehicle::write(
+            &staging.tmp,
+            s,
+            sh,
+            range.clone(),
+            &designs,
+            start,
+            &cells,
+            &opts,
+        )
+        .with_context(|| {
+            format!(
+                "cannot write the shard into {} (nothing was kept)",
+                staging.tmp.display()
+            )
+        })
+    })();
+    guard.finish(&staging, result)?;
+    if !args.quiet {
+        println!(
+            "{}: shard {}/{}: {n_runs} of {} runs (map points {}..{}) simulated and written in {:.2} s",
+            s.name,
+            sh.index,
+            sh.count,
+            s.total_runs(),
+            range.start,
+            range.end,
+            begin.elapsed().as_secs_f64()
+        );
+        println!(
+            "outputs in {}/; once every shard is done: suspviz merge {}",
+            dest.display(),
+            recording.display()
+        );
+    }
     Ok(())
+}
+
+/// `suspviz merge` of a two-axle map's shards into `dir` (the staging folder `tmp`): the map
+/// analysed from the gathered cells as `run` analyses its own, its best point evaluated and
+/// everything written as `run` writes it. Returns the outcome and the text report.
+pub(super) fn merge_into(
+    g: GatheredMap,
+    opts: &Options,
+    tmp: &Path,
+) -> anyhow::Result<(VehicleOutcome, String)> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs)
+        .build()?;
+    let GatheredMap {
+        scenario,
+        designs,
+        start,
+        cells,
+    } = g;
+    let map = pool.install(|| vehicle::map::analysed(&scenario, None, &designs, start, cells));
+    let study = VehicleStudy {
+        matched: None,
+        map: Some(map),
+    };
+    let done = std::sync::atomic::AtomicU64::new(0);
+    write_study(tmp, &scenario, &study, opts, &pool, &|_| {}, &done)
 }
 
 /// `suspviz check` of a two-axle scenario: its size, the vehicle at each load, its modes and

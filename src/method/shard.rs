@@ -8,6 +8,9 @@
 //! environment) and which items it takes; [`crate::output::shard`] writes a shard's folder and
 //! gathers them back.
 //!
+//! A two-axle map is split over its points instead: each shard simulates a contiguous slice
+//! of them at every speed, seed and load.
+//!
 //! Only the map can be sharded: the stages of `[matching]` are sequential (each sweeps
 //! around the previous one's choice) and `[design]` is one point.
 
@@ -16,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::UsageError;
 use crate::method::engine::MapWork;
+use crate::scenario::two_axle::{VehiclePlan, VehicleScenario};
 use crate::scenario::{self, Scenario};
 
 /// The folder of the shards inside a recording folder.
@@ -177,62 +181,113 @@ pub fn from_env(
     Ok(None)
 }
 
-/// The shard this `run` is, if any: the flag, else the environment. A scenario other than a
-/// map alone is refused with a shard, with the reason.
+/// The shard a `run` is asked to be, if any (the flag, else the environment), with where
+/// that came from, before the scenario is asked whether it can be split.
+fn requested(
+    arg: ShardArg,
+    shard_count: Option<usize>,
+) -> Result<Option<(Shard, String)>, UsageError> {
+    match arg {
+        ShardArg::Off if shard_count.is_some() => Err(UsageError(
+            "--shard off and --shard-count contradict each other: give one".into(),
+        )),
+        ShardArg::Off => Ok(None),
+        ShardArg::Of(_) if shard_count.is_some() => Err(UsageError(
+            "give --shard I/N or --shard-count N (with JOB_COMPLETION_INDEX), not both".into(),
+        )),
+        ShardArg::Of(s) => Ok(Some((s, "--shard".to_string()))),
+        ShardArg::Auto => Ok(from_env(&|v| std::env::var(v).ok(), shard_count)
+            .map_err(|e| UsageError(e.to_string()))?
+            .map(|(s, var)| (s, format!("{var} (the job array's environment)")))),
+    }
+}
+
+/// The refusal of a shard of a scenario that is not a map alone: `what` says why.
+/// `fixed` says how the scenario of the map alone sets the parameters it does not map.
+fn refuse(
+    file: &Path,
+    shard: Shard,
+    from: &str,
+    what: &str,
+    has_map: bool,
+    fixed: &str,
+) -> UsageError {
+    let also = if has_map {
+        format!(
+            "; put the [map] in a scenario of its own (without [matching] or [design], {fixed}) to shard it"
+        )
+    } else {
+        String::new()
+    };
+    UsageError(format!(
+        "{}: cannot run shard {}/{} (from {from}): only a map alone ([map] without [matching] or [design]) can be sharded, and {what}{also}; run it whole, in one job{}",
+        file.display(),
+        shard.index,
+        shard.count,
+        if from.starts_with("--shard") {
+            ""
+        } else {
+            " (or pass --shard off inside the array)"
+        }
+    ))
+}
+
+const SEQUENTIAL: &str = "its [matching] stages are sequential (each sweeps around the previous stage's choice), so they cannot be split over a job array";
+const ONE_POINT: &str = "its [design] is one point, with nothing to split";
+
+/// The shard this `run` of a quarter car is, if any: the flag, else the environment. A
+/// scenario other than a map alone is refused with a shard, with the reason.
 pub fn resolve(
     arg: ShardArg,
     shard_count: Option<usize>,
     scenario: &Scenario,
     file: &Path,
 ) -> Result<Option<Shard>, UsageError> {
-    let (shard, from) = match arg {
-        ShardArg::Off if shard_count.is_some() => {
-            return Err(UsageError(
-                "--shard off and --shard-count contradict each other: give one".into(),
-            ));
-        }
-        ShardArg::Off => return Ok(None),
-        ShardArg::Of(_) if shard_count.is_some() => {
-            return Err(UsageError(
-                "give --shard I/N or --shard-count N (with JOB_COMPLETION_INDEX), not both".into(),
-            ));
-        }
-        ShardArg::Of(s) => (s, "--shard".to_string()),
-        ShardArg::Auto => {
-            match from_env(&|v| std::env::var(v).ok(), shard_count)
-                .map_err(|e| UsageError(e.to_string()))?
-            {
-                Some((s, var)) => (s, format!("{var} (the job array's environment)")),
-                None => return Ok(None),
-            }
-        }
+    let Some((shard, from)) = requested(arg, shard_count)? else {
+        return Ok(None);
     };
     if MapWork::of(scenario).is_none() {
         let what = match scenario.plan {
-            scenario::Plan::Matching { .. } => {
-                "its [matching] stages are sequential (each sweeps around the previous stage's choice), so they cannot be split over a job array"
-            }
-            scenario::Plan::Design(_) => "its [design] is one point, with nothing to split",
+            scenario::Plan::Matching { .. } => SEQUENTIAL,
+            scenario::Plan::Design(_) => ONE_POINT,
             scenario::Plan::MapOnly { .. } => "it has no map",
         };
-        let also = if scenario.map.is_some() {
-            "; put the [map] in a scenario of its own (without [matching] or [design], the parameter it does not map set to the stages' choice, e.g. ratio = 1.5) to shard it"
-        } else {
-            ""
-        };
-        return Err(UsageError(format!(
-            "{}: cannot run shard {}/{} (from {from}): only a map alone ([map] without [matching] or [design]) can be sharded, and {what}{also}; run it whole, in one job{}",
-            file.display(),
-            shard.index,
-            shard.count,
-            if from.starts_with("--shard") {
-                ""
-            } else {
-                " (or pass --shard off inside the array)"
-            }
-        )));
+        return Err(refuse(
+            file,
+            shard,
+            &from,
+            what,
+            scenario.map.is_some(),
+            "the parameter it does not map set to the stages' choice, e.g. ratio = 1.5",
+        ));
     }
     Ok(Some(shard))
+}
+
+/// [`resolve`] for a two-axle scenario: only its map alone (`[map]` without `[matching]`)
+/// can be split, over its points.
+pub fn resolve_vehicle(
+    arg: ShardArg,
+    shard_count: Option<usize>,
+    scenario: &VehicleScenario,
+    file: &Path,
+) -> Result<Option<Shard>, UsageError> {
+    let Some((shard, from)) = requested(arg, shard_count)? else {
+        return Ok(None);
+    };
+    let what = match (&scenario.plan, &scenario.map) {
+        (VehiclePlan::MapOnly, Some(_)) => return Ok(Some(shard)),
+        (VehiclePlan::Matching(_), _) => SEQUENTIAL,
+        _ => ONE_POINT,
+    };
+    Err(refuse(
+        file,
+        shard,
+        &from,
+        what,
+        scenario.map.is_some(),
+        "the parameters it does not map set to the stages' choice as its coefficients, e.g. front_ratio = 1.2",
+    ))
 }
 
 /// A shard's folder under a recording folder.
@@ -242,10 +297,25 @@ pub fn dir_of(recording: &Path, shard: Shard) -> PathBuf {
 
 /// The work items of a shard, checked against the map's size.
 pub fn items_of(work: &MapWork, shard: Shard, file: &Path) -> Result<Range<usize>, UsageError> {
-    let n = work.items.len();
+    slice_of(
+        work.items.len(),
+        "work items (one speed, one seed, up to 16 runs each)",
+        shard,
+        file,
+    )
+}
+
+/// The slice of `n` things (`what` names them) a shard takes, refused where there are more
+/// shards than things.
+pub fn slice_of(
+    n: usize,
+    what: &str,
+    shard: Shard,
+    file: &Path,
+) -> Result<Range<usize>, UsageError> {
     if shard.count > n {
         return Err(UsageError(format!(
-            "{}: {} shards for a map of {n} work items (one speed, one seed, up to 16 runs each): give at most {n}",
+            "{}: {} shards for a map of {n} {what}: give at most {n}",
             file.display(),
             shard.count
         )));

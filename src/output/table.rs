@@ -382,6 +382,7 @@ table! {
     /// `indexes.parquet`, mm = m·1000, do not convert back to the same bits).
     RunRow, RUN_COLUMNS {
         point: i32, "", "map point number, from 0 (x-major)";
+        axle: Option<Axle>, "", "the axle of the corner (front, rear) of a two-axle run; null for the quarter car";
         load: Load, "", "empty or full";
         speed_kmh: f64, "km/h", "vehicle speed";
         seed: i64, "", "road realisation seed";
@@ -407,9 +408,10 @@ table! {
 }
 
 impl RunRow {
-    /// The row of one run.
+    /// The row of one run (of one corner of a two-axle run: `axle`).
     pub fn of(
         point: usize,
+        axle: Option<Axle>,
         load: Load,
         speed_kmh: f64,
         seed: u64,
@@ -417,6 +419,7 @@ impl RunRow {
     ) -> Self {
         Self {
             point: point as i32,
+            axle,
             load,
             speed_kmh,
             seed: seed as i64,
@@ -463,6 +466,104 @@ impl RunRow {
             peak_tire_force_n: self.peak_tire_force_n,
             diverged: self.diverged,
         }
+    }
+}
+
+table! {
+    /// A row of a two-axle shard's `vehicle_runs.parquet`: what one vehicle run has beside its
+    /// two corners' [`RunRow`]s (the pitch, the body at its centre of gravity, the seat), in SI
+    /// units at full precision.
+    VehicleRunRow, VEHICLE_RUN_COLUMNS {
+        point: i32, "", "map point number, from 0 (x-major)";
+        load: Load, "", "empty or full";
+        speed_kmh: f64, "km/h", "vehicle speed";
+        seed: i64, "", "road realisation seed";
+        rms_pitch_acceleration_rad_s2: f64, "rad/s2", "RMS pitch acceleration";
+        peak_pitch_acceleration_rad_s2: f64, "rad/s2", "max |pitch acceleration|";
+        rms_cg_acceleration_m_s2: f64, "m/s2", "RMS vertical acceleration of the body at the sprung mass's centre of gravity";
+        seat_weighted_rms_m_s2: Option<f64>, "m/s2", "the seat's ISO 2631-1 a_w (null: no seat)";
+        seat_vdv_m_s175: Option<f64>, "m/s1.75", "the seat's vibration dose value";
+        seat_crest_factor: Option<f64>, "-", "the seat's crest factor";
+        seat_rms_acceleration_m_s2: Option<f64>, "m/s2", "the seat's unweighted RMS acceleration";
+        floor_weighted_rms_m_s2: Option<f64>, "m/s2", "a_w of the floor under the seat";
+        seat_effective_amplitude_pct: Option<f64>, "%", "SEAT: the seat's a_w over the floor's";
+        seat_travel_rms_m: Option<f64>, "m", "RMS seat travel";
+        seat_travel_peak_m: Option<f64>, "m", "max |seat travel|";
+        diverged: bool, "", "the run blew up";
+    }
+}
+
+impl VehicleRunRow {
+    /// The row of one vehicle run.
+    pub fn of(
+        point: usize,
+        load: Load,
+        speed_kmh: f64,
+        seed: u64,
+        s: &crate::sim::two_axle::VehicleStats,
+    ) -> Self {
+        let seat = |f: fn(&crate::sim::two_axle::SeatStats) -> f64| s.seat.as_ref().map(f);
+        Self {
+            point: point as i32,
+            load,
+            speed_kmh,
+            seed: seed as i64,
+            rms_pitch_acceleration_rad_s2: s.rms_pitch_acceleration_rad_s2,
+            peak_pitch_acceleration_rad_s2: s.peak_pitch_acceleration_rad_s2,
+            rms_cg_acceleration_m_s2: s.rms_cg_acceleration_m_s2,
+            seat_weighted_rms_m_s2: seat(|x| x.weighted_rms_m_s2),
+            seat_vdv_m_s175: seat(|x| x.vdv_m_s175),
+            seat_crest_factor: seat(|x| x.crest_factor),
+            seat_rms_acceleration_m_s2: seat(|x| x.rms_acceleration_m_s2),
+            floor_weighted_rms_m_s2: seat(|x| x.floor_weighted_rms_m_s2),
+            seat_effective_amplitude_pct: seat(|x| x.seat_effective_amplitude_pct),
+            seat_travel_rms_m: seat(|x| x.travel_rms_m),
+            seat_travel_peak_m: seat(|x| x.travel_peak_m),
+            diverged: s.diverged,
+        }
+    }
+
+    /// The vehicle run's statistics, as the simulation gave them, from this row and its two
+    /// corners' rows; `None` where the seat's columns are only partly given.
+    pub fn stats(
+        &self,
+        front: crate::sim::RunStats,
+        rear: crate::sim::RunStats,
+    ) -> Option<crate::sim::two_axle::VehicleStats> {
+        let seat = match (
+            self.seat_weighted_rms_m_s2,
+            self.seat_vdv_m_s175,
+            self.seat_crest_factor,
+            self.seat_rms_acceleration_m_s2,
+            self.floor_weighted_rms_m_s2,
+            self.seat_effective_amplitude_pct,
+            self.seat_travel_rms_m,
+            self.seat_travel_peak_m,
+        ) {
+            (None, None, None, None, None, None, None, None) => None,
+            (Some(a), Some(b), Some(c), Some(d), Some(e), Some(f), Some(g), Some(h)) => {
+                Some(crate::sim::two_axle::SeatStats {
+                    weighted_rms_m_s2: a,
+                    vdv_m_s175: b,
+                    crest_factor: c,
+                    rms_acceleration_m_s2: d,
+                    floor_weighted_rms_m_s2: e,
+                    seat_effective_amplitude_pct: f,
+                    travel_rms_m: g,
+                    travel_peak_m: h,
+                })
+            }
+            _ => return None,
+        };
+        Some(crate::sim::two_axle::VehicleStats {
+            front,
+            rear,
+            rms_pitch_acceleration_rad_s2: self.rms_pitch_acceleration_rad_s2,
+            peak_pitch_acceleration_rad_s2: self.peak_pitch_acceleration_rad_s2,
+            rms_cg_acceleration_m_s2: self.rms_cg_acceleration_m_s2,
+            seat,
+            diverged: self.diverged,
+        })
     }
 }
 

@@ -88,6 +88,34 @@ pub fn stage_rows(st: &VehicleStage, sweep_axle: Option<Axle>) -> Vec<IndexRow> 
     rows
 }
 
+/// A map shard's two rows of a point's judged cell (`sweep_axle` as the map's; point `index` with its coefficients and
+/// design; `start`: the map's start point), readable before the merge: the columns that
+/// need the whole map are not known yet (`point_feasible` and `chosen` false, `objective`
+/// and `seed_share` null), as the quarter car's shards leave them.
+pub fn provisional_rows(
+    sweep_axle: Option<Axle>,
+    index: usize,
+    coefficient: f64,
+    y_coefficient: Option<f64>,
+    designs: &AxleDesigns,
+    start: bool,
+    c: &VehicleCell,
+) -> [IndexRow; 2] {
+    let at = PointAt {
+        stage: Stage::Map,
+        sweep_axle,
+        role: if start { Role::Start } else { Role::Other },
+        index,
+        coefficient,
+        y_coefficient,
+        designs,
+        feasible: false,
+        share: None,
+        objective: None,
+    };
+    cell_rows(&at, c)
+}
+
 /// What a row says of its point.
 struct PointAt<'a> {
     stage: Stage,

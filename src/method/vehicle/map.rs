@@ -6,10 +6,10 @@
 
 use std::sync::atomic::AtomicU64;
 
-use super::VehicleLimit;
 use super::matching::{
-    VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_of, with_param,
+    VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_with, with_param,
 };
+use super::{PointDesign, VehicleLimit, simulate};
 use crate::method::outcome::{Range, Segment, contour_on, feasible_ranges, outline_on, pareto};
 use crate::method::plan::Stage;
 use crate::scenario::two_axle::{AxleInitial, VehicleMapSpec, VehicleScenario};
@@ -58,7 +58,7 @@ pub fn map_designs(
     m: &VehicleMapSpec,
     i: &AxleInitial,
     carried: &AxleDesigns,
-) -> (Vec<(f64, Option<f64>, AxleDesigns)>, usize) {
+) -> (Vec<PointDesign>, usize) {
     let mut base = *carried;
     for &(p, v) in &m.fixed {
         let d = with_param(base.get(p.axle), p.param, si(i, p, v));
@@ -79,6 +79,17 @@ pub fn map_designs(
     (out, start)
 }
 
+/// The designs of the map of `s` (x-major, each with its coefficients) around the stages'
+/// choice (`matched`), else the initial selection, and its start; `None` without a `[map]`.
+pub fn designs_of(
+    s: &VehicleScenario,
+    matched: Option<&VehicleMatched>,
+) -> Option<(Vec<PointDesign>, usize)> {
+    let (m, i) = (s.map.as_ref()?, s.initial.as_ref()?);
+    let carried = matched.map_or(s.designs, |m| m.designs);
+    Some(map_designs(m, i, &carried))
+}
+
 /// Runs and analyses the map of `s` around the stages' choice (`matched`), else the initial
 /// selection; `None` without a `[map]`.
 pub fn run(
@@ -87,10 +98,23 @@ pub fn run(
     progress: &(dyn Fn(u64) + Sync),
     done: &AtomicU64,
 ) -> Option<(VehicleStage, VehicleMap)> {
-    let (m, i) = (s.map.as_ref()?, s.initial.as_ref()?);
-    let carried = matched.map_or(s.designs, |m| m.designs);
-    let (designs, start) = map_designs(m, i, &carried);
-    let points = points_of(s, &designs, |d| m.x.value(d), progress, done);
+    let (designs, start) = designs_of(s, matched)?;
+    let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
+    let cells = simulate(s, &only, progress, done);
+    Some(analysed(s, matched, &designs, start, cells))
+}
+
+/// The map of `s` analysed from its points' `cells` (per point of [`designs_of`], speed-major
+/// then seed): simulated by [`run`], or gathered from a job array's shards.
+pub fn analysed(
+    s: &VehicleScenario,
+    matched: Option<&VehicleMatched>,
+    designs: &[PointDesign],
+    start: usize,
+    cells: Vec<Vec<super::VehicleCell>>,
+) -> (VehicleStage, VehicleMap) {
+    let m = s.map.as_ref().expect("a map's scenario");
+    let points = points_with(s, designs, cells, |d| m.x.value(d));
     let values: Vec<f64> = points.iter().map(|p| p.value).collect();
     let mut st = analyse(s, Stage::Map, m.x, points, start, &values);
     // A map's ranges are per column, not along its point order.
@@ -159,7 +183,7 @@ pub fn run(
         x_values,
         y_values,
     };
-    Some((st, map))
+    (st, map)
 }
 
 /// The axle whose parameters a map varies: one axle, or `None` for a front × rear map.

@@ -10,7 +10,7 @@
 
 use std::sync::atomic::AtomicU64;
 
-use super::{LoadFigures, VehicleCell, VehicleLimit, figures_of, judge, simulate};
+use super::{LoadFigures, PointDesign, VehicleCell, VehicleLimit, figures_of, judge, simulate};
 use crate::method::outcome::{
     EdgeSpread, Range, decide, normalised_parts, objective_of, seeds_needed_of, verdict,
 };
@@ -264,17 +264,28 @@ pub fn analyse(
 /// not yet judged, each with its figures; `value` gives a design's swept value.
 pub fn points_of(
     s: &VehicleScenario,
-    designs: &[(f64, Option<f64>, AxleDesigns)],
+    designs: &[PointDesign],
     value: impl Fn(&AxleDesigns) -> f64,
     progress: &(dyn Fn(u64) + Sync),
     done: &AtomicU64,
 ) -> Vec<VehiclePoint> {
-    use rayon::prelude::*;
     let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
     let cells = simulate(s, &only, progress, done);
-    let figures: Vec<[LoadFigures; 2]> = only
+    points_with(s, designs, cells, value)
+}
+
+/// The points of `designs` from their `cells` (per design, speed-major then seed, as
+/// [`simulate`] gives them: simulated here, or gathered from a job array's shards).
+pub fn points_with(
+    s: &VehicleScenario,
+    designs: &[PointDesign],
+    cells: Vec<Vec<VehicleCell>>,
+    value: impl Fn(&AxleDesigns) -> f64,
+) -> Vec<VehiclePoint> {
+    use rayon::prelude::*;
+    let figures: Vec<[LoadFigures; 2]> = designs
         .par_iter()
-        .map(|d| Load::BOTH.map(|l| figures_of(s, d, l, false)))
+        .map(|d| Load::BOTH.map(|l| figures_of(s, &d.2, l, false)))
         .collect();
     designs
         .iter()
@@ -317,8 +328,7 @@ pub fn run(
         for &axle in &m.axles {
             let param = AxleParam::new(axle, stage.param());
             let (grid, start) = sweep_points(m, stage, axle, &current);
-            let designs: Vec<(f64, Option<f64>, AxleDesigns)> =
-                grid.iter().map(|&(x, d)| (x, None, d)).collect();
+            let designs: Vec<PointDesign> = grid.iter().map(|&(x, d)| (x, None, d)).collect();
             let points = points_of(s, &designs, |d| param.value(d), progress, done);
             let values: Vec<f64> = points.iter().map(|p| p.value).collect();
             let st = analyse(s, stage, param, points, start, &values);

@@ -15,6 +15,10 @@ use std::sync::atomic::AtomicU64;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::two_axle::AxleDesigns;
 
+/// One point of a sweep or a map: its swept (x) coefficient, its y coefficient on a map, and
+/// the two axles' designs it stands for.
+pub type PointDesign = (f64, Option<f64>, AxleDesigns);
+
 /// What a two-axle plan decides before its design is evaluated whole: the stages and the
 /// map, where the scenario has them.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -1,26 +1,30 @@
 //! A shard's folder, `OUT/NAME/shards/I-of-N/` (the split is [`crate::method::shard`]'s):
 //! - `runs.parquet`: every run's statistics in SI units at full precision
-//!   ([`crate::output::table::RunRow`]), which the merge rebuilds the cells from, so the merged
-//!   analysis is the unsharded one bit for bit;
+//!   ([`crate::output::table::RunRow`]; a two-axle run's two corners as two rows), which the
+//!   merge rebuilds the cells from, so the merged analysis is the unsharded one bit for bit;
+//! - `vehicle_runs.parquet` (two-axle maps): each vehicle run's pitch, body and seat
+//!   statistics ([`crate::output::table::VehicleRunRow`]);
 //! - `indexes.parquet`: its cells as rows of the final table, readable before any merge
 //!   (`OUT/NAME/shards/*/indexes.parquet`); the columns that need the whole map are not known
 //!   yet: `point_feasible` and `chosen` false, `objective` null, `seed_share` null;
 //! - `shard.json`: which shard of how many, the suspviz version and the run's options.
 //!
-//! [`write`] makes one; [`gather`] reads and checks them all for `suspviz merge`.
+//! [`quarter::write`] and [`vehicle::write`] make one; [`gather`] reads and checks them all
+//! for `suspviz merge`, whichever layout the shards' scenario has.
+
+pub mod quarter;
+pub mod vehicle;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::table::{self, INDEX_COLUMNS, RUN_COLUMNS, RunRow, Writer};
-use super::{VERSION, file_metadata};
+use super::VERSION;
+use super::table::{self, RUN_COLUMNS, RunRow};
 use crate::error::UsageError;
 use crate::method::engine::MapWork;
-use crate::method::outcome::{self, Cell, Point};
-use crate::method::plan::{RunIndex, Stage, SweepStats, TimeSeries};
+use crate::method::plan::{Options, SweepStats, TimeSeries};
 use crate::method::shard::{SHARDS_DIR, Shard};
-use crate::scenario::{self, Scenario};
-use crate::sim::RunStats;
+use crate::scenario::{self, AnyScenario, Scenario};
 
 const MANIFEST: &str = "shard.json";
 const RUNS: &str = "runs.parquet";
@@ -54,93 +58,69 @@ fn timeseries_of(s: &str) -> Option<TimeSeries> {
         .find(|&t| timeseries_name(t) == s)
 }
 
-/// The Parquet metadata of a shard's tables: the outputs' own, and which shard.
-fn shard_metadata(scenario: &Scenario, shard: Shard) -> Vec<(&'static str, String)> {
-    let mut kv = file_metadata(scenario);
+/// The Parquet metadata of a shard's tables: the outputs' own (`kv`), and which shard.
+fn shard_metadata(
+    mut kv: Vec<(&'static str, String)>,
+    shard: Shard,
+) -> Vec<(&'static str, String)> {
     kv.push(("suspviz.shard", format!("{}/{}", shard.index, shard.count)));
     kv
 }
 
-/// Writes a shard's folder contents into `dir` (a temporary folder the caller moves into
-/// place): `stats` are the statistics of the shard's items, in item order.
-pub fn write(
+/// Writes a shard's `shard.json` and `scenario.toml` into `dir`: shard `shard` of the
+/// scenario `name` (its `text`), holding the work items (or points) `items` and `runs` runs.
+fn write_manifest(
     dir: &Path,
-    scenario: &Scenario,
-    work: &MapWork,
+    name: &str,
+    text: &str,
     shard: Shard,
-    stats: &[Vec<RunStats>],
-    opts: &crate::method::plan::Options,
+    items: std::ops::Range<usize>,
+    runs: usize,
+    opts: &Options,
 ) -> anyhow::Result<()> {
-    let range = shard.items(work.items.len());
-    let kv = shard_metadata(scenario, shard);
-    let mut runs = Writer::create(&dir.join(RUNS), RUN_COLUMNS, &kv, 3)?;
-    let mut indexes = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, 3)?;
-    let grid = work.grid.map.as_ref().expect("a map's grid");
-    let mut n_runs = 0;
-    for (it, st) in work.items[range.clone()].iter().zip(stats) {
-        let (speed_kmh, seed) = (scenario.speeds_kmh[it.speed], scenario.seeds[it.seed]);
-        for (&r, s) in it.runs.iter().zip(st) {
-            let run = RunIndex::at(r);
-            runs.push(RunRow::of(run.point, run.load, speed_kmh, seed, s));
-            n_runs += 1;
-        }
-        // Batches hold whole points: a point's empty and full run side by side.
-        for (pair, s) in it.runs.chunks(2).zip(st.chunks(2)) {
-            let p = RunIndex::at(pair[0]).point;
-            debug_assert_eq!(pair, RunIndex::of_point(p).map(RunIndex::position));
-            let (coefficient, suspension) = work.grid.points[p];
-            let mut point = Point::new(Stage::Map, p, coefficient, suspension, vec![]);
-            point.y_coefficient = Some(grid.y_coefficients[grid.xy(p).1]);
-            point.objective = f64::NAN;
-            point.share = f64::NAN;
-            let mut cell = Cell::new(speed_kmh, seed, s[0], s[1]);
-            cell.margins = outcome::cell_margins(scenario, &cell);
-            cell.feasible = !cell.margins.iter().any(|&v| v <= 0.0);
-            indexes.push(super::parquet::row_of(
-                Stage::Map,
-                p == work.grid.start,
-                false,
-                &point,
-                &cell,
-            ));
-        }
-        if runs.pending() >= 1 << 16 {
-            runs.flush()?;
-            indexes.flush()?;
-        }
-    }
-    runs.close()?;
-    indexes.close()?;
     let manifest = Manifest {
         shard: shard.index,
         of: shard.count,
         suspviz_version: VERSION.to_string(),
-        scenario_name: scenario.name.clone(),
+        scenario_name: name.to_owned(),
         timeseries: timeseries_name(opts.timeseries).to_string(),
         decimate: opts.decimate,
-        items: [range.start, range.end],
-        runs: n_runs,
+        items: [items.start, items.end],
+        runs,
     };
     std::fs::write(
         dir.join(MANIFEST),
         serde_json::to_string_pretty(&manifest)? + "\n",
     )?;
-    std::fs::write(dir.join("scenario.toml"), &scenario.source_text)?;
+    std::fs::write(dir.join("scenario.toml"), text)?;
     Ok(())
 }
 
 /// Every shard of a recording folder, checked and put together.
 pub struct Gathered {
-    pub scenario: Scenario,
-    pub work: MapWork,
-    pub stats: SweepStats,
+    pub layout: GatheredLayout,
     pub timeseries: TimeSeries,
     pub decimate: usize,
     pub count: usize,
 }
 
+/// What the shards hold, by the layout of their scenario.
+pub enum GatheredLayout {
+    /// A quarter car's map: every run's statistics.
+    Quarter(Box<GatheredQuarter>),
+    /// A two-axle map: every point's cells, as [`crate::method::vehicle::simulate`] gives them.
+    TwoAxle(Box<vehicle::GatheredMap>),
+}
+
+/// A quarter car's map's shards put together.
+pub struct GatheredQuarter {
+    pub scenario: Scenario,
+    pub work: MapWork,
+    pub stats: SweepStats,
+}
+
 /// One shard's folder read back.
-struct Read {
+pub(super) struct Read {
     label: String,
     manifest: Manifest,
     text: String,
@@ -158,15 +138,25 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
         .map(|i| read_shard(&found[&(count, i)], i, count))
         .collect::<anyhow::Result<Vec<Read>>>()?;
     let agreed = Agreed::of(&read)?;
-    let scenario = scenario::parse(&dir.join("scenario.toml"), &agreed.text)
+    let parsed = scenario::parse_any(&dir.join("scenario.toml"), &agreed.text)
         .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
-    let work = MapWork::of(&scenario)
-        .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
-    let stats = fill_stats(dir, &scenario, &work, &read, count)?;
+    let layout = match parsed {
+        AnyScenario::Quarter(scenario) => {
+            let work = MapWork::of(&scenario)
+                .ok_or_else(|| UsageError("the shards' scenario is not a map alone".into()))?;
+            let stats = quarter::fill_stats(dir, &scenario, &work, &read, count)?;
+            GatheredLayout::Quarter(Box::new(GatheredQuarter {
+                scenario: *scenario,
+                work,
+                stats,
+            }))
+        }
+        AnyScenario::TwoAxle(scenario) => GatheredLayout::TwoAxle(Box::new(vehicle::gather(
+            dir, *scenario, &found, &read, count,
+        )?)),
+    };
     Ok(Gathered {
-        scenario,
-        work,
-        stats,
+        layout,
         timeseries: agreed.timeseries,
         decimate: agreed.decimate,
         count,
@@ -174,7 +164,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
 }
 
 /// How a shard is named in messages: `shards/I-of-N`.
-fn label(index: usize, count: usize) -> String {
+pub(super) fn label(index: usize, count: usize) -> String {
     format!("{SHARDS_DIR}/{}", Shard { index, count }.dir_name())
 }
 
@@ -366,103 +356,5 @@ impl Agreed {
             timeseries,
             decimate: reference.manifest.decimate.max(1),
         })
-    }
-}
-
-/// Every run's statistics from the shards' rows, each shard checked to hold its own items and
-/// each run to be in exactly one shard.
-fn fill_stats(
-    dir: &Path,
-    scenario: &Scenario,
-    work: &MapWork,
-    read: &[Read],
-    count: usize,
-) -> Result<SweepStats, UsageError> {
-    let mut cover = Coverage::new(scenario, work.specs.len());
-    for r in read {
-        let expected = Shard {
-            index: r.manifest.shard,
-            count,
-        }
-        .items(work.items.len());
-        if r.manifest.items != [expected.start, expected.end] {
-            return Err(UsageError(format!(
-                "{}: holds items {:?}, a shard {}/{count} of this map holds {expected:?}",
-                r.label, r.manifest.items, r.manifest.shard
-            )));
-        }
-        for row in &r.rows {
-            cover.fill(scenario, &r.label, row)?;
-        }
-    }
-    cover.finish(dir, scenario)
-}
-
-/// The statistics filled so far, and which runs (per speed and seed) they cover.
-struct Coverage {
-    stats: SweepStats,
-    /// Per (speed, seed, run), speed-major.
-    seen: Vec<bool>,
-    n_runs: usize,
-}
-
-impl Coverage {
-    fn new(scenario: &Scenario, n_runs: usize) -> Self {
-        Self {
-            stats: SweepStats::new(scenario, n_runs),
-            seen: vec![false; n_runs * scenario.speeds_kmh.len() * scenario.seeds.len()],
-            n_runs,
-        }
-    }
-
-    /// One run's row of the shard `label`: of a speed, seed and point the map has, and not
-    /// already in another shard.
-    fn fill(&mut self, scenario: &Scenario, label: &str, row: &RunRow) -> Result<(), UsageError> {
-        let speed = scenario
-            .speeds_kmh
-            .iter()
-            .position(|&v| v.to_bits() == row.speed_kmh.to_bits());
-        let seed = scenario.seeds.iter().position(|&v| v as i64 == row.seed);
-        let run = RunIndex::new(row.point as usize, row.load).position();
-        let (Some(speed), Some(seed)) = (speed, seed) else {
-            return Err(UsageError(format!(
-                "{label}: a run at {} km/h, seed {}, which the scenario does not have",
-                row.speed_kmh, row.seed
-            )));
-        };
-        if row.point < 0 || run >= self.n_runs {
-            return Err(UsageError(format!(
-                "{label}: map point {} does not exist",
-                row.point
-            )));
-        }
-        let slot = (speed * scenario.seeds.len() + seed) * self.n_runs + run;
-        if std::mem::replace(&mut self.seen[slot], true) {
-            return Err(UsageError(format!(
-                "{label}: point {} {} at {} km/h seed {} is in two shards",
-                row.point,
-                row.load.as_str(),
-                row.speed_kmh,
-                row.seed
-            )));
-        }
-        self.stats.set(speed, seed, RunIndex::at(run), row.stats());
-        Ok(())
-    }
-
-    /// The statistics, once no run of the map is missing.
-    fn finish(self, dir: &Path, scenario: &Scenario) -> Result<SweepStats, UsageError> {
-        if let Some(slot) = self.seen.iter().position(|s| !s) {
-            let (road, run) = (slot / self.n_runs, RunIndex::at(slot % self.n_runs));
-            return Err(UsageError(format!(
-                "{}: the shards lack point {} {} at {} km/h seed {}",
-                dir.display(),
-                run.point,
-                run.load.as_str(),
-                scenario.speeds_kmh[road / scenario.seeds.len()],
-                scenario.seeds[road % scenario.seeds.len()]
-            )));
-        }
-        Ok(self.stats)
     }
 }
