@@ -46,6 +46,13 @@ pub enum Command {
         after_help = "Example: suspviz road scenarios/roads/pave.crg    |    suspviz road scenarios/c_grade.toml --format json --out recordings/c_grade_road"
     )]
     Road(RoadArgs),
+    /// Count the load cycles of a recorded signal (ASTM E1049 rainflow, the counter the
+    /// simulation uses) and their pseudo-damage Σ n·(range/reference)^m: a column of a .csv or
+    /// .parquet file, in row order, optionally only the rows where other columns match.
+    #[command(
+        after_help = "Example: suspviz rainflow recordings/c_grade/timeseries.parquet --column suspension_deformation_mm --where role=chosen --where speed_kmh=60 --where load=full"
+    )]
+    Rainflow(RainflowArgs),
     /// Print the JSON Schema of the scenario format (for taplo / Even Better TOML).
     #[command(after_help = "Example: suspviz schema > suspviz.schema.json")]
     Schema,
@@ -255,6 +262,55 @@ impl From<&RoadArgs> for suspviz::app::RoadArgs {
             speed_kmh: a.speed_kmh,
             json: a.format == RoadFormat::Json,
             out: a.out.clone(),
+        }
+    }
+}
+
+/// Output formats of `rainflow`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RainflowFormat {
+    /// A summary and the range histogram with each bin's share of the damage.
+    Text,
+    /// Every cycle: range, mean, count, start and end sample (0-based among the rows counted).
+    Csv,
+    /// The summary and every cycle.
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RainflowArgs {
+    /// A .csv (with a header line) or .parquet file.
+    pub file: PathBuf,
+    /// The column to count.
+    #[arg(long)]
+    pub column: String,
+    /// Count only the rows where COLUMN has VALUE (numbers compare as numbers); repeat to
+    /// narrow further, e.g. to one run of timeseries.parquet.
+    #[arg(long = "where", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
+    /// The S–N (Wöhler) slope m of the pseudo-damage.
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
+    pub exponent: f64,
+    /// The reference range, in the column's units (1000: 1 kN for a force in N).
+    #[arg(long, default_value_t = suspviz::durability::REFERENCE_RANGE_N, allow_hyphen_values = true)]
+    pub reference: f64,
+    #[arg(long, value_enum, default_value_t = RainflowFormat::Text)]
+    pub format: RainflowFormat,
+}
+
+impl From<&RainflowArgs> for suspviz::app::RainflowArgs {
+    fn from(a: &RainflowArgs) -> Self {
+        Self {
+            file: a.file.clone(),
+            column: a.column.clone(),
+            filters: a.filters.clone(),
+            exponent: a.exponent,
+            reference: a.reference,
+            format: match a.format {
+                RainflowFormat::Text => suspviz::app::RainflowFormat::Text,
+                RainflowFormat::Csv => suspviz::app::RainflowFormat::Csv,
+                RainflowFormat::Json => suspviz::app::RainflowFormat::Json,
+            },
         }
     }
 }

@@ -24,6 +24,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod app;
+pub(crate) mod damage;
 pub(crate) mod error;
 pub(crate) mod look;
 pub(crate) mod method;
@@ -90,6 +91,15 @@ pub mod physics {
         FrequencySummary, G, LinearCorner, Load, Mode, Modes, StationaryRms, Suspension,
         Transmissibility, Vehicle, initial_selection, partial_damping_ratio, partial_frequency_hz,
         stationary_rms, stationary_rms_enveloped, stationary_rms_on,
+    };
+}
+
+/// Load cycles and pseudo-damage (docs/model.md §11): the streaming rainflow counter of
+/// ASTM E1049 §5.4.4 and the damage sum `Σ n·(ΔF/F_ref)^m`.
+pub mod durability {
+    pub use crate::damage::{
+        Cycle, CycleList, Cycles, IndexedCycles, PseudoDamage, REFERENCE_RANGE_N, Rainflow,
+        cycles_of, damage_of,
     };
 }
 

@@ -26,6 +26,7 @@ fn main() -> std::process::ExitCode {
         Command::Replay(a) => app::replay(&a.into()),
         Command::Check(a) => app::check(&a.into()),
         Command::Road(a) => app::road(&a.into()),
+        Command::Rainflow(a) => app::rainflow(&a.into()),
         Command::Schema => app::schema(),
     };
     match result {

@@ -6,6 +6,7 @@
 mod check;
 mod merge;
 mod output_dir;
+mod rainflow;
 mod replay;
 pub(crate) mod report;
 mod road;
@@ -18,6 +19,7 @@ mod viewer;
 pub use crate::method::shard::{Shard, ShardArg, ShardError, from_env as shard_from_env};
 pub use check::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, check};
 pub use merge::{MergeArgs, merge};
+pub use rainflow::{RainflowArgs, RainflowFormat, rainflow, rainflow_text};
 pub use replay::{ReplayArgs, replay};
 pub use report::report;
 pub use road::{RoadArgs, describe_road, road};

@@ -1,0 +1,124 @@
+//! Load cycles and the pseudo-damage they do (docs/model.md §11): rainflow counting of a force
+//! signal as it is made ([`rainflow`]), and the relative measure a durability engineer
+//! compares designs by, `D = Σ n_i·(ΔF_i / F_ref)^m` with the S–N (Wöhler) slope `m` and the
+//! reference range `F_ref` (1 kN for a force in N).
+//!
+//! Pseudo-damage is not a life: that needs the part's own S–N curve and the stress each
+//! newton puts into it. It ranks designs that load the same part: twice the pseudo-damage is
+//! half the life, whatever the part's curve, as long as its slope is `m`.
+
+pub mod rainflow;
+
+pub use rainflow::{Cycle, CycleList, Cycles, IndexedCycles, Rainflow, cycles_of};
+
+/// The reference range of a force in N: 1 kN.
+pub const REFERENCE_RANGE_N: f64 = 1000.0;
+
+/// A [`Cycles`] sink that sums the pseudo-damage `Σ n·(range/reference)^m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PseudoDamage {
+    pub exponent: f64,
+    pub reference: f64,
+    /// The damage so far.
+    pub sum: f64,
+    /// Cycles counted so far (a half cycle counts 0.5).
+    pub cycles: f64,
+}
+
+impl PseudoDamage {
+    pub fn new(exponent: f64, reference: f64) -> Self {
+        Self {
+            exponent,
+            reference,
+            sum: 0.0,
+            cycles: 0.0,
+        }
+    }
+
+    /// The damage of one cycle of `range` counted `count` times.
+    #[inline]
+    pub fn of(&self, range: f64, count: f64) -> f64 {
+        count * (range / self.reference).powf(self.exponent)
+    }
+}
+
+impl Cycles for PseudoDamage {
+    #[inline]
+    fn cycle(&mut self, range: f64, _mean: f64, count: f64) {
+        self.sum += self.of(range, count);
+        self.cycles += count;
+    }
+}
+
+/// The pseudo-damage of a list of cycles, summed in their order.
+pub fn damage_of(cycles: &[Cycle], exponent: f64, reference: f64) -> f64 {
+    let mut d = PseudoDamage::new(exponent, reference);
+    for c in cycles {
+        d.cycle(c.range, c.mean, c.count);
+    }
+    d.sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sine_of_whole_periods_does_n_cycles_of_twice_its_amplitude() {
+        // n whole periods of A·sin, turning points 0, A, −A, …, −A, 0: the first rise is half
+        // a cycle of range A, each extremum after the second closes half a cycle of 2A (the
+        // stack never holds more than three points, so §5.4.4 counts halves), and the residue
+        // ends with half of 2A and half of A. That is n − 1/2 cycles of 2A and one of A: the
+        // damage is n·(2A)^m within the half cycles at the ends.
+        let (a, n, m, per) = (2500.0, 40, 5.0, 64);
+        let s = (0..=n * per).map(|i| a * (std::f64::consts::TAU * i as f64 / per as f64).sin());
+        let c = cycles_of(s);
+        let d = damage_of(&c, m, REFERENCE_RANGE_N);
+        let exact = n as f64 * (2.0 * a / REFERENCE_RANGE_N).powf(m);
+        let ends = (a / REFERENCE_RANGE_N).powf(m) + (2.0 * a / REFERENCE_RANGE_N).powf(m);
+        assert!((d - exact).abs() <= ends, "{d} against {exact} ± {ends}");
+        let near = |r: f64, x: f64| ((r - x) / a).abs() < 1e-12;
+        let of_2a: f64 = c
+            .iter()
+            .filter(|c| near(c.range, 2.0 * a))
+            .map(|c| c.count)
+            .sum();
+        let of_a: f64 = c.iter().filter(|c| near(c.range, a)).map(|c| c.count).sum();
+        assert_eq!((of_2a, of_a), (n as f64 - 0.5, 1.0));
+        assert_eq!(of_2a + of_a, c.iter().map(|c| c.count).sum::<f64>());
+    }
+
+    #[test]
+    fn damage_grows_with_the_slope_as_the_ranges_say() {
+        let c = cycles_of([-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0]);
+        // 3 × 0.5, 4 × 1.5, 6 × 0.5, 8 × 1.0, 9 × 0.5 at m = 1 and 2, reference 1.
+        assert_eq!(
+            damage_of(&c, 1.0, 1.0),
+            0.5 * 3.0 + 1.5 * 4.0 + 0.5 * 6.0 + 8.0 + 0.5 * 9.0
+        );
+        assert_eq!(
+            damage_of(&c, 2.0, 1.0),
+            0.5 * 9.0 + 1.5 * 16.0 + 0.5 * 36.0 + 64.0 + 0.5 * 81.0
+        );
+    }
+
+    #[test]
+    fn streaming_damage_is_the_damage_of_the_cycles() {
+        let s: Vec<f64> = (0..20000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                3000.0 * (7.0 * t).sin() + 900.0 * (43.0 * t).sin() * (1.3 * t).cos()
+            })
+            .collect();
+        let mut rf = Rainflow::new();
+        let mut d = PseudoDamage::new(5.0, REFERENCE_RANGE_N);
+        for &x in &s {
+            rf.push(x, &mut d);
+        }
+        rf.finish(&mut d);
+        let c = cycles_of(s.iter().copied());
+        assert_eq!(d.sum, damage_of(&c, 5.0, REFERENCE_RANGE_N));
+        assert_eq!(d.cycles, c.iter().map(|c| c.count).sum::<f64>());
+        assert!(d.sum > 0.0);
+    }
+}

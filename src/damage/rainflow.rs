@@ -1,0 +1,286 @@
+//! Rainflow counting as in ASTM E1049-85 (2011) §5.4.4, one sample at a time.
+//!
+//! The samples go through [`Rainflow::push`] as they come (a simulation step, a row of a
+//! file); no series is kept. The counter keeps the last sample and the direction it came from
+//! to find the turning points (reversals), and a stack of turning points not yet closed into
+//! a cycle: on a bounded signal it stays short. Each cycle is handed to a [`Cycles`] sink the
+//! moment it closes; [`Rainflow::finish`] counts what remains (the residue) as half cycles.
+//!
+//! The rules, with `X` the range of the last two turning points and `Y` the range before it:
+//! while there are three or more points, if `X < Y` read the next point; else if `Y` holds the
+//! series' first point, count `Y` as a half cycle and drop that first point; else count `Y` as
+//! one cycle and drop its two points. At the end, each range left is half a cycle.
+//!
+//! The first and the last samples are turning points. A sample equal to the one before it is
+//! skipped (a plateau's turning point is its last sample); a reversal is where the product of
+//! the differences before and after is negative.
+//! These are also the rules of the `rainflow` package on PyPI, which the tests count the same
+//! random series with.
+
+/// Where a closed cycle goes: its range (`|a − b|`), its mean and its count (1 for a full
+/// cycle, 0.5 for a half cycle).
+pub trait Cycles {
+    fn cycle(&mut self, range: f64, mean: f64, count: f64);
+}
+
+/// A cycle as counted, with the sample indexes of its two turning points (the first one's
+/// first).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    pub range: f64,
+    pub mean: f64,
+    pub count: f64,
+    pub start: u64,
+    pub end: u64,
+}
+
+/// Every cycle, in the order it closed (for `suspviz rainflow` and the tests).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CycleList(pub Vec<Cycle>);
+
+/// A streaming rainflow counter of one signal.
+#[derive(Debug, Clone, Default)]
+pub struct Rainflow {
+    /// Samples pushed.
+    n: u64,
+    /// The last sample that differed from the one before it, and the index of the last
+    /// sample equal to it.
+    x: f64,
+    at: u64,
+    /// The difference that led to `x` (0 while the series has not moved).
+    d: f64,
+    /// Turning points not yet closed (value, sample index); the bottom one is the series'
+    /// first point until a half cycle drops it.
+    stack: Vec<(f64, u64)>,
+}
+
+impl Rainflow {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Samples pushed so far.
+    pub fn samples(&self) -> u64 {
+        self.n
+    }
+
+    /// The next sample. Cycles that close at it go to `out`.
+    #[inline]
+    pub fn push(&mut self, value: f64, out: &mut impl Cycles) {
+        self.push_indexed(value, &mut Indexless(out));
+    }
+
+    /// [`Rainflow::push`] for a sink that wants the turning points' sample indexes.
+    #[inline]
+    pub fn push_indexed(&mut self, value: f64, out: &mut impl IndexedCycles) {
+        let i = self.n;
+        self.n += 1;
+        match i {
+            0 => {
+                self.x = value;
+                self.at = 0;
+                self.turn(value, 0, out);
+            }
+            1 => {
+                self.d = value - self.x;
+                self.x = value;
+                self.at = 1;
+            }
+            _ => {
+                if value == self.x {
+                    // A plateau's turning point is its last sample.
+                    self.at = i;
+                    return;
+                }
+                let d = value - self.x;
+                if self.d * d < 0.0 {
+                    let (x, at) = (self.x, self.at);
+                    self.turn(x, at, out);
+                }
+                self.x = value;
+                self.at = i;
+                self.d = d;
+            }
+        }
+    }
+
+    /// The end of the series: its last sample is a turning point, and the ranges left count
+    /// as half cycles. The counter is then empty, ready for another series.
+    pub fn finish(&mut self, out: &mut impl Cycles) {
+        self.finish_indexed(&mut Indexless(out));
+    }
+
+    /// [`Rainflow::finish`] for a sink that wants the sample indexes.
+    pub fn finish_indexed(&mut self, out: &mut impl IndexedCycles) {
+        if self.n >= 2 {
+            // The last sample, at its own index (a run of equal samples ends the series).
+            let (x, at) = (self.x, self.n - 1);
+            self.turn(x, at, out);
+        }
+        for w in self.stack.windows(2) {
+            let ((a, ia), (b, ib)) = (w[0], w[1]);
+            out.cycle(a, ia, b, ib, 0.5);
+        }
+        // Empty again, keeping the stack's allocation.
+        self.stack.clear();
+        let stack = std::mem::take(&mut self.stack);
+        *self = Self {
+            stack,
+            ..Self::default()
+        };
+    }
+
+    /// A turning point: onto the stack, closing what it closes.
+    #[inline]
+    fn turn(&mut self, x: f64, at: u64, out: &mut impl IndexedCycles) {
+        self.stack.push((x, at));
+        while self.stack.len() >= 3 {
+            let n = self.stack.len();
+            let ((x1, i1), (x2, i2), (x3, _)) =
+                (self.stack[n - 3], self.stack[n - 2], self.stack[n - 1]);
+            let (big_x, big_y) = ((x3 - x2).abs(), (x2 - x1).abs());
+            if big_x < big_y {
+                break;
+            }
+            if n == 3 {
+                // Y holds the series' first point: half a cycle, and the first point goes.
+                let ((a, ia), (b, ib)) = (self.stack[0], self.stack[1]);
+                out.cycle(a, ia, b, ib, 0.5);
+                self.stack.remove(0);
+            } else {
+                out.cycle(x1, i1, x2, i2, 1.0);
+                let last = self.stack[n - 1];
+                self.stack.truncate(n - 3);
+                self.stack.push(last);
+            }
+        }
+    }
+}
+
+/// A sink that is also told the turning points' sample indexes.
+pub trait IndexedCycles {
+    fn cycle(&mut self, a: f64, a_at: u64, b: f64, b_at: u64, count: f64);
+}
+
+struct Indexless<'a, C: Cycles>(&'a mut C);
+
+impl<C: Cycles> IndexedCycles for Indexless<'_, C> {
+    #[inline]
+    fn cycle(&mut self, a: f64, _: u64, b: f64, _: u64, count: f64) {
+        self.0.cycle((a - b).abs(), 0.5 * (a + b), count);
+    }
+}
+
+impl IndexedCycles for CycleList {
+    fn cycle(&mut self, a: f64, a_at: u64, b: f64, b_at: u64, count: f64) {
+        self.0.push(Cycle {
+            range: (a - b).abs(),
+            mean: 0.5 * (a + b),
+            count,
+            start: a_at,
+            end: b_at,
+        });
+    }
+}
+
+/// The cycles of a whole series.
+pub fn cycles_of(series: impl IntoIterator<Item = f64>) -> Vec<Cycle> {
+    let mut rf = Rainflow::new();
+    let mut out = CycleList::default();
+    for x in series {
+        rf.push_indexed(x, &mut out);
+    }
+    rf.finish_indexed(&mut out);
+    out.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// (range, count) summed per range, sorted by range.
+    fn by_range(c: &[Cycle]) -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = Vec::new();
+        let mut c = c.to_vec();
+        c.sort_by(|a, b| a.range.total_cmp(&b.range));
+        for x in c {
+            match v.last_mut() {
+                Some((r, n)) if *r == x.range => *n += x.count,
+                _ => v.push((x.range, x.count)),
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn the_standards_example_gives_its_published_cycles() {
+        // ASTM E1049-85 (2011), Fig. 6 and Table 4 (§5.4.4): the sequence and its count.
+        let c = cycles_of([-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0]);
+        assert_eq!(
+            by_range(&c),
+            vec![(3.0, 0.5), (4.0, 1.5), (6.0, 0.5), (8.0, 1.0), (9.0, 0.5)]
+        );
+        // The full cycle of range 4 is −1…3 (points 4 and 5), the one of range 8 is 4…−4.
+        assert!(
+            c.iter()
+                .any(|x| x.count == 1.0 && x.range == 4.0 && (x.start, x.end) == (4, 5))
+        );
+    }
+
+    #[test]
+    fn pushing_in_pieces_and_at_once_count_the_same() {
+        let s: Vec<f64> = (0..5000)
+            .map(|i| {
+                let t = i as f64 * 0.013;
+                (t * 3.1).sin() + 0.4 * (t * 11.7).cos() + 0.1 * (t * 47.0).sin()
+            })
+            .collect();
+        let whole = cycles_of(s.iter().copied());
+        let mut rf = Rainflow::new();
+        let mut out = CycleList::default();
+        for chunk in s.chunks(37) {
+            for &x in chunk {
+                rf.push_indexed(x, &mut out);
+            }
+        }
+        rf.finish_indexed(&mut out);
+        assert_eq!(out.0, whole);
+        // Half cycles only at the residue's ends: total count × 2 is whole.
+        let total: f64 = whole.iter().map(|c| c.count).sum();
+        assert_eq!((2.0 * total).fract(), 0.0);
+    }
+
+    #[test]
+    fn flat_and_short_series_count_nothing_or_one_half_cycle() {
+        assert!(cycles_of([]).is_empty());
+        assert!(cycles_of([1.0]).is_empty());
+        assert_eq!(by_range(&cycles_of([1.0, 3.0])), vec![(2.0, 0.5)]);
+        assert_eq!(by_range(&cycles_of([2.0; 10])), vec![(0.0, 0.5)]);
+        // Repeated samples do not make turning points.
+        assert_eq!(
+            cycles_of([0.0, 1.0, 1.0, 1.0, 0.0]),
+            cycles_of([0.0, 1.0, 1.0, 1.0, 0.0])
+        );
+        assert_eq!(
+            by_range(&cycles_of([0.0, 1.0, 1.0, 1.0, 0.0])),
+            vec![(1.0, 1.0)]
+        );
+    }
+
+    #[test]
+    fn a_finished_counter_starts_a_new_series() {
+        let mut rf = Rainflow::new();
+        let mut a = CycleList::default();
+        for x in [0.0, 5.0, 1.0, 4.0] {
+            rf.push_indexed(x, &mut a);
+        }
+        rf.finish_indexed(&mut a);
+        let mut b = CycleList::default();
+        for x in [0.0, 5.0, 1.0, 4.0] {
+            rf.push_indexed(x, &mut b);
+        }
+        rf.finish_indexed(&mut b);
+        assert_eq!(a, b);
+        assert_eq!(rf.samples(), 0);
+    }
+}
