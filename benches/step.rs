@@ -1,6 +1,7 @@
 //! Time-loop throughput, per instruction-set path side by side in one run: nanoseconds per
 //! run-step of the batched kernel (16 runs in lockstep) on a recorded road (the kernel alone)
-//! and on the generated road, the paper's model and the corner with every element on; the
+//! and on the generated road, the paper's model and the corner with every element on, the
+//! paper's model counting both forces' rainflow cycles ([damage]); the
 //! two-axle vehicle with its seat (ns per vehicle-step); the road alone; and the whole method of the paper's case on one and on two threads.
 //! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions).
 //!
@@ -96,6 +97,7 @@ fn main() {
         "corner, recorded road",
         "paper, generated road",
         "two-axle+seat, gen. road",
+        "paper + [damage], rec.",
     ];
     // The two-axle truck of scenarios/truck_two_axle.toml with its seat, 16 vehicles in
     // lockstep (empty and full), on the same generated road: ns per vehicle-step.
@@ -135,7 +137,20 @@ fn main() {
                     .stats()[0]
                     .rms_pitch_acceleration_rad_s2
             };
-            let figures: [&dyn Fn() -> f64; 4] = [&paper, &corner, &generated, &two_axle];
+            // Both forces' rainflow cycles counted on every step (docs/model.md §11).
+            let damaged = || {
+                sim::Sim::new(&v, &runs, &cfg)
+                    .count_damage(Some(sim::DamageCount {
+                        exponent: 5.0,
+                        suspension_force: true,
+                        tire_force: true,
+                        speed_m_s: 30.0 / 3.6,
+                    }))
+                    .tape(&tape_c)
+                    .stats()[0]
+                    .rms_sprung_acceleration_m_s2
+            };
+            let figures: [&dyn Fn() -> f64; 5] = [&paper, &corner, &generated, &two_axle, &damaged];
             for (fi, f) in figures.iter().enumerate() {
                 t[pi][fi].extend(time(f, run_steps, reps));
             }
@@ -175,6 +190,11 @@ fn main() {
     print!("{:<24}", "corner / paper");
     for m in &summaries {
         print!("{:>22}", format!("{:.2}", m[1].1 / m[0].1));
+    }
+    println!();
+    print!("{:<24}", "[damage] / paper");
+    for m in &summaries {
+        print!("{:>22}", format!("{:.2}", m[4].1 / m[0].1));
     }
     println!();
     print!("{:<24}", "two-axle / paper (gen.)");

@@ -83,8 +83,8 @@ pub mod physics {
     pub use crate::sim::comfort::{WkFilter, comfort_band, wk_magnitude_analog};
     pub use crate::sim::isa::{self, Isa, IsaError};
     pub use crate::sim::{
-        InitialState, LANES, RoadTape, RunSpec, RunStats, RunTrace, Sim, SimConfig, SimError,
-        TraceBlock, check,
+        DamageCount, InitialState, LANES, RoadTape, RunSpec, RunStats, RunTrace, Sim, SimConfig,
+        SimError, TraceBlock, check,
     };
     pub use crate::vehicle::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
     pub use crate::vehicle::{

@@ -23,6 +23,8 @@ pub struct PseudoDamage {
     pub sum: f64,
     /// Cycles counted so far (a half cycle counts 0.5).
     pub cycles: f64,
+    /// The slope when it is a whole number up to 64, raised by multiplication.
+    whole: Option<u32>,
 }
 
 impl PseudoDamage {
@@ -32,13 +34,32 @@ impl PseudoDamage {
             reference,
             sum: 0.0,
             cycles: 0.0,
+            whole: (exponent == exponent.trunc() && (1.0..=64.0).contains(&exponent))
+                .then_some(exponent as u32),
         }
     }
 
-    /// The damage of one cycle of `range` counted `count` times.
+    /// The damage of one cycle of `range` counted `count` times. A whole slope (the usual
+    /// 3, 5, 8) is raised by repeated squaring, several times faster than `powf`, within a
+    /// few ulp of it.
     #[inline]
     pub fn of(&self, range: f64, count: f64) -> f64 {
-        count * (range / self.reference).powf(self.exponent)
+        let r = range / self.reference;
+        let w = match self.whole {
+            Some(m) => {
+                let (mut base, mut e, mut w) = (r, m, 1.0);
+                while e > 0 {
+                    if e & 1 == 1 {
+                        w *= base;
+                    }
+                    base *= base;
+                    e >>= 1;
+                }
+                w
+            }
+            None => r.powf(self.exponent),
+        };
+        count * w
     }
 }
 
@@ -120,5 +141,24 @@ mod tests {
         assert_eq!(d.sum, damage_of(&c, 5.0, REFERENCE_RANGE_N));
         assert_eq!(d.cycles, c.iter().map(|c| c.count).sum::<f64>());
         assert!(d.sum > 0.0);
+        // Blocks through the tight loop, as the simulation feeds them (the first block
+        // shorter than the two samples the loop starts from, too).
+        for first in [1, 2, 64] {
+            let mut rf = Rainflow::new();
+            let mut e = PseudoDamage::new(5.0, REFERENCE_RANGE_N);
+            rf.push_all(s[..first].iter().copied(), &mut e);
+            for block in s[first..].chunks(64) {
+                rf.push_all(block.iter().copied(), &mut e);
+            }
+            rf.finish(&mut e);
+            assert_eq!((e.sum, e.cycles), (d.sum, d.cycles));
+        }
+        // A slope that is not whole goes through powf.
+        let (mut f, mut g) = (PseudoDamage::new(4.5, 1.0), 0.0);
+        for x in &c {
+            f.cycle(x.range, x.mean, x.count);
+            g += x.count * x.range.powf(4.5);
+        }
+        assert_eq!(f.sum, g);
     }
 }

@@ -70,6 +70,44 @@ impl Rainflow {
         self.push_indexed(value, &mut Indexless(out));
     }
 
+    /// [`Rainflow::push`] of a run of samples: the same count, faster. The turning points are
+    /// found without a branch (on a noisy force most samples are one, and a branch on it
+    /// would be mispredicted half the time), collected, and then go to the stack.
+    pub fn push_all(&mut self, values: impl IntoIterator<Item = f64>, out: &mut impl Cycles) {
+        let mut values = values.into_iter();
+        while self.n < 2 {
+            match values.next() {
+                Some(v) => self.push(v, out),
+                None => return,
+            }
+        }
+        const CHUNK: usize = 64;
+        let mut turns = [0.0; CHUNK];
+        let (mut x, mut d, mut n) = (self.x, self.d, self.n);
+        let mut k = 0;
+        for v in values {
+            n += 1;
+            // `v == x` is `dv == 0` for finite samples: then neither a turning point (the
+            // product is 0) nor a new direction.
+            let dv = v - x;
+            turns[k] = x;
+            k += usize::from(d * dv < 0.0);
+            d = if dv == 0.0 { d } else { dv };
+            x = v;
+            if k == CHUNK {
+                for &t in &turns {
+                    self.turn(t, 0, &mut Indexless(out));
+                }
+                k = 0;
+            }
+        }
+        for &t in &turns[..k] {
+            self.turn(t, 0, &mut Indexless(out));
+        }
+        // The indexes are not kept on this path: its sink takes none.
+        (self.x, self.d, self.n, self.at) = (x, d, n, n - 1);
+    }
+
     /// [`Rainflow::push`] for a sink that wants the turning points' sample indexes.
     #[inline]
     pub fn push_indexed(&mut self, value: f64, out: &mut impl IndexedCycles) {

@@ -255,11 +255,7 @@ impl Runner<'_, '_> {
                         let lanes = lanes_of(it);
                         let r = if lanes.is_empty() {
                             let stats = match tapes.take(scenario, it) {
-                                Some(tape) => {
-                                    Sim::new(&scenario.vehicle, &runs, &scenario.sim_at(it.speed))
-                                        .tape(&tape)
-                                        .stats()
-                                }
+                                Some(tape) => sim_base(scenario, it, &runs).tape(&tape).stats(),
                                 None => simulate(scenario, it, &runs),
                             };
                             tapes.done(scenario, it);
@@ -373,9 +369,7 @@ pub fn run_items(
             let it = &work.items[n];
             let runs: Vec<RunSpec> = it.runs.iter().map(|&i| work.specs[i]).collect();
             let r = match tapes.take(scenario, it) {
-                Some(tape) => Sim::new(&scenario.vehicle, &runs, &scenario.sim_at(it.speed))
-                    .tape(&tape)
-                    .stats(),
+                Some(tape) => sim_base(scenario, it, &runs).tape(&tape).stats(),
                 None => simulate(scenario, it, &runs),
             };
             tapes.done(scenario, it);
@@ -481,9 +475,16 @@ impl Tapes {
     }
 }
 
+/// The simulation of `runs` at the speed of work item `it`, counting what `[damage]` asks,
+/// its road not set yet.
+fn sim_base<'a>(scenario: &'a Scenario, it: &Item, runs: &'a [RunSpec]) -> Sim<'a> {
+    Sim::new(&scenario.vehicle, runs, &scenario.sim_at(it.speed))
+        .count_damage(scenario.damage_at(it.speed))
+}
+
 /// The simulation of `runs` on the road, speed and seed of work item `it`.
 fn sim_of<'a>(scenario: &'a Scenario, it: &Item, runs: &'a [RunSpec]) -> Sim<'a> {
-    Sim::new(&scenario.vehicle, runs, &scenario.sim_at(it.speed)).road(
+    sim_base(scenario, it, runs).road(
         &scenario.road,
         Speed::from_kmh(scenario.speeds_kmh[it.speed]).m_s(),
         scenario.seeds[it.seed],

@@ -175,6 +175,7 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
                     .copied()
                     .filter(|_| m.corner.rebound_stop.is_some()),
                 tire_force_n: tr.tire_force_n.get(j).copied(),
+                suspension_force_n: tr.suspension_force_n.get(j).copied(),
                 axle: run.axle,
                 ..TimeSeriesRow::default()
             });
@@ -249,6 +250,10 @@ pub fn row_of(
         y_coefficient: p.y_coefficient,
         seed_share: Some(p.share),
         axle: c.axle,
+        suspension_damage_empty_per_km: e.suspension_damage_per_km.filter(|_| !d),
+        suspension_damage_full_per_km: f.suspension_damage_per_km.filter(|_| !d),
+        tire_damage_empty_per_km: e.tire_damage_per_km.filter(|_| !d),
+        tire_damage_full_per_km: f.tire_damage_per_km.filter(|_| !d),
         ..Default::default()
     }
 }

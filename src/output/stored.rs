@@ -89,7 +89,7 @@ fn cell_of(r: &IndexRow) -> Cell {
         diverged: r.diverged,
         ..Default::default()
     };
-    let empty = stats(
+    let mut empty = stats(
         r.weighted_rms_empty_m_s2,
         r.vdv_empty_m_s175,
         r.peak_sprung_acceleration_empty_m_s2,
@@ -103,7 +103,7 @@ fn cell_of(r: &IndexRow) -> Cell {
             r.peak_tire_force_empty_n,
         ],
     );
-    let full = stats(
+    let mut full = stats(
         r.weighted_rms_full_m_s2,
         r.vdv_full_m_s175,
         r.peak_sprung_acceleration_full_m_s2,
@@ -117,6 +117,10 @@ fn cell_of(r: &IndexRow) -> Cell {
             r.peak_tire_force_full_n,
         ],
     );
+    (empty.suspension_damage_per_km, empty.tire_damage_per_km) =
+        (r.suspension_damage_empty_per_km, r.tire_damage_empty_per_km);
+    (full.suspension_damage_per_km, full.tire_damage_per_km) =
+        (r.suspension_damage_full_per_km, r.tire_damage_full_per_km);
     Cell::with_indexes(
         r.speed_kmh,
         r.seed as u64,

@@ -281,6 +281,10 @@ table! {
         sweep_axle: Option<Axle>, "", "two-axle matching: the axle whose parameter the row's sweep varies (the axle column is the corner the row describes); null for a design and the quarter car";
         cg_rms_acceleration_empty_m_s2: Option<f64>, "m/s2", "two-axle vehicle: RMS vertical acceleration of the body at the sprung mass's centre of gravity, empty (the comfort of objective = \"body\")";
         cg_rms_acceleration_full_m_s2: Option<f64>, "m/s2", "two-axle vehicle: RMS vertical acceleration of the body at the centre of gravity, full";
+        suspension_damage_empty_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the suspension force's rainflow cycles, sum of n (dF/1 kN)^m, empty (null: not counted)";
+        suspension_damage_full_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the suspension force, full";
+        tire_damage_empty_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the tire force's rainflow cycles, empty (null: not counted)";
+        tire_damage_full_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the tire force, full";
     }
 }
 
@@ -326,6 +330,7 @@ table! {
         seat_floor_acceleration_m_s2: Option<f64>, "m/s2", "two-axle with a seat: the body's acceleration at the seat's mount (null otherwise)";
         seat_travel_mm: Option<f64>, "mm", "two-axle with a seat: seat minus floor, from static equilibrium (null otherwise)";
         sweep_axle: Option<Axle>, "", "two-axle matching: the axle whose parameter the row's sweep varies; null for a design and the quarter car";
+        suspension_force_n: Option<f64>, "N", "what the spring, damper and stops put into the body's mount, positive in extension (the force [damage] counts; null: the paper's linear model without [damage])";
     }
 }
 
@@ -404,6 +409,8 @@ table! {
         peak_rebound_stop_force_n: Option<f64>, "N", "peak rebound-stop force (null: no rebound stop)";
         peak_tire_force_n: Option<f64>, "N", "peak total tire force (null: the paper's linear model)";
         diverged: bool, "", "the run blew up";
+        suspension_damage_per_km: Option<f64>, "1/km", "pseudo-damage per km of the suspension force's rainflow cycles, sum of n (dF/1 kN)^m (null: not counted)";
+        tire_damage_per_km: Option<f64>, "1/km", "pseudo-damage per km of the tire force's rainflow cycles (null: not counted)";
     }
 }
 
@@ -441,6 +448,8 @@ impl RunRow {
             peak_rebound_stop_force_n: s.peak_rebound_stop_force_n,
             peak_tire_force_n: s.peak_tire_force_n,
             diverged: s.diverged,
+            suspension_damage_per_km: s.suspension_damage_per_km,
+            tire_damage_per_km: s.tire_damage_per_km,
         }
     }
 
@@ -464,6 +473,8 @@ impl RunRow {
             rebound_stop_contact_s: self.rebound_stop_contact_s,
             peak_rebound_stop_force_n: self.peak_rebound_stop_force_n,
             peak_tire_force_n: self.peak_tire_force_n,
+            suspension_damage_per_km: self.suspension_damage_per_km,
+            tire_damage_per_km: self.tire_damage_per_km,
             diverged: self.diverged,
         }
     }

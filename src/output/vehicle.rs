@@ -336,6 +336,8 @@ fn push_cell(
                     seat_floor_acceleration_m_s2: seat.then(|| run.floor_acceleration_m_s2[j]),
                     seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
                     sweep_axle: at.sweep_axle,
+                    // The two-axle kernel does not write it (no [damage] on two axles yet).
+                    suspension_force_n: None,
                 });
             }
             if w.pending() >= TIMESERIES_BATCH_ROWS {

@@ -97,6 +97,11 @@ impl Serialize for ChosenCell {
                 &self.peak_rebound_stop_force_n,
             ),
             (("peak_tire_force", "_n"), &self.peak_tire_force_n),
+            (
+                ("suspension_damage", "_per_km"),
+                &self.suspension_damage_per_km,
+            ),
+            (("tire_damage", "_per_km"), &self.tire_damage_per_km),
         ] {
             pair(&mut m, key, v, both(Omitted))?;
         }

@@ -189,7 +189,34 @@ fn stage(o: &mut String, r: &Report, s: &StageReport, layout: &dyn Layout) {
     if let Some(c) = s.chosen_indexes.last().filter(|_| r.corner.is_some()) {
         corner_line(o, c);
     }
+    if let Some(c) = s.chosen_indexes.last() {
+        damage_line(o, c);
+    }
     chosen_table(o, &s.chosen_indexes, layout);
+}
+
+/// `[damage]`: the chosen point's pseudo-damage per km at its last cell, empty / full.
+fn damage_line(o: &mut String, c: &ChosenCell) {
+    let per_force = [
+        ("suspension force", &c.suspension_damage_per_km),
+        ("tire force", &c.tire_damage_per_km),
+    ];
+    let counted: Vec<String> = per_force
+        .iter()
+        .filter(|(_, v)| v.empty.is_some() || v.full.is_some())
+        .map(|(name, v)| {
+            let f = |v: &Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4e}"));
+            format!("{name} {} / {}", f(&v.empty), f(&v.full))
+        })
+        .collect();
+    if !counted.is_empty() {
+        let _ = writeln!(
+            o,
+            "pseudo-damage per km at {} km/h (rainflow, Σ n·(ΔF/1 kN)^m; empty / full): {}",
+            c.speed_kmh,
+            counted.join(", ")
+        );
+    }
 }
 
 /// The spread of the range edges over the seeds, and each seed's own ranges (up to ten seeds).

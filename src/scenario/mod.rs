@@ -151,6 +151,16 @@ pub struct Scenario {
     /// feasible (1: every realisation).
     pub feasible_share: f64,
     pub max_runs: u64,
+    /// `[damage]`: the load cycles counted as the runs step (docs/model.md §11).
+    pub damage: Option<Damage>,
+}
+
+/// `[damage]`, checked: the S–N slope and the forces counted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Damage {
+    pub exponent: f64,
+    pub suspension_force: bool,
+    pub tire_force: bool,
 }
 
 impl Scenario {
@@ -202,6 +212,16 @@ impl Scenario {
                 .unwrap_or(self.sim.duration_s),
             ..self.sim
         }
+    }
+
+    /// What the runs at speed `speed` (an index of `speeds_kmh`) count, if `[damage]` asks.
+    pub fn damage_at(&self, speed: usize) -> Option<crate::sim::DamageCount> {
+        self.damage.as_ref().map(|d| crate::sim::DamageCount {
+            exponent: d.exponent,
+            suspension_force: d.suspension_force,
+            tire_force: d.tire_force,
+            speed_m_s: crate::units::Speed::from_kmh(self.speeds_kmh[speed]).m_s(),
+        })
     }
 
     /// How often a profile road is driven over at each speed (1 or less: once).

@@ -44,6 +44,21 @@ pub struct RawScenario {
     pub damper: Option<RawDamper>,
     /// The spring (docs/model.md §8.5); absent: linear, one stiffness at both loads.
     pub spring: Option<RawSpring>,
+    /// Load cycles counted as the runs step (docs/model.md §11): the rainflow cycles of the
+    /// suspension and the tire force, weighed as pseudo-damage per km; absent: not counted.
+    pub damage: Option<RawDamage>,
+}
+
+/// What `[damage]` counts and how it weighs it.
+#[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, expecting = "a [damage] table")]
+pub struct RawDamage {
+    /// The S–N (Wöhler) slope m of the pseudo-damage Σ n·(ΔF/1 kN)^m (e.g. 3–5 for welded
+    /// steel, 5–8 for rubber mounts and forgings).
+    pub exponent: f64,
+    /// The forces counted: "suspension_force" (what the spring, damper and stops put into
+    /// the body's mount) and "tire_force" (the wheel's vertical load); default both.
+    pub signals: Option<Vec<String>>,
 }
 
 /// The tire beyond the paper's linear spring and damper.

@@ -4,13 +4,16 @@
 use super::comfort::WkFilter;
 use super::isa::Isa;
 use super::kernel::{
-    CORNER_SIGNALS, CornerParams, CornerSignals, Params, Ramps, SIGNALS, Signals, State,
+    CORNER_SIGNALS, CornerParams, CornerSignals, Params, Ramps, SIG_SUSPENSION_FORCE,
+    SIG_TIRE_FORCE, SIGNALS, Signals, State,
 };
 use super::passes::{Acc, Block, run_block};
 use super::tape::Feed;
 use super::{
-    BLOCK, InitialState, L, LANES, MAX_ACCELERATION_M_S2, MAX_WORKSPACE_M, RunSpec, RunStats,
+    BLOCK, DamageCount, InitialState, L, LANES, MAX_ACCELERATION_M_S2, MAX_WORKSPACE_M, RunSpec,
+    RunStats,
 };
+use crate::damage::{PseudoDamage, REFERENCE_RANGE_N, Rainflow};
 use crate::road::RoadStep;
 use crate::vehicle::{G, Vehicle};
 
@@ -38,6 +41,58 @@ pub(super) struct Batch {
     pub(super) buf: [RoadStep; BLOCK],
     pub(super) sig: [Signals; BLOCK],
     pub(super) sig2: [CornerSignals; BLOCK],
+    /// The load cycles counted, if any.
+    pub(super) damage: Option<Box<LaneDamage>>,
+}
+
+/// The rainflow counters of a batch's runs (docs/model.md §11): per force counted, each lane's
+/// counter and its pseudo-damage, fed every step after the warm-up.
+pub(super) struct LaneDamage {
+    count: DamageCount,
+    /// Per counted force: its signal in [`CornerSignals`], its counters and their damage.
+    forces: Vec<(usize, Vec<Rainflow>, Vec<PseudoDamage>)>,
+}
+
+impl LaneDamage {
+    fn new(count: DamageCount, n_runs: usize) -> Self {
+        let d = PseudoDamage::new(count.exponent, REFERENCE_RANGE_N);
+        let forces = [
+            (count.suspension_force, SIG_SUSPENSION_FORCE),
+            (count.tire_force, SIG_TIRE_FORCE),
+        ]
+        .into_iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, j)| (j, vec![Rainflow::new(); n_runs], vec![d; n_runs]))
+        .collect();
+        LaneDamage { count, forces }
+    }
+
+    /// Counts one block's forces, lane by lane (each lane's counter stays in cache).
+    fn count(&mut self, sig2: &[CornerSignals]) {
+        for (j, counters, damage) in &mut self.forces {
+            for (i, (rf, d)) in counters.iter_mut().zip(damage.iter_mut()).enumerate() {
+                rf.push_all(sig2.iter().map(|step| step[*j * LANES + i]), d);
+            }
+        }
+    }
+
+    /// Each run's damage per km over `km` counted: (suspension, tire), `None` where not counted.
+    fn finish(&mut self, km: f64) -> Vec<(Option<f64>, Option<f64>)> {
+        let n = self.forces.first().map_or(0, |f| f.1.len());
+        let mut out = vec![(None, None); n];
+        for (j, counters, damage) in &mut self.forces {
+            for (i, (rf, d)) in counters.iter_mut().zip(damage.iter_mut()).enumerate() {
+                rf.finish(d);
+                let per_km = Some(d.sum / km);
+                if *j == SIG_SUSPENSION_FORCE {
+                    out[i].0 = per_km;
+                } else {
+                    out[i].1 = per_km;
+                }
+            }
+        }
+        out
+    }
 }
 
 impl Batch {
@@ -47,9 +102,10 @@ impl Batch {
         road: impl Into<Feed>,
         steps: u64,
         warm: u64,
+        damage: Option<DamageCount>,
     ) -> Self {
         let road = road.into();
-        let (p, static_defl, n_runs) = params(vehicle, runs);
+        let (p, static_defl, n_runs) = params(vehicle, runs, damage.is_some());
         let dt = road.dt();
         Batch {
             isa: Isa::selected(),
@@ -72,6 +128,7 @@ impl Batch {
             buf: [RoadStep::default(); BLOCK],
             sig: [[0.0; SIGNALS * LANES]; BLOCK],
             sig2: [[0.0; CORNER_SIGNALS * LANES]; BLOCK],
+            damage: damage.map(|d| Box::new(LaneDamage::new(d, n_runs))),
         }
     }
 
@@ -99,7 +156,11 @@ impl Batch {
             stats: start >= self.warm,
             runs: self.n_runs,
         };
+        let stats = block.stats;
         run_block(self.isa, &self.p, &mut self.s, &mut self.a, &self.wk, block);
+        if stats && let Some(d) = self.damage.as_mut() {
+            d.count(&self.sig2[..n]);
+        }
         self.k += n as u64;
         Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
     }
@@ -113,19 +174,31 @@ impl Batch {
     }
 
     /// The statistics of each run, after the last step.
-    pub(super) fn finish(&self) -> Vec<RunStats> {
-        finish(
+    pub(super) fn finish(&mut self) -> Vec<RunStats> {
+        let n = self.steps - self.warm;
+        let mut st = finish(
             &self.a,
             &self.static_defl,
             self.p.corner.as_ref(),
             self.n_runs,
-            self.steps - self.warm,
+            n,
             self.dt,
-        )
+        );
+        if let Some(d) = self.damage.as_mut() {
+            let km = d.count.speed_m_s * n as f64 * self.dt / 1000.0;
+            for (s, (sus, tire)) in st.iter_mut().zip(d.finish(km)) {
+                if !s.diverged {
+                    (s.suspension_damage_per_km, s.tire_damage_per_km) = (sus, tire);
+                }
+            }
+        }
+        st
     }
 }
 
-pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) {
+/// The batch's parameters; the corner kernel's too where the corner has elements or `forces`
+/// are wanted (the suspension and tire force signals).
+pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Params, L, usize) {
     assert!(
         !runs.is_empty() && runs.len() <= LANES,
         "a batch holds 1..={LANES} runs"
@@ -138,7 +211,7 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec]) -> (Params, L, usize) 
     let ks = |r: &RunSpec| vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load);
     let static_defl = f(&|r| ms(r) * G / ks(r));
     let corner = &vehicle.corner;
-    let corner_params = corner.nonlinear().then(|| {
+    let corner_params = (corner.nonlinear() || forces).then(|| {
         let inf = f64::INFINITY;
         let knee = corner.damper.map_or((inf, inf, 0.0), |d| {
             (
@@ -227,6 +300,8 @@ pub(super) fn finish(
                     .filter(|c| c.rebound_on)
                     .map(|_| a.rebound_peak[i]),
                 peak_tire_force_n: corner.map(|_| a.tire_force_peak[i]),
+                suspension_damage_per_km: None,
+                tire_damage_per_km: None,
                 diverged: false,
             };
             let finite = [

@@ -86,12 +86,15 @@ pub(super) const SIG_ACC: usize = 2;
 pub(super) const SIG_TIRE: usize = 3;
 /// One step of signals.
 pub(super) type Signals = [f64; SIGNALS * LANES];
-/// The corner kernel's further signals per step and lane: bump-stop, rebound-stop and tire
-/// force, N. A buffer of their own, so that the paper's kernel does not carry them.
-pub(super) const CORNER_SIGNALS: usize = 3;
+/// The corner kernel's further signals per step and lane: bump-stop, rebound-stop, tire and
+/// suspension force, N. A buffer of their own, so that the paper's kernel does not carry them.
+pub(super) const CORNER_SIGNALS: usize = 4;
 pub(super) const SIG_BUMP: usize = 0;
 pub(super) const SIG_REBOUND: usize = 1;
 pub(super) const SIG_TIRE_FORCE: usize = 2;
+/// What the spring, the damper and the stops put into the body's mount (positive in
+/// extension), the force whose cycles `[damage]` counts.
+pub(super) const SIG_SUSPENSION_FORCE: usize = 3;
 pub(super) type CornerSignals = [f64; CORNER_SIGNALS * LANES];
 
 /// The lane parameters of [`Params`] as registers, in the form the kernel needs them.
@@ -368,7 +371,7 @@ pub(super) fn advance_corner_impl<const N: usize>(
         for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
             sig.store(o, j * LANES + lo);
         }
-        for (j, sig) in [fb, fr, tire_force].into_iter().enumerate() {
+        for (j, sig) in [fb, fr, tire_force, fs].into_iter().enumerate() {
             sig.store(o2, j * LANES + lo);
         }
     }

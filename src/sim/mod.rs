@@ -47,6 +47,19 @@ pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 /// One value per lane.
 type L = [f64; LANES];
 
+/// What [`Sim::count_damage`] counts: the rainflow cycles of the suspension and the tire
+/// force on every step after the warm-up, weighed as pseudo-damage `Σ n·(ΔF/1 kN)^m`
+/// (docs/model.md §11), per km of the counted distance at `speed_m_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamageCount {
+    /// The S–N slope `m`.
+    pub exponent: f64,
+    pub suspension_force: bool,
+    pub tire_force: bool,
+    /// The speed the counted distance is driven at, m/s.
+    pub speed_m_s: f64,
+}
+
 /// One run: a design at a load.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSpec {
@@ -218,6 +231,10 @@ pub struct RunStats {
     pub peak_rebound_stop_force_n: Option<f64>,
     /// Peak total tire force `W − ft`, N (`None`: the paper's model, where it is not recorded).
     pub peak_tire_force_n: Option<f64>,
+    /// Pseudo-damage per km of the suspension force's rainflow cycles (`None`: not counted).
+    pub suspension_damage_per_km: Option<f64>,
+    /// Pseudo-damage per km of the tire force's rainflow cycles (`None`: not counted).
+    pub tire_damage_per_km: Option<f64>,
     /// True when the run blew up: NaN or inf, or beyond [`MAX_WORKSPACE_M`] of suspension
     /// travel or [`MAX_ACCELERATION_M_S2`] of body acceleration. The statistics are then 0
     /// (the tables write nulls).
@@ -268,6 +285,7 @@ pub struct Sim<'a> {
     cfg: SimConfig,
     source: Source,
     initial: Option<InitialState>,
+    damage: Option<DamageCount>,
 }
 
 impl<'a> Sim<'a> {
@@ -288,7 +306,15 @@ impl<'a> Sim<'a> {
                 refine: 0,
             },
             initial: None,
+            damage: None,
         }
+    }
+
+    /// Also counts the load cycles `damage` asks for (nothing with `None`). The corner kernel
+    /// then runs, whose arithmetic is the paper's where the corner has no elements.
+    pub fn count_damage(mut self, damage: Option<DamageCount>) -> Self {
+        self.damage = damage;
+        self
     }
 
     /// On `road` at `speed_m_s`, realisation `seed`.
@@ -379,7 +405,7 @@ impl<'a> Sim<'a> {
         };
         let steps = self.cfg.steps() * scale;
         let warm = self.cfg.warmup_steps() * scale;
-        let mut batch = Batch::new(self.vehicle, runs, feed, steps, warm);
+        let mut batch = Batch::new(self.vehicle, runs, feed, steps, warm, self.damage);
         if let Some(x) = self.initial {
             batch.start_from(x);
         }

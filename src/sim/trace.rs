@@ -1,7 +1,8 @@
 //! Traced runs: the time series of a batch's runs, handed over block by block.
 
 use super::kernel::{
-    CornerSignals, SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_TIRE, SIG_TIRE_FORCE, SIG_W, SIG_ZU, Signals,
+    CornerSignals, SIG_ACC, SIG_BUMP, SIG_REBOUND, SIG_SUSPENSION_FORCE, SIG_TIRE, SIG_TIRE_FORCE,
+    SIG_W, SIG_ZU, Signals,
 };
 use super::{BLOCK, LANES, RunStats, Sim};
 
@@ -34,6 +35,9 @@ pub struct RunTrace {
     pub bump_stop_force_n: Vec<f64>,
     pub rebound_stop_force_n: Vec<f64>,
     pub tire_force_n: Vec<f64>,
+    /// Corner kernel only (empty otherwise): the suspension force into the body's mount
+    /// (spring, damper and stops; positive in extension), N.
+    pub suspension_force_n: Vec<f64>,
 }
 
 impl RunTrace {
@@ -58,12 +62,13 @@ impl RunTrace {
             self.bump_stop_force_n.push(at2(SIG_BUMP));
             self.rebound_stop_force_n.push(at2(SIG_REBOUND));
             self.tire_force_n.push(at2(SIG_TIRE_FORCE));
+            self.suspension_force_n.push(at2(SIG_SUSPENSION_FORCE));
         }
         w + zu
     }
 
     /// Every signal, in one order (the order of [`RunTrace::signals_of`]).
-    fn signals(&mut self) -> [&mut Vec<f64>; 8] {
+    fn signals(&mut self) -> [&mut Vec<f64>; 9] {
         [
             &mut self.sprung_m,
             &mut self.unsprung_m,
@@ -73,11 +78,12 @@ impl RunTrace {
             &mut self.bump_stop_force_n,
             &mut self.rebound_stop_force_n,
             &mut self.tire_force_n,
+            &mut self.suspension_force_n,
         ]
     }
 
     /// Every signal of `r`, read only, in the order of [`RunTrace::signals`].
-    fn signals_of(r: &RunTrace) -> [&Vec<f64>; 8] {
+    fn signals_of(r: &RunTrace) -> [&Vec<f64>; 9] {
         [
             &r.sprung_m,
             &r.unsprung_m,
@@ -87,6 +93,7 @@ impl RunTrace {
             &r.bump_stop_force_n,
             &r.rebound_stop_force_n,
             &r.tire_force_n,
+            &r.suspension_force_n,
         ]
     }
 

@@ -142,3 +142,131 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f"], capture_output=True, text=True)
     assert p.returncode == 2
     assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
+
+
+DAMAGE_SCENARIO = """
+name = "damage_design"
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+[limits]
+travel_mm = 150.0
+[road]
+kind = "random"
+grade = "C"
+duration_s = 8.0
+{road_extra}
+[run]
+speeds_kmh = [30.0, 60.0]
+dt_s = 0.001
+warmup_s = 1.0
+seeds = [3]
+[design]
+stiffness_n_per_mm = 300.0
+tension_damping_ns_per_mm = 40.0
+compression_damping_ns_per_mm = 20.0
+{extra}
+[damage]
+exponent = {m}
+"""
+
+
+def damage_run(tmp: Path, m: float, extra: str = "", road_extra: str = "") -> Path:
+    from conftest import run_scenario
+
+    text = DAMAGE_SCENARIO.format(m=m, extra=extra, road_extra=road_extra)
+    return run_scenario(tmp, text, "--timeseries", "all", "--decimate", "1")
+
+
+@pytest.mark.parametrize(
+    "m,extra",
+    [
+        (5.0, ""),
+        # A corner with elements, and a slope that is not whole (powf, not repeated squaring).
+        (4.5, "[bump_stop]\nclearance_mm = 160.0\nforce_n = [[0.0, 0.0], [10.0, 4000.0], [20.0, 15000.0]]\n[tire]\nlift_off = true\n"),
+    ],
+)
+def test_streaming_damage_is_the_count_of_the_recorded_forces(tmp_path, m, extra):
+    """The damage counted as the run stepped equals the PyPI package's count of the forces the
+    run recorded at --decimate 1 (every step after the warm-up), per km."""
+    folder = damage_run(tmp_path, m, extra)
+    ts = pd.read_parquet(folder / "timeseries.parquet")
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    assert ts.suspension_force_n.notna().all() and ts.tire_force_n.notna().all()
+    checked = 0
+    for (speed, load), run in ts[ts.t_s > 1.0 + 0.5e-3].groupby(["speed_kmh", "load"], observed=True):
+        row = ix[ix.speed_kmh == speed].iloc[0]
+        km = speed / 3.6 * (8.0 - 1.0) / 1000.0
+        assert len(run) == 7000
+        for signal, column in [("suspension_force_n", "suspension_damage"), ("tire_force_n", "tire_damage")]:
+            _, damage = reference(run[signal].tolist(), m, 1000.0)
+            got = row[f"{column}_{load}_per_km"]
+            assert damage > 0
+            assert got == pytest.approx(damage / km, rel=1e-11), (speed, load, signal)
+            checked += 1
+    assert checked == 2 * 2 * 2
+
+
+def test_damage_changes_no_other_value(tmp_path):
+    """[damage] counts; it does not change a single bit of what the run computed without it."""
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    with_damage = damage_run(tmp_path / "a", 5.0)
+    from conftest import run_scenario
+
+    text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").split("[damage]")[0]
+    without = run_scenario(tmp_path / "b", text, "--timeseries", "all", "--decimate", "1")
+    a = pd.read_parquet(with_damage / "indexes.parquet")
+    b = pd.read_parquet(without / "indexes.parquet")
+    damage_cols = [c for c in a.columns if c.endswith("_per_km")]
+    assert b[damage_cols].isna().all().all() and a[damage_cols].notna().all().all()
+    # The paper's model reports no tire force; with [damage] it is counted, and so reported.
+    for c in b.columns:
+        if c in damage_cols or c.startswith("peak_tire_force"):
+            continue
+        assert a[c].equals(b[c]), c
+    ta = pd.read_parquet(with_damage / "timeseries.parquet")
+    tb = pd.read_parquet(without / "timeseries.parquet")
+    for c in ["sprung_displacement_mm", "unsprung_displacement_mm", "sprung_acceleration_m_s2", "suspension_deformation_mm", "tire_load_coefficient"]:
+        assert ta[c].equals(tb[c]), c
+    assert tb.suspension_force_n.isna().all() and tb.tire_force_n.isna().all()
+
+
+@pytest.mark.parametrize(
+    "damage,expected",
+    [
+        ("exponent = 0.0", ["damage.exponent", "0", "> 0"]),
+        ("exponent = 5.0\nsignals = []", ["damage.signals", "counts nothing"]),
+        ("exponent = 5.0\nsignals = [\"tire_force\", \"frame\"]", ["damage.signals[1]", "\"frame\""]),
+        ("exponent = 5.0\nsignals = [\"tire_force\", \"tire_force\"]", ["damage.signals[1]", "twice"]),
+        ("exponent = 25.0", ["damage.exponent", "at most 20"]),
+        ("exponent = 5.0\nlimit = 2", ["limit"]),
+    ],
+)
+def test_bad_damage_keys_are_refused_with_the_line(tmp_path, damage, expected):
+    text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").replace("exponent = 5.0", damage)
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    # The offending key is the snippet's last line.
+    line = text.splitlines().index(damage.splitlines()[-1]) + 1
+    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
+    for e in expected:
+        assert e in p.stderr, (e, p.stderr)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_damage_on_two_axles_is_refused_by_name(tmp_path):
+    from conftest import ROOT
+
+    text = (ROOT / "scenarios" / "truck_two_axle_design.toml").read_text() + "\n[damage]\nexponent = 5.0\n"
+    f = tmp_path / "t.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2
+    line = text.splitlines().index("[damage]") + 1
+    assert f"t.toml:{line}" in p.stderr and "damage:" in p.stderr and "per axle" in p.stderr, p.stderr

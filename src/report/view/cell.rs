@@ -27,6 +27,9 @@ pub struct ChosenCell {
     pub rebound_stop_contact_s: PerLoad<Option<f64>>,
     pub peak_rebound_stop_force_n: PerLoad<Option<f64>>,
     pub peak_tire_force_n: PerLoad<Option<f64>>,
+    /// `[damage]` (docs/model.md §11): pseudo-damage per km of each force counted.
+    pub suspension_damage_per_km: PerLoad<Option<f64>>,
+    pub tire_damage_per_km: PerLoad<Option<f64>>,
 }
 
 impl ChosenCell {
@@ -56,6 +59,8 @@ impl ChosenCell {
             rebound_stop_contact_s: per_load(|s| s.rebound_stop_contact_s),
             peak_rebound_stop_force_n: per_load(|s| s.peak_rebound_stop_force_n),
             peak_tire_force_n: per_load(|s| s.peak_tire_force_n),
+            suspension_damage_per_km: per_load(|s| s.suspension_damage_per_km),
+            tire_damage_per_km: per_load(|s| s.tire_damage_per_km),
         }
     }
 

@@ -44,6 +44,9 @@ pub struct RawVehicleScenario {
     pub map: Option<RawVehicleMap>,
     /// Each axle's initial selection (with `[matching]` or `[map]`).
     pub initial: Option<RawVehicleInitial>,
+    /// Load cycles (docs/model.md §11): counted on the quarter car in this version; a
+    /// two-axle scenario with it is refused, by name.
+    pub damage: Option<crate::scenario::raw::RawDamage>,
 }
 
 /// `[initial]` of a two-axle vehicle: each axle's full-load partial frequency per corner and

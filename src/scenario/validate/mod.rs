@@ -3,6 +3,7 @@
 //! finds its place in the file.
 
 pub(super) mod corner;
+pub(super) mod damage;
 mod extremes;
 mod limits;
 mod map;
@@ -57,6 +58,7 @@ pub fn validate(
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s)?;
+    let damage = raw.damage.as_ref().map(damage::damage).transpose()?;
     let map = map::map(&raw)?;
     let (plan, feasible_share) = stages::plan(&raw)?;
     let span = extremes::Span::of(&plan, map.as_ref(), &initial);
@@ -84,6 +86,7 @@ pub fn validate(
         map,
         feasible_share,
         max_runs: raw.run.max_runs,
+        damage,
     };
     extremes::plan_fits(&scenario)?;
     Ok(scenario)

@@ -31,6 +31,12 @@ pub fn validate(
             "a scenario with [vehicle.empty], [vehicle.full] and [axle.*] is a two-axle vehicle: write layout = \"two_axle\"",
         ));
     }
+    if raw.damage.is_some() {
+        return Err(Invalid::new(
+            "damage",
+            "load cycles are counted on the quarter car's corner in this version, not yet per axle of a two-axle vehicle: match each axle as a quarter car (scenarios/truck_front_quarter.toml, truck_rear_quarter.toml) to count its damage",
+        ));
+    }
     let wheelbase_m = positive("vehicle.wheelbase_m", raw.vehicle.wheelbase_m)?;
     let loads = PerLoad::new(
         loads("vehicle.empty", &raw.vehicle.empty)?,

@@ -135,7 +135,7 @@ impl VehicleBatch {
                     load: r.load,
                 })
                 .collect();
-            let (mut p, defl, _) = params(&cv, &specs);
+            let (mut p, defl, _) = params(&cv, &specs, false);
             let w = per_lane(&|r| cv.static_tire_load_n(r.load));
             let i = axle as usize;
             elements[i] = p.corner.is_some();
