@@ -66,7 +66,7 @@ fn range_edges_are_interpolated_at_the_binding_limit() {
     let pts: Vec<Point> = (0..7).map(|i| point(i, 300.0 + 25.0 * i as f64)).collect();
     // At 40 km/h: Index5 = -0.31 + 0.0004 k > -0.15 ⇔ k > 400; Index4 = -0.04 + 0.0001 k < 0 ⇔ k < 400.
     // The two limits meet at k = 400 exactly: nothing is strictly feasible.
-    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2);
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2, &[]);
     assert!(!st.any_feasible);
     assert!(st.ranges.is_empty());
     assert!(st.binding.is_some());
@@ -81,7 +81,7 @@ fn range_edges_are_interpolated_at_the_binding_limit() {
             p
         })
         .collect();
-    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2);
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 2, &[]);
     assert!(st.any_feasible);
     assert_eq!(st.ranges.len(), 1);
     let r = st.ranges[0];
@@ -112,7 +112,7 @@ fn the_choice_is_the_feasible_point_with_the_lowest_objective() {
             p
         })
         .collect();
-    let st = matching::analyse(&sc, Stage::Stiffness, pts, 3);
+    let st = matching::analyse(&sc, Stage::Stiffness, pts, 3, &[]);
     // Feasible from k > 400 (Index5) to the grid's end; Index1–3 grow with k: choose 425.
     assert_eq!(st.ranges.len(), 1);
     assert_eq!(st.ranges[0].high, 450.0);

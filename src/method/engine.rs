@@ -327,7 +327,7 @@ fn analyse_swept(
         .collect();
     match &grid.map {
         Some(map) => outcome::analyse_map(scenario, points, grid.start, map.clone(), previous),
-        None => outcome::analyse(scenario, stage, points, grid.start),
+        None => outcome::analyse(scenario, stage, points, grid.start, previous),
     }
 }
 

@@ -254,6 +254,14 @@ pub fn row_of(
         suspension_damage_full_per_km: f.suspension_damage_per_km.filter(|_| !d),
         tire_damage_empty_per_km: e.tire_damage_per_km.filter(|_| !d),
         tire_damage_full_per_km: f.tire_damage_per_km.filter(|_| !d),
+        suspension_damage_ratio_empty: c.relative_damage[0],
+        suspension_damage_ratio_full: c.relative_damage[1],
+        tire_damage_ratio_empty: c.relative_damage[2],
+        tire_damage_ratio_full: c.relative_damage[3],
+        suspension_damage_duty_empty_per_km: c.duty_damage_per_km[0],
+        suspension_damage_duty_full_per_km: c.duty_damage_per_km[1],
+        tire_damage_duty_empty_per_km: c.duty_damage_per_km[2],
+        tire_damage_duty_full_per_km: c.duty_damage_per_km[3],
         ..Default::default()
     }
 }

@@ -205,7 +205,8 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             let map = crate::method::outcome::analyse_map(scenario, pts, start, grid, &stages);
             stages.push(map);
         } else {
-            stages.push(analyse(scenario, stage, pts, start));
+            let st = analyse(scenario, stage, pts, start, &stages);
+            stages.push(st);
         }
     }
     Outcome::new(stages).ok_or_else(|| anyhow!("indexes.parquet has no rows"))

@@ -285,6 +285,14 @@ table! {
         suspension_damage_full_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the suspension force, full";
         tire_damage_empty_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the tire force's rainflow cycles, empty (null: not counted)";
         tire_damage_full_per_km: Option<f64>, "1/km", "[damage]: pseudo-damage per km of the tire force, full";
+        suspension_damage_ratio_empty: Option<f64>, "-", "[damage]: the suspension force's damage per km over the initial selection's at the same speed and seed (with speed_shares: the share-weighted damage over the initial selection's, this seed), empty (what limits.relative_damage caps; null in a shard's table, before the merge)";
+        suspension_damage_ratio_full: Option<f64>, "-", "[damage]: the suspension force's damage over the initial selection's, full";
+        tire_damage_ratio_empty: Option<f64>, "-", "[damage]: the tire force's damage over the initial selection's, empty";
+        tire_damage_ratio_full: Option<f64>, "-", "[damage]: the tire force's damage over the initial selection's, full";
+        suspension_damage_duty_empty_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's suspension-force damage per km over its speeds, share-weighted, this seed, empty (the same on every speed's row; null without speed_shares)";
+        suspension_damage_duty_full_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted suspension-force damage per km, full";
+        tire_damage_duty_empty_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted tire-force damage per km, empty";
+        tire_damage_duty_full_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted tire-force damage per km, full";
     }
 }
 

@@ -102,6 +102,19 @@ impl Serialize for ChosenCell {
                 &self.suspension_damage_per_km,
             ),
             (("tire_damage", "_per_km"), &self.tire_damage_per_km),
+            (
+                ("suspension_damage_ratio", ""),
+                &self.suspension_damage_ratio,
+            ),
+            (("tire_damage_ratio", ""), &self.tire_damage_ratio),
+            (
+                ("suspension_damage_duty", "_per_km"),
+                &self.suspension_damage_duty_per_km,
+            ),
+            (
+                ("tire_damage_duty", "_per_km"),
+                &self.tire_damage_duty_per_km,
+            ),
         ] {
             pair(&mut m, key, v, both(Omitted))?;
         }

@@ -132,6 +132,9 @@ fn setting(o: &mut String, r: &Report, layout: &dyn Layout) {
             "the tire follows the road enveloped over its {l} m contact patch (docs/model.md §3.5)"
         );
     }
+    if let Some(d) = &r.damage {
+        let _ = writeln!(o, "load cycles (docs/model.md §11): {}", d.line());
+    }
     if let Some(c) = &r.corner {
         layout.heading(o, "Corner at its limits (docs/model.md §8)");
         for (label, value) in c.lines() {
@@ -195,26 +198,69 @@ fn stage(o: &mut String, r: &Report, s: &StageReport, layout: &dyn Layout) {
     chosen_table(o, &s.chosen_indexes, layout);
 }
 
-/// `[damage]`: the chosen point's pseudo-damage per km at its last cell, empty / full.
+/// `[damage]`: the chosen point's pseudo-damage per km at its last cell, empty / full, with
+/// each over the initial selection's; with `speed_shares` the share-weighted damage over the
+/// speeds too, which the ratios then compare.
 fn damage_line(o: &mut String, c: &ChosenCell) {
-    let per_force = [
-        ("suspension force", &c.suspension_damage_per_km),
-        ("tire force", &c.tire_damage_per_km),
-    ];
-    let counted: Vec<String> = per_force
-        .iter()
-        .filter(|(_, v)| v.empty.is_some() || v.full.is_some())
-        .map(|(name, v)| {
-            let f = |v: &Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4e}"));
-            format!("{name} {} / {}", f(&v.empty), f(&v.full))
-        })
-        .collect();
+    let duty = c.suspension_damage_duty_per_km.empty.is_some()
+        || c.tire_damage_duty_per_km.empty.is_some();
+    let forces = |duty_line: bool| -> Vec<String> {
+        let per_force = [
+            (
+                "suspension force",
+                if duty_line {
+                    &c.suspension_damage_duty_per_km
+                } else {
+                    &c.suspension_damage_per_km
+                },
+                &c.suspension_damage_ratio,
+            ),
+            (
+                "tire force",
+                if duty_line {
+                    &c.tire_damage_duty_per_km
+                } else {
+                    &c.tire_damage_per_km
+                },
+                &c.tire_damage_ratio,
+            ),
+        ];
+        per_force
+            .iter()
+            .filter(|(_, v, _)| v.empty.is_some() || v.full.is_some())
+            .map(|(name, v, ratio)| {
+                let f = |v: &Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.4e}"));
+                let g = |v: &Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.3}"));
+                // The ratios compare what the limit compares: the per-speed damage, or the
+                // share-weighted one.
+                let ratio = if duty == duty_line && (ratio.empty.is_some() || ratio.full.is_some())
+                {
+                    format!(
+                        " (× {} / {} the initial selection's)",
+                        g(&ratio.empty),
+                        g(&ratio.full)
+                    )
+                } else {
+                    String::new()
+                };
+                format!("{name} {} / {}{ratio}", f(&v.empty), f(&v.full))
+            })
+            .collect()
+    };
+    let counted = forces(false);
     if !counted.is_empty() {
         let _ = writeln!(
             o,
             "pseudo-damage per km at {} km/h (rainflow, Σ n·(ΔF/1 kN)^m; empty / full): {}",
             c.speed_kmh,
             counted.join(", ")
+        );
+    }
+    if duty {
+        let _ = writeln!(
+            o,
+            "pseudo-damage per km over the speeds, share-weighted (damage.speed_shares; empty / full): {}",
+            forces(true).join(", ")
         );
     }
 }

@@ -133,6 +133,9 @@ pub struct Scenario {
     pub bump_stop_force_cap: Option<f64>,
     /// Optional cap on the time off the ground (either load), s.
     pub time_off_ground_cap: Option<f64>,
+    /// `limits.relative_damage`: the cap on the pseudo-damage per km relative to the initial
+    /// selection's (docs/model.md §11.3).
+    pub relative_damage_cap: Option<f64>,
     pub initial: Initial,
     pub road: Road,
     /// A profile road described (its file, size, ISO 8608 class, IRI); `None` otherwise.
@@ -161,6 +164,8 @@ pub struct Damage {
     pub exponent: f64,
     pub suspension_force: bool,
     pub tire_force: bool,
+    /// `damage.speed_shares`: per speed of `speeds_kmh`, the share of the distance.
+    pub speed_shares: Option<Vec<f64>>,
 }
 
 impl Scenario {

@@ -59,6 +59,10 @@ pub struct RawDamage {
     /// The forces counted: "suspension_force" (what the spring, damper and stops put into
     /// the body's mount) and "tire_force" (the wheel's vertical load); default both.
     pub signals: Option<Vec<String>>,
+    /// Optional: the share of the vehicle's distance driven at each of `run.speeds_kmh`, in
+    /// its order, summing to 1; a point's damage is then the share-weighted sum over the
+    /// speeds (what `limits.relative_damage` compares).
+    pub speed_shares: Option<Vec<f64>>,
 }
 
 /// The tire beyond the paper's linear spring and damper.
@@ -154,6 +158,11 @@ pub struct RawLimits {
     pub bump_stop_force_n: Option<f64>,
     /// Optional cap on the time with the tire off the ground, either load, s.
     pub time_off_ground_s: Option<f64>,
+    /// Optional cap on the pseudo-damage per km (needs `[damage]`), relative to the initial
+    /// selection's at the same speed and seed: a point is infeasible where either load's, for
+    /// either counted force, is more than this many times the initial selection's (the same
+    /// reference in every stage, and on the map).
+    pub relative_damage: Option<f64>,
 }
 
 /// Initial selection `k0 = msF·(2πf)²`, `c0 = 2ζ·sqrt(k0·msF)` (docs/model.md §2).

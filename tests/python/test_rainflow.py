@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import suspviz
+from conftest import run_scenario, suspviz
 
 
 def count(path: Path, column: str, *extra: str) -> dict:
@@ -221,8 +221,11 @@ def test_damage_changes_no_other_value(tmp_path):
     without = run_scenario(tmp_path / "b", text, "--timeseries", "all", "--decimate", "1")
     a = pd.read_parquet(with_damage / "indexes.parquet")
     b = pd.read_parquet(without / "indexes.parquet")
-    damage_cols = [c for c in a.columns if c.endswith("_per_km")]
+    damage_cols = [c for c in a.columns if c.endswith("_per_km") and "_duty_" not in c]
     assert b[damage_cols].isna().all().all() and a[damage_cols].notna().all().all()
+    # A design alone has no initial selection to compare with, nor speed shares.
+    compared = [c for c in a.columns if "_damage_ratio_" in c or "_duty_" in c]
+    assert len(compared) == 8 and a[compared].isna().all().all() and b[compared].isna().all().all()
     # The paper's model reports no tire force; with [damage] it is counted, and so reported.
     for c in b.columns:
         if c in damage_cols or c.startswith("peak_tire_force"):
@@ -270,3 +273,192 @@ def test_damage_on_two_axles_is_refused_by_name(tmp_path):
     assert p.returncode == 2
     line = text.splitlines().index("[damage]") + 1
     assert f"t.toml:{line}" in p.stderr and "damage:" in p.stderr and "per axle" in p.stderr, p.stderr
+
+
+MATCHING_DAMAGE = """
+name = "damage_matching"
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+[limits]
+travel_mm = 150.0
+{cap}
+[road]
+kind = "random"
+grade = "C"
+duration_s = 8.0
+[run]
+speeds_kmh = [30.0, 60.0]
+dt_s = 0.001
+warmup_s = 1.0
+seeds = [3, 4]
+[initial]
+full_load_frequency_hz = 1.8
+damping_ratio = 0.4136
+[matching]
+stiffness_coefficients = [0.6, 0.8, 1.0, 1.2, 1.4]
+damping_coefficients = [0.6, 1.0, 1.4]
+ratios = [1.0, 2.0, 3.0]
+[damage]
+exponent = 5.0
+"""
+
+RATIOS = {
+    "suspension_damage_ratio_empty": "suspension_damage_empty_per_km",
+    "suspension_damage_ratio_full": "suspension_damage_full_per_km",
+    "tire_damage_ratio_empty": "tire_damage_empty_per_km",
+    "tire_damage_ratio_full": "tire_damage_full_per_km",
+}
+
+
+def test_relative_damage_is_over_the_initial_selection_and_caps_feasibility(tmp_path):
+    """Every row's damage ratio is its damage per km over the initial selection's (the
+    stiffness stage's start point) at the same speed and seed, in every stage; with
+    limits.relative_damage a row is feasible exactly where it was without the cap and its
+    worst ratio is below the cap."""
+    (tmp_path / "free").mkdir()
+    (tmp_path / "capped").mkdir()
+    free = run_scenario(tmp_path / "free", MATCHING_DAMAGE.format(cap=""))
+    ix = pd.read_parquet(free / "indexes.parquet")
+    reference = ix[(ix.stage == "stiffness") & ix.start].set_index(["speed_kmh", "seed"])
+    assert len(reference) == 4
+    for ratio, damage in RATIOS.items():
+        assert ix[ratio].notna().all(), ratio
+        want = ix[damage].to_numpy() / reference.loc[list(zip(ix.speed_kmh, ix.seed)), damage].to_numpy()
+        np.testing.assert_allclose(ix[ratio].to_numpy(), want, rtol=1e-15, atol=0.0, err_msg=ratio)
+    assert (ix[(ix.stage == "stiffness") & ix.start][list(RATIOS)] == 1.0).all().all()
+    worst = ix[list(RATIOS)].max(axis=1)
+    # The damage moves with the design, far enough for a cap between the points to bind.
+    stiff = ix.stage == "stiffness"
+    assert worst[stiff].max() > 1.2 * worst[stiff].min()
+    # A cap between the points' worst ratios (not 1, the start's own, so no margin is 0).
+    cap = round(float(np.quantile(worst[stiff], 0.6)), 3)
+    if cap == 1.0:
+        cap = 1.001
+
+    capped = run_scenario(tmp_path / "capped", MATCHING_DAMAGE.format(cap=f"relative_damage = {cap!r}"))
+    cx = pd.read_parquet(capped / "indexes.parquet")
+    # The stiffness stage sweeps the same points against the same reference.
+    a, b = ix[stiff].reset_index(drop=True), cx[cx.stage == "stiffness"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(a[list(RATIOS)], b[list(RATIOS)])
+    expected = a.feasible & (a[list(RATIOS)].max(axis=1) < cap)
+    assert (b.feasible == expected).all()
+    assert (a.feasible & ~expected).any(), "the cap binds somewhere"
+    # In every stage, no feasible row is above the cap.
+    assert not (cx.feasible & (cx[list(RATIOS)].max(axis=1) >= cap)).any()
+    # The report states the limit, and the chosen point's ratios are the table's.
+    p = subprocess.run([suspviz(), "report", str(capped)], capture_output=True, text=True, check=True)
+    assert f"< {cap} × the initial selection's" in p.stdout, p.stdout
+    report = json.loads(
+        subprocess.run([suspviz(), "report", str(capped), "--format", "json"], capture_output=True, text=True, check=True).stdout
+    )
+    assert report["damage"]["relative_damage_cap"] == cap
+    for st in report["stages"]:
+        rows = cx[(cx.stage == st["stage"]) & cx.chosen]
+        for cell in st["chosen_indexes"]:
+            row = rows[(rows.speed_kmh == cell["speed_kmh"]) & (rows.seed == cell["seed"])]
+            for ratio in RATIOS:
+                assert cell[ratio] == row[ratio].item(), (st["stage"], ratio)
+    # The page draws the ratios against each stage's swept value, with the cap.
+    html = capped / "report.html"
+    subprocess.run([suspviz(), "report", str(capped), "--format", "html", "-o", str(html)], check=True)
+    page = html.read_text()
+    assert page.count('aria-label="Pseudo-damage over the initial selection') == 3
+    assert "<h2>Load cycles</h2>" in page
+
+
+@pytest.mark.parametrize(
+    "cap,without_damage,expected",
+    [
+        ("relative_damage = 1.5", True, ["limits.relative_damage", "1.5", "add [damage]"]),
+        ("relative_damage = 0.0", False, ["limits.relative_damage", "0", "> 0"]),
+        ("relative_damage = nan", False, ["limits.relative_damage", "NaN"]),
+    ],
+)
+def test_a_bad_relative_damage_cap_is_refused_with_the_line(tmp_path, cap, without_damage, expected):
+    text = MATCHING_DAMAGE.format(cap=cap)
+    if without_damage:
+        text = text.replace("[damage]\nexponent = 5.0\n", "")
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    line = text.splitlines().index(cap) + 1
+    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
+    for e in expected:
+        assert e in p.stderr, (e, p.stderr)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+def test_a_relative_damage_cap_on_a_design_alone_is_refused(tmp_path):
+    text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").replace(
+        "travel_mm = 150.0", "travel_mm = 150.0\nrelative_damage = 1.5"
+    )
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    line = text.splitlines().index("relative_damage = 1.5") + 1
+    assert f"bad.toml:{line}" in p.stderr and "initial selection" in p.stderr, p.stderr
+
+
+DUTY = {
+    "suspension_damage_duty_empty_per_km": "suspension_damage_empty_per_km",
+    "suspension_damage_duty_full_per_km": "suspension_damage_full_per_km",
+    "tire_damage_duty_empty_per_km": "tire_damage_empty_per_km",
+    "tire_damage_duty_full_per_km": "tire_damage_full_per_km",
+}
+
+
+def test_speed_shares_weigh_the_damage_over_the_speeds(tmp_path):
+    """With speed_shares a point's damage per km at one seed is Σ w_s·D_s over the speeds, the
+    ratios compare those sums with the initial selection's, and the cap caps them."""
+    shares = {30.0: 0.25, 60.0: 0.75}
+    text = MATCHING_DAMAGE.format(cap="relative_damage = 1.1").replace(
+        "exponent = 5.0\n", "exponent = 5.0\nspeed_shares = [0.25, 0.75]\n"
+    )
+    folder = run_scenario(tmp_path, text)
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    w = ix.speed_kmh.map(shares)
+    keys = ["stage", "point", "seed"]
+    for duty, per_speed in DUTY.items():
+        want = (ix[per_speed] * w).groupby([ix[k] for k in keys], observed=True).transform("sum")
+        np.testing.assert_allclose(ix[duty], want, rtol=1e-14, atol=0.0, err_msg=duty)
+    reference = ix[(ix.stage == "stiffness") & ix.start].groupby("seed").first()
+    for (ratio, _), duty in zip(RATIOS.items(), DUTY):
+        want = ix[duty].to_numpy() / reference.loc[ix.seed, duty].to_numpy()
+        np.testing.assert_allclose(ix[ratio], want, rtol=1e-15, atol=0.0, err_msg=ratio)
+        # One mission, one ratio: the same at every speed of a point and seed.
+        assert (ix.groupby(keys, observed=True)[ratio].nunique() == 1).all()
+    worst = ix[list(RATIOS)].max(axis=1)
+    assert not (ix.feasible & (worst >= 1.1)).any()
+    assert (worst >= 1.1).any() and (worst < 1.1).any(), "the cap binds and passes"
+    out = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True, check=True).stdout
+    assert "share-weighted" in out and "0.25 at 30 km/h" in out, out
+    # Without shares the duty columns are null.
+    (tmp_path / "plain").mkdir()
+    plain = pd.read_parquet(run_scenario(tmp_path / "plain", MATCHING_DAMAGE.format(cap="")) / "indexes.parquet")
+    assert plain[list(DUTY)].isna().all().all()
+
+
+@pytest.mark.parametrize(
+    "shares,expected",
+    [
+        ("speed_shares = [0.25, 0.65]", ["damage.speed_shares", "sum to 0.9", "must sum to 1"]),
+        ("speed_shares = [1.0]", ["damage.speed_shares", "1 shares for 2 speeds"]),
+        ("speed_shares = [1.25, -0.25]", ["damage.speed_shares[1]", "-0.25"]),
+    ],
+)
+def test_bad_speed_shares_are_refused_with_the_line(tmp_path, shares, expected):
+    text = MATCHING_DAMAGE.format(cap="").replace("exponent = 5.0\n", f"exponent = 5.0\n{shares}\n")
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    line = text.splitlines().index(shares) + 1
+    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
+    for e in expected:
+        assert e in p.stderr, (e, p.stderr)

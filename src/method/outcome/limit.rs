@@ -16,16 +16,20 @@ pub enum Limit {
     BumpStopForce,
     /// The time off the ground, either load, below `limits.time_off_ground_s`.
     TimeOffGround,
+    /// The pseudo-damage per km, either load and each force counted, below
+    /// `limits.relative_damage` times the initial selection's (docs/model.md §11.3).
+    RelativeDamage,
 }
 
 impl Limit {
     /// Every limit, in margin order.
-    pub const ALL: [Limit; 5] = [
+    pub const ALL: [Limit; 6] = [
         Limit::Index4TopOut,
         Limit::Index5BumpStop,
         Limit::Index3TireLoad,
         Limit::BumpStopForce,
         Limit::TimeOffGround,
+        Limit::RelativeDamage,
     ];
 
     pub fn describe(self) -> &'static str {
@@ -35,6 +39,9 @@ impl Limit {
             Limit::Index3TireLoad => "Index3 < tire load cap",
             Limit::BumpStopForce => "peak bump-stop force < cap (either load)",
             Limit::TimeOffGround => "time off the ground < cap (either load)",
+            Limit::RelativeDamage => {
+                "pseudo-damage per km < cap × the initial selection's (either load, each force)"
+            }
         }
     }
 
@@ -46,6 +53,7 @@ impl Limit {
             Limit::Index3TireLoad => "Index3 (tire load cap)",
             Limit::BumpStopForce => "bump-stop force cap",
             Limit::TimeOffGround => "time off the ground cap",
+            Limit::RelativeDamage => "relative damage cap",
         }
     }
 
@@ -57,15 +65,17 @@ impl Limit {
             Limit::Index4TopOut => Some((3, 0.0)),
             Limit::Index5BumpStop => Some((4, -scenario.travel_limit_m * 1e3)),
             Limit::Index3TireLoad => Some((2, scenario.tire_load_cap.unwrap_or(f64::INFINITY))),
-            Limit::BumpStopForce | Limit::TimeOffGround => None,
+            Limit::BumpStopForce | Limit::TimeOffGround | Limit::RelativeDamage => None,
         }
     }
 
-    /// The cap of a limit that bounds no index, in its unit (N, s).
+    /// The cap of a limit that bounds no index, in its unit (N, s; the relative damage's
+    /// is a ratio).
     pub fn cap(self, scenario: &Scenario) -> Option<f64> {
         match self {
             Limit::BumpStopForce => scenario.bump_stop_force_cap,
             Limit::TimeOffGround => scenario.time_off_ground_cap,
+            Limit::RelativeDamage => scenario.relative_damage_cap,
             _ => None,
         }
     }
@@ -86,6 +96,7 @@ impl Limit {
                 Limit::Index3TireLoad => scenario.tire_load_cap.is_some(),
                 Limit::BumpStopForce => scenario.bump_stop_force_cap.is_some(),
                 Limit::TimeOffGround => scenario.time_off_ground_cap.is_some(),
+                Limit::RelativeDamage => scenario.relative_damage_cap.is_some(),
             })
             .collect()
     }

@@ -175,7 +175,8 @@ pub fn analyse_map(
     previous: &[StageResult],
 ) -> StageResult {
     let weights = plan::weights(scenario);
-    evaluate(scenario, &mut pts, start, weights);
+    let reference = super::rules::damage_reference(scenario, &pts, start, previous);
+    evaluate(scenario, &mut pts, start, weights, &reference);
     for (p, pt) in pts.iter_mut().enumerate() {
         let (i, j) = grid.xy(p);
         pt.value = grid.x_values[i];

@@ -46,6 +46,14 @@ pub struct Cell {
     pub margins: Vec<f64>,
     /// This speed and seed meets every limit; set by [`analyse`].
     pub feasible: bool,
+    /// With `[damage]`: the pseudo-damage per km over the initial selection's at the same
+    /// speed and seed (with `speed_shares`: the share-weighted sums over the speeds, this
+    /// seed), suspension force empty and full, then tire force empty and full (`None`: not
+    /// counted, or no reference yet, as in a shard); set by [`analyse`].
+    pub relative_damage: [Option<f64>; 4],
+    /// With `damage.speed_shares`: this point's share-weighted pseudo-damage per km over the
+    /// speeds at this seed, in [`Cell::relative_damage`]'s order; set by [`analyse`].
+    pub duty_damage_per_km: [Option<f64>; 4],
 }
 
 impl Cell {
@@ -80,6 +88,8 @@ impl Cell {
             diverged,
             margins: Vec::new(),
             feasible: false,
+            relative_damage: [None; 4],
+            duty_damage_per_km: [None; 4],
         }
     }
 

@@ -9,22 +9,115 @@ use crate::scenario::Scenario;
 use crate::sim::RunStats;
 
 /// Margins, verdicts, objective, frequency summary, ranges and choice of a stage from its
-/// points' cells. The engine and the report both come through here.
+/// points' cells, after the stages `previous` (whose first one's start point is the initial
+/// selection the relative damage is measured against). The engine and the report both come
+/// through here.
 pub fn analyse(
     scenario: &Scenario,
     stage: Stage,
     mut pts: Vec<Point>,
     start: usize,
+    previous: &[StageResult],
 ) -> StageResult {
-    evaluate(scenario, &mut pts, start, plan::weights(scenario));
+    let reference = damage_reference(scenario, &pts, start, previous);
+    evaluate(
+        scenario,
+        &mut pts,
+        start,
+        plan::weights(scenario),
+        &reference,
+    );
     for p in &mut pts {
         p.frequency = Some(Frequency::of(scenario, &p.suspension));
     }
     summarise(scenario, stage, pts, start)
 }
 
+/// The cells the relative damage of a stage's points is measured against: the initial
+/// selection's, which is the start point of the first stage (`previous`'s first, else this
+/// one's), in the order of every point's cells (speed-major, then seed). A `[design]` alone
+/// has none: its ratios are null.
+pub(super) fn damage_reference(
+    scenario: &Scenario,
+    pts: &[Point],
+    start: usize,
+    previous: &[StageResult],
+) -> Vec<Cell> {
+    if matches!(scenario.plan, crate::scenario::Plan::Design(_)) {
+        return Vec::new();
+    }
+    match previous.first() {
+        Some(first) => first.start_point().cells.clone(),
+        None => pts[start].cells.clone(),
+    }
+}
+
+/// `d / d_ref`, with a reference of no damage: 1 where the cell has none either, else +inf.
+fn ratio(d: Option<f64>, d_ref: Option<f64>) -> Option<f64> {
+    match (d, d_ref) {
+        (Some(d), Some(r)) if r > 0.0 => Some(d / r),
+        (Some(d), Some(_)) => Some(if d > 0.0 { f64::INFINITY } else { 1.0 }),
+        _ => None,
+    }
+}
+
+/// The four damage values per km of a cell the relative damage compares (suspension force
+/// empty and full, then tire force empty and full), for each of `cells` (one point's, in
+/// speed-major order): the cell's own, or with `damage.speed_shares` its seed's
+/// share-weighted sum over the speeds, the same at every speed (docs/model.md §11.3).
+/// `None` where not counted or diverged (a share of 0 leaves its speed out).
+pub(crate) fn compared_damage(scenario: &Scenario, cells: &[Cell]) -> Vec<[Option<f64>; 4]> {
+    let own: Vec<[Option<f64>; 4]> = cells
+        .iter()
+        .map(|c| {
+            let kept = |v: Option<f64>| v.filter(|_| !c.diverged);
+            [
+                kept(c.empty.suspension_damage_per_km),
+                kept(c.full.suspension_damage_per_km),
+                kept(c.empty.tire_damage_per_km),
+                kept(c.full.tire_damage_per_km),
+            ]
+        })
+        .collect();
+    let Some(shares) = scenario
+        .damage
+        .as_ref()
+        .and_then(|d| d.speed_shares.as_ref())
+    else {
+        return own;
+    };
+    let n_seeds = scenario.seeds.len();
+    let duty: Vec<[Option<f64>; 4]> = (0..n_seeds)
+        .map(|j| {
+            std::array::from_fn(|q| {
+                shares
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &w)| w > 0.0)
+                    .try_fold(0.0, |sum, (i, &w)| {
+                        own[i * n_seeds + j][q].map(|d| sum + w * d)
+                    })
+            })
+        })
+        .collect();
+    (0..cells.len()).map(|k| duty[k % n_seeds]).collect()
+}
+
+/// Each compared damage of a cell over the reference's ([`Cell::relative_damage`]).
+fn relative_damage(
+    own: &[Option<f64>; 4],
+    reference: Option<&[Option<f64>; 4]>,
+) -> [Option<f64>; 4] {
+    match reference {
+        Some(r) => std::array::from_fn(|q| ratio(own[q], r[q])),
+        None => [None; 4],
+    }
+}
+
 /// The feasibility rule: normalised margins of one cell, in [`Limit::of`] order, each > 0
-/// when its limit is met. A diverged cell meets none.
+/// when its limit is met. A diverged cell meets none. The relative damage is the cell's
+/// [`Cell::relative_damage`]; without any (a shard's rows, before the merge, or a diverged
+/// reference) its margin is not known and counts as met.
 pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
     let (indexes, diverged) = (&cell.indexes, cell.diverged);
     let travel = scenario.travel_limit_m;
@@ -61,6 +154,22 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
                         .expect("the cap is set when its limit is checked");
                     (cap - worst(|s| Some(s.time_off_ground_s))) / cap
                 }
+                Limit::RelativeDamage => {
+                    let cap = scenario
+                        .relative_damage_cap
+                        .expect("the cap is set when its limit is checked");
+                    let worst = cell
+                        .relative_damage
+                        .into_iter()
+                        .flatten()
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    if worst == f64::NEG_INFINITY {
+                        // No ratio known: nothing to cap.
+                        f64::INFINITY
+                    } else {
+                        (cap - worst) / cap
+                    }
+                }
             }
         })
         .collect()
@@ -83,13 +192,32 @@ pub(crate) fn seeds_needed_of(share: f64, n: usize) -> usize {
 /// Its margin to a limit is, at each speed, the margin that many seeds reach (the lowest of
 /// all seeds when every seed must meet the limits), and then the lowest over the speeds, so
 /// an edge interpolated on margins crosses zero where the share is met.
-pub(super) fn evaluate(scenario: &Scenario, pts: &mut [Point], start: usize, weights: [f64; 3]) {
+///
+/// `damage_reference` are the initial selection's cells ([`damage_reference`]), which the
+/// relative damage is measured against.
+pub(super) fn evaluate(
+    scenario: &Scenario,
+    pts: &mut [Point],
+    start: usize,
+    weights: [f64; 3],
+    damage_reference: &[Cell],
+) {
     let n_seeds = scenario.seeds.len();
     let need = seeds_needed(scenario);
     let limits = Limit::of(scenario);
     let pts_reference: Vec<Cell> = pts[start].cells.clone();
+    let damage_reference = compared_damage(scenario, damage_reference);
+    let shares = scenario
+        .damage
+        .as_ref()
+        .is_some_and(|d| d.speed_shares.is_some());
     for p in pts.iter_mut() {
-        for c in p.cells.iter_mut() {
+        let compared = compared_damage(scenario, &p.cells);
+        for (k, c) in p.cells.iter_mut().enumerate() {
+            c.relative_damage = relative_damage(&compared[k], damage_reference.get(k));
+            if shares {
+                c.duty_damage_per_km = compared[k];
+            }
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);
         }

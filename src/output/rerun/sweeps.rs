@@ -297,7 +297,7 @@ fn limit_label(limit: Limit, bound: f64) -> (String, String) {
             format!("limit −{} mm (bump stop)", -bound),
         ),
         // These bound no index and are never drawn on an index plot.
-        Limit::BumpStopForce | Limit::TimeOffGround => {
+        Limit::BumpStopForce | Limit::TimeOffGround | Limit::RelativeDamage => {
             (format!("< {bound}"), limit.short_name().to_string())
         }
     }

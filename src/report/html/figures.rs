@@ -14,7 +14,9 @@ use super::{num, unit_suffix, x_label};
 use crate::look::{TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, scale_color, seed_bands};
 use crate::method::indexes::INDEX_INFO;
 use crate::method::outcome::{Segment, Spread, cell_edges};
-use crate::report::view::{Freq, MapReport, Report, StageReport, TransmissibilityReport, Which};
+use crate::report::view::{
+    CellIndexes, Freq, MapReport, Report, StageReport, TransmissibilityReport, Which,
+};
 use crate::vehicle::{Load, Transmissibility};
 
 fn speed_color(i: usize) -> RGBColor {
@@ -52,7 +54,7 @@ pub(super) fn index_figure(r: &Report, sr: &StageReport) -> anyhow::Result<Strin
         |root| {
             let cells = root.split_evenly((rows as usize, 2));
             for (i, info) in INDEX_INFO.iter().enumerate() {
-                let (curves, areas) = index_curves(r, sr, i);
+                let (curves, areas) = sweep_curves(r, sr, |c| c.values[i]);
                 let panel = Panel {
                     title: format!("{}: {}", info.name(), info.title),
                     x_label: x_label(sr.stage),
@@ -74,9 +76,77 @@ pub(super) fn index_figure(r: &Report, sr: &StageReport) -> anyhow::Result<Strin
     )
 }
 
-/// Index `i`'s curves: with many seeds, per speed the seeds' median and the band between
-/// their min and max; else one curve per speed and seed.
-fn index_curves(r: &Report, sr: &StageReport, i: usize) -> (Vec<Curve>, Vec<Shade>) {
+/// `[damage]`: each counted force's damage per km over the initial selection's, empty and
+/// full, against the swept value, with the cap of `limits.relative_damage`.
+pub(super) fn damage_figure(r: &Report, sr: &StageReport) -> anyhow::Result<String> {
+    let Some(d) = &r.damage else {
+        anyhow::bail!("the damage figure needs [damage]");
+    };
+    let forces: Vec<(usize, &str)> = [(0, "suspension force"), (2, "tire force")]
+        .into_iter()
+        .filter(|(q, _)| {
+            sr.points
+                .iter()
+                .any(|p| p.cells.iter().any(|c| !c.damage_ratio[*q].is_nan()))
+        })
+        .collect();
+    let rows = forces.len() + 1;
+    let compared = if d.speed_shares.is_some() {
+        "share-weighted damage / initial selection's"
+    } else {
+        "damage / initial selection's"
+    };
+    svg_doc(
+        FIG_W,
+        rows as u32 * PANEL_H,
+        &format!(
+            "Pseudo-damage over the initial selection's against {}",
+            x_label(sr.stage)
+        ),
+        |root| {
+            let cells = root.split_evenly((rows, 2));
+            for (row, &(q, name)) in forces.iter().enumerate() {
+                for (col, load) in ["empty", "full"].into_iter().enumerate() {
+                    let (curves, areas) = sweep_curves(r, sr, |c| c.damage_ratio[q + col]);
+                    let panel = Panel {
+                        title: format!("{name}, {load}"),
+                        x_label: x_label(sr.stage),
+                        y_label: format!("{compared} [–]"),
+                        x: x_span(&sr.grid),
+                        curves,
+                        limits: d.relative_damage_cap.into_iter().collect(),
+                        bands: bands(sr),
+                        areas,
+                        start: (sr.points.len() > 1).then_some(sr.start),
+                        chosen: Some(sr.chosen),
+                    };
+                    linear_panel(&cells[2 * row + col], &panel)?;
+                }
+            }
+            let mut entries = index_legend(r, sr);
+            if d.relative_damage_cap.is_none() {
+                entries.retain(|(_, label)| label != "limit");
+            }
+            let cols = if entries.len() > 8 { 2 } else { 1 };
+            legend(
+                &cells[2 * forces.len()],
+                Some("Legend"),
+                &entries,
+                cols,
+                40,
+                40,
+            )
+        },
+    )
+}
+
+/// The curves of `get` against the swept value: with many seeds, per speed the seeds'
+/// median and the band between their min and max; else one curve per speed and seed.
+fn sweep_curves(
+    r: &Report,
+    sr: &StageReport,
+    get: impl Fn(&CellIndexes) -> f64 + Copy,
+) -> (Vec<Curve>, Vec<Shade>) {
     let mut curves = vec![];
     let mut areas = vec![];
     if seed_bands(r.seeds.len()) {
@@ -85,12 +155,7 @@ fn index_curves(r: &Report, sr: &StageReport, i: usize) -> (Vec<Curve>, Vec<Shad
             let mut edge = vec![];
             let mut median = vec![];
             for p in &sr.points {
-                let s = Spread::of(
-                    p.cells
-                        .iter()
-                        .filter(|c| c.speed_kmh == speed)
-                        .map(|c| c.values[i]),
-                );
+                let s = Spread::of(p.cells.iter().filter(|c| c.speed_kmh == speed).map(get));
                 edge.push((
                     p.value,
                     s.map_or(f64::NAN, |s| s.min),
@@ -116,7 +181,7 @@ fn index_curves(r: &Report, sr: &StageReport, i: usize) -> (Vec<Curve>, Vec<Shad
                 points: sr
                     .points
                     .iter()
-                    .map(|p| (p.value, p.index_at(i, speed, seed)))
+                    .map(|p| (p.value, p.value_at(get, speed, seed)))
                     .collect(),
                 color: speed_color(si),
                 dashed: false,

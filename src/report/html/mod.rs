@@ -44,6 +44,13 @@ pub(crate) fn render(report: &Report) -> anyhow::Result<String> {
         }
         let _ = writeln!(o, "</table>\n</section>");
     }
+    if let Some(d) = &report.damage {
+        let _ = writeln!(
+            o,
+            "<section class=\"damage\">\n<h2>Load cycles</h2>\n<p>{}.</p>\n</section>",
+            esc(&d.line())
+        );
+    }
     if report.from_initial {
         let i = &report.initial;
         let _ = writeln!(
@@ -249,6 +256,22 @@ fn stage_section(o: &mut String, r: &Report, sr: &StageReport, n: usize) -> anyh
         "<h3>Chosen point: Index1–7 per speed and seed, ISO 2631-1 weighted RMS acceleration</h3>"
     );
     tables::chosen_table(o, &sr.chosen_indexes);
+    if r.damage.is_some() && sr.stage != Stage::Design {
+        let svg = figures::damage_figure(r, sr)?;
+        figure(
+            o,
+            "damage",
+            &svg,
+            "Each rainflow-counted force's pseudo-damage per km over the initial selection's at the same speed and seed (with speed shares: the share-weighted damage over the speeds), against the swept value; red dashed: limits.relative_damage.",
+        );
+    }
+    if r.damage.is_some() {
+        let _ = writeln!(
+            o,
+            "<h3>Chosen point: pseudo-damage per km of the rainflow-counted forces, and over the initial selection's</h3>"
+        );
+        tables::damage_table(o, &sr.chosen_indexes);
+    }
     let _ = writeln!(o, "</section>");
     Ok(())
 }

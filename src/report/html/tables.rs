@@ -6,6 +6,7 @@ use std::fmt::Write;
 use super::{esc, limit_text, num, unit_label};
 use crate::method::indexes::INDEX_INFO;
 use crate::report::view::{ChosenCell, Design, LoadFreq, MapReport};
+use crate::vehicle::PerLoad;
 
 /// Index1–7 per speed and seed, and the ISO 2631-1 weighted RMS acceleration.
 pub(super) fn chosen_table(o: &mut String, cells: &[ChosenCell]) {
@@ -62,6 +63,78 @@ pub(super) fn chosen_table(o: &mut String, cells: &[ChosenCell]) {
             f(c.weighted_rms_m_s2.full),
             esc(c.comfort.full.unwrap_or("diverged"))
         );
+    }
+    let _ = writeln!(o, "</table>");
+}
+
+/// `[damage]`: per speed and seed, each counted force's pseudo-damage per km, empty and full,
+/// with `speed_shares` the point's share-weighted damage over the speeds, and each over the
+/// initial selection's (— where not counted or not compared).
+pub(super) fn damage_table(o: &mut String, cells: &[ChosenCell]) {
+    type Of = fn(&ChosenCell) -> [PerLoad<Option<f64>>; 3];
+    let forces: [(&str, Of); 2] = [
+        ("suspension force", |c| {
+            [
+                c.suspension_damage_per_km,
+                c.suspension_damage_duty_per_km,
+                c.suspension_damage_ratio,
+            ]
+        }),
+        ("tire force", |c| {
+            [
+                c.tire_damage_per_km,
+                c.tire_damage_duty_per_km,
+                c.tire_damage_ratio,
+            ]
+        }),
+    ];
+    let counted: Vec<_> = forces
+        .iter()
+        .filter(|(_, f)| cells.iter().any(|c| f(c)[0].empty.is_some()))
+        .collect();
+    let duty = cells.iter().any(|c| {
+        c.suspension_damage_duty_per_km.empty.is_some() || c.tire_damage_duty_per_km.empty.is_some()
+    });
+    let mut head = vec!["speed km/h".to_string(), "seed".to_string()];
+    for (name, _) in &counted {
+        let mut kinds = vec!["1/km"];
+        if duty {
+            kinds.push("share-weighted 1/km");
+        }
+        kinds.push("× initial");
+        for kind in kinds {
+            for load in ["empty", "full"] {
+                head.push(format!("{name} {load} {kind}"));
+            }
+        }
+    }
+    let _ = writeln!(
+        o,
+        "<table class=\"damage\">\n<tr>{}</tr>",
+        head.iter()
+            .map(|h| format!("<th>{h}</th>"))
+            .collect::<String>()
+    );
+    for c in cells {
+        let e = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4e}"));
+        let r = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+        let _ = write!(
+            o,
+            "<tr><td class=\"n\">{}</td><td class=\"n\">{}</td>",
+            c.speed_kmh, c.seed
+        );
+        for (_, f) in &counted {
+            let [d, shared, ratio] = f(c);
+            let mut v = vec![e(d.empty), e(d.full)];
+            if duty {
+                v.extend([e(shared.empty), e(shared.full)]);
+            }
+            v.extend([r(ratio.empty), r(ratio.full)]);
+            for v in v {
+                let _ = write!(o, "<td class=\"n\">{v}</td>");
+            }
+        }
+        let _ = writeln!(o, "</tr>");
     }
     let _ = writeln!(o, "</table>");
 }

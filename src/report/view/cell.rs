@@ -30,6 +30,13 @@ pub struct ChosenCell {
     /// `[damage]` (docs/model.md §11): pseudo-damage per km of each force counted.
     pub suspension_damage_per_km: PerLoad<Option<f64>>,
     pub tire_damage_per_km: PerLoad<Option<f64>>,
+    /// Each over the initial selection's at this speed and seed, or with `speed_shares` the
+    /// share-weighted damage's (docs/model.md §11.3).
+    pub suspension_damage_ratio: PerLoad<Option<f64>>,
+    pub tire_damage_ratio: PerLoad<Option<f64>>,
+    /// With `speed_shares`: the point's share-weighted damage per km over the speeds.
+    pub suspension_damage_duty_per_km: PerLoad<Option<f64>>,
+    pub tire_damage_duty_per_km: PerLoad<Option<f64>>,
 }
 
 impl ChosenCell {
@@ -61,6 +68,13 @@ impl ChosenCell {
             peak_tire_force_n: per_load(|s| s.peak_tire_force_n),
             suspension_damage_per_km: per_load(|s| s.suspension_damage_per_km),
             tire_damage_per_km: per_load(|s| s.tire_damage_per_km),
+            suspension_damage_ratio: PerLoad::new(c.relative_damage[0], c.relative_damage[1]),
+            tire_damage_ratio: PerLoad::new(c.relative_damage[2], c.relative_damage[3]),
+            suspension_damage_duty_per_km: PerLoad::new(
+                c.duty_damage_per_km[0],
+                c.duty_damage_per_km[1],
+            ),
+            tire_damage_duty_per_km: PerLoad::new(c.duty_damage_per_km[2], c.duty_damage_per_km[3]),
         }
     }
 

@@ -15,6 +15,9 @@ pub struct CellIndexes {
     pub speed_kmh: f64,
     pub seed: u64,
     pub values: [f64; 7],
+    /// `[damage]`: each counted force's damage over the initial selection's, suspension
+    /// empty and full, then tire empty and full (`Cell::relative_damage`); NaN where none.
+    pub damage_ratio: [f64; 4],
 }
 
 /// One point of a sweep as the figures draw it.
@@ -41,6 +44,7 @@ impl SweepPoint {
                     } else {
                         engineering_units(&c.indexes)
                     },
+                    damage_ratio: c.relative_damage.map(|v| v.unwrap_or(f64::NAN)),
                 })
                 .collect(),
             frequency: load_freq(p.frequency()),
@@ -49,10 +53,15 @@ impl SweepPoint {
 
     /// Index `i` (0-based) at `speed_kmh` and `seed`; NaN when there is no such cell.
     pub fn index_at(&self, i: usize, speed_kmh: f64, seed: u64) -> f64 {
+        self.value_at(|c| c.values[i], speed_kmh, seed)
+    }
+
+    /// `get` of the cell at `speed_kmh` and `seed`; NaN when there is no such cell.
+    pub fn value_at(&self, get: impl Fn(&CellIndexes) -> f64, speed_kmh: f64, seed: u64) -> f64 {
         self.cells
             .iter()
             .find(|c| c.speed_kmh == speed_kmh && c.seed == seed)
-            .map_or(f64::NAN, |c| c.values[i])
+            .map_or(f64::NAN, get)
     }
 }
 

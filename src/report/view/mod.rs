@@ -14,7 +14,7 @@ pub mod road;
 
 pub use cell::ChosenCell;
 pub use corner::{CornerReport, VehicleReport};
-pub use figures::{SweepPoint, TransmissibilityReport, Which};
+pub use figures::{CellIndexes, SweepPoint, TransmissibilityReport, Which};
 pub use map::{MapPoint, MapReport, map_report};
 pub use road::RoadReport;
 
@@ -143,6 +143,9 @@ pub struct Report {
     /// Present only on a measured (profile) road: what the road is.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub road: Option<RoadReport>,
+    /// Present only with `[damage]`: what is counted, and the cap on it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damage: Option<DamageReport>,
     /// The stages start from the initial selection (not from one given design).
     #[serde(skip)]
     pub from_initial: bool,
@@ -157,6 +160,65 @@ pub struct Report {
     /// The chosen (and the initial) design's transmissibility.
     #[serde(skip)]
     pub transmissibility: TransmissibilityReport,
+}
+
+/// `[damage]` as the report states it (docs/model.md §11).
+#[derive(Debug, Clone, Serialize)]
+pub struct DamageReport {
+    /// The S–N slope `m`.
+    pub exponent: f64,
+    /// The forces counted: `suspension_force`, `tire_force`.
+    pub signals: Vec<&'static str>,
+    /// `limits.relative_damage`, when set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_damage_cap: Option<f64>,
+    /// `damage.speed_shares`, when set: per speed of the run, in the scenario's order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_shares: Option<Vec<[f64; 2]>>,
+}
+
+impl DamageReport {
+    fn of(scenario: &Scenario) -> Option<Self> {
+        let d = scenario.damage.as_ref()?;
+        let signals = [
+            (d.suspension_force, "suspension_force"),
+            (d.tire_force, "tire_force"),
+        ];
+        Some(Self {
+            exponent: d.exponent,
+            signals: signals.iter().filter(|s| s.0).map(|s| s.1).collect(),
+            relative_damage_cap: scenario.relative_damage_cap,
+            speed_shares: d.speed_shares.as_ref().map(|w| {
+                scenario
+                    .speeds_kmh
+                    .iter()
+                    .zip(w)
+                    .map(|(&v, &w)| [v, w])
+                    .collect()
+            }),
+        })
+    }
+
+    /// The line every renderer shows.
+    pub fn line(&self) -> String {
+        let shares = self.speed_shares.as_ref().map_or(String::new(), |w| {
+            let w: Vec<String> = w.iter().map(|[v, w]| format!("{w} at {v} km/h")).collect();
+            format!("; distance shares {}", w.join(", "))
+        });
+        let compared = if self.speed_shares.is_some() {
+            "share-weighted pseudo-damage per km"
+        } else {
+            "pseudo-damage per km"
+        };
+        let cap = self.relative_damage_cap.map_or(String::new(), |c| {
+            format!("; limit: {compared} < {c} × the initial selection's, either load, each force")
+        });
+        format!(
+            "rainflow cycles of {} counted on every step, pseudo-damage Σ n·(ΔF/1 kN)^m with m = {}{shares}{cap}",
+            self.signals.join(" and ").replace('_', " "),
+            self.exponent
+        )
+    }
 }
 
 fn pairs(r: &[Range]) -> Vec<[f64; 2]> {
@@ -232,6 +294,7 @@ pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
         },
         corner: corner::corner_report(scenario),
         road: road::road_report(scenario),
+        damage: DamageReport::of(scenario),
         from_initial,
         vehicle: VehicleReport::of(&scenario.vehicle),
         tire_load_cap: scenario.tire_load_cap,

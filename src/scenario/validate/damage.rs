@@ -2,7 +2,7 @@
 //! (docs/model.md §11).
 
 use super::Invalid;
-use super::numbers::{Num, positive};
+use super::numbers::{Num, non_negative, positive};
 use crate::scenario::Damage;
 use crate::scenario::raw::RawDamage;
 
@@ -12,7 +12,8 @@ pub const SIGNALS: [&str; 2] = ["suspension_force", "tire_force"];
 /// Largest S–N slope: beyond it one cycle's weight overflows long before it means anything.
 const MAX_EXPONENT: f64 = 20.0;
 
-pub fn damage(raw: &RawDamage) -> Result<Damage, Invalid> {
+/// `n_speeds`: the number of `run.speeds_kmh`, one share each.
+pub fn damage(raw: &RawDamage, n_speeds: usize) -> Result<Damage, Invalid> {
     let exponent = positive("damage.exponent", raw.exponent)?;
     if exponent > MAX_EXPONENT {
         return Err(Invalid::new(
@@ -51,9 +52,44 @@ pub fn damage(raw: &RawDamage) -> Result<Damage, Invalid> {
             *on = true;
         }
     }
+    let speed_shares = raw
+        .speed_shares
+        .as_ref()
+        .map(|s| speed_shares(s, n_speeds))
+        .transpose()?;
     Ok(Damage {
         exponent,
         suspension_force,
         tire_force,
+        speed_shares,
     })
+}
+
+/// How far the shares' sum may be from 1: shares written to a few decimals still pass.
+const SHARE_SUM_TOLERANCE: f64 = 1e-6;
+
+fn speed_shares(shares: &[f64], n_speeds: usize) -> Result<Vec<f64>, Invalid> {
+    for (i, &w) in shares.iter().enumerate() {
+        non_negative(&format!("damage.speed_shares[{i}]"), w)?;
+    }
+    if shares.len() != n_speeds {
+        return Err(Invalid::new(
+            "damage.speed_shares",
+            format!(
+                "{} shares for {n_speeds} speeds: give one share per speed of run.speeds_kmh, in its order",
+                shares.len()
+            ),
+        ));
+    }
+    let sum: f64 = shares.iter().sum();
+    if (sum - 1.0).abs() > SHARE_SUM_TOLERANCE {
+        return Err(Invalid::new(
+            "damage.speed_shares",
+            format!(
+                "the shares sum to {}: they are shares of the distance and must sum to 1",
+                Num(sum)
+            ),
+        ));
+    }
+    Ok(shares.to_vec())
 }

@@ -10,6 +10,7 @@ pub struct Limits {
     pub tire_load_cap: Option<f64>,
     pub bump_stop_force_cap: Option<f64>,
     pub time_off_ground_cap: Option<f64>,
+    pub relative_damage_cap: Option<f64>,
 }
 
 /// `has_bump_stop`: the scenario has a `[bump_stop]` (a cap on its force needs one).
@@ -31,10 +32,12 @@ pub fn limits(raw: &RawLimits, has_bump_stop: bool) -> Result<Limits, Invalid> {
         ));
     }
     let time_off_ground_cap = cap("limits.time_off_ground_s", raw.time_off_ground_s)?;
+    let relative_damage_cap = cap("limits.relative_damage", raw.relative_damage)?;
     Ok(Limits {
         travel_limit_m,
         tire_load_cap,
         bump_stop_force_cap,
         time_off_ground_cap,
+        relative_damage_cap,
     })
 }

@@ -58,9 +58,30 @@ pub fn validate(
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s)?;
-    let damage = raw.damage.as_ref().map(damage::damage).transpose()?;
+    let damage = raw
+        .damage
+        .as_ref()
+        .map(|d| damage::damage(d, raw.run.speeds_kmh.len()))
+        .transpose()?;
     let map = map::map(&raw)?;
     let (plan, feasible_share) = stages::plan(&raw)?;
+    if let Some(c) = limits.relative_damage_cap {
+        if damage.is_none() {
+            return Err(Invalid::new(
+                "limits.relative_damage",
+                format!(
+                    "{} caps the pseudo-damage against the initial selection's, but the scenario counts none: add [damage]",
+                    numbers::Num(c)
+                ),
+            ));
+        }
+        if matches!(plan, crate::scenario::Plan::Design(_)) {
+            return Err(Invalid::new(
+                "limits.relative_damage",
+                "a [design] alone has no initial selection to compare with: give [matching] or [map], or leave the cap out and read the design's damage per km",
+            ));
+        }
+    }
     let span = extremes::Span::of(&plan, map.as_ref(), &initial);
     let vehicle = Vehicle {
         corner: corner::corner(&raw, &vehicle, span.stiffness.0)?,
@@ -75,6 +96,7 @@ pub fn validate(
         tire_load_cap: limits.tire_load_cap,
         bump_stop_force_cap: limits.bump_stop_force_cap,
         time_off_ground_cap: limits.time_off_ground_cap,
+        relative_damage_cap: limits.relative_damage_cap,
         initial,
         road: road.road,
         road_summary: road.summary,
