@@ -71,6 +71,93 @@ impl Cycles for PseudoDamage {
     }
 }
 
+/// A force whose cycles are counted (`damage.signals`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Signal {
+    /// What the spring, the damper and the stops put into the body's mount.
+    #[default]
+    SuspensionForce,
+    /// The wheel's vertical load.
+    TireForce,
+}
+
+impl Signal {
+    pub const ALL: [Signal; 2] = [Signal::SuspensionForce, Signal::TireForce];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Signal::SuspensionForce => "suspension_force",
+            Signal::TireForce => "tire_force",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Signal> {
+        Signal::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+}
+
+/// Width of a bin of a force's range histogram ([`Spectrum`]), N.
+pub const SPECTRUM_BIN_N: f64 = 250.0;
+
+/// Most bins of a [`Spectrum`]: a range beyond the last bin's lower edge counts in the last
+/// (25 MN at 250 N: far beyond any corner's force, but a diverging run is bounded too).
+pub const SPECTRUM_MAX_BINS: usize = 100_000;
+
+/// A [`Cycles`] sink that keeps the range histogram of the cycles (a load spectrum): bin `i`
+/// holds the cycles whose range is in `[i·bin, (i+1)·bin)` (a half cycle counts 0.5).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Spectrum {
+    /// The bin width, in the signal's units.
+    pub bin: f64,
+    pub counts: Vec<f64>,
+}
+
+impl Spectrum {
+    pub fn new(bin: f64) -> Self {
+        Self {
+            bin,
+            counts: Vec::new(),
+        }
+    }
+
+    /// Per bin, the cycles of a range at least the bin's lower edge: the cumulative
+    /// exceedance count, from the largest range down.
+    pub fn exceedance(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.counts.len()];
+        let mut sum = 0.0;
+        for (o, &c) in out.iter_mut().zip(&self.counts).rev() {
+            sum += c;
+            *o = sum;
+        }
+        out
+    }
+}
+
+impl Cycles for Spectrum {
+    #[inline]
+    fn cycle(&mut self, range: f64, _mean: f64, count: f64) {
+        if !range.is_finite() {
+            return;
+        }
+        let i = ((range / self.bin) as usize).min(SPECTRUM_MAX_BINS - 1);
+        if i >= self.counts.len() {
+            self.counts.resize(i + 1, 0.0);
+        }
+        self.counts[i] += count;
+    }
+}
+
+/// Two sinks fed the same cycles.
+pub struct Both<'a, A, B>(pub &'a mut A, pub &'a mut B);
+
+impl<A: Cycles, B: Cycles> Cycles for Both<'_, A, B> {
+    #[inline]
+    fn cycle(&mut self, range: f64, mean: f64, count: f64) {
+        self.0.cycle(range, mean, count);
+        self.1.cycle(range, mean, count);
+    }
+}
+
 /// The pseudo-damage of a list of cycles, summed in their order.
 pub fn damage_of(cycles: &[Cycle], exponent: f64, reference: f64) -> f64 {
     let mut d = PseudoDamage::new(exponent, reference);

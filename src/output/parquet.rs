@@ -18,8 +18,8 @@ use crate::method::outcome::{Cell, Outcome, Point, StageResult};
 use crate::method::sink::{Sink, TraceGroup, TraceRun};
 use crate::output::file_metadata;
 use crate::output::table::{
-    FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, TIMESERIES_COLUMNS, TimeSeriesRow,
-    Writer,
+    FREQUENCY_COLUMNS, FrequencyRow, INDEX_COLUMNS, IndexRow, SPECTRUM_COLUMNS, SpectrumRow,
+    TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
 };
 use crate::scenario::Scenario;
 use crate::sim::TraceBlock;
@@ -43,6 +43,8 @@ pub struct ParquetSink {
     indexes: Option<Writer<IndexRow>>,
     timeseries: Option<TimeSeriesThread>,
     frequency: Option<Writer<FrequencyRow>>,
+    /// `spectra.parquet`, with `[damage]` and time series.
+    spectra: Option<Writer<SpectrumRow>>,
 }
 
 impl ParquetSink {
@@ -73,6 +75,16 @@ impl ParquetSink {
                 &kv,
                 TABLE_ZSTD_LEVEL,
             )?),
+            spectra: (with_timeseries && scenario.damage.is_some())
+                .then(|| {
+                    Writer::create(
+                        &dir.join("spectra.parquet"),
+                        SPECTRUM_COLUMNS,
+                        &kv,
+                        TABLE_ZSTD_LEVEL,
+                    )
+                })
+                .transpose()?,
         })
     }
 }
@@ -266,8 +278,40 @@ pub fn row_of(
     }
 }
 
+/// The rows of `spectra.parquet` of one block's runs (those whose last block it is).
+fn push_spectra(t: &mut Writer<SpectrumRow>, g: &TraceGroup) {
+    for (run, tr) in g.runs.iter().zip(&g.block.runs) {
+        for f in &tr.spectra {
+            let bin_kn = f.spectrum.bin / 1e3;
+            let exceedance = f.spectrum.exceedance();
+            for (i, (&cycles, &above)) in f.spectrum.counts.iter().zip(&exceedance).enumerate() {
+                t.push(SpectrumRow {
+                    stage: run.stage,
+                    point: run.point as i32,
+                    role: run.role,
+                    speed_kmh: g.speed_kmh,
+                    seed: g.seed as i64,
+                    load: run.load,
+                    signal: f.signal,
+                    range_low_kn: i as f64 * bin_kn,
+                    range_high_kn: (i + 1) as f64 * bin_kn,
+                    cycles,
+                    cycles_per_km: cycles / f.km,
+                    exceedance_per_km: above / f.km,
+                });
+            }
+        }
+    }
+}
+
 impl Sink for ParquetSink {
     fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
+        if let Some(t) = self.spectra.as_mut() {
+            push_spectra(t, g);
+            if t.pending() >= TIMESERIES_BATCH_ROWS {
+                t.flush()?;
+            }
+        }
         let Some(t) = self.timeseries.as_mut() else {
             return Ok(());
         };
@@ -333,6 +377,9 @@ impl Sink for ParquetSink {
             t.join()?;
         }
         if let Some(t) = self.frequency.take() {
+            t.close()?;
+        }
+        if let Some(t) = self.spectra.take() {
             t.close()?;
         }
         Ok(())

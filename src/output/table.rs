@@ -21,6 +21,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
+use crate::damage::Signal;
 use crate::error::UsageError;
 use crate::method::indexes::INDEX_INFO;
 use crate::method::plan::{Role, Stage};
@@ -124,7 +125,7 @@ macro_rules! categorical {
         }
     )*};
 }
-categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len(), ModeLabel: ModeLabel::ALL.len());
+categorical!(Stage: Stage::ALL.len(), Load: Load::BOTH.len(), Role: Role::ALL.len(), ModeLabel: ModeLabel::ALL.len(), Signal: Signal::ALL.len());
 
 /// A corner's axle, written as a dictionary-encoded string like the enums above, null for the
 /// quarter car's one corner (which is on no named axle).
@@ -339,6 +340,25 @@ table! {
         seat_travel_mm: Option<f64>, "mm", "two-axle with a seat: seat minus floor, from static equilibrium (null otherwise)";
         sweep_axle: Option<Axle>, "", "two-axle matching: the axle whose parameter the row's sweep varies; null for a design and the quarter car";
         suspension_force_n: Option<f64>, "N", "what the spring, damper and stops put into the body's mount, positive in extension (the force [damage] counts; null: the paper's linear model without [damage])";
+    }
+}
+
+table! {
+    /// A row of `spectra.parquet`: one range bin of one counted force of one traced run
+    /// (docs/model.md §11.4).
+    SpectrumRow, SPECTRUM_COLUMNS {
+        stage: Stage, "", "matching stage";
+        point: i32, "", "sweep point number within the stage";
+        role: Role, "", "start, chosen or start+chosen: the traced points";
+        speed_kmh: f64, "km/h", "vehicle speed";
+        seed: i64, "", "road realisation seed";
+        load: Load, "", "empty or full";
+        signal: Signal, "", "the force counted: suspension_force (into the body's mount) or tire_force (the wheel's vertical load)";
+        range_low_kn: f64, "kN", "the bin's lower edge: cycles of a range in [range_low_kn, range_high_kn)";
+        range_high_kn: f64, "kN", "the bin's upper edge";
+        cycles: f64, "-", "rainflow cycles in the bin over the run after the warm-up, every step (a half cycle counts 0.5)";
+        cycles_per_km: f64, "1/km", "the bin's cycles per km driven";
+        exceedance_per_km: f64, "1/km", "cycles per km of a range at least range_low_kn: the cumulative exceedance diagram's ordinate";
     }
 }
 

@@ -10,10 +10,12 @@ use super::kernel::{
 use super::passes::{Acc, Block, run_block};
 use super::tape::Feed;
 use super::{
-    BLOCK, DamageCount, InitialState, L, LANES, MAX_ACCELERATION_M_S2, MAX_WORKSPACE_M, RunSpec,
-    RunStats,
+    BLOCK, DamageCount, ForceSpectrum, InitialState, L, LANES, MAX_ACCELERATION_M_S2,
+    MAX_WORKSPACE_M, RunSpec, RunStats,
 };
-use crate::damage::{PseudoDamage, REFERENCE_RANGE_N, Rainflow};
+use crate::damage::{
+    Both, PseudoDamage, REFERENCE_RANGE_N, Rainflow, SPECTRUM_BIN_N, Signal, Spectrum,
+};
 use crate::road::RoadStep;
 use crate::vehicle::{G, Vehicle};
 
@@ -51,6 +53,9 @@ pub(super) struct LaneDamage {
     count: DamageCount,
     /// Per counted force: its signal in [`CornerSignals`], its counters and their damage.
     forces: Vec<(usize, Vec<Rainflow>, Vec<PseudoDamage>)>,
+    /// Per counted force and lane: the range histogram, for the lanes that keep one (the
+    /// traced runs; see [`LaneDamage::keep_spectra`]).
+    spectra: Vec<Vec<Option<Spectrum>>>,
 }
 
 impl LaneDamage {
@@ -63,15 +68,66 @@ impl LaneDamage {
         .into_iter()
         .filter(|(on, _)| *on)
         .map(|(_, j)| (j, vec![Rainflow::new(); n_runs], vec![d; n_runs]))
-        .collect();
-        LaneDamage { count, forces }
+        .collect::<Vec<_>>();
+        let spectra = vec![vec![None; n_runs]; forces.len()];
+        LaneDamage {
+            count,
+            forces,
+            spectra,
+        }
+    }
+
+    /// Keeps the range histogram of the runs at `lanes` too (the others count their damage
+    /// only, at no extra cost).
+    pub(super) fn keep_spectra(&mut self, lanes: &[usize]) {
+        for per_lane in &mut self.spectra {
+            for &i in lanes {
+                per_lane[i] = Some(Spectrum::new(SPECTRUM_BIN_N));
+            }
+        }
+    }
+
+    /// Lane `i`'s spectra so far, with the residue of its counters as if the run ended here
+    /// (the run's own spectra when it has ended), over `km` counted.
+    pub(super) fn spectra_of(&self, i: usize, km: f64) -> Vec<ForceSpectrum> {
+        self.forces
+            .iter()
+            .zip(&self.spectra)
+            .filter_map(|((j, counters, _), spectra)| {
+                let mut spectrum = spectra[i].clone()?;
+                counters[i].clone().finish(&mut spectrum);
+                Some(ForceSpectrum {
+                    signal: if *j == SIG_SUSPENSION_FORCE {
+                        Signal::SuspensionForce
+                    } else {
+                        Signal::TireForce
+                    },
+                    spectrum,
+                    km,
+                })
+            })
+            .collect()
+    }
+
+    /// The distance counted over `steps` steps of `dt`, km.
+    pub(super) fn km(&self, steps: u64, dt: f64) -> f64 {
+        self.count.speed_m_s * steps as f64 * dt / 1000.0
     }
 
     /// Counts one block's forces, lane by lane (each lane's counter stays in cache).
     fn count(&mut self, sig2: &[CornerSignals]) {
-        for (j, counters, damage) in &mut self.forces {
-            for (i, (rf, d)) in counters.iter_mut().zip(damage.iter_mut()).enumerate() {
-                rf.push_all(sig2.iter().map(|step| step[*j * LANES + i]), d);
+        for ((j, counters, damage), spectra) in self.forces.iter_mut().zip(&mut self.spectra) {
+            for (i, ((rf, d), sp)) in counters
+                .iter_mut()
+                .zip(damage.iter_mut())
+                .zip(spectra.iter_mut())
+                .enumerate()
+            {
+                let samples = sig2.iter().map(|step| step[*j * LANES + i]);
+                match sp {
+                    Some(sp) => rf.push_all(samples, &mut Both(d, sp)),
+                    None => rf.push_all(samples, d),
+                }
             }
         }
     }
@@ -185,7 +241,7 @@ impl Batch {
             self.dt,
         );
         if let Some(d) = self.damage.as_mut() {
-            let km = d.count.speed_m_s * n as f64 * self.dt / 1000.0;
+            let km = d.km(n, self.dt);
             for (s, (sus, tire)) in st.iter_mut().zip(d.finish(km)) {
                 if !s.diverged {
                     (s.suspension_damage_per_km, s.tire_damage_per_km) = (sus, tire);

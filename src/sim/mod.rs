@@ -47,6 +47,16 @@ pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 /// One value per lane.
 type L = [f64; LANES];
 
+/// The range histogram of one counted force of one run (docs/model.md §11.4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceSpectrum {
+    pub signal: crate::damage::Signal,
+    /// In N.
+    pub spectrum: crate::damage::Spectrum,
+    /// The distance counted, km.
+    pub km: f64,
+}
+
 /// What [`Sim::count_damage`] counts: the rainflow cycles of the suspension and the tire
 /// force on every step after the warm-up, weighed as pseudo-damage `Σ n·(ΔF/1 kN)^m`
 /// (docs/model.md §11), per km of the counted distance at `speed_m_s`.

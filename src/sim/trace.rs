@@ -38,6 +38,9 @@ pub struct RunTrace {
     /// Corner kernel only (empty otherwise): the suspension force into the body's mount
     /// (spring, damper and stops; positive in extension), N.
     pub suspension_force_n: Vec<f64>,
+    /// With `[damage]`, in the run's last block only: the range histogram of each counted
+    /// force over the whole run after the warm-up, every step (not the decimated samples).
+    pub spectra: Vec<super::ForceSpectrum>,
 }
 
 impl RunTrace {
@@ -102,11 +105,13 @@ impl RunTrace {
         for (v, o) in self.signals().into_iter().zip(Self::signals_of(other)) {
             v.extend_from_slice(o);
         }
+        self.spectra.extend(other.spectra.iter().cloned());
     }
 
     /// Empties every signal, keeping the buffers.
     pub(super) fn clear(&mut self) {
         self.signals().into_iter().for_each(Vec::clear);
+        self.spectra.clear();
     }
 }
 
@@ -125,6 +130,9 @@ pub(super) fn traced(
     let decimate = decimate.max(1);
     let (mut batch, steps) = sim.batch(sim.runs);
     let (static_defl, dt) = (batch.static_defl, batch.dt);
+    if let Some(d) = batch.damage.as_mut() {
+        d.keep_spectra(lanes);
+    }
     // Steps handed to the sink at a time.
     let chunk = 64 * BLOCK as u64;
     let mut out = TraceBlock {
@@ -152,7 +160,16 @@ pub(super) fn traced(
                 }
             }
         }
-        if !out.t_s.is_empty() {
+        if batch.k >= steps
+            && let Some(d) = batch.damage.as_ref()
+        {
+            let km = d.km(steps - batch.warm, dt);
+            for (&i, run) in lanes.iter().zip(out.runs.iter_mut()) {
+                run.spectra = d.spectra_of(i, km);
+            }
+        }
+        // The last block carries the spectra even when decimation leaves it no sample.
+        if !out.t_s.is_empty() || out.runs.iter().any(|r| !r.spectra.is_empty()) {
             sink(&out)?;
         }
     }

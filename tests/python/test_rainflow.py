@@ -210,6 +210,46 @@ def test_streaming_damage_is_the_count_of_the_recorded_forces(tmp_path, m, extra
     assert checked == 2 * 2 * 2
 
 
+def test_spectra_are_the_binned_counts_of_the_recorded_forces(tmp_path):
+    """spectra.parquet's histogram of each traced run is the PyPI package's cycles of the
+    forces the run recorded at --decimate 1, binned by 0.25 kN, with its per-km and
+    exceedance columns; at the default decimation the spectra are the same (they count every
+    step, not the samples kept)."""
+    folder = damage_run(tmp_path, 5.0)
+    ts = pd.read_parquet(folder / "timeseries.parquet")
+    sp = pd.read_parquet(folder / "spectra.parquet")
+    assert set(sp.signal) == {"suspension_force", "tire_force"}
+    np.testing.assert_allclose(sp.range_high_kn - sp.range_low_kn, 0.25, rtol=1e-12)
+    checked = 0
+    for (speed, load), run in ts[ts.t_s > 1.0 + 0.5e-3].groupby(["speed_kmh", "load"], observed=True):
+        km = speed / 3.6 * (8.0 - 1.0) / 1000.0
+        for signal, column in [("suspension_force", "suspension_force_n"), ("tire_force", "tire_force_n")]:
+            got = sp[(sp.speed_kmh == speed) & (sp.load == load) & (sp.signal == signal)].sort_values("range_low_kn")
+            want = {}
+            for rng, count in rainflow.count_cycles(run[column].tolist()):
+                b = int(np.floor(rng / 250.0))
+                want[b] = want.get(b, 0.0) + count
+            bins = np.rint(got.range_low_kn.to_numpy() / 0.25).astype(int)
+            # Every bin up to the largest range, the empty ones with 0 cycles.
+            assert list(bins) == list(range(max(want) + 1)), (speed, load, signal)
+            assert got.cycles.tolist() == [want.get(b, 0.0) for b in bins], (speed, load, signal)
+            np.testing.assert_allclose(got.cycles_per_km, got.cycles / km, rtol=1e-12)
+            np.testing.assert_allclose(got.exceedance_per_km, got.cycles[::-1].cumsum()[::-1] / km, rtol=1e-12)
+            checked += 1
+    assert checked == 2 * 2 * 2
+    # The default run records fewer samples; the spectra stay the count of every step.
+    (tmp_path / "decimated").mkdir()
+    from conftest import run_scenario
+
+    other = run_scenario(tmp_path / "decimated", DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra=""))
+    # (The role: with every run traced only the start is marked before the analysis.)
+    pd.testing.assert_frame_equal(pd.read_parquet(other / "spectra.parquet").drop(columns="role"), sp.drop(columns="role"))
+    # Without time series, no spectra (nothing is recorded).
+    (tmp_path / "none").mkdir()
+    bare = run_scenario(tmp_path / "none", DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra=""), "--timeseries", "none")
+    assert not (bare / "spectra.parquet").exists()
+
+
 def test_damage_changes_no_other_value(tmp_path):
     """[damage] counts; it does not change a single bit of what the run computed without it."""
     (tmp_path / "a").mkdir()
