@@ -10,7 +10,8 @@ pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<St
         return Ok(text);
     }
     let (scenario, outcome) = crate::output::stored::read_folder(dir)?;
-    crate::report::render(&scenario, &outcome, format)
+    let spectra = crate::output::stored::spectra(dir)?;
+    crate::report::render_with(&scenario, &outcome, &spectra, format)
 }
 
 /// A two-axle recording's report: the one its run decided and rendered (`report.txt`,

@@ -278,14 +278,16 @@ pub fn row_of(
     }
 }
 
-/// The rows of `spectra.parquet` of one block's runs (those whose last block it is).
-fn push_spectra(t: &mut Writer<SpectrumRow>, g: &TraceGroup) {
+/// The rows of `spectra.parquet` of one block's runs (those whose last block it is; none
+/// for the other blocks).
+pub fn spectrum_rows(g: &TraceGroup) -> Vec<SpectrumRow> {
+    let mut rows = Vec::new();
     for (run, tr) in g.runs.iter().zip(&g.block.runs) {
         for f in &tr.spectra {
             let bin_kn = f.spectrum.bin / 1e3;
             let exceedance = f.spectrum.exceedance();
             for (i, (&cycles, &above)) in f.spectrum.counts.iter().zip(&exceedance).enumerate() {
-                t.push(SpectrumRow {
+                rows.push(SpectrumRow {
                     stage: run.stage,
                     point: run.point as i32,
                     role: run.role,
@@ -302,12 +304,15 @@ fn push_spectra(t: &mut Writer<SpectrumRow>, g: &TraceGroup) {
             }
         }
     }
+    rows
 }
 
 impl Sink for ParquetSink {
     fn trace(&mut self, g: &TraceGroup) -> anyhow::Result<()> {
         if let Some(t) = self.spectra.as_mut() {
-            push_spectra(t, g);
+            for row in spectrum_rows(g) {
+                t.push(row);
+            }
             if t.pending() >= TIMESERIES_BATCH_ROWS {
                 t.flush()?;
             }

@@ -67,6 +67,15 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
     })
 }
 
+/// The load spectra of a recording folder (`spectra.parquet`), none where it has none.
+pub fn spectra(dir: &Path) -> anyhow::Result<Vec<table::SpectrumRow>> {
+    let path = dir.join("spectra.parquet");
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    Ok(table::read(&path, table::SPECTRUM_COLUMNS)?.rows)
+}
+
 /// The cell a stored row describes (the statistics the tables keep; the rest 0).
 fn cell_of(r: &IndexRow) -> Cell {
     let v = r.indexes().map(|x| x.unwrap_or(f64::NAN));

@@ -27,7 +27,19 @@ pub enum Format {
 
 /// Renders the report of an outcome in one format.
 pub fn render(scenario: &Scenario, outcome: &Outcome, format: Format) -> anyhow::Result<String> {
-    let report = view::build(scenario, outcome);
+    render_with(scenario, outcome, &[], format)
+}
+
+/// [`render`] with the recorded runs' load spectra (`spectra.parquet`), which the page draws
+/// as exceedance diagrams.
+pub fn render_with(
+    scenario: &Scenario,
+    outcome: &Outcome,
+    spectra: &[crate::output::table::SpectrumRow],
+    format: Format,
+) -> anyhow::Result<String> {
+    let mut report = view::build(scenario, outcome);
+    report.spectra = view::spectra::of(outcome, spectra);
     Ok(match format {
         Format::Json => json::render(&report)?,
         Format::Table => text::render(&report),

@@ -502,3 +502,41 @@ def test_bad_speed_shares_are_refused_with_the_line(tmp_path, shares, expected):
     assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
     for e in expected:
         assert e in p.stderr, (e, p.stderr)
+
+
+def test_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
+    """sweeps.rrd's load spectra, as rerun-sdk reads them: for each counted force and load,
+    the chosen design's and the initial selection's cumulative exceedance, log10 of the
+    table's cycles per km at 10000·log10 of each bin's lower edge in kN; the page draws them
+    too."""
+    from test_rrd import chunks, rerun_cli
+
+    folder = run_scenario(tmp_path, MATCHING_DAMAGE.format(cap=""))
+    sp = pd.read_parquet(folder / "spectra.parquet")
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    first = ix[(ix.stage == "stiffness") & ix.start].point.iloc[0]
+    last = ix[(ix.stage == "ratio") & ix.chosen].point.iloc[0]
+    seed = sp.seed.min()
+    c = chunks(folder / "sweeps.rrd")
+    for signal in ["suspension_force", "tire_force"]:
+        for load in ["empty", "full"]:
+            path = f"/chosen/spectra/{signal}/{load}"
+            assert path in c, sorted(p for p in c if "spectra" in p)
+            rows = [rb for static, rb in c[path] if not static]
+            xs = [x for rb in rows for x in rb.column("range_log_kN_x10000").to_pylist()]
+            values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+            # Series: initial at each speed, then chosen at each speed.
+            curves = [("stiffness", first, v) for v in (30.0, 60.0)] + [("ratio", last, v) for v in (30.0, 60.0)]
+            for k, (stage, point, speed) in enumerate(curves):
+                t = sp[(sp.stage == stage) & (sp.point == point) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
+                t = t[(t.range_low_kn > 0) & (t.exceedance_per_km > 0)]
+                want = {round(1e4 * np.log10(r)): np.log10(e) for r, e in zip(t.range_low_kn, t.exceedance_per_km)}
+                got = {x: row[k] for x, row in zip(xs, values) if row[k] is not None and not np.isnan(row[k])}
+                assert got.keys() == want.keys(), (path, k)
+                for x in want:
+                    assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
+    p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    html = folder / "report.html"
+    subprocess.run([suspviz(), "report", str(folder), "--format", "html", "-o", str(html)], check=True)
+    assert 'data-figure="exceedance"' in html.read_text()

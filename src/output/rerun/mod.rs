@@ -27,6 +27,9 @@
 //! - `/<stage>/about`: the line above the stage's plots.
 //! - `/chosen/transmissibility/{body_acceleration,deflection,tire_load}` on `frequency_mHz`,
 //!   `/chosen/summary`.
+//! - With `[damage]` and time series, `/chosen/spectra/<signal>/<empty|full>` on
+//!   `range_log_kN_x10000`: each counted force's cumulative exceedance (log10 of cycles per
+//!   km) of the initial selection and the chosen design, in a `Load spectra` tab.
 //! - Properties `scenario` (name, description, toml, seeds), `suspviz` (version) and `design`
 //!   (stiffness and damping in N/mm and N·s/mm, ratio, each stage's choice and range); on a
 //!   profile road `road` (file, sha256, format, lateral_m, contact_length_m, length_m, class,
@@ -68,6 +71,7 @@ mod modes;
 mod plot;
 mod replay;
 mod road;
+mod spectra;
 mod style;
 mod sweeps;
 mod timeseries;
@@ -265,6 +269,8 @@ pub struct RerunSink<'s> {
     scenario: &'s Scenario,
     sweeps: Sweeps,
     ts: Option<TsThread>,
+    /// With `[damage]`: the recorded runs' load spectra, for the `Load spectra` tab.
+    spectra: Vec<crate::output::table::SpectrumRow>,
 }
 
 impl<'s> RerunSink<'s> {
@@ -314,12 +320,15 @@ impl<'s> RerunSink<'s> {
             scenario,
             sweeps,
             ts,
+            spectra: Vec::new(),
         })
     }
 }
 
 impl Sink for RerunSink<'_> {
     fn trace(&mut self, group: &TraceGroup) -> anyhow::Result<()> {
+        self.spectra
+            .extend(crate::output::parquet::spectrum_rows(group));
         match self.ts.as_mut() {
             Some(ts) => ts.trace(group),
             None => Ok(()),
@@ -335,6 +344,7 @@ impl Sink for RerunSink<'_> {
 
     fn finish(&mut self, outcome: &Outcome) -> anyhow::Result<()> {
         self.sweeps.write_design(self.scenario, outcome)?;
+        self.sweeps.write_spectra(outcome, &self.spectra)?;
         self.sweeps.blueprint()?;
         send_design_property(&self.sweeps.rec, outcome)?;
         self.sweeps

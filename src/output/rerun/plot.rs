@@ -70,6 +70,17 @@ impl Axis {
         }
     }
 
+    /// A load spectrum's axis: the range on a log scale, `10000·log10(ΔF / kN)` (0 is 1 kN,
+    /// 10000 is 10 kN).
+    pub(super) fn log_range() -> Axis {
+        Axis {
+            timeline: "range_log_kN_x10000",
+            factor: 1.0,
+            unit: "10000·log10(ΔF/kN)",
+            quantity: "range",
+        }
+    }
+
     pub(super) fn x(&self, value: f64) -> i64 {
         (value * self.factor).round() as i64
     }

@@ -35,6 +35,7 @@ pub(super) struct Sweeps {
     tabs: Vec<StageTab>,
     map_tab: Option<Node>,
     design_tab: Option<Node>,
+    spectra_tab: Option<Node>,
 }
 
 impl Sweeps {
@@ -53,6 +54,7 @@ impl Sweeps {
             tabs: vec![],
             map_tab: None,
             design_tab: None,
+            spectra_tab: None,
         })
     }
 
@@ -103,6 +105,16 @@ impl Sweeps {
         Ok(())
     }
 
+    /// With recorded spectra: the load spectra tab, after the chosen design's.
+    pub(super) fn write_spectra(
+        &mut self,
+        outcome: &Outcome,
+        rows: &[crate::output::table::SpectrumRow],
+    ) -> anyhow::Result<()> {
+        self.spectra_tab = super::spectra::write(&self.rec, outcome, rows)?;
+        Ok(())
+    }
+
     /// The layout: one tab per stage, then the chosen design.
     pub(super) fn blueprint(&mut self) -> anyhow::Result<()> {
         let mut tabs: Vec<Node> = self.tabs.drain(..).map(StageTab::layout).collect();
@@ -110,6 +122,7 @@ impl Sweeps {
         if let Some(d) = self.design_tab.take() {
             tabs.push(d);
         }
+        tabs.extend(self.spectra_tab.take());
         let root = Node::tabs("sweeps-root".into(), "suspviz sweeps", tabs, 0);
         send_blueprint(
             &self.rec,

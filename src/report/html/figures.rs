@@ -14,6 +14,7 @@ use super::{num, unit_suffix, x_label};
 use crate::look::{TRANSMISSIBILITY_MAX_HZ, TRANSMISSIBILITY_MIN_HZ, scale_color, seed_bands};
 use crate::method::indexes::INDEX_INFO;
 use crate::method::outcome::{Segment, Spread, cell_edges};
+use crate::report::view::spectra::SpectraReport;
 use crate::report::view::{
     CellIndexes, Freq, MapReport, Report, StageReport, TransmissibilityReport, Which,
 };
@@ -387,6 +388,85 @@ fn design_color(which: Which) -> RGBColor {
     }
 }
 
+/// `spectra.parquet`: each counted force's cumulative exceedance (range against cycles per km
+/// of at least that range, log axes), the initial selection (grey, dashed) and the chosen
+/// design (in the speed's colour), per load, at each recorded speed of one seed.
+pub(super) fn exceedance_figure(r: &Report, sp: &SpectraReport) -> anyhow::Result<String> {
+    let rows = sp.panels.len().div_ceil(2) + 1;
+    svg_doc(
+        FIG_W,
+        rows as u32 * PANEL_H,
+        "Cumulative exceedance of the counted forces' rainflow ranges",
+        |root| {
+            let cells = root.split_evenly((rows, 2));
+            for (k, panel) in sp.panels.iter().enumerate() {
+                // The initial selection on top, dashed, so that both show where they agree.
+                let curves: Vec<Curve> = panel
+                    .curves
+                    .iter()
+                    .filter(|c| c.which == Which::Chosen)
+                    .chain(panel.curves.iter().filter(|c| c.which == Which::Initial))
+                    .map(|c| {
+                        let si = r.speeds_kmh.iter().position(|&v| v == c.speed_kmh);
+                        Curve {
+                            points: c.points.clone(),
+                            color: match c.which {
+                                Which::Initial => INITIAL_COLOR,
+                                Which::Chosen => speed_color(si.unwrap_or(0)),
+                            },
+                            dashed: c.which == Which::Initial,
+                            marker: None,
+                            size: 0,
+                        }
+                    })
+                    .collect();
+                let (x_lo, x_hi) =
+                    log_span(curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)));
+                let title = format!(
+                    "{}, {}",
+                    panel.signal.as_str().replace('_', " "),
+                    panel.load.as_str()
+                );
+                log_panel(
+                    &cells[k],
+                    &title,
+                    (x_lo, x_hi, "cycles per km of at least the range [1/km]"),
+                    "range ΔF [kN]",
+                    &curves,
+                )?;
+            }
+            let mut entries: Vec<(Swatch, String)> = sp
+                .speeds_kmh
+                .iter()
+                .map(|&v| {
+                    let si = r.speeds_kmh.iter().position(|&s| s == v).unwrap_or(0);
+                    (
+                        Swatch::Line {
+                            color: speed_color(si),
+                            dashed: false,
+                        },
+                        format!("chosen design, {v} km/h"),
+                    )
+                })
+                .collect();
+            if sp
+                .panels
+                .iter()
+                .any(|p| p.curves.iter().any(|c| c.which == Which::Initial))
+            {
+                entries.push((
+                    Swatch::Line {
+                        color: INITIAL_COLOR,
+                        dashed: true,
+                    },
+                    "initial selection (each speed)".to_string(),
+                ));
+            }
+            legend(&cells[2 * (rows - 1)], Some("Legend"), &entries, 1, 40, 40)
+        },
+    )
+}
+
 /// One value of a transmissibility.
 type Quantity = fn(&Transmissibility) -> f64;
 
@@ -435,7 +515,12 @@ pub(super) fn transmissibility_figure(t: &TransmissibilityReport) -> anyhow::Res
                         });
                     }
                 }
-                log_panel(&cells[qi], title, y_label, &curves)?;
+                let x = (
+                    TRANSMISSIBILITY_MIN_HZ,
+                    TRANSMISSIBILITY_MAX_HZ,
+                    "frequency [Hz]",
+                );
+                log_panel(&cells[qi], title, x, y_label, &curves)?;
             }
             let mut entries = vec![];
             for d in &t.designs {
@@ -454,20 +539,29 @@ pub(super) fn transmissibility_figure(t: &TransmissibilityReport) -> anyhow::Res
     )
 }
 
-/// A panel of curves over the transmissibility's frequencies, both axes logarithmic.
-fn log_panel(area: &Area, title: &str, y_label: &str, curves: &[Curve]) -> anyhow::Result<()> {
-    let ys = curves
-        .iter()
-        .flat_map(|c| c.points.iter().map(|p| p.1))
-        .filter(|v| v.is_finite() && *v > 0.0);
-    let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    let (lo, hi) = if lo.is_finite() && hi > lo {
+/// The span of positive finite `values`, widened by 1.5 each way for a log axis.
+fn log_span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() && hi > lo {
         (lo / 1.5, hi * 1.5)
     } else {
         (1e-3, 1.0)
-    };
+    }
+}
+
+/// A panel of curves, both axes logarithmic: `x` is the axis's span and description.
+fn log_panel(
+    area: &Area,
+    title: &str,
+    (x_lo, x_hi, x_desc): (f64, f64, &str),
+    y_label: &str,
+    curves: &[Curve],
+) -> anyhow::Result<()> {
+    let (lo, hi) = log_span(curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, CAPTION))
         .margin_top(6)
@@ -477,14 +571,14 @@ fn log_panel(area: &Area, title: &str, y_label: &str, curves: &[Curve]) -> anyho
         .x_label_area_size(46)
         .y_label_area_size(66)
         .build_cartesian_2d(
-            log_axis(TRANSMISSIBILITY_MIN_HZ, TRANSMISSIBILITY_MAX_HZ, true),
+            log_axis(x_lo, x_hi, x_hi / x_lo < 1e3),
             log_axis(lo, hi, hi / lo < 1e3),
         )
         .map_err(plot_err)?;
     let label = |v: &f64| log_tick(*v);
     chart
         .configure_mesh()
-        .x_desc("frequency [Hz]")
+        .x_desc(x_desc)
         .y_desc(y_label)
         .light_line_style(RGBColor(244, 244, 244))
         .bold_line_style(GRID_COLOR)

@@ -470,6 +470,18 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
         &svg,
         "Transmissibility of the linearised corner from road displacement, empty and full load (log axes); the damping used is the mean of tension and compression.",
     );
+    if let Some(sp) = &r.spectra {
+        let svg = figures::exceedance_figure(r, sp)?;
+        figure(
+            o,
+            "exceedance",
+            &svg,
+            &format!(
+                "Load spectra of the recorded runs (spectra.parquet, seed {}): for each rainflow-counted force and load, the cycles per km whose range is at least ΔF, against ΔF (log axes), counted on every step after the warm-up; grey dashed: the initial selection.",
+                sp.seed
+            ),
+        );
+    }
     let _ = writeln!(o, "</section>");
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod corner;
 pub mod figures;
 pub mod map;
 pub mod road;
+pub mod spectra;
 
 pub use cell::ChosenCell;
 pub use corner::{CornerReport, VehicleReport};
@@ -154,6 +155,10 @@ pub struct Report {
     /// The cap on Index3, when set.
     #[serde(skip)]
     pub tire_load_cap: Option<f64>,
+    /// The recorded runs' load spectra, when the folder has them (the page's exceedance
+    /// diagrams).
+    #[serde(skip)]
+    pub spectra: Option<spectra::SpectraReport>,
     /// Per index (Index1–7): the bound a limit sets on it, in table units, as drawn.
     #[serde(skip)]
     pub index_bounds: [Option<f64>; 7],
@@ -298,6 +303,7 @@ pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
         from_initial,
         vehicle: VehicleReport::of(&scenario.vehicle),
         tire_load_cap: scenario.tire_load_cap,
+        spectra: None,
         index_bounds: figures::index_bounds(scenario),
         transmissibility: figures::transmissibility(
             scenario,
