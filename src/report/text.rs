@@ -471,15 +471,25 @@ fn map_section(o: &mut String, m: &MapReport, layout: &dyn Layout) {
         };
         layout.intervals_row(o, c.x, &iv, &ed.join("; "));
     }
+    let damage = m.points.iter().all(|p| p.relative_damage.is_some());
     let _ = writeln!(
         o,
-        "\nPareto front, ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3), feasible points ({}):",
+        "\nPareto front, ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3){}, feasible points ({}):",
+        if damage {
+            " and the relative damage (worst ratio to the initial selection's)"
+        } else {
+            ""
+        },
         m.pareto_front.len()
     );
     for p in &m.pareto_front {
+        let d = p
+            .relative_damage
+            .filter(|_| damage)
+            .map_or(String::new(), |d| format!(", damage × {d:.3}"));
         let _ = writeln!(
             o,
-            "  comfort {:.4}, road holding {:.4} at {} {:.4}, {} {:.4}",
+            "  comfort {:.4}, road holding {:.4}{d} at {} {:.4}, {} {:.4}",
             p.ride_comfort, p.road_holding, m.x, p.x, m.y, p.y
         );
     }

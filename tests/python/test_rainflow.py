@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import run_scenario, suspviz
+from conftest import report_json, run_scenario, suspviz
 
 
 def count(path: Path, column: str, *extra: str) -> dict:
@@ -540,3 +540,50 @@ def test_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
     html = folder / "report.html"
     subprocess.run([suspviz(), "report", str(folder), "--format", "html", "-o", str(html)], check=True)
     assert 'data-figure="exceedance"' in html.read_text()
+
+
+MAP_DAMAGE = """
+[map]
+x = "stiffness"
+y = "damping"
+x_coefficients = { from = 0.6, to = 1.4, step = 0.2 }
+y_coefficients = { from = 0.6, to = 1.4, step = 0.2 }
+"""
+
+
+def test_damage_is_a_map_layer_and_a_pareto_axis(tmp_path):
+    """On a map with [damage], each point's relative damage (its worst ratio to the initial
+    selection's) is the worst of its rows in indexes.parquet, its cap bounds the map's
+    feasibility, the Pareto front is non-dominated in comfort, road holding and damage, and
+    sweeps.rrd and the page draw the layer."""
+    from test_rrd import chunks
+
+    text = MATCHING_DAMAGE.format(cap="relative_damage = 1.1") + MAP_DAMAGE
+    folder = run_scenario(tmp_path, text)
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    m = ix[ix.stage == "map"]
+    worst = m.assign(w=m[list(RATIOS)].max(axis=1)).groupby("point").w.max()
+    assert not (m.feasible & (m[list(RATIOS)].max(axis=1) >= 1.1)).any()
+    rep = report_json(folder)
+    front = rep["map"]["pareto_front"]
+    assert front, "a feasible map has a front"
+    by_xy = m.groupby("point").first()
+    for p in front:
+        point = by_xy[(by_xy.stiffness_n_per_mm == p["stiffness_n_per_mm"]) & (by_xy.tension_damping_ns_per_mm == p["tension_damping_ns_per_mm"])].index.item()
+        assert p["relative_damage"] == worst[point]
+        assert p["feasible"]
+    key = lambda p: (p["ride_comfort"], p["road_holding"], p["relative_damage"])
+    for a in front:
+        for b in front:
+            ka, kb = key(a), key(b)
+            assert not (all(x <= y for x, y in zip(kb, ka)) and kb != ka), (a, b)
+    c = chunks(folder / "sweeps.rrd")
+    assert any(p.startswith("/map/relative_damage") for p in c), sorted(p for p in c if p.startswith("/map"))[:20]
+    html = folder / "report.html"
+    subprocess.run([suspviz(), "report", str(folder), "--format", "html", "-o", str(html)], check=True)
+    assert "Damage over the initial selection" in html.read_text()
+    # Without [damage] the map's JSON has no damage key (the reports of other scenarios keep
+    # their bytes).
+    (tmp_path / "plain").mkdir()
+    plain = run_scenario(tmp_path / "plain", MATCHING_DAMAGE.format(cap="").replace("[damage]\nexponent = 5.0\n", "") + MAP_DAMAGE)
+    assert all("relative_damage" not in p for p in report_json(plain)["map"]["pareto_front"])

@@ -130,26 +130,26 @@ pub(crate) fn outline_on(xs: &[f64], ys: &[f64], feasible: &[bool]) -> Vec<Segme
     s
 }
 
-/// The feasible points no other feasible point beats in both parts of `key` (comfort, road
-/// holding), by ascending comfort.
-pub(crate) fn pareto<P>(
+/// The feasible points no other feasible point beats in every part of `key` (comfort, road
+/// holding, and with `[damage]` the relative damage), by ascending first part.
+pub(crate) fn pareto<P, const N: usize>(
     pts: &[P],
     feasible: impl Fn(&P) -> bool,
-    key: impl Fn(&P) -> (f64, f64),
+    key: impl Fn(&P) -> [f64; N],
 ) -> Vec<usize> {
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| feasible(&pts[i])).collect();
     let mut pareto: Vec<usize> = feasible
         .iter()
         .copied()
         .filter(|&i| {
-            let (a, b) = key(&pts[i]);
+            let a = key(&pts[i]);
             !feasible.iter().any(|&k| {
-                let (c, d) = key(&pts[k]);
-                c <= a && d <= b && (c < a || d < b)
+                let b = key(&pts[k]);
+                b.iter().zip(&a).all(|(b, a)| b <= a) && b.iter().zip(&a).any(|(b, a)| b < a)
             })
         })
         .collect();
-    pareto.sort_by(|&a, &b| key(&pts[a]).0.total_cmp(&key(&pts[b]).0).then(a.cmp(&b)));
+    pareto.sort_by(|&a, &b| key(&pts[a])[0].total_cmp(&key(&pts[b])[0]).then(a.cmp(&b)));
     pareto
 }
 
@@ -197,7 +197,23 @@ pub fn analyse_map(
         })
         .collect();
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].feasible).collect();
-    let pareto = pareto(&pts, |p| p.feasible, |p| (p.comfort(), p.road_holding()));
+    // With [damage] the front has a third axis: a point that loads the parts less is not
+    // beaten by one that only rides better.
+    let pareto = if pts.iter().all(|p| p.relative_damage().is_some()) {
+        pareto(
+            &pts,
+            |p| p.feasible,
+            |p| {
+                [
+                    p.comfort(),
+                    p.road_holding(),
+                    p.relative_damage().unwrap_or(f64::INFINITY),
+                ]
+            },
+        )
+    } else {
+        pareto(&pts, |p| p.feasible, |p| [p.comfort(), p.road_holding()])
+    };
     let sequential = previous
         .last()
         .filter(|_| matches!(scenario.plan, crate::scenario::Plan::Matching { .. }))

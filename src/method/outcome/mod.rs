@@ -205,6 +205,17 @@ impl Point {
     pub fn road_holding(&self) -> f64 {
         self.normalised[2]
     }
+
+    /// With `[damage]`: the worst damage ratio to the initial selection's over the point's
+    /// cells, loads and counted forces (what `limits.relative_damage` caps; a map's third
+    /// Pareto axis); `None` where no cell has one.
+    pub fn relative_damage(&self) -> Option<f64> {
+        self.cells
+            .iter()
+            .flat_map(|c| c.relative_damage.iter().flatten())
+            .copied()
+            .reduce(f64::max)
+    }
 }
 
 /// A feasible interval of the swept value with the limit that binds at each edge

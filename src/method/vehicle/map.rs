@@ -173,7 +173,7 @@ pub fn analysed(
         pareto: pareto(
             &st.points,
             |p| p.feasible,
-            |p: &VehiclePoint| (p.comfort(), p.road_holding()),
+            |p: &VehiclePoint| [p.comfort(), p.road_holding()],
         ),
         contours,
         outline: outline_on(&x_values, &y_values, &feasible),

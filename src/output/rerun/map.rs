@@ -1,8 +1,8 @@
 //! `sweeps.rrd`, tab `Map` (docs/model.md §9): one heatmap per index over the two mapped
 //! parameters, the objective and the seeds' share, each with the limits' contours (where a
 //! margin crosses zero), the feasible region's outline (infeasible cells dimmed), the stages'
-//! path and choice, and the map's best point; and the Pareto front of ride comfort against
-//! road holding.
+//! path and choice, and the map's best point (with `[damage]` also the relative damage); and
+//! the Pareto front of ride comfort against road holding.
 //!
 //! A 2D view has no axes, so each panel draws its own: the canvas is the grid itself (cell
 //! `(i, j)` is the unit square at column `i`, row `ny − 1 − j`, so y grows upwards), with tick
@@ -25,12 +25,13 @@ const OUTLINE_COLOR: Rgba = [255, 255, 255, 255];
 const BEST_COLOR: Rgba = [255, 60, 200, 255];
 const TEXT_COLOR: Rgba = [220, 220, 220, 255];
 /// Colours of the limits' contours, in [`Limit::ALL`] order.
-const CONTOUR_COLORS: [Rgba; 5] = [
+const CONTOUR_COLORS: [Rgba; 6] = [
     LIMIT_COLOR,
     [255, 160, 40, 255],
     [80, 200, 255, 255],
     [255, 110, 180, 255],
     [200, 200, 80, 255],
+    [150, 120, 255, 255],
 ];
 /// The side of the Pareto plot's square, in its 2D view's units.
 const PARETO_SIDE: f32 = 40.0;
@@ -177,6 +178,18 @@ fn panels(st: &StageResult) -> Vec<Panel> {
         title: "Share of seeds meeting every limit (worst speed)".into(),
         values: st.points.iter().map(|p| p.share).collect(),
     });
+    // With [damage]: the layer the relative damage cap bounds (docs/model.md §11.3).
+    if st.points.iter().all(|p| p.relative_damage().is_some()) {
+        panels.push(Panel {
+            key: "relative_damage".into(),
+            title: "Pseudo-damage over the initial selection's (worst over speeds, seeds, loads, forces)".into(),
+            values: st
+                .points
+                .iter()
+                .map(|p| p.relative_damage().unwrap_or(f64::NAN))
+                .collect(),
+        });
+    }
     panels
 }
 

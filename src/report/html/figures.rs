@@ -16,7 +16,7 @@ use crate::method::indexes::INDEX_INFO;
 use crate::method::outcome::{Segment, Spread, cell_edges};
 use crate::report::view::spectra::SpectraReport;
 use crate::report::view::{
-    CellIndexes, Freq, MapReport, Report, StageReport, TransmissibilityReport, Which,
+    CellIndexes, Freq, MapPoint, MapReport, Report, StageReport, TransmissibilityReport, Which,
 };
 use crate::vehicle::{Load, Transmissibility};
 
@@ -611,31 +611,86 @@ pub(super) fn map_figure(mr: &MapReport) -> anyhow::Result<String> {
     } else {
         (0.0, 1.0)
     };
+    let damage = mr.points.iter().all(|p| p.relative_damage.is_some());
+    let rows = if damage { 2 } else { 1 };
     svg_doc(
         FIG_W,
-        460,
+        460 * rows,
         "The objective over the map and the Pareto front",
         |root| {
-            let (left, right) = root.split_horizontally(560);
+            let rows = root.split_evenly((rows as usize, 1));
+            let (left, right) = rows[0].split_horizontally(560);
             let (heat, bar) = left.split_horizontally(500);
-            objective_panel(&heat, mr, objective)?;
+            heat_panel(
+                &heat,
+                mr,
+                "Objective over the map",
+                |p| p.objective,
+                objective,
+            )?;
             colour_bar(&bar, objective)?;
-            pareto_panel(&right, mr)
+            pareto_panel(
+                &right,
+                mr,
+                |p| p.road_holding,
+                "road holding (norm. Index3)",
+            )?;
+            if damage {
+                let span = span_of(mr.points.iter().filter_map(|p| p.relative_damage));
+                let (left, right) = rows[1].split_horizontally(560);
+                let (heat, bar) = left.split_horizontally(500);
+                heat_panel(
+                    &heat,
+                    mr,
+                    "Damage over the initial selection's (worst)",
+                    |p| p.relative_damage.unwrap_or(f64::NAN),
+                    span,
+                )?;
+                colour_bar(&bar, span)?;
+                pareto_panel(
+                    &right,
+                    mr,
+                    |p| p.relative_damage.unwrap_or(f64::NAN),
+                    "damage / initial selection's (worst) [–]",
+                )?;
+            }
+            Ok(())
         },
     )
+}
+
+/// The span of finite `values`, (0, 1) when they hold none or one value.
+fn span_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
 }
 
 fn axis_title(name: &str, unit: &str) -> String {
     format!("{name} [{}]", if unit == "-" { "–" } else { unit })
 }
 
-/// The objective over the map, scaled from `lo` to `hi`: infeasible points pale, the feasible
-/// region outlined, the limits' contours, the stages' path and the map's best point.
-fn objective_panel(area: &Area, mr: &MapReport, (lo, hi): (f64, f64)) -> anyhow::Result<()> {
+/// `value` over the map (the objective, the relative damage), scaled from `lo` to `hi`:
+/// infeasible points pale, the feasible region outlined, the limits' contours, the stages'
+/// path and the map's best point.
+fn heat_panel(
+    area: &Area,
+    mr: &MapReport,
+    title: &str,
+    value: impl Fn(&MapPoint) -> f64,
+    (lo, hi): (f64, f64),
+) -> anyhow::Result<()> {
     let (nx, ny) = (mr.x_values.len(), mr.y_values.len());
     let (ex, ey) = (cell_edges(&mr.x_values), cell_edges(&mr.y_values));
     let mut chart = ChartBuilder::on(area)
-        .caption("Objective over the map", (FONT, CAPTION))
+        .caption(title, (FONT, CAPTION))
         .margin(8)
         .x_label_area_size(46)
         .y_label_area_size(60)
@@ -655,7 +710,12 @@ fn objective_panel(area: &Area, mr: &MapReport, (lo, hi): (f64, f64)) -> anyhow:
                 .flat_map(|i| (0..ny).map(move |j| (i, j)))
                 .map(|(i, j)| {
                     let p = mr.point(i, j);
-                    let c = scale_color((p.objective - lo) / (hi - lo));
+                    let v = value(p);
+                    let c = if v.is_finite() {
+                        scale_color((v - lo) / (hi - lo))
+                    } else {
+                        [200, 200, 200]
+                    };
                     // Infeasible: pale (mixed towards white).
                     let pale = |v: u8| {
                         if p.feasible {
@@ -759,18 +819,30 @@ fn colour_bar(area: &Area, (lo, hi): (f64, f64)) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Ride comfort against road holding of the feasible points, the Pareto front drawn over them.
-fn pareto_panel(area: &Area, mr: &MapReport) -> anyhow::Result<()> {
+/// Ride comfort against `y` (road holding, the relative damage) of the feasible points, the
+/// Pareto front drawn over them.
+fn pareto_panel(
+    area: &Area,
+    mr: &MapReport,
+    y: impl Fn(&MapPoint) -> f64,
+    y_desc: &str,
+) -> anyhow::Result<()> {
     let feasible: Vec<(f64, f64)> = mr
         .points
         .iter()
         .filter(|p| p.feasible)
-        .map(|p| (p.ride_comfort, p.road_holding))
+        .map(|p| (p.ride_comfort, y(p)))
         .collect();
     let (cx0, cx1) = span(feasible.iter().map(|p| p.0));
     let (cy0, cy1) = span(feasible.iter().map(|p| p.1));
     let mut pc = ChartBuilder::on(area)
-        .caption("Ride comfort vs road holding", (FONT, CAPTION))
+        .caption(
+            format!(
+                "Ride comfort vs {}",
+                y_desc.split(" (").next().unwrap_or(y_desc)
+            ),
+            (FONT, CAPTION),
+        )
         .margin(8)
         .x_label_area_size(46)
         .y_label_area_size(60)
@@ -779,7 +851,7 @@ fn pareto_panel(area: &Area, mr: &MapReport) -> anyhow::Result<()> {
     mesh(
         &mut pc,
         "ride comfort (norm. Index1, 2)",
-        "road holding (norm. Index3)",
+        y_desc,
         (cx0, cx1),
         (cy0, cy1),
         true,
@@ -793,10 +865,13 @@ fn pareto_panel(area: &Area, mr: &MapReport) -> anyhow::Result<()> {
     let front: Vec<(f64, f64)> = mr
         .pareto_front
         .iter()
-        .map(|p| (p.ride_comfort, p.road_holding))
+        .map(|p| (p.ride_comfort, y(p)))
         .collect();
-    pc.draw_series(LineSeries::new(front.clone(), shape(FRONT_COLOR, 2)))
-        .map_err(plot_err)?;
+    // A front of three objectives is no line in two of them: its points only.
+    if !mr.points.iter().all(|p| p.relative_damage.is_some()) {
+        pc.draw_series(LineSeries::new(front.clone(), shape(FRONT_COLOR, 2)))
+            .map_err(plot_err)?;
+    }
     pc.draw_series(
         front
             .iter()

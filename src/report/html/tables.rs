@@ -213,19 +213,29 @@ pub(super) fn intervals_table(o: &mut String, mr: &MapReport) {
 
 /// The map's Pareto front.
 pub(super) fn pareto_table(o: &mut String, mr: &MapReport) {
+    let damage = mr.points.iter().all(|p| p.relative_damage.is_some());
     let _ = writeln!(
         o,
-        "<h3>Pareto front ({} of the feasible points)</h3>\n<table class=\"chosen\">\n<tr><th>{} [{}]</th><th>{} [{}]</th><th>ride comfort</th><th>road holding</th><th>objective</th></tr>",
+        "<h3>Pareto front ({} of the feasible points)</h3>\n<table class=\"chosen\">\n<tr><th>{} [{}]</th><th>{} [{}]</th><th>ride comfort</th><th>road holding</th>{}<th>objective</th></tr>",
         mr.pareto_front.len(),
         mr.x,
         unit_label(mr.x_unit),
         mr.y,
-        unit_label(mr.y_unit)
+        unit_label(mr.y_unit),
+        if damage {
+            "<th>damage × initial</th>"
+        } else {
+            ""
+        }
     );
     for p in &mr.pareto_front {
+        let d = match p.relative_damage.filter(|_| damage) {
+            Some(d) => format!("<td class=\"n\">{d:.3}</td>"),
+            None => String::new(),
+        };
         let _ = writeln!(
             o,
-            "<tr><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td></tr>",
+            "<tr><td class=\"n\">{}</td><td class=\"n\">{}</td><td class=\"n\">{:.4}</td><td class=\"n\">{:.4}</td>{d}<td class=\"n\">{:.4}</td></tr>",
             num(p.x, 4),
             num(p.y, 4),
             p.ride_comfort,

@@ -25,6 +25,10 @@ pub struct MapPoint {
     pub ride_comfort: f64,
     /// Normalised Index3.
     pub road_holding: f64,
+    /// With `[damage]`: the worst damage ratio to the initial selection's (the third Pareto
+    /// axis).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_damage: Option<f64>,
 }
 
 /// One x of a map: its feasible y intervals and the limit at each edge (null: grid end).
@@ -85,7 +89,8 @@ pub struct MapReport {
     pub least_violating: Option<MapPoint>,
     pub binding_limit: Option<Limit>,
     pub sequential: Option<SequentialReport>,
-    /// Ride comfort against road holding among the feasible points, by ascending comfort.
+    /// Ride comfort against road holding (and with `[damage]` the relative damage) among the
+    /// feasible points, by ascending comfort.
     pub pareto_front: Vec<MapPoint>,
     /// Every point, x-major: point `i · y_values.len() + j` is at x `i`, y `j`.
     #[serde(skip)]
@@ -120,6 +125,7 @@ fn map_point(st: &StageResult, p: &Point) -> MapPoint {
         objective: p.objective,
         ride_comfort: p.comfort(),
         road_holding: p.road_holding(),
+        relative_damage: p.relative_damage(),
     }
 }
 
