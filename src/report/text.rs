@@ -150,6 +150,23 @@ fn stage(o: &mut String, r: &Report, s: &StageReport, layout: &dyn Layout) {
     );
     let grid: Vec<String> = s.grid.iter().map(|g| format!("{g:.4}")).collect();
     let _ = writeln!(o, "grid ({} points): {}", s.grid.len(), grid.join(", "));
+    if !s.relative_damage.is_empty() {
+        let d: Vec<String> = s
+            .relative_damage
+            .iter()
+            .map(|d| d.map_or("–".into(), |d| format!("{d:.3}")))
+            .collect();
+        let cap = r
+            .damage
+            .as_ref()
+            .and_then(|d| d.relative_damage_cap)
+            .map_or(String::new(), |c| format!(" (limit < {c})"));
+        let _ = writeln!(
+            o,
+            "damage over the initial selection's per point (worst over speeds, seeds, loads, forces): {}{cap}",
+            d.join(", ")
+        );
+    }
     if s.feasible_ranges.is_empty() {
         let _ = writeln!(
             o,

@@ -108,8 +108,9 @@ def test_report_json_equals_the_tables(which, request):
 def test_timeseries_table(two_seeds):
     df = pd.read_parquet(two_seeds / "timeseries.parquet")
     check_columns(df, TS_COLS)
-    # The corner's force columns (docs/model.md §8) are null on the paper's model, never elsewhere.
-    corner = ["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n"]
+    # The corner's force columns (docs/model.md §8) are null on the paper's model, never
+    # elsewhere; so is the suspension force without [damage] (docs/model.md §11.2).
+    corner = ["bump_stop_force_n", "rebound_stop_force_n", "tire_force_n", "suspension_force_n"]
     assert df[corner].isna().all().all()
     assert df["axle"].isna().all()  # the quarter car's one corner
     # The two-axle vehicle's columns are null on the quarter car.

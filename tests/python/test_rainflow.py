@@ -144,8 +144,9 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
 
 
-DAMAGE_SCENARIO = """
-name = "damage_design"
+# The paper's truck corner (docs/model.md §6, with an assumed tire) and its travel limit: the
+# head of every scenario here.
+CORNER = """
 [vehicle]
 sprung_mass_empty_kg = 1500.0
 sprung_mass_full_kg = 4200.0
@@ -154,7 +155,11 @@ tire_stiffness_n_per_mm = 1800.0
 tire_damping_ns_per_mm = 2.0
 [limits]
 travel_mm = 150.0
-[road]
+"""
+
+DAMAGE_SCENARIO = """
+name = "damage_design"
+""" + CORNER + """[road]
 kind = "random"
 grade = "C"
 duration_s = 8.0
@@ -317,15 +322,7 @@ def test_damage_on_two_axles_is_refused_by_name(tmp_path):
 
 MATCHING_DAMAGE = """
 name = "damage_matching"
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-[limits]
-travel_mm = 150.0
-{cap}
+""" + CORNER + """{cap}
 [road]
 kind = "random"
 grade = "C"
@@ -396,7 +393,12 @@ def test_relative_damage_is_over_the_initial_selection_and_caps_feasibility(tmp_
         subprocess.run([suspviz(), "report", str(capped), "--format", "json"], capture_output=True, text=True, check=True).stdout
     )
     assert report["damage"]["relative_damage_cap"] == cap
+    assert "damage over the initial selection's per point" in p.stdout
     for st in report["stages"]:
+        # Each point's worst ratio, against the swept value.
+        rows = cx[cx.stage == st["stage"]]
+        want = rows.assign(w=rows[list(RATIOS)].max(axis=1)).groupby("point").w.max().tolist()
+        assert st["relative_damage"] == want, st["stage"]
         rows = cx[(cx.stage == st["stage"]) & cx.chosen]
         for cell in st["chosen_indexes"]:
             row = rows[(rows.speed_kmh == cell["speed_kmh"]) & (rows.seed == cell["seed"])]

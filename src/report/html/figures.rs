@@ -598,61 +598,36 @@ const FRONT_COLOR: RGBColor = RGBColor(255, 127, 14);
 /// contours, the stages' path and the best point, and its colour bar; ride comfort against
 /// road holding with the Pareto front.
 pub(super) fn map_figure(mr: &MapReport) -> anyhow::Result<String> {
-    let (lo, hi) = mr
-        .points
-        .iter()
-        .map(|p| p.objective)
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    let objective = if lo.is_finite() && hi > lo {
-        (lo, hi)
-    } else {
-        (0.0, 1.0)
-    };
-    let damage = mr.points.iter().all(|p| p.relative_damage.is_some());
-    let rows = if damage { 2 } else { 1 };
+    type Value = fn(&MapPoint) -> f64;
+    // A row per layer: the heatmap's title and value, the Pareto panel's y and its label.
+    let mut layers: Vec<(&str, Value, Value, &str)> = vec![(
+        "Objective over the map",
+        |p| p.objective,
+        |p| p.road_holding,
+        "road holding (norm. Index3)",
+    )];
+    if mr.points.iter().all(|p| p.relative_damage.is_some()) {
+        let damage: Value = |p| p.relative_damage.unwrap_or(f64::NAN);
+        layers.push((
+            "Damage over the initial selection's (worst)",
+            damage,
+            damage,
+            "damage / initial selection's (worst) [–]",
+        ));
+    }
     svg_doc(
         FIG_W,
-        460 * rows,
+        460 * layers.len() as u32,
         "The objective over the map and the Pareto front",
         |root| {
-            let rows = root.split_evenly((rows as usize, 1));
-            let (left, right) = rows[0].split_horizontally(560);
-            let (heat, bar) = left.split_horizontally(500);
-            heat_panel(
-                &heat,
-                mr,
-                "Objective over the map",
-                |p| p.objective,
-                objective,
-            )?;
-            colour_bar(&bar, objective)?;
-            pareto_panel(
-                &right,
-                mr,
-                |p| p.road_holding,
-                "road holding (norm. Index3)",
-            )?;
-            if damage {
-                let span = span_of(mr.points.iter().filter_map(|p| p.relative_damage));
-                let (left, right) = rows[1].split_horizontally(560);
-                let (heat, bar) = left.split_horizontally(500);
-                heat_panel(
-                    &heat,
-                    mr,
-                    "Damage over the initial selection's (worst)",
-                    |p| p.relative_damage.unwrap_or(f64::NAN),
-                    span,
-                )?;
+            let rows = root.split_evenly((layers.len(), 1));
+            for (row, &(title, heat, y, y_desc)) in rows.iter().zip(&layers) {
+                let span = span_of(mr.points.iter().map(heat));
+                let (left, right) = row.split_horizontally(560);
+                let (map, bar) = left.split_horizontally(500);
+                heat_panel(&map, mr, title, heat, span)?;
                 colour_bar(&bar, span)?;
-                pareto_panel(
-                    &right,
-                    mr,
-                    |p| p.relative_damage.unwrap_or(f64::NAN),
-                    "damage / initial selection's (worst) [–]",
-                )?;
+                pareto_panel(&right, mr, y, y_desc)?;
             }
             Ok(())
         },

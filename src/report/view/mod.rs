@@ -92,6 +92,10 @@ pub struct StageReport {
     pub chosen: f64,
     pub chosen_point: usize,
     pub chosen_indexes: Vec<ChosenCell>,
+    /// With `[damage]`, per grid point: its worst pseudo-damage ratio to the initial
+    /// selection's over speeds, seeds, loads and forces (what `limits.relative_damage` caps).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub relative_damage: Vec<Option<f64>>,
     /// Runs that diverged (NaN or inf): their points count as infeasible.
     pub diverged: Vec<String>,
     /// With several seeds: per feasible range, each edge's min, median and max over the
@@ -356,6 +360,11 @@ fn stage_report(scenario: &Scenario, st: &StageResult) -> StageReport {
             .collect(),
         edge_spread: st.edge_spread.clone(),
         seed_share: (scenario.seeds.len() > 1).then(|| st.points.iter().map(|p| p.share).collect()),
+        relative_damage: if st.points.iter().any(|p| p.relative_damage().is_some()) {
+            st.points.iter().map(|p| p.relative_damage()).collect()
+        } else {
+            Vec::new()
+        },
         held: held(st),
         points: st.points.iter().map(SweepPoint::of).collect(),
     }
