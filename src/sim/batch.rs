@@ -299,6 +299,7 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
             lift_off: corner.lift_off,
             bump_on: corner.bump_stop.is_some(),
             rebound_on: corner.rebound_stop.is_some(),
+            elements: corner.nonlinear(),
         }
     });
     let p = Params {

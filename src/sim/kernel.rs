@@ -64,6 +64,10 @@ pub(super) struct CornerParams {
     pub(super) lift_off: bool,
     pub(super) bump_on: bool,
     pub(super) rebound_on: bool,
+    /// The corner has elements (stops, lift-off, blow-off): the corner kernel runs. Without,
+    /// the parameters are here for the forces alone (`[damage]`), which the paper's kernel
+    /// writes with the same arithmetic.
+    pub(super) elements: bool,
 }
 
 #[derive(Default)]
@@ -161,13 +165,18 @@ pub(super) fn rk4_sum<const N: usize>(dt6: V<N>, x: V<N>, [k1, k2, k3, k4]: [V<N
     dt6.madd(k4, dt6.madd(V::splat(2.0).madd(k2 + k3, k1), x))
 }
 
+/// The paper's RK4 step. With `FORCES` it also writes the suspension and the tire force into
+/// `out2` (`[damage]` on a corner without elements): the corner kernel's arithmetic there
+/// without its elements (no stop force, no tire cap, a linear damper), at the cost of the
+/// two forces only.
 #[inline(always)]
-pub(super) fn advance_impl<const N: usize>(
+pub(super) fn advance_impl<const N: usize, const FORCES: bool>(
     p: &Params,
     s: &mut State,
     road: &[RoadStep],
     dt: f64,
     out: &mut [Signals],
+    out2: &mut [CornerSignals],
     lo: usize,
 ) {
     let sp = V::<N>::splat;
@@ -175,6 +184,11 @@ pub(super) fn advance_impl<const N: usize>(
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
     let m = LaneParams::<N>::of(p, lo);
     let itire = V::of(&p.inv_static_tire, lo);
+    let w_n = match (FORCES, p.corner.as_ref()) {
+        (true, Some(cp)) => V::of(&cp.w, lo),
+        _ => sp(0.0),
+    };
+    let (kt, ctire) = (sp(p.kt), sp(p.ctire));
     let (mut w, mut vw, mut zu, mut vu) = (
         V::of(&s.w, lo),
         V::of(&s.vw, lo),
@@ -183,7 +197,15 @@ pub(super) fn advance_impl<const N: usize>(
     );
     // The suspension force at the step start: the end of the previous step's.
     let mut fs = m.spring(w, vw);
+    // Without FORCES `out2` may be empty: the zip then runs over `out` alone.
+    let mut o2s = out2.iter_mut();
+    let mut spare = [0.0; CORNER_SIGNALS * LANES];
     for (r, o) in road.iter().zip(out.iter_mut()) {
+        let o2 = if FORCES {
+            o2s.next().expect("a force row per step")
+        } else {
+            &mut spare
+        };
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
         let (dvw1, au1) = m.accel(fs, zu, vu, rm[0]);
         let (w2, vw2, zu2, vu2) = (
@@ -221,6 +243,13 @@ pub(super) fn advance_impl<const N: usize>(
 
         for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
             sig.store(o, j * LANES + lo);
+        }
+        if FORCES {
+            // As the corner kernel's: the tire from zr at the step's end and zr' of the last
+            // stage (never capped: no lift-off here).
+            let ft = kt.madd(zu - sp(r.z_end), ctire * (vu - sp(r.zd[3])));
+            (w_n - ft).store(o2, SIG_TIRE_FORCE * LANES + lo);
+            fs.store(o2, SIG_SUSPENSION_FORCE * LANES + lo);
         }
     }
     w.put(&mut s.w, lo);

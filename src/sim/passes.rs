@@ -185,7 +185,7 @@ pub(super) struct Block<'a> {
 /// statistics (after the warm-up). A slice goes through all three before the next, so its
 /// signals are still in the first-level cache.
 #[inline(always)]
-fn block_impl<const N: usize, const CORNER: bool>(
+fn block_impl<const N: usize, const MODE: u8>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
@@ -199,7 +199,7 @@ fn block_impl<const N: usize, const CORNER: bool>(
     macro_rules! slice {
         ($lo:expr) => {
             if $lo < n {
-                slice_impl::<N, CORNER>(p, s, a, wk, &mut b, $lo);
+                slice_impl::<N, MODE>(p, s, a, wk, &mut b, $lo);
             }
         };
     }
@@ -220,9 +220,15 @@ fn block_impl<const N: usize, const CORNER: bool>(
     }
 }
 
+/// The kernels [`block_impl`] runs: the paper's, the paper's writing the forces too
+/// (`[damage]` without elements), the corner's.
+const PAPER: u8 = 0;
+const FORCES: u8 = 1;
+const CORNER: u8 = 2;
+
 /// The three passes over lanes `lo..lo + N` of one block.
 #[inline(always)]
-fn slice_impl<const N: usize, const CORNER: bool>(
+fn slice_impl<const N: usize, const MODE: u8>(
     p: &Params,
     s: &mut State,
     a: &mut Acc,
@@ -231,15 +237,15 @@ fn slice_impl<const N: usize, const CORNER: bool>(
     lo: usize,
 ) {
     let (road, dt) = (b.road, b.dt);
-    if CORNER {
-        advance_corner_impl::<N>(p, s, road, dt, b.out, b.out2, lo);
-    } else {
-        advance_impl::<N>(p, s, road, dt, b.out, lo);
+    match MODE {
+        CORNER => advance_corner_impl::<N>(p, s, road, dt, b.out, b.out2, lo),
+        FORCES => advance_impl::<N, true>(p, s, road, dt, b.out, b.out2, lo),
+        _ => advance_impl::<N, false>(p, s, road, dt, b.out, &mut [], lo),
     }
     if b.stats {
         weigh_impl::<N, true, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
         accumulate_impl::<N>(a, b.out, lo);
-        if CORNER {
+        if MODE != PAPER {
             accumulate_corner_impl::<N>(a, b.out2, lo);
         }
     } else {
@@ -258,10 +264,10 @@ fn blocks<const N: usize, const C: usize>(
     wk: &WkFilter,
     b: Block,
 ) {
-    if p.corner.is_some() {
-        block_impl::<C, true>(p, s, a, wk, b)
-    } else {
-        block_impl::<N, false>(p, s, a, wk, b)
+    match &p.corner {
+        Some(c) if c.elements => block_impl::<C, CORNER>(p, s, a, wk, b),
+        Some(_) => block_impl::<N, FORCES>(p, s, a, wk, b),
+        None => block_impl::<N, PAPER>(p, s, a, wk, b),
     }
 }
 

@@ -105,6 +105,7 @@ fn neutral(w: L) -> CornerParams {
         lift_off: false,
         bump_on: false,
         rebound_on: false,
+        elements: false,
     }
 }
 
