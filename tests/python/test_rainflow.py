@@ -589,3 +589,25 @@ def test_damage_is_a_map_layer_and_a_pareto_axis(tmp_path):
     (tmp_path / "plain").mkdir()
     plain = run_scenario(tmp_path / "plain", MATCHING_DAMAGE.format(cap="").replace("[damage]\nexponent = 5.0\n", "") + MAP_DAMAGE)
     assert all("relative_damage" not in p for p in report_json(plain)["map"]["pareto_front"])
+
+
+def test_a_sharded_damage_map_merges_into_the_unsharded_folder(tmp_path):
+    """A map alone with [damage] and the cap, in two shards and merged: the ratios (null in
+    the shards, which have no reference) and the spectra are the unsharded run's, bit for bit."""
+    text = MATCHING_DAMAGE.format(cap="relative_damage = 1.1").split("[matching]")[0]
+    text += "[damage]\nexponent = 5.0\n" + MAP_DAMAGE.replace('y = "damping"\n', 'y = "damping"\nratio = 1.5\n')
+    (tmp_path / "one").mkdir()
+    one = run_scenario(tmp_path / "one", text)
+    scen = tmp_path / "s.toml"
+    scen.write_text(text)
+    out = tmp_path / "sharded"
+    for i in range(2):
+        subprocess.run([suspviz(), "run", str(scen), "--out", str(out), "--shard", f"{i}/2", "--quiet"], check=True)
+    shard = pd.read_parquet(out / "damage_matching" / "shards" / "0-of-2" / "indexes.parquet")
+    assert shard[list(RATIOS)].isna().all().all() and shard["suspension_damage_empty_per_km"].notna().all()
+    subprocess.run([suspviz(), "merge", str(out / "damage_matching"), "--quiet"], check=True)
+    for table in ["indexes", "spectra", "timeseries"]:
+        a = pd.read_parquet(one / f"{table}.parquet")
+        b = pd.read_parquet(out / "damage_matching" / f"{table}.parquet")
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert pd.read_parquet(one / "indexes.parquet")[list(RATIOS)].notna().all().all()
