@@ -38,6 +38,21 @@ pub struct Cycle {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CycleList(pub Vec<Cycle>);
 
+/// Most counters [`Rainflow::push_lanes`] counts at once (a batch's lanes).
+pub const MAX_LANES: usize = 16;
+/// Most samples of each counter [`Rainflow::push_lanes`] takes at once.
+pub const LANE_BLOCK: usize = 64;
+
+/// The sink of one lane of [`Rainflow::push_lanes`].
+struct Lane<'a, F>(usize, &'a mut F);
+
+impl<F: FnMut(usize, f64, f64, f64)> Cycles for Lane<'_, F> {
+    #[inline]
+    fn cycle(&mut self, range: f64, mean: f64, count: f64) {
+        (self.1)(self.0, range, mean, count)
+    }
+}
+
 /// A streaming rainflow counter of one signal.
 #[derive(Debug, Clone, Default)]
 pub struct Rainflow {
@@ -84,28 +99,79 @@ impl Rainflow {
         const CHUNK: usize = 64;
         let mut turns = [0.0; CHUNK];
         let (mut x, mut d, mut n) = (self.x, self.d, self.n);
-        let mut k = 0;
-        for v in values {
-            n += 1;
-            // `v == x` is `dv == 0` for finite samples: then neither a turning point (the
-            // product is 0) nor a new direction.
-            let dv = v - x;
-            turns[k] = x;
-            k += usize::from(d * dv < 0.0);
-            d = if dv == 0.0 { d } else { dv };
-            x = v;
-            if k == CHUNK {
-                for &t in &turns {
-                    self.turn(t, 0, &mut Indexless(out));
-                }
-                k = 0;
+        loop {
+            // At most CHUNK samples, so at most CHUNK turning points: the loop holds no test
+            // of its own and no call, and `x`, `d` stay in registers.
+            let (mut k, mut m) = (0, 0);
+            for v in values.by_ref().take(CHUNK) {
+                // `v == x` is `dv == 0` for finite samples: then neither a turning point (the
+                // product is 0) nor a new direction.
+                let dv = v - x;
+                // `k` is at most the samples before this one in the chunk, below CHUNK.
+                turns[k & (CHUNK - 1)] = x;
+                k += usize::from(d * dv < 0.0);
+                d = if dv == 0.0 { d } else { dv };
+                x = v;
+                m += 1;
             }
-        }
-        for &t in &turns[..k] {
-            self.turn(t, 0, &mut Indexless(out));
+            n += m as u64;
+            for &t in &turns[..k] {
+                self.turn(t, 0, &mut Indexless(out));
+            }
+            if m < CHUNK {
+                break;
+            }
         }
         // The indexes are not kept on this path: its sink takes none.
         (self.x, self.d, self.n, self.at) = (x, d, n, n - 1);
+    }
+
+    /// [`Rainflow::push_all`] of several counters at once, one block of samples of each:
+    /// `rows[s][offset + i]` is sample `s` of `counters[i]` (at most [`LANE_BLOCK`] rows and
+    /// [`MAX_LANES`] counters, each with two samples or more already). The rows are read
+    /// whole, every counter's turning points found side by side, and then each counter's go
+    /// to its stack in order, so the cycles are `push_all`'s, lane by lane; they go to
+    /// `out(lane, range, mean, count)`.
+    pub fn push_lanes<const N: usize>(
+        counters: &mut [Rainflow],
+        rows: &[[f64; N]],
+        offset: usize,
+        mut out: impl FnMut(usize, f64, f64, f64),
+    ) {
+        assert!(counters.len() <= MAX_LANES && rows.len() <= LANE_BLOCK);
+        assert!(offset + MAX_LANES <= N, "a row holds every lane");
+        assert!(
+            counters.iter().all(|c| c.n >= 2),
+            "two samples before push_lanes"
+        );
+        let (mut x, mut d) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+        for (i, c) in counters.iter().enumerate() {
+            (x[i], d[i]) = (c.x, c.d);
+        }
+        let mut k = [0usize; MAX_LANES];
+        let mut turns = [[0.0; LANE_BLOCK]; MAX_LANES];
+        for row in rows {
+            let v: &[f64; MAX_LANES] = row[offset..offset + MAX_LANES]
+                .try_into()
+                .expect("MAX_LANES samples");
+            // Lanes past the counters are read too (a batch's spare lanes): their points
+            // are never used.
+            for i in 0..MAX_LANES {
+                let dv = v[i] - x[i];
+                turns[i][k[i] & (LANE_BLOCK - 1)] = x[i];
+                k[i] += usize::from(d[i] * dv < 0.0);
+                d[i] = if dv == 0.0 { d[i] } else { dv };
+                x[i] = v[i];
+            }
+        }
+        for (i, c) in counters.iter_mut().enumerate() {
+            for &t in &turns[i][..k[i]] {
+                c.turn(t, 0, &mut Indexless(&mut Lane(i, &mut out)));
+            }
+            (c.x, c.d) = (x[i], d[i]);
+            c.n += rows.len() as u64;
+            c.at = c.n - 1;
+        }
     }
 
     /// [`Rainflow::push`] for a sink that wants the turning points' sample indexes.

@@ -13,8 +13,9 @@ use super::{
     BLOCK, DamageCount, ForceSpectrum, InitialState, L, LANES, MAX_ACCELERATION_M_S2,
     MAX_WORKSPACE_M, RunSpec, RunStats,
 };
+use crate::damage::rainflow::LANE_BLOCK;
 use crate::damage::{
-    Both, PseudoDamage, REFERENCE_RANGE_N, Rainflow, SPECTRUM_BIN_N, Signal, Spectrum,
+    Both, Cycles, PseudoDamage, REFERENCE_RANGE_N, Rainflow, SPECTRUM_BIN_N, Signal, Spectrum,
 };
 use crate::road::RoadStep;
 use crate::vehicle::{G, Vehicle};
@@ -117,13 +118,26 @@ impl LaneDamage {
     /// Counts one block's forces, lane by lane (each lane's counter stays in cache).
     fn count(&mut self, sig2: &[CornerSignals]) {
         for ((j, counters, damage), spectra) in self.forces.iter_mut().zip(&mut self.spectra) {
+            // Every lane at once where it can (a block after each counter's first two
+            // samples): the rows are read whole.
+            if sig2.len() <= LANE_BLOCK && counters.iter().all(|c| c.samples() >= 2) {
+                Rainflow::push_lanes(counters, sig2, *j * LANES, |i, range, mean, count| {
+                    damage[i].cycle(range, mean, count);
+                    if let Some(sp) = spectra[i].as_mut() {
+                        sp.cycle(range, mean, count);
+                    }
+                });
+                continue;
+            }
             for (i, ((rf, d), sp)) in counters
                 .iter_mut()
                 .zip(damage.iter_mut())
                 .zip(spectra.iter_mut())
                 .enumerate()
             {
-                let samples = sig2.iter().map(|step| step[*j * LANES + i]);
+                let col = *j * LANES + i;
+                assert!(col < CORNER_SIGNALS * LANES, "a force signal's lane");
+                let samples = sig2.iter().map(|step| step[col]);
                 match sp {
                     Some(sp) => rf.push_all(samples, &mut Both(d, sp)),
                     None => rf.push_all(samples, d),
