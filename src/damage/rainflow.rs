@@ -354,6 +354,62 @@ mod tests {
         assert_eq!((2.0 * total).fract(), 0.0);
     }
 
+    /// A (range, mean, count) sink for the side-by-side counters.
+    #[derive(Default)]
+    struct Plain(Vec<(f64, f64, f64)>);
+
+    impl Cycles for Plain {
+        fn cycle(&mut self, range: f64, mean: f64, count: f64) {
+            self.0.push((range, mean, count));
+        }
+    }
+
+    #[test]
+    fn counters_side_by_side_count_as_each_alone() {
+        // Sixteen series of plateaus, ramps and noise, in rows of 64 values as a batch's
+        // block holds them (the lanes at offset 16), counted side by side and one by one.
+        let lanes = 13; // fewer counters than lanes: the spare ones are read, never counted
+        let value = |i: usize, s: usize| -> f64 {
+            let t = s as f64 * 0.011 + i as f64;
+            let noise = ((s * 7919 + i * 104_729) % 1000) as f64 / 1000.0 - 0.5;
+            ((t * (1.0 + i as f64 * 0.3)).sin() * 3.0 + noise).round() / 4.0
+        };
+        let steps = 64 * 9 + 17;
+        let mut alone: Vec<(Rainflow, Plain)> = (0..lanes).map(|_| Default::default()).collect();
+        let mut together: Vec<Rainflow> = vec![Rainflow::new(); lanes];
+        let mut out: Vec<Plain> = (0..lanes).map(|_| Plain::default()).collect();
+        for (i, (rf, o)) in alone.iter_mut().enumerate() {
+            rf.push_all((0..steps).map(|s| value(i, s)), o);
+            rf.finish(o);
+        }
+        for (i, rf) in together.iter_mut().enumerate() {
+            // The first two samples one by one, as a batch's first block does.
+            rf.push_all((0..2).map(|s| value(i, s)), &mut out[i]);
+        }
+        let mut s = 2;
+        while s < steps {
+            let n = (steps - s).min(LANE_BLOCK);
+            let rows: Vec<[f64; 64]> = (s..s + n)
+                .map(|step| {
+                    std::array::from_fn(|c| {
+                        if (16..32).contains(&c) {
+                            value(c - 16, step)
+                        } else {
+                            f64::NAN
+                        }
+                    })
+                })
+                .collect();
+            Rainflow::push_lanes(&mut together, &rows, 16, |i, r, m, c| out[i].cycle(r, m, c));
+            s += n;
+        }
+        for (i, rf) in together.iter_mut().enumerate() {
+            rf.finish(&mut out[i]);
+            assert!(!out[i].0.is_empty());
+            assert_eq!(out[i].0, alone[i].1.0, "lane {i}");
+        }
+    }
+
     #[test]
     fn flat_and_short_series_count_nothing_or_one_half_cycle() {
         assert!(cycles_of([]).is_empty());
