@@ -144,6 +144,20 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
 
 
+def refused(tmp_path: Path, text: str, key_line: str, expected: list[str]) -> None:
+    """`suspviz run` refuses the scenario `text` with exit code 2, naming the file and the
+    line of `key_line` and every string of `expected`, and writes no output."""
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    line = text.splitlines().index(key_line) + 1
+    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
+    for e in expected:
+        assert e in p.stderr, (e, p.stderr)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
 # The paper's truck corner (docs/model.md §6, with an assumed tire) and its travel limit: the
 # head of every scenario here.
 CORNER = """
@@ -296,16 +310,8 @@ def test_damage_changes_no_other_value(tmp_path):
 )
 def test_bad_damage_keys_are_refused_with_the_line(tmp_path, damage, expected):
     text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").replace("exponent = 5.0", damage)
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2, p.stderr
     # The offending key is the snippet's last line.
-    line = text.splitlines().index(damage.splitlines()[-1]) + 1
-    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
-    for e in expected:
-        assert e in p.stderr, (e, p.stderr)
-    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+    refused(tmp_path, text, damage.splitlines()[-1], expected)
 
 
 def test_damage_on_two_axles_is_refused_by_name(tmp_path):
@@ -424,27 +430,14 @@ def test_a_bad_relative_damage_cap_is_refused_with_the_line(tmp_path, cap, witho
     text = MATCHING_DAMAGE.format(cap=cap)
     if without_damage:
         text = text.replace("[damage]\nexponent = 5.0\n", "")
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2, p.stderr
-    line = text.splitlines().index(cap) + 1
-    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
-    for e in expected:
-        assert e in p.stderr, (e, p.stderr)
-    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+    refused(tmp_path, text, cap, expected)
 
 
 def test_a_relative_damage_cap_on_a_design_alone_is_refused(tmp_path):
     text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").replace(
         "travel_mm = 150.0", "travel_mm = 150.0\nrelative_damage = 1.5"
     )
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2, p.stderr
-    line = text.splitlines().index("relative_damage = 1.5") + 1
-    assert f"bad.toml:{line}" in p.stderr and "initial selection" in p.stderr, p.stderr
+    refused(tmp_path, text, "relative_damage = 1.5", ["limits.relative_damage", "initial selection"])
 
 
 DUTY = {
@@ -496,14 +489,7 @@ def test_speed_shares_weigh_the_damage_over_the_speeds(tmp_path):
 )
 def test_bad_speed_shares_are_refused_with_the_line(tmp_path, shares, expected):
     text = MATCHING_DAMAGE.format(cap="").replace("exponent = 5.0\n", f"exponent = 5.0\n{shares}\n")
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2, p.stderr
-    line = text.splitlines().index(shares) + 1
-    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
-    for e in expected:
-        assert e in p.stderr, (e, p.stderr)
+    refused(tmp_path, text, shares, expected)
 
 
 def test_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
