@@ -523,6 +523,16 @@ def test_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
                 assert got.keys() == want.keys(), (path, k)
                 for x in want:
                     assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
+    # Each stage tab's damage plot: per grid point, one value per speed and seed, the cell's
+    # worst ratio over loads and forces.
+    for stage in ["stiffness", "damping", "ratio"]:
+        rows = [rb for static, rb in c[f"/{stage}/damage/speeds"] if not static]
+        got = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+        t = ix[ix.stage == stage]
+        want = t.assign(w=t[list(RATIOS)].max(axis=1)).sort_values(["point", "speed_kmh", "seed"]).groupby("point").w.apply(list).tolist()
+        assert len(got) == len(want), stage
+        for g, w in zip(got, want):
+            assert sorted(g) == pytest.approx(sorted(w), rel=1e-12), stage
     p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
     html = folder / "report.html"

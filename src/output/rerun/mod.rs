@@ -24,6 +24,8 @@
 //!   `chosen` (the markers).
 //! - `/<stage>/frequency/modes` (partial and body mode, Hz), `/<stage>/wheel_hop/modes` (Hz),
 //!   `/<stage>/damping_ratio/modes` (–): empty and full, with `feasible` and `chosen`.
+//! - With `[damage]`, `/<stage>/damage/speeds`: each cell's worst pseudo-damage ratio to the
+//!   initial selection's (over loads and forces), with `limit` (`limits.relative_damage`).
 //! - `/<stage>/about`: the line above the stage's plots.
 //! - `/chosen/transmissibility/{body_acceleration,deflection,tire_load}` on `frequency_mHz`,
 //!   `/chosen/summary`.

@@ -72,9 +72,12 @@ impl Sweeps {
         let rec = &self.rec;
         let sp = StagePlots::of(st);
         let curves = Curves::of(scenario, st);
-        let index_plots = (0..INDEX_INFO.len())
+        let mut index_plots = (0..INDEX_INFO.len())
             .map(|j| write_index_plot(rec, scenario, &sp, &curves, j))
             .collect::<anyhow::Result<Vec<_>>>()?;
+        if st.points.iter().any(|p| p.relative_damage().is_some()) {
+            index_plots.push(write_damage_plot(rec, scenario, &sp, &curves)?);
+        }
         let mode_plots = modes::write(rec, &sp)?;
         let mut views: Vec<Node> = place_legend(index_plots, sp.xr)
             .into_iter()
@@ -180,7 +183,7 @@ struct Curves {
     colors: Vec<Rgba>,
     markers: Vec<MarkerShape>,
     /// values[point][series][index], engineering units; a diverged cell is NaN (a gap).
-    table: Vec<Vec<[f64; 7]>>,
+    table: Vec<Vec<[f64; COLS]>>,
 }
 
 impl Curves {
@@ -194,7 +197,7 @@ impl Curves {
         }
     }
 
-    fn per_seed(scenario: &Scenario, table: Vec<Vec<[f64; 7]>>) -> Self {
+    fn per_seed(scenario: &Scenario, table: Vec<Vec<[f64; COLS]>>) -> Self {
         let (n_sp, n_seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
         let mut c = Self::empty(table);
         for (si, v) in scenario.speeds_kmh.iter().enumerate() {
@@ -214,7 +217,7 @@ impl Curves {
         c
     }
 
-    fn seed_band(scenario: &Scenario, table: Vec<Vec<[f64; 7]>>) -> Self {
+    fn seed_band(scenario: &Scenario, table: Vec<Vec<[f64; COLS]>>) -> Self {
         let (n_sp, n_seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
         let table = table
             .iter()
@@ -237,7 +240,7 @@ impl Curves {
         c
     }
 
-    fn empty(table: Vec<Vec<[f64; 7]>>) -> Self {
+    fn empty(table: Vec<Vec<[f64; COLS]>>) -> Self {
         Self {
             names: Vec::new(),
             colors: Vec::new(),
@@ -260,30 +263,42 @@ impl Curves {
     }
 }
 
-/// Every cell's indexes in engineering units, values[point][cell][index]; a diverged cell is
-/// NaN (a gap).
-fn index_table(st: &StageResult) -> Vec<Vec<[f64; 7]>> {
+/// The columns of a cell's row in the sweep plots: Index1–7, then with `[damage]` its worst
+/// pseudo-damage ratio to the initial selection's (over loads and forces; NaN without).
+const COLS: usize = 8;
+const DAMAGE_COL: usize = 7;
+
+/// Every cell's indexes in engineering units and its damage ratio,
+/// values[point][cell][column]; a diverged cell is NaN (a gap).
+fn index_table(st: &StageResult) -> Vec<Vec<[f64; COLS]>> {
     st.points
         .iter()
         .map(|p| {
             p.cells
                 .iter()
                 .map(|c| {
-                    if c.diverged {
-                        [f64::NAN; 7]
-                    } else {
-                        engineering_units(&c.indexes)
+                    let mut row = [f64::NAN; COLS];
+                    if !c.diverged {
+                        row[..DAMAGE_COL].copy_from_slice(&engineering_units(&c.indexes));
+                        row[DAMAGE_COL] = c
+                            .relative_damage
+                            .iter()
+                            .flatten()
+                            .copied()
+                            .reduce(f64::max)
+                            .unwrap_or(f64::NAN);
                     }
+                    row
                 })
                 .collect()
         })
         .collect()
 }
 
-/// Min, median and max over the seeds of each index (NaN where every seed diverged).
-fn band(seeds: &[[f64; 7]]) -> [[f64; 7]; 3] {
-    let mut out = [[f64::NAN; 7]; 3];
-    for j in 0..7 {
+/// Min, median and max over the seeds of each column (NaN where every seed diverged).
+fn band(seeds: &[[f64; COLS]]) -> [[f64; COLS]; 3] {
+    let mut out = [[f64::NAN; COLS]; 3];
+    for j in 0..COLS {
         if let Some(s) = crate::method::outcome::Spread::of(seeds.iter().map(|s| s[j])) {
             (out[0][j], out[1][j], out[2][j]) = (s.min, s.median, s.max);
         }
@@ -362,7 +377,42 @@ fn write_index_plot(
     })
 }
 
-/// The curves of index `j`, one series per speed and seed (or the seeds' band), at `p`.
+/// With `[damage]`, the damage plot (`/<stage>/damage`): each cell's worst pseudo-damage
+/// ratio to the initial selection's against the swept value, the cap of
+/// `limits.relative_damage`, the marks (docs/model.md §11.3).
+fn write_damage_plot(
+    rec: &RecordingStream,
+    scenario: &Scenario,
+    sp: &StagePlots,
+    curves: &Curves,
+) -> anyhow::Result<Plot> {
+    let sname = sp.stage().as_str();
+    let mut plot = PlotData::default();
+    let p = path(&[sname, "damage", "speeds"]);
+    write_index_curves(rec, sp, curves, &p, DAMAGE_COL, &mut plot)?;
+    let mut title =
+        "Pseudo-damage / the initial selection's (worst of loads and forces) [–]".to_string();
+    if let Some(cap) = scenario.relative_damage_cap {
+        let (suffix, name) = limit_label(Limit::RelativeDamage, cap);
+        title = format!("{title} · {suffix}");
+        let lp = path(&[sname, "damage", "limit"]);
+        write_limit_line(rec, sp, &lp, cap, &name, &mut plot)?;
+    }
+    let chosen = curves.table[sp.chosen]
+        .iter()
+        .map(|v| v[DAMAGE_COL])
+        .collect();
+    sp.send_marks(rec, &[sname, "damage"], chosen, &mut plot)?;
+    Ok(Plot {
+        key: format!("sweeps/{sname}/damage"),
+        title,
+        origin: path(&[sname, "damage"]),
+        data: plot,
+    })
+}
+
+/// The curves of column `j` (an index, or the damage), one series per speed and seed (or
+/// the seeds' band), at `p`.
 fn write_index_curves(
     rec: &RecordingStream,
     sp: &StagePlots,
