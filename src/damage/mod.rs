@@ -84,7 +84,7 @@ pub enum Signal {
 impl Signal {
     pub const ALL: [Signal; 2] = [Signal::SuspensionForce, Signal::TireForce];
 
-    pub fn as_str(self) -> &'static str {
+    pub const fn as_str(self) -> &'static str {
         match self {
             Signal::SuspensionForce => "suspension_force",
             Signal::TireForce => "tire_force",

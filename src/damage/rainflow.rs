@@ -43,6 +43,20 @@ pub const MAX_LANES: usize = 16;
 /// Most samples of each counter [`Rainflow::push_lanes`] takes at once.
 pub const LANE_BLOCK: usize = 64;
 
+/// One sample `v` of a series whose last sample was `x`, reached by the difference `d`: `x`
+/// is written to `turns[k]` and kept (`k` moves on) when it is a turning point, without a
+/// branch. `k` must be below the block's length (it is at most the samples before `v` in the
+/// block). `v == x` is `dv == 0` for finite samples: then neither a turning point (the product
+/// is 0) nor a new direction.
+#[inline(always)]
+fn next_sample(v: f64, x: &mut f64, d: &mut f64, turns: &mut [f64; LANE_BLOCK], k: &mut usize) {
+    let dv = v - *x;
+    turns[*k & (LANE_BLOCK - 1)] = *x;
+    *k += usize::from(*d * dv < 0.0);
+    *d = if dv == 0.0 { *d } else { dv };
+    *x = v;
+}
+
 /// The sink of one lane of [`Rainflow::push_lanes`].
 struct Lane<'a, F>(usize, &'a mut F);
 
@@ -96,7 +110,7 @@ impl Rainflow {
                 None => return,
             }
         }
-        const CHUNK: usize = 64;
+        const CHUNK: usize = LANE_BLOCK;
         let mut turns = [0.0; CHUNK];
         let (mut x, mut d, mut n) = (self.x, self.d, self.n);
         loop {
@@ -104,14 +118,7 @@ impl Rainflow {
             // of its own and no call, and `x`, `d` stay in registers.
             let (mut k, mut m) = (0, 0);
             for v in values.by_ref().take(CHUNK) {
-                // `v == x` is `dv == 0` for finite samples: then neither a turning point (the
-                // product is 0) nor a new direction.
-                let dv = v - x;
-                // `k` is at most the samples before this one in the chunk, below CHUNK.
-                turns[k & (CHUNK - 1)] = x;
-                k += usize::from(d * dv < 0.0);
-                d = if dv == 0.0 { d } else { dv };
-                x = v;
+                next_sample(v, &mut x, &mut d, &mut turns, &mut k);
                 m += 1;
             }
             n += m as u64;
@@ -157,11 +164,7 @@ impl Rainflow {
             // Lanes past the counters are read too (a batch's spare lanes): their points
             // are never used.
             for i in 0..MAX_LANES {
-                let dv = v[i] - x[i];
-                turns[i][k[i] & (LANE_BLOCK - 1)] = x[i];
-                k[i] += usize::from(d[i] * dv < 0.0);
-                d[i] = if dv == 0.0 { d[i] } else { dv };
-                x[i] = v[i];
+                next_sample(v[i], &mut x[i], &mut d[i], &mut turns[i], &mut k[i]);
             }
         }
         for (i, c) in counters.iter_mut().enumerate() {

@@ -488,7 +488,7 @@ fn map_section(o: &mut String, m: &MapReport, layout: &dyn Layout) {
         };
         layout.intervals_row(o, c.x, &iv, &ed.join("; "));
     }
-    let damage = m.points.iter().all(|p| p.relative_damage.is_some());
+    let damage = m.has_damage();
     let _ = writeln!(
         o,
         "\nPareto front, ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3){}, feasible points ({}):",

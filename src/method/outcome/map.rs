@@ -138,18 +138,20 @@ pub(crate) fn pareto<P, const N: usize>(
     key: impl Fn(&P) -> [f64; N],
 ) -> Vec<usize> {
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| feasible(&pts[i])).collect();
+    // Each point's key once: the comparison below is of every pair.
+    let keys: Vec<[f64; N]> = pts.iter().map(key).collect();
     let mut pareto: Vec<usize> = feasible
         .iter()
         .copied()
         .filter(|&i| {
-            let a = key(&pts[i]);
+            let a = &keys[i];
             !feasible.iter().any(|&k| {
-                let b = key(&pts[k]);
-                b.iter().zip(&a).all(|(b, a)| b <= a) && b.iter().zip(&a).any(|(b, a)| b < a)
+                let b = &keys[k];
+                b.iter().zip(a).all(|(b, a)| b <= a) && b.iter().zip(a).any(|(b, a)| b < a)
             })
         })
         .collect();
-    pareto.sort_by(|&a, &b| key(&pts[a])[0].total_cmp(&key(&pts[b])[0]).then(a.cmp(&b)));
+    pareto.sort_by(|&a, &b| keys[a][0].total_cmp(&keys[b][0]).then(a.cmp(&b)));
     pareto
 }
 

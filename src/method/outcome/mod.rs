@@ -57,6 +57,12 @@ pub struct Cell {
 }
 
 impl Cell {
+    /// The worst of [`Cell::relative_damage`] over loads and counted forces (what
+    /// `limits.relative_damage` caps); `None` where none is known.
+    pub fn worst_relative_damage(&self) -> Option<f64> {
+        self.relative_damage.into_iter().flatten().reduce(f64::max)
+    }
+
     /// A cell from the two runs' statistics.
     pub fn new(speed_kmh: f64, seed: u64, empty: RunStats, full: RunStats) -> Self {
         Self::with_indexes(
@@ -212,8 +218,7 @@ impl Point {
     pub fn relative_damage(&self) -> Option<f64> {
         self.cells
             .iter()
-            .flat_map(|c| c.relative_damage.iter().flatten())
-            .copied()
+            .filter_map(Cell::worst_relative_damage)
             .reduce(f64::max)
     }
 }

@@ -158,17 +158,9 @@ pub fn cell_margins(scenario: &Scenario, cell: &Cell) -> Vec<f64> {
                     let cap = scenario
                         .relative_damage_cap
                         .expect("the cap is set when its limit is checked");
-                    let worst = cell
-                        .relative_damage
-                        .into_iter()
-                        .flatten()
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    if worst == f64::NEG_INFINITY {
-                        // No ratio known: nothing to cap.
-                        f64::INFINITY
-                    } else {
-                        (cap - worst) / cap
-                    }
+                    // No ratio known: nothing to cap.
+                    cell.worst_relative_damage()
+                        .map_or(f64::INFINITY, |worst| (cap - worst) / cap)
                 }
             }
         })
@@ -212,11 +204,18 @@ pub(super) fn evaluate(
         .as_ref()
         .is_some_and(|d| d.speed_shares.is_some());
     for p in pts.iter_mut() {
-        let compared = compared_damage(scenario, &p.cells);
+        // Without [damage] nothing is compared: the ratios stay unknown.
+        let compared = if scenario.damage.is_some() {
+            compared_damage(scenario, &p.cells)
+        } else {
+            Vec::new()
+        };
         for (k, c) in p.cells.iter_mut().enumerate() {
-            c.relative_damage = relative_damage(&compared[k], damage_reference.get(k));
-            if shares {
-                c.duty_damage_per_km = compared[k];
+            if let Some(own) = compared.get(k) {
+                c.relative_damage = relative_damage(own, damage_reference.get(k));
+                if shares {
+                    c.duty_damage_per_km = *own;
+                }
             }
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);

@@ -280,13 +280,7 @@ fn index_table(st: &StageResult) -> Vec<Vec<[f64; COLS]>> {
                     let mut row = [f64::NAN; COLS];
                     if !c.diverged {
                         row[..DAMAGE_COL].copy_from_slice(&engineering_units(&c.indexes));
-                        row[DAMAGE_COL] = c
-                            .relative_damage
-                            .iter()
-                            .flatten()
-                            .copied()
-                            .reduce(f64::max)
-                            .unwrap_or(f64::NAN);
+                        row[DAMAGE_COL] = c.worst_relative_damage().unwrap_or(f64::NAN);
                     }
                     row
                 })

@@ -606,7 +606,7 @@ pub(super) fn map_figure(mr: &MapReport) -> anyhow::Result<String> {
         |p| p.road_holding,
         "road holding (norm. Index3)",
     )];
-    if mr.points.iter().all(|p| p.relative_damage.is_some()) {
+    if mr.has_damage() {
         let damage: Value = |p| p.relative_damage.unwrap_or(f64::NAN);
         layers.push((
             "Damage over the initial selection's (worst)",
@@ -843,7 +843,7 @@ fn pareto_panel(
         .map(|p| (p.ride_comfort, y(p)))
         .collect();
     // A front of three objectives is no line in two of them: its points only.
-    if !mr.points.iter().all(|p| p.relative_damage.is_some()) {
+    if !mr.has_damage() {
         pc.draw_series(LineSeries::new(front.clone(), shape(FRONT_COLOR, 2)))
             .map_err(plot_err)?;
     }

@@ -367,7 +367,7 @@ fn map_section(o: &mut String, mr: &MapReport) -> anyhow::Result<()> {
         &svg,
         &format!(
             "Left: the objective over the map (lower is better); infeasible points pale, the feasible region outlined in black; dashed: where each limit's margin is zero; blue: the stages' path to their choice; magenta: the map's best point. Right: ride comfort (mean of normalised Index1 and Index2) against road holding (normalised Index3) of the feasible points, the Pareto front in orange.{}",
-            if mr.points.iter().all(|p| p.relative_damage.is_some()) {
+            if mr.has_damage() {
                 " Below: the worst pseudo-damage ratio to the initial selection's over the map, and ride comfort against it; the Pareto front is of all three (comfort, road holding, damage), its points in orange."
             } else {
                 ""

@@ -213,7 +213,7 @@ pub(super) fn intervals_table(o: &mut String, mr: &MapReport) {
 
 /// The map's Pareto front.
 pub(super) fn pareto_table(o: &mut String, mr: &MapReport) {
-    let damage = mr.points.iter().all(|p| p.relative_damage.is_some());
+    let damage = mr.has_damage();
     let _ = writeln!(
         o,
         "<h3>Pareto front ({} of the feasible points)</h3>\n<table class=\"chosen\">\n<tr><th>{} [{}]</th><th>{} [{}]</th><th>ride comfort</th><th>road holding</th>{}<th>objective</th></tr>",

@@ -104,6 +104,12 @@ pub struct MapReport {
 }
 
 impl MapReport {
+    /// With `[damage]`: every point has a relative damage, the map's third layer and Pareto
+    /// axis.
+    pub fn has_damage(&self) -> bool {
+        self.points.iter().all(|p| p.relative_damage.is_some())
+    }
+
     /// The point at x `i`, y `j`.
     pub fn point(&self, i: usize, j: usize) -> &MapPoint {
         &self.points[i * self.y_values.len() + j]

@@ -21,6 +21,7 @@ pub use road::RoadReport;
 
 use serde::Serialize;
 
+use crate::damage::Signal;
 use crate::method::outcome::{
     Cell, EdgeSpread, Frequency, Limit, Outcome, Range, StageResult, describe_diverged,
 };
@@ -189,13 +190,17 @@ pub struct DamageReport {
 impl DamageReport {
     fn of(scenario: &Scenario) -> Option<Self> {
         let d = scenario.damage.as_ref()?;
-        let signals = [
-            (d.suspension_force, "suspension_force"),
-            (d.tire_force, "tire_force"),
+        let counted = [
+            (d.suspension_force, Signal::SuspensionForce),
+            (d.tire_force, Signal::TireForce),
         ];
         Some(Self {
             exponent: d.exponent,
-            signals: signals.iter().filter(|s| s.0).map(|s| s.1).collect(),
+            signals: counted
+                .iter()
+                .filter(|s| s.0)
+                .map(|s| s.1.as_str())
+                .collect(),
             relative_damage_cap: scenario.relative_damage_cap,
             speed_shares: d.speed_shares.as_ref().map(|w| {
                 scenario

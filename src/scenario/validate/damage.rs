@@ -3,11 +3,12 @@
 
 use super::Invalid;
 use super::numbers::{Num, non_negative, positive};
+use crate::damage::Signal;
 use crate::scenario::Damage;
 use crate::scenario::raw::RawDamage;
 
 /// The forces `[damage]` can count, as the file names them.
-pub const SIGNALS: [&str; 2] = ["suspension_force", "tire_force"];
+const SIGNALS: [&str; 2] = [Signal::SuspensionForce.as_str(), Signal::TireForce.as_str()];
 
 /// Largest S–N slope: beyond it one cycle's weight overflows long before it means anything.
 const MAX_EXPONENT: f64 = 20.0;
@@ -36,10 +37,10 @@ pub fn damage(raw: &RawDamage, n_speeds: usize) -> Result<Damage, Invalid> {
         }
         for (i, name) in list.iter().enumerate() {
             let key = format!("damage.signals[{i}]");
-            let on = match name.as_str() {
-                "suspension_force" => &mut suspension_force,
-                "tire_force" => &mut tire_force,
-                _ => {
+            let on = match Signal::parse(name) {
+                Some(Signal::SuspensionForce) => &mut suspension_force,
+                Some(Signal::TireForce) => &mut tire_force,
+                None => {
                     return Err(Invalid::new(
                         key,
                         format!("{name:?} is not a signal: give one of {SIGNALS:?}"),
