@@ -53,8 +53,8 @@ pub use output::{VERSION, parquet::ParquetSink, rerun::RerunSink};
 /// Scenario files: load and validate.
 pub use scenario::two_axle::VehicleScenario;
 pub use scenario::{
-    AnyScenario, Initial, Plan, RoadFiles, Scenario, ScenarioError, load, load_any, parse,
-    parse_any, parse_with,
+    AnyScenario, Initial, PartFiles, Plan, RoadFiles, Scenario, ScenarioError, load, load_any,
+    parse, parse_any, parse_any_with, parse_with,
 };
 
 /// The Rerun recordings' application ids, timelines and constants.

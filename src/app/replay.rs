@@ -34,8 +34,13 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     let stored = stored::load(&dir)?;
     let files = road_files(&dir, &stored)?;
-    let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
-        .map_err(|e| UsageError(e.to_string()))?;
+    let scenario = scenario::parse_with(
+        &dir.join("scenario.toml"),
+        &stored.scenario_text,
+        &files,
+        &stored.parts,
+    )
+    .map_err(|e| UsageError(e.to_string()))?;
     let opts = Options {
         timeseries: TimeSeries::None,
         decimate: 1,

@@ -200,10 +200,12 @@ impl MapGrid {
 }
 
 pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> StagePoints {
-    let c0 = scenario.initial.damping_ns_per_m;
-    let grid = |coefficients: &[f64], design: &dyn Fn(f64) -> Suspension| StagePoints {
+    let (c0, r0) = (scenario.initial.damping_ns_per_m, scenario.initial.ratio);
+    // The start point: the coefficient nearest 1 (the design carried in), the ratio nearest
+    // the one carried in (1 in the paper, a measured damper's own).
+    let grid = |coefficients: &[f64], design: &dyn Fn(f64) -> Suspension, at: f64| StagePoints {
         points: coefficients.iter().map(|&x| (x, design(x))).collect(),
-        start: nearest(coefficients, 1.0),
+        start: nearest(coefficients, at),
         map: None,
     };
     match (&scenario.plan, stage) {
@@ -221,9 +223,11 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
             Stage::Stiffness,
         ) => {
             let k0 = scenario.initial.stiffness_n_per_m;
-            grid(stiffness_coefficients, &|a| {
-                Suspension::symmetric(k0 * a, c0)
-            })
+            grid(
+                stiffness_coefficients,
+                &|a| Suspension::with_ratio(k0 * a, c0, r0),
+                1.0,
+            )
         }
         (
             Plan::Matching {
@@ -233,14 +237,21 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
             Stage::Damping,
         ) => {
             let k = carried.stiffness_n_per_m;
-            grid(damping_coefficients, &|b| Suspension::symmetric(k, c0 * b))
+            grid(
+                damping_coefficients,
+                &|b| Suspension::with_ratio(k, c0 * b, r0),
+                1.0,
+            )
         }
         (Plan::Matching { ratios, .. }, Stage::Ratio | Stage::Design) => {
-            let (k, c) = (
-                carried.stiffness_n_per_m,
-                carried.equivalent_damping_ns_per_m(),
-            );
-            grid(ratios, &|r| Suspension::with_ratio(k, c, r))
+            // The ratio moves rebound against compression at their geometric mean (which is
+            // the arithmetic one of the paper's symmetric start).
+            let (k, c) = (carried.stiffness_n_per_m, carried.mean_damping_ns_per_m());
+            grid(
+                ratios,
+                &|r| Suspension::with_ratio(k, c, r),
+                carried.ratio(),
+            )
         }
         (Plan::MapOnly { .. }, _) => unreachable!("a map-only plan has no stage but the map"),
     }
@@ -301,10 +312,7 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
 pub fn initial_design(scenario: &Scenario) -> Suspension {
     match &scenario.plan {
         Plan::Design(d) => *d,
-        Plan::Matching { .. } | Plan::MapOnly { .. } => Suspension::symmetric(
-            scenario.initial.stiffness_n_per_m,
-            scenario.initial.damping_ns_per_m,
-        ),
+        Plan::Matching { .. } | Plan::MapOnly { .. } => scenario.initial.design(),
     }
 }
 

@@ -17,7 +17,31 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 /// suspviz version; on a profile road also its file's name, SHA-256 and lateral offset, and
 /// the road's whole description as JSON (`suspviz.road`: what `report` reads back).
 pub fn file_metadata(s: &Scenario) -> Vec<(&'static str, String)> {
-    metadata_of(&s.source_text, &s.name, &s.seeds, s.road_summary.as_ref())
+    metadata_of(
+        &s.source_text,
+        &s.name,
+        &s.seeds,
+        s.road_summary.as_ref(),
+        &s.part_files,
+    )
+}
+
+/// The metadata key of the measured parts' files a scenario read: a JSON object of each
+/// file's text by its name as the scenario writes it (what `report`, `replay` and `merge`
+/// read instead of the files).
+pub const PARTS_KEY: &str = "suspviz.parts";
+
+/// The measured parts' files recorded in a table's metadata (none: read beside the scenario).
+pub fn recorded_parts(
+    metadata: &std::collections::HashMap<String, String>,
+) -> anyhow::Result<crate::scenario::PartFiles> {
+    match metadata.get(PARTS_KEY) {
+        None => Ok(crate::scenario::PartFiles::Relative),
+        Some(j) => Ok(crate::scenario::PartFiles::Recorded(
+            serde_json::from_str(j)
+                .map_err(|e| anyhow::anyhow!("the {PARTS_KEY} metadata is not readable: {e}"))?,
+        )),
+    }
 }
 
 /// [`file_metadata`] from its parts (a two-axle scenario's as a quarter car's).
@@ -26,6 +50,7 @@ pub fn metadata_of(
     name: &str,
     seeds: &[u64],
     road_summary: Option<&crate::road::roughness::Summary>,
+    part_files: &std::collections::BTreeMap<String, String>,
 ) -> Vec<(&'static str, String)> {
     let mut kv = vec![
         ("suspviz.scenario", source_text.to_owned()),
@@ -45,6 +70,12 @@ pub fn metadata_of(
         kv.push((
             "suspviz.road",
             serde_json::to_string(r).expect("the road description serialises"),
+        ));
+    }
+    if !part_files.is_empty() {
+        kv.push((
+            PARTS_KEY,
+            serde_json::to_string(part_files).expect("the parts' texts serialise"),
         ));
     }
     kv

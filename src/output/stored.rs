@@ -23,6 +23,8 @@ pub struct Stored {
     pub version: Option<String>,
     /// A profile road's description, as the run recorded it.
     pub road: Option<crate::road::roughness::Summary>,
+    /// The measured parts' files, as the run read them.
+    pub parts: scenario::PartFiles,
     pub rows: Vec<IndexRow>,
 }
 
@@ -59,10 +61,13 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
         })?),
         None => None,
     };
+    let parts = crate::output::recorded_parts(&read.metadata)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     Ok(Stored {
         scenario_text,
         version: read.metadata.get("suspviz.version").cloned(),
         road,
+        parts,
         rows: read.rows,
     })
 }
@@ -231,8 +236,13 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
         .map_or(scenario::RoadFiles::Relative, |r| {
             scenario::RoadFiles::Recorded(Box::new(r))
         });
-    let scenario = scenario::parse_with(&dir.join("scenario.toml"), &stored.scenario_text, &files)
-        .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
+    let scenario = scenario::parse_with(
+        &dir.join("scenario.toml"),
+        &stored.scenario_text,
+        &files,
+        &stored.parts,
+    )
+    .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
     let outcome = rebuild(&stored, &scenario).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
     Ok((scenario, outcome))
 }

@@ -28,7 +28,13 @@ const TIMESERIES_BATCH_ROWS: usize = 1 << 13;
 
 /// The key-value metadata of a two-axle recording: the quarter car's, and the layout.
 pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
-    let mut kv = metadata_of(&s.source_text, &s.name, &s.seeds, s.road_summary.as_ref());
+    let mut kv = metadata_of(
+        &s.source_text,
+        &s.name,
+        &s.seeds,
+        s.road_summary.as_ref(),
+        &s.part_files,
+    );
     kv.push(("suspviz.layout", "two_axle".into()));
     kv
 }

@@ -79,6 +79,9 @@ pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
         "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm (full-load {:.2} Hz, ζ = {:.4})",
         i.stiffness_n_per_mm, i.damping_ns_per_mm, i.full_load_frequency_hz, i.damping_ratio
     );
+    if let Some(m) = &i.measured {
+        let _ = writeln!(o, "{}", m.line());
+    }
     freq_table(&mut o, &i.frequency, layout);
     for s in &r.stages {
         stage(&mut o, r, s, layout);
@@ -93,6 +96,9 @@ pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
         "stiffness {:.1} N/mm, tension damping {:.2} N·s/mm, compression damping {:.2} N·s/mm, ratio {:.3}",
         d.stiffness_n_per_mm, d.tension_damping_ns_per_mm, d.compression_damping_ns_per_mm, d.ratio
     );
+    if let Some(a) = &d.as_ordered {
+        let _ = writeln!(o, "as ordered: {}", a.line());
+    }
     freq_table(&mut o, &d.frequency, layout);
     o
 }

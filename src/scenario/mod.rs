@@ -17,6 +17,7 @@ use locate::Locator;
 use raw::RawScenario;
 use two_axle::VehicleScenario;
 use two_axle::raw::RawVehicleScenario;
+pub use validate::parts::PartFiles;
 
 /// A scenario file that cannot be used. Displayed as `file:line:column: key: message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -103,9 +104,34 @@ pub struct Initial {
     pub stiffness_n_per_m: f64,
     /// `c0`, N·s/m.
     pub damping_ns_per_m: f64,
+    /// The tension/compression ratio the stiffness and damping stages run at: 1 (the paper),
+    /// or a measured damper's own.
+    pub ratio: f64,
+    /// `k0` is a measured spring's nominal rate (the curve as given), not the formula's.
+    pub spring_measured: bool,
+    /// `c0` and the ratio are a measured damper's (the curve as given).
+    pub damper_measured: bool,
 }
 
 impl Initial {
+    /// The paper's initial selection from the full-load frequency and damping ratio.
+    pub fn of(full_load_frequency_hz: f64, damping_ratio: f64, k0: f64, c0: f64) -> Self {
+        Self {
+            full_load_frequency_hz,
+            damping_ratio,
+            stiffness_n_per_m: k0,
+            damping_ns_per_m: c0,
+            ratio: 1.0,
+            spring_measured: false,
+            damper_measured: false,
+        }
+    }
+
+    /// The design the stages start from: `k0`, `c0` split at the starting ratio.
+    pub fn design(&self) -> Suspension {
+        Suspension::with_ratio(self.stiffness_n_per_m, self.damping_ns_per_m, self.ratio)
+    }
+
     /// The value in the parameter's unit of a coefficient as the grids take it (`ks = k0·a`,
     /// `cs = c0·b`, a ratio as itself).
     pub fn value_of(&self, param: Param, a: f64) -> f64 {
@@ -115,6 +141,13 @@ impl Initial {
             Param::Ratio => a,
         }
     }
+}
+
+/// Where a corner's measured parts' curves are written (`None`: the part is not measured).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PartSources {
+    pub damper: Option<String>,
+    pub spring: Option<String>,
 }
 
 /// A validated scenario, SI units.
@@ -156,6 +189,11 @@ pub struct Scenario {
     pub max_runs: u64,
     /// `[damage]`: the load cycles counted as the runs step (docs/model.md §11).
     pub damage: Option<Damage>,
+    /// The text of each measured part's file the scenario read, by its name as written
+    /// (kept in the recording, so that `report` and `replay` read the same curve).
+    pub part_files: std::collections::BTreeMap<String, String>,
+    /// Where each measured part's curve is written: its file, or the inline key.
+    pub part_sources: PartSources,
 }
 
 /// `[damage]`, checked: the S–N slope and the forces counted.
@@ -265,18 +303,32 @@ pub fn load_any(path: &Path) -> Result<AnyScenario, ScenarioError> {
 
 /// Validates scenario text of either layout as if read from `path`.
 pub fn parse_any(path: &Path, text: &str) -> Result<AnyScenario, ScenarioError> {
+    parse_any_with(path, text, &PartFiles::Relative)
+}
+
+/// Like [`parse_any`], with the measured parts' files found as `parts` says.
+pub fn parse_any_with(
+    path: &Path,
+    text: &str,
+    parts: &PartFiles,
+) -> Result<AnyScenario, ScenarioError> {
     if declares_two_axle(text) {
-        parse_two_axle(path, text).map(|s| AnyScenario::TwoAxle(Box::new(s)))
+        parse_two_axle(path, text, parts).map(|s| AnyScenario::TwoAxle(Box::new(s)))
     } else {
-        parse(path, text).map(|s| AnyScenario::Quarter(Box::new(s)))
+        parse_with(path, text, &RoadFiles::Relative, parts)
+            .map(|s| AnyScenario::Quarter(Box::new(s)))
     }
 }
 
 /// Validates a two-axle scenario's text as if read from `path`.
-pub fn parse_two_axle(path: &Path, text: &str) -> Result<VehicleScenario, ScenarioError> {
+fn parse_two_axle(
+    path: &Path,
+    text: &str,
+    parts: &PartFiles,
+) -> Result<VehicleScenario, ScenarioError> {
     let locator = Locator::new(path, text);
     let raw: RawVehicleScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
-    validate::two_axle::validate(raw, text, path, &RoadFiles::Relative)
+    validate::two_axle::validate(raw, text, path, &RoadFiles::Relative, parts)
         .map_err(|e| locator.at_key(&e.key, e.message))
 }
 
@@ -332,11 +384,16 @@ pub enum RoadFiles {
 
 /// Validates scenario text as if read from `path`.
 pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
-    parse_with(path, text, &RoadFiles::Relative)
+    parse_with(path, text, &RoadFiles::Relative, &PartFiles::Relative)
 }
 
 /// Like [`parse`], with a profile road's file found as `files` says.
-pub fn parse_with(path: &Path, text: &str, files: &RoadFiles) -> Result<Scenario, ScenarioError> {
+pub fn parse_with(
+    path: &Path,
+    text: &str,
+    files: &RoadFiles,
+    parts: &PartFiles,
+) -> Result<Scenario, ScenarioError> {
     if text.trim().is_empty() {
         return Err(ScenarioError {
             file: path.to_owned(),
@@ -354,5 +411,5 @@ pub fn parse_with(path: &Path, text: &str, files: &RoadFiles) -> Result<Scenario
         ));
     }
     let raw: RawScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
-    validate::validate(raw, text, path, files).map_err(|e| locator.at_key(&e.key, e.message))
+    validate::validate(raw, text, path, files, parts).map_err(|e| locator.at_key(&e.key, e.message))
 }

@@ -91,10 +91,22 @@ pub struct RawStop {
     pub force_n: Vec<[f64; 2]>,
 }
 
-/// A two-stage damper: the stages still sweep the coefficients `c_t` and `c_c`.
+/// A two-stage damper, or a measured one (its force–velocity curve): the stages still sweep
+/// the coefficients `c_t` and `c_c`, which scale the curve.
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a [damper] table")]
 pub struct RawDamper {
+    /// A measured damper: `[extension velocity m/s, force N]` points for one corner, positive
+    /// in rebound (extension), negative in compression, through `[0.0, 0.0]`, both columns
+    /// strictly increasing; piecewise linear, the end slopes continued. At most 32 points.
+    /// Excludes the knee keys and `file`.
+    pub force_velocity_n: Option<Vec<[f64; 2]>>,
+    /// The measured curve from a CSV file (columns `velocity_m_s`, `force_n`: a dyno's
+    /// export), relative to the scenario file. Excludes `force_velocity_n`.
+    pub file: Option<String>,
+    /// Where a measured curve's equivalent coefficients `c_t = F(v_r)/v_r` and
+    /// `c_c = |F(−v_r)|/v_r` are read, m/s (default 0.52, the industry's rating point).
+    pub rating_velocity_m_s: Option<f64>,
     /// Knee velocity of both directions, m/s: beyond `|v| = knee` the force grows with
     /// `slope_after_knee` times the coefficient.
     pub knee_velocity_m_s: Option<f64>,
@@ -103,8 +115,8 @@ pub struct RawDamper {
     /// Knee in compression (bump), m/s; overrides `knee_velocity_m_s`.
     pub compression_knee_velocity_m_s: Option<f64>,
     /// Slope after the knee as a fraction of the coefficient, 0..1 (0: the force stays at its
-    /// knee value).
-    pub slope_after_knee: f64,
+    /// knee value); required with a knee.
+    pub slope_after_knee: Option<f64>,
 }
 
 /// The spring's kind.
@@ -122,7 +134,15 @@ pub enum RawSpringKind {
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a [spring] table")]
 pub struct RawSpring {
-    pub kind: RawSpringKind,
+    /// `linear` (the default) or `levelled`; a measured curve excludes `levelled`.
+    pub kind: Option<RawSpringKind>,
+    /// A measured spring: `[compression from free length mm, force N]` points, the first
+    /// `[0.0, 0.0]`, both columns strictly increasing; piecewise linear, the end slopes
+    /// continued. At most 32 points. Excludes `file`.
+    pub force_deflection_n: Option<Vec<[f64; 2]>>,
+    /// The measured curve from a CSV file (columns `deflection_mm`, `force_n`), relative to
+    /// the scenario file. Excludes `force_deflection_n`.
+    pub file: Option<String>,
 }
 
 /// One corner of the vehicle.
@@ -433,10 +453,15 @@ fn one() -> f64 {
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "a [design] table")]
 pub struct RawDesign {
-    /// Spring stiffness, N/mm.
-    pub stiffness_n_per_mm: f64,
-    /// Damping in tension (rebound), N·s/mm.
-    pub tension_damping_ns_per_mm: f64,
-    /// Damping in compression (bump), N·s/mm.
-    pub compression_damping_ns_per_mm: f64,
+    /// Spring stiffness, N/mm (not with a measured spring: give `spring_scale`).
+    pub stiffness_n_per_mm: Option<f64>,
+    /// Damping in tension (rebound), N·s/mm (not with a measured damper: give
+    /// `damper_scale`).
+    pub tension_damping_ns_per_mm: Option<f64>,
+    /// Damping in compression (bump), N·s/mm (not with a measured damper).
+    pub compression_damping_ns_per_mm: Option<f64>,
+    /// A measured damper's curve times this, > 0 (default 1: as measured).
+    pub damper_scale: Option<f64>,
+    /// A measured spring's force times this, > 0 (default 1: as measured).
+    pub spring_scale: Option<f64>,
 }

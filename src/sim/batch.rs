@@ -4,8 +4,8 @@
 use super::comfort::WkFilter;
 use super::isa::Isa;
 use super::kernel::{
-    CORNER_SIGNALS, CornerParams, CornerSignals, Params, Ramps, SIG_SUSPENSION_FORCE,
-    SIG_TIRE_FORCE, SIGNALS, Signals, State,
+    CORNER_SIGNALS, CornerParams, CornerSignals, DamperRamps, MAX_PART_RAMPS, Params, Ramps,
+    SIG_SUSPENSION_FORCE, SIG_TIRE_FORCE, SIGNALS, Signals, SpringRamps, State,
 };
 use super::passes::{Acc, Block, run_block};
 use super::tape::Feed;
@@ -278,9 +278,15 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
     let f = |g: &dyn Fn(&RunSpec) -> f64| std::array::from_fn::<f64, LANES, _>(|i| g(&lane(i)));
     let mu = vehicle.unsprung_mass_kg;
     let ms = |r: &RunSpec| vehicle.sprung_mass_kg(r.load);
-    let ks = |r: &RunSpec| vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load);
-    let static_defl = f(&|r| ms(r) * G / ks(r));
     let corner = &vehicle.corner;
+    let spring_ramps = corner.spring_table.map(|t| (t, t.curve.ramps()));
+    // The kernel's spring rate: the stiffness acting at the load, or a measured spring's
+    // scaled first slope (its ramps add the rest).
+    let ks = |r: &RunSpec| match &spring_ramps {
+        Some((t, ramps)) => t.scale(r.suspension.stiffness_n_per_m) * ramps.slope_right,
+        None => vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load),
+    };
+    let static_defl = f(&|r| vehicle.static_deflection_m(r.suspension.stiffness_n_per_m, r.load));
     let corner_params = (corner.nonlinear() || forces).then(|| {
         let inf = f64::INFINITY;
         let knee = corner.damper.map_or((inf, inf, 0.0), |d| {
@@ -291,7 +297,44 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
             )
         });
         let big_w = f(&|r| vehicle.static_tire_load_n(r.load));
+        let damper = corner.damper_table.map(|t| {
+            let (ct0, cc0) = (t.tension_coefficient(), t.compression_coefficient());
+            let r = t.curve.ramps();
+            let mut d = DamperRamps {
+                n_up: r.up.len(),
+                up: [(0.0, 0.0); MAX_PART_RAMPS],
+                n_down: r.down.len(),
+                down: [(0.0, 0.0); MAX_PART_RAMPS],
+                slope_t: f(&|x| x.suspension.tension_damping_ns_per_m * (r.slope_right / ct0)),
+                slope_c: f(&|x| x.suspension.compression_damping_ns_per_m * (r.slope_left / cc0)),
+            };
+            for (slot, &(p, b)) in d.up.iter_mut().zip(&r.up) {
+                *slot = (p, b / ct0);
+            }
+            for (slot, &(p, b)) in d.down.iter_mut().zip(&r.down) {
+                *slot = (p, -b / cc0);
+            }
+            Box::new(d)
+        });
+        let spring = spring_ramps.as_ref().map(|(t, r)| {
+            let mut s = SpringRamps {
+                n: r.up.len(),
+                q: [[0.0; LANES]; MAX_PART_RAMPS],
+                b: [[0.0; LANES]; MAX_PART_RAMPS],
+                k: [0.0; LANES],
+            };
+            for (i, &(p, db)) in r.up.iter().enumerate() {
+                s.q[i] = std::array::from_fn(|l| static_defl[l] - p);
+                s.b[i] = f(&|x| t.scale(x.suspension.stiffness_n_per_m) * db);
+                for l in 0..LANES {
+                    s.k[l] += s.b[i][l] * s.q[i][l].max(0.0);
+                }
+            }
+            Box::new(s)
+        });
         CornerParams {
+            damper,
+            spring,
             off_b: std::array::from_fn(|i| {
                 corner
                     .bump_stop

@@ -43,6 +43,37 @@ impl Ramps {
     }
 }
 
+/// Most ramps of a measured part's curve on one side of 0 (one per interior point).
+pub(super) const MAX_PART_RAMPS: usize = crate::vehicle::corner::MAX_PART_POINTS - 2;
+
+/// A measured damper as the kernel evaluates it (docs/model.md §8.7): the force is
+/// `s·vw + c·(Σ_up b_i·max(0, vw − p_i) + Σ_down b_j·max(0, p_j − vw))`, `c` the lane's
+/// coefficient of the direction, the ramps those of the curve divided by its equivalent
+/// coefficient of their side (the down ramps' slope changes negated), and `s` the lane's
+/// slope at 0 of its direction.
+#[derive(Clone, Copy)]
+pub(super) struct DamperRamps {
+    pub(super) n_up: usize,
+    pub(super) up: [(f64, f64); MAX_PART_RAMPS],
+    pub(super) n_down: usize,
+    pub(super) down: [(f64, f64); MAX_PART_RAMPS],
+    /// `c_t·s_right/c_t0` and `c_c·s_left/c_c0` per lane, N·s/m.
+    pub(super) slope_t: L,
+    pub(super) slope_c: L,
+}
+
+/// A measured spring as the kernel evaluates it, about each lane's static deflection `δs`:
+/// the spring's force beyond static is `ks·w + K − Σ_i b_i·max(0, q_i − w)` with `ks` the
+/// lane's first slope, `q_i = δs − p_i` for each breakpoint `p_i` of the curve beyond 0, `b_i`
+/// the scaled change of slope there, and `K = Σ b_i·max(0, q_i)` (so the force is 0 at rest).
+#[derive(Clone, Copy)]
+pub(super) struct SpringRamps {
+    pub(super) n: usize,
+    pub(super) q: [L; MAX_PART_RAMPS],
+    pub(super) b: [L; MAX_PART_RAMPS],
+    pub(super) k: L,
+}
+
 /// Per-lane and per-batch parameters of the corner kernel. An absent element is neutral:
 /// a stop without ramps gives 0, infinite knees leave the damper linear, an infinite tire
 /// cap leaves the tire linear.
@@ -56,6 +87,9 @@ pub(super) struct CornerParams {
     pub(super) knee_t: f64,
     pub(super) knee_c: f64,
     pub(super) slope: f64,
+    /// A measured damper (no knee then) and spring, boxed: most corners have neither.
+    pub(super) damper: Option<Box<DamperRamps>>,
+    pub(super) spring: Option<Box<SpringRamps>>,
     /// `W/mu` with lift-off, else +inf: `ft/mu = min(ft_lin/mu, W/mu)`.
     pub(super) cap_mu: L,
     /// `W = (ms + mu)·g`, N, and its reciprocal.
@@ -268,6 +302,72 @@ pub(super) struct CornerModel<'a, const N: usize> {
     pub(super) cap_mu: V<N>,
     pub(super) bump: &'a Ramps,
     pub(super) rebound: &'a Ramps,
+    pub(super) damper: Option<&'a DamperRamps>,
+    pub(super) spring: Option<&'a SpringRamps>,
+    pub(super) lo: usize,
+}
+
+impl<'a, const N: usize> CornerModel<'a, N> {
+    /// Lanes `lo..lo + N` of the corner's parameters.
+    #[inline(always)]
+    pub(super) fn of(cp: &'a CornerParams, lo: usize) -> Self {
+        let sp = V::<N>::splat;
+        CornerModel {
+            off_b: V::of(&cp.off_b, lo),
+            off_r: V::of(&cp.off_r, lo),
+            neg_knee_c: sp(-cp.knee_c),
+            knee_t: sp(cp.knee_t),
+            slope: sp(cp.slope),
+            cap_mu: V::of(&cp.cap_mu, lo),
+            bump: &cp.bump,
+            rebound: &cp.rebound,
+            damper: cp.damper.as_deref(),
+            spring: cp.spring.as_deref(),
+            lo,
+        }
+    }
+}
+
+/// A measured damper's force (see [`DamperRamps`]) with the lanes' coefficient `c` of the
+/// direction of `vw`. The ramps of a side are in order outwards from 0: where no lane has
+/// reached one, none has reached the next.
+#[inline(always)]
+fn table_damper<const N: usize>(d: &DamperRamps, c: V<N>, vw: V<N>, lo: usize) -> V<N> {
+    let z = V::<N>::splat(0.0);
+    let s = vw.positive_then(V::of(&d.slope_t, lo), V::of(&d.slope_c, lo));
+    let mut g = z;
+    for &(p, b) in &d.up[..d.n_up] {
+        let x = vw - V::splat(p);
+        if !x.any_positive() {
+            break;
+        }
+        g = x.max(z).madd(V::splat(b), g);
+    }
+    for &(p, b) in &d.down[..d.n_down] {
+        let x = V::splat(p) - vw;
+        if !x.any_positive() {
+            break;
+        }
+        g = x.max(z).madd(V::splat(b), g);
+    }
+    c.madd(g, s * vw)
+}
+
+/// A measured spring's force beyond static but for its first slope: `K − Σ b_i·max(0, q_i −
+/// w)` (see [`SpringRamps`]); the `q_i` fall with `i`, so where no lane reaches one, none
+/// reaches the next.
+#[inline(always)]
+fn table_spring<const N: usize>(s: &SpringRamps, w: V<N>, lo: usize) -> V<N> {
+    let z = V::<N>::splat(0.0);
+    let mut acc = z;
+    for i in 0..s.n {
+        let x = V::of(&s.q[i], lo) - w;
+        if !x.any_positive() {
+            break;
+        }
+        acc = x.max(z).madd(V::of(&s.b[i], lo), acc);
+    }
+    V::of(&s.k, lo) - acc
 }
 
 /// `Σ b_i·max(0, x − p_i)`: a stop's force at penetration `x` (0 for `x ≤ 0`).
@@ -291,11 +391,27 @@ impl<const N: usize> CornerModel<'_, N> {
     #[inline(always)]
     pub(super) fn suspension(&self, m: &LaneParams<N>, w: V<N>, vw: V<N>) -> (V<N>, V<N>, V<N>) {
         let c = vw.positive_then(m.ct, m.cc);
-        let vc = vw.max(self.neg_knee_c).min(self.knee_t);
-        let vd = self.slope.madd(vw - vc, vc);
         let fb = stop_force(self.off_b - w, self.bump);
         let fr = stop_force(w - self.off_r, self.rebound);
-        (c.madd(vd, m.ks * w) + (fr - fb), fb, fr)
+        let blow_off = || {
+            let vc = vw.max(self.neg_knee_c).min(self.knee_t);
+            self.slope.madd(vw - vc, vc)
+        };
+        let f = match (self.damper, self.spring) {
+            (None, None) => c.madd(blow_off(), m.ks * w),
+            (damper, spring) => {
+                let fd = match damper {
+                    Some(d) => table_damper(d, c, vw, self.lo),
+                    None => c * blow_off(),
+                };
+                let fk = match spring {
+                    Some(s) => m.ks.madd(w, table_spring(s, w, self.lo)),
+                    None => m.ks * w,
+                };
+                fd + fk
+            }
+        };
+        (f + (fr - fb), fb, fr)
     }
     /// [`LaneParams::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]
@@ -328,16 +444,7 @@ pub(super) fn advance_corner_impl<const N: usize>(
     let (h, dt_, dt6) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0));
     let (kt_mu, ctire_mu) = (p.kt * p.inv_mu, p.ctire * p.inv_mu);
     let m = LaneParams::<N>::of(p, lo);
-    let e = CornerModel {
-        off_b: V::of(&cp.off_b, lo),
-        off_r: V::of(&cp.off_r, lo),
-        neg_knee_c: sp(-cp.knee_c),
-        knee_t: sp(cp.knee_t),
-        slope: sp(cp.slope),
-        cap_mu: V::of(&cp.cap_mu, lo),
-        bump: &cp.bump,
-        rebound: &cp.rebound,
-    };
+    let e = CornerModel::of(cp, lo);
     let (itire, w_n, inv_w, cap_n) = (
         V::of(&p.inv_static_tire, lo),
         V::of(&cp.w, lo),

@@ -165,6 +165,9 @@ pub fn check(
                 &Suspension::symmetric(r.suspension.stiffness_n_per_m, c),
                 r.load,
             );
+            if let Some((k, c)) = vehicle.steepest_rates(r.suspension.stiffness_n_per_m, c) {
+                (lin.ks, lin.cs) = (k, c);
+            }
             lin.ks += stop_slope;
             // A bounded Schur iteration: absurd inputs must end in an error, never a hang.
             let m = lin.state_matrix();

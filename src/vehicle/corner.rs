@@ -121,6 +121,238 @@ impl BlowOff {
     }
 }
 
+/// Most points in a measured part's table (a damper's force–velocity curve, a spring's
+/// force–deflection curve).
+pub const MAX_PART_POINTS: usize = 32;
+
+/// A measured part's curve `y(x)`: piecewise linear through its points, which include
+/// `(0, 0)` and increase strictly in both columns, the first and the last slope continued
+/// beyond the ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Curve {
+    len: usize,
+    points: [[f64; 2]; MAX_PART_POINTS],
+}
+
+/// A curve as the kernel evaluates it, about its point `(0, 0)`:
+/// `y(x) = s·x + Σ_up Δ_i·max(0, x − x_i) − Σ_down d_i·max(0, x_i − x)`, with `s` the slope
+/// right of 0 for `x > 0` and left of it for `x ≤ 0`. The up ramps start at the breakpoints
+/// right of 0 (ascending), the down ramps at those left of it (descending); each `Δ`, `d` is
+/// the change of slope going outwards from 0.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CurveRamps {
+    pub slope_right: f64,
+    pub slope_left: f64,
+    pub up: Vec<(f64, f64)>,
+    pub down: Vec<(f64, f64)>,
+}
+
+impl Curve {
+    /// The curve through `table` (`[x, y]`, 2..=[`MAX_PART_POINTS`] points, validated by the
+    /// scenario: `(0, 0)` among them, both columns strictly increasing).
+    pub fn new(table: &[[f64; 2]]) -> Self {
+        assert!(
+            (2..=MAX_PART_POINTS).contains(&table.len()),
+            "a part's table has 2..={MAX_PART_POINTS} points"
+        );
+        let mut points = [[0.0; 2]; MAX_PART_POINTS];
+        points[..table.len()].copy_from_slice(table);
+        Self {
+            len: table.len(),
+            points,
+        }
+    }
+
+    pub fn table(&self) -> &[[f64; 2]] {
+        &self.points[..self.len]
+    }
+
+    /// The segment that holds `x`: the first whose end is at or beyond it, the first and the
+    /// last continued beyond the table.
+    fn segment(&self, x: f64) -> usize {
+        let t = self.table();
+        t.windows(2)
+            .position(|w| x <= w[1][0])
+            .unwrap_or(t.len() - 2)
+    }
+
+    fn slope_of(&self, seg: usize) -> f64 {
+        let t = self.table();
+        (t[seg + 1][1] - t[seg][1]) / (t[seg + 1][0] - t[seg][0])
+    }
+
+    /// `y(x)`, linear interpolation, the end slopes continued.
+    pub fn value(&self, x: f64) -> f64 {
+        let t = self.table();
+        let seg = self.segment(x);
+        let ([x0, y0], [x1, y1]) = (t[seg], t[seg + 1]);
+        y0 + (y1 - y0) / (x1 - x0) * (x - x0)
+    }
+
+    /// The tangent slope `dy/dx` at `x` (at a breakpoint, the segment below it).
+    pub fn slope(&self, x: f64) -> f64 {
+        self.slope_of(self.segment(x))
+    }
+
+    /// The slope just above `x` (at a breakpoint, the segment beyond it).
+    pub fn slope_above(&self, x: f64) -> f64 {
+        let t = self.table();
+        let seg = t
+            .windows(2)
+            .position(|w| x < w[1][0])
+            .unwrap_or(t.len() - 2);
+        self.slope_of(seg)
+    }
+
+    /// The `x` at which the curve reaches `y` (the curve is strictly increasing).
+    pub fn inverse(&self, y: f64) -> f64 {
+        let t = self.table();
+        let seg = t
+            .windows(2)
+            .position(|w| y <= w[1][1])
+            .unwrap_or(t.len() - 2);
+        let ([x0, y0], [x1, y1]) = (t[seg], t[seg + 1]);
+        x0 + (x1 - x0) / (y1 - y0) * (y - y0)
+    }
+
+    /// The steepest slope of the curve.
+    pub fn max_slope(&self) -> f64 {
+        (0..self.len - 1)
+            .map(|s| self.slope_of(s))
+            .fold(0.0, f64::max)
+    }
+
+    /// The curve as ramps about its point `(0, 0)` (see [`CurveRamps`]).
+    pub fn ramps(&self) -> CurveRamps {
+        let t = self.table();
+        let n = t.len();
+        let z = t
+            .iter()
+            .position(|p| p[0] == 0.0)
+            .expect("a part's curve passes through (0, 0)");
+        let slope_right = self.slope_of(z.min(n - 2));
+        let slope_left = if z > 0 {
+            self.slope_of(z - 1)
+        } else {
+            slope_right
+        };
+        let up = (z + 1..n - 1)
+            .map(|i| (t[i][0], self.slope_of(i) - self.slope_of(i - 1)))
+            .collect();
+        let down = (1..z)
+            .rev()
+            .map(|i| (t[i][0], self.slope_of(i - 1) - self.slope_of(i)))
+            .collect();
+        CurveRamps {
+            slope_right,
+            slope_left,
+            up,
+            down,
+        }
+    }
+}
+
+/// A damper measured on the test bench: its force against the extension velocity (positive
+/// in rebound), read at the rating velocity as two equivalent coefficients.
+///
+/// The design's coefficients `c_t`, `c_c` scale the curve: the force is `c_t·g(v)` in
+/// extension and `c_c·g(v)` in compression, `g` the curve divided by its own equivalent
+/// coefficient of that direction. The curve as measured is the design `c_t = F(v_r)/v_r`,
+/// `c_c = |F(−v_r)|/v_r`; scaling both scales the whole curve, and moving their ratio at
+/// their geometric mean scales rebound against compression (docs/model.md §8.7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamperTable {
+    /// `[extension velocity m/s, force N]`.
+    pub curve: Curve,
+    /// Where the equivalent coefficients are read, m/s.
+    pub rating_velocity_m_s: f64,
+}
+
+impl DamperTable {
+    /// `c_t = F(v_r)/v_r`, N·s/m.
+    pub fn tension_coefficient(&self) -> f64 {
+        self.curve.value(self.rating_velocity_m_s) / self.rating_velocity_m_s
+    }
+
+    /// `c_c = |F(−v_r)|/v_r`, N·s/m.
+    pub fn compression_coefficient(&self) -> f64 {
+        -self.curve.value(-self.rating_velocity_m_s) / self.rating_velocity_m_s
+    }
+
+    /// The force at extension velocity `v` of the design with coefficients `ct`, `cc`, N.
+    pub fn force(&self, ct: f64, cc: f64, v: f64) -> f64 {
+        if v > 0.0 {
+            ct * (self.curve.value(v) / self.tension_coefficient())
+        } else {
+            cc * (self.curve.value(v) / self.compression_coefficient())
+        }
+    }
+
+    /// The steepest slope of the curve per unit of the design's coefficient (either
+    /// direction's): the design of coefficient `c` is at most `c` times this steep.
+    pub fn max_slope_per_coefficient(&self) -> f64 {
+        let t = self.curve.table();
+        (0..t.len() - 1)
+            .map(|s| {
+                let c = if t[s + 1][0] > 0.0 {
+                    self.tension_coefficient()
+                } else {
+                    self.compression_coefficient()
+                };
+                self.curve.slope_of(s) / c
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The design's slopes at zero velocity, N·s/m: in tension (just above 0) and in
+    /// compression (just below), the linearisation of the frequency domain.
+    pub fn zero_slopes(&self, ct: f64, cc: f64) -> (f64, f64) {
+        (
+            ct * self.curve.slope_above(0.0) / self.tension_coefficient(),
+            cc * self.curve.slope(0.0) / self.compression_coefficient(),
+        )
+    }
+}
+
+/// A spring measured on the test bench: its force against the compression from its free
+/// length. The design's stiffness scales the force: a design of stiffness `ks` is the curve
+/// times `ks/k_nominal`, `k_nominal` the curve's own tangent rate at its full-load static
+/// deflection (docs/model.md §8.7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringTable {
+    /// `[compression m, force N]`.
+    pub curve: Curve,
+    /// The unscaled curve's tangent rate at its full-load static deflection, N/m.
+    pub nominal_rate_n_per_m: f64,
+}
+
+impl SpringTable {
+    /// The curve, with its nominal rate under the full-load sprung mass `sprung_full_kg`.
+    pub fn new(curve: Curve, sprung_full_kg: f64) -> Self {
+        let d = curve.inverse(sprung_full_kg * crate::vehicle::G);
+        Self {
+            curve,
+            nominal_rate_n_per_m: curve.slope(d),
+        }
+    }
+
+    /// The scale of the design of stiffness `ks`: `ks/k_nominal`.
+    pub fn scale(&self, ks: f64) -> f64 {
+        ks / self.nominal_rate_n_per_m
+    }
+
+    /// The static deflection under `sprung_kg` of the design of stiffness `ks`, m.
+    pub fn static_deflection_m(&self, ks: f64, sprung_kg: f64) -> f64 {
+        self.curve
+            .inverse(sprung_kg * crate::vehicle::G / self.scale(ks))
+    }
+
+    /// The tangent rate of the design `ks` at its static deflection under `sprung_kg`, N/m.
+    pub fn tangent_rate(&self, ks: f64, sprung_kg: f64) -> f64 {
+        self.scale(ks) * self.curve.slope(self.static_deflection_m(ks, sprung_kg))
+    }
+}
+
 /// How the suspension spring's stiffness depends on the load.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -154,18 +386,24 @@ pub struct Corner {
     /// A blow-off damper; `None`: the linear damper of each direction.
     pub damper: Option<BlowOff>,
     pub spring: SpringKind,
+    /// A measured damper curve (excludes `damper`); `None`: the coefficients alone.
+    pub damper_table: Option<DamperTable>,
+    /// A measured spring curve (the kind is then `Linear`); `None`: the stiffness alone.
+    pub spring_table: Option<SpringTable>,
 }
 
 impl Corner {
     /// True when some element makes the time-domain model nonlinear beyond the damper's
-    /// tension/compression switch (stops, lift-off, blow-off): the corner kernel runs, and
-    /// the contact statistics are recorded. A levelled spring alone is still linear at each
-    /// load.
+    /// tension/compression switch (stops, lift-off, blow-off, a measured part): the corner
+    /// kernel runs, and the contact statistics are recorded. A levelled spring alone is
+    /// still linear at each load.
     pub fn nonlinear(&self) -> bool {
         self.lift_off
             || self.bump_stop.is_some()
             || self.rebound_stop.is_some()
             || self.damper.is_some()
+            || self.damper_table.is_some()
+            || self.spring_table.is_some()
     }
 
     /// True when the corner is the paper's model exactly.

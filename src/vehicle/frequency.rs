@@ -64,7 +64,7 @@ impl LinearCorner {
             ms: vehicle.sprung_mass_kg(load),
             mu: vehicle.unsprung_mass_kg,
             ks: vehicle.stiffness_at(suspension.stiffness_n_per_m, load),
-            cs: suspension.equivalent_damping_ns_per_m(),
+            cs: vehicle.linear_damping_ns_per_m(suspension),
             kt: vehicle.tire_stiffness_n_per_m,
             ct: vehicle.tire_damping_ns_per_m,
         }

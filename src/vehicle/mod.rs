@@ -180,14 +180,60 @@ impl Vehicle {
     }
 
     /// The spring stiffness at `load` of a design whose (full-load) stiffness is `ks`, N/m:
-    /// `ks`, or for a levelled spring at empty load `ks·msE/msF` (docs/model.md §8.5).
+    /// `ks`, or for a levelled spring at empty load `ks·msE/msF` (docs/model.md §8.5), or
+    /// for a measured spring its tangent rate at that load's static deflection (§8.7).
     pub fn stiffness_at(&self, ks: f64, load: Load) -> f64 {
+        if let Some(t) = &self.corner.spring_table {
+            return t.tangent_rate(ks, self.sprung_mass_kg(load));
+        }
         match (self.corner.spring, load) {
             (SpringKind::Levelled, Load::Empty) => {
                 ks * self.sprung_mass_empty_kg / self.sprung_mass_full_kg
             }
             _ => ks,
         }
+    }
+
+    /// The static suspension deflection at `load` of the design of stiffness `ks`, m:
+    /// `ms·g/k` with the stiffness acting at that load, or where a measured spring carries
+    /// the load on its curve (§8.7).
+    pub fn static_deflection_m(&self, ks: f64, load: Load) -> f64 {
+        let ms = self.sprung_mass_kg(load);
+        match &self.corner.spring_table {
+            Some(t) => t.static_deflection_m(ks, ms),
+            None => ms * G / self.stiffness_at(ks, load),
+        }
+    }
+
+    /// The equivalent linear damping of the design for the frequency domain, N·s/m: the
+    /// arithmetic mean of its two coefficients, or of a measured damper's slopes at zero
+    /// velocity (docs/model.md §1, §8.7).
+    pub fn linear_damping_ns_per_m(&self, s: &Suspension) -> f64 {
+        match &self.corner.damper_table {
+            Some(t) => {
+                let (a, b) =
+                    t.zero_slopes(s.tension_damping_ns_per_m, s.compression_damping_ns_per_m);
+                0.5 * (a + b)
+            }
+            None => s.equivalent_damping_ns_per_m(),
+        }
+    }
+
+    /// The steepest spring rate and damping of a design of stiffness `ks` and damping `c`
+    /// anywhere on its measured parts' curves (for the step-size check), N/m and N·s/m: `None`
+    /// where the corner has no measured part.
+    pub fn steepest_rates(&self, ks: f64, c: f64) -> Option<(f64, f64)> {
+        let corner = &self.corner;
+        if corner.spring_table.is_none() && corner.damper_table.is_none() {
+            return None;
+        }
+        let k = corner
+            .spring_table
+            .map_or(ks, |t| t.scale(ks) * t.curve.max_slope());
+        let d = corner
+            .damper_table
+            .map_or(c, |t| c * t.max_slope_per_coefficient());
+        Some((k, d))
     }
 
     /// The design as it acts at `load` (the stiffness of [`Vehicle::stiffness_at`]).
@@ -243,6 +289,16 @@ impl Suspension {
     /// Tension-to-compression ratio `c_t/c_c`.
     pub fn ratio(&self) -> f64 {
         self.tension_damping_ns_per_m / self.compression_damping_ns_per_m
+    }
+
+    /// The geometric mean `sqrt(c_t·c_c)`, the damping level a ratio is split about
+    /// ([`Suspension::with_ratio`]); exactly `c` for a symmetric damper.
+    pub fn mean_damping_ns_per_m(&self) -> f64 {
+        let (t, c) = (
+            self.tension_damping_ns_per_m,
+            self.compression_damping_ns_per_m,
+        );
+        if t == c { t } else { (t * c).sqrt() }
     }
 
     /// Equivalent linear damping for the frequency domain: the arithmetic mean (docs/model.md §1).

@@ -95,7 +95,7 @@ pub fn figures_of(
         let k = cv.stiffness_at(d.stiffness_n_per_m, load);
         (
             partial_frequency_hz(k, ms),
-            partial_damping_ratio(d.equivalent_damping_ns_per_m(), k, ms),
+            partial_damping_ratio(cv.linear_damping_ns_per_m(d), k, ms),
         )
     });
     LoadFigures {

@@ -125,7 +125,7 @@ pub fn sweep_points(
     let d = current.get(axle);
     let (coefficients, base): (&[f64], f64) = match stage {
         Stage::Stiffness => (&m.stiffness_coefficients, d.stiffness_n_per_m),
-        Stage::Damping => (&m.damping_coefficients, d.equivalent_damping_ns_per_m()),
+        Stage::Damping => (&m.damping_coefficients, d.mean_damping_ns_per_m()),
         Stage::Ratio => (&m.ratios, 1.0),
         Stage::Design | Stage::Map => unreachable!("the matching sweeps its three stages"),
     };
@@ -136,18 +136,20 @@ pub fn sweep_points(
             (x, current.with(axle, with_param(d, stage.param(), v)))
         })
         .collect();
-    (points, nearest(coefficients, 1.0))
+    // The ratio stage starts at the ratio carried in (1, or a measured damper's own).
+    let at = if stage == Stage::Ratio {
+        d.ratio()
+    } else {
+        1.0
+    };
+    (points, nearest(coefficients, at))
 }
 
 /// `d` with one parameter set to `v` in SI units (N/m, N·s/m, or the ratio), the others
 /// kept: a stiffness keeps the dampers, a damping the ratio, a ratio the geometric-mean
 /// damping. The one place a sweep's or a map's design is made.
 pub fn with_param(d: &Suspension, p: Param, v: f64) -> Suspension {
-    let (k, c, r) = (
-        d.stiffness_n_per_m,
-        d.equivalent_damping_ns_per_m(),
-        d.ratio(),
-    );
+    let (k, c, r) = (d.stiffness_n_per_m, d.mean_damping_ns_per_m(), d.ratio());
     match p {
         Param::Stiffness => Suspension {
             stiffness_n_per_m: v,

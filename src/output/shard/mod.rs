@@ -124,6 +124,8 @@ pub(super) struct Read {
     label: String,
     manifest: Manifest,
     text: String,
+    /// The measured parts' files as the shard read them.
+    parts: scenario::PartFiles,
     rows: Vec<RunRow>,
 }
 
@@ -138,7 +140,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
         .map(|i| read_shard(&found[&(count, i)], i, count))
         .collect::<anyhow::Result<Vec<Read>>>()?;
     let agreed = Agreed::of(&read)?;
-    let parsed = scenario::parse_any(&dir.join("scenario.toml"), &agreed.text)
+    let parsed = scenario::parse_any_with(&dir.join("scenario.toml"), &agreed.text, &agreed.parts)
         .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
     let layout = match parsed {
         AnyScenario::Quarter(scenario) => {
@@ -283,10 +285,13 @@ fn read_shard(path: &Path, i: usize, count: usize) -> anyhow::Result<Read> {
             path.join(RUNS).display()
         ))
     })?;
+    let parts = crate::output::recorded_parts(&t.metadata)
+        .map_err(|e| UsageError(format!("{}: {e}", path.join(RUNS).display())))?;
     Ok(Read {
         label: lbl,
         manifest,
         text,
+        parts,
         rows: t.rows,
     })
 }
@@ -294,6 +299,7 @@ fn read_shard(path: &Path, i: usize, count: usize) -> anyhow::Result<Read> {
 /// What every shard must share: the scenario text and the options of the run.
 struct Agreed {
     text: String,
+    parts: scenario::PartFiles,
     timeseries: TimeSeries,
     decimate: usize,
 }
@@ -333,6 +339,12 @@ impl Agreed {
                 reference.manifest.scenario_name
             )));
         }
+        if let Some(other) = read.iter().find(|r| r.parts != reference.parts) {
+            return Err(UsageError(format!(
+                "{} read other measured parts' files than {} (the same scenario text, a changed curve); rerun it from the same files",
+                other.label, reference.label
+            )));
+        }
         let options = |r: &Read| (r.manifest.timeseries.clone(), r.manifest.decimate);
         if let Some(other) = read.iter().find(|r| options(r) != options(reference)) {
             return Err(UsageError(format!(
@@ -353,6 +365,7 @@ impl Agreed {
         })?;
         Ok(Self {
             text,
+            parts: reference.parts.clone(),
             timeseries,
             decimate: reference.manifest.decimate.max(1),
         })

@@ -62,6 +62,9 @@ pub(crate) fn render(report: &Report) -> anyhow::Result<String> {
             "<p>k<sub>0</sub> = {:.1} N/mm, c<sub>0</sub> = {:.2} N·s/mm, from a full-load body frequency of {:.2} Hz and a damping ratio ζ = {:.4}.</p>",
             i.stiffness_n_per_mm, i.damping_ns_per_mm, i.full_load_frequency_hz, i.damping_ratio
         );
+        if let Some(m) = &i.measured {
+            let _ = writeln!(o, "<p>{}.</p>", esc(&m.line()));
+        }
         tables::freq_table(&mut o, &i.frequency);
         let _ = writeln!(o, "</section>");
     }
@@ -469,6 +472,13 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
         "<section class=\"design\" data-stage=\"design-summary\">\n<h2>Chosen design</h2>"
     );
     tables::design_table(o, &r.design);
+    if let Some(a) = &r.design.as_ordered {
+        let _ = writeln!(
+            o,
+            "<p class=\"as-ordered\">As ordered: {}.</p>",
+            esc(&a.line())
+        );
+    }
     tables::freq_table(o, &r.design.frequency);
     let svg = figures::transmissibility_figure(&r.transmissibility)?;
     figure(

@@ -27,7 +27,7 @@ use crate::method::outcome::{
 };
 use crate::method::plan::Stage;
 use crate::scenario::Scenario;
-use crate::vehicle::{FrequencySummary, PerLoad, Suspension};
+use crate::vehicle::{FrequencySummary, PerLoad};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct Freq {
@@ -70,6 +70,34 @@ pub struct Initial {
     pub full_load_frequency_hz: f64,
     pub damping_ratio: f64,
     pub frequency: LoadFreq,
+    /// With a measured part: the ratio the stages start at (the damper's own, else 1) and
+    /// which of `k0`, `c0` are the parts as given rather than the formulas.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured: Option<InitialMeasured>,
+}
+
+/// Which of the initial selection is the measured parts as given (scale 1).
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialMeasured {
+    pub spring: bool,
+    pub damper: bool,
+    pub ratio: f64,
+}
+
+impl InitialMeasured {
+    pub fn line(&self) -> String {
+        let mut l = Vec::new();
+        if self.spring {
+            l.push("k0 is the measured spring's nominal rate".to_owned());
+        }
+        if self.damper {
+            l.push(format!(
+                "c0 is the measured damper's geometric-mean coefficient at its rating velocity, and the stages start at its ratio {:.3}",
+                self.ratio
+            ));
+        }
+        format!("{} (the parts as given, scale 1)", l.join("; "))
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -122,6 +150,9 @@ pub struct Design {
     pub compression_damping_ns_per_mm: f64,
     pub ratio: f64,
     pub frequency: LoadFreq,
+    /// With a measured part: the design as the engineer orders it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub as_ordered: Option<corner::AsOrdered>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -267,10 +298,7 @@ fn numeric_cells(cells: &[Cell]) -> Vec<&Cell> {
 /// The report of an outcome: what every renderer draws.
 pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
     let stages = &outcome.stages;
-    let init = Suspension::symmetric(
-        scenario.initial.stiffness_n_per_m,
-        scenario.initial.damping_ns_per_m,
-    );
+    let init = scenario.initial.design();
     let design = outcome.design;
     let from_initial = stages.first().is_some_and(|st| st.stage != Stage::Design);
     Report {
@@ -285,10 +313,17 @@ pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
         .then_some(scenario.road.contact_length_m),
         initial: Initial {
             stiffness_n_per_mm: init.stiffness_n_per_m / 1e3,
-            damping_ns_per_mm: init.tension_damping_ns_per_m / 1e3,
+            damping_ns_per_mm: scenario.initial.damping_ns_per_m / 1e3,
             full_load_frequency_hz: scenario.initial.full_load_frequency_hz,
             damping_ratio: scenario.initial.damping_ratio,
             frequency: load_freq(&Frequency::of(scenario, &init)),
+            measured: (scenario.initial.spring_measured || scenario.initial.damper_measured).then(
+                || InitialMeasured {
+                    spring: scenario.initial.spring_measured,
+                    damper: scenario.initial.damper_measured,
+                    ratio: scenario.initial.ratio,
+                },
+            ),
         },
         map: stages
             .iter()
@@ -305,6 +340,7 @@ pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
             compression_damping_ns_per_mm: design.compression_damping_ns_per_m / 1e3,
             ratio: design.ratio(),
             frequency: load_freq(outcome.design_stage().chosen_point().frequency()),
+            as_ordered: corner::AsOrdered::of(&scenario.vehicle, &design),
         },
         corner: corner::corner_report(scenario),
         road: road::road_report(scenario),

@@ -97,9 +97,7 @@ impl AxleInitial {
 
     /// `k0` and `c0` on both axles, ratio 1: where the stages and a map start.
     pub fn designs(&self) -> AxleDesigns {
-        let d = |i: &Initial| {
-            crate::vehicle::Suspension::symmetric(i.stiffness_n_per_m, i.damping_ns_per_m)
-        };
+        let d = |i: &Initial| i.design();
         AxleDesigns {
             front: d(&self.front),
             rear: d(&self.rear),
@@ -136,6 +134,8 @@ pub struct VehicleScenario {
     pub durations_s: Vec<f64>,
     pub seeds: Vec<u64>,
     pub sim: SimConfig,
+    /// The text of each measured part's file read, by its name as written.
+    pub part_files: std::collections::BTreeMap<String, String>,
 }
 
 impl VehicleScenario {

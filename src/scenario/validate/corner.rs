@@ -3,6 +3,7 @@
 
 use super::Invalid;
 use super::numbers::{Num, finite, non_negative, positive};
+use super::parts::Measured;
 use crate::scenario::raw::{RawDamper, RawScenario, RawSpring, RawSpringKind, RawStop, RawTire};
 use crate::vehicle::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
 use crate::vehicle::{G, Vehicle};
@@ -16,17 +17,32 @@ pub struct CornerSections<'a> {
     pub spring: Option<&'a RawSpring>,
 }
 
-/// The quarter car's corner; `k_min` is the plan's softest spring, N/m (a bump stop must not
-/// carry the load at rest with it).
-pub fn corner(raw: &RawScenario, vehicle: &Vehicle, k_min: f64) -> Result<Corner, Invalid> {
-    let sections = CornerSections {
+/// The quarter car's corner sections.
+pub fn sections(raw: &RawScenario) -> CornerSections<'_> {
+    CornerSections {
         tire: raw.tire.as_ref(),
         bump_stop: raw.bump_stop.as_ref(),
         rebound_stop: raw.rebound_stop.as_ref(),
         damper: raw.damper.as_ref(),
         spring: raw.spring.as_ref(),
-    };
-    corner_of("", &sections, vehicle.sprung_mass_full_kg, k_min)
+    }
+}
+
+/// The quarter car's corner; `k_min` is the plan's softest spring, N/m (a bump stop must not
+/// carry the load at rest with it).
+pub fn corner(
+    raw: &RawScenario,
+    vehicle: &Vehicle,
+    k_min: f64,
+    measured: &Measured,
+) -> Result<Corner, Invalid> {
+    corner_of(
+        "",
+        &sections(raw),
+        vehicle.sprung_mass_full_kg,
+        k_min,
+        measured,
+    )
 }
 
 /// A corner from its sections, their keys under `prefix` (`""`, or `axle.rear.` on a
@@ -37,13 +53,17 @@ pub fn corner_of(
     raw: &CornerSections,
     sprung_full_kg: f64,
     k_min: f64,
+    measured: &Measured,
 ) -> Result<Corner, Invalid> {
-    let spring = match raw.spring.map(|s| s.kind) {
+    let spring = match raw.spring.and_then(|s| s.kind) {
         None | Some(RawSpringKind::Linear) => SpringKind::Linear,
         Some(RawSpringKind::Levelled) => SpringKind::Levelled,
     };
     // The softest spring of the plan sags most at full load.
-    let static_full = sprung_full_kg * G / k_min;
+    let static_full = match &measured.spring {
+        Some(t) => t.static_deflection_m(k_min, sprung_full_kg),
+        None => sprung_full_kg * G / k_min,
+    };
     let bump_stop = raw
         .bump_stop
         .map(|b| {
@@ -63,13 +83,19 @@ pub fn corner_of(
             })
         })
         .transpose()?;
-    let damper = raw.damper.map(|d| damper(prefix, d)).transpose()?;
+    // A measured damper is the damper (its knee keys were refused with it).
+    let damper = match measured.damper {
+        Some(_) => None,
+        None => raw.damper.map(|d| damper(prefix, d)).transpose()?,
+    };
     Ok(Corner {
         lift_off: raw.tire.is_some_and(|t| t.lift_off),
         bump_stop,
         rebound_stop,
         damper,
         spring,
+        damper_table: measured.damper,
+        spring_table: measured.spring,
     })
 }
 
@@ -165,9 +191,15 @@ fn damper(prefix: &str, d: &RawDamper) -> Result<BlowOff, Invalid> {
             )),
         }
     };
+    let slope_key = format!("{prefix}damper.slope_after_knee");
     let slope = non_negative(
-        &format!("{prefix}damper.slope_after_knee"),
-        d.slope_after_knee,
+        &slope_key,
+        d.slope_after_knee.ok_or_else(|| {
+            Invalid::new(
+                &slope_key,
+                "missing: a blow-off damper needs its slope after the knee (0 to 1), or give the measured curve (force_velocity_n or file)",
+            )
+        })?,
     )?;
     if slope > 1.0 {
         return Err(Invalid::new(

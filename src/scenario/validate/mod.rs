@@ -8,6 +8,7 @@ mod extremes;
 mod limits;
 mod map;
 pub(super) mod numbers;
+pub mod parts;
 mod profile;
 pub(super) mod road;
 pub(super) mod run;
@@ -50,11 +51,21 @@ pub fn validate(
     text: &str,
     path: &Path,
     files: &RoadFiles,
+    part_files: &parts::PartFiles,
 ) -> Result<Scenario, Invalid> {
     let name = name(&raw.name)?;
     let vehicle = vehicle::vehicle(&raw.vehicle)?;
     let limits = limits::limits(&raw.limits, raw.bump_stop.is_some())?;
-    let initial = vehicle::initial(&raw.initial, &vehicle)?;
+    // Measured parts first: the stages start from them.
+    let reader = parts::PartReader::new(path, part_files);
+    let measured = parts::measured(
+        "",
+        raw.damper.as_ref(),
+        raw.spring.as_ref(),
+        vehicle.sprung_mass_full_kg,
+        &reader,
+    )?;
+    let initial = measured.initial(vehicle::initial(&raw.initial, &vehicle)?);
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s)?;
@@ -64,7 +75,7 @@ pub fn validate(
         .map(|d| damage::damage(d, raw.run.speeds_kmh.len()))
         .transpose()?;
     let map = map::map(&raw)?;
-    let (plan, feasible_share) = stages::plan(&raw)?;
+    let (plan, feasible_share) = stages::plan(&raw, &measured)?;
     if let Some(c) = limits.relative_damage_cap {
         if damage.is_none() {
             return Err(Invalid::new(
@@ -84,7 +95,7 @@ pub fn validate(
     }
     let span = extremes::Span::of(&plan, map.as_ref(), &initial);
     let vehicle = Vehicle {
-        corner: corner::corner(&raw, &vehicle, span.stiffness.0)?,
+        corner: corner::corner(&raw, &vehicle, span.stiffness.0, &measured)?,
         ..vehicle
     };
     let scenario = Scenario {
@@ -109,6 +120,8 @@ pub fn validate(
         feasible_share,
         max_runs: raw.run.max_runs,
         damage,
+        part_files: reader.into_read(),
+        part_sources: parts::sources("", &measured, raw.damper.as_ref(), raw.spring.as_ref()),
     };
     extremes::plan_fits(&scenario)?;
     Ok(scenario)

@@ -3,13 +3,14 @@
 
 use super::Invalid;
 use super::numbers::{Num, finite, grid, non_negative, per_mm, positive};
+use super::parts::Measured;
 use crate::scenario::Plan;
 use crate::scenario::raw::{RawDesign, RawMatching, RawScenario, RawWeights};
 use crate::vehicle::Suspension;
 
 /// The plan and its feasible share: three stages (`[matching]`), one design (`[design]`),
 /// or none (`[map]` alone). [`super::map::map`] has checked `[map]` against the others.
-pub fn plan(raw: &RawScenario) -> Result<(Plan, f64), Invalid> {
+pub fn plan(raw: &RawScenario, measured: &Measured) -> Result<(Plan, f64), Invalid> {
     let feasible_share = match (&raw.matching, &raw.map) {
         (Some(m), _) => share("matching.feasible_share", m.feasible_share)?,
         (None, Some(m)) => share("map.feasible_share", m.feasible_share)?,
@@ -34,7 +35,7 @@ pub fn plan(raw: &RawScenario) -> Result<(Plan, f64), Invalid> {
             }
         },
         (Some(m), None) => matching(m)?,
-        (None, Some(d)) => Plan::Design(design(d)?),
+        (None, Some(d)) => Plan::Design(design(d, measured)?),
     };
     Ok((plan, feasible_share))
 }
@@ -50,31 +51,104 @@ fn matching(m: &RawMatching) -> Result<Plan, Invalid> {
     })
 }
 
-fn design(d: &RawDesign) -> Result<Suspension, Invalid> {
-    design_at("design", d)
+fn design(d: &RawDesign, measured: &Measured) -> Result<Suspension, Invalid> {
+    design_at("design", d, measured)
 }
 
-/// A design under `key` (`design`, or `design.front` on a two-axle vehicle).
-pub fn design_at(key: &str, d: &RawDesign) -> Result<Suspension, Invalid> {
+/// A design under `key` (`design`, or `design.front` on a two-axle vehicle): the
+/// coefficients, or for a measured part its scale (default 1, the part as measured), the
+/// coefficients then refused.
+pub fn design_at(key: &str, d: &RawDesign, measured: &Measured) -> Result<Suspension, Invalid> {
+    let given = |name: &str, v: Option<f64>, part: &str, scale: &str| -> Result<(), Invalid> {
+        match v {
+            Some(v) => Err(Invalid::new(
+                format!("{key}.{name}"),
+                format!(
+                    "{} is not allowed: the {part} is measured (its curve is the part); give {key}.{scale} (default 1, as measured)",
+                    Num(v)
+                ),
+            )),
+            None => Ok(()),
+        }
+    };
+    let required = |name: &str, v: Option<f64>| -> Result<f64, Invalid> {
+        v.ok_or_else(|| Invalid::new(format!("{key}.{name}"), "missing"))
+    };
+    let scale = |name: &str, v: Option<f64>, part: Option<&str>| -> Result<f64, Invalid> {
+        match (v, part) {
+            (Some(v), Some(_)) => positive(&format!("{key}.{name}"), v),
+            (Some(v), None) => Err(Invalid::new(
+                format!("{key}.{name}"),
+                format!(
+                    "{} scales a measured part, but the scenario gives no curve for it",
+                    Num(v)
+                ),
+            )),
+            (None, _) => Ok(1.0),
+        }
+    };
+    let spring_scale = scale(
+        "spring_scale",
+        d.spring_scale,
+        measured.spring.map(|_| "spring"),
+    )?;
+    let damper_scale = scale(
+        "damper_scale",
+        d.damper_scale,
+        measured.damper.map(|_| "damper"),
+    )?;
+    let stiffness_n_per_m = match &measured.spring {
+        Some(t) => {
+            given(
+                "stiffness_n_per_mm",
+                d.stiffness_n_per_mm,
+                "spring",
+                "spring_scale",
+            )?;
+            t.nominal_rate_n_per_m * spring_scale
+        }
+        None => {
+            let k = required("stiffness_n_per_mm", d.stiffness_n_per_mm)?;
+            per_mm(
+                &format!("{key}.stiffness_n_per_mm"),
+                positive(&format!("{key}.stiffness_n_per_mm"), k)?,
+            )?
+        }
+    };
+    let (tension_damping_ns_per_m, compression_damping_ns_per_m) = match &measured.damper {
+        Some(t) => {
+            for (name, v) in [
+                ("tension_damping_ns_per_mm", d.tension_damping_ns_per_mm),
+                (
+                    "compression_damping_ns_per_mm",
+                    d.compression_damping_ns_per_mm,
+                ),
+            ] {
+                given(name, v, "damper", "damper_scale")?;
+            }
+            (
+                t.tension_coefficient() * damper_scale,
+                t.compression_coefficient() * damper_scale,
+            )
+        }
+        None => {
+            let c = |name: &str, v: Option<f64>| -> Result<f64, Invalid> {
+                let k = format!("{key}.{name}");
+                per_mm(&k, non_negative(&k, required(name, v)?)?)
+            };
+            (
+                c("tension_damping_ns_per_mm", d.tension_damping_ns_per_mm)?,
+                c(
+                    "compression_damping_ns_per_mm",
+                    d.compression_damping_ns_per_mm,
+                )?,
+            )
+        }
+    };
     Ok(Suspension {
-        stiffness_n_per_m: per_mm(
-            &format!("{key}.stiffness_n_per_mm"),
-            positive(&format!("{key}.stiffness_n_per_mm"), d.stiffness_n_per_mm)?,
-        )?,
-        tension_damping_ns_per_m: per_mm(
-            &format!("{key}.tension_damping_ns_per_mm"),
-            non_negative(
-                &format!("{key}.tension_damping_ns_per_mm"),
-                d.tension_damping_ns_per_mm,
-            )?,
-        )?,
-        compression_damping_ns_per_m: per_mm(
-            &format!("{key}.compression_damping_ns_per_mm"),
-            non_negative(
-                &format!("{key}.compression_damping_ns_per_mm"),
-                d.compression_damping_ns_per_mm,
-            )?,
-        )?,
+        stiffness_n_per_m,
+        tension_damping_ns_per_m,
+        compression_damping_ns_per_m,
     })
 }
 

@@ -7,8 +7,8 @@ use std::path::Path;
 use super::Invalid;
 use super::corner::{CornerSections, corner_of};
 use super::numbers::{Num, in_m, non_negative, per_mm, positive};
-use super::vehicle_plan;
 use super::{name, road, run};
+use super::{parts, vehicle_plan};
 use crate::scenario::RoadFiles;
 use crate::scenario::two_axle::raw::{RawAxle, RawAxleLoads, RawLayout, RawVehicleScenario};
 use crate::scenario::two_axle::{VehicleLimits, VehicleScenario};
@@ -23,6 +23,7 @@ pub fn validate(
     text: &str,
     path: &Path,
     files: &RoadFiles,
+    part_files: &parts::PartFiles,
 ) -> Result<VehicleScenario, Invalid> {
     let name = name(&raw.name)?;
     if raw.vehicle.layout != RawLayout::TwoAxle {
@@ -106,12 +107,26 @@ pub fn validate(
             format!("{} is not allowed: expected {}", e.value, e.allowed),
         )
     })?;
-    let planned = vehicle_plan::plan(&raw, &vehicle)?;
+    // Each axle's measured parts first: its stages start from them.
+    let reader = parts::PartReader::new(path, part_files);
+    let raw_axle = |a: Axle| match a {
+        Axle::Front => &raw.axle.front,
+        Axle::Rear => &raw.axle.rear,
+    };
+    let mut measured = [parts::Measured::default(); 2];
     for a in Axle::ALL {
-        let r = match a {
-            Axle::Front => &raw.axle.front,
-            Axle::Rear => &raw.axle.rear,
-        };
+        let r = raw_axle(a);
+        measured[a as usize] = parts::measured(
+            &format!("axle.{}.", a.as_str()),
+            r.damper.as_ref(),
+            r.spring.as_ref(),
+            vehicle.corner_vehicle(a).sprung_mass_full_kg,
+            &reader,
+        )?;
+    }
+    let planned = vehicle_plan::plan(&raw, &vehicle, &measured)?;
+    for a in Axle::ALL {
+        let r = raw_axle(a);
         let sections = CornerSections {
             tire: r.tire.as_ref(),
             bump_stop: r.bump_stop.as_ref(),
@@ -127,6 +142,7 @@ pub fn validate(
             &sections,
             cv.sprung_mass_full_kg,
             k_min,
+            &measured[a as usize],
         )?;
         match a {
             Axle::Front => vehicle.front.corner = corner,
@@ -207,6 +223,7 @@ pub fn validate(
         durations_s: road.durations_s,
         seeds: raw.run.seeds.clone(),
         sim,
+        part_files: reader.into_read(),
     };
     let runs = scenario.total_runs();
     if runs > raw.run.max_runs {

@@ -57,10 +57,5 @@ pub fn initial(raw: &RawInitial, vehicle: &Vehicle) -> Result<Initial, Invalid> 
             ),
         ));
     }
-    Ok(Initial {
-        full_load_frequency_hz: f,
-        damping_ratio: zeta,
-        stiffness_n_per_m: k0,
-        damping_ns_per_m: c0,
-    })
+    Ok(Initial::of(f, zeta, k0, c0))
 }

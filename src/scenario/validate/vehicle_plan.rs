@@ -6,6 +6,7 @@
 use super::Invalid;
 use super::extremes::{MapAxis, Span};
 use super::numbers::{Num, grid, positive};
+use super::parts::Measured;
 use super::stages::{design_at, share, weights};
 use crate::scenario::Initial;
 use crate::scenario::Plan;
@@ -32,7 +33,11 @@ pub struct VehiclePlanned {
 }
 
 /// The plan: `[design]`, or `[initial]` with `[matching]`, `[map]` or both.
-pub fn plan(raw: &RawVehicleScenario, vehicle: &TwoAxle) -> Result<VehiclePlanned, Invalid> {
+pub fn plan(
+    raw: &RawVehicleScenario,
+    vehicle: &TwoAxle,
+    measured: &[Measured; 2],
+) -> Result<VehiclePlanned, Invalid> {
     let has_seat = vehicle.seat.is_some();
     if let Some(d) = &raw.design {
         for (key, given) in [
@@ -52,8 +57,8 @@ pub fn plan(raw: &RawVehicleScenario, vehicle: &TwoAxle) -> Result<VehiclePlanne
         return Ok(VehiclePlanned {
             plan: VehiclePlan::Design,
             designs: AxleDesigns {
-                front: design_at("design.front", &d.front)?,
-                rear: design_at("design.rear", &d.rear)?,
+                front: design_at("design.front", &d.front, &measured[Axle::Front as usize])?,
+                rear: design_at("design.rear", &d.rear, &measured[Axle::Rear as usize])?,
             },
             initial: None,
             map: None,
@@ -74,7 +79,7 @@ pub fn plan(raw: &RawVehicleScenario, vehicle: &TwoAxle) -> Result<VehiclePlanne
             "missing: [matching] and [map] start from each axle's initial selection; give [initial] with front_frequency_hz and rear_frequency_hz",
         ));
     };
-    let initial = initial(ri, vehicle)?;
+    let initial = initial(ri, vehicle, measured)?;
     let map = raw.map.as_ref().map(map_spec).transpose()?;
     let (plan, section, objective, w, fs) = match (&raw.matching, &raw.map) {
         (Some(m), map) => {
@@ -148,7 +153,11 @@ fn refuse_in_map(m: &RawVehicleMap) -> Result<(), Invalid> {
 }
 
 /// Each axle's `k0`, `c0` from its full-load sprung mass per corner (the paper's formulas).
-fn initial(r: &RawVehicleInitial, vehicle: &TwoAxle) -> Result<AxleInitial, Invalid> {
+fn initial(
+    r: &RawVehicleInitial,
+    vehicle: &TwoAxle,
+    measured: &[Measured; 2],
+) -> Result<AxleInitial, Invalid> {
     if let Some(z) = r.damping_ratio {
         for (key, v) in [
             ("front_damping_ratio", r.front_damping_ratio),
@@ -194,12 +203,7 @@ fn initial(r: &RawVehicleInitial, vehicle: &TwoAxle) -> Result<AxleInitial, Inva
                 ),
             ));
         }
-        Ok(Initial {
-            full_load_frequency_hz: f,
-            damping_ratio: zeta,
-            stiffness_n_per_m: k0,
-            damping_ns_per_m: c0,
-        })
+        Ok(measured[a as usize].initial(Initial::of(f, zeta, k0, c0)))
     };
     Ok(AxleInitial {
         front: of(Axle::Front, r.front_frequency_hz, r.front_damping_ratio)?,
@@ -297,12 +301,7 @@ fn map_spec(m: &RawVehicleMap) -> Result<VehicleMapSpec, Invalid> {
 /// The span of `axle`'s designs over the whole plan.
 pub fn axle_span(p: &VehiclePlanned, axle: Axle) -> Span {
     let Some(initial) = p.initial.as_ref().map(|i| *i.get(axle)) else {
-        let unused = Initial {
-            full_load_frequency_hz: 0.0,
-            damping_ratio: 0.0,
-            stiffness_n_per_m: 0.0,
-            damping_ns_per_m: 0.0,
-        };
+        let unused = Initial::of(0.0, 0.0, 0.0, 0.0);
         return Span::of_stages(&Plan::Design(*p.designs.get(axle)), &unused);
     };
     let stages = match &p.plan {

@@ -99,6 +99,8 @@ fn neutral(w: L) -> CornerParams {
         knee_t: inf,
         knee_c: inf,
         slope: 0.0,
+        damper: None,
+        spring: None,
         cap_mu: [inf; LANES],
         w,
         inv_w: w.map(|x| 1.0 / x),

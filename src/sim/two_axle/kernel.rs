@@ -63,16 +63,7 @@ impl<'a, const N: usize> Axle<'a, N> {
         let sp = V::<N>::splat;
         Axle {
             m: LaneParams::of(p, lo),
-            e: CornerModel {
-                off_b: V::of(&cp.off_b, lo),
-                off_r: V::of(&cp.off_r, lo),
-                neg_knee_c: sp(-cp.knee_c),
-                knee_t: sp(cp.knee_t),
-                slope: sp(cp.slope),
-                cap_mu: V::of(&cp.cap_mu, lo),
-                bump: &cp.bump,
-                rebound: &cp.rebound,
-            },
+            e: CornerModel::of(cp, lo),
             arm: V::of(arm, lo),
             itire: V::of(&p.inv_static_tire, lo),
             w_n: V::of(&cp.w, lo),

@@ -206,6 +206,11 @@ pub fn check_vehicle(
             .map(|s| s.max_slope())
             .fold(0.0, f64::max)
     };
+    // The designs below are linear at their steepest: the vehicle without its measured parts.
+    let mut linear = vehicle.clone();
+    for a in [&mut linear.front, &mut linear.rear] {
+        (a.corner.spring_table, a.corner.damper_table) = (None, None);
+    }
     for r in runs {
         for axle in Axle::ALL {
             r.designs.get(axle).validate()?;
@@ -217,14 +222,18 @@ pub fn check_vehicle(
                 } else {
                     s.compression_damping_ns_per_m
                 };
-                let k = s.stiffness_n_per_m + stop_slope(axle);
-                Suspension::symmetric(k, c)
+                // A measured part at its steepest, as a linear part of that rate.
+                let (k, c) = vehicle
+                    .corner_vehicle(axle)
+                    .steepest_rates(s.stiffness_n_per_m, c)
+                    .unwrap_or((s.stiffness_n_per_m, c));
+                Suspension::symmetric(k + stop_slope(axle), c)
             };
             let designs = AxleDesigns {
                 front: pick(&r.designs.front, Axle::Front),
                 rear: pick(&r.designs.rear, Axle::Rear),
             };
-            let a = PitchPlane::new(vehicle, &designs, r.load).state_matrix();
+            let a = PitchPlane::new(&linear, &designs, r.load).state_matrix();
             let fastest = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)
                 .map(|s| {
                     s.complex_eigenvalues()

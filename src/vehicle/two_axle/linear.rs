@@ -121,7 +121,7 @@ impl PitchPlane {
             let corner = v.corner_vehicle(axle);
             let s = designs.get(axle);
             let ks = corner.stiffness_at(s.stiffness_n_per_m, load);
-            let cs = s.equivalent_damping_ns_per_m();
+            let cs = corner.linear_damping_ns_per_m(s);
             let (x, zu) = (v.axle_x_m(axle), ZU_FRONT + i);
             let mut e = vec![0.0; n];
             e[Z] = 1.0;

@@ -11,7 +11,6 @@ use rerun::{Boxes2D, LineStrips2D, RecordingStream};
 use super::car::{self, STOP_CONTACT, STOP_FREE, WHEEL, WHEEL_AIRBORNE};
 use super::scene::Scene;
 use crate::output::rerun::style::Rgba;
-use crate::vehicle::G;
 
 impl Scene<'_> {
     /// Static suspension deflection Δ of each car (its stiffness at its load).
@@ -21,8 +20,7 @@ impl Scene<'_> {
             .iter()
             .map(|&(i, _)| {
                 let r = &self.group.runs[i];
-                vehicle.sprung_mass_kg(r.load) * G
-                    / vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load)
+                vehicle.static_deflection_m(r.suspension.stiffness_n_per_m, r.load)
             })
             .collect()
     }
