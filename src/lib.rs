@@ -86,7 +86,10 @@ pub mod physics {
         DamageCount, InitialState, LANES, RoadTape, RunSpec, RunStats, RunTrace, Sim, SimConfig,
         SimError, TraceBlock, check,
     };
-    pub use crate::vehicle::corner::{BlowOff, Corner, MAX_STOP_POINTS, SpringKind, Stop};
+    pub use crate::vehicle::corner::{
+        BlowOff, Corner, Curve, DamperTable, MAX_PART_POINTS, MAX_STOP_POINTS, SpringKind,
+        SpringTable, Stop,
+    };
     pub use crate::vehicle::{
         FrequencySummary, G, LinearCorner, Load, Mode, Modes, StationaryRms, Suspension,
         Transmissibility, Vehicle, initial_selection, partial_damping_ratio, partial_frequency_hz,

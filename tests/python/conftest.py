@@ -26,6 +26,20 @@ def run_scenario(tmp: Path, text: str, *extra: str) -> Path:
     return out / name
 
 
+def refused(tmp_path: Path, text: str, key_line: str, expected: list[str]) -> None:
+    """`suspviz run` refuses the scenario `text` with exit code 2, naming the file and the
+    line of `key_line` and every string of `expected`, and writes no output."""
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    line = text.splitlines().index(key_line) + 1
+    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
+    for e in expected:
+        assert e in p.stderr, (e, p.stderr)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
 def report_json(folder: Path) -> dict:
     p = subprocess.run([suspviz(), "report", str(folder), "--format", "json"], check=True, capture_output=True, text=True)
     return json.loads(p.stdout)

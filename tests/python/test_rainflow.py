@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import report_json, run_scenario, suspviz
+from conftest import refused, report_json, run_scenario, suspviz
 
 
 def count(path: Path, column: str, *extra: str) -> dict:
@@ -142,20 +142,6 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f"], capture_output=True, text=True)
     assert p.returncode == 2
     assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
-
-
-def refused(tmp_path: Path, text: str, key_line: str, expected: list[str]) -> None:
-    """`suspviz run` refuses the scenario `text` with exit code 2, naming the file and the
-    line of `key_line` and every string of `expected`, and writes no output."""
-    f = tmp_path / "bad.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2, p.stderr
-    line = text.splitlines().index(key_line) + 1
-    assert f"bad.toml:{line}" in p.stderr, (line, p.stderr)
-    for e in expected:
-        assert e in p.stderr, (e, p.stderr)
-    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
 # The paper's truck corner (docs/model.md §6, with an assumed tire) and its travel limit: the

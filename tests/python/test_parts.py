@@ -1,0 +1,203 @@
+"""Measured dampers and springs (docs/model.md §8.7): the shipped dyno scenario run from its
+CSV files, its report read back against the files themselves (pandas), the recording moved
+away from the files and still reported and re-simulated bit for bit, a measured part on
+each axle of the two-axle truck, and every bad curve or key refused by name."""
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from conftest import ROOT, refused, report_json, run_scenario, shortened, suspviz
+
+PARTS = ROOT / "scenarios" / "parts"
+
+
+def curve(name: str, x: str) -> tuple[np.ndarray, np.ndarray]:
+    df = pd.read_csv(PARTS / name, comment="#")
+    return df[x].to_numpy(float), df["force_n"].to_numpy(float)
+
+
+def dyno(tmp: Path, duration_s: float = 20.0) -> Path:
+    """scenarios/dyno_damper.toml, shorter, run beside a copy of its parts."""
+    shutil.copytree(PARTS, tmp / "parts")
+    return run_scenario(tmp, shortened(ROOT / "scenarios" / "dyno_damper.toml", duration_s))
+
+
+def test_the_dyno_scenario_starts_from_its_parts_and_orders_the_design(tmp_path):
+    folder = dyno(tmp_path)
+    r = report_json(folder)
+    v, f = curve("truck_damper.csv", "velocity_m_s")
+    vr = 0.52
+    ct0, cc0 = np.interp(vr, v, f) / vr, -np.interp(-vr, v, f) / vr
+    d = r["corner"]["damper_curve"]
+    assert d["source"] == "parts/truck_damper.csv"
+    assert d["force_velocity_n"] == [[a, b] for a, b in zip(v, f)]
+    assert d["tension_ns_per_mm"] == pytest.approx(ct0 / 1e3, rel=1e-12)
+    assert d["compression_ns_per_mm"] == pytest.approx(cc0 / 1e3, rel=1e-12)
+    # The spring's nominal rate: the tangent where the curve carries the full-load weight.
+    x, fk = curve("truck_spring.csv", "deflection_mm")
+    weight = 4200.0 * 9.81  # g as docs/model.md takes it
+    delta = np.interp(weight, fk, x)
+    seg = np.searchsorted(x, delta)
+    k0 = (fk[seg] - fk[seg - 1]) / (x[seg] - x[seg - 1])
+    s = r["corner"]["spring_curve"]
+    assert s["nominal_rate_n_per_mm"] == pytest.approx(k0, rel=1e-12)
+    assert s["static_deflection_full_mm"] == pytest.approx(delta, rel=1e-12)
+    assert "tangent rate" in r["corner"]["frequency_domain"] and "zero velocity" in r["corner"]["frequency_domain"]
+    # The stages start from the parts as given: k0, c0 and the damper's own ratio.
+    init = r["initial"]
+    assert init["measured"] == {"spring": True, "damper": True, "ratio": pytest.approx(ct0 / cc0, rel=1e-12)}
+    assert init["stiffness_n_per_mm"] == pytest.approx(k0, rel=1e-12)
+    assert init["damping_ns_per_mm"] == pytest.approx(np.sqrt(ct0 * cc0) / 1e3, rel=1e-12)
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    start = ix[(ix.stage == "stiffness") & ix.start].iloc[0]
+    assert start.stiffness_n_per_mm == pytest.approx(k0, rel=1e-12)
+    assert start.tension_damping_ns_per_mm == pytest.approx(ct0 / 1e3, rel=1e-12)
+    assert start.compression_damping_ns_per_mm == pytest.approx(cc0 / 1e3, rel=1e-12)
+    ratio = r["stages"][2]
+    assert ratio["stage"] == "ratio" and ratio["start"] == pytest.approx(2.0, rel=1e-12)  # the listed ratio nearest 2.007
+    # Every index is a number.
+    assert ix[[f"index{i}" for i in range(1, 8)]].notna().all().all()
+    # The design as ordered: scales of the curves, and the coefficients they give.
+    des = r["design"]
+    o = des["as_ordered"]
+    rt = des["tension_damping_ns_per_mm"] * 1e3 / ct0
+    rc = des["compression_damping_ns_per_mm"] * 1e3 / cc0
+    assert o["damper"]["rebound_scale"] == pytest.approx(rt, rel=1e-12)
+    assert o["damper"]["compression_scale"] == pytest.approx(rc, rel=1e-12)
+    assert o["damper"]["scale"] == pytest.approx(np.sqrt(rt * rc), rel=1e-12)
+    a = des["stiffness_n_per_mm"] / k0
+    assert o["spring"]["scale"] == pytest.approx(a, rel=1e-12)
+    d_full = np.interp(weight / a, fk, x)
+    seg = np.searchsorted(x, d_full)
+    assert o["spring"]["static_deflection_full_mm"] == pytest.approx(d_full, rel=1e-12)
+    assert o["spring"]["tangent_rate_full_n_per_mm"] == pytest.approx(a * (fk[seg] - fk[seg - 1]) / (x[seg] - x[seg - 1]), rel=1e-12)
+    text = subprocess.run([suspviz(), "report", str(folder)], check=True, capture_output=True, text=True).stdout
+    assert "as ordered: damper: the measured curve ×" in text and "measured spring: parts/truck_spring.csv" in text
+
+
+def test_a_moved_recording_reads_the_curves_it_ran_with(tmp_path):
+    folder = dyno(tmp_path / "a", 10.0)
+    moved = tmp_path / "elsewhere"
+    shutil.copytree(folder, moved)
+    shutil.rmtree(tmp_path / "a")
+    meta = json.loads(__import__("pyarrow.parquet", fromlist=["x"]).read_schema(moved / "indexes.parquet").metadata[b"suspviz.parts"])
+    assert meta["parts/truck_damper.csv"] == (PARTS / "truck_damper.csv").read_text()
+    assert report_json(moved)["corner"]["spring_curve"]["source"] == "parts/truck_spring.csv"
+    p = subprocess.run([suspviz(), "replay", "--verify", str(moved)], capture_output=True, text=True)
+    assert p.returncode == 0 and "identically" in p.stdout, p.stderr
+
+
+TWO_AXLE_PARTS = """
+[axle.{axle}.damper]
+force_velocity_n = [[-1.0, -{cc}], [0.0, 0.0], [1.0, {ct}]]
+[axle.{axle}.spring]
+force_deflection_n = [[0.0, 0.0], [500.0, {k500}]]
+"""
+
+
+def test_linear_curves_on_each_axle_reproduce_the_coefficients(tmp_path):
+    """On the two-axle truck, each axle's linear curves in place of its coefficients give the
+    same runs to 1e-12: the design's scales 1 are the coefficients exactly."""
+    base = shortened(ROOT / "scenarios" / "truck_two_axle_design.toml", 20.0).replace("seeds = [1, 2, 3]", "seeds = [1]")
+    head, design = base.split("[design.front]")
+    coeffs = {"front": (260.0, 16.0, 8.0), "rear": (700.0, 30.0, 15.0)}
+    parts = "".join(TWO_AXLE_PARTS.format(axle=a, k500=k * 500.0, ct=ct * 1e3, cc=cc * 1e3) for a, (k, ct, cc) in coeffs.items())
+    measured = head.replace('name = "truck_two_axle_design"', 'name = "measured"') + parts + "[design.front]\n[design.rear]\n"
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    a = run_scenario(tmp_path / "a", base)
+    b = run_scenario(tmp_path / "b", measured)
+    ta, tb = pd.read_parquet(a / "indexes.parquet"), pd.read_parquet(b / "indexes.parquet")
+    assert len(ta) == len(tb) > 0
+    for c in [f"index{i}" for i in range(1, 8)] + ["seat_weighted_rms_empty_m_s2", "seat_weighted_rms_full_m_s2"]:
+        np.testing.assert_allclose(tb[c], ta[c], rtol=1e-12, err_msg=c)
+    np.testing.assert_allclose(tb.stiffness_n_per_mm, ta.stiffness_n_per_mm, rtol=1e-15)
+
+
+BAD = """
+name = "bad_parts"
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+[limits]
+travel_mm = 150.0
+[road]
+kind = "random"
+grade = "C"
+duration_s = 5.0
+[run]
+speeds_kmh = [30.0]
+dt_s = 0.0005
+seeds = [1]
+{design}
+{parts}
+"""
+
+DESIGN = "[design]\nstiffness_n_per_mm = 500.0\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0"
+SCALES = "[design]\ndamper_scale = 1.0"
+GOOD_DAMPER = "[damper]\nforce_velocity_n = [[-1.0, -20000.0], [0.0, 0.0], [1.0, 40000.0]]"
+GOOD_SPRING = "[spring]\nforce_deflection_n = [[0.0, 0.0], [100.0, 50000.0]]"
+
+
+@pytest.mark.parametrize(
+    "design,parts,key_line,expected",
+    [
+        # Not increasing, inline: the point is named by its index.
+        (SCALES, "[damper]\nforce_velocity_n = [[-1.0, -20000.0], [0.0, 0.0], [0.5, 30000.0], [1.0, 25000.0]]",
+         "force_velocity_n = [[-1.0, -20000.0], [0.0, 0.0], [0.5, 30000.0], [1.0, 25000.0]]", ["damper.force_velocity_n[3]", "[1, 25000]", "not monotonic"]),
+        # Not through (0, 0).
+        (SCALES, "[damper]\nforce_velocity_n = [[-1.0, -20000.0], [1.0, 40000.0]]",
+         "force_velocity_n = [[-1.0, -20000.0], [1.0, 40000.0]]", ["damper.force_velocity_n", "[0.0, 0.0]"]),
+        (SCALES, "[damper]\nforce_velocity_n = [[-1.0, -20000.0], [0.0, 10.0], [1.0, 40000.0]]",
+         "force_velocity_n = [[-1.0, -20000.0], [0.0, 10.0], [1.0, 40000.0]]", ["damper.force_velocity_n[1]", "[0, 10]"]),
+        # A curve with the knee keys.
+        (SCALES, GOOD_DAMPER + "\nknee_velocity_m_s = 0.2", "knee_velocity_m_s = 0.2", ["damper.knee_velocity_m_s", "knee"]),
+        # Inline and a file.
+        (SCALES, GOOD_DAMPER + '\nfile = "d.csv"', 'file = "d.csv"', ["damper.file", "not both"]),
+        # A file that is not there.
+        (SCALES, '[damper]\nfile = "nowhere.csv"', 'file = "nowhere.csv"', ["damper.file", "nowhere.csv", "cannot be read"]),
+        # The rating velocity without a curve.
+        (DESIGN, "[damper]\nknee_velocity_m_s = 0.2\nslope_after_knee = 0.3\nrating_velocity_m_s = 0.52", "rating_velocity_m_s = 0.52", ["damper.rating_velocity_m_s", "no curve"]),
+        (SCALES, GOOD_DAMPER + "\nrating_velocity_m_s = -0.5", "rating_velocity_m_s = -0.5", ["damper.rating_velocity_m_s", "-0.5", "> 0"]),
+        # A spring curve with a levelled kind, and one not from (0, 0).
+        ("[design]\nspring_scale = 1.0\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0", GOOD_SPRING + '\nkind = "levelled"', 'kind = "levelled"', ["spring.kind", "levelled"]),
+        ("[design]\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0", "[spring]\nforce_deflection_n = [[-10.0, -5000.0], [0.0, 0.0], [100.0, 50000.0]]",
+         "force_deflection_n = [[-10.0, -5000.0], [0.0, 0.0], [100.0, 50000.0]]", ["spring.force_deflection_n[0]", "starts at [0.0, 0.0]"]),
+        # [design]: a coefficient of a measured part, a scale without one.
+        ("[design]\nstiffness_n_per_mm = 500.0\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0", GOOD_DAMPER,
+         "tension_damping_ns_per_mm = 40.0", ["design.tension_damping_ns_per_mm", "40", "damper_scale"]),
+        (DESIGN + "\nspring_scale = 1.2", "", "spring_scale = 1.2", ["design.spring_scale", "1.2", "no curve"]),
+        (SCALES + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER + "\n" + GOOD_SPRING, "stiffness_n_per_mm = 500.0", ["design.stiffness_n_per_mm", "spring_scale"]),
+        (SCALES.replace("1.0", "0.0") + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 0.0", ["design.damper_scale", "> 0"]),
+    ],
+)
+def test_bad_parts_are_refused_by_name(tmp_path, design, parts, key_line, expected):
+    text = BAD.format(design=design, parts=parts)
+    if "d.csv" in parts:
+        (tmp_path / "d.csv").write_text("velocity_m_s,force_n\n0,0\n1,1\n")
+    refused(tmp_path, text, key_line, expected)
+
+
+@pytest.mark.parametrize(
+    "csv,expected",
+    [
+        ("velocity_m_s,force_n\n-1,-100\n0,0\n0.5,abc\n", ["line 4", "force_n", '"abc"', "not a number"]),
+        ("velocity_m_s,force_n\n-1,-100\n0,0\n0.5,300\n0.4,400\n", ["line 5", "[0.4, 400]", "increase strictly"]),
+        ("# a comment\nspeed,force_n\n0,0\n1,100\n", ["no column \"velocity_m_s\""]),
+        ("velocity_m_s,force_n\n-1,-100\n0,0,7\n", ["line 3", "3 fields"]),
+        ("velocity_m_s,force_n\n", ["0 points"]),
+    ],
+)
+def test_a_bad_dyno_file_is_refused_with_its_line(tmp_path, csv, expected):
+    (tmp_path / "dyno.csv").write_text(csv)
+    text = BAD.format(design=SCALES + "\nstiffness_n_per_mm = 500.0", parts='[damper]\nfile = "dyno.csv"')
+    refused(tmp_path, text, 'file = "dyno.csv"', ["damper.file", "dyno.csv"] + expected)
