@@ -1,7 +1,8 @@
 //! Time-loop throughput, per instruction-set path side by side in one run: nanoseconds per
 //! run-step of the batched kernel (16 runs in lockstep) on a recorded road (the kernel alone)
 //! and on the generated road, the paper's model and the corner with every element on, the
-//! paper's model counting both forces' rainflow cycles ([damage]); the
+//! paper's model counting both forces' rainflow cycles ([damage]); the paper's corner with the
+//! measured damper and spring of scenarios/parts in place of its coefficients; the
 //! two-axle vehicle with its seat (ns per vehicle-step); the road alone; and the whole method of the paper's case on one and on two threads.
 //! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions).
 //!
@@ -74,6 +75,8 @@ fn main() {
             slope_after_knee: 0.35,
         }),
         spring: suspviz::physics::SpringKind::Levelled,
+        damper_table: None,
+        spring_table: None,
     };
     let vc = Vehicle { corner, ..v };
     let road_d = RoadKind::Random { grade: Grade::D };
@@ -98,7 +101,41 @@ fn main() {
         "paper, generated road",
         "two-axle+seat, gen. road",
         "paper + [damage], rec.",
+        "measured parts, rec.",
     ];
+    // The paper's corner with the measured damper and spring of scenarios/parts in place of
+    // its coefficients (docs/model.md §8.7), the same designs on the same road.
+    let parts = |name: &str, x_scale: f64| -> Vec<[f64; 2]> {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios/parts")
+            .join(name);
+        std::fs::read_to_string(&p)
+            .expect("the shipped parts")
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .map(|l| {
+                let mut f = l
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>().expect("a number"));
+                [f.next().unwrap() * x_scale, f.next().unwrap()]
+            })
+            .collect()
+    };
+    let vm = Vehicle {
+        corner: suspviz::physics::Corner {
+            damper_table: Some(suspviz::physics::DamperTable {
+                curve: suspviz::physics::Curve::new(&parts("truck_damper.csv", 1.0)),
+                rating_velocity_m_s: 0.52,
+            }),
+            spring_table: Some(suspviz::physics::SpringTable::new(
+                suspviz::physics::Curve::new(&parts("truck_spring.csv", 1e-3)),
+                v.sprung_mass_full_kg,
+            )),
+            ..Default::default()
+        },
+        ..v
+    };
     // The two-axle truck of scenarios/truck_two_axle.toml with its seat, 16 vehicles in
     // lockstep (empty and full), on the same generated road: ns per vehicle-step.
     let truck_path =
@@ -150,7 +187,12 @@ fn main() {
                     .stats()[0]
                     .rms_sprung_acceleration_m_s2
             };
-            let figures: [&dyn Fn() -> f64; 5] = [&paper, &corner, &generated, &two_axle, &damaged];
+            let measured = || {
+                sim::Sim::new(&vm, &runs, &cfg).tape(&tape_c).stats()[0]
+                    .rms_sprung_acceleration_m_s2
+            };
+            let figures: [&dyn Fn() -> f64; 6] =
+                [&paper, &corner, &generated, &two_axle, &damaged, &measured];
             for (fi, f) in figures.iter().enumerate() {
                 t[pi][fi].extend(time(f, run_steps, reps));
             }
@@ -195,6 +237,11 @@ fn main() {
     print!("{:<24}", "[damage] / paper");
     for m in &summaries {
         print!("{:>22}", format!("{:.2}", m[4].1 / m[0].1));
+    }
+    println!();
+    print!("{:<24}", "measured / paper");
+    for m in &summaries {
+        print!("{:>22}", format!("{:.2}", m[5].1 / m[0].1));
     }
     println!();
     print!("{:<24}", "two-axle / paper (gen.)");

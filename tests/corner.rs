@@ -32,6 +32,8 @@ fn corner(bump_clearance_mm: f64, rebound_clearance_mm: f64) -> Corner {
             slope_after_knee: 0.35,
         }),
         spring: SpringKind::Linear,
+        damper_table: None,
+        spring_table: None,
     }
 }
 

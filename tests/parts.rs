@@ -61,7 +61,7 @@ fn road() -> RoadKind {
 
 fn stats(v: &Vehicle, runs: &[RunSpec]) -> Vec<sim::RunStats> {
     sim::Sim::new(v, runs, &cfg())
-        .road(&road(), 40.0 / 3.6, 3)
+        .road(road(), 40.0 / 3.6, 3)
         .stats()
 }
 

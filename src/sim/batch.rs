@@ -279,13 +279,9 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
     let mu = vehicle.unsprung_mass_kg;
     let ms = |r: &RunSpec| vehicle.sprung_mass_kg(r.load);
     let corner = &vehicle.corner;
-    let spring_ramps = corner.spring_table.map(|t| (t, t.curve.ramps()));
-    // The kernel's spring rate: the stiffness acting at the load, or a measured spring's
-    // scaled first slope (its ramps add the rest).
-    let ks = |r: &RunSpec| match &spring_ramps {
-        Some((t, ramps)) => t.scale(r.suspension.stiffness_n_per_m) * ramps.slope_right,
-        None => vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load),
-    };
+    // The kernel's spring rate: the stiffness acting at the load (a measured spring's tangent
+    // rate at rest, its breakpoints adding the rest).
+    let ks = |r: &RunSpec| vehicle.stiffness_at(r.suspension.stiffness_n_per_m, r.load);
     let static_defl = f(&|r| vehicle.static_deflection_m(r.suspension.stiffness_n_per_m, r.load));
     let corner_params = (corner.nonlinear() || forces).then(|| {
         let inf = f64::INFINITY;
@@ -316,19 +312,26 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
             }
             Box::new(d)
         });
-        let spring = spring_ramps.as_ref().map(|(t, r)| {
+        let spring = corner.spring_table.map(|t| {
             let mut s = SpringRamps {
-                n: r.up.len(),
-                q: [[0.0; LANES]; MAX_PART_RAMPS],
+                n_down: 0,
+                r: [[inf; LANES]; MAX_PART_RAMPS],
                 b: [[0.0; LANES]; MAX_PART_RAMPS],
-                k: [0.0; LANES],
+                n_up: 0,
+                q: [[inf; LANES]; MAX_PART_RAMPS],
+                e: [[0.0; LANES]; MAX_PART_RAMPS],
             };
-            for (i, &(p, db)) in r.up.iter().enumerate() {
-                s.q[i] = std::array::from_fn(|l| static_defl[l] - p);
-                s.b[i] = f(&|x| t.scale(x.suspension.stiffness_n_per_m) * db);
-                for l in 0..LANES {
-                    s.k[l] += s.b[i][l] * s.q[i][l].max(0.0);
+            for (l, &rest) in static_defl.iter().enumerate() {
+                let a = t.scale(lane(l).suspension.stiffness_n_per_m);
+                let (up, down) = t.curve.breakpoints_about(rest);
+                for (j, &(r, d)) in down.iter().enumerate() {
+                    (s.r[j][l], s.b[j][l]) = (r, a * d);
                 }
+                for (i, &(q, d)) in up.iter().enumerate() {
+                    (s.q[i][l], s.e[i][l]) = (q, -a * d);
+                }
+                s.n_down = s.n_down.max(down.len());
+                s.n_up = s.n_up.max(up.len());
             }
             Box::new(s)
         });
@@ -357,6 +360,10 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
             bump_on: corner.bump_stop.is_some(),
             rebound_on: corner.rebound_stop.is_some(),
             elements: corner.nonlinear(),
+            parts_only: !corner.lift_off
+                && corner.bump_stop.is_none()
+                && corner.rebound_stop.is_none()
+                && corner.damper.is_none(),
         }
     });
     let p = Params {

@@ -62,16 +62,21 @@ pub(super) struct DamperRamps {
     pub(super) slope_c: L,
 }
 
-/// A measured spring as the kernel evaluates it, about each lane's static deflection `δs`:
-/// the spring's force beyond static is `ks·w + K − Σ_i b_i·max(0, q_i − w)` with `ks` the
-/// lane's first slope, `q_i = δs − p_i` for each breakpoint `p_i` of the curve beyond 0, `b_i`
-/// the scaled change of slope there, and `K = Σ b_i·max(0, q_i)` (so the force is 0 at rest).
+/// A measured spring as the kernel evaluates it, about each lane's static deflection `δs`
+/// (docs/model.md §8.7): the spring's force beyond static is
+/// `ks·w + Σ_j b_j·max(0, w − r_j) + Σ_i e_i·max(0, −w − q_i)`, `ks` the lane's tangent rate
+/// at rest, `r_j` the distances down to the breakpoints at or below the segment it rests on
+/// (extension passes them), `q_i` up to those above (compression passes them), `b_j`, `e_i`
+/// the scaled changes of slope there, with signs. Each lane's distances ascend; a lane with
+/// fewer breakpoints than the batch's most has the rest at +inf (never reached).
 #[derive(Clone, Copy)]
 pub(super) struct SpringRamps {
-    pub(super) n: usize,
-    pub(super) q: [L; MAX_PART_RAMPS],
+    pub(super) n_down: usize,
+    pub(super) r: [L; MAX_PART_RAMPS],
     pub(super) b: [L; MAX_PART_RAMPS],
-    pub(super) k: L,
+    pub(super) n_up: usize,
+    pub(super) q: [L; MAX_PART_RAMPS],
+    pub(super) e: [L; MAX_PART_RAMPS],
 }
 
 /// Per-lane and per-batch parameters of the corner kernel. An absent element is neutral:
@@ -102,6 +107,9 @@ pub(super) struct CornerParams {
     /// the parameters are here for the forces alone (`[damage]`), which the paper's kernel
     /// writes with the same arithmetic.
     pub(super) elements: bool,
+    /// Its only elements are a measured spring or damper (no stop, no lift-off, no blow-off):
+    /// the paper's kernel runs with them ([`advance_impl`] with `PARTS`).
+    pub(super) parts_only: bool,
 }
 
 #[derive(Default)]
@@ -199,12 +207,29 @@ pub(super) fn rk4_sum<const N: usize>(dt6: V<N>, x: V<N>, [k1, k2, k3, k4]: [V<N
     dt6.madd(k4, dt6.madd(V::splat(2.0).madd(k2 + k3, k1), x))
 }
 
+/// The suspension force of [`advance_impl`]: the paper's linear spring and damper, or with
+/// `PARTS` the corner's measured ones (its only elements), as the corner kernel has them.
+#[inline(always)]
+fn law<const N: usize, const PARTS: bool>(
+    m: &LaneParams<N>,
+    e: Option<&CornerModel<N>>,
+    w: V<N>,
+    vw: V<N>,
+) -> V<N> {
+    match e {
+        Some(e) if PARTS => e.spring_damper::<true>(m, w, vw),
+        _ => m.spring(w, vw),
+    }
+}
+
 /// The paper's RK4 step. With `FORCES` it also writes the suspension and the tire force into
 /// `out2` (`[damage]` on a corner without elements): the corner kernel's arithmetic there
 /// without its elements (no stop force, no tire cap, a linear damper), at the cost of the
-/// two forces only.
+/// two forces only. With `PARTS` (and `FORCES`) the spring and the damper are the corner's
+/// measured parts, its only elements: the corner kernel's arithmetic without what it does
+/// for stops and lift-off, which the corner does not have.
 #[inline(always)]
-pub(super) fn advance_impl<const N: usize, const FORCES: bool>(
+pub(super) fn advance_impl<const N: usize, const FORCES: bool, const PARTS: bool>(
     p: &Params,
     s: &mut State,
     road: &[RoadStep],
@@ -230,7 +255,9 @@ pub(super) fn advance_impl<const N: usize, const FORCES: bool>(
         V::of(&s.vu, lo),
     );
     // The suspension force at the step start: the end of the previous step's.
-    let mut fs = m.spring(w, vw);
+    let e = PARTS.then(|| CornerModel::of(p.corner.as_ref().expect("measured parts"), lo));
+    let e = e.as_ref();
+    let mut fs = law::<N, PARTS>(&m, e, w, vw);
     // Without FORCES `out2` may be empty: the zip then runs over `out` alone.
     let mut o2s = out2.iter_mut();
     let mut spare = [0.0; CORNER_SIGNALS * LANES];
@@ -248,21 +275,21 @@ pub(super) fn advance_impl<const N: usize, const FORCES: bool>(
             h.madd(vu, zu),
             h.madd(au1, vu),
         );
-        let (dvw2, au2) = m.accel(m.spring(w2, vw2), zu2, vu2, rm[1]);
+        let (dvw2, au2) = m.accel(law::<N, PARTS>(&m, e, w2, vw2), zu2, vu2, rm[1]);
         let (w3, vw3, zu3, vu3) = (
             h.madd(vw2, w),
             h.madd(dvw2, vw),
             h.madd(vu2, zu),
             h.madd(au2, vu),
         );
-        let (dvw3, au3) = m.accel(m.spring(w3, vw3), zu3, vu3, rm[2]);
+        let (dvw3, au3) = m.accel(law::<N, PARTS>(&m, e, w3, vw3), zu3, vu3, rm[2]);
         let (w4, vw4, zu4, vu4) = (
             dt_.madd(vw3, w),
             dt_.madd(dvw3, vw),
             dt_.madd(vu3, zu),
             dt_.madd(au3, vu),
         );
-        let (dvw4, au4) = m.accel(m.spring(w4, vw4), zu4, vu4, rm[3]);
+        let (dvw4, au4) = m.accel(law::<N, PARTS>(&m, e, w4, vw4), zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
             rk4_sum(dt6, w, [vw, vw2, vw3, vw4]),
             rk4_sum(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
@@ -271,7 +298,7 @@ pub(super) fn advance_impl<const N: usize, const FORCES: bool>(
         );
 
         // Outputs at the end of the step.
-        fs = m.spring(w, vw);
+        fs = law::<N, PARTS>(&m, e, w, vw);
         let acc = fs * m.neg_inv_ms;
         let tire = (zu - sp(r.z_end)) * itire;
 
@@ -305,6 +332,13 @@ pub(super) struct CornerModel<'a, const N: usize> {
     pub(super) damper: Option<&'a DamperRamps>,
     pub(super) spring: Option<&'a SpringRamps>,
     pub(super) lo: usize,
+}
+
+impl CornerParams {
+    /// A measured spring or damper is among the elements.
+    pub(super) fn has_parts(&self) -> bool {
+        self.damper.is_some() || self.spring.is_some()
+    }
 }
 
 impl<'a, const N: usize> CornerModel<'a, N> {
@@ -353,21 +387,28 @@ fn table_damper<const N: usize>(d: &DamperRamps, c: V<N>, vw: V<N>, lo: usize) -
     c.madd(g, s * vw)
 }
 
-/// A measured spring's force beyond static but for its first slope: `K − Σ b_i·max(0, q_i −
-/// w)` (see [`SpringRamps`]); the `q_i` fall with `i`, so where no lane reaches one, none
-/// reaches the next.
+/// A measured spring's force beyond static but for its tangent rate (see [`SpringRamps`]):
+/// 0 while the spring stays on the segment it rests on. Each lane's distances ascend, so
+/// where no lane reaches one breakpoint, none reaches the next.
 #[inline(always)]
 fn table_spring<const N: usize>(s: &SpringRamps, w: V<N>, lo: usize) -> V<N> {
     let z = V::<N>::splat(0.0);
     let mut acc = z;
-    for i in 0..s.n {
-        let x = V::of(&s.q[i], lo) - w;
+    for j in 0..s.n_down {
+        let x = w - V::of(&s.r[j], lo);
         if !x.any_positive() {
             break;
         }
-        acc = x.max(z).madd(V::of(&s.b[i], lo), acc);
+        acc = x.max(z).madd(V::of(&s.b[j], lo), acc);
     }
-    V::of(&s.k, lo) - acc
+    for i in 0..s.n_up {
+        let x = -w - V::of(&s.q[i], lo);
+        if !x.any_positive() {
+            break;
+        }
+        acc = x.max(z).madd(V::of(&s.e[i], lo), acc);
+    }
+    acc
 }
 
 /// `Σ b_i·max(0, x − p_i)`: a stop's force at penetration `x` (0 for `x ≤ 0`).
@@ -389,15 +430,36 @@ impl<const N: usize> CornerModel<'_, N> {
     /// Suspension force (spring, blow-off damper, rebound stop minus bump stop; positive in
     /// extension), with the bump-stop and rebound-stop forces.
     #[inline(always)]
-    pub(super) fn suspension(&self, m: &LaneParams<N>, w: V<N>, vw: V<N>) -> (V<N>, V<N>, V<N>) {
-        let c = vw.positive_then(m.ct, m.cc);
+    pub(super) fn suspension<const TABLES: bool>(
+        &self,
+        m: &LaneParams<N>,
+        w: V<N>,
+        vw: V<N>,
+    ) -> (V<N>, V<N>, V<N>) {
         let fb = stop_force(self.off_b - w, self.bump);
         let fr = stop_force(w - self.off_r, self.rebound);
+        (self.spring_damper::<TABLES>(m, w, vw) + (fr - fb), fb, fr)
+    }
+
+    /// The spring's and the damper's force (positive in extension): linear, blow-off, or
+    /// with `TABLES` measured (docs/model.md §8.4, §8.7). Without, the measured parts' code is
+    /// not compiled in: the corner kernel keeps its registers for the stops.
+    #[inline(always)]
+    pub(super) fn spring_damper<const TABLES: bool>(
+        &self,
+        m: &LaneParams<N>,
+        w: V<N>,
+        vw: V<N>,
+    ) -> V<N> {
+        let c = vw.positive_then(m.ct, m.cc);
         let blow_off = || {
             let vc = vw.max(self.neg_knee_c).min(self.knee_t);
             self.slope.madd(vw - vc, vc)
         };
-        let f = match (self.damper, self.spring) {
+        if !TABLES {
+            return c.madd(blow_off(), m.ks * w);
+        }
+        match (self.damper, self.spring) {
             (None, None) => c.madd(blow_off(), m.ks * w),
             (damper, spring) => {
                 let fd = match damper {
@@ -410,8 +472,7 @@ impl<const N: usize> CornerModel<'_, N> {
                 };
                 fd + fk
             }
-        };
-        (f + (fr - fb), fb, fr)
+        }
     }
     /// [`LaneParams::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]
@@ -427,7 +488,7 @@ impl<const N: usize> CornerModel<'_, N> {
 /// The RK4 step of [`advance_impl`] with the corner's elements (docs/model.md §8.6), the same
 /// stages in the same coordinates; it also writes the stop and tire forces.
 #[inline(always)]
-pub(super) fn advance_corner_impl<const N: usize>(
+pub(super) fn advance_corner_impl<const N: usize, const TABLES: bool>(
     p: &Params,
     s: &mut State,
     road: &[RoadStep],
@@ -458,7 +519,7 @@ pub(super) fn advance_corner_impl<const N: usize>(
         V::of(&s.zu, lo),
         V::of(&s.vu, lo),
     );
-    let mut fs = e.suspension(&m, w, vw).0;
+    let mut fs = e.suspension::<TABLES>(&m, w, vw).0;
     for ((r, o), o2) in road.iter().zip(out.iter_mut()).zip(out2.iter_mut()) {
         let rm = [0, 1, 2, 3].map(|j| kt_mu * r.z[j] + ctire_mu * r.zd[j]);
         let (dvw1, au1) = e.accel(&m, fs, zu, vu, rm[0]);
@@ -468,21 +529,21 @@ pub(super) fn advance_corner_impl<const N: usize>(
             h.madd(vu, zu),
             h.madd(au1, vu),
         );
-        let (dvw2, au2) = e.accel(&m, e.suspension(&m, w2, vw2).0, zu2, vu2, rm[1]);
+        let (dvw2, au2) = e.accel(&m, e.suspension::<TABLES>(&m, w2, vw2).0, zu2, vu2, rm[1]);
         let (w3, vw3, zu3, vu3) = (
             h.madd(vw2, w),
             h.madd(dvw2, vw),
             h.madd(vu2, zu),
             h.madd(au2, vu),
         );
-        let (dvw3, au3) = e.accel(&m, e.suspension(&m, w3, vw3).0, zu3, vu3, rm[2]);
+        let (dvw3, au3) = e.accel(&m, e.suspension::<TABLES>(&m, w3, vw3).0, zu3, vu3, rm[2]);
         let (w4, vw4, zu4, vu4) = (
             dt_.madd(vw3, w),
             dt_.madd(dvw3, vw),
             dt_.madd(vu3, zu),
             dt_.madd(au3, vu),
         );
-        let (dvw4, au4) = e.accel(&m, e.suspension(&m, w4, vw4).0, zu4, vu4, rm[3]);
+        let (dvw4, au4) = e.accel(&m, e.suspension::<TABLES>(&m, w4, vw4).0, zu4, vu4, rm[3]);
         (w, vw, zu, vu) = (
             rk4_sum(dt6, w, [vw, vw2, vw3, vw4]),
             rk4_sum(dt6, vw, [dvw1, dvw2, dvw3, dvw4]),
@@ -492,7 +553,7 @@ pub(super) fn advance_corner_impl<const N: usize>(
 
         // Outputs at the end of the step; the tire from zr at the step's end and zr' of the
         // last stage.
-        let (f, fb, fr) = e.suspension(&m, w, vw);
+        let (f, fb, fr) = e.suspension::<TABLES>(&m, w, vw);
         fs = f;
         let acc = fs * m.neg_inv_ms;
         let ft = kt

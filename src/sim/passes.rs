@@ -225,6 +225,10 @@ fn block_impl<const N: usize, const MODE: u8>(
 const PAPER: u8 = 0;
 const FORCES: u8 = 1;
 const CORNER: u8 = 2;
+/// The paper's kernel with the corner's measured spring and damper, its only elements.
+const PARTS: u8 = 3;
+/// The corner's with measured parts beside other elements.
+const CORNER_PARTS: u8 = 4;
 
 /// The three passes over lanes `lo..lo + N` of one block.
 #[inline(always)]
@@ -238,9 +242,11 @@ fn slice_impl<const N: usize, const MODE: u8>(
 ) {
     let (road, dt) = (b.road, b.dt);
     match MODE {
-        CORNER => advance_corner_impl::<N>(p, s, road, dt, b.out, b.out2, lo),
-        FORCES => advance_impl::<N, true>(p, s, road, dt, b.out, b.out2, lo),
-        _ => advance_impl::<N, false>(p, s, road, dt, b.out, &mut [], lo),
+        CORNER => advance_corner_impl::<N, false>(p, s, road, dt, b.out, b.out2, lo),
+        CORNER_PARTS => advance_corner_impl::<N, true>(p, s, road, dt, b.out, b.out2, lo),
+        PARTS => advance_impl::<N, true, true>(p, s, road, dt, b.out, b.out2, lo),
+        FORCES => advance_impl::<N, true, false>(p, s, road, dt, b.out, b.out2, lo),
+        _ => advance_impl::<N, false, false>(p, s, road, dt, b.out, &mut [], lo),
     }
     if b.stats {
         weigh_impl::<N, true, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
@@ -265,6 +271,8 @@ fn blocks<const N: usize, const C: usize>(
     b: Block,
 ) {
     match &p.corner {
+        Some(c) if c.elements && c.parts_only => block_impl::<N, PARTS>(p, s, a, wk, b),
+        Some(c) if c.elements && c.has_parts() => block_impl::<C, CORNER_PARTS>(p, s, a, wk, b),
         Some(c) if c.elements => block_impl::<C, CORNER>(p, s, a, wk, b),
         Some(_) => block_impl::<N, FORCES>(p, s, a, wk, b),
         None => block_impl::<N, PAPER>(p, s, a, wk, b),

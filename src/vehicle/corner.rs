@@ -125,6 +125,9 @@ impl BlowOff {
 /// force–deflection curve).
 pub const MAX_PART_POINTS: usize = 32;
 
+/// A breakpoint of a curve as a ramp: where it starts and its change of slope.
+pub type Ramp = (f64, f64);
+
 /// A measured part's curve `y(x)`: piecewise linear through its points, which include
 /// `(0, 0)` and increase strictly in both columns, the first and the last slope continued
 /// beyond the ends.
@@ -169,14 +172,15 @@ impl Curve {
 
     /// The segment that holds `x`: the first whose end is at or beyond it, the first and the
     /// last continued beyond the table.
-    fn segment(&self, x: f64) -> usize {
+    pub fn segment(&self, x: f64) -> usize {
         let t = self.table();
         t.windows(2)
             .position(|w| x <= w[1][0])
             .unwrap_or(t.len() - 2)
     }
 
-    fn slope_of(&self, seg: usize) -> f64 {
+    /// The slope of segment `seg` (from point `seg` to point `seg + 1`).
+    pub fn slope_of(&self, seg: usize) -> f64 {
         let t = self.table();
         (t[seg + 1][1] - t[seg][1]) / (t[seg + 1][0] - t[seg][0])
     }
@@ -220,6 +224,25 @@ impl Curve {
         (0..self.len - 1)
             .map(|s| self.slope_of(s))
             .fold(0.0, f64::max)
+    }
+
+    /// The curve's breakpoints about `x` (which lies in segment `s`, see [`Curve::segment`]),
+    /// up and down:
+    /// `y(x + d) = y(x) + slope_of(s)·d + Σ_up Δ_i·max(0, d − u_i) − Σ_down D_j·max(0, −d − l_j)`
+    /// with `u_i = x_i − x` the distances to the interior points above the segment (ascending),
+    /// `l_j = x − x_j` to those at or below its start (ascending), and `Δ_i`, `D_j` the changes
+    /// of slope going outwards there.
+    pub fn breakpoints_about(&self, x: f64) -> (Vec<Ramp>, Vec<Ramp>) {
+        let t = self.table();
+        let s = self.segment(x);
+        let up = (s + 1..t.len() - 1)
+            .map(|i| (t[i][0] - x, self.slope_of(i) - self.slope_of(i - 1)))
+            .collect();
+        let down = (1..=s)
+            .rev()
+            .map(|j| (x - t[j][0], self.slope_of(j - 1) - self.slope_of(j)))
+            .collect();
+        (up, down)
     }
 
     /// The curve as ramps about its point `(0, 0)` (see [`CurveRamps`]).

@@ -317,13 +317,12 @@ pub fn build(scenario: &Scenario, outcome: &Outcome) -> Report {
             full_load_frequency_hz: scenario.initial.full_load_frequency_hz,
             damping_ratio: scenario.initial.damping_ratio,
             frequency: load_freq(&Frequency::of(scenario, &init)),
-            measured: (scenario.initial.spring_measured || scenario.initial.damper_measured).then(
-                || InitialMeasured {
+            measured: (scenario.initial.spring_measured || scenario.initial.damper_measured)
+                .then_some(InitialMeasured {
                     spring: scenario.initial.spring_measured,
                     damper: scenario.initial.damper_measured,
                     ratio: scenario.initial.ratio,
-                },
-            ),
+                }),
         },
         map: stages
             .iter()

@@ -98,11 +98,7 @@ impl Origin<'_> {
 
 /// A CSV file's rows of two named columns: a header naming them (other columns ignored),
 /// then one row a line; blank lines and `#` comments skipped. Each row with its line.
-fn csv_rows(
-    text: &str,
-    columns: [&str; 2],
-    origin: &Origin,
-) -> Result<Vec<([f64; 2], usize)>, Invalid> {
+fn csv_rows(text: &str, columns: [&str; 2], origin: &Origin) -> Result<Rows, Invalid> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -226,6 +222,9 @@ fn curve(
     Ok(Curve::new(&si))
 }
 
+/// A table's points, each with its line in a file (else its position).
+type Rows = Vec<([f64; 2], usize)>;
+
 /// Inline points or a file's rows, exactly one of them.
 fn rows_of(
     section: &str,
@@ -234,7 +233,7 @@ fn rows_of(
     file: Option<&String>,
     columns: [&str; 2],
     reader: &PartReader,
-) -> Result<Option<(Vec<([f64; 2], usize)>, String)>, Invalid> {
+) -> Result<Option<(Rows, String)>, Invalid> {
     let key = format!("{section}.{inline_key}");
     let file_key = format!("{section}.file");
     match (inline, file) {

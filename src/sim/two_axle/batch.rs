@@ -108,6 +108,7 @@ fn neutral(w: L) -> CornerParams {
         bump_on: false,
         rebound_on: false,
         elements: false,
+        parts_only: false,
     }
 }
 

@@ -112,7 +112,7 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
             let w = a.arm.madd(x[TH], x[Z]) - x[ZU[i]];
             let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + ZU[i]];
             if E {
-                let (fs, fb, fr) = a.e.suspension(&a.m, w, vw);
+                let (fs, fb, fr) = a.e.suspension::<true>(&a.m, w, vw);
                 f.fs[i] = fs;
                 f.fb[i] = fb;
                 f.fr[i] = fr;

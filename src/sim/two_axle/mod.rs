@@ -207,7 +207,7 @@ pub fn check_vehicle(
             .fold(0.0, f64::max)
     };
     // The designs below are linear at their steepest: the vehicle without its measured parts.
-    let mut linear = vehicle.clone();
+    let mut linear = *vehicle;
     for a in [&mut linear.front, &mut linear.rear] {
         (a.corner.spring_table, a.corner.damper_table) = (None, None);
     }
