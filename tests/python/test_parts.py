@@ -201,3 +201,18 @@ def test_a_bad_dyno_file_is_refused_with_its_line(tmp_path, csv, expected):
     (tmp_path / "dyno.csv").write_text(csv)
     text = BAD.format(design=SCALES + "\nstiffness_n_per_mm = 500.0", parts='[damper]\nfile = "dyno.csv"')
     refused(tmp_path, text, 'file = "dyno.csv"', ["damper.file", "dyno.csv"] + expected)
+
+
+def test_the_page_draws_the_parts_as_given_and_as_chosen(tmp_path):
+    folder = dyno(tmp_path, 10.0)
+    html = subprocess.run([suspviz(), "report", str(folder), "--format", "html"], check=True, capture_output=True, text=True).stdout
+    i = html.index('data-figure="parts"')
+    fig = html[i : html.index("</figure>", i)]
+    assert "Damper (parts/truck_damper.csv)" in fig and "Spring (parts/truck_spring.csv)" in fig
+    assert "As ordered: damper: the measured curve" in html
+    # The page without measured parts has no such figure.
+    (tmp_path / "plain").mkdir()
+    assert 'data-figure="parts"' not in subprocess.run(
+        [suspviz(), "report", str(run_scenario(tmp_path / "plain", BAD.format(design=DESIGN, parts="").replace("bad_parts", "plain"))), "--format", "html"],
+        check=True, capture_output=True, text=True,
+    ).stdout

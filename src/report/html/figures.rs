@@ -855,3 +855,128 @@ fn pareto_panel(
     .map_err(plot_err)?;
     Ok(())
 }
+
+/// The measured parts as given (dashed grey) and as the chosen design scales them: the
+/// damper's force against velocity, the spring's against compression with the chosen
+/// design's full-load static deflection; `None` without a measured part.
+pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
+    let corner = r.corner.as_ref()?;
+    let order = r.design.as_ordered.as_ref()?;
+    let mut panels: Vec<(
+        String,
+        &str,
+        String,
+        Vec<(f64, f64)>,
+        Vec<(f64, f64)>,
+        Option<f64>,
+    )> = Vec::new();
+    if let (Some(d), Some(o)) = (&corner.damper_curve, &order.damper) {
+        let given: Vec<(f64, f64)> = d
+            .force_velocity_n
+            .iter()
+            .map(|p| (p[0], p[1] / 1e3))
+            .collect();
+        let scaled = given
+            .iter()
+            .map(|&(v, f)| {
+                let s = if v > 0.0 {
+                    o.rebound_scale
+                } else {
+                    o.compression_scale
+                };
+                (v, f * s)
+            })
+            .collect();
+        panels.push((
+            format!("Damper ({})", d.source),
+            "extension velocity [m/s]",
+            "force [kN]".into(),
+            given,
+            scaled,
+            None,
+        ));
+    }
+    if let (Some(s), Some(o)) = (&corner.spring_curve, &order.spring) {
+        let given: Vec<(f64, f64)> = s
+            .force_deflection_n
+            .iter()
+            .map(|p| (p[0], p[1] / 1e3))
+            .collect();
+        let scaled = given.iter().map(|&(x, f)| (x, f * o.scale)).collect();
+        panels.push((
+            format!("Spring ({})", s.source),
+            "compression from the free length [mm]",
+            "force [kN]".into(),
+            given,
+            scaled,
+            Some(o.static_deflection_full_mm),
+        ));
+    }
+    let legend_h = 60;
+    Some(svg_doc(
+        FIG_W,
+        PANEL_H + legend_h,
+        "Measured parts as given and as the chosen design scales them",
+        |root| {
+            let (top, bottom) = root.split_vertically(PANEL_H);
+            let cells = top.split_evenly((1, 2));
+            for (i, (title, x_label, y_label, given, scaled, rest)) in panels.iter().enumerate() {
+                let x = span(given.iter().map(|p| p.0));
+                let panel = Panel {
+                    title: title.clone(),
+                    x_label,
+                    y_label: y_label.clone(),
+                    x,
+                    curves: vec![
+                        Curve {
+                            points: given.clone(),
+                            color: INITIAL_COLOR,
+                            dashed: true,
+                            marker: Some(0),
+                            size: 3,
+                        },
+                        Curve {
+                            points: scaled.clone(),
+                            color: DESIGN_COLOR,
+                            dashed: false,
+                            marker: None,
+                            size: 0,
+                        },
+                    ],
+                    limits: vec![],
+                    bands: vec![],
+                    areas: vec![],
+                    start: None,
+                    chosen: *rest,
+                };
+                linear_panel(&cells[i], &panel)?;
+            }
+            let mut entries = vec![
+                (
+                    Swatch::Line {
+                        color: INITIAL_COLOR,
+                        dashed: true,
+                    },
+                    "as measured (its points)".to_string(),
+                ),
+                (
+                    Swatch::Line {
+                        color: DESIGN_COLOR,
+                        dashed: false,
+                    },
+                    "the chosen design".to_string(),
+                ),
+            ];
+            if order.spring.is_some() {
+                entries.push((
+                    Swatch::Line {
+                        color: CHOSEN_COLOR,
+                        dashed: true,
+                    },
+                    "its full-load static deflection".to_string(),
+                ));
+            }
+            legend(&bottom, None, &entries, 3, 40, 22)
+        },
+    ))
+}

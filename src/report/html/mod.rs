@@ -479,6 +479,14 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
             esc(&a.line())
         );
     }
+    if let Some(svg) = figures::parts_figure(r) {
+        figure(
+            o,
+            "parts",
+            &svg?,
+            "The measured parts as given (their points, dashed) and as the chosen design scales them: the damper's rebound and compression sides each by its own scale, the spring's force by one; the frequency domain takes the spring's tangent at each load's static deflection and the damper's slope at zero velocity.",
+        );
+    }
     tables::freq_table(o, &r.design.frequency);
     let svg = figures::transmissibility_figure(&r.transmissibility)?;
     figure(
