@@ -1,4 +1,4 @@
-//! Measured parts (docs/model.md §8.7): a damper's force–velocity curve and a spring's
+//! Measured parts (docs/model.md §8.10): a damper's force–velocity curve and a spring's
 //! force–deflection curve. Linear curves reproduce the coefficients' run; a curve shaped like
 //! §8.4's knee reproduces the blow-off damper; a degressive, asymmetric damper and a
 //! progressive spring in the batched kernel equal a plain RK4 of the model written out here

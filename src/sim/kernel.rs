@@ -46,7 +46,7 @@ impl Ramps {
 /// Most ramps of a measured part's curve on one side of 0 (one per interior point).
 pub(super) const MAX_PART_RAMPS: usize = crate::vehicle::corner::MAX_PART_POINTS - 2;
 
-/// A measured damper as the kernel evaluates it (docs/model.md §8.7): the force is
+/// A measured damper as the kernel evaluates it (docs/model.md §8.10): the force is
 /// `s·vw + c·(Σ_up b_i·max(0, vw − p_i) + Σ_down b_j·max(0, p_j − vw))`, `c` the lane's
 /// coefficient of the direction, the ramps those of the curve divided by its equivalent
 /// coefficient of their side (the down ramps' slope changes negated), and `s` the lane's
@@ -63,7 +63,7 @@ pub(super) struct DamperRamps {
 }
 
 /// A measured spring as the kernel evaluates it, about each lane's static deflection `δs`
-/// (docs/model.md §8.7): the spring's force beyond static is
+/// (docs/model.md §8.10): the spring's force beyond static is
 /// `ks·w + Σ_j b_j·max(0, w − r_j) + Σ_i e_i·max(0, −w − q_i)`, `ks` the lane's tangent rate
 /// at rest, `r_j` the distances down to the breakpoints at or below the segment it rests on
 /// (extension passes them), `q_i` up to those above (compression passes them), `b_j`, `e_i`
@@ -442,7 +442,7 @@ impl<const N: usize> CornerModel<'_, N> {
     }
 
     /// The spring's and the damper's force (positive in extension): linear, blow-off, or
-    /// with `TABLES` measured (docs/model.md §8.4, §8.7). Without, the measured parts' code is
+    /// with `TABLES` measured (docs/model.md §8.4, §8.10). Without, the measured parts' code is
     /// not compiled in: the corner kernel keeps its registers for the stops.
     #[inline(always)]
     pub(super) fn spring_damper<const TABLES: bool>(

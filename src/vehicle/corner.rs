@@ -282,7 +282,7 @@ impl Curve {
 /// extension and `c_c·g(v)` in compression, `g` the curve divided by its own equivalent
 /// coefficient of that direction. The curve as measured is the design `c_t = F(v_r)/v_r`,
 /// `c_c = |F(−v_r)|/v_r`; scaling both scales the whole curve, and moving their ratio at
-/// their geometric mean scales rebound against compression (docs/model.md §8.7).
+/// their geometric mean scales rebound against compression (docs/model.md §8.10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DamperTable {
     /// `[extension velocity m/s, force N]`.
@@ -340,7 +340,7 @@ impl DamperTable {
 /// A spring measured on the test bench: its force against the compression from its free
 /// length. The design's stiffness scales the force: a design of stiffness `ks` is the curve
 /// times `ks/k_nominal`, `k_nominal` the curve's own tangent rate at its full-load static
-/// deflection (docs/model.md §8.7).
+/// deflection (docs/model.md §8.10).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpringTable {
     /// `[compression m, force N]`.

@@ -181,7 +181,7 @@ impl Vehicle {
 
     /// The spring stiffness at `load` of a design whose (full-load) stiffness is `ks`, N/m:
     /// `ks`, or for a levelled spring at empty load `ks·msE/msF` (docs/model.md §8.5), or
-    /// for a measured spring its tangent rate at that load's static deflection (§8.7).
+    /// for a measured spring its tangent rate at that load's static deflection (§8.10).
     pub fn stiffness_at(&self, ks: f64, load: Load) -> f64 {
         if let Some(t) = &self.corner.spring_table {
             return t.tangent_rate(ks, self.sprung_mass_kg(load));
@@ -196,7 +196,7 @@ impl Vehicle {
 
     /// The static suspension deflection at `load` of the design of stiffness `ks`, m:
     /// `ms·g/k` with the stiffness acting at that load, or where a measured spring carries
-    /// the load on its curve (§8.7).
+    /// the load on its curve (§8.10).
     pub fn static_deflection_m(&self, ks: f64, load: Load) -> f64 {
         let ms = self.sprung_mass_kg(load);
         match &self.corner.spring_table {
@@ -207,7 +207,7 @@ impl Vehicle {
 
     /// The equivalent linear damping of the design for the frequency domain, N·s/m: the
     /// arithmetic mean of its two coefficients, or of a measured damper's slopes at zero
-    /// velocity (docs/model.md §1, §8.7).
+    /// velocity (docs/model.md §1, §8.10).
     pub fn linear_damping_ns_per_m(&self, s: &Suspension) -> f64 {
         match &self.corner.damper_table {
             Some(t) => {

@@ -1,4 +1,4 @@
-"""Measured dampers and springs (docs/model.md §8.7): the shipped dyno scenario run from its
+"""Measured dampers and springs (docs/model.md §8.10): the shipped dyno scenario run from its
 CSV files, its report read back against the files themselves (pandas), the recording moved
 away from the files and still reported and re-simulated bit for bit, a measured part on
 each axle of the two-axle truck, and every bad curve or key refused by name."""

@@ -856,20 +856,23 @@ fn pareto_panel(
     Ok(())
 }
 
+/// One panel of [`parts_figure`]: a curve as given and as chosen, kN against its x, and the
+/// chosen design's rest where it has one.
+struct PartPanel {
+    title: String,
+    x_label: &'static str,
+    given: Vec<(f64, f64)>,
+    scaled: Vec<(f64, f64)>,
+    rest: Option<f64>,
+}
+
 /// The measured parts as given (dashed grey) and as the chosen design scales them: the
 /// damper's force against velocity, the spring's against compression with the chosen
 /// design's full-load static deflection; `None` without a measured part.
 pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
     let corner = r.corner.as_ref()?;
     let order = r.design.as_ordered.as_ref()?;
-    let mut panels: Vec<(
-        String,
-        &str,
-        String,
-        Vec<(f64, f64)>,
-        Vec<(f64, f64)>,
-        Option<f64>,
-    )> = Vec::new();
+    let mut panels: Vec<PartPanel> = Vec::new();
     if let (Some(d), Some(o)) = (&corner.damper_curve, &order.damper) {
         let given: Vec<(f64, f64)> = d
             .force_velocity_n
@@ -887,14 +890,13 @@ pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
                 (v, f * s)
             })
             .collect();
-        panels.push((
-            format!("Damper ({})", d.source),
-            "extension velocity [m/s]",
-            "force [kN]".into(),
+        panels.push(PartPanel {
+            title: format!("Damper ({})", d.source),
+            x_label: "extension velocity [m/s]",
             given,
             scaled,
-            None,
-        ));
+            rest: None,
+        });
     }
     if let (Some(s), Some(o)) = (&corner.spring_curve, &order.spring) {
         let given: Vec<(f64, f64)> = s
@@ -903,14 +905,13 @@ pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
             .map(|p| (p[0], p[1] / 1e3))
             .collect();
         let scaled = given.iter().map(|&(x, f)| (x, f * o.scale)).collect();
-        panels.push((
-            format!("Spring ({})", s.source),
-            "compression from the free length [mm]",
-            "force [kN]".into(),
+        panels.push(PartPanel {
+            title: format!("Spring ({})", s.source),
+            x_label: "compression from the free length [mm]",
             given,
             scaled,
-            Some(o.static_deflection_full_mm),
-        ));
+            rest: Some(o.static_deflection_full_mm),
+        });
     }
     let legend_h = 60;
     Some(svg_doc(
@@ -920,13 +921,13 @@ pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
         |root| {
             let (top, bottom) = root.split_vertically(PANEL_H);
             let cells = top.split_evenly((1, 2));
-            for (i, (title, x_label, y_label, given, scaled, rest)) in panels.iter().enumerate() {
-                let x = span(given.iter().map(|p| p.0));
+            for (i, pp) in panels.iter().enumerate() {
+                let (given, scaled) = (&pp.given, &pp.scaled);
                 let panel = Panel {
-                    title: title.clone(),
-                    x_label,
-                    y_label: y_label.clone(),
-                    x,
+                    title: pp.title.clone(),
+                    x_label: pp.x_label,
+                    y_label: "force [kN]".into(),
+                    x: span(given.iter().map(|p| p.0)),
                     curves: vec![
                         Curve {
                             points: given.clone(),
@@ -947,7 +948,7 @@ pub(super) fn parts_figure(r: &Report) -> Option<anyhow::Result<String>> {
                     bands: vec![],
                     areas: vec![],
                     start: None,
-                    chosen: *rest,
+                    chosen: pp.rest,
                 };
                 linear_panel(&cells[i], &panel)?;
             }

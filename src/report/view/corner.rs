@@ -46,7 +46,7 @@ pub struct CornerReport {
     pub damper_knees_m_s: Option<[f64; 2]>,
     pub damper_slope_after_knee: Option<f64>,
     pub spring: &'static str,
-    /// A measured damper's curve, as given (docs/model.md §8.7).
+    /// A measured damper's curve, as given (docs/model.md §8.10).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damper_curve: Option<MeasuredDamper>,
     /// A measured spring's curve, as given.
@@ -84,7 +84,7 @@ pub struct MeasuredSpring {
     pub static_deflection_full_mm: f64,
 }
 
-/// A design's measured parts as the engineer orders them (docs/model.md §8.7).
+/// A design's measured parts as the engineer orders them (docs/model.md §8.10).
 #[derive(Debug, Clone, Serialize)]
 pub struct AsOrdered {
     #[serde(skip_serializing_if = "Option::is_none")]

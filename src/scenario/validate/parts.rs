@@ -1,4 +1,4 @@
-//! Measured parts (docs/model.md §8.7): a damper's force–velocity curve and a spring's
+//! Measured parts (docs/model.md §8.10): a damper's force–velocity curve and a spring's
 //! force–deflection curve, written in the scenario or read from a CSV file beside it (a
 //! recording keeps the text of every file it read, so `report` and `replay` read that).
 
