@@ -461,6 +461,7 @@ fn every_shipped_scenario_runs() {
         [
             "air_spring",
             "c_grade",
+            "dyno_damper",
             "haul_road",
             "hybrid_ad",
             "hybrid_ad_map",

@@ -118,6 +118,16 @@ def test_linear_curves_on_each_axle_reproduce_the_coefficients(tmp_path):
     for c in [f"index{i}" for i in range(1, 8)] + ["seat_weighted_rms_empty_m_s2", "seat_weighted_rms_full_m_s2"]:
         np.testing.assert_allclose(tb[c], ta[c], rtol=1e-12, err_msg=c)
     np.testing.assert_allclose(tb.stiffness_n_per_mm, ta.stiffness_n_per_mm, rtol=1e-15)
+    # Each axle's parts as given, ordered at scale 1; the coefficients' run has none.
+    parts = {p["axle"]: p for p in report_json(b)["measured_parts"]}
+    assert sorted(parts) == ["front", "rear"]
+    for axle, (k, ct, cc) in coeffs.items():
+        o = parts[axle]["as_ordered"]
+        assert o["damper"]["scale"] == pytest.approx(1.0, rel=1e-12) and o["spring"]["scale"] == pytest.approx(1.0, rel=1e-12)
+        assert parts[axle]["damper_curve"]["tension_ns_per_mm"] == pytest.approx(ct, rel=1e-12)
+        assert parts[axle]["spring_curve"]["nominal_rate_n_per_mm"] == pytest.approx(k, rel=1e-12)
+        assert parts[axle]["damper_curve"]["source"] == f"axle.{axle}.damper.force_velocity_n"
+    assert "measured_parts" not in report_json(a)
 
 
 BAD = """

@@ -217,6 +217,10 @@ pub(crate) fn render(
     ] {
         let _ = writeln!(o, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(&v));
     }
+    for l in r.measured_parts.iter().flat_map(|p| p.lines()) {
+        let (k, v) = l.split_once(": ").unwrap_or(("", &l));
+        let _ = writeln!(o, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
+    }
     let _ = writeln!(o, "</table>");
     let verdict = if r.feasible {
         "<span class=\"ok\">meets every limit at every speed and seed</span>".to_string()

@@ -70,6 +70,51 @@ pub struct VehicleReport {
     /// The limit with the least margin, where and by how much.
     pub binding: Option<Binding>,
     pub limits: Vec<String>,
+    /// Each axle's measured parts and its design as ordered (docs/model.md §8.10); empty
+    /// without any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub measured_parts: Vec<AxleParts>,
+}
+
+/// One axle's measured parts: the curves as given, and the design's order.
+#[derive(Debug, Clone, Serialize)]
+pub struct AxleParts {
+    pub axle: Axle,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damper_curve: Option<crate::report::view::corner::MeasuredDamper>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spring_curve: Option<crate::report::view::corner::MeasuredSpring>,
+    pub as_ordered: crate::report::view::corner::AsOrdered,
+}
+
+impl AxleParts {
+    /// The report's lines of this axle's parts.
+    pub fn lines(&self) -> Vec<String> {
+        let a = self.axle.as_str();
+        let mut l = Vec::new();
+        if let Some(d) = &self.damper_curve {
+            l.push(format!(
+                "{a} measured damper: {} ({} points), at {} m/s c_t {:.2} and c_c {:.2} N·s/mm, ratio {:.3}",
+                d.source,
+                d.force_velocity_n.len(),
+                d.rating_velocity_m_s,
+                d.tension_ns_per_mm,
+                d.compression_ns_per_mm,
+                d.ratio
+            ));
+        }
+        if let Some(s) = &self.spring_curve {
+            l.push(format!(
+                "{a} measured spring: {} ({} points), nominal rate {:.1} N/mm at its full-load static deflection {:.1} mm",
+                s.source,
+                s.force_deflection_n.len(),
+                s.nominal_rate_n_per_mm,
+                s.static_deflection_full_mm
+            ));
+        }
+        l.push(format!("{a} as ordered: {}", self.as_ordered.line()));
+        l
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -190,6 +235,25 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
             margin: m,
         }),
         limits: o.limits.iter().map(|l| l.describe()).collect(),
+        measured_parts: Axle::ALL
+            .into_iter()
+            .filter_map(|a| {
+                let cv = s.vehicle.corner_vehicle(a);
+                let sources = &s.part_sources[a as usize];
+                Some(AxleParts {
+                    axle: a,
+                    damper_curve: crate::report::view::corner::MeasuredDamper::of(
+                        &cv.corner, sources,
+                    ),
+                    spring_curve: crate::report::view::corner::MeasuredSpring::of(
+                        &cv.corner,
+                        sources,
+                        cv.sprung_mass_full_kg,
+                    ),
+                    as_ordered: crate::report::view::corner::AsOrdered::of(&cv, s.designs.get(a))?,
+                })
+            })
+            .collect(),
     }
 }
 
@@ -414,6 +478,11 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         &["axle", "k N/mm", "c_t N·s/mm", "c_c N·s/mm", "c_t/c_c"],
         &[front, rear],
     );
+    for p in &r.measured_parts {
+        for l in p.lines() {
+            let _ = writeln!(o, "{l}");
+        }
+    }
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
         .loads

@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
-use crate::scenario::Scenario;
-use crate::vehicle::corner::Stop;
+use crate::scenario::{PartSources, Scenario};
+use crate::vehicle::corner::{Corner, Stop};
 use crate::vehicle::{PerLoad, Suspension, Vehicle};
 
 /// The parts of the vehicle the design does not change, in the page's units.
@@ -71,6 +71,35 @@ pub struct MeasuredDamper {
     pub tension_ns_per_mm: f64,
     pub compression_ns_per_mm: f64,
     pub ratio: f64,
+}
+
+impl MeasuredDamper {
+    /// The corner's measured damper, if it has one, written at `sources`.
+    pub fn of(c: &Corner, sources: &PartSources) -> Option<Self> {
+        c.damper_table.map(|t| MeasuredDamper {
+            source: sources.damper.clone().unwrap_or_default(),
+            force_velocity_n: t.curve.table().to_vec(),
+            rating_velocity_m_s: t.rating_velocity_m_s,
+            tension_ns_per_mm: t.tension_coefficient() / 1e3,
+            compression_ns_per_mm: t.compression_coefficient() / 1e3,
+            ratio: t.tension_coefficient() / t.compression_coefficient(),
+        })
+    }
+}
+
+impl MeasuredSpring {
+    /// The corner's measured spring, if it has one, written at `sources`, its nominal rest
+    /// under `sprung_full_kg`.
+    pub fn of(c: &Corner, sources: &PartSources, sprung_full_kg: f64) -> Option<Self> {
+        c.spring_table.map(|t| MeasuredSpring {
+            source: sources.spring.clone().unwrap_or_default(),
+            force_deflection_n: t.curve.table().iter().map(|p| [p[0] * 1e3, p[1]]).collect(),
+            nominal_rate_n_per_mm: t.nominal_rate_n_per_m / 1e3,
+            static_deflection_full_mm: t
+                .static_deflection_m(t.nominal_rate_n_per_m, sprung_full_kg)
+                * 1e3,
+        })
+    }
 }
 
 /// A measured spring as the report states it: its curve, where it is written, and its
@@ -271,22 +300,12 @@ pub(super) fn corner_report(scenario: &Scenario) -> Option<CornerReport> {
             Some(_) => "measured",
             None => c.spring.as_str(),
         },
-        damper_curve: c.damper_table.map(|t| MeasuredDamper {
-            source: scenario.part_sources.damper.clone().unwrap_or_default(),
-            force_velocity_n: t.curve.table().to_vec(),
-            rating_velocity_m_s: t.rating_velocity_m_s,
-            tension_ns_per_mm: t.tension_coefficient() / 1e3,
-            compression_ns_per_mm: t.compression_coefficient() / 1e3,
-            ratio: t.tension_coefficient() / t.compression_coefficient(),
-        }),
-        spring_curve: c.spring_table.map(|t| MeasuredSpring {
-            source: scenario.part_sources.spring.clone().unwrap_or_default(),
-            force_deflection_n: t.curve.table().iter().map(|p| [p[0] * 1e3, p[1]]).collect(),
-            nominal_rate_n_per_mm: t.nominal_rate_n_per_m / 1e3,
-            static_deflection_full_mm: t
-                .static_deflection_m(t.nominal_rate_n_per_m, scenario.vehicle.sprung_mass_full_kg)
-                * 1e3,
-        }),
+        damper_curve: MeasuredDamper::of(c, &scenario.part_sources),
+        spring_curve: MeasuredSpring::of(
+            c,
+            &scenario.part_sources,
+            scenario.vehicle.sprung_mass_full_kg,
+        ),
         bump_stop_force_cap_n: scenario.bump_stop_force_cap,
         time_off_ground_cap_s: scenario.time_off_ground_cap,
         frequency_domain: if c.damper_table.is_some() || c.spring_table.is_some() {

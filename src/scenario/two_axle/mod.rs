@@ -136,6 +136,8 @@ pub struct VehicleScenario {
     pub sim: SimConfig,
     /// The text of each measured part's file read, by its name as written.
     pub part_files: std::collections::BTreeMap<String, String>,
+    /// Where each axle's measured parts are written (by `Axle as usize`).
+    pub part_sources: [crate::scenario::PartSources; 2],
 }
 
 impl VehicleScenario {

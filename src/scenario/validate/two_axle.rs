@@ -224,6 +224,15 @@ pub fn validate(
         seeds: raw.run.seeds.clone(),
         sim,
         part_files: reader.into_read(),
+        part_sources: Axle::ALL.map(|a| {
+            let r = raw_axle(a);
+            parts::sources(
+                &format!("axle.{}.", a.as_str()),
+                &measured[a as usize],
+                r.damper.as_ref(),
+                r.spring.as_ref(),
+            )
+        }),
     };
     let runs = scenario.total_runs();
     if runs > raw.run.max_runs {
