@@ -3,6 +3,9 @@
 //! free decay through the bump stop and a wheel leaving the ground; convergence in dt with
 //! contacts; the levelled spring; the tire that can only push.
 
+mod common;
+use common::truck;
+
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
 use suspviz::physics::{BlowOff, Corner, SpringKind, Stop};
 use suspviz::physics::{
@@ -34,17 +37,6 @@ fn corner(bump_clearance_mm: f64, rebound_clearance_mm: f64) -> Corner {
         spring: SpringKind::Linear,
         damper_table: None,
         spring_table: None,
-    }
-}
-
-fn truck(corner: Corner) -> Vehicle {
-    Vehicle {
-        sprung_mass_empty_kg: 1500.0,
-        sprung_mass_full_kg: 4200.0,
-        unsprung_mass_kg: 450.0,
-        tire_stiffness_n_per_m: 1.8e6,
-        tire_damping_ns_per_m: 2.0e3,
-        corner,
     }
 }
 

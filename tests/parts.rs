@@ -5,22 +5,14 @@
 //! (interpolation by search, the static deflection by bisection), at several scales; the
 //! frequency domain takes the tangent rate and the slope at zero velocity.
 
+mod common;
+use common::truck;
+
 use suspviz::physics::{self as sim, RunSpec, SimConfig};
 use suspviz::physics::{BlowOff, Corner, Curve, DamperTable, SpringTable};
 use suspviz::physics::{
     G, Grade, LinearCorner, Load, RoadGen, RoadKind, RoadStep, Suspension, Vehicle,
 };
-
-fn truck(corner: Corner) -> Vehicle {
-    Vehicle {
-        sprung_mass_empty_kg: 1500.0,
-        sprung_mass_full_kg: 4200.0,
-        unsprung_mass_kg: 450.0,
-        tire_stiffness_n_per_m: 1.8e6,
-        tire_damping_ns_per_m: 2.0e3,
-        corner,
-    }
-}
 
 /// The synthetic truck damper of scenarios/parts (N against m/s).
 const DAMPER: [[f64; 2]; 11] = [

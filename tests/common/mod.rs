@@ -53,3 +53,15 @@ pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// The paper's truck corner (docs/model.md §6, with the assumed tire) with `corner`'s elements.
+pub fn truck(corner: suspviz::physics::Corner) -> suspviz::physics::Vehicle {
+    suspviz::physics::Vehicle {
+        sprung_mass_empty_kg: 1500.0,
+        sprung_mass_full_kg: 4200.0,
+        unsprung_mass_kg: 450.0,
+        tire_stiffness_n_per_m: 1.8e6,
+        tire_damping_ns_per_m: 2.0e3,
+        corner,
+    }
+}

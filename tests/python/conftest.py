@@ -26,6 +26,20 @@ def run_scenario(tmp: Path, text: str, *extra: str) -> Path:
     return out / name
 
 
+# The paper's truck corner (docs/model.md §6, with an assumed tire) and its travel limit: the
+# head of the small scenarios of several suites.
+CORNER = """
+[vehicle]
+sprung_mass_empty_kg = 1500.0
+sprung_mass_full_kg = 4200.0
+unsprung_mass_kg = 450.0
+tire_stiffness_n_per_mm = 1800.0
+tire_damping_ns_per_mm = 2.0
+[limits]
+travel_mm = 150.0
+"""
+
+
 def refused(tmp_path: Path, text: str, key_line: str, expected: list[str]) -> None:
     """`suspviz run` refuses the scenario `text` with exit code 2, naming the file and the
     line of `key_line` and every string of `expected`, and writes no output."""

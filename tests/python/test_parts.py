@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, refused, report_json, run_scenario, shortened, suspviz
+from conftest import CORNER, ROOT, refused, report_json, run_scenario, shortened, suspviz
 
 PARTS = ROOT / "scenarios" / "parts"
 
@@ -132,15 +132,7 @@ def test_linear_curves_on_each_axle_reproduce_the_coefficients(tmp_path):
 
 BAD = """
 name = "bad_parts"
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-[limits]
-travel_mm = 150.0
-[road]
+""" + CORNER + """[road]
 kind = "random"
 grade = "C"
 duration_s = 5.0

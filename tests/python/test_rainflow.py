@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import refused, report_json, run_scenario, suspviz
+from conftest import CORNER, refused, report_json, run_scenario, suspviz
 
 
 def count(path: Path, column: str, *extra: str) -> dict:
@@ -144,18 +144,6 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
 
 
-# The paper's truck corner (docs/model.md §6, with an assumed tire) and its travel limit: the
-# head of every scenario here.
-CORNER = """
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-[limits]
-travel_mm = 150.0
-"""
 
 DAMAGE_SCENARIO = """
 name = "damage_design"

@@ -93,24 +93,10 @@ impl AxleParts {
         let a = self.axle.as_str();
         let mut l = Vec::new();
         if let Some(d) = &self.damper_curve {
-            l.push(format!(
-                "{a} measured damper: {} ({} points), at {} m/s c_t {:.2} and c_c {:.2} N·s/mm, ratio {:.3}",
-                d.source,
-                d.force_velocity_n.len(),
-                d.rating_velocity_m_s,
-                d.tension_ns_per_mm,
-                d.compression_ns_per_mm,
-                d.ratio
-            ));
+            l.push(format!("{a} measured damper: {}", d.describe()));
         }
         if let Some(s) = &self.spring_curve {
-            l.push(format!(
-                "{a} measured spring: {} ({} points), nominal rate {:.1} N/mm at its full-load static deflection {:.1} mm",
-                s.source,
-                s.force_deflection_n.len(),
-                s.nominal_rate_n_per_mm,
-                s.static_deflection_full_mm
-            ));
+            l.push(format!("{a} measured spring: {}", s.describe()));
         }
         l.push(format!("{a} as ordered: {}", self.as_ordered.line()));
         l

@@ -74,6 +74,19 @@ pub struct MeasuredDamper {
 }
 
 impl MeasuredDamper {
+    /// The curve in words: where it is written, its points, its rating-point coefficients.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({} points), at {} m/s: c_t {:.2} N·s/mm, c_c {:.2} N·s/mm, ratio {:.3}",
+            self.source,
+            self.force_velocity_n.len(),
+            self.rating_velocity_m_s,
+            self.tension_ns_per_mm,
+            self.compression_ns_per_mm,
+            self.ratio
+        )
+    }
+
     /// The corner's measured damper, if it has one, written at `sources`.
     pub fn of(c: &Corner, sources: &PartSources) -> Option<Self> {
         c.damper_table.map(|t| MeasuredDamper {
@@ -88,6 +101,17 @@ impl MeasuredDamper {
 }
 
 impl MeasuredSpring {
+    /// The curve in words: where it is written, its points, its nominal rate and rest.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({} points), nominal rate {:.1} N/mm (its tangent at the full-load static deflection {:.1} mm)",
+            self.source,
+            self.force_deflection_n.len(),
+            self.nominal_rate_n_per_mm,
+            self.static_deflection_full_mm
+        )
+    }
+
     /// The corner's measured spring, if it has one, written at `sources`, its nominal rest
     /// under `sprung_full_kg`.
     pub fn of(c: &Corner, sources: &PartSources, sprung_full_kg: f64) -> Option<Self> {
@@ -248,30 +272,10 @@ impl CornerReport {
             l.push(("limit", format!("time off the ground < {cap} s")));
         }
         if let Some(d) = &self.damper_curve {
-            l.push((
-                "measured damper",
-                format!(
-                    "{} ({} points), at {} m/s: c_t {:.2} N·s/mm, c_c {:.2} N·s/mm, ratio {:.3}",
-                    d.source,
-                    d.force_velocity_n.len(),
-                    d.rating_velocity_m_s,
-                    d.tension_ns_per_mm,
-                    d.compression_ns_per_mm,
-                    d.ratio
-                ),
-            ));
+            l.push(("measured damper", d.describe()));
         }
         if let Some(s) = &self.spring_curve {
-            l.push((
-                "measured spring",
-                format!(
-                    "{} ({} points), nominal rate {:.1} N/mm (its tangent at the full-load static deflection {:.1} mm)",
-                    s.source,
-                    s.force_deflection_n.len(),
-                    s.nominal_rate_n_per_mm,
-                    s.static_deflection_full_mm
-                ),
-            ));
+            l.push(("measured spring", s.describe()));
         }
         l.push(("frequency domain", self.frequency_domain.clone()));
         l

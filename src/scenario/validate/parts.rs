@@ -78,7 +78,15 @@ enum Origin<'a> {
     File { key: &'a str, file: &'a str },
 }
 
-impl Origin<'_> {
+impl<'a> Origin<'a> {
+    /// A table under `key`, read from `file` where one is given.
+    fn of(key: &'a str, file: Option<&'a str>) -> Self {
+        match file {
+            Some(file) => Origin::File { key, file },
+            None => Origin::Inline(key),
+        }
+    }
+
     fn at(&self, i: usize, line: usize, message: String) -> Invalid {
         match self {
             Origin::Inline(key) => Invalid::new(format!("{key}[{i}]"), message),
@@ -314,10 +322,7 @@ pub fn damper_table(
             ));
         }
     }
-    let origin = match &d.file {
-        Some(f) => Origin::File { key: &key, file: f },
-        None => Origin::Inline(&key),
-    };
+    let origin = Origin::of(&key, d.file.as_deref());
     let curve = curve(&rows, &origin, false, 1.0)?;
     let vr_key = format!("{section}.rating_velocity_m_s");
     let vr = positive(
@@ -357,10 +362,7 @@ pub fn spring_curve(
             ),
         ));
     }
-    let origin = match &s.file {
-        Some(f) => Origin::File { key: &key, file: f },
-        None => Origin::Inline(&key),
-    };
+    let origin = Origin::of(&key, s.file.as_deref());
     curve(&rows, &origin, true, 1e-3).map(Some)
 }
 
