@@ -301,6 +301,18 @@ impl Suspension {
         if t == c { t } else { (t * c).sqrt() }
     }
 
+    /// The damping level and its split in words, as the stages hold it: `31.43 N·s/mm
+    /// (symmetric)`, or `38.96 N·s/mm (geometric mean), ratio 2.007` (a measured damper's
+    /// start).
+    pub fn damping_words(&self) -> String {
+        let c = self.mean_damping_ns_per_m() / 1e3;
+        if self.tension_damping_ns_per_m == self.compression_damping_ns_per_m {
+            format!("{c:.2} N·s/mm (symmetric)")
+        } else {
+            format!("{c:.2} N·s/mm (geometric mean), ratio {:.3}", self.ratio())
+        }
+    }
+
     /// Equivalent linear damping for the frequency domain: the arithmetic mean (docs/model.md §1).
     pub fn equivalent_damping_ns_per_m(&self) -> f64 {
         0.5 * (self.tension_damping_ns_per_m + self.compression_damping_ns_per_m)

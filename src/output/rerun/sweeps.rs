@@ -475,10 +475,7 @@ fn stage_header(s: &Scenario, st: &StageResult, number: usize) -> String {
 fn fixed_text(st: &StageResult) -> String {
     let p0 = &st.points[0].suspension;
     match st.stage {
-        Stage::Stiffness => format!(
-            "damping {:.2} N·s/mm",
-            p0.equivalent_damping_ns_per_m() / 1e3
-        ),
+        Stage::Stiffness => format!("damping {}", p0.damping_words()),
         Stage::Damping => format!("stiffness {:.1} N/mm", p0.stiffness_n_per_m / 1e3),
         Stage::Ratio => format!(
             "stiffness {:.1} N/mm, damping {:.2} N·s/mm (geometric mean)",

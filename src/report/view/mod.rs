@@ -416,9 +416,11 @@ fn held(st: &StageResult) -> String {
         return String::new();
     };
     match st.stage {
-        Stage::Stiffness => format!(
-            "damping fixed at {:.2} N·s/mm (symmetric)",
-            p0.equivalent_damping_ns_per_m() / 1e3
+        Stage::Stiffness => format!("damping fixed at {}", p0.damping_words()),
+        Stage::Damping if p0.ratio() != 1.0 => format!(
+            "stiffness fixed at {:.1} N/mm, ratio {:.3}",
+            p0.stiffness_n_per_m / 1e3,
+            p0.ratio()
         ),
         Stage::Damping => format!(
             "stiffness fixed at {:.1} N/mm, symmetric damping",
