@@ -127,7 +127,8 @@ def test_linear_curves_on_each_axle_reproduce_the_coefficients(tmp_path):
         assert parts[axle]["damper_curve"]["tension_ns_per_mm"] == pytest.approx(ct, rel=1e-12)
         assert parts[axle]["spring_curve"]["nominal_rate_n_per_mm"] == pytest.approx(k, rel=1e-12)
         assert parts[axle]["damper_curve"]["source"] == f"axle.{axle}.damper.force_velocity_n"
-    assert "measured_parts" not in report_json(a)
+    assert "zero velocity" in report_json(b)["measured_frequency_domain"]
+    assert "measured_parts" not in report_json(a) and "measured_frequency_domain" not in report_json(a)
 
 
 BAD = """

@@ -221,6 +221,9 @@ pub(crate) fn render(
         let (k, v) = l.split_once(": ").unwrap_or(("", &l));
         let _ = writeln!(o, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
     }
+    if let Some(n) = r.measured_frequency_domain {
+        let _ = writeln!(o, "<tr><th>frequency domain</th><td>{}</td></tr>", esc(n));
+    }
     let _ = writeln!(o, "</table>");
     let verdict = if r.feasible {
         "<span class=\"ok\">meets every limit at every speed and seed</span>".to_string()

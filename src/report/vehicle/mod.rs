@@ -74,6 +74,9 @@ pub struct VehicleReport {
     /// without any.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub measured_parts: Vec<AxleParts>,
+    /// With measured parts: what the frequency domain takes of them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured_frequency_domain: Option<&'static str>,
 }
 
 /// One axle's measured parts: the curves as given, and the design's order.
@@ -221,6 +224,13 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
             margin: m,
         }),
         limits: o.limits.iter().map(|l| l.describe()).collect(),
+        measured_frequency_domain: Axle::ALL
+            .iter()
+            .any(|&a| {
+                let c = s.vehicle.corner_vehicle(a).corner;
+                c.damper_table.is_some() || c.spring_table.is_some()
+            })
+            .then_some(crate::report::view::corner::MEASURED_FREQUENCY_NOTE),
         measured_parts: Axle::ALL
             .into_iter()
             .filter_map(|a| {
@@ -468,6 +478,9 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         for l in p.lines() {
             let _ = writeln!(o, "{l}");
         }
+    }
+    if let Some(n) = r.measured_frequency_domain {
+        let _ = writeln!(o, "frequency domain: {n}");
     }
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
