@@ -24,6 +24,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod app;
+pub(crate) mod csv;
 pub(crate) mod damage;
 pub(crate) mod error;
 pub(crate) mod look;

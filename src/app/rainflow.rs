@@ -115,15 +115,10 @@ fn count_csv(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Result<Co
     let f = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| usage(format!("{f}: cannot read the file: {e}")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l))
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((_, header)) = lines.next() else {
+    let Some(records) = crate::csv::records(&text) else {
         return Err(usage(format!("{f}: no header line (the file is empty)")));
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names = records.header.clone();
     let index = |c: &str| {
         names.iter().position(|n| *n == c).ok_or_else(|| {
             usage(format!(
@@ -138,19 +133,17 @@ fn count_csv(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Result<Co
         .map(|w| index(&w.column))
         .collect::<Result<_, _>>()?;
     let mut counter = Counter::new();
-    for (line, l) in lines {
-        let cells: Vec<&str> = l.split(',').collect();
-        if cells.len() != names.len() {
-            return Err(usage(format!(
-                "{f}:{line}: {} fields, the header has {}",
-                cells.len(),
-                names.len()
-            )));
-        }
+    for record in records {
+        let (line, cells) = record.map_err(|c| {
+            usage(format!(
+                "{f}:{}: {} fields, the header has {}",
+                c.line, c.fields, c.header
+            ))
+        })?;
         if !filters.iter().zip(&fk).all(|(w, &i)| w.matches(cells[i])) {
             continue;
         }
-        let cell = cells[k].trim();
+        let cell = cells[k];
         match cell.parse::<f64>() {
             Ok(x) if x.is_finite() => counter.push(x),
             _ => {

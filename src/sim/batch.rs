@@ -360,10 +360,7 @@ pub(super) fn params(vehicle: &Vehicle, runs: &[RunSpec], forces: bool) -> (Para
             bump_on: corner.bump_stop.is_some(),
             rebound_on: corner.rebound_stop.is_some(),
             elements: corner.nonlinear(),
-            parts_only: !corner.lift_off
-                && corner.bump_stop.is_none()
-                && corner.rebound_stop.is_none()
-                && corner.damper.is_none(),
+            parts_only: corner.measured_parts_only(),
         }
     });
     let p = Params {

@@ -34,10 +34,11 @@ impl Ramps {
     pub(super) fn of(stop: Option<&crate::vehicle::corner::Stop>) -> Self {
         let mut out = Ramps::default();
         if let Some(s) = stop {
-            for (slot, r) in out.r.iter_mut().zip(s.ramps()) {
+            let ramps = s.ramps();
+            out.n = ramps.len();
+            for (slot, r) in out.r.iter_mut().zip(ramps) {
                 *slot = r;
             }
-            out.n = s.len - 1;
         }
         out
     }
@@ -107,8 +108,8 @@ pub(super) struct CornerParams {
     /// the parameters are here for the forces alone (`[damage]`), which the paper's kernel
     /// writes with the same arithmetic.
     pub(super) elements: bool,
-    /// Its only elements are a measured spring or damper (no stop, no lift-off, no blow-off):
-    /// the paper's kernel runs with them ([`advance_impl`] with `PARTS`).
+    /// [`Corner::measured_parts_only`](crate::vehicle::corner::Corner::measured_parts_only):
+    /// the paper's kernel runs with the measured parts ([`advance_impl`] with `PARTS`).
     pub(super) parts_only: bool,
 }
 
@@ -456,23 +457,18 @@ impl<const N: usize> CornerModel<'_, N> {
             let vc = vw.max(self.neg_knee_c).min(self.knee_t);
             self.slope.madd(vw - vc, vc)
         };
-        if !TABLES {
+        if !TABLES || (self.damper.is_none() && self.spring.is_none()) {
             return c.madd(blow_off(), m.ks * w);
         }
-        match (self.damper, self.spring) {
-            (None, None) => c.madd(blow_off(), m.ks * w),
-            (damper, spring) => {
-                let fd = match damper {
-                    Some(d) => table_damper(d, c, vw, self.lo),
-                    None => c * blow_off(),
-                };
-                let fk = match spring {
-                    Some(s) => m.ks.madd(w, table_spring(s, w, self.lo)),
-                    None => m.ks * w,
-                };
-                fd + fk
-            }
-        }
+        let fd = match self.damper {
+            Some(d) => table_damper(d, c, vw, self.lo),
+            None => c * blow_off(),
+        };
+        let fk = match self.spring {
+            Some(s) => m.ks.madd(w, table_spring(s, w, self.lo)),
+            None => m.ks * w,
+        };
+        fd + fk
     }
     /// [`LaneParams::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]

@@ -271,7 +271,7 @@ fn blocks<const N: usize, const C: usize>(
     b: Block,
 ) {
     match &p.corner {
-        Some(c) if c.elements && c.parts_only => block_impl::<N, PARTS>(p, s, a, wk, b),
+        Some(c) if c.parts_only => block_impl::<N, PARTS>(p, s, a, wk, b),
         Some(c) if c.elements && c.has_parts() => block_impl::<C, CORNER_PARTS>(p, s, a, wk, b),
         Some(c) if c.elements => block_impl::<C, CORNER>(p, s, a, wk, b),
         Some(_) => block_impl::<N, FORCES>(p, s, a, wk, b),

@@ -1,13 +1,15 @@
 //! The elements that act at the corner's limits (docs/model.md §8): bump and rebound stops,
-//! a tire that can leave the ground, a blow-off damper, a levelled (air) spring. Every one is
-//! optional; [`Corner::default`] is the paper's linear model.
+//! a tire that can leave the ground, a blow-off damper, a levelled (air) spring, and a
+//! measured damper and spring (their curves, §8.10). Every one is optional;
+//! [`Corner::default`] is the paper's linear model.
 //!
 //! Plain data in SI units, `Copy` (it rides in [`crate::vehicle::Vehicle`]); the functions here
 //! are the scalar definitions of the forces. The kernel (`sim`) evaluates the same forces in
 //! lane vectors, in the forms noted at each function.
 
-/// Most points in one stop's force table.
+/// Most points in one stop's force table (a [`Curve`] holds it).
 pub const MAX_STOP_POINTS: usize = 16;
+const _: () = assert!(MAX_STOP_POINTS <= MAX_PART_POINTS);
 
 /// An elastomer stop: a clearance from the spring's free length and a piecewise-linear
 /// force against penetration, its last slope continued.
@@ -16,10 +18,8 @@ pub struct Stop {
     /// Deformation beyond the free length at which the stop touches, m (compression for the
     /// bump stop, extension for the rebound stop).
     pub clearance_m: f64,
-    /// Number of points used in `points`.
-    pub len: usize,
     /// `[penetration m, force N]`, the first `[0, 0]`, penetrations and forces increasing.
-    pub points: [[f64; 2]; MAX_STOP_POINTS],
+    curve: Curve,
 }
 
 impl Stop {
@@ -30,32 +30,20 @@ impl Stop {
             (2..=MAX_STOP_POINTS).contains(&table.len()),
             "a stop table has 2..={MAX_STOP_POINTS} points"
         );
-        let mut points = [[0.0; 2]; MAX_STOP_POINTS];
-        points[..table.len()].copy_from_slice(table);
         Self {
             clearance_m,
-            len: table.len(),
-            points,
+            curve: Curve::new(table),
         }
     }
 
     pub fn table(&self) -> &[[f64; 2]] {
-        &self.points[..self.len]
+        self.curve.table()
     }
 
     /// Force at penetration `p` (m), N: linear interpolation in the table, the last slope
     /// continued; 0 for `p ≤ 0`.
     pub fn force(&self, p: f64) -> f64 {
-        if p <= 0.0 {
-            return 0.0;
-        }
-        let t = self.table();
-        let seg = t
-            .windows(2)
-            .position(|w| p <= w[1][0])
-            .unwrap_or(t.len() - 2);
-        let ([p0, f0], [p1, f1]) = (t[seg], t[seg + 1]);
-        f0 + (f1 - f0) / (p1 - p0) * (p - p0)
+        if p <= 0.0 { 0.0 } else { self.curve.value(p) }
     }
 
     /// Energy stored at penetration `p`, J: the integral of [`Stop::force`] from 0, segment
@@ -76,27 +64,16 @@ impl Stop {
 
     /// The table as a sum of ramps, the form the kernel evaluates:
     /// `F(p) = Σ_i b_i·max(0, p − p_i)` over the segment starts `p_i` with slope increments
-    /// `b_i` (the first slope, then each change of slope). Equal to [`Stop::force`] for every
-    /// `p` (up to rounding).
+    /// `b_i` (the first slope, then each change of slope): the curve's ramps about its start.
+    /// Equal to [`Stop::force`] for every `p` (up to rounding).
     pub fn ramps(&self) -> Vec<(f64, f64)> {
-        let t = self.table();
-        let mut prev = 0.0;
-        t.windows(2)
-            .map(|w| {
-                let s = (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]);
-                let r = (w[0][0], s - prev);
-                prev = s;
-                r
-            })
-            .collect()
+        let r = self.curve.ramps();
+        std::iter::once((0.0, r.slope_right)).chain(r.up).collect()
     }
 
     /// The steepest slope of the table, N/m (for the step-size check).
     pub fn max_slope(&self) -> f64 {
-        self.table()
-            .windows(2)
-            .map(|w| (w[1][1] - w[0][1]) / (w[1][0] - w[0][0]))
-            .fold(0.0, f64::max)
+        self.curve.max_slope()
     }
 }
 
@@ -427,6 +404,16 @@ impl Corner {
             || self.damper.is_some()
             || self.damper_table.is_some()
             || self.spring_table.is_some()
+    }
+
+    /// True when the corner's only elements are a measured damper or spring (no stop, no
+    /// lift-off, no blow-off): the paper's kernel runs with their forces.
+    pub fn measured_parts_only(&self) -> bool {
+        (self.damper_table.is_some() || self.spring_table.is_some())
+            && !self.lift_off
+            && self.bump_stop.is_none()
+            && self.rebound_stop.is_none()
+            && self.damper.is_none()
     }
 
     /// True when the corner is the paper's model exactly.

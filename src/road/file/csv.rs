@@ -50,14 +50,11 @@ pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
     let text = String::from_utf8(bytes).map_err(|e| CsvError::NotUtf8 {
         offset: e.utf8_error().valid_up_to(),
     })?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().ok_or(CsvError::Empty)?;
-    let names: Vec<String> = header
-        .split(',')
-        .map(|s| s.trim().trim_matches('"').to_string())
+    let records = crate::csv::records(&text).ok_or(CsvError::Empty)?;
+    let names: Vec<String> = records
+        .header
+        .iter()
+        .map(|s| s.trim_matches('"').to_string())
         .collect();
     let (d, e, scale) = pick(&names, columns)?;
     let mut rows = CsvRows {
@@ -65,16 +62,12 @@ pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
         z: Vec::new(),
         lines: Vec::new(),
     };
-    for (i, line) in lines {
-        let n = i + 1;
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(CsvError::FieldCount {
-                line: n,
-                fields: fields.len(),
-                header: names.len(),
-            });
-        }
+    for record in records {
+        let (n, fields) = record.map_err(|c| CsvError::FieldCount {
+            line: c.line,
+            fields: c.fields,
+            header: c.header,
+        })?;
         let num = |k: usize| -> Result<f64, CsvError> {
             let v: f64 = fields[k].parse().map_err(|_| CsvError::NotANumber {
                 line: n,

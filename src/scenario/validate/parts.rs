@@ -107,37 +107,32 @@ impl<'a> Origin<'a> {
 /// A CSV file's rows of two named columns: a header naming them (other columns ignored),
 /// then one row a line; blank lines and `#` comments skipped. Each row with its line.
 fn csv_rows(text: &str, columns: [&str; 2], origin: &Origin) -> Result<Rows, Invalid> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((_, header)) = lines.next() else {
+    let Some(records) = crate::csv::records(text) else {
         return Err(origin.whole(format!(
             "the file is empty: it needs a header line ({},{}) and rows",
             columns[0], columns[1]
         )));
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut at = [0usize; 2];
     for (slot, c) in at.iter_mut().zip(columns) {
-        *slot = names.iter().position(|n| *n == c).ok_or_else(|| {
+        *slot = records.header.iter().position(|n| *n == c).ok_or_else(|| {
             origin.whole(format!(
-                "no column {c:?} in the header {header:?} (it needs {},{})",
-                columns[0], columns[1]
+                "no column {c:?} in the header {:?} (it needs {},{})",
+                records.header.join(","),
+                columns[0],
+                columns[1]
             ))
         })?;
     }
     let mut rows = Vec::new();
-    for (line, l) in lines {
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(origin.at(
+    for record in records {
+        let (line, fields) = record.map_err(|c| {
+            origin.at(
                 rows.len(),
-                line,
-                format!("{} fields, the header has {}", fields.len(), names.len()),
-            ));
-        }
+                c.line,
+                format!("{} fields, the header has {}", c.fields, c.header),
+            )
+        })?;
         let mut p = [0.0; 2];
         for (k, (&j, c)) in at.iter().zip(columns).enumerate() {
             let t = fields[j];
