@@ -44,9 +44,7 @@ impl Param {
     pub fn value(self, s: &Suspension) -> f64 {
         match self {
             Param::Stiffness => s.stiffness_n_per_m / 1e3,
-            Param::Damping => {
-                (s.tension_damping_ns_per_m * s.compression_damping_ns_per_m).sqrt() / 1e3
-            }
+            Param::Damping => s.mean_damping_ns_per_m() / 1e3,
             Param::Ratio => s.ratio(),
         }
     }

@@ -480,7 +480,7 @@ fn fixed_text(st: &StageResult) -> String {
         Stage::Ratio => format!(
             "stiffness {:.1} N/mm, damping {:.2} N·s/mm (geometric mean)",
             p0.stiffness_n_per_m / 1e3,
-            (p0.tension_damping_ns_per_m * p0.compression_damping_ns_per_m).sqrt() / 1e3
+            p0.mean_damping_ns_per_m() / 1e3
         ),
         Stage::Design | Stage::Map => "one design".into(),
     }

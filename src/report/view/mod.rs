@@ -429,7 +429,7 @@ fn held(st: &StageResult) -> String {
         Stage::Ratio => format!(
             "stiffness fixed at {:.1} N/mm, damping at {:.2} N·s/mm (geometric mean of tension and compression)",
             p0.stiffness_n_per_m / 1e3,
-            (p0.tension_damping_ns_per_m * p0.compression_damping_ns_per_m).sqrt() / 1e3
+            p0.mean_damping_ns_per_m() / 1e3
         ),
         Stage::Design | Stage::Map => format!(
             "tension damping {:.2} N·s/mm, compression damping {:.2} N·s/mm",
