@@ -125,11 +125,19 @@ fn write_study(
     };
     let (outcome, traces) = pool
         .install(|| {
-            vehicle::evaluate_known(&evaluated, progress, trace, done, study.design_cells())
+            vehicle::evaluate_known(
+                &evaluated,
+                progress,
+                trace,
+                done,
+                study.design_cells(),
+                study.damage_reference(),
+            )
         })
         .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
     let scenario = &evaluated;
     crate::output::vehicle::write(tmp, scenario, &outcome, study).with_context(in_tmp)?;
+    let mut spectra = Vec::new();
     if let Some(o) = trace {
         // With `all`, each sweep's start and chosen point too (every speed and seed): the
         // shipped truck's would make `selected` write some 650 MB.
@@ -146,8 +154,31 @@ fn write_study(
             sweeps.as_ref().map(|(m, t)| (*m, t)),
         )
         .with_context(in_tmp)?;
+        if scenario.damage.is_some() {
+            // The initial selection's spectra beside the design's, for the exceedance
+            // diagram (the design's own come with its traces).
+            let initial = study
+                .initial_point()
+                .filter(|p| p.2 != scenario.designs)
+                .map(|(stage, point, designs)| {
+                    let roads = pool.install(|| vehicle::spectra_of(scenario, &designs, &o));
+                    (stage, point, roads)
+                });
+            let rows = crate::output::vehicle::spectrum_rows(
+                &traces,
+                initial.as_ref().map(|(st, p, r)| (*st, *p, r.as_slice())),
+            );
+            spectra = crate::report::view::spectra::per_axle(
+                &rows,
+                initial.as_ref().map(|(st, p, _)| (*st, *p)),
+            );
+            crate::output::vehicle::write_spectra(tmp, scenario, rows).with_context(in_tmp)?;
+        }
     }
-    let view = report::build(scenario, &outcome, study);
+    let view = report::VehicleReport {
+        spectra,
+        ..report::build(scenario, &outcome, study)
+    };
     let report_txt = report::render_text(&view, false);
     std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
     let report_md = report::render_text(&view, true);

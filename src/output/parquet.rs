@@ -15,6 +15,7 @@ use std::thread::JoinHandle;
 use anyhow::anyhow;
 
 use crate::method::outcome::{Cell, Outcome, Point, StageResult};
+use crate::method::plan::{Role, Stage};
 use crate::method::sink::{Sink, TraceGroup, TraceRun};
 use crate::output::file_metadata;
 use crate::output::table::{
@@ -22,7 +23,7 @@ use crate::output::table::{
     TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
 };
 use crate::scenario::Scenario;
-use crate::sim::TraceBlock;
+use crate::sim::{ForceSpectrum, TraceBlock};
 use crate::vehicle::Load;
 
 /// Rows of time series gathered before they are written as one batch.
@@ -284,27 +285,58 @@ pub fn spectrum_rows(g: &TraceGroup) -> Vec<SpectrumRow> {
     let mut rows = Vec::new();
     for (run, tr) in g.runs.iter().zip(&g.block.runs) {
         for f in &tr.spectra {
-            let bin_kn = f.spectrum.bin / 1e3;
-            let exceedance = f.spectrum.exceedance();
-            for (i, (&cycles, &above)) in f.spectrum.counts.iter().zip(&exceedance).enumerate() {
-                rows.push(SpectrumRow {
-                    stage: run.stage,
-                    point: run.point as i32,
-                    role: run.role,
-                    speed_kmh: g.speed_kmh,
-                    seed: g.seed as i64,
-                    load: run.load,
-                    signal: f.signal,
-                    range_low_kn: i as f64 * bin_kn,
-                    range_high_kn: (i + 1) as f64 * bin_kn,
-                    cycles,
-                    cycles_per_km: cycles / f.km,
-                    exceedance_per_km: above / f.km,
-                });
-            }
+            let key = SpectrumKey {
+                stage: run.stage,
+                point: run.point,
+                role: run.role,
+                speed_kmh: g.speed_kmh,
+                seed: g.seed,
+                load: run.load,
+                axle: None,
+            };
+            rows.extend(key.rows(f));
         }
     }
     rows
+}
+
+/// Which run's force a spectrum is: the columns `spectra.parquet` names it by.
+pub struct SpectrumKey {
+    pub stage: Stage,
+    pub point: usize,
+    pub role: Role,
+    pub speed_kmh: f64,
+    pub seed: u64,
+    pub load: Load,
+    pub axle: Option<crate::vehicle::Axle>,
+}
+
+impl SpectrumKey {
+    /// The rows of one force's range histogram, bin by bin: cycles, per km, exceedance.
+    pub fn rows<'a>(&'a self, f: &'a ForceSpectrum) -> impl Iterator<Item = SpectrumRow> + 'a {
+        let bin_kn = f.spectrum.bin / 1e3;
+        let exceedance = f.spectrum.exceedance();
+        f.spectrum
+            .counts
+            .iter()
+            .zip(exceedance)
+            .enumerate()
+            .map(move |(i, (&cycles, above))| SpectrumRow {
+                stage: self.stage,
+                point: self.point as i32,
+                role: self.role,
+                speed_kmh: self.speed_kmh,
+                seed: self.seed as i64,
+                load: self.load,
+                signal: f.signal,
+                range_low_kn: i as f64 * bin_kn,
+                range_high_kn: (i + 1) as f64 * bin_kn,
+                cycles,
+                cycles_per_km: cycles / f.km,
+                exceedance_per_km: above / f.km,
+                axle: self.axle,
+            })
+    }
 }
 
 impl Sink for ParquetSink {

@@ -359,6 +359,7 @@ table! {
         cycles: f64, "-", "rainflow cycles in the bin over the run after the warm-up, every step (a half cycle counts 0.5)";
         cycles_per_km: f64, "1/km", "the bin's cycles per km driven";
         exceedance_per_km: f64, "1/km", "cycles per km of a range at least range_low_kn: the cumulative exceedance diagram's ordinate";
+        axle: Option<Axle>, "", "a two-axle vehicle: the corner whose force is counted, front or rear (null: the quarter car)";
     }
 }
 

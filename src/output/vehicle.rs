@@ -10,11 +10,14 @@ use crate::method::outcome::Point;
 use crate::method::plan::{Role, Stage};
 use crate::method::vehicle::map::swept_axle;
 use crate::method::vehicle::matching::{SweepTraces, VehicleMatched, VehicleStage};
-use crate::method::vehicle::{CellTraces, VehicleCell, VehicleOutcome, VehicleStudy};
+use crate::method::vehicle::{
+    CellTraces, DesignSpectra, VehicleCell, VehicleOutcome, VehicleStudy,
+};
 use crate::output::metadata_of;
-use crate::output::parquet::row_of;
+use crate::output::parquet::{SpectrumKey, row_of};
 use crate::output::table::{
-    INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
+    INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, SPECTRUM_COLUMNS, SpectrumRow,
+    TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
 };
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::two_axle::AxleDesigns;
@@ -288,6 +291,74 @@ pub fn write_timeseries(
     w.close()
 }
 
+/// The rows of `spectra.parquet` (with `[damage]` and time series): each axle's range
+/// histograms of the design's traced runs (stage `design`) and, where the plan has one, of
+/// the initial selection (its sweep's stage and start point, role `start`).
+pub fn spectrum_rows(
+    traces: &[CellTraces],
+    initial: Option<(Stage, usize, &[DesignSpectra])>,
+) -> Vec<SpectrumRow> {
+    let mut rows = Vec::new();
+    let mut push = |key: SpectrumKey, spectra: &[crate::sim::ForceSpectrum]| {
+        for f in spectra {
+            rows.extend(key.rows(f));
+        }
+    };
+    if let Some((stage, point, roads)) = initial {
+        for d in roads {
+            for (per_axle, load) in d.runs.iter().zip(Load::BOTH) {
+                for (spectra, a) in per_axle.iter().zip(Axle::ALL) {
+                    let key = SpectrumKey {
+                        stage,
+                        point,
+                        role: Role::Start,
+                        speed_kmh: d.speed_kmh,
+                        seed: d.seed,
+                        load,
+                        axle: Some(a),
+                    };
+                    push(key, spectra);
+                }
+            }
+        }
+    }
+    for c in traces {
+        for (run, load) in c.trace.runs.iter().take(2).zip(Load::BOTH) {
+            for (tr, a) in run.axles.iter().zip(Axle::ALL) {
+                let key = SpectrumKey {
+                    stage: Stage::Design,
+                    point: 0,
+                    role: Role::StartChosen,
+                    speed_kmh: c.speed_kmh,
+                    seed: c.seed,
+                    load,
+                    axle: Some(a),
+                };
+                push(key, &tr.spectra);
+            }
+        }
+    }
+    rows
+}
+
+/// Writes `spectra.parquet` of `rows` ([`spectrum_rows`]) into `dir`.
+pub fn write_spectra(
+    dir: &Path,
+    s: &VehicleScenario,
+    rows: Vec<SpectrumRow>,
+) -> anyhow::Result<()> {
+    let mut w = Writer::create(
+        &dir.join("spectra.parquet"),
+        SPECTRUM_COLUMNS,
+        &metadata(s),
+        ZSTD_LEVEL,
+    )?;
+    for r in rows {
+        w.push(r);
+    }
+    w.close()
+}
+
 /// What a traced design is to the rows: its stage, point and role, the sweep's axle, and
 /// where its two runs (empty, full) are in a road's trace.
 struct TracedAt {
@@ -342,8 +413,7 @@ fn push_cell(
                     seat_floor_acceleration_m_s2: seat.then(|| run.floor_acceleration_m_s2[j]),
                     seat_travel_mm: seat.then(|| mm(run.seat_travel_m[j])),
                     sweep_axle: at.sweep_axle,
-                    // The two-axle kernel does not write it (no [damage] on two axles yet).
-                    suspension_force_n: None,
+                    suspension_force_n: forces.then(|| tr.suspension_force_n[j]),
                 });
             }
             if w.pending() >= TIMESERIES_BATCH_ROWS {

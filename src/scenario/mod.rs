@@ -206,6 +206,18 @@ pub struct Damage {
     pub speed_shares: Option<Vec<f64>>,
 }
 
+impl Damage {
+    /// What the runs at `speed_kmh` count.
+    pub fn count_at(&self, speed_kmh: f64) -> crate::sim::DamageCount {
+        crate::sim::DamageCount {
+            exponent: self.exponent,
+            suspension_force: self.suspension_force,
+            tire_force: self.tire_force,
+            speed_m_s: crate::units::Speed::from_kmh(speed_kmh).m_s(),
+        }
+    }
+}
+
 impl Scenario {
     /// Number of sweep points per stage, in stage order (the map last).
     pub fn stage_sizes(&self) -> Vec<(&'static str, usize)> {
@@ -259,12 +271,9 @@ impl Scenario {
 
     /// What the runs at speed `speed` (an index of `speeds_kmh`) count, if `[damage]` asks.
     pub fn damage_at(&self, speed: usize) -> Option<crate::sim::DamageCount> {
-        self.damage.as_ref().map(|d| crate::sim::DamageCount {
-            exponent: d.exponent,
-            suspension_force: d.suspension_force,
-            tire_force: d.tire_force,
-            speed_m_s: crate::units::Speed::from_kmh(self.speeds_kmh[speed]).m_s(),
-        })
+        self.damage
+            .as_ref()
+            .map(|d| d.count_at(self.speeds_kmh[speed]))
     }
 
     /// How often a profile road is driven over at each speed (1 or less: once).

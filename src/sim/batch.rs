@@ -50,7 +50,7 @@ pub(super) struct Batch {
 
 /// The rainflow counters of a batch's runs (docs/model.md §11): per force counted, each lane's
 /// counter and its pseudo-damage, fed every step after the warm-up.
-pub(super) struct LaneDamage {
+pub(in crate::sim) struct LaneDamage {
     count: DamageCount,
     /// Per counted force: its signal in [`CornerSignals`], its counters and their damage.
     forces: Vec<(usize, Vec<Rainflow>, Vec<PseudoDamage>)>,
@@ -60,7 +60,7 @@ pub(super) struct LaneDamage {
 }
 
 impl LaneDamage {
-    fn new(count: DamageCount, n_runs: usize) -> Self {
+    pub(in crate::sim) fn new(count: DamageCount, n_runs: usize) -> Self {
         let d = PseudoDamage::new(count.exponent, REFERENCE_RANGE_N);
         let forces = [
             (count.suspension_force, SIG_SUSPENSION_FORCE),
@@ -80,7 +80,7 @@ impl LaneDamage {
 
     /// Keeps the range histogram of the runs at `lanes` too (the others count their damage
     /// only, at no extra cost).
-    pub(super) fn keep_spectra(&mut self, lanes: &[usize]) {
+    pub(in crate::sim) fn keep_spectra(&mut self, lanes: &[usize]) {
         for per_lane in &mut self.spectra {
             for &i in lanes {
                 per_lane[i] = Some(Spectrum::new(SPECTRUM_BIN_N));
@@ -90,7 +90,7 @@ impl LaneDamage {
 
     /// Lane `i`'s spectra so far, with the residue of its counters as if the run ended here
     /// (the run's own spectra when it has ended), over `km` counted.
-    pub(super) fn spectra_of(&self, i: usize, km: f64) -> Vec<ForceSpectrum> {
+    pub(in crate::sim) fn spectra_of(&self, i: usize, km: f64) -> Vec<ForceSpectrum> {
         self.forces
             .iter()
             .zip(&self.spectra)
@@ -111,12 +111,12 @@ impl LaneDamage {
     }
 
     /// The distance counted over `steps` steps of `dt`, km.
-    pub(super) fn km(&self, steps: u64, dt: f64) -> f64 {
+    pub(in crate::sim) fn km(&self, steps: u64, dt: f64) -> f64 {
         self.count.speed_m_s * steps as f64 * dt / 1000.0
     }
 
     /// Counts one block's forces, lane by lane (each lane's counter stays in cache).
-    fn count(&mut self, sig2: &[CornerSignals]) {
+    pub(in crate::sim) fn count(&mut self, sig2: &[CornerSignals]) {
         for ((j, counters, damage), spectra) in self.forces.iter_mut().zip(&mut self.spectra) {
             // Every lane at once where it can (a block after each counter's first two
             // samples): the rows are read whole.
@@ -142,6 +142,17 @@ impl LaneDamage {
                     Some(sp) => rf.push_all(samples, &mut Both(d, sp)),
                     None => rf.push_all(samples, d),
                 }
+            }
+        }
+    }
+
+    /// Sets each run's damage per km in `stats` (the runs that did not diverge) after `n`
+    /// steps of `dt` counted.
+    pub(in crate::sim) fn fill(&mut self, stats: &mut [RunStats], n: u64, dt: f64) {
+        let km = self.km(n, dt);
+        for (s, (sus, tire)) in stats.iter_mut().zip(self.finish(km)) {
+            if !s.diverged {
+                (s.suspension_damage_per_km, s.tire_damage_per_km) = (sus, tire);
             }
         }
     }
@@ -255,12 +266,7 @@ impl Batch {
             self.dt,
         );
         if let Some(d) = self.damage.as_mut() {
-            let km = d.km(n, self.dt);
-            for (s, (sus, tire)) in st.iter_mut().zip(d.finish(km)) {
-                if !s.diverged {
-                    (s.suspension_damage_per_km, s.tire_damage_per_km) = (sus, tire);
-                }
-            }
+            d.fill(&mut st, n, self.dt);
         }
         st
     }

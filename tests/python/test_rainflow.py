@@ -288,18 +288,6 @@ def test_bad_damage_keys_are_refused_with_the_line(tmp_path, damage, expected):
     refused(tmp_path, text, damage.splitlines()[-1], expected)
 
 
-def test_damage_on_two_axles_is_refused_by_name(tmp_path):
-    from conftest import ROOT
-
-    text = (ROOT / "scenarios" / "truck_two_axle_design.toml").read_text() + "\n[damage]\nexponent = 5.0\n"
-    f = tmp_path / "t.toml"
-    f.write_text(text)
-    p = subprocess.run([suspviz(), "run", str(f), "--out", str(tmp_path / "out"), "--quiet"], capture_output=True, text=True)
-    assert p.returncode == 2
-    line = text.splitlines().index("[damage]") + 1
-    assert f"t.toml:{line}" in p.stderr and "damage:" in p.stderr and "per axle" in p.stderr, p.stderr
-
-
 MATCHING_DAMAGE = """
 name = "damage_matching"
 """ + CORNER + """{cap}

@@ -16,7 +16,8 @@ pub use limit::Limit;
 pub use map::{MapResult, Segment, analyse_map};
 pub(crate) use map::{cell_edges, contour_on, outline_on, pareto};
 pub(crate) use rules::{
-    Swept, decide, feasible_ranges, normalised_parts, objective_of, seeds_needed_of, swept, verdict,
+    Swept, compared_damage_with, damage_against, decide, feasible_ranges, normalised_parts,
+    objective_of, seeds_needed_of, swept, verdict,
 };
 pub use rules::{analyse, cell_margins};
 

@@ -67,6 +67,17 @@ fn ratio(d: Option<f64>, d_ref: Option<f64>) -> Option<f64> {
 /// share-weighted sum over the speeds, the same at every speed (docs/model.md §11.3).
 /// `None` where not counted or diverged (a share of 0 leaves its speed out).
 pub(crate) fn compared_damage(scenario: &Scenario, cells: &[Cell]) -> Vec<[Option<f64>; 4]> {
+    let cells: Vec<&Cell> = cells.iter().collect();
+    compared_damage_with(scenario.damage.as_ref(), scenario.seeds.len(), &cells)
+}
+
+/// [`compared_damage`] of `cells` (one point's, speed-major then seed, of `n_seeds` seeds)
+/// under `damage` (its speed shares): of either layout.
+pub(crate) fn compared_damage_with(
+    damage: Option<&crate::scenario::Damage>,
+    n_seeds: usize,
+    cells: &[&Cell],
+) -> Vec<[Option<f64>; 4]> {
     let own: Vec<[Option<f64>; 4]> = cells
         .iter()
         .map(|c| {
@@ -79,14 +90,9 @@ pub(crate) fn compared_damage(scenario: &Scenario, cells: &[Cell]) -> Vec<[Optio
             ]
         })
         .collect();
-    let Some(shares) = scenario
-        .damage
-        .as_ref()
-        .and_then(|d| d.speed_shares.as_ref())
-    else {
+    let Some(shares) = damage.and_then(|d| d.speed_shares.as_ref()) else {
         return own;
     };
-    let n_seeds = scenario.seeds.len();
     let duty: Vec<[Option<f64>; 4]> = (0..n_seeds)
         .map(|j| {
             std::array::from_fn(|q| {
@@ -101,6 +107,46 @@ pub(crate) fn compared_damage(scenario: &Scenario, cells: &[Cell]) -> Vec<[Optio
         })
         .collect();
     (0..cells.len()).map(|k| duty[k % n_seeds]).collect()
+}
+
+/// What each of `cells` (one point's, speed-major then seed) is told of its damage under
+/// `damage`: its [`Cell::relative_damage`] against `reference` (the initial selection's
+/// [`compared_damage_with`], in the same order; empty: unknown) and, with speed shares, its
+/// [`Cell::duty_damage_per_km`]. Nothing without `[damage]`. Of either layout.
+pub(crate) fn damage_against(
+    damage: Option<&crate::scenario::Damage>,
+    n_seeds: usize,
+    cells: &[&Cell],
+    reference: &[[Option<f64>; 4]],
+) -> Vec<DamageOf> {
+    if damage.is_none() {
+        return Vec::new();
+    }
+    let shares = damage.is_some_and(|d| d.speed_shares.is_some());
+    compared_damage_with(damage, n_seeds, cells)
+        .iter()
+        .enumerate()
+        .map(|(k, own)| DamageOf {
+            relative: relative_damage(own, reference.get(k)),
+            duty: shares.then_some(*own),
+        })
+        .collect()
+}
+
+/// A cell's damage against the reference's ([`damage_against`]).
+pub(crate) struct DamageOf {
+    pub relative: [Option<f64>; 4],
+    pub duty: Option<[Option<f64>; 4]>,
+}
+
+impl DamageOf {
+    /// Sets it on the cell.
+    pub(crate) fn set(&self, c: &mut Cell) {
+        c.relative_damage = self.relative;
+        if let Some(d) = self.duty {
+            c.duty_damage_per_km = d;
+        }
+    }
 }
 
 /// Each compared damage of a cell over the reference's ([`Cell::relative_damage`]).
@@ -199,23 +245,13 @@ pub(super) fn evaluate(
     let limits = Limit::of(scenario);
     let pts_reference: Vec<Cell> = pts[start].cells.clone();
     let damage_reference = compared_damage(scenario, damage_reference);
-    let shares = scenario
-        .damage
-        .as_ref()
-        .is_some_and(|d| d.speed_shares.is_some());
     for p in pts.iter_mut() {
         // Without [damage] nothing is compared: the ratios stay unknown.
-        let compared = if scenario.damage.is_some() {
-            compared_damage(scenario, &p.cells)
-        } else {
-            Vec::new()
-        };
+        let cells: Vec<&Cell> = p.cells.iter().collect();
+        let damage = damage_against(scenario.damage.as_ref(), n_seeds, &cells, &damage_reference);
         for (k, c) in p.cells.iter_mut().enumerate() {
-            if let Some(own) = compared.get(k) {
-                c.relative_damage = relative_damage(own, damage_reference.get(k));
-                if shares {
-                    c.duty_damage_per_km = *own;
-                }
+            if let Some(d) = damage.get(k) {
+                d.set(c);
             }
             c.margins = cell_margins(scenario, c);
             c.feasible = !c.margins.iter().any(|&v| v <= 0.0);

@@ -160,6 +160,58 @@ pub struct CellTraces {
     pub trace: VehicleTraceBlock,
 }
 
+/// The load spectra of one design's runs on one road kept: per load (empty, full), per axle
+/// (front, rear), each counted force's range histogram.
+pub struct DesignSpectra {
+    pub speed_kmh: f64,
+    pub seed: u64,
+    pub runs: [[Vec<crate::sim::ForceSpectrum>; 2]; 2],
+}
+
+/// The load spectra of `designs` on every road whose time series `o` keeps (speed-major,
+/// then seed), without their time series: what `spectra.parquet` shows of a design that is
+/// not traced (the initial selection). Empty without `[damage]`.
+pub fn spectra_of(
+    s: &VehicleScenario,
+    designs: &AxleDesigns,
+    o: &TraceOptions,
+) -> Vec<DesignSpectra> {
+    if s.damage.is_none() {
+        return Vec::new();
+    }
+    let runs = Load::BOTH.map(|load| VehicleRun {
+        designs: *designs,
+        load,
+    });
+    let roads: Vec<(usize, usize)> = (0..s.speeds_kmh.len())
+        .flat_map(|i| (0..s.seeds.len()).map(move |j| (i, j)))
+        .filter(|&(_, j)| keeps_traces(s, o, j))
+        .collect();
+    roads
+        .par_iter()
+        .map(|&(i, j)| {
+            let mut runs_out: [[Vec<crate::sim::ForceSpectrum>; 2]; 2] = Default::default();
+            // No sample is kept (a step count is never a multiple of usize::MAX): the last
+            // block carries the spectra.
+            sim_of(s, &runs, i, s.seeds[j])
+                .traced(usize::MAX, |b| {
+                    for (out, run) in runs_out.iter_mut().zip(&b.runs) {
+                        for (o, a) in out.iter_mut().zip(&run.axles) {
+                            o.extend(a.spectra.iter().cloned());
+                        }
+                    }
+                    Ok(())
+                })
+                .expect("collecting spectra cannot fail");
+            DesignSpectra {
+                speed_kmh: s.speeds_kmh[i],
+                seed: s.seeds[j],
+                runs: runs_out,
+            }
+        })
+        .collect()
+}
+
 /// Which cells' runs [`evaluate`] traces.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceOptions {
@@ -173,6 +225,19 @@ pub struct TraceOptions {
 /// Whether the traces of seed number `seed_index` are kept.
 pub(super) fn keeps_traces(s: &VehicleScenario, o: &TraceOptions, seed_index: usize) -> bool {
     o.all_seeds || s.seeds.len() <= SELECTED_TRACES_MAX_SEEDS || seed_index == 0
+}
+
+/// The simulation of `runs` at speed number `i` on realisation `seed`, counting what
+/// `[damage]` asks: the one place a two-axle run is set up.
+pub(super) fn sim_of<'a>(
+    s: &'a VehicleScenario,
+    runs: &'a [VehicleRun],
+    i: usize,
+    seed: u64,
+) -> VehicleSim<'a> {
+    VehicleSim::new(&s.vehicle, runs, &s.sim_at(i))
+        .road(&s.road, Speed::from_kmh(s.speeds_kmh[i]).m_s(), seed)
+        .count_damage(s.damage_at(i))
 }
 
 /// A cell from both loads' statistics, not yet judged.
@@ -193,6 +258,28 @@ pub fn cell_of(speed_kmh: f64, seed: u64, stats: PerLoad<VehicleStats>) -> Vehic
         axles,
         margins: Vec::new(),
         feasible: false,
+    }
+}
+
+/// Each axle's damage of one design's `cells` (speed-major, then seed) against the same
+/// axle's of `reference` (the initial selection's cells, in the same order; empty: unknown),
+/// set on each axle's cell before it is judged (docs/model.md §11.3). Nothing without
+/// `[damage]`.
+pub fn compare_damage(s: &VehicleScenario, cells: &mut [VehicleCell], reference: &[VehicleCell]) {
+    use crate::method::outcome::{compared_damage_with, damage_against};
+    let (damage, n_seeds) = (s.damage.as_ref(), s.seeds.len());
+    if damage.is_none() {
+        return;
+    }
+    for a in Axle::ALL {
+        let of =
+            |cs: &[VehicleCell]| -> Vec<Cell> { cs.iter().map(|c| c.axle(a).clone()).collect() };
+        let (own, theirs) = (of(cells), of(reference));
+        let theirs = compared_damage_with(damage, n_seeds, &theirs.iter().collect::<Vec<_>>());
+        let told = damage_against(damage, n_seeds, &own.iter().collect::<Vec<_>>(), &theirs);
+        for (c, d) in cells.iter_mut().zip(&told) {
+            d.set(&mut c.axles[a as usize]);
+        }
     }
 }
 
@@ -232,10 +319,7 @@ pub fn simulate(
     let stats: Vec<Vec<VehicleStats>> = items
         .par_iter()
         .map(|&(i, j, c)| {
-            let v = Speed::from_kmh(s.speeds_kmh[i]).m_s();
-            let out = VehicleSim::new(&s.vehicle, chunks[c], &s.sim_at(i))
-                .road(&s.road, v, s.seeds[j])
-                .stats();
+            let out = sim_of(s, chunks[c], i, s.seeds[j]).stats();
             let n = chunks[c].len() as u64;
             progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
             out
@@ -273,18 +357,21 @@ pub fn evaluate(
         trace,
         &std::sync::atomic::AtomicU64::new(0),
         None,
+        None,
     )
 }
 
-/// [`evaluate`], counting its runs on from `done`; without `trace`, the cells `known` (this design's, simulated already,
-/// e.g. a sweep's choice: the same bits, whichever batch ran them) are judged instead of run
-/// again.
+/// [`evaluate`], counting its runs on from `done`; without `trace`, the cells `known` (this
+/// design's, simulated already, e.g. a sweep's choice: the same bits, whichever batch ran
+/// them) are judged instead of run again. With `damage_reference` (the initial selection's
+/// cells) each axle's damage is measured against it.
 pub fn evaluate_known(
     s: &VehicleScenario,
     progress: &(dyn Fn(u64) + Sync),
     trace: Option<TraceOptions>,
     done: &std::sync::atomic::AtomicU64,
     known: Option<&[VehicleCell]>,
+    damage_reference: Option<&[VehicleCell]>,
 ) -> Result<(VehicleOutcome, Vec<CellTraces>), crate::sim::SimError> {
     check(s)?;
     let known = known.filter(|k| trace.is_none() && k.len() == s.speeds_kmh.len() * s.seeds.len());
@@ -311,8 +398,7 @@ pub fn evaluate_known(
                 return (cells[k].clone(), None);
             }
             let speed_kmh = s.speeds_kmh[i];
-            let v = Speed::from_kmh(speed_kmh).m_s();
-            let sim = VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i)).road(&s.road, v, seed);
+            let sim = sim_of(s, &runs, i, seed);
             let (stats, traces) = match trace.filter(|o| keeps_traces(s, o, j)) {
                 Some(o) => {
                     let mut trace = VehicleTraceBlock::default();
@@ -341,6 +427,9 @@ pub fn evaluate_known(
         .collect();
     let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
+    if let Some(r) = damage_reference {
+        compare_damage(s, &mut cells, r);
+    }
     let mut binding: Option<(VehicleLimit, f64, u64, f64)> = None;
     for c in &mut cells {
         judge(s, &limits, c);

@@ -19,6 +19,9 @@ pub enum VehicleLimit {
     BumpStopForce(Axle),
     /// The axle's time off the ground, either load, below `limits.time_off_ground_s`.
     TimeOffGround(Axle),
+    /// The axle's pseudo-damage per km, either load and each force counted, below
+    /// `limits.relative_damage` times the initial selection's (docs/model.md §11.3).
+    RelativeDamage(Axle),
     /// The seat's a_w, empty and full, below `limits.seat_weighted_rms_m_s2`.
     SeatComfort,
 }
@@ -38,6 +41,10 @@ impl VehicleLimit {
             VehicleLimit::TimeOffGround(a) => {
                 format!("time off the ground < cap ({}, either load)", a.as_str())
             }
+            VehicleLimit::RelativeDamage(a) => format!(
+                "pseudo-damage per km < cap × the initial selection's ({}, either load, each force)",
+                a.as_str()
+            ),
             VehicleLimit::SeatComfort => "seat a_w < cap (either load)".into(),
         }
     }
@@ -58,6 +65,9 @@ impl VehicleLimit {
             }
             if s.limits.time_off_ground_cap.is_some() {
                 out.push(VehicleLimit::TimeOffGround(a));
+            }
+            if s.limits.relative_damage_cap.is_some() {
+                out.push(VehicleLimit::RelativeDamage(a));
             }
         }
         if s.limits.seat_weighted_rms_m_s2.is_some() {
@@ -92,6 +102,13 @@ impl VehicleLimit {
             VehicleLimit::TimeOffGround(a) => {
                 let cap = s.limits.time_off_ground_cap.unwrap_or(f64::INFINITY);
                 (cap - worst(a, |r| r.time_off_ground_s)) / cap
+            }
+            VehicleLimit::RelativeDamage(a) => {
+                let cap = s.limits.relative_damage_cap.unwrap_or(f64::INFINITY);
+                // No ratio known (a shard's rows before the merge): nothing to cap.
+                c.axle(a)
+                    .worst_relative_damage()
+                    .map_or(f64::INFINITY, |worst| (cap - worst) / cap)
             }
             VehicleLimit::SeatComfort => {
                 let cap = s.limits.seat_weighted_rms_m_s2.unwrap_or(f64::INFINITY);

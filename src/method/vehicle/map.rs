@@ -116,7 +116,12 @@ pub fn analysed(
     let m = s.map.as_ref().expect("a map's scenario");
     let points = points_with(s, designs, cells, |d| m.x.value(d));
     let values: Vec<f64> = points.iter().map(|p| p.value).collect();
-    let mut st = analyse(s, Stage::Map, m.x, points, start, &values);
+    // The relative damage is measured against the initial selection: the stages' start
+    // where they ran, else the map's own start point.
+    let reference = matched
+        .and_then(|m| m.stages.first())
+        .map(|f| f.start_point().cells.as_slice());
+    let mut st = analyse(s, Stage::Map, m.x, points, start, &values, reference);
     // A map's ranges are per column, not along its point order.
     st.ranges.clear();
     st.ranges_per_seed.clear();

@@ -10,7 +10,10 @@
 
 use std::sync::atomic::AtomicU64;
 
-use super::{LoadFigures, PointDesign, VehicleCell, VehicleLimit, figures_of, judge, simulate};
+use super::{
+    LoadFigures, PointDesign, VehicleCell, VehicleLimit, compare_damage, figures_of, judge,
+    simulate,
+};
 use crate::method::outcome::{
     EdgeSpread, Range, decide, normalised_parts, objective_of, seeds_needed_of, verdict,
 };
@@ -184,9 +187,11 @@ pub fn parts(o: Objective, c: &VehicleCell, reference: &VehicleCell) -> [f64; 3]
     [n[0], n[1], 0.5 * (n[2] + n[3])]
 }
 
-/// Judges the points of a sweep (or a map) and decides it: every cell's margins, each point's
-/// verdict under the share rule, its objective against the point `start`, its figures, and
-/// the sweep's choice and ranges over `values` (the swept value of each point).
+/// Judges the points of a sweep (or a map) and decides it: every cell's damage against
+/// `damage_reference` (the initial selection's cells; `None`: this sweep's start point is
+/// the initial selection) and its margins, each point's verdict under the share rule, its
+/// objective against the point `start`, its figures, and the sweep's choice and ranges over
+/// `values` (the swept value of each point).
 pub fn analyse(
     s: &VehicleScenario,
     stage: Stage,
@@ -194,11 +199,17 @@ pub fn analyse(
     mut points: Vec<VehiclePoint>,
     start: usize,
     values: &[f64],
+    damage_reference: Option<&[VehicleCell]>,
 ) -> VehicleStage {
     let limits = VehicleLimit::of(s);
     let n_seeds = s.seeds.len();
     let need = seeds_needed_of(s.feasible_share, n_seeds);
+    // The initial selection's cells: the first sweep's (or a map alone's) own start point.
+    let damage_reference = damage_reference
+        .map(<[VehicleCell]>::to_vec)
+        .unwrap_or_else(|| points[start].cells.clone());
     for p in &mut points {
+        compare_damage(s, &mut p.cells, &damage_reference);
         for c in &mut p.cells {
             judge(s, &limits, c);
         }
@@ -333,7 +344,10 @@ pub fn run(
             let designs: Vec<PointDesign> = grid.iter().map(|&(x, d)| (x, None, d)).collect();
             let points = points_of(s, &designs, |d| param.value(d), progress, done);
             let values: Vec<f64> = points.iter().map(|p| p.value).collect();
-            let st = analyse(s, stage, param, points, start, &values);
+            let reference = stages
+                .first()
+                .map(|f: &VehicleStage| f.start_point().cells.as_slice());
+            let st = analyse(s, stage, param, points, start, &values, reference);
             current = st.chosen_point().designs;
             stages.push(st);
         }
@@ -394,9 +408,7 @@ pub fn trace_sweeps(
     let cells = roads
         .par_iter()
         .map(|&(i, j)| {
-            let v = crate::units::Speed::from_kmh(s.speeds_kmh[i]).m_s();
-            let sim = crate::sim::two_axle::VehicleSim::new(&s.vehicle, &runs, &s.sim_at(i))
-                .road(&s.road, v, s.seeds[j]);
+            let sim = super::design::sim_of(s, &runs, i, s.seeds[j]);
             let mut trace = crate::sim::two_axle::VehicleTraceBlock::default();
             sim.traced(o.decimate, |b| {
                 trace.append(b);

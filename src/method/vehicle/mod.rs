@@ -45,6 +45,27 @@ impl VehicleStudy {
         }
     }
 
+    /// The initial selection's cells, which each axle's relative damage is measured
+    /// against: the first sweep's start point, else a map alone's (`None`: a design alone).
+    pub fn damage_reference(&self) -> Option<&[VehicleCell]> {
+        match (&self.matched, &self.map) {
+            (Some(m), _) => m.stages.first().map(|st| st.start_point().cells.as_slice()),
+            (None, Some((st, _))) => Some(st.start_point().cells.as_slice()),
+            (None, None) => None,
+        }
+    }
+
+    /// The initial selection's point: its sweep's stage and the point's number there, and
+    /// its designs (the first sweep's start point, else a map alone's).
+    pub fn initial_point(&self) -> Option<(crate::method::plan::Stage, usize, AxleDesigns)> {
+        let st = match (&self.matched, &self.map) {
+            (Some(m), _) => m.stages.first()?,
+            (None, Some((st, _))) => st,
+            (None, None) => return None,
+        };
+        Some((st.stage, st.start, st.start_point().designs))
+    }
+
     /// The cells of the design the plan ends with, where a sweep or the map ran it.
     pub fn design_cells(&self) -> Option<&[VehicleCell]> {
         match (&self.matched, &self.map) {

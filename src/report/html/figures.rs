@@ -391,7 +391,10 @@ fn design_color(which: Which) -> RGBColor {
 /// `spectra.parquet`: each counted force's cumulative exceedance (range against cycles per km
 /// of at least that range, log axes), the initial selection (grey, dashed) and the chosen
 /// design (in the speed's colour), per load, at each recorded speed of one seed.
-pub(super) fn exceedance_figure(r: &Report, sp: &SpectraReport) -> anyhow::Result<String> {
+pub(in crate::report::html) fn exceedance_figure(
+    speeds: &[f64],
+    sp: &SpectraReport,
+) -> anyhow::Result<String> {
     let rows = sp.panels.len().div_ceil(2) + 1;
     svg_doc(
         FIG_W,
@@ -407,7 +410,7 @@ pub(super) fn exceedance_figure(r: &Report, sp: &SpectraReport) -> anyhow::Resul
                     .filter(|c| c.which == Which::Chosen)
                     .chain(panel.curves.iter().filter(|c| c.which == Which::Initial))
                     .map(|c| {
-                        let si = r.speeds_kmh.iter().position(|&v| v == c.speed_kmh);
+                        let si = speeds.iter().position(|&v| v == c.speed_kmh);
                         Curve {
                             points: c.points.clone(),
                             color: match c.which {
@@ -439,7 +442,7 @@ pub(super) fn exceedance_figure(r: &Report, sp: &SpectraReport) -> anyhow::Resul
                 .speeds_kmh
                 .iter()
                 .map(|&v| {
-                    let si = r.speeds_kmh.iter().position(|&s| s == v).unwrap_or(0);
+                    let si = speeds.iter().position(|&s| s == v).unwrap_or(0);
                     (
                         Swatch::Line {
                             color: speed_color(si),

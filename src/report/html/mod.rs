@@ -496,7 +496,7 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
         "Transmissibility of the linearised corner from road displacement, empty and full load (log axes); the damping used is the mean of tension and compression.",
     );
     if let Some(sp) = &r.spectra {
-        let svg = figures::exceedance_figure(r, sp)?;
+        let svg = figures::exceedance_figure(&r.speeds_kmh, sp)?;
         figure(
             o,
             "exceedance",
@@ -511,7 +511,7 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn figure(o: &mut String, kind: &str, svg: &str, caption: &str) {
+pub(super) fn figure(o: &mut String, kind: &str, svg: &str, caption: &str) {
     let _ = writeln!(
         o,
         "<figure class=\"fig\" data-figure=\"{kind}\">\n{svg}\n<figcaption>{caption}</figcaption>\n</figure>"

@@ -359,6 +359,9 @@ pub(crate) fn render(
         }
         let _ = writeln!(o, "</table>\n</section>");
     }
+    if let Some(d) = &r.damage {
+        damage_section(&mut o, r, d)?;
+    }
     let _ = writeln!(
         o,
         "<section class=\"limits\">\n<h2>Limits checked</h2>\n<ul class=\"facts\">"
@@ -372,4 +375,55 @@ pub(crate) fn render(
         env!("CARGO_PKG_VERSION")
     );
     Ok(o)
+}
+
+/// `[damage]`: what is counted, the design's damage per axle and speed against the initial
+/// selection's, and each axle's cumulative exceedance diagram.
+fn damage_section(
+    o: &mut String,
+    r: &VehicleReport,
+    d: &crate::report::view::DamageReport,
+) -> anyhow::Result<()> {
+    let _ = writeln!(
+        o,
+        "<section class=\"damage\">\n<h2>Load cycles on each axle (docs/model.md §11)</h2>\n<p>{}. Pseudo-damage compares designs; it is not a life, which needs the part's own S–N curve and its stress per force.</p>\n<table>\n<tr><th>axle</th><th>speed [km/h]</th><th>suspension force [1/km], empty / full</th><th>× initial</th><th>tire force [1/km], empty / full</th><th>× initial</th></tr>",
+        esc(&d.line())
+    );
+    let pair = |x: Option<[f64; 2]>, ratio: bool| {
+        x.map_or("–".to_string(), |[e, f]| {
+            if ratio {
+                format!("{e:.3} / {f:.3}")
+            } else {
+                format!("{e:.3e} / {f:.3e}")
+            }
+        })
+    };
+    for x in &r.axle_damage {
+        let _ = writeln!(
+            o,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            x.axle.as_str(),
+            x.speed_kmh,
+            pair(x.suspension_force_per_km, false),
+            pair(x.suspension_force_ratio, true),
+            pair(x.tire_force_per_km, false),
+            pair(x.tire_force_ratio, true),
+        );
+    }
+    let _ = writeln!(o, "</table>");
+    for (axle, sp) in &r.spectra {
+        let svg = super::figures::exceedance_figure(&r.speeds_kmh, sp)?;
+        super::figure(
+            o,
+            &format!("exceedance-{}", axle.as_str()),
+            &svg,
+            &format!(
+                "The {} axle's load spectra (spectra.parquet, seed {}): for each rainflow-counted force and load, the cycles per km whose range is at least ΔF, against ΔF (log axes), counted on every step after the warm-up; grey dashed: the initial selection.",
+                axle.as_str(),
+                sp.seed
+            ),
+        );
+    }
+    let _ = writeln!(o, "</section>");
+    Ok(())
 }

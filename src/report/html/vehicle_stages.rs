@@ -30,8 +30,10 @@ fn sweep_figure(
     st: &StageView,
     travel_mm: [f64; 2],
     seat_cap: Option<f64>,
+    damage_cap: Option<f64>,
 ) -> anyhow::Result<String> {
-    let rows = 3;
+    let damage = st.points.iter().all(|p| p.relative_damage.is_some());
+    let rows = if damage { 4 } else { 3 };
     let xs: Vec<f64> = st.points.iter().map(|p| p.value).collect();
     let (x0, x1) = (
         xs.iter().copied().fold(f64::INFINITY, f64::min),
@@ -94,10 +96,13 @@ fn sweep_figure(
                 })
                 .collect();
             let mut entries = axle_legend(&format!(
-                "limit: 0; −travel front {:.0}, rear {:.0} mm; seat cap",
-                travel_mm[0], travel_mm[1]
+                "limit: 0; −travel front {:.0}, rear {:.0} mm; seat cap{}",
+                travel_mm[0],
+                travel_mm[1],
+                if damage { "; damage cap" } else { "" }
             ));
-            if !seat.is_empty() {
+            let has_seat = !seat.is_empty();
+            if has_seat {
                 linear_panel(
                     &cells[5],
                     &Panel {
@@ -120,7 +125,38 @@ fn sweep_figure(
                     },
                     "seat".into(),
                 ));
-            } else {
+            }
+            if damage {
+                let curves = (0..2)
+                    .map(|a| Curve {
+                        points: st
+                            .points
+                            .iter()
+                            .filter_map(|p| p.relative_damage.map(|d| (p.value, d[a])))
+                            .collect(),
+                        color: if a == 0 { FRONT } else { REAR },
+                        dashed: false,
+                        marker: Some(a),
+                        size: 3,
+                    })
+                    .collect();
+                linear_panel(
+                    &cells[6],
+                    &Panel {
+                        title: "Damage over the initial selection's (worst)".into(),
+                        x_label: "",
+                        y_label: "[–]".into(),
+                        x: (x0 - pad, x1 + pad),
+                        curves,
+                        limits: damage_cap.into_iter().collect(),
+                        bands: bands.clone(),
+                        areas: vec![],
+                        start: Some(st.start_value),
+                        chosen: Some(st.chosen_value),
+                    },
+                )?;
+                legend(&cells[7], Some(&x_label), &entries, 1, 40, 40)?;
+            } else if !has_seat {
                 legend(&cells[5], Some(&x_label), &entries, 1, 40, 40)?;
             }
             Ok(())
@@ -317,7 +353,12 @@ pub(super) fn sections(
         let _ = writeln!(
             o,
             "<figure data-figure=\"sweep{k}\">\n{}\n<figcaption>Blue circles: the front axle; orange triangles: the rear; green squares: the seat (full dashed). Worst over speeds and seeds (Index1–3 and the seat the highest, Index4 the highest, Index5 the lowest); red dashes: the limits; shaded: feasible; dotted: the start; black dashes: the choice.</figcaption>\n</figure>",
-            sweep_figure(st, travel_mm, seat_cap)?
+            sweep_figure(
+                st,
+                travel_mm,
+                seat_cap,
+                r.damage.as_ref().and_then(|d| d.relative_damage_cap)
+            )?
         );
         let _ = writeln!(
             o,

@@ -77,6 +77,83 @@ pub struct VehicleReport {
     /// With measured parts: what the frequency domain takes of them.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub measured_frequency_domain: Option<&'static str>,
+    /// With `[damage]`: what is counted on each axle's corner, and the cap on it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damage: Option<crate::report::view::DamageReport>,
+    /// With `[damage]`: the design's damage per axle and speed against the initial
+    /// selection's.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub axle_damage: Vec<AxleDamageRow>,
+    /// With `[damage]` and time series: each axle's load spectra of the design and the
+    /// initial selection, as the page draws them (the table is `spectra.parquet`).
+    #[serde(skip)]
+    pub spectra: Vec<(Axle, crate::report::view::spectra::SpectraReport)>,
+}
+
+/// One axle's load cycles at one speed (docs/model.md §11): each counted force's
+/// pseudo-damage per km, empty and full, the mean over the seeds, and its ratio to the
+/// initial selection's, the highest over the seeds (with `speed_shares`: of the
+/// share-weighted damage, which the limit compares, the same at every speed).
+#[derive(Debug, Clone, Serialize)]
+pub struct AxleDamageRow {
+    pub axle: Axle,
+    pub speed_kmh: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension_force_per_km: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tire_force_per_km: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension_force_ratio: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tire_force_ratio: Option<[f64; 2]>,
+}
+
+/// The design's [`AxleDamageRow`]s from its cells (none without `[damage]`).
+fn axle_damage(s: &VehicleScenario, o: &VehicleOutcome) -> Vec<AxleDamageRow> {
+    if s.damage.is_none() {
+        return Vec::new();
+    }
+    let mut rows = Vec::new();
+    for a in Axle::ALL {
+        for &v in &s.speeds_kmh {
+            let cells: Vec<&crate::method::outcome::Cell> = o
+                .cells
+                .iter()
+                .filter(|c| c.speed_kmh == v && !c.diverged)
+                .map(|c| c.axle(a))
+                .collect();
+            let per_load = |f: &dyn Fn(&crate::method::outcome::Cell, Load) -> Option<f64>,
+                            reduce: fn(f64, f64) -> f64|
+             -> Option<[f64; 2]> {
+                let at = |l: Load| {
+                    let v: Option<Vec<f64>> = cells.iter().map(|c| f(c, l)).collect();
+                    v.filter(|v| !v.is_empty())
+                };
+                match (at(Load::Empty), at(Load::Full)) {
+                    (Some(e), Some(f)) => {
+                        let r = |v: Vec<f64>| v.into_iter().reduce(reduce).unwrap_or(f64::NAN);
+                        Some([r(e), r(f)])
+                    }
+                    _ => None,
+                }
+            };
+            let n = cells.len().max(1) as f64;
+            let sum = |x: f64, y: f64| x + y;
+            let mean = |v: Option<[f64; 2]>| v.map(|v| v.map(|x| x / n));
+            rows.push(AxleDamageRow {
+                axle: a,
+                speed_kmh: v,
+                suspension_force_per_km: mean(per_load(
+                    &|c, l| c.stats(l).suspension_damage_per_km,
+                    sum,
+                )),
+                tire_force_per_km: mean(per_load(&|c, l| c.stats(l).tire_damage_per_km, sum)),
+                suspension_force_ratio: per_load(&|c, l| c.relative_damage[l as usize], f64::max),
+                tire_force_ratio: per_load(&|c, l| c.relative_damage[2 + l as usize], f64::max),
+            });
+        }
+    }
+    rows
 }
 
 /// One axle's measured parts: the curves as given, and the design's order.
@@ -250,6 +327,11 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
                 })
             })
             .collect(),
+        damage: s.damage.as_ref().and_then(|d| {
+            crate::report::view::DamageReport::from(d, s.limits.relative_damage_cap, &s.speeds_kmh)
+        }),
+        axle_damage: axle_damage(s, o),
+        spectra: Vec::new(),
     }
 }
 
@@ -389,6 +471,27 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             ],
             &rows,
         );
+        if let Some(d) = &r.damage {
+            let cap = d
+                .relative_damage_cap
+                .map_or(String::new(), |c| format!(" (limit < {c})"));
+            for st in &m.stages {
+                let per: Option<Vec<String>> = st
+                    .points
+                    .iter()
+                    .map(|p| p.relative_damage.map(|[f, r]| format!("{f:.3}/{r:.3}")))
+                    .collect();
+                if let Some(per) = per {
+                    let _ = writeln!(
+                        o,
+                        "{}, {}: damage over the initial selection's per point, front/rear (worst over speeds, seeds, loads, forces): {}{cap}",
+                        st.stage,
+                        st.axle.as_str(),
+                        per.join(", ")
+                    );
+                }
+            }
+        }
         for st in m.stages.iter().filter(|st| !st.any_feasible) {
             if st.unreachable.is_empty() {
                 let _ = writeln!(
@@ -604,6 +707,57 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         ],
         &rows,
     );
+    if let Some(d) = &r.damage {
+        h(
+            &mut o,
+            "Load cycles (docs/model.md §11; each axle's corner)",
+        );
+        let _ = writeln!(o, "{}", d.line());
+        let pair = |x: Option<[f64; 2]>, ratio: bool| {
+            x.map_or("–".into(), |[e, f]| {
+                if ratio {
+                    format!("{e:.3} / {f:.3}")
+                } else {
+                    format!("{e:.4e} / {f:.4e}")
+                }
+            })
+        };
+        let rows: Vec<Vec<String>> = r
+            .axle_damage
+            .iter()
+            .map(|x| {
+                vec![
+                    x.axle.as_str().to_string(),
+                    format!("{}", x.speed_kmh),
+                    pair(x.suspension_force_per_km, false),
+                    pair(x.suspension_force_ratio, true),
+                    pair(x.tire_force_per_km, false),
+                    pair(x.tire_force_ratio, true),
+                ]
+            })
+            .collect();
+        let compared = if d.speed_shares.is_some() {
+            "× initial (share-weighted)"
+        } else {
+            "× initial"
+        };
+        table(
+            &mut o,
+            &[
+                "axle",
+                "km/h",
+                "suspension force 1/km",
+                compared,
+                "tire force 1/km",
+                compared,
+            ],
+            &rows,
+        );
+        let _ = writeln!(
+            o,
+            "pseudo-damage compares designs; it is not a life: that needs the part's own S–N curve and its stress per force"
+        );
+    }
     h(&mut o, "Verdict");
     let _ = writeln!(
         o,

@@ -87,6 +87,10 @@ pub struct PointView {
     pub axles: [[f64; 5]; 2],
     /// The seat's a_w, empty and full, the highest over every speed and seed (`None`: no seat).
     pub seat_weighted_rms_m_s2: Option<[f64; 2]>,
+    /// With `[damage]`, front, rear: the axle's worst pseudo-damage ratio to the initial
+    /// selection's over speeds, seeds, loads and forces (what `limits.relative_damage` caps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_damage: Option<[f64; 2]>,
 }
 
 /// Per corner: stiffness N/mm, tension and compression damping N·s/mm, ratio.
@@ -192,6 +196,21 @@ fn point(p: &VehiclePoint) -> PointView {
         margin: tightest.map_or(f64::INFINITY, |m| m.1),
         axles,
         seat_weighted_rms_m_s2: seat,
+        relative_damage: worst_relative_damage(p),
+    }
+}
+
+/// Each axle's worst damage ratio over a point's cells (`None` where none is known).
+pub fn worst_relative_damage(p: &VehiclePoint) -> Option<[f64; 2]> {
+    let worst = Axle::ALL.map(|a| {
+        p.cells
+            .iter()
+            .filter_map(|c| c.axle(a).worst_relative_damage())
+            .reduce(f64::max)
+    });
+    match worst {
+        [Some(f), Some(r)] => Some([f, r]),
+        _ => None,
     }
 }
 

@@ -220,7 +220,19 @@ pub struct DamageReport {
 
 impl DamageReport {
     fn of(scenario: &Scenario) -> Option<Self> {
-        let d = scenario.damage.as_ref()?;
+        Self::from(
+            scenario.damage.as_ref()?,
+            scenario.relative_damage_cap,
+            &scenario.speeds_kmh,
+        )
+    }
+
+    /// `[damage]` with its cap, at the run's speeds: of either layout.
+    pub fn from(
+        d: &crate::scenario::Damage,
+        relative_damage_cap: Option<f64>,
+        speeds_kmh: &[f64],
+    ) -> Option<Self> {
         let counted = [
             (d.suspension_force, Signal::SuspensionForce),
             (d.tire_force, Signal::TireForce),
@@ -232,15 +244,11 @@ impl DamageReport {
                 .filter(|s| s.0)
                 .map(|s| s.1.as_str())
                 .collect(),
-            relative_damage_cap: scenario.relative_damage_cap,
-            speed_shares: d.speed_shares.as_ref().map(|w| {
-                scenario
-                    .speeds_kmh
-                    .iter()
-                    .zip(w)
-                    .map(|(&v, &w)| [v, w])
-                    .collect()
-            }),
+            relative_damage_cap,
+            speed_shares: d
+                .speed_shares
+                .as_ref()
+                .map(|w| speeds_kmh.iter().zip(w).map(|(&v, &w)| [v, w]).collect()),
         })
     }
 

@@ -5,6 +5,7 @@
 use super::Which;
 use crate::damage::Signal;
 use crate::method::outcome::Outcome;
+use crate::method::plan::Stage;
 use crate::output::table::SpectrumRow;
 use crate::vehicle::Load;
 
@@ -37,13 +38,39 @@ pub struct SpectraReport {
 /// chosen design (the designing stage's chosen point), at every recorded speed of the lowest
 /// recorded seed; `None` without spectra.
 pub fn of(outcome: &Outcome, rows: &[SpectrumRow]) -> Option<SpectraReport> {
-    let seed = rows.iter().map(|r| r.seed).min()?;
     let first = outcome.stages.first()?;
     let design = outcome.design_stage();
     let mut designs = vec![(Which::Chosen, design.stage, design.chosen)];
     if (first.stage, first.start) != (design.stage, design.chosen) {
         designs.insert(0, (Which::Initial, first.stage, first.start));
     }
+    of_designs(rows, &designs)
+}
+
+/// A two-axle recording's panels, per axle: the design (stage `design`) and the initial
+/// selection at `initial` (its stage and point), where recorded.
+pub fn per_axle(
+    rows: &[SpectrumRow],
+    initial: Option<(Stage, usize)>,
+) -> Vec<(crate::vehicle::Axle, SpectraReport)> {
+    let mut designs = vec![(Which::Chosen, Stage::Design, 0)];
+    if let Some((stage, point)) = initial {
+        designs.insert(0, (Which::Initial, stage, point));
+    }
+    crate::vehicle::Axle::ALL
+        .into_iter()
+        .filter_map(|a| {
+            let own: Vec<SpectrumRow> =
+                rows.iter().filter(|r| r.axle == Some(a)).cloned().collect();
+            Some((a, of_designs(&own, &designs)?))
+        })
+        .collect()
+}
+
+/// The panels of `designs` (each with its stage and point) at every recorded speed of the
+/// lowest recorded seed; `None` without spectra.
+fn of_designs(rows: &[SpectrumRow], designs: &[(Which, Stage, usize)]) -> Option<SpectraReport> {
+    let seed = rows.iter().map(|r| r.seed).min()?;
     let mut speeds_kmh: Vec<f64> = Vec::new();
     for r in rows.iter().filter(|r| r.seed == seed) {
         if !speeds_kmh.contains(&r.speed_kmh) {
@@ -55,7 +82,7 @@ pub fn of(outcome: &Outcome, rows: &[SpectrumRow]) -> Option<SpectraReport> {
     for signal in Signal::ALL {
         for load in Load::BOTH {
             let mut curves = Vec::new();
-            for &(which, stage, point) in &designs {
+            for &(which, stage, point) in designs {
                 for &speed_kmh in &speeds_kmh {
                     let mut points: Vec<(f64, f64)> = rows
                         .iter()

@@ -19,6 +19,9 @@ pub struct VehicleLimits {
     pub tire_load_cap: Option<f64>,
     pub bump_stop_force_cap: Option<f64>,
     pub time_off_ground_cap: Option<f64>,
+    /// `limits.relative_damage`: each axle's pseudo-damage per km over the initial
+    /// selection's, either load, each force counted.
+    pub relative_damage_cap: Option<f64>,
 }
 
 /// What a two-axle scenario runs (docs/model.md §10.7).
@@ -128,6 +131,8 @@ pub struct VehicleScenario {
     pub weights: [f64; 3],
     pub feasible_share: f64,
     pub limits: VehicleLimits,
+    /// `[damage]`: the load cycles counted on each axle's corner (docs/model.md §11).
+    pub damage: Option<crate::scenario::Damage>,
     pub road: Road,
     pub road_summary: Option<Summary>,
     pub speeds_kmh: Vec<f64>,
@@ -151,6 +156,13 @@ impl VehicleScenario {
                 .unwrap_or(self.sim.duration_s),
             ..self.sim
         }
+    }
+
+    /// What the runs at speed `speed` (an index of `speeds_kmh`) count, if `[damage]` asks.
+    pub fn damage_at(&self, speed: usize) -> Option<crate::sim::DamageCount> {
+        self.damage
+            .as_ref()
+            .map(|d| d.count_at(self.speeds_kmh[speed]))
     }
 
     /// Designs the plan evaluates: each sweep's points, the map's, and the design it ends

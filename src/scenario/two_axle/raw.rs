@@ -44,8 +44,7 @@ pub struct RawVehicleScenario {
     pub map: Option<RawVehicleMap>,
     /// Each axle's initial selection (with `[matching]` or `[map]`).
     pub initial: Option<RawVehicleInitial>,
-    /// Load cycles (docs/model.md §11): counted on the quarter car in this version; a
-    /// two-axle scenario with it is refused, by name.
+    /// Load cycles (docs/model.md §11), counted on each axle's corner.
     pub damage: Option<crate::scenario::raw::RawDamage>,
 }
 
@@ -210,6 +209,9 @@ pub struct RawVehicleLimits {
     pub bump_stop_force_n: Option<f64>,
     /// Cap on each axle's time off the ground, either load, s.
     pub time_off_ground_s: Option<f64>,
+    /// Cap on each axle's pseudo-damage per km over the initial selection's, either load,
+    /// each force counted, – (needs [damage]).
+    pub relative_damage: Option<f64>,
     /// Each axle's travel is `axle.front.travel_mm` / `axle.rear.travel_mm` (refused here).
     pub travel_mm: Option<f64>,
 }

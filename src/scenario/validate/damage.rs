@@ -94,3 +94,31 @@ fn speed_shares(shares: &[f64], n_speeds: usize) -> Result<Vec<f64>, Invalid> {
     }
     Ok(shares.to_vec())
 }
+
+/// `limits.relative_damage`, where given, needs `[damage]` and an initial selection to
+/// compare with (`design_alone`: the plan is one design).
+pub fn relative_cap(
+    cap: Option<f64>,
+    damage: Option<&Damage>,
+    design_alone: bool,
+) -> Result<(), Invalid> {
+    let Some(c) = cap else {
+        return Ok(());
+    };
+    if damage.is_none() {
+        return Err(Invalid::new(
+            "limits.relative_damage",
+            format!(
+                "{} caps the pseudo-damage against the initial selection's, but the scenario counts none: add [damage]",
+                Num(c)
+            ),
+        ));
+    }
+    if design_alone {
+        return Err(Invalid::new(
+            "limits.relative_damage",
+            "a [design] alone has no initial selection to compare with: give [matching] or [map], or leave the cap out and read the design's damage per km",
+        ));
+    }
+    Ok(())
+}

@@ -76,23 +76,11 @@ pub fn validate(
         .transpose()?;
     let map = map::map(&raw)?;
     let (plan, feasible_share) = stages::plan(&raw, &measured)?;
-    if let Some(c) = limits.relative_damage_cap {
-        if damage.is_none() {
-            return Err(Invalid::new(
-                "limits.relative_damage",
-                format!(
-                    "{} caps the pseudo-damage against the initial selection's, but the scenario counts none: add [damage]",
-                    numbers::Num(c)
-                ),
-            ));
-        }
-        if matches!(plan, crate::scenario::Plan::Design(_)) {
-            return Err(Invalid::new(
-                "limits.relative_damage",
-                "a [design] alone has no initial selection to compare with: give [matching] or [map], or leave the cap out and read the design's damage per km",
-            ));
-        }
-    }
+    damage::relative_cap(
+        limits.relative_damage_cap,
+        damage.as_ref(),
+        matches!(plan, crate::scenario::Plan::Design(_)),
+    )?;
     let span = extremes::Span::of(&plan, map.as_ref(), &initial);
     let vehicle = Vehicle {
         corner: corner::corner(&raw, &vehicle, span.stiffness.0, &measured)?,

@@ -32,12 +32,6 @@ pub fn validate(
             "a scenario with [vehicle.empty], [vehicle.full] and [axle.*] is a two-axle vehicle: write layout = \"two_axle\"",
         ));
     }
-    if raw.damage.is_some() {
-        return Err(Invalid::new(
-            "damage",
-            "load cycles are counted on the quarter car's corner in this version, not yet per axle of a two-axle vehicle: match each axle as a quarter car (scenarios/truck_front_quarter.toml, truck_rear_quarter.toml) to count its damage",
-        ));
-    }
     let wheelbase_m = positive("vehicle.wheelbase_m", raw.vehicle.wheelbase_m)?;
     let loads = PerLoad::new(
         loads("vehicle.empty", &raw.vehicle.empty)?,
@@ -165,7 +159,18 @@ pub fn validate(
         tire_load_cap: cap("limits.tire_load_coefficient", l.tire_load_coefficient)?,
         bump_stop_force_cap: cap("limits.bump_stop_force_n", l.bump_stop_force_n)?,
         time_off_ground_cap: cap("limits.time_off_ground_s", l.time_off_ground_s)?,
+        relative_damage_cap: cap("limits.relative_damage", l.relative_damage)?,
     };
+    let damage = raw
+        .damage
+        .as_ref()
+        .map(|d| super::damage::damage(d, raw.run.speeds_kmh.len()))
+        .transpose()?;
+    super::damage::relative_cap(
+        limits.relative_damage_cap,
+        damage.as_ref(),
+        matches!(planned.plan, crate::scenario::two_axle::VehiclePlan::Design),
+    )?;
     if let (Some(c), None) = (limits.seat_weighted_rms_m_s2, vehicle.seat) {
         return Err(Invalid::new(
             "limits.seat_weighted_rms_m_s2",
@@ -217,6 +222,7 @@ pub fn validate(
         weights: planned.weights,
         feasible_share: planned.feasible_share,
         limits,
+        damage,
         road: road.road,
         road_summary: road.summary,
         speeds_kmh: raw.run.speeds_kmh.clone(),

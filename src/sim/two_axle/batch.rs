@@ -2,7 +2,7 @@
 //! kernel, then each axle's and the seat's Wk filter and statistics), compiled per
 //! instruction set as the quarter car's are, and the statistics of each run at the end.
 
-use super::super::batch::{finish, params};
+use super::super::batch::{LaneDamage, finish, params};
 use super::super::comfort::WkFilter;
 use super::super::isa::Isa;
 use super::super::kernel::{
@@ -11,7 +11,7 @@ use super::super::kernel::{
 use super::super::lanes::V;
 use super::super::passes::{Acc, accumulate_corner_impl, accumulate_impl, weigh_impl};
 use super::super::tape::Feed;
-use super::super::{BLOCK, L, LANES, RunSpec};
+use super::super::{BLOCK, DamageCount, L, LANES, RunSpec};
 use super::delay::DelayLine;
 use super::kernel::{
     Out, SIG_FLOOR, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams,
@@ -73,9 +73,11 @@ pub(super) struct VehicleBatch {
     delay: DelayLine,
     pub(super) dt: f64,
     steps: u64,
-    warm: u64,
+    pub(super) warm: u64,
     pub(super) k: u64,
     pub(super) buf: Box<Buffers>,
+    /// Each axle's load cycles counted (front, rear), with `[damage]`.
+    pub(super) damage: [Option<Box<LaneDamage>>; 2],
 }
 
 fn fresh_acc() -> Acc {
@@ -120,6 +122,7 @@ impl VehicleBatch {
         delay_s: f64,
         steps: u64,
         warm: u64,
+        damage: Option<DamageCount>,
     ) -> Self {
         assert!(
             !runs.is_empty() && runs.len() <= LANES,
@@ -139,7 +142,8 @@ impl VehicleBatch {
                     load: r.load,
                 })
                 .collect();
-            let (mut p, defl, _) = params(&cv, &specs, false);
+            // Counting an axle's forces takes the corner kernel, which writes them.
+            let (mut p, defl, _) = params(&cv, &specs, damage.is_some());
             let w = per_lane(&|r| cv.static_tire_load_n(r.load));
             let i = axle as usize;
             elements[i] = p.corner.is_some();
@@ -206,6 +210,7 @@ impl VehicleBatch {
                 sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
                 sigv: [[0.0; SIGNALS * LANES]; BLOCK],
             }),
+            damage: [(); 2].map(|_| damage.map(|d| Box::new(LaneDamage::new(d, runs.len())))),
         }
     }
 
@@ -225,20 +230,32 @@ impl VehicleBatch {
         let b = &mut *self.buf;
         self.road.fill(&mut b.front[..n]);
         self.delay.fill(&b.front[..n], &mut b.rear[..n]);
-        run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, start >= self.warm);
+        let stats = start >= self.warm;
+        run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, stats);
+        if stats {
+            for (d, sig2) in self.damage.iter_mut().zip(&b.sig2) {
+                if let Some(d) = d {
+                    d.count(&sig2[..n]);
+                }
+            }
+        }
         self.k += n as u64;
         Some((start, n))
     }
 
     /// The statistics of each run, after the last step.
-    pub(super) fn finish(&self) -> Vec<VehicleStats> {
+    pub(super) fn finish(&mut self) -> Vec<VehicleStats> {
         let n = self.steps - self.warm;
         let nf = n as f64;
         let dt = self.dt;
         let st = &self.st;
-        let axle = |i: usize| {
+        let mut axle = |i: usize| {
             let corner = self.elements[i].then_some(&st.p.corners[i]);
-            finish(&st.acc[i], &self.static_defl[i], corner, st.runs, n, dt)
+            let mut out = finish(&st.acc[i], &self.static_defl[i], corner, st.runs, n, dt);
+            if let Some(d) = self.damage[i].as_mut() {
+                d.fill(&mut out, n, dt);
+            }
+            out
         };
         let (front, rear) = (axle(0), axle(1));
         (0..st.runs)

@@ -1,7 +1,10 @@
 //! The two-axle vehicle's RK4 step (docs/model.md §10.2), every lane of a slice at a time: the
 //! body's heave and pitch, both axles' wheels with the corner's elements, and the seat.
 
-use super::super::kernel::{CornerModel, CornerParams, CornerSignals, LaneParams, Params, Signals};
+use super::super::kernel::{
+    CornerModel, CornerParams, CornerSignals, LaneParams, Params, SIG_BUMP, SIG_REBOUND,
+    SIG_SUSPENSION_FORCE, SIG_TIRE_FORCE, Signals,
+};
 use super::super::lanes::V;
 use super::super::{L, LANES};
 use crate::road::RoadStep;
@@ -269,7 +272,12 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bo
                 sig.store(&mut out.axles[i][k], j * LANES + lo);
             }
             if E {
-                for (j, sig) in [f.fb[i], f.fr[i], a.w_n - ft].into_iter().enumerate() {
+                for (j, sig) in [
+                    (SIG_BUMP, f.fb[i]),
+                    (SIG_REBOUND, f.fr[i]),
+                    (SIG_TIRE_FORCE, a.w_n - ft),
+                    (SIG_SUSPENSION_FORCE, f.fs[i]),
+                ] {
                     sig.store(&mut out.corners[i][k], j * LANES + lo);
                 }
             }

@@ -17,7 +17,7 @@ pub use trace::{VehicleRunTrace, VehicleTraceBlock};
 use batch::VehicleBatch;
 
 use super::tape::Feed;
-use super::{LANES, MIN_STEPS_PER_PERIOD, RunStats, SimConfig, SimError};
+use super::{DamageCount, LANES, MIN_STEPS_PER_PERIOD, RunStats, SimConfig, SimError};
 use crate::error::ParamError;
 use crate::road::{Road, RoadGen};
 use crate::vehicle::two_axle::{AxleDesigns, PitchPlane, TwoAxle};
@@ -106,6 +106,7 @@ pub struct VehicleSim<'a> {
     speed_m_s: f64,
     seed: u64,
     initial: Option<VehicleState>,
+    damage: Option<DamageCount>,
 }
 
 impl<'a> VehicleSim<'a> {
@@ -122,6 +123,7 @@ impl<'a> VehicleSim<'a> {
             speed_m_s: 1.0,
             seed: 0,
             initial: None,
+            damage: None,
         }
     }
 
@@ -131,6 +133,13 @@ impl<'a> VehicleSim<'a> {
         self.road = road.into();
         self.speed_m_s = speed_m_s;
         self.seed = seed;
+        self
+    }
+
+    /// Counts each axle's load cycles (docs/model.md §11) as the runs step: each axle's
+    /// [`RunStats`] then carry its damage per km. `None` counts nothing.
+    pub fn count_damage(mut self, damage: Option<DamageCount>) -> Self {
+        self.damage = damage;
         self
     }
 
@@ -151,6 +160,7 @@ impl<'a> VehicleSim<'a> {
             self.vehicle.delay_s(self.speed_m_s),
             steps,
             warm,
+            self.damage,
         );
         if let Some(x) = self.initial {
             for (lane, v) in b.st.x.iter_mut().zip(x) {

@@ -107,6 +107,10 @@ impl VehicleSim<'_> {
         );
         let decimate = decimate.max(1) as u64;
         let (mut b, steps) = self.batch(self.runs);
+        let lanes: Vec<usize> = (0..self.runs.len()).collect();
+        for d in b.damage.iter_mut().flatten() {
+            d.keep_spectra(&lanes);
+        }
         let (wheelbase, seat_x) = (
             self.vehicle.wheelbase_m,
             self.vehicle.seat.map(|s| s.x_from_front_axle_m),
@@ -156,7 +160,22 @@ impl VehicleSim<'_> {
                     }
                 }
             }
-            if !out.t_s.is_empty() {
+            if b.k >= steps {
+                let km = |d: &super::super::batch::LaneDamage| d.km(steps - b.warm, dt);
+                for (i, run) in out.runs.iter_mut().enumerate() {
+                    for (tr, d) in run.axles.iter_mut().zip(&b.damage) {
+                        if let Some(d) = d {
+                            tr.spectra = d.spectra_of(i, km(d));
+                        }
+                    }
+                }
+            }
+            // The last block carries the spectra even when decimation leaves it no sample.
+            let spectra = out
+                .runs
+                .iter()
+                .any(|r| r.axles.iter().any(|a| !a.spectra.is_empty()));
+            if !out.t_s.is_empty() || spectra {
                 sink(&out)?;
             }
         }
