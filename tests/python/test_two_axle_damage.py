@@ -207,3 +207,58 @@ def test_a_two_axle_damage_cap_needs_damage_and_an_initial_selection(tmp_path):
     bad = short(DESIGN, 2.0) + DAMAGE.replace("5.0", "0.0")
     (tmp_path / "e").mkdir()
     refused(tmp_path / "e", bad, "exponent = 0.0", ["damage.exponent", "0"])
+
+
+MAP = ROOT / "scenarios" / "truck_two_axle_map.toml"
+
+
+def map_text():
+    text = short(MAP, 4.0, seeds="[1]")
+    text = re.sub(r"(?m)^x_coefficients = .*$", "x_coefficients = [0.6, 0.8, 1.0, 1.2, 1.4]", text)
+    text = re.sub(r"(?m)^y_coefficients = .*$", "y_coefficients = [0.6, 1.0, 1.4]", text)
+    return text.replace("[limits]\n", "[limits]\nrelative_damage = 1.1\n") + DAMAGE
+
+
+def test_damage_is_a_two_axle_map_layer_and_a_pareto_axis_and_shards_merge(tmp_path):
+    """A front × rear map alone with [damage]: each point's worst ratio over both axles is the
+    table's (against the map's own start, the initial selection), the Pareto front is not
+    dominated in comfort, road holding and damage, and two shards merge into the unsharded
+    folder bit for bit."""
+    text = map_text()
+    (tmp_path / "one").mkdir()
+    one = run_scenario(tmp_path / "one", text)
+    ix = pd.read_parquet(one / "indexes.parquet")
+    ix = ix[ix.stage == "map"]
+    start = ix[ix.start].set_index(["axle", "speed_kmh", "seed"])
+    assert (start[list(RATIOS)] == 1.0).all().all()
+    worst = ix.assign(w=ix[list(RATIOS)].max(axis=1)).groupby("point").w.max()
+    report = json.loads((one / "report.json").read_text())
+    m = report["map"]
+    assert m["relative_damage"] == worst.tolist()
+    assert m["best_relative_damage"] == worst.loc[ix[ix.chosen].point.iloc[0]]
+    assert "damage over the initial selection's (worst over both axles)" in (one / "report.txt").read_text()
+    assert worst.max() > 1.1 > worst.min(), "the cap cuts the map"
+    # Every feasible point is below the cap.
+    feasible = ix.groupby("point").point_feasible.first()
+    assert (worst[feasible] < 1.1).all()
+    # The front weighs damage as a third axis: the feasible point that loads the parts least
+    # is on it (nothing has less damage), and every point on it is feasible.
+    ny = len(m["y_values"])
+    at = lambda p: [m["x_values"][p // ny], m["y_values"][p % ny]]
+    front = [list(p) for p in m["pareto"]]
+    least = worst[feasible].idxmin()
+    assert at(least) in front, (at(least), front)
+    assert all(feasible[p] for p in worst.index if at(p) in front)
+    page = (one / "report.html").read_text()
+    assert "Rings: each point's worst pseudo-damage" in page
+    scen = tmp_path / "s.toml"
+    scen.write_text(text)
+    out = tmp_path / "sharded"
+    for i in range(2):
+        subprocess.run([suspviz(), "run", str(scen), "--out", str(out), "--shard", f"{i}/2", "--quiet"], check=True)
+    subprocess.run([suspviz(), "merge", str(out / "truck_two_axle_map"), "--quiet"], check=True)
+    for table in ["indexes", "spectra", "timeseries"]:
+        a = pd.read_parquet(one / f"{table}.parquet")
+        b = pd.read_parquet(out / "truck_two_axle_map" / f"{table}.parquet")
+        pd.testing.assert_frame_equal(a, b, check_exact=True, obj=table)
+    assert json.loads((out / "truck_two_axle_map" / "report.json").read_text())["map"] == m

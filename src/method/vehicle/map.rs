@@ -40,6 +40,10 @@ pub struct VehicleMap {
     pub equal_frequency: Vec<Segment>,
     /// With stages: the initial design and each sweep's choice, in the axes' units.
     pub path: Vec<(f64, f64)>,
+    /// With `[damage]`, per point: the worst pseudo-damage ratio to the initial selection's
+    /// over both axles, speeds, seeds, loads and forces (the layer `limits.relative_damage`
+    /// bounds); empty without.
+    pub relative_damage: Vec<f64>,
 }
 
 /// A coefficient of `p` as the grids take it, in SI: `k0·a`, `c0·b`, or the ratio itself.
@@ -153,6 +157,8 @@ pub fn analysed(
         .iter()
         .map(|p| p.figures[1].frequency_ratio - 1.0)
         .collect();
+    let worst: Option<Vec<f64>> = st.points.iter().map(worst_damage).collect();
+    let relative_damage = worst.unwrap_or_default();
     let on_map = |d: &AxleDesigns| (m.x.value(d), m.y.value(d));
     let path = matched.map_or(vec![], |mt| {
         let mut path = vec![on_map(&s.designs)];
@@ -175,11 +181,28 @@ pub fn analysed(
         y_coefficients: m.y_coefficients.clone(),
         feasible_fraction: feasible.iter().filter(|&&f| f).count() as f64 / feasible.len() as f64,
         columns,
-        pareto: pareto(
-            &st.points,
-            |p| p.feasible,
-            |p: &VehiclePoint| [p.comfort(), p.road_holding()],
-        ),
+        // With [damage] the front has a third axis: a point that loads the parts less is not
+        // dominated by one that is only more comfortable.
+        pareto: if relative_damage.is_empty() {
+            pareto(
+                &st.points,
+                |p| p.feasible,
+                |p: &VehiclePoint| [p.comfort(), p.road_holding()],
+            )
+        } else {
+            pareto(
+                &st.points,
+                |p| p.feasible,
+                |p: &VehiclePoint| {
+                    [
+                        p.comfort(),
+                        p.road_holding(),
+                        worst_damage(p).unwrap_or(f64::INFINITY),
+                    ]
+                },
+            )
+        },
+        relative_damage,
         contours,
         outline: outline_on(&x_values, &y_values, &feasible),
         equal_frequency: contour_on(&x_values, &y_values, &ratio),
@@ -189,6 +212,17 @@ pub fn analysed(
         y_values,
     };
     (st, map)
+}
+
+/// A point's worst damage ratio over both axles' cells (`None` where one is not known).
+pub fn worst_damage(p: &VehiclePoint) -> Option<f64> {
+    let per_axle = Axle::ALL.map(|a| {
+        p.cells
+            .iter()
+            .map(|c| c.axle(a).worst_relative_damage())
+            .try_fold(f64::NEG_INFINITY, |w, d| d.map(|d| w.max(d)))
+    });
+    Some(per_axle[0]?.max(per_axle[1]?))
 }
 
 /// The axle whose parameters a map varies: one axle, or `None` for a front × rear map.

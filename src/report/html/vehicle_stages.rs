@@ -210,6 +210,30 @@ fn map_figure(m: &MapView) -> anyhow::Result<String> {
                     .iter()
                     .any(|r| m.y_values[j] >= r.low - 1e-9 && m.y_values[j] <= r.high + 1e-9)
             };
+            // With [damage]: a ring per point on the heatmaps' scale, the worst damage ratio.
+            if !m.relative_damage.is_empty() {
+                let lo = m
+                    .relative_damage
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let hi = m
+                    .relative_damage
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                for (k, &d) in m.relative_damage.iter().enumerate() {
+                    let (x, y) = (m.x_values[k / ny], m.y_values[k % ny]);
+                    let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo).max(1e-12));
+                    chart
+                        .draw_series(std::iter::once(Circle::new(
+                            (x, y),
+                            8,
+                            RGBColor(r, g, b).filled(),
+                        )))
+                        .map_err(plot_err)?;
+                }
+            }
             for (i, &x) in m.x_values.iter().enumerate() {
                 for (j, &y) in m.y_values.iter().enumerate().take(ny) {
                     let style = if feasible(i, j) {
@@ -386,7 +410,7 @@ pub(super) fn sections(
     if let Some(m) = &r.map {
         let _ = writeln!(
             o,
-            "<section class=\"map\">\n<h2>Map: {} × {}</h2>\n<p>{:.0} % of the map is feasible. Best point: {} {:.2}, {} {:.2}{}.</p>\n<figure data-figure=\"map\">\n{}\n</figure>\n</section>",
+            "<section class=\"map\">\n<h2>Map: {} × {}</h2>\n<p>{:.0} % of the map is feasible. Best point: {} {:.2}, {} {:.2}{}.{}</p>\n<figure data-figure=\"map\">\n{}\n</figure>\n</section>",
             esc(&m.x),
             esc(&m.y),
             100.0 * m.feasible_fraction,
@@ -399,6 +423,11 @@ pub(super) fn sections(
             } else {
                 " (nothing is feasible: the least violating)"
             },
+            m.best_relative_damage.map_or(String::new(), |d| format!(
+                " Rings: each point's worst pseudo-damage over the initial selection's (both axles), from dark purple (least, {:.2}) to yellow (most, {:.2}); {d:.3} at the best point, and a third axis of the Pareto front.",
+                m.relative_damage.iter().copied().fold(f64::INFINITY, f64::min),
+                m.relative_damage.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )),
             map_figure(m)?
         );
     }

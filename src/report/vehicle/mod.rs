@@ -540,6 +540,22 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
             m.best_figures.frequency_ratio[1]
         );
+        if let Some(d) = m.best_relative_damage {
+            let lo = m
+                .relative_damage
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let hi = m
+                .relative_damage
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max);
+            let _ = writeln!(
+                o,
+                "damage over the initial selection's (worst over both axles): {d:.3} at the best point, {lo:.3}–{hi:.3} over the map; the Pareto front weighs it as a third axis"
+            );
+        }
         if !m.path.is_empty() {
             let path: Vec<String> = m
                 .path

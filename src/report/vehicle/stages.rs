@@ -319,6 +319,13 @@ pub struct MapView {
     pub contours: Vec<(String, Vec<crate::method::outcome::Segment>)>,
     /// The line of equal front and rear full-load partial frequency, as segments.
     pub equal_frequency: Vec<crate::method::outcome::Segment>,
+    /// With `[damage]`, per point (x-major): the worst pseudo-damage ratio to the initial
+    /// selection's over both axles; the Pareto front then has it as a third axis.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub relative_damage: Vec<f64>,
+    /// With `[damage]`: the best point's worst ratio.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_relative_damage: Option<f64>,
 }
 
 /// The map's view.
@@ -356,5 +363,7 @@ pub fn map(st: &VehicleStage, m: &crate::method::vehicle::map::VehicleMap) -> Ma
             .map(|(l, s)| (l.describe(), s.clone()))
             .collect(),
         equal_frequency: m.equal_frequency.clone(),
+        relative_damage: m.relative_damage.clone(),
+        best_relative_damage: crate::method::vehicle::map::worst_damage(best),
     }
 }

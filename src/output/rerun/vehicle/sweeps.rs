@@ -301,8 +301,36 @@ fn map_tab(rec: &RecordingStream, st: &VehicleStage, m: &VehicleMap) -> anyhow::
         .collect();
     rec.log_static(
         path(&["map", "points"]),
-        &Points2D::new(pos).with_colors(colors).with_radii([0.12]),
+        &Points2D::new(pos.clone())
+            .with_colors(colors)
+            .with_radii([0.12]),
     )?;
+    // With [damage]: each point's worst ratio to the initial selection's, coloured on the
+    // heatmaps' scale over the map's span and labelled (the layer the cap bounds).
+    if !m.relative_damage.is_empty() {
+        let (lo, hi) = bounds(&m.relative_damage);
+        let colors: Vec<Rgba> = m
+            .relative_damage
+            .iter()
+            .map(|&d| {
+                let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo));
+                [r, g, b, 255]
+            })
+            .collect();
+        let labels: Vec<String> = m
+            .relative_damage
+            .iter()
+            .map(|d| format!("× {d:.2}"))
+            .collect();
+        rec.log_static(
+            path(&["map", "relative_damage"]),
+            &Points2D::new(pos.clone())
+                .with_colors(colors)
+                .with_radii([0.2])
+                .with_labels(labels)
+                .with_draw_order(5.0),
+        )?;
+    }
     let seg = |s: &[[(f64, f64); 2]]| -> Vec<Vec<(f32, f32)>> {
         s.iter()
             .map(|[a, b]| vec![at(a.0, a.1), at(b.0, b.1)])
