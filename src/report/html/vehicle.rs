@@ -389,26 +389,13 @@ fn damage_section(
         "<section class=\"damage\">\n<h2>Load cycles on each axle (docs/model.md §11)</h2>\n<p>{}. Pseudo-damage compares designs; it is not a life, which needs the part's own S–N curve and its stress per force.</p>\n<table>\n<tr><th>axle</th><th>speed [km/h]</th><th>suspension force [1/km], empty / full</th><th>× initial</th><th>tire force [1/km], empty / full</th><th>× initial</th></tr>",
         esc(&d.line())
     );
-    let pair = |x: Option<[f64; 2]>, ratio: bool| {
-        x.map_or("–".to_string(), |[e, f]| {
-            if ratio {
-                format!("{e:.3} / {f:.3}")
-            } else {
-                format!("{e:.3e} / {f:.3e}")
-            }
-        })
-    };
     for x in &r.axle_damage {
-        let _ = writeln!(
-            o,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            x.axle.as_str(),
-            x.speed_kmh,
-            pair(x.suspension_force_per_km, false),
-            pair(x.suspension_force_ratio, true),
-            pair(x.tire_force_per_km, false),
-            pair(x.tire_force_ratio, true),
-        );
+        let cells: Vec<String> = x
+            .cells()
+            .iter()
+            .map(|c| format!("<td>{}</td>", esc(c)))
+            .collect();
+        let _ = writeln!(o, "<tr>{}</tr>", cells.concat());
     }
     let _ = writeln!(o, "</table>");
     for (axle, sp) in &r.spectra {

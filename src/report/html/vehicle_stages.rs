@@ -211,17 +211,7 @@ fn map_figure(m: &MapView) -> anyhow::Result<String> {
                     .any(|r| m.y_values[j] >= r.low - 1e-9 && m.y_values[j] <= r.high + 1e-9)
             };
             // With [damage]: a ring per point on the heatmaps' scale, the worst damage ratio.
-            if !m.relative_damage.is_empty() {
-                let lo = m
-                    .relative_damage
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-                let hi = m
-                    .relative_damage
-                    .iter()
-                    .copied()
-                    .fold(f64::NEG_INFINITY, f64::max);
+            if let Some((lo, hi)) = m.damage_span() {
                 for (k, &d) in m.relative_damage.iter().enumerate() {
                     let (x, y) = (m.x_values[k / ny], m.y_values[k % ny]);
                     let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo).max(1e-12));
@@ -423,11 +413,12 @@ pub(super) fn sections(
             } else {
                 " (nothing is feasible: the least violating)"
             },
-            m.best_relative_damage.map_or(String::new(), |d| format!(
-                " Rings: each point's worst pseudo-damage over the initial selection's (both axles), from dark purple (least, {:.2}) to yellow (most, {:.2}); {d:.3} at the best point, and a third axis of the Pareto front.",
-                m.relative_damage.iter().copied().fold(f64::INFINITY, f64::min),
-                m.relative_damage.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            )),
+            match (m.best_relative_damage, m.damage_span()) {
+                (Some(d), Some((lo, hi))) => format!(
+                    " Rings: each point's worst pseudo-damage over the initial selection's (both axles), from dark purple (least, {lo:.2}) to yellow (most, {hi:.2}); {d:.3} at the best point, and a third axis of the Pareto front."
+                ),
+                _ => String::new(),
+            },
             map_figure(m)?
         );
     }

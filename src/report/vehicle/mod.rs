@@ -108,6 +108,30 @@ pub struct AxleDamageRow {
     pub tire_force_ratio: Option<[f64; 2]>,
 }
 
+impl AxleDamageRow {
+    /// The row as the tables show it: axle, speed, then each force's damage per km and its
+    /// ratio, empty / full.
+    pub fn cells(&self) -> [String; 6] {
+        let pair = |x: Option<[f64; 2]>, ratio: bool| {
+            x.map_or("–".into(), |[e, f]| {
+                if ratio {
+                    format!("{e:.3} / {f:.3}")
+                } else {
+                    format!("{e:.4e} / {f:.4e}")
+                }
+            })
+        };
+        [
+            self.axle.as_str().to_string(),
+            format!("{}", self.speed_kmh),
+            pair(self.suspension_force_per_km, false),
+            pair(self.suspension_force_ratio, true),
+            pair(self.tire_force_per_km, false),
+            pair(self.tire_force_ratio, true),
+        ]
+    }
+}
+
 /// The design's [`AxleDamageRow`]s from its cells (none without `[damage]`).
 fn axle_damage(s: &VehicleScenario, o: &VehicleOutcome) -> Vec<AxleDamageRow> {
     if s.damage.is_none() {
@@ -540,17 +564,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
             m.best_figures.frequency_ratio[1]
         );
-        if let Some(d) = m.best_relative_damage {
-            let lo = m
-                .relative_damage
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            let hi = m
-                .relative_damage
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max);
+        if let (Some(d), Some((lo, hi))) = (m.best_relative_damage, m.damage_span()) {
             let _ = writeln!(
                 o,
                 "damage over the initial selection's (worst over both axles): {d:.3} at the best point, {lo:.3}–{hi:.3} over the map; the Pareto front weighs it as a third axis"
@@ -729,29 +743,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             "Load cycles (docs/model.md §11; each axle's corner)",
         );
         let _ = writeln!(o, "{}", d.line());
-        let pair = |x: Option<[f64; 2]>, ratio: bool| {
-            x.map_or("–".into(), |[e, f]| {
-                if ratio {
-                    format!("{e:.3} / {f:.3}")
-                } else {
-                    format!("{e:.4e} / {f:.4e}")
-                }
-            })
-        };
-        let rows: Vec<Vec<String>> = r
-            .axle_damage
-            .iter()
-            .map(|x| {
-                vec![
-                    x.axle.as_str().to_string(),
-                    format!("{}", x.speed_kmh),
-                    pair(x.suspension_force_per_km, false),
-                    pair(x.suspension_force_ratio, true),
-                    pair(x.tire_force_per_km, false),
-                    pair(x.tire_force_ratio, true),
-                ]
-            })
-            .collect();
+        let rows: Vec<Vec<String>> = r.axle_damage.iter().map(|x| x.cells().to_vec()).collect();
         let compared = if d.speed_shares.is_some() {
             "× initial (share-weighted)"
         } else {

@@ -328,6 +328,19 @@ pub struct MapView {
     pub best_relative_damage: Option<f64>,
 }
 
+impl MapView {
+    /// With `[damage]`: the least and the most of the points' worst damage ratios.
+    pub fn damage_span(&self) -> Option<(f64, f64)> {
+        let d = &self.relative_damage;
+        (!d.is_empty()).then(|| {
+            (
+                d.iter().copied().fold(f64::INFINITY, f64::min),
+                d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        })
+    }
+}
+
 /// The map's view.
 pub fn map(st: &VehicleStage, m: &crate::method::vehicle::map::VehicleMap) -> MapView {
     let best = st.chosen_point();
