@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 use suspviz::physics::{
-    Corner, Grade, Load, RoadGen, RoadKind, RoadStep, RoadTape, RunSpec, Sim, SimConfig, Stop,
-    Suspension, wk_magnitude_analog,
+    Corner, DamageCount, Grade, Load, RoadGen, RoadKind, RoadStep, RoadTape, RunSpec, Sim,
+    SimConfig, Stop, Suspension, wk_magnitude_analog,
 };
 use suspviz::two_axle::{
     Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
@@ -302,8 +302,16 @@ fn decoupled_axles_equal_the_quarter_car_of_each_corner() {
         })
         .to_vec();
     check_vehicle(&v, &runs, speed, &cfg).unwrap();
+    // Each axle counts its load cycles as the quarter car's corner does.
+    let damage = Some(DamageCount {
+        exponent: 5.0,
+        suspension_force: true,
+        tire_force: true,
+        speed_m_s: speed,
+    });
     let stats = VehicleSim::new(&v, &runs, &cfg)
         .road(road.clone(), speed, 3)
+        .count_damage(damage)
         .stats();
     let front_tape = Arc::new(RoadTape::record(road.clone(), speed, 3, &cfg));
     let mut delayed = vec![RoadStep::default(); front_tape.steps()];
@@ -318,7 +326,10 @@ fn decoupled_axles_equal_the_quarter_car_of_each_corner() {
                 load: r.load,
             })
             .collect();
-        let quarter = Sim::new(&qv, &specs, &cfg).tape(tape).stats();
+        let quarter = Sim::new(&qv, &specs, &cfg)
+            .tape(tape)
+            .count_damage(damage)
+            .stats();
         for (s, q) in stats.iter().zip(&quarter) {
             let s = s.axle(axle);
             assert!(!s.diverged && !q.diverged);
@@ -351,6 +362,21 @@ fn decoupled_axles_equal_the_quarter_car_of_each_corner() {
                 );
             }
             assert_eq!(s.bump_stop_contact_s, q.bump_stop_contact_s);
+            // The same forces to 1e-9 give the same cycles: the damage to its fifth power.
+            for (name, x, y) in [
+                (
+                    "suspension damage",
+                    s.suspension_damage_per_km,
+                    q.suspension_damage_per_km,
+                ),
+                ("tire damage", s.tire_damage_per_km, q.tire_damage_per_km),
+            ] {
+                let (x, y) = (x.unwrap(), y.unwrap());
+                assert!(
+                    y > 0.0 && (x - y).abs() <= 1e-7 * y,
+                    "{axle:?} {name}: {x} vs quarter car {y}"
+                );
+            }
         }
     }
     // The rear's bump stop was hit, so the comparison covered the stop.
