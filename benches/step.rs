@@ -102,6 +102,7 @@ fn main() {
         "two-axle+seat, gen. road",
         "paper + [damage], rec.",
         "measured parts, rec.",
+        "two-axle + [damage]",
     ];
     // The paper's corner with the measured damper and spring of scenarios/parts in place of
     // its coefficients (docs/model.md §8.7), the same designs on the same road.
@@ -191,8 +192,28 @@ fn main() {
                 sim::Sim::new(&vm, &runs, &cfg).tape(&tape_c).stats()[0]
                     .rms_sprung_acceleration_m_s2
             };
-            let figures: [&dyn Fn() -> f64; 6] =
-                [&paper, &corner, &generated, &two_axle, &damaged, &measured];
+            // Each axle's corner counting both forces (docs/model.md §11.5).
+            let two_axle_damaged = || {
+                suspviz::two_axle::VehicleSim::new(&truck.vehicle, &truck_runs, &cfg)
+                    .road(&road, 30.0 / 3.6, 1)
+                    .count_damage(Some(sim::DamageCount {
+                        exponent: 5.0,
+                        suspension_force: true,
+                        tire_force: true,
+                        speed_m_s: 30.0 / 3.6,
+                    }))
+                    .stats()[0]
+                    .rms_pitch_acceleration_rad_s2
+            };
+            let figures: [&dyn Fn() -> f64; 7] = [
+                &paper,
+                &corner,
+                &generated,
+                &two_axle,
+                &damaged,
+                &measured,
+                &two_axle_damaged,
+            ];
             for (fi, f) in figures.iter().enumerate() {
                 t[pi][fi].extend(time(f, run_steps, reps));
             }
@@ -242,6 +263,11 @@ fn main() {
     print!("{:<24}", "measured / paper");
     for m in &summaries {
         print!("{:>22}", format!("{:.2}", m[5].1 / m[0].1));
+    }
+    println!();
+    print!("{:<24}", "two-axle [damage] / w/o");
+    for m in &summaries {
+        print!("{:>22}", format!("{:.2}", m[6].1 / m[3].1));
     }
     println!();
     print!("{:<24}", "two-axle / paper (gen.)");
