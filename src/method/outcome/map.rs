@@ -200,8 +200,8 @@ pub fn analyse_map(
         .collect();
     let feasible: Vec<usize> = (0..pts.len()).filter(|&i| pts[i].feasible).collect();
     // With [damage] the front has a third axis: a point that loads the parts less is not
-    // beaten by one that only rides better.
-    let pareto = if pts.iter().all(|p| p.relative_damage().is_some()) {
+    // beaten by one that only rides better (a point without any is infeasible: it diverged).
+    let pareto = if pts.iter().any(|p| p.relative_damage().is_some()) {
         pareto(
             &pts,
             |p| p.feasible,

@@ -42,8 +42,8 @@ pub struct VehicleMap {
     pub path: Vec<(f64, f64)>,
     /// With `[damage]`, per point: the worst pseudo-damage ratio to the initial selection's
     /// over both axles, speeds, seeds, loads and forces (the layer `limits.relative_damage`
-    /// bounds); empty without.
-    pub relative_damage: Vec<f64>,
+    /// bounds; `None` where the point diverged everywhere); empty without.
+    pub relative_damage: Vec<Option<f64>>,
 }
 
 /// A coefficient of `p` as the grids take it, in SI: `k0·a`, `c0·b`, or the ratio itself.
@@ -157,8 +157,11 @@ pub fn analysed(
         .iter()
         .map(|p| p.figures[1].frequency_ratio - 1.0)
         .collect();
-    let worst: Option<Vec<f64>> = st.points.iter().map(worst_damage).collect();
-    let relative_damage = worst.unwrap_or_default();
+    let relative_damage: Vec<Option<f64>> = if s.damage.is_some() {
+        st.points.iter().map(worst_damage).collect()
+    } else {
+        Vec::new()
+    };
     let on_map = |d: &AxleDesigns| (m.x.value(d), m.y.value(d));
     let path = matched.map_or(vec![], |mt| {
         let mut path = vec![on_map(&s.designs)];
@@ -214,15 +217,14 @@ pub fn analysed(
     (st, map)
 }
 
-/// A point's worst damage ratio over both axles' cells (`None` where one is not known).
+/// A point's worst damage ratio over both axles' cells (`None` where none is known: without
+/// `[damage]`, or where the point diverged everywhere).
 pub fn worst_damage(p: &VehiclePoint) -> Option<f64> {
-    let per_axle = Axle::ALL.map(|a| {
-        p.cells
-            .iter()
-            .map(|c| c.axle(a).worst_relative_damage())
-            .try_fold(f64::NEG_INFINITY, |w, d| d.map(|d| w.max(d)))
-    });
-    Some(per_axle[0]?.max(per_axle[1]?))
+    p.cells
+        .iter()
+        .flat_map(|c| Axle::ALL.map(|a| c.axle(a).worst_relative_damage()))
+        .flatten()
+        .reduce(f64::max)
 }
 
 /// The axle whose parameters a map varies: one axle, or `None` for a front × rear map.

@@ -178,8 +178,9 @@ fn panels(st: &StageResult) -> Vec<Panel> {
         title: "Share of seeds meeting every limit (worst speed)".into(),
         values: st.points.iter().map(|p| p.share).collect(),
     });
-    // With [damage]: the layer the relative damage cap bounds (docs/model.md §11.3).
-    if st.points.iter().all(|p| p.relative_damage().is_some()) {
+    // With [damage]: the layer the relative damage cap bounds (docs/model.md §11.3); a
+    // point that diverged everywhere has none and is drawn grey.
+    if st.points.iter().any(|p| p.relative_damage().is_some()) {
         panels.push(Panel {
             key: "relative_damage".into(),
             title: "Pseudo-damage over the initial selection's (worst over speeds, seeds, loads, forces)".into(),

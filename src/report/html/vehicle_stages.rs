@@ -32,7 +32,7 @@ fn sweep_figure(
     seat_cap: Option<f64>,
     damage_cap: Option<f64>,
 ) -> anyhow::Result<String> {
-    let damage = st.points.iter().all(|p| p.relative_damage.is_some());
+    let damage = st.points.iter().any(|p| p.relative_damage.is_some());
     let rows = if damage { 4 } else { 3 };
     let xs: Vec<f64> = st.points.iter().map(|p| p.value).collect();
     let (x0, x1) = (
@@ -212,7 +212,9 @@ fn map_figure(m: &MapView) -> anyhow::Result<String> {
             };
             // With [damage]: a ring per point on the heatmaps' scale, the worst damage ratio.
             if let Some((lo, hi)) = m.damage_span() {
-                for (k, &d) in m.relative_damage.iter().enumerate() {
+                for (k, d) in m.relative_damage.iter().enumerate() {
+                    // A point that diverged everywhere has no ring.
+                    let Some(d) = *d else { continue };
                     let (x, y) = (m.x_values[k / ny], m.y_values[k % ny]);
                     let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo).max(1e-12));
                     chart

@@ -500,12 +500,15 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 .relative_damage_cap
                 .map_or(String::new(), |c| format!(" (limit < {c})"));
             for st in &m.stages {
-                let per: Option<Vec<String>> = st
+                let per: Vec<String> = st
                     .points
                     .iter()
-                    .map(|p| p.relative_damage.map(|[f, r]| format!("{f:.3}/{r:.3}")))
+                    .map(|p| {
+                        p.relative_damage
+                            .map_or("–".into(), |[f, r]| format!("{f:.3}/{r:.3}"))
+                    })
                     .collect();
-                if let Some(per) = per {
+                if st.points.iter().any(|p| p.relative_damage.is_some()) {
                     let _ = writeln!(
                         o,
                         "{}, {}: damage over the initial selection's per point, front/rear (worst over speeds, seeds, loads, forces): {}{cap}",

@@ -320,9 +320,10 @@ pub struct MapView {
     /// The line of equal front and rear full-load partial frequency, as segments.
     pub equal_frequency: Vec<crate::method::outcome::Segment>,
     /// With `[damage]`, per point (x-major): the worst pseudo-damage ratio to the initial
-    /// selection's over both axles; the Pareto front then has it as a third axis.
+    /// selection's over both axles (null where the point diverged everywhere); the Pareto
+    /// front then has it as a third axis.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub relative_damage: Vec<f64>,
+    pub relative_damage: Vec<Option<f64>>,
     /// With `[damage]`: the best point's worst ratio.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_relative_damage: Option<f64>,
@@ -331,11 +332,11 @@ pub struct MapView {
 impl MapView {
     /// With `[damage]`: the least and the most of the points' worst damage ratios.
     pub fn damage_span(&self) -> Option<(f64, f64)> {
-        let d = &self.relative_damage;
-        (!d.is_empty()).then(|| {
+        let d = || self.relative_damage.iter().flatten().copied();
+        d().next().map(|_| {
             (
-                d.iter().copied().fold(f64::INFINITY, f64::min),
-                d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                d().fold(f64::INFINITY, f64::min),
+                d().fold(f64::NEG_INFINITY, f64::max),
             )
         })
     }

@@ -104,10 +104,10 @@ pub struct MapReport {
 }
 
 impl MapReport {
-    /// With `[damage]`: every point has a relative damage, the map's third layer and Pareto
-    /// axis.
+    /// With `[damage]`: the points have a relative damage (but those that diverged), the
+    /// map's third layer and Pareto axis.
     pub fn has_damage(&self) -> bool {
-        self.points.iter().all(|p| p.relative_damage.is_some())
+        self.points.iter().any(|p| p.relative_damage.is_some())
     }
 
     /// The point at x `i`, y `j`.

@@ -307,20 +307,25 @@ fn map_tab(rec: &RecordingStream, st: &VehicleStage, m: &VehicleMap) -> anyhow::
     )?;
     // With [damage]: each point's worst ratio to the initial selection's, coloured on the
     // heatmaps' scale over the map's span and labelled (the layer the cap bounds).
-    if !m.relative_damage.is_empty() {
-        let (lo, hi) = bounds(&m.relative_damage);
+    let known: Vec<f64> = m.relative_damage.iter().flatten().copied().collect();
+    if !known.is_empty() {
+        let (lo, hi) = bounds(&known);
+        // A point that diverged everywhere is grey.
         let colors: Vec<Rgba> = m
             .relative_damage
             .iter()
-            .map(|&d| {
-                let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo));
-                [r, g, b, 255]
+            .map(|d| match d {
+                Some(d) => {
+                    let [r, g, b] = crate::look::scale_color((d - lo) / (hi - lo));
+                    [r, g, b, 255]
+                }
+                None => [150, 150, 150, 160],
             })
             .collect();
         let labels: Vec<String> = m
             .relative_damage
             .iter()
-            .map(|d| format!("× {d:.2}"))
+            .map(|d| d.map_or("diverged".into(), |d| format!("× {d:.2}")))
             .collect();
         rec.log_static(
             path(&["map", "relative_damage"]),
