@@ -57,6 +57,61 @@ fn next_sample(v: f64, x: &mut f64, d: &mut f64, turns: &mut [f64; LANE_BLOCK], 
     *x = v;
 }
 
+/// The turning points of [`MAX_LANES`] series over one block of at most [`LANE_BLOCK`] rows,
+/// side by side: bit `r` of lane `i`'s mask is set when the sample before row `r` (lane `i`'s
+/// `x` for `r = 0`) is a turning point, as [`next_sample`] decides it; `x` and `d` move on to
+/// the block's end. Exact comparisons only, so every instruction set finds the same points.
+fn find_turns<const N: usize>(
+    rows: &[[f64; N]],
+    offset: usize,
+    x: &mut [f64; MAX_LANES],
+    d: &mut [f64; MAX_LANES],
+) -> [u64; MAX_LANES] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        return unsafe { find_turns_avx2(rows, offset, x, d) };
+    }
+    find_turns_impl(rows, offset, x, d)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,avx,sse4.2")]
+fn find_turns_avx2<const N: usize>(
+    rows: &[[f64; N]],
+    offset: usize,
+    x: &mut [f64; MAX_LANES],
+    d: &mut [f64; MAX_LANES],
+) -> [u64; MAX_LANES] {
+    find_turns_impl(rows, offset, x, d)
+}
+
+#[inline(always)]
+fn find_turns_impl<const N: usize>(
+    rows: &[[f64; N]],
+    offset: usize,
+    x: &mut [f64; MAX_LANES],
+    d: &mut [f64; MAX_LANES],
+) -> [u64; MAX_LANES] {
+    debug_assert!(rows.len() <= LANE_BLOCK);
+    let mut turns = [0u64; MAX_LANES];
+    let (mut xs, mut ds) = (*x, *d);
+    for (r, row) in rows.iter().enumerate() {
+        let v: &[f64; MAX_LANES] = row[offset..offset + MAX_LANES]
+            .try_into()
+            .expect("MAX_LANES samples");
+        let bit = 1u64 << r;
+        for i in 0..MAX_LANES {
+            let dv = v[i] - xs[i];
+            turns[i] |= if ds[i] * dv < 0.0 { bit } else { 0 };
+            ds[i] = if dv == 0.0 { ds[i] } else { dv };
+            xs[i] = v[i];
+        }
+    }
+    (*x, *d) = (xs, ds);
+    turns
+}
+
 /// The sink of one lane of [`Rainflow::push_lanes`].
 struct Lane<'a, F>(usize, &'a mut F);
 
@@ -155,20 +210,17 @@ impl Rainflow {
         for (i, c) in counters.iter().enumerate() {
             (x[i], d[i]) = (c.x, c.d);
         }
-        let mut k = [0usize; MAX_LANES];
-        let mut turns = [[0.0; LANE_BLOCK]; MAX_LANES];
-        for row in rows {
-            let v: &[f64; MAX_LANES] = row[offset..offset + MAX_LANES]
-                .try_into()
-                .expect("MAX_LANES samples");
-            // Lanes past the counters are read too (a batch's spare lanes): their points
-            // are never used.
-            for i in 0..MAX_LANES {
-                next_sample(v[i], &mut x[i], &mut d[i], &mut turns[i], &mut k[i]);
-            }
-        }
+        // Lanes past the counters are read too (a batch's spare lanes): their turns are never
+        // used.
+        let turns = find_turns(rows, offset, &mut x, &mut d);
         for (i, c) in counters.iter_mut().enumerate() {
-            for &t in &turns[i][..k[i]] {
+            // Bit `r`: the sample before row `r` is a turning point (the counter's last one
+            // for `r = 0`), in order.
+            let mut m = turns[i];
+            while m != 0 {
+                let r = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let t = if r == 0 { c.x } else { rows[r - 1][offset + i] };
                 c.turn(t, 0, &mut Indexless(&mut Lane(i, &mut out)));
             }
             (c.x, c.d) = (x[i], d[i]);
