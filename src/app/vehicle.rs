@@ -188,8 +188,16 @@ fn write_study(
     let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
     std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
     std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
-    crate::output::rerun::vehicle::write(tmp, scenario, &outcome, study, &traces, &report_md)
-        .with_context(in_tmp)?;
+    crate::output::rerun::vehicle::write(
+        tmp,
+        scenario,
+        &outcome,
+        study,
+        &traces,
+        &view.spectra,
+        &report_md,
+    )
+    .with_context(in_tmp)?;
     Ok((outcome, report_txt))
 }
 

@@ -262,3 +262,39 @@ def test_damage_is_a_two_axle_map_layer_and_a_pareto_axis_and_shards_merge(tmp_p
         b = pd.read_parquet(out / "truck_two_axle_map" / f"{table}.parquet")
         pd.testing.assert_frame_equal(a, b, check_exact=True, obj=table)
     assert json.loads((out / "truck_two_axle_map" / "report.json").read_text())["map"] == m
+
+
+def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
+    """sweeps.rrd, as rerun-sdk reads it: a `Load spectra` tab per axle, each counted force
+    and load the initial selection's and the design's cumulative exceedance at each speed,
+    log10 of spectra.parquet's cycles per km at 10000·log10 of each bin's lower edge in kN;
+    the map's damage layer is there too."""
+    from test_rrd import chunks, rerun_cli
+
+    folder = run_scenario(tmp_path, matching_text(), "--timeseries", "selected")
+    sp = pd.read_parquet(folder / "spectra.parquet")
+    c = chunks(folder / "sweeps.rrd")
+    seed = sp.seed.min()
+    checked = 0
+    for axle in ["front", "rear"]:
+        for signal in ["suspension_force", "tire_force"]:
+            for load in ["empty", "full"]:
+                path = f"/spectra/{axle}/{signal}/{load}"
+                assert path in c, sorted(p for p in c if "spectra" in p)
+                rows = [rb for static, rb in c[path] if not static]
+                xs = [x for rb in rows for x in rb.column("range_log_kN_x10000").to_pylist()]
+                values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+                curves = [("stiffness", v) for v in (20.0, 40.0)] + [("design", v) for v in (20.0, 40.0)]
+                for k, (stage, speed) in enumerate(curves):
+                    t = sp[(sp.axle == axle) & (sp.stage == stage) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
+                    t = t[(t.range_low_kn > 0) & (t.exceedance_per_km > 0)]
+                    assert len(t) > 3
+                    want = {round(1e4 * np.log10(r)): np.log10(e) for r, e in zip(t.range_low_kn, t.exceedance_per_km)}
+                    got = {x: row[k] for x, row in zip(xs, values) if row[k] is not None and not np.isnan(row[k])}
+                    assert got.keys() == want.keys(), (path, k)
+                    for x in want:
+                        assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
+                    checked += 1
+    assert checked == 2 * 2 * 2 * 4
+    p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr

@@ -3,7 +3,8 @@
 //! design at each recorded speed (docs/model.md §11.4), log–log as the road's PSD is: on
 //! `range_log_kN_x10000` = `10000·log10(ΔF / kN)`, values `log10(cycles per km of a range at
 //! least ΔF)` (`/chosen/spectra/<signal>/<load>`). The curves are the report page's
-//! ([`crate::report::view::spectra`]).
+//! ([`crate::report::view::spectra`]). A two-axle recording has a tab per axle
+//! (`/spectra/<axle>/<signal>/<load>`).
 
 use rerun::RecordingStream;
 
@@ -24,12 +25,31 @@ pub(super) fn write(
     let Some(sp) = spectra::of(outcome, rows) else {
         return Ok(None);
     };
+    tab(
+        rec,
+        &sp,
+        &["chosen", "spectra"],
+        "sweeps/spectra",
+        "Load spectra",
+    )
+    .map(Some)
+}
+
+/// The tab of `sp`'s panels: entities under `prefix` (`<prefix>/<signal>/<load>`), its
+/// layout's id and title (the two-axle recording has one per axle).
+pub(super) fn tab(
+    rec: &RecordingStream,
+    sp: &spectra::SpectraReport,
+    prefix: &[&str],
+    id: &str,
+    title: &str,
+) -> anyhow::Result<Node> {
     let axis = Axis::log_range();
     let n_speeds = sp.speeds_kmh.len();
     let mut views = Vec::new();
     for panel in &sp.panels {
         let (signal, load) = (panel.signal.as_str(), panel.load.as_str());
-        let p = path(&["chosen", "spectra", signal, load]);
+        let p = path(&[prefix, &[signal, load]].concat());
         // One row per range bin any curve reaches, one series per curve.
         let mut xs: Vec<i64> = panel
             .curves
@@ -71,7 +91,7 @@ pub(super) fn write(
         names.iter().for_each(|n| plot.name(n));
         let corner = plot.fit((range.0 as f64, range.1 as f64)).0;
         views.push(Node::View(ViewNode::plot(
-            format!("sweeps/spectra/{signal}/{load}"),
+            format!("{id}/{signal}/{load}"),
             format!(
                 "{}, {load} · x: 10000·log10(ΔF/kN), y: log10(cycles per km ≥ ΔF) · seed {}",
                 signal.replace('_', " "),
@@ -83,12 +103,7 @@ pub(super) fn write(
             true,
         )));
     }
-    Ok(Some(Node::grid(
-        "sweeps/spectra".into(),
-        "Load spectra",
-        views,
-        2,
-    )))
+    Ok(Node::grid(id.into(), title, views, 2))
 }
 
 /// A range on the axis, kN: 10000 steps per decade keep the 0.25 kN bins apart up to 1 MN.

@@ -48,6 +48,10 @@ pub fn write(
     o: &VehicleOutcome,
     study: &VehicleStudy,
     traces: &[CellTraces],
+    spectra: &[(
+        crate::vehicle::Axle,
+        crate::report::view::spectra::SpectraReport,
+    )],
     report_md: &str,
 ) -> anyhow::Result<()> {
     let recorded = Recorded::from(s);
@@ -61,7 +65,14 @@ pub fn write(
             &recorded,
             None,
         )?;
-        sweeps::write(&rec, s, study, report_md, &format!("{id}-sweeps-blueprint"))?;
+        sweeps::write(
+            &rec,
+            s,
+            study,
+            spectra,
+            report_md,
+            &format!("{id}-sweeps-blueprint"),
+        )?;
         rec.flush_blocking().context("cannot write sweeps.rrd")?;
     }
     let rec = open(

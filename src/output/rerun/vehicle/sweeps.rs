@@ -22,6 +22,7 @@ use super::super::{CURSOR_HOME, SWEEP_TIMELINE, SWEEPS_APP};
 use crate::method::vehicle::map::VehicleMap;
 use crate::method::vehicle::matching::VehicleStage;
 use crate::method::vehicle::{VehicleCell, VehicleStudy};
+use crate::report::view::spectra::SpectraReport;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::{Axle, Load};
 
@@ -425,11 +426,13 @@ fn bounds(v: &[f64]) -> (f64, f64) {
     }
 }
 
-/// Writes the sweeps and the map of `study` into `rec`, with the report, and the layout.
+/// Writes the sweeps and the map of `study` into `rec`, with each axle's load spectra (with
+/// `[damage]` and time series), the report, and the layout.
 pub(super) fn write(
     rec: &RecordingStream,
     s: &VehicleScenario,
     study: &VehicleStudy,
+    spectra: &[(Axle, SpectraReport)],
     report_md: &str,
     blueprint_id: &str,
 ) -> anyhow::Result<()> {
@@ -444,6 +447,16 @@ pub(super) fn write(
     }
     if let Some((st, m)) = &study.map {
         tabs.push(map_tab(rec, st, m)?);
+    }
+    for (axle, sp) in spectra {
+        let a = axle.as_str();
+        tabs.push(super::super::spectra::tab(
+            rec,
+            sp,
+            &["spectra", a],
+            &format!("sweeps/spectra/{a}"),
+            &format!("Load spectra, {a} axle"),
+        )?);
     }
     rec.log_static(
         "report",
