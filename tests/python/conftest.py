@@ -83,3 +83,23 @@ def two_seeds(tmp_path_factory) -> Path:
     """random_pulse (two seeds) on a shorter road, every run traced."""
     tmp = tmp_path_factory.mktemp("two_seeds")
     return run_scenario(tmp, shortened(ROOT / "scenarios" / "random_pulse.toml", 12.0), "--timeseries", "all", "--decimate", "20")
+
+
+def assert_exceedance_drawn(c: dict, path: str, curves: list) -> None:
+    """The Rerun entity `path` of a recording read by `test_rrd.chunks` draws, series k, the
+    cumulative exceedance of `curves[k]` (rows of spectra.parquet of one run, force and load):
+    log10 of its cycles per km at 10000·log10 of each bin's lower edge in kN."""
+    import numpy as np
+
+    assert path in c, sorted(p for p in c if "spectra" in p)
+    rows = [rb for static, rb in c[path] if not static]
+    xs = [x for rb in rows for x in rb.column("range_log_kN_x10000").to_pylist()]
+    values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+    for k, t in enumerate(curves):
+        t = t[(t.range_low_kn > 0) & (t.exceedance_per_km > 0)]
+        assert len(t) > 3, (path, k)
+        want = {round(1e4 * np.log10(r)): np.log10(e) for r, e in zip(t.range_low_kn, t.exceedance_per_km)}
+        got = {x: row[k] for x, row in zip(xs, values) if row[k] is not None and not np.isnan(row[k])}
+        assert got.keys() == want.keys(), (path, k)
+        for x in want:
+            assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)

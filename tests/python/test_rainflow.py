@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import CORNER, refused, report_json, run_scenario, suspviz
+from conftest import CORNER, assert_exceedance_drawn, refused, report_json, run_scenario, suspviz
 
 
 def count(path: Path, column: str, *extra: str) -> dict:
@@ -470,21 +470,13 @@ def test_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
     c = chunks(folder / "sweeps.rrd")
     for signal in ["suspension_force", "tire_force"]:
         for load in ["empty", "full"]:
-            path = f"/chosen/spectra/{signal}/{load}"
-            assert path in c, sorted(p for p in c if "spectra" in p)
-            rows = [rb for static, rb in c[path] if not static]
-            xs = [x for rb in rows for x in rb.column("range_log_kN_x10000").to_pylist()]
-            values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
             # Series: initial at each speed, then chosen at each speed.
             curves = [("stiffness", first, v) for v in (30.0, 60.0)] + [("ratio", last, v) for v in (30.0, 60.0)]
-            for k, (stage, point, speed) in enumerate(curves):
-                t = sp[(sp.stage == stage) & (sp.point == point) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
-                t = t[(t.range_low_kn > 0) & (t.exceedance_per_km > 0)]
-                want = {round(1e4 * np.log10(r)): np.log10(e) for r, e in zip(t.range_low_kn, t.exceedance_per_km)}
-                got = {x: row[k] for x, row in zip(xs, values) if row[k] is not None and not np.isnan(row[k])}
-                assert got.keys() == want.keys(), (path, k)
-                for x in want:
-                    assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
+            tables = [
+                sp[(sp.stage == stage) & (sp.point == point) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
+                for stage, point, speed in curves
+            ]
+            assert_exceedance_drawn(c, f"/chosen/spectra/{signal}/{load}", tables)
     # Each stage tab's damage plot: per grid point, one value per speed and seed, the cell's
     # worst ratio over loads and forces.
     for stage in ["stiffness", "damping", "ratio"]:

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 import rainflow
 
-from conftest import ROOT, refused, run_scenario, suspviz
+from conftest import ROOT, assert_exceedance_drawn, refused, run_scenario, suspviz
 
 DESIGN = ROOT / "scenarios" / "truck_two_axle_design.toml"
 MATCHING = ROOT / "scenarios" / "truck_two_axle.toml"
@@ -279,22 +279,13 @@ def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
     for axle in ["front", "rear"]:
         for signal in ["suspension_force", "tire_force"]:
             for load in ["empty", "full"]:
-                path = f"/spectra/{axle}/{signal}/{load}"
-                assert path in c, sorted(p for p in c if "spectra" in p)
-                rows = [rb for static, rb in c[path] if not static]
-                xs = [x for rb in rows for x in rb.column("range_log_kN_x10000").to_pylist()]
-                values = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
                 curves = [("stiffness", v) for v in (20.0, 40.0)] + [("design", v) for v in (20.0, 40.0)]
-                for k, (stage, speed) in enumerate(curves):
-                    t = sp[(sp.axle == axle) & (sp.stage == stage) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
-                    t = t[(t.range_low_kn > 0) & (t.exceedance_per_km > 0)]
-                    assert len(t) > 3
-                    want = {round(1e4 * np.log10(r)): np.log10(e) for r, e in zip(t.range_low_kn, t.exceedance_per_km)}
-                    got = {x: row[k] for x, row in zip(xs, values) if row[k] is not None and not np.isnan(row[k])}
-                    assert got.keys() == want.keys(), (path, k)
-                    for x in want:
-                        assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
-                    checked += 1
+                tables = [
+                    sp[(sp.axle == axle) & (sp.stage == stage) & (sp.speed_kmh == speed) & (sp.seed == seed) & (sp.load == load) & (sp.signal == signal)]
+                    for stage, speed in curves
+                ]
+                assert_exceedance_drawn(c, f"/spectra/{axle}/{signal}/{load}", tables)
+                checked += len(tables)
     assert checked == 2 * 2 * 2 * 4
     p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
