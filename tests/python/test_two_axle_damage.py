@@ -268,7 +268,7 @@ def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
     """sweeps.rrd, as rerun-sdk reads it: a `Load spectra` tab per axle, each counted force
     and load the initial selection's and the design's cumulative exceedance at each speed,
     log10 of spectra.parquet's cycles per km at 10000·log10 of each bin's lower edge in kN;
-    the map's damage layer is there too."""
+    and each sweep's tab plots each axle's damage ratio against the swept value."""
     from test_rrd import chunks, rerun_cli
 
     folder = run_scenario(tmp_path, matching_text(), "--timeseries", "selected")
@@ -287,5 +287,16 @@ def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
                 assert_exceedance_drawn(c, f"/spectra/{axle}/{signal}/{load}", tables)
                 checked += len(tables)
     assert checked == 2 * 2 * 2 * 4
+    # Each sweep's damage plot: per point, each axle's worst ratio at each speed (worst seed,
+    # load and force), front's speeds then rear's.
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    sweeps = [(st, a) for st in ["stiffness", "damping", "ratio"] for a in ["rear", "front"]]
+    for k, (stage, sweep_axle) in enumerate(sweeps):
+        rows = [rb for static, rb in c[f"/sweep{k}/vehicle/damage/speeds"] if not static]
+        got = [v for rb in rows for v in rb.column("Scalars:scalars").to_pylist()]
+        t = ix[(ix.stage == stage) & (ix.sweep_axle == sweep_axle)]
+        w = t.assign(w=t[list(RATIOS)].max(axis=1)).groupby(["point", "axle", "speed_kmh"], observed=True).w.max()
+        want = [[w.loc[(p, a, v)] for a in ["front", "rear"] for v in (20.0, 40.0)] for p in sorted(set(t.point))]
+        assert got == want, (stage, sweep_axle)
     p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr

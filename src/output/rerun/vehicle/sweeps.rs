@@ -1,14 +1,16 @@
 //! `sweeps.rrd` of a two-axle matching (application id `suspviz-sweeps`, timeline `sweep`
 //! and the swept quantity's): a tab per sweep (`Stiffness · rear`, …) with both axles'
 //! Index1–5 against the swept value (the swept axle's row first, the other's under it, so the
-//! other axle's binding indexes are at hand), the seat's a_w and the objective, one curve per
-//! speed, the limits as red lines, the feasible band and the chosen point; and a map tab: the
-//! grid's points (green where feasible), each limit's zero contour labelled with its axle,
-//! the line of equal front and rear frequency, the stages' path and the best point.
+//! other axle's binding indexes are at hand), the seat's a_w, with `[damage]` each axle's
+//! damage over the initial selection's, and the objective, one curve per speed, the limits as
+//! red lines, the feasible band and the chosen point; a map tab: the grid's points (green
+//! where feasible), with `[damage]` each point's worst damage ratio, each limit's zero
+//! contour labelled with its axle, the line of equal front and rear frequency, the stages'
+//! path and the best point; with `[damage]` and time series a `Load spectra` tab per axle.
 //!
 //! Entities: `/sweep<k>/<front|rear>/index<1..5>/{speeds,limit,feasible,chosen}`,
-//! `/sweep<k>/vehicle/{seat,objective}/…`; `/map/{points,limits/<limit>,equal_frequency,path,
-//! best,axes}`.
+//! `/sweep<k>/vehicle/{seat,damage,objective}/…`; `/map/{points,relative_damage,
+//! limits/<limit>,equal_frequency,path,best,axes}`; `/spectra/<axle>/<signal>/<load>`.
 
 use rerun::{LineStrips2D, Points2D, RecordingStream, Scalars, TextDocument, TimeColumn};
 
@@ -246,6 +248,47 @@ fn sweep_tab(
             s.limits.seat_weighted_rms_m_s2,
         )?);
     }
+    if s.damage.is_some() {
+        // Each axle's worst damage ratio to the initial selection's, per point and speed
+        // (the worst seed, load and force: what limits.relative_damage caps).
+        let mut names2 = Vec::new();
+        let mut colors2 = Vec::new();
+        for a in Axle::ALL {
+            for (i, v) in s.speeds_kmh.iter().enumerate() {
+                names2.push(format!("{v} km/h, {}", a.as_str()));
+                colors2.push(if a == Axle::Front {
+                    speed_color(i, n)
+                } else {
+                    super::super::style::lighten(speed_color(i, n), 0.4)
+                });
+            }
+        }
+        let [f, r] = Axle::ALL.map(|a| {
+            per_speed(
+                st,
+                n_seeds,
+                |c| c.axle(a).worst_relative_damage().unwrap_or(f64::NAN),
+                Some(true),
+            )
+        });
+        let damage: Vec<f64> = f
+            .chunks(n)
+            .zip(r.chunks(n))
+            .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
+            .collect();
+        views.push(plot(
+            rec,
+            &sp,
+            &[&key, "vehicle", "damage"],
+            "Pseudo-damage over the initial selection's, worst seed, load and force [–]; light: rear"
+                .into(),
+            damage,
+            2 * n,
+            names2,
+            colors2,
+            s.limits.relative_damage_cap,
+        )?);
+    }
     let objective: Vec<f64> = st.points.iter().map(|p| p.objective).collect();
     views.push(plot(
         rec,
@@ -261,11 +304,13 @@ fn sweep_tab(
         vec![START_COLOR],
         None,
     )?);
+    // Side by side: the seat, the damage (with [damage]) and the objective.
+    let columns = views.len() as u32;
     rows.push(Node::grid(
         format!("sweeps/{key}/vehicle"),
         "Vehicle",
         views,
-        2,
+        columns,
     ));
     Ok(Node::grid(
         format!("sweeps/{key}"),
