@@ -104,7 +104,7 @@ fn merge_into(
         )
     };
     let with_ts = opts.timeseries != TimeSeries::None;
-    road_copy::keep(scenario, tmp)?;
+    road_copy::keep(scenario.road_summary.as_ref(), tmp)?;
     let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
     let mut rerun =
         RerunSink::create_streaming(tmp, scenario, with_ts, None).with_context(in_tmp)?;

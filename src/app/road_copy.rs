@@ -10,7 +10,7 @@ use anyhow::Context;
 
 use crate::error::UsageError;
 use crate::road::file::{self as profile, Source};
-use crate::scenario::Scenario;
+use crate::road::roughness::Summary;
 
 /// The copy's name in a recording folder: `road_profile.` and the extension of the file the
 /// run read (which says how it is read: `csv`, `parquet`, `crg`).
@@ -26,12 +26,8 @@ pub(super) fn name(source: &Source) -> String {
 
 /// On a profile road, copies the file the scenario read into `dir`; refuses when the file
 /// has changed since it was read (the copy would not be the road the run drives).
-pub(super) fn keep(scenario: &Scenario, dir: &Path) -> anyhow::Result<()> {
-    let Some(source) = scenario
-        .road_summary
-        .as_ref()
-        .and_then(|r| r.source.as_ref())
-    else {
+pub(super) fn keep(road: Option<&Summary>, dir: &Path) -> anyhow::Result<()> {
+    let Some(source) = road.and_then(|r| r.source.as_ref()) else {
         return Ok(());
     };
     let copy = dir.join(name(source));

@@ -115,7 +115,7 @@ fn run_into(
         )
     };
     // First the road file, as it was read, so a file changed since fails before the work.
-    road_copy::keep(scenario, tmp)?;
+    road_copy::keep(scenario.road_summary.as_ref(), tmp)?;
     let mut parquet = ParquetSink::create(tmp, scenario, with_ts).with_context(in_tmp)?;
     let viewer = if args.spawn { viewer::start() } else { None };
     let mut rerun = RerunSink::create_streaming(tmp, scenario, with_ts, viewer.as_ref())

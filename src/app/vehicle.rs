@@ -115,6 +115,8 @@ fn write_study(
             tmp.display()
         )
     };
+    // The road file as it was read, as the quarter car's recording keeps it.
+    super::road_copy::keep(scenario.road_summary.as_ref(), tmp)?;
     let trace = (opts.timeseries != TimeSeries::None).then_some(TraceOptions {
         decimate: opts.decimate,
         all_seeds: opts.timeseries == TimeSeries::All,

@@ -346,3 +346,27 @@ def test_side_view_stops_are_red_exactly_where_they_act(truck_with_stops):
             acted[(load, entity)] = n_red
     assert acted[("full", "bump_stops")] > 0 and acted[("empty", "rebound_stops")] > 0, acted
     assert "/side/40kmh/full/strikers" in c
+
+
+def test_a_profile_roads_file_is_kept_with_the_two_axle_recording(tmp_path):
+    """On a profile road the two-axle recording keeps the file it drove, byte for byte, under
+    the name the quarter car's recording gives it, and its tables record the file's SHA-256."""
+    import hashlib
+    import re
+    import shutil
+
+    import pyarrow.parquet as pq
+
+    from conftest import ROOT
+
+    shutil.copy(ROOT / "scenarios" / "roads" / "haul_road.csv", tmp_path / "haul.csv")
+    text = (ROOT / "scenarios" / "truck_two_axle_design.toml").read_text()
+    road = text.index("[road]")
+    text = text[:road] + '[road]\nkind = "profile"\nfile = "haul.csv"\n\n' + text[text.index("[run]"):]
+    text = re.sub(r"(?m)^speeds_kmh = .*$", "speeds_kmh = [30.0]", text)
+    text = re.sub(r"(?m)^seeds = .*$", "seeds = [1]", text)
+    folder = run_scenario(tmp_path, text, "--timeseries", "none")
+    copy = folder / "road_profile.csv"
+    assert copy.read_bytes() == (tmp_path / "haul.csv").read_bytes()
+    meta = pq.read_metadata(folder / "indexes.parquet").metadata
+    assert meta[b"suspviz.road.sha256"].decode() == hashlib.sha256(copy.read_bytes()).hexdigest()
