@@ -99,6 +99,38 @@ fn per_speed(
         .collect()
 }
 
+/// Two quantities of each cell, the worst seed at each speed: per point the first's speeds
+/// then the second's, with their series names (`groups` tells them apart) and colours (the
+/// second lighter).
+fn paired(
+    st: &VehicleStage,
+    speeds_kmh: &[f64],
+    n_seeds: usize,
+    groups: [&str; 2],
+    get: [&dyn Fn(&VehicleCell) -> f64; 2],
+) -> (Vec<f64>, Vec<String>, Vec<Rgba>) {
+    let n = speeds_kmh.len();
+    let mut names = Vec::new();
+    let mut colors = Vec::new();
+    for (g, group) in groups.iter().enumerate() {
+        for (i, v) in speeds_kmh.iter().enumerate() {
+            names.push(format!("{v} km/h, {group}"));
+            colors.push(if g == 0 {
+                speed_color(i, n)
+            } else {
+                super::super::style::lighten(speed_color(i, n), 0.4)
+            });
+        }
+    }
+    let [a, b] = get.map(|f| per_speed(st, n_seeds, f, Some(true)));
+    let values = a
+        .chunks(n)
+        .zip(b.chunks(n))
+        .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
+        .collect();
+    (values, names, colors)
+}
+
 /// One plot of a sweep's tab: the curves per speed, a limit line, the feasible band and the
 /// chosen point.
 #[allow(clippy::too_many_arguments)]
@@ -211,37 +243,22 @@ fn sweep_tab(
     }
     let mut views = Vec::new();
     if s.vehicle.seat.is_some() {
-        let mut names2 = Vec::new();
-        let mut colors2 = Vec::new();
-        for load in Load::BOTH {
-            for (i, v) in s.speeds_kmh.iter().enumerate() {
-                names2.push(format!("{v} km/h, {}", load.as_str()));
-                colors2.push(if load == Load::Empty {
-                    speed_color(i, n)
-                } else {
-                    super::super::style::lighten(speed_color(i, n), 0.4)
-                });
-            }
-        }
-        let [e, f] = Load::BOTH.map(|l| {
-            per_speed(
-                st,
-                n_seeds,
-                |c| c.stats[l].seat.map_or(f64::NAN, |x| x.weighted_rms_m_s2),
-                Some(true),
-            )
-        });
-        let seat: Vec<f64> = e
-            .chunks(n)
-            .zip(f.chunks(n))
-            .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
-            .collect();
+        let seat = |l: Load| {
+            move |c: &VehicleCell| c.stats[l].seat.map_or(f64::NAN, |x| x.weighted_rms_m_s2)
+        };
+        let (values, names2, colors2) = paired(
+            st,
+            &s.speeds_kmh,
+            n_seeds,
+            ["empty", "full"],
+            [&seat(Load::Empty), &seat(Load::Full)],
+        );
         views.push(plot(
             rec,
             &sp,
             &[&key, "vehicle", "seat"],
             "Seat a_w (ISO 2631-1 Wk), worst seed [m/s²]; light: full".into(),
-            seat,
+            values,
             2 * n,
             names2,
             colors2,
@@ -251,38 +268,22 @@ fn sweep_tab(
     if s.damage.is_some() {
         // Each axle's worst damage ratio to the initial selection's, per point and speed
         // (the worst seed, load and force: what limits.relative_damage caps).
-        let mut names2 = Vec::new();
-        let mut colors2 = Vec::new();
-        for a in Axle::ALL {
-            for (i, v) in s.speeds_kmh.iter().enumerate() {
-                names2.push(format!("{v} km/h, {}", a.as_str()));
-                colors2.push(if a == Axle::Front {
-                    speed_color(i, n)
-                } else {
-                    super::super::style::lighten(speed_color(i, n), 0.4)
-                });
-            }
-        }
-        let [f, r] = Axle::ALL.map(|a| {
-            per_speed(
-                st,
-                n_seeds,
-                |c| c.axle(a).worst_relative_damage().unwrap_or(f64::NAN),
-                Some(true),
-            )
-        });
-        let damage: Vec<f64> = f
-            .chunks(n)
-            .zip(r.chunks(n))
-            .flat_map(|(a, b)| a.iter().chain(b).copied().collect::<Vec<_>>())
-            .collect();
+        let damage =
+            |a: Axle| move |c: &VehicleCell| c.axle(a).worst_relative_damage().unwrap_or(f64::NAN);
+        let (values, names2, colors2) = paired(
+            st,
+            &s.speeds_kmh,
+            n_seeds,
+            ["front", "rear"],
+            [&damage(Axle::Front), &damage(Axle::Rear)],
+        );
         views.push(plot(
             rec,
             &sp,
             &[&key, "vehicle", "damage"],
             "Pseudo-damage over the initial selection's, worst seed, load and force [–]; light: rear"
                 .into(),
-            damage,
+            values,
             2 * n,
             names2,
             colors2,
