@@ -261,22 +261,34 @@ pub fn cell_of(speed_kmh: f64, seed: u64, stats: PerLoad<VehicleStats>) -> Vehic
     }
 }
 
+/// What each axle's relative damage is measured against: per axle (front, rear), the
+/// initial selection's compared damage, in the order of its cells (speed-major, then seed).
+pub type DamageReference = [Vec<[Option<f64>; 4]>; 2];
+
+/// The [`DamageReference`] of the initial selection's `cells` (empty without `[damage]`).
+pub fn damage_reference_of(s: &VehicleScenario, cells: &[VehicleCell]) -> DamageReference {
+    use crate::method::outcome::compared_damage_with;
+    Axle::ALL.map(|a| {
+        if s.damage.is_none() {
+            return Vec::new();
+        }
+        let of_axle: Vec<&Cell> = cells.iter().map(|c| c.axle(a)).collect();
+        compared_damage_with(s.damage.as_ref(), s.seeds.len(), &of_axle)
+    })
+}
+
 /// Each axle's damage of one design's `cells` (speed-major, then seed) against the same
-/// axle's of `reference` (the initial selection's cells, in the same order; empty: unknown),
-/// set on each axle's cell before it is judged (docs/model.md §11.3). Nothing without
-/// `[damage]`.
-pub fn compare_damage(s: &VehicleScenario, cells: &mut [VehicleCell], reference: &[VehicleCell]) {
-    use crate::method::outcome::{compared_damage_with, damage_against};
+/// axle's `reference`, set on each axle's cell before it is judged (docs/model.md §11.3).
+/// Nothing without `[damage]`.
+pub fn compare_damage(s: &VehicleScenario, cells: &mut [VehicleCell], reference: &DamageReference) {
+    use crate::method::outcome::damage_against;
     let (damage, n_seeds) = (s.damage.as_ref(), s.seeds.len());
     if damage.is_none() {
         return;
     }
     for a in Axle::ALL {
-        let of =
-            |cs: &[VehicleCell]| -> Vec<Cell> { cs.iter().map(|c| c.axle(a).clone()).collect() };
-        let (own, theirs) = (of(cells), of(reference));
-        let theirs = compared_damage_with(damage, n_seeds, &theirs.iter().collect::<Vec<_>>());
-        let told = damage_against(damage, n_seeds, &own.iter().collect::<Vec<_>>(), &theirs);
+        let of_axle: Vec<&Cell> = cells.iter().map(|c| c.axle(a)).collect();
+        let told = damage_against(damage, n_seeds, &of_axle, &reference[a as usize]);
         for (c, d) in cells.iter_mut().zip(&told) {
             d.set(&mut c.axles[a as usize]);
         }
@@ -428,7 +440,7 @@ pub fn evaluate_known(
     let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
     if let Some(r) = damage_reference {
-        compare_damage(s, &mut cells, r);
+        compare_damage(s, &mut cells, &damage_reference_of(s, r));
     }
     let mut binding: Option<(VehicleLimit, f64, u64, f64)> = None;
     for c in &mut cells {

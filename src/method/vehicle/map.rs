@@ -200,7 +200,7 @@ pub fn analysed(
                     [
                         p.comfort(),
                         p.road_holding(),
-                        worst_damage(p).unwrap_or(f64::INFINITY),
+                        relative_damage[p.index].unwrap_or(f64::INFINITY),
                     ]
                 },
             )
@@ -217,13 +217,12 @@ pub fn analysed(
     (st, map)
 }
 
-/// A point's worst damage ratio over both axles' cells (`None` where none is known: without
+/// A point's worst damage ratio over both axles (`None` where none is known: without
 /// `[damage]`, or where the point diverged everywhere).
 pub fn worst_damage(p: &VehiclePoint) -> Option<f64> {
-    p.cells
-        .iter()
-        .flat_map(|c| Axle::ALL.map(|a| c.axle(a).worst_relative_damage()))
-        .flatten()
+    Axle::ALL
+        .into_iter()
+        .filter_map(|a| p.worst_relative_damage(a))
         .reduce(f64::max)
 }
 

@@ -11,8 +11,8 @@
 use std::sync::atomic::AtomicU64;
 
 use super::{
-    LoadFigures, PointDesign, VehicleCell, VehicleLimit, compare_damage, figures_of, judge,
-    simulate,
+    LoadFigures, PointDesign, VehicleCell, VehicleLimit, compare_damage, damage_reference_of,
+    figures_of, judge, simulate,
 };
 use crate::method::outcome::{
     EdgeSpread, Range, decide, normalised_parts, objective_of, seeds_needed_of, verdict,
@@ -61,6 +61,16 @@ impl VehiclePoint {
     /// The road-holding part: both axles' normalised Index3, averaged.
     pub fn road_holding(&self) -> f64 {
         self.normalised[2]
+    }
+
+    /// With `[damage]`: `axle`'s worst damage ratio to the initial selection's over the
+    /// point's cells, loads and forces (`None` where none is known: without `[damage]`, or
+    /// where the point diverged everywhere).
+    pub fn worst_relative_damage(&self, axle: Axle) -> Option<f64> {
+        self.cells
+            .iter()
+            .filter_map(|c| c.axle(axle).worst_relative_damage())
+            .reduce(f64::max)
     }
 }
 
@@ -205,9 +215,7 @@ pub fn analyse(
     let n_seeds = s.seeds.len();
     let need = seeds_needed_of(s.feasible_share, n_seeds);
     // The initial selection's cells: the first sweep's (or a map alone's) own start point.
-    let damage_reference = damage_reference
-        .map(<[VehicleCell]>::to_vec)
-        .unwrap_or_else(|| points[start].cells.clone());
+    let damage_reference = damage_reference_of(s, damage_reference.unwrap_or(&points[start].cells));
     for p in &mut points {
         compare_damage(s, &mut p.cells, &damage_reference);
         for c in &mut p.cells {

@@ -45,25 +45,28 @@ impl VehicleStudy {
         }
     }
 
-    /// The initial selection's cells, which each axle's relative damage is measured
-    /// against: the first sweep's start point, else a map alone's (`None`: a design alone).
-    pub fn damage_reference(&self) -> Option<&[VehicleCell]> {
+    /// The sweep whose start point is the initial selection: the first sweep, else a map
+    /// alone (`None`: a design alone).
+    fn initial_sweep(&self) -> Option<&matching::VehicleStage> {
         match (&self.matched, &self.map) {
-            (Some(m), _) => m.stages.first().map(|st| st.start_point().cells.as_slice()),
-            (None, Some((st, _))) => Some(st.start_point().cells.as_slice()),
+            (Some(m), _) => m.stages.first(),
+            (None, Some((st, _))) => Some(st),
             (None, None) => None,
         }
     }
 
+    /// The initial selection's cells, which each axle's relative damage is measured
+    /// against.
+    pub fn damage_reference(&self) -> Option<&[VehicleCell]> {
+        self.initial_sweep()
+            .map(|st| st.start_point().cells.as_slice())
+    }
+
     /// The initial selection's point: its sweep's stage and the point's number there, and
-    /// its designs (the first sweep's start point, else a map alone's).
+    /// its designs.
     pub fn initial_point(&self) -> Option<(crate::method::plan::Stage, usize, AxleDesigns)> {
-        let st = match (&self.matched, &self.map) {
-            (Some(m), _) => m.stages.first()?,
-            (None, Some((st, _))) => st,
-            (None, None) => return None,
-        };
-        Some((st.stage, st.start, st.start_point().designs))
+        self.initial_sweep()
+            .map(|st| (st.stage, st.start, st.start_point().designs))
     }
 
     /// The cells of the design the plan ends with, where a sweep or the map ran it.

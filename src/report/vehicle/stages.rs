@@ -200,15 +200,9 @@ fn point(p: &VehiclePoint) -> PointView {
     }
 }
 
-/// Each axle's worst damage ratio over a point's cells (`None` where none is known).
-pub fn worst_relative_damage(p: &VehiclePoint) -> Option<[f64; 2]> {
-    let worst = Axle::ALL.map(|a| {
-        p.cells
-            .iter()
-            .filter_map(|c| c.axle(a).worst_relative_damage())
-            .reduce(f64::max)
-    });
-    match worst {
+/// Each axle's worst damage ratio over a point's cells (`None` where either is unknown).
+fn worst_relative_damage(p: &VehiclePoint) -> Option<[f64; 2]> {
+    match Axle::ALL.map(|a| p.worst_relative_damage(a)) {
         [Some(f), Some(r)] => Some([f, r]),
         _ => None,
     }
