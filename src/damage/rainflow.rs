@@ -60,18 +60,22 @@ fn next_sample(v: f64, x: &mut f64, d: &mut f64, turns: &mut [f64; LANE_BLOCK], 
 /// The turning points of [`MAX_LANES`] series over one block of at most [`LANE_BLOCK`] rows,
 /// side by side: bit `r` of lane `i`'s mask is set when the sample before row `r` (lane `i`'s
 /// `x` for `r = 0`) is a turning point, as [`next_sample`] decides it; `x` and `d` move on to
-/// the block's end. Exact comparisons only, so every instruction set finds the same points.
+/// the block's end. Exact comparisons only, so every instruction set finds the same points:
+/// `avx2` (the caller's instruction-set path has it) compiles the loop for AVX2 where the CPU
+/// has it, else it runs on the target's baseline.
 fn find_turns<const N: usize>(
     rows: &[[f64; N]],
     offset: usize,
     x: &mut [f64; MAX_LANES],
     d: &mut [f64; MAX_LANES],
+    avx2: bool,
 ) -> [u64; MAX_LANES] {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    if avx2 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2.
         return unsafe { find_turns_avx2(rows, offset, x, d) };
     }
+    let _ = avx2;
     find_turns_impl(rows, offset, x, d)
 }
 
@@ -193,11 +197,14 @@ impl Rainflow {
     /// [`MAX_LANES`] counters, each with two samples or more already). The rows are read
     /// whole, every counter's turning points found side by side, and then each counter's go
     /// to its stack in order, so the cycles are `push_all`'s, lane by lane; they go to
-    /// `out(lane, range, mean, count)`.
+    /// `out(lane, range, mean, count)`. With `avx2` (the caller's instruction-set path has
+    /// it) the turning points are found by a loop compiled for AVX2, where the CPU has it:
+    /// the same points.
     pub fn push_lanes<const N: usize>(
         counters: &mut [Rainflow],
         rows: &[[f64; N]],
         offset: usize,
+        avx2: bool,
         mut out: impl FnMut(usize, f64, f64, f64),
     ) {
         assert!(counters.len() <= MAX_LANES && rows.len() <= LANE_BLOCK);
@@ -212,7 +219,7 @@ impl Rainflow {
         }
         // Lanes past the counters are read too (a batch's spare lanes): their turns are never
         // used.
-        let turns = find_turns(rows, offset, &mut x, &mut d);
+        let turns = find_turns(rows, offset, &mut x, &mut d, avx2);
         for (i, c) in counters.iter_mut().enumerate() {
             // Bit `r`: the sample before row `r` is a turning point (the counter's last one
             // for `r = 0`), in order.
@@ -431,37 +438,42 @@ mod tests {
         };
         let steps = 64 * 9 + 17;
         let mut alone: Vec<(Rainflow, Plain)> = (0..lanes).map(|_| Default::default()).collect();
-        let mut together: Vec<Rainflow> = vec![Rainflow::new(); lanes];
-        let mut out: Vec<Plain> = (0..lanes).map(|_| Plain::default()).collect();
         for (i, (rf, o)) in alone.iter_mut().enumerate() {
             rf.push_all((0..steps).map(|s| value(i, s)), o);
             rf.finish(o);
         }
-        for (i, rf) in together.iter_mut().enumerate() {
-            // The first two samples one by one, as a batch's first block does.
-            rf.push_all((0..2).map(|s| value(i, s)), &mut out[i]);
-        }
-        let mut s = 2;
-        while s < steps {
-            let n = (steps - s).min(LANE_BLOCK);
-            let rows: Vec<[f64; 64]> = (s..s + n)
-                .map(|step| {
-                    std::array::from_fn(|c| {
-                        if (16..32).contains(&c) {
-                            value(c - 16, step)
-                        } else {
-                            f64::NAN
-                        }
+        // The baseline loop and, where the CPU has it, the AVX2 one.
+        for avx2 in [false, true] {
+            let mut together: Vec<Rainflow> = vec![Rainflow::new(); lanes];
+            let mut out: Vec<Plain> = (0..lanes).map(|_| Plain::default()).collect();
+            for (i, rf) in together.iter_mut().enumerate() {
+                // The first two samples one by one, as a batch's first block does.
+                rf.push_all((0..2).map(|s| value(i, s)), &mut out[i]);
+            }
+            let mut s = 2;
+            while s < steps {
+                let n = (steps - s).min(LANE_BLOCK);
+                let rows: Vec<[f64; 64]> = (s..s + n)
+                    .map(|step| {
+                        std::array::from_fn(|c| {
+                            if (16..32).contains(&c) {
+                                value(c - 16, step)
+                            } else {
+                                f64::NAN
+                            }
+                        })
                     })
-                })
-                .collect();
-            Rainflow::push_lanes(&mut together, &rows, 16, |i, r, m, c| out[i].cycle(r, m, c));
-            s += n;
-        }
-        for (i, rf) in together.iter_mut().enumerate() {
-            rf.finish(&mut out[i]);
-            assert!(!out[i].0.is_empty());
-            assert_eq!(out[i].0, alone[i].1.0, "lane {i}");
+                    .collect();
+                Rainflow::push_lanes(&mut together, &rows, 16, avx2, |i, r, m, c| {
+                    out[i].cycle(r, m, c)
+                });
+                s += n;
+            }
+            for (i, rf) in together.iter_mut().enumerate() {
+                rf.finish(&mut out[i]);
+                assert!(!out[i].0.is_empty());
+                assert_eq!(out[i].0, alone[i].1.0, "lane {i}, avx2 {avx2}");
+            }
         }
     }
 

@@ -116,12 +116,14 @@ impl LaneDamage {
     }
 
     /// Counts one block's forces, lane by lane (each lane's counter stays in cache).
-    pub(in crate::sim) fn count(&mut self, sig2: &[CornerSignals]) {
+    /// `isa`: the batch's instruction-set path, which finds the turning points.
+    pub(in crate::sim) fn count(&mut self, isa: Isa, sig2: &[CornerSignals]) {
+        let avx2 = matches!(isa, Isa::Avx2 | Isa::Avx512);
         for ((j, counters, damage), spectra) in self.forces.iter_mut().zip(&mut self.spectra) {
             // Every lane at once where it can (a block after each counter's first two
             // samples): the rows are read whole.
             if sig2.len() <= LANE_BLOCK && counters.iter().all(|c| c.samples() >= 2) {
-                Rainflow::push_lanes(counters, sig2, *j * LANES, |i, range, mean, count| {
+                Rainflow::push_lanes(counters, sig2, *j * LANES, avx2, |i, range, mean, count| {
                     damage[i].cycle(range, mean, count);
                     if let Some(sp) = spectra[i].as_mut() {
                         sp.cycle(range, mean, count);
@@ -240,7 +242,7 @@ impl Batch {
         let stats = block.stats;
         run_block(self.isa, &self.p, &mut self.s, &mut self.a, &self.wk, block);
         if stats && let Some(d) = self.damage.as_mut() {
-            d.count(&self.sig2[..n]);
+            d.count(self.isa, &self.sig2[..n]);
         }
         self.k += n as u64;
         Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))

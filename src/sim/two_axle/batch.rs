@@ -235,7 +235,7 @@ impl VehicleBatch {
         if stats {
             for (d, sig2) in self.damage.iter_mut().zip(&b.sig2) {
                 if let Some(d) = d {
-                    d.count(&sig2[..n]);
+                    d.count(self.isa, &sig2[..n]);
                 }
             }
         }
