@@ -17,21 +17,14 @@ import pytest
 import yaml
 from rerun.experimental import RrdReader
 
+from conftest import CORNER
+
 ROOT = Path(__file__).resolve().parents[2]
 SLURM = ROOT / "deploy" / "slurm"
 K8S = ROOT / "deploy" / "k8s" / "map-job.yaml"
 
 SCENARIO = """name = "shard_py"
-[vehicle]
-sprung_mass_empty_kg = 1500.0
-sprung_mass_full_kg = 4200.0
-unsprung_mass_kg = 450.0
-tire_stiffness_n_per_mm = 1800.0
-tire_damping_ns_per_mm = 2.0
-
-[limits]
-travel_mm = 150.0
-
+""" + CORNER + """
 [road]
 kind = "random"
 grade = "D"
