@@ -41,6 +41,8 @@ const TIMESERIES_ZSTD_LEVEL: i32 = 1;
 pub struct ParquetSink {
     /// The scenario's speeds, km/h: the frequency table gives the Lyapunov RMS at each.
     speeds_kmh: Vec<f64>,
+    /// The corner, for the measured parts' columns of each row.
+    vehicle: crate::vehicle::Vehicle,
     indexes: Option<Writer<IndexRow>>,
     timeseries: Option<TimeSeriesThread>,
     frequency: Option<Writer<FrequencyRow>>,
@@ -63,6 +65,7 @@ impl ParquetSink {
         };
         Ok(Self {
             speeds_kmh: scenario.speeds_kmh.clone(),
+            vehicle: scenario.vehicle,
             indexes: Some(Writer::create(
                 &dir.join("indexes.parquet"),
                 INDEX_COLUMNS,
@@ -365,7 +368,9 @@ impl Sink for ParquetSink {
         let t = self.indexes.as_mut().expect("open until finish");
         for p in &st.points {
             for c in &p.cells {
-                t.push(index_row(st, p, c));
+                let mut row = index_row(st, p, c);
+                row.set_order(&self.vehicle, &p.suspension);
+                t.push(row);
             }
         }
         t.flush()?;

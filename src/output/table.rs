@@ -294,6 +294,12 @@ table! {
         suspension_damage_duty_full_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted suspension-force damage per km, full";
         tire_damage_duty_empty_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted tire-force damage per km, empty";
         tire_damage_duty_full_per_km: Option<f64>, "1/km", "[damage] speed_shares: the point's share-weighted tire-force damage per km, full";
+        damper_scale: Option<f64>, "-", "measured damper: the curve's scale as ordered, the geometric mean of rebound's and compression's (the damping columns are its c_t, c_c at the rating velocity; null: the damper is given by coefficients)";
+        damper_rebound_scale: Option<f64>, "-", "measured damper: the rebound side's scale";
+        damper_compression_scale: Option<f64>, "-", "measured damper: the compression side's scale";
+        spring_scale: Option<f64>, "-", "measured spring: the force's scale as ordered (stiffness_n_per_mm is the scale times the curve's tangent rate at its own full-load rest; null: the spring is given by its rate)";
+        spring_tangent_rate_full_n_per_mm: Option<f64>, "N/mm", "measured spring: the tangent rate of the scaled spring at its full-load static deflection";
+        spring_static_deflection_full_mm: Option<f64>, "mm", "measured spring: the scaled spring's static deflection under full load";
     }
 }
 
@@ -309,6 +315,24 @@ impl IndexRow {
             self.index6,
             self.index7,
         ]
+    }
+
+    /// The measured parts' columns of a row of the corner of `v` at design `d`, as the
+    /// report orders them (docs/model.md §8.10); null where the part is given by coefficients.
+    pub fn set_order(&mut self, v: &crate::vehicle::Vehicle, d: &crate::vehicle::Suspension) {
+        let Some(o) = crate::report::view::corner::AsOrdered::of(v, d) else {
+            return;
+        };
+        if let Some(dm) = o.damper {
+            self.damper_scale = Some(dm.scale);
+            self.damper_rebound_scale = Some(dm.rebound_scale);
+            self.damper_compression_scale = Some(dm.compression_scale);
+        }
+        if let Some(s) = o.spring {
+            self.spring_scale = Some(s.scale);
+            self.spring_tangent_rate_full_n_per_mm = Some(s.tangent_rate_full_n_per_mm);
+            self.spring_static_deflection_full_mm = Some(s.static_deflection_full_mm);
+        }
     }
 }
 

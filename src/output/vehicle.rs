@@ -11,7 +11,7 @@ use crate::method::plan::{Role, Stage};
 use crate::method::vehicle::map::swept_axle;
 use crate::method::vehicle::matching::{SweepTraces, VehicleMatched, VehicleStage};
 use crate::method::vehicle::{
-    CellTraces, DesignSpectra, VehicleCell, VehicleOutcome, VehicleStudy,
+    CellTraces, DesignSpectra, PointDesign, VehicleCell, VehicleOutcome, VehicleStudy,
 };
 use crate::output::metadata_of;
 use crate::output::parquet::{SpectrumKey, row_of};
@@ -21,7 +21,7 @@ use crate::output::table::{
 };
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::two_axle::AxleDesigns;
-use crate::vehicle::{Axle, Load};
+use crate::vehicle::{Axle, Load, Vehicle};
 
 const ZSTD_LEVEL: i32 = 3;
 /// zstd level of `timeseries.parquet`, as the quarter car's.
@@ -45,6 +45,7 @@ pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
 /// The rows of `indexes.parquet`: with stages, every sweep's points (each cell's front
 /// corner's row, then the rear's); else the design's cells.
 pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> Vec<IndexRow> {
+    let corners = corners(s);
     if study.matched.is_none() && study.map.is_none() {
         let mut rows = Vec::new();
         for c in &o.cells {
@@ -56,6 +57,7 @@ pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy)
                 coefficient: 1.0,
                 y_coefficient: None,
                 designs: &s.designs,
+                corners: &corners,
                 feasible: o.feasible,
                 share: None,
                 objective: None,
@@ -66,16 +68,26 @@ pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy)
     }
     let mut rows = Vec::new();
     for st in study.matched.iter().flat_map(|m| &m.stages) {
-        rows.extend(stage_rows(st, Some(st.axle())));
+        rows.extend(stage_rows(st, Some(st.axle()), &corners));
     }
     if let Some((st, m)) = &study.map {
-        rows.extend(stage_rows(st, swept_axle(m)));
+        rows.extend(stage_rows(st, swept_axle(m), &corners));
     }
     rows
 }
 
-/// The rows of one sweep (or a map: `sweep_axle` `None`).
-pub fn stage_rows(st: &VehicleStage, sweep_axle: Option<Axle>) -> Vec<IndexRow> {
+/// Each axle's corner (front, rear) as the quarter car sees it, for the measured parts'
+/// columns of its rows.
+pub fn corners(s: &VehicleScenario) -> [Vehicle; 2] {
+    Axle::ALL.map(|a| s.vehicle.corner_vehicle(a))
+}
+
+/// The rows of one sweep (or a map: `sweep_axle` `None`) of the vehicle with `corners`.
+pub fn stage_rows(
+    st: &VehicleStage,
+    sweep_axle: Option<Axle>,
+    corners: &[Vehicle; 2],
+) -> Vec<IndexRow> {
     let mut rows = Vec::new();
     for (i, p) in st.points.iter().enumerate() {
         let at = PointAt {
@@ -86,6 +98,7 @@ pub fn stage_rows(st: &VehicleStage, sweep_axle: Option<Axle>) -> Vec<IndexRow> 
             coefficient: p.coefficient,
             y_coefficient: p.y_coefficient,
             designs: &p.designs,
+            corners,
             feasible: p.feasible,
             share: Some(p.share),
             objective: Some(p.objective),
@@ -104,9 +117,8 @@ pub fn stage_rows(st: &VehicleStage, sweep_axle: Option<Axle>) -> Vec<IndexRow> 
 pub fn provisional_rows(
     sweep_axle: Option<Axle>,
     index: usize,
-    coefficient: f64,
-    y_coefficient: Option<f64>,
-    designs: &AxleDesigns,
+    &(coefficient, y_coefficient, ref designs): &PointDesign,
+    corners: &[Vehicle; 2],
     start: bool,
     c: &VehicleCell,
 ) -> [IndexRow; 2] {
@@ -118,6 +130,7 @@ pub fn provisional_rows(
         coefficient,
         y_coefficient,
         designs,
+        corners,
         feasible: false,
         share: None,
         objective: None,
@@ -134,6 +147,8 @@ struct PointAt<'a> {
     coefficient: f64,
     y_coefficient: Option<f64>,
     designs: &'a AxleDesigns,
+    /// Each axle's corner, for the measured parts' columns.
+    corners: &'a [Vehicle; 2],
     feasible: bool,
     share: Option<f64>,
     objective: Option<f64>,
@@ -162,6 +177,7 @@ fn cell_rows(at: &PointAt, c: &VehicleCell) -> [IndexRow; 2] {
         row.objective = at.objective;
         row.seed_share = at.share;
         row.sweep_axle = at.sweep_axle;
+        row.set_order(&at.corners[a as usize], at.designs.get(a));
         let d = c.diverged;
         let n = |v: f64| (!d).then_some(v);
         let (e, f) = (&c.stats.empty, &c.stats.full);

@@ -49,7 +49,10 @@ def test_indexes_table(which, request):
     assert df["axle"].isna().all()
     # Nor is any sweep an axle's: sweep_axle is the two-axle matching's.
     assert df["sweep_axle"].isna().all()
-    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c in ("y_coefficient", "axle", "sweep_axle")]).isna().any().any()
+    # The measured parts' order columns (docs/model.md §8.10): null for the paper's coefficients.
+    order = ["damper_scale", "damper_rebound_scale", "damper_compression_scale", "spring_scale"]
+    assert df[order].isna().all().all()
+    assert not df.drop(columns=[c for c in df.columns if c.startswith("index") or "_empty" in c or "_full" in c or c in ("y_coefficient", "axle", "sweep_axle", *order)]).isna().any().any()
     # Diverged rows, and only those, have null indexes.
     assert (df[[f"index{i}" for i in range(1, 8)]].isna().any(axis=1) == df["diverged"]).all()
     # Every field documents its unit and meaning; the file carries the scenario and version.

@@ -77,6 +77,19 @@ def test_the_dyno_scenario_starts_from_its_parts_and_orders_the_design(tmp_path)
     seg = np.searchsorted(x, d_full)
     assert o["spring"]["static_deflection_full_mm"] == pytest.approx(d_full, rel=1e-12)
     assert o["spring"]["tangent_rate_full_n_per_mm"] == pytest.approx(a * (fk[seg] - fk[seg - 1]) / (x[seg] - x[seg - 1]), rel=1e-12)
+    # Every row of indexes.parquet orders its own design, from the curves themselves.
+    rt = ix.tension_damping_ns_per_mm * 1e3 / ct0
+    rc = ix.compression_damping_ns_per_mm * 1e3 / cc0
+    np.testing.assert_allclose(ix.damper_rebound_scale, rt, rtol=1e-12)
+    np.testing.assert_allclose(ix.damper_compression_scale, rc, rtol=1e-12)
+    np.testing.assert_allclose(ix.damper_scale, np.sqrt(rt * rc), rtol=1e-12)
+    a = ix.stiffness_n_per_mm.to_numpy() / k0
+    np.testing.assert_allclose(ix.spring_scale, a, rtol=1e-12)
+    d_full = np.interp(weight / a, fk, x)
+    seg = np.searchsorted(x, d_full)
+    np.testing.assert_allclose(ix.spring_static_deflection_full_mm, d_full, rtol=1e-12)
+    np.testing.assert_allclose(ix.spring_tangent_rate_full_n_per_mm, a * (fk[seg] - fk[seg - 1]) / (x[seg] - x[seg - 1]), rtol=1e-12)
+    assert ix.spring_scale.nunique() > 1 and ix.damper_scale.nunique() > 1  # the stages swept both
     text = subprocess.run([suspviz(), "report", str(folder)], check=True, capture_output=True, text=True).stdout
     assert "as ordered: damper: the measured curve ×" in text and "measured spring: parts/truck_spring.csv" in text
 
@@ -127,6 +140,11 @@ def test_linear_curves_on_each_axle_reproduce_the_coefficients(tmp_path):
         assert parts[axle]["damper_curve"]["tension_ns_per_mm"] == pytest.approx(ct, rel=1e-12)
         assert parts[axle]["spring_curve"]["nominal_rate_n_per_mm"] == pytest.approx(k, rel=1e-12)
         assert parts[axle]["damper_curve"]["source"] == f"axle.{axle}.damper.force_velocity_n"
+    order = ["damper_scale", "damper_rebound_scale", "damper_compression_scale", "spring_scale"]
+    np.testing.assert_allclose(tb[order].to_numpy(float), 1.0, rtol=1e-12)
+    for axle, (k, ct, cc) in coeffs.items():
+        np.testing.assert_allclose(tb[tb.axle == axle].spring_tangent_rate_full_n_per_mm, k, rtol=1e-12)
+    assert ta[order + ["spring_tangent_rate_full_n_per_mm", "spring_static_deflection_full_mm"]].isna().all().all()
     assert "zero velocity" in report_json(b)["measured_frequency_domain"]
     assert "measured_parts" not in report_json(a) and "measured_frequency_domain" not in report_json(a)
 

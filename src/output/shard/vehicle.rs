@@ -55,6 +55,7 @@ pub fn write(
     let mut vehicle_runs = Writer::create(&dir.join(VEHICLE_RUNS), VEHICLE_RUN_COLUMNS, &kv, 3)?;
     let mut indexes = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, 3)?;
     let limits = VehicleLimit::of(s);
+    let corners = crate::output::vehicle::corners(s);
     let m = s.map.as_ref().expect("a map's shard");
     let sweep_axle = (m.x.axle == m.y.axle).then_some(m.x.axle);
     let mut n_runs = 0;
@@ -77,8 +78,7 @@ pub fn write(
             }
             let mut judged = c.clone();
             judge(s, &limits, &mut judged);
-            let (coefficient, y, d) = designs[p];
-            for row in provisional_rows(sweep_axle, p, coefficient, y, &d, p == start, &judged) {
+            for row in provisional_rows(sweep_axle, p, &designs[p], &corners, p == start, &judged) {
                 indexes.push(row);
             }
         }
