@@ -300,3 +300,30 @@ def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
         assert got == want, (stage, sweep_axle)
     p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "sweeps.rrd")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_a_design_alones_indexes_recording_has_each_axles_load_spectra(design):
+    """A two-axle [design] alone has no sweeps.rrd: its indexes.rrd, as rerun-sdk reads it,
+    carries the `Load spectra` tab per axle, each counted force and load the design's
+    cumulative exceedance at each speed as spectra.parquet has it."""
+    from test_rrd import chunks, rerun_cli
+
+    folder, _ = design
+    assert not (folder / "sweeps.rrd").exists()
+    sp = pd.read_parquet(folder / "spectra.parquet")
+    c = chunks(folder / "indexes.rrd")
+    checked = 0
+    for axle in ["front", "rear"]:
+        for signal in ["suspension_force", "tire_force"]:
+            for load in ["empty", "full"]:
+                tables = [sp[(sp.axle == axle) & (sp.stage == "design") & (sp.speed_kmh == v) & (sp.load == load) & (sp.signal == signal)] for v in (20.0, 40.0)]
+                path = f"/spectra/{axle}/{signal}/{load}"
+                assert_exceedance_drawn(c, path, tables)
+                # A time-series view draws the active timeline only: the recording's, speed_kmh.
+                for static, rb in c[path]:
+                    if not static:
+                        assert rb.column("speed_kmh").to_pylist() == rb.column("range_log_kN_x10000").to_pylist()
+                checked += len(tables)
+    assert checked == 2 * 2 * 2 * 2
+    p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "indexes.rrd")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr

@@ -95,11 +95,25 @@ pub(super) fn send_sweep_rows(
     values: Vec<f64>,
     width: usize,
 ) -> anyhow::Result<()> {
+    send_rows_on(rec, SWEEP_TIMELINE, p, axis, xs, values, width)
+}
+
+/// [`send_sweep_rows`] on the recording's `shared` timeline (the one its layout plots
+/// against) instead of the sweeps'.
+pub(super) fn send_rows_on(
+    rec: &RecordingStream,
+    shared: &'static str,
+    p: &EntityPath,
+    axis: &Axis,
+    xs: &[i64],
+    values: Vec<f64>,
+    width: usize,
+) -> anyhow::Result<()> {
     debug_assert_eq!(values.len(), xs.len() * width);
     rec.send_columns(
         p.clone(),
         [
-            TimeColumn::new_sequence(SWEEP_TIMELINE, xs.to_vec()),
+            TimeColumn::new_sequence(shared, xs.to_vec()),
             TimeColumn::new_sequence(axis.timeline, xs.to_vec()),
         ],
         Scalars::new(values).columns(std::iter::repeat_n(width, xs.len()))?,

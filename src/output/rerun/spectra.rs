@@ -8,8 +8,9 @@
 
 use rerun::RecordingStream;
 
+use super::SWEEP_TIMELINE;
 use super::blueprint::{Node, PlotData, ViewNode};
-use super::plot::{Axis, send_sweep_rows};
+use super::plot::{Axis, send_rows_on};
 use super::style::{ROAD_COLOR, path, send_series_style, speed_color};
 use crate::method::outcome::Outcome;
 use crate::output::table::SpectrumRow;
@@ -28,6 +29,7 @@ pub(super) fn write(
     tab(
         rec,
         &sp,
+        SWEEP_TIMELINE,
         &["chosen", "spectra"],
         "sweeps/spectra",
         "Load spectra",
@@ -35,11 +37,38 @@ pub(super) fn write(
     .map(Some)
 }
 
-/// The tab of `sp`'s panels: entities under `prefix` (`<prefix>/<signal>/<load>`), its
-/// layout's id and title (the two-axle recording has one per axle).
+/// A two-axle recording's tab per axle of `spectra`: entities `/spectra/<axle>/…`, layout ids
+/// `<id_prefix>/spectra/<axle>`, on the recording's `shared` timeline besides their own.
+pub(super) fn axle_tabs(
+    rec: &RecordingStream,
+    spectra: &[(crate::vehicle::Axle, spectra::SpectraReport)],
+    shared: &'static str,
+    id_prefix: &str,
+) -> anyhow::Result<Vec<Node>> {
+    spectra
+        .iter()
+        .map(|(axle, sp)| {
+            let a = axle.as_str();
+            tab(
+                rec,
+                sp,
+                shared,
+                &["spectra", a],
+                &format!("{id_prefix}/spectra/{a}"),
+                &format!("Load spectra, {a} axle"),
+            )
+        })
+        .collect()
+}
+
+/// The tab of `sp`'s panels: entities under `prefix` (`<prefix>/<signal>/<load>`), logged on
+/// the recording's `shared` timeline (the one its layout plots against: a time-series view
+/// draws the active timeline only) as well as on the range's own, its layout's id and title
+/// (the two-axle recording has one per axle).
 pub(super) fn tab(
     rec: &RecordingStream,
     sp: &spectra::SpectraReport,
+    shared: &'static str,
     prefix: &[&str],
     id: &str,
     title: &str,
@@ -86,7 +115,7 @@ pub(super) fn tab(
             xs.first().copied().unwrap_or(0) - 500,
             xs.last().copied().unwrap_or(0) + 500,
         );
-        send_sweep_rows(rec, &p, &axis, &xs, values, n)?;
+        send_rows_on(rec, shared, &p, &axis, &xs, values, n)?;
         send_series_style(rec, &p, &names, &colors, 1.8, None)?;
         names.iter().for_each(|n| plot.name(n));
         let corner = plot.fit((range.0 as f64, range.1 as f64)).0;

@@ -10,6 +10,7 @@ use super::super::style::{
 };
 use super::{INDEXES_APP, SPEED_TIMELINE};
 use crate::method::vehicle::{VehicleCell, VehicleOutcome};
+use crate::report::view::spectra::SpectraReport;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::{Axle, Load};
 use rerun::external::re_sdk_types::blueprint::components as bpc;
@@ -116,6 +117,7 @@ pub(super) fn write(
     rec: &RecordingStream,
     s: &VehicleScenario,
     o: &VehicleOutcome,
+    spectra: &[(Axle, SpectraReport)],
     report_md: &str,
     blueprint_id: &str,
 ) -> anyhow::Result<()> {
@@ -258,6 +260,12 @@ pub(super) fn write(
         )));
     }
     tabs.push(Node::grid("indexes/vehicle".into(), "Vehicle", views, 2));
+    tabs.extend(super::super::spectra::axle_tabs(
+        rec,
+        spectra,
+        SPEED_TIMELINE,
+        "indexes",
+    )?);
     rec.log_static(
         "report",
         &TextDocument::from_markdown(report_md.to_string()),

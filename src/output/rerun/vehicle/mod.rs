@@ -4,7 +4,9 @@
 //! - `indexes.rrd` (application id `suspviz-indexes`, sequence timeline `speed_kmh`): a tab per
 //!   axle with that corner's Index1–7 against speed (one series per seed, the limits as red
 //!   lines), a `Vehicle` tab with the seat's and the floor's a_w, SEAT, the pitch and the
-//!   body above each axle, and a `Report` tab with the written report.
+//!   body above each axle, for a design alone with `[damage]` and time series a `Load
+//!   spectra` tab per axle (with stages or a map they are in `sweeps.rrd`), and a `Report`
+//!   tab with the written report.
 //! - `timeseries.rrd` (application id `suspviz-timeseries`, duration timeline `time`, only
 //!   when runs are traced): a tab per speed (and seed) with the animated side view of the
 //!   vehicle, empty and full, and the time series of both axles, the pitch and the seat.
@@ -14,7 +16,8 @@
 //!
 //! Entities of `indexes.rrd`: `/<front|rear>/index<1..7>/speeds` (one series per seed),
 //! `/<front|rear>/index<3|4|5>/limit`; `/vehicle/{seat,pitch,body,seat_effective}/speeds`
-//! (one series per load and seed), `/vehicle/seat/limit`; `/report`.
+//! (one series per load and seed), `/vehicle/seat/limit`; `/spectra/<axle>/<signal>/<load>`;
+//! `/report`.
 //!
 //! Entities of `timeseries.rrd` (`<speed>`: e.g. `40kmh`, or `40kmh_seed7` with several
 //! seeds): `/timeseries/<speed>/<empty|full>/{acceleration,pitch,deformation,tire_load}`,
@@ -83,7 +86,20 @@ pub fn write(
         &recorded,
         None,
     )?;
-    indexes::write(&rec, s, o, report_md, &format!("{id}-indexes-blueprint"))?;
+    // A design alone has no sweeps.rrd: its load spectra go into this recording instead.
+    let own_spectra = if study.matched.is_none() && study.map.is_none() {
+        spectra
+    } else {
+        &[]
+    };
+    indexes::write(
+        &rec,
+        s,
+        o,
+        own_spectra,
+        report_md,
+        &format!("{id}-indexes-blueprint"),
+    )?;
     rec.flush_blocking().context("cannot write indexes.rrd")?;
     if !traces.is_empty() {
         let rec = open(

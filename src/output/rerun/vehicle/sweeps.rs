@@ -494,16 +494,12 @@ pub(super) fn write(
     if let Some((st, m)) = &study.map {
         tabs.push(map_tab(rec, st, m)?);
     }
-    for (axle, sp) in spectra {
-        let a = axle.as_str();
-        tabs.push(super::super::spectra::tab(
-            rec,
-            sp,
-            &["spectra", a],
-            &format!("sweeps/spectra/{a}"),
-            &format!("Load spectra, {a} axle"),
-        )?);
-    }
+    tabs.extend(super::super::spectra::axle_tabs(
+        rec,
+        spectra,
+        SWEEP_TIMELINE,
+        "sweeps",
+    )?);
     rec.log_static(
         "report",
         &TextDocument::from_markdown(report_md.to_string()),
