@@ -24,7 +24,7 @@ use crate::output::table::{
 };
 use crate::scenario::Scenario;
 use crate::sim::{ForceSpectrum, TraceBlock};
-use crate::vehicle::Load;
+use crate::vehicle::{Load, Vehicle};
 
 /// Rows of time series gathered before they are written as one batch.
 const TIMESERIES_BATCH_ROWS: usize = 1 << 13;
@@ -42,7 +42,7 @@ pub struct ParquetSink {
     /// The scenario's speeds, km/h: the frequency table gives the Lyapunov RMS at each.
     speeds_kmh: Vec<f64>,
     /// The corner, for the measured parts' columns of each row.
-    vehicle: crate::vehicle::Vehicle,
+    vehicle: Vehicle,
     indexes: Option<Writer<IndexRow>>,
     timeseries: Option<TimeSeriesThread>,
     frequency: Option<Writer<FrequencyRow>>,
@@ -199,9 +199,9 @@ fn push_rows(t: &mut Writer<TimeSeriesRow>, m: &TraceMsg) {
     }
 }
 
-/// The row of `indexes.parquet` of one cell.
-pub fn index_row(st: &StageResult, p: &Point, c: &Cell) -> IndexRow {
-    row_of(st.stage, p.index == st.start, p.index == st.chosen, p, c)
+/// The row of `indexes.parquet` of one cell of the corner `v`.
+pub fn index_row(st: &StageResult, v: &Vehicle, p: &Point, c: &Cell) -> IndexRow {
+    row_of(st.stage, p.index == st.start, p.index == st.chosen, v, p, c)
 }
 
 /// The row of one cell of point `p` of `stage` (a shard's rows, before the stage's result
@@ -210,6 +210,7 @@ pub fn row_of(
     stage: crate::method::plan::Stage,
     start: bool,
     chosen: bool,
+    corner: &Vehicle,
     p: &Point,
     c: &Cell,
 ) -> IndexRow {
@@ -218,7 +219,7 @@ pub fn row_of(
     let n = |v: f64| (!d).then_some(v);
     let ix = crate::method::indexes::engineering_units(&c.indexes).map(n);
     let (e, f) = (&c.empty, &c.full);
-    IndexRow {
+    let mut row = IndexRow {
         stage,
         point: p.index as i32,
         coefficient: p.coefficient,
@@ -279,7 +280,9 @@ pub fn row_of(
         tire_damage_duty_empty_per_km: c.duty_damage_per_km[2],
         tire_damage_duty_full_per_km: c.duty_damage_per_km[3],
         ..Default::default()
-    }
+    };
+    row.set_order(corner, s);
+    row
 }
 
 /// The rows of `spectra.parquet` of one block's runs (those whose last block it is; none
@@ -368,9 +371,7 @@ impl Sink for ParquetSink {
         let t = self.indexes.as_mut().expect("open until finish");
         for p in &st.points {
             for c in &p.cells {
-                let mut row = index_row(st, p, c);
-                row.set_order(&self.vehicle, &p.suspension);
-                t.push(row);
+                t.push(index_row(st, &self.vehicle, p, c));
             }
         }
         t.flush()?;

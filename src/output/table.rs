@@ -319,7 +319,11 @@ impl IndexRow {
 
     /// The measured parts' columns of a row of the corner of `v` at design `d`, as the
     /// report orders them (docs/model.md §8.10); null where the part is given by coefficients.
-    pub fn set_order(&mut self, v: &crate::vehicle::Vehicle, d: &crate::vehicle::Suspension) {
+    pub(super) fn set_order(
+        &mut self,
+        v: &crate::vehicle::Vehicle,
+        d: &crate::vehicle::Suspension,
+    ) {
         let Some(o) = crate::report::view::corner::AsOrdered::of(v, d) else {
             return;
         };

@@ -171,13 +171,13 @@ fn cell_rows(at: &PointAt, c: &VehicleCell) -> [IndexRow; 2] {
             at.stage,
             at.role.is_start(),
             at.role.is_chosen(),
+            &at.corners[a as usize],
             &point,
             cell,
         );
         row.objective = at.objective;
         row.seed_share = at.share;
         row.sweep_axle = at.sweep_axle;
-        row.set_order(&at.corners[a as usize], at.designs.get(a));
         let d = c.diverged;
         let n = |v: f64| (!d).then_some(v);
         let (e, f) = (&c.stats.empty, &c.stats.full);

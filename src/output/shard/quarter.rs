@@ -50,15 +50,14 @@ pub fn write(
             let mut cell = Cell::new(speed_kmh, seed, s[0], s[1]);
             cell.margins = outcome::cell_margins(scenario, &cell);
             cell.feasible = !cell.margins.iter().any(|&v| v <= 0.0);
-            let mut row = crate::output::parquet::row_of(
+            indexes.push(crate::output::parquet::row_of(
                 Stage::Map,
                 p == work.grid.start,
                 false,
+                &scenario.vehicle,
                 &point,
                 &cell,
-            );
-            row.set_order(&scenario.vehicle, &suspension);
-            indexes.push(row);
+            ));
         }
         if runs.pending() >= 1 << 16 {
             runs.flush()?;

@@ -59,7 +59,10 @@ pub fn write(
 ) -> anyhow::Result<()> {
     let recorded = Recorded::from(s);
     let id = recording_id(&recorded);
-    if study.matched.is_some() || study.map.is_some() {
+    // With stages or a map, sweeps.rrd holds the load spectra; a design alone has no
+    // sweeps.rrd, and its spectra go into indexes.rrd instead.
+    let sweeps = study.matched.is_some() || study.map.is_some();
+    if sweeps {
         let rec = open(
             dir,
             "sweeps.rrd",
@@ -86,12 +89,7 @@ pub fn write(
         &recorded,
         None,
     )?;
-    // A design alone has no sweeps.rrd: its load spectra go into this recording instead.
-    let own_spectra = if study.matched.is_none() && study.map.is_none() {
-        spectra
-    } else {
-        &[]
-    };
+    let own_spectra = if sweeps { &[] } else { spectra };
     indexes::write(
         &rec,
         s,
