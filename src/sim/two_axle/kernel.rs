@@ -102,35 +102,40 @@ struct Forces<const N: usize> {
 }
 
 impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
+    /// One axle's suspension force with its stop forces (`zu`: its wheel's coordinate). A
+    /// function called once per axle, not a loop over the axles: a loop indexes the state by
+    /// a variable, which keeps the state in memory instead of the registers.
+    #[inline(always)]
+    fn axle_forces(a: &Axle<N>, x: &[V<N>; STATES], zu: usize) -> (V<N>, V<N>, V<N>) {
+        let w = a.arm.madd(x[TH], x[Z]) - x[zu];
+        let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + zu];
+        if E {
+            a.e.suspension::<true>(&a.m, w, vw)
+        } else {
+            // The paper's spring and damper: what the corner model gives with neutral
+            // elements, without evaluating them.
+            let z = V::<N>::splat(0.0);
+            (vw.positive_then(a.m.ct, a.m.cc).madd(vw, a.m.ks * w), z, z)
+        }
+    }
+
     #[inline(always)]
     fn forces(&self, x: &[V<N>; STATES]) -> Forces<N> {
-        let z = V::<N>::splat(0.0);
-        let mut f = Forces {
-            fs: [z; 2],
-            fb: [z; 2],
-            fr: [z; 2],
-            seat: z,
-        };
-        for (i, a) in self.axles.iter().enumerate() {
-            let w = a.arm.madd(x[TH], x[Z]) - x[ZU[i]];
-            let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + ZU[i]];
-            if E {
-                let (fs, fb, fr) = a.e.suspension::<true>(&a.m, w, vw);
-                f.fs[i] = fs;
-                f.fb[i] = fb;
-                f.fr[i] = fr;
-            } else {
-                // The paper's spring and damper: what the corner model gives with neutral
-                // elements, without evaluating them.
-                f.fs[i] = vw.positive_then(a.m.ct, a.m.cc).madd(vw, a.m.ks * w);
-            }
-        }
-        if SEAT {
+        let (fs0, fb0, fr0) = Self::axle_forces(&self.axles[0], x, ZU[0]);
+        let (fs1, fb1, fr1) = Self::axle_forces(&self.axles[1], x, ZU[1]);
+        let seat = if SEAT {
             let travel = x[ZS] - self.seat_arm.madd(x[TH], x[Z]);
             let rate = x[VEL + ZS] - self.seat_arm.madd(x[VEL + TH], x[VEL + Z]);
-            f.seat = self.seat_c.madd(rate, self.seat_k * travel);
+            self.seat_c.madd(rate, self.seat_k * travel)
+        } else {
+            V::splat(0.0)
+        };
+        Forces {
+            fs: [fs0, fs1],
+            fb: [fb0, fb1],
+            fr: [fr0, fr1],
+            seat,
         }
-        f
     }
 
     /// The body's and the seat's accelerations `(z'', θ'', z_s'')` from the forces.
@@ -153,22 +158,41 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
     #[inline(always)]
     fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
         let f = self.forces(x);
-        let (az, ath, aseat) = self.body(&f);
+        let body = self.body(&f);
+        self.rate_of(x, &f, body, front, rear, j)
+    }
+
+    /// [`Model::rate`] from the state's forces and body accelerations, already computed.
+    #[inline(always)]
+    fn rate_of(
+        &self,
+        x: &[V<N>; STATES],
+        f: &Forces<N>,
+        (az, ath, aseat): (V<N>, V<N>, V<N>),
+        front: &RoadStep,
+        rear: &RoadStep,
+        j: usize,
+    ) -> Half<N> {
         let mut d = [V::<N>::splat(0.0); VEL];
         d[Z] = az;
         d[TH] = ath;
         d[ZS] = aseat;
-        for (i, (a, r)) in self.axles.iter().zip([front, rear]).enumerate() {
-            let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
-            let mut ft_mu =
-                a.m.ctire_mu
-                    .madd(x[VEL + ZU[i]], a.m.kt_mu.madd(x[ZU[i]], V::splat(-road_mu)));
-            if E {
-                ft_mu = ft_mu.min(a.e.cap_mu);
-            }
-            d[ZU[i]] = f.fs[i].madd(a.m.inv_mu, -ft_mu);
-        }
+        d[ZU[0]] = Self::wheel(&self.axles[0], x, f.fs[0], front, j, ZU[0]);
+        d[ZU[1]] = Self::wheel(&self.axles[1], x, f.fs[1], rear, j, ZU[1]);
         d
+    }
+
+    /// One wheel's acceleration from its suspension force `fs` and its road's stage `j`.
+    #[inline(always)]
+    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, r: &RoadStep, j: usize, zu: usize) -> V<N> {
+        let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
+        let mut ft_mu =
+            a.m.ctire_mu
+                .madd(x[VEL + zu], a.m.kt_mu.madd(x[zu], V::splat(-road_mu)));
+        if E {
+            ft_mu = ft_mu.min(a.e.cap_mu);
+        }
+        fs.madd(a.m.inv_mu, -ft_mu)
     }
 }
 
@@ -204,6 +228,48 @@ pub(super) struct Out<'a> {
     pub(super) vehicle: &'a mut [Signals],
 }
 
+/// Axle `i`'s signals at the end of step `k` (called once per axle, as [`Model::axle_forces`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn axle_outputs<const N: usize, const E: bool>(
+    a: &Axle<N>,
+    x: &[V<N>; STATES],
+    f: &Forces<N>,
+    az: V<N>,
+    ath: V<N>,
+    r: &RoadStep,
+    out: &mut Out,
+    i: usize,
+    k: usize,
+    lo: usize,
+) {
+    let sp = V::<N>::splat;
+    let zu = x[ZU[i]];
+    let acc = a.arm.madd(ath, az);
+    let w = a.arm.madd(x[TH], x[Z]) - zu;
+    let ft =
+        a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
+            .min(a.cap_n);
+    let tire = if a.lift_off {
+        (ft * a.inv_w).min(sp(1.0))
+    } else {
+        (zu - sp(r.z_end)) * a.itire
+    };
+    for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
+        sig.store(&mut out.axles[i][k], j * LANES + lo);
+    }
+    if E {
+        for (j, sig) in [
+            (SIG_BUMP, f.fb[i]),
+            (SIG_REBOUND, f.fr[i]),
+            (SIG_TIRE_FORCE, a.w_n - ft),
+            (SIG_SUSPENSION_FORCE, f.fs[i]),
+        ] {
+            sig.store(&mut out.corners[i][k], j * LANES + lo);
+        }
+    }
+}
+
 /// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states.
 #[inline(always)]
 pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bool>(
@@ -235,12 +301,16 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bo
     for (v, s) in x.iter_mut().zip(state.iter()) {
         *v = V::of(s, lo);
     }
+    // The forces and body accelerations of the state at the step's start: the first stage's,
+    // and at the end of a step its outputs' and the next step's first stage's.
+    let mut f = model.forces(&x);
+    let mut body = model.body(&f);
     for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
         // The weighted sum of the stages' rates is accumulated as they come, so that no more
         // than one stage's rates are live at a time (ten states do not fit the registers
         // four times over): `x + dt/6·k1 + dt/3·k2 + dt/3·k3 + dt/6·k4`.
         let mut acc = x;
-        let a = model.rate(&x, rf, rr, 0);
+        let a = model.rate_of(&x, &f, body, rf, rr, 0);
         let xs = stage(&x, &x, &a, dt6, &mut acc, h);
         let a = model.rate(&xs, rf, rr, 1);
         let xs = stage(&x, &xs, &a, dt3, &mut acc, h);
@@ -254,34 +324,11 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bo
         x = acc;
 
         // Outputs at the end of the step (as the corner kernel's).
-        let f = model.forces(&x);
-        let (az, ath, aseat) = model.body(&f);
-        for (i, (a, r)) in model.axles.iter().zip([rf, rr]).enumerate() {
-            let zu = x[ZU[i]];
-            let acc = a.arm.madd(ath, az);
-            let w = a.arm.madd(x[TH], x[Z]) - zu;
-            let ft =
-                a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
-                    .min(a.cap_n);
-            let tire = if a.lift_off {
-                (ft * a.inv_w).min(sp(1.0))
-            } else {
-                (zu - sp(r.z_end)) * a.itire
-            };
-            for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
-                sig.store(&mut out.axles[i][k], j * LANES + lo);
-            }
-            if E {
-                for (j, sig) in [
-                    (SIG_BUMP, f.fb[i]),
-                    (SIG_REBOUND, f.fr[i]),
-                    (SIG_TIRE_FORCE, a.w_n - ft),
-                    (SIG_SUSPENSION_FORCE, f.fs[i]),
-                ] {
-                    sig.store(&mut out.corners[i][k], j * LANES + lo);
-                }
-            }
-        }
+        f = model.forces(&x);
+        body = model.body(&f);
+        let (az, ath, aseat) = body;
+        axle_outputs::<N, E>(&model.axles[0], &x, &f, az, ath, rf, out, 0, k, lo);
+        axle_outputs::<N, E>(&model.axles[1], &x, &f, az, ath, rr, out, 1, k, lo);
         let floor = model.seat_arm.madd(ath, az);
         let travel = x[ZS] - model.seat_arm.madd(x[TH], x[Z]);
         for (j, sig) in [ath, aseat, floor, travel].into_iter().enumerate() {
