@@ -42,6 +42,9 @@ pub(super) struct Stepper {
     pub(super) seat: bool,
     /// Whether either axle has elements: the kernel evaluates them, else the paper's forces.
     pub(super) elements: bool,
+    /// Whether the kernel writes each corner's forces: either axle has elements, or its
+    /// forces are counted (`[damage]`), which needs no element evaluated.
+    pub(super) forces: bool,
     pub(super) runs: usize,
     pub(super) x: [L; STATES],
     wk_axle: [[[L; 2]; 4]; 2],
@@ -132,6 +135,7 @@ impl VehicleBatch {
         let per_lane =
             |g: &dyn Fn(&VehicleRun) -> f64| -> L { std::array::from_fn(|i| g(&lane(i))) };
         let mut elements = [false; 2];
+        let mut nonlinear = false;
         let mut static_defl = [[0.0; LANES]; 2];
         let axle_params = Axle::ALL.map(|axle| {
             let cv = vehicle.corner_vehicle(axle);
@@ -147,6 +151,7 @@ impl VehicleBatch {
             let w = per_lane(&|r| cv.static_tire_load_n(r.load));
             let i = axle as usize;
             elements[i] = p.corner.is_some();
+            nonlinear |= p.corner.as_ref().is_some_and(|c| c.elements);
             static_defl[i] = defl;
             let corner = p.corner.take().unwrap_or_else(|| neutral(w));
             (p, corner)
@@ -178,7 +183,8 @@ impl VehicleBatch {
             st: Stepper {
                 p,
                 seat: seat.is_some(),
-                elements: elements.iter().any(|&e| e),
+                elements: nonlinear,
+                forces: elements.iter().any(|&e| e),
                 runs: runs.len(),
                 x: [[0.0; LANES]; STATES],
                 wk_axle: Default::default(),
@@ -369,7 +375,7 @@ fn accumulate_vehicle_impl<const N: usize>(
 
 /// The passes over lanes `lo..lo + N` of one block of `n` steps.
 #[inline(always)]
-fn slice_impl<const N: usize, const SEAT: bool, const E: bool>(
+fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: bool>(
     st: &mut Stepper,
     b: &mut Buffers,
     n: usize,
@@ -385,7 +391,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool>(
             corners: [&mut c0[..n], &mut c1[..n]],
             vehicle: &mut b.sigv[..n],
         };
-        advance_vehicle_impl::<N, SEAT, E>(
+        advance_vehicle_impl::<N, SEAT, E, FORCES>(
             &st.p,
             &mut st.x,
             &b.front[..n],
@@ -401,7 +407,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool>(
         if stats {
             weigh_impl::<N, true, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
             accumulate_impl::<N>(&mut st.acc[i], sig, lo);
-            if E {
+            if FORCES {
                 accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
             }
         } else {
@@ -431,11 +437,13 @@ fn vehicle_block<const N: usize>(
 ) {
     let runs = st.runs.min(LANES);
     for lo in (0..runs).step_by(N) {
-        match (st.seat, st.elements) {
-            (true, true) => slice_impl::<N, true, true>(st, b, n, dt, stats, lo),
-            (true, false) => slice_impl::<N, true, false>(st, b, n, dt, stats, lo),
-            (false, true) => slice_impl::<N, false, true>(st, b, n, dt, stats, lo),
-            (false, false) => slice_impl::<N, false, false>(st, b, n, dt, stats, lo),
+        match (st.seat, st.elements, st.forces) {
+            (true, true, _) => slice_impl::<N, true, true, true>(st, b, n, dt, stats, lo),
+            (true, false, true) => slice_impl::<N, true, false, true>(st, b, n, dt, stats, lo),
+            (true, false, false) => slice_impl::<N, true, false, false>(st, b, n, dt, stats, lo),
+            (false, true, _) => slice_impl::<N, false, true, true>(st, b, n, dt, stats, lo),
+            (false, false, true) => slice_impl::<N, false, false, true>(st, b, n, dt, stats, lo),
+            (false, false, false) => slice_impl::<N, false, false, false>(st, b, n, dt, stats, lo),
         }
     }
 }

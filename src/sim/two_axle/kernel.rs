@@ -228,10 +228,11 @@ pub(super) struct Out<'a> {
     pub(super) vehicle: &'a mut [Signals],
 }
 
-/// Axle `i`'s signals at the end of step `k` (called once per axle, as [`Model::axle_forces`]).
+/// Axle `i`'s signals at the end of step `k` (called once per axle, as [`Model::axle_forces`]);
+/// with `FORCES` its corner's too: the stop forces, the tire's and the suspension's.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn axle_outputs<const N: usize, const E: bool>(
+fn axle_outputs<const N: usize, const FORCES: bool>(
     a: &Axle<N>,
     x: &[V<N>; STATES],
     f: &Forces<N>,
@@ -258,7 +259,7 @@ fn axle_outputs<const N: usize, const E: bool>(
     for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
         sig.store(&mut out.axles[i][k], j * LANES + lo);
     }
-    if E {
+    if FORCES {
         for (j, sig) in [
             (SIG_BUMP, f.fb[i]),
             (SIG_REBOUND, f.fr[i]),
@@ -270,9 +271,17 @@ fn axle_outputs<const N: usize, const E: bool>(
     }
 }
 
-/// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states.
+/// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states. `E`: the
+/// axles' elements are evaluated (else the paper's spring and damper, the same bits where an
+/// axle has none); `FORCES` (always with `E`): each corner's forces are written, for
+/// `[damage]` and the corner's statistics.
 #[inline(always)]
-pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bool>(
+pub(super) fn advance_vehicle_impl<
+    const N: usize,
+    const SEAT: bool,
+    const E: bool,
+    const FORCES: bool,
+>(
     p: &VehicleParams,
     state: &mut [L; STATES],
     front: &[RoadStep],
@@ -327,8 +336,8 @@ pub(super) fn advance_vehicle_impl<const N: usize, const SEAT: bool, const E: bo
         f = model.forces(&x);
         body = model.body(&f);
         let (az, ath, aseat) = body;
-        axle_outputs::<N, E>(&model.axles[0], &x, &f, az, ath, rf, out, 0, k, lo);
-        axle_outputs::<N, E>(&model.axles[1], &x, &f, az, ath, rr, out, 1, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[0], &x, &f, az, ath, rf, out, 0, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[1], &x, &f, az, ath, rr, out, 1, k, lo);
         let floor = model.seat_arm.madd(ath, az);
         let travel = x[ZS] - model.seat_arm.madd(x[TH], x[Z]);
         for (j, sig) in [ath, aseat, floor, travel].into_iter().enumerate() {
