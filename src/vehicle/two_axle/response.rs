@@ -141,16 +141,17 @@ const OMEGA_MAX: f64 = std::f64::consts::TAU * 2000.0;
 /// `zr' = −a·zr + g·w` (white noise of intensity ½, as in §7) with the tire's envelope `E`,
 /// by five-point Gauss–Legendre on `panels` panels: uniform to 60 Hz (fine enough for the
 /// resonances and the wheelbase filter's period `2π·v/L`), geometric beyond, and the tail
-/// past [`OMEGA_MAX`].
+/// past [`OMEGA_MAX`]. One sum per road gain in `gains` (a hybrid road's grades): the
+/// response at each node does not depend on the grade and is solved once for all of them.
 fn mean_squares(
     plane: &PitchPlane,
     delay_s: f64,
     pole: f64,
-    gain: f64,
+    gains: &[f64],
     tau: Option<f64>,
     refine: usize,
     weighting: &dyn Fn(f64) -> f64,
-) -> [f64; OUTPUTS] {
+) -> Vec<[f64; OUTPUTS]> {
     let omega_uniform = std::f64::consts::TAU * 60.0;
     let period = std::f64::consts::TAU / delay_s;
     let step = (period / 24.0).min(0.25) / refine as f64;
@@ -163,11 +164,11 @@ fn mean_squares(
     for i in 1..=n_geometric {
         edges.push(omega_uniform * ratio.powi(i as i32));
     }
-    let spectrum = |w: f64| {
+    let spectrum = |gain: f64, w: f64| {
         let env = tau.map_or(1.0, |t| 1.0 / (1.0 + w * w * t * t));
         0.5 * gain * gain / (pole * pole + w * w) * env
     };
-    let mut sum = [0.0; OUTPUTS];
+    let mut sums = vec![[0.0; OUTPUTS]; gains.len()];
     let mut last = [0.0; OUTPUTS];
     for e in edges.windows(2) {
         let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
@@ -177,19 +178,25 @@ fn mean_squares(
                 &plane.response(w / std::f64::consts::TAU, delay_s),
                 weighting,
             );
-            let g = spectrum(w) * wgt * half;
-            for (s, v) in sum.iter_mut().zip(h) {
-                *s += v * g;
+            for (sum, &gain) in sums.iter_mut().zip(gains) {
+                let g = spectrum(gain, w) * wgt * half;
+                for (s, v) in sum.iter_mut().zip(h) {
+                    *s += v * g;
+                }
             }
             last = h;
         }
     }
     // The tail: |H|² held at its last value, the spectrum's `1/ω²` (and the envelope's).
-    let tail = spectrum(OMEGA_MAX) * OMEGA_MAX;
-    for (s, v) in sum.iter_mut().zip(last) {
-        *s += v * tail;
+    for (sum, &gain) in sums.iter_mut().zip(gains) {
+        let tail = spectrum(gain, OMEGA_MAX) * OMEGA_MAX;
+        for (s, v) in sum.iter_mut().zip(last) {
+            *s += v * tail;
+        }
     }
-    sum.map(|s| s / std::f64::consts::PI)
+    sums.into_iter()
+        .map(|sum| sum.map(|s| s / std::f64::consts::PI))
+        .collect()
 }
 
 /// Stationary RMS values on `road`'s random part at `speed_m_s` (for a hybrid road the
@@ -212,10 +219,13 @@ pub fn stationary_vehicle_on(
     let tau = road.envelope_time_constant_s(speed_m_s);
     let mut coarse = [0.0; OUTPUTS];
     let mut fine = [0.0; OUTPUTS];
-    for (g, wgt) in parts {
-        let gain = road_gain(g, speed_m_s);
-        let a = mean_squares(plane, delay_s, road_pole(), gain, tau, 1, weighting);
-        let b = mean_squares(plane, delay_s, road_pole(), gain, tau, 2, weighting);
+    let gains: Vec<f64> = parts
+        .iter()
+        .map(|&(g, _)| road_gain(g, speed_m_s))
+        .collect();
+    let a = mean_squares(plane, delay_s, road_pole(), &gains, tau, 1, weighting);
+    let b = mean_squares(plane, delay_s, road_pole(), &gains, tau, 2, weighting);
+    for ((&(_, wgt), a), b) in parts.iter().zip(&a).zip(&b) {
         for i in 0..OUTPUTS {
             coarse[i] += wgt / total * a[i];
             fine[i] += wgt / total * b[i];
