@@ -11,8 +11,11 @@
 
 use super::{L, LANES};
 
-/// `N` lanes of a batch.
+/// `N` lanes of a batch. Aligned to 32 bytes, so that a value the compiler keeps on the stack
+/// (a spilled register, a state array) never straddles two cache lines: an AVX2 load or store
+/// that does is slower, and a load of it waits longer for the store before it.
 #[derive(Clone, Copy)]
+#[repr(C, align(32))]
 pub(super) struct V<const N: usize>(pub(super) [f64; N]);
 
 // Index loops over the lanes are what the compiler turns into whole-register instructions.

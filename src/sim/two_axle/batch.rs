@@ -57,7 +57,9 @@ pub(super) struct Stepper {
     wk: WkFilter,
 }
 
-/// One block's buffers: both roads and every signal.
+/// One block's buffers: both roads and every signal, on cache lines of their own (each
+/// signal's row of lanes starts at a multiple of 64 bytes).
+#[repr(align(64))]
 pub(super) struct Buffers {
     pub(super) front: [RoadStep; BLOCK],
     pub(super) rear: [RoadStep; BLOCK],
