@@ -72,8 +72,9 @@ pub(super) struct VehicleBatch {
     isa: Isa,
     pub(super) st: Stepper,
     pub(super) static_defl: [L; 2],
-    /// Whether each axle has elements (its statistics then report them).
-    pub(super) elements: [bool; 2],
+    /// Whether each axle's corner writes its forces: it has elements, or its forces are
+    /// counted (`[damage]`). Its statistics then report the corner's.
+    pub(super) corner_forces: [bool; 2],
     road: Feed,
     delay: DelayLine,
     pub(super) dt: f64,
@@ -136,7 +137,7 @@ impl VehicleBatch {
         let lane = |i: usize| runs[i.min(runs.len() - 1)];
         let per_lane =
             |g: &dyn Fn(&VehicleRun) -> f64| -> L { std::array::from_fn(|i| g(&lane(i))) };
-        let mut elements = [false; 2];
+        let mut corner_forces = [false; 2];
         let mut nonlinear = false;
         let mut static_defl = [[0.0; LANES]; 2];
         let axle_params = Axle::ALL.map(|axle| {
@@ -152,7 +153,7 @@ impl VehicleBatch {
             let (mut p, defl, _) = params(&cv, &specs, damage.is_some());
             let w = per_lane(&|r| cv.static_tire_load_n(r.load));
             let i = axle as usize;
-            elements[i] = p.corner.is_some();
+            corner_forces[i] = p.corner.is_some();
             nonlinear |= p.corner.as_ref().is_some_and(|c| c.elements);
             static_defl[i] = defl;
             let corner = p.corner.take().unwrap_or_else(|| neutral(w));
@@ -186,7 +187,7 @@ impl VehicleBatch {
                 p,
                 seat: seat.is_some(),
                 elements: nonlinear,
-                forces: elements.iter().any(|&e| e),
+                forces: corner_forces.iter().any(|&e| e),
                 runs: runs.len(),
                 x: [[0.0; LANES]; STATES],
                 wk_axle: Default::default(),
@@ -204,7 +205,7 @@ impl VehicleBatch {
                 wk: WkFilter::new(dt),
             },
             static_defl,
-            elements,
+            corner_forces,
             road,
             delay: DelayLine::new(delay_s, dt),
             dt,
@@ -258,7 +259,7 @@ impl VehicleBatch {
         let dt = self.dt;
         let st = &self.st;
         let mut axle = |i: usize| {
-            let corner = self.elements[i].then_some(&st.p.corners[i]);
+            let corner = self.corner_forces[i].then_some(&st.p.corners[i]);
             let mut out = finish(&st.acc[i], &self.static_defl[i], corner, st.runs, n, dt);
             if let Some(d) = self.damage[i].as_mut() {
                 d.fill(&mut out, n, dt);

@@ -22,7 +22,7 @@ pub struct VehicleTraceBlock {
 pub struct VehicleRunTrace {
     /// Front and rear corner under the quarter car's names: `sprung_m` and
     /// `sprung_acceleration_m_s2` are the body above that axle; the force signals are there
-    /// only where that axle has elements.
+    /// only where that axle has elements or counts its forces (`[damage]`).
     pub axles: [RunTrace; 2],
     /// Pitch angle from static equilibrium (nose up positive), rad, and its acceleration.
     pub pitch_rad: Vec<f64>,
@@ -116,7 +116,7 @@ impl VehicleSim<'_> {
             self.vehicle.seat.map(|s| s.x_from_front_axle_m),
         );
         let static_defl = b.static_defl;
-        let elements = b.elements;
+        let corner_forces = b.corner_forces;
         let dt = b.dt;
         let chunk = 64 * BLOCK as u64;
         let mut out = VehicleTraceBlock {
@@ -141,7 +141,7 @@ impl VehicleSim<'_> {
                     for (i, run) in out.runs.iter_mut().enumerate() {
                         let mut body = [0.0; 2];
                         for (a, tr) in run.axles.iter_mut().enumerate() {
-                            let forces = elements[a].then_some(&buf.sig2[a][j]);
+                            let forces = corner_forces[a].then_some(&buf.sig2[a][j]);
                             body[a] = tr.push_step(&buf.sig[a][j], forces, i, static_defl[a][i]);
                         }
                         let atv = |signal: usize| buf.sigv[j][signal * LANES + i];
