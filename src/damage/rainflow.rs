@@ -181,9 +181,12 @@ impl Rainflow {
                 m += 1;
             }
             n += m as u64;
-            for &t in &turns[..k] {
-                self.turn(t, 0, &mut Indexless(out));
-            }
+            let mut ts = turns[..k].iter();
+            self.turns(
+                k,
+                || (*ts.next().expect("k points"), 0),
+                &mut Indexless(out),
+            );
             if m < CHUNK {
                 break;
             }
@@ -223,13 +226,21 @@ impl Rainflow {
         for (i, c) in counters.iter_mut().enumerate() {
             // Bit `r`: the sample before row `r` is a turning point (the counter's last one
             // for `r = 0`), in order.
-            let mut m = turns[i];
-            while m != 0 {
+            let (mut m, first) = (turns[i], c.x);
+            let next = || {
                 let r = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let t = if r == 0 { c.x } else { rows[r - 1][offset + i] };
-                c.turn(t, 0, &mut Indexless(&mut Lane(i, &mut out)));
-            }
+                (
+                    if r == 0 {
+                        first
+                    } else {
+                        rows[r - 1][offset + i]
+                    },
+                    0,
+                )
+            };
+            let k = turns[i].count_ones() as usize;
+            c.turns(k, next, &mut Indexless(&mut Lane(i, &mut out)));
             (c.x, c.d) = (x[i], d[i]);
             c.n += rows.len() as u64;
             c.at = c.n - 1;
@@ -299,27 +310,45 @@ impl Rainflow {
     /// A turning point: onto the stack, closing what it closes.
     #[inline]
     fn turn(&mut self, x: f64, at: u64, out: &mut impl IndexedCycles) {
-        self.stack.push((x, at));
-        while self.stack.len() >= 3 {
-            let n = self.stack.len();
-            let ((x1, i1), (x2, i2), (x3, _)) =
-                (self.stack[n - 3], self.stack[n - 2], self.stack[n - 1]);
-            let (big_x, big_y) = ((x3 - x2).abs(), (x2 - x1).abs());
-            if big_x < big_y {
-                break;
-            }
-            if n == 3 {
-                // Y holds the series' first point: half a cycle, and the first point goes.
-                let ((a, ia), (b, ib)) = (self.stack[0], self.stack[1]);
-                out.cycle(a, ia, b, ib, 0.5);
-                self.stack.remove(0);
-            } else {
-                out.cycle(x1, i1, x2, i2, 1.0);
-                let last = self.stack[n - 1];
-                self.stack.truncate(n - 3);
-                self.stack.push(last);
+        self.turns(1, || (x, at), out);
+    }
+
+    /// `k` turning points, each `next()` (value, sample index) in order: onto the stack,
+    /// closing what each closes. The stack's length is kept in a register and the stack is a
+    /// slice as long as it can grow here, instead of a `Vec` whose length is read and written
+    /// back around every push and pop (about a sixth faster on a noisy force).
+    #[inline]
+    fn turns(
+        &mut self,
+        k: usize,
+        mut next: impl FnMut() -> (f64, u64),
+        out: &mut impl IndexedCycles,
+    ) {
+        let mut n = self.stack.len();
+        self.stack.resize(n + k, (0.0, 0));
+        let s = &mut self.stack[..];
+        for _ in 0..k {
+            s[n] = next();
+            n += 1;
+            while n >= 3 {
+                let ((x1, i1), (x2, i2), (x3, _)) = (s[n - 3], s[n - 2], s[n - 1]);
+                let (big_x, big_y) = ((x3 - x2).abs(), (x2 - x1).abs());
+                if big_x < big_y {
+                    break;
+                }
+                if n == 3 {
+                    // Y holds the series' first point: half a cycle, and the first point goes.
+                    out.cycle(x1, i1, x2, i2, 0.5);
+                    (s[0], s[1]) = (s[1], s[2]);
+                    n = 2;
+                } else {
+                    out.cycle(x1, i1, x2, i2, 1.0);
+                    s[n - 3] = s[n - 1];
+                    n -= 2;
+                }
             }
         }
+        self.stack.truncate(n);
     }
 }
 

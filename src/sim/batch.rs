@@ -41,11 +41,21 @@ pub(super) struct Batch {
     pub(super) warm: u64,
     /// Steps done.
     pub(super) k: u64,
-    pub(super) buf: [RoadStep; BLOCK],
-    pub(super) sig: [Signals; BLOCK],
-    pub(super) sig2: [CornerSignals; BLOCK],
+    pub(super) b: Buffers,
     /// The load cycles counted, if any.
     pub(super) damage: Option<Box<LaneDamage>>,
+}
+
+/// One block's road and signals, on cache lines of their own: each step's row of signals
+/// starts at a multiple of 64 bytes, so a slice's lane vector never straddles two lines. As a
+/// plain field the buffers' place in the batch (and so their alignment) depended on where the
+/// compiler laid out the batch; the paper's kernel then ran at 6 or at 8 ns per run-step
+/// depending on the build, the code unchanged.
+#[repr(align(64))]
+pub(super) struct Buffers {
+    pub(super) road: [RoadStep; BLOCK],
+    pub(super) sig: [Signals; BLOCK],
+    pub(super) sig2: [CornerSignals; BLOCK],
 }
 
 /// The rainflow counters of a batch's runs (docs/model.md §11): per force counted, each lane's
@@ -208,9 +218,11 @@ impl Batch {
             steps,
             warm,
             k: 0,
-            buf: [RoadStep::default(); BLOCK],
-            sig: [[0.0; SIGNALS * LANES]; BLOCK],
-            sig2: [[0.0; CORNER_SIGNALS * LANES]; BLOCK],
+            b: Buffers {
+                road: [RoadStep::default(); BLOCK],
+                sig: [[0.0; SIGNALS * LANES]; BLOCK],
+                sig2: [[0.0; CORNER_SIGNALS * LANES]; BLOCK],
+            },
             damage: damage.map(|d| Box::new(LaneDamage::new(d, n_runs))),
         }
     }
@@ -229,7 +241,8 @@ impl Batch {
             end
         };
         let n = ((limit - start) as usize).min(BLOCK);
-        let (road, sig, sig2) = (&mut self.buf[..n], &mut self.sig[..n], &mut self.sig2[..n]);
+        let b = &mut self.b;
+        let (road, sig, sig2) = (&mut b.road[..n], &mut b.sig[..n], &mut b.sig2[..n]);
         self.road.fill(road);
         let block = Block {
             road,
@@ -242,10 +255,11 @@ impl Batch {
         let stats = block.stats;
         run_block(self.isa, &self.p, &mut self.s, &mut self.a, &self.wk, block);
         if stats && let Some(d) = self.damage.as_mut() {
-            d.count(self.isa, &self.sig2[..n]);
+            d.count(self.isa, &self.b.sig2[..n]);
         }
         self.k += n as u64;
-        Some((start, &self.buf[..n], &self.sig[..n], &self.sig2[..n]))
+        let b = &self.b;
+        Some((start, &b.road[..n], &b.sig[..n], &b.sig2[..n]))
     }
 
     /// Every run starts from `x` instead of static equilibrium.
