@@ -435,6 +435,27 @@ def test_speed_shares_weigh_the_damage_over_the_speeds(tmp_path):
     assert (worst >= 1.1).any() and (worst < 1.1).any(), "the cap binds and passes"
     out = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True, check=True).stdout
     assert "share-weighted" in out and "0.25 at 30 km/h" in out, out
+    # The sweeps' damage plots draw that one ratio once per seed, named for what it is, not
+    # once per speed on top of each other: in Rerun...
+    from test_rrd import chunks
+
+    over = "share-weighted over 30 km/h × 0.25, 60 km/h × 0.75"
+    c = chunks(folder / "sweeps.rrd")
+    for stage in ["stiffness", "damping", "ratio"]:
+        entity = c[f"/{stage}/damage/speeds"]
+        names = [n for static, rb in entity if static and "SeriesLines:names" in rb.schema.names for n in rb.column("SeriesLines:names").to_pylist()[0]]
+        assert names == [f"share-weighted · seed {s}" for s in (3, 4)], names
+        got = [v for static, rb in entity if not static for row in rb.column("Scalars:scalars").to_pylist() for v in row]
+        t = ix[ix.stage == stage]
+        want = t.assign(w=t[list(RATIOS)].max(axis=1)).groupby(["point", "seed"]).w.max().unstack().values.ravel()
+        assert got == pytest.approx(list(want), rel=1e-12), stage
+    # ... and on the report's page, whose legend gives the shares instead of the speeds.
+    html = folder / "report.html"
+    subprocess.run([suspviz(), "report", str(folder), "--format", "html", "-o", str(html)], check=True)
+    figures = [f for f in html.read_text().split("<svg")[1:] if 'aria-label="Pseudo-damage over the initial selection' in f[:400]]
+    assert len(figures) == 3
+    for f in figures:
+        assert over in f and ">30 km/h<" not in f and ">60 km/h<" not in f, f[:400]
     # Without shares the duty columns are null.
     (tmp_path / "plain").mkdir()
     plain = pd.read_parquet(run_scenario(tmp_path / "plain", MATCHING_DAMAGE.format(cap="")) / "indexes.parquet")

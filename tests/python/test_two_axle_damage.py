@@ -302,6 +302,31 @@ def test_each_axles_load_spectra_tab_draws_the_tables_exceedance(tmp_path):
     assert p.returncode == 0, p.stdout + p.stderr
 
 
+def test_with_speed_shares_each_sweeps_damage_plot_draws_the_one_weighted_ratio(tmp_path):
+    """With speed_shares an axle's damage ratio is one value over the speeds: each sweep's
+    damage plot draws it once per axle, named share-weighted, instead of once per speed on
+    top of each other."""
+    from test_rrd import chunks
+
+    text = matching_text().replace("exponent = 5.0\n", "exponent = 5.0\nspeed_shares = [0.25, 0.75]\n")
+    folder = run_scenario(tmp_path, text, "--timeseries", "none")
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    c = chunks(folder / "sweeps.rrd")
+    sweeps = [(st, a) for st in ["stiffness", "damping", "ratio"] for a in ["rear", "front"]]
+    for k, (stage, sweep_axle) in enumerate(sweeps):
+        entity = c[f"/sweep{k}/vehicle/damage/speeds"]
+        names = [n for static, rb in entity if static and "SeriesLines:names" in rb.schema.names for n in rb.column("SeriesLines:names").to_pylist()[0]]
+        assert names == ["share-weighted, front", "share-weighted, rear"], names
+        got = [v for static, rb in entity if not static for v in rb.column("Scalars:scalars").to_pylist()]
+        t = ix[(ix.stage == stage) & (ix.sweep_axle == sweep_axle)]
+        w = t.assign(w=t[list(RATIOS)].max(axis=1))
+        # The same at every speed of a point and axle (the worst seed's).
+        per_speed = w.groupby(["point", "axle", "speed_kmh"], observed=True).w.max().unstack()
+        assert (per_speed.nunique(axis=1) == 1).all()
+        want = [[per_speed.loc[(p, a)].iloc[0] for a in ["front", "rear"]] for p in sorted(set(t.point))]
+        assert got == want, (stage, sweep_axle)
+
+
 def test_a_design_alones_indexes_recording_has_each_axles_load_spectra(design):
     """A two-axle [design] alone has no sweeps.rrd: its indexes.rrd, as rerun-sdk reads it,
     carries the `Load spectra` tab per axle, each counted force and load the design's

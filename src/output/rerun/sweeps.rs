@@ -240,6 +240,29 @@ impl Curves {
         c
     }
 
+    /// The first speed's series alone, renamed and drawn in a colour of their own: with
+    /// `damage.speed_shares` the damage ratio is the share-weighted one, the same at every
+    /// speed.
+    fn share_weighted(&self, scenario: &Scenario) -> Self {
+        let per_speed = self.width() / scenario.speeds_kmh.len().max(1);
+        let first = format!(
+            "{} km/h",
+            scenario.speeds_kmh.first().copied().unwrap_or(0.0)
+        );
+        Self {
+            names: (self.names[..per_speed].iter())
+                .map(|n| n.replacen(&first, "share-weighted", 1))
+                .collect(),
+            colors: (0..per_speed)
+                .map(|i| lighten(WEIGHTED_COLOR, 0.55 * i as f64 / per_speed as f64))
+                .collect(),
+            markers: self.markers[..per_speed].to_vec(),
+            table: (self.table.iter())
+                .map(|row| row[..per_speed].to_vec())
+                .collect(),
+        }
+    }
+
     fn empty(table: Vec<Vec<[f64; COLS]>>) -> Self {
         Self {
             names: Vec::new(),
@@ -262,6 +285,9 @@ impl Curves {
             .collect()
     }
 }
+
+/// The share-weighted damage's series (`damage.speed_shares`), apart from every speed's.
+const WEIGHTED_COLOR: Rgba = [190, 140, 255, 255];
 
 /// The columns of a cell's row in the sweep plots: Index1–7, then with `[damage]` its worst
 /// pseudo-damage ratio to the initial selection's (over loads and forces; NaN without).
@@ -382,10 +408,21 @@ fn write_damage_plot(
 ) -> anyhow::Result<Plot> {
     let sname = sp.stage().as_str();
     let mut plot = PlotData::default();
+    // With speed_shares a point's ratio is one value over all the speeds (every speed's cell
+    // holds it): the first speed's series alone, named for what they are.
+    let shares = (scenario.damage.as_ref()).and_then(|d| d.speed_shares.as_ref());
+    let weighted = shares.map(|_| curves.share_weighted(scenario));
+    let curves = weighted.as_ref().unwrap_or(curves);
     let p = path(&[sname, "damage", "speeds"]);
     write_index_curves(rec, sp, curves, &p, DAMAGE_COL, &mut plot)?;
-    let mut title =
-        "Pseudo-damage / the initial selection's (worst of loads and forces) [–]".to_string();
+    let mut title = format!(
+        "{}seudo-damage / the initial selection's (worst of loads and forces) [–]",
+        if shares.is_some() {
+            "Share-weighted p"
+        } else {
+            "P"
+        }
+    );
     if let Some(cap) = scenario.relative_damage_cap {
         let (suffix, name) = limit_label(Limit::RelativeDamage, cap);
         title = format!("{title} · {suffix}");

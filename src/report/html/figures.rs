@@ -20,6 +20,9 @@ use crate::report::view::{
 };
 use crate::vehicle::{Load, Transmissibility};
 
+/// The share-weighted damage's one curve (`damage.speed_shares`), apart from every speed's.
+const WEIGHTED_COLOR: RGBColor = RGBColor(60, 60, 60);
+
 fn speed_color(i: usize) -> RGBColor {
     SPEED_COLORS[i % SPEED_COLORS.len()]
 }
@@ -97,6 +100,23 @@ pub(super) fn damage_figure(r: &Report, sr: &StageReport) -> anyhow::Result<Stri
     } else {
         "damage / initial selection's"
     };
+    // With speed_shares a point's ratio is one value over all the speeds (every speed's cell
+    // holds it): one curve per seed, not one per speed drawn over each other.
+    let weighted = d.speed_shares.as_ref().and_then(|shares| {
+        let first = *r.speeds_kmh.first()?;
+        let label = format!(
+            "share-weighted over {}",
+            (shares.iter())
+                .map(|[s, w]| format!("{s} km/h × {}", num(*w, 3)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        Some(((first, WEIGHTED_COLOR), label))
+    });
+    let lines = match &weighted {
+        Some((line, _)) => vec![*line],
+        None => speed_lines(r),
+    };
     svg_doc(
         FIG_W,
         rows as u32 * PANEL_H,
@@ -108,7 +128,8 @@ pub(super) fn damage_figure(r: &Report, sr: &StageReport) -> anyhow::Result<Stri
             let cells = root.split_evenly((rows, 2));
             for (row, &(q, name)) in forces.iter().enumerate() {
                 for (col, load) in ["empty", "full"].into_iter().enumerate() {
-                    let (curves, areas) = sweep_curves(r, sr, |c| c.damage_ratio[q + col]);
+                    let (curves, areas) =
+                        sweep_curves_at(r, sr, &lines, |c| c.damage_ratio[q + col]);
                     let panel = Panel {
                         title: format!("{name}, {load}"),
                         x_label: x_label(sr.stage),
@@ -124,7 +145,10 @@ pub(super) fn damage_figure(r: &Report, sr: &StageReport) -> anyhow::Result<Stri
                     linear_panel(&cells[2 * row + col], &panel)?;
                 }
             }
-            let mut entries = index_legend(r, sr);
+            let mut entries = match &weighted {
+                Some(((_, color), label)) => legend_with(r, sr, vec![(*color, label.clone())]),
+                None => index_legend(r, sr),
+            };
             if d.relative_damage_cap.is_none() {
                 entries.retain(|(_, label)| label != "limit");
             }
@@ -148,11 +172,27 @@ fn sweep_curves(
     sr: &StageReport,
     get: impl Fn(&CellIndexes) -> f64 + Copy,
 ) -> (Vec<Curve>, Vec<Shade>) {
+    sweep_curves_at(r, sr, &speed_lines(r), get)
+}
+
+/// Each speed of the run with its colour.
+fn speed_lines(r: &Report) -> Vec<(f64, RGBColor)> {
+    (r.speeds_kmh.iter().enumerate())
+        .map(|(i, &s)| (s, speed_color(i)))
+        .collect()
+}
+
+/// [`sweep_curves`] at the speeds `speeds`, each drawn in its colour.
+fn sweep_curves_at(
+    r: &Report,
+    sr: &StageReport,
+    speeds: &[(f64, RGBColor)],
+    get: impl Fn(&CellIndexes) -> f64 + Copy,
+) -> (Vec<Curve>, Vec<Shade>) {
     let mut curves = vec![];
     let mut areas = vec![];
     if seed_bands(r.seeds.len()) {
-        for (si, &speed) in r.speeds_kmh.iter().enumerate() {
-            let color = speed_color(si);
+        for &(speed, color) in speeds {
             let mut edge = vec![];
             let mut median = vec![];
             for p in &sr.points {
@@ -176,7 +216,7 @@ fn sweep_curves(
         return (curves, areas);
     }
     let many_seeds = r.seeds.len() > 1;
-    for (si, &speed) in r.speeds_kmh.iter().enumerate() {
+    for &(speed, color) in speeds {
         for (ki, &seed) in r.seeds.iter().enumerate() {
             curves.push(Curve {
                 points: sr
@@ -184,7 +224,7 @@ fn sweep_curves(
                     .iter()
                     .map(|p| (p.value, p.value_at(get, speed, seed)))
                     .collect(),
-                color: speed_color(si),
+                color,
                 dashed: false,
                 marker: Some(if many_seeds { ki } else { 0 }),
                 size: if sr.points.len() < 2 { 5 } else { 3 },
@@ -196,17 +236,28 @@ fn sweep_curves(
 
 /// The index figure's legend: speeds, seeds (or their band), then the sweep's entries.
 fn index_legend(r: &Report, sr: &StageReport) -> Vec<(Swatch, String)> {
-    let mut entries: Vec<(Swatch, String)> = r
-        .speeds_kmh
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
+    let speeds = speed_lines(r)
+        .into_iter()
+        .map(|(s, color)| (color, format!("{s} km/h")))
+        .collect();
+    legend_with(r, sr, speeds)
+}
+
+/// [`index_legend`] with the curves' own entries (colour, label) in place of the speeds'.
+fn legend_with(
+    r: &Report,
+    sr: &StageReport,
+    lines: Vec<(RGBColor, String)>,
+) -> Vec<(Swatch, String)> {
+    let mut entries: Vec<(Swatch, String)> = lines
+        .into_iter()
+        .map(|(color, label)| {
             (
                 Swatch::Line {
-                    color: speed_color(i),
+                    color,
                     dashed: false,
                 },
-                format!("{s} km/h"),
+                label,
             )
         })
         .collect();

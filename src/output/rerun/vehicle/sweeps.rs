@@ -270,21 +270,39 @@ fn sweep_tab(
         // (the worst seed, load and force: what limits.relative_damage caps).
         let damage =
             |a: Axle| move |c: &VehicleCell| c.axle(a).worst_relative_damage().unwrap_or(f64::NAN);
-        let (values, names2, colors2) = paired(
+        let (mut values, mut names2, mut colors2) = paired(
             st,
             &s.speeds_kmh,
             n_seeds,
             ["front", "rear"],
             [&damage(Axle::Front), &damage(Axle::Rear)],
         );
+        let mut width = 2 * n;
+        let shares = s.damage.as_ref().is_some_and(|d| d.speed_shares.is_some());
+        if shares {
+            // With speed_shares the ratio is one value over all the speeds (every speed's
+            // cell holds it): each axle's first speed's series alone, named for what it is.
+            let keep = [0, n];
+            values = values
+                .chunks(2 * n)
+                .flat_map(|row| keep.map(|k| row[k]))
+                .collect();
+            names2 = ["front", "rear"]
+                .map(|a| format!("share-weighted, {a}"))
+                .to_vec();
+            colors2 = keep.map(|k| colors2[k]).to_vec();
+            width = 2;
+        }
         views.push(plot(
             rec,
             &sp,
             &[&key, "vehicle", "damage"],
-            "Pseudo-damage over the initial selection's, worst seed, load and force [–]; light: rear"
-                .into(),
+            format!(
+                "{}seudo-damage over the initial selection's, worst seed, load and force [–]; light: rear",
+                if shares { "Share-weighted p" } else { "P" }
+            ),
             values,
-            2 * n,
+            width,
             names2,
             colors2,
             s.limits.relative_damage_cap,
