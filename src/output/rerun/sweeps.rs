@@ -415,14 +415,11 @@ fn write_damage_plot(
     let curves = weighted.as_ref().unwrap_or(curves);
     let p = path(&[sname, "damage", "speeds"]);
     write_index_curves(rec, sp, curves, &p, DAMAGE_COL, &mut plot)?;
-    let mut title = format!(
-        "{}seudo-damage / the initial selection's (worst of loads and forces) [–]",
-        if shares.is_some() {
-            "Share-weighted p"
-        } else {
-            "P"
-        }
-    );
+    let what = match shares {
+        Some(_) => "Share-weighted pseudo-damage",
+        None => "Pseudo-damage",
+    };
+    let mut title = format!("{what} / the initial selection's (worst of loads and forces) [–]");
     if let Some(cap) = scenario.relative_damage_cap {
         let (suffix, name) = limit_label(Limit::RelativeDamage, cap);
         title = format!("{title} · {suffix}");

@@ -298,8 +298,12 @@ fn sweep_tab(
             &sp,
             &[&key, "vehicle", "damage"],
             format!(
-                "{}seudo-damage over the initial selection's, worst seed, load and force [–]; light: rear",
-                if shares { "Share-weighted p" } else { "P" }
+                "{} over the initial selection's, worst seed, load and force [–]; light: rear",
+                if shares {
+                    "Share-weighted pseudo-damage"
+                } else {
+                    "Pseudo-damage"
+                }
             ),
             values,
             width,
