@@ -79,14 +79,16 @@ pub(super) fn accumulate_corner_impl<const N: usize>(
 
 /// ISO 2631 Wk over one block of the signal `J` (the sprung acceleration, or the seat's and
 /// the floor's on a two-axle vehicle), four biquads in transposed direct form II, with the
-/// statistics of the weighted acceleration when `STATS`. A pass of its own so that its eight
-/// filter states stay in registers.
+/// statistics of the weighted acceleration when `STATS`; with `KEEP`, each step's weighted
+/// value goes to the rows of `kept` too, as far as they go. A pass of its own so that its
+/// eight filter states stay in registers.
 #[inline(always)]
-pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize>(
+pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize, const KEEP: bool>(
     state: &mut [[L; 2]; 4],
     a: &mut Acc,
     wk: &WkFilter,
     signals: &[Signals],
+    kept: &mut [L],
     lo: usize,
 ) {
     let sp = V::<N>::splat;
@@ -102,6 +104,7 @@ pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize>(
     }
     let (mut aw2, mut aw4, mut aw_peak) =
         (V::of(&a.aw2, lo), V::of(&a.aw4, lo), V::of(&a.aw_peak, lo));
+    let mut kept = kept.iter_mut();
     for step in signals {
         let mut x = V::signal(step, J, lo);
         for (st, [b0, b1, b2, na1, na2]) in st.iter_mut().zip(c) {
@@ -109,6 +112,9 @@ pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize>(
             st[0] = b1.madd(x, na1.madd(y, st[1]));
             st[1] = b2.madd(x, na2 * y);
             x = y;
+        }
+        if KEEP && let Some(row) = kept.next() {
+            x.put(row, lo);
         }
         if STATS {
             let a2 = x * x;
@@ -249,13 +255,13 @@ fn slice_impl<const N: usize, const MODE: u8>(
         _ => advance_impl::<N, false, false>(p, s, road, dt, b.out, &mut [], lo),
     }
     if b.stats {
-        weigh_impl::<N, true, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
+        weigh_impl::<N, true, SIG_ACC, false>(&mut s.wk, a, wk, b.out, &mut [], lo);
         accumulate_impl::<N>(a, b.out, lo);
         if MODE != PAPER {
             accumulate_corner_impl::<N>(a, b.out2, lo);
         }
     } else {
-        weigh_impl::<N, false, SIG_ACC>(&mut s.wk, a, wk, b.out, lo);
+        weigh_impl::<N, false, SIG_ACC, false>(&mut s.wk, a, wk, b.out, &mut [], lo);
     }
 }
 

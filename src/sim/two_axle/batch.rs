@@ -14,8 +14,7 @@ use super::super::tape::Feed;
 use super::super::{BLOCK, DamageCount, L, LANES, RunSpec};
 use super::delay::DelayLine;
 use super::kernel::{
-    Out, SIG_FLOOR, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams,
-    advance_vehicle_impl,
+    Out, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams, advance_vehicle_impl,
 };
 use super::{SeatStats, VehicleRun, VehicleStats};
 use crate::road::RoadStep;
@@ -49,7 +48,6 @@ pub(super) struct Stepper {
     pub(super) x: [L; STATES],
     wk_axle: [[[L; 2]; 4]; 2],
     wk_seat: [[L; 2]; 4],
-    wk_floor: [[L; 2]; 4],
     acc: [Acc; 2],
     seat_acc: Acc,
     floor_acc: Acc,
@@ -66,6 +64,8 @@ pub(super) struct Buffers {
     pub(super) sig: [[Signals; BLOCK]; 2],
     pub(super) sig2: [[CornerSignals; BLOCK]; 2],
     pub(super) sigv: [Signals; BLOCK],
+    /// Each axle's Wk-weighted body acceleration, for the floor's (with a seat).
+    pub(super) weighted: [[[f64; LANES]; BLOCK]; 2],
 }
 
 pub(super) struct VehicleBatch {
@@ -162,23 +162,45 @@ impl VehicleBatch {
         let [(pf, cf), (pr, cr)] = axle_params;
         let body = |r: &VehicleRun| vehicle.body(r.load);
         let seat = vehicle.seat;
+        let l = vehicle.wheelbase_m;
+        let arm = [
+            per_lane(&|r| body(r).body_cg_from_front_axle_m),
+            per_lane(&|r| body(r).body_cg_from_front_axle_m - l),
+        ];
+        let seat_arm = per_lane(&|r| {
+            seat.map_or(0.0, |s| {
+                body(r).body_cg_from_front_axle_m - s.x_from_front_axle_m
+            })
+        });
+        // The body's acceleration above axle `i`: `a_i = z'' + l_i·θ''` of docs/model.md
+        // §10.2's heave and pitch, per unit force on each axle (two corners) and of the seat.
+        let above = |i: usize, j: usize, r: &VehicleRun| {
+            let b = body(r);
+            let (mb, ib) = (b.body_mass_kg, b.body_pitch_inertia_kg_m2);
+            let xb = b.body_cg_from_front_axle_m;
+            let lever = |a: usize| if a == 0 { xb } else { xb - l };
+            match j {
+                2 => {
+                    let ls = seat.map_or(0.0, |s| xb - s.x_from_front_axle_m);
+                    1.0 / mb + lever(i) * ls / ib
+                }
+                _ => -2.0 * (1.0 / mb + lever(i) * lever(j) / ib),
+            }
+        };
         let p = VehicleParams {
             axles: [pf, pr],
             corners: [cf, cr],
-            inv_mb: per_lane(&|r| 1.0 / body(r).body_mass_kg),
-            inv_ib: per_lane(&|r| 1.0 / body(r).body_pitch_inertia_kg_m2),
-            arm: [
-                per_lane(&|r| body(r).body_cg_from_front_axle_m),
-                per_lane(&|r| body(r).body_cg_from_front_axle_m - vehicle.wheelbase_m),
+            body: [0, 1].map(|i| [0, 1, 2].map(|j| per_lane(&|r| above(i, j, r)))),
+            floor: [
+                per_lane(&|_| seat.map_or(0.0, |s| 1.0 - s.x_from_front_axle_m / l)),
+                per_lane(&|_| seat.map_or(0.0, |s| s.x_from_front_axle_m / l)),
             ],
-            seat_arm: per_lane(&|r| {
-                seat.map_or(0.0, |s| {
-                    body(r).body_cg_from_front_axle_m - s.x_from_front_axle_m
-                })
-            }),
+            inv_wheelbase: per_lane(&|_| 1.0 / l),
+            arm,
+            seat_arm,
             seat_k: seat.map_or(0.0, |s| s.stiffness_n_per_m),
             seat_c: seat.map_or(0.0, |s| s.damping_ns_per_m),
-            inv_m_seat: seat.map_or(0.0, |s| 1.0 / s.mass_kg),
+            neg_inv_m_seat: seat.map_or(0.0, |s| -1.0 / s.mass_kg),
         };
         let dt = road.dt();
         VehicleBatch {
@@ -192,7 +214,6 @@ impl VehicleBatch {
                 x: [[0.0; LANES]; STATES],
                 wk_axle: Default::default(),
                 wk_seat: Default::default(),
-                wk_floor: Default::default(),
                 acc: [fresh_acc(), fresh_acc()],
                 seat_acc: fresh_acc(),
                 floor_acc: fresh_acc(),
@@ -218,6 +239,7 @@ impl VehicleBatch {
                 sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
                 sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
                 sigv: [[0.0; SIGNALS * LANES]; BLOCK],
+                weighted: [[[0.0; LANES]; BLOCK]; 2],
             }),
             damage: [(); 2].map(|_| damage.map(|d| Box::new(LaneDamage::new(d, runs.len())))),
         }
@@ -408,26 +430,76 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
     for i in 0..2 {
         let (sig, sig2) = (&b.sig[i][..n], &b.sig2[i][..n]);
         if stats {
-            weigh_impl::<N, true, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
+            // With a seat, the weighted signals are kept for the floor's.
+            let kept = &mut b.weighted[i][..if SEAT { n } else { 0 }];
+            weigh_impl::<N, true, SIG_ACC, SEAT>(
+                &mut st.wk_axle[i],
+                &mut st.acc[i],
+                wk,
+                sig,
+                kept,
+                lo,
+            );
             accumulate_impl::<N>(&mut st.acc[i], sig, lo);
             if FORCES {
                 accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
             }
         } else {
-            weigh_impl::<N, false, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, lo);
+            weigh_impl::<N, false, SIG_ACC, false>(
+                &mut st.wk_axle[i],
+                &mut st.acc[i],
+                wk,
+                sig,
+                &mut [],
+                lo,
+            );
         }
     }
     let sigv = &b.sigv[..n];
     if stats {
         if SEAT {
-            weigh_impl::<N, true, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
-            weigh_impl::<N, true, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);
+            weigh_impl::<N, true, SIG_SEAT, false>(
+                &mut st.wk_seat,
+                &mut st.seat_acc,
+                wk,
+                sigv,
+                &mut [],
+                lo,
+            );
+            weigh_floor_impl::<N>(&mut st.floor_acc, &st.p.floor, &b.weighted, n, lo);
         }
         accumulate_vehicle_impl::<N>(&mut st.vacc, sigv, &b.sig[0][..n], lo);
     } else if SEAT {
-        weigh_impl::<N, false, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, lo);
-        weigh_impl::<N, false, SIG_FLOOR>(&mut st.wk_floor, &mut st.floor_acc, wk, sigv, lo);
+        weigh_impl::<N, false, SIG_SEAT, false>(
+            &mut st.wk_seat,
+            &mut st.seat_acc,
+            wk,
+            sigv,
+            &mut [],
+            lo,
+        );
     }
+}
+
+/// The floor's weighted mean square over one block. The floor moves as
+/// `β_f·z_f + β_r·z_r` of the body above the axles, and the Wk filter is linear, so the
+/// floor's weighted acceleration is the same sum of the axles' weighted ones: no filter of
+/// its own.
+#[inline(always)]
+fn weigh_floor_impl<const N: usize>(
+    a: &mut Acc,
+    beta: &[L; 2],
+    weighted: &[[[f64; LANES]; BLOCK]; 2],
+    n: usize,
+    lo: usize,
+) {
+    let (bf, br) = (V::<N>::of(&beta[0], lo), V::of(&beta[1], lo));
+    let mut aw2 = V::<N>::of(&a.aw2, lo);
+    for (f, r) in weighted[0][..n].iter().zip(&weighted[1][..n]) {
+        let y = bf.madd(V::of(f, lo), br * V::of(r, lo));
+        aw2 = y.madd(y, aw2);
+    }
+    aw2.put(&mut a.aw2, lo);
 }
 
 #[inline(always)]

@@ -9,12 +9,16 @@ use super::super::lanes::V;
 use super::super::{L, LANES};
 use crate::road::RoadStep;
 
-/// The state's coordinates, positions then velocities: `z, θ, zu_f, zu_r, z_s`.
+/// The state's coordinates, positions then velocities: each axle's suspension travel
+/// `w = z_body − z_u` (the body point above the axle less its wheel, as the quarter car's
+/// state has it), each wheel's `z_u`, the seat's travel `s = z_s − z_floor`. The body's heave
+/// and pitch follow from the travels and the wheels ([`to_coordinates`]); in these
+/// coordinates each axle's force reads its own state, and the body's acceleration above an
+/// axle is a sum of the forces, with no lever arm to apply on every stage.
 pub(super) const STATES: usize = 10;
-const Z: usize = 0;
-const TH: usize = 1;
+const W: [usize; 2] = [0, 1];
 const ZU: [usize; 2] = [2, 3];
-const ZS: usize = 4;
+const S: usize = 4;
 const VEL: usize = 5;
 
 /// The vehicle's further signals per step and lane: pitch acceleration, seat acceleration,
@@ -31,23 +35,64 @@ pub(super) struct VehicleParams {
     pub(super) axles: [Params; 2],
     /// Each axle's elements, neutral where it has none.
     pub(super) corners: [CornerParams; 2],
-    /// `1/m_b`, `1/I_b` of the body alone.
-    pub(super) inv_mb: L,
-    pub(super) inv_ib: L,
-    /// Each axle's lever `x_b − x_axle` (a body point at `x` moves by `z + (x_b − x)·θ`), m.
+    /// The body's vertical acceleration above axle `i` per unit force: `body[i][j]` of one
+    /// corner's suspension force on axle `j` (both corners, positive in extension, so
+    /// `−2·(1/m_b + l_i·l_j/I_b)`), `body[i][2]` of the seat's force (`1/m_b + l_i·l_s/I_b`),
+    /// with the levers `l = x_b − x` of docs/model.md §10.2.
+    pub(super) body: [[L; 3]; 2],
+    /// The floor under the seat from the body above the axles:
+    /// `z_floor = floor[0]·z_f + floor[1]·z_r` (`1 − x_s/L`, `x_s/L`; zeros without a seat).
+    pub(super) floor: [L; 2],
+    /// `1/L`: the pitch acceleration is `(a_f − a_r)/L`.
+    pub(super) inv_wheelbase: L,
+    /// Each axle's lever `x_b − x_axle` and the seat's `x_b − x_s` (a body point at `x` moves
+    /// by `z + (x_b − x)·θ`), m: the state's conversion from heave and pitch.
     pub(super) arm: [L; 2],
-    /// The seat's lever `x_b − x_s`, stiffness, damping and `1/m_s` (zeros without a seat).
     pub(super) seat_arm: L,
+    /// The seat's stiffness, damping and `−1/m_s` (zeros without a seat).
     pub(super) seat_k: f64,
     pub(super) seat_c: f64,
-    pub(super) inv_m_seat: f64,
+    pub(super) neg_inv_m_seat: f64,
+}
+
+/// Lane `i`'s state in the kernel's coordinates from `[z, θ, z_uf, z_ur, z_s]` and their
+/// velocities (docs/model.md §10.2).
+pub(super) fn to_coordinates(p: &VehicleParams, i: usize, q: &[f64; STATES]) -> [f64; STATES] {
+    let mut x = [0.0; STATES];
+    for o in [0, VEL] {
+        let (z, th) = (q[o], q[o + 1]);
+        for a in 0..2 {
+            x[o + W[a]] = z + p.arm[a][i] * th - q[o + 2 + a];
+            x[o + ZU[a]] = q[o + 2 + a];
+        }
+        x[o + S] = q[o + 4] - (z + p.seat_arm[i] * th);
+    }
+    x
+}
+
+/// [`to_coordinates`] undone: lane `i`'s `[z, θ, z_uf, z_ur, z_s]` and their velocities.
+pub(super) fn from_coordinates(p: &VehicleParams, i: usize, x: &[f64; STATES]) -> [f64; STATES] {
+    let mut q = [0.0; STATES];
+    for o in [0, VEL] {
+        let zf = x[o + W[0]] + x[o + ZU[0]];
+        let zr = x[o + W[1]] + x[o + ZU[1]];
+        let th = (zf - zr) / (p.arm[0][i] - p.arm[1][i]);
+        let z = zf - p.arm[0][i] * th;
+        q[o] = z;
+        q[o + 1] = th;
+        q[o + 2] = x[o + ZU[0]];
+        q[o + 3] = x[o + ZU[1]];
+        q[o + 4] = x[o + S] + z + p.seat_arm[i] * th;
+    }
+    q
 }
 
 /// One axle's slice of parameters as registers.
 struct Axle<'a, const N: usize> {
     m: LaneParams<N>,
     e: CornerModel<'a, N>,
-    arm: V<N>,
+    /// [`VehicleParams::body`] of this axle.
+    body: [V<N>; 3],
     itire: V<N>,
     w_n: V<N>,
     inv_w: V<N>,
@@ -62,12 +107,16 @@ struct Axle<'a, const N: usize> {
 
 impl<'a, const N: usize> Axle<'a, N> {
     #[inline(always)]
-    fn of(p: &Params, cp: &'a CornerParams, arm: &L, lo: usize) -> Self {
+    fn of(p: &Params, cp: &'a CornerParams, body: &[L; 3], lo: usize) -> Self {
         let sp = V::<N>::splat;
         Axle {
             m: LaneParams::of(p, lo),
             e: CornerModel::of(cp, lo),
-            arm: V::of(arm, lo),
+            body: [
+                V::of(&body[0], lo),
+                V::of(&body[1], lo),
+                V::of(&body[2], lo),
+            ],
             itire: V::of(&p.inv_static_tire, lo),
             w_n: V::of(&cp.w, lo),
             inv_w: V::of(&cp.inv_w, lo),
@@ -84,31 +133,36 @@ impl<'a, const N: usize> Axle<'a, N> {
 /// The slice's model: both axles, the body and the seat.
 struct Model<'a, const N: usize, const SEAT: bool, const E: bool> {
     axles: [Axle<'a, N>; 2],
-    inv_mb: V<N>,
-    inv_ib: V<N>,
-    seat_arm: V<N>,
+    floor: [V<N>; 2],
     seat_k: V<N>,
     seat_c: V<N>,
-    inv_m_seat: V<N>,
+    neg_inv_m_seat: V<N>,
 }
 
-/// The forces a state puts on the masses: each axle's suspension (positive in extension, one
-/// corner) with its stop forces, and the seat's spring and damper (positive in extension).
-struct Forces<const N: usize> {
+/// What a state puts on the masses, whatever the road: each axle's suspension force (one
+/// corner, positive in extension) with its stop forces, the body's acceleration above each
+/// axle, and the seat's and the floor's accelerations (zeros without a seat).
+struct Body<const N: usize> {
     fs: [V<N>; 2],
     fb: [V<N>; 2],
     fr: [V<N>; 2],
+    a: [V<N>; 2],
     seat: V<N>,
+    floor: V<N>,
+}
+
+/// The position coordinates RK4 steps: the seat's travel only with a seat (the last one).
+const fn moving(seat: bool) -> usize {
+    if seat { VEL } else { VEL - 1 }
 }
 
 impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
-    /// One axle's suspension force with its stop forces (`zu`: its wheel's coordinate). A
-    /// function called once per axle, not a loop over the axles: a loop indexes the state by
-    /// a variable, which keeps the state in memory instead of the registers.
+    /// One axle's suspension force with its stop forces (`i`: the axle). A function called
+    /// once per axle, not a loop over the axles: a loop indexes the state by a variable,
+    /// which keeps the state in memory instead of the registers.
     #[inline(always)]
-    fn axle_forces(a: &Axle<N>, x: &[V<N>; STATES], zu: usize) -> (V<N>, V<N>, V<N>) {
-        let w = a.arm.madd(x[TH], x[Z]) - x[zu];
-        let vw = a.arm.madd(x[VEL + TH], x[VEL + Z]) - x[VEL + zu];
+    fn axle_forces(a: &Axle<N>, x: &[V<N>; STATES], i: usize) -> (V<N>, V<N>, V<N>) {
+        let (w, vw) = (x[W[i]], x[VEL + W[i]]);
         if E {
             a.e.suspension::<true>(&a.m, w, vw)
         } else {
@@ -120,71 +174,69 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
     }
 
     #[inline(always)]
-    fn forces(&self, x: &[V<N>; STATES]) -> Forces<N> {
-        let (fs0, fb0, fr0) = Self::axle_forces(&self.axles[0], x, ZU[0]);
-        let (fs1, fb1, fr1) = Self::axle_forces(&self.axles[1], x, ZU[1]);
-        let seat = if SEAT {
-            let travel = x[ZS] - self.seat_arm.madd(x[TH], x[Z]);
-            let rate = x[VEL + ZS] - self.seat_arm.madd(x[VEL + TH], x[VEL + Z]);
-            self.seat_c.madd(rate, self.seat_k * travel)
+    fn body(&self, x: &[V<N>; STATES]) -> Body<N> {
+        let (fs0, fb0, fr0) = Self::axle_forces(&self.axles[0], x, 0);
+        let (fs1, fb1, fr1) = Self::axle_forces(&self.axles[1], x, 1);
+        let [f, r] = &self.axles;
+        let z = V::<N>::splat(0.0);
+        let (a0, a1, seat, floor) = if SEAT {
+            // The seat's force (positive in extension) does not wait for the dampers' blend.
+            let fseat = self.seat_c.madd(x[VEL + S], self.seat_k * x[S]);
+            let a0 = f.body[0].madd(fs0, f.body[1].madd(fs1, f.body[2] * fseat));
+            let a1 = r.body[1].madd(fs1, r.body[0].madd(fs0, r.body[2] * fseat));
+            let floor = self.floor[0].madd(a0, self.floor[1] * a1);
+            (a0, a1, fseat * self.neg_inv_m_seat, floor)
         } else {
-            V::splat(0.0)
+            let a0 = f.body[0].madd(fs0, f.body[1] * fs1);
+            let a1 = r.body[1].madd(fs1, r.body[0] * fs0);
+            (a0, a1, z, z)
         };
-        Forces {
+        Body {
             fs: [fs0, fs1],
             fb: [fb0, fb1],
             fr: [fr0, fr1],
+            a: [a0, a1],
             seat,
+            floor,
         }
     }
 
-    /// The body's and the seat's accelerations `(z'', θ'', z_s'')` from the forces.
-    #[inline(always)]
-    fn body(&self, f: &Forces<N>) -> (V<N>, V<N>, V<N>) {
-        let two = V::<N>::splat(2.0);
-        let mut fz = -(two * (f.fs[0] + f.fs[1]));
-        let mut mth = -(two * self.axles[1].arm.madd(f.fs[1], self.axles[0].arm * f.fs[0]));
-        let mut seat = V::splat(0.0);
-        if SEAT {
-            fz = fz + f.seat;
-            mth = self.seat_arm.madd(f.seat, mth);
-            seat = -(f.seat * self.inv_m_seat);
-        }
-        (fz * self.inv_mb, mth * self.inv_ib, seat)
-    }
-
-    /// The accelerations `(z'', θ'', zu_f'', zu_r'', z_s'')` of a state on the road stage `j`
-    /// of both wheels' roads: the second half of the state's rate (the first is its velocities).
-    #[inline(always)]
-    fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
-        let f = self.forces(x);
-        let body = self.body(&f);
-        self.rate_of(x, &f, body, front, rear, j)
-    }
-
-    /// [`Model::rate`] from the state's forces and body accelerations, already computed.
+    /// The accelerations of the positions (travels, wheels, seat travel) of a state whose
+    /// [`Body`] is `b`, on the road stage `j` of both wheels' roads: the second half of the
+    /// state's rate (the first is its velocities).
     #[inline(always)]
     fn rate_of(
         &self,
         x: &[V<N>; STATES],
-        f: &Forces<N>,
-        (az, ath, aseat): (V<N>, V<N>, V<N>),
+        b: &Body<N>,
         front: &RoadStep,
         rear: &RoadStep,
         j: usize,
     ) -> Half<N> {
         let mut d = [V::<N>::splat(0.0); VEL];
-        d[Z] = az;
-        d[TH] = ath;
-        d[ZS] = aseat;
-        d[ZU[0]] = Self::wheel(&self.axles[0], x, f.fs[0], front, j, ZU[0]);
-        d[ZU[1]] = Self::wheel(&self.axles[1], x, f.fs[1], rear, j, ZU[1]);
+        let u0 = Self::wheel(&self.axles[0], x, b.fs[0], front, j, 0);
+        let u1 = Self::wheel(&self.axles[1], x, b.fs[1], rear, j, 1);
+        d[W[0]] = b.a[0] - u0;
+        d[W[1]] = b.a[1] - u1;
+        d[ZU[0]] = u0;
+        d[ZU[1]] = u1;
+        if SEAT {
+            d[S] = b.seat - b.floor;
+        }
         d
     }
 
-    /// One wheel's acceleration from its suspension force `fs` and its road's stage `j`.
+    /// [`Model::rate_of`] of a state from scratch.
     #[inline(always)]
-    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, r: &RoadStep, j: usize, zu: usize) -> V<N> {
+    fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
+        let b = self.body(x);
+        self.rate_of(x, &b, front, rear, j)
+    }
+
+    /// Wheel `i`'s acceleration from its suspension force `fs` and its road's stage `j`.
+    #[inline(always)]
+    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, r: &RoadStep, j: usize, i: usize) -> V<N> {
+        let zu = ZU[i];
         let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
         let mut ft_mu =
             a.m.ctire_mu
@@ -198,28 +250,6 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
 
 /// Half a state: the positions' or the velocities' coordinates.
 type Half<const N: usize> = [V<N>; VEL];
-
-/// One RK4 stage's bookkeeping with the rate `(v, a)` of the stage state `xs` (its
-/// velocities `v`, accelerations `a`): adds `w·rate` to `acc` and returns the next stage's
-/// state `x + h·rate`. Elementwise, so nothing is copied that is not computed.
-#[inline(always)]
-fn stage<const N: usize>(
-    x: &[V<N>; STATES],
-    xs: &[V<N>; STATES],
-    a: &Half<N>,
-    w: V<N>,
-    acc: &mut [V<N>; STATES],
-    h: V<N>,
-) -> [V<N>; STATES] {
-    let mut next = [V::<N>::splat(0.0); STATES];
-    for i in 0..VEL {
-        acc[i] = w.madd(xs[VEL + i], acc[i]);
-        acc[VEL + i] = w.madd(a[i], acc[VEL + i]);
-        next[i] = h.madd(xs[VEL + i], x[i]);
-        next[VEL + i] = h.madd(a[i], x[VEL + i]);
-    }
-    next
-}
 
 /// Where one slice's step writes its signals.
 pub(super) struct Out<'a> {
@@ -235,9 +265,7 @@ pub(super) struct Out<'a> {
 fn axle_outputs<const N: usize, const FORCES: bool>(
     a: &Axle<N>,
     x: &[V<N>; STATES],
-    f: &Forces<N>,
-    az: V<N>,
-    ath: V<N>,
+    b: &Body<N>,
     r: &RoadStep,
     out: &mut Out,
     i: usize,
@@ -246,8 +274,6 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
 ) {
     let sp = V::<N>::splat;
     let zu = x[ZU[i]];
-    let acc = a.arm.madd(ath, az);
-    let w = a.arm.madd(x[TH], x[Z]) - zu;
     let ft =
         a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
             .min(a.cap_n);
@@ -256,15 +282,15 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
     } else {
         (zu - sp(r.z_end)) * a.itire
     };
-    for (j, sig) in [w, zu, acc, tire].into_iter().enumerate() {
+    for (j, sig) in [x[W[i]], zu, b.a[i], tire].into_iter().enumerate() {
         sig.store(&mut out.axles[i][k], j * LANES + lo);
     }
     if FORCES {
         for (j, sig) in [
-            (SIG_BUMP, f.fb[i]),
-            (SIG_REBOUND, f.fr[i]),
+            (SIG_BUMP, b.fb[i]),
+            (SIG_REBOUND, b.fr[i]),
             (SIG_TIRE_FORCE, a.w_n - ft),
-            (SIG_SUSPENSION_FORCE, f.fs[i]),
+            (SIG_SUSPENSION_FORCE, b.fs[i]),
         ] {
             sig.store(&mut out.corners[i][k], j * LANES + lo);
         }
@@ -276,6 +302,7 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
 /// axle has none); `FORCES` (always with `E`): each corner's forces are written, for
 /// `[damage]` and the corner's statistics.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 pub(super) fn advance_vehicle_impl<
     const N: usize,
     const SEAT: bool,
@@ -292,55 +319,73 @@ pub(super) fn advance_vehicle_impl<
 ) {
     let sp = V::<N>::splat;
     let (h, dt_, dt6, dt3) = (sp(0.5 * dt), sp(dt), sp(dt / 6.0), sp(dt / 3.0));
+    let dt2_6 = sp(dt * dt / 6.0);
     let model = Model::<N, SEAT, E> {
         axles: [
-            Axle::of(&p.axles[0], &p.corners[0], &p.arm[0], lo),
-            Axle::of(&p.axles[1], &p.corners[1], &p.arm[1], lo),
+            Axle::of(&p.axles[0], &p.corners[0], &p.body[0], lo),
+            Axle::of(&p.axles[1], &p.corners[1], &p.body[1], lo),
         ],
-        inv_mb: V::of(&p.inv_mb, lo),
-        inv_ib: V::of(&p.inv_ib, lo),
-        seat_arm: V::of(&p.seat_arm, lo),
+        floor: [V::of(&p.floor[0], lo), V::of(&p.floor[1], lo)],
         seat_k: sp(p.seat_k),
         seat_c: sp(p.seat_c),
-        inv_m_seat: sp(p.inv_m_seat),
+        neg_inv_m_seat: sp(p.neg_inv_m_seat),
     };
+    let inv_l = V::<N>::of(&p.inv_wheelbase, lo);
+    let m = moving(SEAT);
     // Loops, not closures: a closure is compiled without the caller's target features, and
     // its multiply-adds would become library calls.
     let mut x = [V::<N>::splat(0.0); STATES];
     for (v, s) in x.iter_mut().zip(state.iter()) {
         *v = V::of(s, lo);
     }
-    // The forces and body accelerations of the state at the step's start: the first stage's,
-    // and at the end of a step its outputs' and the next step's first stage's.
-    let mut f = model.forces(&x);
-    let mut body = model.body(&f);
+    // The forces and accelerations of the state at the step's start: the first stage's, and
+    // at the end of a step its outputs' and the next step's first stage's.
+    let mut b = model.body(&x);
     for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
-        // The weighted sum of the stages' rates is accumulated as they come, so that no more
-        // than one stage's rates are live at a time (ten states do not fit the registers
-        // four times over): `x + dt/6·k1 + dt/3·k2 + dt/3·k3 + dt/6·k4`.
-        let mut acc = x;
-        let a = model.rate_of(&x, &f, body, rf, rr, 0);
-        let xs = stage(&x, &x, &a, dt6, &mut acc, h);
-        let a = model.rate(&xs, rf, rr, 1);
-        let xs = stage(&x, &xs, &a, dt3, &mut acc, h);
-        let a = model.rate(&xs, rf, rr, 2);
-        let xs = stage(&x, &xs, &a, dt3, &mut acc, dt_);
-        let a = model.rate(&xs, rf, rr, 3);
-        for i in 0..VEL {
-            acc[i] = dt6.madd(xs[VEL + i], acc[i]);
-            acc[VEL + i] = dt6.madd(a[i], acc[VEL + i]);
+        // RK4 on `(q, v)` with `q' = v`, in the form that needs no weighted sum of the
+        // stages' positions (the same method: `v₂ = v + h·k₁`, `v₃ = v + h·k₂`,
+        // `v₄ = v + dt·k₃`, so `dt/6·(v + 2v₂ + 2v₃ + v₄) = dt·v + dt²/6·(k₁ + k₂ + k₃)`):
+        // `q ← q + dt·v + dt²/6·(k₁ + k₂ + k₃)`, `v ← v + dt/6·(k₁ + 2k₂ + 2k₃ + k₄)`.
+        // Only one stage's accelerations are live at a time, with the two sums.
+        let mut xs = x;
+        let mut sum = [V::<N>::splat(0.0); VEL];
+        let mut acc = [V::<N>::splat(0.0); VEL];
+        let a = model.rate_of(&x, &b, rf, rr, 0);
+        for i in 0..m {
+            xs[i] = h.madd(x[VEL + i], x[i]);
+            xs[VEL + i] = h.madd(a[i], x[VEL + i]);
+            acc[i] = dt6.madd(a[i], x[VEL + i]);
+            sum[i] = a[i];
         }
-        x = acc;
+        let a = model.rate(&xs, rf, rr, 1);
+        for i in 0..m {
+            let q = h.madd(xs[VEL + i], x[i]);
+            xs[VEL + i] = h.madd(a[i], x[VEL + i]);
+            xs[i] = q;
+            acc[i] = dt3.madd(a[i], acc[i]);
+            sum[i] = sum[i] + a[i];
+        }
+        let a = model.rate(&xs, rf, rr, 2);
+        for i in 0..m {
+            let q = dt_.madd(xs[VEL + i], x[i]);
+            xs[VEL + i] = dt_.madd(a[i], x[VEL + i]);
+            xs[i] = q;
+            acc[i] = dt3.madd(a[i], acc[i]);
+            sum[i] = sum[i] + a[i];
+            // The new position does not wait for the last stage.
+            x[i] = dt2_6.madd(sum[i], dt_.madd(x[VEL + i], x[i]));
+        }
+        let a = model.rate(&xs, rf, rr, 3);
+        for i in 0..m {
+            x[VEL + i] = dt6.madd(a[i], acc[i]);
+        }
 
         // Outputs at the end of the step (as the corner kernel's).
-        f = model.forces(&x);
-        body = model.body(&f);
-        let (az, ath, aseat) = body;
-        axle_outputs::<N, FORCES>(&model.axles[0], &x, &f, az, ath, rf, out, 0, k, lo);
-        axle_outputs::<N, FORCES>(&model.axles[1], &x, &f, az, ath, rr, out, 1, k, lo);
-        let floor = model.seat_arm.madd(ath, az);
-        let travel = x[ZS] - model.seat_arm.madd(x[TH], x[Z]);
-        for (j, sig) in [ath, aseat, floor, travel].into_iter().enumerate() {
+        b = model.body(&x);
+        axle_outputs::<N, FORCES>(&model.axles[0], &x, &b, rf, out, 0, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[1], &x, &b, rr, out, 1, k, lo);
+        let pitch = (b.a[0] - b.a[1]) * inv_l;
+        for (j, sig) in [pitch, b.seat, b.floor, x[S]].into_iter().enumerate() {
             sig.store(&mut out.vehicle[k], j * LANES + lo);
         }
     }

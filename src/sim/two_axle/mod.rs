@@ -162,9 +162,12 @@ impl<'a> VehicleSim<'a> {
             warm,
             self.damage,
         );
-        if let Some(x) = self.initial {
-            for (lane, v) in b.st.x.iter_mut().zip(x) {
-                *lane = [v; LANES];
+        if let Some(q) = self.initial {
+            for i in 0..LANES {
+                let x = kernel::to_coordinates(&b.st.p, i, &q);
+                for (lane, v) in b.st.x.iter_mut().zip(x) {
+                    lane[i] = v;
+                }
             }
         }
         (b, steps)
@@ -190,7 +193,9 @@ impl<'a> VehicleSim<'a> {
                 let (mut b, steps) = self.batch(runs);
                 while b.next_block(steps).is_some() {}
                 (0..runs.len())
-                    .map(|i| std::array::from_fn(|j| b.st.x[j][i]))
+                    .map(|i| {
+                        kernel::from_coordinates(&b.st.p, i, &std::array::from_fn(|j| b.st.x[j][i]))
+                    })
                     .collect::<Vec<_>>()
             })
             .collect()
