@@ -146,6 +146,16 @@ pub(super) fn ranges_text(stage: Stage, ranges: &[Range]) -> String {
     format!("{}{unit}", parts.join(", "))
 }
 
+/// The damage plots' quantity: with `damage.speed_shares` (`shares`) a point's ratio is
+/// the share-weighted damage's over the speeds, one value for all of them.
+pub(super) fn damage_title(shares: bool) -> &'static str {
+    if shares {
+        "Share-weighted pseudo-damage"
+    } else {
+        "Pseudo-damage"
+    }
+}
+
 pub(super) fn capitalise(s: &str) -> String {
     let mut c = s.chars();
     c.next()

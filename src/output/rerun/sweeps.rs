@@ -10,8 +10,8 @@ use rerun::{EntityPath, RecordingStream, Scalars, SeriesPoints, TextDocument, Ti
 use super::blueprint::{Node, Plot, PlotData, place_legend, send_blueprint};
 use super::plot::StagePlots;
 use super::style::{
-    LIMIT_COLOR, Rgba, SEED_MARKERS, capitalise, lighten, limit_name, path, ranges_text,
-    send_series_style, speed_color, value_label,
+    LIMIT_COLOR, Rgba, SEED_MARKERS, capitalise, damage_title, lighten, limit_name, path,
+    ranges_text, send_series_style, speed_color, value_label,
 };
 use super::{CURSOR_HOME, SWEEP_TIMELINE, SWEEPS_APP, design, map, modes};
 use crate::look::SEED_CURVES;
@@ -188,75 +188,36 @@ struct Curves {
 
 impl Curves {
     fn of(scenario: &Scenario, st: &StageResult) -> Self {
-        let table = index_table(st);
-        let n_seeds = scenario.seeds.len();
+        let (n_sp, n_seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
+        let mut table = index_table(st);
         if n_seeds > SEED_CURVES {
-            Self::seed_band(scenario, table)
-        } else {
-            Self::per_seed(scenario, table)
+            table = (table.iter())
+                .map(|row| row.chunks(n_seeds).flat_map(band).collect())
+                .collect();
         }
-    }
-
-    fn per_seed(scenario: &Scenario, table: Vec<Vec<[f64; COLS]>>) -> Self {
-        let (n_sp, n_seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
         let mut c = Self::empty(table);
         for (si, v) in scenario.speeds_kmh.iter().enumerate() {
-            for (ei, seed) in scenario.seeds.iter().enumerate() {
-                c.names.push(if n_seeds > 1 {
-                    format!("{v} km/h · seed {seed}")
-                } else {
-                    format!("{v} km/h")
-                });
-                c.colors.push(lighten(
-                    speed_color(si, n_sp),
-                    0.55 * ei as f64 / n_seeds as f64,
-                ));
-                c.markers.push(SEED_MARKERS[ei % SEED_MARKERS.len()]);
-            }
-        }
-        c
-    }
-
-    fn seed_band(scenario: &Scenario, table: Vec<Vec<[f64; COLS]>>) -> Self {
-        let (n_sp, n_seeds) = (scenario.speeds_kmh.len(), scenario.seeds.len());
-        let table = table
-            .iter()
-            .map(|row| row.chunks(n_seeds).flat_map(band).collect())
-            .collect();
-        let mut c = Self::empty(table);
-        for (si, v) in scenario.speeds_kmh.iter().enumerate() {
-            let color = speed_color(si, n_sp);
-            let spread = format!("{v} km/h · min–max of {n_seeds} seeds");
-            for (name, color, marker) in [
-                (spread.clone(), lighten(color, 0.5), MarkerShape::Down),
-                (format!("{v} km/h · median"), color, MarkerShape::Circle),
-                (spread, lighten(color, 0.5), MarkerShape::Up),
-            ] {
+            for (name, light, marker) in series_of(scenario, &format!("{v} km/h")) {
                 c.names.push(name);
-                c.colors.push(color);
+                c.colors.push(lighten(speed_color(si, n_sp), light));
                 c.markers.push(marker);
             }
         }
         c
     }
 
-    /// The first speed's series alone, renamed and drawn in a colour of their own: with
+    /// The first speed's series alone, named and drawn as one curve of their own: with
     /// `damage.speed_shares` the damage ratio is the share-weighted one, the same at every
     /// speed.
     fn share_weighted(&self, scenario: &Scenario) -> Self {
-        let per_speed = self.width() / scenario.speeds_kmh.len().max(1);
-        let first = format!(
-            "{} km/h",
-            scenario.speeds_kmh.first().copied().unwrap_or(0.0)
-        );
+        let series = series_of(scenario, "share-weighted");
+        let per_speed = series.len();
         Self {
-            names: (self.names[..per_speed].iter())
-                .map(|n| n.replacen(&first, "share-weighted", 1))
-                .collect(),
             colors: (0..per_speed)
                 .map(|i| lighten(WEIGHTED_COLOR, 0.55 * i as f64 / per_speed as f64))
                 .collect(),
-            markers: self.markers[..per_speed].to_vec(),
+            markers: series.iter().map(|s| s.2).collect(),
+            names: series.into_iter().map(|s| s.0).collect(),
             table: (self.table.iter())
                 .map(|row| row[..per_speed].to_vec())
                 .collect(),
@@ -282,6 +243,33 @@ impl Curves {
         self.table
             .iter()
             .flat_map(|row| row.iter().map(move |v| v[j]))
+            .collect()
+    }
+}
+
+/// One speed's series, `label` naming it (its speed, or what stands for every speed): name,
+/// how much lighter than the speed's colour, marker. One per seed, or with more than
+/// [`SEED_CURVES`] seeds the band's edges and the median between them.
+fn series_of(scenario: &Scenario, label: &str) -> Vec<(String, f64, MarkerShape)> {
+    let n_seeds = scenario.seeds.len();
+    if n_seeds > SEED_CURVES {
+        let spread = format!("{label} · min–max of {n_seeds} seeds");
+        vec![
+            (spread.clone(), 0.5, MarkerShape::Down),
+            (format!("{label} · median"), 0.0, MarkerShape::Circle),
+            (spread, 0.5, MarkerShape::Up),
+        ]
+    } else {
+        (scenario.seeds.iter().enumerate())
+            .map(|(ei, seed)| {
+                let name = if n_seeds > 1 {
+                    format!("{label} · seed {seed}")
+                } else {
+                    label.to_string()
+                };
+                let light = 0.55 * ei as f64 / n_seeds as f64;
+                (name, light, SEED_MARKERS[ei % SEED_MARKERS.len()])
+            })
             .collect()
     }
 }
@@ -415,11 +403,10 @@ fn write_damage_plot(
     let curves = weighted.as_ref().unwrap_or(curves);
     let p = path(&[sname, "damage", "speeds"]);
     write_index_curves(rec, sp, curves, &p, DAMAGE_COL, &mut plot)?;
-    let what = match shares {
-        Some(_) => "Share-weighted pseudo-damage",
-        None => "Pseudo-damage",
-    };
-    let mut title = format!("{what} / the initial selection's (worst of loads and forces) [–]");
+    let mut title = format!(
+        "{} / the initial selection's (worst of loads and forces) [–]",
+        damage_title(shares.is_some())
+    );
     if let Some(cap) = scenario.relative_damage_cap {
         let (suffix, name) = limit_label(Limit::RelativeDamage, cap);
         title = format!("{title} · {suffix}");

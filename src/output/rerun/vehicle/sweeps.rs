@@ -17,8 +17,8 @@ use rerun::{LineStrips2D, Points2D, RecordingStream, Scalars, TextDocument, Time
 use super::super::blueprint::{Node, Plot, PlotData, send_blueprint};
 use super::super::plot::StagePlots;
 use super::super::style::{
-    CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, capitalise, path, send_series_style,
-    speed_color,
+    CHOSEN_RUN_COLOR, LIMIT_COLOR, Rgba, START_COLOR, capitalise, damage_title, path,
+    send_series_style, speed_color,
 };
 use super::super::{CURSOR_HOME, SWEEP_TIMELINE, SWEEPS_APP};
 use crate::method::vehicle::map::VehicleMap;
@@ -299,11 +299,7 @@ fn sweep_tab(
             &[&key, "vehicle", "damage"],
             format!(
                 "{} over the initial selection's, worst seed, load and force [–]; light: rear",
-                if shares {
-                    "Share-weighted pseudo-damage"
-                } else {
-                    "Pseudo-damage"
-                }
+                damage_title(shares)
             ),
             values,
             width,
