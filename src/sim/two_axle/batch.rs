@@ -432,52 +432,42 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
         if stats {
             // With a seat, the weighted signals are kept for the floor's.
             let kept = &mut b.weighted[i][..if SEAT { n } else { 0 }];
-            weigh_impl::<N, true, SIG_ACC, SEAT>(
-                &mut st.wk_axle[i],
-                &mut st.acc[i],
-                wk,
-                sig,
-                kept,
-                lo,
-            );
+            let (state, acc) = (&mut st.wk_axle[i], &mut st.acc[i]);
+            weigh_impl::<N, true, SIG_ACC, SEAT>(state, acc, wk, sig, kept, lo);
             accumulate_impl::<N>(&mut st.acc[i], sig, lo);
             if FORCES {
                 accumulate_corner_impl::<N>(&mut st.acc[i], sig2, lo);
             }
         } else {
-            weigh_impl::<N, false, SIG_ACC, false>(
-                &mut st.wk_axle[i],
-                &mut st.acc[i],
-                wk,
-                sig,
-                &mut [],
-                lo,
-            );
+            weigh::<N, SIG_ACC>(&mut st.wk_axle[i], &mut st.acc[i], wk, sig, false, lo);
         }
     }
     let sigv = &b.sigv[..n];
-    if stats {
-        if SEAT {
-            weigh_impl::<N, true, SIG_SEAT, false>(
-                &mut st.wk_seat,
-                &mut st.seat_acc,
-                wk,
-                sigv,
-                &mut [],
-                lo,
-            );
+    if SEAT {
+        weigh::<N, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, stats, lo);
+        if stats {
             weigh_floor_impl::<N>(&mut st.floor_acc, &st.p.floor, &b.weighted, n, lo);
         }
+    }
+    if stats {
         accumulate_vehicle_impl::<N>(&mut st.vacc, sigv, &b.sig[0][..n], lo);
-    } else if SEAT {
-        weigh_impl::<N, false, SIG_SEAT, false>(
-            &mut st.wk_seat,
-            &mut st.seat_acc,
-            wk,
-            sigv,
-            &mut [],
-            lo,
-        );
+    }
+}
+
+/// [`weigh_impl`] of the signal `J`, its statistics counted after the warm-up (`stats`).
+#[inline(always)]
+fn weigh<const N: usize, const J: usize>(
+    state: &mut [[L; 2]; 4],
+    a: &mut Acc,
+    wk: &WkFilter,
+    signals: &[Signals],
+    stats: bool,
+    lo: usize,
+) {
+    if stats {
+        weigh_impl::<N, true, J, false>(state, a, wk, signals, &mut [], lo);
+    } else {
+        weigh_impl::<N, false, J, false>(state, a, wk, signals, &mut [], lo);
     }
 }
 

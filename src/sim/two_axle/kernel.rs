@@ -251,6 +251,31 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
 /// Half a state: the positions' or the velocities' coordinates.
 type Half<const N: usize> = [V<N>; VEL];
 
+/// The next RK4 stage's state from the stage state `xs` and its accelerations `a`:
+/// `x + step·(v, a)` with `xs`'s velocities `v`, in place; `a` enters the velocities' weighted
+/// sum `acc` with the weight `w` and the positions' sum of accelerations `sum`. Over the first
+/// `m` coordinates ([`moving`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+fn next_stage<const N: usize>(
+    x: &[V<N>; STATES],
+    xs: &mut [V<N>; STATES],
+    a: &Half<N>,
+    step: V<N>,
+    w: V<N>,
+    acc: &mut Half<N>,
+    sum: &mut Half<N>,
+    m: usize,
+) {
+    for i in 0..m {
+        let q = step.madd(xs[VEL + i], x[i]);
+        xs[VEL + i] = step.madd(a[i], x[VEL + i]);
+        xs[i] = q;
+        acc[i] = w.madd(a[i], acc[i]);
+        sum[i] = sum[i] + a[i];
+    }
+}
+
 /// Where one slice's step writes its signals.
 pub(super) struct Out<'a> {
     pub(super) axles: [&'a mut [Signals]; 2],
@@ -358,20 +383,10 @@ pub(super) fn advance_vehicle_impl<
             sum[i] = a[i];
         }
         let a = model.rate(&xs, rf, rr, 1);
-        for i in 0..m {
-            let q = h.madd(xs[VEL + i], x[i]);
-            xs[VEL + i] = h.madd(a[i], x[VEL + i]);
-            xs[i] = q;
-            acc[i] = dt3.madd(a[i], acc[i]);
-            sum[i] = sum[i] + a[i];
-        }
+        next_stage(&x, &mut xs, &a, h, dt3, &mut acc, &mut sum, m);
         let a = model.rate(&xs, rf, rr, 2);
+        next_stage(&x, &mut xs, &a, dt_, dt3, &mut acc, &mut sum, m);
         for i in 0..m {
-            let q = dt_.madd(xs[VEL + i], x[i]);
-            xs[VEL + i] = dt_.madd(a[i], x[VEL + i]);
-            xs[i] = q;
-            acc[i] = dt3.madd(a[i], acc[i]);
-            sum[i] = sum[i] + a[i];
             // The new position does not wait for the last stage.
             x[i] = dt2_6.madd(sum[i], dt_.madd(x[VEL + i], x[i]));
         }
