@@ -191,11 +191,10 @@ impl VehicleBatch {
             axles: [pf, pr],
             corners: [cf, cr],
             body: [0, 1].map(|i| [0, 1, 2].map(|j| per_lane(&|r| above(i, j, r)))),
-            floor: [
-                per_lane(&|_| seat.map_or(0.0, |s| 1.0 - s.x_from_front_axle_m / l)),
-                per_lane(&|_| seat.map_or(0.0, |s| s.x_from_front_axle_m / l)),
-            ],
-            inv_wheelbase: per_lane(&|_| 1.0 / l),
+            floor: seat.map_or([0.0; 2], |s| {
+                [1.0 - s.x_from_front_axle_m / l, s.x_from_front_axle_m / l]
+            }),
+            inv_wheelbase: 1.0 / l,
             arm,
             seat_arm,
             seat_k: seat.map_or(0.0, |s| s.stiffness_n_per_m),
@@ -446,7 +445,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
     if SEAT {
         weigh::<N, SIG_SEAT>(&mut st.wk_seat, &mut st.seat_acc, wk, sigv, stats, lo);
         if stats {
-            weigh_floor_impl::<N>(&mut st.floor_acc, &st.p.floor, &b.weighted, n, lo);
+            weigh_floor_impl::<N>(&mut st.floor_acc, st.p.floor, &b.weighted, n, lo);
         }
     }
     if stats {
@@ -478,12 +477,12 @@ fn weigh<const N: usize, const J: usize>(
 #[inline(always)]
 fn weigh_floor_impl<const N: usize>(
     a: &mut Acc,
-    beta: &[L; 2],
+    beta: [f64; 2],
     weighted: &[[[f64; LANES]; BLOCK]; 2],
     n: usize,
     lo: usize,
 ) {
-    let (bf, br) = (V::<N>::of(&beta[0], lo), V::of(&beta[1], lo));
+    let (bf, br) = (V::<N>::splat(beta[0]), V::splat(beta[1]));
     let mut aw2 = V::<N>::of(&a.aw2, lo);
     for (f, r) in weighted[0][..n].iter().zip(&weighted[1][..n]) {
         let y = bf.madd(V::of(f, lo), br * V::of(r, lo));

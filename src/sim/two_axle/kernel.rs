@@ -37,14 +37,16 @@ pub(super) struct VehicleParams {
     pub(super) corners: [CornerParams; 2],
     /// The body's vertical acceleration above axle `i` per unit force: `body[i][j]` of one
     /// corner's suspension force on axle `j` (both corners, positive in extension, so
-    /// `−2·(1/m_b + l_i·l_j/I_b)`), `body[i][2]` of the seat's force (`1/m_b + l_i·l_s/I_b`),
-    /// with the levers `l = x_b − x` of docs/model.md §10.2.
+    /// `−2·(1/m_b + l_i·l_j/I_b)`, the same for `i, j` as for `j, i`), `body[i][2]` of the
+    /// seat's force (`1/m_b + l_i·l_s/I_b`), with the levers `l = x_b − x` of docs/model.md
+    /// §10.2.
     pub(super) body: [[L; 3]; 2],
     /// The floor under the seat from the body above the axles:
-    /// `z_floor = floor[0]·z_f + floor[1]·z_r` (`1 − x_s/L`, `x_s/L`; zeros without a seat).
-    pub(super) floor: [L; 2],
+    /// `z_floor = floor[0]·z_f + floor[1]·z_r` (`1 − x_s/L`, `x_s/L`; zeros without a seat),
+    /// the same in every lane.
+    pub(super) floor: [f64; 2],
     /// `1/L`: the pitch acceleration is `(a_f − a_r)/L`.
-    pub(super) inv_wheelbase: L,
+    pub(super) inv_wheelbase: f64,
     /// Each axle's lever `x_b − x_axle` and the seat's `x_b − x_s` (a body point at `x` moves
     /// by `z + (x_b − x)·θ`), m: the state's conversion from heave and pitch.
     pub(super) arm: [L; 2],
@@ -91,8 +93,9 @@ pub(super) fn from_coordinates(p: &VehicleParams, i: usize, x: &[f64; STATES]) -
 struct Axle<'a, const N: usize> {
     m: LaneParams<N>,
     e: CornerModel<'a, N>,
-    /// [`VehicleParams::body`] of this axle.
-    body: [V<N>; 3],
+    /// [`VehicleParams::body`] of this axle: its own axle's force's and the seat's (the
+    /// other axle's is the model's `cross`).
+    body: [V<N>; 2],
     itire: V<N>,
     w_n: V<N>,
     inv_w: V<N>,
@@ -107,16 +110,12 @@ struct Axle<'a, const N: usize> {
 
 impl<'a, const N: usize> Axle<'a, N> {
     #[inline(always)]
-    fn of(p: &Params, cp: &'a CornerParams, body: &[L; 3], lo: usize) -> Self {
+    fn of(p: &Params, cp: &'a CornerParams, body: [&L; 2], lo: usize) -> Self {
         let sp = V::<N>::splat;
         Axle {
             m: LaneParams::of(p, lo),
             e: CornerModel::of(cp, lo),
-            body: [
-                V::of(&body[0], lo),
-                V::of(&body[1], lo),
-                V::of(&body[2], lo),
-            ],
+            body: [V::of(body[0], lo), V::of(body[1], lo)],
             itire: V::of(&p.inv_static_tire, lo),
             w_n: V::of(&cp.w, lo),
             inv_w: V::of(&cp.inv_w, lo),
@@ -133,6 +132,8 @@ impl<'a, const N: usize> Axle<'a, N> {
 /// The slice's model: both axles, the body and the seat.
 struct Model<'a, const N: usize, const SEAT: bool, const E: bool> {
     axles: [Axle<'a, N>; 2],
+    /// The body's acceleration above one axle per unit force on the other.
+    cross: V<N>,
     floor: [V<N>; 2],
     seat_k: V<N>,
     seat_c: V<N>,
@@ -182,13 +183,13 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
         let (a0, a1, seat, floor) = if SEAT {
             // The seat's force (positive in extension) does not wait for the dampers' blend.
             let fseat = self.seat_c.madd(x[VEL + S], self.seat_k * x[S]);
-            let a0 = f.body[0].madd(fs0, f.body[1].madd(fs1, f.body[2] * fseat));
-            let a1 = r.body[1].madd(fs1, r.body[0].madd(fs0, r.body[2] * fseat));
+            let a0 = f.body[0].madd(fs0, self.cross.madd(fs1, f.body[1] * fseat));
+            let a1 = r.body[0].madd(fs1, self.cross.madd(fs0, r.body[1] * fseat));
             let floor = self.floor[0].madd(a0, self.floor[1] * a1);
             (a0, a1, fseat * self.neg_inv_m_seat, floor)
         } else {
-            let a0 = f.body[0].madd(fs0, f.body[1] * fs1);
-            let a1 = r.body[1].madd(fs1, r.body[0] * fs0);
+            let a0 = f.body[0].madd(fs0, self.cross * fs1);
+            let a1 = r.body[0].madd(fs1, self.cross * fs0);
             (a0, a1, z, z)
         };
         Body {
@@ -347,15 +348,26 @@ pub(super) fn advance_vehicle_impl<
     let dt2_6 = sp(dt * dt / 6.0);
     let model = Model::<N, SEAT, E> {
         axles: [
-            Axle::of(&p.axles[0], &p.corners[0], &p.body[0], lo),
-            Axle::of(&p.axles[1], &p.corners[1], &p.body[1], lo),
+            Axle::of(
+                &p.axles[0],
+                &p.corners[0],
+                [&p.body[0][0], &p.body[0][2]],
+                lo,
+            ),
+            Axle::of(
+                &p.axles[1],
+                &p.corners[1],
+                [&p.body[1][1], &p.body[1][2]],
+                lo,
+            ),
         ],
-        floor: [V::of(&p.floor[0], lo), V::of(&p.floor[1], lo)],
+        cross: V::of(&p.body[0][1], lo),
+        floor: p.floor.map(sp),
         seat_k: sp(p.seat_k),
         seat_c: sp(p.seat_c),
         neg_inv_m_seat: sp(p.neg_inv_m_seat),
     };
-    let inv_l = V::<N>::of(&p.inv_wheelbase, lo);
+    let inv_l = sp(p.inv_wheelbase);
     let m = moving(SEAT);
     // Loops, not closures: a closure is compiled without the caller's target features, and
     // its multiply-adds would become library calls.
