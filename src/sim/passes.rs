@@ -77,11 +77,11 @@ pub(super) fn accumulate_corner_impl<const N: usize>(
     }
 }
 
-/// ISO 2631 Wk over one block of the signal `J` (the sprung acceleration, or the seat's and
-/// the floor's on a two-axle vehicle), four biquads in transposed direct form II, with the
-/// statistics of the weighted acceleration when `STATS`; with `KEEP`, each step's weighted
-/// value goes to the rows of `kept` too, as far as they go. A pass of its own so that its
-/// eight filter states stay in registers.
+/// ISO 2631 Wk over one block of the signal `J` (the sprung acceleration, or on a two-axle
+/// vehicle the body's above each axle and the seat's), four biquads in transposed direct form
+/// II, with the statistics of the weighted acceleration when `STATS`; with `KEEP`, step `k`'s
+/// weighted value goes to row `k` of `kept` too (as many rows as steps: the two-axle floor's
+/// weighting reads them). A pass of its own so that its eight filter states stay in registers.
 #[inline(always)]
 pub(super) fn weigh_impl<const N: usize, const STATS: bool, const J: usize, const KEEP: bool>(
     state: &mut [[L; 2]; 4],

@@ -1,5 +1,6 @@
 //! The two-axle vehicle's RK4 step (docs/model.md §10.2), every lane of a slice at a time: the
-//! body's heave and pitch, both axles' wheels with the corner's elements, and the seat.
+//! pitching body on both axles' suspensions and wheels with the corner's elements, and the
+//! seat, in the axles' travels, the wheels and the seat's travel.
 
 use super::super::kernel::{
     CornerModel, CornerParams, CornerSignals, LaneParams, Params, SIG_BUMP, SIG_REBOUND,
@@ -47,9 +48,10 @@ pub(super) struct VehicleParams {
     pub(super) floor: [f64; 2],
     /// `1/L`: the pitch acceleration is `(a_f − a_r)/L`.
     pub(super) inv_wheelbase: f64,
-    /// Each axle's lever `x_b − x_axle` and the seat's `x_b − x_s` (a body point at `x` moves
-    /// by `z + (x_b − x)·θ`), m: the state's conversion from heave and pitch.
+    /// Each axle's lever `x_b − x_axle` (a body point at `x` moves by `z + (x_b − x)·θ`), m:
+    /// the state's conversion from and to heave and pitch.
     pub(super) arm: [L; 2],
+    /// The seat's lever `x_b − x_s` (zeros without a seat), m, for the same conversion.
     pub(super) seat_arm: L,
     /// The seat's stiffness, damping and `−1/m_s` (zeros without a seat).
     pub(super) seat_k: f64,

@@ -92,7 +92,8 @@ impl VehicleStats {
 }
 
 /// A free-decay start: the state `[z, θ, zu_f, zu_r, z_s]` and its rates from static
-/// equilibrium (the seat's entries ignored without a seat).
+/// equilibrium (the seat's entries ignored without a seat; in a final state without a seat
+/// they keep their start's offset from the floor).
 pub type VehicleState = [f64; 10];
 
 /// One simulation of two-axle runs on one road realisation at one speed (flat until
