@@ -390,11 +390,10 @@ fn decoupled_axles_equal_the_quarter_car_of_each_corner() {
 /// The kernel integrates its own coordinates (docs/model.md §10.2: the travels, the wheels,
 /// the seat's travel). A plain RK4 of the heave and pitch equations as §10.2 writes them, in
 /// `[z, θ, z_uf, z_ur, z_s]`, one run at a time, holds it to the model: the coupled truck
-/// with its seat and both dampers' switches, on a D road with the rear on the delayed road.
+/// with and without its seat, both dampers' switches, on a D road with the rear on the
+/// delayed road, ten runs (more than one slice of lanes on every instruction set).
 #[test]
 fn the_kernel_equals_a_plain_rk4_of_the_heave_and_pitch_equations() {
-    let v = truck(true);
-    let seat = v.seat.unwrap();
     let cfg = SimConfig {
         dt_s: 0.001,
         duration_s: 8.0,
@@ -403,113 +402,139 @@ fn the_kernel_equals_a_plain_rk4_of_the_heave_and_pitch_equations() {
     let dt = cfg.dt_s;
     let speed = 10.0;
     let road = RoadKind::Random { grade: Grade::D };
-    let d = designs();
-    let runs: Vec<VehicleRun> = Load::BOTH
-        .map(|load| VehicleRun { designs: d, load })
-        .to_vec();
-    let sim = VehicleSim::new(&v, &runs, &cfg).road(road.clone(), speed, 3);
-    let (stats, ends) = (sim.stats(), sim.final_states());
     let steps = cfg.steps() as usize;
     let mut front = vec![RoadStep::default(); steps];
-    RoadGen::new(road, speed, dt, 3).fill(&mut front);
-    let mut rear = vec![RoadStep::default(); steps];
-    DelayLine::new(v.delay_s(speed), dt).fill(&front, &mut rear);
+    RoadGen::new(road.clone(), speed, dt, 3).fill(&mut front);
     let warm = (cfg.warmup_s / dt).round() as usize;
-    let l = v.wheelbase_m;
-    for ((run, got), end) in runs.iter().zip(&stats).zip(&ends) {
-        let b = v.body(run.load);
-        let (mb, ib, xb) = (
-            b.body_mass_kg,
-            b.body_pitch_inertia_kg_m2,
-            b.body_cg_from_front_axle_m,
-        );
-        let corners = [(&v.front, d.front, 0.0), (&v.rear, d.rear, l)];
-        // §10.2 as written: the state `[z, θ, z_uf, z_ur, z_s]` and its velocities.
-        let f = |x: [f64; 10], j: usize, kr: usize| -> [f64; 10] {
-            let mut dx = [0.0; 10];
-            dx[..5].copy_from_slice(&x[5..]);
-            let (mut fz, mut mth) = (0.0, 0.0);
-            for (i, (c, s, xi)) in corners.iter().enumerate() {
-                let r = if i == 0 { &front[kr] } else { &rear[kr] };
-                let w = x[0] + (xb - xi) * x[1] - x[2 + i];
-                let vw = x[5] + (xb - xi) * x[6] - x[7 + i];
-                let damping = if vw > 0.0 {
-                    s.tension_damping_ns_per_m
-                } else {
-                    s.compression_damping_ns_per_m
-                };
-                let fs = s.stiffness_n_per_m * w + damping * vw;
-                let ft = c.tire_stiffness_n_per_m * (x[2 + i] - r.z[j])
-                    + c.tire_damping_ns_per_m * (x[7 + i] - r.zd[j]);
-                fz -= 2.0 * fs;
-                mth -= 2.0 * fs * (xb - xi);
-                dx[7 + i] = (fs - ft) / c.unsprung_mass_kg;
-            }
-            let ls = xb - seat.x_from_front_axle_m;
-            let fseat = seat.stiffness_n_per_m * (x[4] - x[0] - ls * x[1])
-                + seat.damping_ns_per_m * (x[9] - x[5] - ls * x[6]);
-            dx[5] = (fz + fseat) / mb;
-            dx[6] = (mth + fseat * ls) / ib;
-            dx[9] = -fseat / seat.mass_kg;
-            dx
-        };
-        let add = |x: [f64; 10], k: [f64; 10], h: f64| {
-            std::array::from_fn::<f64, 10, _>(|i| x[i] + h * k[i])
-        };
-        let mut x = [0.0; 10];
-        // Mean squares after the warm-up: pitch, the body above each axle, each travel, the
-        // seat's acceleration and travel.
-        let mut ms = [0.0f64; 7];
-        for k in 0..steps {
-            let k1 = f(x, 0, k);
-            let k2 = f(add(x, k1, dt / 2.0), 1, k);
-            let k3 = f(add(x, k2, dt / 2.0), 2, k);
-            let k4 = f(add(x, k3, dt), 3, k);
-            x = std::array::from_fn(|i| {
-                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-            if k >= warm {
-                let a = f(x, 3, k);
-                let ls = xb - seat.x_from_front_axle_m;
-                for (m, y) in ms.iter_mut().zip([
-                    a[6],
-                    a[5] + xb * a[6],
-                    a[5] + (xb - l) * a[6],
-                    x[0] + xb * x[1] - x[2],
-                    x[0] + (xb - l) * x[1] - x[3],
-                    a[9],
-                    x[4] - x[0] - ls * x[1],
-                ]) {
-                    *m += y * y;
+    let scaled = |f: f64, s: Suspension| Suspension {
+        stiffness_n_per_m: f * s.stiffness_n_per_m,
+        tension_damping_ns_per_m: f * s.tension_damping_ns_per_m,
+        compression_damping_ns_per_m: s.compression_damping_ns_per_m / f,
+    };
+    let runs: Vec<VehicleRun> = [0.8, 0.9, 1.0, 1.1, 1.25]
+        .into_iter()
+        .flat_map(|f| {
+            let d = designs();
+            let designs = AxleDesigns {
+                front: scaled(f, d.front),
+                rear: scaled(1.0 / f, d.rear),
+            };
+            Load::BOTH.map(|load| VehicleRun { designs, load })
+        })
+        .collect();
+    for with_seat in [true, false] {
+        let v = truck(with_seat);
+        let sim = VehicleSim::new(&v, &runs, &cfg).road(road.clone(), speed, 3);
+        let (stats, ends) = (sim.stats(), sim.final_states());
+        let mut rear = vec![RoadStep::default(); steps];
+        DelayLine::new(v.delay_s(speed), dt).fill(&front, &mut rear);
+        let l = v.wheelbase_m;
+        for ((run, got), end) in runs.iter().zip(&stats).zip(&ends) {
+            let b = v.body(run.load);
+            let (mb, ib, xb) = (
+                b.body_mass_kg,
+                b.body_pitch_inertia_kg_m2,
+                b.body_cg_from_front_axle_m,
+            );
+            let d = run.designs;
+            let corners = [(&v.front, d.front, 0.0), (&v.rear, d.rear, l)];
+            let ls = v.seat.map_or(0.0, |s| xb - s.x_from_front_axle_m);
+            // §10.2 as written: the state `[z, θ, z_uf, z_ur, z_s]` and its velocities.
+            let f = |x: [f64; 10], j: usize, kr: usize| -> [f64; 10] {
+                let mut dx = [0.0; 10];
+                dx[..5].copy_from_slice(&x[5..]);
+                let (mut fz, mut mth) = (0.0, 0.0);
+                for (i, (c, s, xi)) in corners.iter().enumerate() {
+                    let r = if i == 0 { &front[kr] } else { &rear[kr] };
+                    let w = x[0] + (xb - xi) * x[1] - x[2 + i];
+                    let vw = x[5] + (xb - xi) * x[6] - x[7 + i];
+                    let damping = if vw > 0.0 {
+                        s.tension_damping_ns_per_m
+                    } else {
+                        s.compression_damping_ns_per_m
+                    };
+                    let fs = s.stiffness_n_per_m * w + damping * vw;
+                    let ft = c.tire_stiffness_n_per_m * (x[2 + i] - r.z[j])
+                        + c.tire_damping_ns_per_m * (x[7 + i] - r.zd[j]);
+                    fz -= 2.0 * fs;
+                    mth -= 2.0 * fs * (xb - xi);
+                    dx[7 + i] = (fs - ft) / c.unsprung_mass_kg;
+                }
+                if let Some(seat) = v.seat {
+                    let fseat = seat.stiffness_n_per_m * (x[4] - x[0] - ls * x[1])
+                        + seat.damping_ns_per_m * (x[9] - x[5] - ls * x[6]);
+                    fz += fseat;
+                    mth += fseat * ls;
+                    dx[9] = -fseat / seat.mass_kg;
+                }
+                dx[5] = fz / mb;
+                dx[6] = mth / ib;
+                dx
+            };
+            let add = |x: [f64; 10], k: [f64; 10], h: f64| {
+                std::array::from_fn::<f64, 10, _>(|i| x[i] + h * k[i])
+            };
+            let mut x = [0.0; 10];
+            // Mean squares after the warm-up: pitch, the body above each axle, each travel,
+            // the seat's acceleration and travel.
+            let mut ms = [0.0f64; 7];
+            for k in 0..steps {
+                let k1 = f(x, 0, k);
+                let k2 = f(add(x, k1, dt / 2.0), 1, k);
+                let k3 = f(add(x, k2, dt / 2.0), 2, k);
+                let k4 = f(add(x, k3, dt), 3, k);
+                x = std::array::from_fn(|i| {
+                    x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                });
+                if k >= warm {
+                    let a = f(x, 3, k);
+                    for (m, y) in ms.iter_mut().zip([
+                        a[6],
+                        a[5] + xb * a[6],
+                        a[5] + (xb - l) * a[6],
+                        x[0] + xb * x[1] - x[2],
+                        x[0] + (xb - l) * x[1] - x[3],
+                        a[9],
+                        x[4] - x[0] - ls * x[1],
+                    ]) {
+                        *m += y * y;
+                    }
                 }
             }
-        }
-        let rms = ms.map(|m| (m / (steps - warm) as f64).sqrt());
-        let s = got.seat.unwrap();
-        for (name, mine, theirs) in [
-            ("pitch", got.rms_pitch_acceleration_rad_s2, rms[0]),
-            ("front body", got.front.rms_sprung_acceleration_m_s2, rms[1]),
-            ("rear body", got.rear.rms_sprung_acceleration_m_s2, rms[2]),
-            ("front travel", got.front.rms_workspace_m, rms[3]),
-            ("rear travel", got.rear.rms_workspace_m, rms[4]),
-            ("seat", s.rms_acceleration_m_s2, rms[5]),
-            ("seat travel", s.travel_rms_m, rms[6]),
-        ] {
-            assert!(rms[0] > 0.0 && theirs > 0.0, "{name}: nothing moved");
-            assert!(
-                rel(mine, theirs) < 1e-9,
-                "{:?} {name}: kernel {mine}, plain RK4 {theirs}",
-                run.load
-            );
-        }
-        // The end state, converted back from the kernel's coordinates.
-        let scale = x.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-        for (i, (mine, theirs)) in end.iter().zip(&x).enumerate() {
-            assert!(
-                (mine - theirs).abs() < 1e-9 * scale,
-                "{:?} state {i}: kernel {mine}, plain RK4 {theirs}",
-                run.load
-            );
+            let rms = ms.map(|m| (m / (steps - warm) as f64).sqrt());
+            let mut checks = vec![
+                ("pitch", got.rms_pitch_acceleration_rad_s2, rms[0]),
+                ("front body", got.front.rms_sprung_acceleration_m_s2, rms[1]),
+                ("rear body", got.rear.rms_sprung_acceleration_m_s2, rms[2]),
+                ("front travel", got.front.rms_workspace_m, rms[3]),
+                ("rear travel", got.rear.rms_workspace_m, rms[4]),
+            ];
+            if let Some(s) = got.seat {
+                checks.push(("seat", s.rms_acceleration_m_s2, rms[5]));
+                checks.push(("seat travel", s.travel_rms_m, rms[6]));
+            }
+            assert_eq!(got.seat.is_some(), with_seat);
+            for (name, mine, theirs) in checks {
+                assert!(theirs > 0.0, "{name}: nothing moved");
+                assert!(
+                    rel(mine, theirs) < 1e-9,
+                    "seat {with_seat}, {:?} {name}: kernel {mine}, plain RK4 {theirs}",
+                    run.load
+                );
+            }
+            // The end state, converted back from the kernel's coordinates (without a seat,
+            // the seat's entries are not the model's).
+            let scale = x.iter().fold(0.0f64, |m, y| m.max(y.abs()));
+            for (i, (mine, theirs)) in end.iter().zip(&x).enumerate() {
+                if !with_seat && i % 5 == 4 {
+                    continue;
+                }
+                assert!(
+                    (mine - theirs).abs() < 1e-9 * scale,
+                    "seat {with_seat}, {:?} state {i}: kernel {mine}, plain RK4 {theirs}",
+                    run.load
+                );
+            }
         }
     }
 }
