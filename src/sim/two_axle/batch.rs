@@ -172,25 +172,20 @@ impl VehicleBatch {
                 body(r).body_cg_from_front_axle_m - s.x_from_front_axle_m
             })
         });
-        // The body's acceleration above axle `i`: `a_i = z'' + l_i·θ''` of docs/model.md
-        // §10.2's heave and pitch, per unit force on each axle (two corners) and of the seat.
-        let above = |i: usize, j: usize, r: &VehicleRun| {
-            let b = body(r);
-            let (mb, ib) = (b.body_mass_kg, b.body_pitch_inertia_kg_m2);
-            let xb = b.body_cg_from_front_axle_m;
-            let lever = |a: usize| if a == 0 { xb } else { xb - l };
-            match j {
-                2 => {
-                    let ls = seat.map_or(0.0, |s| xb - s.x_from_front_axle_m);
-                    1.0 / mb + lever(i) * ls / ib
-                }
-                _ => -2.0 * (1.0 / mb + lever(i) * lever(j) / ib),
-            }
-        };
+        let inv_mb = per_lane(&|r| 1.0 / body(r).body_mass_kg);
+        let ib = per_lane(&|r| body(r).body_pitch_inertia_kg_m2);
+        // The body's acceleration above a point with lever `li` (`a = z'' + l·θ''` of
+        // docs/model.md §10.2's heave and pitch) per unit force at the lever `lj`.
+        let per_force =
+            |li: &L, lj: &L| -> L { std::array::from_fn(|k| inv_mb[k] + li[k] * lj[k] / ib[k]) };
+        // One corner's force: both corners push, against extension.
+        let per_corner = |li: &L, lj: &L| per_force(li, lj).map(|c| -2.0 * c);
         let p = VehicleParams {
             axles: [pf, pr],
             corners: [cf, cr],
-            body: [0, 1].map(|i| [0, 1, 2].map(|j| per_lane(&|r| above(i, j, r)))),
+            own: [0, 1].map(|i| per_corner(&arm[i], &arm[i])),
+            cross: per_corner(&arm[0], &arm[1]),
+            from_seat: [0, 1].map(|i| per_force(&arm[i], &seat_arm)),
             floor: seat.map_or([0.0; 2], |s| {
                 [1.0 - s.x_from_front_axle_m / l, s.x_from_front_axle_m / l]
             }),
@@ -430,7 +425,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
         let (sig, sig2) = (&b.sig[i][..n], &b.sig2[i][..n]);
         if stats {
             // With a seat, the weighted signals are kept for the floor's.
-            let kept = &mut b.weighted[i][..if SEAT { n } else { 0 }];
+            let kept = &mut b.weighted[i][..n];
             let (state, acc) = (&mut st.wk_axle[i], &mut st.acc[i]);
             weigh_impl::<N, true, SIG_ACC, SEAT>(state, acc, wk, sig, kept, lo);
             accumulate_impl::<N>(&mut st.acc[i], sig, lo);

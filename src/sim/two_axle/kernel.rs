@@ -36,12 +36,15 @@ pub(super) struct VehicleParams {
     pub(super) axles: [Params; 2],
     /// Each axle's elements, neutral where it has none.
     pub(super) corners: [CornerParams; 2],
-    /// The body's vertical acceleration above axle `i` per unit force: `body[i][j]` of one
-    /// corner's suspension force on axle `j` (both corners, positive in extension, so
-    /// `−2·(1/m_b + l_i·l_j/I_b)`, the same for `i, j` as for `j, i`), `body[i][2]` of the
-    /// seat's force (`1/m_b + l_i·l_s/I_b`), with the levers `l = x_b − x` of docs/model.md
-    /// §10.2.
-    pub(super) body: [[L; 3]; 2],
+    /// The body's vertical acceleration above axle `i` per unit force of one corner's
+    /// suspension on axle `j` (both corners, positive in extension):
+    /// `−2·(1/m_b + l_i·l_j/I_b)` with the levers `l = x_b − x` of docs/model.md §10.2;
+    /// `own[i]` for `j = i`, `cross` for the other axle (the same either way round).
+    pub(super) own: [L; 2],
+    pub(super) cross: L,
+    /// The body's vertical acceleration above axle `i` per unit seat force (positive in
+    /// extension): `1/m_b + l_i·l_s/I_b` (`1/m_b` without a seat).
+    pub(super) from_seat: [L; 2],
     /// The floor under the seat from the body above the axles:
     /// `z_floor = floor[0]·z_f + floor[1]·z_r` (`1 − x_s/L`, `x_s/L`; zeros without a seat),
     /// the same in every lane.
@@ -95,8 +98,8 @@ pub(super) fn from_coordinates(p: &VehicleParams, i: usize, x: &[f64; STATES]) -
 struct Axle<'a, const N: usize> {
     m: LaneParams<N>,
     e: CornerModel<'a, N>,
-    /// [`VehicleParams::body`] of this axle: its own axle's force's and the seat's (the
-    /// other axle's is the model's `cross`).
+    /// [`VehicleParams::own`] and [`VehicleParams::from_seat`] of this axle (the other
+    /// axle's force's is the model's `cross`).
     body: [V<N>; 2],
     itire: V<N>,
     w_n: V<N>,
@@ -350,20 +353,10 @@ pub(super) fn advance_vehicle_impl<
     let dt2_6 = sp(dt * dt / 6.0);
     let model = Model::<N, SEAT, E> {
         axles: [
-            Axle::of(
-                &p.axles[0],
-                &p.corners[0],
-                [&p.body[0][0], &p.body[0][2]],
-                lo,
-            ),
-            Axle::of(
-                &p.axles[1],
-                &p.corners[1],
-                [&p.body[1][1], &p.body[1][2]],
-                lo,
-            ),
+            Axle::of(&p.axles[0], &p.corners[0], [&p.own[0], &p.from_seat[0]], lo),
+            Axle::of(&p.axles[1], &p.corners[1], [&p.own[1], &p.from_seat[1]], lo),
         ],
-        cross: V::of(&p.body[0][1], lo),
+        cross: V::of(&p.cross, lo),
         floor: p.floor.map(sp),
         seat_k: sp(p.seat_k),
         seat_c: sp(p.seat_c),
