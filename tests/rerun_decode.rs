@@ -361,6 +361,21 @@ fn recordings_decode_to_what_was_computed() {
         "the blueprint sets the time panel"
     );
 
+    // How each file is encoded: the stream header's options (after the four-byte magic and
+    // the four-byte version) start with the compression, 1 for LZ4 and 0 for none. The sweeps
+    // go through Rerun's own writer, the time series are written uncompressed.
+    let compression = |f: &str| {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        assert_eq!(&bytes[..4], b"RRF2", "{f}: an .rrd stream");
+        bytes[8]
+    };
+    assert_eq!(compression("sweeps.rrd"), 1, "sweeps.rrd: LZ4");
+    assert_eq!(
+        compression("timeseries.rrd"),
+        0,
+        "timeseries.rrd: uncompressed"
+    );
+
     // ----- timeseries.rrd
     let ts = Decoded::read(&dir.join("timeseries.rrd"));
     assert_eq!(ts.apps, vec![TIMESERIES_APP.to_string()]);

@@ -113,7 +113,10 @@ fn merge_into(
         .build()?;
     let outcome = pool
         .install(|| {
-            let mut sinks: [&mut dyn Sink; 2] = [&mut parquet, &mut rerun];
+            // Rerun's first: its `finish` writes the last chunks and waits for its writers while
+            // the time-series table's thread still encodes (the other way round, one waited
+            // for the other with a core idle).
+            let mut sinks: [&mut dyn Sink; 2] = [&mut rerun, &mut parquet];
             engine::run_swept(scenario, work, stats, opts, &mut sinks)
         })
         .with_context(in_tmp)?;

@@ -64,10 +64,12 @@
 //! and the layout of every tab), drawn with `plot` (a stage's x axis, the feasible band, the
 //! chosen marks), `modes` the frequency plots of a stage, `map` the map's tab, `design` the
 //! chosen design's tab; `timeseries` the time series; `replay` the animated quarter car; `road`
-//! the `road.rrd` of `suspviz road --out`.
+//! the `road.rrd` of `suspviz road --out`; `file` the uncompressed writer of the time series'
+//! file (the other files go through Rerun's own, which compresses).
 
 mod blueprint;
 mod design;
+mod file;
 mod map;
 mod modes;
 mod plot;
@@ -234,6 +236,16 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
 /// A gRPC address of a running viewer (`rerun+http://127.0.0.1:PORT/proxy`).
 pub type ViewerUri = rerun::external::re_uri::ProxyUri;
 
+/// How an `.rrd` file is written.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Encoding {
+    /// Rerun's own writer, LZ4 on every chunk: the small files (sweeps, indexes).
+    Lz4,
+    /// Uncompressed ([`file::RawFileSink`]): the time series, whose writer is the run's last
+    /// thread and whose samples LZ4 only halves.
+    Raw,
+}
+
 fn open(
     dir: &Path,
     file: &str,
@@ -241,6 +253,7 @@ fn open(
     recording_id: &str,
     scenario: &Recorded,
     viewer: Option<&ViewerUri>,
+    encoding: Encoding,
 ) -> anyhow::Result<RecordingStream> {
     let p = dir.join(file);
     let builder = RecordingStreamBuilder::new(app)
@@ -249,17 +262,23 @@ fn open(
         .send_properties(true)
         .recording_name(scenario.name.to_string())
         .enabled(true);
-    let rec = match viewer {
-        None => builder
-            .save(&p)
-            .with_context(|| format!("cannot create {}", p.display()))?,
-        Some(uri) => {
+    let cannot = || format!("cannot create {}", p.display());
+    let rec = match (viewer, encoding) {
+        (None, Encoding::Lz4) => builder.save(&p).with_context(cannot)?,
+        // Given to the stream as it is made (not swapped in after), so the file starts with
+        // the recording's one store info, as `save` writes it.
+        (viewer, encoding) => {
+            use rerun::sink::LogSink;
+            let file: Box<dyn LogSink> = match encoding {
+                Encoding::Lz4 => Box::new(rerun::sink::FileSink::new(&p).with_context(cannot)?),
+                Encoding::Raw => Box::new(file::RawFileSink::new(&p).with_context(cannot)?),
+            };
+            let mut sinks = vec![file];
             // The same messages to the file and, as they are made, to the viewer.
-            let rec = builder.buffered()?;
-            let file = rerun::sink::FileSink::new(&p)
-                .with_context(|| format!("cannot create {}", p.display()))?;
-            rec.set_sinks((file, rerun::sink::GrpcSink::new(uri.clone())));
-            rec
+            if let Some(uri) = viewer {
+                sinks.push(Box::new(rerun::sink::GrpcSink::new(uri.clone())));
+            }
+            builder.set_sinks(sinks)?
         }
     };
     send_common_properties(&rec, scenario)?;
@@ -300,6 +319,7 @@ impl<'s> RerunSink<'s> {
                 &format!("{id}-sweeps"),
                 &recorded,
                 viewer,
+                Encoding::Lz4,
             )?,
             &id,
         )?;
@@ -311,6 +331,7 @@ impl<'s> RerunSink<'s> {
                 &format!("{id}-timeseries"),
                 &recorded,
                 viewer,
+                Encoding::Raw,
             )?;
             let ts = Ts::new(rec, scenario)?;
             ts.blueprint(scenario, &id)?;
@@ -353,6 +374,9 @@ impl Sink for RerunSink<'_> {
             .rec
             .flush_blocking()
             .context("cannot write sweeps.rrd")?;
+        // The file's end (its footer) now, while the other sinks' threads still write, not
+        // when the sink is dropped after them.
+        self.sweeps.rec.finalize_deferred_sinks();
         if let Some(mut thread) = self.ts.take() {
             let ts = thread.finish()?;
             send_design_property(&ts.rec, outcome)?;

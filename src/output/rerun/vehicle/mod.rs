@@ -35,7 +35,7 @@ use std::path::Path;
 use anyhow::Context;
 
 use super::blueprint::{Node, send_blueprint};
-use super::{Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
+use super::{Encoding, Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
 use crate::method::vehicle::{CellTraces, VehicleOutcome, VehicleStudy};
 use crate::scenario::two_axle::VehicleScenario;
 
@@ -70,6 +70,7 @@ pub fn write(
             &format!("{id}-sweeps"),
             &recorded,
             None,
+            Encoding::Lz4,
         )?;
         sweeps::write(
             &rec,
@@ -88,6 +89,7 @@ pub fn write(
         &format!("{id}-indexes"),
         &recorded,
         None,
+        Encoding::Lz4,
     )?;
     let own_spectra = if sweeps { &[] } else { spectra };
     indexes::write(
@@ -107,6 +109,7 @@ pub fn write(
             &format!("{id}-timeseries"),
             &recorded,
             None,
+            Encoding::Raw,
         )?;
         // The side view is drawn for each speed's first seed: the others' time series are
         // there, their animation would only repeat it on another realisation.
