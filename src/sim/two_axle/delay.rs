@@ -1,7 +1,5 @@
 //! The rear wheel's road: the front wheel's, `L/v` later (docs/model.md §10.2).
 
-use std::collections::VecDeque;
-
 use crate::road::RoadStep;
 
 /// The front road's last steps, and the rear road made from them.
@@ -11,10 +9,17 @@ use crate::road::RoadStep;
 /// value, slope and end value is interpolated linearly between the front's steps `k − n` and
 /// `k − n − 1` with the weights `1 − φ` and `φ`. Before the rear wheel reaches the road's
 /// start (`k < n`), its road is flat.
+///
+/// The steps are held in a ring of a power-of-two length of at least `n + 2`: the sequence
+/// `n + 1` flat steps, then the front's steps, has its entry `i` at `i mod len`, so the
+/// rear's step `k` reads the entries `k` and `k + 1`, and the front's step `k` is written at
+/// `k + n + 1`.
 pub struct DelayLine {
     n: usize,
     phi: f64,
-    history: VecDeque<RoadStep>,
+    ring: Vec<RoadStep>,
+    /// The front steps taken so far.
+    k: usize,
 }
 
 impl DelayLine {
@@ -28,9 +33,8 @@ impl DelayLine {
         } else {
             (d.floor() as usize, d - d.floor())
         };
-        let mut history = VecDeque::with_capacity(n + 3);
-        history.extend(std::iter::repeat_n(RoadStep::default(), n + 1));
-        DelayLine { n, phi, history }
+        let ring = vec![RoadStep::default(); (n + 2).next_power_of_two()];
+        DelayLine { n, phi, ring, k: 0 }
     }
 
     /// The whole steps `n` and the fraction `φ` of the delay.
@@ -40,24 +44,23 @@ impl DelayLine {
 
     /// The rear wheel's road for the front's next steps `front`, into `rear`.
     pub fn fill(&mut self, front: &[RoadStep], rear: &mut [RoadStep]) {
+        let mask = self.ring.len() - 1;
+        let (a, b) = (1.0 - self.phi, self.phi);
         for (f, r) in front.iter().zip(rear.iter_mut()) {
-            self.history.push_back(*f);
-            let len = self.history.len();
-            let now = self.history[len - 1 - self.n];
+            let k = self.k;
+            self.ring[(k + self.n + 1) & mask] = *f;
+            let now = self.ring[(k + 1) & mask];
             *r = if self.phi == 0.0 {
                 now
             } else {
-                let before = self.history[len - 2 - self.n];
-                let (a, b) = (1.0 - self.phi, self.phi);
+                let before = self.ring[k & mask];
                 RoadStep {
                     z: std::array::from_fn(|i| a * now.z[i] + b * before.z[i]),
                     zd: std::array::from_fn(|i| a * now.zd[i] + b * before.zd[i]),
                     z_end: a * now.z_end + b * before.z_end,
                 }
             };
-            if len > self.n + 2 {
-                self.history.pop_front();
-            }
+            self.k = k + 1;
         }
     }
 }
