@@ -117,18 +117,17 @@ impl LogSink for RawFileSink {
             .unwrap_or_else(|p| p.into_inner())
             .as_ref()
             .is_some_and(|tx| tx.send(Command::Flush(done)).is_ok());
+        let stopped = || SinkFlushError::Failed {
+            message: format!("the writer of {} stopped", self.path.display()),
+        };
         if !sent {
-            return Err(SinkFlushError::Failed {
-                message: format!("the writer of {} stopped", self.path.display()),
-            });
+            return Err(stopped());
         }
         match wait.recv_timeout(timeout) {
             Ok(Ok(())) => Ok(()),
             Ok(Err(message)) => Err(SinkFlushError::Failed { message }),
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(SinkFlushError::Timeout),
-            Err(_) => Err(SinkFlushError::Failed {
-                message: format!("the writer of {} stopped", self.path.display()),
-            }),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err(stopped()),
         }
     }
 

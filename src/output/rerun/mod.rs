@@ -237,7 +237,7 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
 pub type ViewerUri = rerun::external::re_uri::ProxyUri;
 
 /// How an `.rrd` file is written.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy)]
 enum Encoding {
     /// Rerun's own writer, LZ4 on every chunk: the small files (sweeps, indexes).
     Lz4,
@@ -263,24 +263,18 @@ fn open(
         .recording_name(scenario.name.to_string())
         .enabled(true);
     let cannot = || format!("cannot create {}", p.display());
-    let rec = match (viewer, encoding) {
-        (None, Encoding::Lz4) => builder.save(&p).with_context(cannot)?,
-        // Given to the stream as it is made (not swapped in after), so the file starts with
-        // the recording's one store info, as `save` writes it.
-        (viewer, encoding) => {
-            use rerun::sink::LogSink;
-            let file: Box<dyn LogSink> = match encoding {
-                Encoding::Lz4 => Box::new(rerun::sink::FileSink::new(&p).with_context(cannot)?),
-                Encoding::Raw => Box::new(file::RawFileSink::new(&p).with_context(cannot)?),
-            };
-            let mut sinks = vec![file];
-            // The same messages to the file and, as they are made, to the viewer.
-            if let Some(uri) = viewer {
-                sinks.push(Box::new(rerun::sink::GrpcSink::new(uri.clone())));
-            }
-            builder.set_sinks(sinks)?
-        }
+    let file: Box<dyn rerun::sink::LogSink> = match encoding {
+        Encoding::Lz4 => Box::new(rerun::sink::FileSink::new(&p).with_context(cannot)?),
+        Encoding::Raw => Box::new(file::RawFileSink::new(&p).with_context(cannot)?),
     };
+    let mut sinks = vec![file];
+    // The same messages to the file and, as they are made, to the viewer.
+    if let Some(uri) = viewer {
+        sinks.push(Box::new(rerun::sink::GrpcSink::new(uri.clone())));
+    }
+    // Given to the stream as it is made (not swapped in after, which writes the recording's
+    // store info twice), as `save` does.
+    let rec = builder.set_sinks(sinks)?;
     send_common_properties(&rec, scenario)?;
     Ok(rec)
 }
