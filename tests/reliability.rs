@@ -867,10 +867,10 @@ fn a_second_run_without_force_is_refused_and_changes_nothing() {
     assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
 }
 
-/// A destination that fills up mid-run: the error names the path, nothing is left behind.
-/// Needs a small tmpfs (root can mount one here and in CI); skipped with a note otherwise.
-#[test]
-fn a_full_destination_names_the_path_and_keeps_nothing() {
+/// Runs `c_grade.toml` with `extra` into a tmpfs of `size`: its exit code and stderr, and
+/// what the folder holds afterwards; `None` where no tmpfs can be mounted. A run that has not
+/// ended after two minutes is killed and fails the test (a failed write once hung the run).
+fn run_into_small_tmpfs(size: &str, extra: &[&str]) -> Option<(Option<i32>, String, Vec<String>)> {
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
@@ -879,18 +879,18 @@ fn a_full_destination_names_the_path_and_keeps_nothing() {
             "-t",
             "tmpfs",
             "-o",
-            "size=2M",
+            &format!("size={size}"),
             "tmpfs",
             mnt.to_str().unwrap(),
         ])
         .output()
         .is_ok_and(|o| o.status.success());
     if !mounted {
-        eprintln!("note: cannot mount a small tmpfs here; the full-destination case was not run");
-        return;
+        return None;
     }
     let scen = repo().join("scenarios/c_grade.toml");
-    let o = suspviz()
+    let mut child = std::process::Command::cargo_bin("suspviz")
+        .unwrap()
         .args([
             "run",
             scen.to_str().unwrap(),
@@ -898,16 +898,56 @@ fn a_full_destination_names_the_path_and_keeps_nothing() {
             mnt.to_str().unwrap(),
             "--quiet",
         ])
-        .output()
+        .args(extra)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
         .unwrap();
+    let start = Instant::now();
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break Some(st);
+        }
+        if start.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     let names = names_in(&mnt);
     let _ = std::process::Command::new("umount").arg(&mnt).status();
-    let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains(mnt.to_str().unwrap()) && err.contains("No space left"),
-        "{err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(names.is_empty(), "left behind: {names:?}");
+    let status = status.unwrap_or_else(|| {
+        panic!("the run into a full {size} tmpfs ({extra:?}) did not end in two minutes: {err}")
+    });
+    err = err.replace(mnt.to_str().unwrap(), "MNT");
+    Some((status.code(), err, names))
+}
+
+/// A destination that fills up mid-run: the error names the path, nothing is left behind.
+/// Needs a small tmpfs (root can mount one here and in CI); says so loudly otherwise. Two
+/// sizes: with the default outputs the time series fill it; with `--timeseries none`, a
+/// tmpfs that holds the tables but not `sweeps.rrd` makes the Rerun writer fail first.
+#[test]
+fn a_full_destination_names_the_path_and_keeps_nothing() {
+    for (size, extra, file) in [
+        ("2M", &[][..], ""),
+        ("512k", &["--timeseries", "none"][..], "sweeps.rrd"),
+    ] {
+        let Some((code, err, names)) = run_into_small_tmpfs(size, extra) else {
+            eprintln!(
+                "NOTE: NOT RUN: cannot mount a small tmpfs here; the full-destination case was not checked"
+            );
+            return;
+        };
+        assert_eq!(code, Some(1), "{size}: {err}");
+        assert!(
+            err.contains("MNT/") && err.contains("No space left") && err.contains(file),
+            "{size}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{size}: {err}");
+        assert!(names.is_empty(), "{size}: left behind: {names:?}");
+    }
 }

@@ -1,75 +1,142 @@
-//! The `.rrd` writer of the time series: Rerun's own encoder, with its footer (the index the
-//! viewer and `rerun rrd` read for random access), on a thread of its own, but without
-//! compression.
+//! The writer of every `.rrd` file suspviz makes: Rerun's own encoder, with its footer (the
+//! index the viewer and `rerun rrd` read for random access), on a thread of its own, with or
+//! without LZ4.
 //!
-//! Rerun's `FileSink` always LZ4-compresses every chunk, on its one writer thread, and with
-//! the default outputs that thread is the run's last: LZ4 was 11 % of the run's CPU, the
-//! largest single part of what the outputs add to the bare run. Written as encoded, the
-//! default run takes 0.83 of the time and `timeseries.rrd` is 1.9 times as large (the samples
-//! are noise-like doubles; README, "Speed"). The stream header names the encoding, and every
-//! reader of the format (the viewer, `rerun rrd`, `rerun-sdk`) decodes either.
+//! Rerun's `FileSink` is not used, for two reasons:
+//! - **A failed write hung the run.** When a write fails (a full disk, a file-size limit), its
+//!   writer thread logs the error and stops, and the next `flush_blocking` then waits for it
+//!   forever. Here the writer keeps the first error and every later flush returns it, so the
+//!   run ends with an error that names the file (and its temporary folder goes).
+//! - **LZ4 is not always worth it.** `FileSink` always compresses every chunk, on its one
+//!   writer thread. With the default outputs the time series' writer is the run's last thread,
+//!   and LZ4 was 11 % of the run's CPU there, the largest single part of what the outputs add
+//!   to the bare run. The time series are written as encoded: the default run takes 0.83 of
+//!   the time, and `timeseries.rrd` is 1.9 times as large (the samples are noise-like doubles;
+//!   README, "Speed"). The small files (sweeps, indexes, road) keep LZ4.
 //!
-//! Unlike `FileSink`, a failed write is not only logged: the next flush reports it. Only a
-//! failure while ending the stream (its footer, after the last flush) is a warning, as in
-//! `FileSink`.
+//! The stream header names the encoding, and every reader of the format (the viewer,
+//! `rerun rrd`, `rerun-sdk`) decodes either. [`RrdFile::close`] ends the file (its end marker
+//! and footer) and returns the first error met, so a file that could not be completed is an
+//! error, not a warning.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
+use anyhow::Context;
+use rerun::RecordingStream;
 use rerun::external::re_log_encoding::{EncodingOptions, rrd::Encoder};
 use rerun::external::re_log_types::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
+
+/// How a file's chunks are stored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Compression {
+    /// LZ4 on every chunk, as Rerun's own writer does: the small files (sweeps, indexes, road).
+    Lz4,
+    /// As encoded: the time series, whose writer is the run's last thread and whose samples
+    /// LZ4 only halves.
+    None,
+}
 
 enum Command {
     Send(LogMsg),
     Flush(SyncSender<Result<(), String>>),
 }
 
-/// Writes every message sent to it into one uncompressed `.rrd` file; dropping it ends the
-/// stream (the end marker and the footer) and waits for the file to be complete.
-pub struct RawFileSink {
-    tx: std::sync::Mutex<Option<SyncSender<Command>>>,
-    handle: std::sync::Mutex<Option<std::thread::JoinHandle<Result<(), String>>>>,
+/// What the stream's sink and the file's owner share: the way to the writer thread.
+struct Shared {
+    tx: Mutex<Option<SyncSender<Command>>>,
+    handle: Mutex<Option<std::thread::JoinHandle<Result<(), String>>>>,
     path: PathBuf,
 }
 
-impl RawFileSink {
-    pub fn new(path: &Path) -> anyhow::Result<Self> {
-        let file = std::fs::File::create(path)?;
-        let encoder = Encoder::new_eager(
-            re_build_info::CrateVersion::LOCAL,
-            EncodingOptions::PROTOBUF_UNCOMPRESSED,
-            std::io::BufWriter::with_capacity(1 << 20, file),
-        )?;
-        let (tx, rx) = sync_channel(1024);
-        let target = path.display().to_string();
-        let handle = std::thread::Builder::new()
-            .name("suspviz-rrd-writer".into())
-            .spawn(move || write_all(encoder, rx, &target))?;
-        Ok(Self {
-            tx: std::sync::Mutex::new(Some(tx)),
-            handle: std::sync::Mutex::new(Some(handle)),
-            path: path.to_path_buf(),
-        })
-    }
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
 
+impl Shared {
     /// Ends the stream and waits for the file: the first error met while writing, if any.
-    fn close(&self) -> Result<(), String> {
-        self.tx.lock().unwrap_or_else(|p| p.into_inner()).take();
-        match self.handle.lock().unwrap_or_else(|p| p.into_inner()).take() {
+    /// Once ended, later calls return `Ok`.
+    fn end(&self) -> Result<(), String> {
+        lock(&self.tx).take();
+        match lock(&self.handle).take() {
             Some(h) => h
                 .join()
-                .unwrap_or_else(|_| Err("the .rrd writer panicked".into())),
+                .unwrap_or_else(|_| Err("its writer panicked".into())),
             None => Ok(()),
         }
     }
 }
 
+impl Drop for Shared {
+    /// A run that stops early still completes (or abandons) the file before its folder goes.
+    fn drop(&mut self) {
+        let _ = self.end();
+    }
+}
+
+/// The file's end of the stream: kept by whoever opened it, to close it.
+pub(super) struct RrdFile {
+    shared: Arc<Shared>,
+}
+
+/// The stream's end: the sink a [`RecordingStream`] sends every message to.
+struct RrdFileSink {
+    shared: Arc<Shared>,
+}
+
+/// Creates `path` and the sink that writes it, started on a thread of its own.
+pub(super) fn create(
+    path: &Path,
+    compression: Compression,
+) -> anyhow::Result<(Box<dyn LogSink>, RrdFile)> {
+    let cannot = || format!("cannot create {}", path.display());
+    let file = std::fs::File::create(path).with_context(cannot)?;
+    let options = match compression {
+        Compression::Lz4 => EncodingOptions::PROTOBUF_COMPRESSED,
+        Compression::None => EncodingOptions::PROTOBUF_UNCOMPRESSED,
+    };
+    let encoder = Encoder::new_eager(
+        re_build_info::CrateVersion::LOCAL,
+        options,
+        std::io::BufWriter::with_capacity(1 << 20, file),
+    )
+    .with_context(cannot)?;
+    let (tx, rx) = sync_channel(1024);
+    let handle = std::thread::Builder::new()
+        .name("suspviz-rrd-writer".into())
+        .spawn(move || write_all(encoder, rx))
+        .with_context(cannot)?;
+    let shared = Arc::new(Shared {
+        tx: Mutex::new(Some(tx)),
+        handle: Mutex::new(Some(handle)),
+        path: path.to_path_buf(),
+    });
+    let sink = RrdFileSink {
+        shared: shared.clone(),
+    };
+    Ok((Box::new(sink), RrdFile { shared }))
+}
+
+impl RrdFile {
+    /// Writes everything `rec` was given, then ends the file (its end marker and footer):
+    /// an error names the file. `rec` sends nothing to it afterwards.
+    pub(super) fn close(&self, rec: &RecordingStream) -> anyhow::Result<()> {
+        let path = self.shared.path.display();
+        rec.flush_blocking()
+            .with_context(|| format!("cannot write {path}"))?;
+        self.shared
+            .end()
+            .map_err(|e| anyhow::anyhow!("cannot end {path}: {e}"))
+    }
+}
+
+/// Encodes and writes every message until the stream ends, then the footer: the first error.
 fn write_all(
     mut encoder: Encoder<std::io::BufWriter<std::fs::File>>,
     rx: Receiver<Command>,
-    target: &str,
 ) -> Result<(), String> {
     let mut failed: Option<String> = None;
     for cmd in rx {
@@ -78,17 +145,16 @@ fn write_all(
                 if failed.is_none()
                     && let Err(e) = encoder.append(&msg)
                 {
-                    failed = Some(format!("cannot write {target}: {e}"));
+                    failed = Some(e.to_string());
                 }
             }
             Command::Flush(done) => {
-                let r = match &failed {
-                    Some(e) => Err(e.clone()),
-                    None => encoder
-                        .flush_blocking()
-                        .map_err(|e| format!("cannot write {target}: {e}")),
-                };
-                let _ = done.send(r);
+                if failed.is_none()
+                    && let Err(e) = encoder.flush_blocking()
+                {
+                    failed = Some(e.to_string());
+                }
+                let _ = done.send(failed.clone().map_or(Ok(()), Err));
             }
         }
     }
@@ -98,30 +164,27 @@ fn write_all(
     encoder
         .finish()
         .and_then(|()| encoder.flush_blocking())
-        .map_err(|e| format!("cannot end {target}: {e}"))
+        .map_err(|e| e.to_string())
 }
 
-impl LogSink for RawFileSink {
+impl LogSink for RrdFileSink {
     fn send(&self, msg: LogMsg) {
-        if let Some(tx) = self.tx.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
-            // A writer that stopped keeps its error for the next flush.
+        // Once the file is closed nothing more is written; a writer that stopped keeps its
+        // error for the next flush.
+        if let Some(tx) = lock(&self.shared.tx).as_ref() {
             let _ = tx.send(Command::Send(msg));
         }
     }
 
     fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
         let (done, wait) = sync_channel(1);
-        let sent = self
-            .tx
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .as_ref()
-            .is_some_and(|tx| tx.send(Command::Flush(done)).is_ok());
         let stopped = || SinkFlushError::Failed {
-            message: format!("the writer of {} stopped", self.path.display()),
+            message: "its writer stopped".into(),
         };
-        if !sent {
-            return Err(stopped());
+        match lock(&self.shared.tx).as_ref() {
+            // Closed: everything was written (or the close returned why not).
+            None => return Ok(()),
+            Some(tx) => tx.send(Command::Flush(done)).map_err(|_| stopped())?,
         }
         match wait.recv_timeout(timeout) {
             Ok(Ok(())) => Ok(()),
@@ -133,13 +196,5 @@ impl LogSink for RawFileSink {
 
     fn defers_finalization_to_shutdown(&self) -> bool {
         true
-    }
-}
-
-impl Drop for RawFileSink {
-    fn drop(&mut self) {
-        if let Err(e) = self.close() {
-            eprintln!("warning: {e}");
-        }
     }
 }

@@ -64,8 +64,8 @@
 //! and the layout of every tab), drawn with `plot` (a stage's x axis, the feasible band, the
 //! chosen marks), `modes` the frequency plots of a stage, `map` the map's tab, `design` the
 //! chosen design's tab; `timeseries` the time series; `replay` the animated quarter car; `road`
-//! the `road.rrd` of `suspviz road --out`; `file` the uncompressed writer of the time series'
-//! file (the other files go through Rerun's own, which compresses).
+//! the `road.rrd` of `suspviz road --out`; `file` the writer of every `.rrd` file (LZ4 for
+//! all but the time series', which are written as encoded; a failed write is an error).
 
 mod blueprint;
 mod design;
@@ -84,7 +84,6 @@ pub mod vehicle;
 use std::path::Path;
 use std::sync::Arc;
 
-use anyhow::Context;
 use rerun::external::arrow::array::{ArrayRef, Float64Array, StringArray, UInt64Array};
 use rerun::{AnyValues, RecordingStream, RecordingStreamBuilder};
 
@@ -93,6 +92,7 @@ use crate::method::sink::{Sink, TraceGroup};
 use crate::output::VERSION;
 use crate::scenario::Scenario;
 use crate::scenario::two_axle::VehicleScenario;
+use file::{Compression, RrdFile};
 pub use road::{ROAD_APP, ROAD_TIMELINE, write_road};
 use style::{fnv, ranges_text};
 use sweeps::Sweeps;
@@ -237,15 +237,8 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
 pub type ViewerUri = rerun::external::re_uri::ProxyUri;
 
 /// How an `.rrd` file is written.
-#[derive(Clone, Copy)]
-enum Encoding {
-    /// Rerun's own writer, LZ4 on every chunk: the small files (sweeps, indexes).
-    Lz4,
-    /// Uncompressed ([`file::RawFileSink`]): the time series, whose writer is the run's last
-    /// thread and whose samples LZ4 only halves.
-    Raw,
-}
-
+/// Opens `file` in `dir` as a recording of `app`, written by [`file::create`] (and streamed to
+/// `viewer` as it is made): the stream, and the file to close at the end.
 fn open(
     dir: &Path,
     file: &str,
@@ -253,37 +246,43 @@ fn open(
     recording_id: &str,
     scenario: &Recorded,
     viewer: Option<&ViewerUri>,
-    encoding: Encoding,
-) -> anyhow::Result<RecordingStream> {
-    let p = dir.join(file);
+    compression: Compression,
+) -> anyhow::Result<(RecordingStream, RrdFile)> {
     let builder = RecordingStreamBuilder::new(app)
         .recording_id(recording_id)
         // `recording_id` turns the recording properties off; the name and start time are in them.
         .send_properties(true)
         .recording_name(scenario.name.to_string())
         .enabled(true);
-    let cannot = || format!("cannot create {}", p.display());
-    let file: Box<dyn rerun::sink::LogSink> = match encoding {
-        Encoding::Lz4 => Box::new(rerun::sink::FileSink::new(&p).with_context(cannot)?),
-        Encoding::Raw => Box::new(file::RawFileSink::new(&p).with_context(cannot)?),
-    };
-    let mut sinks = vec![file];
-    // The same messages to the file and, as they are made, to the viewer.
+    let (rec, file) = stream(builder, &dir.join(file), compression, viewer)?;
+    send_common_properties(&rec, scenario)?;
+    Ok((rec, file))
+}
+
+/// The stream `builder` makes, into the file at `path` and, as its messages are made, to
+/// `viewer`.
+fn stream(
+    builder: RecordingStreamBuilder,
+    path: &Path,
+    compression: Compression,
+    viewer: Option<&ViewerUri>,
+) -> anyhow::Result<(RecordingStream, RrdFile)> {
+    let (sink, file) = file::create(path, compression)?;
+    let mut sinks = vec![sink];
     if let Some(uri) = viewer {
         sinks.push(Box::new(rerun::sink::GrpcSink::new(uri.clone())));
     }
     // Given to the stream as it is made (not swapped in after, which writes the recording's
     // store info twice), as `save` does.
-    let rec = builder.set_sinks(sinks)?;
-    send_common_properties(&rec, scenario)?;
-    Ok(rec)
+    Ok((builder.set_sinks(sinks)?, file))
 }
 
 /// Writes the `.rrd` recordings of a run into the output folder (see the module documentation).
 pub struct RerunSink<'s> {
     scenario: &'s Scenario,
     sweeps: Sweeps,
-    ts: Option<TsThread>,
+    sweeps_file: RrdFile,
+    ts: Option<(TsThread, RrdFile)>,
     /// With `[damage]`: the recorded runs' load spectra, for the `Load spectra` tab.
     spectra: Vec<crate::output::table::SpectrumRow>,
 }
@@ -305,37 +304,36 @@ impl<'s> RerunSink<'s> {
         // Reproducible ids: the scenario name and a hash of its text.
         let recorded = Recorded::from(scenario);
         let id = recording_id(&recorded);
-        let sweeps = Sweeps::new(
-            open(
-                dir,
-                "sweeps.rrd",
-                SWEEPS_APP,
-                &format!("{id}-sweeps"),
-                &recorded,
-                viewer,
-                Encoding::Lz4,
-            )?,
-            &id,
+        let (rec, sweeps_file) = open(
+            dir,
+            "sweeps.rrd",
+            SWEEPS_APP,
+            &format!("{id}-sweeps"),
+            &recorded,
+            viewer,
+            Compression::Lz4,
         )?;
+        let sweeps = Sweeps::new(rec, &id)?;
         let ts = if timeseries {
-            let rec = open(
+            let (rec, file) = open(
                 dir,
                 "timeseries.rrd",
                 TIMESERIES_APP,
                 &format!("{id}-timeseries"),
                 &recorded,
                 viewer,
-                Encoding::Raw,
+                Compression::None,
             )?;
             let ts = Ts::new(rec, scenario)?;
             ts.blueprint(scenario, &id)?;
-            Some(TsThread::spawn(ts)?)
+            Some((TsThread::spawn(ts)?, file))
         } else {
             None
         };
         Ok(Self {
             scenario,
             sweeps,
+            sweeps_file,
             ts,
             spectra: Vec::new(),
         })
@@ -347,13 +345,13 @@ impl Sink for RerunSink<'_> {
         self.spectra
             .extend(crate::output::parquet::spectrum_rows(group));
         match self.ts.as_mut() {
-            Some(ts) => ts.trace(group),
+            Some((ts, _)) => ts.trace(group),
             None => Ok(()),
         }
     }
 
     fn stage(&mut self, stage: &StageResult) -> anyhow::Result<()> {
-        if let Some(ts) = self.ts.as_mut() {
+        if let Some((ts, _)) = self.ts.as_mut() {
             ts.flush()?;
         }
         self.sweeps.write_stage(self.scenario, stage)
@@ -364,19 +362,13 @@ impl Sink for RerunSink<'_> {
         self.sweeps.write_spectra(outcome, &self.spectra)?;
         self.sweeps.blueprint()?;
         send_design_property(&self.sweeps.rec, outcome)?;
-        self.sweeps
-            .rec
-            .flush_blocking()
-            .context("cannot write sweeps.rrd")?;
         // The file's end (its footer) now, while the other sinks' threads still write, not
         // when the sink is dropped after them.
-        self.sweeps.rec.finalize_deferred_sinks();
-        if let Some(mut thread) = self.ts.take() {
+        self.sweeps_file.close(&self.sweeps.rec)?;
+        if let Some((mut thread, file)) = self.ts.take() {
             let ts = thread.finish()?;
             send_design_property(&ts.rec, outcome)?;
-            ts.rec
-                .flush_blocking()
-                .context("cannot write timeseries.rrd")?;
+            file.close(&ts.rec)?;
         }
         Ok(())
     }

@@ -11,7 +11,6 @@
 
 use std::path::Path;
 
-use anyhow::Context;
 use rerun::components::MarkerShape;
 use rerun::external::re_sdk_types::blueprint::components as bpc;
 use rerun::{RecordingStream, RecordingStreamBuilder, Scalars, TimeColumn};
@@ -37,12 +36,11 @@ fn key(n: f64) -> i64 {
 /// Writes `road.rrd`: the profile, the PSD against the ISO 8608 classes, the layout.
 pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     let id = format!("suspviz-road-{:08x}", fnv(&d.title, 0) as u32);
-    let rec = RecordingStreamBuilder::new(ROAD_APP)
+    let builder = RecordingStreamBuilder::new(ROAD_APP)
         .recording_id(id.clone())
         .send_properties(true)
-        .recording_name(d.title.clone())
-        .save(file)
-        .with_context(|| format!("cannot create {}", file.display()))?;
+        .recording_name(d.title.clone());
+    let (rec, out) = super::stream(builder, file, super::Compression::Lz4, None)?;
     send_properties(&rec, d)?;
     let px = write_profile(&rec, d)?;
     let psd = PsdRange::of(d);
@@ -54,9 +52,7 @@ pub fn write_road(file: &Path, d: &Described) -> anyhow::Result<()> {
     }
     write_classes(&rec, &psd)?;
     send_layout(&rec, &id, px, (key(psd.lo), key(psd.hi)))?;
-    rec.flush_blocking()
-        .with_context(|| format!("cannot write {}", file.display()))?;
-    Ok(())
+    out.close(&rec)
 }
 
 /// The properties `road` (the description) and `suspviz` (the version).

@@ -35,7 +35,7 @@ use std::path::Path;
 use anyhow::Context;
 
 use super::blueprint::{Node, send_blueprint};
-use super::{Encoding, Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
+use super::{Compression, Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
 use crate::method::vehicle::{CellTraces, VehicleOutcome, VehicleStudy};
 use crate::scenario::two_axle::VehicleScenario;
 
@@ -63,14 +63,14 @@ pub fn write(
     // sweeps.rrd, and its spectra go into indexes.rrd instead.
     let sweeps = study.matched.is_some() || study.map.is_some();
     if sweeps {
-        let rec = open(
+        let (rec, file) = open(
             dir,
             "sweeps.rrd",
             SWEEPS_APP,
             &format!("{id}-sweeps"),
             &recorded,
             None,
-            Encoding::Lz4,
+            Compression::Lz4,
         )?;
         sweeps::write(
             &rec,
@@ -80,16 +80,16 @@ pub fn write(
             report_md,
             &format!("{id}-sweeps-blueprint"),
         )?;
-        rec.flush_blocking().context("cannot write sweeps.rrd")?;
+        file.close(&rec)?;
     }
-    let rec = open(
+    let (rec, file) = open(
         dir,
         "indexes.rrd",
         INDEXES_APP,
         &format!("{id}-indexes"),
         &recorded,
         None,
-        Encoding::Lz4,
+        Compression::Lz4,
     )?;
     let own_spectra = if sweeps { &[] } else { spectra };
     indexes::write(
@@ -100,16 +100,16 @@ pub fn write(
         report_md,
         &format!("{id}-indexes-blueprint"),
     )?;
-    rec.flush_blocking().context("cannot write indexes.rrd")?;
+    file.close(&rec)?;
     if !traces.is_empty() {
-        let rec = open(
+        let (rec, file) = open(
             dir,
             "timeseries.rrd",
             TIMESERIES_APP,
             &format!("{id}-timeseries"),
             &recorded,
             None,
-            Encoding::Raw,
+            Compression::None,
         )?;
         // The side view is drawn for each speed's first seed: the others' time series are
         // there, their animation would only repeat it on another realisation.
@@ -147,8 +147,7 @@ pub fn write(
             rec.flush_blocking()
                 .context("cannot write timeseries.rrd")?;
         }
-        rec.flush_blocking()
-            .context("cannot write timeseries.rrd")?;
+        file.close(&rec)?;
     }
     Ok(())
 }
