@@ -867,10 +867,15 @@ fn a_second_run_without_force_is_refused_and_changes_nothing() {
     assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
 }
 
-/// Runs `c_grade.toml` with `extra` into a tmpfs of `size`: its exit code and stderr, and
-/// what the folder holds afterwards; `None` where no tmpfs can be mounted. A run that has not
-/// ended after two minutes is killed and fails the test (a failed write once hung the run).
-fn run_into_small_tmpfs(size: &str, extra: &[&str]) -> Option<(Option<i32>, String, Vec<String>)> {
+/// Runs the shipped `scenario` with `extra` into a tmpfs of `size`: its exit code and stderr
+/// (the mount point written `MNT`), and what the folder holds afterwards; `None` where no
+/// tmpfs can be mounted. A run that has not ended after two minutes is killed and fails the
+/// test (a failed write once hung the run).
+fn run_into_small_tmpfs(
+    scenario: &str,
+    size: &str,
+    extra: &[&str],
+) -> Option<(Option<i32>, String, Vec<String>)> {
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
@@ -888,7 +893,7 @@ fn run_into_small_tmpfs(size: &str, extra: &[&str]) -> Option<(Option<i32>, Stri
     if !mounted {
         return None;
     }
-    let scen = repo().join("scenarios/c_grade.toml");
+    let scen = repo().join(format!("scenarios/{scenario}.toml"));
     let mut child = std::process::Command::cargo_bin("suspviz")
         .unwrap()
         .args([
@@ -920,34 +925,44 @@ fn run_into_small_tmpfs(size: &str, extra: &[&str]) -> Option<(Option<i32>, Stri
     let names = names_in(&mnt);
     let _ = std::process::Command::new("umount").arg(&mnt).status();
     let status = status.unwrap_or_else(|| {
-        panic!("the run into a full {size} tmpfs ({extra:?}) did not end in two minutes: {err}")
+        panic!("{scenario} into a full {size} tmpfs ({extra:?}) did not end in two minutes: {err}")
     });
     err = err.replace(mnt.to_str().unwrap(), "MNT");
     Some((status.code(), err, names))
 }
 
-/// A destination that fills up mid-run: the error names the path, nothing is left behind.
-/// Needs a small tmpfs (root can mount one here and in CI); says so loudly otherwise. Two
-/// sizes: with the default outputs the time series fill it; with `--timeseries none`, a
-/// tmpfs that holds the tables but not `sweeps.rrd` makes the Rerun writer fail first.
+/// A destination that fills up mid-run: the error names the file, nothing is left behind.
+/// Needs a small tmpfs (root can mount one here and in CI); says so loudly otherwise. With
+/// the default outputs the time series fill it; with `--timeseries none`, a tmpfs that holds
+/// the tables but not `sweeps.rrd` makes the Rerun writer fail first; the two-axle vehicle
+/// writes its tables through the same writer as the quarter car.
 #[test]
-fn a_full_destination_names_the_path_and_keeps_nothing() {
-    for (size, extra, file) in [
-        ("2M", &[][..], ""),
-        ("512k", &["--timeseries", "none"][..], "sweeps.rrd"),
+fn a_full_destination_names_the_file_and_keeps_nothing() {
+    for (scenario, size, extra, file) in [
+        ("c_grade", "2M", &[][..], ""),
+        (
+            "c_grade",
+            "512k",
+            &["--timeseries", "none"][..],
+            "sweeps.rrd",
+        ),
+        ("truck_two_axle", "3M", &[][..], ""),
     ] {
-        let Some((code, err, names)) = run_into_small_tmpfs(size, extra) else {
+        let Some((code, err, names)) = run_into_small_tmpfs(scenario, size, extra) else {
             eprintln!(
                 "NOTE: NOT RUN: cannot mount a small tmpfs here; the full-destination case was not checked"
             );
             return;
         };
-        assert_eq!(code, Some(1), "{size}: {err}");
+        let case = format!("{scenario} into {size} {extra:?}");
+        assert_eq!(code, Some(1), "{case}: {err}");
+        let names_a_file = [".rrd: ", ".parquet: "].iter().any(|e| err.contains(e));
         assert!(
-            err.contains("MNT/") && err.contains("No space left") && err.contains(file),
-            "{size}: {err}"
+            err.contains("MNT/") && names_a_file && err.contains(file),
+            "{case}: the error names no file: {err}"
         );
-        assert!(!err.contains("panicked"), "{size}: {err}");
-        assert!(names.is_empty(), "{size}: left behind: {names:?}");
+        assert!(err.contains("No space left"), "{case}: {err}");
+        assert!(!err.contains("panicked"), "{case}: {err}");
+        assert!(names.is_empty(), "{case}: left behind: {names:?}");
     }
 }

@@ -656,6 +656,7 @@ pub fn schema<R>(columns: &[Column<R>], metadata: &[(&str, String)]) -> SchemaRe
 
 /// Writes rows of one table as record batches.
 pub struct Writer<R: 'static> {
+    path: std::path::PathBuf,
     columns: &'static [Column<R>],
     schema: SchemaRef,
     writer: ArrowWriter<File>,
@@ -688,8 +689,10 @@ impl<R: 'static> Writer<R> {
         }
         let file =
             File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props.build()))?;
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(props.build()))
+            .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(Self {
+            path: path.to_path_buf(),
             columns,
             schema,
             writer,
@@ -714,13 +717,16 @@ impl<R: 'static> Writer<R> {
         let arrays: Vec<ArrayRef> = self.columns.iter().map(|c| (c.build)(&self.rows)).collect();
         self.rows.clear();
         let batch = RecordBatch::try_new(self.schema.clone(), arrays)?;
-        self.writer.write(&batch)?;
-        Ok(())
+        self.writer
+            .write(&batch)
+            .with_context(|| format!("cannot write {}", self.path.display()))
     }
 
     pub fn close(mut self) -> anyhow::Result<()> {
         self.flush()?;
-        self.writer.close()?;
+        self.writer
+            .close()
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
         Ok(())
     }
 }

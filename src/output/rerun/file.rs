@@ -121,12 +121,17 @@ pub(super) fn create(
 }
 
 impl RrdFile {
+    /// Waits until everything `rec` was given is written: an error names the file.
+    pub(super) fn flush(&self, rec: &RecordingStream) -> anyhow::Result<()> {
+        rec.flush_blocking()
+            .with_context(|| format!("cannot write {}", self.shared.path.display()))
+    }
+
     /// Writes everything `rec` was given, then ends the file (its end marker and footer):
     /// an error names the file. `rec` sends nothing to it afterwards.
     pub(super) fn close(&self, rec: &RecordingStream) -> anyhow::Result<()> {
+        self.flush(rec)?;
         let path = self.shared.path.display();
-        rec.flush_blocking()
-            .with_context(|| format!("cannot write {path}"))?;
         self.shared
             .end()
             .map_err(|e| anyhow::anyhow!("cannot end {path}: {e}"))

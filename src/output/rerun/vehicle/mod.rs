@@ -32,8 +32,6 @@ mod sweeps;
 
 use std::path::Path;
 
-use anyhow::Context;
-
 use super::blueprint::{Node, send_blueprint};
 use super::{Compression, Recorded, SWEEPS_APP, TIME_TIMELINE, TIMESERIES_APP, open, recording_id};
 use crate::method::vehicle::{CellTraces, VehicleOutcome, VehicleStudy};
@@ -144,8 +142,7 @@ pub fn write(
             // The styles and static shapes go through the stream's batcher, the columns do
             // not: flushing keeps each cell's styles beside its data in the file, so a viewer
             // that is still reading the file already draws the first cells as they are meant.
-            rec.flush_blocking()
-                .context("cannot write timeseries.rrd")?;
+            file.flush(&rec)?;
         }
         file.close(&rec)?;
     }
