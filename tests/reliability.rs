@@ -867,43 +867,27 @@ fn a_second_run_without_force_is_refused_and_changes_nothing() {
     assert_eq!(names_in(&out), ["c_grade"], "leftovers after --force");
 }
 
-/// Runs the shipped `scenario` with `extra` into a tmpfs of `size`: its exit code and stderr
-/// (the mount point written `MNT`), and what the folder holds afterwards; `None` where no
+/// Runs suspviz with `args` (`MNT` in them is a tmpfs of `size`): its exit code and stderr
+/// (the mount point written `MNT`), and what the tmpfs holds afterwards; `None` where no
 /// tmpfs can be mounted. A run that has not ended after two minutes is killed and fails the
 /// test (a failed write once hung the run).
-fn run_into_small_tmpfs(
-    scenario: &str,
-    size: &str,
-    extra: &[&str],
-) -> Option<(Option<i32>, String, Vec<String>)> {
+fn run_into_small_tmpfs(size: &str, args: &[&str]) -> Option<(Option<i32>, String, Vec<String>)> {
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("small");
     std::fs::create_dir(&mnt).unwrap();
+    let m = mnt.to_str().unwrap();
     let mounted = std::process::Command::new("mount")
-        .args([
-            "-t",
-            "tmpfs",
-            "-o",
-            &format!("size={size}"),
-            "tmpfs",
-            mnt.to_str().unwrap(),
-        ])
+        .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs", m])
         .output()
         .is_ok_and(|o| o.status.success());
     if !mounted {
         return None;
     }
-    let scen = repo().join(format!("scenarios/{scenario}.toml"));
+    let args: Vec<String> = args.iter().map(|a| a.replace("MNT", m)).collect();
     let mut child = std::process::Command::cargo_bin("suspviz")
         .unwrap()
-        .args([
-            "run",
-            scen.to_str().unwrap(),
-            "--out",
-            mnt.to_str().unwrap(),
-            "--quiet",
-        ])
-        .args(extra)
+        .current_dir(repo())
+        .args(&args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -925,36 +909,37 @@ fn run_into_small_tmpfs(
     let names = names_in(&mnt);
     let _ = std::process::Command::new("umount").arg(&mnt).status();
     let status = status.unwrap_or_else(|| {
-        panic!("{scenario} into a full {size} tmpfs ({extra:?}) did not end in two minutes: {err}")
+        panic!("{args:?} into a full {size} tmpfs did not end in two minutes: {err}")
     });
-    err = err.replace(mnt.to_str().unwrap(), "MNT");
-    Some((status.code(), err, names))
+    Some((status.code(), err.replace(m, "MNT"), names))
 }
 
 /// A destination that fills up mid-run: the error names the file, nothing is left behind.
 /// Needs a small tmpfs (root can mount one here and in CI); says so loudly otherwise. With
 /// the default outputs the time series fill it; with `--timeseries none`, a tmpfs that holds
 /// the tables but not `sweeps.rrd` makes the Rerun writer fail first; the two-axle vehicle
-/// writes its tables through the same writer as the quarter car.
+/// writes its tables through the same writer as the quarter car; `road --out` removes the
+/// folder it made.
 #[test]
 fn a_full_destination_names_the_file_and_keeps_nothing() {
-    for (scenario, size, extra, file) in [
-        ("c_grade", "2M", &[][..], ""),
-        (
-            "c_grade",
-            "512k",
-            &["--timeseries", "none"][..],
-            "sweeps.rrd",
-        ),
-        ("truck_two_axle", "3M", &[][..], ""),
+    let run = |scenario: &'static str| ["run", scenario, "--out", "MNT", "--quiet"];
+    let c_grade = run("scenarios/c_grade.toml");
+    let bare = [&c_grade[..], &["--timeseries", "none"]].concat();
+    let two_axle = run("scenarios/truck_two_axle.toml");
+    let road = ["road", "scenarios/roads/pave.crg", "--out", "MNT/road"];
+    for (size, args, file) in [
+        ("2M", &c_grade[..], ""),
+        ("512k", &bare[..], "sweeps.rrd"),
+        ("3M", &two_axle[..], ""),
+        ("200k", &road[..], ""),
     ] {
-        let Some((code, err, names)) = run_into_small_tmpfs(scenario, size, extra) else {
+        let Some((code, err, names)) = run_into_small_tmpfs(size, args) else {
             eprintln!(
                 "NOTE: NOT RUN: cannot mount a small tmpfs here; the full-destination case was not checked"
             );
             return;
         };
-        let case = format!("{scenario} into {size} {extra:?}");
+        let case = format!("{args:?} into {size}");
         assert_eq!(code, Some(1), "{case}: {err}");
         let names_a_file = [".rrd: ", ".parquet: "].iter().any(|e| err.contains(e));
         assert!(

@@ -97,8 +97,10 @@ pub fn road(args: &RoadArgs) -> anyhow::Result<()> {
 }
 
 /// `road.parquet`, `road_psd.parquet` and `road.rrd` into `out`, each whole or not at all
-/// (written into a temporary folder inside it, then moved).
+/// (written into a temporary folder inside it, then moved). A folder made for them goes
+/// again when they cannot be written.
 fn write_files(out: &Path, described: &Described) -> anyhow::Result<()> {
+    let made = !out.exists();
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create the output folder {}", out.display()))?;
     let tmp = out.join(format!(".road.tmp-{}", std::process::id()));
@@ -114,5 +116,9 @@ fn write_files(out: &Path, described: &Described) -> anyhow::Result<()> {
             Ok(())
         });
     let _ = std::fs::remove_dir_all(&tmp);
+    if written.is_err() && made {
+        // Only while empty: nothing else is ever removed.
+        let _ = std::fs::remove_dir(out);
+    }
     written.with_context(|| format!("cannot write the road files into {}", out.display()))
 }
