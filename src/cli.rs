@@ -65,8 +65,8 @@ pub struct RunArgs {
     /// Folder the recording folder `<name>/` is written into.
     #[arg(long, default_value = "recordings")]
     pub out: PathBuf,
-    /// Worker threads (default: all cores).
-    #[arg(long, short)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, short, value_parser = jobs_parser())]
     pub jobs: Option<usize>,
     /// Which runs get time series (Rerun and timeseries.parquet). With more than three
     /// seeds, `selected` keeps the first seed's only; `all` gives every seed's runs.
@@ -98,6 +98,12 @@ pub struct RunArgs {
     pub shard_count: Option<u64>,
 }
 
+/// At least one thread, and no more than a machine could run: 100000 once hung the run while
+/// it made them.
+fn jobs_parser() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024)
+}
+
 fn parse_shard(s: &str) -> Result<suspviz::app::ShardArg, suspviz::app::ShardError> {
     suspviz::app::ShardArg::parse(s)
 }
@@ -106,8 +112,8 @@ fn parse_shard(s: &str) -> Result<suspviz::app::ShardArg, suspviz::app::ShardErr
 pub struct MergeArgs {
     /// The recording folder OUT/NAME holding shards/ (written by `run --shard`).
     pub dir: PathBuf,
-    /// Worker threads (default: all cores).
-    #[arg(long, short)]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, short, value_parser = jobs_parser())]
     pub jobs: Option<usize>,
     /// No summary.
     #[arg(long, short)]

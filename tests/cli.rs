@@ -285,6 +285,34 @@ fn check_prints_the_plan_and_rejects_bad_files() {
     );
 }
 
+/// `--jobs` outside 1–1024 is refused before any work (100000 once hung the run while it
+/// made the threads), naming the option and the value, with exit code 2.
+#[test]
+fn jobs_out_of_range_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("out");
+    for (cmd, jobs) in [("run", "0"), ("run", "100000"), ("merge", "2000")] {
+        let target = if cmd == "run" { &good } else { &out };
+        let mut args = vec![cmd, target.to_str().unwrap(), "--jobs", jobs];
+        if cmd == "run" {
+            args.extend(["--out", out.to_str().unwrap()]);
+        }
+        let o = suspviz()
+            .args(&args)
+            .timeout(std::time::Duration::from_secs(60))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd} --jobs {jobs}: {err}");
+        assert!(
+            err.contains("--jobs") && err.contains(jobs) && err.contains("1..=1024"),
+            "{cmd} --jobs {jobs}: {err}"
+        );
+        assert!(!out.exists(), "{cmd} --jobs {jobs} wrote {}", out.display());
+    }
+}
+
 #[test]
 fn schema_is_json_schema_naming_every_section() {
     let o = suspviz().arg("schema").output().unwrap();
