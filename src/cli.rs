@@ -73,7 +73,8 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value_t = TimeSeries::Selected)]
     pub timeseries: TimeSeries,
     /// Keep every N-th time-series sample (default 10: 100 Hz at dt = 1 ms, which resolves
-    /// the body and wheel-hop modes; 1 keeps every step). Indexes always use every step.
+    /// the body and wheel-hop modes; 1 keeps every step; at most the shortest run's steps).
+    /// Indexes always use every step.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..))]
     pub decimate: u32,
     /// Also stream the recordings to a Rerun viewer as they are made (starts `rerun` from

@@ -313,6 +313,39 @@ fn jobs_out_of_range_is_refused() {
     }
 }
 
+/// A `--decimate` beyond the shortest run's steps would keep no sample: refused with exit
+/// code 2, naming the value and the most it can be; without time series it does not matter.
+#[test]
+fn a_decimation_that_keeps_no_sample_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = write(tmp.path(), "small.toml", SMALL);
+    let out = tmp.path().join("out");
+    let run = |extra: &[&str]| {
+        suspviz()
+            .args([
+                "run",
+                good.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+            ])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // SMALL's runs have 8000 steps.
+    let o = run(&["--decimate", "8001"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--decimate 8001") && err.contains("at most 8000"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused run wrote {}", out.display());
+    let o = run(&["--decimate", "8001", "--timeseries", "none"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 #[test]
 fn schema_is_json_schema_naming_every_section() {
     let o = suspviz().arg("schema").output().unwrap();

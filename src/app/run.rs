@@ -65,6 +65,33 @@ pub(super) fn jobs_of(jobs: Option<usize>) -> usize {
         .max(1)
 }
 
+/// A decimation that keeps at least one sample of every traced run: beyond the shortest
+/// run's steps the time series would be empty tables and plots, so it is refused (exit 2).
+pub(super) fn check_decimate(
+    args: &RunArgs,
+    speeds: usize,
+    sim_at: impl Fn(usize) -> crate::sim::SimConfig,
+) -> anyhow::Result<()> {
+    if args.timeseries == TimeSeries::None {
+        return Ok(());
+    }
+    let Some(shortest) = (0..speeds).map(sim_at).min_by_key(|c| c.steps()) else {
+        return Ok(());
+    };
+    if u64::from(args.decimate) > shortest.steps() {
+        return Err(UsageError(format!(
+            "--decimate {}: keeps no time-series sample of the shortest run ({} steps: {} s at dt = {} s); give at most {}, or --timeseries none",
+            args.decimate,
+            shortest.steps(),
+            shortest.duration_s,
+            shortest.dt_s,
+            shortest.steps()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
 /// `suspviz run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     // First thing: from here on, SIGINT/SIGTERM leave nothing behind.
@@ -72,9 +99,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let scenario = match scenario::load_any(&args.file).map_err(|e| UsageError(e.to_string()))? {
         scenario::AnyScenario::Quarter(s) => *s,
         scenario::AnyScenario::TwoAxle(s) => {
+            check_decimate(args, s.speeds_kmh.len(), |i| s.sim_at(i))?;
             return super::vehicle::run(args, &s, jobs_of(args.jobs), &guard);
         }
     };
+    check_decimate(args, scenario.speeds_kmh.len(), |i| scenario.sim_at(i))?;
     let jobs = jobs_of(args.jobs);
     if let Some(sh) = shard::resolve(args.shard, args.shard_count, &scenario, &args.file)? {
         return run_shard(args, &scenario, sh, jobs, &guard);
