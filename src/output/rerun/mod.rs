@@ -65,11 +65,13 @@
 //! chosen marks), `modes` the frequency plots of a stage, `map` the map's tab, `design` the
 //! chosen design's tab; `timeseries` the time series; `replay` the animated quarter car; `road`
 //! the `road.rrd` of `suspviz road --out`; `file` the writer of every `.rrd` file (LZ4 for
-//! all but the time series', which are written as encoded; a failed write is an error).
+//! all but the time series', which are written as encoded; a failed write is an error);
+//! `live` the stream to a viewer of `run --spawn`, which never holds up the files.
 
 mod blueprint;
 mod design;
 mod file;
+mod live;
 mod map;
 mod modes;
 mod plot;
@@ -270,7 +272,7 @@ fn stream(
     let (sink, file) = file::create(path, compression)?;
     let mut sinks = vec![sink];
     if let Some(uri) = viewer {
-        sinks.push(Box::new(rerun::sink::GrpcSink::new(uri.clone())));
+        sinks.push(Box::new(live::LiveSink::new(uri.clone())));
     }
     // Given to the stream as it is made (not swapped in after, which writes the recording's
     // store info twice), as `save` does.
