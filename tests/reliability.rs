@@ -884,34 +884,21 @@ fn run_into_small_tmpfs(size: &str, args: &[&str]) -> Option<(Option<i32>, Strin
         return None;
     }
     let args: Vec<String> = args.iter().map(|a| a.replace("MNT", m)).collect();
-    let mut child = std::process::Command::cargo_bin("suspviz")
-        .unwrap()
+    let o = suspviz()
         .current_dir(repo())
         .args(&args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
+        .timeout(Duration::from_secs(120))
+        .output()
         .unwrap();
-    let start = Instant::now();
-    let status = loop {
-        if let Some(st) = child.try_wait().unwrap() {
-            break Some(st);
-        }
-        if start.elapsed() > Duration::from_secs(120) {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let mut err = String::new();
-    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     let names = names_in(&mnt);
     let _ = std::process::Command::new("umount").arg(&mnt).status();
-    let status = status.unwrap_or_else(|| {
-        panic!("{args:?} into a full {size} tmpfs did not end in two minutes: {err}")
-    });
-    Some((status.code(), err.replace(m, "MNT"), names))
+    let err = text(&o.stderr);
+    // A signal ended it: assert_cmd killed it at the timeout.
+    assert!(
+        o.status.signal().is_none(),
+        "{args:?} into a full {size} tmpfs did not end in two minutes: {err}"
+    );
+    Some((o.status.code(), err.replace(m, "MNT"), names))
 }
 
 /// A destination that fills up mid-run: the error names the file, nothing is left behind.

@@ -362,8 +362,8 @@ fn recordings_decode_to_what_was_computed() {
     );
 
     // How each file is encoded: the stream header's options (after the four-byte magic and
-    // the four-byte version) start with the compression, 1 for LZ4 and 0 for none. The sweeps
-    // go through Rerun's own writer, the time series are written uncompressed.
+    // the four-byte version) start with the compression, 1 for LZ4 and 0 for none. Both files
+    // go through suspviz's writer: the sweeps with LZ4, the time series uncompressed.
     let compression = |f: &str| {
         let bytes = std::fs::read(dir.join(f)).unwrap();
         assert_eq!(&bytes[..4], b"RRF2", "{f}: an .rrd stream");

@@ -9,8 +9,7 @@
 //! files are written whole all the same. A flush waits for the viewer a few seconds at most.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{SyncSender, TrySendError, sync_channel};
-use std::sync::{Mutex, MutexGuard};
+use std::sync::mpsc::{SyncSender, sync_channel};
 use std::time::Duration;
 
 use rerun::external::re_log_types::LogMsg;
@@ -28,12 +27,9 @@ enum Msg {
 
 /// Streams to a viewer at `uri` without ever holding up the stream's other sinks.
 pub(super) struct LiveSink {
-    tx: Mutex<Option<SyncSender<Msg>>>,
+    /// `None` when the thread could not be started.
+    tx: Option<SyncSender<Msg>>,
     missed: AtomicBool,
-}
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 impl LiveSink {
@@ -59,7 +55,7 @@ impl LiveSink {
             eprintln!("warning: cannot stream to the viewer ({e}); the files are written");
         }
         Self {
-            tx: Mutex::new(spawned.ok().map(|_| tx)),
+            tx: spawned.ok().map(|_| tx),
             missed: AtomicBool::new(false),
         }
     }
@@ -78,14 +74,10 @@ impl LiveSink {
 
 impl LogSink for LiveSink {
     fn send(&self, msg: LogMsg) {
-        let full = match lock(&self.tx).as_ref() {
-            Some(tx) => matches!(
-                tx.try_send(Msg::Send(msg)),
-                Err(TrySendError::Full(_) | TrySendError::Disconnected(_))
-            ),
-            None => false,
-        };
-        if full {
+        // Full (the viewer gone or far behind) or its thread gone: the viewer misses it.
+        if let Some(tx) = &self.tx
+            && tx.try_send(Msg::Send(msg)).is_err()
+        {
             self.miss();
         }
     }
@@ -97,9 +89,7 @@ impl LogSink for LiveSink {
             return Ok(());
         }
         let (done, wait) = sync_channel(1);
-        let queued = lock(&self.tx)
-            .as_ref()
-            .is_some_and(|tx| tx.try_send(Msg::Flush(done)).is_ok());
+        let queued = (self.tx.as_ref()).is_some_and(|tx| tx.try_send(Msg::Flush(done)).is_ok());
         if queued && wait.recv_timeout(timeout.min(FLUSH_WAIT)).is_err() {
             self.miss();
         }

@@ -238,7 +238,6 @@ fn send_design_property(rec: &RecordingStream, outcome: &Outcome) -> anyhow::Res
 /// A gRPC address of a running viewer (`rerun+http://127.0.0.1:PORT/proxy`).
 pub type ViewerUri = rerun::external::re_uri::ProxyUri;
 
-/// How an `.rrd` file is written.
 /// Opens `file` in `dir` as a recording of `app`, written by [`file::create`] (and streamed to
 /// `viewer` as it is made): the stream, and the file to close at the end.
 fn open(
