@@ -30,3 +30,44 @@ impl ParamError {
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// An error and its causes, joined by `": "`, as `{:#}` prints them, without a cause that
+/// only repeats the message before it: a library error that wraps another and also prints it
+/// (Parquet's `External: No space left on device (os error 28)` over the same I/O error)
+/// says it once.
+pub fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.is_empty() {
+            text = part;
+        } else if !text.ends_with(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain_text;
+
+    #[test]
+    fn a_cause_that_repeats_the_message_before_it_is_said_once() {
+        let io = std::io::Error::from_raw_os_error(28);
+        let e = anyhow::Error::new(parquet::errors::ParquetError::External(Box::new(io)))
+            .context("cannot write out/timeseries.parquet");
+        assert_eq!(
+            chain_text(&e),
+            format!(
+                "cannot write out/timeseries.parquet: External: {}",
+                std::io::Error::from_raw_os_error(28)
+            )
+        );
+        // Causes that say something new are all kept, in order.
+        let e = anyhow::anyhow!("inner").context("middle").context("outer");
+        assert_eq!(chain_text(&e), "outer: middle: inner");
+        assert_eq!(chain_text(&e), format!("{e:#}"));
+    }
+}

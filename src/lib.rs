@@ -38,7 +38,7 @@ pub mod units;
 pub(crate) mod vehicle;
 
 /// Errors: bad input (exit code 2) and non-physical parameters.
-pub use error::{ParamError, UsageError};
+pub use error::{ParamError, UsageError, chain_text};
 /// The engine and the interface of its outputs.
 pub use method::engine::{Progress, run};
 /// The result model and the one function that decides it.

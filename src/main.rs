@@ -4,7 +4,7 @@ mod cli;
 
 use clap::Parser;
 use cli::{Cli, Command};
-use suspviz::{UsageError, app};
+use suspviz::{UsageError, app, chain_text};
 
 fn main() -> std::process::ExitCode {
     // Piped into `head` and the like, stop quietly when the reader goes away, as Unix tools
@@ -32,7 +32,7 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain_text(&e));
             std::process::ExitCode::from(if e.downcast_ref::<UsageError>().is_some() {
                 2
             } else {

@@ -934,6 +934,8 @@ fn a_full_destination_names_the_file_and_keeps_nothing() {
             "{case}: the error names no file: {err}"
         );
         assert!(err.contains("No space left"), "{case}: {err}");
+        // Said once: a cause that only repeats the message before it is left out.
+        assert_eq!(err.matches("No space left").count(), 1, "{case}: {err}");
         assert!(!err.contains("panicked"), "{case}: {err}");
         assert!(names.is_empty(), "{case}: left behind: {names:?}");
     }
