@@ -105,6 +105,12 @@ const CASES: &[Case] = &[
     // Not finite.
     case("nan_sprung_mass.toml", "random", "vehicle.sprung_mass_empty_kg", 6, &["NaN"]),
     case("nan_speed.toml", "random", "run.speeds_kmh[1]", 25, &["NaN"]),
+    // Finite, but so large that what is computed from them would overflow into NaN.
+    case("speed_beyond_any_vehicle.toml", "random", "run.speeds_kmh[1]", 25, &["1e308", "500 km/h"]),
+    case("pulse_height_beyond_any_obstacle.toml", "single_pulse", "road.height_mm", 17, &["1e308", "1000 mm"]),
+    case("damping_ratio_beyond_critical.toml", "random", "initial.damping_ratio", 17, &["1e300", "at most 10"]),
+    case("two_axle_seat_off_the_body.toml", "two_axle", "seat.x_from_front_axle_m", 30, &["1e300", "not on the body"]),
+    case("two_axle_matching_damping_ratio_beyond_critical.toml", "two_axle_matching", "initial.damping_ratio", 49, &["1e300", "at most 10"]),
     case("inf_travel.toml", "random", "limits.travel_mm", 13, &["inf is not a finite number"]),
     case("inf_duration.toml", "random", "road.duration_s", 22, &["inf is not a finite number"]),
     case("negative_inf_tire_stiffness.toml", "random", "vehicle.tire_stiffness_n_per_mm", 9, &["-inf"]),

@@ -637,6 +637,23 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
         &[],
         &["no data"],
     );
+    // Finite, but beyond any road: the profile's statistics would overflow into NaN.
+    refused(
+        &w(
+            "huge.csv",
+            "distance_m,elevation_m\n0,0.01\n0.05,0.01\n0.1,1e307\n0.15,0.01\n",
+        ),
+        &[],
+        &["line 4", "elevation 1e307 m", "out of range"],
+    );
+    refused(
+        &w(
+            "far.csv",
+            "distance_m,elevation_mm\n1e300,1\n1.00000000001e300,2\n",
+        ),
+        &[],
+        &["line 2", "distance 1e300 m", "out of range"],
+    );
     refused(&w("ext.txt", "x"), &[], &["unknown road file type"]);
     refused(
         &w("lat.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n"),
@@ -679,6 +696,14 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
         ),
         &["--lateral-m", "0.25"],
         &["data row 2", "only NaN"],
+    );
+    refused(
+        &w(
+            "hugecrg.crg",
+            &format!("{head} 0.0       1.0\n 1.0e308   1.0\n 0.0       1.0\n"),
+        ),
+        &["--lateral-m", "-0.25"],
+        &["data row 2", "elevation 1e308 m", "out of range"],
     );
     refused(
         &w(

@@ -11,6 +11,7 @@ use crate::error::UsageError;
 use crate::road::describe::{self, Drive};
 use crate::road::profile;
 use crate::road::roughness::Described;
+use crate::scenario::validate::numbers::{MAX_SPEED_KMH, Num};
 
 /// What `road` is asked to do.
 #[derive(Debug, Clone)]
@@ -34,10 +35,11 @@ fn usage(message: String) -> anyhow::Error {
 /// The road a scenario drives, or a profile file, described (see [`crate::road::roughness`]).
 pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
     if let Some(v) = args.speed_kmh
-        && !(v.is_finite() && v > 0.0)
+        && !(v.is_finite() && v > 0.0 && v <= MAX_SPEED_KMH)
     {
         return Err(usage(format!(
-            "--speed-kmh {v} is not allowed: must be > 0"
+            "--speed-kmh {} is not allowed: must be > 0 and at most {MAX_SPEED_KMH} km/h",
+            Num(v)
         )));
     }
     if let Some(l) = args.lateral_m

@@ -4,7 +4,7 @@
 mod locate;
 pub mod raw;
 pub mod two_axle;
-mod validate;
+pub(crate) mod validate;
 
 use std::path::{Path, PathBuf};
 

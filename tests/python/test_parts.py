@@ -216,6 +216,8 @@ def test_bad_parts_are_refused_by_name(tmp_path, design, parts, key_line, expect
         ("# a comment\nspeed,force_n\n0,0\n1,100\n", ["no column \"velocity_m_s\""]),
         ("velocity_m_s,force_n\n-1,-100\n0,0,7\n", ["line 3", "3 fields"]),
         ("velocity_m_s,force_n\n", ["0 points"]),
+        # Finite, but so large that the coefficients read from it overflow.
+        ("velocity_m_s,force_n\n-1,-100\n0,0\n0.52,1.5e308\n", ["line 4", "[0.52, 1.5e308]", "out of range"]),
     ],
 )
 def test_a_bad_dyno_file_is_refused_with_its_line(tmp_path, csv, expected):

@@ -123,6 +123,9 @@ def test_a_recorded_run_counts_as_the_pypi_package_counts_it(two_seeds):
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--exponent", "-1"], ["--exponent", "-1"]),
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--where", "t"], ["--where", "COLUMN=VALUE"]),
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--where", "t=7"], ["no rows where t=7"]),
+        # Finite samples whose range, or whose damage, is beyond the largest number.
+        ("t,f\n0,1e308\n1,-1e308\n2,1e308\n3,-1e308\n", ["--column", "f"], ["x.csv", "\"f\"", "too large to count"]),
+        ("t,f\n0,1e200\n1,-1e200\n2,1e200\n", ["--column", "f"], ["x.csv", "\"f\"", "pseudo-damage overflows", "--reference"]),
     ],
 )
 def test_bad_input_is_refused_with_file_line_key_and_value(tmp_path, content, args, expected):

@@ -165,6 +165,44 @@ pub enum Problem {
     Crg(#[from] CrgError),
     #[error(transparent)]
     Spacing(#[from] SpacingError),
+    #[error(
+        "{row}: {what} {} m is out of range: a road's {what} is within ±{} m",
+        large(*value),
+        large(*limit)
+    )]
+    OutOfRange {
+        row: Place,
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
+}
+
+/// Largest elevation a profile may hold, m, from any datum: above the highest road on earth
+/// (a finite elevation so large that the profile's statistics overflow is bad input, not a
+/// NaN in the tables).
+pub const MAX_ELEVATION_M: f64 = 1e4;
+/// Largest distance a profile may give, m (ten thousand kilometres).
+pub const MAX_DISTANCE_M: f64 = 1e7;
+
+/// The first sample whose distance or elevation is out of range.
+fn in_range(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(), Problem> {
+    for ((&x, &z), &row) in x.iter().zip(z).zip(rows) {
+        for (what, value, limit) in [
+            ("distance", x, MAX_DISTANCE_M),
+            ("elevation", z, MAX_ELEVATION_M),
+        ] {
+            if value.abs() > limit {
+                return Err(Problem::OutOfRange {
+                    row,
+                    what,
+                    value,
+                    limit,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The columns of a CSV or Parquet file that are not there, or not usable.
@@ -304,6 +342,7 @@ pub fn read(
         }
         _ => return Err(fail(Problem::UnknownType { extension: ext })),
     };
+    in_range(&x, &z, &rows).map_err(fail)?;
     let (dx, z) = even(&x, &z, &rows).map_err(|e| fail(e.into()))?;
     let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
     let source = Source {
@@ -372,6 +411,16 @@ fn even(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(f64, Vec<f64>), Spacing
 /// A distance as it reads: 0.1, not 0.09999999999999998.
 fn short(v: f64) -> String {
     format!("{}", (v * 1e9).round() / 1e9)
+}
+
+/// A number that may be very large, as short as it reads: `10000`, `1e307`.
+fn large(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() <= 20 {
+        plain
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// The elevation column's scale to m, from its unit suffix.

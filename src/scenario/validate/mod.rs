@@ -7,7 +7,7 @@ pub(super) mod damage;
 mod extremes;
 mod limits;
 mod map;
-pub(super) mod numbers;
+pub(crate) mod numbers;
 pub mod parts;
 mod profile;
 pub(super) mod road;

@@ -29,6 +29,43 @@ pub fn finite(key: &str, v: f64) -> Result<f64, Invalid> {
     }
 }
 
+/// Fastest speed a scenario or `road --speed-kmh` may give, km/h: above any road vehicle's
+/// (a finite speed so large that the road's distance overflows is bad input, not a NaN).
+pub const MAX_SPEED_KMH: f64 = 500.0;
+/// Largest road input a pulse's height or a sine's amplitude may give, mm: a metre, beyond
+/// any obstacle a wheel is driven over (a finite height so large that the response
+/// overflows is bad input, not a NaN in the tables).
+pub const MAX_ROAD_INPUT_MM: f64 = 1000.0;
+
+/// Largest damping ratio the initial selection may be given: ten times critical, far past
+/// any suspension (a finite ratio so large that c0 overflows is bad input).
+pub const MAX_DAMPING_RATIO: f64 = 10.0;
+/// Highest full-load partial frequency the initial selection may be given, Hz: a body on its
+/// suspension rides at 1–3 Hz, and the wheel hop is near 10.
+pub const MAX_FREQUENCY_HZ: f64 = 100.0;
+
+/// `v`, if finite and at most `max` in magnitude (`unit` and `why` for the message).
+pub fn within(key: &str, v: f64, max: f64, unit: &str, why: &str) -> Result<f64, Invalid> {
+    finite(key, v)?;
+    if v.abs() <= max {
+        Ok(v)
+    } else {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(Invalid::new(
+            key,
+            format!(
+                "{}{unit} is not allowed: must be at most {}{unit} in magnitude ({why})",
+                Num(v),
+                Num(max)
+            ),
+        ))
+    }
+}
+
 /// `v`, if finite and > 0.
 pub fn positive(key: &str, v: f64) -> Result<f64, Invalid> {
     finite(key, v)?;

@@ -145,6 +145,12 @@ fn csv_rows(text: &str, columns: [&str; 2], origin: &Origin) -> Result<Rows, Inv
     Ok(rows)
 }
 
+/// Largest force a measured part's table may give, N: a hundred meganewtons, beyond any
+/// suspension part.
+const MAX_PART_FORCE_N: f64 = 1e8;
+/// Largest velocity (m/s) or deflection (mm) a measured part's table may give.
+const MAX_PART_X: f64 = 1e6;
+
 /// A table's points (with the line of each in a file, else their position): 2 to
 /// [`MAX_PART_POINTS`], finite, both columns strictly increasing, `[0, 0]` among them (the
 /// first, where `from_zero`). `unit` names the columns in the messages.
@@ -164,6 +170,19 @@ fn curve(
     for (i, (p, line)) in rows.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
             return Err(origin.at(i, *line, format!("{} is not a finite point", show(p))));
+        }
+        // Finite but so large that the coefficients read from it overflow: bad input.
+        if p[0].abs() > MAX_PART_X || p[1].abs() > MAX_PART_FORCE_N {
+            return Err(origin.at(
+                i,
+                *line,
+                format!(
+                    "{} is out of range: a part's first column is within ±{} (m/s or mm) and its force within ±{} N",
+                    show(p),
+                    Num(MAX_PART_X),
+                    Num(MAX_PART_FORCE_N)
+                ),
+            ));
         }
         if i > 0 {
             let q = &rows[i - 1].0;

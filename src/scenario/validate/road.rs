@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::Invalid;
-use super::numbers::{Num, finite, in_m, non_negative, positive};
+use super::numbers::{MAX_ROAD_INPUT_MM, Num, in_m, non_negative, positive, within};
 use super::profile::profile_road;
 use super::run::Step;
 use crate::road::roughness::Summary;
@@ -160,9 +160,15 @@ fn generated(r: &RawRoad, min_speed_m_s: f64) -> Result<(RoadKind, f64), Invalid
         K::Sine => {
             let a = in_m(
                 "road.amplitude_mm",
-                positive(
+                within(
                     "road.amplitude_mm",
-                    need(r, "amplitude_mm", r.amplitude_mm)?,
+                    positive(
+                        "road.amplitude_mm",
+                        need(r, "amplitude_mm", r.amplitude_mm)?,
+                    )?,
+                    MAX_ROAD_INPUT_MM,
+                    "mm",
+                    "a metre is beyond any road's waviness",
                 )?,
             )?;
             let l = positive(
@@ -257,7 +263,13 @@ fn hybrid(r: &RawRoad) -> Result<(RoadKind, f64), Invalid> {
 }
 
 fn pulse(r: &RawRoad) -> Result<Pulse, Invalid> {
-    let height = finite("road.height_mm", need(r, "height_mm", r.height_mm)?)?;
+    let height = within(
+        "road.height_mm",
+        need(r, "height_mm", r.height_mm)?,
+        MAX_ROAD_INPUT_MM,
+        "mm",
+        "a metre is beyond any obstacle a wheel is driven over",
+    )?;
     if height == 0.0 {
         return Err(Invalid::new(
             "road.height_mm",

@@ -2,7 +2,7 @@
 //! simulation settings, once the road has given the duration at each speed.
 
 use super::Invalid;
-use super::numbers::{Num, non_negative, positive};
+use super::numbers::{MAX_SPEED_KMH, Num, non_negative, positive, within};
 use crate::scenario::raw::RawRun;
 use crate::sim::SimConfig;
 use crate::units::Speed;
@@ -27,6 +27,13 @@ pub fn run(run: &RawRun) -> Result<Step, Invalid> {
     }
     for (i, &speed) in run.speeds_kmh.iter().enumerate() {
         positive(&format!("run.speeds_kmh[{i}]"), speed)?;
+        within(
+            &format!("run.speeds_kmh[{i}]"),
+            speed,
+            MAX_SPEED_KMH,
+            "km/h",
+            "faster than any road vehicle",
+        )?;
         if Speed::from_kmh(speed).m_s() == 0.0 {
             return Err(Invalid::new(
                 format!("run.speeds_kmh[{i}]"),

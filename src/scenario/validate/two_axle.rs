@@ -48,6 +48,19 @@ pub fn validate(
                     format!("{x} is not a finite number"),
                 ));
             }
+            // On the body: within a wheelbase ahead of the front axle or behind the rear one
+            // (a cab-over seat sits ahead of the front axle).
+            if !(-wheelbase_m..=2.0 * wheelbase_m).contains(&x) {
+                return Err(Invalid::new(
+                    "seat.x_from_front_axle_m",
+                    format!(
+                        "{} m is not on the body: give a position from {} m (a wheelbase ahead of the front axle) to {} m (a wheelbase behind the rear axle)",
+                        Num(x),
+                        Num(-wheelbase_m),
+                        Num(2.0 * wheelbase_m)
+                    ),
+                ));
+            }
             Ok(Seat {
                 x_from_front_axle_m: x,
                 mass_kg: positive("seat.mass_kg", s.mass_kg)?,

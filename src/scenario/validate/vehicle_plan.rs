@@ -5,7 +5,7 @@
 
 use super::Invalid;
 use super::extremes::{MapAxis, Span};
-use super::numbers::{Num, grid, positive};
+use super::numbers::{MAX_DAMPING_RATIO, MAX_FREQUENCY_HZ, Num, grid, positive, within};
 use super::parts::Measured;
 use super::stages::{design_at, share, weights};
 use crate::scenario::Initial;
@@ -186,13 +186,25 @@ fn initial(
                 ),
             ));
         };
-        let f = positive(&f_key, f)?;
+        let f = within(
+            &f_key,
+            positive(&f_key, f)?,
+            MAX_FREQUENCY_HZ,
+            "Hz",
+            "a body rides at 1–3 Hz",
+        )?;
         let (z_key, z) = match (z, r.damping_ratio) {
             (Some(z), _) => (format!("initial.{name}_damping_ratio"), z),
             (None, Some(z)) => ("initial.damping_ratio".to_owned(), z),
             (None, None) => ("initial.damping_ratio".to_owned(), 0.4136),
         };
-        let zeta = positive(&z_key, z)?;
+        let zeta = within(
+            &z_key,
+            positive(&z_key, z)?,
+            MAX_DAMPING_RATIO,
+            "",
+            "ten times critical damping",
+        )?;
         let ms = vehicle.corner_vehicle(a).sprung_mass_full_kg;
         let (k0, c0) = initial_selection(ms, f, zeta);
         if !(k0.is_finite() && k0 > 0.0 && c0.is_finite() && c0 > 0.0) {
