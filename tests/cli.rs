@@ -729,3 +729,48 @@ fn shard_is_refused_for_a_two_axle_design() {
     );
     assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none());
 }
+
+/// Bad input given on the command line, or a file that is not what it should be: exit code 2
+/// and a message naming the path or the option and the value, never exit 1.
+#[test]
+fn bad_paths_and_values_on_the_command_line_are_refused_with_code_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let refused = |args: &[&str], words: &[&str]| {
+        let o = suspviz().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for w in words {
+            assert!(err.contains(w), "{args:?}: {w:?} is not in: {err}");
+        }
+    };
+    let missing = tmp.path().join("does_not_exist");
+    refused(
+        &["replay", missing.to_str().unwrap()],
+        &["does_not_exist", "cannot read"],
+    );
+    let scen = write(tmp.path(), "small.toml", SMALL);
+    refused(
+        &["replay", scen.to_str().unwrap()],
+        &["small.toml", "not a recording"],
+    );
+    refused(
+        &["road", scen.to_str().unwrap(), "--speed-kmh", "1e308"],
+        &["--speed-kmh 1e308", "500"],
+    );
+
+    // A recording whose table was cut short (a copy interrupted, a full disk elsewhere).
+    let rec = run_small(tmp.path());
+    let table = rec.join("indexes.parquet");
+    let bytes = std::fs::read(&table).unwrap();
+    std::fs::write(&table, &bytes[..bytes.len() / 2]).unwrap();
+    refused(
+        &["report", rec.to_str().unwrap()],
+        &["indexes.parquet", "not a readable Parquet file"],
+    );
+    std::fs::write(&table, b"").unwrap();
+    refused(
+        &["report", rec.to_str().unwrap()],
+        &["indexes.parquet", "not a readable Parquet file"],
+    );
+}

@@ -58,10 +58,23 @@ pub(super) fn open(path: &Path) -> anyhow::Result<()> {
 
 fn rrd_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
     if path.is_file() {
+        // A recording, not any file: the viewer would open a scenario or a table as nothing.
+        if path.extension().is_none_or(|e| e != "rrd") {
+            return Err(UsageError(format!(
+                "{}: not a recording: give a .rrd file or a folder written by `suspviz run`",
+                path.display()
+            ))
+            .into());
+        }
         return Ok(vec![path.to_owned()]);
     }
     let mut files: Vec<PathBuf> = std::fs::read_dir(path)
-        .with_context(|| format!("cannot read {}", path.display()))?
+        .map_err(|e| {
+            UsageError(format!(
+                "{}: cannot read ({e}); give a .rrd file or a folder written by `suspviz run`",
+                path.display()
+            ))
+        })?
         .flatten()
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|e| e == "rrd"))

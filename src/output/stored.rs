@@ -9,6 +9,7 @@ use std::path::Path;
 use anyhow::anyhow;
 
 use super::table::{self, INDEX_COLUMNS, IndexRow};
+use crate::error::UsageError;
 use crate::method::indexes::from_engineering_units;
 use crate::method::outcome::{Cell, Outcome, Point, analyse};
 use crate::method::plan::Stage;
@@ -51,18 +52,23 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
         .metadata
         .get("suspviz.scenario")
         .cloned()
-        .ok_or_else(|| anyhow!("{} has no suspviz.scenario metadata", path.display()))?;
+        .ok_or_else(|| {
+            UsageError(format!(
+                "{} has no suspviz.scenario metadata: is it a table written by `suspviz run`?",
+                path.display()
+            ))
+        })?;
     let road = match read.metadata.get("suspviz.road") {
         Some(j) => Some(serde_json::from_str(j).map_err(|e| {
-            anyhow!(
+            UsageError(format!(
                 "{}: the suspviz.road metadata is not readable: {e}",
                 path.display()
-            )
+            ))
         })?),
         None => None,
     };
     let parts = crate::output::recorded_parts(&read.metadata)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
     Ok(Stored {
         scenario_text,
         version: read.metadata.get("suspviz.version").cloned(),
@@ -242,7 +248,13 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
         &files,
         &stored.parts,
     )
-    .map_err(|e| anyhow!("the stored scenario no longer validates: {e}"))?;
+    .map_err(|e| {
+        // A recording that is not what `run` wrote (edited, from another tool): bad input.
+        UsageError(format!(
+            "{}: the scenario stored in it (suspviz.scenario, as in its folder's scenario.toml) no longer validates: {e}",
+            dir.join("indexes.parquet").display()
+        ))
+    })?;
     let outcome = rebuild(&stored, &scenario).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
     Ok((scenario, outcome))
 }

@@ -746,8 +746,13 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
             path.display()
         ))
     })?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)
-        .with_context(|| format!("{} is not a readable Parquet file", path.display()))?;
+    // A truncated or foreign file is bad input (exit 2), as a missing one is.
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| {
+        UsageError(format!(
+            "{} is not a readable Parquet file ({e}); is its folder one written by `suspviz run`?",
+            path.display()
+        ))
+    })?;
     let metadata = builder
         .metadata()
         .file_metadata()

@@ -332,11 +332,12 @@ impl Agreed {
             .expect("a shard has it");
         if let Some(foreign) = read.iter().find(|r| r.text != text) {
             return Err(UsageError(format!(
-                "{} comes from another scenario: its scenario text ({:?}) differs from {}'s ({:?}); rerun it from the same file",
+                "{} comes from another scenario: its scenario text ({:?}) differs from {}'s ({:?}) {}; rerun it from the same file",
                 foreign.label,
                 foreign.manifest.scenario_name,
                 reference.label,
-                reference.manifest.scenario_name
+                reference.manifest.scenario_name,
+                first_difference(&foreign.text, &reference.text)
             )));
         }
         if let Some(other) = read.iter().find(|r| r.parts != reference.parts) {
@@ -369,5 +370,48 @@ impl Agreed {
             timeseries,
             decimate: reference.manifest.decimate.max(1),
         })
+    }
+}
+
+/// Where two scenario texts first differ, as a merge names it: `at line 12 (\"ratio = 2.0\"
+/// against \"ratio = 1.5\")`, or which one goes on.
+fn first_difference(a: &str, b: &str) -> String {
+    let (mut la, mut lb) = (a.lines(), b.lines());
+    for n in 1.. {
+        match (la.next(), lb.next()) {
+            (Some(x), Some(y)) if x == y => continue,
+            (Some(x), Some(y)) => {
+                return format!("at line {n} ({:?} against {:?})", x.trim(), y.trim());
+            }
+            (Some(x), None) => {
+                return format!("at line {n} ({:?}, where the other ends)", x.trim());
+            }
+            (None, Some(y)) => {
+                return format!("at line {n} (its text ends, the other has {:?})", y.trim());
+            }
+            (None, None) => break,
+        }
+    }
+    "in its line endings or whitespace".to_owned()
+}
+
+#[cfg(test)]
+mod difference_tests {
+    use super::first_difference;
+
+    #[test]
+    fn the_first_differing_line_is_named() {
+        assert_eq!(
+            first_difference("a\nratio = 2.0\nc", "a\nratio = 1.5\nc"),
+            "at line 2 (\"ratio = 2.0\" against \"ratio = 1.5\")"
+        );
+        assert_eq!(
+            first_difference("a\nb", "a"),
+            "at line 2 (\"b\", where the other ends)"
+        );
+        assert_eq!(
+            first_difference("a\n", "a"),
+            "in its line endings or whitespace"
+        );
     }
 }
