@@ -137,6 +137,7 @@ const CASES: &[Case] = &[
     case("negative_segment_duration.toml", "hybrid", "road.segments[1].duration_s", 18, &["-5"]),
     case("negative_warmup.toml", "random", "run.warmup_s", 27, &["-1"]),
     case("warmup_longer_than_duration.toml", "random", "run.warmup_s", 27, &["12 s", "10 s"]),
+    case("warmup_within_a_step_of_the_end.toml", "random", "run.warmup_s", 27, &["9.9995 s", "0 step(s)", "at least two"]),
     // Lists and grids.
     case("empty_speed_list.toml", "random", "run.speeds_kmh", 25, &["empty"]),
     case("empty_seed_list.toml", "random", "run.seeds", 27, &["empty"]),

@@ -992,3 +992,32 @@ fn the_engine_runs_each_speed_for_its_own_duration() {
         }
     }
 }
+
+/// A profile far too coarse for the golden car (kilometres between samples) has no IRI, and
+/// `road` says so rather than printing NaN.
+#[test]
+fn a_profile_too_coarse_for_the_golden_car_has_no_iri_and_no_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = common::write(
+        dir.path(),
+        "coarse.csv",
+        "distance_m,elevation_m\n0,0\n5000000,10000\n10000000,-10000\n",
+    );
+    for format in ["text", "json"] {
+        let o = suspviz()
+            .arg("road")
+            .arg(&f)
+            .args(["--format", format])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.contains("NaN") && !out.contains(" inf"), "{out}");
+        if format == "text" {
+            assert!(out.contains("IRI: not computed"), "{out}");
+        } else {
+            let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+            assert!(j["summary"]["iri_m_per_km"].is_null(), "{out}");
+        }
+    }
+}

@@ -274,7 +274,9 @@ pub fn iri(z: &[f64], dx: f64) -> Option<f64> {
         x = phi * x + g0 * y[i] + g1 * s;
         sum += (x[1] - x[3]).abs();
     }
-    Some(sum / (y.len() - 1) as f64 / IRI_SPEED_M_S * 1e3)
+    // A spacing far coarser than the golden car's wavelengths (kilometres between samples)
+    // makes its step's exponential overflow: no IRI, as for a profile too short.
+    Some(sum / (y.len() - 1) as f64 / IRI_SPEED_M_S * 1e3).filter(|i| i.is_finite())
 }
 
 /// A road described: its size, roughness, ISO 8608 class and IRI. Recorded with every run on
@@ -466,7 +468,7 @@ impl Described {
             None => {
                 let _ = writeln!(
                     o,
-                    "  IRI: the profile is shorter than the golden car's 11 m start"
+                    "  IRI: not computed (the profile is shorter than the golden car's 11 m start, or too coarse for it)"
                 );
             }
         }

@@ -95,6 +95,10 @@ impl SimConfig {
     fn warmup_steps(&self) -> u64 {
         (self.warmup_s / self.dt_s).round() as u64
     }
+    /// Steps after the warm-up: those the RMS values and extremes are taken over.
+    pub fn measured_steps(&self) -> u64 {
+        self.steps().saturating_sub(self.warmup_steps())
+    }
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("dt_s", self.dt_s)?;
         positive("duration_s", self.duration_s)?;

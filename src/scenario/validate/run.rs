@@ -115,6 +115,26 @@ pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
             format!("{dt} s leaves fewer than two steps in {shortest} s"),
         ));
     }
+    // A warm-up within a step of the end leaves nothing to take the indexes over: every run
+    // would come out as diverged (its statistics 0/0), not as what it is.
+    let measured = SimConfig {
+        duration_s: shortest,
+        ..sim
+    }
+    .measured_steps();
+    if measured < 2 {
+        let at = if shortest < duration_s {
+            " at the highest speed"
+        } else {
+            ""
+        };
+        return Err(Invalid::new(
+            "run.warmup_s",
+            format!(
+                "{warmup} s leaves {measured} step(s) of {dt} s after it in the road's duration{at} {shortest} s: the indexes need at least two"
+            ),
+        ));
+    }
     if sim.steps() > MAX_STEPS_PER_RUN {
         return Err(Invalid::new(
             "run.dt_s",

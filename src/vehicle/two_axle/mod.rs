@@ -242,15 +242,22 @@ impl TwoAxle {
             if let Some(s) = self.seat
                 && !(b.body_mass_kg > 0.0 && b.body_pitch_inertia_kg_m2 > 0.0)
             {
+                // With no mass left the body's inertia is undefined (0/0): say the mass only.
+                let left = if b.body_mass_kg > 0.0 {
+                    format!(
+                        "body {:.1} kg, {:.1} kg·m²",
+                        b.body_mass_kg, b.body_pitch_inertia_kg_m2
+                    )
+                } else {
+                    format!("body {:.1} kg", b.body_mass_kg)
+                };
                 return Err(ParamError::new(
                     "seat.mass_kg",
                     s.mass_kg,
                     format!(
                         "a seat that leaves the body a positive mass and pitch inertia at {} load \
-                         (body {:.1} kg, {:.1} kg·m²)",
+                         ({left})",
                         load.as_str(),
-                        b.body_mass_kg,
-                        b.body_pitch_inertia_kg_m2
                     ),
                 ));
             }
