@@ -302,27 +302,28 @@ pub fn rainflow_text(a: &RainflowArgs) -> anyhow::Result<String> {
     }
     // Finite samples can still overflow: a range of 2e308, or (range / reference)^m. Refused
     // as input too large to count, not printed as inf or as a null.
+    let too_large = |what: String| {
+        usage(format!(
+            "{}: column {:?}: {what}",
+            a.file.display(),
+            a.column
+        ))
+    };
     if let Some(c) = counted
         .cycles
         .iter()
         .find(|c| !(c.range.is_finite() && c.mean.is_finite()))
     {
-        return Err(usage(format!(
-            "{}: column {:?}: the cycle between samples {} and {} has a range beyond the largest number: the values are too large to count (rescale them)",
-            a.file.display(),
-            a.column,
-            c.start,
-            c.end
+        return Err(too_large(format!(
+            "the cycle between samples {} and {} has a range beyond the largest number: the values are too large to count (rescale them)",
+            c.start, c.end
         )));
     }
     if !damage.sum.is_finite() {
         let largest = counted.cycles.iter().map(|c| c.range).fold(0.0, f64::max);
-        return Err(usage(format!(
-            "{}: column {:?}: the pseudo-damage overflows: the largest range {largest:e} over --reference {} to the power --exponent {} is beyond the largest number (rescale the values or give a larger --reference)",
-            a.file.display(),
-            a.column,
-            a.reference,
-            a.exponent
+        return Err(too_large(format!(
+            "the pseudo-damage overflows: the largest range {largest:e} over --reference {} to the power --exponent {} is beyond the largest number (rescale the values or give a larger --reference)",
+            a.reference, a.exponent
         )));
     }
     Ok(match a.format {

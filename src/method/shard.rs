@@ -99,6 +99,8 @@ impl Shard {
         (all_digits(i) && all_digits(n))
             .then(|| Some((i.parse().ok()?, n.parse().ok()?)))
             .flatten()
+            // Only the name `run` gives it: `00-of-3` beside `0-of-3` is a copy, not a shard.
+            .filter(|&(i, n): &(usize, usize)| name == format!("{i}-of-{n}"))
     }
 
     /// The work items of this shard among `n_items`: a contiguous slice, the slices of all

@@ -776,6 +776,22 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
                 }
                 return Err(anyhow!("{}: no column {}", path.display(), c.name));
             };
+            // suspviz writes no NaN or inf (a value that is not is a null): a table that holds
+            // one was edited, and would carry it into what is made from it (a merge, a report).
+            if let Some(a) = array.as_primitive_opt::<Float64Type>()
+                && let Some((i, v)) = a
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, v)| v.filter(|x| !x.is_finite()).map(|x| (i, x)))
+            {
+                return Err(UsageError(format!(
+                    "{}: record {}: {} = {v} is not a finite number (suspviz writes none; was the table edited?)",
+                    path.display(),
+                    rows.len() + i + 1,
+                    c.name
+                ))
+                .into());
+            }
             (c.read)(&mut part, array.as_ref()).ok_or_else(|| {
                 anyhow!(
                     "{}: column {} is not of type {} (or holds a value that is not allowed)",

@@ -12,6 +12,7 @@ import warnings
 from collections import defaultdict
 from pathlib import Path
 
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 import yaml
@@ -224,3 +225,40 @@ def test_kubernetes_manifest_is_an_indexed_job_on_a_shared_volume():
     name = next(line.split('"')[1] for line in (ROOT / "scenarios" / "map_study.toml").read_text().splitlines() if line.startswith("name"))
     assert menv["RECORDING"] == f"{out}/{name}"
     assert by_name  # every document is named
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf")])
+def test_a_shard_table_edited_to_hold_a_non_finite_value_is_refused(study, tmp_path, value):
+    """suspviz writes no NaN or inf; a shard's table that holds one was edited, and the merge
+    refuses it (exit 2), naming the file, the record and the column, and writes nothing."""
+    d, scen = study
+    out = tmp_path / "edited"
+    for i in range(3):
+        suspviz("run", scen, "--out", out, "--quiet", "--timeseries", "none", "--shard", f"{i}/3")
+    runs = out / "shard_py" / "shards" / "1-of-3" / "runs.parquet"
+    t = pq.read_table(runs)
+    col = t.column("rms_sprung_acceleration_m_s2").to_pylist()
+    col[3] = value
+    i = t.schema.get_field_index("rms_sprung_acceleration_m_s2")
+    t = t.set_column(i, t.schema.field(i), pa.array(col, type=pa.float64()))
+    pq.write_table(t, runs)
+    assert b"suspviz.scenario" in pq.read_schema(runs).metadata
+    r = subprocess.run(["suspviz", "merge", str(out / "shard_py")], env=clean_env(), capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    for w in ("runs.parquet", "record 4", "rms_sprung_acceleration_m_s2", "not a finite number"):
+        assert w in r.stderr, (w, r.stderr)
+    assert not (out / "shard_py" / "indexes.parquet").exists()
+
+
+def test_a_copy_of_a_shard_under_another_name_is_refused(study, tmp_path):
+    """`00-of-3` beside `0-of-3` is a copy, not a shard: the merge names it and writes nothing."""
+    d, scen = study
+    out = tmp_path / "copied"
+    for i in range(3):
+        suspviz("run", scen, "--out", out, "--quiet", "--timeseries", "none", "--shard", f"{i}/3")
+    shards = out / "shard_py" / "shards"
+    shutil.copytree(shards / "0-of-3", shards / "00-of-3")
+    r = subprocess.run(["suspviz", "merge", str(out / "shard_py")], env=clean_env(), capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert "00-of-3" in r.stderr and "not a shard folder" in r.stderr, r.stderr
+    assert not (out / "shard_py" / "indexes.parquet").exists()
