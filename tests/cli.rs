@@ -774,3 +774,53 @@ fn bad_paths_and_values_on_the_command_line_are_refused_with_code_2() {
         &["indexes.parquet", "not a readable Parquet file"],
     );
 }
+
+/// `report -o` writes through a link to the file it names (the link stays), and never over a
+/// table or a recording: that is refused with code 2 and the file is left as it was.
+#[test]
+fn report_o_keeps_a_link_and_refuses_a_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rec = run_small(tmp.path());
+    let table = rec.join("indexes.parquet");
+    let before = std::fs::read(&table).unwrap();
+    let o = suspviz()
+        .args([
+            "report",
+            rec.to_str().unwrap(),
+            "-o",
+            table.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("indexes.parquet") && err.contains("not a report"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&table).unwrap(),
+        before,
+        "the table is untouched"
+    );
+
+    let real = tmp.path().join("real.md");
+    let link = tmp.path().join("link.md");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    std::fs::write(&real, "old").unwrap();
+    let o = suspviz()
+        .args([
+            "report",
+            rec.to_str().unwrap(),
+            "--format",
+            "markdown",
+            "-o",
+        ])
+        .arg(&link)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(link.is_symlink(), "the link stays a link");
+    let text = std::fs::read_to_string(&real).unwrap();
+    assert!(text.starts_with('#') && text.len() > 100, "{text}");
+}

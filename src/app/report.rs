@@ -4,6 +4,8 @@ use std::path::Path;
 
 use anyhow::Context;
 
+use crate::error::UsageError;
+
 /// The report of a recording folder, from its tables alone.
 pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<String> {
     if let Some(text) = two_axle(dir, format)? {
@@ -52,6 +54,24 @@ pub fn report(
         print!("{text}");
         return Ok(());
     };
+    // Through a link to the file it names, so the link stays a link.
+    let resolved = path
+        .is_symlink()
+        .then(|| std::fs::canonicalize(path).ok())
+        .flatten();
+    let path = resolved.as_deref().unwrap_or(path);
+    // A report is text: never over a table or a recording (`-o DIR/indexes.parquet`).
+    if path.is_file()
+        && path
+            .extension()
+            .is_some_and(|e| e == "parquet" || e == "rrd")
+    {
+        return Err(UsageError(format!(
+            "-o {}: the file is a table or a recording, not a report; give another file name",
+            path.display()
+        ))
+        .into());
+    }
     let name = path.file_name().with_context(|| {
         format!(
             "cannot write the report to {}: not a file name",
