@@ -26,6 +26,21 @@ impl ParamError {
     }
 }
 
+/// A number as a message quotes it, as short as it reads: `1500`, `0.001`, `1e308`, `5e-324`
+/// (not 300 digits).
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = self.0.to_string();
+        if plain.len() <= 20 {
+            f.write_str(&plain)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// Bad input: the message says what and where. The binary exits with code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::run::load;
-use crate::error::UsageError;
+use crate::error::{Num, UsageError};
 use crate::road::describe::{self, Drive};
 use crate::road::profile;
 use crate::road::roughness::Described;
-use crate::scenario::validate::numbers::{MAX_SPEED_KMH, Num};
+use crate::scenario::validate::numbers::MAX_SPEED_KMH;
 
 /// What `road` is asked to do.
 #[derive(Debug, Clone)]

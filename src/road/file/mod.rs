@@ -13,6 +13,8 @@ use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
+use crate::error::Num;
+
 pub use crg::{CrgError, CrgFormat};
 pub use csv::CsvError;
 pub use parquet::ParquetError;
@@ -167,8 +169,8 @@ pub enum Problem {
     Spacing(#[from] SpacingError),
     #[error(
         "{row}: {what} {} m is out of range: a road's {what} is within ±{} m",
-        large(*value),
-        large(*limit)
+        Num(*value),
+        Num(*limit)
     )]
     OutOfRange {
         row: Place,
@@ -411,16 +413,6 @@ fn even(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(f64, Vec<f64>), Spacing
 /// A distance as it reads: 0.1, not 0.09999999999999998.
 fn short(v: f64) -> String {
     format!("{}", (v * 1e9).round() / 1e9)
-}
-
-/// A number that may be very large, as short as it reads: `10000`, `1e307`.
-fn large(v: f64) -> String {
-    let plain = v.to_string();
-    if plain.len() <= 20 {
-        plain
-    } else {
-        format!("{v:e}")
-    }
 }
 
 /// The elevation column's scale to m, from its unit suffix.

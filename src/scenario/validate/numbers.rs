@@ -6,19 +6,7 @@ use crate::scenario::raw::RawGrid;
 /// Most points in one stage's grid.
 const MAX_GRID_POINTS: u64 = 10_000;
 
-/// A number as short as it reads: `1500`, `0.001`, `1e308`, `5e-324` (not 300 digits).
-pub struct Num(pub f64);
-
-impl std::fmt::Display for Num {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let plain = self.0.to_string();
-        if plain.len() <= 20 {
-            f.write_str(&plain)
-        } else {
-            write!(f, "{:e}", self.0)
-        }
-    }
-}
+pub use crate::error::Num;
 
 /// `v`, if finite.
 pub fn finite(key: &str, v: f64) -> Result<f64, Invalid> {
@@ -43,6 +31,28 @@ pub const MAX_DAMPING_RATIO: f64 = 10.0;
 /// Highest full-load partial frequency the initial selection may be given, Hz: a body on its
 /// suspension rides at 1–3 Hz, and the wheel hop is near 10.
 pub const MAX_FREQUENCY_HZ: f64 = 100.0;
+
+/// An initial selection's full-load frequency, Hz: > 0 and at most [`MAX_FREQUENCY_HZ`].
+pub fn initial_frequency(key: &str, v: f64) -> Result<f64, Invalid> {
+    within(
+        key,
+        positive(key, v)?,
+        MAX_FREQUENCY_HZ,
+        "Hz",
+        "a body rides at 1–3 Hz",
+    )
+}
+
+/// An initial selection's damping ratio: > 0 and at most [`MAX_DAMPING_RATIO`].
+pub fn damping_ratio(key: &str, v: f64) -> Result<f64, Invalid> {
+    within(
+        key,
+        positive(key, v)?,
+        MAX_DAMPING_RATIO,
+        "",
+        "ten times critical damping",
+    )
+}
 
 /// `v`, if finite and at most `max` in magnitude (`unit` and `why` for the message).
 pub fn within(key: &str, v: f64, max: f64, unit: &str, why: &str) -> Result<f64, Invalid> {

@@ -87,12 +87,12 @@ pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
     let (dt, warmup) = (step.dt_s, step.warmup_s);
     let duration_s = durations_s.iter().copied().fold(0.0, f64::max);
     let shortest = durations_s.iter().copied().fold(f64::INFINITY, f64::min);
+    let at = if shortest < duration_s {
+        " at the highest speed"
+    } else {
+        ""
+    };
     if warmup >= shortest {
-        let at = if shortest < duration_s {
-            " at the highest speed"
-        } else {
-            ""
-        };
         return Err(Invalid::new(
             "run.warmup_s",
             format!("{warmup} s is not less than the road's duration{at} {shortest} s"),
@@ -123,11 +123,6 @@ pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
     }
     .measured_steps();
     if measured < 2 {
-        let at = if shortest < duration_s {
-            " at the highest speed"
-        } else {
-            ""
-        };
         return Err(Invalid::new(
             "run.warmup_s",
             format!(

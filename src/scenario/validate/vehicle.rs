@@ -2,7 +2,7 @@
 //! selection `k0`, `c0` it gives (docs/model.md §2.3).
 
 use super::Invalid;
-use super::numbers::{MAX_DAMPING_RATIO, MAX_FREQUENCY_HZ, non_negative, per_mm, positive, within};
+use super::numbers::{damping_ratio, initial_frequency, non_negative, per_mm, positive};
 use crate::scenario::Initial;
 use crate::scenario::raw::{RawInitial, RawVehicle};
 use crate::vehicle::corner::Corner;
@@ -45,20 +45,8 @@ pub fn vehicle(v: &RawVehicle) -> Result<Vehicle, Invalid> {
 
 /// The initial selection from the full-load frequency and damping ratio.
 pub fn initial(raw: &RawInitial, vehicle: &Vehicle) -> Result<Initial, Invalid> {
-    let f = within(
-        "initial.full_load_frequency_hz",
-        positive("initial.full_load_frequency_hz", raw.full_load_frequency_hz)?,
-        MAX_FREQUENCY_HZ,
-        "Hz",
-        "a body rides at 1–3 Hz",
-    )?;
-    let zeta = within(
-        "initial.damping_ratio",
-        positive("initial.damping_ratio", raw.damping_ratio)?,
-        MAX_DAMPING_RATIO,
-        "",
-        "ten times critical damping",
-    )?;
+    let f = initial_frequency("initial.full_load_frequency_hz", raw.full_load_frequency_hz)?;
+    let zeta = damping_ratio("initial.damping_ratio", raw.damping_ratio)?;
     let (k0, c0) = initial_selection(vehicle.sprung_mass_full_kg, f, zeta);
     if !(k0.is_finite() && k0 > 0.0 && c0.is_finite() && c0 > 0.0) {
         return Err(Invalid::new(

@@ -5,7 +5,7 @@
 
 use super::Invalid;
 use super::extremes::{MapAxis, Span};
-use super::numbers::{MAX_DAMPING_RATIO, MAX_FREQUENCY_HZ, Num, grid, positive, within};
+use super::numbers::{Num, damping_ratio, grid, initial_frequency, positive};
 use super::parts::Measured;
 use super::stages::{design_at, share, weights};
 use crate::scenario::Initial;
@@ -186,25 +186,13 @@ fn initial(
                 ),
             ));
         };
-        let f = within(
-            &f_key,
-            positive(&f_key, f)?,
-            MAX_FREQUENCY_HZ,
-            "Hz",
-            "a body rides at 1–3 Hz",
-        )?;
+        let f = initial_frequency(&f_key, f)?;
         let (z_key, z) = match (z, r.damping_ratio) {
             (Some(z), _) => (format!("initial.{name}_damping_ratio"), z),
             (None, Some(z)) => ("initial.damping_ratio".to_owned(), z),
             (None, None) => ("initial.damping_ratio".to_owned(), 0.4136),
         };
-        let zeta = within(
-            &z_key,
-            positive(&z_key, z)?,
-            MAX_DAMPING_RATIO,
-            "",
-            "ten times critical damping",
-        )?;
+        let zeta = damping_ratio(&z_key, z)?;
         let ms = vehicle.corner_vehicle(a).sprung_mass_full_kg;
         let (k0, c0) = initial_selection(ms, f, zeta);
         if !(k0.is_finite() && k0 > 0.0 && c0.is_finite() && c0 > 0.0) {
