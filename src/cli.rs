@@ -84,7 +84,8 @@ pub struct RunArgs {
     /// No progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Replace an existing recording folder of the same name (with --shard: that shard's).
+    /// Replace an existing recording folder of the same name (with --shard: that shard's, and
+    /// a shard is then also written beside a run of another scenario in OUT/NAME/).
     #[arg(long)]
     pub force: bool,
     /// Run shard I of N of a map ([map] alone): a deterministic slice of its runs, written to

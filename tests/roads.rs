@@ -654,6 +654,15 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
         &[],
         &["line 2", "distance 1e300 m", "out of range"],
     );
+    // An elevation in mm is quoted in mm, as the file gives it.
+    refused(
+        &w(
+            "deep.csv",
+            "distance_m,elevation_mm\n0,1\n0.05,-1e300\n0.1,2\n",
+        ),
+        &[],
+        &["line 3", "elevation -1e300 mm", "within ±10000000 mm"],
+    );
     refused(&w("ext.txt", "x"), &[], &["unknown road file type"]);
     refused(
         &w("lat.csv", "distance_m,elevation_mm\n0,1\n0.1,2\n"),

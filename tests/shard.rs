@@ -531,6 +531,64 @@ fn merge_refuses_a_missing_a_foreign_and_another_versions_shard_naming_it() {
     assert!(e.contains("nowhere"), "{e}");
 }
 
+/// A shard is not written beside a whole run of another scenario without `--force` (its merge
+/// would replace that run's tables); beside a run of the same scenario it is.
+#[test]
+fn a_shard_beside_a_run_of_another_scenario_is_refused_without_force() {
+    let st = setup();
+    let out = st.dir.join("out");
+    let rec = out.join("shard_test");
+    let other = write(
+        &st.dir,
+        "other.toml",
+        &MAP.replace("duration_s = 3.0", "duration_s = 2.0"),
+    );
+    let quiet = ["--quiet", "--timeseries", "none"];
+    ok(
+        &[&["run", s(&other), "--out", s(&out)][..], &quiet].concat(),
+        &[],
+    );
+    let before = std::fs::read(rec.join("indexes.parquet")).unwrap();
+    let shard = |force: bool| {
+        let mut a = vec!["run", s(&st.scenario), "--out", s(&out), "--shard", "0/2"];
+        a.extend(quiet);
+        if force {
+            a.push("--force");
+        }
+        a
+    };
+    let e = refused(&shard(false), &[]);
+    assert!(
+        e.contains("holds a run of another scenario")
+            && e.contains("shard_test.toml")
+            && e.contains("duration_s = 2.0")
+            && e.contains("--force"),
+        "{e}"
+    );
+    assert!(
+        !rec.join("shards").exists(),
+        "a refused shard writes nothing"
+    );
+    assert_eq!(before, std::fs::read(rec.join("indexes.parquet")).unwrap());
+    ok(&shard(true), &[]);
+    assert!(rec.join("shards/0-of-2/runs.parquet").is_file());
+    // Beside a run of its own scenario, a shard needs no --force.
+    let same = st.dir.join("same");
+    ok(
+        &[&["run", s(&st.scenario), "--out", s(&same)][..], &quiet].concat(),
+        &[],
+    );
+    ok(
+        &[
+            &["run", s(&st.scenario), "--out", s(&same), "--shard", "1/2"][..],
+            &quiet,
+        ]
+        .concat(),
+        &[],
+    );
+    assert!(same.join("shard_test/shards/1-of-2/runs.parquet").is_file());
+}
+
 #[test]
 fn shards_of_the_sequential_stages_are_refused() {
     let st = setup();

@@ -36,7 +36,8 @@ pub struct RunArgs {
     pub spawn: bool,
     /// No progress bar and no summary.
     pub quiet: bool,
-    /// Replace an existing recording folder of the same name (with a shard: that shard's folder).
+    /// Replace an existing recording folder of the same name (with a shard: that shard's folder,
+    /// and a shard is then also written beside a run of another scenario).
     pub force: bool,
     /// Which shard of a map to run (`--shard I/N`, `off`, or from a job array's environment).
     pub shard: ShardArg,
@@ -191,6 +192,7 @@ fn run_shard(
     }
     let range = shard::items_of(&work, sh, &args.file)?;
     let recording = args.out.join(&scenario.name);
+    beside_whole_run(&recording, &scenario.source_text, &args.file, args.force)?;
     let dest = shard::dir_of(&recording, sh);
     let staging = start_fresh(guard, &dest, args.force, "")?;
     let start = Instant::now();
@@ -345,6 +347,31 @@ pub(super) fn print_outcome(headline: &str, outcome: &Outcome, dest: &Path) {
 
 /// The staging folder of `dest`, after what killed runs left there is put right: an existing
 /// `dest` is refused without `force` (`hint` says where else to write).
+/// A shard goes into `OUT/NAME/shards/`, and its merge replaces the tables of `OUT/NAME/`.
+/// Where that folder holds a run of another scenario (its `scenario.toml` differs from
+/// `text`, the file's), the shard is refused without `--force`: no merge then replaces a run
+/// that nobody asked to replace. A run of the same scenario is what the merge writes again.
+pub(super) fn beside_whole_run(
+    recording: &Path,
+    text: &str,
+    file: &Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let Ok(stored) = std::fs::read_to_string(recording.join("scenario.toml")) else {
+        return Ok(());
+    };
+    if force || stored == text {
+        return Ok(());
+    }
+    Err(UsageError(format!(
+        "{} holds a run of another scenario: its scenario.toml differs from {} {}, and the merge of this map's shards would replace its tables; pass --force to add the shard all the same, or give the shards another --out",
+        recording.display(),
+        file.display(),
+        crate::output::shard::first_difference(&stored, text)
+    ))
+    .into())
+}
+
 pub(super) fn start_fresh(
     guard: &Guard,
     dest: &Path,

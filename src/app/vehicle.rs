@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Context;
 
 use super::output_dir::Guard;
-use super::run::{RunArgs, progress_bar, start_fresh};
+use super::run::{RunArgs, beside_whole_run, progress_bar, start_fresh};
 use crate::error::UsageError;
 use crate::method::plan::{Options, TimeSeries};
 use crate::method::shard::{self, Shard};
@@ -221,6 +221,7 @@ fn run_shard(
     }
     let range = shard::slice_of(designs.len(), "points", sh, &args.file)?;
     let recording = args.out.join(&s.name);
+    beside_whole_run(&recording, &s.source_text, &args.file, args.force)?;
     let dest = shard::dir_of(&recording, sh);
     let staging = start_fresh(guard, &dest, args.force, "")?;
     let begin = Instant::now();

@@ -375,7 +375,7 @@ impl Agreed {
 
 /// Where two scenario texts first differ, as a merge names it: `at line 12 (\"ratio = 2.0\"
 /// against \"ratio = 1.5\")`, or which one goes on.
-fn first_difference(a: &str, b: &str) -> String {
+pub(crate) fn first_difference(a: &str, b: &str) -> String {
     let (mut la, mut lb) = (a.lines(), b.lines());
     for n in 1.. {
         match (la.next(), lb.next()) {

@@ -38,10 +38,12 @@ pub enum CsvError {
     NoRows,
 }
 
-/// Distances, elevations (m) and the line number of each row.
+/// Distances (m), elevations in the file's unit, metres per that unit and the line number of
+/// each row.
 pub struct CsvRows {
     pub x: Vec<f64>,
     pub z: Vec<f64>,
+    pub z_scale: f64,
     pub lines: Vec<usize>,
 }
 
@@ -60,6 +62,7 @@ pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
     let mut rows = CsvRows {
         x: Vec::new(),
         z: Vec::new(),
+        z_scale: scale,
         lines: Vec::new(),
     };
     for record in records {
@@ -85,7 +88,7 @@ pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
             }
         };
         rows.x.push(num(d)?);
-        rows.z.push(num(e)? * scale);
+        rows.z.push(num(e)?);
         rows.lines.push(n);
     }
     if rows.x.is_empty() {

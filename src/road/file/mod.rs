@@ -168,15 +168,17 @@ pub enum Problem {
     #[error(transparent)]
     Spacing(#[from] SpacingError),
     #[error(
-        "{row}: {what} {} m is out of range: a road's {what} is within ±{} m",
+        "{row}: {what} {} {unit} is out of range: a road's {what} is within ±{} {unit}",
         Num(*value),
         Num(*limit)
     )]
     OutOfRange {
         row: Place,
         what: &'static str,
+        /// In the file's unit.
         value: f64,
         limit: f64,
+        unit: &'static str,
     },
 }
 
@@ -187,12 +189,18 @@ pub const MAX_ELEVATION_M: f64 = 1e4;
 /// Largest distance a profile may give, m (ten thousand kilometres).
 pub const MAX_DISTANCE_M: f64 = 1e7;
 
-/// The first sample whose distance or elevation is out of range.
-fn in_range(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(), Problem> {
+/// The first sample whose distance (m) or elevation (in the file's unit, `z_scale` metres
+/// each: 1e-3 for mm) is out of range, quoted as the file gives it.
+fn in_range(x: &[f64], z: &[f64], z_scale: f64, rows: &[Place]) -> Result<(), Problem> {
+    let (z_limit, z_unit) = if z_scale == 1.0 {
+        (MAX_ELEVATION_M, "m")
+    } else {
+        (MAX_ELEVATION_M * 1e3, "mm")
+    };
     for ((&x, &z), &row) in x.iter().zip(z).zip(rows) {
-        for (what, value, limit) in [
-            ("distance", x, MAX_DISTANCE_M),
-            ("elevation", z, MAX_ELEVATION_M),
+        for (what, value, limit, unit) in [
+            ("distance", x, MAX_DISTANCE_M, "m"),
+            ("elevation", z, z_limit, z_unit),
         ] {
             if value.abs() > limit {
                 return Err(Problem::OutOfRange {
@@ -200,6 +208,7 @@ fn in_range(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(), Problem> {
                     what,
                     value,
                     limit,
+                    unit,
                 });
             }
         }
@@ -316,16 +325,16 @@ pub fn read(
             extension: ext,
         }));
     }
-    let (x, z, rows, format) = match ext.as_str() {
+    let (x, z, z_scale, rows, format) = match ext.as_str() {
         "csv" => {
             let r = csv::read(path, columns).map_err(|e| fail(e.into()))?;
             let rows: Vec<Place> = r.lines.iter().map(|&n| Place::Line(n)).collect();
-            (r.x, r.z, rows, Format::Csv)
+            (r.x, r.z, r.z_scale, rows, Format::Csv)
         }
         "parquet" => {
-            let (x, z) = parquet::read(path, columns).map_err(|e| fail(e.into()))?;
+            let (x, z, z_scale) = parquet::read(path, columns).map_err(|e| fail(e.into()))?;
             let rows = (1..=x.len()).map(Place::Row).collect();
-            (x, z, rows, Format::Parquet)
+            (x, z, z_scale, rows, Format::Parquet)
         }
         "crg" => {
             let given_column = match (&columns.distance, &columns.elevation) {
@@ -340,11 +349,16 @@ pub fn read(
             let z = crg::long_section(&c, lateral_m).map_err(|e| fail(e.into()))?;
             let x: Vec<f64> = (0..z.len()).map(|i| i as f64 * c.increment_m).collect();
             let rows = (1..=x.len()).map(Place::DataRow).collect();
-            (x, z, rows, Format::Crg(c.format))
+            (x, z, 1.0, rows, Format::Crg(c.format))
         }
         _ => return Err(fail(Problem::UnknownType { extension: ext })),
     };
-    in_range(&x, &z, &rows).map_err(fail)?;
+    in_range(&x, &z, z_scale, &rows).map_err(fail)?;
+    let z: Vec<f64> = if z_scale == 1.0 {
+        z
+    } else {
+        z.into_iter().map(|v| v * z_scale).collect()
+    };
     let (dx, z) = even(&x, &z, &rows).map_err(|e| fail(e.into()))?;
     let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
     let source = Source {

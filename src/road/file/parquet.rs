@@ -28,8 +28,8 @@ pub enum ParquetError {
     NoRows,
 }
 
-/// Distances and elevations (m), one a row.
-pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>), ParquetError> {
+/// Distances (m) and elevations in the file's unit, one a row, and metres per that unit.
+pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>, f64), ParquetError> {
     let file = std::fs::File::open(path).map_err(ParquetError::Unreadable)?;
     let builder =
         ParquetRecordBatchReaderBuilder::try_new(file).map_err(ParquetError::NotParquet)?;
@@ -47,7 +47,7 @@ pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>), Parq
             row: x.len() + 1,
             source,
         })?;
-        for (k, out, s) in [(d, &mut x, 1.0), (e, &mut z, scale)] {
+        for (k, out) in [(d, &mut x), (e, &mut z)] {
             let col = arrow::compute::cast(batch.column(k), &DataType::Float64).map_err(|_| {
                 ParquetError::NotNumbers {
                     column: names[k].clone(),
@@ -63,12 +63,12 @@ pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>), Parq
                         column: names[k].clone(),
                     });
                 }
-                out.push(a.value(i) * s);
+                out.push(a.value(i));
             }
         }
     }
     if x.is_empty() {
         return Err(ParquetError::NoRows);
     }
-    Ok((x, z))
+    Ok((x, z, scale))
 }
