@@ -622,6 +622,15 @@ fn bad_profile_files_are_refused_with_their_line_or_record() {
         &[],
         &["line 5", "evenly spaced"],
     );
+    // Steps below a nanometre are quoted as they are, not rounded to 0.
+    refused(
+        &w(
+            "tiny.csv",
+            "distance_m,elevation_mm\n0,1\n1e-29,2\n3e-29,2\n",
+        ),
+        &[],
+        &["line 3", "a step of 1e-29 m where the spacing is 2e-29 m"],
+    );
     refused(
         &w("nan.csv", "distance_m,elevation_mm\n0,1\n0.1,nan\n0.2,1\n"),
         &[],

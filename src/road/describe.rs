@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use crate::error::Num;
 use crate::road::profile::{self, Profile, ProfileRoad};
 use crate::road::roughness::{self, Described, SpeedRms, Summary};
 use crate::road::{Road, RoadGen, RoadKind, RoadStep};
@@ -113,7 +114,8 @@ fn driven_profile(drive: &Drive, road: &ProfileRoad, speed_kmh: Option<f64>) -> 
     for (v, laps) in drive.speeds_kmh.iter().zip(drive.laps) {
         if *laps > 1.0 + 1e-9 {
             described.notes.push(format!(
-                "at {v} km/h the run covers the profile {laps:.2} times: it is repeated"
+                "at {} km/h the run covers the profile {laps:.2} times: it is repeated",
+                Num(*v)
             ));
         }
     }
@@ -138,9 +140,11 @@ fn generated(drive: &Drive, kind: &RoadKind, speed_kmh: Option<f64>) -> Describe
     }
     let (summary, psd, fit) = Summary::of(None, &z, dx, mean, grade, drive.road.contact_length_m);
     let title = format!(
-        "generated {} road of scenario {} at {v_kmh} km/h, seed {seed}, {duration} s",
+        "generated {} road of scenario {} at {} km/h, seed {seed}, {} s",
         kind.name(),
-        drive.scenario_name
+        drive.scenario_name,
+        Num(v_kmh),
+        Num(duration)
     );
     let mut described = Described::new(title, summary, z, under, dx, psd, fit);
     described.speeds = drive

@@ -17,6 +17,7 @@
 
 use nalgebra::{Matrix6, Vector4};
 
+use crate::error::Num;
 use crate::road::profile::moving_average;
 use crate::road::{Grade, N0_PER_M};
 
@@ -484,7 +485,13 @@ impl Described {
             let v: Vec<String> = self
                 .speeds
                 .iter()
-                .map(|r| format!("{} km/h {:.3} m/s", r.speed_kmh, r.rms_road_velocity_m_s))
+                .map(|r| {
+                    format!(
+                        "{} km/h {:.3} m/s",
+                        Num(r.speed_kmh),
+                        r.rms_road_velocity_m_s
+                    )
+                })
                 .collect();
             let _ = writeln!(o, "  RMS road velocity: {}", v.join(", "));
         }

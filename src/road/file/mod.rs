@@ -426,7 +426,18 @@ fn even(x: &[f64], z: &[f64], rows: &[Place]) -> Result<(f64, Vec<f64>), Spacing
 
 /// A distance as it reads: 0.1, not 0.09999999999999998.
 fn short(v: f64) -> String {
-    format!("{}", (v * 1e9).round() / 1e9)
+    let r = (v * 1e9).round() / 1e9;
+    if r == 0.0 && v != 0.0 {
+        // A step below a nanometre is quoted to five digits, not as 0.
+        let e = format!("{v:.4e}");
+        let (mantissa, exponent) = e.split_once('e').unwrap_or((&e, "0"));
+        format!(
+            "{}e{exponent}",
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        )
+    } else {
+        format!("{r}")
+    }
 }
 
 /// The elevation column's scale to m, from its unit suffix.
