@@ -14,6 +14,38 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // Past a file-size limit (`ulimit -f`), a write fails with EFBIG, which the outputs report
+    // (exit 1, the file named, nothing half-written kept), instead of the signal killing the
+    // process with its temporary folder left behind.
+    #[cfg(unix)]
+    // SAFETY: as above.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+    // `println!` panics when standard output cannot be written (a full disk, a closed
+    // descriptor): say so and exit 1, the code of a failure of the machine, not with a panic.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        for stream in ["stdout", "stderr"] {
+            if let Some(err) = msg.strip_prefix(&format!("failed printing to {stream}: ")) {
+                if stream == "stdout" {
+                    use std::io::Write;
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "error: cannot write to standard output: {err}"
+                    );
+                }
+                std::process::exit(1);
+            }
+        }
+        default_hook(info);
+    }));
     let cli = Cli::parse();
     if let Err(e) = app::isa_from_env() {
         eprintln!("error: {e:#}");

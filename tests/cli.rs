@@ -231,7 +231,96 @@ fn replay_verify_fails_on_a_changed_index_and_names_the_writer() {
         err.contains("1 of ") && err.contains("rows differ"),
         "{err}"
     );
+    // The row is named with its first differing column and both values.
+    assert!(
+        err.contains("differs: stage ")
+            && err.contains(": index1 stored ")
+            && err.contains(", re-simulated "),
+        "{err}"
+    );
     assert!(err.contains("written by suspviz 0.0.1"), "{err}");
+}
+
+/// `indexes.parquet` rewritten through `edit`, its metadata (the stored scenario) kept.
+fn rewrite_indexes(
+    path: &Path,
+    edit: &dyn Fn(arrow::array::RecordBatch) -> arrow::array::RecordBatch,
+) {
+    use parquet::arrow::ArrowWriter;
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::file::properties::WriterProperties;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(path).unwrap()).unwrap();
+    let kv = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .cloned();
+    let batches: Vec<_> = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
+    let all = arrow::compute::concat_batches(&batches[0].schema(), &batches).unwrap();
+    let edited = edit(all);
+    let props = WriterProperties::builder()
+        .set_key_value_metadata(kv)
+        .build();
+    let mut w = ArrowWriter::try_new(
+        std::fs::File::create(path).unwrap(),
+        edited.schema(),
+        Some(props),
+    )
+    .unwrap();
+    w.write(&edited).unwrap();
+    w.close().unwrap();
+}
+
+/// `report` and `replay --verify` refuse an edited `indexes.parquet` by name (exit 2) instead
+/// of judging the points on what is left: a column every version writes dropped (it read as
+/// nulls, and the report chose another design), a stage's rows cut, a point's rows doubled.
+#[test]
+fn an_edited_index_table_is_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let folder = run_small(tmp.path());
+    let path = folder.join("indexes.parquet");
+    let original = std::fs::read(&path).unwrap();
+    let drop_index5 = |mut b: arrow::array::RecordBatch| {
+        b.remove_column(b.schema().index_of("index5").unwrap());
+        b
+    };
+    // The stiffness stage's 5 points × 4 cells, then 2 of the damping stage's 3 points.
+    let stiffness_only = |b: arrow::array::RecordBatch| b.slice(0, 20);
+    let damping_cut = |b: arrow::array::RecordBatch| b.slice(0, 28);
+    let doubled = |b: arrow::array::RecordBatch| {
+        arrow::compute::concat_batches(&b.schema(), &[b.clone(), b.slice(0, 1)]).unwrap()
+    };
+    let cases: [(
+        &dyn Fn(arrow::array::RecordBatch) -> arrow::array::RecordBatch,
+        &str,
+    ); 4] = [
+        (&drop_index5, "no column index5"),
+        (&stiffness_only, "no rows of stage damping"),
+        (&damping_cut, "stage damping has 2 points, the scenario's 3"),
+        (&doubled, "stage stiffness point 0 has 5 rows, expected 4"),
+    ];
+    for (edit, said) in cases {
+        std::fs::write(&path, &original).unwrap();
+        rewrite_indexes(&path, edit);
+        for args in [
+            vec!["report"],
+            vec!["report", "--format", "json"],
+            vec!["replay", "--verify"],
+        ] {
+            let o = suspviz().args(&args).arg(&folder).output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{args:?} ({said}): {err}");
+            assert!(
+                err.contains(said) && err.contains("indexes.parquet"),
+                "{args:?}: {err}"
+            );
+            assert!(
+                o.stdout.is_empty(),
+                "{args:?}: a refused report prints nothing"
+            );
+        }
+    }
 }
 
 #[test]
@@ -650,7 +739,8 @@ fn report_html_writes_one_self_contained_page() {
             ])
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(1), "{}", bad.display());
+        // A folder that is not there, or a folder given as the file: bad input.
+        assert_eq!(o.status.code(), Some(2), "{}", bad.display());
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
             err.contains(bad.to_str().unwrap()),

@@ -12,6 +12,7 @@ use arrow::datatypes::{DataType, Float64Type};
 
 use crate::damage::{Cycle, CycleList, PseudoDamage, Rainflow};
 use crate::error::UsageError;
+use anyhow::Context;
 
 /// What `rainflow` prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -412,6 +413,8 @@ fn sig(v: f64) -> String {
 pub fn rainflow(a: &RainflowArgs) -> anyhow::Result<()> {
     use std::io::Write;
     let s = rainflow_text(a)?;
-    std::io::stdout().write_all(s.as_bytes())?;
+    std::io::stdout()
+        .write_all(s.as_bytes())
+        .context("cannot write to standard output")?;
     Ok(())
 }

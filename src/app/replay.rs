@@ -11,6 +11,7 @@ use crate::method::engine;
 use crate::method::outcome::Outcome;
 use crate::method::plan::{Options, TimeSeries};
 use crate::output::stored::{self, Stored};
+use crate::output::table::IndexRow;
 use crate::scenario::{self, RoadFiles};
 
 /// What `replay` is asked to do.
@@ -41,13 +42,19 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         &stored.parts,
     )
     .map_err(|e| UsageError(e.to_string()))?;
+    // A table whose stages or points are not the scenario's was edited: refused by name
+    // before anything is simulated, as `report` refuses it.
+    stored::rebuild(&stored, &scenario).map_err(|e| match e.downcast::<UsageError>() {
+        Ok(u) => anyhow::Error::from(UsageError(format!("{}: {u}", dir.display()))),
+        Err(e) => e,
+    })?;
     let opts = Options {
         timeseries: TimeSeries::None,
         decimate: 1,
         jobs: 1,
     };
     let fresh = engine::run(&scenario, &opts, &mut [], &|_| {})?;
-    let (mismatches, compared) = compare(&fresh, &stored);
+    let (mismatches, compared) = compare(&fresh, &stored, &scenario.vehicle);
     if mismatches > 0 || compared != stored.rows.len() {
         let recorded_by = match stored.version.as_deref() {
             Some(v) if v != crate::output::VERSION => {
@@ -80,38 +87,54 @@ fn road_files(dir: &Path, stored: &Stored) -> anyhow::Result<RoadFiles> {
     }
 }
 
-/// Compares every re-simulated cell's indexes with the stored ones, bit for bit (a diverged
-/// run's missing values match); prints each that differs. Returns (differing, compared).
-fn compare(fresh: &Outcome, stored: &Stored) -> (usize, usize) {
-    let stored_cells = stored.indexes_by_cell();
+/// Compares every re-simulated cell's row of `indexes.parquet` with the stored one, column by
+/// column and bit for bit (each value as the table prints it: the shortest text that reads
+/// back as the same double); prints each row that differs, with its first differing column.
+/// Returns (differing, compared).
+fn compare(fresh: &Outcome, stored: &Stored, vehicle: &crate::vehicle::Vehicle) -> (usize, usize) {
+    use crate::output::table::INDEX_COLUMNS;
+    let by_cell: std::collections::BTreeMap<_, _> = stored
+        .rows
+        .iter()
+        .map(|r| ((r.stage, r.point, r.speed_kmh.to_bits(), r.seed), r))
+        .collect();
+    let text = |c: &crate::output::table::Column<_>, r: &IndexRow| {
+        let a = (c.build)(std::slice::from_ref(r));
+        if a.is_null(0) {
+            "null".to_owned()
+        } else {
+            arrow::util::display::array_value_to_string(&a, 0).unwrap_or_default()
+        }
+    };
     let mut mismatches = 0;
     let mut compared = 0;
     for stage in &fresh.stages {
         for p in &stage.points {
             for c in &p.cells {
                 compared += 1;
-                let mine = crate::method::indexes::engineering_units(&c.indexes);
-                let theirs = stored_cells.get(&(
-                    stage.stage,
-                    p.index as i32,
-                    c.speed_kmh.to_bits(),
-                    c.seed as i64,
-                ));
-                let same = match theirs {
-                    Some(t) => t.iter().zip(mine).all(|(a, b)| match a {
-                        Some(a) => a.to_bits() == b.to_bits(),
-                        None => c.diverged,
-                    }),
-                    None => false,
+                let mine = crate::output::parquet::index_row(stage, vehicle, p, c);
+                let place = format!(
+                    "stage {} point {} speed {} km/h seed {}",
+                    stage.stage.as_str(),
+                    p.index,
+                    c.speed_kmh,
+                    c.seed
+                );
+                let Some(theirs) =
+                    by_cell.get(&(mine.stage, mine.point, mine.speed_kmh.to_bits(), mine.seed))
+                else {
+                    mismatches += 1;
+                    eprintln!("differs: {place}: no stored row");
+                    continue;
                 };
-                if !same {
+                let first = INDEX_COLUMNS
+                    .iter()
+                    .map(|col| (col.name, text(col, theirs), text(col, &mine)))
+                    .find(|(_, a, b)| a != b);
+                if let Some((name, stored_value, fresh_value)) = first {
                     mismatches += 1;
                     eprintln!(
-                        "differs: stage {} point {} speed {} km/h seed {}",
-                        stage.stage.as_str(),
-                        p.index,
-                        c.speed_kmh,
-                        c.seed
+                        "differs: {place}: {name} stored {stored_value}, re-simulated {fresh_value}"
                     );
                 }
             }

@@ -54,6 +54,26 @@ pub fn report(
         print!("{text}");
         return Ok(());
     };
+    // A device, a pipe or a descriptor's link (`/dev/stdout`, `/dev/null`) is written into as
+    // it is: a file put in its place would replace it.
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+        && !meta.is_dir()
+    {
+        use std::io::Write;
+        return std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| f.write_all(text.as_bytes()))
+            .with_context(|| format!("cannot write the report to {}", path.display()));
+    }
+    if path.is_dir() {
+        return Err(UsageError(format!(
+            "-o {}: a folder, not a file; give a file name",
+            path.display()
+        ))
+        .into());
+    }
     // Through a link to the file it names, so the link stays a link.
     let resolved = path
         .is_symlink()
@@ -78,6 +98,16 @@ pub fn report(
             path.display()
         )
     })?;
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty())
+        && !parent.is_dir()
+    {
+        return Err(UsageError(format!(
+            "-o {}: there is no folder {}",
+            path.display(),
+            parent.display()
+        ))
+        .into());
+    }
     let tmp = path.with_file_name(format!(
         ".{}.tmp-{}",
         name.to_string_lossy(),

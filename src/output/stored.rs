@@ -153,6 +153,9 @@ fn cell_of(r: &IndexRow) -> Cell {
 
 /// Rebuilds every stage from the stored rows and analyses it with the engine's own function.
 pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> {
+    if stored.rows.is_empty() {
+        return Err(UsageError("indexes.parquet has no rows".to_owned()).into());
+    }
     let mut by_point: BTreeMap<(Stage, i32), Vec<&IndexRow>> = BTreeMap::new();
     for r in &stored.rows {
         by_point.entry((r.stage, r.point)).or_default().push(r);
@@ -181,11 +184,12 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             let mut rows = rows.clone();
             rows.sort_by_key(|r| pos(r));
             if rows.len() != expected {
-                return Err(anyhow!(
-                    "indexes.parquet: stage {} point {p} has {} rows, expected {expected}",
+                return Err(UsageError(format!(
+                    "indexes.parquet: stage {} point {p} has {} rows, expected {expected} (one per speed and seed; was the table edited?)",
                     stage.as_str(),
                     rows.len()
-                ));
+                ))
+                .into());
             }
             let first = rows[0];
             if first.start {
@@ -204,8 +208,33 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
                 rows.iter().map(|r| cell_of(r)).collect(),
             ));
         }
+        let planned = stage == Stage::Map && scenario.map.is_some()
+            || crate::method::plan::stages(scenario).contains(&stage);
         if pts.is_empty() {
+            if planned {
+                return Err(UsageError(format!(
+                    "indexes.parquet has no rows of stage {}, which the scenario runs (was the table edited?)",
+                    stage.as_str()
+                ))
+                .into());
+            }
             continue;
+        }
+        if stage != Stage::Map {
+            let carried = stages.last().map_or_else(
+                || crate::method::plan::initial_design(scenario),
+                |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
+            );
+            let grid = crate::method::plan::stage_points(scenario, stage, &carried);
+            if !planned || grid.points.len() != pts.len() {
+                return Err(UsageError(format!(
+                    "indexes.parquet: stage {} has {} points, the scenario's {} (was the table edited?)",
+                    stage.as_str(),
+                    pts.len(),
+                    if planned { grid.points.len() } else { 0 }
+                ))
+                .into());
+            }
         }
         if stage == Stage::Map {
             let carried = stages.last().map_or_else(
@@ -214,13 +243,16 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             );
             let grid = crate::method::plan::stage_points(scenario, Stage::Map, &carried)
                 .map
-                .ok_or_else(|| anyhow!("indexes.parquet has map rows, the scenario no [map]"))?;
+                .ok_or_else(|| {
+                    UsageError("indexes.parquet has map rows, the scenario no [map]".to_owned())
+                })?;
             if grid.nx() * grid.ny() != pts.len() {
-                return Err(anyhow!(
+                return Err(UsageError(format!(
                     "indexes.parquet: the map has {} points, the scenario's [map] {}",
                     pts.len(),
                     grid.nx() * grid.ny()
-                ));
+                ))
+                .into());
             }
             let map = crate::method::outcome::analyse_map(scenario, pts, start, grid, &stages);
             stages.push(map);
@@ -229,7 +261,7 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             stages.push(st);
         }
     }
-    Outcome::new(stages).ok_or_else(|| anyhow!("indexes.parquet has no rows"))
+    Outcome::new(stages).ok_or_else(|| UsageError("indexes.parquet has no rows".to_owned()).into())
 }
 
 /// The scenario and the outcome a recording folder holds, from its tables alone.
@@ -255,6 +287,9 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
             dir.join("indexes.parquet").display()
         ))
     })?;
-    let outcome = rebuild(&stored, &scenario).map_err(|e| anyhow!("{}: {e}", dir.display()))?;
+    let outcome = rebuild(&stored, &scenario).map_err(|e| match e.downcast::<UsageError>() {
+        Ok(u) => UsageError(format!("{}: {u}", dir.display())).into(),
+        Err(e) => anyhow!("{}: {e}", dir.display()),
+    })?;
     Ok((scenario, outcome))
 }

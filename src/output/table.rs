@@ -9,7 +9,7 @@ use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
 
-use anyhow::{Context, anyhow};
+use anyhow::Context;
 use arrow::array::{
     Array, ArrayRef, AsArray, BooleanArray, DictionaryArray, Float64Array, Int32Array, Int64Array,
     RecordBatch, StringArray,
@@ -737,6 +737,53 @@ pub struct Read<R> {
     pub metadata: HashMap<String, String>,
 }
 
+/// Columns that every version of suspviz wrote: missing, the table was edited (read as
+/// nulls, they would make a report that judges every point on the other limits alone).
+const EVERY_VERSION: [&str; 7] = [
+    "index1", "index2", "index3", "index4", "index5", "index6", "index7",
+];
+
+/// Why column `c` of one record batch cannot be read, the batch's first record being record
+/// `before + 1` of the file: its type, or the first record whose value is not allowed (a null
+/// in a column that holds none, a name that is not one of the column's).
+fn unreadable<R: Default + Clone>(
+    path: &Path,
+    c: &Column<R>,
+    array: &dyn Array,
+    before: usize,
+) -> String {
+    let expected = (c.data_type)();
+    if array.data_type() != &expected {
+        return format!(
+            "{}: column {} is of type {}, not {expected} (was the table edited?)",
+            path.display(),
+            c.name,
+            array.data_type()
+        );
+    }
+    let mut one = vec![R::default(); 1];
+    let bad = (0..array.len()).find(|&i| (c.read)(&mut one, array.slice(i, 1).as_ref()).is_none());
+    match bad {
+        Some(i) => format!(
+            "{}: record {}: {} = {} is not a value suspviz writes there (was the table edited?)",
+            path.display(),
+            before + i + 1,
+            c.name,
+            if array.is_null(i) {
+                "null".to_owned()
+            } else {
+                arrow::util::display::array_value_to_string(array, i)
+                    .unwrap_or_else(|_| "?".to_owned())
+            }
+        ),
+        None => format!(
+            "{}: column {} cannot be read as {expected}",
+            path.display(),
+            c.name
+        ),
+    }
+}
+
 /// Reads a whole table through its declaration. A missing file is bad input (exit 2); a
 /// missing column or one of another type is named with the file.
 pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::Result<Read<R>> {
@@ -769,12 +816,18 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
             batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
         let mut part = vec![R::default(); batch.num_rows()];
         for c in columns {
-            // A nullable column that an older version did not write reads as nulls.
+            // A nullable column that an older version did not write reads as nulls; the
+            // paper's seven indexes every version wrote.
             let Some(array) = batch.column_by_name(c.name) else {
-                if c.nullable {
+                if c.nullable && !EVERY_VERSION.contains(&c.name) {
                     continue;
                 }
-                return Err(anyhow!("{}: no column {}", path.display(), c.name));
+                return Err(UsageError(format!(
+                    "{}: no column {} (every version of suspviz writes it; was the table edited?)",
+                    path.display(),
+                    c.name
+                ))
+                .into());
             };
             // suspviz writes no NaN or inf (a value that is not is a null): a table that holds
             // one was edited, and would carry it into what is made from it (a merge, a report).
@@ -792,14 +845,9 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
                 ))
                 .into());
             }
-            (c.read)(&mut part, array.as_ref()).ok_or_else(|| {
-                anyhow!(
-                    "{}: column {} is not of type {} (or holds a value that is not allowed)",
-                    path.display(),
-                    c.name,
-                    (c.data_type)()
-                )
-            })?;
+            if (c.read)(&mut part, array.as_ref()).is_none() {
+                return Err(UsageError(unreadable(path, c, array.as_ref(), rows.len())).into());
+            }
         }
         rows.extend(part);
     }
