@@ -50,7 +50,7 @@ pub enum Command {
     /// simulation uses) and their pseudo-damage Σ n·(range/reference)^m: a column of a .csv or
     /// .parquet file, in row order, optionally only the rows where other columns match.
     #[command(
-        after_help = "Example: suspviz rainflow recordings/c_grade/timeseries.parquet --column suspension_deformation_mm --where role=chosen --where speed_kmh=60 --where load=full"
+        after_help = "Example: suspviz rainflow recordings/c_grade/timeseries.parquet --column suspension_deformation_mm --where stage=ratio --where speed_kmh=40 --where load=full"
     )]
     Rainflow(RainflowArgs),
     /// Print the JSON Schema of the scenario format (for taplo / Even Better TOML).

@@ -20,6 +20,8 @@ pub(crate) struct Records<'a> {
 /// `text`'s header and records; `None` when it has no header (no line but blank ones and
 /// comments).
 pub(crate) fn records(text: &str) -> Option<Records<'_>> {
+    // A byte-order mark (as spreadsheet programs write) is not part of the first name.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()
@@ -27,7 +29,16 @@ pub(crate) fn records(text: &str) -> Option<Records<'_>> {
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines.next()?;
     Some(Records {
-        header: header.split(',').map(str::trim).collect(),
+        // A quoted name is the name without its quotes.
+        header: header
+            .split(',')
+            .map(|n| {
+                let n = n.trim();
+                n.strip_prefix('"')
+                    .and_then(|n| n.strip_suffix('"'))
+                    .unwrap_or(n)
+            })
+            .collect(),
         lines: Box::new(lines),
     })
 }

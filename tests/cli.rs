@@ -440,13 +440,21 @@ fn schema_is_json_schema_naming_every_section() {
     let o = suspviz().arg("schema").output().unwrap();
     assert!(o.status.success());
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let props = j["properties"].as_object().unwrap();
+    // Either layout: the quarter car's scenario or the two-axle vehicle's.
+    assert_eq!(j["anyOf"].as_array().unwrap().len(), 2);
+    let props = j["$defs"]["RawScenario"]["properties"].as_object().unwrap();
     for k in [
         "name", "vehicle", "limits", "initial", "road", "run", "matching", "design",
     ] {
         assert!(props.contains_key(k), "schema lacks {k}");
     }
     assert!(j.to_string().contains("tire_stiffness_n_per_mm"));
+    let two_axle = j["$defs"]["RawVehicleScenario"]["properties"]
+        .as_object()
+        .unwrap();
+    for k in ["vehicle", "axle", "seat", "design", "matching", "map"] {
+        assert!(two_axle.contains_key(k), "the two-axle schema lacks {k}");
+    }
 }
 
 #[test]

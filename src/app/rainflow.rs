@@ -11,7 +11,7 @@ use arrow::array::{Array, AsArray};
 use arrow::datatypes::{DataType, Float64Type};
 
 use crate::damage::{Cycle, CycleList, PseudoDamage, Rainflow};
-use crate::error::UsageError;
+use crate::error::{Num, UsageError};
 use anyhow::Context;
 
 /// What `rainflow` prints.
@@ -121,6 +121,11 @@ fn count_csv(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Result<Co
     };
     let names = records.header.clone();
     let index = |c: &str| {
+        if names.iter().filter(|n| **n == c).count() > 1 {
+            return Err(usage(format!(
+                "{f}: the header names column {c:?} more than once: which one is meant is not clear"
+            )));
+        }
         names.iter().position(|n| *n == c).ok_or_else(|| {
             usage(format!(
                 "{f}: no column {c:?}; the header has {}",
@@ -262,13 +267,13 @@ pub fn rainflow_text(a: &RainflowArgs) -> anyhow::Result<String> {
     if !(a.exponent.is_finite() && a.exponent > 0.0) {
         return Err(usage(format!(
             "--exponent {} is not allowed: the S–N slope must be > 0",
-            a.exponent
+            Num(a.exponent)
         )));
     }
     if !(a.reference.is_finite() && a.reference > 0.0) {
         return Err(usage(format!(
             "--reference {} is not allowed: must be > 0",
-            a.reference
+            Num(a.reference)
         )));
     }
     let filters: Vec<Filter> = a
@@ -324,7 +329,8 @@ pub fn rainflow_text(a: &RainflowArgs) -> anyhow::Result<String> {
         let largest = counted.cycles.iter().map(|c| c.range).fold(0.0, f64::max);
         return Err(too_large(format!(
             "the pseudo-damage overflows: the largest range {largest:e} over --reference {} to the power --exponent {} is beyond the largest number (rescale the values or give a larger --reference)",
-            a.reference, a.exponent
+            Num(a.reference),
+            Num(a.exponent)
         )));
     }
     Ok(match a.format {
@@ -368,8 +374,8 @@ fn text(a: &RainflowArgs, c: &Counted, d: &PseudoDamage) -> String {
         j["full_cycles"],
         j["half_cycles"],
         sig(j["max_range"].as_f64().unwrap_or(0.0)),
-        a.reference,
-        a.exponent,
+        Num(a.reference),
+        Num(a.exponent),
         d.sum
     );
     let max = j["max_range"].as_f64().unwrap_or(0.0);

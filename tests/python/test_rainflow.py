@@ -126,6 +126,9 @@ def test_a_recorded_run_counts_as_the_pypi_package_counts_it(two_seeds):
         # Finite samples whose range, or whose damage, is beyond the largest number.
         ("t,f\n0,1e308\n1,-1e308\n2,1e308\n3,-1e308\n", ["--column", "f"], ["x.csv", "\"f\"", "too large to count"]),
         ("t,f\n0,1e200\n1,-1e200\n2,1e200\n", ["--column", "f"], ["x.csv", "\"f\"", "pseudo-damage overflows", "--reference"]),
+        # A reference so small that the damage overflows is quoted short, not in 330 digits.
+        ("t,f\n0,1\n1,-1\n2,1\n", ["--column", "f", "--reference", "1e-308"], ["pseudo-damage overflows", "--reference 1e-308 "]),
+        ("f,f\n1,10\n2,30\n", ["--column", "f"], ["x.csv", "\"f\" more than once"]),
     ],
 )
 def test_bad_input_is_refused_with_file_line_key_and_value(tmp_path, content, args, expected):
@@ -137,6 +140,15 @@ def test_bad_input_is_refused_with_file_line_key_and_value(tmp_path, content, ar
     for e in expected:
         assert e in p.stderr, (e, p.stderr)
     assert "panicked" not in p.stderr
+
+
+@pytest.mark.parametrize("header", ["\ufefft,f", 't,"f"'])
+def test_a_byte_order_mark_and_quoted_names_are_read_as_the_names(tmp_path, header):
+    f = tmp_path / "h.csv"
+    f.write_text(f"{header}\n0,1\n1,-1\n2,1\n", encoding="utf-8")
+    p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f", "--where", "t=1", "--format", "json"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["samples"] == 1
 
 
 def test_a_null_in_parquet_names_its_record(tmp_path):

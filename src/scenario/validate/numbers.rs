@@ -151,13 +151,17 @@ pub fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
             if step <= 0.0 {
                 return Err(Invalid::new(
                     format!("{key}.step"),
-                    format!("{step} is not allowed: the step must be > 0"),
+                    format!("{} is not allowed: the step must be > 0", Num(step)),
                 ));
             }
             if to < from {
                 return Err(Invalid::new(
                     format!("{key}.to"),
-                    format!("the range is reversed: to = {to} is below from = {from}"),
+                    format!(
+                        "the range is reversed: to = {} is below from = {}",
+                        Num(to),
+                        Num(from)
+                    ),
                 ));
             }
             // Counted in floating point first: a huge count must not wrap when cast.
@@ -166,7 +170,11 @@ pub fn grid(key: &str, g: &RawGrid) -> Result<Vec<f64>, Invalid> {
                 return Err(Invalid::new(
                     format!("{key}.step"),
                     format!(
-                        "{step} gives {count:.0} points from {from} to {to}: too many for one stage (at most {MAX_GRID_POINTS})"
+                        "{} gives {} points from {} to {}: too many for one stage (at most {MAX_GRID_POINTS})",
+                        Num(step),
+                        Num(count),
+                        Num(from),
+                        Num(to)
                     ),
                 ));
             }
