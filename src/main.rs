@@ -32,17 +32,17 @@ fn main() -> std::process::ExitCode {
             .map(String::as_str)
             .or_else(|| payload.downcast_ref::<&str>().copied())
             .unwrap_or("");
-        for stream in ["stdout", "stderr"] {
-            if let Some(err) = msg.strip_prefix(&format!("failed printing to {stream}: ")) {
-                if stream == "stdout" {
-                    use std::io::Write;
-                    let _ = writeln!(
-                        std::io::stderr(),
-                        "error: cannot write to standard output: {err}"
-                    );
-                }
-                std::process::exit(1);
-            }
+        if let Some(err) = msg.strip_prefix("failed printing to stdout: ") {
+            use std::io::Write;
+            let _ = writeln!(
+                std::io::stderr(),
+                "error: cannot write to standard output: {err}"
+            );
+            std::process::exit(1);
+        }
+        // Nothing can be said where standard error cannot be written.
+        if msg.starts_with("failed printing to stderr: ") {
+            std::process::exit(1);
         }
         default_hook(info);
     }));

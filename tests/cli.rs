@@ -170,56 +170,27 @@ fn replay_verify_fails_on_a_changed_index_and_names_the_writer() {
 
     use arrow::array::{Array, AsArray, Float64Array, RecordBatch};
     use arrow::datatypes::Float64Type;
-    use parquet::arrow::ArrowWriter;
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    use parquet::file::metadata::KeyValue;
-    use parquet::file::properties::WriterProperties;
 
     let tmp = tempfile::tempdir().unwrap();
     let folder = run_small(tmp.path());
-    let path = folder.join("indexes.parquet");
-    let builder =
-        ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&path).unwrap()).unwrap();
-    let kv: Vec<KeyValue> = builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .unwrap()
-        .iter()
-        .map(|k| {
-            if k.key == "suspviz.version" {
-                KeyValue::new(k.key.clone(), "0.0.1".to_string())
-            } else {
-                k.clone()
-            }
-        })
-        .collect();
-    let batches: Vec<RecordBatch> = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
-    let schema = batches[0].schema();
-    let col = schema.index_of("index1").unwrap();
-    let props = WriterProperties::builder()
-        .set_key_value_metadata(Some(kv))
-        .build();
-    let mut w = ArrowWriter::try_new(
-        std::fs::File::create(&path).unwrap(),
-        schema.clone(),
-        Some(props),
-    )
-    .unwrap();
-    for (bi, b) in batches.iter().enumerate() {
-        let old = b.column(col).as_primitive::<Float64Type>();
-        let changed: Float64Array = (0..old.len())
-            .map(|i| {
-                old.is_valid(i)
-                    .then(|| old.value(i) + if bi == 0 && i == 0 { 0.01 } else { 0.0 })
-            })
-            .collect();
-        let mut cols = b.columns().to_vec();
-        cols[col] = Arc::new(changed);
-        w.write(&RecordBatch::try_new(schema.clone(), cols).unwrap())
-            .unwrap();
-    }
-    w.close().unwrap();
+    // index1 of the first row moved by 0.01, and the table said to be another version's.
+    rewrite_indexes(
+        &folder.join("indexes.parquet"),
+        Some("0.0.1"),
+        &|b: RecordBatch| {
+            let col = b.schema().index_of("index1").unwrap();
+            let old = b.column(col).as_primitive::<Float64Type>();
+            let changed: Float64Array = (0..old.len())
+                .map(|i| {
+                    old.is_valid(i)
+                        .then(|| old.value(i) + if i == 0 { 0.01 } else { 0.0 })
+                })
+                .collect();
+            let mut cols = b.columns().to_vec();
+            cols[col] = Arc::new(changed);
+            RecordBatch::try_new(b.schema(), cols).unwrap()
+        },
+    );
 
     let v = suspviz()
         .args(["replay", "--verify", folder.to_str().unwrap()])
@@ -244,18 +215,30 @@ fn replay_verify_fails_on_a_changed_index_and_names_the_writer() {
 /// `indexes.parquet` rewritten through `edit`, its metadata (the stored scenario) kept.
 fn rewrite_indexes(
     path: &Path,
+    version: Option<&str>,
     edit: &dyn Fn(arrow::array::RecordBatch) -> arrow::array::RecordBatch,
 ) {
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
     let builder =
         ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(path).unwrap()).unwrap();
+    // With `version`, the table says another suspviz version wrote it.
     let kv = builder
         .metadata()
         .file_metadata()
         .key_value_metadata()
-        .cloned();
+        .map(|kv| {
+            kv.iter()
+                .map(|k| match version {
+                    Some(v) if k.key == "suspviz.version" => {
+                        KeyValue::new(k.key.clone(), v.to_string())
+                    }
+                    _ => k.clone(),
+                })
+                .collect::<Vec<_>>()
+        });
     let batches: Vec<_> = builder.build().unwrap().collect::<Result<_, _>>().unwrap();
     let all = arrow::compute::concat_batches(&batches[0].schema(), &batches).unwrap();
     let edited = edit(all);
@@ -302,7 +285,7 @@ fn an_edited_index_table_is_refused_by_name() {
     ];
     for (edit, said) in cases {
         std::fs::write(&path, &original).unwrap();
-        rewrite_indexes(&path, edit);
+        rewrite_indexes(&path, None, edit);
         for args in [
             vec!["report"],
             vec!["report", "--format", "json"],

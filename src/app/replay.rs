@@ -44,10 +44,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     .map_err(|e| UsageError(e.to_string()))?;
     // A table whose stages or points are not the scenario's was edited: refused by name
     // before anything is simulated, as `report` refuses it.
-    stored::rebuild(&stored, &scenario).map_err(|e| match e.downcast::<UsageError>() {
-        Ok(u) => anyhow::Error::from(UsageError(format!("{}: {u}", dir.display()))),
-        Err(e) => e,
-    })?;
+    stored::rebuild_in(&dir, &stored, &scenario)?;
     let opts = Options {
         timeseries: TimeSeries::None,
         decimate: 1,

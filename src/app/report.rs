@@ -56,23 +56,23 @@ pub fn report(
     };
     // A device, a pipe or a descriptor's link (`/dev/stdout`, `/dev/null`) is written into as
     // it is: a file put in its place would replace it.
-    if let Ok(meta) = std::fs::metadata(path)
-        && !meta.is_file()
-        && !meta.is_dir()
-    {
-        use std::io::Write;
-        return std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .and_then(|mut f| f.write_all(text.as_bytes()))
-            .with_context(|| format!("cannot write the report to {}", path.display()));
-    }
-    if path.is_dir() {
-        return Err(UsageError(format!(
-            "-o {}: a folder, not a file; give a file name",
-            path.display()
-        ))
-        .into());
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_dir() => {
+            return Err(UsageError(format!(
+                "-o {}: a folder, not a file; give a file name",
+                path.display()
+            ))
+            .into());
+        }
+        Ok(meta) if !meta.is_file() => {
+            use std::io::Write;
+            return std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(text.as_bytes()))
+                .with_context(|| format!("cannot write the report to {}", path.display()));
+        }
+        _ => {}
     }
     // Through a link to the file it names, so the link stays a link.
     let resolved = path

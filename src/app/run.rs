@@ -345,8 +345,6 @@ pub(super) fn print_outcome(headline: &str, outcome: &Outcome, dest: &Path) {
     );
 }
 
-/// The staging folder of `dest`, after what killed runs left there is put right: an existing
-/// `dest` is refused without `force` (`hint` says where else to write).
 /// A shard goes into `OUT/NAME/shards/`, and its merge replaces the tables of `OUT/NAME/`.
 /// Where that folder holds a run of another scenario (its `scenario.toml` differs from
 /// `text`, the file's), the shard is refused without `--force`: no merge then replaces a run
@@ -372,6 +370,8 @@ pub(super) fn beside_whole_run(
     .into())
 }
 
+/// The staging folder of `dest`, after what killed runs left there is put right: an existing
+/// `dest` is refused without `force` (`hint` says where else to write).
 pub(super) fn start_fresh(
     guard: &Guard,
     dest: &Path,

@@ -220,11 +220,12 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             }
             continue;
         }
+        // The design the stage starts from: the previous stage's choice.
+        let carried = stages.last().map_or_else(
+            || crate::method::plan::initial_design(scenario),
+            |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
+        );
         if stage != Stage::Map {
-            let carried = stages.last().map_or_else(
-                || crate::method::plan::initial_design(scenario),
-                |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
-            );
             let grid = crate::method::plan::stage_points(scenario, stage, &carried);
             if !planned || grid.points.len() != pts.len() {
                 return Err(UsageError(format!(
@@ -237,10 +238,6 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
             }
         }
         if stage == Stage::Map {
-            let carried = stages.last().map_or_else(
-                || crate::method::plan::initial_design(scenario),
-                |s: &crate::method::outcome::StageResult| s.chosen_point().suspension,
-            );
             let grid = crate::method::plan::stage_points(scenario, Stage::Map, &carried)
                 .map
                 .ok_or_else(|| {
@@ -287,9 +284,15 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
             dir.join("indexes.parquet").display()
         ))
     })?;
-    let outcome = rebuild(&stored, &scenario).map_err(|e| match e.downcast::<UsageError>() {
+    let outcome = rebuild_in(dir, &stored, &scenario)?;
+    Ok((scenario, outcome))
+}
+
+/// [`rebuild`] of the folder `dir`'s table, its errors naming the folder (a table that is
+/// not what `run` wrote stays bad input).
+pub fn rebuild_in(dir: &Path, stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> {
+    rebuild(stored, scenario).map_err(|e| match e.downcast::<UsageError>() {
         Ok(u) => UsageError(format!("{}: {u}", dir.display())).into(),
         Err(e) => anyhow!("{}: {e}", dir.display()),
-    })?;
-    Ok((scenario, outcome))
+    })
 }
