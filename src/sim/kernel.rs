@@ -453,22 +453,27 @@ impl<const N: usize> CornerModel<'_, N> {
         vw: V<N>,
     ) -> V<N> {
         let c = vw.positive_then(m.ct, m.cc);
-        let blow_off = || {
-            let vc = vw.max(self.neg_knee_c).min(self.knee_t);
-            self.slope.madd(vw - vc, vc)
-        };
         if !TABLES || (self.damper.is_none() && self.spring.is_none()) {
-            return c.madd(blow_off(), m.ks * w);
+            return c.madd(self.blow_off(vw), m.ks * w);
         }
         let fd = match self.damper {
             Some(d) => table_damper(d, c, vw, self.lo),
-            None => c * blow_off(),
+            None => c * self.blow_off(vw),
         };
         let fk = match self.spring {
             Some(s) => m.ks.madd(w, table_spring(s, w, self.lo)),
             None => m.ks * w,
         };
         fd + fk
+    }
+    /// The blow-off damper's velocity term: `vw` up to the knees, `slope` times the rest beyond.
+    /// A method, not a closure: a closure was not inlined on AVX-512, and outside the
+    /// caller's target features its multiply-add became a call to the C library's `fma`
+    /// (the same bits, six times the corner kernel's time).
+    #[inline(always)]
+    fn blow_off(&self, vw: V<N>) -> V<N> {
+        let vc = vw.max(self.neg_knee_c).min(self.knee_t);
+        self.slope.madd(vw - vc, vc)
     }
     /// [`LaneParams::accel`] with the tire force capped at `W` (lift-off; the cap is +inf without).
     #[inline(always)]
