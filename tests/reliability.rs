@@ -132,6 +132,9 @@ const CASES: &[Case] = &[
     case("negative_dt.toml", "random", "run.dt_s", 26, &["-0.001"]),
     case("dt_over_limit.toml", "random", "run.dt_s", 26, &["0.5 s"]),
     case("dt_too_coarse_for_wheel_hop.toml", "random", "run.dt_s", 26, &["0.005", "wheel-hop"]),
+    // Too many steps: the road's duration where even the coarsest step makes too many, else the step.
+    case("road_too_long_for_any_step.toml", "random", "road.duration_s", 22, &["1000000000000 s", "1.000e15 steps", "at most 10000000 s"]),
+    case("dt_too_fine_for_the_road.toml", "random", "run.dt_s", 26, &["0.000000001 s over 10 s", "1.000e10 steps", "dt_s >= 0.00000001 s"]),
     case("zero_duration.toml", "random", "road.duration_s", 22, &["0 is not allowed"]),
     case("negative_duration.toml", "random", "road.duration_s", 22, &["-10"]),
     case("negative_segment_duration.toml", "hybrid", "road.segments[1].duration_s", 18, &["-5"]),

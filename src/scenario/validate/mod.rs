@@ -68,7 +68,7 @@ pub fn validate(
     let initial = measured.initial(vehicle::initial(&raw.initial, &vehicle)?);
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
-    let sim = run::sim(&step, &road.durations_s)?;
+    let sim = run::sim(&step, &road.durations_s, road.duration_key)?;
     let damage = raw
         .damage
         .as_ref()

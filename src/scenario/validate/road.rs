@@ -18,6 +18,9 @@ pub struct RoadSection {
     pub road: Road,
     pub durations_s: Vec<f64>,
     pub summary: Option<Summary>,
+    /// The key that sets a generated road's duration (`road.duration_s`, or a hybrid road's
+    /// `road.segments`); `None` for a measured road, whose duration is its length's.
+    pub duration_key: Option<&'static str>,
 }
 
 /// The road driven at `speeds_kmh` with the step `step`; a profile's file is found as
@@ -41,6 +44,7 @@ pub fn road(
             },
             durations_s,
             summary,
+            duration_key: None,
         });
     }
     let min_speed_m_s = units::min_m_s(speeds_kmh);
@@ -70,6 +74,11 @@ pub fn road(
         },
         durations_s: vec![d; speeds_kmh.len()],
         summary: None,
+        duration_key: Some(if r.kind == RawRoadKind::Hybrid {
+            "road.segments"
+        } else {
+            "road.duration_s"
+        }),
     })
 }
 

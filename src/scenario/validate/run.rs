@@ -9,6 +9,8 @@ use crate::units::Speed;
 
 /// Most integration steps in one run (`duration_s / dt_s`).
 const MAX_STEPS_PER_RUN: u64 = 1_000_000_000;
+/// The coarsest step allowed, s.
+const MAX_DT_S: f64 = 0.01;
 
 /// The step and warm-up, checked on their own.
 pub struct Step {
@@ -62,10 +64,10 @@ pub fn run(run: &RawRun) -> Result<Step, Invalid> {
         }
     }
     let dt = positive("run.dt_s", run.dt_s)?;
-    if dt > 0.01 {
+    if dt > MAX_DT_S {
         return Err(Invalid::new(
             "run.dt_s",
-            format!("{dt} s is not allowed: at most 0.01 s"),
+            format!("{dt} s is not allowed: at most {MAX_DT_S} s"),
         ));
     }
     let warmup = non_negative("run.warmup_s", run.warmup_s)?;
@@ -82,8 +84,14 @@ pub fn run(run: &RawRun) -> Result<Step, Invalid> {
 }
 
 /// The simulation settings for a road of `durations_s` at the speeds: the warm-up shorter
-/// than every duration, at least two steps at each speed and not too many at any.
-pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
+/// than every duration, at least two steps at each speed and not too many at any. Too many
+/// steps are the duration's fault (`duration_key`, where the scenario sets it) when even the
+/// coarsest step allowed would make too many, else the step's.
+pub fn sim(
+    step: &Step,
+    durations_s: &[f64],
+    duration_key: Option<&str>,
+) -> Result<SimConfig, Invalid> {
     let (dt, warmup) = (step.dt_s, step.warmup_s);
     let duration_s = durations_s.iter().copied().fold(0.0, f64::max);
     let shortest = durations_s.iter().copied().fold(f64::INFINITY, f64::min);
@@ -131,13 +139,26 @@ pub fn sim(step: &Step, durations_s: &[f64]) -> Result<SimConfig, Invalid> {
         ));
     }
     if sim.steps() > MAX_STEPS_PER_RUN {
-        return Err(Invalid::new(
-            "run.dt_s",
-            format!(
-                "{dt} s over {duration_s} s is {:.3e} steps per run: too many (at most {MAX_STEPS_PER_RUN:.0e})",
-                duration_s / dt
+        let steps = duration_s / dt;
+        let key = duration_key.filter(|_| duration_s / MAX_DT_S > MAX_STEPS_PER_RUN as f64);
+        return Err(match key {
+            Some(key) => Invalid::new(
+                key,
+                format!(
+                    "{} s at run.dt_s = {dt} s is {steps:.3e} steps per run: too many (at most {MAX_STEPS_PER_RUN:.0e}, so at most {} s even at the coarsest step, {MAX_DT_S} s)",
+                    Num(duration_s),
+                    Num(MAX_STEPS_PER_RUN as f64 * MAX_DT_S)
+                ),
             ),
-        ));
+            None => Invalid::new(
+                "run.dt_s",
+                format!(
+                    "{dt} s over {} s is {steps:.3e} steps per run: too many (at most {MAX_STEPS_PER_RUN:.0e}, so dt_s >= {} s)",
+                    Num(duration_s),
+                    Num(duration_s / MAX_STEPS_PER_RUN as f64)
+                ),
+            ),
+        });
     }
     Ok(sim)
 }

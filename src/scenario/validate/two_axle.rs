@@ -207,7 +207,7 @@ pub fn validate(
     }
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
-    let sim = run::sim(&step, &road.durations_s)?;
+    let sim = run::sim(&step, &road.durations_s, road.duration_key)?;
     // The step must resolve each run's fastest mode, at every speed, over the plan's most
     // extreme designs.
     let runs: Vec<VehicleRun> = vehicle_plan::extreme_designs(&planned)
