@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use anyhow::bail;
 
 use super::{road_copy, viewer};
-use crate::error::UsageError;
 use crate::method::engine;
 use crate::method::outcome::Outcome;
 use crate::method::plan::{Options, TimeSeries};
@@ -41,7 +40,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         &files,
         &stored.parts,
     )
-    .map_err(|e| UsageError(e.to_string()))?;
+    .map_err(|e| stored::stored_scenario_error(stored::in_table(&dir), &dir, e))?;
     // A table whose stages or points are not the scenario's was edited: refused by name
     // before anything is simulated, as `report` refuses it.
     stored::rebuild_in(&dir, &stored, &scenario)?;

@@ -261,6 +261,36 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
     Outcome::new(stages).ok_or_else(|| UsageError("indexes.parquet has no rows".to_owned()).into())
 }
 
+/// A scenario text stored in a table's metadata (`suspviz.scenario`), read as if it were
+/// `dir`'s `scenario.toml`, that no longer validates: bad input, said by `what` and placed by
+/// its line and column in that text (the folder's own `scenario.toml`, which may be missing
+/// or differ, is not what was read). An error in a file the text names (a measured part's
+/// table) keeps that file's place.
+pub fn stored_scenario_error(what: String, dir: &Path, e: scenario::ScenarioError) -> UsageError {
+    if e.file != dir.join("scenario.toml") {
+        return UsageError(format!("{what}: {e}"));
+    }
+    let at = if e.line == 0 {
+        String::new()
+    } else {
+        format!(" at line {}, column {}", e.line, e.column)
+    };
+    let key = if e.key.is_empty() {
+        String::new()
+    } else {
+        format!("{}: ", e.key)
+    };
+    UsageError(format!("{what}{at}: {key}{}", e.message))
+}
+
+/// How [`stored_scenario_error`] names the scenario of `dir`'s `indexes.parquet`.
+pub fn in_table(dir: &Path) -> String {
+    format!(
+        "{}: the scenario stored in it (suspviz.scenario) no longer validates",
+        dir.join("indexes.parquet").display()
+    )
+}
+
 /// The scenario and the outcome a recording folder holds, from its tables alone.
 pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
     let stored = load(dir)?;
@@ -277,13 +307,8 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
         &files,
         &stored.parts,
     )
-    .map_err(|e| {
-        // A recording that is not what `run` wrote (edited, from another tool): bad input.
-        UsageError(format!(
-            "{}: the scenario stored in it (suspviz.scenario, as in its folder's scenario.toml) no longer validates: {e}",
-            dir.join("indexes.parquet").display()
-        ))
-    })?;
+    // A recording that is not what `run` wrote (edited, from another tool): bad input.
+    .map_err(|e| stored_scenario_error(in_table(dir), dir, e))?;
     let outcome = rebuild_in(dir, &stored, &scenario)?;
     Ok((scenario, outcome))
 }

@@ -159,3 +159,33 @@ def test_metadata_is_where_arrow_readers_look(table, two_seeds):
             assert meta.get(key) == footer[key], f"{table}.parquet: {key} differs between the schema and the footer"
     assert b"[vehicle]" in meta[b"suspviz.scenario"]
     assert json.loads(meta[b"suspviz.seeds"]) == [1, 2]
+
+
+def test_an_edited_stored_scenario_is_placed_in_the_table_not_in_the_folders_file(c_grade, tmp_path):
+    """`report` and `replay --verify` read the scenario from indexes.parquet's metadata. Where
+    that text no longer validates, the error names the table and the line in that text: the
+    folder's scenario.toml, which still holds the valid text or is gone, was not read."""
+    import shutil
+    import subprocess
+
+    from conftest import suspviz
+
+    folder = tmp_path / "edited"
+    shutil.copytree(c_grade, folder)
+    table = pq.read_table(folder / "indexes.parquet")
+    meta = dict(table.schema.metadata)
+    text = meta[b"suspviz.scenario"].decode()
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("name"))
+    meta[b"suspviz.scenario"] = text.replace('name = "c_grade"', "name = 5").encode()
+    pq.write_table(table.replace_schema_metadata(meta), folder / "indexes.parquet")
+    for remove in (False, True):
+        if remove:
+            (folder / "scenario.toml").unlink()
+        for cmd in (["report", str(folder)], ["replay", "--verify", str(folder)]):
+            r = subprocess.run([suspviz(), *cmd], capture_output=True, text=True)
+            assert r.returncode == 2, (cmd, r.stderr)
+            err = r.stderr.strip()
+            assert err.startswith(f"error: {folder / 'indexes.parquet'}: the scenario stored in it (suspviz.scenario)"), err
+            assert f"at line {line}, column 8: name: invalid type: integer `5`" in err, err
+            assert "scenario.toml" not in err, err
+            assert "panicked" not in r.stderr

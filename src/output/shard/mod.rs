@@ -141,7 +141,10 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
         .collect::<anyhow::Result<Vec<Read>>>()?;
     let agreed = Agreed::of(&read)?;
     let parsed = scenario::parse_any_with(&dir.join("scenario.toml"), &agreed.text, &agreed.parts)
-        .map_err(|e| UsageError(format!("the shards' scenario no longer validates: {e}")))?;
+        .map_err(|e| {
+            let what = "the shards' scenario (their suspviz.scenario) no longer validates";
+            crate::output::stored::stored_scenario_error(what.into(), dir, e)
+        })?;
     let layout = match parsed {
         AnyScenario::Quarter(scenario) => {
             let work = MapWork::of(&scenario)
