@@ -15,6 +15,17 @@ pub use view::map_report;
 use crate::method::outcome::Outcome;
 use crate::scenario::Scenario;
 
+/// `x` with `p` decimals, in scientific notation from 1e9 on: a table's column stays a
+/// readable width for a value no design gives (an edited table, a run near divergence),
+/// instead of printing its hundreds of integer digits.
+pub(crate) fn fixed(x: f64, p: usize) -> String {
+    if x.abs() >= 1e9 {
+        format!("{x:.p$e}")
+    } else {
+        format!("{x:.p$}")
+    }
+}
+
 /// Output formats of `report`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

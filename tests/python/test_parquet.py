@@ -189,3 +189,30 @@ def test_an_edited_stored_scenario_is_placed_in_the_table_not_in_the_folders_fil
             assert f"at line {line}, column 8: name: invalid type: integer `5`" in err, err
             assert "scenario.toml" not in err, err
             assert "panicked" not in r.stderr
+
+
+def test_an_absurd_index_keeps_the_reports_readable(c_grade, tmp_path):
+    """An index of 1e300 (an edited table; no design gives it) prints in scientific notation in
+    every report format instead of as its 301 digits: every line stays readable."""
+    import shutil
+    import subprocess
+
+    import numpy as np
+    import pyarrow as pa
+
+    from conftest import suspviz
+
+    folder = tmp_path / "absurd"
+    shutil.copytree(c_grade, folder)
+    table = pq.read_table(folder / "indexes.parquet")
+    meta = table.schema.metadata
+    for col in ("index1", "index5"):
+        i = table.schema.get_field_index(col)
+        table = table.set_column(i, table.schema.field(col), pa.array(np.full(table.num_rows, 1e300)))
+    pq.write_table(table.replace_schema_metadata(meta), folder / "indexes.parquet")
+    for fmt in ("table", "markdown", "html"):
+        r = subprocess.run([suspviz(), "report", str(folder), "--format", fmt], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert "1" + "0" * 100 not in r.stdout, fmt
+        if fmt != "html":
+            assert "1.0000e300" in r.stdout and "1.00e300" in r.stdout, fmt

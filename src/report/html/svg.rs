@@ -51,6 +51,10 @@ pub(super) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 /// Tick label: decimals from the axis span, so neighbouring ticks differ.
 pub(super) fn tick(v: f64, span: f64) -> String {
+    // A value no design gives (an edited table): its hundreds of digits would cover the page.
+    if v.abs() >= 1e9 {
+        return format!("{v:.2e}").replace('-', "−");
+    }
     let d = (1.0 - span.abs().max(1e-12).log10().floor()).clamp(0.0, 6.0) as usize;
     let s = format!("{v:.d$}");
     if s.trim_start_matches('-')

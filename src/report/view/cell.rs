@@ -79,15 +79,11 @@ impl ChosenCell {
     }
 
     /// Index1–7 as the tables print them (4 decimals for the accelerations and Index3, 2 for
-    /// the millimetres), `null` where a value is missing.
+    /// the millimetres, [`fixed`](crate::report::fixed)), `null` where a value is missing.
     pub fn index_texts(&self, null: &str) -> [String; 7] {
         std::array::from_fn(|i| {
             self.indexes[i].map_or(null.to_string(), |x| {
-                if i < 3 {
-                    format!("{x:.4}")
-                } else {
-                    format!("{x:.2}")
-                }
+                crate::report::fixed(x, if i < 3 { 4 } else { 2 })
             })
         })
     }
