@@ -40,7 +40,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
         &files,
         &stored.parts,
     )
-    .map_err(|e| stored::stored_scenario_error(stored::in_table(&dir), &dir, e))?;
+    .map_err(|e| stored::stored_scenario_error(&stored::in_table(&dir), &dir, e))?;
     // A table whose stages or points are not the scenario's was edited: refused by name
     // before anything is simulated, as `report` refuses it.
     stored::rebuild_in(&dir, &stored, &scenario)?;

@@ -266,21 +266,11 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
 /// its line and column in that text (the folder's own `scenario.toml`, which may be missing
 /// or differ, is not what was read). An error in a file the text names (a measured part's
 /// table) keeps that file's place.
-pub fn stored_scenario_error(what: String, dir: &Path, e: scenario::ScenarioError) -> UsageError {
+pub fn stored_scenario_error(what: &str, dir: &Path, e: scenario::ScenarioError) -> UsageError {
     if e.file != dir.join("scenario.toml") {
         return UsageError(format!("{what}: {e}"));
     }
-    let at = if e.line == 0 {
-        String::new()
-    } else {
-        format!(" at line {}, column {}", e.line, e.column)
-    };
-    let key = if e.key.is_empty() {
-        String::new()
-    } else {
-        format!("{}: ", e.key)
-    };
-    UsageError(format!("{what}{at}: {key}{}", e.message))
+    UsageError(format!("{what}{}", e.in_text()))
 }
 
 /// How [`stored_scenario_error`] names the scenario of `dir`'s `indexes.parquet`.
@@ -308,7 +298,7 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
         &stored.parts,
     )
     // A recording that is not what `run` wrote (edited, from another tool): bad input.
-    .map_err(|e| stored_scenario_error(in_table(dir), dir, e))?;
+    .map_err(|e| stored_scenario_error(&in_table(dir), dir, e))?;
     let outcome = rebuild_in(dir, &stored, &scenario)?;
     Ok((scenario, outcome))
 }

@@ -32,6 +32,20 @@ pub struct ScenarioError {
     pub message: String,
 }
 
+impl ScenarioError {
+    /// The error without its file, placed by line and column in the text that was read:
+    /// ` at line L, column C: key: message`. For a text that is not a file of its own (one
+    /// stored in a table's metadata), where `file:line:column` would point at the wrong file.
+    pub fn in_text(&self) -> String {
+        let at = if self.line == 0 {
+            String::new()
+        } else {
+            format!(" at line {}, column {}", self.line, self.column)
+        };
+        format!("{at}: {}{}", key_prefix(&self.key), self.message)
+    }
+}
+
 fn location(line: usize, column: usize) -> String {
     if line == 0 {
         String::new()

@@ -469,7 +469,7 @@ impl<const N: usize> CornerModel<'_, N> {
     /// The blow-off damper's velocity term: `vw` up to the knees, `slope` times the rest beyond.
     /// A method, not a closure: a closure was not inlined on AVX-512, and outside the
     /// caller's target features its multiply-add became a call to the C library's `fma`
-    /// (the same bits, six times the corner kernel's time).
+    /// (the same bits, over four times the corner kernel's time).
     #[inline(always)]
     fn blow_off(&self, vw: V<N>) -> V<N> {
         let vc = vw.max(self.neg_knee_c).min(self.knee_t);

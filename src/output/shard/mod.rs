@@ -143,7 +143,7 @@ pub fn gather(dir: &Path) -> anyhow::Result<Gathered> {
     let parsed = scenario::parse_any_with(&dir.join("scenario.toml"), &agreed.text, &agreed.parts)
         .map_err(|e| {
             let what = "the shards' scenario (their suspviz.scenario) no longer validates";
-            crate::output::stored::stored_scenario_error(what.into(), dir, e)
+            crate::output::stored::stored_scenario_error(what, dir, e)
         })?;
     let layout = match parsed {
         AnyScenario::Quarter(scenario) => {
