@@ -307,8 +307,8 @@ pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) 
 }
 
 /// Simulates each of `designs` at every speed, seed and load on the current rayon pool, each
-/// road's runs in batches of [`crate::sim::LANES`]: per design, its cells (speed-major, then
-/// seed), not yet judged. `progress` is told the runs done so far, `done` counting them.
+/// road's runs in batches of [`crate::sim::LANES`], a road's batches in step where the pool
+/// has tasks enough: per design, its cells (speed-major, then seed), not yet judged. `progress` is told the runs done so far, `done` counting them.
 pub fn simulate(
     s: &VehicleScenario,
     designs: &[AxleDesigns],
@@ -319,35 +319,51 @@ pub fn simulate(
         .iter()
         .flat_map(|&designs| Load::BOTH.map(|load| VehicleRun { designs, load }))
         .collect();
+    if runs.is_empty() {
+        return Vec::new();
+    }
     // Batches of equal size: 42 runs make three of 14 rather than 16, 16 and 10.
     let batches = runs.len().div_ceil(crate::sim::LANES).max(1);
     // An even size keeps both runs of a design in one batch.
     let per = runs.len().div_ceil(batches).div_ceil(2).max(1) * 2;
-    let chunks: Vec<&[VehicleRun]> = runs.chunks(per).collect();
-    let (n_seeds, n_chunks) = (s.seeds.len(), chunks.len());
-    let items: Vec<(usize, usize, usize)> = (0..s.speeds_kmh.len())
-        .flat_map(|i| (0..n_seeds).flat_map(move |j| (0..n_chunks).map(move |c| (i, j, c))))
+    let n_chunks = runs.len().div_ceil(per).max(1);
+    let n_seeds = s.seeds.len();
+    let roads = s.speeds_kmh.len() * n_seeds;
+    // A task's batches run in step on its road, generated once with the rear wheel's delay
+    // line for all of them (`VehicleSim::stats`): a road's batches together in one task
+    // where that still leaves every thread two tasks or more.
+    let together =
+        (roads * n_chunks / (2 * rayon::current_num_threads()).max(1)).clamp(1, n_chunks);
+    let groups: Vec<std::ops::Range<usize>> = (0..n_chunks)
+        .step_by(together)
+        .map(|c| c * per..((c + together) * per).min(runs.len()))
+        .collect();
+    let items: Vec<(usize, usize, &std::ops::Range<usize>)> = (0..s.speeds_kmh.len())
+        .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
+        .flat_map(|(i, j)| groups.iter().map(move |g| (i, j, g)))
         .collect();
     let stats: Vec<Vec<VehicleStats>> = items
         .par_iter()
-        .map(|&(i, j, c)| {
-            let out = sim_of(s, chunks[c], i, s.seeds[j]).stats();
-            let n = chunks[c].len() as u64;
+        .map(|&(i, j, g)| {
+            let out = sim_of(s, &runs[g.clone()], i, s.seeds[j]).stats();
+            let n = g.len() as u64;
             progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
             out
         })
         .collect();
+    // Each road's runs in order: its groups' statistics one after the other.
+    let per_road: Vec<Vec<VehicleStats>> = stats.chunks(groups.len()).map(|g| g.concat()).collect();
+    debug_assert_eq!(per_road.len(), roads);
     (0..designs.len())
         .map(|p| {
-            let (c, at) = ((2 * p) / per, (2 * p) % per);
             (0..s.speeds_kmh.len())
                 .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
                 .map(|(i, j)| {
-                    let st = &stats[(i * n_seeds + j) * n_chunks + c];
+                    let st = &per_road[i * n_seeds + j];
                     cell_of(
                         s.speeds_kmh[i],
                         s.seeds[j],
-                        PerLoad::new(st[at], st[at + 1]),
+                        PerLoad::new(st[2 * p], st[2 * p + 1]),
                     )
                 })
                 .collect()

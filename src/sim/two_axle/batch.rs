@@ -81,9 +81,37 @@ pub(super) struct VehicleBatch {
     steps: u64,
     pub(super) warm: u64,
     pub(super) k: u64,
-    pub(super) buf: Box<Buffers>,
+    /// Taken while a block steps on them.
+    buf: Option<Box<Buffers>>,
     /// Each axle's load cycles counted (front, rear), with `[damage]`.
     pub(super) damage: [Option<Box<LaneDamage>>; 2],
+}
+
+/// Steps every batch of `batches` (runs on one road, in the same steps and warm-up) through
+/// its next block, ending at `end` at the latest; `false` at `end`. The road and the rear
+/// wheel's delay line run once per block, in the first batch, and every other batch steps
+/// on the first one's buffers (the kernel reads the roads there and writes only the
+/// signals). Each lane sees the same road steps as in a batch of its own: the same bits.
+pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
+    let Some((lead, rest)) = batches.split_first_mut() else {
+        return false;
+    };
+    let Some((start, n)) = lead.next_block(end) else {
+        return false;
+    };
+    let buf = lead
+        .buf
+        .as_deref_mut()
+        .expect("a batch's buffers between blocks");
+    for b in rest {
+        debug_assert_eq!(
+            b.span(end),
+            Some((start, n)),
+            "batches on one road step together"
+        );
+        b.step_on(buf, start, n);
+    }
+    true
 }
 
 fn fresh_acc() -> Acc {
@@ -227,21 +255,21 @@ impl VehicleBatch {
             steps,
             warm,
             k: 0,
-            buf: Box::new(Buffers {
+            buf: Some(Box::new(Buffers {
                 front: [RoadStep::default(); BLOCK],
                 rear: [RoadStep::default(); BLOCK],
                 sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
                 sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
                 sigv: [[0.0; SIGNALS * LANES]; BLOCK],
                 weighted: [[[0.0; LANES]; BLOCK]; 2],
-            }),
+            })),
             damage: [(); 2].map(|_| damage.map(|d| Box::new(LaneDamage::new(d, runs.len())))),
         }
     }
 
-    /// Steps the next block, ending at `end` at the latest and never straddling the end of
-    /// the warm-up. Returns the index of its first step and its length, or `None` at `end`.
-    pub(super) fn next_block(&mut self, end: u64) -> Option<(u64, usize)> {
+    /// The next block's first step and length, ending at `end` at the latest and never
+    /// straddling the end of the warm-up; `None` at `end`.
+    fn span(&self, end: u64) -> Option<(u64, usize)> {
         let start = self.k;
         if start >= end {
             return None;
@@ -251,10 +279,31 @@ impl VehicleBatch {
         } else {
             end
         };
-        let n = ((limit - start) as usize).min(BLOCK);
-        let b = &mut *self.buf;
+        Some((start, ((limit - start) as usize).min(BLOCK)))
+    }
+
+    /// Steps the next block, ending at `end` at the latest and never straddling the end of
+    /// the warm-up. Returns the index of its first step and its length, or `None` at `end`.
+    pub(super) fn next_block(&mut self, end: u64) -> Option<(u64, usize)> {
+        let (start, n) = self.span(end)?;
+        let mut b = self.buf.take().expect("a batch's buffers between blocks");
         self.road.fill(&mut b.front[..n]);
         self.delay.fill(&b.front[..n], &mut b.rear[..n]);
+        self.step_on(&mut b, start, n);
+        self.buf = Some(b);
+        Some((start, n))
+    }
+
+    /// The last block's roads and signals.
+    pub(super) fn buffers(&self) -> &Buffers {
+        self.buf
+            .as_deref()
+            .expect("a batch's buffers between blocks")
+    }
+
+    /// Steps the block `start..start + n` on the roads already in `b` (the kernel does not
+    /// write them), counting its cycles.
+    fn step_on(&mut self, b: &mut Buffers, start: u64, n: usize) {
         let stats = start >= self.warm;
         run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, stats);
         if stats {
@@ -265,7 +314,6 @@ impl VehicleBatch {
             }
         }
         self.k += n as u64;
-        Some((start, n))
     }
 
     /// The statistics of each run, after the last step.

@@ -174,16 +174,17 @@ impl<'a> VehicleSim<'a> {
         (b, steps)
     }
 
-    /// The statistics of every run, in order, [`LANES`] runs at a time.
+    /// The statistics of every run, in order, [`LANES`] runs at a time, all batches in step
+    /// on the road generated once ([`batch::next_blocks`]).
     pub fn stats(&self) -> Vec<VehicleStats> {
-        self.runs
+        let steps = self.cfg.steps();
+        let mut batches: Vec<VehicleBatch> = self
+            .runs
             .chunks(LANES)
-            .flat_map(|runs| {
-                let (mut b, steps) = self.batch(runs);
-                while b.next_block(steps).is_some() {}
-                b.finish()
-            })
-            .collect()
+            .map(|runs| self.batch(runs).0)
+            .collect();
+        while batch::next_blocks(&mut batches, steps) {}
+        batches.iter_mut().flat_map(VehicleBatch::finish).collect()
     }
 
     /// Every run's state at the end (for checks of the integration).

@@ -129,7 +129,7 @@ impl VehicleSim<'_> {
             out.runs.iter_mut().for_each(VehicleRunTrace::clear);
             let end = (b.k + chunk).min(steps);
             while let Some((start, n)) = b.next_block(end) {
-                let buf = &*b.buf;
+                let buf = b.buffers();
                 for j in 0..n {
                     let step = start + j as u64 + 1;
                     if !step.is_multiple_of(decimate) {
