@@ -34,8 +34,31 @@ fn summary(mut t: Vec<f64>) -> (f64, f64) {
     (t[0], t[t.len() / 2])
 }
 
+/// The two-axle truck of scenarios/truck_two_axle.toml with its seat, and 16 of its vehicles
+/// (its design, empty and full in turn) for a batch in lockstep.
+fn shipped_truck() -> (suspviz::VehicleScenario, Vec<suspviz::two_axle::VehicleRun>) {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/truck_two_axle.toml");
+    let truck = match suspviz::load_any(&path).expect("truck_two_axle.toml validates") {
+        suspviz::AnyScenario::TwoAxle(s) => s,
+        suspviz::AnyScenario::Quarter(_) => panic!("truck_two_axle.toml is a two-axle vehicle"),
+    };
+    let runs = (0..LANES)
+        .map(|i| suspviz::two_axle::VehicleRun {
+            designs: truck.designs,
+            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+        })
+        .collect();
+    (*truck, runs)
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    let paths = Isa::available();
+    if std::env::args().any(|a| a == "--truck") {
+        truck_matching(&paths, quick);
+        return;
+    }
     let (rounds, reps) = if quick { (3, 5) } else { (7, 9) };
     let v = Vehicle {
         sprung_mass_empty_kg: 1500.0,
@@ -94,7 +117,6 @@ fn main() {
     let tape_c = Arc::new(RoadTape::record(&road, 30.0 / 3.6, 1, &cfg));
     let tape_d = Arc::new(RoadTape::record(&road_d, 40.0 / 3.6, 1, &cfg));
 
-    let paths = Isa::available();
     let names = [
         "paper, recorded road",
         "corner, recorded road",
@@ -139,18 +161,7 @@ fn main() {
     };
     // The two-axle truck of scenarios/truck_two_axle.toml with its seat, 16 vehicles in
     // lockstep (empty and full), on the same generated road: ns per vehicle-step.
-    let truck_path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/truck_two_axle.toml");
-    let truck = match suspviz::load_any(&truck_path).expect("truck_two_axle.toml validates") {
-        suspviz::AnyScenario::TwoAxle(s) => s,
-        suspviz::AnyScenario::Quarter(_) => panic!("truck_two_axle.toml is a two-axle vehicle"),
-    };
-    let truck_runs: Vec<suspviz::two_axle::VehicleRun> = (0..LANES)
-        .map(|i| suspviz::two_axle::VehicleRun {
-            designs: truck.designs,
-            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
-        })
-        .collect();
+    let (truck, truck_runs) = shipped_truck();
     // [path][figure] -> every repetition of every round.
     let mut t = vec![vec![Vec::new(); names.len()]; paths.len()];
     for _ in 0..rounds {
@@ -339,6 +350,135 @@ fn main() {
             "hybrid_ad, whole method, no outputs, {isa}: {one:.3} s on 1 thread, {two:.3} s on 2 ({:.0} M run-steps/s); 2 threads / 1: {:.2} (medians of {n})",
             sc.total_run_steps() as f64 / two / 1e6,
             two / one
+        );
+    }
+
+    truck_matching(&paths, quick);
+}
+
+/// The shipped truck's two-axle matching (issue 20): its six sweeps on one thread, against its
+/// kernel stepping 16 of its first sweep's vehicles over the same roads (every speed of
+/// scenarios/truck_two_axle.toml, its step and its hybrid road), each timed for seconds as
+/// the command runs. What the stages cost beyond their vehicle-steps (lanes left empty, a road
+/// per batch) is the gap between the two rates. The kernel is timed just before and just after
+/// each run of the sweeps, and each run's ratio is against the mean of the two, so that a
+/// change of the machine's speed over the minutes falls on both. Alone with `-- --truck`.
+fn truck_matching(paths: &[Isa], quick: bool) {
+    let (truck, nominal) = shipped_truck();
+    // The lanes of a sweep hold different designs, and each lane's bump stop and blow-off are
+    // evaluated where any lane of the slice needs them, so the kernel runs the first sweep's
+    // spread of designs: eight of its stiffness coefficients on its first axle, empty and
+    // full.
+    let truck_runs: Vec<suspviz::two_axle::VehicleRun> = match &truck.plan {
+        suspviz::two_axle::VehiclePlan::Matching(m) => {
+            let c = &m.stiffness_coefficients;
+            (0..LANES)
+                .map(|i| {
+                    let mut designs = truck.designs;
+                    let k = c[(i / 2) * (c.len() - 1) / (LANES / 2 - 1)];
+                    match m.axles[0] {
+                        suspviz::two_axle::Axle::Front => designs.front.stiffness_n_per_m *= k,
+                        suspviz::two_axle::Axle::Rear => designs.rear.stiffness_n_per_m *= k,
+                    }
+                    suspviz::two_axle::VehicleRun {
+                        designs,
+                        ..nominal[i]
+                    }
+                })
+                .collect()
+        }
+        _ => panic!("truck_two_axle.toml runs the matching"),
+    };
+    let per_speed: Vec<u64> = (0..truck.speeds_kmh.len())
+        .map(|i| truck.sim_at(i).steps())
+        .collect();
+    let kernel_on_roads = || {
+        let mut acc = 0.0;
+        for (i, &v) in truck.speeds_kmh.iter().enumerate() {
+            acc +=
+                suspviz::two_axle::VehicleSim::new(&truck.vehicle, &truck_runs, &truck.sim_at(i))
+                    .road(&truck.road, v / 3.6, truck.seeds[0])
+                    .stats()[0]
+                    .rms_pitch_acceleration_rad_s2;
+        }
+        acc
+    };
+    let kernel_steps = per_speed.iter().sum::<u64>() as f64 * LANES as f64;
+    // Four passes of the 16 vehicles, timed as one: before and after, about a fifth of the
+    // stages' vehicle-steps.
+    let kernel = || {
+        time(
+            &|| (0..4).map(|_| kernel_on_roads()).sum::<f64>(),
+            4.0 * kernel_steps,
+            1,
+        )[0]
+    };
+    let n = if quick { 1 } else { 5 };
+    for &isa in paths.iter().filter(|&&i| i != Isa::Scalar) {
+        suspviz::physics::isa::select(isa).expect("an available path");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a thread pool");
+        // Per run: (the kernel's ns per vehicle-step around it, the sweeps').
+        let mut timed = Vec::new();
+        let mut runs = 0;
+        for _ in 0..n {
+            let before = kernel();
+            let done = std::sync::atomic::AtomicU64::new(0);
+            let t = Instant::now();
+            std::hint::black_box(
+                pool.install(|| suspviz::two_axle::VehicleStudy::run(&truck, &|_| {}, &done)),
+            );
+            let s = t.elapsed().as_secs_f64();
+            let after = kernel();
+            // Every road carries the same runs: the runs per road times the road's steps.
+            runs = done.load(std::sync::atomic::Ordering::Relaxed);
+            let per_road = runs / (truck.speeds_kmh.len() * truck.seeds.len()) as u64;
+            let steps = per_road * truck.seeds.len() as u64 * per_speed.iter().sum::<u64>();
+            timed.push((0.5 * (before + after), s / steps as f64 * 1e9));
+        }
+        let ratio = summary(timed.iter().map(|(k, m)| k / m).collect()).1;
+        let (k, m) = (
+            summary(timed.iter().map(|t| t.0).collect()).1,
+            summary(timed.iter().map(|t| t.1).collect()).1,
+        );
+        println!(
+            "truck_two_axle, {isa}, 1 thread: its six sweeps {m:.2} ns per vehicle-step ({runs} runs), its kernel on the same roads {k:.2}: the sweeps run at {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
+        );
+        // The whole command as issue 20 times it, between two timings of the kernel: the
+        // sweeps' runs and the chosen design's (both loads on every road), process start,
+        // analysis and outputs included.
+        let roads = (truck.speeds_kmh.len() * truck.seeds.len()) as u64;
+        let steps = (runs / roads + 2) * truck.seeds.len() as u64 * per_speed.iter().sum::<u64>();
+        let out = std::env::temp_dir().join(format!("suspviz-bench-{}", std::process::id()));
+        let mut command = Vec::new();
+        for _ in 0..n {
+            let before = kernel();
+            let t = Instant::now();
+            let status = std::process::Command::new(env!("CARGO_BIN_EXE_suspviz"))
+                .args([
+                    "run",
+                    "scenarios/truck_two_axle.toml",
+                    "--timeseries",
+                    "none",
+                ])
+                .args(["--jobs", "1", "--quiet", "--force", "--out"])
+                .arg(&out)
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .env("SUSPVIZ_ISA", isa.to_string())
+                .status()
+                .expect("suspviz runs");
+            let s = t.elapsed().as_secs_f64();
+            let after = kernel();
+            assert!(status.success(), "suspviz run truck_two_axle.toml failed");
+            command.push((0.5 * (before + after), s / steps as f64 * 1e9));
+        }
+        let _ = std::fs::remove_dir_all(&out);
+        let ratio = summary(command.iter().map(|(k, m)| k / m).collect()).1;
+        let m = summary(command.iter().map(|t| t.1).collect()).1;
+        println!(
+            "truck_two_axle, {isa}, `suspviz run --timeseries none --jobs 1`: {m:.2} ns per vehicle-step, {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
         );
     }
 }
