@@ -44,7 +44,7 @@ impl Isa {
 
     /// Lanes stepped at a time. The RK4 step is a chain of dependent operations, so the
     /// wider the slice, the more of them are in flight at once, until its state no longer
-    /// fits the registers and spills. Measured side by side (README, "Speed"): on AVX-512,
+    /// fits the registers and spills. Measured side by side (docs/speed.md): on AVX-512,
     /// sixteen lanes (two registers per value) are the fastest; on AVX2, sixteen lanes are
     /// four registers per value and spill, and eight (two per value) are about 17 % faster.
     /// NEON holds as many f64 in its registers as AVX2 and takes its width (not measured).

@@ -12,7 +12,7 @@
 //!   and LZ4 was 11 % of the run's CPU there, the largest single part of what the outputs add
 //!   to the bare run. The time series are written as encoded: the default run takes 0.83 of
 //!   the time, and `timeseries.rrd` is 1.9 times as large (the samples are noise-like doubles;
-//!   README, "Speed"). The small files (sweeps, indexes, road) keep LZ4.
+//!   docs/speed.md). The small files (sweeps, indexes, road) keep LZ4.
 //!
 //! The stream header names the encoding, and every reader of the format (the viewer,
 //! `rerun rrd`, `rerun-sdk`) decodes either. [`RrdFile::close`] ends the file (its end marker
