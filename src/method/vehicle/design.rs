@@ -308,7 +308,8 @@ pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) 
 
 /// Simulates each of `designs` at every speed, seed and load on the current rayon pool, each
 /// road's runs in batches of [`crate::sim::LANES`], a road's batches in step where the pool
-/// has tasks enough: per design, its cells (speed-major, then seed), not yet judged. `progress` is told the runs done so far, `done` counting them.
+/// has tasks enough: per design, its cells (speed-major, then seed), not yet judged.
+/// `progress` is told the runs done so far, `done` counting them.
 pub fn simulate(
     s: &VehicleScenario,
     designs: &[AxleDesigns],
@@ -322,7 +323,9 @@ pub fn simulate(
     if runs.is_empty() {
         return Vec::new();
     }
-    // Batches of equal size: 42 runs make three of 14 rather than 16, 16 and 10.
+    // Chunks of equal size, so that tasks of one chunk each are of equal length: 42 runs
+    // make three of 14 rather than 16, 16 and 10. A task of several chunks steps them in
+    // batches of `LANES` (the lanes do not meet, so the bits are the same either way).
     let batches = runs.len().div_ceil(crate::sim::LANES).max(1);
     // An even size keeps both runs of a design in one batch.
     let per = runs.len().div_ceil(batches).div_ceil(2).max(1) * 2;

@@ -294,7 +294,8 @@ impl VehicleBatch {
         Some((start, n))
     }
 
-    /// The last block's roads and signals.
+    /// The last block's roads and this batch's signals (after [`VehicleBatch::next_block`]:
+    /// [`next_blocks`] leaves the last batch's signals in the first one's buffers).
     pub(super) fn buffers(&self) -> &Buffers {
         self.buf
             .as_deref()
