@@ -2,9 +2,12 @@
 //! run-step of the batched kernel (16 runs in lockstep) on a recorded road (the kernel alone)
 //! and on the generated road, the paper's model and the corner with every element on, the
 //! paper's model counting both forces' rainflow cycles ([damage]); the paper's corner with the
-//! measured damper and spring of scenarios/parts in place of its coefficients; the
-//! two-axle vehicle with its seat (ns per vehicle-step); the road alone; and the whole method of the paper's case on one and on two threads.
-//! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions).
+//! measured damper and spring of scenarios/parts in place of its coefficients; the two-axle
+//! vehicle with its seat (ns per vehicle-step); the road alone; the whole method of the
+//! paper's case on one and on two threads; and the shipped truck's two-axle sweeps and its
+//! whole `suspviz run` against its kernel on its own roads ([`truck_matching`]).
+//! Run: `cargo bench --bench step` (add `-- --quick` for fewer repetitions, `-- --truck` for
+//! the truck's rows alone).
 //!
 //! Each figure is the median over rounds that visit every path in turn, so a change in the
 //! machine's speed falls on all of them alike; the best is printed beside it. A path is
