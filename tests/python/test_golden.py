@@ -96,10 +96,12 @@ def isa_supported(isa: str) -> bool:
 
 
 # The paper's kernel on random, pulse and hybrid roads, and the corner kernel with every
-# element (stops, lift-off, blow-off damper, levelled spring): each path against the same
-# recorded fingerprints. The scalar path fuses its multiply-adds in software, so it is slow:
-# it runs the smaller scenarios.
-PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad"]
+# element (stops, lift-off, blow-off damper, levelled spring), and the two-axle kernel with its
+# seat, alone and in the truck's sweeps (batches that hold one road's last runs beside the next
+# road's first): each path against the same recorded fingerprints. The scalar path fuses its
+# multiply-adds in software, so it is slow: it runs the smaller scenarios.
+PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad", "truck_two_axle_design", "truck_two_axle"]
+SCALAR_SKIPS = {"hybrid_ad", "truck_two_axle"}
 
 
 @pytest.mark.parametrize("isa", ISAS)
@@ -107,7 +109,7 @@ PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad
 def test_every_instruction_set_path_gives_the_recorded_bits(isa, name, tmp_path):
     if not isa_supported(isa):
         pytest.skip(f"*** this CPU has no {isa} path: not compared ***")
-    if isa == "scalar" and name == "hybrid_ad":
+    if isa == "scalar" and name in SCALAR_SKIPS:
         pytest.skip("the scalar path runs the smaller scenarios (software FMA is slow)")
     assert_golden(name, tmp_path, isa)
 
