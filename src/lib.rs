@@ -112,7 +112,7 @@ pub mod durability {
 pub mod two_axle {
     pub use crate::sim::two_axle::{
         DelayLine, SeatStats, VehicleRun, VehicleRunTrace, VehicleSim, VehicleState, VehicleStats,
-        VehicleTraceBlock, check_vehicle, stats_of,
+        VehicleTraceBlock, check_vehicle,
     };
     pub use crate::vehicle::two_axle::{
         AxleCorner, AxleDesigns, AxleLoads, Body, ModeLabel, PitchPlane, Seat, StaticForces,

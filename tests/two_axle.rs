@@ -13,7 +13,6 @@ use suspviz::physics::{
 use suspviz::two_axle::{
     Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
     TwoAxle, VehicleRun, VehicleSim, VehicleTraceBlock, check_vehicle, stationary_vehicle_on,
-    stats_of,
 };
 
 const G: f64 = 9.81;
@@ -777,91 +776,4 @@ fn traced_runs_are_the_same_runs() {
         runs0[0].axles[1].deformation_m,
         runs0[1].axles[1].deformation_m
     );
-}
-
-/// Runs on several roads stepped together, a batch holding one road's last runs beside the
-/// next road's first (`stats_of`, as the stages run their sweeps), are the same runs bit for
-/// bit as each run alone in a batch of its own: on a vehicle with a bump stop on one axle and
-/// on one without any element, with simulations of another step or another start among them
-/// (which step apart).
-#[test]
-fn runs_on_several_roads_in_shared_batches_are_the_same_runs() {
-    let plain = truck(true);
-    let mut stopped = truck(true);
-    stopped.rear.corner.bump_stop =
-        Some(Stop::new(0.03, &[[0.0, 0.0], [0.02, 20e3], [0.04, 120e3]]));
-    let cfg = SimConfig {
-        dt_s: 0.001,
-        duration_s: 3.0,
-        warmup_s: 0.5,
-    };
-    let other = SimConfig {
-        duration_s: 2.0,
-        ..cfg
-    };
-    // Designs that differ lane by lane: the stiffness and damping of both axles scaled.
-    let runs: Vec<VehicleRun> = (0..40)
-        .map(|i| {
-            let f = 0.6 + 0.02 * i as f64;
-            let d = designs();
-            let scale = |s: Suspension, g: f64| Suspension {
-                stiffness_n_per_m: s.stiffness_n_per_m * g,
-                tension_damping_ns_per_m: s.tension_damping_ns_per_m * (2.0 - g),
-                compression_damping_ns_per_m: s.compression_damping_ns_per_m * g,
-            };
-            VehicleRun {
-                designs: AxleDesigns {
-                    front: scale(d.front, f),
-                    rear: scale(d.rear, 1.0 / f),
-                },
-                load: Load::BOTH[i % 2],
-            }
-        })
-        .collect();
-    let road = RoadKind::Random { grade: Grade::D };
-    for v in [&plain, &stopped] {
-        // Roads of 7, 20, 3, 13 and 9 runs: batches across two roads on every path's slices,
-        // a batch closed early before a third road, and two simulations that cannot share.
-        let cut = [(0, 7), (7, 27), (27, 30), (0, 13), (13, 22)];
-        let start = [0.01, 0.0, 0.0, -0.02, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0];
-        let sims: Vec<VehicleSim> =
-            cut.iter()
-                .enumerate()
-                .map(|(k, &(a, b))| {
-                    let sim = VehicleSim::new(v, &runs[a..b], if k == 3 { &other } else { &cfg })
-                        .road(road.clone(), 5.0 + 2.5 * k as f64, 1 + k as u64);
-                    if k == 4 { sim.from_state(start) } else { sim }
-                })
-                .collect();
-        let together = stats_of(&sims);
-        assert_eq!(together.len(), sims.len());
-        let mut bumped = false;
-        for (k, (_, got)) in sims.iter().zip(&together).enumerate() {
-            let (a, b) = cut[k];
-            assert_eq!(got.len(), b - a);
-            for (i, got) in got.iter().enumerate() {
-                let one = [runs[a + i]];
-                let mut alone = VehicleSim::new(v, &one, if k == 3 { &other } else { &cfg }).road(
-                    road.clone(),
-                    5.0 + 2.5 * k as f64,
-                    1 + k as u64,
-                );
-                if k == 4 {
-                    alone = alone.from_state(start);
-                }
-                let alone = alone.stats();
-                assert_eq!(
-                    format!("{:?}", alone[0]),
-                    format!("{got:?}"),
-                    "road {k}, run {i}"
-                );
-                bumped |= got.rear.bump_stop_contact_s.is_some_and(|t| t > 0.0);
-            }
-        }
-        assert_eq!(
-            bumped,
-            std::ptr::eq(v, &stopped),
-            "the bump stop is reached"
-        );
-    }
 }

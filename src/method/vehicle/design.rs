@@ -12,7 +12,7 @@ use crate::method::plan::SELECTED_TRACES_MAX_SEEDS;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::sim::comfort::wk_magnitude_analog;
 use crate::sim::two_axle::{
-    VehicleRun, VehicleSim, VehicleStats, VehicleTraceBlock, check_vehicle, stats_of,
+    VehicleRun, VehicleSim, VehicleStats, VehicleTraceBlock, check_vehicle,
 };
 use crate::units::Speed;
 use crate::vehicle::two_axle::{
@@ -306,15 +306,10 @@ pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) 
     }
 }
 
-/// Simulates each of `designs` at every speed, seed and load on the current rayon pool: per
-/// design, its cells (speed-major, then seed), not yet judged. `progress` is told the runs
-/// done so far, `done` counting them.
-///
-/// Every road's runs, one road after the other, are cut into tasks of whole batches of
-/// [`crate::sim::LANES`] runs, two tasks per thread; a task's batches step together on its
-/// roads ([`stats_of`]), a road's last runs in one batch with the next road's first, so that
-/// only a task's last batch leaves lanes empty. The lanes do not meet: the bits are the same
-/// whichever batch a run is in.
+/// Simulates each of `designs` at every speed, seed and load on the current rayon pool, each
+/// road's runs in batches of [`crate::sim::LANES`], a road's batches in step where the pool
+/// has tasks enough: per design, its cells (speed-major, then seed), not yet judged.
+/// `progress` is told the runs done so far, `done` counting them.
 pub fn simulate(
     s: &VehicleScenario,
     designs: &[AxleDesigns],
@@ -328,57 +323,46 @@ pub fn simulate(
     if runs.is_empty() {
         return Vec::new();
     }
+    // Chunks of equal size, so that tasks of one chunk each are of equal length: 42 runs
+    // make three of 14 rather than 16, 16 and 10. A task of several chunks steps them in
+    // batches of `LANES` (the lanes do not meet, so the bits are the same either way).
+    let batches = runs.len().div_ceil(crate::sim::LANES).max(1);
+    // An even size keeps both runs of a design in one batch.
+    let per = runs.len().div_ceil(batches).div_ceil(2).max(1) * 2;
+    let n_chunks = runs.len().div_ceil(per).max(1);
     let n_seeds = s.seeds.len();
-    let roads: Vec<(usize, usize)> = (0..s.speeds_kmh.len())
+    let roads = s.speeds_kmh.len() * n_seeds;
+    // A task's batches run in step on its road, generated once with the rear wheel's delay
+    // line for all of them (`VehicleSim::stats`): a road's batches together in one task
+    // where that still leaves every thread two tasks or more.
+    let together =
+        (roads * n_chunks / (2 * rayon::current_num_threads()).max(1)).clamp(1, n_chunks);
+    let groups: Vec<std::ops::Range<usize>> = (0..n_chunks)
+        .step_by(together)
+        .map(|c| c * per..((c + together) * per).min(runs.len()))
+        .collect();
+    let items: Vec<(usize, usize, &std::ops::Range<usize>)> = (0..s.speeds_kmh.len())
         .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
+        .flat_map(|(i, j)| groups.iter().map(move |g| (i, j, g)))
         .collect();
-    let n = runs.len();
-    let total = roads.len() * n;
-    let batches = total.div_ceil(crate::sim::LANES);
-    let tasks = (2 * rayon::current_num_threads()).clamp(1, batches);
-    let per = batches.div_ceil(tasks) * crate::sim::LANES;
-    let items: Vec<std::ops::Range<usize>> = (0..total)
-        .step_by(per)
-        .map(|a| a..(a + per).min(total))
-        .collect();
-    let stats: Vec<Vec<(usize, Vec<VehicleStats>)>> = items
+    let stats: Vec<Vec<VehicleStats>> = items
         .par_iter()
-        .map(|g| {
-            // The roads the task's runs lie on, each with the task's share of its runs.
-            let parts: Vec<(usize, std::ops::Range<usize>)> = (g.start / n..=(g.end - 1) / n)
-                .map(|road| {
-                    let first = road * n;
-                    (
-                        road,
-                        g.start.max(first) - first..g.end.min(first + n) - first,
-                    )
-                })
-                .collect();
-            let sims: Vec<VehicleSim> = parts
-                .iter()
-                .map(|(road, r)| {
-                    let (i, j) = roads[*road];
-                    sim_of(s, &runs[r.clone()], i, s.seeds[j])
-                })
-                .collect();
-            let out = stats_of(&sims);
-            let k = g.len() as u64;
-            progress(done.fetch_add(k, std::sync::atomic::Ordering::Relaxed) + k);
-            parts.iter().map(|p| p.0).zip(out).collect()
+        .map(|&(i, j, g)| {
+            let out = sim_of(s, &runs[g.clone()], i, s.seeds[j]).stats();
+            let n = g.len() as u64;
+            progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
+            out
         })
         .collect();
-    // Each road's runs in order: its tasks' shares one after the other.
-    let mut per_road: Vec<Vec<VehicleStats>> = vec![Vec::with_capacity(n); roads.len()];
-    for (road, st) in stats.into_iter().flatten() {
-        per_road[road].extend(st);
-    }
-    debug_assert!(per_road.iter().all(|r| r.len() == n));
+    // Each road's runs in order: its groups' statistics one after the other.
+    let per_road: Vec<Vec<VehicleStats>> = stats.chunks(groups.len()).map(|g| g.concat()).collect();
+    debug_assert_eq!(per_road.len(), roads);
     (0..designs.len())
         .map(|p| {
-            roads
-                .iter()
-                .zip(&per_road)
-                .map(|(&(i, j), st)| {
+            (0..s.speeds_kmh.len())
+                .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let st = &per_road[i * n_seeds + j];
                     cell_of(
                         s.speeds_kmh[i],
                         s.seeds[j],

@@ -55,81 +55,17 @@ pub(super) struct Stepper {
     wk: WkFilter,
 }
 
-/// A road and the rear wheel's copy of it (`L/v` later), a block at a time, for every batch
-/// that runs on it.
-pub(super) struct Wheels {
-    road: Feed,
-    delay: DelayLine,
-    pub(super) front: [RoadStep; BLOCK],
-    pub(super) rear: [RoadStep; BLOCK],
-}
-
-impl Wheels {
-    /// The road `road` under the front wheel, and under the rear one `delay_s` later.
-    pub(super) fn new(road: Feed, delay_s: f64) -> Box<Self> {
-        let delay = DelayLine::new(delay_s, road.dt());
-        Box::new(Wheels {
-            road,
-            delay,
-            front: [RoadStep::default(); BLOCK],
-            rear: [RoadStep::default(); BLOCK],
-        })
-    }
-
-    pub(super) fn dt(&self) -> f64 {
-        self.road.dt()
-    }
-
-    /// Both wheels' next `n` steps.
-    fn fill(&mut self, n: usize) {
-        self.road.fill(&mut self.front[..n]);
-        self.delay.fill(&self.front[..n], &mut self.rear[..n]);
-    }
-}
-
-/// The roads under a batch's lanes through one block: the lanes before `split` on the first
-/// of `front`/`rear`, the others on the second (the same road twice, `split` = [`LANES`],
-/// for a batch on one road).
-#[derive(Clone, Copy)]
-pub(super) struct Under<'a> {
-    front: [&'a [RoadStep]; 2],
-    rear: [&'a [RoadStep]; 2],
-    split: usize,
-}
-
-impl<'a> Under<'a> {
-    /// Every lane on `w`'s first `n` steps.
-    fn one(w: &'a Wheels, n: usize) -> Self {
-        let (f, r) = (&w.front[..n], &w.rear[..n]);
-        Under {
-            front: [f, f],
-            rear: [r, r],
-            split: LANES,
-        }
-    }
-}
-
-/// One block's signals, on cache lines of their own (each signal's row of lanes starts at a
-/// multiple of 64 bytes): written by the kernel, read by the passes after it, and used again
-/// by the next batch stepped.
+/// One block's buffers: both roads and every signal, on cache lines of their own (each
+/// signal's row of lanes starts at a multiple of 64 bytes).
 #[repr(align(64))]
 pub(super) struct Buffers {
+    pub(super) front: [RoadStep; BLOCK],
+    pub(super) rear: [RoadStep; BLOCK],
     pub(super) sig: [[Signals; BLOCK]; 2],
     pub(super) sig2: [[CornerSignals; BLOCK]; 2],
     pub(super) sigv: [Signals; BLOCK],
     /// Each axle's Wk-weighted body acceleration, for the floor's (with a seat).
     pub(super) weighted: [[[f64; LANES]; BLOCK]; 2],
-}
-
-impl Buffers {
-    fn new() -> Box<Self> {
-        Box::new(Buffers {
-            sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
-            sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
-            sigv: [[0.0; SIGNALS * LANES]; BLOCK],
-            weighted: [[[0.0; LANES]; BLOCK]; 2],
-        })
-    }
 }
 
 pub(super) struct VehicleBatch {
@@ -139,50 +75,43 @@ pub(super) struct VehicleBatch {
     /// Whether each axle's corner writes its forces: it has elements, or its forces are
     /// counted (`[damage]`). Its statistics then report the corner's.
     pub(super) corner_forces: [bool; 2],
-    /// The batch's own road and signals, where it steps alone ([`VehicleBatch::next_block`]).
-    own: Option<(Box<Wheels>, Box<Buffers>)>,
+    road: Feed,
+    delay: DelayLine,
     pub(super) dt: f64,
     steps: u64,
     pub(super) warm: u64,
     pub(super) k: u64,
+    /// Taken while a block steps on them.
+    buf: Option<Box<Buffers>>,
     /// Each axle's load cycles counted (front, rear), with `[damage]`.
     pub(super) damage: [Option<Box<LaneDamage>>; 2],
 }
 
-/// A batch among others on a task's roads: its lanes before `split` run on the road
-/// `roads[0]`, the rest on `roads[1]`.
-pub(super) struct Packed {
-    pub(super) batch: VehicleBatch,
-    pub(super) roads: [usize; 2],
-    pub(super) split: usize,
-}
-
-/// Steps every batch of `batches` (in the same steps and warm-up) to `steps`, on the roads
-/// `wheels`, each generated once per block with its rear wheel's delay line whatever number
-/// of batches runs on it. The batches step one after the other through each block on one set
-/// of signal buffers. Each lane sees the road steps it would see in a batch of its own road
-/// alone: the same bits.
-pub(super) fn step_packed(wheels: &mut [Box<Wheels>], batches: &mut [Packed], steps: u64) {
-    let mut buf = Buffers::new();
-    while let Some((start, n)) = batches.first().and_then(|p| p.batch.span(steps)) {
-        for w in wheels.iter_mut() {
-            w.fill(n);
-        }
-        for p in batches.iter_mut() {
-            debug_assert_eq!(
-                p.batch.span(steps),
-                Some((start, n)),
-                "the batches of a task step together"
-            );
-            let [a, b] = p.roads.map(|r| &*wheels[r]);
-            let under = Under {
-                front: [&a.front[..n], &b.front[..n]],
-                rear: [&a.rear[..n], &b.rear[..n]],
-                split: p.split,
-            };
-            p.batch.step_on(under, &mut buf, start, n);
-        }
+/// Steps every batch of `batches` (runs on one road, in the same steps and warm-up) through
+/// its next block, ending at `end` at the latest; `false` at `end`. The road and the rear
+/// wheel's delay line run once per block, in the first batch, and every other batch steps
+/// on the first one's buffers (the kernel reads the roads there and writes only the
+/// signals). Each lane sees the same road steps as in a batch of its own: the same bits.
+pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
+    let Some((lead, rest)) = batches.split_first_mut() else {
+        return false;
+    };
+    let Some((start, n)) = lead.next_block(end) else {
+        return false;
+    };
+    let buf = lead
+        .buf
+        .as_deref_mut()
+        .expect("a batch's buffers between blocks");
+    for b in rest {
+        debug_assert_eq!(
+            b.span(end),
+            Some((start, n)),
+            "batches on one road step together"
+        );
+        b.step_on(buf, start, n);
     }
+    true
 }
 
 fn fresh_acc() -> Acc {
@@ -220,12 +149,11 @@ fn neutral(w: L) -> CornerParams {
 }
 
 impl VehicleBatch {
-    /// A batch of `runs` at the step `dt`, to step on the roads of [`step_packed`]; with
-    /// [`VehicleBatch::on`], on a road of its own.
     pub(super) fn new(
         vehicle: &TwoAxle,
         runs: &[VehicleRun],
-        dt: f64,
+        road: Feed,
+        delay_s: f64,
         steps: u64,
         warm: u64,
         damage: Option<DamageCount>,
@@ -296,6 +224,7 @@ impl VehicleBatch {
             seat_c: seat.map_or(0.0, |s| s.damping_ns_per_m),
             neg_inv_m_seat: seat.map_or(0.0, |s| -1.0 / s.mass_kg),
         };
+        let dt = road.dt();
         VehicleBatch {
             isa: Isa::selected(),
             st: Stepper {
@@ -320,11 +249,20 @@ impl VehicleBatch {
             },
             static_defl,
             corner_forces,
-            own: None,
+            road,
+            delay: DelayLine::new(delay_s, dt),
             dt,
             steps,
             warm,
             k: 0,
+            buf: Some(Box::new(Buffers {
+                front: [RoadStep::default(); BLOCK],
+                rear: [RoadStep::default(); BLOCK],
+                sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
+                sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
+                sigv: [[0.0; SIGNALS * LANES]; BLOCK],
+                weighted: [[[0.0; LANES]; BLOCK]; 2],
+            })),
             damage: [(); 2].map(|_| damage.map(|d| Box::new(LaneDamage::new(d, runs.len())))),
         }
     }
@@ -344,37 +282,31 @@ impl VehicleBatch {
         Some((start, ((limit - start) as usize).min(BLOCK)))
     }
 
-    /// The batch on the road `wheels` of its own (its dt the batch's), with buffers of its
-    /// own, for [`VehicleBatch::next_block`].
-    pub(super) fn on(mut self, wheels: Box<Wheels>) -> Self {
-        debug_assert_eq!(wheels.dt(), self.dt);
-        self.own = Some((wheels, Buffers::new()));
-        self
-    }
-
-    /// Steps the next block on the batch's own road ([`VehicleBatch::on`]), ending at `end`
-    /// at the latest and never straddling the end of the warm-up. Returns the index of its
-    /// first step and its length, or `None` at `end`.
+    /// Steps the next block, ending at `end` at the latest and never straddling the end of
+    /// the warm-up. Returns the index of its first step and its length, or `None` at `end`.
     pub(super) fn next_block(&mut self, end: u64) -> Option<(u64, usize)> {
         let (start, n) = self.span(end)?;
-        let (mut w, mut b) = self.own.take().expect("a batch on a road of its own");
-        w.fill(n);
-        self.step_on(Under::one(&w, n), &mut b, start, n);
-        self.own = Some((w, b));
+        let mut b = self.buf.take().expect("a batch's buffers between blocks");
+        self.road.fill(&mut b.front[..n]);
+        self.delay.fill(&b.front[..n], &mut b.rear[..n]);
+        self.step_on(&mut b, start, n);
+        self.buf = Some(b);
         Some((start, n))
     }
 
-    /// The last block's roads and signals (after [`VehicleBatch::next_block`]).
-    pub(super) fn block(&self) -> (&Wheels, &Buffers) {
-        let (w, b) = self.own.as_ref().expect("a batch on a road of its own");
-        (w, b)
+    /// The last block's roads and this batch's signals (after [`VehicleBatch::next_block`]:
+    /// [`next_blocks`] leaves the last batch's signals in the first one's buffers).
+    pub(super) fn buffers(&self) -> &Buffers {
+        self.buf
+            .as_deref()
+            .expect("a batch's buffers between blocks")
     }
 
-    /// Steps the block `start..start + n` on the roads `under` into the signals `b`,
-    /// counting its cycles.
-    fn step_on(&mut self, under: Under, b: &mut Buffers, start: u64, n: usize) {
+    /// Steps the block `start..start + n` on the roads already in `b` (the kernel does not
+    /// write them), counting its cycles.
+    fn step_on(&mut self, b: &mut Buffers, start: u64, n: usize) {
         let stats = start >= self.warm;
-        run_vehicle_block(self.isa, &mut self.st, under, b, n, self.dt, stats);
+        run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, stats);
         if stats {
             for (d, sig2) in self.damage.iter_mut().zip(&b.sig2) {
                 if let Some(d) = d {
@@ -511,10 +443,8 @@ fn accumulate_vehicle_impl<const N: usize>(
 
 /// The passes over lanes `lo..lo + N` of one block of `n` steps.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: bool>(
     st: &mut Stepper,
-    under: Under,
     b: &mut Buffers,
     n: usize,
     dt: f64,
@@ -529,26 +459,15 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
             corners: [&mut c0[..n], &mut c1[..n]],
             vehicle: &mut b.sigv[..n],
         };
-        let (f, r) = (under.front, under.rear);
-        let split = under.split;
-        if lo + N <= split || lo >= split {
-            // The slice on one road: its values broadcast to every lane.
-            let i = usize::from(lo >= split);
-            let roads = f[i][..n].iter().zip(&r[i][..n]);
-            let none = V::splat(0.0);
-            advance_vehicle_impl::<N, SEAT, E, FORCES, _>(
-                &st.p, &mut st.x, roads, none, dt, &mut out, lo,
-            );
-        } else {
-            // The slice across both roads: each value blended from the two.
-            let second = V(std::array::from_fn(|i| {
-                f64::from(u8::from(lo + i >= split))
-            }));
-            let roads = (f[0][..n].iter().zip(&f[1][..n])).zip(r[0][..n].iter().zip(&r[1][..n]));
-            advance_vehicle_impl::<N, SEAT, E, FORCES, _>(
-                &st.p, &mut st.x, roads, second, dt, &mut out, lo,
-            );
-        }
+        advance_vehicle_impl::<N, SEAT, E, FORCES>(
+            &st.p,
+            &mut st.x,
+            &b.front[..n],
+            &b.rear[..n],
+            dt,
+            &mut out,
+            lo,
+        );
     }
     let wk = &st.wk;
     for i in 0..2 {
@@ -619,7 +538,6 @@ fn weigh_floor_impl<const N: usize>(
 #[inline(always)]
 fn vehicle_block<const N: usize>(
     st: &mut Stepper,
-    u: Under,
     b: &mut Buffers,
     n: usize,
     dt: f64,
@@ -628,73 +546,49 @@ fn vehicle_block<const N: usize>(
     let runs = st.runs.min(LANES);
     for lo in (0..runs).step_by(N) {
         match (st.seat, st.elements, st.forces) {
-            (true, true, _) => slice_impl::<N, true, true, true>(st, u, b, n, dt, stats, lo),
-            (true, false, true) => slice_impl::<N, true, false, true>(st, u, b, n, dt, stats, lo),
-            (true, false, false) => slice_impl::<N, true, false, false>(st, u, b, n, dt, stats, lo),
-            (false, true, _) => slice_impl::<N, false, true, true>(st, u, b, n, dt, stats, lo),
-            (false, false, true) => slice_impl::<N, false, false, true>(st, u, b, n, dt, stats, lo),
-            (false, false, false) => {
-                slice_impl::<N, false, false, false>(st, u, b, n, dt, stats, lo)
-            }
+            (true, true, _) => slice_impl::<N, true, true, true>(st, b, n, dt, stats, lo),
+            (true, false, true) => slice_impl::<N, true, false, true>(st, b, n, dt, stats, lo),
+            (true, false, false) => slice_impl::<N, true, false, false>(st, b, n, dt, stats, lo),
+            (false, true, _) => slice_impl::<N, false, true, true>(st, b, n, dt, stats, lo),
+            (false, false, true) => slice_impl::<N, false, false, true>(st, b, n, dt, stats, lo),
+            (false, false, false) => slice_impl::<N, false, false, false>(st, b, n, dt, stats, lo),
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,avx,fma,sse4.2")]
-fn vehicle_block_avx512(
-    st: &mut Stepper,
-    u: Under,
-    b: &mut Buffers,
-    n: usize,
-    dt: f64,
-    stats: bool,
-) {
-    vehicle_block::<{ Isa::Avx512.corner_lanes() }>(st, u, b, n, dt, stats)
+fn vehicle_block_avx512(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Avx512.corner_lanes() }>(st, b, n, dt, stats)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,fma,sse4.2")]
-fn vehicle_block_avx2(st: &mut Stepper, u: Under, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Avx2.corner_lanes() }>(st, u, b, n, dt, stats)
+fn vehicle_block_avx2(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Avx2.corner_lanes() }>(st, b, n, dt, stats)
 }
 
 #[cfg(target_arch = "aarch64")]
-fn vehicle_block_neon(st: &mut Stepper, u: Under, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Neon.corner_lanes() }>(st, u, b, n, dt, stats)
+fn vehicle_block_neon(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Neon.corner_lanes() }>(st, b, n, dt, stats)
 }
 
-fn vehicle_block_scalar(
-    st: &mut Stepper,
-    u: Under,
-    b: &mut Buffers,
-    n: usize,
-    dt: f64,
-    stats: bool,
-) {
-    vehicle_block::<{ Isa::Scalar.corner_lanes() }>(st, u, b, n, dt, stats)
+fn vehicle_block_scalar(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+    vehicle_block::<{ Isa::Scalar.corner_lanes() }>(st, b, n, dt, stats)
 }
 
 /// One block on the instruction set `isa`, which this CPU has.
-fn run_vehicle_block(
-    isa: Isa,
-    st: &mut Stepper,
-    u: Under,
-    b: &mut Buffers,
-    n: usize,
-    dt: f64,
-    stats: bool,
-) {
+fn run_vehicle_block(isa: Isa, st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
     debug_assert!(isa.supported());
     match isa {
         // SAFETY: `isa` is one this CPU supports (Isa::selected never returns another).
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { vehicle_block_avx512(st, u, b, n, dt, stats) },
+        Isa::Avx512 => unsafe { vehicle_block_avx512(st, b, n, dt, stats) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { vehicle_block_avx2(st, u, b, n, dt, stats) },
+        Isa::Avx2 => unsafe { vehicle_block_avx2(st, b, n, dt, stats) },
         #[cfg(target_arch = "aarch64")]
-        Isa::Neon => vehicle_block_neon(st, u, b, n, dt, stats),
-        _ => vehicle_block_scalar(st, u, b, n, dt, stats),
+        Isa::Neon => vehicle_block_neon(st, b, n, dt, stats),
+        _ => vehicle_block_scalar(st, b, n, dt, stats),
     }
 }

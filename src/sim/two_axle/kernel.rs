@@ -143,8 +143,6 @@ struct Model<'a, const N: usize, const SEAT: bool, const E: bool> {
     seat_k: V<N>,
     seat_c: V<N>,
     neg_inv_m_seat: V<N>,
-    /// 1 in the lanes on the second of two roads (see [`WheelRoad`]), else 0.
-    second: V<N>,
 }
 
 /// What a state puts on the masses, whatever the road: each axle's suspension force (one
@@ -213,17 +211,17 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
     /// [`Body`] is `b`, on the road stage `j` of both wheels' roads: the second half of the
     /// state's rate (the first is its velocities).
     #[inline(always)]
-    fn rate_of<R: WheelRoad<N>>(
+    fn rate_of(
         &self,
         x: &[V<N>; STATES],
         b: &Body<N>,
-        front: R,
-        rear: R,
+        front: &RoadStep,
+        rear: &RoadStep,
         j: usize,
     ) -> Half<N> {
         let mut d = [V::<N>::splat(0.0); VEL];
-        let u0 = self.wheel(&self.axles[0], x, b.fs[0], front, j, 0);
-        let u1 = self.wheel(&self.axles[1], x, b.fs[1], rear, j, 1);
+        let u0 = Self::wheel(&self.axles[0], x, b.fs[0], front, j, 0);
+        let u1 = Self::wheel(&self.axles[1], x, b.fs[1], rear, j, 1);
         d[W[0]] = b.a[0] - u0;
         d[W[1]] = b.a[1] - u1;
         d[ZU[0]] = u0;
@@ -236,69 +234,23 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
 
     /// [`Model::rate_of`] of a state from scratch.
     #[inline(always)]
-    fn rate<R: WheelRoad<N>>(&self, x: &[V<N>; STATES], front: R, rear: R, j: usize) -> Half<N> {
+    fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
         let b = self.body(x);
         self.rate_of(x, &b, front, rear, j)
     }
 
     /// Wheel `i`'s acceleration from its suspension force `fs` and its road's stage `j`.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn wheel<R: WheelRoad<N>>(
-        &self,
-        a: &Axle<N>,
-        x: &[V<N>; STATES],
-        fs: V<N>,
-        r: R,
-        j: usize,
-        i: usize,
-    ) -> V<N> {
+    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, r: &RoadStep, j: usize, i: usize) -> V<N> {
         let zu = ZU[i];
-        let road = r.neg_term(j, a.kt_mu, a.ctire_mu, self.second);
-        let mut ft_mu = a.m.ctire_mu.madd(x[VEL + zu], a.m.kt_mu.madd(x[zu], road));
+        let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
+        let mut ft_mu =
+            a.m.ctire_mu
+                .madd(x[VEL + zu], a.m.kt_mu.madd(x[zu], V::splat(-road_mu)));
         if E {
             ft_mu = ft_mu.min(a.e.cap_mu);
         }
         fs.madd(a.m.inv_mu, -ft_mu)
-    }
-}
-
-/// A wheel's road at one step as a slice's lanes see it: one road under every lane
-/// (`&RoadStep`), or two, the lanes flagged in the model's `second` on the second road (a
-/// batch that spans two roads, [`super::batch`]). Each lane gets the scalar its own road
-/// gives, in the same operations, so the bits are those of a batch on its road alone.
-pub(super) trait WheelRoad<const N: usize>: Copy {
-    /// `−(kt/μ·z + ct/μ·ż)` of the road's stage `j`: the tire's road term.
-    fn neg_term(self, j: usize, kt_mu: f64, ctire_mu: f64, second: V<N>) -> V<N>;
-    /// The road's height and slope at the step's end.
-    fn end(self, second: V<N>) -> (V<N>, V<N>);
-}
-
-impl<const N: usize> WheelRoad<N> for &RoadStep {
-    #[inline(always)]
-    fn neg_term(self, j: usize, kt_mu: f64, ctire_mu: f64, _: V<N>) -> V<N> {
-        let road_mu = kt_mu * self.z[j] + ctire_mu * self.zd[j];
-        V::splat(-road_mu)
-    }
-    #[inline(always)]
-    fn end(self, _: V<N>) -> (V<N>, V<N>) {
-        (V::splat(self.z_end), V::splat(self.zd[3]))
-    }
-}
-
-impl<const N: usize> WheelRoad<N> for (&RoadStep, &RoadStep) {
-    #[inline(always)]
-    fn neg_term(self, j: usize, kt_mu: f64, ctire_mu: f64, second: V<N>) -> V<N> {
-        let (a, b) = (
-            self.0.neg_term(j, kt_mu, ctire_mu, second),
-            self.1.neg_term(j, kt_mu, ctire_mu, second),
-        );
-        second.positive_then(b, a)
-    }
-    #[inline(always)]
-    fn end(self, second: V<N>) -> (V<N>, V<N>) {
-        let ((za, da), (zb, db)) = (self.0.end(second), self.1.end(second));
-        (second.positive_then(zb, za), second.positive_then(db, da))
     }
 }
 
@@ -341,11 +293,11 @@ pub(super) struct Out<'a> {
 /// with `FORCES` its corner's too: the stop forces, the tire's and the suspension's.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn axle_outputs<const N: usize, const FORCES: bool, R: WheelRoad<N>>(
+fn axle_outputs<const N: usize, const FORCES: bool>(
     a: &Axle<N>,
     x: &[V<N>; STATES],
     b: &Body<N>,
-    (r, second): (R, V<N>),
+    r: &RoadStep,
     out: &mut Out,
     i: usize,
     k: usize,
@@ -353,14 +305,13 @@ fn axle_outputs<const N: usize, const FORCES: bool, R: WheelRoad<N>>(
 ) {
     let sp = V::<N>::splat;
     let zu = x[ZU[i]];
-    let (z_end, zd_end) = r.end(second);
     let ft =
-        a.kt.madd(zu - z_end, a.ctire * (x[VEL + ZU[i]] - zd_end))
+        a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
             .min(a.cap_n);
     let tire = if a.lift_off {
         (ft * a.inv_w).min(sp(1.0))
     } else {
-        (zu - z_end) * a.itire
+        (zu - sp(r.z_end)) * a.itire
     };
     for (j, sig) in [x[W[i]], zu, b.a[i], tire].into_iter().enumerate() {
         sig.store(&mut out.axles[i][k], j * LANES + lo);
@@ -380,8 +331,7 @@ fn axle_outputs<const N: usize, const FORCES: bool, R: WheelRoad<N>>(
 /// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states. `E`: the
 /// axles' elements are evaluated (else the paper's spring and damper, the same bits where an
 /// axle has none); `FORCES` (always with `E`): each corner's forces are written, for
-/// `[damage]` and the corner's statistics. `roads` gives each step's front and rear road,
-/// and `second` flags the lanes on the second road where a step holds two ([`WheelRoad`]).
+/// `[damage]` and the corner's statistics.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 pub(super) fn advance_vehicle_impl<
@@ -389,12 +339,11 @@ pub(super) fn advance_vehicle_impl<
     const SEAT: bool,
     const E: bool,
     const FORCES: bool,
-    R: WheelRoad<N>,
 >(
     p: &VehicleParams,
     state: &mut [L; STATES],
-    roads: impl Iterator<Item = (R, R)>,
-    second: V<N>,
+    front: &[RoadStep],
+    rear: &[RoadStep],
     dt: f64,
     out: &mut Out,
     lo: usize,
@@ -412,7 +361,6 @@ pub(super) fn advance_vehicle_impl<
         seat_k: sp(p.seat_k),
         seat_c: sp(p.seat_c),
         neg_inv_m_seat: sp(p.neg_inv_m_seat),
-        second,
     };
     let inv_l = sp(p.inv_wheelbase);
     let m = moving(SEAT);
@@ -425,7 +373,7 @@ pub(super) fn advance_vehicle_impl<
     // The forces and accelerations of the state at the step's start: the first stage's, and
     // at the end of a step its outputs' and the next step's first stage's.
     let mut b = model.body(&x);
-    for (k, (rf, rr)) in roads.enumerate() {
+    for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
         // RK4 on `(q, v)` with `q' = v`, in the form that needs no weighted sum of the
         // stages' positions (the same method: `v₂ = v + h·k₁`, `v₃ = v + h·k₂`,
         // `v₄ = v + dt·k₃`, so `dt/6·(v + 2v₂ + 2v₃ + v₄) = dt·v + dt²/6·(k₁ + k₂ + k₃)`):
@@ -456,8 +404,8 @@ pub(super) fn advance_vehicle_impl<
 
         // Outputs at the end of the step (as the corner kernel's).
         b = model.body(&x);
-        axle_outputs::<N, FORCES, R>(&model.axles[0], &x, &b, (rf, second), out, 0, k, lo);
-        axle_outputs::<N, FORCES, R>(&model.axles[1], &x, &b, (rr, second), out, 1, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[0], &x, &b, rf, out, 0, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[1], &x, &b, rr, out, 1, k, lo);
         let pitch = (b.a[0] - b.a[1]) * inv_l;
         for (j, sig) in [pitch, b.seat, b.floor, x[S]].into_iter().enumerate() {
             sig.store(&mut out.vehicle[k], j * LANES + lo);

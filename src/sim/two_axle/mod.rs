@@ -14,7 +14,7 @@ mod trace;
 pub use delay::DelayLine;
 pub use trace::{VehicleRunTrace, VehicleTraceBlock};
 
-use batch::{Packed, VehicleBatch, Wheels};
+use batch::VehicleBatch;
 
 use super::tape::Feed;
 use super::{DamageCount, LANES, MIN_STEPS_PER_PERIOD, RunStats, SimConfig, SimError};
@@ -150,20 +150,16 @@ impl<'a> VehicleSim<'a> {
         self
     }
 
-    /// The road under the front wheel and its copy `L/v` later under the rear one.
-    fn wheels(&self) -> Box<Wheels> {
+    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
         let road = RoadGen::new(&self.road, self.speed_m_s, self.cfg.dt_s, self.seed);
-        Wheels::new(Feed::from(road), self.vehicle.delay_s(self.speed_m_s))
-    }
-
-    /// A batch of `runs` (at most [`LANES`]), at the start this simulation gives them.
-    fn new_batch(&self, runs: &[VehicleRun]) -> VehicleBatch {
+        let steps = self.cfg.steps();
         let warm = (self.cfg.warmup_s / self.cfg.dt_s).round() as u64;
         let mut b = VehicleBatch::new(
             self.vehicle,
             runs,
-            self.cfg.dt_s,
-            self.cfg.steps(),
+            Feed::from(road),
+            self.vehicle.delay_s(self.speed_m_s),
+            steps,
             warm,
             self.damage,
         );
@@ -175,29 +171,20 @@ impl<'a> VehicleSim<'a> {
                 }
             }
         }
-        b
+        (b, steps)
     }
 
-    /// A batch of `runs` on this simulation's road, alone.
-    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
-        (self.new_batch(runs).on(self.wheels()), self.cfg.steps())
-    }
-
-    /// Whether `other`'s runs can share batches with this simulation's: the same vehicle,
-    /// steps, warm-up, counts and start (the road and speed may differ).
-    fn steps_with(&self, other: &VehicleSim) -> bool {
-        std::ptr::eq(self.vehicle, other.vehicle)
-            && self.cfg == other.cfg
-            && self.damage == other.damage
-            && self.initial.is_none()
-            && other.initial.is_none()
-    }
-
-    /// The statistics of every run, in order ([`stats_of`] of this simulation alone).
+    /// The statistics of every run, in order, [`LANES`] runs at a time, all batches in step
+    /// on the road generated once ([`batch::next_blocks`]).
     pub fn stats(&self) -> Vec<VehicleStats> {
-        stats_of(std::slice::from_ref(self))
-            .pop()
-            .unwrap_or_default()
+        let steps = self.cfg.steps();
+        let mut batches: Vec<VehicleBatch> = self
+            .runs
+            .chunks(LANES)
+            .map(|runs| self.batch(runs).0)
+            .collect();
+        while batch::next_blocks(&mut batches, steps) {}
+        batches.iter_mut().flat_map(VehicleBatch::finish).collect()
     }
 
     /// Every run's state at the end (for checks of the integration).
@@ -215,80 +202,6 @@ impl<'a> VehicleSim<'a> {
             })
             .collect()
     }
-}
-
-/// The statistics of the runs of each of `sims`, in order: what [`VehicleSim::stats`] gives
-/// each, the same bits. Consecutive simulations that can ([`VehicleSim::steps_with`]) step
-/// together: their runs, in order, fill batches of [`LANES`] lanes, a batch's lanes on one
-/// road or two (a road's last runs beside the next road's first), so that the lanes left
-/// empty are those of the last batch alone. Each road is generated once per block, with its
-/// rear wheel's delay line, for every batch on it.
-pub fn stats_of(sims: &[VehicleSim]) -> Vec<Vec<VehicleStats>> {
-    let mut out = Vec::with_capacity(sims.len());
-    let mut rest = sims;
-    while let Some(first) = rest.first() {
-        let together = rest
-            .iter()
-            .take_while(|s| first.steps_with(s))
-            .count()
-            .max(1);
-        out.extend(stats_together(&rest[..together]));
-        rest = &rest[together..];
-    }
-    out
-}
-
-/// [`stats_of`] of simulations that step together.
-fn stats_together(sims: &[VehicleSim]) -> Vec<Vec<VehicleStats>> {
-    let Some(first) = sims.first() else {
-        return Vec::new();
-    };
-    // The batches: runs in order, up to LANES a batch and at most two roads.
-    let mut batches: Vec<Packed> = Vec::new();
-    let mut lanes: Vec<VehicleRun> = Vec::with_capacity(LANES);
-    let mut roads = [0; 2];
-    let mut split = LANES;
-    let mut close = |lanes: &mut Vec<VehicleRun>, roads: [usize; 2], split: usize| {
-        if !lanes.is_empty() {
-            batches.push(Packed {
-                batch: sims[roads[0]].new_batch(lanes),
-                roads,
-                split,
-            });
-            lanes.clear();
-        }
-    };
-    for (r, sim) in sims.iter().enumerate() {
-        let mut runs = sim.runs;
-        while !runs.is_empty() {
-            // A batch full, or already on two roads, takes no more.
-            if lanes.len() == LANES || (!lanes.is_empty() && split < LANES) {
-                close(&mut lanes, roads, split);
-            }
-            if lanes.is_empty() {
-                (roads, split) = ([r, r], LANES);
-            } else {
-                (roads[1], split) = (r, lanes.len());
-            }
-            let take = (LANES - lanes.len()).min(runs.len());
-            lanes.extend_from_slice(&runs[..take]);
-            runs = &runs[take..];
-        }
-    }
-    close(&mut lanes, roads, split);
-    let mut wheels: Vec<Box<Wheels>> = sims.iter().map(VehicleSim::wheels).collect();
-    batch::step_packed(&mut wheels, &mut batches, first.cfg.steps());
-    let mut out: Vec<Vec<VehicleStats>> = sims
-        .iter()
-        .map(|s| Vec::with_capacity(s.runs.len()))
-        .collect();
-    for p in &mut batches {
-        let stats = p.batch.finish();
-        let at = p.split.min(stats.len());
-        out[p.roads[0]].extend_from_slice(&stats[..at]);
-        out[p.roads[1]].extend_from_slice(&stats[at..]);
-    }
-    out
 }
 
 /// Checks the vehicle, the step and every run's designs, and that `dt` resolves the fastest
