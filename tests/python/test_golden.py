@@ -97,9 +97,9 @@ def isa_supported(isa: str) -> bool:
 
 # The paper's kernel on random, pulse and hybrid roads, and the corner kernel with every
 # element (stops, lift-off, blow-off damper, levelled spring), and the two-axle kernel with its
-# seat, alone and in the truck's sweeps (batches that hold one road's last runs beside the next
-# road's first): each path against the same recorded fingerprints. The scalar path fuses its
-# multiply-adds in software, so it is slow: it runs the smaller scenarios.
+# seat, alone and in the truck's sweeps (a road's batches in step on its road): each path
+# against the same recorded fingerprints. The scalar path fuses its multiply-adds in
+# software, so it is slow: it runs the smaller scenarios.
 PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad", "truck_two_axle_design", "truck_two_axle"]
 SCALAR_SKIPS = {"hybrid_ad", "truck_two_axle"}
 
