@@ -326,17 +326,16 @@ pub fn simulate(
     // Chunks of equal size, so that tasks of one chunk each are of equal length: 42 runs
     // make three of 14 rather than 16, 16 and 10. A task of several chunks steps them in
     // batches of `LANES` (the lanes do not meet, so the bits are the same either way).
-    let batches = runs.len().div_ceil(crate::sim::LANES).max(1);
+    let batches = runs.len().div_ceil(crate::sim::LANES);
     // An even size keeps both runs of a design in one batch.
-    let per = runs.len().div_ceil(batches).div_ceil(2).max(1) * 2;
-    let n_chunks = runs.len().div_ceil(per).max(1);
+    let per = runs.len().div_ceil(batches).div_ceil(2) * 2;
+    let n_chunks = runs.len().div_ceil(per);
     let n_seeds = s.seeds.len();
     let roads = s.speeds_kmh.len() * n_seeds;
     // A task's batches run in step on its road, generated once with the rear wheel's delay
     // line for all of them (`VehicleSim::stats`): a road's batches together in one task
     // where that still leaves every thread two tasks or more.
-    let together =
-        (roads * n_chunks / (2 * rayon::current_num_threads()).max(1)).clamp(1, n_chunks);
+    let together = (roads * n_chunks / (2 * rayon::current_num_threads())).clamp(1, n_chunks);
     let groups: Vec<std::ops::Range<usize>> = (0..n_chunks)
         .step_by(together)
         .map(|c| c * per..((c + together) * per).min(runs.len()))
