@@ -262,6 +262,62 @@ fn modal_frequencies_agree_with_an_eigen_solve_written_here() {
     }
 }
 
+/// Every root of the state matrix is in one mode, an overdamped mode's two included even
+/// when they move different coordinates most: each mode is `s² + 2ζω·s + ω²`, so the modes'
+/// `2ζω` sum to minus the trace of the state matrix and their `ω²` multiply to its
+/// determinant. The design is where the shipped truck's stages end (the rear damped hard):
+/// at full load a pair of real roots there moves the pitch most in one and the rear wheel in
+/// the other.
+#[test]
+fn every_root_is_in_one_mode_overdamped_pairs_included() {
+    let v = truck(true);
+    let d = AxleDesigns {
+        front: Suspension {
+            stiffness_n_per_m: 182e3,
+            tension_damping_ns_per_m: 25.6e3,
+            compression_damping_ns_per_m: 25.6e3,
+        },
+        rear: Suspension {
+            stiffness_n_per_m: 436e3,
+            tension_damping_ns_per_m: 75.5e3,
+            compression_damping_ns_per_m: 75.5e3,
+        },
+    };
+    let mut overdamped = 0;
+    for load in Load::BOTH {
+        let plane = PitchPlane::new(&v, &d, load);
+        let a = plane.state_matrix();
+        let modes = plane.modes();
+        assert_eq!(modes.len(), 5, "{load:?}: {modes:?}");
+        let mut labels: Vec<_> = modes.iter().map(|m| m.label).collect();
+        labels.dedup();
+        assert_eq!(labels.len(), 5, "one mode per label: {modes:?}");
+        let w = |m: &suspviz::two_axle::VehicleMode| m.frequency_hz * std::f64::consts::TAU;
+        let sum: f64 = modes.iter().map(|m| 2.0 * m.damping_ratio * w(m)).sum();
+        assert!(
+            rel(sum, -a.trace()) < 1e-9,
+            "{load:?}: Σ2ζω {sum} vs −tr {}",
+            -a.trace()
+        );
+        let log_prod: f64 = modes.iter().map(|m| 2.0 * w(m).ln()).sum();
+        let log_det = a.clone().determinant().abs().ln();
+        assert!(
+            (log_prod - log_det).abs() < 1e-9 * log_det.abs(),
+            "{load:?}: Σ ln ω² {log_prod} vs ln|det| {log_det}"
+        );
+        for m in &modes {
+            if matches!(m.label, ModeLabel::Bounce | ModeLabel::Pitch) {
+                assert!(
+                    m.node_from_front_axle_m.is_some(),
+                    "a body mode's node: {m:?}"
+                );
+            }
+        }
+        overdamped += modes.iter().filter(|m| m.overdamped).count();
+    }
+    assert!(overdamped > 0, "the design has an overdamped mode to pair");
+}
+
 /// Decoupled axles: with r² = a·b and no seat, each axle's body point moves as a quarter car
 /// with that axle's sprung mass per corner; the rear one on the front's road L/v later.
 #[test]

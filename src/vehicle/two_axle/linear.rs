@@ -233,30 +233,53 @@ impl PitchPlane {
                 complex.push(*l);
             }
         }
-        // (frequency, damping ratio, overdamped, shares)
-        let mut found: Vec<(f64, f64, bool, Vec<f64>)> = complex
+        // (frequency, damping ratio, overdamped, shares, the roots whose shapes give the
+        // mode's nodes)
+        let mut found: Vec<(f64, f64, bool, Vec<f64>, Vec<Complex<f64>>)> = complex
             .iter()
             .map(|l| {
                 let wn = l.norm();
-                (wn, -l.re / wn, false, self.shares(&self.shape(*l)))
+                (
+                    wn,
+                    -l.re / wn,
+                    false,
+                    self.shares(&self.shape(*l)),
+                    vec![*l],
+                )
             })
             .collect();
-        real.sort_by(|a, b| b.total_cmp(a));
-        // Real roots: pair those whose shapes move the same coordinate most.
+        // Real roots: an overdamped mode is two of them (the 2n roots less the complex
+        // pairs are even in number), `s² + 2ζω·s + ω² = (s − r₁)(s − r₂)`. Pair first the
+        // two whose shapes overlap most (the sum over the coordinates of the smaller
+        // share), so that every root is in one mode even when a pair's two shapes move
+        // different coordinates most.
         let mut real: Vec<(f64, Vec<f64>)> = real
             .into_iter()
             .map(|r| (r, self.shares(&self.shape(Complex::new(r, 0.0)))))
             .collect();
-        while let Some((r1, s1)) = real.pop() {
-            let top = argmax(&s1);
-            let partner = real.iter().rposition(|(_, s)| argmax(s) == top);
-            let (r2, s2) = match partner {
-                Some(j) => real.remove(j),
-                None => (r1, s1.clone()),
-            };
+        let overlap = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x.min(*y)).sum::<f64>();
+        while real.len() >= 2 {
+            let mut best = (0, 1, f64::NEG_INFINITY);
+            for i in 0..real.len() {
+                for j in i + 1..real.len() {
+                    let o = overlap(&real[i].1, &real[j].1);
+                    if o > best.2 {
+                        best = (i, j, o);
+                    }
+                }
+            }
+            let (r2, s2) = real.remove(best.1);
+            let (r1, s1) = real.remove(best.0);
             let wn = (r1 * r2).abs().sqrt().max(1e-300);
             let shares = s1.iter().zip(&s2).map(|(a, b)| 0.5 * (a + b)).collect();
-            found.push((wn, -(r1 + r2) / (2.0 * wn), true, shares));
+            let roots = vec![Complex::new(r1, 0.0), Complex::new(r2, 0.0)];
+            found.push((wn, -(r1 + r2) / (2.0 * wn), true, shares, roots));
+        }
+        // A root left alone (never, by the count above, short of rounding at the test
+        // between real and complex): a critically damped mode at its own rate.
+        if let Some((r, s)) = real.pop() {
+            let wn = r.abs().max(1e-300);
+            found.push((wn, 1.0, true, s, vec![Complex::new(r, 0.0)]));
         }
         // Largest share first, each mode and each coordinate taken once.
         let labels: Vec<ModeLabel> = ModeLabel::ALL
@@ -277,10 +300,18 @@ impl PitchPlane {
                 continue;
             }
             taken_mode[m] = true;
-            let (wn, zeta, overdamped, _) = &found[m];
+            let (wn, zeta, overdamped, _, roots) = &found[m];
+            // The node of a body mode is where its shape holds the body still: of an
+            // overdamped pair, the shape of the root that moves the mode's coordinate most
+            // (a real shape: its node is real too).
             let node = match label {
-                ModeLabel::Bounce | ModeLabel::Pitch if !overdamped => {
-                    let q = self.shape(complex[m]);
+                ModeLabel::Bounce | ModeLabel::Pitch => {
+                    let c = label.coordinate();
+                    let q = roots
+                        .iter()
+                        .map(|r| self.shape(*r))
+                        .max_by(|a, b| self.shares(a)[c].total_cmp(&self.shares(b)[c]))
+                        .expect("a mode has a root");
                     let ratio = q[Z] / q[THETA];
                     (q[THETA].norm() > 1e-12 * q[Z].norm()).then_some(self.x_b + ratio.re)
                 }
@@ -303,11 +334,4 @@ impl PitchPlane {
     pub fn mode(&self, label: ModeLabel) -> Option<VehicleMode> {
         self.modes().into_iter().find(|m| m.label == label)
     }
-}
-
-fn argmax(v: &[f64]) -> usize {
-    v.iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .map_or(0, |(i, _)| i)
 }
