@@ -88,6 +88,7 @@ pub struct RawStop {
     pub clearance_mm: f64,
     /// `[penetration mm, force N]` points, the first `[0.0, 0.0]`, both increasing; piecewise
     /// linear, the last slope continued. At most 16 points.
+    #[serde(deserialize_with = "points")]
     pub force_n: Vec<[f64; 2]>,
 }
 
@@ -100,6 +101,7 @@ pub struct RawDamper {
     /// in rebound (extension), negative in compression, through `[0.0, 0.0]`, both columns
     /// strictly increasing; piecewise linear, the end slopes continued. At most 32 points.
     /// Excludes the knee keys and `file`.
+    #[serde(default, deserialize_with = "some_points")]
     pub force_velocity_n: Option<Vec<[f64; 2]>>,
     /// The measured curve from a CSV file (columns `velocity_m_s`, `force_n`: a dyno's
     /// export), relative to the scenario file. Excludes `force_velocity_n`.
@@ -139,6 +141,7 @@ pub struct RawSpring {
     /// A measured spring: `[compression from free length mm, force N]` points, the first
     /// `[0.0, 0.0]`, both columns strictly increasing; piecewise linear, the end slopes
     /// continued. At most 32 points. Excludes `file`.
+    #[serde(default, deserialize_with = "some_points")]
     pub force_deflection_n: Option<Vec<[f64; 2]>>,
     /// The measured curve from a CSV file (columns `deflection_mm`, `force_n`), relative to
     /// the scenario file. Excludes `force_deflection_n`.
@@ -464,4 +467,32 @@ pub struct RawDesign {
     pub damper_scale: Option<f64>,
     /// A measured spring's force times this, > 0 (default 1: as measured).
     pub spring_scale: Option<f64>,
+}
+
+/// A table's `[x, y]` points, each exactly two numbers: an array into `[f64; 2]` would keep
+/// the first two of a longer point and drop the rest without a word (a missing bracket in
+/// `[[0.0, 0.0], [0.1, 900.0, 0.52], …]` would lose a point).
+fn points<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    use serde::de::Error;
+    Vec::<Vec<f64>>::deserialize(d)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| match p.as_slice() {
+            &[x, y] => Ok([x, y]),
+            _ => Err(D::Error::custom(format!(
+                "point {} is [{}]: {} numbers, a point is two: [x, y]",
+                i + 1,
+                p.iter()
+                    .map(|x| x.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                p.len()
+            ))),
+        })
+        .collect()
+}
+
+/// [`points`] of an optional key.
+fn some_points<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    points(d).map(Some)
 }

@@ -199,6 +199,13 @@ GOOD_SPRING = "[spring]\nforce_deflection_n = [[0.0, 0.0], [100.0, 50000.0]]"
         (DESIGN + "\nspring_scale = 1.2", "", "spring_scale = 1.2", ["design.spring_scale", "1.2", "no curve"]),
         (SCALES + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER + "\n" + GOOD_SPRING, "stiffness_n_per_mm = 500.0", ["design.stiffness_n_per_mm", "spring_scale"]),
         (SCALES.replace("1.0", "0.0") + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 0.0", ["design.damper_scale", "> 0"]),
+        # A point of three numbers (a bracket missing between two points) is not cut to two.
+        (SCALES, "[damper]\nforce_velocity_n = [[-1.0, -20000.0, 0.0], [0.0, 0.0], [1.0, 40000.0]]",
+         "force_velocity_n = [[-1.0, -20000.0, 0.0], [0.0, 0.0], [1.0, 40000.0]]", ["damper.force_velocity_n", "point 1", "[-1, -20000, 0]", "3 numbers"]),
+        ("[design]\nspring_scale = 1.0\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0", "[spring]\nforce_deflection_n = [[0.0, 0.0, 5.0], [100.0, 50000.0]]",
+         "force_deflection_n = [[0.0, 0.0, 5.0], [100.0, 50000.0]]", ["spring.force_deflection_n", "point 1", "3 numbers"]),
+        (DESIGN, "[bump_stop]\nclearance_mm = 120.0\nforce_n = [[0.0, 0.0], [10.0, 4000.0, 20.0], [15000.0]]",
+         "force_n = [[0.0, 0.0], [10.0, 4000.0, 20.0], [15000.0]]", ["bump_stop.force_n", "point 2", "3 numbers"]),
     ],
 )
 def test_bad_parts_are_refused_by_name(tmp_path, design, parts, key_line, expected):
