@@ -259,7 +259,8 @@ pub fn stage_points(scenario: &Scenario, stage: Stage, carried: &Suspension) -> 
 
 /// The map's grid: every (x, y) pair, the parameter not mapped at its given value, else at
 /// the design carried in (the stages' choice, or `k0`, `c0` and ratio 1). Its starting
-/// (reference) point is the one whose coefficients are nearest (1, 1), as a stage's is.
+/// (reference) point is the one nearest the initial selection: coefficients nearest 1, a
+/// ratio nearest the initial one (1, or a measured damper's own), as a stage's is.
 fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
     let m = scenario
         .map
@@ -297,9 +298,15 @@ fn map_points(scenario: &Scenario, carried: &Suspension) -> StagePoints {
             points.push((xa, Suspension::with_ratio(v[0] * 1e3, v[1] * 1e3, v[2])));
         }
     }
+    // The reference point: the initial selection, whose ratio is 1 in the paper and a
+    // measured damper's own (a ratio axis lists ratios, the others coefficients).
+    let reference = |p: Param| match p {
+        Param::Ratio => scenario.initial.ratio,
+        Param::Stiffness | Param::Damping => 1.0,
+    };
     let start = grid.point(
-        nearest(&m.x_coefficients, 1.0),
-        nearest(&m.y_coefficients, 1.0),
+        nearest(&m.x_coefficients, reference(m.x)),
+        nearest(&m.y_coefficients, reference(m.y)),
     );
     StagePoints {
         points,

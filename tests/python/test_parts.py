@@ -246,3 +246,22 @@ def test_the_page_draws_the_parts_as_given_and_as_chosen(tmp_path):
         [suspviz(), "report", str(run_scenario(tmp_path / "plain", BAD.format(design=DESIGN, parts="").replace("bad_parts", "plain"))), "--format", "html"],
         check=True, capture_output=True, text=True,
     ).stdout
+
+
+def test_a_map_over_the_ratio_starts_at_the_measured_dampers_own(tmp_path):
+    """The map's reference point (its start, the objective's and the damage's reference) is
+    the initial selection: with a measured damper its ratio is the damper's own, not 1."""
+    shutil.copytree(PARTS, tmp_path / "parts")
+    text = shortened(ROOT / "scenarios" / "dyno_damper.toml", 6.0, "[30.0]")
+    head, rest = text.split("[matching]", 1)
+    rest = rest.split("\n\n", 1)[1]
+    text = head + '[map]\nx = "stiffness"\ny = "ratio"\nx_coefficients = [0.9, 1.0, 1.1]\ny_coefficients = [1.0, 2.0, 3.0]\n\n' + rest
+    folder = run_scenario(tmp_path, text, "--timeseries", "none")
+    v, f = curve("truck_damper.csv", "velocity_m_s")
+    own = (np.interp(0.52, v, f) / 0.52) / (-np.interp(-0.52, v, f) / 0.52)
+    assert 1.5 < own < 2.5, own
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    start = ix[ix.start]
+    assert len(start) == 1, start
+    ratio = (start.tension_damping_ns_per_mm / start.compression_damping_ns_per_mm).iloc[0]
+    assert ratio == pytest.approx(2.0, rel=1e-12), ratio

@@ -57,7 +57,8 @@ fn si(i: &AxleInitial, p: AxleParam, a: f64) -> f64 {
 }
 
 /// The map's designs around `carried` (x-major, each with its x and y coefficient) and its
-/// start: the point whose coefficients are nearest (1, 1).
+/// start: the point nearest the initial selection (coefficients nearest 1, a ratio nearest
+/// the axle's initial one).
 pub fn map_designs(
     m: &VehicleMapSpec,
     i: &AxleInitial,
@@ -78,8 +79,14 @@ pub fn map_designs(
             out.push((a, Some(b), d));
         }
     }
-    let start =
-        nearest(&m.x_coefficients, 1.0) * m.y_coefficients.len() + nearest(&m.y_coefficients, 1.0);
+    // The reference point: the initial selection, whose ratio is 1 in the paper and a
+    // measured damper's own (a ratio axis lists ratios, the others coefficients).
+    let reference = |p: AxleParam| match p.param {
+        Param::Ratio => i.get(p.axle).ratio,
+        Param::Stiffness | Param::Damping => 1.0,
+    };
+    let start = nearest(&m.x_coefficients, reference(m.x)) * m.y_coefficients.len()
+        + nearest(&m.y_coefficients, reference(m.y));
     (out, start)
 }
 
