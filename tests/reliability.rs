@@ -110,6 +110,8 @@ const CASES: &[Case] = &[
     case("pulse_height_beyond_any_obstacle.toml", "single_pulse", "road.height_mm", 17, &["1e308", "1000 mm"]),
     case("damping_ratio_beyond_critical.toml", "random", "initial.damping_ratio", 17, &["1e300", "at most 10"]),
     case("two_axle_seat_off_the_body.toml", "two_axle", "seat.x_from_front_axle_m", 30, &["1e300", "not on the body"]),
+    case("two_axle_rear_never_meets_the_road.toml", "two_axle", "road.duration_s", 41, &["2 km/h", "5 s", "flat road"]),
+    case("two_axle_layout_misspelt.toml", "two_axle", "vehicle.layout", 6, &["\"two-axle\" is not a layout", "two_axle"]),
     case("two_axle_matching_damping_ratio_beyond_critical.toml", "two_axle_matching", "initial.damping_ratio", 49, &["1e300", "at most 10"]),
     case("inf_travel.toml", "random", "limits.travel_mm", 13, &["inf is not a finite number"]),
     case("inf_duration.toml", "random", "road.duration_s", 22, &["inf is not a finite number"]),

@@ -349,28 +349,83 @@ fn parse_two_axle(
     text: &str,
     parts: &PartFiles,
 ) -> Result<VehicleScenario, ScenarioError> {
+    parse_two_axle_with(path, text, &RoadFiles::Relative, parts)
+}
+
+/// Validates a two-axle scenario's text as if read from `path`, with a profile road's file
+/// and the measured parts' files found as `files` and `parts` say (`replay --verify`).
+pub fn parse_two_axle_with(
+    path: &Path,
+    text: &str,
+    files: &RoadFiles,
+    parts: &PartFiles,
+) -> Result<VehicleScenario, ScenarioError> {
     let locator = Locator::new(path, text);
+    check_layout(&locator, text)?;
     let raw: RawVehicleScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
-    validate::two_axle::validate(raw, text, path, &RoadFiles::Relative, parts)
+    validate::two_axle::validate(raw, text, path, files, parts)
         .map_err(|e| locator.at_key(&e.key, e.message))
 }
 
 /// True when the text's `[vehicle]` says `layout = "two_axle"` (read before the rest, so
 /// that each layout's file is checked against its own keys).
 pub fn declares_two_axle(text: &str) -> bool {
+    probe_layout(text).0.is_some_and(|l| l == "two_axle")
+}
+
+/// `[vehicle] layout` as written, and whether the file has a two-axle vehicle's own sections
+/// or keys (`[axle.*]`, `[seat]`, `[vehicle.empty]`/`[vehicle.full]`, `wheelbase_m`).
+fn probe_layout(text: &str) -> (Option<String>, bool) {
     #[derive(serde::Deserialize)]
     struct Probe {
         vehicle: Option<ProbeVehicle>,
+        axle: Option<toml::Value>,
+        seat: Option<toml::Value>,
     }
     #[derive(serde::Deserialize)]
     struct ProbeVehicle {
         layout: Option<String>,
+        wheelbase_m: Option<toml::Value>,
+        empty: Option<toml::Value>,
+        full: Option<toml::Value>,
     }
-    toml::from_str::<Probe>(text)
-        .ok()
-        .and_then(|p| p.vehicle)
-        .and_then(|v| v.layout)
-        .is_some_and(|l| l == "two_axle")
+    match toml::from_str::<Probe>(text) {
+        Ok(p) => {
+            let v = p.vehicle;
+            let two = p.axle.is_some()
+                || p.seat.is_some()
+                || v.as_ref().is_some_and(|v| {
+                    v.wheelbase_m.is_some() || v.empty.is_some() || v.full.is_some()
+                });
+            (v.and_then(|v| v.layout), two)
+        }
+        Err(_) => (None, false),
+    }
+}
+
+/// A `[vehicle] layout` that names no layout: refused at `vehicle.layout` before either
+/// layout's keys are checked (which would name a section the other layout does not know).
+fn check_layout(locator: &Locator, text: &str) -> Result<(), ScenarioError> {
+    match probe_layout(text) {
+        (Some(l), _) if l != "quarter" && l != "two_axle" => Err(locator.at_key(
+            "vehicle.layout",
+            format!(
+                "\"{l}\" is not a layout: give \"quarter\" (the paper's corner, the default) or \"two_axle\" (a body on a front and a rear axle)"
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// A quarter car's key error in a file that has a two-axle vehicle's sections or keys but no
+/// layout, with the hint that it needs `layout = "two_axle"`.
+fn with_layout_hint(mut e: ScenarioError, text: &str) -> ScenarioError {
+    if probe_layout(text) == (None, true) {
+        e.message.push_str(
+            "; the file has a two-axle vehicle's sections or keys ([axle.*], [seat], [vehicle.empty], [vehicle.full], wheelbase_m): write layout = \"two_axle\" in [vehicle]",
+        );
+    }
+    e
 }
 
 /// The scenario file's text.
@@ -427,12 +482,14 @@ pub fn parse_with(
         });
     }
     let locator = Locator::new(path, text);
+    check_layout(&locator, text)?;
     if declares_two_axle(text) {
         return Err(locator.at_key(
             "vehicle.layout",
             "a two-axle vehicle (layout = \"two_axle\"): `suspviz run` and `suspviz check` take it, this command does not yet".into(),
         ));
     }
-    let raw: RawScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
+    let raw: RawScenario =
+        toml::from_str(text).map_err(|e| with_layout_hint(locator.toml_error(&e), text))?;
     validate::validate(raw, text, path, files, parts).map_err(|e| locator.at_key(&e.key, e.message))
 }

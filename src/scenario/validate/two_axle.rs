@@ -208,6 +208,13 @@ pub fn validate(
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s, road.duration_key)?;
+    rear_meets_the_road(
+        &road.road.kind,
+        wheelbase_m,
+        &raw.run.speeds_kmh,
+        &road.durations_s,
+        road.duration_key,
+    )?;
     // The step must resolve each run's fastest mode, at every speed, over the plan's most
     // extreme designs.
     let runs: Vec<VehicleRun> = vehicle_plan::extreme_designs(&planned)
@@ -275,4 +282,63 @@ fn loads(key: &str, l: &RawAxleLoads) -> Result<AxleLoads, Invalid> {
             l.pitch_radius_of_gyration_m,
         )?,
     })
+}
+
+/// The rear wheel meets the front wheel's road the wheelbase's travel time `L/v` later: at
+/// every speed it must meet the road at all within the run, and on a pulse road (a single
+/// pulse, a counted train) it must have left the last pulse before the run ends, as the front
+/// wheel must (docs/model.md §10.2). A run that ends first would judge the rear axle on a flat
+/// road.
+fn rear_meets_the_road(
+    kind: &crate::road::RoadKind,
+    wheelbase_m: f64,
+    speeds_kmh: &[f64],
+    durations_s: &[f64],
+    duration_key: Option<&'static str>,
+) -> Result<(), Invalid> {
+    use crate::road::RoadKind;
+    let key = duration_key.unwrap_or("run.speeds_kmh");
+    // Where the last pulse ends, m (none: the road goes on to the run's end).
+    let last_end = match kind {
+        RoadKind::SinglePulse { pulse } => Some(pulse.start_m + pulse.length_m),
+        RoadKind::PulseTrain { train } | RoadKind::RandomPulse { train, .. } => {
+            train.count.map(|n| {
+                train.pulse.start_m + f64::from(n - 1) * train.spacing_m + train.pulse.length_m
+            })
+        }
+        _ => None,
+    };
+    for (&v_kmh, &d) in speeds_kmh.iter().zip(durations_s) {
+        let v = Speed::from_kmh(v_kmh).m_s();
+        let lag = wheelbase_m / v;
+        if lag >= d {
+            return Err(Invalid::new(
+                key,
+                format!(
+                    "at {} km/h the rear wheel meets the road L/v = {:.2} s after the front one, and the run lasts {} s:                      it would drive a flat road throughout; give a run longer than {:.2} s or a higher speed",
+                    Num(v_kmh),
+                    lag,
+                    Num(d),
+                    lag
+                ),
+            ));
+        }
+        if let Some(x) = last_end
+            && (x + wheelbase_m) / v > d
+        {
+            return Err(Invalid::new(
+                key,
+                format!(
+                    "at {} km/h the rear wheel leaves the last pulse (it ends at {} m, the rear wheel a wheelbase of {} m behind)                      at {:.2} s, after the run ends at {} s: give a run of at least {:.2} s",
+                    Num(v_kmh),
+                    Num(x),
+                    Num(wheelbase_m),
+                    (x + wheelbase_m) / v,
+                    Num(d),
+                    (x + wheelbase_m) / v
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
