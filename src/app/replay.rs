@@ -34,6 +34,9 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     let stored = stored::load(&dir)?;
     let files = road_files(&dir, &stored)?;
+    if scenario::declares_two_axle(&stored.scenario_text) {
+        return verify_two_axle(&dir, &stored, &files);
+    }
     let scenario = scenario::parse_with(
         &dir.join("scenario.toml"),
         &stored.scenario_text,
@@ -51,6 +54,11 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     let fresh = engine::run(&scenario, &opts, &mut [], &|_| {})?;
     let (mismatches, compared) = compare(&fresh, &stored, &scenario.vehicle);
+    conclude(&dir, &stored, mismatches, compared)
+}
+
+/// The verdict: every stored row re-simulated identically, or how many differ (an error).
+fn conclude(dir: &Path, stored: &Stored, mismatches: usize, compared: usize) -> anyhow::Result<()> {
     if mismatches > 0 || compared != stored.rows.len() {
         let recorded_by = match stored.version.as_deref() {
             Some(v) if v != crate::output::VERSION => {
@@ -73,6 +81,63 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `replay --verify` of a two-axle recording: its stages, map or design simulated again
+/// from the stored scenario as `run` simulates them, and every row of `indexes.parquet`
+/// (stage × sweep point × speed × seed × axle, in the order the run wrote them) compared
+/// with the stored one.
+fn verify_two_axle(dir: &Path, stored: &Stored, files: &RoadFiles) -> anyhow::Result<()> {
+    let scenario = scenario::parse_two_axle_with(
+        &dir.join("scenario.toml"),
+        &stored.scenario_text,
+        files,
+        &stored.parts,
+    )
+    .map_err(|e| stored::stored_scenario_error(&stored::in_table(dir), dir, e))?;
+    let fresh = super::vehicle::fresh_index_rows(&scenario)?;
+    let mut mismatches = 0;
+    for (i, mine) in fresh.iter().enumerate() {
+        let axle = |a: Option<crate::vehicle::Axle>| a.map_or("-", |a| a.as_str());
+        let place = format!(
+            "record {}: stage {} ({} axle) point {} speed {} km/h seed {} axle {}",
+            i + 1,
+            mine.stage.as_str(),
+            axle(mine.sweep_axle),
+            mine.point,
+            mine.speed_kmh,
+            mine.seed,
+            axle(mine.axle)
+        );
+        let Some(theirs) = stored.rows.get(i) else {
+            mismatches += 1;
+            eprintln!("differs: {place}: no stored row");
+            continue;
+        };
+        if let Some((name, stored_value, fresh_value)) = first_difference(theirs, mine) {
+            mismatches += 1;
+            eprintln!("differs: {place}: {name} stored {stored_value}, re-simulated {fresh_value}");
+        }
+    }
+    conclude(dir, stored, mismatches, fresh.len())
+}
+
+/// The first column in which two rows of `indexes.parquet` differ, each value as the table
+/// prints it (the shortest text that reads back as the same double): (column, `a`'s, `b`'s).
+fn first_difference(a: &IndexRow, b: &IndexRow) -> Option<(&'static str, String, String)> {
+    use crate::output::table::INDEX_COLUMNS;
+    let text = |c: &crate::output::table::Column<_>, r: &IndexRow| {
+        let a = (c.build)(std::slice::from_ref(r));
+        if a.is_null(0) {
+            "null".to_owned()
+        } else {
+            arrow::util::display::array_value_to_string(&a, 0).unwrap_or_default()
+        }
+    };
+    INDEX_COLUMNS
+        .iter()
+        .map(|col| (col.name, text(col, a), text(col, b)))
+        .find(|(_, x, y)| x != y)
+}
+
 /// Where the re-simulation finds a profile road: the copy the recording keeps (or, in a
 /// recording written before copies were kept, the file the run read), the very bytes the run
 /// read (see [`road_copy::find`]).
@@ -88,20 +153,11 @@ fn road_files(dir: &Path, stored: &Stored) -> anyhow::Result<RoadFiles> {
 /// back as the same double); prints each row that differs, with its first differing column.
 /// Returns (differing, compared).
 fn compare(fresh: &Outcome, stored: &Stored, vehicle: &crate::vehicle::Vehicle) -> (usize, usize) {
-    use crate::output::table::INDEX_COLUMNS;
     let by_cell: std::collections::BTreeMap<_, _> = stored
         .rows
         .iter()
         .map(|r| ((r.stage, r.point, r.speed_kmh.to_bits(), r.seed), r))
         .collect();
-    let text = |c: &crate::output::table::Column<_>, r: &IndexRow| {
-        let a = (c.build)(std::slice::from_ref(r));
-        if a.is_null(0) {
-            "null".to_owned()
-        } else {
-            arrow::util::display::array_value_to_string(&a, 0).unwrap_or_default()
-        }
-    };
     let mut mismatches = 0;
     let mut compared = 0;
     for stage in &fresh.stages {
@@ -123,11 +179,7 @@ fn compare(fresh: &Outcome, stored: &Stored, vehicle: &crate::vehicle::Vehicle) 
                     eprintln!("differs: {place}: no stored row");
                     continue;
                 };
-                let first = INDEX_COLUMNS
-                    .iter()
-                    .map(|col| (col.name, text(col, theirs), text(col, &mine)))
-                    .find(|(_, a, b)| a != b);
-                if let Some((name, stored_value, fresh_value)) = first {
+                if let Some((name, stored_value, fresh_value)) = first_difference(theirs, &mine) {
                     mismatches += 1;
                     eprintln!(
                         "differs: {place}: {name} stored {stored_value}, re-simulated {fresh_value}"

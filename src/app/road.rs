@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use super::run::load;
 use crate::error::{Num, UsageError};
 use crate::road::describe::{self, Drive};
 use crate::road::profile;
 use crate::road::roughness::Described;
+use crate::scenario::AnyScenario;
 use crate::scenario::validate::numbers::MAX_SPEED_KMH;
 
 /// What `road` is asked to do.
@@ -68,20 +68,57 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
             args.file.display()
         )));
     }
-    let scenario = load(&args.file)?;
-    let laps = scenario.road_laps();
+    let scenario = crate::scenario::load_any(&args.file).map_err(|e| usage(e.to_string()))?;
+    // The road is the scenario's whatever its layout: a two-axle vehicle's rear wheel meets
+    // the same profile, the wheelbase's travel time later.
+    let (name, road, summary, speeds, durations, sim, seeds, wheelbase) = match &scenario {
+        AnyScenario::Quarter(s) => (
+            &s.name,
+            &s.road,
+            s.road_summary.as_ref(),
+            &s.speeds_kmh,
+            &s.durations_s,
+            s.sim,
+            &s.seeds,
+            None,
+        ),
+        AnyScenario::TwoAxle(s) => (
+            &s.name,
+            &s.road,
+            s.road_summary.as_ref(),
+            &s.speeds_kmh,
+            &s.durations_s,
+            s.sim,
+            &s.seeds,
+            Some(s.vehicle.wheelbase_m),
+        ),
+    };
+    let laps = crate::scenario::road_laps(road, speeds, durations);
     let drive = Drive {
-        scenario_name: &scenario.name,
-        road: &scenario.road,
-        summary: scenario.road_summary.as_ref(),
-        speeds_kmh: &scenario.speeds_kmh,
-        durations_s: &scenario.durations_s,
-        duration_s: scenario.sim.duration_s,
-        dt_s: scenario.sim.dt_s,
-        seed: scenario.seeds[0],
+        scenario_name: name,
+        road,
+        summary,
+        speeds_kmh: speeds,
+        durations_s: durations,
+        duration_s: sim.duration_s,
+        dt_s: sim.dt_s,
+        seed: seeds[0],
         laps: &laps,
     };
-    Ok(describe::driven(&drive, args.speed_kmh))
+    let mut described = describe::driven(&drive, args.speed_kmh);
+    if let Some(l) = wheelbase {
+        let at = |v: f64| format!("{:.3} s at {} km/h", l / (v / 3.6), Num(v));
+        let delays: Vec<String> = match args.speed_kmh {
+            Some(v) => vec![at(v)],
+            None => speeds.iter().map(|&v| at(v)).collect(),
+        };
+        described.notes.push(format!(
+            "a two-axle vehicle: both axles drive this road, the rear wheel the wheelbase ({} m) later: {}",
+            Num(l),
+            delays.join(", ")
+        ));
+    }
+    Ok(described)
 }
 
 /// `suspviz road`.

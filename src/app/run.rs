@@ -55,11 +55,6 @@ impl RunArgs {
     }
 }
 
-/// A scenario file loaded and validated; a bad one is a usage error (exit code 2).
-pub(super) fn load(path: &Path) -> anyhow::Result<Scenario> {
-    scenario::load(path).map_err(|e| UsageError(e.to_string()).into())
-}
-
 /// The worker threads asked for, or all cores.
 pub(super) fn jobs_of(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))

@@ -121,22 +121,8 @@ fn write_study(
         decimate: opts.decimate,
         all_seeds: opts.timeseries == TimeSeries::All,
     });
-    let evaluated = VehicleScenario {
-        designs: study.design(scenario),
-        ..scenario.clone()
-    };
-    let (outcome, traces) = pool
-        .install(|| {
-            vehicle::evaluate_known(
-                &evaluated,
-                progress,
-                trace,
-                done,
-                study.design_cells(),
-                study.damage_reference(),
-            )
-        })
-        .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
+    let (evaluated, outcome, traces) =
+        pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
     let scenario = &evaluated;
     crate::output::vehicle::write(tmp, scenario, &outcome, study).with_context(in_tmp)?;
     let mut spectra = Vec::new();
@@ -201,6 +187,49 @@ fn write_study(
     )
     .with_context(in_tmp)?;
     Ok((outcome, report_txt))
+}
+
+/// The design a study ends with, evaluated whole at every speed, seed and load (traced as
+/// `trace` says, the cells the study simulated reused): the scenario with that design, its
+/// outcome and its traces.
+fn evaluate_design(
+    scenario: &VehicleScenario,
+    study: &VehicleStudy,
+    trace: Option<TraceOptions>,
+    progress: &(dyn Fn(u64) + Sync),
+    done: &std::sync::atomic::AtomicU64,
+) -> anyhow::Result<(VehicleScenario, VehicleOutcome, Vec<vehicle::CellTraces>)> {
+    let evaluated = VehicleScenario {
+        designs: study.design(scenario),
+        ..scenario.clone()
+    };
+    let (outcome, traces) = vehicle::evaluate_known(
+        &evaluated,
+        progress,
+        trace,
+        done,
+        study.design_cells(),
+        study.damage_reference(),
+    )
+    .map_err(|e| UsageError(format!("{}: {e}", scenario.name)))?;
+    Ok((evaluated, outcome, traces))
+}
+
+/// The rows of `indexes.parquet` a run of `scenario` writes, simulated again on one thread
+/// without time series (`replay --verify`).
+pub(super) fn fresh_index_rows(
+    scenario: &VehicleScenario,
+) -> anyhow::Result<Vec<crate::output::table::IndexRow>> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let none = |_: u64| {};
+    pool.install(|| {
+        let study = VehicleStudy::run(scenario, &none, &done);
+        let (evaluated, outcome, _) = evaluate_design(scenario, &study, None, &none, &done)?;
+        Ok(crate::output::vehicle::index_rows(
+            &evaluated, &outcome, &study,
+        ))
+    })
 }
 
 /// `run --shard` of a two-axle map alone: simulates the shard's slice of the map's points at

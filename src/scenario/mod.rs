@@ -292,15 +292,20 @@ impl Scenario {
 
     /// How often a profile road is driven over at each speed (1 or less: once).
     pub fn road_laps(&self) -> Vec<f64> {
-        match &self.road.kind {
-            RoadKind::Profile(p) => self
-                .speeds_kmh
-                .iter()
-                .zip(&self.durations_s)
-                .map(|(v, d)| Speed::from_kmh(*v).m_s() * d / p.length_m())
-                .collect(),
-            _ => vec![],
-        }
+        road_laps(&self.road, &self.speeds_kmh, &self.durations_s)
+    }
+}
+
+/// How often a profile road is driven over at each of `speeds_kmh` in its `durations_s` (1
+/// or less: once); empty on a generated road.
+pub fn road_laps(road: &Road, speeds_kmh: &[f64], durations_s: &[f64]) -> Vec<f64> {
+    match &road.kind {
+        RoadKind::Profile(p) => speeds_kmh
+            .iter()
+            .zip(durations_s)
+            .map(|(v, d)| Speed::from_kmh(*v).m_s() * d / p.length_m())
+            .collect(),
+        _ => vec![],
     }
 }
 
