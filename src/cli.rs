@@ -132,13 +132,18 @@ impl From<&MergeArgs> for suspviz::app::MergeArgs {
     }
 }
 
-/// Which runs get time series.
+/// Which runs get time series. The two layouts differ: a quarter car's stages trace as they
+/// sweep, while a two-axle vehicle traces the design it ends with (its sweeps' points would
+/// add hundreds of megabytes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum TimeSeries {
-    /// Each stage's starting and chosen point, every speed and load, every seed (with more
-    /// than three seeds, the first seed's).
+    /// Quarter car: each stage's starting and chosen point (a map's reference and best
+    /// point). Two-axle vehicle: the final design only. Every speed and load, every seed
+    /// (with more than three seeds, the first seed's).
     Selected,
-    /// Every run.
+    /// Quarter car: every run of every stage, every seed (a map's as with `selected`).
+    /// Two-axle vehicle: the final design at every seed, and in timeseries.parquet each
+    /// sweep's start and chosen point too.
     All,
     /// None.
     None,

@@ -94,6 +94,9 @@ pub struct VehicleStage {
     /// axle's, which this sweep cannot mend); the choice is then the lowest objective among
     /// the points that meet every other limit, if any.
     pub unreachable: Vec<VehicleLimit>,
+    /// Whether that rule made the choice (a point met every limit but those); else, with
+    /// nothing feasible, the choice is the least violating point.
+    pub chosen_among_the_rest: bool,
 }
 
 impl VehicleStage {
@@ -242,6 +245,7 @@ pub fn analyse(
     }
     let d = decide(&points, values, &s.seeds);
     let (mut chosen, mut binding, mut unreachable) = (d.chosen, d.binding, vec![]);
+    let mut chosen_among_the_rest = false;
     if !d.any_feasible {
         // Limits no point meets cannot be mended by this sweep: choose on the others.
         let hopeless: Vec<usize> = (0..limits.len())
@@ -259,6 +263,7 @@ pub fn analyse(
                 .min_by(|&a, &b| points[a].objective.total_cmp(&points[b].objective))
         {
             chosen = c;
+            chosen_among_the_rest = true;
             binding = hopeless
                 .iter()
                 .min_by(|&&a, &&b| points[c].margins[a].1.total_cmp(&points[c].margins[b].1))
@@ -278,6 +283,7 @@ pub fn analyse(
         binding,
         edge_spread: d.edge_spread,
         unreachable,
+        chosen_among_the_rest,
     }
 }
 

@@ -11,6 +11,7 @@ use plotters::prelude::*;
 use super::esc;
 use super::svg::{Curve, FIG_W, PANEL_H, Panel, Swatch, legend, linear_panel, plot_err, svg_doc};
 use crate::report::vehicle::{MapView, StageView, VehicleReport};
+use crate::vehicle::Axle;
 
 use super::vehicle::{FRONT, REAR, SEAT, axle_legend};
 
@@ -324,18 +325,38 @@ pub(super) fn sections(
             o,
             "<section class=\"initial\">\n<h2>Initial selection</h2>\n<p>Per corner, from each axle's full-load sprung mass: k0 = m·(2πf)², c0 = 2ζ·sqrt(k0·m).</p>\n<table>\n<tr><th>axle</th><th>sprung mass per corner, full [kg]</th><th>f [Hz]</th><th>ζ</th><th>k0 [N/mm]</th><th>c0 [N·s/mm]</th></tr>"
         );
-        for (a, x) in [("front", &i.front), ("rear", &i.rear)] {
+        let axles = [(Axle::Front, &i.front), (Axle::Rear, &i.rear)];
+        // A measured part's value is marked, and a target it made unused is not printed.
+        let measured = |yes: bool| if yes { " (measured)" } else { "" };
+        for (a, x) in axles {
             let _ = writeln!(
                 o,
-                "<tr><td>{a}</td><td>{:.0}</td><td>{:.3}</td><td>{:.4}</td><td>{:.1}</td><td>{:.2}</td></tr>",
+                "<tr><td>{}</td><td>{:.0}</td><td>{}</td><td>{}</td><td>{:.1}{}</td><td>{:.2}{}</td></tr>",
+                a.as_str(),
                 x.sprung_mass_full_kg,
-                x.frequency_hz,
-                x.damping_ratio,
+                if x.frequency_used() {
+                    format!("{:.3}", x.frequency_hz)
+                } else {
+                    "–".into()
+                },
+                if x.damping_ratio_used() {
+                    format!("{:.4}", x.damping_ratio)
+                } else {
+                    "–".into()
+                },
                 x.stiffness_n_per_mm,
-                x.damping_ns_per_mm
+                measured(x.spring_measured()),
+                x.damping_ns_per_mm,
+                measured(x.damper_measured())
             );
         }
-        let _ = writeln!(o, "</table>\n</section>");
+        let _ = writeln!(o, "</table>");
+        for (a, x) in axles {
+            if let Some(n) = x.measured_note(a) {
+                let _ = writeln!(o, "<p>{}.</p>", esc(&n));
+            }
+        }
+        let _ = writeln!(o, "</section>");
     }
     for (k, st) in r.stages.iter().enumerate() {
         let _ = writeln!(
@@ -347,23 +368,33 @@ pub(super) fn sections(
             esc(st.stage),
             st.axle.as_str()
         );
+        // The figures empty / full, as the JSON's `figures` has them.
         let f = &st.figures;
-        let hz = |x: Option<f64>| x.map_or("–".into(), |v| format!("{v:.2}"));
+        let hz = |x: [Option<f64>; 2]| {
+            x.map(|x| x.map_or("–".into(), |v| format!("{v:.2}")))
+                .join(" / ")
+        };
+        // With nothing feasible, how the choice was made, in the text report's words.
+        let note = st.infeasible_note().map_or(String::new(), |n| {
+            let mut c = n.chars();
+            let first: String = c
+                .next()
+                .map(|ch| ch.to_uppercase().collect())
+                .unwrap_or_default();
+            format!(" {}.", esc(&(first + c.as_str())))
+        });
         let _ = writeln!(
             o,
-            "<p>{} from {:.2} to <b>{:.2} {}</b>{}. At the choice, full: rear/front partial frequency {:.3}, bounce {} Hz, pitch {} Hz, DI {:.2}.</p>",
+            "<p>{} from {:.2} to <b>{:.2} {}</b>.{note} At the choice, empty / full: rear/front partial frequency {:.3} / {:.3}, bounce {} Hz, pitch {} Hz, DI {:.2} / {:.2}.</p>",
             esc(&st.parameter),
             st.start_value,
             st.chosen_value,
             esc(st.unit),
-            if st.any_feasible {
-                ""
-            } else {
-                " (nothing feasible: the least violating point)"
-            },
+            f.frequency_ratio[0],
             f.frequency_ratio[1],
-            hz(f.bounce_hz[1]),
-            hz(f.pitch_hz[1]),
+            hz(f.bounce_hz),
+            hz(f.pitch_hz),
+            f.dynamic_index[0],
             f.dynamic_index[1]
         );
         let _ = writeln!(

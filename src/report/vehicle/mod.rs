@@ -382,8 +382,20 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             let _ = writeln!(o, "\n{t}\n{}", "-".repeat(t.chars().count()));
         }
     };
+    // In Markdown a table, and each line of its own, must have a blank line above it: else a
+    // line under a table is read as one of its rows, and lines in a row as one paragraph.
+    let blank = |o: &mut String| {
+        if markdown && !o.ends_with("\n\n") {
+            o.push('\n');
+        }
+    };
+    let line = |o: &mut String, t: &str| {
+        blank(o);
+        let _ = writeln!(o, "{t}");
+    };
     let table = |o: &mut String, head: &[&str], rows: &[Vec<String>]| {
         if markdown {
+            blank(o);
             let _ = writeln!(o, "| {} |", head.join(" | "));
             let _ = writeln!(o, "|{}", "---|".repeat(head.len()));
             for r in rows {
@@ -431,21 +443,44 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             &mut o,
             "Initial selection (per corner, from each axle's full-load sprung mass)",
         );
-        let row = |a: &str, x: &stages::InitialAxle| {
+        // A measured part's value is marked, and a target it made unused is not printed.
+        let row = |a: Axle, x: &stages::InitialAxle| {
+            let measured = |yes: bool| if yes { " (measured)" } else { "" };
             vec![
-                a.to_string(),
+                a.as_str().to_string(),
                 format!("{:.0}", x.sprung_mass_full_kg),
-                format!("{:.3}", x.frequency_hz),
-                format!("{:.4}", x.damping_ratio),
-                format!("{:.1}", x.stiffness_n_per_mm),
-                format!("{:.2}", x.damping_ns_per_mm),
+                if x.frequency_used() {
+                    format!("{:.3}", x.frequency_hz)
+                } else {
+                    "-".into()
+                },
+                if x.damping_ratio_used() {
+                    format!("{:.4}", x.damping_ratio)
+                } else {
+                    "-".into()
+                },
+                format!(
+                    "{:.1}{}",
+                    x.stiffness_n_per_mm,
+                    measured(x.spring_measured())
+                ),
+                format!(
+                    "{:.2}{}",
+                    x.damping_ns_per_mm,
+                    measured(x.damper_measured())
+                ),
             ]
         };
         table(
             &mut o,
             &["axle", "ms full kg", "f Hz", "zeta", "k0 N/mm", "c0 N·s/mm"],
-            &[row("front", &i.front), row("rear", &i.rear)],
+            &[row(Axle::Front, &i.front), row(Axle::Rear, &i.rear)],
         );
+        for (a, x) in [(Axle::Front, &i.front), (Axle::Rear, &i.rear)] {
+            if let Some(n) = x.measured_note(a) {
+                line(&mut o, &n);
+            }
+        }
     }
     if let Some(m) = &r.matching {
         h(
@@ -459,8 +494,10 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             .stages
             .iter()
             .map(|st| {
+                // Empty / full, as the JSON's `figures` has them.
                 let f = &st.figures;
                 let hz = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
+                let pair = |x: [f64; 2], p: usize| format!("{:.p$} / {:.p$}", x[0], x[1]);
                 vec![
                     st.stage.to_string(),
                     st.axle.as_str().to_string(),
@@ -475,9 +512,10 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                         }
                     ),
                     stages::describe_ranges(&st.ranges),
-                    format!("{:.3}", f.frequency_ratio[1]),
-                    format!("{} / {}", hz(f.bounce_hz[1]), hz(f.pitch_hz[1])),
-                    format!("{:.2}", f.dynamic_index[1]),
+                    pair(f.frequency_ratio, 3),
+                    format!("{} / {}", hz(f.bounce_hz[0]), hz(f.bounce_hz[1])),
+                    format!("{} / {}", hz(f.pitch_hz[0]), hz(f.pitch_hz[1])),
+                    pair(f.dynamic_index, 2),
                 ]
             })
             .collect();
@@ -489,9 +527,10 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 "start",
                 "chosen",
                 "feasible range [limit at each edge]",
-                "rear/front f (full)",
-                "bounce / pitch Hz (full)",
-                "DI (full)",
+                "rear/front f (empty / full)",
+                "bounce Hz (empty / full)",
+                "pitch Hz (empty / full)",
+                "DI (empty / full)",
             ],
             &rows,
         );
@@ -509,33 +548,21 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                     })
                     .collect();
                 if st.points.iter().any(|p| p.relative_damage.is_some()) {
-                    let _ = writeln!(
-                        o,
-                        "{}, {}: damage over the initial selection's per point, front/rear (worst over speeds, seeds, loads, forces): {}{cap}",
-                        st.stage,
-                        st.axle.as_str(),
-                        per.join(", ")
+                    line(
+                        &mut o,
+                        &format!(
+                            "{}, {}: damage over the initial selection's per point, front/rear (worst over speeds, seeds, loads, forces): {}{cap}",
+                            st.stage,
+                            st.axle.as_str(),
+                            per.join(", ")
+                        ),
                     );
                 }
             }
         }
-        for st in m.stages.iter().filter(|st| !st.any_feasible) {
-            if st.unreachable.is_empty() {
-                let _ = writeln!(
-                    o,
-                    "{}, {}: no point is feasible; the least violating is chosen ({})",
-                    st.stage,
-                    st.axle.as_str(),
-                    st.binding.as_deref().unwrap_or("no limit")
-                );
-            } else {
-                let _ = writeln!(
-                    o,
-                    "{}, {}: no point is feasible; no point meets {}, which this sweep cannot mend: the choice is the lowest objective among the points that meet every other limit",
-                    st.stage,
-                    st.axle.as_str(),
-                    st.unreachable.join("; ")
-                );
+        for st in &m.stages {
+            if let Some(n) = st.infeasible_note() {
+                line(&mut o, &format!("{}, {}: {n}", st.stage, st.axle.as_str()));
             }
         }
     }
@@ -545,32 +572,38 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             &format!("Map: {} ({}) × {} ({})", m.x, m.x_unit, m.y, m.y_unit),
         );
         let fixed: Vec<String> = m.fixed.iter().map(|(p, v)| format!("{p} {v:.2}")).collect();
-        let _ = writeln!(
-            o,
-            "{:.0} % of the map is feasible; held: {}",
-            100.0 * m.feasible_fraction,
-            fixed.join(", ")
+        line(
+            &mut o,
+            &format!(
+                "{:.0} % of the map is feasible; held: {}",
+                100.0 * m.feasible_fraction,
+                fixed.join(", ")
+            ),
         );
-        let _ = writeln!(
-            o,
-            "best point: {} {:.2}, {} {:.2} ({}); bounce / pitch {} / {} Hz full, rear/front f {:.3}",
-            m.x,
-            m.best[0],
-            m.y,
-            m.best[1],
-            if m.best_feasible {
-                "feasible"
-            } else {
-                "least violating: nothing is feasible"
-            },
-            m.best_figures.bounce_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
-            m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
-            m.best_figures.frequency_ratio[1]
+        line(
+            &mut o,
+            &format!(
+                "best point: {} {:.2}, {} {:.2} ({}); bounce / pitch {} / {} Hz full, rear/front f {:.3}",
+                m.x,
+                m.best[0],
+                m.y,
+                m.best[1],
+                if m.best_feasible {
+                    "feasible"
+                } else {
+                    "least violating: nothing is feasible"
+                },
+                m.best_figures.bounce_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
+                m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
+                m.best_figures.frequency_ratio[1]
+            ),
         );
         if let (Some(d), Some((lo, hi))) = (m.best_relative_damage, m.damage_span()) {
-            let _ = writeln!(
-                o,
-                "damage over the initial selection's (worst over both axles): {d:.3} at the best point, {lo:.3}–{hi:.3} over the map; the Pareto front weighs it as a third axis"
+            line(
+                &mut o,
+                &format!(
+                    "damage over the initial selection's (worst over both axles): {d:.3} at the best point, {lo:.3}–{hi:.3} over the map; the Pareto front weighs it as a third axis"
+                ),
             );
         }
         if !m.path.is_empty() {
@@ -579,7 +612,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 .iter()
                 .map(|p| format!("({:.1}, {:.1})", p[0], p[1]))
                 .collect();
-            let _ = writeln!(o, "the stages' path: {}", path.join(" → "));
+            line(&mut o, &format!("the stages' path: {}", path.join(" → ")));
         }
         let rows: Vec<Vec<String>> = m
             .columns
@@ -612,11 +645,11 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
     );
     for p in &r.measured_parts {
         for l in p.lines() {
-            let _ = writeln!(o, "{l}");
+            line(&mut o, &l);
         }
     }
     if let Some(n) = r.measured_frequency_domain {
-        let _ = writeln!(o, "frequency domain: {n}");
+        line(&mut o, &format!("frequency domain: {n}"));
     }
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
@@ -745,7 +778,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             &mut o,
             "Load cycles (docs/model.md §11; each axle's corner)",
         );
-        let _ = writeln!(o, "{}", d.line());
+        line(&mut o, &d.line());
         let rows: Vec<Vec<String>> = r.axle_damage.iter().map(|x| x.cells().to_vec()).collect();
         let compared = if d.speed_shares.is_some() {
             "× initial (share-weighted)"
@@ -764,26 +797,30 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             ],
             &rows,
         );
-        let _ = writeln!(
-            o,
-            "pseudo-damage compares designs; it is not a life: that needs the part's own S–N curve and its stress per force"
+        line(
+            &mut o,
+            "pseudo-damage compares designs; it is not a life: that needs the part's own S–N curve and its stress per force",
         );
     }
     h(&mut o, "Verdict");
-    let _ = writeln!(
-        o,
-        "the design {} every limit at every speed, seed and load",
-        if r.feasible { "meets" } else { "does not meet" },
+    line(
+        &mut o,
+        &format!(
+            "the design {} every limit at every speed, seed and load",
+            if r.feasible { "meets" } else { "does not meet" },
+        ),
     );
-    let _ = writeln!(o, "limits checked: {}", r.limits.join("; "));
+    line(&mut o, &format!("limits checked: {}", r.limits.join("; ")));
     if let Some(b) = &r.binding {
-        let _ = writeln!(
-            o,
-            "binding: {} at {} km/h, seed {} (margin {:+.1} %)",
-            b.limit,
-            b.speed_kmh,
-            b.seed,
-            100.0 * b.margin
+        line(
+            &mut o,
+            &format!(
+                "binding: {} at {} km/h, seed {} (margin {:+.1} %)",
+                b.limit,
+                b.speed_kmh,
+                b.seed,
+                100.0 * b.margin
+            ),
         );
     }
     o

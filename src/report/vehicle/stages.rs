@@ -8,6 +8,7 @@ use serde::Serialize;
 use crate::method::outcome::Range;
 use crate::method::vehicle::matching::{VehicleMatched, VehiclePoint, VehicleStage};
 use crate::method::vehicle::{LoadFigures, VehicleLimit};
+use crate::report::view::InitialMeasured;
 use crate::scenario::Initial;
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::two_axle::AxleDesigns;
@@ -16,14 +17,58 @@ use crate::vehicle::{Axle, Load};
 /// One axle's initial selection per corner.
 #[derive(Debug, Clone, Serialize)]
 pub struct InitialAxle {
+    /// The target full-load partial frequency and damping ratio as given (with `measured`,
+    /// what of them the selection used is said there).
     pub frequency_hz: f64,
     pub damping_ratio: f64,
-    /// `k0 = m·(2πf)²`, N/mm.
+    /// `k0 = m·(2πf)²`, N/mm (with a measured spring, its nominal rate).
     pub stiffness_n_per_mm: f64,
-    /// `c0 = 2ζ·sqrt(k0·m)`, N·s/mm.
+    /// `c0 = 2ζ·sqrt(k0·m)`, N·s/mm (with a measured damper, its geometric-mean coefficient).
     pub damping_ns_per_mm: f64,
     /// The full-load sprung mass per corner it comes from, kg.
     pub sprung_mass_full_kg: f64,
+    /// With a measured spring or damper on the axle: which of `k0`, `c0` are the parts as
+    /// given (scale 1) rather than the formulas, and the ratio the stages start at (as the
+    /// quarter car's `initial.measured`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured: Option<InitialMeasured>,
+}
+
+impl InitialAxle {
+    /// Whether `k0` is the measured spring's nominal rate.
+    pub fn spring_measured(&self) -> bool {
+        self.measured.as_ref().is_some_and(|m| m.spring)
+    }
+
+    /// Whether `c0` (and the starting ratio) is the measured damper's.
+    pub fn damper_measured(&self) -> bool {
+        self.measured.as_ref().is_some_and(|m| m.damper)
+    }
+
+    /// Whether the target frequency entered the selection: it gives `k0`, and with a measured
+    /// spring still `c0` (through the formula's `k0`) unless the damper is measured too.
+    pub fn frequency_used(&self) -> bool {
+        !(self.spring_measured() && self.damper_measured())
+    }
+
+    /// Whether the damping ratio entered the selection (it gives `c0` unless the damper is
+    /// measured).
+    pub fn damping_ratio_used(&self) -> bool {
+        !self.damper_measured()
+    }
+
+    /// With measured parts, which values are theirs, in the quarter car's words, after the
+    /// axle's name: the table's frequency and damping ratio are then not where `k0`, `c0`
+    /// come from. `None` without measured parts.
+    pub fn measured_note(&self, axle: Axle) -> Option<String> {
+        let m = self.measured.as_ref()?;
+        let formula = if m.spring && !m.damper {
+            "; c0 is still the formula's, from the target frequency's k0 = m·(2πf)² and ζ"
+        } else {
+            ""
+        };
+        Some(format!("{}: {}{formula}", axle.as_str(), m.line()))
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -137,11 +182,42 @@ pub struct StageView {
     /// With nothing feasible: the limits no point of the sweep meets; the choice is the lowest
     /// objective among the points that meet the others (if any).
     pub unreachable: Vec<String>,
+    /// Whether that rule made the choice: `unreachable` is not empty and the choice meets
+    /// every other limit (else, with nothing feasible, the choice is the least violating
+    /// point). Not in the JSON, which has the points' verdicts.
+    #[serde(skip)]
+    pub chosen_among_the_rest: bool,
     /// Both axles' design after the sweep (its choice).
     pub design: AxleDesignView,
     /// The vehicle's figures at the choice.
     pub figures: FiguresView,
     pub points: Vec<PointView>,
+}
+
+impl StageView {
+    /// With nothing feasible, how the choice was made, in the words every format uses: the
+    /// least violating point, or the lowest objective among the points that meet every limit
+    /// but those no point of the sweep meets (which it cannot mend). `None` when a point is
+    /// feasible.
+    pub fn infeasible_note(&self) -> Option<String> {
+        if self.any_feasible {
+            return None;
+        }
+        let binding = self.binding.as_deref().unwrap_or("no limit");
+        Some(if self.unreachable.is_empty() {
+            format!("no point is feasible; the least violating is chosen ({binding})")
+        } else if self.chosen_among_the_rest {
+            format!(
+                "no point is feasible; no point meets {}, which this sweep cannot mend: the choice is the lowest objective among the points that meet every other limit",
+                self.unreachable.join("; ")
+            )
+        } else {
+            format!(
+                "no point is feasible; no point meets {}, which this sweep cannot mend, and none meets every other limit: the least violating is chosen ({binding})",
+                self.unreachable.join("; ")
+            )
+        })
+    }
 }
 
 /// The matching in the report.
@@ -223,6 +299,7 @@ pub fn stage(st: &VehicleStage) -> StageView {
         ranges: ranges(&st.ranges),
         binding: st.binding.map(|l| l.describe()),
         unreachable: st.unreachable.iter().map(|l| l.describe()).collect(),
+        chosen_among_the_rest: st.chosen_among_the_rest,
         design: AxleDesignView::of(&chosen.designs),
         figures: FiguresView::of(&chosen.figures),
         points: st.points.iter().map(point).collect(),
@@ -238,6 +315,11 @@ pub fn initial(s: &VehicleScenario) -> Option<InitialView> {
         stiffness_n_per_mm: x.stiffness_n_per_m / 1e3,
         damping_ns_per_mm: x.damping_ns_per_m / 1e3,
         sprung_mass_full_kg: s.vehicle.corner_vehicle(a).sprung_mass_kg(Load::Full),
+        measured: (x.spring_measured || x.damper_measured).then_some(InitialMeasured {
+            spring: x.spring_measured,
+            damper: x.damper_measured,
+            ratio: x.ratio,
+        }),
     };
     Some(InitialView {
         front: one(Axle::Front, &i.front),
