@@ -438,6 +438,27 @@ table! {
 }
 
 table! {
+    /// A row of a two-axle vehicle's `transmissibility.parquet` (docs/model.md §10.4): one
+    /// load × speed × frequency of the design's linear model, each output's amplitude per
+    /// unit road displacement under the front wheel, the rear wheel's road the same `L/v`
+    /// later (the wheelbase filter).
+    TransmissibilityRow, TRANSMISSIBILITY_COLUMNS {
+        load: Load, "", "empty or full";
+        speed_kmh: f64, "km/h", "vehicle speed: the rear wheel's road is the front's L/v later";
+        frequency_hz: f64, "Hz", "frequency of the road input";
+        seat_acceleration_per_m: Option<f64>, "1/s2", "|seat acceleration / road displacement| (null without a seat)";
+        floor_acceleration_per_m: f64, "1/s2", "|body acceleration at the seat's mount / road displacement| (above the front axle without a seat)";
+        front_body_acceleration_per_m: f64, "1/s2", "|body acceleration above the front axle / road displacement|";
+        rear_body_acceleration_per_m: f64, "1/s2", "|body acceleration above the rear axle / road displacement|";
+        pitch_acceleration_per_m: f64, "rad/s2/m", "|pitch acceleration / road displacement|";
+        front_tire_load_coefficient_per_m: f64, "1/m", "|front tire dynamic load coefficient kt (zu - zr)/W / road displacement|";
+        rear_tire_load_coefficient_per_m: f64, "1/m", "|rear tire dynamic load coefficient / road displacement|";
+        front_workspace: f64, "-", "|front suspension travel (body point - wheel) / road displacement|";
+        rear_workspace: f64, "-", "|rear suspension travel / road displacement|";
+    }
+}
+
+table! {
     /// A row of a shard's `runs.parquet` (`suspviz run --shard`): one run's statistics in SI
     /// units at full precision, which `suspviz merge` rebuilds the map's cells from, so the
     /// merged analysis sees the very bits the unsharded run's did (the engineering units of

@@ -17,7 +17,7 @@ use crate::output::metadata_of;
 use crate::output::parquet::{SpectrumKey, row_of};
 use crate::output::table::{
     INDEX_COLUMNS, IndexRow, MODE_COLUMNS, ModeRow, SPECTRUM_COLUMNS, SpectrumRow,
-    TIMESERIES_COLUMNS, TimeSeriesRow, Writer,
+    TIMESERIES_COLUMNS, TRANSMISSIBILITY_COLUMNS, TimeSeriesRow, TransmissibilityRow, Writer,
 };
 use crate::scenario::two_axle::VehicleScenario;
 use crate::vehicle::two_axle::AxleDesigns;
@@ -253,7 +253,46 @@ pub fn write(
     for r in mode_rows(o) {
         w.push(r);
     }
+    w.close()?;
+    let mut w = Writer::create(
+        &dir.join("transmissibility.parquet"),
+        TRANSMISSIBILITY_COLUMNS,
+        &kv,
+        ZSTD_LEVEL,
+    )?;
+    for r in transmissibility_rows(s) {
+        w.push(r);
+    }
     w.close()
+}
+
+/// The rows of `transmissibility.parquet`: the design's response at every load, speed and
+/// frequency of the report's transmissibility figures.
+pub fn transmissibility_rows(s: &VehicleScenario) -> Vec<TransmissibilityRow> {
+    let f = crate::look::transmissibility_frequencies_hz();
+    let seat = s.vehicle.seat.is_some();
+    let mut rows = Vec::new();
+    for (load, speed_kmh, responses) in
+        crate::vehicle::two_axle::transmissibility(&s.vehicle, &s.designs, &s.speeds_kmh, &f)
+    {
+        for r in responses {
+            rows.push(TransmissibilityRow {
+                load,
+                speed_kmh,
+                frequency_hz: r.frequency_hz,
+                seat_acceleration_per_m: seat.then(|| r.seat_acceleration.norm()),
+                floor_acceleration_per_m: r.floor_acceleration.norm(),
+                front_body_acceleration_per_m: r.front_body_acceleration.norm(),
+                rear_body_acceleration_per_m: r.rear_body_acceleration.norm(),
+                pitch_acceleration_per_m: r.pitch_acceleration.norm(),
+                front_tire_load_coefficient_per_m: r.front_tire_load.norm(),
+                rear_tire_load_coefficient_per_m: r.rear_tire_load.norm(),
+                front_workspace: r.front_workspace.norm(),
+                rear_workspace: r.rear_workspace.norm(),
+            });
+        }
+    }
+    rows
 }
 
 /// Writes `timeseries.parquet` into `dir`: per traced cell of the design, each load's run,

@@ -71,43 +71,53 @@ def test_the_verdict_is_the_limits_recomputed_from_the_table(truck):
     assert any(a in rep["binding"]["limit"] for a in ("front", "rear", "seat"))
 
 
+def _pitch_plane(s: dict, load: str):
+    """M, C, K of [z, θ, z_uf, z_ur, z_s] from the scenario's own figures (numpy, not
+    suspviz's code), the dampers at their mean coefficient; with the levers: (M, C, K, a,
+    x_b, x_s)."""
+    L = s["vehicle"]["wheelbase_m"]
+    fr, rr, seat = s["axle"]["front"], s["axle"]["rear"], s["seat"]
+    d = {a: s["design"][a] for a in ("front", "rear")}
+    v = s["vehicle"][load]
+    mf = v["front_axle_load_kg"] - 2 * fr["unsprung_mass_kg"]
+    mr = v["rear_axle_load_kg"] - 2 * rr["unsprung_mass_kg"]
+    m = mf + mr
+    a = L * mr / m
+    i_total = m * v["pitch_radius_of_gyration_m"] ** 2
+    ms, xs = seat["mass_kg"], seat["x_from_front_axle_m"]
+    mb = m - ms
+    xb = (m * a - ms * xs) / mb
+    ib = i_total - mb * (xb - a) ** 2 - ms * (xs - a) ** 2
+    M = np.diag([mb, ib, 2 * fr["unsprung_mass_kg"], 2 * rr["unsprung_mass_kg"], ms])
+    K = np.zeros((5, 5))
+    C = np.zeros((5, 5))
+
+    def element(e, k, c):
+        e = np.array(e, float)
+        K[:] += k * np.outer(e, e)
+        C[:] += c * np.outer(e, e)
+
+    for axle, x, col in (("front", 0.0, 2), ("rear", L, 3)):
+        e = [1.0, xb - x, 0, 0, 0]
+        e[col] = -1.0
+        k = d[axle]["stiffness_n_per_mm"] * 1e3
+        c = 0.5 * (d[axle]["tension_damping_ns_per_mm"] + d[axle]["compression_damping_ns_per_mm"]) * 1e3
+        element(e, 2 * k, 2 * c)
+        t = fr if axle == "front" else rr
+        e = [0, 0, 0, 0, 0]
+        e[col] = 1.0
+        element(e, 2 * t["tire_stiffness_n_per_mm"] * 1e3, 2 * t.get("tire_damping_ns_per_mm", 0.0) * 1e3)
+    element([-1.0, -(xb - xs), 0, 0, 1.0], seat["stiffness_n_per_mm"] * 1e3, seat["damping_ns_per_mm"] * 1e3)
+    return M, C, K, a, xb, xs
+
+
 def test_modes_agree_with_an_eigen_solve_written_here(truck):
     s = tomllib.loads(SCENARIO.read_text())
     f = pd.read_parquet(truck / "frequency.parquet")
     L = s["vehicle"]["wheelbase_m"]
-    fr, rr, seat = s["axle"]["front"], s["axle"]["rear"], s["seat"]
-    d = {a: s["design"][a] for a in ("front", "rear")}
     for load in ("empty", "full"):
         v = s["vehicle"][load]
-        mf = v["front_axle_load_kg"] - 2 * fr["unsprung_mass_kg"]
-        mr = v["rear_axle_load_kg"] - 2 * rr["unsprung_mass_kg"]
-        m = mf + mr
-        a = L * mr / m
-        i_total = m * v["pitch_radius_of_gyration_m"] ** 2
-        ms, xs = seat["mass_kg"], seat["x_from_front_axle_m"]
-        mb = m - ms
-        xb = (m * a - ms * xs) / mb
-        ib = i_total - mb * (xb - a) ** 2 - ms * (xs - a) ** 2
-        M = np.diag([mb, ib, 2 * fr["unsprung_mass_kg"], 2 * rr["unsprung_mass_kg"], ms])
-        K = np.zeros((5, 5))
-        C = np.zeros((5, 5))
-
-        def element(e, k, c):
-            e = np.array(e, float)
-            K[:] += k * np.outer(e, e)
-            C[:] += c * np.outer(e, e)
-
-        for axle, x, col in (("front", 0.0, 2), ("rear", L, 3)):
-            e = [1.0, xb - x, 0, 0, 0]
-            e[col] = -1.0
-            k = d[axle]["stiffness_n_per_mm"] * 1e3
-            c = 0.5 * (d[axle]["tension_damping_ns_per_mm"] + d[axle]["compression_damping_ns_per_mm"]) * 1e3
-            element(e, 2 * k, 2 * c)
-            t = fr if axle == "front" else rr
-            e = [0, 0, 0, 0, 0]
-            e[col] = 1.0
-            element(e, 2 * t["tire_stiffness_n_per_mm"] * 1e3, 2 * t.get("tire_damping_ns_per_mm", 0.0) * 1e3)
-        element([-1.0, -(xb - xs), 0, 0, 1.0], seat["stiffness_n_per_mm"] * 1e3, seat["damping_ns_per_mm"] * 1e3)
+        M, C, K, a, _, _ = _pitch_plane(s, load)
         Minv = np.linalg.inv(M)
         A = np.block([[np.zeros((5, 5)), np.eye(5)], [-Minv @ K, -Minv @ C]])
         lam = np.linalg.eigvals(A)
@@ -140,7 +150,7 @@ def test_report_formats_say_the_same(truck, tmp_path):
     assert html == (truck / "report.html").read_text()
     for heading in ("The vehicle", "Modes", "Each axle's indexes", "The driver's seat"):
         assert f">{heading}<" in html, heading
-    assert html.count("<svg") == 2
+    assert html.count("<svg") == 3  # the transmissibility, the indexes, the seat
     import html as h
 
     assert h.escape(j["binding"]["limit"], quote=False) in html
@@ -370,3 +380,134 @@ def test_a_profile_roads_file_is_kept_with_the_two_axle_recording(tmp_path):
     assert copy.read_bytes() == (tmp_path / "haul.csv").read_bytes()
     meta = pq.read_metadata(folder / "indexes.parquet").metadata
     assert meta[b"suspviz.road.sha256"].decode() == hashlib.sha256(copy.read_bytes()).hexdigest()
+
+
+def _section(text: str, name: str) -> str:
+    """The `[name]` section of a scenario's text, up to the next section."""
+    out, inside = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            inside = line.split("#")[0].strip() == f"[{name}]"
+        if inside:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_road_describes_the_road_both_axles_drive(tmp_path):
+    """`suspviz road` on the two-axle truck describes the very road a quarter car with its
+    [road] and [run] describes (the same realisation, IRI and class), and says when the rear
+    wheel meets it."""
+    import subprocess
+
+    from conftest import CORNER, suspviz
+
+    text = SCENARIO.read_text()
+    quarter = tmp_path / "quarter.toml"
+    quarter.write_text(
+        'name = "truck_road"\n' + CORNER + _section(text, "road") + _section(text, "run")
+        + "[design]\nstiffness_n_per_mm = 260.0\ntension_damping_ns_per_mm = 16.0\ncompression_damping_ns_per_mm = 8.0\n"
+    )
+    def road(path):
+        p = subprocess.run([suspviz(), "road", str(path), "--format", "json"], capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        return json.loads(p.stdout)
+
+    two, one = road(SCENARIO), road(quarter)
+    notes = [n for n in two.pop("notes") if "rear wheel" in n]
+    one.pop("notes")
+    assert len(notes) == 1, notes
+    s = tomllib.loads(text)
+    wheelbase = s["vehicle"]["wheelbase_m"]
+    for v in s["run"]["speeds_kmh"]:
+        assert f"{wheelbase / (v / 3.6):.3f} s at {v:g} km/h" in notes[0], notes
+    assert two.pop("road").replace(s["name"], "X") == one.pop("road").replace("truck_road", "X")
+    assert two == one
+
+
+def test_replay_verify_re_simulates_the_two_axle_rows(truck, tmp_path):
+    """`replay --verify` on a two-axle recording simulates it again from its stored scenario
+    and finds every row of indexes.parquet the same; a value changed in a copy is named."""
+    import shutil
+    import subprocess
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from conftest import suspviz
+
+    p = subprocess.run([suspviz(), "replay", "--verify", str(truck)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    rows = len(pd.read_parquet(truck / "indexes.parquet"))
+    assert f"verified: {rows} rows" in p.stdout, p.stdout
+    edited = tmp_path / "edited"
+    shutil.copytree(truck, edited)
+    t = pq.read_table(edited / "indexes.parquet")
+    i = t.column_names.index("index3")
+    col = t.column(i).to_pylist()
+    col[5] = col[5] * (1 + 1e-12)
+    t = t.set_column(i, t.schema.field(i), pa.array(col, t.schema.field(i).type))
+    pq.write_table(t, edited / "indexes.parquet")
+    p = subprocess.run([suspviz(), "replay", "--verify", str(edited)], capture_output=True, text=True)
+    assert p.returncode != 0
+    assert "record 6" in p.stderr and "index3" in p.stderr, p.stderr
+    assert f"1 of {rows} rows differ" in p.stderr, p.stderr
+
+
+def test_the_rear_wheel_must_leave_the_last_pulse_before_the_run_ends(tmp_path):
+    """On a single pulse the run must last until the rear wheel, a wheelbase behind, has left
+    it: at 10 km/h a 0.5 m bump at 10 m is behind the front wheel at 3.8 s and behind the
+    rear one at 5.4 s, so a 5 s run is refused, naming its duration."""
+    from conftest import refused
+
+    text = SCENARIO.read_text()
+    pulse = (
+        '[road]\nkind = "single_pulse"\nshape = "cosine"\nheight_mm = 60.0\nlength_m = 0.5\n'
+        "start_m = 10.0\nduration_s = 5.0\n"
+    )
+    bad = text.replace(_section(text, "road"), pulse + "\n")
+    bad = bad.replace(_section(bad, "run"), "[run]\nspeeds_kmh = [10.0]\ndt_s = 0.001\n\n")
+    refused(tmp_path, bad, "duration_s = 5.0", ["road.duration_s", "10 km/h", "last pulse", "5.40 s"])
+
+
+def test_transmissibility_agrees_with_a_frequency_response_written_here(truck):
+    """transmissibility.parquet against (−ω²M + iωC + K) q = the tires' road forces, the rear
+    road the front's e^(−iωL/v) (numpy from the scenario's figures): the seat, the body above
+    each axle and each tire's load coefficient, at every speed and load; the wheelbase filter
+    makes the speeds differ."""
+    s = tomllib.loads(SCENARIO.read_text())
+    t = pd.read_parquet(truck / "transmissibility.parquet")
+    L = s["vehicle"]["wheelbase_m"]
+    speeds = s["run"]["speeds_kmh"]
+    fr, rr = s["axle"]["front"], s["axle"]["rear"]
+    assert set(t.load) == {"empty", "full"} and sorted(set(t.speed_kmh)) == sorted(speeds)
+    for load in ("empty", "full"):
+        M, C, K, _, xb, xs = _pitch_plane(s, load)
+        v = s["vehicle"][load]
+        for speed in speeds:
+            rows = t[(t.load == load) & (t.speed_kmh == speed)].sort_values("frequency_hz")
+            assert len(rows) > 50
+            for _, r in rows.iloc[::7].iterrows():
+                w = 2 * np.pi * r.frequency_hz
+                zr = np.array([1.0, np.exp(-1j * w * L / (speed / 3.6))])
+                f = np.zeros(5, complex)
+                kt = [2 * fr["tire_stiffness_n_per_mm"] * 1e3, 2 * rr["tire_stiffness_n_per_mm"] * 1e3]
+                ct = [2 * fr.get("tire_damping_ns_per_mm", 0.0) * 1e3, 2 * rr.get("tire_damping_ns_per_mm", 0.0) * 1e3]
+                for i in range(2):
+                    f[2 + i] = (kt[i] + 1j * w * ct[i]) * zr[i]
+                q = np.linalg.solve(-w * w * M + 1j * w * C + K, f)
+                at = lambda x: q[0] + q[1] * (xb - x)
+                loads = [v["front_axle_load_kg"] * 9.81 / 2, v["rear_axle_load_kg"] * 9.81 / 2]
+                want = {
+                    "seat_acceleration_per_m": abs(w * w * q[4]),
+                    "front_body_acceleration_per_m": abs(w * w * at(0.0)),
+                    "rear_body_acceleration_per_m": abs(w * w * at(L)),
+                    "floor_acceleration_per_m": abs(w * w * at(xs)),
+                    "front_tire_load_coefficient_per_m": abs((q[2] - zr[0]) * kt[0] / 2 / loads[0]),
+                    "rear_tire_load_coefficient_per_m": abs((q[3] - zr[1]) * kt[1] / 2 / loads[1]),
+                }
+                for c, x in want.items():
+                    assert r[c] == pytest.approx(x, rel=1e-6), (load, speed, r.frequency_hz, c)
+    # The wheelbase filter: at the frequency where the rear's road is the front's opposite
+    # (ωL/v = π), the two speeds' body responses differ.
+    a, b = (t[(t.load == "full") & (t.speed_kmh == v)].set_index("frequency_hz") for v in speeds[:2])
+    assert (a.rear_body_acceleration_per_m - b.rear_body_acceleration_per_m).abs().max() > 0.1 * a.rear_body_acceleration_per_m.max()

@@ -23,7 +23,7 @@ use crate::vehicle::{Load, Transmissibility};
 /// The share-weighted damage's one curve (`damage.speed_shares`), apart from every speed's.
 const WEIGHTED_COLOR: RGBColor = RGBColor(60, 60, 60);
 
-fn speed_color(i: usize) -> RGBColor {
+pub(super) fn speed_color(i: usize) -> RGBColor {
     SPEED_COLORS[i % SPEED_COLORS.len()]
 }
 
@@ -608,7 +608,7 @@ fn log_span(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// A panel of curves, both axes logarithmic: `x` is the axis's span and description.
-fn log_panel(
+pub(super) fn log_panel(
     area: &Area,
     title: &str,
     (x_lo, x_hi, x_desc): (f64, f64, &str),

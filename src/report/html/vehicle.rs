@@ -165,6 +165,117 @@ fn seat_figure(r: &VehicleReport, cap: Option<f64>) -> anyhow::Result<String> {
     )
 }
 
+/// The vehicle has a seat: its rows hold the seat's figures (NaN without one).
+fn has_seat(r: &VehicleReport) -> bool {
+    r.seat
+        .iter()
+        .any(|s| s.seat_weighted_rms_m_s2[0].is_finite())
+}
+
+/// One output of the two-axle transmissibility.
+type Output = fn(&crate::vehicle::two_axle::VehicleResponse) -> f64;
+
+/// The design's transmissibility: the seat (or the floor), the body above each axle and each
+/// tire's load coefficient over the front wheel's road displacement, log axes; a colour per
+/// speed (the wheelbase filter moves the peaks and the notches with it), full solid, empty
+/// dashed.
+fn transmissibility_figure(r: &VehicleReport, seat: bool) -> anyhow::Result<String> {
+    let outputs: [(&str, &str, Output); 5] = [
+        if seat {
+            (
+                "Seat acceleration / road displacement",
+                "seat / road [1/s²]",
+                |x| x.seat_acceleration.norm(),
+            )
+        } else {
+            (
+                "Body acceleration at the front axle / road",
+                "body / road [1/s²]",
+                |x| x.floor_acceleration.norm(),
+            )
+        },
+        (
+            "Body above the front axle / road",
+            "acceleration / road [1/s²]",
+            |x| x.front_body_acceleration.norm(),
+        ),
+        (
+            "Body above the rear axle / road",
+            "acceleration / road [1/s²]",
+            |x| x.rear_body_acceleration.norm(),
+        ),
+        (
+            "Front tire load coefficient / road",
+            "tire load coefficient / road [1/m]",
+            |x| x.front_tire_load.norm(),
+        ),
+        (
+            "Rear tire load coefficient / road",
+            "tire load coefficient / road [1/m]",
+            |x| x.rear_tire_load.norm(),
+        ),
+    ];
+    let rows = 3;
+    svg_doc(
+        FIG_W,
+        rows * PANEL_H,
+        "Transmissibility of the design against frequency, at each speed (the rear wheel's road the front's L/v later)",
+        |root| {
+            let cells = root.split_evenly((rows as usize, 2));
+            let color = |v: f64| {
+                super::figures::speed_color(r.speeds_kmh.iter().position(|&s| s == v).unwrap_or(0))
+            };
+            for (oi, &(title, y_label, get)) in outputs.iter().enumerate() {
+                let curves: Vec<Curve> = r
+                    .transmissibility
+                    .iter()
+                    .map(|(load, v, responses)| Curve {
+                        points: responses.iter().map(|x| (x.frequency_hz, get(x))).collect(),
+                        color: color(*v),
+                        dashed: *load == Load::Empty,
+                        marker: None,
+                        size: 0,
+                    })
+                    .collect();
+                let x = (
+                    crate::look::TRANSMISSIBILITY_MIN_HZ,
+                    crate::look::TRANSMISSIBILITY_MAX_HZ,
+                    "frequency [Hz]",
+                );
+                super::figures::log_panel(&cells[oi], title, x, y_label, &curves)?;
+            }
+            let mut entries: Vec<(Swatch, String)> = r
+                .speeds_kmh
+                .iter()
+                .map(|&v| {
+                    (
+                        Swatch::Line {
+                            color: color(v),
+                            dashed: false,
+                        },
+                        format!("{v} km/h"),
+                    )
+                })
+                .collect();
+            entries.push((
+                Swatch::Line {
+                    color: RGBColor(90, 90, 90),
+                    dashed: false,
+                },
+                "full".into(),
+            ));
+            entries.push((
+                Swatch::Line {
+                    color: RGBColor(90, 90, 90),
+                    dashed: true,
+                },
+                "empty".into(),
+            ));
+            legend(&cells[5], Some("Legend"), &entries, 1, 40, 40)
+        },
+    )
+}
+
 fn seat_legend(o: &mut String, cap: Option<f64>) {
     let _ = writeln!(
         o,
@@ -290,7 +401,12 @@ pub(crate) fn render(
             );
         }
     }
-    let _ = writeln!(o, "</table>\n</section>");
+    let _ = writeln!(o, "</table>");
+    let _ = writeln!(
+        o,
+        "<h3>Transmissibility</h3>\n<figure data-figure=\"transmissibility\">\n{}\n<figcaption>The linear model (each damper at its equivalent symmetric coefficient, stops out of contact, tires on the ground), per unit road displacement under the front wheel; the rear wheel's road is the same L/v later, so each speed has its own peaks and notches (docs/model.md §10.4). The values are <code>transmissibility.parquet</code>.</figcaption>\n</figure>\n</section>",
+        transmissibility_figure(r, has_seat(r))?
+    );
 
     // Each axle's indexes.
     let _ = writeln!(
@@ -321,11 +437,7 @@ pub(crate) fn render(
     let _ = writeln!(o, "</table>\n</section>");
 
     // The seat.
-    if !r.seat.is_empty()
-        && r.seat
-            .iter()
-            .any(|s| s.seat_weighted_rms_m_s2[0].is_finite())
-    {
+    if has_seat(r) {
         let _ = writeln!(
             o,
             "<section class=\"seat\">\n<h2>The driver's seat</h2>\n<figure data-figure=\"seat\">\n{}",

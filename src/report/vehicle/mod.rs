@@ -88,6 +88,10 @@ pub struct VehicleReport {
     /// initial selection, as the page draws them (the table is `spectra.parquet`).
     #[serde(skip)]
     pub spectra: Vec<(Axle, crate::report::view::spectra::SpectraReport)>,
+    /// The design's transmissibility at each load and speed (the rear wheel's road the
+    /// front's `L/v` later), as the page draws it (the table is `transmissibility.parquet`).
+    #[serde(skip)]
+    pub transmissibility: Vec<(Load, f64, Vec<crate::vehicle::two_axle::VehicleResponse>)>,
 }
 
 /// One axle's load cycles at one speed (docs/model.md §11): each counted force's
@@ -356,6 +360,12 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
         }),
         axle_damage: axle_damage(s, o),
         spectra: Vec::new(),
+        transmissibility: crate::vehicle::two_axle::transmissibility(
+            &s.vehicle,
+            &s.designs,
+            &s.speeds_kmh,
+            &crate::look::transmissibility_frequencies_hz(),
+        ),
     }
 }
 

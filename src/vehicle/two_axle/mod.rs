@@ -12,7 +12,7 @@ mod linear;
 mod response;
 
 pub use linear::{ModeLabel, PitchPlane, VehicleMode};
-pub use response::{StationaryVehicle, VehicleResponse, stationary_vehicle_on};
+pub use response::{StationaryVehicle, VehicleResponse, stationary_vehicle_on, transmissibility};
 
 use super::corner::Corner;
 use super::{Axle, G, Load, PerLoad, Suspension, Vehicle, non_negative, positive};

@@ -203,6 +203,30 @@ fn mean_squares(
 /// time-weighted mean square over its segments), through the tire's envelope when the road
 /// has a contact length; `None` for deterministic roads. `weighting(f_hz)` is the comfort
 /// weighting's magnitude (ISO 2631-1 Wk: `sim::comfort::wk_magnitude_analog`).
+/// The transmissibility of `designs` on `vehicle` at every load and speed: the response at
+/// each of `frequencies_hz` to a front road displacement of 1 m, the rear wheel's road the
+/// wheelbase's `L/v` later (docs/model.md §10.4). (load, speed in km/h, the responses.)
+pub fn transmissibility(
+    vehicle: &super::TwoAxle,
+    designs: &super::AxleDesigns,
+    speeds_kmh: &[f64],
+    frequencies_hz: &[f64],
+) -> Vec<(crate::vehicle::Load, f64, Vec<VehicleResponse>)> {
+    let mut out = Vec::new();
+    for load in crate::vehicle::Load::BOTH {
+        let plane = PitchPlane::new(vehicle, designs, load);
+        for &v in speeds_kmh {
+            let delay = vehicle.wheelbase_m / crate::units::Speed::from_kmh(v).m_s();
+            let r = frequencies_hz
+                .iter()
+                .map(|&f| plane.response(f, delay))
+                .collect();
+            out.push((load, v, r));
+        }
+    }
+    out
+}
+
 pub fn stationary_vehicle_on(
     road: &Road,
     plane: &PitchPlane,
