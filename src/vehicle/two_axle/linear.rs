@@ -79,6 +79,17 @@ impl ModeLabel {
     }
 }
 
+/// A mode found among the state matrix's roots, before it is labelled.
+struct Found {
+    wn: f64,
+    zeta: f64,
+    overdamped: bool,
+    /// Each coordinate's share of the mode's kinetic energy.
+    shares: Vec<f64>,
+    /// The root (or an overdamped mode's two) whose shapes give its nodes.
+    roots: Vec<Complex<f64>>,
+}
+
 /// One mode of the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct VehicleMode {
@@ -233,19 +244,17 @@ impl PitchPlane {
                 complex.push(*l);
             }
         }
-        // (frequency, damping ratio, overdamped, shares, the roots whose shapes give the
-        // mode's nodes)
-        let mut found: Vec<(f64, f64, bool, Vec<f64>, Vec<Complex<f64>>)> = complex
+        let mut found: Vec<Found> = complex
             .iter()
             .map(|l| {
                 let wn = l.norm();
-                (
+                Found {
                     wn,
-                    -l.re / wn,
-                    false,
-                    self.shares(&self.shape(*l)),
-                    vec![*l],
-                )
+                    zeta: -l.re / wn,
+                    overdamped: false,
+                    shares: self.shares(&self.shape(*l)),
+                    roots: vec![*l],
+                }
             })
             .collect();
         // Real roots: an overdamped mode is two of them (the 2n roots less the complex
@@ -272,14 +281,25 @@ impl PitchPlane {
             let (r1, s1) = real.remove(best.0);
             let wn = (r1 * r2).abs().sqrt().max(1e-300);
             let shares = s1.iter().zip(&s2).map(|(a, b)| 0.5 * (a + b)).collect();
-            let roots = vec![Complex::new(r1, 0.0), Complex::new(r2, 0.0)];
-            found.push((wn, -(r1 + r2) / (2.0 * wn), true, shares, roots));
+            found.push(Found {
+                wn,
+                zeta: -(r1 + r2) / (2.0 * wn),
+                overdamped: true,
+                shares,
+                roots: vec![Complex::new(r1, 0.0), Complex::new(r2, 0.0)],
+            });
         }
         // A root left alone (never, by the count above, short of rounding at the test
         // between real and complex): a critically damped mode at its own rate.
         if let Some((r, s)) = real.pop() {
             let wn = r.abs().max(1e-300);
-            found.push((wn, 1.0, true, s, vec![Complex::new(r, 0.0)]));
+            found.push(Found {
+                wn,
+                zeta: 1.0,
+                overdamped: true,
+                shares: s,
+                roots: vec![Complex::new(r, 0.0)],
+            });
         }
         // Largest share first, each mode and each coordinate taken once.
         let labels: Vec<ModeLabel> = ModeLabel::ALL
@@ -289,7 +309,7 @@ impl PitchPlane {
         let mut pairs: Vec<(f64, usize, ModeLabel)> = Vec::new();
         for (m, f) in found.iter().enumerate() {
             for &label in &labels {
-                pairs.push((f.3[label.coordinate()], m, label));
+                pairs.push((f.shares[label.coordinate()], m, label));
             }
         }
         pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -300,7 +320,13 @@ impl PitchPlane {
                 continue;
             }
             taken_mode[m] = true;
-            let (wn, zeta, overdamped, _, roots) = &found[m];
+            let Found {
+                wn,
+                zeta,
+                overdamped,
+                roots,
+                ..
+            } = &found[m];
             // The node of a body mode is where its shape holds the body still: of an
             // overdamped pair, the shape of the root that moves the mode's coordinate most
             // (a real shape: its node is real too).
