@@ -140,6 +140,7 @@ fn setting(o: &mut String, r: &Report, layout: &dyn Layout) {
     }
     if let Some(d) = &r.damage {
         let _ = writeln!(o, "load cycles (docs/model.md §11): {}", d.line());
+        let _ = writeln!(o, "{}", crate::report::view::NOT_A_LIFE);
     }
     if let Some(c) = &r.corner {
         layout.heading(o, "Corner at its limits (docs/model.md §8)");

@@ -47,8 +47,9 @@ pub(crate) fn render(report: &Report) -> anyhow::Result<String> {
     if let Some(d) = &report.damage {
         let _ = writeln!(
             o,
-            "<section class=\"damage\">\n<h2>Load cycles</h2>\n<p>{}.</p>\n</section>",
-            esc(&d.line())
+            "<section class=\"damage\">\n<h2>Load cycles</h2>\n<p>{}. {}.</p>\n</section>",
+            esc(&d.line()),
+            esc(crate::report::view::NOT_A_LIFE)
         );
     }
     if report.from_initial {
@@ -251,7 +252,8 @@ fn stage_section(o: &mut String, r: &Report, sr: &StageReport, n: usize) -> anyh
         "frequencies",
         &svg,
         &format!(
-            "Partial (uncoupled body) and modal frequencies and damping ratios of the linearised corner, empty {empty} and full {full}; damping taken as the mean of tension and compression."
+            "Partial (uncoupled body) and modal frequencies and damping ratios of the linearised corner, empty {empty} and full {full}; {}.",
+            linear_damping(r)
         ),
     );
     let _ = writeln!(
@@ -466,6 +468,17 @@ fn map_facts(o: &mut String, mr: &MapReport) {
 }
 
 /// The chosen design: its parameters, frequencies and transmissibility.
+/// What damping the frequency domain's linear corner takes: the mean of the tension and
+/// compression coefficients, or a measured damper's slope at zero velocity (docs/model.md
+/// §8.10).
+fn linear_damping(r: &Report) -> &'static str {
+    if r.corner.as_ref().is_some_and(|c| c.damper_curve.is_some()) {
+        "the damping is the measured damper's at zero velocity, the mean of its rebound and compression slopes there"
+    } else {
+        "damping taken as the mean of tension and compression"
+    }
+}
+
 fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
     let _ = writeln!(
         o,
@@ -493,7 +506,10 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
         o,
         "transmissibility",
         &svg,
-        "Transmissibility of the linearised corner from road displacement, empty and full load (log axes); the damping used is the mean of tension and compression.",
+        &format!(
+            "Transmissibility of the linearised corner from road displacement, empty and full load (log axes); {}.",
+            linear_damping(r)
+        ),
     );
     if let Some(sp) = &r.spectra {
         let svg = figures::exceedance_figure(&r.speeds_kmh, sp)?;

@@ -498,8 +498,9 @@ fn damage_section(
 ) -> anyhow::Result<()> {
     let _ = writeln!(
         o,
-        "<section class=\"damage\">\n<h2>Load cycles on each axle (docs/model.md §11)</h2>\n<p>{}. Pseudo-damage compares designs; it is not a life, which needs the part's own S–N curve and its stress per force.</p>\n<table>\n<tr><th>axle</th><th>speed [km/h]</th><th>suspension force [1/km], empty / full</th><th>× initial</th><th>tire force [1/km], empty / full</th><th>× initial</th></tr>",
-        esc(&d.line())
+        "<section class=\"damage\">\n<h2>Load cycles on each axle (docs/model.md §11)</h2>\n<p>{}. {}.</p>\n<table>\n<tr><th>axle</th><th>speed [km/h]</th><th>suspension force [1/km], empty / full</th><th>× initial</th><th>tire force [1/km], empty / full</th><th>× initial</th></tr>",
+        esc(&d.line()),
+        esc(crate::report::view::NOT_A_LIFE)
     );
     for x in &r.axle_damage {
         let cells: Vec<String> = x

@@ -327,28 +327,13 @@ pub(super) fn sections(
         );
         let axles = [(Axle::Front, &i.front), (Axle::Rear, &i.rear)];
         // A measured part's value is marked, and a target it made unused is not printed.
-        let measured = |yes: bool| if yes { " (measured)" } else { "" };
         for (a, x) in axles {
-            let _ = writeln!(
-                o,
-                "<tr><td>{}</td><td>{:.0}</td><td>{}</td><td>{}</td><td>{:.1}{}</td><td>{:.2}{}</td></tr>",
-                a.as_str(),
-                x.sprung_mass_full_kg,
-                if x.frequency_used() {
-                    format!("{:.3}", x.frequency_hz)
-                } else {
-                    "–".into()
-                },
-                if x.damping_ratio_used() {
-                    format!("{:.4}", x.damping_ratio)
-                } else {
-                    "–".into()
-                },
-                x.stiffness_n_per_mm,
-                measured(x.spring_measured()),
-                x.damping_ns_per_mm,
-                measured(x.damper_measured())
-            );
+            let cells: Vec<String> = x
+                .cells(a, "–")
+                .iter()
+                .map(|c| format!("<td>{}</td>", esc(c)))
+                .collect();
+            let _ = writeln!(o, "<tr>{}</tr>", cells.concat());
         }
         let _ = writeln!(o, "</table>");
         for (a, x) in axles {

@@ -454,33 +454,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             "Initial selection (per corner, from each axle's full-load sprung mass)",
         );
         // A measured part's value is marked, and a target it made unused is not printed.
-        let row = |a: Axle, x: &stages::InitialAxle| {
-            let measured = |yes: bool| if yes { " (measured)" } else { "" };
-            vec![
-                a.as_str().to_string(),
-                format!("{:.0}", x.sprung_mass_full_kg),
-                if x.frequency_used() {
-                    format!("{:.3}", x.frequency_hz)
-                } else {
-                    "-".into()
-                },
-                if x.damping_ratio_used() {
-                    format!("{:.4}", x.damping_ratio)
-                } else {
-                    "-".into()
-                },
-                format!(
-                    "{:.1}{}",
-                    x.stiffness_n_per_mm,
-                    measured(x.spring_measured())
-                ),
-                format!(
-                    "{:.2}{}",
-                    x.damping_ns_per_mm,
-                    measured(x.damper_measured())
-                ),
-            ]
-        };
+        let row = |a: Axle, x: &stages::InitialAxle| x.cells(a, "-").to_vec();
         table(
             &mut o,
             &["axle", "ms full kg", "f Hz", "zeta", "k0 N/mm", "c0 N·s/mm"],
@@ -807,10 +781,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             ],
             &rows,
         );
-        line(
-            &mut o,
-            "pseudo-damage compares designs; it is not a life: that needs the part's own S–N curve and its stress per force",
-        );
+        line(&mut o, crate::report::view::NOT_A_LIFE);
     }
     h(&mut o, "Verdict");
     line(

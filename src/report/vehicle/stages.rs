@@ -57,6 +57,36 @@ impl InitialAxle {
         !self.damper_measured()
     }
 
+    /// The row the reports print: axle, sprung mass, f, ζ, k0, c0; a measured part's value
+    /// marked, a target the parts left unused as `dash`.
+    pub fn cells(&self, axle: Axle, dash: &str) -> [String; 6] {
+        let measured = |yes: bool| if yes { " (measured)" } else { "" };
+        [
+            axle.as_str().to_string(),
+            format!("{:.0}", self.sprung_mass_full_kg),
+            if self.frequency_used() {
+                format!("{:.3}", self.frequency_hz)
+            } else {
+                dash.into()
+            },
+            if self.damping_ratio_used() {
+                format!("{:.4}", self.damping_ratio)
+            } else {
+                dash.into()
+            },
+            format!(
+                "{:.1}{}",
+                self.stiffness_n_per_mm,
+                measured(self.spring_measured())
+            ),
+            format!(
+                "{:.2}{}",
+                self.damping_ns_per_mm,
+                measured(self.damper_measured())
+            ),
+        ]
+    }
+
     /// With measured parts, which values are theirs, in the quarter car's words, after the
     /// axle's name: the table's frequency and damping ratio are then not where `k0`, `c0`
     /// come from. `None` without measured parts.

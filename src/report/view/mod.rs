@@ -203,6 +203,9 @@ pub struct Report {
     pub transmissibility: TransmissibilityReport,
 }
 
+/// What pseudo-damage is not, in every report that gives it (docs/model.md §11).
+pub const NOT_A_LIFE: &str = "Pseudo-damage compares designs; it is not a life, which needs the part's own S–N curve and its stress per force";
+
 /// `[damage]` as the report states it (docs/model.md §11).
 #[derive(Debug, Clone, Serialize)]
 pub struct DamageReport {
