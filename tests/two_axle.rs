@@ -17,7 +17,9 @@ use suspviz::two_axle::{
 
 const G: f64 = 9.81;
 
-/// The shipped truck's figures (scenarios/truck_two_axle.toml).
+/// A two-axle truck with the figures of the two-axle issue's example keys (the shipped
+/// scenarios/truck_two_axle.toml differs: 6.5 t front and 11.5 t rear full, 190 mm of travel
+/// at the front).
 fn truck(seat: bool) -> TwoAxle {
     TwoAxle {
         wheelbase_m: 4.5,

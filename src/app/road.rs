@@ -71,27 +71,22 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
     let scenario = crate::scenario::load_any(&args.file).map_err(|e| usage(e.to_string()))?;
     // The road is the scenario's whatever its layout: a two-axle vehicle's rear wheel meets
     // the same profile, the wheelbase's travel time later.
-    let (name, road, summary, speeds, durations, sim, seeds, wheelbase) = match &scenario {
-        AnyScenario::Quarter(s) => (
-            &s.name,
-            &s.road,
-            s.road_summary.as_ref(),
-            &s.speeds_kmh,
-            &s.durations_s,
-            s.sim,
-            &s.seeds,
-            None,
-        ),
-        AnyScenario::TwoAxle(s) => (
-            &s.name,
-            &s.road,
-            s.road_summary.as_ref(),
-            &s.speeds_kmh,
-            &s.durations_s,
-            s.sim,
-            &s.seeds,
-            Some(s.vehicle.wheelbase_m),
-        ),
+    macro_rules! drive_of {
+        ($s:expr) => {
+            (
+                &$s.name,
+                &$s.road,
+                $s.road_summary.as_ref(),
+                &$s.speeds_kmh,
+                &$s.durations_s,
+                $s.sim,
+                &$s.seeds,
+            )
+        };
+    }
+    let ((name, road, summary, speeds, durations, sim, seeds), wheelbase) = match &scenario {
+        AnyScenario::Quarter(s) => (drive_of!(s), None),
+        AnyScenario::TwoAxle(s) => (drive_of!(s), Some(s.vehicle.wheelbase_m)),
     };
     let laps = crate::scenario::road_laps(road, speeds, durations);
     let drive = Drive {
