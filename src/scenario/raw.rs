@@ -99,7 +99,7 @@ pub struct RawStop {
 pub struct RawDamper {
     /// A measured damper: `[extension velocity m/s, force N]` points for one corner, positive
     /// in rebound (extension), negative in compression, through `[0.0, 0.0]`, both columns
-    /// strictly increasing; piecewise linear, the end slopes continued. At most 32 points.
+    /// strictly increasing; piecewise linear, the end slopes continued. At most 64 points.
     /// Excludes the knee keys and `file`.
     #[serde(default, deserialize_with = "some_points")]
     pub force_velocity_n: Option<Vec<[f64; 2]>>,
@@ -140,7 +140,7 @@ pub struct RawSpring {
     pub kind: Option<RawSpringKind>,
     /// A measured spring: `[compression from free length mm, force N]` points, the first
     /// `[0.0, 0.0]`, both columns strictly increasing; piecewise linear, the end slopes
-    /// continued. At most 32 points. Excludes `file`.
+    /// continued. At most 64 points. Excludes `file`.
     #[serde(default, deserialize_with = "some_points")]
     pub force_deflection_n: Option<Vec<[f64; 2]>>,
     /// The measured curve from a CSV file (columns `deflection_mm`, `force_n`), relative to

@@ -100,7 +100,7 @@ impl BlowOff {
 
 /// Most points in a measured part's table (a damper's force–velocity curve, a spring's
 /// force–deflection curve).
-pub const MAX_PART_POINTS: usize = 32;
+pub const MAX_PART_POINTS: usize = 64;
 
 /// A breakpoint of a curve as a ramp: where it starts and its change of slope.
 pub type Ramp = (f64, f64);

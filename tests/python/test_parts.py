@@ -265,3 +265,29 @@ def test_a_map_over_the_ratio_starts_at_the_measured_dampers_own(tmp_path):
     assert len(start) == 1, start
     ratio = (start.tension_damping_ns_per_mm / start.compression_damping_ns_per_mm).iloc[0]
     assert ratio == pytest.approx(2.0, rel=1e-12), ratio
+
+
+def test_a_long_dyno_export_runs_as_the_curve_it_samples(tmp_path):
+    """A dyno's export of 61 points (more than the older 32-point cap), sampled on the shipped
+    damper's own curve (its breakpoints among them, so the same piecewise-linear function),
+    gives the shipped curve's runs: the extra points are collinear, so to rounding."""
+    shutil.copytree(PARTS, tmp_path / "parts")
+    v, f = curve("truck_damper.csv", "velocity_m_s")
+    fine = np.union1d(v, np.linspace(v[0], v[-1], 55))
+    assert 60 <= len(fine) <= 64, len(fine)
+    (tmp_path / "parts" / "long_damper.csv").write_text(
+        "velocity_m_s,force_n\n" + "".join(f"{float(x)!r},{float(np.interp(x, v, f))!r}\n" for x in fine)
+    )
+    base = shortened(ROOT / "scenarios" / "dyno_damper.toml", 6.0, "[30.0]")
+    long = base.replace('name = "dyno_damper"', 'name = "long_damper"').replace("parts/truck_damper.csv", "parts/long_damper.csv")
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    shutil.copytree(PARTS, tmp_path / "a" / "parts")
+    shutil.copytree(tmp_path / "parts", tmp_path / "b" / "parts")
+    a = run_scenario(tmp_path / "a", base, "--timeseries", "none")
+    b = run_scenario(tmp_path / "b", long, "--timeseries", "none")
+    ta, tb = pd.read_parquet(a / "indexes.parquet"), pd.read_parquet(b / "indexes.parquet")
+    assert len(ta) == len(tb) > 0
+    for c in [f"index{i}" for i in range(1, 8)]:
+        np.testing.assert_allclose(tb[c], ta[c], rtol=1e-9, err_msg=c)
+    assert len(report_json(b)["corner"]["damper_curve"]["force_velocity_n"]) == len(fine)
