@@ -44,6 +44,8 @@ impl VehicleCell {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LoadFigures {
     pub load: Load,
+    /// Each axle's load as weighed (both sides, unsprung masses included), front and rear, kg.
+    pub axle_loads_kg: [f64; 2],
     pub body: Body,
     /// Olley's dynamic index `r²/(a·b)`.
     pub dynamic_index: f64,
@@ -98,8 +100,10 @@ pub fn figures_of(
             partial_damping_ratio(cv.linear_damping_ns_per_m(d), k, ms),
         )
     });
+    let weighed = s.vehicle.loads[load];
     LoadFigures {
         load,
+        axle_loads_kg: [weighed.front_axle_load_kg, weighed.rear_axle_load_kg],
         body,
         dynamic_index: body.dynamic_index(s.vehicle.wheelbase_m),
         partial_frequency_hz: partial.map(|p| p.0),

@@ -359,13 +359,15 @@ pub(crate) fn render(
     // The vehicle at each load.
     let _ = writeln!(
         o,
-        "<section class=\"vehicle\">\n<h2>The vehicle</h2>\n<table>\n<tr><th>load</th><th>sprung mass [kg]</th><th>CG behind the front axle [m]</th><th>pitch inertia [kg·m²]</th><th>DI = r²/(a·b)</th><th>partial front [Hz]</th><th>partial rear [Hz]</th><th>rear/front</th><th>ζ front</th><th>ζ rear</th></tr>"
+        "<section class=\"vehicle\">\n<h2>The vehicle</h2>\n<table>\n<tr><th>load</th><th>front axle load [kg]</th><th>rear axle load [kg]</th><th>sprung mass [kg]</th><th>CG behind the front axle [m]</th><th>pitch inertia [kg·m²]</th><th>DI = r²/(a·b)</th><th>partial front [Hz]</th><th>partial rear [Hz]</th><th>rear/front</th><th>ζ front</th><th>ζ rear</th></tr>"
     );
     for f in &r.loads {
         let _ = writeln!(
             o,
-            "<tr><td>{}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td></tr>",
+            "<tr><td>{}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.0}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td><td class=\"n\">{:.3}</td></tr>",
             f.load.as_str(),
+            f.axle_loads_kg[0],
+            f.axle_loads_kg[1],
             f.body.sprung_mass_kg,
             f.body.cg_from_front_axle_m,
             f.body.pitch_inertia_kg_m2,

@@ -642,6 +642,8 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         .map(|f| {
             vec![
                 f.load.as_str().to_string(),
+                format!("{:.0}", f.axle_loads_kg[0]),
+                format!("{:.0}", f.axle_loads_kg[1]),
                 format!("{:.0}", f.body.sprung_mass_kg),
                 format!("{:.3}", f.body.cg_from_front_axle_m),
                 format!("{:.0}", f.body.pitch_inertia_kg_m2),
@@ -656,6 +658,8 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         &mut o,
         &[
             "load",
+            "front axle kg",
+            "rear axle kg",
             "sprung kg",
             "CG from front m",
             "I kg·m²",
