@@ -208,12 +208,19 @@ pub fn validate(
     let step = run::run(&raw.run)?;
     let road = road::road(&raw.road, &raw.run.speeds_kmh, &step, path, files)?;
     let sim = run::sim(&step, &road.durations_s, road.duration_key)?;
+    // The key that sets the run's length: a generated road's, or a profile's duration_s
+    // (else the profile itself, driven once).
+    let length_key = match (road.duration_key, raw.road.duration_s) {
+        (Some(k), _) => k,
+        (None, Some(_)) => "road.duration_s",
+        (None, None) => "road.file",
+    };
     rear_meets_the_road(
         &road.road.kind,
         wheelbase_m,
         &raw.run.speeds_kmh,
         &road.durations_s,
-        road.duration_key,
+        length_key,
     )?;
     // The step must resolve each run's fastest mode, at every speed, over the plan's most
     // extreme designs.
@@ -294,10 +301,9 @@ fn rear_meets_the_road(
     wheelbase_m: f64,
     speeds_kmh: &[f64],
     durations_s: &[f64],
-    duration_key: Option<&'static str>,
+    key: &'static str,
 ) -> Result<(), Invalid> {
     use crate::road::RoadKind;
-    let key = duration_key.unwrap_or("run.speeds_kmh");
     // Where the last pulse ends, m (none: the road goes on to the run's end).
     let last_end = match kind {
         RoadKind::SinglePulse { pulse } => Some(pulse.start_m + pulse.length_m),
@@ -308,34 +314,46 @@ fn rear_meets_the_road(
         }
         _ => None,
     };
+    // A time the run must exceed, rounded up to the hundredth it is printed with.
+    let up = |t: f64| (t * 100.0).ceil() / 100.0;
     for (&v_kmh, &d) in speeds_kmh.iter().zip(durations_s) {
         let v = Speed::from_kmh(v_kmh).m_s();
         let lag = wheelbase_m / v;
         if lag >= d {
+            let remedy = if key == "road.file" {
+                format!(
+                    "the profile is {:.2} m, no longer than the wheelbase: give road.duration_s to drive it more than once",
+                    v * d
+                )
+            } else {
+                format!("give a run longer than {:.2} s or a higher speed", up(lag))
+            };
             return Err(Invalid::new(
                 key,
                 format!(
-                    "at {} km/h the rear wheel meets the road L/v = {:.2} s after the front one, and the run lasts {} s:                      it would drive a flat road throughout; give a run longer than {:.2} s or a higher speed",
+                    "at {} km/h the rear wheel meets the road L/v = {:.2} s after the front one, and the run lasts {} s, \
+                     so it would drive a flat road throughout: {remedy}",
                     Num(v_kmh),
                     lag,
                     Num(d),
-                    lag
                 ),
             ));
         }
         if let Some(x) = last_end
             && (x + wheelbase_m) / v > d
         {
+            let t = (x + wheelbase_m) / v;
             return Err(Invalid::new(
                 key,
                 format!(
-                    "at {} km/h the rear wheel leaves the last pulse (it ends at {} m, the rear wheel a wheelbase of {} m behind)                      at {:.2} s, after the run ends at {} s: give a run of at least {:.2} s",
+                    "at {} km/h the rear wheel leaves the last pulse (it ends at {} m, the rear wheel a wheelbase of {} m behind) \
+                     at {:.2} s, after the run ends at {} s: give a run of at least {:.2} s",
                     Num(v_kmh),
                     Num(x),
                     Num(wheelbase_m),
-                    (x + wheelbase_m) / v,
+                    t,
                     Num(d),
-                    (x + wheelbase_m) / v
+                    up(t)
                 ),
             ));
         }
