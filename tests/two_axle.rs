@@ -320,6 +320,78 @@ fn every_root_is_in_one_mode_overdamped_pairs_included() {
     assert!(overdamped > 0, "the design has an overdamped mode to pair");
 }
 
+/// Proportional damping, `C = β·K` (every damper β times its spring, the tires' and the
+/// seat's too): the modes are the undamped ones, each mode `i` with `ω_i` and `ζ_i = β·ω_i/2`.
+/// With β = 0.05 s both wheel hops are overdamped (two pairs of real roots): each pair must
+/// be the two roots of one undamped mode, so the pairing is checked, not only that every
+/// root is used.
+#[test]
+fn proportional_damping_pairs_each_overdamped_modes_own_roots() {
+    let beta = 0.05;
+    let mut v = truck(true);
+    for a in [&mut v.front, &mut v.rear] {
+        a.tire_damping_ns_per_m = beta * a.tire_stiffness_n_per_m;
+    }
+    let seat = v.seat.as_mut().expect("a seat");
+    seat.damping_ns_per_m = beta * seat.stiffness_n_per_m;
+    let proportional = |k: f64| Suspension {
+        stiffness_n_per_m: k,
+        tension_damping_ns_per_m: beta * k,
+        compression_damping_ns_per_m: beta * k,
+    };
+    let d = AxleDesigns {
+        front: proportional(260e3),
+        rear: proportional(700e3),
+    };
+    let mut undamped_v = v;
+    for a in [&mut undamped_v.front, &mut undamped_v.rear] {
+        a.tire_damping_ns_per_m = 0.0;
+    }
+    undamped_v.seat.as_mut().expect("a seat").damping_ns_per_m = 0.0;
+    let undamped_d = AxleDesigns {
+        front: Suspension::with_ratio(260e3, 0.0, 1.0),
+        rear: Suspension::with_ratio(700e3, 0.0, 1.0),
+    };
+    for load in Load::BOTH {
+        // The undamped ω_i from the state matrix's eigenvalues (±i·ω_i).
+        let mut omegas: Vec<f64> = PitchPlane::new(&undamped_v, &undamped_d, load)
+            .state_matrix()
+            .complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| l.im)
+            .collect();
+        omegas.sort_by(f64::total_cmp);
+        assert_eq!(omegas.len(), 5, "{omegas:?}");
+        let modes = PitchPlane::new(&v, &d, load).modes();
+        assert_eq!(modes.len(), 5);
+        let over = modes.iter().filter(|m| m.overdamped).count();
+        assert!(
+            over >= 2,
+            "{load:?}: two overdamped modes to pair: {modes:?}"
+        );
+        let mut theirs: Vec<f64> = modes
+            .iter()
+            .map(|m| m.frequency_hz * std::f64::consts::TAU)
+            .collect();
+        theirs.sort_by(f64::total_cmp);
+        for (w, x) in omegas.iter().zip(&theirs) {
+            assert!(
+                rel(*x, *w) < 1e-7,
+                "{load:?}: ω {theirs:?} vs undamped {omegas:?}"
+            );
+        }
+        for m in &modes {
+            let w = m.frequency_hz * std::f64::consts::TAU;
+            assert!(
+                rel(m.damping_ratio, beta * w / 2.0) < 1e-7,
+                "{load:?}: {m:?}: ζ is β·ω/2 = {}",
+                beta * w / 2.0
+            );
+        }
+    }
+}
+
 /// Decoupled axles: with r² = a·b and no seat, each axle's body point moves as a quarter car
 /// with that axle's sprung mass per corner; the rear one on the front's road L/v later.
 #[test]
