@@ -491,7 +491,7 @@ pub fn parse_with(
     if declares_two_axle(text) {
         return Err(locator.at_key(
             "vehicle.layout",
-            "a two-axle vehicle (layout = \"two_axle\"): `suspviz run` and `suspviz check` take it, this command does not yet".into(),
+            "a two-axle vehicle (layout = \"two_axle\"): this reader takes the quarter car's scenarios only; load_any and parse_any (which every suspviz command reads with) take either layout".into(),
         ));
     }
     let raw: RawScenario =

@@ -467,7 +467,6 @@ fn map_facts(o: &mut String, mr: &MapReport) {
     }
 }
 
-/// The chosen design: its parameters, frequencies and transmissibility.
 /// What damping the frequency domain's linear corner takes: the mean of the tension and
 /// compression coefficients, or a measured damper's slope at zero velocity (docs/model.md
 /// §8.10).
@@ -479,6 +478,7 @@ fn linear_damping(r: &Report) -> &'static str {
     }
 }
 
+/// The chosen design: its parameters, frequencies and transmissibility.
 fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
     let _ = writeln!(
         o,

@@ -165,13 +165,6 @@ fn seat_figure(r: &VehicleReport, cap: Option<f64>) -> anyhow::Result<String> {
     )
 }
 
-/// The vehicle has a seat: its rows hold the seat's figures (NaN without one).
-fn has_seat(r: &VehicleReport) -> bool {
-    r.seat
-        .iter()
-        .any(|s| s.seat_weighted_rms_m_s2[0].is_finite())
-}
-
 /// One output of the two-axle transmissibility.
 type Output = fn(&crate::vehicle::two_axle::VehicleResponse) -> f64;
 
@@ -407,7 +400,7 @@ pub(crate) fn render(
     let _ = writeln!(
         o,
         "<h3>Transmissibility</h3>\n<figure data-figure=\"transmissibility\">\n{}\n<figcaption>The linear model (each damper at its equivalent symmetric coefficient, stops out of contact, tires on the ground), per unit road displacement under the front wheel; the rear wheel's road is the same L/v later, so each speed has its own peaks and notches (docs/model.md §10.4). The values are <code>transmissibility.parquet</code>.</figcaption>\n</figure>\n</section>",
-        transmissibility_figure(r, has_seat(r))?
+        transmissibility_figure(r, r.has_seat)?
     );
 
     // Each axle's indexes.
@@ -439,7 +432,12 @@ pub(crate) fn render(
     let _ = writeln!(o, "</table>\n</section>");
 
     // The seat.
-    if has_seat(r) {
+    // The seat's section where its runs gave figures (not where every run diverged).
+    if r.has_seat
+        && r.seat
+            .iter()
+            .any(|s| s.seat_weighted_rms_m_s2[0].is_finite())
+    {
         let _ = writeln!(
             o,
             "<section class=\"seat\">\n<h2>The driver's seat</h2>\n<figure data-figure=\"seat\">\n{}",

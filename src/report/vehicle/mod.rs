@@ -92,6 +92,9 @@ pub struct VehicleReport {
     /// front's `L/v` later), as the page draws it (the table is `transmissibility.parquet`).
     #[serde(skip)]
     pub transmissibility: Vec<(Load, f64, Vec<crate::vehicle::two_axle::VehicleResponse>)>,
+    /// The vehicle has a seat (`[seat]`), whatever its runs gave.
+    #[serde(skip)]
+    pub has_seat: bool,
 }
 
 /// One axle's load cycles at one speed (docs/model.md §11): each counted force's
@@ -366,6 +369,7 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
             &s.speeds_kmh,
             &crate::look::transmissibility_frequencies_hz(),
         ),
+        has_seat: s.vehicle.seat.is_some(),
     }
 }
 

@@ -81,7 +81,8 @@ pub struct MapReport {
     pub feasible_fraction: f64,
     pub columns: Vec<MapColumn>,
     pub boundary: Vec<BoundaryPart>,
-    /// The point the objective is normalised by (coefficients nearest 1, 1).
+    /// The point the objective is normalised by: the one nearest the initial selection
+    /// (coefficients nearest 1, a ratio axis nearest the initial ratio).
     pub reference: MapPoint,
     /// Feasible with the lowest objective (null: nothing feasible).
     pub best: Option<MapPoint>,

@@ -199,10 +199,6 @@ fn mean_squares(
         .collect()
 }
 
-/// Stationary RMS values on `road`'s random part at `speed_m_s` (for a hybrid road the
-/// time-weighted mean square over its segments), through the tire's envelope when the road
-/// has a contact length; `None` for deterministic roads. `weighting(f_hz)` is the comfort
-/// weighting's magnitude (ISO 2631-1 Wk: `sim::comfort::wk_magnitude_analog`).
 /// The transmissibility of `designs` on `vehicle` at every load and speed: the response at
 /// each of `frequencies_hz` to a front road displacement of 1 m, the rear wheel's road the
 /// wheelbase's `L/v` later (docs/model.md §10.4). (load, speed in km/h, the responses.)
@@ -227,6 +223,10 @@ pub fn transmissibility(
     out
 }
 
+/// Stationary RMS values on `road`'s random part at `speed_m_s` (for a hybrid road the
+/// time-weighted mean square over its segments), through the tire's envelope when the road
+/// has a contact length; `None` for deterministic roads. `weighting(f_hz)` is the comfort
+/// weighting's magnitude (ISO 2631-1 Wk: `sim::comfort::wk_magnitude_analog`).
 pub fn stationary_vehicle_on(
     road: &Road,
     plane: &PitchPlane,
