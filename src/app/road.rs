@@ -84,9 +84,9 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
             )
         };
     }
-    let ((name, road, summary, speeds, durations, sim, seeds), wheelbase) = match &scenario {
+    let ((name, road, summary, speeds, durations, sim, seeds), two_axle) = match &scenario {
         AnyScenario::Quarter(s) => (drive_of!(s), None),
-        AnyScenario::TwoAxle(s) => (drive_of!(s), Some(s.vehicle.wheelbase_m)),
+        AnyScenario::TwoAxle(s) => (drive_of!(s), Some(&s.vehicle)),
     };
     let laps = crate::scenario::road_laps(road, speeds, durations);
     let drive = Drive {
@@ -101,15 +101,18 @@ pub fn describe_road(args: &RoadArgs) -> anyhow::Result<Described> {
         laps: &laps,
     };
     let mut described = describe::driven(&drive, args.speed_kmh);
-    if let Some(l) = wheelbase {
-        let at = |v: f64| format!("{:.3} s at {} km/h", l / (v / 3.6), Num(v));
+    if let Some(vehicle) = two_axle {
+        let at = |v: f64| {
+            let delay = vehicle.delay_s(crate::units::Speed::from_kmh(v).m_s());
+            format!("{delay:.3} s at {} km/h", Num(v))
+        };
         let delays: Vec<String> = match args.speed_kmh {
             Some(v) => vec![at(v)],
             None => speeds.iter().map(|&v| at(v)).collect(),
         };
         described.notes.push(format!(
             "a two-axle vehicle: both axles drive this road, the rear wheel the wheelbase ({} m) later: {}",
-            Num(l),
+            Num(vehicle.wheelbase_m),
             delays.join(", ")
         ));
     }

@@ -124,7 +124,15 @@ fn write_study(
     let (evaluated, outcome, traces) =
         pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
     let scenario = &evaluated;
-    crate::output::vehicle::write(tmp, scenario, &outcome, study).with_context(in_tmp)?;
+    // The design's transmissibility, for its table and the page's figure.
+    let transmissibility = crate::vehicle::two_axle::transmissibility(
+        &scenario.vehicle,
+        &scenario.designs,
+        &scenario.speeds_kmh,
+        &crate::look::transmissibility_frequencies_hz(),
+    );
+    crate::output::vehicle::write(tmp, scenario, &outcome, study, &transmissibility)
+        .with_context(in_tmp)?;
     let mut spectra = Vec::new();
     if let Some(o) = trace {
         // With `all`, each sweep's start and chosen point too (every speed and seed): the
@@ -165,6 +173,7 @@ fn write_study(
     }
     let view = report::VehicleReport {
         spectra,
+        transmissibility,
         ..report::build(scenario, &outcome, study)
     };
     let report_txt = report::render_text(&view, false);

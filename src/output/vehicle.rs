@@ -20,7 +20,7 @@ use crate::output::table::{
     TIMESERIES_COLUMNS, TRANSMISSIBILITY_COLUMNS, TimeSeriesRow, TransmissibilityRow, Writer,
 };
 use crate::scenario::two_axle::VehicleScenario;
-use crate::vehicle::two_axle::AxleDesigns;
+use crate::vehicle::two_axle::{AxleDesigns, SpeedResponse};
 use crate::vehicle::{Axle, Load, Vehicle};
 
 const ZSTD_LEVEL: i32 = 3;
@@ -237,6 +237,7 @@ pub fn write(
     s: &VehicleScenario,
     o: &VehicleOutcome,
     study: &VehicleStudy,
+    transmissibility: &[SpeedResponse],
 ) -> anyhow::Result<()> {
     let kv = metadata(s);
     let mut w = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, ZSTD_LEVEL)?;
@@ -260,25 +261,25 @@ pub fn write(
         &kv,
         ZSTD_LEVEL,
     )?;
-    for r in transmissibility_rows(s) {
+    for r in transmissibility_rows(s, transmissibility) {
         w.push(r);
     }
     w.close()
 }
 
 /// The rows of `transmissibility.parquet`: the design's response at every load, speed and
-/// frequency of the report's transmissibility figures.
-pub fn transmissibility_rows(s: &VehicleScenario) -> Vec<TransmissibilityRow> {
-    let f = crate::look::transmissibility_frequencies_hz();
+/// frequency, as the report's figure draws it.
+fn transmissibility_rows(
+    s: &VehicleScenario,
+    transmissibility: &[SpeedResponse],
+) -> Vec<TransmissibilityRow> {
     let seat = s.vehicle.seat.is_some();
     let mut rows = Vec::new();
-    for (load, speed_kmh, responses) in
-        crate::vehicle::two_axle::transmissibility(&s.vehicle, &s.designs, &s.speeds_kmh, &f)
-    {
-        for r in responses {
+    for t in transmissibility {
+        for r in &t.responses {
             rows.push(TransmissibilityRow {
-                load,
-                speed_kmh,
+                load: t.load,
+                speed_kmh: t.speed_kmh,
                 frequency_hz: r.frequency_hz,
                 seat_acceleration_per_m: seat.then(|| r.seat_acceleration.norm()),
                 floor_acceleration_per_m: r.floor_acceleration.norm(),

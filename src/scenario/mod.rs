@@ -340,21 +340,14 @@ pub fn parse_any_with(
     text: &str,
     parts: &PartFiles,
 ) -> Result<AnyScenario, ScenarioError> {
-    if declares_two_axle(text) {
-        parse_two_axle(path, text, parts).map(|s| AnyScenario::TwoAxle(Box::new(s)))
+    let probe = LayoutProbe::of(text);
+    if probe.two_axle() {
+        parse_two_axle_probed(path, text, &RoadFiles::Relative, parts, &probe)
+            .map(|s| AnyScenario::TwoAxle(Box::new(s)))
     } else {
-        parse_with(path, text, &RoadFiles::Relative, parts)
+        parse_quarter_probed(path, text, &RoadFiles::Relative, parts, &probe)
             .map(|s| AnyScenario::Quarter(Box::new(s)))
     }
-}
-
-/// Validates a two-axle scenario's text as if read from `path`.
-fn parse_two_axle(
-    path: &Path,
-    text: &str,
-    parts: &PartFiles,
-) -> Result<VehicleScenario, ScenarioError> {
-    parse_two_axle_with(path, text, &RoadFiles::Relative, parts)
 }
 
 /// Validates a two-axle scenario's text as if read from `path`, with a profile road's file
@@ -365,8 +358,19 @@ pub fn parse_two_axle_with(
     files: &RoadFiles,
     parts: &PartFiles,
 ) -> Result<VehicleScenario, ScenarioError> {
+    parse_two_axle_probed(path, text, files, parts, &LayoutProbe::of(text))
+}
+
+/// [`parse_two_axle_with`], the text's layout already probed.
+fn parse_two_axle_probed(
+    path: &Path,
+    text: &str,
+    files: &RoadFiles,
+    parts: &PartFiles,
+    probe: &LayoutProbe,
+) -> Result<VehicleScenario, ScenarioError> {
     let locator = Locator::new(path, text);
-    check_layout(&locator, text)?;
+    probe.check(&locator)?;
     let raw: RawVehicleScenario = toml::from_str(text).map_err(|e| locator.toml_error(&e))?;
     validate::two_axle::validate(raw, text, path, files, parts)
         .map_err(|e| locator.at_key(&e.key, e.message))
@@ -375,62 +379,81 @@ pub fn parse_two_axle_with(
 /// True when the text's `[vehicle]` says `layout = "two_axle"` (read before the rest, so
 /// that each layout's file is checked against its own keys).
 pub fn declares_two_axle(text: &str) -> bool {
-    probe_layout(text).0.is_some_and(|l| l == "two_axle")
+    LayoutProbe::of(text).two_axle()
 }
 
+/// What a scenario's text says of its layout, read once before either layout's keys:
 /// `[vehicle] layout` as written, and whether the file has a two-axle vehicle's own sections
 /// or keys (`[axle.*]`, `[seat]`, `[vehicle.empty]`/`[vehicle.full]`, `wheelbase_m`).
-fn probe_layout(text: &str) -> (Option<String>, bool) {
-    #[derive(serde::Deserialize)]
-    struct Probe {
-        vehicle: Option<ProbeVehicle>,
-        axle: Option<toml::Value>,
-        seat: Option<toml::Value>,
-    }
-    #[derive(serde::Deserialize)]
-    struct ProbeVehicle {
-        layout: Option<String>,
-        wheelbase_m: Option<toml::Value>,
-        empty: Option<toml::Value>,
-        full: Option<toml::Value>,
-    }
-    match toml::from_str::<Probe>(text) {
-        Ok(p) => {
-            let v = p.vehicle;
-            let two = p.axle.is_some()
-                || p.seat.is_some()
-                || v.as_ref().is_some_and(|v| {
-                    v.wheelbase_m.is_some() || v.empty.is_some() || v.full.is_some()
-                });
-            (v.and_then(|v| v.layout), two)
+struct LayoutProbe {
+    layout: Option<String>,
+    two_axle_keys: bool,
+}
+
+impl LayoutProbe {
+    fn of(text: &str) -> Self {
+        #[derive(serde::Deserialize)]
+        struct Probe {
+            vehicle: Option<ProbeVehicle>,
+            axle: Option<toml::Value>,
+            seat: Option<toml::Value>,
         }
-        Err(_) => (None, false),
+        #[derive(serde::Deserialize)]
+        struct ProbeVehicle {
+            layout: Option<String>,
+            wheelbase_m: Option<toml::Value>,
+            empty: Option<toml::Value>,
+            full: Option<toml::Value>,
+        }
+        match toml::from_str::<Probe>(text) {
+            Ok(p) => {
+                let v = p.vehicle;
+                let two_axle_keys = p.axle.is_some()
+                    || p.seat.is_some()
+                    || v.as_ref().is_some_and(|v| {
+                        v.wheelbase_m.is_some() || v.empty.is_some() || v.full.is_some()
+                    });
+                LayoutProbe {
+                    layout: v.and_then(|v| v.layout),
+                    two_axle_keys,
+                }
+            }
+            Err(_) => LayoutProbe {
+                layout: None,
+                two_axle_keys: false,
+            },
+        }
     }
-}
 
-/// A `[vehicle] layout` that names no layout: refused at `vehicle.layout` before either
-/// layout's keys are checked (which would name a section the other layout does not know).
-fn check_layout(locator: &Locator, text: &str) -> Result<(), ScenarioError> {
-    match probe_layout(text) {
-        (Some(l), _) if l != "quarter" && l != "two_axle" => Err(locator.at_key(
-            "vehicle.layout",
-            format!(
-                "\"{l}\" is not a layout: give \"quarter\" (the paper's corner, the default) or \"two_axle\" (a body on a front and a rear axle)"
-            ),
-        )),
-        _ => Ok(()),
+    /// `layout = "two_axle"`.
+    fn two_axle(&self) -> bool {
+        self.layout.as_deref() == Some("two_axle")
     }
-}
 
-/// A quarter car's key error in a file that has a two-axle vehicle's sections or keys but no
-/// layout, with the hint that it needs `layout = "two_axle"`.
-fn with_layout_hint(mut e: ScenarioError, text: &str) -> ScenarioError {
-    if probe_layout(text) == (None, true) {
-        e.message.push_str(
-            "; the file has a two-axle vehicle's sections or keys ([axle.*], [seat], [vehicle.empty], [vehicle.full], wheelbase_m): write layout = \"two_axle\" in [vehicle]",
-        );
+    /// A `[vehicle] layout` that names no layout: refused at `vehicle.layout` before either
+    /// layout's keys are checked (which would name a section the other layout does not know).
+    fn check(&self, locator: &Locator) -> Result<(), ScenarioError> {
+        match self.layout.as_deref() {
+            Some(l) if l != "quarter" && l != "two_axle" => Err(locator.at_key(
+                "vehicle.layout",
+                format!(
+                    "\"{l}\" is not a layout: give \"quarter\" (the paper's corner, the default) or \"two_axle\" (a body on a front and a rear axle)"
+                ),
+            )),
+            _ => Ok(()),
+        }
     }
-    e
+
+    /// A quarter car's key error in a file that has a two-axle vehicle's sections or keys but
+    /// no layout, with the hint that it needs `layout = "two_axle"`.
+    fn hint(&self, mut e: ScenarioError) -> ScenarioError {
+        if self.layout.is_none() && self.two_axle_keys {
+            e.message.push_str(
+                "; the file has a two-axle vehicle's sections or keys ([axle.*], [seat], [vehicle.empty], [vehicle.full], wheelbase_m): write layout = \"two_axle\" in [vehicle]",
+            );
+        }
+        e
+    }
 }
 
 /// The scenario file's text.
@@ -477,6 +500,17 @@ pub fn parse_with(
     files: &RoadFiles,
     parts: &PartFiles,
 ) -> Result<Scenario, ScenarioError> {
+    parse_quarter_probed(path, text, files, parts, &LayoutProbe::of(text))
+}
+
+/// [`parse_with`], the text's layout already probed.
+fn parse_quarter_probed(
+    path: &Path,
+    text: &str,
+    files: &RoadFiles,
+    parts: &PartFiles,
+    probe: &LayoutProbe,
+) -> Result<Scenario, ScenarioError> {
     if text.trim().is_empty() {
         return Err(ScenarioError {
             file: path.to_owned(),
@@ -487,14 +521,13 @@ pub fn parse_with(
         });
     }
     let locator = Locator::new(path, text);
-    check_layout(&locator, text)?;
-    if declares_two_axle(text) {
+    probe.check(&locator)?;
+    if probe.two_axle() {
         return Err(locator.at_key(
             "vehicle.layout",
             "a two-axle vehicle (layout = \"two_axle\"): this reader takes the quarter car's scenarios only; load_any and parse_any (which every suspviz command reads with) take either layout".into(),
         ));
     }
-    let raw: RawScenario =
-        toml::from_str(text).map_err(|e| with_layout_hint(locator.toml_error(&e), text))?;
+    let raw: RawScenario = toml::from_str(text).map_err(|e| probe.hint(locator.toml_error(&e)))?;
     validate::validate(raw, text, path, files, parts).map_err(|e| locator.at_key(&e.key, e.message))
 }

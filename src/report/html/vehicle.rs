@@ -222,10 +222,14 @@ fn transmissibility_figure(r: &VehicleReport, seat: bool) -> anyhow::Result<Stri
                 let curves: Vec<Curve> = r
                     .transmissibility
                     .iter()
-                    .map(|(load, v, responses)| Curve {
-                        points: responses.iter().map(|x| (x.frequency_hz, get(x))).collect(),
-                        color: color(*v),
-                        dashed: *load == Load::Empty,
+                    .map(|t| Curve {
+                        points: t
+                            .responses
+                            .iter()
+                            .map(|x| (x.frequency_hz, get(x)))
+                            .collect(),
+                        color: color(t.speed_kmh),
+                        dashed: t.load == Load::Empty,
                         marker: None,
                         size: 0,
                     })

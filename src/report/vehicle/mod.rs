@@ -89,9 +89,10 @@ pub struct VehicleReport {
     #[serde(skip)]
     pub spectra: Vec<(Axle, crate::report::view::spectra::SpectraReport)>,
     /// The design's transmissibility at each load and speed (the rear wheel's road the
-    /// front's `L/v` later), as the page draws it (the table is `transmissibility.parquet`).
+    /// front's `L/v` later), as the page draws it and `transmissibility.parquet` holds it;
+    /// the run's, set beside `spectra`.
     #[serde(skip)]
-    pub transmissibility: Vec<(Load, f64, Vec<crate::vehicle::two_axle::VehicleResponse>)>,
+    pub transmissibility: Vec<crate::vehicle::two_axle::SpeedResponse>,
     /// The vehicle has a seat (`[seat]`), whatever its runs gave.
     #[serde(skip)]
     pub has_seat: bool,
@@ -363,12 +364,7 @@ pub fn build(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> V
         }),
         axle_damage: axle_damage(s, o),
         spectra: Vec::new(),
-        transmissibility: crate::vehicle::two_axle::transmissibility(
-            &s.vehicle,
-            &s.designs,
-            &s.speeds_kmh,
-            &crate::look::transmissibility_frequencies_hz(),
-        ),
+        transmissibility: Vec::new(),
         has_seat: s.vehicle.seat.is_some(),
     }
 }

@@ -217,7 +217,7 @@ pub fn validate(
     };
     rear_meets_the_road(
         &road.road.kind,
-        wheelbase_m,
+        &vehicle,
         &raw.run.speeds_kmh,
         &road.durations_s,
         length_key,
@@ -298,7 +298,7 @@ fn loads(key: &str, l: &RawAxleLoads) -> Result<AxleLoads, Invalid> {
 /// road.
 fn rear_meets_the_road(
     kind: &crate::road::RoadKind,
-    wheelbase_m: f64,
+    vehicle: &TwoAxle,
     speeds_kmh: &[f64],
     durations_s: &[f64],
     key: &'static str,
@@ -318,7 +318,7 @@ fn rear_meets_the_road(
     let up = |t: f64| (t * 100.0).ceil() / 100.0;
     for (&v_kmh, &d) in speeds_kmh.iter().zip(durations_s) {
         let v = Speed::from_kmh(v_kmh).m_s();
-        let lag = wheelbase_m / v;
+        let lag = vehicle.delay_s(v);
         if lag >= d {
             let remedy = if key == "road.file" {
                 format!(
@@ -340,9 +340,9 @@ fn rear_meets_the_road(
             ));
         }
         if let Some(x) = last_end
-            && (x + wheelbase_m) / v > d
+            && (x + vehicle.wheelbase_m) / v > d
         {
-            let t = (x + wheelbase_m) / v;
+            let t = (x + vehicle.wheelbase_m) / v;
             return Err(Invalid::new(
                 key,
                 format!(
@@ -350,7 +350,7 @@ fn rear_meets_the_road(
                      at {:.2} s, after the run ends at {} s: give a run of at least {:.2} s",
                     Num(v_kmh),
                     Num(x),
-                    Num(wheelbase_m),
+                    Num(vehicle.wheelbase_m),
                     t,
                     Num(d),
                     up(t)

@@ -12,7 +12,9 @@ mod linear;
 mod response;
 
 pub use linear::{ModeLabel, PitchPlane, VehicleMode};
-pub use response::{StationaryVehicle, VehicleResponse, stationary_vehicle_on, transmissibility};
+pub use response::{
+    SpeedResponse, StationaryVehicle, VehicleResponse, stationary_vehicle_on, transmissibility,
+};
 
 use super::corner::Corner;
 use super::{Axle, G, Load, PerLoad, Suspension, Vehicle, non_negative, positive};

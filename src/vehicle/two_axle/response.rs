@@ -199,25 +199,37 @@ fn mean_squares(
         .collect()
 }
 
+/// A design's transmissibility at one load and speed: its response at each frequency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedResponse {
+    pub load: crate::vehicle::Load,
+    pub speed_kmh: f64,
+    pub responses: Vec<VehicleResponse>,
+}
+
 /// The transmissibility of `designs` on `vehicle` at every load and speed: the response at
 /// each of `frequencies_hz` to a front road displacement of 1 m, the rear wheel's road the
-/// wheelbase's `L/v` later (docs/model.md §10.4). (load, speed in km/h, the responses.)
+/// wheelbase's `L/v` later (docs/model.md §10.4).
 pub fn transmissibility(
     vehicle: &super::TwoAxle,
     designs: &super::AxleDesigns,
     speeds_kmh: &[f64],
     frequencies_hz: &[f64],
-) -> Vec<(crate::vehicle::Load, f64, Vec<VehicleResponse>)> {
+) -> Vec<SpeedResponse> {
     let mut out = Vec::new();
     for load in crate::vehicle::Load::BOTH {
         let plane = PitchPlane::new(vehicle, designs, load);
-        for &v in speeds_kmh {
-            let delay = vehicle.wheelbase_m / crate::units::Speed::from_kmh(v).m_s();
-            let r = frequencies_hz
+        for &speed_kmh in speeds_kmh {
+            let delay = vehicle.delay_s(crate::units::Speed::from_kmh(speed_kmh).m_s());
+            let responses = frequencies_hz
                 .iter()
                 .map(|&f| plane.response(f, delay))
                 .collect();
-            out.push((load, v, r));
+            out.push(SpeedResponse {
+                load,
+                speed_kmh,
+                responses,
+            });
         }
     }
     out
