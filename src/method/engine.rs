@@ -240,29 +240,41 @@ impl Runner<'_, '_> {
                 }
             };
             let sweep = |which: &[usize]| -> Vec<(usize, Vec<RunStats>, Option<Vec<TraceBlock>>)> {
+                let untraced = |n: &usize| lanes_of(&items[*n]).is_empty();
                 let tapes = Tapes::new(
                     scenario,
-                    which
-                        .iter()
-                        .map(|&n| &items[n])
-                        .filter(|it| lanes_of(it).is_empty()),
+                    which.iter().filter(|n| untraced(n)).map(|&n| &items[n]),
                 );
-                which
+                let in_step = |n: &usize| untraced(n) && !tapes.slot(scenario, &items[*n]).record;
+                tasks(&items, which, in_step)
                     .par_iter()
-                    .map(|&n| {
+                    .flat_map_iter(|task| {
+                        let n = task[0];
                         let it = &items[n];
-                        let runs: Vec<RunSpec> = it.runs.iter().map(|&i| specs[i]).collect();
+                        let runs: Vec<RunSpec> = task
+                            .iter()
+                            .flat_map(|&m| items[m].runs.iter().map(|&i| specs[i]))
+                            .collect();
                         let lanes = lanes_of(it);
-                        let r = if lanes.is_empty() {
+                        let r = if task.len() > 1 {
+                            // The road's batches in step (`Sim::stats`), split back per batch.
+                            let mut stats = simulate(scenario, it, &runs).into_iter();
+                            task.iter()
+                                .map(|&m| {
+                                    let k = items[m].runs.len();
+                                    (m, stats.by_ref().take(k).collect(), None)
+                                })
+                                .collect()
+                        } else if lanes.is_empty() {
                             let stats = match tapes.take(scenario, it) {
                                 Some(tape) => sim_base(scenario, it, &runs).tape(&tape).stats(),
                                 None => simulate(scenario, it, &runs),
                             };
                             tapes.done(scenario, it);
-                            (n, stats, None)
+                            vec![(n, stats, None)]
                         } else {
                             let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
-                            (n, stats, Some(blocks))
+                            vec![(n, stats, Some(blocks))]
                         };
                         tick(runs.len() as u64);
                         r
@@ -306,6 +318,33 @@ impl Runner<'_, '_> {
             start_traces,
         })
     }
+}
+
+/// The tasks of a sweep over the items `which` (road-major): the items for which `in_step`
+/// holds go in step with the next ones on the same road (the road made once for them, see
+/// [`Sim::stats`]), up to [`sim::IN_STEP`] and as many as still leave every thread two tasks
+/// or more; every other item is a task of its own.
+fn tasks(items: &[Item], which: &[usize], in_step: impl Fn(&usize) -> bool) -> Vec<Vec<usize>> {
+    let together = (which.len() / (2 * rayon::current_num_threads())).clamp(1, sim::IN_STEP);
+    let road = |n: usize| (items[n].speed, items[n].seed);
+    let mut tasks: Vec<Vec<usize>> = Vec::with_capacity(which.len());
+    for &n in which {
+        match tasks.last_mut() {
+            Some(t)
+                // `Sim::stats` cuts the task's runs into batches again: only the last may be
+                // short.
+                if t.len() < together
+                    && in_step(&n)
+                    && in_step(&t[0])
+                    && road(t[0]) == road(n)
+                    && t.last().is_some_and(|&m| items[m].runs.len() == sim::LANES) =>
+            {
+                t.push(n)
+            }
+            _ => tasks.push(vec![n]),
+        }
+    }
+    tasks
 }
 
 /// A stage's points built from its runs' statistics and analysed: the one way from a sweep

@@ -553,11 +553,8 @@ impl RoadGen {
         self.dt
     }
 
+    /// The next noise sample of a refined generator (`refine > 0`).
     fn next_noise(&mut self) -> f64 {
-        if self.refine == 0 {
-            let n: f64 = StandardNormal.sample(&mut self.rng);
-            return n * self.noise_std;
-        }
         if self.pending.is_empty() {
             let n: f64 = StandardNormal.sample(&mut self.rng);
             let mut level = vec![n * self.noise_std];
@@ -629,32 +626,50 @@ impl RoadGen {
         // The noise of the whole block first: the generator then runs free of the filter's
         // step-to-step dependency (the sample sits in `z_end` until its step is computed).
         if random {
-            for s in out.iter_mut() {
-                s.z_end = self.next_noise();
+            if self.refine == 0 {
+                let std = self.noise_std;
+                for s in out.iter_mut() {
+                    let n: f64 = StandardNormal.sample(&mut self.rng);
+                    s.z_end = n * std;
+                }
+            } else {
+                for s in out.iter_mut() {
+                    s.z_end = self.next_noise();
+                }
             }
         }
+        // The filter's state, the step and the segment in locals for the block: kept in
+        // `self` they went through memory on every step, on the filter's dependency chain.
+        let (ra, rb, ka, kb) = (self.ra, self.rb, self.ka, self.kb);
+        let (mut zr, mut k, mut segment) = (self.zr, self.step, self.segment);
+        let mut seg = self
+            .schedule
+            .get(segment)
+            .copied()
+            .unwrap_or((f64::INFINITY, 0.0));
         for s in out.iter_mut() {
-            let t = self.step as f64 * dt;
+            let t = k as f64 * dt;
             let w = s.z_end;
             let mut step = RoadStep::default();
+            k += 1;
             if random {
-                while t >= self.schedule[self.segment].0 {
-                    self.segment += 1;
+                while t >= seg.0 {
+                    segment += 1;
+                    seg = self.schedule[segment];
                 }
-                let u = self.schedule[self.segment].1 * w;
-                let r = self.zr;
+                let u = seg.1 * w;
+                let r = zr;
                 if ENVELOPE && !det {
                     // The random road alone: its envelope straight from the filter's state.
                     env.random_step(r, u, &mut step);
-                    self.zr = self.ra[4] * r + self.rb[4] * u;
+                    zr = ra[4] * r + rb[4] * u;
                     *s = step;
-                    self.step += 1;
                     continue;
                 }
-                step.z = std::array::from_fn(|i| self.ra[i] * r + self.rb[i] * u);
-                step.zd = std::array::from_fn(|i| self.ka[i] * r + self.kb[i] * u);
-                self.zr = self.ra[4] * r + self.rb[4] * u;
-                step.z_end = self.zr;
+                step.z = std::array::from_fn(|i| ra[i] * r + rb[i] * u);
+                step.zd = std::array::from_fn(|i| ka[i] * r + kb[i] * u);
+                zr = ra[4] * r + rb[4] * u;
+                step.z_end = zr;
             }
             if det {
                 let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
@@ -669,7 +684,7 @@ impl RoadGen {
                 env.apply(&mut step);
             }
             *s = step;
-            self.step += 1;
         }
+        (self.zr, self.step, self.segment) = (zr, k, segment);
     }
 }

@@ -231,6 +231,15 @@ impl Batch {
     /// at the latest and never straddling the end of the warm-up. Returns the index of the
     /// block's first step with its road and signals, or `None` at `end`.
     pub(super) fn next_block(&mut self, end: u64) -> Option<Stepped<'_>> {
+        let (start, n) = self.span(end)?;
+        self.road.fill(&mut self.b.road[..n]);
+        self.step_block(None, start, n);
+        let b = &self.b;
+        Some((start, &b.road[..n], &b.sig[..n], &b.sig2[..n]))
+    }
+
+    /// The next block's first step and length, `None` at `end`.
+    fn span(&self, end: u64) -> Option<(u64, usize)> {
         let start = self.k;
         if start >= end {
             return None;
@@ -240,10 +249,15 @@ impl Batch {
         } else {
             end
         };
-        let n = ((limit - start) as usize).min(BLOCK);
+        Some((start, ((limit - start) as usize).min(BLOCK)))
+    }
+
+    /// Steps the block of `n` steps from `start` on `road`, or with `None` on the road already
+    /// in the batch's buffers.
+    fn step_block(&mut self, road: Option<&[RoadStep]>, start: u64, n: usize) {
         let b = &mut self.b;
-        let (road, sig, sig2) = (&mut b.road[..n], &mut b.sig[..n], &mut b.sig2[..n]);
-        self.road.fill(road);
+        let road = road.unwrap_or(&b.road[..n]);
+        let (sig, sig2) = (&mut b.sig[..n], &mut b.sig2[..n]);
         let block = Block {
             road,
             out: sig,
@@ -258,8 +272,6 @@ impl Batch {
             d.count(self.isa, &self.b.sig2[..n]);
         }
         self.k += n as u64;
-        let b = &self.b;
-        Some((start, &b.road[..n], &b.sig[..n], &b.sig2[..n]))
     }
 
     /// Every run starts from `x` instead of static equilibrium.
@@ -286,6 +298,32 @@ impl Batch {
         }
         st
     }
+}
+
+/// Steps every batch of `batches` (runs on one road, in the same steps and warm-up) through
+/// its next block, ending at `end` at the latest; `false` at `end`. The road is made once per
+/// block, by the first batch's feed, and the others step on the first one's buffer (their
+/// feed is [`Feed::Led`]): each lane sees the same road steps as in a batch of its own, so
+/// the same bits, for one road's work instead of one per batch.
+pub(super) fn next_blocks(batches: &mut [Batch], end: u64) -> bool {
+    let Some((lead, rest)) = batches.split_first_mut() else {
+        return false;
+    };
+    let Some((start, n)) = lead.span(end) else {
+        return false;
+    };
+    lead.road.fill(&mut lead.b.road[..n]);
+    lead.step_block(None, start, n);
+    let road = &lead.b.road[..n];
+    for b in rest {
+        debug_assert_eq!(
+            b.span(end),
+            Some((start, n)),
+            "batches on one road step together"
+        );
+        b.step_block(Some(road), start, n);
+    }
+    true
 }
 
 /// The batch's parameters; the corner kernel's too where the corner has elements or `forces`

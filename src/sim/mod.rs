@@ -38,6 +38,9 @@ pub const LANES: usize = 16;
 /// Steps per block: road, signals and statistics are made a block at a time, and a block of
 /// road and signals fits the first-level cache.
 const BLOCK: usize = 64;
+/// Batches on one road stepped in step by [`Sim::stats`], the road made once for them: each
+/// batch's block buffers stay in the second-level cache beside the others'.
+pub const IN_STEP: usize = 4;
 /// Beyond these a run counts as diverged (see [`RunStats::diverged`]).
 pub const MAX_WORKSPACE_M: f64 = 100.0;
 pub const MAX_ACCELERATION_M_S2: f64 = 1e5;
@@ -372,16 +375,25 @@ impl<'a> Sim<'a> {
         self
     }
 
-    /// The statistics of every run, in order, [`LANES`] runs at a time.
+    /// The statistics of every run, in order, [`LANES`] runs at a time, up to
+    /// [`IN_STEP`] batches in step on the road made once for them ([`batch::next_blocks`]).
     pub fn stats(&self) -> Vec<RunStats> {
-        self.runs
-            .chunks(LANES)
-            .flat_map(|runs| {
-                let (mut batch, steps) = self.batch(runs);
-                while batch.next_block(steps).is_some() {}
-                batch.finish()
-            })
-            .collect()
+        let mut out = Vec::with_capacity(self.runs.len());
+        for group in self.runs.chunks(LANES * IN_STEP) {
+            let mut steps = 0;
+            let mut batches: Vec<Batch> = group
+                .chunks(LANES)
+                .enumerate()
+                .map(|(i, runs)| {
+                    let (b, n) = self.batch(runs, i == 0);
+                    steps = n;
+                    b
+                })
+                .collect();
+            while batch::next_blocks(&mut batches, steps) {}
+            out.extend(batches.iter_mut().flat_map(Batch::finish));
+        }
+        out
     }
 
     /// Steps at most [`LANES`] runs and hands their time series to `sink` block by block,
@@ -406,9 +418,15 @@ impl<'a> Sim<'a> {
         trace::traced(self, decimate, lanes, sink)
     }
 
-    /// A batch of `runs` (at most [`LANES`]) on this simulation's road, and its step count.
-    fn batch(&self, runs: &[RunSpec]) -> (Batch, u64) {
+    /// A batch of `runs` (at most [`LANES`]) on this simulation's road, and its step count;
+    /// unless it `leads`, it steps behind a batch that does ([`batch::next_blocks`]).
+    fn batch(&self, runs: &[RunSpec], leads: bool) -> (Batch, u64) {
         let (feed, scale): (Feed, u64) = match &self.source {
+            Source::Road { refine, .. } if !leads => (
+                Feed::Led(self.cfg.dt_s / f64::from(1u32 << refine)),
+                1 << refine,
+            ),
+            Source::Tape(tape) if !leads => (Feed::Led(tape.dt), 1),
             Source::Road {
                 road,
                 speed_m_s,

@@ -41,10 +41,12 @@ impl RoadTape {
     }
 }
 
-/// Where a batch takes its road from: a generator, or a tape and the next step on it.
+/// Where a batch takes its road from: a generator, a tape and the next step on it, or
+/// (stepping in step behind another batch on the same road, at step `dt`) that batch.
 pub(super) enum Feed {
     Gen(Box<RoadGen>),
     Tape(Arc<RoadTape>, usize),
+    Led(f64),
 }
 
 impl From<RoadGen> for Feed {
@@ -58,6 +60,7 @@ impl Feed {
         match self {
             Feed::Gen(g) => g.dt(),
             Feed::Tape(t, _) => t.dt,
+            Feed::Led(dt) => *dt,
         }
     }
 
@@ -68,6 +71,7 @@ impl Feed {
                 out.copy_from_slice(&t.steps[*at..*at + out.len()]);
                 *at += out.len();
             }
+            Feed::Led(_) => unreachable!("a led batch steps on its leader's road"),
         }
     }
 }
