@@ -8,7 +8,7 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 use suspviz::physics::{
     Corner, DamageCount, Grade, Load, RoadGen, RoadKind, RoadStep, RoadTape, RunSpec, Sim,
-    SimConfig, Stop, Suspension, wk_magnitude_analog,
+    SimConfig, SimError, Stop, Suspension, wk_magnitude_analog,
 };
 use suspviz::two_axle::{
     Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
@@ -783,6 +783,100 @@ fn a_rigid_seat_feels_the_floor() {
     for s in &soft {
         assert!(s.seat.unwrap().seat_effective_amplitude_pct < 100.0);
     }
+}
+
+/// A time step too coarse for the fastest mode is refused naming the part that sets it: a
+/// stiff seat's own stiffness, or the axle's spring for a wheel hop, with that mode's
+/// frequency from an eigen-solve of the state matrix written here.
+#[test]
+fn a_too_coarse_step_names_the_part_of_the_fastest_mode() {
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun {
+            designs: designs(),
+            load,
+        })
+        .to_vec();
+    let fastest_hz = |v: &TwoAxle, load: Load| {
+        PitchPlane::new(v, &designs(), load)
+            .state_matrix()
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| l.norm())
+            .fold(0.0, f64::max)
+            / std::f64::consts::TAU
+    };
+    let coarse = |hz: f64| SimConfig {
+        // Ten steps per period of the fastest mode, half what the check asks.
+        dt_s: 1.0 / (10.0 * hz),
+        duration_s: 6.0,
+        warmup_s: 1.0,
+    };
+    let refused = |v: &TwoAxle, cfg: &SimConfig| match check_vehicle(v, &runs, 15.0, cfg) {
+        Err(SimError::StepTooCoarse {
+            mode,
+            mode_hz,
+            stiffness_n_per_mm,
+            load,
+            ..
+        }) => (mode, mode_hz, stiffness_n_per_mm, load),
+        other => panic!("a step of {} s must be refused: {other:?}", cfg.dt_s),
+    };
+    // A stiff seat: 20 000 N/mm under 100 kg, about 71 Hz, far above either wheel hop.
+    let mut stiff = truck(true);
+    stiff.seat.as_mut().expect("a seat").stiffness_n_per_m = 2e7;
+    let hz = fastest_hz(&stiff, Load::Empty).max(fastest_hz(&stiff, Load::Full));
+    assert!(hz > 50.0, "the seat is the fastest mode: {hz} Hz");
+    let (mode, mode_hz, k, _) = refused(&stiff, &coarse(hz));
+    assert_eq!(mode, "seat");
+    assert!(
+        (k - 20_000.0).abs() < 1e-9,
+        "the seat's stiffness, N/mm: {k}"
+    );
+    // The eigen-solve's frequency (the check's damper is each direction's in turn, this
+    // one's the design's own; the seat's own mass on its spring alone would be 2 % lower).
+    assert!(
+        rel(mode_hz, hz) < 1e-3,
+        "{mode_hz} Hz against the eigen-solve's {hz} Hz"
+    );
+    // Without a seat the fastest mode is a wheel hop, and the error names that axle's spring.
+    let bare = truck(false);
+    let hz = fastest_hz(&bare, Load::Empty).max(fastest_hz(&bare, Load::Full));
+    let (mode, _, k, load) = refused(&bare, &coarse(hz));
+    let want = match mode {
+        "front wheel-hop" => designs().front.stiffness_n_per_m,
+        "rear wheel-hop" => designs().rear.stiffness_n_per_m,
+        other => panic!("a wheel hop is the fastest mode, not {other:?}"),
+    };
+    assert!(
+        (k - want / 1000.0).abs() < 1e-9,
+        "{mode} at {load} load: {k} N/mm"
+    );
+    // Its frequency is that wheel hop's, as the mode table labels it.
+    let modes = PitchPlane::new(
+        &bare,
+        &designs(),
+        if load == "empty" {
+            Load::Empty
+        } else {
+            Load::Full
+        },
+    )
+    .modes();
+    let label = if mode == "front wheel-hop" {
+        ModeLabel::FrontWheelHop
+    } else {
+        ModeLabel::RearWheelHop
+    };
+    let hop = modes
+        .iter()
+        .find(|m| m.label == label)
+        .expect("the wheel hop");
+    let others = modes
+        .iter()
+        .filter(|m| m.label != label)
+        .map(|m| m.frequency_hz)
+        .fold(0.0, f64::max);
+    assert!(hop.frequency_hz > others, "{modes:?}");
 }
 
 /// The frequency-domain RMS (the quadrature of |H|²·G) against the simulated RMS on a long

@@ -96,6 +96,38 @@ impl VehicleStats {
 /// they keep their start's offset from the floor).
 pub type VehicleState = [f64; 10];
 
+/// The mode whose faster root is the fastest of `plane` (an overdamped pair's faster root is
+/// `ω·(ζ + √(ζ² − 1))`), named as the time-step error names it, with the stiffness of the
+/// part that sets it: the seat's, or the axle's spring for its wheel hop (the rear's for the
+/// body's modes, which are seldom the fastest).
+fn fastest_part(
+    plane: &PitchPlane,
+    vehicle: &TwoAxle,
+    designs: &AxleDesigns,
+) -> (&'static str, f64) {
+    use crate::vehicle::two_axle::ModeLabel;
+    let root = |m: &crate::vehicle::two_axle::VehicleMode| {
+        let z = m.damping_ratio;
+        m.frequency_hz
+            * if m.overdamped {
+                z + (z * z - 1.0).max(0.0).sqrt()
+            } else {
+                1.0
+            }
+    };
+    let label = plane
+        .modes()
+        .into_iter()
+        .max_by(|a, b| root(a).total_cmp(&root(b)))
+        .map(|m| m.label);
+    match (label, vehicle.seat) {
+        (Some(ModeLabel::Seat), Some(seat)) => ("seat", seat.stiffness_n_per_m),
+        (Some(ModeLabel::FrontWheelHop), _) => ("front wheel-hop", designs.front.stiffness_n_per_m),
+        (Some(ModeLabel::RearWheelHop), _) => ("rear wheel-hop", designs.rear.stiffness_n_per_m),
+        _ => ("fastest vehicle", designs.rear.stiffness_n_per_m),
+    }
+}
+
 /// One simulation of two-axle runs on one road realisation at one speed (flat until
 /// [`VehicleSim::road`] sets it). Call [`check_vehicle`] first.
 #[derive(Clone)]
@@ -250,7 +282,8 @@ pub fn check_vehicle(
                 front: pick(&r.designs.front, Axle::Front),
                 rear: pick(&r.designs.rear, Axle::Rear),
             };
-            let a = PitchPlane::new(&linear, &designs, r.load).state_matrix();
+            let plane = PitchPlane::new(&linear, &designs, r.load);
+            let a = plane.state_matrix();
             let fastest = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)
                 .map(|s| {
                     s.complex_eigenvalues()
@@ -268,12 +301,13 @@ pub fn check_vehicle(
                 })?;
             let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
             if !(cfg.dt_s <= max_dt) {
+                let (mode, stiffness) = fastest_part(&plane, vehicle, &r.designs);
                 return Err(SimError::StepTooCoarse {
                     dt_s: cfg.dt_s,
-                    mode: "fastest vehicle",
+                    mode,
                     mode_hz: fastest / std::f64::consts::TAU,
                     max_dt_s: max_dt,
-                    stiffness_n_per_mm: r.designs.rear.stiffness_n_per_m / 1000.0,
+                    stiffness_n_per_mm: stiffness / 1000.0,
                     load: r.load.as_str(),
                 });
             }
