@@ -96,6 +96,7 @@ const CASES: &[Case] = &[
     case("two_axle_matching_axle_twice.toml", "two_axle_matching", "matching.axles", 52, &["[\"rear\", \"rear\"]", "both axles once"]),
     case("two_axle_matching_missing_front_frequency.toml", "two_axle_matching", "initial.front_frequency_hz", 46, &["missing", "front axle"]),
     case("two_axle_matching_two_damping_ratios.toml", "two_axle_matching", "initial.front_damping_ratio", 50, &["0.3", "0.4136"]),
+    case("two_axle_matching_one_damping_ratio.toml", "two_axle_matching", "initial.rear_damping_ratio", 46, &["front_damping_ratio = 0.3", "rear axle needs its own"]),
     case("two_axle_map_unknown_parameter.toml", "two_axle_map", "map.x", 52, &["front_stifness", "front_stiffness"]),
     case("two_axle_map_mapped_parameter_given.toml", "two_axle_map", "map.rear_stiffness", 56, &["1.1", "mapped"]),
     case("missing_key_unsprung_mass.toml", "random", "vehicle.unsprung_mass_kg", 5, &["missing key", "[vehicle]"]),

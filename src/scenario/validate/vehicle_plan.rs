@@ -175,6 +175,24 @@ fn initial(
             }
         }
     }
+    // One axle's ratio alone would leave the other at the default without a word.
+    if r.damping_ratio.is_none() {
+        let one = match (r.front_damping_ratio, r.rear_damping_ratio) {
+            (Some(z), None) => Some((Axle::Front, Axle::Rear, z)),
+            (None, Some(z)) => Some((Axle::Rear, Axle::Front, z)),
+            _ => None,
+        };
+        if let Some((given, missing, z)) = one {
+            let (given, missing) = (given.as_str(), missing.as_str());
+            return Err(Invalid::new(
+                format!("initial.{missing}_damping_ratio"),
+                format!(
+                    "missing: with initial.{given}_damping_ratio = {} the {missing} axle needs its own ratio too, or give initial.damping_ratio for both axles",
+                    Num(z)
+                ),
+            ));
+        }
+    }
     let of = |a: Axle, f: Option<f64>, z: Option<f64>| -> Result<Initial, Invalid> {
         let name = a.as_str();
         let f_key = format!("initial.{name}_frequency_hz");
