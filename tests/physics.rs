@@ -754,6 +754,92 @@ fn lanes_are_independent() {
     assert_eq!(r[18], alone[1]);
 }
 
+/// Batches of one road stepped together (`Sim::stats` makes the road once for up to four of
+/// them) give each run the bits of its batch stepped alone, on its own generated road: on a
+/// random road with pulses and an envelope, refined, on a tape, and counting load cycles.
+#[test]
+fn batches_in_step_equal_batches_alone() {
+    let v = truck();
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 2.0,
+        warmup_s: 0.3,
+    };
+    let road = Road {
+        kind: RoadKind::RandomPulse {
+            grade: Grade::C,
+            train: PulseTrain {
+                pulse: Pulse {
+                    shape: PulseShape::HalfSine,
+                    height_m: 0.04,
+                    length_m: 0.4,
+                    start_m: 2.0,
+                },
+                spacing_m: 5.0,
+                count: None,
+            },
+        },
+        contact_length_m: 0.2,
+    };
+    // Five batches (the last short): four in step, then one.
+    let runs: Vec<RunSpec> = (0..75)
+        .map(|i| RunSpec {
+            suspension: Suspension::with_ratio(
+                250e3 + 7e3 * i as f64,
+                15e3 + 400.0 * i as f64,
+                1.0 + 0.02 * i as f64,
+            ),
+            load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+        })
+        .collect();
+    let damage = Some(sim::DamageCount {
+        exponent: 5.0,
+        suspension_force: true,
+        tire_force: true,
+        speed_m_s: 9.0,
+    });
+    let tape = std::sync::Arc::new(sim::RoadTape::record(&road, 9.0, 4, &cfg));
+    type Make<'a> = Box<dyn Fn(&'a [RunSpec]) -> sim::Sim<'a> + 'a>;
+    let (v, cfg, road, tape) = (&v, &cfg, &road, &tape);
+    let sources: [(&str, Make); 4] = [
+        (
+            "generated",
+            Box::new(move |r| sim::Sim::new(v, r, cfg).road(road, 9.0, 4)),
+        ),
+        (
+            "refined",
+            Box::new(move |r| sim::Sim::new(v, r, cfg).road(road, 9.0, 4).refine(1)),
+        ),
+        (
+            "tape",
+            Box::new(move |r| sim::Sim::new(v, r, cfg).tape(tape)),
+        ),
+        (
+            "damage",
+            Box::new(move |r| {
+                sim::Sim::new(v, r, cfg)
+                    .count_damage(damage)
+                    .road(road, 9.0, 4)
+            }),
+        ),
+    ];
+    for (what, make) in &sources {
+        let together = make(&runs).stats();
+        let alone: Vec<_> = runs
+            .chunks(sim::LANES)
+            .flat_map(|batch| make(batch).stats())
+            .collect();
+        assert_eq!(together.len(), runs.len());
+        for (i, (a, b)) in together.iter().zip(&alone).enumerate() {
+            assert_eq!(a, b, "{what}: run {i}");
+            assert!(!a.diverged, "{what}: run {i}");
+        }
+        if *what == "damage" {
+            assert!(together.iter().all(|s| s.tire_damage_per_km.unwrap() > 0.0));
+        }
+    }
+}
+
 #[test]
 fn a_step_too_coarse_is_refused_with_dt_and_the_mode() {
     let v = truck();
