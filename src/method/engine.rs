@@ -256,22 +256,21 @@ impl Runner<'_, '_> {
                             .flat_map(|&m| items[m].runs.iter().map(|&i| specs[i]))
                             .collect();
                         let lanes = lanes_of(it);
-                        let r = if task.len() > 1 {
-                            // The road's batches in step (`Sim::stats`), split back per batch.
-                            let mut stats = simulate(scenario, it, &runs).into_iter();
+                        let r = if lanes.is_empty() {
+                            // One batch on its road's tape, or a road's batches in step on the
+                            // road made once (`Sim::stats`), split back per batch.
+                            let mut stats = match tapes.take(scenario, it) {
+                                Some(tape) => sim_base(scenario, it, &runs).tape(&tape).stats(),
+                                None => simulate(scenario, it, &runs),
+                            }
+                            .into_iter();
                             task.iter()
                                 .map(|&m| {
+                                    tapes.done(scenario, &items[m]);
                                     let k = items[m].runs.len();
                                     (m, stats.by_ref().take(k).collect(), None)
                                 })
                                 .collect()
-                        } else if lanes.is_empty() {
-                            let stats = match tapes.take(scenario, it) {
-                                Some(tape) => sim_base(scenario, it, &runs).tape(&tape).stats(),
-                                None => simulate(scenario, it, &runs),
-                            };
-                            tapes.done(scenario, it);
-                            vec![(n, stats, None)]
                         } else {
                             let (stats, blocks) = traced_blocks(scenario, it, &runs, &lanes, opts);
                             vec![(n, stats, Some(blocks))]

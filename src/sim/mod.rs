@@ -380,16 +380,11 @@ impl<'a> Sim<'a> {
     pub fn stats(&self) -> Vec<RunStats> {
         let mut out = Vec::with_capacity(self.runs.len());
         for group in self.runs.chunks(LANES * IN_STEP) {
-            let mut steps = 0;
-            let mut batches: Vec<Batch> = group
-                .chunks(LANES)
-                .enumerate()
-                .map(|(i, runs)| {
-                    let (b, n) = self.batch(runs, i == 0);
-                    steps = n;
-                    b
-                })
-                .collect();
+            let mut parts = group.chunks(LANES);
+            let lead = self.batch(parts.next().expect("a group has runs"), None);
+            let mut batches: Vec<Batch> = parts.map(|runs| self.batch(runs, Some(&lead))).collect();
+            batches.insert(0, lead);
+            let steps = batches[0].steps;
             while batch::next_blocks(&mut batches, steps) {}
             out.extend(batches.iter_mut().flat_map(Batch::finish));
         }
@@ -418,25 +413,25 @@ impl<'a> Sim<'a> {
         trace::traced(self, decimate, lanes, sink)
     }
 
-    /// A batch of `runs` (at most [`LANES`]) on this simulation's road, and its step count;
-    /// unless it `leads`, it steps behind a batch that does ([`batch::next_blocks`]).
-    fn batch(&self, runs: &[RunSpec], leads: bool) -> (Batch, u64) {
-        let (feed, scale): (Feed, u64) = match &self.source {
-            Source::Road { refine, .. } if !leads => (
-                Feed::Led(self.cfg.dt_s / f64::from(1u32 << refine)),
-                1 << refine,
-            ),
-            Source::Tape(tape) if !leads => (Feed::Led(tape.dt), 1),
-            Source::Road {
-                road,
-                speed_m_s,
-                seed,
-                refine,
-            } => (
-                RoadGen::with_refinement(road, *speed_m_s, self.cfg.dt_s, *seed, *refine).into(),
-                1 << refine,
-            ),
-            Source::Tape(tape) => (Feed::Tape(Arc::clone(tape), 0), 1),
+    /// A batch of `runs` (at most [`LANES`]) on this simulation's road; `behind` a batch on
+    /// the same road, it steps on that batch's road at its step ([`batch::next_blocks`]).
+    fn batch(&self, runs: &[RunSpec], behind: Option<&Batch>) -> Batch {
+        let scale: u64 = match &self.source {
+            Source::Road { refine, .. } => 1 << refine,
+            Source::Tape(_) => 1,
+        };
+        let feed: Feed = match (&self.source, behind) {
+            (_, Some(lead)) => Feed::Led(lead.dt),
+            (
+                Source::Road {
+                    road,
+                    speed_m_s,
+                    seed,
+                    refine,
+                },
+                None,
+            ) => RoadGen::with_refinement(road, *speed_m_s, self.cfg.dt_s, *seed, *refine).into(),
+            (Source::Tape(tape), None) => Feed::Tape(Arc::clone(tape), 0),
         };
         let steps = self.cfg.steps() * scale;
         let warm = self.cfg.warmup_steps() * scale;
@@ -444,6 +439,6 @@ impl<'a> Sim<'a> {
         if let Some(x) = self.initial {
             batch.start_from(x);
         }
-        (batch, steps)
+        batch
     }
 }

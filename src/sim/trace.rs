@@ -128,7 +128,8 @@ pub(super) fn traced(
         "traced lanes are runs of the batch"
     );
     let decimate = decimate.max(1);
-    let (mut batch, steps) = sim.batch(sim.runs, true);
+    let mut batch = sim.batch(sim.runs, None);
+    let steps = batch.steps;
     let (static_defl, dt) = (batch.static_defl, batch.dt);
     if let Some(d) = batch.damage.as_mut() {
         d.keep_spectra(lanes);
