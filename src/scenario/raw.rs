@@ -463,8 +463,13 @@ pub struct RawDesign {
     pub tension_damping_ns_per_mm: Option<f64>,
     /// Damping in compression (bump), N·s/mm (not with a measured damper).
     pub compression_damping_ns_per_mm: Option<f64>,
-    /// A measured damper's curve times this, > 0 (default 1: as measured).
+    /// A measured damper's curve times this, > 0 (default 1: as measured), both sides alike.
     pub damper_scale: Option<f64>,
+    /// A measured damper's rebound side times this, > 0, with `damper_compression_scale`
+    /// and instead of `damper_scale`: a design as `indexes.parquet` and the report order it.
+    pub damper_rebound_scale: Option<f64>,
+    /// A measured damper's compression side times this, > 0, with `damper_rebound_scale`.
+    pub damper_compression_scale: Option<f64>,
     /// A measured spring's force times this, > 0 (default 1: as measured).
     pub spring_scale: Option<f64>,
 }

@@ -106,6 +106,45 @@ def test_a_moved_recording_reads_the_curves_it_ran_with(tmp_path):
     assert p.returncode == 0 and "identically" in p.stdout, p.stderr
 
 
+def without_sections(text: str, names: set[str]) -> str:
+    """`text` without the TOML sections `names` (each from its header to the next)."""
+    out, skip = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            skip = line.split("]")[0].strip("[ ") in names
+        if not skip:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_the_ordered_design_run_alone_is_the_chosen_design(tmp_path):
+    """The matching's chosen design, entered in [design] as the report orders it (the
+    damper's rebound and compression scales, which the ratio stage split, and the spring's
+    scale), runs as the design the matching chose: the same indexes at every speed."""
+    folder = dyno(tmp_path / "a")
+    o = report_json(folder)["design"]["as_ordered"]
+    assert o["damper"]["rebound_scale"] != pytest.approx(o["damper"]["compression_scale"], rel=1e-3)  # split
+    design = (
+        "[design]\n"
+        f"damper_rebound_scale = {o['damper']['rebound_scale']!r}\n"
+        f"damper_compression_scale = {o['damper']['compression_scale']!r}\n"
+        f"spring_scale = {o['spring']['scale']!r}\n"
+    )
+    text = without_sections(shortened(ROOT / "scenarios" / "dyno_damper.toml", 20.0), {"initial", "matching"})
+    (tmp_path / "b").mkdir()
+    shutil.copytree(PARTS, tmp_path / "b" / "parts")
+    alone = run_scenario(tmp_path / "b", text.replace('name = "dyno_damper"', 'name = "alone"') + design)
+    ix = pd.read_parquet(folder / "indexes.parquet")
+    chosen = ix[(ix.stage == "ratio") & ix.chosen].sort_values(["speed_kmh", "seed"])
+    one = pd.read_parquet(alone / "indexes.parquet").sort_values(["speed_kmh", "seed"])
+    assert len(one) == len(chosen) == 4
+    cols = [f"index{i}" for i in range(1, 8)] + ["tension_damping_ns_per_mm", "compression_damping_ns_per_mm", "stiffness_n_per_mm"]
+    for c in cols + ["damper_rebound_scale", "damper_compression_scale", "spring_scale"]:
+        np.testing.assert_allclose(one[c].to_numpy(float), chosen[c].to_numpy(float), rtol=1e-12, err_msg=c)
+    d = report_json(alone)["design"]["as_ordered"]["damper"]
+    assert d["ratio"] == pytest.approx(o["damper"]["ratio"], rel=1e-12)
+
+
 TWO_AXLE_PARTS = """
 [axle.{axle}.damper]
 force_velocity_n = [[-1.0, -{cc}], [0.0, 0.0], [1.0, {ct}]]
@@ -165,6 +204,7 @@ seeds = [1]
 
 DESIGN = "[design]\nstiffness_n_per_mm = 500.0\ntension_damping_ns_per_mm = 40.0\ncompression_damping_ns_per_mm = 20.0"
 SCALES = "[design]\ndamper_scale = 1.0"
+SIDES = "[design]\ndamper_rebound_scale = 1.2"
 GOOD_DAMPER = "[damper]\nforce_velocity_n = [[-1.0, -20000.0], [0.0, 0.0], [1.0, 40000.0]]"
 GOOD_SPRING = "[spring]\nforce_deflection_n = [[0.0, 0.0], [100.0, 50000.0]]"
 
@@ -199,6 +239,14 @@ GOOD_SPRING = "[spring]\nforce_deflection_n = [[0.0, 0.0], [100.0, 50000.0]]"
         (DESIGN + "\nspring_scale = 1.2", "", "spring_scale = 1.2", ["design.spring_scale", "1.2", "no curve"]),
         (SCALES + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER + "\n" + GOOD_SPRING, "stiffness_n_per_mm = 500.0", ["design.stiffness_n_per_mm", "spring_scale"]),
         (SCALES.replace("1.0", "0.0") + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 0.0", ["design.damper_scale", "> 0"]),
+        # Each side's scale: both or neither, not with the whole curve's, not without a curve.
+        (SIDES + "\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "[design]",
+         ["design.damper_compression_scale", "missing", "damper_rebound_scale = 1.2", "damper_scale"]),
+        (SIDES + "\ndamper_compression_scale = 0.8\ndamper_scale = 1.0\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 1.0",
+         ["design.damper_scale", "not both"]),
+        (SIDES + "\ndamper_compression_scale = -0.8\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_compression_scale = -0.8",
+         ["design.damper_compression_scale", "-0.8", "> 0"]),
+        (DESIGN + "\ndamper_rebound_scale = 1.2", "", "damper_rebound_scale = 1.2", ["design.damper_rebound_scale", "1.2", "no curve"]),
         # A point of three numbers (a bracket missing between two points) is not cut to two.
         (SCALES, "[damper]\nforce_velocity_n = [[-1.0, -20000.0, 0.0], [0.0, 0.0], [1.0, 40000.0]]",
          "force_velocity_n = [[-1.0, -20000.0, 0.0], [0.0, 0.0], [1.0, 40000.0]]", ["damper.force_velocity_n", "point 1", "[-1, -20000, 0]", "3 numbers"]),

@@ -92,11 +92,44 @@ pub fn design_at(key: &str, d: &RawDesign, measured: &Measured) -> Result<Suspen
         d.spring_scale,
         measured.spring.map(|_| "spring"),
     )?;
-    let damper_scale = scale(
-        "damper_scale",
-        d.damper_scale,
-        measured.damper.map(|_| "damper"),
+    let damper = measured.damper.map(|_| "damper");
+    let damper_scale = scale("damper_scale", d.damper_scale, damper)?;
+    let rebound = scale("damper_rebound_scale", d.damper_rebound_scale, damper)?;
+    let compression = scale(
+        "damper_compression_scale",
+        d.damper_compression_scale,
+        damper,
     )?;
+    // One scale for the whole curve, or one per side: both sides' together, as a row of
+    // indexes.parquet orders a design that the ratio stage split.
+    let sides = match (d.damper_rebound_scale, d.damper_compression_scale) {
+        (None, None) => None,
+        (Some(_), Some(_)) => Some((rebound, compression)),
+        (Some(v), None) | (None, Some(v)) => {
+            let (given, other) = if d.damper_rebound_scale.is_some() {
+                ("damper_rebound_scale", "damper_compression_scale")
+            } else {
+                ("damper_compression_scale", "damper_rebound_scale")
+            };
+            return Err(Invalid::new(
+                format!("{key}.{other}"),
+                format!(
+                    "missing: {key}.{given} = {} scales one side of the damper; give both sides' scales, or {key}.damper_scale for the whole curve",
+                    Num(v)
+                ),
+            ));
+        }
+    };
+    if let (Some(v), Some(_)) = (d.damper_scale, sides) {
+        return Err(Invalid::new(
+            format!("{key}.damper_scale"),
+            format!(
+                "{} is not allowed with {key}.damper_rebound_scale and {key}.damper_compression_scale: give the whole curve's scale or each side's, not both",
+                Num(v)
+            ),
+        ));
+    }
+    let (rebound, compression) = sides.unwrap_or((damper_scale, damper_scale));
     let stiffness_n_per_m = match &measured.spring {
         Some(t) => {
             given(
@@ -127,8 +160,8 @@ pub fn design_at(key: &str, d: &RawDesign, measured: &Measured) -> Result<Suspen
                 given(name, v, "damper", "damper_scale")?;
             }
             (
-                t.tension_coefficient() * damper_scale,
-                t.compression_coefficient() * damper_scale,
+                t.tension_coefficient() * rebound,
+                t.compression_coefficient() * compression,
             )
         }
         None => {
