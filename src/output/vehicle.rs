@@ -9,7 +9,9 @@ use std::path::Path;
 use crate::method::outcome::Point;
 use crate::method::plan::{Role, Stage};
 use crate::method::vehicle::map::swept_axle;
-use crate::method::vehicle::matching::{SweepTraces, VehicleMatched, VehicleStage};
+use crate::method::vehicle::matching::{
+    SweepTraces, VehicleMatched, VehicleStage, design_objective,
+};
 use crate::method::vehicle::{
     CellTraces, DesignSpectra, PointDesign, VehicleCell, VehicleOutcome, VehicleStudy,
 };
@@ -47,6 +49,7 @@ pub fn metadata(s: &VehicleScenario) -> Vec<(&'static str, String)> {
 pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy) -> Vec<IndexRow> {
     let corners = corners(s);
     if study.matched.is_none() && study.map.is_none() {
+        let objective = Some(design_objective(s, &o.cells));
         let mut rows = Vec::new();
         for c in &o.cells {
             let at = PointAt {
@@ -60,7 +63,7 @@ pub fn index_rows(s: &VehicleScenario, o: &VehicleOutcome, study: &VehicleStudy)
                 corners: &corners,
                 feasible: o.feasible,
                 share: None,
-                objective: None,
+                objective,
             };
             rows.extend(cell_rows(&at, c));
         }

@@ -39,6 +39,9 @@ def test_one_row_per_speed_seed_and_axle(truck):
         assert (f[c] == r[c]).all(), c
     # The rear body is lighter when empty: it shakes more there than above the front axle.
     assert (r.index1 > f.index1).all()
+    # A design alone is its own start point: its objective is 1, as a quarter car's [design]
+    # rows have it, from the seat's a_w and both axles' Index3 against themselves.
+    assert (d.objective == 1.0).all() and d.start.all() and d.chosen.all()
 
 
 def test_seat_figures_agree_with_each_other(truck):

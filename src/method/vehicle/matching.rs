@@ -200,6 +200,13 @@ pub fn parts(o: Objective, c: &VehicleCell, reference: &VehicleCell) -> [f64; 3]
     [n[0], n[1], 0.5 * (n[2] + n[3])]
 }
 
+/// A design's objective against itself, as a design alone is its own start point (the
+/// quarter car's `[design]` rows have it so): 1 unless a term of the reference is 0.
+pub fn design_objective(s: &VehicleScenario, cells: &[VehicleCell]) -> f64 {
+    let cells = cells.iter().filter(|c| !c.diverged).map(|c| (c, c));
+    objective_of(cells, |c, r| parts(s.objective, c, r), s.weights).0
+}
+
 /// Judges the points of a sweep (or a map) and decides it: every cell's damage against
 /// `damage_reference` (the initial selection's cells; `None`: this sweep's start point is
 /// the initial selection) and its margins, each point's verdict under the share rule, its
