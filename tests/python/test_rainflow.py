@@ -477,6 +477,21 @@ def test_speed_shares_weigh_the_damage_over_the_speeds(tmp_path):
     assert plain[list(DUTY)].isna().all().all()
 
 
+def test_speed_shares_weigh_a_design_alone(tmp_path):
+    """A [design] alone with speed_shares: its damage per km at one seed is Σ w_s·D_s over its
+    own speeds, and its ratios stay null (no initial selection to compare with)."""
+    text = DAMAGE_SCENARIO.format(m=5.0, extra="", road_extra="").replace(
+        "exponent = 5.0\n", "exponent = 5.0\nspeed_shares = [0.25, 0.75]\n"
+    )
+    ix = pd.read_parquet(run_scenario(tmp_path, text, "--timeseries", "none") / "indexes.parquet")
+    assert len(ix) == 2 and set(ix.stage) == {"design"}
+    w = ix.speed_kmh.map({30.0: 0.25, 60.0: 0.75})
+    for duty, per_speed in DUTY.items():
+        assert ix[per_speed].notna().all(), per_speed
+        np.testing.assert_allclose(ix[duty], (ix[per_speed] * w).sum(), rtol=1e-14, atol=0.0, err_msg=duty)
+    assert ix[list(RATIOS)].isna().all().all()
+
+
 @pytest.mark.parametrize(
     "shares,expected",
     [

@@ -352,3 +352,19 @@ def test_a_design_alones_indexes_recording_has_each_axles_load_spectra(design):
     assert checked == 2 * 2 * 2 * 2
     p = subprocess.run([rerun_cli(), "rrd", "verify", str(folder / "indexes.rrd")], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_speed_shares_weigh_a_two_axle_design_alone(tmp_path):
+    """The shipped two-axle design with speed_shares: each axle's damage per km at one seed
+    is Σ w_s·D_s over the speeds, as the quarter car's design alone has it."""
+    text = short(DESIGN, 2.0) + DAMAGE + "speed_shares = [0.25, 0.75]\n"
+    ix = pd.read_parquet(run_scenario(tmp_path, text, "--timeseries", "none") / "indexes.parquet")
+    assert len(ix) == 4 and set(ix.stage) == {"design"}
+    w = ix.speed_kmh.map({20.0: 0.25, 40.0: 0.75})
+    for force in ("suspension", "tire"):
+        for load in ("empty", "full"):
+            per_speed, duty = f"{force}_damage_{load}_per_km", f"{force}_damage_duty_{load}_per_km"
+            assert ix[per_speed].notna().all()
+            want = (ix[per_speed] * w).groupby(ix.axle).transform("sum")
+            np.testing.assert_allclose(ix[duty], want, rtol=1e-14, atol=0.0, err_msg=duty)
+    assert ix[list(RATIOS)].isna().all().all()

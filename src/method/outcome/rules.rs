@@ -72,7 +72,8 @@ pub(crate) fn compared_damage(scenario: &Scenario, cells: &[Cell]) -> Vec<[Optio
 }
 
 /// [`compared_damage`] of `cells` (one point's, speed-major then seed, of `n_seeds` seeds)
-/// under `damage` (its speed shares): of either layout.
+/// under `damage` (its speed shares): of either layout. No cells (a `[design]` alone has no
+/// initial selection to compare with): none.
 pub(crate) fn compared_damage_with(
     damage: Option<&crate::scenario::Damage>,
     n_seeds: usize,
@@ -101,7 +102,7 @@ pub(crate) fn compared_damage_with(
                     .enumerate()
                     .filter(|&(_, &w)| w > 0.0)
                     .try_fold(0.0, |sum, (i, &w)| {
-                        own[i * n_seeds + j][q].map(|d| sum + w * d)
+                        own.get(i * n_seeds + j)?[q].map(|d| sum + w * d)
                     })
             })
         })

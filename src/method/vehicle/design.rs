@@ -461,9 +461,10 @@ pub fn evaluate_known(
         .collect();
     let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
-    if let Some(r) = damage_reference {
-        compare_damage(s, &mut cells, &damage_reference_of(s, r));
-    }
+    // Without a reference (a design alone) the relative damage stays unknown, and the
+    // share-weighted damage is the design's own.
+    let reference = damage_reference.map_or_else(Default::default, |r| damage_reference_of(s, r));
+    compare_damage(s, &mut cells, &reference);
     let mut binding: Option<(VehicleLimit, f64, u64, f64)> = None;
     for c in &mut cells {
         judge(s, &limits, c);
