@@ -42,6 +42,10 @@ impl Layout for Markdown {
     fn intervals_row(&self, o: &mut String, x: f64, intervals: &str, edges: &str) {
         self.table_row(o, &[format!("{x:.4}"), intervals.into(), edges.into()], &[]);
     }
+
+    fn code(&self, o: &mut String, lines: &[String]) {
+        let _ = writeln!(o, "\n```toml\n{}\n```\n", lines.join("\n"));
+    }
 }
 
 /// The report as Markdown.

@@ -18,6 +18,8 @@ pub(super) trait Layout {
     /// The map's feasible intervals per x: the header, then one row per x.
     fn intervals_head(&self, o: &mut String, m: &MapReport);
     fn intervals_row(&self, o: &mut String, x: f64, intervals: &str, edges: &str);
+    /// Lines to copy as they are (TOML): indented, or a fenced block.
+    fn code(&self, o: &mut String, lines: &[String]);
 }
 
 /// Plain text: underlined headings, right-aligned columns.
@@ -56,6 +58,12 @@ impl Layout for Plain {
     fn intervals_row(&self, o: &mut String, x: f64, intervals: &str, edges: &str) {
         let _ = writeln!(o, "{x:>12.4}  {intervals}  ({edges})");
     }
+
+    fn code(&self, o: &mut String, lines: &[String]) {
+        for l in lines {
+            let _ = writeln!(o, "    {l}");
+        }
+    }
 }
 
 /// The report as plain text.
@@ -76,8 +84,13 @@ pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
     let i = &r.initial;
     let _ = writeln!(
         o,
-        "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm (full-load {:.2} Hz, ζ = {:.4})",
-        i.stiffness_n_per_mm, i.damping_ns_per_mm, i.full_load_frequency_hz, i.damping_ratio
+        "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm{}",
+        i.stiffness_n_per_mm,
+        i.damping_ns_per_mm,
+        match i.targets().as_slice() {
+            [] => String::new(),
+            t => format!(" ({})", t.join(", ")),
+        }
     );
     if let Some(m) = &i.measured {
         let _ = writeln!(o, "{}", m.line());
@@ -99,6 +112,18 @@ pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
     if let Some(a) = &d.as_ordered {
         let _ = writeln!(o, "as ordered: {}", a.line());
     }
+    use crate::report::view::corner::{RUN_ALONE, design_toml};
+    let _ = writeln!(o, "{RUN_ALONE}");
+    layout.code(
+        &mut o,
+        &design_toml(
+            "design",
+            d.stiffness_n_per_mm,
+            d.tension_damping_ns_per_mm,
+            d.compression_damping_ns_per_mm,
+            d.as_ordered.as_ref(),
+        ),
+    );
     freq_table(&mut o, &d.frequency, layout);
     o
 }

@@ -103,3 +103,28 @@ def assert_exceedance_drawn(c: dict, path: str, curves: list) -> None:
         assert got.keys() == want.keys(), (path, k)
         for x in want:
             assert got[x] == pytest.approx(want[x], rel=1e-12, abs=1e-12), (path, k, x)
+
+
+def design_block(folder: Path) -> str:
+    """The `[design]` tables that the text report gives to run its design alone."""
+    text = subprocess.run([suspviz(), "report", str(folder)], check=True, capture_output=True, text=True).stdout
+    lines = text.splitlines()
+    at = next(i for i, l in enumerate(lines) if l.startswith("to run this design alone"))
+    block = []
+    for l in lines[at + 1:]:
+        if not l.startswith("    "):
+            break
+        block.append(l.strip())
+    assert block and block[0].startswith("[design"), lines[at:at + 8]
+    return "\n".join(block) + "\n"
+
+
+def without_sections(text: str, names: set[str]) -> str:
+    """`text` without the TOML sections `names` (each from its header to the next)."""
+    out, skip = [], False
+    for line in text.splitlines():
+        if line.startswith("["):
+            skip = line.split("]")[0].strip("[ ") in names
+        if not skip:
+            out.append(line)
+    return "\n".join(out) + "\n"

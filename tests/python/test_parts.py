@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import CORNER, ROOT, refused, report_json, run_scenario, shortened, suspviz
+from conftest import CORNER, ROOT, design_block, refused, report_json, run_scenario, shortened, suspviz, without_sections
 
 PARTS = ROOT / "scenarios" / "parts"
 
@@ -106,17 +106,6 @@ def test_a_moved_recording_reads_the_curves_it_ran_with(tmp_path):
     assert p.returncode == 0 and "identically" in p.stdout, p.stderr
 
 
-def without_sections(text: str, names: set[str]) -> str:
-    """`text` without the TOML sections `names` (each from its header to the next)."""
-    out, skip = [], False
-    for line in text.splitlines():
-        if line.startswith("["):
-            skip = line.split("]")[0].strip("[ ") in names
-        if not skip:
-            out.append(line)
-    return "\n".join(out) + "\n"
-
-
 def test_the_ordered_design_run_alone_is_the_chosen_design(tmp_path):
     """The matching's chosen design, entered in [design] as the report orders it (the
     damper's rebound and compression scales, which the ratio stage split, and the spring's
@@ -143,6 +132,15 @@ def test_the_ordered_design_run_alone_is_the_chosen_design(tmp_path):
         np.testing.assert_allclose(one[c].to_numpy(float), chosen[c].to_numpy(float), rtol=1e-12, err_msg=c)
     d = report_json(alone)["design"]["as_ordered"]["damper"]
     assert d["ratio"] == pytest.approx(o["damper"]["ratio"], rel=1e-12)
+    # The text report gives the same design as a [design] table to copy: its scales.
+    block = design_block(folder)
+    assert block.splitlines()[0] == "[design]" and "damper_rebound_scale" in block and "tension_damping" not in block
+    (tmp_path / "c").mkdir()
+    shutil.copytree(PARTS, tmp_path / "c" / "parts")
+    copied = run_scenario(tmp_path / "c", text.replace('name = "dyno_damper"', 'name = "copied"') + block)
+    two = pd.read_parquet(copied / "indexes.parquet").sort_values(["speed_kmh", "seed"])
+    for c in cols:
+        np.testing.assert_allclose(two[c].to_numpy(float), chosen[c].to_numpy(float), rtol=1e-12, err_msg=c)
 
 
 TWO_AXLE_PARTS = """
@@ -244,6 +242,8 @@ GOOD_SPRING = "[spring]\nforce_deflection_n = [[0.0, 0.0], [100.0, 50000.0]]"
          ["design.damper_compression_scale", "missing", "damper_rebound_scale = 1.2", "damper_scale"]),
         (SIDES + "\ndamper_compression_scale = 0.8\ndamper_scale = 1.0\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 1.0",
          ["design.damper_scale", "not both"]),
+        (SIDES + "\ndamper_scale = 1.0\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_scale = 1.0",
+         ["design.damper_scale", "1", "not both"]),
         (SIDES + "\ndamper_compression_scale = -0.8\nstiffness_n_per_mm = 500.0", GOOD_DAMPER, "damper_compression_scale = -0.8",
          ["design.damper_compression_scale", "-0.8", "> 0"]),
         (DESIGN + "\ndamper_rebound_scale = 1.2", "", "damper_rebound_scale = 1.2", ["design.damper_rebound_scale", "1.2", "no curve"]),
@@ -339,3 +339,11 @@ def test_a_long_dyno_export_runs_as_the_curve_it_samples(tmp_path):
     for c in [f"index{i}" for i in range(1, 8)]:
         np.testing.assert_allclose(tb[c], ta[c], rtol=1e-9, err_msg=c)
     assert len(report_json(b)["corner"]["damper_curve"]["force_velocity_n"]) == len(fine)
+
+
+def test_a_part_file_not_in_utf8_is_refused_at_its_line(tmp_path):
+    """A dyno's export saved in Latin-1 (an é in a comment) is refused at the line that is
+    not UTF-8, by name, with exit 2."""
+    (tmp_path / "d.csv").write_bytes(b"velocity_m_s,force_n\n-1,-20000\n# caf\xe9\n0,0\n1,40000\n")
+    text = BAD.format(design=SCALES + "\nstiffness_n_per_mm = 500.0", parts='[damper]\nfile = "d.csv"')
+    refused(tmp_path, text, 'file = "d.csv"', ["damper.file", "d.csv line 3", "not UTF-8", "save the file as UTF-8"])

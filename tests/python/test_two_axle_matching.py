@@ -12,10 +12,11 @@ import math
 import re
 import tomllib
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, report_json, run_scenario
+from conftest import ROOT, design_block, report_json, run_scenario, without_sections
 
 MATCHING = ROOT / "scenarios" / "truck_two_axle.toml"
 MAP = ROOT / "scenarios" / "truck_two_axle_map.toml"
@@ -367,3 +368,24 @@ def test_each_sweeps_start_and_choice_have_their_time_series(tmp_path):
             nxt = series(*sweeps[k + 1], "start")
             pd.testing.assert_frame_equal(series(stage, axle, "chosen"), nxt, check_exact=True)
     pd.testing.assert_frame_equal(series(*sweeps[-1], "chosen"), series("design", None, "chosen"), check_exact=True)
+
+
+def test_the_reported_design_run_alone_is_the_last_sweeps_choice(matched, tmp_path):
+    """The text report's [design.front] and [design.rear], copied into the truck's scenario
+    without its [initial] and [matching], run the design the six sweeps chose: the same
+    indexes and seat figures at every speed, seed and axle."""
+    folder, _ = matched
+    block = design_block(folder)
+    assert [l for l in block.splitlines() if l.startswith("[")] == ["[design.front]", "[design.rear]"]
+    text = without_sections(shorter(MATCHING), {"initial", "matching"})
+    alone = run_scenario(tmp_path, text.replace('name = "truck_two_axle"', 'name = "alone"') + block, "--timeseries", "none")
+    d = pd.read_parquet(folder / "indexes.parquet")
+    last = list(dict.fromkeys(zip(d.stage, d.sweep_axle)))[-1]
+    keys = ["speed_kmh", "seed", "axle"]
+    chosen = d[(d.stage == last[0]) & (d.sweep_axle == last[1]) & d.chosen].sort_values(keys).reset_index(drop=True)
+    one = pd.read_parquet(alone / "indexes.parquet").sort_values(keys).reset_index(drop=True)
+    assert len(one) == len(chosen) == 8 and set(one.stage) == {"design"}
+    assert (one[keys] == chosen[keys]).all().all()
+    cols = [f"index{i}" for i in range(1, 8)] + ["stiffness_n_per_mm", "tension_damping_ns_per_mm", "compression_damping_ns_per_mm", "seat_weighted_rms_full_m_s2"]
+    for c in cols:
+        np.testing.assert_allclose(one[c].to_numpy(float), chosen[c].to_numpy(float), rtol=1e-12, err_msg=c)

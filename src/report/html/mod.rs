@@ -60,8 +60,13 @@ pub(crate) fn render(report: &Report) -> anyhow::Result<String> {
         );
         let _ = writeln!(
             o,
-            "<p>k<sub>0</sub> = {:.1} N/mm, c<sub>0</sub> = {:.2} N·s/mm, from a full-load body frequency of {:.2} Hz and a damping ratio ζ = {:.4}.</p>",
-            i.stiffness_n_per_mm, i.damping_ns_per_mm, i.full_load_frequency_hz, i.damping_ratio
+            "<p>k<sub>0</sub> = {:.1} N/mm, c<sub>0</sub> = {:.2} N·s/mm{}.</p>",
+            i.stiffness_n_per_mm,
+            i.damping_ns_per_mm,
+            match i.targets().as_slice() {
+                [] => String::new(),
+                t => format!(", from {}", t.join(" and ")),
+            }
         );
         if let Some(m) = &i.measured {
             let _ = writeln!(o, "<p>{}.</p>", esc(&m.line()));

@@ -635,6 +635,25 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
     if let Some(n) = r.measured_frequency_domain {
         line(&mut o, &format!("frequency domain: {n}"));
     }
+    line(&mut o, crate::report::view::corner::RUN_ALONE);
+    let mut toml = Vec::new();
+    for (axle, x) in [(Axle::Front, &r.design.front), (Axle::Rear, &r.design.rear)] {
+        let ordered = r.measured_parts.iter().find(|p| p.axle == axle);
+        toml.extend(crate::report::view::corner::design_toml(
+            &format!("design.{}", axle.as_str()),
+            x[0],
+            x[1],
+            x[2],
+            ordered.map(|p| &p.as_ordered),
+        ));
+    }
+    if markdown {
+        let _ = writeln!(o, "\n```toml\n{}\n```", toml.join("\n"));
+    } else {
+        for l in &toml {
+            let _ = writeln!(o, "    {l}");
+        }
+    }
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
         .loads

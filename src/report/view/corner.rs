@@ -226,6 +226,41 @@ impl AsOrdered {
     }
 }
 
+/// The `[design]` table that runs a corner's design alone (`k` N/mm, `ct`, `cc` N·s/mm), in
+/// TOML lines under `section` (`design`, `design.front`, …), every number in full precision:
+/// a measured part's scales in place of its coefficients, which `[design]` refuses.
+pub fn design_toml(
+    section: &str,
+    k: f64,
+    ct: f64,
+    cc: f64,
+    ordered: Option<&AsOrdered>,
+) -> Vec<String> {
+    let mut lines = vec![format!("[{section}]")];
+    match ordered.and_then(|o| o.spring.as_ref()) {
+        Some(s) => lines.push(format!("spring_scale = {:?}", s.scale)),
+        None => lines.push(format!("stiffness_n_per_mm = {k:?}")),
+    }
+    match ordered.and_then(|o| o.damper.as_ref()) {
+        Some(d) => {
+            lines.push(format!("damper_rebound_scale = {:?}", d.rebound_scale));
+            lines.push(format!(
+                "damper_compression_scale = {:?}",
+                d.compression_scale
+            ));
+        }
+        None => {
+            lines.push(format!("tension_damping_ns_per_mm = {ct:?}"));
+            lines.push(format!("compression_damping_ns_per_mm = {cc:?}"));
+        }
+    }
+    lines
+}
+
+/// The sentence before [`design_toml`]'s lines in a report.
+pub const RUN_ALONE: &str =
+    "to run this design alone, give it in place of [initial], [matching] and [map]:";
+
 /// The statement on the frequency domain of a corner with elements.
 pub const FREQUENCY_DOMAIN_NOTE: &str = "partial and modal frequencies, damping ratios, the Lyapunov estimate and the transmissibility are the linearisation about static equilibrium (stops out of contact, tire on the ground, damper below its knee); with a levelled spring each load has its own stiffness";
 

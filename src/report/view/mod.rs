@@ -76,6 +76,25 @@ pub struct Initial {
     pub measured: Option<InitialMeasured>,
 }
 
+impl Initial {
+    /// The `[initial]` targets the initial selection meets, in words: a measured part is
+    /// taken as given, so its target is left out (the frequency table gives what it has).
+    pub fn targets(&self) -> Vec<String> {
+        let (spring, damper) = self
+            .measured
+            .as_ref()
+            .map_or((false, false), |m| (m.spring, m.damper));
+        let mut t = Vec::new();
+        if !spring {
+            t.push(format!("full-load {:.2} Hz", self.full_load_frequency_hz));
+        }
+        if !damper {
+            t.push(format!("ζ = {:.4}", self.damping_ratio));
+        }
+        t
+    }
+}
+
 /// Which of the initial selection is the measured parts as given (scale 1).
 #[derive(Debug, Clone, Serialize)]
 pub struct InitialMeasured {

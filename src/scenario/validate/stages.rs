@@ -102,6 +102,17 @@ pub fn design_at(key: &str, d: &RawDesign, measured: &Measured) -> Result<Suspen
     )?;
     // One scale for the whole curve, or one per side: both sides' together, as a row of
     // indexes.parquet orders a design that the ratio stage split.
+    if let Some(v) = d.damper_scale
+        && (d.damper_rebound_scale.is_some() || d.damper_compression_scale.is_some())
+    {
+        return Err(Invalid::new(
+            format!("{key}.damper_scale"),
+            format!(
+                "{} is not allowed with a side's scale ({key}.damper_rebound_scale, {key}.damper_compression_scale): give the whole curve's scale or both sides', not both",
+                Num(v)
+            ),
+        ));
+    }
     let sides = match (d.damper_rebound_scale, d.damper_compression_scale) {
         (None, None) => None,
         (Some(_), Some(_)) => Some((rebound, compression)),
@@ -120,15 +131,6 @@ pub fn design_at(key: &str, d: &RawDesign, measured: &Measured) -> Result<Suspen
             ));
         }
     };
-    if let (Some(v), Some(_)) = (d.damper_scale, sides) {
-        return Err(Invalid::new(
-            format!("{key}.damper_scale"),
-            format!(
-                "{} is not allowed with {key}.damper_rebound_scale and {key}.damper_compression_scale: give the whole curve's scale or each side's, not both",
-                Num(v)
-            ),
-        ));
-    }
     let (rebound, compression) = sides.unwrap_or((damper_scale, damper_scale));
     let stiffness_n_per_m = match &measured.spring {
         Some(t) => {
