@@ -789,6 +789,32 @@ fn a_rigid_seat_feels_the_floor() {
 /// stiff seat's own stiffness, or the axle's spring for a wheel hop, with that mode's
 /// frequency from an eigen-solve of the state matrix written here.
 #[test]
+fn an_absurd_damper_is_refused_by_the_step_check_not_a_hang() {
+    // 1.6e266 N·s/mm (a fuzzed scenario's): the modes' shapes overflow to infinities, on which
+    // an SVD never converges. The step check still refuses the design, and at once.
+    let mut d = designs();
+    d.front.compression_damping_ns_per_m = 1.6e269;
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun { designs: d, load })
+        .to_vec();
+    let cfg = SimConfig {
+        dt_s: 1e-3,
+        duration_s: 6.0,
+        warmup_s: 1.0,
+    };
+    let t = std::time::Instant::now();
+    let got = check_vehicle(&truck(true), &runs, 15.0, &cfg);
+    assert!(
+        matches!(got, Err(SimError::StepTooCoarse { .. })),
+        "refused as too coarse a step: {got:?}"
+    );
+    assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
+    for load in Load::BOTH {
+        assert!(!PitchPlane::new(&truck(true), &d, load).modes().is_empty());
+    }
+}
+
+#[test]
 fn a_too_coarse_step_names_the_part_of_the_fastest_mode() {
     let runs: Vec<VehicleRun> = Load::BOTH
         .map(|load| VehicleRun {

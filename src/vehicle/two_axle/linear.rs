@@ -212,9 +212,20 @@ impl PitchPlane {
         c(&self.mass) * (s * s) + c(&self.damping) * s + c(&self.stiffness)
     }
 
-    /// The shape of the mode of eigenvalue `l`: the null vector of `D(l)`, from its SVD.
+    /// The shape of the mode of eigenvalue `l`: the null vector of `D(l)`, from its SVD. Where
+    /// `D(l)` is not finite (coefficients so large that `l²` overflows) or the SVD does not
+    /// converge, no coordinate moves (zeros): an SVD of a matrix with an infinity or a NaN
+    /// never ends.
     fn shape(&self, l: Complex<f64>) -> DVector<Complex<f64>> {
-        let svd = self.dynamic_stiffness(l).svd(false, true);
+        let d = self.dynamic_stiffness(l);
+        let still = || DVector::zeros(self.n);
+        if !d.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
+            return still();
+        }
+        // nalgebra's own `svd` is this with no bound on the iterations (`0`).
+        let Some(svd) = d.try_svd(false, true, f64::EPSILON, 100_000) else {
+            return still();
+        };
         let vt = svd.v_t.expect("asked for V");
         let i = svd.singular_values.imin();
         vt.row(i).transpose().map(|x| x.conj())
