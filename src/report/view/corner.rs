@@ -227,8 +227,10 @@ impl AsOrdered {
 }
 
 /// The `[design]` table that runs a corner's design alone (`k` N/mm, `ct`, `cc` N·s/mm), in
-/// TOML lines under `section` (`design`, `design.front`, …), every number in full precision:
-/// a measured part's scales in place of its coefficients, which `[design]` refuses.
+/// TOML lines under `section` (`design`, `design.front`, …), every number as the report
+/// holds it, in its shortest exact form (the scenario's units: a run of it may differ in the
+/// last bits, from the conversion to SI): a measured part's scales in place of its
+/// coefficients, which `[design]` refuses.
 pub fn design_toml(
     section: &str,
     k: f64,
@@ -258,8 +260,7 @@ pub fn design_toml(
 }
 
 /// The sentence before [`design_toml`]'s lines in a report.
-pub const RUN_ALONE: &str =
-    "to run this design alone, give it in place of [initial], [matching] and [map]:";
+pub const RUN_ALONE: &str = "to run this design alone, give it in place of [initial], [matching] and [map] (and without [limits] relative_damage, which compares with the initial selection); it agrees with this run to the last bits of the unit conversions:";
 
 /// The statement on the frequency domain of a corner with elements.
 pub const FREQUENCY_DOMAIN_NOTE: &str = "partial and modal frequencies, damping ratios, the Lyapunov estimate and the transmissibility are the linearisation about static equilibrium (stops out of contact, tire on the ground, damper below its knee); with a levelled spring each load has its own stiffness";

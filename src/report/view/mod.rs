@@ -77,15 +77,17 @@ pub struct Initial {
 }
 
 impl Initial {
-    /// The `[initial]` targets the initial selection meets, in words: a measured part is
-    /// taken as given, so its target is left out (the frequency table gives what it has).
+    /// The `[initial]` targets the initial selection comes from, in words: a measured part
+    /// is taken as given, so its target is left out (the frequency table gives what it has).
+    /// The frequency goes only with both parts measured: with the spring alone, `c0` is still
+    /// the formula's, from the target frequency's `k0` (as the two-axle report says).
     pub fn targets(&self) -> Vec<String> {
         let (spring, damper) = self
             .measured
             .as_ref()
             .map_or((false, false), |m| (m.spring, m.damper));
         let mut t = Vec::new();
-        if !spring {
+        if !(spring && damper) {
             t.push(format!("full-load {:.2} Hz", self.full_load_frequency_hz));
         }
         if !damper {
@@ -108,6 +110,9 @@ impl InitialMeasured {
         let mut l = Vec::new();
         if self.spring {
             l.push("k0 is the measured spring's nominal rate".to_owned());
+        }
+        if self.spring && !self.damper {
+            l.push("c0 is still the formula's, from the target frequency's k0".to_owned());
         }
         if self.damper {
             l.push(format!(
