@@ -222,8 +222,8 @@ impl PitchPlane {
         if !d.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
             return still();
         }
-        // nalgebra's own `svd` is this with no bound on the iterations (`0`).
-        let Some(svd) = d.try_svd(false, true, f64::EPSILON, 100_000) else {
+        // nalgebra's own `svd` is this (its tolerance, 5 ε) with no bound on the iterations.
+        let Some(svd) = d.try_svd(false, true, 5.0 * f64::EPSILON, 100_000) else {
             return still();
         };
         let vt = svd.v_t.expect("asked for V");
