@@ -809,6 +809,12 @@ fn an_absurd_damper_is_refused_by_the_step_check_not_a_hang() {
         "refused as too coarse a step: {got:?}"
     );
     assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
+    // The mode's frequency, about 9e265 Hz, with an exponent, not 266 digits.
+    let message = got.expect_err("refused").to_string();
+    assert!(
+        message.contains("e265 Hz") && message.len() < 400,
+        "{message}"
+    );
     for load in Load::BOTH {
         assert!(!PitchPlane::new(&truck(true), &d, load).modes().is_empty());
     }

@@ -124,15 +124,26 @@ impl SimConfig {
     }
 }
 
+/// A mode's frequency in words: two decimals, or an exponent where absurd coefficients make
+/// it too large to read in fixed notation.
+fn hz(v: &f64) -> String {
+    if v.abs() < 1e6 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Why a simulation cannot start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
     #[error(transparent)]
     Param(#[from] ParamError),
     #[error(
-        "dt_s = {dt_s} s is too coarse for the {mode} mode at {mode_hz:.2} Hz \
+        "dt_s = {dt_s} s is too coarse for the {mode} mode at {at} Hz \
          (stiffness {stiffness_n_per_mm:.1} N/mm, {load} load): use dt_s <= {max_dt_s:.2e} s, \
-         at least {MIN_STEPS_PER_PERIOD} steps per period"
+         at least {MIN_STEPS_PER_PERIOD} steps per period",
+        at = hz(.mode_hz)
     )]
     StepTooCoarse {
         dt_s: f64,

@@ -697,7 +697,11 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 f.load.as_str().to_string(),
                 m.label.as_str().to_string(),
                 format!("{:.3}", m.frequency_hz),
-                format!("{:.3}", m.damping_ratio),
+                format!(
+                    "{:.3}{}",
+                    m.damping_ratio,
+                    if m.overdamped { " (overdamped)" } else { "" }
+                ),
                 m.node_from_front_axle_m
                     .map_or("".into(), |x| format!("{x:.2}")),
             ]);
