@@ -3,6 +3,26 @@
 //! starting with `#` are skipped; every field trimmed. Each reader names its own columns and
 //! words its own errors; the lines they name are the file's (1-based).
 
+/// Where a file's bytes stop being UTF-8 text: the 1-based line and byte of the first
+/// byte that is not (a Latin-1 or Windows-1252 export, say).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct NotUtf8 {
+    pub line: usize,
+    pub byte: usize,
+}
+
+/// A file's `bytes` as text, or where they are not UTF-8 (lines counted as [`records`]
+/// counts them).
+pub(crate) fn text(bytes: Vec<u8>) -> Result<String, NotUtf8> {
+    String::from_utf8(bytes).map_err(|e| {
+        let ok = e.utf8_error().valid_up_to();
+        NotUtf8 {
+            line: 1 + e.as_bytes()[..ok].iter().filter(|&&b| b == b'\n').count(),
+            byte: ok + 1,
+        }
+    })
+}
+
 /// A record whose field count is not the header's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct FieldCount {

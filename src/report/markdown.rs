@@ -44,7 +44,7 @@ impl Layout for Markdown {
     }
 
     fn code(&self, o: &mut String, lines: &[String]) {
-        let _ = writeln!(o, "\n```toml\n{}\n```\n", lines.join("\n"));
+        super::text::code_block(o, lines, true);
     }
 }
 

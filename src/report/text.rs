@@ -60,6 +60,16 @@ impl Layout for Plain {
     }
 
     fn code(&self, o: &mut String, lines: &[String]) {
+        code_block(o, lines, false);
+    }
+}
+
+/// Lines to copy as they are (TOML): indented in text, a fenced block in Markdown. For
+/// either layout's report.
+pub(crate) fn code_block(o: &mut String, lines: &[String], markdown: bool) {
+    if markdown {
+        let _ = writeln!(o, "\n```toml\n{}\n```\n", lines.join("\n"));
+    } else {
         for l in lines {
             let _ = writeln!(o, "    {l}");
         }
@@ -87,10 +97,7 @@ pub(super) fn document(r: &Report, layout: &dyn Layout) -> String {
         "k0 = {:.1} N/mm, c0 = {:.2} N·s/mm{}",
         i.stiffness_n_per_mm,
         i.damping_ns_per_mm,
-        match i.targets().as_slice() {
-            [] => String::new(),
-            t => format!(" ({})", t.join(", ")),
-        }
+        i.targets_phrase(" (", ", ", ")")
     );
     if let Some(m) = &i.measured {
         let _ = writeln!(o, "{}", m.line());

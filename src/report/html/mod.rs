@@ -63,10 +63,7 @@ pub(crate) fn render(report: &Report) -> anyhow::Result<String> {
             "<p>k<sub>0</sub> = {:.1} N/mm, c<sub>0</sub> = {:.2} N·s/mm{}.</p>",
             i.stiffness_n_per_mm,
             i.damping_ns_per_mm,
-            match i.targets().as_slice() {
-                [] => String::new(),
-                t => format!(", from {}", t.join(" and ")),
-            }
+            i.targets_phrase(", from ", " and ", "")
         );
         if let Some(m) = &i.measured {
             let _ = writeln!(o, "<p>{}.</p>", esc(&m.line()));

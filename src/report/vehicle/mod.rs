@@ -647,13 +647,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             ordered.map(|p| &p.as_ordered),
         ));
     }
-    if markdown {
-        let _ = writeln!(o, "\n```toml\n{}\n```", toml.join("\n"));
-    } else {
-        for l in &toml {
-            let _ = writeln!(o, "    {l}");
-        }
-    }
+    crate::report::text::code_block(&mut o, &toml, markdown);
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
         .loads

@@ -81,7 +81,7 @@ impl Initial {
     /// is taken as given, so its target is left out (the frequency table gives what it has).
     /// The frequency goes only with both parts measured: with the spring alone, `c0` is still
     /// the formula's, from the target frequency's `k0` (as the two-axle report says).
-    pub fn targets(&self) -> Vec<String> {
+    fn targets(&self) -> Vec<String> {
         let (spring, damper) = self
             .measured
             .as_ref()
@@ -94,6 +94,15 @@ impl Initial {
             t.push(format!("ζ = {:.4}", self.damping_ratio));
         }
         t
+    }
+
+    /// [`Initial::targets`] joined by `sep` between `before` and `after`; nothing without
+    /// a target.
+    pub fn targets_phrase(&self, before: &str, sep: &str, after: &str) -> String {
+        match self.targets().as_slice() {
+            [] => String::new(),
+            t => format!("{before}{}{after}", t.join(sep)),
+        }
     }
 }
 

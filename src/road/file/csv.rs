@@ -49,9 +49,7 @@ pub struct CsvRows {
 
 pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
     let bytes = std::fs::read(path).map_err(CsvError::Unreadable)?;
-    let text = String::from_utf8(bytes).map_err(|e| CsvError::NotUtf8 {
-        offset: e.utf8_error().valid_up_to(),
-    })?;
+    let text = crate::csv::text(bytes).map_err(|e| CsvError::NotUtf8 { offset: e.byte - 1 })?;
     let records = crate::csv::records(&text).ok_or(CsvError::Empty)?;
     let names: Vec<String> = records
         .header

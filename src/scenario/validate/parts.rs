@@ -64,16 +64,12 @@ impl<'a> PartReader<'a> {
                         format!("{file:?} cannot be read ({}): {e}", at.display()),
                     )
                 })?;
-                String::from_utf8(bytes).map_err(|e| {
-                    // The line of the first byte that is not UTF-8 (a dyno's export in
-                    // Latin-1 or Windows-1252, say), counted as the table's lines are.
-                    let ok = e.utf8_error().valid_up_to();
-                    let line = 1 + e.as_bytes()[..ok].iter().filter(|&&b| b == b'\n').count();
+                crate::csv::text(bytes).map_err(|e| {
                     Invalid::new(
                         key,
                         format!(
-                            "{file} line {line}: not UTF-8 text (byte {} of the file); save the file as UTF-8",
-                            ok + 1
+                            "{file} line {}: not UTF-8 text (byte {} of the file); save the file as UTF-8",
+                            e.line, e.byte
                         ),
                     )
                 })?
