@@ -119,6 +119,17 @@ def design_block(folder: Path) -> str:
     return "\n".join(block) + "\n"
 
 
+def html_design_block(folder: Path) -> str:
+    """The `[design]` tables in the `<pre data-design-toml>` of `suspviz report --format html`,
+    unescaped."""
+    import html
+    import re
+    page = subprocess.run([suspviz(), "report", str(folder), "--format", "html"], check=True, capture_output=True, text=True).stdout
+    blocks = re.findall(r"<pre class=\"toml\" data-design-toml><code>(.*?)</code></pre>", page, re.S)
+    assert len(blocks) == 1, blocks
+    return html.unescape(blocks[0]) + "\n"
+
+
 def without_sections(text: str, names: set[str]) -> str:
     """`text` without the TOML sections `names` (each from its header to the next)."""
     out, skip = [], False

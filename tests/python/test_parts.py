@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import CORNER, ROOT, design_block, refused, report_json, run_scenario, shortened, suspviz, without_sections
+from conftest import CORNER, ROOT, design_block, html_design_block, refused, report_json, run_scenario, shortened, suspviz, without_sections
 
 PARTS = ROOT / "scenarios" / "parts"
 
@@ -134,6 +134,8 @@ def test_the_ordered_design_run_alone_is_the_chosen_design(tmp_path):
     assert d["ratio"] == pytest.approx(o["damper"]["ratio"], rel=1e-12)
     # The text report gives the same design as a [design] table to copy: its scales.
     block = design_block(folder)
+    # The HTML report gives the same block, in a <pre> to copy.
+    assert html_design_block(folder) == block
     assert block.splitlines()[0] == "[design]" and "damper_rebound_scale" in block and "tension_damping" not in block
     (tmp_path / "c").mkdir()
     shutil.copytree(PARTS, tmp_path / "c" / "parts")

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, design_block, report_json, run_scenario, without_sections
+from conftest import ROOT, design_block, html_design_block, refused, report_json, run_scenario, without_sections
 
 MATCHING = ROOT / "scenarios" / "truck_two_axle.toml"
 MAP = ROOT / "scenarios" / "truck_two_axle_map.toml"
@@ -376,6 +376,8 @@ def test_the_reported_design_run_alone_is_the_last_sweeps_choice(matched, tmp_pa
     indexes and seat figures at every speed, seed and axle."""
     folder, _ = matched
     block = design_block(folder)
+    # The HTML report gives the same block, in a <pre> to copy.
+    assert html_design_block(folder) == block
     assert [l for l in block.splitlines() if l.startswith("[")] == ["[design.front]", "[design.rear]"]
     text = without_sections(shorter(MATCHING), {"initial", "matching"})
     alone = run_scenario(tmp_path, text.replace('name = "truck_two_axle"', 'name = "alone"') + block, "--timeseries", "none")
@@ -389,3 +391,20 @@ def test_the_reported_design_run_alone_is_the_last_sweeps_choice(matched, tmp_pa
     cols = [f"index{i}" for i in range(1, 8)] + ["stiffness_n_per_mm", "tension_damping_ns_per_mm", "compression_damping_ns_per_mm", "seat_weighted_rms_full_m_s2"]
     for c in cols:
         np.testing.assert_allclose(one[c].to_numpy(float), chosen[c].to_numpy(float), rtol=1e-12, err_msg=c)
+
+
+FRONT_DESIGN = "[design.front]\nstiffness_n_per_mm = 260.0\ntension_damping_ns_per_mm = 16.0\ncompression_damping_ns_per_mm = 8.0\n"
+
+
+def test_one_axles_design_beside_the_matching_is_refused_for_the_conflict(tmp_path):
+    """One axle's [design.*] beside [matching] is the conflict with the stages (exit 2, at
+    [matching]), not a missing [design.rear]."""
+    text = MATCHING.read_text() + "\n" + FRONT_DESIGN
+    refused(tmp_path, text, "[matching]", ["matching", "not allowed with [design.front]"])
+
+
+@pytest.mark.parametrize("given,missing", [("front", "rear"), ("rear", "front")])
+def test_one_axles_design_alone_names_the_other(tmp_path, given, missing):
+    """A design alone on one axle is refused at that table, naming the other axle's table."""
+    text = without_sections(MATCHING.read_text(), {"initial", "matching"}) + "\n" + FRONT_DESIGN.replace("front", given)
+    refused(tmp_path, text, f"[design.{given}]", [f"design.{missing}", f"[design.{given}] is given without [design.{missing}]"])

@@ -103,6 +103,7 @@ tr.bad td { background: #fde8e8; }
 .ok { color: #17662a; font-weight: 600; }
 .no { color: #b00000; font-weight: 600; }
 .key { background: #f0f3f8; border-left: 4px solid #1f3b73; padding: 8px 12px; margin: 10px 0; }
+pre.toml { background: #f6f8fa; border: 1px solid #ccc; padding: 6px 10px; margin: 4px 0 12px; font-size: 12.5px; overflow-x: auto; }
 .warn { background: #fff4e0; border-left: 4px solid #d08000; padding: 6px 10px; margin: 8px 0; }
 ul.facts { margin: 6px 0; padding-left: 20px; }
 figure { margin: 12px 0; break-inside: avoid; page-break-inside: avoid; }
@@ -480,6 +481,25 @@ fn linear_damping(r: &Report) -> &'static str {
     }
 }
 
+/// The sentence and the `[design]` tables that run a report's design alone, as the text
+/// report gives them ([`crate::report::view::corner::design_toml`]'s lines).
+pub(super) fn run_alone(o: &mut String, toml: &[String]) {
+    let sentence = crate::report::view::corner::RUN_ALONE;
+    let mut first = sentence.chars();
+    let capital: String = first
+        .next()
+        .into_iter()
+        .flat_map(char::to_uppercase)
+        .collect();
+    let _ = writeln!(
+        o,
+        "<p class=\"run-alone\">{}{}</p>\n<pre class=\"toml\" data-design-toml><code>{}</code></pre>",
+        esc(&capital),
+        esc(first.as_str()),
+        esc(&toml.join("\n"))
+    );
+}
+
 /// The chosen design: its parameters, frequencies and transmissibility.
 fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
     let _ = writeln!(
@@ -494,6 +514,17 @@ fn design_section(o: &mut String, r: &Report) -> anyhow::Result<()> {
             esc(&a.line())
         );
     }
+    let d = &r.design;
+    run_alone(
+        o,
+        &crate::report::view::corner::design_toml(
+            "design",
+            d.stiffness_n_per_mm,
+            d.tension_damping_ns_per_mm,
+            d.compression_damping_ns_per_mm,
+            d.as_ordered.as_ref(),
+        ),
+    );
     if let Some(svg) = figures::parts_figure(r) {
         figure(
             o,

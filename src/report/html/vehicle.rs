@@ -347,10 +347,9 @@ pub(crate) fn render(
             100.0 * b.margin
         )
     });
-    let _ = writeln!(
-        o,
-        "<p class=\"key\">The design {verdict}.{binding}</p>\n</header>"
-    );
+    let _ = writeln!(o, "<p class=\"key\">The design {verdict}.{binding}</p>");
+    super::run_alone(&mut o, &crate::report::vehicle::design_toml(r));
+    let _ = writeln!(o, "</header>");
 
     o.push_str(&super::vehicle_stages::sections(r, travel_mm, seat_cap)?);
     // The vehicle at each load.

@@ -636,18 +636,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         line(&mut o, &format!("frequency domain: {n}"));
     }
     line(&mut o, crate::report::view::corner::RUN_ALONE);
-    let mut toml = Vec::new();
-    for (axle, x) in [(Axle::Front, &r.design.front), (Axle::Rear, &r.design.rear)] {
-        let ordered = r.measured_parts.iter().find(|p| p.axle == axle);
-        toml.extend(crate::report::view::corner::design_toml(
-            &format!("design.{}", axle.as_str()),
-            x[0],
-            x[1],
-            x[2],
-            ordered.map(|p| &p.as_ordered),
-        ));
-    }
-    crate::report::text::code_block(&mut o, &toml, markdown);
+    crate::report::text::code_block(&mut o, &design_toml(r), markdown);
     h(&mut o, "Vehicle");
     let rows: Vec<Vec<String>> = r
         .loads
@@ -826,4 +815,20 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         );
     }
     o
+}
+
+/// The `[design.front]` and `[design.rear]` tables that run the report's design alone.
+pub(crate) fn design_toml(r: &VehicleReport) -> Vec<String> {
+    let mut toml = Vec::new();
+    for (axle, x) in [(Axle::Front, &r.design.front), (Axle::Rear, &r.design.rear)] {
+        let ordered = r.measured_parts.iter().find(|p| p.axle == axle);
+        toml.extend(crate::report::view::corner::design_toml(
+            &format!("design.{}", axle.as_str()),
+            x[0],
+            x[1],
+            x[2],
+            ordered.map(|p| &p.as_ordered),
+        ));
+    }
+    toml
 }

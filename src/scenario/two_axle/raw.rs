@@ -220,6 +220,10 @@ pub struct RawVehicleLimits {
 #[derive(Debug, Clone, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, expecting = "[design.front] and [design.rear]")]
 pub struct RawAxleDesigns {
-    pub front: RawDesign,
-    pub rear: RawDesign,
+    /// Required (the schema says so), but read as optional: a scenario that gives one axle's
+    /// design beside `[matching]` is refused for the conflict, not for the missing axle.
+    #[schemars(required)]
+    pub front: Option<RawDesign>,
+    #[schemars(required)]
+    pub rear: Option<RawDesign>,
 }

@@ -40,6 +40,11 @@ pub fn plan(
 ) -> Result<VehiclePlanned, Invalid> {
     let has_seat = vehicle.seat.is_some();
     if let Some(d) = &raw.design {
+        let tables = match (&d.front, &d.rear) {
+            (Some(_), None) => "[design.front]",
+            (None, Some(_)) => "[design.rear]",
+            _ => "[design.front] and [design.rear]",
+        };
         for (key, given) in [
             ("matching", raw.matching.is_some()),
             ("map", raw.map.is_some()),
@@ -49,16 +54,31 @@ pub fn plan(
                 return Err(Invalid::new(
                     key,
                     format!(
-                        "[{key}] is not allowed with [design.front] and [design.rear]: a design is evaluated as given; the stages and a map start from [initial]"
+                        "[{key}] is not allowed with {tables}: a design is evaluated as given; the stages and a map start from [initial]"
                     ),
                 ));
             }
         }
+        let axle = |a: Axle, given: &Option<_>| {
+            let (key, other) = match a {
+                Axle::Front => ("design.front", "design.rear"),
+                Axle::Rear => ("design.rear", "design.front"),
+            };
+            match given {
+                Some(d) => design_at(key, d, &measured[a as usize]),
+                None => Err(Invalid::new(
+                    key,
+                    format!(
+                        "missing: [{other}] is given without [{key}]; a two-axle design gives both, per corner, with the quarter car's [design] keys"
+                    ),
+                )),
+            }
+        };
         return Ok(VehiclePlanned {
             plan: VehiclePlan::Design,
             designs: AxleDesigns {
-                front: design_at("design.front", &d.front, &measured[Axle::Front as usize])?,
-                rear: design_at("design.rear", &d.rear, &measured[Axle::Rear as usize])?,
+                front: axle(Axle::Front, &d.front)?,
+                rear: axle(Axle::Rear, &d.rear)?,
             },
             initial: None,
             map: None,
