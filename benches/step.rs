@@ -450,10 +450,11 @@ fn truck_matching(paths: &[Isa], quick: bool) {
             "truck_two_axle, {isa}, 1 thread: its six sweeps {m:.2} ns per vehicle-step ({runs} runs), its kernel on the same roads {k:.2}: the sweeps run at {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
         );
         // The whole command as issue 20 times it, between two timings of the kernel: the
-        // sweeps' runs and the chosen design's (both loads on every road), process start,
-        // analysis and outputs included.
+        // sweeps' runs, process start, analysis and outputs included. Its vehicle-steps are
+        // the sweeps': without time series the chosen design's cells are the last sweep's,
+        // not simulated again.
         let roads = (truck.speeds_kmh.len() * truck.seeds.len()) as u64;
-        let steps = (runs / roads + 2) * truck.seeds.len() as u64 * per_speed.iter().sum::<u64>();
+        let steps = runs / roads * truck.seeds.len() as u64 * per_speed.iter().sum::<u64>();
         let out = std::env::temp_dir().join(format!("suspviz-bench-{}", std::process::id()));
         let mut command = Vec::new();
         for _ in 0..n {
