@@ -196,6 +196,13 @@ fn count_parquet(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Resul
     let mut leaves: Vec<usize> = std::iter::once(k).chain(fk.iter().copied()).collect();
     leaves.sort_unstable();
     leaves.dedup();
+    if let Some(x) = crate::output::table::untyped_dictionary(leaves.iter().map(|&i| &fields[i])) {
+        return Err(usage(format!(
+            "{f}: column {:?} is {} (a categorical column of nulls only, as pandas writes one), which cannot be read",
+            x.name(),
+            x.data_type()
+        )));
+    }
     let mask = ProjectionMask::roots(builder.parquet_schema(), leaves.iter().copied());
     let reader = builder
         .with_projection(mask)

@@ -805,6 +805,17 @@ fn unreadable<R: Default + Clone>(
     }
 }
 
+/// The first of `fields` that is a dictionary of values of no type (Arrow's Null: what pandas
+/// writes for a categorical column of nulls only), which the Parquet reader panics on
+/// instead of failing.
+pub fn untyped_dictionary<'a>(
+    fields: impl IntoIterator<Item = &'a arrow::datatypes::FieldRef>,
+) -> Option<&'a arrow::datatypes::FieldRef> {
+    fields.into_iter().find(
+        |f| matches!(f.data_type(), DataType::Dictionary(_, v) if v.as_ref() == &DataType::Null),
+    )
+}
+
 /// Reads a whole table through its declaration. A missing file is bad input (exit 2); a
 /// missing column or one of another type is named with the file.
 pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::Result<Read<R>> {
@@ -831,6 +842,18 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
                 .collect()
         })
         .unwrap_or_default();
+    // A dictionary of values of no type (as pandas writes back a categorical column that
+    // holds only nulls) is not a column suspviz wrote, and the Parquet reader panics on it
+    // instead of failing: refused by name before it reads.
+    if let Some(f) = untyped_dictionary(builder.schema().fields()) {
+        return Err(UsageError(format!(
+            "{}: column {} is of type {} (a categorical column of nulls only, as pandas writes one back), not the dictionary of strings suspviz writes: was the table edited?",
+            path.display(),
+            f.name(),
+            f.data_type()
+        ))
+        .into());
+    }
     let mut rows = Vec::new();
     for batch in builder.build()? {
         let batch =

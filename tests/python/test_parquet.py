@@ -216,3 +216,35 @@ def test_an_absurd_index_keeps_the_reports_readable(c_grade, tmp_path):
         assert "1" + "0" * 100 not in r.stdout, fmt
         if fmt != "html":
             assert "1.0000e300" in r.stdout and "1.00e300" in r.stdout, fmt
+
+
+def test_a_table_written_back_by_pandas_is_refused_by_name_not_a_panic(c_grade, tmp_path):
+    """`pd.read_parquet` then `to_parquet` writes the quarter car's all-null `axle` and
+    `sweep_axle` categoricals back as dictionaries of no type, on which the Parquet reader
+    would panic. `report`, `replay --verify` and `rainflow` refuse the table with exit 2,
+    naming the file and the column."""
+    import shutil
+    import subprocess
+
+    from conftest import suspviz
+
+    folder = tmp_path / "pandas"
+    shutil.copytree(c_grade, folder)
+    for name in ("indexes", "timeseries"):
+        df = pd.read_parquet(folder / f"{name}.parquet")
+        assert df["axle"].isna().all()
+        df.to_parquet(folder / f"{name}.parquet")
+        assert str(pq.read_schema(folder / f"{name}.parquet").field("axle").type) == "null"
+    runs = [
+        ["report", str(folder)],
+        ["replay", "--verify", str(folder)],
+        ["rainflow", str(folder / "timeseries.parquet"), "--column", "suspension_deformation_mm", "--where", "axle=front"],
+    ]
+    for cmd in runs:
+        r = subprocess.run([suspviz(), *cmd], capture_output=True, text=True)
+        assert r.returncode == 2, (cmd, r.returncode, r.stderr)
+        assert "panicked" not in r.stderr, r.stderr
+        assert "parquet" in r.stderr and "axle" in r.stderr and "categorical column of nulls only" in r.stderr, (cmd, r.stderr)
+    # Counting another column of the same file needs no such column, and works.
+    ok = subprocess.run([suspviz(), "rainflow", str(folder / "timeseries.parquet"), "--column", "suspension_deformation_mm"], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use ::parquet::arrow::ProjectionMask;
 use ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use arrow::array::{Array, AsArray};
 use arrow::datatypes::{DataType, Float64Type};
@@ -40,18 +41,38 @@ pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>, f64),
         .map(|f| f.name().clone())
         .collect();
     let (d, e, scale) = pick(&names, columns)?;
-    let reader = builder.build().map_err(ParquetError::NotParquet)?;
+    // Only the two columns are read, so that another (a pandas categorical of nulls only,
+    // which the reader cannot decode) does not matter; theirs must be numbers.
+    for k in [d, e] {
+        let t = builder.schema().field(k).data_type();
+        if !t.is_numeric() {
+            return Err(ParquetError::NotNumbers {
+                column: names[k].clone(),
+                data_type: t.clone(),
+            });
+        }
+    }
+    let mut leaves = vec![d, e];
+    leaves.sort_unstable();
+    leaves.dedup();
+    let at = |i: usize| leaves.iter().position(|&x| x == i).expect("projected");
+    let (d_at, e_at) = (at(d), at(e));
+    let mask = ProjectionMask::roots(builder.parquet_schema(), leaves.iter().copied());
+    let reader = builder
+        .with_projection(mask)
+        .build()
+        .map_err(ParquetError::NotParquet)?;
     let (mut x, mut z) = (Vec::new(), Vec::new());
     for batch in reader {
         let batch = batch.map_err(|source| ParquetError::Row {
             row: x.len() + 1,
             source,
         })?;
-        for (k, out) in [(d, &mut x), (e, &mut z)] {
-            let col = arrow::compute::cast(batch.column(k), &DataType::Float64).map_err(|_| {
+        for (k, at, out) in [(d, d_at, &mut x), (e, e_at, &mut z)] {
+            let col = arrow::compute::cast(batch.column(at), &DataType::Float64).map_err(|_| {
                 ParquetError::NotNumbers {
                     column: names[k].clone(),
-                    data_type: batch.column(k).data_type().clone(),
+                    data_type: batch.column(at).data_type().clone(),
                 }
             })?;
             let a = col.as_primitive::<Float64Type>();
