@@ -704,6 +704,53 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
     assert_eq!(shards, ["0-of-2"], "a stopped shard left {shards:?}");
     let e = refused(&["merge", s(&out.join("shard_test"))], &[]);
     assert!(e.contains("shards/1-of-2") && e.contains("missing"), "{e}");
+    // A shard's folder is a slice of the map's rows: `report` and `replay --verify` refuse it
+    // and say to merge, instead of judging its slice as a whole run.
+    let one = out.join("shard_test/shards/0-of-2");
+    for args in [vec!["report", s(&one)], vec!["replay", s(&one), "--verify"]] {
+        let e = refused(&args, &[]);
+        assert!(
+            e.contains("shard 0/2 of the map shard_test")
+                && e.contains(&format!(
+                    "suspviz merge {}",
+                    out.join("shard_test").display()
+                )),
+            "{args:?}: {e}"
+        );
+    }
+    // The first shard stopped in a fresh folder leaves no folder behind either: neither the
+    // run's `shard_test/shards/` it made nor `--out` itself, so an unsharded run of the same
+    // scenario is not refused as already there.
+    let fresh = st.dir.join("fresh");
+    let child = stopped_shard(&long, &fresh);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(143),
+        "the shard finished before the signal: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!fresh.exists(), "a stopped shard left {fresh:?}");
+}
+
+/// `run --shard 0/2` of `file` into `out`, on one thread, sent SIGTERM after 300 ms.
+fn stopped_shard(file: &Path, out: &Path) -> std::process::Child {
+    let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
+    for v in ARRAY_VARS {
+        c.env_remove(v);
+    }
+    let child = c
+        .args(["run", s(file), "--out", s(out), "--quiet"])
+        .args(["--timeseries", "none", "--jobs", "1", "--shard", "0/2"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    // SAFETY: signalling the child this test started.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGTERM);
+    }
+    child
 }
 
 /// A short two-axle truck with its seat, mapped front × rear stiffness (3 × 3) around the

@@ -17,8 +17,9 @@ use anyhow::Context;
 enum Phase {
     /// Nothing written yet: a signal just exits.
     Preparing,
-    /// Results go into this temporary folder: a signal removes it, then exits.
-    Writing(PathBuf),
+    /// Results go into this temporary folder: a signal removes it, and the folders made for
+    /// it ([`Staging::created`]) where they are still empty, then exits.
+    Writing(PathBuf, Vec<PathBuf>),
     /// Results are in place: a signal is left to end the process normally.
     Done,
 }
@@ -36,6 +37,10 @@ pub(super) struct Staging {
     dest: PathBuf,
     /// An entry of an existing destination that the new one takes over (a merge's shards).
     keep: Option<&'static str>,
+    /// The folders that did not exist and were made to hold the destination, deepest first
+    /// (a shard's `OUT/NAME/shards`, `OUT/NAME`): removed with the temporary folder where
+    /// the run fails or is stopped and they are still empty, so that nothing is left behind.
+    created: Vec<PathBuf>,
 }
 
 impl Guard {
@@ -52,16 +57,31 @@ impl Guard {
     /// caller has tidied up after killed runs first ([`tidy`]), before it looked at `dest`.
     pub fn start(&self, dest: &Path, keep: Option<&'static str>) -> anyhow::Result<Staging> {
         let (parent, name) = parent_and_name(dest)?;
-        std::fs::create_dir_all(&parent)
-            .with_context(|| format!("cannot create the output folder {}", parent.display()))?;
+        let created: Vec<PathBuf> = parent
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && std::fs::symlink_metadata(a).is_err())
+            .map(Path::to_owned)
+            .collect();
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         let mut p = self.phase.lock().expect("signal guard");
-        std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        *p = Phase::Writing(tmp.clone());
+        // Twice: another shard of the same array that failed may remove the (empty) folders
+        // between their creation and the temporary folder's.
+        let mut made = Ok(());
+        for _ in 0..2 {
+            std::fs::create_dir_all(&parent)
+                .with_context(|| format!("cannot create the output folder {}", parent.display()))?;
+            made = std::fs::create_dir(&tmp);
+            if !matches!(&made, Err(e) if e.kind() == std::io::ErrorKind::NotFound) {
+                break;
+            }
+        }
+        made.with_context(|| format!("cannot create {}", tmp.display()))?;
+        *p = Phase::Writing(tmp.clone(), created.clone());
         Ok(Staging {
             tmp,
             dest: dest.to_owned(),
             keep,
+            created,
         })
     }
 
@@ -75,14 +95,14 @@ impl Guard {
         let value = match result {
             Ok(v) => v,
             Err(e) => {
-                let _ = std::fs::remove_dir_all(&staging.tmp);
+                discard(&staging.tmp, &staging.created);
                 return Err(e);
             }
         };
         if let Err(e) = commit(staging) {
             // What the commit took over from the old destination goes back first.
             rescue(&staging.tmp, &staging.dest, staging.keep);
-            let _ = std::fs::remove_dir_all(&staging.tmp);
+            discard(&staging.tmp, &staging.created);
             return Err(e);
         }
         Ok(value)
@@ -109,7 +129,9 @@ fn parent_and_name(dest: &Path) -> anyhow::Result<(PathBuf, String)> {
 /// process killed at any moment leaves at most its own `.NAME.tmp-PID` behind, which the next
 /// run removes ([`tidy`]).
 fn commit(staging: &Staging) -> anyhow::Result<()> {
-    let Staging { tmp, dest, keep } = staging;
+    let Staging {
+        tmp, dest, keep, ..
+    } = staging;
     let moved = || format!("cannot move the results into {}", dest.display());
     if std::fs::symlink_metadata(dest).is_err() {
         return std::fs::rename(tmp, dest).with_context(moved);
@@ -229,11 +251,18 @@ pub(super) fn tidy(dest: &Path, keep: Option<&str>) {
 /// creating files in it (its tables at the start, the scenario at the end): a file created
 /// while the folder is being emptied makes the last step fail, so it is tried again until
 /// the folder is gone (once it is, no file can be created in it).
-fn discard(tmp: &Path) {
+/// Removes the temporary folder, then each folder of `created` (deepest first) that is
+/// empty: one that another process writes into stays.
+fn discard(tmp: &Path, created: &[PathBuf]) {
     for _ in 0..100 {
         match std::fs::remove_dir_all(tmp) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => continue,
-            _ => return,
+            _ => break,
+        }
+    }
+    for d in created {
+        if std::fs::remove_dir(d).is_err() {
+            return;
         }
     }
 }
@@ -247,7 +276,7 @@ fn install_signal_handler(phase: Arc<Mutex<Phase>>) -> anyhow::Result<()> {
             let p = phase.lock().unwrap_or_else(|p| p.into_inner());
             match &*p {
                 Phase::Done => continue, // results are in place: finish normally
-                Phase::Writing(tmp) => discard(tmp),
+                Phase::Writing(tmp, created) => discard(tmp, created),
                 Phase::Preparing => {}
             }
             eprintln!(

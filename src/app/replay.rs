@@ -32,6 +32,7 @@ pub fn replay(args: &ReplayArgs) -> anyhow::Result<()> {
     } else {
         args.path.clone()
     };
+    crate::output::shard::refuse_shard_folder(&dir)?;
     let stored = stored::load(&dir)?;
     let files = road_files(&dir, &stored)?;
     if scenario::declares_two_axle(&stored.scenario_text) {

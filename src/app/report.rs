@@ -8,6 +8,7 @@ use crate::error::UsageError;
 
 /// The report of a recording folder, from its tables alone.
 pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<String> {
+    crate::output::shard::refuse_shard_folder(dir)?;
     if let Some(text) = two_axle(dir, format)? {
         return Ok(text);
     }

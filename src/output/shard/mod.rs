@@ -44,6 +44,30 @@ struct Manifest {
     runs: usize,
 }
 
+/// Refuses a shard's own folder where a whole run's is needed (`report`, `replay`): it holds
+/// a slice of a map's rows, without the points' judgement or the reports, which `merge`
+/// makes.
+pub fn refuse_shard_folder(dir: &Path) -> Result<(), UsageError> {
+    if !dir.join(MANIFEST).is_file() {
+        return Ok(());
+    }
+    let what = std::fs::read_to_string(dir.join(MANIFEST))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Manifest>(&t).ok())
+        .map_or_else(
+            || "a shard of a map".to_owned(),
+            |m| format!("shard {}/{} of the map {}", m.shard, m.of, m.scenario_name),
+        );
+    let run = dir
+        .parent()
+        .and_then(Path::parent)
+        .map_or_else(|| "OUT/NAME".to_owned(), |p| p.display().to_string());
+    Err(UsageError(format!(
+        "{} is {what} ({MANIFEST}): a slice of its rows, not a whole run; `suspviz merge {run}` once every shard is there, then report or verify {run}",
+        dir.display()
+    )))
+}
+
 fn timeseries_name(t: TimeSeries) -> &'static str {
     match t {
         TimeSeries::Selected => "selected",
