@@ -9,6 +9,7 @@ compares them with what the report says; and the initial selection with the pape
 """
 
 import math
+import subprocess
 import re
 import tomllib
 
@@ -16,7 +17,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import ROOT, design_block, html_design_block, refused, report_json, run_scenario, without_sections
+from conftest import ROOT, design_block, html_design_block, refused, report_json, run_scenario, suspviz, without_sections
 
 MATCHING = ROOT / "scenarios" / "truck_two_axle.toml"
 MAP = ROOT / "scenarios" / "truck_two_axle_map.toml"
@@ -408,3 +409,38 @@ def test_one_axles_design_alone_names_the_other(tmp_path, given, missing):
     """A design alone on one axle is refused at that table, naming the other axle's table."""
     text = without_sections(MATCHING.read_text(), {"initial", "matching"}) + "\n" + FRONT_DESIGN.replace("front", given)
     refused(tmp_path, text, f"[design.{given}]", [f"design.{missing}", f"[design.{given}] is given without [design.{missing}]"])
+
+
+def test_the_stages_bounce_and_pitch_are_the_modes_tables(matched):
+    """Each sweep's vehicle figures give the bounce and pitch modes as frequency.parquet gives
+    them, an overdamped one included (its oscillator's ω, flagged), never a null: the last
+    sweep's choice is the design whose modes the table holds, value for value. The text
+    report marks an overdamped one."""
+    folder, _ = matched
+    modes = pd.read_parquet(folder / "frequency.parquet").set_index(["load", "mode"])
+    r = report_json(folder)
+    for st in r["stages"]:
+        f = st["figures"]
+        for key in ("bounce_hz", "pitch_hz"):
+            assert all(isinstance(v, float) and v > 0 for v in f[key]), (st["stage"], st["axle"], key, f[key])
+    f = r["stages"][-1]["figures"]
+    for i, load in enumerate(("empty", "full")):
+        for mode in ("bounce", "pitch"):
+            assert f[f"{mode}_hz"][i] == modes.loc[(load, mode), "frequency_hz"], (load, mode)
+            assert f[f"{mode}_overdamped"][i] == bool(modes.loc[(load, mode), "overdamped"]), (load, mode)
+    overdamped = [(st, i) for st in r["stages"] for i in range(2) if st["figures"]["pitch_overdamped"][i]]
+    # The empty truck's pitch is overdamped (its light rear on the full load's dampers).
+    assert overdamped, [st["figures"] for st in r["stages"]]
+    text = subprocess.run([suspviz(), "report", str(folder)], check=True, capture_output=True, text=True).stdout
+    st, i = overdamped[0]
+    assert f"{st['figures']['pitch_hz'][i]:.2f} (overdamped)" in text
+
+
+def test_a_step_too_coarse_for_a_maps_extreme_damper_names_it(tmp_path):
+    """A map out to 300 × the rear damping makes the rear damper set the fastest root: the
+    step refusal names the rear axle's damping as the map makes it and says the design is the
+    plan's most extreme, so a narrower grid is named as the other remedy (exit 2, at dt_s)."""
+    text = MAP.read_text()
+    text = re.sub(r"(?ms)^\[map\].*?(?=^\[|\Z)", "[map]\nx = \"rear_damping\"\ny = \"front_stiffness\"\nx_coefficients = [1.0, 300.0]\ny_coefficients = [1.0]\n\n", text)
+    dt = next(l for l in text.splitlines() if l.startswith("dt_s"))
+    refused(tmp_path, text, dt, ["run.dt_s", "fastest vehicle (rear axle)", "N·s/mm", "the plan's most extreme", "a narrower grid"])

@@ -132,15 +132,16 @@ pub fn figures_of(
 }
 
 impl LoadFigures {
-    /// The bounce and pitch modes' frequencies, Hz (`None` where the mode is overdamped or
-    /// absent).
-    pub fn bounce_pitch_hz(&self) -> [Option<f64>; 2] {
+    /// The bounce and pitch modes' frequencies, Hz, as the modes' table gives them (an
+    /// overdamped mode's is its oscillator's `ω = sqrt(r₁·r₂)`, docs/model.md §10.3), and
+    /// whether each is overdamped; `None` where the mode is absent.
+    pub fn bounce_pitch_hz(&self) -> [Option<(f64, bool)>; 2] {
         use crate::vehicle::two_axle::ModeLabel;
         [ModeLabel::Bounce, ModeLabel::Pitch].map(|l| {
             self.modes
                 .iter()
-                .find(|m| m.label == l && !m.overdamped)
-                .map(|m| m.frequency_hz)
+                .find(|m| m.label == l)
+                .map(|m| (m.frequency_hz, m.overdamped))
         })
     }
 }

@@ -355,9 +355,12 @@ pub(super) fn sections(
         );
         // The figures empty / full, as the JSON's `figures` has them.
         let f = &st.figures;
-        let hz = |x: [Option<f64>; 2]| {
-            x.map(|x| x.map_or("–".into(), |v| format!("{v:.2}")))
-                .join(" / ")
+        let hz = |pitch: bool| {
+            format!(
+                "{} / {}",
+                f.mode_hz(pitch, 0, "–"),
+                f.mode_hz(pitch, 1, "–")
+            )
         };
         // With nothing feasible, how the choice was made, in the text report's words.
         let note = st.infeasible_note().map_or(String::new(), |n| {
@@ -377,8 +380,8 @@ pub(super) fn sections(
             esc(st.unit),
             f.frequency_ratio[0],
             f.frequency_ratio[1],
-            hz(f.bounce_hz),
-            hz(f.pitch_hz),
+            hz(false),
+            hz(true),
             f.dynamic_index[0],
             f.dynamic_index[1]
         );

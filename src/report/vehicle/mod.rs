@@ -480,7 +480,6 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
             .map(|st| {
                 // Empty / full, as the JSON's `figures` has them.
                 let f = &st.figures;
-                let hz = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2}"));
                 let pair = |x: [f64; 2], p: usize| format!("{:.p$} / {:.p$}", x[0], x[1]);
                 vec![
                     st.stage.to_string(),
@@ -497,8 +496,12 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                     ),
                     stages::describe_ranges(&st.ranges),
                     pair(f.frequency_ratio, 3),
-                    format!("{} / {}", hz(f.bounce_hz[0]), hz(f.bounce_hz[1])),
-                    format!("{} / {}", hz(f.pitch_hz[0]), hz(f.pitch_hz[1])),
+                    format!(
+                        "{} / {}",
+                        f.mode_hz(false, 0, "-"),
+                        f.mode_hz(false, 1, "-")
+                    ),
+                    format!("{} / {}", f.mode_hz(true, 0, "-"), f.mode_hz(true, 1, "-")),
                     pair(f.dynamic_index, 2),
                 ]
             })
@@ -577,8 +580,8 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 } else {
                     "least violating: nothing is feasible"
                 },
-                m.best_figures.bounce_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
-                m.best_figures.pitch_hz[1].map_or("-".into(), |v| format!("{v:.2}")),
+                m.best_figures.mode_hz(false, 1, "-"),
+                m.best_figures.mode_hz(true, 1, "-"),
                 m.best_figures.frequency_ratio[1]
             ),
         );

@@ -123,9 +123,12 @@ pub struct FiguresView {
     pub frequency_ratio: [f64; 2],
     pub front_partial_frequency_hz: [f64; 2],
     pub rear_partial_frequency_hz: [f64; 2],
-    /// `None` where the mode is overdamped.
+    /// The bounce and pitch modes' frequencies as the modes' table gives them (an overdamped
+    /// mode's is its oscillator's `ω = sqrt(r₁·r₂)`, flagged in `*_overdamped`).
     pub bounce_hz: [Option<f64>; 2],
     pub pitch_hz: [Option<f64>; 2],
+    pub bounce_overdamped: [bool; 2],
+    pub pitch_overdamped: [bool; 2],
     pub dynamic_index: [f64; 2],
 }
 
@@ -136,9 +139,26 @@ impl FiguresView {
             frequency_ratio: f.each_ref().map(|x| x.frequency_ratio),
             front_partial_frequency_hz: f.each_ref().map(|x| x.partial_frequency_hz[0]),
             rear_partial_frequency_hz: f.each_ref().map(|x| x.partial_frequency_hz[1]),
-            bounce_hz: bp.map(|x| x[0]),
-            pitch_hz: bp.map(|x| x[1]),
+            bounce_hz: bp.map(|x| x[0].map(|m| m.0)),
+            pitch_hz: bp.map(|x| x[1].map(|m| m.0)),
+            bounce_overdamped: bp.map(|x| x[0].is_some_and(|m| m.1)),
+            pitch_overdamped: bp.map(|x| x[1].is_some_and(|m| m.1)),
             dynamic_index: f.each_ref().map(|x| x.dynamic_index),
+        }
+    }
+
+    /// The bounce (`pitch` false) or pitch mode's frequency at load `i` in words: `2.51`,
+    /// `7.14 (overdamped)`, or `none` where the mode is absent.
+    pub fn mode_hz(&self, pitch: bool, i: usize, none: &str) -> String {
+        let (hz, od) = if pitch {
+            (self.pitch_hz[i], self.pitch_overdamped[i])
+        } else {
+            (self.bounce_hz[i], self.bounce_overdamped[i])
+        };
+        match hz {
+            None => none.to_owned(),
+            Some(v) if od => format!("{v:.2} (overdamped)"),
+            Some(v) => format!("{v:.2}"),
         }
     }
 }
