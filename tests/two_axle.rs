@@ -909,6 +909,43 @@ fn a_too_coarse_step_names_the_part_of_the_fastest_mode() {
         .map(|m| m.frequency_hz)
         .fold(0.0, f64::max);
     assert!(hop.frequency_hz > others, "{modes:?}");
+    // A rear damper 300 times the design's sets an overdamped root far above every hop: the
+    // refusal names the rear axle, with that damper's coefficient (the branch checked).
+    let mut hard = designs();
+    hard.rear.tension_damping_ns_per_m *= 300.0;
+    hard.rear.compression_damping_ns_per_m *= 300.0;
+    let runs: Vec<VehicleRun> = Load::BOTH
+        .map(|load| VehicleRun {
+            designs: hard,
+            load,
+        })
+        .to_vec();
+    let cfg = SimConfig {
+        dt_s: 7e-4,
+        duration_s: 6.0,
+        warmup_s: 1.0,
+    };
+    match check_vehicle(&bare, &runs, 15.0, &cfg) {
+        Err(SimError::StepTooCoarse {
+            mode,
+            stiffness_n_per_mm,
+            damping_ns_per_mm,
+            ..
+        }) => {
+            assert_eq!(mode, "fastest vehicle (rear axle)");
+            assert_eq!(stiffness_n_per_mm, hard.rear.stiffness_n_per_m / 1000.0);
+            assert!(
+                [
+                    hard.rear.tension_damping_ns_per_m,
+                    hard.rear.compression_damping_ns_per_m
+                ]
+                .iter()
+                .any(|c| rel(damping_ns_per_mm, c / 1000.0) < 1e-12),
+                "{damping_ns_per_mm} N·s/mm"
+            );
+        }
+        other => panic!("a damper 300 times the design's must be refused: {other:?}"),
+    }
 }
 
 /// The frequency-domain RMS (the quadrature of |H|²·G) against the simulated RMS on a long

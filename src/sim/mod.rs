@@ -134,6 +134,15 @@ fn hz(v: &f64) -> String {
     }
 }
 
+/// A damping coefficient in words, N·s/mm: as [`hz`], with an exponent where it is absurd.
+fn damping(v: &f64) -> String {
+    if v.abs() < 1e6 {
+        format!("{v:.2} N·s/mm")
+    } else {
+        format!("{v:.3e} N·s/mm")
+    }
+}
+
 /// Why a simulation cannot start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -141,16 +150,20 @@ pub enum SimError {
     Param(#[from] ParamError),
     #[error(
         "dt_s = {dt_s} s is too coarse for the {mode} mode at {at} Hz \
-         (stiffness {stiffness_n_per_mm:.1} N/mm, {load} load): use dt_s <= {max_dt_s:.2e} s, \
-         at least {MIN_STEPS_PER_PERIOD} steps per period",
-        at = hz(.mode_hz)
+         (stiffness {stiffness_n_per_mm:.1} N/mm, damping {c}, {load} load): use \
+         dt_s <= {max_dt_s:.2e} s, at least {MIN_STEPS_PER_PERIOD} steps per period",
+        at = hz(.mode_hz),
+        c = damping(.damping_ns_per_mm)
     )]
     StepTooCoarse {
         dt_s: f64,
         mode: &'static str,
         mode_hz: f64,
         max_dt_s: f64,
+        /// The stiffness and damping of the part that sets the mode (a corner's spring and
+        /// the damper branch checked, or the seat's).
         stiffness_n_per_mm: f64,
+        damping_ns_per_mm: f64,
         load: &'static str,
     },
 }
@@ -217,6 +230,7 @@ pub fn check(
                     mode_hz: hop,
                     max_dt_s: max_dt,
                     stiffness_n_per_mm: r.suspension.stiffness_n_per_m / 1000.0,
+                    damping_ns_per_mm: c / 1000.0,
                     load: r.load.as_str(),
                 });
             }

@@ -67,11 +67,27 @@ pub fn plan_fits(scenario: &Scenario) -> Result<(), Invalid> {
     let max_speed = units::max_m_s(&scenario.speeds_kmh);
     crate::sim::check(&scenario.vehicle, &extremes, max_speed, &scenario.sim).map_err(
         |e| match e {
-            SimError::StepTooCoarse { .. } => Invalid::new("run.dt_s", e.to_string()),
+            SimError::StepTooCoarse { .. } => Invalid::new(
+                "run.dt_s",
+                format!(
+                    "{e}{}",
+                    from_the_plan(matches!(scenario.plan, Plan::Design(_)))
+                ),
+            ),
             SimError::Param(p) => Invalid::new(plan_key, format!("the plan is out of range: {p}")),
         },
     )?;
     Ok(())
+}
+
+/// What a step refusal adds where the design refused is one the plan's grids make, not one
+/// given: that it is the plan's most extreme, and the other way out.
+pub(super) fn from_the_plan(design: bool) -> &'static str {
+    if design {
+        ""
+    } else {
+        "; this design is the plan's most extreme (its grids' largest coefficients times the start design): a narrower grid also avoids it"
+    }
 }
 
 /// Every entry of the state matrix of every extreme corner of the plan (each damper branch, as

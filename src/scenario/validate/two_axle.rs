@@ -233,8 +233,18 @@ pub fn validate(
             duration_s: road.durations_s[i],
             ..sim
         };
-        check_vehicle(&vehicle, &runs, Speed::from_kmh(v).m_s(), &cfg)
-            .map_err(|e| Invalid::new("run.dt_s", e.to_string()))?;
+        check_vehicle(&vehicle, &runs, Speed::from_kmh(v).m_s(), &cfg).map_err(|e| {
+            Invalid::new(
+                "run.dt_s",
+                format!(
+                    "{e}{}",
+                    super::extremes::from_the_plan(matches!(
+                        planned.plan,
+                        crate::scenario::two_axle::VehiclePlan::Design
+                    ))
+                ),
+            )
+        })?;
     }
     let scenario = VehicleScenario {
         name,

@@ -104,7 +104,8 @@ fn fastest_part(
     plane: &PitchPlane,
     vehicle: &TwoAxle,
     designs: &AxleDesigns,
-) -> (&'static str, f64) {
+    branch: &AxleDesigns,
+) -> (&'static str, f64, f64) {
     use crate::vehicle::two_axle::ModeLabel;
     let root = |m: &crate::vehicle::two_axle::VehicleMode| {
         let z = m.damping_ratio;
@@ -120,11 +121,33 @@ fn fastest_part(
         .into_iter()
         .max_by(|a, b| root(a).total_cmp(&root(b)))
         .map(|m| m.label);
+    // The axle's spring as designed, and the damper branch checked (symmetric in `branch`).
+    let part = |a: Axle| {
+        (
+            designs.get(a).stiffness_n_per_m,
+            branch.get(a).tension_damping_ns_per_m,
+        )
+    };
+    let named = |mode, a| {
+        let (k, c) = part(a);
+        (mode, k, c)
+    };
     match (label, vehicle.seat) {
-        (Some(ModeLabel::Seat), Some(seat)) => ("seat", seat.stiffness_n_per_m),
-        (Some(ModeLabel::FrontWheelHop), _) => ("front wheel-hop", designs.front.stiffness_n_per_m),
-        (Some(ModeLabel::RearWheelHop), _) => ("rear wheel-hop", designs.rear.stiffness_n_per_m),
-        _ => ("fastest vehicle", designs.rear.stiffness_n_per_m),
+        (Some(ModeLabel::Seat), Some(seat)) => {
+            ("seat", seat.stiffness_n_per_m, seat.damping_ns_per_m)
+        }
+        (Some(ModeLabel::FrontWheelHop), _) => named("front wheel-hop", Axle::Front),
+        (Some(ModeLabel::RearWheelHop), _) => named("rear wheel-hop", Axle::Rear),
+        // A body mode, or an overdamped root a damper sets: the axle whose damper is the
+        // faster over its wheel (c/m_u), which sets the fastest such root.
+        _ => {
+            let rate = |a: Axle| part(a).1 / vehicle.axle(a).unsprung_mass_kg;
+            if rate(Axle::Front) > rate(Axle::Rear) {
+                named("fastest vehicle (front axle)", Axle::Front)
+            } else {
+                named("fastest vehicle (rear axle)", Axle::Rear)
+            }
+        }
     }
 }
 
@@ -301,13 +324,15 @@ pub fn check_vehicle(
                 })?;
             let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
             if !(cfg.dt_s <= max_dt) {
-                let (mode, stiffness) = fastest_part(&plane, vehicle, &r.designs);
+                let (mode, stiffness, damping) =
+                    fastest_part(&plane, vehicle, &r.designs, &designs);
                 return Err(SimError::StepTooCoarse {
                     dt_s: cfg.dt_s,
                     mode,
                     mode_hz: fastest / std::f64::consts::TAU,
                     max_dt_s: max_dt,
                     stiffness_n_per_mm: stiffness / 1000.0,
+                    damping_ns_per_mm: damping / 1000.0,
                     load: r.load.as_str(),
                 });
             }
