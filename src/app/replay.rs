@@ -142,7 +142,7 @@ fn first_difference(a: &IndexRow, b: &IndexRow) -> Option<(&'static str, String,
 /// Where the re-simulation finds a profile road: the copy the recording keeps (or, in a
 /// recording written before copies were kept, the file the run read), the very bytes the run
 /// read (see [`road_copy::find`]).
-fn road_files(dir: &Path, stored: &Stored) -> anyhow::Result<RoadFiles> {
+pub(super) fn road_files(dir: &Path, stored: &Stored) -> anyhow::Result<RoadFiles> {
     match stored.road.as_ref().and_then(|r| r.source.as_ref()) {
         None => Ok(RoadFiles::Relative),
         Some(source) => Ok(RoadFiles::At(road_copy::find(dir, source)?)),

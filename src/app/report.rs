@@ -18,7 +18,9 @@ pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<St
 }
 
 /// A two-axle recording's report: the one its run decided and rendered (`report.txt`,
-/// `report.md`, `report.json`, `report.html`); `None` for a quarter car's folder.
+/// `report.md`, `report.json`, `report.html`), once its `indexes.parquet` reads as `run`
+/// wrote it (every column, of its type, finite, with its scenario, which still validates);
+/// `None` for a quarter car's folder.
 fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<String>> {
     use crate::report::Format;
     let Ok(text) = std::fs::read_to_string(dir.join("scenario.toml")) else {
@@ -27,20 +29,37 @@ fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<
     if !crate::scenario::declares_two_axle(&text) {
         return Ok(None);
     }
+    let stored = crate::output::stored::load(dir)?;
+    let files = super::replay::road_files(dir, &stored)?;
+    crate::scenario::parse_two_axle_with(
+        &dir.join("scenario.toml"),
+        &stored.scenario_text,
+        &files,
+        &stored.parts,
+    )
+    .map_err(|e| {
+        crate::output::stored::stored_scenario_error(&crate::output::stored::in_table(dir), dir, e)
+    })?;
+    if stored.rows.is_empty() {
+        return Err(UsageError(format!(
+            "{}: no rows (was the table edited?)",
+            dir.join("indexes.parquet").display()
+        ))
+        .into());
+    }
     let file = match format {
         Format::Table => "report.txt",
         Format::Markdown => "report.md",
         Format::Json => "report.json",
         Format::Html => "report.html",
     };
-    std::fs::read_to_string(dir.join(file))
-        .map(Some)
-        .with_context(|| {
-            format!(
-                "cannot read the two-axle report {}",
-                dir.join(file).display()
-            )
-        })
+    std::fs::read_to_string(dir.join(file)).map(Some).map_err(|e| {
+        UsageError(format!(
+            "cannot read the two-axle report {} ({e}): a two-axle folder's report is the one its run rendered; run the scenario again to write it",
+            dir.join(file).display()
+        ))
+        .into()
+    })
 }
 
 /// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary
