@@ -335,6 +335,34 @@ fn check_prints_the_plan_and_rejects_bad_files() {
         text.contains("88 runs") && text.contains("7.040e5 run-steps") && text.contains("about"),
         "{text}"
     );
+    // A two-axle scenario gives its size and time too, at the two-axle kernel's rate.
+    let truck =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/truck_two_axle.toml");
+    let o = suspviz()
+        .args(["check", truck.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{text}");
+    let total = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("total "))
+        .unwrap_or_else(|| panic!("no total line: {text}"));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let steps: f64 = total.split_whitespace().nth(3).unwrap().parse().unwrap();
+    let want = steps / (suspviz::app::ESTIMATED_VEHICLE_STEPS_PER_S_PER_CORE * cores);
+    let about: f64 = total
+        .split("about ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no estimate: {total}"));
+    assert!(
+        total.contains("2376 runs")
+            && (about - want).abs() <= 0.051
+            && total.ends_with(&format!("s on {cores} cores")),
+        "{total}: expected about {want:.2} s"
+    );
     let bad = write(
         tmp.path(),
         "bad.toml",

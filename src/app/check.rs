@@ -19,13 +19,18 @@ pub struct CheckArgs {
 /// without outputs (`cargo bench --bench step`, 375 M on two threads), rounded down.
 pub const ESTIMATED_RUN_STEPS_PER_S_PER_CORE: f64 = 1.8e8;
 
+/// Vehicle-steps per second per core assumed for a two-axle scenario: the two-axle kernel
+/// with its seat costs 2.4–2.9 quarter-car run-steps (`cargo bench --bench step`), so the
+/// quarter car's figure over 3, rounded down.
+pub const ESTIMATED_VEHICLE_STEPS_PER_S_PER_CORE: f64 = 6e7;
+
 /// `suspviz check`.
 pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
     let mut failed = Vec::new();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     for f in &args.files {
         match scenario::load_any(f) {
-            Ok(scenario::AnyScenario::TwoAxle(s)) => super::vehicle::check(f, &s),
+            Ok(scenario::AnyScenario::TwoAxle(s)) => super::vehicle::check(f, &s, cores),
             Ok(scenario::AnyScenario::Quarter(scenario)) => {
                 println!(
                     "{}: ok — scenario {:?}, road {}, {} at dt {} s",

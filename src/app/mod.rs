@@ -17,7 +17,9 @@ mod vehicle;
 mod viewer;
 
 pub use crate::method::shard::{Shard, ShardArg, ShardError, from_env as shard_from_env};
-pub use check::{CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, check};
+pub use check::{
+    CheckArgs, ESTIMATED_RUN_STEPS_PER_S_PER_CORE, ESTIMATED_VEHICLE_STEPS_PER_S_PER_CORE, check,
+};
 pub use merge::{MergeArgs, merge};
 pub use rainflow::{RainflowArgs, RainflowFormat, rainflow, rainflow_text};
 pub use replay::{ReplayArgs, replay};

@@ -348,8 +348,8 @@ pub(super) fn merge_into(
 }
 
 /// `suspviz check` of a two-axle scenario: its size, the vehicle at each load, its modes and
-/// the frequency domain's quick estimate at each speed.
-pub(super) fn check(file: &Path, s: &VehicleScenario) {
+/// the frequency domain's quick estimate at each speed, and the time it takes on `cores`.
+pub(super) fn check(file: &Path, s: &VehicleScenario, cores: f64) {
     println!(
         "{}: ok — two-axle scenario {:?}, road {}, {} s at dt {} s",
         file.display(),
@@ -424,4 +424,10 @@ pub(super) fn check(file: &Path, s: &VehicleScenario) {
             }
         }
     }
+    let steps = s.total_steps() as f64;
+    println!(
+        "  total {} runs, {steps:.3e} vehicle-steps, about {:.1} s on {cores} cores",
+        s.total_runs(),
+        steps / (super::check::ESTIMATED_VEHICLE_STEPS_PER_S_PER_CORE * cores)
+    );
 }
