@@ -733,7 +733,8 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
     assert!(!fresh.exists(), "a stopped shard left {fresh:?}");
 }
 
-/// `run --shard 0/2` of `file` into `out`, on one thread, sent SIGTERM after 300 ms.
+/// `run --shard 0/2` of `file` into `out`, on one thread, sent SIGTERM once its temporary
+/// folder is there (it is writing; the folders it made for it exist).
 fn stopped_shard(file: &Path, out: &Path) -> std::process::Child {
     let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
     for v in ARRAY_VARS {
@@ -745,7 +746,21 @@ fn stopped_shard(file: &Path, out: &Path) -> std::process::Child {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    let shards = out.join("shard_test/shards");
+    let writing = || {
+        std::fs::read_dir(&shards).is_ok_and(|d| {
+            d.flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with(".0-of-2.tmp-"))
+        })
+    };
+    let t = std::time::Instant::now();
+    while !writing() {
+        assert!(
+            t.elapsed().as_secs() < 60,
+            "the shard never started writing into {shards:?}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
     // SAFETY: signalling the child this test started.
     unsafe {
         libc::kill(child.id() as i32, libc::SIGTERM);

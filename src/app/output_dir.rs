@@ -57,21 +57,38 @@ impl Guard {
     /// caller has tidied up after killed runs first ([`tidy`]), before it looked at `dest`.
     pub fn start(&self, dest: &Path, keep: Option<&'static str>) -> anyhow::Result<Staging> {
         let (parent, name) = parent_and_name(dest)?;
-        let created: Vec<PathBuf> = parent
-            .ancestors()
-            .take_while(|a| !a.as_os_str().is_empty() && std::fs::symlink_metadata(a).is_err())
-            .map(Path::to_owned)
-            .collect();
+        // The folders this run makes: those that are not found, nearest first, up to the
+        // first that is. Through a `..` a missing name may stand for an existing folder, so
+        // such a path records none.
+        let created: Vec<PathBuf> = if parent
+            .components()
+            .any(|c| c == std::path::Component::ParentDir)
+        {
+            Vec::new()
+        } else {
+            parent
+                .ancestors()
+                .take_while(|a| {
+                    !a.as_os_str().is_empty()
+                        && matches!(std::fs::symlink_metadata(a), Err(e) if e.kind() == std::io::ErrorKind::NotFound)
+                })
+                .map(Path::to_owned)
+                .collect()
+        };
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         let mut p = self.phase.lock().expect("signal guard");
-        // Twice: another shard of the same array that failed may remove the (empty) folders
-        // between their creation and the temporary folder's.
+        // Tried again: other shards of the same array that failed may remove the (empty)
+        // folders between their creation and the temporary folder's.
+        let not_found = |r: &std::io::Result<()>| matches!(r, Err(e) if e.kind() == std::io::ErrorKind::NotFound);
         let mut made = Ok(());
-        for _ in 0..2 {
-            std::fs::create_dir_all(&parent)
-                .with_context(|| format!("cannot create the output folder {}", parent.display()))?;
+        for _ in 0..8 {
+            let dirs = std::fs::create_dir_all(&parent);
+            if not_found(&dirs) {
+                continue;
+            }
+            dirs.with_context(|| format!("cannot create the output folder {}", parent.display()))?;
             made = std::fs::create_dir(&tmp);
-            if !matches!(&made, Err(e) if e.kind() == std::io::ErrorKind::NotFound) {
+            if !not_found(&made) {
                 break;
             }
         }
@@ -247,12 +264,14 @@ pub(super) fn tidy(dest: &Path, keep: Option<&str>) {
     }
 }
 
-/// Removes the temporary folder of a run being interrupted. The run's threads may still be
-/// creating files in it (its tables at the start, the scenario at the end): a file created
-/// while the folder is being emptied makes the last step fail, so it is tried again until
-/// the folder is gone (once it is, no file can be created in it).
-/// Removes the temporary folder, then each folder of `created` (deepest first) that is
-/// empty: one that another process writes into stays.
+/// Removes the temporary folder of a run that failed or is being interrupted, then each
+/// folder of `created` (deepest first) while it is empty: one that another process writes
+/// into stays, and so do those above it.
+///
+/// The run's threads may still be creating files in the temporary folder (its tables at the
+/// start, the scenario at the end): a file created while the folder is being emptied makes
+/// the last step fail, so it is tried again until the folder is gone (once it is, no file
+/// can be created in it).
 fn discard(tmp: &Path, created: &[PathBuf]) {
     for _ in 0..100 {
         match std::fs::remove_dir_all(tmp) {

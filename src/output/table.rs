@@ -845,7 +845,16 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
     // A dictionary of values of no type (as pandas writes back a categorical column that
     // holds only nulls) is not a column suspviz wrote, and the Parquet reader panics on it
     // instead of failing: refused by name before it reads.
-    if let Some(f) = untyped_dictionary(builder.schema().fields()) {
+    // Only the declared columns are read: another that suspviz does not write is not looked
+    // at (a pandas index column, say).
+    let fields = builder.schema().fields().clone();
+    let declared: Vec<usize> = fields
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| columns.iter().any(|c| c.name == f.name()))
+        .map(|(i, _)| i)
+        .collect();
+    if let Some(f) = untyped_dictionary(declared.iter().map(|&i| &fields[i])) {
         return Err(UsageError(format!(
             "{}: column {} is of type {} (a categorical column of nulls only, as pandas writes one back), not the dictionary of strings suspviz writes: was the table edited?",
             path.display(),
@@ -854,8 +863,9 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
         ))
         .into());
     }
+    let mask = parquet::arrow::ProjectionMask::roots(builder.parquet_schema(), declared);
     let mut rows = Vec::new();
-    for batch in builder.build()? {
+    for batch in builder.with_projection(mask).build()? {
         let batch =
             batch.with_context(|| format!("{}: cannot read a record batch", path.display()))?;
         let mut part = vec![R::default(); batch.num_rows()];

@@ -476,3 +476,9 @@ def test_report_on_a_two_axle_folder_checks_its_table_first(matched, tmp_path):
         assert r.returncode == 2, (f.name, r.returncode, r.stderr)
         for w in want:
             assert w in r.stderr, (f.name, w, r.stderr)
+
+
+def test_an_empty_design_names_both_tables(tmp_path):
+    """An empty [design] on a two-axle vehicle asks for both axles' tables."""
+    text = without_sections(MATCHING.read_text(), {"initial", "matching"}) + "\n[design]\n"
+    refused(tmp_path, text, "[design]", ["design", "gives [design.front] and [design.rear]"])

@@ -58,10 +58,11 @@ pub fn refuse_shard_folder(dir: &Path) -> Result<(), UsageError> {
             || "a shard of a map".to_owned(),
             |m| format!("shard {}/{} of the map {}", m.shard, m.of, m.scenario_name),
         );
-    let run = dir
-        .parent()
-        .and_then(Path::parent)
-        .map_or_else(|| "OUT/NAME".to_owned(), |p| p.display().to_string());
+    let run = match dir.parent().and_then(Path::parent) {
+        Some(p) if p.as_os_str().is_empty() => ".".to_owned(),
+        Some(p) => p.display().to_string(),
+        None => "OUT/NAME".to_owned(),
+    };
     Err(UsageError(format!(
         "{} is {what} ({MANIFEST}): a slice of its rows, not a whole run; `suspviz merge {run}` once every shard is there, then report or verify {run}",
         dir.display()

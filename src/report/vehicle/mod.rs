@@ -570,7 +570,7 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
         line(
             &mut o,
             &format!(
-                "best point: {} {:.2}, {} {:.2} ({}); bounce / pitch {} / {} Hz full, rear/front f {:.3}",
+                "best point: {} {:.2}, {} {:.2} ({}); full: bounce {}, pitch {}, rear/front f {:.3}",
                 m.x,
                 m.best[0],
                 m.y,
@@ -580,8 +580,8 @@ pub fn render_text(r: &VehicleReport, markdown: bool) -> String {
                 } else {
                     "least violating: nothing is feasible"
                 },
-                m.best_figures.mode_hz(false, 1, "-"),
-                m.best_figures.mode_hz(true, 1, "-"),
+                m.best_figures.mode_hz_in(false, 1, "-", " Hz"),
+                m.best_figures.mode_hz_in(true, 1, "-", " Hz"),
                 m.best_figures.frequency_ratio[1]
             ),
         );

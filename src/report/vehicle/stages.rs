@@ -150,6 +150,11 @@ impl FiguresView {
     /// The bounce (`pitch` false) or pitch mode's frequency at load `i` in words: `2.51`,
     /// `7.14 (overdamped)`, or `none` where the mode is absent.
     pub fn mode_hz(&self, pitch: bool, i: usize, none: &str) -> String {
+        self.mode_hz_in(pitch, i, none, "")
+    }
+
+    /// [`FiguresView::mode_hz`] with its `unit` (` Hz`) before the flag: `7.14 Hz (overdamped)`.
+    pub fn mode_hz_in(&self, pitch: bool, i: usize, none: &str, unit: &str) -> String {
         let (hz, od) = if pitch {
             (self.pitch_hz[i], self.pitch_overdamped[i])
         } else {
@@ -157,8 +162,8 @@ impl FiguresView {
         };
         match hz {
             None => none.to_owned(),
-            Some(v) if od => format!("{v:.2} (overdamped)"),
-            Some(v) => format!("{v:.2}"),
+            Some(v) if od => format!("{v:.2}{unit} (overdamped)"),
+            Some(v) => format!("{v:.2}{unit}"),
         }
     }
 }

@@ -42,13 +42,13 @@ pub fn read(path: &Path, columns: &Columns) -> Result<(Vec<f64>, Vec<f64>, f64),
         .collect();
     let (d, e, scale) = pick(&names, columns)?;
     // Only the two columns are read, so that another (a pandas categorical of nulls only,
-    // which the reader cannot decode) does not matter; theirs must be numbers.
+    // on which the Parquet reader panics) does not matter; theirs are refused as not numbers.
     for k in [d, e] {
-        let t = builder.schema().field(k).data_type();
-        if !t.is_numeric() {
+        let f = builder.schema().fields()[k].clone();
+        if crate::output::table::untyped_dictionary([&f]).is_some() {
             return Err(ParquetError::NotNumbers {
                 column: names[k].clone(),
-                data_type: t.clone(),
+                data_type: f.data_type().clone(),
             });
         }
     }

@@ -222,8 +222,8 @@ pub struct RawVehicleLimits {
 pub struct RawAxleDesigns {
     /// Required (the schema says so), but read as optional: a scenario that gives one axle's
     /// design beside `[matching]` is refused for the conflict, not for the missing axle.
-    #[schemars(required)]
+    #[schemars(required, with = "RawDesign")]
     pub front: Option<RawDesign>,
-    #[schemars(required)]
+    #[schemars(required, with = "RawDesign")]
     pub rear: Option<RawDesign>,
 }

@@ -234,16 +234,13 @@ pub fn validate(
             ..sim
         };
         check_vehicle(&vehicle, &runs, Speed::from_kmh(v).m_s(), &cfg).map_err(|e| {
-            Invalid::new(
-                "run.dt_s",
-                format!(
-                    "{e}{}",
-                    super::extremes::from_the_plan(matches!(
-                        planned.plan,
-                        crate::scenario::two_axle::VehiclePlan::Design
-                    ))
+            let plan = match e {
+                crate::sim::SimError::StepTooCoarse { .. } => super::extremes::from_the_plan(
+                    matches!(planned.plan, crate::scenario::two_axle::VehiclePlan::Design),
                 ),
-            )
+                crate::sim::SimError::Param(_) => "",
+            };
+            Invalid::new("run.dt_s", format!("{e}{plan}"))
         })?;
     }
     let scenario = VehicleScenario {

@@ -43,7 +43,8 @@ pub fn plan(
         let tables = match (&d.front, &d.rear) {
             (Some(_), None) => "[design.front]",
             (None, Some(_)) => "[design.rear]",
-            _ => "[design.front] and [design.rear]",
+            (None, None) => "[design]",
+            (Some(_), Some(_)) => "[design.front] and [design.rear]",
         };
         for (key, given) in [
             ("matching", raw.matching.is_some()),
@@ -58,6 +59,12 @@ pub fn plan(
                     ),
                 ));
             }
+        }
+        if d.front.is_none() && d.rear.is_none() {
+            return Err(Invalid::new(
+                "design",
+                "missing: a two-axle design gives [design.front] and [design.rear], per corner, with the quarter car's [design] keys",
+            ));
         }
         let axle = |a: Axle, given: &Option<_>| {
             let (key, other) = match a {

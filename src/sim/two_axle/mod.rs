@@ -97,14 +97,16 @@ impl VehicleStats {
 pub type VehicleState = [f64; 10];
 
 /// The mode whose faster root is the fastest of `plane` (an overdamped pair's faster root is
-/// `ω·(ζ + √(ζ² − 1))`), named as the time-step error names it, with the stiffness of the
-/// part that sets it: the seat's, or the axle's spring for its wheel hop (the rear's for the
-/// body's modes, which are seldom the fastest).
+/// `ω·(ζ + √(ζ² − 1))`), named as the time-step error names it, with the stiffness and
+/// damping of the part that sets it: the seat's, or the axle's spring and the damper branch
+/// checked (`tension`, as the design gives it) for its wheel hop; for a body mode or an
+/// overdamped root labelled as one, the axle whose damper is the faster over its wheel
+/// (`c/m_u`, which sets such a root).
 fn fastest_part(
     plane: &PitchPlane,
     vehicle: &TwoAxle,
     designs: &AxleDesigns,
-    branch: &AxleDesigns,
+    tension: bool,
 ) -> (&'static str, f64, f64) {
     use crate::vehicle::two_axle::ModeLabel;
     let root = |m: &crate::vehicle::two_axle::VehicleMode| {
@@ -121,12 +123,15 @@ fn fastest_part(
         .into_iter()
         .max_by(|a, b| root(a).total_cmp(&root(b)))
         .map(|m| m.label);
-    // The axle's spring as designed, and the damper branch checked (symmetric in `branch`).
+    // The axle's spring and the damper branch checked, as designed.
     let part = |a: Axle| {
-        (
-            designs.get(a).stiffness_n_per_m,
-            branch.get(a).tension_damping_ns_per_m,
-        )
+        let d = designs.get(a);
+        let c = if tension {
+            d.tension_damping_ns_per_m
+        } else {
+            d.compression_damping_ns_per_m
+        };
+        (d.stiffness_n_per_m, c)
     };
     let named = |mode, a| {
         let (k, c) = part(a);
@@ -324,8 +329,7 @@ pub fn check_vehicle(
                 })?;
             let max_dt = std::f64::consts::TAU / (MIN_STEPS_PER_PERIOD * fastest);
             if !(cfg.dt_s <= max_dt) {
-                let (mode, stiffness, damping) =
-                    fastest_part(&plane, vehicle, &r.designs, &designs);
+                let (mode, stiffness, damping) = fastest_part(&plane, vehicle, &r.designs, branch);
                 return Err(SimError::StepTooCoarse {
                     dt_s: cfg.dt_s,
                     mode,
