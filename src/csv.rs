@@ -1,6 +1,8 @@
 //! Comma-separated text as suspviz reads it (road profiles, measured parts, `suspviz
 //! rainflow`): a header line naming the columns, then one record a line; blank lines and lines
-//! starting with `#` are skipped; every field trimmed. Each reader names its own columns and
+//! starting with `#` are skipped; every field trimmed, and a field in double quotes (RFC 4180,
+//! as pandas and spreadsheets quote a text with a comma) read without them, its commas kept
+//! (a quoted field that spans lines is not read). Each reader names its own columns and
 //! words its own errors; the lines they name are the file's (1-based).
 
 /// Where a file's bytes stop being UTF-8 text: the 1-based line and byte of the first
@@ -49,18 +51,50 @@ pub(crate) fn records(text: &str) -> Option<Records<'_>> {
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
     let (_, header) = lines.next()?;
     Some(Records {
-        // A quoted name is the name without its quotes.
-        header: header
-            .split(',')
-            .map(|n| {
-                let n = n.trim();
-                n.strip_prefix('"')
-                    .and_then(|n| n.strip_suffix('"'))
-                    .unwrap_or(n)
-            })
-            .collect(),
+        header: fields(header),
         lines: Box::new(lines),
     })
+}
+
+/// A line's fields, split at its commas outside double quotes, each trimmed; a quoted field
+/// is its text inside the quotes (a doubled quote in it stays doubled: no number has one).
+/// Text between a closing quote and the next comma is dropped; an unclosed quote runs to the
+/// end of the line.
+fn fields(line: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    loop {
+        let t = rest.trim_start();
+        let (field, after) = match t.strip_prefix('"') {
+            Some(q) => {
+                // The closing quote: the first one not doubled.
+                let mut at = 0;
+                let end = loop {
+                    match q[at..].find('"') {
+                        None => break None,
+                        Some(p) if q[at + p + 1..].starts_with('"') => at += p + 2,
+                        Some(p) => break Some(at + p),
+                    }
+                };
+                match end {
+                    None => (q.trim(), ""),
+                    Some(e) => {
+                        let tail = &q[e + 1..];
+                        (q[..e].trim(), tail.find(',').map_or("", |c| &tail[c..]))
+                    }
+                }
+            }
+            None => match t.find(',') {
+                None => (t.trim(), ""),
+                Some(c) => (t[..c].trim(), &t[c..]),
+            },
+        };
+        out.push(field);
+        match after.strip_prefix(',') {
+            Some(r) => rest = r,
+            None => return out,
+        }
+    }
 }
 
 impl<'a> Iterator for Records<'a> {
@@ -69,7 +103,7 @@ impl<'a> Iterator for Records<'a> {
 
     fn next(&mut self) -> Option<Self::Item> {
         let (line, l) = self.lines.next()?;
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        let fields = fields(l);
         Some(if fields.len() == self.header.len() {
             Ok((line, fields))
         } else {
@@ -79,5 +113,24 @@ impl<'a> Iterator for Records<'a> {
                 header: self.header.len(),
             })
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fields;
+
+    #[test]
+    fn quoted_fields_keep_their_commas_and_lose_their_quotes() {
+        assert_eq!(fields("0.5, 1.25 ,x"), ["0.5", "1.25", "x"]);
+        assert_eq!(fields("0.0,0.0,\"a, b\""), ["0.0", "0.0", "a, b"]);
+        assert_eq!(fields("\"0.00\",\"1.5\""), ["0.00", "1.5"]);
+        assert_eq!(
+            fields(" \"say \"\"hi\"\", ok\" ,2"),
+            ["say \"\"hi\"\", ok", "2"]
+        );
+        assert_eq!(fields("1,,3,"), ["1", "", "3", ""]);
+        assert_eq!(fields("\"open, 2"), ["open, 2"]);
+        assert_eq!(fields(""), [""]);
     }
 }

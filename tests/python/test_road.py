@@ -141,3 +141,87 @@ def test_a_parquet_profile_written_by_pyarrow_reads_as_written(tmp_path):
     # Without the column names it says which columns there are.
     p = subprocess.run([suspviz(), "road", str(tmp_path / "walk.parquet")], capture_output=True, text=True)
     assert p.returncode == 2 and "distance_m" in p.stderr and "station" in p.stderr and "walk.parquet" in p.stderr
+
+
+def _profile(n=2001, dx=0.05, seed=9):
+    rng = np.random.default_rng(seed)
+    d = np.arange(n) * dx
+    return d, np.cumsum(rng.normal(0, 0.5, n))  # mm
+
+
+def _summary(path):
+    p = subprocess.run([suspviz(), "road", str(path), "--format", "json"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)["summary"]
+
+
+@pytest.mark.parametrize("codec", ["gzip", "brotli", "lz4", "zstd", "none"])
+def test_a_parquet_profile_reads_in_every_codec_pandas_writes(tmp_path, codec):
+    """A profile written by pandas with any of Parquet's codecs describes as the snappy one."""
+    import pandas as pd
+
+    d, z = _profile()
+    df = pd.DataFrame({"distance_m": d, "elevation_mm": z})
+    df.to_parquet(tmp_path / "snappy.parquet", compression="snappy")
+    df.to_parquet(tmp_path / f"{codec}.parquet", compression=None if codec == "none" else codec)
+    want, got = _summary(tmp_path / "snappy.parquet"), _summary(tmp_path / f"{codec}.parquet")
+    for k in ("length_m", "rms_mm", "grade_percent", "iri_m_per_km"):
+        assert got[k] == want[k], (codec, k)
+
+
+def test_quoted_csv_fields_read_as_pandas_and_spreadsheets_write_them(tmp_path):
+    """RFC 4180 quotes: a text column with commas (as pandas quotes it) and a file quoted
+    throughout read as the plain file; a header that names the profile's column twice, and
+    a file separated by semicolons, are refused by name (exit 2)."""
+    import csv
+
+    import pandas as pd
+
+    d, z = _profile()
+    plain = tmp_path / "plain.csv"
+    pd.DataFrame({"distance_m": d, "elevation_mm": z}).to_csv(plain, index=False)
+    noted = tmp_path / "noted.csv"
+    pd.DataFrame({"distance_m": d, "elevation_mm": z, "note": ["left lane, wet"] * d.size}).to_csv(noted, index=False)
+    assert '"left lane, wet"' in noted.read_text()
+    quoted = tmp_path / "quoted.csv"
+    pd.DataFrame({"distance_m": d, "elevation_mm": z}).to_csv(quoted, index=False, quoting=csv.QUOTE_ALL)
+    want = _summary(plain)
+    for f in (noted, quoted):
+        got = _summary(f)
+        for k in ("length_m", "rms_mm", "grade_percent", "iri_m_per_km"):
+            assert got[k] == want[k], (f.name, k)
+    twice = tmp_path / "twice.csv"
+    twice.write_text("distance_m,elevation_mm,elevation_mm\n0,0,1\n1,0.5,2\n2,0.7,3\n")
+    semi = tmp_path / "semi.csv"
+    semi.write_text("distance_m;elevation_mm\n0;0,0\n1;0,5\n")
+    for f, want in [(twice, ['"elevation_mm" 2 times']), (semi, ["separated by semicolons"])]:
+        p = subprocess.run([suspviz(), "road", str(f)], capture_output=True, text=True)
+        assert p.returncode == 2 and f.name in p.stderr, p.stderr
+        for w in want:
+            assert w in p.stderr, (w, p.stderr)
+
+
+def test_a_crg_header_with_a_zero_lateral_increment_or_a_key_twice_is_refused_at_its_line(tmp_path):
+    """LONG_SECTION_V_INCREMENT = 0 (it gave a count of -9223372036854775808 sections) and a
+    $ROAD_CRG key given twice are refused at their line, naming the key (exit 2)."""
+    raw = (ROOT / "scenarios" / "roads" / "pave.crg").read_bytes()
+    # The header's text lines, up to the binary data after the `$$$$...` line.
+    end = raw.index(b"\n$$$$") + 1
+    lines = raw[:end].split(b"\n")
+    rest = raw[end:]
+    at = next(i for i, l in enumerate(lines) if l.startswith(b"LONG_SECTION_V_INCREMENT"))
+    inc = next(i for i, l in enumerate(lines) if l.startswith(b"REFERENCE_LINE_INCREMENT"))
+    zero = lines.copy()
+    zero[at] = b"LONG_SECTION_V_INCREMENT = 0.0"
+    twice = lines[: inc + 1] + [lines[inc]] + lines[inc + 1:]
+    for name, head, line, want in [
+        ("zero.crg", zero, at + 1, "LONG_SECTION_V_INCREMENT = 0 must be > 0"),
+        ("twice.crg", twice, inc + 2, f"REFERENCE_LINE_INCREMENT is given again (first on line {inc + 1})"),
+    ]:
+        f = tmp_path / name
+        f.write_bytes(b"\n".join(head) + rest)
+        p = subprocess.run([suspviz(), "road", str(f)], capture_output=True, text=True)
+        assert p.returncode == 2, (name, p.stderr)
+        assert f"line {line}: " in p.stderr and want in p.stderr, (name, p.stderr)
+    # The file as shipped still reads.
+    assert _summary(ROOT / "scenarios" / "roads" / "pave.crg")["length_m"] > 0

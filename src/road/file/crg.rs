@@ -94,8 +94,18 @@ pub enum CrgError {
     NoFormat,
     #[error("$ROAD_CRG has no REFERENCE_LINE_INCREMENT (the spacing of the cross sections)")]
     NoIncrement,
-    #[error("line {line}: REFERENCE_LINE_INCREMENT = {increment} must be > 0")]
+    #[error("line {line}: REFERENCE_LINE_INCREMENT = {} must be > 0", num(.increment))]
     BadIncrement { line: usize, increment: f64 },
+    #[error("line {line}: LONG_SECTION_V_INCREMENT = {} must be > 0", num(.increment))]
+    BadVIncrement { line: usize, increment: f64 },
+    #[error(
+        "line {line}: {key} is given again (first on line {first}): which one holds is not clear"
+    )]
+    DuplicateKey {
+        line: usize,
+        key: String,
+        first: usize,
+    },
     #[error("no long sections: $KD_Definition defines no `D:long section` channel")]
     NoLongSections,
     #[error(
@@ -103,13 +113,14 @@ pub enum CrgError {
     )]
     NoLateralPositions { count: usize },
     #[error(
-        "LONG_SECTION_V_RIGHT = {right}, LONG_SECTION_V_LEFT = {left} and LONG_SECTION_V_INCREMENT = {increment} give {count} long sections, but $KD_Definition defines {defined}"
+        "LONG_SECTION_V_RIGHT = {}, LONG_SECTION_V_LEFT = {} and LONG_SECTION_V_INCREMENT = {} give {} long sections, but $KD_Definition defines {defined}",
+        num(.right), num(.left), num(.increment), num(.count)
     )]
     SectionCount {
         right: f64,
         left: f64,
         increment: f64,
-        count: i64,
+        count: f64,
         defined: usize,
     },
     #[error(
@@ -119,14 +130,15 @@ pub enum CrgError {
     #[error("no data: the data block after the `$$$$` line holds no rows")]
     NoRows,
     #[error(
-        "line {line}: REFERENCE_LINE_END_U = {end} with START_U = {start} and INCREMENT = {increment} means {expected} cross sections, but the data holds {rows}"
+        "line {line}: REFERENCE_LINE_END_U = {} with START_U = {} and INCREMENT = {} means {} cross sections, but the data holds {rows}",
+        num(.end), num(.start), num(.increment), num(.expected)
     )]
     RowCount {
         line: usize,
         end: f64,
         start: f64,
         increment: f64,
-        expected: i64,
+        expected: f64,
         rows: usize,
     },
     #[error("line {line}: a record is at most 80 characters ({chars} here)")]
@@ -176,6 +188,17 @@ pub enum CrgError {
     SectionAllNan { section: usize, v: f64 },
     #[error("data row {row} (u = {u} m): the cross section holds only NaN")]
     CrossSectionAllNan { row: usize, u: f64 },
+}
+
+/// A number of a header as an error gives it: as written where it reads so, with an
+/// exponent where it is absurdly large or small (1e-300, not 300 digits).
+fn num(x: &f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-6..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 /// A CRG file read: cross sections every `increment_m` along the reference line, and the
@@ -285,8 +308,8 @@ pub fn parse(bytes: &[u8]) -> Result<Crg, CrgError> {
         header.key("REFERENCE_LINE_START_U"),
         header.key("REFERENCE_LINE_END_U"),
     ) {
-        let expected = ((e - s) / increment).round() as i64 + 1;
-        if expected != rows as i64 {
+        let expected = ((e - s) / increment).round() + 1.0;
+        if expected != rows as f64 {
             return Err(CrgError::RowCount {
                 line: n,
                 end: e,
@@ -384,7 +407,15 @@ fn header_blocks(lines: &[(usize, String)]) -> Result<Header, CrgError> {
                     key: k.trim().to_owned(),
                     text: v.trim().to_owned(),
                 })?;
-                header.keys.push((k.trim().to_ascii_uppercase(), v, *n));
+                let key = k.trim().to_ascii_uppercase();
+                if let Some(&(_, _, first)) = header.keys.iter().find(|(name, ..)| *name == key) {
+                    return Err(CrgError::DuplicateKey {
+                        line: *n,
+                        key,
+                        first,
+                    });
+                }
+                header.keys.push((key, v, *n));
             }
             "KD_DEFINITION" => {
                 let t = l.trim();
@@ -440,7 +471,12 @@ fn lateral_offsets(header: &Header) -> Result<Vec<f64>, CrgError> {
     } else {
         let right = header.key("LONG_SECTION_V_RIGHT").map(|k| k.0);
         let left = header.key("LONG_SECTION_V_LEFT").map(|k| k.0);
-        let inc = header.key("LONG_SECTION_V_INCREMENT").map(|k| k.0);
+        let inc = match header.key("LONG_SECTION_V_INCREMENT") {
+            Some((i, line)) if !(i > 0.0 && i.is_finite()) => {
+                return Err(CrgError::BadVIncrement { line, increment: i });
+            }
+            k => k.map(|k| k.0),
+        };
         let (r, i) = match (right, left, inc) {
             (Some(r), _, Some(i)) => (r, i),
             (None, Some(l), Some(i)) => (l - i * (longs.len() - 1) as f64, i),
@@ -453,8 +489,8 @@ fn lateral_offsets(header: &Header) -> Result<Vec<f64>, CrgError> {
             }
         };
         if let (Some(r), Some(l)) = (right, left) {
-            let count = ((l - r) / i).round() as i64 + 1;
-            if count != longs.len() as i64 {
+            let count = ((l - r) / i).round() + 1.0;
+            if count != longs.len() as f64 {
                 return Err(CrgError::SectionCount {
                     right: r,
                     left: l,

@@ -222,7 +222,7 @@ pub enum ColumnError {
     #[error("no column {name:?} (distance_column); the columns are: {columns}")]
     NoDistanceNamed { name: String, columns: String },
     #[error(
-        "no column \"distance_m\"; the columns are: {columns} (name another with distance_column)"
+        "no column \"distance_m\"; the columns are: {columns} (a scenario's [road] names another with distance_column)"
     )]
     NoDistance { columns: String },
     #[error("no column {name:?} (elevation_column); the columns are: {columns}")]
@@ -230,11 +230,15 @@ pub enum ColumnError {
     #[error("both elevation_mm and elevation_m columns: name the one to use with elevation_column")]
     BothElevations,
     #[error(
-        "no column \"elevation_mm\" or \"elevation_m\"; the columns are: {columns} (name another with elevation_column)"
+        "no column \"elevation_mm\" or \"elevation_m\"; the columns are: {columns} (a scenario's [road] names another with elevation_column)"
     )]
     NoElevation { columns: String },
     #[error("elevation column {name:?} has no unit: its name must end in _mm or _m")]
     NoUnit { name: String },
+    #[error(
+        "the header names column {name:?} {count} times: which one is the profile's is not clear; give each column its own name"
+    )]
+    Duplicate { name: String, count: usize },
 }
 
 impl ColumnError {
@@ -243,6 +247,7 @@ impl ColumnError {
             ColumnError::NoDistanceNamed { .. } | ColumnError::NoDistance { .. } => {
                 Setting::DistanceColumn
             }
+            ColumnError::Duplicate { .. } => Setting::File,
             _ => Setting::ElevationColumn,
         }
     }
@@ -457,7 +462,18 @@ fn elevation_scale(name: &str) -> Result<f64, ColumnError> {
 /// elevation's scale to m.
 fn pick(names: &[String], columns: &Columns) -> Result<(usize, usize, f64), ColumnError> {
     let find = |n: &str| names.iter().position(|h| h == n);
-    let listed = || names.join(", ");
+    // A one-column header with semicolons is a file separated by them (a spreadsheet's in a
+    // locale with decimal commas): say so with the columns.
+    let listed = || {
+        let l = names.join(", ");
+        if names.len() == 1 && l.contains(';') {
+            format!(
+                "{l} (one column: the fields are separated by semicolons, but suspviz reads commas and decimal points)"
+            )
+        } else {
+            l
+        }
+    };
     let d = match &columns.distance {
         Some(n) => find(n).ok_or_else(|| ColumnError::NoDistanceNamed {
             name: n.clone(),
@@ -480,5 +496,14 @@ fn pick(names: &[String], columns: &Columns) -> Result<(usize, usize, f64), Colu
             (None, None) => return Err(ColumnError::NoElevation { columns: listed() }),
         },
     };
+    for i in [d, e] {
+        let count = names.iter().filter(|h| **h == names[i]).count();
+        if count > 1 {
+            return Err(ColumnError::Duplicate {
+                name: names[i].clone(),
+                count,
+            });
+        }
+    }
     Ok((d, e, elevation_scale(&name)?))
 }
