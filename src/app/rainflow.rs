@@ -213,7 +213,12 @@ fn count_parquet(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Resul
     let mut counter = Counter::new();
     let mut row = 0usize;
     for batch in reader {
-        let batch = batch.map_err(|e| usage(format!("{f}: cannot read record {row}: {e}")))?;
+        let batch = batch.map_err(|e| {
+            usage(format!(
+                "{f}: cannot read the records from {}: {e}",
+                row + 1
+            ))
+        })?;
         let values = arrow::compute::cast(batch.column(at(k)), &DataType::Float64)
             .map_err(|e| usage(format!("{f}: column {column:?}: {e}")))?;
         let values = values.as_primitive::<Float64Type>();
@@ -239,7 +244,7 @@ fn count_parquet(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Resul
                     };
                     return Err(usage(format!(
                         "{f}: record {}: {column} = {shown} is not a finite number",
-                        row + r
+                        row + r + 1
                     )));
                 }
                 counter.push(x);
@@ -403,7 +408,8 @@ fn text(a: &RainflowArgs, c: &Counted, d: &PseudoDamage) -> String {
                 sig(max * (b + 1) as f64 / bins as f64),
                 n[b],
                 if d.sum > 0.0 {
-                    100.0 * dd[b] / d.sum
+                    // The share first: 100 × a bin's damage may overflow where the share does not.
+                    100.0 * (dd[b] / d.sum)
                 } else {
                     0.0
                 }

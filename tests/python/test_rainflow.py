@@ -156,7 +156,7 @@ def test_a_null_in_parquet_names_its_record(tmp_path):
     pd.DataFrame({"f": [1.0, 2.0, None, 4.0]}).to_parquet(f)
     p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f"], capture_output=True, text=True)
     assert p.returncode == 2
-    assert "record 2" in p.stderr and "f = null" in p.stderr, p.stderr
+    assert "record 3" in p.stderr and "f = null" in p.stderr, p.stderr  # 1-based, as the tables name records
 
 
 
@@ -612,3 +612,18 @@ def test_a_sharded_damage_map_merges_into_the_unsharded_folder(tmp_path):
         b = pd.read_parquet(out / "damage_matching" / f"{table}.parquet")
         pd.testing.assert_frame_equal(a, b, check_exact=True)
     assert pd.read_parquet(one / "indexes.parquet")[list(RATIOS)].notna().all().all()
+
+
+def test_damage_shares_near_the_largest_double_stay_finite(tmp_path):
+    """A pseudo-damage near the largest double (ranges of 1e6 at slope 51: each cycle 1e306)
+    is a finite total, and its histogram's shares are finite and sum to 100 %: 100 times a
+    bin's damage overflowed to `inf %` before the share was taken first."""
+    f = tmp_path / "big.csv"
+    f.write_text("f\n" + "\n".join(["0", "1e6"] * 4 + ["0"]) + "\n")
+    p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f", "--exponent", "51", "--reference", "1"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "inf" not in p.stdout and "NaN" not in p.stdout, p.stdout
+    rows = [l for l in p.stdout.splitlines() if l.rstrip().endswith("%") and "…" in l]
+    assert rows, p.stdout
+    shares = [float(l.split()[-2]) for l in rows]
+    assert sum(shares) == pytest.approx(100.0, abs=0.05), p.stdout
