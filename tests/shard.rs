@@ -664,39 +664,7 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
         ],
         &[],
     );
-    let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
-    for v in ARRAY_VARS {
-        c.env_remove(v);
-    }
-    let child = c
-        .args([
-            "run",
-            s(&long),
-            "--out",
-            s(&out),
-            "--quiet",
-            "--timeseries",
-            "none",
-            "--jobs",
-            "1",
-            "--shard",
-            "1/2",
-        ])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    // SAFETY: signalling the child this test started.
-    unsafe {
-        libc::kill(child.id() as i32, libc::SIGTERM);
-    }
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(143),
-        "the shard finished before the signal: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    stopped_shard(&long, &out, 1);
     let shards: Vec<String> = std::fs::read_dir(out.join("shard_test/shards"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -722,35 +690,30 @@ fn a_stopped_shard_leaves_nothing_and_is_named_missing() {
     // run's `shard_test/shards/` it made nor `--out` itself, so an unsharded run of the same
     // scenario is not refused as already there.
     let fresh = st.dir.join("fresh");
-    let child = stopped_shard(&long, &fresh);
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(143),
-        "the shard finished before the signal: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    stopped_shard(&long, &fresh, 0);
     assert!(!fresh.exists(), "a stopped shard left {fresh:?}");
 }
 
-/// `run --shard 0/2` of `file` into `out`, on one thread, sent SIGTERM once its temporary
-/// folder is there (it is writing; the folders it made for it exist).
-fn stopped_shard(file: &Path, out: &Path) -> std::process::Child {
+/// `run --shard I/2` of `file` into `out`, on one thread, sent SIGTERM once its temporary
+/// folder is there (it is writing; the folders it made for it exist): it must exit 143.
+fn stopped_shard(file: &Path, out: &Path, i: usize) {
     let mut c = std::process::Command::new(assert_cmd::cargo::cargo_bin("suspviz"));
     for v in ARRAY_VARS {
         c.env_remove(v);
     }
+    let shard = format!("{i}/2");
     let child = c
         .args(["run", s(file), "--out", s(out), "--quiet"])
-        .args(["--timeseries", "none", "--jobs", "1", "--shard", "0/2"])
+        .args(["--timeseries", "none", "--jobs", "1", "--shard", &shard])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let shards = out.join("shard_test/shards");
+    let tmp = format!(".{i}-of-2.tmp-");
     let writing = || {
         std::fs::read_dir(&shards).is_ok_and(|d| {
             d.flatten()
-                .any(|e| e.file_name().to_string_lossy().starts_with(".0-of-2.tmp-"))
+                .any(|e| e.file_name().to_string_lossy().starts_with(&tmp))
         })
     };
     let t = std::time::Instant::now();
@@ -765,7 +728,13 @@ fn stopped_shard(file: &Path, out: &Path) -> std::process::Child {
     unsafe {
         libc::kill(child.id() as i32, libc::SIGTERM);
     }
-    child
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(143),
+        "shard {shard} was not stopped by the signal: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// A short two-axle truck with its seat, mapped front × rear stiffness (3 × 3) around the
