@@ -340,6 +340,9 @@ impl Summary {
     pub fn describe(&self) -> String {
         let class = match (self.class, self.gd_n0_m3) {
             (Some(c), Some(g)) => format!("ISO 8608 class {} (Gd(n0) = {:.3e} m³)", c.as_str(), g),
+            _ if self.rms_mm < 1e-9 => {
+                "ISO 8608 class: none (flat once its mean and grade are removed)".to_string()
+            }
             _ => "ISO 8608 class: not resolved (too short or too coarse)".to_string(),
         };
         let iri = self
@@ -417,7 +420,8 @@ impl Described {
         let _ = writeln!(o, "road: {}", self.title);
         if let Some(src) = &s.source {
             let lateral = if src.format.is_crg() {
-                format!(", long section at lateral {} m", src.lateral_m)
+                // `+ 0.0`: a lateral of -0 is the reference line, said as 0.
+                format!(", long section at lateral {} m", src.lateral_m + 0.0)
             } else {
                 String::new()
             };
@@ -451,6 +455,12 @@ impl Described {
                 if let (Some(fg), Some(w)) = (s.free_gd_n0_m3, s.free_waviness) {
                     let _ = writeln!(o, "  free fit: Gd(n0) = {fg:.3e} m³, waviness w = {w:.2}");
                 }
+            }
+            _ if s.rms_mm < 1e-9 => {
+                let _ = writeln!(
+                    o,
+                    "  ISO 8608: no class (the profile is flat once its mean and grade are removed: its PSD is zero)"
+                );
             }
             _ => {
                 let _ = writeln!(

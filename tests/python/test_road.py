@@ -225,3 +225,15 @@ def test_a_crg_header_with_a_zero_lateral_increment_or_a_key_twice_is_refused_at
         assert f"line {line}: " in p.stderr and want in p.stderr, (name, p.stderr)
     # The file as shipped still reads.
     assert _summary(ROOT / "scenarios" / "roads" / "pave.crg")["length_m"] > 0
+
+
+def test_a_flat_profile_is_said_flat_and_a_lateral_of_minus_zero_is_zero(tmp_path):
+    """A constant profile has no ISO 8608 class because it is flat (its PSD is zero), not
+    because it is short or coarse; `--lateral-m -0` is the reference line, said as 0."""
+    f = tmp_path / "flat.csv"
+    f.write_text("distance_m,elevation_mm\n" + "".join(f"{0.05 * i:.2f},5.0\n" for i in range(1001)))
+    p = subprocess.run([suspviz(), "road", str(f)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "flat once its mean and grade are removed" in p.stdout and "too short or too coarse" not in p.stdout, p.stdout
+    p = subprocess.run([suspviz(), "road", str(PAVE_CRG), "--lateral-m", "-0"], capture_output=True, text=True)
+    assert p.returncode == 0 and "lateral 0 m" in p.stdout and "-0 m" not in p.stdout, (p.stdout, p.stderr)

@@ -181,7 +181,8 @@ pub enum CrgError {
         channels: usize,
     },
     #[error(
-        "lateral_m = {lateral_m} is outside the road: its long sections span v = {from} to {to} m"
+        "lateral_m = {} is outside the road: its long sections span v = {from} to {to} m",
+        num(.lateral_m)
     )]
     LateralOutside { lateral_m: f64, from: f64, to: f64 },
     #[error("long section {section} (v = {v} m) holds only NaN: there is no road there")]
