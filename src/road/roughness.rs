@@ -438,10 +438,14 @@ impl Described {
             s.spacing_m,
             self.z_m.len()
         );
+        // A value that rounds to zero is said as 0, not -0 (a flat profile's fitted grade).
+        let shown = |x: f64, half: f64| if x.abs() < half { 0.0 } else { x };
         let _ = writeln!(
             o,
             "  RMS elevation {:.2} mm (removed: mean {:.2} mm, grade {:.3} %)",
-            s.rms_mm, s.mean_mm, s.grade_percent
+            s.rms_mm,
+            shown(s.mean_mm, 5e-3),
+            shown(s.grade_percent, 5e-4)
         );
         match (s.gd_n0_m3, s.class, s.band_per_m) {
             (Some(g), Some(c), Some(b)) => {

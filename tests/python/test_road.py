@@ -235,5 +235,6 @@ def test_a_flat_profile_is_said_flat_and_a_lateral_of_minus_zero_is_zero(tmp_pat
     p = subprocess.run([suspviz(), "road", str(f)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "flat once its mean and grade are removed" in p.stdout and "too short or too coarse" not in p.stdout, p.stdout
+    assert "grade 0.000 %" in p.stdout, p.stdout
     p = subprocess.run([suspviz(), "road", str(PAVE_CRG), "--lateral-m", "-0"], capture_output=True, text=True)
     assert p.returncode == 0 and "lateral 0 m" in p.stdout and "-0 m" not in p.stdout, (p.stdout, p.stderr)
