@@ -198,9 +198,10 @@ fn count_parquet(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Resul
     leaves.dedup();
     if let Some(x) = crate::output::table::untyped_dictionary(leaves.iter().map(|&i| &fields[i])) {
         return Err(usage(format!(
-            "{f}: column {:?} is {} (a categorical column of nulls only, as pandas writes one), which cannot be read",
+            "{f}: column {:?} is {} ({}), which cannot be read",
             x.name(),
-            x.data_type()
+            x.data_type(),
+            crate::output::table::UNTYPED_DICTIONARY
         )));
     }
     let mask = ProjectionMask::roots(builder.parquet_schema(), leaves.iter().copied());

@@ -87,13 +87,7 @@ fn conclude(dir: &Path, stored: &Stored, mismatches: usize, compared: usize) -> 
 /// (stage × sweep point × speed × seed × axle, in the order the run wrote them) compared
 /// with the stored one.
 fn verify_two_axle(dir: &Path, stored: &Stored, files: &RoadFiles) -> anyhow::Result<()> {
-    let scenario = scenario::parse_two_axle_with(
-        &dir.join("scenario.toml"),
-        &stored.scenario_text,
-        files,
-        &stored.parts,
-    )
-    .map_err(|e| stored::stored_scenario_error(&stored::in_table(dir), dir, e))?;
+    let scenario = stored_two_axle(dir, stored, files)?;
     let fresh = super::vehicle::fresh_index_rows(&scenario)?;
     let mut mismatches = 0;
     for (i, mine) in fresh.iter().enumerate() {
@@ -137,6 +131,22 @@ fn first_difference(a: &IndexRow, b: &IndexRow) -> Option<(&'static str, String,
         .iter()
         .map(|col| (col.name, text(col, a), text(col, b)))
         .find(|(_, x, y)| x != y)
+}
+
+/// The two-axle scenario stored in a folder's `indexes.parquet`, validated again with its
+/// road files and parts as the run read them; an error names the table.
+pub(super) fn stored_two_axle(
+    dir: &Path,
+    stored: &Stored,
+    files: &RoadFiles,
+) -> anyhow::Result<crate::scenario::two_axle::VehicleScenario> {
+    scenario::parse_two_axle_with(
+        &dir.join("scenario.toml"),
+        &stored.scenario_text,
+        files,
+        &stored.parts,
+    )
+    .map_err(|e| stored::stored_scenario_error(&stored::in_table(dir), dir, e).into())
 }
 
 /// Where the re-simulation finds a profile road: the copy the recording keeps (or, in a

@@ -31,15 +31,7 @@ fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<
     }
     let stored = crate::output::stored::load(dir)?;
     let files = super::replay::road_files(dir, &stored)?;
-    crate::scenario::parse_two_axle_with(
-        &dir.join("scenario.toml"),
-        &stored.scenario_text,
-        &files,
-        &stored.parts,
-    )
-    .map_err(|e| {
-        crate::output::stored::stored_scenario_error(&crate::output::stored::in_table(dir), dir, e)
-    })?;
+    super::replay::stored_two_axle(dir, &stored, &files)?;
     if stored.rows.is_empty() {
         return Err(UsageError(format!(
             "{}: no rows (was the table edited?)",

@@ -805,6 +805,10 @@ fn unreadable<R: Default + Clone>(
     }
 }
 
+/// What [`untyped_dictionary`] finds, in words for an error.
+pub const UNTYPED_DICTIONARY: &str =
+    "a categorical column of nulls only, as pandas writes one back";
+
 /// The first of `fields` that is a dictionary of values of no type (Arrow's Null: what pandas
 /// writes for a categorical column of nulls only), which the Parquet reader panics on
 /// instead of failing.
@@ -842,9 +846,6 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
                 .collect()
         })
         .unwrap_or_default();
-    // A dictionary of values of no type (as pandas writes back a categorical column that
-    // holds only nulls) is not a column suspviz wrote, and the Parquet reader panics on it
-    // instead of failing: refused by name before it reads.
     // Only the declared columns are read: another that suspviz does not write is not looked
     // at (a pandas index column, say).
     let fields = builder.schema().fields().clone();
@@ -854,9 +855,11 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
         .filter(|(_, f)| columns.iter().any(|c| c.name == f.name()))
         .map(|(i, _)| i)
         .collect();
+    // Not a column suspviz wrote, and the Parquet reader panics on it instead of failing:
+    // refused by name before it reads.
     if let Some(f) = untyped_dictionary(declared.iter().map(|&i| &fields[i])) {
         return Err(UsageError(format!(
-            "{}: column {} is of type {} (a categorical column of nulls only, as pandas writes one back), not the dictionary of strings suspviz writes: was the table edited?",
+            "{}: column {} is of type {} ({UNTYPED_DICTIONARY}), not the dictionary of strings suspviz writes: was the table edited?",
             path.display(),
             f.name(),
             f.data_type()

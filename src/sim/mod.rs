@@ -124,22 +124,13 @@ impl SimConfig {
     }
 }
 
-/// A mode's frequency in words: two decimals, or an exponent where absurd coefficients make
-/// it too large to read in fixed notation.
-fn hz(v: &f64) -> String {
+/// A mode's frequency or a damping coefficient in words: two decimals, or an exponent where
+/// absurd coefficients make it too large to read in fixed notation.
+fn readable(v: &f64) -> String {
     if v.abs() < 1e6 {
         format!("{v:.2}")
     } else {
         format!("{v:.3e}")
-    }
-}
-
-/// A damping coefficient in words, N·s/mm: as [`hz`], with an exponent where it is absurd.
-fn damping(v: &f64) -> String {
-    if v.abs() < 1e6 {
-        format!("{v:.2} N·s/mm")
-    } else {
-        format!("{v:.3e} N·s/mm")
     }
 }
 
@@ -150,10 +141,10 @@ pub enum SimError {
     Param(#[from] ParamError),
     #[error(
         "dt_s = {dt_s} s is too coarse for the {mode} mode at {at} Hz \
-         (stiffness {stiffness_n_per_mm:.1} N/mm, damping {c}, {load} load): use \
+         (stiffness {stiffness_n_per_mm:.1} N/mm, damping {c} N·s/mm, {load} load): use \
          dt_s <= {max_dt_s:.2e} s, at least {MIN_STEPS_PER_PERIOD} steps per period",
-        at = hz(.mode_hz),
-        c = damping(.damping_ns_per_mm)
+        at = readable(.mode_hz),
+        c = readable(.damping_ns_per_mm)
     )]
     StepTooCoarse {
         dt_s: f64,

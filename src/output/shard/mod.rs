@@ -51,13 +51,10 @@ pub fn refuse_shard_folder(dir: &Path) -> Result<(), UsageError> {
     if !dir.join(MANIFEST).is_file() {
         return Ok(());
     }
-    let what = std::fs::read_to_string(dir.join(MANIFEST))
-        .ok()
-        .and_then(|t| serde_json::from_str::<Manifest>(&t).ok())
-        .map_or_else(
-            || "a shard of a map".to_owned(),
-            |m| format!("shard {}/{} of the map {}", m.shard, m.of, m.scenario_name),
-        );
+    let what = manifest(dir).ok().map_or_else(
+        || "a shard of a map".to_owned(),
+        |m| format!("shard {}/{} of the map {}", m.shard, m.of, m.scenario_name),
+    );
     let run = match dir.parent().and_then(Path::parent) {
         Some(p) if p.as_os_str().is_empty() => ".".to_owned(),
         Some(p) => p.display().to_string(),
@@ -280,18 +277,23 @@ fn complete_split(
     Ok(count)
 }
 
-/// Reads shard `i` of `count` from its folder `path`: its manifest, checked to be of this
-/// version and this shard, and its runs with the scenario text they were run from.
-fn read_shard(path: &Path, i: usize, count: usize) -> anyhow::Result<Read> {
-    let lbl = label(i, count);
+/// The manifest of the shard folder `path`, or why it has none that reads.
+fn manifest(path: &Path) -> Result<Manifest, UsageError> {
     let text = std::fs::read_to_string(path.join(MANIFEST)).map_err(|e| {
         UsageError(format!(
             "{}: no readable {MANIFEST} ({e}): not a shard written by `suspviz run --shard`",
             path.display()
         ))
     })?;
-    let manifest: Manifest = serde_json::from_str(&text)
-        .map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| UsageError(format!("{}: {e}", path.join(MANIFEST).display())))
+}
+
+/// Reads shard `i` of `count` from its folder `path`: its manifest, checked to be of this
+/// version and this shard, and its runs with the scenario text they were run from.
+fn read_shard(path: &Path, i: usize, count: usize) -> anyhow::Result<Read> {
+    let lbl = label(i, count);
+    let manifest = manifest(path)?;
     if manifest.suspviz_version != VERSION {
         return Err(UsageError(format!(
             "{lbl} was written by suspviz {}, and this is suspviz {VERSION}: every shard and the merge must be one version (numerics may differ in the last bits); rerun it with this version",

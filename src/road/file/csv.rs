@@ -51,11 +51,7 @@ pub fn read(path: &Path, columns: &Columns) -> Result<CsvRows, CsvError> {
     let bytes = std::fs::read(path).map_err(CsvError::Unreadable)?;
     let text = crate::csv::text(bytes).map_err(|e| CsvError::NotUtf8 { offset: e.byte - 1 })?;
     let records = crate::csv::records(&text).ok_or(CsvError::Empty)?;
-    let names: Vec<String> = records
-        .header
-        .iter()
-        .map(|s| s.trim_matches('"').to_string())
-        .collect();
+    let names: Vec<String> = records.header.iter().map(|s| s.to_string()).collect();
     let (d, e, scale) = pick(&names, columns)?;
     let mut rows = CsvRows {
         x: Vec::new(),
