@@ -17,12 +17,12 @@ pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<St
     crate::report::render_with(&scenario, &outcome, &spectra, format)
 }
 
-/// A two-axle recording's report: the one its run decided and rendered (`report.txt`,
-/// `report.md`, `report.json`, `report.html`), once its `indexes.parquet` reads as `run`
-/// wrote it (every column, of its type, finite, with its scenario, which still validates);
-/// `None` for a quarter car's folder.
+/// A two-axle recording's report, rebuilt from its `indexes.parquet` as the quarter car's is:
+/// the rows read as `run` wrote them (every column, of its type, finite), its stored scenario
+/// validated again, each sweep's (or the map's, or the design's) cells from its rows, decided
+/// by the method's own functions and rendered as `run` renders it; `None` for a quarter
+/// car's folder.
 fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<String>> {
-    use crate::report::Format;
     let Ok(text) = std::fs::read_to_string(dir.join("scenario.toml")) else {
         return Ok(None);
     };
@@ -31,27 +31,11 @@ fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<
     }
     let stored = crate::output::stored::load(dir)?;
     let files = super::replay::road_files(dir, &stored)?;
-    super::replay::stored_two_axle(dir, &stored, &files)?;
-    if stored.rows.is_empty() {
-        return Err(UsageError(format!(
-            "{}: no rows (was the table edited?)",
-            dir.join("indexes.parquet").display()
-        ))
-        .into());
-    }
-    let file = match format {
-        Format::Table => "report.txt",
-        Format::Markdown => "report.md",
-        Format::Json => "report.json",
-        Format::Html => "report.html",
-    };
-    std::fs::read_to_string(dir.join(file)).map(Some).map_err(|e| {
-        UsageError(format!(
-            "cannot read the two-axle report {} ({e}): a two-axle folder's report is the one its run rendered; run the scenario again to write it",
-            dir.join(file).display()
-        ))
-        .into()
-    })
+    let scenario = super::replay::stored_two_axle(dir, &stored, &files)?;
+    let rebuilt = crate::output::stored::vehicle::rebuild(&stored.rows, &scenario)
+        .map_err(|e| UsageError(format!("{}: {e}", dir.display())))?;
+    let spectra = crate::output::stored::spectra(dir)?;
+    super::vehicle::report_of(&scenario, &rebuilt, &spectra, format).map(Some)
 }
 
 /// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary

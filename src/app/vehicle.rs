@@ -1,6 +1,7 @@
 //! `run` and `check` of a two-axle scenario (docs/model.md §10): its design at every speed,
 //! seed and load into one recording folder `OUT/NAME/` (the tables, the report as text,
-//! Markdown and JSON, the scenario), and its frequency-domain picture.
+//! Markdown, JSON and HTML, the scenario), and its frequency-domain picture; the same report
+//! of a folder read back (`suspviz report`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -14,6 +15,7 @@ use crate::method::plan::{Options, TimeSeries};
 use crate::method::shard::{self, Shard};
 use crate::method::vehicle::{self, TraceOptions, VehicleOutcome, VehicleStudy};
 use crate::output::shard::vehicle::GatheredMap;
+use crate::output::stored::vehicle::Rebuilt;
 use crate::report::vehicle as report;
 use crate::scenario::two_axle::{VehiclePlan, VehicleScenario};
 use crate::vehicle::Load;
@@ -123,6 +125,7 @@ fn write_study(
     });
     let (evaluated, outcome, traces) =
         pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
+    let original = scenario;
     let scenario = &evaluated;
     // The design's transmissibility, for its table and the page's figure.
     let transmissibility = crate::vehicle::two_axle::transmissibility(
@@ -171,18 +174,33 @@ fn write_study(
             crate::output::vehicle::write_spectra(tmp, scenario, rows).with_context(in_tmp)?;
         }
     }
-    let view = report::VehicleReport {
-        spectra,
+    // The report is the one `suspviz report` rebuilds from the table just written: each cell
+    // from its rows (its indexes in the table's units), each sweep decided again.
+    let rows = crate::output::vehicle::index_rows(scenario, &outcome, study);
+    let rebuilt = crate::output::stored::vehicle::rebuild(&rows, original).map_err(|e| {
+        anyhow::anyhow!("{}: the rows written do not read back: {e}", original.name)
+    })?;
+    if rebuilt.study.design(original) != scenario.designs {
+        anyhow::bail!(
+            "{}: the rows written decide another design than the run",
+            original.name
+        );
+    }
+    let view = rebuilt_view(
+        scenario,
+        &rebuilt,
+        outcome.loads.clone(),
         transmissibility,
-        ..report::build(scenario, &outcome, study)
-    };
-    let report_txt = report::render_text(&view, false);
+        spectra,
+    );
+    use crate::report::Format;
+    let report_txt = render(&view, scenario, Format::Table)?;
     std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
-    let report_md = report::render_text(&view, true);
+    let report_md = render(&view, scenario, Format::Markdown)?;
     std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
-    std::fs::write(tmp.join("report.json"), report::render_json(&view)?).with_context(in_tmp)?;
-    let travel_mm = crate::vehicle::Axle::ALL.map(|a| scenario.vehicle.axle(a).travel_m * 1e3);
-    let html = report::render_html(&view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?;
+    let json = render(&view, scenario, Format::Json)?;
+    std::fs::write(tmp.join("report.json"), json).with_context(in_tmp)?;
+    let html = render(&view, scenario, Format::Html)?;
     std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
     std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
     crate::output::rerun::vehicle::write(
@@ -196,6 +214,89 @@ fn write_study(
     )
     .with_context(in_tmp)?;
     Ok((outcome, report_txt))
+}
+
+/// A two-axle report in `format`, of the design `scenario` ends with.
+fn render(
+    view: &report::VehicleReport,
+    scenario: &VehicleScenario,
+    format: crate::report::Format,
+) -> anyhow::Result<String> {
+    use crate::report::Format;
+    Ok(match format {
+        Format::Table => report::render_text(view, false),
+        Format::Markdown => report::render_text(view, true),
+        Format::Json => report::render_json(view)?,
+        Format::Html => {
+            let travel_mm =
+                crate::vehicle::Axle::ALL.map(|a| scenario.vehicle.axle(a).travel_m * 1e3);
+            report::render_html(view, travel_mm, scenario.limits.seat_weighted_rms_m_s2)?
+        }
+    })
+}
+
+/// The report's view of a study rebuilt from its table's rows: the design it ends with
+/// (`evaluated`'s) judged from its cells, nothing simulated, with its linear figures `loads`,
+/// its transmissibility and its load spectra.
+fn rebuilt_view(
+    evaluated: &VehicleScenario,
+    rebuilt: &Rebuilt,
+    loads: [vehicle::LoadFigures; 2],
+    transmissibility: Vec<crate::vehicle::two_axle::SpeedResponse>,
+    spectra: Vec<(
+        crate::vehicle::Axle,
+        crate::report::view::spectra::SpectraReport,
+    )>,
+) -> report::VehicleReport {
+    let outcome = vehicle::outcome_of(
+        evaluated,
+        rebuilt.design_cells.clone(),
+        rebuilt.study.damage_reference(),
+        loads,
+    );
+    report::VehicleReport {
+        spectra,
+        transmissibility,
+        ..report::build(evaluated, &outcome, &rebuilt.study)
+    }
+}
+
+/// `suspviz report` of a two-axle folder: the study rebuilt from its table (`rebuilt`), with
+/// the design's figures and transmissibility from the stored `scenario` and the load spectra
+/// the folder keeps (`spectra.parquet`), rendered as `run` renders it.
+pub(super) fn report_of(
+    scenario: &VehicleScenario,
+    rebuilt: &Rebuilt,
+    spectra: &[crate::output::table::SpectrumRow],
+    format: crate::report::Format,
+) -> anyhow::Result<String> {
+    let study = &rebuilt.study;
+    let evaluated = VehicleScenario {
+        designs: study.design(scenario),
+        ..scenario.clone()
+    };
+    let (e, f) = rayon::join(
+        || vehicle::figures(&evaluated, Load::Empty),
+        || vehicle::figures(&evaluated, Load::Full),
+    );
+    let transmissibility = crate::vehicle::two_axle::transmissibility(
+        &evaluated.vehicle,
+        &evaluated.designs,
+        &evaluated.speeds_kmh,
+        &crate::look::transmissibility_frequencies_hz(),
+    );
+    // As the run draws them: the initial selection's spectra where it is not the design.
+    let spectra = if evaluated.damage.is_some() && !spectra.is_empty() {
+        let initial = study
+            .initial_point()
+            .filter(|p| p.2 != evaluated.designs)
+            .map(|(stage, point, _)| (stage, point));
+        crate::report::view::spectra::per_axle(spectra, initial)
+    } else {
+        Vec::new()
+    };
+    let view = rebuilt_view(&evaluated, rebuilt, [e, f], transmissibility, spectra);
+    render(&view, &evaluated, format)
 }
 
 /// The design a study ends with, evaluated whole at every speed, seed and load (traced as

@@ -446,38 +446,6 @@ def test_a_step_too_coarse_for_a_maps_extreme_damper_names_it(tmp_path):
     refused(tmp_path, text, dt, ["run.dt_s", "fastest vehicle (rear axle)", "N·s/mm", "the plan's most extreme", "a narrower grid"])
 
 
-def test_report_on_a_two_axle_folder_checks_its_table_first(matched, tmp_path):
-    """`suspviz report` prints a two-axle folder's stored report once its indexes.parquet
-    reads as run wrote it; a table without a column, a folder without it, or without the
-    report file asked for, is refused by name (exit 2)."""
-    import shutil
-
-    import pyarrow.parquet as pq
-
-    folder, _ = matched
-    ok = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True)
-    assert ok.returncode == 0 and ok.stdout == (folder / "report.txt").read_text(), ok.stderr
-    cases = {}
-    a = tmp_path / "no_index3"
-    shutil.copytree(folder, a)
-    t = pq.read_table(a / "indexes.parquet")
-    pq.write_table(t.drop_columns(["index3"]).replace_schema_metadata(t.schema.metadata), a / "indexes.parquet")
-    cases[a] = ["indexes.parquet", "no column index3"]
-    b = tmp_path / "no_table"
-    shutil.copytree(folder, b)
-    (b / "indexes.parquet").unlink()
-    cases[b] = ["indexes.parquet", "cannot open"]
-    c = tmp_path / "no_report"
-    shutil.copytree(folder, c)
-    (c / "report.txt").unlink()
-    cases[c] = ["report.txt", "run the scenario again"]
-    for f, want in cases.items():
-        r = subprocess.run([suspviz(), "report", str(f)], capture_output=True, text=True)
-        assert r.returncode == 2, (f.name, r.returncode, r.stderr)
-        for w in want:
-            assert w in r.stderr, (f.name, w, r.stderr)
-
-
 def test_an_empty_design_names_both_tables(tmp_path):
     """An empty [design] on a two-axle vehicle asks for both axles' tables."""
     text = without_sections(MATCHING.read_text(), {"initial", "matching"}) + "\n[design]\n"

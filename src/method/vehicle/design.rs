@@ -422,7 +422,6 @@ pub fn evaluate_known(
         designs: s.designs,
         load,
     });
-    let limits = VehicleLimit::of(s);
     let evaluated: Vec<(VehicleCell, Option<CellTraces>)> = items
         .par_iter()
         .enumerate()
@@ -460,8 +459,26 @@ pub fn evaluate_known(
             )
         })
         .collect();
-    let (mut cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
+    let (cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
+    let loads = {
+        let (e, f) = rayon::join(|| figures(s, Load::Empty), || figures(s, Load::Full));
+        [e, f]
+    };
+    let outcome = outcome_of(s, cells, damage_reference, loads);
+    Ok((outcome, traces.into_iter().flatten().collect()))
+}
+
+/// The design's outcome from its `cells` (speed-major, then seed), not yet judged: each axle's
+/// damage against `damage_reference` (the initial selection's cells), every cell judged, the
+/// binding limit, with the design's linear figures `loads`.
+pub fn outcome_of(
+    s: &VehicleScenario,
+    mut cells: Vec<VehicleCell>,
+    damage_reference: Option<&[VehicleCell]>,
+    loads: [LoadFigures; 2],
+) -> VehicleOutcome {
+    let limits = VehicleLimit::of(s);
     // Without a reference (a design alone) the relative damage stays unknown, and the
     // share-weighted damage is the design's own.
     let reference = damage_reference.map_or_else(Default::default, |r| damage_reference_of(s, r));
@@ -475,15 +492,11 @@ pub fn evaluate_known(
             }
         }
     }
-    let outcome = VehicleOutcome {
+    VehicleOutcome {
         feasible: cells.iter().all(|c| c.feasible),
         limits,
         cells,
         binding,
-        loads: {
-            let (e, f) = rayon::join(|| figures(s, Load::Empty), || figures(s, Load::Full));
-            [e, f]
-        },
-    };
-    Ok((outcome, traces.into_iter().flatten().collect()))
+        loads,
+    }
 }

@@ -4,12 +4,10 @@
 //! zero contour (labelled with its axle), the line of equal front and rear full-load partial
 //! frequency, the Pareto front, the best point and the stages' path.
 
-use std::sync::atomic::AtomicU64;
-
 use super::matching::{
     VehicleMatched, VehiclePoint, VehicleStage, analyse, nearest, points_with, with_param,
 };
-use super::{PointDesign, VehicleLimit, simulate};
+use super::{PointDesign, VehicleLimit};
 use crate::method::outcome::{Range, Segment, contour_on, feasible_ranges, outline_on, pareto};
 use crate::method::plan::Stage;
 use crate::scenario::two_axle::{AxleInitial, VehicleMapSpec, VehicleScenario};
@@ -101,18 +99,19 @@ pub fn designs_of(
     Some(map_designs(m, i, &carried))
 }
 
-/// Runs and analyses the map of `s` around the stages' choice (`matched`), else the initial
-/// selection; `None` without a `[map]`.
-pub fn run(
+/// The map of `s` around the stages' choice (`matched`), else the initial selection, with its
+/// points' cells from `cells` (the simulation, or a table read back); `None` without a
+/// `[map]`.
+pub fn run<E>(
     s: &VehicleScenario,
     matched: Option<&VehicleMatched>,
-    progress: &(dyn Fn(u64) + Sync),
-    done: &AtomicU64,
-) -> Option<(VehicleStage, VehicleMap)> {
-    let (designs, start) = designs_of(s, matched)?;
-    let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
-    let cells = simulate(s, &only, progress, done);
-    Some(analysed(s, matched, &designs, start, cells))
+    cells: &super::matching::CellSource<'_, E>,
+) -> Result<Option<(VehicleStage, VehicleMap)>, E> {
+    let Some((designs, start)) = designs_of(s, matched) else {
+        return Ok(None);
+    };
+    let cells = cells(Stage::Map, None, &designs)?;
+    Ok(Some(analysed(s, matched, &designs, start, cells)))
 }
 
 /// The map of `s` analysed from its points' `cells` (per point of [`designs_of`], speed-major

@@ -294,18 +294,26 @@ pub fn analyse(
     }
 }
 
-/// Simulates `designs` (each with its coefficient, and a map's y coefficient) into points
-/// not yet judged, each with its figures; `value` gives a design's swept value.
-pub fn points_of(
-    s: &VehicleScenario,
-    designs: &[PointDesign],
-    value: impl Fn(&AxleDesigns) -> f64,
-    progress: &(dyn Fn(u64) + Sync),
-    done: &AtomicU64,
-) -> Vec<VehiclePoint> {
-    let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
-    let cells = simulate(s, &only, progress, done);
-    points_with(s, designs, cells, value)
+/// Where a study's cells come from: for a sweep (its stage and axle) or the map (stage
+/// [`Stage::Map`], axle `None`) and its points' designs, each point's cells (speed-major,
+/// then seed, as [`simulate`] gives them). The simulation, or a recording's table read back
+/// (`suspviz report`).
+pub type CellSource<'a, E> = dyn Fn(Stage, Option<Axle>, &[PointDesign]) -> Swept<E> + Sync + 'a;
+
+/// A [`CellSource`]'s answer: per point, its cells.
+pub type Swept<E> = Result<Vec<Vec<VehicleCell>>, E>;
+
+/// The simulation as a [`CellSource`]: each point's design at every speed, seed and load on
+/// the current rayon pool.
+pub fn simulated<'a>(
+    s: &'a VehicleScenario,
+    progress: &'a (dyn Fn(u64) + Sync),
+    done: &'a AtomicU64,
+) -> impl Fn(Stage, Option<Axle>, &[PointDesign]) -> Swept<std::convert::Infallible> + Sync + 'a {
+    move |_, _, designs| {
+        let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
+        Ok(simulate(s, &only, progress, done))
+    }
 }
 
 /// The points of `designs` from their `cells` (per design, speed-major then seed, as
@@ -346,15 +354,11 @@ pub fn points_with(
         .collect()
 }
 
-/// Runs the stages of `s` (its `[matching]`) from the initial selection on the current rayon
-/// pool: six sweeps, each from the one before's choice.
-pub fn run(
-    s: &VehicleScenario,
-    progress: &(dyn Fn(u64) + Sync),
-    done: &AtomicU64,
-) -> Option<VehicleMatched> {
+/// The stages of `s` with each sweep's cells from `cells` (the simulation, or a table read
+/// back): six sweeps, each from the one before's choice, each judged as [`analyse`] judges it.
+pub fn run<E>(s: &VehicleScenario, cells: &CellSource<'_, E>) -> Result<Option<VehicleMatched>, E> {
     let VehiclePlan::Matching(m) = &s.plan else {
-        return None;
+        return Ok(None);
     };
     let mut current = s.designs;
     let mut stages = Vec::new();
@@ -363,7 +367,8 @@ pub fn run(
             let param = AxleParam::new(axle, stage.param());
             let (grid, start) = sweep_points(m, stage, axle, &current);
             let designs: Vec<PointDesign> = grid.iter().map(|&(x, d)| (x, None, d)).collect();
-            let points = points_of(s, &designs, |d| param.value(d), progress, done);
+            let swept = cells(stage, Some(axle), &designs)?;
+            let points = points_with(s, &designs, swept, |d| param.value(d));
             let values: Vec<f64> = points.iter().map(|p| p.value).collect();
             let reference = stages
                 .first()
@@ -373,10 +378,10 @@ pub fn run(
             stages.push(st);
         }
     }
-    Some(VehicleMatched {
+    Ok(Some(VehicleMatched {
         stages,
         designs: current,
-    })
+    }))
 }
 
 /// The time series of each sweep's start and chosen point (`--timeseries selected` or

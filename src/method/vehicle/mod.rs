@@ -30,9 +30,19 @@ pub struct VehicleStudy {
 impl VehicleStudy {
     /// Runs the stages, then the map around their choice, on the current rayon pool.
     pub fn run(s: &VehicleScenario, progress: &(dyn Fn(u64) + Sync), done: &AtomicU64) -> Self {
-        let matched = matching::run(s, progress, done);
-        let map = map::run(s, matched.as_ref(), progress, done);
-        VehicleStudy { matched, map }
+        let Ok(study) = Self::run_from(s, &matching::simulated(s, progress, done));
+        study
+    }
+
+    /// The stages, then the map around their choice, each sweep's and the map's cells from
+    /// `cells`: the simulation, or a recording's table read back, decided the same way.
+    pub fn run_from<E>(
+        s: &VehicleScenario,
+        cells: &matching::CellSource<'_, E>,
+    ) -> Result<Self, E> {
+        let matched = matching::run(s, cells)?;
+        let map = map::run(s, matched.as_ref(), cells)?;
+        Ok(VehicleStudy { matched, map })
     }
 
     /// The design the plan ends with: the stages' choice, else the map's best point, else

@@ -1,7 +1,10 @@
 //! A recording folder read back: the rows of `indexes.parquet` through the table declaration,
 //! the scenario from their key-value metadata, and the result model
 //! ([`crate::method::outcome`]) rebuilt by the engine's own [`analyse`], never from the
-//! simulation. `suspviz report` and `replay --verify` start here.
+//! simulation. `suspviz report` and `replay --verify` start here; a two-axle folder's study
+//! is rebuilt in [`vehicle`].
+
+pub mod vehicle;
 
 use std::collections::BTreeMap;
 use std::path::Path;
