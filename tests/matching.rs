@@ -146,7 +146,7 @@ fn nothing_feasible_still_completes_and_names_the_binding_limit() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains("none (binding: Index5 > -travel"),
+        stdout.contains("none (binding: Index5 > −travel"),
         "{stdout}"
     );
     let o = assert_cmd::Command::cargo_bin("suspviz")

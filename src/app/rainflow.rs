@@ -142,7 +142,7 @@ fn count_csv(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Result<Co
     for record in records {
         let (line, cells) = record.map_err(|c| {
             usage(format!(
-                "{f}:{}: {} fields, the header has {}",
+                "{f}: line {}: {} fields, the header has {}",
                 c.line, c.fields, c.header
             ))
         })?;
@@ -154,7 +154,7 @@ fn count_csv(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Result<Co
             Ok(x) if x.is_finite() => counter.push(x),
             _ => {
                 return Err(usage(format!(
-                    "{f}:{line}: {column} = {cell:?} is not a finite number"
+                    "{f}: line {line}: {column} = {cell:?} is not a finite number"
                 )));
             }
         }
@@ -183,7 +183,12 @@ fn count_parquet(path: &Path, column: &str, filters: &[Filter]) -> anyhow::Resul
         })
     };
     let k = index(column)?;
-    if !fields[k].data_type().is_numeric() {
+    // A pandas categorical of numbers is a dictionary of them, read as its values.
+    let numbers = match fields[k].data_type() {
+        DataType::Dictionary(_, values) => values.is_numeric(),
+        t => t.is_numeric(),
+    };
+    if !numbers {
         return Err(usage(format!(
             "{f}: column {column:?} is {}, not numbers",
             fields[k].data_type()

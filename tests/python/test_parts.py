@@ -348,4 +348,4 @@ def test_a_part_file_not_in_utf8_is_refused_at_its_line(tmp_path):
     not UTF-8, by name, with exit 2."""
     (tmp_path / "d.csv").write_bytes(b"velocity_m_s,force_n\n-1,-20000\n# caf\xe9\n0,0\n1,40000\n")
     text = BAD.format(design=SCALES + "\nstiffness_n_per_mm = 500.0", parts='[damper]\nfile = "d.csv"')
-    refused(tmp_path, text, 'file = "d.csv"', ["damper.file", "d.csv line 3", "not UTF-8", "save the file as UTF-8"])
+    refused(tmp_path, text, 'file = "d.csv"', ["damper.file", "d.csv: line 3", "not UTF-8", "save the file as UTF-8"])

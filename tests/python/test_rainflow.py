@@ -2,12 +2,15 @@
 on random series written as CSV and Parquet and counted by `suspviz rainflow`; and a recorded
 time series of a real run counted both ways."""
 
+import base64
 import json
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 import rainflow
 
@@ -117,9 +120,9 @@ def test_a_recorded_run_counts_as_the_pypi_package_counts_it(two_seeds):
 @pytest.mark.parametrize(
     "content,args,expected",
     [
-        ("t,f\n0,1\n1,nan\n", ["--column", "f"], ["x.csv:3", "f", "nan"]),
+        ("t,f\n0,1\n1,nan\n", ["--column", "f"], ["x.csv: line 3", "f", "nan"]),
         ("t,f\n0,1\n1,2\n", ["--column", "g"], ["x.csv", "no column \"g\"", "t, f"]),
-        ("t,f\n0,1\n1\n", ["--column", "f"], ["x.csv:3", "1 fields"]),
+        ("t,f\n0,1\n1\n", ["--column", "f"], ["x.csv: line 3", "1 fields"]),
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--exponent", "-1"], ["--exponent", "-1"]),
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--where", "t"], ["--where", "COLUMN=VALUE"]),
         ("t,f\n0,1\n1,2\n", ["--column", "f", "--where", "t=7"], ["no rows where t=7"]),
@@ -149,6 +152,25 @@ def test_a_byte_order_mark_and_quoted_names_are_read_as_the_names(tmp_path, head
     p = subprocess.run([suspviz(), "rainflow", str(f), "--column", "f", "--where", "t=1", "--format", "json"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["samples"] == 1
+
+
+def test_a_dictionary_encoded_column_of_numbers_counts_as_its_values(tmp_path):
+    """A column of numbers stored as a dictionary of them (pyarrow's `dictionary_encode`, a
+    pandas categorical of numbers converted by pyarrow): counted as the plain column is, and
+    as the PyPI package counts it."""
+    x = np.round(series_of("walk", np.random.default_rng(7), 400), -2)
+    plain, cat = tmp_path / "plain.parquet", tmp_path / "cat.parquet"
+    pd.DataFrame({"f": x}).to_parquet(plain)
+    pq.write_table(pa.table({"f": pa.array(x).dictionary_encode()}), cat)
+    # The file's Arrow schema, as suspviz reads it (pyarrow's reader decodes it to doubles).
+    stored = pa.ipc.read_schema(pa.py_buffer(base64.b64decode(pq.read_metadata(cat).metadata[b"ARROW:schema"])))
+    assert str(stored.field("f").type).startswith("dictionary<values=double"), stored
+    a, b = count(plain, "f"), count(cat, "f")
+    want, damage = reference(x.tolist(), 5.0, 1000.0)
+    for k in ("samples", "cycles", "pseudo_damage", "cycle_list"):
+        assert b[k] == a[k], k
+    assert [tuple(c) for c in b["cycle_list"]] == [(float(r), float(mu), float(n), int(i), int(j)) for r, mu, n, i, j in want]
+    assert b["pseudo_damage"] == pytest.approx(damage, rel=1e-12, abs=0.0)
 
 
 def test_a_null_in_parquet_names_its_record(tmp_path):

@@ -62,7 +62,7 @@ def limits(s):
     for a in AXLES:
         t = s["axle"][a]["travel_mm"]
         out.append((f"Index4 < 0 (tops out, {a}, empty)", lambda c, a=a, t=t: -c[a].index4 / t))
-        out.append((f"Index5 > -travel (bump stop, {a}, full)", lambda c, a=a, t=t: (c[a].index5 + t) / t))
+        out.append((f"Index5 > −travel (bump stop, {a}, full)", lambda c, a=a, t=t: (c[a].index5 + t) / t))
     cap = s.get("limits", {}).get("seat_weighted_rms_m_s2")
     if cap is not None:
         out.append((

@@ -35,7 +35,7 @@ impl Limit {
     pub fn describe(self) -> &'static str {
         match self {
             Limit::Index4TopOut => "Index4 < 0 (tops out, empty)",
-            Limit::Index5BumpStop => "Index5 > -travel (bump stop, full)",
+            Limit::Index5BumpStop => "Index5 > −travel (bump stop, full)",
             Limit::Index3TireLoad => "Index3 < tire load cap",
             Limit::BumpStopForce => "peak bump-stop force < cap (either load)",
             Limit::TimeOffGround => "time off the ground < cap (either load)",

@@ -27,12 +27,12 @@ pub enum VehicleLimit {
 }
 
 impl VehicleLimit {
-    /// In words, naming the axle: `Index5 > -travel (bump stop, rear, full)`.
+    /// In words, naming the axle: `Index5 > −travel (bump stop, rear, full)`.
     pub fn describe(self) -> String {
         match self {
             VehicleLimit::TopOut(a) => format!("Index4 < 0 (tops out, {}, empty)", a.as_str()),
             VehicleLimit::BumpStop(a) => {
-                format!("Index5 > -travel (bump stop, {}, full)", a.as_str())
+                format!("Index5 > −travel (bump stop, {}, full)", a.as_str())
             }
             VehicleLimit::TireLoad(a) => format!("Index3 < tire load cap ({})", a.as_str()),
             VehicleLimit::BumpStopForce(a) => {

@@ -136,6 +136,7 @@ impl FileError {
                 Setting::LateralM
             }
             Problem::ColumnsOnCrg { setting } => *setting,
+            Problem::SpacingOfNamed { .. } => Setting::DistanceColumn,
             Problem::Csv(CsvError::Columns(e)) | Problem::Parquet(ParquetError::Columns(e)) => {
                 e.setting()
             }
@@ -167,6 +168,13 @@ pub enum Problem {
     Crg(#[from] CrgError),
     #[error(transparent)]
     Spacing(#[from] SpacingError),
+    /// Distances that are not increasing or evenly spaced, from the column the scenario named:
+    /// the name is as likely to be wrong as the file.
+    #[error("{source} (the distances of column {column:?}, as distance_column names it)")]
+    SpacingOfNamed {
+        column: String,
+        source: SpacingError,
+    },
     #[error(
         "{row}: {what} {} {unit} is out of range: a road's {what} is within ±{} {unit}",
         Num(*value),
@@ -364,7 +372,18 @@ pub fn read(
     } else {
         z.into_iter().map(|v| v * z_scale).collect()
     };
-    let (dx, z) = even(&x, &z, &rows).map_err(|e| fail(e.into()))?;
+    let (dx, z) = even(&x, &z, &rows).map_err(|e| {
+        fail(match (&columns.distance, e) {
+            (
+                Some(column),
+                e @ (SpacingError::NotIncreasing { .. } | SpacingError::Uneven { .. }),
+            ) => Problem::SpacingOfNamed {
+                column: column.clone(),
+                source: e,
+            },
+            (_, e) => e.into(),
+        })
+    })?;
     let abs = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_owned());
     let source = Source {
         file: given.to_string(),

@@ -68,7 +68,7 @@ impl<'a> PartReader<'a> {
                     Invalid::new(
                         key,
                         format!(
-                            "{file} line {}: not UTF-8 text (byte {} of the file); save the file as UTF-8",
+                            "{file}: line {}: not UTF-8 text (byte {} of the file); save the file as UTF-8",
                             e.line, e.byte
                         ),
                     )
@@ -100,7 +100,7 @@ impl<'a> Origin<'a> {
         match self {
             Origin::Inline(key) => Invalid::new(format!("{key}[{i}]"), message),
             Origin::File { key, file } => {
-                Invalid::new(*key, format!("{file} line {line}: {message}"))
+                Invalid::new(*key, format!("{file}: line {line}: {message}"))
             }
         }
     }

@@ -136,6 +136,11 @@ mod tests {
         let d = dir.path();
         std::fs::write(d.join("p.csv"), PROFILE).unwrap();
         std::fs::write(d.join("z.csv"), PROFILE.replace("elevation_mm", "z")).unwrap();
+        std::fs::write(
+            d.join("s.csv"),
+            "distance_m,km_m,elevation_mm\n0,5,1\n0.1,4,2\n0.2,3,1\n0.3,2,3\n",
+        )
+        .unwrap();
         let cases = [
             (
                 "file = \"p.csv\"\nlateral_m = 0.5",
@@ -166,6 +171,11 @@ mod tests {
                 "file = \"missing.csv\"",
                 "road.file",
                 "cannot read the road file",
+            ),
+            (
+                "file = \"s.csv\"\ndistance_column = \"km_m\"",
+                "road.distance_column",
+                "line 3: distance 4 m after 5 m: distances must increase (the distances of column \"km_m\", as distance_column names it)",
             ),
         ];
         for (road, key, words) in cases {
