@@ -6,13 +6,15 @@ use anyhow::Context;
 
 use crate::error::UsageError;
 
-/// The report of a recording folder, from its tables alone.
+/// The report of a recording folder, from its tables alone: the layout, the scenario and
+/// every value as `indexes.parquet` stores them (the folder's `scenario.toml` is not read).
 pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<String> {
     crate::output::shard::refuse_shard_folder(dir)?;
-    if let Some(text) = two_axle(dir, format)? {
-        return Ok(text);
+    let stored = crate::output::stored::load(dir)?;
+    if crate::scenario::declares_two_axle(&stored.scenario_text) {
+        return two_axle(dir, &stored, format);
     }
-    let (scenario, outcome) = crate::output::stored::read_folder(dir)?;
+    let (scenario, outcome) = crate::output::stored::read_stored(dir, &stored)?;
     let spectra = crate::output::stored::spectra(dir)?;
     crate::report::render_with(&scenario, &outcome, &spectra, format)
 }
@@ -20,22 +22,18 @@ pub fn of_folder(dir: &Path, format: crate::report::Format) -> anyhow::Result<St
 /// A two-axle recording's report, rebuilt from its `indexes.parquet` as the quarter car's is:
 /// the rows read as `run` wrote them (every column, of its type, finite), its stored scenario
 /// validated again, each sweep's (or the map's, or the design's) cells from its rows, decided
-/// by the method's own functions and rendered as `run` renders it; `None` for a quarter
-/// car's folder.
-fn two_axle(dir: &Path, format: crate::report::Format) -> anyhow::Result<Option<String>> {
-    let Ok(text) = std::fs::read_to_string(dir.join("scenario.toml")) else {
-        return Ok(None);
-    };
-    if !crate::scenario::declares_two_axle(&text) {
-        return Ok(None);
-    }
-    let stored = crate::output::stored::load(dir)?;
-    let files = super::replay::road_files(dir, &stored)?;
-    let scenario = super::replay::stored_two_axle(dir, &stored, &files)?;
+/// by the method's own functions and rendered as `run` renders it.
+fn two_axle(
+    dir: &Path,
+    stored: &crate::output::stored::Stored,
+    format: crate::report::Format,
+) -> anyhow::Result<String> {
+    let files = super::replay::road_files(dir, stored)?;
+    let scenario = super::replay::stored_two_axle(dir, stored, &files)?;
     let rebuilt = crate::output::stored::vehicle::rebuild(&stored.rows, &scenario)
         .map_err(|e| UsageError(format!("{}: {e}", dir.display())))?;
     let spectra = crate::output::stored::spectra(dir)?;
-    super::vehicle::report_of(&scenario, &rebuilt, &spectra, format).map(Some)
+    super::vehicle::report_of(&scenario, &rebuilt, &spectra, format)
 }
 
 /// `suspviz report DIR [-o FILE]`: to stdout, or written whole to FILE (through a temporary

@@ -128,13 +128,9 @@ fn write_study(
     let original = scenario;
     let scenario = &evaluated;
     // The design's transmissibility, for its table and the page's figure.
-    let transmissibility = crate::vehicle::two_axle::transmissibility(
-        &scenario.vehicle,
-        &scenario.designs,
-        &scenario.speeds_kmh,
-        &crate::look::transmissibility_frequencies_hz(),
-    );
-    crate::output::vehicle::write(tmp, scenario, &outcome, study, &transmissibility)
+    let transmissibility = transmissibility_of(scenario);
+    let rows = crate::output::vehicle::index_rows(scenario, &outcome, study);
+    crate::output::vehicle::write(tmp, scenario, &rows, &outcome, &transmissibility)
         .with_context(in_tmp)?;
     let mut spectra = Vec::new();
     if let Some(o) = trace {
@@ -156,13 +152,10 @@ fn write_study(
         if scenario.damage.is_some() {
             // The initial selection's spectra beside the design's, for the exceedance
             // diagram (the design's own come with its traces).
-            let initial = study
-                .initial_point()
-                .filter(|p| p.2 != scenario.designs)
-                .map(|(stage, point, designs)| {
-                    let roads = pool.install(|| vehicle::spectra_of(scenario, &designs, &o));
-                    (stage, point, roads)
-                });
+            let initial = initial_apart(study, scenario).map(|(stage, point, designs)| {
+                let roads = pool.install(|| vehicle::spectra_of(scenario, &designs, &o));
+                (stage, point, roads)
+            });
             let rows = crate::output::vehicle::spectrum_rows(
                 &traces,
                 initial.as_ref().map(|(st, p, r)| (*st, *p, r.as_slice())),
@@ -175,14 +168,19 @@ fn write_study(
         }
     }
     // The report is the one `suspviz report` rebuilds from the table just written: each cell
-    // from its rows (its indexes in the table's units), each sweep decided again.
-    let rows = crate::output::vehicle::index_rows(scenario, &outcome, study);
-    let rebuilt = crate::output::stored::vehicle::rebuild(&rows, original).map_err(|e| {
-        anyhow::anyhow!("{}: the rows written do not read back: {e}", original.name)
-    })?;
-    if rebuilt.study.design(original) != scenario.designs {
+    // from its rows (its indexes in the table's units), each sweep decided again, which must
+    // decide as the run did.
+    let rebuilt = pool
+        .install(|| crate::output::stored::vehicle::rebuild(&rows, original))
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}: internal error, please report it: the rows this run wrote do not read back ({e})",
+                original.name
+            )
+        })?;
+    if let Some(stage) = first_decided_otherwise(study, &rebuilt.study) {
         anyhow::bail!(
-            "{}: the rows written decide another design than the run",
+            "{}: internal error, please report it: the rows this run wrote decide {stage} otherwise when read back",
             original.name
         );
     }
@@ -235,6 +233,41 @@ fn render(
     })
 }
 
+/// The first sweep (or the map) whose start or choice `b` decides otherwise than `a`, named.
+fn first_decided_otherwise(a: &VehicleStudy, b: &VehicleStudy) -> Option<String> {
+    let decided = |s: &VehicleStudy| -> Vec<(String, usize, usize)> {
+        let stages = s.matched.iter().flat_map(|m| &m.stages);
+        stages
+            .chain(s.map.as_ref().map(|(st, _)| st))
+            .map(|st| (st.title(), st.start, st.chosen))
+            .collect()
+    };
+    let (a, b) = (decided(a), decided(b));
+    if a.len() != b.len() {
+        return Some("the number of sweeps".to_owned());
+    }
+    a.into_iter().zip(b).find(|(x, y)| x != y).map(|(x, _)| x.0)
+}
+
+/// The design's transmissibility at every load and speed, on the report's frequencies.
+fn transmissibility_of(s: &VehicleScenario) -> Vec<crate::vehicle::two_axle::SpeedResponse> {
+    crate::vehicle::two_axle::transmissibility(
+        &s.vehicle,
+        &s.designs,
+        &s.speeds_kmh,
+        &crate::look::transmissibility_frequencies_hz(),
+    )
+}
+
+/// The initial selection's point where it is not the design `s` ends with: its load spectra
+/// go beside the design's.
+fn initial_apart(
+    study: &VehicleStudy,
+    s: &VehicleScenario,
+) -> Option<(crate::method::plan::Stage, usize, AxleDesigns)> {
+    study.initial_point().filter(|p| p.2 != s.designs)
+}
+
 /// The report's view of a study rebuilt from its table's rows: the design it ends with
 /// (`evaluated`'s) judged from its cells, nothing simulated, with its linear figures `loads`,
 /// its transmissibility and its load spectra.
@@ -279,18 +312,10 @@ pub(super) fn report_of(
         || vehicle::figures(&evaluated, Load::Empty),
         || vehicle::figures(&evaluated, Load::Full),
     );
-    let transmissibility = crate::vehicle::two_axle::transmissibility(
-        &evaluated.vehicle,
-        &evaluated.designs,
-        &evaluated.speeds_kmh,
-        &crate::look::transmissibility_frequencies_hz(),
-    );
+    let transmissibility = transmissibility_of(&evaluated);
     // As the run draws them: the initial selection's spectra where it is not the design.
     let spectra = if evaluated.damage.is_some() && !spectra.is_empty() {
-        let initial = study
-            .initial_point()
-            .filter(|p| p.2 != evaluated.designs)
-            .map(|(stage, point, _)| (stage, point));
+        let initial = initial_apart(study, &evaluated).map(|(stage, point, _)| (stage, point));
         crate::report::view::spectra::per_axle(spectra, initial)
     } else {
         Vec::new()

@@ -820,6 +820,15 @@ pub fn untyped_dictionary<'a>(
     )
 }
 
+/// Text, plain or dictionary-encoded: what a column of names may be stored as.
+fn text_type(t: &DataType) -> bool {
+    match t {
+        DataType::Utf8 | DataType::LargeUtf8 | DataType::Utf8View => true,
+        DataType::Dictionary(_, v) => text_type(v),
+        _ => false,
+    }
+}
+
 /// Reads a whole table through its declaration. A missing file is bad input (exit 2); a
 /// missing column or one of another type is named with the file.
 pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::Result<Read<R>> {
@@ -849,22 +858,24 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
     // Only the declared columns are read: another that suspviz does not write is not looked
     // at (a pandas index column, say).
     let fields = builder.schema().fields().clone();
-    let declared: Vec<usize> = fields
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| columns.iter().any(|c| c.name == f.name()))
-        .map(|(i, _)| i)
-        .collect();
-    // Not a column suspviz wrote, and the Parquet reader panics on it instead of failing:
-    // refused by name before it reads.
-    if let Some(f) = untyped_dictionary(declared.iter().map(|&i| &fields[i])) {
-        return Err(UsageError(format!(
-            "{}: column {} is of type {} ({UNTYPED_DICTIONARY}), not the dictionary of strings suspviz writes: was the table edited?",
-            path.display(),
-            f.name(),
-            f.data_type()
-        ))
-        .into());
+    let declared_as = |f: &arrow::datatypes::FieldRef| columns.iter().find(|c| c.name == f.name());
+    // A categorical column of nulls only, as pandas writes one back, is all nulls: a column
+    // that may be null reads as such without reading it (the Parquet reader panics on it
+    // instead of failing); one that may not is refused by name before anything is read.
+    let mut declared = Vec::new();
+    for (i, f) in fields.iter().enumerate() {
+        let Some(c) = declared_as(f) else { continue };
+        if untyped_dictionary([f]).is_none() {
+            declared.push(i);
+        } else if !c.nullable {
+            return Err(UsageError(format!(
+                "{}: column {} is of type {} ({UNTYPED_DICTIONARY}), not the dictionary of strings suspviz writes: was the table edited?",
+                path.display(),
+                f.name(),
+                f.data_type()
+            ))
+            .into());
+        }
     }
     let mask = parquet::arrow::ProjectionMask::roots(builder.parquet_schema(), declared);
     let mut rows = Vec::new();
@@ -876,6 +887,9 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
             // A nullable column that an older version did not write reads as nulls; the
             // paper's seven indexes every version wrote.
             let Some(array) = batch.column_by_name(c.name) else {
+                if c.nullable && fields.iter().any(|f| f.name() == c.name) {
+                    continue; // all nulls, as pandas writes a categorical of nulls back
+                }
                 if c.nullable && !EVERY_VERSION.contains(&c.name) {
                     continue;
                 }
@@ -885,6 +899,23 @@ pub fn read<R: Default + Clone>(path: &Path, columns: &[Column<R>]) -> anyhow::R
                     c.name
                 ))
                 .into());
+            };
+            // Names (stage, load, axle) as another writer keeps them (pandas: a dictionary of
+            // large strings with narrower keys) are the same names: read as suspviz writes them.
+            let expected = (c.data_type)();
+            let array = if array.data_type() != &expected
+                && text_type(array.data_type())
+                && text_type(&expected)
+            {
+                &arrow::compute::cast(array, &expected).with_context(|| {
+                    format!(
+                        "{}: column {}: cannot read its names",
+                        path.display(),
+                        c.name
+                    )
+                })?
+            } else {
+                array
             };
             // suspviz writes no NaN or inf (a value that is not is a null): a table that holds
             // one was edited, and would carry it into what is made from it (a merge, a report).

@@ -234,18 +234,19 @@ pub fn mode_rows(o: &VehicleOutcome) -> Vec<ModeRow> {
     rows
 }
 
-/// Writes both tables into `dir`.
+/// Writes the tables into `dir`: `rows` (the study's, [`index_rows`]) as `indexes.parquet`,
+/// the design's modes and its transmissibility.
 pub fn write(
     dir: &Path,
     s: &VehicleScenario,
+    rows: &[IndexRow],
     o: &VehicleOutcome,
-    study: &VehicleStudy,
     transmissibility: &[SpeedResponse],
 ) -> anyhow::Result<()> {
     let kv = metadata(s);
     let mut w = Writer::create(&dir.join("indexes.parquet"), INDEX_COLUMNS, &kv, ZSTD_LEVEL)?;
-    for r in index_rows(s, o, study) {
-        w.push(r);
+    for r in rows {
+        w.push(r.clone());
     }
     w.close()?;
     let mut w = Writer::create(

@@ -525,7 +525,8 @@ fn parse_quarter_probed(
     if probe.two_axle() {
         return Err(locator.at_key(
             "vehicle.layout",
-            "a two-axle vehicle (layout = \"two_axle\"): this reader takes the quarter car's scenarios only; load_any and parse_any (which every suspviz command reads with) take either layout".into(),
+            "a two-axle vehicle (layout = \"two_axle\"), where a quarter car's scenario is read"
+                .into(),
         ));
     }
     let raw: RawScenario = toml::from_str(text).map_err(|e| probe.hint(locator.toml_error(&e)))?;

@@ -86,6 +86,12 @@ impl AxleParam {
         AxleParam::ALL.into_iter().find(|p| p.name() == s)
     }
 
+    /// The axle both parameters are on, if one: what a map of `self` × `other` sweeps
+    /// (`None` for a front × rear map).
+    pub fn common_axle(self, other: AxleParam) -> Option<super::Axle> {
+        (self.axle == other.axle).then_some(self.axle)
+    }
+
     /// Its value in the parameter's unit in a design of both axles.
     pub fn value(self, d: &super::two_axle::AxleDesigns) -> f64 {
         self.param.value(d.get(self.axle))

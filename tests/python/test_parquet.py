@@ -218,11 +218,13 @@ def test_an_absurd_index_keeps_the_reports_readable(c_grade, tmp_path):
             assert "1.0000e300" in r.stdout and "1.00e300" in r.stdout, fmt
 
 
-def test_a_table_written_back_by_pandas_is_refused_by_name_not_a_panic(c_grade, tmp_path):
+def test_a_table_written_back_by_pandas_reads_as_written_not_a_panic(c_grade, tmp_path):
     """`pd.read_parquet` then `to_parquet` writes the quarter car's all-null `axle` and
     `sweep_axle` categoricals back as dictionaries of no type, on which the Parquet reader
-    would panic. `report`, `replay --verify` and `rainflow` refuse the table with exit 2,
-    naming the file and the column."""
+    would panic, and its names as dictionaries of large strings. `report` and `replay
+    --verify` read such a table as the one written (the same report, every row agreeing);
+    `rainflow` asked to filter on such a column refuses it with exit 2, naming the file and
+    the column."""
     import shutil
     import subprocess
 
@@ -230,14 +232,22 @@ def test_a_table_written_back_by_pandas_is_refused_by_name_not_a_panic(c_grade, 
 
     folder = tmp_path / "pandas"
     shutil.copytree(c_grade, folder)
+    import pyarrow as pa
+
     for name in ("indexes", "timeseries"):
-        df = pd.read_parquet(folder / f"{name}.parquet")
+        f = folder / f"{name}.parquet"
+        metadata = pq.read_schema(f).metadata
+        df = pd.read_parquet(f)
         assert df["axle"].isna().all()
-        df.to_parquet(folder / f"{name}.parquet")
+        # pandas' own types, the table's metadata kept (plain to_parquet drops it).
+        pq.write_table(pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(metadata), f)
         assert str(pq.read_schema(folder / f"{name}.parquet").field("axle").type) == "null"
+    same = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True)
+    assert same.returncode == 0, same.stderr
+    assert same.stdout == subprocess.run([suspviz(), "report", str(c_grade)], check=True, capture_output=True, text=True).stdout
+    verified = subprocess.run([suspviz(), "replay", "--verify", str(folder)], capture_output=True, text=True)
+    assert verified.returncode == 0, verified.stderr
     runs = [
-        ["report", str(folder)],
-        ["replay", "--verify", str(folder)],
         ["rainflow", str(folder / "timeseries.parquet"), "--column", "suspension_deformation_mm", "--where", "axle=front"],
     ]
     for cmd in runs:
@@ -248,3 +258,28 @@ def test_a_table_written_back_by_pandas_is_refused_by_name_not_a_panic(c_grade, 
     # Counting another column of the same file needs no such column, and works.
     ok = subprocess.run([suspviz(), "rainflow", str(folder / "timeseries.parquet"), "--column", "suspension_deformation_mm"], capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
+
+
+def test_a_null_index_in_a_run_that_did_not_diverge_is_refused(c_grade, tmp_path):
+    """A run that did not diverge has its seven indexes: one set to null in pandas is refused
+    by stage, point, speed, seed and column (exit 2), not read as NaN into the report."""
+    import shutil
+    import subprocess
+
+    import pyarrow as pa
+
+    from conftest import suspviz
+
+    folder = tmp_path / "null_index"
+    shutil.copytree(c_grade, folder)
+    f = folder / "indexes.parquet"
+    t = pq.read_table(f)
+    df = t.to_pandas()
+    at = df.index[~df.diverged][3]
+    df.loc[at, "index5"] = None
+    pq.write_table(pa.Table.from_pandas(df, schema=t.schema, preserve_index=False), f)
+    r = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    row = df.loc[at]
+    for w in [f"stage {row.stage} point {row.point}", f"seed {row.seed}", "index5 is null in a run that did not diverge"]:
+        assert w in r.stderr, (w, r.stderr)

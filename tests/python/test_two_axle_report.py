@@ -78,6 +78,48 @@ def test_the_report_files_are_not_what_report_reads(folders, tmp_path):
     assert r.stdout == (folders["sweeps"] / "report.txt").read_text()
 
 
+@pytest.mark.parametrize("plan", ["sweeps", "design"])
+def test_a_table_written_back_by_pandas_reports_the_same(folders, tmp_path, plan):
+    """Read into pandas and written back with pandas' own types, the table's metadata kept:
+    the names come back as dictionaries with narrower keys, a column of nulls only (a
+    design's sweep_axle) as a dictionary of no type. The report is the run's, byte for byte.
+    Plain `to_parquet` drops the metadata: refused, naming the way that keeps it."""
+    copy = tmp_path / plan
+    shutil.copytree(folders[plan], copy)
+    f = copy / "indexes.parquet"
+    t = pq.read_table(f)
+    pd.read_parquet(f).to_parquet(f)
+    r = report(copy)
+    assert r.returncode == 2 and "suspviz.scenario" in r.stderr and "replace_schema_metadata" in r.stderr, r.stderr
+    df = pd.read_parquet(f)
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(t.schema.metadata), f)
+    types = {f.name: str(f.type) for f in pq.read_schema(copy / "indexes.parquet")}
+    assert "int8" in types["stage"], types["stage"]  # suspviz writes int32 keys
+    if plan == "design":
+        assert types["sweep_axle"] == "null", types["sweep_axle"]
+    for fmt, f in FILES.items():
+        r = report(copy, fmt)
+        assert r.returncode == 0, (fmt, r.stderr)
+        assert r.stdout == (folders[plan] / f).read_text(), fmt
+
+
+@pytest.mark.parametrize("what", ["removed", "garbage", "another_scenario"])
+def test_the_folders_scenario_file_is_not_what_report_reads(folders, tmp_path, what):
+    """The layout and the scenario come from the table (suspviz.scenario): the folder's
+    scenario.toml removed, broken or replaced by another's changes nothing."""
+    copy = tmp_path / what
+    shutil.copytree(folders["sweeps"], copy)
+    if what == "removed":
+        (copy / "scenario.toml").unlink()
+    elif what == "garbage":
+        (copy / "scenario.toml").write_text("name = [\n")
+    else:
+        shutil.copy(folders["map"] / "scenario.toml", copy / "scenario.toml")
+    r = report(copy)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == (folders["sweeps"] / "report.txt").read_text()
+
+
 def test_a_value_edited_in_the_last_sweep_changes_its_choice(folders, tmp_path):
     """The seat's a_w of the last sweep's chosen point made ten times worse: the rebuilt report
     chooses another point of that sweep, and the design it ends with is that point's."""
@@ -110,7 +152,10 @@ def test_a_value_edited_in_the_last_sweep_changes_its_choice(folders, tmp_path):
 
 @pytest.mark.parametrize(
     "case",
-    ["design_column", "earlier_sweep", "dropped_rows", "extra_point", "no_column", "no_table"],
+    [
+        "design_column", "ratio_column", "earlier_sweep", "dropped_rows", "extra_point", "null_index",
+        "null_seat_vdv", "sweep_axle", "front_rear", "no_column", "no_table",
+    ],
 )
 def test_a_table_that_no_longer_holds_the_plan_is_refused(folders, tmp_path, case):
     folder = folders["sweeps"]
@@ -121,7 +166,7 @@ def test_a_table_that_no_longer_holds_the_plan_is_refused(folders, tmp_path, cas
             at = first_sweep(df) & (df.point == 1) & (df.axle == first["axle"])
             df.loc[at, "stiffness_n_per_mm"] = df.loc[at, "stiffness_n_per_mm"] + 1.0
             return df
-        want = ["stage stiffness", f"({first['axle']} axle) point 1", "stiffness_n_per_mm", "the plan's", "was the table edited"]
+        want = ["stage stiffness", f"({first['axle']} axle) point 1", "stiffness_n_per_mm", "the plan's", "the table was edited"]
     elif case == "earlier_sweep":
         # The first sweep's start point made ten times worse: it chooses another point, so
         # the next sweep's rows are not those of the design it would start from.
@@ -130,12 +175,42 @@ def test_a_table_that_no_longer_holds_the_plan_is_refused(folders, tmp_path, cas
             for col in ("seat_weighted_rms_empty_m_s2", "seat_weighted_rms_full_m_s2"):
                 df.loc[at, col] = df.loc[at, col] * 10.0
             return df
-        want = ["indexes.parquet", "the plan's", "was the table edited"]
+        want = ["indexes.parquet", "the plan's", "a value of an earlier sweep that changes its choice"]
     elif case == "dropped_rows":
         def edit(df):
             drop = df.index[first_sweep(df) & (df.point == 0)][:1]
             return df.drop(drop)
         want = ["point 0 has 7 rows, expected 8", "was the table edited"]
+    elif case == "null_index":
+        def edit(df):
+            at = df.index[first_sweep(df) & (df.point == 2) & ~df.diverged][:1]
+            df.loc[at, "index3"] = None
+            return df
+        want = ["point 2", "index3 is null in a run that did not diverge"]
+    elif case == "ratio_column":
+        def edit(df):
+            at = df.index[first_sweep(df) & (df.point == 1)][:1]
+            df.loc[at, "ratio"] = 2.0
+            return df
+        want = ["point 1", "ratio is 2, the plan's 1"]
+    elif case == "null_seat_vdv":
+        def edit(df):
+            at = df.index[first_sweep(df) & (df.point == 3) & ~df.diverged][:2]
+            df.loc[at, "seat_vdv_full_m_s175"] = None
+            return df
+        want = ["point 3", "seat_vdv_full_m_s175 is null in a run that did not diverge"]
+    elif case == "sweep_axle":
+        def edit(df):
+            at = df.index[first_sweep(df) & (df.point == 3)][:1]
+            df.loc[at, "sweep_axle"] = None
+            return df
+        want = ["record ", "stiffness point 3", "sweep_axle is null, where a sweep's rows name the axle it varies"]
+    elif case == "front_rear":
+        def edit(df):
+            at = df.index[first_sweep(df) & (df.point == 1) & (df.axle == "front")][:1]
+            df.loc[at, "cg_rms_acceleration_full_m_s2"] = df.loc[at, "cg_rms_acceleration_full_m_s2"] * 2.0
+            return df
+        want = ["point 1", "cg_rms_acceleration_full_m_s2 differs between the front and the rear row"]
     elif case == "extra_point":
         def edit(df):
             extra = df[first_sweep(df) & (df.point == 0)].copy()

@@ -234,5 +234,5 @@ pub fn worst_damage(p: &VehiclePoint) -> Option<f64> {
 
 /// The axle whose parameters a map varies: one axle, or `None` for a front × rear map.
 pub fn swept_axle(m: &VehicleMap) -> Option<Axle> {
-    (m.x.axle == m.y.axle).then_some(m.x.axle)
+    m.x.common_axle(m.y)
 }

@@ -196,6 +196,11 @@ fn objective_terms(o: Objective, c: &VehicleCell) -> [f64; 4] {
 /// A cell's parts of the objective against the same road's cell of the reference point:
 /// comfort empty, comfort full, and the mean of both axles' road holding, each normalised.
 pub fn parts(o: Objective, c: &VehicleCell, reference: &VehicleCell) -> [f64; 3] {
+    // A diverged reference normalises nothing: it counts 0 for every point alike (its table
+    // rows are null at both loads, so the report rebuilt from them decides the same).
+    if reference.diverged {
+        return [0.0; 3];
+    }
     let n = normalised_parts(objective_terms(o, c), objective_terms(o, reference));
     [n[0], n[1], 0.5 * (n[2] + n[3])]
 }
@@ -298,10 +303,11 @@ pub fn analyse(
 /// [`Stage::Map`], axle `None`) and its points' designs, each point's cells (speed-major,
 /// then seed, as [`simulate`] gives them). The simulation, or a recording's table read back
 /// (`suspviz report`).
-pub type CellSource<'a, E> = dyn Fn(Stage, Option<Axle>, &[PointDesign]) -> Swept<E> + Sync + 'a;
+pub type CellSource<'a, E> =
+    dyn Fn(Stage, Option<Axle>, &[PointDesign]) -> PointCells<E> + Sync + 'a;
 
 /// A [`CellSource`]'s answer: per point, its cells.
-pub type Swept<E> = Result<Vec<Vec<VehicleCell>>, E>;
+pub type PointCells<E> = Result<Vec<Vec<VehicleCell>>, E>;
 
 /// The simulation as a [`CellSource`]: each point's design at every speed, seed and load on
 /// the current rayon pool.
@@ -309,7 +315,8 @@ pub fn simulated<'a>(
     s: &'a VehicleScenario,
     progress: &'a (dyn Fn(u64) + Sync),
     done: &'a AtomicU64,
-) -> impl Fn(Stage, Option<Axle>, &[PointDesign]) -> Swept<std::convert::Infallible> + Sync + 'a {
+) -> impl Fn(Stage, Option<Axle>, &[PointDesign]) -> PointCells<std::convert::Infallible> + Sync + 'a
+{
     move |_, _, designs| {
         let only: Vec<AxleDesigns> = designs.iter().map(|d| d.2).collect();
         Ok(simulate(s, &only, progress, done))
@@ -317,7 +324,7 @@ pub fn simulated<'a>(
 }
 
 /// The points of `designs` from their `cells` (per design, speed-major then seed, as
-/// [`simulate`] gives them: simulated here, or gathered from a job array's shards).
+/// [`simulate`] gives them: from a [`CellSource`], or gathered from a job array's shards).
 pub fn points_with(
     s: &VehicleScenario,
     designs: &[PointDesign],
@@ -325,6 +332,7 @@ pub fn points_with(
     value: impl Fn(&AxleDesigns) -> f64,
 ) -> Vec<VehiclePoint> {
     use rayon::prelude::*;
+    debug_assert_eq!(cells.len(), designs.len(), "one list of cells per design");
     let figures: Vec<[LoadFigures; 2]> = designs
         .par_iter()
         .map(|d| Load::BOTH.map(|l| figures_of(s, &d.2, l, false)))

@@ -57,7 +57,7 @@ pub fn write(
     let limits = VehicleLimit::of(s);
     let corners = crate::output::vehicle::corners(s);
     let m = s.map.as_ref().expect("a map's shard");
-    let sweep_axle = (m.x.axle == m.y.axle).then_some(m.x.axle);
+    let sweep_axle = m.x.common_axle(m.y);
     let mut n_runs = 0;
     for (p, point_cells) in points.clone().zip(cells) {
         for c in point_cells {

@@ -57,7 +57,7 @@ pub fn load(dir: &Path) -> anyhow::Result<Stored> {
         .cloned()
         .ok_or_else(|| {
             UsageError(format!(
-                "{} has no suspviz.scenario metadata: is it a table written by `suspviz run`?",
+                "{} has no suspviz.scenario metadata: is it a table written by `suspviz run`? (pandas' to_parquet drops a table's metadata; write an edited table back with pyarrow, keeping it: pq.write_table(pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(pq.read_schema(f).metadata), f))",
                 path.display()
             ))
         })?;
@@ -194,6 +194,24 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
                 ))
                 .into());
             }
+            // A run that did not diverge has its seven indexes (a null would read as NaN).
+            const NAMES: [&str; 7] = [
+                "index1", "index2", "index3", "index4", "index5", "index6", "index7",
+            ];
+            if let Some((r, i)) = rows
+                .iter()
+                .filter(|r| !r.diverged)
+                .find_map(|r| r.indexes().iter().position(Option::is_none).map(|i| (r, i)))
+            {
+                return Err(UsageError(format!(
+                    "indexes.parquet: stage {} point {p} at {} km/h, seed {}: {} is null in a run that did not diverge (was the table edited?)",
+                    stage.as_str(),
+                    r.speed_kmh,
+                    r.seed,
+                    NAMES[i]
+                ))
+                .into());
+            }
             let first = rows[0];
             if first.start {
                 start = pts.len();
@@ -286,7 +304,11 @@ pub fn in_table(dir: &Path) -> String {
 
 /// The scenario and the outcome a recording folder holds, from its tables alone.
 pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
-    let stored = load(dir)?;
+    read_stored(dir, &load(dir)?)
+}
+
+/// [`read_folder`] of the table `stored` read from `dir`.
+pub fn read_stored(dir: &Path, stored: &Stored) -> anyhow::Result<(Scenario, Outcome)> {
     // A profile road is not read again: the recorded description stands in for it.
     let files = stored
         .road
@@ -302,7 +324,7 @@ pub fn read_folder(dir: &Path) -> anyhow::Result<(Scenario, Outcome)> {
     )
     // A recording that is not what `run` wrote (edited, from another tool): bad input.
     .map_err(|e| stored_scenario_error(&in_table(dir), dir, e))?;
-    let outcome = rebuild_in(dir, &stored, &scenario)?;
+    let outcome = rebuild_in(dir, stored, &scenario)?;
     Ok((scenario, outcome))
 }
 

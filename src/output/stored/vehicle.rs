@@ -13,7 +13,7 @@ use crate::method::outcome::Cell;
 use crate::method::plan::Stage;
 use crate::method::vehicle::{PointDesign, VehicleCell, VehicleStudy};
 use crate::output::table::IndexRow;
-use crate::scenario::two_axle::{VehiclePlan, VehicleScenario};
+use crate::scenario::two_axle::VehicleScenario;
 use crate::sim::two_axle::{SeatStats, VehicleStats};
 use crate::vehicle::{Axle, Load, PerLoad};
 
@@ -39,6 +39,39 @@ pub fn rebuild(rows: &[IndexRow], s: &VehicleScenario) -> Result<Rebuilt, UsageE
             "indexes.parquet has no rows (was the table edited?)".to_owned(),
         ));
     }
+    // The map's rows name the axle both its parameters are on (none for front × rear).
+    let map_axle = s.map.as_ref().and_then(|m| m.x.common_axle(m.y));
+    for (i, r) in rows.iter().enumerate() {
+        let (named, expected) = match r.stage {
+            Stage::Design => (
+                r.sweep_axle.is_none(),
+                "a design's rows name none".to_owned(),
+            ),
+            Stage::Map => (
+                r.sweep_axle == map_axle,
+                format!(
+                    "the map's rows name {}",
+                    map_axle.map_or("none (it varies both axles)", Axle::as_str)
+                ),
+            ),
+            _ => (
+                r.sweep_axle.is_some(),
+                "a sweep's rows name the axle it varies".to_owned(),
+            ),
+        };
+        if !named {
+            return Err(UsageError(format!(
+                "indexes.parquet: record {} ({} point {}, {} axle, {} km/h, seed {}): sweep_axle is {}, where {expected} (was the table edited?)",
+                i + 1,
+                r.stage.as_str(),
+                r.point,
+                r.axle.map_or("no", Axle::as_str),
+                r.speed_kmh,
+                r.seed,
+                r.sweep_axle.map_or("null", Axle::as_str)
+            )));
+        }
+    }
     let mut by_point: BTreeMap<PointKey, Vec<&IndexRow>> = BTreeMap::new();
     for r in rows {
         by_point
@@ -50,10 +83,7 @@ pub fn rebuild(rows: &[IndexRow], s: &VehicleScenario) -> Result<Rebuilt, UsageE
     let source = |stage: Stage, axle: Option<Axle>, designs: &[PointDesign]| {
         // A map's rows name its axle where both its parameters are on one.
         let sweep_axle = match stage {
-            Stage::Map => s
-                .map
-                .as_ref()
-                .and_then(|m| (m.x.axle == m.y.axle).then_some(m.x.axle)),
+            Stage::Map => map_axle,
             _ => axle,
         };
         designs
@@ -73,13 +103,12 @@ pub fn rebuild(rows: &[IndexRow], s: &VehicleScenario) -> Result<Rebuilt, UsageE
             .collect::<Result<Vec<_>, UsageError>>()
     };
     let study = VehicleStudy::run_from(s, &source)?;
-    let design_cells = match (&s.plan, study.design_cells()) {
-        (VehiclePlan::Design, _) | (_, None) => {
-            source(Stage::Design, None, &[(1.0, None, s.designs)])?
-                .pop()
-                .expect("one point asked, one given")
-        }
-        (_, Some(cells)) => cells.to_vec(),
+    // A design alone has its own rows; a plan with stages or a map ends with one of its points.
+    let design_cells = match study.design_cells() {
+        Some(cells) => cells.to_vec(),
+        None => source(Stage::Design, None, &[(1.0, None, s.designs)])?
+            .pop()
+            .expect("one point asked, one given"),
     };
     let used = used.into_inner().expect("no thread panics holding it");
     if let Some(((stage, axle, p), _)) = by_point.iter().find(|(k, _)| !used.contains(k)) {
@@ -154,10 +183,11 @@ fn point_cells(
                 r.compression_damping_ns_per_mm,
                 d.compression_damping_ns_per_m / 1e3,
             ),
+            ("ratio", r.ratio, d.ratio()),
         ];
         if let Some((name, stored, plan)) = planned.iter().find(|(_, a, b)| a != b) {
             return Err(UsageError(format!(
-                "indexes.parquet: {} ({} axle, {} km/h, seed {}): {name} is {stored}, the plan's {plan} (was the table edited?)",
+                "indexes.parquet: {} ({} axle, {} km/h, seed {}): {name} is {stored}, the plan's {plan}: the table was edited (a value of an earlier sweep that changes its choice changes the designs of every sweep after it)",
                 place(),
                 axle.as_str(),
                 r.speed_kmh,
@@ -166,13 +196,22 @@ fn point_cells(
         }
         if r.y_coefficient != y_coefficient {
             return Err(UsageError(format!(
-                "indexes.parquet: {} ({} axle, {} km/h, seed {}): y_coefficient is {:?}, the plan's {:?} (was the table edited?)",
+                "indexes.parquet: {} ({} axle, {} km/h, seed {}): y_coefficient is {}, the plan's {} (was the table edited?)",
                 place(),
                 axle.as_str(),
                 r.speed_kmh,
                 r.seed,
-                r.y_coefficient,
-                y_coefficient
+                shown(r.y_coefficient),
+                shown(y_coefficient)
+            )));
+        }
+        if let Some(column) = missing_value(s, r) {
+            return Err(UsageError(format!(
+                "indexes.parquet: {} ({} axle, {} km/h, seed {}): {column} is null in a run that did not diverge (was the table edited?)",
+                place(),
+                axle.as_str(),
+                r.speed_kmh,
+                r.seed
             )));
         }
         if by_cell.insert((speed, seed, axle), r).is_some() {
@@ -191,10 +230,150 @@ fn point_cells(
     for speed in 0..s.speeds_kmh.len() {
         for seed in 0..s.seeds.len() {
             let row = |a| by_cell[&(speed, seed, a)];
-            cells.push(vehicle_cell(row(Axle::Front), row(Axle::Rear)));
+            let (front, rear) = (row(Axle::Front), row(Axle::Rear));
+            if let Some(column) = vehicle_columns(front)
+                .into_iter()
+                .zip(vehicle_columns(rear))
+                .find_map(|((name, f), (_, r))| (f != r).then_some(name))
+            {
+                return Err(UsageError(format!(
+                    "indexes.parquet: {} ({} km/h, seed {}): {column} differs between the front and the rear row, which hold the same vehicle (was the table edited?)",
+                    place(),
+                    front.speed_kmh,
+                    front.seed
+                )));
+            }
+            cells.push(vehicle_cell(front, rear));
         }
     }
     Ok(cells)
+}
+
+/// The first value column a row of a run that did not diverge leaves null, where `run` writes
+/// one: Index1–7, the corner's comfort and tire figures, the body's, with a seat the seat's,
+/// with `[damage]` the damage of each force it counts.
+fn missing_value(s: &VehicleScenario, r: &IndexRow) -> Option<&'static str> {
+    if r.diverged {
+        return None;
+    }
+    let ix = r.indexes();
+    let mut wanted: Vec<(&'static str, Option<f64>)> = vec![
+        ("index1", ix[0]),
+        ("index2", ix[1]),
+        ("index3", ix[2]),
+        ("index4", ix[3]),
+        ("index5", ix[4]),
+        ("index6", ix[5]),
+        ("index7", ix[6]),
+        ("weighted_rms_empty_m_s2", r.weighted_rms_empty_m_s2),
+        ("weighted_rms_full_m_s2", r.weighted_rms_full_m_s2),
+        ("vdv_empty_m_s175", r.vdv_empty_m_s175),
+        ("vdv_full_m_s175", r.vdv_full_m_s175),
+        ("crest_factor_empty", r.crest_factor_empty),
+        ("crest_factor_full", r.crest_factor_full),
+        (
+            "peak_sprung_acceleration_empty_m_s2",
+            r.peak_sprung_acceleration_empty_m_s2,
+        ),
+        (
+            "peak_sprung_acceleration_full_m_s2",
+            r.peak_sprung_acceleration_full_m_s2,
+        ),
+        (
+            "peak_tire_load_coefficient_empty",
+            r.peak_tire_load_coefficient_empty,
+        ),
+        (
+            "peak_tire_load_coefficient_full",
+            r.peak_tire_load_coefficient_full,
+        ),
+        ("time_off_ground_empty_s", r.time_off_ground_empty_s),
+        ("time_off_ground_full_s", r.time_off_ground_full_s),
+    ];
+    let vehicle = vehicle_columns(r);
+    // The body's always; the seat's where there is one (the first is `diverged`).
+    wanted.extend(vehicle[1..5].iter().copied());
+    if s.vehicle.seat.is_some() {
+        wanted.extend(vehicle[5..].iter().copied());
+    }
+    if let Some(d) = &s.damage {
+        if d.suspension_force {
+            wanted.push((
+                "suspension_damage_empty_per_km",
+                r.suspension_damage_empty_per_km,
+            ));
+            wanted.push((
+                "suspension_damage_full_per_km",
+                r.suspension_damage_full_per_km,
+            ));
+        }
+        if d.tire_force {
+            wanted.push(("tire_damage_empty_per_km", r.tire_damage_empty_per_km));
+            wanted.push(("tire_damage_full_per_km", r.tire_damage_full_per_km));
+        }
+    }
+    wanted
+        .into_iter()
+        .find(|(_, v)| v.is_none())
+        .map(|(name, _)| name)
+}
+
+/// A value of a row in an error: the number, or null.
+fn shown(v: Option<f64>) -> String {
+    v.map_or_else(|| "null".to_owned(), |x| x.to_string())
+}
+
+/// The columns a cell's front and rear rows share: the vehicle's (the body, the seat) and
+/// whether it diverged.
+fn vehicle_columns(r: &IndexRow) -> [(&'static str, Option<f64>); 19] {
+    [
+        ("diverged", Some(f64::from(u8::from(r.diverged)))),
+        (
+            "rms_pitch_acceleration_empty_rad_s2",
+            r.rms_pitch_acceleration_empty_rad_s2,
+        ),
+        (
+            "rms_pitch_acceleration_full_rad_s2",
+            r.rms_pitch_acceleration_full_rad_s2,
+        ),
+        (
+            "cg_rms_acceleration_empty_m_s2",
+            r.cg_rms_acceleration_empty_m_s2,
+        ),
+        (
+            "cg_rms_acceleration_full_m_s2",
+            r.cg_rms_acceleration_full_m_s2,
+        ),
+        (
+            "seat_weighted_rms_empty_m_s2",
+            r.seat_weighted_rms_empty_m_s2,
+        ),
+        ("seat_weighted_rms_full_m_s2", r.seat_weighted_rms_full_m_s2),
+        ("seat_vdv_empty_m_s175", r.seat_vdv_empty_m_s175),
+        ("seat_vdv_full_m_s175", r.seat_vdv_full_m_s175),
+        ("seat_crest_factor_empty", r.seat_crest_factor_empty),
+        ("seat_crest_factor_full", r.seat_crest_factor_full),
+        (
+            "seat_effective_amplitude_empty_pct",
+            r.seat_effective_amplitude_empty_pct,
+        ),
+        (
+            "seat_effective_amplitude_full_pct",
+            r.seat_effective_amplitude_full_pct,
+        ),
+        ("seat_travel_rms_empty_mm", r.seat_travel_rms_empty_mm),
+        ("seat_travel_rms_full_mm", r.seat_travel_rms_full_mm),
+        ("seat_travel_peak_empty_mm", r.seat_travel_peak_empty_mm),
+        ("seat_travel_peak_full_mm", r.seat_travel_peak_full_mm),
+        (
+            "floor_weighted_rms_empty_m_s2",
+            r.floor_weighted_rms_empty_m_s2,
+        ),
+        (
+            "floor_weighted_rms_full_m_s2",
+            r.floor_weighted_rms_full_m_s2,
+        ),
+    ]
 }
 
 /// A cell from its front corner's and its rear corner's rows: each axle's indexes and
@@ -250,6 +429,7 @@ fn vehicle_cell(front: &IndexRow, rear: &IndexRow) -> VehicleCell {
                 r.cg_rms_acceleration_full_m_s2,
             )),
             seat,
+            // Per load in a run; the table has one flag per cell, and only the cell's is read.
             diverged: r.diverged,
         }
     });

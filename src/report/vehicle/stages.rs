@@ -312,7 +312,9 @@ fn point(p: &VehiclePoint) -> PointView {
             -max(&|c| -c.axle(a).indexes.index5 * 1e3),
         ]
     });
-    let seat = p.cells.first().and_then(|c| c.stats.empty.seat).map(|_| {
+    // From a cell that did not diverge: a diverged one has no seat figures (and a table read
+    // back none for either load).
+    let seat = cells().next().and_then(|c| c.stats.empty.seat).map(|_| {
         Load::BOTH.map(|l| max(&|c| c.stats[l].seat.map_or(f64::NAN, |x| x.weighted_rms_m_s2)))
     });
     PointView {
