@@ -260,9 +260,11 @@ def test_a_table_written_back_by_pandas_reads_as_written_not_a_panic(c_grade, tm
     assert ok.returncode == 0, ok.stderr
 
 
-def test_a_null_index_in_a_run_that_did_not_diverge_is_refused(c_grade, tmp_path):
-    """A run that did not diverge has its seven indexes: one set to null in pandas is refused
-    by stage, point, speed, seed and column (exit 2), not read as NaN into the report."""
+@pytest.mark.parametrize("column", ["index5", "vdv_full_m_s175", "peak_tire_load_coefficient_empty"])
+def test_a_null_in_a_run_that_did_not_diverge_is_refused(c_grade, tmp_path, column):
+    """A run that did not diverge has its indexes and figures: one set to null in pandas is
+    refused by stage, point, speed, seed and column (exit 2), not read as NaN or 0 into the
+    report."""
     import shutil
     import subprocess
 
@@ -270,16 +272,16 @@ def test_a_null_index_in_a_run_that_did_not_diverge_is_refused(c_grade, tmp_path
 
     from conftest import suspviz
 
-    folder = tmp_path / "null_index"
+    folder = tmp_path / column
     shutil.copytree(c_grade, folder)
     f = folder / "indexes.parquet"
     t = pq.read_table(f)
     df = t.to_pandas()
     at = df.index[~df.diverged][3]
-    df.loc[at, "index5"] = None
+    df.loc[at, column] = None
     pq.write_table(pa.Table.from_pandas(df, schema=t.schema, preserve_index=False), f)
     r = subprocess.run([suspviz(), "report", str(folder)], capture_output=True, text=True)
     assert r.returncode == 2, (r.returncode, r.stderr)
     row = df.loc[at]
-    for w in [f"stage {row.stage} point {row.point}", f"seed {row.seed}", "index5 is null in a run that did not diverge"]:
+    for w in [f"stage {row.stage} point {row.point}", f"seed {row.seed}", f"{column} is null in a run that did not diverge"]:
         assert w in r.stderr, (w, r.stderr)

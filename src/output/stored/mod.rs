@@ -20,6 +20,15 @@ use crate::scenario::{self, Scenario};
 use crate::sim::RunStats;
 use crate::vehicle::Suspension;
 
+/// Fields of a row beside their column names: `named!(r; index1, index2)` is
+/// `[("index1", r.index1), ("index2", r.index2)]`.
+macro_rules! named {
+    ($r:expr; $($field:ident),+ $(,)?) => {
+        [$((stringify!($field), $r.$field)),+]
+    };
+}
+use named;
+
 /// What `indexes.parquet` holds, read back.
 pub struct Stored {
     pub scenario_text: String,
@@ -88,6 +97,38 @@ pub fn spectra(dir: &Path) -> anyhow::Result<Vec<table::SpectrumRow>> {
         return Ok(Vec::new());
     }
     Ok(table::read(&path, table::SPECTRUM_COLUMNS)?.rows)
+}
+
+/// The first column of a corner's row that a run that did not diverge leaves null, where
+/// `run` writes a value: Index1–7, the comfort and tire figures, and with `damage` the damage
+/// of each force it counts (a null would be read as 0 or NaN).
+fn missing_corner_value(r: &IndexRow, damage: Option<&scenario::Damage>) -> Option<&'static str> {
+    if r.diverged {
+        return None;
+    }
+    let corner = named!(r;
+        index1, index2, index3, index4, index5, index6, index7,
+        weighted_rms_empty_m_s2, weighted_rms_full_m_s2, vdv_empty_m_s175, vdv_full_m_s175,
+        crest_factor_empty, crest_factor_full,
+        peak_sprung_acceleration_empty_m_s2, peak_sprung_acceleration_full_m_s2,
+        peak_tire_load_coefficient_empty, peak_tire_load_coefficient_full,
+        time_off_ground_empty_s, time_off_ground_full_s,
+    );
+    let counted =
+        |yes: bool, of: [(&'static str, Option<f64>); 2]| if yes { of.to_vec() } else { vec![] };
+    let (suspension, tire) = damage.map_or((false, false), |d| (d.suspension_force, d.tire_force));
+    corner
+        .into_iter()
+        .chain(counted(
+            suspension,
+            named!(r; suspension_damage_empty_per_km, suspension_damage_full_per_km),
+        ))
+        .chain(counted(
+            tire,
+            named!(r; tire_damage_empty_per_km, tire_damage_full_per_km),
+        ))
+        .find(|(_, v)| v.is_none())
+        .map(|(name, _)| name)
 }
 
 /// The cell a stored row describes (the statistics the tables keep; the rest 0).
@@ -194,21 +235,16 @@ pub fn rebuild(stored: &Stored, scenario: &Scenario) -> anyhow::Result<Outcome> 
                 ))
                 .into());
             }
-            // A run that did not diverge has its seven indexes (a null would read as NaN).
-            const NAMES: [&str; 7] = [
-                "index1", "index2", "index3", "index4", "index5", "index6", "index7",
-            ];
-            if let Some((r, i)) = rows
+            // A null where `run` writes a value would read as 0 or NaN.
+            if let Some((r, column)) = rows
                 .iter()
-                .filter(|r| !r.diverged)
-                .find_map(|r| r.indexes().iter().position(Option::is_none).map(|i| (r, i)))
+                .find_map(|r| missing_corner_value(r, scenario.damage.as_ref()).map(|c| (r, c)))
             {
                 return Err(UsageError(format!(
-                    "indexes.parquet: stage {} point {p} at {} km/h, seed {}: {} is null in a run that did not diverge (was the table edited?)",
+                    "indexes.parquet: stage {} point {p} at {} km/h, seed {}: {column} is null in a run that did not diverge (was the table edited?)",
                     stage.as_str(),
                     r.speed_kmh,
-                    r.seed,
-                    NAMES[i]
+                    r.seed
                 ))
                 .into());
             }

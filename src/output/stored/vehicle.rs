@@ -7,7 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Mutex;
 
-use super::cell_of;
+use super::{cell_of, missing_corner_value, named};
 use crate::error::UsageError;
 use crate::method::outcome::Cell;
 use crate::method::plan::Stage;
@@ -231,6 +231,14 @@ fn point_cells(
         for seed in 0..s.seeds.len() {
             let row = |a| by_cell[&(speed, seed, a)];
             let (front, rear) = (row(Axle::Front), row(Axle::Rear));
+            if front.diverged != rear.diverged {
+                return Err(UsageError(format!(
+                    "indexes.parquet: {} ({} km/h, seed {}): diverged differs between the front and the rear row, which hold the same vehicle (was the table edited?)",
+                    place(),
+                    front.speed_kmh,
+                    front.seed
+                )));
+            }
             if let Some(column) = vehicle_columns(front)
                 .into_iter()
                 .zip(vehicle_columns(rear))
@@ -250,72 +258,25 @@ fn point_cells(
 }
 
 /// The first value column a row of a run that did not diverge leaves null, where `run` writes
-/// one: Index1–7, the corner's comfort and tire figures, the body's, with a seat the seat's,
-/// with `[damage]` the damage of each force it counts.
+/// one: the corner's (as the quarter car's rows), the body's, and with a seat the seat's.
 fn missing_value(s: &VehicleScenario, r: &IndexRow) -> Option<&'static str> {
     if r.diverged {
         return None;
     }
-    let ix = r.indexes();
-    let mut wanted: Vec<(&'static str, Option<f64>)> = vec![
-        ("index1", ix[0]),
-        ("index2", ix[1]),
-        ("index3", ix[2]),
-        ("index4", ix[3]),
-        ("index5", ix[4]),
-        ("index6", ix[5]),
-        ("index7", ix[6]),
-        ("weighted_rms_empty_m_s2", r.weighted_rms_empty_m_s2),
-        ("weighted_rms_full_m_s2", r.weighted_rms_full_m_s2),
-        ("vdv_empty_m_s175", r.vdv_empty_m_s175),
-        ("vdv_full_m_s175", r.vdv_full_m_s175),
-        ("crest_factor_empty", r.crest_factor_empty),
-        ("crest_factor_full", r.crest_factor_full),
-        (
-            "peak_sprung_acceleration_empty_m_s2",
-            r.peak_sprung_acceleration_empty_m_s2,
-        ),
-        (
-            "peak_sprung_acceleration_full_m_s2",
-            r.peak_sprung_acceleration_full_m_s2,
-        ),
-        (
-            "peak_tire_load_coefficient_empty",
-            r.peak_tire_load_coefficient_empty,
-        ),
-        (
-            "peak_tire_load_coefficient_full",
-            r.peak_tire_load_coefficient_full,
-        ),
-        ("time_off_ground_empty_s", r.time_off_ground_empty_s),
-        ("time_off_ground_full_s", r.time_off_ground_full_s),
-    ];
+    if let Some(column) = missing_corner_value(r, s.damage.as_ref()) {
+        return Some(column);
+    }
     let vehicle = vehicle_columns(r);
-    // The body's always; the seat's where there is one (the first is `diverged`).
-    wanted.extend(vehicle[1..5].iter().copied());
-    if s.vehicle.seat.is_some() {
-        wanted.extend(vehicle[5..].iter().copied());
-    }
-    if let Some(d) = &s.damage {
-        if d.suspension_force {
-            wanted.push((
-                "suspension_damage_empty_per_km",
-                r.suspension_damage_empty_per_km,
-            ));
-            wanted.push((
-                "suspension_damage_full_per_km",
-                r.suspension_damage_full_per_km,
-            ));
-        }
-        if d.tire_force {
-            wanted.push(("tire_damage_empty_per_km", r.tire_damage_empty_per_km));
-            wanted.push(("tire_damage_full_per_km", r.tire_damage_full_per_km));
-        }
-    }
+    // The body's always; the seat's where there is one.
+    let wanted = if s.vehicle.seat.is_some() {
+        &vehicle[..]
+    } else {
+        &vehicle[..4]
+    };
     wanted
-        .into_iter()
+        .iter()
         .find(|(_, v)| v.is_none())
-        .map(|(name, _)| name)
+        .map(|(name, _)| *name)
 }
 
 /// A value of a row in an error: the number, or null.
@@ -323,57 +284,19 @@ fn shown(v: Option<f64>) -> String {
     v.map_or_else(|| "null".to_owned(), |x| x.to_string())
 }
 
-/// The columns a cell's front and rear rows share: the vehicle's (the body, the seat) and
-/// whether it diverged.
-fn vehicle_columns(r: &IndexRow) -> [(&'static str, Option<f64>); 19] {
-    [
-        ("diverged", Some(f64::from(u8::from(r.diverged)))),
-        (
-            "rms_pitch_acceleration_empty_rad_s2",
-            r.rms_pitch_acceleration_empty_rad_s2,
-        ),
-        (
-            "rms_pitch_acceleration_full_rad_s2",
-            r.rms_pitch_acceleration_full_rad_s2,
-        ),
-        (
-            "cg_rms_acceleration_empty_m_s2",
-            r.cg_rms_acceleration_empty_m_s2,
-        ),
-        (
-            "cg_rms_acceleration_full_m_s2",
-            r.cg_rms_acceleration_full_m_s2,
-        ),
-        (
-            "seat_weighted_rms_empty_m_s2",
-            r.seat_weighted_rms_empty_m_s2,
-        ),
-        ("seat_weighted_rms_full_m_s2", r.seat_weighted_rms_full_m_s2),
-        ("seat_vdv_empty_m_s175", r.seat_vdv_empty_m_s175),
-        ("seat_vdv_full_m_s175", r.seat_vdv_full_m_s175),
-        ("seat_crest_factor_empty", r.seat_crest_factor_empty),
-        ("seat_crest_factor_full", r.seat_crest_factor_full),
-        (
-            "seat_effective_amplitude_empty_pct",
-            r.seat_effective_amplitude_empty_pct,
-        ),
-        (
-            "seat_effective_amplitude_full_pct",
-            r.seat_effective_amplitude_full_pct,
-        ),
-        ("seat_travel_rms_empty_mm", r.seat_travel_rms_empty_mm),
-        ("seat_travel_rms_full_mm", r.seat_travel_rms_full_mm),
-        ("seat_travel_peak_empty_mm", r.seat_travel_peak_empty_mm),
-        ("seat_travel_peak_full_mm", r.seat_travel_peak_full_mm),
-        (
-            "floor_weighted_rms_empty_m_s2",
-            r.floor_weighted_rms_empty_m_s2,
-        ),
-        (
-            "floor_weighted_rms_full_m_s2",
-            r.floor_weighted_rms_full_m_s2,
-        ),
-    ]
+/// The columns a cell's front and rear rows share: the body's, then the seat's.
+fn vehicle_columns(r: &IndexRow) -> [(&'static str, Option<f64>); 18] {
+    named!(r;
+        rms_pitch_acceleration_empty_rad_s2, rms_pitch_acceleration_full_rad_s2,
+        cg_rms_acceleration_empty_m_s2, cg_rms_acceleration_full_m_s2,
+        seat_weighted_rms_empty_m_s2, seat_weighted_rms_full_m_s2,
+        seat_vdv_empty_m_s175, seat_vdv_full_m_s175,
+        seat_crest_factor_empty, seat_crest_factor_full,
+        seat_effective_amplitude_empty_pct, seat_effective_amplitude_full_pct,
+        seat_travel_rms_empty_mm, seat_travel_rms_full_mm,
+        seat_travel_peak_empty_mm, seat_travel_peak_full_mm,
+        floor_weighted_rms_empty_m_s2, floor_weighted_rms_full_m_s2,
+    )
 }
 
 /// A cell from its front corner's and its rear corner's rows: each axle's indexes and
