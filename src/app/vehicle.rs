@@ -304,14 +304,7 @@ pub(super) fn report_of(
     format: crate::report::Format,
 ) -> anyhow::Result<String> {
     let study = &rebuilt.study;
-    let evaluated = VehicleScenario {
-        designs: study.design(scenario),
-        ..scenario.clone()
-    };
-    let (e, f) = rayon::join(
-        || vehicle::figures(&evaluated, Load::Empty),
-        || vehicle::figures(&evaluated, Load::Full),
-    );
+    let evaluated = study.evaluated(scenario);
     let transmissibility = transmissibility_of(&evaluated);
     // As the run draws them: the initial selection's spectra where it is not the design.
     let spectra = if evaluated.damage.is_some() && !spectra.is_empty() {
@@ -320,7 +313,8 @@ pub(super) fn report_of(
     } else {
         Vec::new()
     };
-    let view = rebuilt_view(&evaluated, rebuilt, [e, f], transmissibility, spectra);
+    let loads = vehicle::figures_both(&evaluated);
+    let view = rebuilt_view(&evaluated, rebuilt, loads, transmissibility, spectra);
     render(&view, &evaluated, format)
 }
 
@@ -334,10 +328,7 @@ fn evaluate_design(
     progress: &(dyn Fn(u64) + Sync),
     done: &std::sync::atomic::AtomicU64,
 ) -> anyhow::Result<(VehicleScenario, VehicleOutcome, Vec<vehicle::CellTraces>)> {
-    let evaluated = VehicleScenario {
-        designs: study.design(scenario),
-        ..scenario.clone()
-    };
+    let evaluated = study.evaluated(scenario);
     let (outcome, traces) = vehicle::evaluate_known(
         &evaluated,
         progress,

@@ -228,12 +228,12 @@ def test_a_table_written_back_by_pandas_reads_as_written_not_a_panic(c_grade, tm
     import shutil
     import subprocess
 
+    import pyarrow as pa
+
     from conftest import suspviz
 
     folder = tmp_path / "pandas"
     shutil.copytree(c_grade, folder)
-    import pyarrow as pa
-
     for name in ("indexes", "timeseries"):
         f = folder / f"{name}.parquet"
         metadata = pq.read_schema(f).metadata

@@ -74,6 +74,12 @@ pub struct VehicleOutcome {
     pub loads: [LoadFigures; 2],
 }
 
+/// [`figures`] at both loads, empty first, side by side.
+pub fn figures_both(s: &VehicleScenario) -> [LoadFigures; 2] {
+    let (e, f) = rayon::join(|| figures(s, Load::Empty), || figures(s, Load::Full));
+    [e, f]
+}
+
 /// The linear figures of the scenario's design at `load`, the stationary RMS at each speed
 /// included.
 pub fn figures(s: &VehicleScenario, load: Load) -> LoadFigures {
@@ -461,11 +467,7 @@ pub fn evaluate_known(
         .collect();
     let (cells, traces): (Vec<VehicleCell>, Vec<Option<CellTraces>>) =
         evaluated.into_iter().unzip();
-    let loads = {
-        let (e, f) = rayon::join(|| figures(s, Load::Empty), || figures(s, Load::Full));
-        [e, f]
-    };
-    let outcome = outcome_of(s, cells, damage_reference, loads);
+    let outcome = outcome_of(s, cells, damage_reference, figures_both(s));
     Ok((outcome, traces.into_iter().flatten().collect()))
 }
 

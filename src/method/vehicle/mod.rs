@@ -55,6 +55,15 @@ impl VehicleStudy {
         }
     }
 
+    /// `s` with the design the plan ends with in place of its own: the scenario that design
+    /// is evaluated and reported with.
+    pub fn evaluated(&self, s: &VehicleScenario) -> VehicleScenario {
+        VehicleScenario {
+            designs: self.design(s),
+            ..s.clone()
+        }
+    }
+
     /// The sweep whose start point is the initial selection: the first sweep, else a map
     /// alone (`None`: a design alone).
     fn initial_sweep(&self) -> Option<&matching::VehicleStage> {

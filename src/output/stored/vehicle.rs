@@ -42,7 +42,7 @@ pub fn rebuild(rows: &[IndexRow], s: &VehicleScenario) -> Result<Rebuilt, UsageE
     // The map's rows name the axle both its parameters are on (none for front × rear).
     let map_axle = s.map.as_ref().and_then(|m| m.x.common_axle(m.y));
     for (i, r) in rows.iter().enumerate() {
-        let (named, expected) = match r.stage {
+        let (fits, expected) = match r.stage {
             Stage::Design => (
                 r.sweep_axle.is_none(),
                 "a design's rows name none".to_owned(),
@@ -59,7 +59,7 @@ pub fn rebuild(rows: &[IndexRow], s: &VehicleScenario) -> Result<Rebuilt, UsageE
                 "a sweep's rows name the axle it varies".to_owned(),
             ),
         };
-        if !named {
+        if !fits {
             return Err(UsageError(format!(
                 "indexes.parquet: record {} ({} point {}, {} axle, {} km/h, seed {}): sweep_axle is {}, where {expected} (was the table edited?)",
                 i + 1,
