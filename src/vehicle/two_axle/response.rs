@@ -2,7 +2,7 @@
 //! the wheelbase filter, and stationary RMS values on a random road by quadrature
 //! (docs/model.md §10.4).
 
-use nalgebra::{Complex, DVector};
+use nalgebra::Complex;
 
 use super::linear::{PitchPlane, THETA, Z, Z_SEAT, ZU_FRONT, ZU_REAR};
 use crate::road::{Grade, Road, RoadKind, road_gain, road_pole};
@@ -32,22 +32,50 @@ pub struct VehicleResponse {
 }
 
 impl PitchPlane {
+    /// `q` of `D(s)·q = f` (NaN where `D(s)` is singular). For the vehicle's two sizes (with
+    /// and without a seat) on the stack: the quadrature solves it some 24 000 times per speed
+    /// and load, and the allocations of the dynamic matrices took most of that time. nalgebra's
+    /// LU is one generic algorithm for both storages, and `D(s)` is formed element by element
+    /// as [`PitchPlane::dynamic_stiffness`] forms it, so the values are the same bits.
+    fn solve(&self, s: Complex<f64>, f: &[Complex<f64>; 5]) -> [Complex<f64>; 5] {
+        let nan = || [Complex::new(f64::NAN, 0.0); 5];
+        let out = |q: &[Complex<f64>]| {
+            let mut o = [Complex::new(0.0, 0.0); 5];
+            o[..q.len()].copy_from_slice(q);
+            o
+        };
+        let s2 = s * s;
+        let d = |i: usize, j: usize| {
+            let c = |m: &nalgebra::DMatrix<f64>| Complex::new(m[(i, j)], 0.0);
+            c(&self.mass) * s2 + c(&self.damping) * s + c(&self.stiffness)
+        };
+        macro_rules! on_stack {
+            ($n:literal) => {
+                nalgebra::SMatrix::<Complex<f64>, $n, $n>::from_fn(d)
+                    .lu()
+                    .solve(&nalgebra::SVector::<Complex<f64>, $n>::from_fn(|i, _| f[i]))
+                    .map_or_else(nan, |q| out(q.as_slice()))
+            };
+        }
+        match self.n {
+            4 => on_stack!(4),
+            5 => on_stack!(5),
+            n => unreachable!("a pitch plane has 4 or 5 coordinates, not {n}"),
+        }
+    }
+
     /// The response at `f_hz` with the rear wheel `delay_s` behind the front one.
     pub fn response(&self, f_hz: f64, delay_s: f64) -> VehicleResponse {
         let w = std::f64::consts::TAU * f_hz;
         let s = Complex::new(0.0, w);
         let rear_road = Complex::from_polar(1.0, -w * delay_s);
         let roads = [Complex::new(1.0, 0.0), rear_road];
-        let mut f = DVector::from_element(self.n, Complex::new(0.0, 0.0));
+        let mut f = [Complex::new(0.0, 0.0); 5];
         for (i, zr) in roads.iter().enumerate() {
             let (kt, ct) = self.tire[i];
             f[ZU_FRONT + i] = (s * ct + kt) * 2.0 * zr;
         }
-        let q = self
-            .dynamic_stiffness(s)
-            .lu()
-            .solve(&f)
-            .unwrap_or_else(|| DVector::from_element(self.n, Complex::new(f64::NAN, 0.0)));
+        let q = self.solve(s, &f);
         let s2 = s * s;
         let at = |x: f64| q[Z] + q[THETA] * (self.x_b - x);
         let x_floor = self.x_seat.unwrap_or(0.0);
