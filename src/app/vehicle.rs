@@ -123,95 +123,105 @@ fn write_study(
         decimate: opts.decimate,
         all_seeds: opts.timeseries == TimeSeries::All,
     });
-    let (evaluated, outcome, traces) =
-        pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
-    let original = scenario;
-    let scenario = &evaluated;
-    // The design's transmissibility, for its table and the page's figure.
-    let transmissibility = transmissibility_of(scenario);
-    let rows = crate::output::vehicle::index_rows(scenario, &outcome, study);
-    crate::output::vehicle::write(tmp, scenario, &rows, &outcome, &transmissibility)
-        .with_context(in_tmp)?;
-    let mut spectra = Vec::new();
-    if let Some(o) = trace {
-        // With `all`, each sweep's start and chosen point too (every speed and seed): the
-        // shipped truck's would make `selected` write some 650 MB.
-        let sweeps = study.matched.as_ref().filter(|_| o.all_seeds).map(|m| {
-            (
-                m,
-                pool.install(|| vehicle::matching::trace_sweeps(scenario, m, o)),
+    // `sweeps.rrd`'s sweeps on a thread of their own (Rerun encodes them on its own too) while
+    // the design is evaluated and the tables and reports are written: they wait for nothing of
+    // it, and were most of the run's end on one thread.
+    std::thread::scope(|threads| {
+        let sweeps =
+            threads.spawn(|| crate::output::rerun::vehicle::begin_sweeps(tmp, scenario, study));
+        let (evaluated, outcome, traces) =
+            pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
+        let original = scenario;
+        let scenario = &evaluated;
+        // The design's transmissibility, for its table and the page's figure.
+        let transmissibility = transmissibility_of(scenario);
+        let rows = crate::output::vehicle::index_rows(scenario, &outcome, study);
+        crate::output::vehicle::write(tmp, scenario, &rows, &outcome, &transmissibility)
+            .with_context(in_tmp)?;
+        let mut spectra = Vec::new();
+        if let Some(o) = trace {
+            // With `all`, each sweep's start and chosen point too (every speed and seed): the
+            // shipped truck's would make `selected` write some 650 MB.
+            let traced = study.matched.as_ref().filter(|_| o.all_seeds).map(|m| {
+                (
+                    m,
+                    pool.install(|| vehicle::matching::trace_sweeps(scenario, m, o)),
+                )
+            });
+            crate::output::vehicle::write_timeseries(
+                tmp,
+                scenario,
+                &traces,
+                traced.as_ref().map(|(m, t)| (*m, t)),
             )
-        });
-        crate::output::vehicle::write_timeseries(
+            .with_context(in_tmp)?;
+            if scenario.damage.is_some() {
+                // The initial selection's spectra beside the design's, for the exceedance
+                // diagram (the design's own come with its traces).
+                let initial = initial_apart(study, scenario).map(|(stage, point, designs)| {
+                    let roads = pool.install(|| vehicle::spectra_of(scenario, &designs, &o));
+                    (stage, point, roads)
+                });
+                let rows = crate::output::vehicle::spectrum_rows(
+                    &traces,
+                    initial.as_ref().map(|(st, p, r)| (*st, *p, r.as_slice())),
+                );
+                spectra = crate::report::view::spectra::per_axle(
+                    &rows,
+                    initial.as_ref().map(|(st, p, _)| (*st, *p)),
+                );
+                crate::output::vehicle::write_spectra(tmp, scenario, rows).with_context(in_tmp)?;
+            }
+        }
+        // The report is the one `suspviz report` rebuilds from the table just written: each cell
+        // from its rows (its indexes in the table's units), each sweep decided again, which must
+        // decide as the run did.
+        let rebuilt = pool
+            .install(|| crate::output::stored::vehicle::rebuild(&rows, original))
+            .map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: internal error, please report it: the rows this run wrote do not read back ({e})",
+                    original.name
+                )
+            })?;
+        if let Some(stage) = first_decided_otherwise(study, &rebuilt.study) {
+            anyhow::bail!(
+                "{}: internal error, please report it: the rows this run wrote decide {stage} otherwise when read back",
+                original.name
+            );
+        }
+        let view = rebuilt_view(
+            scenario,
+            &rebuilt,
+            outcome.loads.clone(),
+            transmissibility,
+            spectra,
+        );
+        use crate::report::Format;
+        let report_txt = render(&view, scenario, Format::Table)?;
+        std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
+        let report_md = render(&view, scenario, Format::Markdown)?;
+        std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
+        let json = render(&view, scenario, Format::Json)?;
+        std::fs::write(tmp.join("report.json"), json).with_context(in_tmp)?;
+        let html = render(&view, scenario, Format::Html)?;
+        std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
+        std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
+        crate::output::rerun::vehicle::write(
             tmp,
             scenario,
+            &outcome,
+            sweeps
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+                .with_context(in_tmp)?,
             &traces,
-            sweeps.as_ref().map(|(m, t)| (*m, t)),
+            &view.spectra,
+            &report_md,
         )
         .with_context(in_tmp)?;
-        if scenario.damage.is_some() {
-            // The initial selection's spectra beside the design's, for the exceedance
-            // diagram (the design's own come with its traces).
-            let initial = initial_apart(study, scenario).map(|(stage, point, designs)| {
-                let roads = pool.install(|| vehicle::spectra_of(scenario, &designs, &o));
-                (stage, point, roads)
-            });
-            let rows = crate::output::vehicle::spectrum_rows(
-                &traces,
-                initial.as_ref().map(|(st, p, r)| (*st, *p, r.as_slice())),
-            );
-            spectra = crate::report::view::spectra::per_axle(
-                &rows,
-                initial.as_ref().map(|(st, p, _)| (*st, *p)),
-            );
-            crate::output::vehicle::write_spectra(tmp, scenario, rows).with_context(in_tmp)?;
-        }
-    }
-    // The report is the one `suspviz report` rebuilds from the table just written: each cell
-    // from its rows (its indexes in the table's units), each sweep decided again, which must
-    // decide as the run did.
-    let rebuilt = pool
-        .install(|| crate::output::stored::vehicle::rebuild(&rows, original))
-        .map_err(|e| {
-            anyhow::anyhow!(
-                "{}: internal error, please report it: the rows this run wrote do not read back ({e})",
-                original.name
-            )
-        })?;
-    if let Some(stage) = first_decided_otherwise(study, &rebuilt.study) {
-        anyhow::bail!(
-            "{}: internal error, please report it: the rows this run wrote decide {stage} otherwise when read back",
-            original.name
-        );
-    }
-    let view = rebuilt_view(
-        scenario,
-        &rebuilt,
-        outcome.loads.clone(),
-        transmissibility,
-        spectra,
-    );
-    use crate::report::Format;
-    let report_txt = render(&view, scenario, Format::Table)?;
-    std::fs::write(tmp.join("report.txt"), &report_txt).with_context(in_tmp)?;
-    let report_md = render(&view, scenario, Format::Markdown)?;
-    std::fs::write(tmp.join("report.md"), &report_md).with_context(in_tmp)?;
-    let json = render(&view, scenario, Format::Json)?;
-    std::fs::write(tmp.join("report.json"), json).with_context(in_tmp)?;
-    let html = render(&view, scenario, Format::Html)?;
-    std::fs::write(tmp.join("report.html"), html).with_context(in_tmp)?;
-    std::fs::write(tmp.join("scenario.toml"), &scenario.source_text).with_context(in_tmp)?;
-    crate::output::rerun::vehicle::write(
-        tmp,
-        scenario,
-        &outcome,
-        study,
-        &traces,
-        &view.spectra,
-        &report_md,
-    )
-    .with_context(in_tmp)?;
-    Ok((outcome, report_txt))
+        Ok((outcome, report_txt))
+    })
 }
 
 /// A two-axle report in `format`, of the design `scenario` ends with.

@@ -42,12 +42,48 @@ pub const INDEXES_APP: &str = "suspviz-indexes";
 /// The sequence timeline of `indexes.rrd`: the speed, km/h (tenths where a speed needs them).
 pub const SPEED_TIMELINE: &str = "speed_kmh";
 
-/// Writes `indexes.rrd` and, with traces, `timeseries.rrd` into `dir`.
+/// `sweeps.rrd` begun ([`begin_sweeps`]): its sweeps' and map's tabs logged, while the run
+/// goes on to its design.
+pub struct SweepsBegun {
+    rec: rerun::RecordingStream,
+    file: super::file::RrdFile,
+    tabs: Vec<Node>,
+}
+
+/// Opens `sweeps.rrd` in `dir` and logs the study's sweeps and map (`None`: a design alone has
+/// no `sweeps.rrd`). Each sweep's tab needs only the study and the scenario's speeds and
+/// limits, so it is logged, and Rerun encodes it, while the design is evaluated and the tables
+/// and reports are written; [`write`] adds the load spectra and the report.
+pub fn begin_sweeps(
+    dir: &Path,
+    s: &VehicleScenario,
+    study: &VehicleStudy,
+) -> anyhow::Result<Option<SweepsBegun>> {
+    if study.matched.is_none() && study.map.is_none() {
+        return Ok(None);
+    }
+    let recorded = Recorded::from(s);
+    let (rec, file) = open(
+        dir,
+        "sweeps.rrd",
+        SWEEPS_APP,
+        &format!("{}-sweeps", recording_id(&recorded)),
+        &recorded,
+        None,
+        Compression::Lz4,
+    )?;
+    let tabs = sweeps::tabs(&rec, s, study)?;
+    Ok(Some(SweepsBegun { rec, file, tabs }))
+}
+
+/// Ends `sweeps`, as [`begin_sweeps`] began it, and writes `indexes.rrd` and, with traces,
+/// `timeseries.rrd` into `dir`.
+#[allow(clippy::too_many_arguments)]
 pub fn write(
     dir: &Path,
     s: &VehicleScenario,
     o: &VehicleOutcome,
-    study: &VehicleStudy,
+    sweeps: Option<SweepsBegun>,
     traces: &[CellTraces],
     spectra: &[(
         crate::vehicle::Axle,
@@ -59,21 +95,11 @@ pub fn write(
     let id = recording_id(&recorded);
     // With stages or a map, sweeps.rrd holds the load spectra; a design alone has no
     // sweeps.rrd, and its spectra go into indexes.rrd instead.
-    let sweeps = study.matched.is_some() || study.map.is_some();
-    if sweeps {
-        let (rec, file) = open(
-            dir,
-            "sweeps.rrd",
-            SWEEPS_APP,
-            &format!("{id}-sweeps"),
-            &recorded,
-            None,
-            Compression::Lz4,
-        )?;
-        sweeps::write(
+    let has_sweeps = sweeps.is_some();
+    if let Some(SweepsBegun { rec, file, tabs }) = sweeps {
+        sweeps::finish(
             &rec,
-            s,
-            study,
+            tabs,
             spectra,
             report_md,
             &format!("{id}-sweeps-blueprint"),
@@ -89,7 +115,7 @@ pub fn write(
         None,
         Compression::Lz4,
     )?;
-    let own_spectra = if sweeps { &[] } else { spectra };
+    let own_spectra = if has_sweeps { &[] } else { spectra };
     indexes::write(
         &rec,
         s,

@@ -492,14 +492,12 @@ fn bounds(v: &[f64]) -> (f64, f64) {
 
 /// Writes the sweeps and the map of `study` into `rec`, with each axle's load spectra (with
 /// `[damage]` and time series), the report, and the layout.
-pub(super) fn write(
+/// Logs the study's sweeps (a tab each) and its map into `rec`: their tabs.
+pub(super) fn tabs(
     rec: &RecordingStream,
     s: &VehicleScenario,
     study: &VehicleStudy,
-    spectra: &[(Axle, SpectraReport)],
-    report_md: &str,
-    blueprint_id: &str,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Vec<Node>> {
     rec.send_columns(
         path(&["cursor_home"]),
         [TimeColumn::new_sequence(SWEEP_TIMELINE, [CURSOR_HOME])],
@@ -512,6 +510,17 @@ pub(super) fn write(
     if let Some((st, m)) = &study.map {
         tabs.push(map_tab(rec, st, m)?);
     }
+    Ok(tabs)
+}
+
+/// After [`tabs`]: the load spectra's tabs, the report, and the layout of them all.
+pub(super) fn finish(
+    rec: &RecordingStream,
+    mut tabs: Vec<Node>,
+    spectra: &[(Axle, SpectraReport)],
+    report_md: &str,
+    blueprint_id: &str,
+) -> anyhow::Result<()> {
     tabs.extend(super::super::spectra::axle_tabs(
         rec,
         spectra,
