@@ -16,7 +16,7 @@ use crate::sim::two_axle::{
 };
 use crate::units::Speed;
 use crate::vehicle::two_axle::{
-    AxleDesigns, Body, PitchPlane, StationaryVehicle, VehicleMode, stationary_vehicle_on,
+    AxleDesigns, Body, PitchPlane, StationaryVehicle, VehicleMode, stationary_vehicle_at,
 };
 use crate::vehicle::{Axle, Load, PerLoad, partial_damping_ratio, partial_frequency_hz};
 
@@ -116,21 +116,17 @@ pub fn figures_of(
         partial_damping_ratio: partial.map(|p| p.1),
         frequency_ratio: partial[1].0 / partial[0].0,
         modes: plane.modes(),
-        // Each speed's quadrature on its own thread (the same values in the same order).
+        // Every speed's quadrature at once: they share each node's factored D(s).
         stationary: if stationary {
-            s.speeds_kmh
-                .par_iter()
+            let speeds: Vec<(f64, f64)> = s
+                .speeds_kmh
+                .iter()
                 .map(|&v| {
                     let v = Speed::from_kmh(v).m_s();
-                    stationary_vehicle_on(
-                        &s.road,
-                        &plane,
-                        s.vehicle.delay_s(v),
-                        v,
-                        &wk_magnitude_analog,
-                    )
+                    (s.vehicle.delay_s(v), v)
                 })
-                .collect()
+                .collect();
+            stationary_vehicle_at(&s.road, &plane, &speeds, &wk_magnitude_analog)
         } else {
             vec![]
         },

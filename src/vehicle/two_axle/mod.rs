@@ -13,7 +13,8 @@ mod response;
 
 pub use linear::{ModeLabel, PitchPlane, VehicleMode};
 pub use response::{
-    SpeedResponse, StationaryVehicle, VehicleResponse, stationary_vehicle_on, transmissibility,
+    SpeedResponse, StationaryVehicle, VehicleResponse, stationary_vehicle_at,
+    stationary_vehicle_on, transmissibility,
 };
 
 use super::corner::Corner;

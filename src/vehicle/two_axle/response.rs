@@ -31,78 +31,105 @@ pub struct VehicleResponse {
     pub seat_travel: Complex<f64>,
 }
 
+/// `D(s)` factored at one frequency: the response there at any delay (speed).
+pub struct Factored<'a> {
+    plane: &'a PitchPlane,
+    f_hz: f64,
+    s: Complex<f64>,
+    lu: Lu,
+}
+
+/// nalgebra's LU of `D(s)` on the stack, for the vehicle's two sizes (with and without a seat).
+enum Lu {
+    Four(nalgebra::linalg::LU<Complex<f64>, nalgebra::Const<4>, nalgebra::Const<4>>),
+    Five(nalgebra::linalg::LU<Complex<f64>, nalgebra::Const<5>, nalgebra::Const<5>>),
+}
+
 impl PitchPlane {
-    /// `q` of `D(s)·q = f` (NaN where `D(s)` is singular). For the vehicle's two sizes (with
-    /// and without a seat) on the stack: the quadrature solves it some 24 000 times per speed
-    /// and load, and the allocations of the dynamic matrices took most of that time. nalgebra's
-    /// LU is one generic algorithm for both storages, and `D(s)` is formed element by element
-    /// as [`PitchPlane::dynamic_stiffness`] forms it, so the values are the same bits.
-    fn solve(&self, s: Complex<f64>, f: &[Complex<f64>; 5]) -> [Complex<f64>; 5] {
-        let nan = || [Complex::new(f64::NAN, 0.0); 5];
-        let out = |q: &[Complex<f64>]| {
-            let mut o = [Complex::new(0.0, 0.0); 5];
-            o[..q.len()].copy_from_slice(q);
-            o
-        };
+    /// `D(s)` at `f_hz`, factored. On the stack: the quadrature factors it some 24 000 times
+    /// per load, and the dynamic matrices' allocations took most of that time. nalgebra's LU
+    /// is one generic algorithm for both storages, and `D(s)` is formed element by element as
+    /// [`PitchPlane::dynamic_stiffness`] forms it, so the values are the same bits.
+    pub fn factor(&self, f_hz: f64) -> Factored<'_> {
+        let s = Complex::new(0.0, std::f64::consts::TAU * f_hz);
         let s2 = s * s;
         let d = |i: usize, j: usize| {
             let c = |m: &nalgebra::DMatrix<f64>| Complex::new(m[(i, j)], 0.0);
             c(&self.mass) * s2 + c(&self.damping) * s + c(&self.stiffness)
         };
-        macro_rules! on_stack {
-            ($n:literal) => {
-                nalgebra::SMatrix::<Complex<f64>, $n, $n>::from_fn(d)
-                    .lu()
-                    .solve(&nalgebra::SVector::<Complex<f64>, $n>::from_fn(|i, _| f[i]))
-                    .map_or_else(nan, |q| out(q.as_slice()))
-            };
-        }
-        match self.n {
-            4 => on_stack!(4),
-            5 => on_stack!(5),
+        let lu = match self.n {
+            4 => Lu::Four(nalgebra::SMatrix::<Complex<f64>, 4, 4>::from_fn(d).lu()),
+            5 => Lu::Five(nalgebra::SMatrix::<Complex<f64>, 5, 5>::from_fn(d).lu()),
             n => unreachable!("a pitch plane has 4 or 5 coordinates, not {n}"),
+        };
+        Factored {
+            plane: self,
+            f_hz,
+            s,
+            lu,
         }
     }
 
     /// The response at `f_hz` with the rear wheel `delay_s` behind the front one.
     pub fn response(&self, f_hz: f64, delay_s: f64) -> VehicleResponse {
-        let w = std::f64::consts::TAU * f_hz;
-        let s = Complex::new(0.0, w);
-        let rear_road = Complex::from_polar(1.0, -w * delay_s);
+        self.factor(f_hz).response(delay_s)
+    }
+}
+
+impl Factored<'_> {
+    /// `q` of `D(s)·q = f`, NaN where `D(s)` is singular (the coordinates past the plane's
+    /// zero).
+    fn solve(&self, f: &[Complex<f64>; 5]) -> [Complex<f64>; 5] {
+        let mut q = [Complex::new(0.0, 0.0); 5];
+        macro_rules! solved {
+            ($lu:expr, $n:literal) => {
+                match $lu.solve(&nalgebra::SVector::<Complex<f64>, $n>::from_fn(|i, _| f[i])) {
+                    Some(x) => q[..$n].copy_from_slice(x.as_slice()),
+                    None => q = [Complex::new(f64::NAN, 0.0); 5],
+                }
+            };
+        }
+        match &self.lu {
+            Lu::Four(lu) => solved!(lu, 4),
+            Lu::Five(lu) => solved!(lu, 5),
+        }
+        q
+    }
+
+    /// The response with the rear wheel `delay_s` behind the front one.
+    pub fn response(&self, delay_s: f64) -> VehicleResponse {
+        let (p, s) = (self.plane, self.s);
+        let rear_road = Complex::from_polar(1.0, -s.im * delay_s);
         let roads = [Complex::new(1.0, 0.0), rear_road];
         let mut f = [Complex::new(0.0, 0.0); 5];
         for (i, zr) in roads.iter().enumerate() {
-            let (kt, ct) = self.tire[i];
+            let (kt, ct) = p.tire[i];
             f[ZU_FRONT + i] = (s * ct + kt) * 2.0 * zr;
         }
-        let q = self.solve(s, &f);
+        let q = self.solve(&f);
         let s2 = s * s;
-        let at = |x: f64| q[Z] + q[THETA] * (self.x_b - x);
-        let x_floor = self.x_seat.unwrap_or(0.0);
-        let seat = if self.n > Z_SEAT {
-            q[Z_SEAT]
-        } else {
-            at(x_floor)
-        };
+        let at = |x: f64| q[Z] + q[THETA] * (p.x_b - x);
+        let x_floor = p.x_seat.unwrap_or(0.0);
+        let seat = if p.n > Z_SEAT { q[Z_SEAT] } else { at(x_floor) };
         let tire = |i: usize| {
-            let (kt, _) = self.tire[i];
-            (q[ZU_FRONT + i] - roads[i]) * (kt / self.corner_load_n[i])
+            let (kt, _) = p.tire[i];
+            (q[ZU_FRONT + i] - roads[i]) * (kt / p.corner_load_n[i])
         };
         VehicleResponse {
-            frequency_hz: f_hz,
-            seat_acceleration: if self.n > Z_SEAT {
+            frequency_hz: self.f_hz,
+            seat_acceleration: if p.n > Z_SEAT {
                 seat * s2
             } else {
                 Complex::new(0.0, 0.0)
             },
             floor_acceleration: at(x_floor) * s2,
             front_body_acceleration: at(0.0) * s2,
-            rear_body_acceleration: at(self.wheelbase_m) * s2,
+            rear_body_acceleration: at(p.wheelbase_m) * s2,
             pitch_acceleration: q[THETA] * s2,
             front_tire_load: tire(0),
             rear_tire_load: tire(1),
             front_workspace: at(0.0) - q[ZU_FRONT],
-            rear_workspace: at(self.wheelbase_m) - q[ZU_REAR],
+            rear_workspace: at(p.wheelbase_m) - q[ZU_REAR],
             seat_travel: seat - at(x_floor),
         }
     }
@@ -165,24 +192,36 @@ const GL5: [(f64, f64); 5] = [
 /// or faster and the tail is added in that form.
 const OMEGA_MAX: f64 = std::f64::consts::TAU * 2000.0;
 
+/// One speed's part of the quadrature: the rear wheel's delay, the road gains (a hybrid
+/// road's grades), the tire envelope's time constant.
+struct SpeedTerms {
+    delay_s: f64,
+    gains: Vec<f64>,
+    tau: Option<f64>,
+}
+
+/// The width of the uniform panels at `delay_s`, rad/s: fine enough for the resonances and
+/// the wheelbase filter's period `2π·v/L`.
+fn panel_step(delay_s: f64, refine: usize) -> f64 {
+    let period = std::f64::consts::TAU / delay_s;
+    (period / 24.0).min(0.25) / refine as f64
+}
+
 /// Mean squares `(1/π)·∫₀^∞ |H(ω)|²·½g²/(a² + ω²)·|E(ω)|² dω` of the road
 /// `zr' = −a·zr + g·w` (white noise of intensity ½, as in §7) with the tire's envelope `E`,
-/// by five-point Gauss–Legendre on `panels` panels: uniform to 60 Hz (fine enough for the
-/// resonances and the wheelbase filter's period `2π·v/L`), geometric beyond, and the tail
-/// past [`OMEGA_MAX`]. One sum per road gain in `gains` (a hybrid road's grades): the
-/// response at each node does not depend on the grade and is solved once for all of them.
+/// by five-point Gauss–Legendre on panels: uniform to 60 Hz ([`panel_step`]), `64·refine`
+/// geometric beyond, and the tail past [`OMEGA_MAX`]. For each of `speeds`, whose panels must
+/// be the same (`step`), one sum per road gain: the response at each node does not depend on
+/// the grade, and `D(s)` there not on the speed, so each node factors `D(s)` once for all.
 fn mean_squares(
     plane: &PitchPlane,
-    delay_s: f64,
+    speeds: &[&SpeedTerms],
     pole: f64,
-    gains: &[f64],
-    tau: Option<f64>,
+    step: f64,
     refine: usize,
     weighting: &dyn Fn(f64) -> f64,
-) -> Vec<[f64; OUTPUTS]> {
+) -> Vec<Vec<[f64; OUTPUTS]>> {
     let omega_uniform = std::f64::consts::TAU * 60.0;
-    let period = std::f64::consts::TAU / delay_s;
-    let step = (period / 24.0).min(0.25) / refine as f64;
     let n_uniform = (omega_uniform / step).ceil() as usize;
     let n_geometric = 64 * refine;
     let ratio = (OMEGA_MAX / omega_uniform).powf(1.0 / n_geometric as f64);
@@ -192,38 +231,47 @@ fn mean_squares(
     for i in 1..=n_geometric {
         edges.push(omega_uniform * ratio.powi(i as i32));
     }
-    let spectrum = |gain: f64, w: f64| {
+    let spectrum = |gain: f64, tau: Option<f64>, w: f64| {
         let env = tau.map_or(1.0, |t| 1.0 / (1.0 + w * w * t * t));
         0.5 * gain * gain / (pole * pole + w * w) * env
     };
-    let mut sums = vec![[0.0; OUTPUTS]; gains.len()];
-    let mut last = [0.0; OUTPUTS];
+    let mut sums: Vec<Vec<[f64; OUTPUTS]>> = speeds
+        .iter()
+        .map(|t| vec![[0.0; OUTPUTS]; t.gains.len()])
+        .collect();
+    let mut last = vec![[0.0; OUTPUTS]; speeds.len()];
     for e in edges.windows(2) {
         let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
         for (x, wgt) in GL5 {
             let w = mid + half * x;
-            let h = magnitudes(
-                &plane.response(w / std::f64::consts::TAU, delay_s),
-                weighting,
-            );
-            for (sum, &gain) in sums.iter_mut().zip(gains) {
-                let g = spectrum(gain, w) * wgt * half;
-                for (s, v) in sum.iter_mut().zip(h) {
-                    *s += v * g;
+            let at = plane.factor(w / std::f64::consts::TAU);
+            for ((t, sums), last) in speeds.iter().zip(&mut sums).zip(&mut last) {
+                let h = magnitudes(&at.response(t.delay_s), weighting);
+                for (sum, &gain) in sums.iter_mut().zip(&t.gains) {
+                    let g = spectrum(gain, t.tau, w) * wgt * half;
+                    for (s, v) in sum.iter_mut().zip(h) {
+                        *s += v * g;
+                    }
                 }
+                *last = h;
             }
-            last = h;
         }
     }
     // The tail: |H|² held at its last value, the spectrum's `1/ω²` (and the envelope's).
-    for (sum, &gain) in sums.iter_mut().zip(gains) {
-        let tail = spectrum(gain, OMEGA_MAX) * OMEGA_MAX;
-        for (s, v) in sum.iter_mut().zip(last) {
-            *s += v * tail;
+    for ((t, sums), last) in speeds.iter().zip(&mut sums).zip(&last) {
+        for (sum, &gain) in sums.iter_mut().zip(&t.gains) {
+            let tail = spectrum(gain, t.tau, OMEGA_MAX) * OMEGA_MAX;
+            for (s, v) in sum.iter_mut().zip(last) {
+                *s += v * tail;
+            }
         }
     }
     sums.into_iter()
-        .map(|sum| sum.map(|s| s / std::f64::consts::PI))
+        .map(|sums| {
+            sums.into_iter()
+                .map(|sum| sum.map(|s| s / std::f64::consts::PI))
+                .collect()
+        })
         .collect()
 }
 
@@ -274,30 +322,93 @@ pub fn stationary_vehicle_on(
     speed_m_s: f64,
     weighting: &dyn Fn(f64) -> f64,
 ) -> Option<StationaryVehicle> {
+    stationary_vehicle_at(road, plane, &[(delay_s, speed_m_s)], weighting)
+        .pop()
+        .flatten()
+}
+
+/// [`stationary_vehicle_on`] at each of `speeds`, `(delay_s, speed_m_s)`: the speeds that
+/// integrate on the same panels (every speed whose wheelbase filter's period is at least
+/// 6 rad/s, i.e. above `L/1.05 s`) share each node's factored `D(s)`. Each speed's values are
+/// the bits it has alone.
+pub fn stationary_vehicle_at(
+    road: &Road,
+    plane: &PitchPlane,
+    speeds: &[(f64, f64)],
+    weighting: &dyn Fn(f64) -> f64,
+) -> Vec<Option<StationaryVehicle>> {
     let parts: Vec<(Grade, f64)> = match &road.kind {
         RoadKind::Random { grade } | RoadKind::RandomPulse { grade, .. } => vec![(*grade, 1.0)],
         RoadKind::Hybrid { segments } => segments.iter().map(|s| (s.grade, s.duration_s)).collect(),
-        _ => return None,
+        _ => return vec![None; speeds.len()],
     };
     let total: f64 = parts.iter().map(|p| p.1).sum();
-    let tau = road.envelope_time_constant_s(speed_m_s);
-    let mut coarse = [0.0; OUTPUTS];
-    let mut fine = [0.0; OUTPUTS];
-    let gains: Vec<f64> = parts
+    let terms: Vec<SpeedTerms> = speeds
         .iter()
-        .map(|&(g, _)| road_gain(g, speed_m_s))
+        .map(|&(delay_s, speed_m_s)| SpeedTerms {
+            delay_s,
+            gains: parts
+                .iter()
+                .map(|&(g, _)| road_gain(g, speed_m_s))
+                .collect(),
+            tau: road.envelope_time_constant_s(speed_m_s),
+        })
         .collect();
-    let a = mean_squares(plane, delay_s, road_pole(), &gains, tau, 1, weighting);
-    let b = mean_squares(plane, delay_s, road_pole(), &gains, tau, 2, weighting);
-    for ((&(_, wgt), a), b) in parts.iter().zip(&a).zip(&b) {
-        for i in 0..OUTPUTS {
-            coarse[i] += wgt / total * a[i];
-            fine[i] += wgt / total * b[i];
+    // Per refinement (1, then 2), per speed, per part: the mean squares.
+    let mut at: [Vec<Vec<[f64; OUTPUTS]>>; 2] =
+        [vec![vec![]; speeds.len()], vec![vec![]; speeds.len()]];
+    for (k, refine) in [1, 2].into_iter().enumerate() {
+        let steps: Vec<f64> = terms
+            .iter()
+            .map(|t| panel_step(t.delay_s, refine))
+            .collect();
+        let mut done = vec![false; terms.len()];
+        for i in 0..terms.len() {
+            if done[i] {
+                continue;
+            }
+            let group: Vec<usize> = (i..terms.len())
+                .filter(|&j| !done[j] && steps[j].to_bits() == steps[i].to_bits())
+                .collect();
+            let group_terms: Vec<&SpeedTerms> = group.iter().map(|&j| &terms[j]).collect();
+            let sums = mean_squares(
+                plane,
+                &group_terms,
+                road_pole(),
+                steps[i],
+                refine,
+                weighting,
+            );
+            for (&j, sums) in group.iter().zip(sums) {
+                at[k][j] = sums;
+                done[j] = true;
+            }
         }
     }
+    let [coarse_at, fine_at] = at;
+    coarse_at
+        .iter()
+        .zip(&fine_at)
+        .map(|(a, b)| {
+            let mut coarse = [0.0; OUTPUTS];
+            let mut fine = [0.0; OUTPUTS];
+            for ((&(_, wgt), a), b) in parts.iter().zip(a).zip(b) {
+                for i in 0..OUTPUTS {
+                    coarse[i] += wgt / total * a[i];
+                    fine[i] += wgt / total * b[i];
+                }
+            }
+            stationary_of(&coarse, &fine)
+        })
+        .collect()
+}
+
+/// The RMS values from the fine sums, with the change from the coarse ones as their error;
+/// `None` where one is not finite.
+fn stationary_of(coarse: &[f64; OUTPUTS], fine: &[f64; OUTPUTS]) -> Option<StationaryVehicle> {
     let err = coarse
         .iter()
-        .zip(&fine)
+        .zip(fine)
         .filter(|(_, f)| **f > 0.0)
         .map(|(c, f)| ((c.sqrt() - f.sqrt()) / f.sqrt()).abs())
         .fold(0.0, f64::max);
