@@ -73,6 +73,8 @@ pub fn begin_sweeps(
         Compression::Lz4,
     )?;
     let tabs = sweeps::tabs(&rec, s, study)?;
+    // Out of Rerun's batcher now, not when the file closes: encoded while the run goes on.
+    file.flush(&rec)?;
     Ok(Some(SweepsBegun { rec, file, tabs }))
 }
 
@@ -96,16 +98,41 @@ pub fn write(
     // With stages or a map, sweeps.rrd holds the load spectra; a design alone has no
     // sweeps.rrd, and its spectra go into indexes.rrd instead.
     let has_sweeps = sweeps.is_some();
-    if let Some(SweepsBegun { rec, file, tabs }) = sweeps {
-        sweeps::finish(
-            &rec,
-            tabs,
-            spectra,
-            report_md,
-            &format!("{id}-sweeps-blueprint"),
-        )?;
-        file.close(&rec)?;
-    }
+    // sweeps.rrd's end (its last chunks and its footer's index, the largest part of its
+    // encoding) on a thread of its own, beside the other files.
+    std::thread::scope(|threads| {
+        let blueprint = format!("{id}-sweeps-blueprint");
+        let ended = sweeps.map(|SweepsBegun { rec, file, tabs }| {
+            threads.spawn(move || {
+                sweeps::finish(&rec, tabs, spectra, report_md, &blueprint)?;
+                file.close(&rec)
+            })
+        });
+        let rest = write_indexes_and_series(dir, s, o, traces, has_sweeps, spectra, report_md);
+        let ended = ended.map_or(Ok(()), |h| {
+            h.join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        });
+        ended.and(rest)
+    })
+}
+
+/// `indexes.rrd` and, with traces, `timeseries.rrd` (of [`write`]); the load spectra go into
+/// `indexes.rrd` where there is no `sweeps.rrd` to hold them.
+fn write_indexes_and_series(
+    dir: &Path,
+    s: &VehicleScenario,
+    o: &VehicleOutcome,
+    traces: &[CellTraces],
+    has_sweeps: bool,
+    spectra: &[(
+        crate::vehicle::Axle,
+        crate::report::view::spectra::SpectraReport,
+    )],
+    report_md: &str,
+) -> anyhow::Result<()> {
+    let recorded = Recorded::from(s);
+    let id = recording_id(&recorded);
     let (rec, file) = open(
         dir,
         "indexes.rrd",
