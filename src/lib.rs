@@ -116,7 +116,8 @@ pub mod two_axle {
     };
     pub use crate::vehicle::two_axle::{
         AxleCorner, AxleDesigns, AxleLoads, Body, ModeLabel, PitchPlane, Seat, StaticForces,
-        StationaryVehicle, TwoAxle, VehicleMode, VehicleResponse, stationary_vehicle_on,
+        StationaryVehicle, TwoAxle, VehicleMode, VehicleResponse, stationary_vehicle_at,
+        stationary_vehicle_on,
     };
     pub use crate::vehicle::{Axle, AxleParam, PerLoad};
 

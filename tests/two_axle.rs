@@ -5,14 +5,15 @@
 
 use std::sync::Arc;
 
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix, DVector};
 use suspviz::physics::{
     Corner, DamageCount, Grade, Load, RoadGen, RoadKind, RoadStep, RoadTape, RunSpec, Sim,
     SimConfig, SimError, Stop, Suspension, wk_magnitude_analog,
 };
 use suspviz::two_axle::{
     Axle, AxleCorner, AxleDesigns, AxleLoads, DelayLine, ModeLabel, PerLoad, PitchPlane, Seat,
-    TwoAxle, VehicleRun, VehicleSim, VehicleTraceBlock, check_vehicle, stationary_vehicle_on,
+    TwoAxle, VehicleRun, VehicleSim, VehicleTraceBlock, check_vehicle, stationary_vehicle_at,
+    stationary_vehicle_on,
 };
 
 const G: f64 = 9.81;
@@ -1014,6 +1015,66 @@ fn stationary_rms_agrees_with_long_simulations() {
                     rel(sim, fd) < 0.03,
                     "{speed} m/s {load:?} {name}: simulated {sim} vs frequency domain {fd}"
                 );
+            }
+        }
+    }
+}
+
+/// The quadrature's two shortcuts keep the bits: the response solved on the stack is
+/// nalgebra's dynamic LU solve of `D(s)·q = f` (with and without a seat, where the plane has
+/// five and four coordinates), and the stationary RMS at several speeds at once, which share
+/// each node's factored `D(s)`, is each speed's alone.
+#[test]
+fn the_quadratures_shortcuts_keep_the_bits() {
+    let bits = |c: Complex<f64>| (c.re.to_bits(), c.im.to_bits());
+    let d = designs();
+    let road: suspviz::physics::Road = RoadKind::Random { grade: Grade::C }.into();
+    for seat in [true, false] {
+        let v = truck(seat);
+        for load in Load::BOTH {
+            let plane = PitchPlane::new(&v, &d, load);
+            for f_hz in [0.05, 1.3, 7.7, 42.0, 900.0] {
+                for delay in [0.1, 0.45, 1.7] {
+                    let r = plane.response(f_hz, delay);
+                    let w = std::f64::consts::TAU * f_hz;
+                    let s = Complex::new(0.0, w);
+                    let mut f = DVector::from_element(plane.n, Complex::new(0.0, 0.0));
+                    let roads = [Complex::new(1.0, 0.0), Complex::from_polar(1.0, -w * delay)];
+                    for (i, zr) in roads.iter().enumerate() {
+                        let (kt, ct) = plane.tire[i];
+                        f[2 + i] = (s * ct + kt) * 2.0 * zr;
+                    }
+                    let q = plane.dynamic_stiffness(s).lu().solve(&f).unwrap();
+                    let s2 = s * s;
+                    let at = |x: f64| q[0] + q[1] * (plane.x_b - x);
+                    let tire = |i: usize| {
+                        (q[2 + i] - roads[i]) * (plane.tire[i].0 / plane.corner_load_n[i])
+                    };
+                    let case = format!("seat {seat}, {load:?}, {f_hz} Hz, delay {delay} s");
+                    assert_eq!(bits(r.pitch_acceleration), bits(q[1] * s2), "{case}");
+                    assert_eq!(bits(r.front_workspace), bits(at(0.0) - q[2]), "{case}");
+                    assert_eq!(bits(r.rear_tire_load), bits(tire(1)), "{case}");
+                    assert_eq!(bits(r.front_tire_load), bits(tire(0)), "{case}");
+                    if seat {
+                        assert_eq!(bits(r.seat_acceleration), bits(q[4] * s2), "{case}");
+                    }
+                }
+            }
+            // 2 m/s integrates on finer panels than the others (its wheelbase filter's period
+            // is under 6 rad/s), which share theirs.
+            let speeds: Vec<(f64, f64)> = [5.0, 2.0, 8.0, 20.0].map(|v| (4.5 / v, v)).to_vec();
+            let together = stationary_vehicle_at(&road, &plane, &speeds, &wk_magnitude_analog);
+            assert_eq!(together.len(), speeds.len());
+            for (&(delay, speed), st) in speeds.iter().zip(&together) {
+                let alone =
+                    stationary_vehicle_on(&road, &plane, delay, speed, &wk_magnitude_analog);
+                let st = st.expect("a random road has stationary values");
+                assert_eq!(
+                    format!("{:?}", alone.expect("and alone too")),
+                    format!("{st:?}"),
+                    "seat {seat}, {load:?}, {speed} m/s"
+                );
+                assert!(st.seat_weighted_m_s2 > 0.0 || !seat);
             }
         }
     }

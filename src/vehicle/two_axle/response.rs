@@ -46,8 +46,9 @@ enum Lu {
 }
 
 impl PitchPlane {
-    /// `D(s)` at `f_hz`, factored. On the stack: the quadrature factors it some 24 000 times
-    /// per load, and the dynamic matrices' allocations took most of that time. nalgebra's LU
+    /// `D(s)` at `f_hz`, factored. On the stack: the quadrature factors it at some 24 000
+    /// nodes per load and panel width, and the dynamic matrices' allocations took most of that
+    /// time. nalgebra's LU
     /// is one generic algorithm for both storages, and `D(s)` is formed element by element as
     /// [`PitchPlane::dynamic_stiffness`] forms it, so the values are the same bits.
     pub fn factor(&self, f_hz: f64) -> Factored<'_> {
