@@ -78,19 +78,21 @@ pub fn begin_sweeps(
     Ok(Some(SweepsBegun { rec, file, tabs }))
 }
 
+/// Each axle's load spectra, as the report shows them.
+type AxleSpectra = [(
+    crate::vehicle::Axle,
+    crate::report::view::spectra::SpectraReport,
+)];
+
 /// Ends `sweeps`, as [`begin_sweeps`] began it, and writes `indexes.rrd` and, with traces,
 /// `timeseries.rrd` into `dir`.
-#[allow(clippy::too_many_arguments)]
 pub fn write(
     dir: &Path,
     s: &VehicleScenario,
     o: &VehicleOutcome,
     sweeps: Option<SweepsBegun>,
     traces: &[CellTraces],
-    spectra: &[(
-        crate::vehicle::Axle,
-        crate::report::view::spectra::SpectraReport,
-    )],
+    spectra: &AxleSpectra,
     report_md: &str,
 ) -> anyhow::Result<()> {
     let recorded = Recorded::from(s);
@@ -108,7 +110,8 @@ pub fn write(
                 file.close(&rec)
             })
         });
-        let rest = write_indexes_and_series(dir, s, o, traces, has_sweeps, spectra, report_md);
+        let own_spectra = if has_sweeps { &[] } else { spectra };
+        let rest = write_indexes_and_series(dir, s, o, traces, own_spectra, report_md);
         let ended = ended.map_or(Ok(()), |h| {
             h.join()
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
@@ -117,18 +120,14 @@ pub fn write(
     })
 }
 
-/// `indexes.rrd` and, with traces, `timeseries.rrd` (of [`write`]); the load spectra go into
-/// `indexes.rrd` where there is no `sweeps.rrd` to hold them.
+/// `indexes.rrd`, with `spectra` where there is no `sweeps.rrd` to hold them, and with traces
+/// `timeseries.rrd` (of [`write`]).
 fn write_indexes_and_series(
     dir: &Path,
     s: &VehicleScenario,
     o: &VehicleOutcome,
     traces: &[CellTraces],
-    has_sweeps: bool,
-    spectra: &[(
-        crate::vehicle::Axle,
-        crate::report::view::spectra::SpectraReport,
-    )],
+    spectra: &AxleSpectra,
     report_md: &str,
 ) -> anyhow::Result<()> {
     let recorded = Recorded::from(s);
@@ -142,12 +141,11 @@ fn write_indexes_and_series(
         None,
         Compression::Lz4,
     )?;
-    let own_spectra = if has_sweeps { &[] } else { spectra };
     indexes::write(
         &rec,
         s,
         o,
-        own_spectra,
+        spectra,
         report_md,
         &format!("{id}-indexes-blueprint"),
     )?;
