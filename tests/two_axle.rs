@@ -1026,55 +1026,88 @@ fn stationary_rms_agrees_with_long_simulations() {
 /// each node's factored `D(s)`, is each speed's alone.
 #[test]
 fn the_quadratures_shortcuts_keep_the_bits() {
-    let bits = |c: Complex<f64>| (c.re.to_bits(), c.im.to_bits());
     let d = designs();
-    let road: suspviz::physics::Road = RoadKind::Random { grade: Grade::C }.into();
+    let hybrid = suspviz::physics::Road {
+        kind: RoadKind::Hybrid {
+            segments: vec![
+                suspviz::physics::Segment {
+                    grade: Grade::B,
+                    duration_s: 30.0,
+                },
+                suspviz::physics::Segment {
+                    grade: Grade::D,
+                    duration_s: 10.0,
+                },
+            ],
+        },
+        contact_length_m: 0.3,
+    };
+    let roads: [suspviz::physics::Road; 2] = [RoadKind::Random { grade: Grade::C }.into(), hybrid];
     for seat in [true, false] {
         let v = truck(seat);
         for load in Load::BOTH {
             let plane = PitchPlane::new(&v, &d, load);
             for f_hz in [0.05, 1.3, 7.7, 42.0, 900.0] {
                 for delay in [0.1, 0.45, 1.7] {
-                    let r = plane.response(f_hz, delay);
+                    // The response as the quadrature made it before: nalgebra's dynamic solve.
                     let w = std::f64::consts::TAU * f_hz;
                     let s = Complex::new(0.0, w);
                     let mut f = DVector::from_element(plane.n, Complex::new(0.0, 0.0));
-                    let roads = [Complex::new(1.0, 0.0), Complex::from_polar(1.0, -w * delay)];
-                    for (i, zr) in roads.iter().enumerate() {
+                    let zr = [Complex::new(1.0, 0.0), Complex::from_polar(1.0, -w * delay)];
+                    for (i, zr) in zr.iter().enumerate() {
                         let (kt, ct) = plane.tire[i];
                         f[2 + i] = (s * ct + kt) * 2.0 * zr;
                     }
                     let q = plane.dynamic_stiffness(s).lu().solve(&f).unwrap();
                     let s2 = s * s;
                     let at = |x: f64| q[0] + q[1] * (plane.x_b - x);
-                    let tire = |i: usize| {
-                        (q[2 + i] - roads[i]) * (plane.tire[i].0 / plane.corner_load_n[i])
+                    let x_floor = plane.x_seat.unwrap_or(0.0);
+                    let seat_q = if seat { q[4] } else { at(x_floor) };
+                    let tire =
+                        |i: usize| (q[2 + i] - zr[i]) * (plane.tire[i].0 / plane.corner_load_n[i]);
+                    let expected = suspviz::two_axle::VehicleResponse {
+                        frequency_hz: f_hz,
+                        seat_acceleration: if seat {
+                            seat_q * s2
+                        } else {
+                            Complex::new(0.0, 0.0)
+                        },
+                        floor_acceleration: at(x_floor) * s2,
+                        front_body_acceleration: at(0.0) * s2,
+                        rear_body_acceleration: at(plane.wheelbase_m) * s2,
+                        pitch_acceleration: q[1] * s2,
+                        front_tire_load: tire(0),
+                        rear_tire_load: tire(1),
+                        front_workspace: at(0.0) - q[2],
+                        rear_workspace: at(plane.wheelbase_m) - q[3],
+                        seat_travel: seat_q - at(x_floor),
                     };
-                    let case = format!("seat {seat}, {load:?}, {f_hz} Hz, delay {delay} s");
-                    assert_eq!(bits(r.pitch_acceleration), bits(q[1] * s2), "{case}");
-                    assert_eq!(bits(r.front_workspace), bits(at(0.0) - q[2]), "{case}");
-                    assert_eq!(bits(r.rear_tire_load), bits(tire(1)), "{case}");
-                    assert_eq!(bits(r.front_tire_load), bits(tire(0)), "{case}");
-                    if seat {
-                        assert_eq!(bits(r.seat_acceleration), bits(q[4] * s2), "{case}");
-                    }
+                    assert_eq!(
+                        format!("{:?}", plane.response(f_hz, delay)),
+                        format!("{expected:?}"),
+                        "seat {seat}, {load:?}, {f_hz} Hz, delay {delay} s"
+                    );
                 }
             }
             // 2 m/s integrates on finer panels than the others (its wheelbase filter's period
-            // is under 6 rad/s), which share theirs.
+            // is under 6 rad/s), which share theirs; the hybrid road has two grades and an
+            // envelope whose time constant differs per speed.
             let speeds: Vec<(f64, f64)> = [5.0, 2.0, 8.0, 20.0].map(|v| (4.5 / v, v)).to_vec();
-            let together = stationary_vehicle_at(&road, &plane, &speeds, &wk_magnitude_analog);
-            assert_eq!(together.len(), speeds.len());
-            for (&(delay, speed), st) in speeds.iter().zip(&together) {
-                let alone =
-                    stationary_vehicle_on(&road, &plane, delay, speed, &wk_magnitude_analog);
-                let st = st.expect("a random road has stationary values");
-                assert_eq!(
-                    format!("{:?}", alone.expect("and alone too")),
-                    format!("{st:?}"),
-                    "seat {seat}, {load:?}, {speed} m/s"
-                );
-                assert!(st.seat_weighted_m_s2 > 0.0 || !seat);
+            for road in &roads {
+                let together = stationary_vehicle_at(road, &plane, &speeds, &wk_magnitude_analog);
+                assert_eq!(together.len(), speeds.len());
+                for (&(delay, speed), st) in speeds.iter().zip(&together) {
+                    let alone =
+                        stationary_vehicle_on(road, &plane, delay, speed, &wk_magnitude_analog);
+                    let st = st.expect("a random road has stationary values");
+                    assert_eq!(
+                        format!("{:?}", alone.expect("and alone too")),
+                        format!("{st:?}"),
+                        "seat {seat}, {load:?}, {} road, {speed} m/s",
+                        road.name()
+                    );
+                    assert!(st.front_body_acceleration_m_s2 > 0.0);
+                }
             }
         }
     }

@@ -127,8 +127,13 @@ fn write_study(
     // the design is evaluated and the tables and reports are written: they wait for nothing of
     // it, and were most of the run's end on one thread.
     std::thread::scope(|threads| {
-        let sweeps =
-            threads.spawn(|| crate::output::rerun::vehicle::begin_sweeps(tmp, scenario, study));
+        // Its panic is caught and raised where it is joined: an error returned before then
+        // must not meet a thread that panicked, which would lose the error.
+        let sweeps = threads.spawn(|| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                crate::output::rerun::vehicle::begin_sweeps(tmp, scenario, study)
+            }))
+        });
         let (evaluated, outcome, traces) =
             pool.install(|| evaluate_design(scenario, study, trace, progress, done))?;
         let original = scenario;
@@ -213,6 +218,7 @@ fn write_study(
             &outcome,
             sweeps
                 .join()
+                .expect("its panic is caught")
                 .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
                 .with_context(in_tmp)?,
             &traces,

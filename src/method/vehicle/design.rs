@@ -116,7 +116,9 @@ pub fn figures_of(
         partial_damping_ratio: partial.map(|p| p.1),
         frequency_ratio: partial[1].0 / partial[0].0,
         modes: plane.modes(),
-        // Every speed's quadrature at once: they share each node's factored D(s).
+        // The speeds' quadratures together, where they share each node's factored D(s), in
+        // as many tasks as half the pool's threads: figures_both runs the loads side by side.
+        // Each speed's values are the same whatever the split.
         stationary: if stationary {
             let speeds: Vec<(f64, f64)> = s
                 .speeds_kmh
@@ -126,7 +128,13 @@ pub fn figures_of(
                     (s.vehicle.delay_s(v), v)
                 })
                 .collect();
-            stationary_vehicle_at(&s.road, &plane, &speeds, &wk_magnitude_analog)
+            let tasks = rayon::current_num_threads().div_ceil(2);
+            let per_task = speeds.len().div_ceil(tasks).max(1);
+            speeds
+                .par_chunks(per_task)
+                .map(|c| stationary_vehicle_at(&s.road, &plane, c, &wk_magnitude_analog))
+                .collect::<Vec<_>>()
+                .concat()
         } else {
             vec![]
         },

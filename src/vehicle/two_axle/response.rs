@@ -162,8 +162,8 @@ pub struct StationaryVehicle {
 
 const OUTPUTS: usize = 12;
 
-fn magnitudes(r: &VehicleResponse, weighting: &dyn Fn(f64) -> f64) -> [f64; OUTPUTS] {
-    let wk = weighting(r.frequency_hz);
+/// `|H|²` of each output, `wk` the comfort weighting's magnitude at the response's frequency.
+fn magnitudes(r: &VehicleResponse, wk: f64) -> [f64; OUTPUTS] {
     [
         r.seat_acceleration.norm_sqr(),
         r.seat_acceleration.norm_sqr() * wk * wk,
@@ -245,9 +245,10 @@ fn mean_squares(
         let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
         for (x, wgt) in GL5 {
             let w = mid + half * x;
-            let at = plane.factor(w / std::f64::consts::TAU);
+            let f_hz = w / std::f64::consts::TAU;
+            let (at, wk) = (plane.factor(f_hz), weighting(f_hz));
             for ((t, sums), last) in speeds.iter().zip(&mut sums).zip(&mut last) {
-                let h = magnitudes(&at.response(t.delay_s), weighting);
+                let h = magnitudes(&at.response(t.delay_s), wk);
                 for (sum, &gain) in sums.iter_mut().zip(&t.gains) {
                     let g = spectrum(gain, t.tau, w) * wgt * half;
                     for (s, v) in sum.iter_mut().zip(h) {

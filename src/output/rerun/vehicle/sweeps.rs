@@ -490,8 +490,6 @@ fn bounds(v: &[f64]) -> (f64, f64) {
     }
 }
 
-/// Writes the sweeps and the map of `study` into `rec`, with each axle's load spectra (with
-/// `[damage]` and time series), the report, and the layout.
 /// Logs the study's sweeps (a tab each) and its map into `rec`: their tabs.
 pub(super) fn tabs(
     rec: &RecordingStream,
@@ -513,7 +511,8 @@ pub(super) fn tabs(
     Ok(tabs)
 }
 
-/// After [`tabs`]: the load spectra's tabs, the report, and the layout of them all.
+/// After [`tabs`]: each axle's load spectra (with `[damage]` and time series), the report, and
+/// the layout of them all.
 pub(super) fn finish(
     rec: &RecordingStream,
     mut tabs: Vec<Node>,
