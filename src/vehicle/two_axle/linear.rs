@@ -208,8 +208,22 @@ impl PitchPlane {
 
     /// `D(s) = s²·M + s·C + K`.
     pub fn dynamic_stiffness(&self, s: Complex<f64>) -> DMatrix<Complex<f64>> {
-        let c = |m: &DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
-        c(&self.mass) * (s * s) + c(&self.damping) * s + c(&self.stiffness)
+        let s2 = s * s;
+        DMatrix::from_fn(self.n, self.n, |i, j| {
+            self.dynamic_stiffness_at(s, s2, i, j)
+        })
+    }
+
+    /// Element `(i, j)` of `D(s)`, with `s2 = s·s`: the one formula of every storage of it.
+    pub(super) fn dynamic_stiffness_at(
+        &self,
+        s: Complex<f64>,
+        s2: Complex<f64>,
+        i: usize,
+        j: usize,
+    ) -> Complex<f64> {
+        let c = |m: &DMatrix<f64>| Complex::new(m[(i, j)], 0.0);
+        c(&self.mass) * s2 + c(&self.damping) * s + c(&self.stiffness)
     }
 
     /// The shape of the mode of eigenvalue `l`: the null vector of `D(l)`, from its SVD. Where

@@ -48,16 +48,12 @@ enum Lu {
 impl PitchPlane {
     /// `D(s)` at `f_hz`, factored. On the stack: the quadrature factors it at some 24 000
     /// nodes per load and panel width, and the dynamic matrices' allocations took most of that
-    /// time. nalgebra's LU
-    /// is one generic algorithm for both storages, and `D(s)` is formed element by element as
-    /// [`PitchPlane::dynamic_stiffness`] forms it, so the values are the same bits.
+    /// time. nalgebra's LU is one generic algorithm for both storages, and `D(s)` has the
+    /// elements [`PitchPlane::dynamic_stiffness`] has, so the values are the same bits.
     pub fn factor(&self, f_hz: f64) -> Factored<'_> {
         let s = Complex::new(0.0, std::f64::consts::TAU * f_hz);
         let s2 = s * s;
-        let d = |i: usize, j: usize| {
-            let c = |m: &nalgebra::DMatrix<f64>| Complex::new(m[(i, j)], 0.0);
-            c(&self.mass) * s2 + c(&self.damping) * s + c(&self.stiffness)
-        };
+        let d = |i: usize, j: usize| self.dynamic_stiffness_at(s, s2, i, j);
         let lu = match self.n {
             4 => Lu::Four(nalgebra::SMatrix::<Complex<f64>, 4, 4>::from_fn(d).lu()),
             5 => Lu::Five(nalgebra::SMatrix::<Complex<f64>, 5, 5>::from_fn(d).lu()),
