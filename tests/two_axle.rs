@@ -1164,3 +1164,82 @@ fn traced_runs_are_the_same_runs() {
         runs0[1].axles[1].deformation_m
     );
 }
+
+/// The sweeps pack several roads' runs into one batch (`VehicleSim::stats_packed`): each run
+/// must keep the bits it has in its own road's batches, with and without a seat, with a bump
+/// stop on the rear axle and a tire envelope on the road, and with each axle's damage
+/// counted (the same count on every road of one speed).
+#[test]
+fn packed_batches_keep_each_runs_bits() {
+    let cfg = SimConfig {
+        dt_s: 0.001,
+        duration_s: 3.0,
+        warmup_s: 0.5,
+    };
+    let road = suspviz::physics::Road {
+        kind: RoadKind::Random { grade: Grade::D },
+        contact_length_m: 0.2,
+    };
+    // Eleven runs a road: batches of 16 lanes hold two roads, and the last one part.
+    let runs: Vec<VehicleRun> = (0..11)
+        .map(|i| {
+            let mut d = designs();
+            d.rear.stiffness_n_per_m *= 0.6 + 0.1 * i as f64;
+            d.front.tension_damping_ns_per_m *= 1.0 + 0.05 * i as f64;
+            VehicleRun {
+                designs: d,
+                load: if i % 2 == 0 { Load::Empty } else { Load::Full },
+            }
+        })
+        .collect();
+    for (seat, stop) in [(true, false), (false, true), (true, true)] {
+        let mut v = truck(seat);
+        if stop {
+            v.rear.corner.bump_stop =
+                Some(Stop::new(0.02, &[[0.0, 0.0], [0.01, 30e3], [0.03, 200e3]]));
+        }
+        // Three speeds, two seeds each, and the same runs on every road.
+        let sims: Vec<VehicleSim> = [6.0, 11.0, 17.5]
+            .iter()
+            .flat_map(|&speed| [1, 2].map(move |seed| (speed, seed)))
+            .map(|(speed, seed)| VehicleSim::new(&v, &runs, &cfg).road(road.clone(), speed, seed))
+            .collect();
+        let own: Vec<_> = sims.iter().flat_map(VehicleSim::stats).collect();
+        let packed = VehicleSim::stats_packed(&sims);
+        assert_eq!(packed.len(), runs.len() * sims.len());
+        for (k, (a, b)) in own.iter().zip(&packed).enumerate() {
+            assert_eq!(
+                format!("{a:?}"),
+                format!("{b:?}"),
+                "seat {seat}, stop {stop}: run {} on road {}",
+                k % runs.len(),
+                k / runs.len()
+            );
+        }
+        // The runs differ from road to road: the packed lanes read their own roads.
+        assert_ne!(
+            own[0].rear.rms_sprung_acceleration_m_s2,
+            own[runs.len()].rear.rms_sprung_acceleration_m_s2
+        );
+    }
+    // With each axle's cycles counted: the roads of one speed, which share the count.
+    let v = truck(true);
+    let damage = Some(DamageCount {
+        exponent: 5.0,
+        suspension_force: true,
+        tire_force: true,
+        speed_m_s: 11.0,
+    });
+    let sims: Vec<VehicleSim> = [1, 2, 3]
+        .map(|seed| {
+            VehicleSim::new(&v, &runs, &cfg)
+                .road(road.clone(), 11.0, seed)
+                .count_damage(damage)
+        })
+        .to_vec();
+    let own: Vec<_> = sims.iter().flat_map(VehicleSim::stats).collect();
+    assert_eq!(
+        format!("{own:?}"),
+        format!("{:?}", VehicleSim::stats_packed(&sims))
+    );
+}

@@ -52,6 +52,15 @@ impl<const N: usize> V<N> {
     pub(super) fn splat(x: f64) -> Self {
         V([x; N])
     }
+    /// `a` in the lanes below `at`, `b` in the others.
+    #[inline(always)]
+    pub(super) fn split_at(at: usize, a: f64, b: f64) -> Self {
+        let mut r = [0.0; N];
+        for i in 0..N {
+            r[i] = if i < at { a } else { b };
+        }
+        V(r)
+    }
     #[inline(always)]
     pub(super) fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let mut r = [0.0; N];

@@ -97,7 +97,7 @@ def isa_supported(isa: str) -> bool:
 
 # The paper's kernel on random, pulse and hybrid roads, and the corner kernel with every
 # element (stops, lift-off, blow-off damper, levelled spring), and the two-axle kernel with its
-# seat, alone and in the truck's sweeps (a road's batches in step on its road): each path
+# seat, alone and in the truck's sweeps (several roads' runs packed into one batch): each path
 # against the same recorded fingerprints. The scalar path fuses its multiply-adds in
 # software, so it is slow: it runs the smaller scenarios.
 PATH_SCENARIOS = ["c_grade", "pothole", "truck_limits", "air_spring", "hybrid_ad", "truck_two_axle_design", "truck_two_axle"]

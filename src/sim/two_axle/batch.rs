@@ -14,7 +14,8 @@ use super::super::tape::Feed;
 use super::super::{BLOCK, DamageCount, L, LANES, RunSpec};
 use super::delay::DelayLine;
 use super::kernel::{
-    Out, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams, advance_vehicle_impl,
+    Out, RoadTerms, SIG_PITCH, SIG_SEAT, SIG_SEAT_TRAVEL, STATES, VehicleParams,
+    advance_vehicle_impl, road_terms,
 };
 use super::{SeatStats, VehicleRun, VehicleStats};
 use crate::road::RoadStep;
@@ -55,17 +56,57 @@ pub(super) struct Stepper {
     wk: WkFilter,
 }
 
-/// One block's buffers: both roads and every signal, on cache lines of their own (each
-/// signal's row of lanes starts at a multiple of 64 bytes).
-#[repr(align(64))]
-pub(super) struct Buffers {
+/// One road under a batch's lanes: the front wheel's feed and the rear wheel's delay line,
+/// and one block of both wheels' road steps with the kernel's terms of them.
+pub(super) struct RoadBlock {
+    feed: Feed,
+    delay: DelayLine,
     pub(super) front: [RoadStep; BLOCK],
     pub(super) rear: [RoadStep; BLOCK],
+    terms: [RoadTerms; BLOCK],
+}
+
+impl RoadBlock {
+    /// The road `feed` under the front wheel, and `delay_s` later under the rear one.
+    pub(super) fn new(feed: Feed, delay_s: f64) -> Box<Self> {
+        let delay = DelayLine::new(delay_s, feed.dt());
+        Box::new(RoadBlock {
+            feed,
+            delay,
+            front: [RoadStep::default(); BLOCK],
+            rear: [RoadStep::default(); BLOCK],
+            terms: [RoadTerms::default(); BLOCK],
+        })
+    }
+
+    /// The road's next `n` steps, and their terms for the tires of `p`'s vehicle.
+    fn next(&mut self, p: &VehicleParams, n: usize) {
+        self.feed.fill(&mut self.front[..n]);
+        self.delay.fill(&self.front[..n], &mut self.rear[..n]);
+        road_terms(p, &self.front[..n], &self.rear[..n], &mut self.terms[..n]);
+    }
+}
+
+/// One block's buffers: every signal, on cache lines of their own (each signal's row of
+/// lanes starts at a multiple of 64 bytes).
+#[repr(align(64))]
+pub(super) struct Buffers {
     pub(super) sig: [[Signals; BLOCK]; 2],
     pub(super) sig2: [[CornerSignals; BLOCK]; 2],
     pub(super) sigv: [Signals; BLOCK],
     /// Each axle's Wk-weighted body acceleration, for the floor's (with a seat).
     pub(super) weighted: [[[f64; LANES]; BLOCK]; 2],
+}
+
+impl Buffers {
+    fn boxed() -> Box<Self> {
+        Box::new(Buffers {
+            sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
+            sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
+            sigv: [[0.0; SIGNALS * LANES]; BLOCK],
+            weighted: [[[0.0; LANES]; BLOCK]; 2],
+        })
+    }
 }
 
 pub(super) struct VehicleBatch {
@@ -75,13 +116,18 @@ pub(super) struct VehicleBatch {
     /// Whether each axle's corner writes its forces: it has elements, or its forces are
     /// counted (`[damage]`). Its statistics then report the corner's.
     pub(super) corner_forces: [bool; 2],
-    road: Feed,
-    delay: DelayLine,
+    /// The batch's own road, where its lanes have one: else they step on the roads
+    /// [`next_blocks_on`] is given, the lanes below `split` on road `on[0]`, the others on
+    /// `on[1]`.
+    road: Option<Box<RoadBlock>>,
+    pub(super) on: [usize; 2],
+    pub(super) split: usize,
     pub(super) dt: f64,
     steps: u64,
     pub(super) warm: u64,
     pub(super) k: u64,
-    /// Taken while a block steps on them.
+    /// Made for the first block, and taken while a block steps on them; none in a batch
+    /// that only ever steps on another's ([`next_blocks`], [`next_blocks_on`]).
     buf: Option<Box<Buffers>>,
     /// Each axle's load cycles counted (front, rear), with `[damage]`.
     pub(super) damage: [Option<Box<LaneDamage>>; 2],
@@ -90,8 +136,8 @@ pub(super) struct VehicleBatch {
 /// Steps every batch of `batches` (runs on one road, in the same steps and warm-up) through
 /// its next block, ending at `end` at the latest; `false` at `end`. The road and the rear
 /// wheel's delay line run once per block, in the first batch, and every other batch steps
-/// on the first one's buffers (the kernel reads the roads there and writes only the
-/// signals). Each lane sees the same road steps as in a batch of its own: the same bits.
+/// on the first one's road and buffers (the kernel writes only the signals). Each lane sees
+/// the same road steps as in a batch of its own: the same bits.
 pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
     let Some((lead, rest)) = batches.split_first_mut() else {
         return false;
@@ -103,14 +149,51 @@ pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
         .buf
         .as_deref_mut()
         .expect("a batch's buffers between blocks");
+    let terms = &lead.road.as_deref().expect("the lead batch's road").terms[..n];
     for b in rest {
         debug_assert_eq!(
             b.span(end),
             Some((start, n)),
             "batches on one road step together"
         );
-        b.step_on(buf, start, n);
+        b.step_on(buf, [terms; 2], LANES, start, n);
     }
+    true
+}
+
+/// Steps every batch of `batches` (without roads of their own, in the same steps and
+/// warm-up) through its next block on the roads `roads`, ending at `end` at the latest;
+/// `false` at `end`. Each road runs once per block, and each batch's lanes step on their
+/// own roads' terms ([`VehicleBatch::on`]), on the first batch's buffers: each lane sees the
+/// same road steps as in a batch of its own, the same bits.
+pub(super) fn next_blocks_on(
+    roads: &mut [Box<RoadBlock>],
+    batches: &mut [VehicleBatch],
+    end: u64,
+) -> bool {
+    let Some((start, n)) = batches.first().and_then(|b| b.span(end)) else {
+        return false;
+    };
+    // The terms need only the tires, the same in every batch of the vehicle.
+    let p = &batches[0].st.p;
+    for r in roads.iter_mut() {
+        r.next(p, n);
+    }
+    let mut buf = batches[0].buf.take().unwrap_or_else(Buffers::boxed);
+    for b in batches.iter_mut() {
+        debug_assert!(b.road.is_none(), "a batch on roads of its own");
+        debug_assert_eq!(b.span(end), Some((start, n)), "batches step together");
+        let [i, j] = b.on;
+        let split = b.split;
+        b.step_on(
+            &mut buf,
+            [&roads[i].terms[..n], &roads[j].terms[..n]],
+            split,
+            start,
+            n,
+        );
+    }
+    batches[0].buf = Some(buf);
     true
 }
 
@@ -149,11 +232,14 @@ fn neutral(w: L) -> CornerParams {
 }
 
 impl VehicleBatch {
+    /// A batch of `runs` of `vehicle` at the step `dt`, on its own `road` (see
+    /// [`RoadBlock::new`]) or, without, on the roads [`next_blocks_on`] steps it on.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         vehicle: &TwoAxle,
         runs: &[VehicleRun],
-        road: Feed,
-        delay_s: f64,
+        road: Option<Box<RoadBlock>>,
+        dt: f64,
         steps: u64,
         warm: u64,
         damage: Option<DamageCount>,
@@ -224,7 +310,7 @@ impl VehicleBatch {
             seat_c: seat.map_or(0.0, |s| s.damping_ns_per_m),
             neg_inv_m_seat: seat.map_or(0.0, |s| -1.0 / s.mass_kg),
         };
-        let dt = road.dt();
+        debug_assert!(road.as_ref().is_none_or(|r| r.feed.dt() == dt));
         VehicleBatch {
             isa: Isa::selected(),
             st: Stepper {
@@ -250,19 +336,13 @@ impl VehicleBatch {
             static_defl,
             corner_forces,
             road,
-            delay: DelayLine::new(delay_s, dt),
+            on: [0; 2],
+            split: LANES,
             dt,
             steps,
             warm,
             k: 0,
-            buf: Some(Box::new(Buffers {
-                front: [RoadStep::default(); BLOCK],
-                rear: [RoadStep::default(); BLOCK],
-                sig: [[[0.0; SIGNALS * LANES]; BLOCK]; 2],
-                sig2: [[[0.0; CORNER_SIGNALS * LANES]; BLOCK]; 2],
-                sigv: [[0.0; SIGNALS * LANES]; BLOCK],
-                weighted: [[[0.0; LANES]; BLOCK]; 2],
-            })),
+            buf: None,
             damage: [(); 2].map(|_| damage.map(|d| Box::new(LaneDamage::new(d, runs.len())))),
         }
     }
@@ -286,15 +366,16 @@ impl VehicleBatch {
     /// the warm-up. Returns the index of its first step and its length, or `None` at `end`.
     pub(super) fn next_block(&mut self, end: u64) -> Option<(u64, usize)> {
         let (start, n) = self.span(end)?;
-        let mut b = self.buf.take().expect("a batch's buffers between blocks");
-        self.road.fill(&mut b.front[..n]);
-        self.delay.fill(&b.front[..n], &mut b.rear[..n]);
-        self.step_on(&mut b, start, n);
+        let mut b = self.buf.take().unwrap_or_else(Buffers::boxed);
+        let mut road = self.road.take().expect("a batch on a road of its own");
+        road.next(&self.st.p, n);
+        self.step_on(&mut b, [&road.terms[..n]; 2], LANES, start, n);
+        self.road = Some(road);
         self.buf = Some(b);
         Some((start, n))
     }
 
-    /// The last block's roads and this batch's signals (after [`VehicleBatch::next_block`]:
+    /// This batch's signals of the last block (after [`VehicleBatch::next_block`]:
     /// [`next_blocks`] leaves the last batch's signals in the first one's buffers).
     pub(super) fn buffers(&self) -> &Buffers {
         self.buf
@@ -302,11 +383,23 @@ impl VehicleBatch {
             .expect("a batch's buffers between blocks")
     }
 
-    /// Steps the block `start..start + n` on the roads already in `b` (the kernel does not
-    /// write them), counting its cycles.
-    fn step_on(&mut self, b: &mut Buffers, start: u64, n: usize) {
+    /// The last block of the batch's own road (after [`VehicleBatch::next_block`]).
+    pub(super) fn road(&self) -> &RoadBlock {
+        self.road.as_deref().expect("a batch on a road of its own")
+    }
+
+    /// Steps the block `start..start + n`, the lanes below `split` on the road terms
+    /// `roads[0]`, the others on `roads[1]`, counting its cycles.
+    fn step_on(
+        &mut self,
+        b: &mut Buffers,
+        roads: [&[RoadTerms]; 2],
+        split: usize,
+        start: u64,
+        n: usize,
+    ) {
         let stats = start >= self.warm;
-        run_vehicle_block(self.isa, &mut self.st, b, n, self.dt, stats);
+        run_vehicle_block(self.isa, &mut self.st, b, roads, split, n, self.dt, stats);
         if stats {
             for (d, sig2) in self.damage.iter_mut().zip(&b.sig2) {
                 if let Some(d) = d {
@@ -443,9 +536,12 @@ fn accumulate_vehicle_impl<const N: usize>(
 
 /// The passes over lanes `lo..lo + N` of one block of `n` steps.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: bool>(
     st: &mut Stepper,
     b: &mut Buffers,
+    roads: [&[RoadTerms]; 2],
+    split: usize,
     n: usize,
     dt: f64,
     stats: bool,
@@ -460,13 +556,7 @@ fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: boo
             vehicle: &mut b.sigv[..n],
         };
         advance_vehicle_impl::<N, SEAT, E, FORCES>(
-            &st.p,
-            &mut st.x,
-            &b.front[..n],
-            &b.rear[..n],
-            dt,
-            &mut out,
-            lo,
+            &st.p, &mut st.x, roads, split, dt, &mut out, lo,
         );
     }
     let wk = &st.wk;
@@ -535,60 +625,115 @@ fn weigh_floor_impl<const N: usize>(
     aw2.put(&mut a.aw2, lo);
 }
 
+/// One block's road terms under a batch: the lanes below `split` on `roads[0]`, the others
+/// on `roads[1]`.
+type OnRoads<'a> = ([&'a [RoadTerms]; 2], usize);
+
 #[inline(always)]
 fn vehicle_block<const N: usize>(
     st: &mut Stepper,
     b: &mut Buffers,
+    (roads, split): OnRoads,
     n: usize,
     dt: f64,
     stats: bool,
 ) {
     let runs = st.runs.min(LANES);
     for lo in (0..runs).step_by(N) {
+        let r = (roads, split);
         match (st.seat, st.elements, st.forces) {
-            (true, true, _) => slice_impl::<N, true, true, true>(st, b, n, dt, stats, lo),
-            (true, false, true) => slice_impl::<N, true, false, true>(st, b, n, dt, stats, lo),
-            (true, false, false) => slice_impl::<N, true, false, false>(st, b, n, dt, stats, lo),
-            (false, true, _) => slice_impl::<N, false, true, true>(st, b, n, dt, stats, lo),
-            (false, false, true) => slice_impl::<N, false, false, true>(st, b, n, dt, stats, lo),
-            (false, false, false) => slice_impl::<N, false, false, false>(st, b, n, dt, stats, lo),
+            (true, true, _) => slice_impl::<N, true, true, true>(st, b, r.0, r.1, n, dt, stats, lo),
+            (true, false, true) => {
+                slice_impl::<N, true, false, true>(st, b, r.0, r.1, n, dt, stats, lo)
+            }
+            (true, false, false) => {
+                slice_impl::<N, true, false, false>(st, b, r.0, r.1, n, dt, stats, lo)
+            }
+            (false, true, _) => {
+                slice_impl::<N, false, true, true>(st, b, r.0, r.1, n, dt, stats, lo)
+            }
+            (false, false, true) => {
+                slice_impl::<N, false, false, true>(st, b, r.0, r.1, n, dt, stats, lo)
+            }
+            (false, false, false) => {
+                slice_impl::<N, false, false, false>(st, b, r.0, r.1, n, dt, stats, lo)
+            }
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,avx,fma,sse4.2")]
-fn vehicle_block_avx512(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Avx512.corner_lanes() }>(st, b, n, dt, stats)
+fn vehicle_block_avx512(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    r: OnRoads,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
+    vehicle_block::<{ Isa::Avx512.corner_lanes() }>(st, b, r, n, dt, stats)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,avx,fma,sse4.2")]
-fn vehicle_block_avx2(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Avx2.corner_lanes() }>(st, b, n, dt, stats)
+fn vehicle_block_avx2(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    r: OnRoads,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
+    vehicle_block::<{ Isa::Avx2.corner_lanes() }>(st, b, r, n, dt, stats)
 }
 
 #[cfg(target_arch = "aarch64")]
-fn vehicle_block_neon(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Neon.corner_lanes() }>(st, b, n, dt, stats)
+fn vehicle_block_neon(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    r: OnRoads,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
+    vehicle_block::<{ Isa::Neon.corner_lanes() }>(st, b, r, n, dt, stats)
 }
 
-fn vehicle_block_scalar(st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
-    vehicle_block::<{ Isa::Scalar.corner_lanes() }>(st, b, n, dt, stats)
+fn vehicle_block_scalar(
+    st: &mut Stepper,
+    b: &mut Buffers,
+    r: OnRoads,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
+    vehicle_block::<{ Isa::Scalar.corner_lanes() }>(st, b, r, n, dt, stats)
 }
 
 /// One block on the instruction set `isa`, which this CPU has.
-fn run_vehicle_block(isa: Isa, st: &mut Stepper, b: &mut Buffers, n: usize, dt: f64, stats: bool) {
+#[allow(clippy::too_many_arguments)]
+fn run_vehicle_block(
+    isa: Isa,
+    st: &mut Stepper,
+    b: &mut Buffers,
+    roads: [&[RoadTerms]; 2],
+    split: usize,
+    n: usize,
+    dt: f64,
+    stats: bool,
+) {
     debug_assert!(isa.supported());
+    let r = (roads, split);
     match isa {
         // SAFETY: `isa` is one this CPU supports (Isa::selected never returns another).
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { vehicle_block_avx512(st, b, n, dt, stats) },
+        Isa::Avx512 => unsafe { vehicle_block_avx512(st, b, r, n, dt, stats) },
         // SAFETY: as above.
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { vehicle_block_avx2(st, b, n, dt, stats) },
+        Isa::Avx2 => unsafe { vehicle_block_avx2(st, b, r, n, dt, stats) },
         #[cfg(target_arch = "aarch64")]
-        Isa::Neon => vehicle_block_neon(st, b, n, dt, stats),
-        _ => vehicle_block_scalar(st, b, n, dt, stats),
+        Isa::Neon => vehicle_block_neon(st, b, r, n, dt, stats),
+        _ => vehicle_block_scalar(st, b, r, n, dt, stats),
     }
 }

@@ -29,6 +29,56 @@ pub(super) const SIG_SEAT: usize = 1;
 pub(super) const SIG_FLOOR: usize = 2;
 pub(super) const SIG_SEAT_TRAVEL: usize = 3;
 
+/// One step of one road as the kernel reads it, per axle (front, rear): each RK4 stage's
+/// road term of the wheel's tire force, `−(k_t·z + c_t·ż)/m_u` (the quarter car's), and the
+/// end of the step's height and rate, for the outputs. Formed once per road and step
+/// ([`road_terms`]) for every batch and lane on that road.
+#[derive(Clone, Copy, Default)]
+pub(super) struct RoadTerms {
+    pub(super) neg_mu: [[f64; 4]; 2],
+    pub(super) z_end: [f64; 2],
+    pub(super) zd_end: [f64; 2],
+}
+
+/// The kernel's terms of the front wheel's road steps `front` and the rear's `rear`, for the
+/// tires of `p`'s vehicle (the same in every lane), into `out`.
+pub(super) fn road_terms(
+    p: &VehicleParams,
+    front: &[RoadStep],
+    rear: &[RoadStep],
+    out: &mut [RoadTerms],
+) {
+    let tire = [0, 1].map(|i| {
+        let a = &p.axles[i];
+        (a.kt * a.inv_mu, a.ctire * a.inv_mu)
+    });
+    for ((f, r), t) in front.iter().zip(rear).zip(out) {
+        for (i, step) in [f, r].into_iter().enumerate() {
+            let (kt_mu, ctire_mu) = tire[i];
+            t.neg_mu[i] = std::array::from_fn(|j| -(kt_mu * step.z[j] + ctire_mu * step.zd[j]));
+            t.z_end[i] = step.z_end;
+            t.zd_end[i] = step.zd[3];
+        }
+    }
+}
+
+/// A slice's lanes on at most two roads: lanes below `at` (of the slice) on the first, the
+/// others on the second.
+#[derive(Clone, Copy)]
+struct OnRoads<'a> {
+    first: &'a RoadTerms,
+    second: &'a RoadTerms,
+    at: usize,
+}
+
+impl OnRoads<'_> {
+    /// Each lane's value `f` of its road's terms.
+    #[inline(always)]
+    fn lanes<const N: usize>(self, f: impl Fn(&RoadTerms) -> f64) -> V<N> {
+        V::split_at(self.at, f(self.first), f(self.second))
+    }
+}
+
 /// Per-lane parameters of the body and the seat, and each axle's corner parameters.
 pub(super) struct VehicleParams {
     /// Each axle's corner (front, rear), as the quarter car's kernel takes it: its spring,
@@ -107,9 +157,6 @@ struct Axle<'a, const N: usize> {
     cap_n: V<N>,
     kt: V<N>,
     ctire: V<N>,
-    /// `kt/mu`, `ct/mu` as the quarter car's kernel forms the road's term.
-    kt_mu: f64,
-    ctire_mu: f64,
     lift_off: bool,
 }
 
@@ -127,8 +174,6 @@ impl<'a, const N: usize> Axle<'a, N> {
             cap_n: V::of(&cp.cap_mu, lo) * sp(1.0 / p.inv_mu),
             kt: sp(p.kt),
             ctire: sp(p.ctire),
-            kt_mu: p.kt * p.inv_mu,
-            ctire_mu: p.ctire * p.inv_mu,
             lift_off: cp.lift_off,
         }
     }
@@ -211,17 +256,22 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
     /// [`Body`] is `b`, on the road stage `j` of both wheels' roads: the second half of the
     /// state's rate (the first is its velocities).
     #[inline(always)]
-    fn rate_of(
-        &self,
-        x: &[V<N>; STATES],
-        b: &Body<N>,
-        front: &RoadStep,
-        rear: &RoadStep,
-        j: usize,
-    ) -> Half<N> {
+    fn rate_of(&self, x: &[V<N>; STATES], b: &Body<N>, road: OnRoads, j: usize) -> Half<N> {
         let mut d = [V::<N>::splat(0.0); VEL];
-        let u0 = Self::wheel(&self.axles[0], x, b.fs[0], front, j, 0);
-        let u1 = Self::wheel(&self.axles[1], x, b.fs[1], rear, j, 1);
+        let u0 = Self::wheel(
+            &self.axles[0],
+            x,
+            b.fs[0],
+            road.lanes(|t| t.neg_mu[0][j]),
+            0,
+        );
+        let u1 = Self::wheel(
+            &self.axles[1],
+            x,
+            b.fs[1],
+            road.lanes(|t| t.neg_mu[1][j]),
+            1,
+        );
         d[W[0]] = b.a[0] - u0;
         d[W[1]] = b.a[1] - u1;
         d[ZU[0]] = u0;
@@ -234,19 +284,19 @@ impl<const N: usize, const SEAT: bool, const E: bool> Model<'_, N, SEAT, E> {
 
     /// [`Model::rate_of`] of a state from scratch.
     #[inline(always)]
-    fn rate(&self, x: &[V<N>; STATES], front: &RoadStep, rear: &RoadStep, j: usize) -> Half<N> {
+    fn rate(&self, x: &[V<N>; STATES], road: OnRoads, j: usize) -> Half<N> {
         let b = self.body(x);
-        self.rate_of(x, &b, front, rear, j)
+        self.rate_of(x, &b, road, j)
     }
 
-    /// Wheel `i`'s acceleration from its suspension force `fs` and its road's stage `j`.
+    /// Wheel `i`'s acceleration from its suspension force `fs` and its road's term `neg_mu`
+    /// at the stage ([`RoadTerms::neg_mu`]).
     #[inline(always)]
-    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, r: &RoadStep, j: usize, i: usize) -> V<N> {
+    fn wheel(a: &Axle<N>, x: &[V<N>; STATES], fs: V<N>, neg_mu: V<N>, i: usize) -> V<N> {
         let zu = ZU[i];
-        let road_mu = a.kt_mu * r.z[j] + a.ctire_mu * r.zd[j];
         let mut ft_mu =
             a.m.ctire_mu
-                .madd(x[VEL + zu], a.m.kt_mu.madd(x[zu], V::splat(-road_mu)));
+                .madd(x[VEL + zu], a.m.kt_mu.madd(x[zu], neg_mu));
         if E {
             ft_mu = ft_mu.min(a.e.cap_mu);
         }
@@ -297,7 +347,7 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
     a: &Axle<N>,
     x: &[V<N>; STATES],
     b: &Body<N>,
-    r: &RoadStep,
+    road: OnRoads,
     out: &mut Out,
     i: usize,
     k: usize,
@@ -305,13 +355,14 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
 ) {
     let sp = V::<N>::splat;
     let zu = x[ZU[i]];
+    let (z_end, zd_end) = (road.lanes(|t| t.z_end[i]), road.lanes(|t| t.zd_end[i]));
     let ft =
-        a.kt.madd(zu - sp(r.z_end), a.ctire * (x[VEL + ZU[i]] - sp(r.zd[3])))
+        a.kt.madd(zu - z_end, a.ctire * (x[VEL + ZU[i]] - zd_end))
             .min(a.cap_n);
     let tire = if a.lift_off {
         (ft * a.inv_w).min(sp(1.0))
     } else {
-        (zu - sp(r.z_end)) * a.itire
+        (zu - z_end) * a.itire
     };
     for (j, sig) in [x[W[i]], zu, b.a[i], tire].into_iter().enumerate() {
         sig.store(&mut out.axles[i][k], j * LANES + lo);
@@ -328,7 +379,8 @@ fn axle_outputs<const N: usize, const FORCES: bool>(
     }
 }
 
-/// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states. `E`: the
+/// Steps lanes `lo..lo + N` through the block: RK4 on the vehicle's ten states, the batch's
+/// lanes below `split` on the road `roads[0]`, the others on `roads[1]`. `E`: the
 /// axles' elements are evaluated (else the paper's spring and damper, the same bits where an
 /// axle has none); `FORCES` (always with `E`): each corner's forces are written, for
 /// `[damage]` and the corner's statistics.
@@ -342,8 +394,8 @@ pub(super) fn advance_vehicle_impl<
 >(
     p: &VehicleParams,
     state: &mut [L; STATES],
-    front: &[RoadStep],
-    rear: &[RoadStep],
+    roads: [&[RoadTerms]; 2],
+    split: usize,
     dt: f64,
     out: &mut Out,
     lo: usize,
@@ -373,7 +425,9 @@ pub(super) fn advance_vehicle_impl<
     // The forces and accelerations of the state at the step's start: the first stage's, and
     // at the end of a step its outputs' and the next step's first stage's.
     let mut b = model.body(&x);
-    for (k, (rf, rr)) in front.iter().zip(rear).enumerate() {
+    let at = split.saturating_sub(lo).min(N);
+    for (k, (first, second)) in roads[0].iter().zip(roads[1]).enumerate() {
+        let road = OnRoads { first, second, at };
         // RK4 on `(q, v)` with `q' = v`, in the form that needs no weighted sum of the
         // stages' positions (the same method: `v₂ = v + h·k₁`, `v₃ = v + h·k₂`,
         // `v₄ = v + dt·k₃`, so `dt/6·(v + 2v₂ + 2v₃ + v₄) = dt·v + dt²/6·(k₁ + k₂ + k₃)`):
@@ -382,30 +436,30 @@ pub(super) fn advance_vehicle_impl<
         let mut xs = x;
         let mut sum = [V::<N>::splat(0.0); VEL];
         let mut acc = [V::<N>::splat(0.0); VEL];
-        let a = model.rate_of(&x, &b, rf, rr, 0);
+        let a = model.rate_of(&x, &b, road, 0);
         for i in 0..m {
             xs[i] = h.madd(x[VEL + i], x[i]);
             xs[VEL + i] = h.madd(a[i], x[VEL + i]);
             acc[i] = dt6.madd(a[i], x[VEL + i]);
             sum[i] = a[i];
         }
-        let a = model.rate(&xs, rf, rr, 1);
+        let a = model.rate(&xs, road, 1);
         next_stage(&x, &mut xs, &a, h, dt3, &mut acc, &mut sum, m);
-        let a = model.rate(&xs, rf, rr, 2);
+        let a = model.rate(&xs, road, 2);
         next_stage(&x, &mut xs, &a, dt_, dt3, &mut acc, &mut sum, m);
         for i in 0..m {
             // The new position does not wait for the last stage.
             x[i] = dt2_6.madd(sum[i], dt_.madd(x[VEL + i], x[i]));
         }
-        let a = model.rate(&xs, rf, rr, 3);
+        let a = model.rate(&xs, road, 3);
         for i in 0..m {
             x[VEL + i] = dt6.madd(a[i], acc[i]);
         }
 
         // Outputs at the end of the step (as the corner kernel's).
         b = model.body(&x);
-        axle_outputs::<N, FORCES>(&model.axles[0], &x, &b, rf, out, 0, k, lo);
-        axle_outputs::<N, FORCES>(&model.axles[1], &x, &b, rr, out, 1, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[0], &x, &b, road, out, 0, k, lo);
+        axle_outputs::<N, FORCES>(&model.axles[1], &x, &b, road, out, 1, k, lo);
         let pitch = (b.a[0] - b.a[1]) * inv_l;
         for (j, sig) in [pitch, b.seat, b.floor, x[S]].into_iter().enumerate() {
             sig.store(&mut out.vehicle[k], j * LANES + lo);

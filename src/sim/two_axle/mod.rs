@@ -14,7 +14,7 @@ mod trace;
 pub use delay::DelayLine;
 pub use trace::{VehicleRunTrace, VehicleTraceBlock};
 
-use batch::VehicleBatch;
+use batch::{RoadBlock, VehicleBatch};
 
 use super::tape::Feed;
 use super::{DamageCount, LANES, MIN_STEPS_PER_PERIOD, RunStats, SimConfig, SimError};
@@ -210,19 +210,29 @@ impl<'a> VehicleSim<'a> {
         self
     }
 
-    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
+    /// The road's front wheel's feed and its rear wheel's delay, as one block.
+    fn road_block(&self) -> Box<RoadBlock> {
         let road = RoadGen::new(&self.road, self.speed_m_s, self.cfg.dt_s, self.seed);
-        let steps = self.cfg.steps();
+        RoadBlock::new(Feed::from(road), self.vehicle.delay_s(self.speed_m_s))
+    }
+
+    /// A batch of `runs` on the road `road` ([`VehicleSim::road_block`]), or without.
+    fn batch_on(&self, runs: &[VehicleRun], road: Option<Box<RoadBlock>>) -> VehicleBatch {
         let warm = (self.cfg.warmup_s / self.cfg.dt_s).round() as u64;
-        let mut b = VehicleBatch::new(
+        VehicleBatch::new(
             self.vehicle,
             runs,
-            Feed::from(road),
-            self.vehicle.delay_s(self.speed_m_s),
-            steps,
+            road,
+            self.cfg.dt_s,
+            self.cfg.steps(),
             warm,
             self.damage,
-        );
+        )
+    }
+
+    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
+        let steps = self.cfg.steps();
+        let mut b = self.batch_on(runs, Some(self.road_block()));
         if let Some(q) = self.initial {
             for i in 0..LANES {
                 let x = kernel::to_coordinates(&b.st.p, i, &q);
@@ -244,6 +254,55 @@ impl<'a> VehicleSim<'a> {
             .map(|runs| self.batch(runs).0)
             .collect();
         while batch::next_blocks(&mut batches, steps) {}
+        batches.iter_mut().flat_map(VehicleBatch::finish).collect()
+    }
+
+    /// The statistics of the runs of every simulation of `sims`, in order, each on its own
+    /// road: the runs packed into batches of [`LANES`] that may span two roads, so that a
+    /// road's last batch is not left part empty. Every road is generated once, and every
+    /// batch steps in lockstep on them. A lane reads its own road's terms, so each run has
+    /// the bits it has in its simulation's own batches ([`VehicleSim::stats`]). The
+    /// simulations share the vehicle, the steps, the warm-up, the step and the damage count,
+    /// and start from static equilibrium.
+    pub fn stats_packed(sims: &[VehicleSim]) -> Vec<VehicleStats> {
+        let Some(first) = sims.first() else {
+            return Vec::new();
+        };
+        assert!(
+            sims.iter().all(|s| std::ptr::eq(s.vehicle, first.vehicle)
+                && s.cfg == first.cfg
+                && s.damage == first.damage
+                && s.initial.is_none()),
+            "packed simulations share their vehicle, steps and damage count"
+        );
+        // Each batch's runs, its roads and the first lane on its second road.
+        let mut packs: Vec<(Vec<VehicleRun>, [usize; 2], usize)> = Vec::new();
+        for (r, s) in sims.iter().enumerate() {
+            for &run in s.runs {
+                match packs.last_mut() {
+                    Some((runs, on, split))
+                        if runs.len() < LANES && (on[1] == r || on[0] == on[1]) =>
+                    {
+                        if on[1] != r {
+                            (on[1], *split) = (r, runs.len());
+                        }
+                        runs.push(run);
+                    }
+                    _ => packs.push((vec![run], [r, r], LANES)),
+                }
+            }
+        }
+        let mut batches: Vec<VehicleBatch> = packs
+            .iter()
+            .map(|(runs, on, split)| {
+                let mut b = first.batch_on(runs, None);
+                (b.on, b.split) = (*on, *split);
+                b
+            })
+            .collect();
+        let mut roads: Vec<Box<RoadBlock>> = sims.iter().map(VehicleSim::road_block).collect();
+        let steps = first.cfg.steps();
+        while batch::next_blocks_on(&mut roads, &mut batches, steps) {}
         batches.iter_mut().flat_map(VehicleBatch::finish).collect()
     }
 

@@ -129,15 +129,15 @@ impl VehicleSim<'_> {
             out.runs.iter_mut().for_each(VehicleRunTrace::clear);
             let end = (b.k + chunk).min(steps);
             while let Some((start, n)) = b.next_block(end) {
-                let buf = b.buffers();
+                let (buf, road) = (b.buffers(), b.road());
                 for j in 0..n {
                     let step = start + j as u64 + 1;
                     if !step.is_multiple_of(decimate) {
                         continue;
                     }
                     out.t_s.push(step as f64 * dt);
-                    out.road_m[0].push(buf.front[j].z_end);
-                    out.road_m[1].push(buf.rear[j].z_end);
+                    out.road_m[0].push(road.front[j].z_end);
+                    out.road_m[1].push(road.rear[j].z_end);
                     for (i, run) in out.runs.iter_mut().enumerate() {
                         let mut body = [0.0; 2];
                         for (a, tr) in run.axles.iter_mut().enumerate() {
