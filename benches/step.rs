@@ -359,13 +359,15 @@ fn main() {
     truck_matching(&paths, quick);
 }
 
-/// The shipped truck's two-axle matching (issue 20): its six sweeps on one thread, against its
-/// kernel stepping 16 of its first sweep's vehicles over the same roads (every speed of
+/// The shipped truck's two-axle matching (issue 20): its six sweeps, and the whole command,
+/// on one thread and on two, against its kernel on as many threads, each thread stepping 16
+/// of its first sweep's vehicles over the same roads (every speed of
 /// scenarios/truck_two_axle.toml, its step and its hybrid road), each timed for seconds as
-/// the command runs. What the stages cost beyond their vehicle-steps (lanes left empty, a road
-/// per batch) is the gap between the two rates. The kernel is timed just before and just after
-/// each run of the sweeps, and each run's ratio is against the mean of the two, so that a
-/// change of the machine's speed over the minutes falls on both. Alone with `-- --truck`.
+/// the command runs. What the stages cost beyond their vehicle-steps (lanes left empty, the
+/// roads, the analysis, threads waiting) is the gap between the two rates. The kernel is
+/// timed just before and just after each run of the sweeps, and each run's ratio is against
+/// the mean of the two, so that a change of the machine's speed over the minutes falls on
+/// both. Alone with `-- --truck`.
 fn truck_matching(paths: &[Isa], quick: bool) {
     let (truck, nominal) = shipped_truck();
     // The lanes of a sweep hold different designs, and each lane's bump stop and blow-off are
@@ -407,22 +409,36 @@ fn truck_matching(paths: &[Isa], quick: bool) {
         acc
     };
     let kernel_steps = per_speed.iter().sum::<u64>() as f64 * LANES as f64;
-    // Four passes of the 16 vehicles, timed as one: before and after, about a fifth of the
-    // stages' vehicle-steps.
-    let kernel = || {
-        time(
-            &|| (0..4).map(|_| kernel_on_roads()).sum::<f64>(),
-            4.0 * kernel_steps,
-            1,
-        )[0]
-    };
     let n = if quick { 1 } else { 5 };
-    for &isa in paths.iter().filter(|&&i| i != Isa::Scalar) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    for (isa, threads) in paths
+        .iter()
+        .filter(|&&i| i != Isa::Scalar)
+        .flat_map(|&isa| [1, 2].map(|t| (isa, t)))
+        .filter(|&(_, t)| t <= cores)
+    {
         suspviz::physics::isa::select(isa).expect("an available path");
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
+            .num_threads(threads)
             .build()
             .expect("a thread pool");
+        // Four passes of the 16 vehicles on each thread, timed as one: before and after,
+        // about a fifth of the stages' vehicle-steps. ns per vehicle-step of wall time.
+        let kernel = || {
+            use rayon::prelude::*;
+            time(
+                &|| {
+                    pool.install(|| {
+                        (0..4 * threads)
+                            .into_par_iter()
+                            .map(|_| kernel_on_roads())
+                            .sum::<f64>()
+                    })
+                },
+                (4 * threads) as f64 * kernel_steps,
+                1,
+            )[0]
+        };
         // Per run: (the kernel's ns per vehicle-step around it, the sweeps').
         let mut timed = Vec::new();
         let mut runs = 0;
@@ -447,7 +463,7 @@ fn truck_matching(paths: &[Isa], quick: bool) {
             summary(timed.iter().map(|t| t.1).collect()).1,
         );
         println!(
-            "truck_two_axle, {isa}, 1 thread: its six sweeps {m:.2} ns per vehicle-step ({runs} runs), its kernel on the same roads {k:.2}: the sweeps run at {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
+            "truck_two_axle, {isa}, {threads} thread(s): its six sweeps {m:.2} ns per vehicle-step ({runs} runs), its kernel on the same roads {k:.2}: the sweeps run at {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
         );
         // The whole command as issue 20 times it, between two timings of the kernel: the
         // sweeps' runs, process start, analysis and outputs included. Its vehicle-steps are
@@ -467,7 +483,13 @@ fn truck_matching(paths: &[Isa], quick: bool) {
                     "--timeseries",
                     "none",
                 ])
-                .args(["--jobs", "1", "--quiet", "--force", "--out"])
+                .args([
+                    "--jobs",
+                    &threads.to_string(),
+                    "--quiet",
+                    "--force",
+                    "--out",
+                ])
                 .arg(&out)
                 .current_dir(env!("CARGO_MANIFEST_DIR"))
                 .env("SUSPVIZ_ISA", isa.to_string())
@@ -482,7 +504,7 @@ fn truck_matching(paths: &[Isa], quick: bool) {
         let ratio = summary(command.iter().map(|(k, m)| k / m).collect()).1;
         let m = summary(command.iter().map(|t| t.1).collect()).1;
         println!(
-            "truck_two_axle, {isa}, `suspviz run --timeseries none --jobs 1`: {m:.2} ns per vehicle-step, {ratio:.2} of the kernel's rate (median of {n} runs, each against the kernel timed around it)"
+            "truck_two_axle, {isa}, `suspviz run --timeseries none --jobs {threads}`: {m:.2} ns per vehicle-step, {ratio:.2} of the kernel's rate on as many threads (median of {n} runs, each against the kernel timed around it)"
         );
     }
 }
