@@ -835,6 +835,45 @@ fn outputs_are_byte_identical_across_jobs_and_runs() {
     }
 }
 
+/// The two-axle truck's sweeps on one thread and on two pack consecutive roads' runs into
+/// shared batches (12 roads, two tasks a thread or more); on eight threads the roads are
+/// fewer than the tasks wanted, and each road's runs step alone. Every table and the report
+/// must be the same bytes either way.
+#[test]
+fn two_axle_outputs_are_byte_identical_across_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = std::fs::read_to_string(repo().join("scenarios/truck_two_axle.toml")).unwrap();
+    let short = t.replace("duration_s = 30.0", "duration_s = 3.0");
+    assert_eq!(
+        short.matches("duration_s = 3.0").count(),
+        4,
+        "the truck's four road segments are shortened"
+    );
+    let file = common::write(tmp.path(), "truck_two_axle.toml", &short);
+    let runs: Vec<(String, PathBuf)> = ["1", "2", "8"]
+        .iter()
+        .map(|jobs| {
+            let out = tmp.path().join(format!("jobs{jobs}"));
+            run_ok(&file, &out, &["--jobs", jobs, "--timeseries", "none"]);
+            (format!("--jobs {jobs}"), out.join("truck_two_axle"))
+        })
+        .collect();
+    for file in ["indexes.parquet", "frequency.parquet", "report.json"] {
+        let first = std::fs::read(runs[0].1.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(first.len() > 1000, "{file} is only {} bytes", first.len());
+        for (label, dir) in &runs[1..] {
+            let other = std::fs::read(dir.join(file)).unwrap();
+            assert!(
+                other == first,
+                "{file} of {label} differs from {} ({} vs {} bytes)",
+                runs[0].0,
+                other.len(),
+                first.len()
+            );
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // 4. No overwrite without --force
 

@@ -321,9 +321,10 @@ pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) 
     }
 }
 
-/// Simulates each of `designs` at every speed, seed and load on the current rayon pool, each
-/// road's runs in batches of [`crate::sim::LANES`], a road's batches in step where the pool
-/// has tasks enough: per design, its cells (speed-major, then seed), not yet judged.
+/// Simulates each of `designs` at every speed, seed and load on the current rayon pool, in
+/// batches of [`crate::sim::LANES`]: the runs of consecutive roads packed together where the
+/// roads outnumber the tasks the pool wants, else each road's runs alone, a road's batches in
+/// step. Per design, its cells (speed-major, then seed), not yet judged.
 /// `progress` is told the runs done so far, `done` counting them.
 pub fn simulate(
     s: &VehicleScenario,

@@ -627,13 +627,13 @@ fn weigh_floor_impl<const N: usize>(
 
 /// One block's road terms under a batch: the lanes below `split` on `roads[0]`, the others
 /// on `roads[1]`.
-type OnRoads<'a> = ([&'a [RoadTerms]; 2], usize);
+type LaneRoads<'a> = ([&'a [RoadTerms]; 2], usize);
 
 #[inline(always)]
 fn vehicle_block<const N: usize>(
     st: &mut Stepper,
     b: &mut Buffers,
-    (roads, split): OnRoads,
+    (roads, split): LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
@@ -667,7 +667,7 @@ fn vehicle_block<const N: usize>(
 fn vehicle_block_avx512(
     st: &mut Stepper,
     b: &mut Buffers,
-    r: OnRoads,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
@@ -680,7 +680,7 @@ fn vehicle_block_avx512(
 fn vehicle_block_avx2(
     st: &mut Stepper,
     b: &mut Buffers,
-    r: OnRoads,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
@@ -692,7 +692,7 @@ fn vehicle_block_avx2(
 fn vehicle_block_neon(
     st: &mut Stepper,
     b: &mut Buffers,
-    r: OnRoads,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
@@ -703,7 +703,7 @@ fn vehicle_block_neon(
 fn vehicle_block_scalar(
     st: &mut Stepper,
     b: &mut Buffers,
-    r: OnRoads,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,

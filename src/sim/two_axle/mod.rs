@@ -2,9 +2,10 @@
 //! both axles, the rear wheel on the front wheel's road `L/v` later, the driver on the seat.
 //!
 //! Runs that share a road are stepped in lockstep as the quarter car's are: one road and its
-//! delayed copy per block for the whole batch, the vehicle's kernel, then each axle's
+//! delayed copy per block for all the batches on it, the vehicle's kernel, then each axle's
 //! signals through the quarter car's own Wk filter and statistics passes (so each axle's
-//! [`RunStats`] mean what the quarter car's do), and the seat's.
+//! [`RunStats`] mean what the quarter car's do), and the seat's. A batch may also hold the
+//! runs of two roads ([`VehicleSim::stats_packed`]), each lane reading its own road's terms.
 
 mod batch;
 mod delay;
@@ -230,9 +231,11 @@ impl<'a> VehicleSim<'a> {
         )
     }
 
-    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
+    /// A batch of `runs` from the simulation's start, on its own road with `own_road` (else
+    /// it steps on another batch's, [`batch::next_blocks`]).
+    fn batch(&self, runs: &[VehicleRun], own_road: bool) -> (VehicleBatch, u64) {
         let steps = self.cfg.steps();
-        let mut b = self.batch_on(runs, Some(self.road_block()));
+        let mut b = self.batch_on(runs, own_road.then(|| self.road_block()));
         if let Some(q) = self.initial {
             for i in 0..LANES {
                 let x = kernel::to_coordinates(&b.st.p, i, &q);
@@ -251,7 +254,8 @@ impl<'a> VehicleSim<'a> {
         let mut batches: Vec<VehicleBatch> = self
             .runs
             .chunks(LANES)
-            .map(|runs| self.batch(runs).0)
+            .enumerate()
+            .map(|(i, runs)| self.batch(runs, i == 0).0)
             .collect();
         while batch::next_blocks(&mut batches, steps) {}
         batches.iter_mut().flat_map(VehicleBatch::finish).collect()
@@ -311,7 +315,7 @@ impl<'a> VehicleSim<'a> {
         self.runs
             .chunks(LANES)
             .flat_map(|runs| {
-                let (mut b, steps) = self.batch(runs);
+                let (mut b, steps) = self.batch(runs, true);
                 while b.next_block(steps).is_some() {}
                 (0..runs.len())
                     .map(|i| {
