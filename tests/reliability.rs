@@ -835,10 +835,10 @@ fn outputs_are_byte_identical_across_jobs_and_runs() {
     }
 }
 
-/// The two-axle truck's sweeps on one thread and on two pack consecutive roads' runs into
-/// shared batches (12 roads, two tasks a thread or more); on eight threads the roads are
-/// fewer than the tasks wanted, and each road's runs step alone. Every table and the report
-/// must be the same bytes either way.
+/// The two-axle truck's sweeps pack consecutive roads' runs into shared batches, in tasks
+/// of whole batches that depend on the threads: eight batches on one thread, four on two,
+/// one on eight (where nearly every road is cut between two tasks and generated in each).
+/// Every table and the report must be the same bytes on all three.
 #[test]
 fn two_axle_outputs_are_byte_identical_across_jobs() {
     let tmp = tempfile::tempdir().unwrap();

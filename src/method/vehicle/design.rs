@@ -322,10 +322,9 @@ pub fn judge(s: &VehicleScenario, limits: &[VehicleLimit], c: &mut VehicleCell) 
 }
 
 /// Simulates each of `designs` at every speed, seed and load on the current rayon pool, in
-/// batches of [`crate::sim::LANES`]: the runs of consecutive roads packed together where the
-/// roads outnumber the tasks the pool wants, else each road's runs alone, a road's batches in
-/// step. Per design, its cells (speed-major, then seed), not yet judged.
-/// `progress` is told the runs done so far, `done` counting them.
+/// batches of [`crate::sim::LANES`] that may hold the runs of two consecutive roads
+/// ([`VehicleSim::stats_packed`]): per design, its cells (speed-major, then seed), not yet
+/// judged. `progress` is told the runs done so far, `done` counting them.
 pub fn simulate(
     s: &VehicleScenario,
     designs: &[AxleDesigns],
@@ -340,100 +339,81 @@ pub fn simulate(
         return Vec::new();
     }
     let n_seeds = s.seeds.len();
-    let roads = s.speeds_kmh.len() * n_seeds;
-    let threads = rayon::current_num_threads();
-    let cells = |per_road: &[Vec<VehicleStats>]| -> Vec<Vec<VehicleCell>> {
-        debug_assert_eq!(per_road.len(), roads);
-        (0..designs.len())
-            .map(|p| {
-                (0..s.speeds_kmh.len())
-                    .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
-                    .map(|(i, j)| {
-                        let st = &per_road[i * n_seeds + j];
-                        cell_of(
-                            s.speeds_kmh[i],
-                            s.seeds[j],
-                            PerLoad::new(st[2 * p], st[2 * p + 1]),
-                        )
-                    })
-                    .collect()
-            })
-            .collect()
-    };
-    if roads >= 2 * threads {
-        // Tasks of consecutive roads (speed-major) whose runs are packed into batches that
-        // may span two roads (`VehicleSim::stats_packed`): 42 runs a road fill 16 lanes
-        // 2.6 times, so batches of one road each leave an eighth of their lanes empty. A
-        // task holds roads of the same steps and damage count, at most about 256 runs, and
-        // leaves every thread two tasks or more. Of those sizes, the fewest roads that leave
-        // the fewest lanes empty: fewer roads keep a task's delay lines and batches closer
-        // in the cache (three roads of 42 runs fill eight batches but for two lanes).
-        let lanes = crate::sim::LANES;
-        let most = (256 / runs.len()).clamp(1, (roads / (2 * threads)).max(1));
-        let padded = |k: usize| {
-            let task = |n: usize| (n * runs.len()).div_ceil(lanes) * lanes;
-            roads / k * task(k) + task(roads % k)
-        };
-        let per_task = (1..=most)
-            .min_by_key(|&k| (padded(k), k))
-            .expect("one road a task at least");
-        let key = |i: usize| (s.sim_at(i), s.damage_at(i));
-        let mut tasks: Vec<Vec<(usize, usize)>> = Vec::new();
-        for (i, j) in (0..s.speeds_kmh.len()).flat_map(|i| (0..n_seeds).map(move |j| (i, j))) {
-            match tasks.last_mut() {
-                Some(t) if t.len() < per_task && key(t[0].0) == key(i) => t.push((i, j)),
-                _ => tasks.push(vec![(i, j)]),
-            }
-        }
-        let per_road: Vec<Vec<VehicleStats>> = tasks
-            .par_iter()
-            .flat_map_iter(|t| {
-                let sims: Vec<VehicleSim> = t
-                    .iter()
-                    .map(|&(i, j)| sim_of(s, &runs, i, s.seeds[j]))
-                    .collect();
-                let out = VehicleSim::stats_packed(&sims);
-                let n = out.len() as u64;
-                progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
-                out.chunks(runs.len())
-                    .map(<[_]>::to_vec)
-                    .collect::<Vec<_>>()
-            })
-            .collect();
-        return cells(&per_road);
-    }
-    // Fewer roads than tasks wanted: chunks of each road's runs in tasks of their own.
-    // Chunks of equal size, so that tasks of one chunk each are of equal length: 42 runs
-    // make three of 14 rather than 16, 16 and 10. A task of several chunks steps them in
-    // batches of `LANES` (the lanes do not meet, so the bits are the same either way).
-    let batches = runs.len().div_ceil(crate::sim::LANES);
-    // An even size keeps both runs of a design in one batch.
-    let per = runs.len().div_ceil(batches).div_ceil(2) * 2;
-    let n_chunks = runs.len().div_ceil(per);
-    // A task's batches run in step on its road, generated once with the rear wheel's delay
-    // line for all of them (`VehicleSim::stats`): a road's batches together in one task
-    // where that still leaves every thread two tasks or more.
-    let together = (roads * n_chunks / (2 * threads)).clamp(1, n_chunks);
-    let groups: Vec<std::ops::Range<usize>> = (0..n_chunks)
-        .step_by(together)
-        .map(|c| c * per..((c + together) * per).min(runs.len()))
-        .collect();
-    let items: Vec<(usize, usize, &std::ops::Range<usize>)> = (0..s.speeds_kmh.len())
+    let roads: Vec<(usize, usize)> = (0..s.speeds_kmh.len())
         .flat_map(|i| (0..n_seeds).map(move |j| (i, j)))
-        .flat_map(|(i, j)| groups.iter().map(move |g| (i, j, g)))
         .collect();
-    let stats: Vec<Vec<VehicleStats>> = items
+    // Every road's runs one road after the other (speed-major, then seed), cut into tasks of
+    // whole batches: a sweep's 42 runs a road fill 16 lanes 2.6 times, so batches of one road
+    // each leave an eighth of their lanes empty. A task steps its batches in lockstep on the
+    // roads its runs are on, each generated once with the rear wheel's delay line, and a road
+    // cut between two tasks is generated in both. Eight batches a task (128 runs, about three
+    // of the truck's roads: their delay lines and batches stay in the cache), fewer where the
+    // pool would have fewer than four tasks a thread, so that a thread the machine slows
+    // leaves the others little to wait for at a sweep's end. A task holds roads of the same
+    // steps and damage count only (its batches step together).
+    let lanes = crate::sim::LANES;
+    let threads = rayon::current_num_threads();
+    let wanted = if threads == 1 { 1 } else { 4 * threads };
+    let per_task = (roads.len() * runs.len())
+        .div_ceil(lanes)
+        .div_ceil(wanted)
+        .clamp(1, 8)
+        * lanes;
+    let key = |i: usize| (s.sim_at(i), s.damage_at(i));
+    // Each task's parts: (speed, seed, the range of `runs`).
+    type Part = (usize, usize, std::ops::Range<usize>);
+    let mut tasks: Vec<Vec<Part>> = Vec::new();
+    let mut filled = per_task;
+    for (k, &(i, j)) in roads.iter().enumerate() {
+        if k > 0 && key(roads[k - 1].0) != key(i) {
+            filled = per_task;
+        }
+        let mut at = 0;
+        while at < runs.len() {
+            if filled == per_task {
+                tasks.push(Vec::new());
+                filled = 0;
+            }
+            let n = (per_task - filled).min(runs.len() - at);
+            tasks
+                .last_mut()
+                .expect("a task begun")
+                .push((i, j, at..at + n));
+            (at, filled) = (at + n, filled + n);
+        }
+    }
+    // Every task's statistics in order: every road's runs, one road after the other.
+    let stats: Vec<VehicleStats> = tasks
         .par_iter()
-        .map(|&(i, j, g)| {
-            let out = sim_of(s, &runs[g.clone()], i, s.seeds[j]).stats();
-            let n = g.len() as u64;
+        .flat_map_iter(|t| {
+            let sims: Vec<VehicleSim> = t
+                .iter()
+                .map(|(i, j, r)| sim_of(s, &runs[r.clone()], *i, s.seeds[*j]))
+                .collect();
+            let out = VehicleSim::stats_packed(&sims);
+            let n = out.len() as u64;
             progress(done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
             out
         })
         .collect();
-    // Each road's runs in order: its groups' statistics one after the other.
-    let per_road: Vec<Vec<VehicleStats>> = stats.chunks(groups.len()).map(|g| g.concat()).collect();
-    cells(&per_road)
+    debug_assert_eq!(stats.len(), roads.len() * runs.len());
+    let per_road: Vec<&[VehicleStats]> = stats.chunks(runs.len()).collect();
+    (0..designs.len())
+        .map(|p| {
+            roads
+                .iter()
+                .enumerate()
+                .map(|(k, &(i, j))| {
+                    let st = per_road[k];
+                    cell_of(
+                        s.speeds_kmh[i],
+                        s.seeds[j],
+                        PerLoad::new(st[2 * p], st[2 * p + 1]),
+                    )
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Runs the design at every speed, seed and load (on the current rayon pool), and decides
