@@ -156,7 +156,7 @@ pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
             Some((start, n)),
             "batches on one road step together"
         );
-        b.step_on(buf, [terms; 2], LANES, start, n);
+        b.step_on(buf, ([terms; 2], LANES), start, n);
     }
     true
 }
@@ -184,14 +184,8 @@ pub(super) fn next_blocks_on(
         debug_assert!(b.road.is_none(), "a batch on roads of its own");
         debug_assert_eq!(b.span(end), Some((start, n)), "batches step together");
         let [i, j] = b.on;
-        let split = b.split;
-        b.step_on(
-            &mut buf,
-            [&roads[i].terms[..n], &roads[j].terms[..n]],
-            split,
-            start,
-            n,
-        );
+        let on = ([&roads[i].terms[..n], &roads[j].terms[..n]], b.split);
+        b.step_on(&mut buf, on, start, n);
     }
     batches[0].buf = Some(buf);
     true
@@ -369,7 +363,7 @@ impl VehicleBatch {
         let mut b = self.buf.take().unwrap_or_else(Buffers::boxed);
         let mut road = self.road.take().expect("a batch on a road of its own");
         road.next(&self.st.p, n);
-        self.step_on(&mut b, [&road.terms[..n]; 2], LANES, start, n);
+        self.step_on(&mut b, ([&road.terms[..n]; 2], LANES), start, n);
         self.road = Some(road);
         self.buf = Some(b);
         Some((start, n))
@@ -388,18 +382,10 @@ impl VehicleBatch {
         self.road.as_deref().expect("a batch on a road of its own")
     }
 
-    /// Steps the block `start..start + n`, the lanes below `split` on the road terms
-    /// `roads[0]`, the others on `roads[1]`, counting its cycles.
-    fn step_on(
-        &mut self,
-        b: &mut Buffers,
-        roads: [&[RoadTerms]; 2],
-        split: usize,
-        start: u64,
-        n: usize,
-    ) {
+    /// Steps the block `start..start + n` on the road terms `r`, counting its cycles.
+    fn step_on(&mut self, b: &mut Buffers, r: LaneRoads, start: u64, n: usize) {
         let stats = start >= self.warm;
-        run_vehicle_block(self.isa, &mut self.st, b, roads, split, n, self.dt, stats);
+        run_vehicle_block(self.isa, &mut self.st, b, r, n, self.dt, stats);
         if stats {
             for (d, sig2) in self.damage.iter_mut().zip(&b.sig2) {
                 if let Some(d) = d {
@@ -534,14 +520,12 @@ fn accumulate_vehicle_impl<const N: usize>(
     }
 }
 
-/// The passes over lanes `lo..lo + N` of one block of `n` steps.
+/// The passes over lanes `lo..lo + N` of one block of `n` steps on the road terms `r`.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn slice_impl<const N: usize, const SEAT: bool, const E: bool, const FORCES: bool>(
     st: &mut Stepper,
     b: &mut Buffers,
-    roads: [&[RoadTerms]; 2],
-    split: usize,
+    (roads, split): LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
@@ -633,30 +617,21 @@ type LaneRoads<'a> = ([&'a [RoadTerms]; 2], usize);
 fn vehicle_block<const N: usize>(
     st: &mut Stepper,
     b: &mut Buffers,
-    (roads, split): LaneRoads,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
 ) {
     let runs = st.runs.min(LANES);
     for lo in (0..runs).step_by(N) {
-        let r = (roads, split);
         match (st.seat, st.elements, st.forces) {
-            (true, true, _) => slice_impl::<N, true, true, true>(st, b, r.0, r.1, n, dt, stats, lo),
-            (true, false, true) => {
-                slice_impl::<N, true, false, true>(st, b, r.0, r.1, n, dt, stats, lo)
-            }
-            (true, false, false) => {
-                slice_impl::<N, true, false, false>(st, b, r.0, r.1, n, dt, stats, lo)
-            }
-            (false, true, _) => {
-                slice_impl::<N, false, true, true>(st, b, r.0, r.1, n, dt, stats, lo)
-            }
-            (false, false, true) => {
-                slice_impl::<N, false, false, true>(st, b, r.0, r.1, n, dt, stats, lo)
-            }
+            (true, true, _) => slice_impl::<N, true, true, true>(st, b, r, n, dt, stats, lo),
+            (true, false, true) => slice_impl::<N, true, false, true>(st, b, r, n, dt, stats, lo),
+            (true, false, false) => slice_impl::<N, true, false, false>(st, b, r, n, dt, stats, lo),
+            (false, true, _) => slice_impl::<N, false, true, true>(st, b, r, n, dt, stats, lo),
+            (false, false, true) => slice_impl::<N, false, false, true>(st, b, r, n, dt, stats, lo),
             (false, false, false) => {
-                slice_impl::<N, false, false, false>(st, b, r.0, r.1, n, dt, stats, lo)
+                slice_impl::<N, false, false, false>(st, b, r, n, dt, stats, lo)
             }
         }
     }
@@ -712,19 +687,16 @@ fn vehicle_block_scalar(
 }
 
 /// One block on the instruction set `isa`, which this CPU has.
-#[allow(clippy::too_many_arguments)]
 fn run_vehicle_block(
     isa: Isa,
     st: &mut Stepper,
     b: &mut Buffers,
-    roads: [&[RoadTerms]; 2],
-    split: usize,
+    r: LaneRoads,
     n: usize,
     dt: f64,
     stats: bool,
 ) {
     debug_assert!(isa.supported());
-    let r = (roads, split);
     match isa {
         // SAFETY: `isa` is one this CPU supports (Isa::selected never returns another).
         #[cfg(target_arch = "x86_64")]
