@@ -127,38 +127,10 @@ pub(super) struct VehicleBatch {
     pub(super) warm: u64,
     pub(super) k: u64,
     /// Made for the first block, and taken while a block steps on them; none in a batch
-    /// that only ever steps on another's ([`next_blocks`], [`next_blocks_on`]).
+    /// that only ever steps on another's ([`next_blocks_on`]).
     buf: Option<Box<Buffers>>,
     /// Each axle's load cycles counted (front, rear), with `[damage]`.
     pub(super) damage: [Option<Box<LaneDamage>>; 2],
-}
-
-/// Steps every batch of `batches` (runs on one road, in the same steps and warm-up) through
-/// its next block, ending at `end` at the latest; `false` at `end`. The road and the rear
-/// wheel's delay line run once per block, in the first batch, and every other batch steps
-/// on the first one's road and buffers (the kernel writes only the signals). Each lane sees
-/// the same road steps as in a batch of its own: the same bits.
-pub(super) fn next_blocks(batches: &mut [VehicleBatch], end: u64) -> bool {
-    let Some((lead, rest)) = batches.split_first_mut() else {
-        return false;
-    };
-    let Some((start, n)) = lead.next_block(end) else {
-        return false;
-    };
-    let buf = lead
-        .buf
-        .as_deref_mut()
-        .expect("a batch's buffers between blocks");
-    let terms = &lead.road.as_deref().expect("the lead batch's road").terms[..n];
-    for b in rest {
-        debug_assert_eq!(
-            b.span(end),
-            Some((start, n)),
-            "batches on one road step together"
-        );
-        b.step_on(buf, ([terms; 2], LANES), start, n);
-    }
-    true
 }
 
 /// Steps every batch of `batches` (without roads of their own, in the same steps and
@@ -370,7 +342,7 @@ impl VehicleBatch {
     }
 
     /// This batch's signals of the last block (after [`VehicleBatch::next_block`]:
-    /// [`next_blocks`] leaves the last batch's signals in the first one's buffers).
+    /// [`next_blocks_on`] leaves the last batch's signals in the first one's buffers).
     pub(super) fn buffers(&self) -> &Buffers {
         self.buf
             .as_deref()

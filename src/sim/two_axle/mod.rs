@@ -217,10 +217,11 @@ impl<'a> VehicleSim<'a> {
         RoadBlock::new(Feed::from(road), self.vehicle.delay_s(self.speed_m_s))
     }
 
-    /// A batch of `runs` on the road `road` ([`VehicleSim::road_block`]), or without.
+    /// A batch of `runs` from the simulation's start, on the road `road`
+    /// ([`VehicleSim::road_block`]), or without ([`batch::next_blocks_on`]).
     fn batch_on(&self, runs: &[VehicleRun], road: Option<Box<RoadBlock>>) -> VehicleBatch {
         let warm = (self.cfg.warmup_s / self.cfg.dt_s).round() as u64;
-        VehicleBatch::new(
+        let mut b = VehicleBatch::new(
             self.vehicle,
             runs,
             road,
@@ -228,14 +229,7 @@ impl<'a> VehicleSim<'a> {
             self.cfg.steps(),
             warm,
             self.damage,
-        )
-    }
-
-    /// A batch of `runs` from the simulation's start, on its own road with `own_road` (else
-    /// it steps on another batch's, [`batch::next_blocks`]).
-    fn batch(&self, runs: &[VehicleRun], own_road: bool) -> (VehicleBatch, u64) {
-        let steps = self.cfg.steps();
-        let mut b = self.batch_on(runs, own_road.then(|| self.road_block()));
+        );
         if let Some(q) = self.initial {
             for i in 0..LANES {
                 let x = kernel::to_coordinates(&b.st.p, i, &q);
@@ -244,21 +238,21 @@ impl<'a> VehicleSim<'a> {
                 }
             }
         }
-        (b, steps)
+        b
+    }
+
+    /// A batch of `runs` on the simulation's own road, and the steps it runs.
+    fn batch(&self, runs: &[VehicleRun]) -> (VehicleBatch, u64) {
+        (
+            self.batch_on(runs, Some(self.road_block())),
+            self.cfg.steps(),
+        )
     }
 
     /// The statistics of every run, in order, [`LANES`] runs at a time, all batches in step
-    /// on the road generated once ([`batch::next_blocks`]).
+    /// on the road generated once: [`VehicleSim::stats_packed`] of this simulation alone.
     pub fn stats(&self) -> Vec<VehicleStats> {
-        let steps = self.cfg.steps();
-        let mut batches: Vec<VehicleBatch> = self
-            .runs
-            .chunks(LANES)
-            .enumerate()
-            .map(|(i, runs)| self.batch(runs, i == 0).0)
-            .collect();
-        while batch::next_blocks(&mut batches, steps) {}
-        batches.iter_mut().flat_map(VehicleBatch::finish).collect()
+        Self::stats_packed(std::slice::from_ref(self))
     }
 
     /// The statistics of the runs of every simulation of `sims`, in order, each on its own
@@ -266,8 +260,8 @@ impl<'a> VehicleSim<'a> {
     /// road's last batch is not left part empty. Every road is generated once, and every
     /// batch steps in lockstep on them. A lane reads its own road's terms, so each run has
     /// the bits it has in its simulation's own batches ([`VehicleSim::stats`]). The
-    /// simulations share the vehicle, the steps, the warm-up, the step and the damage count,
-    /// and start from static equilibrium.
+    /// simulations share the vehicle, the steps, the warm-up, the step, the damage count and
+    /// the start ([`VehicleSim::from_state`]).
     pub fn stats_packed(sims: &[VehicleSim]) -> Vec<VehicleStats> {
         let Some(first) = sims.first() else {
             return Vec::new();
@@ -276,8 +270,8 @@ impl<'a> VehicleSim<'a> {
             sims.iter().all(|s| std::ptr::eq(s.vehicle, first.vehicle)
                 && s.cfg == first.cfg
                 && s.damage == first.damage
-                && s.initial.is_none()),
-            "packed simulations share their vehicle, steps and damage count"
+                && s.initial == first.initial),
+            "packed simulations share their vehicle, steps, damage count and start"
         );
         // Each batch's runs, its roads and the first lane on its second road.
         let mut packs: Vec<(Vec<VehicleRun>, [usize; 2], usize)> = Vec::new();
@@ -315,7 +309,7 @@ impl<'a> VehicleSim<'a> {
         self.runs
             .chunks(LANES)
             .flat_map(|runs| {
-                let (mut b, steps) = self.batch(runs, true);
+                let (mut b, steps) = self.batch(runs);
                 while b.next_block(steps).is_some() {}
                 (0..runs.len())
                     .map(|i| {

@@ -106,7 +106,7 @@ impl VehicleSim<'_> {
             "a traced batch holds 1..={LANES} runs"
         );
         let decimate = decimate.max(1) as u64;
-        let (mut b, steps) = self.batch(self.runs, true);
+        let (mut b, steps) = self.batch(self.runs);
         let lanes: Vec<usize> = (0..self.runs.len()).collect();
         for d in b.damage.iter_mut().flatten() {
             d.keep_spectra(&lanes);
